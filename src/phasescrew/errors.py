@@ -1,0 +1,64 @@
+"""The exception and warning hierarchy of phasescrew.
+
+Every error carries its context (file, line, element, name) both as
+attributes and in its one-line message, so that a command-line user sees
+exactly what is wrong without a traceback.
+"""
+
+from __future__ import annotations
+
+__all__ = ["PhasescrewError", "URDFError", "URDFWarning", "SingularMassMatrixError"]
+
+
+class PhasescrewError(Exception):
+    """Base class of every exception phasescrew raises on purpose."""
+
+
+class URDFError(PhasescrewError, ValueError):
+    """A URDF that cannot become a :class:`~phasescrew.Chain`.
+
+    Attributes ``file``, ``line``, ``element`` and ``name`` hold what is
+    known of where the problem is (``None`` when unknown); ``reason`` is
+    the bare description.
+    """
+
+    def __init__(self, reason: str, *, file: str | None = None, line: int | None = None,
+                 element: str | None = None, name: str | None = None) -> None:
+        self.reason = reason
+        self.file = file
+        self.line = line
+        self.element = element
+        self.name = name
+        super().__init__(self._format())
+
+    def _format(self) -> str:
+        where = []
+        if self.file:
+            where.append(str(self.file) + (f":{self.line}" if self.line else ""))
+        elif self.line:
+            where.append(f"line {self.line}")
+        if self.element:
+            where.append(f"<{self.element}" + (f" name={self.name!r}" if self.name is not None else "") + ">")
+        elif self.name is not None:
+            where.append(repr(self.name))
+        return (": ".join(where) + ": " if where else "") + self.reason
+
+
+class URDFWarning(UserWarning):
+    """Doubtful physics in a URDF that still loads (see ``Chain.diagnostics``)."""
+
+
+class SingularMassMatrixError(PhasescrewError, ValueError):
+    """The mass matrix is singular, so momentum does not determine velocity.
+
+    ``joints`` names the moving joints whose whole subtree is massless.
+    """
+
+    def __init__(self, joints: tuple[str, ...], robot: str = "") -> None:
+        self.joints = tuple(joints)
+        self.robot = robot
+        who = f"robot {robot!r}: " if robot else ""
+        super().__init__(
+            f"{who}the mass matrix is singular: the subtree of joint(s) "
+            f"{', '.join(self.joints)} carries no mass, so p = M(q) v does not determine v"
+        )
