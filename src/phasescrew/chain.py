@@ -292,15 +292,21 @@ def _registry() -> dict[str, Path]:
         for path in sorted(erd.rglob("*.urdf")):
             found.setdefault(path.stem, []).append(path)
     out: dict[str, Path] = {}
+
+    def qualified(path: Path) -> str:
+        package = path.relative_to(erd).parts[0] if erd and erd in path.parents else "robots"
+        return f"{package}/{path.stem}"
+
     for stem, paths in found.items():
-        if len(paths) == 1:
+        if len(paths) == 1 and stem not in _SHORT_NAMES:
             out[stem] = paths[0]
         else:
             for path in paths:
-                package = path.relative_to(erd).parts[0] if erd and erd in path.parents else "robots"
-                out[f"{package}/{stem}"] = path
+                out[qualified(path)] = path
+    # The short names win over a file of the same stem (example-robot-data's ur3.urdf is
+    # a xacro wrapper, reachable as ur_description/ur3).
     for short, full in _SHORT_NAMES.items():
-        if full in out and short not in out:
+        if full in out:
             out[short] = out[full]
     return out
 

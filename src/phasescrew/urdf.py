@@ -330,8 +330,11 @@ def parse_urdf(source, *, strict: bool = False) -> URDFModel:
             if joint.mimic == joint.name:
                 raise ctx.error("<mimic> names the joint itself", element="joint", name=joint.name)
             if joint.mimic not in joints:
-                raise ctx.error(f"<mimic> names joint {joint.mimic!r}, which does not exist",
-                                element="joint", name=joint.name)
+                # Lenient: the mimic is ignored anyway, so the model is not wrong (example-robot-data's
+                # alex_psyonic_hands names a missing joint); strict mode makes it an error.
+                ctx.warn(f"<mimic> names joint {joint.mimic!r}, which does not exist: ignored",
+                         element="joint", name=joint.name)
+                continue
             if joint.type != "fixed":
                 ctx.warn(f"<mimic> of {joint.mimic!r} ignored: treated as an independent joint "
                          "(as Pinocchio's loader does by default)", element="joint", name=joint.name)
