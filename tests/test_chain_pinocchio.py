@@ -1,0 +1,55 @@
+"""The Chain built by phasescrew's own parser against Pinocchio's model (issue 2 acceptance)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import phasescrew as ps
+
+from conftest import all_robot_names, robot_case
+
+ROBOTS = all_robot_names()
+
+
+def _case(name):
+    case = robot_case(name)
+    if isinstance(case, str):
+        pytest.skip(case)
+    return case
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_joint_names_match_pinocchio(name):
+    case = _case(name)
+    assert set(case.chain.joint_names) == set(list(case.ref.model.names)[1:])
+    assert case.chain.dof == case.ref.model.nv
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_space_jacobian_at_random_q(name):
+    case = _case(name)
+    ours = ps.space_jacobian(case.chain, case.q)
+    ref = case.values["space_jacobian"]
+    err = np.abs(ours - ref).max() / np.abs(ref).max()
+    assert err <= 1e-10, f"{name}: Jacobian relative error {err:.2e}"
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_space_jacobian_at_zero_is_home_screws(name):
+    case = _case(name)
+    zero = np.zeros(case.chain.dof)
+    ref = case.ref.space_jacobian(zero)
+    ours = ps.space_jacobian(case.chain, zero)
+    np.testing.assert_array_equal(ours, case.chain.home_screws.T)
+    assert np.abs(ours - ref).max() <= 1e-10 * np.abs(ref).max()
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_home_inertias_match_pinocchio(name):
+    """Merged link inertias N_j(0) equal ``data.oMi[j].act(model.inertias[j])`` at q = 0."""
+    case = _case(name)
+    ours = case.chain.home_inertias
+    ref = case.values["home_inertias"]
+    scale = max(np.abs(ref).max(), 1e-300)
+    assert np.abs(ours - ref).max() <= 1e-10 * scale
