@@ -12,6 +12,9 @@ from pathlib import Path
 
 __all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_savefig"]
 
+_UMASK = os.umask(0o022)      # read the process umask once (mkstemp files are 0600; reports are for reading)
+os.umask(_UMASK)
+
 
 def atomic_write_bytes(path, data: bytes) -> Path:
     path = Path(path)
@@ -19,6 +22,7 @@ def atomic_write_bytes(path, data: bytes) -> Path:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as fh:
+            os.fchmod(fh.fileno(), 0o666 & ~_UMASK)
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())

@@ -140,6 +140,7 @@ def _link_inertia_world(link, R_link: np.ndarray, p_link: np.ndarray):
     return m, m * c, Io
 
 
+@np.errstate(over="ignore", invalid="ignore")   # overflow is checked below and raised as URDFError
 def build_chain(model: URDFModel, *, gravity=DEFAULT_GRAVITY, strict: bool = False) -> Chain:
     """Turn a parsed URDF into a :class:`Chain` (iteratively: any depth).
 
@@ -200,6 +201,12 @@ def build_chain(model: URDFModel, *, gravity=DEFAULT_GRAVITY, strict: bool = Fal
         stack.extend(reversed(pending))
 
     dof = len(names)
+    for j in range(dof):                 # finite numbers as written can still overflow (xyz="1e300 0 0")
+        if not (np.all(np.isfinite(screws[j])) and np.all(np.isfinite(first[j])) and np.all(np.isfinite(rot[j]))):
+            joint = model.joints[names[j]]
+            raise URDFError("numbers too large: the world-frame screw or inertia of this joint's body "
+                            "overflows (not finite)", file=model.file, line=joint.line, element="joint",
+                            name=joint.name)
     anc = np.zeros((dof, dof), dtype=bool)
     for k in range(dof):
         i = k
@@ -218,15 +225,15 @@ def build_chain(model: URDFModel, *, gravity=DEFAULT_GRAVITY, strict: bool = Fal
         if sub_m[j] == 0.0 and (types[j] == "prismatic" or sub_I[j] == 0.0):
             singular.append(names[j])
     if singular:
-        msg = (f"{model.source}: joint(s) {', '.join(singular)} move a massless subtree: "
-               "the mass matrix is singular")
+        first_joint = model.joints[singular[0]]
+        reason = (f"joint(s) {', '.join(singular)} move a massless subtree: the mass matrix is singular "
+                  "(momentum does not determine velocity)")
+        err = URDFError(reason, file=model.file, line=first_joint.line, element="joint", name=first_joint.name)
         if strict:
-            raise URDFError("joint(s) " + ", ".join(singular) + " move a massless subtree: "
-                            "the mass matrix is singular (strict mode)",
-                            file=None if model.source == "<string>" else model.source,
-                            element="joint", name=singular[0])
-        diagnostics.append(msg)
-        warnings.warn(msg, URDFWarning, stacklevel=3)
+            raise URDFError(reason + " (strict mode)", file=err.file, line=err.line, element="joint",
+                            name=first_joint.name)
+        diagnostics.append(str(err))
+        warnings.warn(str(err), URDFWarning, stacklevel=3)
     g = np.asarray(gravity, dtype=float).reshape(3)
     if not np.all(np.isfinite(g)):
         raise ValueError(f"gravity must be 3 finite numbers, got {gravity!r}")
