@@ -17,6 +17,7 @@ from .dynamics import (
     inverse_dynamics, kinetic_energy, link_inertias, link_poses, link_twists, mass_matrix, momentum,
     momentum_coscrews, momentum_rate, potential_energy, space_jacobian,
 )
+from .compare import Report, validate
 from .errors import PhasescrewError, SingularMassMatrixError, URDFError, URDFWarning
 
 try:
@@ -31,5 +32,6 @@ __all__ = [
     "momentum_coscrews", "gravity_coscrews",
     "mass_matrix", "gravity_torque", "coriolis_matrix", "inverse_dynamics", "kinetic_energy",
     "potential_energy", "momentum", "hamiltonian", "dH_dp", "dH_dq", "momentum_rate",
+    "validate", "Report",
     "ga", "screw", "__version__",
 ]

@@ -6,7 +6,10 @@ Hypothesis strategies (keyword-only options, real draws so failures shrink):
   continuous, prismatic and fixed joints, random axes, origins and rpy,
   random inertial frames and massless intermediate links;
 * :func:`chains` -- the same, loaded as :class:`~phasescrew.Chain`;
-* :func:`states` -- joint states ``q, v, a, tau`` for a chain.
+* :func:`states` -- joint states ``q, v, a, tau`` for a chain;
+
+and :func:`assert_matches_pinocchio` -- check an implementation of the API
+against Pinocchio in a test (see :mod:`phasescrew.compare` for the protocol).
 
 Requires ``hypothesis`` (the ``test`` extra).
 """
@@ -21,7 +24,7 @@ from hypothesis import strategies as st
 
 from .chain import Chain, load_urdf
 
-__all__ = ["urdf_trees", "chains", "states"]
+__all__ = ["urdf_trees", "chains", "states", "assert_matches_pinocchio"]
 
 _TYPES = ("revolute", "continuous", "prismatic", "fixed")
 
@@ -130,3 +133,52 @@ def states(draw, chain: Chain, *, batch: int | None = None, max_rate: float = 3.
     def arr(elem):
         return np.array(draw(st.lists(elem, min_size=size, max_size=size)), dtype=float).reshape(shape)
     return {"q": arr(_angle), "v": arr(rate), "a": arr(rate), "tau": arr(rate)}
+
+
+# --------------------------------------------------------------------------- against Pinocchio
+
+def assert_matches_pinocchio(robot, implementation=None, quantities=None, tolerance: float = 1e-9, *,
+                             samples: int = 100, seed: int = 0):
+    """Assert that ``implementation`` agrees with Pinocchio on ``robot``; return the report.
+
+    A thin pytest-friendly wrapper of :func:`phasescrew.validate` (same
+    robot forms, implementation protocol and error measure: per state, the
+    largest absolute deviation over the largest ``|ref|`` of the quantity
+    over all states). ``quantities`` (API names) must all be provided by the
+    implementation and checkable (a regular mass matrix for the four
+    Hamiltonian ones); ``None`` checks every quantity it provides.
+    Raises ``AssertionError`` naming each failing quantity, its largest
+    relative error, the state where it occurs (``q``, ``v``, ``p``, ...) and
+    the largest deviating entry, ours against Pinocchio's.
+    """
+    from .compare import ARGUMENTS, validate
+    report = validate(robot, samples=samples, seed=seed, tolerance=tolerance, implementation=implementation,
+                      quantities=quantities)
+    problems = []
+    if quantities is not None:
+        for k in quantities:
+            e = report.quantities[k]
+            if e["status"] == "skipped":
+                problems.append(f"  {k}: not checked: {e['reason']}")
+    for k in report.failed:
+        e = report.quantities[k]
+        if e["status"] == "error":
+            problems.append(f"  {k}: {e['reason']}")
+            continue
+        w = e["worst_state"]
+        ours, ref = np.asarray(w["ours"], dtype=float), np.asarray(w["ref"], dtype=float)
+        dev = np.abs(ours - ref)
+        at = np.unravel_index(int(np.argmax(np.where(np.isnan(dev), np.inf, dev))), dev.shape) if dev.ndim else ()
+        where = f"[{', '.join(str(int(i)) for i in at)}]" if at else ""
+        inputs = ", ".join(f"{a}={list(w[a])}" for a in ARGUMENTS[k])
+        problems.append(
+            f"  {k}: max relative error {e['max_rel_error']:.3e} > {tolerance:.1e} "
+            f"(median {e['median_rel_error']:.1e}) at state {w['index']}: {k}{where} = {float(ours[at]):.17g}, "
+            f"Pinocchio {float(ref[at]):.17g}; {inputs}")
+    if problems:
+        raise AssertionError(
+            f"robot {report.name!r}: {report.settings['implementation']} differs from Pinocchio "
+            f"({samples} states, seed {seed}; error = max |ours - ref| per state / max |ref| over states, "
+            f"joints {', '.join(report.robot['joint_names'])}):\n" + "\n".join(problems))
+    return report
+
