@@ -41,7 +41,9 @@ def test_space_jacobian_at_zero_is_home_screws(name):
     zero = np.zeros(case.chain.dof)
     ref = case.ref.space_jacobian(zero)
     ours = ps.space_jacobian(case.chain, zero)
-    np.testing.assert_array_equal(ours, case.chain.home_screws.T)
+    # J(0) = s(0): mathematically exact; the engine's forward pass may round at the last bit
+    np.testing.assert_allclose(ours, case.chain.home_screws.T, rtol=0,
+                               atol=4 * np.finfo(float).eps * np.abs(case.chain.home_screws).max())
     assert np.abs(ours - ref).max() <= 1e-10 * np.abs(ref).max()
 
 
