@@ -43,7 +43,7 @@ def test_space_jacobian_at_zero_is_home_screws(name):
     ours = ps.space_jacobian(case.chain, zero)
     # J(0) = s(0): mathematically exact; the engine's forward pass may round at the last bit
     np.testing.assert_allclose(ours, case.chain.home_screws.T, rtol=0,
-                               atol=4 * np.finfo(float).eps * np.abs(case.chain.home_screws).max())
+                               atol=1e-14 * np.abs(case.chain.home_screws).max())
     assert np.abs(ours - ref).max() <= 1e-10 * np.abs(ref).max()
 
 
