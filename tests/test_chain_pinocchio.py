@@ -7,7 +7,7 @@ import pytest
 
 import phasescrew as ps
 
-from conftest import all_robot_names, robot_case
+from robot_cases import all_robot_names, robot_case
 
 ROBOTS = all_robot_names()
 

@@ -19,7 +19,7 @@ import pytest
 import phasescrew as ps
 from phasescrew.metrics import natural_floor, relative_errors
 
-from conftest import all_robot_names, robot_case
+from robot_cases import all_robot_names, robot_case
 
 TOL = 1e-10
 EPS = np.finfo(float).eps
