@@ -12,7 +12,6 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-import pytest
 
 import phasescrew as ps
 from phasescrew.metrics import draw_states

@@ -9,7 +9,6 @@ of convergence of an RK4 simulation's energy drift. Random robots come from
 
 from __future__ import annotations
 
-import warnings
 
 import numpy as np
 from hypothesis import given, settings

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import importlib
 import json
-import math
 import platform
 import time
 import traceback
@@ -25,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from ._io import atomic_write_text
+from .compare import jsonable
 from .verdict import TOLERANCE, run_equations
 
 __all__ = ["SCHEMA", "build_report", "write_report", "render_markdown", "DEFAULT_SAMPLES"]
@@ -55,24 +55,6 @@ def _run_part(module: str, func: str, out_dir: Path, seed: int, quick: bool) -> 
         last = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
         where = f" ({Path(last.filename).name}:{last.lineno})" if last else ""
         return None, f"{type(exc).__name__}: {exc}{where}", time.perf_counter() - t0
-
-
-def _clean(x):
-    """JSON-safe copy: numpy scalars/arrays to Python, non-finite floats to strings."""
-    if isinstance(x, dict):
-        return {str(k): _clean(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_clean(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _clean(x.tolist())
-    if isinstance(x, (np.floating, float)):
-        f = float(x)
-        return f if math.isfinite(f) else ("inf" if f > 0 else "-inf" if f < 0 else "nan")
-    if isinstance(x, np.integer):
-        return int(x)
-    if isinstance(x, np.bool_):
-        return bool(x)
-    return x
 
 
 def build_report(out_dir, *, samples: int = DEFAULT_SAMPLES, seed: int = 0, quick: bool = False,
@@ -115,7 +97,7 @@ def build_report(out_dir, *, samples: int = DEFAULT_SAMPLES, seed: int = 0, quic
         for name in result.get("figures", []):
             if name not in report["figures"]:
                 report["figures"].append(str(name))
-    return _clean(report)
+    return jsonable(report)
 
 
 # --------------------------------------------------------------------------- markdown
@@ -216,9 +198,9 @@ def _describe(title: str, value) -> list[str]:
     if isinstance(value, dict):
         out = [f"{title}:", ""]
         for k, v in value.items():
-            out.append(f"- {k}: {_cell(v if isinstance(v, str) else json.dumps(_clean(v)))}")
+            out.append(f"- {k}: {_cell(v if isinstance(v, str) else json.dumps(jsonable(v)))}")
         return out + [""]
-    return [f"{title}: `{json.dumps(_clean(value))}`", ""]
+    return [f"{title}: `{json.dumps(jsonable(value))}`", ""]
 
 
 def render_markdown(report: dict) -> str:
@@ -291,7 +273,7 @@ def render_markdown(report: dict) -> str:
             L.append("No claims were returned.")
         for c in claims:
             ev = c.get("evidence")
-            ev = ev if isinstance(ev, str) else json.dumps(_clean(ev))
+            ev = ev if isinstance(ev, str) else json.dumps(jsonable(ev))
             L.append(f"- **{c.get('verdict')}** — {_cell(c.get('claim'))} ({c.get('robot')}): {_cell(ev)}")
     L += ["", "## 3. Figures", ""]
     figs = report.get("figures", [])
