@@ -199,3 +199,30 @@ def test_random_tree_generator_is_reproducible():
     assert V.random_tree_urdf(1, 0) != V.random_tree_urdf(1, 1)
     c = V.load_paper_robot("random_tree_2", 0)
     assert c.dof == 7 and not c.is_serial and math.isfinite(float(c.masses.sum()))
+
+
+def test_eq38_euler_lagrange_of_the_printed_and_corrected_lagrangian(robots):
+    """Eq. 38 with the printed L gives M a + C v - g (gravity flipped); with g~ = (+g e2; 0) it is RNEA."""
+    chain = robots["paper_2dof"]
+    st = draw_states(chain.dof, 5, 11)
+    q, v, a = st["q"], st["v"], st["a"]
+    M, C, g = ps.mass_matrix(chain, q), ps.coriolis_matrix(chain, q, v), ps.gravity_torque(chain, q)
+    base = (M @ a[..., None])[..., 0] + (C @ v[..., None])[..., 0]
+    scale = np.abs(base).max() + np.abs(g).max()
+    np.testing.assert_allclose(lit.eq38_torques(chain, q, v, a, sign=1.0), base + g, rtol=0, atol=1e-9 * scale)
+    np.testing.assert_allclose(lit.eq38_torques(chain, q, v, a), base - g, rtol=0, atol=1e-9 * scale)
+
+
+def test_eq21_22_rotor_identity():
+    """d/dt(R) R~ + R d/dt(R~) = 0 for any angle (eq. 21); at R = 1 the terms are -/+ thetadot/2 L (eq. 22)."""
+    rng = np.random.default_rng(5)
+    axes = rng.standard_normal((3, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    th, td = rng.uniform(-np.pi, np.pi, (4, 3)), rng.standard_normal((4, 3))
+    np.testing.assert_allclose(lit.eq21_sum(axes, th, td), 0.0, atol=1e-15)
+    d1, d2 = lit.rotor_rates(axes, np.zeros_like(th), td)
+    t1, t2 = lit.eq22_terms(axes, td, printed=False)
+    np.testing.assert_allclose(d1, t1, atol=1e-15)
+    np.testing.assert_allclose(d2, t2, atol=1e-15)
+    p1, _ = lit.eq22_terms(axes, td)
+    assert np.abs(p1 - d1).max() > 0.5 * np.abs(td).max()      # the printed term is not d/dt(R) R~
