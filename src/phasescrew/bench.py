@@ -347,9 +347,28 @@ def render_markdown(result: dict) -> str:
     return "\n".join(lines)
 
 
+#: What the numbers mean and what limits them (general statements; the figures are in the tables).
+DEFAULT_NOTES = (
+    "The machine has 2 cores and may be shared: single numbers vary by up to about 30 %; ratios are "
+    "taken within one process with alternating runs, which cancels most of that.",
+    "momentum_rate on Pinocchio's side is computeMinverse + computeCoriolisMatrix + "
+    "computeGeneralizedGravity per state (v = M^-1 p precomputed; the numpy matrix-vector products are not timed).",
+    "At 6-7 dof the engine is bound by numpy's per-element throughput and per-call overhead (a Python loop over "
+    "joints, one numpy call per component and joint, paid once per chunk of states); fresh temporaries cost a page "
+    "fault per 4 KiB, which is why scratch arrays are reused across chunks. The forward kinematics uses einsum "
+    "rather than BLAS so that results are bitwise independent of the chunking.",
+    "Chunks: about CHUNK_BYTES of scratch per chunk, at least MIN_CHUNK states; O(dof) functions take at least "
+    "LINEAR_MIN_CHUNK states (scratch capped at MAX_CHUNK_BYTES), so their per-state Python overhead does not grow "
+    "with dof.",
+    "On the large trees the O(dof^2) parts dominate M and C (the batched (dof x 6)(6 x dof) products and mirroring M), "
+    "momentum_rate adds np.linalg.solve, and inverse_dynamics streams about 0.9 KB of scratch per joint and state "
+    "twice (forward and backward pass), so memory traffic, not arithmetic, makes its fitted exponent exceed 1.",
+)
+
+
 def run_bench(robots=("xarm7",), batch: int = 10_000, repeat: int = 5, out_dir="reports/bench", *,
               scaling_robots=DEFAULT_SCALING_ROBOTS, scaling_batch: int = 2000, memory=(("xarm7", 100_000),),
-              notes=(), progress=None) -> dict:
+              notes=DEFAULT_NOTES, progress=None) -> dict:
     """Run everything and write ``bench.json`` and ``bench.md`` into ``out_dir`` (atomically)."""
     say = progress or (lambda msg: None)
     result = {"machine": machine_info(), "batch": batch, "repeat": repeat, "robots": [], "notes": list(notes)}

@@ -608,19 +608,30 @@ def _flatten(chain: Chain, *arrays):
 
 
 MIN_CHUNK = 128
+#: Functions whose work is O(dof) per state take chunks of at least this many states (memory permitting,
+#: see :data:`MAX_CHUNK_BYTES`): their Python overhead is O(dof) per chunk, so a chunk size that does not
+#: shrink with dof keeps their cost per state O(dof).
+LINEAR_MIN_CHUNK = 1024
+MAX_CHUNK_BYTES = 64 * 2**20
 
 
-def _chunk_size(chain: Chain, per_state_doubles: int) -> int:
+def _chunk_size(chain: Chain, per_state_doubles: int, linear: bool = False) -> int:
     """States per chunk: about :data:`CHUNK_BYTES` of scratch, but at least :data:`MIN_CHUNK`.
 
     The floor keeps the per-joint calls long on large trees (their Python
     overhead is paid once per chunk); it costs ``MIN_CHUNK`` times the
-    per-state scratch (about 40 MB for a 100-joint tree).
+    per-state scratch (about 40 MB for a 100-joint tree). For O(dof) work
+    (``linear``) the floor is :data:`LINEAR_MIN_CHUNK`, capped so that a
+    chunk's scratch stays under :data:`MAX_CHUNK_BYTES`.
     """
-    return max(MIN_CHUNK, int(CHUNK_BYTES // (8 * max(1, per_state_doubles))))
+    per_state = 8 * max(1, per_state_doubles)
+    size = max(MIN_CHUNK, int(CHUNK_BYTES // per_state))
+    if linear:
+        size = max(size, min(LINEAR_MIN_CHUNK, int(MAX_CHUNK_BYTES // per_state)))
+    return size
 
 
-def _run(chain: Chain, core, arrays, per_state_doubles: int, tail: tuple[int, ...]):
+def _run(chain: Chain, core, arrays, per_state_doubles: int, tail: tuple[int, ...], *, linear: bool = False):
     """Apply ``core(model, work, out_chunk, *states_T)`` chunk by chunk.
 
     ``states_T`` are the chunk's states transposed to ``(dof, B)``; ``core``
@@ -634,7 +645,7 @@ def _run(chain: Chain, core, arrays, per_state_doubles: int, tail: tuple[int, ..
         out[...] = 0.0
         return out.reshape(lead + tail)
     k = _model_of(chain)
-    size = _chunk_size(chain, per_state_doubles)
+    size = _chunk_size(chain, per_state_doubles, linear=linear)
     W = _Work(n)
     for start in range(0, B, size):
         stop = min(B, start + size)
@@ -673,7 +684,7 @@ def current_screws(chain: Chain, q) -> np.ndarray:
     def core(k, W, out, qT):
         R, p = _frames(k, qT, W)
         _screw_out(out, _screws(k, R, p, W))
-    return _run(chain, core, (q,), 40 * chain.dof, (chain.dof, 6))
+    return _run(chain, core, (q,), 40 * chain.dof, (chain.dof, 6), linear=True)
 
 
 def space_jacobian(chain: Chain, q) -> np.ndarray:
@@ -694,7 +705,7 @@ def link_poses(chain: Chain, q) -> tuple[np.ndarray, np.ndarray]:
         pg = p.transpose(2, 1, 0) - (Rg @ k.x[:, :, None])[..., 0]
         out[..., :9] = Rg.reshape(Rg.shape[:2] + (9,))
         out[..., 9:] = pg
-    out = _run(chain, core, (q,), 60 * chain.dof, (chain.dof, 12))
+    out = _run(chain, core, (q,), 60 * chain.dof, (chain.dof, 12), linear=True)
     return out[..., :9].reshape(out.shape[:-1] + (3, 3)), out[..., 9:]
 
 
@@ -703,7 +714,7 @@ def link_twists(chain: Chain, q, v) -> np.ndarray:
     def core(k, W, out, qT, vT):
         R, p = _frames(k, qT, W)
         _screw_out(out, _twists(k, _screws(k, R, p, W), vT, W))
-    return _run(chain, core, (q, v), 50 * chain.dof, (chain.dof, 6))
+    return _run(chain, core, (q, v), 50 * chain.dof, (chain.dof, 6), linear=True)
 
 
 def link_inertias(chain: Chain, q) -> np.ndarray:
@@ -713,7 +724,7 @@ def link_inertias(chain: Chain, q) -> np.ndarray:
         h = hI[:3].transpose(2, 1, 0)
         I = hI[3:].transpose(2, 1, 0)[..., [[0, 3, 4], [3, 1, 5], [4, 5, 2]]]
         out[...] = spatial_inertia(np.broadcast_to(k.m, h.shape[:-1]), h, I)
-    return _run(chain, core, (q,), 120 * chain.dof, (chain.dof, 6, 6))
+    return _run(chain, core, (q,), 120 * chain.dof, (chain.dof, 6, 6), linear=True)
 
 
 def momentum_coscrews(chain: Chain, q, v) -> np.ndarray:
@@ -722,7 +733,7 @@ def momentum_coscrews(chain: Chain, q, v) -> np.ndarray:
         S, hI = _body_state(k, qT, W)
         V = _twists(k, S, vT, W)
         _screw_out(out, _apply_inertia(k.m_c, hI[:3], hI[3:], V, W("P", 6, k.n), W("t", k.n)))
-    return _run(chain, core, (q, v), 80 * chain.dof, (chain.dof, 6))
+    return _run(chain, core, (q, v), 80 * chain.dof, (chain.dof, 6), linear=True)
 
 
 def gravity_coscrews(chain: Chain, q) -> np.ndarray:
@@ -730,7 +741,7 @@ def gravity_coscrews(chain: Chain, q) -> np.ndarray:
     def core(k, W, out, qT):
         S, hI = _body_state(k, qT, W, inertia=False)
         _screw_out(out, _gravity_k(k, hI[:3], W, W("G", 6, k.n)))
-    return _run(chain, core, (q,), 60 * chain.dof, (chain.dof, 6))
+    return _run(chain, core, (q,), 60 * chain.dof, (chain.dof, 6), linear=True)
 
 
 # --------------------------------------------------------------------------- dynamics
@@ -759,7 +770,7 @@ def gravity_torque(chain: Chain, q) -> np.ndarray:
     def core(k, W, out, qT):
         S, hI = _body_state(k, qT, W, inertia=False)
         _vec_out(out, _gravity_core(k, S, hI[:3], W, W("o", k.n)))
-    return _run(chain, core, (q,), 60 * chain.dof, (chain.dof,))
+    return _run(chain, core, (q,), 60 * chain.dof, (chain.dof,), linear=True)
 
 
 def inverse_dynamics(chain: Chain, q, v, a) -> np.ndarray:
@@ -772,7 +783,7 @@ def inverse_dynamics(chain: Chain, q, v, a) -> np.ndarray:
     def core(k, W, out, qT, vT, aT):
         S, hI = _body_state(k, qT, W)
         _vec_out(out, _rnea_core(k, S, hI, vT, aT, W, W("o", k.n)))
-    return _run(chain, core, (q, v, a), 110 * chain.dof, (chain.dof,))
+    return _run(chain, core, (q, v, a), 110 * chain.dof, (chain.dof,), linear=True)
 
 
 def coriolis_matrix(chain: Chain, q, v) -> np.ndarray:
@@ -809,7 +820,7 @@ def kinetic_energy(chain: Chain, q, v) -> np.ndarray:
         P = _apply_inertia(k.m_c, hI[:3], hI[3:], V, W("P", 6, k.n), t)
         e = _kdot(V, P, W("o", k.n), t)
         out[...] = 0.5 * np.sum(e, axis=0)
-    return _run(chain, core, (q, v), 80 * chain.dof, ())
+    return _run(chain, core, (q, v), 80 * chain.dof, (), linear=True)
 
 
 def _potential(k, hI, W):
@@ -827,7 +838,7 @@ def potential_energy(chain: Chain, q) -> np.ndarray:
     def core(k, W, out, qT):
         S, hI = _body_state(k, qT, W, inertia=False)
         out[...] = _potential(k, hI, W)
-    return _run(chain, core, (q,), 60 * chain.dof, ())
+    return _run(chain, core, (q,), 60 * chain.dof, (), linear=True)
 
 
 def momentum(chain: Chain, q, v) -> np.ndarray:
@@ -839,7 +850,7 @@ def momentum(chain: Chain, q, v) -> np.ndarray:
         P = _apply_inertia(k.m_c, hI[:3], hI[3:], V, W("P", 6, k.n), t)
         _subtree_sum(k, P)
         _vec_out(out, _kdot(S, P, W("o", k.n), t))
-    return _run(chain, core, (q, v), 80 * chain.dof, (chain.dof,))
+    return _run(chain, core, (q, v), 80 * chain.dof, (chain.dof,), linear=True)
 
 
 def _check_regular(chain: Chain) -> None:
