@@ -90,6 +90,21 @@ def test_unloadable_urdf_exits_2(tmp_path):
     assert rc == 2 and "broken.urdf" in err and "Traceback" not in err
 
 
+def test_rejected_file_says_what_pinocchio_does_with_it(tmp_path):
+    """A malformed <inertial> that urdfdom logs and loads as massless: we reject it and say so, on one line."""
+    bad = tmp_path / "comma.urdf"
+    bad.write_text("""<robot name="c"><link name="base"/>
+      <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+        <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <link name="l1"><inertial><mass value="1,5"/>
+        <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>""")
+    rc, _, err = _run("validate", str(bad), "--out", str(tmp_path / "r"))
+    assert rc == 2 and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+    assert "'1,5'" in err and "l1" in err and "massless" in err and "Pinocchio" in err
+    assert not (tmp_path / "r").exists()
+
+
 def test_strict_turns_loader_warnings_into_bad_input(tmp_path):
     rc, _, err = _run("validate", "panda", "--samples", "5", "--strict", "--out", str(tmp_path))
     assert rc == 2 and "mimic" in err

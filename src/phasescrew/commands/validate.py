@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import warnings
 from pathlib import Path
 
@@ -70,10 +71,21 @@ def add_arguments(parser) -> None:
 
 def _load(spec: str, strict: bool):
     from ..compare import resolve_robot
-    from ..errors import URDFWarning
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", URDFWarning)     # the report lists them (chain.diagnostics)
-        chain = resolve_robot(spec, strict=strict)
+    from ..errors import URDFError, URDFWarning
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", URDFWarning)     # the report lists them (chain.diagnostics)
+            chain = resolve_robot(spec, strict=strict)
+    except URDFError as exc:
+        # Say what Pinocchio's loader would have done with the file we reject (issue 7), on the same line.
+        if exc.file and Path(exc.file).is_file():
+            from ..loader_notes import pinocchio_notes
+            notes = [re.sub(r" \(phasescrew rejects it: .*\)$", "", n) for n in pinocchio_notes(exc.file)
+                     if not n.startswith("Pinocchio notes unavailable")]
+            if notes:
+                raise URDFError(f"{exc.reason} [what Pinocchio does: {'; '.join(notes)}]", file=exc.file, line=exc.line,
+                                element=exc.element, name=exc.name) from None
+        raise
     if chain.dof == 0:
         raise ValueError(f"robot {spec!r} has no moving joint: nothing to validate")
     return chain
