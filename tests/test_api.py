@@ -144,3 +144,22 @@ def test_massless_subtree_warns_and_hamiltonian_refuses():
         ps.momentum_rate(chain, [0.1, 0.2], [1.0, 0.0], [0.0, 0.0])
     with pytest.raises(ps.URDFError, match="j2"):
         ps.load_urdf(text, strict=True)
+
+
+def test_1e5_states_of_a_7_joint_arm_fit_in_1_gib():
+    """Issue 3: 10^5 states of xarm7 within 1 GiB of peak memory (traced numpy allocations, inputs included)."""
+    import tracemalloc
+    chain = ps.load_robot("xarm7")
+    tracemalloc.start()
+    try:
+        rng = np.random.default_rng(0)
+        q = rng.uniform(-np.pi, np.pi, (100_000, chain.dof))
+        v = rng.standard_normal((100_000, chain.dof))
+        for fn, args in ((ps.mass_matrix, (q,)), (ps.coriolis_matrix, (q, v)), (ps.momentum_rate, (q, v, v))):
+            out = fn(chain, *args)
+            assert np.all(np.isfinite(out))
+            del out
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 2**30, f"peak {peak / 2**20:.0f} MiB"
