@@ -36,7 +36,8 @@ def test_schema_and_fields(committed):
         assert isinstance(committed[key], list)
     for row in committed["equations"]:
         assert set(row) >= {"eq", "form", "robot", "max_rel_error", "verdict", "note", "counterexample"}
-        assert row["form"].startswith(("as printed", "corrected"))
+        assert row["form"] in ("as printed", "corrected")
+        assert row["variant"].startswith(row["form"]) and (row["reading"] is None or row["reading"] in row["variant"])
         assert row["verdict"] in ("holds", "fails", "undefined")
         if row["verdict"] == "undefined":
             assert row["max_rel_error"] is None and row["note"]
@@ -58,7 +59,9 @@ def test_coverage_and_corrections(committed):
     for eq in eqs:
         forms = [r for r in rows if r["eq"] == eq]
         if any(r["verdict"] != "holds" for r in forms if r["form"] == "as printed"):
-            assert any(r["form"] == "corrected" for r in forms), eq
+            holding_reading = any(all(r["verdict"] == "holds" for r in forms if r["variant"] == variant)
+                                  for variant in {r["variant"] for r in forms if r["form"] == "as printed"})
+            assert holding_reading or any(r["form"] == "corrected" for r in forms), eq
 
 
 def test_counterexamples_fail_again(committed):
@@ -68,7 +71,7 @@ def test_counterexamples_fail_again(committed):
     for row in rows:
         err, vals = V.recheck(row, seed)
         ce = row["counterexample"]
-        assert err > V.TOLERANCE, (row["eq"], row["form"], row["robot"])
+        assert err > V.TOLERANCE, (row["eq"], row["variant"], row["robot"])
         scale = ce["denominator"]
         assert np.allclose(vals["value"], ce["value"], rtol=1e-9, atol=1e-12 * scale), (row["eq"], row["robot"])
         assert np.allclose(vals["reference"], ce["reference"], rtol=1e-9, atol=1e-12 * scale)
@@ -78,7 +81,7 @@ def test_counterexamples_fail_again(committed):
 def test_regenerated_verdicts_match_committed(committed):
     assert committed["samples"] == DEFAULT_SAMPLES
     fresh = V.run_equations(seed=committed["seed"], samples=committed["samples"])
-    key = lambda r: (r["eq"], r["form"], r["robot"])  # noqa: E731
+    key = lambda r: (r["eq"], r["variant"], r["robot"])  # noqa: E731
     old = {key(r): r["verdict"] for r in committed["equations"]}
     new = {key(r): r["verdict"] for r in fresh["equations"]}
     assert new == old

@@ -125,7 +125,7 @@ def _groups(rows):
     """Rows grouped by (eq, form), in equation order, keeping the check order within an equation."""
     order: dict = {}
     for r in rows:
-        order.setdefault((r["eq"], r["form"]), []).append(r)
+        order.setdefault((r["eq"], r.get("variant", r["form"])), []).append(r)
     keys = sorted(order, key=lambda k: _eq_key(k[0]))
     return [(k, order[k]) for k in keys]
 

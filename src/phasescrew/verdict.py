@@ -36,7 +36,7 @@ from .metrics import draw_states, relative_errors
 
 __all__ = ["TOLERANCE", "ARMS", "PAPER_ROBOTS", "RANDOM_TREES", "GAINS", "Check", "CHECKS", "NOT_EVALUATED",
            "random_tree_urdf", "load_paper_robot", "robot_list", "Context", "evaluate", "run_equations",
-           "recheck", "find_check"]
+           "recheck", "find_check", "split_form"]
 
 TOLERANCE = 1e-9
 PAPER_ROBOTS = ("paper_1dof", "paper_2dof")
@@ -936,9 +936,28 @@ def _tolist(x):
     return np.asarray(x, dtype=float).tolist()
 
 
+def split_form(form: str) -> dict:
+    """``{"form", "reading", "variant"}`` of a check's form string.
+
+    ``form`` is exactly ``"as printed"`` or ``"corrected"``; ``reading`` names which
+    reading of an ambiguous print was evaluated (``None`` for the plain print);
+    ``variant`` is the full string, unique per equation (the key of :func:`find_check`).
+    """
+    base = "corrected" if form.startswith("corrected") else "as printed"
+    rest = form[len(base):].strip()
+    reading = None
+    if rest.startswith("(") and rest.endswith(")"):
+        reading = rest[1:-1]
+        reading = reading[len("reading: "):] if reading.startswith("reading: ") else reading
+    elif rest:
+        reading = rest
+    return {"form": base, "reading": reading, "variant": form}
+
+
 def evaluate(check: Check, ctx: Context) -> dict:
-    """One verdict row ``{"eq", "form", "robot", "max_rel_error", "verdict", "note", "counterexample"}``."""
-    row = {"eq": check.eq, "form": check.form, "robot": ctx.chain.name, "max_rel_error": None,
+    """One verdict row ``{"eq", "form", "reading", "variant", "robot", "max_rel_error", "verdict", "note",
+    "counterexample"}`` (see :func:`split_form`)."""
+    row = {"eq": check.eq, **split_form(check.form), "robot": ctx.chain.name, "max_rel_error": None,
            "verdict": None, "note": check.note, "counterexample": None}
     c = ctx.home() if check.home else ctx
     try:
@@ -973,7 +992,7 @@ def recheck(row: dict, seed: int = 0) -> tuple[float, dict]:
     and the error divided by the stored denominator (the batch's reference scale).
     """
     ce = row["counterexample"]
-    check = find_check(row["eq"], row["form"])
+    check = find_check(row["eq"], row.get("variant", row["form"]))
     chain = load_paper_robot(row["robot"], seed)
     arr = {k: np.asarray(ce[k], dtype=float)[None] for k in ("q", "v", "a", "tau", "theta_d", "p_d", "pdot_d")}
     ctx = Context(chain, **arr)
