@@ -2,9 +2,18 @@
 
 from __future__ import annotations
 
+import os
+
 import pytest
+from hypothesis import settings
 
 import phasescrew as ps
+
+# Reproducible hypothesis runs: the draws are real (and shrink on failure) but derived from the test's
+# name, so every run, in CI or here, tries the same examples. HYPOTHESIS_PROFILE=explore draws afresh.
+settings.register_profile("phasescrew", derandomize=True, deadline=None, print_blob=True)
+settings.register_profile("explore", deadline=None, print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "phasescrew"))
 
 
 @pytest.fixture(scope="session")
