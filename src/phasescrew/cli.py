@@ -65,6 +65,13 @@ def main(argv=None, *, stdout=None, stderr=None) -> int:
     except KeyboardInterrupt:
         print("phasescrew: interrupted", file=stderr)
         return 130
+    except BrokenPipeError:             # `phasescrew robots | head`: the reader left; not an error of ours
+        try:
+            import os
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except (OSError, ValueError, AttributeError):
+            pass
+        return 0
     except _UsageError as exc:
         print(str(exc), file=stderr)
         return 2
