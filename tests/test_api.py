@@ -163,3 +163,17 @@ def test_1e5_states_of_a_7_joint_arm_fit_in_1_gib():
     finally:
         tracemalloc.stop()
     assert peak < 2**30, f"peak {peak / 2**20:.0f} MiB"
+
+
+def test_engine_never_imports_pinocchio():
+    """Pinocchio is the reference, never a part: loading a robot and running the engine leaves it unimported."""
+    import subprocess
+    import sys
+    code = ("import sys, numpy as np, phasescrew as ps\n"
+            "c = ps.load_robot('paper_2dof')\n"
+            "q = np.zeros((3, c.dof))\n"
+            "ps.mass_matrix(c, q); ps.coriolis_matrix(c, q, q); ps.inverse_dynamics(c, q, q, q)\n"
+            "ps.momentum_rate(c, q, q, q); ps.space_jacobian(c, q)\n"
+            "print('pinocchio' in sys.modules)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
