@@ -612,7 +612,7 @@ MIN_CHUNK = 128
 #: see :data:`MAX_CHUNK_BYTES`): their Python overhead is O(dof) per chunk, so a chunk size that does not
 #: shrink with dof keeps their cost per state O(dof).
 LINEAR_MIN_CHUNK = 1024
-MAX_CHUNK_BYTES = 64 * 2**20
+MAX_CHUNK_BYTES = 16 * 2**20
 
 
 def _chunk_size(chain: Chain, per_state_doubles: int, linear: bool = False) -> int:
