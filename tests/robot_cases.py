@@ -89,3 +89,12 @@ def robot_case(name: str) -> Case | str:
         values["hamiltonian"] = values["kinetic_energy"] + values["potential_energy"]
         values["cond"] = float(np.max(np.linalg.cond(M)))
     return Case(name, chain, ref, q, v, a, tau, values)
+
+
+def case_or_skip(name: str) -> Case:
+    """``robot_case(name)``, or skip the test with its reason."""
+    import pytest
+    case = robot_case(name)
+    if isinstance(case, str):
+        pytest.skip(case)
+    return case

@@ -7,28 +7,21 @@ import pytest
 
 import phasescrew as ps
 
-from robot_cases import all_robot_names, robot_case
+from robot_cases import all_robot_names, case_or_skip
 
 ROBOTS = all_robot_names()
 
 
-def _case(name):
-    case = robot_case(name)
-    if isinstance(case, str):
-        pytest.skip(case)
-    return case
-
-
 @pytest.mark.parametrize("name", ROBOTS)
 def test_joint_names_match_pinocchio(name):
-    case = _case(name)
+    case = case_or_skip(name)
     assert set(case.chain.joint_names) == set(list(case.ref.model.names)[1:])
     assert case.chain.dof == case.ref.model.nv
 
 
 @pytest.mark.parametrize("name", ROBOTS)
 def test_space_jacobian_at_random_q(name):
-    case = _case(name)
+    case = case_or_skip(name)
     ours = ps.space_jacobian(case.chain, case.q)
     ref = case.values["space_jacobian"]
     err = np.abs(ours - ref).max() / np.abs(ref).max()
@@ -37,7 +30,7 @@ def test_space_jacobian_at_random_q(name):
 
 @pytest.mark.parametrize("name", ROBOTS)
 def test_space_jacobian_at_zero_is_home_screws(name):
-    case = _case(name)
+    case = case_or_skip(name)
     zero = np.zeros(case.chain.dof)
     ref = case.ref.space_jacobian(zero)
     ours = ps.space_jacobian(case.chain, zero)
@@ -50,7 +43,7 @@ def test_space_jacobian_at_zero_is_home_screws(name):
 @pytest.mark.parametrize("name", ROBOTS)
 def test_home_inertias_match_pinocchio(name):
     """Merged link inertias N_j(0) equal ``data.oMi[j].act(model.inertias[j])`` at q = 0."""
-    case = _case(name)
+    case = case_or_skip(name)
     ours = case.chain.home_inertias
     ref = case.values["home_inertias"]
     scale = max(np.abs(ref).max(), 1e-300)

@@ -19,18 +19,11 @@ import pytest
 import phasescrew as ps
 from phasescrew.metrics import natural_floor, relative_errors
 
-from robot_cases import all_robot_names, robot_case
+from robot_cases import all_robot_names, case_or_skip
 
 TOL = 1e-10
 EPS = np.finfo(float).eps
 ROBOTS = all_robot_names()
-
-
-def _case(name):
-    case = robot_case(name)
-    if isinstance(case, str):
-        pytest.skip(case)
-    return case
 
 
 def _check(case, quantity, ours, tol=TOL):
@@ -40,7 +33,7 @@ def _check(case, quantity, ours, tol=TOL):
 
 
 def _hamiltonian_case(name):
-    case = _case(name)
+    case = case_or_skip(name)
     if case.chain.singular_joints:
         pytest.skip(f"{name}: M is singular (massless subtree of {', '.join(case.chain.singular_joints)}): "
                     "p does not determine v")
@@ -53,43 +46,43 @@ def _h_tol(case):
 
 @pytest.mark.parametrize("name", ROBOTS)
 def test_mass_matrix(name):
-    case = _case(name)
+    case = case_or_skip(name)
     _check(case, "mass_matrix", ps.mass_matrix(case.chain, case.q))
 
 
 @pytest.mark.parametrize("name", ROBOTS)
 def test_gravity_torque(name):
-    case = _case(name)
+    case = case_or_skip(name)
     _check(case, "gravity_torque", ps.gravity_torque(case.chain, case.q))
 
 
 @pytest.mark.parametrize("name", ROBOTS)
 def test_coriolis_matrix(name):
-    case = _case(name)
+    case = case_or_skip(name)
     _check(case, "coriolis_matrix", ps.coriolis_matrix(case.chain, case.q, case.v))
 
 
 @pytest.mark.parametrize("name", ROBOTS)
 def test_inverse_dynamics(name):
-    case = _case(name)
+    case = case_or_skip(name)
     _check(case, "inverse_dynamics", ps.inverse_dynamics(case.chain, case.q, case.v, case.a))
 
 
 @pytest.mark.parametrize("name", ROBOTS)
 def test_kinetic_energy(name):
-    case = _case(name)
+    case = case_or_skip(name)
     _check(case, "kinetic_energy", ps.kinetic_energy(case.chain, case.q, case.v))
 
 
 @pytest.mark.parametrize("name", ROBOTS)
 def test_potential_energy(name):
-    case = _case(name)
+    case = case_or_skip(name)
     _check(case, "potential_energy", ps.potential_energy(case.chain, case.q))
 
 
 @pytest.mark.parametrize("name", ROBOTS)
 def test_momentum(name):
-    case = _case(name)
+    case = case_or_skip(name)
     _check(case, "momentum", ps.momentum(case.chain, case.q, case.v))
 
 
@@ -120,7 +113,7 @@ def test_hamiltonian(name):
 @pytest.mark.parametrize("name", ["romeo", "romeo_laas_small"])
 def test_singular_mass_matrix_raises_naming_joints(name):
     """romeo's massless subtrees make M singular: the Hamiltonian side refuses, naming the joints."""
-    case = _case(name)
+    case = case_or_skip(name)
     assert case.chain.singular_joints, f"{name}: expected a massless subtree"
     M = ps.mass_matrix(case.chain, case.q)
     assert np.linalg.matrix_rank(M[0]) < case.chain.dof          # genuinely singular

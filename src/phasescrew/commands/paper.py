@@ -9,26 +9,16 @@ figures (``fig2.png``, ``fig4.png``, ``fig5.png``, the bound plot, ...) into
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 from ..paper import DEFAULT_SAMPLES
-
-
-def _positive(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {n}")
-    return n
+from . import positive_int
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("--out", default="reports/paper", metavar="DIR",
                         help="output directory (default: reports/paper)")
-    parser.add_argument("--samples", type=_positive, default=DEFAULT_SAMPLES, metavar="N",
+    parser.add_argument("--samples", type=positive_int, default=DEFAULT_SAMPLES, metavar="N",
                         help=f"random states per robot for the equations (default: {DEFAULT_SAMPLES})")
     parser.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default: 0)")
     parser.add_argument("--quick", action="store_true",

@@ -13,57 +13,27 @@ summary table. Exit 0 when every checked quantity passes, 1 when one fails,
 
 from __future__ import annotations
 
-import argparse
-import math
 import re
 import warnings
 from pathlib import Path
 
+from . import finite_non_negative, non_negative_int, positive_int
+
 __all__ = ["add_arguments", "run"]
-
-
-def _positive_int(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    return n
-
-
-def _seed(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
-    if n < 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
-    return n
-
-
-def _tolerance(text: str) -> float:
-    try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (math.isfinite(x) and x >= 0):
-        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
-    return x
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("robots", nargs="*", metavar="ROBOT",
                         help="robot names or URDF paths (default: the paper's arms and the fixed-base arms of "
                              "example-robot-data)")
-    parser.add_argument("--samples", type=_positive_int, default=1000, metavar="N",
+    parser.add_argument("--samples", type=positive_int, default=1000, metavar="N",
                         help="random states per robot (default 1000)")
-    parser.add_argument("--seed", type=_seed, default=0, metavar="S", help="seed of the states (default 0)")
-    parser.add_argument("--tolerance", type=_tolerance, default=1e-9, metavar="T",
+    parser.add_argument("--seed", type=non_negative_int, default=0, metavar="S", help="seed of the states (default 0)")
+    parser.add_argument("--tolerance", type=finite_non_negative, default=1e-9, metavar="T",
                         help="largest relative error that passes (default 1e-9)")
     parser.add_argument("--out", default="reports", metavar="DIR", help="report directory (default reports/)")
     parser.add_argument("--strict", action="store_true", help="treat the loader's warnings as errors")
-    parser.add_argument("--jobs", type=_positive_int, default=1, metavar="J",
+    parser.add_argument("--jobs", type=positive_int, default=1, metavar="J",
                         help="robots validated in parallel processes (default 1)")
     parser.add_argument("--implementation", default=None, metavar="MODULE[:ATTR]",
                         help="the implementation to check (default: phasescrew's engine)")
