@@ -19,6 +19,17 @@ settings.register_profile("explore", deadline=None, print_blob=True)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "phasescrew"))
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _compiled_kernels_ready():
+    """Compile every kernel of the compiled backend (or load it from the disk cache) once, before any test.
+
+    The tests that start processes (the CLI, ``--jobs``, ``--isolate``, some with timeouts) then load the
+    kernels from the cache instead of each compiling them on a cold cache (tens of seconds).
+    """
+    from phasescrew.engine import compiled
+    compiled.warm_up()
+
+
 @pytest.fixture(scope="session")
 def paper_1dof():
     return ps.load_robot("paper_1dof")

@@ -20,7 +20,14 @@ so that singular ``N`` (point masses, massless links) never needs an inverse:
 where the paper writes ``N_i^-1 P_i`` the engine uses the twist ``V_i`` it
 stands for (:mod:`phasescrew.literal` evaluates the printed forms).
 
-Implementation: states are processed in chunks of
+Backends (:mod:`.backend`): every function above runs either the compiled
+kernels (:mod:`.compiled`, the default: the same formulas as fused
+per-state loops, numba, threaded) or the numpy engine described here, the
+readable statement of the formulas and the kernels' cross-check:
+``backend="numpy"`` on a call, :func:`set_backend` / :func:`use_backend`, or
+``PHASESCREW_BACKEND=numpy``.
+
+Implementation of the numpy engine: states are processed in chunks of
 ``B`` states whose scratch arrays, about :data:`CHUNK_BYTES` in all, are
 allocated once per call and reused by every chunk (fresh temporaries cost a
 page fault per 4 KiB here, as much as the arithmetic). Inside a chunk the
@@ -37,17 +44,39 @@ the paper writes with 6x6 matrices are written out for the structure of
 
 from __future__ import annotations
 
+from . import dynamics as _dynamics
+from . import hamiltonian as _hamiltonian
+from . import kinematics as _kinematics
 from ._batch import CHUNK_BYTES
-from .dynamics import (bias_force, coriolis_matrix, gravity_torque, inverse_dynamics, kinetic_energy, mass_matrix,
-                       momentum, potential_energy)
-from .hamiltonian import dH_dp, dH_dq, forward_dynamics, hamiltonian, momentum_rate
-from .kinematics import (current_screws, gravity_coscrews, integrate, link_inertias, link_poses, link_twists,
-                         momentum_coscrews, neutral_configuration, space_jacobian, total_momentum)
+from .backend import BACKENDS, get_backend, set_backend, use_backend, dispatching
+from .compiled import num_threads, set_num_threads
+from .kinematics import integrate, link_inertias, link_poses, neutral_configuration
+
+# The public functions: the numpy engine's, dispatched to the selected backend (see .backend).
+mass_matrix = dispatching(_dynamics.mass_matrix)
+gravity_torque = dispatching(_dynamics.gravity_torque)
+coriolis_matrix = dispatching(_dynamics.coriolis_matrix)
+inverse_dynamics = dispatching(_dynamics.inverse_dynamics)
+bias_force = dispatching(_dynamics.bias_force)
+kinetic_energy = dispatching(_dynamics.kinetic_energy)
+potential_energy = dispatching(_dynamics.potential_energy)
+momentum = dispatching(_dynamics.momentum)
+hamiltonian = dispatching(_hamiltonian.hamiltonian)
+dH_dp = dispatching(_hamiltonian.dH_dp)
+dH_dq = dispatching(_hamiltonian.dH_dq)
+momentum_rate = dispatching(_hamiltonian.momentum_rate)
+forward_dynamics = dispatching(_hamiltonian.forward_dynamics)
+current_screws = dispatching(_kinematics.current_screws)
+space_jacobian = dispatching(_kinematics.space_jacobian)
+link_twists = dispatching(_kinematics.link_twists)
+momentum_coscrews = dispatching(_kinematics.momentum_coscrews)
+gravity_coscrews = dispatching(_kinematics.gravity_coscrews)
+total_momentum = dispatching(_kinematics.total_momentum)
 
 __all__ = [
     "current_screws", "space_jacobian", "link_poses", "link_twists", "link_inertias",
     "momentum_coscrews", "gravity_coscrews", "mass_matrix", "gravity_torque", "coriolis_matrix",
     "inverse_dynamics", "bias_force", "kinetic_energy", "potential_energy", "momentum", "hamiltonian",
     "dH_dp", "dH_dq", "momentum_rate", "forward_dynamics", "total_momentum", "neutral_configuration", "integrate",
-    "CHUNK_BYTES",
+    "CHUNK_BYTES", "BACKENDS", "get_backend", "set_backend", "use_backend", "num_threads", "set_num_threads",
 ]

@@ -1,0 +1,110 @@
+"""Which engine computes: the compiled kernels (default) or the numpy engine.
+
+Every dynamics and kinematics function of :mod:`phasescrew.engine` (and of
+``phasescrew``) takes ``backend="compiled" | "numpy"`` (keyword); without it
+the process-wide choice applies: :func:`set_backend` (or the context manager
+:func:`use_backend`), initially the environment variable
+``PHASESCREW_BACKEND``, else ``"compiled"``.
+
+* ``"numpy"``: the numpy engine (:mod:`.dynamics`, :mod:`.hamiltonian`,
+  :mod:`.kinematics`), the readable statement of the paper's formulas,
+  batched with numpy; the cross-check of the kernels.
+* ``"compiled"``: :mod:`.compiled`, the same formulas as fused per-state
+  loops compiled by numba (cached on disk; numba is imported at the first
+  compiled call, so ``import phasescrew`` does not import it), threaded over
+  the batch (``PHASESCREW_NUM_THREADS``). Results agree with the numpy
+  engine's to about 1e-15 relative (tested to 1e-13 on every robot); the
+  functions that solve ``M x = y`` agree within ``cond(M)`` times that.
+
+Both take the same arguments and return the same shapes; both also take
+``out=``, an array of the result's shape to write into (the compiled
+kernels write into it directly, the numpy engine's result is copied). The
+functions without a kernel (``link_poses``, ``link_inertias``,
+``integrate``, ``neutral_configuration``) are the numpy engine's only.
+"""
+
+from __future__ import annotations
+
+import inspect
+import os
+from contextlib import contextmanager
+
+from ..errors import InvalidInputError
+
+__all__ = ["BACKENDS", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend", "dispatching"]
+
+BACKENDS = ("compiled", "numpy")
+DEFAULT_BACKEND = "compiled"
+_current: str | None = None
+_compiled = None
+
+
+def _checked(name, where: str) -> str:
+    if name not in BACKENDS:
+        raise InvalidInputError(f"{where} must be one of {', '.join(map(repr, BACKENDS))}, got {name!r}")
+    return name
+
+
+def get_backend() -> str:
+    """The process-wide backend: the last :func:`set_backend`, else ``PHASESCREW_BACKEND``, else ``"compiled"``."""
+    global _current
+    if _current is None:
+        raw = os.environ.get("PHASESCREW_BACKEND", "").strip()
+        _current = _checked(raw, "PHASESCREW_BACKEND") if raw else DEFAULT_BACKEND
+    return _current
+
+
+def set_backend(name: str) -> str:
+    """Make ``name`` (``"compiled"`` or ``"numpy"``) the process-wide backend; returns the previous one."""
+    global _current
+    previous = get_backend()
+    _current = _checked(name, "backend")
+    return previous
+
+
+@contextmanager
+def use_backend(name: str):
+    """``with use_backend("numpy"): ...`` runs the block on that backend, then restores the previous one."""
+    previous = set_backend(name)
+    try:
+        yield name
+    finally:
+        set_backend(previous)
+
+
+def _compiled_api():
+    global _compiled
+    if _compiled is None:
+        from .compiled import api
+        _compiled = api
+    return _compiled
+
+
+def _copy_out(chain, result, out):
+    if out is None:
+        return result
+    from .compiled.api import _finish
+    return _finish(chain, result, out)
+
+
+def dispatching(numpy_function):
+    """The public function: ``numpy_function``'s signature plus ``out=`` and ``backend=`` (keywords)."""
+    name = numpy_function.__name__
+
+    def function(chain, *args, out=None, backend=None, **kwargs):
+        which = get_backend() if backend is None else _checked(backend, "backend")
+        if which == "compiled":
+            return getattr(_compiled_api(), name)(chain, *args, out=out, **kwargs)
+        return _copy_out(chain, numpy_function(chain, *args, **kwargs), out)
+
+    sig = inspect.signature(numpy_function)
+    extra = [inspect.Parameter(k, inspect.Parameter.KEYWORD_ONLY, default=None) for k in ("out", "backend")]
+    function.__signature__ = sig.replace(parameters=[*sig.parameters.values(), *extra])
+    function.__name__ = function.__qualname__ = name
+    function.__module__ = "phasescrew.engine"
+    function.__doc__ = (numpy_function.__doc__ or "").rstrip() + (
+        "\n\n    ``backend``: ``\"compiled\"`` or ``\"numpy\"`` (default :func:`phasescrew.engine.get_backend`); "
+        "``out``: an array\n    of the result's shape to write into (see :mod:`phasescrew.engine.backend`).\n")
+    function.numpy = numpy_function
+    return function
+

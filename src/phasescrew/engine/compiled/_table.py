@@ -1,0 +1,127 @@
+"""The compiled kernels' per-chain constants: one row per joint, derived from the numpy engine's model.
+
+The numpy engine's :class:`~phasescrew.engine._model._Model` is the one
+source of the frames, placements, motion columns and body inertias (see its
+docstring); this module only repacks them per *joint* (the kernels loop over
+joints, each with its ``joint_nv`` motion columns and one body), as plain
+arrays that a single compilation of each kernel serves for every robot.
+
+Joint model (the numpy engine's, per joint instead of per column)
+    ``T_j = T_parent L_j J_j(q_j)`` with the constant placement
+    ``L_j = (RL_j, pL_j)`` of the joint's frame in its parent joint's frame
+    (in the world for a root) and the joint motion ``J_j``: ``Rz(alpha q)`` and
+    ``beta q`` along ``z`` (SCREW: revolute, continuous, prismatic), ``Trans(x,
+    y, 0) Rz(theta)`` (PLANAR), ``Trans(x, y, z) R(quat / |quat|)`` (FLOATING).
+    Every motion column ``X_c = (w; v)`` is constant in the child frame, so its
+    world screw is ``s_c = Ad(T_j) X_c`` (eq. 26) and ``ds_c/dt = [V_j, s_c]``
+    (eq. 39's brackets). The body (mass ``m``, first moment ``h_l = m c_l`` and
+    rotational inertia ``I_l`` about the frame origin, in the frame's axes)
+    rides on ``T_j``.
+
+Reference points
+    A root joint that is planar or floating (a free base) is its subtree's
+    reference point ``o_r``: positions below it are taken about ``o_r`` (slot
+    ``REF``), so nothing depends on where the robot is; fixed-base subtrees use
+    the world origin (``REF = -1``). The outputs defined at the world origin
+    are moved back at the end. These are the numpy engine's reference points.
+
+Arrays (read-only)
+    ``jint`` ``(n, 8)`` int64: TYPE, PARENT, QI, VI, NQ, NV, REF, MOVING_ROOT.
+    ``jflt`` ``(n, 25)`` float64: RL row-major ``[0:9]``, pL ``[9:12]``, alpha
+    ``[12]``, beta ``[13]``, mass ``[14]``, ``h_l`` ``[15:18]``, ``I_l`` packed
+    ``(xx, yy, zz, xy, xz, yz)`` ``[18:24]``, the subtree's mass ``[24]``.
+    ``cols`` ``(nv, 6)`` the local columns ``X_c``; ``colj`` ``(nv,)`` the joint
+    of each column; ``lam`` ``(nv,)`` each column's parent column (the previous
+    column of its joint, else the last column of the parent joint, else -1):
+    M's sparsity pattern is the tree ``lam`` (used by the LTDL factorisation).
+"""
+
+from __future__ import annotations
+
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._model import _FLOATING_COLUMNS, _PLANAR_COLUMNS, model_of as numpy_model_of
+
+__all__ = ["Table", "table_of", "work_size", "SCREW", "PLANAR", "FLOATING"]
+
+SCREW, PLANAR, FLOATING = 0, 1, 2
+TYPE, PARENT, QI, VI, NQ, NV, REF, MOVING_ROOT = range(8)
+RL, PL, ALPHA, BETA, MASS, HL, IL, MC = slice(0, 9), slice(9, 12), 12, 13, 14, slice(15, 18), slice(18, 24), 24
+NINT, NFLT = 8, 25
+_CODES = {"revolute": SCREW, "continuous": SCREW, "prismatic": SCREW, "planar": PLANAR, "floating": FLOATING}
+_SYM = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+
+
+@dataclass(frozen=True, eq=False)
+class Table:
+    """The joint table of one uncoupled chain (see the module docstring); arrays read-only."""
+
+    name: str
+    n: int                  # joints (bodies)
+    nq: int
+    nv: int
+    n_refs: int             # moving roots (reference points)
+    jint: np.ndarray
+    jflt: np.ndarray
+    cols: np.ndarray
+    colj: np.ndarray
+    lam: np.ndarray
+    gravity: np.ndarray
+    related_all: bool       # every pair of columns is ancestor-related (M and C have no structural zeros)
+
+    @property
+    def arrays(self) -> tuple:
+        """The arguments every kernel takes first."""
+        return self.jint, self.jflt, self.cols, self.colj, self.lam, self.gravity
+
+
+def _build(chain) -> Table:
+    k = numpy_model_of(chain)
+    n, nv = chain.n_joints, chain.nv
+    jint = np.zeros((n, NINT), dtype=np.int64)
+    jflt = np.zeros((n, NFLT))
+    cols = np.zeros((nv, 6))
+    colj = np.zeros(nv, dtype=np.int64)
+    for j in range(n):
+        c0, last, nvj = chain.column_index[j], int(k.joint_last[j]), chain.joint_nv[j]
+        code = _CODES[chain.joint_types[j]]
+        jint[j] = (code, chain.parents[j], chain.q_index[j], chain.v_index[j], chain.joint_nq[j], nvj,
+                   k.col_ref[c0], int(code != SCREW and chain.parents[j] < 0))
+        jflt[j, RL] = k.RLt[c0].T.reshape(9)
+        jflt[j, PL] = k.pL[c0]
+        jflt[j, ALPHA], jflt[j, BETA] = k.alpha[c0], k.beta[c0]
+        jflt[j, MASS] = k.m[last]
+        jflt[j, HL] = k.hl[last]
+        jflt[j, IL] = [k.Il[last][a, b] for a, b in _SYM]
+        jflt[j, MC] = k.mc_c[last, 0]
+        if code == SCREW:
+            cols[c0] = (0.0, 0.0, k.alpha[c0], 0.0, 0.0, k.beta[c0])
+        else:
+            cols[c0:c0 + nvj] = _PLANAR_COLUMNS if code == PLANAR else _FLOATING_COLUMNS
+        colj[c0:c0 + nvj] = j
+    lam = np.array(k.parents, dtype=np.int64).reshape(nv)
+    depth_ok = all(lam[c] == c - 1 for c in range(nv))
+    arrays = [jint, jflt, cols, colj, lam, np.array(chain.gravity, dtype=float).reshape(3)]
+    for a in arrays:
+        a.setflags(write=False)
+    return Table(chain.name, n, chain.nq, nv, len(k.moving_roots), *arrays, related_all=depth_ok)
+
+
+def work_size(n: int, nv: int) -> int:
+    """Doubles of one kernel workspace for ``n`` joints and ``nv`` columns (carved by :func:`._state.work`)."""
+    return 63 * n + nv * (13 + nv) + 12
+
+
+_TABLES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def table_of(chain) -> Table:
+    """The cached :class:`Table` of an uncoupled chain (keyed weakly on the chain, like the numpy engine's model)."""
+    t = _TABLES.get(chain)
+    if t is None:
+        t = _build(chain)
+        _TABLES[chain] = t
+    return t

@@ -1,0 +1,298 @@
+"""The compiled backend's functions: the numpy engine's signatures and checks, batched over leading axes.
+
+Each function takes a :class:`~phasescrew.Chain` and states as the numpy
+engine does (:mod:`phasescrew.engine`: ``q`` ``(..., nq)``, ``v, a, p, tau``
+``(..., nv)``, leading axes broadcast; the same shape checks and errors) and
+returns the same shapes. ``out=`` (keyword) is a C-contiguous writeable
+float64 array of the result's shape to write into instead of a fresh one
+(reusing it saves the page faults of fresh memory, which dominate for large
+outputs such as the 101 x 101 mass matrices of tiago_dual).
+
+Choices, named:
+
+* **Mimic joints** (``mimic=True``) as in the numpy engine: the kernels run on
+  the uncoupled twin and the coupling matrix ``S`` maps the results
+  (:mod:`phasescrew.engine._coupling`, the same code); the coupled mass matrix
+  ``S^T M_u S`` no longer has the tree's sparsity, so the quantities that solve
+  ``M x = y`` on such chains use numpy's LAPACK solve, like the numpy engine.
+* **Solves** (``dH_dp``, ``dH_dq``, ``momentum_rate``, ``hamiltonian``,
+  ``forward_dynamics``) factor ``M = L^T D L`` along the tree (Featherstone's
+  LTDL, no fill-in, no pivoting: M is symmetric positive definite unless a
+  joint moves a massless subtree, which raises
+  :class:`~phasescrew.SingularMassMatrixError` as in the numpy engine; a
+  numerically singular M gives inf or nan instead of numpy's ``LinAlgError``).
+  ``forward_dynamics`` is the RNEA bias, M and the LTDL solve (not ABA).
+* **Inputs** are taken as read-only views when they already are C-contiguous
+  float64 (copied otherwise), so that every call reaches the same compiled
+  specialisation of a kernel.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...errors import InvalidInputError
+from .._batch import _flatten
+from .._coupling import coupling_of
+from ..hamiltonian import _check_regular
+from . import _runtime
+from ._table import table_of
+
+__all__ = ["mass_matrix", "gravity_torque", "coriolis_matrix", "inverse_dynamics", "bias_force",
+           "forward_dynamics", "kinetic_energy", "potential_energy", "momentum", "total_momentum", "hamiltonian",
+           "dH_dp", "dH_dq", "momentum_rate", "space_jacobian", "current_screws", "link_twists",
+           "momentum_coscrews", "gravity_coscrews"]
+
+
+def _frozen(a) -> np.ndarray:
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    v = a.view()
+    v.flags.writeable = False
+    return v
+
+
+def _evaluate(chain, kernel: str, arrays, shape, *extra, unused=0, kshape=None, out=None,
+              matrix=False) -> np.ndarray:
+    """Run ``kernel`` on the (uncoupled) chain's flattened states; the result ``lead + shape``.
+
+    ``unused``: that many ``(1, nv)`` placeholders follow the states (inputs
+    the kernel's mode does not read); ``kshape`` is the kernel's view of one
+    state's result (default ``shape``); ``matrix``: an ``(nv, nv)`` result whose
+    entries of unrelated columns the kernel leaves alone (zeros: a fresh
+    ``np.zeros`` output, or zeroed by the kernel).
+    """
+    table = table_of(chain)
+    lead, flat = _flatten(chain, *arrays)
+    flat = [_frozen(a) for a in flat] + [_placeholder(chain.nv)] * unused
+    B = flat[0].shape[0]
+    kshape = shape if kshape is None else kshape
+    if out is None:
+        res = (np.zeros if matrix and not table.related_all else np.empty)(lead + shape)
+        zero = False
+    else:
+        res = _check_out(chain, out, lead + shape, flat)
+        zero = matrix and not table.related_all
+    if matrix:
+        extra = extra + (zero,)
+    _runtime.run(getattr(_runtime.kernels(), kernel), table, flat, res.reshape((B,) + kshape), *extra)
+    return res
+
+
+def _placeholder(nv: int) -> np.ndarray:
+    p = np.zeros((1, nv))
+    p.flags.writeable = False
+    return p
+
+
+def _check_out(chain, out, shape, inputs) -> np.ndarray:
+    if not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float64
+            and out.flags.c_contiguous and out.flags.writeable):
+        raise InvalidInputError(f"robot {chain.name!r}: out must be a writeable C-contiguous float64 array of shape "
+                                f"{shape}, got {getattr(out, 'shape', type(out).__name__)}")
+    if any(np.may_share_memory(out, a) for a in inputs):
+        raise InvalidInputError(f"robot {chain.name!r}: out must not overlap the input arrays")
+    return out
+
+
+def _finish(chain, result, out) -> np.ndarray:
+    """A mapped (mimic) result, copied into ``out`` if given."""
+    if out is None:
+        return result
+    _check_out(chain, out, result.shape, ())
+    np.copyto(out, result)
+    return out
+
+
+def _k():
+    return _runtime.kernels()
+
+
+# --------------------------------------------------------------------------- dynamics (eqs. 34-41)
+
+def mass_matrix(chain, q, *, out=None) -> np.ndarray:
+    """M(q), ``(..., nv, nv)``: ``M_ik = s_i^T N^c_k s_k`` for ``i`` an ancestor of ``k`` (eqs. 34-35)."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        return _finish(chain, c.matrix(mass_matrix(c.uncoupled, c.q(q))), out)
+    n = chain.nv
+    return _evaluate(chain, "mass_kernel", (q,), (n, n), out=out, matrix=True)
+
+
+def gravity_torque(chain, q, *, out=None) -> np.ndarray:
+    """g(q), ``(..., nv)``: ``g_i = -sum_{j >= i} G_j^T s_i`` (eqs. 40-41), ``= dE_p/dq``."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        return _finish(chain, c.force(gravity_torque(c.uncoupled, c.q(q))), out)
+    return _evaluate(chain, "gravity_kernel", (q,), (chain.nv,), out=out)
+
+
+def coriolis_matrix(chain, q, v, *, out=None) -> np.ndarray:
+    """C(q, v), ``(..., nv, nv)``, with ``dM/dt = C + C^T`` (Pinocchio's ``computeCoriolisMatrix``)."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        return _finish(chain, c.matrix(coriolis_matrix(c.uncoupled, c.q(q), c.v(v))), out)
+    n = chain.nv
+    return _evaluate(chain, "coriolis_kernel", (q, v), (n, n), out=out, matrix=True)
+
+
+def inverse_dynamics(chain, q, v, a, *, out=None) -> np.ndarray:
+    """``tau = M a + C v + g``, ``(..., nv)`` (eq. 41, recursive Newton-Euler)."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        return _finish(chain, c.force(inverse_dynamics(c.uncoupled, c.q(q), c.v(v), c.v(a))), out)
+    return _evaluate(chain, "rnea_kernel", (q, v, a), (chain.nv,), True, out=out)
+
+
+def bias_force(chain, q, v, *, out=None) -> np.ndarray:
+    """``h(q, v) = C(q, v) v + g(q)``, ``(..., nv)``: eq. 41 at zero acceleration."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        return _finish(chain, c.force(bias_force(c.uncoupled, c.q(q), c.v(v))), out)
+    return _evaluate(chain, "rnea_kernel", (q, v, v), (chain.nv,), False, out=out)
+
+
+def kinetic_energy(chain, q, v, *, out=None) -> np.ndarray:
+    """``E_k = sum_j 1/2 V_j^T N_j V_j`` (eq. 35), ``(...)``."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        return _finish(chain, kinetic_energy(c.uncoupled, c.q(q), c.v(v)), out)
+    return _evaluate(chain, "lagrangian_kernel", (q, v), (), _k().EK, kshape=(1,), out=out)
+
+
+def potential_energy(chain, q, *, out=None) -> np.ndarray:
+    """``E_p = -sum_j m_j g . c_j`` (eq. 36 with the sign fixed; Pinocchio's zero), ``(...)``."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        return _finish(chain, potential_energy(c.uncoupled, c.q(q)), out)
+    return _evaluate(chain, "lagrangian_kernel", (q,), (), _k().EP, unused=1, kshape=(1,), out=out)
+
+
+def momentum(chain, q, v, *, out=None) -> np.ndarray:
+    """``p = M v``, ``p_i = sum_{j >= i} s_i^T N_j V_j`` (eqs. 33, A4), ``(..., nv)``."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        return _finish(chain, c.force(momentum(c.uncoupled, c.q(q), c.v(v))), out)
+    return _evaluate(chain, "lagrangian_kernel", (q, v), (chain.nv,), _k().MOMENTUM, out=out)
+
+
+def total_momentum(chain, q, v, *, out=None) -> np.ndarray:
+    """The momentum co-screw ``sum_j P_j`` at the world origin (eq. 33 summed), ``(..., 6)`` (angular; linear)."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        return _finish(chain, total_momentum(c.uncoupled, c.q(q), c.v(v)), out)
+    return _evaluate(chain, "lagrangian_kernel", (q, v), (6,), _k().TOTAL, out=out)
+
+
+def momentum_coscrews(chain, q, v, *, out=None) -> np.ndarray:
+    """``P_j = N_j V_j`` (eq. 33), ``(..., n_joints, 6)`` (angular; linear) at the world origin."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        return _finish(chain, momentum_coscrews(c.uncoupled, c.q(q), c.v(v)), out)
+    n = chain.n_joints
+    return _evaluate(chain, "lagrangian_kernel", (q, v), (n, 6), _k().COSCREWS, kshape=(6 * n,), out=out)
+
+
+# --------------------------------------------------------------------------- Hamilton's equations (eqs. 42-48)
+
+def _coupled_velocity(chain, q, p):
+    """``v = M^-1 p`` on a chain with coupled mimic joints (``M = S^T M_u S``, numpy's solve)."""
+    M = mass_matrix(chain, q)
+    p = np.broadcast_to(np.asarray(p, dtype=float), M.shape[:-1])
+    return np.linalg.solve(M, p[..., None])[..., 0]
+
+
+def _hamilton(chain, q, p, tau, mode_name, shape, kshape, out):
+    _check_regular(chain)
+    arrays = (q, p) if tau is None else (q, p, tau)
+    return _evaluate(chain, "hamiltonian_kernel", arrays, shape, getattr(_k(), mode_name), True,
+                     unused=int(tau is None), kshape=kshape, out=out)
+
+
+def hamiltonian(chain, q, p, *, out=None) -> np.ndarray:
+    """``H = 1/2 p^T M^-1 p + E_p`` (eq. 42), ``(...)``; raises :class:`~phasescrew.SingularMassMatrixError`."""
+    if chain.has_mimic:
+        _check_regular(chain)
+        v = _coupled_velocity(chain, q, p)
+        return _finish(chain, 0.5 * np.sum(np.asarray(p, dtype=float) * v, axis=-1) + potential_energy(chain, q), out)
+    return _hamilton(chain, q, p, None, "HAMILTONIAN", (), (1,), out)
+
+
+def dH_dp(chain, q, p, *, out=None) -> np.ndarray:
+    """``dH/dp = v = M(q)^-1 p`` (eqs. 43, 46), ``(..., nv)``."""
+    if chain.has_mimic:
+        _check_regular(chain)
+        return _finish(chain, _coupled_velocity(chain, q, p), out)
+    return _hamilton(chain, q, p, None, "DH_DP", (chain.nv,), None, out)
+
+
+def _coupled_dH_dq(chain, q, p):
+    """``S^T (g_u - C_u^T v_u)`` at ``v_u = S M^-1 p``: eq. 47 on the uncoupled twin."""
+    _check_regular(chain)
+    c = coupling_of(chain)
+    v_u = c.v(_coupled_velocity(chain, q, p))
+    u = c.uncoupled
+    d = _evaluate(u, "hamiltonian_kernel", (c.q(q), v_u), (u.nv,), _k().DH_DQ, False, unused=1)
+    return c.force(d)
+
+
+def dH_dq(chain, q, p, *, out=None) -> np.ndarray:
+    """``dH/dq = g - C^T v`` at fixed p, ``v = M^-1 p`` (eq. 47), ``(..., nv)`` (see :mod:`phasescrew.engine.hamiltonian`)."""
+    if chain.has_mimic:
+        return _finish(chain, _coupled_dH_dq(chain, q, p), out)
+    return _hamilton(chain, q, p, None, "DH_DQ", (chain.nv,), None, out)
+
+
+def momentum_rate(chain, q, p, tau, *, out=None) -> np.ndarray:
+    """``dp/dt = tau - dH/dq`` (eq. 48), ``(..., nv)``."""
+    if chain.has_mimic:
+        return _finish(chain, np.asarray(tau, dtype=float) - _coupled_dH_dq(chain, q, p), out)
+    return _hamilton(chain, q, p, tau, "MOMENTUM_RATE", (chain.nv,), None, out)
+
+
+def forward_dynamics(chain, q, v, tau, *, out=None) -> np.ndarray:
+    """``a = M^-1 (tau - C v - g)``, ``(..., nv)``: the RNEA bias (eq. 41 at ``a = 0``), M, the LTDL solve."""
+    _check_regular(chain)
+    if chain.has_mimic:
+        M = mass_matrix(chain, q)
+        rhs = np.asarray(tau, dtype=float) - bias_force(chain, q, v)
+        M = np.broadcast_to(M, rhs.shape[:-1] + M.shape[-2:])
+        return _finish(chain, np.linalg.solve(M, rhs[..., None])[..., 0], out)
+    return _evaluate(chain, "forward_dynamics_kernel", (q, v, tau), (chain.nv,), out=out)
+
+
+# --------------------------------------------------------------------------- kinematics at the world origin
+
+def current_screws(chain, q, *, out=None) -> np.ndarray:
+    """``s_c(q)`` at the world origin (eq. 26), ``(..., n_columns, 6)``, ``(w; v)``."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        return _finish(chain, current_screws(c.uncoupled, c.q(q)), out)
+    n = chain.nv
+    return _evaluate(chain, "screws_kernel", (q,), (n, 6), _k().SCREWS, unused=1, kshape=(6 * n,), out=out)
+
+
+def space_jacobian(chain, q, *, out=None) -> np.ndarray:
+    """Space Jacobian ``(..., 6, nv)``: columns the world-origin screws of the motion directions (eq. 27)."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        return _finish(chain, c.force(space_jacobian(c.uncoupled, c.q(q)), axis=-1), out)
+    n = chain.nv
+    return _evaluate(chain, "screws_kernel", (q,), (6, n), _k().JACOBIAN, unused=1, kshape=(6 * n,), out=out)
+
+
+def link_twists(chain, q, v, *, out=None) -> np.ndarray:
+    """``V_j = sum_{c ancestor of j} s_c v_c`` at the world origin (eq. 27), ``(..., n_joints, 6)``."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        return _finish(chain, link_twists(c.uncoupled, c.q(q), c.v(v)), out)
+    n = chain.n_joints
+    return _evaluate(chain, "screws_kernel", (q, v), (n, 6), _k().TWISTS, kshape=(6 * n,), out=out)
+
+
+def gravity_coscrews(chain, q, *, out=None) -> np.ndarray:
+    """``G_j = (c_j x m_j g; m_j g)``, the gravity wrench on body j at the world origin, ``(..., n_joints, 6)``."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        return _finish(chain, gravity_coscrews(c.uncoupled, c.q(q)), out)
+    n = chain.n_joints
+    return _evaluate(chain, "screws_kernel", (q,), (n, 6), _k().GRAVITY, unused=1, kshape=(6 * n,), out=out)

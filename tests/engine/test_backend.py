@@ -1,0 +1,158 @@
+"""Backend selection (``backend=``, set_backend, use_backend, PHASESCREW_BACKEND), lazy numba, ``out=``, the
+compiled backend's input checks, and the kernels' cache guard."""
+
+from __future__ import annotations
+
+import inspect
+import os
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+import phasescrew as ps
+from phasescrew import engine
+from phasescrew.engine.compiled import _runtime
+from phasescrew.errors import InvalidInputError
+
+
+def _fresh(code: str, **env) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", code], env={**os.environ, **env}, capture_output=True, text=True,
+                          timeout=300)
+
+
+def test_default_backend_is_compiled_and_the_keyword_selects_either(paper_2dof):
+    assert engine.get_backend() == "compiled" and engine.BACKENDS == ("compiled", "numpy")
+    q = np.array([[0.3, -0.2], [1.0, 0.5]])
+    a = ps.mass_matrix(paper_2dof, q, backend="numpy")
+    b = ps.mass_matrix(paper_2dof, q, backend="compiled")
+    np.testing.assert_allclose(a, b, rtol=1e-14, atol=0)
+    with pytest.raises(InvalidInputError, match="backend must be one of 'compiled', 'numpy', got 'cuda'"):
+        ps.mass_matrix(paper_2dof, q, backend="cuda")
+
+
+def test_set_backend_and_use_backend_switch_the_process_default_and_restore_it(paper_2dof, monkeypatch):
+    calls = []
+
+    class Spy:
+        def __getattr__(self, name):
+            return lambda *args, **kwargs: calls.append(name)
+    monkeypatch.setattr(engine.backend, "_compiled_api", lambda: Spy())
+    with engine.use_backend("numpy"):
+        assert engine.get_backend() == "numpy"
+        assert ps.mass_matrix(paper_2dof, np.zeros(2)).shape == (2, 2) and calls == []
+    assert engine.get_backend() == "compiled"
+    ps.mass_matrix(paper_2dof, np.zeros(2))
+    assert calls == ["mass_matrix"]
+    previous = engine.set_backend("numpy")
+    try:
+        assert previous == "compiled" and engine.get_backend() == "numpy"
+        ps.gravity_torque(paper_2dof, np.zeros(2), backend="compiled")
+        assert calls == ["mass_matrix", "gravity_torque"]
+    finally:
+        engine.set_backend(previous)
+    with pytest.raises(InvalidInputError):
+        engine.set_backend("fast")
+
+
+def test_public_functions_show_out_and_backend_in_their_signatures():
+    for name in ("mass_matrix", "momentum_rate", "space_jacobian", "total_momentum"):
+        params = inspect.signature(getattr(ps, name)).parameters
+        assert list(params)[-2:] == ["out", "backend"] and params["backend"].kind is inspect.Parameter.KEYWORD_ONLY
+        assert "backend" in getattr(ps, name).__doc__
+
+
+def test_importing_phasescrew_and_the_numpy_backend_do_not_import_numba():
+    code = ("import sys, numpy as np, phasescrew as ps\n"
+            "assert 'numba' not in sys.modules, 'import'\n"
+            "c = ps.load_robot('paper_2dof')\n"
+            "ps.mass_matrix(c, np.zeros(2), backend='numpy')\n"
+            "assert 'numba' not in sys.modules, 'numpy backend'\n"
+            "ps.mass_matrix(c, np.zeros(2))\n"
+            "assert 'numba' in sys.modules, 'compiled'\n")
+    proc = _fresh(code)
+    assert proc.returncode == 0, proc.stderr
+    cli = _fresh("import sys\nfrom phasescrew.cli import main\nmain(['--help'])\n")
+    assert "usage" in cli.stdout
+
+
+def test_phasescrew_backend_environment_variable():
+    ok = _fresh("import sys, numpy as np, phasescrew as ps\n"
+                "print(ps.engine.get_backend())\n"
+                "ps.gravity_torque(ps.load_robot('paper_2dof'), np.zeros(2))\n"
+                "print('numba' in sys.modules)\n", PHASESCREW_BACKEND="numpy")
+    assert ok.stdout.split() == ["numpy", "False"], ok.stderr
+    bad = _fresh("import numpy as np, phasescrew as ps\nps.gravity_torque(ps.load_robot('paper_2dof'), np.zeros(2))\n",
+                 PHASESCREW_BACKEND="gpu")
+    assert bad.returncode != 0 and "PHASESCREW_BACKEND must be one of 'compiled', 'numpy', got 'gpu'" in bad.stderr
+
+
+@pytest.mark.parametrize("backend", engine.BACKENDS)
+def test_out_receives_the_result_on_both_backends(paper_2dof, backend):
+    q = np.array([[0.3, -0.2], [1.0, 0.5], [0.0, 2.0]])
+    out = np.full((3, 2, 2), np.nan)
+    assert ps.mass_matrix(paper_2dof, q, out=out, backend=backend) is out
+    np.testing.assert_allclose(out, ps.mass_matrix(paper_2dof, q, backend="numpy"), rtol=1e-14, atol=0)
+    with pytest.raises(InvalidInputError, match=r"out must be a writeable C-contiguous float64 array of shape \(3, 2, 2\)"):
+        ps.mass_matrix(paper_2dof, q, out=np.empty((3, 2)), backend=backend)
+
+
+def test_out_must_not_overlap_the_inputs(paper_2dof):
+    buf = np.zeros((2, 2))
+    with pytest.raises(InvalidInputError, match="must not overlap"):
+        ps.gravity_torque(paper_2dof, buf, out=buf)
+
+
+def test_compiled_backend_raises_the_numpy_engines_input_errors():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ps.URDFWarning)
+        solo = ps.load_robot("solo12", floating_base=True)
+    for backend in engine.BACKENDS:
+        with pytest.raises(InvalidInputError, match=r"nq = 19 configuration and nv = 18 velocity"):
+            ps.inverse_dynamics(solo, np.zeros(18), np.zeros(18), np.zeros(18), backend=backend)
+        with pytest.raises(InvalidInputError, match=r"quaternion q\[3:7\] of floating joint 'root_joint' is zero"):
+            ps.mass_matrix(solo, np.zeros(19), backend=backend)
+
+
+def test_validate_passes_on_both_backends():
+    for backend in engine.BACKENDS:
+        with engine.use_backend(backend):
+            report = ps.validate("paper_2dof", samples=20)
+        assert report.passed, (backend, report)
+
+
+class _FakeCache:
+    def __init__(self, path):
+        self._cache_path = str(path)
+        self.flushed = 0
+
+    def flush(self):
+        self.flushed += 1
+
+
+class _FakeKernel:
+    def __init__(self, path):
+        self._cache = _FakeCache(path)
+
+
+def test_cache_guard_empties_the_kernel_index_when_an_inlined_source_changes(tmp_path, monkeypatch):
+    """numba keys a cached kernel on its own file only; the guard covers the helpers it inlines."""
+    module = type("kernels", (), {"KERNELS": (_FakeKernel(tmp_path), _FakeKernel(tmp_path))})
+    monkeypatch.setattr(_runtime, "_fingerprint", lambda: "sources-1")
+    _runtime._guard_cache(module)
+    assert [k._cache.flushed for k in module.KERNELS] == [1, 1]          # no fingerprint yet: flushed
+    _runtime._guard_cache(module)
+    assert [k._cache.flushed for k in module.KERNELS] == [1, 1]          # unchanged sources: kept
+    monkeypatch.setattr(_runtime, "_fingerprint", lambda: "sources-2")
+    _runtime._guard_cache(module)
+    assert [k._cache.flushed for k in module.KERNELS] == [2, 2]
+    assert (tmp_path / _runtime._FINGERPRINT).read_text() == "sources-2"
+
+
+def test_the_real_cache_folders_hold_the_current_fingerprint(paper_2dof):
+    ps.gravity_torque(paper_2dof, np.zeros(2))
+    folders = {k._cache._cache_path for k in _runtime.kernels().KERNELS}
+    for folder in folders:
+        assert open(os.path.join(folder, _runtime._FINGERPRINT)).read() == _runtime._fingerprint()
