@@ -34,15 +34,19 @@ def test_robots_into_a_closed_pipe_exits_0_without_traceback():
 
 
 def test_bench_small_batch_writes_a_conforming_report(tmp_path):
-    rc, out, err = _run("bench", "--batch", "50", "--repeat", "1", "--no-scaling", "--memory-batch", "0",
-                        "--out", str(tmp_path))
+    rc, out, err = _run("bench", "--robot", "xarm7", "--batch", "50", "--repeat", "1", "--threads", "1",
+                        "--memory-batch", "0", "--no-latency", "--out", str(tmp_path))
     assert rc == 0, err
     report = json.loads((tmp_path / "bench.json").read_text())
-    assert report["schema"] == "phasescrew.bench/1"
-    (row,) = report["robots"]
-    assert row["robot"] == "xarm7" and row["batch"] == 50
-    assert set(row["quantities"]) >= {"mass_matrix", "gravity_torque", "inverse_dynamics"}
-    assert all(q["ours"]["best_us"] > 0 for q in row["quantities"].values())
+    assert report["schema"] == "phasescrew.bench/2"
+    rows = report["rows"]
+    assert {r["robot"] for r in rows} == {"xarm7"} and {r["batch"] for r in rows} == {50}
+    assert {r["backend"] for r in rows} == {"compiled", "numpy"}
+    pairs = {(r["quantity"], r["peer"]) for r in rows}
+    assert {("inverse_dynamics", "rneaInParallel"), ("forward_dynamics", "abaInParallel"),
+            ("mass_matrix", "crba"), ("coriolis_matrix", "computeCoriolisMatrix"),
+            ("dH_dp", "computeMinverse")} <= pairs
+    assert all(r["ours_best_us"] > 0 and r["peer_best_us"] > 0 for r in rows)
     assert (tmp_path / "bench.md").read_text().startswith("#")
 
 

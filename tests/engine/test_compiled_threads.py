@@ -64,6 +64,10 @@ def test_results_bitwise_identical_for_any_thread_count_chunking_and_batch_split
             _runtime.set_num_threads(threads)
             monkeypatch.setattr(_runtime, "CHUNKS_PER_THREAD", chunks)
             results.append(f(chain, *args))
+        _runtime.set_num_threads(1)
+        monkeypatch.setattr(_runtime, "MAX_JOINT_STATES_PER_CHUNK", 3 * chain.n_joints)
+        results.append(f(chain, *args))                         # one thread, chunks of three states
+        monkeypatch.setattr(_runtime, "MAX_JOINT_STATES_PER_CHUNK", 1 << 18)
         pieces = np.concatenate([f(chain, *(a[i:i + 5] for a in args)) for i in range(0, B, 5)])
         single = f(chain, *(a[11] for a in args))
         for r in (*results, pieces):

@@ -1,7 +1,9 @@
 """The benchmark layer: the engine timed against Pinocchio side by side (``phasescrew bench``)."""
 
-from .runner import (DEFAULT_SCALING_ROBOTS, QUANTITIES, bench_robot, machine_info, peak_memory, render_markdown,
-                     run_bench, scaling)
+from .fresh import latency, peak_memory
+from .pairs import BATCHED, PER_STATE, ROBOT_BATCH, bench_robot
+from .report import render_markdown
+from .runner import DEFAULT_ROBOTS, EXPONENT_TARGET, growth, machine_info, run_bench
 
-__all__ = ["QUANTITIES", "machine_info", "bench_robot", "scaling", "peak_memory", "run_bench", "render_markdown",
-           "DEFAULT_SCALING_ROBOTS"]
+__all__ = ["ROBOT_BATCH", "BATCHED", "PER_STATE", "DEFAULT_ROBOTS", "EXPONENT_TARGET", "bench_robot", "growth",
+           "machine_info", "peak_memory", "latency", "run_bench", "render_markdown"]

@@ -6,47 +6,54 @@ from .options import output_folder
 
 
 def add_arguments(parser) -> None:
-    from ..bench import DEFAULT_SCALING_ROBOTS
+    from ..bench import DEFAULT_ROBOTS, ROBOT_BATCH
+    batches = ", ".join(f"{k} {v}" for k, v in ROBOT_BATCH.items())
     parser.add_argument("--robot", action="append", metavar="NAME",
-                        help="robot to time (repeatable; default xarm7)")
-    parser.add_argument("--batch", type=int, default=10_000, help="states per batch (default 10000)")
-    parser.add_argument("--repeat", type=int, default=5, help="alternating runs per quantity (default 5)")
+                        help=f"robot to time (repeatable; default {' '.join(DEFAULT_ROBOTS)})")
+    parser.add_argument("--batch", type=int, default=None,
+                        help=f"states per batch for every robot (default per robot: {batches}; others 1000)")
+    parser.add_argument("--repeat", type=int, default=7, help="alternating runs per pair (default 7)")
+    parser.add_argument("--threads", type=int, action="append", metavar="N",
+                        help="thread count of the compiled backend and of Pinocchio's batched calls (repeatable; "
+                             "default 1 and every core)")
+    parser.add_argument("--backend", action="append", choices=("compiled", "numpy"),
+                        help="backend to time (repeatable; default both)")
     parser.add_argument("--out", default="reports/bench", help="output folder (default reports/bench)")
-    parser.add_argument("--scaling-robot", action="append", metavar="NAME",
-                        help=f"robots of the scaling table (default {' '.join(DEFAULT_SCALING_ROBOTS)})")
-    parser.add_argument("--scaling-batch", type=int, default=2000, help="batch of the scaling table (default 2000)")
-    parser.add_argument("--no-scaling", action="store_true", help="skip the scaling table")
-    parser.add_argument("--memory-batch", type=int, default=100_000,
-                        help="batch of the peak-memory run on the first robot (default 100000; 0 skips it)")
+    parser.add_argument("--memory-robot", default="xarm7", help="robot of the peak-memory runs (default xarm7)")
+    parser.add_argument("--memory-batch", type=int, default=1_000_000,
+                        help="states of the peak-memory runs, fresh processes (default 1000000; 0 skips them)")
+    parser.add_argument("--no-latency", action="store_true",
+                        help="skip the cold-compile and start-up latency runs (fresh processes, about a minute)")
 
 
 def run(args, stdout, stderr) -> int:
-    from ..bench import DEFAULT_SCALING_ROBOTS, QUANTITIES, run_bench
-    if args.batch < 1 or args.repeat < 1 or args.scaling_batch < 1 or args.memory_batch < 0:
-        raise InvalidInputError("--batch, --repeat and --scaling-batch must be positive, --memory-batch non-negative")
+    from ..bench import DEFAULT_ROBOTS, run_bench
+    if (args.batch is not None and args.batch < 1) or args.repeat < 1 or args.memory_batch < 0 \
+            or any(t < 1 for t in args.threads or ()):
+        raise InvalidInputError("--batch, --repeat and --threads must be positive, --memory-batch non-negative")
     output_folder(args.out)                                  # unwritable --out: exit 2 before any work
-    robots = tuple(args.robot or ("xarm7",))
-    scaling_robots = () if args.no_scaling else tuple(args.scaling_robot or DEFAULT_SCALING_ROBOTS)
-    memory = ((robots[0], args.memory_batch),) if args.memory_batch else ()
-    result = run_bench(robots, args.batch, args.repeat, args.out, scaling_robots=scaling_robots,
-                       scaling_batch=args.scaling_batch, memory=memory,
+    robots = tuple(args.robot or DEFAULT_ROBOTS)
+    backends = tuple(dict.fromkeys(args.backend or ("compiled", "numpy")))
+    memory = (args.memory_robot, args.memory_batch) if args.memory_batch else None
+    result = run_bench(robots, args.batch, args.repeat, args.out, threads=args.threads, backends=backends,
+                       memory=memory, with_latency=not args.no_latency,
                        progress=lambda msg: print(f"bench: {msg}", file=stderr))
-    for r in result["robots"]:
-        print(f"{r['robot']} ({r['dof']} dof), batch {r['batch']}: µs per state, ours / Pinocchio (best of {r['repeat']})",
+    print("µs per state, ours / Pinocchio (best of the alternating runs)", file=stdout)
+    for r in result["rows"]:
+        if r["out_reused"]:
+            continue
+        peer = r["peer"] + (" per state" if r["per_state_loop"] else "")
+        print(f"  {r['robot']:14s} {r['backend']:8s} {r['threads']} thr  {r['quantity']:17s} "
+              f"{r['ours_best_us']:9.3f} / {r['peer_best_us']:9.3f}  ratio {r['ratio_best']:5.2f}  ({peer})",
               file=stdout)
-        for qn in QUANTITIES:
-            row = r["quantities"].get(qn)
-            if row is None:
-                continue
-            pin = row.get("pinocchio", {}).get("best_us")
-            print(f"  {qn:18s} {row['ours']['best_us']:9.2f} / {pin:9.2f}   ratio {row.get('ratio_best', float('nan')):.2f}",
+    for g in result["growth"]:
+        if g["backend"] == "compiled" and g["target"] is not None:
+            print(f"growth in dof, {g['quantity']} vs {g['peer']}: k = {g['ours']:.2f} (target ≤ {g['target']:g})",
                   file=stdout)
-        if "full_set" in r:
-            print(f"  {'full set':18s} {r['full_set']['ours_best_us']:9.2f} / {r['full_set']['pinocchio_best_us']:9.2f}"
-                  f"   ratio {r['full_set']['ratio_best']:.2f}", file=stdout)
-    if "scaling" in result:
-        ex = result["scaling"]["exponents"]
-        print("exponents (ours, all robots): " + ", ".join(f"{q} {ex[q]['ours_all']:.2f}" for q in QUANTITIES
-                                                         if ex[q]["ours_all"] is not None), file=stdout)
+    lat = result.get("latency")
+    if lat:
+        print(f"cold compile of every kernel {lat['cold_compile_all_kernels_s']:.1f} s; warm start "
+              f"{lat['warm_import_and_first_call_s']:.3f} s = {lat['ratio_warm_to_numpy_pinocchio']:.1f} x "
+              "import numpy, pinocchio", file=stdout)
     print(f"wrote {args.out}/bench.json and {args.out}/bench.md", file=stdout)
     return 0

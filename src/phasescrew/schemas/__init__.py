@@ -15,7 +15,7 @@ __all__ = ["VALIDATE", "VALIDATE_INDEX", "PAPER", "BENCH", "CONFORMANCE", "schem
 VALIDATE = "phasescrew.validate/1"
 VALIDATE_INDEX = "phasescrew.validate-index/1"
 PAPER = "phasescrew.paper/1"
-BENCH = "phasescrew.bench/1"
+BENCH = "phasescrew.bench/2"
 CONFORMANCE = "phasescrew.conformance/1"
 
 #: Schema id -> the file of its JSON Schema in this package.

@@ -5,8 +5,8 @@ so ``import phasescrew`` stays as fast as without the compiled backend.
 
 Threads
     A call splits its states into chunks (:data:`CHUNKS_PER_THREAD` per
-    thread) that the calling thread and ``threads - 1`` pool threads take in
-    turn; each runs a kernel over its chunk with the GIL released and its own
+    thread, at most :data:`MAX_JOINT_STATES_PER_CHUNK` joint-states each) that
+    the calling thread and ``threads - 1`` pool threads take in turn; each runs a kernel over its chunk with the GIL released and its own
     workspace. A state's result does not depend on the chunk it falls in
     (:mod:`.kernels`), so results are bitwise identical whatever the thread
     count and the chunking. ``PHASESCREW_NUM_THREADS`` sets the count
@@ -53,6 +53,9 @@ CHUNKS_PER_THREAD = 4
 #: A call uses a second (third, ...) thread only for at least this many joint-states (states x joints) per
 #: thread: handing a chunk to a pool thread costs some 20 µs, the work of about 200 joint-states.
 MIN_JOINT_STATES_PER_THREAD = 2048
+#: Chunks hold at most this many joint-states (some 0.1 s of work): a kernel runs without looking at signals,
+#: so an interrupt (Ctrl-C, SIGTERM) waits for the chunk in flight, not for the whole batch.
+MAX_JOINT_STATES_PER_CHUNK = 1 << 18
 _SOURCES = ("_table.py", "_state.py", "_passes.py", "kernels.py")
 _FINGERPRINT = "phasescrew-kernels.fingerprint"
 
@@ -187,11 +190,13 @@ def run(kernel, table, inputs, out, *extra) -> None:
         return
     args = table.arrays
     doubles = work_size(table.n, table.nv)
-    threads = max(1, min(num_threads(), B * max(1, table.n) // MIN_JOINT_STATES_PER_THREAD))
-    if threads == 1:
+    joint_states = B * max(1, table.n)
+    threads = max(1, min(num_threads(), joint_states // MIN_JOINT_STATES_PER_THREAD))
+    nch = min(B, max(CHUNKS_PER_THREAD * threads if threads > 1 else 1,
+                     -(-joint_states // MAX_JOINT_STATES_PER_CHUNK)))
+    if nch == 1:
         kernel(*args, np.empty(doubles), *inputs, *extra, out)
         return
-    nch = min(B, CHUNKS_PER_THREAD * threads)
     bounds = [B * i // nch for i in range(nch + 1)]
     counter = itertools.count()
     failed = []
@@ -205,8 +210,10 @@ def run(kernel, table, inputs, out, *extra) -> None:
             lo, hi = bounds[i], bounds[i + 1]
             kernel(*args, W, *(a[lo:hi] for a in inputs), *extra, out[lo:hi])
 
-    pool = _get_pool(threads - 1)
-    futures = [pool.submit(worker) for _ in range(threads - 1)]
+    futures = []
+    if threads > 1:
+        pool = _get_pool(threads - 1)
+        futures = [pool.submit(worker) for _ in range(threads - 1)]
     try:
         worker()
         for f in futures:

@@ -1,0 +1,192 @@
+"""The timed pairs: phasescrew's batched functions against Pinocchio, side by side in one process.
+
+Batched pairs, ours at ``T`` threads against Pinocchio's own batched C++ at
+``T`` threads (``pin.rneaInParallel`` / ``pin.abaInParallel`` with a
+``ModelPool``; one state per contiguous column, its API's layout):
+
+====================== ==========================================
+ours                   Pinocchio
+====================== ==========================================
+``inverse_dynamics``   ``rneaInParallel(T, pool, q, v, a, out)``
+``gravity_torque``     ``rneaInParallel(T, pool, q, 0, 0, out)``
+``bias_force``         ``rneaInParallel(T, pool, q, v, 0, out)``
+``forward_dynamics``   ``abaInParallel(T, pool, q, v, tau, out)``
+``momentum_rate``      ``abaInParallel`` (the dynamics in phase space: same inputs, same work per state)
+====================== ==========================================
+
+Per-state pairs, against Pinocchio called once per state from a Python loop
+(it has no batched form of these; the loop's call overhead, about 1 µs, is on
+its side): ``mass_matrix`` -- ``crba``, ``coriolis_matrix`` --
+``computeCoriolisMatrix``, ``gravity_torque`` -- ``computeGeneralizedGravity``,
+``dH_dp`` -- ``computeMinverse``, ``momentum_rate`` -- ``computeMinverse`` +
+``computeCoriolisMatrix`` + ``computeGeneralizedGravity`` (with ``v = M^-1 p``
+given, the two small products not timed). Pinocchio's ``crba`` and
+``computeMinverse`` fill the upper triangle only; ours return full matrices.
+Ours at 1 thread and at every thread count asked for, fresh outputs and, for
+M and C on the compiled backend, ``out=`` a reused array (no page faults of
+fresh memory). The per-state loops run over at most :data:`PER_STATE_STATES`
+states (the time per state of a loop does not depend on its length).
+
+Each pair is timed ``repeat`` times, the two sides alternating so that both
+see the same machine load; best and median are kept, ratio = ours / Pinocchio
+(< 1: ours faster).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+import warnings
+
+import numpy as np
+
+from .. import engine
+from ..model.registry import load_robot
+from ..reference.metrics import draw_states
+from ..reference.pinocchio import PinocchioReference
+
+__all__ = ["ROBOT_BATCH", "BATCHED", "PER_STATE", "PER_STATE_STATES", "bench_robot", "interleaved"]
+
+#: The robots of the benchmark and their batch (10^4 states; fewer for the large trees).
+ROBOT_BATCH = {"ur5": 10_000, "xarm7": 10_000, "solo12": 10_000, "talos_reduced": 2_000, "tiago_dual": 1_000}
+BATCHED = {"inverse_dynamics": "rneaInParallel", "gravity_torque": "rneaInParallel(q, 0, 0)",
+           "bias_force": "rneaInParallel(q, v, 0)", "forward_dynamics": "abaInParallel",
+           "momentum_rate": "abaInParallel"}
+PER_STATE = {"mass_matrix": "crba", "coriolis_matrix": "computeCoriolisMatrix",
+             "gravity_torque": "computeGeneralizedGravity", "dH_dp": "computeMinverse",
+             "momentum_rate": "computeMinverse + computeCoriolisMatrix + computeGeneralizedGravity"}
+PER_STATE_STATES = 2000
+
+
+def interleaved(fns, repeat: int) -> list[dict]:
+    """Seconds of each callable, the callables run in turn ``repeat`` times after one warm-up call each."""
+    for f in fns:
+        f()
+    runs = [[] for _ in fns]
+    for _ in range(repeat):
+        for i, f in enumerate(fns):
+            t0 = time.perf_counter()
+            f()
+            runs[i].append(time.perf_counter() - t0)
+    return [{"best": min(r), "median": statistics.median(r)} for r in runs]
+
+
+def _ours(backend, name, chain, s, out=None):
+    f = getattr(engine, name)
+    args = {"inverse_dynamics": ("q", "v", "a"), "gravity_torque": ("q",), "bias_force": ("q", "v"),
+            "forward_dynamics": ("q", "v", "tau"), "momentum_rate": ("q", "p", "tau"), "mass_matrix": ("q",),
+            "coriolis_matrix": ("q", "v"), "dH_dp": ("q", "p")}[name]
+    arrays = [s[a] for a in args]
+    return lambda: f(chain, *arrays, out=out, backend=backend)
+
+
+class _Pinocchio:
+    """Pinocchio's side for one robot: the model, a pool, the states in its layout and conventions."""
+
+    def __init__(self, chain, s, threads: int) -> None:
+        ref = PinocchioReference(chain)
+        self.pin, self.model, self.data = ref.pin, ref.model, ref.data
+        self.pool = self.pin.ModelPool(self.model, max(1, threads))
+        self.q = np.asfortranarray(ref.to_pin_q(s["q"]).T)          # (nq, B): one state per column
+        self.v, self.a, self.tau = (np.asfortranarray(ref.to_pin_v(s[k]).T) for k in ("v", "a", "tau"))
+        self.zero = np.zeros_like(self.v, order="F")
+        self.out = np.zeros_like(self.v, order="F")
+        self.rows = [np.ascontiguousarray(ref.to_pin_q(s["q"][:PER_STATE_STATES]))]
+        self.rows.append(np.ascontiguousarray(ref.to_pin_v(s["v"][:PER_STATE_STATES])))
+
+    def batched(self, name, threads):
+        pin, pool, out = self.pin, self.pool, self.out
+        if name == "inverse_dynamics":
+            return lambda: pin.rneaInParallel(threads, pool, self.q, self.v, self.a, out)
+        if name == "gravity_torque":
+            return lambda: pin.rneaInParallel(threads, pool, self.q, self.zero, self.zero, out)
+        if name == "bias_force":
+            return lambda: pin.rneaInParallel(threads, pool, self.q, self.v, self.zero, out)
+        return lambda: pin.abaInParallel(threads, pool, self.q, self.v, self.tau, out)
+
+    def per_state(self, name):
+        pin, m, d = self.pin, self.model, self.data
+        qs, vs = self.rows
+        crba, cor, grav, minv = pin.crba, pin.computeCoriolisMatrix, pin.computeGeneralizedGravity, pin.computeMinverse
+
+        def mass_matrix():
+            for q in qs:
+                crba(m, d, q)
+
+        def coriolis_matrix():
+            for q, v in zip(qs, vs):
+                cor(m, d, q, v)
+
+        def gravity_torque():
+            for q in qs:
+                grav(m, d, q)
+
+        def dH_dp():
+            for q in qs:
+                minv(m, d, q)
+
+        def momentum_rate():
+            for q, v in zip(qs, vs):
+                minv(m, d, q)
+                cor(m, d, q, v)
+                grav(m, d, q)
+        return {"mass_matrix": mass_matrix, "coriolis_matrix": coriolis_matrix, "gravity_torque": gravity_torque,
+                "dH_dp": dH_dp, "momentum_rate": momentum_rate}[name]
+
+
+def _row(chain, batch, backend, name, threads, peer, peer_threads, per_state, out_reused, t_ours, t_peer, n_peer):
+    ours = {k: t_ours[k] / batch * 1e6 for k in ("best", "median")}
+    pin = {k: t_peer[k] / n_peer * 1e6 for k in ("best", "median")}
+    return {"robot": chain.name, "dof": chain.dof, "batch": batch, "backend": backend, "quantity": name,
+            "threads": threads, "peer": peer, "peer_threads": peer_threads, "per_state_loop": per_state,
+            "out_reused": out_reused, "ours_best_us": ours["best"], "ours_median_us": ours["median"],
+            "peer_best_us": pin["best"], "peer_median_us": pin["median"], "ratio_best": ours["best"] / pin["best"],
+            "ratio_median": ours["median"] / pin["median"]}
+
+
+def bench_robot(name: str, batch: int | None = None, repeat: int = 7, *, threads=(1,), backends=("compiled",),
+                seed: int = 0, progress=None) -> list[dict]:
+    """Every pair of the module docstring for one robot: a list of rows (µs per state, ratios)."""
+    say = progress or (lambda msg: None)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        chain = load_robot(name)
+    batch = int(batch or ROBOT_BATCH.get(name, 1000))
+    s = draw_states(chain, batch, seed)
+    s["p"] = engine.momentum(chain, s["q"], s["v"], backend="numpy")
+    pin = _Pinocchio(chain, s, max(threads))
+    n_loop = min(batch, PER_STATE_STATES)
+    singular = bool(chain.singular_joints)
+    rows = []
+    previous = engine.num_threads()
+    try:
+        for backend in backends:
+            for th in (threads if backend == "compiled" else (1,)):
+                engine.set_num_threads(th)
+                say(f"{name}: {backend} backend, {th} thread(s), batched pairs")
+                names = [k for k in BATCHED if not (singular and k in ("forward_dynamics", "momentum_rate"))]
+                fns = []
+                for k in names:
+                    fns += [_ours(backend, k, chain, s), pin.batched(k, th)]
+                t = interleaved(fns, repeat)
+                for i, k in enumerate(names):
+                    rows.append(_row(chain, batch, backend, k, th, BATCHED[k], th, False, False, t[2 * i],
+                                     t[2 * i + 1], batch))
+                say(f"{name}: {backend} backend, {th} thread(s), per-state pairs")
+                names = [k for k in PER_STATE if not (singular and k in ("dH_dp", "momentum_rate"))]
+                fns, keys = [], []
+                for k in names:
+                    fns += [_ours(backend, k, chain, s), pin.per_state(k)]
+                    keys.append((k, False))
+                if backend == "compiled":
+                    buf = np.empty((batch, chain.nv, chain.nv))
+                    for k in ("mass_matrix", "coriolis_matrix"):
+                        fns += [_ours(backend, k, chain, s, out=buf), pin.per_state(k)]
+                        keys.append((k, True))
+                t = interleaved(fns, repeat)
+                for i, (k, reused) in enumerate(keys):
+                    rows.append(_row(chain, batch, backend, k, th, PER_STATE[k], 1, True, reused, t[2 * i],
+                                     t[2 * i + 1], n_loop))
+    finally:
+        engine.set_num_threads(previous)
+    return rows

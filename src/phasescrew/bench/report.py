@@ -1,0 +1,83 @@
+"""``bench.md``: the benchmark's tables, from the ``bench.json`` document (:func:`render_markdown`)."""
+
+from __future__ import annotations
+
+__all__ = ["render_markdown"]
+
+
+def _f(x, nd=2) -> str:
+    return "-" if x is None else f"{x:.{nd}f}"
+
+
+def _load(x) -> str:
+    return "?" if not x else " / ".join(f"{v:.2f}" for v in x)
+
+
+def _pairs_table(rows) -> list[str]:
+    lines = ["| robot (dof) | batch | backend | quantity | vs | threads | ours µs | Pinocchio µs | ratio | ratio (medians) |",
+             "|---|---:|---|---|---|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        name = r["quantity"] + (" (out= reused)" if r["out_reused"] else "")
+        peer = r["peer"] + (" per state" if r["per_state_loop"] else f", {r['peer_threads']} thr.")
+        lines.append(f"| {r['robot']} ({r['dof']}) | {r['batch']} | {r['backend']} | {name} | {peer} | {r['threads']} | "
+                     f"{_f(r['ours_best_us'], 3)} | {_f(r['peer_best_us'], 3)} | {_f(r['ratio_best'])} | "
+                     f"{_f(r['ratio_median'])} |")
+    return lines
+
+
+def render_markdown(result: dict) -> str:
+    m = result["machine"]
+    s = result["settings"]
+    lines = ["# phasescrew bench", "",
+             f"phasescrew against Pinocchio {m['pinocchio']}, side by side in one process; best of {s['repeat']} "
+             "alternating runs. µs per state; ratio = ours / Pinocchio (< 1: ours faster).", "",
+             f"Machine: {m['cpu']}, {m['cores']} cores, Python {m['python']}, numpy {m['numpy']}, numba {m['numba']}; "
+             f"load average (1, 5, 15 min) at start {_load(result.get('load_average_start'))}, at end "
+             f"{_load(result.get('load_average_end'))}.", ""]
+    rows = result["rows"]
+    for backend in s["backends"]:
+        sel = [r for r in rows if r["backend"] == backend]
+        if not sel:
+            continue
+        lines += [f"## {backend} backend: against Pinocchio's batched C++", ""]
+        lines += _pairs_table([r for r in sel if not r["per_state_loop"]]) + [""]
+        lines += [f"## {backend} backend: against Pinocchio per state", ""]
+        lines += _pairs_table([r for r in sel if r["per_state_loop"]]) + [""]
+    if result.get("growth"):
+        lines += ["## Growth in dof (1 thread, fresh outputs)", "",
+                  "Exponent k of t ∝ dof^k, least squares in log-log over the robots.", "",
+                  "| backend | quantity | vs | robots | ours | Pinocchio | target |", "|---|---|---|---:|---:|---:|---:|"]
+        for g in result["growth"]:
+            target = "-" if g["target"] is None else f"≤ {g['target']:g}"
+            lines.append(f"| {g['backend']} | {g['quantity']} | {g['peer']} | {g['robots']} | {_f(g['ours'])} | "
+                         f"{_f(g['peer_exponent'])} | {target} |")
+        lines.append("")
+    if result.get("memory"):
+        lines += ["## Peak memory (fresh process per call; peak resident size VmHWM, MiB)", "",
+                  "| robot | states | backend | quantity | peak | before the call | inputs | output | within 1 GiB |",
+                  "|---|---:|---|---|---:|---:|---:|---:|---|"]
+        for r in result["memory"]:
+            if "error" in r:
+                lines.append(f"| {r['robot']} | {r['batch']} | {r['backend']} | {r['quantity']} | error: {r['error']} "
+                             "| | | | |")
+                continue
+            lines.append(f"| {r['robot']} | {r['batch']} | {r['backend']} | {r['quantity']} | {r['peak_rss_MiB']:.0f} | "
+                         f"{r['rss_before_MiB']:.0f} | {r['inputs_MiB']:.0f} | {r['output_MiB']:.0f} | "
+                         f"{'yes' if r['within_1GiB'] else 'NO'} |")
+        lines.append("")
+    lat = result.get("latency")
+    if lat:
+        lines += ["## Compile and start-up latency (fresh processes)", "",
+                  f"- Cold compile of every kernel (empty numba cache): {lat['cold_compile_all_kernels_s']:.1f} s; "
+                  f"loading them all from the cache: {lat['warm_load_all_kernels_s']:.2f} s.",
+                  f"- Warm cache, `import phasescrew` + `load_robot({lat['warm_robot']!r})` + the first "
+                  f"`inverse_dynamics`: {lat['warm_import_and_first_call_s']:.3f} s; `import numpy, pinocchio`: "
+                  f"{lat['import_numpy_pinocchio_s']:.3f} s; ratio {lat['ratio_warm_to_numpy_pinocchio']:.1f} "
+                  f"(medians of {lat['trials']}).",
+                  f"- Of that, `import numba` alone: {lat['import_numba_s']:.3f} s; scipy installed: "
+                  + (f"yes: numba imports scipy.linalg on its first dispatch; the same warm start with scipy hidden "
+                     f"takes {lat['warm_without_scipy_s']:.3f} s." if lat["scipy_installed"] else "no."),
+                  ""]
+    if result.get("notes"):
+        lines += ["## Notes", ""] + [f"- {n}" for n in result["notes"]] + [""]
+    return "\n".join(lines)
