@@ -116,11 +116,11 @@ def test_compiled_backend_raises_the_numpy_engines_input_errors():
             ps.mass_matrix(solo, np.zeros(19), backend=backend)
 
 
-def test_validate_passes_on_both_backends():
+def test_validate_passes_on_both_backends_and_says_which_computed():
     for backend in engine.BACKENDS:
         with engine.use_backend(backend):
             report = ps.validate("paper_2dof", samples=20)
-        assert report.passed, (backend, report)
+        assert report.passed and report.settings["backend"] == backend, (backend, report.settings)
 
 
 class _FakeCache:

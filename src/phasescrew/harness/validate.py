@@ -172,7 +172,7 @@ def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e
                "dof": chain.dof, "joint_names": list(chain.joint_names), **_model_description(chain)},
         settings={"samples": samples, "seed": seed, "tolerance": tolerance, "strict": bool(strict),
                   "implementation": label, "quantities": list(wanted), "isolate": bool(isolate),
-                  "timeout": None if timeout is None else float(timeout)},
+                  "timeout": None if timeout is None else float(timeout), **_backend_setting(implementation)},
         versions={"phasescrew": __version__, "pinocchio": pinocchio_version(), "numpy": np.__version__,
                   "python": platform.python_version()},
         quantities=results,
@@ -183,6 +183,12 @@ def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e
         timings={"implementation": t_ours, "pinocchio": t_ref, "diagnosis": t_diag},
         errors=errors,
     )
+
+
+def _backend_setting(implementation) -> dict:
+    """``{"backend": ...}`` when phasescrew's own engine was validated (which of its backends computed)."""
+    from .. import engine
+    return {"backend": engine.get_backend()} if implementation is engine else {}
 
 
 def _model_description(chain: Chain) -> dict:

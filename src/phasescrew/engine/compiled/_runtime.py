@@ -150,6 +150,9 @@ def kernels():
                 except ImportError as exc:
                     raise PhasescrewError(f"the compiled backend needs numba ({exc}); install numba, or use "
                                           "backend='numpy' (PHASESCREW_BACKEND=numpy)") from exc
+                except RuntimeError as exc:       # numba found no writable cache folder
+                    raise PhasescrewError(f"the compiled backend cannot cache its kernels ({exc}); set "
+                                          "NUMBA_CACHE_DIR to a writable folder, or use backend='numpy'") from exc
                 _guard_cache(module)
                 _kernels = module
     return _kernels
