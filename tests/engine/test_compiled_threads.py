@@ -151,3 +151,16 @@ def test_default_thread_count_is_the_cores_this_process_may_use(monkeypatch):
     monkeypatch.delenv("PHASESCREW_NUM_THREADS", raising=False)
     assert _runtime._threads_from_env() == len(os.sched_getaffinity(0))
 
+
+
+@pytest.mark.parametrize("name", ["mass_matrix", "coriolis_matrix"])
+def test_large_fresh_tree_matrices_equal_the_small_batches(robots, name):
+    """Outputs of at least FRESH_ZERO_BYTES come zeroed from the allocator instead of the kernel: same bits."""
+    from phasescrew.engine.compiled import api
+    chain, _ = robots[0]
+    s = draw_states(chain, 1 + api.FRESH_ZERO_BYTES // (8 * chain.nv ** 2), seed=4)
+    args = [s[a] for a in _spec(name)[0]]
+    big = getattr(ps, name)(chain, *args)
+    assert big.nbytes >= api.FRESH_ZERO_BYTES
+    small = np.concatenate([getattr(ps, name)(chain, *(a[i:i + 50] for a in args)) for i in range(0, len(big), 50)])
+    assert big.tobytes() == small.tobytes()

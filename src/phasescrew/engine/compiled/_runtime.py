@@ -43,6 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..._io import atomic_write_text
 from ...errors import InvalidInputError, PhasescrewError
 from ._table import work_size
 
@@ -133,8 +134,7 @@ def _guard_cache(module) -> None:
             except OSError:
                 pass
         try:
-            Path(folder).mkdir(parents=True, exist_ok=True)
-            stamp.write_text(fp)
+            atomic_write_text(stamp, fp)          # another process may be reading it
         except OSError:
             pass
 

@@ -44,6 +44,10 @@ __all__ = ["mass_matrix", "gravity_torque", "coriolis_matrix", "inverse_dynamics
            "momentum_coscrews", "gravity_coscrews"]
 
 
+#: Matrix outputs at least this large are allocated zeroed (glibc serves them from fresh pages, zero already).
+FRESH_ZERO_BYTES = 32 * 2**20
+
+
 def _frozen(a) -> np.ndarray:
     a = np.ascontiguousarray(a, dtype=np.float64)
     v = a.view()
@@ -57,21 +61,25 @@ def _evaluate(chain, kernel: str, arrays, shape, *extra, unused=0, kshape=None, 
 
     ``unused``: that many ``(1, nv)`` placeholders follow the states (inputs
     the kernel's mode does not read); ``kshape`` is the kernel's view of one
-    state's result (default ``shape``); ``matrix``: an ``(nv, nv)`` result whose
-    entries of unrelated columns the kernel leaves alone (zeros: a fresh
-    ``np.zeros`` output, or zeroed by the kernel).
+    state's result (default ``shape``); ``matrix``: an ``(nv, nv)`` result of
+    which the kernel writes the entries of related columns only (a tree's M
+    and C): it zeroes each state's matrix first, unless the output is a fresh
+    allocation of at least :data:`FRESH_ZERO_BYTES`, which comes zeroed from
+    the operating system (``np.zeros`` of a smaller array may reuse memory and
+    pay one more pass over it).
     """
     table = table_of(chain)
     lead, flat = _flatten(chain, *arrays)
     flat = [_frozen(a) for a in flat] + [_placeholder(chain.nv)] * unused
     B = flat[0].shape[0]
     kshape = shape if kshape is None else kshape
-    if out is None:
-        res = (np.zeros if matrix and not table.related_all else np.empty)(lead + shape)
-        zero = False
-    else:
+    zero = matrix and not table.related_all
+    if out is not None:
         res = _check_out(chain, out, lead + shape, flat)
-        zero = matrix and not table.related_all
+    elif zero and B * 8 * table.nv ** 2 >= FRESH_ZERO_BYTES:
+        res, zero = np.zeros(lead + shape), False
+    else:
+        res = np.empty(lead + shape)
     if matrix:
         extra = extra + (zero,)
     _runtime.run(getattr(_runtime.kernels(), kernel), table, flat, res.reshape((B,) + kshape), *extra)

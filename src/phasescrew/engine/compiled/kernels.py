@@ -55,8 +55,8 @@ def rnea_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, has_a, out):
 
 @njit(**KERNEL)
 def mass_kernel(jint, jflt, cols, colj, lam, grav, W, Q, zero, out):
-    """``M(q)`` per state into ``out`` ``(B, nv, nv)`` (eqs. 34-35); entries of unrelated columns are left
-    alone unless ``zero`` (a fresh output is already zero there)."""
+    """``M(q)`` per state into ``out`` ``(B, nv, nv)`` (eqs. 34-35); ``zero``: set every entry to zero first
+    (the kernel writes the entries of related columns only)."""
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, jint.shape[0], cols.shape[0])
     for b in range(Q.shape[0]):
         if zero:
