@@ -38,6 +38,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import os
+import sys
 import threading
 from pathlib import Path
 
@@ -139,6 +140,39 @@ def _guard_cache(module) -> None:
             pass
 
 
+def _defer_scipy_import() -> None:
+    """Keep numba from importing scipy before anything needs it.
+
+    When numba first loads a function (a kernel from the cache included) it
+    imports its array-math registry, which imports ``scipy.linalg`` (0.2 s
+    here, a third of a warm start) only to set a flag: whether BLAS is there,
+    for its own ``np.dot``-like functions. That registry is imported here
+    with the check answered from whether scipy is installed, without
+    importing it; numba's own check runs again, importing scipy, when
+    compiled code first needs BLAS. Nothing else changes.
+    """
+    import importlib.util
+    if "numba.np.arraymath" in sys.modules:
+        return
+    try:
+        from numba.np import linalg
+    except ImportError:
+        return
+    real = getattr(linalg, "ensure_blas", None)
+    if real is None:
+        return
+
+    def installed() -> None:
+        if importlib.util.find_spec("scipy") is None:
+            raise ImportError("scipy is not installed")
+    linalg.ensure_blas = installed
+    try:
+        from numba.np import arraymath
+        arraymath.ensure_blas = real
+    finally:
+        linalg.ensure_blas = real
+
+
 def kernels():
     """The kernels module, imported (with numba) and cache-checked on the first call."""
     global _kernels
@@ -153,6 +187,7 @@ def kernels():
                 except RuntimeError as exc:       # numba found no writable cache folder
                     raise PhasescrewError(f"the compiled backend cannot cache its kernels ({exc}); set "
                                           "NUMBA_CACHE_DIR to a writable folder, or use backend='numpy'") from exc
+                _defer_scipy_import()
                 _guard_cache(module)
                 _kernels = module
     return _kernels
