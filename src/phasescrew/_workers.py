@@ -50,7 +50,7 @@ from collections import deque
 from .errors import InvalidInputError, PhasescrewError
 
 __all__ = ["Terminated", "WorkerDied", "ChildExited", "termination_as_interrupt", "interrupt_exit_code",
-           "describe_exit", "child_setup", "Child", "run_jobs", "run_parallel", "run_dask", "can_fork"]
+           "describe_exit", "child_setup", "Child", "run_jobs", "run_parallel", "run_dask", "can_fork", "BEFORE_FORK"]
 
 #: Signals handled like Ctrl-C by :func:`termination_as_interrupt`.
 TERMINATING = tuple(s for s in (getattr(signal, "SIGTERM", None), getattr(signal, "SIGHUP", None)) if s is not None)
@@ -159,6 +159,18 @@ def _watch_parent(parent_pid: int) -> None:
             os.kill(os.getpid(), signal.SIGKILL)
 
 
+#: Work done in the parent before it forks a child, that every child would otherwise repeat: callables without
+#: arguments, cheap once done (the compiled engine loads its kernels, which each child would load again).
+#: A failure is ignored: the child then does the work itself.
+BEFORE_FORK: list = []
+
+
+def _before_fork() -> None:
+    for prepare in list(BEFORE_FORK):
+        with contextlib.suppress(Exception):
+            prepare()
+
+
 def child_setup(parent_pid: int) -> None:
     """Run first in every child: die with the parent, leave interrupts to the parent."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -201,6 +213,7 @@ class Child:
         if not can_fork():
             raise InvalidInputError("child processes need os.fork (Linux or macOS); run without --jobs/--isolate")
         import multiprocessing
+        _before_fork()
         ctx = multiprocessing.get_context("fork")
         self.conn, child_conn = ctx.Pipe(duplex=False)
         # not daemonic: a worker may start children of its own (an isolated implementation); the

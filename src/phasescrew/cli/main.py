@@ -109,4 +109,11 @@ def main(argv=None, *, stdout=None, stderr=None) -> int:
 
 
 def entry() -> None:  # console script
-    sys.exit(main())
+    code = main()
+    # The run is over (its files written, its workers gone): a signal from now on, while the interpreter shuts
+    # down (a tenth of a second with numba loaded), must not turn it into a death by that signal.
+    import signal
+    for s in (signal.SIGINT, getattr(signal, "SIGTERM", None), getattr(signal, "SIGHUP", None)):
+        if s is not None:
+            signal.signal(s, signal.SIG_IGN)
+    sys.exit(code)

@@ -29,6 +29,7 @@ import inspect
 import os
 from contextlib import contextmanager
 
+from .. import _workers
 from ..errors import InvalidInputError
 
 __all__ = ["BACKENDS", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend", "dispatching"]
@@ -78,6 +79,17 @@ def _compiled_api():
         from .compiled import api
         _compiled = api
     return _compiled
+
+
+def _preload_for_children() -> None:
+    """Before phasescrew forks workers (:data:`phasescrew._workers.BEFORE_FORK`): with the compiled backend
+    selected, import numba and load every kernel here, once, so that the children inherit them instead of
+    each paying about 0.4 s (``validate --jobs`` forks one child per robot)."""
+    if get_backend() == "compiled":
+        _compiled_api().warm_up()
+
+
+_workers.BEFORE_FORK.append(_preload_for_children)
 
 
 def _copy_out(chain, result, out):

@@ -13,27 +13,8 @@ compiled call does.
 from ._runtime import CHUNKS_PER_THREAD, MIN_JOINT_STATES_PER_THREAD, num_threads, set_num_threads
 from .api import *  # noqa: F401,F403
 from .api import __all__ as _api_all
+from .api import warm_up
 
 __all__ = ["num_threads", "set_num_threads", "warm_up", "CHUNKS_PER_THREAD", "MIN_JOINT_STATES_PER_THREAD",
            *_api_all]
 
-
-def warm_up() -> float:
-    """Compile (or load from the disk cache) every kernel; returns the seconds it took."""
-    import time
-
-    import numpy as np
-
-    from ...model.registry import load_robot
-    t0 = time.perf_counter()
-    chain = load_robot("paper_2dof")
-    q, v = np.zeros((1, chain.nq)), np.ones((1, chain.nv))
-    mass_matrix(chain, q)
-    gravity_torque(chain, q)
-    coriolis_matrix(chain, q, v)
-    inverse_dynamics(chain, q, v, v)
-    forward_dynamics(chain, q, v, v)
-    kinetic_energy(chain, q, v)
-    dH_dq(chain, q, v)
-    space_jacobian(chain, q)
-    return time.perf_counter() - t0

@@ -19,8 +19,10 @@ Threads
     the parent, and numba's OpenMP layer does not survive a fork (its
     ``workqueue`` layer does, but then aborts on concurrent launches from two
     threads). A forked child starts with no pool (:func:`os.register_at_fork`)
-    and makes its own on its first call. Serial kernels also compile in about
-    half the time of ``parallel=True`` ones.
+    and makes its own on its first call; before phasescrew forks workers, the
+    parent loads every kernel once (:mod:`phasescrew.engine.backend`), so that
+    the children inherit them. Serial kernels also compile in about half the
+    time of ``parallel=True`` ones.
 
 Cache
     ``cache=True`` stores each compiled kernel next to its source

@@ -29,9 +29,12 @@ Choices, named:
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from ...errors import InvalidInputError
+from ...model.registry import load_robot
 from .._batch import _flatten
 from .._coupling import coupling_of
 from ..hamiltonian import _check_regular
@@ -304,3 +307,27 @@ def gravity_coscrews(chain, q, *, out=None) -> np.ndarray:
         return _finish(chain, gravity_coscrews(c.uncoupled, c.q(q)), out)
     n = chain.n_joints
     return _evaluate(chain, "screws_kernel", (q,), (n, 6), _k().GRAVITY, unused=1, kshape=(6 * n,), out=out)
+
+
+# --------------------------------------------------------------------------- loading
+
+_warm = False
+
+
+def warm_up() -> float:
+    """Compile (or load from the disk cache) every kernel, once per process; returns the seconds it took."""
+    global _warm
+    t0 = time.perf_counter()
+    if not _warm:
+        chain = load_robot("paper_2dof")
+        q, v = np.zeros((1, chain.nq)), np.ones((1, chain.nv))
+        mass_matrix(chain, q)
+        gravity_torque(chain, q)
+        coriolis_matrix(chain, q, v)
+        inverse_dynamics(chain, q, v, v)
+        forward_dynamics(chain, q, v, v)
+        kinetic_energy(chain, q, v)
+        dH_dq(chain, q, v)
+        space_jacobian(chain, q)
+        _warm = True
+    return time.perf_counter() - t0
