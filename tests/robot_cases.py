@@ -107,9 +107,10 @@ TOL = 1e-10
 EPS = float(np.finfo(float).eps)
 
 
-def assert_engine_matches(case: Case, quantity: str) -> None:
-    """The engine's ``quantity`` on the case's states within 1e-10 of Pinocchio's, ``max(1e-10, 10 cond(M) eps)``
-    for the quantities that solve ``M v = p`` (skipped, with the reason, where M is singular)."""
+def assert_engine_matches(case: Case, quantity: str, backend: str | None = None) -> None:
+    """The engine's ``quantity`` (on ``backend``, default the process-wide one) on the case's states within 1e-10
+    of Pinocchio's, ``max(1e-10, 10 cond(M) eps)`` for the quantities that solve ``M v = p`` (skipped, with the
+    reason, where M is singular)."""
     import pytest
     from phasescrew.reference.metrics import natural_floor, relative_errors
     spec = BY_NAME[quantity]
@@ -122,6 +123,7 @@ def assert_engine_matches(case: Case, quantity: str) -> None:
             pytest.skip(f"{case.name}: Pinocchio's M is numerically singular: {quantity} solves M v = p")
         tol = max(TOL, 10 * case.cond * EPS)
     inputs = case.inputs()
-    ours = getattr(ps, quantity)(case.chain, *(inputs[a] for a in spec.arguments))
+    ours = getattr(ps, quantity)(case.chain, *(inputs[a] for a in spec.arguments), backend=backend)
     err, _ = relative_errors(ours, case.values[quantity], natural_floor(quantity, case.mass_scale))
-    assert err.max() <= tol, f"{case.name}: {quantity} relative error {err.max():.3e} > {tol:.1e}"
+    assert err.max() <= tol, f"{case.name}: {quantity} ({backend or 'default'} backend) relative error " \
+                             f"{err.max():.3e} > {tol:.1e}"

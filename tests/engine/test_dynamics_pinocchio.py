@@ -21,12 +21,14 @@ import pytest
 import phasescrew as ps
 from phasescrew.reference.quantities import NAMES
 
+from phasescrew.engine import BACKENDS
 from robot_cases import assert_engine_matches
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("quantity", NAMES)
-def test_engine_matches_pinocchio(robot_case, quantity):
-    assert_engine_matches(robot_case, quantity)
+def test_engine_matches_pinocchio(robot_case, quantity, backend):
+    assert_engine_matches(robot_case, quantity, backend)
 
 
 @pytest.mark.parametrize("name", ["romeo", "romeo_laas_small"])

@@ -25,6 +25,7 @@ from phasescrew.reference.metrics import draw_states, natural_floor, relative_er
 from phasescrew.reference.quantities import NAMES, QUANTITIES
 from phasescrew.testing import ALL_JOINT_TYPES, chains
 
+from phasescrew.engine import BACKENDS
 from robot_cases import assert_engine_matches
 
 pin = pytest.importorskip("pinocchio")
@@ -34,14 +35,16 @@ EPS = np.finfo(float).eps
 
 
 @pytest.mark.parametrize("quantity", NAMES)
-def test_free_base_robot_matches_pinocchio_free_flyer(floating_case, quantity):
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_free_base_robot_matches_pinocchio_free_flyer(floating_case, quantity, backend):
     assert floating_case.chain.joint_names[0] == "root_joint"
-    assert_engine_matches(floating_case, quantity)
+    assert_engine_matches(floating_case, quantity, backend)
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("quantity", NAMES)
-def test_coupled_mimic_robot_matches_pinocchio_with_the_coupling_matrix(mimic_case, quantity):
-    assert_engine_matches(mimic_case, quantity)
+def test_coupled_mimic_robot_matches_pinocchio_with_the_coupling_matrix(mimic_case, quantity, backend):
+    assert_engine_matches(mimic_case, quantity, backend)
 
 
 def _pin_mimic_model(chain):
