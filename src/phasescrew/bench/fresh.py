@@ -12,8 +12,10 @@ Each measurement runs ``python -c`` with this phasescrew first on the path
   a robot that the warm-up did not use and makes its first compiled call;
   against a fresh process that imports numpy and pinocchio (the median of
   ``trials`` each). Also reported: ``import numba`` alone, whether scipy is
-  installed (numba imports ``scipy.linalg`` on its first dispatch when it is)
-  and, if it is, the same warm start with scipy hidden from that process.
+  installed (numba imports ``scipy.linalg`` on its first dispatch when it is,
+  unless :mod:`phasescrew.engine.compiled._runtime` defers it) and, if it is,
+  the same warm start with scipy hidden from that process (equal to the warm
+  start when the deferral works).
 """
 
 from __future__ import annotations

@@ -75,8 +75,9 @@ def render_markdown(result: dict) -> str:
                   f"{lat['import_numpy_pinocchio_s']:.3f} s; ratio {lat['ratio_warm_to_numpy_pinocchio']:.1f} "
                   f"(medians of {lat['trials']}).",
                   f"- Of that, `import numba` alone: {lat['import_numba_s']:.3f} s; scipy installed: "
-                  + (f"yes: numba imports scipy.linalg on its first dispatch; the same warm start with scipy hidden "
-                     f"takes {lat['warm_without_scipy_s']:.3f} s." if lat["scipy_installed"] else "no."),
+                  + (f"yes (numba imports scipy.linalg on its first dispatch unless phasescrew defers it); the same "
+                     f"warm start with scipy hidden takes {lat['warm_without_scipy_s']:.3f} s." if lat["scipy_installed"]
+                     else "no."),
                   ""]
     if result.get("notes"):
         lines += ["## Notes", ""] + [f"- {n}" for n in result["notes"]] + [""]
