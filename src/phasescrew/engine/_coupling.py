@@ -21,9 +21,10 @@ joints only).
 from __future__ import annotations
 
 import dataclasses
-import weakref
 
 import numpy as np
+
+from ._cache import per_chain
 
 __all__ = ["coupling_of"]
 
@@ -92,13 +93,7 @@ class _Coupling:
         return self.force(self.force(X, axis=-1), axis=-2)
 
 
-_COUPLINGS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
+@per_chain
 def coupling_of(chain) -> _Coupling:
     """The cached :class:`_Coupling` of a chain with coupled mimic joints."""
-    c = _COUPLINGS.get(chain)
-    if c is None:
-        c = _Coupling(chain)
-        _COUPLINGS[chain] = c
-    return c
+    return _Coupling(chain)

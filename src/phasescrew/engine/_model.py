@@ -47,9 +47,10 @@ so it lives as long as the chain does.
 from __future__ import annotations
 
 import functools
-import weakref
 
 import numpy as np
+
+from ._cache import per_chain
 
 __all__ = ["model_of"]
 
@@ -236,12 +237,7 @@ class _Model:
         return ~(self.anc | self.anc.T)
 
 
-_MODELS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
+@per_chain
 def model_of(chain) -> _Model:
-    k = _MODELS.get(chain)
-    if k is None:
-        k = _Model(chain)
-        _MODELS[chain] = k
-    return k
+    """The cached :class:`_Model` of an uncoupled chain."""
+    return _Model(chain)

@@ -38,11 +38,11 @@ Arrays (read-only)
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
+from .._cache import per_chain
 from .._model import _FLOATING_COLUMNS, _PLANAR_COLUMNS, model_of as numpy_model_of
 
 __all__ = ["Table", "table_of", "work_size", "SCREW", "PLANAR", "FLOATING"]
@@ -115,13 +115,7 @@ def work_size(n: int, nv: int) -> int:
     return 63 * n + nv * (13 + nv) + 12
 
 
-_TABLES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
+@per_chain
 def table_of(chain) -> Table:
     """The cached :class:`Table` of an uncoupled chain (keyed weakly on the chain, like the numpy engine's model)."""
-    t = _TABLES.get(chain)
-    if t is None:
-        t = _build(chain)
-        _TABLES[chain] = t
-    return t
+    return _build(chain)
