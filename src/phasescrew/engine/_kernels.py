@@ -25,7 +25,9 @@ def _frames(k: _Model, qT, W):
 
     Planar and floating joints (:func:`_multi_frame`) write their frame into
     every one of their columns; a moving root's position is its subtree's
-    reference point, kept in ``W.O`` ``(3, roots, B)`` (see :mod:`._model`).
+    reference point, kept in ``W.O`` ``(3, n_refs, B)``, followed there by
+    the constant ``o_r`` of the fixed roots far from the origin (see
+    :mod:`._model`); positions are about each column's reference point.
     """
     n, B = qT.shape
     R = W("R", 3, 3, n)
@@ -37,8 +39,9 @@ def _frames(k: _Model, qT, W):
     Q = W("Q", 3, 4)
     t3 = W("t3", 3)
     multi = {mj.c0: mj for mj in k.multi}
-    if k.moving_roots:
-        W.O = W("O", 3, len(k.moving_roots))
+    if k.n_refs:
+        W.O = W("O", 3, k.n_refs)
+        W.O[:, len(k.moving_roots):] = k.ref_home[:, len(k.moving_roots):]
     skip = -1
     for j in range(n):
         if j <= skip:
@@ -111,7 +114,8 @@ def _multi_frame(k: _Model, mj, Qj, R, p, W) -> int:
         np.einsum("alk,lbk->abk", Qb, Rq, out=Rj)
         p[:, c0] += np.einsum("alk,lk->ak", Qb, q[0:3])
     if mj.root:
-        W.O[:, k.moving_roots.index(mj)] = p[:, c0]
+        r = k.moving_roots.index(mj)
+        W.O[:, r] = p[:, c0] + k.ref_home[:, r] if k.ref_offset[r] else p[:, c0]
         p[:, c0] = 0.0
     for c in range(c0 + 1, c0 + mj.k):
         R[:, :, c] = Rj
@@ -393,9 +397,9 @@ def _coriolis_core(k: _Model, S, hI, vT, W, out):
 
 
 def _potential(k, hI, W):
-    """``E_p = -sum_j h_j . g`` with ``h_j`` about the world origin (``h + m o`` below a moving root), ``(B,)``."""
+    """``E_p = -sum_j h_j . g`` with ``h_j`` about the world origin (``h + m o`` below a reference point), ``(B,)``."""
     hs = np.sum(hI[:3], axis=1)                   # (3, B)
-    for r, mj in enumerate(k.moving_roots):
+    for r in range(k.n_refs):
         hs = hs + k.root_mass[r] * W.O[:, r]
     return -(k.g @ hs)
 
@@ -403,12 +407,12 @@ def _potential(k, hI, W):
 # --------------------------------------------------------------------------- back to the world origin
 
 def _origin_offsets(k: _Model, W, cols):
-    """The reference point ``o`` ``(3, len(cols), B)`` of each column in ``cols`` (zero under a fixed root), or None."""
-    if not k.moving_roots:
+    """The reference point ``o`` ``(3, len(cols), B)`` of each column in ``cols`` (zero under none), or None."""
+    if not k.n_refs:
         return None
     ref = k.col_ref[cols]
     O = np.zeros((3, len(ref), W.B))
-    for r in range(len(k.moving_roots)):
+    for r in range(k.n_refs):
         O[:, ref == r] = W.O[:, r][:, None]
     return O
 

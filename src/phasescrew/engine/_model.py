@@ -25,18 +25,32 @@ Frames
     floating joint ``H`` is ``Chain.joint_frames[j]`` and
     ``T_j = T_parent L_j J(q_j)`` with ``J = Trans(x, y, 0) Rz(theta)`` or
     ``Trans(x, y, z) R(quat / |quat|)``. Body inertias are stored in the
-    frame of the joint's last column (:func:`_move_inertia`).
+    frame of the joint's last column (:func:`_move_inertia`). Positions
+    (``x_c``, ``L`` of a root) are about the column's reference point (below).
 
 Reference points
-    Positions are taken about a point that moves with the robot: a root
-    joint that is planar or floating (the free base) is its own subtree's
-    reference point ``o`` (its current position), so frames, screws and
-    inertias of that subtree are about ``o`` and nothing depends on where the
-    robot is. The outputs defined at the world origin (Jacobian, link twists
-    and co-screws, inertias, poses, potential energy, total momentum) are
-    moved back at the end. Subtrees under a fixed-base root keep the world
-    origin (and a fixed-base robot far from the origin the precision loss
-    that comes with it).
+    Positions are taken about a point that sits with the robot, so that
+    nothing depends on where the robot is. A root joint that is planar or
+    floating (the free base) is its own subtree's *moving* reference point
+    ``o`` (its current position: ``o_r`` plus its current position about
+    ``o_r``); a 1-DoF root joint more than 1 m from the origin (a fixed-base
+    robot far away) has the *constant* reference point ``o_r``, its home
+    position rounded to 2 m (``Chain.reference_points``). The home frames,
+    screws and inertias of such a subtree come from the chain's data about
+    ``o_r`` (``Chain.home_screws_ref``, ``joint_frames_ref``,
+    ``first_moments_ref``, ``rotational_inertias_ref``), which the loader
+    composes without the root's large translation: about the origin an
+    inertia ``~ m R^2`` carries ``m R^2 eps`` of rounding, and M had lost
+    ``2e-15 (R / L)^2`` of its scale (9e-10 at 1 km, 1e-5 at 100 km). Every
+    column of a subtree with a reference point has ``col_ref`` (moving roots
+    first, then the constant ones); the kernels keep the points in ``W.O``
+    ``(3, n_refs, B)``, and the outputs defined at the world origin
+    (Jacobian, link twists and co-screws, inertias, poses, potential energy,
+    total momentum) are moved back at the end: a screw ``(w; v)`` about ``o``
+    is ``(w; v + o x w)`` at the origin, a co-screw ``(n; f)`` is ``(n + o x f;
+    f)``. Columns under a root within 1 m of the origin keep the world origin
+    (``col_ref = -1``) and the chain's world data, with the operations they
+    had before reference points existed.
 
 Per joint, everything the kernels need is derivable from the Chain: the
 placement in the parent frame (``L``), the joint type, the motion columns in
@@ -135,15 +149,27 @@ class _Model:
         self.is_multi = np.zeros(n, dtype=bool)
         for mj in self.multi:
             self.is_multi[mj.cols] = True
-        # The roots that are their subtree's reference point, and each column's root (moving back to the origin).
+        # The reference points: the moving roots, then the fixed-base roots far from the origin (see the docstring);
+        # each column's reference (moving back to the origin) and the constant o_r of each reference.
         self.moving_roots = [mj for mj in self.multi if mj.root]
+        here = chain.reference_points is not None
+        points = np.asarray(chain.reference_points, float) if here else np.zeros((nj, 3))
+        roots = [mj.joint for mj in self.moving_roots] + [
+            j for j in range(nj) if chain.parents[j] < 0 and chain.joint_types[j] not in ("planar", "floating")
+            and points[j].any()]
+        self.n_refs = len(roots)
+        self.ref_home = np.zeros((3, self.n_refs, 1))
+        joint_ref = dict(zip(roots, range(self.n_refs)))
         self.col_ref = np.full(n, -1, dtype=int)
-        for r, mj in enumerate(self.moving_roots):
-            below = {mj.joint}
-            for j in range(mj.joint, nj):
-                if j == mj.joint or chain.parents[j] in below:
-                    below.add(j)
-                    self.col_ref[col0[j]:col0[j] + ncols[j]] = r
+        for j in range(nj):                       # parents first: one pass
+            r = joint_ref.setdefault(j, joint_ref.get(chain.parents[j], -1))
+            self.col_ref[col0[j]:col0[j] + ncols[j]] = r
+        for r, root in enumerate(roots):
+            self.ref_home[:, r, 0] = points[root]
+        self.ref_offset = [bool(points[j].any()) for j in roots]           # a moving root's home is not the origin
+        self.col_home = np.array([points[j] for j in col_joint]).reshape(n, 3)   # o_r of each column (0: none)
+        screws = chain.home_screws_ref if here else chain.home_screws
+        frames = chain.joint_frames_ref if here else chain.joint_frames
         self.q_col = np.array([chain.q_index[col_joint[c]] for c in range(n)], dtype=int)   # 1-DoF columns' q
         A = np.empty((n, 3, 3))
         x = np.empty((n, 3))
@@ -151,11 +177,12 @@ class _Model:
         self.beta = np.zeros(n)
         for c in range(n):
             if self.is_multi[c]:
-                F = np.asarray(chain.joint_frames[col_joint[c]], float)
+                F = np.asarray(frames[col_joint[c]], float)
                 A[c], x[c] = F[:3, :3], F[:3, 3]
             else:
-                A[c], x[c], self.alpha[c], self.beta[c] = _joint_frame(np.asarray(chain.home_screws[c], float))
+                A[c], x[c], self.alpha[c], self.beta[c] = _joint_frame(np.asarray(screws[c], float))
         self.A, self.x = A, x
+        self.x_world = x + self.col_home if self.col_home.any() else x     # the home frames' origins in the world
         self.rot = self.alpha != 0.0
         self.any_beta = bool(np.any(self.beta != 0.0))
         self.RLt = np.empty((n, 3, 3))
@@ -177,8 +204,8 @@ class _Model:
         h = np.zeros((n, 3))
         I = np.zeros((n, 3, 3))
         m[self.joint_last] = chain.masses
-        h[self.joint_last] = chain.first_moments
-        I[self.joint_last] = chain.rotational_inertias
+        h[self.joint_last] = chain.first_moments_ref if here else chain.first_moments
+        I[self.joint_last] = chain.rotational_inertias_ref if here else chain.rotational_inertias
         self.m = m
         hl = np.empty((n, 3))
         Il = np.empty((n, 3, 3))
@@ -203,7 +230,7 @@ class _Model:
         self.mg = (self.g[:, None] * self.m[None, :])[:, :, None]
         self.mcg = (self.g[:, None] * mc[None, :])[:, :, None]
         self.rot_joints = [c for c in range(n) if self.rot[c]]
-        self.root_mass = [float(self.m[self.col_ref == r].sum()) for r in range(len(self.moving_roots))]
+        self.root_mass = [float(self.m[self.col_ref == r].sum()) for r in range(self.n_refs)]
 
     # The column-by-column ancestor structure, built only by the O(n^2) kernels (M, C): n x n.
     @functools.cached_property

@@ -3,8 +3,8 @@
 Every function takes a :class:`~phasescrew.Chain` and ``q`` of shape
 ``(..., nq)`` (and ``v`` of shape ``(..., nv)``) with any leading batch axes;
 screws are ``(w; v)`` and co-screws ``(angular; linear)``, both about the
-world origin (computed about each moving root's reference point and moved
-back, see :mod:`phasescrew.engine._model`). Per-body results have one row
+world origin (computed about each subtree's reference point, a moving root's
+or a far fixed root's, and moved back, see :mod:`phasescrew.engine._model`). Per-body results have one row
 per joint (``chain.n_joints``), per-column results one row per motion column
 (``chain.n_columns``); for a chain of 1-DoF joints both are ``dof``.
 """
@@ -82,7 +82,7 @@ def link_poses(chain: Chain, q) -> tuple[np.ndarray, np.ndarray]:
         Rt = R[:, :, last].transpose(3, 2, 0, 1)  # (B, nj, 3, 3)
         Rg = Rt @ np.swapaxes(k.A[last], 1, 2)
         pw = p[:, last] if O is None else p[:, last] + O
-        pg = pw.transpose(2, 1, 0) - (Rg @ k.x[last][:, :, None])[..., 0]
+        pg = pw.transpose(2, 1, 0) - (Rg @ k.x_world[last][:, :, None])[..., 0]
         out[..., :9] = Rg.reshape(Rg.shape[:2] + (9,))
         out[..., 9:] = pg
     out = _run(chain, core, (q,), 60 * chain.n_columns, (nj, 12), linear=True)

@@ -16,6 +16,16 @@ origin; spatial inertias in the world frame with angular-first blocks
 
 where ``I_o`` is the rotational inertia about the world origin.
 
+Reference points: a root joint (parent ``-1``) more than 1 m from the world
+origin at home makes its subtree's *reference point* ``o_r``, its home
+position rounded to a multiple of 2 m (exact; a robot within a metre of the
+origin keeps the origin). For such chains the loader also stores the home
+screws, frames and inertias about ``o_r`` (``Chain.*_ref``), composed from the
+URDF origins below the root without ever adding the root's large
+translation: a world-origin inertia ``~ m R^2`` keeps only ``eps R^2`` of
+absolute precision, the data about ``o_r`` keep every digit, and the engine
+computes from them (:mod:`phasescrew.engine._model`).
+
 Coordinates (``q`` of size ``nq``, velocities ``v`` and forces of size ``nv == dof``)
     ==================== ========================================= =====================================
     joint                q (``joint_nq``)                          v (``joint_nv``)
@@ -125,7 +135,9 @@ class Chain:
     ``v``), and the mimic coupling. ``lower``/``upper`` follow ``q``
     (``nq``); ``home_screws`` follow the motion columns (:attr:`n_columns`:
     ``nv``, plus one per coupled mimic joint). See the module docstring for the
-    coordinates; ``dof == nv``.
+    coordinates and the reference points (``reference_points`` and the
+    ``*_ref`` fields, None when every root is within 1 m of the origin);
+    ``dof == nv``.
     """
 
     name: str
@@ -157,6 +169,13 @@ class Chain:
     mimic_multiplier: tuple[float, ...] = ()  # q_j = multiplier q_master + offset (composed along mimic chains)
     mimic_offset: tuple[float, ...] = ()
     floating_base: bool = False             # joint 0 is the free joint ROOT_JOINT added by the loader
+    # The home data about each root subtree's reference point (None: every root within 1 m of the world origin;
+    # module docstring); the world fields above are these moved to the origin. Joints under none: world values.
+    reference_points: np.ndarray = field(default=None, repr=False)       # (n_joints, 3): o_r of j's root subtree
+    home_screws_ref: np.ndarray = field(default=None, repr=False)        # (n_columns, 6) about o_r
+    joint_frames_ref: np.ndarray = field(default=None, repr=False)       # (n_joints, 4, 4), positions - o_r
+    first_moments_ref: np.ndarray = field(default=None, repr=False)      # (n_joints, 3) about o_r
+    rotational_inertias_ref: np.ndarray = field(default=None, repr=False)  # (n_joints, 3, 3) about o_r
 
     def __post_init__(self) -> None:
         # Every array is the Chain's own read-only copy, however the Chain was made (the constructor,
@@ -399,37 +418,37 @@ def build_chain(model: URDFModel, *, gravity=DEFAULT_GRAVITY, strict: bool = Fal
     if floating_base:
         root_body = new_joint(ROOT_JOINT, "floating", -1, model.root, np.eye(3), np.zeros(3), _free_columns(np.eye(3),
                               np.zeros(3)), [math.nan] * 7, [math.nan] * 7)
-    # Iterative depth-first walk: (link name, R, p, body index of the link).
-    stack = [(model.root, np.eye(3), np.zeros(3), root_body)]
+    # Iterative depth-first walk: (link name, R, p, body index of the link, p - o, the subtree's reference point o).
+    ref: dict[int, tuple] = {}      # body -> (o, F, block, revolute axis, p - o, [h, I_o] about o) below a point o
+    stack = [(model.root, np.eye(3), np.zeros(3), root_body, None, None)]
     while stack:
-        link_name, R, p, body = stack.pop()
+        link_name, R, p, body, pr, o = stack.pop()
         add(body, model.links[link_name])
+        if o is not None and model.links[link_name].has_inertial:
+            _, h, Io = _link_inertia_world(model.links[link_name], R, pr)
+            ref[body][5][0] += h
+            ref[body][5][1] += Io
         pending = []
         for joint in children[link_name]:
             Rj = R @ rpy_matrix(joint.rpy)
             pj = R @ np.asarray(joint.xyz) + p
+            oj, prj = o, (None if o is None else R @ np.asarray(joint.xyz) + pr)
+            if body < 0 and joint.type != "fixed" and (near := 2.0 * np.round(0.5 * pj)).any():
+                oj, prj = near, pj - near        # a root joint over 1 m from the origin: its reference point
             child_body = body
-            if joint.type == "planar":
-                F = Rj @ plane_frame(joint.axis)
-                child_body = new_joint(joint.name, "planar", body, joint.child, F, pj, [
-                    sc.prismatic_screw(F[:, 0]), sc.prismatic_screw(F[:, 1]), sc.revolute_screw_ga(F[:, 2], pj)],
-                    [math.nan] * 3, [math.nan] * 3)
-            elif joint.type == "floating":
-                child_body = new_joint(joint.name, "floating", body, joint.child, Rj, pj, _free_columns(Rj, pj),
-                                       [math.nan] * 7, [math.nan] * 7)
-            elif joint.type != "fixed":
-                axis = Rj @ np.asarray(joint.axis)
-                if joint.type == "prismatic":
-                    block = sc.prismatic_screw(axis)
-                else:                            # GA screws of all revolute joints in one batch, below
-                    block = np.zeros(6)
+            if joint.type != "fixed":
+                F, block, axis = _columns(joint, Rj, pj)
+                if axis is not None:             # GA screws of all revolute joints in one batch, below
                     revolute.append((len(names), axis, pj))
-                limited = joint.type != "continuous" and joint.name not in coupled
+                limited = joint.type in ("revolute", "prismatic") and joint.name not in coupled
                 own = joint.name not in coupled          # a coupled mimic joint has no coordinate, so no limits
-                lo = [joint.lower if limited and joint.lower is not None else math.nan] if own else []
-                hi = [joint.upper if limited and joint.upper is not None else math.nan] if own else []
-                child_body = new_joint(joint.name, joint.type, body, joint.child, Rj, pj, block, lo, hi)
-            pending.append((joint.child, Rj, pj, child_body))
+                k = JOINT_NQ_NV[joint.type][0] if own else 0
+                lo = [joint.lower if limited and joint.lower is not None else math.nan] * k
+                hi = [joint.upper if limited and joint.upper is not None else math.nan] * k
+                child_body = new_joint(joint.name, joint.type, body, joint.child, F, pj, block, lo, hi)
+                if oj is not None:
+                    ref[child_body] = (oj, *_columns(joint, Rj, prj), prj, [np.zeros(3), np.zeros((3, 3))])
+            pending.append((joint.child, Rj, pj, child_body, prj, oj))
         stack.extend(reversed(pending))
 
     n = len(names)
@@ -490,8 +509,45 @@ def build_chain(model: URDFModel, *, gravity=DEFAULT_GRAVITY, strict: bool = Fal
         q_index=tuple(int(i) for i in q_index), v_index=tuple(int(i) for i in v_index),
         joint_frames=_readonly(np.array(frames).reshape(n, 4, 4)), mimic_master=tuple(master),
         mimic_multiplier=tuple(float(a) for a in multiplier), mimic_offset=tuple(float(b) for b in offset),
-        floating_base=bool(floating_base),
+        floating_base=bool(floating_base), **_reference_fields(ref, screws, frames, first, rot),
     )
+
+
+def _columns(joint, Rj: np.ndarray, pj: np.ndarray):
+    """``(frame rotation, column screws, revolute axis or None)`` of a moving joint at ``(Rj, pj)``.
+
+    A revolute joint's screw is left zero here: its GA screw (eqs. 20, 23, 24) is batched by the caller.
+    """
+    if joint.type == "planar":
+        F = Rj @ plane_frame(joint.axis)
+        return F, [sc.prismatic_screw(F[:, 0]), sc.prismatic_screw(F[:, 1]), sc.revolute_screw_ga(F[:, 2], pj)], None
+    if joint.type == "floating":
+        return Rj, _free_columns(Rj, pj), None
+    axis = Rj @ np.asarray(joint.axis)
+    if joint.type == "prismatic":
+        return Rj, sc.prismatic_screw(axis), None
+    return Rj, np.zeros(6), axis
+
+
+def _reference_fields(ref: dict, screws, frames, first, rot) -> dict:
+    """The Chain's :attr:`~Chain.reference_points` and ``*_ref`` fields from the walk's ``ref`` (none if empty).
+
+    Joints under no reference point keep their world values (the same arrays).
+    """
+    if not ref:
+        return {}
+    n = len(screws)
+    points, S, F, h, I = np.zeros((n, 3)), list(screws), list(frames), list(first), list(rot)
+    revolute = [(j, r[3], r[4]) for j, r in ref.items() if r[3] is not None]
+    for j, (o, R, block, _, pr, (hj, Ij)) in ref.items():
+        points[j], S[j], F[j], h[j], I[j] = o, np.reshape(block, (-1, 6)), sc.transform_matrix(R, pr), hj, Ij
+    if revolute:
+        batch = sc.revolute_screw_ga(np.array([a for _, a, _ in revolute]), np.array([x for _, _, x in revolute]))
+        for (j, _, _), screw in zip(revolute, batch):
+            S[j] = screw.reshape(1, 6)
+    return {"reference_points": points, "home_screws_ref": np.concatenate(S).reshape(-1, 6),
+            "joint_frames_ref": np.array(F).reshape(n, 4, 4), "first_moments_ref": np.array(h).reshape(n, 3),
+            "rotational_inertias_ref": np.array(I).reshape(n, 3, 3)}
 
 
 def _free_columns(R: np.ndarray, p: np.ndarray) -> np.ndarray:

@@ -20,15 +20,16 @@ of joint and inertial origins:
   machine: the largest excavators are about 1.4e7 kg), an inertia entry
   over :data:`MAX_INERTIA` = ``MAX_MASS * MAX_LENGTH**2`` = 1e17 kg m^2, a
   length over :data:`MAX_LENGTH` = 1e4 m, an angle over :data:`MAX_ANGLE` =
-  1e6 rad. 10 km is beyond any machine built, and where the paper's
-  world-origin screws and inertias (eqs. 24, 32) have spent half the digits
-  of a double: the mass matrix of a robot whose base is ``R`` metres from
-  the world origin carries a relative error of about ``2e-15 R^2``
-  (measured on UR5, Panda and Z1 moved away from the origin: 3e-9 at 1 km,
-  2e-7 at 10 km, 2e-3 at 1000 km, where it stops being positive definite
-  at 1e4 km), so ``validate``'s default tolerance of 1e-9 already fails
-  near 1 km. An angle over 1e6 rad is not written by any exporter and keeps
-  under 1e-10 rad of precision.
+  1e6 rad. 10 km is beyond any machine built. Where the robot is no longer
+  costs digits: a root joint more than 1 m from the world origin is its
+  subtree's reference point (:mod:`phasescrew.model.chain`), and the mass
+  matrix of UR5 and Panda behind a fixed joint 1 km, 100 km or 10,000 km
+  away agrees with Pinocchio's ``crba`` to 1.4e-15, as at the origin (about
+  the world origin, eqs. 24 and 32 had spent half the digits of a double:
+  ``2e-15 R^2`` relative: 2e-9 at 1 km, 3e-5 at 100 km, 0.2 at 10,000 km).
+  A robot's own extent still does: lever arms of ``r`` metres from a root's
+  reference point cost about ``2e-15 r^2``. An angle over 1e6 rad is not
+  written by any exporter and keeps under 1e-10 rad of precision.
 
 Tiny non-zero values are neither refused nor doubtful, down to subnormal
 ones (``5e-324``): real files write rounding noise such as
@@ -62,8 +63,9 @@ positive semi-definite) mass matrix.
 Together: a URDF that loads without a warning gives, at every state whose
 translations are at most :data:`MAX_LENGTH`, a finite and symmetric mass
 matrix and a finite gravity torque; the mass matrix is positive
-semi-definite up to the rounding of its world-origin formula (about
-``2e-15 R^2`` of its scale, ``R`` the distance from the world origin) and
+semi-definite up to the rounding of its formula about the reference points
+(about ``2e-15 r^2`` of its scale, ``r`` the bodies' distance from their
+root's reference point) and
 up to the inertia tolerance of :mod:`phasescrew.model.urdf` (a principal
 moment down to ``-1e-4`` of the trace loads silently, as rounding of the
 written decimals).
@@ -111,8 +113,8 @@ def magnitude_problem(quantity: str, values) -> tuple[bool, str] | None:
     return None
 
 
-_WHY = {"mass": "no robot is that heavy", "inertia": "no robot is that large", "length": "no robot is that large, "
-        "and the world-origin mass matrix loses its digits there", "angle": "no exporter writes such angles"}
+_WHY = {"mass": "no robot is that heavy", "inertia": "no robot is that large", "length": "no robot is that large",
+        "angle": "no exporter writes such angles"}
 
 
 def _reach(model) -> tuple[dict, dict]:

@@ -14,7 +14,7 @@ from numba import njit
 
 from ._state import (HELPER, PASS, apply_inertia, body_inertia, bracket, cobracket, first_moment, joint_frame,
                      joint_screws)
-from ._table import MASS, MC, MOVING_ROOT, NV, PARENT, REF, VI
+from ._table import MASS, MC, NV, PARENT, REF, VI
 
 __all__ = ["kinematics", "gravity_state", "twist", "rnea_pass", "composite", "mass_lower", "mass_state",
            "coriolis_state", "momenta", "potential", "hamilton_pass"]
@@ -275,15 +275,15 @@ def momenta(jint, jflt, sw, bi, v, Vb, Pb):
 @njit(**PASS)
 def potential(jint, jflt, grav, bi, o):
     """``E_p = -g . sum_j h_j`` at the world origin: ``h_j`` about the reference point plus ``m o`` (eq. 36, sign
-    fixed), the moving roots' subtree masses times their positions."""
+    fixed), the subtree masses of the roots with a reference point times its position."""
     s0 = s1 = s2 = 0.0
     for j in range(jint.shape[0]):
         s0 += bi[j, 0]
         s1 += bi[j, 1]
         s2 += bi[j, 2]
     for j in range(jint.shape[0]):
-        if jint[j, MOVING_ROOT]:
-            r = jint[j, REF]
+        r = jint[j, REF]
+        if jint[j, PARENT] < 0 and r >= 0:
             mr = jflt[j, MC]
             s0 += mr * o[r, 0]
             s1 += mr * o[r, 1]

@@ -2,9 +2,10 @@
 
 Frames, screws, twists and inertias are world-aligned and taken about each
 joint's reference point (:mod:`._table`: the current position of its moving
-root, else the world origin); ``p_j`` below is the frame origin relative to
-that point. A screw ``(w; v)`` about ``o`` is ``(w; v + o x w)`` about the
-world origin (:func:`screw_to_origin`), a co-screw ``(n; f)`` is ``(n + o x f; f)``.
+root, the constant ``o_r`` of a fixed root far from the origin, else the world
+origin); ``p_j`` below is the frame origin relative to that point. A screw
+``(w; v)`` about ``o`` is ``(w; v + o x w)`` about the world origin
+(:func:`screw_to_origin`), a co-screw ``(n; f)`` is ``(n + o x f; f)``.
 
 Per-state workspace (rows per joint or per motion column, carved once per
 call from one flat buffer of :func:`._table.work_size` doubles by :func:`work`):
@@ -41,7 +42,7 @@ HELPER = dict(cache=True, inline="always", _nrt=False, error_model="numpy")
 #: called, not inlined into each of the kernels that use them. Inlining them too made the kernels 3-8 %
 #: faster on 6-7-joint robots (no difference from 30 joints on) and doubled the cold compile time.
 PASS = dict(cache=True, _nrt=False, error_model="numpy")
-_HL0, _IL0 = 15, 18
+_HL0, _IL0, _OR0 = 15, 18, 25
 
 
 @njit(**HELPER)
@@ -79,7 +80,8 @@ def work(W, n, nv):
 
 @njit(**HELPER)
 def joint_frame(jint, jflt, q, j, fr, o, tmp):
-    """``T_j = T_parent L_j J_j(q_j)`` into ``fr[j]``; a moving root writes its position into ``o[REF]``.
+    """``T_j = T_parent L_j J_j(q_j)`` into ``fr[j]``; a root with a reference point writes it into ``o[REF]``
+    (a moving root: its position plus the constant ``OR``, then its own position is zero; a fixed root: ``OR``).
 
     First ``Q = R_parent RL`` and ``t = p_parent + R_parent pL`` (``tmp``; ``RL``, ``pL`` for a root),
     then the joint motion: SCREW ``R = Q Rz(alpha q)``, ``p = t + Q e_z beta q``; PLANAR
@@ -140,11 +142,15 @@ def joint_frame(jint, jflt, q, j, fr, o, tmp):
             fr[j, 3 * a + 1] = q0 * r01 + q1 * r11 + q2 * r21
             fr[j, 3 * a + 2] = q0 * r02 + q1 * r12 + q2 * r22
             fr[j, 9 + a] = tmp[9 + a] + (q0 * q[qi] + q1 * q[qi + 1] + q2 * q[qi + 2])
-    if jint[j, MOVING_ROOT]:
-        r = jint[j, REF]
-        for a in range(3):
-            o[r, a] = fr[j, 9 + a]
-            fr[j, 9 + a] = 0.0
+    r = jint[j, REF]
+    if par < 0 and r >= 0:
+        if jint[j, MOVING_ROOT]:
+            for a in range(3):
+                o[r, a] = fr[j, 9 + a] + jflt[j, _OR0 + a]
+                fr[j, 9 + a] = 0.0
+        else:
+            for a in range(3):
+                o[r, a] = jflt[j, _OR0 + a]
 
 
 @njit(**HELPER)

@@ -19,17 +19,22 @@ Joint model (the numpy engine's, per joint instead of per column)
     rides on ``T_j``.
 
 Reference points
-    A root joint that is planar or floating (a free base) is its subtree's
-    reference point ``o_r``: positions below it are taken about ``o_r`` (slot
-    ``REF``), so nothing depends on where the robot is; fixed-base subtrees use
-    the world origin (``REF = -1``). The outputs defined at the world origin
-    are moved back at the end. These are the numpy engine's reference points.
+    The numpy engine's: a root joint that is planar or floating (a free base)
+    is its subtree's moving reference point (its current position), a 1-DoF
+    root more than 1 m from the origin a constant one (its home position
+    rounded to 2 m); positions below it are taken about that point (slot
+    ``REF``), so nothing depends on where the robot is. Subtrees under a root
+    near the origin use the world origin (``REF = -1``). A root's row holds
+    the constant ``o_r`` (``OR``): the reference point of a fixed root, the
+    home offset added to a moving root's position (zero within 1 m of the
+    origin). The outputs defined at the world origin are moved back at the end.
 
 Arrays (read-only)
     ``jint`` ``(n, 8)`` int64: TYPE, PARENT, QI, VI, NQ, NV, REF, MOVING_ROOT.
-    ``jflt`` ``(n, 25)`` float64: RL row-major ``[0:9]``, pL ``[9:12]``, alpha
+    ``jflt`` ``(n, 28)`` float64: RL row-major ``[0:9]``, pL ``[9:12]``, alpha
     ``[12]``, beta ``[13]``, mass ``[14]``, ``h_l`` ``[15:18]``, ``I_l`` packed
-    ``(xx, yy, zz, xy, xz, yz)`` ``[18:24]``, the subtree's mass ``[24]``.
+    ``(xx, yy, zz, xy, xz, yz)`` ``[18:24]``, the subtree's mass ``[24]``,
+    a root's ``o_r`` ``[25:28]`` (zero in other rows).
     ``cols`` ``(nv, 6)`` the local columns ``X_c``; ``colj`` ``(nv,)`` the joint
     of each column; ``lam`` ``(nv,)`` each column's parent column (the previous
     column of its joint, else the last column of the parent joint, else -1):
@@ -49,8 +54,9 @@ __all__ = ["Table", "table_of", "work_size", "SCREW", "PLANAR", "FLOATING"]
 
 SCREW, PLANAR, FLOATING = 0, 1, 2
 TYPE, PARENT, QI, VI, NQ, NV, REF, MOVING_ROOT = range(8)
-RL, PL, ALPHA, BETA, MASS, HL, IL, MC = slice(0, 9), slice(9, 12), 12, 13, 14, slice(15, 18), slice(18, 24), 24
-NINT, NFLT = 8, 25
+RL, PL, ALPHA, BETA, MASS, HL, IL, MC, OR = (slice(0, 9), slice(9, 12), 12, 13, 14, slice(15, 18), slice(18, 24), 24,
+                                            slice(25, 28))
+NINT, NFLT = 8, 28
 _CODES = {"revolute": SCREW, "continuous": SCREW, "prismatic": SCREW, "planar": PLANAR, "floating": FLOATING}
 _SYM = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
 
@@ -63,7 +69,7 @@ class Table:
     n: int                  # joints (bodies)
     nq: int
     nv: int
-    n_refs: int             # moving roots (reference points)
+    n_refs: int             # reference points (moving roots, then fixed-base roots far from the origin)
     jint: np.ndarray
     jflt: np.ndarray
     cols: np.ndarray
@@ -97,6 +103,8 @@ def _build(chain) -> Table:
         jflt[j, HL] = k.hl[last]
         jflt[j, IL] = [k.Il[last][a, b] for a, b in _SYM]
         jflt[j, MC] = k.mc_c[last, 0]
+        if chain.parents[j] < 0 and k.col_ref[c0] >= 0:
+            jflt[j, OR] = k.ref_home[:, k.col_ref[c0], 0]
         if code == SCREW:
             cols[c0] = (0.0, 0.0, k.alpha[c0], 0.0, 0.0, k.beta[c0])
         else:
@@ -107,7 +115,7 @@ def _build(chain) -> Table:
     arrays = [jint, jflt, cols, colj, lam, np.array(chain.gravity, dtype=float).reshape(3)]
     for a in arrays:
         a.setflags(write=False)
-    return Table(chain.name, n, chain.nq, nv, len(k.moving_roots), *arrays, related_all=depth_ok)
+    return Table(chain.name, n, chain.nq, nv, k.n_refs, *arrays, related_all=depth_ok)
 
 
 def work_size(n: int, nv: int) -> int:
