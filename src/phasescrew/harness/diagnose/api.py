@@ -123,17 +123,25 @@ def render_text(d: Diagnosis, quantities=None) -> str:
 def unsupported(chain) -> str | None:
     """Why the diagnosis cannot handle ``chain`` (``None`` when it can).
 
-    It works on fixed-base chains of 1-DoF joints, where every axis of size
-    ``dof`` is one joint (its URDF variants and coordinate maps are written
-    for those); a floating base, planar or floating joints and coupled mimic
-    joints are not diagnosed (yet).
+    It works on chains of 1-DoF joints, fixed-base or on a free base
+    (``floating_base=True``: the free joint ``root_joint`` first). The URDF
+    variants are loaded with the same free base; the coordinate maps
+    (reversed axes in the projection, permutations, armature) act on the
+    1-DoF joints' coordinates only, the free joint's 6 velocity coordinates
+    kept whole. Planar or floating joints inside the tree and coupled mimic
+    joints are not diagnosed (yet): their coordinates are neither one per
+    joint nor the free base's.
     """
-    if getattr(chain, "floating_base", False):
-        return "the diagnosis handles fixed-base chains only (this model has a floating base)"
-    if getattr(chain, "nq", chain.dof) != chain.dof or len(chain.joint_names) != chain.dof:
-        return "the diagnosis handles 1-DoF joints only (this model has planar or floating joints)"
     if any(m >= 0 for m in getattr(chain, "mimic_master", ())):
-        return "the diagnosis handles independent joints only (this model couples mimic joints)"
+        coupled = [n for n, m in zip(chain.joint_names, chain.mimic_master) if m >= 0]
+        return (f"the diagnosis handles independent joints only (this model couples mimic joints: "
+                f"{', '.join(coupled[:4])}{' ...' if len(coupled) > 4 else ''})")
+    free = 1 if getattr(chain, "floating_base", False) else 0
+    inner = [n for j, (n, q, v) in enumerate(zip(chain.joint_names, chain.joint_nq, chain.joint_nv))
+             if j >= free and (q, v) != (1, 1)]
+    if inner:
+        return ("the diagnosis handles 1-DoF joints (and a free base) only (this model has planar or floating "
+                f"joints inside the tree: {', '.join(inner[:4])}{' ...' if len(inner) > 4 else ''})")
     return None
 
 

@@ -7,6 +7,12 @@ phrase that completes "agrees with Pinocchio once ...". :func:`candidates`
 proposes, for a chain, every candidate of every hypothesis that can change
 one of the failing quantities (:data:`EFFECTS`), those that the
 localization points at first.
+
+On a free base (``floating_base=True``) the URDF variants are loaded with
+the same free base; the coordinate transforms (``axis_sign`` in the
+projection, ``joint_order``, ``armature``) act on the 1-DoF joints'
+coordinates only: the free joint's 6 velocity coordinates are never negated,
+permuted or given an armature one by one.
 """
 
 from __future__ import annotations
@@ -20,7 +26,7 @@ import numpy as np
 from ...model.chain import rpy_matrix
 from ...reference.quantities import NAMES
 from . import variants as vr
-from .predict import Armature, Coordinates, EnergyOffset
+from .predict import Armature, Coordinates, EnergyOffset, free_coordinates, single_joints
 
 __all__ = ["HYPOTHESES", "UNEXPLAINED", "EFFECTS", "Candidate", "candidates", "combine", "STANDARD_GRAVITY"]
 
@@ -140,15 +146,18 @@ def _negative_axis(axis) -> bool:
 
 def _axis_sign(chain, layout, ctx):
     joints = layout.model.joints
-    names = chain.joint_names
+    singles = single_joints(chain)
+    names = [chain.joint_names[j] for j in singles]
+    column = {chain.joint_names[j]: chain.v_index[j] for j in singles}
     focus = set(ctx.deviating)
+    kept = _free_kept(chain)
     negative = [n for n in names if _negative_axis(joints[n].axis)]
-    for j, n in enumerate(names):
+    for n in names:
         d = np.ones(chain.dof)
-        d[j] = -1.0
+        d[column[n]] = -1.0
         pri = 0 if n in focus else 1
         yield Candidate("axis_sign", (n,), f"joint `{n}`'s axis is reversed in the projection (its motion subspace: "
-                        "velocity coordinate and generalized force negated, the placement kept)",
+                        f"velocity coordinate and generalized force negated, the placement kept{kept})",
                         transforms=(Coordinates(sign=d),), keys=frozenset({("coordinates", "sign")}), priority=pri,
                         note=("the implementation loses the sign of this negative joint axis in the dynamics"
                               if n in negative else ""))
@@ -156,9 +165,10 @@ def _axis_sign(chain, layout, ctx):
                         "negated)", edits=(vr.set_axis(n, -np.asarray(joints[n].axis)),),
                         keys=frozenset({("joint", n)}), priority=pri)
     if len(negative) > 1:
-        d = np.array([-1.0 if n in negative else 1.0 for n in names])
+        d = np.ones(chain.dof)
+        d[[column[n] for n in negative]] = -1.0
         yield Candidate("axis_sign", tuple(negative), f"the axes of joints {_q(negative)} (every joint with a "
-                        "negative axis) are reversed in the projection (their motion subspaces)",
+                        f"negative axis) are reversed in the projection (their motion subspaces{kept})",
                         transforms=(Coordinates(sign=d),), keys=frozenset({("coordinates", "sign")}), priority=0,
                         note="the implementation loses the sign of negative joint axes in the dynamics")
         yield Candidate("axis_sign", tuple(negative), f"the axes of joints {_q(negative)} (every joint with a "
@@ -168,13 +178,20 @@ def _axis_sign(chain, layout, ctx):
                         note="the implementation reads negative joint axes as positive")
     est = ctx.sign_estimate
     if est is not None and np.count_nonzero(est < 0) > 1:
+        owner = {i: n for n, i in column.items()}
         for d in ([est, -est] if ctx.sign_estimate_relative else [est]):
-            flipped = [n for n, s in zip(names, d) if s < 0]
+            flipped = [owner[i] for i in range(chain.dof) if d[i] < 0 and i in owner]
             if not flipped or sorted(flipped) == sorted(negative) or len(flipped) == chain.dof and chain.dof == 1:
                 continue
             yield Candidate("axis_sign", tuple(flipped), f"the axes of joints {_q(flipped)} are reversed in the "
-                            "projection (signs estimated from the outputs)",
+                            f"projection (signs estimated from the outputs{kept})",
                             transforms=(Coordinates(sign=d),), keys=frozenset({("coordinates", "sign")}), priority=0)
+
+
+def _free_kept(chain) -> str:
+    """Said in the coordinate maps' phrases on a free base: its 6 velocity coordinates are left as they are."""
+    free = [n for j, n in enumerate(chain.joint_names) if chain.joint_nv[j] != 1]
+    return f"; the free joint {_q(free)}'s 6 velocity coordinates kept" if free else ""
 
 
 def _link_focus(layout, ctx, link: str) -> int:
@@ -330,6 +347,8 @@ def _fixed_bodies(chain, layout, ctx):
     # keep their place and their mass).
     skipped = []
     for name in chain.joint_names:
+        if name not in model.joints:            # the free joint the loader adds: not in the file
+            continue
         joint = model.joints[name]
         R, p, crossed = layout.fixed_offset(joint.parent)
         if not crossed or np.allclose(R, np.eye(3)) and not np.any(p):
@@ -438,7 +457,8 @@ def _energy_zero(chain, layout, ctx):
     c = ctx.energy_offset
     if c is None or abs(c) <= 1e-9 * max(ctx.scale.get("potential_energy", ctx.scale.get("hamiltonian", 1.0)), 1e-300):
         return
-    e_root, roots = _root_fixed_energy(chain, layout)
+    # on a free base the bodies fixed to the root move: their energy is no constant
+    e_root, roots = (0.0, []) if getattr(chain, "floating_base", False) else _root_fixed_energy(chain, layout)
     target, note = (), ""
     if roots and math.isclose(c, e_root, rel_tol=1e-6, abs_tol=1e-12):
         target, note = tuple(roots), f"the offset is the potential energy of the bodies fixed to the root ({_q(roots)})"
@@ -467,56 +487,87 @@ def _gravity(chain, layout, ctx):
 
 
 def _joint_order(chain, layout, ctx):
-    names = list(chain.joint_names)
-    n = chain.dof
+    singles = single_joints(chain)
+    names = [chain.joint_names[j] for j in singles]
+    n = len(names)
     if n < 2:
         return
+    embed = _Embedding(chain, singles)
     orders = {}
     doc = [j for j in layout.model.joints if j in names]
     orders["document order of the URDF's <joint> elements"] = [names.index(j) for j in doc]
-    orders["Pinocchio's joint order"] = [names.index(j) for j in ctx.pinocchio_order]
+    orders["Pinocchio's joint order"] = [names.index(j) for j in ctx.pinocchio_order if j in names]
     orders["alphabetical order"] = sorted(range(n), key=lambda i: names[i])
     orders["reverse order"] = list(range(n))[::-1]
     if ctx.perm_estimate is not None:
-        orders["the order matched from the outputs"] = list(ctx.perm_estimate)
-    pairs = list(itertools.combinations([names.index(d) for d in ctx.deviating], 2)) if len(ctx.deviating) <= 6 else []
+        orders["the order matched from the outputs"] = embed.restrict(ctx.perm_estimate)
+    dev = [names.index(d) for d in ctx.deviating if d in names]
+    pairs = list(itertools.combinations(dev, 2)) if len(dev) <= 6 else []
     seen = {tuple(range(n))}
     for words, perm in orders.items():
-        if tuple(perm) in seen or sorted(perm) != list(range(n)):
+        if perm is None or tuple(perm) in seen or sorted(perm) != list(range(n)):
             continue
         seen.add(tuple(perm))
-        yield from _perm_candidates(names, perm, f"in {words}", 0)
+        yield from _perm_candidates(names, perm, f"in {words}", 0, embed)
     for i, j in pairs:
         perm = list(range(n))
         perm[i], perm[j] = j, i
         if tuple(perm) in seen:
             continue
         seen.add(tuple(perm))
-        yield from _perm_candidates(names, perm, f"with `{names[i]}` and `{names[j]}` swapped", 0,
+        yield from _perm_candidates(names, perm, f"with `{names[i]}` and `{names[j]}` swapped", 0, embed,
                                     (names[i], names[j]))
 
 
-def _perm_candidates(names, perm, words, pri, target=None):
+class _Embedding:
+    """A permutation of the 1-DoF joints as one of the velocity and of the configuration coordinates (the free
+    joint's kept in place)."""
+
+    def __init__(self, chain, singles) -> None:
+        self.v = [chain.v_index[j] for j in singles]
+        self.q = [chain.q_index[j] for j in singles]
+        self.nv, self.nq = chain.dof, chain.nq
+        self.kept = _free_kept(chain)
+
+    def __call__(self, perm) -> tuple[list, list]:
+        pv, pq = list(range(self.nv)), list(range(self.nq))
+        for i, p in enumerate(perm):
+            pv[self.v[i]], pq[self.q[i]] = self.v[p], self.q[p]
+        return pv, pq
+
+    def restrict(self, full) -> list | None:
+        """A permutation of every velocity coordinate as one of the 1-DoF joints (``None`` if it mixes others)."""
+        at = {c: i for i, c in enumerate(self.v)}
+        out = [at.get(int(full[c]), -1) for c in self.v]
+        return out if sorted(out) == list(range(len(self.v))) else None
+
+
+def _perm_candidates(names, perm, words, pri, embed, target=None):
     order = ", ".join(names[i] for i in perm)
     target = tuple(target or (names[i] for i, p in enumerate(perm) if p != i))
     keys = frozenset({("coordinates", "perm")})
-    yield Candidate("joint_order", target, f"the outputs are {words} ({order})",
-                    transforms=(Coordinates(perm=perm, inputs_too=False),), keys=keys, priority=pri)
-    yield Candidate("joint_order", target, f"the inputs and outputs are {words} ({order})",
-                    transforms=(Coordinates(perm=perm, inputs_too=True),), keys=keys, priority=pri)
+    pv, pq = embed(perm)
+    yield Candidate("joint_order", target, f"the outputs are {words} ({order}{embed.kept})",
+                    transforms=(Coordinates(perm=pv, inputs_too=False, qperm=pq),), keys=keys, priority=pri)
+    yield Candidate("joint_order", target, f"the inputs and outputs are {words} ({order}{embed.kept})",
+                    transforms=(Coordinates(perm=pv, inputs_too=True, qperm=pq),), keys=keys, priority=pri)
 
 
 def _armature(chain, layout, ctx):
     a = ctx.armature_estimate
     if a is None:
         return
-    big = np.abs(a) > FIT_RTOL_ARMATURE * max(ctx.scale.get("mass_matrix", 1.0), 1e-300)
+    free = free_coordinates(chain)
+    big = (np.abs(a) > FIT_RTOL_ARMATURE * max(ctx.scale.get("mass_matrix", 1.0), 1e-300)) & ~free
     if not np.any(big):
         return
-    target = tuple(n for n, b in zip(chain.joint_names, big) if b)
-    values = ", ".join(f"`{n}` {x:.4g}" for n, x, b in zip(chain.joint_names, a, big) if b)
-    yield Candidate("armature", target, f"a rotor inertia (armature) is added to the diagonal of M ({values} kg m^2)",
-                    transforms=(Armature(),), keys=frozenset({("armature",)}), priority=0, fitted=True)
+    coords = [(chain.joint_names[j], chain.v_index[j]) for j in single_joints(chain)]
+    target = tuple(n for n, i in coords if big[i])
+    values = ", ".join(f"`{n}` {a[i]:.4g}" for n, i in coords if big[i])
+    yield Candidate("armature", target, f"a rotor inertia (armature) is added to the diagonal of M ({values} kg m^2"
+                    f"{_free_kept(chain).replace(' kept', ' given none')})",
+                    transforms=(Armature(mask=(~free).astype(float)),), keys=frozenset({("armature",)}), priority=0,
+                    fitted=True)
 
 
 

@@ -28,9 +28,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .predict import dof_axes
+from .predict import coordinate_joints, dof_axes
 
-__all__ = ["localize", "parts", "joint_errors", "joint_depths", "FLOAT32_EPS", "FLOAT32_BAND", "FLOAT32_FLOOR"]
+__all__ = ["localize", "parts", "joint_errors", "joint_depths", "per_joint", "FLOAT32_EPS", "FLOAT32_BAND", "FLOAT32_FLOOR"]
 
 FLOAT32_EPS = float(np.finfo(np.float32).eps)
 #: An error up to 64 float32 epsilons of the quantity's scale is "at rounding level of float32".
@@ -42,7 +42,7 @@ FLOAT32_FLOOR = FLOAT32_EPS / 16
 def joint_depths(chain) -> list[int]:
     """Per joint, how many moving joints are between it and the root (0 for a joint on the base)."""
     depth = []
-    for j in range(chain.dof):
+    for j in range(len(chain.joint_names)):
         d, p = 0, chain.parents[j]
         while p >= 0:
             d, p = d + 1, chain.parents[p]
@@ -68,6 +68,21 @@ def joint_errors(name: str, ours, ref, scale: float) -> np.ndarray | None:
         e = np.max(d, axis=other) if other else d
         out = e if out is None else np.maximum(out, e)
     return out
+
+
+def per_joint(chain, per_coordinate) -> np.ndarray:
+    """``(joints,)``: the largest of each joint's coordinates' values (``(nv,)`` in)."""
+    owner = coordinate_joints(chain)
+    out = np.zeros(len(chain.joint_names))
+    np.maximum.at(out, owner, np.asarray(per_coordinate, dtype=float))
+    return out
+
+
+def _label(chain, i: int) -> str:
+    """Velocity coordinate ``i``: its joint's name (with the coordinate within it, for a multi-DoF joint)."""
+    j = int(coordinate_joints(chain)[i])
+    n = chain.joint_names[j]
+    return f"`{n}`" if chain.joint_nv[j] == 1 else f"`{n}`[{i - chain.v_index[j]}]"
 
 
 def _pattern(name: str, ours, ref, scale: float, tolerance: float) -> tuple[str, str]:
@@ -116,26 +131,29 @@ def localize(chain, name: str, ours, ref, scale: float, tolerance: float) -> dic
     err = float(np.max(_dev(ours, ref, scale))) if ref.size else 0.0
     per = joint_errors(name, ours, ref, scale)
     names = chain.joint_names
+    n_joints = len(names)
+    if per is not None:
+        per = per_joint(chain, per)
     depth = joint_depths(chain)
-    deviating = [] if per is None else [names[j] for j in range(chain.dof) if per[j] > tolerance]
+    deviating = [] if per is None else [names[j] for j in range(n_joints) if per[j] > tolerance]
     first = min(deviating, key=lambda n: (depth[chain.index(n)], chain.index(n))) if deviating else None
     deepest = max(deviating, key=lambda n: (depth[chain.index(n)], -chain.index(n))) if deviating else None
     kind, phrase = _pattern(name, ours, ref, scale, tolerance)
     if kind == "entries_negated" and per is not None:
         idx = [int(s) for s in phrase.split("entries ", 1)[1].split(", ")]
-        phrase = "the entries of joint(s) " + ", ".join(f"`{names[i]}`" for i in idx) + " are negated, the rest agree"
+        phrase = "the entries of joint(s) " + ", ".join(_label(chain, i) for i in idx) + " are negated, the rest agree"
     where = ""
     if per is not None:
         if not deviating:
             where = "no single joint's entries exceed the tolerance"
-        elif len(deviating) == chain.dof:
+        elif len(deviating) == n_joints:
             where = f"every joint's entries deviate (largest at `{names[int(np.argmax(per))]}`)"
         else:
             where = ("deviates in the entries of " + ", ".join(f"`{n}`" for n in deviating)
                      + f" (first from the root `{first}`, deepest `{deepest}`)")
     sentence = f"{name}: largest error {err:.1e}; {phrase}" + (f"; {where}" if where else "")
     return {"quantity": name, "max_rel_error": err,
-            "joint_errors": None if per is None else {names[j]: float(per[j]) for j in range(chain.dof)},
+            "joint_errors": None if per is None else {names[j]: float(per[j]) for j in range(n_joints)},
             "deviating": deviating, "first_joint": first, "deepest_joint": deepest, "pattern": kind,
             "sentence": sentence}
 

@@ -25,7 +25,43 @@ import numpy as np
 from ...reference.pinocchio import PinocchioReference
 from ...reference.quantities import BY_NAME, HAMILTONIAN, STATE_ARRAYS
 
-__all__ = ["ReferencePredictor", "Coordinates", "Armature", "EnergyOffset", "dof_axes", "map_joints"]
+__all__ = ["ReferencePredictor", "Coordinates", "Armature", "EnergyOffset", "dof_axes", "map_joints",
+           "coordinate_joints", "single_joints", "free_coordinates", "coordinate_index"]
+
+
+def coordinate_joints(chain) -> np.ndarray:
+    """``(nv,)``: the index (in ``chain.joint_names``) of the joint each velocity coordinate belongs to."""
+    out = np.empty(chain.dof, dtype=int)
+    for j, (i, n) in enumerate(zip(chain.v_index, chain.joint_nv)):
+        out[i:i + n] = j
+    return out
+
+
+def single_joints(chain) -> list[int]:
+    """The joints of one velocity coordinate (1-DoF), in chain order: those the coordinate maps act on."""
+    return [j for j, n in enumerate(chain.joint_nv) if n == 1]
+
+
+def free_coordinates(chain) -> np.ndarray:
+    """``(nv,)`` bool: the velocity coordinates of multi-DoF joints (the free base's 6), never negated or permuted."""
+    owner = coordinate_joints(chain)
+    return np.array([chain.joint_nv[j] != 1 for j in owner], dtype=bool)
+
+
+def coordinate_index(chain, other, kind: str = "v") -> np.ndarray:
+    """Per coordinate of ``chain`` (``kind`` "v": velocity, "q": configuration), its position in ``other``.
+
+    ``other``: a chain with the same joints (a variant, possibly in
+    another joint order), matched by joint name, each joint's slice kept
+    whole.
+    """
+    start, size = (("v_index", "joint_nv") if kind == "v" else ("q_index", "joint_nq"))
+    out = []
+    for n in chain.joint_names:
+        j = other.index(n)
+        i0 = getattr(other, start)[j]
+        out.extend(range(i0, i0 + getattr(other, size)[j]))
+    return np.array(out, dtype=int)
 
 
 def dof_axes(name: str) -> tuple[int, ...]:
@@ -56,15 +92,20 @@ def _key(inputs: dict, names) -> tuple:
 class ReferencePredictor:
     """Pinocchio's values on ``variant`` (a chain or a URDF variant of ``chain``), in ``chain``'s joint order.
 
+    The joints are matched by name, each joint's coordinates as one slice
+    (a free base's 7 ``q`` / 6 ``v`` coordinates move together).
+
     ``seed``: values already known at some inputs, ``(inputs, {name: array})``
     (the validation's reference values), returned without evaluating again.
     """
 
     def __init__(self, chain, variant, *, seed=None) -> None:
         self.reference = PinocchioReference(variant)
-        self.index = np.array([variant.index(n) for n in chain.joint_names], dtype=int)
+        self.index = coordinate_index(chain, variant, "v")
         self.inverse = np.argsort(self.index)
-        self.identity = bool(np.all(self.index == np.arange(chain.dof)))
+        self.inverse_q = np.argsort(coordinate_index(chain, variant, "q"))
+        self.identity = bool(np.all(self.index == np.arange(chain.dof))
+                             and np.all(self.inverse_q == np.arange(chain.nq)))
         self.cache: dict = {}
         self.seed = seed
 
@@ -82,7 +123,8 @@ class ReferencePredictor:
         return self.cache[key]
 
     def _evaluate(self, inputs: dict, names) -> dict:
-        x = {k: (inputs[k] if self.identity else inputs[k][..., self.inverse]) for k in STATE_ARRAYS}
+        x = {k: (inputs[k] if self.identity else inputs[k][..., self.inverse_q if k == "q" else self.inverse])
+             for k in STATE_ARRAYS}
         try:
             raw = self.reference.evaluate(x["q"], x["v"], x["a"], x["tau"], p=x["p"], quantities=names)
         except np.linalg.LinAlgError:            # this variant's M is singular: no momentum side
@@ -105,25 +147,34 @@ class Coordinates:
 
     With ``perm`` (``sigma``): the implementation writes joint ``sigma[i]``'s
     value at position ``i`` (``out[..., i] = ref[..., sigma[i]]``); with
-    ``inputs_too`` it also reads input position ``i`` as joint ``sigma[i]``.
+    ``inputs_too`` it also reads input position ``i`` as joint ``sigma[i]``
+    (``q`` through ``qperm``, the same permutation of the configuration
+    coordinates; ``perm`` itself when ``q`` has one coordinate per joint).
+
+    ``sign`` and ``perm`` run over the velocity coordinates; on a free base
+    the catalogue builds them with the free joint's 6 coordinates kept
+    (``+1``, in place): only 1-DoF joints' coordinates are negated or
+    permuted, and ``q_too`` is for chains of 1-DoF joints only.
     """
 
-    def __init__(self, *, sign=None, perm=None, q_too: bool = False, inputs_too: bool = True) -> None:
+    def __init__(self, *, sign=None, perm=None, q_too: bool = False, inputs_too: bool = True, qperm=None) -> None:
         self.sign = None if sign is None else np.asarray(sign, dtype=float)
         self.perm = None if perm is None else np.asarray(perm, dtype=int)
+        self.qperm = self.perm if qperm is None else np.asarray(qperm, dtype=int)
         self.q_too, self.inputs_too = q_too, inputs_too
         self.key = ("coordinates", "sign" if sign is not None else "perm")
 
     def wrap(self, predict, fit=None):
         sign, perm = self.sign, self.perm
         inv = None if perm is None else np.argsort(perm)
+        inv_q = None if perm is None else np.argsort(self.qperm)
 
         def mapped(inputs, names):
             x = {}
             for k in STATE_ARRAYS:
                 v = inputs[k]
                 if self.inputs_too and perm is not None:
-                    v = v[..., inv]
+                    v = v[..., inv_q if k == "q" else inv]
                 if sign is not None and (k != "q" or self.q_too):
                     v = v * sign
                 x[k] = v
@@ -140,15 +191,24 @@ class Armature:
     ``(M + A) v' = p``: ``dH/dp = v'``, ``dH/dq = g - C(q, v')^T v'``,
     ``H = p . v' / 2 + E_p``. Estimate, per joint: the mean of
     ``M_ours,jj - M_jj`` (or least squares of ``tau_ours - tau`` on ``a``).
+    ``mask``: the coordinates that may carry one (the catalogue's: the 1-DoF
+    joints' -- a free base's 6 coordinates get none); the estimate is zero
+    elsewhere.
     """
 
     key = ("armature",)
 
-    def __init__(self, a=None) -> None:
+    def __init__(self, a=None, mask=None) -> None:
         self.a = None if a is None else np.asarray(a, dtype=float)
+        self.mask = None if mask is None else np.asarray(mask, dtype=float)
+
+    @classmethod
+    def estimate(cls, predict, fit, mask=None) -> np.ndarray | None:
+        a = cls._estimate(predict, fit)
+        return a if a is None or mask is None else a * mask
 
     @staticmethod
-    def estimate(predict, fit) -> np.ndarray | None:
+    def _estimate(predict, fit) -> np.ndarray | None:
         ours, inputs = fit["ours"], fit["inputs"]
         base = predict(inputs, ("mass_matrix", "inverse_dynamics") if "inverse_dynamics" in ours
                        else ("mass_matrix",))
@@ -161,7 +221,7 @@ class Armature:
         return None
 
     def wrap(self, predict, fit=None):
-        a = self.a if self.a is not None else self.estimate(predict, fit)
+        a = self.a if self.a is not None else self.estimate(predict, fit, self.mask)
         if a is None:
             return lambda inputs, names: {n: None for n in names}
 

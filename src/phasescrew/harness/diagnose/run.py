@@ -50,7 +50,7 @@ def diagnose(robot, implementation=None, *, quantities=None, samples: int = DEFA
     if unknown:
         raise InvalidInputError(f"unknown quantities {unknown}; known: {', '.join(NAMES)}")
     todo = [k for k in NAMES if k in wanted and not (chain.singular_joints and k in HAMILTONIAN)]
-    st = draw_states(chain.dof, samples, seed)
+    st = draw_states(chain, samples, seed)
     reference = PinocchioReference(chain)
     try:
         ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=todo)

@@ -47,7 +47,7 @@ import numpy as np
 
 from .catalogue import Candidate, candidates, combine
 from .localize import FLOAT32_BAND, FLOAT32_FLOOR
-from .predict import Armature, EnergyOffset, ReferencePredictor
+from .predict import Armature, EnergyOffset, ReferencePredictor, free_coordinates
 from .variants import Layout, variant_chain
 
 __all__ = ["Context", "Evaluated", "run_search", "BASES", "MAX_COMBINATIONS", "MAX_PARTS"]
@@ -162,33 +162,49 @@ def prepare(ctx: Context, localization: dict) -> None:
         loc = localization.get(name)
         if loc and loc["deviating"]:
             dev.extend(d for d in loc["deviating"] if d not in dev)
-            if deepest is None and len(loc["deviating"]) < chain.dof:
+            if deepest is None and len(loc["deviating"]) < len(chain.joint_names):
                 deepest = loc["deepest_joint"]
     ctx.deviating, ctx.deepest = tuple(dev), deepest
     reference = ctx.base.reference
     ctx.pinocchio_order = tuple(list(reference.model.names)[1:])
     ours, ref = ctx.ours, ctx.ref
+    # The coordinate maps act on the 1-DoF joints' coordinates only: a free base's 6 are kept (+1, in place).
+    free = free_coordinates(chain)
+    ones = np.flatnonzero(~free)
     if "gravity_torque" in ours and np.all(np.isfinite(ours["gravity_torque"])):
         og, rg = ours["gravity_torque"], ref["gravity_torque"]
         corr = np.sum(og * rg, axis=0)
-        ctx.sign_estimate = np.where(corr < 0, -1.0, 1.0)
+        ctx.sign_estimate = np.where((corr < 0) & ~free, -1.0, 1.0)
         rr = float(np.sum(rg * rg))
         ctx.gravity_estimate = float(np.sum(og * rg) / rr) if rr > 0 else None
-        ctx.perm_estimate = _match(og, rg)
+        ctx.perm_estimate = _embed(_match(og[:, ones], rg[:, ones]), ones, chain.dof)
     elif "mass_matrix" in ours and np.all(np.isfinite(ours["mass_matrix"])):
-        ctx.sign_estimate, ctx.sign_estimate_relative = _relative_signs(ours["mass_matrix"], ref["mass_matrix"]), True
-        ctx.perm_estimate = _match(np.diagonal(ours["mass_matrix"], axis1=-2, axis2=-1),
-                                   np.diagonal(ref["mass_matrix"], axis1=-2, axis2=-1))
+        s = _relative_signs(ours["mass_matrix"], ref["mass_matrix"])
+        # anchored at coordinate 0: on a free base that is the free joint's, whose signs are kept
+        ctx.sign_estimate, ctx.sign_estimate_relative = np.where(free, 1.0, s), not np.any(free)
+        ctx.perm_estimate = _embed(_match(np.diagonal(ours["mass_matrix"], axis1=-2, axis2=-1)[:, ones],
+                                          np.diagonal(ref["mass_matrix"], axis1=-2, axis2=-1)[:, ones]),
+                                   ones, chain.dof)
     if ctx.gravity_estimate is None and "potential_energy" in ours:
         oe, re_ = ours["potential_energy"], ref["potential_energy"]
         rr = float(np.sum(re_ * re_))
         ctx.gravity_estimate = float(np.sum(oe * re_) / rr) if rr > 0 else None
     if {"potential_energy", "hamiltonian"} & set(ctx.failing):
         ctx.energy_offset = EnergyOffset.estimate(ctx.base, ctx.fit)
-        home = reference.evaluate(np.zeros((1, chain.dof)), quantities=("potential_energy",))
+        home = reference.evaluate(reference.neutral()[None], quantities=("potential_energy",))
         ctx.home_energy = float(home["potential_energy"][0])
     if {"mass_matrix", "inverse_dynamics"} & set(ours):
-        ctx.armature_estimate = Armature.estimate(ctx.base, ctx.fit)
+        ctx.armature_estimate = Armature.estimate(ctx.base, ctx.fit, (~free).astype(float))
+
+
+def _embed(sigma, ones, n: int) -> tuple | None:
+    """A permutation of the coordinates ``ones`` (positions within them) as one of all ``n``, the others kept."""
+    if sigma is None:
+        return None
+    out = list(range(n))
+    for i, j in enumerate(sigma):
+        out[int(ones[i])] = int(ones[j])
+    return tuple(out)
 
 
 def _relative_signs(Mo, Mr) -> np.ndarray:

@@ -29,7 +29,7 @@ from xml.etree import ElementTree as ET
 import numpy as np
 
 from ...errors import URDFWarning
-from ...model.chain import Chain, load_urdf, rpy_matrix
+from ...model.chain import ROOT_JOINT, Chain, load_urdf, rpy_matrix
 from ...model.urdf import URDFModel, parse_urdf
 from .localize import joint_depths
 
@@ -87,7 +87,8 @@ class Layout:
     """What the edits and the search need to know about the chain's URDF (read once)."""
 
     model: URDFModel
-    body_of: dict            # link name -> index of the moving joint whose body it is in (-1: fixed to the root)
+    body_of: dict            # link name -> index of the moving joint whose body it is in (-1: fixed to the world;
+                             # on a free base the root link's body is the free joint's)
     parent_joint: dict       # link name -> the joint whose child it is (absent for the root)
     depth: tuple             # per moving joint: number of moving ancestors
     leaves: tuple            # leaf link names, document order
@@ -99,7 +100,9 @@ class Layout:
             model = parse_urdf(chain.urdf_text)
         index = {n: i for i, n in enumerate(chain.joint_names)}
         children = model.children()
-        body_of, parent_joint = {model.root: -1}, {}
+        # On a free base the root link and what is welded to it move with the free joint ``root_joint``.
+        root_body = index[ROOT_JOINT] if getattr(chain, "floating_base", False) else -1
+        body_of, parent_joint = {model.root: root_body}, {}
         stack = [model.root]
         while stack:
             link = stack.pop()
@@ -307,6 +310,9 @@ def apply_edits(text: str, edits) -> str:
 def variant_chain(chain: Chain, edits=(), gravity_factor: float | None = None) -> Chain:
     """The chain's URDF with ``edits`` applied (and gravity scaled), loaded by phasescrew's loader.
 
+    With the chain's model settings: a free base (``floating_base``) stays
+    a free base, so a variant means the same reading of the file on it.
+
     The variant keeps the chain's name and source; its joint order may
     differ (an edit can re-hang a subtree): outputs are mapped back by joint
     name by the caller. Loader warnings are silenced (the variant is a
@@ -318,5 +324,5 @@ def variant_chain(chain: Chain, edits=(), gravity_factor: float | None = None) -
     text = apply_edits(chain.urdf_text, edits)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", URDFWarning)
-        out = load_urdf(text, gravity=gravity)
+        out = load_urdf(text, gravity=gravity, floating_base=bool(getattr(chain, "floating_base", False)))
     return dataclasses.replace(out, name=chain.name, source=chain.source)
