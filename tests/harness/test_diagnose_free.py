@@ -202,6 +202,21 @@ def swapped(chain, i, j, inputs_too=False):
     return outputs(names, **{k: f(k) for k in names})
 
 
+def float32(offset=None):
+    """Inputs and outputs rounded to float32; ``offset``: instead, M in double with a constant added to its free
+    joint's first entry."""
+    def f(name):
+        def g(c, *arrays):
+            if name == "mass_matrix" and offset is not None:
+                out = engine.mass_matrix(c, *arrays)
+                out[..., 0, 0] += offset
+                return out
+            args = [np.asarray(x, dtype=np.float32).astype(float) for x in arrays]
+            return np.asarray(getattr(engine, name)(c, *args), dtype=np.float32).astype(float)
+        return g
+    return outputs(NAMES, **{k: f(k) for k in NAMES})
+
+
 # --------------------------------------------------------------------------- the cases
 
 def cases():
@@ -227,6 +242,7 @@ def cases():
         ("solo12: gravity reversed", "solo", on_variant(gravity=(0.0, 0.0, 9.81)), "gravity", ()),
         ("solo12: two joints' outputs swapped", "solo", swapped(solo, "FL_HFE", "HR_KFE"), "joint_order",
          ("FL_HFE", "HR_KFE")),
+        ("tree: computed in float32", "tree", float32(), "precision", ()),
         ("tree: two joints' inputs and outputs swapped", "tree", swapped(tree, "joint1", "joint4", True),
          "joint_order", ("joint1", "joint4")),
     ]
@@ -244,7 +260,7 @@ def test_an_injected_fault_on_a_free_base_is_named_first_with_its_target(label, 
         assert top["hypothesis"] == hypothesis and top["explains"], (label, q, entries[:2])
         got = top["target"] if isinstance(top["target"], list) else ([top["target"]] if top["target"] else [])
         assert set(got) == set(target), (label, q, top)
-        assert top["residual_max_rel_error"] <= 1e-9
+        assert top["residual_max_rel_error"] <= 1e-9 or hypothesis == "precision"
         assert ROOT not in got
     assert d.search["seconds"] < 30.0
 
@@ -301,3 +317,14 @@ def test_coupled_mimic_joints_are_still_not_diagnosed_and_say_why():
     assert any(m >= 0 for m in chain.mimic_master)
     with pytest.raises(ps.PhasescrewError, match="couples mimic joints"):
         ps.diagnose(chain, samples=SAMPLES)
+
+
+def test_float32_is_not_claimed_when_a_failing_quantity_has_a_structured_deviation():
+    """float32 outputs, but M exact with a constant offset in its free-joint entry: rounding explains no quantity."""
+    tree = chain_of("tree")
+    d = ps.diagnose(tree, float32(offset=1e-6 * float(np.max(np.abs(engine.mass_matrix(
+        tree, ps.neutral_configuration(tree)[None]))))), samples=SAMPLES)
+    assert d.localization["mass_matrix"]["pattern"] == "offset"
+    assert len(d.findings) > 1
+    for q, entries in d.findings.items():
+        assert not any(e["hypothesis"] == "precision" and e["explains"] for e in entries), (q, entries[:2])

@@ -9,7 +9,8 @@ quantity the implementation gave, with the error measure of the reports
 * it **reconciles** a quantity when that residual is within the tolerance
   (for ``precision``: from :data:`~.localize.FLOAT32_FLOOR` to
   :data:`~.localize.FLOAT32_BAND`, and the localization found no sign,
-  scale or offset pattern);
+  scale or offset pattern in it, nor in a failing quantity the candidate
+  leaves: rounding is the whole implementation's, not one quantity's);
 * it **contradicts** a passing quantity when it would make it fail.
 
 Ranking, for each failing quantity: first the candidates that reconcile it,
@@ -271,8 +272,12 @@ def evaluate(ctx: Context, cand: Candidate) -> Evaluated | str:
     limit = max(ctx.tolerance, FLOAT32_BAND) if single else ctx.tolerance
     res = {n: _residual(ctx.ours[n], pred.get(n), ctx.scale[n]) for n in ctx.failing}
 
+    # Float32 rounding is the whole implementation's: a failing quantity with a structured deviation (a constant
+    # offset, a scale, ...) that the candidate leaves is evidence against it, for every quantity.
+    blocked = single and any(ctx.patterns.get(n) in STRUCTURED and res[n] > ctx.tolerance for n in ctx.failing)
+
     def agrees(n: str, r: float) -> bool:
-        return r <= ctx.tolerance or (single and FLOAT32_FLOOR <= r <= FLOAT32_BAND
+        return r <= ctx.tolerance or (single and not blocked and FLOAT32_FLOOR <= r <= FLOAT32_BAND
                                       and ctx.patterns.get(n) not in STRUCTURED)
     reconciled = tuple(n for n in ctx.failing if agrees(n, res[n]))
     if not reconciled or not ctx.passing:
