@@ -1,4 +1,4 @@
-"""``phasescrew.diagnose`` on a free base: a fault injected into phasescrew's engine is named, with its target, first.
+"""``phasescrew.diagnose`` on a free base (and coupled mimic joints): an injected fault is named, with its target, first.
 
 As in ``test_diagnose.py``, every fault is written here, independently of
 the diagnosis code: a changed URDF given to the engine (loaded with the same
@@ -9,7 +9,10 @@ catalogue id and the joint or link it was put on. Robots: solo12 with
 ``floating_base=True`` (a quadruped: 7 q / 6 v coordinates of ``root_joint``
 and 12 leg joints) and a seeded random tree of the one generator
 (:mod:`phasescrew.model.random_urdf`) on a free base, its root link massive,
-with inertial rotations everywhere and a joint order that is not the file's.
+with inertial rotations everywhere and a joint order that is not the file's;
+and a seeded random free tree whose ``<mimic>`` joints are coupled
+(``mimic=True``): the variants stay coupled, the coordinate maps act on the
+independent joints' coordinates.
 """
 
 from __future__ import annotations
@@ -48,18 +51,22 @@ ROBOTS = {
     "bare_foot": lambda: _solo_without("FL_FOOT"),
     "tree": lambda: random_urdf(NumpyDraw(np.random.default_rng(22)), 6, serial=False, fixed_joints=1,
                                 massive_root=True, name="free22"),
+    # joint5 mimics joint4 (link5), joint6 mimics joint1 (link6); joint1, joint2, joint4 independent
+    "mimic": lambda: random_urdf(NumpyDraw(np.random.default_rng(5)), 6, serial=False,
+                                 joint_types=("revolute", "continuous"), mimic=0.4, fixed_joints=1, massive_root=True,
+                                 name="mimic5"),
 }
 
 
-def _load(text: str, gravity=(0.0, 0.0, -9.81)) -> ps.Chain:
+def _load(text: str, gravity=(0.0, 0.0, -9.81), mimic: bool = False) -> ps.Chain:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return ps.load_urdf(text, gravity=gravity, floating_base=True)
+        return ps.load_urdf(text, gravity=gravity, floating_base=True, mimic=mimic)
 
 
 @functools.lru_cache(maxsize=None)
 def chain_of(robot: str) -> ps.Chain:
-    return _load(ROBOTS[robot]())
+    return _load(ROBOTS[robot](), mimic=robot == "mimic")
 
 
 def _column(chain, joint: str) -> int:
@@ -139,7 +146,7 @@ def on_variant(edit=None, gravity=(0.0, 0.0, -9.81)):
         root = ET.fromstring(chain.urdf_text)
         if edit is not None:
             edit(root)
-        variant = _load(ET.tostring(root, encoding="unicode"), gravity)
+        variant = _load(ET.tostring(root, encoding="unicode"), gravity, mimic=any(m >= 0 for m in chain.mimic_master))
         return variant, _coords(chain, variant, "q_index", "joint_nq"), _coords(chain, variant, "v_index", "joint_nv")
 
     def call(name, state, *arrays):
@@ -243,6 +250,12 @@ def cases():
         ("solo12: two joints' outputs swapped", "solo", swapped(solo, "FL_HFE", "HR_KFE"), "joint_order",
          ("FL_HFE", "HR_KFE")),
         ("tree: computed in float32", "tree", float32(), "precision", ()),
+        ("mimic: a mimic joint's axis reversed in the kinematics", "mimic", on_variant(flip_axis("joint5")),
+         "axis_sign", ("joint5",)),
+        ("mimic: a master's axis reversed in the projection", "mimic", projection_flip(chain_of("mimic"), "joint4"),
+         "axis_sign", ("joint4",)),
+        ("mimic: a mimic body's inertial rpy ignored", "mimic", on_variant(rpy_ignored("link6")), "inertial_rotation",
+         ("link6",)),
         ("tree: two joints' inputs and outputs swapped", "tree", swapped(tree, "joint1", "joint4", True),
          "joint_order", ("joint1", "joint4")),
     ]
@@ -308,15 +321,33 @@ def test_validate_diagnoses_a_free_base():
     assert r.diagnostics["diagnosis"]["explained_all"]
 
 
-def test_coupled_mimic_joints_are_still_not_diagnosed_and_say_why():
-    text = random_urdf(NumpyDraw(np.random.default_rng(5)), 5, serial=True, joint_types=("revolute",), mimic=1.0,
-                       name="mimics")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        chain = ps.load_urdf(text, mimic=True)
-    assert any(m >= 0 for m in chain.mimic_master)
-    with pytest.raises(ps.PhasescrewError, match="couples mimic joints"):
+def test_coupled_mimic_joints_are_diagnosed():
+    mimic = chain_of("mimic")
+    assert mimic.mimic_master[mimic.index("joint5")] == mimic.index("joint4")
+    assert ps.diagnose(mimic, samples=SAMPLES).findings == {}
+    d = ps.diagnose(mimic, on_variant(heavier("link5", 1.5)), samples=SAMPLES)
+    assert d.top("mass_matrix")["hypothesis"] == UNEXPLAINED
+    loc = d.localization["mass_matrix"]
+    # link5 hangs on joint5, which follows joint4: the rows of joint4 (joint5 has none of its own) and the free joint
+    assert set(loc["deviating"]) == {ROOT, "joint4"} and loc["deepest_joint"] == "joint4"
+    assert "joint5" not in loc["joint_errors"] and "joint4" in loc["joint_errors"]
+
+
+PLANAR = """<robot name="planar_inside">
+  <link name="base"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>
+    </inertial></link>
+  <joint name="slide" type="planar"><parent link="base"/><child link="puck"/><axis xyz="0 0 1"/></joint>
+  <link name="puck"><inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>
+    </inertial></link>
+</robot>"""
+
+
+def test_a_planar_joint_inside_the_tree_is_still_not_diagnosed_and_says_why():
+    chain = _load(PLANAR)
+    with pytest.raises(ps.PhasescrewError, match="planar or floating joints inside the tree: slide"):
         ps.diagnose(chain, samples=SAMPLES)
+    r = ps.validate(chain, samples=SAMPLES, implementation=on_variant(gravity=(0.0, 0.0, 9.81)))
+    assert any("no diagnosis of the failing quantities" in n and "slide" in n for n in r.diagnostics["notes"])
 
 
 def test_float32_is_not_claimed_when_a_failing_quantity_has_a_structured_deviation():

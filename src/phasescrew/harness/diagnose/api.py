@@ -124,23 +124,23 @@ def unsupported(chain) -> str | None:
     """Why the diagnosis cannot handle ``chain`` (``None`` when it can).
 
     It works on chains of 1-DoF joints, fixed-base or on a free base
-    (``floating_base=True``: the free joint ``root_joint`` first). The URDF
-    variants are loaded with the same free base; the coordinate maps
+    (``floating_base=True``: the free joint ``root_joint`` first), their
+    ``<mimic>`` joints independent or coupled (``mimic=True``). The URDF
+    variants are loaded with the same model settings; the coordinate maps
     (reversed axes in the projection, permutations, armature) act on the
-    1-DoF joints' coordinates only, the free joint's 6 velocity coordinates
-    kept whole. Planar or floating joints inside the tree and coupled mimic
-    joints are not diagnosed (yet): their coordinates are neither one per
-    joint nor the free base's.
+    1-DoF joints' own coordinates only: the free joint's 6 velocity
+    coordinates are kept whole, a coupled mimic joint has none (it follows
+    its master's). Planar or floating joints inside the tree are not
+    diagnosed (yet): their coordinates are neither one per joint nor the
+    free base's.
     """
-    if any(m >= 0 for m in getattr(chain, "mimic_master", ())):
-        coupled = [n for n, m in zip(chain.joint_names, chain.mimic_master) if m >= 0]
-        return (f"the diagnosis handles independent joints only (this model couples mimic joints: "
-                f"{', '.join(coupled[:4])}{' ...' if len(coupled) > 4 else ''})")
     free = 1 if getattr(chain, "floating_base", False) else 0
+    coupled = tuple(getattr(chain, "mimic_master", ())) or (-1,) * len(chain.joint_names)
     inner = [n for j, (n, q, v) in enumerate(zip(chain.joint_names, chain.joint_nq, chain.joint_nv))
-             if j >= free and (q, v) != (1, 1)]
+             if j >= free and (q, v) != (1, 1) and not (coupled[j] >= 0 and (q, v) == (0, 0))]
     if inner:
-        return ("the diagnosis handles 1-DoF joints (and a free base) only (this model has planar or floating "
+        return ("the diagnosis handles 1-DoF joints (with a free base, coupled mimic joints) only (this model has "
+                "planar or floating "
                 f"joints inside the tree: {', '.join(inner[:4])}{' ...' if len(inner) > 4 else ''})")
     return None
 

@@ -12,7 +12,11 @@ On a free base (``floating_base=True``) the URDF variants are loaded with
 the same free base; the coordinate transforms (``axis_sign`` in the
 projection, ``joint_order``, ``armature``) act on the 1-DoF joints'
 coordinates only: the free joint's 6 velocity coordinates are never negated,
-permuted or given an armature one by one.
+permuted or given an armature one by one. With coupled mimic joints
+(``mimic=True``) the variants stay coupled and the coordinate maps act on
+the independent joints' coordinates (a reversed master reverses its mimic
+joints' velocities with it); a URDF edit of a mimic joint (its axis, its
+origin) is a variant like any other.
 """
 
 from __future__ import annotations
@@ -147,20 +151,22 @@ def _negative_axis(axis) -> bool:
 def _axis_sign(chain, layout, ctx):
     joints = layout.model.joints
     singles = single_joints(chain)
-    names = [chain.joint_names[j] for j in singles]
-    column = {chain.joint_names[j]: chain.v_index[j] for j in singles}
+    column = {chain.joint_names[j]: chain.v_index[j] for j in singles}     # the joints with a coordinate of their own
+    moving = [n for n in chain.joint_names if n in joints]                 # every joint of the file (mimic ones too)
     focus = set(ctx.deviating)
     kept = _free_kept(chain)
-    negative = [n for n in names if _negative_axis(joints[n].axis)]
-    for n in names:
-        d = np.ones(chain.dof)
-        d[column[n]] = -1.0
+    negative_all = [n for n in moving if _negative_axis(joints[n].axis)]
+    negative = [n for n in negative_all if n in column]
+    for n in moving:
         pri = 0 if n in focus else 1
-        yield Candidate("axis_sign", (n,), f"joint `{n}`'s axis is reversed in the projection (its motion subspace: "
-                        f"velocity coordinate and generalized force negated, the placement kept{kept})",
-                        transforms=(Coordinates(sign=d),), keys=frozenset({("coordinates", "sign")}), priority=pri,
-                        note=("the implementation loses the sign of this negative joint axis in the dynamics"
-                              if n in negative else ""))
+        if n in column:
+            d = np.ones(chain.dof)
+            d[column[n]] = -1.0
+            yield Candidate("axis_sign", (n,), f"joint `{n}`'s axis is reversed in the projection (its motion "
+                            f"subspace: velocity coordinate and generalized force negated, the placement kept{kept})",
+                            transforms=(Coordinates(sign=d),), keys=frozenset({("coordinates", "sign")}), priority=pri,
+                            note=("the implementation loses the sign of this negative joint axis in the dynamics"
+                                  if n in negative else ""))
         yield Candidate("axis_sign", (n,), f"joint `{n}`'s axis is reversed in the kinematics (the URDF axis "
                         "negated)", edits=(vr.set_axis(n, -np.asarray(joints[n].axis)),),
                         keys=frozenset({("joint", n)}), priority=pri)
@@ -171,10 +177,11 @@ def _axis_sign(chain, layout, ctx):
                         f"negative axis) are reversed in the projection (their motion subspaces{kept})",
                         transforms=(Coordinates(sign=d),), keys=frozenset({("coordinates", "sign")}), priority=0,
                         note="the implementation loses the sign of negative joint axes in the dynamics")
-        yield Candidate("axis_sign", tuple(negative), f"the axes of joints {_q(negative)} (every joint with a "
+    if len(negative_all) > 1:
+        yield Candidate("axis_sign", tuple(negative_all), f"the axes of joints {_q(negative_all)} (every joint with a "
                         "negative axis) are reversed in the kinematics",
-                        edits=tuple(vr.set_axis(n, -np.asarray(joints[n].axis)) for n in negative),
-                        keys=frozenset(("joint", n) for n in negative), priority=0,
+                        edits=tuple(vr.set_axis(n, -np.asarray(joints[n].axis)) for n in negative_all),
+                        keys=frozenset(("joint", n) for n in negative_all), priority=0,
                         note="the implementation reads negative joint axes as positive")
     est = ctx.sign_estimate
     if est is not None and np.count_nonzero(est < 0) > 1:
@@ -190,7 +197,7 @@ def _axis_sign(chain, layout, ctx):
 
 def _free_kept(chain) -> str:
     """Said in the coordinate maps' phrases on a free base: its 6 velocity coordinates are left as they are."""
-    free = [n for j, n in enumerate(chain.joint_names) if chain.joint_nv[j] != 1]
+    free = [n for j, n in enumerate(chain.joint_names) if chain.joint_nv[j] > 1]
     return f"; the free joint {_q(free)}'s 6 velocity coordinates kept" if free else ""
 
 

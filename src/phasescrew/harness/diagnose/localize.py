@@ -6,7 +6,10 @@ either), per failing quantity:
 * **per joint**: the largest error, relative to the quantity's scale ``D``
   (the error measure's denominator), over the row and the column of each
   joint (``M``, ``C``), its entry (``g``, ``tau``, ...) or its column
-  (``J``); the deviating joints (over the tolerance), the first from the
+  (``J``) -- a joint of several coordinates (a free base's 6) over all its
+  rows and columns, as one joint; a coupled mimic joint has no rows of its
+  own (its master's carry it) and is not listed; the deviating joints
+  (over the tolerance), the first from the
   root (fewest moving ancestors) and the deepest. A fault in one joint's
   axis shows in that joint's row and column; a fault in a link's inertia in
   the rows of the joints that carry it (its body's joint and every
@@ -131,11 +134,12 @@ def localize(chain, name: str, ours, ref, scale: float, tolerance: float) -> dic
     err = float(np.max(_dev(ours, ref, scale))) if ref.size else 0.0
     per = joint_errors(name, ours, ref, scale)
     names = chain.joint_names
-    n_joints = len(names)
+    rows = [j for j, n in enumerate(chain.joint_nv) if n > 0]      # joints with coordinates of their own
+    n_joints = len(rows)
     if per is not None:
         per = per_joint(chain, per)
     depth = joint_depths(chain)
-    deviating = [] if per is None else [names[j] for j in range(n_joints) if per[j] > tolerance]
+    deviating = [] if per is None else [names[j] for j in rows if per[j] > tolerance]
     first = min(deviating, key=lambda n: (depth[chain.index(n)], chain.index(n))) if deviating else None
     deepest = max(deviating, key=lambda n: (depth[chain.index(n)], -chain.index(n))) if deviating else None
     kind, phrase = _pattern(name, ours, ref, scale, tolerance)
@@ -153,7 +157,7 @@ def localize(chain, name: str, ours, ref, scale: float, tolerance: float) -> dic
                      + f" (first from the root `{first}`, deepest `{deepest}`)")
     sentence = f"{name}: largest error {err:.1e}; {phrase}" + (f"; {where}" if where else "")
     return {"quantity": name, "max_rel_error": err,
-            "joint_errors": None if per is None else {names[j]: float(per[j]) for j in range(n_joints)},
+            "joint_errors": None if per is None else {names[j]: float(per[j]) for j in rows},
             "deviating": deviating, "first_joint": first, "deepest_joint": deepest, "pattern": kind,
             "sentence": sentence}
 

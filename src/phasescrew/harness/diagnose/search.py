@@ -163,7 +163,7 @@ def prepare(ctx: Context, localization: dict) -> None:
         loc = localization.get(name)
         if loc and loc["deviating"]:
             dev.extend(d for d in loc["deviating"] if d not in dev)
-            if deepest is None and len(loc["deviating"]) < len(chain.joint_names):
+            if deepest is None and len(loc["deviating"]) < len(loc["joint_errors"] or ()):
                 deepest = loc["deepest_joint"]
     ctx.deviating, ctx.deepest = tuple(dev), deepest
     reference = ctx.base.reference

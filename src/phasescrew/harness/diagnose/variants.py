@@ -311,7 +311,8 @@ def variant_chain(chain: Chain, edits=(), gravity_factor: float | None = None) -
     """The chain's URDF with ``edits`` applied (and gravity scaled), loaded by phasescrew's loader.
 
     With the chain's model settings: a free base (``floating_base``) stays
-    a free base, so a variant means the same reading of the file on it.
+    a free base and coupled mimic joints stay coupled (``mimic``), so a
+    variant means the same reading of the file on that model.
 
     The variant keeps the chain's name and source; its joint order may
     differ (an edit can re-hang a subtree): outputs are mapped back by joint
@@ -324,5 +325,6 @@ def variant_chain(chain: Chain, edits=(), gravity_factor: float | None = None) -
     text = apply_edits(chain.urdf_text, edits)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", URDFWarning)
-        out = load_urdf(text, gravity=gravity, floating_base=bool(getattr(chain, "floating_base", False)))
+        out = load_urdf(text, gravity=gravity, floating_base=bool(getattr(chain, "floating_base", False)),
+                        mimic=any(m >= 0 for m in getattr(chain, "mimic_master", ())))
     return dataclasses.replace(out, name=chain.name, source=chain.source)
