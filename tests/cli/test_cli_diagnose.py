@@ -22,7 +22,7 @@ class ReversedGravity:
     """For ``--implementation test_cli_diagnose:ReversedGravity``: the engine with gravity pointing up."""
 
     def __init__(self, chain):
-        self.up = ps.load_urdf(chain.urdf_text, gravity=(0.0, 0.0, 9.81))
+        self.up = ps.load_urdf(chain.urdf_text, gravity=(0.0, 0.0, 9.81), floating_base=chain.floating_base)
 
     def mass_matrix(self, chain, q):
         return engine.mass_matrix(self.up, q)
@@ -53,6 +53,14 @@ def test_diagnose_prints_the_ranked_causes():
     assert "gravity_torque:" in out and "potential_energy:" in out
     assert "1. gravity: residual" in out and "explains" in out and "gravity is reversed" in out
     assert "search:" in out
+
+
+def test_diagnose_on_a_free_base():
+    rc, out, err = _run("diagnose", "solo12", "--floating-base", "--implementation",
+                        "test_cli_diagnose:ReversedGravity", "--samples", "8")
+    assert rc == 0, err
+    assert "1. gravity: residual" in out and "gravity is reversed" in out
+    assert "`root_joint`" in out           # the free joint localized as one joint
 
 
 def test_diagnose_one_quantity_and_json():

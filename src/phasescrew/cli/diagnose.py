@@ -1,7 +1,7 @@
 """``phasescrew diagnose``: why an implementation disagrees with Pinocchio on one robot.
 
 ``phasescrew diagnose ROBOT [--implementation MODULE[:ATTR]] [--quantity Q ...] [--samples N] [--seed S]
-[--tolerance T] [--strict] [--json]``
+[--tolerance T] [--strict] [--floating-base] [--mimic] [--json]``
 
 Runs the implementation once on N states (default
 :data:`phasescrew.harness.diagnose.DEFAULT_SAMPLES`), compares every quantity
@@ -19,7 +19,7 @@ import json
 import warnings
 
 from ..errors import InvalidInputError
-from .options import finite_non_negative, non_negative_int, positive_int
+from .options import add_model_arguments, finite_non_negative, non_negative_int, positive_int
 
 __all__ = ["add_arguments", "run"]
 
@@ -38,6 +38,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--tolerance", type=finite_non_negative, default=1e-9, metavar="T",
                         help="largest relative error that passes (default 1e-9)")
     parser.add_argument("--strict", action="store_true", help="treat the loader's warnings as errors")
+    add_model_arguments(parser, "the implementation")
     parser.add_argument("--json", action="store_true", help="print the diagnosis as JSON")
 
 
@@ -50,7 +51,7 @@ def run(args, stdout, stderr) -> int:
     impl = load_implementation(args.implementation) if args.implementation else None
     with warnings.catch_warnings(record=True) as said:
         warnings.simplefilter("always", URDFWarning)
-        chain = resolve_robot(args.robot, strict=args.strict)
+        chain = resolve_robot(args.robot, strict=args.strict, floating_base=args.floating_base, mimic=args.mimic)
     for w in said:
         print(f"phasescrew: warning: {w.message}", file=stderr)
     if chain.dof == 0:

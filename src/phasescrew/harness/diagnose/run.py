@@ -23,11 +23,11 @@ __all__ = ["diagnose"]
 
 def diagnose(robot, implementation=None, *, quantities=None, samples: int = DEFAULT_SAMPLES, seed: int = 0,
              tolerance: float = 1e-9, strict: bool = False, values: dict | None = None,
-             time_budget: float = TIME_BUDGET) -> Diagnosis:
+             time_budget: float = TIME_BUDGET, floating_base: bool = False, mimic: bool = False) -> Diagnosis:
     """Why ``implementation`` disagrees with Pinocchio on ``robot``: a ranked list of causes per failing quantity.
 
     ``robot``, ``implementation``, ``quantities``, ``seed``, ``tolerance``,
-    ``strict``: as for :func:`~phasescrew.validate` (``implementation=None``
+    ``strict``, ``floating_base``, ``mimic``: as for :func:`~phasescrew.validate` (``implementation=None``
     is phasescrew's engine). The implementation is run once, on ``samples``
     states drawn from ``seed`` (:func:`~phasescrew.reference.draw_states`;
     ``p = M_ref v``) -- or not at all when ``values`` gives its arrays on
@@ -38,7 +38,7 @@ def diagnose(robot, implementation=None, *, quantities=None, samples: int = DEFA
     """
     from ..validate import checked_settings, compare, implementation_values
     samples, seed, tolerance = checked_settings(samples, seed, tolerance)
-    chain = resolve_robot(robot, strict=strict)
+    chain = resolve_robot(robot, strict=strict, floating_base=floating_base, mimic=mimic)
     if chain.dof == 0:
         raise InvalidInputError(f"robot {chain.name!r} has no moving joint: nothing to diagnose")
     if unsupported(chain):
