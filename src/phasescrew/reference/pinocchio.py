@@ -249,10 +249,10 @@ class PinocchioReference:
             "forward_dynamics": lambda x, b: pin.aba(m, d, x, vp[b], tp[b]),
             "kinetic_energy": lambda x, b: pin.computeKineticEnergy(m, d, x, vp[b]),
             "space_jacobian": lambda x, b: np.reshape(pin.computeJointJacobians(m, d, x), (6, nv)),
-            "total_momentum": lambda x, b: self._total_momentum(x, vp[b]),
+            "total_momentum": lambda x, b: self._centroidal_momentum(x, vp[b]),
         }
         shapes = {"coriolis_matrix": (nv, nv), "inverse_dynamics": (nv,), "bias_force": (nv,),
-                  "forward_dynamics": (nv,), "kinetic_energy": (), "space_jacobian": (6, nv), "total_momentum": (6,)}
+                  "forward_dynamics": (nv,), "kinetic_energy": (), "space_jacobian": (6, nv), "total_momentum": (9,)}
         if self.coupled and "forward_dynamics" in want:     # no aba on the uncoupled model: solve (S^T M S) a = tau - h
             want = (want - {"forward_dynamics"}) | {"bias_force"}
             coupled_aba = True
@@ -298,8 +298,11 @@ class PinocchioReference:
         for k in todo:
             if k in ("coriolis_matrix",):
                 out[k] = self.from_pin_mat(raw[k])
-            elif k in ("kinetic_energy", "total_momentum"):
+            elif k == "kinetic_energy":
                 out[k] = raw[k]
+            elif k == "total_momentum":                      # (k_G, l, c) per state -> (k_G + c x l; l)
+                ang, lin, com = raw[k][:, 0:3], raw[k][:, 3:6], raw[k][:, 6:9]
+                out[k] = np.concatenate([ang + np.cross(com, lin), lin], axis=-1)
             elif k == "space_jacobian":
                 out[k] = self.from_pin_jacobian(raw[k])
             else:
@@ -375,12 +378,14 @@ class PinocchioReference:
             raw[b] = -0.5 * vp[b] @ (dtau_dq - dg_dq) + g
         return self.from_pin_vec(raw)
 
-    def _total_momentum(self, x, vp) -> np.ndarray:
-        """Pinocchio's centroidal momentum at ``(x, vp)`` (its coordinates) moved to the origin, (angular; linear)."""
+    def _centroidal_momentum(self, x, vp) -> np.ndarray:
+        """Pinocchio's centroidal momentum at ``(x, vp)`` (its coordinates): ``(k_G, l, c)``, ``(9,)``.
+
+        :meth:`evaluate` moves the batch to the origin afterwards, ``(k_G + c x l; l)``, in one array operation.
+        """
         pin, m, d = self.pin, self.model, self.data
         h = pin.computeCentroidalMomentum(m, d, x, vp)
-        lin, ang = np.asarray(h.linear), np.asarray(h.angular)
-        return np.concatenate([ang + np.cross(np.asarray(d.com[0]), lin), lin])
+        return np.concatenate([np.asarray(h.angular), np.asarray(h.linear), np.asarray(d.com[0])])
 
     # ------------------------------------------------------------------ one quantity at a time
     def _one(self, quantity: str, q, **arrays) -> np.ndarray:
