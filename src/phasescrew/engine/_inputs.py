@@ -16,6 +16,11 @@ alone. Infinite inputs may make numpy issue ``RuntimeWarning``s ("invalid
 value encountered in ..."). ``validate`` draws finite states itself and
 counts, and names, the states where an implementation's output is not
 finite.
+
+An ``out=`` array (both backends) must be a writeable C-contiguous float64
+array of the result's shape that does not overlap the inputs
+(:func:`check_out`); a result computed elsewhere is copied into it
+(:func:`into_out`).
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-__all__ = ["real_states"]
+__all__ = ["real_states", "check_out", "into_out"]
 
 
 def real_states(a, what: str = "state array") -> np.ndarray:
@@ -42,3 +47,23 @@ def real_states(a, what: str = "state array") -> np.ndarray:
         except (TypeError, ValueError) as exc:
             raise InvalidInputError(f"{what} holds objects that are not real numbers: {exc}") from None
     raise InvalidInputError(f"{what} must hold real numbers, not {arr.dtype} values")
+
+
+def check_out(chain, out, shape, inputs) -> np.ndarray:
+    """``out`` if it can take a result of ``shape`` (writeable, C-contiguous float64) without overlapping ``inputs``."""
+    if not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float64
+            and out.flags.c_contiguous and out.flags.writeable):
+        raise InvalidInputError(f"robot {chain.name!r}: out must be a writeable C-contiguous float64 array of shape "
+                                f"{shape}, got {getattr(out, 'shape', type(out).__name__)}")
+    if any(np.may_share_memory(out, a) for a in inputs):
+        raise InvalidInputError(f"robot {chain.name!r}: out must not overlap the input arrays")
+    return out
+
+
+def into_out(chain, result, out) -> np.ndarray:
+    """``result`` (computed elsewhere: the numpy engine, a mimic mapping) copied into ``out`` if given."""
+    if out is None:
+        return result
+    check_out(chain, out, result.shape, ())
+    np.copyto(out, result)
+    return out

@@ -31,6 +31,7 @@ from contextlib import contextmanager
 
 from .. import _workers
 from ..errors import InvalidInputError
+from ._inputs import into_out
 
 __all__ = ["BACKENDS", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend", "dispatching"]
 
@@ -92,13 +93,6 @@ def _preload_for_children() -> None:
 _workers.BEFORE_FORK.append(_preload_for_children)
 
 
-def _copy_out(chain, result, out):
-    if out is None:
-        return result
-    from .compiled.api import _finish
-    return _finish(chain, result, out)
-
-
 def dispatching(numpy_function):
     """The public function: ``numpy_function``'s signature plus ``out=`` and ``backend=`` (keywords)."""
     name = numpy_function.__name__
@@ -107,7 +101,7 @@ def dispatching(numpy_function):
         which = get_backend() if backend is None else _checked(backend, "backend")
         if which == "compiled":
             return getattr(_compiled_api(), name)(chain, *args, out=out, **kwargs)
-        return _copy_out(chain, numpy_function(chain, *args, **kwargs), out)
+        return into_out(chain, numpy_function(chain, *args, **kwargs), out)
 
     sig = inspect.signature(numpy_function)
     extra = [inspect.Parameter(k, inspect.Parameter.KEYWORD_ONLY, default=None) for k in ("out", "backend")]

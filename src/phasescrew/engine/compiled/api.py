@@ -37,6 +37,7 @@ from ...errors import InvalidInputError
 from ...model.registry import load_robot
 from .._batch import _flatten
 from .._coupling import coupling_of
+from .._inputs import check_out as _check_out, into_out as _finish
 from ..hamiltonian import _check_regular
 from . import _runtime
 from ._table import table_of
@@ -93,25 +94,6 @@ def _placeholder(nv: int) -> np.ndarray:
     p = np.zeros((1, nv))
     p.flags.writeable = False
     return p
-
-
-def _check_out(chain, out, shape, inputs) -> np.ndarray:
-    if not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float64
-            and out.flags.c_contiguous and out.flags.writeable):
-        raise InvalidInputError(f"robot {chain.name!r}: out must be a writeable C-contiguous float64 array of shape "
-                                f"{shape}, got {getattr(out, 'shape', type(out).__name__)}")
-    if any(np.may_share_memory(out, a) for a in inputs):
-        raise InvalidInputError(f"robot {chain.name!r}: out must not overlap the input arrays")
-    return out
-
-
-def _finish(chain, result, out) -> np.ndarray:
-    """A mapped (mimic) result, copied into ``out`` if given."""
-    if out is None:
-        return result
-    _check_out(chain, out, result.shape, ())
-    np.copyto(out, result)
-    return out
 
 
 def _k():
