@@ -159,3 +159,139 @@ def test_the_engine_never_imports_pinocchio():
     for name, path in MODULES.items():
         if _top(name) in ("engine", "model", "algebra", "errors", "_io"):
             assert "pinocchio" not in _external(path), f"{name} imports pinocchio"
+
+
+# --------------------------------------------------------------------------- private names, layer-climbing imports
+
+#: Base-layer modules named with an underscore for historical reasons: the package's documented internal API
+#: (atomic writes, the version, worker processes), meant to be imported from everywhere.
+BASE_INTERNALS = {"phasescrew._io", "phasescrew._version", "phasescrew._workers"}
+#: Known exceptions, each with its owner: the compiled backend's imports of the numpy engine's internals.
+PRIVATE_EXCEPTIONS = {"phasescrew.engine.compiled"}
+#: Single imports still waiting for a public name in the package that owns them (module -> imported module).
+PENDING = {("phasescrew.conformance.cells", "phasescrew.reference._capture")}   # captured_output: reference's to export
+
+
+def _package_of(name: str, path: Path) -> str:
+    return name if path.name == "__init__.py" else name.rpartition(".")[0]
+
+
+def _holder(target: str) -> str:
+    """The package that holds module or package ``target``."""
+    path = MODULES.get(target)
+    return target if path is not None and path.name == "__init__.py" else target.rpartition(".")[0]
+
+
+def _private_imports(name: str, path: Path) -> list[str]:
+    """``from X import _y`` (or of a name in a private module ``X._m``) where X lies outside ``name``'s package."""
+    package = _package_of(name, path)
+    bad = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if not isinstance(node, ast.ImportFrom):
+            continue
+        if node.level:
+            base = package.split(".")
+            mod = ".".join(base[: len(base) - (node.level - 1)] + ([node.module] if node.module else []))
+        else:
+            mod = node.module or ""
+        if not mod.startswith("phasescrew"):
+            continue
+        for alias in node.names:
+            target = f"{mod}.{alias.name}" if f"{mod}.{alias.name}" in MODULES else mod
+            if target in BASE_INTERNALS or (name, target) in PENDING:
+                continue
+            private = [p for p in target.split(".") + [alias.name] if p.startswith("_") and not p.startswith("__")]
+            if private and _holder(target) != package:
+                bad.append(f"line {node.lineno}: from {mod} import {alias.name}")
+    return bad
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_no_private_name_imported_from_outside_the_own_subpackage(name):
+    if any(name == e or name.startswith(e + ".") for e in PRIVATE_EXCEPTIONS):
+        pytest.skip("the compiled backend's imports of the numpy engine's internals: a separate change")
+    bad = _private_imports(name, MODULES[name])
+    assert not bad, (f"{name} imports private names of another package (share a named, documented API "
+                     f"instead): {bad}")
+
+
+def test_the_private_name_check_sees_a_private_import():
+    """The check above on a module written for it: it must flag ``from ..reference._capture import ...``."""
+    import tempfile
+    with tempfile.TemporaryDirectory() as tmp:
+        probe = Path(tmp) / "probe.py"
+        probe.write_text("from ..reference._capture import captured_output\nfrom .protocol import _private\n"
+                         "from .._io import jsonable\n")
+        bad = _private_imports("phasescrew.harness.probe", probe)
+    assert bad == ["line 1: from phasescrew.reference._capture import captured_output"]
+    # ... and a private name of the module's own package is its own business (line 2), as is the base layer (3).
+
+
+def test_the_climbing_check_sees_a_call_back_up_into_the_parent_package():
+    """The check below on a module written for it: ``harness.diagnose.x`` importing ``..validate`` in a function."""
+    import tempfile
+    with tempfile.TemporaryDirectory() as tmp:
+        probe = Path(tmp) / "probe.py"
+        probe.write_text("from ..protocol import bind\n\ndef f():\n    from ..validate import validate\n"
+                         "    from ...cli import main\n    from .api import diagnose_values\n")
+        found = _function_level_imports("phasescrew.harness.diagnose.probe", probe)
+    assert found == [(4, "phasescrew.harness.validate"), (5, "phasescrew.cli.main"),
+                     (6, "phasescrew.harness.diagnose.api")]
+    assert _climbing("phasescrew.harness.diagnose.probe", found, "phasescrew.harness.diagnose") == [
+        "line 4: phasescrew.harness.validate (the parent package, from inside a function)",
+        "line 5: phasescrew.cli.main (layer 8 above 5)"]
+
+
+def _function_level_imports(name: str, path: Path) -> list[tuple[int, str]]:
+    """``(line, module)`` of the phasescrew imports inside a function body of module ``name``."""
+    package = _package_of(name, path)
+    found = []
+
+    def visit(node, inside: bool):
+        if isinstance(node, ast.If) and _is_type_checking(node):
+            return
+        if inside and isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                mod = ".".join(base[: len(base) - (node.level - 1)] + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            if mod.startswith("phasescrew"):
+                for alias in node.names:
+                    sub = f"{mod}.{alias.name}"
+                    found.append((node.lineno, sub if sub in MODULES else mod))
+        elif inside and isinstance(node, ast.Import):
+            found.extend((node.lineno, a.name) for a in node.names if a.name.startswith("phasescrew"))
+        for child in ast.iter_child_nodes(node):
+            visit(child, inside or isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)))
+
+    visit(ast.parse(path.read_text()), False)
+    return found
+
+
+def _depth(name: str) -> tuple[float, int]:
+    """Where a module sits: its top layer, then how deep in the package (a sub-package's modules sit higher)."""
+    return LAYER[_top(name)], len(name.split("."))
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_no_function_level_import_climbs_a_layer(name):
+    """An import inside a function (to dodge a cycle) must not reach a layer above, nor back up to the module
+    that called down into this one: within one top-level subpackage, a sub-package never imports its parent
+    package's modules from inside a function (``harness.diagnose.run`` calling back up into ``harness.validate``)."""
+    bad = _climbing(name, _function_level_imports(name, MODULES[name]), _package_of(name, MODULES[name]))
+    assert not bad, f"{name} imports from inside a function, climbing: {bad}"
+
+
+def _climbing(name: str, imports, package: str) -> list[str]:
+    bad = []
+    for line, dep in imports:
+        dep = dep if dep in MODULES else dep.rpartition(".")[0]
+        if dep not in MODULES or dep == name:
+            continue
+        here, there = _top(name), _top(dep)
+        if LAYER[there] > LAYER[here] or (here != there and LAYER[there] == LAYER[here]):
+            bad.append(f"line {line}: {dep} (layer {LAYER[there]} above {LAYER[here]})")
+        elif here == there and package.startswith(_package_of(dep, MODULES[dep]) + "."):
+            bad.append(f"line {line}: {dep} (the parent package, from inside a function)")
+    return bad

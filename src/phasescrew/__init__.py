@@ -22,7 +22,7 @@ from .engine import (bias_force, coriolis_matrix, current_screws, dH_dp, dH_dq, 
                      link_twists, mass_matrix, momentum, momentum_coscrews, momentum_rate, neutral_configuration,
                      potential_energy, space_jacobian, total_momentum)
 from .errors import PhasescrewError, RobotNotFoundError, SingularMassMatrixError, URDFError, URDFWarning
-from .harness import Report, validate
+from .harness import Implementation, Report, validate
 from .harness.diagnose import Diagnosis, diagnose
 from .model import Chain, build_chain, load_robot, load_urdf, robot_names, robot_path
 
@@ -34,6 +34,6 @@ __all__ = [
     "mass_matrix", "gravity_torque", "coriolis_matrix", "inverse_dynamics", "bias_force", "forward_dynamics",
     "kinetic_energy", "potential_energy", "momentum", "hamiltonian", "dH_dp", "dH_dq", "momentum_rate",
     "total_momentum", "neutral_configuration", "integrate",
-    "validate", "Report", "diagnose", "Diagnosis",
+    "validate", "Report", "Implementation", "diagnose", "Diagnosis",
     "ga", "screw", "__version__",
 ]

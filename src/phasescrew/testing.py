@@ -145,22 +145,22 @@ def assert_matches_pinocchio(robot, implementation=None, quantities=None, tolera
     if quantities is not None:
         for k in quantities:
             e = report.quantities[k]
-            if e["status"] == "skipped":
-                problems.append(f"  {k}: not checked: {e['reason']}")
+            if e.status == "skipped":
+                problems.append(f"  {k}: not checked: {e.reason}")
     for k in report.failed:
         e = report.quantities[k]
-        if e["status"] == "error":
-            problems.append(f"  {k}: {e['reason']}")
+        if e.status == "error":
+            problems.append(f"  {k}: {e.reason}")
             continue
-        w = e["worst_state"]
-        ours, ref = np.asarray(w["ours"], dtype=float), np.asarray(w["ref"], dtype=float)
+        w = e.worst_state
+        ours, ref = np.asarray(w.ours, dtype=float), np.asarray(w.ref, dtype=float)
         dev = np.abs(ours - ref)
         at = np.unravel_index(int(np.argmax(np.where(np.isnan(dev), np.inf, dev))), dev.shape) if dev.ndim else ()
         where = f"[{', '.join(str(int(i)) for i in at)}]" if at else ""
-        inputs = ", ".join(f"{a}={list(w[a])}" for a in ARGUMENTS[k])
+        inputs = ", ".join(f"{a}={list(w.inputs[a])}" for a in ARGUMENTS[k])
         problems.append(
-            f"  {k}: max relative error {e['max_rel_error']:.3e} > {tolerance:.1e} "
-            f"(median {e['median_rel_error']:.1e}) at state {w['index']}: {k}{where} = {float(ours[at]):.17g}, "
+            f"  {k}: max relative error {e.max_rel_error:.3e} > {tolerance:.1e} "
+            f"(median {e.median_rel_error:.1e}) at state {w.index}: {k}{where} = {float(ours[at]):.17g}, "
             f"Pinocchio {float(ref[at]):.17g}; {inputs}")
     if problems:
         raise AssertionError(

@@ -104,7 +104,7 @@ def test_the_top_explanation_is_a_sentence_in_markdown_and_html():
 def test_histograms_share_one_axis_and_skip_nothing_visible(report):
     fig = plots.histogram_figure(report)
     visible = [ax for ax in fig.axes if ax.axison]
-    compared = [k for k in QUANTITIES if report.quantities[k]["status"] in ("passed", "failed")]
+    compared = [k for k in QUANTITIES if report.quantities[k].status in ("passed", "failed")]
     assert len(visible) == len(compared)
     assert {ax.get_title().split(":")[0] for ax in visible} == set(compared)
     limits = {tuple(np.round(np.log10(ax.get_xlim()), 9)) for ax in visible}

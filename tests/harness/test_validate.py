@@ -20,6 +20,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 import phasescrew as ps
+from phasescrew.harness import write_report
 from phasescrew import engine as dynamics
 from phasescrew._io import jsonable
 from phasescrew.harness import DEFAULT_ROBOTS, QUANTITIES, SCHEMA
@@ -57,7 +58,7 @@ def test_ur5_passes_every_quantity(ur5_report):
     assert r.passed
     assert set(r.quantities) == set(QUANTITIES)
     for k, e in r.quantities.items():
-        assert e["status"] == "passed", (k, e)
+        assert e.status == "passed", (k, e)
         assert 0.0 <= e["median_rel_error"] <= e["p99_rel_error"] <= e["max_rel_error"] <= 1e-9
 
 
@@ -115,7 +116,7 @@ def test_mass_matrix_off_by_1e6_fails_mass_matrix_alone():
     assert not r.passed
     assert r.failed == ["mass_matrix"]
     assert r.quantities["mass_matrix"]["max_rel_error"] == pytest.approx(1e-6, rel=1e-6)
-    assert all(e["status"] == "passed" for k, e in r.quantities.items() if k != "mass_matrix")
+    assert all(e.status == "passed" for k, e in r.quantities.items() if k != "mass_matrix")
 
 
 def test_flipped_gravity_sign_fails_gravity_alone():
@@ -125,10 +126,10 @@ def test_flipped_gravity_sign_fails_gravity_alone():
     assert r.failed == ["gravity_torque"]
     assert r.quantities["gravity_torque"]["max_rel_error"] > 0.1
     for k in ("mass_matrix", "inverse_dynamics", "dH_dp"):
-        assert r.quantities[k]["status"] == "passed"
+        assert r.quantities[k].status == "passed"
     for k in set(QUANTITIES) - {"gravity_torque", "mass_matrix", "inverse_dynamics", "dH_dp"}:
         e = r.quantities[k]
-        assert e["status"] == "skipped" and e["passed"] is None and k in e["reason"]
+        assert e.status == "skipped" and e.passed is None and k in e.reason
 
 
 def test_raising_function_is_a_failure_not_a_crash():
@@ -140,10 +141,10 @@ def test_raising_function_is_a_failure_not_a_crash():
     impl = types.SimpleNamespace(mass_matrix=dynamics.mass_matrix, gravity_torque=boom, potential_energy=wrong_shape)
     r = ps.validate("ur5", samples=20, implementation=impl)
     assert not r.passed
-    assert r.quantities["gravity_torque"]["status"] == "error"
-    assert "RuntimeError: not implemented for trees" in r.quantities["gravity_torque"]["reason"]
-    assert "shape" in r.quantities["potential_energy"]["reason"]
-    assert r.quantities["mass_matrix"]["status"] == "passed"
+    assert r.quantities["gravity_torque"].status == "error"
+    assert "RuntimeError: not implemented for trees" in r.quantities["gravity_torque"].reason
+    assert "shape" in r.quantities["potential_energy"].reason
+    assert r.quantities["mass_matrix"].status == "passed"
     json.dumps(r.to_dict(), allow_nan=False)
 
 
@@ -219,8 +220,8 @@ def test_singular_mass_matrix_skips_hamiltonian_side():
     with pytest.warns(ps.URDFWarning):
         r = ps.validate(urdf, samples=20)
     for k in ("dH_dp", "dH_dq", "momentum_rate", "hamiltonian"):
-        assert r.quantities[k]["status"] == "skipped" and "singular" in r.quantities[k]["reason"]
-    assert r.quantities["mass_matrix"]["status"] == "passed"
+        assert r.quantities[k].status == "skipped" and "singular" in r.quantities[k].reason
+    assert r.quantities["mass_matrix"].status == "passed"
     assert r.passed
     assert any("singular" in n and "j2" in n for n in r.diagnostics["notes"])
     assert r.diagnostics["loader_warnings"]
@@ -276,7 +277,7 @@ def test_default_set_is_fixed_base_arms_that_load():
 # --------------------------------------------------------------------------- writers
 
 def test_write_reports(tmp_path, ur5_report):
-    paths = ur5_report.write(tmp_path)
+    paths = write_report(ur5_report, tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ur5.html", "ur5.json", "ur5.md"]
     assert json.loads(paths["json"].read_text())["quantities"] == ur5_report.to_dict()["quantities"]
     md = paths["md"].read_text()

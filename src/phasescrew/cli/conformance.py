@@ -24,9 +24,7 @@ This imports and runs the peers' code (and phasescrew's adapters of them).
 
 from __future__ import annotations
 
-import contextlib
 
-from ..errors import InvalidInputError
 from .options import (add_model_arguments, finite_non_negative, non_negative_int, output_folder, positive_float,
                       positive_int)
 
@@ -62,115 +60,57 @@ def add_arguments(parser) -> None:
                         help="exit 1 when some implementation disagrees with Pinocchio")
 
 
-def selected_peers(text: str) -> list[str]:
-    """``all`` or a comma-separated list of peer names (phasescrew's row is added by the caller)."""
-    from ..conformance.run import ENGINE, known_peers
-    names = [n.strip() for n in str(text).split(",") if n.strip()]
-    if names == ["all"]:
-        return list(known_peers())
-    unknown = [n for n in names if n not in known_peers() and n != ENGINE]
-    if unknown or not names:
-        raise InvalidInputError(f"--peers {text!r}: unknown peer(s) {', '.join(unknown) or '(none given)'}; "
-                                f"known: all, {', '.join(known_peers())}")
-    return [n for n in dict.fromkeys(names) if n != ENGINE]
-
-
 def _status_word(summary: dict) -> str:
     word = {"agrees": "ok", "disagrees": "FAIL", "error": "error", "skipped": "skip", "none": "-"}[summary["kind"]]
     return word + ("+err" if summary["kind"] in ("agrees", "disagrees") and summary["errors"] else "")
 
 
 def run(args, stdout, stderr) -> int:
-    from ..conformance.run import DEFAULT_ROBOTS, DEFAULT_TIMEOUT
-    from .validate import _load, _stems
-
-    peers = selected_peers(args.peers)
-    if args.timeout is not None and not args.isolate:
-        raise InvalidInputError("--timeout needs the implementations isolated (drop --no-isolate)")
-    timeout = (args.timeout or DEFAULT_TIMEOUT) if args.isolate else None
-    out = output_folder(args.out).absolute()                 # unwritable --out: exit 2 before any work
-    specs = list(args.robots) or list(DEFAULT_ROBOTS)
-    chains = [_load(spec, False, args.floating_base, args.mimic) for spec in specs]   # bad input: exit 2 first
-    stems = _stems(specs, chains)
-    with _scratch_folder():
-        return _matrix(args, stdout, stderr, peers, timeout, out, specs, chains, stems)
-
-
-@contextlib.contextmanager
-def _scratch_folder():
-    """Run the peers in a temporary working folder (MuJoCo writes MUJOCO_LOG.TXT there, CasADi jit_tmp*.c)."""
-    import os
-    import tempfile
-    here = os.getcwd()
-    with tempfile.TemporaryDirectory(prefix="phasescrew-conformance-") as scratch:
-        os.chdir(scratch)
-        try:
-            yield
-        finally:
-            os.chdir(here)
-
-
-def _matrix(args, stdout, stderr, peers, timeout, out, specs, chains, stems) -> int:
+    """Parse (done by the caller), run (:func:`phasescrew.conformance.run_matrix`), render, write, print."""
     import json
 
     from .._io import write_set
-    from .._workers import run_jobs
     from ..conformance import render as cr
-    from ..conformance.run import ENGINE, base_model, cell, document, model_settings, peer_info, rows_of
+    from ..conformance.cells import base_model
+    from ..conformance.matrix import run_matrix, selected_peers
     from ..harness import render as rp
     from ._progress import Progress
 
+    peers = selected_peers(args.peers)                        # unknown peer: exit 2 before any work
+    out = output_folder(args.out).absolute()                 # unwritable --out: exit 2 before any work
     with Progress(stderr, len(peers) + 1, "importing peers", unit="peer") as progress:
-        infos = []
-        for name in [ENGINE] + peers:
-            infos.append(peer_info(name))
-            progress.advance(name)
-    settings = {"samples": args.samples, "seed": args.seed, "tolerance": args.tolerance, "isolate": bool(args.isolate),
-                "timeout": timeout, **model_settings(args.floating_base, args.mimic)}
-    tasks = [(p.name, p.module, chain, stem, settings) for p in infos if p.available
-             for chain, stem in zip(chains, stems)]
-    outcomes: list = [None] * len(tasks)
-    import matplotlib.figure  # noqa: F401 - imported once here, inherited by forked children
-
-    with Progress(stderr, len(tasks), "conformance", unit="cell") as progress:
-        def done(i, outcome):
-            peer, _, _, stem, _ = tasks[i]
-            if outcome["texts"] is not None:
-                write_set({out / peer / f"{stem}.{ext}": outcome["texts"][ext] for ext in ("json", "md", "html")})
-            outcomes[i] = outcome
-            progress.advance(f"{peer} on {stem}")
-        run_jobs(cell, tasks, done, jobs=args.jobs, dask=args.dask,
-                 describe=lambda i: f"{tasks[i][0]} on robot {tasks[i][3]!r}")
-
-    rows, timings, reports = [], {}, {}
-    for (peer, _, _, stem, _), outcome in zip(tasks, outcomes):
-        rows += rows_of(peer, stem, outcome)
-        if outcome["report"] is not None:
-            timings.setdefault(peer, {})[stem] = float(outcome["report"].timings["implementation"])
-            reports.setdefault(peer, {})[stem] = stem
-    for info in infos:
-        done_here = [(o["report"], t[3]) for t, o in zip(tasks, outcomes) if t[0] == info.name and o["report"]]
+        def on_cell(c):
+            if c.outcome["texts"] is not None:
+                write_set({out / c.peer / f"{c.stem}.{ext}": c.outcome["texts"][ext] for ext in ("json", "md", "html")})
+            progress.advance(f"{c.peer} on {c.stem}")
+        matrix = run_matrix(args.robots, peers=peers, samples=args.samples, seed=args.seed, tolerance=args.tolerance,
+                            isolate=args.isolate, timeout=args.timeout, floating_base=args.floating_base,
+                            mimic=args.mimic, jobs=args.jobs, dask=args.dask,
+                            on_peer=lambda info: progress.advance(info.name),
+                            on_cells=lambda n: progress.stage("conformance", total=n), on_cell=on_cell)
+    doc = matrix.document
+    for info in matrix.peers:
+        done_here = matrix.reports(info.name)
         if done_here:
             rp.write_index([r for r, _ in done_here], out / info.name, [s for _, s in done_here])
-    doc = document(dict(settings, robots=stems, sources=specs, peers=[ENGINE] + peers), infos, rows, timings,
-                   reports)
     write_set({out / "conformance.json": json.dumps(doc, indent=1, allow_nan=False) + "\n",
                out / "conformance.md": cr.to_markdown(doc), out / "conformance.html": cr.to_html(doc)})
 
+    stems = doc["settings"]["robots"]
     cells = {}
     for row in doc["rows"]:
         cells.setdefault((row["peer"], row["robot"]), []).append(row)
-    names = [p.name for p in infos]
+    names = [p.name for p in matrix.peers]
     table = [["robot"] + names]
     for stem in stems:
         table.append([stem] + [_status_word(cr.cell_summary(cells.get((n, stem), []))) if p.available else "n/a"
-                               for n, p in zip(names, infos)])
+                               for n, p in zip(names, matrix.peers)])
     widths = [max(len(r[c]) for r in table) for c in range(len(table[0]))]
     for r in table:
         print("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip(), file=stdout)
     disagreements = sorted({(r["peer"], r["robot"]) for r in doc["rows"] if r["status"] == "failed"})
-    missing = [p.name for p in infos if not p.available]
-    print(f"{len(infos)} implementations x {len(stems)} robots, {args.samples} states, seed {args.seed}, tolerance "
-          f"{args.tolerance:g}, {base_model(settings)}: {len(disagreements)} disagreement(s)"
+    missing = [p.name for p in matrix.peers if not p.available]
+    print(f"{len(matrix.peers)} implementations x {len(stems)} robots, {args.samples} states, seed {args.seed}, "
+          f"tolerance {args.tolerance:g}, {base_model(doc['settings'])}: {len(disagreements)} disagreement(s)"
           + (f"; not available: {', '.join(missing)}" if missing else "") + f"; reports in {args.out}/", file=stdout)
     return 1 if (args.fail_on_disagreement and disagreements) else 0

@@ -18,11 +18,8 @@ summary table. Exit 0 when every checked quantity passes, 1 when one fails,
 
 from __future__ import annotations
 
-import re
-import warnings
 from pathlib import Path
 
-from ..errors import InvalidInputError
 from .options import (add_model_arguments, finite_non_negative, non_negative_int, output_folder, positive_float,
                       positive_int)
 
@@ -58,51 +55,16 @@ def add_arguments(parser) -> None:
                              "local processes; phasescrew (and the implementation) must be installed on its workers")
 
 
-def _load(spec: str, strict: bool, floating_base: bool = False, mimic: bool = False):
-    from ..errors import URDFError, URDFWarning
-    from ..model.registry import resolve_robot
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", URDFWarning)     # the report lists them (chain.diagnostics)
-            chain = resolve_robot(spec, strict=strict, floating_base=floating_base, mimic=mimic)
-    except URDFError as exc:
-        # Say what Pinocchio's loader would have done with the file we reject, on the same line.
-        if exc.file and Path(exc.file).is_file():
-            from ..reference.loader_notes import pinocchio_notes
-            notes = [re.sub(r" \(phasescrew rejects it: .*\)$", "", n) for n in pinocchio_notes(exc.file)
-                     if not n.startswith("Pinocchio notes unavailable")]
-            if notes:
-                raise URDFError(f"{exc.reason} [what Pinocchio does: {'; '.join(notes)}]", file=exc.file, line=exc.line,
-                                element=exc.element, name=exc.name) from None
-        raise
-    if chain.dof == 0:
-        raise InvalidInputError(f"robot {spec!r} has no moving joint: nothing to validate")
-    return chain
-
-
-def _stems(specs, chains) -> list[str]:
-    from .._io import file_stem
-    out, seen = [], set()
-    for spec, chain in zip(specs, chains):
-        base = file_stem(Path(spec).stem if spec.lower().endswith((".urdf", ".xml")) else spec)
-        stem, k = base, 2
-        while stem in seen or stem == "index":
-            stem, k = f"{base}-{k}", k + 1
-        seen.add(stem)
-        out.append(stem)
-    return out
-
-
 def _job(chain, stem: str, settings: dict, implementation: str | None):
     """Validate one robot and render its three reports: ``(report, {"json": .., "md": .., "html": ..})``.
 
     Runs in a worker (``--jobs``, ``--dask``) or here; the caller writes the files, so that a worker never
     writes (nothing is written after the parent has gone).
     """
-    from ..harness import load_implementation, validate
+    from ..harness import load_implementation, report_texts, validate
     impl = load_implementation(implementation) if implementation is not None else None
     report = validate(chain, implementation=impl, **settings)
-    return report, report.render(stem)
+    return report, report_texts(report)
 
 
 def run(args, stdout, stderr) -> int:
@@ -110,13 +72,15 @@ def run(args, stdout, stderr) -> int:
     from .._workers import run_jobs
     from ..harness import DEFAULT_ROBOTS, load_implementation
     from ..harness import render as rp
+    from ..harness.validate import load_robot_spec, report_stems
     from ._progress import Progress
     specs = list(args.robots) or list(DEFAULT_ROBOTS)
     output_folder(args.out)                                  # unwritable --out: exit 2 before any work
     if args.implementation is not None:
         load_implementation(args.implementation)            # bad module (or an empty name): exit 2 before any work
-    chains = [_load(spec, args.strict, args.floating_base, args.mimic) for spec in specs]  # bad input: exit 2 first
-    stems = _stems(specs, chains)
+    chains = [load_robot_spec(spec, args.strict, args.floating_base, args.mimic)   # bad input: exit 2 first
+              for spec in specs]
+    stems = report_stems(specs)
     settings = {"samples": args.samples, "seed": args.seed, "tolerance": args.tolerance, "strict": args.strict,
                 "isolate": bool(args.isolate or args.timeout), "timeout": args.timeout}
     out_dir = str(args.out)

@@ -83,9 +83,9 @@ def histogram_figure(report: Report):
         e = report.quantities[k]
         err = finite[k]
         ok = err[np.isfinite(err)]
-        ax.set_title(f"{k}: {e['status']}", fontsize=10, color="firebrick" if e["status"] == "failed" else "black")
+        ax.set_title(f"{k}: {e.status.value}", fontsize=10, color="firebrick" if e.status.value == "failed" else "black")
         counts, _ = np.histogram(np.maximum(ok, PLOT_FLOOR), bins=bins)
-        ax.stairs(counts, bins, fill=True, color="steelblue" if e["passed"] else "indianred")
+        ax.stairs(counts, bins, fill=True, color="steelblue" if e.passed else "indianred")
         if tol > 0:
             ax.axvline(tol, color="black", linestyle="--", linewidth=1)
         if err.size - ok.size:
@@ -96,8 +96,8 @@ def histogram_figure(report: Report):
     for ax in axes[len(shown):]:
         ax.set_axis_off()
     _decades(axes[0], "x", lo, hi)
-    left_out = [f"{k} (error)" for k in QUANTITIES if report.quantities[k]["status"] == "error"]
-    n_skipped = sum(report.quantities[k]["status"] == "skipped" for k in QUANTITIES)
+    left_out = [f"{k} (error)" for k in QUANTITIES if report.quantities[k].status.value == "error"]
+    n_skipped = sum(report.quantities[k].status.value == "skipped" for k in QUANTITIES)
     foot = "relative error per state (log scale, shared)"
     if left_out or n_skipped:
         foot += "; no panel for " + ", ".join(left_out + ([f"{n_skipped} skipped"] if n_skipped else []))

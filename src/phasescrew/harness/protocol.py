@@ -63,17 +63,54 @@ import sys
 import tempfile
 import types
 from dataclasses import dataclass
+from typing import Any, Callable, Protocol, runtime_checkable
 
 import numpy as np
 
 from ..errors import ImplementationError
 from ..reference.quantities import ARGUMENTS, HAMILTONIAN, NAMES
 
-__all__ = ["QUANTITIES", "HAMILTONIAN", "ARGUMENTS", "load_implementation", "implementation_label", "provided",
-           "bind", "Bound", "call"]
+__all__ = ["QUANTITIES", "HAMILTONIAN", "ARGUMENTS", "Implementation", "load_implementation", "implementation_label",
+           "provided", "bind", "Bound", "call", "exception_text"]
 
 #: The API names compared, in report order.
 QUANTITIES = NAMES
+
+
+@runtime_checkable
+class Implementation(Protocol):
+    """A complete implementation of the protocol, for type checkers (``phasescrew.Implementation``).
+
+    The signatures of the module docstring's table: ``context`` is the
+    :class:`~phasescrew.Chain` (or what ``prepare(chain)`` returned), the
+    states are ``(B, nq)``/``(B, nv)`` arrays, each function returns the
+    registry's shape. A class written against this protocol type-checks its
+    methods; ``isinstance(x, Implementation)`` is true when ``x`` has every
+    quantity. At run time a *partial* implementation (any subset, plus the
+    optional ``prepare(chain)`` and ``batched = False``) is accepted just the
+    same: :func:`provided` says which quantities it has, the others are
+    reported as skipped.
+    """
+
+    def mass_matrix(self, context: Any, q: np.ndarray, /) -> np.ndarray: ...
+    def gravity_torque(self, context: Any, q: np.ndarray, /) -> np.ndarray: ...
+    def coriolis_matrix(self, context: Any, q: np.ndarray, v: np.ndarray, /) -> np.ndarray: ...
+    def inverse_dynamics(self, context: Any, q: np.ndarray, v: np.ndarray, a: np.ndarray, /) -> np.ndarray: ...
+    def bias_force(self, context: Any, q: np.ndarray, v: np.ndarray, /) -> np.ndarray: ...
+    def forward_dynamics(self, context: Any, q: np.ndarray, v: np.ndarray, tau: np.ndarray, /) -> np.ndarray: ...
+    def kinetic_energy(self, context: Any, q: np.ndarray, v: np.ndarray, /) -> np.ndarray: ...
+    def potential_energy(self, context: Any, q: np.ndarray, /) -> np.ndarray: ...
+    def momentum(self, context: Any, q: np.ndarray, v: np.ndarray, /) -> np.ndarray: ...
+    def momentum_rate(self, context: Any, q: np.ndarray, p: np.ndarray, tau: np.ndarray, /) -> np.ndarray: ...
+    def dH_dq(self, context: Any, q: np.ndarray, p: np.ndarray, /) -> np.ndarray: ...
+    def dH_dp(self, context: Any, q: np.ndarray, p: np.ndarray, /) -> np.ndarray: ...
+    def hamiltonian(self, context: Any, q: np.ndarray, p: np.ndarray, /) -> np.ndarray: ...
+    def space_jacobian(self, context: Any, q: np.ndarray, /) -> np.ndarray: ...
+    def total_momentum(self, context: Any, q: np.ndarray, v: np.ndarray, /) -> np.ndarray: ...
+
+
+#: The type of one quantity function of an implementation: ``fn(context, *states) -> numpy.ndarray``.
+QuantityFunction = Callable[..., np.ndarray]
 
 
 def _import(spec: str, module_name: str):
@@ -94,18 +131,18 @@ def _import(spec: str, module_name: str):
                 "sys.path: run from the folder that holds it, add that folder to PYTHONPATH, or pip install "
                 "its package)") from None
         raise ImplementationError(f"implementation {spec!r}: importing {module_name!r} failed: "
-                                  f"{_exception_text(exc)}") from None
+                                  f"{exception_text(exc)}") from None
     except (Exception, SystemExit) as exc:  # noqa: BLE001 - its own code failed (or called sys.exit) while importing
         raise ImplementationError(f"implementation {spec!r}: importing {module_name!r} failed: "
-                                  f"{_exception_text(exc)}") from None
+                                  f"{exception_text(exc)}") from None
 
 
-def provided(obj) -> tuple[str, ...]:
+def provided(obj: Any) -> tuple[str, ...]:
     """The quantity names ``obj`` (a module, an object or a class) has as callables, in report order."""
     return tuple(k for k in QUANTITIES if callable(getattr(obj, k, None)))
 
 
-def load_implementation(spec: str):
+def load_implementation(spec: str) -> Any:
     """Import ``"package.module"`` or ``"package.module:attribute"`` and check that it is an implementation.
 
     A class is returned as the class (:func:`bind` constructs it with each
@@ -122,19 +159,20 @@ def load_implementation(spec: str):
             raise ImplementationError(f"implementation {spec!r}: {module_name!r} has no attribute {attr!r}") from None
         except Exception as exc:  # noqa: BLE001 - a module __getattr__ or a property of its own that fails
             raise ImplementationError(f"implementation {spec!r}: reading {part!r} failed: "
-                                      f"{_exception_text(exc)}") from None
+                                      f"{exception_text(exc)}") from None
     try:
         names = provided(obj)
     except Exception as exc:  # noqa: BLE001 - reading its attributes runs its code (__getattr__, properties)
         raise ImplementationError(f"implementation {spec!r}: reading its functions failed: "
-                                  f"{_exception_text(exc)}") from None
+                                  f"{exception_text(exc)}") from None
     if not names:
         raise ImplementationError(f"implementation {spec!r}: not an implementation: it has none of the functions "
                                   f"{', '.join(QUANTITIES)}")
     return obj
 
 
-def implementation_label(impl) -> str:
+def implementation_label(impl: Any) -> str:
+    """The name of an implementation in reports: its module's name, or ``module.Class`` of a class or object."""
     if isinstance(impl, types.ModuleType):
         return impl.__name__
     if isinstance(impl, type):
@@ -153,7 +191,7 @@ class Bound:
     unsupported: str | None = None      # why prepare(chain) said it cannot represent this robot
 
 
-def bind(implementation, chain) -> Bound:
+def bind(implementation: Any, chain) -> Bound:
     """Construct (a class) or prepare (``prepare(chain)``) the implementation for ``chain``.
 
     A constructor or ``prepare`` that raises ``NotImplementedError`` gives a
@@ -177,13 +215,13 @@ def bind(implementation, chain) -> Bound:
     except (Exception, SystemExit) as exc:  # noqa: BLE001 - the implementation's failure, named, never a traceback
         how = "constructing it with the chain" if isinstance(implementation, type) else "prepare(chain)"
         raise ImplementationError(f"implementation {label}: {how} failed for robot {chain.name!r}: "
-                                  f"{_exception_text(exc)}") from None
+                                  f"{exception_text(exc)}") from None
     try:
         functions = {k: functools.partial(getattr(obj, k), context) for k in names if callable(getattr(obj, k, None))}
         batched = bool(getattr(obj, "batched", True))
     except Exception as exc:  # noqa: BLE001 - a property of the instance that fails
         raise ImplementationError(f"implementation {label}: reading its functions failed for robot {chain.name!r}: "
-                                  f"{_exception_text(exc)}") from None
+                                  f"{exception_text(exc)}") from None
     return Bound(label, functions, batched)
 
 
@@ -203,7 +241,7 @@ def _construct(cls: type, label: str, chain):
                               "constructs an implementation class with the Chain, or with no argument)")
 
 
-def call(fn, args, batched: bool) -> np.ndarray:
+def call(fn: QuantityFunction, args: tuple, batched: bool) -> np.ndarray:
     """``fn(*args)`` on the batch, or per state when the implementation is not batched."""
     if batched:
         return np.asarray(fn(*args), dtype=float)
@@ -214,6 +252,6 @@ def call(fn, args, batched: bool) -> np.ndarray:
 _TEMPORARY = re.compile(re.escape(tempfile.gettempdir().rstrip("/")) + r"/[^\s'\"]*")
 
 
-def _exception_text(exc: BaseException) -> str:
-    """``Type: message`` on one line; temporary file names (they differ every run) as ``<temporary file>``."""
+def exception_text(exc: BaseException) -> str:
+    """The harness's one-line form of an exception (reasons in reports, error messages): ``Type: message`` on one line; temporary file names (they differ every run) as ``<temporary file>``."""
     return _TEMPORARY.sub("<temporary file>", f"{type(exc).__name__}: " + " ".join(str(exc).split()))

@@ -43,7 +43,7 @@ __all__ = [
     "to_json", "to_markdown", "to_html", "write_json", "write_markdown", "write_html",
     "index_dict", "index_markdown", "index_html", "write_index_json", "write_index_markdown",
     "write_index_html", "write_index", "histogram_png", "dof_png", "summary_table", "worst_entry", "cause",
-    "diagnosis_lines", "PLOT_FLOOR", "HEADER",
+    "diagnosis_lines", "PLOT_FLOOR", "HEADER", "report_texts", "write_report",
 ]
 
 INDEX_SCHEMA = schemas.VALIDATE_INDEX
@@ -113,13 +113,13 @@ def _quantity_rows(report: Report):
     tol = report.settings["tolerance"]
     for k in QUANTITIES:
         e = report.quantities[k]
-        st = e["status"]
+        st = e.status.value
         if st in ("skipped", "error"):
-            yield k, st, "-", "-", "-", "-", "-", e["reason"], "-"
+            yield k, st, "-", "-", "-", "-", "-", e.reason, "-"
         else:
-            yield (k, "pass" if e["passed"] else "FAIL", _fmt(e["max_rel_error"]),
-                   _times_tolerance(e["max_rel_error"], tol), _fmt(e["median_rel_error"]), _fmt(e["p99_rel_error"]),
-                   str(e["non_finite_states"]), worst_entry(report, k), cause(e.diagnosis))
+            yield (k, "pass" if e.passed else "FAIL", _fmt(e.max_rel_error),
+                   _times_tolerance(e.max_rel_error, tol), _fmt(e.median_rel_error), _fmt(e.p99_rel_error),
+                   str(e.non_finite_states), worst_entry(report, k), cause(e.diagnosis))
 
 
 def diagnosis_lines(report: Report) -> list[str]:
@@ -183,13 +183,13 @@ def to_markdown(report: Report) -> str:
             + list(d["notes"]))
     if diag:
         lines += ["### Diagnostics", ""] + [f"- {_md_escape(x)}" for x in diag] + [""]
-    bad = [k for k in report.failed if report.quantities[k]["status"] == "failed"]
+    bad = [k for k in report.failed if report.quantities[k].status.value == "failed"]
     if bad:
         lines += ["### Worst states of the failing quantities", "",
                   "Reproduce with the inputs below (joint order: "
                   + ", ".join(f"`{j}`" for j in r["joint_names"]) + ").", ""]
         for k in bad:
-            w = report.quantities[k]["worst_state"]
+            w = report.quantities[k].worst_state.to_dict()
             args = ", ".join(_ARGS[k])
             lines += [f"<details><summary>{k}({args}) at state {w['index']}</summary>", "", "```json",
                       json.dumps(jsonable({a: w[a] for a in ("q", "v", "a", "tau", "p", "ours", "ref")})),
@@ -244,7 +244,7 @@ def to_html(report: Report) -> str:
         "<table><tr>" + "".join(f"<th>{esc(h)}</th>" for h in HEADER) + "</tr>",
     ]
     for row, k in zip(_quantity_rows(report), QUANTITIES):
-        status = report.quantities[k]["status"]
+        status = report.quantities[k].status.value
         cells = "".join(f'<td class="num">{esc(c)}</td>' for c in row[2:7])
         parts.append(f"<tr><td>{k}</td>{_status_cell(status)}{cells}<td>{esc(row[7])}</td><td>{esc(row[8])}</td></tr>")
     parts.append("</table>")
@@ -260,14 +260,14 @@ def to_html(report: Report) -> str:
             + list(d["notes"]))
     if diag:
         parts.append("<h2>Diagnostics</h2><ul>" + "".join(f"<li>{esc(x)}</li>" for x in diag) + "</ul>")
-    shown = [k for k in QUANTITIES if report.quantities[k]["status"] in ("passed", "failed")]
+    shown = [k for k in QUANTITIES if report.quantities[k].status.value in ("passed", "failed")]
     if shown:
         parts.append("<h2>Worst states</h2><p>Inputs and both values at the worst state of each quantity; "
                      "joint order: " + ", ".join(f"<code>{esc(j)}</code>" for j in r["joint_names"]) + ".</p>")
         for k in shown:
-            w = report.quantities[k]["worst_state"]
+            w = report.quantities[k].worst_state.to_dict()
             body = json.dumps(jsonable({a: w[a] for a in ("q", "v", "a", "tau", "p", "ours", "ref")}), indent=1)
-            opened = " open" if report.quantities[k]["status"] == "failed" else ""
+            opened = " open" if report.quantities[k].status.value == "failed" else ""
             parts.append(f"<details{opened}><summary>{k}({', '.join(_ARGS[k])}) at state {w['index']}</summary>"
                          f"<pre>{esc(body)}</pre></details>")
     return _page(f"phasescrew validate: {r['name']}", "\n".join(parts))
@@ -280,14 +280,14 @@ def write_html(report: Report, out) -> None:
 # --------------------------------------------------------------------------- index over robots
 
 def _errors(report: Report) -> list[str]:
-    return [k for k in QUANTITIES if report.quantities[k]["status"] == "error"]
+    return [k for k in QUANTITIES if report.quantities[k].status.value == "error"]
 
 
 def _causes(report: Report) -> list[dict]:
     """The distinct top diagnosis entries of the failing quantities, worst quantity first."""
     out, seen = [], set()
     order = sorted((k for k in QUANTITIES if report.quantities[k].diagnosis),
-                   key=lambda k: -(report.quantities[k]["max_rel_error"] or 0.0))
+                   key=lambda k: -(report.quantities[k].max_rel_error or 0.0))
     for k in order:
         top = report.quantities[k].diagnosis[0]
         key = (top["hypothesis"], json.dumps(top["target"]))
@@ -339,7 +339,7 @@ def summary_table(reports, stems=None) -> list[tuple[str, ...]]:
     rows = [("robot", "dof", "verdict", "worst quantity", "max rel. error", "x tolerance", "failed", "error", "cause")]
     for r, stem in zip(reports, stems):
         k, err = r.worst()
-        failed = [q for q in r.failed if r.quantities[q]["status"] == "failed"]
+        failed = [q for q in r.failed if r.quantities[q].status.value == "failed"]
         causes = "; ".join(cause([c]) for c in _causes(r))
         rows.append((stem, str(r.robot["dof"]) + _model_label(r.robot), "pass" if r.passed else "FAIL", k or "-",
                      _fmt(err) if err is not None else "-", _times_tolerance(err, r.settings["tolerance"]),
@@ -407,3 +407,23 @@ def write_index(reports, out_dir, stems=None) -> dict[str, Path]:
              out / "index.md": index_markdown(reports, stems), out / "index.html": index_html(reports, stems)}
     write_set(texts)
     return {p.suffix.lstrip("."): p for p in texts}
+
+
+def report_texts(report: Report) -> dict[str, str]:
+    """``{"json": text, "md": text, "html": text}``: the three reports of one robot, rendered in memory."""
+    return {"json": to_json(report), "md": to_markdown(report), "html": to_html(report)}
+
+
+def write_report(report: Report, out_dir, stem: str | None = None) -> dict[str, Path]:
+    """Write ``<stem>.json``, ``.md`` and ``.html`` into ``out_dir`` as one set; return the paths.
+
+    ``stem`` defaults to the robot name with ``/`` replaced by ``__``. All
+    three are rendered first, then written to temporary files and renamed
+    together (:func:`~phasescrew._io.write_set`): the set is written whole
+    or not at all.
+    """
+    stem = stem or file_stem(report.name)
+    texts = report_texts(report)
+    paths = {key: Path(out_dir) / f"{stem}.{key}" for key in ("json", "md", "html")}
+    write_set({paths[key]: texts[key] for key in paths})
+    return paths

@@ -3,8 +3,9 @@
 In memory every number is a float (``inf`` and ``nan`` included); only
 :meth:`Report.to_dict` (the JSON report, schema ``phasescrew.validate/1``)
 writes non-finite floats as the strings ``"inf"``, ``"-inf"``, ``"nan"``.
-A :class:`QuantityResult` also reads like the JSON entry it becomes
-(``result["status"]``, ``result["max_rel_error"]``, ...).
+Results are read as attributes (``result.status``, ``result.max_rel_error``)
+and serialised with ``to_dict()``; the renderers (:mod:`.render`) take them,
+they never render themselves.
 """
 
 from __future__ import annotations
@@ -12,15 +13,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from enum import Enum
-from pathlib import Path
 
 import numpy as np
 
 from .. import schemas
-from .._io import file_stem, jsonable, write_set
+from .._io import jsonable
 from ..reference.metrics import ERROR_MEASURE
 from ..reference.quantities import BY_NAME
-from . import render
 
 __all__ = ["Status", "STATUS_MESSAGES", "WorstState", "QuantityResult", "Report", "SCHEMA", "SYMBOLS"]
 
@@ -120,18 +119,151 @@ class QuantityResult:
             out["reason"] = self.reason
         return out
 
-    # Read like the JSON entry (the form the reports and older callers use).
-    def __getitem__(self, key: str):
-        return self.status if key == "status" else self.to_dict()[key]
 
-    def get(self, key: str, default=None):
-        try:
-            return self[key]
-        except KeyError:
-            return default
+@dataclass
+class Report:
+    """The outcome of :func:`validate` for one robot and one implementation.
 
-    def __contains__(self, key: str) -> bool:
-        return key in self.to_dict()
+    ``quantities`` maps every API name to its :class:`QuantityResult`;
+    ``errors`` keeps the per-state errors ``(samples,)`` for the plots (not in
+    :meth:`to_dict`).
+    """
+
+    robot: dict
+    settings: dict
+    versions: dict
+    quantities: dict
+    diagnostics: dict
+    passed: bool
+    timings: dict = field(default_factory=dict)
+    errors: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def name(self) -> str:
+        return self.robot["name"]
+
+    @property
+    def failed(self) -> list[str]:
+        """Quantities over the tolerance, with non-finite output, or in error."""
+        return [k for k, e in self.quantities.items() if e.status in (Status.FAILED, Status.ERROR)]
+
+    @property
+    def skipped(self) -> list[str]:
+        return [k for k, e in self.quantities.items() if e.status is Status.SKIPPED]
+
+    @property
+    def checked(self) -> list[str]:
+        return [k for k, e in self.quantities.items() if e.status is not Status.SKIPPED]
+
+    def worst(self, names=None) -> tuple[str | None, float | None]:
+        """The compared quantity with the largest ``max_rel_error`` (among ``names``) and that error.
+
+        Quantities in error have no error value and are never the worst
+        (see :attr:`failed`); a NaN error counts as ``inf``.
+        """
+        best, err = None, None
+        for k, e in self.quantities.items():
+            if names is not None and k not in names:
+                continue
+            x = e.max_rel_error
+            if e.status is Status.ERROR or x is None:
+                continue
+            x = math.inf if math.isnan(x) else x
+            if err is None or x > err:
+                best, err = k, x
+        return best, err
+
+    def to_dict(self) -> dict:
+        """The JSON report (schema :data:`SCHEMA`); floats are JSON-safe (see :func:`jsonable`)."""
+        return jsonable({
+            "schema": SCHEMA,
+            "robot": self.robot,
+            "settings": self.settings,
+            "versions": self.versions,
+            "error_measure": ERROR_MEASURE,
+            "quantities": {k: e.to_dict() for k, e in self.quantities.items()},
+            "diagnostics": self.diagnostics,
+            "passed": self.passed,
+            "timings_s": self.timings,
+        })
+
+    def __str__(self) -> str:
+        return self.value
+
+
+#: What each status means, for reports and messages.
+STATUS_MESSAGES = {
+    Status.PASSED: "the largest relative error is within the tolerance",
+    Status.FAILED: "the largest relative error exceeds the tolerance, or some output is not finite",
+    Status.ERROR: "the implementation raised, or returned an array of the wrong shape",
+    Status.SKIPPED: "not checked (not provided, not requested, or not defined for this robot)",
+}
+
+
+@dataclass(frozen=True)
+class WorstState:
+    """The state of the largest error: its index, the inputs there and both values (ours, the reference)."""
+
+    index: int
+    inputs: dict            # name -> (dof,) array, for every state array the check drew ("q", "v", "a", "tau", "p")
+    ours: np.ndarray
+    ref: np.ndarray
+
+    def to_dict(self) -> dict:
+        return {"index": self.index, **self.inputs, "ours": self.ours, "ref": self.ref}
+
+    def entry(self, name: str, joint_names) -> tuple[str, float, float]:
+        """``(label, ours, ref)`` of the entry that deviates most at this state, e.g. ``("M[j2, j3]", ...)``.
+
+        Rows and columns over the joints are named by ``joint_names`` (by
+        their index ``#i`` when a joint has several velocity coordinates: a
+        free base, a planar joint); the Jacobian's rows by the twist
+        components ``w_x .. v_z``; a NaN deviation counts as the largest.
+        """
+        ours, ref = np.asarray(self.ours, dtype=float), np.asarray(self.ref, dtype=float)
+        dev = np.abs(ours - ref)
+        at = np.unravel_index(int(np.argmax(np.where(np.isnan(dev), np.inf, dev))), dev.shape) if dev.ndim else ()
+        shape = BY_NAME[name].shape
+        joint_names = list(joint_names)
+        dof = next((n for n, s in zip(dev.shape, shape) if s == "dof"), len(joint_names))
+
+        def coordinate(i: int) -> str:      # a joint's name when each joint is one coordinate, else its index
+            return str(joint_names[i]) if len(joint_names) == dof else f"#{i}"
+        names = [(coordinate(i) if s == "dof" else _TWIST[i] if int(s) == 6 else str(i)) for i, s in zip(at, shape)]
+        label = SYMBOLS.get(name, name) + (f"[{', '.join(names)}]" if names else "")
+        return label, float(ours[at]), float(ref[at])
+
+
+@dataclass(frozen=True)
+class QuantityResult:
+    """One quantity of one report. ``passed`` is ``None`` when skipped."""
+
+    status: Status
+    reason: str | None = None
+    max_rel_error: float | None = None
+    median_rel_error: float | None = None
+    p99_rel_error: float | None = None
+    scale: float | None = None
+    worst_state: WorstState | None = None
+    non_finite_states: int = 0
+    diagnosis: tuple = ()
+
+    @property
+    def passed(self) -> bool | None:
+        return None if self.status is Status.SKIPPED else self.status is Status.PASSED
+
+    def to_dict(self) -> dict:
+        """The JSON entry (numbers still floats; :func:`~phasescrew._io.jsonable` makes them JSON-safe)."""
+        if self.status is Status.SKIPPED:
+            return {"status": self.status.value, "passed": None, "reason": self.reason}
+        out = {"status": self.status.value, "passed": self.passed, "max_rel_error": self.max_rel_error,
+               "median_rel_error": self.median_rel_error, "p99_rel_error": self.p99_rel_error,
+               "scale": self.scale,
+               "worst_state": self.worst_state.to_dict() if self.worst_state is not None else None,
+               "non_finite_states": self.non_finite_states, "diagnosis": list(self.diagnosis)}
+        if self.reason is not None:
+            out["reason"] = self.reason
+        return out
 
 
 @dataclass

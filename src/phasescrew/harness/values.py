@@ -9,7 +9,7 @@ from __future__ import annotations
 from ..errors import InvalidInputError
 from ..model.chain import Chain
 from ..reference.quantities import BY_NAME
-from .protocol import ARGUMENTS, _exception_text, call
+from .protocol import ARGUMENTS, call, exception_text
 from .result import QuantityResult, Status
 
 __all__ = ["quantity_value"]
@@ -31,5 +31,5 @@ def quantity_value(bound, name: str, chain: Chain, inputs: dict):
         return QuantityResult(Status.SKIPPED, reason=f"the implementation cannot compute it here: "
                                                      f"{' '.join(str(exc).split()) or 'not implemented'}")
     except (Exception, SystemExit) as exc:  # noqa: BLE001 - the implementation's failure is a result, not a crash
-        return QuantityResult(Status.ERROR, reason=_exception_text(exc))
+        return QuantityResult(Status.ERROR, reason=exception_text(exc))
     return value

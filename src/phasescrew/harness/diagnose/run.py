@@ -1,9 +1,9 @@
-"""``diagnose``: run the implementation once, compare, and diagnose (:func:`.api.diagnose_values`).
+"""``diagnose``: one comparison run (:func:`~phasescrew.harness.comparison.run_comparison`), then its diagnosis.
 
-Kept apart from :mod:`.api` so that :mod:`phasescrew.harness.validate`
-(whose :func:`~phasescrew.harness.validate.compare` and
-:func:`~phasescrew.harness.validate.implementation_values` this uses) can
-call :func:`.api.diagnose_values` without an import cycle.
+The run is the one :func:`~phasescrew.validate` makes (the same states,
+reference, skips and scaling); :func:`.api.diagnose_values` then works on
+its values. Kept apart from :mod:`.api` because the comparison module sits
+below the diagnosis entry it feeds: :mod:`.api` never runs anything.
 """
 
 from __future__ import annotations
@@ -12,9 +12,7 @@ import numpy as np
 
 from ...errors import InvalidInputError
 from ...model.registry import resolve_robot
-from ...reference.metrics import draw_states
-from ...reference.pinocchio import PinocchioReference
-from ...reference.quantities import BY_NAME, HAMILTONIAN, NAMES
+from ..comparison import checked_settings, run_comparison
 from ..protocol import implementation_label
 from .api import DEFAULT_SAMPLES, TIME_BUDGET, Diagnosis, diagnose_values, unsupported
 
@@ -36,7 +34,6 @@ def diagnose(robot, implementation=None, *, quantities=None, samples: int = DEFA
     (``Diagnosis.search["stopped"]``). See the module docstring for the
     entries.
     """
-    from ..validate import checked_settings, compare, implementation_values
     samples, seed, tolerance = checked_settings(samples, seed, tolerance)
     chain = resolve_robot(robot, strict=strict, floating_base=floating_base, mimic=mimic)
     if chain.dof == 0:
@@ -45,34 +42,11 @@ def diagnose(robot, implementation=None, *, quantities=None, samples: int = DEFA
         raise InvalidInputError(f"robot {chain.name!r}: {unsupported(chain)}")
     if implementation is None and values is None:
         from ... import engine as implementation
-    wanted = tuple(NAMES if quantities is None else quantities)
-    unknown = [k for k in wanted if k not in NAMES]
-    if unknown:
-        raise InvalidInputError(f"unknown quantities {unknown}; known: {', '.join(NAMES)}")
-    todo = [k for k in NAMES if k in wanted and not (chain.singular_joints and k in HAMILTONIAN)]
-    st = draw_states(chain, samples, seed)
-    reference = PinocchioReference(chain)
-    try:
-        ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=todo)
-    except np.linalg.LinAlgError:
-        todo = [k for k in todo if k not in HAMILTONIAN]
-        ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=todo)
-    inputs = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": st["tau"], "p": ref["p"]}
+    label = None
     if values is not None:
-        ours = {}
-        for k, v in values.items():
-            if k not in todo:
-                continue
-            ours[k] = np.asarray(v, dtype=float)
-            expected = BY_NAME[k].result_shape(samples, chain.dof)
-            if ours[k].shape != expected:
-                raise InvalidInputError(f"values[{k!r}] has shape {ours[k].shape}, expected {expected} "
-                                        f"({samples} states of {chain.dof} joints)")
         label = implementation_label(implementation) if implementation is not None else "given values"
-    else:
-        ours = implementation_values(implementation, chain, todo, inputs)
-        label = implementation_label(implementation)
-    mass_scale = float(np.max(np.abs(ref["mass_matrix"])))
-    results = {k: compare(k, ours[k], ref[k], inputs, mass_scale, tolerance)[0] for k in todo if k in ours}
-    return diagnose_values(chain, ours, ref, inputs, results, tolerance, implementation=label, samples=samples,
-                           time_budget=time_budget)
+    run = run_comparison(chain, implementation, quantities=quantities, samples=samples, seed=seed,
+                         tolerance=tolerance, values=values, label=label)
+    results = {k: r for k, r in run.results.items() if k in run.values}
+    return diagnose_values(chain, run.values, run.reference, run.inputs, results, tolerance,
+                           implementation=run.implementation, samples=samples, time_budget=time_budget)

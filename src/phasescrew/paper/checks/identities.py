@@ -6,7 +6,7 @@ import numpy as np
 
 from ...algebra import ga
 from .. import literal as lit
-from ..literal.screws import _L
+from ..literal.screws import rotation_generator as _L
 from ._registry import P_, _has_revolute, _revolute, check
 
 # ---- eqs. 21-22 (the rotor identity behind eq. 23), 28 (linearity of co-screws), 38 (Euler-Lagrange)

@@ -51,12 +51,15 @@ def joint_frames(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
     return axes, points
 
 
-def _L(axis) -> np.ndarray:
+def rotation_generator(axis) -> np.ndarray:
     """The rotation generator ``L = w I`` of a unit axis ``w``, so that ``L* = w`` (eqs. 7, 9, 23).
 
     For the axis e3 this is ``L = e1 e2``, the paper's 1-DoF example.
     """
     return ga.geometric(ga.vector(axis), ga.I)
+
+
+_L = rotation_generator      # the paper's symbol, as this package's modules write it
 
 
 def ga_screw(axis, point, thetadot=None) -> np.ndarray:

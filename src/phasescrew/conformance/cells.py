@@ -1,14 +1,15 @@
-"""The conformance matrix: every peer engine, and phasescrew's own, against Pinocchio on every robot.
+"""The cells of the conformance matrix: one implementation on one robot, its report and its rows.
 
-One *cell* is one implementation on one robot: :func:`cell` runs
-:func:`phasescrew.validate` with the peer's adapter
+One *cell* is one implementation on one robot: :func:`cell` runs one
+comparison (:func:`phasescrew.harness.run_comparison`, then its report) with the peer's adapter
 (``phasescrew.peers.<name>``) or, for the row :data:`ENGINE`, phasescrew's
 engine, with the same states, seed and tolerance for every cell, the
 implementation in a child process by default (``isolate``: a crash or hang
 is that quantity's ``error``, see :mod:`phasescrew.harness.isolate`). A cell
 gives the robot's validate report set and one *row* per quantity the
 implementation offers (:func:`rows_of`); :func:`document` is
-``conformance.json`` (schema :data:`SCHEMA`).
+``conformance.json`` (schema :data:`SCHEMA`); :func:`phasescrew.conformance.run`
+(:mod:`.matrix`) runs every cell.
 
 How a peer's failures are counted (the adapter never repairs the peer's
 reading of the URDF):
@@ -34,7 +35,6 @@ from __future__ import annotations
 import contextlib
 import importlib
 import platform
-import types
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,15 +43,18 @@ from .. import schemas
 from .._io import jsonable
 from .._version import __version__
 from ..errors import ImplementationError, PinocchioError
-from ..harness.protocol import ARGUMENTS, QUANTITIES, provided
+from ..harness.comparison import run_comparison
+from ..harness.protocol import ARGUMENTS, QUANTITIES, implementation_label, provided
+from ..harness.render import report_texts
 from ..harness.validate import DEFAULT_ROBOTS as VALIDATE_ROBOTS
+from ..harness.validate import report_of
 from ..peers import PEERS
 from ..reference._capture import captured_output
 from ..reference.metrics import ERROR_MEASURE
 from ..reference.pinocchio import pinocchio_version
 
 __all__ = ["ENGINE", "DEFAULT_ROBOTS", "DEFAULT_SAMPLES", "DEFAULT_TIMEOUT", "SCHEMA", "PeerInfo", "PeerRefused",
-           "peer_info", "cell", "rows_of", "document", "guarded", "model_settings", "base_model"]
+           "Guarded", "peer_info", "cell", "rows_of", "document", "model_settings", "base_model", "known_peers"]
 
 SCHEMA = schemas.CONFORMANCE
 
@@ -99,45 +102,50 @@ class PeerRefused(Exception):
     """The peer's ``prepare(chain)`` raised: it refuses the robot (its own message follows)."""
 
 
-class _Refusal:
-    def __init__(self, text: str) -> None:
-        self.text = text
-
-
-def guarded(module):
-    """The adapter ``module`` with ``prepare`` failures turned into per-quantity errors.
+class Guarded:
+    """A peer's adapter whose ``prepare`` failures are per-quantity errors, not the end of the run.
 
     ``prepare(chain)`` that raises anything but ``NotImplementedError``
-    returns a refusal, and every quantity function then raises
-    :class:`PeerRefused` with the peer's message: the harness reports each
-    quantity as ``error``. The label (``__name__``) stays the adapter's.
+    (the peer's own parser or compiler refusing the robot) returns a
+    refusal instead, and every quantity function then raises
+    :class:`PeerRefused` with the peer's message, so that each quantity
+    is reported as ``error``. Everything else is the adapter's own:
+    its quantity functions (the protocol of :mod:`phasescrew.harness.protocol`),
+    ``batched`` and its label (:attr:`label`, the adapter module's name).
     """
-    g = types.ModuleType(module.__name__, module.__doc__)
-    g.batched = getattr(module, "batched", True)
 
-    def prepare(chain):
+    def __init__(self, adapter) -> None:
+        self.adapter = adapter
+        self.label = implementation_label(adapter)
+        self.batched = getattr(adapter, "batched", True)
+        self.quantities = provided(adapter)
+
+    def prepare(self, chain):
         try:
-            return module.prepare(chain)
+            return self.adapter.prepare(chain)
         except NotImplementedError:
             raise
         except Exception as exc:  # noqa: BLE001 - the peer's refusal is what the matrix reports
-            return _Refusal(" ".join(f"{type(exc).__name__}: {exc}".split()))
-    g.prepare = prepare
-    for k in provided(module):
-        def fn(state, *args, _fn=getattr(module, k)):
-            if isinstance(state, _Refusal):
-                raise PeerRefused(f"prepare(chain) raised {state.text}")
-            return _fn(state, *args)
-        fn.__name__ = k
-        setattr(g, k, fn)
-    return g
+            return PeerRefused(f"prepare(chain) raised {' '.join(f'{type(exc).__name__}: {exc}'.split())}")
+
+    def __getattr__(self, name: str):
+        if name not in QUANTITIES or name not in self.__dict__.get("quantities", ()):
+            raise AttributeError(name)
+        fn = getattr(self.adapter, name)
+
+        def guarded(state, *args):
+            if isinstance(state, PeerRefused):
+                raise state
+            return fn(state, *args)
+        guarded.__name__ = name
+        return guarded
 
 
 def _implementation(info_module: str | None):
     if info_module is None:
         from .. import engine
         return engine
-    return guarded(importlib.import_module(info_module))
+    return Guarded(importlib.import_module(info_module))
 
 
 def model_settings(floating_base: bool = False, mimic: bool = False) -> dict:
@@ -163,16 +171,23 @@ def cell(peer: str, module: str | None, chain, stem: str, settings: dict) -> dic
     is ``None``) when there is nothing to compare with (Pinocchio refuses
     the robot).
     """
-    from ..harness import validate
+    from ..model.registry import resolve_robot
     impl = _implementation(module)
     offered = provided(impl)
-    quiet = contextlib.nullcontext() if settings.get("isolate") else captured_output()   # isolated: the child's
-    try:                                                                                   # output is captured
+    label = impl.label if isinstance(impl, Guarded) else None
+    isolate, timeout = bool(settings.get("isolate")), settings.get("timeout")
+    quiet = contextlib.nullcontext() if isolate else captured_output()   # isolated: the child's output is captured
+    try:
         with warnings_ignored(), quiet:
-            report = validate(chain, implementation=impl, **settings)
+            chain = resolve_robot(chain, floating_base=bool(settings.get("floating_base")),
+                                  mimic=bool(settings.get("mimic")))
+            comparison = run_comparison(chain, impl, samples=int(settings["samples"]), seed=int(settings["seed"]),
+                                        tolerance=float(settings["tolerance"]), isolate=isolate,
+                                        timeout=timeout if isolate else None, label=label)
+            report = report_of(comparison, impl, isolate=isolate, timeout=timeout if isolate else None)
     except (PinocchioError, ImplementationError) as exc:
         return {"report": None, "texts": None, "error": " ".join(str(exc).split()), "offered": offered}
-    return {"report": report, "texts": report.render(stem), "error": None, "offered": offered}
+    return {"report": report, "texts": report_texts(report), "error": None, "offered": offered}
 
 
 @contextlib.contextmanager

@@ -1,0 +1,142 @@
+"""The conformance matrix as a library call: :func:`run` returns ``conformance.json``'s document, writing nothing.
+
+:func:`run_matrix` imports each peer (:func:`.cells.peer_info`), runs every
+cell -- each available implementation on each robot, in this process, in
+``jobs`` worker processes or on a Dask scheduler
+(:func:`phasescrew._workers.run_jobs`) -- and assembles the rows into the
+document of schema ``phasescrew.conformance/1`` (:func:`.cells.document`).
+It returns a :class:`Matrix`: the document and each cell's outcome (its
+validate report and rendered report set), so that a caller may write them
+(``phasescrew conformance`` does; :func:`run` keeps only the document).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from dataclasses import dataclass
+from typing import Callable
+
+from .._workers import run_jobs
+from ..errors import InvalidInputError
+from ..harness.validate import load_robot_spec, report_stems
+from .cells import (DEFAULT_ROBOTS, DEFAULT_SAMPLES, DEFAULT_TIMEOUT, ENGINE, PeerInfo, cell, document, known_peers,
+                    model_settings, peer_info, rows_of)
+
+__all__ = ["run", "run_matrix", "Matrix", "Cell", "selected_peers"]
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One implementation on one robot: the peer's name, the robot's file stem and :func:`.cells.cell`'s outcome."""
+
+    peer: str
+    stem: str
+    outcome: dict
+
+
+@dataclass(frozen=True)
+class Matrix:
+    """The result of :func:`run_matrix`: ``document`` (``conformance.json``), the ``peers`` imported and the
+    ``cells`` in order (peer by peer, robots in the order given)."""
+
+    document: dict
+    peers: tuple
+    cells: tuple
+
+    def reports(self, peer: str) -> list[tuple]:
+        """``[(report, stem), ...]`` of the cells of ``peer`` that have a report (Pinocchio accepted the robot)."""
+        return [(c.outcome["report"], c.stem) for c in self.cells if c.peer == peer and c.outcome["report"]]
+
+
+def selected_peers(peers) -> list[str]:
+    """``"all"``, a comma-separated string or a list of peer names, checked (phasescrew's row is always added)."""
+    names = [n.strip() for n in (str(peers).split(",") if isinstance(peers, str) else list(peers)) if n.strip()]
+    if names == ["all"]:
+        return list(known_peers())
+    unknown = [n for n in names if n not in known_peers() and n != ENGINE]
+    if unknown or (not names and isinstance(peers, str)):
+        raise InvalidInputError(f"--peers {peers!r}: unknown peer(s) {', '.join(unknown) or '(none given)'}; "
+                                f"known: all, {', '.join(known_peers())}")
+    return [n for n in dict.fromkeys(names) if n != ENGINE]
+
+
+@contextlib.contextmanager
+def _scratch_folder():
+    """Run the peers in a temporary working folder (MuJoCo writes MUJOCO_LOG.TXT there, CasADi jit_tmp*.c)."""
+    here = os.getcwd()
+    with tempfile.TemporaryDirectory(prefix="phasescrew-conformance-") as scratch:
+        os.chdir(scratch)
+        try:
+            yield
+        finally:
+            os.chdir(here)
+
+
+def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: int = 0, tolerance: float = 1e-9,
+               isolate: bool = True, timeout: float | None = None, floating_base: bool = False, mimic: bool = False,
+               jobs: int = 1, dask: str | None = None, on_peer: Callable[[PeerInfo], None] | None = None,
+               on_cells: Callable[[int], None] | None = None, on_cell: Callable[[Cell], None] | None = None) -> Matrix:
+    """Every implementation of ``peers`` (and phasescrew's engine) against Pinocchio on every robot of ``robots``.
+
+    ``robots``: names or URDF paths (default :data:`.cells.DEFAULT_ROBOTS`),
+    loaded with ``floating_base``/``mimic`` (bad input raises before any
+    work). ``peers``: ``"all"``, names, or a comma-separated string.
+    ``isolate`` (default on): each cell's implementation in a child process,
+    ``timeout`` seconds per cell (default :data:`.cells.DEFAULT_TIMEOUT`).
+    ``jobs``/``dask``: where the cells run. ``on_peer`` is called with each
+    imported peer, ``on_cells`` with the number of cells before they start, ``on_cell`` with each finished cell (in completion
+    order), e.g. to write its report set or advance a progress bar.
+    """
+    names = selected_peers(peers)
+    if timeout is not None and not isolate:
+        raise InvalidInputError("--timeout needs the implementations isolated (drop --no-isolate)")
+    timeout = (timeout or DEFAULT_TIMEOUT) if isolate else None
+    specs = [str(r) for r in robots] or list(DEFAULT_ROBOTS)
+    chains = [load_robot_spec(spec, False, floating_base, mimic) for spec in specs]   # bad input: raise first
+    stems = report_stems(specs)
+    with _scratch_folder():
+        infos = []
+        for name in [ENGINE] + names:
+            infos.append(peer_info(name))
+            if on_peer is not None:
+                on_peer(infos[-1])
+        settings = {"samples": int(samples), "seed": int(seed), "tolerance": float(tolerance), "isolate": bool(isolate),
+                    "timeout": timeout, **model_settings(floating_base, mimic)}
+        tasks = [(p.name, p.module, chain, stem, settings) for p in infos if p.available
+                 for chain, stem in zip(chains, stems)]
+        outcomes: list = [None] * len(tasks)
+        if on_cells is not None:
+            on_cells(len(tasks))
+        if isolate or jobs > 1:
+            import matplotlib.figure  # noqa: F401 - imported once here, inherited by forked children
+
+        def done(i, outcome):
+            outcomes[i] = outcome
+            if on_cell is not None:
+                on_cell(Cell(tasks[i][0], tasks[i][3], outcome))
+        run_jobs(cell, tasks, done, jobs=jobs, dask=dask, describe=lambda i: f"{tasks[i][0]} on robot {tasks[i][3]!r}")
+    rows, timings, reports = [], {}, {}
+    for (peer, _, _, stem, _), outcome in zip(tasks, outcomes):
+        rows += rows_of(peer, stem, outcome)
+        if outcome["report"] is not None:
+            timings.setdefault(peer, {})[stem] = float(outcome["report"].timings["implementation"])
+            reports.setdefault(peer, {})[stem] = stem
+    doc = document(dict(settings, robots=stems, sources=specs, peers=[ENGINE] + names), infos, rows, timings,
+                   reports)
+    return Matrix(doc, tuple(infos), tuple(Cell(t[0], t[3], o) for t, o in zip(tasks, outcomes)))
+
+
+def run(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: int = 0, tolerance: float = 1e-9,
+        isolate: bool = True, timeout: float | None = None, floating_base: bool = False, mimic: bool = False,
+        jobs: int = 1, dask: str | None = None) -> dict:
+    """The conformance matrix's document (schema ``phasescrew.conformance/1``, what ``conformance.json`` holds).
+
+    The arguments are :func:`run_matrix`'s; nothing is written. Example::
+
+        doc = phasescrew.conformance.run(["ur5"], peers=["mujoco"], samples=10)
+        [(r["peer"], r["quantity"], r["status"]) for r in doc["rows"]]
+    """
+    return run_matrix(robots, peers=peers, samples=samples, seed=seed, tolerance=tolerance, isolate=isolate,
+                      timeout=timeout, floating_base=floating_base, mimic=mimic, jobs=jobs, dask=dask).document

@@ -1,0 +1,387 @@
+"""One comparison run: an implementation against Pinocchio on random states of one chain, built in one place.
+
+:func:`run_comparison` is the centre of the harness: :func:`~phasescrew.validate`,
+:func:`~phasescrew.diagnose`, the conformance matrix's cells and
+:func:`phasescrew.testing.assert_matches_pinocchio` all start from the
+:class:`Comparison` it returns. The steps, each written once here:
+
+1. **plan**: which quantities are compared and why the others are skipped
+   (not requested; not provided; a singular mass matrix for the four that
+   solve ``M v = p``; undefined for this robot -- the total momentum's
+   centre of mass of a massless robot);
+2. **states** ``seed`` -> ``samples`` states (:func:`phasescrew.reference.draw_states`,
+   streamed chunk by chunk by :func:`.states.state_chunks`, the same numbers);
+3. **reference**: Pinocchio's values (:meth:`~phasescrew.reference.PinocchioReference.evaluate`),
+   with one retry without the four Hamiltonian quantities when Pinocchio's
+   ``M`` is numerically singular at some state (``LinAlgError``);
+4. **inputs**: ``q, v, a, tau`` and ``p = M_ref v``;
+5. **implementation values**: bound to the chain once (:func:`.protocol.bind`)
+   and called per chunk, in process or in a child process (:mod:`.isolate`);
+6. **scaling and results**: the error measure
+   (:data:`~phasescrew.reference.ERROR_MEASURE`, denominators over *all*
+   states, floors from ``max|M_ref|``), one :class:`~.result.QuantityResult`
+   per registry quantity.
+
+Memory is bounded for any ``samples``: the states, the reference and the
+implementation's values exist one chunk at a time (:func:`chunk_states`
+states, about :data:`CHUNK_BYTES` of arrays); what stays is 8 bytes per
+state and compared quantity (the per-state errors, for the percentiles and
+the plots), the worst state of each quantity and the first chunk
+(``Comparison.inputs``, ``reference``, ``values``: what the diagnosis
+works on). The results do not depend on the chunk size, bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ImplementationError, InvalidInputError
+from ..model.chain import Chain
+from ..reference.metrics import natural_floor, summarize
+from ..reference.pinocchio import PinocchioReference
+from ..reference.quantities import BY_NAME, HAMILTONIAN, NAMES, STATE_ARRAYS
+from .protocol import bind, implementation_label, provided
+from .result import QuantityResult, Status, WorstState
+from .states import state_chunks
+from .values import quantity_value
+
+__all__ = ["Comparison", "run_comparison", "checked_settings", "plan", "chunk_states", "CHUNK_BYTES", "SINGULAR_REFERENCE"]
+
+#: About how many bytes of arrays one chunk of states may hold (states, reference, implementation values).
+CHUNK_BYTES = 256 * 2 ** 20
+
+#: Why the Hamiltonian quantities are skipped when Pinocchio's solve of ``M v = p`` fails.
+SINGULAR_REFERENCE = "Pinocchio's mass matrix is numerically singular at some state"
+
+_EPS = float(np.finfo(float).eps)
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """One implementation against Pinocchio on ``samples`` states of ``chain``.
+
+    ``results``: every registry quantity -> :class:`~.result.QuantityResult`
+    (report order); ``errors``: compared quantity -> per-state errors
+    ``(samples,)``; ``inputs`` (``q, v, a, tau, p``), ``reference``
+    (Pinocchio's values, as :meth:`~phasescrew.reference.PinocchioReference.evaluate`
+    returns them) and ``values`` (the implementation's arrays, or the result
+    saying why there is none) on the first ``retained`` states (all of them
+    unless the run needed several chunks); ``notes``: sentences for the
+    report (singular M, conditioning, what the implementation printed);
+    ``max_condition_number``: of Pinocchio's M over all states;
+    ``timings``: seconds in the implementation and in Pinocchio.
+    """
+
+    chain: Chain
+    implementation: str
+    samples: int
+    seed: int
+    tolerance: float
+    requested: tuple
+    results: dict
+    errors: dict = field(repr=False)
+    inputs: dict = field(repr=False)
+    reference: dict = field(repr=False)
+    values: dict = field(repr=False)
+    notes: tuple = ()
+    max_condition_number: float = math.nan
+    timings: dict = field(default_factory=dict)
+    chunks: int = 1
+
+    @property
+    def retained(self) -> int:
+        return int(self.inputs["q"].shape[0])
+
+    @property
+    def failing(self) -> tuple:
+        """The quantities over the tolerance or with non-finite output (registry order)."""
+        return tuple(k for k, r in self.results.items() if r.status is Status.FAILED)
+
+    @property
+    def passed(self) -> bool:
+        return all(r.passed for r in self.results.values() if r.status is not Status.SKIPPED)
+
+
+def checked_settings(samples, seed, tolerance) -> tuple[int, int, float]:
+    """``(samples, seed, tolerance)`` as numbers; :class:`InvalidInputError` unless ``samples >= 1`` and
+    ``tolerance`` is finite and ``>= 0``."""
+    samples, seed, tolerance = int(samples), int(seed), float(tolerance)
+    if samples < 1:
+        raise InvalidInputError(f"samples must be at least 1, got {samples}")
+    if not (tolerance >= 0.0 and math.isfinite(tolerance)):
+        raise InvalidInputError(f"tolerance must be a finite number >= 0, got {tolerance}")
+    return samples, seed, tolerance
+
+
+def plan(chain: Chain, implementation, quantities=None) -> tuple[tuple, dict]:
+    """``(requested, skipped)``: the quantities asked for, and ``name -> reason`` of each one not compared.
+
+    Raises :class:`InvalidInputError` for an unknown name and
+    :class:`ImplementationError` when the implementation provides none of
+    the requested quantities.
+    """
+    wanted = NAMES if quantities is None else tuple(quantities)
+    unknown = [k for k in wanted if k not in NAMES]
+    if unknown:
+        raise InvalidInputError(f"unknown quantities {unknown}; known: {', '.join(NAMES)}")
+    offered = set(provided(implementation))
+    if not offered & set(wanted):
+        raise ImplementationError(f"implementation {implementation_label(implementation)} provides none of "
+                                  f"{', '.join(wanted)}")
+    skipped: dict[str, str] = {}
+    for k in NAMES:
+        if k not in wanted:
+            skipped[k] = "not requested"
+        elif k not in offered:
+            skipped[k] = f"the implementation has no {k}"
+    if chain.singular_joints:
+        for k in HAMILTONIAN:
+            skipped.setdefault(k, "the mass matrix is singular (massless subtree of "
+                                  f"{', '.join(chain.singular_joints)})")
+    if "total_momentum" in NAMES and not float(np.sum(chain.masses)) > 0.0:
+        skipped.setdefault("total_momentum", "undefined for a robot without mass: Pinocchio's centre of mass is "
+                                             "0/0 (NaN), so its total momentum has no value to compare with")
+    return wanted, skipped
+
+
+def chunk_states(chain: Chain, names) -> int:
+    """States per chunk: about :data:`CHUNK_BYTES` of arrays for the quantities ``names`` (at least 1)."""
+    nv = chain.nv
+    per_state = chain.nq + 5 * nv + 2 * nv * nv             # inputs, p, v_p, M_ref and its Pinocchio copy
+    for k in names:
+        per_state += 3 * int(np.prod(BY_NAME[k].result_shape(1, nv)))     # ours, ref, a temporary
+    return max(1, CHUNK_BYTES // (8 * per_state))
+
+
+class _Tally:
+    """What one quantity's chunks leave behind: per-state deviations, ``max|ref|``, non-finite states, the worst."""
+
+    def __init__(self, samples: int) -> None:
+        self.deviation = np.empty(samples)
+        self.ref_max = 0.0
+        self.bad: list[np.ndarray] = []
+        self.dev_max = -math.inf
+        self.candidates: list[tuple[float, int, dict, np.ndarray, np.ndarray]] = []   # (dev, index, inputs, ours, ref)
+        self.first_bad = None
+        self.ref_nan = False
+        self.nonzero_kept = False
+        self.extra: dict[int, tuple] = {}     # state 0 and the first state with a non-zero deviation
+
+    def add(self, start: int, ours: np.ndarray, ref: np.ndarray, inputs: dict) -> None:
+        n = ours.shape[0]
+        o, r = ours.reshape(n, -1), np.asarray(ref, dtype=float).reshape(n, -1)
+        diff = np.abs(o - r)
+        diff = np.where(np.isnan(diff), np.inf, diff)       # a NaN never passes (the error measure's rule)
+        dev = np.max(diff, axis=1) if diff.shape[1] else np.zeros(n)
+        self.deviation[start:start + n] = dev
+        if r.size:
+            top_ref = float(np.max(np.abs(r)))
+            self.ref_nan |= math.isnan(top_ref)
+            self.ref_max = max(self.ref_max, top_ref) if not math.isnan(top_ref) else self.ref_max
+        record = lambda i: (float(dev[i]), start + int(i), {a: inputs[a][i].copy() for a in STATE_ARRAYS},  # noqa: E731
+                            ours[i].copy(), np.array(ref[i], dtype=float))
+        if start == 0 and n:
+            self.extra[0] = record(0)
+        nonzero = np.flatnonzero(dev != 0.0)
+        if nonzero.size and not self.nonzero_kept:          # the worst when the denominator is 0
+            self.extra[start + int(nonzero[0])] = record(int(nonzero[0]))
+            self.nonzero_kept = True
+        bad = ~np.isfinite(o).all(axis=1)
+        if bad.any():
+            idx = np.flatnonzero(bad) + start
+            self.bad.append(idx)
+            if self.first_bad is None:
+                i = int(idx[0]) - start
+                self.first_bad = (int(idx[0]), {a: inputs[a][i].copy() for a in STATE_ARRAYS}, ours[i].copy(),
+                                  np.array(ref[i], dtype=float))
+        # Keep the states that can be the first largest error once divided by the common denominator:
+        # within a few ulps of the largest deviation so far, one state per distinct value.
+        top = float(np.max(dev)) if n else -math.inf
+        if top >= self.dev_max * (1 - 8 * _EPS) or math.isnan(top):
+            self.dev_max = max(self.dev_max, top)
+            floor = self.dev_max * (1 - 8 * _EPS)
+            self.candidates = [c for c in self.candidates if c[0] >= floor]
+            seen = {c[0] for c in self.candidates}
+            for i in np.flatnonzero(dev >= floor):
+                d = float(dev[i])
+                if d in seen:
+                    continue
+                seen.add(d)
+                self.candidates.append(record(i))
+
+    def finish(self, name: str, mass_scale: float, tolerance: float, samples: int) -> tuple[QuantityResult,
+                                                                                           np.ndarray]:
+        # max(max|ref|, floor), NaN when some reference value is NaN (as the error measure computes it at once)
+        denom = math.nan if self.ref_nan else max(self.ref_max, natural_floor(name, mass_scale))
+        dev = self.deviation
+        if denom == 0.0:
+            err = np.where(dev == 0.0, 0.0, np.inf)
+        else:
+            err = dev / denom
+        with np.errstate(invalid="ignore"):          # percentiles of inf errors (NaN output) are nan
+            s = summarize(err, tolerance)
+        bad = np.concatenate(self.bad) if self.bad else np.empty(0, dtype=int)
+        non_finite = int(bad.size)
+        if non_finite:
+            w, inputs, ours, ref = self.first_bad
+        else:
+            w = s["worst_index"]
+            kept = {c[1]: c for c in self.candidates} | self.extra
+            if w not in kept:              # cannot happen: the largest error is among the states kept
+                raise RuntimeError(f"internal error: the worst state {w} of {name} was not kept")
+            _, _, inputs, ours, ref = kept[w]
+        reason = None
+        if non_finite:                       # which states, unless it is all of them
+            which = f" ({_states(bad)})" if non_finite < samples else ""
+            reason = f"non-finite in {non_finite} of {samples} states{which}"
+        passed = s["passed"] and non_finite == 0
+        return QuantityResult(Status.PASSED if passed else Status.FAILED, reason=reason,
+                              max_rel_error=s["max_rel_error"], median_rel_error=s["median_rel_error"],
+                              p99_rel_error=s["p99_rel_error"], scale=denom,
+                              worst_state=WorstState(int(w), inputs, ours, ref), non_finite_states=non_finite), err
+
+
+def _states(bad: np.ndarray, shown: int = 5) -> str:
+    """``states 3, 17 and 40`` / ``states 0, 1, 2, 3, 4 and 12 more``: which states (indices into the draws)."""
+    idx = [int(i) for i in bad]
+    words = ", ".join(map(str, idx[:shown]))
+    if len(idx) > shown:
+        return f"states {words} and {len(idx) - shown} more"
+    return f"state {words}" if len(idx) == 1 else f"states {words.rsplit(', ', 1)[0]} and {idx[-1]}"
+
+
+def _condition(M_ref: np.ndarray) -> float:
+    """The largest ``cond_2(M_ref)`` over a chunk (``inf`` where M is singular)."""
+    eig = np.abs(np.linalg.eigvalsh(M_ref))          # M is symmetric: cond_2 = max|lambda| / min|lambda|
+    lo, hi = eig.min(axis=-1), eig.max(axis=-1)
+    cond = np.where(lo > 0, hi / np.where(lo > 0, lo, 1.0), np.inf)
+    return float(np.max(cond))
+
+
+def _condition_note(chain: Chain, max_cond: float, tolerance: float) -> str:
+    bound = max_cond * _EPS
+    if chain.singular_joints:
+        return f"largest condition number of Pinocchio's M over the states: {max_cond:.3g} (M is singular)"
+    note = (f"largest condition number of Pinocchio's M over the states: {max_cond:.3g}; "
+            f"{', '.join(HAMILTONIAN)} solve M v = p, so their errors are bounded by about "
+            f"cond(M) eps = {bound:.1e} for any implementation, Pinocchio's included")
+    if bound > tolerance:
+        note += (f"; this exceeds the tolerance {tolerance:g}, so those quantities may fail here "
+                 "from the conditioning of M alone")
+    return note
+
+
+def _given(values: dict, todo, samples: int, chain: Chain) -> dict:
+    """``values`` (quantity -> ``(samples, ...)`` arrays, e.g. computed elsewhere) checked against the registry."""
+    out = {}
+    for k, v in values.items():
+        if k not in todo:
+            continue
+        out[k] = np.asarray(v, dtype=float)
+        expected = BY_NAME[k].result_shape(samples, chain.dof)
+        if out[k].shape != expected:
+            raise InvalidInputError(f"values[{k!r}] has shape {out[k].shape}, expected {expected} "
+                                    f"({samples} states of {chain.dof} joints)")
+    return out
+
+
+def run_comparison(chain: Chain, implementation=None, *, quantities=None, samples: int = 1000, seed: int = 0,
+                   tolerance: float = 1e-9, isolate: bool = False, timeout: float | None = None,
+                   values: dict | None = None, label: str | None = None, chunk: int | None = None) -> Comparison:
+    """Compare ``implementation`` (the protocol of :mod:`.protocol`) with Pinocchio on ``samples`` states of ``chain``.
+
+    ``quantities``: registry names to compare (default all the
+    implementation provides). ``isolate``/``timeout``: run the
+    implementation in child processes (:func:`.isolate.isolated_values`;
+    ``timeout`` seconds for the whole run). ``values``: the implementation's
+    arrays on these states, given instead of calling it (quantity ->
+    ``(samples, ...)``; the run is then one chunk); ``label`` names it in
+    the results. ``chunk``: states per chunk (default :func:`chunk_states`).
+    Settings are taken as checked (:func:`checked_settings`).
+    """
+    if values is not None:
+        source = type("GivenValues", (), {k: staticmethod(lambda *a: None) for k in values})
+        wanted, skipped = plan(chain, source, quantities)
+        label = label or "given values"
+    else:
+        wanted, skipped = plan(chain, implementation, quantities)
+        label = label or implementation_label(implementation)
+    notes: list[str] = []
+    if chain.singular_joints:
+        notes.append(f"the mass matrix is singular: the subtree of joint(s) {', '.join(chain.singular_joints)} "
+                     "carries no mass, so p = M v does not determine v; " + ", ".join(HAMILTONIAN) + " are skipped")
+    todo = [k for k in NAMES if k not in skipped]
+    given = _given(values, todo, samples, chain) if values is not None else None
+    size = samples if given is not None else int(chunk or chunk_states(chain, todo))
+    size = min(size, samples)
+    reference = PinocchioReference(chain)
+    bound = None
+    if given is None and not isolate:
+        bound = bind(implementation, chain)
+    tallies = {k: _Tally(samples) for k in todo}
+    early: dict[str, QuantityResult] = {}
+    mass_scale, max_cond = 0.0, -math.inf
+    t_ref = t_ours = 0.0
+    deadline = None if timeout is None else time.monotonic() + float(timeout)
+    printed: list[str] = []
+    first = None
+    n_chunks = 0
+    for start, st in state_chunks(chain, samples, seed, size):
+        n_chunks += 1
+        live = [k for k in todo if k not in early]
+        t0 = time.perf_counter()
+        try:
+            ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=live)
+        except np.linalg.LinAlgError:
+            for k in HAMILTONIAN:
+                if k in todo and k not in skipped:
+                    skipped[k] = SINGULAR_REFERENCE
+            notes.append(SINGULAR_REFERENCE + ": " + ", ".join(HAMILTONIAN) + " are skipped")
+            todo = [k for k in todo if k not in skipped]
+            live = [k for k in live if k not in skipped]
+            ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=live)
+        t_ref += time.perf_counter() - t0
+        M_ref = ref["mass_matrix"]
+        mass_scale = max(mass_scale, float(np.max(np.abs(M_ref))))
+        max_cond = max(max_cond, _condition(M_ref))
+        inputs = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": st["tau"], "p": ref["p"]}
+        t1 = time.perf_counter()
+        if given is not None:
+            ours = {k: given[k] for k in live if k in given}
+        elif isolate:
+            from .isolate import isolated_values
+            left = None if deadline is None else max(1e-3, deadline - time.monotonic())
+            ours = isolated_values(implementation, chain, live, inputs, timeout=left, printed=printed)
+        else:
+            ours = {k: quantity_value(bound, k, chain, inputs) for k in live}
+        t_ours += time.perf_counter() - t1
+        for k in live:
+            if k not in ours:
+                continue
+            if isinstance(ours[k], QuantityResult):
+                early[k] = ours[k]
+                continue
+            tallies[k].add(start, np.asarray(ours[k], dtype=float), ref[k], inputs)
+        if first is None:
+            first = (inputs, ref, ours)
+    results: dict[str, QuantityResult] = {}
+    errors: dict[str, np.ndarray] = {}
+    for k in NAMES:
+        if k in skipped:
+            results[k] = QuantityResult(Status.SKIPPED, reason=skipped[k])
+        elif k in early:
+            results[k] = early[k]
+        elif k in tallies:
+            results[k], errors[k] = tallies[k].finish(k, mass_scale, tolerance, samples)
+    if printed:
+        notes.append(f"the implementation printed {len(printed)} line(s) on stdout/stderr; the first: "
+                     + " | ".join(printed[:5]))
+    notes.insert(len(notes) - (1 if printed else 0), _condition_note(chain, max_cond, tolerance))
+    inputs, ref, ours = first
+    return Comparison(chain, label, samples, seed, tolerance, tuple(wanted), results, errors, inputs, ref,
+                      {k: v for k, v in ours.items() if k in results}, tuple(notes), max_cond,
+                      {"implementation": t_ours, "pinocchio": t_ref}, n_chunks)
