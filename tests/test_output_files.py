@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from phasescrew import _io
-from phasescrew.cli.validate import _stems
+from phasescrew.harness.validate import report_stems
 
 HOSTILE = ["../../etc/passwd", "/abs/robot", "..", ".", ".hidden", "a\\b\\c", "nul\x00byte", "line\nbreak",
            "semi;colon", "space name", "名前/ロボット", "", "CON", "-dash", "index"]
@@ -25,7 +25,7 @@ def test_file_stem_stays_a_plain_name(tmp_path, name):
 
 def test_report_stems_are_unique_and_never_the_index():
     specs = ["../x/index.urdf", "index", "robots/a.urdf", "other/a.urdf", "a", "../../a.xml"]
-    stems = _stems(specs, [None] * len(specs))
+    stems = report_stems(specs)
     assert len(set(stems)) == len(stems) and "index" not in stems
     assert all("/" not in s and not s.startswith(".") for s in stems)
 

@@ -13,8 +13,11 @@ import io
 import json
 import re
 import sys
+import types
 
 import pytest
+
+import phasescrew as ps
 
 from phasescrew import schemas
 from phasescrew.cli import main
@@ -163,3 +166,32 @@ def test_mimic_run_skips_a_peer_without_coupled_joints(tmp_path):
     mujoco = [r for r in doc["rows"] if r["peer"] == "mujoco"]
     assert mujoco and all(r["status"] == "skipped" and "coupled coordinates" in r["reason"] for r in mujoco)
     assert all(r["status"] == "passed" for r in doc["rows"] if r["peer"] == "phasescrew")
+
+
+def _without_times(doc):
+    """The document without what is measured, not computed: the implementations' seconds."""
+    return {k: v for k, v in doc.items() if k != "timings_s"}
+
+
+def test_the_library_call_returns_the_document_the_cli_writes(matrix):
+    import phasescrew.conformance
+    out, _, _, _, written = matrix
+    doc = phasescrew.conformance.run(["ur5", "paper_2dof"], peers=["mujoco", "idyntree"], samples=4)
+    _validate_schema(doc)
+    assert _without_times(doc) == _without_times(written)
+    assert set(doc["timings_s"]) == set(written["timings_s"])      # the same cells were timed
+
+
+def test_a_peer_whose_prepare_raises_is_guarded_into_per_quantity_errors():
+    from phasescrew.conformance import Guarded
+    from phasescrew.harness import provided
+    calls = []
+    adapter = types.SimpleNamespace(__name__="fake_peer", batched=True,
+                                    prepare=lambda chain: (_ for _ in ()).throw(ValueError("bad mesh")),
+                                    mass_matrix=lambda state, q: calls.append(q))
+    guard = Guarded(adapter)
+    assert provided(guard) == ("mass_matrix",) and guard.batched is True
+    r = ps.validate("paper_2dof", samples=3, implementation=guard, diagnose=False)
+    e = r.quantities["mass_matrix"]
+    assert e.status == "error" and "PeerRefused: prepare(chain) raised ValueError: bad mesh" in e.reason
+    assert calls == []                          # the adapter's function never ran on a refused robot

@@ -59,7 +59,7 @@ def test_ur5_passes_every_quantity(ur5_report):
     assert set(r.quantities) == set(QUANTITIES)
     for k, e in r.quantities.items():
         assert e.status == "passed", (k, e)
-        assert 0.0 <= e["median_rel_error"] <= e["p99_rel_error"] <= e["max_rel_error"] <= 1e-9
+        assert 0.0 <= e.median_rel_error <= e.p99_rel_error <= e.max_rel_error <= 1e-9
 
 
 def test_report_schema_fields(ur5_report):
@@ -85,11 +85,11 @@ def test_report_schema_fields(ur5_report):
 def test_worst_state_reproduces_the_error(ur5_report):
     """The worst state's inputs and values give back the reported maximum (anyone can re-check it)."""
     e = ur5_report.quantities["inverse_dynamics"]
-    w = e["worst_state"]
+    w = e.worst_state
     chain = ps.load_robot("ur5")
-    ours = ps.inverse_dynamics(chain, np.array(w["q"]), np.array(w["v"]), np.array(w["a"]))
-    np.testing.assert_allclose(ours, np.array(w["ours"]), rtol=1e-13, atol=0)
-    assert np.max(np.abs(np.array(w["ours"]) - np.array(w["ref"]))) / e["scale"] == e["max_rel_error"]
+    ours = ps.inverse_dynamics(chain, w.inputs["q"], w.inputs["v"], w.inputs["a"])
+    np.testing.assert_allclose(ours, w.ours, rtol=1e-13, atol=0)
+    assert np.max(np.abs(w.ours - w.ref)) / e.scale == e.max_rel_error
 
 
 def test_same_seed_same_robot_and_quantities(ur5_report):
@@ -115,7 +115,7 @@ def test_mass_matrix_off_by_1e6_fails_mass_matrix_alone():
     r = ps.validate("ur5", samples=SAMPLES, seed=SEED, implementation=_engine_namespace(mass_matrix=_wrong_mass))
     assert not r.passed
     assert r.failed == ["mass_matrix"]
-    assert r.quantities["mass_matrix"]["max_rel_error"] == pytest.approx(1e-6, rel=1e-6)
+    assert r.quantities["mass_matrix"].max_rel_error == pytest.approx(1e-6, rel=1e-6)
     assert all(e.status == "passed" for k, e in r.quantities.items() if k != "mass_matrix")
 
 
@@ -124,7 +124,7 @@ def test_flipped_gravity_sign_fails_gravity_alone():
                                  inverse_dynamics=dynamics.inverse_dynamics, dH_dp=dynamics.dH_dp)
     r = ps.validate("ur5", samples=SAMPLES, seed=SEED, implementation=impl)
     assert r.failed == ["gravity_torque"]
-    assert r.quantities["gravity_torque"]["max_rel_error"] > 0.1
+    assert r.quantities["gravity_torque"].max_rel_error > 0.1
     for k in ("mass_matrix", "inverse_dynamics", "dH_dp"):
         assert r.quantities[k].status == "passed"
     for k in set(QUANTITIES) - {"gravity_torque", "mass_matrix", "inverse_dynamics", "dH_dp"}:

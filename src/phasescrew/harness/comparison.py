@@ -52,7 +52,7 @@ from .values import quantity_value
 __all__ = ["Comparison", "run_comparison", "checked_settings", "plan", "chunk_states", "CHUNK_BYTES", "SINGULAR_REFERENCE"]
 
 #: About how many bytes of arrays one chunk of states may hold (states, reference, implementation values).
-CHUNK_BYTES = 256 * 2 ** 20
+CHUNK_BYTES = 64 * 2 ** 20
 
 #: Why the Hamiltonian quantities are skipped when Pinocchio's solve of ``M v = p`` fails.
 SINGULAR_REFERENCE = "Pinocchio's mass matrix is numerically singular at some state"
@@ -151,7 +151,7 @@ def plan(chain: Chain, implementation, quantities=None) -> tuple[tuple, dict]:
 def chunk_states(chain: Chain, names) -> int:
     """States per chunk: about :data:`CHUNK_BYTES` of arrays for the quantities ``names`` (at least 1)."""
     nv = chain.nv
-    per_state = chain.nq + 5 * nv + 2 * nv * nv             # inputs, p, v_p, M_ref and its Pinocchio copy
+    per_state = chain.nq + 5 * nv + 8 * nv * nv     # inputs, p, v_p; M_ref with Pinocchio's copy and temporaries
     for k in names:
         per_state += 3 * int(np.prod(BY_NAME[k].result_shape(1, nv)))     # ours, ref, a temporary
     return max(1, CHUNK_BYTES // (8 * per_state))

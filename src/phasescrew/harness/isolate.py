@@ -1,6 +1,6 @@
 """Run an implementation in a child process, so that its crash or hang is a result, not the end of the run.
 
-:func:`isolated_values` is :func:`~.validate.implementation_values` (bind
+:func:`isolated_values` is the in-process step of :func:`~.comparison.run_comparison` (bind
 the implementation to the chain, then compute each quantity) moved into a
 forked child (:class:`phasescrew._workers.Child`: it ends with its parent).
 Pinocchio's reference values stay in the parent. The child tells the parent
@@ -63,7 +63,7 @@ def _error(reason: str) -> QuantityResult:
 
 def isolated_values(implementation, chain: Chain, names, inputs: dict, *, timeout: float | None = None,
                     printed: list | None = None) -> dict:
-    """``implementation_values(implementation, chain, names, inputs)``, computed in child processes.
+    """Each quantity of ``names`` on the states ``inputs`` (an array or a result), computed in child processes.
 
     Returns ``{name: array or QuantityResult}`` for every name; see the
     module docstring for what a crash, a hang and ``timeout`` give.

@@ -1,6 +1,6 @@
 """One quantity of an implementation bound to a chain: its value, or the result that says why there is none.
 
-Shared by the in-process run (:func:`.validate.implementation_values`) and
+Shared by the in-process run (:func:`.comparison.run_comparison`) and
 the isolated one (:func:`.isolate.isolated_values`, in a child process).
 """
 
