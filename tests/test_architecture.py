@@ -295,3 +295,15 @@ def _climbing(name: str, imports, package: str) -> list[str]:
         elif here == there and package.startswith(_package_of(dep, MODULES[dep]) + "."):
             bad.append(f"line {line}: {dep} (the parent package, from inside a function)")
     return bad
+
+
+def test_results_are_data_that_the_renderers_take():
+    """No result renders itself: the result module imports no renderer, and a result has no ``render``/``write``
+    and is read by attribute only (``to_dict()`` for serialisation), never as ``result["status"]``."""
+    from phasescrew.harness.result import QuantityResult, Report, Status
+    assert not GRAPH["phasescrew.harness.result"] & {"phasescrew.harness.render", "phasescrew.harness.plots"}
+    assert not hasattr(Report, "render") and not hasattr(Report, "write")
+    r = QuantityResult(Status.SKIPPED, reason="not requested")
+    with pytest.raises(TypeError):
+        r["status"]  # noqa: B018
+    assert r.status is Status.SKIPPED and r.to_dict()["status"] == "skipped"

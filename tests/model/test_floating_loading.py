@@ -12,6 +12,7 @@ import pytest
 
 import phasescrew as ps
 from phasescrew.errors import InvalidInputError, URDFStructureError, URDFUnsafeError, URDFUnsupportedError
+from phasescrew.model import build as build_module
 from phasescrew.model import chain as chain_module
 
 LINK = ('<link name="{0}"><inertial><origin xyz="0.1 0 0"/><mass value="1"/>'
@@ -166,7 +167,7 @@ def test_ancestor_queries_walk_the_parent_array():
 
 
 def test_more_joints_than_the_cap_is_refused_naming_it(monkeypatch):
-    monkeypatch.setattr(chain_module, "MAX_JOINTS", 2)
+    monkeypatch.setattr(build_module, "MAX_JOINTS", 2)        # the cap build_chain reads
     with pytest.raises(URDFUnsafeError, match=r"3 joints, over the cap of 2 \(MAX_JOINTS\)"):
         ps.load_urdf(robot(joint("j1", "revolute", "a", "b", REV), joint("j2", "revolute", "b", "c", REV),
                            joint("j3", "revolute", "c", "d", REV)))

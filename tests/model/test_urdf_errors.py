@@ -19,6 +19,7 @@ import pytest
 
 import phasescrew as ps
 from phasescrew.model import urdf as urdf_mod
+from phasescrew.model import xml_safety
 from phasescrew.errors import URDFError, URDFWarning
 from phasescrew.reference.loader_notes import pinocchio_notes
 
@@ -343,7 +344,7 @@ def test_size_cap(tmp_path):
 
 
 def test_element_cap(monkeypatch):
-    monkeypatch.setattr(urdf_mod, "MAX_ELEMENTS", 20)
+    monkeypatch.setattr(xml_safety, "MAX_ELEMENTS", 20)        # the cap the XML parser reads
     with pytest.raises(URDFError, match="more than 20 XML elements"):
         ps.load_urdf(BASE)
 

@@ -354,8 +354,9 @@ def run_comparison(chain: Chain, implementation=None, *, quantities=None, sample
             ours = {k: given[k] for k in live if k in given}
         elif isolate:
             from .isolate import isolated_values
-            left = None if deadline is None else max(1e-3, deadline - time.monotonic())
-            ours = isolated_values(implementation, chain, live, inputs, timeout=left, printed=printed)
+            left = None if deadline is None or start == 0 else max(1e-3, deadline - time.monotonic())
+            ours = isolated_values(implementation, chain, live, inputs, timeout=timeout if start == 0 else left,
+                                   printed=printed, limit=timeout)
         else:
             ours = {k: quantity_value(bound, k, chain, inputs) for k in live}
         t_ours += time.perf_counter() - t1

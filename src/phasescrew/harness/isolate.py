@@ -62,15 +62,17 @@ def _error(reason: str) -> QuantityResult:
 
 
 def isolated_values(implementation, chain: Chain, names, inputs: dict, *, timeout: float | None = None,
-                    printed: list | None = None) -> dict:
+                    printed: list | None = None, limit: float | None = None) -> dict:
     """Each quantity of ``names`` on the states ``inputs`` (an array or a result), computed in child processes.
 
     Returns ``{name: array or QuantityResult}`` for every name; see the
-    module docstring for what a crash, a hang and ``timeout`` give.
+    module docstring for what a crash, a hang and ``timeout`` give. ``limit``: the time limit the messages
+    name, when ``timeout`` is what is left of it (a run in several chunks; default ``timeout``).
     """
     remaining = list(names)
     out: dict = {}
     deadline = None if timeout is None else time.monotonic() + float(timeout)
+    limit = timeout if limit is None else limit
     with tempfile.TemporaryFile() as log:
         while remaining:
             where = PREPARE
@@ -105,8 +107,8 @@ def isolated_values(implementation, chain: Chain, names, inputs: dict, *, timeou
             except TimeoutError:
                 place = where if where is not None else "between two quantities"
                 for k in remaining:
-                    out[k] = (_error(f"timed out after {timeout:g} s in {place}") if k == where or where == PREPARE
-                              else _error(f"not run: the time limit of {timeout:g} s ran out in {place}"))
+                    out[k] = (_error(f"timed out after {limit:g} s in {place}") if k == where or where == PREPARE
+                              else _error(f"not run: the time limit of {limit:g} s ran out in {place}"))
                 remaining = []
             finally:
                 child.close()

@@ -1,0 +1,333 @@
+"""From a parsed URDF (:class:`~.urdf.URDFModel`) to the :class:`~.record.Chain`: bodies, motion columns, inertias.
+
+:func:`build_chain` walks the tree once (any depth; time and memory linear
+in the joints), merges fixed joints into bodies, composes the home screws,
+frames and world inertias (and, far from the origin, the same about each
+root's reference point, see :mod:`.record`), couples mimic joints and finds
+massless subtrees (singular mass matrix). The magnitudes of the result are
+checked by :func:`.checks.checked`.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+
+from ..algebra import screw as sc
+from ..errors import (
+    InvalidInputError,
+    URDFError,
+    URDFStructureError,
+    URDFUnsafeError,
+    URDFValueError,
+    URDFWarning,
+)
+from .checks import checked
+from .frames import plane_frame, rpy_matrix
+from .mimic import MIMIC_JOINT_TYPES
+from .record import (
+    DEFAULT_GRAVITY,
+    JOINT_NQ_NV,
+    MAX_JOINTS,
+    ROOT_JOINT,
+    Chain,
+    _readonly,
+)
+from .urdf import URDFJoint, URDFModel
+
+__all__ = ["build_chain"]
+
+
+def _link_inertia_world(link, R_link: np.ndarray, p_link: np.ndarray):
+    """(m, h, I_o) of a URDF link whose frame is at (R_link, p_link) in the world."""
+    m = link.mass
+    c = R_link @ np.asarray(link.com_xyz) + p_link
+    Rc = R_link @ rpy_matrix(link.com_rpy)
+    Ic = Rc @ np.asarray(link.inertia) @ Rc.T
+    Io = Ic + m * (c @ c * np.eye(3) - np.outer(c, c))
+    return m, m * c, Io
+
+
+def _coupled_mimics(model: URDFModel) -> dict[str, tuple[str, float, float]]:
+    """``{mimic joint: (independent master, multiplier, offset)}`` for ``mimic=True``, composed along mimic chains.
+
+    The tags :func:`~phasescrew.model.urdf.parse_urdf` (``mimic=True``) left
+    in force: a moving joint whose ``<mimic>`` names an existing moving joint.
+    """
+    joints = model.joints
+
+    def follows(j: URDFJoint) -> bool:
+        return (j.mimic is not None and j.type in MIMIC_JOINT_TYPES and j.mimic in joints
+                and joints[j.mimic].type in MIMIC_JOINT_TYPES)
+
+    out = {}
+    for joint in joints.values():
+        if not follows(joint):
+            continue
+        a, b, at, seen = 1.0, 0.0, joint, set()
+        while follows(at):
+            if at.name in seen:              # parse_urdf(mimic=True) refuses cycles; never loop regardless
+                raise URDFStructureError("the <mimic> tags form a cycle", file=model.file, line=joint.mimic_line,
+                                         element="joint", name=joint.name)
+            seen.add(at.name)
+            a, b = a * at.mimic_multiplier, a * at.mimic_offset + b     # q = a (m q' + o) + b
+            at = joints[at.mimic]
+        out[joint.name] = (at.name, a, b)
+    return out
+
+
+@checked                                         # the magnitudes of the composed quantities (model/checks.py)
+@np.errstate(over="ignore", invalid="ignore")   # overflow is checked below and raised as URDFError
+def build_chain(model: URDFModel, *, gravity=DEFAULT_GRAVITY, strict: bool = False, floating_base: bool = False,
+                mimic: bool = False) -> Chain:
+    """Turn a parsed URDF into a :class:`Chain` (iteratively: any depth; time and memory linear in the joints).
+
+    Moving joints are numbered from the root as a depth-first walk meets
+    their parent links, children in document order (every parent before its
+    children). Home screws come from GA (eqs. 20, 23, 24) for revolute and
+    continuous joints, ``(0; axis)`` for prismatic ones, and ``Ad(H) X`` for
+    the columns ``X`` of planar and floating joints (``H`` the joint's home
+    frame, see the module docstring). ``floating_base=True`` adds the free
+    joint :data:`ROOT_JOINT` between the world and the root link (at the
+    world origin: ``q = (0, 0, 0, 0, 0, 0, 1)`` is the URDF's own placement).
+    ``mimic=True`` couples each ``<mimic>`` joint to its master (no coordinate
+    of its own). More than :data:`MAX_JOINTS` joints is a
+    :class:`~phasescrew.errors.URDFUnsafeError`.
+    """
+    if len(model.joints) > MAX_JOINTS:
+        raise URDFUnsafeError(f"{len(model.joints)} joints, over the cap of {MAX_JOINTS} (MAX_JOINTS): refused",
+                              file=model.file, element="robot", name=model.name)
+    if floating_base and ROOT_JOINT in model.joints:
+        joint = model.joints[ROOT_JOINT]
+        raise URDFStructureError(f"floating_base=True adds a free joint named {ROOT_JOINT!r}, and the URDF already "
+                                 "has a joint of that name", file=model.file, line=joint.line, element="joint",
+                                 name=ROOT_JOINT)
+    coupled = _coupled_mimics(model) if mimic else {}
+    children = model.children()
+    names: list[str] = []
+    types: list[str] = []
+    parents: list[int] = []
+    screws: list[np.ndarray] = []            # one (k, 6) block of column screws per joint
+    frames: list[np.ndarray] = []
+    link_names: list[str] = []
+    lower: list[float] = []
+    upper: list[float] = []
+    mass: list[float] = []
+    first: list[np.ndarray] = []
+    rot: list[np.ndarray] = []
+    diagnostics = list(model.diagnostics)
+
+    def add(body: int, link) -> None:
+        if body < 0 or not link.has_inertial:
+            return
+        m, h, Io = _link_inertia_world(link, R, p)
+        mass[body] += m
+        first[body] = first[body] + h
+        rot[body] = rot[body] + Io
+
+    def new_joint(name: str, jtype: str, parent: int, child: str, Rf: np.ndarray, pf: np.ndarray, block, lo, hi) -> int:
+        names.append(name)
+        types.append(jtype)
+        parents.append(parent)
+        link_names.append(child)
+        screws.append(np.asarray(block, dtype=float).reshape(-1, 6))
+        frames.append(sc.transform_matrix(Rf, pf))
+        lower.extend(lo)
+        upper.extend(hi)
+        mass.append(0.0)
+        first.append(np.zeros(3))
+        rot.append(np.zeros((3, 3)))
+        return len(names) - 1
+
+    revolute: list[tuple[int, np.ndarray, np.ndarray]] = []
+    root_body = -1
+    if floating_base:
+        root_body = new_joint(ROOT_JOINT, "floating", -1, model.root, np.eye(3), np.zeros(3), _free_columns(np.eye(3),
+                              np.zeros(3)), [math.nan] * 7, [math.nan] * 7)
+    # Iterative depth-first walk: (link name, R, p, body index of the link, p - o, the subtree's reference point o).
+    ref: dict[int, tuple] = {}      # body -> (o, F, block, revolute axis, p - o, [h, I_o] about o) below a point o
+    stack = [(model.root, np.eye(3), np.zeros(3), root_body, None, None)]
+    while stack:
+        link_name, R, p, body, pr, o = stack.pop()
+        add(body, model.links[link_name])
+        if o is not None and model.links[link_name].has_inertial:
+            _, h, Io = _link_inertia_world(model.links[link_name], R, pr)
+            ref[body][5][0] += h
+            ref[body][5][1] += Io
+        pending = []
+        for joint in children[link_name]:
+            Rj = R @ rpy_matrix(joint.rpy)
+            pj = R @ np.asarray(joint.xyz) + p
+            oj, prj = o, (None if o is None else R @ np.asarray(joint.xyz) + pr)
+            if body < 0 and joint.type != "fixed" and (near := 2.0 * np.round(0.5 * pj)).any():
+                oj, prj = near, pj - near        # a root joint over 1 m from the origin: its reference point
+            child_body = body
+            if joint.type != "fixed":
+                F, block, axis = _columns(joint, Rj, pj)
+                if axis is not None:             # GA screws of all revolute joints in one batch, below
+                    revolute.append((len(names), axis, pj))
+                limited = joint.type in ("revolute", "prismatic") and joint.name not in coupled
+                own = joint.name not in coupled          # a coupled mimic joint has no coordinate, so no limits
+                k = JOINT_NQ_NV[joint.type][0] if own else 0
+                lo = [joint.lower if limited and joint.lower is not None else math.nan] * k
+                hi = [joint.upper if limited and joint.upper is not None else math.nan] * k
+                child_body = new_joint(joint.name, joint.type, body, joint.child, F, pj, block, lo, hi)
+                if oj is not None:
+                    ref[child_body] = (oj, *_columns(joint, Rj, prj), prj, [np.zeros(3), np.zeros((3, 3))])
+            pending.append((joint.child, Rj, pj, child_body, prj, oj))
+        stack.extend(reversed(pending))
+
+    n = len(names)
+    if revolute:                         # eqs. 20, 23, 24, batched over the joints (the same numbers, joint by joint)
+        batch = sc.revolute_screw_ga(np.array([a for _, a, _ in revolute]), np.array([x for _, _, x in revolute]))
+        for (j, _, _), screw in zip(revolute, batch):
+            screws[j] = screw.reshape(1, 6)
+    index = {name: j for j, name in enumerate(names)}
+    master = [index[coupled[name][0]] if name in coupled else -1 for name in names]
+    multiplier = [coupled[name][1] if name in coupled else 1.0 for name in names]
+    offset = [coupled[name][2] if name in coupled else 0.0 for name in names]
+    joint_nq = [0 if master[j] >= 0 else JOINT_NQ_NV[types[j]][0] for j in range(n)]
+    joint_nv = [0 if master[j] >= 0 else JOINT_NQ_NV[types[j]][1] for j in range(n)]
+    q_index = list(np.cumsum([0] + joint_nq[:-1])) if n else []
+    v_index = list(np.cumsum([0] + joint_nv[:-1])) if n else []
+    for j in range(n):                 # finite numbers as written can still overflow (xyz="1e300 0 0")
+        if not (np.all(np.isfinite(screws[j])) and np.all(np.isfinite(first[j])) and np.all(np.isfinite(rot[j]))
+                and np.all(np.isfinite(frames[j]))):
+            joint = model.joints.get(names[j])
+            raise URDFValueError("numbers too large: the world-frame screw or inertia of this joint's body "
+                            "overflows (not finite)", file=model.file, line=joint.line if joint else None,
+                            element="joint", name=names[j])
+    m_arr = np.array(mass, dtype=float).reshape(n)
+    h_arr = np.array(first, dtype=float).reshape(n, 3)
+    I_arr = np.array(rot, dtype=float).reshape(n, 3, 3)
+    singular = [names[j] for j in _singular_joints(types, parents, master, m_arr, I_arr)]
+    redundant = [names[j] for j in _redundant_joints(types, parents, master, m_arr) if names[j] not in singular]
+    for joints, why in ((singular, "move a massless subtree"),
+                        (redundant, "hang alone from a massless floating joint's body, which can make any motion "
+                                    "they make")):
+        if not joints:
+            continue
+        first_joint = model.joints.get(joints[0])
+        line = first_joint.line if first_joint else None
+        reason = (f"joint(s) {', '.join(joints)} {why}: the mass matrix is singular "
+                  "(momentum does not determine velocity)")
+        err = URDFError(reason, file=model.file, line=line, element="joint", name=joints[0])
+        if strict:
+            raise URDFValueError(reason + " (strict mode)", file=err.file, line=err.line, element="joint",
+                                 name=joints[0])
+        diagnostics.append(str(err))
+        warnings.warn(str(err), URDFWarning, stacklevel=3)
+    singular += redundant
+    g = np.asarray(gravity, dtype=float).reshape(3)
+    if not np.all(np.isfinite(g)):
+        raise InvalidInputError(f"gravity must be 3 finite numbers, got {gravity!r}")
+    nv = int(sum(joint_nv))
+    return Chain(
+        name=model.name, dof=nv, joint_names=tuple(names), joint_types=tuple(types),
+        parents=tuple(parents), home_screws=_readonly(np.concatenate(screws).reshape(-1, 6) if n else
+                                                      np.zeros((0, 6))),
+        masses=_readonly(m_arr), first_moments=_readonly(h_arr), rotational_inertias=_readonly(I_arr),
+        gravity=_readonly(g), lower=_readonly(np.array(lower, dtype=float)),
+        upper=_readonly(np.array(upper, dtype=float)), link_names=tuple(link_names),
+        source=model.source, urdf_sha256=model.sha256, urdf_text=model.text,
+        diagnostics=tuple(diagnostics), singular_joints=tuple(singular),
+        nq=int(sum(joint_nq)), nv=nv, joint_nq=tuple(joint_nq), joint_nv=tuple(joint_nv),
+        q_index=tuple(int(i) for i in q_index), v_index=tuple(int(i) for i in v_index),
+        joint_frames=_readonly(np.array(frames).reshape(n, 4, 4)), mimic_master=tuple(master),
+        mimic_multiplier=tuple(float(a) for a in multiplier), mimic_offset=tuple(float(b) for b in offset),
+        floating_base=bool(floating_base), **_reference_fields(ref, screws, frames, first, rot),
+    )
+
+
+def _columns(joint, Rj: np.ndarray, pj: np.ndarray):
+    """``(frame rotation, column screws, revolute axis or None)`` of a moving joint at ``(Rj, pj)``.
+
+    A revolute joint's screw is left zero here: its GA screw (eqs. 20, 23, 24) is batched by the caller.
+    """
+    if joint.type == "planar":
+        F = Rj @ plane_frame(joint.axis)
+        return F, [sc.prismatic_screw(F[:, 0]), sc.prismatic_screw(F[:, 1]), sc.revolute_screw_ga(F[:, 2], pj)], None
+    if joint.type == "floating":
+        return Rj, _free_columns(Rj, pj), None
+    axis = Rj @ np.asarray(joint.axis)
+    if joint.type == "prismatic":
+        return Rj, sc.prismatic_screw(axis), None
+    return Rj, np.zeros(6), axis
+
+
+def _reference_fields(ref: dict, screws, frames, first, rot) -> dict:
+    """The Chain's :attr:`~Chain.reference_points` and ``*_ref`` fields from the walk's ``ref`` (none if empty).
+
+    Joints under no reference point keep their world values (the same arrays).
+    """
+    if not ref:
+        return {}
+    n = len(screws)
+    points, S, F, h, I = np.zeros((n, 3)), list(screws), list(frames), list(first), list(rot)
+    revolute = [(j, r[3], r[4]) for j, r in ref.items() if r[3] is not None]
+    for j, (o, R, block, _, pr, (hj, Ij)) in ref.items():
+        points[j], S[j], F[j], h[j], I[j] = o, np.reshape(block, (-1, 6)), sc.transform_matrix(R, pr), hj, Ij
+    if revolute:
+        batch = sc.revolute_screw_ga(np.array([a for _, a, _ in revolute]), np.array([x for _, _, x in revolute]))
+        for (j, _, _), screw in zip(revolute, batch):
+            S[j] = screw.reshape(1, 6)
+    return {"reference_points": points, "home_screws_ref": np.concatenate(S).reshape(-1, 6),
+            "joint_frames_ref": np.array(F).reshape(n, 4, 4), "first_moments_ref": np.array(h).reshape(n, 3),
+            "rotational_inertias_ref": np.array(I).reshape(n, 3, 3)}
+
+
+def _free_columns(R: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """World screws of a floating joint's six columns (the unit twists of its frame ``(R, p)``), ``(6, 6)``."""
+    return np.array([sc.revolute_screw_ga(R[:, a], p) for a in range(3)] + [sc.prismatic_screw(R[:, a])
+                                                                              for a in range(3)])
+
+
+def _singular_joints(types, parents, master, m, I) -> list[str]:
+    """Indices of the joints that move a massless subtree: M is then singular.
+
+    Subtree totals by one reverse pass over ``parents`` (linear). A joint
+    with translation (prismatic, planar, floating) needs mass below it, a
+    revolute one mass or rotational inertia; a master counts its mimics'
+    subtrees too; mimic joints themselves have no coordinate.
+    """
+    n = len(types)
+    sub_m = np.array(m, dtype=float)
+    sub_I = np.abs(np.asarray(I, dtype=float)).reshape(n, 9).sum(axis=1)
+    for j in range(n - 1, -1, -1):
+        if parents[j] >= 0:
+            sub_m[parents[j]] += sub_m[j]
+            sub_I[parents[j]] += sub_I[j]
+    moved_m, moved_I = sub_m.copy(), sub_I.copy()
+    for j in range(n):
+        if master[j] >= 0:
+            moved_m[master[j]] += sub_m[j]
+            moved_I[master[j]] += sub_I[j]
+    out = []
+    for j in range(n):
+        if master[j] >= 0:
+            continue
+        if types[j] in ("planar", "floating"):
+            bad = moved_m[j] == 0.0 or moved_I[j] == 0.0
+        else:
+            bad = moved_m[j] == 0.0 and (types[j] == "prismatic" or moved_I[j] == 0.0)
+        if bad:
+            out.append(j)
+    return out
+
+
+def _redundant_joints(types, parents, master, m) -> list[int]:
+    """Indices of joints whose motion a floating parent can make as well: M is singular.
+
+    A floating joint whose own body is massless and carries exactly one
+    moving child joint (the free base of a robot whose root link is a
+    massless ``world`` or ``base`` link, say) can move that child's subtree
+    in every way the child can: the child's column is redundant.
+    """
+    below: dict[int, list[int]] = {}
+    for j, p in enumerate(parents):
+        if p >= 0 and master[j] < 0:
+            below.setdefault(p, []).append(j)
+    return [below[j][0] for j, t in enumerate(types)
+            if t == "floating" and m[j] == 0.0 and len(below.get(j, ())) == 1]

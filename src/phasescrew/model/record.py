@@ -1,0 +1,269 @@
+"""The record: the immutable robot model :class:`Chain`, its coordinates and conventions.
+
+A ``Chain`` is built once from a URDF and never changes; states ``(q, v, ...)``
+are separate arrays passed to free functions (Pinocchio's Model/Data split).
+Every moving joint ``j`` carries one *body*: its child link plus every link
+hanging below it through fixed joints, their inertias added (Pinocchio merges
+fixed joints the same way). Links fixed to the base are not part of any body
+and play no role in the dynamics of a fixed-base robot; with
+``floating_base=True`` they form the body of the free joint ``root_joint``.
+
+Conventions (the paper's): screws ``(w; v)`` angular first, at the world
+origin; spatial inertias in the world frame with angular-first blocks
+(eq. 32)::
+
+    N = [[I_o, [h]], [-[h], m 1]]        h = m c (first moment)
+
+where ``I_o`` is the rotational inertia about the world origin.
+
+Reference points: a root joint (parent ``-1``) more than 1 m from the world
+origin at home makes its subtree's *reference point* ``o_r``, its home
+position rounded to a multiple of 2 m (exact; a robot within a metre of the
+origin keeps the origin). For such chains the loader also stores the home
+screws, frames and inertias about ``o_r`` (``Chain.*_ref``), composed from the
+URDF origins below the root without ever adding the root's large
+translation: a world-origin inertia ``~ m R^2`` keeps only ``eps R^2`` of
+absolute precision, the data about ``o_r`` keep every digit, and the engine
+computes from them (:mod:`phasescrew.engine._model`). :func:`~phasescrew.model.load_urdf`
+(:mod:`.chain`) loads a URDF; :func:`~.build.build_chain` builds the record from the parsed URDF.
+
+Coordinates (``q`` of size ``nq``, velocities ``v`` and forces of size ``nv == dof``)
+    ==================== ========================================= =====================================
+    joint                q (``joint_nq``)                          v (``joint_nv``)
+    ==================== ========================================= =====================================
+    revolute, continuous the angle (1)                             its rate (1)
+    prismatic            the length (1)                            its rate (1)
+    planar               ``(x, y, theta)`` in the plane frame (3)  ``(vx, vy, omega)``: the child frame's
+                                                                   planar velocity **in the child frame**
+                                                                   (Pinocchio's convention), i.e.
+                                                                   ``(xdot, ydot)`` rotated by ``-theta``,
+                                                                   and ``thetadot`` (3)
+    floating (and the    ``(x, y, z, qx, qy, qz, qw)``: the child   ``(omega; v)``: the child frame's twist
+    free base)           frame's position in the joint frame and    relative to the parent, **in the child
+                         its orientation, a quaternion that is      frame**, angular first (6)
+                         normalised on input (7)
+    mimic (mimic=True)   none: ``q = multiplier q_master + offset`` none: ``v = multiplier v_master``
+    ==================== ========================================= =====================================
+
+The joint frame is the parent link's frame moved by the joint's ``<origin>``;
+a planar joint's *plane frame* is the joint frame turned by the smallest
+rotation that takes ``e_z`` to its ``<axis>`` (the identity for ``0 0 1``,
+a half turn about ``x`` for ``0 0 -1``), and it moves in that frame's xy plane
+(Pinocchio ignores the axis: a planar axis other than z warns). Generalized
+forces are dual to ``v``: for a floating joint the wrench on the child in the
+child frame ``(angular; linear)``, for a planar one ``(fx, fy, torque)`` in
+the child frame. Each joint's *motion columns* (the unit velocities of its
+coordinates) are constant in the child frame: ``(alpha e_z; beta e_z)`` along
+the 1-DoF axis, ``(0; e_x), (0; e_y), (e_z; 0)`` for planar, the six unit
+twists for floating; their world screws at home are :attr:`Chain.home_screws`.
+
+Without planar, floating or coupled mimic joints, ``nq == nv == dof`` and
+every axis of size ``dof`` follows ``joint_names``, as before those joints existed.
+Nothing in the loader or the Chain is of size ``dof x dof``: ancestor queries
+walk the ``parents`` array (:meth:`Chain.is_ancestor`, :meth:`Chain.subtree`),
+so loading is linear in the number of joints (capped at :data:`MAX_JOINTS`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from .frames import spatial_inertia
+
+__all__ = ["Chain", "DEFAULT_GRAVITY", "MAX_JOINTS", "ROOT_JOINT", "JOINT_NQ_NV"]
+
+DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
+#: The loader refuses URDFs with more joints than this (a URDFError naming the cap): far above any real
+#: robot (humanoids have about a hundred), it bounds the loader's memory (linear, about 1 KB per joint).
+MAX_JOINTS = 100_000
+#: The name of the free joint that ``floating_base=True`` puts between the world and the root link
+#: (Pinocchio's name for its ``JointModelFreeFlyer`` root).
+ROOT_JOINT = "root_joint"
+#: ``(nq, nv)`` of each moving joint type.
+JOINT_NQ_NV = {"revolute": (1, 1), "continuous": (1, 1), "prismatic": (1, 1), "planar": (3, 3), "floating": (7, 6)}
+
+
+def _readonly(a) -> np.ndarray:
+    a = np.array(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class Chain:
+    """A robot: a kinematic tree of joints (a serial chain is the special case).
+
+    Arrays are read-only. Per joint (``len(joint_names)`` = :attr:`n_joints`,
+    in topological order, ``parents[j] < j``, ``-1`` for the fixed world):
+    names, types, parents, link names, the body's mass, first moment and
+    rotational inertia, ``joint_frames``, ``joint_nq``/``joint_nv`` and
+    ``q_index``/``v_index`` (the start of the joint's slice of ``q`` and
+    ``v``), and the mimic coupling. ``lower``/``upper`` follow ``q``
+    (``nq``); ``home_screws`` follow the motion columns (:attr:`n_columns`:
+    ``nv``, plus one per coupled mimic joint). See the module docstring for the
+    coordinates and the reference points (``reference_points`` and the
+    ``*_ref`` fields, None when every root is within 1 m of the origin);
+    ``dof == nv``.
+    """
+
+    name: str
+    dof: int
+    joint_names: tuple[str, ...]
+    joint_types: tuple[str, ...]            # "revolute", "continuous", "prismatic", "planar" or "floating"
+    parents: tuple[int, ...]
+    home_screws: np.ndarray                 # (n_columns, 6): world screws of the motion columns at home, (w; v)
+    masses: np.ndarray                      # (n_joints,): m_j of body j
+    first_moments: np.ndarray               # (n_joints, 3): h_j = m_j c_j(0), world frame
+    rotational_inertias: np.ndarray         # (n_joints, 3, 3): I_o of body j about the world origin at home
+    gravity: np.ndarray                     # (3,), world frame
+    lower: np.ndarray                       # (nq,) joint limits, nan where none
+    upper: np.ndarray
+    link_names: tuple[str, ...] = ()        # the child link of each joint
+    source: str = "<string>"
+    urdf_sha256: str = ""
+    urdf_text: str = field(default="", repr=False)
+    diagnostics: tuple[str, ...] = ()
+    singular_joints: tuple[str, ...] = ()   # moving joints whose whole subtree is massless
+    nq: int = -1                            # size of q (-1: dof, the default for 1-DoF joints)
+    nv: int = -1                            # size of v, a, tau, p (== dof)
+    joint_nq: tuple[int, ...] = ()          # per joint: 1, 3 (planar), 7 (floating), 0 (coupled mimic)
+    joint_nv: tuple[int, ...] = ()          # per joint: 1, 3, 6, 0
+    q_index: tuple[int, ...] = ()           # per joint: start of its slice q[q_index : q_index + joint_nq]
+    v_index: tuple[int, ...] = ()           # per joint: start of its slice of v (and of a, tau, p)
+    joint_frames: np.ndarray = field(default=None, repr=False)  # (n_joints, 4, 4): joint (plane) frame at home
+    mimic_master: tuple[int, ...] = ()      # per joint: the independent joint it follows, -1 if none
+    mimic_multiplier: tuple[float, ...] = ()  # q_j = multiplier q_master + offset (composed along mimic chains)
+    mimic_offset: tuple[float, ...] = ()
+    floating_base: bool = False             # joint 0 is the free joint ROOT_JOINT added by the loader
+    # The home data about each root subtree's reference point (None: every root within 1 m of the world origin;
+    # module docstring); the world fields above are these moved to the origin. Joints under none: world values.
+    reference_points: np.ndarray = field(default=None, repr=False)       # (n_joints, 3): o_r of j's root subtree
+    home_screws_ref: np.ndarray = field(default=None, repr=False)        # (n_columns, 6) about o_r
+    joint_frames_ref: np.ndarray = field(default=None, repr=False)       # (n_joints, 4, 4), positions - o_r
+    first_moments_ref: np.ndarray = field(default=None, repr=False)      # (n_joints, 3) about o_r
+    rotational_inertias_ref: np.ndarray = field(default=None, repr=False)  # (n_joints, 3, 3) about o_r
+
+    def __post_init__(self) -> None:
+        # Every array is the Chain's own read-only copy, however the Chain was made (the constructor,
+        # dataclasses.replace): the engine caches per-chain constants computed from them.
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, np.ndarray):
+                copy = np.array(value, dtype=bool if value.dtype == bool else float)
+                copy.setflags(write=False)
+                object.__setattr__(self, f.name, copy)
+        n = len(self.joint_names)
+        defaults = {"nq": self.dof if self.nq < 0 else self.nq, "nv": self.dof if self.nv < 0 else self.nv,
+                    "joint_nq": self.joint_nq or (1,) * n, "joint_nv": self.joint_nv or (1,) * n,
+                    "q_index": self.q_index or tuple(range(n)), "v_index": self.v_index or tuple(range(n)),
+                    "mimic_master": self.mimic_master or (-1,) * n,
+                    "mimic_multiplier": self.mimic_multiplier or (1.0,) * n,
+                    "mimic_offset": self.mimic_offset or (0.0,) * n}
+        for key, value in defaults.items():
+            object.__setattr__(self, key, value)
+        if self.nv != self.dof:
+            raise InvalidInputError(f"Chain {self.name!r}: nv ({self.nv}) must equal dof ({self.dof})")
+
+    def __repr__(self) -> str:
+        extra = f", nq={self.nq}" if self.nq != self.dof else ""
+        return f"Chain(name={self.name!r}, dof={self.dof}{extra}, source={self.source!r})"
+
+    @property
+    def n_joints(self) -> int:
+        """The number of moving joints (bodies): the length of every per-joint field."""
+        return len(self.joint_names)
+
+    @property
+    def home_inertias(self) -> np.ndarray:
+        """``(n_joints, 6, 6)``: N_j(0) of eq. 32, world frame, angular-first blocks."""
+        return spatial_inertia(self.masses, self.first_moments, self.rotational_inertias)
+
+    @property
+    def is_serial(self) -> bool:
+        """True when every joint's parent is the joint before it."""
+        return all(p == j - 1 for j, p in enumerate(self.parents))
+
+    @property
+    def has_multi_dof_joints(self) -> bool:
+        """True when a planar or floating joint (or the free base) is present (then joints are not coordinates)."""
+        return any(t in ("planar", "floating") for t in self.joint_types)
+
+    @property
+    def has_mimic(self) -> bool:
+        """True when some joint is coupled to a master (``mimic=True``): it has no coordinate of its own."""
+        return any(m >= 0 for m in self.mimic_master)
+
+    @property
+    def is_one_dof(self) -> bool:
+        """True when every joint is one coordinate (no planar, floating, coupled mimic joint): ``nq == nv == n_joints``."""
+        return not self.has_multi_dof_joints and not self.has_mimic
+
+    @functools.cached_property
+    def column_index(self) -> tuple[int, ...]:
+        """Per joint: the start of its rows in :attr:`home_screws` (its ``joint_nv`` columns, one for a mimic joint)."""
+        out, c = [], 0
+        for j in range(self.n_joints):
+            out.append(c)
+            c += self.joint_nv[j] if self.mimic_master[j] < 0 else 1
+        return tuple(out)
+
+    @property
+    def n_columns(self) -> int:
+        """The number of motion columns: ``nv`` plus one per coupled mimic joint."""
+        return int(self.home_screws.shape[0])
+
+    @functools.cached_property
+    def children(self) -> tuple[tuple[int, ...], ...]:
+        out: list[list[int]] = [[] for _ in range(self.n_joints)]
+        for j, p in enumerate(self.parents):
+            if p >= 0:
+                out[p].append(j)
+        return tuple(tuple(c) for c in out)
+
+    def ancestors(self, j: int) -> tuple[int, ...]:
+        """The joints from ``j`` itself up to its root, walking ``parents`` (O(depth))."""
+        out = []
+        while j >= 0:
+            out.append(j)
+            j = self.parents[j]
+        return tuple(out)
+
+    def is_ancestor(self, i: int, k: int) -> bool:
+        """True when joint ``i`` is ``k`` or one of its ancestors (``k`` is in the subtree of ``i``)."""
+        while k > i:
+            k = self.parents[k]
+        return k == i
+
+    def subtree(self, i: int) -> tuple[int, ...]:
+        """Joint ``i`` and its descendants, ascending (one pass over ``parents``, O(n))."""
+        inside = {i}
+        for k in range(i + 1, self.n_joints):
+            if self.parents[k] in inside:
+                inside.add(k)
+        return tuple(sorted(inside))
+
+    @property
+    def ancestor_mask(self) -> np.ndarray:
+        """``(n_joints, n_joints)`` bool, ``[i, k]`` = joint ``i`` is ``k`` or an ancestor of ``k``.
+
+        Built on request from ``parents`` (O(n^2) memory: for the paper's
+        small robots); the loader and the engine never build it.
+        """
+        n = self.n_joints
+        anc = np.zeros((n, n), dtype=bool)
+        for k in range(n):
+            for i in self.ancestors(k):
+                anc[i, k] = True
+        return anc
+
+    def index(self, joint_name: str) -> int:
+        """Position of ``joint_name`` in ``joint_names`` (and every per-joint field)."""
+        try:
+            return self.joint_names.index(joint_name)
+        except ValueError:
+            raise KeyError(f"robot {self.name!r} has no moving joint {joint_name!r}") from None
