@@ -171,3 +171,9 @@ def test_memory_does_not_grow_with_the_number_of_states():
     status, chunks = _child(200_000, 150, "streamed").split()
     assert status == "passed" and int(chunks) > 1
     assert _child(200_000, 150, "one") == "MemoryError"
+
+
+def test_a_run_that_cannot_fit_is_refused_before_any_work():
+    """10^14 states need 8 * 10^14 bytes per quantity for their errors: a clear error, not a MemoryError."""
+    with pytest.raises(ps.errors.InvalidInputError, match=r"samples=100000000000000 needs about .* GiB"):
+        ps.validate("ur5", samples=10 ** 14, quantities=["gravity_torque"])

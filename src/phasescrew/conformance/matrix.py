@@ -85,9 +85,10 @@ def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: 
     work). ``peers``: ``"all"``, names, or a comma-separated string.
     ``isolate`` (default on): each cell's implementation in a child process,
     ``timeout`` seconds per cell (default :data:`.cells.DEFAULT_TIMEOUT`).
-    ``jobs``/``dask``: where the cells run. ``on_peer`` is called with each
-    imported peer, ``on_cells`` with the number of cells before they start, ``on_cell`` with each finished cell (in completion
-    order), e.g. to write its report set or advance a progress bar.
+    ``jobs``/``dask``: where the cells run. Callbacks: ``on_peer`` with each
+    imported peer, ``on_cells`` with the number of cells before they start,
+    ``on_cell`` with each finished cell (in completion order), e.g. to write
+    its report set or advance a progress bar.
     """
     names = selected_peers(peers)
     if timeout is not None and not isolate:

@@ -35,7 +35,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -49,7 +51,8 @@ from .result import QuantityResult, Status, WorstState
 from .states import state_chunks
 from .values import quantity_value
 
-__all__ = ["Comparison", "run_comparison", "checked_settings", "plan", "chunk_states", "CHUNK_BYTES", "SINGULAR_REFERENCE"]
+__all__ = ["Comparison", "run_comparison", "checked_settings", "plan", "chunk_states", "check_memory",
+           "memory_available", "CHUNK_BYTES", "SINGULAR_REFERENCE"]
 
 #: About how many bytes of arrays one chunk of states may hold (states, reference, implementation values).
 CHUNK_BYTES = 64 * 2 ** 20
@@ -117,7 +120,7 @@ def checked_settings(samples, seed, tolerance) -> tuple[int, int, float]:
     return samples, seed, tolerance
 
 
-def plan(chain: Chain, implementation, quantities=None) -> tuple[tuple, dict]:
+def plan(chain: Chain, implementation: Any, quantities: Sequence[str] | None = None) -> tuple[tuple, dict]:
     """``(requested, skipped)``: the quantities asked for, and ``name -> reason`` of each one not compared.
 
     Raises :class:`InvalidInputError` for an unknown name and
@@ -148,7 +151,35 @@ def plan(chain: Chain, implementation, quantities=None) -> tuple[tuple, dict]:
     return wanted, skipped
 
 
-def chunk_states(chain: Chain, names) -> int:
+def memory_available() -> int | None:
+    """Bytes this process may still take: what its address-space limit leaves (``RLIMIT_AS`` minus what it
+    maps now), else the machine's physical memory; ``None`` when neither is known."""
+    import os
+    import resource
+    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    try:
+        if soft != resource.RLIM_INFINITY and soft > 0:
+            with open("/proc/self/statm") as f:
+                mapped = int(f.read().split()[0]) * int(os.sysconf("SC_PAGE_SIZE"))
+            return int(soft) - mapped
+        return int(os.sysconf("SC_PHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+    except (OSError, ValueError, AttributeError):      # not Linux: no estimate
+        return None
+
+
+def check_memory(samples: int, names: Sequence[str]) -> None:
+    """:class:`InvalidInputError` before any work when the run cannot fit in :func:`memory_available`: what
+    stays per state (8 bytes per compared quantity, the per-state errors) plus two chunks' worth of arrays."""
+    available = memory_available()
+    need = 8 * int(samples) * max(1, len(names)) + 2 * CHUNK_BYTES
+    if available is not None and need > available:
+        raise InvalidInputError(
+            f"samples={samples} needs about {need / 2 ** 30:.3g} GiB (8 bytes per state for each of the "
+            f"{len(names)} quantities compared, plus the arrays of one chunk of states); this process may take "
+            f"{max(available, 0) / 2 ** 30:.3g} GiB more: use fewer samples, or fewer quantities")
+
+
+def chunk_states(chain: Chain, names: Sequence[str]) -> int:
     """States per chunk: about :data:`CHUNK_BYTES` of arrays for the quantities ``names`` (at least 1)."""
     nv = chain.nv
     per_state = chain.nq + 5 * nv + 8 * nv * nv     # inputs, p, v_p; M_ref with Pinocchio's copy and temporaries
@@ -289,7 +320,8 @@ def _given(values: dict, todo, samples: int, chain: Chain) -> dict:
     return out
 
 
-def run_comparison(chain: Chain, implementation=None, *, quantities=None, samples: int = 1000, seed: int = 0,
+def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequence[str] | None = None,
+                   samples: int = 1000, seed: int = 0,
                    tolerance: float = 1e-9, isolate: bool = False, timeout: float | None = None,
                    values: dict | None = None, label: str | None = None, chunk: int | None = None) -> Comparison:
     """Compare ``implementation`` (the protocol of :mod:`.protocol`) with Pinocchio on ``samples`` states of ``chain``.
@@ -315,6 +347,7 @@ def run_comparison(chain: Chain, implementation=None, *, quantities=None, sample
         notes.append(f"the mass matrix is singular: the subtree of joint(s) {', '.join(chain.singular_joints)} "
                      "carries no mass, so p = M v does not determine v; " + ", ".join(HAMILTONIAN) + " are skipped")
     todo = [k for k in NAMES if k not in skipped]
+    check_memory(samples, todo)
     given = _given(values, todo, samples, chain) if values is not None else None
     size = samples if given is not None else int(chunk or chunk_states(chain, todo))
     size = min(size, samples)

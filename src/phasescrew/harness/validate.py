@@ -12,11 +12,14 @@ and summarises the error (:data:`phasescrew.reference.ERROR_MEASURE`) in a
 from __future__ import annotations
 
 import dataclasses
+import os
 import platform
 import re
 import time
 import warnings
+from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -51,9 +54,10 @@ def _loader_notes(chain: Chain) -> list[str]:
         return [f"could not tell what Pinocchio did with this file ({exception_text(exc)})"]
 
 
-def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e-9, implementation=None,
-             strict: bool = False, quantities=None, isolate: bool = False, timeout: float | None = None,
-             floating_base: bool = False, mimic: bool = False, diagnose: bool = True) -> Report:
+def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e-9,
+             implementation: Any = None, strict: bool = False, quantities: Sequence[str] | None = None,
+             isolate: bool = False, timeout: float | None = None, floating_base: bool = False, mimic: bool = False,
+             diagnose: bool = True) -> Report:
     """Compare ``implementation`` with Pinocchio on ``samples`` random states of ``robot``.
 
     ``robot``: a :class:`~phasescrew.Chain`, a robot name, a URDF path or URDF
@@ -95,7 +99,7 @@ def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e
                      diagnose=diagnose)
 
 
-def report_of(comparison: Comparison, implementation=None, *, strict: bool = False, isolate: bool = False,
+def report_of(comparison: Comparison, implementation: Any = None, *, strict: bool = False, isolate: bool = False,
               timeout: float | None = None, diagnose: bool = True) -> Report:
     """The :class:`Report` of a :class:`~.comparison.Comparison` (and, when some quantity fails and ``diagnose``
     is on, its diagnosis on the values already computed: the implementation is not run again)."""
@@ -176,7 +180,7 @@ def load_robot_spec(spec: str, strict: bool = False, floating_base: bool = False
     return chain
 
 
-def report_stems(specs) -> list[str]:
+def report_stems(specs: Iterable[str]) -> list[str]:
     """The file stem of each robot's report set: its name (a file's stem for a URDF path), ``/`` as ``__``,
     made unique with ``-2``, ``-3``, ... and never ``index`` (the index's stem)."""
     out, seen = [], set()

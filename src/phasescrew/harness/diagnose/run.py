@@ -8,9 +8,13 @@ below the diagnosis entry it feeds: :mod:`.api` never runs anything.
 
 from __future__ import annotations
 
-import numpy as np
+
+import os
+from collections.abc import Sequence
+from typing import Any
 
 from ...errors import InvalidInputError
+from ...model.chain import Chain
 from ...model.registry import resolve_robot
 from ..comparison import checked_settings, run_comparison
 from ..protocol import implementation_label
@@ -19,8 +23,9 @@ from .api import DEFAULT_SAMPLES, TIME_BUDGET, Diagnosis, diagnose_values, unsup
 __all__ = ["diagnose"]
 
 
-def diagnose(robot, implementation=None, *, quantities=None, samples: int = DEFAULT_SAMPLES, seed: int = 0,
-             tolerance: float = 1e-9, strict: bool = False, values: dict | None = None,
+def diagnose(robot: Chain | str | os.PathLike, implementation: Any = None, *, quantities: Sequence[str] | None = None,
+             samples: int = DEFAULT_SAMPLES, seed: int = 0, tolerance: float = 1e-9, strict: bool = False,
+             values: dict | None = None,
              time_budget: float = TIME_BUDGET, floating_base: bool = False, mimic: bool = False) -> Diagnosis:
     """Why ``implementation`` disagrees with Pinocchio on ``robot``: a ranked list of causes per failing quantity.
 
