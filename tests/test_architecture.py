@@ -215,26 +215,27 @@ def test_no_private_name_imported_from_outside_the_own_subpackage(name):
                      f"instead): {bad}")
 
 
-def test_the_private_name_check_sees_a_private_import():
+def _probe(tmp_path: Path, text: str) -> Path:
+    """A module file written for a test of the checks themselves."""
+    path = tmp_path / "probe.py"
+    path.write_text(text)
+    return path
+
+
+def test_the_private_name_check_sees_a_private_import(tmp_path):
     """The check above on a module written for it: it must flag ``from ..reference._capture import ...``."""
-    import tempfile
-    with tempfile.TemporaryDirectory() as tmp:
-        probe = Path(tmp) / "probe.py"
-        probe.write_text("from ..reference._capture import captured_output\nfrom .protocol import _private\n"
-                         "from .._io import jsonable\n")
-        bad = _private_imports("phasescrew.harness.probe", probe)
+    probe = _probe(tmp_path, "from ..reference._capture import captured_output\nfrom .protocol import _private\n"
+                             "from .._io import jsonable\n")
+    bad = _private_imports("phasescrew.harness.probe", probe)
     assert bad == ["line 1: from phasescrew.reference._capture import captured_output"]
     # ... and a private name of the module's own package is its own business (line 2), as is the base layer (3).
 
 
-def test_the_climbing_check_sees_a_call_back_up_into_the_parent_package():
+def test_the_climbing_check_sees_a_call_back_up_into_the_parent_package(tmp_path):
     """The check below on a module written for it: ``harness.diagnose.x`` importing ``..validate`` in a function."""
-    import tempfile
-    with tempfile.TemporaryDirectory() as tmp:
-        probe = Path(tmp) / "probe.py"
-        probe.write_text("from ..protocol import bind\n\ndef f():\n    from ..validate import validate\n"
-                         "    from ...cli import main\n    from .api import diagnose_values\n")
-        found = _function_level_imports("phasescrew.harness.diagnose.probe", probe)
+    probe = _probe(tmp_path, "from ..protocol import bind\n\ndef f():\n    from ..validate import validate\n"
+                             "    from ...cli import main\n    from .api import diagnose_values\n")
+    found = _function_level_imports("phasescrew.harness.diagnose.probe", probe)
     assert found == [(4, "phasescrew.harness.validate"), (5, "phasescrew.cli.main"),
                      (6, "phasescrew.harness.diagnose.api")]
     assert _climbing("phasescrew.harness.diagnose.probe", found, "phasescrew.harness.diagnose") == [
