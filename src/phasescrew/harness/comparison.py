@@ -169,9 +169,10 @@ def memory_available() -> int | None:
 
 def check_memory(samples: int, names: Sequence[str]) -> None:
     """:class:`InvalidInputError` before any work when the run cannot fit in :func:`memory_available`: what
-    stays per state (8 bytes per compared quantity, the per-state errors) plus two chunks' worth of arrays."""
+    stays per state (8 bytes per compared quantity, the per-state errors, and two such arrays for the
+    percentiles) plus two chunks' worth of arrays."""
     available = memory_available()
-    need = 8 * int(samples) * max(1, len(names)) + 2 * CHUNK_BYTES
+    need = 8 * int(samples) * (len(names) + 2) + 2 * CHUNK_BYTES     # + the copies the percentiles make
     if available is not None and need > available:
         raise InvalidInputError(
             f"samples={samples} needs about {need / 2 ** 30:.3g} GiB (8 bytes per state for each of the "
