@@ -44,6 +44,7 @@ the paper writes with 6x6 matrices are written out for the structure of
 
 from __future__ import annotations
 
+from . import derivatives as _derivatives
 from . import dynamics as _dynamics
 from . import hamiltonian as _hamiltonian
 from . import kinematics as _kinematics
@@ -72,11 +73,19 @@ link_twists = dispatching(_kinematics.link_twists)
 momentum_coscrews = dispatching(_kinematics.momentum_coscrews)
 gravity_coscrews = dispatching(_kinematics.gravity_coscrews)
 total_momentum = dispatching(_kinematics.total_momentum)
+inverse_dynamics_derivatives = dispatching(_derivatives.inverse_dynamics_derivatives)
+gravity_torque_derivative = dispatching(_derivatives.gravity_torque_derivative)
+mass_matrix_derivative = dispatching(_derivatives.mass_matrix_derivative)
+forward_dynamics_derivatives = dispatching(_derivatives.forward_dynamics_derivatives)
+momentum_rate_derivatives = dispatching(_derivatives.momentum_rate_derivatives)
+phase_flow_jacobian = dispatching(_derivatives.phase_flow_jacobian)
 
 __all__ = [
     "current_screws", "space_jacobian", "link_poses", "link_twists", "link_inertias",
     "momentum_coscrews", "gravity_coscrews", "mass_matrix", "gravity_torque", "coriolis_matrix",
     "inverse_dynamics", "bias_force", "kinetic_energy", "potential_energy", "momentum", "hamiltonian",
     "dH_dp", "dH_dq", "momentum_rate", "forward_dynamics", "total_momentum", "neutral_configuration", "integrate",
+    "inverse_dynamics_derivatives", "gravity_torque_derivative", "mass_matrix_derivative",
+    "forward_dynamics_derivatives", "momentum_rate_derivatives", "phase_flow_jacobian",
     "CHUNK_BYTES", "BACKENDS", "get_backend", "set_backend", "use_backend", "num_threads", "set_num_threads",
 ]

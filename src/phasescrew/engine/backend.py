@@ -20,7 +20,10 @@ Both take the same arguments and return the same shapes; both also take
 ``out=``, an array of the result's shape to write into (the compiled
 kernels write into it directly, the numpy engine's result is copied). The
 functions without a kernel (``link_poses``, ``link_inertias``,
-``integrate``, ``neutral_configuration``) are the numpy engine's only.
+``integrate``, ``neutral_configuration``, and the derivatives of
+:mod:`.derivatives` until their kernels exist) are the numpy engine's only:
+``backend="compiled"`` runs the numpy engine for them. Functions returning
+several arrays take ``out=`` as a tuple of as many arrays.
 """
 
 from __future__ import annotations
@@ -93,6 +96,17 @@ def _preload_for_children() -> None:
 _workers.BEFORE_FORK.append(_preload_for_children)
 
 
+def _into_outs(chain, result, out):
+    """``into_out`` for one result, or for each of a tuple of results (``out`` then a tuple of as many arrays)."""
+    if not isinstance(result, tuple):
+        return into_out(chain, result, out)
+    if out is None:
+        return result
+    if not isinstance(out, tuple) or len(out) != len(result):
+        raise InvalidInputError(f"robot {chain.name!r}: out must be a tuple of {len(result)} arrays, one per result")
+    return tuple(into_out(chain, r, o) for r, o in zip(result, out))
+
+
 def dispatching(numpy_function):
     """The public function: ``numpy_function``'s signature plus ``out=`` and ``backend=`` (keywords)."""
     name = numpy_function.__name__
@@ -100,8 +114,10 @@ def dispatching(numpy_function):
     def function(chain, *args, out=None, backend=None, **kwargs):
         which = get_backend() if backend is None else _checked(backend, "backend")
         if which == "compiled":
-            return getattr(_compiled_api(), name)(chain, *args, out=out, **kwargs)
-        return into_out(chain, numpy_function(chain, *args, **kwargs), out)
+            kernel = getattr(_compiled_api(), name, None)
+            if kernel is not None:
+                return kernel(chain, *args, out=out, **kwargs)
+        return _into_outs(chain, numpy_function(chain, *args, **kwargs), out)
 
     sig = inspect.signature(numpy_function)
     extra = [inspect.Parameter(k, inspect.Parameter.KEYWORD_ONLY, default=None) for k in ("out", "backend")]
