@@ -32,7 +32,7 @@ import numpy as np
 
 from .quantities import BY_NAME, QUANTITIES
 
-__all__ = ["draw_states", "relative_errors", "summarize", "natural_floor", "ERROR_MEASURE"]
+__all__ = ["draw_states", "relative_errors", "summarize", "natural_floor", "ERROR_MEASURE", "DERIVATIVE_MEASURE"]
 
 ERROR_MEASURE = (
     "per state s: e_s = max_k |ours_s,k - ref_s,k| / D with D = max(max_{s,k} |ref_s,k|, floor), "
@@ -43,6 +43,17 @@ ERROR_MEASURE = (
     "max, median and 99th percentile of e_s over the states; passed = max <= tolerance and every output "
     "finite; "
     "ref = Pinocchio; non-finite floats are written as the strings \"inf\", \"-inf\", \"nan\""
+)
+
+
+#: The error measure of the derivative quantities (the same formula, stated for matrices and tensors).
+DERIVATIVE_MEASURE = (
+    "derivative quantities (dtau_dq, dtau_dv, dg_dq, dM_dq, dFD_dq, dFD_dv, M_inv, dpdot_dq, dpdot_dp): the same "
+    "e_s, k running over every entry of the state's matrix (dM_dq: the (dof, dof, dof) tensor); floor = max|M_ref| "
+    "for dtau_dq, dtau_dv, dg_dq, dM_dq, dpdot_dq, 1 for dFD_dq, dFD_dv, dpdot_dp, 1/max|M_ref| for M_inv; "
+    "evaluated on the first derivative_samples states; where the reference is Richardson-extrapolated central "
+    "differences of Pinocchio's values (dpdot_dq, dpdot_dp) the tolerance is at least the reference's stated "
+    "precision; a finite-difference implementation is judged against the band its step allows"
 )
 
 
@@ -83,9 +94,15 @@ def natural_floor(quantity: str, mass_scale: float) -> float:
     ``mass_scale`` is ``max |M_ref|`` over the states (kg m^2). Quantities in
     torque, momentum or energy units get ``mass_scale`` (that is ``max|M|``
     times 1 rad/s or 1 rad/s^2); velocities, accelerations and Jacobian
-    entries get 1 (the registry's ``floor`` of each quantity).
+    entries get 1 (the registry's ``floor`` of each quantity); ``M_inv`` gets
+    ``1 / mass_scale``. The derivative quantities are measured the same way,
+    their per-state entries being the whole matrix (``dM_dq``: the whole
+    ``(dof, dof, dof)`` tensor) of that state (:data:`DERIVATIVE_MEASURE`).
     """
-    return float(mass_scale) if BY_NAME[quantity].floor == "mass" else 1.0
+    floor = BY_NAME[quantity].floor
+    if floor == "inverse_mass":         # M^-1: 1 / max|M|, its natural scale (max|M^-1| >= 1 / (dof max|M|))
+        return 1.0 / float(mass_scale) if mass_scale > 0 else 0.0
+    return float(mass_scale) if floor == "mass" else 1.0
 
 
 def relative_errors(ours, ref, floor: float = 0.0) -> tuple[np.ndarray, float]:

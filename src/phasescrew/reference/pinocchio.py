@@ -36,7 +36,8 @@ import numpy as np
 from ..errors import InvalidInputError, PinocchioError
 from ..model.chain import Chain
 from ._capture import captured_output, log_lines
-from .quantities import ARGUMENTS, NAMES
+from .derivatives import derivative_values
+from .quantities import ARGUMENTS, DERIVATIVE_NAMES, NAMES
 
 __all__ = ["PinocchioReference", "pinocchio_version", "ALL_QUANTITIES", "EXTRAS"]
 
@@ -221,6 +222,10 @@ class PinocchioReference:
         * ``total_momentum``: ``computeCentroidalMomentum`` ``(l; k_G)`` at the centre of
           mass ``c`` moved to the origin, ``(k_G + c x l; l)``.
 
+        The derivative quantities of the registry (``dtau_dq``, ..., ``dpdot_dp``) come from Pinocchio's
+        derivative algorithms, or Richardson-extrapolated differences of its values, in
+        :func:`.derivatives.derivative_values` (with ``"<name>:precision"`` for the differenced ones).
+
         The result always holds ``"mass_matrix"`` and ``"p"``; it holds
         ``"v_p"`` when a quantity of ``(q, p)`` was asked for.
         Arrays are in phasescrew's conventions (joint order
@@ -230,9 +235,12 @@ class PinocchioReference:
         """
         pin, m, d = self.pin, self.model, self.data
         want = set(quantities)
-        unknown = sorted(want - set(ALL_QUANTITIES)) + sorted(set(extras) - set(EXTRAS))
+        unknown = sorted(want - set(ALL_QUANTITIES + DERIVATIVE_NAMES)) + sorted(set(extras) - set(EXTRAS))
         if unknown:
-            raise InvalidInputError(f"unknown quantities {unknown}; known: {', '.join(ALL_QUANTITIES + EXTRAS)}")
+            raise InvalidInputError(f"unknown quantities {unknown}; known: "
+                                    f"{', '.join(ALL_QUANTITIES + DERIVATIVE_NAMES + EXTRAS)}")
+        derivatives = want & set(DERIVATIVE_NAMES)          # Pinocchio's derivatives: .derivatives
+        want -= derivatives
         extras = set(extras)
         n, nq, nj = self.chain.nv, self.chain.nq, self.chain.n_joints
         q = np.asarray(q, dtype=float).reshape(-1, nq)
@@ -337,6 +345,8 @@ class PinocchioReference:
                     out["momentum_rate"] = tau - dq
             if ke2 is not None:
                 out["hamiltonian"] = ke2 + pe
+        if derivatives:
+            out.update(derivative_values(self, derivatives, q, v, a, tau, out["p"], M))
         if "left_dH_dq" in extras:
             vh = out.get("v_p")
             if vh is None:

@@ -10,6 +10,18 @@ floor of its error denominator (``floor``, see
 shape check and every floor of the harness, the reference, the reports and
 the tests derives from :data:`QUANTITIES`; adding a quantity is one line here
 plus its implementation (engine and reference).
+
+The derivative quantities (:data:`DERIVATIVES`, issue 19) are entries of the
+same registry with three more facts: ``derivative_of`` (the value quantity
+they differentiate, or ``None`` for ``M_inv``), ``wrt`` (the state array the
+columns run over; a ``q``-derivative's column ``c`` is
+``d/d eps f(integrate(chain, q, eps e_c))`` at ``eps = 0``: the tangent space,
+``nv`` columns in the order of ``v``, on a free base the child-frame twist,
+angular first) and ``reference_precision``: ``None`` where Pinocchio has an
+analytical algorithm (the reference is then as exact as its values), else the
+relative precision of the reference (Richardson-extrapolated central
+differences of Pinocchio's values, :mod:`phasescrew.reference.derivatives`),
+which is the floor of the tolerance they are judged with.
 """
 
 from __future__ import annotations
@@ -18,8 +30,8 @@ from dataclasses import dataclass
 
 from ..errors import InvalidInputError
 
-__all__ = ["Quantity", "QUANTITIES", "NAMES", "BY_NAME", "HAMILTONIAN", "ARGUMENTS", "STATE_ARRAYS", "select",
-           "result_shape"]
+__all__ = ["Quantity", "QUANTITIES", "NAMES", "DERIVATIVES", "DERIVATIVE_NAMES", "ALL_NAMES", "BY_NAME",
+           "HAMILTONIAN", "ARGUMENTS", "STATE_ARRAYS", "select", "result_shape"]
 
 #: The state arrays a quantity can take, in the order :func:`phasescrew.reference.draw_states` draws them
 #: (``p`` is not drawn: it is ``M_ref v``, see :class:`~phasescrew.reference.PinocchioReference`).
@@ -33,10 +45,18 @@ class Quantity:
     name: str
     arguments: tuple[str, ...]
     shape: tuple            # per state; "dof" is the chain's number of velocity coordinates
-    floor: str              # "mass": the floor of the error denominator is max|M_ref|; "unit": 1
+    floor: str              # "mass": the floor of the error denominator is max|M_ref|; "unit": 1; "inverse_mass": 1/max|M_ref|
     needs_regular_mass: bool
     equation: str           # the paper's equation(s)
     meaning: str
+    derivative_of: str | None = None        # derivative quantities: the value quantity differentiated
+    wrt: str | None = None                  # derivative quantities: the state array of the columns ("q", "v", "p")
+    reference_precision: float | None = None  # None: Pinocchio's analytical derivative; else the reference's precision
+
+    @property
+    def is_derivative(self) -> bool:
+        """A derivative quantity (issue 19), checked on the first ``derivative_samples`` states."""
+        return self.wrt is not None or self.name == "M_inv"
 
     def result_shape(self, batch: int, dof: int) -> tuple[int, ...]:
         """The shape the function must return for ``batch`` states of a chain with ``dof`` coordinates."""
@@ -62,20 +82,46 @@ QUANTITIES: tuple[Quantity, ...] = (
     Quantity("total_momentum", ("q", "v"), (6,), "mass", False, "33", "sum_j P_j at the origin, (angular; linear)"),
 )
 
+#: The derivative quantities, in report order (after :data:`QUANTITIES`). ``dM_dq[..., i, j, k] = dM_ij/dq_k``.
+#: ``reference_precision`` of ``dpdot_dq``: what the Richardson-extrapolated differences of Pinocchio's
+#: ``momentum_rate`` achieve (measured in ``tests/reference/test_reference_derivatives.py``); ``dpdot_dp`` is
+#: composed from Pinocchio's analytical derivatives (:mod:`phasescrew.reference.derivatives`).
+DERIVATIVES: tuple[Quantity, ...] = (
+    Quantity("dtau_dq", ("q", "v", "a"), ("dof", "dof"), "mass", False, "41", "d tau / dq (tangent space)",
+             "inverse_dynamics", "q"),
+    Quantity("dtau_dv", ("q", "v", "a"), ("dof", "dof"), "mass", False, "41", "d tau / dv", "inverse_dynamics", "v"),
+    Quantity("dg_dq", ("q",), ("dof", "dof"), "mass", False, "40-41", "d g / dq (tangent space)",
+             "gravity_torque", "q"),
+    Quantity("dM_dq", ("q",), ("dof", "dof", "dof"), "mass", False, "34-35", "dM_ij / dq_k (tangent space)",
+             "mass_matrix", "q"),
+    Quantity("dFD_dq", ("q", "v", "tau"), ("dof", "dof"), "unit", True, "46-48", "d FD / dq = -M^-1 dtau/dq at a = FD",
+             "forward_dynamics", "q"),
+    Quantity("dFD_dv", ("q", "v", "tau"), ("dof", "dof"), "unit", True, "46-48", "d FD / dv = -M^-1 dtau/dv at a = FD",
+             "forward_dynamics", "v"),
+    Quantity("M_inv", ("q",), ("dof", "dof"), "inverse_mass", True, "43", "M^-1 = d FD / d tau"),
+    Quantity("dpdot_dq", ("q", "p", "tau"), ("dof", "dof"), "mass", True, "48", "d(dp/dt)/dq at fixed p",
+             "momentum_rate", "q", 1e-9),
+    Quantity("dpdot_dp", ("q", "p", "tau"), ("dof", "dof"), "unit", True, "48", "d(dp/dt)/dp at fixed q",
+             "momentum_rate", "p"),
+)
+
 NAMES: tuple[str, ...] = tuple(q.name for q in QUANTITIES)
-BY_NAME: dict[str, Quantity] = {q.name: q for q in QUANTITIES}
+DERIVATIVE_NAMES: tuple[str, ...] = tuple(q.name for q in DERIVATIVES)
+#: Every name of the registry: the values, then the derivatives.
+ALL_NAMES: tuple[str, ...] = NAMES + DERIVATIVE_NAMES
+BY_NAME: dict[str, Quantity] = {q.name: q for q in QUANTITIES + DERIVATIVES}
 #: The quantities that solve ``M v = p`` (skipped when M is singular).
 HAMILTONIAN: tuple[str, ...] = tuple(q.name for q in QUANTITIES if q.needs_regular_mass)
 #: The state arrays each quantity takes after the chain.
-ARGUMENTS: dict[str, tuple[str, ...]] = {q.name: q.arguments for q in QUANTITIES}
+ARGUMENTS: dict[str, tuple[str, ...]] = {q.name: q.arguments for q in QUANTITIES + DERIVATIVES}
 
 
 def select(*names: str) -> tuple[str, ...]:
     """``names`` checked against the registry (a subset some part of phasescrew works on), in registry order."""
     unknown = [n for n in names if n not in BY_NAME]
     if unknown:
-        raise InvalidInputError(f"unknown quantities {unknown}; known: {', '.join(NAMES)}")
-    return tuple(n for n in NAMES if n in names)
+        raise InvalidInputError(f"unknown quantities {unknown}; known: {', '.join(ALL_NAMES)}")
+    return tuple(n for n in ALL_NAMES if n in names)
 
 
 def result_shape(name: str, batch: int, dof: int) -> tuple[int, ...]:
