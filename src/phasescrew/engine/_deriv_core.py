@@ -199,6 +199,17 @@ def rnea_derivatives(st, s, N, v, a, gravity=True, momentum=False):
     return dq, dv, dpsi_dq, dpsi_dv
 
 
+def gravity_derivative(st, s, N):
+    """``dg/dq`` ``(B, n, n)``: the static terms of :func:`rnea_derivatives` only (no twist, no ``D``)."""
+    ag = np.zeros(6)
+    ag[3:] = st.g
+    Nc = st.subtree_sum(N.copy())
+    r = _mv(Nc, s)
+    sg = bracket(s, np.broadcast_to(ag, s.shape))           # [s_k, a_g]
+    Gc = _mv(Nc, np.broadcast_to(ag, s.shape))
+    return st.combine(_dots(r, sg), _dots(s, _mv(Nc, sg) - cobracket(s, Gc)))
+
+
 def mass_matrix_derivative(st, s, N):
     """``dM[b, i, j, k] = dM_ij/dq_k`` ``(B, n, n, n)`` (formulas in :func:`.derivatives.mass_matrix_derivative`)."""
     Nc = st.subtree_sum(N.copy())

@@ -39,7 +39,8 @@ from ..model.chain import Chain
 from ._batch import _flatten, _run
 from ._cache import per_chain
 from ._coupling import coupling_of
-from ._deriv_core import Structure, body_state, mass_matrix_derivative as _dM_core, rnea_derivatives
+from ._deriv_core import Structure, body_state, gravity_derivative as _dg_core, mass_matrix_derivative as _dM_core, \
+    rnea_derivatives
 from ._inputs import real_states
 from ._model import model_of
 from .hamiltonian import _check_regular
@@ -116,10 +117,11 @@ def inverse_dynamics_derivatives(chain: Chain, q, v, a) -> tuple[np.ndarray, np.
 def gravity_torque_derivative(chain: Chain, q) -> np.ndarray:
     r"""``dg/dq`` of eqs. 40-41 (``g_i = -s_i^T G^c_I``), ``(..., nv, nv)``.
 
-    :func:`inverse_dynamics_derivatives` at ``v = a = 0``: ``V = 0`` makes
+    The static terms of :func:`inverse_dynamics_derivatives` (its value
+    at ``v = a = 0``, computed alone): ``V = 0`` makes
     ``z = e = 0`` and ``D = 0``, ``A_J = -a_g`` and ``y_k = -[s_k, a_g]``, so
     ``dg_i/dq_k = s_i^T N^c_I [s_k, a_g]`` for ``K <= I`` and
-    ``s_i^T ({s_k, G^c_K} - N^c_K [s_k, a_g])`` for ``I`` strictly above
+    ``s_i^T (N^c_K [s_k, a_g] - {s_k, G^c_K})`` for ``I`` strictly above
     ``K``, with ``G^c_K = N^c_K a_g``. A pure translation column
     ``s_k = (0; t)`` has ``[s_k, a_g] = 0``: on a free base the three
     translation columns vanish (gravity is uniform). Symmetric on chains
@@ -129,9 +131,16 @@ def gravity_torque_derivative(chain: Chain, q) -> np.ndarray:
     -------
     dg_dq : ndarray, ``(..., nv, nv)``, ``[..., i, c] = d g_i / d q_c``.
     """
-    lead, (qf,) = _flatten(chain, q)
-    zero = np.zeros(chain.nv)
-    return inverse_dynamics_derivatives(chain, qf.reshape(lead + (chain.nq,)), zero, zero)[0]
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        return c.matrix(gravity_torque_derivative(c.uncoupled, c.q(q)))
+    st = _structure(chain)
+    n = chain.nv
+
+    def core(k, W, out, qT):
+        s, N = body_state(k, W, qT)
+        out[...] = _dg_core(st, s, N)
+    return _run(chain, core, (q,), 150 * n + 6 * n * n, (n, n))
 
 
 def mass_matrix_derivative(chain: Chain, q) -> np.ndarray:
