@@ -313,3 +313,11 @@ def warm_up() -> float:
         space_jacobian(chain, q)
         _warm = True
     return time.perf_counter() - t0
+
+
+# --------------------------------------------------------------------------- derivatives (registered from derivative_api)
+
+from .derivative_api import (forward_dynamics_derivatives, gravity_torque_derivative,  # noqa: E402
+                             inverse_dynamics_derivatives)
+
+__all__ += ["inverse_dynamics_derivatives", "gravity_torque_derivative", "forward_dynamics_derivatives"]

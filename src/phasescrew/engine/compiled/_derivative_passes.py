@@ -1,0 +1,194 @@
+"""The per-state pass of the compiled derivatives: the recursion of :mod:`phasescrew.engine.derivatives`.
+
+One forward pass (parents first: twists ``V_j``, accelerations ``A_j = dV_j/dt - a_g``, body forces
+``f_j = N_j A_j + {V_j, N_j V_j}``, the 6x6 ``D_j = -N_j ad(V_j) - ad(V_j)^T N_j + X(N_j V_j)`` and, per
+column, ``z_c = [s_c, V_l]``, ``y_c = [s_c, A_l] - [z_c, V_l]``, ``e_c = [V_j + V_l, s_c]``), one backward
+pass (children first: the composites ``N^c``, ``D^c``, ``F`` and per column ``r_c = N^c s_c``,
+``t_c = D^c^T s_c``, ``wq_c = -{s_c, F} + N^c y_c + D^c z_c``, ``wv_c = N^c e_c + D^c s_c``), then the
+pairs of related columns: for ``k`` in ``i``'s joint or above it ``dq[i, k] = -(r_i . y_k + t_i . z_k)``,
+``dv[i, k] = r_i . e_k + t_i . s_k``, and for ``k`` strictly above ``dq[k, i] = -s_k . wq_i``,
+``dv[k, i] = s_k . wv_i``. Workspace names as in :mod:`._state`; the derivative scratch ``S`` (carved by
+:func:`deriv_work`, :func:`deriv_size` doubles) is allocated once per kernel call.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from ._state import HELPER, PASS, apply_inertia, bracket, cobracket
+from ._table import MASS, MC, NV, PARENT, VI
+
+__all__ = ["deriv_size", "deriv_work", "derivative_state"]
+
+
+@njit(**HELPER)
+def deriv_size(n, nv):
+    """Doubles of the derivative scratch for ``n`` joints and ``nv`` columns."""
+    return 36 * n + 42 * nv + 72
+
+
+@njit(**HELPER)
+def deriv_work(S, n, nv):
+    """The views ``Dc (n, 36), Y, Z, E, R, T, WQ, WV (nv, 6), N6, A6 (36,)`` of the scratch ``S``."""
+    Dc = S[0:36 * n].reshape((n, 36))
+    s = 36 * n
+    k = 6 * nv
+    Y = S[s:s + k].reshape((nv, 6))
+    Z = S[s + k:s + 2 * k].reshape((nv, 6))
+    E = S[s + 2 * k:s + 3 * k].reshape((nv, 6))
+    R = S[s + 3 * k:s + 4 * k].reshape((nv, 6))
+    T = S[s + 4 * k:s + 5 * k].reshape((nv, 6))
+    WQ = S[s + 5 * k:s + 6 * k].reshape((nv, 6))
+    WV = S[s + 6 * k:s + 7 * k].reshape((nv, 6))
+    s += 7 * k
+    return Dc, Y, Z, E, R, T, WQ, WV, S[s:s + 36], S[s + 36:s + 72]
+
+
+@njit(**HELPER)
+def _dot6(X, i, Y, k):
+    return (X[i, 0] * Y[k, 0] + X[i, 1] * Y[k, 1] + X[i, 2] * Y[k, 2]
+            + X[i, 3] * Y[k, 3] + X[i, 4] * Y[k, 4] + X[i, 5] * Y[k, 5])
+
+
+@njit(**HELPER)
+def _set6(X, c, t):
+    X[c, 0], X[c, 1], X[c, 2], X[c, 3], X[c, 4], X[c, 5] = t[0], t[1], t[2], t[3], t[4], t[5]
+
+
+@njit(**HELPER)
+def _d_apply(Dc, j, x0, x1, x2, x3, x4, x5):
+    """``D^c_j x`` (row-major 6x6)."""
+    r0 = Dc[j, 0] * x0 + Dc[j, 1] * x1 + Dc[j, 2] * x2 + Dc[j, 3] * x3 + Dc[j, 4] * x4 + Dc[j, 5] * x5
+    r1 = Dc[j, 6] * x0 + Dc[j, 7] * x1 + Dc[j, 8] * x2 + Dc[j, 9] * x3 + Dc[j, 10] * x4 + Dc[j, 11] * x5
+    r2 = Dc[j, 12] * x0 + Dc[j, 13] * x1 + Dc[j, 14] * x2 + Dc[j, 15] * x3 + Dc[j, 16] * x4 + Dc[j, 17] * x5
+    r3 = Dc[j, 18] * x0 + Dc[j, 19] * x1 + Dc[j, 20] * x2 + Dc[j, 21] * x3 + Dc[j, 22] * x4 + Dc[j, 23] * x5
+    r4 = Dc[j, 24] * x0 + Dc[j, 25] * x1 + Dc[j, 26] * x2 + Dc[j, 27] * x3 + Dc[j, 28] * x4 + Dc[j, 29] * x5
+    r5 = Dc[j, 30] * x0 + Dc[j, 31] * x1 + Dc[j, 32] * x2 + Dc[j, 33] * x3 + Dc[j, 34] * x4 + Dc[j, 35] * x5
+    return r0, r1, r2, r3, r4, r5
+
+
+@njit(**PASS)
+def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v, a, S, dq, dv):
+    """``dtau/dq`` and ``dtau/dv`` (eq. 41 differentiated) of one state on computed kinematics into ``dq, dv``.
+
+    Only the entries of related columns are written (``dq, dv`` must hold zeros elsewhere).
+    """
+    n, nv = jint.shape[0], sw.shape[0]
+    Dc, Y, Z, E, R, T, WQ, WV, N6, A6 = deriv_work(S, n, nv)
+    g0 = grav[0] if use_grav else 0.0
+    g1 = grav[1] if use_grav else 0.0
+    g2 = grav[2] if use_grav else 0.0
+    for j in range(n):
+        par = jint[j, PARENT]
+        if par >= 0:
+            l0, l1, l2, l3, l4, l5 = Vb[par, 0], Vb[par, 1], Vb[par, 2], Vb[par, 3], Vb[par, 4], Vb[par, 5]
+            b0, b1, b2, b3, b4, b5 = Ab[par, 0], Ab[par, 1], Ab[par, 2], Ab[par, 3], Ab[par, 4], Ab[par, 5]
+        else:
+            l0 = l1 = l2 = l3 = l4 = l5 = 0.0
+            b0, b1, b2, b3, b4, b5 = 0.0, 0.0, 0.0, -g0, -g1, -g2
+        V0, V1, V2, V3, V4, V5 = l0, l1, l2, l3, l4, l5
+        vi, nvj = jint[j, VI], jint[j, NV]
+        for c in range(vi, vi + nvj):
+            vc = v[c]
+            V0 += sw[c, 0] * vc
+            V1 += sw[c, 1] * vc
+            V2 += sw[c, 2] * vc
+            V3 += sw[c, 3] * vc
+            V4 += sw[c, 4] * vc
+            V5 += sw[c, 5] * vc
+        A0, A1, A2, A3, A4, A5 = b0, b1, b2, b3, b4, b5
+        for c in range(vi, vi + nvj):
+            vc, ac = v[c], a[c]
+            d = bracket(V0, V1, V2, V3, V4, V5, sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5])
+            A0 += d[0] * vc + sw[c, 0] * ac
+            A1 += d[1] * vc + sw[c, 1] * ac
+            A2 += d[2] * vc + sw[c, 2] * ac
+            A3 += d[3] * vc + sw[c, 3] * ac
+            A4 += d[4] * vc + sw[c, 4] * ac
+            A5 += d[5] * vc + sw[c, 5] * ac
+            s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
+            z = bracket(s0, s1, s2, s3, s4, s5, l0, l1, l2, l3, l4, l5)
+            y = bracket(s0, s1, s2, s3, s4, s5, b0, b1, b2, b3, b4, b5)
+            zz = bracket(z[0], z[1], z[2], z[3], z[4], z[5], l0, l1, l2, l3, l4, l5)
+            e = bracket(V0 + l0, V1 + l1, V2 + l2, V3 + l3, V4 + l4, V5 + l5, s0, s1, s2, s3, s4, s5)
+            _set6(Z, c, z)
+            Y[c, 0], Y[c, 1], Y[c, 2] = y[0] - zz[0], y[1] - zz[1], y[2] - zz[2]
+            Y[c, 3], Y[c, 4], Y[c, 5] = y[3] - zz[3], y[4] - zz[4], y[5] - zz[5]
+            _set6(E, c, e)
+        Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5] = V0, V1, V2, V3, V4, V5
+        Ab[j, 0], Ab[j, 1], Ab[j, 2], Ab[j, 3], Ab[j, 4], Ab[j, 5] = A0, A1, A2, A3, A4, A5
+        m = jflt[j, MASS]
+        P = apply_inertia(m, bi, j, V0, V1, V2, V3, V4, V5)
+        NA = apply_inertia(m, bi, j, A0, A1, A2, A3, A4, A5)
+        Q = cobracket(V0, V1, V2, V3, V4, V5, P[0], P[1], P[2], P[3], P[4], P[5])
+        for k in range(6):
+            Fb[j, k] = NA[k] + Q[k]
+        # D_j = -N ad(V) - ad(V)^T N + X(P), N = [[I, [h]], [-[h], m 1]], ad(V) = [[[w], 0], [[v], [w]]]
+        h0, h1, h2 = bi[j, 0], bi[j, 1], bi[j, 2]
+        N6[0], N6[1], N6[2], N6[3], N6[4], N6[5] = bi[j, 3], bi[j, 6], bi[j, 7], 0.0, -h2, h1
+        N6[6], N6[7], N6[8], N6[9], N6[10], N6[11] = bi[j, 6], bi[j, 4], bi[j, 8], h2, 0.0, -h0
+        N6[12], N6[13], N6[14], N6[15], N6[16], N6[17] = bi[j, 7], bi[j, 8], bi[j, 5], -h1, h0, 0.0
+        N6[18], N6[19], N6[20], N6[21], N6[22], N6[23] = 0.0, h2, -h1, m, 0.0, 0.0
+        N6[24], N6[25], N6[26], N6[27], N6[28], N6[29] = -h2, 0.0, h0, 0.0, m, 0.0
+        N6[30], N6[31], N6[32], N6[33], N6[34], N6[35] = h1, -h0, 0.0, 0.0, 0.0, m
+        for k in range(36):
+            A6[k] = 0.0
+        A6[1], A6[2], A6[6], A6[8], A6[12], A6[13] = -V2, V1, V2, -V0, -V1, V0
+        A6[22], A6[23], A6[27], A6[29], A6[33], A6[34] = -V2, V1, V2, -V0, -V1, V0
+        A6[19], A6[20], A6[24], A6[26], A6[30], A6[31] = -V5, V4, V5, -V3, -V4, V3
+        for r in range(6):
+            for cc in range(6):
+                acc = 0.0
+                for k in range(6):
+                    acc -= N6[6 * r + k] * A6[6 * k + cc] + A6[6 * k + r] * N6[6 * k + cc]
+                Dc[j, 6 * r + cc] = acc
+        # X(P) z = {z, P}: [[-[Pn], -[Pf]], [-[Pf], 0]]
+        Dc[j, 1] += P[2]
+        Dc[j, 2] -= P[1]
+        Dc[j, 6] -= P[2]
+        Dc[j, 8] += P[0]
+        Dc[j, 12] += P[1]
+        Dc[j, 13] -= P[0]
+        for (r0, c0) in ((0, 3), (3, 0)):
+            Dc[j, 6 * r0 + c0 + 1] += P[5]
+            Dc[j, 6 * r0 + c0 + 2] -= P[4]
+            Dc[j, 6 * (r0 + 1) + c0] -= P[5]
+            Dc[j, 6 * (r0 + 1) + c0 + 2] += P[3]
+            Dc[j, 6 * (r0 + 2) + c0] += P[4]
+            Dc[j, 6 * (r0 + 2) + c0 + 1] -= P[3]
+    for j in range(n - 1, -1, -1):
+        mc = jflt[j, MC]
+        vi, nvj = jint[j, VI], jint[j, NV]
+        F0, F1, F2, F3, F4, F5 = Fb[j, 0], Fb[j, 1], Fb[j, 2], Fb[j, 3], Fb[j, 4], Fb[j, 5]
+        for c in range(vi, vi + nvj):
+            s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
+            _set6(R, c, apply_inertia(mc, bc, j, s0, s1, s2, s3, s4, s5))
+            for x in range(6):
+                T[c, x] = (Dc[j, x] * s0 + Dc[j, 6 + x] * s1 + Dc[j, 12 + x] * s2 + Dc[j, 18 + x] * s3
+                           + Dc[j, 24 + x] * s4 + Dc[j, 30 + x] * s5)
+            sF = cobracket(s0, s1, s2, s3, s4, s5, F0, F1, F2, F3, F4, F5)
+            Ny = apply_inertia(mc, bc, j, Y[c, 0], Y[c, 1], Y[c, 2], Y[c, 3], Y[c, 4], Y[c, 5])
+            Dz = _d_apply(Dc, j, Z[c, 0], Z[c, 1], Z[c, 2], Z[c, 3], Z[c, 4], Z[c, 5])
+            Ne = apply_inertia(mc, bc, j, E[c, 0], E[c, 1], E[c, 2], E[c, 3], E[c, 4], E[c, 5])
+            Ds = _d_apply(Dc, j, s0, s1, s2, s3, s4, s5)
+            for x in range(6):
+                WQ[c, x] = Ny[x] + Dz[x] - sF[x]
+                WV[c, x] = Ne[x] + Ds[x]
+        par = jint[j, PARENT]
+        if par >= 0:
+            for k in range(36):
+                Dc[par, k] += Dc[j, k]
+            for k in range(6):
+                Fb[par, k] += Fb[j, k]
+    for i in range(nv):
+        ji = colj[i]
+        J = ji
+        while J >= 0:
+            vj = jint[J, VI]
+            for k in range(vj, vj + jint[J, NV]):
+                dq[i, k] = -(_dot6(R, i, Y, k) + _dot6(T, i, Z, k))
+                dv[i, k] = _dot6(R, i, E, k) + _dot6(T, i, sw, k)
+                if J != ji:
+                    dq[k, i] = -_dot6(sw, k, WQ, i)
+                    dv[k, i] = _dot6(sw, k, WV, i)
+            J = jint[J, PARENT]

@@ -1,0 +1,143 @@
+"""The compiled backend's derivatives: :mod:`phasescrew.engine.derivatives`' signatures, run by numba kernels.
+
+``inverse_dynamics_derivatives``, ``gravity_torque_derivative`` (the RNEA derivatives at ``v = a = 0``)
+and ``forward_dynamics_derivatives`` run :mod:`.derivative_kernels` over threads (:mod:`._runtime`, bitwise
+identical results at any thread count); chains with coupled mimic joints map the uncoupled twin's RNEA
+derivatives by ``S`` (``forward_dynamics_derivatives`` then composes with the coupled ``M``, numpy's solve,
+as the numpy engine does). ``mass_matrix_derivative``, ``momentum_rate_derivatives`` and
+``phase_flow_jacobian`` have no kernel: the backend dispatcher runs the numpy engine for them.
+
+The kernels' cache: numba keys a cached kernel on its own file; these inline helpers from
+:mod:`._state`, :mod:`._passes`, :mod:`._table` and :mod:`._derivative_passes`, so a fingerprint of those
+files (and of numba's version) is stored in the cache folder (its own stamp, beside :mod:`._runtime`'s) and
+the kernels' cache index is emptied when it changes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import threading
+from pathlib import Path
+
+import numpy as np
+
+from ..._io import atomic_write_text
+from ...errors import InvalidInputError
+from .._batch import _flatten
+from .._coupling import coupling_of
+from .._inputs import check_out, into_out
+from ..hamiltonian import _check_regular
+from . import _runtime
+from ._table import table_of
+
+__all__ = ["inverse_dynamics_derivatives", "gravity_torque_derivative", "forward_dynamics_derivatives"]
+
+_SOURCES = ("_table.py", "_state.py", "_passes.py", "_derivative_passes.py", "derivative_kernels.py")
+_STAMP = "phasescrew-derivative-kernels.fingerprint"
+_lock = threading.Lock()
+_module = None
+
+
+def _fingerprint() -> str:
+    import numba
+    h = hashlib.sha256(f"numba {numba.__version__}".encode())
+    here = Path(__file__).parent
+    for name in _SOURCES:
+        h.update((here / name).read_bytes())
+    return h.hexdigest()
+
+
+def _kernels():
+    """The derivative kernels module (numba imported through :func:`._runtime.kernels`), cache-checked once."""
+    global _module
+    if _module is None:
+        with _lock:
+            if _module is None:
+                _runtime.kernels()
+                from . import derivative_kernels as module
+                fp = _fingerprint()
+                for k in module.KERNELS:
+                    cache = getattr(k, "_cache", None)
+                    folder = getattr(cache, "_cache_path", None)
+                    if folder is None:
+                        continue
+                    stamp = Path(folder) / _STAMP
+                    try:
+                        if stamp.read_text() == fp:
+                            continue
+                    except OSError:
+                        pass
+                    try:
+                        cache.flush()
+                    except OSError:
+                        pass
+                    try:
+                        atomic_write_text(stamp, fp)
+                    except OSError:
+                        pass
+                _module = module
+    return _module
+
+
+def _frozen(a) -> np.ndarray:
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    v = a.view()
+    v.flags.writeable = False
+    return v
+
+
+def _run(chain, kernel, arrays, count, out, *extra):
+    """``count`` results ``lead + (nv, nv)`` per call: the first is the kernel's ``out``, the others ride with
+    the states (split over the threads like them)."""
+    table = table_of(chain)
+    lead, flat = _flatten(chain, *arrays)
+    flat = [_frozen(a) for a in flat]
+    n = table.nv
+    shape = lead + (n, n)
+    if out is None:
+        res = tuple(np.empty(shape) for _ in range(count))
+    else:
+        if not isinstance(out, tuple) or len(out) != count:
+            raise InvalidInputError(f"robot {chain.name!r}: out must be a tuple of {count} arrays, one per result")
+        res = tuple(check_out(chain, o, shape, flat) for o in out)
+        if any(np.may_share_memory(x, y) for i, x in enumerate(res) for y in res[i + 1:]):
+            raise InvalidInputError(f"robot {chain.name!r}: the out arrays must not overlap each other")
+    B = flat[0].shape[0]
+    views = [r.reshape((B, n, n)) for r in res]
+    _runtime.run(getattr(_kernels(), kernel), table, flat + views[1:], views[0], *extra, not table.related_all)
+    return res
+
+
+def _finish(chain, results, out):
+    if out is None:
+        return results
+    if not isinstance(out, tuple) or len(out) != len(results):
+        raise InvalidInputError(f"robot {chain.name!r}: out must be a tuple of {len(results)} arrays, one per result")
+    return tuple(into_out(chain, r, o) for r, o in zip(results, out))
+
+
+def inverse_dynamics_derivatives(chain, q, v, a, *, out=None):
+    """``(dtau/dq, dtau/dv)``, ``(..., nv, nv)`` each (:func:`phasescrew.engine.derivatives.inverse_dynamics_derivatives`)."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        dq, dv = inverse_dynamics_derivatives(c.uncoupled, c.q(q), c.v(v), c.v(a))
+        return _finish(chain, (c.matrix(dq), c.matrix(dv)), out)
+    return _run(chain, "rnea_derivatives_kernel", (q, v, a), 2, out, True)
+
+
+def gravity_torque_derivative(chain, q, *, out=None):
+    """``dg/dq``, ``(..., nv, nv)``: the RNEA derivatives at ``v = a = 0`` (their static terms)."""
+    zero = np.zeros(chain.nv)
+    return into_out(chain, inverse_dynamics_derivatives(chain, q, zero, zero)[0], out)
+
+
+def forward_dynamics_derivatives(chain, q, v, tau, *, out=None):
+    """``(dFD/dq, dFD/dv, M^-1)``, ``(..., nv, nv)`` each (:func:`phasescrew.engine.derivatives.forward_dynamics_derivatives`)."""
+    _check_regular(chain)
+    if chain.has_mimic:
+        from . import api
+        a = api.forward_dynamics(chain, q, v, tau)
+        dq, dv = inverse_dynamics_derivatives(chain, q, v, a)
+        Minv = np.linalg.inv(np.broadcast_to(api.mass_matrix(chain, q), dq.shape))
+        return _finish(chain, (-(Minv @ dq), -(Minv @ dv), Minv), out)
+    return _run(chain, "aba_derivatives_kernel", (q, v, tau), 3, out)

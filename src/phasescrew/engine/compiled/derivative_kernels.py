@@ -1,0 +1,82 @@
+"""The compiled kernels of the derivatives (numba): one loop over a block of states, as :mod:`.kernels`.
+
+Each kernel takes the joint table, the workspace ``W`` of :mod:`._state` and the states, computes them one
+after the other with the same code (a state's result does not depend on the block it comes in, hence not on
+the thread count: :mod:`._runtime` splits the batch), and allocates the derivative scratch
+(:func:`._derivative_passes.deriv_size` doubles) once per call: unlike :mod:`.kernels` they are compiled with
+numba's reference counting, which only the allocation uses (the passes they call are compiled without it).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ._derivative_passes import deriv_size, derivative_state
+from ._passes import composite, kinematics, mass_lower, rnea_pass
+from ._state import ltdl, ltdl_solve, work
+
+__all__ = ["KERNELS", "rnea_derivatives_kernel", "aba_derivatives_kernel"]
+
+#: Options of the derivative kernels: those of :mod:`.kernels` but with reference counting (one allocation).
+KERNEL = dict(cache=True, nogil=True, error_model="numpy")
+
+
+@njit(**KERNEL)
+def rnea_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, DV, use_grav, zero, DQ):
+    """``dtau/dq`` into ``DQ`` and ``dtau/dv`` into ``DV`` (``(B, nv, nv)``; eq. 41 differentiated) per state;
+    ``zero``: set every entry to zero first (only related columns are written). ``DV`` comes with the states
+    (the runtime splits it over the threads like them)."""
+    n, nv = jint.shape[0], cols.shape[0]
+    fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
+    S = np.empty(deriv_size(n, nv))
+    for b in range(Q.shape[0]):
+        if zero:
+            DQ[b, :, :] = 0.0
+            DV[b, :, :] = 0.0
+        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, True)
+        composite(jint, bi, bc)
+        derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, V[b], A[b], S, DQ[b], DV[b])
+
+
+@njit(**KERNEL)
+def aba_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, DV, MI, zero, DQ):
+    """``dFD/dq, dFD/dv, M^-1`` per state into ``DQ, DV, MI`` ``(B, nv, nv)``: ``a = M^-1 (tau - h)`` by the RNEA
+    bias and LTDL, the RNEA derivatives at ``a``, then ``-M^-1`` times each of their columns and ``M^-1 e_c``."""
+    n, nv = jint.shape[0], cols.shape[0]
+    fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
+    S = np.empty(deriv_size(n, nv))
+    for b in range(Q.shape[0]):
+        if zero:
+            DQ[b, :, :] = 0.0
+            DV[b, :, :] = 0.0
+        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, True)
+        composite(jint, bi, bc)
+        mass_lower(jflt, colj, lam, sw, bc, M)
+        rnea_pass(jint, jflt, grav, sw, bi, V[b], V[b], False, Vb, Ab, Fb, x)
+        for c in range(nv):
+            x[c] = T[b, c] - x[c]
+        ltdl(M, lam)
+        ltdl_solve(M, lam, x)
+        composite(jint, bi, bc)
+        derivative_state(jint, jflt, colj, grav, True, sw, bi, bc, Vb, Ab, Fb, V[b], x, S, DQ[b], DV[b])
+        for m in range(2):
+            D = DQ[b] if m == 0 else DV[b]
+            for c in range(nv):
+                for r in range(nv):
+                    x[r] = D[r, c]
+                ltdl_solve(M, lam, x)
+                for r in range(nv):
+                    D[r, c] = -x[r]
+        Mi = MI[b]
+        for c in range(nv):
+            for r in range(nv):
+                x[r] = 0.0
+            x[c] = 1.0
+            ltdl_solve(M, lam, x)
+            for r in range(nv):
+                Mi[r, c] = x[r]
+
+
+#: Every derivative kernel (the cache guard walks them).
+KERNELS = (rnea_derivatives_kernel, aba_derivatives_kernel)
