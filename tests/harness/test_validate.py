@@ -22,6 +22,7 @@ from hypothesis import HealthCheck, given, settings
 import phasescrew as ps
 from phasescrew import engine as dynamics
 from phasescrew._io import jsonable
+from phasescrew.reference.quantities import DERIVATIVE_NAMES
 from phasescrew.harness import DEFAULT_ROBOTS, QUANTITIES, SCHEMA
 from phasescrew.testing import assert_matches_pinocchio, chains
 
@@ -55,7 +56,7 @@ def _wrong_gravity(chain, q):
 def test_ur5_passes_every_quantity(ur5_report):
     r = ur5_report
     assert r.passed
-    assert set(r.quantities) == set(QUANTITIES)
+    assert set(r.quantities) == set(QUANTITIES) | set(DERIVATIVE_NAMES)     # the engine provides the derivatives
     for k, e in r.quantities.items():
         assert e["status"] == "passed", (k, e)
         assert 0.0 <= e["median_rel_error"] <= e["p99_rel_error"] <= e["max_rel_error"] <= 1e-9

@@ -67,7 +67,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ImplementationError
-from ..reference.quantities import ARGUMENTS, HAMILTONIAN, NAMES
+from ..reference.quantities import ALL_NAMES, ARGUMENTS, BY_NAME, HAMILTONIAN, NAMES
 
 __all__ = ["QUANTITIES", "HAMILTONIAN", "ARGUMENTS", "load_implementation", "implementation_label", "provided",
            "bind", "Bound", "call"]
@@ -101,8 +101,28 @@ def _import(spec: str, module_name: str):
 
 
 def provided(obj) -> tuple[str, ...]:
-    """The quantity names ``obj`` (a module, an object or a class) has as callables, in report order."""
-    return tuple(k for k in QUANTITIES if callable(getattr(obj, k, None)))
+    """The quantity names ``obj`` (a module, an object or a class) has as callables, in report order.
+
+    A derivative quantity is also provided through the engine's tuple function that returns it (the
+    registry's ``tuple_function``, e.g. ``dtau_dq`` as ``inverse_dynamics_derivatives(...)[0]``).
+    """
+    return tuple(k for k in ALL_NAMES if callable(getattr(obj, k, None)) or _tuple_source(obj, k) is not None)
+
+
+def _tuple_source(obj, name: str):
+    """``(function, index, zeros)`` when ``obj`` offers ``name`` only through the registry's tuple function."""
+    source = BY_NAME[name].tuple_function
+    if source is None or callable(getattr(obj, name, None)) or not callable(getattr(obj, source[0], None)):
+        return None
+    return getattr(obj, source[0]), source[1], (source[2] if len(source) > 2 else 0)
+
+
+def _element(source, index: int, zeros: int, context, *args):
+    """``source(context, *args, *zero velocities)[index]`` (``index`` -1: the whole result)."""
+    if zeros:
+        args = args + (np.zeros(np.shape(args[0])[:-1] + (context.nv,)),) * zeros
+    out = source(context, *args)
+    return out if index < 0 else out[index]
 
 
 def load_implementation(spec: str):
@@ -180,6 +200,8 @@ def bind(implementation, chain) -> Bound:
                                   f"{_exception_text(exc)}") from None
     try:
         functions = {k: functools.partial(getattr(obj, k), context) for k in names if callable(getattr(obj, k, None))}
+        functions.update({k: functools.partial(_element, *_tuple_source(obj, k), context) for k in names
+                          if k not in functions and _tuple_source(obj, k) is not None})
         batched = bool(getattr(obj, "batched", True))
     except Exception as exc:  # noqa: BLE001 - a property of the instance that fails
         raise ImplementationError(f"implementation {label}: reading its functions failed for robot {chain.name!r}: "

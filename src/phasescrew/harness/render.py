@@ -31,10 +31,9 @@ from typing import TYPE_CHECKING
 
 from .. import schemas
 from .._io import atomic_write_text, file_stem, jsonable, write_set
-from ..reference.metrics import ERROR_MEASURE
+from ..reference.metrics import DERIVATIVE_MEASURE, ERROR_MEASURE
 from .plots import PLOT_FLOOR, dof_png, histogram_png
 from .protocol import ARGUMENTS as _ARGS
-from .protocol import QUANTITIES
 
 if TYPE_CHECKING:
     from .result import Report
@@ -111,21 +110,23 @@ HEADER = ("quantity", "status", "max rel. error", "x tolerance", "median", "p99"
 
 def _quantity_rows(report: Report):
     tol = report.settings["tolerance"]
-    for k in QUANTITIES:
+    for k in report.quantities:
         e = report.quantities[k]
         st = e["status"]
         if st in ("skipped", "error"):
             yield k, st, "-", "-", "-", "-", "-", e["reason"], "-"
         else:
+            basis = f"; {e.verdict_basis}" if e.verdict_basis not in (None, "tolerance") else ""   # derivatives
             yield (k, "pass" if e["passed"] else "FAIL", _fmt(e["max_rel_error"]),
-                   _times_tolerance(e["max_rel_error"], tol), _fmt(e["median_rel_error"]), _fmt(e["p99_rel_error"]),
-                   str(e["non_finite_states"]), worst_entry(report, k), cause(e.diagnosis))
+                   _times_tolerance(e["max_rel_error"], tol if e.tolerance is None else e.tolerance),
+                   _fmt(e["median_rel_error"]), _fmt(e["p99_rel_error"]),
+                   str(e["non_finite_states"]), worst_entry(report, k) + basis, cause(e.diagnosis))
 
 
 def diagnosis_lines(report: Report) -> list[str]:
     """One sentence per distinct top cause: ``"mass_matrix, gravity_torque: agrees with Pinocchio to ..."``."""
     groups: dict = {}
-    for k in QUANTITIES:
+    for k in report.quantities:
         e = report.quantities[k]
         if e.status.value == "failed" and e.diagnosis:
             top = e.diagnosis[0]
@@ -178,6 +179,8 @@ def to_markdown(report: Report) -> str:
         if _search_line(report):
             lines += ["", f"_{_md_escape(_search_line(report))}._"]
     lines += ["", f"**Error measure.** {ERROR_MEASURE}.", ""]
+    if "derivative_samples" in report.settings:
+        lines += [f"**Derivatives.** {DERIVATIVE_MEASURE} ({report.settings['derivative_samples']} states).", ""]
     d = report.diagnostics
     diag = ([f"loader: {w}" for w in d["loader_warnings"]] + [f"Pinocchio: {n}" for n in d["pinocchio_notes"]]
             + list(d["notes"]))
@@ -243,7 +246,7 @@ def to_html(report: Report) -> str:
         f"Python {esc(report.versions['python'])})</p>",
         "<table><tr>" + "".join(f"<th>{esc(h)}</th>" for h in HEADER) + "</tr>",
     ]
-    for row, k in zip(_quantity_rows(report), QUANTITIES):
+    for row, k in zip(_quantity_rows(report), report.quantities):
         status = report.quantities[k]["status"]
         cells = "".join(f'<td class="num">{esc(c)}</td>' for c in row[2:7])
         parts.append(f"<tr><td>{k}</td>{_status_cell(status)}{cells}<td>{esc(row[7])}</td><td>{esc(row[8])}</td></tr>")
@@ -254,13 +257,16 @@ def to_html(report: Report) -> str:
         if _search_line(report):
             parts.append(f"<p><i>{esc(_search_line(report))}.</i></p>")
     parts.append(f'<p class="measure"><b>Error measure.</b> {esc(ERROR_MEASURE)}.</p>')
+    if "derivative_samples" in report.settings:
+        parts.append(f'<p class="measure"><b>Derivatives.</b> {esc(DERIVATIVE_MEASURE)} '
+                     f'({report.settings["derivative_samples"]} states).</p>')
     parts.append(f'<img alt="per-state error histograms of {esc(r["name"])}" '
                  f'src="{_data_uri(histogram_png(report))}">')
     diag = ([f"loader: {w}" for w in d["loader_warnings"]] + [f"Pinocchio: {n}" for n in d["pinocchio_notes"]]
             + list(d["notes"]))
     if diag:
         parts.append("<h2>Diagnostics</h2><ul>" + "".join(f"<li>{esc(x)}</li>" for x in diag) + "</ul>")
-    shown = [k for k in QUANTITIES if report.quantities[k]["status"] in ("passed", "failed")]
+    shown = [k for k in report.quantities if report.quantities[k]["status"] in ("passed", "failed")]
     if shown:
         parts.append("<h2>Worst states</h2><p>Inputs and both values at the worst state of each quantity; "
                      "joint order: " + ", ".join(f"<code>{esc(j)}</code>" for j in r["joint_names"]) + ".</p>")
@@ -280,13 +286,13 @@ def write_html(report: Report, out) -> None:
 # --------------------------------------------------------------------------- index over robots
 
 def _errors(report: Report) -> list[str]:
-    return [k for k in QUANTITIES if report.quantities[k]["status"] == "error"]
+    return [k for k in report.quantities if report.quantities[k]["status"] == "error"]
 
 
 def _causes(report: Report) -> list[dict]:
     """The distinct top diagnosis entries of the failing quantities, worst quantity first."""
     out, seen = [], set()
-    order = sorted((k for k in QUANTITIES if report.quantities[k].diagnosis),
+    order = sorted((k for k in report.quantities if report.quantities[k].diagnosis),
                    key=lambda k: -(report.quantities[k]["max_rel_error"] or 0.0))
     for k in order:
         top = report.quantities[k].diagnosis[0]

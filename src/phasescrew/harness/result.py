@@ -28,7 +28,8 @@ __all__ = ["Status", "STATUS_MESSAGES", "WorstState", "QuantityResult", "Report"
 SYMBOLS = {"mass_matrix": "M", "gravity_torque": "g", "coriolis_matrix": "C", "inverse_dynamics": "tau",
            "bias_force": "h", "forward_dynamics": "ddq", "kinetic_energy": "E_k", "potential_energy": "E_p",
            "momentum": "p", "momentum_rate": "dp/dt", "dH_dq": "dH/dq", "dH_dp": "dH/dp", "hamiltonian": "H",
-           "space_jacobian": "J"}
+           "space_jacobian": "J", "dtau_dq": "dtau/dq", "dtau_dv": "dtau/dv", "dg_dq": "dg/dq", "dM_dq": "dM/dq",
+           "dFD_dq": "dFD/dq", "dFD_dv": "dFD/dv", "M_inv": "M^-1", "dpdot_dq": "d(dp/dt)/dq", "dpdot_dp": "d(dp/dt)/dp"}
 _TWIST = ("w_x", "w_y", "w_z", "v_x", "v_y", "v_z")
 
 SCHEMA = schemas.VALIDATE
@@ -102,6 +103,10 @@ class QuantityResult:
     worst_state: WorstState | None = None
     non_finite_states: int = 0
     diagnosis: tuple = ()
+    method: str | None = None           # derivative quantities: "analytical", "autodiff" or "finite_difference"
+    verdict_basis: str | None = None    # derivative quantities: which verdict was used (see harness.derivative_checks)
+    tolerance: float | None = None      # derivative quantities: the tolerance of that verdict
+    states: int | None = None           # derivative quantities: the states compared (the first ones of the draw)
 
     @property
     def passed(self) -> bool | None:
@@ -110,7 +115,7 @@ class QuantityResult:
     def to_dict(self) -> dict:
         """The JSON entry (numbers still floats; :func:`~phasescrew._io.jsonable` makes them JSON-safe)."""
         if self.status is Status.SKIPPED:
-            return {"status": self.status.value, "passed": None, "reason": self.reason}
+            return {"status": self.status.value, "passed": None, "reason": self.reason, **self._derivative_fields()}
         out = {"status": self.status.value, "passed": self.passed, "max_rel_error": self.max_rel_error,
                "median_rel_error": self.median_rel_error, "p99_rel_error": self.p99_rel_error,
                "scale": self.scale,
@@ -118,7 +123,14 @@ class QuantityResult:
                "non_finite_states": self.non_finite_states, "diagnosis": list(self.diagnosis)}
         if self.reason is not None:
             out["reason"] = self.reason
+        out.update(self._derivative_fields())
         return out
+
+    def _derivative_fields(self) -> dict:
+        """``method``, ``verdict_basis``, ``tolerance``, ``states`` where set (derivative quantities only)."""
+        fields = {"method": self.method, "verdict_basis": self.verdict_basis, "tolerance": self.tolerance,
+                  "states": self.states}
+        return {k: v for k, v in fields.items() if v is not None}
 
     # Read like the JSON entry (the form the reports and older callers use).
     def __getitem__(self, key: str):

@@ -25,6 +25,8 @@ from ..model.registry import resolve_robot
 from ..reference import loader_notes
 from ..reference.metrics import draw_states, natural_floor, relative_errors, summarize
 from ..reference.pinocchio import PinocchioReference, pinocchio_version
+from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES
+from . import derivative_checks
 from .diagnose.api import diagnose_values, unsupported
 from .protocol import HAMILTONIAN, QUANTITIES, _exception_text, bind, implementation_label, provided
 from .result import QuantityResult, Report, Status, WorstState
@@ -53,7 +55,8 @@ def _loader_notes(chain: Chain) -> list[str]:
 
 def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e-9, implementation=None,
              strict: bool = False, quantities=None, isolate: bool = False, timeout: float | None = None,
-             floating_base: bool = False, mimic: bool = False, diagnose: bool = True) -> Report:
+             floating_base: bool = False, mimic: bool = False, diagnose: bool = True,
+             derivative_samples: int | None = None) -> Report:
     """Compare ``implementation`` with Pinocchio on ``samples`` random states of ``robot``.
 
     ``robot``: a :class:`~phasescrew.Chain`, a robot name, a URDF path or URDF
@@ -80,6 +83,11 @@ def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e
     implementation is not run again; a passing robot costs nothing, a
     failing one at most :data:`~phasescrew.harness.diagnose.TIME_BUDGET`
     seconds); ``diagnostics["diagnosis"]`` says what was searched.
+
+    The derivative quantities (``dtau_dq``, ..., ``dpdot_dp``) are in the report when the implementation
+    provides them or ``quantities`` names them; they are compared on the first ``derivative_samples``
+    states (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES`, at most ``samples``), each with the
+    ``method`` the implementation declares and the verdict used (:mod:`.derivative_checks`).
     """
     samples, seed, tolerance = checked_settings(samples, seed, tolerance)
     if timeout is not None and not (isolate and float(timeout) > 0):
@@ -90,16 +98,22 @@ def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e
     if implementation is None:
         from .. import engine as implementation
     label = implementation_label(implementation)
-    wanted = QUANTITIES if quantities is None else tuple(quantities)
-    unknown = [k for k in wanted if k not in QUANTITIES]
+    wanted = ALL_NAMES if quantities is None else tuple(quantities)
+    unknown = [k for k in wanted if k not in ALL_NAMES]
     if unknown:
-        raise InvalidInputError(f"unknown quantities {unknown}; known: {', '.join(QUANTITIES)}")
+        raise InvalidInputError(f"unknown quantities {unknown}; known: {', '.join(ALL_NAMES)}")
     offered = [k for k in wanted if k in provided(implementation)]
     if not offered:
         raise ImplementationError(f"implementation {label} provides none of {', '.join(wanted)}")
+    # the report lists every value quantity, and the derivative ones that are offered or asked for
+    listed = QUANTITIES + tuple(k for k in DERIVATIVE_NAMES if k in offered or quantities is not None and k in wanted)
+    n_deriv = min(samples, derivative_checks.DERIVATIVE_SAMPLES if derivative_samples is None
+                  else int(derivative_samples))
+    if n_deriv < 1:
+        raise InvalidInputError(f"derivative_samples must be at least 1, got {derivative_samples}")
 
     skipped: dict[str, str] = {}
-    for k in QUANTITIES:
+    for k in listed:
         if k not in wanted:
             skipped[k] = "not requested"
         elif k not in offered:
@@ -108,10 +122,11 @@ def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e
     if chain.singular_joints:
         notes.append(f"the mass matrix is singular: the subtree of joint(s) {', '.join(chain.singular_joints)} "
                      "carries no mass, so p = M v does not determine v; " + ", ".join(HAMILTONIAN) + " are skipped")
-        for k in HAMILTONIAN:
+        for k in HAMILTONIAN + tuple(k for k in listed if BY_NAME[k].is_derivative and BY_NAME[k].needs_regular_mass):
             skipped.setdefault(k, "the mass matrix is singular (massless subtree of "
                                   f"{', '.join(chain.singular_joints)})")
     todo = [k for k in QUANTITIES if k not in skipped]
+    dtodo = [k for k in listed if BY_NAME[k].is_derivative and k not in skipped]
 
     st = draw_states(chain, samples, seed)
     t0 = time.perf_counter()
@@ -126,31 +141,42 @@ def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e
                      + " are skipped")
         todo = [k for k in todo if k not in skipped]
         ref = ref_model.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=todo)
+    if dtodo:
+        dref = _derivative_reference(ref_model, st, ref["p"], n_deriv, dtodo, skipped, notes)
+        ref.update({k: x for k, x in dref.items() if k in DERIVATIVE_NAMES})      # M, p: already the whole draw's
+        dtodo = [k for k in dtodo if k not in skipped]
     t_ref = time.perf_counter() - t0
     M_ref = ref["mass_matrix"]
     mass_scale = float(np.max(np.abs(M_ref)))
     inputs = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": st["tau"], "p": ref["p"]}
+    if dtodo:
+        inputs["derivative_states"] = n_deriv
     max_cond = _condition_note(chain, M_ref, tolerance, notes)
 
     t1 = time.perf_counter()
     if isolate:
         from .isolate import isolated_values
         printed: list[str] = []
-        ours = isolated_values(implementation, chain, todo, inputs, timeout=timeout, printed=printed)
+        ours = isolated_values(implementation, chain, todo + dtodo, inputs, timeout=timeout, printed=printed)
         if printed:
             notes.append(f"the implementation printed {len(printed)} line(s) on stdout/stderr; the first: "
                          + " | ".join(printed[:5]))
     else:
-        ours = implementation_values(implementation, chain, todo, inputs)
+        ours = implementation_values(implementation, chain, todo + dtodo, inputs,
+                                     coordinates=derivative_checks.coordinates(implementation) if dtodo else "tangent")
     t_ours = time.perf_counter() - t1
 
     results: dict[str, QuantityResult] = {}
     errors: dict[str, np.ndarray] = {}
-    for k in QUANTITIES:
+    for k in listed:
         if k in skipped:
             results[k] = QuantityResult(Status.SKIPPED, reason=skipped[k])
             continue
-        results[k], err = compare(k, ours[k], ref[k], inputs, mass_scale, tolerance)
+        if BY_NAME[k].is_derivative:
+            results[k], err = _compare_derivative(k, implementation, ours[k], ref[k], inputs, mass_scale, tolerance,
+                                                  n_deriv)
+        else:
+            results[k], err = compare(k, ours[k], ref[k], inputs, mass_scale, tolerance)
         if err is not None:
             errors[k] = err
 
@@ -172,7 +198,8 @@ def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e
                "dof": chain.dof, "joint_names": list(chain.joint_names), **_model_description(chain)},
         settings={"samples": samples, "seed": seed, "tolerance": tolerance, "strict": bool(strict),
                   "implementation": label, "quantities": list(wanted), "isolate": bool(isolate),
-                  "timeout": None if timeout is None else float(timeout), **_backend_setting(implementation)},
+                  "timeout": None if timeout is None else float(timeout), **_backend_setting(implementation),
+                  **({"derivative_samples": n_deriv} if len(listed) > len(QUANTITIES) else {})},
         versions={"phasescrew": __version__, "pinocchio": pinocchio_version(), "numpy": np.__version__,
                   "python": platform.python_version()},
         quantities=results,
@@ -233,7 +260,7 @@ def _condition_note(chain: Chain, M_ref: np.ndarray, tolerance: float, notes: li
     return max_cond
 
 
-def implementation_values(implementation, chain: Chain, names, inputs: dict) -> dict:
+def implementation_values(implementation, chain: Chain, names, inputs: dict, *, coordinates: str = "tangent") -> dict:
     """Each quantity of ``names`` computed by the implementation on the states ``inputs``.
 
     The value is an array of the registry's shape, or a :class:`QuantityResult`
@@ -242,7 +269,32 @@ def implementation_values(implementation, chain: Chain, names, inputs: dict) -> 
     chain (its constructor or ``prepare``) happens here, once.
     """
     bound = bind(implementation, chain)
-    return {k: quantity_value(bound, k, chain, inputs) for k in names}
+    return {k: quantity_value(bound, k, chain, inputs, coordinates=coordinates) for k in names}
+
+
+def _derivative_reference(ref_model, st, p, n: int, names, skipped: dict, notes: list) -> dict:
+    """Pinocchio's derivative quantities ``names`` on the first ``n`` states (those needing a regular M are
+    skipped, with a note, where Pinocchio's M is numerically singular)."""
+    first = {k: st[k][:n] for k in ("q", "v", "a", "tau")}
+    try:
+        return ref_model.evaluate(first["q"], first["v"], first["a"], first["tau"], p=p[:n], quantities=names)
+    except np.linalg.LinAlgError:
+        solving = [k for k in names if BY_NAME[k].needs_regular_mass]
+        for k in solving:
+            skipped[k] = "Pinocchio's mass matrix is numerically singular at some state"
+        notes.append("Pinocchio's mass matrix is numerically singular at some state: " + ", ".join(solving)
+                     + " are skipped")
+        rest = [k for k in names if k not in solving]
+        return ref_model.evaluate(first["q"], first["v"], first["a"], first["tau"], p=p[:n], quantities=rest)
+
+
+def _compare_derivative(name: str, implementation, ours, ref, inputs: dict, mass_scale: float, tolerance: float,
+                        n: int) -> tuple[QuantityResult, np.ndarray | None]:
+    """:func:`compare` on the first ``n`` states with the verdict of :func:`.derivative_checks.verdict`."""
+    method, used, basis = derivative_checks.verdict(implementation, name, tolerance)
+    first = {k: inputs[k][:n] for k in ("q", "v", "a", "tau", "p")}
+    result, err = compare(name, ours, ref, first, mass_scale, used)
+    return dataclasses.replace(result, method=method, verdict_basis=basis, tolerance=used, states=n), err
 
 
 def compare(name: str, ours, ref: np.ndarray, inputs: dict, mass_scale: float,

@@ -2,6 +2,14 @@
 
 Shared by the in-process run (:func:`.validate.implementation_values`) and
 the isolated one (:func:`.isolate.isolated_values`, in a child process).
+
+Derivative quantities (the registry's :data:`~phasescrew.reference.quantities.DERIVATIVES`) are
+computed on the first ``inputs["derivative_states"]`` states when that entry is present (see
+:mod:`.derivative_checks`); phasescrew's engine provides them through its tuple functions
+(``dtau_dq`` is ``inverse_dynamics_derivatives(chain, q, v, a)[0]``, the registry's
+``tuple_function``, bound by :func:`~.protocol.bind`). ``coordinates="q"`` (an implementation that declares
+``derivative_coordinates = "q"``): ``q``-derivatives with ``nq`` columns are mapped to the tangent columns
+through the Jacobian of ``integrate``; undeclared, ``nq`` columns are a named error.
 """
 
 from __future__ import annotations
@@ -9,24 +17,32 @@ from __future__ import annotations
 from ..errors import InvalidInputError
 from ..model.chain import Chain
 from ..reference.quantities import BY_NAME
+from .derivative_checks import coordinates_error, to_tangent
 from .protocol import ARGUMENTS, _exception_text, call
 from .result import QuantityResult, Status
 
 __all__ = ["quantity_value"]
 
 
-def quantity_value(bound, name: str, chain: Chain, inputs: dict):
+def quantity_value(bound, name: str, chain: Chain, inputs: dict, *, coordinates: str = "tangent"):
     """One quantity of a bound implementation (:func:`~.protocol.bind`): an array, or a ready result."""
     if bound.unsupported is not None:
         return QuantityResult(Status.SKIPPED, reason=f"the implementation cannot represent this robot: "
                                                      f"{bound.unsupported}")
     if name not in bound.functions:
         return QuantityResult(Status.SKIPPED, reason=f"the implementation has no {name}")
-    expected = BY_NAME[name].result_shape(inputs["q"].shape[0], chain.dof)
+    spec = BY_NAME[name]
+    n = inputs["q"].shape[0]
+    if spec.is_derivative and "derivative_states" in inputs:
+        n = min(n, int(inputs["derivative_states"]))
+    expected = spec.result_shape(n, chain.dof)
     try:
-        value = call(bound.functions[name], tuple(inputs[a] for a in ARGUMENTS[name]), bound.batched)
+        value = call(bound.functions[name], tuple(inputs[a][:n] for a in ARGUMENTS[name]), bound.batched)
+        if spec.wrt == "q" and coordinates == "q" and chain.nq != chain.nv and value.shape[-1:] == (chain.nq,):
+            value = to_tangent(name, value, chain, inputs["q"][:n])
         if value.shape != expected:
-            raise InvalidInputError(f"returned shape {value.shape}, expected {expected}")
+            said = coordinates_error(name, value.shape, chain) if spec.is_derivative else None
+            raise InvalidInputError(said or f"returned shape {value.shape}, expected {expected}")
     except NotImplementedError as exc:
         return QuantityResult(Status.SKIPPED, reason=f"the implementation cannot compute it here: "
                                                      f"{' '.join(str(exc).split()) or 'not implemented'}")

@@ -21,7 +21,13 @@ angular first) and ``reference_precision``: ``None`` where Pinocchio has an
 analytical algorithm (the reference is then as exact as its values), else the
 relative precision of the reference (Richardson-extrapolated central
 differences of Pinocchio's values, :mod:`phasescrew.reference.derivatives`),
-which is the floor of the tolerance they are judged with.
+which is the floor of the tolerance they are judged with. ``tuple_function``
+names the function of phasescrew's engine API that returns the quantity as
+element ``i`` of a tuple (``-1``: the whole result), e.g. ``dtau_dq`` is
+``inverse_dynamics_derivatives(chain, q, v, a)[0]``, and a third entry says
+how many zero velocity arrays follow the quantity's arguments (``M_inv`` is
+``forward_dynamics_derivatives(chain, q, 0, 0)[2]``): an implementation may
+offer either name (:mod:`phasescrew.harness.protocol`).
 """
 
 from __future__ import annotations
@@ -52,11 +58,12 @@ class Quantity:
     derivative_of: str | None = None        # derivative quantities: the value quantity differentiated
     wrt: str | None = None                  # derivative quantities: the state array of the columns ("q", "v", "p")
     reference_precision: float | None = None  # None: Pinocchio's analytical derivative; else the reference's precision
+    tuple_function: tuple | None = None     # (phasescrew's API function, element i of its tuple[, zero arrays added])
 
     @property
     def is_derivative(self) -> bool:
         """A derivative quantity (issue 19), checked on the first ``derivative_samples`` states."""
-        return self.wrt is not None or self.name == "M_inv"
+        return self.tuple_function is not None
 
     def result_shape(self, batch: int, dof: int) -> tuple[int, ...]:
         """The shape the function must return for ``batch`` states of a chain with ``dof`` coordinates."""
@@ -88,21 +95,23 @@ QUANTITIES: tuple[Quantity, ...] = (
 #: composed from Pinocchio's analytical derivatives (:mod:`phasescrew.reference.derivatives`).
 DERIVATIVES: tuple[Quantity, ...] = (
     Quantity("dtau_dq", ("q", "v", "a"), ("dof", "dof"), "mass", False, "41", "d tau / dq (tangent space)",
-             "inverse_dynamics", "q"),
-    Quantity("dtau_dv", ("q", "v", "a"), ("dof", "dof"), "mass", False, "41", "d tau / dv", "inverse_dynamics", "v"),
+             "inverse_dynamics", "q", None, ("inverse_dynamics_derivatives", 0)),
+    Quantity("dtau_dv", ("q", "v", "a"), ("dof", "dof"), "mass", False, "41", "d tau / dv",
+             "inverse_dynamics", "v", None, ("inverse_dynamics_derivatives", 1)),
     Quantity("dg_dq", ("q",), ("dof", "dof"), "mass", False, "40-41", "d g / dq (tangent space)",
-             "gravity_torque", "q"),
+             "gravity_torque", "q", None, ("gravity_torque_derivative", -1)),
     Quantity("dM_dq", ("q",), ("dof", "dof", "dof"), "mass", False, "34-35", "dM_ij / dq_k (tangent space)",
-             "mass_matrix", "q"),
+             "mass_matrix", "q", None, ("mass_matrix_derivative", -1)),
     Quantity("dFD_dq", ("q", "v", "tau"), ("dof", "dof"), "unit", True, "46-48", "d FD / dq = -M^-1 dtau/dq at a = FD",
-             "forward_dynamics", "q"),
+             "forward_dynamics", "q", None, ("forward_dynamics_derivatives", 0)),
     Quantity("dFD_dv", ("q", "v", "tau"), ("dof", "dof"), "unit", True, "46-48", "d FD / dv = -M^-1 dtau/dv at a = FD",
-             "forward_dynamics", "v"),
-    Quantity("M_inv", ("q",), ("dof", "dof"), "inverse_mass", True, "43", "M^-1 = d FD / d tau"),
+             "forward_dynamics", "v", None, ("forward_dynamics_derivatives", 1)),
+    Quantity("M_inv", ("q",), ("dof", "dof"), "inverse_mass", True, "43", "M^-1 = d FD / d tau",
+             None, None, None, ("forward_dynamics_derivatives", 2, 2)),
     Quantity("dpdot_dq", ("q", "p", "tau"), ("dof", "dof"), "mass", True, "48", "d(dp/dt)/dq at fixed p",
-             "momentum_rate", "q", 1e-9),
+             "momentum_rate", "q", 1e-9, ("momentum_rate_derivatives", 0)),
     Quantity("dpdot_dp", ("q", "p", "tau"), ("dof", "dof"), "unit", True, "48", "d(dp/dt)/dp at fixed q",
-             "momentum_rate", "p"),
+             "momentum_rate", "p", None, ("momentum_rate_derivatives", 1)),
 )
 
 NAMES: tuple[str, ...] = tuple(q.name for q in QUANTITIES)
