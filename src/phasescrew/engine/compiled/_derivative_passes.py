@@ -24,14 +24,14 @@ __all__ = ["deriv_size", "deriv_work", "derivative_state"]
 @njit(**HELPER)
 def deriv_size(n, nv):
     """Doubles of the derivative scratch for ``n`` joints and ``nv`` columns."""
-    return 36 * n + 42 * nv + 72
+    return 12 * n + 42 * nv + 72
 
 
 @njit(**HELPER)
 def deriv_work(S, n, nv):
-    """The views ``Dc (n, 36), Y, Z, E, R, T, WQ, WV (nv, 6), N6, A6 (36,)`` of the scratch ``S``."""
-    Dc = S[0:36 * n].reshape((n, 36))
-    s = 36 * n
+    """The views ``Dc (n, 12), Y, Z, E, R, T, WQ, WV (nv, 6), N6, A6 (36,)`` of the scratch ``S``."""
+    Dc = S[0:12 * n].reshape((n, 12))
+    s = 12 * n
     k = 6 * nv
     Y = S[s:s + k].reshape((nv, 6))
     Z = S[s + k:s + 2 * k].reshape((nv, 6))
@@ -56,15 +56,14 @@ def _set6(X, c, t):
 
 
 @njit(**HELPER)
-def _d_apply(Dc, j, x0, x1, x2, x3, x4, x5):
-    """``D^c_j x`` (row-major 6x6)."""
-    r0 = Dc[j, 0] * x0 + Dc[j, 1] * x1 + Dc[j, 2] * x2 + Dc[j, 3] * x3 + Dc[j, 4] * x4 + Dc[j, 5] * x5
-    r1 = Dc[j, 6] * x0 + Dc[j, 7] * x1 + Dc[j, 8] * x2 + Dc[j, 9] * x3 + Dc[j, 10] * x4 + Dc[j, 11] * x5
-    r2 = Dc[j, 12] * x0 + Dc[j, 13] * x1 + Dc[j, 14] * x2 + Dc[j, 15] * x3 + Dc[j, 16] * x4 + Dc[j, 17] * x5
-    r3 = Dc[j, 18] * x0 + Dc[j, 19] * x1 + Dc[j, 20] * x2 + Dc[j, 21] * x3 + Dc[j, 22] * x4 + Dc[j, 23] * x5
-    r4 = Dc[j, 24] * x0 + Dc[j, 25] * x1 + Dc[j, 26] * x2 + Dc[j, 27] * x3 + Dc[j, 28] * x4 + Dc[j, 29] * x5
-    r5 = Dc[j, 30] * x0 + Dc[j, 31] * x1 + Dc[j, 32] * x2 + Dc[j, 33] * x3 + Dc[j, 34] * x4 + Dc[j, 35] * x5
-    return r0, r1, r2, r3, r4, r5
+def _d_apply(Dc, j, x0, x1, x2):
+    """``D^c_j x = (D11 x_w; d x x_w)`` (``D`` has no linear-part columns, see :func:`derivative_state`)."""
+    return (Dc[j, 0] * x0 + Dc[j, 1] * x1 + Dc[j, 2] * x2,
+            Dc[j, 3] * x0 + Dc[j, 4] * x1 + Dc[j, 5] * x2,
+            Dc[j, 6] * x0 + Dc[j, 7] * x1 + Dc[j, 8] * x2,
+            Dc[j, 10] * x2 - Dc[j, 11] * x1,
+            Dc[j, 11] * x0 - Dc[j, 9] * x2,
+            Dc[j, 9] * x1 - Dc[j, 10] * x0)
 
 
 @njit(**PASS)
@@ -123,39 +122,33 @@ def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v
         Q = cobracket(V0, V1, V2, V3, V4, V5, P[0], P[1], P[2], P[3], P[4], P[5])
         for k in range(6):
             Fb[j, k] = NA[k] + Q[k]
-        # D_j = -N ad(V) - ad(V)^T N + X(P), N = [[I, [h]], [-[h], m 1]], ad(V) = [[[w], 0], [[v], [w]]]
+        # D_j = -N ad(V) - ad(V)^T N + X(P) = [[D11, 0], [[d], 0]] with (N = [[I, [h]], [-[h], m 1]],
+        # ad(V) = [[[w], 0], [[v], [w]]], X(P) = [[-[P_n], -[P_f]], [-[P_f], 0]], [a][b] = b a^T - (a.b) 1)
+        # D11 = -(I [w] + (I [w])^T) - (v h^T + h v^T) + 2 (h.v) 1 - [P_n], d = -2 P_f; the linear-part
+        # columns cancel: -[h][w] + [w][h] + m [v] - [P_f] = [m v - h x w - P_f] = 0.
         h0, h1, h2 = bi[j, 0], bi[j, 1], bi[j, 2]
-        N6[0], N6[1], N6[2], N6[3], N6[4], N6[5] = bi[j, 3], bi[j, 6], bi[j, 7], 0.0, -h2, h1
-        N6[6], N6[7], N6[8], N6[9], N6[10], N6[11] = bi[j, 6], bi[j, 4], bi[j, 8], h2, 0.0, -h0
-        N6[12], N6[13], N6[14], N6[15], N6[16], N6[17] = bi[j, 7], bi[j, 8], bi[j, 5], -h1, h0, 0.0
-        N6[18], N6[19], N6[20], N6[21], N6[22], N6[23] = 0.0, h2, -h1, m, 0.0, 0.0
-        N6[24], N6[25], N6[26], N6[27], N6[28], N6[29] = -h2, 0.0, h0, 0.0, m, 0.0
-        N6[30], N6[31], N6[32], N6[33], N6[34], N6[35] = h1, -h0, 0.0, 0.0, 0.0, m
-        for k in range(36):
-            A6[k] = 0.0
-        A6[1], A6[2], A6[6], A6[8], A6[12], A6[13] = -V2, V1, V2, -V0, -V1, V0
-        A6[22], A6[23], A6[27], A6[29], A6[33], A6[34] = -V2, V1, V2, -V0, -V1, V0
-        A6[19], A6[20], A6[24], A6[26], A6[30], A6[31] = -V5, V4, V5, -V3, -V4, V3
-        for r in range(6):
-            for cc in range(6):
-                acc = 0.0
-                for k in range(6):
-                    acc -= N6[6 * r + k] * A6[6 * k + cc] + A6[6 * k + r] * N6[6 * k + cc]
-                Dc[j, 6 * r + cc] = acc
-        # X(P) z = {z, P}: [[-[Pn], -[Pf]], [-[Pf], 0]]
+        N6[0], N6[1], N6[2] = bi[j, 3], bi[j, 6], bi[j, 7]
+        N6[3], N6[4], N6[5] = bi[j, 6], bi[j, 4], bi[j, 8]
+        N6[6], N6[7], N6[8] = bi[j, 7], bi[j, 8], bi[j, 5]
+        for r in range(3):                     # A6 = I [w]: row r is I_r x w
+            i0, i1, i2 = N6[3 * r], N6[3 * r + 1], N6[3 * r + 2]
+            A6[3 * r] = i1 * V2 - i2 * V1
+            A6[3 * r + 1] = i2 * V0 - i0 * V2
+            A6[3 * r + 2] = i0 * V1 - i1 * V0
+        hv = 2.0 * (h0 * V3 + h1 * V4 + h2 * V5)
+        hh = (h0, h1, h2)
+        vv = (V3, V4, V5)
+        for r in range(3):
+            for cc in range(3):
+                Dc[j, 3 * r + cc] = -(A6[3 * r + cc] + A6[3 * cc + r]) - (vv[r] * hh[cc] + hh[r] * vv[cc])
+            Dc[j, 4 * r] += hv
         Dc[j, 1] += P[2]
         Dc[j, 2] -= P[1]
-        Dc[j, 6] -= P[2]
-        Dc[j, 8] += P[0]
-        Dc[j, 12] += P[1]
-        Dc[j, 13] -= P[0]
-        for (r0, c0) in ((0, 3), (3, 0)):
-            Dc[j, 6 * r0 + c0 + 1] += P[5]
-            Dc[j, 6 * r0 + c0 + 2] -= P[4]
-            Dc[j, 6 * (r0 + 1) + c0] -= P[5]
-            Dc[j, 6 * (r0 + 1) + c0 + 2] += P[3]
-            Dc[j, 6 * (r0 + 2) + c0] += P[4]
-            Dc[j, 6 * (r0 + 2) + c0 + 1] -= P[3]
+        Dc[j, 3] -= P[2]
+        Dc[j, 5] += P[0]
+        Dc[j, 6] += P[1]
+        Dc[j, 7] -= P[0]
+        Dc[j, 9], Dc[j, 10], Dc[j, 11] = -2.0 * P[3], -2.0 * P[4], -2.0 * P[5]
     for j in range(n - 1, -1, -1):
         mc = jflt[j, MC]
         vi, nvj = jint[j, VI], jint[j, NV]
@@ -163,20 +156,22 @@ def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v
         for c in range(vi, vi + nvj):
             s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
             _set6(R, c, apply_inertia(mc, bc, j, s0, s1, s2, s3, s4, s5))
-            for x in range(6):
-                T[c, x] = (Dc[j, x] * s0 + Dc[j, 6 + x] * s1 + Dc[j, 12 + x] * s2 + Dc[j, 18 + x] * s3
-                           + Dc[j, 24 + x] * s4 + Dc[j, 30 + x] * s5)
+            # D^T s = (D11^T s_w - d x s_v; 0)
+            d0, d1, d2 = Dc[j, 9], Dc[j, 10], Dc[j, 11]
+            T[c, 0] = Dc[j, 0] * s0 + Dc[j, 3] * s1 + Dc[j, 6] * s2 - (d1 * s5 - d2 * s4)
+            T[c, 1] = Dc[j, 1] * s0 + Dc[j, 4] * s1 + Dc[j, 7] * s2 - (d2 * s3 - d0 * s5)
+            T[c, 2] = Dc[j, 2] * s0 + Dc[j, 5] * s1 + Dc[j, 8] * s2 - (d0 * s4 - d1 * s3)
             sF = cobracket(s0, s1, s2, s3, s4, s5, F0, F1, F2, F3, F4, F5)
             Ny = apply_inertia(mc, bc, j, Y[c, 0], Y[c, 1], Y[c, 2], Y[c, 3], Y[c, 4], Y[c, 5])
-            Dz = _d_apply(Dc, j, Z[c, 0], Z[c, 1], Z[c, 2], Z[c, 3], Z[c, 4], Z[c, 5])
+            Dz = _d_apply(Dc, j, Z[c, 0], Z[c, 1], Z[c, 2])
             Ne = apply_inertia(mc, bc, j, E[c, 0], E[c, 1], E[c, 2], E[c, 3], E[c, 4], E[c, 5])
-            Ds = _d_apply(Dc, j, s0, s1, s2, s3, s4, s5)
+            Ds = _d_apply(Dc, j, s0, s1, s2)
             for x in range(6):
                 WQ[c, x] = Ny[x] + Dz[x] - sF[x]
                 WV[c, x] = Ne[x] + Ds[x]
         par = jint[j, PARENT]
         if par >= 0:
-            for k in range(36):
+            for k in range(12):
                 Dc[par, k] += Dc[j, k]
             for k in range(6):
                 Fb[par, k] += Fb[j, k]
@@ -186,8 +181,8 @@ def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v
         while J >= 0:
             vj = jint[J, VI]
             for k in range(vj, vj + jint[J, NV]):
-                dq[i, k] = -(_dot6(R, i, Y, k) + _dot6(T, i, Z, k))
-                dv[i, k] = _dot6(R, i, E, k) + _dot6(T, i, sw, k)
+                dq[i, k] = -(_dot6(R, i, Y, k) + T[i, 0] * Z[k, 0] + T[i, 1] * Z[k, 1] + T[i, 2] * Z[k, 2])
+                dv[i, k] = _dot6(R, i, E, k) + T[i, 0] * sw[k, 0] + T[i, 1] * sw[k, 1] + T[i, 2] * sw[k, 2]
                 if J != ji:
                     dq[k, i] = -_dot6(sw, k, WQ, i)
                     dv[k, i] = _dot6(sw, k, WV, i)

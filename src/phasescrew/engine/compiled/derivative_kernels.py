@@ -14,12 +14,43 @@ from numba import njit
 
 from ._derivative_passes import deriv_size, derivative_state
 from ._passes import composite, kinematics, mass_lower, rnea_pass
-from ._state import ltdl, ltdl_solve, work
+from ._state import PASS, ltdl, ltdl_solve, work
 
 __all__ = ["KERNELS", "rnea_derivatives_kernel", "aba_derivatives_kernel"]
 
 #: Options of the derivative kernels: those of :mod:`.kernels` but with reference counting (one allocation).
 KERNEL = dict(cache=True, nogil=True, error_model="numpy")
+
+
+@njit(**PASS)
+def _solve_rows(M, lam, X, Y, Z):
+    """In place ``X, Y, Z <- (L^T D L)^-1 X, ...`` (:func:`._state.ltdl`'s factors), a row at a time (the
+    column-by-column :func:`._state.ltdl_solve` on whole contiguous rows; the same operations per entry)."""
+    nv = M.shape[0]
+    for k in range(nv - 1, -1, -1):
+        i = lam[k]
+        while i >= 0:
+            f = M[k, i]
+            for c in range(nv):
+                X[i, c] -= f * X[k, c]
+                Y[i, c] -= f * Y[k, c]
+                Z[i, c] -= f * Z[k, c]
+            i = lam[i]
+    for k in range(nv):
+        d = M[k, k]
+        for c in range(nv):
+            X[k, c] /= d
+            Y[k, c] /= d
+            Z[k, c] /= d
+    for k in range(nv):
+        i = lam[k]
+        while i >= 0:
+            f = M[k, i]
+            for c in range(nv):
+                X[k, c] -= f * X[i, c]
+                Y[k, c] -= f * Y[i, c]
+                Z[k, c] -= f * Z[i, c]
+            i = lam[i]
 
 
 @njit(**KERNEL)
@@ -42,7 +73,7 @@ def rnea_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, DV, u
 @njit(**KERNEL)
 def aba_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, DV, MI, zero, DQ):
     """``dFD/dq, dFD/dv, M^-1`` per state into ``DQ, DV, MI`` ``(B, nv, nv)``: ``a = M^-1 (tau - h)`` by the RNEA
-    bias and LTDL, the RNEA derivatives at ``a``, then ``-M^-1`` times each of their columns and ``M^-1 e_c``."""
+    bias and LTDL, the RNEA derivatives at ``a``, then ``-M^-1`` times them and ``M^-1`` (:func:`_solve_rows`)."""
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
@@ -60,22 +91,16 @@ def aba_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, DV, MI
         ltdl_solve(M, lam, x)
         composite(jint, bi, bc)
         derivative_state(jint, jflt, colj, grav, True, sw, bi, bc, Vb, Ab, Fb, V[b], x, S, DQ[b], DV[b])
-        for m in range(2):
-            D = DQ[b] if m == 0 else DV[b]
-            for c in range(nv):
-                for r in range(nv):
-                    x[r] = D[r, c]
-                ltdl_solve(M, lam, x)
-                for r in range(nv):
-                    D[r, c] = -x[r]
         Mi = MI[b]
-        for c in range(nv):
-            for r in range(nv):
-                x[r] = 0.0
-            x[c] = 1.0
-            ltdl_solve(M, lam, x)
-            for r in range(nv):
-                Mi[r, c] = x[r]
+        for r in range(nv):
+            for c in range(nv):
+                Mi[r, c] = 0.0
+            Mi[r, r] = 1.0
+        _solve_rows(M, lam, DQ[b], DV[b], Mi)
+        for r in range(nv):
+            for c in range(nv):
+                DQ[b, r, c] = -DQ[b, r, c]
+                DV[b, r, c] = -DV[b, r, c]
 
 
 #: Every derivative kernel (the cache guard walks them).
