@@ -3,8 +3,8 @@
 ``inverse_dynamics_derivatives``, ``gravity_torque_derivative`` (the RNEA derivatives at ``v = a = 0``)
 and ``forward_dynamics_derivatives`` run :mod:`.derivative_kernels` over threads (:mod:`._runtime`, bitwise
 identical results at any thread count); chains with coupled mimic joints map the uncoupled twin's RNEA
-derivatives by ``S`` (``forward_dynamics_derivatives`` then composes with the coupled ``M``, numpy's solve,
-as the numpy engine does). ``mass_matrix_derivative``, ``momentum_rate_derivatives`` and
+derivatives by ``S`` (``forward_dynamics_derivatives`` then composes them with the numpy engine's coupled
+``M`` and ``FD``, numpy's solve, as the numpy engine does). ``mass_matrix_derivative``, ``momentum_rate_derivatives`` and
 ``phase_flow_jacobian`` have no kernel: the backend dispatcher runs the numpy engine for them.
 
 The kernels' cache: numba keys a cached kernel on its own file; these inline helpers from
@@ -135,9 +135,10 @@ def forward_dynamics_derivatives(chain, q, v, tau, *, out=None):
     """``(dFD/dq, dFD/dv, M^-1)``, ``(..., nv, nv)`` each (:func:`phasescrew.engine.derivatives.forward_dynamics_derivatives`)."""
     _check_regular(chain)
     if chain.has_mimic:
-        from . import api
-        a = api.forward_dynamics(chain, q, v, tau)
+        from ..dynamics import mass_matrix
+        from ..hamiltonian import forward_dynamics
+        a = forward_dynamics(chain, q, v, tau)                      # the coupled M: numpy's solve, as in .api
         dq, dv = inverse_dynamics_derivatives(chain, q, v, a)
-        Minv = np.linalg.inv(np.broadcast_to(api.mass_matrix(chain, q), dq.shape))
+        Minv = np.linalg.inv(np.broadcast_to(mass_matrix(chain, q), dq.shape))
         return _finish(chain, (-(Minv @ dq), -(Minv @ dv), Minv), out)
     return _run(chain, "aba_derivatives_kernel", (q, v, tau), 3, out)
