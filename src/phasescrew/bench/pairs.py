@@ -27,6 +27,16 @@ M and C on the compiled backend, ``out=`` a reused array (no page faults of
 fresh memory). The per-state loops run over at most :data:`PER_STATE_STATES`
 states (the time per state of a loop does not depend on its length).
 
+Derivative pairs (per state: Pinocchio 4's Python API has no batched or
+parallel derivative call, only ``rneaInParallel`` / ``abaInParallel``):
+``inverse_dynamics_derivatives`` -- ``computeRNEADerivatives``,
+``forward_dynamics_derivatives`` -- ``computeABADerivatives``,
+``gravity_torque_derivative`` -- ``computeGeneralizedGravityDerivatives``;
+ours over at most :data:`DERIVATIVE_STATES` states (fresh outputs, and the
+first two also with ``out=`` reused arrays: their ``nv x nv`` outputs are
+mostly page faults when fresh), Pinocchio's loop over at most
+:data:`DERIVATIVE_LOOP_STATES`.
+
 Each pair is timed ``repeat`` times, the two sides alternating so that both
 see the same machine load; best and median are kept, ratio = ours / Pinocchio
 (< 1: ours faster).
@@ -45,7 +55,8 @@ from ..model.registry import load_robot
 from ..reference.metrics import draw_states
 from ..reference.pinocchio import PinocchioReference
 
-__all__ = ["ROBOT_BATCH", "BATCHED", "PER_STATE", "PER_STATE_STATES", "bench_robot", "interleaved"]
+__all__ = ["ROBOT_BATCH", "BATCHED", "PER_STATE", "PER_STATE_STATES", "DERIVATIVES", "DERIVATIVE_STATES",
+           "DERIVATIVE_LOOP_STATES", "bench_robot", "interleaved"]
 
 #: The robots of the benchmark and their batch (10^4 states; fewer for the large trees).
 ROBOT_BATCH = {"ur5": 10_000, "xarm7": 10_000, "solo12": 10_000, "talos_reduced": 2_000, "tiago_dual": 1_000}
@@ -56,6 +67,16 @@ PER_STATE = {"mass_matrix": "crba", "coriolis_matrix": "computeCoriolisMatrix",
              "gravity_torque": "computeGeneralizedGravity", "dH_dp": "computeMinverse",
              "momentum_rate": "computeMinverse + computeCoriolisMatrix + computeGeneralizedGravity"}
 PER_STATE_STATES = 2000
+DERIVATIVES = {"inverse_dynamics_derivatives": "computeRNEADerivatives",
+               "forward_dynamics_derivatives": "computeABADerivatives",
+               "gravity_torque_derivative": "computeGeneralizedGravityDerivatives"}
+#: States of our derivative calls (compiled; the numpy backend takes a tenth) and of Pinocchio's loop.
+DERIVATIVE_STATES = 2000
+DERIVATIVE_LOOP_STATES = 200
+_ARGS = {"inverse_dynamics": ("q", "v", "a"), "gravity_torque": ("q",), "bias_force": ("q", "v"),
+         "forward_dynamics": ("q", "v", "tau"), "momentum_rate": ("q", "p", "tau"), "mass_matrix": ("q",),
+         "coriolis_matrix": ("q", "v"), "dH_dp": ("q", "p"), "inverse_dynamics_derivatives": ("q", "v", "a"),
+         "forward_dynamics_derivatives": ("q", "v", "tau"), "gravity_torque_derivative": ("q",)}
 
 
 def interleaved(fns, repeat: int) -> list[dict]:
@@ -73,10 +94,7 @@ def interleaved(fns, repeat: int) -> list[dict]:
 
 def _ours(backend, name, chain, s, out=None):
     f = getattr(engine, name)
-    args = {"inverse_dynamics": ("q", "v", "a"), "gravity_torque": ("q",), "bias_force": ("q", "v"),
-            "forward_dynamics": ("q", "v", "tau"), "momentum_rate": ("q", "p", "tau"), "mass_matrix": ("q",),
-            "coriolis_matrix": ("q", "v"), "dH_dp": ("q", "p")}[name]
-    arrays = [s[a] for a in args]
+    arrays = [s[a] for a in _ARGS[name]]
     return lambda: f(chain, *arrays, out=out, backend=backend)
 
 
@@ -93,6 +111,27 @@ class _Pinocchio:
         self.out = np.zeros_like(self.v, order="F")
         self.rows = [np.ascontiguousarray(ref.to_pin_q(s["q"][:PER_STATE_STATES]))]
         self.rows.append(np.ascontiguousarray(ref.to_pin_v(s["v"][:PER_STATE_STATES])))
+        self.drows = [np.ascontiguousarray(f(s[k][:DERIVATIVE_LOOP_STATES]))
+                      for f, k in ((ref.to_pin_q, "q"), (ref.to_pin_v, "v"), (ref.to_pin_v, "a"),
+                                   (ref.to_pin_v, "tau"))]
+
+    def derivative(self, name):
+        """Pinocchio's derivative call once per state over :data:`DERIVATIVE_LOOP_STATES` states."""
+        pin, m, d = self.pin, self.model, self.data
+        qs, vs, as_, taus = self.drows
+        if name == "inverse_dynamics_derivatives":
+            def run():
+                for q, v, a in zip(qs, vs, as_):
+                    pin.computeRNEADerivatives(m, d, q, v, a)
+        elif name == "forward_dynamics_derivatives":
+            def run():
+                for q, v, tau in zip(qs, vs, taus):
+                    pin.computeABADerivatives(m, d, q, v, tau)
+        else:
+            def run():
+                for q in qs:
+                    pin.computeGeneralizedGravityDerivatives(m, d, q)
+        return run
 
     def batched(self, name, threads):
         pin, pool, out = self.pin, self.pool, self.out
@@ -187,6 +226,27 @@ def bench_robot(name: str, batch: int | None = None, repeat: int = 7, *, threads
                 for i, (k, reused) in enumerate(keys):
                     rows.append(_row(chain, batch, backend, k, th, PER_STATE[k], 1, True, reused, t[2 * i],
                                      t[2 * i + 1], n_loop))
+                say(f"{name}: {backend} backend, {th} thread(s), derivative pairs")
+                rows += _derivative_rows(chain, s, pin, backend, th, batch, repeat, singular)
     finally:
         engine.set_num_threads(previous)
     return rows
+
+
+def _derivative_rows(chain, s, pin, backend, th, batch, repeat, singular) -> list[dict]:
+    """The derivative pairs of the module docstring (Pinocchio per state)."""
+    nd = min(batch, DERIVATIVE_STATES if backend == "compiled" else DERIVATIVE_STATES // 10)
+    sd = {k: np.ascontiguousarray(x[:nd]) for k, x in s.items()}
+    names = [k for k in DERIVATIVES if not (singular and k == "forward_dynamics_derivatives")]
+    fns, keys = [], []
+    for k in names:
+        fns += [_ours(backend, k, chain, sd), pin.derivative(k)]
+        keys.append((k, False))
+        if k != "gravity_torque_derivative":
+            bufs = tuple(np.empty((nd, chain.nv, chain.nv)) for _ in range(2 if k.startswith("inverse") else 3))
+            fns += [_ours(backend, k, chain, sd, out=bufs), pin.derivative(k)]
+            keys.append((k, True))
+    t = interleaved(fns, repeat)
+    n_loop = min(batch, DERIVATIVE_LOOP_STATES)
+    return [_row(chain, nd, backend, k, th, DERIVATIVES[k], 1, True, reused, t[2 * i], t[2 * i + 1], n_loop)
+            for i, (k, reused) in enumerate(keys)]

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 __all__ = ["render_markdown"]
 
+_DERIVATIVES = ("inverse_dynamics_derivatives", "forward_dynamics_derivatives", "gravity_torque_derivative")
+
 
 def _f(x, nd=2) -> str:
     return "-" if x is None else f"{x:.{nd}f}"
@@ -41,8 +43,12 @@ def render_markdown(result: dict) -> str:
             continue
         lines += [f"## {backend} backend: against Pinocchio's batched C++", ""]
         lines += _pairs_table([r for r in sel if not r["per_state_loop"]]) + [""]
+        deriv = [r for r in sel if r["quantity"] in _DERIVATIVES]
         lines += [f"## {backend} backend: against Pinocchio per state", ""]
-        lines += _pairs_table([r for r in sel if r["per_state_loop"]]) + [""]
+        lines += _pairs_table([r for r in sel if r["per_state_loop"] and r not in deriv]) + [""]
+        if deriv:
+            lines += [f"## {backend} backend: derivatives, against Pinocchio's derivative algorithms per state", ""]
+            lines += _pairs_table(deriv) + [""]
     if result.get("growth"):
         lines += ["## Growth in dof (1 thread, fresh outputs)", "",
                   "Exponent k of t ∝ dof^k, least squares in log-log over the robots.", "",

@@ -23,14 +23,15 @@ from .. import engine, schemas
 from .._io import write_set
 from ..reference.pinocchio import pinocchio_version
 from .fresh import latency, peak_memory
-from .pairs import BATCHED, PER_STATE, ROBOT_BATCH, bench_robot
+from .pairs import BATCHED, DERIVATIVES, PER_STATE, ROBOT_BATCH, bench_robot
 from .report import render_markdown
 
 __all__ = ["DEFAULT_ROBOTS", "EXPONENT_TARGET", "machine_info", "growth", "run_bench"]
 
 DEFAULT_ROBOTS = tuple(ROBOT_BATCH)
 #: The growth exponents the compiled kernels aim at (linear recursions; M and C have dof^2 entries).
-EXPONENT_TARGET = {"inverse_dynamics": 1.05, "gravity_torque": 1.05, "mass_matrix": 2.0, "coriolis_matrix": 2.0}
+EXPONENT_TARGET = {"inverse_dynamics": 1.05, "gravity_torque": 1.05, "mass_matrix": 2.0, "coriolis_matrix": 2.0,
+                   "inverse_dynamics_derivatives": 2.1}
 NOTES = (
     "µs per state; ratio = ours / Pinocchio of the best of the alternating runs (< 1: ours faster); the machine "
     "may be shared with other work (its load average is recorded): ratios taken within one process with the two "
@@ -43,6 +44,10 @@ NOTES = (
     "computeGeneralizedGravity per state.",
     "Fresh outputs pay the page faults of new memory (for the 101 x 101 M of tiago_dual, about as much as the "
     "arithmetic); the 'out=' rows write into a reused array.",
+    "Derivatives (inverse_dynamics_derivatives, forward_dynamics_derivatives, gravity_torque_derivative) are "
+    "timed against Pinocchio's computeRNEADerivatives / computeABADerivatives / computeGeneralizedGravityDerivatives "
+    "called once per state (Pinocchio's Python API has no batched derivative call); ours over at most 2000 states "
+    "(200 on the numpy backend), fresh outputs and out= reused arrays.",
     "The numpy backend is one Python thread (its matrix products may use BLAS threads); the compiled backend "
     "splits the batch over Python threads running nogil kernels (PHASESCREW_NUM_THREADS).",
 )
@@ -108,7 +113,8 @@ def run_bench(robots=DEFAULT_ROBOTS, batch: int | None = None, repeat: int = 7, 
     load_start = list(os.getloadavg()) if hasattr(os, "getloadavg") else None
     result = {"schema": schemas.BENCH, "machine": machine_info(), "load_average_start": load_start,
               "settings": {"robots": list(robots), "batch": batch, "repeat": repeat, "threads": list(threads),
-                           "backends": list(backends), "batched_peers": BATCHED, "per_state_peers": PER_STATE},
+                           "backends": list(backends), "batched_peers": BATCHED, "per_state_peers": PER_STATE,
+                           "derivative_peers": DERIVATIVES},
               "rows": [], "notes": list(NOTES)}
     for name in robots:
         result["rows"] += bench_robot(name, batch, repeat, threads=threads, backends=backends, progress=say)
