@@ -18,7 +18,7 @@ from numba import njit
 from ._state import HELPER, PASS, apply_inertia, bracket, cobracket
 from ._table import MASS, MC, NV, PARENT, VI
 
-__all__ = ["deriv_size", "deriv_work", "derivative_state"]
+__all__ = ["deriv_size", "deriv_work", "derivative_state", "gravity_derivative_state"]
 
 
 @njit(**HELPER)
@@ -186,4 +186,42 @@ def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v
                 if J != ji:
                     dq[k, i] = -_dot6(sw, k, WQ, i)
                     dv[k, i] = _dot6(sw, k, WV, i)
+            J = jint[J, PARENT]
+
+
+@njit(**PASS)
+def gravity_derivative_state(jint, jflt, colj, grav, sw, bc, S, dg):
+    """``dg/dq`` of one state (the static terms of :func:`derivative_state`) into ``dg`` (related columns only).
+
+    Per column ``r_c = N^c s_c``, ``u_c = [s_c, a_g]`` and ``w_c = N^c u_c - {s_c, G^c}`` with
+    ``G^c = N^c a_g = (h^c x g; m^c g)``; ``dg[i, k] = r_i . u_k`` for ``k`` in ``i``'s joint or above it,
+    ``dg[k, i] = s_k . w_i`` for ``k`` strictly above.
+    """
+    n, nv = jint.shape[0], sw.shape[0]
+    Dc, Y, Z, E, R, T, WQ, WV, N6, A6 = deriv_work(S, n, nv)
+    g0, g1, g2 = grav[0], grav[1], grav[2]
+    for j in range(n):
+        mc = jflt[j, MC]
+        h0, h1, h2 = bc[j, 0], bc[j, 1], bc[j, 2]
+        G0, G1, G2 = h1 * g2 - h2 * g1, h2 * g0 - h0 * g2, h0 * g1 - h1 * g0
+        G3, G4, G5 = mc * g0, mc * g1, mc * g2
+        vi = jint[j, VI]
+        for c in range(vi, vi + jint[j, NV]):
+            s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
+            _set6(R, c, apply_inertia(mc, bc, j, s0, s1, s2, s3, s4, s5))
+            u = bracket(s0, s1, s2, s3, s4, s5, 0.0, 0.0, 0.0, g0, g1, g2)
+            _set6(Y, c, u)
+            Nu = apply_inertia(mc, bc, j, u[0], u[1], u[2], u[3], u[4], u[5])
+            sG = cobracket(s0, s1, s2, s3, s4, s5, G0, G1, G2, G3, G4, G5)
+            for x in range(6):
+                WQ[c, x] = Nu[x] - sG[x]
+    for i in range(nv):
+        ji = colj[i]
+        J = ji
+        while J >= 0:
+            vj = jint[J, VI]
+            for k in range(vj, vj + jint[J, NV]):
+                dg[i, k] = _dot6(R, i, Y, k)
+                if J != ji:
+                    dg[k, i] = _dot6(sw, k, WQ, i)
             J = jint[J, PARENT]

@@ -1,7 +1,7 @@
 """The compiled backend's derivatives: :mod:`phasescrew.engine.derivatives`' signatures, run by numba kernels.
 
-``inverse_dynamics_derivatives``, ``gravity_torque_derivative`` (the RNEA derivatives at ``v = a = 0``)
-and ``forward_dynamics_derivatives`` run :mod:`.derivative_kernels` over threads (:mod:`._runtime`, bitwise
+``inverse_dynamics_derivatives``, ``gravity_torque_derivative`` (the static terms alone) and
+``forward_dynamics_derivatives`` run :mod:`.derivative_kernels` over threads (:mod:`._runtime`, bitwise
 identical results at any thread count); chains with coupled mimic joints map the uncoupled twin's RNEA
 derivatives by ``S`` (``forward_dynamics_derivatives`` then composes them with the numpy engine's coupled
 ``M`` and ``FD``, numpy's solve, as the numpy engine does). ``mass_matrix_derivative``, ``momentum_rate_derivatives`` and
@@ -126,9 +126,11 @@ def inverse_dynamics_derivatives(chain, q, v, a, *, out=None):
 
 
 def gravity_torque_derivative(chain, q, *, out=None):
-    """``dg/dq``, ``(..., nv, nv)``: the RNEA derivatives at ``v = a = 0`` (their static terms)."""
-    zero = np.zeros(chain.nv)
-    return into_out(chain, inverse_dynamics_derivatives(chain, q, zero, zero)[0], out)
+    """``dg/dq``, ``(..., nv, nv)``: the static terms of the RNEA derivatives (their value at ``v = a = 0``)."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        return into_out(chain, c.matrix(gravity_torque_derivative(c.uncoupled, c.q(q))), out)
+    return _run(chain, "gravity_derivative_kernel", (q,), 1, None if out is None else (out,))[0]
 
 
 def forward_dynamics_derivatives(chain, q, v, tau, *, out=None):

@@ -12,11 +12,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._derivative_passes import deriv_size, derivative_state
+from ._derivative_passes import deriv_size, derivative_state, gravity_derivative_state
 from ._passes import composite, kinematics, mass_lower, rnea_pass
 from ._state import PASS, ltdl, ltdl_solve, work
 
-__all__ = ["KERNELS", "rnea_derivatives_kernel", "aba_derivatives_kernel"]
+__all__ = ["KERNELS", "rnea_derivatives_kernel", "aba_derivatives_kernel", "gravity_derivative_kernel"]
 
 #: Options of the derivative kernels: those of :mod:`.kernels` but with reference counting (one allocation).
 KERNEL = dict(cache=True, nogil=True, error_model="numpy")
@@ -103,5 +103,19 @@ def aba_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, DV, MI
                 DV[b, r, c] = -DV[b, r, c]
 
 
+@njit(**KERNEL)
+def gravity_derivative_kernel(jint, jflt, cols, colj, lam, grav, W, Q, zero, DG):
+    """``dg/dq`` per state into ``DG`` ``(B, nv, nv)`` (:func:`._derivative_passes.gravity_derivative_state`)."""
+    n, nv = jint.shape[0], cols.shape[0]
+    fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
+    S = np.empty(deriv_size(n, nv))
+    for b in range(Q.shape[0]):
+        if zero:
+            DG[b, :, :] = 0.0
+        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, True)
+        composite(jint, bi, bc)
+        gravity_derivative_state(jint, jflt, colj, grav, sw, bc, S, DG[b])
+
+
 #: Every derivative kernel (the cache guard walks them).
-KERNELS = (rnea_derivatives_kernel, aba_derivatives_kernel)
+KERNELS = (rnea_derivatives_kernel, aba_derivatives_kernel, gravity_derivative_kernel)
