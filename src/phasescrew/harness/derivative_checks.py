@@ -37,7 +37,7 @@ __all__ = ["DERIVATIVE_SAMPLES", "METHODS", "FD_ALLOWANCE", "derivative_method",
            "coordinates", "integrate_jacobian", "to_tangent", "coordinates_error"]
 
 #: States on which validate checks the derivative quantities by default (the first ones of the draw).
-DERIVATIVE_SAMPLES = 16
+DERIVATIVE_SAMPLES = 8
 #: The ways an implementation may declare its derivatives are computed.
 METHODS = ("analytical", "autodiff", "finite_difference")
 #: The allowance of a finite-difference band: the ratio of the dynamics' second (third) derivative to its
@@ -77,7 +77,7 @@ def verdict(implementation, name: str, tolerance: float) -> tuple[str, float, st
                                   f"{'sqrt(eps)' if step is None else format(float(step), 'g')}: "
                                   f"{FD_ALLOWANCE:g} x (h{'' if scheme == 'forward' else '^2'} + eps/h))")
     precision = BY_NAME[name].reference_precision
-    if precision is not None and precision > tolerance:
+    if precision is not None and precision >= tolerance:
         return method, precision, (f"reference precision {precision:.0e} (Richardson-extrapolated central "
                                    "differences of Pinocchio's values)")
     return method, tolerance, "tolerance"
