@@ -21,7 +21,7 @@ import pytest
 
 import phasescrew as ps
 from phasescrew import engine
-from phasescrew.errors import ImplementationError, InvalidInputError, PinocchioError
+from phasescrew.errors import ImplementationError, InvalidInputError, PinocchioError, URDFError
 from phasescrew.harness.derivative_checks import fd_band
 from phasescrew.model.random_urdf import NumpyDraw, random_urdf
 from phasescrew.reference.quantities import BY_NAME, DERIVATIVE_NAMES
@@ -32,6 +32,7 @@ TOL = 1e-9
 EPS = float(np.finfo(float).eps)
 SOLVES = ("dFD_dq", "dFD_dv", "M_inv", "dpdot_dp")
 SAMPLES = 2          # even states near the origin, odd ones far (free bases)
+LARGE = 40           # robots with more coordinates: one state (their Richardson reference costs seconds per state)
 
 _REPORTS: dict = {}
 
@@ -43,9 +44,11 @@ def _report(name: str, base: str):
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", ps.URDFWarning)
-                _REPORTS[key] = ps.validate(name, samples=SAMPLES, quantities=DERIVATIVE_NAMES, diagnose=False, **kw)
-        except (PinocchioError, InvalidInputError) as exc:     # Pinocchio refuses the file; no moving joint
-            _REPORTS[key] = " ".join(str(exc).split())
+                chain = ps.load_robot(name, **kw)
+                _REPORTS[key] = ps.validate(chain, samples=SAMPLES, quantities=DERIVATIVE_NAMES, diagnose=False,
+                                            derivative_samples=1 if chain.nv > LARGE else SAMPLES)
+        except (PinocchioError, InvalidInputError, URDFError) as exc:   # a refused file (ours or Pinocchio's);
+            _REPORTS[key] = " ".join(str(exc).split())                  # no moving joint
     report = _REPORTS[key]
     if isinstance(report, str):
         pytest.skip(report)

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 
+from ...model.registry import load_robot
 from ..outcome import Verdict
 from ._setup import BAND, PAPER_SETUPS, REAL_ARMS, TAIL
 from .claims import (
@@ -16,12 +18,20 @@ from .claims import (
     _random_claims,
 )
 from .experiments import _paper_rows, _run_tasks, _tasks
+from .linearisation import linearisation_claims
 from .figures import (
     _baseline_figure,
     _convergence_figure,
     _error_figure,
     _integrator_figure,
 )
+
+
+def load_paper_model(robot: str):
+    """A paper robot, its loader warnings silenced (they are in the verdict's robot list)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return load_robot(robot)
 
 
 def run_controllers(out_dir, *, seed: int = 0, quick: bool = False, workers: int | None = None,
@@ -71,6 +81,7 @@ def run_controllers(out_dir, *, seed: int = 0, quick: bool = False, workers: int
             claims += _paper_dt_claims(results[key], robot)
     claims += _coupling_claims(("paper_1dof", "paper_2dof") + (() if quick else tuple(REAL_ARMS)),
                                seed, 10 if quick else 100)
+    claims += linearisation_claims(rows, tuple(PAPER_SETUPS), load_paper_model)
 
     figures = []
     for robot, setup in PAPER_SETUPS.items():
