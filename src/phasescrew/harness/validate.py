@@ -28,6 +28,7 @@ from ..reference.pinocchio import PinocchioReference, pinocchio_version
 from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES
 from . import derivative_checks
 from .diagnose.api import diagnose_values, unsupported
+from .diagnose.derivatives import diagnose_derivative
 from .protocol import HAMILTONIAN, QUANTITIES, _exception_text, bind, implementation_label, provided
 from .result import QuantityResult, Report, Status, WorstState
 from .values import quantity_value
@@ -190,6 +191,12 @@ def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e
             results[k] = dataclasses.replace(results[k], diagnosis=entries)
         searched = {"states": found.states, **found.search,
                     "localization": {k: v["sentence"] for k, v in found.localization.items()}, "parts": found.parts}
+    if diagnose:                     # a failing derivative: localised by column and term, its hypotheses
+        for k in dtodo:
+            if results[k].status is Status.FAILED:
+                results[k] = dataclasses.replace(results[k], diagnosis=diagnose_derivative(
+                    chain, k, ours[k], ref[k], inputs, results[k].scale, results[k].tolerance, ref_model=ref_model,
+                    value_results=results))
     t_diag = time.perf_counter() - t2
 
     passed = all(e.passed for e in results.values() if e.status is not Status.SKIPPED)
