@@ -88,8 +88,7 @@ def aba_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, DV, MI
         for c in range(nv):
             x[c] = T[b, c] - x[c]
         ltdl(M, lam)
-        ltdl_solve(M, lam, x)
-        composite(jint, bi, bc)
+        ltdl_solve(M, lam, x)                      # a = FD(q, v, tau); bc still holds the composites
         derivative_state(jint, jflt, colj, grav, True, sw, bi, bc, Vb, Ab, Fb, V[b], x, S, DQ[b], DV[b])
         Mi = MI[b]
         for r in range(nv):
