@@ -6,6 +6,7 @@ import warnings
 import pytest
 
 import phasescrew as ps
+from phasescrew import engine
 from phasescrew.reference.metrics import draw_states
 
 pytestmark = pytest.mark.benchmark
@@ -34,3 +35,15 @@ def test_engine(benchmark, setup, fn, keys):
     args = [s[names[k]] for k in keys]
     benchmark.extra_info.update(robot=chain.name, dof=chain.dof, batch=args[0].shape[0])
     benchmark(getattr(ps, fn), chain, *args)
+
+
+@pytest.mark.parametrize("fn,keys", [
+    ("inverse_dynamics_derivatives", "qva"), ("forward_dynamics_derivatives", "qvt"), ("gravity_torque_derivative", "q"),
+])
+def test_engine_derivatives(benchmark, setup, fn, keys):
+    """The analytical derivatives (``phasescrew.engine``), on at most 2000 states (their outputs are nv x nv)."""
+    chain, s = setup
+    names = {"q": "q", "v": "v", "a": "a", "t": "tau"}
+    args = [s[names[k]][:2000] for k in keys]
+    benchmark.extra_info.update(robot=chain.name, dof=chain.dof, batch=args[0].shape[0])
+    benchmark(getattr(engine, fn), chain, *args)
