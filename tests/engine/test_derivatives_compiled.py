@@ -3,7 +3,7 @@
 The numpy engine (:mod:`phasescrew.engine.derivatives`) builds the full 6x6 ``D_j`` and takes its own
 products; the kernels use the structured ``D_j`` and the LTDL solves: two codes of one recursion. Robots: a
 101-dof tree (tiago_dual), a seeded free-base random tree with planar and floating joints inside, coupled
-mimic joints (panda).
+mimic joints (panda; its phase-space derivatives are the numpy engine's on both backends).
 """
 
 from __future__ import annotations
@@ -21,7 +21,9 @@ from phasescrew.reference.metrics import draw_states
 
 B = 13
 FUNCTIONS = {"inverse_dynamics_derivatives": ("q", "v", "a"), "forward_dynamics_derivatives": ("q", "v", "tau"),
-             "gravity_torque_derivative": ("q",)}
+             "gravity_torque_derivative": ("q",), "momentum_rate_derivatives": ("q", "p", "tau"),
+             "phase_flow_jacobian": ("q", "p", "tau")}
+SOLVES = ("forward_dynamics_derivatives", "momentum_rate_derivatives", "phase_flow_jacobian")
 
 
 @pytest.fixture(scope="module")
@@ -34,7 +36,12 @@ def robots():
                        joint_types=("revolute", "prismatic", "continuous", "planar", "floating"))
     tree = ps.load_urdf(text, floating_base=True)
     assert {"planar", "floating"} <= set(tree.joint_types[1:]) and panda.has_mimic
-    return [(chain, draw_states(chain, B, seed=3)) for chain in (tiago, tree, panda)]
+    out = []
+    for chain in (tiago, tree, panda):
+        s = draw_states(chain, B, seed=3)
+        s["p"] = E.momentum(chain, s["q"], s["v"], backend="numpy")
+        out.append((chain, s))
+    return out
 
 
 def _tuple(x):
@@ -49,7 +56,7 @@ def test_compiled_derivatives_equal_the_numpy_engine(robots, name):
         args = [s[a] for a in FUNCTIONS[name]]
         ours = _tuple(f(chain, *args, backend="compiled"))
         ref = _tuple(f(chain, *args, backend="numpy"))
-        cond = float(np.linalg.cond(E.mass_matrix(chain, s["q"])).max()) if name.startswith("forward") else 1.0
+        cond = float(np.linalg.cond(E.mass_matrix(chain, s["q"])).max()) if name in SOLVES else 1.0
         for x, r in zip(ours, ref, strict=True):
             assert x.shape == r.shape
             err = np.abs(x - r).max() / np.abs(r).max()

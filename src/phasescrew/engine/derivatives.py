@@ -27,8 +27,9 @@ moved into it (so that ``G_j = N_j a_g``), ``V_l, A_l`` those of ``K``'s
 parent body (``0`` and ``-a_g`` at a root), ``X^c_K`` a sum over the subtree
 of ``K`` (composites), ``{a, P} = -ad(a)^T P``.
 
-Backends: these functions have no compiled kernel yet; ``backend="compiled"``
-(the default) runs this numpy engine too, with the same results.
+Backends: this module is the numpy engine's statement of the recursions (it forms the full 6x6 ``D_j``);
+the compiled kernels (:mod:`.compiled.derivative_kernels`) compute every function but
+:func:`mass_matrix_derivative`, for which ``backend="compiled"`` (the default) runs this module too.
 """
 
 from __future__ import annotations

@@ -18,18 +18,19 @@ from numba import njit
 from ._state import HELPER, PASS, apply_inertia, bracket, cobracket
 from ._table import MASS, MC, NV, PARENT, VI
 
-__all__ = ["deriv_size", "deriv_work", "derivative_state", "gravity_derivative_state"]
+__all__ = ["deriv_size", "deriv_work", "derivative_state", "gravity_derivative_state", "psi_derivative_state"]
 
 
 @njit(**HELPER)
 def deriv_size(n, nv):
     """Doubles of the derivative scratch for ``n`` joints and ``nv`` columns."""
-    return 12 * n + 42 * nv + 72
+    return 12 * n + 42 * nv + 72 + nv * nv + nv
 
 
 @njit(**HELPER)
 def deriv_work(S, n, nv):
-    """The views ``Dc (n, 12), Y, Z, E, R, T, WQ, WV (nv, 6), N6, A6 (36,)`` of the scratch ``S``."""
+    """The views ``Dc (n, 12), Y, Z, E, R, T, WQ, WV (nv, 6), N6, A6 (36,)`` of the scratch ``S`` (followed by an
+    ``(nv, nv)`` and an ``(nv,)`` block, :func:`deriv_extra`)."""
     Dc = S[0:12 * n].reshape((n, 12))
     s = 12 * n
     k = 6 * nv
@@ -42,6 +43,13 @@ def deriv_work(S, n, nv):
     WV = S[s + 6 * k:s + 7 * k].reshape((nv, 6))
     s += 7 * k
     return Dc, Y, Z, E, R, T, WQ, WV, S[s:s + 36], S[s + 36:s + 72]
+
+
+@njit(**HELPER)
+def deriv_extra(S, n, nv):
+    """The ``(nv, nv)`` and ``(nv,)`` blocks after :func:`deriv_work`'s views."""
+    s = 12 * n + 42 * nv + 72
+    return S[s:s + nv * nv].reshape((nv, nv)), S[s + nv * nv:s + nv * nv + nv]
 
 
 @njit(**HELPER)
@@ -224,4 +232,80 @@ def gravity_derivative_state(jint, jflt, colj, grav, sw, bc, S, dg):
                 dg[i, k] = _dot6(R, i, Y, k)
                 if J != ji:
                     dg[k, i] = _dot6(sw, k, WQ, i)
+            J = jint[J, PARENT]
+
+
+@njit(**PASS)
+def psi_derivative_state(jint, jflt, colj, grav, sw, bi, bc, Vb, Fb, v, S, dq, dv):
+    """``dpsi/dq`` and ``dpsi/dv`` at fixed ``v`` of ``psi = g - C^T v`` (eq. 47; one state, computed kinematics
+    and composites ``bc``) into ``dq, dv`` (related columns only); see
+    :func:`phasescrew.engine.derivatives.momentum_rate_derivatives` for the formulas.
+
+    Per column: ``U = N^c sigma - rho``, ``R = N^c s``, ``SG = [s, a_g]``, ``Z = z``, ``SIG = sigma = [s, V_j]``,
+    ``X = rho - N^c z`` and ``WG = {s, G^c} - N^c [s, a_g]``, with ``rho = {s, P^c}``, ``z = [s, V_l]``; pairs:
+    ``dv[i, k] = U_i . s_k``, ``dq[i, k] = R_i . SG_k - U_i . z_k`` (``k`` in ``i``'s joint or above),
+    ``dv[k, i] = SIG_k . R_i``, ``dq[k, i] = SIG_k . X_i - s_k . WG_i`` (``k`` strictly above).
+    """
+    n, nv = jint.shape[0], sw.shape[0]
+    Dc, U, Z, SG, R, SIG, X, WG, N6, A6 = deriv_work(S, n, nv)
+    g0, g1, g2 = grav[0], grav[1], grav[2]
+    for j in range(n):
+        par = jint[j, PARENT]
+        if par >= 0:
+            l0, l1, l2, l3, l4, l5 = Vb[par, 0], Vb[par, 1], Vb[par, 2], Vb[par, 3], Vb[par, 4], Vb[par, 5]
+        else:
+            l0 = l1 = l2 = l3 = l4 = l5 = 0.0
+        V0, V1, V2, V3, V4, V5 = l0, l1, l2, l3, l4, l5
+        vi, nvj = jint[j, VI], jint[j, NV]
+        for c in range(vi, vi + nvj):
+            vc = v[c]
+            V0 += sw[c, 0] * vc
+            V1 += sw[c, 1] * vc
+            V2 += sw[c, 2] * vc
+            V3 += sw[c, 3] * vc
+            V4 += sw[c, 4] * vc
+            V5 += sw[c, 5] * vc
+        Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5] = V0, V1, V2, V3, V4, V5
+        for c in range(vi, vi + nvj):
+            s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
+            _set6(Z, c, bracket(s0, s1, s2, s3, s4, s5, l0, l1, l2, l3, l4, l5))
+            _set6(SIG, c, bracket(s0, s1, s2, s3, s4, s5, V0, V1, V2, V3, V4, V5))
+            _set6(SG, c, bracket(s0, s1, s2, s3, s4, s5, 0.0, 0.0, 0.0, g0, g1, g2))
+        P = apply_inertia(jflt[j, MASS], bi, j, V0, V1, V2, V3, V4, V5)
+        for k in range(6):
+            Fb[j, k] = P[k]
+    for j in range(n - 1, -1, -1):
+        mc = jflt[j, MC]
+        h0, h1, h2 = bc[j, 0], bc[j, 1], bc[j, 2]
+        G0, G1, G2 = h1 * g2 - h2 * g1, h2 * g0 - h0 * g2, h0 * g1 - h1 * g0
+        G3, G4, G5 = mc * g0, mc * g1, mc * g2
+        P0, P1, P2, P3, P4, P5 = Fb[j, 0], Fb[j, 1], Fb[j, 2], Fb[j, 3], Fb[j, 4], Fb[j, 5]
+        vi, nvj = jint[j, VI], jint[j, NV]
+        for c in range(vi, vi + nvj):
+            s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
+            _set6(R, c, apply_inertia(mc, bc, j, s0, s1, s2, s3, s4, s5))
+            rho = cobracket(s0, s1, s2, s3, s4, s5, P0, P1, P2, P3, P4, P5)
+            Ns = apply_inertia(mc, bc, j, SIG[c, 0], SIG[c, 1], SIG[c, 2], SIG[c, 3], SIG[c, 4], SIG[c, 5])
+            Nz = apply_inertia(mc, bc, j, Z[c, 0], Z[c, 1], Z[c, 2], Z[c, 3], Z[c, 4], Z[c, 5])
+            Ng = apply_inertia(mc, bc, j, SG[c, 0], SG[c, 1], SG[c, 2], SG[c, 3], SG[c, 4], SG[c, 5])
+            sG = cobracket(s0, s1, s2, s3, s4, s5, G0, G1, G2, G3, G4, G5)
+            for x in range(6):
+                U[c, x] = Ns[x] - rho[x]
+                X[c, x] = rho[x] - Nz[x]
+                WG[c, x] = sG[x] - Ng[x]
+        par = jint[j, PARENT]
+        if par >= 0:
+            for k in range(6):
+                Fb[par, k] += Fb[j, k]
+    for i in range(nv):
+        ji = colj[i]
+        J = ji
+        while J >= 0:
+            vj = jint[J, VI]
+            for k in range(vj, vj + jint[J, NV]):
+                dv[i, k] = _dot6(U, i, sw, k)
+                dq[i, k] = _dot6(R, i, SG, k) - _dot6(U, i, Z, k)
+                if J != ji:
+                    dv[k, i] = _dot6(SIG, k, R, i)
+                    dq[k, i] = _dot6(SIG, k, X, i) - _dot6(sw, k, WG, i)
             J = jint[J, PARENT]

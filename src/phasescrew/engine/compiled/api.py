@@ -318,6 +318,7 @@ def warm_up() -> float:
 # --------------------------------------------------------------------------- derivatives (registered from derivative_api)
 
 from .derivative_api import (forward_dynamics_derivatives, gravity_torque_derivative,  # noqa: E402
-                             inverse_dynamics_derivatives)
+                             inverse_dynamics_derivatives, momentum_rate_derivatives, phase_flow_jacobian)
 
-__all__ += ["inverse_dynamics_derivatives", "gravity_torque_derivative", "forward_dynamics_derivatives"]
+__all__ += ["inverse_dynamics_derivatives", "gravity_torque_derivative", "forward_dynamics_derivatives",
+            "momentum_rate_derivatives", "phase_flow_jacobian"]

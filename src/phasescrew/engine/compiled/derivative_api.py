@@ -1,11 +1,12 @@
 """The compiled backend's derivatives: :mod:`phasescrew.engine.derivatives`' signatures, run by numba kernels.
 
 ``inverse_dynamics_derivatives``, ``gravity_torque_derivative`` (the static terms alone) and
-``forward_dynamics_derivatives`` run :mod:`.derivative_kernels` over threads (:mod:`._runtime`, bitwise
+``forward_dynamics_derivatives``, ``momentum_rate_derivatives`` and ``phase_flow_jacobian`` run
+:mod:`.derivative_kernels` over threads (:mod:`._runtime`, bitwise
 identical results at any thread count); chains with coupled mimic joints map the uncoupled twin's RNEA
 derivatives by ``S`` (``forward_dynamics_derivatives`` then composes them with the numpy engine's coupled
-``M`` and ``FD``, numpy's solve, as the numpy engine does). ``mass_matrix_derivative``, ``momentum_rate_derivatives`` and
-``phase_flow_jacobian`` have no kernel: the backend dispatcher runs the numpy engine for them.
+``M`` and ``FD``, numpy's solve, as the numpy engine does; the phase-space derivatives of such chains are the numpy engine's).
+``mass_matrix_derivative`` has no kernel: the backend dispatcher runs the numpy engine for it.
 
 The kernels' cache: numba keys a cached kernel on its own file; these inline helpers from
 :mod:`._state`, :mod:`._passes`, :mod:`._table` and :mod:`._derivative_passes`, so a fingerprint of those
@@ -25,12 +26,13 @@ from ..._io import atomic_write_text
 from ...errors import InvalidInputError
 from .._batch import _flatten
 from .._coupling import coupling_of
-from .._inputs import check_out, into_out
+from .._inputs import check_out, into_out, real_states
 from ..hamiltonian import _check_regular
 from . import _runtime
 from ._table import table_of
 
-__all__ = ["inverse_dynamics_derivatives", "gravity_torque_derivative", "forward_dynamics_derivatives"]
+__all__ = ["inverse_dynamics_derivatives", "gravity_torque_derivative", "forward_dynamics_derivatives",
+           "momentum_rate_derivatives", "phase_flow_jacobian"]
 
 _SOURCES = ("_table.py", "_state.py", "_passes.py", "_derivative_passes.py", "derivative_kernels.py")
 _STAMP = "phasescrew-derivative-kernels.fingerprint"
@@ -144,3 +146,34 @@ def forward_dynamics_derivatives(chain, q, v, tau, *, out=None):
         Minv = np.linalg.inv(np.broadcast_to(mass_matrix(chain, q), dq.shape))
         return _finish(chain, (-(Minv @ dq), -(Minv @ dv), Minv), out)
     return _run(chain, "aba_derivatives_kernel", (q, v, tau), 3, out)
+
+
+def _phase_space(chain, q, p, tau):
+    """``(dpdot/dq, dpdot/dp, dv/dq, M^-1)`` of an uncoupled chain by the momentum kernel."""
+    _check_regular(chain)
+    q, p, tau = (np.asarray(real_states(x, name)) for x, name in ((q, "q"), (p, "p"), (tau, "tau")))
+    if tau.ndim == 0 or tau.shape[-1] != chain.nv:
+        raise InvalidInputError(f"robot {chain.name!r}: tau must have shape (..., {chain.nv}), got {tau.shape}")
+    if q.ndim and p.ndim:
+        lead = np.broadcast_shapes(q.shape[:-1], p.shape[:-1], tau.shape[:-1])
+        q, p = np.broadcast_to(q, lead + q.shape[-1:]), np.broadcast_to(p, lead + p.shape[-1:])
+    return _run(chain, "momentum_derivatives_kernel", (q, p), 4, None)
+
+
+def momentum_rate_derivatives(chain, q, p, tau, *, out=None):
+    """``(dpdot/dq at fixed p, dpdot/dp at fixed q)`` (:func:`phasescrew.engine.derivatives.momentum_rate_derivatives`)."""
+    if chain.has_mimic:
+        from ..derivatives import momentum_rate_derivatives as numpy_version
+        return _finish(chain, numpy_version(chain, q, p, tau), out)
+    dq, dp, _, _ = _phase_space(chain, q, p, tau)
+    return _finish(chain, (dq, dp), out)
+
+
+def phase_flow_jacobian(chain, q, p, tau, *, out=None):
+    """``[[dv/dq, M^-1], [dpdot/dq, dpdot/dp]]`` (:func:`phasescrew.engine.derivatives.phase_flow_jacobian`)."""
+    if chain.has_mimic:
+        from ..derivatives import phase_flow_jacobian as numpy_version
+        return into_out(chain, numpy_version(chain, q, p, tau), out)
+    dq, dp, dvq, minv = _phase_space(chain, q, p, tau)
+    A = np.concatenate([np.concatenate([dvq, minv], axis=-1), np.concatenate([dq, dp], axis=-1)], axis=-2)
+    return into_out(chain, A, out)
