@@ -23,7 +23,7 @@ from __future__ import annotations
 import html
 import math
 
-from ..harness.protocol import QUANTITIES
+from ..reference.quantities import ALL_NAMES as QUANTITIES     # the values, then the derivatives
 
 __all__ = ["SHORT", "cell_summary", "to_markdown", "to_html", "LOG_RANGE"]
 
@@ -31,7 +31,9 @@ __all__ = ["SHORT", "cell_summary", "to_markdown", "to_html", "LOG_RANGE"]
 SHORT = {"mass_matrix": "M", "gravity_torque": "g", "coriolis_matrix": "C", "inverse_dynamics": "ID",
          "bias_force": "h", "forward_dynamics": "FD", "kinetic_energy": "Ek", "potential_energy": "Ep",
          "momentum": "p", "momentum_rate": "dp/dt", "dH_dq": "dH/dq", "dH_dp": "dH/dp", "hamiltonian": "H",
-         "space_jacobian": "J", "total_momentum": "Ptot"}
+         "space_jacobian": "J", "total_momentum": "Ptot", "dtau_dq": "dID/dq", "dtau_dv": "dID/dv", "dg_dq": "dg/dq",
+         "dM_dq": "dM/dq", "dFD_dq": "dFD/dq", "dFD_dv": "dFD/dv", "M_inv": "M^-1", "dpdot_dq": "d(dp/dt)/dq",
+         "dpdot_dp": "d(dp/dt)/dp"}
 
 #: The colour scale's decades: errors below 10**LOG_RANGE[0] (exact zeros included) get its first colour.
 LOG_RANGE = (-17, 1)

@@ -43,11 +43,12 @@ from .. import schemas
 from .._io import jsonable
 from .._version import __version__
 from ..errors import ImplementationError, PinocchioError
-from ..harness.protocol import ARGUMENTS, QUANTITIES, provided
+from ..harness.protocol import ARGUMENTS, provided
 from ..harness.validate import DEFAULT_ROBOTS as VALIDATE_ROBOTS
 from ..peers import PEERS
 from ..reference._capture import captured_output
 from ..reference.metrics import ERROR_MEASURE
+from ..reference.quantities import ALL_NAMES
 from ..reference.pinocchio import pinocchio_version
 
 __all__ = ["ENGINE", "DEFAULT_ROBOTS", "DEFAULT_SAMPLES", "DEFAULT_TIMEOUT", "SCHEMA", "PeerInfo", "PeerRefused",
@@ -194,7 +195,7 @@ def rows_of(peer: str, stem: str, outcome: dict) -> list[dict]:
     """The rows of one cell: one per quantity the implementation offers, in registry order."""
     rows = []
     report = outcome["report"]
-    for k in QUANTITIES:
+    for k in ALL_NAMES:                  # the values, then the derivative quantities (issue 19)
         if k not in outcome["offered"]:
             continue
         if report is None:
