@@ -22,7 +22,7 @@ from phasescrew.reference.metrics import draw_states
 B = 13
 FUNCTIONS = {"inverse_dynamics_derivatives": ("q", "v", "a"), "forward_dynamics_derivatives": ("q", "v", "tau"),
              "gravity_torque_derivative": ("q",), "momentum_rate_derivatives": ("q", "p", "tau"),
-             "phase_flow_jacobian": ("q", "p", "tau")}
+             "phase_flow_jacobian": ("q", "p", "tau"), "mass_matrix_derivative": ("q",)}
 SOLVES = ("forward_dynamics_derivatives", "momentum_rate_derivatives", "phase_flow_jacobian")
 
 

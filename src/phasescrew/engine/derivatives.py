@@ -28,8 +28,8 @@ parent body (``0`` and ``-a_g`` at a root), ``X^c_K`` a sum over the subtree
 of ``K`` (composites), ``{a, P} = -ad(a)^T P``.
 
 Backends: this module is the numpy engine's statement of the recursions (it forms the full 6x6 ``D_j``);
-the compiled kernels (:mod:`.compiled.derivative_kernels`) compute every function but
-:func:`mass_matrix_derivative`, for which ``backend="compiled"`` (the default) runs this module too.
+the compiled kernels (:mod:`.compiled.derivative_kernels`, the default backend) compute the same functions
+with a structured ``D_j`` and the tree's LTDL solves.
 """
 
 from __future__ import annotations

@@ -18,7 +18,8 @@ from numba import njit
 from ._state import HELPER, PASS, apply_inertia, bracket, cobracket
 from ._table import MASS, MC, NV, PARENT, VI
 
-__all__ = ["deriv_size", "deriv_work", "derivative_state", "gravity_derivative_state", "psi_derivative_state"]
+__all__ = ["deriv_size", "deriv_work", "derivative_state", "gravity_derivative_state", "psi_derivative_state",
+           "mass_derivative_state"]
 
 
 @njit(**HELPER)
@@ -309,3 +310,63 @@ def psi_derivative_state(jint, jflt, colj, grav, sw, bi, bc, Vb, Fb, v, S, dq, d
                     dv[k, i] = _dot6(SIG, k, R, i)
                     dq[k, i] = _dot6(SIG, k, X, i) - _dot6(sw, k, WG, i)
             J = jint[J, PARENT]
+
+
+@njit(**HELPER)
+def _bracket_dot(sw, j, k, Y, i):
+    """``[s_j, s_k] . Y_i``."""
+    b = bracket(sw[j, 0], sw[j, 1], sw[j, 2], sw[j, 3], sw[j, 4], sw[j, 5],
+                sw[k, 0], sw[k, 1], sw[k, 2], sw[k, 3], sw[k, 4], sw[k, 5])
+    return b[0] * Y[i, 0] + b[1] * Y[i, 1] + b[2] * Y[i, 2] + b[3] * Y[i, 3] + b[4] * Y[i, 4] + b[5] * Y[i, 5]
+
+
+@njit(**PASS)
+def mass_derivative_state(jint, jflt, colj, sw, bc, S, dM):
+    """``dM[i, j, k] = dM_ij/dq_k`` of one state (computed kinematics and composites) into ``dM`` (zero first).
+
+    For ``J <= I``: ``[s_j, s_k] . N^c_I s_i`` when ``J`` is strictly above ``K <= I``;
+    ``[s_j, s_k] . N^c_K s_i + [s_i, s_k] . N^c_K s_j`` when ``I`` is strictly above ``K``; mirrored in ``(i, j)``.
+    """
+    n, nv = jint.shape[0], sw.shape[0]
+    Dc, Y, Z, E, R, T, WQ, WV, N6, A6 = deriv_work(S, n, nv)
+    for c in range(nv):
+        j = colj[c]
+        _set6(R, c, apply_inertia(jflt[j, MC], bc, j, sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]))
+    for i in range(nv):                     # case J strictly above K <= I
+        K = colj[i]
+        while K >= 0:
+            vk = jint[K, VI]
+            J = jint[K, PARENT]
+            while J >= 0:
+                vj = jint[J, VI]
+                for k in range(vk, vk + jint[K, NV]):
+                    for j in range(vj, vj + jint[J, NV]):
+                        x = _bracket_dot(sw, j, k, R, i)
+                        dM[i, j, k] = x
+                        dM[j, i, k] = x
+                J = jint[J, PARENT]
+            K = jint[K, PARENT]
+    for k in range(nv):                     # case I strictly above K: N^c_K s_m for every m above K
+        K = colj[k]
+        mc = jflt[K, MC]
+        I = jint[K, PARENT]
+        while I >= 0:
+            vi = jint[I, VI]
+            for m in range(vi, vi + jint[I, NV]):
+                _set6(Y, m, apply_inertia(mc, bc, K, sw[m, 0], sw[m, 1], sw[m, 2], sw[m, 3], sw[m, 4], sw[m, 5]))
+            I = jint[I, PARENT]
+        I = jint[K, PARENT]
+        while I >= 0:
+            vi = jint[I, VI]
+            for i in range(vi, vi + jint[I, NV]):
+                J = I
+                while J >= 0:
+                    vj = jint[J, VI]
+                    for j in range(vj, vj + jint[J, NV]):
+                        if J == I and j > i:
+                            continue
+                        x = _bracket_dot(sw, j, k, Y, i) + _bracket_dot(sw, i, k, Y, j)
+                        dM[i, j, k] = x
+                        dM[j, i, k] = x
+                    J = jint[J, PARENT]
+            I = jint[I, PARENT]

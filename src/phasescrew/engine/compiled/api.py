@@ -318,7 +318,8 @@ def warm_up() -> float:
 # --------------------------------------------------------------------------- derivatives (registered from derivative_api)
 
 from .derivative_api import (forward_dynamics_derivatives, gravity_torque_derivative,  # noqa: E402
-                             inverse_dynamics_derivatives, momentum_rate_derivatives, phase_flow_jacobian)
+                             inverse_dynamics_derivatives, mass_matrix_derivative, momentum_rate_derivatives,
+                             phase_flow_jacobian)
 
 __all__ += ["inverse_dynamics_derivatives", "gravity_torque_derivative", "forward_dynamics_derivatives",
-            "momentum_rate_derivatives", "phase_flow_jacobian"]
+            "momentum_rate_derivatives", "phase_flow_jacobian", "mass_matrix_derivative"]

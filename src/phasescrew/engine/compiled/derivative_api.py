@@ -5,8 +5,8 @@
 :mod:`.derivative_kernels` over threads (:mod:`._runtime`, bitwise
 identical results at any thread count); chains with coupled mimic joints map the uncoupled twin's RNEA
 derivatives by ``S`` (``forward_dynamics_derivatives`` then composes them with the numpy engine's coupled
-``M`` and ``FD``, numpy's solve, as the numpy engine does; the phase-space derivatives of such chains are the numpy engine's).
-``mass_matrix_derivative`` has no kernel: the backend dispatcher runs the numpy engine for it.
+``M`` and ``FD``, numpy's solve, as the numpy engine does; the phase-space derivatives of such chains are the numpy engine's), and
+``mass_matrix_derivative`` (``(..., nv, nv, nv)``) too.
 
 The kernels' cache: numba keys a cached kernel on its own file; these inline helpers from
 :mod:`._state`, :mod:`._passes`, :mod:`._table` and :mod:`._derivative_passes`, so a fingerprint of those
@@ -32,7 +32,7 @@ from . import _runtime
 from ._table import table_of
 
 __all__ = ["inverse_dynamics_derivatives", "gravity_torque_derivative", "forward_dynamics_derivatives",
-           "momentum_rate_derivatives", "phase_flow_jacobian"]
+           "momentum_rate_derivatives", "phase_flow_jacobian", "mass_matrix_derivative"]
 
 _SOURCES = ("_table.py", "_state.py", "_passes.py", "_derivative_passes.py", "derivative_kernels.py")
 _STAMP = "phasescrew-derivative-kernels.fingerprint"
@@ -177,3 +177,21 @@ def phase_flow_jacobian(chain, q, p, tau, *, out=None):
     dq, dp, dvq, minv = _phase_space(chain, q, p, tau)
     A = np.concatenate([np.concatenate([dvq, minv], axis=-1), np.concatenate([dq, dp], axis=-1)], axis=-2)
     return into_out(chain, A, out)
+
+
+def mass_matrix_derivative(chain, q, *, out=None):
+    """``dM/dq``, ``dM_dq[..., i, j, k] = dM_ij/dq_k`` (:func:`phasescrew.engine.derivatives.mass_matrix_derivative`)."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        X = mass_matrix_derivative(c.uncoupled, c.q(q))
+        for axis in (-1, -2, -3):
+            X = c.force(X, axis=axis)
+        return into_out(chain, X, out)
+    table = table_of(chain)
+    lead, flat = _flatten(chain, q)
+    flat = [_frozen(a) for a in flat]
+    n = table.nv
+    shape = lead + (n, n, n)
+    res = np.empty(shape) if out is None else check_out(chain, out, shape, flat)
+    _runtime.run(getattr(_kernels(), "mass_derivative_kernel"), table, flat, res.reshape((flat[0].shape[0], n, n, n)))
+    return res

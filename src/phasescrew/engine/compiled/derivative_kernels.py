@@ -13,12 +13,12 @@ import numpy as np
 from numba import njit
 
 from ._derivative_passes import deriv_extra, deriv_size, derivative_state, gravity_derivative_state, \
-    psi_derivative_state
+    mass_derivative_state, psi_derivative_state
 from ._passes import composite, kinematics, mass_lower, rnea_pass
 from ._state import PASS, ltdl, ltdl_solve, work
 
 __all__ = ["KERNELS", "rnea_derivatives_kernel", "aba_derivatives_kernel", "gravity_derivative_kernel",
-           "momentum_derivatives_kernel"]
+           "momentum_derivatives_kernel", "mass_derivative_kernel"]
 
 #: Options of the derivative kernels: those of :mod:`.kernels` but with reference counting (one allocation).
 KERNEL = dict(cache=True, nogil=True, error_model="numpy")
@@ -201,5 +201,20 @@ def momentum_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, P, DPP,
                 A1[r, c] = -A1[r, c]
 
 
+@njit(**KERNEL)
+def mass_derivative_kernel(jint, jflt, cols, colj, lam, grav, W, Q, DM):
+    """``dM/dq`` per state into ``DM`` ``(B, nv, nv, nv)``, ``DM[b, i, j, k] = dM_ij/dq_k``
+    (:func:`._derivative_passes.mass_derivative_state`)."""
+    n, nv = jint.shape[0], cols.shape[0]
+    fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
+    S = np.empty(deriv_size(n, nv))
+    for b in range(Q.shape[0]):
+        DM[b, :, :, :] = 0.0
+        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, True)
+        composite(jint, bi, bc)
+        mass_derivative_state(jint, jflt, colj, sw, bc, S, DM[b])
+
+
 #: Every derivative kernel (the cache guard walks them).
-KERNELS = (rnea_derivatives_kernel, aba_derivatives_kernel, gravity_derivative_kernel, momentum_derivatives_kernel)
+KERNELS = (rnea_derivatives_kernel, aba_derivatives_kernel, gravity_derivative_kernel, momentum_derivatives_kernel,
+           mass_derivative_kernel)
