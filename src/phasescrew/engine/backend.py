@@ -20,10 +20,10 @@ Both take the same arguments and return the same shapes; both also take
 ``out=``, an array of the result's shape to write into (the compiled
 kernels write into it directly, the numpy engine's result is copied). The
 functions without a kernel (``link_poses``, ``link_inertias``,
-``integrate``, ``neutral_configuration``, and the derivatives of
-:mod:`.derivatives` until their kernels exist) are the numpy engine's only:
+``integrate``, ``neutral_configuration``) are the numpy engine's only:
 ``backend="compiled"`` runs the numpy engine for them. Functions returning
-several arrays take ``out=`` as a tuple of as many arrays.
+several arrays (the derivatives of :mod:`.derivatives`) take ``out=`` as a
+tuple of as many arrays.
 """
 
 from __future__ import annotations
