@@ -8,7 +8,7 @@ import json
 import pytest
 
 from phasescrew.cli import main
-from phasescrew.reference.quantities import NAMES
+from phasescrew.reference.quantities import DERIVATIVE_NAMES, NAMES
 
 distributed = pytest.importorskip("distributed")
 
@@ -43,7 +43,7 @@ def test_conformance_on_dask_gives_the_rows_of_one_job(tmp_path, scheduler):
         assert rc == 0, err
     a = json.loads((tmp_path / "local" / "conformance.json").read_text())
     b = json.loads((tmp_path / "dask" / "conformance.json").read_text())
-    assert a["rows"] == b["rows"] and len(a["rows"]) == 2 * len(NAMES)
+    assert a["rows"] == b["rows"] and len(a["rows"]) == 2 * (len(NAMES) + len(DERIVATIVE_NAMES))   # values, derivatives
 
 
 def test_unreachable_scheduler_is_bad_input(tmp_path, monkeypatch):
