@@ -44,13 +44,14 @@ from .._io import jsonable
 from .._version import __version__
 from ..errors import ImplementationError, PinocchioError
 from ..harness.comparison import run_comparison
-from ..harness.protocol import ARGUMENTS, QUANTITIES, implementation_label, provided
+from ..harness.protocol import ARGUMENTS, implementation_label, provided
 from ..harness.render import report_texts
 from ..harness.validate import DEFAULT_ROBOTS as VALIDATE_ROBOTS
 from ..harness.validate import report_of
 from ..peers import PEERS
 from ..reference._capture import captured_output
 from ..reference.metrics import ERROR_MEASURE
+from ..reference.quantities import ALL_NAMES
 from ..reference.pinocchio import pinocchio_version
 
 __all__ = ["ENGINE", "DEFAULT_ROBOTS", "DEFAULT_SAMPLES", "DEFAULT_TIMEOUT", "SCHEMA", "PeerInfo", "PeerRefused",
@@ -128,8 +129,13 @@ class Guarded:
         except Exception as exc:  # noqa: BLE001 - the peer's refusal is what the matrix reports
             return PeerRefused(f"prepare(chain) raised {' '.join(f'{type(exc).__name__}: {exc}'.split())}")
 
+    #: What an adapter declares about how it computes (read by the harness), passed through unchanged.
+    DECLARATIONS = ("derivative_method", "derivative_step", "derivative_scheme", "derivative_coordinates", "DTYPE")
+
     def __getattr__(self, name: str):
-        if name not in QUANTITIES or name not in self.__dict__.get("quantities", ()):
+        if name in Guarded.DECLARATIONS and "adapter" in self.__dict__:
+            return getattr(self.adapter, name)
+        if name not in ALL_NAMES or name not in self.__dict__.get("quantities", ()):
             raise AttributeError(name)
         fn = getattr(self.adapter, name)
 
@@ -209,7 +215,7 @@ def rows_of(peer: str, stem: str, outcome: dict) -> list[dict]:
     """The rows of one cell: one per quantity the implementation offers, in registry order."""
     rows = []
     report = outcome["report"]
-    for k in QUANTITIES:
+    for k in ALL_NAMES:                  # the values, then the derivative quantities (issue 19)
         if k not in outcome["offered"]:
             continue
         if report is None:

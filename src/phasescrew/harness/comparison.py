@@ -36,7 +36,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -45,7 +45,8 @@ from ..errors import ImplementationError, InvalidInputError
 from ..model.chain import Chain
 from ..reference.metrics import natural_floor, summarize
 from ..reference.pinocchio import PinocchioReference
-from ..reference.quantities import BY_NAME, HAMILTONIAN, NAMES, STATE_ARRAYS
+from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES, HAMILTONIAN, NAMES, STATE_ARRAYS
+from . import derivative_checks
 from .protocol import bind, implementation_label, provided
 from .result import QuantityResult, Status, WorstState
 from .states import state_chunks
@@ -77,6 +78,9 @@ class Comparison:
     report (singular M, conditioning, what the implementation printed);
     ``max_condition_number``: of Pinocchio's M over all states;
     ``timings``: seconds in the implementation and in Pinocchio.
+    ``derivative_samples``: on how many states (the first ones of the draw) the derivative quantities
+    were compared (``None`` when none is listed); ``derivatives``: their ``inputs``, ``reference`` and
+    ``values`` on those states (what the derivatives' diagnosis works on).
     """
 
     chain: Chain
@@ -94,6 +98,8 @@ class Comparison:
     max_condition_number: float = math.nan
     timings: dict = field(default_factory=dict)
     chunks: int = 1
+    derivative_samples: int | None = None
+    derivatives: dict = field(default_factory=dict, repr=False)
 
     @property
     def retained(self) -> int:
@@ -123,32 +129,37 @@ def checked_settings(samples, seed, tolerance) -> tuple[int, int, float]:
 def plan(chain: Chain, implementation: Any, quantities: Sequence[str] | None = None) -> tuple[tuple, dict]:
     """``(requested, skipped)``: the quantities asked for, and ``name -> reason`` of each one not compared.
 
+    With ``quantities=None`` the request is every value quantity and every derivative quantity the
+    implementation provides.
+
     Raises :class:`InvalidInputError` for an unknown name and
     :class:`ImplementationError` when the implementation provides none of
     the requested quantities.
     """
-    wanted = NAMES if quantities is None else tuple(quantities)
-    unknown = [k for k in wanted if k not in NAMES]
+    wanted = ALL_NAMES if quantities is None else tuple(quantities)
+    unknown = [k for k in wanted if k not in ALL_NAMES]
     if unknown:
-        raise InvalidInputError(f"unknown quantities {unknown}; known: {', '.join(NAMES)}")
+        raise InvalidInputError(f"unknown quantities {unknown}; known: {', '.join(ALL_NAMES)}")
     offered = set(provided(implementation))
     if not offered & set(wanted):
         raise ImplementationError(f"implementation {implementation_label(implementation)} provides none of "
                                   f"{', '.join(wanted)}")
+    # The results list every value quantity, and the derivative ones that are offered or asked for by name.
+    listed = NAMES + tuple(k for k in DERIVATIVE_NAMES if k in offered or quantities is not None and k in wanted)
     skipped: dict[str, str] = {}
-    for k in NAMES:
+    for k in listed:
         if k not in wanted:
             skipped[k] = "not requested"
         elif k not in offered:
             skipped[k] = f"the implementation has no {k}"
     if chain.singular_joints:
-        for k in HAMILTONIAN:
+        for k in HAMILTONIAN + tuple(k for k in listed if BY_NAME[k].is_derivative and BY_NAME[k].needs_regular_mass):
             skipped.setdefault(k, "the mass matrix is singular (massless subtree of "
                                   f"{', '.join(chain.singular_joints)})")
     if "total_momentum" in NAMES and not float(np.sum(chain.masses)) > 0.0:
         skipped.setdefault("total_momentum", "undefined for a robot without mass: Pinocchio's centre of mass is "
                                              "0/0 (NaN), so its total momentum has no value to compare with")
-    return wanted, skipped
+    return (listed if quantities is None else wanted), skipped
 
 
 def memory_available() -> int | None:
@@ -311,7 +322,7 @@ def _given(values: dict, todo, samples: int, chain: Chain) -> dict:
     """``values`` (quantity -> ``(samples, ...)`` arrays, e.g. computed elsewhere) checked against the registry."""
     out = {}
     for k, v in values.items():
-        if k not in todo:
+        if k not in todo or BY_NAME[k].is_derivative:
             continue
         out[k] = np.asarray(v, dtype=float)
         expected = BY_NAME[k].result_shape(samples, chain.dof)
@@ -324,7 +335,8 @@ def _given(values: dict, todo, samples: int, chain: Chain) -> dict:
 def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequence[str] | None = None,
                    samples: int = 1000, seed: int = 0,
                    tolerance: float = 1e-9, isolate: bool = False, timeout: float | None = None,
-                   values: dict | None = None, label: str | None = None, chunk: int | None = None) -> Comparison:
+                   values: dict | None = None, label: str | None = None, chunk: int | None = None,
+                   derivative_samples: int | None = None) -> Comparison:
     """Compare ``implementation`` (the protocol of :mod:`.protocol`) with Pinocchio on ``samples`` states of ``chain``.
 
     ``quantities``: registry names to compare (default all the
@@ -334,7 +346,10 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     arrays on these states, given instead of calling it (quantity ->
     ``(samples, ...)``; the run is then one chunk); ``label`` names it in
     the results. ``chunk``: states per chunk (default :func:`chunk_states`).
-    Settings are taken as checked (:func:`checked_settings`).
+    ``derivative_samples``: the derivative quantities are compared on the first this many states
+    (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES`; at most ``samples`` and the first chunk's
+    states) with the verdict :func:`.derivative_checks.verdict` chooses for the implementation's declared
+    ``derivative_method``. Settings are taken as checked (:func:`checked_settings`).
     """
     if values is not None:
         source = type("GivenValues", (), {k: staticmethod(lambda *a: None) for k in values})
@@ -347,6 +362,14 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     if chain.singular_joints:
         notes.append(f"the mass matrix is singular: the subtree of joint(s) {', '.join(chain.singular_joints)} "
                      "carries no mass, so p = M v does not determine v; " + ", ".join(HAMILTONIAN) + " are skipped")
+    listed = NAMES + tuple(k for k in DERIVATIVE_NAMES if k in wanted or k in skipped)
+    n_deriv = None
+    if len(listed) > len(NAMES):
+        n_deriv = min(samples, derivative_checks.DERIVATIVE_SAMPLES if derivative_samples is None
+                      else int(derivative_samples))
+        if n_deriv < 1:
+            raise InvalidInputError(f"derivative_samples must be at least 1, got {derivative_samples}")
+    dtodo = [k for k in listed if BY_NAME[k].is_derivative and k not in skipped]
     todo = [k for k in NAMES if k not in skipped]
     check_memory(samples, todo)
     given = _given(values, todo, samples, chain) if values is not None else None
@@ -405,13 +428,25 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
             first = (inputs, ref, ours)
     results: dict[str, QuantityResult] = {}
     errors: dict[str, np.ndarray] = {}
-    for k in NAMES:
+    derivatives: dict = {}
+    if dtodo:
+        n_deriv = min(n_deriv, first[0]["q"].shape[0])
+        t0 = time.perf_counter()
+        derivatives = _derivatives(chain, implementation, dtodo, first[0], n_deriv, reference, given, bound,
+                                   isolate, deadline, printed, skipped, notes)
+        t_ours += derivatives.pop("seconds")
+        t_ref += time.perf_counter() - t0
+    for k in listed:
         if k in skipped:
             results[k] = QuantityResult(Status.SKIPPED, reason=skipped[k])
         elif k in early:
             results[k] = early[k]
         elif k in tallies:
             results[k], errors[k] = tallies[k].finish(k, mass_scale, tolerance, samples)
+        elif k in dtodo:
+            results[k], err = _derivative_result(k, implementation, derivatives, mass_scale, tolerance, n_deriv)
+            if err is not None:
+                errors[k] = err
     if printed:
         notes.append(f"the implementation printed {len(printed)} line(s) on stdout/stderr; the first: "
                      + " | ".join(printed[:5]))
@@ -419,4 +454,49 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     inputs, ref, ours = first
     return Comparison(chain, label, samples, seed, tolerance, tuple(wanted), results, errors, inputs, ref,
                       {k: v for k, v in ours.items() if k in results}, tuple(notes), max_cond,
-                      {"implementation": t_ours, "pinocchio": t_ref}, n_chunks)
+                      {"implementation": t_ours, "pinocchio": t_ref}, n_chunks, n_deriv, derivatives)
+
+
+def _derivatives(chain: Chain, implementation: Any, names: list, first_inputs: dict, n: int, reference,
+                 given, bound, isolate: bool, deadline, printed: list, skipped: dict, notes: list) -> dict:
+    """The derivative quantities ``names`` on the first ``n`` states: ``{"inputs", "reference", "values",
+    "seconds"}`` (the implementation's seconds). Those that solve with ``M`` are skipped, with a note, where
+    Pinocchio's ``M`` is numerically singular at one of these states."""
+    inputs = {a: first_inputs[a][:n] for a in STATE_ARRAYS}
+    try:
+        ref = reference.evaluate(inputs["q"], inputs["v"], inputs["a"], inputs["tau"], p=inputs["p"], quantities=names)
+    except np.linalg.LinAlgError:
+        solving = [k for k in names if BY_NAME[k].needs_regular_mass]
+        for k in solving:
+            skipped[k] = SINGULAR_REFERENCE
+        notes.append(SINGULAR_REFERENCE + ": " + ", ".join(solving) + " are skipped")
+        names = [k for k in names if k not in solving]
+        ref = reference.evaluate(inputs["q"], inputs["v"], inputs["a"], inputs["tau"], p=inputs["p"], quantities=names)
+    t1 = time.perf_counter()
+    if given is not None:
+        ours = {k: np.asarray(given[k], dtype=float)[:n] for k in names if k in given}
+    elif isolate:
+        from .isolate import isolated_values
+        left = None if deadline is None else max(1e-3, deadline - time.monotonic())
+        ours = isolated_values(implementation, chain, names, inputs, timeout=left, printed=printed, limit=left)
+    else:
+        how = derivative_checks.coordinates(implementation)
+        ours = {k: quantity_value(bound, k, chain, inputs, coordinates=how) for k in names}
+    return {"inputs": inputs, "reference": {k: ref[k] for k in names}, "values": ours,
+            "seconds": time.perf_counter() - t1}
+
+
+def _derivative_result(name: str, implementation: Any, derivatives: dict, mass_scale: float, tolerance: float,
+                       n: int) -> tuple[QuantityResult, np.ndarray | None]:
+    """One derivative quantity's result on its ``n`` states, with the verdict of
+    :func:`.derivative_checks.verdict` (``method``, ``verdict_basis``, the ``tolerance`` used)."""
+    ours = derivatives["values"].get(name)
+    if ours is None:
+        return QuantityResult(Status.SKIPPED, reason=f"the implementation has no {name}"), None
+    if isinstance(ours, QuantityResult):
+        return ours, None
+    method, used, basis = derivative_checks.verdict(implementation, name, tolerance)
+    tally = _Tally(n)
+    tally.add(0, np.asarray(ours, dtype=float), derivatives["reference"][name], derivatives["inputs"])
+    result, err = tally.finish(name, mass_scale, used, n)
+    return replace(result, method=method, verdict_basis=basis, tolerance=used, states=n), err

@@ -29,9 +29,10 @@ from ..errors import InvalidInputError, URDFError, URDFWarning
 from ..model.chain import Chain
 from ..model.registry import resolve_robot
 from ..reference import loader_notes
-from ..reference.pinocchio import pinocchio_version
+from ..reference.pinocchio import PinocchioReference, pinocchio_version
 from .comparison import Comparison, checked_settings, run_comparison
 from .diagnose.api import diagnose_values, unsupported
+from .diagnose.derivatives import diagnose_derivative
 from .protocol import exception_text
 from .result import Report, Status
 
@@ -57,7 +58,7 @@ def _loader_notes(chain: Chain) -> list[str]:
 def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e-9,
              implementation: Any = None, strict: bool = False, quantities: Sequence[str] | None = None,
              isolate: bool = False, timeout: float | None = None, floating_base: bool = False, mimic: bool = False,
-             diagnose: bool = True) -> Report:
+             diagnose: bool = True, derivative_samples: int | None = None) -> Report:
     """Compare ``implementation`` with Pinocchio on ``samples`` random states of ``robot``.
 
     ``robot``: a :class:`~phasescrew.Chain`, a robot name, a URDF path or URDF
@@ -84,6 +85,11 @@ def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int
     implementation is not run again; a passing robot costs nothing, a
     failing one at most :data:`~phasescrew.harness.diagnose.TIME_BUDGET`
     seconds); ``diagnostics["diagnosis"]`` says what was searched.
+
+    The derivative quantities (``dtau_dq``, ..., ``dpdot_dp``) are in the report when the implementation
+    provides them or ``quantities`` names them; they are compared on the first ``derivative_samples``
+    states (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES`, at most ``samples``), each with the
+    ``method`` the implementation declares and the verdict used (:mod:`.derivative_checks`).
     """
     samples, seed, tolerance = checked_settings(samples, seed, tolerance)
     if timeout is not None and not (isolate and float(timeout) > 0):
@@ -94,7 +100,8 @@ def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int
     if implementation is None:
         from .. import engine as implementation
     comparison = run_comparison(chain, implementation, quantities=quantities, samples=samples, seed=seed,
-                                tolerance=tolerance, isolate=isolate, timeout=timeout)
+                                tolerance=tolerance, isolate=isolate, timeout=timeout,
+                                derivative_samples=derivative_samples)
     return report_of(comparison, implementation, strict=strict, isolate=isolate, timeout=timeout,
                      diagnose=diagnose)
 
@@ -116,6 +123,14 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
             results[k] = dataclasses.replace(results[k], diagnosis=entries)
         searched = {"states": found.states, **found.search,
                     "localization": {k: v["sentence"] for k, v in found.localization.items()}, "parts": found.parts}
+    failing_derivatives = [k for k in comparison.derivatives.get("reference", {})
+                           if results[k].status is Status.FAILED]
+    if diagnose and failing_derivatives:      # localised by column and term, with the derivatives' hypotheses
+        d, ref_model = comparison.derivatives, PinocchioReference(chain)
+        for k in failing_derivatives:
+            results[k] = dataclasses.replace(results[k], diagnosis=diagnose_derivative(
+                chain, k, d["values"][k], d["reference"][k], d["inputs"], results[k].scale, results[k].tolerance,
+                ref_model=ref_model, value_results=results))
     t_diag = time.perf_counter() - t2
     return Report(
         robot={"name": chain.name, "source": str(chain.source), "sha256": chain.urdf_sha256,
@@ -123,7 +138,9 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
         settings={"samples": comparison.samples, "seed": comparison.seed, "tolerance": comparison.tolerance,
                   "strict": bool(strict), "implementation": comparison.implementation,
                   "quantities": list(comparison.requested), "isolate": bool(isolate),
-                  "timeout": None if timeout is None else float(timeout), **_backend_setting(implementation)},
+                  "timeout": None if timeout is None else float(timeout), **_backend_setting(implementation),
+                  **({} if comparison.derivative_samples is None
+                     else {"derivative_samples": comparison.derivative_samples})},
         versions={"phasescrew": __version__, "pinocchio": pinocchio_version(), "numpy": np.__version__,
                   "python": platform.python_version()},
         quantities=results,

@@ -1,0 +1,372 @@
+"""The per-state pass of the compiled derivatives: the recursion of :mod:`phasescrew.engine.derivatives`.
+
+One forward pass (parents first: twists ``V_j``, accelerations ``A_j = dV_j/dt - a_g``, body forces
+``f_j = N_j A_j + {V_j, N_j V_j}``, the 6x6 ``D_j = -N_j ad(V_j) - ad(V_j)^T N_j + X(N_j V_j)`` and, per
+column, ``z_c = [s_c, V_l]``, ``y_c = [s_c, A_l] - [z_c, V_l]``, ``e_c = [V_j + V_l, s_c]``), one backward
+pass (children first: the composites ``N^c``, ``D^c``, ``F`` and per column ``r_c = N^c s_c``,
+``t_c = D^c^T s_c``, ``wq_c = -{s_c, F} + N^c y_c + D^c z_c``, ``wv_c = N^c e_c + D^c s_c``), then the
+pairs of related columns: for ``k`` in ``i``'s joint or above it ``dq[i, k] = -(r_i . y_k + t_i . z_k)``,
+``dv[i, k] = r_i . e_k + t_i . s_k``, and for ``k`` strictly above ``dq[k, i] = -s_k . wq_i``,
+``dv[k, i] = s_k . wv_i``. Workspace names as in :mod:`._state`; the derivative scratch ``S`` (carved by
+:func:`deriv_work`, :func:`deriv_size` doubles) is allocated once per kernel call.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from ._state import HELPER, PASS, apply_inertia, bracket, cobracket
+from ._table import MASS, MC, NV, PARENT, VI
+
+__all__ = ["deriv_size", "deriv_work", "derivative_state", "gravity_derivative_state", "psi_derivative_state",
+           "mass_derivative_state"]
+
+
+@njit(**HELPER)
+def deriv_size(n, nv):
+    """Doubles of the derivative scratch for ``n`` joints and ``nv`` columns."""
+    return 12 * n + 42 * nv + 72 + nv * nv + nv
+
+
+@njit(**HELPER)
+def deriv_work(S, n, nv):
+    """The views ``Dc (n, 12), Y, Z, E, R, T, WQ, WV (nv, 6), N6, A6 (36,)`` of the scratch ``S`` (followed by an
+    ``(nv, nv)`` and an ``(nv,)`` block, :func:`deriv_extra`)."""
+    Dc = S[0:12 * n].reshape((n, 12))
+    s = 12 * n
+    k = 6 * nv
+    Y = S[s:s + k].reshape((nv, 6))
+    Z = S[s + k:s + 2 * k].reshape((nv, 6))
+    E = S[s + 2 * k:s + 3 * k].reshape((nv, 6))
+    R = S[s + 3 * k:s + 4 * k].reshape((nv, 6))
+    T = S[s + 4 * k:s + 5 * k].reshape((nv, 6))
+    WQ = S[s + 5 * k:s + 6 * k].reshape((nv, 6))
+    WV = S[s + 6 * k:s + 7 * k].reshape((nv, 6))
+    s += 7 * k
+    return Dc, Y, Z, E, R, T, WQ, WV, S[s:s + 36], S[s + 36:s + 72]
+
+
+@njit(**HELPER)
+def deriv_extra(S, n, nv):
+    """The ``(nv, nv)`` and ``(nv,)`` blocks after :func:`deriv_work`'s views."""
+    s = 12 * n + 42 * nv + 72
+    return S[s:s + nv * nv].reshape((nv, nv)), S[s + nv * nv:s + nv * nv + nv]
+
+
+@njit(**HELPER)
+def _dot6(X, i, Y, k):
+    return (X[i, 0] * Y[k, 0] + X[i, 1] * Y[k, 1] + X[i, 2] * Y[k, 2]
+            + X[i, 3] * Y[k, 3] + X[i, 4] * Y[k, 4] + X[i, 5] * Y[k, 5])
+
+
+@njit(**HELPER)
+def _set6(X, c, t):
+    X[c, 0], X[c, 1], X[c, 2], X[c, 3], X[c, 4], X[c, 5] = t[0], t[1], t[2], t[3], t[4], t[5]
+
+
+@njit(**HELPER)
+def _d_apply(Dc, j, x0, x1, x2):
+    """``D^c_j x = (D11 x_w; d x x_w)`` (``D`` has no linear-part columns, see :func:`derivative_state`)."""
+    return (Dc[j, 0] * x0 + Dc[j, 1] * x1 + Dc[j, 2] * x2,
+            Dc[j, 3] * x0 + Dc[j, 4] * x1 + Dc[j, 5] * x2,
+            Dc[j, 6] * x0 + Dc[j, 7] * x1 + Dc[j, 8] * x2,
+            Dc[j, 10] * x2 - Dc[j, 11] * x1,
+            Dc[j, 11] * x0 - Dc[j, 9] * x2,
+            Dc[j, 9] * x1 - Dc[j, 10] * x0)
+
+
+@njit(**PASS)
+def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v, a, S, dq, dv):
+    """``dtau/dq`` and ``dtau/dv`` (eq. 41 differentiated) of one state on computed kinematics into ``dq, dv``.
+
+    Only the entries of related columns are written (``dq, dv`` must hold zeros elsewhere).
+    """
+    n, nv = jint.shape[0], sw.shape[0]
+    Dc, Y, Z, E, R, T, WQ, WV, N6, A6 = deriv_work(S, n, nv)
+    g0 = grav[0] if use_grav else 0.0
+    g1 = grav[1] if use_grav else 0.0
+    g2 = grav[2] if use_grav else 0.0
+    for j in range(n):
+        par = jint[j, PARENT]
+        if par >= 0:
+            l0, l1, l2, l3, l4, l5 = Vb[par, 0], Vb[par, 1], Vb[par, 2], Vb[par, 3], Vb[par, 4], Vb[par, 5]
+            b0, b1, b2, b3, b4, b5 = Ab[par, 0], Ab[par, 1], Ab[par, 2], Ab[par, 3], Ab[par, 4], Ab[par, 5]
+        else:
+            l0 = l1 = l2 = l3 = l4 = l5 = 0.0
+            b0, b1, b2, b3, b4, b5 = 0.0, 0.0, 0.0, -g0, -g1, -g2
+        V0, V1, V2, V3, V4, V5 = l0, l1, l2, l3, l4, l5
+        vi, nvj = jint[j, VI], jint[j, NV]
+        for c in range(vi, vi + nvj):
+            vc = v[c]
+            V0 += sw[c, 0] * vc
+            V1 += sw[c, 1] * vc
+            V2 += sw[c, 2] * vc
+            V3 += sw[c, 3] * vc
+            V4 += sw[c, 4] * vc
+            V5 += sw[c, 5] * vc
+        A0, A1, A2, A3, A4, A5 = b0, b1, b2, b3, b4, b5
+        for c in range(vi, vi + nvj):
+            vc, ac = v[c], a[c]
+            d = bracket(V0, V1, V2, V3, V4, V5, sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5])
+            A0 += d[0] * vc + sw[c, 0] * ac
+            A1 += d[1] * vc + sw[c, 1] * ac
+            A2 += d[2] * vc + sw[c, 2] * ac
+            A3 += d[3] * vc + sw[c, 3] * ac
+            A4 += d[4] * vc + sw[c, 4] * ac
+            A5 += d[5] * vc + sw[c, 5] * ac
+            s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
+            z = bracket(s0, s1, s2, s3, s4, s5, l0, l1, l2, l3, l4, l5)
+            y = bracket(s0, s1, s2, s3, s4, s5, b0, b1, b2, b3, b4, b5)
+            zz = bracket(z[0], z[1], z[2], z[3], z[4], z[5], l0, l1, l2, l3, l4, l5)
+            e = bracket(V0 + l0, V1 + l1, V2 + l2, V3 + l3, V4 + l4, V5 + l5, s0, s1, s2, s3, s4, s5)
+            _set6(Z, c, z)
+            Y[c, 0], Y[c, 1], Y[c, 2] = y[0] - zz[0], y[1] - zz[1], y[2] - zz[2]
+            Y[c, 3], Y[c, 4], Y[c, 5] = y[3] - zz[3], y[4] - zz[4], y[5] - zz[5]
+            _set6(E, c, e)
+        Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5] = V0, V1, V2, V3, V4, V5
+        Ab[j, 0], Ab[j, 1], Ab[j, 2], Ab[j, 3], Ab[j, 4], Ab[j, 5] = A0, A1, A2, A3, A4, A5
+        m = jflt[j, MASS]
+        P = apply_inertia(m, bi, j, V0, V1, V2, V3, V4, V5)
+        NA = apply_inertia(m, bi, j, A0, A1, A2, A3, A4, A5)
+        Q = cobracket(V0, V1, V2, V3, V4, V5, P[0], P[1], P[2], P[3], P[4], P[5])
+        for k in range(6):
+            Fb[j, k] = NA[k] + Q[k]
+        # D_j = -N ad(V) - ad(V)^T N + X(P) = [[D11, 0], [[d], 0]] with (N = [[I, [h]], [-[h], m 1]],
+        # ad(V) = [[[w], 0], [[v], [w]]], X(P) = [[-[P_n], -[P_f]], [-[P_f], 0]], [a][b] = b a^T - (a.b) 1)
+        # D11 = -(I [w] + (I [w])^T) - (v h^T + h v^T) + 2 (h.v) 1 - [P_n], d = -2 P_f; the linear-part
+        # columns cancel: -[h][w] + [w][h] + m [v] - [P_f] = [m v - h x w - P_f] = 0.
+        h0, h1, h2 = bi[j, 0], bi[j, 1], bi[j, 2]
+        N6[0], N6[1], N6[2] = bi[j, 3], bi[j, 6], bi[j, 7]
+        N6[3], N6[4], N6[5] = bi[j, 6], bi[j, 4], bi[j, 8]
+        N6[6], N6[7], N6[8] = bi[j, 7], bi[j, 8], bi[j, 5]
+        for r in range(3):                     # A6 = I [w]: row r is I_r x w
+            i0, i1, i2 = N6[3 * r], N6[3 * r + 1], N6[3 * r + 2]
+            A6[3 * r] = i1 * V2 - i2 * V1
+            A6[3 * r + 1] = i2 * V0 - i0 * V2
+            A6[3 * r + 2] = i0 * V1 - i1 * V0
+        hv = 2.0 * (h0 * V3 + h1 * V4 + h2 * V5)
+        hh = (h0, h1, h2)
+        vv = (V3, V4, V5)
+        for r in range(3):
+            for cc in range(3):
+                Dc[j, 3 * r + cc] = -(A6[3 * r + cc] + A6[3 * cc + r]) - (vv[r] * hh[cc] + hh[r] * vv[cc])
+            Dc[j, 4 * r] += hv
+        Dc[j, 1] += P[2]
+        Dc[j, 2] -= P[1]
+        Dc[j, 3] -= P[2]
+        Dc[j, 5] += P[0]
+        Dc[j, 6] += P[1]
+        Dc[j, 7] -= P[0]
+        Dc[j, 9], Dc[j, 10], Dc[j, 11] = -2.0 * P[3], -2.0 * P[4], -2.0 * P[5]
+    for j in range(n - 1, -1, -1):
+        mc = jflt[j, MC]
+        vi, nvj = jint[j, VI], jint[j, NV]
+        F0, F1, F2, F3, F4, F5 = Fb[j, 0], Fb[j, 1], Fb[j, 2], Fb[j, 3], Fb[j, 4], Fb[j, 5]
+        for c in range(vi, vi + nvj):
+            s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
+            _set6(R, c, apply_inertia(mc, bc, j, s0, s1, s2, s3, s4, s5))
+            # D^T s = (D11^T s_w - d x s_v; 0)
+            d0, d1, d2 = Dc[j, 9], Dc[j, 10], Dc[j, 11]
+            T[c, 0] = Dc[j, 0] * s0 + Dc[j, 3] * s1 + Dc[j, 6] * s2 - (d1 * s5 - d2 * s4)
+            T[c, 1] = Dc[j, 1] * s0 + Dc[j, 4] * s1 + Dc[j, 7] * s2 - (d2 * s3 - d0 * s5)
+            T[c, 2] = Dc[j, 2] * s0 + Dc[j, 5] * s1 + Dc[j, 8] * s2 - (d0 * s4 - d1 * s3)
+            sF = cobracket(s0, s1, s2, s3, s4, s5, F0, F1, F2, F3, F4, F5)
+            Ny = apply_inertia(mc, bc, j, Y[c, 0], Y[c, 1], Y[c, 2], Y[c, 3], Y[c, 4], Y[c, 5])
+            Dz = _d_apply(Dc, j, Z[c, 0], Z[c, 1], Z[c, 2])
+            Ne = apply_inertia(mc, bc, j, E[c, 0], E[c, 1], E[c, 2], E[c, 3], E[c, 4], E[c, 5])
+            Ds = _d_apply(Dc, j, s0, s1, s2)
+            for x in range(6):
+                WQ[c, x] = Ny[x] + Dz[x] - sF[x]
+                WV[c, x] = Ne[x] + Ds[x]
+        par = jint[j, PARENT]
+        if par >= 0:
+            for k in range(12):
+                Dc[par, k] += Dc[j, k]
+            for k in range(6):
+                Fb[par, k] += Fb[j, k]
+    for i in range(nv):
+        ji = colj[i]
+        J = ji
+        while J >= 0:
+            vj = jint[J, VI]
+            for k in range(vj, vj + jint[J, NV]):
+                dq[i, k] = -(_dot6(R, i, Y, k) + T[i, 0] * Z[k, 0] + T[i, 1] * Z[k, 1] + T[i, 2] * Z[k, 2])
+                dv[i, k] = _dot6(R, i, E, k) + T[i, 0] * sw[k, 0] + T[i, 1] * sw[k, 1] + T[i, 2] * sw[k, 2]
+                if J != ji:
+                    dq[k, i] = -_dot6(sw, k, WQ, i)
+                    dv[k, i] = _dot6(sw, k, WV, i)
+            J = jint[J, PARENT]
+
+
+@njit(**PASS)
+def gravity_derivative_state(jint, jflt, colj, grav, sw, bc, S, dg):
+    """``dg/dq`` of one state (the static terms of :func:`derivative_state`) into ``dg`` (related columns only).
+
+    Per column ``r_c = N^c s_c``, ``u_c = [s_c, a_g]`` and ``w_c = N^c u_c - {s_c, G^c}`` with
+    ``G^c = N^c a_g = (h^c x g; m^c g)``; ``dg[i, k] = r_i . u_k`` for ``k`` in ``i``'s joint or above it,
+    ``dg[k, i] = s_k . w_i`` for ``k`` strictly above.
+    """
+    n, nv = jint.shape[0], sw.shape[0]
+    Dc, Y, Z, E, R, T, WQ, WV, N6, A6 = deriv_work(S, n, nv)
+    g0, g1, g2 = grav[0], grav[1], grav[2]
+    for j in range(n):
+        mc = jflt[j, MC]
+        h0, h1, h2 = bc[j, 0], bc[j, 1], bc[j, 2]
+        G0, G1, G2 = h1 * g2 - h2 * g1, h2 * g0 - h0 * g2, h0 * g1 - h1 * g0
+        G3, G4, G5 = mc * g0, mc * g1, mc * g2
+        vi = jint[j, VI]
+        for c in range(vi, vi + jint[j, NV]):
+            s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
+            _set6(R, c, apply_inertia(mc, bc, j, s0, s1, s2, s3, s4, s5))
+            u = bracket(s0, s1, s2, s3, s4, s5, 0.0, 0.0, 0.0, g0, g1, g2)
+            _set6(Y, c, u)
+            Nu = apply_inertia(mc, bc, j, u[0], u[1], u[2], u[3], u[4], u[5])
+            sG = cobracket(s0, s1, s2, s3, s4, s5, G0, G1, G2, G3, G4, G5)
+            for x in range(6):
+                WQ[c, x] = Nu[x] - sG[x]
+    for i in range(nv):
+        ji = colj[i]
+        J = ji
+        while J >= 0:
+            vj = jint[J, VI]
+            for k in range(vj, vj + jint[J, NV]):
+                dg[i, k] = _dot6(R, i, Y, k)
+                if J != ji:
+                    dg[k, i] = _dot6(sw, k, WQ, i)
+            J = jint[J, PARENT]
+
+
+@njit(**PASS)
+def psi_derivative_state(jint, jflt, colj, grav, sw, bi, bc, Vb, Fb, v, S, dq, dv):
+    """``dpsi/dq`` and ``dpsi/dv`` at fixed ``v`` of ``psi = g - C^T v`` (eq. 47; one state, computed kinematics
+    and composites ``bc``) into ``dq, dv`` (related columns only); see
+    :func:`phasescrew.engine.derivatives.momentum_rate_derivatives` for the formulas.
+
+    Per column: ``U = N^c sigma - rho``, ``R = N^c s``, ``SG = [s, a_g]``, ``Z = z``, ``SIG = sigma = [s, V_j]``,
+    ``X = rho - N^c z`` and ``WG = {s, G^c} - N^c [s, a_g]``, with ``rho = {s, P^c}``, ``z = [s, V_l]``; pairs:
+    ``dv[i, k] = U_i . s_k``, ``dq[i, k] = R_i . SG_k - U_i . z_k`` (``k`` in ``i``'s joint or above),
+    ``dv[k, i] = SIG_k . R_i``, ``dq[k, i] = SIG_k . X_i - s_k . WG_i`` (``k`` strictly above).
+    """
+    n, nv = jint.shape[0], sw.shape[0]
+    Dc, U, Z, SG, R, SIG, X, WG, N6, A6 = deriv_work(S, n, nv)
+    g0, g1, g2 = grav[0], grav[1], grav[2]
+    for j in range(n):
+        par = jint[j, PARENT]
+        if par >= 0:
+            l0, l1, l2, l3, l4, l5 = Vb[par, 0], Vb[par, 1], Vb[par, 2], Vb[par, 3], Vb[par, 4], Vb[par, 5]
+        else:
+            l0 = l1 = l2 = l3 = l4 = l5 = 0.0
+        V0, V1, V2, V3, V4, V5 = l0, l1, l2, l3, l4, l5
+        vi, nvj = jint[j, VI], jint[j, NV]
+        for c in range(vi, vi + nvj):
+            vc = v[c]
+            V0 += sw[c, 0] * vc
+            V1 += sw[c, 1] * vc
+            V2 += sw[c, 2] * vc
+            V3 += sw[c, 3] * vc
+            V4 += sw[c, 4] * vc
+            V5 += sw[c, 5] * vc
+        Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5] = V0, V1, V2, V3, V4, V5
+        for c in range(vi, vi + nvj):
+            s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
+            _set6(Z, c, bracket(s0, s1, s2, s3, s4, s5, l0, l1, l2, l3, l4, l5))
+            _set6(SIG, c, bracket(s0, s1, s2, s3, s4, s5, V0, V1, V2, V3, V4, V5))
+            _set6(SG, c, bracket(s0, s1, s2, s3, s4, s5, 0.0, 0.0, 0.0, g0, g1, g2))
+        P = apply_inertia(jflt[j, MASS], bi, j, V0, V1, V2, V3, V4, V5)
+        for k in range(6):
+            Fb[j, k] = P[k]
+    for j in range(n - 1, -1, -1):
+        mc = jflt[j, MC]
+        h0, h1, h2 = bc[j, 0], bc[j, 1], bc[j, 2]
+        G0, G1, G2 = h1 * g2 - h2 * g1, h2 * g0 - h0 * g2, h0 * g1 - h1 * g0
+        G3, G4, G5 = mc * g0, mc * g1, mc * g2
+        P0, P1, P2, P3, P4, P5 = Fb[j, 0], Fb[j, 1], Fb[j, 2], Fb[j, 3], Fb[j, 4], Fb[j, 5]
+        vi, nvj = jint[j, VI], jint[j, NV]
+        for c in range(vi, vi + nvj):
+            s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
+            _set6(R, c, apply_inertia(mc, bc, j, s0, s1, s2, s3, s4, s5))
+            rho = cobracket(s0, s1, s2, s3, s4, s5, P0, P1, P2, P3, P4, P5)
+            Ns = apply_inertia(mc, bc, j, SIG[c, 0], SIG[c, 1], SIG[c, 2], SIG[c, 3], SIG[c, 4], SIG[c, 5])
+            Nz = apply_inertia(mc, bc, j, Z[c, 0], Z[c, 1], Z[c, 2], Z[c, 3], Z[c, 4], Z[c, 5])
+            Ng = apply_inertia(mc, bc, j, SG[c, 0], SG[c, 1], SG[c, 2], SG[c, 3], SG[c, 4], SG[c, 5])
+            sG = cobracket(s0, s1, s2, s3, s4, s5, G0, G1, G2, G3, G4, G5)
+            for x in range(6):
+                U[c, x] = Ns[x] - rho[x]
+                X[c, x] = rho[x] - Nz[x]
+                WG[c, x] = sG[x] - Ng[x]
+        par = jint[j, PARENT]
+        if par >= 0:
+            for k in range(6):
+                Fb[par, k] += Fb[j, k]
+    for i in range(nv):
+        ji = colj[i]
+        J = ji
+        while J >= 0:
+            vj = jint[J, VI]
+            for k in range(vj, vj + jint[J, NV]):
+                dv[i, k] = _dot6(U, i, sw, k)
+                dq[i, k] = _dot6(R, i, SG, k) - _dot6(U, i, Z, k)
+                if J != ji:
+                    dv[k, i] = _dot6(SIG, k, R, i)
+                    dq[k, i] = _dot6(SIG, k, X, i) - _dot6(sw, k, WG, i)
+            J = jint[J, PARENT]
+
+
+@njit(**HELPER)
+def _bracket_dot(sw, j, k, Y, i):
+    """``[s_j, s_k] . Y_i``."""
+    b = bracket(sw[j, 0], sw[j, 1], sw[j, 2], sw[j, 3], sw[j, 4], sw[j, 5],
+                sw[k, 0], sw[k, 1], sw[k, 2], sw[k, 3], sw[k, 4], sw[k, 5])
+    return b[0] * Y[i, 0] + b[1] * Y[i, 1] + b[2] * Y[i, 2] + b[3] * Y[i, 3] + b[4] * Y[i, 4] + b[5] * Y[i, 5]
+
+
+@njit(**PASS)
+def mass_derivative_state(jint, jflt, colj, sw, bc, S, dM):
+    """``dM[i, j, k] = dM_ij/dq_k`` of one state (computed kinematics and composites) into ``dM`` (zero first).
+
+    For ``J <= I``: ``[s_j, s_k] . N^c_I s_i`` when ``J`` is strictly above ``K <= I``;
+    ``[s_j, s_k] . N^c_K s_i + [s_i, s_k] . N^c_K s_j`` when ``I`` is strictly above ``K``; mirrored in ``(i, j)``.
+    """
+    n, nv = jint.shape[0], sw.shape[0]
+    Dc, Y, Z, E, R, T, WQ, WV, N6, A6 = deriv_work(S, n, nv)
+    for c in range(nv):
+        j = colj[c]
+        _set6(R, c, apply_inertia(jflt[j, MC], bc, j, sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]))
+    for i in range(nv):                     # case J strictly above K <= I
+        K = colj[i]
+        while K >= 0:
+            vk = jint[K, VI]
+            J = jint[K, PARENT]
+            while J >= 0:
+                vj = jint[J, VI]
+                for k in range(vk, vk + jint[K, NV]):
+                    for j in range(vj, vj + jint[J, NV]):
+                        x = _bracket_dot(sw, j, k, R, i)
+                        dM[i, j, k] = x
+                        dM[j, i, k] = x
+                J = jint[J, PARENT]
+            K = jint[K, PARENT]
+    for k in range(nv):                     # case I strictly above K: N^c_K s_m for every m above K
+        K = colj[k]
+        mc = jflt[K, MC]
+        I = jint[K, PARENT]
+        while I >= 0:
+            vi = jint[I, VI]
+            for m in range(vi, vi + jint[I, NV]):
+                _set6(Y, m, apply_inertia(mc, bc, K, sw[m, 0], sw[m, 1], sw[m, 2], sw[m, 3], sw[m, 4], sw[m, 5]))
+            I = jint[I, PARENT]
+        I = jint[K, PARENT]
+        while I >= 0:
+            vi = jint[I, VI]
+            for i in range(vi, vi + jint[I, NV]):
+                J = I
+                while J >= 0:
+                    vj = jint[J, VI]
+                    for j in range(vj, vj + jint[J, NV]):
+                        if J == I and j > i:
+                            continue
+                        x = _bracket_dot(sw, j, k, Y, i) + _bracket_dot(sw, i, k, Y, j)
+                        dM[i, j, k] = x
+                        dM[j, i, k] = x
+                    J = jint[J, PARENT]
+            I = jint[I, PARENT]

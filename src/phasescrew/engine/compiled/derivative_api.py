@@ -1,0 +1,195 @@
+"""The compiled backend's derivatives: :mod:`phasescrew.engine.derivatives`' signatures, run by numba kernels.
+
+``inverse_dynamics_derivatives``, ``gravity_torque_derivative`` (the static terms alone) and
+``forward_dynamics_derivatives``, ``momentum_rate_derivatives`` and ``phase_flow_jacobian`` run
+:mod:`.derivative_kernels` over threads (:mod:`._runtime`, bitwise
+identical results at any thread count); chains with coupled mimic joints map the uncoupled twin's RNEA
+derivatives by ``S`` (``forward_dynamics_derivatives`` then composes them with the numpy engine's coupled
+``M`` and ``FD``, numpy's solve, as the numpy engine does; the phase-space derivatives of such chains are the numpy engine's), and
+``mass_matrix_derivative`` (``(..., nv, nv, nv)``) too.
+
+The kernels' cache: numba keys a cached kernel on its own file; these inline helpers from
+:mod:`._state`, :mod:`._passes`, :mod:`._table` and :mod:`._derivative_passes`, so a fingerprint of those
+files (and of numba's version) is stored in the cache folder (its own stamp, beside :mod:`._runtime`'s) and
+the kernels' cache index is emptied when it changes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import threading
+from pathlib import Path
+
+import numpy as np
+
+from ..._io import atomic_write_text
+from ...errors import InvalidInputError
+from .._batch import _flatten
+from .._coupling import coupling_of
+from .._inputs import check_out, into_out, real_states
+from .. import derivatives as numpy_derivatives
+from ..dynamics import mass_matrix
+from ..hamiltonian import _check_regular, forward_dynamics
+from . import _runtime
+from ._table import table_of
+
+__all__ = ["inverse_dynamics_derivatives", "gravity_torque_derivative", "forward_dynamics_derivatives",
+           "momentum_rate_derivatives", "phase_flow_jacobian", "mass_matrix_derivative"]
+
+_SOURCES = ("_table.py", "_state.py", "_passes.py", "_derivative_passes.py", "derivative_kernels.py")
+_STAMP = "phasescrew-derivative-kernels.fingerprint"
+_lock = threading.Lock()
+_module = None
+
+
+def _fingerprint() -> str:
+    import numba
+    h = hashlib.sha256(f"numba {numba.__version__}".encode())
+    here = Path(__file__).parent
+    for name in _SOURCES:
+        h.update((here / name).read_bytes())
+    return h.hexdigest()
+
+
+def _kernels():
+    """The derivative kernels module (numba imported through :func:`._runtime.kernels`), cache-checked once."""
+    global _module
+    if _module is None:
+        with _lock:
+            if _module is None:
+                _runtime.kernels()
+                from . import derivative_kernels as module
+                fp = _fingerprint()
+                for k in module.KERNELS:
+                    cache = getattr(k, "_cache", None)
+                    folder = getattr(cache, "_cache_path", None)
+                    if folder is None:
+                        continue
+                    stamp = Path(folder) / _STAMP
+                    try:
+                        if stamp.read_text() == fp:
+                            continue
+                    except OSError:
+                        pass
+                    try:
+                        cache.flush()
+                    except OSError:
+                        pass
+                    try:
+                        atomic_write_text(stamp, fp)
+                    except OSError:
+                        pass
+                _module = module
+    return _module
+
+
+def _frozen(a) -> np.ndarray:
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    v = a.view()
+    v.flags.writeable = False
+    return v
+
+
+def _run(chain, kernel, arrays, count, out, *extra):
+    """``count`` results ``lead + (nv, nv)`` per call: the first is the kernel's ``out``, the others ride with
+    the states (split over the threads like them)."""
+    table = table_of(chain)
+    lead, flat = _flatten(chain, *arrays)
+    flat = [_frozen(a) for a in flat]
+    n = table.nv
+    shape = lead + (n, n)
+    if out is None:
+        res = tuple(np.empty(shape) for _ in range(count))
+    else:
+        if not isinstance(out, tuple) or len(out) != count:
+            raise InvalidInputError(f"robot {chain.name!r}: out must be a tuple of {count} arrays, one per result")
+        res = tuple(check_out(chain, o, shape, flat) for o in out)
+        if any(np.may_share_memory(x, y) for i, x in enumerate(res) for y in res[i + 1:]):
+            raise InvalidInputError(f"robot {chain.name!r}: the out arrays must not overlap each other")
+    B = flat[0].shape[0]
+    views = [r.reshape((B, n, n)) for r in res]
+    _runtime.run(getattr(_kernels(), kernel), table, flat + views[1:], views[0], *extra, not table.related_all)
+    return res
+
+
+def _finish(chain, results, out):
+    if out is None:
+        return results
+    if not isinstance(out, tuple) or len(out) != len(results):
+        raise InvalidInputError(f"robot {chain.name!r}: out must be a tuple of {len(results)} arrays, one per result")
+    return tuple(into_out(chain, r, o) for r, o in zip(results, out))
+
+
+def inverse_dynamics_derivatives(chain, q, v, a, *, out=None):
+    """``(dtau/dq, dtau/dv)``, ``(..., nv, nv)`` each (:func:`phasescrew.engine.derivatives.inverse_dynamics_derivatives`)."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        dq, dv = inverse_dynamics_derivatives(c.uncoupled, c.q(q), c.v(v), c.v(a))
+        return _finish(chain, (c.matrix(dq), c.matrix(dv)), out)
+    return _run(chain, "rnea_derivatives_kernel", (q, v, a), 2, out, True)
+
+
+def gravity_torque_derivative(chain, q, *, out=None):
+    """``dg/dq``, ``(..., nv, nv)``: the static terms of the RNEA derivatives (their value at ``v = a = 0``)."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        return into_out(chain, c.matrix(gravity_torque_derivative(c.uncoupled, c.q(q))), out)
+    return _run(chain, "gravity_derivative_kernel", (q,), 1, None if out is None else (out,))[0]
+
+
+def forward_dynamics_derivatives(chain, q, v, tau, *, out=None):
+    """``(dFD/dq, dFD/dv, M^-1)``, ``(..., nv, nv)`` each (:func:`phasescrew.engine.derivatives.forward_dynamics_derivatives`)."""
+    _check_regular(chain)
+    if chain.has_mimic:
+        a = forward_dynamics(chain, q, v, tau)                      # the coupled M: numpy's solve, as in .api
+        dq, dv = inverse_dynamics_derivatives(chain, q, v, a)
+        Minv = np.linalg.inv(np.broadcast_to(mass_matrix(chain, q), dq.shape))
+        return _finish(chain, (-(Minv @ dq), -(Minv @ dv), Minv), out)
+    return _run(chain, "aba_derivatives_kernel", (q, v, tau), 3, out)
+
+
+def _phase_space(chain, q, p, tau):
+    """``(dpdot/dq, dpdot/dp, dv/dq, M^-1)`` of an uncoupled chain by the momentum kernel."""
+    _check_regular(chain)
+    q, p, tau = (np.asarray(real_states(x, name)) for x, name in ((q, "q"), (p, "p"), (tau, "tau")))
+    if tau.ndim == 0 or tau.shape[-1] != chain.nv:
+        raise InvalidInputError(f"robot {chain.name!r}: tau must have shape (..., {chain.nv}), got {tau.shape}")
+    if q.ndim and p.ndim:
+        lead = np.broadcast_shapes(q.shape[:-1], p.shape[:-1], tau.shape[:-1])
+        q, p = np.broadcast_to(q, lead + q.shape[-1:]), np.broadcast_to(p, lead + p.shape[-1:])
+    return _run(chain, "momentum_derivatives_kernel", (q, p), 4, None)
+
+
+def momentum_rate_derivatives(chain, q, p, tau, *, out=None):
+    """``(dpdot/dq at fixed p, dpdot/dp at fixed q)`` (:func:`phasescrew.engine.derivatives.momentum_rate_derivatives`)."""
+    if chain.has_mimic:
+        return _finish(chain, numpy_derivatives.momentum_rate_derivatives(chain, q, p, tau), out)
+    dq, dp, _, _ = _phase_space(chain, q, p, tau)
+    return _finish(chain, (dq, dp), out)
+
+
+def phase_flow_jacobian(chain, q, p, tau, *, out=None):
+    """``[[dv/dq, M^-1], [dpdot/dq, dpdot/dp]]`` (:func:`phasescrew.engine.derivatives.phase_flow_jacobian`)."""
+    if chain.has_mimic:
+        return into_out(chain, numpy_derivatives.phase_flow_jacobian(chain, q, p, tau), out)
+    dq, dp, dvq, minv = _phase_space(chain, q, p, tau)
+    A = np.concatenate([np.concatenate([dvq, minv], axis=-1), np.concatenate([dq, dp], axis=-1)], axis=-2)
+    return into_out(chain, A, out)
+
+
+def mass_matrix_derivative(chain, q, *, out=None):
+    """``dM/dq``, ``dM_dq[..., i, j, k] = dM_ij/dq_k`` (:func:`phasescrew.engine.derivatives.mass_matrix_derivative`)."""
+    if chain.has_mimic:
+        c = coupling_of(chain)
+        X = mass_matrix_derivative(c.uncoupled, c.q(q))
+        for axis in (-1, -2, -3):
+            X = c.force(X, axis=axis)
+        return into_out(chain, X, out)
+    table = table_of(chain)
+    lead, flat = _flatten(chain, q)
+    flat = [_frozen(a) for a in flat]
+    n = table.nv
+    shape = lead + (n, n, n)
+    res = np.empty(shape) if out is None else check_out(chain, out, shape, flat)
+    _runtime.run(getattr(_kernels(), "mass_derivative_kernel"), table, flat, res.reshape((flat[0].shape[0], n, n, n)))
+    return res
