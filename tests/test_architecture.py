@@ -159,3 +159,31 @@ def test_the_engine_never_imports_pinocchio():
     for name, path in MODULES.items():
         if _top(name) in ("engine", "model", "algebra", "errors", "_io"):
             assert "pinocchio" not in _external(path), f"{name} imports pinocchio"
+
+
+def _hypothesis_ids() -> set[str]:
+    """The catalogue's ids, read from the source: the first argument of each ``Hypothesis(...)`` in the catalogue."""
+    tree = ast.parse((SRC / "harness" / "diagnose" / "catalogue.py").read_text())
+    return {node.args[0].value for node in ast.walk(tree)
+            if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "Hypothesis"
+            and node.args and isinstance(node.args[0], ast.Constant)}
+
+
+def test_the_diagnosis_catalogue_holds_one_registry():
+    """Every hypothesis is one ``Hypothesis(id, ...)`` record in one table; no module of the diagnosis keeps a
+    table of its own keyed by the ids (a dict literal with two or more of them as keys, a second record of an id)."""
+    ids = _hypothesis_ids()
+    assert len(ids) >= 10
+    from phasescrew.harness.diagnose import HYPOTHESES, REGISTRY
+    assert set(REGISTRY) == ids == set(HYPOTHESES)
+    records = 0
+    for path in sorted((SRC / "harness" / "diagnose").glob("*.py")):
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Dict):
+                keyed = [k.value for k in node.keys if isinstance(k, ast.Constant) and k.value in ids]
+                assert len(keyed) < 2, f"{path.name}:{node.lineno}: a second table keyed by hypothesis ids {keyed}"
+            if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "Hypothesis":
+                assert path.name == "catalogue.py", f"{path.name}:{node.lineno}: a Hypothesis record outside the catalogue"
+                records += 1
+    assert records == len(ids), "an id recorded twice"

@@ -124,6 +124,67 @@ def _write_inertia(link_el, I, rpy=(0, 0, 0)) -> None:
         el.set(k, repr(float(I[a, b])))
 
 
+def _doubtful() -> str:
+    """A random tree whose ``link2`` breaks the triangle inequality (principal moments 0.01, 0.02, 0.3, written with
+    products of inertia) and whose ``link4`` has mass 0 and a non-zero inertia: the loader flags both."""
+    root = ET.fromstring(random_urdf(NumpyDraw(np.random.default_rng(13)), 5, serial=False, joint_types=("revolute",),
+                                     name="doubtful"))
+    rx, ry, rz = _rot((0.3, -0.2, 0.5))
+    R = rz @ ry @ rx
+    el = _find(root, "link", "link2")
+    _write_inertia(el, R @ np.diag([0.01, 0.02, 0.3]) @ R.T, _nums(el.find("inertial/origin").get("rpy")))
+    _find(root, "link", "link4").find("inertial/mass").set("value", "0")
+    return ET.tostring(root, encoding="unicode")
+
+
+ROBOTS["doubtful"] = _doubtful()
+
+
+def _mass(link_el) -> float:
+    return float(link_el.find("inertial/mass").get("value"))
+
+
+def zero_inertia(link):
+    def edit(root):
+        el = _find(root, "link", link)
+        _write_inertia(el, np.zeros((3, 3)), _nums(el.find("inertial/origin").get("rpy")))
+    return edit
+
+
+def water_sphere(link):
+    """A solid sphere of density 1000 kg/m^3 of the link's mass (1 kg, the mass set to it, where it is 0)."""
+    def edit(root):
+        el = _find(root, "link", link)
+        m = _mass(el) or 1.0
+        r = (3 * m / (4 * math.pi * 1000.0)) ** (1 / 3)
+        el.find("inertial/mass").set("value", repr(m))
+        _write_inertia(el, 0.4 * m * r * r * np.eye(3), _nums(el.find("inertial/origin").get("rpy")))
+    return edit
+
+
+def set_mass(link, m):
+    def edit(root):
+        _find(root, "link", link).find("inertial/mass").set("value", repr(float(m)))
+    return edit
+
+
+def clamp_moments(link):
+    """The largest principal moment lowered to the sum of the other two (the principal axes kept)."""
+    def edit(root):
+        el = _find(root, "link", link)
+        lam, R = np.linalg.eigh(_inertia(el))
+        lam = np.array([lam[0], lam[1], lam[0] + lam[1]])
+        _write_inertia(el, R @ np.diag(lam) @ R.T, _nums(el.find("inertial/origin").get("rpy")))
+    return edit
+
+
+def drop_products(link):
+    def edit(root):
+        el = _find(root, "link", link)
+        _write_inertia(el, np.diag(np.diag(_inertia(el))), _nums(el.find("inertial/origin").get("rpy")))
+    return edit
+
+
 def flip_axis(joint):
     def edit(root):
         ax = _find(root, "joint", joint).find("axis")
@@ -409,6 +470,20 @@ def cases():
         ("outputs of two joints swapped", "serial", swapped(s.dof, 0, 2, False), "joint_order", _j("serial", 0, 2)),
         ("inputs and outputs swapped (tree)", "tree", swapped(t.dof, 1, 4, True), "joint_order", _j("tree", 1, 4)),
         ("computed in float32", "serial", float32(), "precision", ()),
+        ("an inertia breaking the triangle inequality zeroed", "doubtful", on_variant(zero_inertia("link2")),
+         "inertia_zeroed", ("link2",)),
+        ("an invalid inertia replaced by a sphere of water", "doubtful", on_variant(water_sphere("link2")),
+         "inertia_sphere", ("link2",)),
+        ("a massless link with inertia made a 1 kg sphere of water", "doubtful", on_variant(water_sphere("link4")),
+         "inertia_sphere", ("link4",)),
+        ("a massless link with inertia given 1 kg", "doubtful", on_variant(set_mass("link4", 1.0)), "mass_default",
+         ("link4",)),
+        ("a massless link with inertia given a mass of 0.37 kg", "doubtful", on_variant(set_mass("link4", 0.37)),
+         "mass_default", ("link4",)),
+        ("an invalid inertia clamped to the triangle inequality", "doubtful", on_variant(clamp_moments("link2")),
+         "inertia_clamped", ("link2",)),
+        ("an invalid inertia's products dropped", "doubtful", on_variant(drop_products("link2")), "inertia_diagonal",
+         ("link2",)),
     ]
     return out
 
@@ -429,7 +504,8 @@ def test_an_injected_fault_is_named_first_with_its_target(label, robot, impl, hy
         assert top["hypothesis"] == hypothesis and top["explains"], (label, q, entries[:2])
         got = top["target"] if isinstance(top["target"], list) else ([top["target"]] if top["target"] else [])
         assert set(got) == set(target), (label, q, top)
-        assert set(top) == {"hypothesis", "target", "residual_max_rel_error", "explains", "evidence"}
+        assert set(top) == {"hypothesis", "target", "residual_max_rel_error", "explains", "closest", "evidence"}
+        assert top["closest"] is False
         assert top["residual_max_rel_error"] <= 1e-9 or hypothesis == "precision"
 
 

@@ -9,7 +9,9 @@ causes are the ones shown by hand on minimal URDFs (``data/``,
 ``test_peer_findings.py``, ``/work/notes/peers_findings.md``); where the
 diagnosis refines one (Robotics Toolbox's link fixed between two joints:
 the joints after it lose its offset, which explains M and g at once), the
-refinement is stated in the case.
+refinement is stated in the case. The adapters' ``KNOWN_BEHAVIOURS`` are
+evidence (the implementation is handed to the diagnosis with its values):
+a reading the peer is known for ranks before an indistinguishable one.
 """
 
 from __future__ import annotations
@@ -38,7 +40,9 @@ CASES = [
      "placed from their moving bodies' frames"),
     ("rtb", "two_fixed_siblings.urdf", {"*": ("fixed_bodies", {"t2"})}, "hung one on the other"),
     ("rtb", "fixed_between.urdf", {"*": ("fixed_bodies", {"j2"})}, "skipping the fixed joint(s) `weld`"),
-    ("rtb", "flip_axis.urdf", {"*": ("gravity", set())}, "cannot tell it from: axis_sign"),
+    # one joint: its axis reversed in the dynamics and gravity reversed give the same outputs; the adapter's
+    # KNOWN_BEHAVIOURS (rne ignores a negative axis) is the evidence that ranks the axis first
+    ("rtb", "flip_axis.urdf", {"*": ("axis_sign", {"j1"})}, "a known behaviour of rtb"),
     ("pybullet", "xarm7", {"mass_matrix": ("missing_inertial", {"link_eef"}),
                            "gravity_torque": ("missing_inertial", {"link_eef"}),
                            "space_jacobian": ("precision", set())}, "1 kg and unit inertia"),

@@ -28,8 +28,9 @@ def add_arguments(parser) -> None:
     from ..harness.diagnose import DEFAULT_SAMPLES
     from ..reference.quantities import NAMES
     parser.add_argument("robot", metavar="ROBOT", help="a robot name or a URDF path")
-    parser.add_argument("--implementation", default=None, metavar="MODULE[:ATTR]",
-                        help="the implementation to diagnose (default: phasescrew's engine)")
+    parser.add_argument("--implementation", default=None, metavar="PEER|MODULE[:ATTR]",
+                        help="the implementation to diagnose: a peer's short name (rtb, drake, pybullet, ...) or a "
+                             "module (default: phasescrew's engine)")
     parser.add_argument("--quantity", action="append", choices=NAMES, metavar="Q",
                         help="print only this quantity's diagnosis (repeatable; default: every failing one)")
     parser.add_argument("--samples", type=positive_int, default=DEFAULT_SAMPLES, metavar="N",

@@ -43,8 +43,9 @@ def add_arguments(parser) -> None:
     add_model_arguments(parser, "the implementation")
     parser.add_argument("--jobs", type=positive_int, default=1, metavar="J",
                         help="robots validated in parallel processes (default 1)")
-    parser.add_argument("--implementation", default=None, metavar="MODULE[:ATTR]",
-                        help="the implementation to check (default: phasescrew's engine). This IMPORTS AND RUNS "
+    parser.add_argument("--implementation", default=None, metavar="PEER|MODULE[:ATTR]",
+                        help="the implementation to check: a peer's short name (rtb, drake, pybullet, ...) or a "
+                             "module (default: phasescrew's engine). This IMPORTS AND RUNS "
                              "the named Python code with your rights (the current folder is searched first): "
                              "name only code you trust")
     parser.add_argument("--isolate", action="store_true",

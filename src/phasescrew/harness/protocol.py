@@ -76,8 +76,20 @@ __all__ = ["QUANTITIES", "HAMILTONIAN", "ARGUMENTS", "load_implementation", "imp
 QUANTITIES = NAMES
 
 
-def _import(spec: str, module_name: str):
-    """Import ``module_name`` with the current folder on ``sys.path`` (as ``python -m`` would)."""
+#: The package of the peers' adapters: a bare name among its ``PEERS`` names one (``"rtb"``: ``phasescrew.peers.rtb``).
+PEER_PACKAGE = "phasescrew.peers"
+
+
+def peer_names() -> tuple[str, ...]:
+    """The peers' short names (``phasescrew.peers.PEERS``; importing that package imports no peer)."""
+    return tuple(importlib.import_module(PEER_PACKAGE).PEERS)
+
+
+def _import(spec: str, module_name: str, peers: tuple = ()):
+    """Import ``module_name`` with the current folder on ``sys.path`` (as ``python -m`` would).
+
+    ``peers``: the peers' short names, said in the error when a bare name is neither one nor a module.
+    """
     if not module_name or module_name.startswith(".") or not all(p.isidentifier() for p in module_name.split(".")):
         raise ImplementationError(f"implementation {spec!r}: {module_name!r} is not an absolute module name "
                                   "(write package.module or package.module:attribute)")
@@ -89,9 +101,10 @@ def _import(spec: str, module_name: str):
     except ModuleNotFoundError as exc:
         missing = exc.name or module_name
         if module_name == missing or module_name.startswith(missing + "."):
+            peer = (f"not a peer (the peers: {', '.join(peers)}) and " if peers and "." not in module_name else "")
             raise ImplementationError(
-                f"implementation {spec!r}: no module named {missing!r} (looked in the current folder {cwd} and on "
-                "sys.path: run from the folder that holds it, add that folder to PYTHONPATH, or pip install "
+                f"implementation {spec!r}: {peer}no module named {missing!r} (looked in the current folder {cwd} and "
+                "on sys.path: run from the folder that holds it, add that folder to PYTHONPATH, or pip install "
                 "its package)") from None
         raise ImplementationError(f"implementation {spec!r}: importing {module_name!r} failed: "
                                   f"{_exception_text(exc)}") from None
@@ -111,10 +124,17 @@ def load_implementation(spec: str):
     A class is returned as the class (:func:`bind` constructs it with each
     chain). Raises :class:`~phasescrew.errors.ImplementationError` with one
     line naming ``spec`` and the cause (not importable, no such attribute,
-    not an implementation). This imports and runs the named code.
+    not an implementation). A peer's short name (``"rtb"``, ``"drake"``, ...:
+    :func:`peer_names`) is its adapter ``phasescrew.peers.<name>``, before any
+    module of that name; a bare name that is neither says both. This imports
+    and runs the named code.
     """
     module_name, _, attr = str(spec).partition(":")
-    obj = _import(spec, module_name.strip())
+    module_name = module_name.strip()
+    peers = peer_names()
+    if module_name in peers:
+        module_name = f"{PEER_PACKAGE}.{module_name}"
+    obj = _import(spec, module_name, peers)
     for part in filter(None, attr.split(".")):
         try:
             obj = getattr(obj, part)

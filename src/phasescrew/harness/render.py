@@ -102,7 +102,7 @@ def cause(entries) -> str:
     t = top["target"]
     t = ", ".join(t) if isinstance(t, list) else t
     return top["hypothesis"] + (f" [{t}]" if t else "") + ("" if top["explains"] or top["hypothesis"] ==
-                                                            "unexplained" else " (partly)")
+                                                            "unexplained" else " (closest, does not explain)")
 
 
 HEADER = ("quantity", "status", "max rel. error", "x tolerance", "median", "p99", "non-finite",

@@ -26,6 +26,7 @@ from ..reference import loader_notes
 from ..reference.metrics import draw_states, natural_floor, relative_errors, summarize
 from ..reference.pinocchio import PinocchioReference, pinocchio_version
 from .diagnose.api import diagnose_values, unsupported
+from .diagnose.evidence import known_behaviours
 from .protocol import HAMILTONIAN, QUANTITIES, _exception_text, bind, implementation_label, provided
 from .result import QuantityResult, Report, Status, WorstState
 from .values import quantity_value
@@ -133,9 +134,9 @@ def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e
     max_cond = _condition_note(chain, M_ref, tolerance, notes)
 
     t1 = time.perf_counter()
+    printed: list[str] = []                  # what an isolated implementation printed: evidence for the diagnosis
     if isolate:
         from .isolate import isolated_values
-        printed: list[str] = []
         ours = isolated_values(implementation, chain, todo, inputs, timeout=timeout, printed=printed)
         if printed:
             notes.append(f"the implementation printed {len(printed)} line(s) on stdout/stderr; the first: "
@@ -159,7 +160,8 @@ def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e
     if diagnose and any(e.status is Status.FAILED for e in results.values()) and unsupported(chain):
         notes.append(f"no diagnosis of the failing quantities: {unsupported(chain)}")
     elif diagnose and any(e.status is Status.FAILED for e in results.values()):
-        found = diagnose_values(chain, ours, ref, inputs, results, tolerance, implementation=label)
+        found = diagnose_values(chain, ours, ref, inputs, results, tolerance, implementation=label, messages=printed,
+                                known=known_behaviours(implementation))
         for k, entries in found.findings.items():
             results[k] = dataclasses.replace(results[k], diagnosis=entries)
         searched = {"states": found.states, **found.search,

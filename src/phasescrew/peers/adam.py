@@ -1,9 +1,13 @@
 """adam (PyPI ``adam-robotics``, numpy backend ``adam.numpy``) as a phasescrew implementation.
 
-Model: ``adam.numpy.KinDynComputations(urdf_text, chain.joint_names,
-gravity=(g; 0, 0, 0))``, once per chain in :func:`prepare`. adam parses the
-URDF with ``urdf_parser_py`` and never opens mesh files, so the text is
-passed unchanged. Passing ``chain.joint_names`` as adam's joint list is
+Model: ``adam.numpy.KinDynComputations(path, chain.joint_names,
+gravity=(g; 0, 0, 0))``, once per chain in :func:`prepare`, ``path`` a
+temporary ``.urdf`` file holding ``chain.urdf_text`` unchanged: adam's users
+load a robot from its file, and adam takes a string for URDF text only when
+``<robot`` appears within its first 2,048 characters (a longer licence
+header makes it read the text as a path, and fail), so the adapter measures
+adam as it reads a file. adam parses the URDF with ``urdf_parser_py`` and
+never opens mesh files. Passing ``chain.joint_names`` as adam's joint list is
 how adam matches joints by name (its ``s`` follows that list; joints not
 listed would be frozen). Gravity is the chain's, as adam's 6-vector
 ``(linear; angular)`` (adam's own default is ``-9.80665`` in float32). adam
@@ -62,6 +66,10 @@ tree are :class:`PeerUnsupported`
 
 from __future__ import annotations
 
+import os
+import pathlib
+import tempfile
+
 import numpy as np
 
 from ._common import as_states, per_state, require, urdf_outline
@@ -93,7 +101,7 @@ class AdamState:
         names = list(chain.joint_names[1:] if free else chain.joint_names)
         g = np.zeros(6)
         g[:3] = np.asarray(chain.gravity, dtype=float)
-        self.kd = numpy_backend.KinDynComputations(chain.urdf_text, names, gravity=g)
+        self.kd = _from_file(numpy_backend, chain.urdf_text, names, g)
         if self.kd.NDoF != len(names):
             raise ValueError(f"adam on robot {chain.name!r}: {self.kd.NDoF} degrees of freedom for {len(names)} joints")
         outline = urdf_outline(chain.urdf_text)
@@ -125,6 +133,17 @@ class AdamState:
 
     def h(self, qb, vb) -> np.ndarray:
         return np.asarray(self.kd.bias_force(self.H, qb, self.zero_base, vb)).reshape(-1)[6:]
+
+
+def _from_file(numpy_backend, text: str, names, gravity):
+    """adam's ``KinDynComputations`` of ``text`` loaded from a temporary ``.urdf`` file (as its users load it)."""
+    fd, path = tempfile.mkstemp(suffix=".urdf", prefix="phasescrew-adam-")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        return numpy_backend.KinDynComputations(pathlib.Path(path), names, gravity=gravity)
+    finally:
+        os.unlink(path)
 
 
 def prepare(chain) -> AdamState:

@@ -83,7 +83,16 @@ from ._floating import FreeBase, require_floating_support
 PEER = "drake"
 batched = True
 
-__all__ = ["PEER", "batched", "peer_version", "prepare", "DrakeState", "mass_matrix", "gravity_torque",
+#: What Drake 1.51.1 is known to do with a URDF (catalogue id -> the behaviour), evidence for the diagnosis
+#: (:mod:`phasescrew.harness.diagnose.evidence`); shown on minimal URDFs in the peer findings.
+KNOWN_BEHAVIOURS = {
+    "inertia_sphere": "its URDF parser replaces a rotational inertia that fails CouldBePhysicallyValid() (and the "
+                      "inertia of a link of mass 0) by a solid sphere of water, 1000 kg/m^3, of the link's mass "
+                      "(1 kg where the mass is 0), about the same centre of mass",
+}
+
+__all__ = ["PEER", "batched", "KNOWN_BEHAVIOURS",
+           "peer_version", "prepare", "DrakeState", "mass_matrix", "gravity_torque",
            "bias_force", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy",
            "space_jacobian"]
 

@@ -98,10 +98,20 @@ from ._floating import FreeBase, origin_twist, quaternion_matrix, require_floati
 PEER = "pybullet"
 batched = True
 
+#: What PyBullet 3.2.7 is known to do with a URDF (catalogue id -> the behaviour), evidence for the diagnosis
+#: (:mod:`phasescrew.harness.diagnose.evidence`); shown on minimal URDFs in the peer findings.
+KNOWN_BEHAVIOURS = {
+    "inertia_zeroed": "its URDF importer zeroes a rotational inertia whose principal moments break the triangle "
+                      "inequality (it prints \"Bad inertia tensor properties, setting inertia to zero for link\")",
+    "missing_inertial": "its URDF importer gives a link without <inertial> 1 kg and unit inertia at the link origin",
+    "precision": "its link poses (getLinkState, used for the Jacobian) are single precision",
+}
+
 #: ``loadURDF`` flags: take the rotational inertia from the URDF, not from the collision shapes.
 PYBULLET_FLAGS = ("URDF_USE_INERTIA_FROM_FILE",)
 
-__all__ = ["PEER", "batched", "peer_version", "prepare", "PybulletState", "PYBULLET_FLAGS", "mass_matrix",
+__all__ = ["PEER", "batched", "KNOWN_BEHAVIOURS",
+           "peer_version", "prepare", "PybulletState", "PYBULLET_FLAGS", "mass_matrix",
            "gravity_torque", "bias_force", "inverse_dynamics", "forward_dynamics", "space_jacobian"]
 
 

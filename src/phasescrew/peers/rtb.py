@@ -52,7 +52,16 @@ from ._floating import require_floating_support
 PEER = "rtb"
 batched = True
 
-__all__ = ["PEER", "batched", "peer_version", "prepare", "RtbState", "mass_matrix", "gravity_torque",
+#: What Robotics Toolbox 1.5.0 is known to do with a URDF (catalogue id -> the behaviour), evidence for the
+#: diagnosis (:mod:`phasescrew.harness.diagnose.evidence`); each is shown on a minimal URDF in the peer findings.
+KNOWN_BEHAVIOURS = {
+    "axis_sign": "its dynamics (rne) ignore the sign of a negative joint axis, while its Jacobian (jacob0) uses it",
+    "fixed_bodies": "it hangs a second fixed sibling on the first, and places a joint after a fixed link from its "
+                    "moving body's frame (the fixed offset lost for the joints that follow)",
+}
+
+__all__ = ["PEER", "batched", "KNOWN_BEHAVIOURS",
+           "peer_version", "prepare", "RtbState", "mass_matrix", "gravity_torque",
            "bias_force", "inverse_dynamics", "forward_dynamics", "coriolis_matrix", "space_jacobian"]
 
 

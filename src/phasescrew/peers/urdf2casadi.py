@@ -45,7 +45,15 @@ from ._floating import require_floating_support
 PEER = "urdf2casadi"
 batched = True
 
-__all__ = ["PEER", "batched", "peer_version", "prepare", "Urdf2casadiState", "mass_matrix", "gravity_torque",
+#: What urdf2casadi 1.0.0 is known to do with a URDF (catalogue id -> the behaviour), evidence for the
+#: diagnosis (:mod:`phasescrew.harness.diagnose.evidence`); shown on minimal URDFs in the peer findings.
+KNOWN_BEHAVIOURS = {
+    "inertial_rotation": "it ignores the rotation (rpy) of a link's inertial frame",
+    "fixed_bodies": "it counts a fixed joint named like its child link (and that link) twice",
+}
+
+__all__ = ["PEER", "batched", "KNOWN_BEHAVIOURS",
+           "peer_version", "prepare", "Urdf2casadiState", "mass_matrix", "gravity_torque",
            "bias_force", "inverse_dynamics", "forward_dynamics"]
 
 

@@ -13,13 +13,20 @@ variant of the *reference*.
 Each failing quantity gets a list, best first, of entries::
 
     {"hypothesis": id, "target": name | [names] | None, "residual_max_rel_error": r,
-     "explains": bool, "evidence": one sentence}
+     "explains": bool, "closest": bool, "evidence": one sentence}
 
 ``explains`` is true when the hypothesis brings the quantity within the
-tolerance and makes no passing quantity fail. When nothing explains it, the
+tolerance, makes no passing quantity fail, and every value it fitted is
+physically admissible (no negative armature, mass or principal moment, no
+gravity of a non-standard magnitude). When nothing explains it, the
 first entry has ``hypothesis = "unexplained"``, the localization as
 evidence and the quantity's own error as residual; the entries after it
-are the hypotheses that reduce the error most. A passing quantity has an
+are the hypotheses that reduce the error most. ``closest`` marks every
+entry that is a reading which does not explain (rendered "closest, does
+not explain"). The evidence sentence quotes what supports a reading besides
+the outputs: the loader's warning about the link, the peer's own message
+naming it (``messages``), the peer's known behaviour (its adapter's
+``KNOWN_BEHAVIOURS``; :mod:`.evidence`). A passing quantity has an
 empty list. The diagnosis uses at most ``samples`` states (the first ones,
 plus the worst state of each failing quantity): enough to tell an exact
 reconciliation (residuals at rounding level) from a near miss.
@@ -36,11 +43,12 @@ import numpy as np
 from ...reference.quantities import NAMES
 from ..result import Status
 from .catalogue import HYPOTHESES, UNEXPLAINED
+from .evidence import priors
 from .localize import FLOAT32_BAND, localize, parts
 from .search import MAX_PARTS, Context, Evaluated, prepare, run_search
 
 __all__ = ["diagnose_values", "Diagnosis", "render_text", "unsupported", "DEFAULT_SAMPLES", "TIME_BUDGET",
-           "MAX_FINDINGS", "HYPOTHESES", "UNEXPLAINED"]
+           "MAX_FINDINGS", "HYPOTHESES", "UNEXPLAINED", "CLOSEST"]
 
 #: States a diagnosis uses (the validation's first ones, plus the worst state of each failing quantity).
 DEFAULT_SAMPLES = 32
@@ -50,6 +58,8 @@ TIME_BUDGET = 30.0
 MAX_FINDINGS = 5
 #: A hypothesis that reconciles nothing is listed only if it leaves less than this fraction of the error.
 USEFUL = 0.9
+#: How every renderer labels a reading that does not explain the quantity.
+CLOSEST = "closest, does not explain"
 
 
 @dataclass(frozen=True)
@@ -108,7 +118,8 @@ def render_text(d: Diagnosis, quantities=None) -> str:
             lines.append(f"  parts: {d.parts[k].split(': ', 1)[1]}")
         for i, e in enumerate(d.findings[k], 1):
             target = e["target"] if not isinstance(e["target"], list) else ", ".join(e["target"])
-            mark = "explains" if e["explains"] else "does not explain"
+            mark = ("explains" if e["explains"] else "unexplained" if e["hypothesis"] == UNEXPLAINED
+                    else CLOSEST)
             lines.append(f"  {i}. {e['hypothesis']}" + (f" [{target}]" if target else "")
                          + f": residual {e['residual_max_rel_error']:.1e}, {mark}")
             lines.append(f"     {e['evidence']}")
@@ -168,17 +179,24 @@ def _entry(ev: Evaluated, name: str, e0: float, tolerance: float) -> dict:
             text += f": {c.note}"
         if others:
             text += f"; the same reconciles {', '.join(others)}"
+    elif name in ev.reconciled and not c.admissible:
+        text = (f"{CLOSEST}: would agree with Pinocchio to {_num(r)} once {c.phrase}, but a fitted value is not "
+                f"physical ({c.inadmissible})")
     elif name in ev.reconciled:
-        text = (f"would agree with Pinocchio to {_num(r)} once {c.phrase}, but then "
+        text = (f"{CLOSEST}: would agree with Pinocchio to {_num(r)} once {c.phrase}, but then "
                 f"{', '.join(ev.contradicted)} would fail (they agree as they are)")
     else:
         factor = e0 / r if r > 0 else math.inf
-        text = (f"{c.phrase}: reduces the error from {e0:.1e} to {r:.1e} ({factor:.3g} times smaller), not "
-                f"within {ev.limit:g}")
+        text = (f"{CLOSEST}: {c.phrase}: reduces the error from {e0:.1e} to {r:.1e} ({factor:.3g} times smaller), "
+                f"not within {ev.limit:g}")
+        if not c.admissible:
+            text += f"; a fitted value is not physical ({c.inadmissible})"
         if others:
             text += f"; it reconciles {', '.join(others)}"
+    if c.evidence:
+        text += "; evidence: " + "; ".join(c.evidence)
     return {"hypothesis": c.hypothesis, "target": _target(c.target), "residual_max_rel_error": float(r),
-            "explains": bool(ev.explains(name)), "evidence": text}
+            "explains": bool(ev.explains(name)), "closest": not ev.explains(name), "evidence": text}
 
 
 def _unexplained(name: str, loc: dict, part: str | None, best: Evaluated | None, e0: float,
@@ -189,12 +207,14 @@ def _unexplained(name: str, loc: dict, part: str | None, best: Evaluated | None,
         text += "; " + part.split(": ", 1)[1]
     if best is not None:
         r = best.residuals[name]
-        text += f"; closest: {best.candidate.hypothesis} ({best.candidate.phrase}) leaves {r:.1e}"
+        text += f"; {CLOSEST}: {best.candidate.hypothesis} ({best.candidate.phrase}) leaves {r:.1e}"
+        if not best.candidate.admissible:
+            text += f" with a value that is not physical ({best.candidate.inadmissible})"
     if stopped:
         text += f"; search: {stopped}"
     target = loc["deviating"] if loc["deviating"] and len(loc["deviating"]) < len(loc["joint_errors"] or {}) else None
     return {"hypothesis": UNEXPLAINED, "target": _target(tuple(target)) if target else None,
-            "residual_max_rel_error": float(e0), "explains": False, "evidence": text}
+            "residual_max_rel_error": float(e0), "explains": False, "closest": False, "evidence": text}
 
 
 def _findings(ctx: Context, name: str, evaluated, loc: dict, part, stopped) -> tuple:
@@ -224,6 +244,11 @@ def _findings(ctx: Context, name: str, evaluated, loc: dict, part, stopped) -> t
     return tuple(entries)
 
 
+def _peer_name(label: str) -> str:
+    """``phasescrew.peers.pybullet`` -> ``pybullet`` (the name the evidence quotes)."""
+    return str(label).rsplit(".", 1)[-1] or "the implementation"
+
+
 def _subset(n_states: int, samples: int, worst) -> np.ndarray:
     first = list(range(min(n_states, samples)))
     return np.array(sorted(set(first) | {int(w) for w in worst if w is not None and w < n_states}), dtype=int)
@@ -231,7 +256,7 @@ def _subset(n_states: int, samples: int, worst) -> np.ndarray:
 
 def diagnose_values(chain, ours: dict, ref: dict, inputs: dict, results: dict, tolerance: float, *,
                     implementation: str = "implementation", samples: int = DEFAULT_SAMPLES,
-                    time_budget: float = TIME_BUDGET) -> Diagnosis:
+                    time_budget: float = TIME_BUDGET, messages=(), known=None) -> Diagnosis:
     """The diagnosis of values already computed (``validate``'s; the implementation is not called).
 
     ``ours``: quantity -> the implementation's array on the states
@@ -240,7 +265,10 @@ def diagnose_values(chain, ours: dict, ref: dict, inputs: dict, results: dict, t
     :meth:`~phasescrew.reference.PinocchioReference.evaluate` returns them);
     ``results``: quantity -> :class:`~phasescrew.harness.result.QuantityResult`
     of the comparison (its ``status`` says failing or passing, its ``scale``
-    is the error measure's denominator).
+    is the error measure's denominator). ``messages``: lines the
+    implementation printed or logged (evidence when one names a link);
+    ``known``: its known behaviours, hypothesis id -> sentence (the
+    ``KNOWN_BEHAVIOURS`` of a peer's adapter; :mod:`.evidence`).
     """
     t0 = time.perf_counter()
     arrays = {k: np.asarray(v, dtype=float) for k, v in ours.items() if isinstance(v, np.ndarray) and k in ref}
@@ -259,6 +287,7 @@ def diagnose_values(chain, ours: dict, ref: dict, inputs: dict, results: dict, t
     ctx = Context(chain, sub_inputs, sub_ours, sub_ref, scale, failing, passing, float(tolerance),
                   patterns={k: loc[k]["pattern"] for k in failing})
     prepare(ctx, loc)
+    ctx.priors = priors(chain, ctx.layout, messages, known, peer=_peer_name(implementation))
     spent = time.perf_counter() - t0
     found = run_search(ctx, time_budget=max(0.0, float(time_budget) - spent))
     findings = {k: _findings(ctx, k, found.evaluated, loc[k], part.get(k), found.stopped) for k in failing}

@@ -17,6 +17,7 @@ from ...reference.pinocchio import PinocchioReference
 from ...reference.quantities import BY_NAME, HAMILTONIAN, NAMES
 from ..protocol import implementation_label
 from .api import DEFAULT_SAMPLES, TIME_BUDGET, Diagnosis, diagnose_values, unsupported
+from .evidence import capture_messages, known_behaviours
 
 __all__ = ["diagnose"]
 
@@ -58,6 +59,7 @@ def diagnose(robot, implementation=None, *, quantities=None, samples: int = DEFA
         todo = [k for k in todo if k not in HAMILTONIAN]
         ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=todo)
     inputs = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": st["tau"], "p": ref["p"]}
+    logged: list[str] = []                   # what the implementation logs while it runs: evidence
     if values is not None:
         ours = {}
         for k, v in values.items():
@@ -70,9 +72,10 @@ def diagnose(robot, implementation=None, *, quantities=None, samples: int = DEFA
                                         f"({samples} states of {chain.dof} joints)")
         label = implementation_label(implementation) if implementation is not None else "given values"
     else:
-        ours = implementation_values(implementation, chain, todo, inputs)
+        with capture_messages() as logged:
+            ours = implementation_values(implementation, chain, todo, inputs)
         label = implementation_label(implementation)
     mass_scale = float(np.max(np.abs(ref["mass_matrix"])))
     results = {k: compare(k, ours[k], ref[k], inputs, mass_scale, tolerance)[0] for k in todo if k in ours}
     return diagnose_values(chain, ours, ref, inputs, results, tolerance, implementation=label, samples=samples,
-                           time_budget=time_budget)
+                           time_budget=time_budget, messages=logged, known=known_behaviours(implementation))

@@ -19,8 +19,15 @@ minus how many passing ones it contradicts (a flipped gravity and a reversed
 motion subspace both negate ``g``, only one also explains ``tau``), then by
 the residual -- except that among the candidates that reconcile a quantity
 the residuals are rounding noise, and the simpler comes first
-(:attr:`Evaluated.simplicity`: fewer parts, no exception for the Jacobian,
-nothing fitted, fewer names).
+(:attr:`Evaluated.simplicity`: fewer parts, evidence besides the outputs --
+a loader warning, the peer's message, its known behaviour -- no exception
+for the Jacobian, fewer fitted parameters, fewer names).
+
+Physically admissible fits only: a candidate whose fitted value is out of
+its physical range (a negative armature or mass, a gravity of no standard
+magnitude, a negative principal moment) may reconcile a quantity but never
+*explains* it (:meth:`Evaluated.explains`); it is listed as a closest
+reading, and a search never stops on it.
 
 Combinations: when no single candidate reconciles every failing quantity,
 a greedy forward search: each of the :data:`BASES` best singles is paired
@@ -46,7 +53,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .catalogue import Candidate, candidates, combine
+from .candidate import Candidate, combine
+from .catalogue import candidates
 from .localize import FLOAT32_BAND, FLOAT32_FLOOR
 from .predict import Armature, EnergyOffset, ReferencePredictor, free_coordinates
 from .variants import Layout, variant_chain
@@ -93,6 +101,7 @@ class Context:
     energy_offset: float | None = None
     home_energy: float | None = None
     armature_estimate: np.ndarray | None = None
+    priors: object = None        # :class:`~.evidence.Priors`: flagged links, the peer's messages and known behaviours
 
     @property
     def fit(self) -> dict:
@@ -112,17 +121,18 @@ class Evaluated:
 
     @property
     def simplicity(self) -> tuple:
-        """Ties between equally good candidates: fewer parts, no exception for the Jacobian, nothing fitted,
-        fewer names -- the simpler explanation first."""
+        """Ties between equally good candidates: fewer parts, evidence besides the outputs, no exception for the
+        Jacobian, fewer fitted parameters, fewer names -- the simpler explanation first."""
         c = self.candidate
-        return (c.size, self.split, c.fitted, len(c.target), c.priority)
+        return (c.size, not c.evidence, self.split, int(c.fitted), len(c.target), c.priority)
 
     @property
     def score(self) -> int:
         return len(self.reconciled) - len(self.contradicted)
 
     def explains(self, name: str) -> bool:
-        return name in self.reconciled and not self.contradicted
+        """Reconciles ``name``, contradicts no passing quantity, and every fitted value is physical."""
+        return name in self.reconciled and not self.contradicted and self.candidate.admissible
 
     def improvement(self, ctx: Context) -> float:
         """Sum over the failing quantities of ``log10(error / residual)``, each clipped at 0 and at 16."""
@@ -307,7 +317,7 @@ def _rank_key(ev: Evaluated, ctx: Context):
 
 
 def _complete(ev: Evaluated, ctx: Context) -> bool:
-    return len(ev.reconciled) == len(ctx.failing) and not ev.contradicted
+    return len(ev.reconciled) == len(ctx.failing) and not ev.contradicted and ev.candidate.admissible
 
 
 @dataclass
