@@ -35,7 +35,7 @@ def test_adam_row_is_the_same_with_a_long_header_before_robot():
     long = _with_header(text)
     assert long.index("<robot") > 3000
     from adam.numpy import KinDynComputations
-    with pytest.raises(Exception):                  # adam's text loader does not recognise it (the adapter's problem)
+    with pytest.raises((ValueError, OSError)):      # adam's text loader does not take it: it reads it as a path
         KinDynComputations(long, ["j1", "j2"])
     rows = [_row(ps.validate(ps.load_urdf(t), implementation=adam, samples=8)) for t in (text, long)]
     assert rows[0] == rows[1]

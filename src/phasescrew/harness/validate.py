@@ -26,7 +26,7 @@ from ..reference import loader_notes
 from ..reference.metrics import draw_states, natural_floor, relative_errors, summarize
 from ..reference.pinocchio import PinocchioReference, pinocchio_version
 from .diagnose.api import diagnose_values, unsupported
-from .diagnose.evidence import known_behaviours
+from .diagnose.evidence import capture_messages, known_behaviours
 from .protocol import HAMILTONIAN, QUANTITIES, _exception_text, bind, implementation_label, provided
 from .result import QuantityResult, Report, Status, WorstState
 from .values import quantity_value
@@ -142,7 +142,9 @@ def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e
             notes.append(f"the implementation printed {len(printed)} line(s) on stdout/stderr; the first: "
                          + " | ".join(printed[:5]))
     else:
-        ours = implementation_values(implementation, chain, todo, inputs)
+        with capture_messages() as logged:   # what it logs (Drake's parser warnings): evidence too
+            ours = implementation_values(implementation, chain, todo, inputs)
+        printed.extend(logged)
     t_ours = time.perf_counter() - t1
 
     results: dict[str, QuantityResult] = {}

@@ -119,9 +119,10 @@ class _Collect(logging.Handler):
 
     def emit(self, record: logging.LogRecord) -> None:
         try:
-            self.out.extend(line for line in record.getMessage().splitlines() if line.strip())
+            text = record.getMessage()
         except Exception:  # noqa: BLE001 - a message that cannot be formatted is no evidence
-            pass
+            text = ""
+        self.out.extend(line for line in text.splitlines() if line.strip())
 
 
 @contextlib.contextmanager
