@@ -153,7 +153,7 @@ def _locate(package: str, rel: str) -> Path | None:
 def shipped_part(samples: int, peers, timeout: float) -> dict:
     stats = {p: collections.Counter() for p in peers}
     causes = {p: collections.Counter() for p in peers}
-    robots, skipped = [], {}
+    robots, skipped, failing, refusals = [], {}, [], {}
     for package, rel in SHIPPED:
         path = _locate(package, rel)
         name = f"{package}/{rel}"
@@ -178,21 +178,25 @@ def shipped_part(samples: int, peers, timeout: float) -> dict:
                     warnings.simplefilter("ignore")
                     report = ps.validate(chain, implementation=module, samples=samples, quantities=QUANTITIES,
                                          isolate=True, timeout=timeout)
-            except Exception:  # noqa: BLE001 - counted as refused
+            except Exception as exc:  # noqa: BLE001 - counted as refused, with the peer's reason
                 stats[peer]["refused"] += 1
+                refusals[f"{peer} {name}"] = " ".join(str(exc).split())[-160:]
                 continue
             rows = _rows(report)
             if not rows:
                 stats[peer]["skipped_or_error"] += 1
                 continue
             stats[peer]["robots"] += 1
-            for e in rows.values():
+            for q, e in rows.items():
                 if e.status.value == "failed":
-                    top = e.diagnosis[0] if e.diagnosis else {"hypothesis": "none", "explains": False}
+                    top = e.diagnosis[0] if e.diagnosis else {"hypothesis": "none", "explains": False, "target": None}
                     stats[peer]["failing"] += 1
                     stats[peer]["explained"] += bool(top["explains"])
                     causes[peer][top["hypothesis"]] += 1
-    return {"samples": samples, "robots": robots, "skipped": skipped,
+                    failing.append({"file": name, "peer": peer, "quantity": q, "hypothesis": top["hypothesis"],
+                                    "target": top["target"], "explains": bool(top["explains"]),
+                                    "max_rel_error": float(e.max_rel_error)})
+    return {"samples": samples, "robots": robots, "skipped": skipped, "refused": refusals, "failing_rows": failing,
             "per_peer": {p: dict(stats[p]) for p in peers}, "top_causes": {p: dict(causes[p]) for p in peers}}
 
 
@@ -202,6 +206,7 @@ def _write(path: Path, doc: dict) -> None:
     with os.fdopen(fd, "w", encoding="utf-8") as f:
         json.dump(doc, f, indent=1, sort_keys=True)
         f.write("\n")
+    os.chmod(tmp, 0o644)
     os.replace(tmp, path)
 
 
