@@ -57,6 +57,7 @@ from .candidate import Candidate, combine
 from .catalogue import candidates
 from .localize import FLOAT32_BAND, FLOAT32_FLOOR
 from .predict import Armature, EnergyOffset, ReferencePredictor, free_coordinates
+from .readings import FIT_RTOL_ARMATURE
 from .variants import Layout, variant_chain
 
 __all__ = ["Context", "Evaluated", "run_search", "BASES", "MAX_COMBINATIONS", "MAX_PARTS"]
@@ -253,14 +254,24 @@ def _match(ours, ref) -> tuple | None:
 # --------------------------------------------------------------------------- evaluation
 
 def _predictor(ctx: Context, cand: Candidate):
+    """``(predict, candidate)``: the candidate's predictor, and the candidate made inadmissible when an armature it
+    estimates on its own variant (a combination re-estimates it) is negative at some joint."""
     if cand.edits or cand.gravity is not None:
         variant = variant_chain(ctx.chain, cand.edits, cand.gravity)
         predict = ReferencePredictor(ctx.chain, variant)
     else:
         predict = ctx.base
     for t in cand.transforms:
+        if isinstance(t, Armature) and t.a is None:
+            a = t.estimate(predict, ctx.fit, t.mask)
+            t = Armature(a, t.mask)
+            floor = FIT_RTOL_ARMATURE * max(ctx.scale.get("mass_matrix", 1.0), 1e-300)
+            if a is not None and cand.admissible and np.any(a < -floor):
+                cand = dataclasses.replace(cand, admissible=False, inadmissible=(
+                    "a rotor inertia is never negative (estimated with the rest of the reading: "
+                    + ", ".join(f"{a[i]:.4g}" for i in np.flatnonzero(a < -floor)) + " kg m^2)"))
         predict = t.wrap(predict, ctx.fit)
-    return predict
+    return predict, cand
 
 
 def evaluate(ctx: Context, cand: Candidate) -> Evaluated | str:
@@ -274,7 +285,7 @@ def evaluate(ctx: Context, cand: Candidate) -> Evaluated | str:
     offset pattern: those are not rounding).
     """
     try:
-        predict = _predictor(ctx, cand)
+        predict, cand = _predictor(ctx, cand)
         pred = predict(ctx.inputs, ctx.failing)
     except Exception as exc:  # noqa: BLE001 - a variant the loader or Pinocchio refuses is a hypothesis that cannot hold
         return _refusal(cand, exc)
