@@ -74,3 +74,19 @@ def test_the_top_diagnosis_of_a_failing_mass_matrix_explains_it_and_names_the_li
         for e in q.diagnosis:
             assert e["explains"] != e["closest"] or e["hypothesis"] == "unexplained"
             assert not (e["explains"] and "not physical" in e["evidence"])
+
+
+@pytest.mark.slow
+def test_an_isolated_pybullet_run_quotes_its_own_message_about_the_link():
+    """Run in a child process, what PyBullet prints is captured and quoted as evidence for the link it names."""
+    require_version(*VERSIONS["pybullet"])
+    text, link = doubtful_tree(31, "triangle", False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        report = ps.validate(ps.load_urdf(text), implementation=adapter("pybullet"), samples=SAMPLES, isolate=True,
+                             quantities=("mass_matrix",))
+    top = report.quantities["mass_matrix"].diagnosis[0]
+    assert top["hypothesis"] == "inertia_zeroed" and top["explains"] and top["target"] == link
+    assert f"pybullet said: \u201cBad inertia tensor properties, setting inertia to zero for link: {link}\u201d" \
+        in top["evidence"]
+    assert "a known behaviour of pybullet" in top["evidence"] and "the loader warned" in top["evidence"]

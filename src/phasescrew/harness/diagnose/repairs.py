@@ -134,8 +134,9 @@ def inertia_sphere(chain, layout, ctx):
                                edits=(_edit(n, link, mass=m, inertia=k * np.eye(3)),), keys=frozenset({("link", n)}),
                                priority=0))
         x = _fit(ctx, lambda s, n=n, link=link, m=m: (_edit(n, link, mass=m, inertia=s * np.eye(3)),))
-        if x is None or math.isclose(x, k, rel_tol=1e-9, abs_tol=1e-15):
-            continue
+        scale = max(k, float(np.max(np.abs(link.inertia))))
+        if x is None or math.isclose(x, k, rel_tol=1e-9, abs_tol=1e-15) or abs(x) <= 1e-9 * scale:
+            continue                            # the water sphere, or a zero moment (inertia_zeroed's reading)
         ok = x >= 0
         rho = f", a sphere of density {sphere_density(m, x):.6g} kg/m^3" if x > 0 else ""
         yield Candidate("inertia_sphere", (n,), f"link `{n}`'s rotational inertia is replaced by an isotropic one of "
