@@ -218,12 +218,19 @@ def main(argv=None) -> int:
     parser.add_argument("--timeout", type=float, default=300.0, help="seconds per isolated shipped run")
     parser.add_argument("--out", default="reports/diagnosis/heldout.json")
     args = parser.parse_args(argv)
+    out = Path(args.out).absolute()
     t0 = time.perf_counter()
-    doc = {"phasescrew": ps.__version__, "random": random_part(args.trees, args.samples, RANDOM_PEERS)}
-    if args.shipped:
-        doc["shipped"] = shipped_part(args.samples, SHIPPED_PEERS, args.timeout)
+    here = os.getcwd()
+    with tempfile.TemporaryDirectory(prefix="heldout-") as scratch:
+        os.chdir(scratch)                   # peers write into the working folder (CasADi's JIT, MuJoCo's log)
+        try:
+            doc = {"phasescrew": ps.__version__, "random": random_part(args.trees, args.samples, RANDOM_PEERS)}
+            if args.shipped:
+                doc["shipped"] = shipped_part(args.samples, SHIPPED_PEERS, args.timeout)
+        finally:
+            os.chdir(here)
     doc["seconds"] = round(time.perf_counter() - t0, 1)
-    _write(Path(args.out), doc)
+    _write(out, doc)
     for part in ("random", "shipped"):
         for peer, s in doc.get(part, {}).get("per_peer", {}).items():
             print(f"{part:8s} {peer:12s} " + ", ".join(f"{k} {v}" for k, v in sorted(s.items())))
