@@ -42,6 +42,7 @@ def test_adam_row_is_the_same_with_a_long_header_before_robot():
     assert rows[0]["mass_matrix"][0] == "passed"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("peer", ["drake", "mujoco", "pybullet", "idyntree", "rtb", "urdf2casadi", "modern_robotics"])
 def test_every_peer_row_is_the_same_with_a_long_header_before_robot(peer):
     """The other adapters hand the text to loaders that parse it whole (or write it to a file): no header limit."""
