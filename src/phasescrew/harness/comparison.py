@@ -49,6 +49,7 @@ from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES, HAMILTO
 from . import derivative_checks
 from .protocol import bind, implementation_label, provided
 from .result import QuantityResult, Status, WorstState
+from .messages import capture_messages
 from .states import state_chunks
 from .values import quantity_value
 
@@ -80,7 +81,9 @@ class Comparison:
     ``timings``: seconds in the implementation and in Pinocchio.
     ``derivative_samples``: on how many states (the first ones of the draw) the derivative quantities
     were compared (``None`` when none is listed); ``derivatives``: their ``inputs``, ``reference`` and
-    ``values`` on those states (what the derivatives' diagnosis works on).
+    ``values`` on those states (what the derivatives' diagnosis works on). ``messages``: what the
+    implementation printed (isolated runs) or logged at WARNING and above (in-process runs) while it
+    computed: evidence for the diagnosis (:mod:`.diagnose.evidence`).
     """
 
     chain: Chain
@@ -100,6 +103,7 @@ class Comparison:
     chunks: int = 1
     derivative_samples: int | None = None
     derivatives: dict = field(default_factory=dict, repr=False)
+    messages: tuple = ()
 
     @property
     def retained(self) -> int:
@@ -384,7 +388,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     mass_scale, max_cond = 0.0, -math.inf
     t_ref = t_ours = 0.0
     deadline = None if timeout is None else time.monotonic() + float(timeout)
-    printed: list[str] = []
+    printed: list[str] = []       # what an isolated implementation printed (a note, and evidence)
+    messages: list[str] = []      # what an in-process one logged (evidence only)
     first = None
     n_chunks = 0
     for start, st in state_chunks(chain, samples, seed, size):
@@ -415,7 +420,9 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
             ours = isolated_values(implementation, chain, live, inputs, timeout=timeout if start == 0 else left,
                                    printed=printed, limit=timeout)
         else:
-            ours = {k: quantity_value(bound, k, chain, inputs) for k in live}
+            with capture_messages() as logged:     # what it logs (Drake's parser warnings): evidence
+                ours = {k: quantity_value(bound, k, chain, inputs) for k in live}
+            messages.extend(logged)
         t_ours += time.perf_counter() - t1
         for k in live:
             if k not in ours:
@@ -454,7 +461,7 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     inputs, ref, ours = first
     return Comparison(chain, label, samples, seed, tolerance, tuple(wanted), results, errors, inputs, ref,
                       {k: v for k, v in ours.items() if k in results}, tuple(notes), max_cond,
-                      {"implementation": t_ours, "pinocchio": t_ref}, n_chunks, n_deriv, derivatives)
+                      {"implementation": t_ours, "pinocchio": t_ref}, n_chunks, n_deriv, derivatives, tuple(printed + messages))
 
 
 def _derivatives(chain: Chain, implementation: Any, names: list, first_inputs: dict, n: int, reference,

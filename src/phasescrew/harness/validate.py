@@ -33,6 +33,7 @@ from ..reference.pinocchio import PinocchioReference, pinocchio_version
 from .comparison import Comparison, checked_settings, run_comparison
 from .diagnose.api import diagnose_values, unsupported
 from .diagnose.derivatives import diagnose_derivative
+from .diagnose.evidence import known_behaviours
 from .protocol import exception_text
 from .result import Report, Status
 
@@ -118,7 +119,8 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
         notes.append(f"no diagnosis of the failing quantities: {unsupported(chain)}")
     elif diagnose and failing:
         found = diagnose_values(chain, comparison.values, comparison.reference, comparison.inputs, results,
-                                comparison.tolerance, implementation=comparison.implementation)
+                                comparison.tolerance, implementation=comparison.implementation,
+                                messages=list(comparison.messages), known=known_behaviours(implementation))
         for k, entries in found.findings.items():
             results[k] = dataclasses.replace(results[k], diagnosis=entries)
         searched = {"states": found.states, **found.search,

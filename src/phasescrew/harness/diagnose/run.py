@@ -19,6 +19,7 @@ from ...model.registry import resolve_robot
 from ..comparison import checked_settings, run_comparison
 from ..protocol import implementation_label
 from .api import DEFAULT_SAMPLES, TIME_BUDGET, Diagnosis, diagnose_values, unsupported
+from .evidence import known_behaviours
 
 __all__ = ["diagnose"]
 
@@ -54,4 +55,5 @@ def diagnose(robot: Chain | str | os.PathLike, implementation: Any = None, *, qu
                          tolerance=tolerance, values=values, label=label)
     results = {k: r for k, r in run.results.items() if k in run.values}
     return diagnose_values(chain, run.values, run.reference, run.inputs, results, tolerance,
-                           implementation=run.implementation, samples=samples, time_budget=time_budget)
+                           implementation=run.implementation, samples=samples, time_budget=time_budget,
+                           messages=list(run.messages), known=known_behaviours(implementation))
