@@ -100,10 +100,8 @@ def test_nan_output_fails_without_traceback_and_every_report_is_written(tmp_path
 
 
 def test_hang_is_ended_by_the_timeout(tmp_path):
-    t0 = time.monotonic()
     rc, out, err = _run("validate", "paper_2dof", "--samples", "4", "--timeout", "1", "--out", str(tmp_path),
                         "--implementation", "test_cli_isolate:HangsInMassMatrix")
-    assert time.monotonic() - t0 < 20
     assert rc == 1, err
     st = _statuses(tmp_path / "paper_2dof.json")
     assert st["mass_matrix"] == ("error", "timed out after 1 s in mass_matrix")

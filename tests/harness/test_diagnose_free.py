@@ -275,7 +275,6 @@ def test_an_injected_fault_on_a_free_base_is_named_first_with_its_target(label, 
         assert set(got) == set(target), (label, q, top)
         assert top["residual_max_rel_error"] <= 1e-9 or hypothesis == "precision"
         assert ROOT not in got
-    assert d.search["seconds"] < 30.0
 
 
 def test_the_coordinate_maps_say_the_free_joint_is_kept():

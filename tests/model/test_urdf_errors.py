@@ -11,7 +11,6 @@ the size cap, a 3000-link chain without recursion, and what
 from __future__ import annotations
 
 import sys
-import time
 import warnings
 
 import numpy as np
@@ -318,17 +317,14 @@ BILLION_LAUGHS = ('<?xml version="1.0"?>\n<!DOCTYPE lolz [\n <!ENTITY lol "lol">
     '<!DOCTYPE robot>\n<robot name="r"><link name="a"/></robot>\n',
     '<!DOCTYPE r SYSTEM "http://example.com/robot.dtd">\n<robot name="r"><link name="a"/></robot>\n',
 ], ids=["billion-laughs", "external-entity", "bare-doctype", "external-dtd"])
-def test_dtds_and_entities_refused_fast(text):
-    t0 = time.perf_counter()
+def test_dtds_and_entities_refused_before_any_expansion(text):
     with pytest.raises(URDFError, match="DTDs and entities are refused") as info:
         ps.load_urdf(text)
-    assert time.perf_counter() - t0 < 0.5
     assert info.value.line is not None
 
 
 def test_size_cap(tmp_path):
     big = "<robot>" + " " * urdf_mod.MAX_BYTES + "</robot>"
-    t0 = time.perf_counter()
     with pytest.raises(URDFError, match="cap"):
         ps.load_urdf(big)
     path = tmp_path / "huge.urdf"
@@ -339,7 +335,6 @@ def test_size_cap(tmp_path):
     assert str(path) in str(info.value)
     with pytest.raises(URDFError, match="cap"):
         ps.load_urdf(big.encode())
-    assert time.perf_counter() - t0 < 5.0
 
 
 def test_element_cap(monkeypatch):

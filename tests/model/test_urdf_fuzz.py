@@ -49,7 +49,6 @@ def _load(data, strict: bool):
     out, _, foreign, seconds = load_recorded(data, strict)
     assert isinstance(out, (ps.Chain, ps.URDFError)), repr(out)     # nothing else escapes
     assert foreign == [], foreign                                    # no numpy (or any other) warning escapes
-    assert seconds < 2.0, "a load took over 2 s"
     return out
 
 

@@ -1,28 +1,43 @@
 """The ``phasescrew`` command line: ``main(argv) -> int``.
 
-Subcommands live in :mod:`phasescrew.commands` (one module each, exposing
+Subcommands live in :mod:`phasescrew.cli` (one module each, exposing
 ``add_arguments(parser)`` and ``run(args, stdout, stderr) -> int``).
 
-Exit codes: 0 success; 1 a check failed (a quantity over its tolerance), or
-an internal error (an exception that is not a :class:`~phasescrew.PhasescrewError`:
-a bug, shown with its traceback and a line saying so); 2 bad input (missing
-file, unloadable URDF, bad option: a :class:`~phasescrew.PhasescrewError` or
-an ``OSError``), with a one-line message and no traceback; 130 interrupted
-(Ctrl-C), 143 terminated (SIGTERM), 129 hung up (SIGHUP), leaving no partial
-files and no worker processes.
+Exit codes (:data:`EXIT_CODES`): 0 agreement (every checked quantity passes); 1 disagreement (a quantity over
+its tolerance, or its function raised); 2 usage or input error (bad option, missing file, unloadable URDF,
+unimportable implementation: a :class:`~phasescrew.PhasescrewError` or an ``OSError``), with a one-line message
+and no traceback, and a bare ``phasescrew`` (its help, on stderr); 3 internal error (an exception that is not a
+:class:`~phasescrew.PhasescrewError`: a bug, shown with its traceback and a line saying so); 130 interrupted
+(Ctrl-C), 143 terminated (SIGTERM), 129 hung up (SIGHUP), leaving no partial files and no worker processes.
+
+``--quiet`` (``-q``) prints nothing on stdout and only errors on stderr; ``--verbose`` (``-v``, twice for
+debug) shows the library's :mod:`logging` messages (logger ``phasescrew``) on stderr.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import io
+import logging
 import sys
 import traceback
 
 from .._version import __version__
 from ..errors import PhasescrewError
 
-__all__ = ["main", "build_parser", "COMMANDS"]
+__all__ = ["main", "build_parser", "COMMANDS", "EXIT_CODES"]
+
+#: The exit codes of every subcommand, documented in docs/cli.md and tested in tests/cli/test_exit_codes.py.
+EXIT_CODES = {
+    0: "agreement: every checked quantity passes",
+    1: "disagreement: a quantity exceeds its tolerance or its function raised",
+    2: "usage or input error (bad option, unknown robot, unloadable URDF, unimportable implementation)",
+    3: "internal error: a bug in phasescrew (the traceback is printed)",
+    129: "hung up (SIGHUP)",
+    130: "interrupted (SIGINT, Ctrl-C)",
+    143: "terminated (SIGTERM)",
+}
 
 COMMANDS = {
     "robots": ("phasescrew.cli.robots", "list every robot name load_robot accepts, with its dof"),
@@ -48,13 +63,50 @@ class _UsageError(Exception):
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="phasescrew", description="Screw-theory robot dynamics, checked against Pinocchio.")
     parser.add_argument("--version", action="version", version=f"phasescrew {__version__}")
+    _add_verbosity(parser, None)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
+        _add_verbosity(p, argparse.SUPPRESS)        # after the command too; SUPPRESS keeps the one given before
         mod = importlib.import_module(module)
         mod.add_arguments(p)
         p.set_defaults(_run=mod.run)
     return parser
+
+
+def _add_verbosity(parser: argparse.ArgumentParser, default) -> None:
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("-q", "--quiet", action="store_true", default=default if default is not None else False,
+                       help="print nothing but errors")
+    group.add_argument("-v", "--verbose", action="count", default=default if default is not None else 0,
+                       help="show the library's log messages on stderr (twice: debug)")
+
+
+class _Verbosity:
+    """Route the ``phasescrew`` logger to stderr at the level ``--quiet``/``--verbose`` ask for, while a run lasts."""
+
+    def __init__(self, stderr, quiet: bool, verbose: int):
+        if quiet:
+            self.level = logging.ERROR
+        else:
+            self.level = (logging.WARNING, logging.INFO, logging.DEBUG)[min(verbose, 2)]
+        self.handler = logging.StreamHandler(stderr)
+        self.handler.setFormatter(logging.Formatter("phasescrew: %(levelname)s: %(message)s"))
+        self.logger = logging.getLogger("phasescrew")
+
+    def __enter__(self):
+        self.old = self.logger.level, self.logger.propagate
+        self.handler.setLevel(self.level)
+        self.logger.addHandler(self.handler)
+        self.logger.setLevel(self.level)
+        self.logger.propagate = False
+        return self
+
+    def __exit__(self, *exc):
+        self.logger.removeHandler(self.handler)
+        self.logger.setLevel(self.old[0])
+        self.logger.propagate = self.old[1]
+        return False
 
 
 def _main(argv=None, *, stdout=None, stderr=None) -> int:
@@ -66,10 +118,12 @@ def _main(argv=None, *, stdout=None, stderr=None) -> int:
             args = parser.parse_args(argv)
         except SystemExit as exc:          # --help, --version
             return int(exc.code or 0)
-        if not getattr(args, "_run", None):
-            parser.print_help(stdout)
-            return 0
-        return int(args._run(args, stdout, stderr))
+        if not getattr(args, "_run", None):       # a bare `phasescrew`: a usage error
+            parser.print_help(stderr)
+            return 2
+        quiet, verbose = bool(getattr(args, "quiet", False)), int(getattr(args, "verbose", 0) or 0)
+        with _Verbosity(stderr, quiet, verbose):
+            return int(args._run(args, io.StringIO() if quiet else stdout, stderr))
     except KeyboardInterrupt as exc:
         from .._workers import interrupt_exit_code, signal_name
         code = interrupt_exit_code(exc)
@@ -93,7 +147,7 @@ def _main(argv=None, *, stdout=None, stderr=None) -> int:
         traceback.print_exc(file=stderr)
         print("phasescrew: internal error (the traceback above is a bug in phasescrew, not a problem with "
               "your input; please report it)", file=stderr)
-        return 1
+        return 3
 
 
 def main(argv=None, *, stdout=None, stderr=None) -> int:
