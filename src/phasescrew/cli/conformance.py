@@ -27,6 +27,7 @@ from __future__ import annotations
 import contextlib
 
 from ..errors import InvalidInputError
+from .ci import add_ci_arguments, write_conformance_ci
 from .options import (add_model_arguments, finite_non_negative, non_negative_int, output_folder, positive_float,
                       positive_int)
 
@@ -60,6 +61,7 @@ def add_arguments(parser) -> None:
                         help="send the cells to this Dask distributed scheduler (tcp://host:port)")
     parser.add_argument("--fail-on-disagreement", action="store_true",
                         help="exit 1 when some implementation disagrees with Pinocchio")
+    add_ci_arguments(parser)
 
 
 def selected_peers(text: str) -> list[str]:
@@ -156,6 +158,7 @@ def _matrix(args, stdout, stderr, peers, timeout, out, specs, chains, stems) -> 
                    reports)
     write_set({out / "conformance.json": json.dumps(doc, indent=1, allow_nan=False) + "\n",
                out / "conformance.md": cr.to_markdown(doc), out / "conformance.html": cr.to_html(doc)})
+    write_conformance_ci(args, doc, cr.to_markdown(doc))   # --junit-xml, GITHUB_STEP_SUMMARY
 
     cells = {}
     for row in doc["rows"]:

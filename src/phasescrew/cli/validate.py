@@ -23,6 +23,7 @@ import warnings
 from pathlib import Path
 
 from ..errors import InvalidInputError
+from .ci import add_ci_arguments, write_validate_ci
 from .options import (add_model_arguments, finite_non_negative, non_negative_int, output_folder, positive_float,
                       positive_int)
 
@@ -56,6 +57,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--dask", default=None, metavar="ADDRESS",
                         help="send the robots to this Dask distributed scheduler (tcp://host:port) instead of "
                              "local processes; phasescrew (and the implementation) must be installed on its workers")
+    add_ci_arguments(parser)
 
 
 def _load(spec: str, strict: bool, floating_base: bool = False, mimic: bool = False):
@@ -133,6 +135,7 @@ def run(args, stdout, stderr) -> int:
         run_jobs(_job, tasks, done, jobs=args.jobs, dask=args.dask, describe=lambda i: f"robot {specs[i]!r} (--isolate reports such a crash as the error of the quantity it "
                                           "happened in)")
     rp.write_index(reports, out_dir, stems)
+    write_validate_ci(args, reports, stems)                 # --junit-xml, GITHUB_STEP_SUMMARY
     rows = rp.summary_table(reports, stems)                 # robots named as their files are
     widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
     for r in rows:
