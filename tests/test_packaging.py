@@ -34,3 +34,12 @@ def test_the_declared_license_file_exists():
     assert meta["license"] == "MIT" or meta["license"] == {"text": "MIT"}
     assert any(c.startswith("License :: OSI Approved :: MIT") for c in meta.get("classifiers", [])) or \
         meta["license"] == "MIT"
+
+
+def test_one_version_source_and_an_spdx_license():
+    meta, tool = _pyproject()["project"], _pyproject()["tool"]["setuptools"]
+    assert "version" not in meta and meta["dynamic"] == ["version"]
+    assert tool["dynamic"]["version"] == {"attr": "phasescrew._version.__version__"}
+    assert meta["license"] == "MIT" and meta["license-files"] == ["LICENSE"]
+    assert not [c for c in meta["classifiers"] if c.startswith("License ::")]   # PEP 639: the SPDX string alone
+    assert {"Homepage", "Documentation", "Source", "Changelog"} <= set(meta["urls"])

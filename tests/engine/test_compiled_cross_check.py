@@ -26,7 +26,7 @@ from hypothesis import given, settings
 import phasescrew as ps
 from phasescrew.reference.metrics import draw_states, relative_errors
 from phasescrew.reference.quantities import BY_NAME, NAMES
-from phasescrew.testing import ALL_JOINT_TYPES, chains
+from phasescrew.testing.strategies import ALL_JOINT_TYPES, chains
 
 TOL = 1e-13
 EPS = float(np.finfo(float).eps)

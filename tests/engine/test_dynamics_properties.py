@@ -15,7 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import phasescrew as ps
-from phasescrew.testing import chains, states
+from phasescrew.testing.strategies import chains, states
 
 SET = settings(max_examples=30, deadline=None)
 robots = chains(max_joints=6)

@@ -45,7 +45,7 @@ from phasescrew.model.urdf import parse_urdf
 from phasescrew.reference import PinocchioReference
 from phasescrew.reference.metrics import draw_states, natural_floor, relative_errors
 from phasescrew.reference.quantities import BY_NAME, NAMES
-from phasescrew.testing import ALL_JOINT_TYPES
+from phasescrew.testing.strategies import ALL_JOINT_TYPES
 
 pin = pytest.importorskip("pinocchio")
 

@@ -23,7 +23,7 @@ import phasescrew as ps
 from phasescrew.reference import PinocchioReference
 from phasescrew.reference.metrics import draw_states, natural_floor, relative_errors
 from phasescrew.reference.quantities import NAMES, QUANTITIES
-from phasescrew.testing import ALL_JOINT_TYPES, chains
+from phasescrew.testing.strategies import ALL_JOINT_TYPES, chains
 
 from phasescrew.engine import BACKENDS
 from robot_cases import assert_engine_matches

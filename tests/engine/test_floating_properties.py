@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 
 import phasescrew as ps
 from phasescrew.algebra import screw as sc
-from phasescrew.testing import ALL_JOINT_TYPES, chains, states
+from phasescrew.testing.strategies import ALL_JOINT_TYPES, chains, states
 
 SET = settings(max_examples=25, deadline=None)
 robots = chains(max_joints=6, joint_types=ALL_JOINT_TYPES, floating_base=None)

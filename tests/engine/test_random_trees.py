@@ -9,7 +9,7 @@ import phasescrew as ps
 from phasescrew.reference import PinocchioReference
 from phasescrew.reference.metrics import draw_states, natural_floor, relative_errors
 from phasescrew.reference.quantities import QUANTITIES
-from phasescrew.testing import chains
+from phasescrew.testing.strategies import chains
 
 TOL = 1e-10
 EPS = np.finfo(float).eps

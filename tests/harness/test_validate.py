@@ -23,7 +23,8 @@ import phasescrew as ps
 from phasescrew import engine as dynamics
 from phasescrew._io import jsonable
 from phasescrew.harness import DEFAULT_ROBOTS, QUANTITIES, SCHEMA
-from phasescrew.testing import assert_matches_pinocchio, chains
+from phasescrew.testing import assert_matches_pinocchio
+from phasescrew.testing.strategies import chains
 
 SAMPLES = 200
 SEED = 3

@@ -28,7 +28,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import phasescrew as ps
-from phasescrew.testing import urdf_trees
+from phasescrew.testing.strategies import urdf_trees
 
 from urdf_mutations import CLASSES, clean_load_problems, load_recorded, mutate, physics
 

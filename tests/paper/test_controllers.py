@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 import phasescrew as ps
 from phasescrew.paper import controllers as ctl
 from phasescrew.reference.metrics import natural_floor, relative_errors
-from phasescrew.testing import chains
+from phasescrew.testing.strategies import chains
 
 P1 = ps.load_robot("paper_1dof")
 P2 = ps.load_robot("paper_2dof")

@@ -16,7 +16,7 @@ from phasescrew.paper import verdict as V
 from phasescrew.paper.checks.control import _LAW_FORMS as LAW_FORMS
 from phasescrew.reference.metrics import draw_states
 from phasescrew.reference import PinocchioReference
-from phasescrew.testing import urdf_trees
+from phasescrew.testing.strategies import urdf_trees
 
 TOL = 1e-9
 

@@ -3,7 +3,7 @@
 :func:`random_urdf` writes a robot of ``n_joints`` joints drawn from a
 :class:`Draw` -- :class:`NumpyDraw` (a seeded ``numpy.random.Generator``, for
 the paper's verdict and the bound) or the hypothesis strategies of
-:mod:`phasescrew.testing` (real draws that shrink). One set of distributions
+:mod:`phasescrew.testing.strategies` (real draws that shrink). One set of distributions
 serves every caller:
 
 * topology: joint ``i`` (1-based) hangs from link ``i - 1`` (serial) or from a

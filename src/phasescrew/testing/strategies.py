@@ -1,6 +1,4 @@
-"""Public test helpers for phasescrew and for other projects' CI.
-
-Hypothesis strategies (keyword-only options, real draws so failures shrink):
+"""Hypothesis strategies for phasescrew's tests and other projects' (keyword-only options, real draws that shrink):
 
 * :func:`urdf_trees` -- URDF text of random kinematic trees with revolute,
   continuous, prismatic and fixed joints (and, when asked for, planar and
@@ -10,10 +8,7 @@ Hypothesis strategies (keyword-only options, real draws so failures shrink):
   on a free root (``floating_base``) and with coupled mimic joints (``mimic``);
 * :func:`states` -- states ``q, v, a, tau`` for a chain (unit quaternions on floating joints);
 
-and :func:`assert_matches_pinocchio` -- check an implementation of the API
-against Pinocchio in a test (see :mod:`phasescrew.compare` for the protocol).
-
-Requires ``hypothesis`` (the ``test`` extra).
+Requires ``hypothesis`` (the ``test`` extra); :mod:`phasescrew.testing` (the assertions) does not.
 """
 
 from __future__ import annotations
@@ -24,10 +19,10 @@ import warnings
 import numpy as np
 from hypothesis import strategies as st
 
-from .model.chain import Chain, load_urdf
-from .model.random_urdf import JOINT_TYPES, MULTI_DOF_TYPES, random_urdf
+from ..model.chain import Chain, load_urdf
+from ..model.random_urdf import JOINT_TYPES, MULTI_DOF_TYPES, random_urdf
 
-__all__ = ["urdf_trees", "chains", "states", "assert_matches_pinocchio", "ALL_JOINT_TYPES"]
+__all__ = ["urdf_trees", "chains", "states", "ALL_JOINT_TYPES"]
 
 #: Every URDF joint type the generator draws, planar and floating included.
 ALL_JOINT_TYPES = JOINT_TYPES + MULTI_DOF_TYPES
@@ -119,53 +114,3 @@ def states(draw, chain: Chain, *, batch: int | None = None, max_rate: float = 3.
             norm = np.linalg.norm(quat, axis=-1, keepdims=True)
             q[..., qi + 3:qi + 7] = np.where(norm < 0.1, np.array([0.0, 0.0, 0.0, 1.0]), quat / np.maximum(norm, 0.1))
     return {"q": q, "v": arr(rate, chain.nv), "a": arr(rate, chain.nv), "tau": arr(rate, chain.nv)}
-
-
-# --------------------------------------------------------------------------- against Pinocchio
-
-def assert_matches_pinocchio(robot, implementation=None, quantities=None, tolerance: float = 1e-9, *,
-                             samples: int = 100, seed: int = 0, floating_base: bool = False, mimic: bool = False):
-    """Assert that ``implementation`` agrees with Pinocchio on ``robot``; return the report.
-
-    A thin pytest-friendly wrapper of :func:`phasescrew.validate` (same
-    robot forms, implementation protocol and error measure: per state, the
-    largest absolute deviation over the largest ``|ref|`` of the quantity
-    over all states). ``quantities`` (API names) must all be provided by the
-    implementation and checkable (a regular mass matrix for the four
-    Hamiltonian ones); ``None`` checks every quantity it provides.
-    ``floating_base`` and ``mimic`` are :func:`phasescrew.validate`'s.
-    Raises ``AssertionError`` naming each failing quantity, its largest
-    relative error, the state where it occurs (``q``, ``v``, ``p``, ...) and
-    the largest deviating entry, ours against Pinocchio's.
-    """
-    from .harness import ARGUMENTS, validate
-    report = validate(robot, samples=samples, seed=seed, tolerance=tolerance, implementation=implementation,
-                      quantities=quantities, floating_base=floating_base, mimic=mimic)
-    problems = []
-    if quantities is not None:
-        for k in quantities:
-            e = report.quantities[k]
-            if e["status"] == "skipped":
-                problems.append(f"  {k}: not checked: {e['reason']}")
-    for k in report.failed:
-        e = report.quantities[k]
-        if e["status"] == "error":
-            problems.append(f"  {k}: {e['reason']}")
-            continue
-        w = e["worst_state"]
-        ours, ref = np.asarray(w["ours"], dtype=float), np.asarray(w["ref"], dtype=float)
-        dev = np.abs(ours - ref)
-        at = np.unravel_index(int(np.argmax(np.where(np.isnan(dev), np.inf, dev))), dev.shape) if dev.ndim else ()
-        where = f"[{', '.join(str(int(i)) for i in at)}]" if at else ""
-        inputs = ", ".join(f"{a}={list(w[a])}" for a in ARGUMENTS[k])
-        problems.append(
-            f"  {k}: max relative error {e['max_rel_error']:.3e} > {tolerance:.1e} "
-            f"(median {e['median_rel_error']:.1e}) at state {w['index']}: {k}{where} = {float(ours[at]):.17g}, "
-            f"Pinocchio {float(ref[at]):.17g}; {inputs}")
-    if problems:
-        raise AssertionError(
-            f"robot {report.name!r}: {report.settings['implementation']} differs from Pinocchio "
-            f"({samples} states, seed {seed}; error = max |ours - ref| per state / max |ref| over states, "
-            f"joints {', '.join(report.robot['joint_names'])}):\n" + "\n".join(problems))
-    return report
-
