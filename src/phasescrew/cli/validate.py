@@ -5,7 +5,7 @@
 [--dask ADDRESS]``
 
 ROBOT is a robot name (``phasescrew robots``) or a URDF path; none means
-:data:`phasescrew.compare.DEFAULT_ROBOTS`. Writes ``<robot>.json``, ``.md``,
+:data:`phasescrew.harness.DEFAULT_ROBOTS`. Writes ``<robot>.json``, ``.md``,
 ``.html`` per robot (``/`` in a name becomes ``__``) and ``index.json``,
 ``index.md``, ``index.html`` into DIR, every file atomically; prints a
 summary table. Exit 0 when every checked quantity passes, 1 when one fails,

@@ -18,7 +18,7 @@ moment ``h = m c`` and rotational inertia ``I_o`` about the world origin,
 
 so that singular ``N`` (point masses, massless links) never needs an inverse:
 where the paper writes ``N_i^-1 P_i`` the engine uses the twist ``V_i`` it
-stands for (:mod:`phasescrew.literal` evaluates the printed forms).
+stands for (:mod:`phasescrew.paper.literal` evaluates the printed forms).
 
 Backends (:mod:`.backend`): every function above runs either the compiled
 kernels (:mod:`.compiled`, the default: the same formulas as fused

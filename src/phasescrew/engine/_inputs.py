@@ -3,7 +3,7 @@
 A state array (``q``, ``v``, ``a``, ``p``, ``tau``) is anything
 :func:`numpy.asarray` makes into real numbers: floats, integers, booleans,
 or objects that ``float()`` converts. Complex input is an
-:class:`~phasescrew.InvalidInputError`, even with a zero imaginary part:
+:class:`~phasescrew.errors.InvalidInputError`, even with a zero imaginary part:
 numpy would silently drop the imaginary part (with only a
 ``ComplexWarning``), and complex-step differentiation, the usual reason to
 pass one, is not supported. Strings, bytes, dates and other non-numeric
@@ -33,7 +33,7 @@ __all__ = ["real_states", "check_out", "into_out"]
 
 
 def real_states(a, what: str = "state array") -> np.ndarray:
-    """``a`` as a float64 array; :class:`~phasescrew.InvalidInputError` for complex or non-numeric input."""
+    """``a`` as a float64 array; :class:`~phasescrew.errors.InvalidInputError` for complex or non-numeric input."""
     arr = np.asarray(a)
     kind = arr.dtype.kind
     if kind in "biuf":

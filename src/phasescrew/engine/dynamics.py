@@ -143,7 +143,7 @@ def potential_energy(chain: Chain, q) -> np.ndarray:
     """``E_p = -sum_j m_j g . c_j`` (eq. 36 with the sign fixed; Pinocchio's zero), ``(...)``.
 
     With ``g = (0, 0, -9.81)`` this is ``sum_j m_j 9.81 z_j``. (The paper's
-    printed ``g~^T c~`` of eq. 37 has the opposite sign; see :mod:`phasescrew.literal`.)
+    printed ``g~^T c~`` of eq. 37 has the opposite sign; see :mod:`phasescrew.paper.literal`.)
     """
     if chain.has_mimic:
         c = coupling_of(chain)

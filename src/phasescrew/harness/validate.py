@@ -5,7 +5,7 @@
 ``v, a, tau`` standard normal, ``(samples, dof)``), evaluates every quantity
 the implementation provides (the protocol of :mod:`.protocol`) and
 Pinocchio's value of it (:meth:`phasescrew.reference.PinocchioReference.evaluate`),
-and summarises the error (:data:`phasescrew.reference.ERROR_MEASURE`) in a
+and summarises the error (:data:`phasescrew.reference.metrics.ERROR_MEASURE`) in a
 :class:`~.result.Report`.
 """
 
@@ -57,7 +57,7 @@ def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e
     """Compare ``implementation`` with Pinocchio on ``samples`` random states of ``robot``.
 
     ``robot``: a :class:`~phasescrew.Chain`, a robot name, a URDF path or URDF
-    text (see :func:`~phasescrew.model.resolve_robot`; ``strict``,
+    text (see :func:`~phasescrew.model.registry.resolve_robot`; ``strict``,
     ``floating_base`` and ``mimic`` go to the loader: a free joint
     ``root_joint`` at the root, checked against Pinocchio's free-flyer model,
     and mimic joints coupled to their masters; the report's ``robot`` says
@@ -66,7 +66,7 @@ def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e
     ``prepare(chain)``, or a class constructed with the chain); ``None`` is
     phasescrew's engine (:mod:`phasescrew.engine`). ``quantities``: restrict
     the check to these API names (default: all that the implementation
-    provides). The error measure is :data:`~phasescrew.reference.ERROR_MEASURE`;
+    provides). The error measure is :data:`~phasescrew.reference.metrics.ERROR_MEASURE`;
     a quantity passes when its largest per-state error is ``<= tolerance``
     and every output is finite. The same arguments give the same ``robot``
     and ``quantities``, bit for bit. ``isolate``: run the implementation in a

@@ -1,9 +1,9 @@
 """Reading a URDF source: a path, bytes or text, under the size cap, decoded to text.
 
 :func:`read_source` returns the text and the file name; every failure is a
-:class:`~phasescrew.URDFError` (:class:`~phasescrew.URDFReadError` for a
-file that cannot be read, :class:`~phasescrew.URDFUnsafeError` over
-:data:`MAX_BYTES`, :class:`~phasescrew.URDFSyntaxError` for bytes that are
+:class:`~phasescrew.errors.URDFError` (:class:`~phasescrew.errors.URDFReadError` for a
+file that cannot be read, :class:`~phasescrew.errors.URDFUnsafeError` over
+:data:`MAX_BYTES`, :class:`~phasescrew.errors.URDFSyntaxError` for bytes that are
 not text: see :func:`decode`). A ``str`` is text already: its XML
 declaration, if any, is not used (as ``ElementTree.fromstring`` does).
 """
@@ -33,7 +33,7 @@ _ASCII = bytes(range(0x20, 0x7F)) + b"\t\n\r"      # what an XML declaration is 
 def decode(data: bytes, file: str | None) -> str:
     """The text of a URDF file: UTF-8/16/32 by its byte-order mark, else the declared encoding, else UTF-8.
 
-    Every failure is a :class:`~phasescrew.URDFSyntaxError`: an encoding
+    Every failure is a :class:`~phasescrew.errors.URDFSyntaxError`: an encoding
     Python does not know, one that is not a character set (``rot13``,
     ``base64``, ``zlib``, ``idna``, ``unicode_escape``, ...), one that does
     not read the ASCII declaration as ASCII (UTF-16 or UTF-7 declared without

@@ -204,7 +204,7 @@ class Chain:
 
     @property
     def n_joints(self) -> int:
-        """The number of moving joints (bodies): the length of every per-joint field."""
+        """The number of moving joints (bodies), the length of every per-joint field."""
         return len(self.joint_names)
 
     @property
@@ -229,12 +229,12 @@ class Chain:
 
     @property
     def is_one_dof(self) -> bool:
-        """True when every joint is one coordinate (no planar, floating, coupled mimic joint): ``nq == nv == n_joints``."""
+        """Whether every joint is one coordinate (no planar, floating, coupled mimic joint), ``nq == nv == n_joints``."""
         return not self.has_multi_dof_joints and not self.has_mimic
 
     @functools.cached_property
     def column_index(self) -> tuple[int, ...]:
-        """Per joint: the start of its rows in :attr:`home_screws` (its ``joint_nv`` columns, one for a mimic joint)."""
+        """Per joint, the start of its rows in :attr:`home_screws` (its ``joint_nv`` columns, one for a mimic joint)."""
         out, c = [], 0
         for j in range(self.n_joints):
             out.append(c)
@@ -243,7 +243,7 @@ class Chain:
 
     @property
     def n_columns(self) -> int:
-        """The number of motion columns: ``nv`` plus one per coupled mimic joint."""
+        """The number of motion columns, ``nv`` plus one per coupled mimic joint."""
         return int(self.home_screws.shape[0])
 
     @functools.cached_property
@@ -609,7 +609,7 @@ def load_urdf(source, *, floating_base: bool = False, mimic: bool = False, stric
               gravity=DEFAULT_GRAVITY, source_name: str | None = None) -> Chain:
     """Load a URDF (a path or the URDF text) as a :class:`Chain`.
 
-    Raises :class:`~phasescrew.URDFError` for a file that cannot become a
+    Raises :class:`~phasescrew.errors.URDFError` for a file that cannot become a
     chain; issues :class:`~phasescrew.URDFWarning` (kept in
     ``Chain.diagnostics``) for doubtful physics, errors with ``strict=True``.
     ``floating_base=True`` puts the free joint ``root_joint`` between the

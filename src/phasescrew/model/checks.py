@@ -5,7 +5,7 @@ Every number is finite once parsed; that is not enough. ``mass="1e300"`` or
 multiplies a mass by up to four lengths (eq. 32 moved to the world origin:
 ``I_o = I_c + m (|c|^2 1 - c c^T)``, then ``s^T N s`` with ``|s| ~ |c|``) and
 overflows, or keeps no digit of the smaller terms. Two levels of checks,
-each either a refusal (:class:`~phasescrew.URDFValueError`) or a doubt
+each either a refusal (:class:`~phasescrew.errors.URDFValueError`) or a doubt
 (:class:`~phasescrew.URDFWarning`, an error in strict mode):
 
 Per number (:func:`magnitude_problem`, called by the parser, whose messages
@@ -40,7 +40,7 @@ does not enter the physics; a non-unit axis is warned about already), the
 limits, effort, velocity, damping, friction and mimic numbers are not used
 by the dynamics and are only checked to be finite.
 
-Composed (:func:`check_chain`, called once per :func:`~phasescrew.chain.build_chain`):
+Composed (:func:`check_chain`, called once per :func:`~phasescrew.model.chain.build_chain`):
 bounds over every state whose angles are anything and whose translations
 (prismatic, planar and floating joints, the free base) are at most
 :data:`MAX_LENGTH`:
@@ -135,9 +135,9 @@ def _reach(model) -> tuple[dict, dict]:
 def check_chain(model, chain, *, strict: bool = False):
     """The composed checks (module doc) of ``chain``, built from the parsed ``model``.
 
-    Raises :class:`~phasescrew.URDFValueError` when the bounds of the mass
+    Raises :class:`~phasescrew.errors.URDFValueError` when the bounds of the mass
     matrix or the gravity torque pass :data:`SCALE_LIMIT` (naming the link
-    that contributes most), :class:`~phasescrew.InvalidInputError` when only
+    that contributes most), :class:`~phasescrew.errors.InvalidInputError` when only
     the chain's gravity makes them pass it. Returns ``chain``, with the
     doubts added to its ``diagnostics`` (each also issued as a
     :class:`~phasescrew.URDFWarning`; errors in strict mode).

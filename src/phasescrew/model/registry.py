@@ -138,7 +138,7 @@ def resolve_robot(robot, *, strict: bool = False, floating_base: bool = False, m
 
     A string starting with ``<`` is URDF text; an existing file, or a string
     ending in ``.urdf``/``.xml`` that is not a robot name, is a path (a missing
-    file raises :class:`~phasescrew.URDFError`); anything else is a name for
+    file raises :class:`~phasescrew.errors.URDFError`); anything else is a name for
     :func:`~phasescrew.load_robot`. ``strict``, ``floating_base`` and
     ``mimic`` are passed to the loader; a Chain keeps the options it was
     loaded with (``floating_base=True`` for a Chain loaded without it is an

@@ -2,10 +2,10 @@
 
 ``parse_urdf(source)`` reads a URDF (a path or the XML text) into a
 :class:`URDFModel`: plain, validated data, links and joints as written, no
-physics yet. :func:`phasescrew.chain.build_chain` turns it into a
+physics yet. :func:`phasescrew.model.chain.build_chain` turns it into a
 :class:`~phasescrew.Chain`.
 
-Every error is a :class:`~phasescrew.URDFError` whose message names the file
+Every error is a :class:`~phasescrew.errors.URDFError` whose message names the file
 (when there is one), the line, the URDF element (``<link>``/``<joint>``/
 ``<robot>``) and its ``name``, and the sub-element at fault, e.g.::
 
@@ -35,7 +35,7 @@ Numbers
 Text
     Bytes are decoded by their byte-order mark, else the XML declaration's
     encoding, else as UTF-8; every decoding failure is a
-    :class:`~phasescrew.URDFSyntaxError` (:mod:`._source`).
+    :class:`~phasescrew.errors.URDFSyntaxError` (:mod:`._source`).
 
 xacro
     A file with elements or attributes in a xacro namespace (any namespace
@@ -70,7 +70,7 @@ in :attr:`URDFModel.diagnostics`, each issued once:
 * a doubtful magnitude (:mod:`.checks`), per number, and for the whole
   robot (its total mass, its reach).
 
-The warning of :func:`~phasescrew.chain.build_chain` (a moving joint whose
+The warning of :func:`~phasescrew.model.chain.build_chain` (a moving joint whose
 whole subtree is massless) completes the list.
 """
 

@@ -4,12 +4,12 @@ Seeded random *serial* chains of ``n = 1, 2, 4, ..., 128`` revolute joints
 (:func:`random_serial_urdf`: random axes, joint origins and rpy, masses,
 centres of mass and positive-definite rotational inertias that satisfy the
 triangle inequality), several chains per ``n`` and a batch of random states
-each (:func:`~phasescrew.metrics.draw_states`). For each quantity -- the mass
+each (:func:`~phasescrew.reference.metrics.draw_states`). For each quantity -- the mass
 matrix ``M`` (eqs. 34-35), gravity ``g`` (eqs. 40-41), inverse dynamics ``tau``
 (eq. 41) and the momentum rate ``p_dot`` (eq. 48, which solves ``M v = p``) --
 the worst relative error against Pinocchio
-(:func:`~phasescrew.metrics.relative_errors` with
-:func:`~phasescrew.metrics.natural_floor`) over all chains and states of each
+(:func:`~phasescrew.reference.metrics.relative_errors` with
+:func:`~phasescrew.reference.metrics.natural_floor`) over all chains and states of each
 ``n``. A least-squares line through ``log(err/eps) = log c + k log n`` over the
 ``n`` with a nonzero worst error gives the trend; ``c_bound`` is the smallest
 constant with the fitted ``k`` that puts every point on or under the line, so

@@ -51,7 +51,7 @@ class Context:
 
     @classmethod
     def draw(cls, chain: Chain, samples: int, seed: int) -> "Context":
-        """States of :func:`~phasescrew.metrics.draw_states` plus targets from ``default_rng([seed, 1])``."""
+        """States of :func:`~phasescrew.reference.metrics.draw_states` plus targets from ``default_rng([seed, 1])``."""
         st = draw_states(chain, samples, seed)         # q (samples, nq), the others (samples, nv = dof)
         rng = np.random.default_rng([seed, 1])
         theta_d = rng.uniform(-np.pi, np.pi, (samples, chain.dof))

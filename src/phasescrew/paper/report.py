@@ -3,7 +3,7 @@
 Three parts, each run independently so that one failing part never hides
 the others (its failure is reported, never faked):
 
-* equations -- :func:`phasescrew.verdict.run_equations` (eqs. 20-71, A1-A15);
+* equations -- :func:`phasescrew.paper.verdict.run_equations` (eqs. 20-71, A1-A15);
 * controllers -- ``phasescrew.controllers.run_controllers(out_dir, seed=, quick=)``
   (Theorems 1-2, PD, PID; Figures 2, 4, 5; the claims);
 * bound -- ``phasescrew.bound.run_bound(out_dir, seed=, quick=)`` (error against

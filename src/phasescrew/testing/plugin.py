@@ -87,6 +87,7 @@ class RobotCollector(pytest.Collector):
         self._report: Any = None
 
     def collect(self) -> list[pytest.Item]:
+        """One :class:`QuantityItem` per quantity the implementation provides."""
         return [QuantityItem.from_parent(self, name=q, quantity=q) for q in self.quantities]
 
     def report(self) -> Any:
@@ -107,6 +108,7 @@ class QuantityItem(pytest.Item):
         self.quantity = quantity
 
     def runtest(self) -> None:
+        """Read the robot's report: skip, pass, or raise :class:`PhasescrewMismatch` with the one-line message."""
         from ..harness.junit import failure_message
         from ..harness.render import worst_entry
         parent = self.parent
@@ -123,11 +125,13 @@ class QuantityItem(pytest.Item):
                 "" if worst == "-" else worst, e.diagnosis))
 
     def repr_failure(self, excinfo: pytest.ExceptionInfo[BaseException], style: Any = None) -> Any:
+        """A mismatch as its message alone (no traceback of phasescrew's internals); anything else as pytest does."""
         if isinstance(excinfo.value, PhasescrewMismatch):
             return str(excinfo.value)
         return super().repr_failure(excinfo)
 
     def reportinfo(self) -> tuple[Any, int | None, str]:
+        """The header of the item's failure: ``phasescrew ROBOT QUANTITY``."""
         parent = self.parent
         robot = parent.robot if isinstance(parent, RobotCollector) else "?"
         return self.path, None, f"phasescrew {robot} {self.quantity}"

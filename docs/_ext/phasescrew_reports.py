@@ -1,0 +1,130 @@
+"""Sphinx extension: the figures the pages quote, generated at build time from the committed reports.
+
+At ``builder-inited`` it reads ``reports/conformance/conformance.json``, ``reports/paper/paper.json`` and
+``reports/bench/bench.json`` and writes MyST fragments into ``docs/_generated/`` (the pages pull them in with
+``{include}``), and copies the committed HTML reports and plots into ``docs/_generated/extra/reports/``
+(served beside the pages through ``html_extra_path``). Nothing quoted is typed by hand, so a report
+regenerated and committed changes the documentation with it. ``fragments(root)`` is what the tests call.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from collections import Counter
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+OUT = Path(__file__).resolve().parents[1] / "_generated"
+
+
+def _fmt(x) -> str:
+    return "-" if x is None else (x if isinstance(x, str) else f"{float(x):.1e}")
+
+
+def conformance_fragments(doc: dict) -> dict[str, str]:
+    from phasescrew.conformance.render import SHORT, cell_summary
+    s = doc["settings"]
+    peers = list(doc["settings"]["peers"])
+    cells: dict = {}
+    for row in doc["rows"]:
+        cells.setdefault((row["peer"], row["robot"]), []).append(row)
+
+    def text(rows) -> str:
+        c = cell_summary(rows)
+        if c["kind"] == "agrees":
+            out = f"✓ {_fmt(c['worst'])}"
+        elif c["kind"] == "disagrees":
+            out = f"✗ {_fmt(c['worst'])} " + " ".join(SHORT[k] for k in c["failed"])
+        else:
+            return {"error": "error", "skipped": "skipped", "none": "-"}[c["kind"]]
+        return out + (" · error: " + " ".join(SHORT[k] for k in c["errors"]) if c["errors"] else "")
+
+    lines = ["| robot | " + " | ".join(peers) + " |", "|---" * (len(peers) + 1) + "|"]
+    for robot in s["robots"]:
+        lines.append(f"| `{robot}` | " + " | ".join(text(cells.get((p, robot), [])) for p in peers) + " |")
+    statuses = Counter(r["status"] for r in doc["rows"])
+    disagreeing = sorted({(r["peer"], r["robot"]) for r in doc["rows"] if r["status"] == "failed"})
+    ours = [r for r in doc["rows"] if r["peer"] == "phasescrew" and r["status"] in ("passed", "failed")]
+    worst_ours = max(float(r["max_rel_error"]) for r in ours) if ours else None
+    summary = (f"{len(peers)} implementations × {len(s['robots'])} robots, {s['samples']} states per robot "
+               f"(seed {s['seed']}), tolerance {s['tolerance']:g}, against Pinocchio "
+               f"{doc['versions'].get('pinocchio', '?')}: {len(doc['rows'])} quantity cells, "
+               f"{statuses['passed']} agree, {statuses['failed']} disagree, {statuses['error']} in error, "
+               f"{statuses['skipped']} skipped; {len(disagreeing)} (implementation, robot) pairs disagree. "
+               f"phasescrew's own worst error over every robot and quantity: {_fmt(worst_ours)}.")
+    sentences = []
+    seen = set()
+    for r in doc["rows"]:
+        if r["status"] == "failed" and r.get("diagnosis") and r["diagnosis"][0]["hypothesis"] != "unexplained":
+            top = r["diagnosis"][0]
+            key = (r["peer"], top["hypothesis"])
+            if key not in seen:
+                seen.add(key)
+                sentences.append(f"- **{r['peer']}** on `{r['robot']}`, `{r['quantity']}` "
+                                 f"(`{top['hypothesis']}`): {' '.join(str(top['evidence']).split())}")
+    legend = ", ".join(f"{v} {k}" for k, v in SHORT.items())
+    return {"conformance_matrix.md": "\n".join(lines) + "\n\n" + f"Quantities: {legend}.\n",
+            "conformance_summary.md": summary + "\n",
+            "conformance_diagnoses.md": "\n".join(sentences) + "\n"}
+
+
+def paper_fragments(doc: dict) -> dict[str, str]:
+    rows = doc["equations"]
+    verdicts = Counter(r["verdict"] for r in rows)
+    by_eq: dict = {}
+    for r in rows:
+        by_eq.setdefault((r["eq"], r["variant"]), Counter())[r["verdict"]] += 1
+    table = ["| eq | form | holds | fails | undefined |", "|---|---|---:|---:|---:|"]
+    for (eq, variant), c in by_eq.items():
+        if variant == "as printed" and c["fails"]:
+            table.append(f"| {eq} | {variant} | {c['holds']} | {c['fails']} | {c['undefined']} |")
+    summary = (f"{len(rows)} rows (equation × form × robot; seed {doc['seed']}, {doc['samples']} states per robot, "
+               f"tolerance {doc['tolerance']:g}): {verdicts['holds']} hold, {verdicts['fails']} fail, "
+               f"{verdicts['undefined']} undefined.")
+    return {"paper_summary.md": summary + "\n",
+            "paper_failing_as_printed.md": "\n".join(table) + "\n"}
+
+
+def bench_fragments(doc: dict) -> dict[str, str]:
+    table = ["| robot (dof) | batch | quantity | against | threads | ours µs | Pinocchio µs | ratio |",
+             "|---|---:|---|---|---:|---:|---:|---:|"]
+    for r in doc["rows"]:
+        if r["backend"] == "compiled" and not r.get("per_state_loop"):
+            table.append(f"| {r['robot']} ({r['dof']}) | {r['batch']} | {r['quantity']} | {r['peer']} | "
+                         f"{r['threads']} | {r['ours_best_us']:.3f} | {r['peer_best_us']:.3f} | "
+                         f"{r['ratio_best']:.2f} |")
+    machine = doc.get("machine", {})
+    head = (f"Machine: {machine.get('cpu', '?')}, {machine.get('cores', '?')} cores; µs per state, best of the "
+            f"runs; ratio = ours / Pinocchio (< 1: ours faster).") if isinstance(machine, dict) else ""
+    return {"bench_compiled.md": head + "\n\n" + "\n".join(table) + "\n"}
+
+
+def fragments(root: Path = ROOT) -> dict[str, str]:
+    """``{file name: MyST text}`` of every generated fragment, from the reports under ``root / "reports"``."""
+    reports = root / "reports"
+
+    def load(rel: str) -> dict:
+        return json.loads((reports / rel).read_text(encoding="utf-8"))
+    out: dict[str, str] = {}
+    out.update(conformance_fragments(load("conformance/conformance.json")))
+    out.update(paper_fragments(load("paper/paper.json")))
+    out.update(bench_fragments(load("bench/bench.json")))
+    return out
+
+
+def _generate(app) -> None:
+    OUT.mkdir(exist_ok=True)
+    for name, text in fragments().items():
+        path = OUT / name
+        if not path.is_file() or path.read_text(encoding="utf-8") != text:    # unchanged: no rebuild
+            path.write_text(text, encoding="utf-8")
+    extra = OUT / "extra" / "reports"
+    if extra.exists():
+        shutil.rmtree(extra)
+    shutil.copytree(ROOT / "reports", extra, ignore=shutil.ignore_patterns("*.json"))
+
+
+def setup(app):
+    app.connect("builder-inited", _generate)
+    return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}
