@@ -62,7 +62,7 @@ def interleaved(fns, repeat: int) -> list[dict]:
     """Seconds of each callable, the callables run in turn ``repeat`` times after one warm-up call each."""
     for f in fns:
         f()
-    runs = [[] for _ in fns]
+    runs: list[list] = [[] for _ in fns]
     for _ in range(repeat):
         for i, f in enumerate(fns):
             t0 = time.perf_counter()

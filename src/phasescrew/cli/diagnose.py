@@ -65,5 +65,5 @@ def run(args, stdout, stderr) -> int:
         print(json.dumps(jsonable(out), indent=2, allow_nan=False), file=stdout)
     else:
         print(render_text(d, args.quantity), file=stdout)
-    unexplained = [k for k in shown if d.top(k) is not None and d.top(k)["hypothesis"] == UNEXPLAINED]
+    unexplained = [k for k in shown if (top := d.top(k)) is not None and top["hypothesis"] == UNEXPLAINED]
     return 1 if unexplained else 0

@@ -31,7 +31,7 @@ def run(args, stdout, stderr) -> int:
     from ._progress import Progress
     out = output_folder(args.out)                            # unwritable --out: exit 2 before any work
     with Progress(stderr, 3, "paper", unit="part") as bar:
-        started = []
+        started: list[str] = []
 
         def progress(text: str) -> None:
             part, _, detail = text.partition(": ")

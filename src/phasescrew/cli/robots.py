@@ -24,6 +24,6 @@ def run(args, stdout, stderr) -> int:
             dof = "-  (" + exc.reason + ")"
         rows.append((name, dof, str(robot_path(name))))
     width = max(len(r[0]) for r in rows)
-    for name, dof, path in rows:
+    for name, dof, _path in rows:
         print(f"{name:<{width}}  {dof}" if dof else name, file=stdout)
     return 0

@@ -85,7 +85,7 @@ def _load(spec: str, strict: bool, floating_base: bool = False, mimic: bool = Fa
 def _stems(specs, chains) -> list[str]:
     from .._io import file_stem
     out, seen = [], set()
-    for spec, chain in zip(specs, chains):
+    for spec, _chain in zip(specs, chains):
         base = file_stem(Path(spec).stem if spec.lower().endswith((".urdf", ".xml")) else spec)
         stem, k = base, 2
         while stem in seen or stem == "index":
@@ -122,7 +122,7 @@ def run(args, stdout, stderr) -> int:
     settings = {"samples": args.samples, "seed": args.seed, "tolerance": args.tolerance, "strict": args.strict,
                 "isolate": bool(args.isolate or args.timeout), "timeout": args.timeout}
     out_dir = str(args.out)
-    reports = [None] * len(specs)
+    reports: list = [None] * len(specs)
     tasks = [(c, s, settings, args.implementation) for c, s in zip(chains, stems)]
     if args.jobs > 1 or args.isolate or args.timeout:
         import matplotlib.figure  # noqa: F401 - imported once here, inherited by forked children

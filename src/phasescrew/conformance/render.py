@@ -174,7 +174,7 @@ def to_markdown(doc: dict) -> str:
     notes = []
     for (peer, robot), rows in cells.items():
         for status in ("error", "skipped"):
-            reasons = {}
+            reasons: dict = {}
             for r in rows:
                 if r["status"] == status:
                     reasons.setdefault(_short_reason(r["reason"]), []).append(SHORT[r["quantity"]])

@@ -124,7 +124,7 @@ def guarded(module):
             return _Refusal(" ".join(f"{type(exc).__name__}: {exc}".split()))
     g.prepare = prepare
     for k in provided(module):
-        def fn(state, *args, _fn=getattr(module, k)):
+        def fn(state, *args, _fn=getattr(module, k)):  # noqa: B008 - bound now, not when called
             if isinstance(state, _Refusal):
                 raise PeerRefused(f"prepare(chain) raised {state.text}")
             return _fn(state, *args)

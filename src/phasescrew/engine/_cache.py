@@ -18,7 +18,7 @@ __all__ = ["per_chain"]
 
 def per_chain(build):
     """``build(chain)``, computed once per chain (a weak-key cache); the decorated function keeps ``build``'s name."""
-    cache: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+    cache: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
     @functools.wraps(build)
     def cached(chain):

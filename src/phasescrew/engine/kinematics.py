@@ -19,7 +19,6 @@ from ._batch import _flatten, _run, _screw_out
 from ._coupling import coupling_of
 from ._kernels import (_body_state, _coscrews_to_origin, _frames, _gravity_k, _origin_offsets, _screws,
                        _screws_to_origin, _twists)
-from ._model import _move_inertia
 from ._ops import _apply_inertia
 
 __all__ = ["current_screws", "space_jacobian", "link_poses", "link_twists", "link_inertias",
@@ -189,7 +188,7 @@ def integrate(chain: Chain, q, v) -> np.ndarray:
     lead, (q, v) = _flatten(chain, q, v)
     out = np.array(q, dtype=float)
     for j, t in enumerate(chain.joint_types):
-        qi, vi, nq, nv = chain.q_index[j], chain.v_index[j], chain.joint_nq[j], chain.joint_nv[j]
+        qi, vi, nq = chain.q_index[j], chain.v_index[j], chain.joint_nq[j]
         if nq == 0:
             continue
         if t == "floating":

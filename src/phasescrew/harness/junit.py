@@ -134,7 +134,7 @@ def junit_xml(suites: Iterable[tuple[str, Sequence[Case]]], name: str = "phasesc
         counts = {"tests": len(cases), "failures": sum(c.status == "failed" for c in cases),
                   "errors": sum(c.status == "error" for c in cases),
                   "skipped": sum(c.status == "skipped" for c in cases)}
-        suite = ET.SubElement(root, "testsuite", name=_xml_text(suite_name), **{k: str(v) for k, v in counts.items()})
+        suite = ET.SubElement(root, "testsuite", {"name": _xml_text(suite_name), **{k: str(v) for k, v in counts.items()}})
         for k, v in counts.items():
             totals[k] += v
         for c in cases:

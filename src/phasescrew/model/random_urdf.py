@@ -34,7 +34,8 @@ serves every caller:
 from __future__ import annotations
 
 import math
-from typing import Protocol, Sequence
+from typing import Protocol
+from collections.abc import Sequence
 
 import numpy as np
 

@@ -42,7 +42,7 @@ class Context:
     pin: dict = field(init=False)
     p: np.ndarray = field(init=False)
     mass_scale: float = field(init=False)
-    _home: "Context | None" = field(default=None, init=False, repr=False)
+    _home: Context | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self):
         self.pin = _pinocchio_values(self.chain, self.q, self.v, self.a, self.tau)
@@ -50,7 +50,7 @@ class Context:
         self.mass_scale = float(np.max(np.abs(self.pin["M"])))
 
     @classmethod
-    def draw(cls, chain: Chain, samples: int, seed: int) -> "Context":
+    def draw(cls, chain: Chain, samples: int, seed: int) -> Context:
         """States of :func:`~phasescrew.reference.metrics.draw_states` plus targets from ``default_rng([seed, 1])``."""
         st = draw_states(chain, samples, seed)         # q (samples, nq), the others (samples, nv = dof)
         rng = np.random.default_rng([seed, 1])
@@ -59,7 +59,7 @@ class Context:
         pdot_d = rng.standard_normal((samples, chain.dof))
         return cls(chain, st["q"], st["v"], st["a"], st["tau"], theta_d, p_d, pdot_d)
 
-    def home(self) -> "Context":
+    def home(self) -> Context:
         """The same states with ``q = 0`` (eqs. 20-25, 59-60 hold "in the home position")."""
         if self._home is None:
             self._home = Context(self.chain, np.zeros_like(self.q), self.v, self.a, self.tau,

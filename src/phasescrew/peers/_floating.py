@@ -162,7 +162,7 @@ class FreeBase:
         self.T[self.joint_index, self.v_joints] = 1.0
 
     # ----------------------------------------------------------------- the pose
-    def at(self, q) -> "FreeBase":
+    def at(self, q) -> FreeBase:
         """Set the state's pose: ``p``, ``R`` (root link), ``pF``, ``RF`` (the peer's frame), ``B`` and ``T``."""
         q = np.asarray(q, dtype=float)
         self.p = q[:3].copy()

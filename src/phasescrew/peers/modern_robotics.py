@@ -129,7 +129,7 @@ def mr_description(chain) -> tuple[list[str], np.ndarray, list[np.ndarray], list
             order.append(child)
 
     moving = [j for j in outline.joints if outline.joints[j][0] != "fixed"]
-    owner = {}                                   # link -> the moving joint whose body it belongs to
+    owner: dict = {}                                 # link -> the moving joint whose body it belongs to
     for link in order[1:]:
         j = next(name for name, (_, _, child) in outline.joints.items() if child == link)
         kind, parent, _ = outline.joints[j]

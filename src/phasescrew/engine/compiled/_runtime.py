@@ -239,7 +239,7 @@ def run(kernel, table, inputs, out, *extra) -> None:
         return
     bounds = [B * i // nch for i in range(nch + 1)]
     counter = itertools.count()
-    failed = []
+    failed: list = []
 
     def worker():
         W = np.empty(doubles)

@@ -33,7 +33,6 @@ import time
 
 import numpy as np
 
-from ...errors import InvalidInputError
 from ...model.registry import load_robot
 from .._batch import _flatten
 from .._coupling import coupling_of

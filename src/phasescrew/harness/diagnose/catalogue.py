@@ -110,7 +110,7 @@ class Candidate:
 
     @property
     def effects(self) -> frozenset:
-        out = frozenset()
+        out: frozenset = frozenset()
         for h in self.hypothesis.split("+"):
             out |= EFFECTS[h]
         return out
@@ -118,7 +118,7 @@ class Candidate:
 
 def combine(*cands: Candidate) -> Candidate | None:
     """The candidates applied together, or ``None`` when two touch the same element or both set gravity."""
-    keys = frozenset()
+    keys: frozenset = frozenset()
     for c in cands:
         if keys & c.keys:
             return None

@@ -56,7 +56,7 @@ def coordinate_index(chain, other, kind: str = "v") -> np.ndarray:
     whole.
     """
     start, size = (("v_index", "joint_nv") if kind == "v" else ("q_index", "joint_nq"))
-    out = []
+    out: list = []
     for n in chain.joint_names:
         j = other.index(n)
         i0 = getattr(other, start)[j]

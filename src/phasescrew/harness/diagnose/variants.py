@@ -23,7 +23,7 @@ import dataclasses
 import math
 import warnings
 from dataclasses import dataclass
-from typing import Callable
+from collections.abc import Callable
 from xml.etree import ElementTree as ET
 
 import numpy as np
@@ -94,7 +94,7 @@ class Layout:
     leaves: tuple            # leaf link names, document order
 
     @classmethod
-    def of(cls, chain: Chain) -> "Layout":
+    def of(cls, chain: Chain) -> Layout:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", URDFWarning)
             model = parse_urdf(chain.urdf_text)

@@ -39,7 +39,7 @@ from ._registry import P_, check
 #: The forms of this module's rows: unique per equation (the verdict's key), "as printed" / "corrected" first.
 PF = P_ + " (reading: on a free base)"
 CF = "corrected (on SE(3) x T^n)"
-from .lagrange import _CTv
+from .lagrange import _CTv  # noqa: E402 - placed after this module's form names, as written
 
 __all__ = []
 
