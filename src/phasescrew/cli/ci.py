@@ -5,10 +5,13 @@ summary). The recipe: docs/ci.md.
 
 from __future__ import annotations
 
+import logging
 import os
 from pathlib import Path
 
 __all__ = ["add_ci_arguments", "write_validate_ci", "write_conformance_ci"]
+
+log = logging.getLogger(__name__)
 
 
 def add_ci_arguments(parser) -> None:
@@ -23,6 +26,7 @@ def _append_step_summary(markdown: str) -> None:
         return
     with open(path, "a", encoding="utf-8") as f:           # GitHub's contract: append, one run after another
         f.write(markdown if markdown.endswith("\n") else markdown + "\n")
+    log.info("summary appended to GITHUB_STEP_SUMMARY (%s)", path)
 
 
 def _write(path: str, text: str) -> None:
@@ -31,6 +35,7 @@ def _write(path: str, text: str) -> None:
     if not target.parent.is_dir():
         target.parent.mkdir(parents=True, exist_ok=True)
     write_set({target: text})
+    log.info("JUnit XML written to %s", target)
 
 
 def write_validate_ci(args, reports, stems) -> None:
