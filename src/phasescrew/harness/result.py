@@ -84,7 +84,7 @@ class WorstState:
 
         def coordinate(i: int) -> str:      # a joint's name when each joint is one coordinate, else its index
             return str(joint_names[i]) if len(joint_names) == dof else f"#{i}"
-        names = [(coordinate(i) if s == "dof" else _TWIST[i] if int(s) == 6 else str(i)) for i, s in zip(at, shape)]
+        names = [(coordinate(int(i)) if s == "dof" else _TWIST[i] if int(s) == 6 else str(i)) for i, s in zip(at, shape)]
         label = SYMBOLS.get(name, name) + (f"[{', '.join(names)}]" if names else "")
         return label, float(ours[at]), float(ref[at])
 

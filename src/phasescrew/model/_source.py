@@ -61,7 +61,7 @@ def decode(data: bytes, file: str | None) -> str:
     except Exception as exc:  # noqa: BLE001 - any other failure of a codec is undecodable input
         raise URDFSyntaxError(f"cannot decode as {encoding}: {type(exc).__name__}: {exc}", file=file, line=1) from None
     inner = _ENCODING_DECL_TEXT.match(text[:200]) if bom else None
-    if inner and not _same_family(inner.group(1), bom):
+    if inner and bom and not _same_family(inner.group(1), bom):
         raise URDFSyntaxError(f"the byte-order mark says {bom.removesuffix('-sig').upper()} but the XML declaration "
                               f"says encoding={inner.group(1)!r}", file=file, line=1)
     return text

@@ -91,7 +91,7 @@ def _unit_vector(draw: Draw) -> tuple[float, float, float]:
     n = math.sqrt(sum(c * c for c in x))
     if n < 0.1:                  # near zero (hypothesis shrinks towards it): a cardinal axis, never a retry loop
         return draw.choice(((0.0, 0.0, 1.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)))
-    return tuple(c / n for c in x)
+    return (x[0] / n, x[1] / n, x[2] / n)
 
 
 def random_urdf(draw: Draw, n_joints: int, *, serial: bool | None = None, joint_types: Sequence[str] = JOINT_TYPES,

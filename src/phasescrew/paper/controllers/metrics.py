@@ -14,7 +14,7 @@ def settling_time(t, e, band: float = BAND):
     ``t (K,)``, ``e (K, dof)`` -> list of ``dof`` floats or ``None`` (not settled at the horizon).
     """
     e = np.asarray(e, dtype=float)
-    out = []
+    out: list[float | None] = []
     for i in range(e.shape[1]):
         tol = band * abs(e[0, i])
         outside = np.flatnonzero(~(np.abs(e[:, i]) <= tol))
