@@ -106,7 +106,7 @@ def run_bench(robots=DEFAULT_ROBOTS, batch: int | None = None, repeat: int = 7, 
     cores = engine.num_threads()
     threads = tuple(threads or sorted({1, cores}))
     load_start = list(os.getloadavg()) if hasattr(os, "getloadavg") else None
-    result = {"schema": schemas.BENCH, "machine": machine_info(), "load_average_start": load_start,
+    result: dict = {"schema": schemas.BENCH, "machine": machine_info(), "load_average_start": load_start,
               "settings": {"robots": list(robots), "batch": batch, "repeat": repeat, "threads": list(threads),
                            "backends": list(backends), "batched_peers": BATCHED, "per_state_peers": PER_STATE},
               "rows": [], "notes": list(NOTES)}

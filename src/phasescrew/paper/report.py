@@ -89,7 +89,7 @@ def build_report(out_dir, *, samples: int = DEFAULT_SAMPLES, seed: int = 0, quic
         extra = {"progress": say} if part == "controllers" and progress is not None else {}
         result, error, secs = _run_part(module, func, out_dir, seed, quick, **extra)
         report["seconds"][part] = secs
-        if error is not None:
+        if error is not None or result is None:      # (result is None only with an error)
             report["errors"][part] = error
             continue
         if part == "controllers":

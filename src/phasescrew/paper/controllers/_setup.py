@@ -15,7 +15,7 @@ CONTROLLERS = tuple(PAPER_GAINS)
 PAPER_CONTROLLERS = ("theorem1", "theorem2", "pd", "pid")
 
 #: Section 5: Euler, dt, theta(0) = p(0) = 0, targets; the horizon is ours (the paper gives none).
-PAPER_SETUPS = {
+PAPER_SETUPS: dict[str, dict] = {
     "paper_1dof": {"dt": 1e-3, "horizon": 10.0, "target_deg": (45.0,), "figures": ("fig2.png",)},
     "paper_2dof": {"dt": 1e-2, "horizon": 30.0, "target_deg": (175.0, 45.0), "figures": ("fig4.png", "fig5.png")},
 }

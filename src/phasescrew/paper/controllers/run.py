@@ -45,10 +45,10 @@ def run_controllers(out_dir, *, seed: int = 0, quick: bool = False, workers: int
     results = _run_tasks(tasks, workers, None if progress is None else (lambda key: progress(f"controllers: {key}")))
 
     rows: list[dict] = []
-    for key, setup in (("paper_1dof/euler", "paper"), ("paper_2dof/euler", "paper"), ("paper_1dof/rk4", "rk4"),
+    for key, kind in (("paper_1dof/euler", "paper"), ("paper_2dof/euler", "paper"), ("paper_1dof/rk4", "rk4"),
                        ("paper_2dof/rk4", "rk4"), ("paper_2dof/rk4-fine", "rk4-fine")):
         if key in results:
-            rows += _paper_rows(results[key], setup)
+            rows += _paper_rows(results[key], kind)
 
     claims: list[dict] = []
     claims += _paper_claims(rows, "paper_1dof", "Figure 2")
@@ -73,10 +73,10 @@ def run_controllers(out_dir, *, seed: int = 0, quick: bool = False, workers: int
                                seed, 10 if quick else 100)
 
     figures = []
-    for robot, setup in PAPER_SETUPS.items():
+    for robot, paper_setup in PAPER_SETUPS.items():
         res = results[f"{robot}/euler"]
-        for j, name in enumerate(setup["figures"]):
-            target = ", ".join(f"{x:g}°" for x in setup["target_deg"])
+        for j, name in enumerate(paper_setup["figures"]):
+            target = ", ".join(f"{x:g}°" for x in paper_setup["target_deg"])
             _error_figure(out_dir / name, res, j,
                           f"{name[:-4].replace('fig', 'Figure ')} reproduced: {robot}, joint {j + 1}; Euler dt = "
                           f"{res['dt']:g} s, θ(0) = p(0) = 0, θd = ({target}), gains of Table {2 if robot == 'paper_1dof' else 4}")

@@ -40,7 +40,7 @@ def simulate(chain: Chain, controllers, theta0, p0, theta_d, *, dt: float, horiz
     rec = np.arange(B) if record is None else np.flatnonzero(np.asarray(record, dtype=bool))
     steps = int(round(horizon / dt))
     K = steps + 1
-    out = {
+    out: dict = {
         "t": dt * np.arange(K),
         "theta": np.empty((K, rec.size, n)), "p": np.empty((K, rec.size, n)),
         "tau": np.empty((K, rec.size, n)), "S": np.empty((K, rec.size, n)),
