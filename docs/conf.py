@@ -28,6 +28,7 @@ extensions = [
     "sphinx.ext.mathjax",
     "phasescrew_reports",
     "phasescrew_refs",
+    "phasescrew_sections",
 ]
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
 root_doc = "index"
