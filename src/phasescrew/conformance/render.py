@@ -85,7 +85,7 @@ def cell_summary(rows) -> dict:
     errors = [r["quantity"] for r in rows if r["status"] == "error"]
     skipped = [r["quantity"] for r in rows if r["status"] == "skipped"]
     compared = [r for r in rows if r["status"] in ("passed", "failed")]
-    worst = max((_num(r["max_rel_error"]) for r in compared), default=None)
+    worst = max((x for r in compared if (x := _num(r["max_rel_error"])) is not None), default=None)
     if failed:
         kind = "disagrees"
     elif compared:

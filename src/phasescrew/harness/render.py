@@ -175,8 +175,8 @@ def to_markdown(report: Report) -> str:
     said = diagnosis_lines(report)
     if said:
         lines += ["", "### Diagnosis", ""] + [f"- {_md_escape(x)}" for x in said]
-        if _search_line(report):
-            lines += ["", f"_{_md_escape(_search_line(report))}._"]
+        if search := _search_line(report):
+            lines += ["", f"_{_md_escape(search)}._"]
     lines += ["", f"**Error measure.** {ERROR_MEASURE}.", ""]
     d = report.diagnostics
     diag = ([f"loader: {w}" for w in d["loader_warnings"]] + [f"Pinocchio: {n}" for n in d["pinocchio_notes"]]
@@ -251,8 +251,8 @@ def to_html(report: Report) -> str:
     said = diagnosis_lines(report)
     if said:
         parts.append("<h2>Diagnosis</h2><ul>" + "".join(f"<li>{esc(x)}</li>" for x in said) + "</ul>")
-        if _search_line(report):
-            parts.append(f"<p><i>{esc(_search_line(report))}.</i></p>")
+        if search := _search_line(report):
+            parts.append(f"<p><i>{esc(search)}.</i></p>")
     parts.append(f'<p class="measure"><b>Error measure.</b> {esc(ERROR_MEASURE)}.</p>')
     parts.append(f'<img alt="per-state error histograms of {esc(r["name"])}" '
                  f'src="{_data_uri(histogram_png(report))}">')
@@ -336,7 +336,7 @@ def summary_table(reports, stems=None) -> list[tuple[str, ...]]:
     """
     reports = list(reports)
     stems = list(stems) if stems is not None else [file_stem(r.name) for r in reports]
-    rows = [("robot", "dof", "verdict", "worst quantity", "max rel. error", "x tolerance", "failed", "error", "cause")]
+    rows: list[tuple[str, ...]] = [("robot", "dof", "verdict", "worst quantity", "max rel. error", "x tolerance", "failed", "error", "cause")]
     for r, stem in zip(reports, stems):
         k, err = r.worst()
         failed = [q for q in r.failed if r.quantities[q]["status"] == "failed"]

@@ -176,7 +176,7 @@ class FreeBase:
             cols = slice(0, 3) if c[0] == "w" else slice(3, 6)
             S[rows, cols] = self.RF if c.endswith("world") else np.eye(3)
         self.B = S @ self.X
-        self.T[np.ix_(self.base_index, range(6))] = self.B
+        self.T[np.ix_(self.base_index, np.arange(6))] = self.B
         return self
 
     def pose_F(self) -> np.ndarray:

@@ -152,7 +152,7 @@ def mr_description(chain) -> tuple[list[str], np.ndarray, list[np.ndarray], list
         el = joints[j]
         child = outline.child_link(j)
         T = home[child]
-        axis = _floats(el.find("axis").get("xyz") if el.find("axis") is not None else None, (1, 0, 0))
+        axis = _floats(ax.get("xyz") if (ax := el.find("axis")) is not None else None, (1, 0, 0))
         w = T[:3, :3] @ (axis / np.linalg.norm(axis))
         S[:, k] = np.r_[np.zeros(3), w] if outline.joints[j][0] == "prismatic" else np.r_[w, -np.cross(w, T[:3, 3])]
         m, h, I_o = 0.0, np.zeros(3), np.zeros((3, 3))      # mass, first moment, inertia about world origin

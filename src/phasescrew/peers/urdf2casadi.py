@@ -61,9 +61,9 @@ def _masses(text: str) -> dict[str, float]:
     for link in parse_urdf_xml(text).findall("link"):
         m = link.find("inertial/mass")
         try:
-            out[link.get("name")] = float(m.get("value")) if m is not None else 0.0
+            out[link.get("name", "")] = float(m.get("value", "")) if m is not None else 0.0
         except (TypeError, ValueError):
-            out[link.get("name")] = 0.0
+            out[link.get("name", "")] = 0.0
     return out
 
 
