@@ -113,3 +113,9 @@ def test_phasescrew_testing_imports_without_hypothesis():
             "assert callable(t.assert_matches_pinocchio); assert 'hypothesis' not in [m for m in sys.modules "
             "if sys.modules[m] is not None and m.startswith('hypothesis')]")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_the_strategies_are_still_importable_from_phasescrew_testing():
+    from phasescrew.testing import chains, urdf_trees
+    from phasescrew.testing import strategies
+    assert chains is strategies.chains and urdf_trees is strategies.urdf_trees

@@ -14,6 +14,17 @@ import numpy as np
 
 __all__ = ["assert_matches_pinocchio"]
 
+_STRATEGIES = ("urdf_trees", "chains", "states", "ALL_JOINT_TYPES")
+
+
+def __getattr__(name: str):
+    """``from phasescrew.testing import chains`` (the older spelling) still works: the strategies are imported
+    from :mod:`phasescrew.testing.strategies` when first asked for (that import needs hypothesis)."""
+    if name in _STRATEGIES:
+        from . import strategies
+        return getattr(strategies, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 def assert_matches_pinocchio(robot, implementation=None, quantities=None, tolerance: float = 1e-9, *,
                              samples: int = 100, seed: int = 0, floating_base: bool = False, mimic: bool = False):
