@@ -223,7 +223,7 @@ class Child:
         child_conn.close()                   # the parent's copy: EOF on self.conn once the child is gone
 
     @property
-    def pid(self) -> int:
+    def pid(self) -> int | None:
         return self.process.pid
 
     def recv(self, timeout: float | None = None):

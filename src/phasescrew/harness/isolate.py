@@ -73,7 +73,7 @@ def isolated_values(implementation, chain: Chain, names, inputs: dict, *, timeou
     deadline = None if timeout is None else time.monotonic() + float(timeout)
     with tempfile.TemporaryFile() as log:
         while remaining:
-            where = PREPARE
+            where: str | None = PREPARE
             child = Child(_produce, (implementation, chain, list(remaining), inputs, log.fileno()))
             try:
                 while True:

@@ -46,7 +46,7 @@ def erd_robots_dir() -> Path | None:
         dist = importlib.metadata.distribution("example-robot-data")
     except importlib.metadata.PackageNotFoundError:
         return None
-    path = Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))
+    path = Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
     return path if path.is_dir() else None
 
 
@@ -144,7 +144,7 @@ def resolve_robot(robot, *, strict: bool = False, floating_base: bool = False, m
     loaded with (``floating_base=True`` for a Chain loaded without it is an
     :class:`~phasescrew.errors.InvalidInputError`).
     """
-    options = {"strict": strict, "floating_base": floating_base, "mimic": mimic}
+    options: dict = {"strict": strict, "floating_base": floating_base, "mimic": mimic}
     if isinstance(robot, Chain):
         if floating_base and not robot.floating_base:
             raise InvalidInputError(f"robot {robot.name!r} was loaded with a fixed base: load it with "
