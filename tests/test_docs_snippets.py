@@ -141,3 +141,32 @@ def test_the_docs_matrix_generated_from_the_json_is_the_committed_markdown_matri
     committed = (ROOT / "reports" / "conformance" / "conformance.md").read_text(encoding="utf-8")
     rows = [LINK.sub(r"\1", line) for line in committed.splitlines() if line.startswith("| `")]
     assert [line for line in generated.splitlines() if line.startswith("| `")] == rows
+
+
+class _Ref(dict):
+    """A stand-in for Sphinx's pending_xref node: its attributes and its ``source``."""
+
+    source = "src/phasescrew/harness/validate.py:docstring of phasescrew.harness.validate.validate"
+
+
+def _refs_extension():
+    sys.path.insert(0, str(ROOT / "docs" / "_ext"))
+    try:
+        import phasescrew_refs
+    finally:
+        sys.path.remove(str(ROOT / "docs" / "_ext"))
+    return phasescrew_refs
+
+
+@pytest.mark.parametrize("target, exists", [
+    ("phasescrew.harness.isolate", True),                  # a module the API pages do not document
+    ("isolate", True),                                     # relative to the docstring's own package
+    ("phasescrew.model.chain.Chain.home_screws", True),     # a dataclass field
+    ("phasescrew.compare", False),                         # a module that was renamed away
+    ("phasescrew.engine.no_such_function", False),
+])
+def test_a_reference_to_an_existing_object_renders_and_a_dead_one_stays_a_warning(target, exists):
+    contnode = object()
+    node = _Ref(refdomain="py", reftarget=target, **{"py:module": "phasescrew"})
+    got = _refs_extension()._missing_reference(None, None, node, contnode)
+    assert (got is contnode) == exists
