@@ -25,6 +25,8 @@ CHUNK_BYTES = 4 * 2**20
 class _Work:
     """Named scratch arrays ``shape + (B,)`` kept across the chunks of one call."""
 
+    q_raw: np.ndarray          # set per chunk: the raw configuration, transposed (multi-DoF joints)
+
     def __init__(self, n: int) -> None:
         self.n = n
         self.B = 0
