@@ -25,6 +25,7 @@ This imports and runs the peers' code (and phasescrew's adapters of them).
 from __future__ import annotations
 
 
+from .ci import add_ci_arguments, write_conformance_ci
 from .options import (add_model_arguments, finite_non_negative, non_negative_int, output_folder, positive_float,
                       positive_int)
 
@@ -58,6 +59,7 @@ def add_arguments(parser) -> None:
                         help="send the cells to this Dask distributed scheduler (tcp://host:port)")
     parser.add_argument("--fail-on-disagreement", action="store_true",
                         help="exit 1 when some implementation disagrees with Pinocchio")
+    add_ci_arguments(parser)
 
 
 def _status_word(summary: dict) -> str:
@@ -95,6 +97,7 @@ def run(args, stdout, stderr) -> int:
             rp.write_index([r for r, _ in done_here], out / info.name, [s for _, s in done_here])
     write_set({out / "conformance.json": json.dumps(doc, indent=1, allow_nan=False) + "\n",
                out / "conformance.md": cr.to_markdown(doc), out / "conformance.html": cr.to_html(doc)})
+    write_conformance_ci(args, doc, cr.to_markdown(doc))   # --junit-xml, GITHUB_STEP_SUMMARY
 
     stems = doc["settings"]["robots"]
     cells = {}

@@ -5,7 +5,7 @@
 [--dask ADDRESS]``
 
 ROBOT is a robot name (``phasescrew robots``) or a URDF path; none means
-:data:`phasescrew.compare.DEFAULT_ROBOTS`. Writes ``<robot>.json``, ``.md``,
+:data:`phasescrew.harness.DEFAULT_ROBOTS`. Writes ``<robot>.json``, ``.md``,
 ``.html`` per robot (``/`` in a name becomes ``__``) and ``index.json``,
 ``index.md``, ``index.html`` into DIR, every file atomically; prints a
 summary table. Exit 0 when every checked quantity passes, 1 when one fails,
@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .ci import add_ci_arguments, write_validate_ci
 from .options import (add_model_arguments, finite_non_negative, non_negative_int, output_folder, positive_float,
                       positive_int)
 
@@ -54,6 +55,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--dask", default=None, metavar="ADDRESS",
                         help="send the robots to this Dask distributed scheduler (tcp://host:port) instead of "
                              "local processes; phasescrew (and the implementation) must be installed on its workers")
+    add_ci_arguments(parser)
 
 
 def _job(chain, stem: str, settings: dict, implementation: str | None):
@@ -85,7 +87,7 @@ def run(args, stdout, stderr) -> int:
     settings = {"samples": args.samples, "seed": args.seed, "tolerance": args.tolerance, "strict": args.strict,
                 "isolate": bool(args.isolate or args.timeout), "timeout": args.timeout}
     out_dir = str(args.out)
-    reports = [None] * len(specs)
+    reports: list = [None] * len(specs)
     tasks = [(c, s, settings, args.implementation) for c, s in zip(chains, stems)]
     if args.jobs > 1 or args.isolate or args.timeout:
         import matplotlib.figure  # noqa: F401 - imported once here, inherited by forked children
@@ -98,6 +100,7 @@ def run(args, stdout, stderr) -> int:
         run_jobs(_job, tasks, done, jobs=args.jobs, dask=args.dask, describe=lambda i: f"robot {specs[i]!r} (--isolate reports such a crash as the error of the quantity it "
                                           "happened in)")
     rp.write_index(reports, out_dir, stems)
+    write_validate_ci(args, reports, stems)                 # --junit-xml, GITHUB_STEP_SUMMARY
     rows = rp.summary_table(reports, stems)                 # robots named as their files are
     widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
     for r in rows:

@@ -75,7 +75,7 @@ def isolated_values(implementation, chain: Chain, names, inputs: dict, *, timeou
     limit = timeout if limit is None else limit
     with tempfile.TemporaryFile() as log:
         while remaining:
-            where = PREPARE
+            where: str | None = PREPARE
             child = Child(_produce, (implementation, chain, list(remaining), inputs, log.fileno()))
             try:
                 while True:

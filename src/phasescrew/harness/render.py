@@ -176,8 +176,8 @@ def to_markdown(report: Report) -> str:
     said = diagnosis_lines(report)
     if said:
         lines += ["", "### Diagnosis", ""] + [f"- {_md_escape(x)}" for x in said]
-        if _search_line(report):
-            lines += ["", f"_{_md_escape(_search_line(report))}._"]
+        if search := _search_line(report):
+            lines += ["", f"_{_md_escape(search)}._"]
     lines += ["", f"**Error measure.** {ERROR_MEASURE}.", ""]
     if "derivative_samples" in report.settings:
         lines += [f"**Derivatives.** {DERIVATIVE_MEASURE} ({report.settings['derivative_samples']} states).", ""]
@@ -254,8 +254,8 @@ def to_html(report: Report) -> str:
     said = diagnosis_lines(report)
     if said:
         parts.append("<h2>Diagnosis</h2><ul>" + "".join(f"<li>{esc(x)}</li>" for x in said) + "</ul>")
-        if _search_line(report):
-            parts.append(f"<p><i>{esc(_search_line(report))}.</i></p>")
+        if search := _search_line(report):
+            parts.append(f"<p><i>{esc(search)}.</i></p>")
     parts.append(f'<p class="measure"><b>Error measure.</b> {esc(ERROR_MEASURE)}.</p>')
     if "derivative_samples" in report.settings:
         parts.append(f'<p class="measure"><b>Derivatives.</b> {esc(DERIVATIVE_MEASURE)} '
@@ -342,7 +342,7 @@ def summary_table(reports, stems=None) -> list[tuple[str, ...]]:
     """
     reports = list(reports)
     stems = list(stems) if stems is not None else [file_stem(r.name) for r in reports]
-    rows = [("robot", "dof", "verdict", "worst quantity", "max rel. error", "x tolerance", "failed", "error", "cause")]
+    rows: list[tuple[str, ...]] = [("robot", "dof", "verdict", "worst quantity", "max rel. error", "x tolerance", "failed", "error", "cause")]
     for r, stem in zip(reports, stems):
         k, err = r.worst()
         failed = [q for q in r.failed if r.quantities[q].status.value == "failed"]

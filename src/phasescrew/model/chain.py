@@ -22,7 +22,7 @@ def load_urdf(source, *, floating_base: bool = False, mimic: bool = False, stric
               gravity=DEFAULT_GRAVITY, source_name: str | None = None) -> Chain:
     """Load a URDF (a path or the URDF text) as a :class:`Chain`.
 
-    Raises :class:`~phasescrew.URDFError` for a file that cannot become a
+    Raises :class:`~phasescrew.errors.URDFError` for a file that cannot become a
     chain; issues :class:`~phasescrew.URDFWarning` (kept in
     ``Chain.diagnostics``) for doubtful physics, errors with ``strict=True``.
     ``floating_base=True`` puts the free joint ``root_joint`` between the

@@ -3,7 +3,7 @@
 :func:`random_urdf` writes a robot of ``n_joints`` joints drawn from a
 :class:`Draw` -- :class:`NumpyDraw` (a seeded ``numpy.random.Generator``, for
 the paper's verdict and the bound) or the hypothesis strategies of
-:mod:`phasescrew.testing` (real draws that shrink). One set of distributions
+:mod:`phasescrew.testing.strategies` (real draws that shrink). One set of distributions
 serves every caller:
 
 * topology: joint ``i`` (1-based) hangs from link ``i - 1`` (serial) or from a
@@ -34,7 +34,8 @@ serves every caller:
 from __future__ import annotations
 
 import math
-from typing import Protocol, Sequence
+from typing import Protocol
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -90,7 +91,7 @@ def _unit_vector(draw: Draw) -> tuple[float, float, float]:
     n = math.sqrt(sum(c * c for c in x))
     if n < 0.1:                  # near zero (hypothesis shrinks towards it): a cardinal axis, never a retry loop
         return draw.choice(((0.0, 0.0, 1.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)))
-    return tuple(c / n for c in x)
+    return (x[0] / n, x[1] / n, x[2] / n)
 
 
 def random_urdf(draw: Draw, n_joints: int, *, serial: bool | None = None, joint_types: Sequence[str] = JOINT_TYPES,

@@ -3,7 +3,7 @@
 Three parts, each run independently so that one failing part never hides
 the others (its failure is reported, never faked):
 
-* equations -- :func:`phasescrew.verdict.run_equations` (eqs. 20-71, A1-A15);
+* equations -- :func:`phasescrew.paper.verdict.run_equations` (eqs. 20-71, A1-A15);
 * controllers -- ``phasescrew.controllers.run_controllers(out_dir, seed=, quick=)``
   (Theorems 1-2, PD, PID; Figures 2, 4, 5; the claims);
 * bound -- ``phasescrew.bound.run_bound(out_dir, seed=, quick=)`` (error against
@@ -89,7 +89,7 @@ def build_report(out_dir, *, samples: int = DEFAULT_SAMPLES, seed: int = 0, quic
         extra = {"progress": say} if part == "controllers" and progress is not None else {}
         result, error, secs = _run_part(module, func, out_dir, seed, quick, **extra)
         report["seconds"][part] = secs
-        if error is not None:
+        if error is not None or result is None:      # (result is None only with an error)
             report["errors"][part] = error
             continue
         if part == "controllers":
