@@ -70,8 +70,9 @@ PER_STATE_STATES = 2000
 DERIVATIVES = {"inverse_dynamics_derivatives": "computeRNEADerivatives",
                "forward_dynamics_derivatives": "computeABADerivatives",
                "gravity_torque_derivative": "computeGeneralizedGravityDerivatives"}
-#: States of our derivative calls (compiled; the numpy backend takes a tenth) and of Pinocchio's loop.
-DERIVATIVE_STATES = 2000
+#: States of our derivative calls (compiled; the numpy backend takes a tenth) and of Pinocchio's loop: short
+#: calls, so that a loaded machine preempts fewer of the timed runs (the time per state does not depend on it).
+DERIVATIVE_STATES = 500
 DERIVATIVE_LOOP_STATES = 200
 _ARGS = {"inverse_dynamics": ("q", "v", "a"), "gravity_torque": ("q",), "bias_force": ("q", "v"),
          "forward_dynamics": ("q", "v", "tau"), "momentum_rate": ("q", "p", "tau"), "mass_matrix": ("q",),

@@ -46,8 +46,9 @@ NOTES = (
     "arithmetic); the 'out=' rows write into a reused array.",
     "Derivatives (inverse_dynamics_derivatives, forward_dynamics_derivatives, gravity_torque_derivative) are "
     "timed against Pinocchio's computeRNEADerivatives / computeABADerivatives / computeGeneralizedGravityDerivatives "
-    "called once per state (Pinocchio's Python API has no batched derivative call); ours over at most 2000 states "
-    "(200 on the numpy backend), fresh outputs and out= reused arrays.",
+    "called once per state (Pinocchio's Python API has no batched derivative call); ours over at most 500 states "
+    "(50 on the numpy backend: short calls are less often preempted on a loaded machine), fresh outputs and out= "
+    "reused arrays.",
     "The numpy backend is one Python thread (its matrix products may use BLAS threads); the compiled backend "
     "splits the batch over Python threads running nogil kernels (PHASESCREW_NUM_THREADS).",
 )
