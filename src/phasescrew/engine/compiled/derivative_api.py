@@ -49,34 +49,46 @@ def _fingerprint() -> str:
     return h.hexdigest()
 
 
+def _guard(functions) -> None:
+    """Empty the cache index of ``functions`` in each cache folder whose stored fingerprint differs from the
+    sources' (all of a folder's functions first, then the new stamp)."""
+    fp = _fingerprint()
+    by_folder: dict[str, list] = {}
+    for f in functions:
+        cache = getattr(f, "_cache", None)
+        folder = getattr(cache, "_cache_path", None)
+        if folder is not None:
+            by_folder.setdefault(folder, []).append(cache)
+    for folder, caches in by_folder.items():
+        stamp = Path(folder) / _STAMP
+        try:
+            if stamp.read_text() == fp:
+                continue
+        except OSError:
+            pass
+        for cache in caches:
+            try:
+                cache.flush()
+            except OSError:
+                pass
+        try:
+            atomic_write_text(stamp, fp)
+        except OSError:
+            pass
+
+
 def _kernels():
-    """The derivative kernels module (numba imported through :func:`._runtime.kernels`), cache-checked once."""
+    """The derivative kernels module (numba imported through :func:`._runtime.kernels`), cache-checked once:
+    the kernels and the passes of :mod:`._derivative_passes` they call (each cached on its own)."""
     global _module
     if _module is None:
         with _lock:
             if _module is None:
                 _runtime.kernels()
+                from . import _derivative_passes as passes
                 from . import derivative_kernels as module
-                fp = _fingerprint()
-                for k in module.KERNELS:
-                    cache = getattr(k, "_cache", None)
-                    folder = getattr(cache, "_cache_path", None)
-                    if folder is None:
-                        continue
-                    stamp = Path(folder) / _STAMP
-                    try:
-                        if stamp.read_text() == fp:
-                            continue
-                    except OSError:
-                        pass
-                    try:
-                        cache.flush()
-                    except OSError:
-                        pass
-                    try:
-                        atomic_write_text(stamp, fp)
-                    except OSError:
-                        pass
+                _guard(module.KERNELS + module.PASSES + tuple(getattr(passes, name) for name in (
+                    "derivative_state", "gravity_derivative_state", "psi_derivative_state", "mass_derivative_state")))
                 _module = module
     return _module
 

@@ -218,3 +218,5 @@ def mass_derivative_kernel(jint, jflt, cols, colj, lam, grav, W, Q, DM):
 #: Every derivative kernel (the cache guard walks them).
 KERNELS = (rnea_derivatives_kernel, aba_derivatives_kernel, gravity_derivative_kernel, momentum_derivatives_kernel,
            mass_derivative_kernel)
+#: The passes defined here (cached on their own, checked with the kernels).
+PASSES = (_solve_rows, _solve_rows2)
