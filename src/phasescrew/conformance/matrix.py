@@ -16,7 +16,7 @@ import contextlib
 import os
 import tempfile
 from dataclasses import dataclass
-from typing import Callable
+from collections.abc import Callable
 
 from .._workers import run_jobs
 from ..errors import InvalidInputError
@@ -118,7 +118,9 @@ def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: 
             if on_cell is not None:
                 on_cell(Cell(tasks[i][0], tasks[i][3], outcome))
         run_jobs(cell, tasks, done, jobs=jobs, dask=dask, describe=lambda i: f"{tasks[i][0]} on robot {tasks[i][3]!r}")
-    rows, timings, reports = [], {}, {}
+    rows: list = []
+    timings: dict = {}
+    reports: dict = {}
     for (peer, _, _, stem, _), outcome in zip(tasks, outcomes):
         rows += rows_of(peer, stem, outcome)
         if outcome["report"] is not None:

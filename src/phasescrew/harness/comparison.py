@@ -213,7 +213,7 @@ class _Tally:
         self.bad: list[np.ndarray] = []
         self.dev_max = -math.inf
         self.candidates: list[tuple[float, int, dict, np.ndarray, np.ndarray]] = []   # (dev, index, inputs, ours, ref)
-        self.first_bad = None
+        self.first_bad: tuple | None = None
         self.ref_nan = False
         self.nonzero_kept = False
         self.extra: dict[int, tuple] = {}     # state 0 and the first state with a non-zero deviation
@@ -253,12 +253,12 @@ class _Tally:
             floor = self.dev_max * (1 - 8 * _EPS)
             self.candidates = [c for c in self.candidates if c[0] >= floor]
             seen = {c[0] for c in self.candidates}
-            for i in np.flatnonzero(dev >= floor):
-                d = float(dev[i])
+            for j in np.flatnonzero(dev >= floor):
+                d = float(dev[j])
                 if d in seen:
                     continue
                 seen.add(d)
-                self.candidates.append(record(i))
+                self.candidates.append(record(int(j)))
 
     def finish(self, name: str, mass_scale: float, tolerance: float, samples: int) -> tuple[QuantityResult,
                                                                                            np.ndarray]:
@@ -274,6 +274,7 @@ class _Tally:
         bad = np.concatenate(self.bad) if self.bad else np.empty(0, dtype=int)
         non_finite = int(bad.size)
         if non_finite:
+            assert self.first_bad is not None       # set with the first non-finite state
             w, inputs, ours, ref = self.first_bad
         else:
             w = s["worst_index"]
@@ -437,7 +438,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     errors: dict[str, np.ndarray] = {}
     derivatives: dict = {}
     if dtodo:
-        n_deriv = min(n_deriv, first[0]["q"].shape[0])
+        assert first is not None and n_deriv is not None     # samples >= 1: one chunk at least
+        n_deriv = min(n_deriv, int(first[0]["q"].shape[0]))
         t0 = time.perf_counter()
         derivatives = _derivatives(chain, implementation, dtodo, first[0], n_deriv, reference, given, bound,
                                    isolate, deadline, printed, skipped, notes)
@@ -451,6 +453,7 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
         elif k in tallies:
             results[k], errors[k] = tallies[k].finish(k, mass_scale, tolerance, samples)
         elif k in dtodo:
+            assert n_deriv is not None
             results[k], err = _derivative_result(k, implementation, derivatives, mass_scale, tolerance, n_deriv)
             if err is not None:
                 errors[k] = err
@@ -458,6 +461,7 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
         notes.append(f"the implementation printed {len(printed)} line(s) on stdout/stderr; the first: "
                      + " | ".join(printed[:5]))
     notes.insert(len(notes) - (1 if printed else 0), _condition_note(chain, max_cond, tolerance))
+    assert first is not None
     inputs, ref, ours = first
     return Comparison(chain, label, samples, seed, tolerance, tuple(wanted), results, errors, inputs, ref,
                       {k: v for k, v in ours.items() if k in results}, tuple(notes), max_cond,

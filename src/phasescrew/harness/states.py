@@ -45,7 +45,7 @@ def _segments(chain) -> list[tuple[str, str, int, tuple]]:
 
 
 def _draw(rng: np.random.Generator, kind: str, bounds: tuple, shape: tuple) -> np.ndarray:
-    return rng.uniform(*bounds, size=shape) if kind == "uniform" else rng.standard_normal(shape)
+    return rng.uniform(bounds[0], bounds[1], size=shape) if kind == "uniform" else rng.standard_normal(shape)
 
 
 def _copy(rng: np.random.Generator) -> np.random.Generator:

@@ -203,5 +203,5 @@ def mass_matrix_derivative(chain, q, *, out=None):
     n = table.nv
     shape = lead + (n, n, n)
     res = np.empty(shape) if out is None else check_out(chain, out, shape, flat)
-    _runtime.run(getattr(_kernels(), "mass_derivative_kernel"), table, flat, res.reshape((flat[0].shape[0], n, n, n)))
+    _runtime.run(_kernels().mass_derivative_kernel, table, flat, res.reshape((flat[0].shape[0], n, n, n)))
     return res

@@ -52,7 +52,7 @@ class Candidate:
 
 def combine(*cands: Candidate) -> Candidate | None:
     """The candidates applied together, or ``None`` when two touch the same element or both set gravity."""
-    keys = frozenset()
+    keys: frozenset = frozenset()
     for c in cands:
         if keys & c.keys:
             return None

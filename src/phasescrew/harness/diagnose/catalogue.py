@@ -22,7 +22,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Callable
+from collections.abc import Callable
 
 from ...reference.quantities import NAMES
 from . import readings, repairs

@@ -203,10 +203,10 @@ def diagnose_derivative(chain: Chain, name: str, ours, ref, inputs: dict, scale:
     root = _free_root(chain)
     if root is not None and BY_NAME[name].wrt == "q":
         vi = root[1]
-        perm = np.arange(chain.nv)
-        perm[vi:vi + 6] = np.r_[vi + 3:vi + 6, vi:vi + 3]
-        both = ref[..., perm][:, perm] if ref.ndim == 3 else ref[..., perm][:, perm][:, :, perm]
-        for target, swapped in (("free base columns", ref[..., perm]), ("free base rows and columns", both)):
+        order = np.arange(chain.nv)
+        order[vi:vi + 6] = np.r_[vi + 3:vi + 6, vi:vi + 3]
+        both = ref[..., order][:, order] if ref.ndim == 3 else ref[..., order][:, order][:, :, order]
+        for target, swapped in (("free base columns", ref[..., order]), ("free base rows and columns", both)):
             found.append(_entry("base_linear_first", target, _residual(ours, swapped, scale), tolerance,
                                 f"{name} against Pinocchio's with the {target} in Pinocchio's (v; omega) order "
                                 "instead of phasescrew's (omega; v)"))
