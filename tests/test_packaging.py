@@ -42,4 +42,5 @@ def test_one_version_source_and_an_spdx_license():
     assert tool["dynamic"]["version"] == {"attr": "phasescrew._version.__version__"}
     assert meta["license"] == "MIT" and meta["license-files"] == ["LICENSE"]
     assert not [c for c in meta["classifiers"] if c.startswith("License ::")]   # PEP 639: the SPDX string alone
-    assert {"Homepage", "Documentation", "Source", "Changelog"} <= set(meta["urls"])
+    # [project.urls] stays out until the project has a public home: an invented address would mislead.
+    assert "urls" not in meta
