@@ -68,6 +68,7 @@ nitpick_ignore_regex = [
     ("py:class", r"numpy\..*"),
     ("py:class", r"np\..*"),
     ("py:class", r"(collections\.abc|typing)\..*"),
+    ("py:class", r"os\.PathLike"),
     ("py:class", r"(Path|pathlib\.Path|Enum|enum\.Enum|str|int|float|bool|dict|list|tuple|object|type|None)"),
     ("py:class", r"(ArrayLike|NDArray|Sequence|Mapping|Iterable|Callable|Any)"),
     ("py:exc", r"(ValueError|OSError|AssertionError|KeyError|TypeError|RuntimeError|NotImplementedError)"),

@@ -175,7 +175,7 @@ class Chain:
 
     @property
     def n_joints(self) -> int:
-        """The number of moving joints (bodies): the length of every per-joint field."""
+        """The number of moving joints (bodies), the length of every per-joint field."""
         return len(self.joint_names)
 
     @property
@@ -200,12 +200,12 @@ class Chain:
 
     @property
     def is_one_dof(self) -> bool:
-        """True when every joint is one coordinate (no planar, floating, coupled mimic joint): ``nq == nv == n_joints``."""
+        """True when every joint is one coordinate (no planar, floating, coupled mimic joint), so ``nq == nv == n_joints``."""
         return not self.has_multi_dof_joints and not self.has_mimic
 
     @functools.cached_property
     def column_index(self) -> tuple[int, ...]:
-        """Per joint: the start of its rows in :attr:`home_screws` (its ``joint_nv`` columns, one for a mimic joint)."""
+        """Per joint, the start of its rows in :attr:`home_screws` (its ``joint_nv`` columns, one for a mimic joint)."""
         out, c = [], 0
         for j in range(self.n_joints):
             out.append(c)
@@ -214,7 +214,7 @@ class Chain:
 
     @property
     def n_columns(self) -> int:
-        """The number of motion columns: ``nv`` plus one per coupled mimic joint."""
+        """The number of motion columns, ``nv`` plus one per coupled mimic joint."""
         return int(self.home_screws.shape[0])
 
     @functools.cached_property
