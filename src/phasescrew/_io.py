@@ -17,7 +17,14 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_savefig", "write_set", "jsonable", "file_stem"]
+__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_savefig", "write_set", "jsonable", "file_stem",
+           "read_capped", "capped_lines", "MAX_CAPTURED_BYTES", "MAX_CAPTURED_LINE"]
+
+#: Captured output (what an implementation, urdfdom or a peer prints) kept per capture: the first this many bytes;
+#: the rest is counted, not kept (:func:`read_capped`), so a 20 MB line never reaches a report.
+MAX_CAPTURED_BYTES = 64 * 1024
+#: Characters kept of one captured line (the rest counted in the line).
+MAX_CAPTURED_LINE = 500
 
 _UMASK = os.umask(0o022)      # read the process umask once (mkstemp files are 0600; reports are for reading)
 os.umask(_UMASK)
@@ -92,6 +99,32 @@ def atomic_write_bytes(path, data: bytes) -> Path:
 
 def atomic_write_text(path, text: str) -> Path:
     return atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def read_capped(fh, limit: int = MAX_CAPTURED_BYTES) -> tuple[str, int]:
+    """The first ``limit`` bytes of the binary file ``fh`` from its start, as text, and how many bytes follow."""
+    fh.seek(0, os.SEEK_END)
+    size = fh.tell()
+    fh.seek(0)
+    data = fh.read(limit)
+    return data.decode("utf-8", errors="replace"), max(0, size - len(data))
+
+
+def capped_lines(text: str, dropped: int = 0, width: int = MAX_CAPTURED_LINE) -> list[str]:
+    """Non-blank lines of captured ``text``, each cut to ``width`` characters (the cut counted), and a last
+    line saying how many bytes were not kept (``dropped``)."""
+    lines = []
+    for line in text.splitlines():
+        line = line.rstrip()
+        if not line.strip():
+            continue
+        if len(line) > width:
+            line = f"{line[:width]}... ({len(line) - width} more characters)"
+        lines.append(line)
+    if dropped:
+        lines.append(f"... ({dropped} more bytes of output not kept: phasescrew keeps the first "
+                     f"{MAX_CAPTURED_BYTES // 1024} kB)")
+    return lines
 
 
 def atomic_savefig(fig, path, **kwargs) -> Path:

@@ -49,7 +49,7 @@ from collections import deque
 
 from .errors import InvalidInputError, PhasescrewError
 
-__all__ = ["Terminated", "WorkerDied", "ChildExited", "termination_as_interrupt", "interrupt_exit_code",
+__all__ = ["Terminated", "ImplementationInterrupt", "code_interrupts", "WorkerDied", "ChildExited", "termination_as_interrupt", "interrupt_exit_code",
            "describe_exit", "child_setup", "Child", "run_jobs", "run_parallel", "run_dask", "can_fork", "BEFORE_FORK"]
 
 #: Signals handled like Ctrl-C by :func:`termination_as_interrupt`.
@@ -66,6 +66,42 @@ class Terminated(KeyboardInterrupt):
     def __init__(self, signum: int) -> None:
         self.signum = int(signum)
         super().__init__(signal_name(self.signum))
+
+
+class ImplementationInterrupt(Exception):
+    """A ``KeyboardInterrupt`` or ``GeneratorExit`` that an implementation's own code raised (no signal came):
+    an ordinary exception, so that it is that quantity's ``error`` like any other (:func:`code_interrupts`)."""
+
+
+@contextlib.contextmanager
+def code_interrupts():
+    """Run an implementation's code: a ``KeyboardInterrupt``/``GeneratorExit`` it raises becomes
+    :class:`ImplementationInterrupt`; a real signal still interrupts (a :class:`Terminated`).
+
+    Under :func:`termination_as_interrupt` (the CLI) every signal already raises :class:`Terminated`. Elsewhere
+    (the library, in the main thread, with Python's default SIGINT handler) a SIGINT handler raising
+    ``Terminated(SIGINT)`` is installed for the block, so the two stay apart; in other threads no signal
+    arrives, so any interrupt there is the code's.
+    """
+    installed = None
+    if threading.current_thread() is threading.main_thread():
+        with contextlib.suppress(OSError, ValueError, TypeError):
+            if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+                def handler(signum, frame):
+                    raise Terminated(signum)
+                installed = signal.signal(signal.SIGINT, handler)
+    try:
+        yield
+    except (KeyboardInterrupt, GeneratorExit) as exc:
+        if isinstance(exc, Terminated):
+            raise
+        text = " ".join(str(exc).split())
+        raise ImplementationInterrupt(f"the implementation raised {type(exc).__name__}"
+                                      f"{': ' + text if text else ''} (no signal came)") from None
+    finally:
+        if installed is not None:
+            with contextlib.suppress(OSError, ValueError, TypeError):
+                signal.signal(signal.SIGINT, installed)
 
 
 class WorkerDied(PhasescrewError):
@@ -182,7 +218,10 @@ def child_setup(parent_pid: int) -> None:
     threading.Thread(target=_watch_parent, args=(parent_pid,), name="phasescrew-parent-watch", daemon=True).start()
 
 
-def _child_main(conn, parent_pid: int, target, args) -> None:
+def _child_main(conn, parent_pid: int, target, args, group: bool = False) -> None:
+    if group:
+        with contextlib.suppress(OSError):
+            os.setsid()                      # its own session and process group: ended whole (Child.close)
     child_setup(parent_pid)
     try:
         target(conn.send, *args)
@@ -207,9 +246,16 @@ class Child:
     The child runs :func:`child_setup` first. Arguments are inherited
     through ``fork`` (never pickled); messages are pickled. A target that
     raises sends ``("raise", exception, traceback_text)``.
+
+    ``group=True`` (an isolated implementation): the child starts its own
+    session, hence process group, and :meth:`close` kills the whole group
+    (``SIGKILL`` to ``-pid``) before reaping the child, on a timeout, a crash
+    or a normal end alike: helper processes the implementation started (a
+    solver server) go with it. A helper that starts a session of its own, or
+    outlives a ``SIGKILL`` of phasescrew itself, is beyond this.
     """
 
-    def __init__(self, target, args=()) -> None:
+    def __init__(self, target, args=(), *, group: bool = False) -> None:
         if not can_fork():
             raise InvalidInputError("child processes need os.fork (Linux or macOS); run without --jobs/--isolate")
         import multiprocessing
@@ -218,7 +264,9 @@ class Child:
         self.conn, child_conn = ctx.Pipe(duplex=False)
         # not daemonic: a worker may start children of its own (an isolated implementation); the
         # parent kills and reaps them itself, and they die with it (child_setup)
-        self.process = ctx.Process(target=_child_main, args=(child_conn, os.getpid(), target, tuple(args)))
+        self.group = bool(group)
+        self.process = ctx.Process(target=_child_main, args=(child_conn, os.getpid(), target, tuple(args),
+                                                             self.group))
         self.process.start()
         child_conn.close()                   # the parent's copy: EOF on self.conn once the child is gone
 
@@ -242,7 +290,11 @@ class Child:
                 self.process.kill()
 
     def close(self) -> None:
-        """Kill (if still running) and reap the child; close the pipe."""
+        """Kill (if still running) and reap the child, with its process group if it has one; close the pipe."""
+        if self.group:
+            # before the join: until it is reaped, the child's pid (its group's id) cannot be reused
+            with contextlib.suppress(OSError):
+                os.killpg(self.process.pid, signal.SIGKILL)
         self.kill()
         self.process.join()
         with contextlib.suppress(Exception):

@@ -1,5 +1,5 @@
 """Backend selection (``backend=``, set_backend, use_backend, PHASESCREW_BACKEND), lazy numba, ``out=``, the
-compiled backend's input checks, and the kernels' cache guard."""
+compiled backend's input checks, and the compiled backend."""
 
 from __future__ import annotations
 
@@ -14,7 +14,6 @@ import pytest
 
 import phasescrew as ps
 from phasescrew import engine
-from phasescrew.engine.compiled import _runtime
 from phasescrew.errors import InvalidInputError
 
 
@@ -123,36 +122,4 @@ def test_validate_passes_on_both_backends_and_says_which_computed():
         assert report.passed and report.settings["backend"] == backend, (backend, report.settings)
 
 
-class _FakeCache:
-    def __init__(self, path):
-        self._cache_path = str(path)
-        self.flushed = 0
-
-    def flush(self):
-        self.flushed += 1
-
-
-class _FakeKernel:
-    def __init__(self, path):
-        self._cache = _FakeCache(path)
-
-
-def test_cache_guard_empties_the_kernel_index_when_an_inlined_source_changes(tmp_path, monkeypatch):
-    """numba keys a cached kernel on its own file only; the guard covers the helpers it inlines."""
-    module = type("kernels", (), {"KERNELS": (_FakeKernel(tmp_path), _FakeKernel(tmp_path))})
-    monkeypatch.setattr(_runtime, "_fingerprint", lambda: "sources-1")
-    _runtime._guard_cache(module)
-    assert [k._cache.flushed for k in module.KERNELS] == [1, 1]          # no fingerprint yet: flushed
-    _runtime._guard_cache(module)
-    assert [k._cache.flushed for k in module.KERNELS] == [1, 1]          # unchanged sources: kept
-    monkeypatch.setattr(_runtime, "_fingerprint", lambda: "sources-2")
-    _runtime._guard_cache(module)
-    assert [k._cache.flushed for k in module.KERNELS] == [2, 2]
-    assert (tmp_path / _runtime._FINGERPRINT).read_text() == "sources-2"
-
-
-def test_the_real_cache_folders_hold_the_current_fingerprint(paper_2dof):
-    ps.gravity_torque(paper_2dof, np.zeros(2))
-    folders = {k._cache._cache_path for k in _runtime.kernels().KERNELS}
-    for folder in folders:
-        assert open(os.path.join(folder, _runtime._FINGERPRINT)).read() == _runtime._fingerprint()
+# The kernel cache (folder per source fingerprint, checksums, self-test): tests/engine/test_kernel_cache*.py.

@@ -56,3 +56,81 @@ def test_non_finite_state_gives_non_finite_output_for_itself_only(ur5, name, bad
         out = fn(ur5, *args)
     assert not np.all(np.isfinite(out[2]))
     np.testing.assert_array_equal(out[[0, 1, 3, 4]], alone)
+
+
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+@pytest.mark.parametrize("name", NAMES)
+def test_one_inf_and_one_nan_configuration_are_contained_in_both_backends(ur5, name, backend):
+    """An infinite and a NaN angle in a batch: those two states non-finite, the others as alone (no LinAlgError
+    from the numpy backend's solves)."""
+    rng = np.random.default_rng(11)
+    fn = getattr(ps, name)
+    args = [rng.uniform(-1.0, 1.0, (5, 6)) for _ in BY_NAME[name].arguments]
+    alone = fn(ur5, *[a[[0, 2, 4]] for a in args], backend=backend)
+    args[0][1, 2] = np.inf
+    args[0][3, 0] = np.nan
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        out = fn(ur5, *args, backend=backend)
+    assert not np.all(np.isfinite(out[1])) and not np.all(np.isfinite(out[3]))
+    np.testing.assert_array_equal(out[[0, 2, 4]], alone)
+
+
+def test_a_singular_finite_mass_matrix_state_does_not_fail_the_batch():
+    """solve_states: an exactly singular M in one state is NaN there, the other states solved as alone."""
+    from phasescrew.engine._ops import solve_states
+    rng = np.random.default_rng(5)
+    A = rng.normal(size=(4, 3, 3))
+    M = A @ A.transpose(0, 2, 1) + np.eye(3)
+    M[2] = 0.0
+    b = rng.normal(size=(4, 3))
+    x = solve_states(M, b)
+    assert np.all(np.isnan(x[2]))
+    np.testing.assert_array_equal(x[[0, 1, 3]], np.linalg.solve(M[[0, 1, 3]], b[[0, 1, 3], :, None])[..., 0])
+
+
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_a_batch_mismatch_between_q_and_v_names_the_arguments(ur5, backend):
+    with pytest.raises(InvalidInputError, match=r"inverse_dynamics: the leading \(batch\) axes.*q \(3, 6\), "
+                                                r"v \(4, 6\), a \(3, 6\)"):
+        ps.inverse_dynamics(ur5, np.zeros((3, 6)), np.zeros((4, 6)), np.zeros((3, 6)), backend=backend)
+
+
+@pytest.mark.parametrize("bad,fragment", [
+    ([[0.0] * 6, [0.0] * 5], "is not a rectangular array"),
+    ([0.0, 0.1, None, 0.3, 0.4, 0.5], "holds None"),
+    ([[0.0] * 6, [0.0, None, 0.0, 0.0, 0.0, 0.0]], "holds None"),
+    (None, "is None"),
+], ids=["ragged", "None-in-list", "None-in-nested-list", "None"])
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_ragged_lists_and_none_are_clear_errors_naming_the_argument(ur5, bad, fragment, backend):
+    with pytest.raises(InvalidInputError, match=f"kinetic_energy: v {fragment}"):
+        ps.kinetic_energy(ur5, np.zeros(6), bad, backend=backend)
+    with pytest.raises(InvalidInputError, match=f"mass_matrix: q {fragment}"):
+        ps.mass_matrix(ur5, bad, backend=backend)
+
+
+@pytest.mark.parametrize("name", ["mass_matrix", "link_poses", "link_inertias", "integrate", "neutral_configuration"])
+def test_a_first_argument_that_is_not_a_chain_is_a_clear_error(name):
+    with pytest.raises(InvalidInputError, match=f"{name}: the first argument must be a phasescrew Chain.*got str"):
+        getattr(ps, name)("ur5", *([np.zeros(6)] * (2 if name == "integrate" else
+                                                     0 if name == "neutral_configuration" else 1)))
+
+
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_every_public_engine_function_takes_backend(ur5, backend):
+    import inspect
+    from phasescrew import engine
+    q = np.full(6, 0.3)
+    for name in engine.__all__:
+        fn = getattr(engine, name)
+        if not callable(fn) or name in ("get_backend", "set_backend", "use_backend", "num_threads",
+                                        "set_num_threads"):
+            continue
+        params = list(inspect.signature(fn).parameters)
+        assert "backend" in params, name
+        states = [q] * (len(params) - 2 - ("out" in params))
+        fn(ur5, *states, backend=backend)
+    np.testing.assert_array_equal(ps.link_poses(ur5, q, backend=backend)[0], ps.link_poses(ur5, q)[0])
+    with pytest.raises(InvalidInputError, match="backend must be one of"):
+        ps.link_inertias(ur5, q, backend="gpu")

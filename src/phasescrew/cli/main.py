@@ -22,7 +22,7 @@ import traceback
 from .._version import __version__
 from ..errors import PhasescrewError
 
-__all__ = ["main", "build_parser", "COMMANDS"]
+__all__ = ["main", "build_parser", "check_environment", "COMMANDS"]
 
 COMMANDS = {
     "robots": ("phasescrew.cli.robots", "list every robot name load_robot accepts, with its dof"),
@@ -57,10 +57,44 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def check_environment(environ=None) -> None:
+    """Every ``PHASESCREW_*`` environment variable checked before any work (:class:`PhasescrewError`, one line
+    naming the variable and what it may be): a typo or a bad value is exit 2, not a run of failed quantities."""
+    import os
+    from pathlib import Path
+    env = os.environ if environ is None else environ
+    allowed = {
+        "PHASESCREW_BACKEND": "'compiled' or 'numpy'",
+        "PHASESCREW_NUM_THREADS": "a positive integer (threads per compiled call)",
+        "PHASESCREW_CACHE_DIR": "a folder for the compiled kernels' cache (created if missing)",
+        "PHASESCREW_ROBOTS": "an existing folder of robot URDFs",
+    }
+    for name in sorted(k for k in env if k.startswith("PHASESCREW_")):
+        raw = env[name].strip()
+        if name not in allowed:
+            raise PhasescrewError(f"unknown environment variable {name}; phasescrew reads "
+                                  f"{', '.join(sorted(allowed))}")
+        if not raw:
+            continue                                    # empty: the default, as the library reads it
+        if name == "PHASESCREW_BACKEND":
+            ok = raw in ("compiled", "numpy")
+        elif name == "PHASESCREW_NUM_THREADS":
+            ok = raw.isdigit() and int(raw) >= 1
+        elif name == "PHASESCREW_CACHE_DIR":
+            path = Path(raw).expanduser()
+            ok = not path.exists() or path.is_dir()
+        else:
+            ok = Path(raw).expanduser().is_dir()
+        if not ok:
+            raise PhasescrewError(f"environment variable {name}={env[name]!r} is not valid: it must be "
+                                  f"{allowed[name]}")
+
+
 def _main(argv=None, *, stdout=None, stderr=None) -> int:
     stdout = stdout if stdout is not None else sys.stdout
     stderr = stderr if stderr is not None else sys.stderr
     try:
+        check_environment()
         parser = build_parser()
         try:
             args = parser.parse_args(argv)

@@ -48,9 +48,8 @@ from . import dynamics as _dynamics
 from . import hamiltonian as _hamiltonian
 from . import kinematics as _kinematics
 from ._batch import CHUNK_BYTES
-from .backend import BACKENDS, get_backend, set_backend, use_backend, dispatching
+from .backend import BACKENDS, get_backend, set_backend, use_backend, dispatching, numpy_only
 from .compiled import num_threads, set_num_threads
-from .kinematics import integrate, link_inertias, link_poses, neutral_configuration
 
 # The public functions: the numpy engine's, dispatched to the selected backend (see .backend).
 mass_matrix = dispatching(_dynamics.mass_matrix)
@@ -72,6 +71,10 @@ link_twists = dispatching(_kinematics.link_twists)
 momentum_coscrews = dispatching(_kinematics.momentum_coscrews)
 gravity_coscrews = dispatching(_kinematics.gravity_coscrews)
 total_momentum = dispatching(_kinematics.total_momentum)
+link_poses = numpy_only(_kinematics.link_poses)
+link_inertias = numpy_only(_kinematics.link_inertias)
+integrate = numpy_only(_kinematics.integrate)
+neutral_configuration = numpy_only(_kinematics.neutral_configuration)
 
 __all__ = [
     "current_screws", "space_jacobian", "link_poses", "link_twists", "link_inertias",

@@ -76,6 +76,10 @@ def _flatten(chain: Chain, *arrays):
     return lead, flat
 
 
+#: The internal API the compiled backend shares (:mod:`phasescrew.engine.compiled.api`): the same checks and flattening.
+flatten_states = _flatten
+
+
 def _check_quaternions(chain: Chain, q) -> None:
     for j, t in enumerate(chain.joint_types):
         if t == "floating" and chain.mimic_master[j] < 0:

@@ -15,12 +15,12 @@ from ._ops import (_SYM, _SYM_INDEX, _add, _apply_inertia, _bracket, _cobracket_
                    _root_sum, _sub, _subtree_sum, _sym_apply)
 
 if TYPE_CHECKING:
-    from ._model import _Model
+    from ._model import ColumnModel
 
 __all__ = []
 
 
-def _frames(k: _Model, qT, W):
+def _frames(k: ColumnModel, qT, W):
     """Joint frames ``T_j = T_parent L_j Mz(q_j)``: R (3, 3, n, B), p (3, n, B).
 
     Planar and floating joints (:func:`_multi_frame`) write their frame into
@@ -90,7 +90,7 @@ def _quaternion_matrix(quat, out):
     return out
 
 
-def _multi_frame(k: _Model, mj, Qj, R, p, W) -> int:
+def _multi_frame(k: ColumnModel, mj, Qj, R, p, W) -> int:
     """The frame ``T_parent L J(q)`` of a planar or floating joint into its columns; returns its last column.
 
     ``Qj`` is ``R_parent R_L`` (``(3, 3, 1)`` for a root) and ``p[:, c0]``
@@ -123,7 +123,7 @@ def _multi_frame(k: _Model, mj, Qj, R, p, W) -> int:
     return mj.last
 
 
-def _screws(k: _Model, R, p, W):
+def _screws(k: ColumnModel, R, p, W):
     """Current screws ``s_j = (alpha z; p x alpha z + beta z)`` (eq. 26), (6, n, B).
 
     The columns ``X_c = (w; v)`` of planar and floating joints, constant in
@@ -151,7 +151,7 @@ def _screws(k: _Model, R, p, W):
     return S
 
 
-def _first_moments(k: _Model, R, p, W, h):
+def _first_moments(k: ColumnModel, R, p, W, h):
     """``h1 = R h_l`` (3, n, B), returned, and ``h = h1 + m p`` written into ``h``."""
     n = k.n
     h1 = W("h1", 3, n)
@@ -168,7 +168,7 @@ def _first_moments(k: _Model, R, p, W, h):
     return h1
 
 
-def _rot_inertias(k: _Model, R, p, h1, W, out):
+def _rot_inertias(k: ColumnModel, R, p, h1, W, out):
     """World rotational inertias about the origin into ``out`` (6, n, B), packed symmetric (eq. 32).
 
     ``I_o = R I_l R^T + 2 (u.p) 1 - p u^T - u p^T`` with ``u = R h_l + m p / 2``.
@@ -210,7 +210,7 @@ def _rot_inertias(k: _Model, R, p, h1, W, out):
     return out
 
 
-def _twists(k: _Model, S, vT, W, key="V"):
+def _twists(k: ColumnModel, S, vT, W, key="V"):
     """``V_j = V_parent + s_j v_j`` (eq. 27), (6, n, B); every column of a multi-DoF joint gets its body's twist."""
     V = W(key, 6, k.n)
     _mul(S, vT, out=V)
@@ -220,7 +220,7 @@ def _twists(k: _Model, S, vT, W, key="V"):
     return V
 
 
-def _gravity_k(k: _Model, h, W, out):
+def _gravity_k(k: ColumnModel, h, W, out):
     """``G_j = (h_j x g; m_j g)`` into ``out`` (6, n, B)."""
     _cross_const(h, k.g, out[:3], W("t", k.n))
     out[3:] = k.mg
@@ -235,7 +235,7 @@ def _batch_first(X, out):
     return out
 
 
-def _combine(k: _Model, upper, lower, out):
+def _combine(k: ColumnModel, upper, lower, out):
     """``upper`` where i is an ancestor-or-self of k, ``lower`` where k is a strict ancestor of i."""
     if k.all_related:
         np.copyto(out, lower)
@@ -247,7 +247,7 @@ def _combine(k: _Model, upper, lower, out):
     return out
 
 
-def _body_state(k: _Model, qT, W, inertia=True):
+def _body_state(k: ColumnModel, qT, W, inertia=True):
     """Frames, screws and structured world inertias: ``S, h, I`` with ``[h; I]`` in W("hI") (9, n, B)."""
     R, p = _frames(k, qT, W)
     S = _screws(k, R, p, W)
@@ -258,7 +258,7 @@ def _body_state(k: _Model, qT, W, inertia=True):
     return S, hI
 
 
-def _mass_core(k: _Model, S, hI, W, out):
+def _mass_core(k: ColumnModel, S, hI, W, out):
     """M into ``out`` (B, n, n); leaves the composite ``[h; I]^c`` in W("hIc")."""
     n = k.n
     hIc = W("hIc", 9, n)
@@ -280,7 +280,7 @@ def _mass_core(k: _Model, S, hI, W, out):
     return out
 
 
-def _gravity_core(k: _Model, S, h, W, out):
+def _gravity_core(k: ColumnModel, S, h, W, out):
     """``g_i = -s_i . G^c_i`` into ``out`` (n, B)."""
     n = k.n
     hc = W("hc", 3, n)
@@ -296,7 +296,7 @@ def _gravity_core(k: _Model, S, h, W, out):
     return np.negative(out, out=out)
 
 
-def _rnea_core(k: _Model, S, hI, vT, aT, W, out):
+def _rnea_core(k: ColumnModel, S, hI, vT, aT, W, out):
     n = k.n
     t = W("t", n)
     h, I = hI[:3], hI[3:]
@@ -317,7 +317,7 @@ def _rnea_core(k: _Model, S, hI, vT, aT, W, out):
     return _kdot(S, F, out, t)
 
 
-def _coriolis_core(k: _Model, S, hI, vT, W, out):
+def _coriolis_core(k: ColumnModel, S, hI, vT, W, out):
     """C into ``out`` (B, n, n)."""
     n = k.n
     t = W("t", n)
@@ -406,7 +406,7 @@ def _potential(k, hI, W):
 
 # --------------------------------------------------------------------------- back to the world origin
 
-def _origin_offsets(k: _Model, W, cols):
+def _origin_offsets(k: ColumnModel, W, cols):
     """The reference point ``o`` ``(3, len(cols), B)`` of each column in ``cols`` (zero under none), or None."""
     if not k.n_refs:
         return None
@@ -417,7 +417,7 @@ def _origin_offsets(k: _Model, W, cols):
     return O
 
 
-def _screws_to_origin(k: _Model, X, W, cols):
+def _screws_to_origin(k: ColumnModel, X, W, cols):
     """Screws ``(w; v)`` about each column's reference point, ``(6, len(cols), B)``, moved to the origin in place."""
     O = _origin_offsets(k, W, cols)
     if O is not None:
@@ -425,7 +425,7 @@ def _screws_to_origin(k: _Model, X, W, cols):
     return X
 
 
-def _coscrews_to_origin(k: _Model, X, W, cols):
+def _coscrews_to_origin(k: ColumnModel, X, W, cols):
     """Co-screws ``(n; f)`` about each column's reference point moved to the origin in place."""
     O = _origin_offsets(k, W, cols)
     if O is not None:

@@ -56,6 +56,13 @@ Per joint, everything the kernels need is derivable from the Chain: the
 placement in the parent frame (``L``), the joint type, the motion columns in
 the child frame and the body inertia. The cache is keyed weakly on the chain,
 so it lives as long as the chain does.
+
+Internal API (shared by the numpy engine and the compiled backend, whose
+joint table :mod:`phasescrew.engine.compiled._table` is repacked from it):
+:func:`model_of` (the cached :class:`ColumnModel` of an uncoupled chain; its
+attributes are the arrays described above), :data:`PLANAR_COLUMNS` and
+:data:`FLOATING_COLUMNS`. Changing an attribute's meaning changes both
+backends; the cross-check tests (``tests/engine/test_compiled_cross_check.py``) hold them equal.
 """
 
 from __future__ import annotations
@@ -66,7 +73,7 @@ import numpy as np
 
 from ._cache import per_chain
 
-__all__ = ["model_of"]
+__all__ = ["model_of", "ColumnModel", "PLANAR_COLUMNS", "FLOATING_COLUMNS"]
 
 
 def _cross3(a, b) -> np.ndarray:
@@ -106,8 +113,8 @@ def _move_inertia(m, h, Io, R, p):
 
 
 #: The local motion columns ``X_c = (w; v)`` of the multi-DoF joints, constant in the child frame.
-_PLANAR_COLUMNS = np.array([[0, 0, 0, 1, 0, 0], [0, 0, 0, 0, 1, 0], [0, 0, 1, 0, 0, 0]], dtype=float)
-_FLOATING_COLUMNS = np.eye(6)
+PLANAR_COLUMNS = np.array([[0, 0, 0, 1, 0, 0], [0, 0, 0, 0, 1, 0], [0, 0, 1, 0, 0, 0]], dtype=float)
+FLOATING_COLUMNS = np.eye(6)
 
 
 class _Multi:
@@ -117,10 +124,12 @@ class _Multi:
         self.joint, self.kind, self.c0, self.k, self.qi, self.root = joint, kind, c0, k, qi, root
         self.cols = slice(c0, c0 + k)
         self.last = c0 + k - 1
-        self.local = _PLANAR_COLUMNS if kind == "planar" else _FLOATING_COLUMNS
+        self.local = PLANAR_COLUMNS if kind == "planar" else FLOATING_COLUMNS
 
 
-class _Model:
+class ColumnModel:
+    """The numpy engine's per-column constants of one uncoupled chain (see the module docstring)."""
+
     def __init__(self, chain) -> None:
         if chain.has_mimic:
             raise AssertionError("the kernels see uncoupled chains only (see _coupling)")
@@ -265,6 +274,6 @@ class _Model:
 
 
 @per_chain
-def model_of(chain) -> _Model:
-    """The cached :class:`_Model` of an uncoupled chain."""
-    return _Model(chain)
+def model_of(chain) -> ColumnModel:
+    """The cached :class:`ColumnModel` of an uncoupled chain."""
+    return ColumnModel(chain)

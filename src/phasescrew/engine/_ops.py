@@ -13,11 +13,48 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from ._model import _Model
+    from ._model import ColumnModel
 
-__all__ = []
+__all__ = ["solve_states"]
 
 _mul, _add, _sub = np.multiply, np.add, np.subtract
+
+
+def solve_states(M, b) -> np.ndarray:
+    """``x = M^-1 b`` per state, ``M`` ``(..., n, n)``, ``b`` ``(..., n)`` (leading axes broadcast); ``(..., n)``.
+
+    Non-finite states are contained: a state whose ``M`` or ``b`` holds NaN or
+    inf gets NaN, and so does a state whose ``M`` is exactly singular, where
+    numpy's batched solve raises ``LinAlgError`` for the whole batch. The
+    other states are solved as one stack, by the same LAPACK call per matrix
+    as alone, so their results are bitwise those they have alone. Only when a
+    finite state is exactly singular (rare: a massless subtree is refused
+    before, :class:`~phasescrew.SingularMassMatrixError`) are the finite
+    states solved one by one to find it.
+    """
+    M = np.asarray(M, dtype=float)
+    b = np.asarray(b, dtype=float)
+    lead = np.broadcast_shapes(M.shape[:-2], b.shape[:-1])
+    n = b.shape[-1]
+    M = np.broadcast_to(M, lead + M.shape[-2:])
+    b = np.broadcast_to(b, lead + (n,))
+    try:
+        if np.isfinite(M).all() and np.isfinite(b).all():
+            return np.linalg.solve(M, b[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        pass
+    Mf, bf = M.reshape((-1, n, n)), b.reshape((-1, n))
+    out = np.full(bf.shape, np.nan)
+    good = np.flatnonzero(np.isfinite(Mf).all(axis=(1, 2)) & np.isfinite(bf).all(axis=1))
+    try:
+        out[good] = np.linalg.solve(Mf[good], bf[good][..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        for i in good:                                  # the exceptional path only: find the singular state(s)
+            try:
+                out[i] = np.linalg.solve(Mf[i], bf[i])
+            except np.linalg.LinAlgError:
+                pass
+    return out.reshape(lead + (n,))
 
 _SYM = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))     # packed symmetric 3x3: xx yy zz xy xz yz
 _SYM_INDEX = {(0, 0): 0, (1, 1): 1, (2, 2): 2, (0, 1): 3, (1, 0): 3, (0, 2): 4, (2, 0): 4, (1, 2): 5, (2, 1): 5}
@@ -107,7 +144,7 @@ def _cobracket_acc(a, h, out, t):
 
 # --------------------------------------------------------------------------- tree sweeps (axis 1)
 
-def _subtree_sum(k: _Model, X):
+def _subtree_sum(k: ColumnModel, X):
     """In place: ``X_i <- sum_{j descendant of i} X_j`` along the joint axis 1."""
     for j in range(k.n - 1, -1, -1):
         par = k.parents[j]
@@ -116,7 +153,7 @@ def _subtree_sum(k: _Model, X):
     return X
 
 
-def _root_sum(k: _Model, X):
+def _root_sum(k: ColumnModel, X):
     """In place: ``X_j <- sum_{i ancestor-or-self of j} X_i`` along axis 1."""
     for j in range(k.n):
         par = k.parents[j]

@@ -20,7 +20,10 @@ Both take the same arguments and return the same shapes; both also take
 ``out=``, an array of the result's shape to write into (the compiled
 kernels write into it directly, the numpy engine's result is copied). The
 functions without a kernel (``link_poses``, ``link_inertias``,
-``integrate``, ``neutral_configuration``) are the numpy engine's only.
+``integrate``, ``neutral_configuration``) are the numpy engine's only; they
+take ``backend=`` too (checked, and computed by the numpy engine whichever
+is named: :func:`numpy_only`). Every public function checks its arguments
+before any work (:func:`phasescrew.engine._inputs.check_call`).
 """
 
 from __future__ import annotations
@@ -31,9 +34,9 @@ from contextlib import contextmanager
 
 from .. import _workers
 from ..errors import InvalidInputError
-from ._inputs import into_out
+from ._inputs import check_call, into_out
 
-__all__ = ["BACKENDS", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend", "dispatching"]
+__all__ = ["BACKENDS", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend", "dispatching", "numpy_only"]
 
 BACKENDS = ("compiled", "numpy")
 DEFAULT_BACKEND = "compiled"
@@ -96,14 +99,16 @@ _workers.BEFORE_FORK.append(_preload_for_children)
 def dispatching(numpy_function):
     """The public function: ``numpy_function``'s signature plus ``out=`` and ``backend=`` (keywords)."""
     name = numpy_function.__name__
+    sig = inspect.signature(numpy_function)
+    names = list(sig.parameters)[1:]
 
     def function(chain, *args, out=None, backend=None, **kwargs):
         which = get_backend() if backend is None else _checked(backend, "backend")
+        args = _checked_arguments(name, names, chain, args, kwargs)
         if which == "compiled":
-            return getattr(_compiled_api(), name)(chain, *args, out=out, **kwargs)
-        return into_out(chain, numpy_function(chain, *args, **kwargs), out)
+            return getattr(_compiled_api(), name)(chain, *args, out=out)
+        return into_out(chain, numpy_function(chain, *args), out)
 
-    sig = inspect.signature(numpy_function)
     extra = [inspect.Parameter(k, inspect.Parameter.KEYWORD_ONLY, default=None) for k in ("out", "backend")]
     function.__signature__ = sig.replace(parameters=[*sig.parameters.values(), *extra])
     function.__name__ = function.__qualname__ = name
@@ -111,6 +116,43 @@ def dispatching(numpy_function):
     function.__doc__ = (numpy_function.__doc__ or "").rstrip() + (
         "\n\n    ``backend``: ``\"compiled\"`` or ``\"numpy\"`` (default :func:`phasescrew.engine.get_backend`); "
         "``out``: an array\n    of the result's shape to write into (see :mod:`phasescrew.engine.backend`).\n")
+    function.numpy = numpy_function
+    return function
+
+
+def _checked_arguments(name, names, chain, args, kwargs) -> list:
+    """The state arguments in signature order (positional, then by keyword), checked (:func:`check_call`)."""
+    if len(args) > len(names):
+        raise TypeError(f"{name}() takes {len(names) + 1} positional arguments but {len(args) + 1} were given")
+    values = list(args)
+    for key in names[len(args):]:
+        if key not in kwargs:
+            raise TypeError(f"{name}() missing required argument: {key!r}")
+        values.append(kwargs.pop(key))
+    if kwargs:
+        raise TypeError(f"{name}() got an unexpected keyword argument {next(iter(kwargs))!r}")
+    return check_call(name, names, chain, values)
+
+
+def numpy_only(numpy_function):
+    """A public function the numpy engine alone implements: its signature plus ``backend=`` (checked, then the
+    numpy engine computes whichever backend is named), arguments checked as in :func:`dispatching`."""
+    name = numpy_function.__name__
+    sig = inspect.signature(numpy_function)
+    names = list(sig.parameters)[1:]
+
+    def function(chain, *args, backend=None, **kwargs):
+        if backend is not None:
+            _checked(backend, "backend")
+        return numpy_function(chain, *_checked_arguments(name, names, chain, args, kwargs))
+
+    extra = inspect.Parameter("backend", inspect.Parameter.KEYWORD_ONLY, default=None)
+    function.__signature__ = sig.replace(parameters=[*sig.parameters.values(), extra])
+    function.__name__ = function.__qualname__ = name
+    function.__module__ = "phasescrew.engine"
+    function.__doc__ = (numpy_function.__doc__ or "").rstrip() + (
+        "\n\n    ``backend``: accepted for symmetry with the other functions; the numpy engine computes this one "
+        "\n    (see :mod:`phasescrew.engine.backend`).\n")
     function.numpy = numpy_function
     return function
 

@@ -28,10 +28,10 @@ import numpy as np
 
 from ..errors import SingularMassMatrixError
 from ..model.chain import Chain
-from ._batch import _run, _solve, _vec_out
+from ._batch import _run, _vec_out
 from ._coupling import coupling_of
 from ._kernels import _body_state, _gravity_core, _mass_core, _potential, _rnea_core, _twists
-from ._ops import _add, _apply_inertia, _bracket, _kdot, _sub, _subtree_sum
+from ._ops import _add, _apply_inertia, _bracket, _kdot, _sub, _subtree_sum, solve_states
 
 __all__ = ["hamiltonian", "dH_dp", "dH_dq", "momentum_rate", "forward_dynamics"]
 
@@ -41,10 +41,14 @@ def _check_regular(chain: Chain) -> None:
         raise SingularMassMatrixError(chain.singular_joints, chain.name)
 
 
+#: The internal API the compiled backend shares: the chain-level check before any solve with M.
+check_regular = _check_regular
+
+
 def _velocity_core(k, W, S, hI, pT):
     """``v = M^-1 p`` ``(n, B)`` from the chunk's body state."""
     M = _mass_core(k, S, hI, W, W.first("M", k.n, k.n))
-    return _solve(M, pT)
+    return solve_states(M, pT.T).T
 
 
 def _coupled_velocity(chain: Chain, q, p):
@@ -53,7 +57,7 @@ def _coupled_velocity(chain: Chain, q, p):
     c = coupling_of(chain)
     M = mass_matrix(chain, q)
     p = np.broadcast_to(np.asarray(p, dtype=float), M.shape[:-1])
-    return c, np.linalg.solve(M, p[..., None])[..., 0]
+    return c, solve_states(M, p)
 
 
 def hamiltonian(chain: Chain, q, p) -> np.ndarray:
@@ -171,8 +175,7 @@ def forward_dynamics(chain: Chain, q, v, tau) -> np.ndarray:
         from .dynamics import bias_force, mass_matrix
         M = mass_matrix(chain, q)
         rhs = np.asarray(tau, dtype=float) - bias_force(chain, q, v)
-        M, rhs = np.broadcast_to(M, rhs.shape[:-1] + M.shape[-2:]), rhs
-        return np.linalg.solve(M, rhs[..., None])[..., 0]
+        return solve_states(M, rhs)
     n = chain.nv
 
     def core(k, W, out, qT, vT, tauT):
@@ -181,5 +184,5 @@ def forward_dynamics(chain: Chain, q, v, tau) -> np.ndarray:
         zero = W("zero", k.n)
         zero[...] = 0.0
         h = _rnea_core(k, S, hI, vT, zero, W, W("o", k.n))
-        _vec_out(out, _solve(M, _sub(tauT, h, out=h)))
+        _vec_out(out, solve_states(M, _sub(tauT, h, out=h).T).T)
     return _run(chain, core, (q, v, tau), 110 * n + 5 * n * n, (n,))

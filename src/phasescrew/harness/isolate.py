@@ -2,7 +2,10 @@
 
 :func:`isolated_values` is :func:`~.validate.implementation_values` (bind
 the implementation to the chain, then compute each quantity) moved into a
-forked child (:class:`phasescrew._workers.Child`: it ends with its parent).
+forked child (:class:`phasescrew._workers.Child`: it ends with its parent),
+in a session and process group of its own that is killed whole when the
+child is done, times out or crashes (helper processes the implementation
+started go with it).
 Pinocchio's reference values stay in the parent. The child tells the parent
 which quantity it starts before computing it, then sends the value (or the
 ``error``/``skipped`` result the implementation's exception gave); so when
@@ -22,7 +25,9 @@ A Python exception in ``prepare`` or the constructor is raised here as the
 same :class:`~phasescrew.errors.ImplementationError` that the in-process run
 raises. What the child prints on its stdout and stderr (C++ libraries log
 there) is captured, not shown; its lines are appended to ``printed``, with
-the Python stack of a crash (``faulthandler``), which tells where it was.
+the Python stack of a crash (``faulthandler``), which tells where it was:
+the first :data:`phasescrew._io.MAX_CAPTURED_BYTES` (64 kB) per
+implementation and robot, lines cut at 500 characters, the rest counted.
 """
 
 from __future__ import annotations
@@ -32,7 +37,9 @@ import os
 import tempfile
 import time
 
+from .._io import capped_lines, read_capped
 from .._workers import Child, ChildExited
+from ..errors import ImplementationError
 from ..model.chain import Chain
 from .protocol import bind
 from .result import QuantityResult, Status
@@ -49,7 +56,11 @@ def _produce(send, implementation, chain: Chain, names, inputs: dict, log_fd: in
     os.dup2(log_fd, 1)
     os.dup2(log_fd, 2)
     faulthandler.enable(file=log_fd, all_threads=False)     # a crash's Python stack goes to the captured output
-    bound = bind(implementation, chain)        # an ImplementationError is sent to the parent and raised there
+    try:
+        bound = bind(implementation, chain)    # an ImplementationError is sent to the parent and raised there
+    except (KeyboardInterrupt, GeneratorExit) as exc:    # no signal reaches here (the child ignores SIGINT)
+        raise ImplementationError(f"binding the implementation to robot {chain.name!r} raised "
+                                  f"{type(exc).__name__}: {' '.join(str(exc).split())}") from None
     send(("bound",))
     for k in names:
         send(("start", k))
@@ -74,7 +85,7 @@ def isolated_values(implementation, chain: Chain, names, inputs: dict, *, timeou
     with tempfile.TemporaryFile() as log:
         while remaining:
             where = PREPARE
-            child = Child(_produce, (implementation, chain, list(remaining), inputs, log.fileno()))
+            child = Child(_produce, (implementation, chain, list(remaining), inputs, log.fileno()), group=True)
             try:
                 while True:
                     left = None if deadline is None else max(0.0, deadline - time.monotonic())
@@ -111,7 +122,5 @@ def isolated_values(implementation, chain: Chain, names, inputs: dict, *, timeou
             finally:
                 child.close()
         if printed is not None:
-            log.seek(0)
-            text = log.read().decode("utf-8", errors="replace")
-            printed.extend(line.rstrip() for line in text.splitlines() if line.strip())
+            printed.extend(capped_lines(*read_capped(log)))
     return {k: out[k] for k in names}

@@ -66,6 +66,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._workers import code_interrupts
 from ..errors import ImplementationError
 from ..reference.quantities import ARGUMENTS, HAMILTONIAN, NAMES
 
@@ -204,11 +205,13 @@ def _construct(cls: type, label: str, chain):
 
 
 def call(fn, args, batched: bool) -> np.ndarray:
-    """``fn(*args)`` on the batch, or per state when the implementation is not batched."""
-    if batched:
-        return np.asarray(fn(*args), dtype=float)
-    rows = [np.asarray(fn(*(x[s] for x in args)), dtype=float) for s in range(args[0].shape[0])]
-    return np.stack(rows)
+    """``fn(*args)`` on the batch, or per state when the implementation is not batched; a ``KeyboardInterrupt``
+    or ``GeneratorExit`` the implementation raises is an ordinary exception (its result), a signal is not."""
+    with code_interrupts():
+        if batched:
+            return np.asarray(fn(*args), dtype=float)
+        rows = [np.asarray(fn(*(x[s] for x in args)), dtype=float) for s in range(args[0].shape[0])]
+        return np.stack(rows)
 
 
 _TEMPORARY = re.compile(re.escape(tempfile.gettempdir().rstrip("/")) + r"/[^\s'\"]*")

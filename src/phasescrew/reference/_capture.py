@@ -12,12 +12,15 @@ import os
 import sys
 import tempfile
 
+from .._io import read_capped
+
 __all__ = ["captured_output", "log_lines"]
 
 
 @contextlib.contextmanager
 def captured_output():
-    """Redirect the C-level stdout and stderr to a temporary file; yield a list receiving the text."""
+    """Redirect the C-level stdout and stderr to a temporary file; yield a list receiving the text (its first
+    :data:`phasescrew._io.MAX_CAPTURED_BYTES`, then a line counting the bytes not kept)."""
     out: list[str] = []
     saved = []
     try:
@@ -38,8 +41,8 @@ def captured_output():
         for fd, copy in saved:
             os.dup2(copy, fd)
             os.close(copy)
-        tmp.seek(0)
-        out.append(tmp.read().decode("utf-8", errors="replace"))
+        text, dropped = read_capped(tmp)
+        out.append(text + (f"\n... ({dropped} more bytes of output not kept)" if dropped else ""))
         tmp.close()
 
 

@@ -6,15 +6,16 @@ passes (:mod:`._passes`) and building blocks (:mod:`._state`) carry the
 paper's equation numbers. The per-chain constants come from the numpy
 engine's model (:mod:`._table`); mimic joints, shape checks and errors are the
 numpy engine's (:mod:`.api`). Threads, the on-disk cache and fork safety:
-:mod:`._runtime`. Importing this package does not import numba; the first
-compiled call does.
+:mod:`._runtime`; where the cache lives and how it is checked:
+:mod:`._diskcache` (:func:`cache_folder`; delete that folder to clear it).
+Importing this package does not import numba; the first compiled call does.
 """
 
-from ._runtime import CHUNKS_PER_THREAD, MIN_JOINT_STATES_PER_THREAD, num_threads, set_num_threads
+from ._runtime import CHUNKS_PER_THREAD, MIN_JOINT_STATES_PER_THREAD, cache_folder, num_threads, set_num_threads
 from .api import *  # noqa: F401,F403
 from .api import __all__ as _api_all
 from .api import warm_up
 
-__all__ = ["num_threads", "set_num_threads", "warm_up", "CHUNKS_PER_THREAD", "MIN_JOINT_STATES_PER_THREAD",
+__all__ = ["num_threads", "set_num_threads", "warm_up", "cache_folder", "CHUNKS_PER_THREAD", "MIN_JOINT_STATES_PER_THREAD",
            *_api_all]
 

@@ -25,32 +25,38 @@ Threads
     time of ``parallel=True`` ones.
 
 Cache
-    ``cache=True`` stores each compiled kernel next to its source
-    (``engine/compiled/__pycache__``, in an editable checkout and in a normal
-    install alike) or, where that folder is not writable, in numba's user
-    cache (``NUMBA_CACHE_DIR``, else ``~/.cache/numba``). numba keys a cached
-    kernel on its own file only; the kernels inline helpers from three other
-    files, so :func:`kernels` stores a fingerprint of all of them (and of the
-    numba version) in each cache folder and empties the kernels' cache index
-    when it changes.
+    phasescrew, not numba, chooses where the kernels are cached: a folder per
+    phasescrew version, Python, numba and llvmlite version and fingerprint of
+    this package's sources, with a checksum of every file checked before numba
+    reads it, a lock for processes starting together and a self-test of each
+    kernel family at its first use in a process (:mod:`._diskcache`,
+    :mod:`._selftest`). :func:`kernel` is the one way to a kernel:
+    ``kernel("gravity_kernel")`` loads, checks and returns it.
+
+numba internals
+    Two uses, each justified where it is, each with a test that fails when
+    numba changes it (``tests/engine/test_kernel_cache_numba.py``), and
+    ``numba<`` the next minor version CI has not tested in ``pyproject.toml``:
+    ``numba.config.CACHE_DIR`` set while :func:`_relocate` re-creates each
+    function's cache (``Dispatcher.enable_caching``), and ``_nrt=False``
+    (:mod:`.kernels`). The cache's own ``_cache_path`` is no longer read
+    (phasescrew names the folder), and the patched ``ensure_blas`` that kept
+    numba from importing scipy is gone: numba 0.68 imports scipy at
+    ``import numba`` (a test says so, should that change).
 """
 
 from __future__ import annotations
 
-import hashlib
 import itertools
 import os
-import sys
 import threading
-from pathlib import Path
 
 import numpy as np
 
-from ..._io import atomic_write_text
 from ...errors import InvalidInputError, PhasescrewError
 from ._table import work_size
 
-__all__ = ["kernels", "num_threads", "set_num_threads", "run", "CHUNKS_PER_THREAD", "MIN_JOINT_STATES_PER_THREAD"]
+__all__ = ["kernels", "kernel", "cache_folder", "num_threads", "set_num_threads", "run", "CHUNKS_PER_THREAD", "MIN_JOINT_STATES_PER_THREAD"]
 
 #: Chunks of states per thread (more chunks balance the load when a core is busy with something else).
 CHUNKS_PER_THREAD = 4
@@ -60,11 +66,13 @@ MIN_JOINT_STATES_PER_THREAD = 2048
 #: Chunks hold at most this many joint-states (some 0.1 s of work): a kernel runs without looking at signals,
 #: so an interrupt (Ctrl-C, SIGTERM) waits for the chunk in flight, not for the whole batch.
 MAX_JOINT_STATES_PER_CHUNK = 1 << 18
-_SOURCES = ("_table.py", "_state.py", "_passes.py", "kernels.py")
-_FINGERPRINT = "phasescrew-kernels.fingerprint"
 
-_lock = threading.Lock()
+_lock = threading.RLock()
 _kernels = None
+_cache = None                    # the KernelCache of this process (see kernels())
+_checked: dict = {}              # kernel name -> the kernel, self-tested in this process
+_in_test: set = set()
+_discarded: list = []            # files this process discarded (one warning, see _warn_discarded)
 _pool = None
 _pool_workers = 0
 _threads: int | None = None
@@ -106,99 +114,133 @@ def set_num_threads(k: int) -> None:
     _threads = int(k)
 
 
-def _fingerprint() -> str:
-    import numba
-    h = hashlib.sha256(f"numba {numba.__version__}".encode())
-    here = Path(__file__).parent
-    for name in _SOURCES:
-        h.update((here / name).read_bytes())
-    return h.hexdigest()
+def _relocate(modules, folder) -> None:
+    """Point every numba function of ``modules`` at phasescrew's cache folder.
 
-
-def _guard_cache(module) -> None:
-    """Empty the kernels' cache index in each cache folder whose stored fingerprint differs from the sources'."""
-    fp = _fingerprint()
-    by_folder: dict[str, list] = {}
-    for k in module.KERNELS:
-        cache = getattr(k, "_cache", None)
-        folder = getattr(cache, "_cache_path", None)
-        if folder is not None:
-            by_folder.setdefault(folder, []).append(cache)
-    for folder, caches in by_folder.items():
-        stamp = Path(folder) / _FINGERPRINT
-        try:
-            if stamp.read_text() == fp:
-                continue
-        except OSError:
-            pass
-        for cache in caches:
-            try:
-                cache.flush()
-            except OSError:
-                pass
-        try:
-            atomic_write_text(stamp, fp)          # another process may be reading it
-        except OSError:
-            pass
-
-
-def _defer_scipy_import() -> None:
-    """Keep numba from importing scipy before anything needs it.
-
-    When numba first loads a function (a kernel from the cache included) it
-    imports its array-math registry, which imports ``scipy.linalg`` (0.2 s
-    here, a third of a warm start) only to set a flag: whether BLAS is there,
-    for its own ``np.dot``-like functions. That registry is imported here
-    with the check answered from whether scipy is installed, without
-    importing it; numba's own check runs again, importing scipy, when
-    compiled code first needs BLAS. Nothing else changes.
+    numba internal (justified): numba has no per-function cache location. A
+    dispatcher picks its cache folder when its cache is created (at
+    ``@njit(cache=True)``, :meth:`Dispatcher.enable_caching`), the first
+    locator that applies being ``numba.config.CACHE_DIR`` (the documented
+    ``NUMBA_CACHE_DIR``, read once at numba's import). Setting it for the
+    moment of re-creating each of *our* dispatchers' caches, then restoring
+    it, leaves every other numba function of the process where its owner put
+    it, and does not depend on when this package was imported.
+    ``test_kernel_cache_numba.py`` checks that the files land in the folder.
     """
-    import importlib.util
-    if "numba.np.arraymath" in sys.modules:
-        return
+    from numba.core import config
+    from numba.core.dispatcher import Dispatcher
+    previous = config.CACHE_DIR
+    config.CACHE_DIR = str(folder)
     try:
-        from numba.np import linalg
-    except ImportError:
-        return
-    real = getattr(linalg, "ensure_blas", None)
-    if real is None:
-        return
-
-    def installed() -> None:
-        if importlib.util.find_spec("scipy") is None:
-            raise ImportError("scipy is not installed")
-    linalg.ensure_blas = installed
-    try:
-        from numba.np import arraymath
-        arraymath.ensure_blas = real
+        for module in modules:
+            for value in vars(module).values():
+                if isinstance(value, Dispatcher) and value.__module__ == module.__name__:
+                    value.enable_caching()
     finally:
-        linalg.ensure_blas = real
+        config.CACHE_DIR = previous
+
+
+def _warn_discarded(files) -> None:
+    if files:
+        import warnings
+        _discarded.extend(files)
+        warnings.warn(f"phasescrew discarded {len(files)} damaged or unrecorded file(s) of its kernel cache "
+                      f"{_cache.folder} ({', '.join(sorted(files)[:4])}{', ...' if len(files) > 4 else ''}); "
+                      "the kernels they held are compiled again", RuntimeWarning, stacklevel=4)
 
 
 def kernels():
-    """The kernels module, imported (with numba) and cache-checked on the first call."""
-    global _kernels
+    """The kernels module, imported (with numba) on the first call, its cache folder verified first."""
+    global _kernels, _cache
     if _kernels is None:
         with _lock:
             if _kernels is None:
                 try:
-                    from . import kernels as module
+                    import numba  # noqa: F401
                 except ImportError as exc:
                     raise PhasescrewError(f"the compiled backend needs numba ({exc}); install numba, or use "
                                           "backend='numpy' (PHASESCREW_BACKEND=numpy)") from exc
-                except RuntimeError as exc:       # numba found no writable cache folder
-                    raise PhasescrewError(f"the compiled backend cannot cache its kernels ({exc}); set "
-                                          "NUMBA_CACHE_DIR to a writable folder, or use backend='numpy'") from exc
-                _defer_scipy_import()
-                _guard_cache(module)
+                from . import _diskcache
+                cache = _diskcache.KernelCache(_diskcache.cache_folder())
+                with cache.locked():
+                    gone = cache.verify()
+                from . import _passes, _state
+                from . import kernels as module
+                _relocate((_state, _passes, module), cache.folder)
+                _cache = cache
+                _warn_discarded(gone)
                 _kernels = module
     return _kernels
+
+
+def cache_folder():
+    """The folder this process's compiled kernels are cached in (see :mod:`._diskcache`)."""
+    from ._diskcache import cache_folder as folder
+    return _cache.folder if _cache is not None else folder()
+
+
+def kernel(name: str, self_test):
+    """The kernel ``name`` of :mod:`.kernels`, loaded (or compiled) and self-tested at its first use here.
+
+    The first use holds the cache folder's lock, calls ``self_test(name)``
+    (:mod:`.api` passes :func:`._selftest.mismatches` on itself: the kernel's
+    family of :data:`._selftest.SELF_TESTS` on the fixed chain, which loads
+    or compiles it; a list of what differs), and records the checksums of
+    the files it wrote. An exception from
+    numba while loading discards that cache's files and compiles again, once;
+    a self-test that still fails empties the cache folder and raises
+    :class:`~phasescrew.PhasescrewError` naming it: no wrong number leaves.
+    """
+    k = _checked.get(name)
+    if k is not None:
+        return k
+    module = kernels()
+    raw = getattr(module, name)
+    with _lock:
+        if name in _checked:
+            return _checked[name]
+        if name in _in_test:
+            return raw
+        _in_test.add(name)
+        try:
+            with _cache.locked():
+                _first_use(name, self_test)
+        finally:
+            _in_test.discard(name)
+        _checked[name] = raw
+    return raw
+
+
+def _first_use(name: str, mismatches) -> None:
+    before = _cache.snapshot()
+    try:
+        bad = mismatches(name)
+    except PhasescrewError:
+        raise
+    except Exception as exc:                          # numba could not load what the checksums let through
+        _warn_discarded(_cache.discard_all())
+        before = {}
+        try:
+            bad = mismatches(name)
+        except PhasescrewError:
+            raise
+        except Exception as again:
+            _cache.discard_all()
+            raise PhasescrewError(f"the compiled backend cannot load or compile its kernel {name} ({again!r}, "
+                                  f"first {exc!r}); its cache {_cache.folder} has been emptied; use "
+                                  "backend='numpy' (PHASESCREW_BACKEND=numpy) if this persists") from None
+    if bad:
+        _cache.discard_all()
+        raise PhasescrewError(f"the compiled kernel {name} failed its self-test ({', '.join(bad)} against the "
+                              f"numpy engine's stored values): its cache {_cache.folder} was damaged and has been "
+                              "emptied, the next process compiles it again; use backend='numpy' in this one")
+    _cache.record(before)
 
 
 def _after_fork_in_child() -> None:
     global _pool, _pool_workers, _lock
     _pool, _pool_workers = None, 0    # the parent's pool threads do not exist here
-    _lock = threading.Lock()
+    _lock = threading.RLock()
 
 
 os.register_at_fork(after_in_child=_after_fork_in_child)
@@ -229,7 +271,7 @@ def run(kernel, table, inputs, out, *extra) -> None:
         out[...] = 0.0
         return
     args = table.arrays
-    doubles = work_size(table.n, table.nv)
+    doubles = work_size(table.n, table.nv, dense=kernel.__name__ not in kernels().LIGHT_WORK)
     joint_states = B * max(1, table.n)
     threads = max(1, min(num_threads(), joint_states // MIN_JOINT_STATES_PER_THREAD))
     nch = min(B, max(CHUNKS_PER_THREAD * threads if threads > 1 else 1,

@@ -14,7 +14,7 @@ call from one flat buffer of :func:`._table.work_size` doubles by :func:`work`):
 * ``sw`` ``(nv, 6)``: the columns' world screws ``s_c`` (eq. 26); ``sd`` their rates ``[V_j, s_c]``;
 * ``bi``, ``bc`` ``(n, 9)``: first moment ``h`` and packed rotational inertia ``I`` (eq. 32), body and composite;
 * ``Vb``, ``Ab``, ``Fb`` ``(n, 6)``: twists, accelerations and co-screws; ``K`` ``(n, 12)`` Coriolis terms;
-* ``M`` ``(nv, nv)``, ``x`` ``(nv,)``, ``o`` ``(n, 3)`` the reference points, ``tmp`` ``(12,)``.
+* ``M`` ``(nv, nv)`` (``(0, 0)`` in the kernels of :data:`.kernels.LIGHT_WORK`), ``x`` ``(nv,)``, ``o`` ``(n, 3)`` the reference points, ``tmp`` ``(12,)``.
 
 Inertias are structured, ``N = [[I, [h]], [-[h], m 1]]`` (eq. 32), and every
 6x6 product is written out for that structure, with the numpy engine's
@@ -47,8 +47,12 @@ _HL0, _IL0, _OR0 = 15, 18, 25
 
 @njit(**HELPER)
 def work(W, n, nv):
-    """The views ``fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K`` of the flat workspace ``W``."""
-    sizes = (12 * n, 6 * nv, 9 * n, 9 * n, 6 * n, 6 * n, 6 * n, 6 * nv, nv * nv, nv, 3 * n, 12, 12 * n)
+    """The views ``fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K`` of the flat workspace ``W``.
+
+    ``M`` is ``(nv, nv)`` in a workspace of ``work_size(n, nv, dense=True)`` doubles, else ``(0, 0)``: the
+    kernels of O(n) quantities run in O(n) memory (:data:`.kernels.LIGHT_WORK`)."""
+    m = nv if W.shape[0] >= 63 * n + nv * (13 + nv) + 12 else 0
+    sizes = (12 * n, 6 * nv, 9 * n, 9 * n, 6 * n, 6 * n, 6 * n, 6 * nv, m * m, nv, 3 * n, 12, 12 * n)
     s = 0
     fr = W[s:s + sizes[0]].reshape((n, 12))
     s += sizes[0]
@@ -66,7 +70,7 @@ def work(W, n, nv):
     s += sizes[6]
     sd = W[s:s + sizes[7]].reshape((nv, 6))
     s += sizes[7]
-    M = W[s:s + sizes[8]].reshape((nv, nv))
+    M = W[s:s + sizes[8]].reshape((m, m))
     s += sizes[8]
     x = W[s:s + sizes[9]]
     s += sizes[9]

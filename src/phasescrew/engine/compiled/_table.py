@@ -1,6 +1,6 @@
 """The compiled kernels' per-chain constants: one row per joint, derived from the numpy engine's model.
 
-The numpy engine's :class:`~phasescrew.engine._model._Model` is the one
+The numpy engine's :class:`~phasescrew.engine._model.ColumnModel` (:func:`~phasescrew.engine._model.model_of`, the internal API the two backends share) is the one
 source of the frames, placements, motion columns and body inertias (see its
 docstring); this module only repacks them per *joint* (the kernels loop over
 joints, each with its ``joint_nv`` motion columns and one body), as plain
@@ -48,7 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._cache import per_chain
-from .._model import _FLOATING_COLUMNS, _PLANAR_COLUMNS, model_of as numpy_model_of
+from .._model import FLOATING_COLUMNS, PLANAR_COLUMNS, model_of as numpy_model_of
 
 __all__ = ["Table", "table_of", "work_size", "SCREW", "PLANAR", "FLOATING"]
 
@@ -108,7 +108,7 @@ def _build(chain) -> Table:
         if code == SCREW:
             cols[c0] = (0.0, 0.0, k.alpha[c0], 0.0, 0.0, k.beta[c0])
         else:
-            cols[c0:c0 + nvj] = _PLANAR_COLUMNS if code == PLANAR else _FLOATING_COLUMNS
+            cols[c0:c0 + nvj] = PLANAR_COLUMNS if code == PLANAR else FLOATING_COLUMNS
         colj[c0:c0 + nvj] = j
     lam = np.array(k.parents, dtype=np.int64).reshape(nv)
     depth_ok = all(lam[c] == c - 1 for c in range(nv))
@@ -118,9 +118,10 @@ def _build(chain) -> Table:
     return Table(chain.name, n, chain.nq, nv, k.n_refs, *arrays, related_all=depth_ok)
 
 
-def work_size(n: int, nv: int) -> int:
-    """Doubles of one kernel workspace for ``n`` joints and ``nv`` columns (carved by :func:`._state.work`)."""
-    return 63 * n + nv * (13 + nv) + 12
+def work_size(n: int, nv: int, dense: bool = True) -> int:
+    """Doubles of one kernel workspace for ``n`` joints and ``nv`` columns (carved by :func:`._state.work`);
+    ``dense=False``: without the ``nv x nv`` block ``M`` (kernels that never factor M)."""
+    return 63 * n + nv * (13 + (nv if dense else 0)) + 12
 
 
 @per_chain

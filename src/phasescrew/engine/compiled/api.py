@@ -22,6 +22,10 @@ Choices, named:
   :class:`~phasescrew.SingularMassMatrixError` as in the numpy engine; a
   numerically singular M gives inf or nan instead of numpy's ``LinAlgError``).
   ``forward_dynamics`` is the RNEA bias, M and the LTDL solve (not ABA).
+* **Kernels** are reached through :func:`._runtime.kernel` (by name, with
+  this module's self-test): loaded from phasescrew's checked disk cache or
+  compiled, and self-tested once per process (:mod:`._diskcache`,
+  :mod:`._selftest`).
 * **Inputs** are taken as read-only views when they already are C-contiguous
   float64 (copied otherwise), so that every call reaches the same compiled
   specialisation of a kernel.
@@ -29,17 +33,17 @@ Choices, named:
 
 from __future__ import annotations
 
+import sys
 import time
 
 import numpy as np
 
-from ...errors import InvalidInputError
-from ...model.registry import load_robot
-from .._batch import _flatten
+from .._batch import flatten_states as _flatten
 from .._coupling import coupling_of
 from .._inputs import check_out as _check_out, into_out as _finish
-from ..hamiltonian import _check_regular
-from . import _runtime
+from .._ops import solve_states
+from ..hamiltonian import check_regular as _check_regular
+from . import _runtime, _selftest
 from ._table import table_of
 
 __all__ = ["mass_matrix", "gravity_torque", "coriolis_matrix", "inverse_dynamics", "bias_force",
@@ -86,8 +90,13 @@ def _evaluate(chain, kernel: str, arrays, shape, *extra, unused=0, kshape=None, 
         res = np.empty(lead + shape)
     if matrix:
         extra = extra + (zero,)
-    _runtime.run(getattr(_runtime.kernels(), kernel), table, flat, res.reshape((B,) + kshape), *extra)
+    _runtime.run(_runtime.kernel(kernel, _self_test), table, flat, res.reshape((B,) + kshape), *extra)
     return res
+
+
+def _self_test(kernel: str) -> list[str]:
+    """This module's functions of ``kernel``'s family against the stored values (:mod:`._selftest`)."""
+    return _selftest.mismatches(kernel, sys.modules[__name__])
 
 
 def _placeholder(nv: int) -> np.ndarray:
@@ -190,8 +199,7 @@ def momentum_coscrews(chain, q, v, *, out=None) -> np.ndarray:
 def _coupled_velocity(chain, q, p):
     """``v = M^-1 p`` on a chain with coupled mimic joints (``M = S^T M_u S``, numpy's solve)."""
     M = mass_matrix(chain, q)
-    p = np.broadcast_to(np.asarray(p, dtype=float), M.shape[:-1])
-    return np.linalg.solve(M, p[..., None])[..., 0]
+    return solve_states(M, p)
 
 
 def _hamilton(chain, q, p, tau, mode_name, shape, kshape, out):
@@ -248,8 +256,7 @@ def forward_dynamics(chain, q, v, tau, *, out=None) -> np.ndarray:
     if chain.has_mimic:
         M = mass_matrix(chain, q)
         rhs = np.asarray(tau, dtype=float) - bias_force(chain, q, v)
-        M = np.broadcast_to(M, rhs.shape[:-1] + M.shape[-2:])
-        return _finish(chain, np.linalg.solve(M, rhs[..., None])[..., 0], out)
+        return _finish(chain, solve_states(M, rhs), out)
     return _evaluate(chain, "forward_dynamics_kernel", (q, v, tau), (chain.nv,), out=out)
 
 
@@ -297,19 +304,13 @@ _warm = False
 
 
 def warm_up() -> float:
-    """Compile (or load from the disk cache) every kernel, once per process; returns the seconds it took."""
+    """Load (or compile) and self-test every kernel, once per process; returns the seconds it took.
+
+    Runs each kernel family of :data:`._selftest.SELF_TESTS` on its fixed chain (no robot registry)."""
     global _warm
     t0 = time.perf_counter()
     if not _warm:
-        chain = load_robot("paper_2dof")
-        q, v = np.zeros((1, chain.nq)), np.ones((1, chain.nv))
-        mass_matrix(chain, q)
-        gravity_torque(chain, q)
-        coriolis_matrix(chain, q, v)
-        inverse_dynamics(chain, q, v, v)
-        forward_dynamics(chain, q, v, v)
-        kinetic_energy(chain, q, v)
-        dH_dq(chain, q, v)
-        space_jacobian(chain, q)
+        for k in _runtime.kernels().KERNELS:
+            _runtime.kernel(k.__name__, _self_test)
         _warm = True
     return time.perf_counter() - t0

@@ -13,6 +13,23 @@ process) and serve every robot: they see only arrays. They release the GIL
 (``nogil``), allocate nothing and do no reference counting (``_nrt=False``;
 with it, each array passed to an inlined helper cost an atomic increment and
 decrement per joint, which made the kernels 2-4 times slower).
+
+numba internal (justified): ``_nrt=False`` is an undocumented option of
+``@njit``. It is safe here because no kernel, pass or helper allocates (every
+array is a view of the caller's workspace or an argument);
+``tests/engine/test_kernel_cache_numba.py`` checks that numba still accepts
+it and that it still removes the reference counting, so a numba that drops
+or changes it fails the suite, not the kernels.
+
+Adding a kernel (for example a derivative kernel in a new file of this
+package): decorate it with ``@njit(**KERNEL)``, import it here and add it to
+:data:`KERNELS`; reach it through :func:`._runtime.kernel` (by name, as
+:mod:`.api` does), never by calling the dispatcher directly before that;
+give it a :data:`._selftest.SELF_TESTS` entry and regenerate
+:mod:`._selftest_values`; list it in :data:`LIGHT_WORK` if it never uses the
+workspace's ``M``. Every ``@njit`` function of a module the loader passes to
+:func:`._runtime._relocate` is cached in phasescrew's folder: a new module of
+njit functions joins the tuple there.
 """
 
 from __future__ import annotations
@@ -204,6 +221,11 @@ def screws_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, mode, out):
                 screw_to_origin(jint, o, j, Fb[j], out[b, 6 * j:6 * j + 6], True)
 
 
-#: Every kernel (the cache guard of :mod:`._runtime` and the warm-up walk them).
+#: The kernels that never use the workspace's ``nv x nv`` block ``M`` (:func:`._state.work`): their workspace is
+#: O(n), so O(n) quantities run in O(n) memory. A kernel not listed gets the block.
+LIGHT_WORK = frozenset({"gravity_kernel", "rnea_kernel", "mass_kernel", "coriolis_kernel", "lagrangian_kernel",
+                        "screws_kernel"})
+
+#: Every kernel (the warm-up and the self-test walk them; each has its entry in :data:`._selftest.SELF_TESTS`).
 KERNELS = (gravity_kernel, rnea_kernel, mass_kernel, coriolis_kernel, lagrangian_kernel, hamiltonian_kernel,
            forward_dynamics_kernel, screws_kernel)

@@ -1,0 +1,242 @@
+"""Where the compiled kernels live on disk, and the checks that keep a damaged cache from giving a wrong number.
+
+Folder
+    phasescrew owns the folder numba caches its kernels in:
+    ``<root>/kernels-<phasescrew version>-py<X.Y>-numba<version>-llvmlite<version>-<fingerprint>``,
+    with ``<root>`` the environment variable ``PHASESCREW_CACHE_DIR``, else
+    ``$XDG_CACHE_HOME/phasescrew``, else ``~/.cache/phasescrew``, and
+    ``<fingerprint>`` 16 hex digits of the SHA-256 of every ``.py`` file of
+    :mod:`phasescrew.engine.compiled` (name and bytes). numba keys a cached
+    function on its own source file only, while the kernels inline helpers of
+    other files (``_passes.py`` inlines ``_state.py``'s, ``kernels.py`` both);
+    a folder per fingerprint makes an edit of *any* file of the package (an
+    upgrade, a patch) a new, empty cache instead of old code. Inside, numba
+    keeps one sub-folder per source folder (``compiled_<sha1 of its path>``)
+    with an index (``.nbi``) and object code (``.N.nbc``) per function.
+    :func:`cache_folder` says where it is; clearing the cache is deleting that
+    folder (or the whole root), at any time no phasescrew process is starting.
+
+Integrity
+    ``manifest.json`` in the folder holds the SHA-256 of every cache file,
+    recorded (written atomically: a temporary file, then a rename) after the
+    process that wrote the files checked them (:mod:`._selftest`). Before
+    numba reads anything, :meth:`KernelCache.verify` compares every file with
+    the manifest; a file that differs, cannot be read, or is not in it (a
+    writer that died before recording) is discarded together with the other
+    files of its function, which numba then compiles again. A load that still
+    fails (an exception from numba) discards that function's files too and
+    retries once. What a checksum cannot see (a file damaged before it was
+    recorded) the self-test sees: it runs each kernel family once per process
+    on a tiny fixed chain against stored values of the numpy engine.
+
+Concurrency
+    Every step that reads or writes the folder (verify, a kernel's first load
+    or compile, record) holds an exclusive ``flock`` on ``<folder>/.lock``:
+    processes starting together compile each kernel once, one after the
+    other; the second loads what the first wrote. numba itself writes each
+    file atomically.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+import re
+import sys
+from pathlib import Path
+
+from ..._io import atomic_write_text
+from ...errors import PhasescrewError
+
+__all__ = ["CACHE_ENV", "cache_root", "cache_folder", "source_fingerprint", "KernelCache", "function_of"]
+
+CACHE_ENV = "PHASESCREW_CACHE_DIR"
+MANIFEST = "manifest.json"
+LOCK = ".lock"
+_HERE = Path(__file__).resolve().parent
+# numba's file names: ``<module>.<qualname>-<line>.py<ver>.nbi`` (the index) and ``...<ver>.<N>.nbc`` (object code).
+_NUMBA_FILE = re.compile(r"^(?P<function>.+?)(?:\.\d+)?\.(?:nbi|nbc)$")
+
+
+def cache_root() -> Path:
+    """``PHASESCREW_CACHE_DIR``, else ``$XDG_CACHE_HOME/phasescrew``, else ``~/.cache/phasescrew``."""
+    raw = os.environ.get(CACHE_ENV, "").strip()
+    if raw:
+        return Path(raw).expanduser()
+    xdg = os.environ.get("XDG_CACHE_HOME", "").strip()
+    return (Path(xdg) if xdg else Path.home() / ".cache") / "phasescrew"
+
+
+def source_fingerprint() -> str:
+    """SHA-256 (hex) of every ``.py`` file of this package, name and content, in name order."""
+    h = hashlib.sha256()
+    for path in sorted(_HERE.glob("*.py")):
+        h.update(path.name.encode() + b"\0")
+        h.update(path.read_bytes())
+        h.update(b"\0")
+    return h.hexdigest()
+
+
+def cache_folder() -> Path:
+    """The kernel cache of this phasescrew, Python, numba and llvmlite, and these sources (see the module doc)."""
+    from importlib.metadata import version
+
+    from ..._version import __version__
+    return cache_root() / (f"kernels-{__version__}-py{sys.version_info[0]}.{sys.version_info[1]}"
+                           f"-numba{version('numba')}-llvmlite{version('llvmlite')}-{source_fingerprint()[:16]}")
+
+
+def function_of(rel: str) -> str:
+    """The group of a cache file: its numba function (index and object code go together), else the file itself."""
+    folder, _, name = rel.rpartition("/")
+    m = _NUMBA_FILE.match(name)
+    key = m.group("function") if m else name
+    return f"{folder}/{key}" if folder else key
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+class KernelCache:
+    """One cache folder: its manifest of checksums, its lock, and the discarding of damaged functions."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = Path(folder)
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise PhasescrewError(f"the compiled backend cannot create its kernel cache {self.folder} ({exc}); "
+                                  f"set {CACHE_ENV} to a writable folder, or use backend='numpy'") from None
+        self.manifest_path = self.folder / MANIFEST
+        self._depth = 0
+
+    @contextlib.contextmanager
+    def locked(self):
+        """An exclusive lock on the folder (``flock`` on ``.lock``; none where ``fcntl`` does not exist).
+
+        Re-entrant within a process (a second ``flock`` on a new descriptor would wait for the first);
+        callers serialise their threads (:data:`._runtime._lock`).
+        """
+        if self._depth:
+            self._depth += 1
+            try:
+                yield
+            finally:
+                self._depth -= 1
+            return
+        try:
+            import fcntl
+        except ImportError:                          # pragma: no cover - not POSIX
+            yield
+            return
+        try:
+            fd = os.open(self.folder / LOCK, os.O_RDWR | os.O_CREAT, 0o666)
+        except OSError as exc:
+            raise PhasescrewError(f"the compiled backend cannot lock its kernel cache {self.folder} ({exc}); "
+                                  f"set {CACHE_ENV} to a writable folder, or use backend='numpy'") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+            self._depth = 1
+            yield
+        finally:
+            self._depth = 0
+            os.close(fd)                             # closing releases the lock
+
+    def files(self) -> list[str]:
+        """Cache files, relative to the folder (``/``-separated), without the manifest, the lock and temporaries."""
+        out = []
+        for path in self.folder.rglob("*"):
+            rel = path.relative_to(self.folder).as_posix()
+            if rel in (MANIFEST, LOCK) or ".tmp." in path.name or path.name.endswith(".tmp") or not path.is_file():
+                continue
+            out.append(rel)
+        return sorted(out)
+
+    def read_manifest(self) -> dict[str, str]:
+        try:
+            data = json.loads(self.manifest_path.read_text())
+            files = data["files"]
+            if isinstance(files, dict) and all(isinstance(k, str) and isinstance(v, str) for k, v in files.items()):
+                return files
+        except (OSError, ValueError, KeyError, TypeError):
+            pass
+        return {}
+
+    def _write_manifest(self, files: dict[str, str]) -> None:
+        atomic_write_text(self.manifest_path, json.dumps({"format": 1, "files": files}, indent=0, sort_keys=True))
+
+    def verify(self) -> list[str]:
+        """Discard every function with a file that differs from the manifest, is unreadable or unrecorded.
+
+        Returns the discarded files (relative paths). Call under :meth:`locked`.
+        """
+        recorded = self.read_manifest()
+        present = self.files()
+        bad_groups = set()
+        for rel in present:
+            want = recorded.get(rel)
+            try:
+                ok = want is not None and _sha256(self.folder / rel) == want
+            except OSError:
+                ok = False
+            if not ok:
+                bad_groups.add(function_of(rel))
+        for rel in recorded:
+            if rel not in present:                   # an index without its object code, or the reverse
+                bad_groups.add(function_of(rel))
+        if not bad_groups:
+            return []
+        return self._discard(bad_groups, recorded, present)
+
+    def discard_functions(self, groups) -> list[str]:
+        """Delete every file of these functions (see :func:`function_of`) and their manifest entries."""
+        return self._discard(set(groups), self.read_manifest(), self.files())
+
+    def discard_all(self) -> list[str]:
+        """Delete every cache file and the manifest (the next process compiles everything again)."""
+        present = self.files()
+        return self._discard({function_of(rel) for rel in present}, self.read_manifest(), present)
+
+    def _discard(self, groups: set, recorded: dict, present: list) -> list[str]:
+        gone = [rel for rel in present if function_of(rel) in groups]
+        for rel in gone:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(self.folder / rel)
+        kept = {rel: h for rel, h in recorded.items() if function_of(rel) not in groups}
+        if kept != recorded:
+            self._write_manifest(kept)
+        return gone
+
+    def snapshot(self) -> dict[str, tuple[int, int]]:
+        """``{file: (mtime_ns, size)}`` now: :meth:`record` re-checksums what changed after it."""
+        out = {}
+        for rel in self.files():
+            with contextlib.suppress(OSError):
+                st = os.stat(self.folder / rel)
+                out[rel] = (st.st_mtime_ns, st.st_size)
+        return out
+
+    def record(self, before: dict[str, tuple[int, int]] | None = None) -> None:
+        """Checksum every file not in the manifest, or changed since the snapshot ``before`` (this process wrote
+        it, under the lock), into the manifest (written atomically). Call under :meth:`locked`."""
+        recorded = self.read_manifest()
+        files = dict(recorded)
+        now = self.snapshot()
+        for rel, stamp in now.items():
+            if rel not in files or (before is not None and before.get(rel) != stamp):
+                try:
+                    files[rel] = _sha256(self.folder / rel)
+                except OSError:
+                    files.pop(rel, None)
+        for rel in list(files):
+            if rel not in now:
+                del files[rel]
+        if files != recorded:
+            self._write_manifest(files)
