@@ -56,7 +56,8 @@ __all__ = ["Terminated", "ImplementationInterrupt", "code_interrupts", "WorkerDi
 TERMINATING = tuple(s for s in (getattr(signal, "SIGTERM", None), getattr(signal, "SIGHUP", None)) if s is not None)
 
 _WATCH_INTERVAL = 0.2       # seconds between two looks at os.getppid() in a child
-DASK_CONNECT_TIMEOUT = 30.0  # seconds to reach the scheduler of --dask
+DASK_TIMEOUT = 10.0         # seconds to reach the scheduler of --dask and to see a worker (--dask-timeout)
+DASK_ALLOWED_FAILURES = 3    # distributed's default allowed-failures: workers a task may kill before KilledWorker
 _PR_SET_PDEATHSIG = 1       # <linux/prctl.h>
 
 
@@ -260,14 +261,14 @@ class Child:
             raise InvalidInputError("child processes need os.fork (Linux or macOS); run without --jobs/--isolate")
         import multiprocessing
         _before_fork()
-        ctx = multiprocessing.get_context("fork")
-        self.conn, child_conn = ctx.Pipe(duplex=False)
-        # not daemonic: a worker may start children of its own (an isolated implementation); the
-        # parent kills and reaps them itself, and they die with it (child_setup)
+        self.conn, child_conn = multiprocessing.Pipe(duplex=False)
+        # a plain fork, not multiprocessing.Process: a daemonic process (a Dask worker under a nanny, a
+        # multiprocessing pool worker) may not start Process children, and an isolated implementation runs in
+        # such a worker under --dask; the parent kills and reaps its children itself, and they die with it
+        # (child_setup)
         self.group = bool(group)
-        self.process = ctx.Process(target=_child_main, args=(child_conn, os.getpid(), target, tuple(args),
-                                                             self.group))
-        self.process.start()
+        self.process = _Forked(_child_main, (child_conn, os.getpid(), target, tuple(args), self.group), self.conn,
+                               self.group)
         child_conn.close()                   # the parent's copy: EOF on self.conn once the child is gone
 
     @property
@@ -292,13 +293,73 @@ class Child:
     def close(self) -> None:
         """Kill (if still running) and reap the child, with its process group if it has one; close the pipe."""
         if self.group:
-            # before the join: until it is reaped, the child's pid (its group's id) cannot be reused
-            with contextlib.suppress(OSError):
-                os.killpg(self.process.pid, signal.SIGKILL)
+            self.process.kill_group()        # the child and every helper it started (it is not reaped yet)
         self.kill()
         self.process.join()
         with contextlib.suppress(Exception):
             self.conn.close()
+
+
+class _Forked:
+    """A forked process running ``fn(*args)`` then ``os._exit``; the parts of ``multiprocessing.Process`` that
+    :class:`Child` uses (``pid``, ``is_alive``, ``kill``, ``join``, ``exitcode``: negative for a signal)."""
+
+    def __init__(self, fn, args, parent_end, group: bool = False) -> None:
+        self.group = group
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(Exception):
+                stream.flush()
+        pid = os.fork()
+        if pid == 0:                                     # the child
+            code = 1
+            try:
+                with contextlib.suppress(Exception):
+                    parent_end.close()
+                fn(*args)
+                code = 0
+            finally:
+                for stream in (sys.stdout, sys.stderr):
+                    with contextlib.suppress(Exception):
+                        stream.flush()
+                os._exit(code)
+        self.pid = pid
+        self.exitcode: int | None = None
+
+    def _reaped(self, flags: int) -> bool:
+        """Reap the child if it has ended (``flags=os.WNOHANG``) or once it ends (``0``); with ``group``, its
+        process group is killed first, while the unreaped child still holds the group's id."""
+        if self.exitcode is not None:
+            return True
+        try:
+            if self.group:
+                ended = os.waitid(os.P_PID, self.pid, os.WEXITED | os.WNOWAIT | flags)
+                if ended is None:
+                    return False
+                self.kill_group()
+            pid, status = os.waitpid(self.pid, flags)
+        except ChildProcessError:                         # reaped elsewhere
+            self.exitcode = -signal.SIGKILL
+            return True
+        if pid == 0:
+            return False
+        self.exitcode = os.waitstatus_to_exitcode(status)
+        return True
+
+    def kill_group(self) -> None:
+        if self.exitcode is None:
+            with contextlib.suppress(OSError):
+                os.killpg(self.pid, signal.SIGKILL)
+
+    def is_alive(self) -> bool:
+        return not self._reaped(os.WNOHANG)
+
+    def kill(self) -> None:
+        if self.is_alive():                               # not yet reaped: its pid is still ours
+            with contextlib.suppress(OSError):
+                os.kill(self.pid, signal.SIGKILL)
+
+    def join(self) -> None:
+        self._reaped(0)
 
 
 def _call(send, fn, task) -> None:
@@ -346,35 +407,81 @@ def run_parallel(fn, tasks, jobs: int, on_done, *, describe=None) -> None:
             child.close()
 
 
-def run_dask(address: str, fn, tasks, on_done) -> None:
-    """``fn(*task)`` for every task on the Dask distributed scheduler at ``address`` (``fn`` importable there)."""
+def _dask_client(address: str, timeout: float):
+    """A connected ``distributed.Client`` with at least one worker, or a one-line :class:`InvalidInputError`."""
     try:
-        from distributed import Client, as_completed
+        from distributed import Client
     except ImportError as exc:
         raise InvalidInputError(f"--dask needs the 'distributed' package ({exc}); pip install 'phasescrew[dask]'") \
             from None
+    import re
+    if re.fullmatch(r"[\w.\-\[\]:]+:\d+", address):     # host:port, as distributed accepts it
+        address = "tcp://" + address
+    scheme, sep, rest = address.partition("://")
+    if not sep or scheme not in ("tcp", "tls", "ucx", "inproc", "ws", "wss"):
+        raise InvalidInputError(f"--dask {address!r}: not a Dask scheduler address (tcp://host:port)")
+    client = Client.__new__(Client)
     try:
-        client = Client(address, set_as_default=False, timeout=DASK_CONNECT_TIMEOUT)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise InvalidInputError(f"--dask {address!r}: cannot reach the scheduler: {exc}") from None
+        client.__init__(address, set_as_default=False, timeout=timeout)
+    except BaseException as exc:      # noqa: BLE001 - an unreachable or foreign server: one line, exit 2
+        with contextlib.suppress(BaseException):
+            client.close(timeout=1)
+        if isinstance(exc, KeyboardInterrupt):
+            raise
+        reason = " ".join(str(exc).split()) or type(exc).__name__
+        if isinstance(exc, MemoryError):
+            reason = "the server there does not speak Dask's protocol"
+        raise InvalidInputError(f"--dask {address!r}: cannot reach a Dask scheduler within {timeout:g} s "
+                                f"(--dask-timeout): {reason[:300]}") from None
+    try:
+        client.wait_for_workers(1, timeout=timeout)
+    except BaseException as exc:      # noqa: BLE001
+        with contextlib.suppress(BaseException):
+            client.close(timeout=1)
+        if isinstance(exc, KeyboardInterrupt):
+            raise
+        raise InvalidInputError(f"--dask {address!r}: the scheduler has no worker (none joined within "
+                                f"{timeout:g} s, --dask-timeout)") from None
+    return client
+
+
+def run_dask(address: str, fn, tasks, on_done, *, timeout: float | None = None) -> None:
+    """``fn(*task)`` for every task on the Dask distributed scheduler at ``address`` (``fn`` importable there).
+
+    A wrong address, a server that is not a Dask scheduler and a scheduler without workers are an
+    :class:`InvalidInputError` within ``timeout`` seconds (default :data:`DASK_TIMEOUT`). While tasks run, a
+    worker lost mid-task is Dask's to handle: it re-runs the task on another worker, and a task that kills
+    :data:`DASK_ALLOWED_FAILURES` + 1 workers ends the run with :class:`WorkerDied`.
+    """
+    from distributed import as_completed
+    timeout = DASK_TIMEOUT if timeout is None else float(timeout)
+    client = _dask_client(address, timeout)
     futures = []
     try:
         futures = [client.submit(fn, *task, pure=False) for task in tasks]
         index = {f.key: i for i, f in enumerate(futures)}
         for fut in as_completed(futures, loop=client.loop):
-            on_done(index[fut.key], fut.result())
+            try:
+                result = fut.result()
+            except Exception as exc:  # noqa: BLE001 - sorted below
+                if type(exc).__name__ == "KilledWorker":
+                    raise WorkerDied(f"task {index[fut.key]} on --dask {address!r}: its worker process died "
+                                     f"({' '.join(str(exc).split())[:300]})") from None
+                raise
+            on_done(index[fut.key], result)
     finally:
         with contextlib.suppress(Exception):
             client.cancel(futures)
         with contextlib.suppress(Exception):
-            client.close()
+            client.close(timeout=timeout)
 
 
-def run_jobs(fn, tasks, on_done, *, jobs: int = 1, dask: str | None = None, describe=None) -> None:
+def run_jobs(fn, tasks, on_done, *, jobs: int = 1, dask: str | None = None, describe=None,
+             dask_timeout: float | None = None) -> None:
     """Run ``fn(*task)`` for every task: on ``dask``, in ``jobs`` children, or here (``jobs=1``)."""
     tasks = [tuple(t) for t in tasks]
     if dask:
-        run_dask(dask, fn, tasks, on_done)
+        run_dask(dask, fn, tasks, on_done, timeout=dask_timeout)
     elif jobs > 1 and len(tasks) > 1:
         run_parallel(fn, tasks, min(int(jobs), len(tasks)), on_done, describe=describe)
     else:

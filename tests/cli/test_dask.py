@@ -46,8 +46,7 @@ def test_conformance_on_dask_gives_the_rows_of_one_job(tmp_path, scheduler):
     assert a["rows"] == b["rows"] and len(a["rows"]) == 2 * len(NAMES)
 
 
-def test_unreachable_scheduler_is_bad_input(tmp_path, monkeypatch):
-    monkeypatch.setattr("phasescrew._workers.DASK_CONNECT_TIMEOUT", 1.0)
-    rc, _, err = _run("validate", "paper_1dof", "--samples", "3", "--dask", "tcp://127.0.0.1:9", "--out",
-                      str(tmp_path))
+def test_unreachable_scheduler_is_bad_input(tmp_path):
+    rc, _, err = _run("validate", "paper_1dof", "--samples", "3", "--dask", "tcp://127.0.0.1:9", "--dask-timeout",
+                      "1", "--out", str(tmp_path))
     assert rc == 2 and "--dask" in err and len(err.strip().splitlines()) == 1

@@ -27,8 +27,8 @@ from __future__ import annotations
 import contextlib
 
 from ..errors import InvalidInputError
-from .options import (add_model_arguments, finite_non_negative, non_negative_int, output_folder, positive_float,
-                      positive_int)
+from .options import (add_dask_timeout, add_model_arguments, finite_non_negative, non_negative_int, output_folder,
+                      positive_float, positive_int)
 
 __all__ = ["add_arguments", "run"]
 
@@ -58,6 +58,7 @@ def add_arguments(parser) -> None:
                         help="run the implementations in process (a peer's crash then ends the run)")
     parser.add_argument("--dask", default=None, metavar="ADDRESS",
                         help="send the cells to this Dask distributed scheduler (tcp://host:port)")
+    add_dask_timeout(parser)
     parser.add_argument("--fail-on-disagreement", action="store_true",
                         help="exit 1 when some implementation disagrees with Pinocchio")
 
@@ -139,7 +140,7 @@ def _matrix(args, stdout, stderr, peers, timeout, out, specs, chains, stems) -> 
                 write_set({out / peer / f"{stem}.{ext}": outcome["texts"][ext] for ext in ("json", "md", "html")})
             outcomes[i] = outcome
             progress.advance(f"{peer} on {stem}")
-        run_jobs(cell, tasks, done, jobs=args.jobs, dask=args.dask,
+        run_jobs(cell, tasks, done, jobs=args.jobs, dask=args.dask, dask_timeout=args.dask_timeout,
                  describe=lambda i: f"{tasks[i][0]} on robot {tasks[i][3]!r}")
 
     rows, timings, reports = [], {}, {}

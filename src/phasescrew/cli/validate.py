@@ -2,7 +2,7 @@
 
 ``phasescrew validate [ROBOT ...] [--samples N] [--seed S] [--tolerance T] [--out DIR]
 [--strict] [--floating-base] [--mimic] [--jobs J] [--implementation MODULE[:ATTR]] [--isolate] [--timeout SECONDS]
-[--dask ADDRESS]``
+[--dask ADDRESS] [--dask-timeout SECONDS]``
 
 ROBOT is a robot name (``phasescrew robots``) or a URDF path; none means
 :data:`phasescrew.compare.DEFAULT_ROBOTS`. Writes ``<robot>.json``, ``.md``,
@@ -23,7 +23,7 @@ import warnings
 from pathlib import Path
 
 from ..errors import InvalidInputError
-from .options import (add_model_arguments, finite_non_negative, non_negative_int, output_folder, positive_float,
+from .options import (add_dask_timeout, add_model_arguments, finite_non_negative, non_negative_int, output_folder, positive_float,
                       positive_int)
 
 __all__ = ["add_arguments", "run"]
@@ -56,6 +56,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--dask", default=None, metavar="ADDRESS",
                         help="send the robots to this Dask distributed scheduler (tcp://host:port) instead of "
                              "local processes; phasescrew (and the implementation) must be installed on its workers")
+    add_dask_timeout(parser)
 
 
 def _load(spec: str, strict: bool, floating_base: bool = False, mimic: bool = False):
@@ -130,7 +131,7 @@ def run(args, stdout, stderr) -> int:
             write_set({Path(out_dir) / f"{stems[i]}.{ext}": texts[ext] for ext in ("json", "md", "html")})
             reports[i] = report
             progress.advance(stems[i])
-        run_jobs(_job, tasks, done, jobs=args.jobs, dask=args.dask, describe=lambda i: f"robot {specs[i]!r} (--isolate reports such a crash as the error of the quantity it "
+        run_jobs(_job, tasks, done, jobs=args.jobs, dask=args.dask, dask_timeout=args.dask_timeout, describe=lambda i: f"robot {specs[i]!r} (--isolate reports such a crash as the error of the quantity it "
                                           "happened in)")
     rp.write_index(reports, out_dir, stems)
     rows = rp.summary_table(reports, stems)                 # robots named as their files are
