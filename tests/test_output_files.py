@@ -54,9 +54,8 @@ def test_a_set_that_fails_midway_leaves_nothing_new_and_names_the_file(tmp_path,
     with pytest.raises(OSError, match="robot.html") as info:
         _io.write_set(files)
     assert info.value.errno == errno.ENOSPC
-    assert sorted(p.name for p in tmp_path.iterdir()) == []    # the set is gone, temporaries too
-    # The old robot.md was replaced whole by the set's own, then removed with it: no stale half-set remains.
-    assert not old.exists()
+    # the new set is gone, temporaries and backups too; the previous run's robot.md is back, untouched
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["robot.md"] and old.read_text() == "old report"
 
 
 def test_a_set_that_fails_while_filling_keeps_old_files(tmp_path, monkeypatch):

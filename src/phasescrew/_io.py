@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_savefig", "write_set", "jsonable", "file_stem",
-           "read_capped", "capped_lines", "MAX_CAPTURED_BYTES", "MAX_CAPTURED_LINE"]
+           "read_capped", "capped_lines", "folder_lock", "MAX_CAPTURED_BYTES", "MAX_CAPTURED_LINE"]
 
 #: Captured output (what an implementation, urdfdom or a peer prints) kept per capture: the first this many bytes;
 #: the rest is counted, not kept (:func:`read_capped`), so a 20 MB line never reaches a report.
@@ -52,18 +52,20 @@ def _named(exc: OSError, path: Path) -> OSError:
 
 
 def write_set(files) -> list[Path]:
-    """Write ``{path: text or bytes}`` as one set: all of them or none.
+    """Write ``{path: text or bytes}`` as one set: all of them or none, the previous files kept on failure.
 
     Every file is first written to a temporary file beside its target and
-    synced; only then are they renamed over their targets, one after the
-    other. Any failure (a full disk, an interrupt) removes the temporary
-    files and every target this call had already renamed, and an
-    ``OSError`` names the file that failed. A target that existed before is
-    either replaced whole or, if the failure came before its rename, left
-    as it was.
+    synced; then each target that exists is hard-linked to a backup name
+    beside it, and the temporaries are renamed over their targets, one after
+    the other. Any failure (a full disk, an interrupt) removes the temporary
+    files, removes the targets this call created and puts each backup back
+    over its target: the previous set is left exactly as it was (a roll-back
+    never deletes a file the previous run wrote). An ``OSError`` names the
+    file that failed. Backups are removed once the set is in place.
     """
     items = [(Path(p), d.encode("utf-8") if isinstance(d, str) else bytes(d)) for p, d in dict(files).items()]
     temps: list[tuple[Path, str]] = []
+    backups: dict[Path, str] = {}
     done: list[Path] = []
     current = None
     try:
@@ -73,6 +75,13 @@ def write_set(files) -> list[Path]:
             tmp = _temp_beside(path)
             temps.append((path, tmp))
             _fill(tmp, data)
+        for path, _ in temps:
+            current = path
+            if path.exists():
+                backup = _temp_beside(path)
+                os.unlink(backup)
+                os.link(path, backup)
+                backups[path] = backup
         for path, tmp in temps:
             current = path
             os.replace(tmp, path)
@@ -82,12 +91,46 @@ def write_set(files) -> list[Path]:
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(tmp)
         for path in done:
+            if path in backups:
+                with contextlib.suppress(OSError):
+                    os.replace(backups.pop(path), path)
+            else:
+                with contextlib.suppress(FileNotFoundError):
+                    os.unlink(path)
+        for backup in backups.values():        # not renamed over yet: the target is still the previous file
             with contextlib.suppress(FileNotFoundError):
-                os.unlink(path)
+                os.unlink(backup)
         if isinstance(exc, OSError) and current is not None:
             raise _named(exc, current) from None
         raise
+    for backup in backups.values():
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(backup)
     return done
+
+
+@contextlib.contextmanager
+def folder_lock(folder, what: str = "phasescrew run"):
+    """An exclusive lock on an output folder for the block (``flock`` on the folder itself: no file is added to
+    it); a second run on the same folder gets :class:`~phasescrew.InvalidInputError` at once (it does not wait)."""
+    from .errors import InvalidInputError
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        import fcntl
+    except ImportError:                                   # pragma: no cover - not POSIX
+        yield
+        return
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise InvalidInputError(f"another {what} is writing into {folder} (it holds the folder's lock); wait "
+                                    "for it to finish, or choose another --out") from None
+        yield
+    finally:
+        os.close(fd)
 
 
 def atomic_write_bytes(path, data: bytes) -> Path:

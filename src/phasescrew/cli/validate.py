@@ -7,7 +7,11 @@
 ROBOT is a robot name (``phasescrew robots``) or a URDF path; none means
 :data:`phasescrew.compare.DEFAULT_ROBOTS`. Writes ``<robot>.json``, ``.md``,
 ``.html`` per robot (``/`` in a name becomes ``__``) and ``index.json``,
-``index.md``, ``index.html`` into DIR, every file atomically; prints a
+``index.md``, ``index.html`` into DIR, all of them as one all-or-nothing set
+once every robot is done (a failure leaves the previous set as it was); the
+previous set's robot reports that this run does not replace are removed, so
+DIR holds one consistent set. One run at a time per DIR: a second run on a
+DIR being written exits 2 at once (a ``flock`` on DIR). Prints a
 summary table. Exit 0 when every checked quantity passes, 1 when one fails,
 2 for bad input, 130 on Ctrl-C, 143 on SIGTERM (no partial file either way).
 ``--implementation`` imports and runs the named code. ``--jobs`` and
@@ -18,6 +22,8 @@ summary table. Exit 0 when every checked quantity passes, 1 when one fails,
 
 from __future__ import annotations
 
+import contextlib
+import os
 import re
 import warnings
 from pathlib import Path
@@ -106,8 +112,38 @@ def _job(chain, stem: str, settings: dict, implementation: str | None):
     return report, report.render(stem)
 
 
-def run(args, stdout, stderr) -> int:
+def _previous_set(out_dir) -> set:
+    """The report files the index in ``out_dir`` lists (the previous run's set), as paths; empty if none."""
+    import json
+    try:
+        index = json.loads((Path(out_dir) / "index.json").read_text())
+        return {Path(out_dir) / name for robot in index.get("robots", []) for name in robot["files"].values()
+                if isinstance(name, str) and "/" not in name and name != "index.json"}
+    except (OSError, ValueError, TypeError, KeyError, AttributeError):
+        return set()
+
+
+def _write_report_set(out_dir, files: dict, reports, stems) -> None:
+    """Every robot's reports and the index as one all-or-nothing set (:func:`phasescrew._io.write_set`), then
+    the previous set's robot reports this one does not replace removed: the folder holds one consistent set."""
+    import json
+
     from .._io import write_set
+    from ..harness import render as rp
+    out = Path(out_dir)
+    previous = _previous_set(out_dir)
+    files = dict(files)
+    files[out / "index.json"] = json.dumps(rp.index_dict(reports, stems), indent=2, allow_nan=False) + "\n"
+    files[out / "index.md"] = rp.index_markdown(reports, stems)
+    files[out / "index.html"] = rp.index_html(reports, stems)
+    write_set(files)
+    for stale in sorted(previous - set(files)):
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(stale)
+
+
+def run(args, stdout, stderr) -> int:
+    from .._io import folder_lock
     from .._workers import run_jobs
     from ..harness import DEFAULT_ROBOTS, load_implementation
     from ..harness import render as rp
@@ -125,15 +161,18 @@ def run(args, stdout, stderr) -> int:
     tasks = [(c, s, settings, args.implementation) for c, s in zip(chains, stems)]
     if args.jobs > 1 or args.isolate or args.timeout:
         import matplotlib.figure  # noqa: F401 - imported once here, inherited by forked children
-    with Progress(stderr, len(specs) if len(specs) > 1 else 0, "validate") as progress:
-        def done(i, result):
-            report, texts = result
-            write_set({Path(out_dir) / f"{stems[i]}.{ext}": texts[ext] for ext in ("json", "md", "html")})
-            reports[i] = report
-            progress.advance(stems[i])
-        run_jobs(_job, tasks, done, jobs=args.jobs, dask=args.dask, dask_timeout=args.dask_timeout, describe=lambda i: f"robot {specs[i]!r} (--isolate reports such a crash as the error of the quantity it "
-                                          "happened in)")
-    rp.write_index(reports, out_dir, stems)
+    files: dict = {}
+    with folder_lock(out_dir, "phasescrew validate"):
+        with Progress(stderr, len(specs) if len(specs) > 1 else 0, "validate") as progress:
+            def done(i, result):
+                report, texts = result
+                files.update({Path(out_dir) / f"{stems[i]}.{ext}": texts[ext] for ext in ("json", "md", "html")})
+                reports[i] = report
+                progress.advance(stems[i])
+            run_jobs(_job, tasks, done, jobs=args.jobs, dask=args.dask, dask_timeout=args.dask_timeout,
+                     describe=lambda i: f"robot {specs[i]!r} (--isolate reports such a crash as the error of the "
+                                        "quantity it happened in)")
+        _write_report_set(out_dir, files, reports, stems)
     rows = rp.summary_table(reports, stems)                 # robots named as their files are
     widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
     for r in rows:
