@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_savefig", "write_set", "jsonable", "file_stem",
-           "read_capped", "capped_lines", "folder_lock", "MAX_CAPTURED_BYTES", "MAX_CAPTURED_LINE"]
+           "read_capped", "capped_lines", "folder_lock", "FolderBusy", "MAX_CAPTURED_BYTES", "MAX_CAPTURED_LINE"]
 
 #: Captured output (what an implementation, urdfdom or a peer prints) kept per capture: the first this many bytes;
 #: the rest is counted, not kept (:func:`read_capped`), so a 20 MB line never reaches a report.
@@ -109,11 +109,14 @@ def write_set(files) -> list[Path]:
     return done
 
 
+class FolderBusy(OSError):
+    """Another run holds the output folder's lock (:func:`folder_lock`)."""
+
+
 @contextlib.contextmanager
 def folder_lock(folder, what: str = "phasescrew run"):
     """An exclusive lock on an output folder for the block (``flock`` on the folder itself: no file is added to
-    it); a second run on the same folder gets :class:`~phasescrew.InvalidInputError` at once (it does not wait)."""
-    from .errors import InvalidInputError
+    it); a second run on the same folder gets :class:`FolderBusy` (an ``OSError``: exit 2) at once (no wait)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     try:
@@ -126,7 +129,7 @@ def folder_lock(folder, what: str = "phasescrew run"):
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise InvalidInputError(f"another {what} is writing into {folder} (it holds the folder's lock); wait "
+            raise FolderBusy(f"another {what} is writing into {folder} (it holds the folder's lock); wait "
                                     "for it to finish, or choose another --out") from None
         yield
     finally:

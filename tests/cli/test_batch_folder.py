@@ -60,3 +60,19 @@ def test_the_lock_is_released_after_the_block(tmp_path):
     with folder_lock(tmp_path):
         pass
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_robot_that_does_not_load_is_its_error_and_the_others_are_validated(tmp_path):
+    bad = tmp_path / "broken.urdf"
+    bad.write_text("<robot name='x'><link name='a'>")
+    out = tmp_path / "r"
+    rc, stdout, err = _run("validate", str(bad), "paper_1dof", "--samples", "3", "--out", str(out))
+    assert rc == 2                                            # the worst outcome: an input error
+    assert "broken.urdf" in err and "did not load" in err and "Traceback" not in err
+    assert (out / "paper_1dof.json").exists()
+    index = json.loads((out / "index.json").read_text())
+    assert [e["robot"] for e in index["load_errors"]] == [str(bad)] and index["passed"] is False
+    assert [r["name"] for r in index["robots"]] == ["paper_1dof"]
+    row = [line for line in stdout.splitlines() if line.startswith(str(bad))]
+    assert row and "ERROR" in row[0] and "did not load" in row[0]
+    assert "did not load" in (out / "index.md").read_text() and "did not load" in (out / "index.html").read_text()

@@ -265,3 +265,27 @@ def test_processes_compiling_at_once_share_one_consistent_cache(tmp_path):
     assert after.returncode == 0 and json.loads(after.stdout)["warnings"] == []
     cache = KernelCache(folder)
     assert sorted(cache.read_manifest()) == cache.files()
+
+
+KERNEL_OF = {"gravity_torque": "gravity_kernel", "inverse_dynamics": "rnea_kernel", "mass_matrix": "mass_kernel",
+             "coriolis_matrix": "coriolis_kernel", "kinetic_energy": "lagrangian_kernel",
+             "hamiltonian": "hamiltonian_kernel", "forward_dynamics": "forward_dynamics_kernel",
+             "space_jacobian": "screws_kernel"}
+
+
+@pytest.mark.slow
+def test_every_kernel_damaged_with_six_bit_flip_seeds_a_truncation_and_garbage_gives_the_numpy_numbers(tmp_path):
+    """Each kernel's object code damaged differently (bit flips with seeds 2-7, a truncation, garbage): one
+    process recompiles them all with one warning and agrees with the numpy backend; the next finds a clean cache."""
+    folder = _warm_copy(tmp_path)
+    faults = [f"bitflip-{seed}" for seed in range(2, 8)] + ["truncated", "garbage"]
+    for (quantity, kernel), fault in zip(KERNEL_OF.items(), faults):
+        _damage(_file(folder, f"kernels.{kernel}", ".1.nbc"), fault)
+    names = list(KERNEL_OF)
+    first = _child(folder.parent, names)
+    assert first.returncode == 0, first.stderr[-3000:]
+    out = json.loads(first.stdout)
+    assert all(off < 1e-10 for off in out["off"].values()), out
+    assert len(out["warnings"]) == 1 and "discarded 16 damaged" in out["warnings"][0]
+    second = _child(folder.parent, names)
+    assert second.returncode == 0 and json.loads(second.stdout)["warnings"] == []

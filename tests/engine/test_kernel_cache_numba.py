@@ -87,15 +87,37 @@ def test_the_real_kernels_are_cached_in_phasescrews_folder():
         assert any(n.startswith(f"kernels.{k.__name__}-") for n in names), k.__name__
 
 
-def test_import_numba_imports_scipy_so_no_ensure_blas_patch_is_needed():
-    """The patched ``ensure_blas`` (removed) deferred numba's scipy import to its first BLAS use; numba 0.68
-    imports scipy at ``import numba`` anyway. If this fails, numba stopped doing so: a deferral saves time again."""
-    pytest.importorskip("scipy")
+DEFER = r"""
+import sys, numba
+from phasescrew.engine.compiled._runtime import _defer_scipy_import
+from numba.np import linalg
+real = linalg.ensure_blas
+_defer_scipy_import()
+from numba.np import arraymath
+print("scipy.linalg" in sys.modules, arraymath.ensure_blas is real, linalg.ensure_blas is real)
+"""
+
+PLAIN = r"""
+import sys, numba
+from numba.np import arraymath
+print("scipy.linalg" in sys.modules)
+"""
+
+
+def _python(code):
     import os
-    run = subprocess.run([sys.executable, "-c", "import sys, numba; print('scipy' in sys.modules)"],
-                         env={**os.environ, "PYTHONPATH": str(ROOT / "src")}, capture_output=True, text=True,
-                         timeout=300)
-    assert run.stdout.split() == ["True"], run.stderr[-2000:]
+    run = subprocess.run([sys.executable, "-c", code], env={**os.environ, "PYTHONPATH": str(ROOT / "src")},
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    return run.stdout.split()
+
+
+def test_numba_binds_ensure_blas_into_arraymath_and_the_deferral_keeps_scipy_linalg_out():
+    """``_defer_scipy_import``: numba's arraymath imports scipy.linalg through ``ensure_blas`` (else the patch can
+    go), the patch keeps it out and leaves numba's own function bound in both modules."""
+    pytest.importorskip("scipy")
+    assert _python(PLAIN) == ["True"], "numba no longer imports scipy.linalg with arraymath: drop the deferral"
+    assert _python(DEFER) == ["False", "True", "True"]
 
 
 def test_the_installed_numba_is_within_the_tested_range_of_pyproject():

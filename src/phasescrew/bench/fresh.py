@@ -119,7 +119,7 @@ def latency(trials: int = 5, robot: str = "solo12") -> dict:
     res: dict = {"warm_robot": robot, "trials": trials,
                  "scipy_installed": importlib.util.find_spec("scipy") is not None}
     with tempfile.TemporaryDirectory(prefix="phasescrew-numba-cache-") as cache:
-        env = _env(NUMBA_CACHE_DIR=cache)
+        env = _env(NUMBA_CACHE_DIR=cache, PHASESCREW_CACHE_DIR=cache)   # phasescrew owns its kernel cache
         res["cold_compile_all_kernels_s"] = float(_run(_COLD, env=env))
         res["warm_load_all_kernels_s"] = float(_run(_COLD, env=env))
         res["warm_import_and_first_call_s"] = statistics.median(

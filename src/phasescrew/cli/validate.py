@@ -123,7 +123,26 @@ def _previous_set(out_dir) -> set:
         return set()
 
 
-def _write_report_set(out_dir, files: dict, reports, stems) -> None:
+def _load_all(specs, args):
+    """``(chains, {spec: one-line error})``: every robot that loads, and why the others did not.
+
+    A batch finishes: a robot that does not load is its own error (in the index, the table and the exit
+    code, 2); only when no robot loads is the first error raised, before any work (exit 2, one line).
+    """
+    from ..errors import PhasescrewError
+    chains, errors, first = [], {}, None
+    for spec in specs:
+        try:
+            chains.append(_load(spec, args.strict, args.floating_base, args.mimic))
+        except (PhasescrewError, OSError) as exc:
+            first = first or exc
+            errors[spec] = " ".join(str(exc).split())
+    if not chains and first is not None:
+        raise first
+    return chains, errors
+
+
+def _write_report_set(out_dir, files: dict, reports, stems, load_errors=None) -> None:
     """Every robot's reports and the index as one all-or-nothing set (:func:`phasescrew._io.write_set`), then
     the previous set's robot reports this one does not replace removed: the folder holds one consistent set."""
     import json
@@ -133,9 +152,20 @@ def _write_report_set(out_dir, files: dict, reports, stems) -> None:
     out = Path(out_dir)
     previous = _previous_set(out_dir)
     files = dict(files)
-    files[out / "index.json"] = json.dumps(rp.index_dict(reports, stems), indent=2, allow_nan=False) + "\n"
-    files[out / "index.md"] = rp.index_markdown(reports, stems)
-    files[out / "index.html"] = rp.index_html(reports, stems)
+    index = rp.index_dict(reports, stems)
+    md, page = rp.index_markdown(reports, stems), rp.index_html(reports, stems)
+    if load_errors:                                          # the robots that did not load, in the index too
+        index["load_errors"] = [{"robot": spec, "error": msg} for spec, msg in load_errors.items()]
+        index["passed"] = False
+        md += "\n## Robots that did not load\n\n" + "".join(f"- `{spec}`: {msg}\n" for spec, msg in load_errors.items())
+        import html
+        items = "".join(f"<li><code>{html.escape(spec)}</code>: {html.escape(msg)}</li>"
+                        for spec, msg in load_errors.items())
+        block = f"<h2>Robots that did not load</h2><ul>{items}</ul>"
+        page = page.replace("</body>", block + "</body>") if "</body>" in page else page + block
+    files[out / "index.json"] = json.dumps(index, indent=2, allow_nan=False) + "\n"
+    files[out / "index.md"] = md
+    files[out / "index.html"] = page
     write_set(files)
     for stale in sorted(previous - set(files)):
         with contextlib.suppress(FileNotFoundError):
@@ -152,7 +182,8 @@ def run(args, stdout, stderr) -> int:
     output_folder(args.out)                                  # unwritable --out: exit 2 before any work
     if args.implementation is not None:
         load_implementation(args.implementation)            # bad module (or an empty name): exit 2 before any work
-    chains = [_load(spec, args.strict, args.floating_base, args.mimic) for spec in specs]  # bad input: exit 2 first
+    chains, load_errors = _load_all(specs, args)        # every robot bad: exit 2 before any work
+    specs = [spec for spec in specs if spec not in load_errors]
     stems = _stems(specs, chains)
     settings = {"samples": args.samples, "seed": args.seed, "tolerance": args.tolerance, "strict": args.strict,
                 "isolate": bool(args.isolate or args.timeout), "timeout": args.timeout}
@@ -172,8 +203,9 @@ def run(args, stdout, stderr) -> int:
             run_jobs(_job, tasks, done, jobs=args.jobs, dask=args.dask, dask_timeout=args.dask_timeout,
                      describe=lambda i: f"robot {specs[i]!r} (--isolate reports such a crash as the error of the "
                                         "quantity it happened in)")
-        _write_report_set(out_dir, files, reports, stems)
+        _write_report_set(out_dir, files, reports, stems, load_errors)
     rows = rp.summary_table(reports, stems)                 # robots named as their files are
+    rows += [(spec, "-", "ERROR", "-", "-", "-", "-", "did not load", message) for spec, message in load_errors.items()]
     widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
     for r in rows:
         print("  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip(), file=stdout)
@@ -185,6 +217,9 @@ def run(args, stdout, stderr) -> int:
     n_fail = sum(not r.passed for r in reports)
     model = ", ".join((["floating base"] if args.floating_base else ["fixed base"]) +
                       (["mimic joints coupled"] if args.mimic else []))
-    print(f"{len(reports) - n_fail} of {len(reports)} robots pass (tolerance {args.tolerance:g}, "
+    total = len(reports) + len(load_errors)
+    print(f"{len(reports) - n_fail} of {total} robots pass (tolerance {args.tolerance:g}, "
           f"{args.samples} states, seed {args.seed}; validated: {model}); reports in {out_dir}/", file=stdout)
-    return 0 if n_fail == 0 else 1
+    for spec, message in load_errors.items():
+        print(f"phasescrew: error: robot {spec!r} did not load: {message}", file=stderr)
+    return 2 if load_errors else 0 if n_fail == 0 else 1

@@ -38,17 +38,17 @@ numba internals
     numba changes it (``tests/engine/test_kernel_cache_numba.py``), and
     ``numba<`` the next minor version CI has not tested in ``pyproject.toml``:
     ``numba.config.CACHE_DIR`` set while :func:`_relocate` re-creates each
-    function's cache (``Dispatcher.enable_caching``), and ``_nrt=False``
+    function's cache (``Dispatcher.enable_caching``), the deferred
+    ``ensure_blas`` (:func:`_defer_scipy_import`) and ``_nrt=False``
     (:mod:`.kernels`). The cache's own ``_cache_path`` is no longer read
-    (phasescrew names the folder), and the patched ``ensure_blas`` that kept
-    numba from importing scipy is gone: numba 0.68 imports scipy at
-    ``import numba`` (a test says so, should that change).
+    (phasescrew names the folder).
 """
 
 from __future__ import annotations
 
 import itertools
 import os
+import sys
 import threading
 
 import numpy as np
@@ -149,6 +149,47 @@ def _warn_discarded(files) -> None:
                       "the kernels they held are compiled again", RuntimeWarning, stacklevel=4)
 
 
+def _defer_scipy_import() -> None:
+    """Keep numba from importing scipy before anything needs it.
+
+    When numba first loads a function (a kernel from the cache included) it
+    imports its array-math registry, which imports ``scipy.linalg`` (0.2 s
+    here, a third of a warm start) only to set a flag: whether BLAS is there,
+    for its own ``np.dot``-like functions. That registry is imported here
+    with the check answered from whether scipy is installed, without
+    importing it; numba's own check runs again, importing scipy, when
+    compiled code first needs BLAS. Nothing else changes.
+
+    numba internal (justified): ``numba.np.arraymath`` binds ``ensure_blas``
+    from ``numba.np.linalg`` at its import (numba 0.68: it imports
+    ``scipy.linalg``, 1 s of a loaded machine's warm start); the binding is
+    swapped for that import only and the real function put back right after,
+    so numba keeps its own check. If numba renames either, nothing is patched
+    (the ``getattr`` below) and only the time comes back;
+    ``test_kernel_cache_numba.py`` says which.
+    """
+    import importlib.util
+    if "numba.np.arraymath" in sys.modules:
+        return
+    try:
+        from numba.np import linalg
+    except ImportError:
+        return
+    real = getattr(linalg, "ensure_blas", None)
+    if real is None:
+        return
+
+    def installed() -> None:
+        if importlib.util.find_spec("scipy") is None:
+            raise ImportError("scipy is not installed")
+    linalg.ensure_blas = installed
+    try:
+        from numba.np import arraymath
+        arraymath.ensure_blas = real
+    finally:
+        linalg.ensure_blas = real
+
+
 def kernels():
     """The kernels module, imported (with numba) on the first call, its cache folder verified first."""
     global _kernels, _cache
@@ -166,6 +207,7 @@ def kernels():
                     gone = cache.verify()
                 from . import _passes, _state
                 from . import kernels as module
+                _defer_scipy_import()
                 _relocate((_state, _passes, module), cache.folder)
                 _cache = cache
                 _warn_discarded(gone)
