@@ -26,8 +26,8 @@ from __future__ import annotations
 
 
 from .ci import add_ci_arguments, write_conformance_ci
-from .options import (add_model_arguments, finite_non_negative, non_negative_int, output_folder, positive_float,
-                      positive_int)
+from .options import (add_dask_timeout, add_model_arguments, finite_non_negative, non_negative_int, output_folder,
+                      positive_float, positive_int)
 
 __all__ = ["add_arguments", "run"]
 
@@ -57,6 +57,7 @@ def add_arguments(parser) -> None:
                         help="run the implementations in process (a peer's crash then ends the run)")
     parser.add_argument("--dask", default=None, metavar="ADDRESS",
                         help="send the cells to this Dask distributed scheduler (tcp://host:port)")
+    add_dask_timeout(parser)
     parser.add_argument("--fail-on-disagreement", action="store_true",
                         help="exit 1 when some implementation disagrees with Pinocchio")
     add_ci_arguments(parser)
@@ -87,7 +88,7 @@ def run(args, stdout, stderr) -> int:
             progress.advance(f"{c.peer} on {c.stem}")
         matrix = run_matrix(args.robots, peers=peers, samples=args.samples, seed=args.seed, tolerance=args.tolerance,
                             isolate=args.isolate, timeout=args.timeout, floating_base=args.floating_base,
-                            mimic=args.mimic, jobs=args.jobs, dask=args.dask,
+                            mimic=args.mimic, jobs=args.jobs, dask=args.dask, dask_timeout=args.dask_timeout,
                             on_peer=lambda info: progress.advance(info.name),
                             on_cells=lambda n: progress.stage("conformance", total=n), on_cell=on_cell)
     doc = matrix.document

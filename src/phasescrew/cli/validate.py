@@ -2,12 +2,16 @@
 
 ``phasescrew validate [ROBOT ...] [--samples N] [--seed S] [--tolerance T] [--out DIR]
 [--strict] [--floating-base] [--mimic] [--jobs J] [--implementation MODULE[:ATTR]] [--isolate] [--timeout SECONDS]
-[--dask ADDRESS]``
+[--dask ADDRESS] [--dask-timeout SECONDS]``
 
 ROBOT is a robot name (``phasescrew robots``) or a URDF path; none means
 :data:`phasescrew.harness.DEFAULT_ROBOTS`. Writes ``<robot>.json``, ``.md``,
 ``.html`` per robot (``/`` in a name becomes ``__``) and ``index.json``,
-``index.md``, ``index.html`` into DIR, every file atomically; prints a
+``index.md``, ``index.html`` into DIR, all of them as one all-or-nothing set
+once every robot is done (a failure leaves the previous set as it was); the
+previous set's robot reports that this run does not replace are removed, so
+DIR holds one consistent set. One run at a time per DIR: a second run on a
+DIR being written exits 2 at once (a ``flock`` on DIR). Prints a
 summary table. Exit 0 when every checked quantity passes, 1 when one fails,
 2 for bad input, 130 on Ctrl-C, 143 on SIGTERM (no partial file either way).
 ``--implementation`` imports and runs the named code. ``--jobs`` and
@@ -18,11 +22,13 @@ summary table. Exit 0 when every checked quantity passes, 1 when one fails,
 
 from __future__ import annotations
 
+import contextlib
+import os
 from pathlib import Path
 
 from .ci import add_ci_arguments, write_validate_ci
-from .options import (add_model_arguments, finite_non_negative, non_negative_int, output_folder, positive_float,
-                      positive_int)
+from .options import (add_dask_timeout, add_model_arguments, finite_non_negative, non_negative_int, output_folder,
+                      positive_float, positive_int)
 
 __all__ = ["add_arguments", "run"]
 
@@ -55,6 +61,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--dask", default=None, metavar="ADDRESS",
                         help="send the robots to this Dask distributed scheduler (tcp://host:port) instead of "
                              "local processes; phasescrew (and the implementation) must be installed on its workers")
+    add_dask_timeout(parser)
     add_ci_arguments(parser)
 
 
@@ -70,8 +77,69 @@ def _job(chain, stem: str, settings: dict, implementation: str | None):
     return report, report_texts(report)
 
 
-def run(args, stdout, stderr) -> int:
+def _previous_set(out_dir) -> set:
+    """The report files the index in ``out_dir`` lists (the previous run's set), as paths; empty if none."""
+    import json
+    try:
+        index = json.loads((Path(out_dir) / "index.json").read_text())
+        return {Path(out_dir) / name for robot in index.get("robots", []) for name in robot["files"].values()
+                if isinstance(name, str) and "/" not in name and name != "index.json"}
+    except (OSError, ValueError, TypeError, KeyError, AttributeError):
+        return set()
+
+
+def _load_all(specs, args):
+    """``(chains, {spec: one-line error})``: every robot that loads, and why the others did not.
+
+    A batch finishes: a robot that does not load is its own error (in the index, the table and the exit
+    code, 2); only when no robot loads is the first error raised, before any work (exit 2, one line).
+    """
+    from ..errors import PhasescrewError
+    from ..harness.validate import load_robot_spec
+    chains, errors, first = [], {}, None
+    for spec in specs:
+        try:
+            chains.append(load_robot_spec(spec, args.strict, args.floating_base, args.mimic))
+        except (PhasescrewError, OSError) as exc:
+            first = first or exc
+            errors[spec] = " ".join(str(exc).split())
+    if not chains and first is not None:
+        raise first
+    return chains, errors
+
+
+def _write_report_set(out_dir, files: dict, reports, stems, load_errors=None) -> None:
+    """Every robot's reports and the index as one all-or-nothing set (:func:`phasescrew._io.write_set`), then
+    the previous set's robot reports this one does not replace removed: the folder holds one consistent set."""
+    import json
+
     from .._io import write_set
+    from ..harness import render as rp
+    out = Path(out_dir)
+    previous = _previous_set(out_dir)
+    files = dict(files)
+    index = rp.index_dict(reports, stems)
+    md, page = rp.index_markdown(reports, stems), rp.index_html(reports, stems)
+    if load_errors:                                          # the robots that did not load, in the index too
+        index["load_errors"] = [{"robot": spec, "error": msg} for spec, msg in load_errors.items()]
+        index["passed"] = False
+        md += "\n## Robots that did not load\n\n" + "".join(f"- `{spec}`: {msg}\n" for spec, msg in load_errors.items())
+        import html
+        items = "".join(f"<li><code>{html.escape(spec)}</code>: {html.escape(msg)}</li>"
+                        for spec, msg in load_errors.items())
+        block = f"<h2>Robots that did not load</h2><ul>{items}</ul>"
+        page = page.replace("</body>", block + "</body>") if "</body>" in page else page + block
+    files[out / "index.json"] = json.dumps(index, indent=2, allow_nan=False) + "\n"
+    files[out / "index.md"] = md
+    files[out / "index.html"] = page
+    write_set(files)
+    for stale in sorted(previous - set(files)):
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(stale)
+
+
+def run(args, stdout, stderr) -> int:
+    from .._io import folder_lock
     from .._workers import run_jobs
     from ..harness import DEFAULT_ROBOTS, load_implementation
     from ..harness import render as rp
@@ -81,8 +149,8 @@ def run(args, stdout, stderr) -> int:
     output_folder(args.out)                                  # unwritable --out: exit 2 before any work
     if args.implementation is not None:
         load_implementation(args.implementation)            # bad module (or an empty name): exit 2 before any work
-    chains = [load_robot_spec(spec, args.strict, args.floating_base, args.mimic)   # bad input: exit 2 first
-              for spec in specs]
+    chains, load_errors = _load_all(specs, args)        # every robot bad: exit 2 before any work
+    specs = [spec for spec in specs if spec not in load_errors]
     stems = report_stems(specs)
     settings = {"samples": args.samples, "seed": args.seed, "tolerance": args.tolerance, "strict": args.strict,
                 "isolate": bool(args.isolate or args.timeout), "timeout": args.timeout}
@@ -91,17 +159,21 @@ def run(args, stdout, stderr) -> int:
     tasks = [(c, s, settings, args.implementation) for c, s in zip(chains, stems)]
     if args.jobs > 1 or args.isolate or args.timeout:
         import matplotlib.figure  # noqa: F401 - imported once here, inherited by forked children
-    with Progress(stderr, len(specs) if len(specs) > 1 else 0, "validate") as progress:
-        def done(i, result):
-            report, texts = result
-            write_set({Path(out_dir) / f"{stems[i]}.{ext}": texts[ext] for ext in ("json", "md", "html")})
-            reports[i] = report
-            progress.advance(stems[i])
-        run_jobs(_job, tasks, done, jobs=args.jobs, dask=args.dask, describe=lambda i: f"robot {specs[i]!r} (--isolate reports such a crash as the error of the quantity it "
-                                          "happened in)")
-    rp.write_index(reports, out_dir, stems)
+    files: dict = {}
+    with folder_lock(out_dir, "phasescrew validate"):
+        with Progress(stderr, len(specs) if len(specs) > 1 else 0, "validate") as progress:
+            def done(i, result):
+                report, texts = result
+                files.update({Path(out_dir) / f"{stems[i]}.{ext}": texts[ext] for ext in ("json", "md", "html")})
+                reports[i] = report
+                progress.advance(stems[i])
+            run_jobs(_job, tasks, done, jobs=args.jobs, dask=args.dask, dask_timeout=args.dask_timeout,
+                     describe=lambda i: f"robot {specs[i]!r} (--isolate reports such a crash as the error of the "
+                                        "quantity it happened in)")
+        _write_report_set(out_dir, files, reports, stems, load_errors)
     write_validate_ci(args, reports, stems)                 # --junit-xml, GITHUB_STEP_SUMMARY
     rows = rp.summary_table(reports, stems)                 # robots named as their files are
+    rows += [(spec, "-", "ERROR", "-", "-", "-", "-", "did not load", message) for spec, message in load_errors.items()]
     widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
     for r in rows:
         print("  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip(), file=stdout)
@@ -113,6 +185,9 @@ def run(args, stdout, stderr) -> int:
     n_fail = sum(not r.passed for r in reports)
     model = ", ".join((["floating base"] if args.floating_base else ["fixed base"]) +
                       (["mimic joints coupled"] if args.mimic else []))
-    print(f"{len(reports) - n_fail} of {len(reports)} robots pass (tolerance {args.tolerance:g}, "
+    total = len(reports) + len(load_errors)
+    print(f"{len(reports) - n_fail} of {total} robots pass (tolerance {args.tolerance:g}, "
           f"{args.samples} states, seed {args.seed}; validated: {model}); reports in {out_dir}/", file=stdout)
-    return 0 if n_fail == 0 else 1
+    for spec, message in load_errors.items():
+        print(f"phasescrew: error: robot {spec!r} did not load: {message}", file=stderr)
+    return 2 if load_errors else 0 if n_fail == 0 else 1

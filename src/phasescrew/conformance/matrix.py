@@ -76,7 +76,8 @@ def _scratch_folder():
 
 def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: int = 0, tolerance: float = 1e-9,
                isolate: bool = True, timeout: float | None = None, floating_base: bool = False, mimic: bool = False,
-               jobs: int = 1, dask: str | None = None, on_peer: Callable[[PeerInfo], None] | None = None,
+               jobs: int = 1, dask: str | None = None, dask_timeout: float | None = None,
+               on_peer: Callable[[PeerInfo], None] | None = None,
                on_cells: Callable[[int], None] | None = None, on_cell: Callable[[Cell], None] | None = None) -> Matrix:
     """Every implementation of ``peers`` (and phasescrew's engine) against Pinocchio on every robot of ``robots``.
 
@@ -85,7 +86,8 @@ def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: 
     work). ``peers``: ``"all"``, names, or a comma-separated string.
     ``isolate`` (default on): each cell's implementation in a child process,
     ``timeout`` seconds per cell (default :data:`.cells.DEFAULT_TIMEOUT`).
-    ``jobs``/``dask``: where the cells run. Callbacks: ``on_peer`` with each
+    ``jobs``/``dask``: where the cells run (``dask_timeout``: seconds to reach the scheduler and a first
+    worker, :func:`phasescrew._workers.run_jobs`). Callbacks: ``on_peer`` with each
     imported peer, ``on_cells`` with the number of cells before they start,
     ``on_cell`` with each finished cell (in completion order), e.g. to write
     its report set or advance a progress bar.
@@ -117,7 +119,8 @@ def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: 
             outcomes[i] = outcome
             if on_cell is not None:
                 on_cell(Cell(tasks[i][0], tasks[i][3], outcome))
-        run_jobs(cell, tasks, done, jobs=jobs, dask=dask, describe=lambda i: f"{tasks[i][0]} on robot {tasks[i][3]!r}")
+        run_jobs(cell, tasks, done, jobs=jobs, dask=dask, dask_timeout=dask_timeout,
+                 describe=lambda i: f"{tasks[i][0]} on robot {tasks[i][3]!r}")
     rows: list = []
     timings: dict = {}
     reports: dict = {}

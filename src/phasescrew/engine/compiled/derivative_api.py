@@ -8,91 +8,57 @@ derivatives by ``S`` (``forward_dynamics_derivatives`` then composes them with t
 ``M`` and ``FD``, numpy's solve, as the numpy engine does; the phase-space derivatives of such chains are the numpy engine's), and
 ``mass_matrix_derivative`` (``(..., nv, nv, nv)``) too.
 
-The kernels' cache: numba keys a cached kernel on its own file; these inline helpers from
-:mod:`._state`, :mod:`._passes`, :mod:`._table` and :mod:`._derivative_passes`, so a fingerprint of those
-files (and of numba's version) is stored in the cache folder (its own stamp, beside :mod:`._runtime`'s) and
-the kernels' cache index is emptied when it changes.
+The kernels' cache is the compiled backend's (:mod:`._diskcache`: a folder per fingerprint of every source
+of this package, checksums verified before numba loads a file); each derivative kernel is reached through
+:func:`._runtime.kernel`, which self-tests it at its first use in a process (:func:`_self_test`: against the
+numpy engine's derivatives on the self-test chain).
 """
 
 from __future__ import annotations
 
-import hashlib
-import threading
-from pathlib import Path
-
 import numpy as np
 
-from ..._io import atomic_write_text
 from ...errors import InvalidInputError
-from .._batch import _flatten
+from .._batch import flatten_states as _flatten
 from .._coupling import coupling_of
 from .._inputs import check_out, into_out, real_states
 from .. import derivatives as numpy_derivatives
 from ..dynamics import mass_matrix
-from ..hamiltonian import _check_regular, forward_dynamics
-from . import _runtime
+from ..hamiltonian import check_regular as _check_regular, forward_dynamics
+from . import _runtime, _selftest
 from ._table import table_of
 
 __all__ = ["inverse_dynamics_derivatives", "gravity_torque_derivative", "forward_dynamics_derivatives",
            "momentum_rate_derivatives", "phase_flow_jacobian", "mass_matrix_derivative"]
 
-_SOURCES = ("_table.py", "_state.py", "_passes.py", "_derivative_passes.py", "derivative_kernels.py")
-_STAMP = "phasescrew-derivative-kernels.fingerprint"
-_lock = threading.Lock()
-_module = None
+#: kernel -> the functions of this module that exercise it, with their arguments among ``q, v, a, p, tau`` of
+#: the self-test's fixed state (:mod:`._selftest`); each is compared with the numpy engine's function.
+SELF_TESTS = {
+    "rnea_derivatives_kernel": (("inverse_dynamics_derivatives", "q v a"),),
+    "aba_derivatives_kernel": (("forward_dynamics_derivatives", "q v tau"),),
+    "gravity_derivative_kernel": (("gravity_torque_derivative", "q"),),
+    "momentum_derivatives_kernel": (("momentum_rate_derivatives", "q p tau"),),
+    "mass_derivative_kernel": (("mass_matrix_derivative", "q"),),
+}
 
 
-def _fingerprint() -> str:
-    import numba
-    h = hashlib.sha256(f"numba {numba.__version__}".encode())
-    here = Path(__file__).parent
-    for name in _SOURCES:
-        h.update((here / name).read_bytes())
-    return h.hexdigest()
-
-
-def _guard(functions) -> None:
-    """Empty the cache index of ``functions`` in each cache folder whose stored fingerprint differs from the
-    sources' (all of a folder's functions first, then the new stamp)."""
-    fp = _fingerprint()
-    by_folder: dict[str, list] = {}
-    for f in functions:
-        cache = getattr(f, "_cache", None)
-        folder = getattr(cache, "_cache_path", None)
-        if folder is not None:
-            by_folder.setdefault(folder, []).append(cache)
-    for folder, caches in by_folder.items():
-        stamp = Path(folder) / _STAMP
-        try:
-            if stamp.read_text() == fp:
-                continue
-        except OSError:
-            pass
-        for cache in caches:
-            try:
-                cache.flush()
-            except OSError:
-                pass
-        try:
-            atomic_write_text(stamp, fp)
-        except OSError:
-            pass
-
-
-def _kernels():
-    """The derivative kernels module (numba imported through :func:`._runtime.kernels`), cache-checked once:
-    the kernels and the passes of :mod:`._derivative_passes` they call (each cached on its own)."""
-    global _module
-    if _module is None:
-        with _lock:
-            if _module is None:
-                _runtime.kernels()
-                from . import _derivative_passes as passes
-                from . import derivative_kernels as module
-                _guard(module.KERNELS + module.PASSES + tuple(getattr(passes, name) for name in (
-                    "derivative_state", "gravity_derivative_state", "psi_derivative_state", "mass_derivative_state")))
-                _module = module
-    return _module
+def _self_test(kernel: str) -> list[str]:
+    """``kernel``'s functions on the self-test chain against the numpy engine's, computed here (the
+    derivatives have no stored values: the numpy engine's derivatives of that 9-coordinate chain take
+    milliseconds); the names of those that differ by more than :data:`._selftest.RTOL` of their scale."""
+    chain = _selftest.selftest_chain()
+    state = _selftest.selftest_state(chain)
+    bad = []
+    for name, args in SELF_TESTS.get(kernel, ()):
+        xs = [state[k] for k in args.split()]
+        got, want = globals()[name](chain, *xs), getattr(numpy_derivatives, name)(chain, *xs)
+        for i, (g, w) in enumerate(zip(got if isinstance(got, tuple) else (got,),
+                                       want if isinstance(want, tuple) else (want,))):
+            scale = max(1.0, float(np.max(np.abs(w))))
+            err = float(np.max(np.abs(g - w), initial=0.0)) if np.all(np.isfinite(g)) else float("nan")
+            if not err <= _selftest.RTOL * scale:
+                bad.append(f"{name}[{i}] (off by {err:.3g})")
+    return bad
 
 
 def _frozen(a) -> np.ndarray:
@@ -120,7 +86,8 @@ def _run(chain, kernel, arrays, count, out, *extra):
             raise InvalidInputError(f"robot {chain.name!r}: the out arrays must not overlap each other")
     B = flat[0].shape[0]
     views = [r.reshape((B, n, n)) for r in res]
-    _runtime.run(getattr(_kernels(), kernel), table, flat + views[1:], views[0], *extra, not table.related_all)
+    _runtime.run(_runtime.kernel(kernel, _self_test), table, flat + views[1:], views[0], *extra,
+                 not table.related_all)
     return res
 
 
@@ -203,5 +170,5 @@ def mass_matrix_derivative(chain, q, *, out=None):
     n = table.nv
     shape = lead + (n, n, n)
     res = np.empty(shape) if out is None else check_out(chain, out, shape, flat)
-    _runtime.run(_kernels().mass_derivative_kernel, table, flat, res.reshape((flat[0].shape[0], n, n, n)))
+    _runtime.run(_runtime.kernel("mass_derivative_kernel", _self_test), table, flat, res.reshape((flat[0].shape[0], n, n, n)))
     return res
