@@ -40,7 +40,8 @@ def add_arguments(parser) -> None:
                              "baxter)")
     parser.add_argument("--peers", default="all", metavar="NAME,...|all",
                         help="peers to run, comma-separated, or all (default): drake, mujoco, pybullet, idyntree, "
-                             "adam, rtb, urdf2casadi, modern_robotics; phasescrew's own engine is always a row. "
+                             "adam, rtb, urdf2casadi, modern_robotics; learning: mjx, mjx64, genesis, newton, "
+                             "jaxsim, dart (extra peers-learning); phasescrew's own engine is always a row. "
                              "This imports and runs the peers' code")
     parser.add_argument("--samples", type=positive_int, default=DEFAULT_SAMPLES, metavar="N",
                         help=f"random states per robot (default {DEFAULT_SAMPLES}; some peers take ms per state)")
@@ -65,19 +66,22 @@ def add_arguments(parser) -> None:
 def selected_peers(text: str) -> list[str]:
     """``all`` or a comma-separated list of peer names (phasescrew's row is added by the caller)."""
     from ..conformance.run import ENGINE, known_peers
+    from ..peers import LEARNING_PEERS, PEERS
     names = [n.strip() for n in str(text).split(",") if n.strip()]
     if names == ["all"]:
-        return list(known_peers())
+        return list(PEERS)
+    names = [m for n in names for m in (LEARNING_PEERS if n == "learning" else (n,))]
     unknown = [n for n in names if n not in known_peers() and n != ENGINE]
     if unknown or not names:
         raise InvalidInputError(f"--peers {text!r}: unknown peer(s) {', '.join(unknown) or '(none given)'}; "
-                                f"known: all, {', '.join(known_peers())}")
+                                f"known: all, learning, {', '.join(known_peers())}")
     return [n for n in dict.fromkeys(names) if n != ENGINE]
 
 
 def _status_word(summary: dict) -> str:
-    word = {"agrees": "ok", "disagrees": "FAIL", "error": "error", "skipped": "skip", "none": "-"}[summary["kind"]]
-    return word + ("+err" if summary["kind"] in ("agrees", "disagrees") and summary["errors"] else "")
+    word = {"agrees": "ok", "disagrees": "FAIL", "precision": "~ok", "error": "error", "skipped": "skip",
+            "none": "-"}[summary["kind"]]
+    return word + ("+err" if summary["kind"] in ("agrees", "disagrees", "precision") and summary["errors"] else "")
 
 
 def run(args, stdout, stderr) -> int:
@@ -169,8 +173,10 @@ def _matrix(args, stdout, stderr, peers, timeout, out, specs, chains, stems) -> 
     for r in table:
         print("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip(), file=stdout)
     disagreements = sorted({(r["peer"], r["robot"]) for r in doc["rows"] if r["status"] == "failed"})
+    precise = sorted({(r["peer"], r["robot"]) for r in doc["rows"] if r.get("agrees_at_precision")})
     missing = [p.name for p in infos if not p.available]
     print(f"{len(infos)} implementations x {len(stems)} robots, {args.samples} states, seed {args.seed}, tolerance "
           f"{args.tolerance:g}, {base_model(settings)}: {len(disagreements)} disagreement(s)"
+          + (f" ({len(precise)} within their precision's band, ~ok)" if precise else "")
           + (f"; not available: {', '.join(missing)}" if missing else "") + f"; reports in {args.out}/", file=stdout)
     return 1 if (args.fail_on_disagreement and disagreements) else 0

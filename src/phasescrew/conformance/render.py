@@ -78,16 +78,21 @@ def cell_summary(rows) -> dict:
     """``{"kind", "worst", "failed", "errors", "skipped"}`` of one peer on one robot.
 
     ``kind``: ``agrees`` (every compared quantity passes), ``disagrees``
-    (some fail), ``error`` (nothing compared, some error), ``skipped``
+    (some fail), ``precision`` (none fails but some fail the tolerance
+    within the band of the dtype the peer computes in: ``agrees_at_precision``,
+    the mark ``≈``), ``error`` (nothing compared, some error), ``skipped``
     (nothing compared, nothing in error), ``none`` (no rows).
     """
-    failed = [r["quantity"] for r in rows if r["status"] == "failed"]
+    failed = [r["quantity"] for r in rows if r["status"] == "failed" and not r.get("agrees_at_precision")]
+    at_precision = [r["quantity"] for r in rows if r["status"] == "failed" and r.get("agrees_at_precision")]
     errors = [r["quantity"] for r in rows if r["status"] == "error"]
     skipped = [r["quantity"] for r in rows if r["status"] == "skipped"]
     compared = [r for r in rows if r["status"] in ("passed", "failed")]
     worst = max((_num(r["max_rel_error"]) for r in compared), default=None)
     if failed:
         kind = "disagrees"
+    elif at_precision:
+        kind = "precision"
     elif compared:
         kind = "agrees"
     elif errors:
@@ -96,7 +101,9 @@ def cell_summary(rows) -> dict:
         kind = "skipped"
     else:
         kind = "none"
-    return {"kind": kind, "worst": worst, "failed": failed, "errors": errors, "skipped": skipped}
+    dtypes = sorted({r["dtype"] for r in compared if r.get("dtype")})
+    return {"kind": kind, "worst": worst, "failed": failed, "errors": errors, "skipped": skipped,
+            "at_precision": at_precision, "dtypes": dtypes}
 
 
 def _names(quantities) -> str:
@@ -109,6 +116,8 @@ def _cell_text(s: dict) -> str:
         parts.append(f"✓ {_fmt(s['worst'])}")
     elif s["kind"] == "disagrees":
         parts.append(f"✗ {_fmt(s['worst'])} {_names(s['failed'])}")
+    elif s["kind"] == "precision":
+        parts.append(f"≈ {_fmt(s['worst'])} at {'/'.join(s['dtypes'])}")
     elif s["kind"] == "skipped":
         return "skipped"
     elif s["kind"] == "error":
@@ -145,7 +154,9 @@ def to_markdown(doc: dict) -> str:
     lines = [f"## phasescrew conformance: {len(peers)} implementations × {len(robots)} robots against Pinocchio", "",
              _header(doc), "",
              "Cell: ✓ every quantity the implementation gives is within the tolerance (largest relative error "
-             "shown); ✗ the largest error and the quantities over the tolerance; `error`: refused, raised or "
+             "shown); ≈ over the tolerance but within the band of the precision the implementation computes in (float32: "
+             "10 dof eps, see `phasescrew.reference.precision`; `agrees_at_precision` in the JSON); ✗ the largest "
+             "error and the quantities over the tolerance; `error`: refused, raised or "
              "crashed (reason below); `skipped`: cannot represent this robot. "
              + ", ".join(f"{v} {k}" for k, v in SHORT.items()) + ".", ""]
     head = ["robot"] + [p["name"] + ("" if p["available"] else " (n/a)") for p in peers]
@@ -220,7 +231,7 @@ body{font-family:system-ui,-apple-system,Segoe UI,sans-serif;margin:2em auto;max
 table{border-collapse:collapse;margin:0.6em 0 1.4em}th,td{border:1px solid #ccc;padding:3px 7px;font-size:13px}
 th{background:#f3f3f3;text-align:left}td.c{text-align:center;font-family:ui-monospace,monospace;font-size:12px}
 td.c a{color:inherit;text-decoration:none;display:block}td.over{outline:2px solid #000;outline-offset:-2px;font-weight:700}
-td.err{background:#555;color:#fff}td.skip{background:#eee;color:#777}td.na{background:repeating-linear-gradient(45deg,#f4f4f4,#f4f4f4 4px,#e2e2e2 4px,#e2e2e2 8px);color:#777}
+td.prec{outline:2px dashed #1a5fb4;outline-offset:-3px}td.err{background:#555;color:#fff}td.skip{background:#eee;color:#777}td.na{background:repeating-linear-gradient(45deg,#f4f4f4,#f4f4f4 4px,#e2e2e2 4px,#e2e2e2 8px);color:#777}
 .legend td{width:3.2em;height:1.2em;font-size:11px;text-align:center;padding:1px}.legend td.tol{outline:3px solid #000}
 .m{background:#f7f7f7;padding:8px;font-size:13px}code{font-family:ui-monospace,monospace;font-size:12px}
 """
@@ -237,7 +248,9 @@ def _legend(tolerance: float) -> str:
     return ('<table class="legend"><tr>' + "".join(cells) + "</tr><tr>" + "".join(labels) + "</tr></table>"
             f"<p class=\"m\">Colour: the largest relative error over the states, log scale; the outlined decade is "
             f"the tolerance {tolerance:g} (greens pass, oranges and reds fail; an outlined cell fails). Grey: "
-            f"error; light: skipped; hatched: peer not installed. Each cell links to that robot's report.</p>")
+            f"error; light: skipped; hatched: peer not installed; dashed outline (≈): over the tolerance but "
+            f"within the band of the dtype the peer computes in (agrees at its precision). Each cell links to "
+            f"that robot's report.</p>")
 
 
 def _td(peer: dict, robot: str, rows, reports: dict, tolerance: float, text_of) -> str:
@@ -250,8 +263,8 @@ def _td(peer: dict, robot: str, rows, reports: dict, tolerance: float, text_of) 
                       + (f" {_fmt(r['max_rel_error'])}" if r["max_rel_error"] is not None else "") for r in rows)
     text = text_of(s)
     inner = f'<a href="{esc(peer["name"])}/{esc(stem)}.html">{esc(text)}</a>' if stem else esc(text)
-    if s["kind"] in ("agrees", "disagrees"):
-        cls = "c over" if s["kind"] == "disagrees" else "c"
+    if s["kind"] in ("agrees", "disagrees", "precision"):
+        cls = {"disagrees": "c over", "precision": "c prec"}.get(s["kind"], "c")
         return f'<td class="{cls}" style="background:{colour(s["worst"], tolerance)}" title="{esc(title)}">{inner}</td>'
     cls = {"error": "c err", "skipped": "c skip"}.get(s["kind"], "c skip")
     return f'<td class="{cls}" title="{esc(title)}">{inner}</td>'
@@ -278,14 +291,16 @@ def to_html(doc: dict) -> str:
     parts = [f"<h1>phasescrew conformance: {len(peers)} implementations × {len(_robots(doc))} robots "
              f"against Pinocchio</h1>", f"<p>{esc(_header(doc))}</p>", _legend(tol),
              "<h2>Every quantity each implementation gives</h2>",
-             "<p>✓ all within the tolerance (largest error shown), ✗ the largest error and the quantities over it.</p>",
+             "<p>✓ all within the tolerance (largest error shown), ≈ over it but within the band of the peer's "
+             "precision (float32: 10 dof eps), ✗ the largest error and the quantities over it.</p>",
              _matrix(doc, lambda p, r: cells.get((p, r), []), lambda s: _cell_text(s) if s["kind"] != "none" else "-")]
     for k in QUANTITIES:
         if not any(row["quantity"] == k for row in doc["rows"]):
             continue
         parts.append(f"<h2>{esc(k)} ({esc(SHORT[k])})</h2>")
         parts.append(_matrix(doc, lambda p, r, k=k: [x for x in cells.get((p, r), []) if x["quantity"] == k],
-                             lambda s: (_fmt(s["worst"]) if s["kind"] in ("agrees", "disagrees")
+                             lambda s: (("≈ " if s["kind"] == "precision" else "") + _fmt(s["worst"])
+                                        if s["kind"] in ("agrees", "disagrees", "precision")
                                         else {"none": "–"}.get(s["kind"], s["kind"]))))
     parts.append("<h2>Implementations</h2><table><tr><th>name</th><th>version</th><th>available</th>"
                  "<th>time (s)</th><th>note</th></tr>")

@@ -45,7 +45,7 @@ from .._version import __version__
 from ..errors import ImplementationError, PinocchioError
 from ..harness.protocol import ARGUMENTS, QUANTITIES, provided
 from ..harness.validate import DEFAULT_ROBOTS as VALIDATE_ROBOTS
-from ..peers import PEERS
+from ..peers import LEARNING_PEERS, PEERS
 from ..reference._capture import captured_output
 from ..reference.metrics import ERROR_MEASURE
 from ..reference.pinocchio import pinocchio_version
@@ -114,6 +114,8 @@ def guarded(module):
     """
     g = types.ModuleType(module.__name__, module.__doc__)
     g.batched = getattr(module, "batched", True)
+    if hasattr(module, "DTYPE"):
+        g.DTYPE = module.DTYPE          # the precision the peer computes in (the verdict's band)
 
     def prepare(chain):
         try:
@@ -204,7 +206,9 @@ def rows_of(peer: str, stem: str, outcome: dict) -> list[dict]:
         r = report.quantities[k]
         rows.append({"peer": peer, "robot": stem, "quantity": k, "status": r.status.value,
                      "max_rel_error": r.max_rel_error, "median_rel_error": r.median_rel_error, "reason": r.reason,
-                     "worst_state": _worst_state(r, k), "diagnosis": list(r.diagnosis)})
+                     "worst_state": _worst_state(r, k), "diagnosis": list(r.diagnosis),
+                     **({"dtype": r.dtype, "precision_tolerance": r.precision_tolerance,
+                         "agrees_at_precision": bool(r.agrees_at_precision)} if r.dtype is not None else {})})
     return rows
 
 
@@ -225,4 +229,5 @@ def document(settings: dict, peers, rows, timings: dict, reports: dict) -> dict:
 
 
 def known_peers() -> tuple[str, ...]:
-    return PEERS
+    """Every adapter's name: the classical engines (``all``), then the learning engines (``learning``)."""
+    return PEERS + LEARNING_PEERS

@@ -102,6 +102,11 @@ class QuantityResult:
     worst_state: WorstState | None = None
     non_finite_states: int = 0
     diagnosis: tuple = ()
+    # The precision verdict (reference/precision.py): the dtype the implementation computed in, the band that
+    # precision allows, and whether a failing result lies within it.
+    dtype: str | None = None
+    precision_tolerance: float | None = None
+    agrees_at_precision: bool = False
 
     @property
     def passed(self) -> bool | None:
@@ -118,6 +123,9 @@ class QuantityResult:
                "non_finite_states": self.non_finite_states, "diagnosis": list(self.diagnosis)}
         if self.reason is not None:
             out["reason"] = self.reason
+        if self.dtype is not None:
+            out.update(dtype=self.dtype, precision_tolerance=self.precision_tolerance,
+                       agrees_at_precision=bool(self.agrees_at_precision))
         return out
 
     # Read like the JSON entry (the form the reports and older callers use).

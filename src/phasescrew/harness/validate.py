@@ -25,6 +25,7 @@ from ..model.registry import resolve_robot
 from ..reference import loader_notes
 from ..reference.metrics import draw_states, natural_floor, relative_errors, summarize
 from ..reference.pinocchio import PinocchioReference, pinocchio_version
+from ..reference.precision import DEFAULT_DTYPE, agrees_at_precision, precision_band
 from .diagnose.api import diagnose_values, unsupported
 from .protocol import HAMILTONIAN, QUANTITIES, _exception_text, bind, implementation_label, provided
 from .result import QuantityResult, Report, Status, WorstState
@@ -154,6 +155,7 @@ def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e
         if err is not None:
             errors[k] = err
 
+    results = precision_verdicts(results, getattr(implementation, "DTYPE", DEFAULT_DTYPE), chain.nv, max_cond)
     t2 = time.perf_counter()
     searched = None
     if diagnose and any(e.status is Status.FAILED for e in results.values()) and unsupported(chain):
@@ -183,6 +185,23 @@ def validate(robot, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e
         timings={"implementation": t_ours, "pinocchio": t_ref, "diagnosis": t_diag},
         errors=errors,
     )
+
+
+def precision_verdicts(results: dict, dtype, dof: int, condition: float) -> dict:
+    """``results`` with the precision verdict of :mod:`phasescrew.reference.precision` on every compared one.
+
+    Each passed or failed result records ``dtype`` and its band ``precision_tolerance``; a failed one with
+    finite output and ``max_rel_error`` within the band gets ``agrees_at_precision`` (it stays failed).
+    """
+    dtype = str(np.dtype(dtype))
+    out = dict(results)
+    for k, r in results.items():
+        if r.status not in (Status.PASSED, Status.FAILED):
+            continue
+        band = precision_band(dtype, k, dof, condition)
+        within = r.status is Status.FAILED and r.non_finite_states == 0 and agrees_at_precision(r.max_rel_error, band)
+        out[k] = dataclasses.replace(r, dtype=dtype, precision_tolerance=band, agrees_at_precision=within)
+    return out
 
 
 def _backend_setting(implementation) -> dict:

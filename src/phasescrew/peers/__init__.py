@@ -34,12 +34,23 @@ what the peer makes of a file is what is measured. What a peer cannot
 represent raises :class:`PeerUnsupported` (reported as skipped with the
 reason); what it refuses to load raises the peer's own error.
 
+An adapter may declare ``DTYPE`` (``"float32"``, ``"float64"``): the precision the peer computes in; each
+compared quantity then records it, and a failing one within the band of that precision is marked
+``agrees_at_precision`` (:mod:`phasescrew.reference.precision`). Absent means float64.
+
 Importing this package imports no peer.
 """
 
 from ._common import PeerUnsupported
 
-#: The adapter modules, in the order the issue lists them.
+#: The adapter modules, in the order the issue lists them: the classical engines, the default set of
+#: ``phasescrew conformance`` (``--peers all``).
 PEERS = ("drake", "mujoco", "pybullet", "idyntree", "adam", "rtb", "urdf2casadi", "modern_robotics")
 
-__all__ = ["PEERS", "PeerUnsupported"]
+#: The engines of robot-learning work (JAX, Warp, Taichi/Quadrants; extra ``peers-learning``): selected by name
+#: or all at once with ``--peers learning``. Kept out of the default set: several compile kernels for minutes on
+#: a CPU (MJX's jit, Warp's and Genesis's kernels) and their packages take gigabytes (docs/peers-learning.md).
+#: Each declares the precision it computes in (``DTYPE``: mjx, newton, genesis float32; mjx64, dart float64).
+LEARNING_PEERS = ("mjx", "mjx64", "genesis", "newton", "jaxsim", "dart")
+
+__all__ = ["PEERS", "LEARNING_PEERS", "PeerUnsupported"]
