@@ -1,0 +1,31 @@
+<?xml version="1.0"?>
+<!-- a two-joint arm (z, then y) on a base mounted on the world tilted by 0.5 rad about x (the fixed joint world -> base): gravity acts along the tilted base's -z only through that mounting -->
+<robot name="rotated_mounting">
+  <link name="world"/>
+  <joint name="mount" type="fixed">
+    <parent link="world"/><child link="base"/>
+    <origin xyz="0 0 0.3" rpy="0.5 0 0"/>
+  </joint>
+  <link name="base">
+    <inertial><origin xyz="0 0 0.05" rpy="0 0 0"/><mass value="3"/>
+      <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.09"/></inertial>
+  </link>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="arm"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="10"/>
+  </joint>
+  <link name="arm">
+    <inertial><origin xyz="0.5 0 0" rpy="0 0 0"/><mass value="1"/>
+      <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.09"/></inertial>
+  </link>
+  <joint name="j2" type="revolute">
+    <parent link="arm"/><child link="tip"/>
+    <origin xyz="1 0 0" rpy="0 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="10" velocity="10"/>
+  </joint>
+  <link name="tip">
+    <inertial><origin xyz="0.5 0 0" rpy="0 0 0"/><mass value="1"/>
+      <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.09"/></inertial>
+  </link>
+</robot>
