@@ -23,7 +23,7 @@ LAYER = {
     "_workers": 0.5,                    # base, above errors (its exceptions are PhasescrewErrors)
     "algebra": 1, "model": 2, "engine": 3, "reference": 4,
     "harness": 5, "paper": 5,
-    "peers": 6, "bench": 6, "testing": 6,
+    "peers": 6, "bench": 6, "testing": 6, "corpus": 6,
     "conformance": 7,
     "cli": 8, "__main__": 9, "__init__": 9,
 }

@@ -2,7 +2,7 @@
 
 ``phasescrew conformance [ROBOT ...] [--peers NAME,...|all] [--samples N] [--seed S] [--tolerance T]
 [--floating-base] [--mimic] [--out DIR] [--jobs J] [--timeout S] [--no-isolate] [--dask ADDRESS]
-[--fail-on-disagreement]``
+[--fail-on-disagreement] [--corpus]``
 
 ROBOT as for ``validate`` (default: :data:`phasescrew.conformance.DEFAULT_ROBOTS`).
 Writes into DIR (default ``reports/conformance``): per implementation a
@@ -18,6 +18,10 @@ when some implementation disagrees with Pinocchio (a quantity ``failed``),
 ``validate``): every implementation gets the chain as loaded (a free root ``root_joint``; mimic joints
 coupled), is checked against Pinocchio's free-flyer (and coupled) model, and the report's settings and
 header say which base model was compared; a peer that cannot represent it is skipped with the reason.
+
+``--corpus`` runs the importer-bug corpus (:mod:`phasescrew.corpus`) on the peers instead of the robots:
+a table entries × implementations (``pass``, ``CAUGHT``: a quantity over the tolerance, ``error``: refused
+or raised) and ``DIR/corpus.json``.
 
 This imports and runs the peers' code (and phasescrew's adapters of them).
 """
@@ -61,6 +65,9 @@ def add_arguments(parser) -> None:
                         help="send the cells to this Dask distributed scheduler (tcp://host:port)")
     parser.add_argument("--fail-on-disagreement", action="store_true",
                         help="exit 1 when some implementation disagrees with Pinocchio")
+    parser.add_argument("--corpus", action="store_true",
+                        help="run the importer-bug corpus (phasescrew.corpus: minimal URDFs with frozen Pinocchio "
+                             "values) on the peers instead of the robots; writes DIR/corpus.json")
 
 
 def selected_peers(text: str) -> list[str]:
@@ -93,6 +100,11 @@ def run(args, stdout, stderr) -> int:
         raise InvalidInputError("--timeout needs the implementations isolated (drop --no-isolate)")
     timeout = (args.timeout or DEFAULT_TIMEOUT) if args.isolate else None
     out = output_folder(args.out).absolute()                 # unwritable --out: exit 2 before any work
+    if args.corpus:
+        if args.robots:
+            raise InvalidInputError("--corpus runs the corpus's own URDFs: give no ROBOT")
+        with _scratch_folder():
+            return _corpus(args, stdout, stderr, peers, timeout, out)
     specs = list(args.robots) or list(DEFAULT_ROBOTS)
     chains = [_load(spec, False, args.floating_base, args.mimic) for spec in specs]   # bad input: exit 2 first
     stems = _stems(specs, chains)
@@ -112,6 +124,37 @@ def _scratch_folder():
             yield
         finally:
             os.chdir(here)
+
+
+def _corpus(args, stdout, stderr, peers, timeout, out) -> int:
+    """``--corpus``: every implementation on every corpus entry; a table, and ``corpus.json``."""
+    import json
+
+    import importlib
+
+    from .. import corpus, engine
+    from .._io import jsonable, write_set
+    from ..conformance.run import ENGINE, guarded, peer_info
+    infos = [peer_info(name) for name in [ENGINE] + peers]
+    results = {p.name: corpus.check(engine if p.module is None else guarded(importlib.import_module(p.module)),
+                                    tolerance=args.tolerance, isolate=args.isolate, timeout=timeout)
+               for p in infos if p.available}
+    doc = {"format": corpus.FORMAT, "tolerance": args.tolerance, "entries": [e.to_dict() for e in corpus.ENTRIES],
+           "peers": [p.to_dict() for p in infos],
+           "results": {name: [r.to_dict() for r in rs] for name, rs in results.items()}}
+    write_set({out / "corpus.json": json.dumps(jsonable(doc), indent=1, allow_nan=False) + "\n"})
+    word = {"passed": "pass", "failed": "CAUGHT", "error": "error", "skipped": "skip"}
+    table = [["entry"] + [p.name for p in infos]]
+    for k, e in enumerate(corpus.ENTRIES):
+        table.append([e.name] + [word[results[p.name][k].status] if p.available else "n/a" for p in infos])
+    widths = [max(len(r[c]) for r in table) for c in range(len(table[0]))]
+    for r in table:
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip(), file=stdout)
+    caught = {name: sum(r.caught for r in rs) for name, rs in results.items()}
+    print(f"{len(corpus.ENTRIES)} corpus entries, tolerance {args.tolerance:g}: entries failed (CAUGHT) or refused "
+          f"(error) per implementation: " + ", ".join(f"{n} {c}" for n, c in caught.items())
+          + f"; {args.out}/corpus.json", file=stdout)
+    return 1 if (args.fail_on_disagreement and any(caught.values())) else 0
 
 
 def _matrix(args, stdout, stderr, peers, timeout, out, specs, chains, stems) -> int:

@@ -3,7 +3,7 @@
 <robot name="unanchored_arm">
   <link name="base_link">
     <inertial><origin xyz="0 0 0.05" rpy="0 0 0"/><mass value="2"/>
-      <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.09"/></inertial>
+      <inertia ixx="0.05" ixy="0" ixz="0" iyy="0.06" iyz="0" izz="0.07"/></inertial>
   </link>
   <joint name="j1" type="revolute">
     <parent link="base_link"/><child link="arm"/>
@@ -12,7 +12,7 @@
   </joint>
   <link name="arm">
     <inertial><origin xyz="0.5 0 0" rpy="0 0 0"/><mass value="1"/>
-      <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.09"/></inertial>
+      <inertia ixx="0.05" ixy="0" ixz="0" iyy="0.06" iyz="0" izz="0.07"/></inertial>
   </link>
   <joint name="j2" type="revolute">
     <parent link="arm"/><child link="tip"/>
@@ -21,6 +21,6 @@
   </joint>
   <link name="tip">
     <inertial><origin xyz="0.5 0 0" rpy="0 0 0"/><mass value="1"/>
-      <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.05" iyz="0" izz="0.09"/></inertial>
+      <inertia ixx="0.05" ixy="0" ixz="0" iyy="0.06" iyz="0" izz="0.07"/></inertial>
   </link>
 </robot>
