@@ -49,4 +49,4 @@ def test_colours_jump_at_the_tolerance():
 
 def test_html_is_self_contained_and_links_cells():
     html = to_html(_doc([_row("a", "r1", "mass_matrix", "passed", 1e-12)]))
-    assert 'href="a/r1.html"' in html and "<script" not in html and "src=" not in html
+    assert 'href="a/r1.md"' in html and "<script" not in html and "src=" not in html

@@ -6,7 +6,9 @@
 
 ROBOT as for ``validate`` (default: :data:`phasescrew.conformance.DEFAULT_ROBOTS`).
 Writes into DIR (default ``reports/conformance``): per implementation a
-folder ``<peer>/`` with each robot's validate report set and an index, and
+folder ``<peer>/`` with each robot's Markdown validate report ``<robot>.md``, every robot's JSON report
+in one compressed file ``reports.json.gz`` (``{robot: report}``) and ``index.md``/``index.json``
+(no per-robot HTML or JSON files: the matrix's pages stay small), and
 ``conformance.json`` (schema ``phasescrew.conformance/1``),
 ``conformance.md`` and ``conformance.html`` (one set, written all or
 nothing). A peer that is not installed is listed as not available and the
@@ -157,6 +159,18 @@ def _corpus(args, stdout, stderr, peers, timeout, out) -> int:
     return 1 if (args.fail_on_disagreement and any(caught.values())) else 0
 
 
+#: Per implementation, every robot's JSON validate report in one compressed file (``{stem: report}``).
+REPORTS = "reports.json.gz"
+
+
+def _bundle(texts: dict) -> bytes:
+    """``{stem: report JSON text}`` as one gzip-compressed JSON object (no timestamp: the same run, the same bytes)."""
+    import gzip
+    import json
+    body = "{" + ",".join(f"{json.dumps(k)}:{v.strip()}" for k, v in texts.items()) + "}\n"
+    return gzip.compress(body.encode("utf-8"), compresslevel=9, mtime=0)
+
+
 def _matrix(args, stdout, stderr, peers, timeout, out, specs, chains, stems) -> int:
     import json
 
@@ -182,8 +196,8 @@ def _matrix(args, stdout, stderr, peers, timeout, out, specs, chains, stems) -> 
     with Progress(stderr, len(tasks), "conformance", unit="cell") as progress:
         def done(i, outcome):
             peer, _, _, stem, _ = tasks[i]
-            if outcome["texts"] is not None:
-                write_set({out / peer / f"{stem}.{ext}": outcome["texts"][ext] for ext in ("json", "md", "html")})
+            if outcome["texts"] is not None:           # the Markdown report per robot; JSON bundled per peer below
+                write_set({out / peer / f"{stem}.md": outcome["texts"]["md"]})
             outcomes[i] = outcome
             progress.advance(f"{peer} on {stem}")
         run_jobs(cell, tasks, done, jobs=args.jobs, dask=args.dask,
@@ -196,9 +210,13 @@ def _matrix(args, stdout, stderr, peers, timeout, out, specs, chains, stems) -> 
             timings.setdefault(peer, {})[stem] = float(outcome["report"].timings["implementation"])
             reports.setdefault(peer, {})[stem] = stem
     for info in infos:
-        done_here = [(o["report"], t[3]) for t, o in zip(tasks, outcomes) if t[0] == info.name and o["report"]]
+        done_here = [(o, t[3]) for t, o in zip(tasks, outcomes) if t[0] == info.name and o["report"]]
         if done_here:
-            rp.write_index([r for r, _ in done_here], out / info.name, [s for _, s in done_here])
+            reps, names = [o["report"] for o, _ in done_here], [s for _, s in done_here]
+            write_set({out / info.name / "index.md": rp.index_markdown(reps, names),
+                       out / info.name / "index.json": json.dumps(rp.index_dict(reps, names), indent=2,
+                                                                  allow_nan=False) + "\n",
+                       out / info.name / REPORTS: _bundle({s: o["texts"]["json"] for o, s in done_here})})
     doc = document(dict(settings, robots=stems, sources=specs, peers=[ENGINE] + peers), infos, rows, timings,
                    reports)
     write_set({out / "conformance.json": json.dumps(doc, indent=1, allow_nan=False) + "\n",

@@ -14,7 +14,7 @@ say exactly what the JSON says.
   each cell coloured by its largest relative error on a log scale — greens
   up to the tolerance, oranges to reds above it, so the tolerance is where
   the colour jumps — and linking to the robot's report
-  (``<peer>/<robot>.html``); the colour bar marks the tolerance. No scripts,
+  (``<peer>/<robot>.md``); the colour bar marks the tolerance. No scripts,
   no external resources.
 """
 
@@ -262,7 +262,7 @@ def _td(peer: dict, robot: str, rows, reports: dict, tolerance: float, text_of) 
     title = "; ".join(f"{r['quantity']}: {r['status']}" + (f" ({_short_reason(r['reason'])})" if r["reason"] else "")
                       + (f" {_fmt(r['max_rel_error'])}" if r["max_rel_error"] is not None else "") for r in rows)
     text = text_of(s)
-    inner = f'<a href="{esc(peer["name"])}/{esc(stem)}.html">{esc(text)}</a>' if stem else esc(text)
+    inner = f'<a href="{esc(peer["name"])}/{esc(stem)}.md">{esc(text)}</a>' if stem else esc(text)
     if s["kind"] in ("agrees", "disagrees", "precision"):
         cls = {"disagrees": "c over", "precision": "c prec"}.get(s["kind"], "c")
         return f'<td class="{cls}" style="background:{colour(s["worst"], tolerance)}" title="{esc(title)}">{inner}</td>'
