@@ -265,3 +265,47 @@ def space_jacobian(state: MujocoState, q) -> np.ndarray:
             J[:, :6] = state.base.jacobian(np.vstack([state._jacr, state._jacp]))[:, :6]
         return J
     return per_state(one, q, shape=(6, n))
+
+
+# --------------------------------------------------------------------------- derivatives (CONTRACTS.md names)
+#
+# MuJoCo's own derivatives of the inverse dynamics: ``mujoco.mjd_inverseFD(model, data, eps, False, DfDq, DfDv,
+# DfDa, None, None, None, None)`` at ``qpos = q, qvel = v, qacc = a`` -- finite differences (forward, step
+# ``eps``) computed by MuJoCo itself, its matrices transposed (``DfDq[i, j] = d qfrc_inverse_j / d q_i``), so
+# ``dtau_dq = DfDq.T`` and ``dtau_dv = DfDv.T``. Fixed-base chains only here (a free base would need its
+# velocity representation converted column by column).
+
+#: How this adapter's derivative quantities are computed (judged against the band their step allows).
+derivative_method = "finite_difference"
+#: The step MuJoCo's finite differences take (its documented default scale for mjd_inverseFD).
+DERIVATIVE_EPS = 1e-6
+
+
+def _inverse_fd(state: MujocoState, q, v, a):
+    if state.base is not None:
+        raise NotImplementedError("mujoco: the derivatives are adapted for fixed-base chains only")
+    n = state.chain.dof
+    q, v, a = as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(a, n, "a")
+    nv = state.model.nv
+    ix = np.ix_(state.v_index, state.v_index)
+    out_q, out_v = np.empty((q.shape[0], n, n)), np.empty((q.shape[0], n, n))
+    DfDq, DfDv, DfDa = np.zeros((nv, nv)), np.zeros((nv, nv)), np.zeros((nv, nv))
+    for b in range(q.shape[0]):                       # MuJoCo's API is per state
+        state.set(q[b], v[b])
+        state.data.qacc[:] = 0.0
+        state.data.qacc[state.v_index] = a[b]
+        state.mj.mj_inverse(state.model, state.data)
+        state.mj.mjd_inverseFD(state.model, state.data, DERIVATIVE_EPS, False, DfDq, DfDv, DfDa, None, None, None,
+                               None)
+        out_q[b], out_v[b] = DfDq.T[ix], DfDv.T[ix]
+    return out_q, out_v
+
+
+def dtau_dq(state: MujocoState, q, v, a) -> np.ndarray:
+    """``(B, dof, dof)``: ``DfDq.T`` of ``mjd_inverseFD`` (MuJoCo's finite differences)."""
+    return _inverse_fd(state, q, v, a)[0]
+
+
+def dtau_dv(state: MujocoState, q, v, a) -> np.ndarray:
+    """``(B, dof, dof)``: ``DfDv.T`` of ``mjd_inverseFD`` (MuJoCo's finite differences)."""
+    return _inverse_fd(state, q, v, a)[1]

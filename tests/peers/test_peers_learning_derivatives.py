@@ -1,0 +1,38 @@
+"""The peers' derivatives (CONTRACTS.md names) against central differences of the same peer's own values.
+
+No phasescrew harness: the peer's dtau_dq / dtau_dv must be the derivative of the peer's inverse_dynamics.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from peer_cases import adapter, load, relative_error, states
+
+H = 1e-6
+
+
+def _central(fn, x, h=H):
+    cols = []
+    for c in range(x.shape[-1]):
+        e = np.zeros_like(x)
+        e[:, c] = h
+        cols.append((fn(x + e) - fn(x - e)) / (2 * h))
+    return np.stack(cols, axis=-1)
+
+
+@pytest.mark.parametrize("robot", ["ur5", "xarm7"])
+def test_mujoco_mjd_inverse_fd_is_the_derivative_of_its_inverse_dynamics(robot):
+    mujoco = adapter("mujoco")
+    chain = load(robot)
+    state = mujoco.prepare(chain)
+    st = states(chain.dof, n=2)
+    q, v, a = st["q"], st["v"], st["a"]
+    assert mujoco.derivative_method == "finite_difference"
+    fd_q = _central(lambda x: mujoco.inverse_dynamics(state, x, v, a), q)
+    fd_v = _central(lambda x: mujoco.inverse_dynamics(state, q, x, a), v)
+    assert relative_error(mujoco.dtau_dq(state, q, v, a), fd_q) <= 1e-5     # its forward differences, step 1e-6
+    assert relative_error(mujoco.dtau_dv(state, q, v, a), fd_v) <= 1e-5
+    # not transposed: the transposes differ (the matrices are not symmetric)
+    assert relative_error(np.swapaxes(mujoco.dtau_dq(state, q, v, a), 1, 2), fd_q) > 1e-2
