@@ -36,3 +36,19 @@ def test_mujoco_mjd_inverse_fd_is_the_derivative_of_its_inverse_dynamics(robot):
     assert relative_error(mujoco.dtau_dv(state, q, v, a), fd_v) <= 1e-5
     # not transposed: the transposes differ (the matrices are not symmetric)
     assert relative_error(np.swapaxes(mujoco.dtau_dq(state, q, v, a), 1, 2), fd_q) > 1e-2
+
+
+@pytest.mark.slow
+def test_mjx64_jacfwd_is_the_derivative_of_its_inverse_dynamics():
+    pytest.importorskip("mujoco.mjx")
+    import importlib
+    mjx64 = importlib.import_module("phasescrew.peers.mjx64")
+    chain = load("double_pendulum")
+    state = mjx64.prepare(chain)
+    st = states(chain.dof, n=2)
+    q, v, a = st["q"], st["v"], st["a"]
+    assert mjx64.derivative_method == "autodiff"
+    fd_q = _central(lambda x: mjx64.inverse_dynamics(state, x, v, a), q)
+    fd_v = _central(lambda x: mjx64.inverse_dynamics(state, q, x, a), v)
+    assert relative_error(mjx64.dtau_dq(state, q, v, a), fd_q) <= 1e-8
+    assert relative_error(mjx64.dtau_dv(state, q, v, a), fd_v) <= 1e-8

@@ -114,8 +114,9 @@ def guarded(module):
     """
     g = types.ModuleType(module.__name__, module.__doc__)
     g.batched = getattr(module, "batched", True)
-    if hasattr(module, "DTYPE"):
-        g.DTYPE = module.DTYPE          # the precision the peer computes in (the verdict's band)
+    for attr in ("DTYPE", "derivative_method"):      # the peer's precision (the verdict's band), how it
+        if hasattr(module, attr):                    # computes its derivatives (their verdict)
+            setattr(g, attr, getattr(module, attr))
 
     def prepare(chain):
         try:

@@ -63,7 +63,8 @@ batched = True
 DTYPE = "float32"
 
 __all__ = ["PEER", "batched", "DTYPE", "peer_version", "prepare", "MjxState", "mass_matrix", "gravity_torque",
-           "bias_force", "inverse_dynamics", "forward_dynamics", "space_jacobian"]
+           "bias_force", "inverse_dynamics", "forward_dynamics", "space_jacobian", "dtau_dq", "dtau_dv",
+           "derivative_method"]
 
 
 def peer_version() -> str:
@@ -198,3 +199,46 @@ def space_jacobian(state: MjxState, q) -> np.ndarray:
     jr = out["jacr"][:, cols, state.v_index, :]          # (B, n, 3): joint j's column of its own body's Jacobian
     jp = out["jacp"][:, cols, state.v_index, :]
     return np.concatenate([np.swapaxes(jr, 1, 2), np.swapaxes(jp, 1, 2)], axis=1)
+
+
+# --------------------------------------------------------------------------- derivatives (CONTRACTS.md names)
+#
+# ``jax.jacfwd`` of MJX's own inverse dynamics (``qfrc_inverse`` of ``mjx.inverse`` after ``mjx.forward``,
+# the function ``inverse_dynamics`` uses) with respect to ``qpos`` and ``qvel``, vmapped over the states and
+# jitted once per batch size, at the adapter's precision. Fixed-base chains of 1-DoF joints only (as the
+# adapter), so the ``qpos`` columns are the tangent columns of the contract.
+
+#: How this adapter's derivative quantities are computed.
+derivative_method = "autodiff"
+
+
+def _derivatives(state: MjxState, q, v, a):
+    jax, mjx, m, d0 = state.jax, state.mjx, state.model, state.data
+    n = state.chain.dof
+    q, v, a = as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(a, n, "a")
+    full = []
+    for x, size, index in ((q, state.nq, state.q_index), (v, state.nv, state.v_index), (a, state.nv, state.v_index)):
+        arr = np.zeros((x.shape[0], size))
+        arr[:, index] = x
+        full.append(arr)
+    with jax.enable_x64(state.x64):
+        if getattr(state, "_dfn", None) is None:
+            def tau(qb, vb, ab):
+                d = mjx.forward(m, d0.replace(qpos=qb, qvel=vb))
+                return mjx.inverse(m, d.replace(qacc=ab)).qfrc_inverse
+            state._dfn = jax.jit(jax.vmap(jax.jacfwd(tau, argnums=(0, 1))))
+        dq, dv = state._dfn(*(jax.numpy.asarray(x, dtype=state.dtype) for x in full))
+        dq, dv = np.asarray(dq, dtype=float), np.asarray(dv, dtype=float)
+    ix = (slice(None),) + np.ix_(state.v_index, state.q_index)
+    iv = (slice(None),) + np.ix_(state.v_index, state.v_index)
+    return dq[ix], dv[iv]
+
+
+def dtau_dq(state: MjxState, q, v, a) -> np.ndarray:
+    """``(B, dof, dof)``: ``jax.jacfwd`` of MJX's inverse dynamics with respect to ``qpos``."""
+    return _derivatives(state, q, v, a)[0]
+
+
+def dtau_dv(state: MjxState, q, v, a) -> np.ndarray:
+    """``(B, dof, dof)``: ``jax.jacfwd`` of MJX's inverse dynamics with respect to ``qvel``."""
+    return _derivatives(state, q, v, a)[1]

@@ -11,7 +11,8 @@ context manager around this adapter's own calls only, not globally.
 from __future__ import annotations
 
 from . import mjx as _mjx
-from .mjx import bias_force, forward_dynamics, gravity_torque, inverse_dynamics, mass_matrix, space_jacobian
+from .mjx import (bias_force, derivative_method, dtau_dq, dtau_dv, forward_dynamics, gravity_torque,
+                  inverse_dynamics, mass_matrix, space_jacobian)
 
 PEER = "mjx64"
 batched = True
@@ -19,7 +20,7 @@ batched = True
 DTYPE = "float64"
 
 __all__ = ["PEER", "batched", "DTYPE", "peer_version", "prepare", "mass_matrix", "gravity_torque", "bias_force",
-           "inverse_dynamics", "forward_dynamics", "space_jacobian"]
+           "inverse_dynamics", "forward_dynamics", "space_jacobian", "dtau_dq", "dtau_dv", "derivative_method"]
 
 
 def peer_version() -> str:
