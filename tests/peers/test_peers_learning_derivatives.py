@@ -52,3 +52,17 @@ def test_mjx64_jacfwd_is_the_derivative_of_its_inverse_dynamics():
     fd_v = _central(lambda x: mjx64.inverse_dynamics(state, q, x, a), v)
     assert relative_error(mjx64.dtau_dq(state, q, v, a), fd_q) <= 1e-8
     assert relative_error(mjx64.dtau_dv(state, q, v, a), fd_v) <= 1e-8
+
+
+@pytest.mark.parametrize("robot", ["ur5", "xarm7"])
+def test_drake_autodiff_is_the_derivative_of_its_inverse_dynamics(robot):
+    drake = adapter("drake")
+    chain = load(robot)
+    state = drake.prepare(chain)
+    st = states(chain.dof, n=2)
+    q, v, a = st["q"], st["v"], st["a"]
+    assert drake.derivative_method == "autodiff"
+    fd_q = _central(lambda x: drake.inverse_dynamics(state, x, v, a), q)
+    fd_v = _central(lambda x: drake.inverse_dynamics(state, q, x, a), v)
+    assert relative_error(drake.dtau_dq(state, q, v, a), fd_q) <= 1e-8
+    assert relative_error(drake.dtau_dv(state, q, v, a), fd_v) <= 1e-8

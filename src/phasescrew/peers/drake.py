@@ -329,3 +329,54 @@ def space_jacobian(state: DrakeState, q) -> np.ndarray:
             J[:, :6] = state.base.jacobian(at_origin(state.root_frame))[:, :6]
         return J
     return per_state(one, q, shape=(6, n))
+
+
+# --------------------------------------------------------------------------- derivatives (CONTRACTS.md names)
+#
+# Drake's automatic differentiation: ``plant.ToAutoDiffXd()`` (the same finalized plant, scalar AutoDiffXd),
+# positions and velocities seeded with ``pydrake.autodiffutils.InitializeAutoDiff`` (2 nv derivatives), then
+# ``CalcForceElementsContribution`` and ``CalcInverseDynamics`` as in ``inverse_dynamics``; the gradient
+# (``ExtractGradient``) splits into ``dtau_dq`` and ``dtau_dv``. Fixed-base chains only here.
+
+#: How this adapter's derivative quantities are computed.
+derivative_method = "autodiff"
+
+
+def _autodiff_inverse(state: DrakeState, q, v, a):
+    if state.base is not None:
+        raise NotImplementedError("drake: the derivatives are adapted for fixed-base chains only")
+    from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, InitializeAutoDiff
+    from pydrake.multibody.tree import MultibodyForces_
+    n = state.chain.dof
+    q, v, a = as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(a, n, "a")
+    if getattr(state, "_ad", None) is None:
+        plant = state.plant.ToAutoDiffXd()
+        state._ad = (plant, plant.CreateDefaultContext())
+    plant, ctx = state._ad
+    nq, nv = plant.num_positions(), plant.num_velocities()
+    out_q, out_v = np.empty((q.shape[0], n, n)), np.empty((q.shape[0], n, n))
+    for b in range(q.shape[0]):                       # Drake's API is per state
+        x = np.zeros(nq + nv)
+        x[state.q_index], x[nq + state.v_index] = q[b], v[b]
+        xa = InitializeAutoDiff(x).reshape(-1)
+        plant.SetPositions(ctx, xa[:nq])
+        plant.SetVelocities(ctx, xa[nq:])
+        forces = MultibodyForces_[type(xa[0])](plant)
+        plant.CalcForceElementsContribution(ctx, forces)
+        acc = np.zeros(nv)
+        acc[state.v_index] = a[b]
+        tau = plant.CalcInverseDynamics(ctx, np.array([AutoDiffXd(float(x)) for x in acc]), forces)
+        grad = ExtractGradient(tau)                   # (nv, nq + nv)
+        out_q[b] = grad[np.ix_(state.v_index, state.q_index)]
+        out_v[b] = grad[np.ix_(state.v_index, nq + state.v_index)]
+    return out_q, out_v
+
+
+def dtau_dq(state: DrakeState, q, v, a) -> np.ndarray:
+    """``(B, dof, dof)``: the AutoDiffXd gradient of ``CalcInverseDynamics`` with respect to the positions."""
+    return _autodiff_inverse(state, q, v, a)[0]
+
+
+def dtau_dv(state: DrakeState, q, v, a) -> np.ndarray:
+    """``(B, dof, dof)``: the AutoDiffXd gradient of ``CalcInverseDynamics`` with respect to the velocities."""
+    return _autodiff_inverse(state, q, v, a)[1]
