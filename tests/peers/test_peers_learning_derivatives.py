@@ -66,3 +66,18 @@ def test_drake_autodiff_is_the_derivative_of_its_inverse_dynamics(robot):
     fd_v = _central(lambda x: drake.inverse_dynamics(state, q, x, a), v)
     assert relative_error(drake.dtau_dq(state, q, v, a), fd_q) <= 1e-8
     assert relative_error(drake.dtau_dv(state, q, v, a), fd_v) <= 1e-8
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("robot", ["ur5", "xarm7"])
+def test_urdf2casadi_casadi_jacobian_is_the_derivative_of_its_inverse_dynamics(robot):
+    u2c = adapter("urdf2casadi")
+    chain = load(robot)
+    state = u2c.prepare(chain)
+    st = states(chain.dof, n=2)
+    q, v, a = st["q"], st["v"], st["a"]
+    assert u2c.derivative_method == "autodiff"
+    fd_q = _central(lambda x: u2c.inverse_dynamics(state, x, v, a), q)
+    fd_v = _central(lambda x: u2c.inverse_dynamics(state, q, x, a), v)
+    assert relative_error(u2c.dtau_dq(state, q, v, a), fd_q) <= 1e-8
+    assert relative_error(u2c.dtau_dv(state, q, v, a), fd_v) <= 1e-8

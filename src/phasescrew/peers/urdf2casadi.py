@@ -177,3 +177,45 @@ def forward_dynamics(state: Urdf2casadiState, q, v, tau) -> np.ndarray:
     return per_state(lambda qb, vb, tb: state.from_peer(state.FD(state.to_peer(qb), state.to_peer(vb),
                                                                  state.to_peer(tb))),
                      as_states(q, n), as_states(v, n, "v"), as_states(tau, n, "tau"), shape=(n,))
+
+
+# --------------------------------------------------------------------------- derivatives (CONTRACTS.md names)
+#
+# CasADi's automatic differentiation of urdf2casadi's own inverse dynamics: ``casadi.jacobian`` of
+# ``get_inverse_dynamics_rnea(root, tip, gravity=g)(q, v, a)`` with respect to ``q`` and ``v`` (MX symbols),
+# made a ``casadi.Function`` once per chain and evaluated per state in urdf2casadi's joint order.
+
+#: How this adapter's derivative quantities are computed.
+derivative_method = "autodiff"
+
+
+def _jacobians(state: Urdf2casadiState):
+    if getattr(state, "_dID", None) is None:
+        import casadi as cs
+        n = state.chain.dof
+        q, v, a = cs.MX.sym("q", n), cs.MX.sym("v", n), cs.MX.sym("a", n)
+        tau = state.ID(q, v, a)
+        state._dID = cs.Function("dID", [q, v, a], [cs.jacobian(tau, q), cs.jacobian(tau, v)])
+    return state._dID
+
+
+def _inverse_jacobians(state: Urdf2casadiState, q, v, a):
+    n = state.chain.dof
+    q, v, a = as_states(q, n), as_states(v, n, "v"), as_states(a, n, "a")
+    f = _jacobians(state)
+    ix = np.ix_(state.v_index, state.v_index)
+    out_q, out_v = np.empty((q.shape[0], n, n)), np.empty((q.shape[0], n, n))
+    for b in range(q.shape[0]):
+        dq, dv = f(state.to_peer(q[b]), state.to_peer(v[b]), state.to_peer(a[b]))
+        out_q[b], out_v[b] = np.asarray(dq)[ix], np.asarray(dv)[ix]
+    return out_q, out_v
+
+
+def dtau_dq(state: Urdf2casadiState, q, v, a) -> np.ndarray:
+    """``(B, dof, dof)``: ``casadi.jacobian`` of urdf2casadi's RNEA with respect to ``q``."""
+    return _inverse_jacobians(state, q, v, a)[0]
+
+
+def dtau_dv(state: Urdf2casadiState, q, v, a) -> np.ndarray:
+    """``(B, dof, dof)``: ``casadi.jacobian`` of urdf2casadi's RNEA with respect to ``v``."""
+    return _inverse_jacobians(state, q, v, a)[1]
