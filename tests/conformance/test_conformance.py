@@ -51,7 +51,7 @@ def test_conformance_completes_and_writes_the_matrix_and_every_report(matrix):
     assert {"conformance.json", "conformance.md", "conformance.html"} <= {p.name for p in out.iterdir()}
     for peer in ("phasescrew", "mujoco", "idyntree"):
         assert sorted(p.name for p in (out / peer).iterdir()) == sorted(
-            ["index.json", "index.md", "ur5.md", "paper_2dof.md", "reports.json.gz"])
+            ["index.json", "index.md", "reports.md", "reports.json.gz"])
         bundle = json.loads(gzip.decompress((out / peer / "reports.json.gz").read_bytes()))
         assert sorted(bundle) == ["paper_2dof", "ur5"] and bundle["ur5"]["schema"] == "phasescrew.validate/1"
     assert "3 implementations x 2 robots" in stdout
@@ -83,9 +83,10 @@ def test_markdown_and_html_link_every_cell_to_its_report(matrix):
     out = matrix[0]
     md = (out / "conformance.md").read_text()
     assert "| robot | phasescrew | mujoco | idyntree |" in md
-    assert "[error](mujoco/paper_2dof.md)" in md
+    assert "[error](mujoco/reports.md)" in md and "(idyntree/index.md)" in md
+    assert "paper_2dof" in (out / "mujoco" / "reports.md").read_text()
     links = re.findall(r'href="([^"]+)"', (out / "conformance.html").read_text())
-    assert "idyntree/ur5.md" in links and "mujoco/paper_2dof.md" in links
+    assert "idyntree/index.md" in links and "mujoco/reports.md" in links
     assert all((out / link).is_file() for link in links)
     html = (out / "conformance.html").read_text()
     assert "<script" not in html and "http" not in html.replace("http-equiv", "")

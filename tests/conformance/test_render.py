@@ -34,7 +34,7 @@ def test_cell_summary_counts_failures_errors_and_skips():
 def test_markdown_cells_link_to_reports_and_mark_the_unavailable_peer():
     md = to_markdown(_doc([_row("a", "r1", "mass_matrix", "failed", 0.25),
                            _row("a", "r2", "mass_matrix", "passed", 3e-16)]))
-    assert "| `r1` | [✗ 2.5e-01 M](a/r1.md) | n/a |" in md
+    assert "| `r1` | [✗ 2.5e-01 M](a/reports.md) | n/a |" in md
     assert "| `r2` | ✓ 3.0e-16 | n/a |" in md           # no report for r2: no link
     assert "- `a` on `r1`: M 2.5e-01" in md and "ImportError: no b" in md
 
@@ -49,4 +49,4 @@ def test_colours_jump_at_the_tolerance():
 
 def test_html_is_self_contained_and_links_cells():
     html = to_html(_doc([_row("a", "r1", "mass_matrix", "passed", 1e-12)]))
-    assert 'href="a/r1.md"' in html and "<script" not in html and "src=" not in html
+    assert 'href="a/index.md"' in html and "<script" not in html and "src=" not in html

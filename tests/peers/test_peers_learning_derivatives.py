@@ -50,8 +50,11 @@ def test_mjx64_jacfwd_is_the_derivative_of_its_inverse_dynamics():
     assert mjx64.derivative_method == "autodiff"
     fd_q = _central(lambda x: mjx64.inverse_dynamics(state, x, v, a), q)
     fd_v = _central(lambda x: mjx64.inverse_dynamics(state, q, x, a), v)
-    assert relative_error(mjx64.dtau_dq(state, q, v, a), fd_q) <= 1e-8
-    assert relative_error(mjx64.dtau_dv(state, q, v, a), fd_v) <= 1e-8
+    # The central differences' rounding is eps |tau| / H absolute, whatever the size of the derivative (this
+    # robot's dtau_dv is ~1e-4 of its torques): judge the difference on the torques' scale.
+    scale = np.max(np.abs(mjx64.inverse_dynamics(state, q, v, a)))
+    assert np.max(np.abs(mjx64.dtau_dq(state, q, v, a) - fd_q)) <= 1e-8 * scale
+    assert np.max(np.abs(mjx64.dtau_dv(state, q, v, a) - fd_v)) <= 1e-8 * scale
 
 
 @pytest.mark.parametrize("robot", ["ur5", "xarm7"])

@@ -6,9 +6,10 @@
 
 ROBOT as for ``validate`` (default: :data:`phasescrew.conformance.DEFAULT_ROBOTS`).
 Writes into DIR (default ``reports/conformance``): per implementation a
-folder ``<peer>/`` with each robot's Markdown validate report ``<robot>.md``, every robot's JSON report
-in one compressed file ``reports.json.gz`` (``{robot: report}``) and ``index.md``/``index.json``
-(no per-robot HTML or JSON files: the matrix's pages stay small), and
+folder ``<peer>/`` with ``index.md``/``index.json`` (a line per robot), ``reports.md`` (the Markdown
+validate report of every robot where some quantity did not pass, one file) and every robot's JSON report
+in one compressed file ``reports.json.gz`` (``{robot: report}``): no per-robot files, so the matrix's
+folder stays small; and
 ``conformance.json`` (schema ``phasescrew.conformance/1``),
 ``conformance.md`` and ``conformance.html`` (one set, written all or
 nothing). A peer that is not installed is listed as not available and the
@@ -196,9 +197,7 @@ def _matrix(args, stdout, stderr, peers, timeout, out, specs, chains, stems) -> 
     with Progress(stderr, len(tasks), "conformance", unit="cell") as progress:
         def done(i, outcome):
             peer, _, _, stem, _ = tasks[i]
-            if outcome["texts"] is not None:           # the Markdown report per robot; JSON bundled per peer below
-                write_set({out / peer / f"{stem}.md": outcome["texts"]["md"]})
-            outcomes[i] = outcome
+            outcomes[i] = outcome                      # the reports are bundled per implementation below
             progress.advance(f"{peer} on {stem}")
         run_jobs(cell, tasks, done, jobs=args.jobs, dask=args.dask,
                  describe=lambda i: f"{tasks[i][0]} on robot {tasks[i][3]!r}")
@@ -213,7 +212,10 @@ def _matrix(args, stdout, stderr, peers, timeout, out, specs, chains, stems) -> 
         done_here = [(o, t[3]) for t, o in zip(tasks, outcomes) if t[0] == info.name and o["report"]]
         if done_here:
             reps, names = [o["report"] for o, _ in done_here], [s for _, s in done_here]
-            write_set({out / info.name / "index.md": rp.index_markdown(reps, names),
+            shown = [o["texts"]["md"] for o, _ in done_here if not (o["report"].passed and not o["report"].skipped)]
+            write_set({out / info.name / cr.INDEX_PAGE: rp.index_markdown(reps, names),
+                       out / info.name / cr.REPORTS_PAGE: f"# {info.name}: the robots where some quantity did not "
+                       f"pass\n\n" + ("\n\n---\n\n".join(shown) if shown else "(none)\n"),
                        out / info.name / "index.json": json.dumps(rp.index_dict(reps, names), indent=2,
                                                                   allow_nan=False) + "\n",
                        out / info.name / REPORTS: _bundle({s: o["texts"]["json"] for o, s in done_here})})

@@ -7,7 +7,8 @@ say exactly what the JSON says.
   largest error over the quantities the implementation gives when all of
   them pass, ``✗`` with the failing quantities and the largest error when
   some disagree, and the quantities in ``error`` or ``skipped``; each cell
-  links to that robot's report (``<peer>/<robot>.md``). Then the
+  links to its implementation's ``<peer>/reports.md`` (every robot's report
+  where something did not pass) or, when all passed, ``<peer>/index.md``. Then the
   disagreements, the errors and skips with their reasons (shortened) and
   the peers' versions and times.
 * HTML: the same matrix, then one heatmap per quantity (robots × peers),
@@ -25,7 +26,7 @@ import math
 
 from ..harness.protocol import QUANTITIES
 
-__all__ = ["SHORT", "cell_summary", "to_markdown", "to_html", "LOG_RANGE"]
+__all__ = ["SHORT", "INDEX_PAGE", "REPORTS_PAGE", "report_page", "cell_summary", "to_markdown", "to_html", "LOG_RANGE"]
 
 #: Short names of the quantities in the tables.
 SHORT = {"mass_matrix": "M", "gravity_torque": "g", "coriolis_matrix": "C", "inverse_dynamics": "ID",
@@ -106,6 +107,17 @@ def cell_summary(rows) -> dict:
             "at_precision": at_precision, "dtypes": dtypes}
 
 
+#: Per implementation: ``index.md`` (one line per robot) and ``reports.md`` (the full validate report of every
+#: robot where some quantity did not pass); every robot's JSON report is in ``reports.json.gz``.
+INDEX_PAGE, REPORTS_PAGE = "index.md", "reports.md"
+
+
+def report_page(summary: dict) -> str:
+    """The page a cell links to, in its implementation's folder: the full reports when something did not pass."""
+    return INDEX_PAGE if summary["kind"] == "agrees" and not summary["errors"] and not summary["skipped"] \
+        else REPORTS_PAGE
+
+
 def _names(quantities) -> str:
     return " ".join(SHORT[k] for k in quantities)
 
@@ -171,7 +183,7 @@ def to_markdown(doc: dict) -> str:
             s = cell_summary(cells.get((p["name"], robot), []))
             text = _cell_text(s) if s["kind"] != "none" else "-"
             stem = reports.get(p["name"], {}).get(robot)
-            row.append(f"[{_md(text)}]({p['name']}/{stem}.md)" if stem else _md(text))
+            row.append(f"[{_md(text)}]({p['name']}/{report_page(s)})" if stem else _md(text))
         lines.append("| " + " | ".join(row) + " |")
     lines += ["", f"**{n_dis} disagreement(s).** Error measure: {doc['error_measure']}.", ""]
     dis = [(k, rows) for k, rows in cells.items() if cell_summary(rows)["kind"] == "disagrees"]
@@ -262,7 +274,7 @@ def _td(peer: dict, robot: str, rows, reports: dict, tolerance: float, text_of) 
     title = "; ".join(f"{r['quantity']}: {r['status']}" + (f" ({_short_reason(r['reason'])})" if r["reason"] else "")
                       + (f" {_fmt(r['max_rel_error'])}" if r["max_rel_error"] is not None else "") for r in rows)
     text = text_of(s)
-    inner = f'<a href="{esc(peer["name"])}/{esc(stem)}.md">{esc(text)}</a>' if stem else esc(text)
+    inner = f'<a href="{esc(peer["name"])}/{report_page(s)}">{esc(text)}</a>' if stem else esc(text)
     if s["kind"] in ("agrees", "disagrees", "precision"):
         cls = {"disagrees": "c over", "precision": "c prec"}.get(s["kind"], "c")
         return f'<td class="{cls}" style="background:{colour(s["worst"], tolerance)}" title="{esc(title)}">{inner}</td>'
