@@ -9,9 +9,9 @@ iDynTree agrees everywhere, PyBullet's Jacobian is single precision.
 
 from __future__ import annotations
 
-import gzip
 import io
 import json
+import lzma
 import re
 import sys
 
@@ -51,8 +51,8 @@ def test_conformance_completes_and_writes_the_matrix_and_every_report(matrix):
     assert {"conformance.json", "conformance.md", "conformance.html"} <= {p.name for p in out.iterdir()}
     for peer in ("phasescrew", "mujoco", "idyntree"):
         assert sorted(p.name for p in (out / peer).iterdir()) == sorted(
-            ["index.json", "index.md", "reports.md", "reports.json.gz"])
-        bundle = json.loads(gzip.decompress((out / peer / "reports.json.gz").read_bytes()))
+            ["index.md", "reports.md", "reports.json.xz"])
+        bundle = json.loads(lzma.decompress((out / peer / "reports.json.xz").read_bytes()))
         assert sorted(bundle) == ["paper_2dof", "ur5"] and bundle["ur5"]["schema"] == "phasescrew.validate/1"
     assert "3 implementations x 2 robots" in stdout
 
@@ -71,7 +71,7 @@ def test_rows_say_who_agrees_and_who_refuses(matrix):
     rows = {(r["peer"], r["robot"], r["quantity"]): r for r in doc["rows"]}
     assert all(r["status"] == "passed" for (p, _, _), r in rows.items() if p in ("phasescrew", "idyntree"))
     assert {r["quantity"] for (p, rb, _), r in rows.items() if p == "phasescrew" and rb == "ur5"} == set(
-        json.loads(gzip.decompress((matrix[0] / "phasescrew" / "reports.json.gz").read_bytes()))["ur5"]["quantities"])
+        json.loads(lzma.decompress((matrix[0] / "phasescrew" / "reports.json.xz").read_bytes()))["ur5"]["quantities"])
     refused = [r for (p, rb, _), r in rows.items() if p == "mujoco" and rb == "paper_2dof"]
     assert refused and all(r["status"] == "error" and "mjMINVAL" in r["reason"] for r in refused)
     mm = rows[("idyntree", "ur5", "mass_matrix")]
@@ -147,7 +147,7 @@ def test_floating_base_run_compares_two_peers_on_the_free_flyer_model(tmp_path):
     assert doc["settings"]["floating_base"] is True and doc["settings"]["mimic"] is False
     assert "floating base" in stdout and "free-flyer" in (tmp_path / "conformance.md").read_text()
     for peer in ("phasescrew", "mujoco", "idyntree"):
-        report = json.loads(gzip.decompress((tmp_path / peer / "reports.json.gz").read_bytes()))["solo12"]
+        report = json.loads(lzma.decompress((tmp_path / peer / "reports.json.xz").read_bytes()))["solo12"]
         assert report["robot"]["base"] == "floating" and report["robot"]["nq"] == 19 and report["robot"]["dof"] == 18
     rows = {(r["peer"], r["quantity"]): r for r in doc["rows"]}
     assert all(r["status"] == "passed" for (p, _), r in rows.items() if p in ("phasescrew", "mujoco")), rows

@@ -6,10 +6,10 @@
 
 ROBOT as for ``validate`` (default: :data:`phasescrew.conformance.DEFAULT_ROBOTS`).
 Writes into DIR (default ``reports/conformance``): per implementation a
-folder ``<peer>/`` with ``index.md``/``index.json`` (a line per robot), ``reports.md`` (the Markdown
-validate report of every robot where some quantity did not pass, one file) and every robot's JSON report
-in one compressed file ``reports.json.gz`` (``{robot: report}``): no per-robot files, so the matrix's
-folder stays small; and
+folder ``<peer>/`` with ``index.md`` (a line per robot), ``reports.md`` (the Markdown validate report of
+every robot where some quantity failed or raised, one file) and every robot's JSON report in one
+xz-compressed file ``reports.json.xz`` (``{robot: report}``): no per-robot files, so the matrix's folder
+stays small; and
 ``conformance.json`` (schema ``phasescrew.conformance/1``),
 ``conformance.md`` and ``conformance.html`` (one set, written all or
 nothing). A peer that is not installed is listed as not available and the
@@ -160,16 +160,17 @@ def _corpus(args, stdout, stderr, peers, timeout, out) -> int:
     return 1 if (args.fail_on_disagreement and any(caught.values())) else 0
 
 
-#: Per implementation, every robot's JSON validate report in one compressed file (``{stem: report}``).
-REPORTS = "reports.json.gz"
+#: Per implementation, every robot's JSON validate report in one xz-compressed file (``{stem: report}``).
+REPORTS = "reports.json.xz"
 
 
 def _bundle(texts: dict) -> bytes:
-    """``{stem: report JSON text}`` as one gzip-compressed JSON object (no timestamp: the same run, the same bytes)."""
-    import gzip
+    """``{stem: report JSON text}`` as one xz-compressed JSON object (``lzma.decompress`` reads it; xz: a quarter
+    smaller than gzip on these reports; the same run gives the same bytes)."""
     import json
+    import lzma
     body = "{" + ",".join(f"{json.dumps(k)}:{v.strip()}" for k, v in texts.items()) + "}\n"
-    return gzip.compress(body.encode("utf-8"), compresslevel=9, mtime=0)
+    return lzma.compress(body.encode("utf-8"), preset=9 | lzma.PRESET_EXTREME)
 
 
 def _matrix(args, stdout, stderr, peers, timeout, out, specs, chains, stems) -> int:
@@ -212,12 +213,10 @@ def _matrix(args, stdout, stderr, peers, timeout, out, specs, chains, stems) -> 
         done_here = [(o, t[3]) for t, o in zip(tasks, outcomes) if t[0] == info.name and o["report"]]
         if done_here:
             reps, names = [o["report"] for o, _ in done_here], [s for _, s in done_here]
-            shown = [o["texts"]["md"] for o, _ in done_here if not (o["report"].passed and not o["report"].skipped)]
+            shown = [o["texts"]["md"] for o, _ in done_here if not o["report"].passed]
             write_set({out / info.name / cr.INDEX_PAGE: rp.index_markdown(reps, names),
-                       out / info.name / cr.REPORTS_PAGE: f"# {info.name}: the robots where some quantity did not "
-                       f"pass\n\n" + ("\n\n---\n\n".join(shown) if shown else "(none)\n"),
-                       out / info.name / "index.json": json.dumps(rp.index_dict(reps, names), indent=2,
-                                                                  allow_nan=False) + "\n",
+                       out / info.name / cr.REPORTS_PAGE: f"# {info.name}: the robots where some quantity failed "
+                       f"or raised\n\n" + ("\n\n---\n\n".join(shown) if shown else "(none)\n"),
                        out / info.name / REPORTS: _bundle({s: o["texts"]["json"] for o, s in done_here})})
     doc = document(dict(settings, robots=stems, sources=specs, peers=[ENGINE] + peers), infos, rows, timings,
                    reports)

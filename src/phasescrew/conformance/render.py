@@ -108,14 +108,14 @@ def cell_summary(rows) -> dict:
 
 
 #: Per implementation: ``index.md`` (one line per robot) and ``reports.md`` (the full validate report of every
-#: robot where some quantity did not pass); every robot's JSON report is in ``reports.json.gz``.
+#: robot where some quantity failed or raised); every robot's JSON report is in ``reports.json.xz``.
 INDEX_PAGE, REPORTS_PAGE = "index.md", "reports.md"
 
 
 def report_page(summary: dict) -> str:
-    """The page a cell links to, in its implementation's folder: the full reports when something did not pass."""
-    return INDEX_PAGE if summary["kind"] == "agrees" and not summary["errors"] and not summary["skipped"] \
-        else REPORTS_PAGE
+    """The page a cell links to, in its implementation's folder: the full reports when a quantity failed or
+    raised, the index when every compared quantity passed (skips are the peer's, said in the index)."""
+    return INDEX_PAGE if summary["kind"] == "agrees" and not summary["errors"] else REPORTS_PAGE
 
 
 def _names(quantities) -> str:
