@@ -113,3 +113,11 @@ def test_jaxsim_is_unavailable_without_gazebo_and_says_why():
     jaxsim = importlib.import_module("phasescrew.peers.jaxsim")
     with pytest.raises(ImportError, match="gz sdf"):
         jaxsim.peer_version()
+
+
+def test_peers_all_stays_the_classical_set_and_learning_selects_the_new_engines():
+    from phasescrew.cli.conformance import selected_peers
+    from phasescrew.peers import PEERS
+    assert selected_peers("all") == list(PEERS)
+    assert selected_peers("learning") == list(LEARNING_PEERS)
+    assert selected_peers("mjx,dart,mjx") == ["mjx", "dart"]
