@@ -422,7 +422,7 @@ def _dask_client(address: str, timeout: float):
         raise InvalidInputError(f"--dask {address!r}: not a Dask scheduler address (tcp://host:port)")
     client = Client.__new__(Client)
     try:
-        client.__init__(address, set_as_default=False, timeout=timeout)
+        client.__init__(address, set_as_default=False, timeout=timeout)  # type: ignore[misc]  # see __new__ above
     except BaseException as exc:      # noqa: BLE001 - an unreachable or foreign server: one line, exit 2
         with contextlib.suppress(BaseException):
             client.close(timeout=1)

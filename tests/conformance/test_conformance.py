@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import io
 import json
+import lzma
 import re
 import sys
 import types
@@ -20,6 +21,7 @@ import pytest
 import phasescrew as ps
 
 from phasescrew import schemas
+from phasescrew.reference.quantities import DERIVATIVE_NAMES, NAMES
 from phasescrew.cli import main
 
 
@@ -53,7 +55,9 @@ def test_conformance_completes_and_writes_the_matrix_and_every_report(matrix):
     assert {"conformance.json", "conformance.md", "conformance.html"} <= {p.name for p in out.iterdir()}
     for peer in ("phasescrew", "mujoco", "idyntree"):
         assert sorted(p.name for p in (out / peer).iterdir()) == sorted(
-            f"{s}.{e}" for s in ("index", "ur5", "paper_2dof") for e in ("json", "md", "html"))
+            ["index.md", "reports.md", "reports.json.xz"])
+        bundle = json.loads(lzma.decompress((out / peer / "reports.json.xz").read_bytes()))
+        assert sorted(bundle) == ["paper_2dof", "ur5"] and bundle["ur5"]["schema"] == "phasescrew.validate/1"
     assert "3 implementations x 2 robots" in stdout
 
 
@@ -71,7 +75,7 @@ def test_rows_say_who_agrees_and_who_refuses(matrix):
     rows = {(r["peer"], r["robot"], r["quantity"]): r for r in doc["rows"]}
     assert all(r["status"] == "passed" for (p, _, _), r in rows.items() if p in ("phasescrew", "idyntree"))
     assert {r["quantity"] for (p, rb, _), r in rows.items() if p == "phasescrew" and rb == "ur5"} == set(
-        json.loads((matrix[0] / "phasescrew" / "ur5.json").read_text())["quantities"])
+        json.loads(lzma.decompress((matrix[0] / "phasescrew" / "reports.json.xz").read_bytes()))["ur5"]["quantities"])
     refused = [r for (p, rb, _), r in rows.items() if p == "mujoco" and rb == "paper_2dof"]
     assert refused and all(r["status"] == "error" and "mjMINVAL" in r["reason"] for r in refused)
     mm = rows[("idyntree", "ur5", "mass_matrix")]
@@ -83,9 +87,10 @@ def test_markdown_and_html_link_every_cell_to_its_report(matrix):
     out = matrix[0]
     md = (out / "conformance.md").read_text()
     assert "| robot | phasescrew | mujoco | idyntree |" in md
-    assert "[error](mujoco/paper_2dof.md)" in md
+    assert "[error](mujoco/reports.md)" in md and "(idyntree/index.md)" in md
+    assert "paper_2dof" in (out / "mujoco" / "reports.md").read_text()
     links = re.findall(r'href="([^"]+)"', (out / "conformance.html").read_text())
-    assert "idyntree/ur5.html" in links and "mujoco/paper_2dof.html" in links
+    assert "idyntree/index.md" in links and "mujoco/reports.md" in links
     assert all((out / link).is_file() for link in links)
     html = (out / "conformance.html").read_text()
     assert "<script" not in html and "http" not in html.replace("http-equiv", "")
@@ -146,10 +151,14 @@ def test_floating_base_run_compares_two_peers_on_the_free_flyer_model(tmp_path):
     assert doc["settings"]["floating_base"] is True and doc["settings"]["mimic"] is False
     assert "floating base" in stdout and "free-flyer" in (tmp_path / "conformance.md").read_text()
     for peer in ("phasescrew", "mujoco", "idyntree"):
-        report = json.loads((tmp_path / peer / "solo12.json").read_text())
+        report = json.loads(lzma.decompress((tmp_path / peer / "reports.json.xz").read_bytes()))["solo12"]
         assert report["robot"]["base"] == "floating" and report["robot"]["nq"] == 19 and report["robot"]["dof"] == 18
     rows = {(r["peer"], r["quantity"]): r for r in doc["rows"]}
-    assert all(r["status"] == "passed" for (p, _), r in rows.items() if p in ("phasescrew", "mujoco")), rows
+    # every value row of both passes; MuJoCo's derivative adapter is fixed-base only (skipped, with the reason)
+    assert all(r["status"] == "passed" for (p, _), r in rows.items() if p == "phasescrew"), rows
+    assert all(r["status"] == "passed" or (r["status"] == "skipped" and k in DERIVATIVE_NAMES)
+               for (p, k), r in rows.items() if p == "mujoco"), rows
+    assert all(rows[("mujoco", k)]["status"] == "passed" for k in NAMES if ("mujoco", k) in rows)
     for k in ("mass_matrix", "gravity_torque", "inverse_dynamics", "bias_force", "forward_dynamics"):
         assert rows[("idyntree", k)]["status"] == "passed" and rows[("idyntree", k)]["max_rel_error"] <= 1e-9
     assert rows[("idyntree", "coriolis_matrix")]["status"] == "failed"      # see tests/peers/test_peer_floating.py

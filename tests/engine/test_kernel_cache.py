@@ -279,7 +279,7 @@ def test_every_kernel_damaged_with_six_bit_flip_seeds_a_truncation_and_garbage_g
     process recompiles them all with one warning and agrees with the numpy backend; the next finds a clean cache."""
     folder = _warm_copy(tmp_path)
     faults = [f"bitflip-{seed}" for seed in range(2, 8)] + ["truncated", "garbage"]
-    for (quantity, kernel), fault in zip(KERNEL_OF.items(), faults):
+    for (_quantity, kernel), fault in zip(KERNEL_OF.items(), faults):
         _damage(_file(folder, f"kernels.{kernel}", ".1.nbc"), fault)
     names = list(KERNEL_OF)
     first = _child(folder.parent, names)

@@ -2,11 +2,14 @@
 
 ``phasescrew conformance [ROBOT ...] [--peers NAME,...|all] [--samples N] [--seed S] [--tolerance T]
 [--floating-base] [--mimic] [--out DIR] [--jobs J] [--timeout S] [--no-isolate] [--dask ADDRESS]
-[--fail-on-disagreement]``
+[--fail-on-disagreement] [--corpus]``
 
 ROBOT as for ``validate`` (default: :data:`phasescrew.conformance.DEFAULT_ROBOTS`).
 Writes into DIR (default ``reports/conformance``): per implementation a
-folder ``<peer>/`` with each robot's validate report set and an index, and
+folder ``<peer>/`` with ``index.md`` (a line per robot), ``reports.md`` (the Markdown validate report of
+every robot where some quantity failed or raised, one file) and every robot's JSON report in one
+xz-compressed file ``reports.json.xz`` (``{robot: report}``): no per-robot files, so the matrix's folder
+stays small; and
 ``conformance.json`` (schema ``phasescrew.conformance/1``),
 ``conformance.md`` and ``conformance.html`` (one set, written all or
 nothing). A peer that is not installed is listed as not available and the
@@ -19,12 +22,18 @@ when some implementation disagrees with Pinocchio (a quantity ``failed``),
 coupled), is checked against Pinocchio's free-flyer (and coupled) model, and the report's settings and
 header say which base model was compared; a peer that cannot represent it is skipped with the reason.
 
+``--corpus`` runs the importer-bug corpus (:mod:`phasescrew.corpus`) on the peers instead of the robots:
+a table entries × implementations (``pass``, ``CAUGHT``: a quantity over the tolerance, ``error``: refused
+or raised) and ``DIR/corpus.json``.
+
 This imports and runs the peers' code (and phasescrew's adapters of them).
 """
 
 from __future__ import annotations
 
+import contextlib
 
+from ..errors import InvalidInputError
 from .ci import add_ci_arguments, write_conformance_ci
 from .options import (add_dask_timeout, add_model_arguments, finite_non_negative, non_negative_int, output_folder,
                       positive_float, positive_int)
@@ -39,7 +48,8 @@ def add_arguments(parser) -> None:
                              "baxter)")
     parser.add_argument("--peers", default="all", metavar="NAME,...|all",
                         help="peers to run, comma-separated, or all (default): drake, mujoco, pybullet, idyntree, "
-                             "adam, rtb, urdf2casadi, modern_robotics; phasescrew's own engine is always a row. "
+                             "adam, rtb, urdf2casadi, modern_robotics; learning: mjx, mjx64, genesis, newton, "
+                             "jaxsim, dart (extra peers-learning); phasescrew's own engine is always a row. "
                              "This imports and runs the peers' code")
     parser.add_argument("--samples", type=positive_int, default=DEFAULT_SAMPLES, metavar="N",
                         help=f"random states per robot (default {DEFAULT_SAMPLES}; some peers take ms per state)")
@@ -60,48 +70,130 @@ def add_arguments(parser) -> None:
     add_dask_timeout(parser)
     parser.add_argument("--fail-on-disagreement", action="store_true",
                         help="exit 1 when some implementation disagrees with Pinocchio")
+    parser.add_argument("--corpus", action="store_true",
+                        help="run the importer-bug corpus (phasescrew.corpus: minimal URDFs with frozen Pinocchio "
+                             "values) on the peers instead of the robots; writes DIR/corpus.json")
     add_ci_arguments(parser)
 
 
 def _status_word(summary: dict) -> str:
-    word = {"agrees": "ok", "disagrees": "FAIL", "error": "error", "skipped": "skip", "none": "-"}[summary["kind"]]
-    return word + ("+err" if summary["kind"] in ("agrees", "disagrees") and summary["errors"] else "")
+    word = {"agrees": "ok", "disagrees": "FAIL", "precision": "~ok", "error": "error", "skipped": "skip",
+            "none": "-"}[summary["kind"]]
+    return word + ("+err" if summary["kind"] in ("agrees", "disagrees", "precision") and summary["errors"] else "")
 
 
 def run(args, stdout, stderr) -> int:
-    """Parse (done by the caller), run (:func:`phasescrew.conformance.run_matrix`), render, write, print."""
+    """Parse (done by the caller), run (:func:`phasescrew.conformance.run_matrix`, or the corpus), render, write,
+    print."""
+    from ..conformance.matrix import selected_peers
+
+    peers = selected_peers(args.peers)                        # unknown peer: exit 2 before any work
+    out = output_folder(args.out).absolute()                 # unwritable --out: exit 2 before any work
+    if args.corpus:
+        if args.robots:
+            raise InvalidInputError("--corpus runs the corpus's own URDFs: give no ROBOT")
+        if args.timeout is not None and not args.isolate:
+            raise InvalidInputError("--timeout needs the implementations isolated (drop --no-isolate)")
+        with _scratch_folder():
+            return _corpus(args, stdout, peers, out)
+    return _matrix(args, stdout, stderr, peers, out)
+
+
+@contextlib.contextmanager
+def _scratch_folder():
+    """Run the peers in a temporary working folder (MuJoCo writes MUJOCO_LOG.TXT there, CasADi jit_tmp*.c)."""
+    import os
+    import tempfile
+    here = os.getcwd()
+    with tempfile.TemporaryDirectory(prefix="phasescrew-conformance-") as scratch:
+        os.chdir(scratch)
+        try:
+            yield
+        finally:
+            os.chdir(here)
+
+
+def _corpus(args, stdout, peers, out) -> int:
+    """``--corpus``: every implementation on every corpus entry; a table, and ``corpus.json``."""
+    import importlib
+    import json
+
+    from .. import corpus, engine
+    from .._io import jsonable, write_set
+    from ..conformance.cells import DEFAULT_TIMEOUT, ENGINE, Guarded, peer_info
+    timeout = (args.timeout or DEFAULT_TIMEOUT) if args.isolate else None
+    infos = [peer_info(name) for name in [ENGINE] + peers]
+    results = {p.name: corpus.check(engine if p.module is None else Guarded(importlib.import_module(p.module)),
+                                    tolerance=args.tolerance, isolate=args.isolate, timeout=timeout)
+               for p in infos if p.available}
+    doc = {"format": corpus.FORMAT, "tolerance": args.tolerance, "entries": [e.to_dict() for e in corpus.ENTRIES],
+           "peers": [p.to_dict() for p in infos],
+           "results": {name: [r.to_dict() for r in rs] for name, rs in results.items()}}
+    write_set({out / "corpus.json": json.dumps(jsonable(doc), indent=1, allow_nan=False) + "\n"})
+    word = {"passed": "pass", "failed": "CAUGHT", "error": "error", "skipped": "skip"}
+    table = [["entry"] + [p.name for p in infos]]
+    for k, e in enumerate(corpus.ENTRIES):
+        table.append([e.name] + [word[results[p.name][k].status] if p.available else "n/a" for p in infos])
+    widths = [max(len(r[c]) for r in table) for c in range(len(table[0]))]
+    for r in table:
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip(), file=stdout)
+    caught = {name: sum(r.caught for r in rs) for name, rs in results.items()}
+    print(f"{len(corpus.ENTRIES)} corpus entries, tolerance {args.tolerance:g}: entries failed (CAUGHT) or refused "
+          f"(error) per implementation: " + ", ".join(f"{n} {c}" for n, c in caught.items())
+          + f"; {args.out}/corpus.json", file=stdout)
+    return 1 if (args.fail_on_disagreement and any(caught.values())) else 0
+
+
+#: Per implementation, every robot's JSON validate report in one xz-compressed file (``{stem: report}``).
+REPORTS = "reports.json.xz"
+
+
+def _bundle(texts: dict) -> bytes:
+    """``{stem: report JSON text}`` as one xz-compressed JSON object (``lzma.decompress`` reads it; xz: a quarter
+    smaller than gzip on these reports; the same run gives the same bytes)."""
+    import json
+    import lzma
+    body = "{" + ",".join(f"{json.dumps(k)}:{v.strip()}" for k, v in texts.items()) + "}\n"
+    return lzma.compress(body.encode("utf-8"), preset=9 | lzma.PRESET_EXTREME)
+
+
+def _matrix(args, stdout, stderr, peers, out) -> int:
+    """The matrix on the robots: per implementation ``index.md``, ``reports.md`` (the full Markdown report of
+    each robot where some quantity failed or raised) and :data:`REPORTS`; then the matrix's three files."""
     import json
 
     from .._io import write_set
     from ..conformance import render as cr
     from ..conformance.cells import base_model
-    from ..conformance.matrix import run_matrix, selected_peers
+    from ..conformance.matrix import run_matrix
     from ..harness import render as rp
     from ._progress import Progress
 
-    peers = selected_peers(args.peers)                        # unknown peer: exit 2 before any work
-    out = output_folder(args.out).absolute()                 # unwritable --out: exit 2 before any work
     with Progress(stderr, len(peers) + 1, "importing peers", unit="peer") as progress:
-        def on_cell(c):
-            if c.outcome["texts"] is not None:
-                write_set({out / c.peer / f"{c.stem}.{ext}": c.outcome["texts"][ext] for ext in ("json", "md", "html")})
-            progress.advance(f"{c.peer} on {c.stem}")
         matrix = run_matrix(args.robots, peers=peers, samples=args.samples, seed=args.seed, tolerance=args.tolerance,
                             isolate=args.isolate, timeout=args.timeout, floating_base=args.floating_base,
                             mimic=args.mimic, jobs=args.jobs, dask=args.dask, dask_timeout=args.dask_timeout,
                             on_peer=lambda info: progress.advance(info.name),
-                            on_cells=lambda n: progress.stage("conformance", total=n), on_cell=on_cell)
+                            on_cells=lambda n: progress.stage("conformance", total=n),
+                            on_cell=lambda c: progress.advance(f"{c.peer} on {c.stem}"))
     doc = matrix.document
+    files: dict = {}
     for info in matrix.peers:
-        done_here = matrix.reports(info.name)
+        done_here = [c for c in matrix.cells if c.peer == info.name and c.outcome["report"] is not None]
         if done_here:
-            rp.write_index([r for r, _ in done_here], out / info.name, [s for _, s in done_here])
-    write_set({out / "conformance.json": json.dumps(doc, indent=1, allow_nan=False) + "\n",
-               out / "conformance.md": cr.to_markdown(doc), out / "conformance.html": cr.to_html(doc)})
-    write_conformance_ci(args, doc, cr.to_markdown(doc))   # --junit-xml, GITHUB_STEP_SUMMARY
+            reps, names = [c.outcome["report"] for c in done_here], [c.stem for c in done_here]
+            shown = [c.outcome["texts"]["md"] for c in done_here if not c.outcome["report"].passed]
+            files.update({out / info.name / cr.INDEX_PAGE: rp.index_markdown(reps, names),
+                          out / info.name / cr.REPORTS_PAGE: f"# {info.name}: the robots where some quantity failed "
+                          f"or raised\n\n" + ("\n\n---\n\n".join(shown) if shown else "(none)\n"),
+                          out / info.name / REPORTS: _bundle({c.stem: c.outcome["texts"]["json"] for c in done_here})})
+    files.update({out / "conformance.json": json.dumps(doc, indent=1, allow_nan=False) + "\n",
+                  out / "conformance.md": cr.to_markdown(doc), out / "conformance.html": cr.to_html(doc)})
+    write_set(files)                                           # one set, all or nothing
+    write_conformance_ci(args, doc, cr.to_markdown(doc))       # --junit-xml, GITHUB_STEP_SUMMARY
 
     stems = doc["settings"]["robots"]
-    cells = {}
+    cells: dict = {}
     for row in doc["rows"]:
         cells.setdefault((row["peer"], row["robot"]), []).append(row)
     names = [p.name for p in matrix.peers]
@@ -113,8 +205,10 @@ def run(args, stdout, stderr) -> int:
     for r in table:
         print("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip(), file=stdout)
     disagreements = sorted({(r["peer"], r["robot"]) for r in doc["rows"] if r["status"] == "failed"})
+    precise = sorted({(r["peer"], r["robot"]) for r in doc["rows"] if r.get("agrees_at_precision")})
     missing = [p.name for p in matrix.peers if not p.available]
     print(f"{len(matrix.peers)} implementations x {len(stems)} robots, {args.samples} states, seed {args.seed}, "
           f"tolerance {args.tolerance:g}, {base_model(doc['settings'])}: {len(disagreements)} disagreement(s)"
+          + (f" ({len(precise)} within their precision's band, ~ok)" if precise else "")
           + (f"; not available: {', '.join(missing)}" if missing else "") + f"; reports in {args.out}/", file=stdout)
     return 1 if (args.fail_on_disagreement and disagreements) else 0

@@ -143,7 +143,7 @@ def run(args, stdout, stderr) -> int:
     from .._workers import run_jobs
     from ..harness import DEFAULT_ROBOTS, load_implementation
     from ..harness import render as rp
-    from ..harness.validate import load_robot_spec, report_stems
+    from ..harness.validate import report_stems
     from ._progress import Progress
     specs = list(args.robots) or list(DEFAULT_ROBOTS)
     output_folder(args.out)                                  # unwritable --out: exit 2 before any work

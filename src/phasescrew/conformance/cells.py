@@ -49,6 +49,7 @@ from ..harness.render import report_texts
 from ..harness.validate import DEFAULT_ROBOTS as VALIDATE_ROBOTS
 from ..harness.validate import report_of
 from ..peers import PEERS
+from ..peers import LEARNING_PEERS
 from ..reference._capture import captured_output
 from ..reference.metrics import ERROR_MEASURE
 from ..reference.quantities import ALL_NAMES
@@ -225,7 +226,9 @@ def rows_of(peer: str, stem: str, outcome: dict) -> list[dict]:
         r = report.quantities[k]
         rows.append({"peer": peer, "robot": stem, "quantity": k, "status": r.status.value,
                      "max_rel_error": r.max_rel_error, "median_rel_error": r.median_rel_error, "reason": r.reason,
-                     "worst_state": _worst_state(r, k), "diagnosis": list(r.diagnosis)})
+                     "worst_state": _worst_state(r, k), "diagnosis": list(r.diagnosis),
+                     **({"dtype": r.dtype, "precision_tolerance": r.precision_tolerance,
+                         "agrees_at_precision": bool(r.agrees_at_precision)} if r.dtype is not None else {})})
     return rows
 
 
@@ -246,4 +249,5 @@ def document(settings: dict, peers, rows, timings: dict, reports: dict) -> dict:
 
 
 def known_peers() -> tuple[str, ...]:
-    return PEERS
+    """Every adapter's name: the classical engines (``all``), then the learning engines (``learning``)."""
+    return PEERS + LEARNING_PEERS

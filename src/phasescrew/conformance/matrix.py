@@ -21,6 +21,7 @@ from collections.abc import Callable
 from .._workers import run_jobs
 from ..errors import InvalidInputError
 from ..harness.validate import load_robot_spec, report_stems
+from ..peers import LEARNING_PEERS, PEERS
 from .cells import (DEFAULT_ROBOTS, DEFAULT_SAMPLES, DEFAULT_TIMEOUT, ENGINE, PeerInfo, cell, document, known_peers,
                     model_settings, peer_info, rows_of)
 
@@ -51,14 +52,17 @@ class Matrix:
 
 
 def selected_peers(peers) -> list[str]:
-    """``"all"``, a comma-separated string or a list of peer names, checked (phasescrew's row is always added)."""
+    """``"all"`` (the classical peers, :data:`phasescrew.peers.PEERS`), ``"learning"`` (the JAX/GPU-era ones,
+    :data:`phasescrew.peers.LEARNING_PEERS`), a comma-separated string or a list of peer names, checked
+    (phasescrew's row is always added)."""
     names = [n.strip() for n in (str(peers).split(",") if isinstance(peers, str) else list(peers)) if n.strip()]
     if names == ["all"]:
-        return list(known_peers())
+        return list(PEERS)
+    names = [m for n in names for m in (LEARNING_PEERS if n == "learning" else (n,))]
     unknown = [n for n in names if n not in known_peers() and n != ENGINE]
     if unknown or (not names and isinstance(peers, str)):
         raise InvalidInputError(f"--peers {peers!r}: unknown peer(s) {', '.join(unknown) or '(none given)'}; "
-                                f"known: all, {', '.join(known_peers())}")
+                                f"known: all, learning, {', '.join(known_peers())}")
     return [n for n in dict.fromkeys(names) if n != ENGINE]
 
 

@@ -7,14 +7,15 @@ say exactly what the JSON says.
   largest error over the quantities the implementation gives when all of
   them pass, ``✗`` with the failing quantities and the largest error when
   some disagree, and the quantities in ``error`` or ``skipped``; each cell
-  links to that robot's report (``<peer>/<robot>.md``). Then the
+  links to its implementation's ``<peer>/reports.md`` (every robot's report
+  where something did not pass) or, when all passed, ``<peer>/index.md``. Then the
   disagreements, the errors and skips with their reasons (shortened) and
   the peers' versions and times.
 * HTML: the same matrix, then one heatmap per quantity (robots × peers),
   each cell coloured by its largest relative error on a log scale — greens
   up to the tolerance, oranges to reds above it, so the tolerance is where
   the colour jumps — and linking to the robot's report
-  (``<peer>/<robot>.html``); the colour bar marks the tolerance. No scripts,
+  (``<peer>/<robot>.md``); the colour bar marks the tolerance. No scripts,
   no external resources.
 """
 
@@ -25,7 +26,7 @@ import math
 
 from ..reference.quantities import ALL_NAMES as QUANTITIES     # the values, then the derivatives
 
-__all__ = ["SHORT", "cell_summary", "to_markdown", "to_html", "LOG_RANGE"]
+__all__ = ["SHORT", "INDEX_PAGE", "REPORTS_PAGE", "report_page", "cell_summary", "to_markdown", "to_html", "LOG_RANGE"]
 
 #: Short names of the quantities in the tables.
 SHORT = {"mass_matrix": "M", "gravity_torque": "g", "coriolis_matrix": "C", "inverse_dynamics": "ID",
@@ -80,16 +81,21 @@ def cell_summary(rows) -> dict:
     """``{"kind", "worst", "failed", "errors", "skipped"}`` of one peer on one robot.
 
     ``kind``: ``agrees`` (every compared quantity passes), ``disagrees``
-    (some fail), ``error`` (nothing compared, some error), ``skipped``
+    (some fail), ``precision`` (none fails but some fail the tolerance
+    within the band of the dtype the peer computes in: ``agrees_at_precision``,
+    the mark ``≈``), ``error`` (nothing compared, some error), ``skipped``
     (nothing compared, nothing in error), ``none`` (no rows).
     """
-    failed = [r["quantity"] for r in rows if r["status"] == "failed"]
+    failed = [r["quantity"] for r in rows if r["status"] == "failed" and not r.get("agrees_at_precision")]
+    at_precision = [r["quantity"] for r in rows if r["status"] == "failed" and r.get("agrees_at_precision")]
     errors = [r["quantity"] for r in rows if r["status"] == "error"]
     skipped = [r["quantity"] for r in rows if r["status"] == "skipped"]
     compared = [r for r in rows if r["status"] in ("passed", "failed")]
     worst = max((x for r in compared if (x := _num(r["max_rel_error"])) is not None), default=None)
     if failed:
         kind = "disagrees"
+    elif at_precision:
+        kind = "precision"
     elif compared:
         kind = "agrees"
     elif errors:
@@ -98,7 +104,20 @@ def cell_summary(rows) -> dict:
         kind = "skipped"
     else:
         kind = "none"
-    return {"kind": kind, "worst": worst, "failed": failed, "errors": errors, "skipped": skipped}
+    dtypes = sorted({r["dtype"] for r in compared if r.get("dtype")})
+    return {"kind": kind, "worst": worst, "failed": failed, "errors": errors, "skipped": skipped,
+            "at_precision": at_precision, "dtypes": dtypes}
+
+
+#: Per implementation: ``index.md`` (one line per robot) and ``reports.md`` (the full validate report of every
+#: robot where some quantity failed or raised); every robot's JSON report is in ``reports.json.xz``.
+INDEX_PAGE, REPORTS_PAGE = "index.md", "reports.md"
+
+
+def report_page(summary: dict) -> str:
+    """The page a cell links to, in its implementation's folder: the full reports when a quantity failed or
+    raised, the index when every compared quantity passed (skips are the peer's, said in the index)."""
+    return INDEX_PAGE if summary["kind"] == "agrees" and not summary["errors"] else REPORTS_PAGE
 
 
 def _names(quantities) -> str:
@@ -111,6 +130,8 @@ def _cell_text(s: dict) -> str:
         parts.append(f"✓ {_fmt(s['worst'])}")
     elif s["kind"] == "disagrees":
         parts.append(f"✗ {_fmt(s['worst'])} {_names(s['failed'])}")
+    elif s["kind"] == "precision":
+        parts.append(f"≈ {_fmt(s['worst'])} at {'/'.join(s['dtypes'])}")
     elif s["kind"] == "skipped":
         return "skipped"
     elif s["kind"] == "error":
@@ -147,7 +168,9 @@ def to_markdown(doc: dict) -> str:
     lines = [f"## phasescrew conformance: {len(peers)} implementations × {len(robots)} robots against Pinocchio", "",
              _header(doc), "",
              "Cell: ✓ every quantity the implementation gives is within the tolerance (largest relative error "
-             "shown); ✗ the largest error and the quantities over the tolerance; `error`: refused, raised or "
+             "shown); ≈ over the tolerance but within the band of the precision the implementation computes in (float32: "
+             "10 dof eps, see `phasescrew.reference.precision`; `agrees_at_precision` in the JSON); ✗ the largest "
+             "error and the quantities over the tolerance; `error`: refused, raised or "
              "crashed (reason below); `skipped`: cannot represent this robot. "
              + ", ".join(f"{v} {k}" for k, v in SHORT.items()) + ".", ""]
     head = ["robot"] + [p["name"] + ("" if p["available"] else " (n/a)") for p in peers]
@@ -162,7 +185,7 @@ def to_markdown(doc: dict) -> str:
             s = cell_summary(cells.get((p["name"], robot), []))
             text = _cell_text(s) if s["kind"] != "none" else "-"
             stem = reports.get(p["name"], {}).get(robot)
-            row.append(f"[{_md(text)}]({p['name']}/{stem}.md)" if stem else _md(text))
+            row.append(f"[{_md(text)}]({p['name']}/{report_page(s)})" if stem else _md(text))
         lines.append("| " + " | ".join(row) + " |")
     lines += ["", f"**{n_dis} disagreement(s).** Error measure: {doc['error_measure']}.", ""]
     dis = [(k, rows) for k, rows in cells.items() if cell_summary(rows)["kind"] == "disagrees"]
@@ -222,7 +245,7 @@ body{font-family:system-ui,-apple-system,Segoe UI,sans-serif;margin:2em auto;max
 table{border-collapse:collapse;margin:0.6em 0 1.4em}th,td{border:1px solid #ccc;padding:3px 7px;font-size:13px}
 th{background:#f3f3f3;text-align:left}td.c{text-align:center;font-family:ui-monospace,monospace;font-size:12px}
 td.c a{color:inherit;text-decoration:none;display:block}td.over{outline:2px solid #000;outline-offset:-2px;font-weight:700}
-td.err{background:#555;color:#fff}td.skip{background:#eee;color:#777}td.na{background:repeating-linear-gradient(45deg,#f4f4f4,#f4f4f4 4px,#e2e2e2 4px,#e2e2e2 8px);color:#777}
+td.prec{outline:2px dashed #1a5fb4;outline-offset:-3px}td.err{background:#555;color:#fff}td.skip{background:#eee;color:#777}td.na{background:repeating-linear-gradient(45deg,#f4f4f4,#f4f4f4 4px,#e2e2e2 4px,#e2e2e2 8px);color:#777}
 .legend td{width:3.2em;height:1.2em;font-size:11px;text-align:center;padding:1px}.legend td.tol{outline:3px solid #000}
 .m{background:#f7f7f7;padding:8px;font-size:13px}code{font-family:ui-monospace,monospace;font-size:12px}
 """
@@ -239,7 +262,9 @@ def _legend(tolerance: float) -> str:
     return ('<table class="legend"><tr>' + "".join(cells) + "</tr><tr>" + "".join(labels) + "</tr></table>"
             f"<p class=\"m\">Colour: the largest relative error over the states, log scale; the outlined decade is "
             f"the tolerance {tolerance:g} (greens pass, oranges and reds fail; an outlined cell fails). Grey: "
-            f"error; light: skipped; hatched: peer not installed. Each cell links to that robot's report.</p>")
+            f"error; light: skipped; hatched: peer not installed; dashed outline (≈): over the tolerance but "
+            f"within the band of the dtype the peer computes in (agrees at its precision). Each cell links to "
+            f"that robot's report.</p>")
 
 
 def _td(peer: dict, robot: str, rows, reports: dict, tolerance: float, text_of) -> str:
@@ -251,9 +276,9 @@ def _td(peer: dict, robot: str, rows, reports: dict, tolerance: float, text_of) 
     title = "; ".join(f"{r['quantity']}: {r['status']}" + (f" ({_short_reason(r['reason'])})" if r["reason"] else "")
                       + (f" {_fmt(r['max_rel_error'])}" if r["max_rel_error"] is not None else "") for r in rows)
     text = text_of(s)
-    inner = f'<a href="{esc(peer["name"])}/{esc(stem)}.html">{esc(text)}</a>' if stem else esc(text)
-    if s["kind"] in ("agrees", "disagrees"):
-        cls = "c over" if s["kind"] == "disagrees" else "c"
+    inner = f'<a href="{esc(peer["name"])}/{report_page(s)}">{esc(text)}</a>' if stem else esc(text)
+    if s["kind"] in ("agrees", "disagrees", "precision"):
+        cls = {"disagrees": "c over", "precision": "c prec"}.get(s["kind"], "c")
         return f'<td class="{cls}" style="background:{colour(s["worst"], tolerance)}" title="{esc(title)}">{inner}</td>'
     cls = {"error": "c err", "skipped": "c skip"}.get(s["kind"], "c skip")
     return f'<td class="{cls}" title="{esc(title)}">{inner}</td>'
@@ -280,14 +305,16 @@ def to_html(doc: dict) -> str:
     parts = [f"<h1>phasescrew conformance: {len(peers)} implementations × {len(_robots(doc))} robots "
              f"against Pinocchio</h1>", f"<p>{esc(_header(doc))}</p>", _legend(tol),
              "<h2>Every quantity each implementation gives</h2>",
-             "<p>✓ all within the tolerance (largest error shown), ✗ the largest error and the quantities over it.</p>",
+             "<p>✓ all within the tolerance (largest error shown), ≈ over it but within the band of the peer's "
+             "precision (float32: 10 dof eps), ✗ the largest error and the quantities over it.</p>",
              _matrix(doc, lambda p, r: cells.get((p, r), []), lambda s: _cell_text(s) if s["kind"] != "none" else "-")]
     for k in QUANTITIES:
         if not any(row["quantity"] == k for row in doc["rows"]):
             continue
         parts.append(f"<h2>{esc(k)} ({esc(SHORT[k])})</h2>")
         parts.append(_matrix(doc, lambda p, r, k=k: [x for x in cells.get((p, r), []) if x["quantity"] == k],
-                             lambda s: (_fmt(s["worst"]) if s["kind"] in ("agrees", "disagrees")
+                             lambda s: (("≈ " if s["kind"] == "precision" else "") + _fmt(s["worst"])
+                                        if s["kind"] in ("agrees", "disagrees", "precision")
                                         else {"none": "–"}.get(s["kind"], s["kind"]))))
     parts.append("<h2>Implementations</h2><table><tr><th>name</th><th>version</th><th>available</th>"
                  "<th>time (s)</th><th>note</th></tr>")

@@ -53,7 +53,7 @@ from .messages import capture_messages
 from .states import state_chunks
 from .values import quantity_value
 
-__all__ = ["Comparison", "run_comparison", "checked_settings", "plan", "chunk_states", "check_memory",
+__all__ = ["Comparison", "run_comparison", "compare_values", "checked_settings", "plan", "chunk_states", "check_memory",
            "memory_available", "CHUNK_BYTES", "SINGULAR_REFERENCE"]
 
 #: About how many bytes of arrays one chunk of states may hold (states, reference, implementation values).
@@ -507,7 +507,20 @@ def _derivative_result(name: str, implementation: Any, derivatives: dict, mass_s
     if isinstance(ours, QuantityResult):
         return ours, None
     method, used, basis = derivative_checks.verdict(implementation, name, tolerance)
-    tally = _Tally(n)
-    tally.add(0, np.asarray(ours, dtype=float), derivatives["reference"][name], derivatives["inputs"])
-    result, err = tally.finish(name, mass_scale, used, n)
+    result, err = compare_values(name, ours, derivatives["reference"][name], derivatives["inputs"], mass_scale, used)
     return replace(result, method=method, verdict_basis=basis, tolerance=used, states=n), err
+
+
+def compare_values(name: str, ours, ref, inputs: dict, mass_scale: float,
+                   tolerance: float) -> tuple[QuantityResult, np.ndarray]:
+    """One quantity's result on one batch of states, with the error measure of every comparison run.
+
+    For reference values that do not come from a run (frozen ones, :mod:`phasescrew.corpus`): ``ours`` and
+    ``ref`` are ``(B, ...)`` arrays on the states ``inputs`` (``q, v, a, tau, p``), ``mass_scale`` is
+    ``max|M_ref|`` (the floors of the denominators). Returns the result and the per-state errors ``(B,)``.
+    """
+    ours = np.asarray(ours, dtype=float)
+    n = int(ours.shape[0])
+    tally = _Tally(n)
+    tally.add(0, ours, ref, inputs)
+    return tally.finish(name, mass_scale, tolerance, n)

@@ -106,6 +106,11 @@ class QuantityResult:
     verdict_basis: str | None = None    # derivative quantities: which verdict was used (see harness.derivative_checks)
     tolerance: float | None = None      # derivative quantities: the tolerance of that verdict
     states: int | None = None           # derivative quantities: the states compared (the first ones of the draw)
+    # The precision verdict (reference/precision.py): the dtype the implementation computed in, the band that
+    # precision allows, and whether a failing result lies within it.
+    dtype: str | None = None
+    precision_tolerance: float | None = None
+    agrees_at_precision: bool = False
 
     @property
     def passed(self) -> bool | None:
@@ -123,6 +128,9 @@ class QuantityResult:
         if self.reason is not None:
             out["reason"] = self.reason
         out.update(self._derivative_fields())
+        if self.dtype is not None:
+            out.update(dtype=self.dtype, precision_tolerance=self.precision_tolerance,
+                       agrees_at_precision=bool(self.agrees_at_precision))
         return out
 
     def _derivative_fields(self) -> dict:

@@ -30,6 +30,8 @@ from ..model.chain import Chain
 from ..model.registry import resolve_robot
 from ..reference import loader_notes
 from ..reference.pinocchio import PinocchioReference, pinocchio_version
+from ..reference.precision import DEFAULT_DTYPE, agrees_at_precision, precision_band
+from ..reference.quantities import NAMES
 from .comparison import Comparison, checked_settings, run_comparison
 from .diagnose.api import diagnose_values, unsupported
 from .diagnose.derivatives import diagnose_derivative
@@ -112,9 +114,11 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
     """The :class:`Report` of a :class:`~.comparison.Comparison` (and, when some quantity fails and ``diagnose``
     is on, its diagnosis on the values already computed: the implementation is not run again)."""
     chain, results, notes = comparison.chain, dict(comparison.results), list(comparison.notes)
+    results = precision_verdicts(results, getattr(implementation, "DTYPE", DEFAULT_DTYPE), chain.nv,
+                                 comparison.max_condition_number)
     t2 = time.perf_counter()
     searched = None
-    failing = any(e.status is Status.FAILED for e in results.values())
+    failing = any(results[k].status is Status.FAILED for k in NAMES if k in results)   # values: their diagnosis
     if diagnose and failing and unsupported(chain):
         notes.append(f"no diagnosis of the failing quantities: {unsupported(chain)}")
     elif diagnose and failing:
@@ -153,6 +157,23 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
         timings={**comparison.timings, "diagnosis": t_diag},
         errors=dict(comparison.errors),
     )
+
+
+def precision_verdicts(results: dict, dtype, dof: int, condition: float) -> dict:
+    """``results`` with the precision verdict of :mod:`phasescrew.reference.precision` on every compared one.
+
+    Each passed or failed result records ``dtype`` and its band ``precision_tolerance``; a failed one with
+    finite output and ``max_rel_error`` within the band gets ``agrees_at_precision`` (it stays failed).
+    """
+    dtype = str(np.dtype(dtype))
+    out = dict(results)
+    for k, r in results.items():
+        if r.status not in (Status.PASSED, Status.FAILED):
+            continue
+        band = precision_band(dtype, k, dof, condition)
+        within = r.status is Status.FAILED and r.non_finite_states == 0 and agrees_at_precision(r.max_rel_error, band)
+        out[k] = dataclasses.replace(r, dtype=dtype, precision_tolerance=band, agrees_at_precision=within)
+    return out
 
 
 def _backend_setting(implementation) -> dict:

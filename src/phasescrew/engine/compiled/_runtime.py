@@ -50,6 +50,7 @@ import itertools
 import os
 import sys
 import threading
+from typing import Any
 
 import numpy as np
 
@@ -69,7 +70,7 @@ MAX_JOINT_STATES_PER_CHUNK = 1 << 18
 
 _lock = threading.RLock()
 _kernels = None
-_cache = None                    # the KernelCache of this process (see kernels())
+_cache: Any = None               # the KernelCache of this process (see kernels())
 _checked: dict = {}              # kernel name -> the kernel, self-tested in this process
 _in_test: set = set()
 _discarded: list = []            # files this process discarded (one warning, see _warn_discarded)
