@@ -166,10 +166,12 @@ def test_the_engine_never_imports_pinocchio():
 #: Base-layer modules named with an underscore for historical reasons: the package's documented internal API
 #: (atomic writes, the version, worker processes), meant to be imported from everywhere.
 BASE_INTERNALS = {"phasescrew._io", "phasescrew._version", "phasescrew._workers"}
-#: Known exceptions, each with its owner: the compiled backend's imports of the numpy engine's internals.
-PRIVATE_EXCEPTIONS = {"phasescrew.engine.compiled"}
+#: The compiled backend shares the numpy engine's per-chain model, batching and input rules through public names
+#: of the engine's underscore modules (``engine._model.model_of``, ``engine._inputs.check_out``, ...): the
+#: engine's documented internal API. There the rule is on the names alone: no ``_name`` is imported.
+NAMES_ONLY = {"phasescrew.engine.compiled"}
 #: Single imports still waiting for a public name in the package that owns them (module -> imported module).
-PENDING = {("phasescrew.conformance.cells", "phasescrew.reference._capture")}   # captured_output: reference's to export
+PENDING: set = set()
 
 
 def _package_of(name: str, path: Path) -> str:
@@ -182,8 +184,9 @@ def _holder(target: str) -> str:
     return target if path is not None and path.name == "__init__.py" else target.rpartition(".")[0]
 
 
-def _private_imports(name: str, path: Path) -> list[str]:
-    """``from X import _y`` (or of a name in a private module ``X._m``) where X lies outside ``name``'s package."""
+def _private_imports(name: str, path: Path, names_only: bool = False) -> list[str]:
+    """``from X import _y`` (or of a name in a private module ``X._m``, unless ``names_only``) where X lies
+    outside ``name``'s package."""
     package = _package_of(name, path)
     bad = []
     for node in ast.walk(ast.parse(path.read_text())):
@@ -200,7 +203,8 @@ def _private_imports(name: str, path: Path) -> list[str]:
             target = f"{mod}.{alias.name}" if f"{mod}.{alias.name}" in MODULES else mod
             if target in BASE_INTERNALS or (name, target) in PENDING:
                 continue
-            private = [p for p in target.split(".") + [alias.name] if p.startswith("_") and not p.startswith("__")]
+            parts = [alias.name] if names_only else target.split(".") + [alias.name]
+            private = [p for p in parts if p.startswith("_") and not p.startswith("__")]
             if private and _holder(target) != package:
                 bad.append(f"line {node.lineno}: from {mod} import {alias.name}")
     return bad
@@ -208,9 +212,8 @@ def _private_imports(name: str, path: Path) -> list[str]:
 
 @pytest.mark.parametrize("name", sorted(MODULES))
 def test_no_private_name_imported_from_outside_the_own_subpackage(name):
-    if any(name == e or name.startswith(e + ".") for e in PRIVATE_EXCEPTIONS):
-        pytest.skip("the compiled backend's imports of the numpy engine's internals: a separate change")
-    bad = _private_imports(name, MODULES[name])
+    names_only = any(name == e or name.startswith(e + ".") for e in NAMES_ONLY)
+    bad = _private_imports(name, MODULES[name], names_only)
     assert not bad, (f"{name} imports private names of another package (share a named, documented API "
                      f"instead): {bad}")
 

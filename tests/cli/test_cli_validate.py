@@ -193,3 +193,13 @@ def test_markdown_report_names_failing_worst_state(tmp_path):
     assert "| gravity_torque | FAIL |" in md and "gravity_torque(q) at state" in md
     index_md = (tmp_path / "index.md").read_text()
     assert "0 of 1 robots pass" in index_md
+
+
+def test_derivative_samples_sets_the_states_the_derivatives_are_compared_on(tmp_path):
+    rc, _, err = _run("validate", "ur5", "--samples", "20", "--derivative-samples", "3", "--out", str(tmp_path))
+    assert rc == 0, err
+    report = json.loads((tmp_path / "ur5.json").read_text())
+    assert report["settings"]["derivative_samples"] == 3
+    assert report["quantities"]["dtau_dq"]["states"] == 3 and report["quantities"]["dtau_dq"]["status"] == "passed"
+    rc, _, err = _run("validate", "ur5", "--derivative-samples", "0", "--out", str(tmp_path))
+    assert rc == 2 and "derivative-samples" in err

@@ -31,8 +31,6 @@ This imports and runs the peers' code (and phasescrew's adapters of them).
 
 from __future__ import annotations
 
-import contextlib
-
 from ..errors import InvalidInputError
 from .ci import add_ci_arguments, write_conformance_ci
 from .options import (add_dask_timeout, add_model_arguments, finite_non_negative, non_negative_int, output_folder,
@@ -85,7 +83,7 @@ def _status_word(summary: dict) -> str:
 def run(args, stdout, stderr) -> int:
     """Parse (done by the caller), run (:func:`phasescrew.conformance.run_matrix`, or the corpus), render, write,
     print."""
-    from ..conformance.matrix import selected_peers
+    from ..conformance.matrix import scratch_folder, selected_peers
 
     peers = selected_peers(args.peers)                        # unknown peer: exit 2 before any work
     out = output_folder(args.out).absolute()                 # unwritable --out: exit 2 before any work
@@ -94,23 +92,9 @@ def run(args, stdout, stderr) -> int:
             raise InvalidInputError("--corpus runs the corpus's own URDFs: give no ROBOT")
         if args.timeout is not None and not args.isolate:
             raise InvalidInputError("--timeout needs the implementations isolated (drop --no-isolate)")
-        with _scratch_folder():
+        with scratch_folder():
             return _corpus(args, stdout, peers, out)
     return _matrix(args, stdout, stderr, peers, out)
-
-
-@contextlib.contextmanager
-def _scratch_folder():
-    """Run the peers in a temporary working folder (MuJoCo writes MUJOCO_LOG.TXT there, CasADi jit_tmp*.c)."""
-    import os
-    import tempfile
-    here = os.getcwd()
-    with tempfile.TemporaryDirectory(prefix="phasescrew-conformance-") as scratch:
-        os.chdir(scratch)
-        try:
-            yield
-        finally:
-            os.chdir(here)
 
 
 def _corpus(args, stdout, peers, out) -> int:

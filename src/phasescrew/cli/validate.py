@@ -2,7 +2,7 @@
 
 ``phasescrew validate [ROBOT ...] [--samples N] [--seed S] [--tolerance T] [--out DIR]
 [--strict] [--floating-base] [--mimic] [--jobs J] [--implementation MODULE[:ATTR]] [--isolate] [--timeout SECONDS]
-[--dask ADDRESS] [--dask-timeout SECONDS]``
+[--dask ADDRESS] [--dask-timeout SECONDS] [--derivative-samples N]``
 
 ROBOT is a robot name (``phasescrew robots``) or a URDF path; none means
 :data:`phasescrew.harness.DEFAULT_ROBOTS`. Writes ``<robot>.json``, ``.md``,
@@ -40,6 +40,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--samples", type=positive_int, default=1000, metavar="N",
                         help="random states per robot (default 1000)")
     parser.add_argument("--seed", type=non_negative_int, default=0, metavar="S", help="seed of the states (default 0)")
+    parser.add_argument("--derivative-samples", type=positive_int, default=None, metavar="N",
+                        help="states on which the derivative quantities are compared: the first N of the draw "
+                             "(default 8, at most --samples; dM_dq is dof^3 numbers per state)")
     parser.add_argument("--tolerance", type=finite_non_negative, default=1e-9, metavar="T",
                         help="largest relative error that passes (default 1e-9)")
     parser.add_argument("--out", default="reports", metavar="DIR", help="report directory (default reports/)")
@@ -153,7 +156,8 @@ def run(args, stdout, stderr) -> int:
     specs = [spec for spec in specs if spec not in load_errors]
     stems = report_stems(specs)
     settings = {"samples": args.samples, "seed": args.seed, "tolerance": args.tolerance, "strict": args.strict,
-                "isolate": bool(args.isolate or args.timeout), "timeout": args.timeout}
+                "isolate": bool(args.isolate or args.timeout), "timeout": args.timeout,
+                "derivative_samples": args.derivative_samples}
     out_dir = str(args.out)
     reports: list = [None] * len(specs)
     tasks = [(c, s, settings, args.implementation) for c, s in zip(chains, stems)]

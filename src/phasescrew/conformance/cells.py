@@ -50,7 +50,7 @@ from ..harness.validate import DEFAULT_ROBOTS as VALIDATE_ROBOTS
 from ..harness.validate import report_of
 from ..peers import PEERS
 from ..peers import LEARNING_PEERS
-from ..reference._capture import captured_output
+from ..reference import captured_output
 from ..reference.metrics import ERROR_MEASURE
 from ..reference.quantities import ALL_NAMES
 from ..reference.pinocchio import pinocchio_version

@@ -25,7 +25,7 @@ from ..peers import LEARNING_PEERS, PEERS
 from .cells import (DEFAULT_ROBOTS, DEFAULT_SAMPLES, DEFAULT_TIMEOUT, ENGINE, PeerInfo, cell, document, known_peers,
                     model_settings, peer_info, rows_of)
 
-__all__ = ["run", "run_matrix", "Matrix", "Cell", "selected_peers"]
+__all__ = ["run", "run_matrix", "Matrix", "Cell", "selected_peers", "scratch_folder"]
 
 
 @dataclass(frozen=True)
@@ -67,7 +67,7 @@ def selected_peers(peers) -> list[str]:
 
 
 @contextlib.contextmanager
-def _scratch_folder():
+def scratch_folder():
     """Run the peers in a temporary working folder (MuJoCo writes MUJOCO_LOG.TXT there, CasADi jit_tmp*.c)."""
     here = os.getcwd()
     with tempfile.TemporaryDirectory(prefix="phasescrew-conformance-") as scratch:
@@ -103,7 +103,7 @@ def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: 
     specs = [str(r) for r in robots] or list(DEFAULT_ROBOTS)
     chains = [load_robot_spec(spec, False, floating_base, mimic) for spec in specs]   # bad input: raise first
     stems = report_stems(specs)
-    with _scratch_folder():
+    with scratch_folder():
         infos = []
         for name in [ENGINE] + names:
             infos.append(peer_info(name))

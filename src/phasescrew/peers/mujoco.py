@@ -279,6 +279,9 @@ def space_jacobian(state: MujocoState, q) -> np.ndarray:
 derivative_method = "finite_difference"
 #: The step MuJoCo's finite differences take (its documented default scale for mjd_inverseFD).
 DERIVATIVE_EPS = 1e-6
+#: What the harness judges the finite differences by (their band: forward differences of this step).
+derivative_step = DERIVATIVE_EPS
+derivative_scheme = "forward"
 
 
 def _inverse_fd(state: MujocoState, q, v, a):
