@@ -27,6 +27,7 @@ import argparse
 import collections
 import json
 import os
+import re
 import sys
 import tempfile
 import time
@@ -200,7 +201,17 @@ def shipped_part(samples: int, peers, timeout: float) -> dict:
             "per_peer": {p: dict(stats[p]) for p in peers}, "top_causes": {p: dict(causes[p]) for p in peers}}
 
 
+#: A file of an installed package, as the summary names it: its path below site-packages (no machine path).
+_MACHINE_PATH = re.compile(r"(?:/[^\s\"':]*)?/(?:site|dist)-packages/")
+
+
+def _portable(doc):
+    """``doc`` with every machine path of an installed package's file cut to the path below site-packages."""
+    return json.loads(_MACHINE_PATH.sub("", json.dumps(doc)))
+
+
 def _write(path: Path, doc: dict) -> None:
+    doc = _portable(doc)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".heldout-", suffix=".json")
     with os.fdopen(fd, "w", encoding="utf-8") as f:

@@ -144,7 +144,6 @@ def _bundle(texts: dict) -> bytes:
 def _matrix(args, stdout, stderr, peers, out) -> int:
     """The matrix on the robots: per implementation ``index.md``, ``reports.md`` (the full Markdown report of
     each robot where some quantity failed or raised) and :data:`REPORTS`; then the matrix's three files."""
-    import json
 
     from .._io import write_set
     from ..conformance import render as cr
@@ -171,7 +170,7 @@ def _matrix(args, stdout, stderr, peers, out) -> int:
                           out / info.name / cr.REPORTS_PAGE: f"# {info.name}: the robots where some quantity failed "
                           f"or raised\n\n" + ("\n\n---\n\n".join(shown) if shown else "(none)\n"),
                           out / info.name / REPORTS: _bundle({c.stem: c.outcome["texts"]["json"] for c in done_here})})
-    files.update({out / "conformance.json": json.dumps(doc, indent=1, allow_nan=False) + "\n",
+    files.update({out / "conformance.json": cr.to_json(doc),
                   out / "conformance.md": cr.to_markdown(doc), out / "conformance.html": cr.to_html(doc)})
     write_set(files)                                           # one set, all or nothing
     write_conformance_ci(args, doc, cr.to_markdown(doc))       # --junit-xml, GITHUB_STEP_SUMMARY

@@ -26,7 +26,8 @@ import math
 
 from ..reference.quantities import ALL_NAMES as QUANTITIES     # the values, then the derivatives
 
-__all__ = ["SHORT", "INDEX_PAGE", "REPORTS_PAGE", "report_page", "cell_summary", "to_markdown", "to_html", "LOG_RANGE"]
+__all__ = ["SHORT", "INDEX_PAGE", "REPORTS_PAGE", "report_page", "cell_summary", "to_json", "to_markdown", "to_html",
+           "LOG_RANGE"]
 
 #: Short names of the quantities in the tables.
 SHORT = {"mass_matrix": "M", "gravity_torque": "g", "coriolis_matrix": "C", "inverse_dynamics": "ID",
@@ -112,6 +113,15 @@ def cell_summary(rows) -> dict:
 #: Per implementation: ``index.md`` (one line per robot) and ``reports.md`` (the full validate report of every
 #: robot where some quantity failed or raised); every robot's JSON report is in ``reports.json.xz``.
 INDEX_PAGE, REPORTS_PAGE = "index.md", "reports.md"
+
+
+def to_json(doc: dict) -> str:
+    """``conformance.json``'s text: the settings and peers indented, then one row per line (a sixth smaller than
+    indenting every row, and a diff of two runs shows which rows changed)."""
+    import json
+    head = json.dumps({k: v for k, v in doc.items() if k != "rows"}, indent=1, allow_nan=False)
+    rows = ",\n".join("  " + json.dumps(r, allow_nan=False) for r in doc.get("rows", []))
+    return head[:-2] + ',\n "rows": [\n' + rows + "\n ]\n}\n"
 
 
 def report_page(summary: dict) -> str:
