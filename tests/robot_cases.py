@@ -53,11 +53,11 @@ class Case:
     tau: np.ndarray
     values: dict          # every quantity of the registry (the (q, p) ones unless M is singular), "p", "home_inertias"
 
-    @property
+    @functools.cached_property
     def mass_scale(self) -> float:
         return float(np.max(np.abs(self.values["mass_matrix"])))
 
-    @property
+    @functools.cached_property
     def cond(self) -> float:
         return float(np.max(np.linalg.cond(self.values["mass_matrix"])))
 

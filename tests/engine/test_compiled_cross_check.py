@@ -43,7 +43,7 @@ def _spec(name):
     return q.arguments, q.floor, q.needs_regular_mass
 
 
-def _check(chain, inputs, name, cond=None):
+def _check(chain, inputs, name, cond=None, scale=None):
     arguments, floor, solves = _spec(name)
     if solves and chain.singular_joints:
         pytest.skip(f"{chain.name}: M is singular: {name} solves M v = p")
@@ -51,7 +51,8 @@ def _check(chain, inputs, name, cond=None):
     ref = getattr(ps, name)(chain, *args, backend="numpy")
     ours = getattr(ps, name)(chain, *args, backend="compiled")
     assert ours.shape == ref.shape and ours.dtype == np.float64
-    scale = float(np.max(np.abs(ps.mass_matrix(chain, inputs["q"], backend="numpy"))))
+    if scale is None:
+        scale = float(np.max(np.abs(ps.mass_matrix(chain, inputs["q"], backend="numpy"))))
     err, _ = relative_errors(ours, ref, scale if floor == "mass" else 1.0)
     tol = TOL
     if solves:
@@ -61,19 +62,25 @@ def _check(chain, inputs, name, cond=None):
     assert err.max() <= tol, f"{chain.name}: {name} compiled vs numpy {err.max():.2e} > {tol:.1e}"
 
 
+def _case_check(case, name):
+    """``_check`` on a robot fixture: M's scale and condition number from its (cached) Pinocchio values, the
+    condition number only for the quantities that solve with M."""
+    _check(case.chain, case.inputs(), name, case.cond if _spec(name)[2] else None, case.mass_scale)
+
+
 @pytest.mark.parametrize("name", FUNCTIONS)
 def test_compiled_matches_numpy_engine_on_every_robot(robot_case, name):
-    _check(robot_case.chain, robot_case.inputs(), name, robot_case.cond)
+    _case_check(robot_case, name)
 
 
 @pytest.mark.parametrize("name", FUNCTIONS)
 def test_compiled_matches_numpy_engine_on_every_free_base_robot(floating_case, name):
-    _check(floating_case.chain, floating_case.inputs(), name, floating_case.cond)
+    _case_check(floating_case, name)
 
 
 @pytest.mark.parametrize("name", FUNCTIONS)
 def test_compiled_matches_numpy_engine_on_every_mimic_robot(mimic_case, name):
-    _check(mimic_case.chain, mimic_case.inputs(), name, mimic_case.cond)
+    _case_check(mimic_case, name)
 
 
 def _tree_inputs(chain):

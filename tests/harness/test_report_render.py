@@ -103,13 +103,14 @@ def test_the_top_explanation_is_a_sentence_in_markdown_and_html():
 
 def test_histograms_share_one_axis_and_skip_nothing_visible(report):
     fig = plots.histogram_figure(report)
-    visible = [ax for ax in fig.axes if ax.axison]
+    (ax,) = fig.axes                                        # one axes: every row on the same log x-axis
+    assert ax.get_xscale() == "log"
     compared = [k for k in QUANTITIES if report.quantities[k].status in ("passed", "failed")]
-    assert len(visible) == len(compared)
-    assert {ax.get_title().split(":")[0] for ax in visible} == set(compared)
-    limits = {tuple(np.round(np.log10(ax.get_xlim()), 9)) for ax in visible}
-    assert len(limits) == 1
-    assert "coriolis_matrix (error)" in fig._supxlabel.get_text()
+    rows = [t.get_text().split(":")[0] for t in ax.get_yticklabels()]
+    assert rows == compared                                 # one row per compared quantity, registry order
+    failed = {t.get_text().split(":")[0] for t in ax.get_yticklabels() if t.get_color() == "firebrick"}
+    assert failed == {k for k in compared if report.quantities[k].status == "failed"}
+    assert "coriolis_matrix (error)" in ax.get_xlabel()
 
 
 def _overlap(a, b) -> bool:

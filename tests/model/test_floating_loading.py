@@ -193,9 +193,12 @@ _BIG = textwrap.dedent('''
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("n,shape", [(40_000, "star"), (8_000, "serial")])
+@pytest.mark.parametrize("n,shape", [(8_000, "serial")])
 def test_huge_trees_load_and_compute_gravity_within_2_gib(n, shape):
-    """Loading and gravity are linear in the joints: peak resident memory of a fresh process under 2 GiB."""
+    """Loading and gravity are linear in the joints: peak resident memory of a fresh process under 2 GiB.
+
+    The 40,000-joint star is the memory test of the reliability suite (under a 2 GiB address-space limit, which
+    is the stronger claim); this one keeps the deep serial chain."""
     out = subprocess.run([sys.executable, "-c", _BIG, str(n), shape], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
     peak = int(out.stdout.split()[-1])

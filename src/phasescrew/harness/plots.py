@@ -2,9 +2,9 @@
 
 * :func:`histogram_png` -- one report: a histogram of the per-state errors of
   every *compared* quantity (passed or failed; a quantity in error or skipped
-  has no values and no panel: the figure's footnote names them), all panels
+  has no values and no row: the figure's footnote names them), one row each
   on one shared log x-axis with the tolerance as a dashed line, non-finite
-  states counted in their panel.
+  states counted at their row's end.
 * :func:`dof_png` -- several reports: the worst error of each robot, robots
   along the x-axis in order of their degrees of freedom (one tick per robot,
   labelled ``name (dof)``, so no two labels overlap), failing robots' labels
@@ -63,9 +63,15 @@ def dof_png(reports, labels=None) -> bytes:
 
 
 def histogram_figure(report: Report):
-    """One panel per compared quantity: histogram of its per-state errors on the shared log x-axis."""
+    """One row per compared quantity: the histogram of its per-state errors, all rows on one shared log x-axis.
+
+    A single matplotlib axes holds every row (a ridgeline: row ``i``'s bars rise from its own baseline, scaled
+    to the row's largest bin, whose count is written at the row's right end: ``peak 24 of 50`` states), so the quantities are read
+    against one x-axis and one dashed tolerance line, and the figure draws in a fraction of the time sixteen
+    separate axes take (it is drawn for every HTML report). Rows follow the registry's order, top to bottom;
+    a failing row's label is red; non-finite states are counted at the row's right end.
+    """
     from matplotlib.figure import Figure
-    from matplotlib.ticker import MaxNLocator
     tol = report.settings["tolerance"]
     shown = [k for k in QUANTITIES if k in report.errors]
     finite = {k: np.asarray(report.errors[k], dtype=float) for k in shown}
@@ -73,36 +79,43 @@ def histogram_figure(report: Report):
     ends = ([float(values.min()), float(values.max())] if values.size else [1.0]) + ([tol] if tol > 0 else [])
     lo, hi = max(min(ends) / 3, PLOT_FLOOR / 3), max(ends) * 3
     bins = np.logspace(math.log10(lo), math.log10(hi), 49)
-    cols = 4
-    rows = max(1, math.ceil(len(shown) / cols))
-    fig = Figure(figsize=(13, 1.0 + 2.5 * rows), dpi=72)
-    axes = np.atleast_1d(fig.subplots(rows, cols, sharex=True, squeeze=False)).ravel()
-    top = 1 - 0.55 / (1.0 + 2.5 * rows)
-    fig.subplots_adjust(left=0.06, right=0.99, bottom=0.9 / (1.0 + 2.5 * rows), top=top, wspace=0.25, hspace=0.45)
-    for ax, k in zip(axes, shown):
+    n = max(1, len(shown))
+    height = 1.3 + 0.42 * n
+    fig = Figure(figsize=(11, height), dpi=72)
+    ax = fig.subplots()
+    fig.subplots_adjust(left=0.2, right=0.87, bottom=0.75 / height, top=1 - 0.5 / height)
+    ticks, labels = [], []
+    for i, k in enumerate(shown):
         e = report.quantities[k]
+        base = float(n - 1 - i)
         err = finite[k]
         ok = err[np.isfinite(err)]
-        ax.set_title(f"{k}: {e.status.value}", fontsize=10, color="firebrick" if e.status.value == "failed" else "black")
         counts, _ = np.histogram(np.maximum(ok, PLOT_FLOOR), bins=bins)
-        ax.stairs(counts, bins, fill=True, color="steelblue" if e.passed else "indianred")
-        if tol > 0:
-            ax.axvline(tol, color="black", linestyle="--", linewidth=1)
-        if err.size - ok.size:
-            ax.text(0.98, 0.95, f"{err.size - ok.size} non-finite", ha="right", va="top", transform=ax.transAxes,
-                    fontsize=8, color="firebrick")
-        ax.yaxis.set_major_locator(MaxNLocator(nbins=3, integer=True))
-        ax.tick_params(labelsize=7, labelbottom=True)
-    for ax in axes[len(shown):]:
-        ax.set_axis_off()
-    _decades(axes[0], "x", lo, hi)
+        top = int(counts.max()) if counts.size else 0
+        ax.stairs(base + 0.85 * counts / max(top, 1), bins, baseline=base, fill=True,
+                  color="steelblue" if e.passed else "indianred")
+        ax.axhline(base, color="0.85", linewidth=0.5)
+        note = f"peak {top} of {err.size}" + (f"\n{err.size - ok.size} non-finite" if err.size - ok.size else "")
+        ax.text(1.01, base + 0.35, note, transform=ax.get_yaxis_transform(), fontsize=8, va="center",
+                color="firebrick" if err.size - ok.size else "0.3")
+        ticks.append(base + 0.35)
+        labels.append(f"{k}: {e.status.value}")
+    if tol > 0:
+        ax.axvline(tol, color="black", linestyle="--", linewidth=1)
+    ax.set_ylim(-0.1, n)
+    ax.set_yticks(ticks, labels, fontsize=9)
+    for label, k in zip(ax.get_yticklabels(), shown):
+        if report.quantities[k].status.value == "failed":
+            label.set_color("firebrick")
+    ax.tick_params(axis="y", length=0)
+    ax.tick_params(axis="x", labelsize=8)
+    _decades(ax, "x", lo, hi)
     left_out = [f"{k} (error)" for k in QUANTITIES if report.quantities[k].status.value == "error"]
     n_skipped = sum(report.quantities[k].status.value == "skipped" for k in QUANTITIES)
-    foot = "relative error per state (log scale, shared)"
+    foot = "relative error per state (log scale, shared); bar heights: states per bin, scaled to each row's largest"
     if left_out or n_skipped:
-        foot += "; no panel for " + ", ".join(left_out + ([f"{n_skipped} skipped"] if n_skipped else []))
-    fig.supxlabel(foot, fontsize=9)
-    fig.supylabel("number of states", fontsize=9)
+        foot += "; no row for " + ", ".join(left_out + ([f"{n_skipped} skipped"] if n_skipped else []))
+    ax.set_xlabel(foot, fontsize=9)
     fig.suptitle(f"{report.name} ({report.robot['dof']} dof): per-state errors against Pinocchio, "
                  f"{report.settings['samples']} states (errors < {PLOT_FLOOR:g} drawn at {PLOT_FLOOR:g}; "
                  f"dashed: tolerance {tol:g})", fontsize=10)
