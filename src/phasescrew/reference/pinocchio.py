@@ -1,42 +1,41 @@
 """The Pinocchio side: reference values in phasescrew's conventions, through one path.
 
-This is the only module where the two conventions meet (the engine never
-imports Pinocchio):
+This is the only module that evaluates Pinocchio's dynamics (the engine never imports Pinocchio). It
+rests on two small modules: :mod:`.pinocchio_model` (the import, the version, Pinocchio's model of the
+chain's URDF: a free-flyer ``root_joint`` for ``floating_base=True``, mimic joints uncoupled,
+``model.armature`` zeroed, the chain's gravity) and :mod:`.conventions` (joints matched by name,
+continuous joints ``(cos, sin)`` there and angles here, floating joints' ``(v; omega)`` against our
+``(omega; v)``, spatial vectors ``(linear; angular)`` against our ``(angular; linear)``, and the coupling
+matrix ``S`` of coupled mimic joints: ``M -> S^T M S``, ``C -> S^T C S``, forces ``-> S^T f``,
+``J -> J S``; forward dynamics solves ``(S^T M S) a = tau - S^T h``, as Pinocchio's own ``mimic=True``
+models cannot run ``aba`` or the energies).
 
-* joints are matched **by name** (Pinocchio orders tree siblings by its own rule);
-* continuous joints are ``(cos, sin)`` pairs in Pinocchio's ``q`` and angles in ours;
-  planar joints ``(x, y, cos, sin)`` there and ``(x, y, theta)`` here, with the same
-  child-frame velocity ``(vx, vy, omega)`` (so the velocity conversion is the identity);
-* floating joints and the free base (Pinocchio's ``JointModelFreeFlyer``, built as the
-  root ``root_joint`` for a chain loaded with ``floating_base=True``) share ``q``
-  (position, quaternion ``(qx, qy, qz, qw)``, normalised here), and their velocities
-  and forces are permutations: Pinocchio's ``(v; omega)`` / ``(f; n)``, ours ``(omega; v)`` / ``(n; f)``;
-* Pinocchio's spatial vectors are ``(linear; angular)``, ours ``(angular; linear)``:
-  rows (and for inertias, columns too) are swapped;
-* coupled mimic joints (a chain loaded with ``mimic=True``) are evaluated on
-  Pinocchio's *uncoupled* model with the coupling matrix ``S`` (``pin_v = S v``,
-  ``pin_q = S q + offset``): ``M -> S^T M S``, ``C -> S^T C S``, forces ``-> S^T f``,
-  ``J -> J S``; forward dynamics solves ``(S^T M S) a = tau - S^T h`` (Pinocchio's own
-  ``mimic=True`` models cannot run ``aba`` or the energies);
-* ``model.armature`` is zeroed (URDF carries none, but SRDF-aware loaders add it);
-* gravity is set to the chain's.
-
-Every reference value -- for :func:`phasescrew.validate`, the tests and the
-paper's verdict -- comes from :meth:`PinocchioReference.evaluate`: one Python
-loop over the states, as a user would call Pinocchio, computing in one pass
-per state only what the requested quantities need (M is computed once and
-reused by the momentum side). The per-quantity methods
-(:meth:`~PinocchioReference.mass_matrix`, ...) are one ``evaluate`` call each.
+Every reference value -- for :func:`phasescrew.validate`, the tests and the paper's verdict -- comes
+from :meth:`PinocchioReference.evaluate`: one Python loop over the states, as a user would call
+Pinocchio, computing in one pass per state only what the requested quantities need (M is computed once
+and reused by the momentum side). Its steps, in this order, each a method below: the plan of what the
+requested names need (:meth:`~PinocchioReference._plan`); the first pass per state
+(:meth:`~PinocchioReference._first_pass`); Pinocchio's arrays in our conventions
+(:meth:`~PinocchioReference._in_our_conventions`); the momentum side, ``v_p = M^-1 p`` and a second pass
+per state (:meth:`~PinocchioReference._momentum_side`); the derivatives (:mod:`.derivatives`); the
+extra ``left_dH_dq``. The per-quantity methods (:meth:`~PinocchioReference.mass_matrix`, ...) are one
+``evaluate`` call each.
 """
 
 from __future__ import annotations
 
-import numpy as np
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from typing import Any
 
-from ..errors import InvalidInputError, PinocchioError
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..errors import InvalidInputError
 from ..model.chain import Chain
-from ._capture import captured_output, log_lines
+from .conventions import SWAP, Conventions
 from .derivatives import derivative_values
+from .pinocchio_model import import_pinocchio, pinocchio_version, reference_model
 from .quantities import ARGUMENTS, DERIVATIVE_NAMES, NAMES
 
 __all__ = ["PinocchioReference", "pinocchio_version", "ALL_QUANTITIES", "EXTRAS"]
@@ -53,156 +52,137 @@ ALL_QUANTITIES = NAMES
 #: from ``computeRNEADerivatives(q, 0, v)`` minus ``computeGeneralizedGravityDerivatives``.
 EXTRAS = ("link_twists", "link_inertias", "left_dH_dq")
 
-_SWAP = np.r_[3:6, 0:3]
 #: The quantities defined at the world origin: evaluated where the robot is (see ``_translated``).
 _AT_ORIGIN = ("space_jacobian", "total_momentum")
+#: The registry quantities of one Pinocchio call per state in the first pass, in the order they are called.
+_PER_STATE = ("coriolis_matrix", "inverse_dynamics", "bias_force", "forward_dynamics", "kinetic_energy",
+              "space_jacobian", "total_momentum")
 
 
-def pinocchio_version() -> str:
-    try:
-        import pinocchio
-        return pinocchio.__version__
-    except Exception:  # noqa: BLE001 - a version string, never an error
-        return "unavailable"
+def _raw_shape(quantity: str, nv: int) -> tuple[int, ...]:
+    """The shape per state of Pinocchio's value of a :data:`_PER_STATE` quantity (``nv``: Pinocchio's)."""
+    return {"coriolis_matrix": (nv, nv), "kinetic_energy": (), "space_jacobian": (6, nv),
+            "total_momentum": (9,)}.get(quantity, (nv,))
 
 
-def _build_model(pin, chain: Chain):
-    """Pinocchio's model of the chain's URDF text (a free-flyer root for ``floating_base``, mimic joints
-    uncoupled); a refusal becomes one :class:`PinocchioError` line."""
-    if not chain.urdf_text:
-        raise InvalidInputError(f"chain {chain.name!r} carries no URDF text for Pinocchio")
-    with captured_output() as log:
-        try:
-            if chain.floating_base:
-                model = pin.buildModelFromXML(chain.urdf_text, pin.JointModelFreeFlyer())
-            else:
-                model = pin.buildModelFromXML(chain.urdf_text)
-        except Exception as exc:  # noqa: BLE001 - Pinocchio raises several kinds
-            error = exc
-        else:
-            error = None
-    if error is not None:
-        said = [line for line in log_lines(log[0]) if line]
-        reason = "; ".join(dict.fromkeys(said)) or " ".join(str(error).split())
-        raise PinocchioError(f"{chain.source}: Pinocchio (urdfdom) refuses this URDF: {reason}") from None
-    return model
+@dataclass(frozen=True)
+class _Plan:
+    """What one :meth:`PinocchioReference.evaluate` call computes, from the names asked for."""
+
+    asked: frozenset[str]       # the quantities as requested
+    want: set[str]              # the registry's, computed in the passes (forward_dynamics as bias_force if coupled)
+    derivatives: set[str]       # the registry's derivative quantities (:mod:`.derivatives`)
+    extras: frozenset[str]
+    todo: tuple[str, ...]       # the first pass's per-state calls (:data:`_PER_STATE` order)
+    solves: bool                # a quantity of (q, p): v_p = M^-1 p and the second pass
+    need_g: bool
+    need_pe: bool
+    coupled_aba: bool           # forward dynamics by (S^T M S) a = tau - S^T h (no aba on the uncoupled model)
 
 
-#: Pinocchio's ``(nq, nv)`` of each of our joint types (mimic joints are 1-DoF in the uncoupled model).
-_PIN_NQ = {"revolute": 1, "prismatic": 1, "continuous": 2, "planar": 4, "floating": 7}
+@dataclass(frozen=True)
+class _FirstPass:
+    """Pinocchio's arrays of the first pass, in its coordinates (``nv`` below is Pinocchio's ``model.nv``)."""
+
+    M: np.ndarray                     # (B, nv, nv), CRBA's upper triangle (the lower one is whatever data held)
+    g: np.ndarray | None              # (B, nv)
+    potential_energy: np.ndarray | None   # (B,), at the true position
+    per_state: dict[str, np.ndarray]  # quantity -> (B,) + _raw_shape
+    link_twists: np.ndarray | None    # (B, n_joints, 6), already ours
+    link_inertias: np.ndarray | None  # (B, n_joints, 6, 6), already ours
 
 
 class PinocchioReference:
-    """Pinocchio's model of a chain's URDF, with conversions to the chain's conventions."""
+    """Pinocchio's model of a chain's URDF, with conversions to the chain's conventions.
 
-    def __init__(self, chain: Chain, *, model=None) -> None:
-        import pinocchio as pin
+    Parameters
+    ----------
+    chain : Chain
+        The chain (our conventions).
+    model : pinocchio.Model, optional
+        Pinocchio's model of the chain's URDF, instead of building one from ``chain.urdf_text``
+        (its armature is zeroed and its gravity set to the chain's, in place).
+
+    Attributes
+    ----------
+    pin : module
+        The ``pinocchio`` module.
+    chain : Chain
+        The chain.
+    model, data : pinocchio.Model, pinocchio.Data
+        Pinocchio's model (uncoupled mimic joints, no armature, the chain's gravity) and its one data.
+    conventions : Conventions
+        The joint map and the conversions (:mod:`phasescrew.reference.conventions`); its ``joint_id``,
+        ``pin_q``, ``pin_v``, ``perm``, ``S``, ``coupled`` and conversion methods are also read here.
+    """
+
+    def __init__(self, chain: Chain, *, model: Any = None) -> None:
+        pin = import_pinocchio()
         self.pin = pin
         self.chain = chain
-        if model is None:
-            model = _build_model(pin, chain)
-        model.armature[:] = 0.0
-        model.gravity.linear = np.asarray(chain.gravity, dtype=float)
-        self.model = model
-        self.data = model.createData()
-        names = list(model.names)[1:]
-        ours = set(chain.joint_names)
-        n_mimic = sum(m >= 0 for m in chain.mimic_master)
-        if set(names) != ours or model.nv != chain.nv + n_mimic:
-            raise PinocchioError(f"robot {chain.name!r}: Pinocchio's joints {sorted(names)} differ from "
-                                 f"phasescrew's {sorted(ours)}")
-        self.joint_id = np.empty(chain.n_joints, dtype=int)
-        self.pin_q = np.empty(chain.n_joints, dtype=int)     # Pinocchio's idx_q and idx_v of each of our joints
-        self.pin_v = np.empty(chain.n_joints, dtype=int)
-        self.perm = np.empty(chain.nv, dtype=int)            # Pinocchio's v index of each of our coordinates
-        for j, name in enumerate(chain.joint_names):
-            jid = model.getJointId(name)
-            self.joint_id[j] = jid
-            self.pin_q[j], self.pin_v[j] = model.idx_qs[jid], model.idx_vs[jid]
-            if chain.mimic_master[j] >= 0:
-                continue
-            if model.nqs[jid] != _PIN_NQ[chain.joint_types[j]]:
-                raise PinocchioError(f"robot {chain.name!r}: Pinocchio models joint {name!r} "
-                                     f"({chain.joint_types[j]}) with nq = {model.nqs[jid]}")
-            vi, nv, pv = chain.v_index[j], chain.joint_nv[j], self.pin_v[j]
-            if chain.joint_types[j] == "floating":          # ours (omega; v), Pinocchio's (v; omega)
-                self.perm[vi:vi + 6] = np.r_[pv + 3:pv + 6, pv:pv + 3]
-            else:
-                self.perm[vi:vi + nv] = np.arange(pv, pv + nv)
-        self.coupled = chain.has_mimic
-        # pin_v = S v: the rows of the independent coordinates are a permutation; a mimic row holds its multiplier.
-        self.S = self.to_pin_v(np.eye(chain.nv)).T if self.coupled else None
+        self.model = reference_model(pin, chain, model)
+        self.data = self.model.createData()
+        self.conventions = Conventions.from_model(chain, self.model)
 
-    # ------------------------------------------------------------------ conversions
-    def to_pin_q(self, q) -> np.ndarray:
-        """Our ``q`` ``(..., nq)`` as Pinocchio's ``(..., model.nq)``: quaternions normalised, mimic joints filled in."""
-        c = self.chain
-        q = np.asarray(q, dtype=float)
-        out = np.zeros(q.shape[:-1] + (self.model.nq,))
-        for j, t in enumerate(c.joint_types):
-            iq, m = self.pin_q[j], c.mimic_master[j]
-            if m >= 0:
-                x = c.mimic_multiplier[j] * q[..., c.q_index[m]] + c.mimic_offset[j]
-                if t == "continuous":
-                    out[..., iq], out[..., iq + 1] = np.cos(x), np.sin(x)
-                else:
-                    out[..., iq] = x
-                continue
-            qi = c.q_index[j]
-            if t == "continuous":
-                out[..., iq] = np.cos(q[..., qi])
-                out[..., iq + 1] = np.sin(q[..., qi])
-            elif t == "planar":
-                out[..., iq:iq + 2] = q[..., qi:qi + 2]
-                out[..., iq + 2] = np.cos(q[..., qi + 2])
-                out[..., iq + 3] = np.sin(q[..., qi + 2])
-            elif t == "floating":
-                out[..., iq:iq + 3] = q[..., qi:qi + 3]
-                quat = q[..., qi + 3:qi + 7]
-                out[..., iq + 3:iq + 7] = quat / np.linalg.norm(quat, axis=-1, keepdims=True)
-            else:
-                out[..., iq] = q[..., qi]
-        return out
+    # ------------------------------------------------------------------ the conventions, read through
+    @property
+    def joint_id(self) -> np.ndarray:
+        """``(n_joints,)`` Pinocchio's joint id of each of our joints."""
+        return self.conventions.joint_id
 
-    def to_pin_v(self, v) -> np.ndarray:
-        """``S v``: our velocities (or accelerations) ``(..., nv)`` as Pinocchio's ``(..., model.nv)``."""
-        c = self.chain
-        v = np.asarray(v, dtype=float)
-        out = np.zeros(v.shape[:-1] + (self.model.nv,))
-        out[..., self.perm] = v
-        for j, m in enumerate(c.mimic_master):
-            if m >= 0:
-                out[..., self.pin_v[j]] = c.mimic_multiplier[j] * v[..., c.v_index[m]]
-        return out
+    @property
+    def pin_q(self) -> np.ndarray:
+        """``(n_joints,)`` Pinocchio's ``idx_q`` of each of our joints."""
+        return self.conventions.pin_q
 
-    def from_pin_vec(self, x) -> np.ndarray:
-        """``S^T x``: a Pinocchio force (or, without mimic joints, velocity) vector ``(..., model.nv)`` in ours."""
-        x = np.asarray(x)
-        return x @ self.S if self.coupled else x[..., self.perm]
+    @property
+    def pin_v(self) -> np.ndarray:
+        """``(n_joints,)`` Pinocchio's ``idx_v`` of each of our joints."""
+        return self.conventions.pin_v
 
-    def from_pin_mat(self, X) -> np.ndarray:
-        """``S^T X S``: a Pinocchio ``(..., model.nv, model.nv)`` matrix in ours."""
-        X = np.asarray(X)
-        if self.coupled:
-            return np.swapaxes(self.S, 0, 1) @ X @ self.S
-        return X[..., self.perm[:, None], self.perm[None, :]]
+    @property
+    def perm(self) -> np.ndarray:
+        """``(nv,)`` Pinocchio's velocity index of each of our independent coordinates."""
+        return self.conventions.perm
 
-    def from_pin_jacobian(self, J) -> np.ndarray:
-        """``J S`` with rows swapped to (angular; linear): Pinocchio's ``(..., 6, model.nv)`` world Jacobian in ours."""
-        J = np.asarray(J)[..., _SWAP, :]
-        return J @ self.S if self.coupled else J[..., self.perm]
+    @property
+    def coupled(self) -> bool:
+        """The chain couples mimic joints to their masters."""
+        return self.conventions.coupled
+
+    @property
+    def S(self) -> np.ndarray | None:
+        """``(model.nv, nv)`` coupling matrix, ``pin_v = S v`` (``None`` without coupled mimic joints)."""
+        return self.conventions.S
+
+    def to_pin_q(self, q: ArrayLike) -> np.ndarray:
+        """Our ``q`` ``(..., nq)`` as Pinocchio's ``(..., model.nq)`` (:meth:`.Conventions.to_pin_q`)."""
+        return self.conventions.to_pin_q(q)
+
+    def to_pin_v(self, v: ArrayLike) -> np.ndarray:
+        """``S v``: ``(..., nv)`` as Pinocchio's ``(..., model.nv)`` (:meth:`.Conventions.to_pin_v`)."""
+        return self.conventions.to_pin_v(v)
+
+    def from_pin_vec(self, x: ArrayLike) -> np.ndarray:
+        """``S^T x``: ``(..., model.nv)`` in ours ``(..., nv)`` (:meth:`.Conventions.from_pin_vec`)."""
+        return self.conventions.from_pin_vec(x)
+
+    def from_pin_mat(self, X: ArrayLike) -> np.ndarray:
+        """``S^T X S``: ``(..., model.nv, model.nv)`` in ours (:meth:`.Conventions.from_pin_mat`)."""
+        return self.conventions.from_pin_mat(X)
+
+    def from_pin_jacobian(self, J: ArrayLike) -> np.ndarray:
+        """``J S``, rows ``(angular; linear)``: ``(..., 6, model.nv)`` in ours (:meth:`.Conventions.from_pin_jacobian`)."""
+        return self.conventions.from_pin_jacobian(J)
 
     def neutral(self) -> np.ndarray:
         """Our ``q`` of the home pose (unit quaternions on floating joints), ``(nq,)``."""
-        q = np.zeros(self.chain.nq)
-        for j, t in enumerate(self.chain.joint_types):
-            if t == "floating" and self.chain.mimic_master[j] < 0:
-                q[self.chain.q_index[j] + 6] = 1.0
-        return q
+        return self.conventions.neutral()
 
     # ------------------------------------------------------------------ the one path
-    def evaluate(self, q, v=None, a=None, tau=None, *, p=None, quantities=ALL_QUANTITIES,
-                 extras=()) -> dict[str, np.ndarray]:
+    def evaluate(self, q: ArrayLike, v: ArrayLike | None = None, a: ArrayLike | None = None,
+                 tau: ArrayLike | None = None, *, p: ArrayLike | None = None,
+                 quantities: Iterable[str] = ALL_QUANTITIES, extras: Iterable[str] = ()) -> dict[str, np.ndarray]:
         """Pinocchio's value of each of ``quantities`` (and ``extras``) at a batch of states.
 
         ``q`` is ``(B, nq)``, ``v, a, tau`` are ``(B, nv)`` (``v``, ``a``, ``tau`` default to
@@ -233,48 +213,70 @@ class PinocchioReference:
         ``numpy.linalg.LinAlgError`` if M is singular and such a quantity
         was asked for.
         """
-        pin, m, d = self.pin, self.model, self.data
-        want = set(quantities)
-        unknown = sorted(want - set(ALL_QUANTITIES + DERIVATIVE_NAMES)) + sorted(set(extras) - set(EXTRAS))
+        plan = self._plan(quantities, extras)
+        q, v, a, tau = self._states(q, v, a, tau)
+        qp, vp, ap, tp = self.to_pin_q(q), self.to_pin_v(v), self.to_pin_v(a), self.to_pin_v(tau)
+        qt = self._translated(qp)
+        first = self._first_pass(plan, qp, qt, vp, ap, tp)
+        out, g = self._in_our_conventions(plan, first, v, tau, p)
+        if plan.solves:
+            self._momentum_side(plan, out, qt, g, first.potential_energy, tau)
+        if plan.derivatives:
+            out.update(derivative_values(self, plan.derivatives, q, v, a, tau, out["p"], out["mass_matrix"]))
+        if "left_dH_dq" in plan.extras:
+            self._add_left_dH_dq(out, qt)
+        return out
+
+    # ------------------------------------------------------------------ its steps
+    def _plan(self, quantities: Iterable[str], extras: Iterable[str]) -> _Plan:
+        """Check the names and plan what they need: which Pinocchio calls, which passes.
+
+        Raises :class:`~phasescrew.errors.InvalidInputError` naming every unknown quantity or extra.
+        """
+        asked, extra = frozenset(quantities), frozenset(extras)
+        want = set(asked)
+        unknown = sorted(want - set(ALL_QUANTITIES + DERIVATIVE_NAMES)) + sorted(extra - set(EXTRAS))
         if unknown:
             raise InvalidInputError(f"unknown quantities {unknown}; known: "
                                     f"{', '.join(ALL_QUANTITIES + DERIVATIVE_NAMES + EXTRAS)}")
         derivatives = want & set(DERIVATIVE_NAMES)          # Pinocchio's derivatives: .derivatives
         want -= derivatives
-        extras = set(extras)
-        n, nq, nj = self.chain.nv, self.chain.nq, self.chain.n_joints
-        q = np.asarray(q, dtype=float).reshape(-1, nq)
-        B, nv = q.shape[0], m.nv
-        v, a, tau = (np.zeros((B, n)) if x is None else np.broadcast_to(np.asarray(x, dtype=float), (B, n))
-                     for x in (v, a, tau))
         solves = any("p" in ARGUMENTS[k] for k in want)      # the quantities of (q, p) solve M v = p
         need_g = bool(want & {"gravity_torque", "dH_dq", "momentum_rate"})
         need_pe = bool(want & {"potential_energy", "hamiltonian"})
-        per_state = {
-            "coriolis_matrix": lambda x, b: np.reshape(pin.computeCoriolisMatrix(m, d, x, vp[b]), (nv, nv)),
-            "inverse_dynamics": lambda x, b: pin.rnea(m, d, x, vp[b], ap[b]),
-            "bias_force": lambda x, b: pin.nonLinearEffects(m, d, x, vp[b]),
-            "forward_dynamics": lambda x, b: pin.aba(m, d, x, vp[b], tp[b]),
-            "kinetic_energy": lambda x, b: pin.computeKineticEnergy(m, d, x, vp[b]),
-            "space_jacobian": lambda x, b: np.reshape(pin.computeJointJacobians(m, d, x), (6, nv)),
-            "total_momentum": lambda x, b: self._centroidal_momentum(x, vp[b]),
-        }
-        shapes = {"coriolis_matrix": (nv, nv), "inverse_dynamics": (nv,), "bias_force": (nv,),
-                  "forward_dynamics": (nv,), "kinetic_energy": (), "space_jacobian": (6, nv), "total_momentum": (9,)}
-        if self.coupled and "forward_dynamics" in want:     # no aba on the uncoupled model: solve (S^T M S) a = tau - h
+        coupled_aba = self.coupled and "forward_dynamics" in want
+        if coupled_aba:                                      # no aba on the uncoupled model: solve (S^T M S) a = tau - h
             want = (want - {"forward_dynamics"}) | {"bias_force"}
-            coupled_aba = True
-        else:
-            coupled_aba = False
-        todo = [k for k in per_state if k in want]
-        qp, vp, ap, tp = self.to_pin_q(q), self.to_pin_v(v), self.to_pin_v(a), self.to_pin_v(tau)
-        qt = self._translated(qp)
-        raw = {k: np.empty((B,) + shapes[k]) for k in todo}
+        todo = tuple(k for k in _PER_STATE if k in want)
+        return _Plan(asked, want, derivatives, extra, todo, solves, need_g, need_pe, coupled_aba)
+
+    def _states(self, q: ArrayLike, v: ArrayLike | None, a: ArrayLike | None,
+                tau: ArrayLike | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``q`` as ``(B, nq)`` and ``v, a, tau`` broadcast to ``(B, nv)`` (zeros where ``None``)."""
+        n, nq = self.chain.nv, self.chain.nq
+        q = np.asarray(q, dtype=float).reshape(-1, nq)
+        B = q.shape[0]
+        v, a, tau = (np.zeros((B, n)) if x is None else np.broadcast_to(np.asarray(x, dtype=float), (B, n))
+                     for x in (v, a, tau))
+        return q, v, a, tau
+
+    def _first_pass(self, plan: _Plan, qp: np.ndarray, qt: np.ndarray, vp: np.ndarray, ap: np.ndarray,
+                    tp: np.ndarray) -> _FirstPass:
+        """One loop over the states: ``crba`` always, gravity and ``E_p`` if needed, the plan's per-state calls
+        (:meth:`_per_state_calls`) and the link extras; Pinocchio's coordinates ``(B, model.nq / nv)`` in.
+
+        ``qt`` is ``qp`` with the free roots at the origin (:meth:`_translated`): everything but the
+        world-origin quantities, ``E_p`` and the link extras is evaluated there.
+        """
+        pin, m, d = self.pin, self.model, self.data
+        B, nv, nj = qp.shape[0], m.nv, self.chain.n_joints
+        calls = self._per_state_calls(vp, ap, tp)
+        raw = {k: np.empty((B,) + _raw_shape(k, nv)) for k in plan.todo}
         Mp = np.empty((B, nv, nv))
-        gp = np.empty((B, nv)) if need_g else None
-        pe = np.empty(B) if need_pe else None
-        Vw = np.empty((B, nj, 6)) if "link_twists" in extras else None
-        Nw = np.empty((B, nj, 6, 6)) if "link_inertias" in extras else None
+        gp = np.empty((B, nv)) if plan.need_g else None
+        pe = np.empty(B) if plan.need_pe else None
+        Vw = np.empty((B, nj, 6)) if "link_twists" in plan.extras else None
+        Nw = np.empty((B, nj, 6, 6)) if "link_inertias" in plan.extras else None
         jids = [int(j) for j in self.joint_id]
         for b in range(B):
             x = qt[b]
@@ -283,78 +285,119 @@ class PinocchioReference:
                 gp[b] = pin.computeGeneralizedGravity(m, d, x)
             if pe is not None:
                 pe[b] = pin.computePotentialEnergy(m, d, qp[b])
-            for k in todo:
-                raw[k][b] = per_state[k](qp[b] if k in _AT_ORIGIN else x, b)
+            for k in plan.todo:
+                raw[k][b] = calls[k](qp[b] if k in _AT_ORIGIN else x, b)
             if Vw is not None or Nw is not None:
-                pin.forwardKinematics(m, d, qp[b], vp[b])
-                for j, jid in enumerate(jids):
-                    if Vw is not None:
-                        Vw[b, j] = np.asarray(pin.getVelocity(m, d, jid, pin.ReferenceFrame.WORLD).vector)[_SWAP]
-                    if Nw is not None:
-                        Nw[b, j] = d.oMi[jid].act(m.inertias[jid]).matrix()[np.ix_(_SWAP, _SWAP)]
-        Mp = np.triu(Mp) + np.swapaxes(np.triu(Mp, 1), -1, -2)     # CRBA fills the upper triangle
+                self._link_frames(qp[b], vp[b], jids, None if Vw is None else Vw[b], None if Nw is None else Nw[b])
+        return _FirstPass(Mp, gp, pe, raw, Vw, Nw)
+
+    def _per_state_calls(self, vp: np.ndarray, ap: np.ndarray, tp: np.ndarray) -> dict[str, Callable]:
+        """Pinocchio's call of each :data:`_PER_STATE` quantity: ``(x, b) -> value`` at configuration ``x``
+        and the ``b``-th velocity, acceleration, torque (Pinocchio's coordinates)."""
+        pin, m, d = self.pin, self.model, self.data
+        nv = m.nv
+        return {
+            "coriolis_matrix": lambda x, b: np.reshape(pin.computeCoriolisMatrix(m, d, x, vp[b]), (nv, nv)),
+            "inverse_dynamics": lambda x, b: pin.rnea(m, d, x, vp[b], ap[b]),
+            "bias_force": lambda x, b: pin.nonLinearEffects(m, d, x, vp[b]),
+            "forward_dynamics": lambda x, b: pin.aba(m, d, x, vp[b], tp[b]),
+            "kinetic_energy": lambda x, b: pin.computeKineticEnergy(m, d, x, vp[b]),
+            "space_jacobian": lambda x, b: np.reshape(pin.computeJointJacobians(m, d, x), (6, nv)),
+            "total_momentum": lambda x, b: self._centroidal_momentum(x, vp[b]),
+        }
+
+    def _link_frames(self, x: np.ndarray, vp: np.ndarray, jids: list[int], twists: np.ndarray | None,
+                     inertias: np.ndarray | None) -> None:
+        """Fill one state's ``link_twists`` ``(n_joints, 6)`` and ``link_inertias`` ``(n_joints, 6, 6)``
+        (each ``None`` if not asked for), world frame, angular first, after ``forwardKinematics(x, vp)``."""
+        pin, m, d = self.pin, self.model, self.data
+        pin.forwardKinematics(m, d, x, vp)
+        for j, jid in enumerate(jids):
+            if twists is not None:
+                twists[j] = np.asarray(pin.getVelocity(m, d, jid, pin.ReferenceFrame.WORLD).vector)[SWAP]
+            if inertias is not None:
+                inertias[j] = d.oMi[jid].act(m.inertias[jid]).matrix()[np.ix_(SWAP, SWAP)]
+
+    def _in_our_conventions(self, plan: _Plan, first: _FirstPass, v: np.ndarray, tau: np.ndarray,
+                            p: ArrayLike | None) -> tuple[dict[str, np.ndarray], np.ndarray | None]:
+        """The first pass's values in our conventions (``S^T M S``, ...), ``p`` (``M v`` unless given) and,
+        with coupled mimic joints, forward dynamics from ``(S^T M S) a = tau - S^T h``.
+
+        Returns the result so far and ``g`` ``(B, nv)`` ours (``None`` if not computed).
+        """
+        B, n = v.shape
+        Mp = np.triu(first.M) + np.swapaxes(np.triu(first.M, 1), -1, -2)     # CRBA fills the upper triangle
         M = self.from_pin_mat(Mp)
         out: dict[str, np.ndarray] = {"mass_matrix": M}
         out["p"] = (M @ v[..., None])[..., 0] if p is None else np.asarray(p, dtype=float).reshape(B, n)
-        if "momentum" in want:
+        if "momentum" in plan.want:
             out["momentum"] = (M @ v[..., None])[..., 0]
-        g = self.from_pin_vec(gp) if gp is not None else None
-        if "gravity_torque" in want:
+        g = self.from_pin_vec(first.g) if first.g is not None else None
+        if "gravity_torque" in plan.want and g is not None:
             out["gravity_torque"] = g
-        if "potential_energy" in want:
-            out["potential_energy"] = pe
-        for k in todo:
-            if k in ("coriolis_matrix",):
-                out[k] = self.from_pin_mat(raw[k])
-            elif k == "kinetic_energy":
-                out[k] = raw[k]
-            elif k == "total_momentum":                      # (k_G, l, c) per state -> (k_G + c x l; l)
-                ang, lin, com = raw[k][:, 0:3], raw[k][:, 3:6], raw[k][:, 6:9]
-                out[k] = np.concatenate([ang + np.cross(com, lin), lin], axis=-1)
-            elif k == "space_jacobian":
-                out[k] = self.from_pin_jacobian(raw[k])
-            else:
-                out[k] = self.from_pin_vec(raw[k])
-        if coupled_aba:
+        if "potential_energy" in plan.want and first.potential_energy is not None:
+            out["potential_energy"] = first.potential_energy
+        for k in plan.todo:
+            out[k] = self._ours(k, first.per_state[k])
+        if plan.coupled_aba:
             out["forward_dynamics"] = np.linalg.solve(M, (tau - out["bias_force"])[..., None])[..., 0]
-            if "bias_force" not in quantities:
+            if "bias_force" not in plan.asked:
                 del out["bias_force"]
-        if Vw is not None:
-            out["link_twists"] = Vw
-        if Nw is not None:
-            out["link_inertias"] = Nw
-        if solves:
-            vh = np.linalg.solve(M, out["p"][..., None])[..., 0]
-            out["v_p"] = vh
-            if "dH_dp" in want:
-                out["dH_dp"] = vh
-            vhp = self.to_pin_v(vh)
-            need_c2 = bool(want & {"dH_dq", "momentum_rate"})
-            C2 = np.empty((B, nv, nv)) if need_c2 else None
-            ke2 = np.empty(B) if "hamiltonian" in want else None
-            for b in range(B):
-                if C2 is not None:
-                    C2[b] = np.reshape(pin.computeCoriolisMatrix(m, d, qt[b], vhp[b]), (nv, nv))
-                if ke2 is not None:
-                    ke2[b] = pin.computeKineticEnergy(m, d, qt[b], vhp[b])
-            if C2 is not None:
-                dq = g - (np.swapaxes(self.from_pin_mat(C2), -1, -2) @ vh[..., None])[..., 0]
-                if "dH_dq" in want:
-                    out["dH_dq"] = dq
-                if "momentum_rate" in want:
-                    out["momentum_rate"] = tau - dq
-            if ke2 is not None:
-                out["hamiltonian"] = ke2 + pe
-        if derivatives:
-            out.update(derivative_values(self, derivatives, q, v, a, tau, out["p"], M))
-        if "left_dH_dq" in extras:
-            vh = out.get("v_p")
-            if vh is None:
-                vh = np.linalg.solve(M, out["p"][..., None])[..., 0]
-            out["left_dH_dq"] = self._left_dH_dq(qt, vh)
-        return out
+        if first.link_twists is not None:
+            out["link_twists"] = first.link_twists
+        if first.link_inertias is not None:
+            out["link_inertias"] = first.link_inertias
+        return out, g
 
-    def _translated(self, qp) -> np.ndarray:
+    def _ours(self, quantity: str, raw: np.ndarray) -> np.ndarray:
+        """Pinocchio's ``(B, ...)`` values of a :data:`_PER_STATE` quantity in our conventions."""
+        if quantity == "coriolis_matrix":
+            return self.from_pin_mat(raw)
+        if quantity == "kinetic_energy":
+            return raw
+        if quantity == "total_momentum":                     # (k_G, l, c) per state -> (k_G + c x l; l)
+            ang, lin, com = raw[:, 0:3], raw[:, 3:6], raw[:, 6:9]
+            return np.concatenate([ang + np.cross(com, lin), lin], axis=-1)
+        if quantity == "space_jacobian":
+            return self.from_pin_jacobian(raw)
+        return self.from_pin_vec(raw)
+
+    def _momentum_side(self, plan: _Plan, out: dict[str, np.ndarray], qt: np.ndarray, g: np.ndarray | None,
+                       pe: np.ndarray | None, tau: np.ndarray) -> None:
+        """Add the quantities of ``(q, p)`` to ``out``: ``v_p = M^-1 p`` (eqs. 43, 46), then a second pass per
+        state for ``C(q, v_p)`` and ``E_k(q, v_p)``: ``dH_dq = g - C^T v_p`` (eq. 47), ``momentum_rate = tau -
+        dH_dq`` (eq. 48), ``hamiltonian = E_k + E_p`` (eq. 42)."""
+        pin, m, d = self.pin, self.model, self.data
+        B, nv = qt.shape[0], m.nv
+        vh = np.linalg.solve(out["mass_matrix"], out["p"][..., None])[..., 0]
+        out["v_p"] = vh
+        if "dH_dp" in plan.want:
+            out["dH_dp"] = vh
+        vhp = self.to_pin_v(vh)
+        C2 = np.empty((B, nv, nv)) if plan.want & {"dH_dq", "momentum_rate"} else None
+        ke2 = np.empty(B) if "hamiltonian" in plan.want else None
+        for b in range(B):
+            if C2 is not None:
+                C2[b] = np.reshape(pin.computeCoriolisMatrix(m, d, qt[b], vhp[b]), (nv, nv))
+            if ke2 is not None:
+                ke2[b] = pin.computeKineticEnergy(m, d, qt[b], vhp[b])
+        if C2 is not None and g is not None:
+            dq = g - (np.swapaxes(self.from_pin_mat(C2), -1, -2) @ vh[..., None])[..., 0]
+            if "dH_dq" in plan.want:
+                out["dH_dq"] = dq
+            if "momentum_rate" in plan.want:
+                out["momentum_rate"] = tau - dq
+        if ke2 is not None and pe is not None:
+            out["hamiltonian"] = ke2 + pe
+
+    def _add_left_dH_dq(self, out: dict[str, np.ndarray], qt: np.ndarray) -> None:
+        """Add the extra ``left_dH_dq`` ``(B, nv)`` at ``v_p`` (solved here if the momentum side did not)."""
+        vh = out.get("v_p")
+        if vh is None:
+            vh = np.linalg.solve(out["mass_matrix"], out["p"][..., None])[..., 0]
+        out["left_dH_dq"] = self._left_dH_dq(qt, vh)
+
+    def _translated(self, qp: np.ndarray) -> np.ndarray:
         """Pinocchio's ``q`` with every free root (floating or planar, the robot's base) moved to the origin.
 
         The quantities that do not depend on where the whole robot is (M, g,
@@ -375,7 +418,7 @@ class PinocchioReference:
             qt[..., iq:iq + (3 if c.joint_types[j] == "floating" else 2)] = 0.0
         return qt
 
-    def _left_dH_dq(self, qt, v) -> np.ndarray:
+    def _left_dH_dq(self, qt: np.ndarray, v: np.ndarray) -> np.ndarray:
         """``D_c H = -1/2 v^T (D_c M) v + g_c`` per state, ``(B, nv)``: Pinocchio's derivatives (tangent at ``q``)."""
         pin, m, d = self.pin, self.model, self.data
         vp = self.to_pin_v(v)
@@ -388,7 +431,7 @@ class PinocchioReference:
             raw[b] = -0.5 * vp[b] @ (dtau_dq - dg_dq) + g
         return self.from_pin_vec(raw)
 
-    def _centroidal_momentum(self, x, vp) -> np.ndarray:
+    def _centroidal_momentum(self, x: np.ndarray, vp: np.ndarray) -> np.ndarray:
         """Pinocchio's centroidal momentum at ``(x, vp)`` (its coordinates): ``(k_G, l, c)``, ``(9,)``.
 
         :meth:`evaluate` moves the batch to the origin afterwards, ``(k_G + c x l; l)``, in one array operation.
@@ -398,63 +441,64 @@ class PinocchioReference:
         return np.concatenate([np.asarray(h.angular), np.asarray(h.linear), np.asarray(d.com[0])])
 
     # ------------------------------------------------------------------ one quantity at a time
-    def _one(self, quantity: str, q, **arrays) -> np.ndarray:
+    def _one(self, quantity: str, q: ArrayLike, **arrays: ArrayLike | None) -> np.ndarray:
         """``evaluate`` for one quantity, keeping the leading axes of the (broadcast) states."""
         q = np.asarray(q, dtype=float)
         shaped = {k: (None if x is None else np.asarray(x, dtype=float)) for k, x in arrays.items()}
         lead = np.broadcast_shapes(q.shape[:-1], *(x.shape[:-1] for x in shaped.values() if x is not None))
         n, nq = self.chain.nv, self.chain.nq
-        flat = {k: (None if x is None else np.broadcast_to(x, lead + (n,)).reshape(-1, n)) for k, x in shaped.items()}
+        flat: dict[str, Any] = {k: (None if x is None else np.broadcast_to(x, lead + (n,)).reshape(-1, n))
+                                for k, x in shaped.items()}
         states = np.broadcast_to(q, lead + (nq,)).reshape(-1, nq)
         value = self.evaluate(states, quantities=(quantity,), **flat)[quantity]
         return value.reshape(lead + value.shape[1:])
 
-    def mass_matrix(self, q):
+    def mass_matrix(self, q: ArrayLike) -> np.ndarray:
         return self._one("mass_matrix", q)
 
-    def gravity_torque(self, q):
+    def gravity_torque(self, q: ArrayLike) -> np.ndarray:
         return self._one("gravity_torque", q)
 
-    def coriolis_matrix(self, q, v):
+    def coriolis_matrix(self, q: ArrayLike, v: ArrayLike) -> np.ndarray:
         return self._one("coriolis_matrix", q, v=v)
 
-    def inverse_dynamics(self, q, v, a):
+    def inverse_dynamics(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> np.ndarray:
         return self._one("inverse_dynamics", q, v=v, a=a)
 
-    def bias_force(self, q, v):
+    def bias_force(self, q: ArrayLike, v: ArrayLike) -> np.ndarray:
         return self._one("bias_force", q, v=v)
 
-    def forward_dynamics(self, q, v, tau):
+    def forward_dynamics(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> np.ndarray:
         return self._one("forward_dynamics", q, v=v, tau=tau)
 
-    def kinetic_energy(self, q, v):
+    def kinetic_energy(self, q: ArrayLike, v: ArrayLike) -> np.ndarray:
         return self._one("kinetic_energy", q, v=v)
 
-    def potential_energy(self, q):
+    def potential_energy(self, q: ArrayLike) -> np.ndarray:
         return self._one("potential_energy", q)
 
-    def space_jacobian(self, q):
+    def space_jacobian(self, q: ArrayLike) -> np.ndarray:
         return self._one("space_jacobian", q)
 
-    def momentum(self, q, v):
+    def momentum(self, q: ArrayLike, v: ArrayLike) -> np.ndarray:
         return self._one("momentum", q, v=v)
 
-    def dH_dp(self, q, p):
+    def dH_dp(self, q: ArrayLike, p: ArrayLike) -> np.ndarray:
         """The velocity ``v`` with ``M v = p`` (Pinocchio's M)."""
         return self._one("dH_dp", q, p=p)
 
-    def dH_dq(self, q, p):
+    def dH_dq(self, q: ArrayLike, p: ArrayLike) -> np.ndarray:
         """``g - C^T v`` with ``v = M^-1 p`` (Pinocchio's g, C, M)."""
         return self._one("dH_dq", q, p=p)
 
-    def momentum_rate(self, q, p, tau):
+    def momentum_rate(self, q: ArrayLike, p: ArrayLike, tau: ArrayLike) -> np.ndarray:
         """``tau + C^T v - g`` with ``v = M^-1 p``."""
         return self._one("momentum_rate", q, p=p, tau=tau)
 
-    def hamiltonian(self, q, p):
+    def hamiltonian(self, q: ArrayLike, p: ArrayLike) -> np.ndarray:
         return self._one("hamiltonian", q, p=p)
 
-    def total_momentum(self, q, v):
+    def total_momentum(self, q: ArrayLike, v: ArrayLike) -> np.ndarray:
         return self._one("total_momentum", q, v=v)
 
     def home_inertias(self) -> np.ndarray:

@@ -1,0 +1,104 @@
+"""Pinocchio itself: importing it, its version, and its model of a chain's URDF.
+
+Kept apart from :mod:`.pinocchio` (the evaluation) and :mod:`.conventions` (the joint map) because it is
+about Pinocchio as a dependency, not about dynamics: it is the one place that imports the package (lazily,
+so that ``import phasescrew`` does not pay for it), turns urdfdom's refusal of a URDF (printed on the C
+streams) into one :class:`~phasescrew.errors.PinocchioError` line, and prepares the model the way every
+reference value needs it (armature zeroed, the chain's gravity). The reports' version fields read
+:func:`pinocchio_version` without building anything.
+"""
+
+from __future__ import annotations
+
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError, PinocchioError
+from ..model.chain import Chain
+from ._capture import captured_output, log_lines
+
+__all__ = ["pinocchio_version", "import_pinocchio", "build_model", "reference_model"]
+
+
+def pinocchio_version() -> str:
+    """Pinocchio's ``__version__``, or ``"unavailable"`` when it cannot be imported (never an error)."""
+    try:
+        import pinocchio
+        return pinocchio.__version__
+    except Exception:  # noqa: BLE001 - a version string, never an error
+        return "unavailable"
+
+
+def import_pinocchio() -> ModuleType:
+    """The ``pinocchio`` module (imported on first use)."""
+    import pinocchio
+    return pinocchio
+
+
+def build_model(pin: ModuleType, chain: Chain) -> Any:
+    """Pinocchio's model of the chain's URDF text.
+
+    Parameters
+    ----------
+    pin : module
+        The ``pinocchio`` module.
+    chain : Chain
+        The chain; its ``urdf_text`` is parsed (with a free-flyer root for ``floating_base``, mimic joints
+        uncoupled: Pinocchio's own coupled models cannot run ``aba`` or the energies).
+
+    Returns
+    -------
+    pinocchio.Model
+        As built, armature and gravity untouched (see :func:`reference_model`).
+
+    Raises
+    ------
+    InvalidInputError
+        The chain carries no URDF text.
+    PinocchioError
+        Pinocchio (urdfdom) refuses the URDF: one line with what it printed, or its exception's text.
+    """
+    if not chain.urdf_text:
+        raise InvalidInputError(f"chain {chain.name!r} carries no URDF text for Pinocchio")
+    with captured_output() as log:
+        try:
+            if chain.floating_base:
+                model = pin.buildModelFromXML(chain.urdf_text, pin.JointModelFreeFlyer())
+            else:
+                model = pin.buildModelFromXML(chain.urdf_text)
+        except Exception as exc:  # noqa: BLE001 - Pinocchio raises several kinds
+            error: Exception | None = exc
+        else:
+            error = None
+    if error is not None:
+        said = [line for line in log_lines(log[0]) if line]
+        reason = "; ".join(dict.fromkeys(said)) or " ".join(str(error).split())
+        raise PinocchioError(f"{chain.source}: Pinocchio (urdfdom) refuses this URDF: {reason}") from None
+    return model
+
+
+def reference_model(pin: ModuleType, chain: Chain, model: Any = None) -> Any:
+    """The model the reference values are computed on: ``model`` (built by :func:`build_model` if ``None``)
+    with ``model.armature`` zeroed (URDF carries none, but SRDF-aware loaders add it) and the chain's gravity.
+
+    Parameters
+    ----------
+    pin : module
+        The ``pinocchio`` module.
+    chain : Chain
+        The chain.
+    model : pinocchio.Model, optional
+        A model of the chain's URDF to use instead of building one (changed in place).
+
+    Returns
+    -------
+    pinocchio.Model
+        The model, prepared.
+    """
+    if model is None:
+        model = build_model(pin, chain)
+    model.armature[:] = 0.0
+    model.gravity.linear = np.asarray(chain.gravity, dtype=float)
+    return model
