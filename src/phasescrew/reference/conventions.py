@@ -55,7 +55,7 @@ class Conventions:
 
     Build it with :meth:`from_model`. ``nq``, ``nv`` below are the chain's (``chain.nq``, ``chain.nv``);
     ``pin_nq``, ``pin_nv`` Pinocchio's (``model.nq``, ``model.nv``: with coupled mimic joints Pinocchio's
-    model is the uncoupled one, ``pin_nv = nv + `` the number of mimic joints).
+    model is the uncoupled one: ``pin_nv`` is ``nv`` plus the number of mimic joints).
 
     Attributes
     ----------
@@ -95,8 +95,8 @@ class Conventions:
         ----------
         chain : Chain
             The chain.
-        model : pinocchio.Model
-            Pinocchio's model of the chain's URDF (uncoupled mimic joints; a free-flyer root
+        model : object
+            Pinocchio's model (``pinocchio.Model``) of the chain's URDF (uncoupled mimic joints; a free-flyer root
             ``root_joint`` for a chain loaded with ``floating_base=True``).
 
         Returns

@@ -13,13 +13,12 @@ models cannot run ``aba`` or the energies).
 Every reference value -- for :func:`phasescrew.validate`, the tests and the paper's verdict -- comes
 from :meth:`PinocchioReference.evaluate`: one Python loop over the states, as a user would call
 Pinocchio, computing in one pass per state only what the requested quantities need (M is computed once
-and reused by the momentum side). Its steps, in this order, each a method below: the plan of what the
-requested names need (:meth:`~PinocchioReference._plan`); the first pass per state
-(:meth:`~PinocchioReference._first_pass`); Pinocchio's arrays in our conventions
-(:meth:`~PinocchioReference._in_our_conventions`); the momentum side, ``v_p = M^-1 p`` and a second pass
-per state (:meth:`~PinocchioReference._momentum_side`); the derivatives (:mod:`.derivatives`); the
-extra ``left_dH_dq``. The per-quantity methods (:meth:`~PinocchioReference.mass_matrix`, ...) are one
-``evaluate`` call each.
+and reused by the momentum side). Its steps, in this order, are the private methods ``_plan`` (the
+names checked, and what they need), ``_first_pass`` (one loop over the states: ``crba``, gravity, the
+energies, the per-state calls, the link extras), ``_in_our_conventions`` (Pinocchio's arrays in ours),
+``_momentum_side`` (``v_p = M^-1 p`` and a second loop for ``C(q, v_p)``, ``E_k(q, v_p)``), the derivatives
+(:func:`.derivatives.derivative_values`) and ``_add_left_dH_dq`` (the extra). The per-quantity methods
+(:meth:`~PinocchioReference.mass_matrix`, ...) are one ``evaluate`` call each.
 """
 
 from __future__ import annotations
@@ -40,7 +39,7 @@ from .quantities import ARGUMENTS, DERIVATIVE_NAMES, NAMES
 
 __all__ = ["PinocchioReference", "pinocchio_version", "ALL_QUANTITIES", "EXTRAS"]
 
-#: The quantities Pinocchio gives a reference value of: every quantity of the registry.
+#: The quantities Pinocchio gives a reference value of (every quantity of the registry).
 ALL_QUANTITIES = NAMES
 
 #: Values beyond the registry that :meth:`PinocchioReference.evaluate` can add (the paper's verdict needs them):
@@ -99,18 +98,19 @@ class PinocchioReference:
     ----------
     chain : Chain
         The chain (our conventions).
-    model : pinocchio.Model, optional
-        Pinocchio's model of the chain's URDF, instead of building one from ``chain.urdf_text``
-        (its armature is zeroed and its gravity set to the chain's, in place).
+    model : object, optional
+        Pinocchio's model (``pinocchio.Model``) of the chain's URDF, instead of building one from
+        ``chain.urdf_text`` (its armature is zeroed and its gravity set to the chain's, in place).
 
     Attributes
     ----------
-    pin : module
+    pin : object
         The ``pinocchio`` module.
     chain : Chain
         The chain.
-    model, data : pinocchio.Model, pinocchio.Data
-        Pinocchio's model (uncoupled mimic joints, no armature, the chain's gravity) and its one data.
+    model, data : object
+        Pinocchio's ``pinocchio.Model`` (uncoupled mimic joints, no armature, the chain's gravity) and its
+        one ``pinocchio.Data``.
     conventions : Conventions
         The joint map and the conversions (:mod:`phasescrew.reference.conventions`); its ``joint_id``,
         ``pin_q``, ``pin_v``, ``perm``, ``S``, ``coupled`` and conversion methods are also read here.

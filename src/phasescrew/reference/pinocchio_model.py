@@ -10,7 +10,6 @@ reference value needs it (armature zeroed, the chain's gravity). The reports' ve
 
 from __future__ import annotations
 
-from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -31,18 +30,18 @@ def pinocchio_version() -> str:
         return "unavailable"
 
 
-def import_pinocchio() -> ModuleType:
+def import_pinocchio() -> Any:
     """The ``pinocchio`` module (imported on first use)."""
     import pinocchio
     return pinocchio
 
 
-def build_model(pin: ModuleType, chain: Chain) -> Any:
+def build_model(pin: Any, chain: Chain) -> Any:
     """Pinocchio's model of the chain's URDF text.
 
     Parameters
     ----------
-    pin : module
+    pin : object
         The ``pinocchio`` module.
     chain : Chain
         The chain; its ``urdf_text`` is parsed (with a free-flyer root for ``floating_base``, mimic joints
@@ -50,8 +49,8 @@ def build_model(pin: ModuleType, chain: Chain) -> Any:
 
     Returns
     -------
-    pinocchio.Model
-        As built, armature and gravity untouched (see :func:`reference_model`).
+    object
+        Pinocchio's ``pinocchio.Model`` as built, armature and gravity untouched (see :func:`reference_model`).
 
     Raises
     ------
@@ -79,23 +78,23 @@ def build_model(pin: ModuleType, chain: Chain) -> Any:
     return model
 
 
-def reference_model(pin: ModuleType, chain: Chain, model: Any = None) -> Any:
+def reference_model(pin: Any, chain: Chain, model: Any = None) -> Any:
     """The model the reference values are computed on: ``model`` (built by :func:`build_model` if ``None``)
     with ``model.armature`` zeroed (URDF carries none, but SRDF-aware loaders add it) and the chain's gravity.
 
     Parameters
     ----------
-    pin : module
+    pin : object
         The ``pinocchio`` module.
     chain : Chain
         The chain.
-    model : pinocchio.Model, optional
+    model : object, optional
         A model of the chain's URDF to use instead of building one (changed in place).
 
     Returns
     -------
-    pinocchio.Model
-        The model, prepared.
+    object
+        The ``pinocchio.Model``, prepared.
     """
     if model is None:
         model = build_model(pin, chain)
