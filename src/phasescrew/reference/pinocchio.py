@@ -83,7 +83,7 @@ class _Plan:
 class _FirstPass:
     """Pinocchio's arrays of the first pass, in its coordinates (``nv`` below is Pinocchio's ``model.nv``)."""
 
-    M: np.ndarray                     # (B, nv, nv), CRBA's upper triangle (the lower one is whatever data held)
+    M: np.ndarray                     # (B, nv, nv) from crba; only its upper triangle is read
     g: np.ndarray | None              # (B, nv)
     potential_energy: np.ndarray | None   # (B,), at the true position
     per_state: dict[str, np.ndarray]  # quantity -> (B,) + _raw_shape
