@@ -132,3 +132,14 @@ def test_conventions_are_frozen_and_their_index_arrays_read_only(mixed):
     with pytest.raises(ValueError):
         conv.perm[0] = 0
     assert mixed.perm is conv.perm and mixed.joint_id is conv.joint_id
+
+
+def test_from_pin_q_inverts_to_pin_q_on_pinocchios_random_configurations(mixed):
+    """Pinocchio's own random configurations (unit pairs, unit quaternions) come back through ours unchanged."""
+    pin, model = mixed.pin, mixed.model
+    np.random.seed(11)                                      # pin.randomConfiguration draws from numpy's global state
+    lower, upper = -np.ones(model.nq), np.ones(model.nq)
+    qp = np.stack([pin.randomConfiguration(model, lower, upper) for _ in range(5)])
+    back = mixed.conventions.from_pin_q(qp)
+    assert back.shape == (5, mixed.chain.nq)
+    assert np.allclose(mixed.to_pin_q(back), qp, rtol=0, atol=1e-15)

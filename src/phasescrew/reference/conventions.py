@@ -187,6 +187,40 @@ class Conventions:
                 out[..., iq] = q[..., qi]
         return out
 
+    def from_pin_q(self, qp: ArrayLike) -> np.ndarray:
+        """Pinocchio's configurations as ours: the inverse of :meth:`to_pin_q` on unit pairs and quaternions.
+
+        Continuous joints ``(cos, sin) -> atan2``, planar ``(x, y, cos, sin) -> (x, y, theta)``, floating
+        joints copied; coupled mimic joints have no coordinate of ours (their entries are not read).
+
+        Parameters
+        ----------
+        qp : array_like
+            ``(..., pin_nq)`` Pinocchio's configurations.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(..., nq)`` ours; ``to_pin_q(from_pin_q(x)) = x`` for unit pairs and quaternions.
+        """
+        c = self.chain
+        qp = np.asarray(qp, dtype=float)
+        out = np.zeros(qp.shape[:-1] + (c.nq,))
+        for j, t in enumerate(c.joint_types):
+            if c.mimic_master[j] >= 0:
+                continue
+            iq, qi = self.pin_q[j], c.q_index[j]
+            if t == "continuous":
+                out[..., qi] = np.arctan2(qp[..., iq + 1], qp[..., iq])
+            elif t == "planar":
+                out[..., qi:qi + 2] = qp[..., iq:iq + 2]
+                out[..., qi + 2] = np.arctan2(qp[..., iq + 3], qp[..., iq + 2])
+            elif t == "floating":
+                out[..., qi:qi + 7] = qp[..., iq:iq + 7]
+            else:
+                out[..., qi] = qp[..., iq]
+        return out
+
     def to_pin_v(self, v: ArrayLike) -> np.ndarray:
         """``S v``: our velocities (or accelerations, or torques of the independent joints) as Pinocchio's.
 

@@ -61,28 +61,8 @@ def richardson(central, h0: float | np.ndarray, levels: int):
 
 
 def from_pin_q(ref, qp) -> np.ndarray:
-    """Our ``q`` ``(..., nq)`` from Pinocchio's ``(..., model.nq)`` (the inverse of ``ref.to_pin_q``).
-
-    Continuous joints ``(cos, sin) -> atan2``, planar ``(x, y, cos, sin) -> (x, y, theta)``, floating
-    joints copied; mimic joints have no coordinate of ours.
-    """
-    c = ref.chain
-    qp = np.asarray(qp, dtype=float)
-    out = np.zeros(qp.shape[:-1] + (c.nq,))
-    for j, t in enumerate(c.joint_types):
-        if c.mimic_master[j] >= 0:
-            continue
-        iq, qi = ref.pin_q[j], c.q_index[j]
-        if t == "continuous":
-            out[..., qi] = np.arctan2(qp[..., iq + 1], qp[..., iq])
-        elif t == "planar":
-            out[..., qi:qi + 2] = qp[..., iq:iq + 2]
-            out[..., qi + 2] = np.arctan2(qp[..., iq + 3], qp[..., iq + 2])
-        elif t == "floating":
-            out[..., qi:qi + 7] = qp[..., iq:iq + 7]
-        else:
-            out[..., qi] = qp[..., iq]
-    return out
+    """Our ``q`` ``(..., nq)`` from Pinocchio's ``(..., model.nq)``: :meth:`.conventions.Conventions.from_pin_q`."""
+    return ref.conventions.from_pin_q(qp)
 
 
 def _coupling(ref) -> np.ndarray:
