@@ -491,8 +491,12 @@ def cases():
 CASES = cases()
 
 
+#: Hypotheses whose injected faults are in tests/test_diagnose_s5_defaults.py (a free-flyer model, a free base).
+ELSEWHERE = {"floating_base", "damping", "fused_inertia", "velocity_representation"}
+
+
 def test_the_cases_cover_the_catalogue():
-    assert {c[3] for c in CASES} == set(HYPOTHESES)
+    assert {c[3] for c in CASES} | ELSEWHERE == set(HYPOTHESES)
 
 
 @pytest.mark.parametrize("label, robot, impl, hypothesis, target", CASES, ids=[c[0] for c in CASES])

@@ -51,10 +51,10 @@ from .protocol import bind, implementation_label, provided
 from .result import QuantityResult, Status, WorstState
 from .messages import capture_messages
 from .states import state_chunks
-from .values import quantity_value
+from .values import ExtraBase, quantity_value
 
 __all__ = ["Comparison", "run_comparison", "compare_values", "checked_settings", "plan", "chunk_states", "check_memory",
-           "memory_available", "CHUNK_BYTES", "SINGULAR_REFERENCE"]
+           "memory_available", "CHUNK_BYTES", "SINGULAR_REFERENCE", "EXTRA_BASE", "extra_base", "fixed_block"]
 
 #: About how many bytes of arrays one chunk of states may hold (states, reference, implementation values).
 CHUNK_BYTES = 64 * 2 ** 20
@@ -63,6 +63,35 @@ CHUNK_BYTES = 64 * 2 ** 20
 SINGULAR_REFERENCE = "Pinocchio's mass matrix is numerically singular at some state"
 
 _EPS = float(np.finfo(float).eps)
+
+#: The reason of a result whose implementation returned ``nv + 6`` coordinates (see :func:`extra_base`).
+EXTRA_BASE = "the implementation adds 6 free-base coordinates"
+
+
+def fixed_block(name: str, value: np.ndarray, end: str) -> np.ndarray:
+    """``value`` (``nv + 6`` coordinates on every joint axis) without the 6 base ones (``end``: "first" or "last")."""
+    out = np.asarray(value, dtype=float)
+    for ax in (i - len(BY_NAME[name].shape) for i, s in enumerate(BY_NAME[name].shape) if s == "dof"):
+        n = out.shape[ax]
+        out = np.take(out, np.arange(6, n) if end == "first" else np.arange(n - 6), axis=ax)
+    return out
+
+
+def _block_end(name: str, value: np.ndarray, ref) -> str:
+    """Which end of the peer's coordinates holds the base: the block that is closer to the reference."""
+    dev = {}
+    for end in ("first", "last"):
+        d = np.abs(fixed_block(name, value, end) - np.asarray(ref, dtype=float))
+        dev[end] = float(np.max(np.where(np.isnan(d), np.inf, d))) if d.size else 0.0
+    return "last" if dev["last"] < dev["first"] else "first"
+
+
+def extra_base(result: QuantityResult) -> str | None:
+    """"first" or "last" when ``result`` compared the fixed-base block of ``nv + 6`` coordinates, else ``None``."""
+    reason = result.reason or ""
+    if EXTRA_BASE not in reason:
+        return None
+    return "last" if "(last in its order)" in reason else "first"
 
 
 @dataclass(frozen=True)
@@ -393,6 +422,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     messages: list[str] = []      # what an in-process one logged (evidence only)
     first = None
     n_chunks = 0
+    ends: dict[str, str] = {}       # a quantity returned for nv + 6 coordinates: where the base's 6 are
+    shapes: dict[str, tuple] = {}
     for start, st in state_chunks(chain, samples, seed, size):
         n_chunks += 1
         live = [k for k in todo if k not in early]
@@ -422,9 +453,15 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
                                    printed=printed, limit=timeout)
         else:
             with capture_messages() as logged:     # what it logs (Drake's parser warnings): evidence
-                ours = {k: quantity_value(bound, k, chain, inputs) for k in live}
+                ours = {k: quantity_value(bound, k, chain, inputs, extended=True) for k in live}
             messages.extend(logged)
         t_ours += time.perf_counter() - t1
+        for k in live:
+            if isinstance(ours.get(k), ExtraBase):
+                full = ours[k].value
+                shapes[k] = full.shape[1:]
+                ends.setdefault(k, _block_end(k, full, ref[k]))
+                ours[k] = fixed_block(k, full, ends[k])
         for k in live:
             if k not in ours:
                 continue
@@ -457,6 +494,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
             results[k], err = _derivative_result(k, implementation, derivatives, mass_scale, tolerance, n_deriv)
             if err is not None:
                 errors[k] = err
+    if ends:
+        _extra_base_results(chain, results, ends, shapes, tallies, notes)
     if printed:
         notes.append(f"the implementation printed {len(printed)} line(s) on stdout/stderr; the first: "
                      + " | ".join(printed[:5]))
@@ -466,6 +505,28 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     return Comparison(chain, label, samples, seed, tolerance, tuple(wanted), results, errors, inputs, ref,
                       {k: v for k, v in ours.items() if k in results}, tuple(notes), max_cond,
                       {"implementation": t_ours, "pinocchio": t_ref}, n_chunks, n_deriv, derivatives, tuple(printed + messages))
+
+
+def _extra_base_results(chain: Chain, results: dict, ends: dict, shapes: dict, tallies: dict, notes: list) -> None:
+    """The quantities returned for ``nv + 6`` coordinates: failed (the model differs from the URDF), their
+    fixed-base block compared -- when every output with a joint axis has that shape; else a shape error each."""
+    with_axes = [k for k in tallies if k in results and "dof" in BY_NAME[k].shape
+                 and results[k].status in (Status.PASSED, Status.FAILED)]
+    every = all(k in ends for k in with_axes)
+    for k, end in ends.items():
+        expected = BY_NAME[k].result_shape(1, chain.dof)[1:]
+        if not every:
+            results[k] = QuantityResult(Status.ERROR, reason=f"returned shape {shapes[k]}, expected {expected} "
+                                        "(other quantities have the robot's shape)")
+            continue
+        r = results[k]
+        results[k] = replace(r, status=Status.FAILED, reason=(
+            f"{EXTRA_BASE} ({end} in its order): returned shape {shapes[k]} for {chain.dof} velocity coordinates; "
+            f"its fixed-base block (the 6 base rows/columns dropped) compared, largest relative error "
+            f"{r.max_rel_error:.1e}" + (f"; {r.reason}" if r.reason else "")))
+    if every:
+        notes.append(f"{EXTRA_BASE} to the robot's {chain.dof} ({', '.join(ends)}): their fixed-base blocks "
+                     "are compared and fail as a model that differs from the URDF")
 
 
 def _derivatives(chain: Chain, implementation: Any, names: list, first_inputs: dict, n: int, reference,

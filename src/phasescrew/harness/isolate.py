@@ -64,7 +64,7 @@ def _produce(send, implementation, chain: Chain, names, inputs: dict, log_fd: in
     send(("bound",))
     for k in names:
         send(("start", k))
-        send(("value", k, quantity_value(bound, k, chain, inputs)))
+        send(("value", k, quantity_value(bound, k, chain, inputs, extended=True)))
     send(("end",))
 
 

@@ -32,7 +32,7 @@ from ..reference import loader_notes
 from ..reference.pinocchio import PinocchioReference, pinocchio_version
 from ..reference.precision import DEFAULT_DTYPE, agrees_at_precision, precision_band
 from ..reference.quantities import NAMES
-from .comparison import Comparison, checked_settings, run_comparison
+from .comparison import Comparison, checked_settings, extra_base, run_comparison
 from .diagnose.api import diagnose_values, unsupported
 from .diagnose.derivatives import diagnose_derivative
 from .diagnose.evidence import known_behaviours
@@ -171,7 +171,8 @@ def precision_verdicts(results: dict, dtype, dof: int, condition: float) -> dict
         if r.status not in (Status.PASSED, Status.FAILED):
             continue
         band = precision_band(dtype, k, dof, condition)
-        within = r.status is Status.FAILED and r.non_finite_states == 0 and agrees_at_precision(r.max_rel_error, band)
+        within = (r.status is Status.FAILED and r.non_finite_states == 0 and extra_base(r) is None
+                  and agrees_at_precision(r.max_rel_error, band))
         out[k] = dataclasses.replace(r, dtype=dtype, precision_tolerance=band, agrees_at_precision=within)
     return out
 

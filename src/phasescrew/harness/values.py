@@ -14,6 +14,10 @@ through the Jacobian of ``integrate``; undeclared, ``nq`` columns are a named er
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+import numpy as np
+
 from ..errors import InvalidInputError
 from ..model.chain import Chain
 from ..reference.quantities import BY_NAME
@@ -21,11 +25,24 @@ from .derivative_checks import coordinates_error, to_tangent
 from .protocol import ARGUMENTS, call, exception_text
 from .result import QuantityResult, Status
 
-__all__ = ["quantity_value"]
+__all__ = ["quantity_value", "ExtraBase"]
 
 
-def quantity_value(bound, name: str, chain: Chain, inputs: dict, *, coordinates: str = "tangent"):
-    """One quantity of a bound implementation (:func:`~.protocol.bind`): an array, or a ready result."""
+@dataclass(frozen=True)
+class ExtraBase:
+    """A value shaped for ``nv + 6`` velocity coordinates (a free base the robot does not have): the comparison
+    compares its fixed-base block (:func:`.comparison.run_comparison`)."""
+
+    value: np.ndarray
+
+
+def quantity_value(bound, name: str, chain: Chain, inputs: dict, *, coordinates: str = "tangent",
+                   extended: bool = False):
+    """One quantity of a bound implementation (:func:`~.protocol.bind`): an array, or a ready result.
+
+    ``extended``: a value (not a derivative) shaped for ``nv + 6`` coordinates comes back as :class:`ExtraBase`
+    instead of a shape error.
+    """
     if bound.unsupported is not None:
         return QuantityResult(Status.SKIPPED, reason=f"the implementation cannot represent this robot: "
                                                      f"{bound.unsupported}")
@@ -40,6 +57,9 @@ def quantity_value(bound, name: str, chain: Chain, inputs: dict, *, coordinates:
         value = call(bound.functions[name], tuple(inputs[a][:n] for a in ARGUMENTS[name]), bound.batched)
         if spec.wrt == "q" and coordinates == "q" and chain.nq != chain.nv and value.shape[-1:] == (chain.nq,):
             value = to_tangent(name, value, chain, inputs["q"][:n])
+        if extended and not spec.is_derivative and value.shape != expected \
+                and value.shape == spec.result_shape(n, chain.dof + 6):
+            return ExtraBase(value)
         if value.shape != expected:
             said = coordinates_error(name, value.shape, chain) if spec.is_derivative else None
             raise InvalidInputError(said or f"returned shape {value.shape}, expected {expected}")

@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...reference.quantities import NAMES
+from ..comparison import extra_base
 from ..result import Status
 from .catalogue import HYPOTHESES, UNEXPLAINED
 from .evidence import priors
@@ -285,7 +286,8 @@ def diagnose_values(chain, ours: dict, ref: dict, inputs: dict, results: dict, t
     loc = {k: localize(chain, k, arrays[k], ref[k], scale[k], tolerance) for k in failing}
     part = {k: p for k in failing if (p := parts(k, arrays, ref, inputs, scale[k], tolerance))}
     ctx = Context(chain, sub_inputs, sub_ours, sub_ref, scale, failing, passing, float(tolerance),
-                  patterns={k: loc[k]["pattern"] for k in failing})
+                  patterns={k: loc[k]["pattern"] for k in failing},
+                  extended={k: e for k in failing if (e := extra_base(results[k])) is not None})
     prepare(ctx, loc)
     ctx.priors = priors(chain, ctx.layout, messages, known, peer=_peer_name(implementation))
     spent = time.perf_counter() - t0

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from collections.abc import Callable
 
-from ...reference.quantities import NAMES
-from . import readings, repairs
+from ...reference.quantities import HAMILTONIAN, NAMES
+from . import conventions, readings, repairs
 from .candidate import Candidate, combine
 from .readings import STANDARD_GRAVITY
 
@@ -53,6 +53,7 @@ _INERTIA = frozenset({"mass_matrix", "coriolis_matrix", "inverse_dynamics", "bia
                       "kinetic_energy", "momentum", "momentum_rate", "dH_dq", "dH_dp", "hamiltonian"})
 _GRAVITY = frozenset({"gravity_torque", "inverse_dynamics", "bias_force", "forward_dynamics", "potential_energy",
                       "momentum_rate", "dH_dq", "hamiltonian"})
+_DAMPING = frozenset({"forward_dynamics", "inverse_dynamics", "bias_force"})
 _ARMATURE = frozenset({"mass_matrix", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "momentum",
                        "momentum_rate", "dH_dq", "dH_dp", "hamiltonian"})
 
@@ -93,6 +94,18 @@ REGISTRY = MappingProxyType({h.id: h for h in (
     Hypothesis("joint_order", "the joints permuted, in the outputs only or in inputs and outputs",
                _ALL - {"kinetic_energy", "potential_energy", "hamiltonian"}, readings.joint_order),
     Hypothesis("precision", "computed in float32", _ALL, readings.precision),
+    Hypothesis("floating_base", "the implementation's model has a free base the URDF does not (an engine's default): "
+               "its outputs have 6 more coordinates, their fixed-base block compared (the base at rest at the "
+               "identity pose; unforced where the quantity solves with M)", _ALL, conventions.floating_base),
+    Hypothesis("damping", "a viscous joint damping -D v (a URDF <dynamics damping> or an engine's default) in the "
+               "forward dynamics, or in the inverse dynamics and h too (D fitted per joint; never negative)",
+               _DAMPING, conventions.damping),
+    Hypothesis("fused_inertia", "a body fixed to a moving one (through fixed joints that rotate) fused into it with "
+               "its rotational inertia unrotated, as the symmetric part of R I (or I R^T), or as R^T I R instead of "
+               "R I R^T", _INERTIA, readings.fused_inertia),
+    Hypothesis("velocity_representation", "the free base's 6 velocity coordinates in the mixed or the inertial "
+               "representation instead of the body twist (M' = T^T M T, g' = T^T g, ...)", _ALL - set(HAMILTONIAN),
+               conventions.velocity_representation),
 )})
 
 #: id -> what it supposes (a view of :data:`REGISTRY`).

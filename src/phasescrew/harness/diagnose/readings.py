@@ -36,7 +36,7 @@ from . import variants as vr
 from .candidate import Candidate, free_kept, link_focus, moving_links, negative_axis, quoted
 from .predict import Armature, Coordinates, EnergyOffset, free_coordinates, single_joints
 
-__all__ = ["axis_sign", "inertial_rotation", "inertia_frame", "missing_inertial", "fixed_bodies", "joint_origin",
+__all__ = ["axis_sign", "inertial_rotation", "fused_inertia", "inertia_frame", "missing_inertial", "fixed_bodies", "joint_origin",
            "energy_zero", "gravity", "joint_order", "armature", "precision", "STANDARD_GRAVITY",
            "FIT_RTOL_ARMATURE"]
 
@@ -117,6 +117,44 @@ def inertial_rotation(chain, layout, ctx):
                         edits=tuple(ignored.values()), keys=keys, priority=0)
         yield Candidate("inertial_rotation", tuple(names), f"every link's inertial rotation is applied transposed "
                         f"({quoted(names)})", edits=tuple(transposed.values()), keys=keys, priority=0)
+
+
+def fused_inertia(chain, layout, ctx):
+    """A body fixed to a moving one, fused into it with its inertia rotated wrongly: with ``R`` the rotation of its
+    inertial frame in the moving body's frame (the fixed joints' rpy, then the inertial rpy), the fused rotational
+    inertia is ``R I R^T`` (only bodies whose fixed joints rotate: an inertial rpy alone is ``inertial_rotation``'s); the readings take ``I`` unrotated, the symmetric part of ``R I`` (which is also that
+    of ``I R^T``: the half-rotated product, made symmetric), or ``R^T I R`` (the rotation inverted)."""
+    readings = (("unrotated (I taken in the moving body's frame as written)", lambda R, I: I),
+                ("as the symmetric part of R I (= that of I R^T) instead of R I R^T", lambda R, I: 0.5 * (R @ I + I @ R.T)),
+                ("with the rotation inverted (R^T I R instead of R I R^T)", lambda R, I: R.T @ I @ R))
+    found = []
+    for name, link in moving_links(layout):
+        R_fix, _, crossed = layout.fixed_offset(name)
+        I = np.asarray(link.inertia, dtype=float)
+        R = R_fix @ rpy_matrix(link.com_rpy)
+        if not crossed or np.allclose(I, I[0, 0] * np.eye(3), rtol=0, atol=1e-15 * max(1.0, abs(I[0, 0]))) \
+                or np.allclose(R_fix, np.eye(3), rtol=0, atol=1e-12):
+            continue                     # no fixed joint that rotates: inertial_rotation's readings
+        found.append((name, link, R_fix, R, I, crossed))
+    scale = lambda I: 1e-12 * max(1.0, float(np.max(np.abs(I))))  # noqa: E731
+    for words, fn in readings:
+        edits = []
+        for name, link, R_fix, R, I, crossed in found:
+            J = fn(R, I)
+            if np.allclose(J, R @ I @ R.T, rtol=0, atol=scale(I)):
+                continue
+            # the wrong inertia, in the moving body's frame: the inertial frame's rotation cancels the fixed joints'
+            e = vr.set_inertial(name, link.mass, link.com_xyz, vr.rpy_from_matrix(R_fix.T), J)
+            edits.append((name, e))
+            yield Candidate("fused_inertia", (name,), f"link `{name}`, fixed to its moving body through "
+                            f"{quoted(crossed)}, is fused into it with its rotational inertia {words}", edits=(e,),
+                            keys=frozenset({("link", name)}), priority=link_focus(layout, ctx, name),
+                            note="the static body merged into its parent by an importer")
+        if len(edits) > 1:
+            names = [n for n, _ in edits]
+            yield Candidate("fused_inertia", tuple(names), f"every fixed body ({quoted(names)}) is fused into its "
+                            f"moving body with its rotational inertia {words}", edits=tuple(e for _, e in edits),
+                            keys=frozenset(("link", n) for n in names), priority=0)
 
 
 def inertia_frame(chain, layout, ctx):
@@ -456,6 +494,8 @@ def armature(chain, layout, ctx):
     coords = [(chain.joint_names[j], chain.v_index[j]) for j in single_joints(chain)]
     target = tuple(n for n, i in coords if big[i])
     values = ", ".join(f"`{n}` {a[i]:.4g}" for n, i in coords if big[i])
+    if len(target) == len(coords) > 1 and np.all(np.abs(a[~free] - a[~free][0]) <= 1e-6 * abs(a[~free][0])):
+        values = f"one value, {a[~free][0]:.4g}, at every joint"          # an engine's default armature
     negative = [f"`{n}` {a[i]:.4g}" for n, i in coords if big[i] and a[i] < 0]
     yield Candidate("armature", target, f"a rotor inertia (armature) is added to the diagonal of M ({values} kg m^2"
                     f"{free_kept(chain).replace(' kept', ' given none')})",

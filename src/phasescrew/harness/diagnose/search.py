@@ -102,6 +102,7 @@ class Context:
     energy_offset: float | None = None
     home_energy: float | None = None
     armature_estimate: np.ndarray | None = None
+    extended: dict = field(default_factory=dict)     # quantity -> "first"/"last": returned for nv + 6 coordinates
     priors: object = None        # :class:`~.evidence.Priors`: flagged links, the peer's messages and known behaviours
 
     @property
@@ -297,7 +298,11 @@ def evaluate(ctx: Context, cand: Candidate) -> Evaluated | str:
     # offset, a scale, ...) that the candidate leaves is evidence against it, for every quantity.
     blocked = single and any(ctx.patterns.get(n) in STRUCTURED and res[n] > ctx.tolerance for n in ctx.failing)
 
+    free_added = "floating_base" in cand.hypothesis.split("+")
+
     def agrees(n: str, r: float) -> bool:
+        if n in ctx.extended and not free_added:
+            return False                 # returned for nv + 6 coordinates: only a free base added reconciles it
         return r <= ctx.tolerance or (single and not blocked and FLOAT32_FLOOR <= r <= FLOAT32_BAND
                                       and ctx.patterns.get(n) not in STRUCTURED)
     reconciled = tuple(n for n in ctx.failing if agrees(n, res[n]))
