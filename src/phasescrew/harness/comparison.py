@@ -45,6 +45,7 @@ from ..errors import ImplementationError, InvalidInputError
 from ..model.chain import Chain
 from ..reference.metrics import natural_floor, summarize
 from ..reference.pinocchio import PinocchioReference
+from ..reference.precision import SOLVES_M, solve_weight
 from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES, HAMILTONIAN, NAMES, STATE_ARRAYS
 from . import derivative_checks
 from .protocol import bind, implementation_label, provided
@@ -112,7 +113,8 @@ class Comparison:
     were compared (``None`` when none is listed); ``derivatives``: their ``inputs``, ``reference`` and
     ``values`` on those states (what the derivatives' diagnosis works on). ``messages``: what the
     implementation printed (isolated runs) or logged at WARNING and above (in-process runs) while it
-    computed: evidence for the diagnosis (:mod:`.diagnose.evidence`).
+    computed: evidence for the diagnosis (:mod:`.diagnose.evidence`). ``solve_amplification``: per compared
+    quantity that solves with ``M``, the amplification of its precision band (:mod:`phasescrew.reference.precision`).
     """
 
     chain: Chain
@@ -133,6 +135,9 @@ class Comparison:
     derivative_samples: int | None = None
     derivatives: dict = field(default_factory=dict, repr=False)
     messages: tuple = ()
+    #: solve quantity -> the componentwise error bound of its solve relative to its scale
+    #: (:func:`~phasescrew.reference.precision.solve_weight` / scale: the precision band's amplification)
+    solve_amplification: dict = field(default_factory=dict)
 
     @property
     def retained(self) -> int:
@@ -331,6 +336,13 @@ def _states(bad: np.ndarray, shown: int = 5) -> str:
     return f"state {words}" if len(idx) == 1 else f"states {words.rsplit(', ', 1)[0]} and {idx[-1]}"
 
 
+def _amplification(weight: float, scale) -> float:
+    """A solve's first-order error bound relative to the quantity's scale (``inf`` when undefined)."""
+    if scale is None or not math.isfinite(weight) or not scale > 0:
+        return math.inf if weight > 0 else 1.0
+    return weight / float(scale)
+
+
 def _condition(M_ref: np.ndarray) -> float:
     """The largest ``cond_2(M_ref)`` over a chunk (``inf`` where M is singular)."""
     eig = np.abs(np.linalg.eigvalsh(M_ref))          # M is symmetric: cond_2 = max|lambda| / min|lambda|
@@ -422,6 +434,7 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     messages: list[str] = []      # what an in-process one logged (evidence only)
     first = None
     n_chunks = 0
+    weights: dict[str, float] = {}  # solve quantity -> its largest first-order solve error (precision bands)
     ends: dict[str, str] = {}       # a quantity returned for nv + 6 coordinates: where the base's 6 are
     shapes: dict[str, tuple] = {}
     for start, st in state_chunks(chain, samples, seed, size):
@@ -442,6 +455,9 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
         M_ref = ref["mass_matrix"]
         mass_scale = max(mass_scale, float(np.max(np.abs(M_ref))))
         max_cond = max(max_cond, _condition(M_ref))
+        for k in live:
+            if k in SOLVES_M and k in ref:
+                weights[k] = max(weights.get(k, 0.0), solve_weight(k, M_ref, ref[k], st["v"]))
         inputs = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": st["tau"], "p": ref["p"]}
         t1 = time.perf_counter()
         if given is not None:
@@ -504,7 +520,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     inputs, ref, ours = first
     return Comparison(chain, label, samples, seed, tolerance, tuple(wanted), results, errors, inputs, ref,
                       {k: v for k, v in ours.items() if k in results}, tuple(notes), max_cond,
-                      {"implementation": t_ours, "pinocchio": t_ref}, n_chunks, n_deriv, derivatives, tuple(printed + messages))
+                      {"implementation": t_ours, "pinocchio": t_ref}, n_chunks, n_deriv, derivatives, tuple(printed + messages),
+                      {k: _amplification(w, results[k].scale) for k, w in weights.items() if k in results})
 
 
 def _extra_base_results(chain: Chain, results: dict, ends: dict, shapes: dict, tallies: dict, notes: list) -> None:

@@ -12,6 +12,7 @@ and summarises the error (:data:`phasescrew.reference.metrics.ERROR_MEASURE`) in
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import platform
 import re
@@ -115,7 +116,7 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
     is on, its diagnosis on the values already computed: the implementation is not run again)."""
     chain, results, notes = comparison.chain, dict(comparison.results), list(comparison.notes)
     results = precision_verdicts(results, getattr(implementation, "DTYPE", DEFAULT_DTYPE), chain.nv,
-                                 comparison.max_condition_number)
+                                 comparison.solve_amplification)
     t2 = time.perf_counter()
     searched = None
     failing = any(results[k].status is Status.FAILED for k in NAMES if k in results)   # values: their diagnosis
@@ -159,7 +160,7 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
     )
 
 
-def precision_verdicts(results: dict, dtype, dof: int, condition: float) -> dict:
+def precision_verdicts(results: dict, dtype, dof: int, condition) -> dict:
     """``results`` with the precision verdict of :mod:`phasescrew.reference.precision` on every compared one.
 
     Each passed or failed result records ``dtype`` and its band ``precision_tolerance``; a failed one with
@@ -170,7 +171,7 @@ def precision_verdicts(results: dict, dtype, dof: int, condition: float) -> dict
     for k, r in results.items():
         if r.status not in (Status.PASSED, Status.FAILED):
             continue
-        band = precision_band(dtype, k, dof, condition)
+        band = precision_band(dtype, k, dof, condition.get(k, math.inf) if isinstance(condition, dict) else condition)
         within = (r.status is Status.FAILED and r.non_finite_states == 0 and extra_base(r) is None
                   and agrees_at_precision(r.max_rel_error, band))
         out[k] = dataclasses.replace(r, dtype=dtype, precision_tolerance=band, agrees_at_precision=within)

@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ...reference.precision import SOLVES_M, precision_band, solve_weight
 from ...reference.quantities import NAMES
 from ..comparison import extra_base
 from ..result import Status
@@ -48,7 +49,7 @@ from .evidence import priors
 from .localize import FLOAT32_BAND, localize, parts
 from .search import MAX_PARTS, Context, Evaluated, prepare, run_search
 
-__all__ = ["diagnose_values", "Diagnosis", "render_text", "unsupported", "DEFAULT_SAMPLES", "TIME_BUDGET",
+__all__ = ["diagnose_values", "float32_bands", "Diagnosis", "render_text", "unsupported", "DEFAULT_SAMPLES", "TIME_BUDGET",
            "MAX_FINDINGS", "HYPOTHESES", "UNEXPLAINED", "CLOSEST"]
 
 #: States a diagnosis uses (the validation's first ones, plus the worst state of each failing quantity).
@@ -167,7 +168,7 @@ def _num(r: float) -> str:
     return "0" if r == 0 else f"{r:.0e}"
 
 
-def _entry(ev: Evaluated, name: str, e0: float, tolerance: float) -> dict:
+def _entry(ev: Evaluated, name: str, e0: float, tolerance: float, band: float = FLOAT32_BAND) -> dict:
     c = ev.candidate
     r = ev.residuals[name]
     others = [n for n in ev.reconciled if n != name]
@@ -175,7 +176,8 @@ def _entry(ev: Evaluated, name: str, e0: float, tolerance: float) -> dict:
         text = f"agrees with Pinocchio to {_num(r)} once {c.phrase}"
         if r > tolerance:
             text = (f"agrees with Pinocchio to {_num(r)}, the rounding level of float32 (at most "
-                    f"{FLOAT32_BAND:.1e} of the scale, no structured hypothesis closer), once {c.phrase}")
+                    f"{band:.1e} of the scale, its float32 precision band, no structured hypothesis closer), once "
+                    f"{c.phrase}")
         if c.note:
             text += f": {c.note}"
         if others:
@@ -230,7 +232,7 @@ def _findings(ctx: Context, name: str, evaluated, loc: dict, part, stopped) -> t
     # parts, fewer names); the others by their residual.
     useful.sort(key=lambda ev: (not ev.explains(name), name not in ev.reconciled, -ev.score,
                                 0.0 if name in ev.reconciled else ev.residuals[name]) + ev.simplicity)
-    entries = [_entry(ev, name, e0, ctx.tolerance) for ev in useful[:MAX_FINDINGS]]
+    entries = [_entry(ev, name, e0, ctx.tolerance, ctx.bands.get(name, FLOAT32_BAND)) for ev in useful[:MAX_FINDINGS]]
     if useful and useful[0].explains(name):
         # Hypotheses that explain exactly as much: the outputs at hand cannot tell them apart; say so.
         same = [ev for ev in useful[1:] if ev.explains(name) and set(ev.reconciled) == set(useful[0].reconciled)
@@ -253,6 +255,19 @@ def _peer_name(label: str) -> str:
 def _subset(n_states: int, samples: int, worst) -> np.ndarray:
     first = list(range(min(n_states, samples)))
     return np.array(sorted(set(first) | {int(w) for w in worst if w is not None and w < n_states}), dtype=int)
+
+
+def float32_bands(chain, ref: dict, inputs: dict, scale: dict) -> dict:
+    """Quantity -> the band float32 allows (the verdict's, :func:`~phasescrew.reference.precision.precision_band`;
+    the solve quantities' amplification from these states)."""
+    out = {}
+    for k, D in scale.items():
+        amp = 1.0
+        if k in SOLVES_M and k in ref and "mass_matrix" in ref:
+            w = solve_weight(k, ref["mass_matrix"], ref[k], inputs["v"])
+            amp = w / D if D > 0 and math.isfinite(w) else math.inf
+        out[k] = precision_band("float32", k, chain.nv, amp)
+    return out
 
 
 def diagnose_values(chain, ours: dict, ref: dict, inputs: dict, results: dict, tolerance: float, *,
@@ -288,6 +303,7 @@ def diagnose_values(chain, ours: dict, ref: dict, inputs: dict, results: dict, t
     ctx = Context(chain, sub_inputs, sub_ours, sub_ref, scale, failing, passing, float(tolerance),
                   patterns={k: loc[k]["pattern"] for k in failing},
                   extended={k: e for k in failing if (e := extra_base(results[k])) is not None})
+    ctx.bands = float32_bands(chain, sub_ref, sub_inputs, scale)
     prepare(ctx, loc)
     ctx.priors = priors(chain, ctx.layout, messages, known, peer=_peer_name(implementation))
     spent = time.perf_counter() - t0

@@ -7,8 +7,10 @@ quantity the implementation gave, with the error measure of the reports
 (``max |ours - predicted| / D``, ``D`` the validation's denominator):
 
 * it **reconciles** a quantity when that residual is within the tolerance
-  (for ``precision``: from :data:`~.localize.FLOAT32_FLOOR` to
-  :data:`~.localize.FLOAT32_BAND`, and the localization found no sign,
+  (for ``precision``: from :data:`~.localize.FLOAT32_FLOOR` to the band
+  float32 allows for that quantity, the verdict's band
+  (:func:`phasescrew.reference.precision.precision_band`, ``Context.bands``),
+  and the localization found no sign,
   scale or offset pattern in it, nor in a failing quantity the candidate
   leaves: rounding is the whole implementation's, not one quantity's);
 * it **contradicts** a passing quantity when it would make it fail.
@@ -102,6 +104,7 @@ class Context:
     energy_offset: float | None = None
     home_energy: float | None = None
     armature_estimate: np.ndarray | None = None
+    bands: dict = field(default_factory=dict)        # quantity -> the float32 precision band (``precision``)
     extended: dict = field(default_factory=dict)     # quantity -> "first"/"last": returned for nv + 6 coordinates
     priors: object = None        # :class:`~.evidence.Priors`: flagged links, the peer's messages and known behaviours
 
@@ -291,7 +294,8 @@ def evaluate(ctx: Context, cand: Candidate) -> Evaluated | str:
     except Exception as exc:  # noqa: BLE001 - a variant the loader or Pinocchio refuses is a hypothesis that cannot hold
         return _refusal(cand, exc)
     single = "precision" in cand.hypothesis.split("+")
-    limit = max(ctx.tolerance, FLOAT32_BAND) if single else ctx.tolerance
+    band = {n: ctx.bands.get(n, FLOAT32_BAND) for n in ctx.failing + ctx.passing}
+    limit = max([ctx.tolerance] + [band[n] for n in ctx.failing]) if single else ctx.tolerance
     res = {n: _residual(ctx.ours[n], pred.get(n), ctx.scale[n]) for n in ctx.failing}
 
     # Float32 rounding is the whole implementation's: a failing quantity with a structured deviation (a constant
@@ -303,7 +307,7 @@ def evaluate(ctx: Context, cand: Candidate) -> Evaluated | str:
     def agrees(n: str, r: float) -> bool:
         if n in ctx.extended and not free_added:
             return False                 # returned for nv + 6 coordinates: only a free base added reconciles it
-        return r <= ctx.tolerance or (single and not blocked and FLOAT32_FLOOR <= r <= FLOAT32_BAND
+        return r <= ctx.tolerance or (single and not blocked and FLOAT32_FLOOR <= r <= band[n]
                                       and ctx.patterns.get(n) not in STRUCTURED)
     reconciled = tuple(n for n in ctx.failing if agrees(n, res[n]))
     if not reconciled or not ctx.passing:
