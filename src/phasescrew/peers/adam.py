@@ -41,6 +41,11 @@ Quantities (per state, ``H_b = I``, base velocity 0):
 
 No energies and no ``coriolis_matrix`` (adam gives only ``C(q, v) v``).
 
+Derivatives (``derivative_method = "autodiff"``; fixed base only): ``dtau_dq``, ``dtau_dv``, ``dFD_dq``,
+``dFD_dv``, ``M_inv`` (``d FD / d tau``), ``dg_dq`` and ``dM_dq`` are ``casadi.jacobian`` s of adam's CasADi
+backend's ``mass_matrix_fun()``, ``bias_force_fun()`` and ``gravity_term_fun()`` composed as above (see the
+section "derivatives" below; it needs the PyPI package ``liecasadi``).
+
 **Free base** (a chain loaded with ``floating_base=True``): the same model,
 ``kd.set_frame_velocity_representation(BODY_FIXED_REPRESENTATION)``, ``H_b``
 the state's root pose (adam's base is the root link, so its frame is ours)
@@ -243,3 +248,118 @@ def _free_jacobian(state: AdamState, qb) -> np.ndarray:
         J[:, c] = of(link)[:, c]
     J[:, :6] = of(state.root)[:, :6]
     return J
+
+
+# --------------------------------------------------------------------------- derivatives (CONTRACTS.md names)
+#
+# adam's CasADi backend (``adam.casadi.KinDynComputations``, which needs the PyPI package ``liecasadi``) on the
+# same file, joint list and gravity: its symbolic ``mass_matrix_fun()``, ``bias_force_fun()`` and
+# ``gravity_term_fun()`` at ``H_b = I`` and zero base velocity (the fixed base, as for the values), their joint
+# blocks composed as for the values (``tau = M_jj a + h_j``, ``FD = solve(M_jj, tau - h_j)``), differentiated by
+# ``casadi.jacobian`` -- what an adam user writes to get derivatives. The columns are adam's joint coordinates,
+# which on a fixed base are phasescrew's (continuous joints as angles): the tangent convention of CONTRACTS.md.
+# A free base is not mapped (adam's base pose is a 4 x 4 matrix input, not a tangent coordinate): the
+# derivatives are NotImplementedError there (skipped with that reason).
+
+#: How this adapter's derivative quantities are computed.
+derivative_method = "autodiff"
+
+__all__ += ["derivative_method", "dtau_dq", "dtau_dv", "dFD_dq", "dFD_dv", "M_inv", "dg_dq", "dM_dq"]
+
+
+class _CasadiDerivatives:
+    """adam's symbolic dynamics of one fixed-base chain and their ``casadi.jacobian`` s, as ``casadi.Function`` s."""
+
+    def __init__(self, chain) -> None:
+        try:
+            cs = require("casadi", "casadi")
+            backend = require("adam.casadi", "adam-robotics (its CasADi backend needs the PyPI package 'liecasadi')")
+        except ImportError as exc:
+            raise NotImplementedError(f"adam's CasADi backend is not importable: {' '.join(str(exc).split())}") from None
+        n = chain.dof
+        g = np.zeros(6)
+        g[:3] = np.asarray(chain.gravity, dtype=float)
+        kd = _from_file(backend, chain.urdf_text, list(chain.joint_names), g)
+        H, zero = cs.DM.eye(4), cs.DM.zeros(6)
+        s, sd, sdd, tau = (cs.SX.sym(k, n) for k in ("s", "sd", "sdd", "tau"))
+        M = kd.mass_matrix_fun()(H, s)[6:, 6:]
+        h = kd.bias_force_fun()(H, s, zero, sd)[6:]
+        gt = kd.gravity_term_fun()(H, s)[6:]
+        t = M @ sdd + h
+        fd = cs.solve(M, tau - h)
+        self.n = n
+        self.inverse = cs.Function("adam_dID", [s, sd, sdd], [cs.jacobian(t, s), cs.jacobian(t, sd)])
+        self.forward = cs.Function("adam_dFD", [s, sd, tau], [cs.jacobian(fd, s), cs.jacobian(fd, sd),
+                                                              cs.jacobian(fd, tau)])
+        self.gravity = cs.Function("adam_dg", [s], [cs.jacobian(gt, s)])
+        self.mass = cs.Function("adam_dM", [s], [cs.jacobian(cs.vec(M), s)])
+
+
+def _derivatives(state: AdamState) -> _CasadiDerivatives:
+    if state.base is not None:
+        raise NotImplementedError("adam's derivatives on a free base are not mapped to phasescrew's tangent "
+                                  "coordinates (adam's base pose is a 4 x 4 matrix input)")
+    if getattr(state, "_casadi", None) is None:
+        state._casadi = _CasadiDerivatives(state.chain)
+    return state._casadi
+
+
+def _each(fn, *arrays) -> list:
+    """``fn`` per state, its outputs as numpy arrays."""
+    out = []
+    for row in zip(*arrays):
+        got = fn(*row)
+        out.append([np.asarray(x) for x in (got if isinstance(got, (tuple, list)) else (got,))])
+    return out
+
+
+def _inverse(state: AdamState, q, v, a):
+    d = _derivatives(state)
+    n = d.n
+    return _each(d.inverse, as_states(q, n), as_states(v, n, "v"), as_states(a, n, "a"))
+
+
+def _forward(state: AdamState, q, v, tau):
+    d = _derivatives(state)
+    n = d.n
+    return _each(d.forward, as_states(q, n), as_states(v, n, "v"), as_states(tau, n, "tau"))
+
+
+def dtau_dq(state: AdamState, q, v, a) -> np.ndarray:
+    """``(B, dof, dof)``: ``casadi.jacobian`` of ``M_jj a + h_j`` (adam's CasADi functions) with respect to ``q``."""
+    return np.stack([r[0] for r in _inverse(state, q, v, a)])
+
+
+def dtau_dv(state: AdamState, q, v, a) -> np.ndarray:
+    """``(B, dof, dof)``: ``casadi.jacobian`` of ``M_jj a + h_j`` with respect to ``v``."""
+    return np.stack([r[1] for r in _inverse(state, q, v, a)])
+
+
+def dFD_dq(state: AdamState, q, v, tau) -> np.ndarray:
+    """``(B, dof, dof)``: ``casadi.jacobian`` of ``casadi.solve(M_jj, tau - h_j)`` with respect to ``q``."""
+    return np.stack([r[0] for r in _forward(state, q, v, tau)])
+
+
+def dFD_dv(state: AdamState, q, v, tau) -> np.ndarray:
+    """``(B, dof, dof)``: ``casadi.jacobian`` of ``casadi.solve(M_jj, tau - h_j)`` with respect to ``v``."""
+    return np.stack([r[1] for r in _forward(state, q, v, tau)])
+
+
+def M_inv(state: AdamState, q) -> np.ndarray:
+    """``(B, dof, dof)``: ``casadi.jacobian`` of ``casadi.solve(M_jj, tau - h_j)`` with respect to ``tau``."""
+    q = as_states(q, state.chain.dof)
+    z = np.zeros_like(q)
+    return np.stack([r[2] for r in _forward(state, q, z, z)])
+
+
+def dg_dq(state: AdamState, q) -> np.ndarray:
+    """``(B, dof, dof)``: ``casadi.jacobian`` of the joint part of ``gravity_term_fun()`` with respect to ``q``."""
+    d = _derivatives(state)
+    return np.stack([r[0] for r in _each(d.gravity, as_states(q, d.n))])
+
+
+def dM_dq(state: AdamState, q) -> np.ndarray:
+    """``(B, dof, dof, dof)``: ``dM_ij/dq_k``, ``casadi.jacobian`` of ``vec(M_jj)`` (column-major) reshaped."""
+    d = _derivatives(state)
+    n = d.n
+    return np.stack([np.transpose(r[0].reshape(n, n, n), (1, 0, 2)) for r in _each(d.mass, as_states(q, n))])
