@@ -299,6 +299,12 @@ def diagnose_values(chain, ours: dict, ref: dict, inputs: dict, results: dict, t
     sub_ref = {k: np.asarray(ref[k])[idx] for k in set(failing + passing) | {"mass_matrix"} if k in ref}
     scale = {k: float(results[k].scale) for k in failing + passing}
     loc = {k: localize(chain, k, arrays[k], ref[k], scale[k], tolerance) for k in failing}
+    for k in failing:
+        end = extra_base(results[k])
+        if end is not None and loc[k]["max_rel_error"] <= tolerance:     # failing by its shape alone
+            loc[k] = {**loc[k], "pattern": None, "deviating": [], "sentence": (
+                f"{k}: returned for {chain.dof + 6} coordinates (6 free-base ones {end}); its fixed-base block "
+                f"agrees (largest error {loc[k]['max_rel_error']:.1e})")}
     part = {k: p for k in failing if (p := parts(k, arrays, ref, inputs, scale[k], tolerance))}
     ctx = Context(chain, sub_inputs, sub_ours, sub_ref, scale, failing, passing, float(tolerance),
                   patterns={k: loc[k]["pattern"] for k in failing},
