@@ -1,7 +1,8 @@
 """adam's derivatives (its CasADi backend, ``casadi.jacobian``) are the derivatives of adam's own values.
 
 No phasescrew harness and no Pinocchio: central differences of the adapter's own ``inverse_dynamics``,
-``forward_dynamics``, ``gravity_torque`` and ``mass_matrix`` (adam's numpy backend) are the oracle. The agreement
+``forward_dynamics``, ``gravity_torque`` and ``mass_matrix`` (adam's numpy backend) are the oracle; on a free base
+along phasescrew's ``integrate`` (the tangent coordinates of CONTRACTS.md). The agreement
 with Pinocchio is the conformance matrix's (``phasescrew conformance ur5 xarm7 --peers adam``).
 """
 
@@ -11,6 +12,8 @@ import numpy as np
 import pytest
 
 import phasescrew as ps
+from phasescrew import engine
+from phasescrew.reference import draw_states
 
 pytest.importorskip("adam.numpy")
 pytest.importorskip("liecasadi")
@@ -74,8 +77,18 @@ def test_dg_and_dM_are_the_derivatives_of_adams_g_and_M(ur5, states):
     assert _close(adam.dM_dq(st, q), _central(lambda x: adam.mass_matrix(st, x), q))
 
 
-def test_a_free_base_says_its_derivatives_are_not_mapped():
+@pytest.mark.slow
+def test_on_a_free_base_dtau_dq_is_taken_along_phasescrews_tangent_coordinates():
+    """Columns of the base: d/d eps of adam's tau at integrate(q, eps e_c) (the body twist, angular first)."""
     chain = ps.load_robot("solo12", floating_base=True)
     st = adam.prepare(chain)
-    with pytest.raises(NotImplementedError, match="free base"):
-        adam.dtau_dq(st, np.zeros((1, chain.nq)), np.zeros((1, chain.nv)), np.zeros((1, chain.nv)))
+    x = draw_states(chain, 1, 3)
+    q, v, a = x["q"], x["v"], x["a"]
+    cols = []
+    for c in range(chain.nv):
+        e = np.zeros((1, chain.nv))
+        e[0, c] = H
+        plus, minus = (adam.inverse_dynamics(st, engine.integrate(chain, q, s * e), v, a) for s in (1, -1))
+        cols.append((plus - minus) / (2 * H))
+    assert _close(adam.dtau_dq(st, q, v, a), np.stack(cols, axis=-1))
+    assert _close(adam.dtau_dv(st, q, v, a), _central(lambda y: adam.inverse_dynamics(st, q, y, a), v))

@@ -41,7 +41,7 @@ Quantities (per state, ``H_b = I``, base velocity 0):
 
 No energies and no ``coriolis_matrix`` (adam gives only ``C(q, v) v``).
 
-Derivatives (``derivative_method = "autodiff"``; fixed base only): ``dtau_dq``, ``dtau_dv``, ``dFD_dq``,
+Derivatives (``derivative_method = "autodiff"``; a free base mapped to the tangent coordinates): ``dtau_dq``, ``dtau_dv``, ``dFD_dq``,
 ``dFD_dv``, ``M_inv`` (``d FD / d tau``), ``dg_dq`` and ``dM_dq`` are ``casadi.jacobian`` s of adam's CasADi
 backend's ``mass_matrix_fun()``, ``bias_force_fun()`` and ``gravity_term_fun()`` composed as above (see the
 section "derivatives" below; it needs the PyPI package ``liecasadi``).
@@ -254,12 +254,16 @@ def _free_jacobian(state: AdamState, qb) -> np.ndarray:
 #
 # adam's CasADi backend (``adam.casadi.KinDynComputations``, which needs the PyPI package ``liecasadi``) on the
 # same file, joint list and gravity: its symbolic ``mass_matrix_fun()``, ``bias_force_fun()`` and
-# ``gravity_term_fun()`` at ``H_b = I`` and zero base velocity (the fixed base, as for the values), their joint
-# blocks composed as for the values (``tau = M_jj a + h_j``, ``FD = solve(M_jj, tau - h_j)``), differentiated by
-# ``casadi.jacobian`` -- what an adam user writes to get derivatives. The columns are adam's joint coordinates,
-# which on a fixed base are phasescrew's (continuous joints as angles): the tangent convention of CONTRACTS.md.
-# A free base is not mapped (adam's base pose is a 4 x 4 matrix input, not a tangent coordinate): the
-# derivatives are NotImplementedError there (skipped with that reason).
+# ``gravity_term_fun()``, composed as for the values (``tau = M a + h``, ``FD = solve(M, tau - h)``) and
+# differentiated by ``casadi.jacobian`` -- what an adam user writes to get derivatives.
+#
+# Fixed base: ``H_b = I``, zero base velocity, the joint blocks; adam's joint coordinates are the tangent
+# coordinates of CONTRACTS.md (continuous joints as angles). Free base (body-fixed representation, as for the
+# values): the quantities in phasescrew's coordinates (``M = T^T M_p T``, ``h = T^T h_p``, ``tau = T^T tau_p``,
+# ``T`` the swap of adam's ``(v; w)`` base components) are functions of ``H_b = H_0 (1 + xi^)``, ``xi = (w; v)``
+# a body twist at 0, and of adam's joint positions: the Jacobian in ``(xi, s)`` at ``xi = 0`` is the derivative
+# along ``integrate(q, eps e_c)`` (``H_0 exp(eps xi^)`` agrees with ``H_0 (1 + eps xi^)`` to first order) -- the
+# mapping between the two coordinate conventions, the derivatives themselves adam's.
 
 #: How this adapter's derivative quantities are computed.
 derivative_method = "autodiff"
@@ -268,98 +272,126 @@ __all__ += ["derivative_method", "dtau_dq", "dtau_dv", "dFD_dq", "dFD_dv", "M_in
 
 
 class _CasadiDerivatives:
-    """adam's symbolic dynamics of one fixed-base chain and their ``casadi.jacobian`` s, as ``casadi.Function`` s."""
+    """adam's symbolic dynamics of one chain in phasescrew's coordinates and their ``casadi.jacobian`` s."""
 
-    def __init__(self, chain) -> None:
+    def __init__(self, state: AdamState) -> None:
         try:
             cs = require("casadi", "casadi")
             backend = require("adam.casadi", "adam-robotics (its CasADi backend needs the PyPI package 'liecasadi')")
         except ImportError as exc:
             raise NotImplementedError(f"adam's CasADi backend is not importable: {' '.join(str(exc).split())}") from None
-        n = chain.dof
+        chain = state.chain
+        free = state.base is not None
+        names = list(chain.joint_names[1:] if free else chain.joint_names)
         g = np.zeros(6)
         g[:3] = np.asarray(chain.gravity, dtype=float)
-        kd = _from_file(backend, chain.urdf_text, list(chain.joint_names), g)
-        H, zero = cs.DM.eye(4), cs.DM.zeros(6)
-        s, sd, sdd, tau = (cs.SX.sym(k, n) for k in ("s", "sd", "sdd", "tau"))
-        M = kd.mass_matrix_fun()(H, s)[6:, 6:]
-        h = kd.bias_force_fun()(H, s, zero, sd)[6:]
-        gt = kd.gravity_term_fun()(H, s)[6:]
-        t = M @ sdd + h
+        kd = _from_file(backend, chain.urdf_text, names, g)
+        n, nj = chain.dof, len(names)
+        s, v, a, tau = cs.SX.sym("s", nj), cs.SX.sym("v", n), cs.SX.sym("a", n), cs.SX.sym("tau", n)
+        H0 = cs.SX.sym("H0", 4, 4)
+        if free:
+            kd.set_frame_velocity_representation(state.representations.BODY_FIXED_REPRESENTATION)
+            xi = cs.SX.sym("xi", 6)                  # (w; v): phasescrew's base tangent coordinates
+            w, u = xi[:3], xi[3:]
+            hat = cs.vertcat(cs.horzcat(cs.skew(w), u), cs.DM.zeros(1, 4))
+            H = H0 @ (cs.DM.eye(4) + hat)
+            T = np.eye(n)
+            T[:6, :6] = np.block([[np.zeros((3, 3)), np.eye(3)], [np.eye(3), np.zeros((3, 3))]])   # nu = T v
+            T = cs.DM(T)
+            M = T.T @ kd.mass_matrix_fun()(H, s) @ T
+            nu = T @ v
+            h = T.T @ kd.bias_force_fun()(H, s, nu[:6], nu[6:])
+            gt = T.T @ kd.gravity_term_fun()(H, s)
+            x = cs.vertcat(xi, s)                   # the tangent coordinates of q
+        else:
+            xi = cs.SX.sym("xi", 0)
+            H = cs.DM.eye(4)
+            M = kd.mass_matrix_fun()(H, s)[6:, 6:]
+            h = kd.bias_force_fun()(H, s, cs.DM.zeros(6), v)[6:]
+            gt = kd.gravity_term_fun()(H, s)[6:]
+            x = s
+        t = M @ a + h
         fd = cs.solve(M, tau - h)
-        self.n = n
-        self.inverse = cs.Function("adam_dID", [s, sd, sdd], [cs.jacobian(t, s), cs.jacobian(t, sd)])
-        self.forward = cs.Function("adam_dFD", [s, sd, tau], [cs.jacobian(fd, s), cs.jacobian(fd, sd),
-                                                              cs.jacobian(fd, tau)])
-        self.gravity = cs.Function("adam_dg", [s], [cs.jacobian(gt, s)])
-        self.mass = cs.Function("adam_dM", [s], [cs.jacobian(cs.vec(M), s)])
+        self.n, self.free, self.state = n, free, state
+        self.xi0 = np.zeros(6 if free else 0)
+        inputs = [H0, xi, s]
+        self.inverse = cs.Function("adam_dID", inputs + [v, a], [cs.jacobian(t, x), cs.jacobian(t, v)])
+        self.forward = cs.Function("adam_dFD", inputs + [v, tau], [cs.jacobian(fd, x), cs.jacobian(fd, v),
+                                                                    cs.jacobian(fd, tau)])
+        self.gravity = cs.Function("adam_dg", inputs, [cs.jacobian(gt, x)])
+        self.mass = cs.Function("adam_dM", inputs, [cs.jacobian(cs.vec(M), x)])
+
+    def pose(self, q) -> tuple[np.ndarray, np.ndarray]:
+        """``(H_0, adam's joint positions)`` of one state."""
+        if not self.free:
+            return np.eye(4), np.asarray(q, dtype=float)
+        base = self.state.base.at(q)
+        return base.pose_F(), base.joints_q(q)
+
+    def each(self, fn, q, *more) -> list:
+        """``fn`` per state at ``xi = 0``, its outputs as numpy arrays."""
+        out = []
+        for row in zip(q, *more):
+            H0, s = self.pose(row[0])
+            got = fn(H0, self.xi0, s, *row[1:])
+            out.append([np.asarray(y) for y in (got if isinstance(got, (tuple, list)) else (got,))])
+        return out
 
 
 def _derivatives(state: AdamState) -> _CasadiDerivatives:
-    if state.base is not None:
-        raise NotImplementedError("adam's derivatives on a free base are not mapped to phasescrew's tangent "
-                                  "coordinates (adam's base pose is a 4 x 4 matrix input)")
     if getattr(state, "_casadi", None) is None:
-        state._casadi = _CasadiDerivatives(state.chain)
+        state._casadi = _CasadiDerivatives(state)
     return state._casadi
-
-
-def _each(fn, *arrays) -> list:
-    """``fn`` per state, its outputs as numpy arrays."""
-    out = []
-    for row in zip(*arrays):
-        got = fn(*row)
-        out.append([np.asarray(x) for x in (got if isinstance(got, (tuple, list)) else (got,))])
-    return out
 
 
 def _inverse(state: AdamState, q, v, a):
     d = _derivatives(state)
     n = d.n
-    return _each(d.inverse, as_states(q, n), as_states(v, n, "v"), as_states(a, n, "a"))
+    return d.each(d.inverse, as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(a, n, "a"))
 
 
 def _forward(state: AdamState, q, v, tau):
     d = _derivatives(state)
     n = d.n
-    return _each(d.forward, as_states(q, n), as_states(v, n, "v"), as_states(tau, n, "tau"))
+    return d.each(d.forward, as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(tau, n, "tau"))
 
 
 def dtau_dq(state: AdamState, q, v, a) -> np.ndarray:
-    """``(B, dof, dof)``: ``casadi.jacobian`` of ``M_jj a + h_j`` (adam's CasADi functions) with respect to ``q``."""
+    """``(B, dof, dof)``: ``casadi.jacobian`` of ``M a + h`` (adam's CasADi functions) along the tangent of ``q``."""
     return np.stack([r[0] for r in _inverse(state, q, v, a)])
 
 
 def dtau_dv(state: AdamState, q, v, a) -> np.ndarray:
-    """``(B, dof, dof)``: ``casadi.jacobian`` of ``M_jj a + h_j`` with respect to ``v``."""
+    """``(B, dof, dof)``: ``casadi.jacobian`` of ``M a + h`` with respect to ``v``."""
     return np.stack([r[1] for r in _inverse(state, q, v, a)])
 
 
 def dFD_dq(state: AdamState, q, v, tau) -> np.ndarray:
-    """``(B, dof, dof)``: ``casadi.jacobian`` of ``casadi.solve(M_jj, tau - h_j)`` with respect to ``q``."""
+    """``(B, dof, dof)``: ``casadi.jacobian`` of ``casadi.solve(M, tau - h)`` along the tangent of ``q``."""
     return np.stack([r[0] for r in _forward(state, q, v, tau)])
 
 
 def dFD_dv(state: AdamState, q, v, tau) -> np.ndarray:
-    """``(B, dof, dof)``: ``casadi.jacobian`` of ``casadi.solve(M_jj, tau - h_j)`` with respect to ``v``."""
+    """``(B, dof, dof)``: ``casadi.jacobian`` of ``casadi.solve(M, tau - h)`` with respect to ``v``."""
     return np.stack([r[1] for r in _forward(state, q, v, tau)])
 
 
 def M_inv(state: AdamState, q) -> np.ndarray:
-    """``(B, dof, dof)``: ``casadi.jacobian`` of ``casadi.solve(M_jj, tau - h_j)`` with respect to ``tau``."""
-    q = as_states(q, state.chain.dof)
-    z = np.zeros_like(q)
+    """``(B, dof, dof)``: ``casadi.jacobian`` of ``casadi.solve(M, tau - h)`` with respect to ``tau``."""
+    q = as_states(q, state.chain.nq)
+    z = np.zeros((q.shape[0], state.chain.dof))
     return np.stack([r[2] for r in _forward(state, q, z, z)])
 
 
 def dg_dq(state: AdamState, q) -> np.ndarray:
-    """``(B, dof, dof)``: ``casadi.jacobian`` of the joint part of ``gravity_term_fun()`` with respect to ``q``."""
+    """``(B, dof, dof)``: ``casadi.jacobian`` of ``gravity_term_fun()`` (our coordinates) along the tangent of ``q``."""
     d = _derivatives(state)
-    return np.stack([r[0] for r in _each(d.gravity, as_states(q, d.n))])
+    return np.stack([r[0] for r in d.each(d.gravity, as_states(q, state.chain.nq))])
 
 
 def dM_dq(state: AdamState, q) -> np.ndarray:
-    """``(B, dof, dof, dof)``: ``dM_ij/dq_k``, ``casadi.jacobian`` of ``vec(M_jj)`` (column-major) reshaped."""
+    """``(B, dof, dof, dof)``: ``dM_ij/dq_k``, ``casadi.jacobian`` of ``vec(M)`` (column-major) reshaped."""
     d = _derivatives(state)
     n = d.n
-    return np.stack([np.transpose(r[0].reshape(n, n, n), (1, 0, 2)) for r in _each(d.mass, as_states(q, n))])
+    return np.stack([np.transpose(r[0].reshape(n, n, n), (1, 0, 2))
+                     for r in d.each(d.mass, as_states(q, state.chain.nq))])
