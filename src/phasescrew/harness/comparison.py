@@ -45,16 +45,17 @@ from ..errors import ImplementationError, InvalidInputError
 from ..model.chain import Chain
 from ..reference.metrics import natural_floor, summarize
 from ..reference.pinocchio import PinocchioReference
+from ..reference.precision import SOLVES_M, solve_weight
 from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES, HAMILTONIAN, NAMES, STATE_ARRAYS
 from . import derivative_checks
 from .protocol import bind, implementation_label, provided
 from .result import QuantityResult, Status, WorstState
 from .messages import capture_messages
 from .states import state_chunks
-from .values import quantity_value
+from .values import ExtraBase, quantity_value
 
 __all__ = ["Comparison", "run_comparison", "compare_values", "checked_settings", "plan", "chunk_states", "check_memory",
-           "memory_available", "CHUNK_BYTES", "SINGULAR_REFERENCE"]
+           "memory_available", "CHUNK_BYTES", "SINGULAR_REFERENCE", "EXTRA_BASE", "extra_base", "fixed_block"]
 
 #: About how many bytes of arrays one chunk of states may hold (states, reference, implementation values).
 CHUNK_BYTES = 64 * 2 ** 20
@@ -63,6 +64,35 @@ CHUNK_BYTES = 64 * 2 ** 20
 SINGULAR_REFERENCE = "Pinocchio's mass matrix is numerically singular at some state"
 
 _EPS = float(np.finfo(float).eps)
+
+#: The reason of a result whose implementation returned ``nv + 6`` coordinates (see :func:`extra_base`).
+EXTRA_BASE = "the implementation adds 6 free-base coordinates"
+
+
+def fixed_block(name: str, value: np.ndarray, end: str) -> np.ndarray:
+    """``value`` (``nv + 6`` coordinates on every joint axis) without the 6 base ones (``end``: "first" or "last")."""
+    out = np.asarray(value, dtype=float)
+    for ax in (i - len(BY_NAME[name].shape) for i, s in enumerate(BY_NAME[name].shape) if s == "dof"):
+        n = out.shape[ax]
+        out = np.take(out, np.arange(6, n) if end == "first" else np.arange(n - 6), axis=ax)
+    return out
+
+
+def _block_end(name: str, value: np.ndarray, ref) -> str:
+    """Which end of the peer's coordinates holds the base: the block that is closer to the reference."""
+    dev = {}
+    for end in ("first", "last"):
+        d = np.abs(fixed_block(name, value, end) - np.asarray(ref, dtype=float))
+        dev[end] = float(np.max(np.where(np.isnan(d), np.inf, d))) if d.size else 0.0
+    return "last" if dev["last"] < dev["first"] else "first"
+
+
+def extra_base(result: QuantityResult) -> str | None:
+    """"first" or "last" when ``result`` compared the fixed-base block of ``nv + 6`` coordinates, else ``None``."""
+    reason = result.reason or ""
+    if EXTRA_BASE not in reason:
+        return None
+    return "last" if "(last in its order)" in reason else "first"
 
 
 @dataclass(frozen=True)
@@ -83,7 +113,8 @@ class Comparison:
     were compared (``None`` when none is listed); ``derivatives``: their ``inputs``, ``reference`` and
     ``values`` on those states (what the derivatives' diagnosis works on). ``messages``: what the
     implementation printed (isolated runs) or logged at WARNING and above (in-process runs) while it
-    computed: evidence for the diagnosis (:mod:`.diagnose.evidence`).
+    computed: evidence for the diagnosis (:mod:`.diagnose.evidence`). ``solve_amplification``: per compared
+    quantity that solves with ``M``, the amplification of its precision band (:mod:`phasescrew.reference.precision`).
     """
 
     chain: Chain
@@ -104,6 +135,9 @@ class Comparison:
     derivative_samples: int | None = None
     derivatives: dict = field(default_factory=dict, repr=False)
     messages: tuple = ()
+    #: solve quantity -> the componentwise error bound of its solve relative to its scale
+    #: (:func:`~phasescrew.reference.precision.solve_weight` / scale: the precision band's amplification)
+    solve_amplification: dict = field(default_factory=dict)
 
     @property
     def retained(self) -> int:
@@ -302,6 +336,13 @@ def _states(bad: np.ndarray, shown: int = 5) -> str:
     return f"state {words}" if len(idx) == 1 else f"states {words.rsplit(', ', 1)[0]} and {idx[-1]}"
 
 
+def _amplification(weight: float, scale) -> float:
+    """A solve's first-order error bound relative to the quantity's scale (``inf`` when undefined)."""
+    if scale is None or not math.isfinite(weight) or not scale > 0:
+        return math.inf if weight > 0 else 1.0
+    return weight / float(scale)
+
+
 def _condition(M_ref: np.ndarray) -> float:
     """The largest ``cond_2(M_ref)`` over a chunk (``inf`` where M is singular)."""
     eig = np.abs(np.linalg.eigvalsh(M_ref))          # M is symmetric: cond_2 = max|lambda| / min|lambda|
@@ -393,6 +434,9 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     messages: list[str] = []      # what an in-process one logged (evidence only)
     first = None
     n_chunks = 0
+    weights: dict[str, float] = {}  # solve quantity -> its largest first-order solve error (precision bands)
+    ends: dict[str, str] = {}       # a quantity returned for nv + 6 coordinates: where the base's 6 are
+    shapes: dict[str, tuple] = {}
     for start, st in state_chunks(chain, samples, seed, size):
         n_chunks += 1
         live = [k for k in todo if k not in early]
@@ -411,6 +455,9 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
         M_ref = ref["mass_matrix"]
         mass_scale = max(mass_scale, float(np.max(np.abs(M_ref))))
         max_cond = max(max_cond, _condition(M_ref))
+        for k in live:
+            if k in SOLVES_M and k in ref:
+                weights[k] = max(weights.get(k, 0.0), solve_weight(k, M_ref, ref[k], st["v"]))
         inputs = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": st["tau"], "p": ref["p"]}
         t1 = time.perf_counter()
         if given is not None:
@@ -422,9 +469,15 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
                                    printed=printed, limit=timeout)
         else:
             with capture_messages() as logged:     # what it logs (Drake's parser warnings): evidence
-                ours = {k: quantity_value(bound, k, chain, inputs) for k in live}
+                ours = {k: quantity_value(bound, k, chain, inputs, extended=True) for k in live}
             messages.extend(logged)
         t_ours += time.perf_counter() - t1
+        for k in live:
+            if isinstance(ours.get(k), ExtraBase):
+                full = ours[k].value
+                shapes[k] = full.shape[1:]
+                ends.setdefault(k, _block_end(k, full, ref[k]))
+                ours[k] = fixed_block(k, full, ends[k])
         for k in live:
             if k not in ours:
                 continue
@@ -457,6 +510,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
             results[k], err = _derivative_result(k, implementation, derivatives, mass_scale, tolerance, n_deriv)
             if err is not None:
                 errors[k] = err
+    if ends:
+        _extra_base_results(chain, results, ends, shapes, tallies, notes)
     if printed:
         notes.append(f"the implementation printed {len(printed)} line(s) on stdout/stderr; the first: "
                      + " | ".join(printed[:5]))
@@ -465,7 +520,30 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     inputs, ref, ours = first
     return Comparison(chain, label, samples, seed, tolerance, tuple(wanted), results, errors, inputs, ref,
                       {k: v for k, v in ours.items() if k in results}, tuple(notes), max_cond,
-                      {"implementation": t_ours, "pinocchio": t_ref}, n_chunks, n_deriv, derivatives, tuple(printed + messages))
+                      {"implementation": t_ours, "pinocchio": t_ref}, n_chunks, n_deriv, derivatives, tuple(printed + messages),
+                      {k: _amplification(w, results[k].scale) for k, w in weights.items() if k in results})
+
+
+def _extra_base_results(chain: Chain, results: dict, ends: dict, shapes: dict, tallies: dict, notes: list) -> None:
+    """The quantities returned for ``nv + 6`` coordinates: failed (the model differs from the URDF), their
+    fixed-base block compared -- when every output with a joint axis has that shape; else a shape error each."""
+    with_axes = [k for k in tallies if k in results and "dof" in BY_NAME[k].shape
+                 and results[k].status in (Status.PASSED, Status.FAILED)]
+    every = all(k in ends for k in with_axes)
+    for k, end in ends.items():
+        expected = BY_NAME[k].result_shape(1, chain.dof)[1:]
+        if not every:
+            results[k] = QuantityResult(Status.ERROR, reason=f"returned shape {shapes[k]}, expected {expected} "
+                                        "(other quantities have the robot's shape)")
+            continue
+        r = results[k]
+        results[k] = replace(r, status=Status.FAILED, reason=(
+            f"{EXTRA_BASE} ({end} in its order): returned shape {shapes[k]} for {chain.dof} velocity coordinates; "
+            f"its fixed-base block (the 6 base rows/columns dropped) compared, largest relative error "
+            f"{r.max_rel_error:.1e}" + (f"; {r.reason}" if r.reason else "")))
+    if every:
+        notes.append(f"{EXTRA_BASE} to the robot's {chain.dof} ({', '.join(ends)}): their fixed-base blocks "
+                     "are compared and fail as a model that differs from the URDF")
 
 
 def _derivatives(chain: Chain, implementation: Any, names: list, first_inputs: dict, n: int, reference,
