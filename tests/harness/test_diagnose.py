@@ -491,7 +491,7 @@ def cases():
 CASES = cases()
 
 
-#: Hypotheses whose injected faults are in tests/test_diagnose_s5_defaults.py (a free-flyer model, a free base).
+#: Hypotheses whose injected faults are in tests/harness/test_diagnose_engine_defaults.py (a free-flyer model, a free base).
 ELSEWHERE = {"floating_base", "damping", "fused_inertia", "velocity_representation"}
 
 
