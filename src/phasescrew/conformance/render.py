@@ -179,7 +179,8 @@ def to_markdown(doc: dict) -> str:
              _header(doc), "",
              "Cell: ✓ every quantity the implementation gives is within the tolerance (largest relative error "
              "shown); ≈ over the tolerance but within the band of the precision the implementation computes in (float32: "
-             "10 dof eps, see `phasescrew.reference.precision`; `agrees_at_precision` in the JSON); ✗ the largest "
+             "10 dof eps, times the componentwise error bound of each state's solve for the quantities that solve "
+             "M x = b; see `phasescrew.reference.precision`; `agrees_at_precision` in the JSON); ✗ the largest "
              "error and the quantities over the tolerance; `error`: refused, raised or "
              "crashed (reason below); `skipped`: cannot represent this robot. "
              + ", ".join(f"{v} {k}" for k, v in SHORT.items()) + ".", ""]
