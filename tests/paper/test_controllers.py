@@ -234,8 +234,8 @@ def test_quick_run_writes_figures_and_finite_metrics(tmp_path):
 def test_worker_processes_give_the_same_results():
     """The independent simulations are deterministic: forked workers reproduce the in-process run."""
     tasks = {"a": ("paper_1dof", "euler", 1e-3, 0.2, True, 3, 7), "b": ("paper_2dof", "rk4", 1e-2, 0.3, False, 3, 7)}
-    one = ctl._run_tasks(tasks, 1)
-    two = ctl._run_tasks(tasks, 2)
+    one = ctl.run_tasks(tasks, 1)
+    two = ctl.run_tasks(tasks, 2)
     assert np.array_equal(one["a"]["paper"]["theta"], two["a"]["paper"]["theta"])
     assert [r["errT"] for r in one["b"]["random"]] == [r["errT"] for r in two["b"]["random"]]
     assert np.array_equal(one["b"]["starts"]["theta0"], two["b"]["starts"]["theta0"])

@@ -44,7 +44,7 @@ from ._deriv_core import Structure, body_state, gravity_derivative as _dg_core, 
     rnea_derivatives
 from ._inputs import real_states
 from ._model import model_of
-from .hamiltonian import _check_regular
+from .hamiltonian import check_regular as _check_regular
 
 __all__ = ["inverse_dynamics_derivatives", "gravity_torque_derivative", "mass_matrix_derivative",
            "forward_dynamics_derivatives", "momentum_rate_derivatives", "phase_flow_jacobian"]

@@ -33,7 +33,7 @@ from .record import (
     MAX_JOINTS,
     ROOT_JOINT,
     Chain,
-    _readonly,
+    readonly,
 )
 from .urdf import URDFJoint, URDFModel
 
@@ -226,16 +226,16 @@ def build_chain(model: URDFModel, *, gravity=DEFAULT_GRAVITY, strict: bool = Fal
     nv = int(sum(joint_nv))
     return Chain(
         name=model.name, dof=nv, joint_names=tuple(names), joint_types=tuple(types),
-        parents=tuple(parents), home_screws=_readonly(np.concatenate(screws).reshape(-1, 6) if n else
+        parents=tuple(parents), home_screws=readonly(np.concatenate(screws).reshape(-1, 6) if n else
                                                       np.zeros((0, 6))),
-        masses=_readonly(m_arr), first_moments=_readonly(h_arr), rotational_inertias=_readonly(I_arr),
-        gravity=_readonly(g), lower=_readonly(np.array(lower, dtype=float)),
-        upper=_readonly(np.array(upper, dtype=float)), link_names=tuple(link_names),
+        masses=readonly(m_arr), first_moments=readonly(h_arr), rotational_inertias=readonly(I_arr),
+        gravity=readonly(g), lower=readonly(np.array(lower, dtype=float)),
+        upper=readonly(np.array(upper, dtype=float)), link_names=tuple(link_names),
         source=model.source, urdf_sha256=model.sha256, urdf_text=model.text,
         diagnostics=tuple(diagnostics), singular_joints=tuple(singular),
         nq=int(sum(joint_nq)), nv=nv, joint_nq=tuple(joint_nq), joint_nv=tuple(joint_nv),
         q_index=tuple(int(i) for i in q_index), v_index=tuple(int(i) for i in v_index),
-        joint_frames=_readonly(np.array(frames).reshape(n, 4, 4)), mimic_master=tuple(master),
+        joint_frames=readonly(np.array(frames).reshape(n, 4, 4)), mimic_master=tuple(master),
         mimic_multiplier=tuple(float(a) for a in multiplier), mimic_offset=tuple(float(b) for b in offset),
         floating_base=bool(floating_base), **_reference_fields(ref, screws, frames, first, rot),
     )

@@ -88,7 +88,7 @@ ROOT_JOINT = "root_joint"
 JOINT_NQ_NV = {"revolute": (1, 1), "continuous": (1, 1), "prismatic": (1, 1), "planar": (3, 3), "floating": (7, 6)}
 
 
-def _readonly(a) -> np.ndarray:
+def readonly(a) -> np.ndarray:
     a = np.array(a, dtype=float)
     a.setflags(write=False)
     return a

@@ -57,64 +57,64 @@ def _make_law_checks():
 _make_law_checks()
 
 
-def _law49(ctx):
+def law49(ctx):
     return lit.eq49_torque(ctx.chain, ctx.q, ctx.p, ctx.theta_d, ctx.p_d, K, KS, inverse="twist")
 
 
-def _law55(ctx):
+def law55(ctx):
     return lit.eq55_torque(ctx.chain, ctx.q, ctx.p, ctx.theta_d, ctx.p_d, ctx.pdot_d, KP, KV, inverse="twist")
 
 
-def _surface(ctx):
+def surface_of(ctx):
     return lit.sliding_surface(ctx.q, ctx.p, ctx.theta_d, ctx.p_d)
 
 
 @check("51", P_, "The print's V(S-dot_i) = S_i x- S-dot_i, read literally: V of eq. 50 evaluated at S-dot is "
         "1/2 S-dot^2, not S S-dot (S-dot for the law of eq. 49 corrected).")
 def _eq51a(ctx):
-    S = _surface(ctx)
-    Sd = _sdot_true(ctx, _law49(ctx))
+    S = surface_of(ctx)
+    Sd = _sdot_true(ctx, law49(ctx))
     return 0.5 * Sd * Sd, S * Sd, ctx.mass_scale**2
 
 
 @check("51", "corrected", "dV/dt = S_i S-dot_i: the derivative of V = 1/2 S^2 along S-dot, by complex step "
         "(V(S + i h S-dot)), against S S-dot.")
 def _eq51b(ctx):
-    S = _surface(ctx)
-    Sd = _sdot_true(ctx, _law49(ctx))
+    S = surface_of(ctx)
+    Sd = _sdot_true(ctx, law49(ctx))
     h = 1e-30
     return np.imag(0.5 * (S + 1j * h * Sd) ** 2) / h, S * Sd, ctx.mass_scale**2
 
 
 @check("53", P_, "The print's left side V(S_i) = 1/2 S^2 against -K|S| - K_S S^2.")
 def _eq53a(ctx):
-    S = _surface(ctx)
+    S = surface_of(ctx)
     return 0.5 * S * S, -K * np.abs(S) - KS * S * S, ctx.mass_scale**2
 
 
 @check("53", "corrected", "dV/dt = S S-dot with S-dot from Pinocchio's dynamics under the law of eq. 49 "
         "(corrected), against -K|S| - K_S S^2.")
 def _eq53b(ctx):
-    S = _surface(ctx)
-    return S * _sdot_true(ctx, _law49(ctx)), -K * np.abs(S) - KS * S * S, ctx.mass_scale**2
+    S = surface_of(ctx)
+    return S * _sdot_true(ctx, law49(ctx)), -K * np.abs(S) - KS * S * S, ctx.mass_scale**2
 
 
 @check("54", P_, "p~_i (not its derivative) against dH/dp_i - K sign(S_i) - K_S S_i, under the law of eq. 49 "
         "(corrected).")
 def _eq54a(ctx):
-    S = _surface(ctx)
+    S = surface_of(ctx)
     return ctx.p_d - ctx.p, ctx.v - K * np.sign(S) - KS * S, ctx.mass_scale
 
 
 @check("54", "corrected", "d p~_i/dt = -pdot_i (Pinocchio, law of eq. 49 corrected) against "
         "dH/dp_i - K sign(S_i) - K_S S_i.")
 def _eq54b(ctx):
-    S = _surface(ctx)
-    return -ctx.pdot(_law49(ctx)), ctx.v - K * np.sign(S) - KS * S, ctx.mass_scale
+    S = surface_of(ctx)
+    return -ctx.pdot(law49(ctx)), ctx.v - K * np.sign(S) - KS * S, ctx.mass_scale
 
 
 def _ptilde_dot_55(ctx):
-    return ctx.pdot_d - ctx.pdot(_law55(ctx))
+    return ctx.pdot_d - ctx.pdot(law55(ctx))
 
 
 @check("56", P_, "K_p theta~ + K_v p~ + p~ (no dot on the last p~) against 0, under the law of eq. 55 "

@@ -7,7 +7,7 @@ import numpy as np
 from ...engine import gravity_coscrews
 from .. import literal as lit
 from ._registry import CHECKS, KP, KS, KV, P_, Check, K, _is, check
-from .control import _law49, _law55, _surface
+from .control import law49, law55, surface_of
 
 # ---- the examples: 1-DoF (58-64) and 2-DoF (65-71)
 
@@ -68,27 +68,27 @@ def _eq61(ctx):
 @check("62", P_, "Pinocchio's pdot under the law of eq. 49 (corrected) against both sides, K sign(S) + K_S S - "
         "dH/dp_1 and ... - p/(m l^2) (Table 1).", robots=_one)
 def _eq62(ctx):
-    a, b = lit.eq62_rhs(ctx.chain, ctx.q, ctx.p, _surface(ctx), K, KS)
-    ref = ctx.pdot(_law49(ctx))[:, 0]
+    a, b = lit.eq62_rhs(ctx.chain, ctx.q, ctx.p, surface_of(ctx), K, KS)
+    ref = ctx.pdot(law49(ctx))[:, 0]
     return np.stack([ref, ref], -1), np.stack([a, b], -1), ctx.mass_scale
 
 
 @check("63", P_, "S_1 = theta_1 + p~_1 against the sliding surface defined under eq. 49, p~_1 + theta~_1 "
         "(theta_1 printed for theta~_1).", robots=_one)
 def _eq63a(ctx):
-    return lit.eq63_surface(ctx.q, ctx.p, ctx.theta_d, ctx.p_d), _surface(ctx)[:, 0], 1.0
+    return lit.eq63_surface(ctx.q, ctx.p, ctx.theta_d, ctx.p_d), surface_of(ctx)[:, 0], 1.0
 
 
 @check("63", "corrected", "S_1 = theta~_1 + p~_1: the definition under eq. 49 itself (error 0 by construction; "
         "listed so that the correction is explicit).", robots=_one)
 def _eq63b(ctx):
-    return (ctx.theta_d - ctx.q + ctx.p_d - ctx.p)[:, 0], _surface(ctx)[:, 0], 1.0
+    return (ctx.theta_d - ctx.q + ctx.p_d - ctx.p)[:, 0], surface_of(ctx)[:, 0], 1.0
 
 
 def _eq64_fn(printed):
     def fn(ctx):
         val = lit.eq64_rhs(ctx.q, ctx.v, ctx.p, ctx.theta_d, ctx.p_d, ctx.pdot_d, KP, KV, printed=printed)
-        return ctx.pdot(_law55(ctx))[:, 0], val, ctx.mass_scale
+        return ctx.pdot(law55(ctx))[:, 0], val, ctx.mass_scale
     return fn
 
 
@@ -114,9 +114,9 @@ for _k, _eq in ((0, "65"), (1, "66")):
 
 def _eq67_fn(k):
     def fn(ctx):
-        S = _surface(ctx)
+        S = surface_of(ctx)
         rhs = K * np.sign(S[:, k]) + KS * S[:, k] - lit.eq46_velocity(ctx.chain, ctx.q, ctx.p)[:, k]
-        return ctx.pdot(_law49(ctx))[:, k], rhs, ctx.mass_scale
+        return ctx.pdot(law49(ctx))[:, k], rhs, ctx.mass_scale
     return fn
 
 
@@ -128,23 +128,23 @@ CHECKS.append(Check("68", P_, "Same for pdot_2.", _eq67_fn(1), _two))
 @check("69", P_ + " (S_1 = theta_1 + p~_1)", "Against the sliding surface defined under eq. 49 (theta_1 printed "
         "for theta~_1).", robots=_two)
 def _eq69a(ctx):
-    return lit.eq69_surfaces(ctx.q, ctx.p, ctx.theta_d, ctx.p_d)[:, 0], _surface(ctx)[:, 0], 1.0
+    return lit.eq69_surfaces(ctx.q, ctx.p, ctx.theta_d, ctx.p_d)[:, 0], surface_of(ctx)[:, 0], 1.0
 
 
 @check("69", P_ + " (S_2 = theta~_2 + p~_2)", "Agrees with the definition under eq. 49.", robots=_two)
 def _eq69b(ctx):
-    return lit.eq69_surfaces(ctx.q, ctx.p, ctx.theta_d, ctx.p_d)[:, 1], _surface(ctx)[:, 1], 1.0
+    return lit.eq69_surfaces(ctx.q, ctx.p, ctx.theta_d, ctx.p_d)[:, 1], surface_of(ctx)[:, 1], 1.0
 
 
 @check("69", "corrected", "S_1 = theta~_1 + p~_1 (the definition itself; error 0 by construction).", robots=_two)
 def _eq69c(ctx):
-    return (ctx.theta_d - ctx.q + ctx.p_d - ctx.p)[:, 0], _surface(ctx)[:, 0], 1.0
+    return (ctx.theta_d - ctx.q + ctx.p_d - ctx.p)[:, 0], surface_of(ctx)[:, 0], 1.0
 
 
 def _eq70_fn(k, printed):
     def fn(ctx):
         val = lit.eq70_71_rhs(ctx.q, ctx.v, ctx.p, ctx.theta_d, ctx.p_d, ctx.pdot_d, KP, KV, printed=printed)[:, k]
-        return ctx.pdot(_law55(ctx))[:, k], val, ctx.mass_scale
+        return ctx.pdot(law55(ctx))[:, k], val, ctx.mass_scale
     return fn
 
 

@@ -39,7 +39,7 @@ from ._registry import P_, check
 #: The forms of this module's rows: unique per equation (the verdict's key), "as printed" / "corrected" first.
 PF = P_ + " (reading: on a free base)"
 CF = "corrected (on SE(3) x T^n)"
-from .lagrange import _CTv  # noqa: E402 - placed after this module's form names, as written
+from .lagrange import CTv  # noqa: E402 - placed after this module's form names, as written
 
 __all__ = []
 
@@ -211,14 +211,14 @@ def _free45b(ctx):
         "its six): the sum is D H - ad*_v p = g - C^T v; against Pinocchio's g - C^T v (v = M^-1 p).",
         floating=True)
 def _free47a(ctx):
-    return _sum47(ctx, _printed_twist(ctx)), ctx.pin["g"] - _CTv(ctx), ctx.mass_scale
+    return _sum47(ctx, _printed_twist(ctx)), ctx.pin["g"] - CTv(ctx), ctx.mass_scale
 
 
 @check("47", P_ + " (reading: on a free base, N_i^-1 P_i = V_i, the twist of the coordinate's own body)",
         "defined also where a body inertia is singular: D H - ad*_v p = g - C^T v; against Pinocchio's "
         "g - C^T v.", floating=True)
 def _free47t(ctx):
-    return _sum47(ctx, _parts(ctx)["Vown"]), ctx.pin["g"] - _CTv(ctx), ctx.mass_scale
+    return _sum47(ctx, _parts(ctx)["Vown"]), ctx.pin["g"] - CTv(ctx), ctx.mass_scale
 
 
 @check("47", P_ + " (reading: on a free base, dH/dtheta as the derivative along the base's motions)",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from .. import literal as lit
 from ._registry import CHECKS, P_, Check, check
-from .lagrange import _CTv, _Mdot_v
+from .lagrange import CTv, Mdot_v
 
 # ---- eqs. 42-48: Hamilton's equations (states (q, p), p = M v from Pinocchio)
 
@@ -27,14 +27,14 @@ def _eq43(ctx):
 
 @check("44", P_, "dH/dtheta = -dL/dtheta with eq. 40 literal, against Pinocchio's g - C^T v at fixed p.")
 def _eq44(ctx):
-    return -lit.eq40_dL_dtheta(ctx.chain, ctx.q, ctx.v), ctx.pin["g"] - _CTv(ctx), ctx.mass_scale
+    return -lit.eq40_dL_dtheta(ctx.chain, ctx.q, ctx.v), ctx.pin["g"] - CTv(ctx), ctx.mass_scale
 
 
 @check("45", P_, "pdot = tau - dH/dtheta with dH/dtheta = -(eq. 40), against d(M v)/dt = M a + dM/dt v with "
         "a from Pinocchio's ABA (forward dynamics).")
 def _eq45(ctx):
     val = ctx.tau + lit.eq40_dL_dtheta(ctx.chain, ctx.q, ctx.v)
-    ref = (ctx.pin["M"] @ ctx.pin["aba"][..., None])[..., 0] + _Mdot_v(ctx)
+    ref = (ctx.pin["M"] @ ctx.pin["aba"][..., None])[..., 0] + Mdot_v(ctx)
     return val, ref, ctx.mass_scale
 
 
@@ -59,7 +59,7 @@ def _make_h_checks():
     for inverse, g_sum, bidx, form, note in _H_FORMS:
         def f47(ctx, inverse=inverse, g_sum=g_sum, bidx=bidx):
             val = lit.eq47_dH_dtheta(ctx.chain, ctx.q, ctx.p, inverse=inverse, g_sum=g_sum, bracket_index=bidx)
-            return val, ctx.pin["g"] - _CTv(ctx), ctx.mass_scale
+            return val, ctx.pin["g"] - CTv(ctx), ctx.mass_scale
 
         def f48(ctx, inverse=inverse, g_sum=g_sum, bidx=bidx):
             val = lit.eq48_momentum_rate(ctx.chain, ctx.q, ctx.p, ctx.tau, inverse=inverse, g_sum=g_sum,

@@ -43,7 +43,7 @@ discontinuity of the sliding term. The PID integral is the controller state
 from __future__ import annotations
 
 from ._setup import CONTROLLERS, PAPER_CONTROLLERS, PAPER_GAINS, PAPER_SETUPS  # noqa: F401
-from .experiments import _run_tasks  # noqa: F401 - the tests drive the task runner directly
+from .experiments import run_tasks  # noqa: F401 - the tests drive the task runner directly
 from .laws import control_torque, eq49_coupling, sliding_surface
 from .metrics import chattering, overshoot, settling_time, steady_state_error
 from .run import run_controllers

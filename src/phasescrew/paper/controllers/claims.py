@@ -18,11 +18,11 @@ def _fmt_t(x) -> str:
     return "not settled" if x is None else f"{x:.3g} s"
 
 
-def _claim(claim: str, robot: str, verdict: str, evidence: str, **details) -> dict:
+def claim_row(claim: str, robot: str, verdict: str, evidence: str, **details) -> dict:
     return {"claim": claim, "robot": robot, "verdict": verdict, "evidence": evidence, "details": details}
 
 
-def _coupling_claims(robots, seed: int, samples: int) -> list[dict]:
+def coupling_claims(robots, seed: int, samples: int) -> list[dict]:
     """Eqs. 49/55: the printed tail (with ``V_i`` for ``N_i^-1 P_i``) against Pinocchio's dH/dtheta."""
     claims = []
     for robot in robots:
@@ -39,7 +39,7 @@ def _coupling_claims(robots, seed: int, samples: int) -> list[dict]:
             err, denom = relative_errors(eq49_coupling(chain, st["q"], p, reading=reading), want, floor)
             worst = int(np.argmax(err))
             verdict = Verdict.HOLDS if err[worst] <= 1e-9 else Verdict.FAILS
-            claims.append(_claim(
+            claims.append(claim_row(
                 f"eqs. 49/55: the tail read as {text} (V_i for the undefined N_i^-1 P_i) equals dH/dtheta_i "
                 "of eq. 47, so that the closed loops are eqs. 54 and 57",
                 robot, verdict,
@@ -51,7 +51,7 @@ def _coupling_claims(robots, seed: int, samples: int) -> list[dict]:
     return claims
 
 
-def _paper_claims(rows: list[dict], robot: str, fig: str) -> list[dict]:
+def paper_claims(rows: list[dict], robot: str, fig: str) -> list[dict]:
     by = {r["controller"]: r for r in rows if r["robot"] == robot and r["setup"] == "paper"}
     if not by:
         return []
@@ -61,7 +61,7 @@ def _paper_claims(rows: list[dict], robot: str, fig: str) -> list[dict]:
     txt = ", ".join(f"{k} {_fmt_t(by[k]['settling_time_s'])}" for k in by)
     claims = []
     conv = all(by[k]["verdict"] == Verdict.HOLDS for k in ("theorem1", "theorem2"))
-    claims.append(_claim(
+    claims.append(claim_row(
         f"{fig}: Theorems 1 and 2 reach the target (paper set-up)", robot, Verdict.HOLDS if conv else Verdict.FAILS,
         f"settling (2 % band) theorem1 {_fmt_t(by['theorem1']['settling_time_s'])}, theorem2 "
         f"{_fmt_t(by['theorem2']['settling_time_s'])}; steady-state error theorem1 "
@@ -73,10 +73,10 @@ def _paper_claims(rows: list[dict], robot: str, fig: str) -> list[dict]:
                                           "(same linearisation as Theorem 2)")):
         other = min(ts["pd"], ts["pid"]) if base == "pd/pid" else ts[base]
         verdict = Verdict.UNDEFINED if thm == inf and other == inf else (Verdict.HOLDS if thm < other else Verdict.FAILS)
-        claims.append(_claim(f"{fig}: the proposed controllers are faster than {label}", robot, verdict,
+        claims.append(claim_row(f"{fig}: the proposed controllers are faster than {label}", robot, verdict,
                              f"settling times: {txt}", settling_times_s={k: by[k]["settling_time_s"] for k in by}))
     pd = by["pd"]
-    claims.append(_claim(
+    claims.append(claim_row(
         f"{fig}: PD as printed (no gravity term) reaches the target", robot,
         Verdict.HOLDS if pd["verdict"] == Verdict.HOLDS else Verdict.FAILS,
         f"steady-state error {pd['steady_state_error_deg']:.4g} deg (largest joint); gravity is not "
@@ -84,7 +84,7 @@ def _paper_claims(rows: list[dict], robot: str, fig: str) -> list[dict]:
     return claims
 
 
-def _integrator_claims(rows: list[dict], robot: str) -> list[dict]:
+def integrator_claims(rows: list[dict], robot: str) -> list[dict]:
     base = {r["controller"]: r for r in rows if r["robot"] == robot and r["setup"] == "paper"}
     claims = []
     for setup in ("rk4", "rk4-fine"):
@@ -101,7 +101,7 @@ def _integrator_claims(rows: list[dict], robot: str) -> list[dict]:
         order_b = sorted(alt, key=lambda k: (alt[k]["settling_time_s"] is None, alt[k]["settling_time_s"] or 0))
         dt = next(iter(alt.values()))["dt"]
         verdict = Verdict.HOLDS if same and order_a[:2] == order_b[:2] else Verdict.FAILS
-        claims.append(_claim(
+        claims.append(claim_row(
             f"the paper set-up's results do not depend on Euler: RK4 (zero-order-hold torque) with dt = {dt:g} s",
             robot, verdict,
             f"same converge/not-converge verdict for every controller: {same}; largest settling-time change "
@@ -110,7 +110,7 @@ def _integrator_claims(rows: list[dict], robot: str) -> list[dict]:
     return claims
 
 
-def _random_claims(res: dict, robot: str, label: str) -> list[dict]:
+def random_claims(res: dict, robot: str, label: str) -> list[dict]:
     claims = []
     rows = res["random"]
     starts = res["starts"]
@@ -133,7 +133,7 @@ def _random_claims(res: dict, robot: str, label: str) -> list[dict]:
                    f"{'never increases' if inc <= 0 else 'increases'} from one step to the next "
                    f"(largest change {inc:.2g}; eq. 53)")
             extra["S_max_increase"] = inc
-        claims.append(_claim(f"{claim}, {n} random starts and targets", robot,
+        claims.append(claim_row(f"{claim}, {n} random starts and targets", robot,
                              Verdict.HOLDS if all(ok) else Verdict.FAILS, ev, fraction_converged=sum(ok) / len(ok),
                              worst_final_error_rad=worst["errT"], worst_ratio=worst["ratio"],
                              counterexample=None if all(ok) else {
@@ -147,7 +147,7 @@ def _random_claims(res: dict, robot: str, label: str) -> list[dict]:
             t_c = np.array([np.inf if r["settling_time_s"] is None else r["settling_time_s"]
                             for r in rows if r["controller"] == ctrl])
             frac = float(np.mean(t_c < t_b))
-            claims.append(_claim(
+            claims.append(claim_row(
                 f"{ctrl} is faster than PD with gravity compensation (same gains), {n} random starts and targets",
                 robot, Verdict.HOLDS if frac == 1.0 else Verdict.FAILS,
                 f"{ctrl} settles first in {frac:.0%} of the runs; median settling time {ctrl} "
@@ -156,12 +156,12 @@ def _random_claims(res: dict, robot: str, label: str) -> list[dict]:
     return claims
 
 
-def _paper_dt_claims(res: dict, robot: str) -> list[dict]:
+def paper_dt_claims(res: dict, robot: str) -> list[dict]:
     claims = []
     for ctrl in ("theorem1", "theorem2"):
         mine = [r for r in res["random"] if r["controller"] == ctrl]
         bad = [r for r in mine if r["diverged"] or not r["ratio"] < 1.0]
-        claims.append(_claim(
+        claims.append(claim_row(
             f"{ctrl} still converges when sampled with the paper's 2-DoF step (Euler, dt = {res['dt']:g} s)",
             robot, Verdict.HOLDS if not bad else Verdict.FAILS,
             f"{len(bad)}/{len(mine)} runs diverge or end farther from the target than they started after "

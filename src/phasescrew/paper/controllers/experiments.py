@@ -22,8 +22,8 @@ from ._setup import (
     REAL_ARMS,
 )
 from .metrics import (
-    _max_or_none,
-    _settle_norm,
+    max_or_none,
+    settle_norm,
     chattering,
     overshoot,
     settling_time,
@@ -48,7 +48,7 @@ def _random_starts(chain: Chain, count: int, seed: int):
 def _summaries(out, names, random_rows, K1: float, dt: float) -> list[dict]:
     """Per random run: convergence of ``max |theta~|`` and, for Theorem 1, the surface."""
     t, err, Sinf = out["t"], out["err_inf"], out["S_inf"]
-    ts = _settle_norm(t, err)
+    ts = settle_norm(t, err)
     band_S = 2.0 * K1 * dt
     rows = []
     for b in random_rows:
@@ -108,7 +108,7 @@ def _task(robot: str, integrator: str, dt: float, horizon: float, paper: bool, n
     return result
 
 
-def _paper_rows(res: dict, setup: str) -> list[dict]:
+def paper_rows(res: dict, setup: str) -> list[dict]:
     """Controller-table rows of one paper-set-up simulation."""
     P = res["paper"]
     t = P["t"]
@@ -123,7 +123,7 @@ def _paper_rows(res: dict, setup: str) -> list[dict]:
             "integrator": "euler" if res["integrator"] == "euler" else "rk4-zoh",
             "dt": res["dt"], "horizon_s": res["horizon"],
             "target_deg": [float(x) for x in np.degrees(P["theta_d"][r])],
-            "settling_time_s": _max_or_none(ts), "settling_time_per_joint_s": ts,
+            "settling_time_s": max_or_none(ts), "settling_time_per_joint_s": ts,
             "overshoot": float(max(os_)), "overshoot_per_joint": os_,
             "steady_state_error": float(max(sse)), "steady_state_error_per_joint": sse,
             "steady_state_error_deg": float(np.degrees(max(sse))),
@@ -135,15 +135,15 @@ def _paper_rows(res: dict, setup: str) -> list[dict]:
         }
         if name == "theorem1":
             reach, rate, tv = chattering(t, P["S"][:, r], P["tau"][:, r])
-            row["reaching_time_s"] = _max_or_none(reach)
-            row["chattering"] = _max_or_none(rate)
-            row["torque_variation_per_s"] = _max_or_none(tv)
+            row["reaching_time_s"] = max_or_none(reach)
+            row["chattering"] = max_or_none(rate)
+            row["torque_variation_per_s"] = max_or_none(tv)
         row["verdict"] = Verdict.HOLDS if row["settling_time_s"] is not None and not row["diverged"] else Verdict.FAILS
         rows.append(row)
     return rows
 
 
-def _tasks(quick: bool, seed: int) -> dict:
+def task_table(quick: bool, seed: int) -> dict:
     """The simulations of :func:`run_controllers`, ``key -> (robot, integrator, dt, horizon, paper, n_random, seed)``."""
     if quick:
         return {
@@ -165,7 +165,7 @@ def _tasks(quick: bool, seed: int) -> dict:
     return tasks
 
 
-def _run_tasks(tasks: dict, workers: int, on_done=None) -> dict:
+def run_tasks(tasks: dict, workers: int, on_done=None) -> dict:
     """Run the tasks, in ``workers`` forked processes when the platform forks (each task is
     deterministic, so the results do not depend on ``workers``).
 

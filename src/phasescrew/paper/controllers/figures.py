@@ -15,7 +15,7 @@ _LABEL = {"theorem1": "Theorem 1 (eq. 49)", "theorem2": "Theorem 2 (eq. 55)", "p
           "pid": "PID (Table 2/4)", "pd_gc": "PD + gravity comp.", "pd_gc_matched": "PD + g, K_v M(θ_d)"}
 
 
-def _error_figure(path, res, joint: int, title: str, controllers=PAPER_CONTROLLERS) -> None:
+def error_figure(path, res, joint: int, title: str, controllers=PAPER_CONTROLLERS) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -48,7 +48,7 @@ def _error_figure(path, res, joint: int, title: str, controllers=PAPER_CONTROLLE
     plt.close(fig)
 
 
-def _baseline_figure(path, results) -> None:
+def baseline_figure(path, results) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -76,7 +76,7 @@ def _baseline_figure(path, results) -> None:
     plt.close(fig)
 
 
-def _integrator_figure(path, results) -> None:
+def integrator_figure(path, results) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -110,7 +110,7 @@ def _integrator_figure(path, results) -> None:
     plt.close(fig)
 
 
-def _convergence_figure(path, results) -> None:
+def convergence_figure(path, results) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -50,7 +50,7 @@ def _gain(gains: dict, key: str):
     return np.asarray(gains[key], dtype=float)
 
 
-def _laws(name, gains, e, ptil, theta_dot, dHdq, g, integral, pdot_d, Md):
+def law_torque(name, gains, e, ptil, theta_dot, dHdq, g, integral, pdot_d, Md):
     """Torque of controller ``name`` from precomputed terms (all ``(B, dof)``)."""
     if name == "theorem1":
         S = ptil + e
@@ -85,5 +85,5 @@ def control_torque(chain: Chain, controller: str, theta, p, theta_d, *, p_d=0.0,
     Md = dyn.mass_matrix(chain, theta_d) if controller == "pd_gc_matched" else None
     e = np.asarray(theta_d, float) - theta
     ptil = np.asarray(p_d, float) - p
-    return _laws(controller, gains, e, ptil, theta_dot, dHdq, g,
+    return law_torque(controller, gains, e, ptil, theta_dot, dHdq, g,
                  np.broadcast_to(np.asarray(integral, float), theta.shape), np.asarray(pdot_d, float), Md)

@@ -70,11 +70,11 @@ def chattering(t, S, tau):
     return reach, rate, tv
 
 
-def _max_or_none(xs):
+def max_or_none(xs):
     return None if any(x is None for x in xs) else float(max(xs))
 
 
-def _settle_norm(t, err_inf, band: float = BAND):
+def settle_norm(t, err_inf, band: float = BAND):
     """Settling time of ``max_i |theta~_i|`` (``(K, B)``) per run: ``(B,)`` floats, ``nan`` if never."""
     inside = err_inf <= band * err_inf[:1]
     # last sample outside the band, per run

@@ -10,20 +10,20 @@ from ...model.registry import load_robot
 from ..outcome import Verdict
 from ._setup import BAND, PAPER_SETUPS, REAL_ARMS, TAIL
 from .claims import (
-    _claim,
-    _coupling_claims,
-    _integrator_claims,
-    _paper_claims,
-    _paper_dt_claims,
-    _random_claims,
+    claim_row,
+    coupling_claims,
+    integrator_claims,
+    paper_claims,
+    paper_dt_claims,
+    random_claims,
 )
-from .experiments import _paper_rows, _run_tasks, _tasks
+from .experiments import paper_rows, run_tasks, task_table
 from .linearisation import linearisation_claims
 from .figures import (
-    _baseline_figure,
-    _convergence_figure,
-    _error_figure,
-    _integrator_figure,
+    baseline_figure,
+    convergence_figure,
+    error_figure,
+    integrator_figure,
 )
 
 
@@ -51,35 +51,35 @@ def run_controllers(out_dir, *, seed: int = 0, quick: bool = False, workers: int
     out_dir.mkdir(parents=True, exist_ok=True)
     if workers is None:
         workers = 1 if quick else min(2, os.cpu_count() or 1)
-    tasks = _tasks(quick, seed)
-    results = _run_tasks(tasks, workers, None if progress is None else (lambda key: progress(f"controllers: {key}")))
+    tasks = task_table(quick, seed)
+    results = run_tasks(tasks, workers, None if progress is None else (lambda key: progress(f"controllers: {key}")))
 
     rows: list[dict] = []
     for key, kind in (("paper_1dof/euler", "paper"), ("paper_2dof/euler", "paper"), ("paper_1dof/rk4", "rk4"),
                        ("paper_2dof/rk4", "rk4"), ("paper_2dof/rk4-fine", "rk4-fine")):
         if key in results:
-            rows += _paper_rows(results[key], kind)
+            rows += paper_rows(results[key], kind)
 
     claims: list[dict] = []
-    claims += _paper_claims(rows, "paper_1dof", "Figure 2")
-    claims += _paper_claims(rows, "paper_2dof", "Figures 4-5")
+    claims += paper_claims(rows, "paper_1dof", "Figure 2")
+    claims += paper_claims(rows, "paper_2dof", "Figures 4-5")
     for robot in ("paper_1dof", "paper_2dof"):
-        claims += _integrator_claims(rows, robot)
+        claims += integrator_claims(rows, robot)
     for key, label in (("paper_1dof/euler", "Euler dt 1 ms, 10 s"), ("paper_2dof/euler", "Euler dt 10 ms, 30 s"),
                        ("double_pendulum/random", "Euler dt 0.1 ms, 1 s"), ("ur5/random", "Euler dt 4 ms, 25 s")):
         robot = key.split("/")[0]
         if key in results:
-            claims += _random_claims(results[key], robot, label)
+            claims += random_claims(results[key], robot, label)
         else:
             for c in ("Theorem 1 (eqs. 49-53): S reaches 0 and theta~ -> 0",
                       "Theorem 2 (eqs. 55-57): theta~, p~ -> 0 (global asymptotic stability)"):
-                claims.append(_claim(f"{c}, random starts and targets", robot, Verdict.UNDEFINED,
+                claims.append(claim_row(f"{c}, random starts and targets", robot, Verdict.UNDEFINED,
                                      "not simulated (quick mode)"))
     for robot in REAL_ARMS:
         key = f"{robot}/paper-dt"
         if key in results:
-            claims += _paper_dt_claims(results[key], robot)
-    claims += _coupling_claims(("paper_1dof", "paper_2dof") + (() if quick else tuple(REAL_ARMS)),
+            claims += paper_dt_claims(results[key], robot)
+    claims += coupling_claims(("paper_1dof", "paper_2dof") + (() if quick else tuple(REAL_ARMS)),
                                seed, 10 if quick else 100)
     claims += linearisation_claims(rows, tuple(PAPER_SETUPS), load_paper_model)
 
@@ -88,16 +88,16 @@ def run_controllers(out_dir, *, seed: int = 0, quick: bool = False, workers: int
         res = results[f"{robot}/euler"]
         for j, name in enumerate(paper_setup["figures"]):
             target = ", ".join(f"{x:g}°" for x in paper_setup["target_deg"])
-            _error_figure(out_dir / name, res, j,
+            error_figure(out_dir / name, res, j,
                           f"{name[:-4].replace('fig', 'Figure ')} reproduced: {robot}, joint {j + 1}; Euler dt = "
                           f"{res['dt']:g} s, θ(0) = p(0) = 0, θd = ({target}), gains of Table {2 if robot == 'paper_1dof' else 4}")
             figures.append(name)
-    _baseline_figure(out_dir / "baselines.png", results)
+    baseline_figure(out_dir / "baselines.png", results)
     figures.append("baselines.png")
     if any(k in results for k in ("paper_1dof/rk4", "paper_2dof/rk4-fine")):
-        _integrator_figure(out_dir / "integrators.png", results)
+        integrator_figure(out_dir / "integrators.png", results)
         figures.append("integrators.png")
-    _convergence_figure(out_dir / "convergence.png", results)
+    convergence_figure(out_dir / "convergence.png", results)
     figures.append("convergence.png")
 
     setup = {

@@ -8,7 +8,7 @@ from ... import engine as dyn
 from ...errors import InvalidInputError
 from ...model.chain import Chain
 from ._setup import _NEEDS_G, PAPER_GAINS
-from .laws import _laws
+from .laws import law_torque
 
 # --------------------------------------------------------------------------- simulation
 
@@ -58,7 +58,7 @@ def simulate(chain: Chain, controllers, theta0, p0, theta_d, *, dt: float, horiz
         S = ptil + e
         tau = np.zeros((B, n))
         for name, idx in masks:
-            tau[idx] = _laws(name, gains[name], e[idx], ptil[idx], theta_dot[idx], -f0[idx],
+            tau[idx] = law_torque(name, gains[name], e[idx], ptil[idx], theta_dot[idx], -f0[idx],
                              None if g is None else g[idx], integral[idx], 0.0,
                              None if Md is None else Md[idx])
         out["theta"][k], out["p"][k], out["tau"][k], out["S"][k] = theta[rec], p[rec], tau[rec], S[rec]

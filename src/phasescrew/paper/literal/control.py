@@ -6,7 +6,7 @@ import numpy as np
 
 from ...model.chain import Chain
 from ._common import _sum_mask
-from .hamilton import _hamilton_terms
+from .hamilton import hamilton_terms
 
 # --------------------------------------------------------------------------- Theorems 1 and 2 (49-57)
 
@@ -22,7 +22,7 @@ def _law_tail(chain: Chain, q, p, *, inverse: str, grouping: str):
     subtracted); ``"one_sum"``: ``- sum_j (P_j^T[.] - G_j^T s_i)``, the
     grouping of eq. 47. Returns ``(thetadot, tail)``.
     """
-    v, PB, GS = _hamilton_terms(chain, q, p, inverse=inverse, order="X,s")
+    v, PB, GS = hamilton_terms(chain, q, p, inverse=inverse, order="X,s")
     desc = _sum_mask(chain, "descendants")
     pb, gs = np.sum(PB * desc, -1), np.sum(GS * desc, -1)
     if grouping == "separate":

@@ -7,7 +7,7 @@ import numpy as np
 from ...algebra import ga
 from ...algebra import screw as sc
 from ...model.chain import Chain
-from .hamilton import _n_inv_p, _phase, eq46_velocity
+from .hamilton import n_inv_p, phase_terms, eq46_velocity
 
 # --------------------------------------------------------------------------- the examples (58-71)
 
@@ -48,8 +48,8 @@ def eq58_G1(c0) -> np.ndarray:
 
 def eq58_momentum_rate(chain: Chain, q, p, tau, *, inverse: str = "inv") -> tuple[np.ndarray, np.ndarray]:
     """Eq. 58 on the 1-DoF robot: the middle ``tau_1 + G_1^T s_1 - P_1^T[s_1, N_1^{-1} P_1]`` and the right ``tau_1 + G_1^T s_1``."""
-    v, S, V, N, P, G = _phase(chain, q, p)
-    X = _n_inv_p(chain, N, P, V, inverse)
+    v, S, V, N, P, G = phase_terms(chain, q, p)
+    X = n_inv_p(chain, N, P, V, inverse)
     tau = np.asarray(tau)
     gs = np.sum(G[:, 0] * S[:, 0], -1)
     middle = tau[:, 0] + gs - np.sum(P[:, 0] * sc.bracket(S[:, 0], X[:, 0]), -1)
@@ -103,8 +103,8 @@ def eq65_66_momentum_rate(chain: Chain, q, p, tau, *, inverse: str = "inv") -> n
     ``pdot_1 = tau_1 + G_1^T s_1 + G_2^T s_1 - P_1^T[s_1, N_1^{-1}P_1] - P_2^T[s_1, N_1^{-1}P_1]``,
     ``pdot_2 = tau_2 + G_2^T s_2 - P_2^T[s_2, N_2^{-1}P_2]``.
     """
-    v, S, V, N, P, G = _phase(chain, q, p)
-    X = _n_inv_p(chain, N, P, V, inverse)
+    v, S, V, N, P, G = phase_terms(chain, q, p)
+    X = n_inv_p(chain, N, P, V, inverse)
     tau = np.asarray(tau)
     dot = lambda a, b: np.sum(a * b, -1)  # noqa: E731
     b1 = sc.bracket(S[:, 0], X[:, 0])

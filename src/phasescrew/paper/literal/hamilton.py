@@ -9,7 +9,7 @@ from ...errors import UndefinedFormError
 from ...model.chain import Chain
 from ._common import _ein, _sum_mask
 from .inertias import eq32_inertias, eqA1_lagrangian, gravity_coscrews
-from .lagrange import _pair_brackets
+from .lagrange import pair_brackets
 from .screws import eq26_current_screws, eq27_twists
 
 # --------------------------------------------------------------------------- Hamilton's equations (42-48)
@@ -63,7 +63,7 @@ def _rank_check(N, chain: Chain) -> None:
                         f"{': point mass' if r == 3 else ''}), so N_i^-1 does not exist")
 
 
-def _n_inv_p(chain: Chain, N, P, V, inverse: str) -> np.ndarray:
+def n_inv_p(chain: Chain, N, P, V, inverse: str) -> np.ndarray:
     """The printed ``N_i^{-1} P_i``: ``"inv"`` (as printed), ``"pinv"`` (Moore-Penrose) or ``"twist"`` (``V_i``)."""
     if inverse == "inv":
         _rank_check(N, chain)
@@ -75,7 +75,7 @@ def _n_inv_p(chain: Chain, N, P, V, inverse: str) -> np.ndarray:
     raise ValueError(f"unknown inverse {inverse!r}")
 
 
-def _phase(chain: Chain, q, p):
+def phase_terms(chain: Chain, q, p):
     v = eq46_velocity(chain, q, p)
     S = eq26_current_screws(chain, q)
     V = eq27_twists(chain, q, v, screws=S)
@@ -85,15 +85,15 @@ def _phase(chain: Chain, q, p):
     return v, S, V, N, P, G
 
 
-def _hamilton_terms(chain: Chain, q, p, *, inverse: str, bracket_index: str = "i", order: str = "s,X"):
+def hamilton_terms(chain: Chain, q, p, *, inverse: str, bracket_index: str = "i", order: str = "s,X"):
     """``sum_j P_j^T [., .]`` and ``sum_j G_j^T s_i`` pieces of eqs. 47-55, each ``(B, dof, dof)`` per (i, j)."""
-    v, S, V, N, P, G = _phase(chain, q, p)
-    X = _n_inv_p(chain, N, P, V, inverse)
+    v, S, V, N, P, G = phase_terms(chain, q, p)
+    X = n_inv_p(chain, N, P, V, inverse)
     if bracket_index == "i":
         br = sc.bracket(S, X) if order == "s,X" else sc.bracket(X, S)          # (B, i, 6)
         PB = _ein("bjk,bik->bij", P, br)
     elif bracket_index == "j":
-        br = _pair_brackets(S, X) if order == "s,X" else -_pair_brackets(S, X)  # [s_i, X_j]
+        br = pair_brackets(S, X) if order == "s,X" else -pair_brackets(S, X)  # [s_i, X_j]
         PB = _ein("bjk,bijk->bij", P, br)
     else:
         raise ValueError(f"unknown bracket_index {bracket_index!r}")
@@ -110,7 +110,7 @@ def eq47_dH_dtheta(chain: Chain, q, p, *, inverse: str = "inv", g_sum: str = "al
     ``g_sum="all"``: the sum covers the G term; ``"own"``: only ``G_i^T s_i``.
     ``bracket_index="j"`` reads ``N_j^{-1} P_j`` inside the sum.
     """
-    _, PB, GS = _hamilton_terms(chain, q, p, inverse=inverse, bracket_index=bracket_index)
+    _, PB, GS = hamilton_terms(chain, q, p, inverse=inverse, bracket_index=bracket_index)
     desc = _sum_mask(chain, "descendants")
     gterm = np.sum(GS * desc, -1) if g_sum == "all" else np.einsum("bii->bi", GS)
     return np.sum(PB * desc, -1) - gterm
@@ -119,7 +119,7 @@ def eq47_dH_dtheta(chain: Chain, q, p, *, inverse: str = "inv", g_sum: str = "al
 def eq48_momentum_rate(chain: Chain, q, p, tau, *, inverse: str = "inv", g_sum: str = "all",
                        bracket_index: str = "i") -> np.ndarray:
     """Eq. 48 (= A18): ``pdot_i = tau_i + sum_{j=i}^n G_j^T s_i - P_j^T [s_i, N_i^{-1} P_i]``, ``(B, dof)``."""
-    _, PB, GS = _hamilton_terms(chain, q, p, inverse=inverse, bracket_index=bracket_index)
+    _, PB, GS = hamilton_terms(chain, q, p, inverse=inverse, bracket_index=bracket_index)
     desc = _sum_mask(chain, "descendants")
     gterm = np.sum(GS * desc, -1) if g_sum == "all" else np.einsum("bii->bi", GS)
     return np.asarray(tau) + gterm - np.sum(PB * desc, -1)

@@ -11,7 +11,7 @@ from ...algebra import ga
 from ...model.chain import Chain
 from .inertias import eqA1_lagrangian
 from .lagrange import eq39_dL_dthetadot_rate
-from .screws import _L
+from .screws import rotation_generator as _L
 
 # --------------------------------------------------------------------------- eqs. 21-22, 28, 38
 

@@ -11,7 +11,7 @@ from ...algebra import screw as sc
 from ...errors import UndefinedFormError
 from ...model.chain import Chain
 from ._common import _ein, _strict_ancestors
-from .screws import _exp_factors, eq27_twists
+from .screws import exp_factors, eq27_twists
 
 # --------------------------------------------------------------------------- eq. 32: inertias
 
@@ -58,7 +58,7 @@ def eq32_inertias(chain: Chain, q, *, home: str = "origin", factors: str = "prod
     """
     q = np.asarray(q, dtype=float)
     N0 = eq32_home_inertias(chain, reading=home)
-    F = _exp_factors(chain, q, sign=-1.0)          # e^{-theta_i ad(s_i(0))}
+    F = exp_factors(chain, q, sign=-1.0)          # e^{-theta_i ad(s_i(0))}
     B, n = q.shape
     out = np.empty((B, n, 6, 6))
     for j in range(n):

@@ -31,7 +31,7 @@ def _kin(chain: Chain, q, v, a=None):
     return S, V, N, dV
 
 
-def _pair_brackets(X, Y) -> np.ndarray:
+def pair_brackets(X, Y) -> np.ndarray:
     """``[X_i, Y_j]`` for every pair, ``(B, n, n, 6)``."""
     return sc.bracket(X[:, :, None, :], Y[:, None, :, :])
 
@@ -41,7 +41,7 @@ def eq39_dL_dthetadot_rate(chain: Chain, q, v, a, *, mode: str = "descendants") 
     S, V, N, dV = _kin(chain, q, v, a)
     NV = _ein("bjkl,bjl->bjk", N, V)
     t1 = _ein("bik,bjkl,bjl->bij", S, N, dV)
-    t2 = _ein("bjk,bijk->bij", NV, _pair_brackets(S, V))
+    t2 = _ein("bjk,bijk->bij", NV, pair_brackets(S, V))
     t3 = _ein("bjk,bik->bij", NV, sc.bracket(V, S))
     return np.sum((t1 + t2 + t3) * _sum_mask(chain, mode), axis=-1)
 
@@ -51,7 +51,7 @@ def eqA9_dL_dthetadot_rate(chain: Chain, q, v, a) -> np.ndarray:
     S, V, N, dV = _kin(chain, q, v, a)
     NV = _ein("bjkl,bjl->bjk", N, V)
     t1 = _ein("bjk,bjkl,bil->bij", dV, N, S)
-    t2 = _ein("bjk,bijk->bij", NV, _pair_brackets(S, V))
+    t2 = _ein("bjk,bijk->bij", NV, pair_brackets(S, V))
     t3 = _ein("bjk,bik->bij", NV, sc.bracket(V, S))
     return np.sum((t1 + t2 + t3) * _sum_mask(chain, "descendants"), axis=-1)
 
@@ -70,7 +70,7 @@ def eq41_torques(chain: Chain, q, v, a, *, mode: str = "descendants") -> np.ndar
     S, V, N, dV = _kin(chain, q, v, a)
     G = gravity_coscrews(chain, q, N=N)
     NV = _ein("bjkl,bjl->bjk", N, V)
-    t = (_ein("bjk,bjkl,bil->bij", dV, N, S) + _ein("bjk,bijk->bij", NV, _pair_brackets(S, V))
+    t = (_ein("bjk,bjkl,bil->bij", dV, N, S) + _ein("bjk,bijk->bij", NV, pair_brackets(S, V))
          - _ein("bjk,bik->bij", G, S))
     return np.sum(t * _sum_mask(chain, mode), axis=-1)
 

@@ -115,7 +115,7 @@ def eq25_home_twists(chain: Chain, v, *, mode: str = "ancestors") -> np.ndarray:
 
 # --------------------------------------------------------------------------- eq. 26: current screws
 
-def _exp_factors(chain: Chain, q, sign: float = 1.0) -> np.ndarray:
+def exp_factors(chain: Chain, q, sign: float = 1.0) -> np.ndarray:
     """``e^{sign theta_i ad(s_i(0))}`` for every joint, ``(B, dof, 6, 6)``."""
     s0 = _home_screws(chain)
     A = sign * np.asarray(q, dtype=float)[..., None, None] * sc.ad(s0)[None]
@@ -136,7 +136,7 @@ def eq26_current_screws(chain: Chain, q, v=None, *, reading: str = "product") ->
     """
     q = np.asarray(q, dtype=float)
     s0 = _home_screws(chain)
-    E = _exp_factors(chain, q)
+    E = exp_factors(chain, q)
     B, n = q.shape
     out = np.empty((B, n, 6))
     for j in range(n):
