@@ -35,6 +35,20 @@ Concurrency
     processes starting together compile each kernel once, one after the
     other; the second loads what the first wrote. numba itself writes each
     file atomically.
+
+Pruning
+    Every process that loads kernels touches ``<folder>/last-used`` (its
+    modification time is the folder's last use) and removes the other
+    ``kernels-*`` folders of the root not used for :data:`PRUNE_AFTER_DAYS`
+    (30) days (:func:`prune_unused`: the folders of earlier phasescrew,
+    numba or llvmlite versions and of earlier sources; a folder without
+    ``last-used``, written by a phasescrew before this, counts from its last
+    change). A folder is removed only under its lock, taken without waiting
+    (a process compiling in it keeps it), and after a last look at its age;
+    it is renamed first (``<name>.deleting-<pid>``), so no process starts on
+    a half-removed folder. Pruning never fails a run: whatever it cannot
+    remove stays. A phasescrew version that still uses such a folder (one
+    that does not touch ``last-used``) compiles its kernels there again.
 """
 
 from __future__ import annotations
@@ -44,17 +58,25 @@ import hashlib
 import json
 import os
 import re
+import shutil
 import sys
+import time
 from pathlib import Path
 
 from ..._io import atomic_write_text
 from ...errors import PhasescrewError
 
-__all__ = ["CACHE_ENV", "cache_root", "cache_folder", "source_fingerprint", "KernelCache", "function_of"]
+__all__ = ["CACHE_ENV", "cache_root", "cache_folder", "source_fingerprint", "KernelCache", "function_of",
+           "prune_unused", "PRUNE_AFTER_DAYS"]
 
 CACHE_ENV = "PHASESCREW_CACHE_DIR"
 MANIFEST = "manifest.json"
 LOCK = ".lock"
+LAST_USED = "last-used"
+#: A kernel folder of the root not used for this many days is removed (:func:`prune_unused`).
+PRUNE_AFTER_DAYS = 30
+_FOLDER_PREFIX = "kernels-"
+_DELETING = ".deleting-"
 _HERE = Path(__file__).resolve().parent
 # numba's file names: ``<module>.<qualname>-<line>.py<ver>.nbi`` (the index) and ``...<ver>.<N>.nbc`` (object code).
 _NUMBA_FILE = re.compile(r"^(?P<function>.+?)(?:\.\d+)?\.(?:nbi|nbc)$")
@@ -84,7 +106,7 @@ def cache_folder() -> Path:
     from importlib.metadata import version
 
     from ..._version import __version__
-    return cache_root() / (f"kernels-{__version__}-py{sys.version_info[0]}.{sys.version_info[1]}"
+    return cache_root() / (f"{_FOLDER_PREFIX}{__version__}-py{sys.version_info[0]}.{sys.version_info[1]}"
                            f"-numba{version('numba')}-llvmlite{version('llvmlite')}-{source_fingerprint()[:16]}")
 
 
@@ -154,10 +176,18 @@ class KernelCache:
         out = []
         for path in self.folder.rglob("*"):
             rel = path.relative_to(self.folder).as_posix()
-            if rel in (MANIFEST, LOCK) or ".tmp." in path.name or path.name.endswith(".tmp") or not path.is_file():
+            if rel in (MANIFEST, LOCK, LAST_USED) or ".tmp." in path.name or path.name.endswith(".tmp") or not path.is_file():
                 continue
             out.append(rel)
         return sorted(out)
+
+    def touch(self) -> None:
+        """Set ``last-used``'s modification time to now (creating it): this folder is in use (see Pruning)."""
+        with contextlib.suppress(OSError):
+            path = self.folder / LAST_USED
+            with open(path, "a"):
+                pass
+            os.utime(path)
 
     def read_manifest(self) -> dict[str, str]:
         try:
@@ -240,3 +270,82 @@ class KernelCache:
                 del files[rel]
         if files != recorded:
             self._write_manifest(files)
+
+
+def _last_change(folder: Path) -> float:
+    """When ``folder`` was last used: ``last-used``'s modification time, else (a folder of an earlier
+    phasescrew) the newest of the folder's and its manifest's."""
+    try:
+        return os.stat(folder / LAST_USED).st_mtime
+    except OSError:
+        pass
+    times = []
+    for path in (folder, folder / MANIFEST):
+        with contextlib.suppress(OSError):
+            times.append(os.stat(path).st_mtime)
+    return max(times, default=time.time())
+
+
+def _unused_for(folder: Path, seconds: float, now: float) -> bool:
+    return now - _last_change(folder) >= seconds
+
+
+def prune_unused(root, keep, days: float = PRUNE_AFTER_DAYS, now: float | None = None) -> list[Path]:
+    """Remove the ``kernels-*`` folders of ``root`` other than ``keep`` not used for ``days`` days (see the
+    module doc, Pruning); returns the folders removed. Never raises ``OSError``: what it cannot remove stays."""
+    root, keep = Path(root), Path(keep)
+    now = time.time() if now is None else float(now)
+    seconds = float(days) * 86400.0
+    removed: list[Path] = []
+    try:
+        entries = sorted(root.iterdir())
+    except OSError:
+        return removed
+    for path in entries:
+        if not path.name.startswith(_FOLDER_PREFIX) or path.name == keep.name:
+            continue
+        try:
+            if _DELETING in path.name:                  # a pruner that died halfway: finish its work
+                shutil.rmtree(path, ignore_errors=True)
+                continue
+            if path.is_symlink() or not path.is_dir() or not _unused_for(path, seconds, now):
+                continue
+            doomed = _claim(path, seconds, now)
+            if doomed is not None:
+                shutil.rmtree(doomed, ignore_errors=True)
+                removed.append(path)
+        except OSError:
+            continue
+    return removed
+
+
+def _claim(folder: Path, seconds: float, now: float) -> Path | None:
+    """Under ``folder``'s lock, taken without waiting, and if still unused: rename it out of the way."""
+    try:
+        fd = os.open(folder / LOCK, os.O_RDWR)          # no O_CREAT: a folder without a lock file has no holder
+    except FileNotFoundError:
+        fd = None
+    try:
+        if fd is not None and not _try_lock(fd):         # a process is verifying or compiling in it: in use
+            return None
+        if not _unused_for(folder, seconds, now):        # touched while we looked
+            return None
+        doomed = folder.with_name(f"{folder.name}{_DELETING}{os.getpid()}")
+        os.rename(folder, doomed)
+        return doomed
+    finally:
+        if fd is not None:
+            os.close(fd)
+
+
+def _try_lock(fd: int) -> bool:
+    """An exclusive ``flock`` on ``fd`` without waiting (True where ``fcntl`` does not exist)."""
+    try:
+        import fcntl
+    except ImportError:                                  # pragma: no cover - not POSIX
+        return True
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return False
+    return True

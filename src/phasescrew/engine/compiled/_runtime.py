@@ -28,9 +28,11 @@ Cache
     phasescrew, not numba, chooses where the kernels are cached: a folder per
     phasescrew version, Python, numba and llvmlite version and fingerprint of
     this package's sources, with a checksum of every file checked before numba
-    reads it, a lock for processes starting together and a self-test of each
+    reads it, a lock for processes starting together, the removal of other
+    versions' folders unused for 30 days, and a self-test of each
     kernel family at its first use in a process (:mod:`._diskcache`,
-    :mod:`._selftest`). :func:`kernel` is the one way to a kernel:
+    :mod:`._selftest`). The derivative kernels' modules are imported at the
+    first use of a derivative kernel, not with the others. :func:`kernel` is the one way to a kernel:
     ``kernel("gravity_kernel")`` loads, checks and returns it.
 
 numba internals
@@ -191,12 +193,18 @@ def _defer_scipy_import() -> None:
         linalg.ensure_blas = real
 
 
-#: The modules of kernels :func:`kernel` finds a name in: :mod:`.kernels`, then :mod:`.derivative_kernels`.
+#: The modules of kernels :func:`kernel` finds a name in: :mod:`.kernels`, then (once a derivative kernel is
+#: asked for, :func:`_derivative_kernels`) :mod:`.derivative_kernels`.
 _families: list = []
 
 
 def kernels():
-    """The kernels module, imported (with numba) on the first call, its cache folder verified first."""
+    """The kernels module, imported (with numba) on the first call, its cache folder verified first.
+
+    The derivative kernels (:mod:`.derivative_kernels`, :mod:`._derivative_passes`) are not imported here but
+    at the first use of one of them (:func:`kernel`): a process that never asks for a derivative does not
+    define (nor relocate) their numba functions; their cache files are verified here with the others.
+    """
     global _kernels, _cache
     if _kernels is None:
         with _lock:
@@ -208,17 +216,34 @@ def kernels():
                                           "backend='numpy' (PHASESCREW_BACKEND=numpy)") from exc
                 from . import _diskcache
                 cache = _diskcache.KernelCache(_diskcache.cache_folder())
+                cache.touch()                        # in use: not pruned by another process (see _diskcache)
                 with cache.locked():
                     gone = cache.verify()
-                from . import _derivative_passes, _passes, _state, derivative_kernels
+                try:
+                    _diskcache.prune_unused(cache.folder.parent, cache.folder)
+                except Exception:                    # noqa: BLE001 - pruning never fails a run
+                    pass
+                from . import _passes, _state
                 from . import kernels as module
                 _defer_scipy_import()
-                _relocate((_state, _passes, module, _derivative_passes, derivative_kernels), cache.folder)
+                _relocate((_state, _passes, module), cache.folder)
                 _cache = cache
                 _warn_discarded(gone)
                 _kernels = module
-                _families.extend((module, derivative_kernels))
+                _families.append(module)
     return _kernels
+
+
+def _derivative_kernels():
+    """Import :mod:`.derivative_kernels` (and :mod:`._derivative_passes`) into the kernel families, once."""
+    kernels()
+    with _lock:
+        from . import derivative_kernels
+        if derivative_kernels not in _families:
+            from . import _derivative_passes
+            _relocate((_derivative_passes, derivative_kernels), _cache.folder)
+            _families.append(derivative_kernels)
+    return derivative_kernels
 
 
 def cache_folder():
@@ -228,7 +253,8 @@ def cache_folder():
 
 
 def kernel(name: str, self_test):
-    """The kernel ``name`` of :mod:`.kernels`, loaded (or compiled) and self-tested at its first use here.
+    """The kernel ``name`` of :mod:`.kernels` or :mod:`.derivative_kernels` (imported at the first use of one of
+    its kernels), loaded (or compiled) and self-tested at its first use here.
 
     The first use holds the cache folder's lock, calls ``self_test(name)``
     (:mod:`.api` passes :func:`._selftest.mismatches` on itself: the kernel's
@@ -242,8 +268,10 @@ def kernel(name: str, self_test):
     k = _checked.get(name)
     if k is not None:
         return k
-    kernels()
-    raw = next(getattr(m, name) for m in _families if hasattr(m, name))
+    module = kernels()
+    raw = getattr(module, name, None)
+    if raw is None:
+        raw = getattr(_derivative_kernels(), name)
     with _lock:
         if name in _checked:
             return _checked[name]
