@@ -50,7 +50,7 @@ from collections import deque
 from .errors import InvalidInputError, PhasescrewError
 
 __all__ = ["Terminated", "ImplementationInterrupt", "code_interrupts", "WorkerDied", "ChildExited", "termination_as_interrupt", "interrupt_exit_code",
-           "describe_exit", "child_setup", "Child", "run_jobs", "run_parallel", "run_dask", "can_fork", "BEFORE_FORK"]
+           "describe_exit", "child_setup", "Child", "kill_descendants", "ISOLATION_MARK", "run_jobs", "run_parallel", "run_dask", "can_fork", "BEFORE_FORK"]
 
 #: Signals handled like Ctrl-C by :func:`termination_as_interrupt`.
 TERMINATING = tuple(s for s in (getattr(signal, "SIGTERM", None), getattr(signal, "SIGHUP", None)) if s is not None)
@@ -59,6 +59,11 @@ _WATCH_INTERVAL = 0.2       # seconds between two looks at os.getppid() in a chi
 DASK_TIMEOUT = 10.0         # seconds to reach the scheduler of --dask and to see a worker (--dask-timeout)
 DASK_ALLOWED_FAILURES = 3    # distributed's default allowed-failures: workers a task may kill before KilledWorker
 _PR_SET_PDEATHSIG = 1       # <linux/prctl.h>
+_PR_SET_CHILD_SUBREAPER = 36
+#: Set in an isolated child's environment (a random token per child): every process it starts inherits it, so
+#: the parent finds them after they left its session or lost their parent (:func:`kill_descendants`).
+#: Not ``PHASESCREW_*``: those are the user's settings, checked by the command line.
+ISOLATION_MARK = "_PHASESCREW_ISOLATED_BY"
 
 
 class Terminated(KeyboardInterrupt):
@@ -177,16 +182,102 @@ def can_fork() -> bool:
     return hasattr(os, "fork")
 
 
-def _set_parent_death_signal() -> None:
-    """Linux: ask the kernel to SIGKILL this process when its parent dies (no-op elsewhere)."""
+def _prctl(option: int, value: int) -> None:
+    """Linux ``prctl(option, value)`` through ``ctypes`` (no-op elsewhere, or where it fails)."""
     if not sys.platform.startswith("linux"):
         return
     try:
         import ctypes
         libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        libc.prctl(option, value, 0, 0, 0)
     except (OSError, AttributeError):
         pass
+
+
+def _set_parent_death_signal() -> None:
+    """Linux: ask the kernel to SIGKILL this process when its parent dies (no-op elsewhere)."""
+    _prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL))
+
+
+def _identity(pid: int, needle: bytes) -> tuple[int, bool] | None:
+    """``(parent pid, whether its environment holds needle)`` of a live process (``/proc``), else None."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as f:
+            fields = f.read().rsplit(b")", 1)[1].split()
+        if fields[0] == b"Z":                            # a zombie is dead already
+            return None
+        with open(f"/proc/{pid}/environ", "rb") as f:
+            return int(fields[1]), needle in f.read().split(b"\0")
+    except (OSError, ValueError, IndexError):            # gone, or not ours to read
+        return None
+
+
+def _scan(root: int, needle: bytes) -> set[int]:
+    """The live processes (``/proc``) whose parent chain reaches ``root`` or whose environment holds ``needle``."""
+    parents: dict[int, int] = {}
+    marked = set()
+    try:
+        names = os.listdir("/proc")
+    except OSError:
+        return set()
+    for name in names:
+        if not name.isdigit() or int(name) in (os.getpid(), root):
+            continue
+        seen = _identity(int(name), needle)
+        if seen is not None:
+            parents[int(name)] = seen[0]
+            if seen[1]:
+                marked.add(int(name))
+    children: dict[int, list] = {}
+    for pid, ppid in parents.items():
+        children.setdefault(ppid, []).append(pid)
+    found, stack = set(marked), [root, *marked]
+    while stack:
+        for pid in children.get(stack.pop(), ()):
+            if pid not in found:
+                found.add(pid)
+                stack.append(pid)
+    return found
+
+
+def kill_descendants(root: int, mark: str) -> int:
+    """``SIGKILL`` every process descended from ``root`` or carrying ``ISOLATION_MARK=mark`` in its environment,
+    until a look at ``/proc`` finds none (Linux; elsewhere nothing is done); returns how many were killed.
+
+    The parent chain finds what an isolated child started while the child lives (it is a child subreaper:
+    a daemon's double fork stays below it); the mark finds the rest, a helper in a session of its own included,
+    even after the child died (its orphans then belong to init). A helper with a cleared environment whose
+    parent chain broke (the child crashed) escapes. Each process is signalled through a ``pidfd`` opened
+    before it is looked at again, so a pid reused since the scan is never hit.
+    """
+    if not os.path.isdir("/proc") or not mark:
+        return 0
+    needle = f"{ISOLATION_MARK}={mark}".encode()
+    killed: set[int] = set()
+    for _ in range(50):                                  # a helper forking while we look: look again
+        found = _scan(root, needle) - killed
+        if not found:
+            break
+        tree = found | killed | {root}
+        for pid in found:
+            _kill_checked(pid, needle, tree)
+        killed |= found
+    return len(killed)
+
+
+def _kill_checked(pid: int, needle: bytes, tree: set) -> None:
+    """SIGKILL ``pid`` if, seen through a pidfd (Linux 5.3+), it still carries the mark or a parent in ``tree``."""
+    with contextlib.suppress(OSError):
+        if not (hasattr(os, "pidfd_open") and hasattr(signal, "pidfd_send_signal")):   # pragma: no cover
+            os.kill(pid, signal.SIGKILL)
+            return
+        fd = os.pidfd_open(pid)                          # this process, whatever the pid later names
+        try:
+            seen = _identity(pid, needle)
+            if seen is not None and (seen[1] or seen[0] in tree):
+                signal.pidfd_send_signal(fd, signal.SIGKILL)
+        finally:
+            os.close(fd)
 
 
 def _watch_parent(parent_pid: int) -> None:
@@ -219,10 +310,12 @@ def child_setup(parent_pid: int) -> None:
     threading.Thread(target=_watch_parent, args=(parent_pid,), name="phasescrew-parent-watch", daemon=True).start()
 
 
-def _child_main(conn, parent_pid: int, target, args, group: bool = False) -> None:
+def _child_main(conn, parent_pid: int, target, args, group: bool = False, mark: str = "") -> None:
     if group:
         with contextlib.suppress(OSError):
             os.setsid()                      # its own session and process group: ended whole (Child.close)
+        os.environ[ISOLATION_MARK] = mark    # inherited by whatever it starts, a new session included
+        _prctl(_PR_SET_CHILD_SUBREAPER, 1)   # orphans of what it starts stay its descendants while it lives
     child_setup(parent_pid)
     try:
         target(conn.send, *args)
@@ -252,7 +345,12 @@ class Child:
     session, hence process group, and :meth:`close` kills the whole group
     (``SIGKILL`` to ``-pid``) before reaping the child, on a timeout, a crash
     or a normal end alike: helper processes the implementation started (a
-    solver server) go with it. A helper that starts a session of its own, or
+    solver server) go with it. On Linux, helpers that left the group (a
+    session of their own, ``start_new_session=True``) go too: the child
+    marks its environment (:data:`ISOLATION_MARK`) and is a child
+    subreaper, and :meth:`close` kills every process that carries the mark
+    or descends from the child (:func:`kill_descendants`). A helper that
+    clears its environment and loses its parent (a crash of the child), or
     outlives a ``SIGKILL`` of phasescrew itself, is beyond this.
     """
 
@@ -267,8 +365,9 @@ class Child:
         # such a worker under --dask; the parent kills and reaps its children itself, and they die with it
         # (child_setup)
         self.group = bool(group)
-        self.process = _Forked(_child_main, (child_conn, os.getpid(), target, tuple(args), self.group), self.conn,
-                               self.group)
+        self.mark = os.urandom(8).hex() if self.group else ""
+        self.process = _Forked(_child_main, (child_conn, os.getpid(), target, tuple(args), self.group, self.mark),
+                               self.conn, self.group)
         child_conn.close()                   # the parent's copy: EOF on self.conn once the child is gone
 
     @property
@@ -292,8 +391,10 @@ class Child:
 
     def close(self) -> None:
         """Kill (if still running) and reap the child, with its process group if it has one; close the pipe."""
-        if self.group:
-            self.process.kill_group()        # the child and every helper it started (it is not reaped yet)
+        if self.group:                       # every helper it started, by ancestry and by the mark; the group
+            kill_descendants(self.process.pid, self.mark)
+            self.process.kill_group()        # the child and its group (it is not reaped yet)
+            kill_descendants(self.process.pid, self.mark)   # what the group started while it was being killed
         self.kill()
         self.process.join()
         with contextlib.suppress(Exception):

@@ -17,7 +17,9 @@ run goes on. Each implementation runs in a child process per robot
 (``--no-isolate`` to run in process), at most ``--timeout`` seconds per
 robot. Exit 0 when the run completed, 1 with ``--fail-on-disagreement``
 when some implementation disagrees with Pinocchio (a quantity ``failed``),
-2 for bad input, 130/143 when interrupted. ``--floating-base`` and ``--mimic`` go to the loader (as for
+2 for bad input or when another run (``validate`` or ``conformance``) is writing into DIR (a ``flock``
+on DIR, the one ``validate --out`` takes: the second run says so in one line, at once), 130/143 when
+interrupted. ``--floating-base`` and ``--mimic`` go to the loader (as for
 ``validate``): every implementation gets the chain as loaded (a free root ``root_joint``; mimic joints
 coupled), is checked against Pinocchio's free-flyer (and coupled) model, and the report's settings and
 header say which base model was compared; a peer that cannot represent it is skipped with the reason.
@@ -31,12 +33,35 @@ This imports and runs the peers' code (and phasescrew's adapters of them).
 
 from __future__ import annotations
 
+import contextlib
+from pathlib import Path
+
 from ..errors import InvalidInputError
 from .ci import add_ci_arguments, write_conformance_ci
 from .options import (add_dask_timeout, add_model_arguments, finite_non_negative, non_negative_int, output_folder,
                       positive_float, positive_int)
 
 __all__ = ["add_arguments", "run"]
+
+
+#: Who the lock's one line says holds ``--out`` (:func:`phasescrew._io.folder_lock`, the lock ``validate`` takes).
+_LOCK_WHAT = "phasescrew run (validate or conformance)"
+
+
+@contextlib.contextmanager
+def _locked(out: Path):
+    """``folder_lock(out)``; a folder it had to create is removed again, under the lock, if the run wrote nothing
+    into it (bad input found by the matrix leaves no empty folder behind)."""
+    from .._io import folder_lock
+
+    existed = out.exists()
+    with folder_lock(out, _LOCK_WHAT):
+        try:
+            yield
+        finally:
+            if not existed:
+                with contextlib.suppress(OSError):
+                    out.rmdir()                           # only if empty
 
 
 def add_arguments(parser) -> None:
@@ -92,9 +117,10 @@ def run(args, stdout, stderr) -> int:
             raise InvalidInputError("--corpus runs the corpus's own URDFs: give no ROBOT")
         if args.timeout is not None and not args.isolate:
             raise InvalidInputError("--timeout needs the implementations isolated (drop --no-isolate)")
-        with scratch_folder():
+        with _locked(out), scratch_folder():
             return _corpus(args, stdout, peers, out)
-    return _matrix(args, stdout, stderr, peers, out)
+    with _locked(out):                                       # one writer per --out, as validate (exit 2 at once)
+        return _matrix(args, stdout, stderr, peers, out)
 
 
 def _corpus(args, stdout, peers, out) -> int:

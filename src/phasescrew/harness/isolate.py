@@ -39,7 +39,6 @@ import time
 
 from .._io import capped_lines, read_capped
 from .._workers import Child, ChildExited
-from ..errors import ImplementationError
 from ..model.chain import Chain
 from .protocol import bind
 from .result import QuantityResult, Status
@@ -56,12 +55,8 @@ def _produce(send, implementation, chain: Chain, names, inputs: dict, log_fd: in
     os.dup2(log_fd, 1)
     os.dup2(log_fd, 2)
     faulthandler.enable(file=log_fd, all_threads=False)     # a crash's Python stack goes to the captured output
-    try:
-        bound = bind(implementation, chain)    # an ImplementationError is sent to the parent and raised there
-    except (KeyboardInterrupt, GeneratorExit) as exc:    # no signal reaches here (the child ignores SIGINT)
-        raise ImplementationError(f"binding the implementation to robot {chain.name!r} raised "
-                                  f"{type(exc).__name__}: {' '.join(str(exc).split())}") from None
-    send(("bound",))
+    bound = bind(implementation, chain)    # an ImplementationError (its KeyboardInterrupt included) is sent to
+    send(("bound",))                        # the parent and raised there, as in process
     for k in names:
         send(("start", k))
         send(("value", k, quantity_value(bound, k, chain, inputs)))

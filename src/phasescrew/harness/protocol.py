@@ -239,17 +239,20 @@ def bind(implementation: Any, chain) -> Bound:
     A constructor or ``prepare`` that raises ``NotImplementedError`` gives a
     :class:`Bound` with ``unsupported`` set (every quantity skipped with that
     reason); any other exception is an
-    :class:`~phasescrew.errors.ImplementationError` naming the implementation.
+    :class:`~phasescrew.errors.ImplementationError` naming the implementation, a ``KeyboardInterrupt`` or
+    ``GeneratorExit`` its code raises included (:func:`phasescrew._workers.code_interrupts`: only a real
+    SIGINT interrupts).
     """
     label = implementation_label(implementation)
     names = provided(implementation)
     try:
-        if isinstance(implementation, type):
-            obj, context = _construct(implementation, label, chain), chain
-        elif callable(getattr(implementation, "prepare", None)):
-            obj, context = implementation, implementation.prepare(chain)
-        else:
-            obj, context = implementation, chain
+        with code_interrupts():      # its own KeyboardInterrupt/GeneratorExit is its failure; a signal is not
+            if isinstance(implementation, type):
+                obj, context = _construct(implementation, label, chain), chain
+            elif callable(getattr(implementation, "prepare", None)):
+                obj, context = implementation, implementation.prepare(chain)
+            else:
+                obj, context = implementation, chain
     except NotImplementedError as exc:
         return Bound(label, {}, True, unsupported=" ".join(str(exc).split()) or "not supported by the implementation")
     except ImplementationError:
