@@ -11,7 +11,11 @@ Each measurement runs ``python -c`` with this phasescrew first on the path
 * **Warm start**: with that cache, a fresh process imports phasescrew, loads
   a robot that the warm-up did not use and makes its first compiled call;
   against a fresh process that imports numpy and pinocchio (the median of
-  ``trials`` each). Also reported: ``import numba`` alone, whether scipy is
+  ``trials`` each, the two taken in turn with ``import numba`` and ``import
+  numpy, phasescrew`` alone, so that a change of the machine's load falls on
+  all of them; the median of the trials' own ratios is reported too). Also
+  reported: ``import numba`` alone, ``import numpy, phasescrew`` alone (with
+  it, what the first call itself costs), whether scipy is
   installed (numba imports ``scipy.linalg`` on its first dispatch when it is,
   unless :mod:`phasescrew.engine.compiled._runtime` defers it) and, if it is,
   the same warm start with scipy hidden from that process (equal to the warm
@@ -80,6 +84,7 @@ print(time.perf_counter() - t0)
 
 _BASELINE = "import time\nt0 = time.perf_counter()\nimport numpy, pinocchio\nprint(time.perf_counter() - t0)"
 _NUMBA = "import time\nt0 = time.perf_counter()\nimport numba\nprint(time.perf_counter() - t0)"
+_IMPORT = "import time\nt0 = time.perf_counter()\nimport numpy\nimport phasescrew\nprint(time.perf_counter() - t0)"
 
 
 def _env(**extra) -> dict:
@@ -122,13 +127,21 @@ def latency(trials: int = 5, robot: str = "solo12") -> dict:
         env = _env(NUMBA_CACHE_DIR=cache, PHASESCREW_CACHE_DIR=cache)   # phasescrew owns its kernel cache
         res["cold_compile_all_kernels_s"] = float(_run(_COLD, env=env))
         res["warm_load_all_kernels_s"] = float(_run(_COLD, env=env))
-        res["warm_import_and_first_call_s"] = statistics.median(
-            float(_run(_WARM.format(robot=robot, block=""), env=env)) for _ in range(trials))
+        runs: dict = {"warm": [], "base": [], "numba": [], "import": []}
+        for _ in range(trials):          # in turn: a change of the machine's load falls on every column
+            runs["warm"].append(float(_run(_WARM.format(robot=robot, block=""), env=env)))
+            runs["base"].append(float(_run(_BASELINE)))
+            runs["numba"].append(float(_run(_NUMBA)))
+            runs["import"].append(float(_run(_IMPORT, env=env)))
+        res["warm_import_and_first_call_s"] = statistics.median(runs["warm"])
         if res["scipy_installed"]:        # what numba's own import of scipy.linalg costs of that
             res["warm_without_scipy_s"] = statistics.median(
                 float(_run(_WARM.format(robot=robot, block='sys.modules["scipy"] = None'), env=env))
                 for _ in range(trials))
-    res["import_numpy_pinocchio_s"] = statistics.median(float(_run(_BASELINE)) for _ in range(trials))
-    res["import_numba_s"] = statistics.median(float(_run(_NUMBA)) for _ in range(trials))
+    res["import_numpy_pinocchio_s"] = statistics.median(runs["base"])
+    res["import_numba_s"] = statistics.median(runs["numba"])
+    res["import_numpy_phasescrew_s"] = statistics.median(runs["import"])
     res["ratio_warm_to_numpy_pinocchio"] = res["warm_import_and_first_call_s"] / res["import_numpy_pinocchio_s"]
+    res["ratio_warm_to_numpy_pinocchio_per_trial"] = statistics.median(
+        w / b for w, b in zip(runs["warm"], runs["base"]))
     return res

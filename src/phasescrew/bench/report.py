@@ -79,8 +79,12 @@ def render_markdown(result: dict) -> str:
                   f"- Warm cache, `import phasescrew` + `load_robot({lat['warm_robot']!r})` + the first "
                   f"`inverse_dynamics`: {lat['warm_import_and_first_call_s']:.3f} s; `import numpy, pinocchio`: "
                   f"{lat['import_numpy_pinocchio_s']:.3f} s; ratio {lat['ratio_warm_to_numpy_pinocchio']:.1f} "
-                  f"(medians of {lat['trials']}).",
-                  f"- Of that, `import numba` alone: {lat['import_numba_s']:.3f} s; scipy installed: "
+                  f"(medians of {lat['trials']}"
+                  + (f"; the median of the trials' own ratios {lat['ratio_warm_to_numpy_pinocchio_per_trial']:.1f}"
+                     if "ratio_warm_to_numpy_pinocchio_per_trial" in lat else "") + ").",
+                  f"- Of that, `import numba` alone: {lat['import_numba_s']:.3f} s; "
+                  + (f"`import numpy, phasescrew` alone: {lat['import_numpy_phasescrew_s']:.3f} s; "
+                     if "import_numpy_phasescrew_s" in lat else "") + "scipy installed: "
                   + (f"yes (numba imports scipy.linalg on its first dispatch unless phasescrew defers it); the same "
                      f"warm start with scipy hidden takes {lat['warm_without_scipy_s']:.3f} s." if lat["scipy_installed"]
                      else "no."),
