@@ -22,8 +22,6 @@ from .engine import (bias_force, coriolis_matrix, current_screws, dH_dp, dH_dq, 
                      link_twists, mass_matrix, momentum, momentum_coscrews, momentum_rate, neutral_configuration,
                      potential_energy, space_jacobian, total_momentum)
 from .errors import PhasescrewError, RobotNotFoundError, SingularMassMatrixError, URDFError, URDFWarning
-from .harness import Implementation, Report, validate
-from .harness.diagnose import Diagnosis, diagnose
 from .model import Chain, build_chain, load_robot, load_urdf, robot_names, robot_path
 
 __all__ = [
@@ -37,3 +35,22 @@ __all__ = [
     "validate", "Report", "Implementation", "diagnose", "Diagnosis",
     "ga", "screw", "__version__",
 ]
+
+#: The harness's names, imported on first use (PEP 562): ``import phasescrew`` for the engine alone stays cheap
+#: (the harness, the diagnosis and their imports are a third of the package's import time).
+_LAZY = {"validate": "harness", "Report": "harness", "Implementation": "harness",
+         "diagnose": "harness.diagnose", "Diagnosis": "harness.diagnose"}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
+

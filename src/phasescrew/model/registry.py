@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import importlib.metadata
 import importlib.resources
 import os
 from pathlib import Path
@@ -43,6 +42,7 @@ def bundled_robots_dir() -> Path:
 def erd_robots_dir() -> Path | None:
     """example-robot-data's ``share/example-robot-data/robots`` folder, or ``None`` when it is not installed."""
     try:
+        import importlib.metadata          # here, not at import: it costs a tenth of importing phasescrew
         dist = importlib.metadata.distribution("example-robot-data")
     except importlib.metadata.PackageNotFoundError:
         return None
