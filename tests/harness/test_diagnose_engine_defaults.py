@@ -148,6 +148,25 @@ def test_a_default_armature_on_every_joint_is_one_value(arm):
     assert top["hypothesis"] == "armature" and top["explains"] and "one value, 0.1, at every joint" in top["evidence"]
 
 
+def test_a_combination_is_listed_only_for_the_quantities_each_of_its_parts_can_change(arm):
+    """M off by a change no hypothesis makes, FD by a damping: M's closest entries never hold a combination with a
+    part that cannot change M (gravity, damping), which would leave M as its other parts do."""
+    D = np.array([0.3, 0.05, 0.2])
+    E = np.zeros((3, 3))
+    E[0, 0], E[1, 2], E[2, 1] = 0.05, 0.02, 0.02
+
+    def fd(c, q, v, tau):
+        M = engine.mass_matrix(c, q)
+        return engine.forward_dynamics(c, q, v, tau) - np.linalg.solve(M, (D * v)[..., None])[..., 0]
+    impl = types.SimpleNamespace(mass_matrix=lambda c, q: engine.mass_matrix(c, q) + E, forward_dynamics=fd)
+    d = ps.diagnose(arm, impl, samples=SAMPLES)
+    assert d.top("forward_dynamics")["hypothesis"] == "damping"
+    listed = [e["hypothesis"] for e in d.findings["mass_matrix"][1:]]
+    assert listed                                                   # closest entries, the first says unexplained
+    for h in listed:
+        assert all("mass_matrix" in REGISTRY[part].effects for part in h.split("+")), h
+
+
 # ----------------------------------------------------------------------------------------------- a fused fixed body
 
 RPY = (0.4, -0.7, 1.1)

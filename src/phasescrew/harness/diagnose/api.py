@@ -223,6 +223,9 @@ def _unexplained(name: str, loc: dict, part: str | None, best: Evaluated | None,
 def _findings(ctx: Context, name: str, evaluated, loc: dict, part, stopped) -> tuple:
     e0 = float(loc["max_rel_error"])
     useful = [ev for ev in evaluated if name in ev.reconciled or ev.residuals[name] < e0 * USEFUL]
+    # A combination with a part that cannot change this quantity (damping for M) leaves it as its other parts
+    # do: it says nothing about this quantity that the smaller combination does not.
+    useful = [ev for ev in useful if all(not p.effects or name in p.effects for p in ev.candidate.parts)]
     # A combination whose smaller part already explains this quantity says nothing more about it.
     explaining = [frozenset(id(p) for p in (ev.candidate.parts or (ev.candidate,))) for ev in useful
                   if ev.explains(name)]
