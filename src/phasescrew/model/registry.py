@@ -19,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import importlib.resources
+import sys
 import os
 from pathlib import Path
 
@@ -40,13 +41,22 @@ def bundled_robots_dir() -> Path:
 
 
 def erd_robots_dir() -> Path | None:
-    """example-robot-data's ``share/example-robot-data/robots`` folder, or ``None`` when it is not installed."""
+    """example-robot-data's ``share/example-robot-data/robots`` folder, or ``None`` when it is not installed.
+
+    The wheel puts it at ``cmeel.prefix/share/example-robot-data/robots`` beside its distribution's metadata in a
+    ``sys.path`` folder (site-packages); that folder is looked for first (a few ``stat`` calls), then the
+    distribution's own record (:mod:`importlib.metadata`, which costs a tenth of a fresh process's start-up).
+    """
+    rel = Path("cmeel.prefix", "share", "example-robot-data", "robots")
+    for entry in sys.path:
+        if entry and (Path(entry) / rel).is_dir() and any(Path(entry).glob("example_robot_data-*.dist-info")):
+            return Path(entry) / rel
+    import importlib.metadata
     try:
-        import importlib.metadata          # here, not at import: it costs a tenth of importing phasescrew
         dist = importlib.metadata.distribution("example-robot-data")
     except importlib.metadata.PackageNotFoundError:
         return None
-    path = Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
+    path = Path(str(dist.locate_file(str(rel))))
     return path if path.is_dir() else None
 
 
