@@ -284,15 +284,19 @@ def _td(peer: dict, robot: str, rows, reports: dict, tolerance: float, text_of) 
         return '<td class="c na" title="not installed">n/a</td>'
     stem = reports.get(peer["name"], {}).get(robot)
     s = cell_summary(rows)
+    # The hover text: every quantity of the cell with its status and error; a one-quantity cell that passed shows
+    # its error already (the per-quantity tables), and has none.
+    said = rows if len(rows) > 1 else [r for r in rows if r["status"] != "passed"]
     title = "; ".join(f"{r['quantity']}: {r['status']}" + (f" ({_short_reason(r['reason'])})" if r["reason"] else "")
-                      + (f" {_fmt(r['max_rel_error'])}" if r["max_rel_error"] is not None else "") for r in rows)
+                      + (f" {_fmt(r['max_rel_error'])}" if r["max_rel_error"] is not None else "") for r in said)
+    hover = f' title="{esc(title)}"' if title else ""
     text = text_of(s)
     inner = f'<a href="{esc(peer["name"])}/{report_page(s)}">{esc(text)}</a>' if stem else esc(text)
     if s["kind"] in ("agrees", "disagrees", "precision"):
         cls = {"disagrees": "c over", "precision": "c prec"}.get(s["kind"], "c")
-        return f'<td class="{cls}" style="background:{colour(s["worst"], tolerance)}" title="{esc(title)}">{inner}</td>'
+        return f'<td class="{cls}" style="background:{colour(s["worst"], tolerance)}"{hover}>{inner}</td>'
     cls = {"error": "c err", "skipped": "c skip"}.get(s["kind"], "c skip")
-    return f'<td class="{cls}" title="{esc(title)}">{inner}</td>'
+    return f'<td class="{cls}"{hover}>{inner}</td>'
 
 
 def _matrix(doc: dict, rows_of, text_of) -> str:
