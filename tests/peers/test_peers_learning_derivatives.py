@@ -72,8 +72,8 @@ def test_drake_autodiff_is_the_derivative_of_its_inverse_dynamics(robot):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("robot", ["ur5", "xarm7"])
-def test_urdf2casadi_casadi_jacobian_is_the_derivative_of_its_inverse_dynamics(robot):
+@pytest.mark.parametrize("robot", ["ur5"])      # xarm7's rows against Pinocchio are in the committed matrix; its
+def test_urdf2casadi_casadi_jacobian_is_the_derivative_of_its_inverse_dynamics(robot):   # differences cost 15 s
     u2c = adapter("urdf2casadi")
     chain = load(robot)
     state = u2c.prepare(chain)

@@ -194,7 +194,7 @@ def _defer_scipy_import() -> None:
 
 
 #: The modules of kernels :func:`kernel` finds a name in: :mod:`.kernels`, then (once a derivative kernel is
-#: asked for, :func:`_derivative_kernels`) :mod:`.derivative_kernels`.
+#: asked for, :func:`derivative_kernels`) :mod:`.derivative_kernels`.
 _families: list = []
 
 
@@ -234,7 +234,7 @@ def kernels():
     return _kernels
 
 
-def _derivative_kernels():
+def derivative_kernels():
     """Import :mod:`.derivative_kernels` (and :mod:`._derivative_passes`) into the kernel families, once."""
     kernels()
     with _lock:
@@ -271,7 +271,7 @@ def kernel(name: str, self_test):
     module = kernels()
     raw = getattr(module, name, None)
     if raw is None:
-        raw = getattr(_derivative_kernels(), name)
+        raw = getattr(derivative_kernels(), name)
     with _lock:
         if name in _checked:
             return _checked[name]

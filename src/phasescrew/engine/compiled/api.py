@@ -304,13 +304,17 @@ _warm = False
 
 
 def warm_up() -> float:
-    """Load (or compile) and self-test every kernel, once per process; returns the seconds it took.
+    """Load (or compile) and self-test every kernel, the derivative kernels included, once per process; returns
+    the seconds it took.
 
-    Runs each kernel family of :data:`._selftest.SELF_TESTS` on its fixed chain (no robot registry)."""
+    Runs each kernel family of :data:`._selftest.SELF_TESTS` on its fixed chain (no robot registry). A process
+    that only computes values never needs the derivative kernels (they load at the first derivative call); this
+    loads them too, so that processes started after it (``--jobs`` workers, the test suite's subprocesses) find
+    every kernel in the cache."""
     global _warm
     t0 = time.perf_counter()
     if not _warm:
-        for k in _runtime.kernels().KERNELS:
+        for k in _runtime.kernels().KERNELS + _runtime.derivative_kernels().KERNELS:
             _runtime.kernel(k.__name__, _self_test)
         _warm = True
     return time.perf_counter() - t0
