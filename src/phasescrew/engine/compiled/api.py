@@ -314,8 +314,11 @@ def warm_up() -> float:
     global _warm
     t0 = time.perf_counter()
     if not _warm:
-        for k in _runtime.kernels().KERNELS + _runtime.derivative_kernels().KERNELS:
+        for k in _runtime.kernels().KERNELS:
             _runtime.kernel(k.__name__, _self_test)
+        from . import derivative_api
+        for k in _runtime.derivative_kernels().KERNELS:           # their self-test runs (so compiles) each
+            _runtime.kernel(k.__name__, derivative_api.self_test)
         _warm = True
     return time.perf_counter() - t0
 

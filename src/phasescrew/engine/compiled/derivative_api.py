@@ -10,7 +10,7 @@ derivatives by ``S`` (``forward_dynamics_derivatives`` then composes them with t
 
 The kernels' cache is the compiled backend's (:mod:`._diskcache`: a folder per fingerprint of every source
 of this package, checksums verified before numba loads a file); each derivative kernel is reached through
-:func:`._runtime.kernel`, which self-tests it at its first use in a process (:func:`_self_test`: against the
+:func:`._runtime.kernel`, which self-tests it at its first use in a process (:func:`self_test`: against the
 numpy engine's derivatives on the self-test chain).
 """
 
@@ -42,7 +42,7 @@ SELF_TESTS = {
 }
 
 
-def _self_test(kernel: str) -> list[str]:
+def self_test(kernel: str) -> list[str]:
     """``kernel``'s functions on the self-test chain against the numpy engine's, computed here (the
     derivatives have no stored values: the numpy engine's derivatives of that 9-coordinate chain take
     milliseconds); the names of those that differ by more than :data:`._selftest.RTOL` of their scale."""
@@ -86,7 +86,7 @@ def _run(chain, kernel, arrays, count, out, *extra):
             raise InvalidInputError(f"robot {chain.name!r}: the out arrays must not overlap each other")
     B = flat[0].shape[0]
     views = [r.reshape((B, n, n)) for r in res]
-    _runtime.run(_runtime.kernel(kernel, _self_test), table, flat + views[1:], views[0], *extra,
+    _runtime.run(_runtime.kernel(kernel, self_test), table, flat + views[1:], views[0], *extra,
                  not table.related_all)
     return res
 
@@ -170,5 +170,5 @@ def mass_matrix_derivative(chain, q, *, out=None):
     n = table.nv
     shape = lead + (n, n, n)
     res = np.empty(shape) if out is None else check_out(chain, out, shape, flat)
-    _runtime.run(_runtime.kernel("mass_derivative_kernel", _self_test), table, flat, res.reshape((flat[0].shape[0], n, n, n)))
+    _runtime.run(_runtime.kernel("mass_derivative_kernel", self_test), table, flat, res.reshape((flat[0].shape[0], n, n, n)))
     return res
