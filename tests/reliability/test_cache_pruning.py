@@ -139,4 +139,4 @@ def test_a_process_that_asks_for_no_derivative_does_not_import_the_derivative_ke
 
 def _derivative_self_test():
     from phasescrew.engine.compiled import derivative_api
-    return derivative_api._self_test
+    return derivative_api.self_test
