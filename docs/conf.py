@@ -13,7 +13,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE / "_ext"))
 sys.path.insert(0, str(HERE.parent / "src"))          # document the checkout's sources, installed or not
 
-from phasescrew._version import __version__  # noqa: E402
+from phasescrew._version import __version__
 
 project = "phasescrew"
 author = "The phasescrew developers"
@@ -56,7 +56,7 @@ intersphinx_mapping = {
 }
 # No network in CI's docs build is needed: intersphinx inventories are optional (a missing one is a warning
 # that -W would turn into an error), so they are only fetched when PHASESCREW_DOCS_INTERSPHINX=1.
-import os  # noqa: E402
+import os
 
 if os.environ.get("PHASESCREW_DOCS_INTERSPHINX") != "1":
     intersphinx_mapping = {}

@@ -19,12 +19,15 @@ settings.register_profile("explore", deadline=None, print_blob=True)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "phasescrew"))
 
 
-@pytest.fixture(scope="session", autouse=True)
-def _compiled_kernels_ready():
-    """Compile every kernel of the compiled backend (or load it from the disk cache) once, before any test.
+@pytest.fixture(scope="session")
+def compiled_kernels():
+    """Every kernel of the compiled backend compiled (or loaded from the disk cache) once per session.
 
-    The tests that start processes (the CLI, ``--jobs``, ``--isolate``, some with timeouts) then load the
-    kernels from the cache instead of each compiling them on a cold cache (tens of seconds).
+    Requested by the tests that start fresh Python processes computing with the engine (the CLI folder, the
+    reliability folder, the plugin's tests, through a ``conftest.py`` there; a few single tests elsewhere): those
+    processes then load the kernels from the cache instead of each compiling them on a cold cache (tens of seconds,
+    against their timeouts). Not autouse: a test in this process compiles only the kernels it calls (a test of the
+    model alone compiles none).
     """
     from phasescrew.engine import compiled
     compiled.warm_up()

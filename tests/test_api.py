@@ -38,7 +38,8 @@ def test_batched_equals_one_at_a_time_and_shapes_broadcast(arm, fn):
         args = (q,) if fn in FUNCS_Q else (q, v)
     batched = fn(arm, *args)
     single = fn(arm, *(x[1, 2] for x in args))
-    assert batched.shape[:2] == (3, 4) and batched.shape[2:] == single.shape
+    assert batched.shape[:2] == (3, 4)
+    assert batched.shape[2:] == single.shape
     np.testing.assert_allclose(batched[1, 2], single, rtol=1e-13, atol=1e-13 * max(1, np.abs(single).max()))
     # broadcasting: one q against many v
     if len(args) > 1:
@@ -64,9 +65,10 @@ def test_wrong_state_length_is_a_clear_error(arm):
 def test_chain_is_immutable(arm):
     with pytest.raises(dataclasses.FrozenInstanceError):
         arm.dof = 3
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="read-only"):
         arm.home_screws[0, 0] = 1.0
-    assert isinstance(arm.joint_names, tuple) and len(arm.joint_names) == arm.dof
+    assert isinstance(arm.joint_names, tuple)
+    assert len(arm.joint_names) == arm.dof
     assert all(p < j for j, p in enumerate(arm.parents))
 
 
@@ -74,9 +76,11 @@ def test_load_from_text_equals_load_from_path():
     path = ps.robot_path("paper_2dof")
     a = ps.load_urdf(path)
     b = ps.load_urdf(path.read_text())
-    assert a.joint_names == b.joint_names and a.urdf_sha256 == b.urdf_sha256
+    assert a.joint_names == b.joint_names
+    assert a.urdf_sha256 == b.urdf_sha256
     np.testing.assert_array_equal(a.home_inertias, b.home_inertias)
-    assert a.source == str(path) and b.source == "<string>"
+    assert a.source == str(path)
+    assert b.source == "<string>"
 
 
 def test_robot_names():

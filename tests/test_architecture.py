@@ -4,8 +4,12 @@ The import graph is read from the source (every ``import`` statement,
 function-level ones included; imports under ``if TYPE_CHECKING:`` are not
 edges). Layers, bottom to top, each importing only the ones below it:
 
-    base (errors, _io, _version, _workers, schemas) < algebra < model < engine < reference
-    < harness, paper (never each other) < peers, bench, testing < conformance < cli < the package itself
+    base (errors, _io, _version, _text, schemas) < _proc < algebra < model < engine < reference
+    < report, paper (never each other; paper never imports diagnosis, compare or harness either) < diagnosis
+    < compare < harness (re-exports only) < peers, bench, testing, corpus < conformance < cli < the package itself
+
+The table is printed by ``test_the_docs_layer_table_is_the_one_this_test_enforces``; docs/architecture.md
+shows the same.
 """
 
 from __future__ import annotations
@@ -19,16 +23,17 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "phasescrew"
 
 #: Layer of each top-level module or subpackage of phasescrew.
 LAYER = {
-    "errors": 0, "_io": 0, "_version": 0, "schemas": 0,
-    "_workers": 0.5,                    # base, above errors (its exceptions are PhasescrewErrors)
+    "errors": 0, "_io": 0, "_version": 0, "schemas": 0, "_text": 0,
+    "_proc": 0.5,                       # base, above errors (its exceptions are PhasescrewErrors)
     "algebra": 1, "model": 2, "engine": 3, "reference": 4,
-    "harness": 5, "paper": 5,
+    "report": 5, "diagnosis": 5.2, "compare": 5.4, "paper": 5,
+    "harness": 5.6,                     # the previous home of compare/report/diagnosis: re-exports, imported by none
     "peers": 6, "bench": 6, "testing": 6, "corpus": 6,
     "conformance": 7,
     "cli": 8, "__main__": 9, "__init__": 9,
 }
 #: Pairs of the same layer that must not import each other.
-SEPARATE = {frozenset(("harness", "paper"))}
+SEPARATE = {frozenset((room, "paper")) for room in ("report", "diagnosis", "compare", "harness")}
 MAX_LINES = 650
 
 
@@ -165,11 +170,12 @@ def test_the_engine_never_imports_pinocchio():
 
 #: Base-layer modules named with an underscore for historical reasons: the package's documented internal API
 #: (atomic writes, the version, worker processes), meant to be imported from everywhere.
-BASE_INTERNALS = {"phasescrew._io", "phasescrew._version", "phasescrew._workers"}
+BASE_INTERNALS = {"phasescrew._io", "phasescrew._version", "phasescrew._text", "phasescrew._proc",
+                  "phasescrew._proc.signals", "phasescrew._proc.child", "phasescrew._proc.jobs"}
 #: The compiled backend shares the numpy engine's per-chain model, batching and input rules through public names
 #: of the engine's underscore modules (``engine._model.model_of``, ``engine._inputs.check_out``, ...): the
 #: engine's documented internal API. There the rule is on the names alone: no ``_name`` is imported.
-NAMES_ONLY = {"phasescrew.engine.compiled"}
+NAMES_ONLY = {"phasescrew.engine.compiled", "phasescrew.engine.numpy"}
 #: Single imports still waiting for a public name in the package that owns them (module -> imported module).
 PENDING: set = set()
 
@@ -229,21 +235,21 @@ def test_the_private_name_check_sees_a_private_import(tmp_path):
     """The check above on a module written for it: it must flag ``from ..reference._capture import ...``."""
     probe = _probe(tmp_path, "from ..reference._capture import captured_output\nfrom .protocol import _private\n"
                              "from .._io import jsonable\n")
-    bad = _private_imports("phasescrew.harness.probe", probe)
+    bad = _private_imports("phasescrew.compare.probe", probe)
     assert bad == ["line 1: from phasescrew.reference._capture import captured_output"]
     # ... and a private name of the module's own package is its own business (line 2), as is the base layer (3).
 
 
 def test_the_climbing_check_sees_a_call_back_up_into_the_parent_package(tmp_path):
-    """The check below on a module written for it: ``harness.diagnose.x`` importing ``..validate`` in a function."""
-    probe = _probe(tmp_path, "from ..protocol import bind\n\ndef f():\n    from ..validate import validate\n"
-                             "    from ...cli import main\n    from .api import diagnose_values\n")
-    found = _function_level_imports("phasescrew.harness.diagnose.probe", probe)
-    assert found == [(4, "phasescrew.harness.validate"), (5, "phasescrew.cli.main"),
-                     (6, "phasescrew.harness.diagnose.api")]
-    assert _climbing("phasescrew.harness.diagnose.probe", found, "phasescrew.harness.diagnose") == [
-        "line 4: phasescrew.harness.validate (the parent package, from inside a function)",
-        "line 5: phasescrew.cli.main (layer 8 above 5)"]
+    """The check below on a module written for it: ``engine.compiled.x`` importing ``..backend`` in a function."""
+    probe = _probe(tmp_path, "from ..numpy._ops import solve_states\n\ndef f():\n    from ..backend import get_backend\n"
+                             "    from ...cli import main\n    from .api import warm_up\n")
+    found = _function_level_imports("phasescrew.engine.compiled.probe", probe)
+    assert found == [(4, "phasescrew.engine.backend"), (5, "phasescrew.cli.main"),
+                     (6, "phasescrew.engine.compiled.api")]
+    assert _climbing("phasescrew.engine.compiled.probe", found, "phasescrew.engine.compiled") == [
+        "line 4: phasescrew.engine.backend (the parent package, from inside a function)",
+        "line 5: phasescrew.cli.main (layer 8 above 3)"]
 
 
 def _function_level_imports(name: str, path: Path) -> list[tuple[int, str]]:
@@ -282,7 +288,7 @@ def _depth(name: str) -> tuple[float, int]:
 def test_no_function_level_import_climbs_a_layer(name):
     """An import inside a function (to dodge a cycle) must not reach a layer above, nor back up to the module
     that called down into this one: within one top-level subpackage, a sub-package never imports its parent
-    package's modules from inside a function (``harness.diagnose.run`` calling back up into ``harness.validate``)."""
+    package's modules from inside a function (``engine.compiled.api`` calling back up into ``engine.backend``)."""
     bad = _climbing(name, _function_level_imports(name, MODULES[name]), _package_of(name, MODULES[name]))
     assert not bad, f"{name} imports from inside a function, climbing: {bad}"
 
@@ -304,18 +310,20 @@ def _climbing(name: str, imports, package: str) -> list[str]:
 def test_results_are_data_that_the_renderers_take():
     """No result renders itself: the result module imports no renderer, and a result has no ``render``/``write``
     and is read by attribute only (``to_dict()`` for serialisation), never as ``result["status"]``."""
-    from phasescrew.harness.result import QuantityResult, Report, Status
-    assert not GRAPH["phasescrew.harness.result"] & {"phasescrew.harness.render", "phasescrew.harness.plots"}
-    assert not hasattr(Report, "render") and not hasattr(Report, "write")
+    from phasescrew.report.result import QuantityResult, Report, Status
+    assert not GRAPH["phasescrew.report.result"] & {"phasescrew.report.render", "phasescrew.report.plots"}
+    assert not hasattr(Report, "render")
+    assert not hasattr(Report, "write")
     r = QuantityResult(Status.SKIPPED, reason="not requested")
     with pytest.raises(TypeError):
-        r["status"]  # noqa: B018
-    assert r.status is Status.SKIPPED and r.to_dict()["status"] == "skipped"
+        r["status"]
+    assert r.status is Status.SKIPPED
+    assert r.to_dict()["status"] == "skipped"
 
 
 def _hypothesis_ids() -> set[str]:
     """The catalogue's ids, read from the source: the first argument of each ``Hypothesis(...)`` in the catalogue."""
-    tree = ast.parse((SRC / "harness" / "diagnose" / "catalogue.py").read_text())
+    tree = ast.parse((SRC / "diagnosis" / "catalogue.py").read_text())
     return {node.args[0].value for node in ast.walk(tree)
             if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "Hypothesis"
             and node.args and isinstance(node.args[0], ast.Constant)}
@@ -326,10 +334,10 @@ def test_the_diagnosis_catalogue_holds_one_registry():
     table of its own keyed by the ids (a dict literal with two or more of them as keys, a second record of an id)."""
     ids = _hypothesis_ids()
     assert len(ids) >= 10
-    from phasescrew.harness.diagnose import HYPOTHESES, REGISTRY
+    from phasescrew.diagnosis import HYPOTHESES, REGISTRY
     assert set(REGISTRY) == ids == set(HYPOTHESES)
     records = 0
-    for path in sorted((SRC / "harness" / "diagnose").glob("*.py")):
+    for path in sorted((SRC / "diagnosis").glob("*.py")):
         tree = ast.parse(path.read_text())
         for node in ast.walk(tree):
             if isinstance(node, ast.Dict):
@@ -339,3 +347,194 @@ def test_the_diagnosis_catalogue_holds_one_registry():
                 assert path.name == "catalogue.py", f"{path.name}:{node.lineno}: a Hypothesis record outside the catalogue"
                 records += 1
     assert records == len(ids), "an id recorded twice"
+
+
+# --------------------------------------------------------------------------- type-only cycles, private attributes, peers, the docs
+
+def _imports_all(name: str, path: Path) -> set[str]:
+    """Every phasescrew module ``name`` imports, those under ``if TYPE_CHECKING:`` included."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    package = _package_of(name, path)
+    found: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found |= {a.name for a in node.names if a.name.startswith("phasescrew")}
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                mod = ".".join(base[: len(base) - (node.level - 1)] + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            if mod.startswith("phasescrew"):
+                for alias in node.names:
+                    sub = f"{mod}.{alias.name}"
+                    found.add(sub if sub in MODULES else mod)
+    return {m for m in found if m in MODULES and m != name}
+
+
+GRAPH_ALL = {name: _imports_all(name, path) for name, path in MODULES.items()}
+
+#: Type-only circles waiting for the module that breaks them (each pair: the two modules). The test below fails
+#: when one of them is no longer a circle, so that it leaves this list.
+PENDING_TYPE_CYCLES = {frozenset(("phasescrew.model.tree", "phasescrew.model.urdf"))}
+
+
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan), each sorted."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    out: list[list[str]] = []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in sorted(graph[v]):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_no_import_cycle_type_only_imports_included():
+    """No circle of imports even counting those under ``if TYPE_CHECKING:`` (a circle a type checker follows is
+    still a circle of the design; the way out is a module below both)."""
+    found = {frozenset(c) for c in _cycles(GRAPH_ALL)}
+    assert found - PENDING_TYPE_CYCLES == set(), f"import cycles (type-only imports included): {found - PENDING_TYPE_CYCLES}"
+    assert PENDING_TYPE_CYCLES <= found, f"no longer a cycle, take it off PENDING_TYPE_CYCLES: {PENDING_TYPE_CYCLES - found}"
+
+
+def test_the_cycle_check_sees_a_type_only_circle():
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+
+
+def _imported_names(name: str, path: Path) -> dict[str, str]:
+    """Local name -> the phasescrew module it comes from (a module imported as a name, or a name from a module)."""
+    package = _package_of(name, path)
+    out = {}
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name.startswith("phasescrew"):
+                    out[a.asname or a.name.split(".")[0]] = a.name if a.asname else "phasescrew"
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                mod = ".".join(base[: len(base) - (node.level - 1)] + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            if mod.startswith("phasescrew"):
+                for a in node.names:
+                    sub = f"{mod}.{a.name}"
+                    out[a.asname or a.name] = sub if sub in MODULES else mod
+    return out
+
+
+def _private_attributes(name: str, path: Path) -> list[str]:
+    """``x._y`` where ``x`` is a module or an object imported from another package of phasescrew (the base
+    layer's internal modules aside): a private attribute read across modules."""
+    package = _package_of(name, path)
+    names = _imported_names(name, path)
+    bad = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in names
+                and node.attr.startswith("_") and not node.attr.startswith("__")):
+            source = names[node.value.id]
+            holder = _holder(source)
+            if source in BASE_INTERNALS or holder == package or holder.startswith(package + "."):
+                continue
+            bad.append((node.lineno, f"line {node.lineno}: {node.value.id}.{node.attr} ({source})"))
+    return [text for _, text in sorted(bad)]
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_no_private_attribute_of_another_package_is_read(name):
+    bad = _private_attributes(name, MODULES[name])
+    assert not bad, f"{name} reads private attributes of another package (share a public name instead): {bad}"
+
+
+def test_the_private_attribute_check_sees_one(tmp_path):
+    probe = _probe(tmp_path, "from ..model import urdf as u\nfrom .protocol import bind\nimport phasescrew\n"
+                             "u._parse(1)\nbind._cache\nphasescrew._LAZY\nu.parse_urdf\n")
+    assert _private_attributes("phasescrew.compare.probe", probe) == [
+        "line 4: u._parse (phasescrew.model.urdf)", "line 6: phasescrew._LAZY (phasescrew)"]
+
+
+#: What the peers' adapters may import: the base layer and the model (a peer is measured as its users get it,
+#: from the URDF and the chain; never through the engine, the reference or the rooms that measure it).
+PEER_IMPORTS = {"errors", "_io", "_version", "_text", "algebra", "model", "peers"}
+#: Who imports the peers by module: the conformance matrix and the command line. The comparison reaches an adapter
+#: by name at run time only (``compare.protocol.load_implementation``, the user's choice).
+PEER_IMPORTERS = {"peers", "conformance", "cli"}
+
+
+def test_the_peers_sit_beside_the_harness_and_are_imported_by_the_matrix_alone():
+    bad = [f"{m} imports {d}" for m in GRAPH_ALL if _top(m) == "peers" for d in GRAPH_ALL[m] if _top(d) not in PEER_IMPORTS]
+    bad += [f"{m} imports {d}" for m in GRAPH_ALL for d in GRAPH_ALL[m] if _top(d) == "peers" and _top(m) not in PEER_IMPORTERS]
+    assert not bad, bad
+
+
+def test_nothing_inside_the_package_imports_the_harness():
+    """``phasescrew.harness`` is the previous home of the comparison, the reports and the diagnosis, kept for user
+    code: it re-exports, and no module of phasescrew imports it."""
+    users = sorted(m for m in GRAPH_ALL if _top(m) != "harness" and any(_top(d) == "harness" for d in GRAPH_ALL[m]))
+    assert users == [], users
+    import phasescrew.harness as h
+    for name in h.__all__:
+        assert getattr(h, name) is not None, name
+
+
+def layer_table() -> str:
+    """The layers this file enforces, bottom to top: one row per layer, its rooms (top-level modules and
+    subpackages) in name order."""
+    rows: dict[float, list[str]] = {}
+    for room, layer in LAYER.items():
+        rows.setdefault(layer, []).append(room)
+    return "\n".join(f"{layer:<5g}{', '.join(sorted(rooms))}" for layer, rooms in sorted(rows.items()))
+
+
+def _docs_table() -> str:
+    text = (SRC.parents[1] / "docs" / "architecture.md").read_text()
+    start = text.index("<!-- layer table: tests/test_architecture.py -->")
+    block = text[start:].split("```text\n", 1)[1].split("```", 1)[0]
+    return block.rstrip("\n")
+
+
+def test_the_docs_layer_table_is_the_one_this_test_enforces():
+    """``docs/architecture.md`` shows the table below (printed; ``pytest -s`` shows it) verbatim."""
+    table = layer_table()
+    print(table)
+    assert _docs_table() == table, f"docs/architecture.md's layer table differs from the enforced one:\n{table}"
+
+
+TESTS = Path(__file__).resolve().parent
+
+
+def test_test_modules_import_no_other_test_module():
+    """A test module imports helpers (``robot_cases``, a folder's ``*_cases``/``urdf_texts``, ``phasescrew.testing``)
+    and fixtures (``conftest.py``), never another ``test_*`` module."""
+    bad = []
+    for path in sorted(TESTS.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            mods = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                    else [node.module or ""] if isinstance(node, ast.ImportFrom) and not node.level else [])
+            bad += [f"{path.relative_to(TESTS)}:{node.lineno}: {m}" for m in mods if m.split(".")[-1].startswith("test_")]
+    assert not bad, bad

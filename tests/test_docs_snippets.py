@@ -47,7 +47,8 @@ def test_the_block_parser_finds_languages_and_bodies():
 
 
 def test_the_pages_exist_and_hold_python_examples():
-    assert (ROOT / "README.md").is_file() and len(PAGES) > 10
+    assert (ROOT / "README.md").is_file()
+    assert len(PAGES) > 10
     assert sum(lang == "python" for page in PAGES for lang, _, _ in code_blocks(page.read_text("utf-8"))) >= 5
 
 
@@ -146,7 +147,7 @@ def test_the_docs_matrix_generated_from_the_json_is_the_committed_markdown_matri
 class _Ref(dict):
     """A stand-in for Sphinx's pending_xref node: its attributes and its ``source``."""
 
-    source = "src/phasescrew/harness/validate.py:docstring of phasescrew.harness.validate.validate"
+    source = "src/phasescrew/harness/validate.py:docstring of phasescrew.compare.validate.validate"
 
 
 def _refs_extension():
@@ -158,8 +159,8 @@ def _refs_extension():
     return phasescrew_refs
 
 
-@pytest.mark.parametrize("target, exists", [
-    ("phasescrew.harness.isolate", True),                  # a module the API pages do not document
+@pytest.mark.parametrize(("target", "exists"), [
+    ("phasescrew.compare.isolate", True),                  # a module the API pages do not document
     ("isolate", True),                                     # relative to the docstring's own package
     ("phasescrew.model.chain.Chain.home_screws", True),     # a dataclass field
     ("phasescrew.compare", False),                         # a module that was renamed away

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from phasescrew import _io
-from phasescrew.harness.validate import report_stems
+from phasescrew.compare.validate import report_stems
 
 HOSTILE = ["../../etc/passwd", "/abs/robot", "..", ".", ".hidden", "a\\b\\c", "nul\x00byte", "line\nbreak",
            "semi;colon", "space name", "名前/ロボット", "", "CON", "-dash", "index"]
@@ -18,7 +18,8 @@ HOSTILE = ["../../etc/passwd", "/abs/robot", "..", ".", ".hidden", "a\\b\\c", "n
 @pytest.mark.parametrize("name", HOSTILE)
 def test_file_stem_stays_a_plain_name(tmp_path, name):
     stem = _io.file_stem(name)
-    assert stem and not stem.startswith(".")
+    assert stem
+    assert not stem.startswith(".")
     assert not any(c in stem for c in "/\\\x00\n;: ")
     assert (tmp_path / f"{stem}.json").resolve().parent == tmp_path.resolve()
 
@@ -26,7 +27,8 @@ def test_file_stem_stays_a_plain_name(tmp_path, name):
 def test_report_stems_are_unique_and_never_the_index():
     specs = ["../x/index.urdf", "index", "robots/a.urdf", "other/a.urdf", "a", "../../a.xml"]
     stems = report_stems(specs)
-    assert len(set(stems)) == len(stems) and "index" not in stems
+    assert len(set(stems)) == len(stems)
+    assert "index" not in stems
     assert all("/" not in s and not s.startswith(".") for s in stems)
 
 
@@ -55,7 +57,8 @@ def test_a_set_that_fails_midway_leaves_nothing_new_and_names_the_file(tmp_path,
         _io.write_set(files)
     assert info.value.errno == errno.ENOSPC
     # the new set is gone, temporaries and backups too; the previous run's robot.md is back, untouched
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["robot.md"] and old.read_text() == "old report"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["robot.md"]
+    assert old.read_text() == "old report"
 
 
 def test_a_set_that_fails_while_filling_keeps_old_files(tmp_path, monkeypatch):
@@ -70,4 +73,5 @@ def test_a_set_that_fails_while_filling_keeps_old_files(tmp_path, monkeypatch):
     monkeypatch.setattr(_io, "_fill", fill)
     with pytest.raises(OSError, match="robot.html"):
         _io.write_set({tmp_path / "robot.json": "{}", old: "new", tmp_path / "robot.html": "boom"})
-    assert [p.name for p in Path(tmp_path).iterdir()] == ["robot.md"] and old.read_text() == "old report"
+    assert [p.name for p in Path(tmp_path).iterdir()] == ["robot.md"]
+    assert old.read_text() == "old report"

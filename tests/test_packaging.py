@@ -24,8 +24,10 @@ def test_every_package_folder_is_listed_in_pyproject():
 def test_the_robots_and_schemas_ship_as_package_data():
     data = _pyproject()["tool"]["setuptools"]["package-data"]
     assert _pyproject()["tool"]["setuptools"]["package-dir"]["phasescrew.robots"] == "robots"
-    assert "*.urdf" in data["phasescrew.robots"] and "*.schema.json" in data["phasescrew.schemas"]
-    assert list((ROOT / "robots").glob("*.urdf")) and list((ROOT / "src/phasescrew/schemas").glob("*.schema.json"))
+    assert "*.urdf" in data["phasescrew.robots"]
+    assert "*.schema.json" in data["phasescrew.schemas"]
+    assert list((ROOT / "robots").glob("*.urdf"))
+    assert list((ROOT / "src/phasescrew/schemas").glob("*.schema.json"))
 
 
 def test_the_declared_license_file_exists():
@@ -38,9 +40,11 @@ def test_the_declared_license_file_exists():
 
 def test_one_version_source_and_an_spdx_license():
     meta, tool = _pyproject()["project"], _pyproject()["tool"]["setuptools"]
-    assert "version" not in meta and meta["dynamic"] == ["version"]
+    assert "version" not in meta
+    assert meta["dynamic"] == ["version"]
     assert tool["dynamic"]["version"] == {"attr": "phasescrew._version.__version__"}
-    assert meta["license"] == "MIT" and meta["license-files"] == ["LICENSE"]
+    assert meta["license"] == "MIT"
+    assert meta["license-files"] == ["LICENSE"]
     assert not [c for c in meta["classifiers"] if c.startswith("License ::")]   # PEP 639: the SPDX string alone
     # [project.urls] stays out until the project has a public home: an invented address would mislead.
     assert "urls" not in meta

@@ -3,7 +3,7 @@
     python tools/fuzz_campaign.py [--mutants 10000] [--seed 0] [--jobs 2] [--json out.json]
 
 Mutates every URDF that example-robot-data ships (and the paper's robots)
-with the suite fuzzer's mutations (``tests/model/urdf_mutations.py``: element,
+with the suite fuzzer's mutations (``phasescrew.testing.urdf_mutations``: element,
 text, magnitude, non-ASCII space, codec and byte-order-mark classes; one to
 three each) and checks, for every mutant:
 
@@ -45,11 +45,8 @@ from pathlib import Path
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "tests" / "model"))
-
-import phasescrew as ps  # noqa: E402
-from urdf_mutations import CLASSES, clean_load_problems, load_recorded, mutate, physics  # noqa: E402
+import phasescrew as ps
+from phasescrew.testing.urdf_mutations import CLASSES, clean_load_problems, load_recorded, mutate, physics
 
 def seed_texts() -> list[tuple[str, str]]:
     out = []

@@ -38,7 +38,7 @@ from xml.etree import ElementTree as ET
 import numpy as np
 
 import phasescrew as ps
-from phasescrew.harness.diagnose import REGISTRY
+from phasescrew.diagnosis import REGISTRY
 from phasescrew.model.random_urdf import NumpyDraw, random_urdf
 
 REPAIRS = {k for k, h in REGISTRY.items() if h.inertia_repair}

@@ -17,10 +17,8 @@ from __future__ import annotations
 
 from ._version import __version__
 from .algebra import ga, screw
-from .engine import (bias_force, coriolis_matrix, current_screws, dH_dp, dH_dq, forward_dynamics, gravity_coscrews,
-                     gravity_torque, hamiltonian, integrate, inverse_dynamics, kinetic_energy, link_inertias, link_poses,
-                     link_twists, mass_matrix, momentum, momentum_coscrews, momentum_rate, neutral_configuration,
-                     potential_energy, space_jacobian, total_momentum)
+from .engine import bias_force, coriolis_matrix, current_screws, dH_dp, dH_dq, forward_dynamics, gravity_coscrews, gravity_torque, integrate, inverse_dynamics, kinetic_energy, link_inertias, link_poses, link_twists, mass_matrix, momentum, momentum_coscrews, momentum_rate, neutral_configuration, potential_energy, space_jacobian, total_momentum
+from .engine.numpy import hamiltonian
 from .errors import PhasescrewError, RobotNotFoundError, SingularMassMatrixError, URDFError, URDFWarning
 from .model import Chain, build_chain, load_robot, load_urdf, robot_names, robot_path
 
@@ -38,8 +36,8 @@ __all__ = [
 
 #: The harness's names, imported on first use (PEP 562): ``import phasescrew`` for the engine alone stays cheap
 #: (the harness, the diagnosis and their imports are a third of the package's import time).
-_LAZY = {"validate": "harness", "Report": "harness", "Implementation": "harness",
-         "diagnose": "harness.diagnose", "Diagnosis": "harness.diagnose"}
+_LAZY = {"validate": "compare", "Report": "report", "Implementation": "compare",
+         "diagnose": "compare", "Diagnosis": "diagnosis"}
 
 
 def __getattr__(name: str):

@@ -25,7 +25,7 @@ def setup(request):
     return chain, s
 
 
-@pytest.mark.parametrize("fn,keys", [
+@pytest.mark.parametrize(("fn", "keys"), [
     ("mass_matrix", "q"), ("gravity_torque", "q"), ("coriolis_matrix", "qv"),
     ("inverse_dynamics", "qva"), ("momentum_rate", "qpt"),
 ])
@@ -37,7 +37,7 @@ def test_engine(benchmark, setup, fn, keys):
     benchmark(getattr(ps, fn), chain, *args)
 
 
-@pytest.mark.parametrize("fn,keys", [
+@pytest.mark.parametrize(("fn", "keys"), [
     ("inverse_dynamics_derivatives", "qva"), ("forward_dynamics_derivatives", "qvt"), ("gravity_torque_derivative", "q"),
 ])
 def test_engine_derivatives(benchmark, setup, fn, keys):

@@ -34,7 +34,9 @@ def test_a_second_run_on_a_folder_being_written_exits_2_at_once(tmp_path):
         assert holder.stdout.readline().strip() == "held"
         t0 = time.monotonic()
         rc, _, err = _run("validate", "paper_1dof", "--samples", "3", "--out", str(out))
-        assert rc == 2 and "another phasescrew validate is writing into" in err and len(err.strip().splitlines()) == 1
+        assert rc == 2
+        assert "another phasescrew validate is writing into" in err
+        assert len(err.strip().splitlines()) == 1
         assert time.monotonic() - t0 < 30
         assert list(out.iterdir()) == []
     finally:
@@ -68,11 +70,17 @@ def test_a_robot_that_does_not_load_is_its_error_and_the_others_are_validated(tm
     out = tmp_path / "r"
     rc, stdout, err = _run("validate", str(bad), "paper_1dof", "--samples", "3", "--out", str(out))
     assert rc == 2                                            # the worst outcome: an input error
-    assert "broken.urdf" in err and "did not load" in err and "Traceback" not in err
+    assert "broken.urdf" in err
+    assert "did not load" in err
+    assert "Traceback" not in err
     assert (out / "paper_1dof.json").exists()
     index = json.loads((out / "index.json").read_text())
-    assert [e["robot"] for e in index["load_errors"]] == [str(bad)] and index["passed"] is False
+    assert [e["robot"] for e in index["load_errors"]] == [str(bad)]
+    assert index["passed"] is False
     assert [r["name"] for r in index["robots"]] == ["paper_1dof"]
     row = [line for line in stdout.splitlines() if line.startswith(str(bad))]
-    assert row and "ERROR" in row[0] and "did not load" in row[0]
-    assert "did not load" in (out / "index.md").read_text() and "did not load" in (out / "index.html").read_text()
+    assert row
+    assert "ERROR" in row[0]
+    assert "did not load" in row[0]
+    assert "did not load" in (out / "index.md").read_text()
+    assert "did not load" in (out / "index.html").read_text()

@@ -18,9 +18,12 @@ def _run(*argv):
 
 def test_robots_lists_the_paper_robots_with_their_dof():
     rc, out, err = _run("robots")
-    assert rc == 0 and err == ""
+    assert rc == 0
+    assert err == ""
     lines = {line.split()[0]: line.split()[1] for line in out.splitlines()}
-    assert lines["paper_1dof"] == "1" and lines["paper_2dof"] == "2" and lines["ur5"] == "6"
+    assert lines["paper_1dof"] == "1"
+    assert lines["paper_2dof"] == "2"
+    assert lines["ur5"] == "6"
 
 
 def test_robots_into_a_closed_pipe_exits_0_without_traceback():
@@ -30,7 +33,8 @@ def test_robots_into_a_closed_pipe_exits_0_without_traceback():
     proc.stdout.close()                              # closed before the child writes anything
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 0, err.decode()
-    assert b"Traceback" not in err and b"BrokenPipe" not in err, err.decode()
+    assert b"Traceback" not in err, err.decode()
+    assert b"BrokenPipe" not in err, err.decode()
 
 
 def test_bench_small_batch_writes_a_conforming_report(tmp_path):
@@ -40,7 +44,8 @@ def test_bench_small_batch_writes_a_conforming_report(tmp_path):
     report = json.loads((tmp_path / "bench.json").read_text())
     assert report["schema"] == "phasescrew.bench/2"
     rows = report["rows"]
-    assert {r["robot"] for r in rows} == {"xarm7"} and {r["batch"] for r in rows} == {50}
+    assert {r["robot"] for r in rows} == {"xarm7"}
+    assert {r["batch"] for r in rows} == {50}
     assert {r["backend"] for r in rows} == {"compiled", "numpy"}
     pairs = {(r["quantity"], r["peer"]) for r in rows}
     assert {("inverse_dynamics", "rneaInParallel"), ("forward_dynamics", "abaInParallel"),
@@ -52,4 +57,5 @@ def test_bench_small_batch_writes_a_conforming_report(tmp_path):
 
 def test_python_dash_m_phasescrew_help_exits_0():
     proc = subprocess.run([sys.executable, "-m", "phasescrew", "--help"], capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0 and "validate" in proc.stdout
+    assert proc.returncode == 0
+    assert "validate" in proc.stdout

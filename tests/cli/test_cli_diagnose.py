@@ -50,8 +50,11 @@ class HeavierMass:
 def test_diagnose_prints_the_ranked_causes():
     rc, out, err = _run("diagnose", "ur5", "--implementation", "test_cli_diagnose:ReversedGravity")
     assert rc == 0, err
-    assert "gravity_torque:" in out and "potential_energy:" in out
-    assert "1. gravity: residual" in out and "explains" in out and "gravity is reversed" in out
+    assert "gravity_torque:" in out
+    assert "potential_energy:" in out
+    assert "1. gravity: residual" in out
+    assert "explains" in out
+    assert "gravity is reversed" in out
     assert "search:" in out
 
 
@@ -59,29 +62,37 @@ def test_diagnose_on_a_free_base():
     rc, out, err = _run("diagnose", "solo12", "--floating-base", "--implementation",
                         "test_cli_diagnose:ReversedGravity", "--samples", "8")
     assert rc == 0, err
-    assert "1. gravity: residual" in out and "gravity is reversed" in out
+    assert "1. gravity: residual" in out
+    assert "gravity is reversed" in out
     assert "`root_joint`" in out           # the free joint localized as one joint
 
 
 def test_diagnose_one_quantity_and_json():
     rc, out, _ = _run("diagnose", "ur5", "--implementation", "test_cli_diagnose:ReversedGravity", "--quantity",
                       "potential_energy")
-    assert rc == 0 and "potential_energy:" in out and "gravity_torque:" not in out
+    assert rc == 0
+    assert "potential_energy:" in out
+    assert "gravity_torque:" not in out
     rc, out, _ = _run("diagnose", "ur5", "--implementation", "test_cli_diagnose:ReversedGravity", "--json")
     d = json.loads(out)
-    assert rc == 0 and d["findings"]["gravity_torque"][0]["hypothesis"] == "gravity"
+    assert rc == 0
+    assert d["findings"]["gravity_torque"][0]["hypothesis"] == "gravity"
 
 
 def test_diagnose_says_unexplained_and_exits_1():
     rc, out, _ = _run("diagnose", "ur5", "--implementation", "test_cli_diagnose:HeavierMass", "--samples", "8")
-    assert rc == 1 and "1. unexplained" in out and "mass_matrix:" in out
+    assert rc == 1
+    assert "1. unexplained" in out
+    assert "mass_matrix:" in out
 
 
 def test_diagnose_of_a_correct_implementation_and_bad_input():
     rc, out, _ = _run("diagnose", "paper_2dof", "--samples", "8")
-    assert rc == 0 and "nothing to diagnose" in out
+    assert rc == 0
+    assert "nothing to diagnose" in out
     rc, _, err = _run("diagnose", "ur5", "--implementation", "no_such_module_xyz")
-    assert rc == 2 and "no_such_module_xyz" in err
+    assert rc == 2
+    assert "no_such_module_xyz" in err
 
 
 def test_validate_terminal_names_files_and_says_loader_warnings(tmp_path):

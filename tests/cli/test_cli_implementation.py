@@ -46,13 +46,14 @@ def _fails_with_one_line(tmp_path, spec: str, *fragments: str, robots=("paper_2d
     assert rc == 2, (stdout, err)
     assert "Traceback" not in err
     lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("phasescrew: error: implementation "), err
+    assert len(lines) == 1, err
+    assert lines[0].startswith("phasescrew: error: implementation "), err
     for fragment in fragments:
         assert fragment in lines[0], lines[0]
     assert not list(out.glob("*.json")) if out.exists() else True          # no report written
 
 
-@pytest.mark.parametrize("source,fragments", [
+@pytest.mark.parametrize(("source", "fragments"), [
     ("raise RuntimeError('boom at import')\n", ["importing", "RuntimeError: boom at import"]),
     ("import sys\nsys.exit(3)\n", ["importing", "SystemExit: 3"]),
     ("raise SystemExit('bye')\n", ["SystemExit: bye"]),
@@ -66,7 +67,7 @@ def test_module_that_fails_or_is_no_implementation(tmp_path, module, source, fra
     _fails_with_one_line(tmp_path, name, f"'{name}'", *fragments)
 
 
-@pytest.mark.parametrize("cls,fragments", [
+@pytest.mark.parametrize(("cls", "fragments"), [
     ("class Impl:\n    def __init__(self, chain):\n        raise ValueError('bad robot')\n" + QUANTITY,
      ["constructing it with the chain failed", "paper_2dof", "ValueError: bad robot"]),
     ("class Impl:\n    def __init__(self, chain, extra):\n        pass\n" + QUANTITY,
@@ -97,7 +98,7 @@ def test_constructor_failure_in_a_worker_is_one_line_too(tmp_path, module):
                          jobs=2)
 
 
-@pytest.mark.parametrize("spec,fragment", [
+@pytest.mark.parametrize(("spec", "fragment"), [
     ("..x", "not an absolute module name"), (".x", "not an absolute module name"),
     ("", "not an absolute module name"), (":", "not an absolute module name"),
     ("a..b", "not an absolute module name"), ("x y", "not an absolute module name"),
@@ -126,4 +127,5 @@ def test_help_says_the_module_is_imported_and_run(capsys):
     rc, _, _ = _run("validate", "--help")              # argparse prints help to sys.stdout
     assert rc == 0
     text = " ".join(capsys.readouterr().out.split()).lower()
-    assert "imports and runs the named python code" in text and "only code you trust" in text
+    assert "imports and runs the named python code" in text
+    assert "only code you trust" in text

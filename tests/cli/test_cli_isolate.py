@@ -72,13 +72,14 @@ def _statuses(path):
     return {k: (e["status"], e.get("reason")) for k, e in rep["quantities"].items()}
 
 
-@pytest.mark.parametrize("impl, signame", [("SegfaultInMassMatrix", "SIGSEGV"), ("SignalSegfault", "SIGSEGV"),
+@pytest.mark.parametrize(("impl", "signame"), [("SegfaultInMassMatrix", "SIGSEGV"), ("SignalSegfault", "SIGSEGV"),
                                            ("AbortInMassMatrix", "SIGABRT")])
 def test_crash_in_mass_matrix_is_its_error_and_the_rest_is_written(tmp_path, impl, signame):
     rc, out, err = _run("validate", "ur5", "paper_2dof", "--samples", "8", "--isolate", "--out", str(tmp_path),
                         "--implementation", f"test_cli_isolate:{impl}")
     assert rc == 1, err
-    assert "Traceback" not in err and "Traceback" not in out
+    assert "Traceback" not in err
+    assert "Traceback" not in out
     assert sorted(p.name for p in tmp_path.iterdir()) == REPORTS
     for robot in ("ur5", "paper_2dof"):
         st = _statuses(tmp_path / f"{robot}.json")
@@ -92,7 +93,8 @@ def test_nan_output_fails_without_traceback_and_every_report_is_written(tmp_path
     rc, out, err = _run("validate", "ur5", "paper_2dof", "--samples", "6", "--isolate", "--out", str(tmp_path),
                         "--implementation", "test_cli_isolate:NaNMassMatrix")
     assert rc == 1
-    assert "Traceback" not in err and "Traceback" not in out
+    assert "Traceback" not in err
+    assert "Traceback" not in out
     assert sorted(p.name for p in tmp_path.iterdir()) == REPORTS
     st = _statuses(tmp_path / "ur5.json")
     assert st["mass_matrix"] == ("failed", "non-finite in 6 of 6 states")
@@ -105,7 +107,8 @@ def test_hang_is_ended_by_the_timeout(tmp_path):
     assert rc == 1, err
     st = _statuses(tmp_path / "paper_2dof.json")
     assert st["mass_matrix"] == ("error", "timed out after 1 s in mass_matrix")
-    assert st["gravity_torque"][0] == "error" and "not run" in st["gravity_torque"][1]
+    assert st["gravity_torque"][0] == "error"
+    assert "not run" in st["gravity_torque"][1]
 
 
 def test_crash_while_constructing_is_every_quantitys_error(tmp_path):

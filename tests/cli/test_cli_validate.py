@@ -37,17 +37,23 @@ def test_ur5_passes_and_writes_reports(tmp_path):
     rc, out, err = _run("validate", "ur5", "--samples", "200", "--seed", "3", "--out", str(tmp_path))
     assert rc == 0, err
     assert err == ""                       # no progress bar when stderr is not a terminal
-    assert "ur5" in out and "pass" in out and "1 of 1 robots pass" in out
+    assert "ur5" in out
+    assert "pass" in out
+    assert "1 of 1 robots pass" in out
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == ["index.html", "index.json", "index.md", "ur5.html", "ur5.json", "ur5.md"]
     rep = json.loads((tmp_path / "ur5.json").read_text())
-    assert rep["passed"] and all(e["passed"] for e in rep["quantities"].values())
+    assert rep["passed"]
+    assert all(e["passed"] for e in rep["quantities"].values())
     html = (tmp_path / "ur5.html").read_text()
-    assert "<img" in html and 'src="data:image/png;base64,' in html
+    assert "<img" in html
+    assert 'src="data:image/png;base64,' in html
     index_html = (tmp_path / "index.html").read_text()
-    assert "<img" in index_html and 'href="ur5.html"' in index_html
+    assert "<img" in index_html
+    assert 'href="ur5.html"' in index_html
     index = json.loads((tmp_path / "index.json").read_text())
-    assert index["passed"] and index["robots"][0]["files"]["html"] == "ur5.html"
+    assert index["passed"]
+    assert index["robots"][0]["files"]["html"] == "ur5.html"
     assert _no_temp_files(tmp_path)
 
 
@@ -56,7 +62,8 @@ def test_same_seed_identical_quantities(tmp_path):
         assert _run("validate", "paper_2dof", "--samples", "50", "--seed", "7", "--out", str(tmp_path / d))[0] == 0
     a = json.loads((tmp_path / "a" / "paper_2dof.json").read_text())
     b = json.loads((tmp_path / "b" / "paper_2dof.json").read_text())
-    assert a["robot"] == b["robot"] and a["quantities"] == b["quantities"]
+    assert a["robot"] == b["robot"]
+    assert a["quantities"] == b["quantities"]
 
 
 def test_tiny_tolerance_exits_1(tmp_path):
@@ -66,7 +73,7 @@ def test_tiny_tolerance_exits_1(tmp_path):
     assert not json.loads((tmp_path / "ur5.json").read_text())["passed"]
 
 
-@pytest.mark.parametrize("argv, needle", [
+@pytest.mark.parametrize(("argv", "needle"), [
     (["validate", "/no/such/file.urdf"], "no such URDF file"),
     (["validate", "no_such_robot"], "unknown robot"),
     (["validate", "ur5", "--samples", "0"], "--samples"),
@@ -87,7 +94,9 @@ def test_unloadable_urdf_exits_2(tmp_path):
     bad = tmp_path / "broken.urdf"
     bad.write_text("<robot name='x'><link name='a'>")
     rc, _, err = _run("validate", str(bad), "--out", str(tmp_path / "r"))
-    assert rc == 2 and "broken.urdf" in err and "Traceback" not in err
+    assert rc == 2
+    assert "broken.urdf" in err
+    assert "Traceback" not in err
 
 
 def test_rejected_file_says_what_pinocchio_does_with_it(tmp_path):
@@ -99,15 +108,20 @@ def test_rejected_file_says_what_pinocchio_does_with_it(tmp_path):
       <link name="l1"><inertial><mass value="1,5"/>
         <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>""")
     rc, _, err = _run("validate", str(bad), "--out", str(tmp_path / "r"))
-    assert rc == 2 and "Traceback" not in err
+    assert rc == 2
+    assert "Traceback" not in err
     assert len(err.strip().splitlines()) == 1
-    assert "'1,5'" in err and "l1" in err and "massless" in err and "Pinocchio" in err
+    assert "'1,5'" in err
+    assert "l1" in err
+    assert "massless" in err
+    assert "Pinocchio" in err
     assert not (tmp_path / "r").exists()
 
 
 def test_strict_turns_loader_warnings_into_bad_input(tmp_path):
     rc, _, err = _run("validate", "panda", "--samples", "5", "--strict", "--out", str(tmp_path))
-    assert rc == 2 and "mimic" in err
+    assert rc == 2
+    assert "mimic" in err
 
 
 def test_implementation_option_fails_gravity_alone(tmp_path):
@@ -146,17 +160,19 @@ def test_jobs_gives_identical_results(tmp_path):
         if name == "index":
             assert a == b
         else:
-            assert a["robot"] == b["robot"] and a["quantities"] == b["quantities"]
+            assert a["robot"] == b["robot"]
+            assert a["quantities"] == b["quantities"]
 
 
 def test_ctrl_c_exits_130_without_partial_files(tmp_path, monkeypatch):
-    from phasescrew.harness import render as report
+    from phasescrew.report import render as report
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
     monkeypatch.setattr(report, "histogram_png", interrupted)
     rc, _, err = _run("validate", "paper_1dof", "--samples", "5", "--out", str(tmp_path))
-    assert rc == 130 and "interrupted" in err
+    assert rc == 130
+    assert "interrupted" in err
     assert list(tmp_path.iterdir()) == []     # nothing of the interrupted robot, no index
 
 
@@ -190,7 +206,8 @@ def test_markdown_report_names_failing_worst_state(tmp_path):
     rc, _, _ = _run("validate", "paper_2dof", "--samples", "10", "--out", str(tmp_path),
                     "--implementation", "test_cli_validate:WrongGravity")
     md = (tmp_path / "paper_2dof.md").read_text()
-    assert "| gravity_torque | FAIL |" in md and "gravity_torque(q) at state" in md
+    assert "| gravity_torque | FAIL |" in md
+    assert "gravity_torque(q) at state" in md
     index_md = (tmp_path / "index.md").read_text()
     assert "0 of 1 robots pass" in index_md
 
@@ -200,6 +217,8 @@ def test_derivative_samples_sets_the_states_the_derivatives_are_compared_on(tmp_
     assert rc == 0, err
     report = json.loads((tmp_path / "ur5.json").read_text())
     assert report["settings"]["derivative_samples"] == 3
-    assert report["quantities"]["dtau_dq"]["states"] == 3 and report["quantities"]["dtau_dq"]["status"] == "passed"
+    assert report["quantities"]["dtau_dq"]["states"] == 3
+    assert report["quantities"]["dtau_dq"]["status"] == "passed"
     rc, _, err = _run("validate", "ur5", "--derivative-samples", "0", "--out", str(tmp_path))
-    assert rc == 2 and "derivative-samples" in err
+    assert rc == 2
+    assert "derivative-samples" in err

@@ -33,7 +33,8 @@ def test_validate_on_dask_gives_the_quantities_of_one_job(tmp_path, scheduler):
     for name in robots:
         a = json.loads((tmp_path / "local" / f"{name}.json").read_text())
         b = json.loads((tmp_path / "dask" / f"{name}.json").read_text())
-        assert a["quantities"] == b["quantities"] and a["robot"] == b["robot"]
+        assert a["quantities"] == b["quantities"]
+        assert a["robot"] == b["robot"]
 
 
 def test_conformance_on_dask_gives_the_rows_of_one_job(tmp_path, scheduler):
@@ -43,10 +44,13 @@ def test_conformance_on_dask_gives_the_rows_of_one_job(tmp_path, scheduler):
         assert rc == 0, err
     a = json.loads((tmp_path / "local" / "conformance.json").read_text())
     b = json.loads((tmp_path / "dask" / "conformance.json").read_text())
-    assert a["rows"] == b["rows"] and len(a["rows"]) == 2 * (len(NAMES) + len(DERIVATIVE_NAMES))   # values, derivatives
+    assert a["rows"] == b["rows"]
+    assert len(a["rows"]) == 2 * (len(NAMES) + len(DERIVATIVE_NAMES))
 
 
 def test_unreachable_scheduler_is_bad_input(tmp_path):
     rc, _, err = _run("validate", "paper_1dof", "--samples", "3", "--dask", "tcp://127.0.0.1:9", "--dask-timeout",
                       "1", "--out", str(tmp_path))
-    assert rc == 2 and "--dask" in err and len(err.strip().splitlines()) == 1
+    assert rc == 2
+    assert "--dask" in err
+    assert len(err.strip().splitlines()) == 1

@@ -59,5 +59,6 @@ def test_a_dask_problem_is_one_line_and_exit_2_within_the_timeout(tmp_path, case
                             "--out", str(tmp_path / "r"))
     assert rc == 2, err
     lines = err.strip().splitlines()
-    assert len(lines) == 1 and "--dask" in lines[0], err          # no "Exception ignored ..." traceback at exit
+    assert len(lines) == 1, err
+    assert "--dask" in lines[0], err          # no "Exception ignored ..." traceback at exit
     assert not (tmp_path / "r").exists() or not any((tmp_path / "r").iterdir())

@@ -10,7 +10,7 @@ import signal
 
 import pytest
 
-from phasescrew import engine  # noqa: F401 - the implementation's module on the workers
+from phasescrew import engine  # the implementation's module on the workers
 from phasescrew.cli import main
 
 distributed = pytest.importorskip("distributed")
@@ -47,7 +47,8 @@ def test_isolated_validate_on_worker_processes_gives_the_quantities_of_one_job(t
     for name in robots:
         a = json.loads((tmp_path / "local" / f"{name}.json").read_text())
         b = json.loads((tmp_path / "dask" / f"{name}.json").read_text())
-        assert a["quantities"] == b["quantities"] and a["robot"] == b["robot"]
+        assert a["quantities"] == b["quantities"]
+        assert a["robot"] == b["robot"]
 
 
 class KillsItsWorker:
@@ -65,4 +66,5 @@ def test_a_worker_killed_mid_run_is_a_clear_error_not_a_hang(tmp_path, process_c
                       "--out", str(tmp_path))
     assert rc == 2, err
     line = err.strip().splitlines()[-1]
-    assert "worker process died" in line and "--dask" in line
+    assert "worker process died" in line
+    assert "--dask" in line

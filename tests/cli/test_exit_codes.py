@@ -38,7 +38,9 @@ def test_bare_phasescrew_prints_its_help_on_stderr_and_exits_2():
     rc, out, err = _run()
     assert rc == 2
     assert out == ""
-    assert "usage: phasescrew" in err and "validate" in err and "conformance" in err
+    assert "usage: phasescrew" in err
+    assert "validate" in err
+    assert "conformance" in err
 
 
 def test_help_exits_0(capsys):
@@ -81,10 +83,12 @@ def test_an_internal_error_exits_3_with_its_traceback(monkeypatch, tmp_path):
     monkeypatch.setattr(robots, "run", broken)
     rc, _, err = _run("robots")
     assert rc == 3
-    assert "Traceback" in err and "ZeroDivisionError: a bug" in err and "internal error" in err
+    assert "Traceback" in err
+    assert "ZeroDivisionError: a bug" in err
+    assert "internal error" in err
 
 
-@pytest.mark.parametrize("exc, code", [(KeyboardInterrupt(), 130)])
+@pytest.mark.parametrize(("exc", "code"), [(KeyboardInterrupt(), 130)])
 def test_an_interrupt_exits_128_plus_the_signal(monkeypatch, exc, code):
     # The real signals (SIGINT 130, SIGTERM 143, SIGHUP 129) on running processes: tests/cli/test_signals.py.
     from phasescrew.cli import robots
@@ -110,7 +114,8 @@ def test_quiet_prints_nothing_on_stdout(tmp_path, where):
     argv = ["-q", *argv] if where == "before" else [*argv, "--quiet"]
     rc, out, err = _run(*argv)
     assert rc == 0, err
-    assert out == "" and err == ""
+    assert out == ""
+    assert err == ""
     assert (tmp_path / "paper_2dof.json").is_file()
 
 

@@ -9,8 +9,8 @@ from pathlib import Path
 
 from phasescrew import engine as dynamics
 from phasescrew.cli import main
-from phasescrew.harness import QUANTITIES
-from phasescrew.harness.junit import junit_xml, row_case
+from phasescrew.compare.protocol import QUANTITIES
+from phasescrew.report.junit import junit_xml, row_case
 
 COMMITTED = Path(__file__).resolve().parents[2] / "reports" / "conformance" / "conformance.json"
 
@@ -54,14 +54,17 @@ def test_validate_junit_has_a_case_per_robot_and_quantity_and_the_diagnosis_in_t
     failure = cases[("ur5", "gravity_torque")].find("failure")
     assert failure is not None
     message = failure.get("message")
-    assert message.startswith("gravity_torque: max relative error ") and "> tolerance 1e-09" in message
+    assert message.startswith("gravity_torque: max relative error ")
+    assert "> tolerance 1e-09" in message
     assert "diagnosis: " in message, message
     suites = {s.get("name"): s for s in root.iter("testsuite")}
     assert suites["validate.ur5"].get("tests") == str(len(QUANTITIES))
     assert suites["validate.ur5"].get("failures") == "1"
     assert root.get("failures") == "2"                     # gravity_torque on both robots
     text = summary.read_text(encoding="utf-8")
-    assert text.startswith("earlier step\n") and "ur5" in text and "paper_2dof" in text
+    assert text.startswith("earlier step\n")
+    assert "ur5" in text
+    assert "paper_2dof" in text
 
 
 def test_no_step_summary_without_the_variable(tmp_path, monkeypatch):
@@ -90,7 +93,8 @@ def test_a_committed_conformance_disagreement_becomes_a_failure_carrying_its_dia
     case = row_case(row, doc["settings"]["tolerance"])
     root = ET.fromstring(junit_xml([("conformance", [case])]))
     failure = root.find("testsuite/testcase/failure")
-    assert failure is not None and failure.get("message").startswith(f"{row['quantity']}: max relative error ")
+    assert failure is not None
+    assert failure.get("message").startswith(f"{row['quantity']}: max relative error ")
     assert row["diagnosis"][0]["evidence"].split(",")[0] in failure.get("message")
 
 

@@ -95,7 +95,7 @@ def _sets_whole_or_absent(out: Path, stems) -> None:
 ROBOTS = ["paper_1dof", "paper_2dof", "double_pendulum"]
 
 
-@pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+@pytest.mark.parametrize(("signum", "code"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_terminating_validate_jobs_ends_its_workers_and_exits_128_plus_signal(tmp_path, signum, code):
     proc = _start("validate", *ROBOTS, "--samples", "4", "--jobs", "2", "--out", str(tmp_path / "r"),
                   "--implementation", "test_signals:Slow")

@@ -57,7 +57,8 @@ def test_conformance_completes_and_writes_the_matrix_and_every_report(matrix):
         assert sorted(p.name for p in (out / peer).iterdir()) == sorted(
             ["index.md", "reports.md", "reports.json.xz"])
         bundle = json.loads(lzma.decompress((out / peer / "reports.json.xz").read_bytes()))
-        assert sorted(bundle) == ["paper_2dof", "ur5"] and bundle["ur5"]["schema"] == "phasescrew.validate/1"
+        assert sorted(bundle) == ["paper_2dof", "ur5"]
+        assert bundle["ur5"]["schema"] == "phasescrew.validate/1"
     assert "3 implementations x 2 robots" in stdout
 
 
@@ -67,7 +68,8 @@ def test_conformance_json_follows_its_schema(matrix):
     assert doc["schema"] == "phasescrew.conformance/1"
     assert [p["name"] for p in doc["peers"]] == ["phasescrew", "mujoco", "idyntree"]
     assert all(p["available"] and p["reason"] is None for p in doc["peers"])
-    assert doc["settings"]["robots"] == ["ur5", "paper_2dof"] and doc["settings"]["isolate"] is True
+    assert doc["settings"]["robots"] == ["ur5", "paper_2dof"]
+    assert doc["settings"]["isolate"] is True
 
 
 def test_rows_say_who_agrees_and_who_refuses(matrix):
@@ -77,23 +79,30 @@ def test_rows_say_who_agrees_and_who_refuses(matrix):
     assert {r["quantity"] for (p, rb, _), r in rows.items() if p == "phasescrew" and rb == "ur5"} == set(
         json.loads(lzma.decompress((matrix[0] / "phasescrew" / "reports.json.xz").read_bytes()))["ur5"]["quantities"])
     refused = [r for (p, rb, _), r in rows.items() if p == "mujoco" and rb == "paper_2dof"]
-    assert refused and all(r["status"] == "error" and "mjMINVAL" in r["reason"] for r in refused)
+    assert refused
+    assert all(r["status"] == "error" and "mjMINVAL" in r["reason"] for r in refused)
     mm = rows[("idyntree", "ur5", "mass_matrix")]
-    assert mm["max_rel_error"] <= 1e-9 and mm["worst_state"]["index"] in range(4) and len(mm["worst_state"]["q"]) == 6
-    assert set(mm["worst_state"]) == {"index", "q"} and mm["diagnosis"] == []
+    assert mm["max_rel_error"] <= 1e-9
+    assert mm["worst_state"]["index"] in range(4)
+    assert len(mm["worst_state"]["q"]) == 6
+    assert set(mm["worst_state"]) == {"index", "q"}
+    assert mm["diagnosis"] == []
 
 
 def test_markdown_and_html_link_every_cell_to_its_report(matrix):
     out = matrix[0]
     md = (out / "conformance.md").read_text()
     assert "| robot | phasescrew | mujoco | idyntree |" in md
-    assert "[error](mujoco/reports.md)" in md and "(idyntree/index.md)" in md
+    assert "[error](mujoco/reports.md)" in md
+    assert "(idyntree/index.md)" in md
     assert "paper_2dof" in (out / "mujoco" / "reports.md").read_text()
     links = re.findall(r'href="([^"]+)"', (out / "conformance.html").read_text())
-    assert "idyntree/index.md" in links and "mujoco/reports.md" in links
+    assert "idyntree/index.md" in links
+    assert "mujoco/reports.md" in links
     assert all((out / link).is_file() for link in links)
     html = (out / "conformance.html").read_text()
-    assert "<script" not in html and "http" not in html.replace("http-equiv", "")
+    assert "<script" not in html
+    assert "http" not in html.replace("http-equiv", "")
     assert 'class="tol"' in html                      # the tolerance marked on the colour bar
 
 
@@ -105,7 +114,9 @@ def test_missing_peer_is_listed_unavailable_and_the_run_goes_on(tmp_path, monkey
     doc = json.loads((tmp_path / "conformance.json").read_text())
     _validate_schema(doc)
     mujoco = doc["peers"][1]
-    assert mujoco["name"] == "mujoco" and mujoco["available"] is False and "mujoco" in mujoco["reason"]
+    assert mujoco["name"] == "mujoco"
+    assert mujoco["available"] is False
+    assert "mujoco" in mujoco["reason"]
     assert {r["peer"] for r in doc["rows"]} == {"phasescrew"}
     assert "not available: mujoco" in stdout
 
@@ -119,10 +130,11 @@ def test_fail_on_disagreement_exits_1(tmp_path):
     doc = json.loads((tmp_path / "b" / "conformance.json").read_text())
     failed = {r["quantity"] for r in doc["rows"] if r["status"] == "failed"}
     assert failed == {"space_jacobian"}                      # single-precision link poses
-    assert doc["settings"]["isolate"] is False and doc["settings"]["timeout"] is None
+    assert doc["settings"]["isolate"] is False
+    assert doc["settings"]["timeout"] is None
 
 
-@pytest.mark.parametrize("argv, needle", [
+@pytest.mark.parametrize(("argv", "needle"), [
     (["conformance", "ur5", "--peers", "nosuchpeer"], "nosuchpeer"),
     (["conformance", "ur5", "--timeout", "3", "--no-isolate"], "--timeout"),
     (["conformance", "no_such_robot"], "unknown robot"),
@@ -130,13 +142,16 @@ def test_fail_on_disagreement_exits_1(tmp_path):
 ])
 def test_bad_input_exits_2_with_one_line(tmp_path, argv, needle):
     rc, _, err = _run(*argv, "--out", str(tmp_path / "r"))
-    assert rc == 2 and needle in err and len(err.strip().splitlines()) == 1
+    assert rc == 2
+    assert needle in err
+    assert len(err.strip().splitlines()) == 1
     assert not (tmp_path / "r").exists()
 
 
 def test_default_run_says_fixed_base(matrix):
     doc = matrix[4]
-    assert doc["settings"]["floating_base"] is False and doc["settings"]["mimic"] is False
+    assert doc["settings"]["floating_base"] is False
+    assert doc["settings"]["mimic"] is False
     assert "; fixed base." in (matrix[0] / "conformance.md").read_text()
 
 
@@ -148,11 +163,15 @@ def test_floating_base_run_compares_two_peers_on_the_free_flyer_model(tmp_path):
     assert rc == 0, stderr
     doc = json.loads((tmp_path / "conformance.json").read_text())
     _validate_schema(doc)
-    assert doc["settings"]["floating_base"] is True and doc["settings"]["mimic"] is False
-    assert "floating base" in stdout and "free-flyer" in (tmp_path / "conformance.md").read_text()
+    assert doc["settings"]["floating_base"] is True
+    assert doc["settings"]["mimic"] is False
+    assert "floating base" in stdout
+    assert "free-flyer" in (tmp_path / "conformance.md").read_text()
     for peer in ("phasescrew", "mujoco", "idyntree"):
         report = json.loads(lzma.decompress((tmp_path / peer / "reports.json.xz").read_bytes()))["solo12"]
-        assert report["robot"]["base"] == "floating" and report["robot"]["nq"] == 19 and report["robot"]["dof"] == 18
+        assert report["robot"]["base"] == "floating"
+        assert report["robot"]["nq"] == 19
+        assert report["robot"]["dof"] == 18
     rows = {(r["peer"], r["quantity"]): r for r in doc["rows"]}
     # every value row of both passes; MuJoCo's derivative adapter is fixed-base only (skipped, with the reason)
     assert all(r["status"] == "passed" for (p, _), r in rows.items() if p == "phasescrew"), rows
@@ -160,7 +179,8 @@ def test_floating_base_run_compares_two_peers_on_the_free_flyer_model(tmp_path):
                for (p, k), r in rows.items() if p == "mujoco"), rows
     assert all(rows[("mujoco", k)]["status"] == "passed" for k in NAMES if ("mujoco", k) in rows)
     for k in ("mass_matrix", "gravity_torque", "inverse_dynamics", "bias_force", "forward_dynamics"):
-        assert rows[("idyntree", k)]["status"] == "passed" and rows[("idyntree", k)]["max_rel_error"] <= 1e-9
+        assert rows[("idyntree", k)]["status"] == "passed"
+        assert rows[("idyntree", k)]["max_rel_error"] <= 1e-9
     assert rows[("idyntree", "coriolis_matrix")]["status"] == "failed"      # see tests/peers/test_peer_floating.py
 
 
@@ -171,9 +191,11 @@ def test_mimic_run_skips_a_peer_without_coupled_joints(tmp_path):
     assert rc == 0, stderr
     doc = json.loads((tmp_path / "conformance.json").read_text())
     _validate_schema(doc)
-    assert doc["settings"]["mimic"] is True and "mimic joints coupled" in stdout
+    assert doc["settings"]["mimic"] is True
+    assert "mimic joints coupled" in stdout
     mujoco = [r for r in doc["rows"] if r["peer"] == "mujoco"]
-    assert mujoco and all(r["status"] == "skipped" and "coupled coordinates" in r["reason"] for r in mujoco)
+    assert mujoco
+    assert all(r["status"] == "skipped" and "coupled coordinates" in r["reason"] for r in mujoco)
     assert all(r["status"] == "passed" for r in doc["rows"] if r["peer"] == "phasescrew")
 
 
@@ -193,14 +215,16 @@ def test_the_library_call_returns_the_document_the_cli_writes(matrix):
 
 def test_a_peer_whose_prepare_raises_is_guarded_into_per_quantity_errors():
     from phasescrew.conformance import Guarded
-    from phasescrew.harness import provided
+    from phasescrew.compare.protocol import provided
     calls = []
     adapter = types.SimpleNamespace(__name__="fake_peer", batched=True,
                                     prepare=lambda chain: (_ for _ in ()).throw(ValueError("bad mesh")),
                                     mass_matrix=lambda state, q: calls.append(q))
     guard = Guarded(adapter)
-    assert provided(guard) == ("mass_matrix",) and guard.batched is True
+    assert provided(guard) == ("mass_matrix",)
+    assert guard.batched is True
     r = ps.validate("paper_2dof", samples=3, implementation=guard, diagnose=False)
     e = r.quantities["mass_matrix"]
-    assert e.status == "error" and "PeerRefused: prepare(chain) raised ValueError: bad mesh" in e.reason
+    assert e.status == "error"
+    assert "PeerRefused: prepare(chain) raised ValueError: bad mesh" in e.reason
     assert calls == []                          # the adapter's function never ran on a refused robot

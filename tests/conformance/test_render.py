@@ -24,7 +24,9 @@ def test_cell_summary_counts_failures_errors_and_skips():
     rows = [_row("a", "r1", "mass_matrix", "passed", 1e-15), _row("a", "r1", "gravity_torque", "failed", 0.2),
             _row("a", "r1", "forward_dynamics", "error", reason="boom")]
     s = cell_summary(rows)
-    assert s["kind"] == "disagrees" and s["worst"] == 0.2 and s["failed"] == ["gravity_torque"]
+    assert s["kind"] == "disagrees"
+    assert s["worst"] == 0.2
+    assert s["failed"] == ["gravity_torque"]
     assert s["errors"] == ["forward_dynamics"]
     assert cell_summary([_row("a", "r1", "mass_matrix", "skipped", reason="x")])["kind"] == "skipped"
     assert cell_summary([_row("a", "r1", "mass_matrix", "error", reason="x")])["kind"] == "error"
@@ -36,17 +38,21 @@ def test_markdown_cells_link_to_reports_and_mark_the_unavailable_peer():
                            _row("a", "r2", "mass_matrix", "passed", 3e-16)]))
     assert "| `r1` | [✗ 2.5e-01 M](a/reports.md) | n/a |" in md
     assert "| `r2` | ✓ 3.0e-16 | n/a |" in md           # no report for r2: no link
-    assert "- `a` on `r1`: M 2.5e-01" in md and "ImportError: no b" in md
+    assert "- `a` on `r1`: M 2.5e-01" in md
+    assert "ImportError: no b" in md
 
 
 def test_colours_jump_at_the_tolerance():
     below, above = colour(0.9e-9, 1e-9), colour(1.1e-9, 1e-9)
     green, red = int(below[3:5], 16) > int(below[1:3], 16), int(above[1:3], 16) > int(above[3:5], 16)
-    assert green and red
+    assert green
+    assert red
     assert colour(0.0, 1e-9) == colour(1e-30, 1e-9) == "#1a9850"    # floor of the scale
     assert colour(float("inf"), 1e-9) == colour(50.0, 1e-9) == "#a50026"
 
 
 def test_html_is_self_contained_and_links_cells():
     html = to_html(_doc([_row("a", "r1", "mass_matrix", "passed", 1e-12)]))
-    assert 'href="a/index.md"' in html and "<script" not in html and "src=" not in html
+    assert 'href="a/index.md"' in html
+    assert "<script" not in html
+    assert "src=" not in html

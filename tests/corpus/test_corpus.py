@@ -36,7 +36,8 @@ def test_at_least_twelve_entries_each_saying_what_it_catches():
     assert len(corpus.ENTRIES) >= 12
     assert len({e.name for e in corpus.ENTRIES}) == len(corpus.ENTRIES)
     for e in corpus.ENTRIES:
-        assert len(e.catches) > 30 and e.seen_in, e.name
+        assert len(e.catches) > 30, e.name
+        assert e.seen_in, e.name
         assert corpus.urdf_text(e).lstrip().startswith("<?xml")
 
 
@@ -55,7 +56,7 @@ def test_frozen_values_regenerate_from_pinocchio(name):
 
 
 def test_make_corpus_check_agrees_with_the_committed_files():
-    run = subprocess.run([sys.executable, str(ROOT / "tools" / "make_corpus.py"), "--check"], capture_output=True,
+    run = subprocess.run([sys.executable, "-m", "phasescrew.corpus", "--check"], capture_output=True,
                          text=True, env={"PYTHONPATH": str(ROOT / "src"), "PATH": ""})
     assert run.returncode == 0, run.stderr
 
@@ -74,11 +75,12 @@ def test_the_buggy_reading_fails_its_entry(name):
 
 def test_a_floating_base_by_default_is_an_error_naming_the_shape():
     result, = corpus.check(corpus.misreading("floating_base_by_default"), ["floating_base_by_default"])
-    assert result.status == "error" and "(3, 8, 8)" in result.quantities["mass_matrix"][2]
+    assert result.status == "error"
+    assert "(3, 8, 8)" in result.quantities["mass_matrix"][2]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name, peer, version", SEEN, ids=[f"{n}-{p}" for n, p, _ in SEEN])
+@pytest.mark.parametrize(("name", "peer", "version"), SEEN, ids=[f"{n}-{p}" for n, p, _ in SEEN])
 def test_the_peer_seen_doing_it_fails_its_entry(name, peer, version):
     try:
         installed = importlib.metadata.version(PEER_PACKAGES[peer])
@@ -107,7 +109,8 @@ def test_dart_with_its_loader_defaults_floats_the_arm():
                 out.append(np.asarray(self.sk.getMassMatrix()))
             return np.array(out)
     result, = corpus.check(DartDefaults, ["floating_base_by_default"])
-    assert result.status == "error" and "(3, 8, 8)" in result.quantities["mass_matrix"][2]
+    assert result.status == "error"
+    assert "(3, 8, 8)" in result.quantities["mass_matrix"][2]
 
 
 def test_cli_corpus_writes_the_results(tmp_path):
@@ -115,7 +118,8 @@ def test_cli_corpus_writes_the_results(tmp_path):
     code = main(["conformance", "--corpus", "--peers", "phasescrew", "--no-isolate", "--out", str(tmp_path)])
     assert code == 0
     doc = json.loads((tmp_path / "corpus.json").read_text())
-    assert doc["format"] == corpus.FORMAT and len(doc["results"]["phasescrew"]) == len(corpus.ENTRIES)
+    assert doc["format"] == corpus.FORMAT
+    assert len(doc["results"]["phasescrew"]) == len(corpus.ENTRIES)
     assert all(r["status"] == "passed" for r in doc["results"]["phasescrew"])
 
 

@@ -23,7 +23,8 @@ def _fresh(code: str, **env) -> subprocess.CompletedProcess:
 
 
 def test_default_backend_is_compiled_and_the_keyword_selects_either(paper_2dof):
-    assert engine.get_backend() == "compiled" and engine.BACKENDS == ("compiled", "numpy")
+    assert engine.get_backend() == "compiled"
+    assert engine.BACKENDS == ("compiled", "numpy")
     q = np.array([[0.3, -0.2], [1.0, 0.5]])
     a = ps.mass_matrix(paper_2dof, q, backend="numpy")
     b = ps.mass_matrix(paper_2dof, q, backend="compiled")
@@ -41,13 +42,15 @@ def test_set_backend_and_use_backend_switch_the_process_default_and_restore_it(p
     monkeypatch.setattr(engine.backend, "_compiled_api", lambda: Spy())
     with engine.use_backend("numpy"):
         assert engine.get_backend() == "numpy"
-        assert ps.mass_matrix(paper_2dof, np.zeros(2)).shape == (2, 2) and calls == []
+        assert ps.mass_matrix(paper_2dof, np.zeros(2)).shape == (2, 2)
+        assert calls == []
     assert engine.get_backend() == "compiled"
     ps.mass_matrix(paper_2dof, np.zeros(2))
     assert calls == ["mass_matrix"]
     previous = engine.set_backend("numpy")
     try:
-        assert previous == "compiled" and engine.get_backend() == "numpy"
+        assert previous == "compiled"
+        assert engine.get_backend() == "numpy"
         ps.gravity_torque(paper_2dof, np.zeros(2), backend="compiled")
         assert calls == ["mass_matrix", "gravity_torque"]
     finally:
@@ -59,11 +62,12 @@ def test_set_backend_and_use_backend_switch_the_process_default_and_restore_it(p
 def test_public_functions_show_out_and_backend_in_their_signatures():
     for name in ("mass_matrix", "momentum_rate", "space_jacobian", "total_momentum"):
         params = inspect.signature(getattr(ps, name)).parameters
-        assert list(params)[-2:] == ["out", "backend"] and params["backend"].kind is inspect.Parameter.KEYWORD_ONLY
+        assert list(params)[-2:] == ["out", "backend"]
+        assert params["backend"].kind is inspect.Parameter.KEYWORD_ONLY
         assert "backend" in getattr(ps, name).__doc__
 
 
-def test_importing_phasescrew_and_the_numpy_backend_do_not_import_numba():
+def test_importing_phasescrew_and_the_numpy_backend_do_not_import_numba(compiled_kernels):
     code = ("import sys, numpy as np, phasescrew as ps\n"
             "assert 'numba' not in sys.modules, 'import'\n"
             "c = ps.load_robot('paper_2dof')\n"
@@ -77,7 +81,7 @@ def test_importing_phasescrew_and_the_numpy_backend_do_not_import_numba():
     assert "usage" in cli.stdout
 
 
-def test_phasescrew_backend_environment_variable():
+def test_phasescrew_backend_environment_variable(compiled_kernels):
     ok = _fresh("import sys, numpy as np, phasescrew as ps\n"
                 "print(ps.engine.get_backend())\n"
                 "ps.gravity_torque(ps.load_robot('paper_2dof'), np.zeros(2))\n"
@@ -85,7 +89,8 @@ def test_phasescrew_backend_environment_variable():
     assert ok.stdout.split() == ["numpy", "False"], ok.stderr
     bad = _fresh("import numpy as np, phasescrew as ps\nps.gravity_torque(ps.load_robot('paper_2dof'), np.zeros(2))\n",
                  PHASESCREW_BACKEND="gpu")
-    assert bad.returncode != 0 and "PHASESCREW_BACKEND must be one of 'compiled', 'numpy', got 'gpu'" in bad.stderr
+    assert bad.returncode != 0
+    assert "PHASESCREW_BACKEND must be one of 'compiled', 'numpy', got 'gpu'" in bad.stderr
 
 
 @pytest.mark.parametrize("backend", engine.BACKENDS)
@@ -119,7 +124,8 @@ def test_validate_passes_on_both_backends_and_says_which_computed():
     for backend in engine.BACKENDS:
         with engine.use_backend(backend):
             report = ps.validate("paper_2dof", samples=20)
-        assert report.passed and report.settings["backend"] == backend, (backend, report.settings)
+        assert report.passed, (backend, report.settings)
+        assert report.settings["backend"] == backend, (backend, report.settings)
 
 
-# The kernel cache (folder per source fingerprint, checksums, self-test): tests/engine/test_kernel_cache*.py.
+# The kernel cache (folder per source fingerprint, checksums, self-test): tests/engine/compiled/test_kernel_cache*.py.

@@ -58,7 +58,8 @@ def _chains():
                               joint_types=("revolute", "prismatic", "continuous", "fixed")))
     mimic = _load(random_urdf(NumpyDraw(np.random.default_rng(2)), 7, serial=False, mimic=0.5,
                               joint_types=("revolute", "prismatic", "continuous")), mimic=True)
-    assert mimic.has_mimic and not fixed.nq != fixed.nv
+    assert mimic.has_mimic
+    assert not fixed.nq != fixed.nv
     return {"free_tree": free, "fixed_tree": fixed, "mimic_tree": mimic}
 
 
@@ -220,7 +221,8 @@ def test_derivatives_of_a_robot_100_km_away_equal_those_at_the_origin():
     text = random_urdf(NumpyDraw(np.random.default_rng(3)), 6, serial=False,
                        joint_types=("revolute", "prismatic", "continuous", "planar", "floating"))
     near, far = _load(_far(text, 0.0)), _load(_far(text, 1e5))
-    assert far.reference_points is not None and near.nv == far.nv
+    assert far.reference_points is not None
+    assert near.nv == far.nv
     s = draw_states(near, B, seed=10)
     scale = float(np.abs(E.mass_matrix(near, s["q"])).max())
     for f, args in ((E.inverse_dynamics_derivatives, ("q", "v", "a")), (E.mass_matrix_derivative, ("q",)),
@@ -243,7 +245,8 @@ def test_leading_axes_broadcast_and_out_takes_a_tuple():
     assert E.phase_flow_jacobian(chain, q, v, v).shape == (2, 3, 2 * chain.nv, 2 * chain.nv)
     outs = (np.empty_like(dq), np.empty_like(dv))
     got = E.inverse_dynamics_derivatives(chain, q, v, s["a"][0], out=outs)
-    assert got[0] is outs[0] and got[1] is outs[1]
+    assert got[0] is outs[0]
+    assert got[1] is outs[1]
     np.testing.assert_array_equal(outs[0], dq)
     with pytest.raises(ps.PhasescrewError, match="tuple of 2"):
         E.inverse_dynamics_derivatives(chain, q, v, s["a"][0], out=outs[0])

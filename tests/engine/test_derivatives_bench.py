@@ -22,16 +22,23 @@ def test_every_derivative_is_paired_with_pinocchios_derivative_algorithm_per_sta
         (robot, q, reused) for robot in ("ur5", "xarm7") for q in DERIVATIVES
         for reused in ((False,) if q == "gravity_torque_derivative" else (False, True))}
     for r in deriv:
-        assert r["peer"] == DERIVATIVES[r["quantity"]] and r["per_state_loop"] and r["peer_threads"] == 1
-        assert r["batch"] == 8 and r["ours_best_us"] > 0 and r["peer_best_us"] > 0
+        assert r["peer"] == DERIVATIVES[r["quantity"]]
+        assert r["per_state_loop"]
+        assert r["peer_threads"] == 1
+        assert r["batch"] == 8
+        assert r["ours_best_us"] > 0
+        assert r["peer_best_us"] > 0
         assert r["ratio_best"] == pytest.approx(r["ours_best_us"] / r["peer_best_us"])
 
 
 def test_growth_exponent_of_dtau_dq_is_fitted_against_its_target(rows):
     fit = {g["quantity"]: g for g in growth(rows)}
     g = fit["inverse_dynamics_derivatives"]
-    assert g["robots"] == 2 and g["target"] == 2.1 and g["peer"] == "computeRNEADerivatives"
-    assert g["ours"] is not None and g["peer_exponent"] is not None
+    assert g["robots"] == 2
+    assert g["target"] == 2.1
+    assert g["peer"] == "computeRNEADerivatives"
+    assert g["ours"] is not None
+    assert g["peer_exponent"] is not None
 
 
 def test_bench_report_has_a_derivative_section_and_conforms_to_the_schema(rows):
@@ -44,4 +51,5 @@ def test_bench_report_has_a_derivative_section_and_conforms_to_the_schema(rows):
     schemas.check(result)
     md = render_markdown(result)
     section = md.split("derivatives, against Pinocchio's derivative algorithms per state")[1]
-    assert "computeRNEADerivatives" in section and "computeABADerivatives" in section
+    assert "computeRNEADerivatives" in section
+    assert "computeABADerivatives" in section

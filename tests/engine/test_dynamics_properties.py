@@ -187,4 +187,5 @@ def test_energy_drift_shrinks_with_rk4_order():
     T = 2.0
     drifts = [_rk4_drift(chain, q0, p0, T / n, n) for n in (100, 200, 400)]
     orders = np.log2(np.array(drifts[:-1]) / np.array(drifts[1:]))
-    assert np.all(orders > 3.5) and np.all(orders < 4.5), (drifts, orders)
+    assert np.all(orders > 3.5), (drifts, orders)
+    assert np.all(orders < 4.5), (drifts, orders)

@@ -156,7 +156,8 @@ def _error(ours, ref, floor=0.0) -> float:
 def test_far_fixed_base_matches_pinocchio_as_at_the_origin(robot, R, backend):
     chain, s, ref0, reff, cond = _case(robot, R)
     if R:
-        assert chain.reference_points is not None and np.abs(chain.reference_points).max() >= R
+        assert chain.reference_points is not None
+        assert np.abs(chain.reference_points).max() >= R
     scale = float(np.max(np.abs(ref0["mass_matrix"])))
     for name in NAMES:
         q = BY_NAME[name]
@@ -219,7 +220,8 @@ def test_far_fixed_base_compiled_matches_numpy(robot, R):
 def test_reference_points_are_whole_and_the_data_about_them_exact():
     """The reference point is the root's home position rounded to 2 m; the data about it is the near robot's."""
     near, far, odd = _load(_serial(0.0)), _load(_serial(1e5)), _load(_serial(1e5 + 0.7))
-    assert near.reference_points is None and near.home_screws_ref is None
+    assert near.reference_points is None
+    assert near.home_screws_ref is None
     np.testing.assert_array_equal(odd.reference_points, np.tile([1e5, 0.0, 0.0], (4, 1)))
     for ours, theirs in ((far.home_screws_ref, near.home_screws), (far.first_moments_ref, near.first_moments),
                          (far.rotational_inertias_ref, near.rotational_inertias),
@@ -253,7 +255,8 @@ def test_far_coupled_mimic_robot_is_the_robot_at_the_origin(backend):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         near, far = (ps.load_urdf(_wrapped("panda", R), mimic=True) for R in (0.0, 1e5))
-    assert far.has_mimic and far.reference_points is not None
+    assert far.has_mimic
+    assert far.reference_points is not None
     s = draw_states(near, 4, seed=11)
     for name in ("mass_matrix", "gravity_torque", "coriolis_matrix", "inverse_dynamics", "momentum"):
         args = [s[a] for a in BY_NAME[name].arguments]

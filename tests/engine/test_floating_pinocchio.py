@@ -210,12 +210,12 @@ def test_integrate_matches_pinocchio_integrate():
         np.testing.assert_allclose(ref.to_pin_q(ours[b]), expected, rtol=0, atol=1e-12 * max(1, np.abs(expected).max()))
 
 
-@pytest.mark.parametrize("name,options", [("solo12", {"floating_base": True}), ("ur5", {}),
+@pytest.mark.parametrize(("name", "options"), [("solo12", {"floating_base": True}), ("ur5", {}),
                                           ("panda", {"mimic": True})])
 def test_pinocchio_left_trivialised_derivative_is_dH_dq_plus_the_coadjoint_term(name, options):
     """Pinocchio's ``-1/2 v^T (D M) v + g`` (RNEA derivatives, tangent at q) equals ``dH_dq + ad*_v p``:
     the coadjoint term of the free base only (zero on 1-DoF joints); 1e-12 of its scale."""
-    from test_floating_properties import _coadjoint
+    from floating_cases import coadjoint as _coadjoint
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ps.URDFWarning)
         chain = ps.load_robot(name, **options)

@@ -24,14 +24,11 @@ import phasescrew as ps
 from phasescrew.algebra import screw as sc
 from phasescrew.testing.strategies import ALL_JOINT_TYPES, chains, states
 
+from floating_cases import COLUMNS as _COLUMNS, coadjoint as _coadjoint
+
 SET = settings(max_examples=25, deadline=None)
 robots = chains(max_joints=6, joint_types=ALL_JOINT_TYPES, floating_base=None)
 mimic_robots = chains(max_joints=6, joint_types=ALL_JOINT_TYPES, floating_base=None, mimic=True)
-
-#: Each joint type's local motion columns X_c (w; v), constant in the child frame.
-_COLUMNS = {"planar": np.array([[0, 0, 0, 1, 0, 0], [0, 0, 0, 0, 1, 0], [0, 0, 1, 0, 0, 0]], float),
-            "floating": np.eye(6)}
-
 
 @st.composite
 def robot_and_state(draw, strategy=robots):
@@ -94,23 +91,6 @@ def test_gravity_is_the_left_trivialised_gradient_of_potential_energy(rs):
                    for c in range(chain.nv)])
     g = ps.gravity_torque(chain, q)
     assert np.abs(fd - g).max() <= 1e-7 * max(np.abs(g).max(), np.abs(ps.mass_matrix(chain, q)).max())
-
-
-def _coadjoint(chain, v, p):
-    """``(ad*_{v_j} p_j)_c = sum_c' p_c' [v_j, X_c]_c'`` for the columns of each planar or floating joint."""
-    out = np.zeros(chain.nv)
-    for j, t in enumerate(chain.joint_types):
-        if t not in _COLUMNS or not chain.joint_nv[j]:
-            continue
-        X = _COLUMNS[t]
-        vi, k = chain.v_index[j], chain.joint_nv[j]
-        twist = v[vi:vi + k] @ X                              # the joint's relative twist in its child frame
-        for c in range(k):
-            bracket = sc.bracket(twist, X[c])
-            comps = np.linalg.lstsq(X.T, bracket, rcond=None)[0]   # [v_j, X_c] on the joint's columns
-            assert np.allclose(X.T @ comps, bracket, atol=1e-12)  # se(2) and se(3) are closed under brackets
-            out[vi + c] = p[vi:vi + k] @ comps
-    return out
 
 
 @SET
@@ -208,7 +188,8 @@ def test_rk4_on_the_group_keeps_the_energy_to_fourth_order():
     p0 = ps.momentum(chain, q0, 0.5 * rng.standard_normal((4, chain.nv)))
     drifts = [_rk4_group_drift(chain, q0, p0, 0.25 / n, n) for n in (25, 50, 100)]
     orders = np.log2(np.array(drifts[:-1]) / np.array(drifts[1:]))
-    assert np.all(orders > 3.5) and np.all(orders < 4.5), (drifts, orders)
+    assert np.all(orders > 3.5), (drifts, orders)
+    assert np.all(orders < 4.5), (drifts, orders)
 
 
 # --------------------------------------------------------------------------- where the robot is

@@ -18,7 +18,7 @@ def ur5():
     return ps.load_robot("ur5")
 
 
-@pytest.mark.parametrize("bad,fragment", [
+@pytest.mark.parametrize(("bad", "fragment"), [
     (np.zeros(6) + 1j, "complex"),
     (np.zeros(6, dtype=complex), "complex"),                 # even with no imaginary part
     ([0.0, 0.1, 0.2, 0.3, 0.4, 0.5 + 2e-9j], "complex"),
@@ -72,13 +72,14 @@ def test_one_inf_and_one_nan_configuration_are_contained_in_both_backends(ur5, n
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         out = fn(ur5, *args, backend=backend)
-    assert not np.all(np.isfinite(out[1])) and not np.all(np.isfinite(out[3]))
+    assert not np.all(np.isfinite(out[1]))
+    assert not np.all(np.isfinite(out[3]))
     np.testing.assert_array_equal(out[[0, 2, 4]], alone)
 
 
 def test_a_singular_finite_mass_matrix_state_does_not_fail_the_batch():
     """solve_states: an exactly singular M in one state is NaN there, the other states solved as alone."""
-    from phasescrew.engine._ops import solve_states
+    from phasescrew.engine.numpy._ops import solve_states
     rng = np.random.default_rng(5)
     A = rng.normal(size=(4, 3, 3))
     M = A @ A.transpose(0, 2, 1) + np.eye(3)
@@ -96,7 +97,7 @@ def test_a_batch_mismatch_between_q_and_v_names_the_arguments(ur5, backend):
         ps.inverse_dynamics(ur5, np.zeros((3, 6)), np.zeros((4, 6)), np.zeros((3, 6)), backend=backend)
 
 
-@pytest.mark.parametrize("bad,fragment", [
+@pytest.mark.parametrize(("bad", "fragment"), [
     ([[0.0] * 6, [0.0] * 5], "is not a rectangular array"),
     ([0.0, 0.1, None, 0.3, 0.4, 0.5], "holds None"),
     ([[0.0] * 6, [0.0, None, 0.0, 0.0, 0.0, 0.0]], "holds None"),

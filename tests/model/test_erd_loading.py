@@ -61,7 +61,9 @@ def test_loads_lenient_with_categorised_warnings(name):
     assert len(set(msgs)) == len(msgs)                # each issued once
     for m in msgs:
         assert categories(m), m                       # one of the listed categories, nothing else
-        assert m.startswith(path + ":") and "name=" in m and ("<link " in m or "<joint " in m), m
+        assert m.startswith(path + ":"), m
+        assert "name=" in m, m
+        assert "<link " in m or "<joint " in m, m
 
 
 @pytest.mark.parametrize("name", ROBOTS)
@@ -86,7 +88,8 @@ def test_xacro_wrapper_is_refused():
     for strict in (False, True):
         with pytest.raises(ps.URDFError, match="run xacro first") as info:
             ps.load_urdf(path, strict=strict)
-        assert str(path) in str(info.value) and "<robot" in str(info.value)
+        assert str(path) in str(info.value)
+        assert "<robot" in str(info.value)
 
 
 # Doubtful files the issue names (the links/joints found by an eigenvalue check outside the loader).
@@ -104,7 +107,7 @@ KNOWN = [
 ]
 
 
-@pytest.mark.parametrize("name,category,element", KNOWN, ids=[f"{n}-{e}" for n, _, e in KNOWN])
+@pytest.mark.parametrize(("name", "category", "element"), KNOWN, ids=[f"{n}-{e}" for n, _, e in KNOWN])
 def test_known_doubtful_files(name, category, element):
     _, msgs = lenient(name)
     assert any(category in categories(m) and f"name={element!r}" in m for m in msgs), msgs
@@ -124,7 +127,8 @@ def test_pinocchio_notes_for_every_warned_file(capfd):
         assert notes[0].startswith("Pinocchio loads it:"), (name, notes)
         assert all(isinstance(n, str) and "\n" not in n for n in notes)
     out, err = capfd.readouterr()
-    assert out == "" and err == ""
+    assert out == ""
+    assert err == ""
     tiago = pinocchio_notes(ps.robot_path("tiago"))
     assert any("does not check inertia validity" in n for n in tiago)
     refused = pinocchio_notes(ps.robot_path(XACRO_WRAPPER))

@@ -34,14 +34,20 @@ REV = '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/>'
 def test_floating_base_adds_a_free_root_joint_named_like_pinocchios():
     c = ps.load_urdf(robot(joint("j1", "revolute", "a", "b", REV), joint("j2", "prismatic", "b", "c", REV),
                            links=("a", "b", "c")), floating_base=True)
-    assert c.joint_names == ("root_joint", "j1", "j2") and c.joint_types[0] == "floating"
+    assert c.joint_names == ("root_joint", "j1", "j2")
+    assert c.joint_types[0] == "floating"
     assert (c.nq, c.nv, c.dof) == (9, 8, 8)
-    assert c.joint_nq == (7, 1, 1) and c.joint_nv == (6, 1, 1)
-    assert c.q_index == (0, 7, 8) and c.v_index == (0, 6, 7)
-    assert c.floating_base and c.link_names[0] == "a" and c.parents == (-1, 0, 1)
+    assert c.joint_nq == (7, 1, 1)
+    assert c.joint_nv == (6, 1, 1)
+    assert c.q_index == (0, 7, 8)
+    assert c.v_index == (0, 6, 7)
+    assert c.floating_base
+    assert c.link_names[0] == "a"
+    assert c.parents == (-1, 0, 1)
     assert c.masses[0] == 1.0                                 # the root link is the free joint's body
     np.testing.assert_array_equal(c.home_screws[:6], np.eye(6))     # unit twists at the world origin
-    assert np.isnan(c.lower[:7]).all() and c.lower[7] == -1.0
+    assert np.isnan(c.lower[:7]).all()
+    assert c.lower[7] == -1.0
     np.testing.assert_array_equal(ps.neutral_configuration(c), [0, 0, 0, 0, 0, 0, 1, 0, 0])
 
 
@@ -49,7 +55,8 @@ def test_robot_without_moving_joints_becomes_a_free_body():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ps.URDFWarning)
         c = ps.load_robot("quadrotor_base", floating_base=True)
-    assert c.joint_names == ("root_joint",) and (c.nq, c.nv) == (7, 6)
+    assert c.joint_names == ("root_joint",)
+    assert (c.nq, c.nv) == (7, 6)
     assert np.linalg.eigvalsh(ps.mass_matrix(c, ps.neutral_configuration(c))).min() > 0
 
 
@@ -65,14 +72,16 @@ def test_planar_and_floating_joints_inside_the_tree():
                            joint("r", "revolute", "c", "d", REV)))
     assert c.joint_types == ("planar", "floating", "revolute")
     assert (c.nq, c.nv, c.n_columns) == (11, 10, 10)
-    assert c.q_index == (0, 3, 10) and c.v_index == (0, 3, 9)
+    assert c.q_index == (0, 3, 10)
+    assert c.v_index == (0, 3, 9)
     R, p = c.joint_frames[0][:3, :3], c.joint_frames[0][:3, 3]
     np.testing.assert_allclose(c.home_screws[0], np.r_[0, 0, 0, R[:, 0]])        # (0; e_x) of the plane frame
     np.testing.assert_allclose(c.home_screws[2], np.r_[R[:, 2], np.cross(p, R[:, 2])])
-    assert c.has_multi_dof_joints and not c.is_one_dof
+    assert c.has_multi_dof_joints
+    assert not c.is_one_dof
 
 
-@pytest.mark.parametrize("axis,warned", [('<axis xyz="0 0 1"/>', False), ('<axis xyz="0 1 0"/>', True), ("", True)])
+@pytest.mark.parametrize(('axis', 'warned'), [('<axis xyz="0 0 1"/>', False), ('<axis xyz="0 1 0"/>', True), ("", True)])
 def test_a_planar_axis_other_than_z_warns_that_pinocchio_ignores_it(axis, warned):
     text = robot(joint("p", "planar", "a", "b", axis), links=("a", "b"))
     with warnings.catch_warnings(record=True) as caught:
@@ -81,7 +90,8 @@ def test_a_planar_axis_other_than_z_warns_that_pinocchio_ignores_it(axis, warned
     said = [str(w.message) for w in caught if issubclass(w.category, ps.URDFWarning)]
     assert bool(said) == warned, said
     if warned:
-        assert "<joint name='p'>" in said[0] and "Pinocchio ignores the axis" in said[0]
+        assert "<joint name='p'>" in said[0]
+        assert "Pinocchio ignores the axis" in said[0]
         with pytest.raises(ps.URDFError, match="strict mode"):
             ps.load_urdf(text, strict=True)
         normal = (0.0, 1.0, 0.0) if axis else (1.0, 0.0, 0.0)
@@ -106,8 +116,11 @@ def test_mimic_true_couples_the_panda_fingers():
     assert not [w for w in caught if "treated as an independent joint" in str(w.message)]
     f1, f2 = c.index("panda_finger_joint1"), c.index("panda_finger_joint2")
     assert (c.nq, c.nv, c.n_joints, c.n_columns) == (8, 8, 9, 9)
-    assert c.mimic_master[f2] == f1 and c.joint_nq[f2] == 0 and c.joint_nv[f2] == 0
-    assert c.mimic_multiplier[f2] == 1.0 and c.mimic_offset[f2] == 0.0
+    assert c.mimic_master[f2] == f1
+    assert c.joint_nq[f2] == 0
+    assert c.joint_nv[f2] == 0
+    assert c.mimic_multiplier[f2] == 1.0
+    assert c.mimic_offset[f2] == 0.0
     with pytest.warns(ps.URDFWarning, match="treated as an independent joint"):
         assert ps.load_robot("panda").nq == 9                # the default stays independent (Pinocchio's)
 
@@ -118,8 +131,10 @@ def test_mimics_of_mimics_compose_and_cycles_are_refused():
     text = robot(joint("j1", "revolute", "a", "b", REV), joint("j2", "revolute", "b", "c", REV + mim("j1", 2, 0.5)),
                  joint("j3", "revolute", "c", "d", REV + mim("j2", -3, 0.25)))
     c = ps.load_urdf(text, mimic=True)
-    assert c.mimic_master == (-1, 0, 0) and c.nq == 1
-    assert c.mimic_multiplier[2] == -6.0 and c.mimic_offset[2] == -3 * 0.5 + 0.25   # q3 = -3 (2 q1 + 0.5) + 0.25
+    assert c.mimic_master == (-1, 0, 0)
+    assert c.nq == 1
+    assert c.mimic_multiplier[2] == -6.0
+    assert c.mimic_offset[2] == -3 * 0.5 + 0.25
     cycle = robot(joint("j1", "revolute", "a", "b", REV + mim("j2", 1, 0)),
                   joint("j2", "revolute", "b", "c", REV + mim("j1", 1, 0)), links=("a", "b", "c"))
     with pytest.raises(URDFStructureError, match="form a cycle"):
@@ -144,7 +159,8 @@ def test_mimic_of_a_planar_joint_is_unsupported_and_a_fixed_master_leaves_it_ind
 
 def test_load_robot_and_resolve_robot_take_the_options():
     c = ps.load_robot("solo12", floating_base=True)
-    assert c.floating_base and c.nq == 19
+    assert c.floating_base
+    assert c.nq == 19
     from phasescrew.model.registry import resolve_robot
     assert resolve_robot(c, floating_base=True) is c
     with pytest.raises(InvalidInputError, match="fixed base"):
@@ -193,8 +209,8 @@ _BIG = textwrap.dedent('''
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("n,shape", [(8_000, "serial")])
-def test_huge_trees_load_and_compute_gravity_within_2_gib(n, shape):
+@pytest.mark.parametrize(('n', 'shape'), [(8_000, "serial")])
+def test_huge_trees_load_and_compute_gravity_within_2_gib(n, shape, compiled_kernels):
     """Loading and gravity are linear in the joints: peak resident memory of a fresh process under 2 GiB.
 
     The 40,000-joint star is the memory test of the reliability suite (under a 2 GiB address-space limit, which

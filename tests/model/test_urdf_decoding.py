@@ -18,7 +18,7 @@ import pytest
 import phasescrew as ps
 from phasescrew.errors import URDFSyntaxError, URDFValueError
 
-from test_urdf_errors import BASE, j2_sub, l1_sub, line_of
+from urdf_texts import BASE, j2_sub, l1_sub, line_of
 
 
 def declared(encoding: str) -> str:
@@ -33,7 +33,7 @@ def _load_file(tmp_path, data: bytes):
         return path, ps.load_urdf(path)
 
 
-@pytest.mark.parametrize("encoding,fragment", [
+@pytest.mark.parametrize(('encoding', 'fragment'), [
     ("rot13", "not a character set"), ("rot_13", "not a character set"), ("base64", "not a character set"),
     ("hex", "not a character set"), ("zlib", "not a character set"), ("bz2", "not a character set"),
     ("uu", "not a character set"), ("quopri", "not a character set"), ("punycode", "not a character set"),
@@ -46,8 +46,10 @@ def _load_file(tmp_path, data: bytes):
 def test_declared_codec_that_is_not_a_text_charset_is_a_syntax_error(tmp_path, encoding, fragment):
     with pytest.raises(URDFSyntaxError, match=fragment) as info:
         _load_file(tmp_path, declared(encoding).encode("ascii"))
-    assert info.value.line == 1 and info.value.file.endswith("coded.urdf")
-    assert encoding in str(info.value) and "\n" not in str(info.value)
+    assert info.value.line == 1
+    assert info.value.file.endswith("coded.urdf")
+    assert encoding in str(info.value)
+    assert "\n" not in str(info.value)
     with pytest.raises(URDFSyntaxError, match=fragment):          # the same for bytes in memory
         ps.load_urdf(declared(encoding).encode("ascii"))
 
@@ -58,7 +60,7 @@ def test_declared_ascii_compatible_charsets_load(tmp_path, encoding):
     assert chain.joint_names == ("j1", "j2")
 
 
-@pytest.mark.parametrize("bom,body,decl", [
+@pytest.mark.parametrize(('bom', 'body', 'decl'), [
     (codecs.BOM_UTF8, "utf-8", None), (codecs.BOM_UTF8, "utf-8", "utf-8"), (codecs.BOM_UTF8, "utf-8", "UTF8"),
     (codecs.BOM_UTF16_LE, "utf-16-le", None), (codecs.BOM_UTF16_BE, "utf-16-be", "utf-16"),
     (codecs.BOM_UTF16_LE, "utf-16-le", "UTF-16LE"), (codecs.BOM_UTF32_LE, "utf-32-le", None),
@@ -70,7 +72,7 @@ def test_byte_order_mark_that_agrees_loads(tmp_path, bom, body, decl):
     assert chain.joint_names == ("j1", "j2")
 
 
-@pytest.mark.parametrize("bom,body,decl", [
+@pytest.mark.parametrize(('bom', 'body', 'decl'), [
     (codecs.BOM_UTF8, "utf-8", "latin-1"), (codecs.BOM_UTF8, "utf-8", "utf-16"),
     (codecs.BOM_UTF16_LE, "utf-16-le", "utf-8"), (codecs.BOM_UTF16_BE, "utf-16-be", "latin-1"),
     (codecs.BOM_UTF32_LE, "utf-32-le", "utf-16"), (codecs.BOM_UTF16_LE, "utf-16-le", "no-such-codec"),
@@ -78,10 +80,11 @@ def test_byte_order_mark_that_agrees_loads(tmp_path, bom, body, decl):
 def test_byte_order_mark_contradicted_by_the_declaration_is_a_syntax_error(tmp_path, bom, body, decl):
     with pytest.raises(URDFSyntaxError, match="byte-order mark says") as info:
         _load_file(tmp_path, bom + declared(decl).encode(body))
-    assert info.value.line == 1 and decl in str(info.value)
+    assert info.value.line == 1
+    assert decl in str(info.value)
 
 
-@pytest.mark.parametrize("data,fragment", [
+@pytest.mark.parametrize(('data', 'fragment'), [
     (codecs.BOM_UTF16_LE + BASE.encode("utf-16-le")[:-1], "not valid utf-16"),       # odd length: truncated
     (codecs.BOM_UTF32_LE + BASE.encode("utf-32-le")[:-2], "not valid utf-32"),
     (codecs.BOM_UTF16_LE + BASE.encode("utf-8"), "not well-formed"),                  # a mark that lies
@@ -119,8 +122,10 @@ def test_non_ascii_space_in_a_number_is_an_error_that_names_it(space, site):
         text, name, marker = j2_sub('xyz="0.2 0 0"', f'xyz="0.2 0 0{space}"'), "j2", 'xyz="0.2'
     with pytest.raises(URDFValueError) as info:
         ps.load_urdf(text)
-    assert f"U+{ord(space):04X}" in str(info.value) and "only ASCII spaces" in str(info.value)
-    assert info.value.name == name and info.value.line == line_of(text, marker)
+    assert f"U+{ord(space):04X}" in str(info.value)
+    assert "only ASCII spaces" in str(info.value)
+    assert info.value.name == name
+    assert info.value.line == line_of(text, marker)
 
 
 def test_ascii_whitespace_separates_numbers():

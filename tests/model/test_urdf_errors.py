@@ -22,63 +22,15 @@ from phasescrew.model import xml_safety
 from phasescrew.errors import URDFError, URDFWarning
 from phasescrew.reference.loader_notes import pinocchio_notes
 
-INERTIAL = ('    <inertial>\n      <origin xyz="0 0 0.1" rpy="0 0 0"/>\n      <mass value="1.0"/>\n'
-            '      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>\n    </inertial>\n')
-BASE = (
-    '<robot name="r">\n'
-    '  <link name="base"/>\n'
-    '  <link name="l1">\n' + INERTIAL + '  </link>\n'
-    '  <link name="l2">\n' + INERTIAL.replace('ixx="0.01"', 'ixx="0.02"') + '  </link>\n'
-    '  <joint name="j1" type="revolute">\n'
-    '    <parent link="base"/>\n'
-    '    <child link="l1"/>\n'
-    '    <origin xyz="0 0 0.1" rpy="0 0 0"/>\n'
-    '    <axis xyz="0 0 1"/>\n'
-    '    <limit lower="-1" upper="1" effort="1" velocity="1"/>\n'
-    '  </joint>\n'
-    '  <joint name="j2" type="revolute">\n'
-    '    <parent link="l1"/>\n'
-    '    <child link="l2"/>\n'
-    '    <origin xyz="0.2 0 0" rpy="0 0 0"/>\n'
-    '    <axis xyz="0 1 0"/>\n'
-    '    <limit lower="-1" upper="1" effort="1" velocity="1"/>\n'
-    '  </joint>\n'
-    '</robot>\n'
-)
-EXTRA = "</robot>\n"
-
-
-def mutate(old: str, new: str, count: int = 1, text: str = BASE) -> str:
-    assert old in text, old
-    return text.replace(old, new, count)
-
-
-def j2_sub(old: str, new: str) -> str:
-    """Replace ``old`` inside joint j2 only."""
-    head, tail = BASE.split('<joint name="j2"')
-    assert old in tail, old
-    return head + '<joint name="j2"' + tail.replace(old, new, 1)
-
-
-def l1_sub(old: str, new: str) -> str:
-    """Replace ``old`` inside link l1 only."""
-    head, tail = BASE.split('<link name="l1">')
-    assert old in tail, old
-    return head + '<link name="l1">' + tail.replace(old, new, 1)
-
-
-def line_of(text: str, marker: str, nth: int = 1) -> int:
-    """1-based line of the ``nth`` line holding ``marker`` (from the fixture, not the parser)."""
-    hits = [i + 1 for i, line in enumerate(text.splitlines()) if marker in line]
-    assert len(hits) >= nth, marker
-    return hits[nth - 1]
+from urdf_texts import BASE, EXTRA, INERTIAL, j2_sub, l1_sub, line_of, mutate
 
 
 def test_base_fixture_loads_clean():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         chain = ps.load_urdf(BASE, strict=True)
-    assert chain.joint_names == ("j1", "j2") and chain.diagnostics == ()
+    assert chain.joint_names == ("j1", "j2")
+    assert chain.diagnostics == ()
 
 
 # (id, text, name in the message, marker of the expected line (or None), fragment of the reason)
@@ -146,7 +98,7 @@ for site, (old, new, who) in JUNK_SITES.items():
         ERROR_CASES.append((f"junk-{site}-{junk!r}", text, who, marker, ""))
 
 
-@pytest.mark.parametrize("case_id,text,name,marker,fragment", ERROR_CASES, ids=[c[0] for c in ERROR_CASES])
+@pytest.mark.parametrize(("case_id", "text", "name", "marker", "fragment"), ERROR_CASES, ids=[c[0] for c in ERROR_CASES])
 @pytest.mark.parametrize("as_file", [False, True], ids=["text", "file"])
 def test_error_names_file_line_element(tmp_path, case_id, text, name, marker, fragment, as_file):
     source = text
@@ -186,7 +138,9 @@ def test_child_of_two_joints_names_both():
     text = mutate(EXTRA, '  <joint name="j3" type="fixed"><parent link="base"/><child link="l2"/></joint>\n' + EXTRA)
     with pytest.raises(URDFError) as info:
         ps.load_urdf(text)
-    assert "'j2'" in str(info.value) and "'j3'" in str(info.value) and "'l2'" in str(info.value)
+    assert "'j2'" in str(info.value)
+    assert "'j3'" in str(info.value)
+    assert "'l2'" in str(info.value)
 
 
 def test_cycle_names_its_joints():
@@ -205,12 +159,13 @@ def test_everything_in_a_cycle_has_no_root():
             '  <joint name="jb" type="fixed"><parent link="b"/><child link="a"/></joint>\n</robot>\n')
     with pytest.raises(URDFError, match="no root link") as info:
         ps.load_urdf(text)
-    assert "'ja'" in str(info.value) and "'jb'" in str(info.value)
+    assert "'ja'" in str(info.value)
+    assert "'jb'" in str(info.value)
 
 
 # --------------------------------------------------------------------------- not XML, not URDF
 
-@pytest.mark.parametrize("text,fragment", [
+@pytest.mark.parametrize(("text", "fragment"), [
     ("", "empty"),
     ("   \n\t ", "empty"),
     ("<!-- only a comment -->\n", "truncated"),
@@ -263,10 +218,11 @@ def test_xacro_elements_need_xacro(uri):
     text = mutate('<robot name="r">\n', f'<robot name="r" xmlns:xacro="{uri}">\n' + XACRO_BODY)
     with pytest.raises(URDFError, match="run xacro first") as info:
         ps.load_urdf(text)
-    assert info.value.line == line_of(text, "<xacro:property") and "'w'" in str(info.value)
+    assert info.value.line == line_of(text, "<xacro:property")
+    assert "'w'" in str(info.value)
 
 
-@pytest.mark.parametrize("text,marker", [
+@pytest.mark.parametrize(("text", "marker"), [
     (mutate('<robot name="r">\n', '<robot name="r">\n  <xacro:include filename="arm.xacro"/>\n'), "<xacro:include"),
     (mutate('<limit lower="-1"', '<limit lower="${-pi}"'), '${-pi}'),
     (mutate('<link name="base"/>', '<link name="base"><visual><geometry><mesh filename="$(find arm)/b.stl"/>'
@@ -371,7 +327,7 @@ WARNING_CASES = [
 ]
 
 
-@pytest.mark.parametrize("case_id,text,name,marker,fragment", WARNING_CASES, ids=[c[0] for c in WARNING_CASES])
+@pytest.mark.parametrize(("case_id", "text", "name", "marker", "fragment"), WARNING_CASES, ids=[c[0] for c in WARNING_CASES])
 def test_warning_lenient_and_strict(tmp_path, case_id, text, name, marker, fragment):
     path = tmp_path / "doubt.urdf"
     path.write_text(text, encoding="utf-8")
@@ -382,12 +338,15 @@ def test_warning_lenient_and_strict(tmp_path, case_id, text, name, marker, fragm
     ours = [w for w in caught if issubclass(w.category, URDFWarning)]
     assert len(ours) == 1, [str(w.message) for w in ours]        # issued once
     msg = str(ours[0].message)
-    assert fragment in msg and f"name={name!r}" in msg and f"{path}:{line}:" in msg
+    assert fragment in msg
+    assert f"name={name!r}" in msg
+    assert f"{path}:{line}:" in msg
     assert chain.diagnostics == (msg,)                            # kept once
     with pytest.raises(URDFError, match="strict mode") as info:
         ps.load_urdf(path, strict=True)
     assert info.value.reason.startswith(msg.split(">: ", 1)[1])   # the same finding
-    assert info.value.line == line and info.value.name == name
+    assert info.value.line == line
+    assert info.value.name == name
 
 
 def test_massless_subtree_fixture_is_what_it_says():
@@ -425,7 +384,9 @@ def test_several_warnings_each_once():
         warnings.simplefilter("always")
         chain = ps.load_urdf(text)
     msgs = [str(w.message) for w in caught if issubclass(w.category, URDFWarning)]
-    assert len(msgs) == 4 and len(set(msgs)) == 4 and tuple(msgs) == chain.diagnostics
+    assert len(msgs) == 4
+    assert len(set(msgs)) == 4
+    assert tuple(msgs) == chain.diagnostics
     kinds = ["triangle inequality", "normalised", "without <limit>", "independent joint"]
     assert all(any(k in m for m in msgs) for k in kinds)
     with pytest.raises(URDFError, match="triangle inequality.*strict mode"):   # the first, in document order
@@ -449,7 +410,8 @@ def test_3000_link_chain_without_recursion():
     n = 3000
     assert sys.getrecursionlimit() < n                  # a recursive walk would fail
     chain = ps.load_urdf(_long_chain(n))
-    assert chain.dof == n and chain.parents[-1] == n - 2
+    assert chain.dof == n
+    assert chain.parents[-1] == n - 2
     M = ps.mass_matrix(chain, np.zeros(n))
     # Analytic, planar at q = 0: every joint and centre of mass on the x axis at x_k = 0.1 (k - 1),
     # M_ij = sum_{k >= max(i, j)} [I_zz + m (x_k - x_i)(x_k - x_j)], m = 1, I_zz = 0.01.
@@ -465,7 +427,7 @@ def test_3000_link_chain_without_recursion():
 
 # --------------------------------------------------------------------------- Pinocchio's view
 
-@pytest.mark.parametrize("text,expected", [
+@pytest.mark.parametrize(("text", "expected"), [
     (l1_sub('<mass value="1.0"/>', '<mass value="1,5"/>'), "loads it as massless"),
     (l1_sub(' ixy="0"', ''), "zero rotational inertia"),
     (mutate(EXTRA, '  <joint name="j3" type="fixed"><parent link="base"/><child link="l2"/></joint>\n' + EXTRA),
@@ -484,7 +446,8 @@ def test_pinocchio_notes(capfd, text, expected):
     assert any(expected in n for n in notes), notes
     assert all(isinstance(n, str) and "\n" not in n for n in notes)
     out, err = capfd.readouterr()
-    assert out == "" and err == ""          # urdfdom's log is captured, not printed
+    assert out == ""
+    assert err == ""
 
 
 def test_pinocchio_notes_never_raise(tmp_path):
@@ -492,4 +455,5 @@ def test_pinocchio_notes_never_raise(tmp_path):
     assert pinocchio_notes("<x>", text="")
     assert pinocchio_notes("<x>", text=BILLION_LAUGHS)
     notes = pinocchio_notes("<x>", text=BASE)
-    assert notes[0] == "Pinocchio loads it: 2 joints, nq=2, nv=2" and "no difference" in notes[1]
+    assert notes[0] == "Pinocchio loads it: 2 joints, nq=2, nv=2"
+    assert "no difference" in notes[1]

@@ -2,7 +2,7 @@
 
 Seeds are URDF texts from :func:`phasescrew.testing.urdf_trees` and three
 real example-robot-data files read from disk; the mutations are those of
-``urdf_mutations.py`` (shared with the acceptance campaign
+``phasescrew.testing.urdf_mutations`` (shared with the acceptance campaign
 ``tools/fuzz_campaign.py``), one to three per example, drawn from a
 ``random.Random`` that hypothesis seeds (and shrinks): element and text
 damage, huge and tiny magnitudes, non-ASCII spaces inside numbers, codecs
@@ -30,7 +30,7 @@ from hypothesis import strategies as st
 import phasescrew as ps
 from phasescrew.testing.strategies import urdf_trees
 
-from urdf_mutations import CLASSES, clean_load_problems, load_recorded, mutate, physics
+from phasescrew.testing.urdf_mutations import CLASSES, clean_load_problems, load_recorded, mutate, physics
 
 REAL_ROBOTS = ("ur5_robot", "panda", "double_pendulum")
 FUZZ = settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow,
@@ -57,7 +57,8 @@ def _check(data, seed: int) -> None:
     strict = _load(data, strict=True)
     if isinstance(lenient, ps.URDFError):
         assert isinstance(strict, ps.URDFError)
-        assert str(lenient) and "\n" not in str(lenient)
+        assert str(lenient)
+        assert "\n" not in str(lenient)
         return
     assert isinstance(lenient, ps.Chain)
     for arr in (lenient.home_screws, lenient.masses, lenient.first_moments, lenient.rotational_inertias):

@@ -20,10 +20,10 @@ import pytest
 import phasescrew as ps
 from phasescrew.errors import InvalidInputError, URDFValueError, URDFWarning
 from phasescrew.model import checks
-from phasescrew.model.chain import build_chain
+from phasescrew.model.build import build_chain
 from phasescrew.model.urdf import parse_urdf
 
-from test_urdf_errors import BASE, j2_sub, l1_sub, line_of
+from urdf_texts import BASE, j2_sub, l1_sub, line_of
 
 L1_ORIGIN = '<origin xyz="0 0 0.1" rpy="0 0 0"/>\n      <mass'
 INERTIA = 'ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"'
@@ -41,7 +41,7 @@ REFUSED = [
 ]
 
 
-@pytest.mark.parametrize("case_id,text,name,marker,fragment", REFUSED, ids=[c[0] for c in REFUSED])
+@pytest.mark.parametrize(('case_id', 'text', 'name', 'marker', 'fragment'), REFUSED, ids=[c[0] for c in REFUSED])
 def test_magnitude_refused_names_file_line_element_attribute(tmp_path, case_id, text, name, marker, fragment):
     path = tmp_path / "big.urdf"
     path.write_text(text, encoding="utf-8")
@@ -50,7 +50,9 @@ def test_magnitude_refused_names_file_line_element_attribute(tmp_path, case_id, 
         with pytest.raises(URDFValueError) as info:
             ps.load_urdf(path)
     msg = str(info.value)
-    assert f"{path}:{line_of(text, marker)}:" in msg and f"name={name!r}" in msg and fragment in msg
+    assert f"{path}:{line_of(text, marker)}:" in msg
+    assert f"name={name!r}" in msg
+    assert fragment in msg
     assert "\n" not in msg
 
 
@@ -65,7 +67,7 @@ DOUBTFUL = [
 ]
 
 
-@pytest.mark.parametrize("case_id,text,name,marker,fragment", DOUBTFUL, ids=[c[0] for c in DOUBTFUL])
+@pytest.mark.parametrize(('case_id', 'text', 'name', 'marker', 'fragment'), DOUBTFUL, ids=[c[0] for c in DOUBTFUL])
 def test_doubtful_magnitude_warns_once_and_strict_refuses(tmp_path, case_id, text, name, marker, fragment):
     path = tmp_path / "doubt.urdf"
     path.write_text(text, encoding="utf-8")
@@ -75,14 +77,17 @@ def test_doubtful_magnitude_warns_once_and_strict_refuses(tmp_path, case_id, tex
     assert [w for w in caught if not issubclass(w.category, URDFWarning)] == []     # no numpy warning
     ours = [str(w.message) for w in caught if issubclass(w.category, URDFWarning)]
     assert len(ours) == 1, ours                      # the per-number doubt, not repeated by the composed one
-    assert fragment in ours[0] and f"{path}:{line_of(text, marker)}:" in ours[0] and f"name={name!r}" in ours[0]
+    assert fragment in ours[0]
+    assert f"{path}:{line_of(text, marker)}:" in ours[0]
+    assert f"name={name!r}" in ours[0]
     assert chain.diagnostics == tuple(ours)
     with pytest.raises(URDFValueError, match="strict mode") as info:
         ps.load_urdf(path, strict=True)
-    assert info.value.line == line_of(text, marker) and info.value.name == name
+    assert info.value.line == line_of(text, marker)
+    assert info.value.name == name
 
 
-@pytest.mark.parametrize("old,new", [
+@pytest.mark.parametrize(('old', 'new'), [
     ('<mass value="1.0"/>', '<mass value="9.99e8"/>'),        # with l2's 1 kg: the total is within 1e9 kg
     (INERTIA, INERTIA.replace("0.01", "1e17")),
     ('<mass value="1.0"/>', '<mass value="1e-9"/>'),
@@ -120,7 +125,8 @@ def test_robot_at_the_bounds_has_finite_psd_mass_matrix_and_gravity():
         warnings.simplefilter("error")
         M = ps.mass_matrix(chain, q)
         g = ps.gravity_torque(chain, q)
-    assert np.all(np.isfinite(M)) and np.all(np.isfinite(g))
+    assert np.all(np.isfinite(M))
+    assert np.all(np.isfinite(g))
     np.testing.assert_array_equal(M, np.swapaxes(M, -1, -2))
     # A prismatic joint moves every link along x: M_00 is the total mass, 1e9 kg.
     np.testing.assert_allclose(M[:, 0, 0], 1e9, rtol=1e-12)
@@ -138,7 +144,7 @@ def test_axis_is_normalised_without_overflow_or_underflow():
         np.testing.assert_array_equal(chain.home_screws[1, :3], [0.0, 1.0, 0.0])
 
 
-@pytest.mark.parametrize("inertia,warned", [
+@pytest.mark.parametrize(('inertia', 'warned'), [
     ('ixx="1e49" ixy="0" ixz="0" iyy="1e49" iyz="0" izz="3e49"', "triangle inequality"),
     ('ixx="-1e49" ixy="0" ixz="0" iyy="1e49" iyz="0" izz="1e49"', "positive semi-definite"),
     ('ixx="1e-300" ixy="0" ixz="0" iyy="1e-300" iyz="0" izz="3e-300"', "triangle inequality"),
@@ -163,7 +169,8 @@ def test_composed_doubts_total_mass_and_reach():
     for text, fragment in ((many, "total mass 1.2e+09 kg"), (far, "reach 18000")):
         with pytest.warns(URDFWarning, match=re.escape(fragment)) as caught:
             chain = ps.load_urdf(text)
-        assert len(caught) == 1 and "<robot name='r'>" in str(caught[0].message)
+        assert len(caught) == 1
+        assert "<robot name='r'>" in str(caught[0].message)
         assert chain.diagnostics == (str(caught[0].message),)
         with pytest.raises(URDFValueError, match="strict mode"):
             ps.load_urdf(text, strict=True)
@@ -180,7 +187,8 @@ def test_composed_bound_refuses_models_built_without_the_parser():
     model = _with_link(parse_urdf(BASE), "l2", mass=1e251)
     with pytest.raises(URDFValueError, match="numbers too large together") as info:
         build_chain(model)
-    assert info.value.name == "l2" and info.value.element == "link"
+    assert info.value.name == "l2"
+    assert info.value.element == "link"
     with pytest.raises(InvalidInputError, match="gravity of magnitude"):
         build_chain(parse_urdf(BASE), gravity=(0.0, 0.0, -1e250))
 
@@ -205,6 +213,7 @@ def test_free_base_translated_to_the_length_bound_keeps_finite_dynamics():
         warnings.simplefilter("error")
         M = ps.mass_matrix(chain, q)
         g = ps.gravity_torque(chain, q)
-    assert np.all(np.isfinite(M)) and np.all(np.isfinite(g))
+    assert np.all(np.isfinite(M))
+    assert np.all(np.isfinite(g))
     np.testing.assert_allclose(M, np.swapaxes(M, -1, -2), rtol=0, atol=1e-12 * np.abs(M).max())
     np.testing.assert_allclose(M[:, 3, 3], 3.0, rtol=1e-12)      # the free base's linear block: the total mass

@@ -19,7 +19,7 @@ import textwrap
 
 import pytest
 
-from test_urdf_errors import BASE
+from urdf_texts import BASE
 
 CASES = ("mesh", "package-mesh", "xinclude", "xacro-include", "external-entity", "external-dtd", "parameter-entity")
 

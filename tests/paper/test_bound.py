@@ -11,7 +11,7 @@ import phasescrew as ps
 from phasescrew.paper import bound
 
 
-@pytest.mark.parametrize("c,k", [(3.0, 1.5), (0.7, 0.0), (40.0, 2.25)])
+@pytest.mark.parametrize(("c", "k"), [(3.0, 1.5), (0.7, 0.0), (40.0, 2.25)])
 def test_fit_recovers_known_power_law(c, k):
     """Synthetic points err = c n^k eps exactly: the fit must return c and k to rounding."""
     n = np.array(bound.N_VALUES, dtype=float)
@@ -19,7 +19,8 @@ def test_fit_recovers_known_power_law(c, k):
     assert abs(f["k"] - k) <= 1e-12
     assert abs(f["c"] / c - 1) <= 1e-12
     assert abs(f["c_bound"] / c - 1) <= 1e-12
-    assert f["points"] == list(bound.N_VALUES) and f["excluded"] == []
+    assert f["points"] == list(bound.N_VALUES)
+    assert f["excluded"] == []
 
 
 def test_fit_bound_constant_covers_every_point_and_skips_zeros():
@@ -34,7 +35,7 @@ def test_fit_bound_constant_covers_every_point_and_skips_zeros():
     assert np.all(err[used] <= f["c_bound"] * n[used] ** f["k"] * bound.EPS * (1 + 1e-12))
     assert np.any(err[used] > f["c"] * n[used] ** f["k"] * bound.EPS)
     assert f["c_bound"] >= f["c"]
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="at least two points with a nonzero error"):
         bound.fit_power_law([1, 2], [0.0, 1e-16])
 
 
@@ -44,7 +45,9 @@ def test_random_serial_chain_is_serial_regular_and_seeded():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         chain = ps.load_urdf(text)
-    assert chain.dof == 12 and chain.is_serial and not chain.singular_joints
+    assert chain.dof == 12
+    assert chain.is_serial
+    assert not chain.singular_joints
     q = np.random.default_rng(1).uniform(-np.pi, np.pi, (8, 12))
     assert np.all(np.linalg.eigvalsh(ps.mass_matrix(chain, q)) > 0)
 
@@ -60,10 +63,13 @@ def test_quick_bound_run(tmp_path):
     assert {(r["n"], r["quantity"]) for r in res["bounds"]} == {
         (n, q) for n in (1, 2, 4, 8, 16) for q in bound.QUANTITIES}
     for r in res["bounds"]:
-        assert np.isfinite(r["max_rel_error"]) and r["max_rel_error"] >= 0
+        assert np.isfinite(r["max_rel_error"])
+        assert r["max_rel_error"] >= 0
         assert r["cond_M_max"] < 1e5
         limit = 1e-9 if r["quantity"] == "momentum_rate" else 1e-12
         assert r["max_rel_error"] <= limit
     for q in bound.QUANTITIES:
         f = res["fit"][q]
-        assert np.isfinite(f["c"]) and np.isfinite(f["k"]) and f["statement"].startswith("error <=")
+        assert np.isfinite(f["c"])
+        assert np.isfinite(f["k"])
+        assert f["statement"].startswith("error <=")

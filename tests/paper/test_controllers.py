@@ -211,7 +211,8 @@ def test_quick_run_writes_figures_and_finite_metrics(tmp_path):
         assert name in res["figures"]
     for name in res["figures"]:
         data = (tmp_path / name).read_bytes()
-        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10000
+        assert data[:8] == b"\x89PNG\r\n\x1a\n"
+        assert len(data) > 10000
     keys = {"robot", "controller", "integrator", "dt", "settling_time_s", "overshoot", "steady_state_error",
             "peak_torque", "verdict", "chattering", "target_deg"}
     assert {(r["robot"], r["controller"]) for r in res["controllers"]} >= {
@@ -222,9 +223,11 @@ def test_quick_run_writes_figures_and_finite_metrics(tmp_path):
             assert np.isfinite(row[k])
         assert row["verdict"] in ("holds", "fails", "undefined")
         if row["controller"] == "theorem1":
-            assert row["chattering"] is not None and row["chattering"] > 0
+            assert row["chattering"] is not None
+            assert row["chattering"] > 0
     for c in res["claims"]:
-        assert c["verdict"] in ("holds", "fails", "undefined") and c["evidence"]
+        assert c["verdict"] in ("holds", "fails", "undefined")
+        assert c["evidence"]
     # the paper's 1-DoF set-up settles within the quick 1 s horizon for both theorems
     by = {(r["robot"], r["controller"], r["setup"]): r for r in res["controllers"]}
     assert by[("paper_1dof", "theorem1", "paper")]["verdict"] == "holds"

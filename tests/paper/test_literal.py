@@ -30,7 +30,7 @@ def robots():
 
 @pytest.fixture(scope="module")
 def contexts(robots):
-    return {n: V.Context.draw(c, 24, 3) for n, c in robots.items()}
+    return {n: V.RobotStates.draw(c, 24, 3) for n, c in robots.items()}
 
 
 def _rel(a, b):
@@ -96,7 +96,8 @@ def test_eq61_and_printed_potential_by_hand(robots):
     pdot = st1["tau"][:, 0] - ref1.gravity_torque(st1["q"])[:, 0]        # C = 0 for one joint
     a, b = lit.eq61_momentum_rate(st1["q"], st1["tau"])
     assert _rel(b, st1["tau"][:, 0] - m * g * l * np.cos(st1["q"][:, 0])) < 1e-15
-    assert _rel(a, pdot) < TOL and _rel(b, pdot) < TOL
+    assert _rel(a, pdot) < TOL
+    assert _rel(b, pdot) < TOL
     # eqs. 36-37 as printed: -m g (c . e2) summed, the negative of the potential energy.
     st2 = draw_states(2, 30, 9)
     t1, t2 = st2["q"][:, 0], st2["q"][:, 0] + st2["q"][:, 1]
@@ -160,7 +161,8 @@ def test_sum_grouping_of_the_control_laws(contexts):
     ctx = contexts["ur5"]
     good = V.evaluate(V.find_check("49", LAW_FORMS[0][2]), ctx)
     bad = V.evaluate(V.find_check("49", LAW_FORMS[1][2]), ctx)
-    assert good["verdict"] == "holds" and bad["verdict"] == "fails"
+    assert good["verdict"] == "holds"
+    assert bad["verdict"] == "fails"
     # The difference of the two torques is exactly twice the gravity torque g(q) (hand algebra).
     t_good = lit.eq49_torque(ctx.chain, ctx.q, ctx.p, ctx.theta_d, ctx.p_d, 1.0, 10.0, grouping="separate")
     t_bad = lit.eq49_torque(ctx.chain, ctx.q, ctx.p, ctx.theta_d, ctx.p_d, 1.0, 10.0, grouping="one_sum")
@@ -199,7 +201,9 @@ def test_random_tree_generator_is_reproducible():
     assert V.random_tree_urdf(1, 0) == V.random_tree_urdf(1, 0)
     assert V.random_tree_urdf(1, 0) != V.random_tree_urdf(1, 1)
     c = V.load_paper_robot("random_tree_2", 0)
-    assert c.dof == 7 and not c.is_serial and math.isfinite(float(c.masses.sum()))
+    assert c.dof == 7
+    assert not c.is_serial
+    assert math.isfinite(float(c.masses.sum()))
 
 
 def test_eq38_euler_lagrange_of_the_printed_and_corrected_lagrangian(robots):

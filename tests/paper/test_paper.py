@@ -37,10 +37,12 @@ def test_schema_and_fields(committed):
     for row in committed["equations"]:
         assert set(row) >= {"eq", "form", "robot", "max_rel_error", "verdict", "note", "counterexample"}
         assert row["form"] in ("as printed", "corrected")
-        assert row["variant"].startswith(row["form"]) and (row["reading"] is None or row["reading"] in row["variant"])
+        assert row["variant"].startswith(row["form"])
+        assert (row["reading"] is None or row["reading"] in row["variant"])
         assert row["verdict"] in ("holds", "fails", "undefined")
         if row["verdict"] == "undefined":
-            assert row["max_rel_error"] is None and row["note"]
+            assert row["max_rel_error"] is None
+            assert row["note"]
         else:
             assert (row["max_rel_error"] <= V.TOLERANCE) == (row["verdict"] == "holds")
         assert (row["counterexample"] is not None) == (row["verdict"] == "fails")
@@ -110,12 +112,18 @@ def test_cli_reports_missing_parts(tmp_path, monkeypatch):
     assert rc == 1
     assert "controllers did not run: RuntimeError: simulation blew up" in err.getvalue()
     report = json.loads((tmp_path / "paper.json").read_text())
-    assert report["schema"] == SCHEMA and report["seed"] == 3 and report["samples"] == 6
-    assert report["controllers"] == [] and "controllers" in report["errors"]
-    assert report["fit"] == {"M": {"c": 0.5, "k": 1.25}} and report["figures"] == ["bound.png"]
+    assert report["schema"] == SCHEMA
+    assert report["seed"] == 3
+    assert report["samples"] == 6
+    assert report["controllers"] == []
+    assert "controllers" in report["errors"]
+    assert report["fit"] == {"M": {"c": 0.5, "k": 1.25}}
+    assert report["figures"] == ["bound.png"]
     md = (tmp_path / "paper.md").read_text()
-    assert "The controllers part did not produce results" in md and "simulation blew up" in md
-    assert "| M | 0.5 | 1.25 |" in md and "![bound.png](bound.png)" in md
+    assert "The controllers part did not produce results" in md
+    assert "simulation blew up" in md
+    assert "| M | 0.5 | 1.25 |" in md
+    assert "![bound.png](bound.png)" in md
     assert "| 36-37 | as printed |" in md
 
 

@@ -18,7 +18,7 @@ from phasescrew.reference import draw_states
 pytest.importorskip("adam.numpy")
 pytest.importorskip("liecasadi")
 
-from phasescrew.peers import adam  # noqa: E402
+from phasescrew.peers import adam
 
 H = 1e-6
 

@@ -19,7 +19,7 @@ LOADS = [(peer, robot) for peer, spec in PEERS.items() for robot in spec["robots
 AGREES = [(peer, quantity) for peer, spec in PEERS.items() for quantity in spec["quantities"]]
 
 
-@pytest.mark.parametrize("peer,robot", LOADS)
+@pytest.mark.parametrize(("peer", "robot"), LOADS)
 def test_adapter_loads_robot_and_returns_batched_shapes(prepared, peer, robot):
     module, state = prepared(peer, robot)
     n = state.chain.dof
@@ -31,7 +31,7 @@ def test_adapter_loads_robot_and_returns_batched_shapes(prepared, peer, robot):
         assert np.all(np.isfinite(out)), quantity
 
 
-@pytest.mark.parametrize("peer,quantity", AGREES)
+@pytest.mark.parametrize(("peer", "quantity"), AGREES)
 def test_adapter_agrees_with_pinocchio_to_1e9(prepared, peer, quantity):
     robot = PEERS[peer]["agree"]
     module, state = prepared(peer, robot)
@@ -54,11 +54,13 @@ def test_pybullet_jacobian_agrees_to_single_precision_only(prepared):
 def test_peer_version_names_the_installed_distribution(peer):
     module = adapter(peer)
     version = module.peer_version()
-    assert isinstance(version, str) and version[0].isdigit()
-    assert module.PEER == peer and module.batched is True
+    assert isinstance(version, str)
+    assert version[0].isdigit()
+    assert module.PEER == peer
+    assert module.batched is True
 
 
-@pytest.mark.parametrize("peer,robot,words", [
+@pytest.mark.parametrize(("peer", "robot", "words"), [
     ("urdf2casadi", "panda", "not all on one path"),
     ("urdf2casadi", "kinova", "links with mass off that chain"),
     ("modern_robotics", "panda", "serial chains only"),

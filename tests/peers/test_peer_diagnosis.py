@@ -65,7 +65,7 @@ def _values(module, state, chain):
     return out
 
 
-@pytest.mark.parametrize("peer, robot, expected, words", CASES, ids=[f"{c[0]}-{c[1]}" for c in CASES])
+@pytest.mark.parametrize(("peer", "robot", "expected", "words"), CASES, ids=[f"{c[0]}-{c[1]}" for c in CASES])
 def test_the_diagnosis_finds_the_peers_cause(prepared, peer, robot, expected, words):
     require_version(*VERSIONS[peer])
     module, state = prepared(peer, robot)
@@ -78,5 +78,7 @@ def test_the_diagnosis_finds_the_peers_cause(prepared, peer, robot, expected, wo
         hypothesis, target = expected.get(q, expected.get("*"))
         top = entries[0]
         got = top["target"] if isinstance(top["target"], list) else ([top["target"]] if top["target"] else [])
-        assert top["explains"] and top["hypothesis"] == hypothesis and set(got) == target, (q, top)
+        assert top["explains"], (q, top)
+        assert top["hypothesis"] == hypothesis, (q, top)
+        assert set(got) == target, (q, top)
     assert any(words in e[0]["evidence"] for e in d.findings.values()), [e[0]["evidence"] for e in d.findings.values()]

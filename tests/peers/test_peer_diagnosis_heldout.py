@@ -48,7 +48,7 @@ CASES = [(peer, kind, free, seed) for peer in ("pybullet", "drake") for kind in 
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("peer, kind, free, seed", CASES,
+@pytest.mark.parametrize(("peer", "kind", "free", "seed"), CASES,
                          ids=[f"{p}-{k}-{'free' if f else 'fixed'}" for p, k, f, _ in CASES])
 def test_the_top_diagnosis_of_a_failing_mass_matrix_explains_it_and_names_the_link(peer, kind, free, seed):
     require_version(*VERSIONS[peer])
@@ -65,7 +65,9 @@ def test_the_top_diagnosis_of_a_failing_mass_matrix_explains_it_and_names_the_li
         return
     assert mm.status.value == "failed", (peer, kind, free, mm.max_rel_error)
     top = mm.diagnosis[0]
-    assert top["explains"] and top["hypothesis"] in REPAIRS and top["target"] == link, top
+    assert top["explains"], top
+    assert top["hypothesis"] in REPAIRS, top
+    assert top["target"] == link, top
     assert not top["closest"]
     expected = "inertia_zeroed" if peer == "pybullet" else "inertia_sphere"
     assert top["hypothesis"] == expected, top
@@ -86,7 +88,10 @@ def test_an_isolated_pybullet_run_quotes_its_own_message_about_the_link():
         report = ps.validate(ps.load_urdf(text), implementation=adapter("pybullet"), samples=SAMPLES, isolate=True,
                              quantities=("mass_matrix",))
     top = report.quantities["mass_matrix"].diagnosis[0]
-    assert top["hypothesis"] == "inertia_zeroed" and top["explains"] and top["target"] == link
+    assert top["hypothesis"] == "inertia_zeroed"
+    assert top["explains"]
+    assert top["target"] == link
     assert f"pybullet said: \u201cBad inertia tensor properties, setting inertia to zero for link: {link}\u201d" \
         in top["evidence"]
-    assert "a known behaviour of pybullet" in top["evidence"] and "the loader warned" in top["evidence"]
+    assert "a known behaviour of pybullet" in top["evidence"]
+    assert "the loader warned" in top["evidence"]

@@ -64,12 +64,15 @@ def test_diagnose_accepts_a_peers_short_name():
     require_version("roboticstoolbox-python", "1.5.0")
     rc, out, err = _run("diagnose", str(DATA / "flip_axis.urdf"), "--implementation", "rtb", "--samples", "8")
     assert rc == 0, err
-    assert "phasescrew.peers.rtb against Pinocchio" in out and "axis_sign" in out
+    assert "phasescrew.peers.rtb against Pinocchio" in out
+    assert "axis_sign" in out
 
 
 def test_a_name_that_is_neither_a_peer_nor_a_module_says_both():
     rc, out, err = _run("diagnose", "paper_2dof", "--implementation", "no_such_peer_qwerty")
-    assert rc == 2 and out == ""
+    assert rc == 2
+    assert out == ""
     line = err.strip()
     assert "\n" not in line
-    assert "not a peer (the peers: drake, mujoco, pybullet" in line and "no module named 'no_such_peer_qwerty'" in line
+    assert "not a peer (the peers: drake, mujoco, pybullet" in line
+    assert "no module named 'no_such_peer_qwerty'" in line

@@ -76,7 +76,7 @@ def _call(module, state, quantity, st):
     return np.asarray(getattr(module, quantity)(state, *(st[c] for c in ARGS[quantity])))
 
 
-@pytest.mark.parametrize("peer,quantity", [(p, k) for p, ks in AGREES.items() for k in ks])
+@pytest.mark.parametrize(("peer", "quantity"), [(p, k) for p, ks in AGREES.items() for k in ks])
 def test_free_base_adapter_agrees_with_pinocchio_free_flyer_on_the_free_tree(floating, peer, quantity):
     module, state = floating(peer, "free_tree.urdf")
     chain, st, ref = case("free_tree.urdf")
@@ -90,7 +90,8 @@ def test_free_base_adapter_agrees_with_pinocchio_free_flyer_on_the_free_tree(flo
 def test_drake_and_mujoco_agree_on_solo12_free_base(floating, peer):
     module, state = floating(peer, "solo12")
     chain, st, ref = case("solo12")
-    assert chain.nq == 19 and chain.nv == 18
+    assert chain.nq == 19
+    assert chain.nv == 18
     for quantity in DYNAMICS:
         err = relative_error(_call(module, state, quantity, st), ref[quantity])
         assert err <= TOLERANCE, f"{peer} {quantity} on solo12: {err:.3e}"
@@ -244,7 +245,8 @@ def test_drake_replaces_an_invalid_rotational_inertia_by_a_sphere_of_water():
                            f'ixx="{body!r}" ixy="0" ixz="0" iyy="{body!r}" iyz="0" izz="{body!r}"')
     spheres = spheres.replace('ixx="0.01" ixy="0" ixz="0" iyy="0.08" iyz="0" izz="0.02"',
                               f'ixx="{arm!r}" ixy="0" ixz="0" iyy="{arm!r}" iyz="0" izz="{arm!r}"')
-    assert spheres.count("izz=") == 2 and spheres != text
+    assert spheres.count("izz=") == 2
+    assert spheres != text
     M = drake.mass_matrix(state, q)
     as_written = PinocchioReference(chain).mass_matrix(q)
     with warnings.catch_warnings():
@@ -291,7 +293,7 @@ def _vee(W):
     return np.array([W[2, 1], W[0, 2], W[1, 0]])
 
 
-@pytest.mark.parametrize("components,classical", [(("w_world", "v_world"), False), (("v_world", "w_body"), False),
+@pytest.mark.parametrize(("components", "classical"), [(("w_world", "v_world"), False), (("v_world", "w_body"), False),
                                                   (("v_body", "w_body"), False), (("w_body", "v_body"), True)])
 def test_free_base_velocity_map_is_the_derivative_of_the_peer_frame_pose(components, classical):
     """``nu_b = B v_b`` are the velocity components of the peer's base frame (finite differences of its pose

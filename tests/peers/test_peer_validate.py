@@ -14,7 +14,7 @@ import pytest
 
 import phasescrew
 from peer_cases import PEERS, adapter
-from phasescrew.harness.result import Status
+from phasescrew.report.result import Status
 
 
 @pytest.mark.parametrize("peer", list(PEERS))
@@ -31,20 +31,22 @@ def test_validate_through_the_adapter_passes_where_the_peer_agrees(peer):
     assert report.settings["implementation"] == f"phasescrew.peers.{peer}"
 
 
-@pytest.mark.parametrize("peer,robot,words", [
+@pytest.mark.parametrize(("peer", "robot", "words"), [
     ("urdf2casadi", "panda", "not all on one path"),
     ("modern_robotics", "panda", "serial chains only"),
 ])
 def test_peer_unsupported_is_skipped_with_the_reason(peer, robot, words):
     from phasescrew.peers import PeerUnsupported
-    assert issubclass(PeerUnsupported, NotImplementedError) and issubclass(PeerUnsupported, phasescrew.PhasescrewError)
+    assert issubclass(PeerUnsupported, NotImplementedError)
+    assert issubclass(PeerUnsupported, phasescrew.PhasescrewError)
     module = adapter(peer)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         report = phasescrew.validate(robot, implementation=module, samples=2)
     offered = [k for k, e in report.quantities.items() if "has no" not in (e.reason or "")
                and "not requested" not in (e.reason or "")]
-    assert offered and report.passed
+    assert offered
+    assert report.passed
     for k in offered:
         assert report.quantities[k].status is Status.SKIPPED
         assert words in report.quantities[k].reason

@@ -26,7 +26,9 @@ ENGINES = ("jax", "jaxlib", "mujoco.mjx", "warp", "newton", "genesis", "torch", 
 def test_learning_adapters_are_modules_named_like_their_peer():
     for name in LEARNING_PEERS:
         module = importlib.import_module(f"phasescrew.peers.{name}")
-        assert module.PEER == name and callable(module.peer_version) and callable(module.prepare)
+        assert module.PEER == name
+        assert callable(module.peer_version)
+        assert callable(module.prepare)
 
 
 def test_importing_the_adapters_and_reading_versions_imports_no_engine():
@@ -88,7 +90,8 @@ def test_mjx_float32_and_mjx64_float64_in_one_process_in_either_order():
     chain, single, first = _values(mjx, "double_pendulum", quantities)
     _, double, errors64 = _values(mjx64, "double_pendulum", quantities)
     _, _, again = _values(mjx, "double_pendulum", quantities)        # float32 again, after x64 was enabled
-    assert str(single.dtype) == "float32" and str(double.dtype) == "float64"
+    assert str(single.dtype) == "float32"
+    assert str(double.dtype) == "float64"
     assert max(errors64.values()) <= 1e-12, errors64
     for errors in (first, again):
         for k, e in errors.items():

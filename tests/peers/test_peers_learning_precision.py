@@ -42,7 +42,8 @@ def reports():
 def test_band_is_ten_dof_eps_and_scales_with_cond_for_solves():
     assert precision_band("float32", "mass_matrix", 6) == SAFETY * 6 * np.finfo(np.float32).eps
     assert precision_band("float64", "gravity_torque", 7) == SAFETY * 7 * np.finfo(np.float64).eps
-    assert "forward_dynamics" in SOLVES_M and "mass_matrix" not in SOLVES_M
+    assert "forward_dynamics" in SOLVES_M
+    assert "mass_matrix" not in SOLVES_M
     assert precision_band("float32", "forward_dynamics", 6, 1e3) == pytest.approx(
         1e3 * precision_band("float32", "mass_matrix", 6))
 
@@ -58,18 +59,23 @@ def test_float32_implementation_fails_the_tolerance_but_agrees_at_its_precision(
     for k in QUANTITIES:
         r = reports["float32"].quantities[k]
         assert r.status.value == "failed", k
-        assert r.dtype == "float32" and r.agrees_at_precision, (k, r.max_rel_error, r.precision_tolerance)
+        assert r.dtype == "float32", (k, r.max_rel_error, r.precision_tolerance)
+        assert r.agrees_at_precision, (k, r.max_rel_error, r.precision_tolerance)
         assert r.max_rel_error <= r.precision_tolerance
 
 
 def test_a_wrong_float32_mass_matrix_is_not_excused(reports):
     r = reports["wrong"].quantities["mass_matrix"]
-    assert r.status.value == "failed" and not r.agrees_at_precision and r.max_rel_error > r.precision_tolerance
+    assert r.status.value == "failed"
+    assert not r.agrees_at_precision
+    assert r.max_rel_error > r.precision_tolerance
 
 
 def test_undeclared_dtype_is_float64_and_gets_no_float32_excuse(reports):
     r = reports["undeclared"].quantities["mass_matrix"]
-    assert r.dtype == "float64" and r.status.value == "failed" and not r.agrees_at_precision
+    assert r.dtype == "float64"
+    assert r.status.value == "failed"
+    assert not r.agrees_at_precision
 
 
 def test_report_json_carries_the_fields_and_matches_its_schema(reports):
@@ -77,7 +83,9 @@ def test_report_json_carries_the_fields_and_matches_its_schema(reports):
     from phasescrew import schemas
     doc = reports["float32"].to_dict()
     entry = doc["quantities"]["mass_matrix"]
-    assert entry["dtype"] == "float32" and entry["agrees_at_precision"] is True and entry["precision_tolerance"] > 0
+    assert entry["dtype"] == "float32"
+    assert entry["agrees_at_precision"] is True
+    assert entry["precision_tolerance"] > 0
     jsonschema.validate(doc, schemas.schema(schemas.VALIDATE))
 
 
@@ -89,7 +97,9 @@ def _row(q, status, err, at_precision, dtype="float32"):
 
 def test_matrix_marks_a_cell_within_its_precision_apart_from_a_disagreement():
     within = render.cell_summary([_row("mass_matrix", "failed", 6e-7, True), _row("gravity_torque", "passed", 0, False)])
-    assert within["kind"] == "precision" and within["at_precision"] == ["mass_matrix"]
+    assert within["kind"] == "precision"
+    assert within["at_precision"] == ["mass_matrix"]
     wrong = render.cell_summary([_row("mass_matrix", "failed", 6e-7, True), _row("gravity_torque", "failed", 0.3, False)])
-    assert wrong["kind"] == "disagrees" and wrong["failed"] == ["gravity_torque"]
+    assert wrong["kind"] == "disagrees"
+    assert wrong["failed"] == ["gravity_torque"]
     assert render._cell_text(within).startswith("≈ 6.0e-07 at float32")

@@ -24,7 +24,7 @@ import phasescrew as ps
 from phasescrew.errors import InvalidInputError
 from phasescrew.model.random_urdf import NumpyDraw, random_urdf
 from phasescrew.reference import PinocchioReference
-from phasescrew.reference.derivatives import LEVELS, Q_STEP, richardson
+from phasescrew.reference.pinocchio_derivatives import LEVELS, Q_STEP, richardson
 from phasescrew.reference.metrics import draw_states, natural_floor, relative_errors
 from phasescrew.reference.quantities import BY_NAME, DERIVATIVE_NAMES
 

@@ -30,8 +30,10 @@ def test_latency_takes_the_runs_in_turn_and_reports_medians_and_the_median_of_pe
     monkeypatch.setattr(fresh, "_run", fake_run)
     res = fresh.latency(trials=3)
     assert order[:8] == ["warm", "base", "numba", "import"] * 2          # in turn, trial by trial
-    assert res["warm_import_and_first_call_s"] == 2.0 and res["import_numpy_pinocchio_s"] == 0.5
-    assert res["import_numba_s"] == 0.2 and res["import_numpy_phasescrew_s"] == 0.5
+    assert res["warm_import_and_first_call_s"] == 2.0
+    assert res["import_numpy_pinocchio_s"] == 0.5
+    assert res["import_numba_s"] == 0.2
+    assert res["import_numpy_phasescrew_s"] == 0.5
     assert res["ratio_warm_to_numpy_pinocchio"] == 4.0                  # 2.0 / 0.5, the medians' ratio
     assert res["ratio_warm_to_numpy_pinocchio_per_trial"] == 3.0        # median of 2.0, 3.0, 8.0
     assert res["cold_compile_all_kernels_s"] == 42.0

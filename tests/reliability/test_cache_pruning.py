@@ -52,7 +52,10 @@ def test_a_folder_unused_for_more_than_the_prune_age_is_removed_and_recent_ones_
     other.mkdir()
     os.utime(other, (0, 0))
     assert prune_unused(root, current) == [old]
-    assert not old.exists() and recent.is_dir() and current.is_dir() and other.is_dir()
+    assert not old.exists()
+    assert recent.is_dir()
+    assert current.is_dir()
+    assert other.is_dir()
     assert sorted(p.name for p in root.iterdir()) == sorted([recent.name, current.name, other.name])
 
 
@@ -79,7 +82,8 @@ def test_a_half_removed_folder_of_a_pruner_that_died_is_finished_and_no_renamed_
     leftover = _folder(root, "kernels-x.deleting-12345", None)
     old = _folder(root, "kernels-y", PRUNE_AFTER_DAYS + 1)
     prune_unused(root, root / "kernels-current")
-    assert not leftover.exists() and not old.exists()
+    assert not leftover.exists()
+    assert not old.exists()
     assert list(root.iterdir()) == []
 
 

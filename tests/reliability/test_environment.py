@@ -9,7 +9,7 @@ import pytest
 from phasescrew.cli.main import main
 
 
-@pytest.mark.parametrize("name,value,allowed", [
+@pytest.mark.parametrize(("name", "value", "allowed"), [
     ("PHASESCREW_NUM_THREADS", "0", "positive integer"),
     ("PHASESCREW_NUM_THREADS", "-1", "positive integer"),
     ("PHASESCREW_NUM_THREADS", "abc", "positive integer"),
@@ -27,7 +27,9 @@ def test_a_bad_environment_variable_is_exit_2_with_one_line_naming_it(monkeypatc
                 stdout=out, stderr=err)
     assert code == 2
     lines = err.getvalue().splitlines()
-    assert len(lines) == 1 and name in lines[0] and allowed in lines[0], lines
+    assert len(lines) == 1, lines
+    assert name in lines[0], lines
+    assert allowed in lines[0], lines
     assert not (tmp_path / "r").exists()                     # no work done
 
 

@@ -31,13 +31,15 @@ class RaisesGeneratorExit(_Gravity):
 
 
 @pytest.mark.parametrize("isolate", [False, True], ids=["in-process", "isolated"])
-@pytest.mark.parametrize("impl,text", [(RaisesKeyboardInterrupt, "KeyboardInterrupt: the solver gave up"),
+@pytest.mark.parametrize(("impl", "text"), [(RaisesKeyboardInterrupt, "KeyboardInterrupt: the solver gave up"),
                                        (RaisesGeneratorExit, "GeneratorExit")])
 def test_an_interrupt_raised_by_the_implementation_is_that_quantitys_error(impl, text, isolate):
     report = ps.validate("paper_2dof", samples=4, implementation=impl(), isolate=isolate, diagnose=False,
                          quantities=["mass_matrix", "gravity_torque"])
     m = report.quantities["mass_matrix"]
-    assert m.status.value == "error" and text in m.reason and "no signal" in m.reason
+    assert m.status.value == "error"
+    assert text in m.reason
+    assert "no signal" in m.reason
     assert report.quantities["gravity_torque"].status.value == "passed"
 
 
@@ -92,7 +94,7 @@ class StartsHelperThenSegfaults(StartsHelperThenHangs):
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="/proc")
-@pytest.mark.parametrize("impl,why", [(StartsHelperThenHangs, "timed out"), (StartsHelperThenSegfaults, "SIGSEGV")])
+@pytest.mark.parametrize(("impl", "why"), [(StartsHelperThenHangs, "timed out"), (StartsHelperThenSegfaults, "SIGSEGV")])
 def test_an_isolated_implementations_helper_process_ends_with_it(tmp_path, impl, why):
     pidfile = tmp_path / "helper.pid"
     report = ps.validate("paper_2dof", samples=2, implementation=impl(str(pidfile)), isolate=True, timeout=8,
@@ -127,6 +129,9 @@ def test_read_capped_keeps_the_first_bytes_and_counts_the_rest(tmp_path):
     path.write_bytes(b"a" * 100 + b"\n" + b"b" * (MAX_CAPTURED_BYTES * 3))
     with open(path, "rb") as fh:
         text, dropped = read_capped(fh)
-    assert len(text.encode()) == MAX_CAPTURED_BYTES and dropped == 101 + MAX_CAPTURED_BYTES * 3 - MAX_CAPTURED_BYTES
+    assert len(text.encode()) == MAX_CAPTURED_BYTES
+    assert dropped == 101 + MAX_CAPTURED_BYTES * 3 - MAX_CAPTURED_BYTES
     lines = capped_lines(text, dropped)
-    assert lines[0] == "a" * 100 and "more characters" in lines[1] and f"{dropped} more bytes" in lines[-1]
+    assert lines[0] == "a" * 100
+    assert "more characters" in lines[1]
+    assert f"{dropped} more bytes" in lines[-1]

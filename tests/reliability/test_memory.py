@@ -59,5 +59,7 @@ def test_a_40000_joint_star_computes_gravity_potential_energy_and_inverse_dynami
                          text=True, timeout=600)
     assert run.returncode == 0, run.stderr[-3000:]
     out = json.loads(run.stdout)
-    assert out["nv"] == 40000 and out["finite"]
-    assert out["gravity_off"] < 1e-12 and out["ep_off"] < 1e-12
+    assert out["nv"] == 40000
+    assert out["finite"]
+    assert out["gravity_off"] < 1e-12
+    assert out["ep_off"] < 1e-12

@@ -48,7 +48,9 @@ def test_conformance_on_a_folder_another_run_is_writing_exits_2_in_one_line_and_
             rc, stdout, err = _run(*argv)
             assert rc == 2, (stdout, err)
             lines = err.strip().splitlines()
-            assert len(lines) == 1 and "is writing into" in lines[0] and str(out) in lines[0], err
+            assert len(lines) == 1, err
+            assert "is writing into" in lines[0], err
+            assert str(out) in lines[0], err
             assert list(out.iterdir()) == []
     finally:
         holder.kill()
@@ -81,14 +83,16 @@ class PrepareRaisesGeneratorExit(_Gravity):
 
 
 @pytest.mark.parametrize("isolate", [False, True], ids=["in-process", "isolated"])
-@pytest.mark.parametrize("impl,text", [(PrepareRaisesKeyboardInterrupt, "KeyboardInterrupt: the licence server said no"),
+@pytest.mark.parametrize(("impl", "text"), [(PrepareRaisesKeyboardInterrupt, "KeyboardInterrupt: the licence server said no"),
                                        (PrepareRaisesGeneratorExit, "GeneratorExit")])
 def test_an_interrupt_raised_in_prepare_is_the_implementations_error_not_ctrl_c(impl, text, isolate):
     with pytest.raises(ImplementationError) as caught:
         ps.validate("paper_2dof", samples=2, implementation=impl(), isolate=isolate, diagnose=False,
                     quantities=["gravity_torque"])
     message = str(caught.value)
-    assert "prepare(chain) failed" in message and text in message and "no signal came" in message
+    assert "prepare(chain) failed" in message
+    assert text in message
+    assert "no signal came" in message
 
 
 def test_the_cli_reports_an_interrupt_raised_in_prepare_in_one_line_with_exit_2(tmp_path, monkeypatch):
@@ -103,7 +107,9 @@ def test_the_cli_reports_an_interrupt_raised_in_prepare_in_one_line_with_exit_2(
     rc, _, err = _run("validate", "paper_2dof", "--samples", "2", "--implementation", "prep_interrupts",
                       "--out", str(tmp_path / "r"))
     assert rc == 2, err                                       # not 130: no signal came
-    assert len(err.strip().splitlines()) == 1 and "KeyboardInterrupt" in err and "no signal came" in err
+    assert len(err.strip().splitlines()) == 1
+    assert "KeyboardInterrupt" in err
+    assert "no signal came" in err
 
 
 def test_a_real_sigint_during_prepare_still_interrupts_the_library_run():
@@ -165,7 +171,7 @@ class StartsSessionHelpersThenSegfaults(StartsSessionHelpersThenHangs):
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="/proc, prctl")
-@pytest.mark.parametrize("impl,why,marked", [(StartsSessionHelpersThenHangs, "timed out", 2),
+@pytest.mark.parametrize(("impl", "why", "marked"), [(StartsSessionHelpersThenHangs, "timed out", 2),
                                              (StartsSessionHelpersThenSegfaults, "SIGSEGV", 1)])
 def test_a_helper_in_a_session_of_its_own_ends_with_the_isolated_implementation(tmp_path, impl, why, marked):
     """A hang: both helpers end (the mark, and the parent chain of the living child). A crash: the helper with
@@ -186,7 +192,7 @@ def test_a_helper_in_a_session_of_its_own_ends_with_the_isolated_implementation(
 
 
 def test_kill_descendants_spares_processes_without_the_mark_or_the_ancestry():
-    from phasescrew._workers import kill_descendants
+    from phasescrew._proc.child import kill_descendants
     bystander = subprocess.Popen(["sleep", "30"], start_new_session=True)
     try:
         assert kill_descendants(1 << 22, "not-a-mark-anyone-has") == 0    # no such process, nobody marked

@@ -118,4 +118,5 @@ def test_phasescrew_testing_imports_without_hypothesis():
 def test_the_strategies_are_still_importable_from_phasescrew_testing():
     from phasescrew.testing import chains, urdf_trees
     from phasescrew.testing import strategies
-    assert chains is strategies.chains and urdf_trees is strategies.urdf_trees
+    assert chains is strategies.chains
+    assert urdf_trees is strategies.urdf_trees

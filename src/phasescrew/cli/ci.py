@@ -40,8 +40,8 @@ def _write(path: str, text: str) -> None:
 
 def write_validate_ci(args, reports, stems) -> None:
     """``--junit-xml`` and the job summary of ``phasescrew validate`` (the reports are written already)."""
-    from ..harness import render as rp
-    from ..harness.junit import junit_xml, validate_cases
+    from ..report import render as rp
+    from ..report.junit import junit_xml, validate_cases
     if getattr(args, "junit_xml", None):
         _write(args.junit_xml, junit_xml([(f"validate.{s}", validate_cases(r, s)) for r, s in zip(reports, stems)],
                                          name="phasescrew validate"))
@@ -50,7 +50,7 @@ def write_validate_ci(args, reports, stems) -> None:
 
 def write_conformance_ci(args, doc: dict, markdown: str) -> None:
     """``--junit-xml`` and the job summary of ``phasescrew conformance``: a suite per peer, a case per cell."""
-    from ..harness.junit import junit_xml, row_case
+    from ..report.junit import junit_xml, row_case
     if getattr(args, "junit_xml", None):
         tolerance = float(doc["settings"]["tolerance"])
         suites: dict[str, list] = {}

@@ -175,7 +175,7 @@ def _matrix(args, stdout, stderr, peers, out) -> int:
     from ..conformance import render as cr
     from ..conformance.cells import base_model
     from ..conformance.matrix import run_matrix
-    from ..harness import render as rp
+    from ..report import render as rp
     from ._progress import Progress
 
     with Progress(stderr, len(peers) + 1, "importing peers", unit="peer") as progress:

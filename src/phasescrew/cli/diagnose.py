@@ -4,7 +4,7 @@
 [--tolerance T] [--strict] [--floating-base] [--mimic] [--json]``
 
 Runs the implementation once on N states (default
-:data:`phasescrew.harness.diagnose.DEFAULT_SAMPLES`), compares every quantity
+:data:`phasescrew.diagnosis.DEFAULT_SAMPLES`), compares every quantity
 it gives with Pinocchio and prints, for each failing quantity (or only for
 the ``--quantity`` ones; the ranking still uses them all), where it deviates
 and the ranked hypotheses of :func:`phasescrew.diagnose`; ``--json`` prints
@@ -25,7 +25,7 @@ __all__ = ["add_arguments", "run"]
 
 
 def add_arguments(parser) -> None:
-    from ..harness.diagnose import DEFAULT_SAMPLES
+    from ..diagnosis import DEFAULT_SAMPLES
     from ..reference.quantities import NAMES
     parser.add_argument("robot", metavar="ROBOT", help="a robot name or a URDF path")
     parser.add_argument("--implementation", default=None, metavar="PEER|MODULE[:ATTR]",
@@ -46,8 +46,9 @@ def add_arguments(parser) -> None:
 def run(args, stdout, stderr) -> int:
     from .._io import jsonable
     from ..errors import URDFWarning
-    from ..harness import load_implementation
-    from ..harness.diagnose import UNEXPLAINED, diagnose, render_text
+    from ..compare.protocol import load_implementation
+    from ..diagnosis import UNEXPLAINED, render_text
+    from ..compare.diagnose import diagnose
     from ..model.registry import resolve_robot
     impl = load_implementation(args.implementation) if args.implementation else None
     with warnings.catch_warnings(record=True) as said:

@@ -159,7 +159,7 @@ def _main(argv=None, *, stdout=None, stderr=None) -> int:
         with _Verbosity(stderr, quiet, verbose):
             return int(args._run(args, io.StringIO() if quiet else stdout, stderr))
     except KeyboardInterrupt as exc:
-        from .._workers import interrupt_exit_code, signal_name
+        from .._proc.signals import interrupt_exit_code, signal_name
         code = interrupt_exit_code(exc)
         print(f"phasescrew: interrupted ({signal_name(code - 128)})", file=stderr)
         return code
@@ -191,7 +191,7 @@ def main(argv=None, *, stdout=None, stderr=None) -> int:
     signal``: 130 for SIGINT, 143 for SIGTERM), so an interrupted run leaves
     no partial file and no worker process.
     """
-    from .._workers import termination_as_interrupt
+    from .._proc.signals import termination_as_interrupt
     with termination_as_interrupt():
         return _main(argv, stdout=stdout, stderr=stderr)
 

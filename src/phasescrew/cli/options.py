@@ -93,7 +93,7 @@ def add_model_arguments(parser, who: str = "each robot") -> None:
 
 def add_dask_timeout(parser) -> None:
     """``--dask-timeout SECONDS``: how long ``--dask`` waits to reach the scheduler and to see a worker."""
-    from .._workers import DASK_TIMEOUT
+    from .._proc.jobs import DASK_TIMEOUT
     parser.add_argument("--dask-timeout", type=positive_float, default=DASK_TIMEOUT, metavar="SECONDS",
                         help=f"with --dask: seconds to reach the scheduler and to see one of its workers before "
                              f"giving up with exit 2 (default {DASK_TIMEOUT:g})")

@@ -17,7 +17,7 @@ summary table. Exit 0 when every checked quantity passes, 1 when one fails,
 ``--implementation`` imports and runs the named code. ``--jobs`` and
 ``--dask`` give the same reports as one job (the parent writes every file);
 ``--isolate`` runs each robot's implementation in a child process
-(:mod:`phasescrew.harness.isolate`).
+(:mod:`phasescrew.compare.isolate`).
 """
 
 from __future__ import annotations
@@ -74,7 +74,9 @@ def _job(chain, stem: str, settings: dict, implementation: str | None):
     Runs in a worker (``--jobs``, ``--dask``) or here; the caller writes the files, so that a worker never
     writes (nothing is written after the parent has gone).
     """
-    from ..harness import load_implementation, report_texts, validate
+    from ..compare.protocol import load_implementation
+    from ..report.render import report_texts
+    from ..compare.validate import validate
     impl = load_implementation(implementation) if implementation is not None else None
     report = validate(chain, implementation=impl, **settings)
     return report, report_texts(report)
@@ -98,7 +100,7 @@ def _load_all(specs, args):
     code, 2); only when no robot loads is the first error raised, before any work (exit 2, one line).
     """
     from ..errors import PhasescrewError
-    from ..harness.validate import load_robot_spec
+    from ..compare.validate import load_robot_spec
     chains, errors, first = [], {}, None
     for spec in specs:
         try:
@@ -117,7 +119,7 @@ def _write_report_set(out_dir, files: dict, reports, stems, load_errors=None) ->
     import json
 
     from .._io import write_set
-    from ..harness import render as rp
+    from ..report import render as rp
     out = Path(out_dir)
     previous = _previous_set(out_dir)
     files = dict(files)
@@ -143,10 +145,11 @@ def _write_report_set(out_dir, files: dict, reports, stems, load_errors=None) ->
 
 def run(args, stdout, stderr) -> int:
     from .._io import folder_lock
-    from .._workers import run_jobs
-    from ..harness import DEFAULT_ROBOTS, load_implementation
-    from ..harness import render as rp
-    from ..harness.validate import report_stems
+    from .._proc.jobs import run_jobs
+    from ..compare.validate import DEFAULT_ROBOTS
+    from ..compare.protocol import load_implementation
+    from ..report import render as rp
+    from ..compare.validate import report_stems
     from ._progress import Progress
     specs = list(args.robots) or list(DEFAULT_ROBOTS)
     output_folder(args.out)                                  # unwritable --out: exit 2 before any work
@@ -163,6 +166,9 @@ def run(args, stdout, stderr) -> int:
     tasks = [(c, s, settings, args.implementation) for c, s in zip(chains, stems)]
     if args.jobs > 1 or args.isolate or args.timeout:
         import matplotlib.figure  # noqa: F401 - imported once here, inherited by forked children
+    if args.jobs > 1 and not args.dask and len(tasks) > 1:
+        from ..engine import prepare_to_fork
+        prepare_to_fork()                                    # the kernels, loaded once here for every worker
     files: dict = {}
     with folder_lock(out_dir, "phasescrew validate"):
         with Progress(stderr, len(specs) if len(specs) > 1 else 0, "validate") as progress:

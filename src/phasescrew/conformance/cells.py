@@ -5,7 +5,7 @@ comparison (:func:`phasescrew.harness.run_comparison`, then its report) with the
 (``phasescrew.peers.<name>``) or, for the row :data:`ENGINE`, phasescrew's
 engine, with the same states, seed and tolerance for every cell, the
 implementation in a child process by default (``isolate``: a crash or hang
-is that quantity's ``error``, see :mod:`phasescrew.harness.isolate`). A cell
+is that quantity's ``error``, see :mod:`phasescrew.compare.isolate`). A cell
 gives the robot's validate report set and one *row* per quantity the
 implementation offers (:func:`rows_of`); :func:`document` is
 ``conformance.json`` (schema :data:`SCHEMA`); :func:`phasescrew.conformance.run`
@@ -43,11 +43,11 @@ from .. import schemas
 from .._io import jsonable
 from .._version import __version__
 from ..errors import ImplementationError, PinocchioError
-from ..harness.comparison import run_comparison
-from ..harness.protocol import ARGUMENTS, implementation_label, provided
-from ..harness.render import report_texts
-from ..harness.validate import DEFAULT_ROBOTS as VALIDATE_ROBOTS
-from ..harness.validate import report_of
+from ..compare.comparison import run_comparison
+from ..compare.protocol import ARGUMENTS, implementation_label, provided
+from ..report.render import report_texts
+from ..compare.validate import DEFAULT_ROBOTS as VALIDATE_ROBOTS
+from ..compare.validate import report_of
 from ..peers import PEERS
 from ..peers import LEARNING_PEERS
 from ..reference import captured_output
@@ -112,7 +112,7 @@ class Guarded:
     refusal instead, and every quantity function then raises
     :class:`PeerRefused` with the peer's message, so that each quantity
     is reported as ``error``. Everything else is the adapter's own:
-    its quantity functions (the protocol of :mod:`phasescrew.harness.protocol`),
+    its quantity functions (the protocol of :mod:`phasescrew.compare.protocol`),
     ``batched`` and its label (:attr:`label`, the adapter module's name).
     """
 

@@ -3,7 +3,7 @@
 :func:`run_matrix` imports each peer (:func:`.cells.peer_info`), runs every
 cell -- each available implementation on each robot, in this process, in
 ``jobs`` worker processes or on a Dask scheduler
-(:func:`phasescrew._workers.run_jobs`) -- and assembles the rows into the
+(:func:`phasescrew._proc.jobs.run_jobs`) -- and assembles the rows into the
 document of schema ``phasescrew.conformance/1`` (:func:`.cells.document`).
 It returns a :class:`Matrix`: the document and each cell's outcome (its
 validate report and rendered report set), so that a caller may write them
@@ -18,9 +18,10 @@ import tempfile
 from dataclasses import dataclass
 from collections.abc import Callable
 
-from .._workers import run_jobs
+from .._proc.jobs import run_jobs
+from ..engine import prepare_to_fork
 from ..errors import InvalidInputError
-from ..harness.validate import load_robot_spec, report_stems
+from ..compare.validate import load_robot_spec, report_stems
 from ..peers import LEARNING_PEERS, PEERS
 from .cells import (DEFAULT_ROBOTS, DEFAULT_SAMPLES, DEFAULT_TIMEOUT, ENGINE, PeerInfo, cell, document, known_peers,
                     model_settings, peer_info, rows_of)
@@ -91,7 +92,7 @@ def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: 
     ``isolate`` (default on): each cell's implementation in a child process,
     ``timeout`` seconds per cell (default :data:`.cells.DEFAULT_TIMEOUT`).
     ``jobs``/``dask``: where the cells run (``dask_timeout``: seconds to reach the scheduler and a first
-    worker, :func:`phasescrew._workers.run_jobs`). Callbacks: ``on_peer`` with each
+    worker, :func:`phasescrew._proc.jobs.run_jobs`). Callbacks: ``on_peer`` with each
     imported peer, ``on_cells`` with the number of cells before they start,
     ``on_cell`` with each finished cell (in completion order), e.g. to write
     its report set or advance a progress bar.
@@ -118,6 +119,8 @@ def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: 
             on_cells(len(tasks))
         if isolate or jobs > 1:
             import matplotlib.figure  # noqa: F401 - imported once here, inherited by forked children
+        if jobs > 1 and not dask and len(tasks) > 1:
+            prepare_to_fork()                                # the kernels, loaded once here for every worker
 
         def done(i, outcome):
             outcomes[i] = outcome

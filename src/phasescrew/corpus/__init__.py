@@ -8,7 +8,7 @@ of a few links (:data:`ENTRIES`, :mod:`.entries`: what each catches and
 where it was seen) with Pinocchio's values of ``mass_matrix``,
 ``gravity_torque``, ``bias_force`` and ``inverse_dynamics`` at
 :data:`STATES` fixed states, frozen in ``data/<entry>.json`` (format
-:data:`FORMAT`; written by ``tools/make_corpus.py`` through
+:data:`FORMAT`; written by ``python -m phasescrew.corpus`` through
 :meth:`phasescrew.reference.PinocchioReference.evaluate`, the one reference
 path; a test checks they regenerate).
 
@@ -19,7 +19,7 @@ From another project's tests::
     assert all(r.passed for r in results), [str(r) for r in results if not r.passed]
 
 or ``phasescrew conformance --corpus [--peers ...]`` for the peers. An
-implementation follows the protocol of :mod:`phasescrew.harness.protocol`
+implementation follows the protocol of :mod:`phasescrew.compare.protocol`
 (a module, object or class with some of the quantity functions, optionally
 ``prepare(chain)``); it gets each entry's URDF as a
 :class:`~phasescrew.Chain` (``chain.urdf_text``). An entry *passes* when
@@ -147,17 +147,17 @@ class CorpusResult:
 
 def _one(implementation, e: Entry, tolerance: float, isolate: bool, timeout) -> CorpusResult:
     from ..errors import ImplementationError
-    from ..harness.comparison import compare_values
-    from ..harness.result import QuantityResult
-    from ..harness.protocol import bind
-    from ..harness.values import quantity_value
+    from ..compare.comparison import compare_values
+    from ..report.result import QuantityResult
+    from ..compare.protocol import bind
+    from ..compare.values import quantity_value
     doc = frozen(e)
     chain = _chain(urdf_text(e))
     st = doc["states"]
     inputs = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": np.zeros_like(st["v"]), "p": np.zeros_like(st["v"])}
     try:
         if isolate:
-            from ..harness.isolate import isolated_values
+            from ..compare.isolate import isolated_values
             ours = isolated_values(implementation, chain, list(QUANTITIES), inputs, timeout=timeout, printed=[])
         else:
             bound = bind(implementation, chain)

@@ -44,12 +44,12 @@ the paper writes with 6x6 matrices are written out for the structure of
 
 from __future__ import annotations
 
-from . import derivatives as _derivatives
-from . import dynamics as _dynamics
-from . import hamiltonian as _hamiltonian
-from . import kinematics as _kinematics
-from ._batch import CHUNK_BYTES
-from .backend import BACKENDS, get_backend, set_backend, use_backend, dispatching, numpy_only
+from .numpy import derivatives as _derivatives
+from .numpy import dynamics as _dynamics
+from .numpy import hamiltonian as _hamiltonian
+from .numpy import kinematics as _kinematics
+from .numpy import CHUNK_BYTES
+from .backend import BACKENDS, get_backend, set_backend, use_backend, dispatching, numpy_only, prepare_to_fork
 from .compiled import num_threads, set_num_threads
 
 # The public functions: the numpy engine's, dispatched to the selected backend (see .backend).
@@ -91,4 +91,5 @@ __all__ = [
     "inverse_dynamics_derivatives", "gravity_torque_derivative", "mass_matrix_derivative",
     "forward_dynamics_derivatives", "momentum_rate_derivatives", "phase_flow_jacobian",
     "CHUNK_BYTES", "BACKENDS", "get_backend", "set_backend", "use_backend", "num_threads", "set_num_threads",
+    "prepare_to_fork",
 ]

@@ -16,13 +16,13 @@ list (numpy's "inhomogeneous shape" ``ValueError``); ``None`` anywhere in a
 list (numpy would make it NaN silently); state arrays whose leading (batch)
 axes do not broadcast against each other (``q`` ``(3, nq)`` with ``v``
 ``(4, nv)``). A last axis of the wrong length names the robot and the sizes
-it has (:mod:`phasescrew.engine._batch`).
+it has (:mod:`phasescrew.engine.numpy._batch`).
 
 Non-finite numbers (NaN, +-inf) are not refused: every state is computed
 independently, so a non-finite state gives non-finite outputs for that
 state only, and the other states' outputs are exactly those they have
 alone, in both backends and for every function (the solves of the numpy
-engine included: :func:`phasescrew.engine._ops.solve_states`). Infinite
+engine included: :func:`phasescrew.engine.numpy._ops.solve_states`). Infinite
 inputs may make numpy issue ``RuntimeWarning``s ("invalid value encountered
 in ..."). ``validate`` draws finite states itself and
 counts, and names, the states where an implementation's output is not
@@ -75,7 +75,7 @@ def check_call(function: str, names, chain, arrays) -> list:
 
     Returns the arrays as float64 arrays (the functions then convert nothing again).
     """
-    from ..model.chain import Chain
+    from ..model.record import Chain
     if not isinstance(chain, Chain):
         raise InvalidInputError(f"{function}: the first argument must be a phasescrew Chain (phasescrew.load_robot, "
                                 f"phasescrew.load_urdf), got {type(chain).__name__}")

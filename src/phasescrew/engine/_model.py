@@ -62,7 +62,7 @@ joint table :mod:`phasescrew.engine.compiled._table` is repacked from it):
 :func:`model_of` (the cached :class:`ColumnModel` of an uncoupled chain; its
 attributes are the arrays described above), :data:`PLANAR_COLUMNS` and
 :data:`FLOATING_COLUMNS`. Changing an attribute's meaning changes both
-backends; the cross-check tests (``tests/engine/test_compiled_cross_check.py``) hold them equal.
+backends; the cross-check tests (``tests/engine/compiled/test_compiled_cross_check.py``) hold them equal.
 """
 
 from __future__ import annotations

@@ -30,15 +30,16 @@ returning several arrays (the derivatives of :mod:`.derivatives`) take
 
 from __future__ import annotations
 
+import contextlib
 import inspect
 import os
 from contextlib import contextmanager
 
-from .. import _workers
 from ..errors import InvalidInputError
 from ._inputs import check_call, into_out
 
-__all__ = ["BACKENDS", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend", "dispatching", "numpy_only"]
+__all__ = ["BACKENDS", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend", "dispatching", "numpy_only",
+           "prepare_to_fork"]
 
 BACKENDS = ("compiled", "numpy")
 DEFAULT_BACKEND = "compiled"
@@ -87,15 +88,14 @@ def _compiled_api():
     return _compiled
 
 
-def _preload_for_children() -> None:
-    """Before phasescrew forks workers (:data:`phasescrew._workers.BEFORE_FORK`): with the compiled backend
-    selected, import numba and load every kernel here, once, so that the children inherit them instead of
-    each paying about 0.4 s (``validate --jobs`` forks one child per robot)."""
+def prepare_to_fork() -> None:
+    """What a caller runs before it forks children (:mod:`phasescrew._proc`) that may compute with the engine:
+    with the compiled backend selected, import numba and load every kernel here, once, so that the children
+    inherit them instead of each paying about 0.4 s (``validate --jobs`` forks one child per robot). A failure
+    is ignored: each child then loads the kernels itself."""
     if get_backend() == "compiled":
-        _compiled_api().warm_up()
-
-
-_workers.BEFORE_FORK.append(_preload_for_children)
+        with contextlib.suppress(Exception):
+            _compiled_api().warm_up()
 
 
 def _into_outs(chain, result, out):

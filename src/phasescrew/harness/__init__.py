@@ -1,16 +1,17 @@
-"""The harness layer: the implementation protocol, one comparison run (:mod:`.comparison`), :func:`validate`, its
-:class:`Report`, the renderers (:mod:`.render`) and the diagnosis of failing quantities (:mod:`.diagnose`,
-``phasescrew.diagnose``).
+"""The previous home of the comparison, the reports and the diagnosis, kept for user code written against it.
 
-Imports the reference, engine and model layers; never the paper's verdict.
+``phasescrew.harness`` re-exports the names it had (:func:`validate`, :class:`Report`, :func:`run_comparison`, ...)
+from the rooms that now hold them: :mod:`phasescrew.compare` (the protocol, one comparison run, ``validate``),
+:mod:`phasescrew.report` (the results and their renderers) and :mod:`phasescrew.diagnosis` (the diagnosis). Nothing
+inside phasescrew imports it; new code imports from those rooms.
 """
 
-from .comparison import Comparison, run_comparison
-from .protocol import (ARGUMENTS, HAMILTONIAN, QUANTITIES, Implementation, implementation_label, load_implementation,
-                       provided)
-from .render import report_texts, write_report
-from .result import SCHEMA, Report
-from .validate import DEFAULT_ROBOTS, validate
+from ..compare.comparison import Comparison, run_comparison
+from ..compare.protocol import (ARGUMENTS, HAMILTONIAN, QUANTITIES, Implementation, implementation_label,
+                                load_implementation, provided)
+from ..compare.validate import DEFAULT_ROBOTS, validate
+from ..report.render import report_texts, write_report
+from ..report.result import SCHEMA, Report
 
 __all__ = ["validate", "Report", "SCHEMA", "DEFAULT_ROBOTS", "QUANTITIES", "HAMILTONIAN", "ARGUMENTS",
            "load_implementation", "implementation_label", "provided", "Implementation", "Comparison", "run_comparison",

@@ -3,9 +3,13 @@
 Imports :mod:`phasescrew.algebra` and :mod:`phasescrew.errors` only.
 """
 
-from .chain import DEFAULT_GRAVITY, Chain, build_chain, load_urdf, rpy_matrix, spatial_inertia
+from .record import DEFAULT_GRAVITY, Chain
+from .build import build_chain
+from .load import load_urdf
+from .frames import rpy_matrix, spatial_inertia
+from ._source import read_source
 from .registry import load_robot, robot_names, robot_path
 from .urdf import URDFModel, parse_urdf
 
 __all__ = ["Chain", "build_chain", "load_urdf", "load_robot", "robot_names", "robot_path", "rpy_matrix",
-           "spatial_inertia", "DEFAULT_GRAVITY", "URDFModel", "parse_urdf"]
+           "spatial_inertia", "DEFAULT_GRAVITY", "URDFModel", "parse_urdf", "read_source"]

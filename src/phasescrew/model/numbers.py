@@ -13,7 +13,7 @@ import re
 
 from ..errors import URDFValueError
 from . import checks
-from .context import Context
+from .parse_context import ParseContext
 
 __all__ = ["NUMBER", "ASCII_SPACE", "SPACES", "read_number", "read_vector", "read_optional_numbers", "space_hint",
            "check_magnitudes"]
@@ -30,7 +30,7 @@ ASCII_SPACE = " \t\n\r\f\v"
 SPACES = re.compile("[ \t\n\r\f\v]+")
 
 
-def read_number(text: str | None, ctx: Context, el, attr: str, element: str, name: str | None) -> float:
+def read_number(text: str | None, ctx: ParseContext, el, attr: str, element: str, name: str | None) -> float:
     if text is None:
         raise ctx.error(f"missing attribute {attr!r}", el, element, name, kind=URDFValueError)
     t = text.strip(ASCII_SPACE)
@@ -43,7 +43,7 @@ def read_number(text: str | None, ctx: Context, el, attr: str, element: str, nam
     return value
 
 
-def read_vector(el, attr: str, ctx: Context, element: str, name: str | None, default=None,
+def read_vector(el, attr: str, ctx: ParseContext, element: str, name: str | None, default=None,
             count: int = 3) -> tuple[float, ...]:
     text = el.get(attr) if el is not None else None
     if text is None:
@@ -69,7 +69,7 @@ def space_hint(text: str) -> str:
     return "" if odd is None else f" (it holds the non-ASCII space U+{ord(odd):04X}; only ASCII spaces separate numbers)"
 
 
-def read_optional_numbers(el, attrs, ctx: Context, element: str, name: str) -> dict[str, float]:
+def read_optional_numbers(el, attrs, ctx: ParseContext, element: str, name: str) -> dict[str, float]:
     out = {}
     if el is not None:
         for attr in attrs:
@@ -78,7 +78,7 @@ def read_optional_numbers(el, attrs, ctx: Context, element: str, name: str) -> d
     return out
 
 
-def check_magnitudes(ctx: Context, el, element: str, name: str, **attrs) -> None:
+def check_magnitudes(ctx: ParseContext, el, element: str, name: str, **attrs) -> None:
     """The per-number bounds of :mod:`.checks` on ``attr=(quantity, values)`` read from ``el``.
 
     The first refused attribute is an error; otherwise the first doubtful

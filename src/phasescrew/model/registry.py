@@ -24,7 +24,8 @@ import os
 from pathlib import Path
 
 from ..errors import InvalidInputError, InvalidTypeError, RobotNotFoundError
-from .chain import DEFAULT_GRAVITY, Chain, load_urdf
+from .record import DEFAULT_GRAVITY, Chain
+from .load import load_urdf
 
 __all__ = ["robot_names", "robot_path", "load_robot", "resolve_robot", "portable_name", "bundled_robots_dir",
            "erd_robots_dir"]

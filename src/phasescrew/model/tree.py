@@ -5,20 +5,14 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from .._text import names_text
 from ..errors import URDFStructureError
-from .context import Context
+from .parse_context import ParseContext
 
 if TYPE_CHECKING:
     from .urdf import URDFJoint
 
-__all__ = ["root_link", "cycle_from", "names_text"]
-
-
-def names_text(items, limit: int = 10) -> str:
-    """``'a', 'b' and 3 more (5 in all)``: names for a message, at most ``limit`` shown."""
-    items = list(items)
-    shown = ", ".join(repr(x) for x in items[:limit])
-    return shown + (f" and {len(items) - limit} more ({len(items)} in all)" if len(items) > limit else "")
+__all__ = ["root_link", "cycle_from"]
 
 
 def cycle_from(link: str, child_of: dict[str, str], joints: dict[str, URDFJoint]) -> list[str]:
@@ -34,7 +28,7 @@ def cycle_from(link: str, child_of: dict[str, str], joints: dict[str, URDFJoint]
     return list(reversed(order[start:]))
 
 
-def root_link(links: dict, joints: dict, child_of: dict[str, str], ctx: Context, root, robot_name: str) -> str:
+def root_link(links: dict, joints: dict, child_of: dict[str, str], ctx: ParseContext, root, robot_name: str) -> str:
     """The one root link of the tree ``links``/``joints`` (``child_of``: link -> the joint whose child it is).
 
     A :class:`~phasescrew.errors.URDFStructureError` (naming the joints of

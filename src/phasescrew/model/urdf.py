@@ -92,10 +92,11 @@ from ..errors import (
 )
 from ._source import MAX_BYTES
 from ._source import read_source as _read_source
-from .context import Context
+from .parse_context import ParseContext
 from .mimic import MIMIC_JOINT_TYPES, check_mimics
 from .numbers import check_magnitudes, read_number, read_optional_numbers, read_vector
-from .tree import names_text, root_link
+from .._text import names_text
+from .tree import root_link
 from .xml_safety import (
     MAX_ELEMENTS,
     check_xacro_attributes,
@@ -191,7 +192,7 @@ class URDFModel:
 # --------------------------------------------------------------------------- links and joints
 
 
-def _check_inertia(link: URDFLink, in_el, ctx: Context) -> None:
+def _check_inertia(link: URDFLink, in_el, ctx: ParseContext) -> None:
     """Warn on an inertia that is not PSD or breaks the triangle inequality (tolerance: module doc).
 
     Computed on the inertia divided by its largest entry (a power of two
@@ -215,7 +216,7 @@ def _check_inertia(link: URDFLink, in_el, ctx: Context) -> None:
                  in_el, "link", link.name)
 
 
-def _parse_link(el, ctx: Context) -> URDFLink:
+def _parse_link(el, ctx: ParseContext) -> URDFLink:
     name = el.get("name")
     if name is None or not name.strip():
         raise ctx.error("link without a name", el, "link", kind=URDFStructureError)
@@ -248,7 +249,7 @@ def _parse_link(el, ctx: Context) -> URDFLink:
     return link
 
 
-def _parse_joint(el, ctx: Context) -> URDFJoint:
+def _parse_joint(el, ctx: ParseContext) -> URDFJoint:
     name = el.get("name")
     if name is None or not name.strip():
         raise ctx.error("joint without a name", el, "joint", kind=URDFStructureError)
@@ -323,7 +324,7 @@ def parse_urdf(source, *, strict: bool = False, source_name: str | None = None, 
     if file is not None and source_name:
         file = str(source_name)                 # how the file is named in messages and in URDFModel.source
     root, lines, namespaces = parse_xml(text, file)
-    ctx = Context(file, lines, strict)
+    ctx = ParseContext(file, lines, strict)
     check_xacro_elements(root, namespaces, ctx)
     strip_default_namespace(root, namespaces)
     if root.tag != "robot":

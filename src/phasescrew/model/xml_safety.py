@@ -14,7 +14,7 @@ from defusedxml import DefusedXmlException
 from defusedxml.ElementTree import DefusedXMLParser
 
 from ..errors import URDFSyntaxError, URDFUnsafeError, URDFXacroError
-from .context import Context
+from .parse_context import ParseContext
 
 __all__ = ["MAX_ELEMENTS", "XACRO_NS", "is_xacro_namespace", "parse_xml", "safe_line", "check_xacro_elements",
            "check_xacro_attributes", "local_name", "strip_default_namespace"]
@@ -41,7 +41,7 @@ def parse_xml(text: str, file: str | None):
     namespaces: list[tuple[str, str, int]] = []
 
     class Target(ET.TreeBuilder):
-        def start(self, tag, attrs):  # noqa: D401 - TreeBuilder protocol
+        def start(self, tag, attrs):  # the TreeBuilder protocol
             if len(keep) >= MAX_ELEMENTS:
                 raise URDFUnsafeError(f"more than {MAX_ELEMENTS} XML elements: refused", file=file,
                                 line=parser.parser.CurrentLineNumber)
@@ -85,7 +85,7 @@ def safe_line(parser) -> int | None:
         return None
 
 
-def check_xacro_elements(root, namespaces, ctx: Context) -> None:
+def check_xacro_elements(root, namespaces, ctx: ParseContext) -> None:
     xacro_uris = {uri for prefix, uri, _ in namespaces if prefix == "xacro" or is_xacro_namespace(uri)}
     for el in root.iter():
         tag = el.tag
@@ -102,7 +102,7 @@ def check_xacro_elements(root, namespaces, ctx: Context) -> None:
                                     element=local_name(tag), name=el.get("name"), kind=URDFXacroError)
 
 
-def check_xacro_attributes(root, ctx: Context) -> None:
+def check_xacro_attributes(root, ctx: ParseContext) -> None:
     for el in root.iter():
         for key, value in el.attrib.items():
             if "${" in value or "$(" in value:

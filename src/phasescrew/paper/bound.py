@@ -32,7 +32,7 @@ import numpy as np
 from .. import engine as dyn
 from .._io import atomic_savefig
 from ..errors import InvalidInputError
-from ..model.chain import load_urdf
+from ..model.load import load_urdf
 from ..model.random_urdf import NumpyDraw, random_urdf
 from ..reference.metrics import draw_states, natural_floor, relative_errors
 from ..reference.pinocchio import PinocchioReference

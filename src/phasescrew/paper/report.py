@@ -25,6 +25,7 @@ import numpy as np
 
 from .. import schemas
 from .._io import jsonable, write_set
+from .._text import sci
 from .._version import __version__
 from ..reference.pinocchio import pinocchio_version
 from .verdict import TOLERANCE, run_equations
@@ -111,14 +112,6 @@ def build_report(out_dir, *, samples: int = DEFAULT_SAMPLES, seed: int = 0, quic
 
 # --------------------------------------------------------------------------- markdown
 
-def _fmt_err(x) -> str:
-    if x is None:
-        return "—"
-    if isinstance(x, str):
-        return x
-    return f"{x:.1e}"
-
-
 def _cell(x) -> str:
     return str(x).replace("|", "\\|").replace("\n", " ")
 
@@ -154,7 +147,7 @@ def _equation_summary(rows) -> list[str]:
         und = [r for r in rs if r["verdict"] == "undefined"]
         if und:
             note = und[0]["note"]
-        out.append(f"| {eq} | {_cell(form)} | {'; '.join(parts)} | {_fmt_err(worst)} | {_cell(note)} |")
+        out.append(f"| {eq} | {_cell(form)} | {'; '.join(parts)} | {sci(worst, 1, missing='—')} | {_cell(note)} |")
     return out
 
 
@@ -163,7 +156,7 @@ def _equation_table(rows) -> list[str]:
     for (eq, form), rs in _groups(rows):
         for k, r in enumerate(rs):
             note = r["note"] if (k == 0 or r["verdict"] == "undefined") else "〃"
-            out.append(f"| {eq} | {_cell(form)} | {r['robot']} | {r['verdict']} | {_fmt_err(r['max_rel_error'])} "
+            out.append(f"| {eq} | {_cell(form)} | {r['robot']} | {r['verdict']} | {sci(r['max_rel_error'], 1, missing='—')} "
                        f"| {_cell(note)} |")
     return out
 
@@ -195,7 +188,7 @@ def _table(rows, columns) -> list[str]:
         cells = []
         for c in columns:
             v = r.get(c)
-            cells.append(_fmt_err(v) if isinstance(v, float) and c not in ("dt",) else _cell("—" if v is None else v))
+            cells.append(sci(v, 1, missing="—") if isinstance(v, float) and c not in ("dt",) else _cell("—" if v is None else v))
         out.append("| " + " | ".join(cells) + " |")
     return out
 
@@ -315,7 +308,7 @@ def render_markdown(report: dict) -> str:
             by = {(b["n"], b["quantity"]): b["max_rel_error"] for b in bounds}
             L += ["| n | " + " | ".join(qs) + " |", "|---|" + "---|" * len(qs)]
             for n in ns:
-                L.append(f"| {n} | " + " | ".join(_fmt_err(by.get((n, q))) for q in qs) + " |")
+                L.append(f"| {n} | " + " | ".join(sci(by.get((n, q)), 1, missing="—") for q in qs) + " |")
     if errors:
         L += ["", "## Parts that did not run", ""] + [f"- {k}: {_cell(v)}" for k, v in errors.items()]
     secs = report.get("seconds", {})

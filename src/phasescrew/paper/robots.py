@@ -7,7 +7,8 @@ import warnings
 
 import numpy as np
 
-from ..model.chain import Chain, load_urdf
+from ..model.record import Chain
+from ..model.load import load_urdf
 from ..model.random_urdf import NumpyDraw, random_urdf
 from ..model.registry import load_robot
 

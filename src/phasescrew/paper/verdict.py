@@ -30,7 +30,7 @@ import numpy as np
 from ..reference.metrics import relative_errors
 from . import literal as lit
 from .checks import CHECKS, GAINS, NOT_EVALUATED, TOLERANCE, Check
-from .context import Context
+from .robot_states import RobotStates
 from .outcome import Verdict
 from .robots import (
     ARMS,
@@ -42,7 +42,7 @@ from .robots import (
 )
 
 __all__ = ["TOLERANCE", "ARMS", "PAPER_ROBOTS", "RANDOM_TREES", "GAINS", "Check", "CHECKS", "NOT_EVALUATED",
-           "random_tree_urdf", "load_paper_robot", "robot_list", "Context", "evaluate", "run_equations",
+           "random_tree_urdf", "load_paper_robot", "robot_list", "RobotStates", "evaluate", "run_equations",
            "recheck", "find_check", "split_form"]
 
 
@@ -75,7 +75,7 @@ def split_form(form: str) -> dict:
     return {"form": base, "reading": reading, "variant": form}
 
 
-def evaluate(check: Check, ctx: Context) -> dict:
+def evaluate(check: Check, ctx: RobotStates) -> dict:
     """One verdict row ``{"eq", "form", "reading", "variant", "robot", "max_rel_error", "verdict", "note",
     "counterexample"}`` (see :func:`split_form`)."""
     row = {"eq": check.eq, **split_form(check.form), "robot": ctx.chain.name, "max_rel_error": None,
@@ -116,7 +116,7 @@ def recheck(row: dict, seed: int = 0) -> tuple[float, dict]:
     check = find_check(row["eq"], row.get("variant", row["form"]))
     chain = load_paper_robot(row["robot"], seed)
     arr = {k: np.asarray(ce[k], dtype=float)[None] for k in ("q", "v", "a", "tau", "theta_d", "p_d", "pdot_d")}
-    ctx = Context(chain, **arr)
+    ctx = RobotStates(chain, **arr)
     with np.errstate(all="ignore"):
         val, ref, _ = check.fn(ctx)
     val = np.broadcast_to(np.asarray(val, dtype=float), np.shape(ref))
@@ -131,7 +131,7 @@ def run_equations(*, seed: int = 0, samples: int = 200, robots=None) -> dict:
     rows, info = [], []
     for name in names:
         chain = load_paper_robot(name, seed)
-        ctx = Context.draw(chain, samples, seed)
+        ctx = RobotStates.draw(chain, samples, seed)
         info.append({"name": name, "dof": chain.dof, "serial": chain.is_serial,
                      "source": "random_tree_urdf(index, seed)" if name.startswith("random_tree_") else
                      "random_free_tree_urdf(index, seed)" if name.startswith("random_free_tree_") else

@@ -84,7 +84,7 @@ PEER = "drake"
 batched = True
 
 #: What Drake 1.51.1 is known to do with a URDF (catalogue id -> the behaviour), evidence for the diagnosis
-#: (:mod:`phasescrew.harness.diagnose.evidence`); shown on minimal URDFs in the peer findings.
+#: (:mod:`phasescrew.diagnosis.evidence`); shown on minimal URDFs in the peer findings.
 KNOWN_BEHAVIOURS = {
     "inertia_sphere": "its URDF parser replaces a rotational inertia that fails CouldBePhysicallyValid() (and the "
                       "inertia of a link of mass 0) by a solid sphere of water, 1000 kg/m^3, of the link's mass "

@@ -99,7 +99,7 @@ PEER = "pybullet"
 batched = True
 
 #: What PyBullet 3.2.7 is known to do with a URDF (catalogue id -> the behaviour), evidence for the diagnosis
-#: (:mod:`phasescrew.harness.diagnose.evidence`); shown on minimal URDFs in the peer findings.
+#: (:mod:`phasescrew.diagnosis.evidence`); shown on minimal URDFs in the peer findings.
 KNOWN_BEHAVIOURS = {
     "inertia_zeroed": "its URDF importer zeroes a rotational inertia whose principal moments break the triangle "
                       "inequality (it prints \"Bad inertia tensor properties, setting inertia to zero for link\")",

@@ -53,7 +53,7 @@ PEER = "rtb"
 batched = True
 
 #: What Robotics Toolbox 1.5.0 is known to do with a URDF (catalogue id -> the behaviour), evidence for the
-#: diagnosis (:mod:`phasescrew.harness.diagnose.evidence`); each is shown on a minimal URDF in the peer findings.
+#: diagnosis (:mod:`phasescrew.diagnosis.evidence`); each is shown on a minimal URDF in the peer findings.
 KNOWN_BEHAVIOURS = {
     "axis_sign": "its dynamics (rne) ignore the sign of a negative joint axis, while its Jacobian (jacob0) uses it",
     "fixed_bodies": "it hangs a second fixed sibling on the first, and places a joint after a fixed link from its "

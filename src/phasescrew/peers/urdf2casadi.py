@@ -46,7 +46,7 @@ PEER = "urdf2casadi"
 batched = True
 
 #: What urdf2casadi 1.0.0 is known to do with a URDF (catalogue id -> the behaviour), evidence for the
-#: diagnosis (:mod:`phasescrew.harness.diagnose.evidence`); shown on minimal URDFs in the peer findings.
+#: diagnosis (:mod:`phasescrew.diagnosis.evidence`); shown on minimal URDFs in the peer findings.
 KNOWN_BEHAVIOURS = {
     "inertial_rotation": "it ignores the rotation (rpy) of a link's inertial frame",
     "fixed_bodies": "it counts a fixed joint named like its child link (and that link) twice",

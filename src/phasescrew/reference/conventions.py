@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import PinocchioError
-from ..model.chain import Chain
+from ..model.record import Chain
 
 __all__ = ["Conventions", "SWAP", "PIN_NQ"]
 

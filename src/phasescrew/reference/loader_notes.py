@@ -21,10 +21,12 @@ import math
 import warnings
 from collections import Counter
 
+from .._text import names_plus
 from ..errors import URDFError, URDFWarning
 from ._capture import captured_output as _captured_output, log_lines as _log_lines
 from ..model import urdf as _urdf
-from ..model.chain import load_urdf
+from ..model import read_source
+from ..model.load import load_urdf
 
 __all__ = ["pinocchio_notes"]
 
@@ -103,19 +105,13 @@ def _float(text) -> float | None:
         return None
 
 
-def _fmt_names(names, limit: int = 6) -> str:
-    names = list(names)
-    s = ", ".join(names[:limit])
-    return s + (f" (+{len(names) - limit} more)" if len(names) > limit else "")
-
-
 # --------------------------------------------------------------------------- the notes
 
 def _notes(source, text: str | None) -> list[str]:
 
     if text is None:
         try:
-            text, _file = _urdf._read_source(source)
+            text, _file = read_source(source)
         except URDFError as exc:
             return [f"not given to Pinocchio: {exc.reason}"]
     if len(text) > _urdf.MAX_BYTES:
@@ -173,11 +169,11 @@ def _notes(source, text: str | None) -> list[str]:
             counts = Counter(pin_names)
             dup = [n for n, k in counts.items() if k > 1]
             missing = [j["name"] for j in scan.joints if j["type"] not in ("fixed", "") and j["name"] not in counts]
-            extra = f"; its joints are {_fmt_names(pin_names, 12)}" if dup or missing else ""
+            extra = f"; its joints are {names_plus(pin_names, 12)}" if dup or missing else ""
             if dup:
-                extra += f" ({_fmt_names(dup)} twice"
-                extra += f", {_fmt_names(missing)} missing)" if missing else ")"
-            notes.append(f"link {link!r} is the child of joints {_fmt_names(parents)}: Pinocchio accepts it{extra}")
+                extra += f" ({names_plus(dup)} twice"
+                extra += f", {names_plus(missing)} missing)" if missing else ")"
+            notes.append(f"link {link!r} is the child of joints {names_plus(parents)}: Pinocchio accepts it{extra}")
     # 3. zero axes and axes without xyz.
     for j in scan.joints:
         if j["axis"] is None or j["type"] in ("fixed", "floating", "planar"):
@@ -215,7 +211,7 @@ def _notes(source, text: str | None) -> list[str]:
     mimics = [j["name"] for j in scan.joints if j["mimic"] is not None and j["type"] != "fixed"]
     if mimics:
         notes.append(f"Pinocchio's buildModelFromXML (mimic=False) loads the <mimic> joints "
-                     f"{_fmt_names(mimics)} as independent joints, as phasescrew does (mimic=True couples them "
+                     f"{names_plus(mimics)} as independent joints, as phasescrew does (mimic=True couples them "
                      "in both)")
     # 7. unphysical inertias and singular mass matrices, from phasescrew's warnings.
     bad_inertia = [d for d in diagnostics if "inertia is not positive" in d or "triangle inequality" in d]
@@ -224,19 +220,19 @@ def _notes(source, text: str | None) -> list[str]:
                      "as written: it does not check inertia validity")
     if any("massless subtree" in d for d in diagnostics):
         joints = ours.singular_joints if ours is not None else ()
-        notes.append(f"Pinocchio loads the massless subtree(s) of {_fmt_names(joints)} too: its mass matrix "
+        notes.append(f"Pinocchio loads the massless subtree(s) of {names_plus(joints)} too: its mass matrix "
                      "is singular there as well (no armature in a URDF)")
     # 8. links Pinocchio dropped (not below its root).
     bodies = {f.name for f in model.frames if f.type == pin.FrameType.BODY}
     dropped = [name for name in scan.links if name and name not in bodies]
     if dropped and scan.ok:
-        notes.append(f"Pinocchio drops link(s) {_fmt_names(dropped)}: they are not in its model")
+        notes.append(f"Pinocchio drops link(s) {names_plus(dropped)}: they are not in its model")
     # 9. differences from phasescrew's chain: joint sets and body masses.
     if ours is not None:
         mine, theirs = set(ours.joint_names), set(pin_names)
         if mine != theirs:
-            notes.append(f"joint sets differ: only Pinocchio has {_fmt_names(sorted(theirs - mine)) or '-'}; "
-                         f"only phasescrew has {_fmt_names(sorted(mine - theirs)) or '-'}")
+            notes.append(f"joint sets differ: only Pinocchio has {names_plus(sorted(theirs - mine)) or '-'}; "
+                         f"only phasescrew has {names_plus(sorted(mine - theirs)) or '-'}")
         for j, name in enumerate(ours.joint_names):
             if model.existJointName(name):
                 m_pin = float(model.inertias[model.getJointId(name)].mass)

@@ -17,7 +17,7 @@ and reused by the momentum side). Its steps, in this order, are the private meth
 names checked, and what they need), ``_first_pass`` (one loop over the states: ``crba``, gravity, the
 energies, the per-state calls, the link extras), ``_in_our_conventions`` (Pinocchio's arrays in ours),
 ``_momentum_side`` (``v_p = M^-1 p`` and a second loop for ``C(q, v_p)``, ``E_k(q, v_p)``), the derivatives
-(:func:`.derivatives.derivative_values`) and ``_add_left_dH_dq`` (the extra). The per-quantity methods
+(:func:`.pinocchio_derivatives.derivative_values`) and ``_add_left_dH_dq`` (the extra). The per-quantity methods
 (:meth:`~PinocchioReference.mass_matrix`, ...) are one ``evaluate`` call each.
 """
 
@@ -31,9 +31,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import InvalidInputError
-from ..model.chain import Chain
+from ..model.record import Chain
 from .conventions import SWAP, Conventions
-from .derivatives import derivative_values
+from .pinocchio_derivatives import derivative_values
 from .pinocchio_model import import_pinocchio, pinocchio_version, reference_model
 from .quantities import ARGUMENTS, DERIVATIVE_NAMES, NAMES
 
@@ -204,7 +204,7 @@ class PinocchioReference:
 
         The derivative quantities of the registry (``dtau_dq``, ..., ``dpdot_dp``) come from Pinocchio's
         derivative algorithms, or Richardson-extrapolated differences of its values, in
-        :func:`.derivatives.derivative_values` (with ``"<name>:precision"`` for the differenced ones).
+        :func:`.pinocchio_derivatives.derivative_values` (with ``"<name>:precision"`` for the differenced ones).
 
         The result always holds ``"mass_matrix"`` and ``"p"``; it holds
         ``"v_p"`` when a quantity of ``(q, p)`` was asked for.

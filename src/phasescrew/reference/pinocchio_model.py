@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidInputError, PinocchioError
-from ..model.chain import Chain
+from ..model.record import Chain
 from ._capture import captured_output, log_lines
 
 __all__ = ["pinocchio_version", "import_pinocchio", "build_model", "reference_model"]

@@ -20,14 +20,14 @@ columns run over; a ``q``-derivative's column ``c`` is
 angular first) and ``reference_precision``: ``None`` where Pinocchio has an
 analytical algorithm (the reference is then as exact as its values), else the
 relative precision of the reference (Richardson-extrapolated central
-differences of Pinocchio's values, :mod:`phasescrew.reference.derivatives`),
+differences of Pinocchio's values, :mod:`phasescrew.reference.pinocchio_derivatives`),
 which is the floor of the tolerance they are judged with. ``tuple_function``
 names the function of phasescrew's engine API that returns the quantity as
 element ``i`` of a tuple (``-1``: the whole result), e.g. ``dtau_dq`` is
 ``inverse_dynamics_derivatives(chain, q, v, a)[0]``, and a third entry says
 how many zero velocity arrays follow the quantity's arguments (``M_inv`` is
 ``forward_dynamics_derivatives(chain, q, 0, 0)[2]``): an implementation may
-offer either name (:mod:`phasescrew.harness.protocol`).
+offer either name (:mod:`phasescrew.compare.protocol`).
 """
 
 from __future__ import annotations
@@ -92,7 +92,7 @@ QUANTITIES: tuple[Quantity, ...] = (
 #: The derivative quantities, in report order (after :data:`QUANTITIES`). ``dM_dq[..., i, j, k] = dM_ij/dq_k``.
 #: ``reference_precision`` of ``dpdot_dq``: what the Richardson-extrapolated differences of Pinocchio's
 #: ``momentum_rate`` achieve (measured in ``tests/reference/test_reference_derivatives.py``); ``dpdot_dp`` is
-#: composed from Pinocchio's analytical derivatives (:mod:`phasescrew.reference.derivatives`).
+#: composed from Pinocchio's analytical derivatives (:mod:`phasescrew.reference.pinocchio_derivatives`).
 DERIVATIVES: tuple[Quantity, ...] = (
     Quantity("dtau_dq", ("q", "v", "a"), ("dof", "dof"), "mass", False, "41", "d tau / dq (tangent space)",
              "inverse_dynamics", "q", None, ("inverse_dynamics_derivatives", 0)),

@@ -1,7 +1,7 @@
 """Public test helpers for phasescrew and for other projects' CI (no hypothesis needed to import it).
 
 * :func:`assert_matches_pinocchio` -- assert that an implementation of the API agrees with Pinocchio on a
-  robot (the protocol of :mod:`phasescrew.harness.protocol`);
+  robot (the protocol of :mod:`phasescrew.compare.protocol`);
 * :mod:`phasescrew.testing.strategies` -- hypothesis strategies of random URDF trees, chains and states
   (the ``test`` extra);
 * :mod:`phasescrew.testing.plugin` -- the pytest plugin (entry point ``phasescrew``): ``pytest
@@ -41,7 +41,8 @@ def assert_matches_pinocchio(robot, implementation=None, quantities=None, tolera
     relative error, the state where it occurs (``q``, ``v``, ``p``, ...) and
     the largest deviating entry, ours against Pinocchio's.
     """
-    from ..harness import ARGUMENTS, validate
+    from ..compare.protocol import ARGUMENTS
+    from ..compare.validate import validate
     report = validate(robot, samples=samples, seed=seed, tolerance=tolerance, implementation=implementation,
                       quantities=quantities, floating_base=floating_base, mimic=mimic)
     problems = []

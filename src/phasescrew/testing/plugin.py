@@ -2,7 +2,7 @@
 
 ``pytest --phasescrew-implementation MODULE[:CLASS] [--phasescrew-robots NAMES] [--phasescrew-samples N]``
 adds one test item per robot x quantity the implementation provides (``phasescrew[ur5]::mass_matrix``), each
-failing with the one-line message of :func:`phasescrew.harness.junit.failure_message`: the error against the
+failing with the one-line message of :func:`phasescrew.report.junit.failure_message`: the error against the
 tolerance, the worst entry ours against Pinocchio's, and the diagnosis sentence. A robot is validated once
 (:func:`phasescrew.validate`), its items read the one report.
 
@@ -45,7 +45,7 @@ def pytest_addoption(parser: pytest.Parser) -> None:
 def _robots(config: pytest.Config) -> list[str]:
     text = config.getoption("phasescrew_robots")
     if text is None:
-        from ..harness import DEFAULT_ROBOTS
+        from ..compare.validate import DEFAULT_ROBOTS
         return list(DEFAULT_ROBOTS)
     names = [n.strip() for n in str(text).split(",") if n.strip()]
     if not names:
@@ -65,7 +65,7 @@ def _implementation(config: pytest.Config) -> Any:
     if spec is None:
         return None
     from ..errors import ImplementationError
-    from ..harness import load_implementation
+    from ..compare.protocol import load_implementation
     try:
         return load_implementation(spec)
     except ImplementationError as exc:
@@ -92,7 +92,7 @@ class RobotCollector(pytest.Collector):
 
     def report(self) -> Any:
         if self._report is None:
-            from ..harness import validate
+            from ..compare.validate import validate
             config = self.config
             self._report = validate(self.robot, implementation=self.implementation, samples=_samples(config),
                                     seed=0, tolerance=float(config.getoption("phasescrew_tolerance")),
@@ -109,8 +109,8 @@ class QuantityItem(pytest.Item):
 
     def runtest(self) -> None:
         """Read the robot's report: skip, pass, or raise :class:`PhasescrewMismatch` with the one-line message."""
-        from ..harness.junit import failure_message
-        from ..harness.render import worst_entry
+        from ..report.junit import failure_message
+        from ..report.render import worst_entry
         parent = self.parent
         assert isinstance(parent, RobotCollector)
         report = parent.report()
@@ -141,7 +141,7 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
     implementation = _implementation(config)
     if implementation is None:
         return
-    from ..harness.protocol import provided
+    from ..compare.protocol import provided
     quantities = provided(implementation)
     for robot in _robots(config):
         collector = RobotCollector.from_parent(session, name=f"phasescrew[{robot}]", nodeid=f"phasescrew[{robot}]",

@@ -19,7 +19,8 @@ import warnings
 import numpy as np
 from hypothesis import strategies as st
 
-from ..model.chain import Chain, load_urdf
+from ..model.record import Chain
+from ..model.load import load_urdf
 from ..model.random_urdf import JOINT_TYPES, MULTI_DOF_TYPES, random_urdf
 
 __all__ = ["urdf_trees", "chains", "states", "ALL_JOINT_TYPES"]

@@ -1,6 +1,6 @@
 """The compiled backend: the engine's formulas as fused per-state loops, compiled by numba.
 
-One kernel per quantity family (:mod:`.kernels`) runs a forward pass over the
+One kernel per quantity family (:mod:`._kernels`) runs a forward pass over the
 joints and a backward pass, fused, for each state of a block; the per-state
 passes (:mod:`._passes`) and building blocks (:mod:`._state`) carry the
 paper's equation numbers. The per-chain constants come from the numpy
@@ -12,7 +12,7 @@ Importing this package does not import numba; the first compiled call does.
 """
 
 from ._runtime import CHUNKS_PER_THREAD, MIN_JOINT_STATES_PER_THREAD, cache_folder, num_threads, set_num_threads
-from .api import *  # noqa: F401,F403
+from .api import *  # noqa: F403
 from .api import __all__ as _api_all
 from .api import warm_up
 

@@ -1,4 +1,4 @@
-"""The per-state pass of the compiled derivatives: the recursion of :mod:`phasescrew.engine.derivatives`.
+"""The per-state pass of the compiled derivatives: the recursion of :mod:`phasescrew.engine.numpy.derivatives`.
 
 One forward pass (parents first: twists ``V_j``, accelerations ``A_j = dV_j/dt - a_g``, body forces
 ``f_j = N_j A_j + {V_j, N_j V_j}``, the 6x6 ``D_j = -N_j ad(V_j) - ad(V_j)^T N_j + X(N_j V_j)`` and, per
@@ -240,7 +240,7 @@ def gravity_derivative_state(jint, jflt, colj, grav, sw, bc, S, dg):
 def psi_derivative_state(jint, jflt, colj, grav, sw, bi, bc, Vb, Fb, v, S, dq, dv):
     """``dpsi/dq`` and ``dpsi/dv`` at fixed ``v`` of ``psi = g - C^T v`` (eq. 47; one state, computed kinematics
     and composites ``bc``) into ``dq, dv`` (related columns only); see
-    :func:`phasescrew.engine.derivatives.momentum_rate_derivatives` for the formulas.
+    :func:`phasescrew.engine.numpy.derivatives.momentum_rate_derivatives` for the formulas.
 
     Per column: ``U = N^c sigma - rho``, ``R = N^c s``, ``SG = [s, a_g]``, ``Z = z``, ``SIG = sigma = [s, V_j]``,
     ``X = rho - N^c z`` and ``WG = {s, G^c} - N^c [s, a_g]``, with ``rho = {s, P^c}``, ``z = [s, V_l]``; pairs:

@@ -297,7 +297,7 @@ def hamilton_pass(jint, jflt, grav, sw, bi, v, Vb, Pb, out):
 
     ``C^T v = sum_j dJ_j^T N_j V_j`` (``B_j^T V_j = 0``), i.e. eq. 47's
     ``sum_{j >= i} P_j^T [s_i, V_i]``; on a floating or planar joint the
-    value that makes ``dp/dt = tau - dH/dq`` hold with ``p = M v`` (see :mod:`phasescrew.engine.hamiltonian`).
+    value that makes ``dp/dt = tau - dH/dq`` hold with ``p = M v`` (see :mod:`phasescrew.engine.numpy.hamiltonian`).
     """
     momenta(jint, jflt, sw, bi, v, Vb, Pb)
     out[:] = 0.0

@@ -8,7 +8,7 @@ Threads
     thread, at most :data:`MAX_JOINT_STATES_PER_CHUNK` joint-states each) that
     the calling thread and ``threads - 1`` pool threads take in turn; each runs a kernel over its chunk with the GIL released and its own
     workspace. A state's result does not depend on the chunk it falls in
-    (:mod:`.kernels`), so results are bitwise identical whatever the thread
+    (:mod:`._kernels`), so results are bitwise identical whatever the thread
     count and the chunking. ``PHASESCREW_NUM_THREADS`` sets the count
     (default: the cores this process may run on); :func:`set_num_threads`
     changes it. Small calls use fewer threads (:data:`MIN_JOINT_STATES_PER_THREAD`).
@@ -37,12 +37,12 @@ Cache
 
 numba internals
     Two uses, each justified where it is, each with a test that fails when
-    numba changes it (``tests/engine/test_kernel_cache_numba.py``), and
+    numba changes it (``tests/engine/compiled/test_kernel_cache_numba.py``), and
     ``numba<`` the next minor version CI has not tested in ``pyproject.toml``:
     ``numba.config.CACHE_DIR`` set while :func:`_relocate` re-creates each
     function's cache (``Dispatcher.enable_caching``), the deferred
     ``ensure_blas`` (:func:`_defer_scipy_import`) and ``_nrt=False``
-    (:mod:`.kernels`). The cache's own ``_cache_path`` is no longer read
+    (:mod:`._kernels`). The cache's own ``_cache_path`` is no longer read
     (phasescrew names the folder).
 """
 
@@ -193,15 +193,15 @@ def _defer_scipy_import() -> None:
         linalg.ensure_blas = real
 
 
-#: The modules of kernels :func:`kernel` finds a name in: :mod:`.kernels`, then (once a derivative kernel is
-#: asked for, :func:`derivative_kernels`) :mod:`.derivative_kernels`.
+#: The modules of kernels :func:`kernel` finds a name in: :mod:`._kernels`, then (once a derivative kernel is
+#: asked for, :func:`derivative_kernels`) :mod:`._deriv_core`.
 _families: list = []
 
 
 def kernels():
     """The kernels module, imported (with numba) on the first call, its cache folder verified first.
 
-    The derivative kernels (:mod:`.derivative_kernels`, :mod:`._derivative_passes`) are not imported here but
+    The derivative kernels (:mod:`._deriv_core`, :mod:`._derivative_passes`) are not imported here but
     at the first use of one of them (:func:`kernel`): a process that never asks for a derivative does not
     define (nor relocate) their numba functions; their cache files are verified here with the others.
     """
@@ -235,7 +235,7 @@ def kernels():
 
 
 def derivative_kernels():
-    """Import :mod:`.derivative_kernels` (and :mod:`._derivative_passes`) into the kernel families, once."""
+    """Import :mod:`._deriv_core` (and :mod:`._derivative_passes`) into the kernel families, once."""
     kernels()
     with _lock:
         from . import derivative_kernels
@@ -253,7 +253,7 @@ def cache_folder():
 
 
 def kernel(name: str, self_test):
-    """The kernel ``name`` of :mod:`.kernels` or :mod:`.derivative_kernels` (imported at the first use of one of
+    """The kernel ``name`` of :mod:`._kernels` or :mod:`._deriv_core` (imported at the first use of one of
     its kernels), loaded (or compiled) and self-tested at its first use here.
 
     The first use holds the cache folder's lock, calls ``self_test(name)``
@@ -293,14 +293,14 @@ def _first_use(name: str, mismatches) -> None:
         bad = mismatches(name)
     except PhasescrewError:
         raise
-    except Exception as exc:                          # numba could not load what the checksums let through
+    except Exception as exc:  # noqa: BLE001 - numba could not load what the checksums let through: any error, retried once
         _warn_discarded(_cache.discard_all())
         before = {}
         try:
             bad = mismatches(name)
         except PhasescrewError:
             raise
-        except Exception as again:
+        except Exception as again:  # noqa: BLE001 - any error of numba, as one PhasescrewError naming the way out
             _cache.discard_all()
             raise PhasescrewError(f"the compiled backend cannot load or compile its kernel {name} ({again!r}, "
                                   f"first {exc!r}); its cache {_cache.folder} has been emptied; use "

@@ -18,7 +18,7 @@ call from one flat buffer of :func:`._table.work_size` doubles by :func:`work`):
 
 Inertias are structured, ``N = [[I, [h]], [-[h], m 1]]`` (eq. 32), and every
 6x6 product is written out for that structure, with the numpy engine's
-order of operations where it has one (:mod:`phasescrew.engine._kernels`).
+order of operations where it has one (:mod:`phasescrew.engine.numpy._kernels`).
 
 Every function is compiled without numba's reference counting (``_nrt=False``:
 the kernels allocate nothing, the caller passes the workspace) and with

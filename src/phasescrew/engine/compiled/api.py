@@ -38,11 +38,11 @@ import time
 
 import numpy as np
 
-from .._batch import flatten_states as _flatten
+from ..numpy._batch import flatten_states as _flatten
 from .._coupling import coupling_of
 from .._inputs import check_out as _check_out, into_out as _finish
-from .._ops import solve_states
-from ..hamiltonian import check_regular as _check_regular
+from ..numpy._ops import solve_states
+from ..numpy.hamiltonian import check_regular as _check_regular
 from . import _runtime, _selftest
 from ._table import table_of
 
@@ -237,7 +237,7 @@ def _coupled_dH_dq(chain, q, p):
 
 
 def dH_dq(chain, q, p, *, out=None) -> np.ndarray:
-    """``dH/dq = g - C^T v`` at fixed p, ``v = M^-1 p`` (eq. 47), ``(..., nv)`` (see :mod:`phasescrew.engine.hamiltonian`)."""
+    """``dH/dq = g - C^T v`` at fixed p, ``v = M^-1 p`` (eq. 47), ``(..., nv)`` (see :mod:`phasescrew.engine.numpy.hamiltonian`)."""
     if chain.has_mimic:
         return _finish(chain, _coupled_dH_dq(chain, q, p), out)
     return _hamilton(chain, q, p, None, "DH_DQ", (chain.nv,), None, out)

@@ -1,8 +1,8 @@
-"""The compiled backend's derivatives: :mod:`phasescrew.engine.derivatives`' signatures, run by numba kernels.
+"""The compiled backend's derivatives: :mod:`phasescrew.engine.numpy.derivatives`' signatures, run by numba kernels.
 
 ``inverse_dynamics_derivatives``, ``gravity_torque_derivative`` (the static terms alone) and
 ``forward_dynamics_derivatives``, ``momentum_rate_derivatives`` and ``phase_flow_jacobian`` run
-:mod:`.derivative_kernels` over threads (:mod:`._runtime`, bitwise
+:mod:`._deriv_core` over threads (:mod:`._runtime`, bitwise
 identical results at any thread count); chains with coupled mimic joints map the uncoupled twin's RNEA
 derivatives by ``S`` (``forward_dynamics_derivatives`` then composes them with the numpy engine's coupled
 ``M`` and ``FD``, numpy's solve, as the numpy engine does; the phase-space derivatives of such chains are the numpy engine's), and
@@ -19,12 +19,12 @@ from __future__ import annotations
 import numpy as np
 
 from ...errors import InvalidInputError
-from .._batch import flatten_states as _flatten
+from ..numpy._batch import flatten_states as _flatten
 from .._coupling import coupling_of
 from .._inputs import check_out, into_out, real_states
-from .. import derivatives as numpy_derivatives
-from ..dynamics import mass_matrix
-from ..hamiltonian import check_regular as _check_regular, forward_dynamics
+from ..numpy import derivatives as numpy_derivatives
+from ..numpy.dynamics import mass_matrix
+from ..numpy.hamiltonian import check_regular as _check_regular, forward_dynamics
 from . import _runtime, _selftest
 from ._table import table_of
 
@@ -100,7 +100,7 @@ def _finish(chain, results, out):
 
 
 def inverse_dynamics_derivatives(chain, q, v, a, *, out=None):
-    """``(dtau/dq, dtau/dv)``, ``(..., nv, nv)`` each (:func:`phasescrew.engine.derivatives.inverse_dynamics_derivatives`)."""
+    """``(dtau/dq, dtau/dv)``, ``(..., nv, nv)`` each (:func:`phasescrew.engine.numpy.derivatives.inverse_dynamics_derivatives`)."""
     if chain.has_mimic:
         c = coupling_of(chain)
         dq, dv = inverse_dynamics_derivatives(c.uncoupled, c.q(q), c.v(v), c.v(a))
@@ -117,7 +117,7 @@ def gravity_torque_derivative(chain, q, *, out=None):
 
 
 def forward_dynamics_derivatives(chain, q, v, tau, *, out=None):
-    """``(dFD/dq, dFD/dv, M^-1)``, ``(..., nv, nv)`` each (:func:`phasescrew.engine.derivatives.forward_dynamics_derivatives`)."""
+    """``(dFD/dq, dFD/dv, M^-1)``, ``(..., nv, nv)`` each (:func:`phasescrew.engine.numpy.derivatives.forward_dynamics_derivatives`)."""
     _check_regular(chain)
     if chain.has_mimic:
         a = forward_dynamics(chain, q, v, tau)                      # the coupled M: numpy's solve, as in .api
@@ -140,7 +140,7 @@ def _phase_space(chain, q, p, tau):
 
 
 def momentum_rate_derivatives(chain, q, p, tau, *, out=None):
-    """``(dpdot/dq at fixed p, dpdot/dp at fixed q)`` (:func:`phasescrew.engine.derivatives.momentum_rate_derivatives`)."""
+    """``(dpdot/dq at fixed p, dpdot/dp at fixed q)`` (:func:`phasescrew.engine.numpy.derivatives.momentum_rate_derivatives`)."""
     if chain.has_mimic:
         return _finish(chain, numpy_derivatives.momentum_rate_derivatives(chain, q, p, tau), out)
     dq, dp, _, _ = _phase_space(chain, q, p, tau)
@@ -148,7 +148,7 @@ def momentum_rate_derivatives(chain, q, p, tau, *, out=None):
 
 
 def phase_flow_jacobian(chain, q, p, tau, *, out=None):
-    """``[[dv/dq, M^-1], [dpdot/dq, dpdot/dp]]`` (:func:`phasescrew.engine.derivatives.phase_flow_jacobian`)."""
+    """``[[dv/dq, M^-1], [dpdot/dq, dpdot/dp]]`` (:func:`phasescrew.engine.numpy.derivatives.phase_flow_jacobian`)."""
     if chain.has_mimic:
         return into_out(chain, numpy_derivatives.phase_flow_jacobian(chain, q, p, tau), out)
     dq, dp, dvq, minv = _phase_space(chain, q, p, tau)
@@ -157,7 +157,7 @@ def phase_flow_jacobian(chain, q, p, tau, *, out=None):
 
 
 def mass_matrix_derivative(chain, q, *, out=None):
-    """``dM/dq``, ``dM_dq[..., i, j, k] = dM_ij/dq_k`` (:func:`phasescrew.engine.derivatives.mass_matrix_derivative`)."""
+    """``dM/dq``, ``dM_dq[..., i, j, k] = dM_ij/dq_k`` (:func:`phasescrew.engine.numpy.derivatives.mass_matrix_derivative`)."""
     if chain.has_mimic:
         c = coupling_of(chain)
         X = mass_matrix_derivative(c.uncoupled, c.q(q))

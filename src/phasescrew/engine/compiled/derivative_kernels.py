@@ -1,9 +1,9 @@
-"""The compiled kernels of the derivatives (numba): one loop over a block of states, as :mod:`.kernels`.
+"""The compiled kernels of the derivatives (numba): one loop over a block of states, as :mod:`._kernels`.
 
 Each kernel takes the joint table, the workspace ``W`` of :mod:`._state` and the states, computes them one
 after the other with the same code (a state's result does not depend on the block it comes in, hence not on
 the thread count: :mod:`._runtime` splits the batch), and allocates the derivative scratch
-(:func:`._derivative_passes.deriv_size` doubles) once per call: unlike :mod:`.kernels` they are compiled with
+(:func:`._derivative_passes.deriv_size` doubles) once per call: unlike :mod:`._kernels` they are compiled with
 numba's reference counting, which only the allocation uses (the passes they call are compiled without it).
 """
 
@@ -20,7 +20,7 @@ from ._state import PASS, ltdl, ltdl_solve, work
 __all__ = ["KERNELS", "rnea_derivatives_kernel", "aba_derivatives_kernel", "gravity_derivative_kernel",
            "momentum_derivatives_kernel", "mass_derivative_kernel"]
 
-#: Options of the derivative kernels: those of :mod:`.kernels` but with reference counting (one allocation).
+#: Options of the derivative kernels: those of :mod:`._kernels` but with reference counting (one allocation).
 KERNEL = dict(cache=True, nogil=True, error_model="numpy")
 
 

@@ -17,7 +17,7 @@ decrement per joint, which made the kernels 2-4 times slower).
 numba internal (justified): ``_nrt=False`` is an undocumented option of
 ``@njit``. It is safe here because no kernel, pass or helper allocates (every
 array is a view of the caller's workspace or an argument);
-``tests/engine/test_kernel_cache_numba.py`` checks that numba still accepts
+``tests/engine/compiled/test_kernel_cache_numba.py`` checks that numba still accepts
 it and that it still removes the reference counting, so a numba that drops
 or changes it fails the suite, not the kernels.
 

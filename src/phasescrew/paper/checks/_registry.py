@@ -7,8 +7,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ...model.chain import Chain
-from ..context import Context
+from ...model.record import Chain
+from ..robot_states import RobotStates
 
 __all__ = ["TOLERANCE", "GAINS", "Check", "CHECKS", "check", "NOT_EVALUATED"]
 
@@ -33,7 +33,7 @@ class Check:
     eq: str
     form: str
     note: str
-    fn: Callable[[Context], Result]
+    fn: Callable[[RobotStates], Result]
     robots: Callable[[Chain], bool] = lambda c: True
     home: bool = False
     floating: bool = False

@@ -6,7 +6,7 @@ its Jacobian ``A`` is a Hamiltonian matrix on a fixed base of 1-DoF joints (cano
 :data:`STATES` states of the verdict: ``J A`` against its transpose with ``A`` the engine's
 ``phase_flow_jacobian`` (the screw recursions), and that ``A`` against Pinocchio's, assembled from the
 reference's derivatives (``M_inv``, ``dM_dq`` for ``d theta_dot / d theta = -M^-1 (dM/dtheta) v``,
-``dpdot_dq``, ``dpdot_dp``: :mod:`phasescrew.reference.derivatives`). The uncontrolled robot: ``tau = 0``
+``dpdot_dq``, ``dpdot_dp``: :mod:`phasescrew.reference.pinocchio_derivatives`). The uncontrolled robot: ``tau = 0``
 (a constant torque does not enter ``A``).
 """
 

@@ -9,7 +9,7 @@ import zlib
 import numpy as np
 
 from ... import engine as dyn
-from ...model.chain import Chain
+from ...model.record import Chain
 from ...model.registry import load_robot
 from ..outcome import Verdict
 from ._setup import (
@@ -169,12 +169,14 @@ def run_tasks(tasks: dict, workers: int, on_done=None) -> dict:
     """Run the tasks, in ``workers`` forked processes when the platform forks (each task is
     deterministic, so the results do not depend on ``workers``).
 
-    The processes are :mod:`phasescrew._workers` children: at most ``workers``
+    The processes are :mod:`phasescrew._proc` children: at most ``workers``
     run at once and none is queued ahead, so Ctrl-C (or SIGTERM) ends the run
     within moments (the running ones are killed), and they die with this
     process whatever ends it. ``on_done(key)`` is called as each task ends.
     """
-    from ..._workers import can_fork, run_jobs
+    from ..._proc.child import can_fork
+    from ..._proc.jobs import run_jobs
+    from ...engine import prepare_to_fork
     keys = list(tasks)
     results: dict = {}
 
@@ -182,6 +184,8 @@ def run_tasks(tasks: dict, workers: int, on_done=None) -> dict:
         results[keys[i]] = result
         if on_done is not None:
             on_done(keys[i])
+    if workers > 1 and can_fork() and len(keys) > 1:
+        prepare_to_fork()                  # the kernels, loaded once here for every child
     # fork, not spawn: spawn re-imports the caller's __main__, which breaks unguarded scripts
     run_jobs(_task, [tasks[k] for k in keys], done, jobs=workers if can_fork() else 1,
              describe=lambda i: f"controller simulation {keys[i]!r}")

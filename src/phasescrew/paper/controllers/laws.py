@@ -7,7 +7,7 @@ import numpy as np
 from ... import engine as dyn
 from ...algebra import screw as sc
 from ...errors import InvalidInputError
-from ...model.chain import Chain
+from ...model.record import Chain
 from ._setup import _NEEDS_G, CONTROLLERS, PAPER_GAINS
 
 # --------------------------------------------------------------------------- control laws

@@ -29,7 +29,7 @@ import numpy as np
 
 from ... import engine as dyn
 from ...errors import InvalidInputError
-from ...model.chain import Chain
+from ...model.record import Chain
 from ..outcome import Verdict
 from ._setup import BAND, PAPER_GAINS, PAPER_SETUPS
 

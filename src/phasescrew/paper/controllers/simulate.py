@@ -6,7 +6,7 @@ import numpy as np
 
 from ... import engine as dyn
 from ...errors import InvalidInputError
-from ...model.chain import Chain
+from ...model.record import Chain
 from ._setup import _NEEDS_G, PAPER_GAINS
 from .laws import law_torque
 

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from ...model.chain import Chain
+from ...model.record import Chain
 
 
 def expm(A) -> np.ndarray:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...model.chain import Chain
+from ...model.record import Chain
 from ._common import _sum_mask
 from .hamilton import hamilton_terms
 

@@ -6,7 +6,7 @@ import numpy as np
 
 from ...algebra import ga
 from ...algebra import screw as sc
-from ...model.chain import Chain
+from ...model.record import Chain
 from .hamilton import n_inv_p, phase_terms, eq46_velocity
 
 # --------------------------------------------------------------------------- the examples (58-71)

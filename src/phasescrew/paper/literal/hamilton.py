@@ -6,7 +6,7 @@ import numpy as np
 
 from ...algebra import screw as sc
 from ...errors import UndefinedFormError
-from ...model.chain import Chain
+from ...model.record import Chain
 from ._common import _ein, _sum_mask
 from .inertias import eq32_inertias, eqA1_lagrangian, gravity_coscrews
 from .lagrange import pair_brackets

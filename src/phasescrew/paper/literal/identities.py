@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...algebra import ga
-from ...model.chain import Chain
+from ...model.record import Chain
 from .inertias import eqA1_lagrangian
 from .lagrange import eq39_dL_dthetadot_rate
 from .screws import rotation_generator as _L

@@ -9,7 +9,7 @@ import numpy as np
 
 from ...algebra import screw as sc
 from ...errors import UndefinedFormError
-from ...model.chain import Chain
+from ...model.record import Chain
 from ._common import _ein, _strict_ancestors
 from .screws import exp_factors, eq27_twists
 

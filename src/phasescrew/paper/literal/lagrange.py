@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...algebra import screw as sc
-from ...model.chain import Chain
+from ...model.record import Chain
 from ._common import _ein, _sum_mask, _twist_mask
 from .inertias import eq32_inertias, gravity_coscrews
 from .screws import eq26_current_screws, eq27_twists

@@ -8,7 +8,8 @@ import numpy as np
 
 from ...algebra import ga
 from ...algebra import screw as sc
-from ...model.chain import Chain, rpy_matrix
+from ...model.record import Chain
+from ...model.frames import rpy_matrix
 from ...model.urdf import parse_urdf
 from ._common import _ein, _strict_ancestors, _twist_mask, expm
 

@@ -1,0 +1,585 @@
+"""One comparison run: an implementation against Pinocchio on random states of one chain, built in one place.
+
+:func:`run_comparison` is the centre of the harness: :func:`~phasescrew.validate`,
+:func:`~phasescrew.diagnose`, the conformance matrix's cells and
+:func:`phasescrew.testing.assert_matches_pinocchio` all start from the
+:class:`Comparison` it returns. The steps, each written once here:
+
+1. **plan**: which quantities are compared and why the others are skipped
+   (not requested; not provided; a singular mass matrix for the four that
+   solve ``M v = p``; undefined for this robot -- the total momentum's
+   centre of mass of a massless robot);
+2. **states** ``seed`` -> ``samples`` states (:func:`phasescrew.reference.draw_states`,
+   streamed chunk by chunk by :func:`.states.state_chunks`, the same numbers);
+3. **reference**: Pinocchio's values (:meth:`~phasescrew.reference.PinocchioReference.evaluate`),
+   with one retry without the four Hamiltonian quantities when Pinocchio's
+   ``M`` is numerically singular at some state (``LinAlgError``);
+4. **inputs**: ``q, v, a, tau`` and ``p = M_ref v``;
+5. **implementation values**: bound to the chain once (:func:`.protocol.bind`)
+   and called per chunk, in process or in a child process (:mod:`.isolate`);
+6. **scaling and results**: the error measure
+   (:data:`~phasescrew.reference.ERROR_MEASURE`, denominators over *all*
+   states, floors from ``max|M_ref|``), one :class:`~phasescrew.report.result.QuantityResult`
+   per registry quantity.
+
+Memory is bounded for any ``samples``: the states, the reference and the
+implementation's values exist one chunk at a time (:func:`chunk_states`
+states, about :data:`CHUNK_BYTES` of arrays); what stays is 8 bytes per
+state and compared quantity (the per-state errors, for the percentiles and
+the plots), the worst state of each quantity and the first chunk
+(``Comparison.inputs``, ``reference``, ``values``: what the diagnosis
+works on). The results do not depend on the chunk size, bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from .._text import states_text
+from ..errors import ImplementationError, InvalidInputError
+from ..model.record import Chain
+from ..reference.metrics import natural_floor, summarize
+from ..reference.pinocchio import PinocchioReference
+from ..reference.precision import SOLVES_M, solve_weight
+from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES, HAMILTONIAN, NAMES, STATE_ARRAYS
+from . import derivative_checks
+from .protocol import bind, implementation_label, provided
+from ..report.result import EXTRA_BASE, QuantityResult, Status, WorstState, extra_base
+from ..report.messages import capture_messages
+from .states import state_chunks
+from .values import ExtraBase, quantity_value
+
+__all__ = ["Comparison", "run_comparison", "compare_values", "checked_settings", "plan", "chunk_states", "check_memory",
+           "memory_available", "CHUNK_BYTES", "SINGULAR_REFERENCE", "EXTRA_BASE", "extra_base", "fixed_block"]
+
+#: About how many bytes of arrays one chunk of states may hold (states, reference, implementation values).
+CHUNK_BYTES = 64 * 2 ** 20
+
+#: Why the Hamiltonian quantities are skipped when Pinocchio's solve of ``M v = p`` fails.
+SINGULAR_REFERENCE = "Pinocchio's mass matrix is numerically singular at some state"
+
+_EPS = float(np.finfo(float).eps)
+
+def fixed_block(name: str, value: np.ndarray, end: str) -> np.ndarray:
+    """``value`` (``nv + 6`` coordinates on every joint axis) without the 6 base ones (``end``: "first" or "last")."""
+    out = np.asarray(value, dtype=float)
+    for ax in (i - len(BY_NAME[name].shape) for i, s in enumerate(BY_NAME[name].shape) if s == "dof"):
+        n = out.shape[ax]
+        out = np.take(out, np.arange(6, n) if end == "first" else np.arange(n - 6), axis=ax)
+    return out
+
+
+def _block_end(name: str, value: np.ndarray, ref) -> str:
+    """Which end of the peer's coordinates holds the base: the block that is closer to the reference."""
+    dev = {}
+    for end in ("first", "last"):
+        d = np.abs(fixed_block(name, value, end) - np.asarray(ref, dtype=float))
+        dev[end] = float(np.max(np.where(np.isnan(d), np.inf, d))) if d.size else 0.0
+    return "last" if dev["last"] < dev["first"] else "first"
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """One implementation against Pinocchio on ``samples`` states of ``chain``.
+
+    ``results``: every registry quantity -> :class:`~phasescrew.report.result.QuantityResult`
+    (report order); ``errors``: compared quantity -> per-state errors
+    ``(samples,)``; ``inputs`` (``q, v, a, tau, p``), ``reference``
+    (Pinocchio's values, as :meth:`~phasescrew.reference.PinocchioReference.evaluate`
+    returns them) and ``values`` (the implementation's arrays, or the result
+    saying why there is none) on the first ``retained`` states (all of them
+    unless the run needed several chunks); ``notes``: sentences for the
+    report (singular M, conditioning, what the implementation printed);
+    ``max_condition_number``: of Pinocchio's M over all states;
+    ``timings``: seconds in the implementation and in Pinocchio.
+    ``derivative_samples``: on how many states (the first ones of the draw) the derivative quantities
+    were compared (``None`` when none is listed); ``derivatives``: their ``inputs``, ``reference`` and
+    ``values`` on those states (what the derivatives' diagnosis works on). ``messages``: what the
+    implementation printed (isolated runs) or logged at WARNING and above (in-process runs) while it
+    computed: evidence for the diagnosis (:mod:`phasescrew.diagnosis.evidence`). ``solve_amplification``: per compared
+    quantity that solves with ``M``, the amplification of its precision band (:mod:`phasescrew.reference.precision`).
+    """
+
+    chain: Chain
+    implementation: str
+    samples: int
+    seed: int
+    tolerance: float
+    requested: tuple
+    results: dict
+    errors: dict = field(repr=False)
+    inputs: dict = field(repr=False)
+    reference: dict = field(repr=False)
+    values: dict = field(repr=False)
+    notes: tuple = ()
+    max_condition_number: float = math.nan
+    timings: dict = field(default_factory=dict)
+    chunks: int = 1
+    derivative_samples: int | None = None
+    derivatives: dict = field(default_factory=dict, repr=False)
+    messages: tuple = ()
+    #: solve quantity -> the componentwise error bound of its solve relative to its scale
+    #: (:func:`~phasescrew.reference.precision.solve_weight` / scale: the precision band's amplification)
+    solve_amplification: dict = field(default_factory=dict)
+
+    @property
+    def retained(self) -> int:
+        return int(self.inputs["q"].shape[0])
+
+    @property
+    def failing(self) -> tuple:
+        """The quantities over the tolerance or with non-finite output (registry order)."""
+        return tuple(k for k, r in self.results.items() if r.status is Status.FAILED)
+
+    @property
+    def passed(self) -> bool:
+        return all(r.passed for r in self.results.values() if r.status is not Status.SKIPPED)
+
+
+def checked_settings(samples, seed, tolerance) -> tuple[int, int, float]:
+    """``(samples, seed, tolerance)`` as numbers; :class:`InvalidInputError` unless ``samples >= 1`` and
+    ``tolerance`` is finite and ``>= 0``."""
+    samples, seed, tolerance = int(samples), int(seed), float(tolerance)
+    if samples < 1:
+        raise InvalidInputError(f"samples must be at least 1, got {samples}")
+    if not (tolerance >= 0.0 and math.isfinite(tolerance)):
+        raise InvalidInputError(f"tolerance must be a finite number >= 0, got {tolerance}")
+    return samples, seed, tolerance
+
+
+def plan(chain: Chain, implementation: Any, quantities: Sequence[str] | None = None) -> tuple[tuple, dict]:
+    """``(requested, skipped)``: the quantities asked for, and ``name -> reason`` of each one not compared.
+
+    With ``quantities=None`` the request is every value quantity and every derivative quantity the
+    implementation provides.
+
+    Raises :class:`InvalidInputError` for an unknown name and
+    :class:`ImplementationError` when the implementation provides none of
+    the requested quantities.
+    """
+    wanted = ALL_NAMES if quantities is None else tuple(quantities)
+    unknown = [k for k in wanted if k not in ALL_NAMES]
+    if unknown:
+        raise InvalidInputError(f"unknown quantities {unknown}; known: {', '.join(ALL_NAMES)}")
+    offered = set(provided(implementation))
+    if not offered & set(wanted):
+        raise ImplementationError(f"implementation {implementation_label(implementation)} provides none of "
+                                  f"{', '.join(wanted)}")
+    # The results list every value quantity, and the derivative ones that are offered or asked for by name.
+    listed = NAMES + tuple(k for k in DERIVATIVE_NAMES if k in offered or quantities is not None and k in wanted)
+    skipped: dict[str, str] = {}
+    for k in listed:
+        if k not in wanted:
+            skipped[k] = "not requested"
+        elif k not in offered:
+            skipped[k] = f"the implementation has no {k}"
+    if chain.singular_joints:
+        for k in HAMILTONIAN + tuple(k for k in listed if BY_NAME[k].is_derivative and BY_NAME[k].needs_regular_mass):
+            skipped.setdefault(k, "the mass matrix is singular (massless subtree of "
+                                  f"{', '.join(chain.singular_joints)})")
+    if "total_momentum" in NAMES and not float(np.sum(chain.masses)) > 0.0:
+        skipped.setdefault("total_momentum", "undefined for a robot without mass: Pinocchio's centre of mass is "
+                                             "0/0 (NaN), so its total momentum has no value to compare with")
+    return (listed if quantities is None else wanted), skipped
+
+
+def memory_available() -> int | None:
+    """Bytes this process may still take: what its address-space limit leaves (``RLIMIT_AS`` minus what it
+    maps now), else the machine's physical memory; ``None`` when neither is known."""
+    import os
+    import resource
+    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    try:
+        if soft != resource.RLIM_INFINITY and soft > 0:
+            with open("/proc/self/statm") as f:
+                mapped = int(f.read().split()[0]) * int(os.sysconf("SC_PAGE_SIZE"))
+            return int(soft) - mapped
+        return int(os.sysconf("SC_PHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+    except (OSError, ValueError, AttributeError):      # not Linux: no estimate
+        return None
+
+
+def check_memory(samples: int, names: Sequence[str]) -> None:
+    """:class:`InvalidInputError` before any work when the run cannot fit in :func:`memory_available`: what
+    stays per state (8 bytes per compared quantity, the per-state errors, and two such arrays for the
+    percentiles) plus two chunks' worth of arrays."""
+    available = memory_available()
+    need = 8 * int(samples) * (len(names) + 2) + 2 * CHUNK_BYTES     # + the copies the percentiles make
+    if available is not None and need > available:
+        raise InvalidInputError(
+            f"samples={samples} needs about {need / 2 ** 30:.3g} GiB (8 bytes per state for each of the "
+            f"{len(names)} quantities compared, plus the arrays of one chunk of states); this process may take "
+            f"{max(available, 0) / 2 ** 30:.3g} GiB more: use fewer samples, or fewer quantities")
+
+
+def chunk_states(chain: Chain, names: Sequence[str]) -> int:
+    """States per chunk: about :data:`CHUNK_BYTES` of arrays for the quantities ``names`` (at least 1)."""
+    nv = chain.nv
+    per_state = chain.nq + 5 * nv + 8 * nv * nv     # inputs, p, v_p; M_ref with Pinocchio's copy and temporaries
+    for k in names:
+        per_state += 3 * int(np.prod(BY_NAME[k].result_shape(1, nv)))     # ours, ref, a temporary
+    return max(1, CHUNK_BYTES // (8 * per_state))
+
+
+class _Tally:
+    """What one quantity's chunks leave behind: per-state deviations, ``max|ref|``, non-finite states, the worst."""
+
+    def __init__(self, samples: int) -> None:
+        self.deviation = np.empty(samples)
+        self.ref_max = 0.0
+        self.bad: list[np.ndarray] = []
+        self.dev_max = -math.inf
+        self.candidates: list[tuple[float, int, dict, np.ndarray, np.ndarray]] = []   # (dev, index, inputs, ours, ref)
+        self.first_bad: tuple | None = None
+        self.ref_nan = False
+        self.nonzero_kept = False
+        self.extra: dict[int, tuple] = {}     # state 0 and the first state with a non-zero deviation
+
+    def add(self, start: int, ours: np.ndarray, ref: np.ndarray, inputs: dict) -> None:
+        n = ours.shape[0]
+        o, r = ours.reshape(n, -1), np.asarray(ref, dtype=float).reshape(n, -1)
+        diff = np.abs(o - r)
+        diff = np.where(np.isnan(diff), np.inf, diff)       # a NaN never passes (the error measure's rule)
+        dev = np.max(diff, axis=1) if diff.shape[1] else np.zeros(n)
+        self.deviation[start:start + n] = dev
+        if r.size:
+            top_ref = float(np.max(np.abs(r)))
+            self.ref_nan |= math.isnan(top_ref)
+            self.ref_max = max(self.ref_max, top_ref) if not math.isnan(top_ref) else self.ref_max
+        record = lambda i: (float(dev[i]), start + int(i), {a: inputs[a][i].copy() for a in STATE_ARRAYS},  # noqa: E731
+                            ours[i].copy(), np.array(ref[i], dtype=float))
+        if start == 0 and n:
+            self.extra[0] = record(0)
+        nonzero = np.flatnonzero(dev != 0.0)
+        if nonzero.size and not self.nonzero_kept:          # the worst when the denominator is 0
+            self.extra[start + int(nonzero[0])] = record(int(nonzero[0]))
+            self.nonzero_kept = True
+        bad = ~np.isfinite(o).all(axis=1)
+        if bad.any():
+            idx = np.flatnonzero(bad) + start
+            self.bad.append(idx)
+            if self.first_bad is None:
+                i = int(idx[0]) - start
+                self.first_bad = (int(idx[0]), {a: inputs[a][i].copy() for a in STATE_ARRAYS}, ours[i].copy(),
+                                  np.array(ref[i], dtype=float))
+        # Keep the states that can be the first largest error once divided by the common denominator:
+        # within a few ulps of the largest deviation so far, one state per distinct value.
+        top = float(np.max(dev)) if n else -math.inf
+        if top >= self.dev_max * (1 - 8 * _EPS) or math.isnan(top):
+            self.dev_max = max(self.dev_max, top)
+            floor = self.dev_max * (1 - 8 * _EPS)
+            self.candidates = [c for c in self.candidates if c[0] >= floor]
+            seen = {c[0] for c in self.candidates}
+            for j in np.flatnonzero(dev >= floor):
+                d = float(dev[j])
+                if d in seen:
+                    continue
+                seen.add(d)
+                self.candidates.append(record(int(j)))
+
+    def finish(self, name: str, mass_scale: float, tolerance: float, samples: int) -> tuple[QuantityResult,
+                                                                                           np.ndarray]:
+        # max(max|ref|, floor), NaN when some reference value is NaN (as the error measure computes it at once)
+        denom = math.nan if self.ref_nan else max(self.ref_max, natural_floor(name, mass_scale))
+        dev = self.deviation
+        if denom == 0.0:
+            err = np.where(dev == 0.0, 0.0, np.inf)
+        else:
+            err = dev / denom
+        with np.errstate(invalid="ignore"):          # percentiles of inf errors (NaN output) are nan
+            s = summarize(err, tolerance)
+        bad = np.concatenate(self.bad) if self.bad else np.empty(0, dtype=int)
+        non_finite = int(bad.size)
+        if non_finite:
+            assert self.first_bad is not None       # set with the first non-finite state
+            w, inputs, ours, ref = self.first_bad
+        else:
+            w = s["worst_index"]
+            kept = {c[1]: c for c in self.candidates} | self.extra
+            if w not in kept:              # cannot happen: the largest error is among the states kept
+                raise RuntimeError(f"internal error: the worst state {w} of {name} was not kept")
+            _, _, inputs, ours, ref = kept[w]
+        reason = None
+        if non_finite:                       # which states, unless it is all of them
+            which = f" ({states_text(bad)})" if non_finite < samples else ""
+            reason = f"non-finite in {non_finite} of {samples} states{which}"
+        passed = s["passed"] and non_finite == 0
+        return QuantityResult(Status.PASSED if passed else Status.FAILED, reason=reason,
+                              max_rel_error=s["max_rel_error"], median_rel_error=s["median_rel_error"],
+                              p99_rel_error=s["p99_rel_error"], scale=denom,
+                              worst_state=WorstState(int(w), inputs, ours, ref), non_finite_states=non_finite), err
+
+
+def _amplification(weight: float, scale) -> float:
+    """A solve's first-order error bound relative to the quantity's scale (``inf`` when undefined)."""
+    if scale is None or not math.isfinite(weight) or not scale > 0:
+        return math.inf if weight > 0 else 1.0
+    return weight / float(scale)
+
+
+def _condition(M_ref: np.ndarray) -> float:
+    """The largest ``cond_2(M_ref)`` over a chunk (``inf`` where M is singular)."""
+    eig = np.abs(np.linalg.eigvalsh(M_ref))          # M is symmetric: cond_2 = max|lambda| / min|lambda|
+    lo, hi = eig.min(axis=-1), eig.max(axis=-1)
+    cond = np.where(lo > 0, hi / np.where(lo > 0, lo, 1.0), np.inf)
+    return float(np.max(cond))
+
+
+def _condition_note(chain: Chain, max_cond: float, tolerance: float) -> str:
+    bound = max_cond * _EPS
+    if chain.singular_joints:
+        return f"largest condition number of Pinocchio's M over the states: {max_cond:.3g} (M is singular)"
+    note = (f"largest condition number of Pinocchio's M over the states: {max_cond:.3g}; "
+            f"{', '.join(HAMILTONIAN)} solve M v = p, so their errors are bounded by about "
+            f"cond(M) eps = {bound:.1e} for any implementation, Pinocchio's included")
+    if bound > tolerance:
+        note += (f"; this exceeds the tolerance {tolerance:g}, so those quantities may fail here "
+                 "from the conditioning of M alone")
+    return note
+
+
+def _given(values: dict, todo, samples: int, chain: Chain) -> dict:
+    """``values`` (quantity -> ``(samples, ...)`` arrays, e.g. computed elsewhere) checked against the registry."""
+    out = {}
+    for k, v in values.items():
+        if k not in todo or BY_NAME[k].is_derivative:
+            continue
+        out[k] = np.asarray(v, dtype=float)
+        expected = BY_NAME[k].result_shape(samples, chain.dof)
+        if out[k].shape != expected:
+            raise InvalidInputError(f"values[{k!r}] has shape {out[k].shape}, expected {expected} "
+                                    f"({samples} states of {chain.dof} joints)")
+    return out
+
+
+def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequence[str] | None = None,
+                   samples: int = 1000, seed: int = 0,
+                   tolerance: float = 1e-9, isolate: bool = False, timeout: float | None = None,
+                   values: dict | None = None, label: str | None = None, chunk: int | None = None,
+                   derivative_samples: int | None = None) -> Comparison:
+    """Compare ``implementation`` (the protocol of :mod:`.protocol`) with Pinocchio on ``samples`` states of ``chain``.
+
+    ``quantities``: registry names to compare (default all the
+    implementation provides). ``isolate``/``timeout``: run the
+    implementation in child processes (:func:`.isolate.isolated_values`;
+    ``timeout`` seconds for the whole run). ``values``: the implementation's
+    arrays on these states, given instead of calling it (quantity ->
+    ``(samples, ...)``; the run is then one chunk); ``label`` names it in
+    the results. ``chunk``: states per chunk (default :func:`chunk_states`).
+    ``derivative_samples``: the derivative quantities are compared on the first this many states
+    (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES`; at most ``samples`` and the first chunk's
+    states) with the verdict :func:`.derivative_checks.verdict` chooses for the implementation's declared
+    ``derivative_method``. Settings are taken as checked (:func:`checked_settings`).
+    """
+    if values is not None:
+        source = type("GivenValues", (), {k: staticmethod(lambda *a: None) for k in values})
+        wanted, skipped = plan(chain, source, quantities)
+        label = label or "given values"
+    else:
+        wanted, skipped = plan(chain, implementation, quantities)
+        label = label or implementation_label(implementation)
+    notes: list[str] = []
+    if chain.singular_joints:
+        notes.append(f"the mass matrix is singular: the subtree of joint(s) {', '.join(chain.singular_joints)} "
+                     "carries no mass, so p = M v does not determine v; " + ", ".join(HAMILTONIAN) + " are skipped")
+    listed = NAMES + tuple(k for k in DERIVATIVE_NAMES if k in wanted or k in skipped)
+    n_deriv = None
+    if len(listed) > len(NAMES):
+        n_deriv = min(samples, derivative_checks.DERIVATIVE_SAMPLES if derivative_samples is None
+                      else int(derivative_samples))
+        if n_deriv < 1:
+            raise InvalidInputError(f"derivative_samples must be at least 1, got {derivative_samples}")
+    dtodo = [k for k in listed if BY_NAME[k].is_derivative and k not in skipped]
+    todo = [k for k in NAMES if k not in skipped]
+    check_memory(samples, todo)
+    given = _given(values, todo, samples, chain) if values is not None else None
+    size = samples if given is not None else int(chunk or chunk_states(chain, todo))
+    size = min(size, samples)
+    reference = PinocchioReference(chain)
+    bound = None
+    if given is None and not isolate:
+        bound = bind(implementation, chain)
+    tallies = {k: _Tally(samples) for k in todo}
+    early: dict[str, QuantityResult] = {}
+    mass_scale, max_cond = 0.0, -math.inf
+    t_ref = t_ours = 0.0
+    deadline = None if timeout is None else time.monotonic() + float(timeout)
+    printed: list[str] = []       # what an isolated implementation printed (a note, and evidence)
+    messages: list[str] = []      # what an in-process one logged (evidence only)
+    first = None
+    n_chunks = 0
+    weights: dict[str, float] = {}  # solve quantity -> its largest first-order solve error (precision bands)
+    ends: dict[str, str] = {}       # a quantity returned for nv + 6 coordinates: where the base's 6 are
+    shapes: dict[str, tuple] = {}
+    for start, st in state_chunks(chain, samples, seed, size):
+        n_chunks += 1
+        live = [k for k in todo if k not in early]
+        t0 = time.perf_counter()
+        try:
+            ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=live)
+        except np.linalg.LinAlgError:
+            for k in HAMILTONIAN:
+                if k in todo and k not in skipped:
+                    skipped[k] = SINGULAR_REFERENCE
+            notes.append(SINGULAR_REFERENCE + ": " + ", ".join(HAMILTONIAN) + " are skipped")
+            todo = [k for k in todo if k not in skipped]
+            live = [k for k in live if k not in skipped]
+            ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=live)
+        t_ref += time.perf_counter() - t0
+        M_ref = ref["mass_matrix"]
+        mass_scale = max(mass_scale, float(np.max(np.abs(M_ref))))
+        max_cond = max(max_cond, _condition(M_ref))
+        for k in live:
+            if k in SOLVES_M and k in ref:
+                weights[k] = max(weights.get(k, 0.0), solve_weight(k, M_ref, ref[k], st["v"]))
+        inputs = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": st["tau"], "p": ref["p"]}
+        t1 = time.perf_counter()
+        if given is not None:
+            ours = {k: given[k] for k in live if k in given}
+        elif isolate:
+            from .isolate import isolated_values
+            left = None if deadline is None or start == 0 else max(1e-3, deadline - time.monotonic())
+            ours = isolated_values(implementation, chain, live, inputs, timeout=timeout if start == 0 else left,
+                                   printed=printed, limit=timeout)
+        else:
+            with capture_messages() as logged:     # what it logs (Drake's parser warnings): evidence
+                ours = {k: quantity_value(bound, k, chain, inputs, extended=True) for k in live}
+            messages.extend(logged)
+        t_ours += time.perf_counter() - t1
+        for k in live:
+            if isinstance(ours.get(k), ExtraBase):
+                full = ours[k].value
+                shapes[k] = full.shape[1:]
+                ends.setdefault(k, _block_end(k, full, ref[k]))
+                ours[k] = fixed_block(k, full, ends[k])
+        for k in live:
+            if k not in ours:
+                continue
+            if isinstance(ours[k], QuantityResult):
+                early[k] = ours[k]
+                continue
+            tallies[k].add(start, np.asarray(ours[k], dtype=float), ref[k], inputs)
+        if first is None:
+            first = (inputs, ref, ours)
+    results: dict[str, QuantityResult] = {}
+    errors: dict[str, np.ndarray] = {}
+    derivatives: dict = {}
+    if dtodo:
+        assert first is not None
+        assert n_deriv is not None
+        n_deriv = min(n_deriv, int(first[0]["q"].shape[0]))
+        t0 = time.perf_counter()
+        derivatives = _derivatives(chain, implementation, dtodo, first[0], n_deriv, reference, given, bound,
+                                   isolate, deadline, printed, skipped, notes)
+        t_ours += derivatives.pop("seconds")
+        t_ref += time.perf_counter() - t0
+    for k in listed:
+        if k in skipped:
+            results[k] = QuantityResult(Status.SKIPPED, reason=skipped[k])
+        elif k in early:
+            results[k] = early[k]
+        elif k in tallies:
+            results[k], errors[k] = tallies[k].finish(k, mass_scale, tolerance, samples)
+        elif k in dtodo:
+            assert n_deriv is not None
+            results[k], err = _derivative_result(k, implementation, derivatives, mass_scale, tolerance, n_deriv)
+            if err is not None:
+                errors[k] = err
+    if ends:
+        _extra_base_results(chain, results, ends, shapes, tallies, notes)
+    if printed:
+        notes.append(f"the implementation printed {len(printed)} line(s) on stdout/stderr; the first: "
+                     + " | ".join(printed[:5]))
+    notes.insert(len(notes) - (1 if printed else 0), _condition_note(chain, max_cond, tolerance))
+    assert first is not None
+    inputs, ref, ours = first
+    return Comparison(chain, label, samples, seed, tolerance, tuple(wanted), results, errors, inputs, ref,
+                      {k: v for k, v in ours.items() if k in results}, tuple(notes), max_cond,
+                      {"implementation": t_ours, "pinocchio": t_ref}, n_chunks, n_deriv, derivatives, tuple(printed + messages),
+                      {k: _amplification(w, results[k].scale) for k, w in weights.items() if k in results})
+
+
+def _extra_base_results(chain: Chain, results: dict, ends: dict, shapes: dict, tallies: dict, notes: list) -> None:
+    """The quantities returned for ``nv + 6`` coordinates: failed (the model differs from the URDF), their
+    fixed-base block compared -- when every output with a joint axis has that shape; else a shape error each."""
+    with_axes = [k for k in tallies if k in results and "dof" in BY_NAME[k].shape
+                 and results[k].status in (Status.PASSED, Status.FAILED)]
+    every = all(k in ends for k in with_axes)
+    for k, end in ends.items():
+        expected = BY_NAME[k].result_shape(1, chain.dof)[1:]
+        if not every:
+            results[k] = QuantityResult(Status.ERROR, reason=f"returned shape {shapes[k]}, expected {expected} "
+                                        "(other quantities have the robot's shape)")
+            continue
+        r = results[k]
+        results[k] = replace(r, status=Status.FAILED, reason=(
+            f"{EXTRA_BASE} ({end} in its order): returned shape {shapes[k]} for {chain.dof} velocity coordinates; "
+            f"its fixed-base block (the 6 base rows/columns dropped) compared, largest relative error "
+            f"{r.max_rel_error:.1e}" + (f"; {r.reason}" if r.reason else "")))
+    if every:
+        notes.append(f"{EXTRA_BASE} to the robot's {chain.dof} ({', '.join(ends)}): their fixed-base blocks "
+                     "are compared and fail as a model that differs from the URDF")
+
+
+def _derivatives(chain: Chain, implementation: Any, names: list, first_inputs: dict, n: int, reference,
+                 given, bound, isolate: bool, deadline, printed: list, skipped: dict, notes: list) -> dict:
+    """The derivative quantities ``names`` on the first ``n`` states: ``{"inputs", "reference", "values",
+    "seconds"}`` (the implementation's seconds). Those that solve with ``M`` are skipped, with a note, where
+    Pinocchio's ``M`` is numerically singular at one of these states."""
+    inputs = {a: first_inputs[a][:n] for a in STATE_ARRAYS}
+    try:
+        ref = reference.evaluate(inputs["q"], inputs["v"], inputs["a"], inputs["tau"], p=inputs["p"], quantities=names)
+    except np.linalg.LinAlgError:
+        solving = [k for k in names if BY_NAME[k].needs_regular_mass]
+        for k in solving:
+            skipped[k] = SINGULAR_REFERENCE
+        notes.append(SINGULAR_REFERENCE + ": " + ", ".join(solving) + " are skipped")
+        names = [k for k in names if k not in solving]
+        ref = reference.evaluate(inputs["q"], inputs["v"], inputs["a"], inputs["tau"], p=inputs["p"], quantities=names)
+    t1 = time.perf_counter()
+    if given is not None:
+        ours = {k: np.asarray(given[k], dtype=float)[:n] for k in names if k in given}
+    elif isolate:
+        from .isolate import isolated_values
+        left = None if deadline is None else max(1e-3, deadline - time.monotonic())
+        ours = isolated_values(implementation, chain, names, inputs, timeout=left, printed=printed, limit=left)
+    else:
+        how = derivative_checks.coordinates(implementation)
+        ours = {k: quantity_value(bound, k, chain, inputs, coordinates=how) for k in names}
+    return {"inputs": inputs, "reference": {k: ref[k] for k in names}, "values": ours,
+            "seconds": time.perf_counter() - t1}
+
+
+def _derivative_result(name: str, implementation: Any, derivatives: dict, mass_scale: float, tolerance: float,
+                       n: int) -> tuple[QuantityResult, np.ndarray | None]:
+    """One derivative quantity's result on its ``n`` states, with the verdict of
+    :func:`.derivative_checks.verdict` (``method``, ``verdict_basis``, the ``tolerance`` used)."""
+    ours = derivatives["values"].get(name)
+    if ours is None:
+        return QuantityResult(Status.SKIPPED, reason=f"the implementation has no {name}"), None
+    if isinstance(ours, QuantityResult):
+        return ours, None
+    method, used, basis = derivative_checks.verdict(implementation, name, tolerance)
+    result, err = compare_values(name, ours, derivatives["reference"][name], derivatives["inputs"], mass_scale, used)
+    return replace(result, method=method, verdict_basis=basis, tolerance=used, states=n), err
+
+
+def compare_values(name: str, ours, ref, inputs: dict, mass_scale: float,
+                   tolerance: float) -> tuple[QuantityResult, np.ndarray]:
+    """One quantity's result on one batch of states, with the error measure of every comparison run.
+
+    For reference values that do not come from a run (frozen ones, :mod:`phasescrew.corpus`): ``ours`` and
+    ``ref`` are ``(B, ...)`` arrays on the states ``inputs`` (``q, v, a, tau, p``), ``mass_scale`` is
+    ``max|M_ref|`` (the floors of the denominators). Returns the result and the per-state errors ``(B,)``.
+    """
+    ours = np.asarray(ours, dtype=float)
+    n = int(ours.shape[0])
+    tally = _Tally(n)
+    tally.add(0, ours, ref, inputs)
+    return tally.finish(name, mass_scale, tolerance, n)

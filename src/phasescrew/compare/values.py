@@ -1,0 +1,71 @@
+"""One quantity of an implementation bound to a chain: its value, or the result that says why there is none.
+
+Shared by the in-process run (:func:`.comparison.run_comparison`) and
+the isolated one (:func:`.isolate.isolated_values`, in a child process).
+
+Derivative quantities (the registry's :data:`~phasescrew.reference.quantities.DERIVATIVES`) are
+computed on the first ``inputs["derivative_states"]`` states when that entry is present (see
+:mod:`.derivative_checks`); phasescrew's engine provides them through its tuple functions
+(``dtau_dq`` is ``inverse_dynamics_derivatives(chain, q, v, a)[0]``, the registry's
+``tuple_function``, bound by :func:`~.protocol.bind`). ``coordinates="q"`` (an implementation that declares
+``derivative_coordinates = "q"``): ``q``-derivatives with ``nq`` columns are mapped to the tangent columns
+through the Jacobian of ``integrate``; undeclared, ``nq`` columns are a named error.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..model.record import Chain
+from ..reference.quantities import BY_NAME
+from .derivative_checks import coordinates_error, to_tangent
+from .protocol import ARGUMENTS, call, exception_text
+from ..report.result import QuantityResult, Status
+
+__all__ = ["quantity_value", "ExtraBase"]
+
+
+@dataclass(frozen=True)
+class ExtraBase:
+    """A value shaped for ``nv + 6`` velocity coordinates (a free base the robot does not have): the comparison
+    compares its fixed-base block (:func:`.comparison.run_comparison`)."""
+
+    value: np.ndarray
+
+
+def quantity_value(bound, name: str, chain: Chain, inputs: dict, *, coordinates: str = "tangent",
+                   extended: bool = False):
+    """One quantity of a bound implementation (:func:`~.protocol.bind`): an array, or a ready result.
+
+    ``extended``: a value (not a derivative) shaped for ``nv + 6`` coordinates comes back as :class:`ExtraBase`
+    instead of a shape error.
+    """
+    if bound.unsupported is not None:
+        return QuantityResult(Status.SKIPPED, reason=f"the implementation cannot represent this robot: "
+                                                     f"{bound.unsupported}")
+    if name not in bound.functions:
+        return QuantityResult(Status.SKIPPED, reason=f"the implementation has no {name}")
+    spec = BY_NAME[name]
+    n = inputs["q"].shape[0]
+    if spec.is_derivative and "derivative_states" in inputs:
+        n = min(n, int(inputs["derivative_states"]))
+    expected = spec.result_shape(n, chain.dof)
+    try:
+        value = call(bound.functions[name], tuple(inputs[a][:n] for a in ARGUMENTS[name]), bound.batched)
+        if spec.wrt == "q" and coordinates == "q" and chain.nq != chain.nv and value.shape[-1:] == (chain.nq,):
+            value = to_tangent(name, value, chain, inputs["q"][:n])
+        if extended and not spec.is_derivative and value.shape != expected \
+                and value.shape == spec.result_shape(n, chain.dof + 6):
+            return ExtraBase(value)
+        if value.shape != expected:
+            said = coordinates_error(name, value.shape, chain) if spec.is_derivative else None
+            raise InvalidInputError(said or f"returned shape {value.shape}, expected {expected}")
+    except NotImplementedError as exc:
+        return QuantityResult(Status.SKIPPED, reason=f"the implementation cannot compute it here: "
+                                                     f"{' '.join(str(exc).split()) or 'not implemented'}")
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 - the implementation's failure is a result, not a crash
+        return QuantityResult(Status.ERROR, reason=exception_text(exc))
+    return value

@@ -1,0 +1,321 @@
+"""``diagnose``: from a failing quantity to a cause, on values the implementation already computed.
+
+:func:`~.run.diagnose` runs the implementation once on ``samples`` states (or
+takes its ``values``), compares every quantity with Pinocchio like
+:func:`~phasescrew.validate`, and for every failing quantity localizes the
+disagreement (:mod:`.localize`) and searches the catalogue
+(:mod:`.catalogue`) for the variants of the robot under which Pinocchio
+agrees with the implementation (:mod:`.search`). :func:`diagnose_values` is
+the same on values already at hand (what ``validate(..., diagnose=True)``
+calls). The implementation is never run again: every hypothesis is a
+variant of the *reference*.
+
+Each failing quantity gets a list, best first, of entries::
+
+    {"hypothesis": id, "target": name | [names] | None, "residual_max_rel_error": r,
+     "explains": bool, "closest": bool, "evidence": one sentence}
+
+``explains`` is true when the hypothesis brings the quantity within the
+tolerance, makes no passing quantity fail, and every value it fitted is
+physically admissible (no negative armature, mass or principal moment, no
+gravity of a non-standard magnitude). When nothing explains it, the
+first entry has ``hypothesis = "unexplained"``, the localization as
+evidence and the quantity's own error as residual; the entries after it
+are the hypotheses that reduce the error most. ``closest`` marks every
+entry that is a reading which does not explain (rendered "closest, does
+not explain"). The evidence sentence quotes what supports a reading besides
+the outputs: the loader's warning about the link, the peer's own message
+naming it (``messages``), the peer's known behaviour (its adapter's
+``KNOWN_BEHAVIOURS``; :mod:`.evidence`). A passing quantity has an
+empty list. The diagnosis uses at most ``samples`` states (the first ones,
+plus the worst state of each failing quantity): enough to tell an exact
+reconciliation (residuals at rounding level) from a near miss.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._text import sci
+from ..reference.precision import SOLVES_M, precision_band, solve_weight
+from ..reference.quantities import NAMES
+from ..report.result import extra_base
+from ..report.result import Status
+from .catalogue import HYPOTHESES, UNEXPLAINED
+from .evidence import priors
+from .localize import FLOAT32_BAND, localize, parts
+from .search import MAX_PARTS, SearchContext, Evaluated, prepare, run_search
+
+__all__ = ["diagnose_values", "float32_bands", "Diagnosis", "render_text", "unsupported", "DEFAULT_SAMPLES", "TIME_BUDGET",
+           "MAX_FINDINGS", "HYPOTHESES", "UNEXPLAINED", "CLOSEST"]
+
+#: States a diagnosis uses (the validation's first ones, plus the worst state of each failing quantity).
+DEFAULT_SAMPLES = 32
+#: Seconds the search may take for one robot before it stops and says so.
+TIME_BUDGET = 30.0
+#: Entries per failing quantity.
+MAX_FINDINGS = 5
+#: A hypothesis that reconciles nothing is listed only if it leaves less than this fraction of the error.
+USEFUL = 0.9
+#: How every renderer labels a reading that does not explain the quantity.
+CLOSEST = "closest, does not explain"
+
+
+@dataclass(frozen=True)
+class Diagnosis:
+    """The diagnosis of one implementation on one robot.
+
+    ``findings``: failing quantity -> its entries, best first (module
+    docstring); ``localization``: failing quantity -> where and how it
+    deviates (:func:`~.localize.localize`); ``parts``: for ``tau``/``h``,
+    which of its parts deviates; ``search``: what was tried and whether the
+    search stopped short (``stopped``: the reason, or ``None``).
+    """
+
+    robot: str
+    implementation: str
+    tolerance: float
+    states: int
+    findings: dict = field(default_factory=dict)
+    localization: dict = field(default_factory=dict)
+    parts: dict = field(default_factory=dict)
+    search: dict = field(default_factory=dict)
+
+    def __getitem__(self, quantity: str) -> list:
+        """The entries of ``quantity``, best first (empty when it passes or was not diagnosed)."""
+        return list(self.findings.get(quantity, ()))
+
+    @property
+    def failing(self) -> tuple:
+        return tuple(self.findings)
+
+    def top(self, quantity: str) -> dict | None:
+        entries = self.findings.get(quantity, ())
+        return entries[0] if entries else None
+
+    def to_dict(self) -> dict:
+        return {"robot": self.robot, "implementation": self.implementation, "tolerance": self.tolerance,
+                "states": self.states, "findings": {k: list(v) for k, v in self.findings.items()},
+                "localization": self.localization, "parts": self.parts, "search": self.search}
+
+    def __str__(self) -> str:
+        return render_text(self)
+
+
+def render_text(d: Diagnosis, quantities=None) -> str:
+    """The ranked lists as plain text (what ``phasescrew diagnose`` prints); ``quantities``: only these."""
+    lines = [f"{d.robot}: {d.implementation} against Pinocchio, {d.states} states, tolerance {d.tolerance:g}"]
+    names = list(quantities) if quantities is not None else list(d.findings)
+    if not d.findings and quantities is None:
+        lines.append("every checked quantity agrees: nothing to diagnose")
+    for k in names:
+        if k not in d.findings:
+            lines.append(f"{k}: agrees (nothing to diagnose)")
+            continue
+        lines.append(f"{k}: {d.localization[k]['sentence'].split(': ', 1)[1]}")
+        if d.parts.get(k):
+            lines.append(f"  parts: {d.parts[k].split(': ', 1)[1]}")
+        for i, e in enumerate(d.findings[k], 1):
+            target = e["target"] if not isinstance(e["target"], list) else ", ".join(e["target"])
+            mark = ("explains" if e["explains"] else "unexplained" if e["hypothesis"] == UNEXPLAINED
+                    else CLOSEST)
+            lines.append(f"  {i}. {e['hypothesis']}" + (f" [{target}]" if target else "")
+                         + f": residual {e['residual_max_rel_error']:.1e}, {mark}")
+            lines.append(f"     {e['evidence']}")
+    s = d.search
+    if s:
+        lines.append(f"search: {s['singles_tried']} of {s['singles_total']} single hypotheses, "
+                     f"{s['combinations_tried']} combinations, {s['seconds']:.1f} s"
+                     + (f"; {s['stopped']}" if s.get("stopped") else ""))
+    return "\n".join(lines)
+
+
+def unsupported(chain) -> str | None:
+    """Why the diagnosis cannot handle ``chain`` (``None`` when it can).
+
+    It works on chains of 1-DoF joints, fixed-base or on a free base
+    (``floating_base=True``: the free joint ``root_joint`` first), their
+    ``<mimic>`` joints independent or coupled (``mimic=True``). The URDF
+    variants are loaded with the same model settings; the coordinate maps
+    (reversed axes in the projection, permutations, armature) act on the
+    1-DoF joints' own coordinates only: the free joint's 6 velocity
+    coordinates are kept whole, a coupled mimic joint has none (it follows
+    its master's). Planar or floating joints inside the tree are not
+    diagnosed (yet): their coordinates are neither one per joint nor the
+    free base's.
+    """
+    free = 1 if getattr(chain, "floating_base", False) else 0
+    coupled = tuple(getattr(chain, "mimic_master", ())) or (-1,) * len(chain.joint_names)
+    inner = [n for j, (n, q, v) in enumerate(zip(chain.joint_names, chain.joint_nq, chain.joint_nv))
+             if j >= free and (q, v) != (1, 1) and not (coupled[j] >= 0 and (q, v) == (0, 0))]
+    if inner:
+        return ("the diagnosis handles 1-DoF joints (with a free base, coupled mimic joints) only (this model has "
+                "planar or floating "
+                f"joints inside the tree: {', '.join(inner[:4])}{' ...' if len(inner) > 4 else ''})")
+    return None
+
+
+def _target(t: tuple):
+    if not t:
+        return None
+    return t[0] if len(t) == 1 else list(t)
+
+
+def _entry(ev: Evaluated, name: str, e0: float, tolerance: float, band: float = FLOAT32_BAND) -> dict:
+    c = ev.candidate
+    r = ev.residuals[name]
+    others = [n for n in ev.reconciled if n != name]
+    if ev.explains(name):
+        text = f"agrees with Pinocchio to {sci(r, 0, zero='0')} once {c.phrase}"
+        if r > tolerance:
+            text = (f"agrees with Pinocchio to {sci(r, 0, zero='0')}, the rounding level of float32 (at most "
+                    f"{band:.1e} of the scale, its float32 precision band, no structured hypothesis closer), once "
+                    f"{c.phrase}")
+        if c.note:
+            text += f": {c.note}"
+        if others:
+            text += f"; the same reconciles {', '.join(others)}"
+    elif name in ev.reconciled and not c.admissible:
+        text = (f"{CLOSEST}: would agree with Pinocchio to {sci(r, 0, zero='0')} once {c.phrase}, but a fitted value is not "
+                f"physical ({c.inadmissible})")
+    elif name in ev.reconciled:
+        text = (f"{CLOSEST}: would agree with Pinocchio to {sci(r, 0, zero='0')} once {c.phrase}, but then "
+                f"{', '.join(ev.contradicted)} would fail (they agree as they are)")
+    else:
+        factor = e0 / r if r > 0 else math.inf
+        text = (f"{CLOSEST}: {c.phrase}: reduces the error from {e0:.1e} to {r:.1e} ({factor:.3g} times smaller), "
+                f"not within {ev.limit:g}")
+        if not c.admissible:
+            text += f"; a fitted value is not physical ({c.inadmissible})"
+        if others:
+            text += f"; it reconciles {', '.join(others)}"
+    if c.evidence:
+        text += "; evidence: " + "; ".join(c.evidence)
+    return {"hypothesis": c.hypothesis, "target": _target(c.target), "residual_max_rel_error": float(r),
+            "explains": bool(ev.explains(name)), "closest": not ev.explains(name), "evidence": text}
+
+
+def _unexplained(name: str, loc: dict, part: str | None, best: Evaluated | None, e0: float,
+                 stopped: str | None) -> dict:
+    text = f"no hypothesis of the catalogue (nor a combination searched, up to {MAX_PARTS}) reconciles it"
+    text += "; " + loc["sentence"].split(": ", 1)[1]
+    if part:
+        text += "; " + part.split(": ", 1)[1]
+    if best is not None:
+        r = best.residuals[name]
+        text += f"; {CLOSEST}: {best.candidate.hypothesis} ({best.candidate.phrase}) leaves {r:.1e}"
+        if not best.candidate.admissible:
+            text += f" with a value that is not physical ({best.candidate.inadmissible})"
+    if stopped:
+        text += f"; search: {stopped}"
+    target = loc["deviating"] if loc["deviating"] and len(loc["deviating"]) < len(loc["joint_errors"] or {}) else None
+    return {"hypothesis": UNEXPLAINED, "target": _target(tuple(target)) if target else None,
+            "residual_max_rel_error": float(e0), "explains": False, "closest": False, "evidence": text}
+
+
+def _findings(ctx: SearchContext, name: str, evaluated, loc: dict, part, stopped) -> tuple:
+    e0 = float(loc["max_rel_error"])
+    useful = [ev for ev in evaluated if name in ev.reconciled or ev.residuals[name] < e0 * USEFUL]
+    # A combination with a part that cannot change this quantity (damping for M) leaves it as its other parts
+    # do: it says nothing about this quantity that the smaller combination does not.
+    useful = [ev for ev in useful if all(not p.effects or name in p.effects for p in ev.candidate.parts)]
+    # A combination whose smaller part already explains this quantity says nothing more about it.
+    explaining = [frozenset(id(p) for p in (ev.candidate.parts or (ev.candidate,))) for ev in useful
+                  if ev.explains(name)]
+    useful = [ev for ev in useful if not any(
+        s < frozenset(id(p) for p in ev.candidate.parts) for s in explaining)] if explaining else useful
+    # Among the hypotheses that reconcile the quantity, residuals are rounding noise: the simpler first (fewer
+    # parts, fewer names); the others by their residual.
+    useful.sort(key=lambda ev: (not ev.explains(name), name not in ev.reconciled, -ev.score,
+                                0.0 if name in ev.reconciled else ev.residuals[name]) + ev.simplicity)
+    entries = [_entry(ev, name, e0, ctx.tolerance, ctx.bands.get(name, FLOAT32_BAND)) for ev in useful[:MAX_FINDINGS]]
+    if useful and useful[0].explains(name):
+        # Hypotheses that explain exactly as much: the outputs at hand cannot tell them apart; say so.
+        same = [ev for ev in useful[1:] if ev.explains(name) and set(ev.reconciled) == set(useful[0].reconciled)
+                and ev.candidate.size == 1]
+        if same:
+            entries[0]["evidence"] += ("; these outputs cannot tell it from: "
+                                       + "; ".join(f"{ev.candidate.hypothesis} ({ev.candidate.phrase})"
+                                                   for ev in same[:2]))
+    if not entries or not entries[0]["explains"]:
+        entries = [_unexplained(name, loc, part, useful[0] if useful else None, e0, stopped)] + \
+                  entries[:MAX_FINDINGS - 1]
+    return tuple(entries)
+
+
+def _peer_name(label: str) -> str:
+    """``phasescrew.peers.pybullet`` -> ``pybullet`` (the name the evidence quotes)."""
+    return str(label).rsplit(".", 1)[-1] or "the implementation"
+
+
+def _subset(n_states: int, samples: int, worst) -> np.ndarray:
+    first = list(range(min(n_states, samples)))
+    return np.array(sorted(set(first) | {int(w) for w in worst if w is not None and w < n_states}), dtype=int)
+
+
+def float32_bands(chain, ref: dict, inputs: dict, scale: dict) -> dict:
+    """Quantity -> the band float32 allows (the verdict's, :func:`~phasescrew.reference.precision.precision_band`;
+    the solve quantities' amplification from these states)."""
+    out = {}
+    for k, D in scale.items():
+        amp = 1.0
+        if k in SOLVES_M and k in ref and "mass_matrix" in ref:
+            w = solve_weight(k, ref["mass_matrix"], ref[k], inputs["v"])
+            amp = w / D if D > 0 and math.isfinite(w) else math.inf
+        out[k] = precision_band("float32", k, chain.nv, amp)
+    return out
+
+
+def diagnose_values(chain, ours: dict, ref: dict, inputs: dict, results: dict, tolerance: float, *,
+                    implementation: str = "implementation", samples: int = DEFAULT_SAMPLES,
+                    time_budget: float = TIME_BUDGET, messages=(), known=None) -> Diagnosis:
+    """The diagnosis of values already computed (``validate``'s; the implementation is not called).
+
+    ``ours``: quantity -> the implementation's array on the states
+    ``inputs`` (``q, v, a, tau, p``, ``(B, dof)``; entries that are not arrays
+    are ignored); ``ref``: Pinocchio's values there (as
+    :meth:`~phasescrew.reference.PinocchioReference.evaluate` returns them);
+    ``results``: quantity -> :class:`~phasescrew.report.result.QuantityResult`
+    of the comparison (its ``status`` says failing or passing, its ``scale``
+    is the error measure's denominator). ``messages``: lines the
+    implementation printed or logged (evidence when one names a link);
+    ``known``: its known behaviours, hypothesis id -> sentence (the
+    ``KNOWN_BEHAVIOURS`` of a peer's adapter; :mod:`.evidence`).
+    """
+    t0 = time.perf_counter()
+    arrays = {k: np.asarray(v, dtype=float) for k, v in ours.items() if isinstance(v, np.ndarray) and k in ref}
+    failing = tuple(k for k in NAMES if k in arrays and results[k].status is Status.FAILED)
+    passing = tuple(k for k in NAMES if k in arrays and results[k].status is Status.PASSED)
+    B = inputs["q"].shape[0]
+    if not failing:
+        return Diagnosis(chain.name, implementation, float(tolerance), int(B))
+    idx = _subset(B, int(samples), [results[k].worst_state.index for k in failing if results[k].worst_state])
+    sub_inputs = {k: np.ascontiguousarray(inputs[k][idx]) for k in ("q", "v", "a", "tau", "p")}
+    sub_ours = {k: arrays[k][idx] for k in failing + passing}
+    sub_ref = {k: np.asarray(ref[k])[idx] for k in set(failing + passing) | {"mass_matrix"} if k in ref}
+    scale = {k: float(results[k].scale) for k in failing + passing}
+    loc = {k: localize(chain, k, arrays[k], ref[k], scale[k], tolerance) for k in failing}
+    for k in failing:
+        end = extra_base(results[k])
+        if end is not None and loc[k]["max_rel_error"] <= tolerance:     # failing by its shape alone
+            loc[k] = {**loc[k], "pattern": None, "deviating": [], "sentence": (
+                f"{k}: returned for {chain.dof + 6} coordinates (6 free-base ones {end}); its fixed-base block "
+                f"agrees (largest error {loc[k]['max_rel_error']:.1e})")}
+    part = {k: p for k in failing if (p := parts(k, arrays, ref, inputs, scale[k], tolerance))}
+    ctx = SearchContext(chain, sub_inputs, sub_ours, sub_ref, scale, failing, passing, float(tolerance),
+                  patterns={k: loc[k]["pattern"] for k in failing},
+                  extended={k: e for k in failing if (e := extra_base(results[k])) is not None})
+    ctx.bands = float32_bands(chain, sub_ref, sub_inputs, scale)
+    prepare(ctx, loc)
+    ctx.priors = priors(chain, ctx.layout, messages, known, peer=_peer_name(implementation))
+    spent = time.perf_counter() - t0
+    found = run_search(ctx, time_budget=max(0.0, float(time_budget) - spent))
+    findings = {k: _findings(ctx, k, found.evaluated, loc[k], part.get(k), found.stopped) for k in failing}
+    search = {"singles_total": found.singles_total, "singles_tried": found.singles_tried,
+              "combinations_tried": found.combinations_tried, "explained_all": found.explained_all,
+              "stopped": found.stopped, "refused": found.refused, "seconds": time.perf_counter() - t0}
+    return Diagnosis(chain.name, implementation, float(tolerance), int(idx.size), findings, loc, part, search)

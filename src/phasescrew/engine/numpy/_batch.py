@@ -1,0 +1,170 @@
+"""Chunking of the numpy engine: states ``(..., dof)`` flattened, processed in chunks with reused scratch.
+
+States are processed in chunks of ``B`` states whose scratch arrays, about
+:data:`CHUNK_BYTES` in all, are allocated once per call and reused by every
+chunk (fresh temporaries cost a page fault per 4 KiB, as much as the
+arithmetic).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ...errors import InvalidInputError
+from ...model.record import Chain
+from .._inputs import real_states
+from .._model import model_of
+
+__all__ = ["CHUNK_BYTES", "MIN_CHUNK", "LINEAR_MIN_CHUNK", "MAX_CHUNK_BYTES"]
+
+CHUNK_BYTES = 4 * 2**20
+
+
+class _Work:
+    """Named scratch arrays ``shape + (B,)`` kept across the chunks of one call."""
+
+    q_raw: np.ndarray          # set per chunk: the raw configuration, transposed (multi-DoF joints)
+
+    def __init__(self, n: int) -> None:
+        self.n = n
+        self.B = 0
+        self._flat: dict = {}
+
+    def __call__(self, key, *shape):
+        shape = shape + (self.B,)
+        size = math.prod(shape)
+        buf = self._flat.get(key)
+        if buf is None or buf.size < size:
+            buf = np.empty(size)
+            self._flat[key] = buf
+        return buf[:size].reshape(shape)
+
+    def first(self, key, *shape):
+        """A batch-first scratch array ``(B,) + shape``."""
+        size = self.B * math.prod(shape)
+        buf = self._flat.get(key)
+        if buf is None or buf.size < size:
+            buf = np.empty(size)
+            self._flat[key] = buf
+        return buf[:size].reshape((self.B,) + shape)
+
+
+def _flatten(chain: Chain, *arrays):
+    """Broadcast state arrays and flatten them to ``(B, size)``: ``q`` ``(..., nq)`` first, then ``(..., nv)`` ones.
+
+    For a chain of 1-DoF joints ``nq == nv == dof``. A floating joint's
+    quaternion is normalised by the kernels; a zero quaternion (no
+    orientation) is an :class:`~phasescrew.errors.InvalidInputError`.
+    """
+    out = []
+    for i, a in enumerate(arrays):
+        a = real_states(a)                 # complex or non-numeric input: InvalidInputError (engine/_inputs.py)
+        size = chain.nq if i == 0 else chain.nv
+        if a.ndim == 0 or a.shape[-1] != size:
+            if chain.nq == chain.nv:
+                raise InvalidInputError(f"robot {chain.name!r} has {chain.dof} joints: state arrays must have shape "
+                                        f"(..., {chain.dof}), got {a.shape}")
+            what = "q" if i == 0 else "velocity, acceleration, force and momentum arrays"
+            raise InvalidInputError(f"robot {chain.name!r} has nq = {chain.nq} configuration and nv = {chain.nv} "
+                                    f"velocity coordinates: {what} must have shape (..., {size}), got {a.shape}")
+        out.append(a)
+    lead = np.broadcast_shapes(*(a.shape[:-1] for a in out))
+    size = math.prod(lead)
+    flat = [np.broadcast_to(a, lead + (a.shape[-1],)).reshape(size, a.shape[-1]) for a in out]
+    if flat and "floating" in chain.joint_types:
+        _check_quaternions(chain, flat[0])
+    return lead, flat
+
+
+#: The internal API the compiled backend shares (:mod:`phasescrew.engine.compiled.api`): the same checks and flattening.
+flatten_states = _flatten
+
+
+def _check_quaternions(chain: Chain, q) -> None:
+    for j, t in enumerate(chain.joint_types):
+        if t == "floating" and chain.mimic_master[j] < 0:
+            qi = chain.q_index[j]
+            zero = int(np.count_nonzero(np.all(q[:, qi + 3:qi + 7] == 0.0, axis=1)))
+            if zero:
+                raise InvalidInputError(f"robot {chain.name!r}: the quaternion q[{qi + 3}:{qi + 7}] of floating joint "
+                                        f"{chain.joint_names[j]!r} is zero in {zero} state(s): no orientation "
+                                        "(any non-zero quaternion is normalised)")
+
+
+MIN_CHUNK = 128
+#: Functions whose work is O(dof) per state take chunks of at least this many states (memory permitting,
+#: see :data:`MAX_CHUNK_BYTES`): their Python overhead is O(dof) per chunk, so a chunk size that does not
+#: shrink with dof keeps their cost per state O(dof).
+LINEAR_MIN_CHUNK = 1024
+MAX_CHUNK_BYTES = 16 * 2**20
+
+
+def _chunk_size(chain: Chain, per_state_doubles: int, linear: bool = False) -> int:
+    """States per chunk: about :data:`CHUNK_BYTES` of scratch, but at least :data:`MIN_CHUNK`.
+
+    The floor keeps the per-joint calls long on large trees (their Python
+    overhead is paid once per chunk); it costs ``MIN_CHUNK`` times the
+    per-state scratch (about 40 MB for a 100-joint tree). For O(dof) work
+    (``linear``) the floor is :data:`LINEAR_MIN_CHUNK`, capped so that a
+    chunk's scratch stays under :data:`MAX_CHUNK_BYTES`.
+    """
+    per_state = 8 * max(1, per_state_doubles)
+    size = max(MIN_CHUNK, int(CHUNK_BYTES // per_state))
+    if linear:
+        size = max(size, min(LINEAR_MIN_CHUNK, int(MAX_CHUNK_BYTES // per_state)))
+    return size
+
+
+def _run(chain: Chain, core, arrays, per_state_doubles: int, tail: tuple[int, ...], *, linear: bool = False):
+    """Apply ``core(model, work, out_chunk, *states_T)`` chunk by chunk.
+
+    ``states_T`` are the chunk's states transposed, one row per motion
+    column ``(n, B)`` (the chain's velocity coordinates); for ``q`` that is
+    each 1-DoF column's coordinate (zero on the columns of planar and
+    floating joints, whose coordinates the kernels read from ``work.q_raw``,
+    ``(nq, B)``). ``core`` writes the chunk's result into ``out_chunk`` of
+    shape ``(B,) + tail``.
+    """
+    lead, flat = _flatten(chain, *arrays)
+    B = flat[0].shape[0]
+    n = chain.n_columns
+    out = np.empty((B,) + tail)
+    if B == 0 or n == 0:
+        out[...] = 0.0
+        return out.reshape(lead + tail)
+    k = model_of(chain)
+    size = _chunk_size(chain, per_state_doubles, linear=linear)
+    W = _Work(n)
+    for start in range(0, B, size):
+        stop = min(B, start + size)
+        W.B = stop - start
+        states = []
+        for i, f in enumerate(flat):
+            t = W(("state", i), n)
+            if i == 0 and not k.one_dof:
+                W.q_raw = W("q_raw", chain.nq)
+                np.copyto(W.q_raw, f[start:stop].T)
+                np.take(W.q_raw, k.q_col, axis=0, out=t)
+                t[k.is_multi] = 0.0
+            else:
+                np.copyto(t, f[start:stop].T)
+            states.append(t)
+        core(k, W, out[start:stop], *states)
+    return out.reshape(lead + tail)
+
+
+def _vec_out(out, x):
+    """Write a ``(n, B)`` kernel result into ``out`` ``(B, n)``."""
+    np.copyto(out, x.T)
+
+
+def _screw_out(out, X):
+    """Write a ``(6, n, B)`` kernel result into ``out`` ``(B, n, 6)``."""
+    np.copyto(out, X.transpose(2, 1, 0))
+
+
+def _solve(M, pT):
+    """``v = M^-1 p`` per state: ``M`` ``(B, n, n)``, ``pT`` ``(n, B)``; returns ``(n, B)``."""
+    return np.linalg.solve(M, pT.T[..., None])[..., 0].T

@@ -1,0 +1,428 @@
+"""Writers for :class:`~phasescrew.report.result.Report`: JSON, Markdown and self-contained HTML.
+
+Every ``write_*`` function takes an output stream (anything with ``.write``)
+or a path; a path is written atomically (:mod:`phasescrew._io`: temporary
+file, then rename). The ``to_*`` functions return the text.
+
+* JSON: :meth:`Report.to_dict` (schema ``phasescrew.validate/1``), strict
+  JSON (non-finite floats are the strings ``"inf"``, ``"-inf"``, ``"nan"``).
+* Markdown: fits a CI job summary (``$GITHUB_STEP_SUMMARY``).
+* HTML: one page, no external resources; plots are PNG
+  (:mod:`.plots`) embedded as ``data:`` URIs.
+
+Per quantity the tables give the status, the largest error and how many
+times the tolerance it is, the median and 99th percentile, the number of
+states with non-finite output, and a note: for a compared quantity the
+entry that deviates most at the worst state, named by its joints
+(``M[j2, j3] = ours vs Pinocchio``); for a quantity in error the
+implementation's message (an error has no error value: it is never drawn,
+never the robot's worst quantity); for a skipped one the reason. A failing
+quantity's cause is the top entry of its diagnosis
+(:func:`phasescrew.diagnose`), written out as a sentence below the table.
+"""
+from __future__ import annotations
+
+import base64
+import html
+import json
+import re
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from .. import schemas
+from .._io import atomic_write_text, file_stem, jsonable, write_set
+from .._text import sci
+from ..reference.metrics import DERIVATIVE_MEASURE, ERROR_MEASURE
+from ..reference.quantities import ARGUMENTS as _ARGS
+from .plots import PLOT_FLOOR, dof_png, histogram_png
+
+if TYPE_CHECKING:
+    from .result import Report
+
+__all__ = [
+    "to_json", "to_markdown", "to_html", "write_json", "write_markdown", "write_html",
+    "index_dict", "index_markdown", "index_html", "write_index_json", "write_index_markdown",
+    "write_index_html", "write_index", "histogram_png", "dof_png", "summary_table", "worst_entry", "cause",
+    "diagnosis_lines", "PLOT_FLOOR", "HEADER", "report_texts", "write_report",
+]
+
+INDEX_SCHEMA = schemas.VALIDATE_INDEX
+
+
+def _emit(text: str, out) -> None:
+    if hasattr(out, "write"):
+        out.write(text)
+    else:
+        atomic_write_text(Path(out), text)
+
+
+# --------------------------------------------------------------------------- JSON
+
+def to_json(report: Report) -> str:
+    return json.dumps(report.to_dict(), indent=2, allow_nan=False) + "\n"
+
+
+def write_json(report: Report, out) -> None:
+    _emit(to_json(report), out)
+
+
+# --------------------------------------------------------------------------- Markdown
+
+def _times_tolerance(err, tol: float) -> str:
+    if err is None:
+        return "-"
+    if tol <= 0:
+        return "-" if err > 0 else "0"
+    return f"{err / tol:.1e}"
+
+
+def worst_entry(report: Report, name: str) -> str:
+    """``"state 18: M[j2, j3] = 0.0719 vs 0.0797"``: the most deviating entry at the worst state (ours vs Pinocchio)."""
+    e = report.quantities[name]
+    w = e.worst_state
+    if w is None:
+        return "-"
+    label, ours, ref = w.entry(name, report.robot["joint_names"])
+    return f"state {w.index}: {label} = {ours:.6g} vs {ref:.6g}"
+
+
+def cause(entries) -> str:
+    """The top diagnosis entry in a few words: ``"fixed_bodies [jointGripper]"``, ``"unexplained"``, or ``"-"``."""
+    if not entries:
+        return "-"
+    top = entries[0]
+    t = top["target"]
+    t = ", ".join(t) if isinstance(t, list) else t
+    return top["hypothesis"] + (f" [{t}]" if t else "") + ("" if top["explains"] or top["hypothesis"] ==
+                                                            "unexplained" else " (closest, does not explain)")
+
+
+HEADER = ("quantity", "status", "max rel. error", "x tolerance", "median", "p99", "non-finite",
+          "note (worst entry: ours vs Pinocchio)", "cause")
+
+
+def _quantity_rows(report: Report):
+    tol = report.settings["tolerance"]
+    for k in report.quantities:
+        e = report.quantities[k]
+        st = e.status.value
+        if st in ("skipped", "error"):
+            yield k, st, "-", "-", "-", "-", "-", e.reason, "-"
+        else:
+            basis = f"; {e.verdict_basis}" if e.verdict_basis not in (None, "tolerance") else ""   # derivatives
+            yield (k, "pass" if e.passed else "FAIL", sci(e.max_rel_error, 2),
+                   _times_tolerance(e.max_rel_error, tol if e.tolerance is None else e.tolerance),
+                   sci(e.median_rel_error, 2), sci(e.p99_rel_error, 2),
+                   str(e.non_finite_states), worst_entry(report, k) + basis, cause(e.diagnosis))
+
+
+def diagnosis_lines(report: Report) -> list[str]:
+    """One sentence per distinct top cause: ``"mass_matrix, gravity_torque: agrees with Pinocchio to ..."``."""
+    groups: dict = {}
+    for k in report.quantities:
+        e = report.quantities[k]
+        if e.status.value == "failed" and e.diagnosis:
+            top = e.diagnosis[0]
+            groups.setdefault((top["hypothesis"], json.dumps(top["target"]), top["explains"]), (top, []))[1].append(k)
+    return [f"{', '.join(names)}: " + ("unexplained: " if top["hypothesis"] == "unexplained" else "")
+            + (re.sub(r"; the same reconciles [^;]*", "", top["evidence"]) if len(names) > 1 else top["evidence"])
+            for top, names in groups.values()]
+
+
+def _search_line(report: Report) -> str | None:
+    d = report.diagnostics.get("diagnosis")
+    if not d:
+        return None
+    line = (f"diagnosis on {d['states']} states: {d['singles_tried']} of {d['singles_total']} single hypotheses, "
+            f"{d['combinations_tried']} combinations, {d['seconds']:.1f} s")
+    return line + (f"; {d['stopped']}" if d.get("stopped") else "")
+
+
+def _md_escape(s: str) -> str:
+    return str(s).replace("|", "\\|").replace("\n", " ")
+
+
+def _model_label(robot: dict) -> str:
+    """``" (floating base)"``, ``" (3 mimic joints coupled)"``, both, or nothing (a fixed base of independent
+    joints)."""
+    parts = (["floating base"] if robot.get("base") == "floating" else []) + (
+        [f"{len(robot['mimic'])} mimic joint(s) coupled"] if robot.get("mimic") else [])
+    return f" ({', '.join(parts)})" if parts else ""
+
+
+def to_markdown(report: Report) -> str:
+    r, s = report.robot, report.settings
+    verdict = "passed" if report.passed else "FAILED"
+    lines = [
+        f"## phasescrew validate: `{r['name']}` {verdict}",
+        "",
+        f"{r['dof']} dof{_model_label(r)}, `{r['source']}` (sha256 `{r['sha256'][:16]}`); {s['samples']} states, "
+        f"seed {s['seed']}, "
+        f"tolerance {s['tolerance']:g}; implementation `{s['implementation']}` against Pinocchio "
+        f"{report.versions['pinocchio']}.",
+        "",
+        "| " + " | ".join(HEADER) + " |",
+        "|" + "---|" * len(HEADER),
+    ]
+    for row in _quantity_rows(report):
+        lines.append("| " + " | ".join(_md_escape(c) for c in row) + " |")
+    said = diagnosis_lines(report)
+    if said:
+        lines += ["", "### Diagnosis", ""] + [f"- {_md_escape(x)}" for x in said]
+        if search := _search_line(report):
+            lines += ["", f"_{_md_escape(search)}._"]
+    lines += ["", f"**Error measure.** {ERROR_MEASURE}.", ""]
+    if "derivative_samples" in report.settings:
+        lines += [f"**Derivatives.** {DERIVATIVE_MEASURE} ({report.settings['derivative_samples']} states).", ""]
+    d = report.diagnostics
+    diag = ([f"loader: {w}" for w in d["loader_warnings"]] + [f"Pinocchio: {n}" for n in d["pinocchio_notes"]]
+            + list(d["notes"]))
+    if diag:
+        lines += ["### Diagnostics", ""] + [f"- {_md_escape(x)}" for x in diag] + [""]
+    bad = [k for k in report.failed if report.quantities[k].status.value == "failed"]
+    if bad:
+        lines += ["### Worst states of the failing quantities", "",
+                  "Reproduce with the inputs below (joint order: "
+                  + ", ".join(f"`{j}`" for j in r["joint_names"]) + ").", ""]
+        for k in bad:
+            w = report.quantities[k].worst_state.to_dict()
+            args = ", ".join(_ARGS[k])
+            lines += [f"<details><summary>{k}({args}) at state {w['index']}</summary>", "", "```json",
+                      json.dumps(jsonable({a: w[a] for a in ("q", "v", "a", "tau", "p", "ours", "ref")})),
+                      "```", "", "</details>", ""]
+    return "\n".join(lines) + "\n"
+
+
+def write_markdown(report: Report, out) -> None:
+    _emit(to_markdown(report), out)
+
+
+# --------------------------------------------------------------------------- plots (see .plots)
+
+def _data_uri(png: bytes) -> str:
+    return "data:image/png;base64," + base64.b64encode(png).decode("ascii")
+
+
+# --------------------------------------------------------------------------- HTML
+
+_CSS = """
+body{font-family:system-ui,-apple-system,Segoe UI,sans-serif;margin:2em auto;max-width:1100px;padding:0 1em;color:#222}
+table{border-collapse:collapse;margin:1em 0}th,td{border:1px solid #ccc;padding:3px 8px;text-align:left;font-size:14px}
+th{background:#f3f3f3}td.num{text-align:right;font-family:ui-monospace,monospace;white-space:nowrap}
+.pass{color:#17692d;font-weight:600}.fail{color:#b00020;font-weight:600}.skip{color:#777}
+code,pre{font-family:ui-monospace,monospace;font-size:12px}pre{background:#f7f7f7;padding:8px;overflow-x:auto}
+img{max-width:100%;border:1px solid #eee}.measure{background:#f7f7f7;padding:8px;font-size:13px}
+"""
+
+
+def _page(title: str, body: str) -> str:
+    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>\n{body}\n</body></html>\n")
+
+
+def _status_cell(status: str) -> str:
+    cls = {"passed": "pass", "failed": "fail", "error": "fail", "skipped": "skip"}[status]
+    return f'<td class="{cls}">{html.escape(status)}</td>'
+
+
+def to_html(report: Report) -> str:
+    r, s, d = report.robot, report.settings, report.diagnostics
+    esc = html.escape
+    verdict = '<span class="pass">passed</span>' if report.passed else '<span class="fail">FAILED</span>'
+    parts = [
+        f"<h1>phasescrew validate: {esc(r['name'])} {verdict}</h1>",
+        f"<p>{r['dof']} dof{esc(_model_label(r))}; source <code>{esc(r['source'])}</code>; "
+        f"sha256 <code>{esc(r['sha256'])}</code><br>"
+        f"{s['samples']} states, seed {s['seed']}, tolerance {s['tolerance']:g}; implementation "
+        f"<code>{esc(s['implementation'])}</code> against Pinocchio {esc(report.versions['pinocchio'])} "
+        f"(phasescrew {esc(report.versions['phasescrew'])}, numpy {esc(report.versions['numpy'])}, "
+        f"Python {esc(report.versions['python'])})</p>",
+        "<table><tr>" + "".join(f"<th>{esc(h)}</th>" for h in HEADER) + "</tr>",
+    ]
+    for row, k in zip(_quantity_rows(report), report.quantities):
+        status = report.quantities[k].status.value
+        cells = "".join(f'<td class="num">{esc(c)}</td>' for c in row[2:7])
+        parts.append(f"<tr><td>{k}</td>{_status_cell(status)}{cells}<td>{esc(row[7])}</td><td>{esc(row[8])}</td></tr>")
+    parts.append("</table>")
+    said = diagnosis_lines(report)
+    if said:
+        parts.append("<h2>Diagnosis</h2><ul>" + "".join(f"<li>{esc(x)}</li>" for x in said) + "</ul>")
+        if search := _search_line(report):
+            parts.append(f"<p><i>{esc(search)}.</i></p>")
+    parts.append(f'<p class="measure"><b>Error measure.</b> {esc(ERROR_MEASURE)}.</p>')
+    if "derivative_samples" in report.settings:
+        parts.append(f'<p class="measure"><b>Derivatives.</b> {esc(DERIVATIVE_MEASURE)} '
+                     f'({report.settings["derivative_samples"]} states).</p>')
+    parts.append(f'<img alt="per-state error histograms of {esc(r["name"])}" '
+                 f'src="{_data_uri(histogram_png(report))}">')
+    diag = ([f"loader: {w}" for w in d["loader_warnings"]] + [f"Pinocchio: {n}" for n in d["pinocchio_notes"]]
+            + list(d["notes"]))
+    if diag:
+        parts.append("<h2>Diagnostics</h2><ul>" + "".join(f"<li>{esc(x)}</li>" for x in diag) + "</ul>")
+    shown = [k for k in report.quantities if report.quantities[k].status.value in ("passed", "failed")]
+    if shown:
+        parts.append("<h2>Worst states</h2><p>Inputs and both values at the worst state of each quantity; "
+                     "joint order: " + ", ".join(f"<code>{esc(j)}</code>" for j in r["joint_names"]) + ".</p>")
+        for k in shown:
+            w = report.quantities[k].worst_state.to_dict()
+            body = json.dumps(jsonable({a: w[a] for a in ("q", "v", "a", "tau", "p", "ours", "ref")}), indent=1)
+            opened = " open" if report.quantities[k].status.value == "failed" else ""
+            parts.append(f"<details{opened}><summary>{k}({', '.join(_ARGS[k])}) at state {w['index']}</summary>"
+                         f"<pre>{esc(body)}</pre></details>")
+    return _page(f"phasescrew validate: {r['name']}", "\n".join(parts))
+
+
+def write_html(report: Report, out) -> None:
+    _emit(to_html(report), out)
+
+
+# --------------------------------------------------------------------------- index over robots
+
+def _errors(report: Report) -> list[str]:
+    return [k for k in report.quantities if report.quantities[k].status.value == "error"]
+
+
+def _causes(report: Report) -> list[dict]:
+    """The distinct top diagnosis entries of the failing quantities, worst quantity first."""
+    out, seen = [], set()
+    order = sorted((k for k in report.quantities if report.quantities[k].diagnosis),
+                   key=lambda k: -(report.quantities[k].max_rel_error or 0.0))
+    for k in order:
+        top = report.quantities[k].diagnosis[0]
+        key = (top["hypothesis"], json.dumps(top["target"]))
+        if key not in seen:
+            seen.add(key)
+            out.append({"hypothesis": top["hypothesis"], "target": top["target"], "explains": top["explains"]})
+    return out
+
+
+def _summary(report: Report, stem: str | None = None) -> dict:
+    k, err = report.worst()
+    return {"name": report.name, "dof": report.robot["dof"], "passed": report.passed,
+            "failed": report.failed, "skipped": report.skipped, "errors": _errors(report),
+            "causes": _causes(report), "worst_quantity": k, "worst_rel_error": err,
+            "max_condition_number": report.diagnostics["max_condition_number"],
+            "files": {ext: f"{stem or file_stem(report.name)}.{ext}" for ext in ("json", "md", "html")}}
+
+
+def index_dict(reports, stems=None) -> dict:
+    reports = list(reports)
+    stems = list(stems) if stems is not None else [None] * len(reports)
+    s = reports[0].settings if reports else {}
+    return jsonable({
+        "schema": INDEX_SCHEMA,
+        "report_schema": schemas.VALIDATE,
+        "settings": s,
+        "versions": reports[0].versions if reports else {},
+        "error_measure": ERROR_MEASURE,
+        "robots": [_summary(r, st) for r, st in zip(reports, stems)],
+        "passed": all(r.passed for r in reports),
+    })
+
+
+def write_index_json(reports, out, stems=None) -> None:
+    _emit(json.dumps(index_dict(reports, stems), indent=2, allow_nan=False) + "\n", out)
+
+
+def summary_table(reports, stems=None) -> list[tuple[str, ...]]:
+    """Rows ``(robot, dof, verdict, worst quantity, its max error, x tolerance, failed, error, cause)``, a header first.
+
+    ``robot`` is the stem the robot's files are named by (``stems``; default
+    the file stem of its name). The worst quantity is the compared one with
+    the largest error (a quantity in error has none; ``error`` lists them);
+    ``failed`` lists the quantities over the tolerance; ``cause`` the distinct
+    top causes of the diagnosis, worst quantity first.
+    """
+    reports = list(reports)
+    stems = list(stems) if stems is not None else [file_stem(r.name) for r in reports]
+    rows: list[tuple[str, ...]] = [("robot", "dof", "verdict", "worst quantity", "max rel. error", "x tolerance", "failed", "error", "cause")]
+    for r, stem in zip(reports, stems):
+        k, err = r.worst()
+        failed = [q for q in r.failed if r.quantities[q].status.value == "failed"]
+        causes = "; ".join(cause([c]) for c in _causes(r))
+        rows.append((stem, str(r.robot["dof"]) + _model_label(r.robot), "pass" if r.passed else "FAIL", k or "-",
+                     sci(err, 2) if err is not None else "-", _times_tolerance(err, r.settings["tolerance"]),
+                     ", ".join(failed) or "-", ", ".join(_errors(r)) or "-", causes or "-"))
+    return rows
+
+
+def index_markdown(reports, stems=None) -> str:
+    reports = list(reports)
+    stems = list(stems) if stems is not None else [file_stem(r.name) for r in reports]
+    n_fail = sum(not r.passed for r in reports)
+    s = reports[0].settings if reports else {}
+    lines = [f"## phasescrew validate: {len(reports) - n_fail} of {len(reports)} robots pass", ""]
+    if s:
+        lines += [f"{s['samples']} states per robot, seed {s['seed']}, tolerance {s['tolerance']:g}; "
+                  f"implementation `{s['implementation']}` against Pinocchio.", ""]
+    rows = summary_table(reports, stems)
+    lines.append("| " + " | ".join(rows[0]) + " | report |")
+    lines.append("|" + "---|" * (len(rows[0]) + 1))
+    for row, stem in zip(rows[1:], stems):
+        lines.append("| " + " | ".join(_md_escape(c) for c in row) + f" | [{stem}.md]({stem}.md) |")
+    lines += ["", f"**Error measure.** {ERROR_MEASURE}.", ""]
+    return "\n".join(lines) + "\n"
+
+
+def write_index_markdown(reports, out, stems=None) -> None:
+    _emit(index_markdown(reports, stems), out)
+
+
+def index_html(reports, stems=None) -> str:
+    reports = list(reports)
+    stems = list(stems) if stems is not None else [file_stem(r.name) for r in reports]
+    esc = html.escape
+    n_fail = sum(not r.passed for r in reports)
+    parts = [f"<h1>phasescrew validate: {len(reports) - n_fail} of {len(reports)} robots pass</h1>"]
+    if reports:
+        s = reports[0].settings
+        parts.append(f"<p>{s['samples']} states per robot, seed {s['seed']}, tolerance {s['tolerance']:g}; "
+                     f"implementation <code>{esc(s['implementation'])}</code> against Pinocchio "
+                     f"{esc(reports[0].versions['pinocchio'])}.</p>")
+    rows = summary_table(reports, stems)
+    parts.append("<table><tr>" + "".join(f"<th>{esc(c)}</th>" for c in rows[0]) + "</tr>")
+    for r, row, stem in zip(reports, rows[1:], stems):
+        cls = "pass" if r.passed else "fail"
+        parts.append(f'<tr><td><a href="{esc(stem)}.html">{esc(row[0])}</a></td><td class="num">{row[1]}</td>'
+                     f'<td class="{cls}">{row[2]}</td><td>{esc(row[3])}</td><td class="num">{row[4]}</td>'
+                     f'<td class="num">{row[5]}</td>' + "".join(f"<td>{esc(c)}</td>" for c in row[6:]) + "</tr>")
+    parts.append("</table>")
+    if reports:
+        parts.append(f'<img alt="worst error of each robot, in order of degrees of freedom" '
+                     f'src="{_data_uri(dof_png(reports, stems))}">')
+    parts.append(f'<p class="measure"><b>Error measure.</b> {esc(ERROR_MEASURE)}.</p>')
+    return _page("phasescrew validate: index", "\n".join(parts))
+
+
+def write_index_html(reports, out, stems=None) -> None:
+    _emit(index_html(reports, stems), out)
+
+
+def write_index(reports, out_dir, stems=None) -> dict[str, Path]:
+    """Write ``index.json``, ``index.md`` and ``index.html`` into ``out_dir`` as one set (all or nothing)."""
+    reports = list(reports)
+    out = Path(out_dir)
+    texts = {out / "index.json": json.dumps(index_dict(reports, stems), indent=2, allow_nan=False) + "\n",
+             out / "index.md": index_markdown(reports, stems), out / "index.html": index_html(reports, stems)}
+    write_set(texts)
+    return {p.suffix.lstrip("."): p for p in texts}
+
+
+def report_texts(report: Report) -> dict[str, str]:
+    """``{"json": text, "md": text, "html": text}``: the three reports of one robot, rendered in memory."""
+    return {"json": to_json(report), "md": to_markdown(report), "html": to_html(report)}
+
+
+def write_report(report: Report, out_dir, stem: str | None = None) -> dict[str, Path]:
+    """Write ``<stem>.json``, ``.md`` and ``.html`` into ``out_dir`` as one set; return the paths.
+
+    ``stem`` defaults to the robot name with ``/`` replaced by ``__``. All
+    three are rendered first, then written to temporary files and renamed
+    together (:func:`~phasescrew._io.write_set`): the set is written whole
+    or not at all.
+    """
+    stem = stem or file_stem(report.name)
+    texts = report_texts(report)
+    paths = {key: Path(out_dir) / f"{stem}.{key}" for key in ("json", "md", "html")}
+    write_set({paths[key]: texts[key] for key in paths})
+    return paths

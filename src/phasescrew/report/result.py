@@ -1,0 +1,228 @@
+"""The outcome of :func:`~phasescrew.validate`: typed per-quantity results and the :class:`Report` of one robot.
+
+In memory every number is a float (``inf`` and ``nan`` included); only
+:meth:`Report.to_dict` (the JSON report, schema ``phasescrew.validate/1``)
+writes non-finite floats as the strings ``"inf"``, ``"-inf"``, ``"nan"``.
+Results are read as attributes (``result.status``, ``result.max_rel_error``)
+and serialised with ``to_dict()``; the renderers (:mod:`.render`) take them,
+they never render themselves.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+
+from .. import schemas
+from .._io import jsonable
+from ..reference.metrics import ERROR_MEASURE
+from ..reference.quantities import BY_NAME
+
+__all__ = ["Status", "STATUS_MESSAGES", "WorstState", "QuantityResult", "Report", "SCHEMA", "SYMBOLS",
+           "EXTRA_BASE", "extra_base"]
+
+#: How the reports write each quantity (its symbol in the paper's notation).
+SYMBOLS = {"mass_matrix": "M", "gravity_torque": "g", "coriolis_matrix": "C", "inverse_dynamics": "tau",
+           "bias_force": "h", "forward_dynamics": "ddq", "kinetic_energy": "E_k", "potential_energy": "E_p",
+           "momentum": "p", "momentum_rate": "dp/dt", "dH_dq": "dH/dq", "dH_dp": "dH/dp", "hamiltonian": "H",
+           "space_jacobian": "J", "dtau_dq": "dtau/dq", "dtau_dv": "dtau/dv", "dg_dq": "dg/dq", "dM_dq": "dM/dq",
+           "dFD_dq": "dFD/dq", "dFD_dv": "dFD/dv", "M_inv": "M^-1", "dpdot_dq": "d(dp/dt)/dq", "dpdot_dp": "d(dp/dt)/dp"}
+_TWIST = ("w_x", "w_y", "w_z", "v_x", "v_y", "v_z")
+
+SCHEMA = schemas.VALIDATE
+
+
+class Status(str, Enum):
+    """The outcome of one quantity (its JSON value is the string)."""
+
+    PASSED = "passed"
+    FAILED = "failed"
+    ERROR = "error"
+    SKIPPED = "skipped"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+#: What each status means, for reports and messages.
+STATUS_MESSAGES = {
+    Status.PASSED: "the largest relative error is within the tolerance",
+    Status.FAILED: "the largest relative error exceeds the tolerance, or some output is not finite",
+    Status.ERROR: "the implementation raised, or returned an array of the wrong shape",
+    Status.SKIPPED: "not checked (not provided, not requested, or not defined for this robot)",
+}
+
+
+@dataclass(frozen=True)
+class WorstState:
+    """The state of the largest error: its index, the inputs there and both values (ours, the reference)."""
+
+    index: int
+    inputs: dict            # name -> (dof,) array, for every state array the check drew ("q", "v", "a", "tau", "p")
+    ours: np.ndarray
+    ref: np.ndarray
+
+    def to_dict(self) -> dict:
+        return {"index": self.index, **self.inputs, "ours": self.ours, "ref": self.ref}
+
+    def entry(self, name: str, joint_names) -> tuple[str, float, float]:
+        """``(label, ours, ref)`` of the entry that deviates most at this state, e.g. ``("M[j2, j3]", ...)``.
+
+        Rows and columns over the joints are named by ``joint_names`` (by
+        their index ``#i`` when a joint has several velocity coordinates: a
+        free base, a planar joint); the Jacobian's rows by the twist
+        components ``w_x .. v_z``; a NaN deviation counts as the largest.
+        """
+        ours, ref = np.asarray(self.ours, dtype=float), np.asarray(self.ref, dtype=float)
+        dev = np.abs(ours - ref)
+        at = np.unravel_index(int(np.argmax(np.where(np.isnan(dev), np.inf, dev))), dev.shape) if dev.ndim else ()
+        shape = BY_NAME[name].shape
+        joint_names = list(joint_names)
+        dof = next((n for n, s in zip(dev.shape, shape) if s == "dof"), len(joint_names))
+
+        def coordinate(i: int) -> str:      # a joint's name when each joint is one coordinate, else its index
+            return str(joint_names[i]) if len(joint_names) == dof else f"#{i}"
+        names = [(coordinate(int(i)) if s == "dof" else _TWIST[i] if int(s) == 6 else str(i)) for i, s in zip(at, shape)]
+        label = SYMBOLS.get(name, name) + (f"[{', '.join(names)}]" if names else "")
+        return label, float(ours[at]), float(ref[at])
+
+
+@dataclass(frozen=True)
+class QuantityResult:
+    """One quantity of one report. ``passed`` is ``None`` when skipped."""
+
+    status: Status
+    reason: str | None = None
+    max_rel_error: float | None = None
+    median_rel_error: float | None = None
+    p99_rel_error: float | None = None
+    scale: float | None = None
+    worst_state: WorstState | None = None
+    non_finite_states: int = 0
+    diagnosis: tuple = ()
+    method: str | None = None           # derivative quantities: "analytical", "autodiff" or "finite_difference"
+    verdict_basis: str | None = None    # derivative quantities: which verdict was used (see harness.derivative_checks)
+    tolerance: float | None = None      # derivative quantities: the tolerance of that verdict
+    states: int | None = None           # derivative quantities: the states compared (the first ones of the draw)
+    # The precision verdict (reference/precision.py): the dtype the implementation computed in, the band that
+    # precision allows, and whether a failing result lies within it.
+    dtype: str | None = None
+    precision_tolerance: float | None = None
+    agrees_at_precision: bool = False
+
+    @property
+    def passed(self) -> bool | None:
+        return None if self.status is Status.SKIPPED else self.status is Status.PASSED
+
+    def to_dict(self) -> dict:
+        """The JSON entry (numbers still floats; :func:`~phasescrew._io.jsonable` makes them JSON-safe)."""
+        if self.status is Status.SKIPPED:
+            return {"status": self.status.value, "passed": None, "reason": self.reason, **self._derivative_fields()}
+        out = {"status": self.status.value, "passed": self.passed, "max_rel_error": self.max_rel_error,
+               "median_rel_error": self.median_rel_error, "p99_rel_error": self.p99_rel_error,
+               "scale": self.scale,
+               "worst_state": self.worst_state.to_dict() if self.worst_state is not None else None,
+               "non_finite_states": self.non_finite_states, "diagnosis": list(self.diagnosis)}
+        if self.reason is not None:
+            out["reason"] = self.reason
+        out.update(self._derivative_fields())
+        if self.dtype is not None:
+            out.update(dtype=self.dtype, precision_tolerance=self.precision_tolerance,
+                       agrees_at_precision=bool(self.agrees_at_precision))
+        return out
+
+    def _derivative_fields(self) -> dict:
+        """``method``, ``verdict_basis``, ``tolerance``, ``states`` where set (derivative quantities only)."""
+        fields = {"method": self.method, "verdict_basis": self.verdict_basis, "tolerance": self.tolerance,
+                  "states": self.states}
+        return {k: v for k, v in fields.items() if v is not None}
+
+
+@dataclass
+class Report:
+    """The outcome of :func:`validate` for one robot and one implementation.
+
+    ``quantities`` maps every API name to its :class:`QuantityResult`;
+    ``errors`` keeps the per-state errors ``(samples,)`` for the plots (not in
+    :meth:`to_dict`).
+    """
+
+    robot: dict
+    settings: dict
+    versions: dict
+    quantities: dict
+    diagnostics: dict
+    passed: bool
+    timings: dict = field(default_factory=dict)
+    errors: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def name(self) -> str:
+        return self.robot["name"]
+
+    @property
+    def failed(self) -> list[str]:
+        """Quantities over the tolerance, with non-finite output, or in error."""
+        return [k for k, e in self.quantities.items() if e.status in (Status.FAILED, Status.ERROR)]
+
+    @property
+    def skipped(self) -> list[str]:
+        return [k for k, e in self.quantities.items() if e.status is Status.SKIPPED]
+
+    @property
+    def checked(self) -> list[str]:
+        return [k for k, e in self.quantities.items() if e.status is not Status.SKIPPED]
+
+    def worst(self, names=None) -> tuple[str | None, float | None]:
+        """The compared quantity with the largest ``max_rel_error`` (among ``names``) and that error.
+
+        Quantities in error have no error value and are never the worst
+        (see :attr:`failed`); a NaN error counts as ``inf``.
+        """
+        best, err = None, None
+        for k, e in self.quantities.items():
+            if names is not None and k not in names:
+                continue
+            x = e.max_rel_error
+            if e.status is Status.ERROR or x is None:
+                continue
+            x = math.inf if math.isnan(x) else x
+            if err is None or x > err:
+                best, err = k, x
+        return best, err
+
+    def to_dict(self) -> dict:
+        """The JSON report (schema :data:`SCHEMA`); floats are JSON-safe (see :func:`jsonable`)."""
+        return jsonable({
+            "schema": SCHEMA,
+            "robot": self.robot,
+            "settings": self.settings,
+            "versions": self.versions,
+            "error_measure": ERROR_MEASURE,
+            "quantities": {k: e.to_dict() for k, e in self.quantities.items()},
+            "diagnostics": self.diagnostics,
+            "passed": self.passed,
+            "timings_s": self.timings,
+        })
+
+    def __str__(self) -> str:
+        k, e = self.worst()
+        verdict = "PASSED" if self.passed else "FAILED " + ", ".join(self.failed)
+        worst = f"; worst {k} {e:.2e}" if k is not None else ""
+        return f"{self.name} ({self.robot['dof']} dof): {verdict}{worst}"
+
+
+#: The reason of a result whose implementation returned ``nv + 6`` coordinates (see :func:`extra_base`; the comparison
+#: writes it, :func:`phasescrew.compare.comparison.run_comparison`).
+EXTRA_BASE = "the implementation adds 6 free-base coordinates"
+
+
+def extra_base(result: QuantityResult) -> str | None:
+    """"first" or "last" when ``result`` compared the fixed-base block of ``nv + 6`` coordinates, else ``None``."""
+    reason = result.reason or ""
+    if EXTRA_BASE not in reason:
+        return None
+    return "last" if "(last in its order)" in reason else "first"
