@@ -162,8 +162,8 @@ def _refs_extension():
 @pytest.mark.parametrize(("target", "exists"), [
     ("phasescrew.compare.isolate", True),                  # a module the API pages do not document
     ("isolate", True),                                     # relative to the docstring's own package
-    ("phasescrew.model.chain.Chain.home_screws", True),     # a dataclass field
-    ("phasescrew.compare", False),                         # a module that was renamed away
+    ("phasescrew.model.record.Chain.home_screws", True),     # a dataclass field
+    ("phasescrew.harness.comparison", False),              # a module that was renamed away
     ("phasescrew.engine.no_such_function", False),
 ])
 def test_a_reference_to_an_existing_object_renders_and_a_dead_one_stays_a_warning(target, exists):

@@ -8,9 +8,9 @@ world inertias (32), momentum co-screws (33), kinetic/potential energy
 leading axes.
 
 Layers, each importing only those below it: :mod:`.algebra`, :mod:`.model`,
-:mod:`.engine`, :mod:`.reference`, then :mod:`.harness` and :mod:`.paper`
-(which never import each other), :mod:`.bench`, :mod:`.testing` and
-:mod:`.cli` on top.
+:mod:`.engine`, :mod:`.reference`, then :mod:`.report`, :mod:`.diagnosis` and
+:mod:`.compare` beside :mod:`.paper` (which imports none of them), :mod:`.bench`,
+:mod:`.testing` and :mod:`.cli` on top (docs/architecture.md has the table).
 """
 
 from __future__ import annotations
@@ -34,8 +34,8 @@ __all__ = [
     "ga", "screw", "__version__",
 ]
 
-#: The harness's names, imported on first use (PEP 562): ``import phasescrew`` for the engine alone stays cheap
-#: (the harness, the diagnosis and their imports are a third of the package's import time).
+#: The comparison's names, imported on first use (PEP 562): ``import phasescrew`` for the engine alone stays cheap
+#: (the comparison, the reports, the diagnosis and their imports are a third of the package's import time).
 _LAZY = {"validate": "compare", "Report": "report", "Implementation": "compare",
          "diagnose": "compare", "Diagnosis": "diagnosis"}
 

@@ -9,6 +9,7 @@ import pytest
 
 import phasescrew as ps
 from phasescrew.cli import main
+from phasescrew.report import render
 from phasescrew.testing import assert_matches_pinocchio
 
 
@@ -21,7 +22,7 @@ def test_validate_on_a_free_base_checks_against_the_free_flyer_and_says_so():
     assert report.robot["joint_names"][0] == "root_joint"
     assert "total_momentum" in report.quantities
     assert report.quantities["total_momentum"].passed
-    assert "floating base" in ps.harness.render.to_markdown(report)
+    assert "floating base" in render.to_markdown(report)
     assert ps.validate("solo12", samples=4).robot["base"] == "fixed"
 
 

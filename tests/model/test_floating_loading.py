@@ -13,7 +13,7 @@ import pytest
 import phasescrew as ps
 from phasescrew.errors import InvalidInputError, URDFStructureError, URDFUnsafeError, URDFUnsupportedError
 from phasescrew.model import build as build_module
-from phasescrew.model import chain as chain_module
+from phasescrew.model import frames as chain_module
 
 LINK = ('<link name="{0}"><inertial><origin xyz="0.1 0 0"/><mass value="1"/>'
         '<inertia ixx="0.1" iyy="0.2" izz="0.3" ixy="0" ixz="0" iyz="0"/></inertial></link>')

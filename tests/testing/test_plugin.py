@@ -12,7 +12,7 @@ from importlib import metadata
 import pinocchio  # noqa: F401 - imported here, before pytester's in-process runs: they restore sys.modules after
 import pytest     # each run, and Pinocchio's extension module cannot be imported a second time in one process
 
-import phasescrew.harness  # noqa: F401 - the same for the validation path (it imports the reference)
+import phasescrew.compare  # noqa: F401 - the same for the validation path (it imports the reference)
 
 pytest_plugins = ["pytester"]
 

@@ -5,7 +5,7 @@
 [--dask ADDRESS] [--dask-timeout SECONDS] [--derivative-samples N]``
 
 ROBOT is a robot name (``phasescrew robots``) or a URDF path; none means
-:data:`phasescrew.harness.DEFAULT_ROBOTS`. Writes ``<robot>.json``, ``.md``,
+:data:`phasescrew.compare.DEFAULT_ROBOTS`. Writes ``<robot>.json``, ``.md``,
 ``.html`` per robot (``/`` in a name becomes ``__``) and ``index.json``,
 ``index.md``, ``index.html`` into DIR, all of them as one all-or-nothing set
 once every robot is done (a failure leaves the previous set as it was); the

@@ -1,7 +1,7 @@
 """The cells of the conformance matrix: one implementation on one robot, its report and its rows.
 
 One *cell* is one implementation on one robot: :func:`cell` runs one
-comparison (:func:`phasescrew.harness.run_comparison`, then its report) with the peer's adapter
+comparison (:func:`phasescrew.compare.run_comparison`, then its report) with the peer's adapter
 (``phasescrew.peers.<name>``) or, for the row :data:`ENGINE`, phasescrew's
 engine, with the same states, seed and tolerance for every cell, the
 implementation in a child process by default (``isolate``: a crash or hang

@@ -3,7 +3,7 @@
 Every function takes a :class:`~phasescrew.Chain` and states with leading
 batch axes: ``q`` of shape ``(..., nq)`` and ``v, a, p, tau`` of shape
 ``(..., nv)`` (``nv == dof``; ``nq == nv`` unless the chain has planar,
-floating or coupled mimic joints, see :mod:`phasescrew.model.chain` for the
+floating or coupled mimic joints, see :mod:`phasescrew.model.record` for the
 coordinates; any number of leading axes, including none, broadcast against
 each other). Results are ``(...)``, ``(..., nv)``, ``(..., nv, nv)``,
 ``(..., 6)``, ``(..., n, 6)`` or ``(..., n, 6, 6)`` float64 (``n`` the

@@ -22,7 +22,7 @@ of joint and inertial origins:
   length over :data:`MAX_LENGTH` = 1e4 m, an angle over :data:`MAX_ANGLE` =
   1e6 rad. 10 km is beyond any machine built. Where the robot is no longer
   costs digits: a root joint more than 1 m from the world origin is its
-  subtree's reference point (:mod:`phasescrew.model.chain`), and the mass
+  subtree's reference point (:mod:`phasescrew.model.record`), and the mass
   matrix of UR5 and Panda behind a fixed joint 1 km, 100 km or 10,000 km
   away agrees with Pinocchio's ``crba`` to 1.4e-15, as at the origin (about
   the world origin, eqs. 24 and 32 had spent half the digits of a double:
@@ -40,7 +40,7 @@ does not enter the physics; a non-unit axis is warned about already), the
 limits, effort, velocity, damping, friction and mimic numbers are not used
 by the dynamics and are only checked to be finite.
 
-Composed (:func:`check_chain`, called once per :func:`~phasescrew.model.chain.build_chain`):
+Composed (:func:`check_chain`, called once per :func:`~phasescrew.model.build.build_chain`):
 bounds over every state whose angles are anything and whose translations
 (prismatic, planar and floating joints, the free base) are at most
 :data:`MAX_LENGTH`:

@@ -2,7 +2,7 @@
 
 A coupled mimic joint follows its master, ``q = multiplier q_master + offset``
 (URDF's defaults 1 and 0), and has no coordinate of its own; see
-:mod:`phasescrew.model.chain` for the coupled Chain and
+:mod:`phasescrew.model.record` for the coupled Chain and
 :mod:`phasescrew.engine._coupling` for the dynamics.
 """
 

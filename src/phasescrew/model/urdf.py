@@ -2,7 +2,7 @@
 
 ``parse_urdf(source)`` reads a URDF (a path or the XML text) into a
 :class:`URDFModel`: plain, validated data, links and joints as written, no
-physics yet. :func:`phasescrew.model.chain.build_chain` turns it into a
+physics yet. :func:`phasescrew.model.build.build_chain` turns it into a
 :class:`~phasescrew.Chain`.
 
 Every error is a :class:`~phasescrew.errors.URDFError` whose message names the file
@@ -70,7 +70,7 @@ in :attr:`URDFModel.diagnostics`, each issued once:
 * a doubtful magnitude (:mod:`.checks`), per number, and for the whole
   robot (its total mass, its reach).
 
-The warning of :func:`~phasescrew.model.chain.build_chain` (a moving joint whose
+The warning of :func:`~phasescrew.model.build.build_chain` (a moving joint whose
 whole subtree is massless) completes the list.
 """
 

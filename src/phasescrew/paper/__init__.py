@@ -7,7 +7,7 @@
 * :mod:`.bound` -- the numerical error of the engine against the number of joints;
 * :mod:`.report` -- ``paper.json`` and ``paper.md`` (``phasescrew paper``).
 
-Imports the engine, the model and the reference layer; never the harness.
+Imports the engine, the model and the reference layer; never the comparison, the reports or the diagnosis.
 """
 
 from .report import DEFAULT_SAMPLES, SCHEMA, build_report, render_markdown, write_report

@@ -2,7 +2,7 @@
 
 The message of a failing quantity is what a CI log or a pytest failure shows first: the error against the
 tolerance, the worst entry ours against Pinocchio's, and the diagnosis sentence (the top cause found by
-:func:`phasescrew.diagnose`). :func:`validate_cases` turns a :class:`~phasescrew.harness.Report` into cases,
+:func:`phasescrew.diagnose`). :func:`validate_cases` turns a :class:`~phasescrew.report.Report` into cases,
 :func:`row_case` one row of the conformance matrix, :func:`junit_xml` any suites of cases into the document
 (the schema most CI systems read: ``testsuites > testsuite > testcase`` with ``failure``, ``error`` or
 ``skipped``).

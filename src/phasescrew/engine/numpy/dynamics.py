@@ -4,7 +4,7 @@ Shapes: ``q`` is ``(..., nq)``, ``v, a`` are ``(..., nv)`` (``nv == dof``;
 ``nq == nv`` for 1-DoF joints); results ``(..., nv, nv)``, ``(..., nv)`` or
 ``(...)`` float64. For a planar or floating joint ``v`` is the child frame's
 twist in the child frame and the rows of forces are the dual wrench (see
-:mod:`phasescrew.model.chain`); ``a`` is the time derivative of ``v``. With
+:mod:`phasescrew.model.record`); ``a`` is the time derivative of ``v``. With
 coupled mimic joints every function is its uncoupled twin's, mapped by the
 coupling matrix (:mod:`._coupling`).
 """
