@@ -46,6 +46,7 @@ from ..model.chain import Chain
 from ..reference.metrics import natural_floor, summarize
 from ..reference.pinocchio import PinocchioReference
 from ..reference.precision import SOLVES_M, solve_weight
+from ..reference.solve_bounds import AUXILIARY, K_STEP, bound_coefficients, rounding_model
 from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES, HAMILTONIAN, NAMES, STATE_ARRAYS
 from . import derivative_checks
 from .protocol import bind, implementation_label, provided
@@ -138,6 +139,12 @@ class Comparison:
     #: solve quantity -> the componentwise error bound of its solve relative to its scale
     #: (:func:`~phasescrew.reference.precision.solve_weight` / scale: the precision band's amplification)
     solve_amplification: dict = field(default_factory=dict)
+    #: solve quantity -> per state (``(samples,)``; derivatives ``(derivative_samples,)``) the coefficient ``c_s`` of
+    #: its first-order error bound (:func:`~phasescrew.reference.solve_bounds.bound_coefficients`, the quantity's
+    #: units), computed where the error exceeds the tolerance and 0 elsewhere
+    solve_bounds: dict = field(default_factory=dict, repr=False)
+    #: ``cond_2(M_ref)`` per state ``(samples,)``
+    conditions: np.ndarray = field(default=None, repr=False)
 
     @property
     def retained(self) -> int:
@@ -321,10 +328,12 @@ class _Tally:
             which = f" ({_states(bad)})" if non_finite < samples else ""
             reason = f"non-finite in {non_finite} of {samples} states{which}"
         passed = s["passed"] and non_finite == 0
+        vacuous = bool(passed and self.ref_max == 0.0 and not self.ref_nan and not np.any(dev))   # 0 vs 0 everywhere
         return QuantityResult(Status.PASSED if passed else Status.FAILED, reason=reason,
                               max_rel_error=s["max_rel_error"], median_rel_error=s["median_rel_error"],
                               p99_rel_error=s["p99_rel_error"], scale=denom,
-                              worst_state=WorstState(int(w), inputs, ours, ref), non_finite_states=non_finite), err
+                              worst_state=WorstState(int(w), inputs, ours, ref), non_finite_states=non_finite,
+                              vacuous=vacuous), err
 
 
 def _states(bad: np.ndarray, shown: int = 5) -> str:
@@ -343,12 +352,51 @@ def _amplification(weight: float, scale) -> float:
     return weight / float(scale)
 
 
-def _condition(M_ref: np.ndarray) -> float:
-    """The largest ``cond_2(M_ref)`` over a chunk (``inf`` where M is singular)."""
+def _condition(M_ref: np.ndarray) -> np.ndarray:
+    """``cond_2(M_ref)`` per state of a chunk (``inf`` where M is singular)."""
     eig = np.abs(np.linalg.eigvalsh(M_ref))          # M is symmetric: cond_2 = max|lambda| / min|lambda|
     lo, hi = eig.min(axis=-1), eig.max(axis=-1)
-    cond = np.where(lo > 0, hi / np.where(lo > 0, lo, 1.0), np.inf)
-    return float(np.max(cond))
+    return np.where(lo > 0, hi / np.where(lo > 0, lo, 1.0), np.inf)
+
+
+def _auxiliary(chain: Chain, reference, name: str, inputs: dict, ref: dict, v_p) -> dict:
+    """The arrays :data:`~phasescrew.reference.solve_bounds.AUXILIARY` names for ``name``'s bound, from Pinocchio
+    (``K = dtau/dq(q, 0, v_p) - dg/dq``; ``dM_dq``; ``dK/dq`` by central differences along the tangent)."""
+    from ..engine import integrate
+    need, out = AUXILIARY[name], {}
+    q = inputs["q"]
+
+    def momentum_jacobian(qq, vv):
+        e = reference.evaluate(qq, np.zeros_like(vv), vv, quantities=("dtau_dq", "dg_dq"))
+        return e["dtau_dq"] - e["dg_dq"]
+    if "K" in need:
+        out["K"] = momentum_jacobian(q, v_p)
+    if "dM_dq" in need:
+        out["dM_dq"] = ref["dM_dq"] if "dM_dq" in ref else reference.evaluate(q, quantities=("dM_dq",))["dM_dq"]
+    if "forward_dynamics" in need:
+        out["forward_dynamics"] = (ref["forward_dynamics"] if "forward_dynamics" in ref else reference.evaluate(
+            q, inputs["v"], tau=inputs["tau"], quantities=("forward_dynamics",))["forward_dynamics"])
+    if "dK_dq" in need:
+        cols = []
+        for col in range(chain.nv):
+            step = np.zeros((q.shape[0], chain.nv))
+            step[:, col] = K_STEP
+            cols.append((momentum_jacobian(integrate(chain, q, step), v_p)
+                         - momentum_jacobian(integrate(chain, q, -step), v_p)) / (2 * K_STEP))
+        out["dK_dq"] = np.stack(cols, axis=-1)
+    return out
+
+
+def solve_bound(chain: Chain, reference, name: str, inputs: dict, ref: dict, idx: np.ndarray) -> np.ndarray:
+    """:func:`~phasescrew.reference.solve_bounds.bound_coefficients` of ``name`` at the states ``idx`` of a batch
+    (``inputs``, Pinocchio's values ``ref`` there)."""
+    sub = {a: np.asarray(inputs[a])[idx] for a in STATE_ARRAYS}
+    v_p = np.asarray(ref["v_p"])[idx] if "v_p" in ref else sub["v"]
+    M = np.asarray(ref["mass_matrix"])[idx]
+    sub["v"] = v_p if BY_NAME[name].arguments[1:2] == ("p",) else sub["v"]
+    aux = _auxiliary(chain, reference, name, sub, {k: np.asarray(x)[idx] for k, x in ref.items()
+                                                    if k in ("dM_dq", "forward_dynamics")}, v_p)
+    return bound_coefficients(name, M, np.asarray(ref[name])[idx], sub, aux, rounding=rounding_model(chain, M, sub))
 
 
 def _condition_note(chain: Chain, max_cond: float, tolerance: float) -> str:
@@ -428,6 +476,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     tallies = {k: _Tally(samples) for k in todo}
     early: dict[str, QuantityResult] = {}
     mass_scale, max_cond = 0.0, -math.inf
+    conditions = np.empty(samples)
+    coefficients = {k: np.zeros(samples) for k in todo if k in SOLVES_M}
     t_ref = t_ours = 0.0
     deadline = None if timeout is None else time.monotonic() + float(timeout)
     printed: list[str] = []       # what an isolated implementation printed (a note, and evidence)
@@ -454,7 +504,9 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
         t_ref += time.perf_counter() - t0
         M_ref = ref["mass_matrix"]
         mass_scale = max(mass_scale, float(np.max(np.abs(M_ref))))
-        max_cond = max(max_cond, _condition(M_ref))
+        cond = _condition(M_ref)
+        conditions[start:start + cond.shape[0]] = cond
+        max_cond = max(max_cond, float(np.max(cond)))
         for k in live:
             if k in SOLVES_M and k in ref:
                 weights[k] = max(weights.get(k, 0.0), solve_weight(k, M_ref, ref[k], st["v"]))
@@ -485,6 +537,12 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
                 early[k] = ours[k]
                 continue
             tallies[k].add(start, np.asarray(ours[k], dtype=float), ref[k], inputs)
+            if k in coefficients:             # the bound where the error may exceed the tolerance (final scale >= now)
+                t = tallies[k]
+                dev = t.deviation[start:start + len(st["q"])]
+                over = np.flatnonzero(np.isfinite(dev) & (dev > tolerance * max(t.ref_max, natural_floor(k, mass_scale))))
+                if over.size:
+                    coefficients[k][start + over] = solve_bound(chain, reference, k, inputs, ref, over)
         if first is None:
             first = (inputs, ref, ours)
     results: dict[str, QuantityResult] = {}
@@ -510,6 +568,13 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
             results[k], err = _derivative_result(k, implementation, derivatives, mass_scale, tolerance, n_deriv)
             if err is not None:
                 errors[k] = err
+                used = results[k].tolerance if results[k].tolerance is not None else tolerance
+                over = np.flatnonzero(np.isfinite(err) & (err > used))
+                if k in SOLVES_M and over.size:
+                    coefficients[k] = np.zeros(n_deriv)
+                    dref = dict(derivatives["reference"], mass_matrix=first[1]["mass_matrix"][:n_deriv],
+                                **({"v_p": first[1]["v_p"][:n_deriv]} if "v_p" in first[1] else {}))
+                    coefficients[k][over] = solve_bound(chain, reference, k, derivatives["inputs"], dref, over)
     if ends:
         _extra_base_results(chain, results, ends, shapes, tallies, notes)
     if printed:
@@ -521,7 +586,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     return Comparison(chain, label, samples, seed, tolerance, tuple(wanted), results, errors, inputs, ref,
                       {k: v for k, v in ours.items() if k in results}, tuple(notes), max_cond,
                       {"implementation": t_ours, "pinocchio": t_ref}, n_chunks, n_deriv, derivatives, tuple(printed + messages),
-                      {k: _amplification(w, results[k].scale) for k, w in weights.items() if k in results})
+                      {k: _amplification(w, results[k].scale) for k, w in weights.items() if k in results},
+                      {k: c for k, c in coefficients.items() if k in errors}, conditions)
 
 
 def _extra_base_results(chain: Chain, results: dict, ends: dict, shapes: dict, tallies: dict, notes: list) -> None:

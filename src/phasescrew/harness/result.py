@@ -21,7 +21,7 @@ from .._io import jsonable
 from ..reference.metrics import ERROR_MEASURE
 from ..reference.quantities import BY_NAME
 
-__all__ = ["Status", "STATUS_MESSAGES", "WorstState", "QuantityResult", "Report", "SCHEMA", "SYMBOLS"]
+__all__ = ["Status", "STATUS_MESSAGES", "WorstState", "SolveBound", "QuantityResult", "Report", "SCHEMA", "SYMBOLS"]
 
 #: How the reports write each quantity (its symbol in the paper's notation).
 SYMBOLS = {"mass_matrix": "M", "gravity_torque": "g", "coriolis_matrix": "C", "inverse_dynamics": "tau",
@@ -90,6 +90,34 @@ class WorstState:
 
 
 @dataclass(frozen=True)
+class SolveBound:
+    """The precision verdict of a quantity that solves with ``M`` (:mod:`phasescrew.reference.solve_bounds`).
+
+    ``states_over_tolerance``: states whose error exceeds the flat tolerance; ``beyond_bound``: those of them
+    whose error exceeds ``tolerance + bound`` as well (any makes the quantity fail); ``state``: the state nearest
+    its limit (largest ``error / (tolerance + bound)``), with its ``error``, ``bound`` (relative to the scale)
+    and ``condition_number`` (``cond_2(M_ref)``); ``condition_range``: ``[min, max]`` of ``cond_2(M_ref)`` over
+    the states over the tolerance.
+    """
+
+    dtype: str
+    states_over_tolerance: int
+    beyond_bound: int
+    state: int | None = None
+    error: float | None = None
+    bound: float | None = None
+    condition_number: float | None = None
+    condition_range: tuple = ()
+    basis: str = "first-order componentwise bound of each state's solve (phasescrew.reference.solve_bounds)"
+
+    def to_dict(self) -> dict:
+        return {"dtype": self.dtype, "states_over_tolerance": self.states_over_tolerance,
+                "beyond_bound": self.beyond_bound, "state": self.state, "error": self.error, "bound": self.bound,
+                "condition_number": self.condition_number, "condition_range": list(self.condition_range),
+                "basis": self.basis}
+
+
+@dataclass(frozen=True)
 class QuantityResult:
     """One quantity of one report. ``passed`` is ``None`` when skipped."""
 
@@ -111,6 +139,13 @@ class QuantityResult:
     dtype: str | None = None
     precision_tolerance: float | None = None
     agrees_at_precision: bool = False
+    #: a quantity that solves with M: its per-state precision verdict (passed at precision when all the states over
+    #: the tolerance are within their bound); ``arbiter``: where it fails, which side the extended-precision answer
+    #: is closer to (:class:`phasescrew.reference.arbiter.ArbiterVerdict`, as its dict)
+    solve_bound: SolveBound | None = None
+    arbiter: dict | None = None
+    #: passed with nothing to compare: the reference and the implementation are identically zero here
+    vacuous: bool = False
 
     @property
     def passed(self) -> bool | None:
@@ -131,6 +166,12 @@ class QuantityResult:
         if self.dtype is not None:
             out.update(dtype=self.dtype, precision_tolerance=self.precision_tolerance,
                        agrees_at_precision=bool(self.agrees_at_precision))
+        if self.solve_bound is not None:
+            out["solve_bound"] = self.solve_bound.to_dict()
+        if self.arbiter is not None:
+            out["arbiter"] = dict(self.arbiter)
+        if self.vacuous:
+            out["vacuous"] = True
         return out
 
     def _derivative_fields(self) -> dict:

@@ -31,7 +31,7 @@ from ..model.chain import Chain
 from ..model.registry import resolve_robot
 from ..reference import loader_notes
 from ..reference.pinocchio import PinocchioReference, pinocchio_version
-from ..reference.precision import DEFAULT_DTYPE, agrees_at_precision, precision_band
+from ..reference.precision import DEFAULT_DTYPE
 from ..reference.quantities import NAMES
 from .comparison import Comparison, checked_settings, extra_base, run_comparison
 from .diagnose.api import diagnose_values, unsupported
@@ -39,6 +39,7 @@ from .diagnose.derivatives import diagnose_derivative
 from .diagnose.evidence import known_behaviours
 from .protocol import exception_text
 from .result import Report, Status
+from .verdicts import arbitrate_failing, conditioning, floating_base_hint, precision_verdicts, vacuous_reason
 
 __all__ = ["validate", "report_of", "DEFAULT_ROBOTS", "checked_settings", "load_robot_spec", "report_stems"]
 
@@ -115,8 +116,11 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
     """The :class:`Report` of a :class:`~.comparison.Comparison` (and, when some quantity fails and ``diagnose``
     is on, its diagnosis on the values already computed: the implementation is not run again)."""
     chain, results, notes = comparison.chain, dict(comparison.results), list(comparison.notes)
-    results = precision_verdicts(results, getattr(implementation, "DTYPE", DEFAULT_DTYPE), chain.nv,
-                                 comparison.solve_amplification)
+    dtype = getattr(implementation, "DTYPE", DEFAULT_DTYPE)
+    results = arbitrate_failing(comparison, precision_verdicts(comparison, results, dtype))
+    hint = floating_base_hint(chain)
+    if hint:
+        notes.append(hint)
     t2 = time.perf_counter()
     searched = None
     failing = any(results[k].status is Status.FAILED for k in NAMES if k in results)   # values: their diagnosis
@@ -153,29 +157,13 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
         quantities=results,
         diagnostics={"loader_warnings": list(chain.diagnostics), "pinocchio_notes": _loader_notes(chain),
                      "notes": notes, "max_condition_number": comparison.max_condition_number,
-                     "singular_joints": list(chain.singular_joints), "diagnosis": searched},
-        passed=bool(comparison.passed),
+                     "singular_joints": list(chain.singular_joints), "diagnosis": searched,
+                     "conditioning": conditioning(comparison, dtype), "vacuous": vacuous_reason(chain, results),
+                     "floating_base_hint": hint},
+        passed=all(r.passed for r in results.values() if r.status is not Status.SKIPPED),
         timings={**comparison.timings, "diagnosis": t_diag},
         errors=dict(comparison.errors),
     )
-
-
-def precision_verdicts(results: dict, dtype, dof: int, condition) -> dict:
-    """``results`` with the precision verdict of :mod:`phasescrew.reference.precision` on every compared one.
-
-    Each passed or failed result records ``dtype`` and its band ``precision_tolerance``; a failed one with
-    finite output and ``max_rel_error`` within the band gets ``agrees_at_precision`` (it stays failed).
-    """
-    dtype = str(np.dtype(dtype))
-    out = dict(results)
-    for k, r in results.items():
-        if r.status not in (Status.PASSED, Status.FAILED):
-            continue
-        band = precision_band(dtype, k, dof, condition.get(k, math.inf) if isinstance(condition, dict) else condition)
-        within = (r.status is Status.FAILED and r.non_finite_states == 0 and extra_base(r) is None
-                  and agrees_at_precision(r.max_rel_error, band))
-        out[k] = dataclasses.replace(r, dtype=dtype, precision_tolerance=band, agrees_at_precision=within)
-    return out
 
 
 def _backend_setting(implementation) -> dict:

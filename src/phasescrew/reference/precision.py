@@ -50,16 +50,13 @@ import math
 
 import numpy as np
 
-from .quantities import HAMILTONIAN
+from .solve_bounds import SOLVES_M
 
 __all__ = ["SAFETY", "SOLVES_M", "DEFAULT_DTYPE", "machine_epsilon", "precision_band", "agrees_at_precision",
            "solve_error", "solve_weight"]
 
 #: The constant of the band (see the module docstring).
 SAFETY = 10.0
-
-#: The quantities whose error a solve with ``M`` amplifies by ``cond(M)``.
-SOLVES_M = ("forward_dynamics",) + tuple(HAMILTONIAN)
 
 #: The precision of an implementation that declares none (``DTYPE`` attribute absent).
 DEFAULT_DTYPE = "float64"
