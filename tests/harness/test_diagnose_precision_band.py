@@ -1,5 +1,5 @@
 """The precision band of the solve quantities is the componentwise error bound of each state's solve, in the verdict
-and in the diagnosis's ``precision`` hypothesis: float32 rounding agrees at its precision, a 0.1 fault does not.
+and in the diagnosis's ``precision`` hypothesis: float32 rounding passes at its precision, a 0.1 fault does not.
 
 solo12 on its free base (cond(M) up to 3.5e4 on these states): the normwise band ``cond(M) dof eps`` of float32 is
 of the order of the values themselves. The float32 implementation here rounds Pinocchio's ``M`` and ``tau - h`` to
@@ -65,9 +65,9 @@ def _check(solo, impl):
                        diagnose=False).quantities["forward_dynamics"]
 
 
-def test_float32_forward_dynamics_agrees_at_precision_within_a_band_far_below_the_normwise_one(solo):
+def test_float32_forward_dynamics_passes_at_precision_within_a_band_far_below_the_normwise_one(solo):
     r = _check(solo, _Float32)
-    assert r.status.value == "failed" and r.agrees_at_precision
+    assert r.status.value == "passed" and r.agrees_at_precision and r.solve_bound.beyond_bound == 0
     normwise = 3e4 * precision_band("float32", "mass_matrix", solo.nv)            # cond(M) dof eps
     assert r.precision_tolerance < 1e-3 < normwise
     assert r.precision_tolerance >= 10 * solo.nv * machine_epsilon("float32")

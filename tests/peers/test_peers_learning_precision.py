@@ -54,10 +54,11 @@ def test_non_finite_errors_never_agree_and_bad_dtypes_are_named():
         machine_epsilon("int32")
 
 
-def test_float32_implementation_fails_the_tolerance_but_agrees_at_its_precision(reports):
+def test_float32_implementation_agrees_at_its_precision_recursions_failing_solves_passing(reports):
     for k in QUANTITIES:
         r = reports["float32"].quantities[k]
-        assert r.status.value == "failed", k
+        # the recursions keep the flat tolerance; a quantity that solves with M passes within each state's bound
+        assert r.status.value == ("passed" if k in SOLVES_M else "failed"), k
         assert r.dtype == "float32" and r.agrees_at_precision, (k, r.max_rel_error, r.precision_tolerance)
         assert r.max_rel_error <= r.precision_tolerance
 

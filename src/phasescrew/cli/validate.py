@@ -190,7 +190,16 @@ def run(args, stdout, stderr) -> int:
     model = ", ".join((["floating base"] if args.floating_base else ["fixed base"]) +
                       (["mimic joints coupled"] if args.mimic else []))
     total = len(reports) + len(load_errors)
-    print(f"{len(reports) - n_fail} of {total} robots pass (tolerance {args.tolerance:g}, "
+    vacuous = sum(bool(r.passed and r.diagnostics.get("vacuous")) for r in reports)
+    at_precision = sum(rp.robot_verdict(r) == "pass at precision" for r in reports)
+    how = ", ".join(([f"{at_precision} at precision"] if at_precision else [])
+                    + ([f"{vacuous} vacuously: nothing to compare"] if vacuous else []))
+    for stem, r in zip(stems, reports):
+        if r.diagnostics.get("floating_base_hint"):
+            print(f"{stem}: note: {r.diagnostics['floating_base_hint']}", file=stdout)
+        if r.passed and r.diagnostics.get("vacuous"):
+            print(f"{stem}: vacuous pass: {r.diagnostics['vacuous']}", file=stdout)
+    print(f"{len(reports) - n_fail} of {total} robots pass{f' ({how})' if how else ''} (tolerance {args.tolerance:g}, "
           f"{args.samples} states, seed {args.seed}; validated: {model}); reports in {out_dir}/", file=stdout)
     for spec, message in load_errors.items():
         print(f"phasescrew: error: robot {spec!r} did not load: {message}", file=stderr)

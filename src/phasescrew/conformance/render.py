@@ -82,13 +82,14 @@ def cell_summary(rows) -> dict:
     """``{"kind", "worst", "failed", "errors", "skipped"}`` of one peer on one robot.
 
     ``kind``: ``agrees`` (every compared quantity passes), ``disagrees``
-    (some fail), ``precision`` (none fails but some fail the tolerance
+    (some fail), ``precision`` (none fails but some exceed the tolerance
     within the band of the dtype the peer computes in: ``agrees_at_precision``,
+    a pass for the quantities that solve with ``M``,
     the mark ``≈``), ``error`` (nothing compared, some error), ``skipped``
     (nothing compared, nothing in error), ``none`` (no rows).
     """
     failed = [r["quantity"] for r in rows if r["status"] == "failed" and not r.get("agrees_at_precision")]
-    at_precision = [r["quantity"] for r in rows if r["status"] == "failed" and r.get("agrees_at_precision")]
+    at_precision = [r["quantity"] for r in rows if r["status"] in ("passed", "failed") and r.get("agrees_at_precision")]
     errors = [r["quantity"] for r in rows if r["status"] == "error"]
     skipped = [r["quantity"] for r in rows if r["status"] == "skipped"]
     compared = [r for r in rows if r["status"] in ("passed", "failed")]

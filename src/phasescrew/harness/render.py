@@ -25,6 +25,7 @@ from __future__ import annotations
 import base64
 import html
 import json
+import math
 import re
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -117,7 +118,7 @@ def _quantity_rows(report: Report):
             yield k, st, "-", "-", "-", "-", "-", e.reason, "-"
         else:
             basis = f"; {e.verdict_basis}" if e.verdict_basis not in (None, "tolerance") else ""   # derivatives
-            yield (k, "pass" if e.passed else "FAIL", _fmt(e.max_rel_error),
+            yield (k, status_word(e), _fmt(e.max_rel_error),
                    _times_tolerance(e.max_rel_error, tol if e.tolerance is None else e.tolerance),
                    _fmt(e.median_rel_error), _fmt(e.p99_rel_error),
                    str(e.non_finite_states), worst_entry(report, k) + basis, cause(e.diagnosis))
@@ -157,6 +158,47 @@ def _model_label(robot: dict) -> str:
     return f" ({', '.join(parts)})" if parts else ""
 
 
+def status_word(e) -> str:
+    """``pass``, ``pass at precision`` (a solve quantity within its per-state bound), ``pass (vacuous)`` (zero on
+    both sides) or ``FAIL``."""
+    if not e.passed:
+        return "FAIL"
+    return "pass at precision" if e.agrees_at_precision else "pass (vacuous)" if e.vacuous else "pass"
+
+
+def robot_verdict(report: Report) -> str:
+    """The robot's verdict word: ``FAIL``, ``pass (vacuous)``, ``pass at precision`` or ``pass``."""
+    if not report.passed:
+        return "FAIL"
+    if report.diagnostics.get("vacuous"):
+        return "pass (vacuous)"
+    return "pass at precision" if any(e.agrees_at_precision and e.passed for e in report.quantities.values()) \
+        else "pass"
+
+
+def precision_lines(report: Report) -> list[str]:
+    """What the solve quantities' verdicts rest on: each one over the tolerance somewhere (its bound, the states'
+    cond(M)), the arbiter's verdict on each failing one, what makes M ill-conditioned, a vacuous pass."""
+    out = []
+    for k, e in report.quantities.items():
+        b = e.solve_bound
+        if b is not None and b.states_over_tolerance:
+            lo, hi = b.condition_range or (math.nan, math.nan)
+            held = ("within its bound at every state" if not b.beyond_bound
+                    else f"beyond its bound at {b.beyond_bound} of them")
+            out.append(f"{k}: over the tolerance at {b.states_over_tolerance} state(s), {held} ({b.dtype}); nearest "
+                       f"its limit state {b.state}: error {_fmt(b.error)}, bound {_fmt(b.bound)}, cond(M) "
+                       f"{_fmt(b.condition_number)} (over those states cond(M) {_fmt(lo)} to {_fmt(hi)})")
+        if e.arbiter is not None:
+            out.append(f"{k}: arbiter: {e.arbiter['sentence']}")
+    d = report.diagnostics
+    if d.get("conditioning"):
+        out.append(d["conditioning"]["sentence"])
+    if d.get("vacuous"):
+        out.append(f"vacuous pass: {d['vacuous']}")
+    return out
+
+
 def to_markdown(report: Report) -> str:
     r, s = report.robot, report.settings
     verdict = "passed" if report.passed else "FAILED"
@@ -178,6 +220,8 @@ def to_markdown(report: Report) -> str:
         lines += ["", "### Diagnosis", ""] + [f"- {_md_escape(x)}" for x in said]
         if search := _search_line(report):
             lines += ["", f"_{_md_escape(search)}._"]
+    if said_precision := precision_lines(report):
+        lines += ["", "### Precision", ""] + [f"- {_md_escape(x)}" for x in said_precision]
     lines += ["", f"**Error measure.** {ERROR_MEASURE}.", ""]
     if "derivative_samples" in report.settings:
         lines += [f"**Derivatives.** {DERIVATIVE_MEASURE} ({report.settings['derivative_samples']} states).", ""]
@@ -256,6 +300,8 @@ def to_html(report: Report) -> str:
         parts.append("<h2>Diagnosis</h2><ul>" + "".join(f"<li>{esc(x)}</li>" for x in said) + "</ul>")
         if search := _search_line(report):
             parts.append(f"<p><i>{esc(search)}.</i></p>")
+    if said_precision := precision_lines(report):
+        parts.append("<h2>Precision</h2><ul>" + "".join(f"<li>{esc(x)}</li>" for x in said_precision) + "</ul>")
     parts.append(f'<p class="measure"><b>Error measure.</b> {esc(ERROR_MEASURE)}.</p>')
     if "derivative_samples" in report.settings:
         parts.append(f'<p class="measure"><b>Derivatives.</b> {esc(DERIVATIVE_MEASURE)} '
@@ -347,7 +393,7 @@ def summary_table(reports, stems=None) -> list[tuple[str, ...]]:
         k, err = r.worst()
         failed = [q for q in r.failed if r.quantities[q].status.value == "failed"]
         causes = "; ".join(cause([c]) for c in _causes(r))
-        rows.append((stem, str(r.robot["dof"]) + _model_label(r.robot), "pass" if r.passed else "FAIL", k or "-",
+        rows.append((stem, str(r.robot["dof"]) + _model_label(r.robot), robot_verdict(r), k or "-",
                      _fmt(err) if err is not None else "-", _times_tolerance(err, r.settings["tolerance"]),
                      ", ".join(failed) or "-", ", ".join(_errors(r)) or "-", causes or "-"))
     return rows
