@@ -46,11 +46,11 @@ from ..model.chain import Chain
 from ..reference.metrics import natural_floor, summarize
 from ..reference.pinocchio import PinocchioReference
 from ..reference.precision import SOLVES_M, solve_weight
-from ..reference.solve_bounds import AUXILIARY, K_STEP, bound_coefficients, rounding_model
 from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES, HAMILTONIAN, NAMES, STATE_ARRAYS
 from . import derivative_checks
 from .protocol import bind, implementation_label, provided
 from .result import QuantityResult, Status, WorstState
+from .bounds import solve_bound
 from .messages import capture_messages
 from .states import state_chunks
 from .values import ExtraBase, quantity_value
@@ -144,7 +144,7 @@ class Comparison:
     #: units), computed where the error exceeds the tolerance and 0 elsewhere
     solve_bounds: dict = field(default_factory=dict, repr=False)
     #: ``cond_2(M_ref)`` per state ``(samples,)``
-    conditions: np.ndarray = field(default=None, repr=False)
+    conditions: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def retained(self) -> int:
@@ -359,46 +359,6 @@ def _condition(M_ref: np.ndarray) -> np.ndarray:
     return np.where(lo > 0, hi / np.where(lo > 0, lo, 1.0), np.inf)
 
 
-def _auxiliary(chain: Chain, reference, name: str, inputs: dict, ref: dict, v_p) -> dict:
-    """The arrays :data:`~phasescrew.reference.solve_bounds.AUXILIARY` names for ``name``'s bound, from Pinocchio
-    (``K = dtau/dq(q, 0, v_p) - dg/dq``; ``dM_dq``; ``dK/dq`` by central differences along the tangent)."""
-    from ..engine import integrate
-    need, out = AUXILIARY[name], {}
-    q = inputs["q"]
-
-    def momentum_jacobian(qq, vv):
-        e = reference.evaluate(qq, np.zeros_like(vv), vv, quantities=("dtau_dq", "dg_dq"))
-        return e["dtau_dq"] - e["dg_dq"]
-    if "K" in need:
-        out["K"] = momentum_jacobian(q, v_p)
-    if "dM_dq" in need:
-        out["dM_dq"] = ref["dM_dq"] if "dM_dq" in ref else reference.evaluate(q, quantities=("dM_dq",))["dM_dq"]
-    if "forward_dynamics" in need:
-        out["forward_dynamics"] = (ref["forward_dynamics"] if "forward_dynamics" in ref else reference.evaluate(
-            q, inputs["v"], tau=inputs["tau"], quantities=("forward_dynamics",))["forward_dynamics"])
-    if "dK_dq" in need:
-        cols = []
-        for col in range(chain.nv):
-            step = np.zeros((q.shape[0], chain.nv))
-            step[:, col] = K_STEP
-            cols.append((momentum_jacobian(integrate(chain, q, step), v_p)
-                         - momentum_jacobian(integrate(chain, q, -step), v_p)) / (2 * K_STEP))
-        out["dK_dq"] = np.stack(cols, axis=-1)
-    return out
-
-
-def solve_bound(chain: Chain, reference, name: str, inputs: dict, ref: dict, idx: np.ndarray) -> np.ndarray:
-    """:func:`~phasescrew.reference.solve_bounds.bound_coefficients` of ``name`` at the states ``idx`` of a batch
-    (``inputs``, Pinocchio's values ``ref`` there)."""
-    sub = {a: np.asarray(inputs[a])[idx] for a in STATE_ARRAYS}
-    v_p = np.asarray(ref["v_p"])[idx] if "v_p" in ref else sub["v"]
-    M = np.asarray(ref["mass_matrix"])[idx]
-    sub["v"] = v_p if BY_NAME[name].arguments[1:2] == ("p",) else sub["v"]
-    aux = _auxiliary(chain, reference, name, sub, {k: np.asarray(x)[idx] for k, x in ref.items()
-                                                    if k in ("dM_dq", "forward_dynamics")}, v_p)
-    return bound_coefficients(name, M, np.asarray(ref[name])[idx], sub, aux, rounding=rounding_model(chain, M, sub))
-
-
 def _condition_note(chain: Chain, max_cond: float, tolerance: float) -> str:
     bound = max_cond * _EPS
     if chain.singular_joints:
@@ -570,10 +530,11 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
                 errors[k] = err
                 used = results[k].tolerance if results[k].tolerance is not None else tolerance
                 over = np.flatnonzero(np.isfinite(err) & (err > used))
-                if k in SOLVES_M and over.size:
+                if k in SOLVES_M and over.size and first is not None:
                     coefficients[k] = np.zeros(n_deriv)
-                    dref = dict(derivatives["reference"], mass_matrix=first[1]["mass_matrix"][:n_deriv],
-                                **({"v_p": first[1]["v_p"][:n_deriv]} if "v_p" in first[1] else {}))
+                    ref0 = first[1]
+                    dref = dict(derivatives["reference"], mass_matrix=ref0["mass_matrix"][:n_deriv],
+                                **({"v_p": ref0["v_p"][:n_deriv]} if "v_p" in ref0 else {}))
                     coefficients[k][over] = solve_bound(chain, reference, k, derivatives["inputs"], dref, over)
     if ends:
         _extra_base_results(chain, results, ends, shapes, tallies, notes)

@@ -12,7 +12,6 @@ and summarises the error (:data:`phasescrew.reference.metrics.ERROR_MEASURE`) in
 from __future__ import annotations
 
 import dataclasses
-import math
 import os
 import platform
 import re
@@ -33,13 +32,13 @@ from ..reference import loader_notes
 from ..reference.pinocchio import PinocchioReference, pinocchio_version
 from ..reference.precision import DEFAULT_DTYPE
 from ..reference.quantities import NAMES
-from .comparison import Comparison, checked_settings, extra_base, run_comparison
+from .comparison import Comparison, checked_settings, run_comparison
 from .diagnose.api import diagnose_values, unsupported
 from .diagnose.derivatives import diagnose_derivative
 from .diagnose.evidence import known_behaviours
 from .protocol import exception_text
 from .result import Report, Status
-from .verdicts import arbitrate_failing, conditioning, floating_base_hint, precision_verdicts, vacuous_reason
+from .verdicts import arbitrate_failing, diagnosis_dtype, conditioning, floating_base_hint, precision_verdicts, vacuous_reason
 
 __all__ = ["validate", "report_of", "DEFAULT_ROBOTS", "checked_settings", "load_robot_spec", "report_stems"]
 
@@ -129,7 +128,8 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
     elif diagnose and failing:
         found = diagnose_values(chain, comparison.values, comparison.reference, comparison.inputs, results,
                                 comparison.tolerance, implementation=comparison.implementation,
-                                messages=list(comparison.messages), known=known_behaviours(implementation))
+                                messages=list(comparison.messages), known=known_behaviours(implementation),
+                                dtype=diagnosis_dtype(implementation))
         for k, entries in found.findings.items():
             results[k] = dataclasses.replace(results[k], diagnosis=entries)
         searched = {"states": found.states, **found.search,

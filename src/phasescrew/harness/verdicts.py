@@ -34,7 +34,7 @@ from ..reference.solve_bounds import SOLVES_M
 from .comparison import Comparison, extra_base
 from .result import SolveBound, Status
 
-__all__ = ["precision_verdicts", "arbitrate_failing", "conditioning", "vacuous_reason", "floating_base_hint",
+__all__ = ["diagnosis_dtype", "precision_verdicts", "arbitrate_failing", "conditioning", "vacuous_reason", "floating_base_hint",
            "ARBITER_STATES", "LARGE_BOUND"]
 
 #: How many of a failing quantity's worst states the arbiter computes.
@@ -42,6 +42,17 @@ ARBITER_STATES = 3
 
 #: ``cond(M) eps(dtype)`` above which the report names what makes ``M`` ill-conditioned (relative to the tolerance).
 LARGE_BOUND = 1.0
+
+
+def diagnosis_dtype(implementation) -> str:
+    """The dtype the diagnosis's ``precision`` hypothesis names: the implementation's declared ``DTYPE``; float64
+    for phasescrew's engine (which computes in float64); float32 for one that declares nothing (computing in single
+    precision is then a hypothesis worth testing: MJX, Newton and Genesis do by default)."""
+    from .. import engine
+    declared = getattr(implementation, "DTYPE", None)
+    if declared is not None:
+        return str(np.dtype(declared))
+    return "float64" if implementation is engine else "float32"
 
 
 def _solve_verdict(r, err: np.ndarray, coef: np.ndarray | None, conditions, tolerance: float, dtype: str,
@@ -115,6 +126,7 @@ def arbitrate_failing(comparison: Comparison, results: dict) -> dict:
                     picks.append(int(s))
         rows = {int(w.index): ({a: np.asarray(w.inputs[a]) for a in ("q", "v", "tau", "p")}, w.ours, w.ref)}
         for s in picks[1:]:
+            assert pool_ours is not None and pool_ref is not None        # picks beyond the worst come from them
             rows[s] = ({a: np.asarray(pool_in[a][s]) for a in ("q", "v", "tau", "p")}, pool_ours[s], pool_ref[s])
         inputs = {a: np.stack([rows[s][0][a] for s in picks]) for a in ("q", "v", "tau", "p")}
         ours = np.stack([np.asarray(rows[s][1], dtype=float) for s in picks])

@@ -341,7 +341,7 @@ def potential_energy(chain, kin: Kinematics, q, model: ExtendedModel | None = No
 
 def solve(M, b) -> np.ndarray:
     """``M^-1 b`` by Cholesky in ``M``'s dtype (numpy's linalg has no longdouble); ``b`` ``(B, n)`` or ``(B, n, m)``."""
-    B, n = M.shape[0], M.shape[-1]
+    n = M.shape[-1]
     L = np.zeros_like(M)
     for j in range(n):
         d = M[:, j, j] - np.sum(L[:, j, :j] ** 2, axis=-1)

@@ -168,15 +168,16 @@ def _num(r: float) -> str:
     return "0" if r == 0 else f"{r:.0e}"
 
 
-def _entry(ev: Evaluated, name: str, e0: float, tolerance: float, band: float = FLOAT32_BAND) -> dict:
+def _entry(ev: Evaluated, name: str, e0: float, tolerance: float, band: float = FLOAT32_BAND,
+           dtype: str = "float32") -> dict:
     c = ev.candidate
     r = ev.residuals[name]
     others = [n for n in ev.reconciled if n != name]
     if ev.explains(name):
         text = f"agrees with Pinocchio to {_num(r)} once {c.phrase}"
         if r > tolerance:
-            text = (f"agrees with Pinocchio to {_num(r)}, the rounding level of float32 (at most "
-                    f"{band:.1e} of the scale, its float32 precision band, no structured hypothesis closer), once "
+            text = (f"agrees with Pinocchio to {_num(r)}, the rounding level of {dtype} (at most "
+                    f"{band:.1e} of the scale, its {dtype} precision band, no structured hypothesis closer), once "
                     f"{c.phrase}")
         if c.note:
             text += f": {c.note}"
@@ -235,7 +236,8 @@ def _findings(ctx: Context, name: str, evaluated, loc: dict, part, stopped) -> t
     # parts, fewer names); the others by their residual.
     useful.sort(key=lambda ev: (not ev.explains(name), name not in ev.reconciled, -ev.score,
                                 0.0 if name in ev.reconciled else ev.residuals[name]) + ev.simplicity)
-    entries = [_entry(ev, name, e0, ctx.tolerance, ctx.bands.get(name, FLOAT32_BAND)) for ev in useful[:MAX_FINDINGS]]
+    entries = [_entry(ev, name, e0, ctx.tolerance, ctx.bands.get(name, FLOAT32_BAND), ctx.dtype)
+               for ev in useful[:MAX_FINDINGS]]
     if useful and useful[0].explains(name):
         # Hypotheses that explain exactly as much: the outputs at hand cannot tell them apart; say so.
         same = [ev for ev in useful[1:] if ev.explains(name) and set(ev.reconciled) == set(useful[0].reconciled)
@@ -260,22 +262,22 @@ def _subset(n_states: int, samples: int, worst) -> np.ndarray:
     return np.array(sorted(set(first) | {int(w) for w in worst if w is not None and w < n_states}), dtype=int)
 
 
-def float32_bands(chain, ref: dict, inputs: dict, scale: dict) -> dict:
-    """Quantity -> the band float32 allows (the verdict's, :func:`~phasescrew.reference.precision.precision_band`;
-    the solve quantities' amplification from these states)."""
+def float32_bands(chain, ref: dict, inputs: dict, scale: dict, dtype: str = "float32") -> dict:
+    """Quantity -> the band ``dtype`` allows (float32 by default; the verdict's,
+    :func:`~phasescrew.reference.precision.precision_band`; the solve quantities' amplification from these states)."""
     out = {}
     for k, D in scale.items():
         amp = 1.0
         if k in SOLVES_M and k in ref and "mass_matrix" in ref:
             w = solve_weight(k, ref["mass_matrix"], ref[k], inputs["v"])
             amp = w / D if D > 0 and math.isfinite(w) else math.inf
-        out[k] = precision_band("float32", k, chain.nv, amp)
+        out[k] = precision_band(dtype, k, chain.nv, amp)
     return out
 
 
 def diagnose_values(chain, ours: dict, ref: dict, inputs: dict, results: dict, tolerance: float, *,
                     implementation: str = "implementation", samples: int = DEFAULT_SAMPLES,
-                    time_budget: float = TIME_BUDGET, messages=(), known=None) -> Diagnosis:
+                    time_budget: float = TIME_BUDGET, messages=(), known=None, dtype: str = "float32") -> Diagnosis:
     """The diagnosis of values already computed (``validate``'s; the implementation is not called).
 
     ``ours``: quantity -> the implementation's array on the states
@@ -287,7 +289,9 @@ def diagnose_values(chain, ours: dict, ref: dict, inputs: dict, results: dict, t
     is the error measure's denominator). ``messages``: lines the
     implementation printed or logged (evidence when one names a link);
     ``known``: its known behaviours, hypothesis id -> sentence (the
-    ``KNOWN_BEHAVIOURS`` of a peer's adapter; :mod:`.evidence`).
+    ``KNOWN_BEHAVIOURS`` of a peer's adapter; :mod:`.evidence`). ``dtype``: the precision the implementation
+    computes in (its ``DTYPE``): the ``precision`` hypothesis's band and words are that dtype's, never float32's
+    for a float64 implementation.
     """
     t0 = time.perf_counter()
     arrays = {k: np.asarray(v, dtype=float) for k, v in ours.items() if isinstance(v, np.ndarray) and k in ref}
@@ -312,7 +316,8 @@ def diagnose_values(chain, ours: dict, ref: dict, inputs: dict, results: dict, t
     ctx = Context(chain, sub_inputs, sub_ours, sub_ref, scale, failing, passing, float(tolerance),
                   patterns={k: loc[k]["pattern"] for k in failing},
                   extended={k: e for k in failing if (e := extra_base(results[k])) is not None})
-    ctx.bands = float32_bands(chain, sub_ref, sub_inputs, scale)
+    ctx.bands = float32_bands(chain, sub_ref, sub_inputs, scale, str(np.dtype(dtype)))
+    ctx.dtype = str(np.dtype(dtype))
     prepare(ctx, loc)
     ctx.priors = priors(chain, ctx.layout, messages, known, peer=_peer_name(implementation))
     spent = time.perf_counter() - t0

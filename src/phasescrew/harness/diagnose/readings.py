@@ -505,5 +505,8 @@ def armature(chain, layout, ctx):
 
 
 def precision(chain, layout, ctx):
-    yield Candidate("precision", (), "the values are computed in single precision (float32)",
+    dtype = getattr(ctx, "dtype", "float32")
+    words = ("the values are computed in single precision (float32)" if dtype == "float32" else
+             f"the values carry the rounding of {dtype}, the implementation's precision, amplified by M's conditioning")
+    yield Candidate("precision", (), words,
                     keys=frozenset({("precision",)}), priority=0)

@@ -20,6 +20,7 @@ from ..comparison import checked_settings, run_comparison
 from ..protocol import implementation_label
 from .api import DEFAULT_SAMPLES, TIME_BUDGET, Diagnosis, diagnose_values, unsupported
 from .evidence import known_behaviours
+from ..verdicts import diagnosis_dtype
 
 __all__ = ["diagnose"]
 
@@ -56,4 +57,5 @@ def diagnose(robot: Chain | str | os.PathLike, implementation: Any = None, *, qu
     results = {k: r for k, r in run.results.items() if k in run.values}
     return diagnose_values(chain, run.values, run.reference, run.inputs, results, tolerance,
                            implementation=run.implementation, samples=samples, time_budget=time_budget,
-                           messages=list(run.messages), known=known_behaviours(implementation))
+                           messages=list(run.messages), known=known_behaviours(implementation),
+                           dtype=diagnosis_dtype(implementation))

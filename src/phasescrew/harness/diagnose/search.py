@@ -104,7 +104,8 @@ class Context:
     energy_offset: float | None = None
     home_energy: float | None = None
     armature_estimate: np.ndarray | None = None
-    bands: dict = field(default_factory=dict)        # quantity -> the float32 precision band (``precision``)
+    bands: dict = field(default_factory=dict)        # quantity -> the precision band of ``dtype`` (``precision``)
+    dtype: str = "float32"                           # the precision the ``precision`` hypothesis names
     extended: dict = field(default_factory=dict)     # quantity -> "first"/"last": returned for nv + 6 coordinates
     priors: object = None        # :class:`~.evidence.Priors`: flagged links, the peer's messages and known behaviours
 
