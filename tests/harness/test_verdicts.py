@@ -23,7 +23,7 @@ SAMPLES = 12
 def _light_wrist_ur5() -> str:
     text = ps.load_robot("ur5").urdf_text
     for link in ("wrist_1_link", "wrist_2_link", "wrist_3_link"):
-        block = re.search(r'<link name="%s".*?</link>' % link, text, re.S).group(0)
+        block = re.search(rf'<link name="{link}".*?</link>', text, re.S).group(0)
         light = re.sub(r'<mass value="[^"]*"', '<mass value="0.0001"', block)
         light = re.sub(r'(i(?:xx|yy|zz))="[^"]*"', r'\1="1e-10"', light)
         text = text.replace(block, light)
