@@ -18,7 +18,7 @@ import pytest
 import phasescrew as ps
 from phasescrew.errors import URDFSyntaxError, URDFValueError
 
-from test_urdf_errors import BASE, j2_sub, l1_sub, line_of
+from test_urdf_errors import BASE, j2_sub, line_of
 
 
 def declared(encoding: str) -> str:
@@ -112,7 +112,7 @@ NON_ASCII_SPACES = ["\u00a0", "\u3000", "\u2003", "\u0085", "\u2028", "\u1680", 
 @pytest.mark.parametrize("site", ["scalar", "vector-separator", "vector-edge"])
 def test_non_ascii_space_in_a_number_is_an_error_that_names_it(space, site):
     if site == "scalar":
-        text, name, marker = l1_sub('<mass value="1.0"/>', f'<mass value="{space}1.0"/>'), "l1", "<mass value"
+        text, name, marker = j2_sub('effort="1"', f'effort="{space}1"'), "j2", ('<limit lower="-1"', 2)
     elif site == "vector-separator":
         text, name, marker = j2_sub('xyz="0.2 0 0"', f'xyz="0.2{space}0 0"'), "j2", 'xyz="0.2'
     else:
@@ -120,7 +120,7 @@ def test_non_ascii_space_in_a_number_is_an_error_that_names_it(space, site):
     with pytest.raises(URDFValueError) as info:
         ps.load_urdf(text)
     assert f"U+{ord(space):04X}" in str(info.value) and "only ASCII spaces" in str(info.value)
-    assert info.value.name == name and info.value.line == line_of(text, marker)
+    assert info.value.name == name and info.value.line == line_of(text, *marker if isinstance(marker, tuple) else (marker,))
 
 
 def test_ascii_whitespace_separates_numbers():

@@ -109,11 +109,6 @@ ERROR_CASES = [
                                    '<origin xyz="0 0 0.1 0" rpy="0 0 0"/>\n    <axis'),
      "j1", '<origin xyz="0 0 0.1 0"', "3 numbers"),
     ("rpy-empty", j2_sub('rpy="0 0 0"', 'rpy=""'), "j2", 'rpy=""', "3 numbers"),
-    ("missing-ixy", l1_sub(' ixy="0"', ''), "l1", '<inertia ixx="0.01" ixz', "'ixy'"),
-    ("no-mass", l1_sub('      <mass value="1.0"/>\n', ''), "l1", "<inertial>", "no <mass>"),
-    ("no-inertia", l1_sub('      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>\n', ''),
-     "l1", "<inertial>", "no <inertia>"),
-    ("mass-no-value", l1_sub('<mass value="1.0"/>', '<mass/>'), "l1", "<mass/>", "'value'"),
     ("negative-mass", l1_sub('<mass value="1.0"/>', '<mass value="-1.0"/>'), "l1", '<mass value="-1.0"', "negative"),
     ("link-no-name", mutate('<link name="base"/>', '<link/>'), None, "<link/>", "without a name"),
     ("joint-no-name", mutate('<joint name="j1" type="revolute">', '<joint type="revolute">'),
@@ -131,17 +126,16 @@ ERROR_CASES = [
 
 JUNK_NUMBERS = ["nan", "NaN", "inf", "-inf", "1,5", "1_0", "abc", "", " ", "0x1", "1e999", "\u0661", "1.2.3", "--1",
                 "1e", "e5", "."]
+# Junk numbers inside an <inertial> load as urdfdom reads them, with a warning (tests/model/test_urdfdom_leniency.py).
 JUNK_SITES = {
-    "mass": ('<mass value="1.0"/>', '<mass value="{}"/>', "l1"),
-    "ixx": ('<inertia ixx="0.01"', '<inertia ixx="{}"', "l1"),
-    "inertial-origin": ('<origin xyz="0 0 0.1" rpy="0 0 0"/>\n      <mass', '<origin xyz="0 {} 0.1" rpy="0 0 0"/>\n      <mass', "l1"),
     "limit": ('<limit lower="-1"', '<limit lower="{}"', "j1"),
+    "joint-origin": ('<origin xyz="0.2 0 0"', '<origin xyz="0.2 {} 0"', "j2"),
 }
 for site, (old, new, who) in JUNK_SITES.items():
     for junk in JUNK_NUMBERS:
-        if site == "inertial-origin" and not junk.strip():
+        if site == "joint-origin" and not junk.strip():
             continue          # an empty component is a wrong count, tested above
-        text = l1_sub(old, new.format(junk)) if who == "l1" else mutate(old, new.format(junk))
+        text = j2_sub(old, new.format(junk)) if who == "j2" else mutate(old, new.format(junk))
         marker = new.format(junk).split("\n")[0]
         ERROR_CASES.append((f"junk-{site}-{junk!r}", text, who, marker, ""))
 

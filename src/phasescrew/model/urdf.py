@@ -215,6 +215,22 @@ def _check_inertia(link: URDFLink, in_el, ctx: Context) -> None:
                  in_el, "link", link.name)
 
 
+class _Unread(Exception):
+    """A part of an ``<inertial>`` that urdfdom cannot read: ``reason`` at element ``el``."""
+
+    def __init__(self, reason: str, el) -> None:
+        super().__init__(reason)
+        self.reason, self.el = reason, el
+
+
+def _readable(read, *args):
+    """``read(*args)``, a malformed or missing number raised as :class:`_Unread` (urdfdom stops reading there)."""
+    try:
+        return read(*args)
+    except URDFValueError as exc:
+        raise _Unread(exc.reason, args[0] if read is read_vector else args[2]) from None
+
+
 def _parse_link(el, ctx: Context) -> URDFLink:
     name = el.get("name")
     if name is None or not name.strip():
@@ -222,30 +238,64 @@ def _parse_link(el, ctx: Context) -> URDFLink:
     inertial = el.find("inertial")
     if inertial is None:
         return URDFLink(name=name, line=ctx.line(el))
+    got: dict = {}
+    try:
+        _read_inertial(inertial, ctx, name, got)
+    except _Unread as gap:
+        _warn_unread(gap, inertial, ctx, name, got)
+    zero = ((0.0,) * 3,) * 3
+    link = URDFLink(name=name, mass=got.get("mass", 0.0), com_xyz=got.get("xyz", (0.0, 0.0, 0.0)),
+                    com_rpy=got.get("rpy", (0.0, 0.0, 0.0)), inertia=got.get("inertia", zero),
+                    has_inertial=True, line=ctx.line(el))
+    if "inertia" in got:
+        _check_inertia(link, inertial.find("inertia"), ctx)
+    return link
+
+
+def _read_inertial(inertial, ctx: Context, name: str, got: dict) -> None:
+    """Read an ``<inertial>`` into ``got`` as urdfdom does: ``<origin>``, then ``<mass>``, then ``<inertia>``.
+
+    urdfdom (6.0, Pinocchio's) stops at the first part it cannot read -- a missing ``<mass>`` or
+    ``<inertia>``, a missing attribute, a malformed number -- logs it and keeps the link with what it read
+    before (the rest zero): :class:`_Unread` says where. The six inertia entries are read all or none.
+    A negative mass and numbers over the magnitude bounds are errors all the same (:mod:`.checks`).
+    """
     origin = inertial.find("origin")
-    xyz = read_vector(origin, "xyz", ctx, "link", name, (0, 0, 0))
-    rpy = read_vector(origin, "rpy", ctx, "link", name, (0, 0, 0))
+    xyz = _readable(read_vector, origin, "xyz", ctx, "link", name, (0, 0, 0))
+    rpy = _readable(read_vector, origin, "rpy", ctx, "link", name, (0, 0, 0))
     check_magnitudes(ctx, origin, "link", name, xyz=("length", xyz), rpy=("angle", rpy))
+    got.update(xyz=xyz, rpy=rpy)
     mass_el = inertial.find("mass")
     if mass_el is None:
-        raise ctx.error("no <mass>", inertial, "link", name, kind=URDFValueError)
-    mass = read_number(mass_el.get("value"), ctx, mass_el, "value", "link", name)
+        raise _Unread("no <mass>", inertial)
+    mass = _readable(read_number, mass_el.get("value"), ctx, mass_el, "value", "link", name)
     if mass < 0:
-        raise ctx.error(f"negative mass {mass:g}", mass_el, "link", name, kind=URDFValueError)
+        raise ctx.error(f"negative mass {mass:g}: not a physical body (Pinocchio loads it as written, with an "
+                        "indefinite mass matrix; phasescrew refuses it)", mass_el, "link", name, kind=URDFValueError)
     check_magnitudes(ctx, mass_el, "link", name, value=("mass", (mass,)))
+    got["mass"] = mass
     in_el = inertial.find("inertia")
     if in_el is None:
-        raise ctx.error("no <inertia>", inertial, "link", name, kind=URDFValueError)
-    vals = {k: read_number(in_el.get(k), ctx, in_el, k, "link", name)
+        raise _Unread("no <inertia>", inertial)
+    vals = {k: _readable(read_number, in_el.get(k), ctx, in_el, k, "link", name)
             for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
     check_magnitudes(ctx, in_el, "link", name, **{k: ("inertia", (v,)) for k, v in vals.items()})
-    inertia = ((vals["ixx"], vals["ixy"], vals["ixz"]),
-               (vals["ixy"], vals["iyy"], vals["iyz"]),
-               (vals["ixz"], vals["iyz"], vals["izz"]))
-    link = URDFLink(name=name, mass=mass, com_xyz=xyz, com_rpy=rpy, inertia=inertia,
-                    has_inertial=True, line=ctx.line(el))
-    _check_inertia(link, in_el, ctx)
-    return link
+    got["inertia"] = ((vals["ixx"], vals["ixy"], vals["ixz"]),
+                      (vals["ixy"], vals["iyy"], vals["iyz"]),
+                      (vals["ixz"], vals["iyz"], vals["izz"]))
+
+
+def _warn_unread(gap: _Unread, inertial, ctx: Context, name: str, got: dict) -> None:
+    """The warning (an error in strict mode) for an ``<inertial>`` read as urdfdom reads it, up to ``gap``."""
+    if "mass" not in got:
+        got.pop("xyz", None), got.pop("rpy", None)
+        kept = "the link is massless (its <inertial> is dropped)"
+    else:
+        kept = (f"mass {got['mass']:g} kg at the <inertial><origin>, with a zero rotational inertia "
+                "(a point mass)")
+    el = gap.el if gap.el is not None else inertial
+    ctx.warn(f"{gap.reason}: read as urdfdom reads it, which stops reading the <inertial> there: {kept}",
+             el, "link", name)
 
 
 def _parse_joint(el, ctx: Context) -> URDFJoint:
@@ -322,8 +372,9 @@ def parse_urdf(source, *, strict: bool = False, source_name: str | None = None, 
     text, file = _read_source(source)
     if file is not None and source_name:
         file = str(source_name)                 # how the file is named in messages and in URDFModel.source
-    root, lines, namespaces = parse_xml(text, file)
-    ctx = Context(file, lines, strict)
+    parsed = parse_xml(text, file)
+    root, namespaces = parsed.root, parsed.namespaces
+    ctx = Context(file, parsed.lines, strict)
     check_xacro_elements(root, namespaces, ctx)
     strip_default_namespace(root, namespaces)
     if root.tag != "robot":
@@ -331,6 +382,12 @@ def parse_urdf(source, *, strict: bool = False, source_name: str | None = None, 
                         name=root.get("name"), kind=URDFSyntaxError)
     check_xacro_attributes(root, ctx)
     robot_name = root.get("name") or (Path(file).stem if file else "robot")
+    if parsed.undeclared:
+        prefixes = ", ".join(f"{prefix!r} (line {line})" for prefix, line in parsed.undeclared)
+        ctx.warn(f"undeclared namespace prefix(es) {prefixes}: their elements and attributes are read as plain "
+                 "names (e.g. <limit drake:acceleration=...> is a <limit> with an attribute 'drake:acceleration'), "
+                 "as urdfdom, which knows no namespaces, reads them", None, "robot", robot_name,
+                 line=parsed.undeclared[0][1])
 
     links: dict[str, URDFLink] = {}
     for el in root.findall("link"):

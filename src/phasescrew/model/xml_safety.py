@@ -1,4 +1,4 @@
-"""XML safety of the URDF parser: defused parsing, a cap on elements, xacro refused, namespaces stripped.
+"""XML safety of the URDF parser: defused parsing, a cap on elements, xacro refused, namespaces as urdfdom reads them.
 
 See :mod:`.urdf` ("Safety", "xacro"): :func:`parse_xml` forbids DTDs,
 entities and external references (refused when the parser meets them),
@@ -8,15 +8,16 @@ counts elements (:data:`MAX_ELEMENTS`) and records each element's line.
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass, field
 from xml.etree import ElementTree as ET
 
 from defusedxml import DefusedXmlException
 from defusedxml.ElementTree import DefusedXMLParser
 
-from ..errors import URDFSyntaxError, URDFUnsafeError, URDFXacroError
+from ..errors import URDFError, URDFSyntaxError, URDFUnsafeError, URDFXacroError
 from .context import Context
 
-__all__ = ["MAX_ELEMENTS", "XACRO_NS", "is_xacro_namespace", "parse_xml", "safe_line", "check_xacro_elements",
+__all__ = ["MAX_ELEMENTS", "XACRO_NS", "UNDECLARED_NS", "ParsedXML", "is_xacro_namespace", "parse_xml", "safe_line", "check_xacro_elements",
            "check_xacro_attributes", "local_name", "strip_default_namespace"]
 
 
@@ -32,10 +33,98 @@ def is_xacro_namespace(uri: str) -> bool:
     return "xacro" in uri.lower()
 
 
-def parse_xml(text: str, file: str | None):
-    """Parse with DTDs/entities forbidden; return (root, line table, namespace declarations)."""
+#: the namespace URI an undeclared prefix ``p`` is bound to while parsing (the names are then plain ``p:local``)
+UNDECLARED_NS = "urn:phasescrew:undeclared-prefix:"
+_MARKUP_NOISE = re.compile(r"<!--.*?-->|<!\[CDATA\[.*?\]\]>|<\?.*?\?>", re.S)
+_QNAME_TAG = re.compile(r"</?([A-Za-z_][\w.-]*):[A-Za-z_]")
+_START_TAG = re.compile(r"<[A-Za-z_][^<>]*>")
+_QNAME_ATTR = re.compile(r"\s([A-Za-z_][\w.-]*):[A-Za-z_][\w.-]*\s*=")
+_ROOT_TAG = re.compile(r"\A\ufeff?(?:\s+|<\?.*?\?>|<!--.*?-->)*<([^\s/>]+)", re.S)
+_DECLARED = re.compile(r"\bxmlns:([\w.-]+)\s*=")
+
+
+@dataclass(frozen=True)
+class ParsedXML:
+    """What :func:`parse_xml` read: the root element, each element's line, the namespace declarations
+    ``(prefix, uri, line)`` and the undeclared prefixes ``(prefix, first line)`` read as plain names."""
+
+    root: ET.Element
+    lines: dict[int, int]
+    namespaces: list[tuple[str, str, int]]
+    undeclared: list[tuple[str, int | None]] = field(default_factory=list)
+
+
+def parse_xml(text: str, file: str | None) -> ParsedXML:
+    """Parse with DTDs/entities forbidden; undeclared namespace prefixes read as plain names (urdfdom's tinyxml2
+    knows no namespaces: ``<limit drake:acceleration="2">`` is a ``<limit>`` with an attribute named
+    ``drake:acceleration``).
+
+    A document whose parse fails on an unbound prefix is parsed once more with each prefix its markup uses
+    (and its root element does not declare) declared on the root element as ``urn:phasescrew:undeclared-prefix:P``,
+    on the root's own line (the line numbers stay those of the file); the names in those namespaces are then
+    renamed back to ``P:local``. An undeclared ``xacro:`` prefix is a xacro file (:class:`URDFXacroError`).
+    """
     if not text.strip():
         raise URDFSyntaxError("empty input: no URDF to read", file=file)
+    try:
+        return _parse(text, file)
+    except _UnboundPrefix as unbound:
+        prefixes = _used_prefixes(text)
+        root_tag = _ROOT_TAG.match(text)
+        if not prefixes or root_tag is None:
+            raise unbound.error from None
+        declared = set(_DECLARED.findall(text[root_tag.end():text.find(">", root_tag.end()) + 1]))
+        inject = sorted(prefixes - declared - {"xml", "xmlns"})
+        decls = "".join(f' xmlns:{p}="{UNDECLARED_NS}{p}"' for p in inject)
+        try:
+            parsed = _parse(text[:root_tag.end()] + decls + text[root_tag.end():], file)
+        except _UnboundPrefix:
+            raise unbound.error from None
+    parsed = _plain_names(parsed)
+    xacro = [(prefix, line) for prefix, line in parsed.undeclared if prefix.lower() == "xacro"]
+    if xacro:
+        raise URDFXacroError("this is a xacro file (an undeclared xacro: prefix), not a URDF: run xacro first",
+                             file=file, line=xacro[0][1])
+    return parsed
+
+
+class _UnboundPrefix(Exception):
+    def __init__(self, error: URDFError) -> None:
+        super().__init__(str(error))
+        self.error = error
+
+
+def _used_prefixes(text: str) -> set[str]:
+    """The prefixes of the qualified element and attribute names in the markup (comments, CDATA, PIs aside)."""
+    markup = _MARKUP_NOISE.sub(" ", text)
+    out = set(_QNAME_TAG.findall(markup))
+    for tag in _START_TAG.findall(markup):
+        out.update(_QNAME_ATTR.findall(tag))
+    return out
+
+
+def _plain_names(parsed: ParsedXML) -> ParsedXML:
+    """Elements and attributes in an :data:`UNDECLARED_NS` namespace renamed ``prefix:local`` (urdfdom's names)."""
+    first: dict[str, int | None] = {}
+
+    def plain(name: str, line: int | None) -> str:
+        if not name.startswith("{" + UNDECLARED_NS):
+            return name
+        prefix, _, local = name[len(UNDECLARED_NS) + 1:].partition("}")
+        first.setdefault(prefix, line)
+        return f"{prefix}:{local}"
+
+    for el in parsed.root.iter():
+        line = parsed.lines.get(id(el))
+        el.tag = plain(el.tag, line)
+        if any(key.startswith("{" + UNDECLARED_NS) for key in el.attrib):
+            el.attrib = {plain(key, line): value for key, value in el.attrib.items()}
+    kept = [ns for ns in parsed.namespaces if not ns[1].startswith(UNDECLARED_NS)]
+    undeclared = sorted(first.items(), key=lambda item: (item[1] or 0, item[0]))
+    return ParsedXML(parsed.root, parsed.lines, kept, undeclared)
+
+
+def _parse(text: str, file: str | None) -> ParsedXML:
     lines: dict[int, int] = {}
     keep: list = []                      # keeps the elements alive so that their id()s stay unique
     namespaces: list[tuple[str, str, int]] = []
@@ -70,12 +159,13 @@ def parse_xml(text: str, file: str | None):
             if tagm and tagm.group(1).lower() == "xacro":
                 raise URDFXacroError("this is a xacro file (xacro: elements), not a URDF: run xacro first",
                                 file=file, line=line) from None
+            raise _UnboundPrefix(URDFSyntaxError(f"not well-formed XML: {msg}", file=file, line=line)) from None
         if "no element found" in msg or "unclosed token" in msg:
             msg += " (is the file truncated?)"
         raise URDFSyntaxError(f"not well-formed XML: {msg}", file=file, line=line) from None
     except UnicodeError as exc:          # e.g. a lone surrogate in a str
         raise URDFSyntaxError(f"not valid Unicode text: {exc.reason}", file=file, line=safe_line(parser)) from None
-    return root, lines, namespaces
+    return ParsedXML(root, lines, namespaces)
 
 
 def safe_line(parser) -> int | None:
