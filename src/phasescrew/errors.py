@@ -8,7 +8,7 @@ exactly what is wrong without a traceback.
 from __future__ import annotations
 
 __all__ = ["PhasescrewError", "InvalidInputError", "InvalidTypeError", "URDFError", "URDFReadError", "URDFSyntaxError", "URDFUnsafeError",
-           "URDFXacroError", "URDFStructureError", "URDFValueError", "URDFUnsupportedError", "URDFWarning",
+           "URDFXacroError", "XacroError", "URDFStructureError", "URDFValueError", "URDFUnsupportedError", "URDFWarning",
            "SingularMassMatrixError", "RobotNotFoundError", "UndefinedFormError", "ImplementationError",
            "PinocchioError"]
 
@@ -78,6 +78,11 @@ class URDFUnsafeError(URDFError):
 
 class URDFXacroError(URDFError):
     """A xacro file (elements, attributes or expressions of xacro), not a URDF: run xacro first."""
+
+
+class XacroError(URDFError):
+    """A xacro file that xacro cannot expand: a package, an argument or an included file not found, a macro
+    or expression error, or the xacro package not installed (``pip install 'phasescrew[xacro]'``)."""
 
 
 class URDFStructureError(URDFError):

@@ -82,13 +82,39 @@ def positive_float(text: str) -> float:
 
 
 def add_model_arguments(parser, who: str = "each robot") -> None:
-    """``--floating-base`` and ``--mimic``: the loader's model options (``validate``, ``conformance``)."""
+    """``--floating-base``, ``--mimic``, ``--package-path``, ``--xacro-arg``: the loader's options (``validate``,
+    ``conformance``, ``diagnose``)."""
     parser.add_argument("--floating-base", action="store_true",
                         help="put a free joint (root_joint) between the world and each robot's root link and "
                              f"compare {who} with Pinocchio's free-flyer model")
     parser.add_argument("--mimic", action="store_true",
                         help="couple <mimic> joints to their masters (Pinocchio's mimic=True) instead of "
                              "treating them as independent joints")
+    parser.add_argument("--package-path", action="append", default=[], metavar="DIR",
+                        help="xacro: a folder holding ROS packages, searched for $(find pkg) and package://pkg "
+                             "(repeatable; searched before ROS_PACKAGE_PATH, then the folders above the xacro file)")
+    parser.add_argument("--xacro-arg", action="append", default=[], type=xacro_arg, metavar="NAME:=VALUE",
+                        help="xacro: the value of $(arg NAME) (repeatable)")
+
+
+def xacro_arg(text: str) -> tuple[str, str]:
+    """``--xacro-arg NAME:=VALUE`` as ``(name, value)`` (argparse type: a bad one is exit 2)."""
+    import argparse
+
+    from ..errors import InvalidInputError
+    from ..model.options import parse_xacro_arg
+    try:
+        return parse_xacro_arg(text)
+    except InvalidInputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def load_options(args):
+    """The :class:`~phasescrew.model.options.LoadOptions` of the model arguments (and ``--strict``, if any)."""
+    from ..model.options import LoadOptions
+    return LoadOptions(floating_base=bool(args.floating_base), mimic=bool(args.mimic),
+                       strict=bool(getattr(args, "strict", False)), package_paths=tuple(args.package_path),
+                       xacro_args=tuple(args.xacro_arg))
 
 
 def add_dask_timeout(parser) -> None:

@@ -4,9 +4,13 @@
 [--strict] [--floating-base] [--mimic] [--jobs J] [--implementation MODULE[:ATTR]] [--isolate] [--timeout SECONDS]
 [--dask ADDRESS] [--dask-timeout SECONDS] [--derivative-samples N]``
 
-ROBOT is a robot name (``phasescrew robots``) or a URDF path; none means
-:data:`phasescrew.harness.DEFAULT_ROBOTS`. Writes ``<robot>.json``, ``.md``,
-``.html`` per robot (``/`` in a name becomes ``__``) and ``index.json``,
+ROBOT is a robot name (``phasescrew robots``), a URDF path, a xacro path (expanded with xacro:
+``--package-path DIR``, ``--xacro-arg NAME:=VALUE``) or a folder (every URDF and robot xacro file inside
+it); none means :data:`phasescrew.harness.DEFAULT_ROBOTS`. A robot given by a path is named by its
+``<robot name>``, with its folder where two robots of the run share a name (``iCub (iCubGenova03)``,
+files ``iCub-iCubGenova03.*``). Writes ``<robot>.json``, ``.md``,
+``.html`` per robot (``/`` in a name becomes ``__``; ``<robot>.urdf``, the expanded URDF, for a xacro
+file) and ``index.json``,
 ``index.md``, ``index.html`` into DIR, all of them as one all-or-nothing set
 once every robot is done (a failure leaves the previous set as it was); the
 previous set's robot reports that this run does not replace are removed, so
@@ -35,8 +39,8 @@ __all__ = ["add_arguments", "run"]
 
 def add_arguments(parser) -> None:
     parser.add_argument("robots", nargs="*", metavar="ROBOT",
-                        help="robot names or URDF paths (default: the paper's arms and the fixed-base arms of "
-                             "example-robot-data)")
+                        help="robot names, URDF or xacro paths, or folders of them (default: the paper's arms and "
+                             "the fixed-base arms of example-robot-data)")
     parser.add_argument("--samples", type=positive_int, default=1000, metavar="N",
                         help="random states per robot (default 1000)")
     parser.add_argument("--seed", type=non_negative_int, default=0, metavar="S", help="seed of the states (default 0)")
@@ -99,10 +103,12 @@ def _load_all(specs, args):
     """
     from ..errors import PhasescrewError
     from ..harness.validate import load_robot_spec
+    from .options import load_options
+    options = load_options(args)
     chains, errors, first = [], {}, None
     for spec in specs:
         try:
-            chains.append(load_robot_spec(spec, args.strict, args.floating_base, args.mimic))
+            chains.append(load_robot_spec(spec, options=options))
         except (PhasescrewError, OSError) as exc:
             first = first or exc
             errors[spec] = " ".join(str(exc).split())
@@ -132,6 +138,9 @@ def _write_report_set(out_dir, files: dict, reports, stems, load_errors=None) ->
                         for spec, msg in load_errors.items())
         block = f"<h2>Robots that did not load</h2><ul>{items}</ul>"
         page = page.replace("</body>", block + "</body>") if "</body>" in page else page + block
+    for robot, stem in zip(index["robots"], stems):         # an expanded xacro's URDF is part of the set
+        if out / f"{stem}.urdf" in files:
+            robot["files"]["urdf"] = f"{stem}.urdf"
     files[out / "index.json"] = json.dumps(index, indent=2, allow_nan=False) + "\n"
     files[out / "index.md"] = md
     files[out / "index.html"] = page
@@ -141,6 +150,39 @@ def _write_report_set(out_dir, files: dict, reports, stems, load_errors=None) ->
             os.unlink(stale)
 
 
+def _expand_folders(specs, stdout) -> list[str]:
+    """Each folder among ``specs`` replaced by the URDF and robot xacro files inside it (sorted); the xacro
+    files of macros it holds are named as skipped. A folder without any is an error (exit 2)."""
+    from ..errors import InvalidInputError
+    from ..model.descriptions import description_files
+    out: list[str] = []
+    for spec in specs:
+        if not os.path.isdir(spec):
+            out.append(spec)
+            continue
+        found, skipped = description_files(spec)
+        for path, why in skipped:
+            print(f"{path}: skipped: {why}", file=stdout)
+        if not found:
+            raise InvalidInputError(f"folder {spec!r} holds no URDF (.urdf) or robot xacro (.xacro) file")
+        out.extend(str(p) for p in found)
+    return list(dict.fromkeys(out))
+
+
+def _named(specs, chains, report_stems):
+    """``(chains, labels, stems)``: each robot named by :func:`~phasescrew.model.descriptions.robot_labels`
+    (a chain renamed where its label adds a folder), and the file stem of each."""
+    import dataclasses
+
+    from ..model.descriptions import label_stem, robot_labels
+    from ..model.registry import robot_names
+    labels = robot_labels(specs, chains, robot_names())
+    chains = [c if c.name == label or spec == label else dataclasses.replace(c, name=label)
+              for c, label, spec in zip(chains, labels, specs)]
+    stems = report_stems([spec if spec == label else label_stem(label) for spec, label in zip(specs, labels)])
+    return chains, labels, stems
+
+
 def run(args, stdout, stderr) -> int:
     from .._io import folder_lock
     from .._workers import run_jobs
@@ -148,13 +190,13 @@ def run(args, stdout, stderr) -> int:
     from ..harness import render as rp
     from ..harness.validate import report_stems
     from ._progress import Progress
-    specs = list(args.robots) or list(DEFAULT_ROBOTS)
+    specs = _expand_folders(list(args.robots) or list(DEFAULT_ROBOTS), stdout)
     output_folder(args.out)                                  # unwritable --out: exit 2 before any work
     if args.implementation is not None:
         load_implementation(args.implementation)            # bad module (or an empty name): exit 2 before any work
     chains, load_errors = _load_all(specs, args)        # every robot bad: exit 2 before any work
     specs = [spec for spec in specs if spec not in load_errors]
-    stems = report_stems(specs)
+    chains, labels, stems = _named(specs, chains, report_stems)
     settings = {"samples": args.samples, "seed": args.seed, "tolerance": args.tolerance, "strict": args.strict,
                 "isolate": bool(args.isolate or args.timeout), "timeout": args.timeout,
                 "derivative_samples": args.derivative_samples}
@@ -169,6 +211,8 @@ def run(args, stdout, stderr) -> int:
             def done(i, result):
                 report, texts = result
                 files.update({Path(out_dir) / f"{stems[i]}.{ext}": texts[ext] for ext in ("json", "md", "html")})
+                if chains[i].xacro_files:                    # the URDF xacro wrote, kept with its reports
+                    files[Path(out_dir) / f"{stems[i]}.urdf"] = chains[i].urdf_text
                 reports[i] = report
                 progress.advance(stems[i])
             run_jobs(_job, tasks, done, jobs=args.jobs, dask=args.dask, dask_timeout=args.dask_timeout,
@@ -176,7 +220,7 @@ def run(args, stdout, stderr) -> int:
                                         "quantity it happened in)")
         _write_report_set(out_dir, files, reports, stems, load_errors)
     write_validate_ci(args, reports, stems)                 # --junit-xml, GITHUB_STEP_SUMMARY
-    rows = rp.summary_table(reports, stems)                 # robots named as their files are
+    rows = rp.summary_table(reports, labels)                # robots named by their <robot name> (and folder)
     rows += [(spec, "-", "ERROR", "-", "-", "-", "-", "did not load", message) for spec, message in load_errors.items()]
     widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
     for r in rows:

@@ -28,6 +28,7 @@ from .._io import file_stem
 from .._version import __version__
 from ..errors import InvalidInputError, URDFError, URDFWarning
 from ..model.chain import Chain
+from ..model.options import LoadOptions
 from ..model.registry import resolve_robot
 from ..reference import loader_notes
 from ..reference.pinocchio import PinocchioReference, pinocchio_version
@@ -196,21 +197,24 @@ def _model_description(chain: Chain) -> dict:
     return out
 
 
-def load_robot_spec(spec: str, strict: bool = False, floating_base: bool = False, mimic: bool = False) -> Chain:
+def load_robot_spec(spec: str, strict: bool = False, floating_base: bool = False, mimic: bool = False, *,
+                    options: LoadOptions | None = None) -> Chain:
     """A robot named on a command line (a name or a URDF path), loaded for a report set.
 
     The loader's warnings are not shown (each report lists them); a
     :class:`~phasescrew.errors.URDFError` on a file says on the same line
     what Pinocchio's loader does with it; a robot without a moving joint is
-    an :class:`InvalidInputError`. Shared by ``validate`` and ``conformance``.
+    an :class:`InvalidInputError`. ``options`` (the CLI's ``--package-path``, ``--xacro-arg``, ...) is
+    amended by the flags given. Shared by ``validate`` and ``conformance``.
     """
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", URDFWarning)     # the report lists them (chain.diagnostics)
-            chain = resolve_robot(spec, strict=strict, floating_base=floating_base, mimic=mimic)
+            chain = resolve_robot(spec, options=options, strict=strict or None, floating_base=floating_base or None,
+                                  mimic=mimic or None)
     except URDFError as exc:
         # Say what Pinocchio's loader would have done with the file we reject, on the same line.
-        if exc.file and Path(exc.file).is_file():
+        if exc.file and Path(exc.file).is_file() and not str(exc.file).lower().endswith(".xacro"):
             notes = [re.sub(r" \(phasescrew rejects it: .*\)$", "", n) for n in loader_notes.pinocchio_notes(exc.file)
                      if not n.startswith("Pinocchio notes unavailable")]
             if notes:

@@ -140,6 +140,7 @@ class Chain:
     mimic_multiplier: tuple[float, ...] = ()  # q_j = multiplier q_master + offset (composed along mimic chains)
     mimic_offset: tuple[float, ...] = ()
     floating_base: bool = False             # joint 0 is the free joint ROOT_JOINT added by the loader
+    xacro_files: tuple[str, ...] = ()       # expanded from xacro: the xacro file, then its includes (urdf_text: the URDF)
     # The home data about each root subtree's reference point (None: every root within 1 m of the world origin;
     # module docstring); the world fields above are these moved to the origin. Joints under none: world values.
     reference_points: np.ndarray = field(default=None, repr=False)       # (n_joints, 3): o_r of j's root subtree

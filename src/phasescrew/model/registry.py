@@ -24,9 +24,11 @@ import os
 from pathlib import Path
 
 from ..errors import InvalidInputError, InvalidTypeError, RobotNotFoundError
-from .chain import DEFAULT_GRAVITY, Chain, load_urdf
+from .chain import Chain, load_urdf, load_xacro
+from .options import LoadOptions
+from .xacro import is_xacro_path
 
-__all__ = ["robot_names", "robot_path", "load_robot", "resolve_robot", "portable_name", "bundled_robots_dir",
+__all__ = ["robot_names", "robot_path", "load_robot", "resolve_robot", "closest_names", "portable_name", "bundled_robots_dir",
            "erd_robots_dir"]
 
 _SHORT_NAMES = {"ur3": "ur3_robot", "ur5": "ur5_robot", "ur10": "ur10_robot"}
@@ -98,14 +100,28 @@ def robot_names() -> list[str]:
 
 
 def robot_path(name: str) -> Path:
-    """The URDF file behind a robot name."""
+    """The URDF file behind a robot name; an unknown name's error suggests the closest names."""
     reg = _registry()
     if name in reg:
         return reg[name]
     qualified = [n for n in reg if n.endswith("/" + name)]
     if qualified:
         raise RobotNotFoundError(f"robot name {name!r} is ambiguous: use one of {', '.join(qualified)}")
-    raise RobotNotFoundError(f"unknown robot {name!r} (see `phasescrew robots` for the list)")
+    close = closest_names(name, list(reg))
+    hint = f"; did you mean {', '.join(repr(n) for n in close)}?" if close else ""
+    raise RobotNotFoundError(f"unknown robot {name!r}{hint} (see `phasescrew robots` for the list; a URDF or "
+                             "xacro file, or a folder of them, is named by its path)")
+
+
+def closest_names(name: str, names: list[str], n: int = 3) -> list[str]:
+    """Up to ``n`` of ``names`` closest to ``name`` (difflib's ratio, case-insensitive; stems of qualified names
+    count too), best first."""
+    import difflib
+    lowered = {full.lower(): full for full in sorted(names)}
+    for full in sorted(names):                  # a qualified name's stem, where no name is that stem
+        lowered.setdefault(full.rsplit("/", 1)[-1].lower(), full)
+    hits = difflib.get_close_matches(name.lower(), list(lowered), n=n * 2, cutoff=0.6)
+    return list(dict.fromkeys(lowered[h] for h in hits))[:n]
 
 
 def portable_name(path: Path) -> str:
@@ -123,19 +139,19 @@ def portable_name(path: Path) -> str:
     return str(path)
 
 
-def load_robot(name: str, *, floating_base: bool = False, mimic: bool = False, strict: bool = False,
-               gravity=DEFAULT_GRAVITY) -> Chain:
+def load_robot(name: str, *, options: LoadOptions | None = None, floating_base: bool | None = None,
+               mimic: bool | None = None, strict: bool | None = None, gravity=None) -> Chain:
     """Load a robot by name: a URDF of ``robots/`` or of example-robot-data, by file stem.
 
     ``ur3``, ``ur5`` and ``ur10`` are short for ``ur3_robot`` etc. A stem
     shipped twice (``anymal``) must be qualified by its package folder,
-    e.g. ``anymal_b_simple_description/anymal``. ``floating_base`` and
-    ``mimic`` are :func:`~phasescrew.load_urdf`'s: a free joint
-    ``root_joint`` at the root, mimic joints coupled to their masters.
+    e.g. ``anymal_b_simple_description/anymal``. ``options`` and the keywords
+    are :func:`~phasescrew.load_urdf`'s: a free joint ``root_joint`` at the
+    root, mimic joints coupled to their masters.
     """
+    opts = LoadOptions.of(options, floating_base=floating_base, mimic=mimic, strict=strict, gravity=gravity)
     path = robot_path(name)
-    chain = load_urdf(path, floating_base=floating_base, mimic=mimic, strict=strict, gravity=gravity,
-                      source_name=portable_name(path))
+    chain = load_urdf(path, options=opts, source_name=portable_name(path))
     return chain if chain.name == name else _renamed(chain, name)
 
 
@@ -143,32 +159,36 @@ def _renamed(chain: Chain, name: str) -> Chain:
     return dataclasses.replace(chain, name=name)
 
 
-def resolve_robot(robot, *, strict: bool = False, floating_base: bool = False, mimic: bool = False) -> Chain:
-    """A :class:`Chain` from a Chain, a robot name, a URDF path or URDF text.
+def resolve_robot(robot, *, options: LoadOptions | None = None, strict: bool | None = None,
+                  floating_base: bool | None = None, mimic: bool | None = None) -> Chain:
+    """A :class:`Chain` from a Chain, a robot name, a URDF or xacro path or URDF text.
 
-    A string starting with ``<`` is URDF text; an existing file, or a string
-    ending in ``.urdf``/``.xml`` that is not a robot name, is a path (a missing
-    file raises :class:`~phasescrew.errors.URDFError`); anything else is a name for
-    :func:`~phasescrew.load_robot`. ``strict``, ``floating_base`` and
-    ``mimic`` are passed to the loader; a Chain keeps the options it was
-    loaded with (``floating_base=True`` for a Chain loaded without it is an
-    :class:`~phasescrew.errors.InvalidInputError`).
+    A string starting with ``<`` is URDF text; a path ending in ``.xacro`` is
+    expanded with xacro (:func:`~phasescrew.model.chain.load_xacro`); an
+    existing file, or a string ending in ``.urdf``/``.xml`` that is not a robot
+    name, is a path (a missing file raises :class:`~phasescrew.errors.URDFError`);
+    anything else is a name for :func:`~phasescrew.load_robot`. ``options``
+    and the keywords are passed to the loader; a Chain keeps the options it
+    was loaded with (``floating_base=True`` for a Chain loaded without it is
+    an :class:`~phasescrew.errors.InvalidInputError`).
     """
-    options: dict = {"strict": strict, "floating_base": floating_base, "mimic": mimic}
+    opts = LoadOptions.of(options, strict=strict, floating_base=floating_base, mimic=mimic)
     if isinstance(robot, Chain):
-        if floating_base and not robot.floating_base:
+        if opts.floating_base and not robot.floating_base:
             raise InvalidInputError(f"robot {robot.name!r} was loaded with a fixed base: load it with "
                                     "floating_base=True instead of passing floating_base=True with the Chain")
         return robot
     if isinstance(robot, os.PathLike):
-        return load_urdf(Path(robot), **options)
+        return load_xacro(robot, options=opts) if is_xacro_path(robot) else load_urdf(Path(robot), options=opts)
     if not isinstance(robot, str):
         raise InvalidTypeError(f"robot must be a Chain, a robot name, a URDF path or URDF text, got {type(robot).__name__}")
     text = robot.strip()
     if text.startswith("<"):
-        return load_urdf(robot, **options)
+        return load_urdf(robot, options=opts)
     if text in robot_names():
-        return load_robot(text, **options)
+        return load_robot(text, options=opts)
+    if is_xacro_path(text):
+        return load_xacro(text, options=opts)
     if os.path.isfile(text) or text.lower().endswith((".urdf", ".xml")):
-        return load_urdf(Path(text), **options)
-    return load_robot(text, **options)
+        return load_urdf(Path(text), options=opts)
+    return load_robot(text, options=opts)

@@ -370,8 +370,8 @@ def parse_urdf(source, *, strict: bool = False, source_name: str | None = None, 
     :func:`phasescrew.model.mimic.check_mimics`) instead of warning that they are ignored.
     """
     text, file = _read_source(source)
-    if file is not None and source_name:
-        file = str(source_name)                 # how the file is named in messages and in URDFModel.source
+    if source_name:
+        file = str(source_name)                 # how the file (or the text) is named in messages and in URDFModel.source
     parsed = parse_xml(text, file)
     root, namespaces = parsed.root, parsed.namespaces
     ctx = Context(file, parsed.lines, strict)
