@@ -91,17 +91,17 @@ def test_unloadable_urdf_exits_2(tmp_path):
 
 
 def test_rejected_file_says_what_pinocchio_does_with_it(tmp_path):
-    """A malformed <inertial> that urdfdom logs and loads as massless: we reject it and say so, on one line."""
-    bad = tmp_path / "comma.urdf"
+    """A negative mass, which urdfdom loads as written: we reject it and say what Pinocchio does, on one line."""
+    bad = tmp_path / "negative.urdf"
     bad.write_text("""<robot name="c"><link name="base"/>
       <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
         <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-      <link name="l1"><inertial><mass value="1,5"/>
+      <link name="l1"><inertial><mass value="-1.5"/>
         <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>""")
     rc, _, err = _run("validate", str(bad), "--out", str(tmp_path / "r"))
     assert rc == 2 and "Traceback" not in err
     assert len(err.strip().splitlines()) == 1
-    assert "'1,5'" in err and "l1" in err and "massless" in err and "Pinocchio" in err
+    assert "negative mass -1.5" in err and "l1" in err and "[what Pinocchio does: Pinocchio loads it" in err
     assert not (tmp_path / "r").exists()
 
 
@@ -128,7 +128,9 @@ def test_path_robot_and_file_safe_names(tmp_path):
                         "--out", str(tmp_path))
     assert rc == 0, err
     names = {p.name for p in tmp_path.iterdir()}
-    assert {"paper_1dof.json", "paper_1dof-2.json"} <= names     # two robots with the same stem
+    # two robots with the same name: the one given by its path is named by its folder too
+    assert {"paper_1dof.json", "paper_1dof-robots.json"} <= names, names
+    assert "paper_1dof (robots) " in out
     rc, _, err = _run("validate", "anymal_b_simple_description/anymal", "--samples", "5", "--out", str(tmp_path))
     assert rc == 0, err
     assert (tmp_path / "anymal_b_simple_description__anymal.html").is_file()

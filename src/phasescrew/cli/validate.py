@@ -49,7 +49,12 @@ def add_arguments(parser) -> None:
                              "(default 8, at most --samples; dM_dq is dof^3 numbers per state)")
     parser.add_argument("--tolerance", type=finite_non_negative, default=1e-9, metavar="T",
                         help="largest relative error that passes (default 1e-9)")
-    parser.add_argument("--out", default="reports", metavar="DIR", help="report directory (default reports/)")
+    parser.add_argument("--out", default=None, metavar="DIR", help="report directory (default reports/; with "
+                                                                     "--hook, a temporary folder)")
+    parser.add_argument("--hook", action="store_true",
+                        help="pre-commit's calling convention: ROBOT arguments are the files a commit changes; only "
+                             ".urdf and robot .xacro files are validated, none is a pass (the phasescrew-validate "
+                             "hook of .pre-commit-hooks.yaml)")
     parser.add_argument("--strict", action="store_true", help="treat the loader's warnings as errors")
     add_model_arguments(parser, "the implementation")
     parser.add_argument("--jobs", type=positive_int, default=1, metavar="J",
@@ -184,6 +189,43 @@ def _named(specs, chains, report_stems):
 
 
 def run(args, stdout, stderr) -> int:
+    if args.hook:
+        return _run_hook(args, stdout, stderr)
+    return _run(args, stdout, stderr)
+
+
+def _run_hook(args, stdout, stderr) -> int:
+    """``--hook``: ROBOT arguments are the files a commit changes (pre-commit's calling convention).
+
+    Only ``.urdf`` and ``.xacro`` files count (anything else is ignored), xacro files of macros are skipped
+    (said so), and no file left is a pass (exit 0). Without ``--out`` the reports go to a temporary folder,
+    removed afterwards: a hook writes nothing into the repository.
+    """
+    import tempfile
+
+    from ..model.descriptions import DESCRIPTION_SUFFIXES, is_robot_xacro
+    from ..model.xacro import is_xacro_path
+    kept = []
+    for spec in args.robots:
+        if os.path.isdir(spec) or not spec.lower().endswith(DESCRIPTION_SUFFIXES):
+            continue
+        if is_xacro_path(spec) and os.path.isfile(spec) and not is_robot_xacro(spec):
+            print(f"{spec}: skipped: a xacro file of macros (no robot of its own)", file=stdout)
+            continue
+        kept.append(spec)
+    if not kept:
+        print("phasescrew: no robot description (.urdf, robot .xacro) among the files: nothing to validate",
+              file=stdout)
+        return 0
+    args.robots = kept
+    if args.out is not None:
+        return _run(args, stdout, stderr)
+    with tempfile.TemporaryDirectory(prefix="phasescrew-hook-") as tmp:
+        args.out = tmp
+        return _run(args, stdout, stderr)
+
+
+def _run(args, stdout, stderr) -> int:
     from .._io import folder_lock
     from .._workers import run_jobs
     from ..harness import DEFAULT_ROBOTS, load_implementation
@@ -191,6 +233,7 @@ def run(args, stdout, stderr) -> int:
     from ..harness.validate import report_stems
     from ._progress import Progress
     specs = _expand_folders(list(args.robots) or list(DEFAULT_ROBOTS), stdout)
+    args.out = "reports" if args.out is None else args.out
     output_folder(args.out)                                  # unwritable --out: exit 2 before any work
     if args.implementation is not None:
         load_implementation(args.implementation)            # bad module (or an empty name): exit 2 before any work

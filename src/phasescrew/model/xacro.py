@@ -277,7 +277,10 @@ def _expansion_error(exc: Exception, xacro, source: str) -> XacroError:
     line = next((getattr(c, "lineno", None) for c in causes if getattr(c, "lineno", None)), None)
     macros = [m.body.getAttribute("name") for m in (xacro.macrostack or []) if getattr(m, "body", None)]
     where = f" (in macro {', '.join(repr(m) for m in macros)})" if macros else ""
-    if missing is not None:
+    unsafe = next((c for c in causes if type(c).__module__.startswith("defusedxml")), None)
+    if unsafe is not None:
+        reason = f"DTDs and entities are refused (unsafe XML, not expanded): {type(unsafe).__name__}"
+    elif missing is not None:
         reason = f"$(find {missing.pkg}): {missing}"
     elif arg is not None:
         reason = (f"$(arg {arg}): xacro argument {str(arg)!r} is not given and has no <xacro:arg default=...>: "

@@ -66,6 +66,7 @@ def parse_xml(text: str, file: str | None) -> ParsedXML:
     """
     if not text.strip():
         raise URDFSyntaxError("empty input: no URDF to read", file=file)
+    text = _declaration_after_space(text)
     try:
         return _parse(text, file)
     except _UnboundPrefix as unbound:
@@ -86,6 +87,19 @@ def parse_xml(text: str, file: str | None) -> ParsedXML:
         raise URDFXacroError("this is a xacro file (an undeclared xacro: prefix), not a URDF: run xacro first",
                              file=file, line=xacro[0][1])
     return parsed
+
+
+_LATE_DECLARATION = re.compile(r"\A(\s+)(<\?xml\s[^>]*\?>)")
+
+
+def _declaration_after_space(text: str) -> str:
+    """An XML declaration after leading whitespace (which expat refuses, tinyxml2 reads) blanked out, its line
+    breaks kept: the lines stay the file's."""
+    m = _LATE_DECLARATION.match(text)
+    if m is None:
+        return text
+    blank = "".join(c if c == "\n" else " " for c in m.group(2))
+    return text[:m.start(2)] + blank + text[m.end(2):]
 
 
 class _UnboundPrefix(Exception):
