@@ -81,6 +81,20 @@ def _same_family(declared: str, bom: str) -> bool:
         return False
 
 
+def _not_a_file(path: Path) -> str:
+    """What an existing path that is not a regular file is (never opened: a FIFO would block)."""
+    import stat
+    try:
+        mode = path.stat().st_mode
+    except OSError as exc:
+        return f"cannot read: {exc.strerror or exc}"
+    if stat.S_ISDIR(mode):
+        return "a directory, not a file"
+    kind = ("a named pipe (FIFO)" if stat.S_ISFIFO(mode) else "a character device" if stat.S_ISCHR(mode)
+            else "a block device" if stat.S_ISBLK(mode) else "a socket" if stat.S_ISSOCK(mode) else "not a regular file")
+    return f"{kind}, not a regular file: refused unread"
+
+
 def read_source(source) -> tuple[str, str | None]:
     """Return (text, file name or None).
 
@@ -104,7 +118,7 @@ def read_source(source) -> tuple[str, str | None]:
         except (OSError, ValueError) as exc:     # name too long, embedded NUL, ...
             raise URDFReadError(f"cannot read: {getattr(exc, 'strerror', None) or exc}", file=str(path)) from None
         if not is_file:
-            raise URDFReadError("not a file (a directory?)" if exists else "no such URDF file", file=str(path))
+            raise URDFReadError(_not_a_file(path) if exists else "no such URDF file", file=str(path))
         if size > MAX_BYTES:
             raise URDFUnsafeError(f"file is {size} bytes, over the {MAX_BYTES}-byte cap", file=str(path))
         try:

@@ -24,7 +24,7 @@ from ..errors import (
     URDFValueError,
     URDFWarning,
 )
-from .checks import checked
+from .checks import REFUSE_ABOVE, checked
 from .frames import plane_frame, rpy_matrix
 from .mimic import MIMIC_JOINT_TYPES
 from .record import (
@@ -74,6 +74,11 @@ def _coupled_mimics(model: URDFModel) -> dict[str, tuple[str, float, float]]:
             seen.add(at.name)
             a, b = a * at.mimic_multiplier, a * at.mimic_offset + b     # q = a (m q' + o) + b
             at = joints[at.mimic]
+        if not abs(a) <= REFUSE_ABOVE or not abs(b) <= REFUSE_ABOVE:
+            raise URDFValueError(f"the <mimic> multipliers composed along the mimic chain to {at.name!r} reach "
+                                 f"{a:g} (offset {b:g}), over {REFUSE_ABOVE:g}: numbers too large (the mass matrix "
+                                 "grows with the square)", file=model.file, line=joint.mimic_line, element="joint",
+                                 name=joint.name)
         out[joint.name] = (at.name, a, b)
     return out
 

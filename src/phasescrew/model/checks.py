@@ -37,8 +37,15 @@ ones (``5e-324``): real files write rounding noise such as
 random robots drawn by hypothesis write ``rpy="0 0 2.2e-313"``, and a
 product that underflows to zero only loses a term that was negligible. The joint axis is normalised (its magnitude
 does not enter the physics; a non-unit axis is warned about already), the
-limits, effort, velocity, damping, friction and mimic numbers are not used
-by the dynamics and are only checked to be finite.
+limits, effort, velocity, damping and friction are not used by the dynamics
+and are only checked to be finite; so are the ``<mimic>`` numbers when the
+mimic joints stay independent (``mimic=False``). With ``mimic=True`` they
+enter the physics (a coupled joint's column is ``multiplier`` times its
+master's, so ``M`` grows with its square): a multiplier is refused over
+:data:`REFUSE_ABOVE` and doubtful over :data:`MAX_RATIO` = 1e6, an offset
+bounded as an angle (revolute, continuous) or a length (prismatic), and the
+multiplier composed along a chain of mimics is refused over
+:data:`REFUSE_ABOVE` too.
 
 Composed (:func:`check_chain`, called once per :func:`~phasescrew.model.chain.build_chain`):
 bounds over every state whose angles are anything and whose translations
@@ -80,7 +87,7 @@ import warnings
 
 from ..errors import InvalidInputError, URDFValueError, URDFWarning
 
-__all__ = ["MAX_LENGTH", "MAX_MASS", "MAX_INERTIA", "MAX_ANGLE", "MIN_MASS", "REFUSE_ABOVE",
+__all__ = ["MAX_LENGTH", "MAX_MASS", "MAX_INERTIA", "MAX_ANGLE", "MIN_MASS", "MAX_RATIO", "REFUSE_ABOVE",
            "SCALE_LIMIT", "magnitude_problem", "check_chain", "checked"]
 
 MAX_LENGTH = 1e4                     # m
@@ -88,11 +95,12 @@ MAX_MASS = 1e9                       # kg
 MAX_INERTIA = MAX_MASS * MAX_LENGTH**2   # kg m^2
 MAX_ANGLE = 1e6                      # rad
 MIN_MASS = 1e-9                      # kg, the whole robot's mass (composed check only)
+MAX_RATIO = 1e6                      # a <mimic> multiplier (mimic=True): no gearing couples joints that strongly
 REFUSE_ABOVE = 1e50
 SCALE_LIMIT = 1e250
 #: quantity -> (unit, doubtful above)
 _BOUNDS = {"mass": ("kg", MAX_MASS), "inertia": ("kg m^2", MAX_INERTIA), "length": ("m", MAX_LENGTH),
-           "angle": ("rad", MAX_ANGLE)}
+           "angle": ("rad", MAX_ANGLE), "ratio": ("(a ratio)", MAX_RATIO)}
 #: joint types that translate (a displacement up to MAX_LENGTH is assumed for the composed bounds)
 _TRANSLATING = ("prismatic", "planar", "floating")
 
@@ -100,7 +108,7 @@ _TRANSLATING = ("prismatic", "planar", "floating")
 def magnitude_problem(quantity: str, values) -> tuple[bool, str] | None:
     """``(refused, reason)`` for the worst of ``values`` (floats of one attribute), or ``None`` when all are fine.
 
-    ``quantity`` is ``"mass"``, ``"inertia"``, ``"length"`` or ``"angle"``;
+    ``quantity`` is ``"mass"``, ``"inertia"``, ``"length"``, ``"angle"`` or ``"ratio"``;
     the bounds are the module's.
     """
     unit, doubtful = _BOUNDS[quantity]
@@ -114,7 +122,7 @@ def magnitude_problem(quantity: str, values) -> tuple[bool, str] | None:
 
 
 _WHY = {"mass": "no robot is that heavy", "inertia": "no robot is that large", "length": "no robot is that large",
-        "angle": "no exporter writes such angles"}
+        "angle": "no exporter writes such angles", "ratio": "no gearing couples joints that strongly"}
 
 
 def _reach(model) -> tuple[dict, dict]:

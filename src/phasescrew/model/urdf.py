@@ -298,7 +298,7 @@ def _warn_unread(gap: _Unread, inertial, ctx: Context, name: str, got: dict) -> 
              el, "link", name)
 
 
-def _parse_joint(el, ctx: Context) -> URDFJoint:
+def _parse_joint(el, ctx: Context, coupled: bool = False) -> URDFJoint:
     name = el.get("name")
     if name is None or not name.strip():
         raise ctx.error("joint without a name", el, "joint", kind=URDFStructureError)
@@ -350,6 +350,11 @@ def _parse_joint(el, ctx: Context) -> URDFJoint:
         if mimic is None or not mimic.strip():
             raise ctx.error("no joint= attribute", mimic_el, "joint", name, kind=URDFValueError)
         coupling = read_optional_numbers(mimic_el, ("multiplier", "offset"), ctx, "joint", name)
+        if coupled:                              # the numbers enter the physics (model/checks.py)
+            offset_kind = "length" if jtype == "prismatic" else "angle"
+            check_magnitudes(ctx, mimic_el, "joint", name,
+                             **{k: (kind, (coupling[k],)) for k, kind in (("multiplier", "ratio"),
+                                                                          ("offset", offset_kind)) if k in coupling})
     return URDFJoint(name=name, type=jtype, parent=parent_el.get("link"), child=child_el.get("link"),
                      xyz=xyz, rpy=rpy, axis=axis, has_limit=limit_el is not None,
                      lower=lim.get("lower"), upper=lim.get("upper"), mimic=mimic, line=ctx.line(el),
@@ -407,7 +412,7 @@ def parse_urdf(source, *, strict: bool = False, source_name: str | None = None, 
     joints: dict[str, URDFJoint] = {}
     child_of: dict[str, str] = {}
     for el in root.findall("joint"):
-        joint = _parse_joint(el, ctx)
+        joint = _parse_joint(el, ctx, mimic)
         if joint.name in joints:
             raise ctx.error(f"duplicate joint name (first defined at line {joints[joint.name].line})", el,
                             "joint", joint.name, kind=URDFStructureError)

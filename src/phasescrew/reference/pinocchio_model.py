@@ -71,9 +71,13 @@ def build_model(pin: Any, chain: Chain) -> Any:
             error: Exception | None = exc
         else:
             error = None
+    if isinstance(error, MemoryError):
+        raise PinocchioError(f"{chain.source}: Pinocchio ran out of memory building its model of this URDF "
+                             f"(MemoryError{': ' + str(error) if str(error) else ''})") from None
     if error is not None:
         said = [line for line in log_lines(log[0]) if line]
-        reason = "; ".join(dict.fromkeys(said)) or " ".join(str(error).split())
+        reason = ("; ".join(dict.fromkeys(said)) or " ".join(str(error).split())
+                  or f"{type(error).__name__} without a message")
         raise PinocchioError(f"{chain.source}: Pinocchio (urdfdom) refuses this URDF: {reason}") from None
     return model
 
