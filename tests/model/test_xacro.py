@@ -136,7 +136,7 @@ def test_an_error_in_the_expansion_names_both_lines(packages):
     assert expanded.splitlines()[err.line - 1].strip() == '<axis xyz="0 0 0"/>'     # its line in the expansion
     axis_line = SEGMENT.splitlines().index('      <axis xyz="${axis}"/>') + 1
     assert err.file.endswith("arm.urdf.xacro (expanded)")
-    assert f"[xacro: ../../shared_macros" not in str(err) and f"segment.xacro:{axis_line}]" in str(err)
+    assert "[xacro: ../../shared_macros" not in str(err) and f"segment.xacro:{axis_line}]" in str(err)
 
 
 def test_warnings_of_the_expansion_name_the_xacro_line(packages):

@@ -9,7 +9,7 @@ from ..errors import URDFStructureError
 from .context import Context
 
 if TYPE_CHECKING:
-    from .urdf import URDFJoint
+    from .urdf_types import URDFJoint
 
 __all__ = ["root_link", "cycle_from", "names_text"]
 

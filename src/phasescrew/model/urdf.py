@@ -78,7 +78,6 @@ from __future__ import annotations
 
 import hashlib
 import math
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -96,6 +95,7 @@ from .context import Context
 from .mimic import MIMIC_JOINT_TYPES, check_mimics
 from .numbers import check_magnitudes, read_number, read_optional_numbers, read_vector
 from .tree import names_text, root_link
+from .urdf_types import URDFJoint, URDFLink, URDFModel
 from .xml_safety import (
     MAX_ELEMENTS,
     check_xacro_attributes,
@@ -116,67 +116,6 @@ SUPPORTED_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floati
 INERTIA_RTOL = 1e-4
 INERTIA_ATOL_PER_KG = 1e-12          # kg m^2 per kg: the mass spread over 1 micrometre
 AXIS_NORM_TOL = 1e-6
-
-
-@dataclass(frozen=True)
-class URDFLink:
-    """A ``<link>``: mass, centre of mass and inertia as written (link frame)."""
-
-    name: str
-    mass: float = 0.0
-    com_xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    com_rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    #: rotational inertia about the centre of mass, in the ``<inertial><origin>`` frame
-    inertia: tuple[tuple[float, ...], ...] = ((0.0,) * 3,) * 3
-    has_inertial: bool = False
-    line: int | None = None
-
-
-@dataclass(frozen=True)
-class URDFJoint:
-    """A ``<joint>`` as written."""
-
-    name: str
-    type: str
-    parent: str
-    child: str
-    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
-    has_limit: bool = False
-    lower: float | None = None
-    upper: float | None = None
-    mimic: str | None = None
-    line: int | None = None
-    mimic_line: int | None = None
-    mimic_multiplier: float = 1.0          # URDF's defaults: q = 1 q_master + 0
-    mimic_offset: float = 0.0
-
-
-@dataclass(frozen=True)
-class URDFModel:
-    """A validated URDF tree: ``root`` link, links and joints by name."""
-
-    name: str
-    links: dict[str, URDFLink]
-    joints: dict[str, URDFJoint]
-    root: str
-    source: str                    # the path, or "<string>"
-    text: str = field(repr=False)
-    sha256: str = ""
-    diagnostics: tuple[str, ...] = ()
-
-    @property
-    def file(self) -> str | None:
-        """The path, or ``None`` for URDF text."""
-        return None if self.source == "<string>" else self.source
-
-    def children(self) -> dict[str, list[URDFJoint]]:
-        """Joints below each link, in document order."""
-        out: dict[str, list[URDFJoint]] = {name: [] for name in self.links}
-        for j in self.joints.values():
-            out[j.parent].append(j)
-        return out
 
 
 # --------------------------------------------------------------------------- parsing

@@ -266,7 +266,8 @@ def _line_origins(text: str, origins: list[tuple[str, int] | None]) -> Mapping[i
 
 def _expansion_error(exc: Exception, xacro, source: str) -> XacroError:
     """One XacroError for a failed expansion: what failed, in which file (and macro) it was."""
-    causes, seen = [], exc
+    causes: list[BaseException] = []
+    seen: BaseException | None = exc
     while seen is not None and len(causes) < 8:
         causes.append(seen)
         seen = getattr(seen, "exc", None) or seen.__cause__ or seen.__context__
