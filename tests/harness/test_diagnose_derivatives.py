@@ -60,14 +60,15 @@ def test_undeclared_forward_differences_are_named_with_their_step():
     assert top["hypothesis"] == "finite_difference" and top["target"] == "forward, h = 1e-05"
 
 
-def test_one_wrong_column_is_localised_to_its_joint():
+def test_one_scaled_column_is_localised_to_its_joint_and_named_with_its_factor():
     def dg_dq(c, q):
         X = E.gravity_torque_derivative(c, q).copy()
         X[..., 2] *= 1.01
         return X
     d = _diagnosis("ur5", ns(dg_dq=dg_dq), "dg_dq")
     assert d[0]["target"] == ["elbow_joint"]
-    assert not any(x["explains"] for x in d[1:])          # no hypothesis of the catalogue is a scaled column
+    top = _explained_by(d)                                 # a scaled column, with its joint and factor
+    assert top["hypothesis"] == "scaled_column" and top["target"] == "elbow_joint" and "1.01" in top["evidence"]
 
 
 def test_free_base_columns_in_pinocchio_order_are_named():

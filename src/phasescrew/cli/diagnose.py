@@ -6,11 +6,12 @@
 Runs the implementation once on N states (default
 :data:`phasescrew.harness.diagnose.DEFAULT_SAMPLES`), compares every quantity
 it gives with Pinocchio and prints, for each failing quantity (or only for
-the ``--quantity`` ones; the ranking still uses them all), where it deviates
+the ``--quantity`` ones, values or derivatives; the ranking still uses them all), where it deviates
 and the ranked hypotheses of :func:`phasescrew.diagnose`; ``--json`` prints
 the diagnosis as JSON instead. Exit 0 when every failing quantity shown has
-an explanation (or nothing fails), 1 when one is unexplained, 2 for bad
-input.
+an explanation -- an entry that explains, the one every report shows
+(:func:`phasescrew.harness.diagnose.shown`) -- or nothing fails; 1 when one is
+unexplained; 2 for bad input.
 """
 
 from __future__ import annotations
@@ -26,13 +27,14 @@ __all__ = ["add_arguments", "run"]
 
 def add_arguments(parser) -> None:
     from ..harness.diagnose import DEFAULT_SAMPLES
-    from ..reference.quantities import NAMES
+    from ..reference.quantities import ALL_NAMES
     parser.add_argument("robot", metavar="ROBOT", help="a robot name or a URDF path")
     parser.add_argument("--implementation", default=None, metavar="PEER|MODULE[:ATTR]",
                         help="the implementation to diagnose: a peer's short name (rtb, drake, pybullet, ...) or a "
                              "module (default: phasescrew's engine)")
-    parser.add_argument("--quantity", action="append", choices=NAMES, metavar="Q",
-                        help="print only this quantity's diagnosis (repeatable; default: every failing one)")
+    parser.add_argument("--quantity", action="append", choices=ALL_NAMES, metavar="Q",
+                        help="print only this quantity's diagnosis, a value or a derivative (repeatable; default: "
+                             "every failing one)")
     parser.add_argument("--samples", type=positive_int, default=DEFAULT_SAMPLES, metavar="N",
                         help=f"random states (default {DEFAULT_SAMPLES})")
     parser.add_argument("--seed", type=non_negative_int, default=0, metavar="S", help="seed of the states (default 0)")
@@ -47,7 +49,7 @@ def run(args, stdout, stderr) -> int:
     from .._io import jsonable
     from ..errors import URDFWarning
     from ..harness import load_implementation
-    from ..harness.diagnose import UNEXPLAINED, diagnose, render_text
+    from ..harness.diagnose import diagnose, render_text, shown
     from ..model.registry import resolve_robot
     impl = load_implementation(args.implementation) if args.implementation else None
     with warnings.catch_warnings(record=True) as said:
@@ -58,13 +60,13 @@ def run(args, stdout, stderr) -> int:
     if chain.dof == 0:
         raise InvalidInputError(f"robot {args.robot!r} has no moving joint: nothing to diagnose")
     d = diagnose(chain, impl, samples=args.samples, seed=args.seed, tolerance=args.tolerance)
-    shown = list(args.quantity) if args.quantity else list(d.findings)
+    names = list(args.quantity) if args.quantity else list(d.findings)
     if args.json:
         out = d.to_dict()
         if args.quantity:
-            out["findings"] = {k: v for k, v in out["findings"].items() if k in shown}
+            out["findings"] = {k: v for k, v in out["findings"].items() if k in names}
         print(json.dumps(jsonable(out), indent=2, allow_nan=False), file=stdout)
     else:
         print(render_text(d, args.quantity), file=stdout)
-    unexplained = [k for k in shown if (top := d.top(k)) is not None and top["hypothesis"] == UNEXPLAINED]
+    unexplained = [k for k in names if (s := shown(d[k])) is not None and not s.explains]
     return 1 if unexplained else 0

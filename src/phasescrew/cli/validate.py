@@ -182,6 +182,8 @@ def run(args, stdout, stderr) -> int:
     for r in rows:
         print("  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip(), file=stdout)
     for stem, r in zip(stems, reports):                     # what the reports say about the files, said here too
+        for line in rp.error_lines(r):                      # each error's exception, as the reports give it
+            print(f"{stem}: {line}", file=stdout)
         for w in r.diagnostics["loader_warnings"]:
             print(f"{stem}: loader warning: {' '.join(str(w).split())}", file=stdout)
         for n in r.diagnostics["pinocchio_notes"]:

@@ -9,8 +9,9 @@ say exactly what the JSON says.
   some disagree, and the quantities in ``error`` or ``skipped``; each cell
   links to its implementation's ``<peer>/reports.md`` (every robot's report
   where something did not pass) or, when all passed, ``<peer>/index.md``. Then the
-  disagreements, the errors and skips with their reasons (shortened) and
-  the peers' versions and times.
+  disagreements, each failing quantity with the cause its diagnosis shows
+  (:func:`phasescrew.harness.diagnose.shown`), the errors and skips with their
+  reasons (whole: a peer's own message is never cut) and the peers' versions and times.
 * HTML: the same matrix, then one heatmap per quantity (robots × peers),
   each cell coloured by its largest relative error on a log scale — greens
   up to the tolerance, oranges to reds above it, so the tolerance is where
@@ -24,6 +25,7 @@ from __future__ import annotations
 import html
 import math
 
+from ..harness.diagnose.shown import cause_label
 from ..reference.quantities import ALL_NAMES as QUANTITIES     # the values, then the derivatives
 
 __all__ = ["SHORT", "INDEX_PAGE", "REPORTS_PAGE", "report_page", "cell_summary", "to_json", "to_markdown", "to_html",
@@ -40,9 +42,6 @@ SHORT = {"mass_matrix": "M", "gravity_torque": "g", "coriolis_matrix": "C", "inv
 #: The colour scale's decades: errors below 10**LOG_RANGE[0] (exact zeros included) get its first colour.
 LOG_RANGE = (-17, 1)
 
-_REASON_CHARS = 160
-
-
 def _num(x) -> float | None:
     if x is None:
         return None
@@ -58,9 +57,9 @@ def _fmt(x) -> str:
     return "inf/nan" if not math.isfinite(x) else f"{x:.1e}"
 
 
-def _short_reason(text: str | None) -> str:
-    text = " ".join(str(text or "").split())
-    return text if len(text) <= _REASON_CHARS else text[:_REASON_CHARS - 1] + "…"
+def _whole(text: str | None) -> str:
+    """A reason on one line, whole (a peer's own message is never cut)."""
+    return " ".join(str(text or "").split())
 
 
 def _index(doc: dict) -> dict:
@@ -203,8 +202,9 @@ def to_markdown(doc: dict) -> str:
     if dis:
         lines += ["### Disagreements", ""]
         for (peer, robot), rows in dis:
-            worst = ", ".join(f"{SHORT[r['quantity']]} {_fmt(r['max_rel_error'])}" for r in rows
-                              if r["status"] == "failed")
+            worst = ", ".join(f"{SHORT[r['quantity']]} {_fmt(r['max_rel_error'])}"
+                              + (f" ({_md(label)})" if (label := cause_label(r.get("diagnosis"))) != "-" else "")
+                              for r in rows if r["status"] == "failed")
             lines.append(f"- `{peer}` on `{robot}`: {worst}")
         lines.append("")
     notes = []
@@ -213,7 +213,7 @@ def to_markdown(doc: dict) -> str:
             reasons: dict = {}
             for r in rows:
                 if r["status"] == status:
-                    reasons.setdefault(_short_reason(r["reason"]), []).append(SHORT[r["quantity"]])
+                    reasons.setdefault(_whole(r["reason"]), []).append(SHORT[r["quantity"]])
             for reason, qs in reasons.items():
                 notes.append(f"- `{peer}` on `{robot}`, {status} ({' '.join(qs)}): {_md(reason)}")
     if notes:
@@ -223,7 +223,7 @@ def to_markdown(doc: dict) -> str:
     for p in peers:
         t = sum(doc.get("timings_s", {}).get(p["name"], {}).values())
         lines.append(f"| {p['name']} | {p['version'] or '-'} | {'yes' if p['available'] else 'no'} | "
-                     f"{t:.1f} | {_md(_short_reason(p['reason'])) if p['reason'] else ''} |")
+                     f"{t:.1f} | {_md(_whole(p['reason'])) if p['reason'] else ''} |")
     lines += ["", "Time: the implementation's seconds over all robots (its process start, model build and every "
                   "quantity), not a benchmark.", ""]
     return "\n".join(lines) + "\n"
@@ -287,7 +287,7 @@ def _td(peer: dict, robot: str, rows, reports: dict, tolerance: float, text_of) 
     # The hover text: every quantity of the cell with its status and error; a one-quantity cell that passed shows
     # its error already (the per-quantity tables), and has none.
     said = rows if len(rows) > 1 else [r for r in rows if r["status"] != "passed"]
-    title = "; ".join(f"{r['quantity']}: {r['status']}" + (f" ({_short_reason(r['reason'])})" if r["reason"] else "")
+    title = "; ".join(f"{r['quantity']}: {r['status']}" + (f" ({_whole(r['reason'])})" if r["reason"] else "")
                       + (f" {_fmt(r['max_rel_error'])}" if r["max_rel_error"] is not None else "") for r in said)
     hover = f' title="{esc(title)}"' if title else ""
     text = text_of(s)

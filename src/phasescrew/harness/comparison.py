@@ -48,6 +48,7 @@ from ..reference.pinocchio import PinocchioReference
 from ..reference.precision import SOLVES_M, solve_weight
 from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES, HAMILTONIAN, NAMES, STATE_ARRAYS
 from . import derivative_checks
+from .own_values import own_differences
 from .protocol import bind, implementation_label, provided
 from .result import QuantityResult, Status, WorstState
 from .messages import capture_messages
@@ -510,6 +511,12 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
             results[k], err = _derivative_result(k, implementation, derivatives, mass_scale, tolerance, n_deriv)
             if err is not None:
                 errors[k] = err
+    if dtodo and given is None:             # a failing derivative against the differences of its own values
+        t1 = time.perf_counter()
+        compared = {k for k in todo if k in results and results[k].status in (Status.PASSED, Status.FAILED)}
+        derivatives["own"] = own_differences(chain, implementation, bound, derivatives, results, compared,
+                                             isolate=isolate, deadline=deadline, printed=printed)
+        t_ours += time.perf_counter() - t1
     if ends:
         _extra_base_results(chain, results, ends, shapes, tallies, notes)
     if printed:

@@ -16,6 +16,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from .diagnose.shown import cause_sentence
 from .result import Report
 
 __all__ = ["Case", "diagnosis_sentence", "failure_message", "validate_cases", "row_case", "junit_xml"]
@@ -33,14 +34,10 @@ class Case:
 
 
 def diagnosis_sentence(entries: Sequence[Mapping[str, Any]]) -> str:
-    """The top diagnosis entry as a sentence (``"diagnosis: fixed_bodies [j2]: agrees with ..."``), or ``""``."""
-    if not entries:
-        return ""
-    top = entries[0]
-    target = top.get("target")
-    where = f" [{', '.join(target) if isinstance(target, list) else target}]" if target else ""
-    evidence = " ".join(str(top.get("evidence", "")).split())
-    return f"diagnosis: {top['hypothesis']}{where}: {evidence}"
+    """What :func:`~.diagnose.shown.shown` shows of a diagnosis, as a sentence (``"diagnosis: transposed
+    [dtau_dq]: agrees with ..."``, ``"diagnosis: unexplained: ..."``), or ``""``."""
+    said = cause_sentence(entries)
+    return f"diagnosis: {' '.join(said.split())}" if said else ""
 
 
 def failure_message(quantity: str, status: str, max_rel_error: float | None, tolerance: float,
@@ -87,16 +84,16 @@ def failure_message(quantity: str, status: str, max_rel_error: float | None, tol
 
 def validate_cases(report: Report, stem: str | None = None) -> list[Case]:
     """One :class:`Case` per quantity of ``report`` (class name: the robot), skipped ones included."""
-    from .render import worst_entry
+    from .render import tolerance_used, worst_entry
     robot = stem or report.name
-    tolerance = float(report.settings["tolerance"])
     cases = []
     for name, e in report.quantities.items():
         status = e.status.value
         if status in ("failed", "error"):
             worst = worst_entry(report, name) if status == "failed" else ""
             worst = "" if worst in ("", "-") else worst
-            msg = failure_message(name, status, e.max_rel_error, tolerance, e.reason, worst, e.diagnosis)
+            msg = failure_message(name, status, e.max_rel_error, tolerance_used(report, name), e.reason, worst,
+                                  e.diagnosis)
             cases.append(Case(robot, name, status, msg, msg))
         elif status == "skipped":
             cases.append(Case(robot, name, status, str(e.reason or "")))
@@ -110,7 +107,8 @@ def row_case(row: Mapping[str, Any], tolerance: float) -> Case:
     status = str(row["status"])
     classname = f"{row['peer']}.{row['robot']}"
     if status in ("failed", "error"):
-        msg = failure_message(str(row["quantity"]), status, row.get("max_rel_error"), tolerance,
+        msg = failure_message(str(row["quantity"]), status, row.get("max_rel_error"),
+                              float(row["tolerance"]) if row.get("tolerance") is not None else tolerance,
                               row.get("reason"), "", row.get("diagnosis") or ())
         return Case(classname, str(row["quantity"]), status, msg, msg)
     if status == "skipped":

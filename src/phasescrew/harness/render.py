@@ -17,8 +17,11 @@ entry that deviates most at the worst state, named by its joints
 (``M[j2, j3] = ours vs Pinocchio``); for a quantity in error the
 implementation's message (an error has no error value: it is never drawn,
 never the robot's worst quantity); for a skipped one the reason. A failing
-quantity's cause is the top entry of its diagnosis
-(:func:`phasescrew.diagnose`), written out as a sentence below the table.
+quantity's cause is what :func:`phasescrew.harness.diagnose.shown` shows of its
+diagnosis (the first entry that explains, else "unexplained" with the
+localization and the closest entries' reasons), written out as a sentence
+below the table. "x tolerance" is relative to the tolerance the quantity was
+judged with (a finite-difference derivative's band, :func:`tolerance_used`).
 """
 from __future__ import annotations
 
@@ -32,6 +35,7 @@ from typing import TYPE_CHECKING
 from .. import schemas
 from .._io import atomic_write_text, file_stem, jsonable, write_set
 from ..reference.metrics import DERIVATIVE_MEASURE, ERROR_MEASURE
+from .diagnose.shown import cause_label, shown
 from .plots import PLOT_FLOOR, dof_png, histogram_png
 from .protocol import ARGUMENTS as _ARGS
 
@@ -42,7 +46,7 @@ __all__ = [
     "to_json", "to_markdown", "to_html", "write_json", "write_markdown", "write_html",
     "index_dict", "index_markdown", "index_html", "write_index_json", "write_index_markdown",
     "write_index_html", "write_index", "histogram_png", "dof_png", "summary_table", "worst_entry", "cause",
-    "diagnosis_lines", "PLOT_FLOOR", "HEADER", "report_texts", "write_report",
+    "diagnosis_lines", "PLOT_FLOOR", "HEADER", "report_texts", "write_report", "tolerance_used", "error_lines",
 ]
 
 INDEX_SCHEMA = schemas.VALIDATE_INDEX
@@ -75,6 +79,14 @@ def write_json(report: Report, out) -> None:
 
 # --------------------------------------------------------------------------- Markdown
 
+def tolerance_used(report: Report, name: str | None) -> float:
+    """The tolerance ``name`` was judged with: its own (a derivative's band or reference precision) where it has
+    one, else the report's; what the "x tolerance" columns divide by."""
+    e = report.quantities.get(name) if name is not None else None
+    own = getattr(e, "tolerance", None)
+    return float(report.settings["tolerance"] if own is None else own)
+
+
 def _times_tolerance(err, tol: float) -> str:
     if err is None:
         return "-"
@@ -94,14 +106,9 @@ def worst_entry(report: Report, name: str) -> str:
 
 
 def cause(entries) -> str:
-    """The top diagnosis entry in a few words: ``"fixed_bodies [jointGripper]"``, ``"unexplained"``, or ``"-"``."""
-    if not entries:
-        return "-"
-    top = entries[0]
-    t = top["target"]
-    t = ", ".join(t) if isinstance(t, list) else t
-    return top["hypothesis"] + (f" [{t}]" if t else "") + ("" if top["explains"] or top["hypothesis"] ==
-                                                            "unexplained" else " (closest, does not explain)")
+    """The cause column: what :func:`~.diagnose.shown.shown` shows -- the first entry that explains, its id and
+    names (``"fixed_bodies [jointGripper]"``, ``"transposed [dtau_dq]"``), ``"unexplained"``, or ``"-"``."""
+    return cause_label(entries)
 
 
 HEADER = ("quantity", "status", "max rel. error", "x tolerance", "median", "p99", "non-finite",
@@ -109,7 +116,6 @@ HEADER = ("quantity", "status", "max rel. error", "x tolerance", "median", "p99"
 
 
 def _quantity_rows(report: Report):
-    tol = report.settings["tolerance"]
     for k in report.quantities:
         e = report.quantities[k]
         st = e.status.value
@@ -118,21 +124,23 @@ def _quantity_rows(report: Report):
         else:
             basis = f"; {e.verdict_basis}" if e.verdict_basis not in (None, "tolerance") else ""   # derivatives
             yield (k, "pass" if e.passed else "FAIL", _fmt(e.max_rel_error),
-                   _times_tolerance(e.max_rel_error, tol if e.tolerance is None else e.tolerance),
+                   _times_tolerance(e.max_rel_error, tolerance_used(report, k)),
                    _fmt(e.median_rel_error), _fmt(e.p99_rel_error),
                    str(e.non_finite_states), worst_entry(report, k) + basis, cause(e.diagnosis))
 
 
 def diagnosis_lines(report: Report) -> list[str]:
-    """One sentence per distinct top cause: ``"mass_matrix, gravity_torque: agrees with Pinocchio to ..."``."""
+    """One sentence per distinct shown cause (:func:`~.diagnose.shown.shown`): ``"mass_matrix, gravity_torque:
+    agrees with Pinocchio to ..."``; an unexplained quantity's sentence says where it deviates and why the
+    closest entries do not explain."""
     groups: dict = {}
     for k in report.quantities:
         e = report.quantities[k]
-        if e.status.value == "failed" and e.diagnosis:
-            top = e.diagnosis[0]
-            groups.setdefault((top["hypothesis"], json.dumps(top["target"]), top["explains"]), (top, []))[1].append(k)
-    return [f"{', '.join(names)}: " + ("unexplained: " if top["hypothesis"] == "unexplained" else "")
-            + (re.sub(r"; the same reconciles [^;]*", "", top["evidence"]) if len(names) > 1 else top["evidence"])
+        if e.status.value == "failed" and (top := shown(e.diagnosis)) is not None:
+            key = (top.label, top.explains) if top.explains else (k,)
+            groups.setdefault(key, (top, []))[1].append(k)
+    return [f"{', '.join(names)}: " + ("" if top.explains else "unexplained: ")
+            + (re.sub(r"; the same reconciles [^;]*", "", top.sentence()) if len(names) > 1 else top.sentence())
             for top, names in groups.values()]
 
 
@@ -289,17 +297,30 @@ def _errors(report: Report) -> list[str]:
     return [k for k in report.quantities if report.quantities[k].status.value == "error"]
 
 
+def error_lines(report: Report) -> list[str]:
+    """``"error in mass_matrix, gravity_torque: ValueError: ..."``: the quantities in error, one line per distinct
+    exception (the terminal's view of the error rows); the exception's own text, whole (its last line when it
+    has several: ``Type: message``)."""
+    groups: dict = {}
+    for k in _errors(report):
+        reason = str(report.quantities[k].reason or "")
+        last = [line for line in reason.splitlines() if line.strip()]
+        groups.setdefault(" ".join((last[-1] if last else reason).split()), []).append(k)
+    return [f"error in {', '.join(names)}: {reason}" for reason, names in groups.items()]
+
+
 def _causes(report: Report) -> list[dict]:
-    """The distinct top diagnosis entries of the failing quantities, worst quantity first."""
+    """The distinct shown causes of the failing quantities (:func:`~.diagnose.shown.shown`), worst quantity first."""
     out, seen = [], set()
     order = sorted((k for k in report.quantities if report.quantities[k].diagnosis),
                    key=lambda k: -(report.quantities[k].max_rel_error or 0.0))
     for k in order:
-        top = report.quantities[k].diagnosis[0]
-        key = (top["hypothesis"], json.dumps(top["target"]))
-        if key not in seen:
-            seen.add(key)
-            out.append({"hypothesis": top["hypothesis"], "target": top["target"], "explains": top["explains"]})
+        top = shown(report.quantities[k].diagnosis)
+        if top is None or top.label in seen:
+            continue
+        seen.add(top.label)
+        out.append({"hypothesis": top.hypothesis, "target": top.target or None, "explains": top.explains,
+                    "label": top.label})
     return out
 
 
@@ -346,9 +367,9 @@ def summary_table(reports, stems=None) -> list[tuple[str, ...]]:
     for r, stem in zip(reports, stems):
         k, err = r.worst()
         failed = [q for q in r.failed if r.quantities[q].status.value == "failed"]
-        causes = "; ".join(cause([c]) for c in _causes(r))
+        causes = "; ".join(c["label"] for c in _causes(r))
         rows.append((stem, str(r.robot["dof"]) + _model_label(r.robot), "pass" if r.passed else "FAIL", k or "-",
-                     _fmt(err) if err is not None else "-", _times_tolerance(err, r.settings["tolerance"]),
+                     _fmt(err) if err is not None else "-", _times_tolerance(err, tolerance_used(r, k)),
                      ", ".join(failed) or "-", ", ".join(_errors(r)) or "-", causes or "-"))
     return rows
 

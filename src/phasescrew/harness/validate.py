@@ -30,12 +30,12 @@ from ..errors import InvalidInputError, URDFError, URDFWarning
 from ..model.chain import Chain
 from ..model.registry import resolve_robot
 from ..reference import loader_notes
-from ..reference.pinocchio import PinocchioReference, pinocchio_version
+from ..reference.pinocchio import pinocchio_version
 from ..reference.precision import DEFAULT_DTYPE, agrees_at_precision, precision_band
 from ..reference.quantities import NAMES
 from .comparison import Comparison, checked_settings, extra_base, run_comparison
 from .diagnose.api import diagnose_values, unsupported
-from .diagnose.derivatives import diagnose_derivative
+from .diagnose.derivatives import derivative_findings
 from .diagnose.evidence import known_behaviours
 from .protocol import exception_text
 from .result import Report, Status
@@ -118,7 +118,7 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
     results = precision_verdicts(results, getattr(implementation, "DTYPE", DEFAULT_DTYPE), chain.nv,
                                  comparison.solve_amplification)
     t2 = time.perf_counter()
-    searched = None
+    searched, found = None, None
     failing = any(results[k].status is Status.FAILED for k in NAMES if k in results)   # values: their diagnosis
     if diagnose and failing and unsupported(chain):
         notes.append(f"no diagnosis of the failing quantities: {unsupported(chain)}")
@@ -130,14 +130,10 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
             results[k] = dataclasses.replace(results[k], diagnosis=entries)
         searched = {"states": found.states, **found.search,
                     "localization": {k: v["sentence"] for k, v in found.localization.items()}, "parts": found.parts}
-    failing_derivatives = [k for k in comparison.derivatives.get("reference", {})
-                           if results[k].status is Status.FAILED]
-    if diagnose and failing_derivatives:      # localised by column and term, with the derivatives' hypotheses
-        d, ref_model = comparison.derivatives, PinocchioReference(chain)
-        for k in failing_derivatives:
-            results[k] = dataclasses.replace(results[k], diagnosis=diagnose_derivative(
-                chain, k, d["values"][k], d["reference"][k], d["inputs"], results[k].scale, results[k].tolerance,
-                ref_model=ref_model, value_results=results))
+    if diagnose and comparison.derivatives.get("reference"):   # by column, term, frame; against its own values
+        for k, entries in derivative_findings(chain, comparison.derivatives, results,
+                                              found.causes if found is not None else {}).items():
+            results[k] = dataclasses.replace(results[k], diagnosis=entries)
     t_diag = time.perf_counter() - t2
     return Report(
         robot={"name": chain.name, "source": str(chain.source), "sha256": chain.urdf_sha256,

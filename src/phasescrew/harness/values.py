@@ -10,16 +10,25 @@ computed on the first ``inputs["derivative_states"]`` states when that entry is 
 ``tuple_function``, bound by :func:`~.protocol.bind`). ``coordinates="q"`` (an implementation that declares
 ``derivative_coordinates = "q"``): ``q``-derivatives with ``nq`` columns are mapped to the tangent columns
 through the Jacobian of ``integrate``; undeclared, ``nq`` columns are a named error.
+
+An implementation's exception is its quantity's ``error``, its message whole
+(:func:`~.protocol.exception_text`); a ``SystemError`` raised by C code ("... returned a result with an
+exception set", which hides the message) is reported as the exception it wraps, with what the
+implementation printed while it ran (PyBullet prints its hint there), and the ``SystemError`` last.
 """
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import InvalidInputError
 from ..model.chain import Chain
+from ..reference import captured_output
 from ..reference.quantities import BY_NAME
 from .derivative_checks import coordinates_error, to_tangent
 from .protocol import ARGUMENTS, call, exception_text
@@ -54,7 +63,11 @@ def quantity_value(bound, name: str, chain: Chain, inputs: dict, *, coordinates:
         n = min(n, int(inputs["derivative_states"]))
     expected = spec.result_shape(n, chain.dof)
     try:
-        value = call(bound.functions[name], tuple(inputs[a][:n] for a in ARGUMENTS[name]), bound.batched)
+        with _heard() as said:
+            try:
+                value = call(bound.functions[name], tuple(inputs[a][:n] for a in ARGUMENTS[name]), bound.batched)
+            except SystemError as exc:
+                raise _CLevel(exc, said) from exc
         if spec.wrt == "q" and coordinates == "q" and chain.nq != chain.nv and value.shape[-1:] == (chain.nq,):
             value = to_tangent(name, value, chain, inputs["q"][:n])
         if extended and not spec.is_derivative and value.shape != expected \
@@ -66,6 +79,44 @@ def quantity_value(bound, name: str, chain: Chain, inputs: dict, *, coordinates:
     except NotImplementedError as exc:
         return QuantityResult(Status.SKIPPED, reason=f"the implementation cannot compute it here: "
                                                      f"{' '.join(str(exc).split()) or 'not implemented'}")
+    except _CLevel as exc:
+        return QuantityResult(Status.ERROR, reason=exc.text())
     except (Exception, SystemExit) as exc:  # noqa: BLE001 - the implementation's failure is a result, not a crash
         return QuantityResult(Status.ERROR, reason=exception_text(exc))
     return value
+
+
+class _CLevel(Exception):
+    """A ``SystemError`` raised by C code, with what the implementation printed while it ran."""
+
+    def __init__(self, exc: SystemError, said: list) -> None:
+        super().__init__(str(exc))
+        self.exc, self.said = exc, said
+
+    def text(self) -> str:
+        """The peer's own message, whole: the exception the ``SystemError`` wraps (its cause), then what it
+        printed; the ``SystemError``'s own words last."""
+        inner = self.exc.__cause__ or self.exc.__context__
+        lines = [" ".join(line.split()) for chunk in self.said for line in chunk.splitlines() if line.strip()]
+        parts = [exception_text(inner)] if inner is not None else []
+        if lines:
+            parts.append("it printed: " + " | ".join(lines))
+        parts.append(f"reported by C code as {exception_text(self.exc)}")
+        return "; ".join(parts)
+
+
+@contextlib.contextmanager
+def _heard():
+    """What the implementation prints on the C-level stdout and stderr while it computes, also passed on (so
+    that an outer capture, an isolated child's log, still receives it)."""
+    with captured_output() as said:
+        try:
+            yield said
+        finally:
+            for stream in (sys.stdout, sys.stderr):
+                with contextlib.suppress(Exception):
+                    stream.flush()
+    text = "".join(said)
+    if text.strip():
+        with contextlib.suppress(OSError):
+            os.write(1, text.encode("utf-8", "replace"))

@@ -27,7 +27,10 @@ element ``i`` of a tuple (``-1``: the whole result), e.g. ``dtau_dq`` is
 ``inverse_dynamics_derivatives(chain, q, v, a)[0]``, and a third entry says
 how many zero velocity arrays follow the quantity's arguments (``M_inv`` is
 ``forward_dynamics_derivatives(chain, q, 0, 0)[2]``): an implementation may
-offer either name (:mod:`phasescrew.harness.protocol`).
+offer either name (:mod:`phasescrew.harness.protocol`). ``axes`` says what each joint axis of a derivative
+is (:data:`AXIS_KINDS`), and so how it changes when the free base's coordinates are taken another way (the
+diagnosis of a derivative); ``ties_to`` ties ``M_inv``, which differentiates no value, to ``mass_matrix``
+(``tied_value``: the value whose model a derivative follows).
 """
 
 from __future__ import annotations
@@ -36,12 +39,20 @@ from dataclasses import dataclass
 
 from ..errors import InvalidInputError
 
-__all__ = ["Quantity", "QUANTITIES", "NAMES", "DERIVATIVES", "DERIVATIVE_NAMES", "ALL_NAMES", "BY_NAME",
+__all__ = ["Quantity", "AXIS_KINDS", "QUANTITIES", "NAMES", "DERIVATIVES", "DERIVATIVE_NAMES", "ALL_NAMES", "BY_NAME",
            "HAMILTONIAN", "ARGUMENTS", "STATE_ARRAYS", "select", "result_shape"]
 
 #: The state arrays a quantity can take, in the order :func:`phasescrew.reference.draw_states` draws them
 #: (``p`` is not drawn: it is ``M_ref v``, see :class:`~phasescrew.reference.PinocchioReference`).
 STATE_ARRAYS = ("q", "v", "a", "tau", "p")
+
+
+#: What a joint axis of a derivative holds: a generalized force or momentum (the rows of tau, g, dp/dt and M),
+#: a velocity or acceleration (the rows of FD and M^-1), a derivative along a velocity coordinate (the columns
+#: of q- and v-derivatives, and M's columns, which multiply v), or along a force coordinate (M^-1's columns,
+#: d/dp). Under a change of the free base's velocity coordinates ``v = T v'`` they transform by ``T^T``,
+#: ``T^-1``, ``T`` and ``T^-T`` on that axis.
+AXIS_KINDS = ("force", "motion", "d_motion", "d_force")
 
 
 @dataclass(frozen=True)
@@ -59,6 +70,14 @@ class Quantity:
     wrt: str | None = None                  # derivative quantities: the state array of the columns ("q", "v", "p")
     reference_precision: float | None = None  # None: Pinocchio's analytical derivative; else the reference's precision
     tuple_function: tuple | None = None     # (phasescrew's API function, element i of its tuple[, zero arrays added])
+    axes: tuple = ()                        # derivative quantities: the kind of each joint axis (see AXIS_KINDS)
+    ties_to: str | None = None              # derivative quantities without derivative_of: the value they follow
+
+    @property
+    def tied_value(self) -> str | None:
+        """The value quantity whose model a derivative follows: ``derivative_of``, or ``ties_to`` (``M_inv`` ->
+        ``mass_matrix``); ``None`` for a value quantity."""
+        return self.derivative_of or self.ties_to
 
     @property
     def is_derivative(self) -> bool:
@@ -95,23 +114,23 @@ QUANTITIES: tuple[Quantity, ...] = (
 #: composed from Pinocchio's analytical derivatives (:mod:`phasescrew.reference.derivatives`).
 DERIVATIVES: tuple[Quantity, ...] = (
     Quantity("dtau_dq", ("q", "v", "a"), ("dof", "dof"), "mass", False, "41", "d tau / dq (tangent space)",
-             "inverse_dynamics", "q", None, ("inverse_dynamics_derivatives", 0)),
+             "inverse_dynamics", "q", None, ("inverse_dynamics_derivatives", 0), ("force", "d_motion")),
     Quantity("dtau_dv", ("q", "v", "a"), ("dof", "dof"), "mass", False, "41", "d tau / dv",
-             "inverse_dynamics", "v", None, ("inverse_dynamics_derivatives", 1)),
+             "inverse_dynamics", "v", None, ("inverse_dynamics_derivatives", 1), ("force", "d_motion")),
     Quantity("dg_dq", ("q",), ("dof", "dof"), "mass", False, "40-41", "d g / dq (tangent space)",
-             "gravity_torque", "q", None, ("gravity_torque_derivative", -1)),
+             "gravity_torque", "q", None, ("gravity_torque_derivative", -1), ("force", "d_motion")),
     Quantity("dM_dq", ("q",), ("dof", "dof", "dof"), "mass", False, "34-35", "dM_ij / dq_k (tangent space)",
-             "mass_matrix", "q", None, ("mass_matrix_derivative", -1)),
+             "mass_matrix", "q", None, ("mass_matrix_derivative", -1), ("force", "d_motion", "d_motion")),
     Quantity("dFD_dq", ("q", "v", "tau"), ("dof", "dof"), "unit", True, "46-48", "d FD / dq = -M^-1 dtau/dq at a = FD",
-             "forward_dynamics", "q", None, ("forward_dynamics_derivatives", 0)),
+             "forward_dynamics", "q", None, ("forward_dynamics_derivatives", 0), ("motion", "d_motion")),
     Quantity("dFD_dv", ("q", "v", "tau"), ("dof", "dof"), "unit", True, "46-48", "d FD / dv = -M^-1 dtau/dv at a = FD",
-             "forward_dynamics", "v", None, ("forward_dynamics_derivatives", 1)),
+             "forward_dynamics", "v", None, ("forward_dynamics_derivatives", 1), ("motion", "d_motion")),
     Quantity("M_inv", ("q",), ("dof", "dof"), "inverse_mass", True, "43", "M^-1 = d FD / d tau",
-             None, None, None, ("forward_dynamics_derivatives", 2, 2)),
+             None, None, None, ("forward_dynamics_derivatives", 2, 2), ("motion", "d_force"), "mass_matrix"),
     Quantity("dpdot_dq", ("q", "p", "tau"), ("dof", "dof"), "mass", True, "48", "d(dp/dt)/dq at fixed p",
-             "momentum_rate", "q", 1e-9, ("momentum_rate_derivatives", 0)),
+             "momentum_rate", "q", 1e-9, ("momentum_rate_derivatives", 0), ("force", "d_motion")),
     Quantity("dpdot_dp", ("q", "p", "tau"), ("dof", "dof"), "unit", True, "48", "d(dp/dt)/dp at fixed q",
-             "momentum_rate", "p", None, ("momentum_rate_derivatives", 1)),
+             "momentum_rate", "p", None, ("momentum_rate_derivatives", 1), ("force", "d_force")),
 )
 
 NAMES: tuple[str, ...] = tuple(q.name for q in QUANTITIES)

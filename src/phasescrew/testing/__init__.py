@@ -38,10 +38,13 @@ def assert_matches_pinocchio(robot, implementation=None, quantities=None, tolera
     Hamiltonian ones); ``None`` checks every quantity it provides.
     ``floating_base`` and ``mimic`` are :func:`phasescrew.validate`'s.
     Raises ``AssertionError`` naming each failing quantity, its largest
-    relative error, the state where it occurs (``q``, ``v``, ``p``, ...) and
-    the largest deviating entry, ours against Pinocchio's.
+    relative error, the state where it occurs (``q``, ``v``, ``p``, ...),
+    the largest deviating entry, ours against Pinocchio's, and the diagnosis
+    every report shows (:func:`phasescrew.harness.diagnose.shown`).
     """
     from ..harness import ARGUMENTS, validate
+    from ..harness.diagnose.shown import cause_sentence
+    from ..harness.render import tolerance_used
     report = validate(robot, samples=samples, seed=seed, tolerance=tolerance, implementation=implementation,
                       quantities=quantities, floating_base=floating_base, mimic=mimic)
     problems = []
@@ -61,10 +64,11 @@ def assert_matches_pinocchio(robot, implementation=None, quantities=None, tolera
         at = np.unravel_index(int(np.argmax(np.where(np.isnan(dev), np.inf, dev))), dev.shape) if dev.ndim else ()
         where = f"[{', '.join(str(int(i)) for i in at)}]" if at else ""
         inputs = ", ".join(f"{a}={list(w.inputs[a])}" for a in ARGUMENTS[k])
+        said = cause_sentence(e.diagnosis)
         problems.append(
-            f"  {k}: max relative error {e.max_rel_error:.3e} > {tolerance:.1e} "
+            f"  {k}: max relative error {e.max_rel_error:.3e} > {tolerance_used(report, k):.1e} "
             f"(median {e.median_rel_error:.1e}) at state {w.index}: {k}{where} = {float(ours[at]):.17g}, "
-            f"Pinocchio {float(ref[at]):.17g}; {inputs}")
+            f"Pinocchio {float(ref[at]):.17g}; {inputs}" + (f"\n    diagnosis: {said}" if said else ""))
     if problems:
         raise AssertionError(
             f"robot {report.name!r}: {report.settings['implementation']} differs from Pinocchio "

@@ -110,7 +110,7 @@ class QuantityItem(pytest.Item):
     def runtest(self) -> None:
         """Read the robot's report: skip, pass, or raise :class:`PhasescrewMismatch` with the one-line message."""
         from ..harness.junit import failure_message
-        from ..harness.render import worst_entry
+        from ..harness.render import tolerance_used, worst_entry
         parent = self.parent
         assert isinstance(parent, RobotCollector)
         report = parent.report()
@@ -121,7 +121,7 @@ class QuantityItem(pytest.Item):
         if status in ("failed", "error"):
             worst = worst_entry(report, self.quantity) if status == "failed" else ""
             raise PhasescrewMismatch(f"{parent.robot}: " + failure_message(
-                self.quantity, status, e.max_rel_error, float(report.settings["tolerance"]), e.reason,
+                self.quantity, status, e.max_rel_error, tolerance_used(report, self.quantity), e.reason,
                 "" if worst == "-" else worst, e.diagnosis))
 
     def repr_failure(self, excinfo: pytest.ExceptionInfo[BaseException], style: Any = None) -> Any:

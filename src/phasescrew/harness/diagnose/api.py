@@ -34,6 +34,7 @@ reconciliation (residuals at rounding level) from a near miss.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -47,9 +48,11 @@ from ..result import Status
 from .catalogue import HYPOTHESES, UNEXPLAINED
 from .evidence import priors
 from .localize import FLOAT32_BAND, localize, parts
-from .search import MAX_PARTS, Context, Evaluated, prepare, run_search
+from .derivative_models import Cause, DerivativeModel
+from .shown import LOCALIZATION, shown
+from .search import MAX_PARTS, Context, Evaluated, predictor, prepare, run_search
 
-__all__ = ["diagnose_values", "float32_bands", "Diagnosis", "render_text", "unsupported", "DEFAULT_SAMPLES", "TIME_BUDGET",
+__all__ = ["diagnose_values", "with_derivatives", "float32_bands", "Diagnosis", "render_text", "unsupported", "DEFAULT_SAMPLES", "TIME_BUDGET",
            "MAX_FINDINGS", "HYPOTHESES", "UNEXPLAINED", "CLOSEST"]
 
 #: States a diagnosis uses (the validation's first ones, plus the worst state of each failing quantity).
@@ -83,6 +86,7 @@ class Diagnosis:
     localization: dict = field(default_factory=dict)
     parts: dict = field(default_factory=dict)
     search: dict = field(default_factory=dict)
+    causes: dict = field(default_factory=dict, repr=False, compare=False)   # failing value -> its Cause (not in JSON)
 
     def __getitem__(self, quantity: str) -> list:
         """The entries of ``quantity``, best first (empty when it passes or was not diagnosed)."""
@@ -106,7 +110,12 @@ class Diagnosis:
 
 
 def render_text(d: Diagnosis, quantities=None) -> str:
-    """The ranked lists as plain text (what ``phasescrew diagnose`` prints); ``quantities``: only these."""
+    """The ranked lists as plain text (what ``phasescrew diagnose`` prints); ``quantities``: only these.
+
+    Per quantity: where it deviates (the localization), then every entry, each marked ``explains``,
+    ``unexplained`` or ``closest, does not explain`` with its reason; then ``shown:``, what every report shows
+    of it (:func:`~.shown.shown`).
+    """
     lines = [f"{d.robot}: {d.implementation} against Pinocchio, {d.states} states, tolerance {d.tolerance:g}"]
     names = list(quantities) if quantities is not None else list(d.findings)
     if not d.findings and quantities is None:
@@ -115,22 +124,42 @@ def render_text(d: Diagnosis, quantities=None) -> str:
         if k not in d.findings:
             lines.append(f"{k}: agrees (nothing to diagnose)")
             continue
-        lines.append(f"{k}: {d.localization[k]['sentence'].split(': ', 1)[1]}")
+        lines.append(f"{k}: {d.localization[k]['sentence'].split(': ', 1)[-1]}")
         if d.parts.get(k):
             lines.append(f"  parts: {d.parts[k].split(': ', 1)[1]}")
-        for i, e in enumerate(d.findings[k], 1):
+        entries = [e for e in d.findings[k] if e["hypothesis"] != LOCALIZATION]
+        for i, e in enumerate(entries, 1):
             target = e["target"] if not isinstance(e["target"], list) else ", ".join(e["target"])
             mark = ("explains" if e["explains"] else "unexplained" if e["hypothesis"] == UNEXPLAINED
                     else CLOSEST)
+            r = e["residual_max_rel_error"]
             lines.append(f"  {i}. {e['hypothesis']}" + (f" [{target}]" if target else "")
-                         + f": residual {e['residual_max_rel_error']:.1e}, {mark}")
+                         + (f": residual {r:.1e}, {mark}" if r is not None else f": {mark}"))
             lines.append(f"     {e['evidence']}")
+            if not e["explains"] and e.get("reason") and e["reason"] not in e["evidence"]:
+                lines.append(f"     does not explain: {e['reason']}")
+        s = shown(d.findings[k])
+        if s is not None:
+            lines.append(f"  shown: {s.label}" + ("" if s.explains else " (nothing explains it)"))
     s = d.search
     if s:
         lines.append(f"search: {s['singles_tried']} of {s['singles_total']} single hypotheses, "
                      f"{s['combinations_tried']} combinations, {s['seconds']:.1f} s"
                      + (f"; {s['stopped']}" if s.get("stopped") else ""))
     return "\n".join(lines)
+
+
+def with_derivatives(d: Diagnosis, findings: dict) -> Diagnosis:
+    """``d`` with the derivative quantities' entries (:func:`~.derivatives.derivative_findings`) added: their
+    findings, and their localization (the first entry) as ``localization[k]["sentence"]``."""
+    if not findings:
+        return d
+    loc = dict(d.localization)
+    for k, entries in findings.items():
+        first = entries[0]
+        loc[k] = {"quantity": k, "sentence": first["evidence"], "deviating": first["target"] or [],
+                  "pattern": None}
+    return dataclasses.replace(d, findings={**d.findings, **findings}, localization=loc)
 
 
 def unsupported(chain) -> str | None:
@@ -172,6 +201,7 @@ def _entry(ev: Evaluated, name: str, e0: float, tolerance: float, band: float = 
     c = ev.candidate
     r = ev.residuals[name]
     others = [n for n in ev.reconciled if n != name]
+    reason = ""
     if ev.explains(name):
         text = f"agrees with Pinocchio to {_num(r)} once {c.phrase}"
         if r > tolerance:
@@ -183,23 +213,27 @@ def _entry(ev: Evaluated, name: str, e0: float, tolerance: float, band: float = 
         if others:
             text += f"; the same reconciles {', '.join(others)}"
     elif name in ev.reconciled and not c.admissible:
-        text = (f"{CLOSEST}: would agree with Pinocchio to {_num(r)} once {c.phrase}, but a fitted value is not "
-                f"physical ({c.inadmissible})")
+        reason = f"would agree with Pinocchio to {_num(r)}, but a fitted value is not physical ({c.inadmissible})"
+        text = f"{CLOSEST}: {c.phrase}: {reason}"
     elif name in ev.reconciled:
-        text = (f"{CLOSEST}: would agree with Pinocchio to {_num(r)} once {c.phrase}, but then "
-                f"{', '.join(ev.contradicted)} would fail (they agree as they are)")
+        reason = (f"would agree with Pinocchio to {_num(r)}, but then {', '.join(ev.contradicted)} would fail (they "
+                  "agree as they are)")
+        text = f"{CLOSEST}: {c.phrase}: {reason}"
     else:
         factor = e0 / r if r > 0 else math.inf
-        text = (f"{CLOSEST}: {c.phrase}: reduces the error from {e0:.1e} to {r:.1e} ({factor:.3g} times smaller), "
-                f"not within {ev.limit:g}")
+        reason = f"reduces the error from {e0:.1e} to {r:.1e} ({factor:.3g} times smaller), not within {ev.limit:g}"
         if not c.admissible:
-            text += f"; a fitted value is not physical ({c.inadmissible})"
+            reason += f"; a fitted value is not physical ({c.inadmissible})"
+        text = f"{CLOSEST}: {c.phrase}: {reason}"
         if others:
             text += f"; it reconciles {', '.join(others)}"
     if c.evidence:
         text += "; evidence: " + "; ".join(c.evidence)
-    return {"hypothesis": c.hypothesis, "target": _target(c.target), "residual_max_rel_error": float(r),
-            "explains": bool(ev.explains(name)), "closest": not ev.explains(name), "evidence": text}
+    out = {"hypothesis": c.hypothesis, "target": _target(c.target), "residual_max_rel_error": float(r),
+           "explains": bool(ev.explains(name)), "closest": not ev.explains(name), "evidence": text}
+    if reason:
+        out["reason"] = reason
+    return out
 
 
 def _unexplained(name: str, loc: dict, part: str | None, best: Evaluated | None, e0: float,
@@ -210,8 +244,11 @@ def _unexplained(name: str, loc: dict, part: str | None, best: Evaluated | None,
         text += "; " + part.split(": ", 1)[1]
     if best is not None:
         r = best.residuals[name]
+        why = _entry(best, name, e0, 0.0).get("reason", "")
         text += f"; {CLOSEST}: {best.candidate.hypothesis} ({best.candidate.phrase}) leaves {r:.1e}"
-        if not best.candidate.admissible:
+        if why and not why.startswith("reduces"):
+            text += f": it {why}"
+        elif not best.candidate.admissible:
             text += f" with a value that is not physical ({best.candidate.inadmissible})"
     if stopped:
         text += f"; search: {stopped}"
@@ -247,7 +284,15 @@ def _findings(ctx: Context, name: str, evaluated, loc: dict, part, stopped) -> t
     if not entries or not entries[0]["explains"]:
         entries = [_unexplained(name, loc, part, useful[0] if useful else None, e0, stopped)] + \
                   entries[:MAX_FINDINGS - 1]
-    return tuple(entries)
+    return tuple(entries), (useful[0] if useful and useful[0].explains(name) else None)
+
+
+def _cause(ctx: Context, ev: Evaluated) -> Cause:
+    """What the derivative diagnosis applies of a value's explanation ``ev`` (:class:`~.derivative_models.Cause`)."""
+    c = ev.candidate
+    target = ", ".join(c.target)
+    return Cause(c.hypothesis + (f" [{target}]" if target else ""), c.phrase, tuple(ev.reconciled),
+                 lambda: DerivativeModel(ctx.chain, predictor(ctx, c)[0], analytic=not c.transforms))
 
 
 def _peer_name(label: str) -> str:
@@ -317,8 +362,10 @@ def diagnose_values(chain, ours: dict, ref: dict, inputs: dict, results: dict, t
     ctx.priors = priors(chain, ctx.layout, messages, known, peer=_peer_name(implementation))
     spent = time.perf_counter() - t0
     found = run_search(ctx, time_budget=max(0.0, float(time_budget) - spent))
-    findings = {k: _findings(ctx, k, found.evaluated, loc[k], part.get(k), found.stopped) for k in failing}
+    made = {k: _findings(ctx, k, found.evaluated, loc[k], part.get(k), found.stopped) for k in failing}
+    findings = {k: entries for k, (entries, _) in made.items()}
+    causes = {k: _cause(ctx, ev) for k, (_, ev) in made.items() if ev is not None}
     search = {"singles_total": found.singles_total, "singles_tried": found.singles_tried,
               "combinations_tried": found.combinations_tried, "explained_all": found.explained_all,
               "stopped": found.stopped, "refused": found.refused, "seconds": time.perf_counter() - t0}
-    return Diagnosis(chain.name, implementation, float(tolerance), int(idx.size), findings, loc, part, search)
+    return Diagnosis(chain.name, implementation, float(tolerance), int(idx.size), findings, loc, part, search, causes)

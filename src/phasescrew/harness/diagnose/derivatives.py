@@ -1,65 +1,85 @@
-"""The diagnosis of a derivative quantity that disagrees with Pinocchio (issue 19, item 4).
+"""The diagnosis of a derivative quantity that disagrees with Pinocchio.
 
-:func:`diagnose_derivative` works on the values :func:`~phasescrew.validate` already holds (the
-implementation's derivative on the first ``derivative_samples`` states and Pinocchio's) plus a few more
-reference evaluations (the terms of ``dtau/dq``, Pinocchio's differences for the step estimate); the
-implementation is not called again. It returns diagnosis entries in the form of the value diagnosis
-(``hypothesis``, ``target``, ``residual_max_rel_error``, ``explains``, ``evidence``), best first:
+:func:`diagnose_derivative` works on the values the comparison already holds (the implementation's
+derivative on the first ``derivative_samples`` states, Pinocchio's, and -- when the implementation gives the
+value too -- the differences of its own values, :mod:`phasescrew.harness.own_values`) plus reference
+evaluations (:mod:`.derivative_models`); the implementation is not called again. It returns entries in the
+form of the value diagnosis (``hypothesis``, ``target``, ``residual_max_rel_error``, ``explains``,
+``evidence``, and ``reason`` for one that does not explain). The first is always the localization (where
+the derivative deviates: by column, the coordinates whose derivatives are off); then every hypothesis,
+those that explain first (:data:`DERIVATIVE_HYPOTHESES`, ids fixed):
 
-* localisation (always first): **by column** -- which coordinates' derivatives are off (the columns whose
-  error exceeds the tolerance) -- and, for ``dtau_dq`` and ``dFD_dq``, **by term**: Pinocchio's derivative
-  split into the static ``dg/dq``, the ``dM/dq . a`` term and the velocity terms
-  ``D_q tau(q, v, 0) - dg/dq``; the term whose omission reproduces the deviation is named;
-* ``transposed``: the per-state transpose of the reference (``dM_dq``: every permutation of its three axes);
-* ``base_linear_first``: a free base's six columns (and rows) in Pinocchio's ``(v; omega)`` order;
-* ``world_frame_tangent``: a free base's columns along the world-frame twist (``q (+) xi`` as
-  ``exp(xi) T``), that is Pinocchio's LOCAL columns times ``Ad(T^-1)``;
-* ``finite_difference``: forward or central differences of Pinocchio's own values with a step ``h`` among
-  ``1e-2 .. 1e-9``; the step that reproduces the deviation is the estimate (an implementation that did not
-  declare ``derivative_method = "finite_difference"``);
-* ``dropped_dM_dq_term`` / ``dropped_velocity_terms`` / ``dropped_gravity_term``: the term-split above as a
-  hypothesis (``dFD_dq``: ``-M^-1`` times the term);
-* ``propagated``: the value the derivative differentiates (the registry's ``derivative_of``) fails too, so
-  the derivative of that wrong value is expected to be wrong; its top cause is named.
+* ``transposed``, ``base_linear_first``, ``world_frame_tangent``, ``scaled_column``, ``scaled_row``,
+  ``finite_difference``, ``dropped_*_term(s)``: a way of taking the derivative otherwise, each a prediction
+  from a model's derivative. They are tried on Pinocchio's model, and -- when the value diagnosis explains
+  a failing value by a cause (:class:`~.derivative_models.Cause`) -- on that cause's model too, so that a
+  transposed derivative of a model whose inertial rpy is ignored is named ``transposed``, on that model;
+* ``propagated``: the cause of the failing value applied to the derivative reference (a URDF variant's
+  analytical derivative, or the differences of the transformed values); it explains only when its residual
+  is within the tolerance (:data:`~.derivative_models.DIFFERENCE_PRECISION` for differences);
+* ``follows_own_values``: the derivative agrees with the differences of the implementation's own values,
+  which fail: "your values' model differs from Pinocchio's, and your derivatives follow it";
+* ``not_own_derivative``: the derivative disagrees with those differences, and the differences agree with
+  Pinocchio: "your derivatives are not those of your values".
 
-A hypothesis ``explains`` when its residual (the implementation against the hypothesis' prediction, in
-the registry's error measure and denominator) is within the tolerance.
+Ranking among the entries that explain: a way of taking the derivative (on Pinocchio's model, then on the
+value cause's) before ``propagated``, before the two readings of the implementation's own values; those
+that do not explain follow by residual. A hypothesis explains when its residual (the implementation against
+its prediction, in the registry's error measure and denominator) is within the tolerance.
 """
 
 from __future__ import annotations
 
 import itertools
+from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
 from ...model.chain import Chain
 from ...reference.quantities import BY_NAME
+from .derivative_models import (DIFFERENCE_PRECISION, Cause, DerivativeModel, base_order, forward_differences,
+                                free_root, residual, term_split, world_frame)
 
-__all__ = ["diagnose_derivative", "STEPS", "DERIVATIVE_HYPOTHESES"]
+__all__ = ["diagnose_derivative", "derivative_findings", "DERIVATIVE_HYPOTHESES", "STEPS", "OwnValues", "coordinate_names"]
 
 #: The finite-difference steps tried by the ``finite_difference`` hypothesis.
 STEPS = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)
-#: The hypotheses this module can propose (ids of the diagnosis entries).
-DERIVATIVE_HYPOTHESES = ("localization", "transposed", "base_linear_first", "world_frame_tangent",
-                         "finite_difference", "dropped_dM_dq_term", "dropped_velocity_terms",
-                         "dropped_gravity_term", "propagated")
-_STATES = 3          # states of the worst errors used by the costlier hypotheses (step estimate)
+#: The entries of a derivative's diagnosis: id -> what it supposes (ids fixed; ``docs/diagnose-catalogue.md``).
+DERIVATIVE_HYPOTHESES = MappingProxyType({
+    "localization": "where the derivative deviates: the coordinates whose columns exceed the tolerance (not a cause)",
+    "transposed": "rows and columns exchanged (dM_dq: its three axes in another order)",
+    "base_linear_first": "the free base's 6 coordinates in Pinocchio's (v; omega) order, on the rows, the columns "
+                         "or both",
+    "world_frame_tangent": "the free base's coordinates along the world-frame twist (exp(xi) T instead of "
+                           "T exp(xi)), on the rows, the columns or both, each axis transformed by its kind",
+    "scaled_column": "one coordinate's column scaled by a constant (a recursion bug), with the factor and joint",
+    "scaled_row": "one coordinate's row scaled by a constant, with the factor and joint",
+    "finite_difference": "forward or central differences of the value with a step 1e-2 .. 1e-9, undeclared",
+    "dropped_dM_dq_term": "dtau_dq (dFD_dq) without its dM/dq . a term",
+    "dropped_velocity_terms": "dtau_dq (dFD_dq) without its velocity terms",
+    "dropped_gravity_term": "dtau_dq (dFD_dq) without its static dg/dq term",
+    "propagated": "the cause the value diagnosis found for the value it follows, applied to the derivative",
+    "follows_own_values": "the derivative is that of the implementation's own values, which fail",
+    "not_own_derivative": "the derivative is not that of the implementation's own values, which agree with Pinocchio",
+})
+_STATES = 3          # states of the worst errors on which the step estimate differences
+_RANK = {"propagated": 2, "follows_own_values": 3, "not_own_derivative": 4}
 
 
-def _entry(hypothesis, target, residual, tolerance, evidence) -> dict:
-    residual = None if residual is None else float(residual)
-    return {"hypothesis": hypothesis, "target": target, "residual_max_rel_error": residual,
-            "explains": residual is not None and residual <= tolerance, "evidence": evidence}
+@dataclass(frozen=True)
+class OwnValues:
+    """The differences of the implementation's own ``value`` along the derivative's argument
+    (:mod:`phasescrew.harness.own_values`): ``array`` like the derivative, ``estimate`` their error
+    estimate relative to the derivative's scale."""
+
+    value: str
+    array: np.ndarray
+    estimate: float = 0.0
 
 
-def _residual(ours, predicted, scale) -> float:
-    """The largest deviation from the prediction over the comparison's denominator (the error measure)."""
-    dev = np.abs(np.asarray(ours) - np.asarray(predicted))
-    worst = float(np.max(np.where(np.isnan(dev), np.inf, dev))) if dev.size else 0.0
-    return worst / scale if scale > 0 else (0.0 if worst == 0.0 else float("inf"))
-
-
-def _coordinate_names(chain: Chain) -> list[str]:
+def coordinate_names(chain: Chain) -> list[str]:
+    """One name per velocity coordinate: the joint's, ``name#k`` for a joint of several."""
     names = []
     for j, name in enumerate(chain.joint_names):
         nv = chain.joint_nv[j]
@@ -67,19 +87,22 @@ def _coordinate_names(chain: Chain) -> list[str]:
     return names
 
 
-def _free_root(chain: Chain):
-    """``(q index, v index)`` of a floating root joint (the free base), or ``None``."""
-    for j, t in enumerate(chain.joint_types):
-        if t == "floating" and chain.parents[j] < 0 and chain.joint_nv[j] == 6:
-            return chain.q_index[j], chain.v_index[j]
-    return None
+def _entry(hypothesis, target, r, limit, evidence, reason: str = "", rank: int = 0) -> dict:
+    r = None if r is None else float(r)
+    explains = r is not None and r <= limit
+    out = {"hypothesis": hypothesis, "target": target, "residual_max_rel_error": r, "explains": bool(explains),
+           "evidence": evidence}
+    if not explains:
+        out["reason"] = reason or (f"leaves {r:.1e}, over {limit:g}" if r is not None else "not checked")
+    out["_rank"] = rank
+    return out
 
 
-def _localize(chain, name, ours, ref, scale, tolerance) -> tuple[dict, list[int]]:
+def _localize(chain, name, ours, ref, scale, tolerance) -> dict:
     """The columns (last axis) whose error exceeds the tolerance."""
     col_err = np.max(np.abs(ours - ref).reshape(-1, ours.shape[-1]), axis=0) / scale
     bad = [int(c) for c in np.flatnonzero(col_err > tolerance)]
-    names = _coordinate_names(chain)
+    names = coordinate_names(chain)
     which = [names[c] if c < len(names) else f"#{c}" for c in bad]
     if not bad:
         sentence = "no column exceeds the tolerance alone"
@@ -89,150 +112,216 @@ def _localize(chain, name, ours, ref, scale, tolerance) -> tuple[dict, list[int]
         sentence = f"the derivative along {', '.join(which)} is off (column{'s' if len(bad) > 1 else ''} " \
                    f"{', '.join(map(str, bad))}); the others agree"
     worst = int(np.argmax(col_err))
-    return _entry("localization", which or None, None, tolerance,
-                  f"{name}: {sentence}; worst column {names[worst] if worst < len(names) else worst} "
-                  f"({col_err[worst]:.2e} of the scale {scale:.3g})"), bad
+    e = _entry("localization", which or None, None, tolerance,
+               f"{name}: {sentence}; worst column {names[worst] if worst < len(names) else worst} "
+               f"({col_err[worst]:.2e} of the scale {scale:.3g})")
+    e.pop("reason")
+    return e
 
 
-def _terms(ref_model, name, inputs, n):
-    """Pinocchio's split of ``dtau_dq`` at the first ``n`` states: static, ``dM/dq . a``, velocity terms."""
-    q, v, a, tau = (inputs[k][:n] for k in ("q", "v", "a", "tau"))
-    d = ref_model.evaluate(q, v, a, tau, quantities=("dg_dq", "dM_dq", "dtau_dq") +
-                           (("M_inv",) if name == "dFD_dq" else ()))
-    if name == "dFD_dq":                                   # the acceleration of FD, then the same split
-        a = ref_model.evaluate(q, v, None, tau, quantities=("forward_dynamics",))["forward_dynamics"]
-        d_at = ref_model.evaluate(q, v, a, tau, quantities=("dtau_dq",))
-        d["dtau_dq"] = d_at["dtau_dq"]
-    static = d["dg_dq"]
-    dMa = np.einsum("bijk,bj->bik", d["dM_dq"], a)
-    velocity = d["dtau_dq"] - static - dMa
-    terms = {"dropped_gravity_term": ("static dg/dq", static), "dropped_dM_dq_term": ("dM/dq . a", dMa),
-             "dropped_velocity_terms": ("velocity terms D_q tau(q, v, 0) - dg/dq", velocity)}
-    if name == "dFD_dq":                                   # dFD/dq = -M^-1 dtau/dq at a = FD
-        terms = {k: (what, -d["M_inv"] @ x) for k, (what, x) in terms.items()}
-    return terms
-
-
-def _world_columns(chain, ref, q):
-    """The reference with a free base's columns along the world-frame twist: ``X Ad(T^-1)`` on those columns."""
-    root = _free_root(chain)
-    qi, vi = root
-    quat = q[:, qi + 3:qi + 7] / np.linalg.norm(q[:, qi + 3:qi + 7], axis=1, keepdims=True)
-    x, y, z, w = quat.T
-    R = np.stack([np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-                  np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-                  np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)], -2)
-    p = q[:, qi:qi + 3]
-    hat = np.zeros((q.shape[0], 3, 3))
-    hat[:, 0, 1], hat[:, 0, 2], hat[:, 1, 2] = -p[:, 2], p[:, 1], -p[:, 0]
-    hat[:, 1, 0], hat[:, 2, 0], hat[:, 2, 1] = p[:, 2], -p[:, 1], p[:, 0]
-    Rt = np.swapaxes(R, -1, -2)
-    adinv = np.zeros((q.shape[0], 6, 6))                     # Ad(T^-1) on (omega; v)
-    adinv[:, :3, :3], adinv[:, 3:, 3:], adinv[:, 3:, :3] = Rt, Rt, -Rt @ hat
-    out = np.array(ref)
-    flat = out.reshape(out.shape[0], -1, out.shape[-1])
-    flat[..., vi:vi + 6] = flat[..., vi:vi + 6] @ adinv
-    return flat.reshape(out.shape)
-
-
-def _finite_difference(ref_model, chain, name, ours, inputs, idx, scale, tolerance):
-    """The step (and scheme) of differences of Pinocchio's values that best reproduces ``ours`` at states ``idx``."""
-    from ...engine import integrate                          # the tangent of the registry (engine < harness)
-    spec = BY_NAME[name]
-    value = spec.derivative_of
-    if value is None or spec.wrt not in ("q", "v"):
+def _scaled(chain, name, ours, ref, scale, limit, axis: int, on: str, rank: int) -> dict | None:
+    """One coordinate's slice along ``axis`` (last: a column; 1: a row) scaled by a fitted constant."""
+    names = coordinate_names(chain)
+    best = None
+    for c in range(ref.shape[axis]):
+        rc, oc = np.take(ref, c, axis=axis), np.take(ours, c, axis=axis)
+        rr = float(np.sum(rc * rc))
+        if rr == 0.0:
+            continue
+        s = float(np.sum(oc * rc) / rr)
+        pred = np.array(ref)
+        idx = [slice(None)] * ref.ndim
+        idx[axis] = c
+        pred[tuple(idx)] = s * rc
+        r = residual(ours, pred, scale)
+        if best is None or r < best[0]:
+            best = (r, c, s)
+    if best is None or abs(best[2] - 1.0) < 1e-12:
         return None
-    args = {k: inputs[k][idx] for k in ("q", "v", "a", "tau", "p")}
-    wanted = tuple(a for a in BY_NAME[value].arguments if a != "q")
+    r, c, s = best
+    what = "column" if axis == ref.ndim - 1 else "row"
+    joint = names[c] if c < len(names) else f"#{c}"
+    return _entry(f"scaled_{what}", joint, r, limit,
+                  f"{name} agrees with Pinocchio's{on} once the {what} of `{joint}` ({what} {c}) is scaled by "
+                  f"{s:.9g} (factor fitted): a recursion that counts that coordinate's term {s:.3g} times",
+                  rank=rank)
 
-    def f(q, **over):
-        kw = {a: over.get(a, args[a]) for a in wanted}
-        return ref_model.evaluate(q, quantities=(value,), **kw)[value]
 
-    n = chain.nv
-    eye = np.eye(n)
-    base = f(args["q"])
+def _ways(chain: Chain, name: str, ours, ref, inputs: dict, model: DerivativeModel, scale: float,
+          tolerance: float, on: str = "", rank: int = 0) -> list[dict]:
+    """Every way of taking the derivative otherwise, predicted from ``ref`` (the derivative of ``model``)."""
+    limit = model.precision(tolerance)
+    spec = BY_NAME[name]
+    found = []
+    if ref.ndim == 3:
+        found.append(_entry("transposed", name, residual(ours, np.swapaxes(ref, -1, -2), scale), limit,
+                            f"{name} agrees with the transpose of Pinocchio's{on}, state by state (rows and columns "
+                            "exchanged: the layout [column, row])", rank=rank))
+    else:
+        for perm in itertools.permutations((1, 2, 3)):
+            if perm != (1, 2, 3):
+                found.append(_entry("transposed", f"{name} axes {perm}",
+                                    residual(ours, np.transpose(ref, (0,) + perm), scale), limit,
+                                    f"{name} agrees with Pinocchio's{on} with its axes (i, j, k) in the order "
+                                    f"{tuple('ijk'[p - 1] for p in perm)}", rank=rank))
+    if free_root(chain) is not None:
+        last = ref.ndim - 1
+        for target, axes in (("free base columns", (last,)), ("free base rows", tuple(range(1, last))),
+                             ("free base rows and columns", tuple(range(1, last + 1)))):
+            found.append(_entry("base_linear_first", target, residual(ours, base_order(chain, ref, axes), scale),
+                                limit, f"{name} agrees with Pinocchio's{on} with the {target} in Pinocchio's "
+                                "(v; omega) order instead of phasescrew's (omega; v)", rank=rank))
+            found.append(_entry("world_frame_tangent", target.replace("free base", "free base's"),
+                                residual(ours, world_frame(chain, name, ref, inputs["q"], axes), scale), limit,
+                                f"{name} agrees with Pinocchio's{on} with the {target} taken along the world-frame "
+                                "twist (exp(xi) T instead of T exp(xi): velocity-like axes by Ad(T^-1)^-1, "
+                                "force-like ones and derivative columns by Ad(T^-1)^T)", rank=rank))
+    for axis in (ref.ndim - 1, 1):
+        e = _scaled(chain, name, ours, ref, scale, limit, axis, on, rank)
+        if e is not None:
+            found.append(e)
+    if name in ("dtau_dq", "dFD_dq"):
+        for hyp, (what, term) in term_split(model, name, inputs).items():
+            found.append(_entry(hyp, what, residual(ours, ref - term, scale), limit,
+                                f"{name} agrees with Pinocchio's{on} without the {what} term"
+                                + (" (through -M^-1)" if name == "dFD_dq" else ""), rank=rank))
+    if spec.derivative_of is not None:
+        fd = _finite_difference(model, name, ours, ref, inputs, scale, limit, on, rank)
+        if fd is not None:
+            found.append(fd)
+    return found
+
+
+def _finite_difference(model, name, ours, ref, inputs, scale, limit, on, rank):
+    """The step (and scheme) of differences of the model's values that best reproduces ``ours`` (on the
+    states of its largest errors)."""
+    err = np.max(np.abs(ours - ref).reshape(ours.shape[0], -1), axis=1)
+    idx = np.sort(np.argsort(-err)[:_STATES])
+    sub = {k: np.asarray(v)[idx] for k, v in inputs.items() if k in ("q", "v", "a", "tau", "p")}
     best = None
     for scheme in ("forward", "central"):
         for h in STEPS:
-            cols = []
-            for c in range(n):
-                if spec.wrt == "q":
-                    plus = f(integrate(chain, args["q"], h * eye[c]))
-                    minus = base if scheme == "forward" else f(integrate(chain, args["q"], -h * eye[c]))
-                else:
-                    plus = f(args["q"], **{spec.wrt: args[spec.wrt] + h * eye[c]})
-                    minus = base if scheme == "forward" else f(args["q"], **{spec.wrt: args[spec.wrt] - h * eye[c]})
-                cols.append((plus - minus) / (h if scheme == "forward" else 2 * h))
-            fd = np.stack(cols, axis=-1)
-            r = _residual(ours[idx], fd, scale)
+            fd = forward_differences(model, name, sub, h, scheme)
+            if fd is None:
+                return None
+            r = residual(ours[idx], fd, scale)
             if best is None or r < best[0]:
                 best = (r, h, scheme)
     r, h, scheme = best
-    return _entry("finite_difference", f"{scheme}, h = {h:g}", r, tolerance,
-                  f"{name} is reproduced by {scheme} differences of Pinocchio's {value} with step h = {h:g} to "
-                  f"{r:.2e} (steps {STEPS[0]:g} .. {STEPS[-1]:g} tried): a finite-difference implementation; "
-                  "declare derivative_method = 'finite_difference' and derivative_step to be judged in its band")
+    value = BY_NAME[name].derivative_of
+    return _entry("finite_difference", f"{scheme}, h = {h:g}", r, limit,
+                  f"{name} is reproduced by {scheme} differences of Pinocchio's {value}{on} with step h = {h:g} "
+                  f"to {r:.2e} (steps {STEPS[0]:g} .. {STEPS[-1]:g} tried): a finite-difference implementation; "
+                  "declare derivative_method = 'finite_difference' and derivative_step to be judged in its band",
+                  rank=rank)
+
+
+def _propagated(name, ours, inputs, scale, tolerance, value, value_result, cause: Cause | None):
+    """The value cause applied to the derivative reference: ``(entry, cause's model, its derivative)``."""
+    failing = value_result is not None and value_result.status.value == "failed"
+    said = (f"the value {value} fails too (max relative error {value_result.max_rel_error:.2e})" if failing
+            else f"the value {value} is not compared here" if value_result is None or value_result.max_rel_error
+            is None else f"the value {value} agrees ({value_result.max_rel_error:.1e})")
+    if cause is None:
+        if not failing:
+            return None, None, None
+        return _entry("propagated", value, None, tolerance, f"{said}: the derivative of a wrong value is expected to "
+                      f"be wrong; fix {value} first", reason=f"{value}'s cause is not known (unexplained): nothing "
+                      "to apply to the derivative", rank=_RANK["propagated"]), None, None
+    model = cause.model()
+    predicted = model.derivative(inputs, name)
+    limit = model.precision(tolerance)
+    r = residual(ours, predicted, scale) if predicted is not None else None
+    how = "its analytical derivative" if model.analytic else "Richardson differences of its values"
+    e = _entry("propagated", cause.label, r, limit,
+               f"{said}; its diagnosis: {cause.label} ({cause.phrase}); {name} agrees with the derivative of that "
+               f"model ({how}) to {r:.1e}: fix {value} and the derivative follows" if r is not None else said,
+               reason="" if r is None else f"the derivative of that model ({how}) leaves {r:.1e}, over {limit:g}: "
+               "the derivative has a fault of its own", rank=_RANK["propagated"])
+    return e, model, predicted
+
+
+def _own(name, ours, ref, scale, tolerance, own: OwnValues, value_result) -> dict:
+    """The derivative against the differences of the implementation's own values (module docstring)."""
+    band = max(float(tolerance), DIFFERENCE_PRECISION, float(own.estimate))
+    r_own = residual(ours, own.array, scale)
+    r_ref = residual(own.array, ref, scale)
+    failing = value_result is not None and value_result.status.value == "failed"
+    how = f"Richardson differences of your own {own.value}" if name != "M_inv" else f"the inverse of your own {own.value}"
+    if r_own <= band:
+        text = (f"your derivatives are those of your values ({name} agrees with {how} to {r_own:.1e}), and your "
+                f"values' model differs from Pinocchio's ({own.value} fails): your derivatives follow it; fix the "
+                f"model and both agree" if failing else f"{name} agrees with {how} to {r_own:.1e}")
+        e = _entry("follows_own_values", own.value, r_own, band if failing else -1.0, text,
+                   reason="" if failing else f"{own.value} agrees with Pinocchio: the derivatives follow values that "
+                   "agree, yet differ from Pinocchio's derivative", rank=_RANK["follows_own_values"])
+        return e
+    text = (f"your derivatives are not those of your values: {name} differs from {how} by {r_own:.1e} of the scale, "
+            f"and those agree with Pinocchio's {name} to {r_ref:.1e}: the model is right, its derivative is not")
+    return _entry("not_own_derivative", own.value, r_ref, band, text,
+                  reason=f"{name} differs from {how} by {r_own:.1e}, and those differ from Pinocchio's by {r_ref:.1e}: "
+                  "both the derivative and the values are off", rank=_RANK["not_own_derivative"])
 
 
 def diagnose_derivative(chain: Chain, name: str, ours, ref, inputs: dict, scale: float, tolerance: float, *,
-                        ref_model=None, value_results: dict | None = None) -> tuple[dict, ...]:
-    """Diagnosis entries of the failing derivative quantity ``name`` (best first; the localisation first).
+                        ref_model=None, value_results: dict | None = None, cause: Cause | None = None,
+                        own: OwnValues | None = None) -> tuple[dict, ...]:
+    """Diagnosis entries of the failing derivative quantity ``name`` (the localization first, then best first).
 
     ``ours``, ``ref``: ``(n, ...)`` on the first ``n`` states of ``inputs``; ``scale``: the error measure's
-    denominator of the comparison; ``ref_model``: the
-    :class:`~phasescrew.reference.PinocchioReference` (the term split and the step estimate need it);
-    ``value_results``: quantity -> result of the same report (for ``propagated``).
+    denominator of the comparison; ``ref_model``: the chain's
+    :class:`~phasescrew.reference.PinocchioReference` (``None``: made here); ``value_results``: quantity ->
+    result of the same report; ``cause``: the value diagnosis' cause of the value it follows (``propagated``);
+    ``own``: the differences of the implementation's own value (:class:`OwnValues`).
     """
     ours, ref = np.asarray(ours, dtype=float), np.asarray(ref, dtype=float)
     n = ours.shape[0]
     first = {k: np.asarray(inputs[k])[:n] for k in ("q", "v", "a", "tau", "p")}
-    local, _ = _localize(chain, name, ours, ref, scale, tolerance)
-    found = []
-    if ref.ndim == 3:
-        found.append(_entry("transposed", name, _residual(ours, np.swapaxes(ref, -1, -2), scale), tolerance,
-                            f"{name} against the transpose of Pinocchio's, state by state (rows and columns "
-                            "exchanged: the layout [column, row])"))
-    else:
-        for perm in itertools.permutations((1, 2, 3)):
-            if perm != (1, 2, 3):
-                r = _residual(ours, np.transpose(ref, (0,) + perm), scale)
-                found.append(_entry("transposed", f"{name} axes {perm}", r, tolerance,
-                                    f"{name} against Pinocchio's with its axes (i, j, k) in the order "
-                                    f"{tuple('ijk'[p - 1] for p in perm)}"))
-    root = _free_root(chain)
-    if root is not None and BY_NAME[name].wrt == "q":
-        vi = root[1]
-        order = np.arange(chain.nv)
-        order[vi:vi + 6] = np.r_[vi + 3:vi + 6, vi:vi + 3]
-        both = ref[..., order][:, order] if ref.ndim == 3 else ref[..., order][:, order][:, :, order]
-        for target, swapped in (("free base columns", ref[..., order]), ("free base rows and columns", both)):
-            found.append(_entry("base_linear_first", target, _residual(ours, swapped, scale), tolerance,
-                                f"{name} against Pinocchio's with the {target} in Pinocchio's (v; omega) order "
-                                "instead of phasescrew's (omega; v)"))
-        found.append(_entry("world_frame_tangent", "free base",
-                            _residual(ours, _world_columns(chain, ref, first["q"]), scale), tolerance,
-                            f"{name} against Pinocchio's with the free base's columns along the world-frame twist "
-                            "(exp(xi) T instead of T exp(xi): LOCAL columns times Ad(T^-1))"))
-    if ref_model is not None and name in ("dtau_dq", "dFD_dq"):
-        for hyp, (what, term) in _terms(ref_model, name, first, n).items():
-            found.append(_entry(hyp, what, _residual(ours, ref - term, scale), tolerance,
-                                f"{name} against Pinocchio's without the {what} term"
-                                + (" (through -M^-1)" if name == "dFD_dq" else "")))
-    if ref_model is not None:
-        err = np.max(np.abs(ours - ref).reshape(n, -1), axis=1)
-        idx = np.sort(np.argsort(-err)[:_STATES])
-        fd = _finite_difference(ref_model, chain, name, ours, first, idx, scale, tolerance)
-        if fd is not None:
-            found.append(fd)
-    value = BY_NAME[name].derivative_of
-    if value_results and value in value_results and value_results[value].status.value == "failed":
-        top = value_results[value].diagnosis[0] if value_results[value].diagnosis else None
-        cause = f"; its diagnosis: {top['hypothesis']} ({top['evidence']})" if top else ""
-        found.append(_entry("propagated", value, None, tolerance,
-                            f"the value {value} fails too (max relative error "
-                            f"{value_results[value].max_rel_error:.2e}): the derivative of a wrong value is "
-                            f"expected to be wrong; fix {value} first{cause}"))
-    found.sort(key=lambda e: (not e["explains"], e["hypothesis"] != "propagated",   # then a failing value
-                              e["residual_max_rel_error"] or 0.0))
+    local = _localize(chain, name, ours, ref, scale, tolerance)
+    base = DerivativeModel(chain)
+    found = _ways(chain, name, ours, ref, first, base, scale, tolerance)
+    value = BY_NAME[name].tied_value
+    value_result = (value_results or {}).get(value)
+    prop, model, predicted = _propagated(name, ours, first, scale, tolerance, value, value_result, cause)
+    if prop is not None:
+        found.append(prop)
+    if model is not None and predicted is not None and not prop["explains"]:
+        found += _ways(chain, name, ours, np.asarray(predicted, dtype=float), first, model, scale, tolerance,
+                       on=f" on the model the value diagnosis found ({cause.label})", rank=1)
+    if own is not None:
+        found.append(_own(name, ours, ref, scale, tolerance, own, value_result))
+    found.sort(key=lambda e: (not e["explains"], e["_rank"] if e["explains"] else 0,
+                              e["residual_max_rel_error"] if e["residual_max_rel_error"] is not None else np.inf))
+    for e in found:
+        e.pop("_rank")
+    local.pop("_rank")
     return (local,) + tuple(found)
+
+
+def _cause_for(name: str, causes: dict, results: dict) -> Cause | None:
+    """The value cause a failing derivative follows: its tied value's; else, when that value is not compared or
+    fails unexplained, the cause that explains the most failing values (``None`` when there is none)."""
+    value = BY_NAME[name].tied_value
+    if value in causes:
+        return causes[value]
+    r = results.get(value)
+    if r is not None and r.status.value == "passed":
+        return None
+    return max(causes.values(), key=lambda c: len(c.explains), default=None)
+
+
+def derivative_findings(chain: Chain, derivatives: dict, results: dict, causes: dict | None = None) -> dict:
+    """Failing derivative quantity -> its entries (:func:`diagnose_derivative`), from a comparison's
+    ``derivatives`` (``inputs``, ``values``, ``reference`` and ``own``, the differences of the implementation's
+    own values) and ``results``; ``causes``: the value diagnosis' causes (:attr:`.api.Diagnosis.causes`)."""
+    failing = [k for k in derivatives.get("reference", {}) if k in results and results[k].status.value == "failed"]
+    out = {}
+    own = derivatives.get("own", {})
+    for k in failing:
+        o = own.get(k)
+        out[k] = diagnose_derivative(
+            chain, k, derivatives["values"][k], derivatives["reference"][k], derivatives["inputs"], results[k].scale,
+            results[k].tolerance if results[k].tolerance is not None else 0.0, value_results=results,
+            cause=_cause_for(k, causes or {}, results),
+            own=None if o is None else OwnValues(o["value"], o["array"], o["estimate"]))
+    return out

@@ -385,7 +385,10 @@ def energy_zero(chain, layout, ctx):
     e_root, roots = (0.0, []) if getattr(chain, "floating_base", False) else _root_fixed_energy(chain, layout)
     target, note = (), ""
     if roots and math.isclose(c, e_root, rel_tol=1e-6, abs_tol=1e-12):
-        target, note = tuple(roots), f"the offset is the potential energy of the bodies fixed to the root ({quoted(roots)})"
+        target, note = tuple(roots), (f"the offset is the potential energy of the bodies fixed to the root "
+                                      f"({quoted(roots)}): the implementation's E_p includes them, Pinocchio's (and "
+                                      "phasescrew's) counts only the bodies that move; they never move, so only the "
+                                      "zero differs: leave them out of E_p to agree")
     elif ctx.home_energy is not None and math.isclose(c, -ctx.home_energy, rel_tol=1e-6, abs_tol=1e-12):
         note = "the offset puts the zero at q = 0"
     yield Candidate("energy_zero", target, f"the potential energy's zero is moved by {c:.6g} J",

@@ -18,7 +18,8 @@ from ...model.chain import Chain
 from ...model.registry import resolve_robot
 from ..comparison import checked_settings, run_comparison
 from ..protocol import implementation_label
-from .api import DEFAULT_SAMPLES, TIME_BUDGET, Diagnosis, diagnose_values, unsupported
+from .api import DEFAULT_SAMPLES, TIME_BUDGET, Diagnosis, diagnose_values, unsupported, with_derivatives
+from .derivatives import derivative_findings
 from .evidence import known_behaviours
 
 __all__ = ["diagnose"]
@@ -54,6 +55,7 @@ def diagnose(robot: Chain | str | os.PathLike, implementation: Any = None, *, qu
     run = run_comparison(chain, implementation, quantities=quantities, samples=samples, seed=seed,
                          tolerance=tolerance, values=values, label=label)
     results = {k: r for k, r in run.results.items() if k in run.values}
-    return diagnose_values(chain, run.values, run.reference, run.inputs, results, tolerance,
-                           implementation=run.implementation, samples=samples, time_budget=time_budget,
-                           messages=list(run.messages), known=known_behaviours(implementation))
+    found = diagnose_values(chain, run.values, run.reference, run.inputs, results, tolerance,
+                            implementation=run.implementation, samples=samples, time_budget=time_budget,
+                            messages=list(run.messages), known=known_behaviours(implementation))
+    return with_derivatives(found, derivative_findings(chain, run.derivatives, run.results, found.causes))

@@ -62,7 +62,7 @@ from .predict import Armature, EnergyOffset, ReferencePredictor, free_coordinate
 from .readings import FIT_RTOL_ARMATURE
 from .variants import Layout, variant_chain
 
-__all__ = ["Context", "Evaluated", "run_search", "BASES", "MAX_COMBINATIONS", "MAX_PARTS"]
+__all__ = ["Context", "Evaluated", "run_search", "predictor", "BASES", "MAX_COMBINATIONS", "MAX_PARTS"]
 
 #: The best sets of each size that the combination search extends by one more hypothesis.
 BASES = 3
@@ -257,7 +257,7 @@ def _match(ours, ref) -> tuple | None:
 
 # --------------------------------------------------------------------------- evaluation
 
-def _predictor(ctx: Context, cand: Candidate):
+def predictor(ctx: Context, cand: Candidate):
     """``(predict, candidate)``: the candidate's predictor, and the candidate made inadmissible when an armature it
     estimates on its own variant (a combination re-estimates it) is negative at some joint."""
     if cand.edits or cand.gravity is not None:
@@ -289,7 +289,7 @@ def evaluate(ctx: Context, cand: Candidate) -> Evaluated | str:
     offset pattern: those are not rounding).
     """
     try:
-        predict, cand = _predictor(ctx, cand)
+        predict, cand = predictor(ctx, cand)
         pred = predict(ctx.inputs, ctx.failing)
     except Exception as exc:  # noqa: BLE001 - a variant the loader or Pinocchio refuses is a hypothesis that cannot hold
         return _refusal(cand, exc)
