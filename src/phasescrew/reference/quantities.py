@@ -70,7 +70,7 @@ class Quantity:
     wrt: str | None = None                  # derivative quantities: the state array of the columns ("q", "v", "p")
     reference_precision: float | None = None  # None: Pinocchio's analytical derivative; else the reference's precision
     tuple_function: tuple | None = None     # (phasescrew's API function, element i of its tuple[, zero arrays added])
-    axes: tuple = ()                        # derivative quantities: the kind of each joint axis (see AXIS_KINDS)
+    axes: tuple = ()                        # the kind of each joint ("dof") axis, in order (see AXIS_KINDS)
     ties_to: str | None = None              # derivative quantities without derivative_of: the value they follow
 
     @property
@@ -91,20 +91,24 @@ class Quantity:
 
 #: Every quantity, in report order.
 QUANTITIES: tuple[Quantity, ...] = (
-    Quantity("mass_matrix", ("q",), ("dof", "dof"), "mass", False, "34-35", "M(q)"),
-    Quantity("gravity_torque", ("q",), ("dof",), "mass", False, "40-41", "g(q) = dE_p/dq"),
-    Quantity("coriolis_matrix", ("q", "v"), ("dof", "dof"), "mass", False, "39", "C(q, v) with dM/dt = C + C^T"),
-    Quantity("inverse_dynamics", ("q", "v", "a"), ("dof",), "mass", False, "41", "tau = M a + C v + g"),
-    Quantity("bias_force", ("q", "v"), ("dof",), "mass", False, "41", "h = C(q, v) v + g(q), tau at a = 0"),
-    Quantity("forward_dynamics", ("q", "v", "tau"), ("dof",), "unit", True, "46-48", "a = M^-1 (tau - C v - g)"),
+    Quantity("mass_matrix", ("q",), ("dof", "dof"), "mass", False, "34-35", "M(q)", axes=("force", "d_motion")),
+    Quantity("gravity_torque", ("q",), ("dof",), "mass", False, "40-41", "g(q) = dE_p/dq", axes=("force",)),
+    Quantity("coriolis_matrix", ("q", "v"), ("dof", "dof"), "mass", False, "39", "C(q, v) with dM/dt = C + C^T",
+             axes=("force", "d_motion")),
+    Quantity("inverse_dynamics", ("q", "v", "a"), ("dof",), "mass", False, "41", "tau = M a + C v + g", axes=("force",)),
+    Quantity("bias_force", ("q", "v"), ("dof",), "mass", False, "41", "h = C(q, v) v + g(q), tau at a = 0",
+             axes=("force",)),
+    Quantity("forward_dynamics", ("q", "v", "tau"), ("dof",), "unit", True, "46-48", "a = M^-1 (tau - C v - g)",
+             axes=("motion",)),
     Quantity("kinetic_energy", ("q", "v"), (), "mass", False, "35", "E_k = 1/2 v^T M v"),
     Quantity("potential_energy", ("q",), (), "mass", False, "36", "E_p = -sum_j m_j g.c_j"),
-    Quantity("momentum", ("q", "v"), ("dof",), "mass", False, "A4", "p = M v"),
-    Quantity("momentum_rate", ("q", "p", "tau"), ("dof",), "mass", True, "48", "dp/dt = tau - dH/dq"),
-    Quantity("dH_dq", ("q", "p"), ("dof",), "mass", True, "47", "dH/dq at fixed p = g - C^T v"),
-    Quantity("dH_dp", ("q", "p"), ("dof",), "unit", True, "43, 46", "dH/dp = v = M^-1 p"),
+    Quantity("momentum", ("q", "v"), ("dof",), "mass", False, "A4", "p = M v", axes=("force",)),
+    Quantity("momentum_rate", ("q", "p", "tau"), ("dof",), "mass", True, "48", "dp/dt = tau - dH/dq", axes=("force",)),
+    Quantity("dH_dq", ("q", "p"), ("dof",), "mass", True, "47", "dH/dq at fixed p = g - C^T v", axes=("force",)),
+    Quantity("dH_dp", ("q", "p"), ("dof",), "unit", True, "43, 46", "dH/dp = v = M^-1 p", axes=("motion",)),
     Quantity("hamiltonian", ("q", "p"), (), "mass", True, "42", "H = 1/2 p^T M^-1 p + E_p"),
-    Quantity("space_jacobian", ("q",), (6, "dof"), "unit", False, "25-27", "columns (w; v) at the world origin"),
+    Quantity("space_jacobian", ("q",), (6, "dof"), "unit", False, "25-27", "columns (w; v) at the world origin",
+             axes=("d_motion",)),
     Quantity("total_momentum", ("q", "v"), (6,), "mass", False, "33", "sum_j P_j at the origin, (angular; linear)"),
 )
 

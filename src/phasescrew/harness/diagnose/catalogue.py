@@ -25,7 +25,7 @@ from types import MappingProxyType
 from collections.abc import Callable
 
 from ...reference.quantities import HAMILTONIAN, NAMES
-from . import conventions, readings, repairs
+from . import conventions, importers, readings, repairs
 from .candidate import Candidate, combine
 from .readings import STANDARD_GRAVITY
 
@@ -74,6 +74,8 @@ REGISTRY = MappingProxyType({h.id: h for h in (
                "path), sibling fixed bodies hung one on the other (or on the end of each other's branch), a fixed "
                "joint's offset dropped for its child's inertia, a moving joint placed skipping the fixed joints "
                "before it, or a fixed joint and its child link counted twice", _NO_J, readings.fixed_bodies),
+    Hypothesis("joint_rpy_ignored", "a joint origin's rpy ignored (read as zero), on one joint or on every joint",
+               _ALL, importers.joint_rpy_ignored),
     Hypothesis("joint_origin", "a joint origin's rpy read in another convention (moving axes, or the reverse order)",
                _ALL, readings.joint_origin),
     Hypothesis("inertia_zeroed", "a flagged link's rotational inertia set to zero (PyBullet's repair of an inertia "
@@ -106,6 +108,27 @@ REGISTRY = MappingProxyType({h.id: h for h in (
     Hypothesis("velocity_representation", "the free base's 6 velocity coordinates in the mixed or the inertial "
                "representation instead of the body twist (M' = T^T M T, g' = T^T g, ...)", _ALL - set(HAMILTONIAN),
                conventions.velocity_representation),
+    Hypothesis("axis_unnormalised", "a joint axis that is not a unit vector used as written: the joint turns |a| "
+               "times its coordinate (the loader's warning as evidence)", _ALL, importers.axis_unnormalised),
+    Hypothesis("mass_unit", "masses in another unit (grams read as kg, or kg as grams), the inertia kept or scaled "
+               "with them, on every link or on one", _NO_J, importers.mass_unit),
+    Hypothesis("inertia_permuted", "a link's principal inertia entries exchanged (ixx and izz, ...; the products "
+               "kept), on one link or on every link", _INERTIA, importers.inertia_permuted),
+    Hypothesis("com_frame", "a link's centre of mass in the wrong frame: its inertial placed in the parent link's "
+               "frame, or its offset not rotated by the joint origin's rpy", _NO_J, importers.com_frame),
+    Hypothesis("joint_frozen", "a joint frozen (fixed at its zero position): its rows and columns zero",
+               _ALL, importers.joint_frozen),
+    Hypothesis("joint_type", "a revolute or continuous joint read as prismatic, or a prismatic one as revolute",
+               _ALL, importers.joint_type),
+    Hypothesis("axis_cardinal", "a non-cardinal joint axis mishandled: snapped to the nearest coordinate axis, or "
+               "replaced by z after rotating the joint frame (and the child's with it)", _ALL,
+               importers.axis_cardinal),
+    Hypothesis("coriolis_factorization", "the Coriolis matrix another valid factorization of the velocity terms: "
+               "C v agrees, the matrix (and the skew-symmetry of dM/dt - 2 C) does not", frozenset({"coriolis_matrix"}),
+               importers.coriolis_factorization),
+    Hypothesis("coriolis_scale", "the Coriolis matrix scaled: by 2 (the half of the Christoffel symbols missing) or "
+               "1/2 (a fitted factor is listed, never an explanation)", frozenset({"coriolis_matrix"}),
+               importers.coriolis_scale),
 )})
 
 #: id -> what it supposes (a view of :data:`REGISTRY`).

@@ -234,8 +234,9 @@ def _propagated(name, ours, inputs, scale, tolerance, value, value_result, cause
     r = residual(ours, predicted, scale) if predicted is not None else None
     how = "its analytical derivative" if model.analytic else "Richardson differences of its values"
     e = _entry("propagated", cause.label, r, limit,
-               f"{said}; its diagnosis: {cause.label} ({cause.phrase}); {name} agrees with the derivative of that "
-               f"model ({how}) to {r:.1e}: fix {value} and the derivative follows" if r is not None else said,
+               f"{said}; the value diagnosis found {cause.label} ({cause.phrase}; it explains "
+               f"{', '.join(cause.explains)}); {name} agrees with the derivative of that model ({how}) to {r:.1e}: "
+               f"fix the model and the derivative follows" if r is not None else said,
                reason="" if r is None else f"the derivative of that model ({how}) leaves {r:.1e}, over {limit:g}: "
                "the derivative has a fault of its own", rank=_RANK["propagated"])
     return e, model, predicted

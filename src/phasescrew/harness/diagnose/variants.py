@@ -35,6 +35,7 @@ from .localize import joint_depths
 
 __all__ = ["Edit", "Layout", "variant_chain", "rpy_from_matrix", "rpy_moving_axes", "rpy_reversed",
            "set_axis", "set_inertial", "drop_inertial", "default_inertial", "set_joint_rpy", "set_joint_origin",
+           "set_joint_type",
            "set_parent", "repeat_segment",
            "move_inertial_by"]
 
@@ -215,6 +216,16 @@ def set_joint_origin(joint: str, xyz, rpy) -> Edit:
         origin = _child(_find(root, "joint", joint), "origin", create=True)
         origin.set("xyz", _vec(xyz))
         origin.set("rpy", _vec(rpy))
+    return Edit(("joint", joint), apply)
+
+
+def set_joint_type(joint: str, kind: str) -> Edit:
+    """The joint's ``type`` replaced (a ``<limit>`` added when a revolute or prismatic joint needs one)."""
+    def apply(root):
+        el = _find(root, "joint", joint)
+        el.set("type", kind)
+        if kind in ("revolute", "prismatic") and _child(el, "limit") is None:
+            ET.SubElement(el, "limit", lower="-3.14159", upper="3.14159", effort="1", velocity="1")
     return Edit(("joint", joint), apply)
 
 
