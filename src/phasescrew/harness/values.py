@@ -109,14 +109,17 @@ class _CLevel(Exception):
 def _heard():
     """What the implementation prints on the C-level stdout and stderr while it computes, also passed on (so
     that an outer capture, an isolated child's log, still receives it)."""
-    with captured_output() as said:
-        try:
-            yield said
-        finally:
-            for stream in (sys.stdout, sys.stderr):
-                with contextlib.suppress(Exception):
-                    stream.flush()
-    text = "".join(said)
-    if text.strip():
-        with contextlib.suppress(OSError):
-            os.write(1, text.encode("utf-8", "replace"))
+    said: list = []
+    try:
+        with captured_output() as said:
+            try:
+                yield said
+            finally:
+                for stream in (sys.stdout, sys.stderr):
+                    with contextlib.suppress(Exception):
+                        stream.flush()
+    finally:
+        text = "".join(said)
+        if text.strip():
+            with contextlib.suppress(OSError):
+                os.write(1, text.encode("utf-8", "replace"))

@@ -58,6 +58,10 @@ KNOWN_BEHAVIOURS = {
     "axis_sign": "its dynamics (rne) ignore the sign of a negative joint axis, while its Jacobian (jacob0) uses it",
     "fixed_bodies": "it hangs a second fixed sibling on the first, and places a joint after a fixed link from its "
                     "moving body's frame (the fixed offset lost for the joints that follow)",
+    "axis_cardinal": "its URDF reader (models/URDF/URDFRobot.py) turns a non-cardinal axis into z by rotating the joint "
+                     "frame with angvec2r(norm, unit): by the axis vector's norm, 1 rad, about the axis, not by the "
+                     "rotation taking z onto it (roboticstoolbox-python 1.5.0: a random serial chain of non-cardinal "
+                     "axes agrees to 6e-16 once so read)",
 }
 
 __all__ = ["PEER", "batched", "KNOWN_BEHAVIOURS",

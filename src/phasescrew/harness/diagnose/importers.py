@@ -9,9 +9,9 @@ mistakes a URDF importer written by hand makes, each a URDF edit or an output tr
   times its coordinate (:class:`~.importer_transforms.CoordinateScale`); only for the joints whose file axis
   is not unit, the loader's warning quoted as evidence;
 * ``mass_unit``: masses read in another unit (grams as kilograms or the reverse: times 1000 or 1/1000),
-  the inertia kept or scaled with them, on every link or on one;
-* ``inertia_permuted``: a link's principal entries ``ixx``, ``iyy``, ``izz`` exchanged (the products kept),
-  per link and on every link;
+  the inertia kept or scaled with them, on every link; one link written in grams (times 1000);
+* ``inertia_permuted``: two of a link's principal entries ``ixx``, ``iyy``, ``izz`` exchanged (the products
+  kept), per link and on every link;
 * ``com_frame``: a link's centre of mass taken in the wrong frame -- its inertial placed in the parent
   link's frame (the joint origin dropped for it), or its offset not rotated by the joint origin's ``rpy``;
 * ``joint_frozen``: a joint made fixed at zero, its rows and columns zero (proposed where the
@@ -149,15 +149,15 @@ def mass_unit(chain, layout, ctx):
                             edits=tuple(edit(n, link) for n, link in links),
                             keys=frozenset(("link", n) for n in names), priority=0)
             for n, link in links:
-                if link_focus(layout, ctx, n) or len(links) == 1:
+                if f < 1 or link_focus(layout, ctx, n) or len(links) == 1:    # one link: written in grams
                     continue
                 yield Candidate("mass_unit", (n,), f"link `{n}`'s mass is in another unit: {unit} "
                                 f"({link.mass:g} -> {link.mass * f:g} kg), {how}", edits=(edit(n, link),),
                                 keys=frozenset({("link", n)}), priority=0)
 
 
-#: The exchanges of the principal entries (positions of ixx, iyy, izz read as each).
-_DIAGONALS = tuple(p for p in itertools.permutations(range(3)) if p != (0, 1, 2))
+#: The exchanges of two principal entries (positions of ixx, iyy, izz read as each).
+_DIAGONALS = tuple(p for p in itertools.permutations(range(3)) if sum(i != j for i, j in enumerate(p)) == 2)
 _AXES = "xyz"
 
 
