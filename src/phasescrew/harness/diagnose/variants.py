@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import math
 import warnings
 from dataclasses import dataclass
@@ -310,9 +311,21 @@ def move_inertial_by(link: str, model: URDFModel, R, p) -> Edit:
 
 # --------------------------------------------------------------------------- the variant chain
 
-def apply_edits(text: str, edits) -> str:
-    """The URDF text with ``edits`` applied in order."""
+@functools.lru_cache(maxsize=8)
+def dynamics_text(text: str) -> str:
+    """The URDF text without its ``<visual>`` and ``<collision>`` elements (nothing of the dynamics: the variants
+    are parsed and loaded hundreds of times, and meshes are most of a file)."""
     root = ET.fromstring(text)
+    for link in root:
+        if _local(link.tag) == "link":
+            for el in [c for c in link if _local(c.tag) in ("visual", "collision")]:
+                link.remove(el)
+    return ET.tostring(root, encoding="unicode")
+
+
+def apply_edits(text: str, edits) -> str:
+    """The URDF text with ``edits`` applied in order (its visual and collision elements left out)."""
+    root = ET.fromstring(dynamics_text(text))
     for e in edits:
         e.apply(root)
     return ET.tostring(root, encoding="unicode")
