@@ -15,8 +15,17 @@ Two corpora, neither from example-robot-data:
   isolated in a child process. Their true causes are not known here: the
   figures are the fraction of failing rows explained, and the top causes.
 
+* **bugs**: the importer bugs of the catalogue planted, one at a time, on seeded random trees
+  (5 joints, fixed and free base; not the trees of the test suite) by independent implementations written
+  here: phasescrew's engine on a URDF edited here, or its outputs changed here. The true cause is the
+  planted bug and its joint or link: per hypothesis, the failing rows, the share its diagnosis names
+  (explains, with that id and target), and how many it names wrongly (explains with another id or
+  target; the target is 0).
+
 Writes a small JSON summary (default ``reports/diagnosis/heldout.json``) and
-prints one line per peer. Run from the repository root::
+prints one line per peer. ``--only bugs`` runs that part alone and keeps the
+other parts of the existing file as they were (each part records its own
+settings). Run from the repository root::
 
     PYTHONPATH=src python tools/heldout_diagnosis.py --trees 4 --samples 16
 """
@@ -142,6 +151,223 @@ def random_part(trees: int, samples: int, peers) -> dict:
             "per_peer": {p: dict(stats[p]) for p in peers}, "not_right": dict(examples)}
 
 
+BUG_QUANTITIES = QUANTITIES + ("coriolis_matrix",)
+
+
+def _el(root, tag, name):
+    return next(e for e in root if e.tag == tag and e.get("name") == name)
+
+
+def _rotation(u, angle):
+    u = np.asarray(u, dtype=float)
+    K = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
+    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+
+
+def _rpy_of(R):
+    return (float(np.arctan2(R[2, 1], R[2, 2])), float(-np.arcsin(np.clip(R[2, 0], -1, 1))),
+            float(np.arctan2(R[1, 0], R[0, 0])))
+
+
+class _Engine:
+    """phasescrew's engine on another chain (a URDF edited here), optionally with outputs changed here."""
+
+    def __init__(self, chain, change=None):
+        self.model, self.change = chain, change or (lambda name, c, args, out: out)
+        from phasescrew import engine
+        self.engine = engine
+
+    def _call(self, name, chain, *args):
+        return self.change(name, self.model, args, getattr(self.engine, name)(self.model, *args))
+
+
+for _q in BUG_QUANTITIES:
+    setattr(_Engine, _q, (lambda q: lambda self, chain, *a: self._call(q, chain, *a))(_q))
+
+
+def _scaled(chain, joint, k):
+    """The engine with ``joint``'s coordinate scaled (an axis used as written): q_true = k q (written here)."""
+    from phasescrew import engine
+    j = chain.joint_names.index(joint)
+    K, Kq = np.ones(chain.nv), np.ones(chain.nq)
+    K[chain.v_index[j]], Kq[chain.q_index[j]] = k, k
+
+    class Scaled:
+        def mass_matrix(self, c, q):
+            return K[:, None] * engine.mass_matrix(chain, q * Kq) * K
+
+        def gravity_torque(self, c, q):
+            return K * engine.gravity_torque(chain, q * Kq)
+
+        def coriolis_matrix(self, c, q, v):
+            return K[:, None] * engine.coriolis_matrix(chain, q * Kq, v * K) * K
+
+        def inverse_dynamics(self, c, q, v, a):
+            return K * engine.inverse_dynamics(chain, q * Kq, v * K, a * K)
+
+        def bias_force(self, c, q, v):
+            return K * engine.bias_force(chain, q * Kq, v * K)
+
+        def forward_dynamics(self, c, q, v, tau):
+            return engine.forward_dynamics(chain, q * Kq, v * K, tau / K) / K
+    return Scaled()
+
+
+def _frozen(chain, joint):
+    from phasescrew import engine
+    root = ET.fromstring(chain.urdf_text)
+    _el(root, "joint", joint).set("type", "fixed")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        small = ps.load_urdf(ET.tostring(root, encoding="unicode"), floating_base=chain.floating_base)
+    iv = [i for n in small.joint_names for i in range(chain.v_index[chain.index(n)],
+                                                        chain.v_index[chain.index(n)] + chain.joint_nv[chain.index(n)])]
+    iq = [i for n in small.joint_names for i in range(chain.q_index[chain.index(n)],
+                                                        chain.q_index[chain.index(n)] + chain.joint_nq[chain.index(n)])]
+
+    def embed(x, axes):
+        for ax in axes:
+            shape = list(x.shape)
+            shape[ax] = chain.nv
+            full = np.zeros(shape)
+            at = [slice(None)] * len(shape)
+            at[ax] = iv
+            full[tuple(at)] = x
+            x = full
+        return x
+
+    class Frozen:
+        def mass_matrix(self, c, q):
+            return embed(engine.mass_matrix(small, q[:, iq]), (1, 2))
+
+        def gravity_torque(self, c, q):
+            return embed(engine.gravity_torque(small, q[:, iq]), (1,))
+
+        def inverse_dynamics(self, c, q, v, a):
+            return embed(engine.inverse_dynamics(small, q[:, iq], v[:, iv], a[:, iv]), (1,))
+    return Frozen()
+
+
+def _planted(chain, kind: str, rng) -> tuple | None:
+    """``(implementation, expected hypothesis, expected target names[, the robot as its file now reads])`` of one
+    bug planted on ``chain`` (``None`` when this tree has no place for it)."""
+    text = chain.urdf_text
+    root = ET.fromstring(text)
+    joints = [j for j in root if j.tag == "joint" and j.get("type") != "fixed"]
+    links = [n for n, m in zip(chain.link_names, chain.masses) if m > 0]
+    with_mass = [e for e in root if e.tag == "link" and e.find("inertial/mass") is not None
+                 and float(e.find("inertial/mass").get("value")) > 0
+                 and (chain.floating_base or e.get("name") != root.find("link").get("name"))]
+    joint = joints[int(rng.integers(len(joints)))]
+    link = with_mass[int(rng.integers(len(with_mass)))]
+
+    def load():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return ps.load_urdf(ET.tostring(root, encoding="unicode"), floating_base=chain.floating_base)
+    if kind == "joint_rpy_ignored":
+        joint.find("origin").set("rpy", "0 0 0")
+        return _Engine(load()), kind, {joint.get("name")}
+    if kind == "axis_unnormalised":            # the file's axis twice a unit vector, the importer using it raw
+        joint.find("axis").set("xyz", " ".join(repr(2.0 * float(x)) for x in joint.find("axis").get("xyz").split()))
+        return _scaled(chain, joint.get("name"), 2.0), kind, {joint.get("name")}, load()
+    if kind == "mass_unit":
+        for m in root.iter("mass"):
+            m.set("value", repr(float(m.get("value")) * 1e-3))
+        return _Engine(load()), kind, {e.get("name") for e in with_mass}
+    if kind == "inertia_permuted":
+        i = link.find("inertial/inertia")
+        a, b = i.get("ixx"), i.get("izz")
+        i.set("ixx", b)
+        i.set("izz", a)
+        return _Engine(load()), kind, {link.get("name")}
+    if kind == "com_frame":
+        jn = next(j for j in root if j.tag == "joint" and j.find("child").get("link") == link.get("name")) \
+            if link.get("name") != root.find("link").get("name") else None
+        if jn is None or jn.get("type") == "fixed":
+            return None
+        r, p, y = (float(x) for x in jn.find("origin").get("rpy").split())
+        R = _rotation([0, 0, 1], y) @ _rotation([0, 1, 0], p) @ _rotation([1, 0, 0], r)
+        o = link.find("inertial/origin")
+        c = np.array([float(x) for x in o.get("xyz").split()])
+        o.set("xyz", " ".join(repr(float(x)) for x in R.T @ c))
+        return _Engine(load()), kind, {link.get("name")}
+    if kind == "joint_frozen":
+        return _frozen(chain, joint.get("name")), kind, {joint.get("name")}
+    if kind == "joint_type":
+        joint.set("type", "prismatic")
+        return _Engine(load()), kind, {joint.get("name")}
+    if kind == "axis_cardinal":
+        for j in joints:
+            a = np.array([float(x) for x in j.find("axis").get("xyz").split()])
+            r, p, y = (float(x) for x in j.find("origin").get("rpy").split())
+            R = _rotation([0, 0, 1], y) @ _rotation([0, 1, 0], p) @ _rotation([1, 0, 0], r) \
+                @ _rotation(a / np.linalg.norm(a), np.linalg.norm(a))
+            j.find("origin").set("rpy", " ".join(repr(x) for x in _rpy_of(R)))
+            j.find("axis").set("xyz", "0 0 1")
+        return _Engine(load()), kind, {j.get("name") for j in joints}
+    if kind == "coriolis_factorization":      # C + r w^T with w orthogonal to v: the same C v, another matrix
+        r, e = rng.normal(size=chain.nv), rng.normal(size=chain.nv)
+
+        def other(name, c, args, out):
+            if name != "coriolis_matrix":
+                return out
+            v = args[1]
+            w = e - (v @ e / np.sum(v * v, axis=-1))[:, None] * v
+            return out + 0.1 * r[None, :, None] * w[:, None, :]
+        return _Engine(chain, other), kind, set()
+    if kind == "coriolis_scale":
+        return _Engine(chain, lambda name, c, args, out: 2.0 * out if name == "coriolis_matrix" else out), kind, set()
+    raise ValueError(kind)
+
+
+BUGS = ("joint_rpy_ignored", "axis_unnormalised", "mass_unit", "inertia_permuted", "com_frame", "joint_frozen",
+        "joint_type", "axis_cardinal", "coriolis_factorization", "coriolis_scale")
+
+
+def bugs_part(trees: int, samples: int) -> dict:
+    """The importer bugs planted on random trees (module docstring): per hypothesis, rows, named, wrong."""
+    from phasescrew.harness.diagnose import shown
+    stats = {b: collections.Counter() for b in BUGS}
+    wrong, seconds = [], []
+    for seed in range(trees):
+        for free in (False, True):
+            rng = np.random.default_rng(5000 + seed)
+            text = random_urdf(NumpyDraw(rng), 5, serial=False, joint_types=("revolute",), massive_root=free,
+                               name=f"bugs_{seed}")
+            chain = ps.load_urdf(text, floating_base=free)
+            for bug in BUGS:
+                planted = _planted(chain, bug, np.random.default_rng([seed, BUGS.index(bug)]))
+                if planted is None:
+                    stats[bug]["not_planted"] += 1
+                    continue
+                impl, hyp, target = planted[:3]
+                robot = planted[3] if len(planted) > 3 else chain
+                t0 = time.perf_counter()
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    report = ps.validate(robot, implementation=impl, samples=samples)
+                seconds.append(time.perf_counter() - t0)
+                stats[bug]["robots"] += 1
+                for q, e in report.quantities.items():
+                    if e.status.value != "failed":
+                        continue
+                    s = shown(e.diagnosis)
+                    stats[bug]["failing"] += 1
+                    names = set(s.target.split(", ")) if s.target else set()
+                    if s.explains and s.hypothesis == hyp and names == target:
+                        stats[bug]["named"] += 1
+                    elif s.explains:
+                        stats[bug]["wrong"] += 1
+                        wrong.append(f"{bug} {'free' if free else 'fixed'} seed {seed} {q}: {s.label} "
+                                     f"(planted: {hyp} {sorted(target)})")
+                    else:
+                        stats[bug]["unexplained"] += 1
+    return {"trees": trees, "samples": samples, "joints": 5, "bases": ["fixed", "free"],
+            "per_hypothesis": {b: dict(stats[b]) for b in BUGS}, "wrong": wrong,
+            "validate_seconds_max": round(max(seconds), 2) if seconds else None}
+
+
 def _locate(package: str, rel: str) -> Path | None:
     import importlib.util
     spec = importlib.util.find_spec(package)
@@ -228,6 +454,8 @@ def main(argv=None) -> int:
     parser.add_argument("--no-shipped", dest="shipped", action="store_false", help="only the random part")
     parser.add_argument("--timeout", type=float, default=300.0, help="seconds per isolated shipped run")
     parser.add_argument("--out", default="reports/diagnosis/heldout.json")
+    parser.add_argument("--only", choices=("random", "shipped", "bugs"), default=None,
+                        help="run this part alone; the other parts of --out are kept as they are")
     args = parser.parse_args(argv)
     out = Path(args.out).absolute()
     t0 = time.perf_counter()
@@ -235,16 +463,27 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory(prefix="heldout-") as scratch:
         os.chdir(scratch)                   # peers write into the working folder (CasADi's JIT, MuJoCo's log)
         try:
-            doc = {"phasescrew": ps.__version__, "random": random_part(args.trees, args.samples, RANDOM_PEERS)}
-            if args.shipped:
+            doc = {"phasescrew": ps.__version__}
+            if args.only is not None and out.is_file():
+                doc = {**json.loads(out.read_text()), "phasescrew": ps.__version__}
+            if args.only in (None, "random"):
+                doc["random"] = random_part(args.trees, args.samples, RANDOM_PEERS)
+            if args.only == "shipped" or args.only is None and args.shipped:
                 doc["shipped"] = shipped_part(args.samples, SHIPPED_PEERS, args.timeout)
+            if args.only in (None, "bugs"):
+                t1 = time.perf_counter()
+                doc["bugs"] = bugs_part(args.trees, args.samples)
+                doc["bugs"]["seconds"] = round(time.perf_counter() - t1, 1)
         finally:
             os.chdir(here)
-    doc["seconds"] = round(time.perf_counter() - t0, 1)
+    if args.only is None:
+        doc["seconds"] = round(time.perf_counter() - t0, 1)
     _write(out, doc)
     for part in ("random", "shipped"):
         for peer, s in doc.get(part, {}).get("per_peer", {}).items():
             print(f"{part:8s} {peer:12s} " + ", ".join(f"{k} {v}" for k, v in sorted(s.items())))
+    for bug, s in doc.get("bugs", {}).get("per_hypothesis", {}).items():
+        print(f"bugs     {bug:24s} " + ", ".join(f"{k} {v}" for k, v in sorted(s.items())))
     return 0
 
 

@@ -491,8 +491,11 @@ def cases():
 CASES = cases()
 
 
-#: Hypotheses whose injected faults are in tests/harness/test_diagnose_engine_defaults.py (a free-flyer model, a free base).
-ELSEWHERE = {"floating_base", "damping", "fused_inertia", "velocity_representation"}
+#: Hypotheses whose injected faults are in tests/harness/test_diagnose_engine_defaults.py (a free-flyer model, a free
+#: base) and tests/harness/test_diagnose_importers.py (the importer bugs).
+ELSEWHERE = {"floating_base", "damping", "fused_inertia", "velocity_representation", "joint_rpy_ignored",
+             "axis_unnormalised", "mass_unit", "inertia_permuted", "com_frame", "joint_frozen", "joint_type",
+             "axis_cardinal", "coriolis_factorization", "coriolis_scale"}
 
 
 def test_the_cases_cover_the_catalogue():
