@@ -254,7 +254,6 @@ def _planted(chain, kind: str, rng) -> tuple | None:
     text = chain.urdf_text
     root = ET.fromstring(text)
     joints = [j for j in root if j.tag == "joint" and j.get("type") != "fixed"]
-    links = [n for n, m in zip(chain.link_names, chain.masses) if m > 0]
     with_mass = [e for e in root if e.tag == "link" and e.find("inertial/mass") is not None
                  and float(e.find("inertial/mass").get("value")) > 0
                  and (chain.floating_base or e.get("name") != root.find("link").get("name"))]

@@ -26,7 +26,10 @@ VALUES = ("mass_matrix", "gravity_torque", "inverse_dynamics")
 
 
 def _engine_on(chain, names=VALUES):
-    return ns(**{k: (lambda k: lambda c, *a: getattr(E, k)(chain, *a))(k) for k in names})
+    """phasescrew's engine on ``chain`` (the edited URDF), whatever chain it is called with."""
+    def bound(name):
+        return lambda c, *a: getattr(E, name)(chain, *a)
+    return ns(**{k: bound(k) for k in names})
 
 
 def _edited(robot: ps.Chain, fn) -> ps.Chain:

@@ -138,9 +138,9 @@ def render_text(d: Diagnosis, quantities=None) -> str:
             lines.append(f"     {e['evidence']}")
             if not e["explains"] and e.get("reason") and e["reason"] not in e["evidence"]:
                 lines.append(f"     does not explain: {e['reason']}")
-        s = shown(d.findings[k])
-        if s is not None:
-            lines.append(f"  shown: {s.label}" + ("" if s.explains else " (nothing explains it)"))
+        said = shown(d.findings[k])
+        if said is not None:
+            lines.append(f"  shown: {said.label}" + ("" if said.explains else " (nothing explains it)"))
     s = d.search
     if s:
         lines.append(f"search: {s['singles_tried']} of {s['singles_total']} single hypotheses, "
@@ -292,7 +292,7 @@ def _cause(ctx: Context, ev: Evaluated) -> Cause:
     c = ev.candidate
     target = ", ".join(c.target)
     return Cause(c.hypothesis + (f" [{target}]" if target else ""), c.phrase, tuple(ev.reconciled),
-                 lambda: DerivativeModel(ctx.chain, predictor(ctx, c)[0], analytic=not c.transforms))
+                 lambda: DerivativeModel(ctx.chain, predictor(ctx, c)[0], analytic=not c.transforms))  # type: ignore[arg-type]
 
 
 def _peer_name(label: str) -> str:

@@ -33,8 +33,9 @@ __all__ = ["DerivativeModel", "Cause", "free_root", "base_order", "world_frame",
 
 #: The precision (relative to the quantity's scale) that those differences are trusted to: the derivative of
 #: a model known only by its values (a URDF variant with output transforms, the implementation's own values)
-#: explains within ``max(tolerance, DIFFERENCE_PRECISION)``. Measured on ur5, panda and a free-base solo12 at
-#: the states of a validation: 1e-11 .. 3e-10 of the scale.
+#: explains within ``max(tolerance, DIFFERENCE_PRECISION)``. Measured against Pinocchio's analytical derivatives
+#: on ur5, panda and a free-base solo12 (8 states, seed 0; dtau_dq, dtau_dv, dg_dq, dM_dq, dFD_dq, dFD_dv,
+#: dpdot_dp): 8.5e-14 .. 7.0e-11 of the largest entry.
 DIFFERENCE_PRECISION = 1e-8
 
 
@@ -126,7 +127,7 @@ def free_root(chain: Chain) -> int | None:
 
 def base_order(chain: Chain, X: np.ndarray, axes) -> np.ndarray:
     """``X`` with the free base's 6 coordinates in Pinocchio's ``(v; omega)`` order on the axes ``axes``."""
-    vi = free_root(chain)
+    vi = int(free_root(chain) or 0)
     order = np.arange(chain.nv)
     order[vi:vi + 6] = np.r_[vi + 3:vi + 6, vi:vi + 3]
     for ax in axes:
@@ -137,7 +138,7 @@ def base_order(chain: Chain, X: np.ndarray, axes) -> np.ndarray:
 def _adjoint_inverse(chain: Chain, q) -> np.ndarray:
     """``(B, nv, nv)``: the identity with ``Ad(T^-1)`` on the free base's ``(omega; v)``: the body twist of a
     world-frame twist ``xi`` (``q (+) xi`` as ``exp(xi) T``)."""
-    vi = free_root(chain)
+    vi = int(free_root(chain) or 0)
     qi = next(chain.q_index[j] for j in range(len(chain.joint_names)) if chain.v_index[j] == vi
               and chain.joint_nv[j] == 6)
     q = np.asarray(q, dtype=float)

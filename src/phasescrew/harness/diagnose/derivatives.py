@@ -130,7 +130,7 @@ def _scaled(chain, name, ours, ref, scale, limit, axis: int, on: str, rank: int)
             continue
         s = float(np.sum(oc * rc) / rr)
         pred = np.array(ref)
-        idx = [slice(None)] * ref.ndim
+        idx: list = [slice(None)] * ref.ndim
         idx[axis] = c
         pred[tuple(idx)] = s * rc
         r = residual(ours, pred, scale)
@@ -286,7 +286,8 @@ def diagnose_derivative(chain: Chain, name: str, ours, ref, inputs: dict, scale:
     prop, model, predicted = _propagated(name, ours, first, scale, tolerance, value, value_result, cause)
     if prop is not None:
         found.append(prop)
-    if model is not None and predicted is not None and not prop["explains"]:
+    if cause is not None and model is not None and predicted is not None and prop is not None \
+            and not prop["explains"]:
         found += _ways(chain, name, ours, np.asarray(predicted, dtype=float), first, model, scale, tolerance,
                        on=f" on the model the value diagnosis found ({cause.label})", rank=1)
     if own is not None:

@@ -87,7 +87,7 @@ def _rpy(rpy) -> str:
 
 def _file_axes(chain) -> dict:
     """Joint -> its ``<axis xyz>`` as written (not normalised), for the joints that have one."""
-    out = {}
+    out: dict = {}
     try:
         root = ET.fromstring(chain.urdf_text)
     except ET.ParseError:
@@ -95,9 +95,10 @@ def _file_axes(chain) -> dict:
     for el in root:
         if el.tag.rsplit("}", 1)[-1] == "joint" and el.get("type") not in ("fixed", "floating", None):
             ax = next((c for c in el if c.tag.rsplit("}", 1)[-1] == "axis"), None)
-            if ax is not None and ax.get("xyz"):
+            xyz = ax.get("xyz") if ax is not None else None
+            if xyz:
                 try:
-                    out[el.get("name")] = np.array([float(x) for x in ax.get("xyz").split()])
+                    out[el.get("name")] = np.array([float(x) for x in xyz.split()])
                 except ValueError:
                     continue
     return out
