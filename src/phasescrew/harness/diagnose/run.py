@@ -21,6 +21,7 @@ from ..protocol import implementation_label
 from .api import DEFAULT_SAMPLES, TIME_BUDGET, Diagnosis, diagnose_values, unsupported, with_derivatives
 from .derivatives import derivative_findings
 from .evidence import known_behaviours
+from ..verdicts import diagnosis_dtype
 
 __all__ = ["diagnose"]
 
@@ -57,5 +58,6 @@ def diagnose(robot: Chain | str | os.PathLike, implementation: Any = None, *, qu
     results = {k: r for k, r in run.results.items() if k in run.values}
     found = diagnose_values(chain, run.values, run.reference, run.inputs, results, tolerance,
                             implementation=run.implementation, samples=samples, time_budget=time_budget,
-                            messages=list(run.messages), known=known_behaviours(implementation))
+                            messages=list(run.messages), known=known_behaviours(implementation),
+                            dtype=diagnosis_dtype(implementation))
     return with_derivatives(found, derivative_findings(chain, run.derivatives, run.results, found.causes))
