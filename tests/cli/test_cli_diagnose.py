@@ -87,13 +87,14 @@ def test_diagnose_of_a_correct_implementation_and_bad_input():
 def test_validate_terminal_names_files_and_says_loader_warnings(tmp_path):
     text = ps.robot_path("paper_2dof").read_text().replace(     # an inertia no rigid body has: a loader warning
         '<inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>',
-        '<inertia ixx="1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>', 1)
-    path = tmp_path / "my_arm.urdf"
+        '<inertia ixx="1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>', 1).replace(
+        '<robot name="paper_2dof"', '<robot name="my_arm"', 1)          # a row is named by its <robot name>
+    path = tmp_path / "arm.urdf"
     path.write_text(text)
     rc, out, err = _run("validate", str(path), "--samples", "10", "--out", str(tmp_path / "r"))
     assert rc == 0, err
     table = out.splitlines()
-    assert table[1].startswith("my_arm ")                      # named as its files: my_arm.json, .md, .html
+    assert table[1].startswith("my_arm ")                      # named as its robot and its files: my_arm.json, .md, .html
     assert (tmp_path / "r" / "my_arm.json").is_file()
     assert any(line.startswith("my_arm: loader warning:") and "triangle inequality" in line for line in table)
     assert "validated: fixed base" in out
