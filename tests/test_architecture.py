@@ -376,7 +376,7 @@ GRAPH_ALL = {name: _imports_all(name, path) for name, path in MODULES.items()}
 
 #: Type-only circles waiting for the module that breaks them (each pair: the two modules). The test below fails
 #: when one of them is no longer a circle, so that it leaves this list.
-PENDING_TYPE_CYCLES = {frozenset(("phasescrew.model.tree", "phasescrew.model.urdf"))}
+PENDING_TYPE_CYCLES: set = set()
 
 
 def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:

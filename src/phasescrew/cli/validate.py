@@ -4,9 +4,13 @@
 [--strict] [--floating-base] [--mimic] [--jobs J] [--implementation MODULE[:ATTR]] [--isolate] [--timeout SECONDS]
 [--dask ADDRESS] [--dask-timeout SECONDS] [--derivative-samples N]``
 
-ROBOT is a robot name (``phasescrew robots``) or a URDF path; none means
-:data:`phasescrew.compare.DEFAULT_ROBOTS`. Writes ``<robot>.json``, ``.md``,
-``.html`` per robot (``/`` in a name becomes ``__``) and ``index.json``,
+ROBOT is a robot name (``phasescrew robots``), a URDF path, a xacro path (expanded with xacro:
+``--package-path DIR``, ``--xacro-arg NAME:=VALUE``) or a folder (every URDF and robot xacro file inside
+it); none means :data:`phasescrew.compare.DEFAULT_ROBOTS`. A robot given by a path is named by its
+``<robot name>``, with its folder where two robots of the run share a name (``iCub (iCubGenova03)``,
+files ``iCub-iCubGenova03.*``). Writes ``<robot>.json``, ``.md``,
+``.html`` per robot (``/`` in a name becomes ``__``; ``<robot>.urdf``, the expanded URDF, for a xacro
+file) and ``index.json``,
 ``index.md``, ``index.html`` into DIR, all of them as one all-or-nothing set
 once every robot is done (a failure leaves the previous set as it was); the
 previous set's robot reports that this run does not replace are removed, so
@@ -35,8 +39,8 @@ __all__ = ["add_arguments", "run"]
 
 def add_arguments(parser) -> None:
     parser.add_argument("robots", nargs="*", metavar="ROBOT",
-                        help="robot names or URDF paths (default: the paper's arms and the fixed-base arms of "
-                             "example-robot-data)")
+                        help="robot names, URDF or xacro paths, or folders of them (default: the paper's arms and "
+                             "the fixed-base arms of example-robot-data)")
     parser.add_argument("--samples", type=positive_int, default=1000, metavar="N",
                         help="random states per robot (default 1000)")
     parser.add_argument("--seed", type=non_negative_int, default=0, metavar="S", help="seed of the states (default 0)")
@@ -45,7 +49,12 @@ def add_arguments(parser) -> None:
                              "(default 8, at most --samples; dM_dq is dof^3 numbers per state)")
     parser.add_argument("--tolerance", type=finite_non_negative, default=1e-9, metavar="T",
                         help="largest relative error that passes (default 1e-9)")
-    parser.add_argument("--out", default="reports", metavar="DIR", help="report directory (default reports/)")
+    parser.add_argument("--out", default=None, metavar="DIR", help="report directory (default reports/; with "
+                                                                     "--hook, a temporary folder)")
+    parser.add_argument("--hook", action="store_true",
+                        help="pre-commit's calling convention: ROBOT arguments are the files a commit changes; only "
+                             ".urdf and robot .xacro files are validated, none is a pass (the phasescrew-validate "
+                             "hook of .pre-commit-hooks.yaml)")
     parser.add_argument("--strict", action="store_true", help="treat the loader's warnings as errors")
     add_model_arguments(parser, "the implementation")
     parser.add_argument("--jobs", type=positive_int, default=1, metavar="J",
@@ -101,10 +110,12 @@ def _load_all(specs, args):
     """
     from ..errors import PhasescrewError
     from ..compare.validate import load_robot_spec
+    from .options import load_options
+    options = load_options(args)
     chains, errors, first = [], {}, None
     for spec in specs:
         try:
-            chains.append(load_robot_spec(spec, args.strict, args.floating_base, args.mimic))
+            chains.append(load_robot_spec(spec, options=options))
         except (PhasescrewError, OSError) as exc:
             first = first or exc
             errors[spec] = " ".join(str(exc).split())
@@ -134,6 +145,9 @@ def _write_report_set(out_dir, files: dict, reports, stems, load_errors=None) ->
                         for spec, msg in load_errors.items())
         block = f"<h2>Robots that did not load</h2><ul>{items}</ul>"
         page = page.replace("</body>", block + "</body>") if "</body>" in page else page + block
+    for robot, stem in zip(index["robots"], stems):         # an expanded xacro's URDF is part of the set
+        if out / f"{stem}.urdf" in files:
+            robot["files"]["urdf"] = f"{stem}.urdf"
     files[out / "index.json"] = json.dumps(index, indent=2, allow_nan=False) + "\n"
     files[out / "index.md"] = md
     files[out / "index.html"] = page
@@ -143,7 +157,77 @@ def _write_report_set(out_dir, files: dict, reports, stems, load_errors=None) ->
             os.unlink(stale)
 
 
+def _expand_folders(specs, stdout) -> list[str]:
+    """Each folder among ``specs`` replaced by the URDF and robot xacro files inside it (sorted); the xacro
+    files of macros it holds are named as skipped. A folder without any is an error (exit 2)."""
+    from ..errors import InvalidInputError
+    from ..model.descriptions import description_files
+    out: list[str] = []
+    for spec in specs:
+        if not os.path.isdir(spec):
+            out.append(spec)
+            continue
+        found, skipped = description_files(spec)
+        for path, why in skipped:
+            print(f"{path}: skipped: {why}", file=stdout)
+        if not found:
+            raise InvalidInputError(f"folder {spec!r} holds no URDF (.urdf) or robot xacro (.xacro) file")
+        out.extend(str(p) for p in found)
+    return list(dict.fromkeys(out))
+
+
+def _named(specs, chains, report_stems):
+    """``(chains, labels, stems)``: each robot named by :func:`~phasescrew.model.descriptions.robot_labels`
+    (a chain renamed where its label adds a folder), and the file stem of each."""
+    import dataclasses
+
+    from ..model.descriptions import label_stem, robot_labels
+    from ..model.registry import robot_names
+    labels = robot_labels(specs, chains, robot_names())
+    chains = [c if c.name == label or spec == label else dataclasses.replace(c, name=label)
+              for c, label, spec in zip(chains, labels, specs)]
+    stems = report_stems([spec if spec == label else label_stem(label) for spec, label in zip(specs, labels)])
+    return chains, labels, stems
+
+
 def run(args, stdout, stderr) -> int:
+    if args.hook:
+        return _run_hook(args, stdout, stderr)
+    return _run(args, stdout, stderr)
+
+
+def _run_hook(args, stdout, stderr) -> int:
+    """``--hook``: ROBOT arguments are the files a commit changes (pre-commit's calling convention).
+
+    Only ``.urdf`` and ``.xacro`` files count (anything else is ignored), xacro files of macros are skipped
+    (said so), and no file left is a pass (exit 0). Without ``--out`` the reports go to a temporary folder,
+    removed afterwards: a hook writes nothing into the repository.
+    """
+    import tempfile
+
+    from ..model.descriptions import DESCRIPTION_SUFFIXES, is_robot_xacro
+    from ..model.xacro import is_xacro_path
+    kept = []
+    for spec in args.robots:
+        if os.path.isdir(spec) or not spec.lower().endswith(DESCRIPTION_SUFFIXES):
+            continue
+        if is_xacro_path(spec) and os.path.isfile(spec) and not is_robot_xacro(spec):
+            print(f"{spec}: skipped: a xacro file of macros (no robot of its own)", file=stdout)
+            continue
+        kept.append(spec)
+    if not kept:
+        print("phasescrew: no robot description (.urdf, robot .xacro) among the files: nothing to validate",
+              file=stdout)
+        return 0
+    args.robots = kept
+    if args.out is not None:
+        return _run(args, stdout, stderr)
+    with tempfile.TemporaryDirectory(prefix="phasescrew-hook-") as tmp:
+        args.out = tmp
+        return _run(args, stdout, stderr)
+
+
+def _run(args, stdout, stderr) -> int:
     from .._io import folder_lock
     from .._proc.jobs import run_jobs
     from ..compare.validate import DEFAULT_ROBOTS
@@ -151,13 +235,14 @@ def run(args, stdout, stderr) -> int:
     from ..report import render as rp
     from ..compare.validate import report_stems
     from ._progress import Progress
-    specs = list(args.robots) or list(DEFAULT_ROBOTS)
+    specs = _expand_folders(list(args.robots) or list(DEFAULT_ROBOTS), stdout)
+    args.out = "reports" if args.out is None else args.out
     output_folder(args.out)                                  # unwritable --out: exit 2 before any work
     if args.implementation is not None:
         load_implementation(args.implementation)            # bad module (or an empty name): exit 2 before any work
     chains, load_errors = _load_all(specs, args)        # every robot bad: exit 2 before any work
     specs = [spec for spec in specs if spec not in load_errors]
-    stems = report_stems(specs)
+    chains, labels, stems = _named(specs, chains, report_stems)
     settings = {"samples": args.samples, "seed": args.seed, "tolerance": args.tolerance, "strict": args.strict,
                 "isolate": bool(args.isolate or args.timeout), "timeout": args.timeout,
                 "derivative_samples": args.derivative_samples}
@@ -175,6 +260,8 @@ def run(args, stdout, stderr) -> int:
             def done(i, result):
                 report, texts = result
                 files.update({Path(out_dir) / f"{stems[i]}.{ext}": texts[ext] for ext in ("json", "md", "html")})
+                if chains[i].xacro_files:                    # the URDF xacro wrote, kept with its reports
+                    files[Path(out_dir) / f"{stems[i]}.urdf"] = chains[i].urdf_text
                 reports[i] = report
                 progress.advance(stems[i])
             run_jobs(_job, tasks, done, jobs=args.jobs, dask=args.dask, dask_timeout=args.dask_timeout,
@@ -182,12 +269,14 @@ def run(args, stdout, stderr) -> int:
                                         "quantity it happened in)")
         _write_report_set(out_dir, files, reports, stems, load_errors)
     write_validate_ci(args, reports, stems)                 # --junit-xml, GITHUB_STEP_SUMMARY
-    rows = rp.summary_table(reports, stems)                 # robots named as their files are
+    rows = rp.summary_table(reports, labels)                # robots named by their <robot name> (and folder)
     rows += [(spec, "-", "ERROR", "-", "-", "-", "-", "did not load", message) for spec, message in load_errors.items()]
     widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
     for r in rows:
         print("  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip(), file=stdout)
     for stem, r in zip(stems, reports):                     # what the reports say about the files, said here too
+        for line in rp.error_lines(r):                      # each error's exception, as the reports give it
+            print(f"{stem}: {line}", file=stdout)
         for w in r.diagnostics["loader_warnings"]:
             print(f"{stem}: loader warning: {' '.join(str(w).split())}", file=stdout)
         for n in r.diagnostics["pinocchio_notes"]:
@@ -196,7 +285,16 @@ def run(args, stdout, stderr) -> int:
     model = ", ".join((["floating base"] if args.floating_base else ["fixed base"]) +
                       (["mimic joints coupled"] if args.mimic else []))
     total = len(reports) + len(load_errors)
-    print(f"{len(reports) - n_fail} of {total} robots pass (tolerance {args.tolerance:g}, "
+    vacuous = sum(bool(r.passed and r.diagnostics.get("vacuous")) for r in reports)
+    at_precision = sum(rp.robot_verdict(r) == "pass at precision" for r in reports)
+    how = ", ".join(([f"{at_precision} at precision"] if at_precision else [])
+                    + ([f"{vacuous} vacuously: nothing to compare"] if vacuous else []))
+    for stem, r in zip(stems, reports):
+        if r.diagnostics.get("floating_base_hint"):
+            print(f"{stem}: note: {r.diagnostics['floating_base_hint']}", file=stdout)
+        if r.passed and r.diagnostics.get("vacuous"):
+            print(f"{stem}: vacuous pass: {r.diagnostics['vacuous']}", file=stdout)
+    print(f"{len(reports) - n_fail} of {total} robots pass{f' ({how})' if how else ''} (tolerance {args.tolerance:g}, "
           f"{args.samples} states, seed {args.seed}; validated: {model}); reports in {out_dir}/", file=stdout)
     for spec, message in load_errors.items():
         print(f"phasescrew: error: robot {spec!r} did not load: {message}", file=stderr)

@@ -10,7 +10,7 @@ from ..errors import URDFStructureError
 from .parse_context import ParseContext
 
 if TYPE_CHECKING:
-    from .urdf import URDFJoint
+    from .urdf_types import URDFJoint
 
 __all__ = ["root_link", "cycle_from"]
 

@@ -1,7 +1,7 @@
 """What an implementation logs while it computes: :func:`capture_messages`.
 
 Used by the comparison run (:mod:`.comparison`) around the implementation's in-process calls; the lines it
-collects are evidence for the diagnosis (:mod:`.diagnose.evidence`), never shown in place of the records
+collects are evidence for the diagnosis (:mod:`phasescrew.diagnosis.evidence`), never shown in place of the records
 (they still reach the other handlers).
 """
 
