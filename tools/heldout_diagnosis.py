@@ -326,7 +326,7 @@ BUGS = ("joint_rpy_ignored", "axis_unnormalised", "mass_unit", "inertia_permuted
 
 def bugs_part(trees: int, samples: int) -> dict:
     """The importer bugs planted on random trees (module docstring): per hypothesis, rows, named, wrong."""
-    from phasescrew.report import shown
+    from phasescrew.report.shown import shown
     stats = {b: collections.Counter() for b in BUGS}
     wrong, seconds = [], []
     for seed in range(trees):

@@ -92,7 +92,7 @@ def sweep_file(package: str, path: Path, validate: bool, samples: int) -> Row:
     row.warnings = sum(issubclass(w.category, URDFWarning) for w in caught)
     row.notes = [str(w.message) for w in caught if "urdfdom" in str(w.message)]
     if validate and chain.dof > 0 and row.pinocchio == "moving":
-        from phasescrew.compare import validate as run_validate
+        from phasescrew.compare.validate import validate as run_validate
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             report = run_validate(chain, samples=samples, derivative_samples=2, diagnose=False)

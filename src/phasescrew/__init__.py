@@ -17,8 +17,10 @@ from __future__ import annotations
 
 from ._version import __version__
 from .algebra import ga, screw
-from .engine import bias_force, coriolis_matrix, current_screws, dH_dp, dH_dq, forward_dynamics, gravity_coscrews, gravity_torque, integrate, inverse_dynamics, kinetic_energy, link_inertias, link_poses, link_twists, mass_matrix, momentum, momentum_coscrews, momentum_rate, neutral_configuration, potential_energy, space_jacobian, total_momentum
-from .engine.numpy import hamiltonian
+from .engine import (bias_force, coriolis_matrix, current_screws, dH_dp, dH_dq, forward_dynamics, gravity_coscrews,
+                     gravity_torque, hamiltonian, integrate, inverse_dynamics, kinetic_energy, link_inertias, link_poses,
+                     link_twists, mass_matrix, momentum, momentum_coscrews, momentum_rate, neutral_configuration,
+                     potential_energy, space_jacobian, total_momentum)
 from .errors import PhasescrewError, RobotNotFoundError, SingularMassMatrixError, URDFError, URDFWarning
 from .model import Chain, LoadOptions, build_chain, load_robot, load_urdf, load_xacro, robot_names, robot_path
 

@@ -23,7 +23,7 @@ import phasescrew as ps
 from phasescrew import engine as E
 from phasescrew.cli import main
 from phasescrew.report import render
-from phasescrew.report import shown
+from phasescrew.report.shown import shown
 from phasescrew.report.junit import validate_cases
 from phasescrew.model.random_urdf import NumpyDraw, random_urdf
 

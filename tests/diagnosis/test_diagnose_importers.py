@@ -19,7 +19,7 @@ import pytest
 import phasescrew as ps
 from phasescrew import engine as E
 from phasescrew.diagnosis import REGISTRY
-from phasescrew.report import shown
+from phasescrew.report.shown import shown
 from phasescrew.model.random_urdf import NumpyDraw, random_urdf
 
 ns = types.SimpleNamespace

@@ -18,7 +18,7 @@ from phasescrew import engine as E
 from phasescrew.conformance import render as conformance_render
 from phasescrew.report import render
 from phasescrew.diagnosis import cause_label, cause_sentence
-from phasescrew.report import shown
+from phasescrew.report.shown import shown
 from phasescrew.report.junit import validate_cases
 from phasescrew.compare.values import quantity_value
 

@@ -126,7 +126,7 @@ def test_every_public_engine_function_takes_backend(ur5, backend):
     for name in engine.__all__:
         fn = getattr(engine, name)
         if not callable(fn) or name in ("get_backend", "set_backend", "use_backend", "num_threads",
-                                        "set_num_threads"):
+                                        "set_num_threads", "prepare_to_fork"):
             continue
         params = list(inspect.signature(fn).parameters)
         assert "backend" in params, name
