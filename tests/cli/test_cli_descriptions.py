@@ -64,8 +64,10 @@ def test_a_folder_validates_each_robot_named_by_robot_name_and_folder(descriptio
     index = json.loads((out / "index.json").read_text())
     assert [r["name"] for r in index["robots"]] == ["arm (left/urdf)", "arm (right/urdf)", "pendulum"]
     files = index["robots"][2]["files"]
-    assert files["urdf"] == "pendulum.urdf" and (out / "pendulum.urdf").read_text().count('<mass value="0.5"/>') == 1
-    assert (out / "arm-left__urdf.json").is_file() and not any("model-" in p.name for p in out.iterdir())
+    assert files["urdf"] == "pendulum.urdf"
+    assert (out / "pendulum.urdf").read_text().count('<mass value="0.5"/>') == 1
+    assert (out / "arm-left__urdf.json").is_file()
+    assert not any("model-" in p.name for p in out.iterdir())
     report = json.loads((out / "arm-right__urdf.json").read_text())
     assert report["robot"]["name"] == "arm (right/urdf)"
 
@@ -85,20 +87,26 @@ def test_one_folder_level_is_enough_when_it_tells_them_apart(tmp_path):
 def test_a_missing_xacro_argument_is_a_clear_error(descriptions, tmp_path):
     rc, _, err = _run("validate", descriptions / "xacro" / "pendulum.urdf.xacro", "--samples", "3",
                       "--out", tmp_path / "r")
-    assert rc == 2 and "xacro argument 'mass' is not given" in err and "--xacro-arg mass:=VALUE" in err
+    assert rc == 2
+    assert "xacro argument 'mass' is not given" in err
+    assert "--xacro-arg mass:=VALUE" in err
 
 
 def test_a_bad_xacro_arg_is_a_usage_error(descriptions, tmp_path):
     rc, _, err = _run("validate", descriptions, "--xacro-arg", "mass=0.5", "--out", tmp_path / "r")
-    assert rc == 2 and "name:=value" in err and not (tmp_path / "r").exists()
+    assert rc == 2
+    assert "name:=value" in err
+    assert not (tmp_path / "r").exists()
 
 
 def test_an_unknown_robot_name_suggests_the_closest(tmp_path):
     rc, _, err = _run("validate", "ur6", "--samples", "3", "--out", tmp_path / "r")
-    assert rc == 2 and "unknown robot 'ur6'; did you mean 'ur5'" in err
+    assert rc == 2
+    assert "unknown robot 'ur6'; did you mean 'ur5'" in err
 
 
 def test_an_empty_folder_is_an_error(tmp_path):
     (tmp_path / "empty").mkdir()
     rc, _, err = _run("validate", tmp_path / "empty", "--out", tmp_path / "r")
-    assert rc == 2 and "holds no URDF" in err
+    assert rc == 2
+    assert "holds no URDF" in err

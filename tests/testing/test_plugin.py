@@ -12,7 +12,7 @@ from importlib import metadata
 import pinocchio  # noqa: F401 - imported here, before pytester's in-process runs: they restore sys.modules after
 import pytest     # each run, and Pinocchio's extension module cannot be imported a second time in one process
 
-import phasescrew.harness  # noqa: F401 - the same for the validation path (it imports the reference)
+import phasescrew.compare  # noqa: F401 - the same for the validation path (it imports the reference)
 
 pytest_plugins = ["pytester"]
 
@@ -118,4 +118,5 @@ def test_phasescrew_testing_imports_without_hypothesis():
 def test_the_strategies_are_still_importable_from_phasescrew_testing():
     from phasescrew.testing import chains, urdf_trees
     from phasescrew.testing import strategies
-    assert chains is strategies.chains and urdf_trees is strategies.urdf_trees
+    assert chains is strategies.chains
+    assert urdf_trees is strategies.urdf_trees

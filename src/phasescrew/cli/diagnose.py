@@ -4,13 +4,13 @@
 [--tolerance T] [--strict] [--floating-base] [--mimic] [--json]``
 
 Runs the implementation once on N states (default
-:data:`phasescrew.harness.diagnose.DEFAULT_SAMPLES`), compares every quantity
+:data:`phasescrew.diagnosis.DEFAULT_SAMPLES`), compares every quantity
 it gives with Pinocchio and prints, for each failing quantity (or only for
 the ``--quantity`` ones, values or derivatives; the ranking still uses them all), where it deviates
 and the ranked hypotheses of :func:`phasescrew.diagnose`; ``--json`` prints
 the diagnosis as JSON instead. Exit 0 when every failing quantity shown has
 an explanation -- an entry that explains, the one every report shows
-(:func:`phasescrew.harness.diagnose.shown`) -- or nothing fails; 1 when one is
+(:func:`phasescrew.report.shown`) -- or nothing fails; 1 when one is
 unexplained; 2 for bad input.
 """
 
@@ -26,7 +26,7 @@ __all__ = ["add_arguments", "run"]
 
 
 def add_arguments(parser) -> None:
-    from ..harness.diagnose import DEFAULT_SAMPLES
+    from ..diagnosis import DEFAULT_SAMPLES
     from ..reference.quantities import ALL_NAMES
     parser.add_argument("robot", metavar="ROBOT", help="a robot name or a URDF path")
     parser.add_argument("--implementation", default=None, metavar="PEER|MODULE[:ATTR]",
@@ -48,8 +48,10 @@ def add_arguments(parser) -> None:
 def run(args, stdout, stderr) -> int:
     from .._io import jsonable
     from ..errors import URDFWarning
-    from ..harness import load_implementation
-    from ..harness.diagnose import diagnose, render_text, shown
+    from ..compare.protocol import load_implementation
+    from ..compare.diagnose import diagnose
+    from ..diagnosis import render_text
+    from ..report.shown import shown
     from ..model.registry import resolve_robot
     impl = load_implementation(args.implementation) if args.implementation else None
     with warnings.catch_warnings(record=True) as said:

@@ -10,7 +10,7 @@ say exactly what the JSON says.
   links to its implementation's ``<peer>/reports.md`` (every robot's report
   where something did not pass) or, when all passed, ``<peer>/index.md``. Then the
   disagreements, each failing quantity with the cause its diagnosis shows
-  (:func:`phasescrew.harness.diagnose.shown`), the errors and skips with their
+  (:func:`phasescrew.report.shown`), the errors and skips with their
   reasons (whole: a peer's own message is never cut) and the peers' versions and times.
 * HTML: the same matrix, then one heatmap per quantity (robots × peers),
   each cell coloured by its largest relative error on a log scale — greens
@@ -25,7 +25,7 @@ from __future__ import annotations
 import html
 import math
 
-from ..harness.diagnose.shown import cause_label
+from ..report.shown import cause_label
 from ..reference.quantities import ALL_NAMES as QUANTITIES     # the values, then the derivatives
 
 __all__ = ["SHORT", "INDEX_PAGE", "REPORTS_PAGE", "report_page", "cell_summary", "to_json", "to_markdown", "to_html",

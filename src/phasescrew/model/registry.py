@@ -24,7 +24,8 @@ import os
 from pathlib import Path
 
 from ..errors import InvalidInputError, InvalidTypeError, RobotNotFoundError
-from .chain import Chain, load_urdf, load_xacro
+from .record import Chain
+from .load import load_urdf, load_xacro
 from .options import LoadOptions
 from .xacro import is_xacro_path
 
@@ -164,7 +165,7 @@ def resolve_robot(robot, *, options: LoadOptions | None = None, strict: bool | N
     """A :class:`Chain` from a Chain, a robot name, a URDF or xacro path or URDF text.
 
     A string starting with ``<`` is URDF text; a path ending in ``.xacro`` is
-    expanded with xacro (:func:`~phasescrew.model.chain.load_xacro`); an
+    expanded with xacro (:func:`~phasescrew.model.load.load_xacro`); an
     existing file, or a string ending in ``.urdf``/``.xml`` that is not a robot
     name, is a path (a missing file raises :class:`~phasescrew.errors.URDFError`);
     anything else is a name for :func:`~phasescrew.load_robot`. ``options``
