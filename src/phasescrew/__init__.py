@@ -22,10 +22,10 @@ from .engine import (bias_force, coriolis_matrix, current_screws, dH_dp, dH_dq, 
                      link_twists, mass_matrix, momentum, momentum_coscrews, momentum_rate, neutral_configuration,
                      potential_energy, space_jacobian, total_momentum)
 from .errors import PhasescrewError, RobotNotFoundError, SingularMassMatrixError, URDFError, URDFWarning
-from .model import Chain, build_chain, load_robot, load_urdf, robot_names, robot_path
+from .model import Chain, build_chain, load_mjcf, load_robot, load_urdf, robot_names, robot_path, with_armature
 
 __all__ = [
-    "Chain", "load_urdf", "load_robot", "robot_names", "robot_path", "build_chain",
+    "Chain", "load_urdf", "load_mjcf", "load_robot", "robot_names", "robot_path", "build_chain", "with_armature",
     "URDFError", "URDFWarning", "SingularMassMatrixError", "RobotNotFoundError", "PhasescrewError",
     "space_jacobian", "current_screws", "link_poses", "link_twists", "link_inertias",
     "momentum_coscrews", "gravity_coscrews",

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 __all__ = ["PhasescrewError", "InvalidInputError", "InvalidTypeError", "URDFError", "URDFReadError", "URDFSyntaxError", "URDFUnsafeError",
            "URDFXacroError", "URDFStructureError", "URDFValueError", "URDFUnsupportedError", "URDFWarning",
+           "MJCFError", "MJCFUnsupportedError",
            "SingularMassMatrixError", "RobotNotFoundError", "UndefinedFormError", "ImplementationError",
            "PinocchioError"]
 
@@ -91,6 +92,21 @@ class URDFValueError(URDFError):
 
 class URDFUnsupportedError(URDFError):
     """Valid URDF that phasescrew does not model (yet): a joint type it does not support."""
+
+
+class MJCFError(URDFValueError):
+    """An MJCF file that cannot become a :class:`~phasescrew.Chain`: what MuJoCo's compiler refuses too (a
+    missing required attribute, a bad number, inertia that breaks A + B >= C, ...), or a file that is not MJCF.
+
+    A :class:`URDFError` (with ``file``, ``line``, ``element``, ``name``), so that every caller that handles a
+    robot file it cannot read handles an MJCF file too; ``line`` is the line in ``file``, which is the included
+    file for an element that came from an ``<include>``.
+    """
+
+
+class MJCFUnsupportedError(MJCFError, URDFUnsupportedError):
+    """Valid MJCF that phasescrew refuses, with the reason: what it cannot yet represent exactly (a mesh format
+    it does not read, a primitive fitted to a mesh, composite and flex elements, ...)."""
 
 
 class URDFWarning(UserWarning):

@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..model.chain import Chain
+from ..model.chain import QUATERNION_OFFSET, Chain
 from ._inputs import real_states
 from ._model import model_of
 
@@ -54,7 +54,7 @@ class _Work:
 def _flatten(chain: Chain, *arrays):
     """Broadcast state arrays and flatten them to ``(B, size)``: ``q`` ``(..., nq)`` first, then ``(..., nv)`` ones.
 
-    For a chain of 1-DoF joints ``nq == nv == dof``. A floating joint's
+    For a chain of 1-DoF joints ``nq == nv == dof``. A floating or spherical joint's
     quaternion is normalised by the kernels; a zero quaternion (no
     orientation) is an :class:`~phasescrew.errors.InvalidInputError`.
     """
@@ -73,7 +73,7 @@ def _flatten(chain: Chain, *arrays):
     lead = np.broadcast_shapes(*(a.shape[:-1] for a in out))
     size = math.prod(lead)
     flat = [np.broadcast_to(a, lead + (a.shape[-1],)).reshape(size, a.shape[-1]) for a in out]
-    if flat and "floating" in chain.joint_types:
+    if flat and any(t in QUATERNION_OFFSET for t in chain.joint_types):
         _check_quaternions(chain, flat[0])
     return lead, flat
 
@@ -84,11 +84,11 @@ flatten_states = _flatten
 
 def _check_quaternions(chain: Chain, q) -> None:
     for j, t in enumerate(chain.joint_types):
-        if t == "floating" and chain.mimic_master[j] < 0:
-            qi = chain.q_index[j]
-            zero = int(np.count_nonzero(np.all(q[:, qi + 3:qi + 7] == 0.0, axis=1)))
+        if t in QUATERNION_OFFSET and chain.mimic_master[j] < 0:
+            qi = chain.q_index[j] + QUATERNION_OFFSET[t]
+            zero = int(np.count_nonzero(np.all(q[:, qi:qi + 4] == 0.0, axis=1)))
             if zero:
-                raise InvalidInputError(f"robot {chain.name!r}: the quaternion q[{qi + 3}:{qi + 7}] of floating joint "
+                raise InvalidInputError(f"robot {chain.name!r}: the quaternion q[{qi}:{qi + 4}] of {t} joint "
                                         f"{chain.joint_names[j]!r} is zero in {zero} state(s): no orientation "
                                         "(any non-zero quaternion is normalised)")
 

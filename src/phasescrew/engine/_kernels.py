@@ -91,14 +91,14 @@ def _quaternion_matrix(quat, out):
 
 
 def _multi_frame(k: ColumnModel, mj, Qj, R, p, W) -> int:
-    """The frame ``T_parent L J(q)`` of a planar or floating joint into its columns; returns its last column.
+    """The frame ``T_parent L J(q)`` of a planar, floating or spherical joint into its columns; returns its last column.
 
     ``Qj`` is ``R_parent R_L`` (``(3, 3, 1)`` for a root) and ``p[:, c0]``
     already holds ``p_parent + R_parent p_L``. Planar: ``J = Trans(x, y, 0)
-    Rz(theta)``; floating: ``J = Trans(x, y, z) R(quat)``. A root's position
+    Rz(theta)``; floating: ``J = Trans(x, y, z) R(quat)``; spherical: ``J = R(quat)``. A root's position
     goes to ``W.O`` and its columns' positions are zero (its own reference point).
     """
-    q = W.q_raw[mj.qi:mj.qi + (3 if mj.kind == "planar" else 7)]
+    q = W.q_raw[mj.qi:mj.qi + {"planar": 3, "floating": 7, "spherical": 4}[mj.kind]]
     c0 = mj.c0
     Qb = np.broadcast_to(Qj, Qj.shape[:2] + (q.shape[1],))
     Rj = R[:, :, c0]
@@ -109,10 +109,13 @@ def _multi_frame(k: ColumnModel, mj, Qj, R, p, W) -> int:
         Rj[:, 1] = Qb[:, 1] * cth - Qb[:, 0] * sth
         Rj[:, 2] = Qb[:, 2]
         p[:, c0] += Qb[:, 0] * q[0] + Qb[:, 1] * q[1]
-    else:
+    elif mj.kind == "floating":
         Rq = _quaternion_matrix(q[3:7], W("Rq", 3, 3))
         np.einsum("alk,lbk->abk", Qb, Rq, out=Rj)
         p[:, c0] += np.einsum("alk,lk->ak", Qb, q[0:3])
+    else:
+        Rq = _quaternion_matrix(q[0:4], W("Rq", 3, 3))
+        np.einsum("alk,lbk->abk", Qb, Rq, out=Rj)
     if mj.root:
         r = k.moving_roots.index(mj)
         W.O[:, r] = p[:, c0] + k.ref_home[:, r] if k.ref_offset[r] else p[:, c0]
@@ -259,7 +262,7 @@ def _body_state(k: ColumnModel, qT, W, inertia=True):
 
 
 def _mass_core(k: ColumnModel, S, hI, W, out):
-    """M into ``out`` (B, n, n); leaves the composite ``[h; I]^c`` in W("hIc")."""
+    """M (plus the armature on its diagonal) into ``out`` (B, n, n); leaves the composite ``[h; I]^c`` in W("hIc")."""
     n = k.n
     hIc = W("hIc", 9, n)
     np.copyto(hIc, hI)
@@ -277,6 +280,9 @@ def _mass_core(k: ColumnModel, S, hI, W, out):
         np.copyto(out, U, where=k.anc)
     if not k.all_related:
         out[:, k.unrelated] = 0.0
+    if k.armature is not None:                     # M + diag(armature)
+        i = np.arange(k.n)
+        out[:, i, i] += k.armature[:, 0]
     return out
 
 
@@ -314,7 +320,10 @@ def _rnea_core(k: ColumnModel, S, hI, vT, aT, W, out):
     G = _gravity_k(k, h, W, T6)
     _sub(F, G, out=F)
     _subtree_sum(k, F)
-    return _kdot(S, F, out, t)
+    _kdot(S, F, out, t)
+    if k.armature is not None:                     # + armature a
+        out += k.armature * aT
+    return out
 
 
 def _coriolis_core(k: ColumnModel, S, hI, vT, W, out):

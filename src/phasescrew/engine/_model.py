@@ -3,7 +3,7 @@
 Motion columns
     The engine works on the chain's *motion columns* (``Chain.home_screws``,
     ``n`` of them): one per 1-DoF joint, three per planar joint, six per
-    floating joint. The columns of a multi-DoF joint form a virtual chain
+    floating joint, three per spherical joint. The columns of a multi-DoF joint form a virtual chain
     (column ``c`` hangs from column ``c - 1`` of the same joint, the first
     from the last column of the parent joint); every column of a joint
     shares the joint's frame, and only the joint's last column carries the
@@ -21,17 +21,17 @@ Frames
     joint's axis (``A_c`` a rotation, ``x_c`` a point on the axis), so that
     the current frame is ``T_c = T_parent L_c Mz(q_c)`` with the constant
     ``L_c = H_parent^-1 H_c`` and ``Mz`` the screw motion of rotation rate
-    ``alpha_c`` and translation rate ``beta_c`` along ``e_z``. For a planar or
-    floating joint ``H`` is ``Chain.joint_frames[j]`` and
-    ``T_j = T_parent L_j J(q_j)`` with ``J = Trans(x, y, 0) Rz(theta)`` or
-    ``Trans(x, y, z) R(quat / |quat|)``. Body inertias are stored in the
+    ``alpha_c`` and translation rate ``beta_c`` along ``e_z``. For a planar,
+    floating or spherical joint ``H`` is ``Chain.joint_frames[j]`` and
+    ``T_j = T_parent L_j J(q_j)`` with ``J = Trans(x, y, 0) Rz(theta)``,
+    ``Trans(x, y, z) R(quat / |quat|)`` or ``R(quat / |quat|)``. Body inertias are stored in the
     frame of the joint's last column (:func:`_move_inertia`). Positions
     (``x_c``, ``L`` of a root) are about the column's reference point (below).
 
 Reference points
     Positions are taken about a point that sits with the robot, so that
-    nothing depends on where the robot is. A root joint that is planar or
-    floating (the free base) is its own subtree's *moving* reference point
+    nothing depends on where the robot is. A root joint that is planar,
+    floating (the free base) or spherical is its own subtree's *moving* reference point
     ``o`` (its current position: ``o_r`` plus its current position about
     ``o_r``); a 1-DoF root joint more than 1 m from the origin (a fixed-base
     robot far away) has the *constant* reference point ``o_r``, its home
@@ -52,6 +52,11 @@ Reference points
     (``col_ref = -1``) and the chain's world data, with the operations they
     had before reference points existed.
 
+Armature
+    ``armature`` ``(n, 1)``: each column's joint's ``Chain.armature`` (None when the chain has none); the
+    kernels add it to M's diagonal, ``a`` to ``tau``, ``v`` to ``p`` and ``1/2 a v^2`` to ``E_k``
+    (:mod:`phasescrew.model.record`, "Armature").
+
 Per joint, everything the kernels need is derivable from the Chain: the
 placement in the parent frame (``L``), the joint type, the motion columns in
 the child frame and the body inertia. The cache is keyed weakly on the chain,
@@ -60,8 +65,8 @@ so it lives as long as the chain does.
 Internal API (shared by the numpy engine and the compiled backend, whose
 joint table :mod:`phasescrew.engine.compiled._table` is repacked from it):
 :func:`model_of` (the cached :class:`ColumnModel` of an uncoupled chain; its
-attributes are the arrays described above), :data:`PLANAR_COLUMNS` and
-:data:`FLOATING_COLUMNS`. Changing an attribute's meaning changes both
+attributes are the arrays described above), :data:`PLANAR_COLUMNS`,
+:data:`FLOATING_COLUMNS` and :data:`SPHERICAL_COLUMNS` (:data:`LOCAL_COLUMNS` by joint type). Changing an attribute's meaning changes both
 backends; the cross-check tests (``tests/engine/test_compiled_cross_check.py``) hold them equal.
 """
 
@@ -73,7 +78,7 @@ import numpy as np
 
 from ._cache import per_chain
 
-__all__ = ["model_of", "ColumnModel", "PLANAR_COLUMNS", "FLOATING_COLUMNS"]
+__all__ = ["model_of", "ColumnModel", "PLANAR_COLUMNS", "FLOATING_COLUMNS", "SPHERICAL_COLUMNS", "LOCAL_COLUMNS"]
 
 
 def _cross3(a, b) -> np.ndarray:
@@ -115,16 +120,18 @@ def _move_inertia(m, h, Io, R, p):
 #: The local motion columns ``X_c = (w; v)`` of the multi-DoF joints, constant in the child frame.
 PLANAR_COLUMNS = np.array([[0, 0, 0, 1, 0, 0], [0, 0, 0, 0, 1, 0], [0, 0, 1, 0, 0, 0]], dtype=float)
 FLOATING_COLUMNS = np.eye(6)
+SPHERICAL_COLUMNS = np.eye(6)[:3]
+LOCAL_COLUMNS = {"planar": PLANAR_COLUMNS, "floating": FLOATING_COLUMNS, "spherical": SPHERICAL_COLUMNS}
 
 
 class _Multi:
-    """A planar or floating joint: its columns ``c0 .. c0 + k - 1`` and where its coordinates are in ``q``."""
+    """A planar, floating or spherical joint: its columns ``c0 .. c0 + k - 1`` and where its coordinates are in ``q``."""
 
     def __init__(self, joint: int, kind: str, c0: int, k: int, qi: int, root: bool) -> None:
         self.joint, self.kind, self.c0, self.k, self.qi, self.root = joint, kind, c0, k, qi, root
         self.cols = slice(c0, c0 + k)
         self.last = c0 + k - 1
-        self.local = PLANAR_COLUMNS if kind == "planar" else FLOATING_COLUMNS
+        self.local = LOCAL_COLUMNS[kind]
 
 
 class ColumnModel:
@@ -150,7 +157,7 @@ class ColumnModel:
             for c in range(ncols[j]):
                 parents.append(above if c == 0 else col0[j] + c - 1)
                 col_joint[col0[j] + c] = j
-            if chain.joint_types[j] in ("planar", "floating"):
+            if chain.joint_types[j] in LOCAL_COLUMNS:
                 self.multi.append(_Multi(j, chain.joint_types[j], col0[j], ncols[j], chain.q_index[j], pj < 0))
         self.parents = tuple(parents)
         self.col_joint = col_joint
@@ -164,7 +171,7 @@ class ColumnModel:
         here = chain.reference_points is not None
         points = np.asarray(chain.reference_points, float) if here else np.zeros((nj, 3))
         roots = [mj.joint for mj in self.moving_roots] + [
-            j for j in range(nj) if chain.parents[j] < 0 and chain.joint_types[j] not in ("planar", "floating")
+            j for j in range(nj) if chain.parents[j] < 0 and chain.joint_types[j] not in LOCAL_COLUMNS
             and points[j].any()]
         self.n_refs = len(roots)
         self.ref_home = np.zeros((3, self.n_refs, 1))
@@ -239,6 +246,9 @@ class ColumnModel:
         self.mg = (self.g[:, None] * self.m[None, :])[:, :, None]
         self.mcg = (self.g[:, None] * mc[None, :])[:, :, None]
         self.rot_joints = [c for c in range(n) if self.rot[c]]
+        # The armature on each column (its joint's, Chain.armature), added to M's diagonal; None when zero.
+        arm = np.asarray(chain.armature, dtype=float)[col_joint]
+        self.armature = arm[:, None] if arm.any() else None
         self.root_mass = [float(self.m[self.col_ref == r].sum()) for r in range(self.n_refs)]
 
     # The column-by-column ancestor structure, built only by the O(n^2) kernels (M, C): n x n.

@@ -16,6 +16,10 @@ the process-wide choice applies: :func:`set_backend` (or the context manager
   engine's to about 1e-15 relative (tested to 1e-13 on every robot); the
   functions that solve ``M x = y`` agree within ``cond(M)`` times that.
 
+On a chain with an armature (``Chain.has_armature``) the functions of
+:data:`ARMATURE_SENSITIVE` run on the numpy engine whichever backend is
+named: the kernels have no armature term.
+
 Both take the same arguments and return the same shapes; both also take
 ``out=``, an array of the result's shape to write into (the compiled
 kernels write into it directly, the numpy engine's result is copied). The
@@ -38,9 +42,16 @@ from .. import _workers
 from ..errors import InvalidInputError
 from ._inputs import check_call, into_out
 
-__all__ = ["BACKENDS", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend", "dispatching", "numpy_only"]
+__all__ = ["BACKENDS", "ARMATURE_SENSITIVE", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend", "dispatching", "numpy_only"]
 
 BACKENDS = ("compiled", "numpy")
+#: The functions whose values an armature changes (M, and everything that multiplies or solves with it). The
+#: compiled kernels have no armature: on a chain that carries one (``Chain.has_armature``, the ``--armature model``
+#: setting) these run on the numpy engine, which adds it (:mod:`phasescrew.model.record`, "Armature").
+ARMATURE_SENSITIVE = frozenset({
+    "mass_matrix", "inverse_dynamics", "kinetic_energy", "momentum", "hamiltonian", "dH_dp", "dH_dq",
+    "momentum_rate", "forward_dynamics", "forward_dynamics_derivatives", "momentum_rate_derivatives",
+    "phase_flow_jacobian"})
 DEFAULT_BACKEND = "compiled"
 _current: str | None = None
 _compiled = None
@@ -118,7 +129,7 @@ def dispatching(numpy_function):
     def function(chain, *args, out=None, backend=None, **kwargs):
         which = get_backend() if backend is None else _checked(backend, "backend")
         args = _checked_arguments(name, names, chain, args, kwargs)
-        if which == "compiled":
+        if which == "compiled" and not (name in ARMATURE_SENSITIVE and chain.has_armature):
             kernel = getattr(_compiled_api(), name, None)
             if kernel is not None:
                 return kernel(chain, *args, out=out)

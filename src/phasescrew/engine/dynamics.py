@@ -122,7 +122,7 @@ def coriolis_matrix(chain: Chain, q, v) -> np.ndarray:
 
 
 def kinetic_energy(chain: Chain, q, v) -> np.ndarray:
-    """``E_k = sum_j 1/2 V_j^T N_j V_j`` (eq. 35), ``(...)``."""
+    """``E_k = sum_j 1/2 V_j^T N_j V_j`` (eq. 35), plus ``1/2 sum_c a_c v_c^2`` with an armature, ``(...)``."""
     if chain.has_mimic:
         c = coupling_of(chain)
         return kinetic_energy(c.uncoupled, c.q(q), c.v(v))
@@ -133,6 +133,8 @@ def kinetic_energy(chain: Chain, q, v) -> np.ndarray:
         t = W("t", k.n)
         P = _apply_inertia(k.m_c, hI[:3], hI[3:], V, W("P", 6, k.n), t)
         e = _kdot(V, P, W("o", k.n), t)
+        if k.armature is not None:                 # + armature v^2 (the rotors' energy)
+            e += k.armature * vT * vT
         out[...] = 0.5 * np.sum(e, axis=0)
     return _run(chain, core, (q, v), 80 * chain.nv, (), linear=True)
 
@@ -156,7 +158,8 @@ def potential_energy(chain: Chain, q) -> np.ndarray:
 
 
 def momentum(chain: Chain, q, v) -> np.ndarray:
-    """Generalised momentum ``p_i = dL/dv_i = sum_{j >= i} s_i^T N_j V_j`` (eq. A4, eq. 33), ``= M v``."""
+    """Generalised momentum ``p_i = dL/dv_i = sum_{j >= i} s_i^T N_j V_j`` (eq. A4, eq. 33), ``= M v`` (plus
+    ``a_i v_i`` with an armature)."""
     if chain.has_mimic:
         c = coupling_of(chain)
         return c.force(momentum(c.uncoupled, c.q(q), c.v(v)))
@@ -167,5 +170,8 @@ def momentum(chain: Chain, q, v) -> np.ndarray:
         t = W("t", k.n)
         P = _apply_inertia(k.m_c, hI[:3], hI[3:], V, W("P", 6, k.n), t)
         _subtree_sum(k, P)
-        _vec_out(out, _kdot(S, P, W("o", k.n), t))
+        p = _kdot(S, P, W("o", k.n), t)
+        if k.armature is not None:                 # + armature v
+            p += k.armature * vT
+        _vec_out(out, p)
     return _run(chain, core, (q, v), 80 * chain.nv, (chain.nv,), linear=True)

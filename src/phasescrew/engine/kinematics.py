@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..algebra import screw as sc
-from ..model.chain import Chain, spatial_inertia
+from ..model.chain import QUATERNION_OFFSET, Chain, spatial_inertia
 from ._batch import _flatten, _run, _screw_out
 from ._coupling import coupling_of
 from ._kernels import (_body_state, _coscrews_to_origin, _frames, _gravity_k, _origin_offsets, _screws,
@@ -167,11 +167,12 @@ def gravity_coscrews(chain: Chain, q) -> np.ndarray:
 # --------------------------------------------------------------------------- the configuration space
 
 def neutral_configuration(chain: Chain) -> np.ndarray:
-    """``q`` of the home pose, ``(nq,)``: zeros, and the unit quaternion ``(0, 0, 0, 1)`` of each floating joint."""
+    """``q`` of the home pose, ``(nq,)``: zeros, and the unit quaternion ``(0, 0, 0, 1)`` of each floating and
+    spherical joint."""
     q = np.zeros(chain.nq)
     for j, t in enumerate(chain.joint_types):
-        if t == "floating" and chain.joint_nq[j]:
-            q[chain.q_index[j] + 6] = 1.0
+        if t in QUATERNION_OFFSET and chain.joint_nq[j]:
+            q[chain.q_index[j] + QUATERNION_OFFSET[t] + 3] = 1.0
     return q
 
 
@@ -180,7 +181,8 @@ def integrate(chain: Chain, q, v) -> np.ndarray:
 
     1-DoF joints add (``q + v``); a floating joint moves its child frame by
     the exponential of the child-frame twist ``(omega; v)``,
-    ``T(q (+) v) = T(q) exp(v)`` (SE(3)), a planar one by the exponential of
+    ``T(q (+) v) = T(q) exp(v)`` (SE(3)), a spherical one by
+    ``R(q (+) v) = R(q) exp([omega])`` (SO(3)), a planar one by the exponential of
     SE(2); quaternions come back normalised. Pinocchio's ``integrate``, in
     phasescrew's coordinates. The curve ``t -> q (+) t v`` is the group
     motion along which ``dM/dt = C(q, v) + C(q, v)^T``.
@@ -199,6 +201,11 @@ def integrate(chain: Chain, q, v) -> np.ndarray:
             out[:, qi:qi + 3] = q[:, qi:qi + 3] + (R0 @ dp[:, :, None])[:, :, 0]
             new = _quaternion_product(quat, _exp_quaternion(v[:, vi:vi + 3]))
             out[:, qi + 3:qi + 7] = new / np.linalg.norm(new, axis=1, keepdims=True)
+        elif t == "spherical":
+            quat = q[:, qi:qi + 4]
+            new = _quaternion_product(quat / np.linalg.norm(quat, axis=1, keepdims=True),
+                                      _exp_quaternion(v[:, vi:vi + 3]))
+            out[:, qi:qi + 4] = new / np.linalg.norm(new, axis=1, keepdims=True)
         elif t == "planar":
             twist = np.zeros((q.shape[0], 6))
             twist[:, 3:5] = v[:, vi:vi + 2]

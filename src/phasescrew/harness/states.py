@@ -6,7 +6,7 @@ consecutive slices of the ``samples`` states that
 than one chunk. ``draw_states`` draws each array for *all* states before
 the next (every ``q``, then every ``v``, ...), so a chunk of states takes
 its values from several places of the generator's stream: each *segment*
-(``q``, ``v``, ``a``, ``tau``, then per planar or floating joint its
+(``q``, ``v``, ``a``, ``tau``, then per planar, floating or spherical joint its
 quaternion and free-root position draws, in ``draw_states``'s order) gets
 its own copy of the generator, positioned at the start of that segment by
 drawing the segments before it once and discarding them (chunk by chunk).
@@ -23,6 +23,8 @@ from collections.abc import Iterator
 
 import numpy as np
 
+from ..model.chain import MULTI_DOF_JOINT_TYPES, QUATERNION_OFFSET
+
 __all__ = ["state_chunks"]
 
 
@@ -33,11 +35,11 @@ def _segments(chain) -> list[tuple[str, str, int, tuple]]:
            ("tau", "normal", nv, ())]
     if chain.has_multi_dof_joints:
         for j, t in enumerate(chain.joint_types):
-            if t not in ("planar", "floating") or chain.joint_nq[j] == 0:
+            if t not in MULTI_DOF_JOINT_TYPES or chain.joint_nq[j] == 0:
                 continue
-            if t == "floating":
+            if t in QUATERNION_OFFSET:
                 out.append((f"quat{j}", "normal", 4, ()))
-            if chain.parents[j] < 0:
+            if chain.parents[j] < 0 and t != "spherical":
                 k = 3 if t == "floating" else 2
                 out += [(f"near{j}", "uniform", k, (-1.0, 1.0)), (f"direction{j}", "normal", k, ()),
                         (f"far{j}", "uniform", 1, (1.0, 3.0))]
@@ -78,13 +80,14 @@ def state_chunks(chain, samples: int, seed: int, chunk: int) -> Iterator[tuple[i
         raw = {key: _draw(g, kind, bounds, (n, width)) for g, (key, kind, width, bounds) in zip(gens, segments)}
         q = raw["q"]
         for j, t in enumerate(chain.joint_types):
-            if t not in ("planar", "floating") or chain.joint_nq[j] == 0 or not chain.has_multi_dof_joints:
+            if t not in MULTI_DOF_JOINT_TYPES or chain.joint_nq[j] == 0 or not chain.has_multi_dof_joints:
                 continue
             qi = chain.q_index[j]
-            if t == "floating":
+            if t in QUATERNION_OFFSET:
                 quat = raw[f"quat{j}"]
-                q[:, qi + 3:qi + 7] = quat / np.linalg.norm(quat, axis=1, keepdims=True)
-            if chain.parents[j] < 0:
+                k = qi + QUATERNION_OFFSET[t]
+                q[:, k:k + 4] = quat / np.linalg.norm(quat, axis=1, keepdims=True)
+            if chain.parents[j] < 0 and t != "spherical":
                 k = 3 if t == "floating" else 2
                 direction = raw[f"direction{j}"]
                 direction /= np.linalg.norm(direction, axis=1, keepdims=True)

@@ -1,11 +1,14 @@
-"""The model layer: the URDF parser, the immutable :class:`Chain` and the robot registry.
+"""The model layer: the URDF and MJCF readers, the immutable :class:`Chain` and the robot registry.
 
 Imports :mod:`phasescrew.algebra` and :mod:`phasescrew.errors` only.
 """
 
-from .chain import DEFAULT_GRAVITY, Chain, build_chain, load_urdf, rpy_matrix, spatial_inertia
-from .registry import load_robot, robot_names, robot_path
+from .chain import ARMATURE_SETTINGS, DEFAULT_GRAVITY, Chain, build_chain, load_urdf, rpy_matrix, spatial_inertia, \
+    with_armature
+from .mjcf_build import load_mjcf
+from .registry import load_file, load_robot, robot_names, robot_path
 from .urdf import URDFModel, parse_urdf
 
-__all__ = ["Chain", "build_chain", "load_urdf", "load_robot", "robot_names", "robot_path", "rpy_matrix",
+__all__ = ["Chain", "build_chain", "load_urdf", "load_mjcf", "load_file", "with_armature", "ARMATURE_SETTINGS",
+           "load_robot", "robot_names", "robot_path", "rpy_matrix",
            "spatial_inertia", "DEFAULT_GRAVITY", "URDFModel", "parse_urdf"]

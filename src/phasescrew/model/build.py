@@ -158,7 +158,7 @@ def build_chain(model: URDFModel, *, gravity=DEFAULT_GRAVITY, strict: bool = Fal
             ref[body][5][1] += Io
         pending = []
         for joint in children[link_name]:
-            Rj = R @ rpy_matrix(joint.rpy)
+            Rj = R @ (rpy_matrix(joint.rpy) if joint.rotation is None else np.asarray(joint.rotation, dtype=float))
             pj = R @ np.asarray(joint.xyz) + p
             oj, prj = o, (None if o is None else R @ np.asarray(joint.xyz) + pr)
             if body < 0 and joint.type != "fixed" and (near := 2.0 * np.round(0.5 * pj)).any():
@@ -251,6 +251,8 @@ def _columns(joint, Rj: np.ndarray, pj: np.ndarray):
         return F, [sc.prismatic_screw(F[:, 0]), sc.prismatic_screw(F[:, 1]), sc.revolute_screw_ga(F[:, 2], pj)], None
     if joint.type == "floating":
         return Rj, _free_columns(Rj, pj), None
+    if joint.type == "spherical":                # not a URDF type: the MJCF reader's ball joint
+        return Rj, _free_columns(Rj, pj)[:3], None
     axis = Rj @ np.asarray(joint.axis)
     if joint.type == "prismatic":
         return Rj, sc.prismatic_screw(axis), None
@@ -279,7 +281,8 @@ def _reference_fields(ref: dict, screws, frames, first, rot) -> dict:
 
 
 def _free_columns(R: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """World screws of a floating joint's six columns (the unit twists of its frame ``(R, p)``), ``(6, 6)``."""
+    """World screws of a floating joint's six columns (the unit twists of its frame ``(R, p)``), ``(6, 6)``; the
+    first three are a spherical joint's."""
     return np.array([sc.revolute_screw_ga(R[:, a], p) for a in range(3)] + [sc.prismatic_screw(R[:, a])
                                                                               for a in range(3)])
 

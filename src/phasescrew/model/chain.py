@@ -11,11 +11,11 @@ from __future__ import annotations
 
 from .build import build_chain
 from .frames import plane_frame, rpy_matrix, spatial_inertia
-from .record import DEFAULT_GRAVITY, JOINT_NQ_NV, MAX_JOINTS, ROOT_JOINT, Chain
+from .record import ARMATURE_SETTINGS, DEFAULT_GRAVITY, JOINT_NQ_NV, MAX_JOINTS, MULTI_DOF_JOINT_TYPES, QUATERNION_OFFSET, ROOT_JOINT, Chain, with_armature
 from .urdf import parse_urdf
 
-__all__ = ["Chain", "build_chain", "load_urdf", "rpy_matrix", "spatial_inertia", "DEFAULT_GRAVITY", "MAX_JOINTS",
-           "ROOT_JOINT", "JOINT_NQ_NV", "plane_frame"]
+__all__ = ["Chain", "with_armature", "ARMATURE_SETTINGS", "build_chain", "load_urdf", "rpy_matrix", "spatial_inertia", "DEFAULT_GRAVITY", "MAX_JOINTS",
+           "ROOT_JOINT", "JOINT_NQ_NV", "MULTI_DOF_JOINT_TYPES", "QUATERNION_OFFSET", "plane_frame"]
 
 
 def load_urdf(source, *, floating_base: bool = False, mimic: bool = False, strict: bool = False,

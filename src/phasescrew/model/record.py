@@ -42,6 +42,10 @@ Coordinates (``q`` of size ``nq``, velocities ``v`` and forces of size ``nv == d
     free base)           frame's position in the joint frame and    relative to the parent, **in the child
                          its orientation, a quaternion that is      frame**, angular first (6)
                          normalised on input (7)
+    spherical            ``(qx, qy, qz, qw)``: the child frame's    ``omega``: the child frame's angular
+                         orientation in the joint frame, about      velocity relative to the parent, **in
+                         the joint's origin, normalised on input    the child frame** (3; Pinocchio's
+                         (4; Pinocchio's ``JointModelSpherical``)   ``JointModelSpherical``)
     mimic (mimic=True)   none: ``q = multiplier q_master + offset`` none: ``v = multiplier v_master``
     ==================== ========================================= =====================================
 
@@ -55,9 +59,21 @@ child frame ``(angular; linear)``, for a planar one ``(fx, fy, torque)`` in
 the child frame. Each joint's *motion columns* (the unit velocities of its
 coordinates) are constant in the child frame: ``(alpha e_z; beta e_z)`` along
 the 1-DoF axis, ``(0; e_x), (0; e_y), (e_z; 0)`` for planar, the six unit
-twists for floating; their world screws at home are :attr:`Chain.home_screws`.
+twists for floating, ``(e_x; 0), (e_y; 0), (e_z; 0)`` for spherical; their world screws at home are :attr:`Chain.home_screws`.
 
-Without planar, floating or coupled mimic joints, ``nq == nv == dof`` and
+Armature
+    A rotor inertia ``a_j`` on joint ``j`` adds ``a_j`` to the diagonal of M on each of the joint's
+    coordinates (MJCF's joint ``armature``, which "applies to all degrees of freedom created by this joint";
+    Pinocchio's ``model.armature``): ``M_a = M + diag(a)``, so ``tau = M_a a + C v + g``, ``p = M_a v``,
+    ``E_k = 1/2 v^T M_a v``, and every quantity that solves with M solves with ``M_a``; C, g, the Jacobian
+    and the bodies' momenta (the total momentum) are unchanged (the rotor is not a body). ``Chain.armature``
+    is what the engine and the reference add: zero unless :func:`~phasescrew.model.with_armature` (the
+    ``--armature model`` setting) sets it to ``Chain.model_armature``, what the file declares (URDF: none).
+
+Quaternions are ``(x, y, z, w)`` (Pinocchio's order, :data:`QUATERNION_OFFSET` says where in a
+joint's slice of ``q``); MJCF's ``(w, x, y, z)`` is converted by the MJCF reader and the MuJoCo peer only.
+
+Without planar, floating, spherical or coupled mimic joints, ``nq == nv == dof`` and
 every axis of size ``dof`` follows ``joint_names``, as before those joints existed.
 Nothing in the loader or the Chain is of size ``dof x dof``: ancestor queries
 walk the ``parents`` array (:meth:`Chain.is_ancestor`, :meth:`Chain.subtree`),
@@ -75,7 +91,8 @@ import numpy as np
 from ..errors import InvalidInputError
 from .frames import spatial_inertia
 
-__all__ = ["Chain", "DEFAULT_GRAVITY", "MAX_JOINTS", "ROOT_JOINT", "JOINT_NQ_NV"]
+__all__ = ["Chain", "with_armature", "ARMATURE_SETTINGS", "DEFAULT_GRAVITY", "MAX_JOINTS", "ROOT_JOINT", "JOINT_NQ_NV", "MULTI_DOF_JOINT_TYPES",
+           "QUATERNION_OFFSET"]
 
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 #: The loader refuses URDFs with more joints than this (a URDFError naming the cap): far above any real
@@ -85,7 +102,14 @@ MAX_JOINTS = 100_000
 #: (Pinocchio's name for its ``JointModelFreeFlyer`` root).
 ROOT_JOINT = "root_joint"
 #: ``(nq, nv)`` of each moving joint type.
-JOINT_NQ_NV = {"revolute": (1, 1), "continuous": (1, 1), "prismatic": (1, 1), "planar": (3, 3), "floating": (7, 6)}
+JOINT_NQ_NV = {"revolute": (1, 1), "continuous": (1, 1), "prismatic": (1, 1), "planar": (3, 3), "floating": (7, 6),
+               "spherical": (4, 3)}
+#: The joint types with several coordinates (their motion columns form a virtual chain in the engine).
+MULTI_DOF_JOINT_TYPES = ("planar", "floating", "spherical")
+#: The armature settings: ``"zero"`` (the default: no armature, as a URDF), ``"model"`` (the model's own).
+ARMATURE_SETTINGS = ("zero", "model")
+#: Where a joint's unit quaternion ``(x, y, z, w)`` starts in its slice of ``q`` (joint types with one).
+QUATERNION_OFFSET = {"floating": 3, "spherical": 0}
 
 
 def readonly(a) -> np.ndarray:
@@ -114,7 +138,7 @@ class Chain:
     name: str
     dof: int
     joint_names: tuple[str, ...]
-    joint_types: tuple[str, ...]            # "revolute", "continuous", "prismatic", "planar" or "floating"
+    joint_types: tuple[str, ...]            # "revolute", "continuous", "prismatic", "planar", "floating", "spherical"
     parents: tuple[int, ...]
     home_screws: np.ndarray                 # (n_columns, 6): world screws of the motion columns at home, (w; v)
     masses: np.ndarray                      # (n_joints,): m_j of body j
@@ -131,8 +155,8 @@ class Chain:
     singular_joints: tuple[str, ...] = ()   # moving joints whose whole subtree is massless
     nq: int = -1                            # size of q (-1: dof, the default for 1-DoF joints)
     nv: int = -1                            # size of v, a, tau, p (== dof)
-    joint_nq: tuple[int, ...] = ()          # per joint: 1, 3 (planar), 7 (floating), 0 (coupled mimic)
-    joint_nv: tuple[int, ...] = ()          # per joint: 1, 3, 6, 0
+    joint_nq: tuple[int, ...] = ()          # per joint: 1, 3 (planar), 7 (floating), 4 (spherical), 0 (coupled mimic)
+    joint_nv: tuple[int, ...] = ()          # per joint: 1, 3, 6, 3, 0
     q_index: tuple[int, ...] = ()           # per joint: start of its slice q[q_index : q_index + joint_nq]
     v_index: tuple[int, ...] = ()           # per joint: start of its slice of v (and of a, tau, p)
     joint_frames: np.ndarray = field(default=None, repr=False)  # (n_joints, 4, 4): joint (plane) frame at home
@@ -147,10 +171,23 @@ class Chain:
     joint_frames_ref: np.ndarray = field(default=None, repr=False)       # (n_joints, 4, 4), positions - o_r
     first_moments_ref: np.ndarray = field(default=None, repr=False)      # (n_joints, 3) about o_r
     rotational_inertias_ref: np.ndarray = field(default=None, repr=False)  # (n_joints, 3, 3) about o_r
+    # Where the chain was read from: "urdf" (urdf_text holds the file), "mjcf" (mjcf_text; urdf_text empty).
+    source_format: str = "urdf"
+    mjcf_text: str = field(default="", repr=False)
+    # Per joint, the same value on each of its coordinates (module docstring, "Armature"): the armature the
+    # engine and the reference add to M (zero unless a setting asks for the model's: with_armature), the
+    # armature the file declares, and the file's viscous damping (read, never part of a quantity).
+    armature: np.ndarray = field(default=None, repr=False)        # (n_joints,) kg m^2 (or kg)
+    model_armature: np.ndarray = field(default=None, repr=False)  # (n_joints,)
+    damping: np.ndarray = field(default=None, repr=False)         # (n_joints,) N m s/rad (or N s/m)
 
     def __post_init__(self) -> None:
         # Every array is the Chain's own read-only copy, however the Chain was made (the constructor,
         # dataclasses.replace): the engine caches per-chain constants computed from them.
+        n = len(self.joint_names)
+        for key in ("armature", "model_armature", "damping"):
+            if getattr(self, key) is None:
+                object.__setattr__(self, key, np.zeros(n))
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
             if isinstance(value, np.ndarray):
@@ -168,6 +205,25 @@ class Chain:
             object.__setattr__(self, key, value)
         if self.nv != self.dof:
             raise InvalidInputError(f"Chain {self.name!r}: nv ({self.nv}) must equal dof ({self.dof})")
+        for key in ("armature", "model_armature", "damping"):
+            value = getattr(self, key)
+            if value.shape != (n,) or not np.all(np.isfinite(value)) or np.any(value < 0):
+                raise InvalidInputError(f"Chain {self.name!r}: {key} must be {n} finite non-negative numbers, one "
+                                        f"per joint, got shape {value.shape}")
+
+    @property
+    def has_armature(self) -> bool:
+        """True when the engine and the reference add an armature to M (``armature`` not all zero)."""
+        return bool(np.any(self.armature != 0.0))
+
+    @functools.cached_property
+    def armature_v(self) -> np.ndarray:
+        """``(nv,)`` the armature on each velocity coordinate (a joint's value on each of its coordinates)."""
+        out = np.zeros(self.nv)
+        for j in range(self.n_joints):
+            out[self.v_index[j]:self.v_index[j] + self.joint_nv[j]] = self.armature[j]
+        out.setflags(write=False)
+        return out
 
     def __repr__(self) -> str:
         extra = f", nq={self.nq}" if self.nq != self.dof else ""
@@ -190,8 +246,9 @@ class Chain:
 
     @property
     def has_multi_dof_joints(self) -> bool:
-        """True when a planar or floating joint (or the free base) is present (then joints are not coordinates)."""
-        return any(t in ("planar", "floating") for t in self.joint_types)
+        """True when a planar, floating or spherical joint (or the free base) is present (then joints are not
+        coordinates)."""
+        return any(t in MULTI_DOF_JOINT_TYPES for t in self.joint_types)
 
     @property
     def has_mimic(self) -> bool:
@@ -200,7 +257,7 @@ class Chain:
 
     @property
     def is_one_dof(self) -> bool:
-        """True when every joint is one coordinate (no planar, floating, coupled mimic joint), so ``nq == nv == n_joints``."""
+        """True when every joint is one coordinate (no multi-DoF or coupled mimic joint), so ``nq == nv == n_joints``."""
         return not self.has_multi_dof_joints and not self.has_mimic
 
     @functools.cached_property
@@ -267,3 +324,18 @@ class Chain:
             return self.joint_names.index(joint_name)
         except ValueError:
             raise KeyError(f"robot {self.name!r} has no moving joint {joint_name!r}") from None
+
+
+def with_armature(chain: Chain, setting: str = "model") -> Chain:
+    """``chain`` with the armature the engine and the reference include set by ``setting``.
+
+    ``"model"``: the model's own (``Chain.model_armature``: an MJCF file's joint ``armature``; zero for a
+    URDF); ``"zero"``: none (the default of every loader, for URDF compatibility). Returns ``chain`` itself
+    when nothing changes.
+    """
+    if setting not in ARMATURE_SETTINGS:
+        raise InvalidInputError(f"armature must be one of {', '.join(map(repr, ARMATURE_SETTINGS))}, got {setting!r}")
+    target = chain.model_armature if setting == "model" else np.zeros(chain.n_joints)
+    if np.array_equal(target, chain.armature):
+        return chain
+    return dataclasses.replace(chain, armature=target)

@@ -25,6 +25,7 @@ from pathlib import Path
 
 from ..errors import InvalidInputError, InvalidTypeError, RobotNotFoundError
 from .chain import DEFAULT_GRAVITY, Chain, load_urdf
+from .mjcf_build import is_mjcf, load_mjcf
 
 __all__ = ["robot_names", "robot_path", "load_robot", "resolve_robot", "portable_name", "bundled_robots_dir",
            "erd_robots_dir"]
@@ -161,14 +162,39 @@ def resolve_robot(robot, *, strict: bool = False, floating_base: bool = False, m
                                     "floating_base=True instead of passing floating_base=True with the Chain")
         return robot
     if isinstance(robot, os.PathLike):
-        return load_urdf(Path(robot), **options)
+        return load_file(Path(robot), **options)
     if not isinstance(robot, str):
-        raise InvalidTypeError(f"robot must be a Chain, a robot name, a URDF path or URDF text, got {type(robot).__name__}")
+        raise InvalidTypeError(f"robot must be a Chain, a robot name, a URDF or MJCF path or text, got "
+                               f"{type(robot).__name__}")
     text = robot.strip()
     if text.startswith("<"):
-        return load_urdf(robot, **options)
+        return load_file(robot, **options)
     if text in robot_names():
         return load_robot(text, **options)
     if os.path.isfile(text) or text.lower().endswith((".urdf", ".xml")):
-        return load_urdf(Path(text), **options)
+        return load_file(Path(text), **options)
     return load_robot(text, **options)
+
+
+def load_file(source, *, strict: bool = False, floating_base: bool = False, mimic: bool = False) -> Chain:
+    """A URDF or an MJCF file (a path) or text, told apart by the root element (``<mujoco>``: MJCF, read by
+    :func:`~phasescrew.model.load_mjcf`; anything else goes to :func:`~phasescrew.load_urdf`, which says
+    what is wrong). An MJCF file declares its own free joints: ``floating_base=True`` is an
+    :class:`~phasescrew.errors.InvalidInputError` for one."""
+    if not _looks_like_mjcf(source):
+        return load_urdf(source, strict=strict, floating_base=floating_base, mimic=mimic)
+    if floating_base:
+        raise InvalidInputError(f"{source}: an MJCF file declares its free joints (<freejoint>): floating_base "
+                                "does not apply to it")
+    return load_mjcf(source, strict=strict, mimic=mimic)
+
+
+def _looks_like_mjcf(source) -> bool:
+    if isinstance(source, str) and source.lstrip().startswith("<"):
+        return is_mjcf(source)
+    try:
+        with open(source, "rb") as f:
+            head = f.read(65536)
+    except OSError:
+        return False                          # load_urdf reports the file that cannot be read
+    return is_mjcf(head.decode("utf-8", "replace"))

@@ -151,6 +151,9 @@ class URDFJoint:
     mimic_line: int | None = None
     mimic_multiplier: float = 1.0          # URDF's defaults: q = 1 q_master + 0
     mimic_offset: float = 0.0
+    #: The origin's rotation matrix when a reader has it exactly (the MJCF reader's quaternions); ``rpy`` is then
+    #: not read. URDF files always give ``rpy`` (None here).
+    rotation: tuple[tuple[float, ...], ...] | None = None
 
 
 @dataclass(frozen=True)

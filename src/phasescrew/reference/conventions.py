@@ -15,7 +15,8 @@ Per joint type: continuous joints are ``(cos, sin)`` in Pinocchio's ``q``, angle
 ``(x, y, cos, sin)`` there and ``(x, y, theta)`` here, with the same child-frame velocity
 ``(vx, vy, omega)``; floating joints share ``q`` (position, quaternion ``(qx, qy, qz, qw)``, normalised
 here) and their velocities and forces are permutations, Pinocchio's ``(v; omega)`` / ``(f; n)`` and our
-``(omega; v)`` / ``(n; f)``. Pinocchio's spatial vectors are ``(linear; angular)``, ours
+``(omega; v)`` / ``(n; f)``; spherical joints (``JointModelSpherical``) share ``q`` (the quaternion
+``(qx, qy, qz, qw)``, normalised here) and ``v`` (the child-frame angular velocity). Pinocchio's spatial vectors are ``(linear; angular)``, ours
 ``(angular; linear)`` (:data:`SWAP`). A model that does not match the chain (other joint names, another
 ``nq`` for a joint type, another number of velocity coordinates) is a :class:`~phasescrew.errors.PinocchioError`.
 
@@ -32,7 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import PinocchioError
-from ..model.chain import Chain
+from ..model.chain import QUATERNION_OFFSET, Chain
 
 __all__ = ["Conventions", "SWAP", "PIN_NQ"]
 
@@ -41,7 +42,7 @@ __all__ = ["Conventions", "SWAP", "PIN_NQ"]
 SWAP = np.r_[3:6, 0:3]
 
 #: Pinocchio's ``nq`` of each of our joint types (mimic joints are 1-DoF in the uncoupled model).
-PIN_NQ = {"revolute": 1, "prismatic": 1, "continuous": 2, "planar": 4, "floating": 7}
+PIN_NQ = {"revolute": 1, "prismatic": 1, "continuous": 2, "planar": 4, "floating": 7, "spherical": 4}
 
 
 def _read_only(x: np.ndarray) -> np.ndarray:
@@ -183,6 +184,9 @@ class Conventions:
                 out[..., iq:iq + 3] = q[..., qi:qi + 3]
                 quat = q[..., qi + 3:qi + 7]
                 out[..., iq + 3:iq + 7] = quat / np.linalg.norm(quat, axis=-1, keepdims=True)
+            elif t == "spherical":
+                quat = q[..., qi:qi + 4]
+                out[..., iq:iq + 4] = quat / np.linalg.norm(quat, axis=-1, keepdims=True)
             else:
                 out[..., iq] = q[..., qi]
         return out
@@ -191,7 +195,7 @@ class Conventions:
         """Pinocchio's configurations as ours: the inverse of :meth:`to_pin_q` on unit pairs and quaternions.
 
         Continuous joints ``(cos, sin) -> atan2``, planar ``(x, y, cos, sin) -> (x, y, theta)``, floating
-        joints copied; coupled mimic joints have no coordinate of ours (their entries are not read).
+        and spherical joints copied; coupled mimic joints have no coordinate of ours (their entries are not read).
 
         Parameters
         ----------
@@ -215,8 +219,9 @@ class Conventions:
             elif t == "planar":
                 out[..., qi:qi + 2] = qp[..., iq:iq + 2]
                 out[..., qi + 2] = np.arctan2(qp[..., iq + 3], qp[..., iq + 2])
-            elif t == "floating":
-                out[..., qi:qi + 7] = qp[..., iq:iq + 7]
+            elif t in ("floating", "spherical"):
+                k = 7 if t == "floating" else 4
+                out[..., qi:qi + k] = qp[..., iq:iq + k]
             else:
                 out[..., qi] = qp[..., iq]
         return out
@@ -296,7 +301,7 @@ class Conventions:
         return J @ self.S if self.S is not None else J[..., self.perm]
 
     def neutral(self) -> np.ndarray:
-        """Our ``q`` of the home pose: zeros, unit quaternions ``(0, 0, 0, 1)`` on floating joints.
+        """Our ``q`` of the home pose: zeros, unit quaternions ``(0, 0, 0, 1)`` on floating and spherical joints.
 
         Returns
         -------
@@ -305,6 +310,6 @@ class Conventions:
         """
         q = np.zeros(self.chain.nq)
         for j, t in enumerate(self.chain.joint_types):
-            if t == "floating" and self.chain.mimic_master[j] < 0:
-                q[self.chain.q_index[j] + 6] = 1.0
+            if t in QUATERNION_OFFSET and self.chain.mimic_master[j] < 0:
+                q[self.chain.q_index[j] + QUATERNION_OFFSET[t] + 3] = 1.0
         return q

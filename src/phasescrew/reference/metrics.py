@@ -7,7 +7,7 @@ too, in metres, regardless of limits), then velocities ``v``, accelerations
 states, bit for bit. For a chain with planar or floating joints (given as the
 :class:`~phasescrew.Chain`) the same draws fill ``q`` ``(samples, nq)`` and
 ``v, a, tau`` ``(samples, nv)``, and then, from the same generator, joint by
-joint: each floating joint's quaternion uniform on the unit sphere of R^4
+joint: each floating or spherical joint's quaternion uniform on the unit sphere of R^4
 (four standard normals, normalised) and, for a free root (floating or planar,
 the robot's base), its position near the origin in even states (uniform in
 ``[-1, 1]`` m per axis) and far in odd ones (a uniform direction times
@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..model.chain import MULTI_DOF_JOINT_TYPES, QUATERNION_OFFSET
 from .quantities import BY_NAME, QUANTITIES
 
 __all__ = ["draw_states", "relative_errors", "summarize", "natural_floor", "ERROR_MEASURE", "DERIVATIVE_MEASURE"]
@@ -72,13 +73,14 @@ def draw_states(dof, samples: int, seed: int = 0) -> dict[str, np.ndarray]:
     tau = rng.standard_normal((samples, nv))
     if chain is not None and chain.has_multi_dof_joints:
         for j, t in enumerate(chain.joint_types):
-            if t not in ("planar", "floating") or chain.joint_nq[j] == 0:
+            if t not in MULTI_DOF_JOINT_TYPES or chain.joint_nq[j] == 0:
                 continue
             qi = chain.q_index[j]
-            if t == "floating":
+            if t in QUATERNION_OFFSET:
                 quat = rng.standard_normal((samples, 4))
-                q[:, qi + 3:qi + 7] = quat / np.linalg.norm(quat, axis=1, keepdims=True)
-            if chain.parents[j] < 0:
+                k = qi + QUATERNION_OFFSET[t]
+                q[:, k:k + 4] = quat / np.linalg.norm(quat, axis=1, keepdims=True)
+            if chain.parents[j] < 0 and t != "spherical":
                 k = 3 if t == "floating" else 2
                 near = rng.uniform(-1.0, 1.0, size=(samples, k))
                 direction = rng.standard_normal((samples, k))

@@ -4,7 +4,7 @@ Kept apart from :mod:`.pinocchio` (the evaluation) and :mod:`.conventions` (the 
 about Pinocchio as a dependency, not about dynamics: it is the one place that imports the package (lazily,
 so that ``import phasescrew`` does not pay for it), turns urdfdom's refusal of a URDF (printed on the C
 streams) into one :class:`~phasescrew.errors.PinocchioError` line, and prepares the model the way every
-reference value needs it (armature zeroed, the chain's gravity). The reports' version fields read
+reference value needs it (the chain's armature, zero by default; the chain's gravity). The reports' version fields read
 :func:`pinocchio_version` without building anything.
 """
 
@@ -17,6 +17,7 @@ import numpy as np
 from ..errors import InvalidInputError, PinocchioError
 from ..model.chain import Chain
 from ._capture import captured_output, log_lines
+from .from_chain import model_from_chain
 
 __all__ = ["pinocchio_version", "import_pinocchio", "build_model", "reference_model"]
 
@@ -37,7 +38,7 @@ def import_pinocchio() -> Any:
 
 
 def build_model(pin: Any, chain: Chain) -> Any:
-    """Pinocchio's model of the chain's URDF text.
+    """Pinocchio's model of the chain's URDF text, or of the chain's data when it was read from another format.
 
     Parameters
     ----------
@@ -45,7 +46,9 @@ def build_model(pin: Any, chain: Chain) -> Any:
         The ``pinocchio`` module.
     chain : Chain
         The chain; its ``urdf_text`` is parsed (with a free-flyer root for ``floating_base``, mimic joints
-        uncoupled: Pinocchio's own coupled models cannot run ``aba`` or the energies).
+        uncoupled: Pinocchio's own coupled models cannot run ``aba`` or the energies). A chain of another
+        ``source_format`` (MJCF) gets :func:`.from_chain.model_from_chain`, Pinocchio's model assembled from the
+        chain's own data.
 
     Returns
     -------
@@ -55,12 +58,14 @@ def build_model(pin: Any, chain: Chain) -> Any:
     Raises
     ------
     InvalidInputError
-        The chain carries no URDF text.
+        A URDF chain carries no URDF text.
     PinocchioError
         Pinocchio (urdfdom) refuses the URDF: one line with what it printed, or its exception's text.
     """
     if not chain.urdf_text:
-        raise InvalidInputError(f"chain {chain.name!r} carries no URDF text for Pinocchio")
+        if chain.source_format == "urdf":
+            raise InvalidInputError(f"chain {chain.name!r} carries no URDF text for Pinocchio")
+        return model_from_chain(pin, chain)
     with captured_output() as log:
         try:
             if chain.floating_base:
@@ -80,7 +85,8 @@ def build_model(pin: Any, chain: Chain) -> Any:
 
 def reference_model(pin: Any, chain: Chain, model: Any = None) -> Any:
     """The model the reference values are computed on: ``model`` (built by :func:`build_model` if ``None``)
-    with ``model.armature`` zeroed (URDF carries none, but SRDF-aware loaders add it) and the chain's gravity.
+    with ``model.armature`` the chain's (``Chain.armature``: zero unless the ``--armature model`` setting gave
+    the chain its model's; URDF carries none, but SRDF-aware loaders add it) and the chain's gravity.
 
     Parameters
     ----------
@@ -98,6 +104,12 @@ def reference_model(pin: Any, chain: Chain, model: Any = None) -> Any:
     """
     if model is None:
         model = build_model(pin, chain)
-    model.armature[:] = 0.0
+    armature = np.zeros(model.nv)
+    if chain.has_armature:                      # the --armature model setting: each joint's on its coordinates
+        for j, name in enumerate(chain.joint_names):
+            if model.existJointName(name):
+                jid = model.getJointId(name)
+                armature[model.idx_vs[jid]:model.idx_vs[jid] + model.nvs[jid]] = chain.armature[j]
+    model.armature[:] = armature
     model.gravity.linear = np.asarray(chain.gravity, dtype=float)
     return model

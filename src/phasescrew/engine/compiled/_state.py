@@ -31,7 +31,7 @@ import math
 
 from numba import njit
 
-from ._table import ALPHA, BETA, MASS, MOVING_ROOT, NV, PARENT, PLANAR, QI, REF, SCREW, TYPE, VI
+from ._table import ALPHA, BETA, FLOATING, MASS, MOVING_ROOT, NV, PARENT, PLANAR, QI, REF, SCREW, TYPE, VI
 
 __all__ = ["HELPER", "PASS", "work", "joint_frame", "joint_screws", "first_moment", "body_inertia",
            "apply_inertia", "bracket", "cobracket", "screw_to_origin", "ltdl", "ltdl_solve"]
@@ -91,7 +91,7 @@ def joint_frame(jint, jflt, q, j, fr, o, tmp):
     then the joint motion: SCREW ``R = Q Rz(alpha q)``, ``p = t + Q e_z beta q``; PLANAR
     ``R = Q Rz(theta)``, ``p = t + Q (x, y, 0)``; FLOATING ``R = Q R(quat)`` with
     ``R(quat)`` built with ``2 / |quat|^2`` (so any non-zero quaternion is normalised),
-    ``p = t + Q (x, y, z)``.
+    ``p = t + Q (x, y, z)``; SPHERICAL ``R = Q R(quat)``, ``p = t``.
     """
     par = jint[j, PARENT]
     if par < 0:
@@ -132,8 +132,9 @@ def joint_frame(jint, jflt, q, j, fr, o, tmp):
             fr[j, 3 * a + 1] = tmp[3 * a + 1] * c - tmp[3 * a] * s
             fr[j, 3 * a + 2] = tmp[3 * a + 2]
             fr[j, 9 + a] = tmp[9 + a] + (tmp[3 * a] * q[qi] + tmp[3 * a + 1] * q[qi + 1])
-    else:  # FLOATING
-        x, y, z, w = q[qi + 3], q[qi + 4], q[qi + 5], q[qi + 6]
+    else:  # FLOATING, SPHERICAL (the quaternion first, no translation)
+        k = 3 if typ == FLOATING else 0
+        x, y, z, w = q[qi + k], q[qi + k + 1], q[qi + k + 2], q[qi + k + 3]
         s = 2.0 / (x * x + y * y + z * z + w * w)
         xx, yy, zz = s * x * x, s * y * y, s * z * z
         xy, xz, yz, wx, wy, wz = s * x * y, s * x * z, s * y * z, s * w * x, s * w * y, s * w * z
@@ -145,7 +146,10 @@ def joint_frame(jint, jflt, q, j, fr, o, tmp):
             fr[j, 3 * a] = q0 * r00 + q1 * r10 + q2 * r20
             fr[j, 3 * a + 1] = q0 * r01 + q1 * r11 + q2 * r21
             fr[j, 3 * a + 2] = q0 * r02 + q1 * r12 + q2 * r22
-            fr[j, 9 + a] = tmp[9 + a] + (q0 * q[qi] + q1 * q[qi + 1] + q2 * q[qi + 2])
+            if typ == FLOATING:
+                fr[j, 9 + a] = tmp[9 + a] + (q0 * q[qi] + q1 * q[qi + 1] + q2 * q[qi + 2])
+            else:
+                fr[j, 9 + a] = tmp[9 + a]
     r = jint[j, REF]
     if par < 0 and r >= 0:
         if jint[j, MOVING_ROOT]:

@@ -11,7 +11,8 @@ Joint model (the numpy engine's, per joint instead of per column)
     ``L_j = (RL_j, pL_j)`` of the joint's frame in its parent joint's frame
     (in the world for a root) and the joint motion ``J_j``: ``Rz(alpha q)`` and
     ``beta q`` along ``z`` (SCREW: revolute, continuous, prismatic), ``Trans(x,
-    y, 0) Rz(theta)`` (PLANAR), ``Trans(x, y, z) R(quat / |quat|)`` (FLOATING).
+    y, 0) Rz(theta)`` (PLANAR), ``Trans(x, y, z) R(quat / |quat|)`` (FLOATING),
+    ``R(quat / |quat|)`` (SPHERICAL).
     Every motion column ``X_c = (w; v)`` is constant in the child frame, so its
     world screw is ``s_c = Ad(T_j) X_c`` (eq. 26) and ``ds_c/dt = [V_j, s_c]``
     (eq. 39's brackets). The body (mass ``m``, first moment ``h_l = m c_l`` and
@@ -19,8 +20,8 @@ Joint model (the numpy engine's, per joint instead of per column)
     rides on ``T_j``.
 
 Reference points
-    The numpy engine's: a root joint that is planar or floating (a free base)
-    is its subtree's moving reference point (its current position), a 1-DoF
+    The numpy engine's: a root joint that is planar, floating (a free base) or
+    spherical is its subtree's moving reference point (its current position), a 1-DoF
     root more than 1 m from the origin a constant one (its home position
     rounded to 2 m); positions below it are taken about that point (slot
     ``REF``), so nothing depends on where the robot is. Subtrees under a root
@@ -48,16 +49,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._cache import per_chain
-from .._model import FLOATING_COLUMNS, PLANAR_COLUMNS, model_of as numpy_model_of
+from .._model import LOCAL_COLUMNS, model_of as numpy_model_of
 
-__all__ = ["Table", "table_of", "work_size", "SCREW", "PLANAR", "FLOATING"]
+__all__ = ["Table", "table_of", "work_size", "SCREW", "PLANAR", "FLOATING", "SPHERICAL"]
 
-SCREW, PLANAR, FLOATING = 0, 1, 2
+SCREW, PLANAR, FLOATING, SPHERICAL = 0, 1, 2, 3
 TYPE, PARENT, QI, VI, NQ, NV, REF, MOVING_ROOT = range(8)
 RL, PL, ALPHA, BETA, MASS, HL, IL, MC, OR = (slice(0, 9), slice(9, 12), 12, 13, 14, slice(15, 18), slice(18, 24), 24,
                                             slice(25, 28))
 NINT, NFLT = 8, 28
-_CODES = {"revolute": SCREW, "continuous": SCREW, "prismatic": SCREW, "planar": PLANAR, "floating": FLOATING}
+_CODES = {"revolute": SCREW, "continuous": SCREW, "prismatic": SCREW, "planar": PLANAR, "floating": FLOATING,
+          "spherical": SPHERICAL}
 _SYM = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
 
 
@@ -108,7 +110,7 @@ def _build(chain) -> Table:
         if code == SCREW:
             cols[c0] = (0.0, 0.0, k.alpha[c0], 0.0, 0.0, k.beta[c0])
         else:
-            cols[c0:c0 + nvj] = PLANAR_COLUMNS if code == PLANAR else FLOATING_COLUMNS
+            cols[c0:c0 + nvj] = LOCAL_COLUMNS[chain.joint_types[j]]
         colj[c0:c0 + nvj] = j
     lam = np.array(k.parents, dtype=np.int64).reshape(nv)
     depth_ok = all(lam[c] == c - 1 for c in range(nv))

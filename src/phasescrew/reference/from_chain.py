@@ -1,0 +1,133 @@
+"""Pinocchio's model of a chain built from the chain's own data (``addJoint`` / ``appendBodyToJoint``).
+
+A chain read from a URDF has Pinocchio's own model of that URDF (:func:`.pinocchio_model.build_model`,
+``buildModelFromXML``). A chain read from anything else -- an MJCF file (:func:`phasescrew.model.load_mjcf`),
+a chain made in code -- has no text Pinocchio can read the way phasescrew did, so the reference is Pinocchio's
+algorithms (RNEA, CRBA, ABA, their derivatives) on a ``pinocchio.Model`` assembled joint by joint from the
+chain's record: this is what "the reference on MJCF" means. It does not make Pinocchio part of the engine (the
+engine never sees this model) and it checks the engine's recursions, not the reading; the reading is checked
+against MuJoCo's compiler (:func:`phasescrew.model.mjcf_reading.compare_reading`).
+
+What each joint becomes, from the chain's data only (home frames, home screws, body inertias)
+    ====================== ==========================================================================
+    chain joint type       Pinocchio joint
+    ====================== ==========================================================================
+    revolute               ``JointModelRevoluteUnaligned(axis)``, the axis in the joint frame (the
+                           home screw's angular part rotated into ``joint_frames[j]``)
+    continuous             ``JointModelRevoluteUnboundedUnaligned(axis)`` (``q = (cos, sin)`` there)
+    prismatic              ``JointModelPrismaticUnaligned(axis)`` (the screw's linear part)
+    planar                 ``JointModelPlanar``, placed at the plane frame (the chain's joint frame)
+    floating               ``JointModelFreeFlyer``
+    spherical              ``JointModelSpherical`` (``q`` the quaternion ``(x, y, z, w)``, ``v`` the
+                           child-frame angular velocity: the chain's own coordinates)
+    ====================== ==========================================================================
+
+Each joint's placement is its home frame in its parent joint's home frame (``H_parent^-1 H_j``; the world
+for a root) and its body is ``appendBodyToJoint`` of the body's mass, centre of mass and rotational inertia
+about it, moved from the world (where the chain keeps them, about the origin or the subtree's reference point)
+into the joint frame. Far from the origin the chain's data about each root's reference point are used (the
+``*_ref`` fields), so the placements below a root carry no large translation. Mimic joints are added as
+independent joints (the uncoupled model, as for a URDF: :class:`.conventions.Conventions` maps them);
+armature and gravity are set by :func:`.pinocchio_model.reference_model`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..model.chain import Chain
+
+__all__ = ["model_from_chain"]
+
+
+def _frames_and_inertias(chain: Chain):
+    """``(frames, m, h, I)`` about each joint's reference point (zero when none), with the points themselves."""
+    if chain.reference_points is None:
+        n = chain.n_joints
+        return (np.asarray(chain.joint_frames), np.asarray(chain.first_moments),
+                np.asarray(chain.rotational_inertias), np.asarray(chain.home_screws), np.zeros((n, 3)))
+    return (np.asarray(chain.joint_frames_ref), np.asarray(chain.first_moments_ref),
+            np.asarray(chain.rotational_inertias_ref), np.asarray(chain.home_screws_ref),
+            np.asarray(chain.reference_points))
+
+
+def _local_axis(chain: Chain, j: int, screws: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """The unit axis of a 1-DoF joint in its joint frame, from its home screw ``(w; v)``."""
+    s = screws[chain.column_index[j]]
+    axis = s[3:] if chain.joint_types[j] == "prismatic" else s[:3]
+    axis = R.T @ axis
+    return axis / np.linalg.norm(axis)
+
+
+def _joint_model(pin: Any, chain: Chain, j: int, screws: np.ndarray, R: np.ndarray) -> Any:
+    t = chain.joint_types[j]
+    if t == "floating":
+        return pin.JointModelFreeFlyer()
+    if t == "spherical":
+        return pin.JointModelSpherical()
+    if t == "planar":
+        return pin.JointModelPlanar()
+    axis = _local_axis(chain, j, screws, R)
+    if t == "prismatic":
+        return pin.JointModelPrismaticUnaligned(axis)
+    if t == "continuous":
+        return pin.JointModelRevoluteUnboundedUnaligned(axis)
+    return pin.JointModelRevoluteUnaligned(axis)
+
+
+def _body_inertia(pin: Any, m: float, h: np.ndarray, I_o: np.ndarray, R: np.ndarray, p: np.ndarray) -> Any:
+    """``pinocchio.Inertia`` of a body given about the point the positions are taken from, in the frame ``(R, p)``.
+
+    ``h = m c`` and ``I_o`` about that point (world axes): the inertia about the centre of mass is
+    ``I_c = I_o - m (|c|^2 1 - c c^T)`` (the parallel-axis theorem), rotated into the frame, ``R^T I_c R``,
+    with the centre ``R^T (c - p)``. A massless body keeps its rotational inertia (``c`` taken at the point).
+    """
+    if m > 0.0:
+        c = h / m
+        I_c = I_o - m * (float(c @ c) * np.eye(3) - np.outer(c, c))
+    else:
+        c, I_c = np.zeros(3), I_o
+    local = R.T @ I_c @ R
+    return pin.Inertia(float(m), R.T @ (c - p), 0.5 * (local + local.T))
+
+
+def model_from_chain(pin: Any, chain: Chain) -> Any:
+    """Pinocchio's model of ``chain`` assembled from the chain's data (see the module docstring).
+
+    Parameters
+    ----------
+    pin : object
+        The ``pinocchio`` module.
+    chain : Chain
+        Any chain (URDF, MJCF, made in code); its joint names become Pinocchio's.
+
+    Returns
+    -------
+    object
+        A ``pinocchio.Model`` with one joint per chain joint (mimic joints independent), placements and
+        bodies as in the module docstring; armature zero and Pinocchio's default gravity (set by
+        :func:`.pinocchio_model.reference_model`).
+    """
+    frames, h_all, I_all, screws, points = _frames_and_inertias(chain)
+    model = pin.Model()
+    model.name = chain.name
+    ids: list[int] = []
+    for j in range(chain.n_joints):
+        F = np.asarray(frames[j], dtype=float)
+        R, p = F[:3, :3], F[:3, 3]
+        parent = chain.parents[j]
+        if parent < 0:
+            placement = pin.SE3(R, p + points[j])
+            parent_id = 0
+        else:
+            Fp = np.asarray(frames[parent], dtype=float)
+            Rp, pp = Fp[:3, :3], Fp[:3, 3]
+            placement = pin.SE3(Rp.T @ R, Rp.T @ (p - pp))
+            parent_id = ids[parent]
+        jid = model.addJoint(parent_id, _joint_model(pin, chain, j, screws, R), placement, chain.joint_names[j])
+        ids.append(jid)
+        model.appendBodyToJoint(jid, _body_inertia(pin, float(chain.masses[j]), np.asarray(h_all[j], float),
+                                                   np.asarray(I_all[j], float), R, p), pin.SE3.Identity())
+    return model
