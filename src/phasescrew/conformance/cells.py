@@ -16,8 +16,9 @@ reading of the URDF):
 
 * not installed, or failing at import: the peer is ``available: false``
   with the reason and has no rows; the run goes on;
-* cannot represent the robot (``PeerUnsupported``, a ``NotImplementedError``):
-  every row ``skipped`` with the reason;
+* cannot represent the robot (``PeerUnsupported``, a ``NotImplementedError``), or cannot read its file
+  (an adapter reads the formats its ``formats`` names, URDF by default: an MJCF robot skips the URDF-only
+  peers): every row ``skipped`` with the reason;
 * refuses the robot (``prepare`` raises anything else: the peer's own
   parser or compiler error): every row ``error`` with the peer's message
   (``PeerRefused: prepare(chain) raised ValueError: ...``) — a result of the
@@ -48,7 +49,7 @@ from ..harness.protocol import ARGUMENTS, implementation_label, provided
 from ..harness.render import report_texts
 from ..harness.validate import DEFAULT_ROBOTS as VALIDATE_ROBOTS
 from ..harness.validate import report_of
-from ..peers import PEERS
+from ..peers import PEERS, PeerUnsupported
 from ..peers import LEARNING_PEERS
 from ..reference import captured_output
 from ..reference.metrics import ERROR_MEASURE
@@ -123,6 +124,10 @@ class Guarded:
         self.quantities = provided(adapter)
 
     def prepare(self, chain):
+        formats = getattr(self.adapter, "formats", ("urdf",))
+        if chain.source_format not in formats:
+            raise PeerUnsupported(f"the {self.label} adapter reads {' and '.join(f.upper() for f in formats)} "
+                                  f"files; robot {chain.name!r} is read from {chain.source_format.upper()}")
         try:
             return self.adapter.prepare(chain)
         except NotImplementedError:
@@ -131,7 +136,8 @@ class Guarded:
             return PeerRefused(f"prepare(chain) raised {' '.join(f'{type(exc).__name__}: {exc}'.split())}")
 
     #: What an adapter declares about how it computes (read by the harness), passed through unchanged.
-    DECLARATIONS = ("derivative_method", "derivative_step", "derivative_scheme", "derivative_coordinates", "DTYPE")
+    DECLARATIONS = ("derivative_method", "derivative_step", "derivative_scheme", "derivative_coordinates", "DTYPE",
+                    "formats")
 
     def __getattr__(self, name: str):
         if name in Guarded.DECLARATIONS and "adapter" in self.__dict__:

@@ -40,6 +40,10 @@ Quantities, one ``MjData`` reused, per state ``qpos``/``qvel`` set and:
 
 No ``coriolis_matrix``: MuJoCo gives only ``C(q, v) v``.
 
+**MJCF** (a chain read by :func:`phasescrew.load_mjcf`): MuJoCo reads the file itself, and its joints,
+ball and free joints included, are converted by :mod:`.mujoco_mjcf` (the derivatives for hinges and slides
+only).
+
 **Free base** (a chain loaded with ``floating_base=True``): the URDF is read
 into an ``MjSpec`` (``mujoco.MjSpec.from_string``, the same URDF compiler),
 the root link's body gets MuJoCo's free joint (``body.add_freejoint()``,
@@ -72,11 +76,14 @@ import numpy as np
 
 from ._common import as_states, check_joints, per_state, require, strip_mesh_geometry
 from ._floating import FreeBase, require_floating_support
+from .mujoco_mjcf import MjcfState
 
 PEER = "mujoco"
 batched = True
+#: The robot files the adapter reads: URDF (MuJoCo's URDF compiler) and MJCF (natively, :mod:`.mujoco_mjcf`).
+formats = ("urdf", "mjcf")
 
-__all__ = ["PEER", "batched", "peer_version", "prepare", "MujocoState", "mass_matrix", "gravity_torque",
+__all__ = ["PEER", "batched", "formats", "peer_version", "prepare", "MujocoState", "mass_matrix", "gravity_torque",
            "bias_force", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy",
            "space_jacobian"]
 
@@ -130,6 +137,7 @@ class MujocoState:
         self._M = np.zeros((model.nv, model.nv))
         self._jacp = np.zeros((3, model.nv))
         self._jacr = np.zeros((3, model.nv))
+        self.static_energy = 0.0          # MuJoCo's URDF compiler fuses the bodies fixed to the world into it
 
     def set(self, q, v=None, *, applied=None) -> None:
         d = self.data
@@ -153,8 +161,11 @@ class MujocoState:
         return np.array(x)[self.v_index] if self.base is None else self.base.force(x)
 
 
-def prepare(chain) -> MujocoState:
-    """Compile the chain's URDF with MuJoCo once; the state is passed back to every function."""
+def prepare(chain) -> MujocoState | MjcfState:
+    """Compile the chain's URDF (or read its MJCF file natively: :mod:`.mujoco_mjcf`) with MuJoCo once; the
+    state is passed back to every function."""
+    if chain.source_format == "mjcf":
+        return MjcfState(chain, PEER)
     return MujocoState(chain)
 
 
@@ -228,7 +239,7 @@ def forward_dynamics(state: MujocoState, q, v, tau) -> np.ndarray:
 def _energy(state, qb, vb, k):
     state.set(qb, vb)
     state.mj.mj_forward(state.model, state.data)
-    return state.data.energy[k]
+    return state.data.energy[k] - (state.static_energy if k == 0 else 0.0)
 
 
 def kinetic_energy(state: MujocoState, q, v) -> np.ndarray:
@@ -239,7 +250,7 @@ def kinetic_energy(state: MujocoState, q, v) -> np.ndarray:
 
 
 def potential_energy(state: MujocoState, q) -> np.ndarray:
-    """``(B,)``: ``data.energy[0]`` (gravity; springs are zeroed)."""
+    """``(B,)``: ``data.energy[0]`` (gravity; springs are zeroed), less the bodies welded to the world (MJCF)."""
     q = as_states(q, state.chain.nq)
     return per_state(lambda qb: _energy(state, qb, None, 0), q, shape=())
 
@@ -248,6 +259,8 @@ def space_jacobian(state: MujocoState, q) -> np.ndarray:
     """``(B, 6, dof)``: per joint, ``mj_jac`` of its body's point at the world origin."""
     n = state.chain.dof
     q = as_states(q, state.chain.nq)
+    if isinstance(state, MjcfState):
+        return per_state(state.space_jacobian, q, shape=(6, n))
     origin = np.zeros(3)
     free = state.base is not None
 

@@ -22,7 +22,8 @@ What each joint becomes, from the chain's data only (home frames, home screws, b
                            child-frame angular velocity: the chain's own coordinates)
     ====================== ==========================================================================
 
-Each joint's placement is its home frame in its parent joint's home frame (``H_parent^-1 H_j``; the world
+Joints are added depth first (Pinocchio's algorithms need each subtree's coordinates contiguous). Each
+joint's placement is its home frame in its parent joint's home frame (``H_parent^-1 H_j``; the world
 for a root) and its body is ``appendBodyToJoint`` of the body's mass, centre of mass and rotational inertia
 about it, moved from the world (where the chain keeps them, about the origin or the subtree's reference point)
 into the joint frame. Far from the origin the chain's data about each root's reference point are used (the
@@ -93,6 +94,18 @@ def _body_inertia(pin: Any, m: float, h: np.ndarray, I_o: np.ndarray, R: np.ndar
     return pin.Inertia(float(m), R.T @ (c - p), 0.5 * (local + local.T))
 
 
+def _depth_first(chain: Chain) -> list[int]:
+    """The chain's joints in depth-first preorder (children in chain order): Pinocchio's algorithms take each
+    subtree's velocity coordinates to be contiguous, which the chain's own order (siblings first) need not be."""
+    out: list[int] = []
+    stack = [j for j in reversed(range(chain.n_joints)) if chain.parents[j] < 0]
+    while stack:
+        j = stack.pop()
+        out.append(j)
+        stack.extend(reversed(chain.children[j]))
+    return out
+
+
 def model_from_chain(pin: Any, chain: Chain) -> Any:
     """Pinocchio's model of ``chain`` assembled from the chain's data (see the module docstring).
 
@@ -113,8 +126,8 @@ def model_from_chain(pin: Any, chain: Chain) -> Any:
     frames, h_all, I_all, screws, points = _frames_and_inertias(chain)
     model = pin.Model()
     model.name = chain.name
-    ids: list[int] = []
-    for j in range(chain.n_joints):
+    ids: dict[int, int] = {}
+    for j in _depth_first(chain):
         F = np.asarray(frames[j], dtype=float)
         R, p = F[:3, :3], F[:3, 3]
         parent = chain.parents[j]
@@ -127,7 +140,7 @@ def model_from_chain(pin: Any, chain: Chain) -> Any:
             placement = pin.SE3(Rp.T @ R, Rp.T @ (p - pp))
             parent_id = ids[parent]
         jid = model.addJoint(parent_id, _joint_model(pin, chain, j, screws, R), placement, chain.joint_names[j])
-        ids.append(jid)
+        ids[j] = jid
         model.appendBodyToJoint(jid, _body_inertia(pin, float(chain.masses[j]), np.asarray(h_all[j], float),
                                                    np.asarray(I_all[j], float), R, p), pin.SE3.Identity())
     return model
