@@ -181,7 +181,7 @@ def _matrix(args, stdout, stderr, peers, out) -> int:
     with Progress(stderr, len(peers) + 1, "importing peers", unit="peer") as progress:
         matrix = run_matrix(args.robots, peers=peers, samples=args.samples, seed=args.seed, tolerance=args.tolerance,
                             isolate=args.isolate, timeout=args.timeout, floating_base=args.floating_base,
-                            mimic=args.mimic, jobs=args.jobs, dask=args.dask, dask_timeout=args.dask_timeout,
+                            mimic=args.mimic, armature=args.armature, jobs=args.jobs, dask=args.dask, dask_timeout=args.dask_timeout,
                             on_peer=lambda info: progress.advance(info.name),
                             on_cells=lambda n: progress.stage("conformance", total=n),
                             on_cell=lambda c: progress.advance(f"{c.peer} on {c.stem}"))

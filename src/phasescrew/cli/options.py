@@ -82,13 +82,16 @@ def positive_float(text: str) -> float:
 
 
 def add_model_arguments(parser, who: str = "each robot") -> None:
-    """``--floating-base`` and ``--mimic``: the loader's model options (``validate``, ``conformance``)."""
+    """``--floating-base``, ``--mimic``, ``--armature``: the model options (``validate``, ``conformance``)."""
     parser.add_argument("--floating-base", action="store_true",
                         help="put a free joint (root_joint) between the world and each robot's root link and "
                              f"compare {who} with Pinocchio's free-flyer model")
     parser.add_argument("--mimic", action="store_true",
                         help="couple <mimic> joints to their masters (Pinocchio's mimic=True) instead of "
-                             "treating them as independent joints")
+                             "treating them as independent joints (MJCF: linear joint equalities)")
+    parser.add_argument("--armature", choices=("zero", "model"), default="zero",
+                        help="zero (default): no armature, as a URDF; model: the model's joint armature (MJCF) "
+                             "in M, in the engine and in the reference (Pinocchio's model.armature)")
 
 
 def add_dask_timeout(parser) -> None:

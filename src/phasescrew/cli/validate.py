@@ -102,7 +102,7 @@ def _load_all(specs, args):
     chains, errors, first = [], {}, None
     for spec in specs:
         try:
-            chains.append(load_robot_spec(spec, args.strict, args.floating_base, args.mimic))
+            chains.append(load_robot_spec(spec, args.strict, args.floating_base, args.mimic, args.armature))
         except (PhasescrewError, OSError) as exc:
             first = first or exc
             errors[spec] = " ".join(str(exc).split())
@@ -188,7 +188,8 @@ def run(args, stdout, stderr) -> int:
             print(f"{stem}: Pinocchio: {' '.join(str(n).split())}", file=stdout)
     n_fail = sum(not r.passed for r in reports)
     model = ", ".join((["floating base"] if args.floating_base else ["fixed base"]) +
-                      (["mimic joints coupled"] if args.mimic else []))
+                      (["mimic joints coupled"] if args.mimic else []) +
+                      (["the model's armature"] if args.armature == "model" else []))
     total = len(reports) + len(load_errors)
     print(f"{len(reports) - n_fail} of {total} robots pass (tolerance {args.tolerance:g}, "
           f"{args.samples} states, seed {args.seed}; validated: {model}); reports in {out_dir}/", file=stdout)

@@ -49,8 +49,7 @@ from ..harness.protocol import ARGUMENTS, implementation_label, provided
 from ..harness.render import report_texts
 from ..harness.validate import DEFAULT_ROBOTS as VALIDATE_ROBOTS
 from ..harness.validate import report_of
-from ..peers import PEERS, PeerUnsupported
-from ..peers import LEARNING_PEERS
+from ..peers import LEARNING_PEERS, MJCF_PEERS, PEERS, PeerUnsupported, module_name
 from ..reference import captured_output
 from ..reference.metrics import ERROR_MEASURE
 from ..reference.quantities import ALL_NAMES
@@ -92,7 +91,7 @@ def peer_info(name: str) -> PeerInfo:
     """Import the adapter and its peer (what the peer prints while importing is captured, not shown)."""
     if name == ENGINE:
         return PeerInfo(ENGINE, __version__, True, None, None)
-    module = f"phasescrew.peers.{name}"
+    module = f"phasescrew.peers.{module_name(name)}"
     try:
         with captured_output():
             version = importlib.import_module(module).peer_version()
@@ -137,7 +136,7 @@ class Guarded:
 
     #: What an adapter declares about how it computes (read by the harness), passed through unchanged.
     DECLARATIONS = ("derivative_method", "derivative_step", "derivative_scheme", "derivative_coordinates", "DTYPE",
-                    "formats")
+                    "formats", "reading_diagnosis")
 
     def __getattr__(self, name: str):
         if name in Guarded.DECLARATIONS and "adapter" in self.__dict__:
@@ -161,15 +160,18 @@ def _implementation(info_module: str | None):
     return Guarded(importlib.import_module(info_module))
 
 
-def model_settings(floating_base: bool = False, mimic: bool = False) -> dict:
-    """The loader options of a run, as ``settings`` entries (passed on to :func:`phasescrew.validate`)."""
-    return {"floating_base": bool(floating_base), "mimic": bool(mimic)}
+def model_settings(floating_base: bool = False, mimic: bool = False, armature: str = "zero") -> dict:
+    """The loader options of a run, as ``settings`` entries (passed on to :func:`phasescrew.validate`);
+    ``armature`` only when it is the model's (the documents of earlier runs have no such entry)."""
+    return {"floating_base": bool(floating_base), "mimic": bool(mimic),
+            **({"armature": armature} if armature != "zero" else {})}
 
 
 def base_model(settings: dict) -> str:
     """Which model a run compares: ``"fixed base"`` or ``"floating base"``, and ``", mimic joints coupled"``."""
     return ("floating base" if settings.get("floating_base") else "fixed base") + \
-        (", mimic joints coupled" if settings.get("mimic") else "")
+        (", mimic joints coupled" if settings.get("mimic") else "") + \
+        (", the model's armature" if settings.get("armature") == "model" else "")
 
 
 def cell(peer: str, module: str | None, chain, stem: str, settings: dict) -> dict:
@@ -184,6 +186,7 @@ def cell(peer: str, module: str | None, chain, stem: str, settings: dict) -> dic
     is ``None``) when there is nothing to compare with (Pinocchio refuses
     the robot).
     """
+    from ..model.chain import with_armature
     from ..model.registry import resolve_robot
     impl = _implementation(module)
     offered = provided(impl)
@@ -192,8 +195,8 @@ def cell(peer: str, module: str | None, chain, stem: str, settings: dict) -> dic
     quiet = contextlib.nullcontext() if isolate else captured_output()   # isolated: the child's output is captured
     try:
         with warnings_ignored(), quiet:
-            chain = resolve_robot(chain, floating_base=bool(settings.get("floating_base")),
-                                  mimic=bool(settings.get("mimic")))
+            chain = with_armature(resolve_robot(chain, floating_base=bool(settings.get("floating_base")),
+                                                mimic=bool(settings.get("mimic"))), settings.get("armature", "zero"))
             comparison = run_comparison(chain, impl, samples=int(settings["samples"]), seed=int(settings["seed"]),
                                         tolerance=float(settings["tolerance"]), isolate=isolate,
                                         timeout=timeout if isolate else None, label=label)
@@ -255,5 +258,6 @@ def document(settings: dict, peers, rows, timings: dict, reports: dict) -> dict:
 
 
 def known_peers() -> tuple[str, ...]:
-    """Every adapter's name: the classical engines (``all``), then the learning engines (``learning``)."""
-    return PEERS + LEARNING_PEERS
+    """Every adapter's name: the classical engines (``all``), the learning engines (``learning``), then the MJCF
+    readers (``mjcf``) not already named."""
+    return PEERS + LEARNING_PEERS + tuple(p for p in MJCF_PEERS if p not in PEERS + LEARNING_PEERS)

@@ -21,7 +21,7 @@ from collections.abc import Callable
 from .._workers import run_jobs
 from ..errors import InvalidInputError
 from ..harness.validate import load_robot_spec, report_stems
-from ..peers import LEARNING_PEERS, PEERS
+from ..peers import LEARNING_PEERS, MJCF_PEERS, PEERS
 from .cells import (DEFAULT_ROBOTS, DEFAULT_SAMPLES, DEFAULT_TIMEOUT, ENGINE, PeerInfo, cell, document, known_peers,
                     model_settings, peer_info, rows_of)
 
@@ -53,16 +53,18 @@ class Matrix:
 
 def selected_peers(peers) -> list[str]:
     """``"all"`` (the classical peers, :data:`phasescrew.peers.PEERS`), ``"learning"`` (the JAX/GPU-era ones,
-    :data:`phasescrew.peers.LEARNING_PEERS`), a comma-separated string or a list of peer names, checked
+    :data:`phasescrew.peers.LEARNING_PEERS`), ``"mjcf"`` (the MJCF readers, :data:`phasescrew.peers.MJCF_PEERS`),
+    a comma-separated string or a list of peer names, checked
     (phasescrew's row is always added)."""
     names = [n.strip() for n in (str(peers).split(",") if isinstance(peers, str) else list(peers)) if n.strip()]
     if names == ["all"]:
         return list(PEERS)
-    names = [m for n in names for m in (LEARNING_PEERS if n == "learning" else (n,))]
+    groups = {"learning": LEARNING_PEERS, "mjcf": MJCF_PEERS}
+    names = [m for n in names for m in groups.get(n, (n,))]
     unknown = [n for n in names if n not in known_peers() and n != ENGINE]
     if unknown or (not names and isinstance(peers, str)):
         raise InvalidInputError(f"--peers {peers!r}: unknown peer(s) {', '.join(unknown) or '(none given)'}; "
-                                f"known: all, learning, {', '.join(known_peers())}")
+                                f"known: all, learning, mjcf, {', '.join(known_peers())}")
     return [n for n in dict.fromkeys(names) if n != ENGINE]
 
 
@@ -80,7 +82,7 @@ def scratch_folder():
 
 def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: int = 0, tolerance: float = 1e-9,
                isolate: bool = True, timeout: float | None = None, floating_base: bool = False, mimic: bool = False,
-               jobs: int = 1, dask: str | None = None, dask_timeout: float | None = None,
+               armature: str = "zero", jobs: int = 1, dask: str | None = None, dask_timeout: float | None = None,
                on_peer: Callable[[PeerInfo], None] | None = None,
                on_cells: Callable[[int], None] | None = None, on_cell: Callable[[Cell], None] | None = None) -> Matrix:
     """Every implementation of ``peers`` (and phasescrew's engine) against Pinocchio on every robot of ``robots``.
@@ -101,7 +103,7 @@ def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: 
         raise InvalidInputError("--timeout needs the implementations isolated (drop --no-isolate)")
     timeout = (timeout or DEFAULT_TIMEOUT) if isolate else None
     specs = [str(r) for r in robots] or list(DEFAULT_ROBOTS)
-    chains = [load_robot_spec(spec, False, floating_base, mimic) for spec in specs]   # bad input: raise first
+    chains = [load_robot_spec(spec, False, floating_base, mimic, armature) for spec in specs]   # bad input: raise first
     stems = report_stems(specs)
     with scratch_folder():
         infos = []
@@ -110,7 +112,7 @@ def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: 
             if on_peer is not None:
                 on_peer(infos[-1])
         settings = {"samples": int(samples), "seed": int(seed), "tolerance": float(tolerance), "isolate": bool(isolate),
-                    "timeout": timeout, **model_settings(floating_base, mimic)}
+                    "timeout": timeout, **model_settings(floating_base, mimic, armature)}
         tasks = [(p.name, p.module, chain, stem, settings) for p in infos if p.available
                  for chain, stem in zip(chains, stems)]
         outcomes: list = [None] * len(tasks)
@@ -140,7 +142,7 @@ def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: 
 
 def run(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: int = 0, tolerance: float = 1e-9,
         isolate: bool = True, timeout: float | None = None, floating_base: bool = False, mimic: bool = False,
-        jobs: int = 1, dask: str | None = None) -> dict:
+        armature: str = "zero", jobs: int = 1, dask: str | None = None) -> dict:
     """The conformance matrix's document (schema ``phasescrew.conformance/1``, what ``conformance.json`` holds).
 
     The arguments are :func:`run_matrix`'s; nothing is written. Example::
@@ -149,4 +151,5 @@ def run(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: int = 0
         [(r["peer"], r["quantity"], r["status"]) for r in doc["rows"]]
     """
     return run_matrix(robots, peers=peers, samples=samples, seed=seed, tolerance=tolerance, isolate=isolate,
-                      timeout=timeout, floating_base=floating_base, mimic=mimic, jobs=jobs, dask=dask).document
+                      timeout=timeout, floating_base=floating_base, mimic=mimic, armature=armature, jobs=jobs,
+                      dask=dask).document

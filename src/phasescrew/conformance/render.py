@@ -205,7 +205,9 @@ def to_markdown(doc: dict) -> str:
         for (peer, robot), rows in dis:
             worst = ", ".join(f"{SHORT[r['quantity']]} {_fmt(r['max_rel_error'])}" for r in rows
                               if r["status"] == "failed")
-            lines.append(f"- `{peer}` on `{robot}`: {worst}")
+            cause = next((r["diagnosis"][0]["evidence"] for r in rows if r["status"] == "failed" and r.get("diagnosis")
+                          and r["diagnosis"][0].get("explains")), None)
+            lines.append(f"- `{peer}` on `{robot}`: {worst}" + (f"; {_md(cause)}" if cause else ""))
         lines.append("")
     notes = []
     for (peer, robot), rows in cells.items():

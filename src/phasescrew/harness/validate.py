@@ -27,7 +27,7 @@ import numpy as np
 from .._io import file_stem
 from .._version import __version__
 from ..errors import InvalidInputError, URDFError, URDFWarning
-from ..model.chain import Chain
+from ..model.chain import Chain, with_armature
 from ..model.registry import resolve_robot
 from ..reference import loader_notes
 from ..reference.pinocchio import PinocchioReference, pinocchio_version
@@ -62,7 +62,7 @@ def _loader_notes(chain: Chain) -> list[str]:
 def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e-9,
              implementation: Any = None, strict: bool = False, quantities: Sequence[str] | None = None,
              isolate: bool = False, timeout: float | None = None, floating_base: bool = False, mimic: bool = False,
-             diagnose: bool = True, derivative_samples: int | None = None) -> Report:
+             diagnose: bool = True, derivative_samples: int | None = None, armature: str | None = None) -> Report:
     """Compare ``implementation`` with Pinocchio on ``samples`` random states of ``robot``.
 
     ``robot``: a :class:`~phasescrew.Chain`, a robot name, a URDF path or URDF
@@ -83,6 +83,10 @@ def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int
     a hang becomes the ``error`` of the quantity it happened in; ``timeout``
     (seconds for the whole robot, isolated runs only) ends a hang.
 
+    ``armature``: ``"model"`` includes the model's armature in M (the reference's ``model.armature`` and the
+    engine's, :func:`phasescrew.model.with_armature`), ``"zero"`` none; ``None`` (default) takes the chain as
+    it is (every loader loads it with zero armature).
+
     ``diagnose`` (default on): when a quantity fails, say why -- each failing
     quantity's ``diagnosis`` lists the causes found by
     :func:`phasescrew.diagnose` on the values already computed (the
@@ -99,6 +103,8 @@ def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int
     if timeout is not None and not (isolate and float(timeout) > 0):
         raise InvalidInputError(f"timeout must be a positive number of seconds, with isolate=True; got {timeout}")
     chain = resolve_robot(robot, strict=strict, floating_base=floating_base, mimic=mimic)
+    if armature is not None:
+        chain = with_armature(chain, armature)
     if chain.dof == 0:
         raise InvalidInputError(f"robot {chain.name!r} has no moving joint: nothing to validate")
     if implementation is None:
@@ -120,7 +126,11 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
     t2 = time.perf_counter()
     searched = None
     failing = any(results[k].status is Status.FAILED for k in NAMES if k in results)   # values: their diagnosis
-    if diagnose and failing and unsupported(chain):
+    reading = getattr(implementation, "reading_diagnosis", None) if chain.source_format != "urdf" else None
+    if diagnose and failing and reading is not None:   # a peer that reads the file itself: its reading is the cause
+        for k, entries in reading(chain, comparison.values, comparison.inputs, results, comparison.tolerance).items():
+            results[k] = dataclasses.replace(results[k], diagnosis=tuple(entries))
+    elif diagnose and failing and unsupported(chain):
         notes.append(f"no diagnosis of the failing quantities: {unsupported(chain)}")
     elif diagnose and failing:
         found = diagnose_values(chain, comparison.values, comparison.reference, comparison.inputs, results,
@@ -193,11 +203,17 @@ def _model_description(chain: Chain) -> dict:
     coupled = [chain.joint_names[j] for j, m in enumerate(chain.mimic_master) if m >= 0]
     if coupled:
         out["mimic"] = coupled
+    if chain.source_format != "urdf":
+        out["format"] = chain.source_format
+    if chain.has_armature:
+        out["armature"] = "model"
     return out
 
 
-def load_robot_spec(spec: str, strict: bool = False, floating_base: bool = False, mimic: bool = False) -> Chain:
-    """A robot named on a command line (a name or a URDF path), loaded for a report set.
+def load_robot_spec(spec: str, strict: bool = False, floating_base: bool = False, mimic: bool = False,
+                    armature: str = "zero") -> Chain:
+    """A robot named on a command line (a name, a URDF or MJCF path), loaded for a report set (``armature``:
+    :func:`phasescrew.model.with_armature`'s setting, ``--armature``).
 
     The loader's warnings are not shown (each report lists them); a
     :class:`~phasescrew.errors.URDFError` on a file says on the same line
@@ -219,7 +235,7 @@ def load_robot_spec(spec: str, strict: bool = False, floating_base: bool = False
         raise
     if chain.dof == 0:
         raise InvalidInputError(f"robot {spec!r} has no moving joint: nothing to validate")
-    return chain
+    return with_armature(chain, armature)
 
 
 def report_stems(specs: Iterable[str]) -> list[str]:

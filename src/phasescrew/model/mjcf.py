@@ -109,6 +109,9 @@ class MJCFGeom:
     mesh: str | None
     frame_pos: np.ndarray = field(default_factory=lambda: np.zeros(3))     # the enclosing <frame>s, composed
     frame_quat: np.ndarray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0, 0.0]))
+    mass_from_class: bool = False            # its mass is a default class's (the element sets none)
+    contype: int = 1
+    conaffinity: int = 1
     element: object = field(repr=False, default=None)
 
 
@@ -423,7 +426,9 @@ class _Reader:
         mass = a.num("mass", 0.0) if a.has("mass") else None
         g = MJCFGeom(gtype, a.vec("size", 3, [0, 0, 0], exact=False), pos, quat, fromto, mass,
                      a.num("density", 1000.0), a.flag("shellinertia", False), int(a.num("group", 0)),
-                     a.text("mesh"), np.asarray(fpos, float), np.asarray(fquat, float), element=el)
+                     a.text("mesh"), np.asarray(fpos, float), np.asarray(fquat, float),
+                     mass is not None and "mass" not in el.attrib, int(a.num("contype", 1)),
+                     int(a.num("conaffinity", 1)), element=el)
         if body > 0:
             self.bodies[body].geoms.append(g)
 

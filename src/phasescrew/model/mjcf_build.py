@@ -42,6 +42,7 @@ home ``q = 0`` is MuJoCo's ``qpos = 0`` (not ``qpos0``), and joints are named as
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 
@@ -49,7 +50,7 @@ from ..errors import MJCFError
 from .build import build_chain
 from .mjcf import MJCFBody, MJCFModel, read_mjcf
 from .mjcf_frames import axis_angle_quat, quat_to_matrix
-from .mjcf_inertia import compile_inertias
+from .mjcf_inertia import MUJOCO, ReadingVariant, compile_inertias
 from .record import ARMATURE_SETTINGS, Chain, with_armature
 from .urdf import URDFJoint, URDFLink, URDFModel
 
@@ -77,9 +78,10 @@ def is_mjcf(text: str) -> bool:
         return head[at + 1:at + 7] == "mujoco" and (len(head) <= at + 7 or not head[at + 7].isalnum())
 
 
-def read_compiled(source, *, source_name: str | None = None) -> MJCFModel:
-    """The reading of an MJCF file with every body's mass and inertia compiled (:mod:`.mjcf_inertia`)."""
-    return compile_inertias(read_mjcf(source, source_name=source_name))
+def read_compiled(source, *, source_name: str | None = None, variant: ReadingVariant = MUJOCO) -> MJCFModel:
+    """The reading of an MJCF file with every body's mass and inertia compiled (:mod:`.mjcf_inertia`; ``variant``:
+    another reader's choices, for the diagnosis)."""
+    return compile_inertias(read_mjcf(source, source_name=source_name), variant)
 
 
 def _unique(name: str, taken: set[str]) -> str:
@@ -205,6 +207,9 @@ def load_mjcf(source, *, mimic: bool = False, strict: bool = False, gravity=None
     by_name = {j.name: j for j in model.joints}
     arm = np.array([by_name[n].armature for n in chain.joint_names])
     damp = np.array([by_name[n].damping for n in chain.joint_names])
-    chain = dataclasses.replace(chain, source_format="mjcf", mjcf_text=model.document.text, urdf_text="",
-                                model_armature=arm, damping=damp)
+    source = model.document.file
+    if source_name is None and source is not None:          # the peers open the file again, from any folder
+        source = str(Path(source).resolve())
+    chain = dataclasses.replace(chain, source=source or "<string>", source_format="mjcf",
+                                mjcf_text=model.document.text, urdf_text="", model_armature=arm, damping=damp)
     return with_armature(chain, armature)

@@ -39,15 +39,16 @@ Bounds and checks
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, fields
 
 import numpy as np
 
 from ..errors import MJCFError, MJCFUnsupportedError
 from .mjcf import MJCFBody, MJCFGeom, MJCFModel
-from .mjcf_frames import MJ_EPS, MJ_MINVAL, accumulate, eig3, frame_to_quat, normalized, quat_to_matrix, z_to_quat
+from .mjcf_frames import MJ_EPS, MJ_MINVAL, accumulate, frame_to_quat, normalized, quat_mul, quat_to_matrix, z_to_quat
 from .mjcf_mesh import mesh_inertia, read_mesh_file
 
-__all__ = ["compile_inertias", "geom_volume", "geom_moments", "SIZES_NEEDED"]
+__all__ = ["compile_inertias", "geom_volume", "geom_moments", "SIZES_NEEDED", "ReadingVariant", "MUJOCO"]
 
 #: How many size numbers each geom type needs (MuJoCo's ``mjGEOMINFO``).
 SIZES_NEEDED = {"plane": 3, "hfield": 0, "sphere": 1, "capsule": 2, "ellipsoid": 3, "cylinder": 2, "box": 3,
@@ -146,11 +147,36 @@ def geom_moments(gtype: str, size: np.ndarray, shell: bool, mass: float) -> np.n
     return np.zeros(3)
 
 
+@dataclass(frozen=True)
+class ReadingVariant:
+    """Choices another MJCF reader makes where MuJoCo's compiler does otherwise (all ``True``: MuJoCo's reading).
+
+    Not MJCF semantics: the hypotheses by which the diagnosis explains another reader's masses
+    (:mod:`phasescrew.peers.pinocchio_mjcf`). ``settotalmass``: the compiler's total mass is applied;
+    ``class_geom_mass``: a geom's ``mass`` set by its default class counts (else its density does);
+    ``visual_geom_mass``: geoms with ``contype = conaffinity = 0`` carry mass; ``mesh_inertia``: a mesh geom
+    has its mesh's mass and inertia (else 1 kg and a unit inertia at its frame, whatever its ``mass``).
+    """
+
+    settotalmass: bool = True
+    class_geom_mass: bool = True
+    visual_geom_mass: bool = True
+    mesh_inertia: bool = True
+
+    def changed(self) -> tuple[str, ...]:
+        """The names of the choices that differ from MuJoCo's."""
+        return tuple(f.name for f in fields(self) if not getattr(self, f.name))
+
+
+MUJOCO = ReadingVariant()
+
+
 class _Compiler:
-    def __init__(self, model: MJCFModel) -> None:
+    def __init__(self, model: MJCFModel, variant: ReadingVariant = MUJOCO) -> None:
         self.model = model
         self.doc = model.document
         self.c = model.compiler
+        self.variant = variant
         self._mesh_cache: dict[str, object] = {}
 
     def mesh(self, g: MJCFGeom):
@@ -212,10 +238,13 @@ class _Compiler:
             pos, quat = accumulate(pos, quat, mesh.com, mesh.quat)
         pos, quat = accumulate(g.frame_pos, g.frame_quat, pos, quat)
         R = quat_to_matrix(quat)
-        if not infer:
+        if not infer or (not self.variant.visual_geom_mass and g.contype == 0 and g.conaffinity == 0):
             return 0.0, pos, R, np.zeros(3)
+        if mesh is not None and not self.variant.mesh_inertia:
+            return 1.0, g.frame_pos + quat_to_matrix(g.frame_quat) @ g.pos, quat_to_matrix(
+                quat_mul(g.frame_quat, g.quat)), np.ones(3)
         volume = mesh.volume if mesh is not None else geom_volume(g.type, size, g.shell)
-        if g.mass is not None:
+        if g.mass is not None and (self.variant.class_geom_mass or not g.mass_from_class):
             mass = 0.0 if g.mass == 0 or volume <= MJ_EPS else g.mass
         else:
             mass = g.density * volume
@@ -306,8 +335,9 @@ class _Compiler:
 
 
 def _principal(full: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(moments largest first, rotation)`` of a symmetric inertia by MuJoCo's ``mjuu_eig3`` (reproduced: its
-    stopping rule leaves the axes approximate, and the compiled inertia is ``R diag R^T`` of them)."""
+    """``(moments largest first, rotation)`` of a body's symmetric inertia: the exact decomposition (MuJoCo
+    4.0.1 compiles bodies' summed inertias to within 1e-15 of it; its meshes' axes are approximate, see
+    :func:`.mjcf_frames.eig3`)."""
     eig, R = np.linalg.eigh(0.5 * (full + full.T))
     eig, R = eig[::-1].copy(), R[:, ::-1].copy()
     if np.linalg.det(R) < 0:
@@ -322,17 +352,18 @@ def _welded_to_world(bodies: list[MJCFBody]) -> list[bool]:
     return out
 
 
-def compile_inertias(model: MJCFModel) -> MJCFModel:
+def compile_inertias(model: MJCFModel, variant: ReadingVariant = MUJOCO) -> MJCFModel:
     """Fill every body's ``mass``, ``com``, ``inertia`` (and its principal ``diag``, ``iR``) in place, as
-    MuJoCo's compiler does (module docstring); returns ``model``."""
-    comp = _Compiler(model)
+    MuJoCo's compiler does (module docstring), or with the choices of ``variant``; returns ``model``."""
+    comp = _Compiler(model, variant)
     bodies = model.bodies
     static = _welded_to_world(bodies)
     for b in bodies[1:]:
         comp.body(b, static[b.index])
-    comp.check_moving(bodies)
+    if variant == MUJOCO:                      # MuJoCo's check; another reader's variant may have massless bodies
+        comp.check_moving(bodies)
     c = model.compiler
-    if c.settotalmass > 0:
+    if c.settotalmass > 0 and variant.settotalmass:
         dropped = _welded_to_world(bodies) if c.fusestatic else [False] * len(bodies)
         total = sum(b.mass for b, d in zip(bodies[1:], dropped[1:]) if not d)
         scale = max(MJ_MINVAL, c.settotalmass / max(MJ_MINVAL, total))

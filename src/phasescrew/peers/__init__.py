@@ -53,4 +53,15 @@ PEERS = ("drake", "mujoco", "pybullet", "idyntree", "adam", "rtb", "urdf2casadi"
 #: Each declares the precision it computes in (``DTYPE``: mjx, newton, genesis float32; mjx64, dart float64).
 LEARNING_PEERS = ("mjx", "mjx64", "genesis", "newton", "jaxsim", "dart")
 
-__all__ = ["PEERS", "LEARNING_PEERS", "PeerUnsupported"]
+#: The peers that read an MJCF file natively (``--peers mjcf``): MuJoCo, and Pinocchio's own MJCF reader
+#: (``pinocchio-mjcf``: Pinocchio as its users get it on the file, against the reference, which is Pinocchio's
+#: algorithms on MuJoCo's reading). MJX, Newton and Genesis, where installed, are selected by name.
+MJCF_PEERS = ("mujoco", "pinocchio-mjcf")
+
+
+def module_name(peer: str) -> str:
+    """The adapter module of a peer's row name (``pinocchio-mjcf`` -> ``pinocchio_mjcf``)."""
+    return peer.replace("-", "_")
+
+
+__all__ = ["PEERS", "LEARNING_PEERS", "MJCF_PEERS", "PeerUnsupported", "module_name"]

@@ -147,6 +147,10 @@ def unsupported(chain) -> str | None:
     diagnosed (yet): their coordinates are neither one per joint nor the
     free base's.
     """
+    if getattr(chain, "source_format", "urdf") != "urdf":
+        return (f"the diagnosis's hypotheses are variants of a URDF, and this robot is read from "
+                f"{chain.source_format.upper()} (its reading is checked against MuJoCo's compiler instead: "
+                "phasescrew.peers.mjcf_reading.compare_reading)")
     free = 1 if getattr(chain, "floating_base", False) else 0
     coupled = tuple(getattr(chain, "mimic_master", ())) or (-1,) * len(chain.joint_names)
     inner = [n for j, (n, q, v) in enumerate(zip(chain.joint_names, chain.joint_nq, chain.joint_nv))

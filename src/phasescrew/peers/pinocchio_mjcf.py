@@ -1,0 +1,341 @@
+"""Pinocchio's own MJCF reader as a peer: the row ``pinocchio-mjcf`` (``pinocchio.buildModelFromMJCF``).
+
+The reference on an MJCF robot is Pinocchio's algorithms on the bodies as *MuJoCo* reads them
+(:mod:`phasescrew.reference.from_chain`). This adapter is Pinocchio as its users get it on the same file: its
+own reader (``buildModelFromMJCF(path)``), its model unchanged (gravity set to the chain's; armature zeroed
+unless the chain carries its model's, then Pinocchio's reading of it is kept), and its algorithms
+(``crba``, ``computeGeneralizedGravity``, ``nonLinearEffects``, ``rnea``, ``aba``, the energies,
+``computeJointJacobians``).
+
+Coordinates
+    Joints are matched by name. Pinocchio composes the joints of one body into a ``JointModelComposite`` named
+    ``Composite_<first joint>``, whose coordinates are the body's joints' in document order: matched
+    coordinate by coordinate. Pinocchio's ``q = 0`` is the file's pose, MuJoCo's ``qpos0``: a hinge's or
+    slide's Pinocchio coordinate is our ``q - ref``. A free joint's ``q`` is ours moved into its placement
+    (``M_0^-1`` of our world pose), its velocity ``(v; w)`` ours reordered; ball joints are the same
+    coordinates. A body or joint that Pinocchio's model does not have is the adapter's refusal (the
+    peer's reading: every row ``error``), naming the bodies.
+
+How its reading differs (:func:`reading_differences`, and the diagnosis of a failing row,
+:func:`reading_diagnosis`)
+    Pinocchio's model gives each of our moving bodies a mass; where it is not MuJoCo's, the choices of
+    :class:`~phasescrew.model.mjcf_inertia.ReadingVariant` (``settotalmass`` ignored, a default class's geom
+    ``mass`` lost, visual geoms massless, mesh geoms read as 1 kg with a unit inertia) are tried, alone and
+    together, on phasescrew's reader: the smallest set whose masses are Pinocchio's, body by body, names
+    the cause. A failing quantity is then evaluated on the reference built from Pinocchio's own body
+    inertias (the diagnosis's hypothesis that the peer reads the bodies this way): it *explains* when that
+    brings the quantity within the tolerance.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+from pathlib import Path
+
+import numpy as np
+
+from ..model.mjcf_build import read_compiled, to_links
+from ..model.mjcf_inertia import ReadingVariant
+from ..model.build import build_chain
+from ._common import PeerUnsupported, as_states, per_state, require
+
+PEER = "pinocchio-mjcf"
+batched = True
+formats = ("mjcf",)
+#: Masses agree when within this relative difference (the diagnosis's threshold for "the same body mass").
+MASS_RTOL = 1e-9
+
+__all__ = ["PEER", "batched", "formats", "peer_version", "prepare", "PinocchioMjcfState", "mass_matrix",
+           "gravity_torque", "bias_force", "inverse_dynamics", "forward_dynamics", "kinetic_energy",
+           "potential_energy", "space_jacobian", "reading_differences", "reading_diagnosis"]
+
+_PHRASES = {"settotalmass": "the compiler's settotalmass is ignored (the masses are not scaled)",
+            "class_geom_mass": "a geom mass set by a default class is lost (its density, 1000 by default, counts)",
+            "visual_geom_mass": "visual geoms (contype = conaffinity = 0) carry no mass",
+            "mesh_inertia": "mesh geoms are read as 1 kg with a unit inertia (no mesh inertia; their mass ignored)"}
+
+
+def peer_version() -> str:
+    """Pinocchio's version (raises ImportError when Pinocchio is missing)."""
+    return require("pinocchio", "pin").__version__
+
+
+def _pin_model(pin, chain):
+    if not (chain.source and Path(chain.source).is_file()):
+        raise PeerUnsupported("pinocchio-mjcf reads MJCF files by path (buildModelFromMJCF): this robot is MJCF text")
+    model = pin.buildModelFromMJCF(str(chain.source))
+    return model[0] if isinstance(model, tuple) else model
+
+
+def _joint_map(pin, chain, model):
+    """``{our joint: (Pinocchio joint id, q offset, v offset, kind)}`` and the per-body structural differences."""
+    reading = read_compiled(chain.source)
+    by_name = {model.names[i]: i for i in range(1, model.njoints)}
+    out, dropped, composed = {}, [], []
+    for b in reading.bodies[1:]:
+        if not b.joints:
+            continue
+        first = b.joints[0].name
+        jid = by_name.get(first, by_name.get(f"Composite_{first}"))
+        if jid is None:
+            dropped.append(f"body {b.name!r} (joints {', '.join(j.name for j in b.joints)})")
+            continue
+        if len(b.joints) > 1:
+            composed.append(f"{', '.join(j.name for j in b.joints)} of body {b.name!r} into {model.names[jid]}")
+        qo = vo = 0
+        subs = model.joints[jid].extract().joints if len(b.joints) > 1 else [model.joints[jid]]
+        if len(subs) != len(b.joints):
+            dropped.append(f"body {b.name!r}: Pinocchio has {len(subs)} of its {len(b.joints)} joints")
+            continue
+        for j, sub in zip(b.joints, subs):
+            out[j.name] = (jid, qo, vo, j)
+            qo, vo = qo + sub.nq, vo + sub.nv
+    return reading, out, dropped, composed
+
+
+class PinocchioMjcfState:
+    """Pinocchio's model of the MJCF file, its data and the coordinate maps (module docstring)."""
+
+    def __init__(self, chain) -> None:
+        pin = require("pinocchio", "pin")
+        self.pin, self.chain = pin, chain
+        model = _pin_model(pin, chain)
+        self.reading, jmap, dropped, composed = _joint_map(pin, chain, model)
+        self.composed = composed
+        if dropped or model.nv != chain.nv:
+            raise ValueError(f"pinocchio-mjcf on robot {chain.name!r}: its model has nv = {model.nv} for "
+                             f"MuJoCo's {chain.nv}: it drops " + "; ".join(dropped or ["no body (joints differ)"]))
+        if not chain.has_armature:
+            model.armature[:] = 0.0
+        model.gravity.linear = np.asarray(chain.gravity, dtype=float)
+        self.model, self.data = model, model.createData()
+        self.perm = np.empty(chain.nv, dtype=int)
+        self.blocks = []
+        for j, name in enumerate(chain.joint_names):
+            jid, qo, vo, mj = jmap[name]
+            iq, iv = model.idx_qs[jid] + qo, model.idx_vs[jid] + vo
+            vi, t = chain.v_index[j], chain.joint_types[j]
+            if t == "floating":
+                self.perm[vi:vi + 6] = np.r_[iv + 3:iv + 6, iv:iv + 3]
+            else:
+                self.perm[vi:vi + chain.joint_nv[j]] = np.arange(iv, iv + chain.joint_nv[j])
+            self.blocks.append((t, chain.q_index[j], iq, mj.ref if t in ("revolute", "prismatic") else 0.0,
+                                model.jointPlacements[jid]))
+
+    def q(self, q) -> np.ndarray:
+        pin, out = self.pin, self.pin.neutral(self.model)
+        for t, qi, iq, ref, M0 in self.blocks:
+            if t == "floating":
+                quat = q[qi + 3:qi + 7] / np.linalg.norm(q[qi + 3:qi + 7])
+                pose = M0.inverse() * pin.XYZQUATToSE3(np.r_[q[qi:qi + 3], quat])
+                out[iq:iq + 7] = pin.SE3ToXYZQUAT(pose)
+            elif t == "spherical":
+                out[iq:iq + 4] = q[qi:qi + 4] / np.linalg.norm(q[qi:qi + 4])
+            else:
+                out[iq] = q[qi] - ref
+        return out
+
+    def v(self, v) -> np.ndarray:
+        out = np.zeros(self.model.nv)
+        out[self.perm] = v
+        return out
+
+
+def prepare(chain) -> PinocchioMjcfState:
+    """Read the MJCF file with Pinocchio's reader once; the state is passed back to every function."""
+    return PinocchioMjcfState(chain)
+
+
+def mass_matrix(state: PinocchioMjcfState, q) -> np.ndarray:
+    """``(B, nv, nv)``: ``crba`` (upper triangle mirrored)."""
+    pin, n = state.pin, state.chain.nv
+
+    def one(qb):
+        M = pin.crba(state.model, state.data, state.q(qb))
+        M = np.triu(M) + np.triu(M, 1).T
+        return M[np.ix_(state.perm, state.perm)]
+    return per_state(one, as_states(q, state.chain.nq), shape=(n, n))
+
+
+def gravity_torque(state: PinocchioMjcfState, q) -> np.ndarray:
+    """``(B, nv)``: ``computeGeneralizedGravity``."""
+    pin, n = state.pin, state.chain.nv
+    return per_state(lambda qb: np.array(pin.computeGeneralizedGravity(state.model, state.data, state.q(qb)))[
+        state.perm], as_states(q, state.chain.nq), shape=(n,))
+
+
+def bias_force(state: PinocchioMjcfState, q, v) -> np.ndarray:
+    """``(B, nv)``: ``nonLinearEffects``."""
+    pin, n = state.pin, state.chain.nv
+    return per_state(lambda qb, vb: np.array(pin.nonLinearEffects(state.model, state.data, state.q(qb),
+                                                                  state.v(vb)))[state.perm],
+                     as_states(q, state.chain.nq), as_states(v, n, "v"), shape=(n,))
+
+
+def inverse_dynamics(state: PinocchioMjcfState, q, v, a) -> np.ndarray:
+    """``(B, nv)``: ``rnea``."""
+    pin, n = state.pin, state.chain.nv
+    return per_state(lambda qb, vb, ab: np.array(pin.rnea(state.model, state.data, state.q(qb), state.v(vb),
+                                                          state.v(ab)))[state.perm],
+                     as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(a, n, "a"), shape=(n,))
+
+
+def forward_dynamics(state: PinocchioMjcfState, q, v, tau) -> np.ndarray:
+    """``(B, nv)``: ``aba``."""
+    pin, n = state.pin, state.chain.nv
+    return per_state(lambda qb, vb, tb: np.array(pin.aba(state.model, state.data, state.q(qb), state.v(vb),
+                                                         state.v(tb)))[state.perm],
+                     as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(tau, n, "tau"), shape=(n,))
+
+
+def kinetic_energy(state: PinocchioMjcfState, q, v) -> np.ndarray:
+    """``(B,)``: ``computeKineticEnergy``."""
+    pin, n = state.pin, state.chain.nv
+    return per_state(lambda qb, vb: pin.computeKineticEnergy(state.model, state.data, state.q(qb), state.v(vb)),
+                     as_states(q, state.chain.nq), as_states(v, n, "v"), shape=())
+
+
+def potential_energy(state: PinocchioMjcfState, q) -> np.ndarray:
+    """``(B,)``: ``computePotentialEnergy``."""
+    pin = state.pin
+    return per_state(lambda qb: pin.computePotentialEnergy(state.model, state.data, state.q(qb)),
+                     as_states(q, state.chain.nq), shape=())
+
+
+def space_jacobian(state: PinocchioMjcfState, q) -> np.ndarray:
+    """``(B, 6, nv)``: ``computeJointJacobians``' world Jacobian, rows swapped to ``(w; v)``."""
+    pin, n = state.pin, state.chain.nv
+
+    def one(qb):
+        J = np.array(pin.computeJointJacobians(state.model, state.data, state.q(qb)))
+        return J[np.r_[3:6, 0:3]][:, state.perm]
+    return per_state(one, as_states(q, state.chain.nq), shape=(6, n))
+
+
+# --------------------------------------------------------------------------- how its reading differs
+
+def _body_masses(chain) -> dict[str, float]:
+    """Each moving joint's body mass, by the joint's name."""
+    return {n: float(m) for n, m in zip(chain.joint_names, chain.masses)}
+
+
+def _pin_masses(state: PinocchioMjcfState) -> dict[str, float]:
+    """Pinocchio's mass of each of our moving bodies (a composite's body on the body's last joint)."""
+    out = {n: 0.0 for n in state.chain.joint_names}
+    model = state.model
+    for b in state.reading.bodies[1:]:
+        if b.joints:
+            last = b.joints[-1].name
+            first = b.joints[0].name
+            jid = model.getJointId(first) if model.existJointName(first) else model.getJointId(f"Composite_{first}")
+            out[last] = float(model.inertias[jid].mass)
+    return out
+
+
+def _variant_masses(chain, variant: ReadingVariant) -> dict[str, float]:
+    reading = read_compiled(chain.source, variant=variant)
+    links, _ = to_links(reading)
+    return _body_masses(build_chain(links, gravity=chain.gravity))
+
+
+def _same(a: dict[str, float], b: dict[str, float]) -> bool:
+    return all(abs(a[k] - b[k]) <= MASS_RTOL * max(abs(a[k]), abs(b[k]), 1e-300) for k in a)
+
+
+def reading_differences(state: PinocchioMjcfState) -> tuple[list[str], tuple[str, ...] | None]:
+    """``(sentences, causes)``: how Pinocchio's reading differs, body by body, and the smallest set of
+    :class:`~phasescrew.model.mjcf_inertia.ReadingVariant` choices that reproduces its masses (``None`` when none
+    of the sets tried does; ``()`` when the masses are MuJoCo's)."""
+    chain = state.chain
+    ours, theirs = _body_masses(chain), _pin_masses(state)
+    differ = [n for n in chain.joint_names if not _same({n: ours[n]}, {n: theirs[n]})]
+    lines = [f"Pinocchio composes the joints {c} (the same coordinates)" for c in state.composed]
+    if not differ:
+        return lines, ()
+    names = [f.name for f in dataclasses.fields(ReadingVariant)]
+    causes = None
+    for k in range(1, len(names) + 1):
+        for combo in itertools.combinations(names, k):
+            try:
+                masses = _variant_masses(chain, ReadingVariant(**{n: False for n in combo}))
+            except Exception:  # noqa: BLE001 - a variant the reader refuses reproduces nothing
+                continue
+            if _same(masses, theirs):
+                causes = combo
+                break
+        if causes is not None:
+            break
+    body_of = {b.joints[-1].name: b.name for b in state.reading.bodies[1:] if b.joints}
+    shown = ", ".join(f"{body_of.get(n, n)} {theirs[n]:.6g} kg (MuJoCo {ours[n]:.6g})" for n in differ[:6])
+    more = f" and {len(differ) - 6} more" if len(differ) > 6 else ""
+    total = f"total {sum(theirs.values()):.6g} kg for MuJoCo's {sum(ours.values()):.6g}"
+    why = ("; ".join(_PHRASES[c] for c in causes) if causes else
+           "none of the reading choices tried (" + ", ".join(_PHRASES) + ") reproduces its masses")
+    lines.append(f"Pinocchio's MJCF reader gives {len(differ)} of {len(ours)} moving bodies another mass ({total}): "
+                 f"{shown}{more}; cause: {why}")
+    return lines, causes
+
+
+def reading_diagnosis(chain, values: dict, inputs: dict, results: dict, tolerance: float) -> dict[str, list[dict]]:
+    """The diagnosis entries of the failing quantities of a ``pinocchio-mjcf`` cell (module docstring).
+
+    ``values``: quantity -> Pinocchio-mjcf's values at ``inputs`` (the comparison's); ``results``: quantity ->
+    its result (its ``scale`` is the error measure's denominator). Returns quantity -> entries in the
+    diagnosis's format (``hypothesis``, ``target``, ``residual_max_rel_error``, ``explains``, ``closest``,
+    ``evidence``).
+    """
+    from ..reference import PinocchioReference
+    state = PinocchioMjcfState(chain)
+    lines, causes = reading_differences(state)
+    variant = _pinocchio_bodies(state)
+    ref = PinocchioReference(variant)
+    failing = [k for k, r in results.items() if getattr(r.status, "value", r.status) == "failed" and k in values]
+    args = {k: inputs[k] for k in ("q", "v", "a", "tau") if k in inputs}
+    got = ref.evaluate(args["q"], args.get("v"), args.get("a"), args.get("tau"), p=inputs.get("p"),
+                       quantities=failing) if failing else {}
+    out = {}
+    for k in failing:
+        mine, theirs = np.asarray(values[k], float), np.asarray(got[k], float)
+        scale = float(results[k].scale) if results[k].scale else max(float(np.max(np.abs(theirs))), 1e-300)
+        r = float(np.max(np.abs(mine - theirs))) / scale
+        explains = r <= tolerance
+        text = ("explains: " if explains else "closest, does not explain: ") + \
+            f"Pinocchio's algorithms on its own reading of the bodies leave {r:.1e}; " + "; ".join(lines)
+        out[k] = [{"hypothesis": "mjcf_reading", "target": list(causes) if causes else None,
+                   "residual_max_rel_error": r, "explains": bool(explains), "closest": not explains,
+                   "evidence": text}]
+    return out
+
+
+def _pinocchio_bodies(state: PinocchioMjcfState):
+    """The chain with each moving body's inertia as Pinocchio's model has it (at our home pose, world frame)."""
+    pin, chain, model = state.pin, state.chain, state.model
+    data = model.createData()
+    pin.forwardKinematics(model, data, state.q(_home(chain)))
+    n = chain.n_joints
+    m, h, I = np.zeros(n), np.zeros((n, 3)), np.zeros((n, 3, 3))
+    index = {name: j for j, name in enumerate(chain.joint_names)}
+    for b in state.reading.bodies[1:]:
+        if not b.joints:
+            continue
+        first = b.joints[0].name
+        jid = model.getJointId(first) if model.existJointName(first) else model.getJointId(f"Composite_{first}")
+        Y = data.oMi[jid].act(model.inertias[jid])
+        j = index[b.joints[-1].name]
+        c = np.array(Y.lever)
+        m[j], h[j] = Y.mass, Y.mass * c
+        I[j] = np.array(Y.inertia) + Y.mass * (float(c @ c) * np.eye(3) - np.outer(c, c))
+    return dataclasses.replace(chain, masses=m, first_moments=h, rotational_inertias=I, reference_points=None,
+                               home_screws_ref=None, joint_frames_ref=None, first_moments_ref=None,
+                               rotational_inertias_ref=None)
+
+
+def _home(chain) -> np.ndarray:
+    q = np.zeros(chain.nq)
+    for j, t in enumerate(chain.joint_types):
+        if t == "floating":
+            q[chain.q_index[j] + 6] = 1.0
+        elif t == "spherical":
+            q[chain.q_index[j] + 3] = 1.0
+    return q
