@@ -1,8 +1,8 @@
 """``phasescrew conformance``: every peer engine and phasescrew's own against Pinocchio, on every robot.
 
 ``phasescrew conformance [ROBOT ...] [--peers NAME,...|all] [--samples N] [--seed S] [--tolerance T]
-[--floating-base] [--mimic] [--out DIR] [--jobs J] [--timeout S] [--no-isolate] [--dask ADDRESS]
-[--fail-on-disagreement] [--corpus]``
+[--floating-base] [--mimic] [--armature zero|model] [--out DIR] [--jobs J] [--timeout S] [--no-isolate]
+[--dask ADDRESS] [--fail-on-disagreement] [--corpus] [--mjcf FILE|mujoco]``
 
 ROBOT as for ``validate`` (default: :data:`phasescrew.conformance.DEFAULT_ROBOTS`).
 Writes into DIR (default ``reports/conformance``): per implementation a
@@ -23,6 +23,15 @@ interrupted. ``--floating-base`` and ``--mimic`` go to the loader (as for
 ``validate``): every implementation gets the chain as loaded (a free root ``root_joint``; mimic joints
 coupled), is checked against Pinocchio's free-flyer (and coupled) model, and the report's settings and
 header say which base model was compared; a peer that cannot represent it is skipped with the reason.
+
+ROBOT may be an MJCF file (read by :func:`phasescrew.load_mjcf`): the peers that read MJCF natively
+(``--peers mjcf``: MuJoCo and Pinocchio's own MJCF reader, ``pinocchio-mjcf``) read the file, the URDF-only
+peers are skipped with the reason. ``--armature model`` includes the model's joint armature in the reference
+and in every implementation (default ``zero``). ``--mjcf FILE`` (one URDF robot): conversion fidelity, the URDF
+against its MJCF conversion (``--mjcf mujoco``: MuJoCo's URDF compiler and ``mj_saveLastXML``, kept as
+``DIR/converted.xml``), per body, in ``DIR/conversion.json``/``.md``
+(:mod:`phasescrew.conformance.conversion`); the converted file is a robot of the matrix too, and a conversion
+that changes the dynamics counts as a disagreement.
 
 ``--corpus`` runs the importer-bug corpus (:mod:`phasescrew.corpus`) on the peers instead of the robots:
 a table entries × implementations (``pass``, ``CAUGHT``: a quantity over the tolerance, ``error``: refused
@@ -93,6 +102,10 @@ def add_arguments(parser) -> None:
     add_dask_timeout(parser)
     parser.add_argument("--fail-on-disagreement", action="store_true",
                         help="exit 1 when some implementation disagrees with Pinocchio")
+    parser.add_argument("--mjcf", default=None, metavar="FILE|mujoco",
+                        help="conversion fidelity: with one URDF robot, compare it with its MJCF conversion FILE "
+                             "(or MuJoCo's own, 'mujoco': its URDF compiler and mj_saveLastXML), run the matrix on "
+                             "both, and write DIR/conversion.json and .md (what the conversion changed, per body)")
     parser.add_argument("--corpus", action="store_true",
                         help="run the importer-bug corpus (phasescrew.corpus: minimal URDFs with frozen Pinocchio "
                              "values) on the peers instead of the robots; writes DIR/corpus.json")
@@ -178,8 +191,12 @@ def _matrix(args, stdout, stderr, peers, out) -> int:
     from ..harness import render as rp
     from ._progress import Progress
 
+    robots, conversion = list(args.robots), None
+    if args.mjcf is not None:
+        conversion = _conversion(args, robots)
+        robots.append(conversion.mjcf)
     with Progress(stderr, len(peers) + 1, "importing peers", unit="peer") as progress:
-        matrix = run_matrix(args.robots, peers=peers, samples=args.samples, seed=args.seed, tolerance=args.tolerance,
+        matrix = run_matrix(robots, peers=peers, samples=args.samples, seed=args.seed, tolerance=args.tolerance,
                             isolate=args.isolate, timeout=args.timeout, floating_base=args.floating_base,
                             mimic=args.mimic, armature=args.armature, jobs=args.jobs, dask=args.dask, dask_timeout=args.dask_timeout,
                             on_peer=lambda info: progress.advance(info.name),
@@ -198,6 +215,15 @@ def _matrix(args, stdout, stderr, peers, out) -> int:
                           out / info.name / REPORTS: _bundle({c.stem: c.outcome["texts"]["json"] for c in done_here})})
     files.update({out / "conformance.json": cr.to_json(doc),
                   out / "conformance.md": cr.to_markdown(doc), out / "conformance.html": cr.to_html(doc)})
+    if conversion is not None:
+        import json
+
+        from .._io import jsonable
+        from ..conformance.conversion import conversion_markdown
+        files.update({out / "conversion.json": json.dumps(jsonable(conversion.to_dict()), indent=1) + "\n",
+                      out / "conversion.md": conversion_markdown(conversion)})
+        if args.mjcf == "mujoco":
+            files[out / "converted.xml"] = Path(conversion.mjcf).read_text(encoding="utf-8")
     write_set(files)                                           # one set, all or nothing
     write_conformance_ci(args, doc, cr.to_markdown(doc))       # --junit-xml, GITHUB_STEP_SUMMARY
 
@@ -220,4 +246,30 @@ def _matrix(args, stdout, stderr, peers, out) -> int:
           f"tolerance {args.tolerance:g}, {base_model(doc['settings'])}: {len(disagreements)} disagreement(s)"
           + (f" ({len(precise)} within their precision's band, ~ok)" if precise else "")
           + (f"; not available: {', '.join(missing)}" if missing else "") + f"; reports in {args.out}/", file=stdout)
+    if conversion is not None:
+        dyn = ", ".join(f"{k} {v:.1e}" for k, v in conversion.dynamics.items()) or "not compared"
+        print(f"conversion {'keeps' if conversion.keeps_dynamics else 'changes'} the dynamics ({dyn}); changed: "
+              + ("; ".join(conversion.changes) or "nothing named") + f"; {args.out}/conversion.md", file=stdout)
+        if not conversion.keeps_dynamics:
+            disagreements.append(("conversion", conversion.mjcf))
     return 1 if (args.fail_on_disagreement and disagreements) else 0
+
+
+def _conversion(args, robots: list):
+    """``--mjcf``: the conversion report of the one URDF robot (MuJoCo's conversion in a temporary file)."""
+    import tempfile
+
+    from ..conformance.conversion import check_conversion, mujoco_conversion
+    from ..harness.validate import load_robot_spec
+    if len(robots) != 1:
+        raise InvalidInputError("--mjcf compares one URDF robot with its conversion: give exactly one ROBOT")
+    chain = load_robot_spec(robots[0], False, args.floating_base, args.mimic)
+    if chain.source_format != "urdf":
+        raise InvalidInputError(f"--mjcf: robot {robots[0]!r} is not a URDF")
+    if args.mjcf == "mujoco":
+        path = mujoco_conversion(chain, Path(tempfile.mkdtemp(prefix="phasescrew-conversion-")) / "converted.xml")
+    else:
+        path = Path(args.mjcf).resolve()
+        if not path.is_file():
+            raise InvalidInputError(f"--mjcf: no such file {args.mjcf!r}")
+    return check_conversion(chain, path, samples=args.samples, seed=args.seed, tolerance=args.tolerance)
