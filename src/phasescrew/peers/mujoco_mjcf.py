@@ -7,9 +7,12 @@ as for a URDF (the quantities are the rigid-body dynamics, without passive, actu
 ``body_gravcomp``, the fluid's ``density``, ``viscosity`` and ``wind``; actuation, springs, dampers and
 constraints disabled (``mjDSBL_ACTUATION``, ``mjDSBL_SPRING``, ``mjDSBL_DAMPER``, ``mjDSBL_CONSTRAINT``).
 ``dof_armature`` is zeroed unless the chain carries its model's armature (the ``--armature model`` setting),
-then MuJoCo keeps the file's own. Gravity is the chain's. The integrator is set to Euler (``mjd_inverseFD``
+then MuJoCo keeps the file's own; ``mj_setConst`` then recomputes what the compiler derived from them (MuJoCo 4
+keeps the mass matrix block of each "simple" body, armature included, precomputed: without it, the armature
+zeroed after compiling stays in M). Gravity is the chain's. The integrator is set to Euler (``mjd_inverseFD``
 refuses RK4; none of the quantities integrates). The potential energy is ``energy[0]`` less the constant
-energy of the bodies welded to the world (``mj_energyPos`` counts them; Pinocchio's zero does not).
+energy of the bodies welded to the world or to a mocap body (``mj_energyPos`` counts them; Pinocchio's zero
+does not, and phasescrew's reader fixes mocap bodies to the world).
 
 Coordinates (:mod:`phasescrew.model.mjcf_build`): joints are matched by MuJoCo's names (the unnamed named by
 :func:`phasescrew.model.mjcf.element_names`, as phasescrew's reader names them); hinge and slide ``qpos`` and
@@ -131,6 +134,7 @@ class MjcfState:
         model.opt.enableflags |= int(mj.mjtEnableBit.mjENBL_ENERGY)
         model.opt.integrator = int(mj.mjtIntegrator.mjINT_EULER)   # mjd_inverseFD refuses RK4; no quantity uses it
         self.model, self.data = model, mj.MjData(model)
+        mj.mj_setConst(model, self.data)   # MuJoCo precomputes the M block of a "simple" body, armature included
         names = element_names("joint", [mj.mj_id2name(model, mj.mjtObj.mjOBJ_JOINT, i) for i in range(model.njnt)])
         check_joints(chain, names, peer)
         if model.nv != chain.nv:
@@ -146,7 +150,8 @@ class MjcfState:
         self._jacr = np.zeros((3, model.nv))
         # mj_energyPos counts the bodies welded to the world (a constant): Pinocchio's zero leaves them out
         mj.mj_kinematics(model, self.data)
-        static = [b for b in range(1, model.nbody) if model.body_weldid[b] == 0]
+        static = [b for b in range(1, model.nbody)
+                  if model.body_weldid[b] == 0 or model.body_mocapid[model.body_weldid[b]] >= 0]
         self.static_energy = -float(sum(model.body_mass[b] * (model.opt.gravity @ self.data.xipos[b]) for b in static))
 
     def set(self, q, v=None, *, applied=None) -> None:

@@ -18,7 +18,9 @@ Coordinates
 
 How its reading differs (:func:`reading_differences`, and the diagnosis of a failing row,
 :func:`reading_diagnosis`)
-    Pinocchio's model gives each of our moving bodies a mass; where it is not MuJoCo's, the choices of
+    Pinocchio's model places each moving body's joint frame (at the file's pose) where MuJoCo places the body,
+    or elsewhere (a body whose joints have a ``pos``: at that ``pos``, named so). Pinocchio's model gives each
+    of our moving bodies a mass; where it is not MuJoCo's, the choices of
     :class:`~phasescrew.model.mjcf_inertia.ReadingVariant` (``settotalmass`` ignored, a default class's geom
     ``mass`` lost, visual geoms massless, mesh geoms read as 1 kg with a unit inertia) are tried, alone and
     together, on phasescrew's reader: the smallest set whose masses are Pinocchio's, body by body, names
@@ -251,6 +253,7 @@ def reading_differences(state: PinocchioMjcfState) -> tuple[list[str], tuple[str
     ours, theirs = _body_masses(chain), _pin_masses(state)
     differ = [n for n in chain.joint_names if not _same({n: ours[n]}, {n: theirs[n]})]
     lines = [f"Pinocchio composes the joints {c} (the same coordinates)" for c in state.composed]
+    lines += _placements(state)
     if not differ:
         return lines, ()
     names = [f.name for f in dataclasses.fields(ReadingVariant)]
@@ -275,6 +278,30 @@ def reading_differences(state: PinocchioMjcfState) -> tuple[list[str], tuple[str
     lines.append(f"Pinocchio's MJCF reader gives {len(differ)} of {len(ours)} moving bodies another mass ({total}): "
                  f"{shown}{more}; cause: {why}")
     return lines, causes
+
+
+def _placements(state: PinocchioMjcfState) -> list[str]:
+    """The bodies whose joint frame Pinocchio places elsewhere than MuJoCo's body frame at the file's pose: a
+    body with joints at ``pos = p`` is placed at ``p`` when Pinocchio does not move its frame back by ``-p``."""
+    from .mjcf_reading import world_poses
+    pin, model = state.pin, state.model
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))            # Pinocchio's q = 0: the file's pose
+    poses = world_poses(state.reading)
+    out = []
+    for b in state.reading.bodies[1:]:
+        if not b.joints or b.joints[0].type == "free":
+            continue
+        first = b.joints[0].name
+        jid = model.getJointId(first) if model.existJointName(first) else model.getJointId(f"Composite_{first}")
+        p_pin, (p, R) = np.array(data.oMi[jid].translation), poses[b.index]
+        d = float(np.linalg.norm(p_pin - p))
+        if d > 1e-9 * max(1.0, float(np.linalg.norm(p))):
+            anchor = any(float(np.linalg.norm(p_pin - (p + R @ j.pos))) <= 1e-9 * max(1.0, d) for j in b.joints)
+            out.append(f"Pinocchio places body {b.name!r} {d:.6g} m from MuJoCo's frame"
+                       + (" (at a joint's pos: the offset is not undone below the joint, so its subtree moves with it)"
+                          if anchor else ""))
+    return out
 
 
 def reading_diagnosis(chain, values: dict, inputs: dict, results: dict, tolerance: float) -> dict[str, list[dict]]:

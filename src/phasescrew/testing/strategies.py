@@ -6,7 +6,9 @@
   and rpy, random inertial frames and massless intermediate links;
 * :func:`chains` -- the same, loaded as :class:`~phasescrew.Chain`, optionally
   on a free root (``floating_base``) and with coupled mimic joints (``mimic``);
-* :func:`states` -- states ``q, v, a, tau`` for a chain (unit quaternions on floating joints);
+* :func:`mjcf_chains` -- chains read from random MJCF (:mod:`phasescrew.model.random_mjcf`): ball and free
+  joints, several joints composed in one body, joint ``ref``;
+* :func:`states` -- states ``q, v, a, tau`` for a chain (unit quaternions on floating and spherical joints);
 
 Requires ``hypothesis`` (the ``test`` extra); :mod:`phasescrew.testing` (the assertions) does not.
 """
@@ -19,10 +21,12 @@ import warnings
 import numpy as np
 from hypothesis import strategies as st
 
-from ..model.chain import Chain, load_urdf
+from ..model.chain import QUATERNION_OFFSET, Chain, load_urdf
+from ..model.mjcf_build import load_mjcf
+from ..model.random_mjcf import random_mjcf
 from ..model.random_urdf import JOINT_TYPES, MULTI_DOF_TYPES, random_urdf
 
-__all__ = ["urdf_trees", "chains", "states", "ALL_JOINT_TYPES"]
+__all__ = ["urdf_trees", "chains", "mjcf_chains", "states", "ALL_JOINT_TYPES"]
 
 #: Every URDF joint type the generator draws, planar and floating included.
 ALL_JOINT_TYPES = JOINT_TYPES + MULTI_DOF_TYPES
@@ -86,6 +90,14 @@ def chains(draw, *, floating_base: bool | None = False, **kwargs) -> Chain:
         return load_urdf(text, floating_base=free, mimic=bool(kwargs.get("mimic", False)))
 
 
+@st.composite
+def mjcf_chains(draw, *, min_bodies: int = 1, max_bodies: int = 4, free: bool = True) -> Chain:
+    """A :class:`~phasescrew.Chain` read from random MJCF (:func:`phasescrew.model.random_mjcf.random_mjcf`:
+    hinge, slide, ball and free joints, several joints in one body, joint ``ref``, inertials and geoms)."""
+    n = draw(st.integers(min_bodies, max_bodies))
+    return load_mjcf(random_mjcf(_HypothesisDraw(draw), n, free=free))
+
+
 _state_float = st.floats(-3.0, 3.0, allow_nan=False, allow_infinity=False)
 
 
@@ -94,7 +106,7 @@ def states(draw, chain: Chain, *, batch: int | None = None, max_rate: float = 3.
     """``{"q", "v", "a", "tau"}`` arrays of shape ``(nq,)``/``(nv,)`` (or ``(batch, nq)``/``(batch, nv)``).
 
     Angles (and positions, in metres) uniform over ``[-pi, pi]``, rates and
-    torques in ``[-max_rate, max_rate]``; each floating joint's quaternion is
+    torques in ``[-max_rate, max_rate]``; each floating or spherical joint's quaternion is
     four draws in ``[-1, 1]`` normalised (``(0, 0, 0, 1)`` when their norm is
     below 0.1, never a retry loop).
     """
@@ -108,9 +120,9 @@ def states(draw, chain: Chain, *, batch: int | None = None, max_rate: float = 3.
                         dtype=float).reshape(shape)
     q = arr(angle, chain.nq)
     for j, t in enumerate(chain.joint_types):
-        if t == "floating" and chain.joint_nq[j]:
-            qi = chain.q_index[j]
+        if t in QUATERNION_OFFSET and chain.joint_nq[j]:
+            qi = chain.q_index[j] + QUATERNION_OFFSET[t]
             quat = arr(st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False), 4).reshape(lead + (4,))
             norm = np.linalg.norm(quat, axis=-1, keepdims=True)
-            q[..., qi + 3:qi + 7] = np.where(norm < 0.1, np.array([0.0, 0.0, 0.0, 1.0]), quat / np.maximum(norm, 0.1))
+            q[..., qi:qi + 4] = np.where(norm < 0.1, np.array([0.0, 0.0, 0.0, 1.0]), quat / np.maximum(norm, 0.1))
     return {"q": q, "v": arr(rate, chain.nv), "a": arr(rate, chain.nv), "tau": arr(rate, chain.nv)}
