@@ -29,7 +29,6 @@ from __future__ import annotations
 import re
 import warnings
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -38,6 +37,7 @@ from ..model.chain import Chain, load_urdf, rpy_matrix
 from ..model.mjcf import read_mjcf
 from ..model.mjcf_build import load_mjcf
 from ..model.urdf import parse_urdf
+from ..peers.mujoco_mjcf import mujoco_conversion
 from ..reference.metrics import draw_states, relative_errors
 
 __all__ = ["BodyChange", "ConversionReport", "check_conversion", "mujoco_conversion", "conversion_markdown"]
@@ -83,17 +83,6 @@ class ConversionReport:
         return {"urdf": self.urdf, "mjcf": self.mjcf, "samples": self.samples, "tolerance": self.tolerance,
                 "keeps_dynamics": self.keeps_dynamics, "dynamics": dict(self.dynamics),
                 "changes": list(self.changes), "bodies": [b.to_dict() for b in self.bodies], "notes": list(self.notes)}
-
-
-def mujoco_conversion(urdf_chain: Chain, out: Path) -> Path:
-    """Convert the chain's URDF with MuJoCo's URDF compiler and ``mj_saveLastXML`` into ``out``; returns ``out``."""
-    from ..peers._common import require, strip_mesh_geometry
-    mj = require("mujoco", "mujoco")
-    model = mj.MjModel.from_xml_string(strip_mesh_geometry(urdf_chain.urdf_text))
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    mj.mj_saveLastXML(str(out), model)
-    return out
 
 
 def _body_world(chain: Chain, j: int):

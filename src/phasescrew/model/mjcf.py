@@ -253,7 +253,7 @@ class _Attrs:
         return float(self.vec(key, 1, [default])[0])
 
     def choice(self, key: str, options, default: str) -> str:
-        value = self.text(key, default)
+        value = self.text(key, default) or default
         if value not in options:
             raise self.doc.error(f"attribute {key!r}: {value!r} is not one of {', '.join(options)}", self.el)
         return value

@@ -95,6 +95,10 @@ def _mat(R: np.ndarray) -> tuple[tuple[float, ...], ...]:
     return tuple(tuple(float(x) for x in row) for row in R)
 
 
+def _vec(v) -> tuple[float, float, float]:
+    return float(v[0]), float(v[1]), float(v[2])
+
+
 def _anchor(b: MJCFBody) -> np.ndarray:
     """Where the body's link sits in the body frame: its last joint's anchor (zero without joints or free)."""
     if b.joints and b.joints[-1].type != "free":
@@ -151,7 +155,7 @@ def to_links(model: MJCFModel, *, mimic: bool = False) -> tuple[URDFModel, list[
         line = model.document.where(b.element)[1]
         if not b.joints:
             name = _unique(f"{b.name}:weld", taken)
-            joints[name] = URDFJoint(name, "fixed", parent_link, b.name, xyz=tuple(xyz), rotation=_mat(R), line=line)
+            joints[name] = URDFJoint(name, "fixed", parent_link, b.name, xyz=_vec(xyz), rotation=_mat(R), line=line)
         elif b.joints[0].type == "free":
             j = b.joints[0]
             joints[j.name] = URDFJoint(j.name, "floating", WORLD, b.name, line=model.document.where(j.element)[1])
@@ -172,14 +176,14 @@ def to_links(model: MJCFModel, *, mimic: bool = False) -> tuple[URDFModel, list[
                 lo, hi = (j.range if j.limited and j.type in ("hinge", "slide") else (None, None))
                 master = coupled.get(j.name)
                 joints[j.name] = URDFJoint(
-                    j.name, _TYPES[j.type], prev_link, child, xyz=tuple(float(x) for x in jxyz), rotation=_mat(jR),
-                    axis=tuple(float(x) for x in j.axis), has_limit=lo is not None, lower=lo, upper=hi,
+                    j.name, _TYPES[j.type], prev_link, child, xyz=_vec(jxyz), rotation=_mat(jR),
+                    axis=_vec(j.axis), has_limit=lo is not None, lower=lo, upper=hi,
                     mimic=master[0] if master else None, mimic_multiplier=master[1] if master else 1.0,
                     mimic_offset=master[2] if master else 0.0, line=model.document.where(j.element)[1])
                 if not last:
                     links[child] = URDFLink(child, line=line)
                 prev_link, prev_anchor = child, p
-        links[b.name] = URDFLink(b.name, mass=float(b.mass), com_xyz=tuple(float(x) for x in b.com - off),
+        links[b.name] = URDFLink(b.name, mass=float(b.mass), com_xyz=_vec(b.com - off),
                                  inertia=_mat(b.inertia), has_inertial=True, line=line)
     urdf = URDFModel(name=model.name, links=links, joints=joints, root=WORLD, source=model.source, text="",
                      sha256=model.document.sha256, diagnostics=tuple(notes))

@@ -273,9 +273,9 @@ class _Compiler:
             if g.type == "plane" and not static:
                 raise self.doc.error("plane only allowed in static bodies", g.element)
             geoms.append(self.geom(g, infer))
-        mass, com, R, diag, defined = 0.0, None, np.eye(3), np.zeros(3), False
-        if explicit:
-            inr = b.inertial
+        mass, com, R, diag, defined = 0.0, np.zeros(3), np.eye(3), np.zeros(3), False
+        inr = b.inertial
+        if inr is not None:
             mass, com, defined = inr.mass, np.asarray(inr.pos, float), True
             if inr.full is not None:
                 f = inr.full
@@ -292,8 +292,8 @@ class _Compiler:
                 mass, com, R, diag = sel[0]
                 defined = True
             elif len(sel) > 1:
-                mass = sum(x[0] for x in sel)
-                com = sum(x[0] * x[1] for x in sel) / mass
+                mass = float(sum(x[0] for x in sel))
+                com = np.sum([x[0] * x[1] for x in sel], axis=0) / mass
                 full = np.zeros((3, 3))
                 for m, p, Rg, d in sel:
                     dp = p - com

@@ -33,6 +33,7 @@ import hashlib
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -59,7 +60,7 @@ class Document:
     file read (the main one first), with their SHA-256 in ``sha256`` (of the concatenated texts).
     """
 
-    root: object
+    root: Any
     file: str | None
     directory: Path | None
     text: str
@@ -184,8 +185,8 @@ def read_defaults(doc: Document) -> Defaults:
     section adds to the class ``main`` (it cannot be renamed), a nested class copies its parent's attributes
     when it is created (after the parent's own elements, before later sections change the parent), and class
     names are unique."""
-    classes: dict[str, dict[str, dict[str, tuple[str, object]]]] = {"main": {}}
-    stack: list[tuple[object, str | None]] = [(el, None) for el in reversed(doc.root.findall("default"))]
+    classes: dict[str, dict[str, dict[str, tuple[str, Any]]]] = {"main": {}}
+    stack: list[tuple[Any, str | None]] = [(el, None) for el in reversed(doc.root.findall("default"))]
     while stack:
         el, parent = stack.pop()
         name = el.get("class")

@@ -32,10 +32,10 @@ from pathlib import Path
 import numpy as np
 
 from ..model.mjcf import element_names
-from ._common import check_joints, require
+from ._common import check_joints, require, strip_mesh_geometry
 from ._floating import quaternion_matrix
 
-__all__ = ["MjcfState", "MjcfCoordinates", "mjcf_model"]
+__all__ = ["MjcfState", "MjcfCoordinates", "mjcf_model", "mujoco_conversion"]
 
 
 def mjcf_model(mj, chain):
@@ -59,7 +59,7 @@ class MjcfCoordinates:
             k = {"floating": 6, "spherical": 3}.get(t, 1)
             self.T[da:da + k, vi:vi + k] = np.eye(k)
         self.free = [b for b in self.blocks if b[0] == "floating"]
-        self._q = None
+        self._q = np.zeros(chain.nq)
 
     def qpos(self, q, out) -> None:
         """MuJoCo's ``qpos`` of our ``q`` (into ``out``)."""
@@ -188,3 +188,13 @@ class MjcfState:
         if self.base is None:
             return J[:, self.v_index]
         return self.base.jacobian(J)
+
+
+def mujoco_conversion(urdf_chain, out) -> Path:
+    """Convert the chain's URDF with MuJoCo's URDF compiler and ``mj_saveLastXML`` into ``out``; returns ``out``."""
+    mj = require("mujoco", "mujoco")
+    model = mj.MjModel.from_xml_string(strip_mesh_geometry(urdf_chain.urdf_text))
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    mj.mj_saveLastXML(str(out), model)
+    return out

@@ -10,7 +10,8 @@ unless the chain carries its model's, then Pinocchio's reading of it is kept), a
 Coordinates
     Joints are matched by name. Pinocchio composes the joints of one body into a ``JointModelComposite`` named
     ``Composite_<first joint>``, whose coordinates are the body's joints' in document order: matched
-    coordinate by coordinate. Pinocchio's ``q = 0`` is the file's pose, MuJoCo's ``qpos0``: a hinge's or
+    coordinate by coordinate. Its reader reads the first ``<body>`` of ``<worldbody>`` only: the other
+    top-level bodies are missing from its model, which the refusal names. Pinocchio's ``q = 0`` is the file's pose, MuJoCo's ``qpos0``: a hinge's or
     slide's Pinocchio coordinate is our ``q - ref``. A free joint's ``q`` is ours moved into its placement
     (``M_0^-1`` of our world pose), its velocity ``(v; w)`` ours reordered; ball joints are the same
     coordinates. A body or joint that Pinocchio's model does not have is the adapter's refusal (the
@@ -96,6 +97,25 @@ def _joint_map(pin, chain, model):
     return reading, out, dropped, composed
 
 
+def _why_dropped(reading, model) -> str:
+    """The cause when every dropped body hangs from a top-level body other than the first: Pinocchio's reader
+    reads the first ``<body>`` of ``<worldbody>`` only (``get_child("body")``)."""
+    top = [b for b in reading.bodies[1:] if b.parent == 0]
+    names = {model.names[i] for i in range(1, model.njoints)} | {model.names[i].removeprefix("Composite_")
+                                                                 for i in range(1, model.njoints)}
+
+    def root(b):
+        while b.parent != 0:
+            b = reading.bodies[b.parent]
+        return b
+    lost = [b for b in reading.bodies[1:] if b.joints and b.joints[0].name not in names]
+    if top and lost and all(root(b) is not top[0] for b in lost):
+        return (f"; cause: Pinocchio's reader reads the first body of <worldbody> ({top[0].name!r}) and its "
+                f"subtree only: the other top-level bodies ({', '.join(sorted({root(b).name for b in lost}))}) "
+                "are dropped")
+    return ""
+
+
 class PinocchioMjcfState:
     """Pinocchio's model of the MJCF file, its data and the coordinate maps (module docstring)."""
 
@@ -107,7 +127,8 @@ class PinocchioMjcfState:
         self.composed = composed
         if dropped or model.nv != chain.nv:
             raise ValueError(f"pinocchio-mjcf on robot {chain.name!r}: its model has nv = {model.nv} for "
-                             f"MuJoCo's {chain.nv}: it drops " + "; ".join(dropped or ["no body (joints differ)"]))
+                             f"MuJoCo's {chain.nv}: it drops " + "; ".join(dropped or ["no body (joints differ)"])
+                             + _why_dropped(self.reading, model))
         if not chain.has_armature:
             model.armature[:] = 0.0
         model.gravity.linear = np.asarray(chain.gravity, dtype=float)
