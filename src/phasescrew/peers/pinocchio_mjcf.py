@@ -8,7 +8,8 @@ unless the chain carries its model's, then Pinocchio's reading of it is kept), a
 ``computeJointJacobians``).
 
 Coordinates
-    Joints are matched by name. Pinocchio composes the joints of one body into a ``JointModelComposite`` named
+    Joints are matched by name (Pinocchio names an unnamed joint after its body, ``<body>Joint_<k>``: those are
+    matched by their body's place in the first top-level body's subtree). Pinocchio composes the joints of one body into a ``JointModelComposite`` named
     ``Composite_<first joint>``, whose coordinates are the body's joints' in document order: matched
     coordinate by coordinate. Its reader reads the first ``<body>`` of ``<worldbody>`` only: the other
     top-level bodies are missing from its model, which the refusal names. Pinocchio's ``q = 0`` is the file's pose, MuJoCo's ``qpos0``: a hinge's or
@@ -75,12 +76,19 @@ def _joint_map(pin, chain, model):
     """``{our joint: (Pinocchio joint id, q offset, v offset, kind)}`` and the per-body structural differences."""
     reading = read_compiled(chain.source)
     by_name = {model.names[i]: i for i in range(1, model.njoints)}
+    moving = [b for b in reading.bodies[1:] if b.joints]
+    by_order = {}            # unnamed joints (Pinocchio: "<body>Joint_<k>"): the first body's subtree, in order
+    first_tree = [b for b in moving if _root(reading, b) is _root(reading, moving[0])] if moving else []
+    if len(first_tree) == model.njoints - 1:
+        by_order = {b.index: i + 1 for i, b in enumerate(first_tree)}
     out, dropped, composed = {}, [], []
     for b in reading.bodies[1:]:
         if not b.joints:
             continue
         first = b.joints[0].name
         jid = by_name.get(first, by_name.get(f"Composite_{first}"))
+        if jid is None and b.joints[0].given_name is None:
+            jid = by_order.get(b.index)
         if jid is None:
             dropped.append(f"body {b.name!r} (joints {', '.join(j.name for j in b.joints)})")
             continue
@@ -97,6 +105,23 @@ def _joint_map(pin, chain, model):
     return reading, out, dropped, composed
 
 
+def _root(reading, b):
+    while b.parent != 0:
+        b = reading.bodies[b.parent]
+    return b
+
+
+def _pin_joint(model, reading, b) -> int:
+    """Pinocchio's joint of one of our moving bodies (by name; unnamed: the body's place in the first subtree)."""
+    first = b.joints[0].name
+    if model.existJointName(first):
+        return model.getJointId(first)
+    if model.existJointName(f"Composite_{first}"):
+        return model.getJointId(f"Composite_{first}")
+    moving = [x for x in reading.bodies[1:] if x.joints and _root(reading, x) is _root(reading, b)]
+    return 1 + moving.index(b)
+
+
 def _why_dropped(reading, model) -> str:
     """The cause when every dropped body hangs from a top-level body other than the first: Pinocchio's reader
     reads the first ``<body>`` of ``<worldbody>`` only (``get_child("body")``)."""
@@ -105,9 +130,7 @@ def _why_dropped(reading, model) -> str:
                                                                  for i in range(1, model.njoints)}
 
     def root(b):
-        while b.parent != 0:
-            b = reading.bodies[b.parent]
-        return b
+        return _root(reading, b)
     lost = [b for b in reading.bodies[1:] if b.joints and b.joints[0].name not in names]
     if top and lost and all(root(b) is not top[0] for b in lost):
         return (f"; cause: Pinocchio's reader reads the first body of <worldbody> ({top[0].name!r}) and its "
@@ -231,7 +254,7 @@ def space_jacobian(state: PinocchioMjcfState, q) -> np.ndarray:
     pin, n = state.pin, state.chain.nv
 
     def one(qb):
-        J = np.array(pin.computeJointJacobians(state.model, state.data, state.q(qb)))
+        J = np.array(pin.computeJointJacobians(state.model, state.data, state.q(qb))).reshape(6, -1)
         return J[np.r_[3:6, 0:3]][:, state.perm]
     return per_state(one, as_states(q, state.chain.nq), shape=(6, n))
 
@@ -249,10 +272,7 @@ def _pin_masses(state: PinocchioMjcfState) -> dict[str, float]:
     model = state.model
     for b in state.reading.bodies[1:]:
         if b.joints:
-            last = b.joints[-1].name
-            first = b.joints[0].name
-            jid = model.getJointId(first) if model.existJointName(first) else model.getJointId(f"Composite_{first}")
-            out[last] = float(model.inertias[jid].mass)
+            out[b.joints[-1].name] = float(model.inertias[_pin_joint(model, state.reading, b)].mass)
     return out
 
 
@@ -313,8 +333,7 @@ def _placements(state: PinocchioMjcfState) -> list[str]:
     for b in state.reading.bodies[1:]:
         if not b.joints or b.joints[0].type == "free":
             continue
-        first = b.joints[0].name
-        jid = model.getJointId(first) if model.existJointName(first) else model.getJointId(f"Composite_{first}")
+        jid = _pin_joint(model, state.reading, b)
         p_pin, (p, R) = np.array(data.oMi[jid].translation), poses[b.index]
         d = float(np.linalg.norm(p_pin - p))
         if d > 1e-9 * max(1.0, float(np.linalg.norm(p))):
@@ -367,8 +386,7 @@ def _pinocchio_bodies(state: PinocchioMjcfState):
     for b in state.reading.bodies[1:]:
         if not b.joints:
             continue
-        first = b.joints[0].name
-        jid = model.getJointId(first) if model.existJointName(first) else model.getJointId(f"Composite_{first}")
+        jid = _pin_joint(model, state.reading, b)
         Y = data.oMi[jid].act(model.inertias[jid])
         j = index[b.joints[-1].name]
         c = np.array(Y.lever)

@@ -12,15 +12,19 @@ What each joint becomes, from the chain's data only (home frames, home screws, b
     ====================== ==========================================================================
     chain joint type       Pinocchio joint
     ====================== ==========================================================================
-    revolute               ``JointModelRevoluteUnaligned(axis)``, the axis in the joint frame (the
-                           home screw's angular part rotated into ``joint_frames[j]``)
-    continuous             ``JointModelRevoluteUnboundedUnaligned(axis)`` (``q = (cos, sin)`` there)
-    prismatic              ``JointModelPrismaticUnaligned(axis)`` (the screw's linear part)
+    revolute               ``JointModelRZ`` in the joint frame turned so that ``e_z`` is the axis (the
+                           home screw's angular part), the smallest such turn
+    continuous             ``JointModelRUBZ`` in that frame (``q = (cos, sin)`` there)
+    prismatic              ``JointModelPZ`` in that frame (the screw's linear part)
     planar                 ``JointModelPlanar``, placed at the plane frame (the chain's joint frame)
     floating               ``JointModelFreeFlyer``
     spherical              ``JointModelSpherical`` (``q`` the quaternion ``(x, y, z, w)``, ``v`` the
                            child-frame angular velocity: the chain's own coordinates)
     ====================== ==========================================================================
+
+Aligned joints rather than ``JointModelRevoluteUnaligned``: Pinocchio 4.1's ``computeKineticEnergy`` leaves
+a ``RevoluteUnaligned`` joint's armature out of the energy (measured: the aligned and prismatic joints
+include it, as ``crba`` and ``rnea`` do for all), and its ``RevoluteUnboundedUnaligned`` takes no axis.
 
 Joints are added depth first (Pinocchio's algorithms need each subtree's coordinates contiguous). Each
 joint's placement is its home frame in its parent joint's home frame (``H_parent^-1 H_j``; the world
@@ -38,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from ..model.chain import Chain
+from ..model.chain import Chain, plane_frame
 
 __all__ = ["model_from_chain"]
 
@@ -54,28 +58,18 @@ def _frames_and_inertias(chain: Chain):
             np.asarray(chain.reference_points))
 
 
-def _local_axis(chain: Chain, j: int, screws: np.ndarray, R: np.ndarray) -> np.ndarray:
-    """The unit axis of a 1-DoF joint in its joint frame, from its home screw ``(w; v)``."""
+def _axis_frame(chain: Chain, j: int, screws: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """The rotation of a 1-DoF joint's Pinocchio frame: the joint frame turned so that ``e_z`` is the axis (the
+    home screw's angular part, or linear part for a prismatic joint, taken into the joint frame)."""
     s = screws[chain.column_index[j]]
-    axis = s[3:] if chain.joint_types[j] == "prismatic" else s[:3]
-    axis = R.T @ axis
-    return axis / np.linalg.norm(axis)
+    axis = R.T @ (s[3:] if chain.joint_types[j] == "prismatic" else s[:3])
+    return R @ plane_frame(axis / np.linalg.norm(axis))
 
 
-def _joint_model(pin: Any, chain: Chain, j: int, screws: np.ndarray, R: np.ndarray) -> Any:
+def _joint_model(pin: Any, chain: Chain, j: int) -> Any:
     t = chain.joint_types[j]
-    if t == "floating":
-        return pin.JointModelFreeFlyer()
-    if t == "spherical":
-        return pin.JointModelSpherical()
-    if t == "planar":
-        return pin.JointModelPlanar()
-    axis = _local_axis(chain, j, screws, R)
-    if t == "prismatic":
-        return pin.JointModelPrismaticUnaligned(axis)
-    if t == "continuous":
-        return pin.JointModelRevoluteUnboundedUnaligned(axis)
-    return pin.JointModelRevoluteUnaligned(axis)
+    return {"floating": pin.JointModelFreeFlyer, "spherical": pin.JointModelSpherical, "planar": pin.JointModelPlanar,
+            "prismatic": pin.JointModelPZ, "continuous": pin.JointModelRUBZ}.get(t, pin.JointModelRZ)()
 
 
 def _body_inertia(pin: Any, m: float, h: np.ndarray, I_o: np.ndarray, R: np.ndarray, p: np.ndarray) -> Any:
@@ -127,19 +121,22 @@ def model_from_chain(pin: Any, chain: Chain) -> Any:
     model = pin.Model()
     model.name = chain.name
     ids: dict[int, int] = {}
+    rot: dict[int, np.ndarray] = {}
     for j in _depth_first(chain):
         F = np.asarray(frames[j], dtype=float)
         R, p = F[:3, :3], F[:3, 3]
+        if chain.joint_types[j] in ("revolute", "continuous", "prismatic"):
+            R = _axis_frame(chain, j, screws, R)
+        rot[j] = R
         parent = chain.parents[j]
         if parent < 0:
             placement = pin.SE3(R, p + points[j])
             parent_id = 0
         else:
-            Fp = np.asarray(frames[parent], dtype=float)
-            Rp, pp = Fp[:3, :3], Fp[:3, 3]
+            Rp, pp = rot[parent], np.asarray(frames[parent], dtype=float)[:3, 3]
             placement = pin.SE3(Rp.T @ R, Rp.T @ (p - pp))
             parent_id = ids[parent]
-        jid = model.addJoint(parent_id, _joint_model(pin, chain, j, screws, R), placement, chain.joint_names[j])
+        jid = model.addJoint(parent_id, _joint_model(pin, chain, j), placement, chain.joint_names[j])
         ids[j] = jid
         model.appendBodyToJoint(jid, _body_inertia(pin, float(chain.masses[j]), np.asarray(h_all[j], float),
                                                    np.asarray(I_all[j], float), R, p), pin.SE3.Identity())
