@@ -13,8 +13,10 @@ For every ``.xml`` file under the installed ``gymnasium`` and ``dm_control`` pac
 5. MuJoCo's own row (the ``mujoco`` adapter on the file) and Pinocchio's own MJCF reader (``pinocchio-mjcf``):
    agrees, disagrees (with the explained cause), or refuses (with its message).
 
-Writes the JSON summary and a Markdown table (the docs' table, ``docs/mjcf.md``, includes it). Nothing is
-downloaded: the files are the installed packages' (the ``mjcf`` extra).
+Writes the JSON summary and a Markdown table (the docs' table, ``docs/mjcf.md``, includes it), and, first, the
+conversion fidelity of MuJoCo's URDF -> MJCF conversion on validate's default robots (``conversion.json``,
+``conversion.md`` beside them). Nothing is downloaded: the files are the installed packages' (the ``mjcf`` extra)
+and example-robot-data's.
 """
 
 from __future__ import annotations
@@ -166,17 +168,54 @@ def markdown(doc: dict) -> str:
     return "\n".join(lines)
 
 
+def conversions(samples: int) -> tuple[dict, str]:
+    """MuJoCo's URDF -> MJCF conversion (its URDF compiler, ``mj_saveLastXML``) of validate's default robots (the
+    fixed-base arms of example-robot-data), checked body by body: the JSON and a Markdown summary."""
+    import tempfile
+
+    import phasescrew as ps
+    from phasescrew.conformance.conversion import check_conversion, mujoco_conversion
+    from phasescrew.harness.validate import DEFAULT_ROBOTS
+    rows, lines = [], ["| robot | keeps the dynamics | M | g | ID | what the conversion changed |", "|---|---|---|---|---|---|"]
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in DEFAULT_ROBOTS:
+            chain = ps.load_robot(name)
+            if not chain.is_one_dof:
+                continue
+            try:
+                path = mujoco_conversion(chain, Path(tmp) / f"{name}.xml")
+            except ValueError as exc:               # MuJoCo's URDF compiler refuses the file
+                reason = " ".join(str(exc).split())
+                rows.append({"robot": name, "refused": reason})
+                lines.append(f"| `{name}` | MuJoCo refuses the URDF: {reason[:120]} | | | | |")
+                continue
+            report = check_conversion(chain, path, samples=samples)
+            rows.append({"robot": name, **report.to_dict()})
+            d = report.dynamics
+            changed = "; ".join(c.split(" (")[0] if c.startswith("numbers") else c for c in report.changes)
+            lines.append(f"| `{name}` | {'yes' if report.keeps_dynamics else 'no'} | {d.get('mass_matrix', 0):.1e} | "
+                         f"{d.get('gravity_torque', 0):.1e} | {d.get('inverse_dynamics', 0):.1e} | {changed} |")
+    return {"schema": "phasescrew.mjcf_conversion/1", "samples": samples, "robots": rows}, "\n".join(lines) + "\n"
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samples", type=int, default=20)
     ap.add_argument("--json", default="reports/mjcf/sweep.json")
     ap.add_argument("--md", default="reports/mjcf/sweep.md")
+    ap.add_argument("--conversions-only", action="store_true", help="only the URDF -> MJCF conversions")
     args = ap.parse_args()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        doc = sweep(args.samples)
     from phasescrew._io import jsonable
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        conv, conv_md = conversions(args.samples)
+        Path(args.json).with_name("conversion.json").write_text(json.dumps(jsonable(conv), indent=1) + "\n",
+                                                                encoding="utf-8")
+        Path(args.md).with_name("conversion.md").write_text(conv_md, encoding="utf-8")
+        if args.conversions_only:
+            return 0
+        doc = sweep(args.samples)
     Path(args.json).write_text(json.dumps(jsonable(doc), indent=1) + "\n", encoding="utf-8")
     Path(args.md).write_text(markdown(doc), encoding="utf-8")
     print(json.dumps(doc["counts"]), doc["worst"])

@@ -156,11 +156,11 @@ def check_conversion(urdf, mjcf, *, samples: int = 50, seed: int = 0, tolerance:
     if fused:
         changes.append(f"fused fixed bodies (URDF links that are no MJCF body): {', '.join(fused)}")
     digits_m, digits_u = _digits(reading.document.text), _digits(u.urdf_text)
-    rounded = digits_m < digits_u
-    if rounded:
-        changes.append(f"numbers rounded: the MJCF writes at most {digits_m} significant digits, the URDF up to "
-                       f"{digits_u} (mj_saveLastXML prints 6): masses, inertias and frames change by up to "
-                       f"{0.5 * 10.0 ** (1 - digits_m):.0e} relative")
+    rounded = digits_m < 17              # fewer digits than a double needs: the derived numbers (principal axes
+    if rounded:                          # and moments a converter computes) are rounded too
+        changes.append(f"numbers rounded: the MJCF writes at most {digits_m} significant digits (the URDF up to "
+                       f"{digits_u}; mj_saveLastXML prints 6, also for the principal axes and moments it derives): "
+                       f"masses, inertias and frames change by up to {0.5 * 10.0 ** (1 - digits_m):.0e} relative")
     for what, arr in (("armature", m.model_armature), ("damping", m.damping)):
         added = [f"{n} {a:g}" for n, a in zip(m.joint_names, arr) if a > 0]
         if added:

@@ -12,8 +12,8 @@ What each joint becomes, from the chain's data only (home frames, home screws, b
     ====================== ==========================================================================
     chain joint type       Pinocchio joint
     ====================== ==========================================================================
-    revolute               ``JointModelRZ`` in the joint frame turned so that ``e_z`` is the axis (the
-                           home screw's angular part), the smallest such turn
+    revolute               ``JointModelRZ`` in a frame at the joint's origin whose ``e_z`` is the axis
+                           (the home screw's angular part)
     continuous             ``JointModelRUBZ`` in that frame (``q = (cos, sin)`` there)
     prismatic              ``JointModelPZ`` in that frame (the screw's linear part)
     planar                 ``JointModelPlanar``, placed at the plane frame (the chain's joint frame)
@@ -42,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from ..model.chain import Chain, plane_frame
+from ..model.chain import Chain
 
 __all__ = ["model_from_chain"]
 
@@ -58,12 +58,17 @@ def _frames_and_inertias(chain: Chain):
             np.asarray(chain.reference_points))
 
 
-def _axis_frame(chain: Chain, j: int, screws: np.ndarray, R: np.ndarray) -> np.ndarray:
-    """The rotation of a 1-DoF joint's Pinocchio frame: the joint frame turned so that ``e_z`` is the axis (the
-    home screw's angular part, or linear part for a prismatic joint, taken into the joint frame)."""
+def _axis_frame(chain: Chain, j: int, screws: np.ndarray) -> np.ndarray:
+    """The rotation of a 1-DoF joint's Pinocchio frame: any right-handed frame whose ``e_z`` is the joint's world
+    axis (the home screw's angular part, or linear part for a prismatic joint), completed from ``e_x`` (``e_y``
+    when the axis is within 26 degrees of ``e_x``): well conditioned for every axis."""
     s = screws[chain.column_index[j]]
-    axis = R.T @ (s[3:] if chain.joint_types[j] == "prismatic" else s[:3])
-    return R @ plane_frame(axis / np.linalg.norm(axis))
+    u = s[3:] if chain.joint_types[j] == "prismatic" else s[:3]
+    u = u / np.linalg.norm(u)
+    a = np.array([1.0, 0.0, 0.0]) if abs(u[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    b1 = a - (a @ u) * u
+    b1 /= np.linalg.norm(b1)
+    return np.column_stack([b1, np.cross(u, b1), u])
 
 
 def _joint_model(pin: Any, chain: Chain, j: int) -> Any:
@@ -126,7 +131,7 @@ def model_from_chain(pin: Any, chain: Chain) -> Any:
         F = np.asarray(frames[j], dtype=float)
         R, p = F[:3, :3], F[:3, 3]
         if chain.joint_types[j] in ("revolute", "continuous", "prismatic"):
-            R = _axis_frame(chain, j, screws, R)
+            R = _axis_frame(chain, j, screws)
         rot[j] = R
         parent = chain.parents[j]
         if parent < 0:
