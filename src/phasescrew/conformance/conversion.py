@@ -7,7 +7,7 @@ and compares them:
 * **dynamics**: the mass matrix, gravity torque and inverse dynamics of both chains (phasescrew's engine,
   checked against Pinocchio on each reading separately by ``validate``/``conformance``) on the same random
   states (:func:`phasescrew.reference.draw_states` of the URDF chain, joints matched by name), with the error
-  measure of :data:`phasescrew.reference.ERROR_MEASURE`: the conversion keeps the dynamics when every error is
+  measure of :data:`phasescrew.reference.metrics.ERROR_MEASURE`: the conversion keeps the dynamics when every error is
   at most ``tolerance``;
 * **per body** (each moving joint's body, at the home pose, world frame): mass, centre of mass, rotational
   inertia; a body whose MJCF inertia is its URDF inertia with the products of inertia set to zero (in the

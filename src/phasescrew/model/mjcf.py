@@ -29,9 +29,9 @@ Joints
     more than 6 degrees of freedom, and a free joint that is not alone or not in a top-level body are the
     compiler's errors. A joint or body without a name is named ``joint<id>`` / ``body<id>`` (MuJoCo's ids,
     a depth-first walk in document order), made unique (:func:`element_names`).
-Left out, with one note each (no effect on M or g, or passive and constraint forces, which none of
-phasescrew's quantities include)
-    sites, cameras, lights, tendons, actuators, sensors, contacts, keyframes, non-joint equalities, visual
+Left out, with one note each
+    What has no effect on M or g, or makes passive and constraint forces (which none of phasescrew's
+    quantities include): sites, cameras, lights, tendons, actuators, sensors, contacts, keyframes, non-joint equalities, visual
     and size settings, ``stiffness``/``springref`` (springs), ``frictionloss``, ``gravcomp`` (a passive
     force in MuJoCo), ``mocap`` bodies (fixed in the dynamics). Refused (:class:`~phasescrew.errors.MJCFUnsupportedError`):
     ``<composite>``, ``<flexcomp>``, ``<flex>``, ``<attach>``, ``<replicate>`` and body plugins.

@@ -110,8 +110,8 @@ def accumulate(pos: np.ndarray, quat: np.ndarray, child_pos: np.ndarray, child_q
     return np.asarray(pos, float) + np.array(moved), quat_mul(quat, child_quat)
 
 
-#: The stopping rule of MuJoCo's Jacobi iteration for a mesh's principal axes: the off-diagonal part of the
-#: rotated inertia below ``EIG_RTOL`` times its Frobenius norm. The axes are then approximate (a mesh's compiled
+#: MuJoCo's Jacobi iteration for a mesh's principal axes stops when the off-diagonal part of the
+#: rotated inertia is below ``EIG_RTOL`` times its Frobenius norm. The axes are then approximate (a mesh's compiled
 #: inertia is off the exact tensor by up to about 1e-7 relative), so phasescrew reproduces the iteration. MuJoCo
 #: 3.12's source (``mjuu_eig3``) stops on absolute 1e-12 thresholds instead; the installed MuJoCo 4.0.1, whose
 #: source is not at hand, compiles dm_control's 90 meshes as this rule does, to 1e-14, and no other rule tried

@@ -18,8 +18,8 @@ Coordinates
     coordinates. A body or joint that Pinocchio's model does not have is the adapter's refusal (the
     peer's reading: every row ``error``), naming the bodies.
 
-How its reading differs (:func:`reading_differences`, and the diagnosis of a failing row,
-:func:`reading_diagnosis`)
+How its reading differs
+    (:func:`reading_differences`, and the diagnosis of a failing row, :func:`reading_diagnosis`.)
     Pinocchio's model places each moving body's joint frame (at the file's pose) where MuJoCo places the body,
     or elsewhere (a body whose joints have a ``pos``: at that ``pos``, named so). Pinocchio's model gives each
     of our moving bodies a mass; where it is not MuJoCo's, the choices of

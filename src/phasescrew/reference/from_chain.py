@@ -6,7 +6,7 @@ a chain made in code -- has no text Pinocchio can read the way phasescrew did, s
 algorithms (RNEA, CRBA, ABA, their derivatives) on a ``pinocchio.Model`` assembled joint by joint from the
 chain's record: this is what "the reference on MJCF" means. It does not make Pinocchio part of the engine (the
 engine never sees this model) and it checks the engine's recursions, not the reading; the reading is checked
-against MuJoCo's compiler (:func:`phasescrew.model.mjcf_reading.compare_reading`).
+against MuJoCo's compiler (:func:`phasescrew.peers.mjcf_reading.compare_reading`).
 
 What each joint becomes, from the chain's data only (home frames, home screws, body inertias)
     ====================== ==========================================================================
