@@ -240,7 +240,8 @@ def test_an_include_is_expanded_and_an_error_in_it_names_the_included_file(tmp_p
 def test_what_the_dynamics_do_not_need_is_noted_not_read():
     chain = ps.load_mjcf(_xml('<body gravcomp="1"><joint stiffness="3" damping="0.5" armature="0.2"/>'
                               '<geom size="0.1"/><site name="s"/></body>', "<actuator/><tendon/>"))
-    notes = " | ".join(chain.diagnostics)
+    notes = " | ".join(chain.notes)
+    assert not chain.diagnostics                       # notes, not warnings
     for what in ("gravcomp", "joint springs", "sites", "actuators", "tendons"):
         assert what in notes
     assert chain.damping[0] == 0.5 and chain.model_armature[0] == 0.2 and chain.armature[0] == 0.0

@@ -50,8 +50,9 @@ DEFAULT_ROBOTS = (
 
 
 def _loader_notes(chain: Chain) -> list[str]:
-    """What Pinocchio did with a file our loader warned about (``phasescrew.loader_notes``, if present)."""
-    if not chain.diagnostics:
+    """What Pinocchio did with a file our loader warned about (``phasescrew.loader_notes``, if present; a URDF's
+    only: on MJCF Pinocchio's own reading is the ``pinocchio-mjcf`` peer's row)."""
+    if not chain.diagnostics or chain.source_format != "urdf":
         return []
     try:
         return [str(n) for n in loader_notes.pinocchio_notes(chain.source, text=chain.urdf_text or None)]
@@ -121,6 +122,7 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
     """The :class:`Report` of a :class:`~.comparison.Comparison` (and, when some quantity fails and ``diagnose``
     is on, its diagnosis on the values already computed: the implementation is not run again)."""
     chain, results, notes = comparison.chain, dict(comparison.results), list(comparison.notes)
+    notes += [f"reader: {n}" for n in chain.notes]
     results = precision_verdicts(results, getattr(implementation, "DTYPE", DEFAULT_DTYPE), chain.nv,
                                  comparison.solve_amplification)
     t2 = time.perf_counter()

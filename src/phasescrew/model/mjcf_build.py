@@ -186,7 +186,7 @@ def to_links(model: MJCFModel, *, mimic: bool = False) -> tuple[URDFModel, list[
         links[b.name] = URDFLink(b.name, mass=float(b.mass), com_xyz=_vec(b.com - off),
                                  inertia=_mat(b.inertia), has_inertial=True, line=line)
     urdf = URDFModel(name=model.name, links=links, joints=joints, root=WORLD, source=model.source, text="",
-                     sha256=model.document.sha256, diagnostics=tuple(notes))
+                     sha256=model.document.sha256)
     return urdf, notes
 
 
@@ -198,14 +198,15 @@ def load_mjcf(source, *, mimic: bool = False, strict: bool = False, gravity=None
     the file's ``<option gravity>`` unless given. ``mimic=True`` couples linear joint equalities.
     ``armature="model"`` includes the joints' ``armature`` in M (the engine and the reference both: the
     ``--armature model`` setting); the default ``"zero"`` keeps it in ``Chain.model_armature`` only.
-    ``strict=True`` makes the builder's warnings errors. Errors: :class:`~phasescrew.errors.MJCFError`
+    ``strict=True`` makes the builder's warnings errors. What the file holds that the dynamics do not need is
+    in ``Chain.notes`` (the reports list them). Errors: :class:`~phasescrew.errors.MJCFError`
     (file:line, element, name) and :class:`~phasescrew.errors.MJCFUnsupportedError` (what phasescrew does
     not read, with the reason).
     """
     if armature not in ARMATURE_SETTINGS:
         raise MJCFError(f"armature must be one of {', '.join(map(repr, ARMATURE_SETTINGS))}, got {armature!r}")
     model = read_compiled(source, source_name=source_name)
-    links, _ = to_links(model, mimic=mimic)
+    links, notes = to_links(model, mimic=mimic)
     g = model.gravity if gravity is None else gravity
     chain = build_chain(links, gravity=g, strict=strict, mimic=mimic)
     by_name = {j.name: j for j in model.joints}
@@ -215,5 +216,6 @@ def load_mjcf(source, *, mimic: bool = False, strict: bool = False, gravity=None
     if source_name is None and source is not None:          # the peers open the file again, from any folder
         source = str(Path(source).resolve())
     chain = dataclasses.replace(chain, source=source or "<string>", source_format="mjcf",
-                                mjcf_text=model.document.text, urdf_text="", model_armature=arm, damping=damp)
+                                mjcf_text=model.document.text, urdf_text="", model_armature=arm, damping=damp,
+                                notes=tuple(notes))
     return with_armature(chain, armature)

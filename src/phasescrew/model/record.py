@@ -180,6 +180,8 @@ class Chain:
     armature: np.ndarray = field(default=None, repr=False)        # (n_joints,) kg m^2 (or kg)
     model_armature: np.ndarray = field(default=None, repr=False)  # (n_joints,)
     damping: np.ndarray = field(default=None, repr=False)         # (n_joints,) N m s/rad (or N s/m)
+    # What the reader read and left out, for the reports (not warnings: the MJCF reader's "ignored: ..." notes).
+    notes: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         # Every array is the Chain's own read-only copy, however the Chain was made (the constructor,
