@@ -103,7 +103,7 @@ def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: 
         raise InvalidInputError("--timeout needs the implementations isolated (drop --no-isolate)")
     timeout = (timeout or DEFAULT_TIMEOUT) if isolate else None
     specs = [str(r) for r in robots] or list(DEFAULT_ROBOTS)
-    chains = [load_robot_spec(spec, False, floating_base, mimic, armature) for spec in specs]   # bad input: raise first
+    chains = [load_robot_spec(spec, False, floating_base, mimic, armature=armature) for spec in specs]   # bad input: raise first
     stems = report_stems(specs)
     with scratch_folder():
         infos = []

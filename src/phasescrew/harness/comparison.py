@@ -48,8 +48,10 @@ from ..reference.pinocchio import PinocchioReference
 from ..reference.precision import SOLVES_M, solve_weight
 from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES, HAMILTONIAN, NAMES, STATE_ARRAYS
 from . import derivative_checks
+from .own_values import own_differences
 from .protocol import bind, implementation_label, provided
 from .result import QuantityResult, Status, WorstState
+from .bounds import solve_bound
 from .messages import capture_messages
 from .states import state_chunks
 from .values import ExtraBase, quantity_value
@@ -138,6 +140,12 @@ class Comparison:
     #: solve quantity -> the componentwise error bound of its solve relative to its scale
     #: (:func:`~phasescrew.reference.precision.solve_weight` / scale: the precision band's amplification)
     solve_amplification: dict = field(default_factory=dict)
+    #: solve quantity -> per state (``(samples,)``; derivatives ``(derivative_samples,)``) the coefficient ``c_s`` of
+    #: its first-order error bound (:func:`~phasescrew.reference.solve_bounds.bound_coefficients`, the quantity's
+    #: units), computed where the error exceeds the tolerance and 0 elsewhere
+    solve_bounds: dict = field(default_factory=dict, repr=False)
+    #: ``cond_2(M_ref)`` per state ``(samples,)``
+    conditions: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def retained(self) -> int:
@@ -321,10 +329,12 @@ class _Tally:
             which = f" ({_states(bad)})" if non_finite < samples else ""
             reason = f"non-finite in {non_finite} of {samples} states{which}"
         passed = s["passed"] and non_finite == 0
+        vacuous = bool(passed and self.ref_max == 0.0 and not self.ref_nan and not np.any(dev))   # 0 vs 0 everywhere
         return QuantityResult(Status.PASSED if passed else Status.FAILED, reason=reason,
                               max_rel_error=s["max_rel_error"], median_rel_error=s["median_rel_error"],
                               p99_rel_error=s["p99_rel_error"], scale=denom,
-                              worst_state=WorstState(int(w), inputs, ours, ref), non_finite_states=non_finite), err
+                              worst_state=WorstState(int(w), inputs, ours, ref), non_finite_states=non_finite,
+                              vacuous=vacuous), err
 
 
 def _states(bad: np.ndarray, shown: int = 5) -> str:
@@ -343,12 +353,11 @@ def _amplification(weight: float, scale) -> float:
     return weight / float(scale)
 
 
-def _condition(M_ref: np.ndarray) -> float:
-    """The largest ``cond_2(M_ref)`` over a chunk (``inf`` where M is singular)."""
+def _condition(M_ref: np.ndarray) -> np.ndarray:
+    """``cond_2(M_ref)`` per state of a chunk (``inf`` where M is singular)."""
     eig = np.abs(np.linalg.eigvalsh(M_ref))          # M is symmetric: cond_2 = max|lambda| / min|lambda|
     lo, hi = eig.min(axis=-1), eig.max(axis=-1)
-    cond = np.where(lo > 0, hi / np.where(lo > 0, lo, 1.0), np.inf)
-    return float(np.max(cond))
+    return np.where(lo > 0, hi / np.where(lo > 0, lo, 1.0), np.inf)
 
 
 def _condition_note(chain: Chain, max_cond: float, tolerance: float) -> str:
@@ -428,6 +437,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     tallies = {k: _Tally(samples) for k in todo}
     early: dict[str, QuantityResult] = {}
     mass_scale, max_cond = 0.0, -math.inf
+    conditions = np.empty(samples)
+    coefficients = {k: np.zeros(samples) for k in todo if k in SOLVES_M}
     t_ref = t_ours = 0.0
     deadline = None if timeout is None else time.monotonic() + float(timeout)
     printed: list[str] = []       # what an isolated implementation printed (a note, and evidence)
@@ -454,7 +465,9 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
         t_ref += time.perf_counter() - t0
         M_ref = ref["mass_matrix"]
         mass_scale = max(mass_scale, float(np.max(np.abs(M_ref))))
-        max_cond = max(max_cond, _condition(M_ref))
+        cond = _condition(M_ref)
+        conditions[start:start + cond.shape[0]] = cond
+        max_cond = max(max_cond, float(np.max(cond)))
         for k in live:
             if k in SOLVES_M and k in ref:
                 weights[k] = max(weights.get(k, 0.0), solve_weight(k, M_ref, ref[k], st["v"]))
@@ -485,6 +498,12 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
                 early[k] = ours[k]
                 continue
             tallies[k].add(start, np.asarray(ours[k], dtype=float), ref[k], inputs)
+            if k in coefficients:             # the bound where the error may exceed the tolerance (final scale >= now)
+                t = tallies[k]
+                dev = t.deviation[start:start + len(st["q"])]
+                over = np.flatnonzero(np.isfinite(dev) & (dev > tolerance * max(t.ref_max, natural_floor(k, mass_scale))))
+                if over.size:
+                    coefficients[k][start + over] = solve_bound(chain, reference, k, inputs, ref, over)
         if first is None:
             first = (inputs, ref, ours)
     results: dict[str, QuantityResult] = {}
@@ -510,6 +529,20 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
             results[k], err = _derivative_result(k, implementation, derivatives, mass_scale, tolerance, n_deriv)
             if err is not None:
                 errors[k] = err
+                used = results[k].tolerance if results[k].tolerance is not None else tolerance
+                over = np.flatnonzero(np.isfinite(err) & (err > used))
+                if k in SOLVES_M and over.size and first is not None:
+                    coefficients[k] = np.zeros(n_deriv)
+                    ref0 = first[1]
+                    dref = dict(derivatives["reference"], mass_matrix=ref0["mass_matrix"][:n_deriv],
+                                **({"v_p": ref0["v_p"][:n_deriv]} if "v_p" in ref0 else {}))
+                    coefficients[k][over] = solve_bound(chain, reference, k, derivatives["inputs"], dref, over)
+    if dtodo and given is None:             # a failing derivative against the differences of its own values
+        t1 = time.perf_counter()
+        compared = {k for k in todo if k in results and results[k].status in (Status.PASSED, Status.FAILED)}
+        derivatives["own"] = own_differences(chain, implementation, bound, derivatives, results, compared,
+                                             isolate=isolate, deadline=deadline, printed=printed)
+        t_ours += time.perf_counter() - t1
     if ends:
         _extra_base_results(chain, results, ends, shapes, tallies, notes)
     if printed:
@@ -521,7 +554,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     return Comparison(chain, label, samples, seed, tolerance, tuple(wanted), results, errors, inputs, ref,
                       {k: v for k, v in ours.items() if k in results}, tuple(notes), max_cond,
                       {"implementation": t_ours, "pinocchio": t_ref}, n_chunks, n_deriv, derivatives, tuple(printed + messages),
-                      {k: _amplification(w, results[k].scale) for k, w in weights.items() if k in results})
+                      {k: _amplification(w, results[k].scale) for k, w in weights.items() if k in results},
+                      {k: c for k, c in coefficients.items() if k in errors}, conditions)
 
 
 def _extra_base_results(chain: Chain, results: dict, ends: dict, shapes: dict, tallies: dict, notes: list) -> None:

@@ -17,14 +17,18 @@ entry that deviates most at the worst state, named by its joints
 (``M[j2, j3] = ours vs Pinocchio``); for a quantity in error the
 implementation's message (an error has no error value: it is never drawn,
 never the robot's worst quantity); for a skipped one the reason. A failing
-quantity's cause is the top entry of its diagnosis
-(:func:`phasescrew.diagnose`), written out as a sentence below the table.
+quantity's cause is what :func:`phasescrew.harness.diagnose.shown` shows of its
+diagnosis (the first entry that explains, else "unexplained" with the
+localization and the closest entries' reasons), written out as a sentence
+below the table. "x tolerance" is relative to the tolerance the quantity was
+judged with (a finite-difference derivative's band, :func:`tolerance_used`).
 """
 from __future__ import annotations
 
 import base64
 import html
 import json
+import math
 import re
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -32,6 +36,7 @@ from typing import TYPE_CHECKING
 from .. import schemas
 from .._io import atomic_write_text, file_stem, jsonable, write_set
 from ..reference.metrics import DERIVATIVE_MEASURE, ERROR_MEASURE
+from .diagnose.shown import cause_label, shown
 from .plots import PLOT_FLOOR, dof_png, histogram_png
 from .protocol import ARGUMENTS as _ARGS
 
@@ -42,7 +47,7 @@ __all__ = [
     "to_json", "to_markdown", "to_html", "write_json", "write_markdown", "write_html",
     "index_dict", "index_markdown", "index_html", "write_index_json", "write_index_markdown",
     "write_index_html", "write_index", "histogram_png", "dof_png", "summary_table", "worst_entry", "cause",
-    "diagnosis_lines", "PLOT_FLOOR", "HEADER", "report_texts", "write_report",
+    "diagnosis_lines", "PLOT_FLOOR", "HEADER", "report_texts", "write_report", "tolerance_used", "error_lines",
 ]
 
 INDEX_SCHEMA = schemas.VALIDATE_INDEX
@@ -75,6 +80,14 @@ def write_json(report: Report, out) -> None:
 
 # --------------------------------------------------------------------------- Markdown
 
+def tolerance_used(report: Report, name: str | None) -> float:
+    """The tolerance ``name`` was judged with: its own (a derivative's band or reference precision) where it has
+    one, else the report's; what the "x tolerance" columns divide by."""
+    e = report.quantities.get(name) if name is not None else None
+    own = getattr(e, "tolerance", None)
+    return float(report.settings["tolerance"] if own is None else own)
+
+
 def _times_tolerance(err, tol: float) -> str:
     if err is None:
         return "-"
@@ -94,14 +107,9 @@ def worst_entry(report: Report, name: str) -> str:
 
 
 def cause(entries) -> str:
-    """The top diagnosis entry in a few words: ``"fixed_bodies [jointGripper]"``, ``"unexplained"``, or ``"-"``."""
-    if not entries:
-        return "-"
-    top = entries[0]
-    t = top["target"]
-    t = ", ".join(t) if isinstance(t, list) else t
-    return top["hypothesis"] + (f" [{t}]" if t else "") + ("" if top["explains"] or top["hypothesis"] ==
-                                                            "unexplained" else " (closest, does not explain)")
+    """The cause column: what :func:`~.diagnose.shown.shown` shows -- the first entry that explains, its id and
+    names (``"fixed_bodies [jointGripper]"``, ``"transposed [dtau_dq]"``), ``"unexplained"``, or ``"-"``."""
+    return cause_label(entries)
 
 
 HEADER = ("quantity", "status", "max rel. error", "x tolerance", "median", "p99", "non-finite",
@@ -109,7 +117,6 @@ HEADER = ("quantity", "status", "max rel. error", "x tolerance", "median", "p99"
 
 
 def _quantity_rows(report: Report):
-    tol = report.settings["tolerance"]
     for k in report.quantities:
         e = report.quantities[k]
         st = e.status.value
@@ -117,22 +124,24 @@ def _quantity_rows(report: Report):
             yield k, st, "-", "-", "-", "-", "-", e.reason, "-"
         else:
             basis = f"; {e.verdict_basis}" if e.verdict_basis not in (None, "tolerance") else ""   # derivatives
-            yield (k, "pass" if e.passed else "FAIL", _fmt(e.max_rel_error),
-                   _times_tolerance(e.max_rel_error, tol if e.tolerance is None else e.tolerance),
+            yield (k, status_word(e), _fmt(e.max_rel_error),
+                   _times_tolerance(e.max_rel_error, tolerance_used(report, k)),
                    _fmt(e.median_rel_error), _fmt(e.p99_rel_error),
                    str(e.non_finite_states), worst_entry(report, k) + basis, cause(e.diagnosis))
 
 
 def diagnosis_lines(report: Report) -> list[str]:
-    """One sentence per distinct top cause: ``"mass_matrix, gravity_torque: agrees with Pinocchio to ..."``."""
+    """One sentence per distinct shown cause (:func:`~.diagnose.shown.shown`): ``"mass_matrix, gravity_torque:
+    agrees with Pinocchio to ..."``; an unexplained quantity's sentence says where it deviates and why the
+    closest entries do not explain."""
     groups: dict = {}
     for k in report.quantities:
         e = report.quantities[k]
-        if e.status.value == "failed" and e.diagnosis:
-            top = e.diagnosis[0]
-            groups.setdefault((top["hypothesis"], json.dumps(top["target"]), top["explains"]), (top, []))[1].append(k)
-    return [f"{', '.join(names)}: " + ("unexplained: " if top["hypothesis"] == "unexplained" else "")
-            + (re.sub(r"; the same reconciles [^;]*", "", top["evidence"]) if len(names) > 1 else top["evidence"])
+        if e.status.value == "failed" and (top := shown(e.diagnosis)) is not None:
+            key = (top.label, top.explains) if top.explains else (k,)
+            groups.setdefault(key, (top, []))[1].append(k)
+    return [f"{', '.join(names)}: " + ("" if top.explains else "unexplained: ")
+            + (re.sub(r"; the same reconciles [^;]*", "", top.sentence()) if len(names) > 1 else top.sentence())
             for top, names in groups.values()]
 
 
@@ -157,6 +166,47 @@ def _model_label(robot: dict) -> str:
     return f" ({', '.join(parts)})" if parts else ""
 
 
+def status_word(e) -> str:
+    """``pass``, ``pass at precision`` (a solve quantity within its per-state bound), ``pass (vacuous)`` (zero on
+    both sides) or ``FAIL``."""
+    if not e.passed:
+        return "FAIL"
+    return "pass at precision" if e.agrees_at_precision else "pass (vacuous)" if e.vacuous else "pass"
+
+
+def robot_verdict(report: Report) -> str:
+    """The robot's verdict word: ``FAIL``, ``pass (vacuous)``, ``pass at precision`` or ``pass``."""
+    if not report.passed:
+        return "FAIL"
+    if report.diagnostics.get("vacuous"):
+        return "pass (vacuous)"
+    return "pass at precision" if any(e.agrees_at_precision and e.passed for e in report.quantities.values()) \
+        else "pass"
+
+
+def precision_lines(report: Report) -> list[str]:
+    """What the solve quantities' verdicts rest on: each one over the tolerance somewhere (its bound, the states'
+    cond(M)), the arbiter's verdict on each failing one, what makes M ill-conditioned, a vacuous pass."""
+    out = []
+    for k, e in report.quantities.items():
+        b = e.solve_bound
+        if b is not None and b.states_over_tolerance:
+            lo, hi = b.condition_range or (math.nan, math.nan)
+            held = ("within its bound at every state" if not b.beyond_bound
+                    else f"beyond its bound at {b.beyond_bound} of them")
+            out.append(f"{k}: over the tolerance at {b.states_over_tolerance} state(s), {held} ({b.dtype}); nearest "
+                       f"its limit state {b.state}: error {_fmt(b.error)}, bound {_fmt(b.bound)}, cond(M) "
+                       f"{_fmt(b.condition_number)} (over those states cond(M) {_fmt(lo)} to {_fmt(hi)})")
+        if e.arbiter is not None:
+            out.append(f"{k}: arbiter: {e.arbiter['sentence']}")
+    d = report.diagnostics
+    if d.get("conditioning"):
+        out.append(d["conditioning"]["sentence"])
+    if d.get("vacuous"):
+        out.append(f"vacuous pass: {d['vacuous']}")
+    return out
+
+
 def to_markdown(report: Report) -> str:
     r, s = report.robot, report.settings
     verdict = "passed" if report.passed else "FAILED"
@@ -178,6 +228,8 @@ def to_markdown(report: Report) -> str:
         lines += ["", "### Diagnosis", ""] + [f"- {_md_escape(x)}" for x in said]
         if search := _search_line(report):
             lines += ["", f"_{_md_escape(search)}._"]
+    if said_precision := precision_lines(report):
+        lines += ["", "### Precision", ""] + [f"- {_md_escape(x)}" for x in said_precision]
     lines += ["", f"**Error measure.** {ERROR_MEASURE}.", ""]
     if "derivative_samples" in report.settings:
         lines += [f"**Derivatives.** {DERIVATIVE_MEASURE} ({report.settings['derivative_samples']} states).", ""]
@@ -256,6 +308,8 @@ def to_html(report: Report) -> str:
         parts.append("<h2>Diagnosis</h2><ul>" + "".join(f"<li>{esc(x)}</li>" for x in said) + "</ul>")
         if search := _search_line(report):
             parts.append(f"<p><i>{esc(search)}.</i></p>")
+    if said_precision := precision_lines(report):
+        parts.append("<h2>Precision</h2><ul>" + "".join(f"<li>{esc(x)}</li>" for x in said_precision) + "</ul>")
     parts.append(f'<p class="measure"><b>Error measure.</b> {esc(ERROR_MEASURE)}.</p>')
     if "derivative_samples" in report.settings:
         parts.append(f'<p class="measure"><b>Derivatives.</b> {esc(DERIVATIVE_MEASURE)} '
@@ -289,17 +343,30 @@ def _errors(report: Report) -> list[str]:
     return [k for k in report.quantities if report.quantities[k].status.value == "error"]
 
 
+def error_lines(report: Report) -> list[str]:
+    """``"error in mass_matrix, gravity_torque: ValueError: ..."``: the quantities in error, one line per distinct
+    exception (the terminal's view of the error rows); the exception's own text, whole (its last line when it
+    has several: ``Type: message``)."""
+    groups: dict = {}
+    for k in _errors(report):
+        reason = str(report.quantities[k].reason or "")
+        last = [line for line in reason.splitlines() if line.strip()]
+        groups.setdefault(" ".join((last[-1] if last else reason).split()), []).append(k)
+    return [f"error in {', '.join(names)}: {reason}" for reason, names in groups.items()]
+
+
 def _causes(report: Report) -> list[dict]:
-    """The distinct top diagnosis entries of the failing quantities, worst quantity first."""
+    """The distinct shown causes of the failing quantities (:func:`~.diagnose.shown.shown`), worst quantity first."""
     out, seen = [], set()
     order = sorted((k for k in report.quantities if report.quantities[k].diagnosis),
                    key=lambda k: -(report.quantities[k].max_rel_error or 0.0))
     for k in order:
-        top = report.quantities[k].diagnosis[0]
-        key = (top["hypothesis"], json.dumps(top["target"]))
-        if key not in seen:
-            seen.add(key)
-            out.append({"hypothesis": top["hypothesis"], "target": top["target"], "explains": top["explains"]})
+        top = shown(report.quantities[k].diagnosis)
+        if top is None or top.label in seen:
+            continue
+        seen.add(top.label)
+        out.append({"hypothesis": top.hypothesis, "target": top.target or None, "explains": top.explains,
+                    "label": top.label})
     return out
 
 
@@ -346,9 +413,9 @@ def summary_table(reports, stems=None) -> list[tuple[str, ...]]:
     for r, stem in zip(reports, stems):
         k, err = r.worst()
         failed = [q for q in r.failed if r.quantities[q].status.value == "failed"]
-        causes = "; ".join(cause([c]) for c in _causes(r))
-        rows.append((stem, str(r.robot["dof"]) + _model_label(r.robot), "pass" if r.passed else "FAIL", k or "-",
-                     _fmt(err) if err is not None else "-", _times_tolerance(err, r.settings["tolerance"]),
+        causes = "; ".join(c["label"] for c in _causes(r))
+        rows.append((stem, str(r.robot["dof"]) + _model_label(r.robot), robot_verdict(r), k or "-",
+                     _fmt(err) if err is not None else "-", _times_tolerance(err, tolerance_used(r, k)),
                      ", ".join(failed) or "-", ", ".join(_errors(r)) or "-", causes or "-"))
     return rows
 

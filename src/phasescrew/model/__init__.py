@@ -3,12 +3,13 @@
 Imports :mod:`phasescrew.algebra` and :mod:`phasescrew.errors` only.
 """
 
-from .chain import ARMATURE_SETTINGS, DEFAULT_GRAVITY, Chain, build_chain, load_urdf, rpy_matrix, spatial_inertia, \
-    with_armature
+from .chain import ARMATURE_SETTINGS, DEFAULT_GRAVITY, Chain, build_chain, load_urdf, load_xacro, rpy_matrix, \
+    spatial_inertia, with_armature
 from .mjcf_build import load_mjcf
+from .options import LoadOptions
 from .registry import load_file, load_robot, robot_names, robot_path
 from .urdf import URDFModel, parse_urdf
 
-__all__ = ["Chain", "build_chain", "load_urdf", "load_mjcf", "load_file", "with_armature", "ARMATURE_SETTINGS",
-           "load_robot", "robot_names", "robot_path", "rpy_matrix",
+__all__ = ["Chain", "LoadOptions", "build_chain", "load_urdf", "load_xacro", "load_mjcf", "load_file", "with_armature",
+           "ARMATURE_SETTINGS", "load_robot", "robot_names", "robot_path", "rpy_matrix",
            "spatial_inertia", "DEFAULT_GRAVITY", "URDFModel", "parse_urdf"]
