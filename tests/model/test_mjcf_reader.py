@@ -275,6 +275,21 @@ def test_engine_and_reference_agree_with_the_models_armature():
     assert report.robot["armature"] == "model"
 
 
+def test_a_linear_joint_equality_is_a_mimic_coupling_with_mimic_true_and_two_joints_without():
+    """``joint1 - ref1 = a0 + a1 (joint2 - ref2)``: with ``q = qpos``, ``q1 = a1 q2 + a0 + ref1 - a1 ref2``."""
+    text = _xml('<body><joint name="a" ref="10"/><geom size="0.1" pos="0.3 0 0"/><body pos="0.5 0 0">'
+                '<joint name="b" axis="0 1 0" ref="20"/><geom size="0.1" pos="0.2 0 0"/></body></body>',
+                "") .replace("</mujoco>", '<equality><joint joint1="b" joint2="a" polycoef="0.1 -2 0 0 0"/>'
+                                         '</equality></mujoco>')
+    free, coupled = ps.load_mjcf(text), ps.load_mjcf(text, mimic=True)
+    assert free.nv == 2 and coupled.nv == 1 and coupled.mimic_master == (-1, 0)
+    a1, a0, ref1, ref2 = -2.0, 0.1, math.radians(20), math.radians(10)
+    assert coupled.mimic_multiplier[1] == a1
+    assert coupled.mimic_offset[1] == pytest.approx(a0 + ref1 - a1 * ref2, rel=1e-15)
+    report = ps.validate(coupled, samples=10, derivative_samples=3, diagnose=False)
+    assert report.passed, report.failed
+
+
 # --------------------------------------------------------------------------- shipped models
 
 def _shipped(package: str, rel: str) -> Path:

@@ -85,7 +85,8 @@ class Document:
 
 
 def _parse(text: str, file: str | None, doc: Document):
-    root, lines, _ = parse_xml(text, file)
+    parsed = parse_xml(text, file)
+    root, lines = parsed.root, parsed.lines
     for el in root.iter():
         doc._where[id(el)] = (file, lines.get(id(el)))
         doc._keep.append(el)

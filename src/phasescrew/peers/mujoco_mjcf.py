@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model.mjcf import element_names
-from ._common import check_joints, require, strip_mesh_geometry
+from ._common import PeerUnsupported, check_joints, require, strip_mesh_geometry
 from ._floating import quaternion_matrix
 
 __all__ = ["MjcfState", "MjcfCoordinates", "mjcf_model", "mujoco_conversion"]
@@ -119,6 +119,9 @@ class MjcfState:
     def __init__(self, chain, peer: str) -> None:
         mj = require("mujoco", "mujoco")
         self.mj, self.chain = mj, chain
+        if chain.has_mimic:
+            raise PeerUnsupported(f"{peer} keeps both joints of a joint equality as degrees of freedom (a "
+                                  "constraint): it has no dynamics in the coupled coordinates of mimic=True")
         model = mjcf_model(mj, chain)
         for arr in (model.dof_damping, model.dof_dampingpoly, model.dof_frictionloss, model.jnt_stiffness,
                     model.jnt_stiffnesspoly, model.body_gravcomp):
