@@ -484,10 +484,15 @@ PEER_IMPORTS = {"errors", "_io", "_version", "_text", "algebra", "model", "peers
 #: Who imports the peers by module: the conformance matrix and the command line. The comparison reaches an adapter
 #: by name at run time only (``compare.protocol.load_implementation``, the user's choice).
 PEER_IMPORTERS = {"peers", "conformance", "cli"}
+#: Named exceptions, each with its reason. ``pinocchio_mjcf``'s reading diagnosis evaluates Pinocchio's algorithms
+#: (the reference) on the chain with Pinocchio's own reading of the MJCF bodies, to say per body what that reading
+#: changes; it belongs in the diagnosis once the adapters declare such hooks in a typed contract.
+PEER_EXCEPTIONS = {("phasescrew.peers.pinocchio_mjcf", "reference")}
 
 
 def test_the_peers_sit_beside_the_harness_and_are_imported_by_the_matrix_alone():
-    bad = [f"{m} imports {d}" for m in GRAPH_ALL if _top(m) == "peers" for d in GRAPH_ALL[m] if _top(d) not in PEER_IMPORTS]
+    bad = [f"{m} imports {d}" for m in GRAPH_ALL if _top(m) == "peers" for d in GRAPH_ALL[m]
+           if _top(d) not in PEER_IMPORTS and (m, _top(d)) not in PEER_EXCEPTIONS]
     bad += [f"{m} imports {d}" for m in GRAPH_ALL for d in GRAPH_ALL[m] if _top(d) == "peers" and _top(m) not in PEER_IMPORTERS]
     assert not bad, bad
 

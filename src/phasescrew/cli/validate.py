@@ -115,7 +115,7 @@ def _load_all(specs, args):
     chains, errors, first = [], {}, None
     for spec in specs:
         try:
-            chains.append(load_robot_spec(spec, options=options))
+            chains.append(load_robot_spec(spec, options=options, armature=args.armature))
         except (PhasescrewError, OSError) as exc:
             first = first or exc
             errors[spec] = " ".join(str(exc).split())
@@ -283,7 +283,8 @@ def _run(args, stdout, stderr) -> int:
             print(f"{stem}: Pinocchio: {' '.join(str(n).split())}", file=stdout)
     n_fail = sum(not r.passed for r in reports)
     model = ", ".join((["floating base"] if args.floating_base else ["fixed base"]) +
-                      (["mimic joints coupled"] if args.mimic else []))
+                      (["mimic joints coupled"] if args.mimic else []) +
+                      (["the model's armature"] if args.armature == "model" else []))
     total = len(reports) + len(load_errors)
     vacuous = sum(bool(r.passed and r.diagnostics.get("vacuous")) for r in reports)
     at_precision = sum(rp.robot_verdict(r) == "pass at precision" for r in reports)

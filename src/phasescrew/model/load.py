@@ -15,8 +15,8 @@ import warnings
 
 from ..errors import URDFError, URDFWarning
 from .build import build_chain
-from .record import Chain
 from .options import LoadOptions
+from .record import Chain
 from .urdf import parse_urdf
 from .xacro import XacroExpansion, expand_xacro
 
