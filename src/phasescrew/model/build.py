@@ -141,16 +141,19 @@ def build_chain(model: URDFModel, *, gravity=DEFAULT_GRAVITY, strict: bool = Fal
         rot.append(np.zeros((3, 3)))
         return len(names) - 1
 
+    link_frames = _Frames()
     revolute: list[tuple[int, np.ndarray, np.ndarray]] = []
     root_body = -1
     if floating_base:
         root_body = new_joint(ROOT_JOINT, "floating", -1, model.root, np.eye(3), np.zeros(3), _free_columns(np.eye(3),
                               np.zeros(3)), [math.nan] * 7, [math.nan] * 7)
-    # Iterative depth-first walk: (link name, R, p, body index of the link, p - o, the subtree's reference point o).
+    # Iterative depth-first walk: (link name, R, p, body index of the link, p - o, the subtree's reference point o,
+    # the parent link's frame, the joint above the link).
     ref: dict[int, tuple] = {}      # body -> (o, F, block, revolute axis, p - o, [h, I_o] about o) below a point o
-    stack = [(model.root, np.eye(3), np.zeros(3), root_body, None, None)]
+    stack = [(model.root, np.eye(3), np.zeros(3), root_body, None, None, -1, "")]
     while stack:
-        link_name, R, p, body, pr, o = stack.pop()
+        link_name, R, p, body, pr, o, parent_frame, above = stack.pop()
+        here = link_frames.add(link_name, body, parent_frame, above, R, p, pr)
         add(body, model.links[link_name])
         if o is not None and model.links[link_name].has_inertial:
             _, h, Io = _link_inertia_world(model.links[link_name], R, pr)
@@ -176,7 +179,7 @@ def build_chain(model: URDFModel, *, gravity=DEFAULT_GRAVITY, strict: bool = Fal
                 child_body = new_joint(joint.name, joint.type, body, joint.child, F, pj, block, lo, hi)
                 if oj is not None:
                     ref[child_body] = (oj, *_columns(joint, Rj, prj), prj, [np.zeros(3), np.zeros((3, 3))])
-            pending.append((joint.child, Rj, pj, child_body, prj, oj))
+            pending.append((joint.child, Rj, pj, child_body, prj, oj, here, joint.name))
         stack.extend(reversed(pending))
 
     n = len(names)
@@ -238,7 +241,44 @@ def build_chain(model: URDFModel, *, gravity=DEFAULT_GRAVITY, strict: bool = Fal
         joint_frames=readonly(np.array(frames).reshape(n, 4, 4)), mimic_master=tuple(master),
         mimic_multiplier=tuple(float(a) for a in multiplier), mimic_offset=tuple(float(b) for b in offset),
         floating_base=bool(floating_base), **_reference_fields(ref, screws, frames, first, rot),
+        **link_frames.fields(bool(ref)),
     )
+
+
+class _Frames:
+    """The frames of the walk: every URDF link, in the order the walk meets them (the root first).
+
+    Each link's frame is its URDF frame (a joint's child link's frame is the joint's frame), carried by the
+    body of the moving joint above it (``-1``: fixed to the world) at its home pose; below a reference point
+    ``o`` (a root far from the origin, see :mod:`.record`) the pose about ``o`` too, composed without the
+    root's large translation.
+    """
+
+    def __init__(self) -> None:
+        self.names: list[str] = []
+        self.bodies: list[int] = []
+        self.parents: list[int] = []
+        self.joints: list[str] = []
+        self.home: list[np.ndarray] = []
+        self.home_ref: list[np.ndarray] = []
+
+    def add(self, name: str, body: int, parent: int, joint: str, R: np.ndarray, p: np.ndarray, pr) -> int:
+        self.names.append(name)
+        self.bodies.append(int(body))
+        self.parents.append(int(parent))
+        self.joints.append(joint)
+        self.home.append(sc.transform_matrix(R, p))
+        self.home_ref.append(sc.transform_matrix(R, p if pr is None else pr))
+        return len(self.names) - 1
+
+    def fields(self, with_ref: bool) -> dict:
+        nf = len(self.names)
+        out = {"frame_names": tuple(self.names), "frame_bodies": tuple(self.bodies),
+               "frame_parents": tuple(self.parents), "frame_joints": tuple(self.joints),
+               "frame_placements": readonly(np.array(self.home).reshape(nf, 4, 4))}
+        if with_ref:
+            out["frame_placements_ref"] = readonly(np.array(self.home_ref).reshape(nf, 4, 4))
+        return out
 
 
 def _columns(joint, Rj: np.ndarray, pj: np.ndarray):

@@ -147,6 +147,14 @@ class Chain:
     joint_frames_ref: np.ndarray = field(default=None, repr=False)       # (n_joints, 4, 4), positions - o_r
     first_moments_ref: np.ndarray = field(default=None, repr=False)      # (n_joints, 3) about o_r
     rotational_inertias_ref: np.ndarray = field(default=None, repr=False)  # (n_joints, 3, 3) about o_r
+    # The frames: every URDF link (a link fixed to its parent through fixed joints included), depth-first from the
+    # root link, named as the URDF names them (see :meth:`frame_index`).
+    frame_names: tuple[str, ...] = ()       # the links, the root first
+    frame_bodies: tuple[int, ...] = ()      # per frame: the joint whose body carries it, -1 when fixed to the world
+    frame_parents: tuple[int, ...] = ()     # per frame: its parent link's frame, -1 for the root link
+    frame_joints: tuple[str, ...] = ()      # per frame: the URDF joint whose child it is ("" for the root link)
+    frame_placements: np.ndarray = field(default=None, repr=False)       # (n_frames, 4, 4): world pose at home
+    frame_placements_ref: np.ndarray = field(default=None, repr=False)   # (n_frames, 4, 4): about o_r (None: none)
 
     def __post_init__(self) -> None:
         # Every array is the Chain's own read-only copy, however the Chain was made (the constructor,
@@ -260,6 +268,34 @@ class Chain:
             for i in self.ancestors(k):
                 anc[i, k] = True
         return anc
+
+    @property
+    def n_frames(self) -> int:
+        """The number of frames (URDF links), the length of every per-frame field."""
+        return len(self.frame_names)
+
+    @functools.cached_property
+    def default_frames(self) -> tuple[str, ...]:
+        """The frames a frame-level check uses unless told otherwise: the root link, then every leaf link (a link
+        no joint has as parent), in :attr:`frame_names` order."""
+        parents = set(self.frame_parents)
+        return tuple(n for f, n in enumerate(self.frame_names) if self.frame_parents[f] < 0 or f not in parents)
+
+    def frame_index(self, name: str) -> int:
+        """Position of frame ``name`` in :attr:`frame_names`: a URDF link's name, or a URDF joint's name for the
+        frame of its child link (in a URDF the two coincide); a ``KeyError`` naming the robot and some frames."""
+        if not isinstance(name, str):
+            raise KeyError(f"robot {self.name!r}: a frame is named by a string (a URDF link, or a joint for its child "
+                           f"link), got {type(name).__name__}")
+        try:
+            return self.frame_names.index(name)
+        except ValueError:
+            pass
+        if name and name in self.frame_joints:
+            return self.frame_joints.index(name)
+        shown = ", ".join(repr(n) for n in self.frame_names[:8]) + (" ..." if self.n_frames > 8 else "")
+        raise KeyError(f"robot {self.name!r} has no frame {name!r} (neither a link nor a joint of its URDF; "
+                       f"its {self.n_frames} frames: {shown})") from None
 
     def index(self, joint_name: str) -> int:
         """Position of ``joint_name`` in ``joint_names`` (and every per-joint field)."""
