@@ -17,10 +17,13 @@ from __future__ import annotations
 
 from ._version import __version__
 from .algebra import ga, screw
-from .engine import (bias_force, coriolis_matrix, current_screws, dH_dp, dH_dq, forward_dynamics, gravity_coscrews,
-                     gravity_torque, hamiltonian, integrate, inverse_dynamics, kinetic_energy, link_inertias, link_poses,
-                     link_twists, mass_matrix, momentum, momentum_coscrews, momentum_rate, neutral_configuration,
-                     potential_energy, space_jacobian, total_momentum)
+from .engine import (CLASSICAL, LOCAL, LOCAL_WORLD_ALIGNED, SPATIAL, WORLD, AccelerationKind, ReferenceFrame,
+                     bias_force, center_of_mass, centroidal_derivatives, centroidal_momentum, centroidal_momentum_matrix,
+                     centroidal_momentum_rate, com_jacobian, coriolis_matrix, current_screws, dH_dp, dH_dq,
+                     forward_dynamics, frame_acceleration, frame_jacobian, frame_jacobian_dot_v, frame_poses,
+                     frame_velocity, gravity_coscrews, gravity_torque, hamiltonian, integrate, inverse_dynamics,
+                     kinetic_energy, link_inertias, link_poses, link_twists, mass_matrix, momentum, momentum_coscrews,
+                     momentum_rate, neutral_configuration, potential_energy, space_jacobian, total_momentum)
 from .errors import PhasescrewError, RobotNotFoundError, SingularMassMatrixError, URDFError, URDFWarning
 from .model import Chain, build_chain, load_robot, load_urdf, robot_names, robot_path
 
@@ -32,6 +35,10 @@ __all__ = [
     "mass_matrix", "gravity_torque", "coriolis_matrix", "inverse_dynamics", "bias_force", "forward_dynamics",
     "kinetic_energy", "potential_energy", "momentum", "hamiltonian", "dH_dp", "dH_dq", "momentum_rate",
     "total_momentum", "neutral_configuration", "integrate",
+    "frame_poses", "frame_velocity", "frame_jacobian", "frame_jacobian_dot_v", "frame_acceleration",
+    "center_of_mass", "com_jacobian", "centroidal_momentum_matrix", "centroidal_momentum", "centroidal_momentum_rate",
+    "centroidal_derivatives", "ReferenceFrame", "AccelerationKind", "LOCAL", "WORLD", "LOCAL_WORLD_ALIGNED",
+    "SPATIAL", "CLASSICAL",
     "validate", "Report", "Implementation", "diagnose", "Diagnosis",
     "ga", "screw", "__version__",
 ]

@@ -44,13 +44,16 @@ the paper writes with 6x6 matrices are written out for the structure of
 
 from __future__ import annotations
 
+from . import centroidal as _centroidal
 from . import derivatives as _derivatives
 from . import dynamics as _dynamics
 from . import hamiltonian as _hamiltonian
+from . import frames as _frames
 from . import kinematics as _kinematics
 from ._batch import CHUNK_BYTES
 from .backend import BACKENDS, get_backend, set_backend, use_backend, dispatching, numpy_only
 from .compiled import num_threads, set_num_threads
+from .frames import CLASSICAL, LOCAL, LOCAL_WORLD_ALIGNED, SPATIAL, WORLD, AccelerationKind, ReferenceFrame
 
 # The public functions: the numpy engine's, dispatched to the selected backend (see .backend).
 mass_matrix = dispatching(_dynamics.mass_matrix)
@@ -78,6 +81,19 @@ mass_matrix_derivative = dispatching(_derivatives.mass_matrix_derivative)
 forward_dynamics_derivatives = dispatching(_derivatives.forward_dynamics_derivatives)
 momentum_rate_derivatives = dispatching(_derivatives.momentum_rate_derivatives)
 phase_flow_jacobian = dispatching(_derivatives.phase_flow_jacobian)
+# Frames and the centroidal momentum (:mod:`.frames`, :mod:`.centroidal`); a frame is named, the reference and kind
+# are options (not state arrays).
+frame_poses = dispatching(_frames.frame_poses, options=("frames",))
+frame_velocity = dispatching(_frames.frame_velocity, options=("frame", "reference"))
+frame_jacobian = dispatching(_frames.frame_jacobian, options=("frame", "reference"))
+frame_jacobian_dot_v = dispatching(_frames.frame_jacobian_dot_v, options=("frame", "reference"))
+frame_acceleration = dispatching(_frames.frame_acceleration, options=("frame", "reference", "kind"))
+center_of_mass = dispatching(_centroidal.center_of_mass)
+com_jacobian = dispatching(_centroidal.com_jacobian)
+centroidal_momentum_matrix = dispatching(_centroidal.centroidal_momentum_matrix)
+centroidal_momentum = dispatching(_centroidal.centroidal_momentum)
+centroidal_momentum_rate = dispatching(_centroidal.centroidal_momentum_rate)
+centroidal_derivatives = dispatching(_centroidal.centroidal_derivatives)
 link_poses = numpy_only(_kinematics.link_poses)
 link_inertias = numpy_only(_kinematics.link_inertias)
 integrate = numpy_only(_kinematics.integrate)
@@ -90,5 +106,9 @@ __all__ = [
     "dH_dp", "dH_dq", "momentum_rate", "forward_dynamics", "total_momentum", "neutral_configuration", "integrate",
     "inverse_dynamics_derivatives", "gravity_torque_derivative", "mass_matrix_derivative",
     "forward_dynamics_derivatives", "momentum_rate_derivatives", "phase_flow_jacobian",
+    "frame_poses", "frame_velocity", "frame_jacobian", "frame_jacobian_dot_v", "frame_acceleration",
+    "center_of_mass", "com_jacobian", "centroidal_momentum_matrix", "centroidal_momentum", "centroidal_momentum_rate",
+    "centroidal_derivatives", "ReferenceFrame", "AccelerationKind", "LOCAL", "WORLD", "LOCAL_WORLD_ALIGNED",
+    "SPATIAL", "CLASSICAL",
     "CHUNK_BYTES", "BACKENDS", "get_backend", "set_backend", "use_backend", "num_threads", "set_num_threads",
 ]

@@ -109,15 +109,23 @@ def _into_outs(chain, result, out):
     return tuple(into_out(chain, r, o) for r, o in zip(result, out))
 
 
-def dispatching(numpy_function):
-    """The public function: ``numpy_function``'s signature plus ``out=`` and ``backend=`` (keywords)."""
+def dispatching(numpy_function, options: tuple[str, ...] = ()):
+    """The public function: ``numpy_function``'s signature plus ``out=`` and ``backend=`` (keywords).
+
+    ``options``: parameters that are not state arrays (a frame's name, a reference frame, ...), passed on as
+    given (their defaults filled in from the signature); the state arrays are checked (:func:`check_call`).
+    """
     name = numpy_function.__name__
     sig = inspect.signature(numpy_function)
     names = list(sig.parameters)[1:]
+    states = [k for k in names if k not in options]
 
     def function(chain, *args, out=None, backend=None, **kwargs):
         which = get_backend() if backend is None else _checked(backend, "backend")
-        args = _checked_arguments(name, names, chain, args, kwargs)
+        if options:
+            args = _with_options(name, sig, states, chain, args, kwargs)
+        else:
+            args = _checked_arguments(name, names, chain, args, kwargs)
         if which == "compiled":
             kernel = getattr(_compiled_api(), name, None)
             if kernel is not None:
@@ -133,6 +141,19 @@ def dispatching(numpy_function):
         "``out``: an array\n    of the result's shape to write into (see :mod:`phasescrew.engine.backend`).\n")
     function.numpy = numpy_function
     return function
+
+
+def _with_options(name, sig, states, chain, args, kwargs) -> list:
+    """Every argument in signature order (defaults filled in), the state arrays among them checked."""
+    try:
+        bound = sig.bind(chain, *args, **kwargs)
+    except TypeError as exc:
+        raise TypeError(f"{name}(): {exc}") from None
+    bound.apply_defaults()
+    values = list(bound.arguments.values())[1:]
+    keys = list(bound.arguments)[1:]
+    checked = iter(check_call(name, states, chain, [bound.arguments[k] for k in states]))
+    return [next(checked) if k in states else x for k, x in zip(keys, values)]
 
 
 def _checked_arguments(name, names, chain, args, kwargs) -> list:

@@ -59,7 +59,7 @@ import numpy as np
 from ...errors import InvalidInputError, PhasescrewError
 from ._table import work_size
 
-__all__ = ["kernels", "kernel", "cache_folder", "num_threads", "set_num_threads", "run", "CHUNKS_PER_THREAD", "MIN_JOINT_STATES_PER_THREAD"]
+__all__ = ["kernels", "kernel", "frame_kernels", "cache_folder", "num_threads", "set_num_threads", "run", "CHUNKS_PER_THREAD", "MIN_JOINT_STATES_PER_THREAD"]
 
 #: Chunks of states per thread (more chunks balance the load when a core is busy with something else).
 CHUNKS_PER_THREAD = 4
@@ -246,6 +246,17 @@ def derivative_kernels():
     return derivative_kernels
 
 
+def frame_kernels():
+    """Import :mod:`.frame_kernels` (the frames and the centroidal momentum) into the kernel families, once."""
+    kernels()
+    with _lock:
+        from . import frame_kernels as module
+        if module not in _families:
+            _relocate((module,), _cache.folder)
+            _families.append(module)
+    return module
+
+
 def cache_folder():
     """The folder this process's compiled kernels are cached in (see :mod:`._diskcache`)."""
     from ._diskcache import cache_folder as folder
@@ -253,8 +264,8 @@ def cache_folder():
 
 
 def kernel(name: str, self_test):
-    """The kernel ``name`` of :mod:`.kernels` or :mod:`.derivative_kernels` (imported at the first use of one of
-    its kernels), loaded (or compiled) and self-tested at its first use here.
+    """The kernel ``name`` of :mod:`.kernels`, :mod:`.derivative_kernels` or :mod:`.frame_kernels` (imported at
+    the first use of one of its kernels), loaded (or compiled) and self-tested at its first use here.
 
     The first use holds the cache folder's lock, calls ``self_test(name)``
     (:mod:`.api` passes :func:`._selftest.mismatches` on itself: the kernel's
@@ -270,6 +281,8 @@ def kernel(name: str, self_test):
         return k
     module = kernels()
     raw = getattr(module, name, None)
+    if raw is None and name.startswith(("frames_", "centroidal_")):
+        raw = getattr(frame_kernels(), name)
     if raw is None:
         raw = getattr(derivative_kernels(), name)
     with _lock:

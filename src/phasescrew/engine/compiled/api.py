@@ -319,6 +319,9 @@ def warm_up() -> float:
         from . import derivative_api
         for k in _runtime.derivative_kernels().KERNELS:           # their self-test runs (so compiles) each
             _runtime.kernel(k.__name__, derivative_api.self_test)
+        from . import frame_api
+        for k in _runtime.frame_kernels().KERNELS:
+            _runtime.kernel(k.__name__, frame_api.self_test)
         _warm = True
     return time.perf_counter() - t0
 
@@ -331,3 +334,11 @@ from .derivative_api import (forward_dynamics_derivatives, gravity_torque_deriva
 
 __all__ += ["inverse_dynamics_derivatives", "gravity_torque_derivative", "forward_dynamics_derivatives",
             "momentum_rate_derivatives", "phase_flow_jacobian", "mass_matrix_derivative"]
+
+from .frame_api import (center_of_mass, centroidal_derivatives, centroidal_momentum,  # noqa: E402
+                        centroidal_momentum_matrix, centroidal_momentum_rate, com_jacobian, frame_acceleration,
+                        frame_jacobian, frame_jacobian_dot_v, frame_poses, frame_velocity)
+
+__all__ += ["frame_poses", "frame_velocity", "frame_jacobian", "frame_jacobian_dot_v", "frame_acceleration",
+            "center_of_mass", "com_jacobian", "centroidal_momentum_matrix", "centroidal_momentum",
+            "centroidal_momentum_rate", "centroidal_derivatives"]
