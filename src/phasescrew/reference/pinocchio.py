@@ -34,8 +34,9 @@ from ..errors import InvalidInputError
 from ..model.chain import Chain
 from .conventions import SWAP, Conventions
 from .derivatives import derivative_values
+from .frames import FRAME_EXTRAS, frame_level_values
 from .pinocchio_model import import_pinocchio, pinocchio_version, reference_model
-from .quantities import ARGUMENTS, DERIVATIVE_NAMES, NAMES
+from .quantities import ARGUMENTS, CENTROIDAL_NAMES, DERIVATIVE_NAMES, FRAME_NAMES, NAMES
 
 __all__ = ["PinocchioReference", "pinocchio_version", "ALL_QUANTITIES", "EXTRAS"]
 
@@ -49,7 +50,7 @@ ALL_QUANTITIES = NAMES
 #: derivative of ``H`` at fixed ``p`` along each coordinate's group motion ``q (+) eps e_c`` (the left-trivialised
 #: derivative; ``dH/dq`` itself on 1-DoF joints), ``-1/2 v^T (D_c M) v + g_c`` with ``v = M^-1 p`` and ``D_c M``
 #: from ``computeRNEADerivatives(q, 0, v)`` minus ``computeGeneralizedGravityDerivatives``.
-EXTRAS = ("link_twists", "link_inertias", "left_dH_dq")
+EXTRAS = ("link_twists", "link_inertias", "left_dH_dq") + FRAME_EXTRAS
 
 #: The quantities defined at the world origin: evaluated where the robot is (see ``_translated``).
 _AT_ORIGIN = ("space_jacobian", "total_momentum")
@@ -71,6 +72,7 @@ class _Plan:
     asked: frozenset[str]       # the quantities as requested
     want: set[str]              # the registry's, computed in the passes (forward_dynamics as bias_force if coupled)
     derivatives: set[str]       # the registry's derivative quantities (:mod:`.derivatives`)
+    frame_level: set[str]       # the frame-level and centroidal quantities (:mod:`.frames`)
     extras: frozenset[str]
     todo: tuple[str, ...]       # the first pass's per-state calls (:data:`_PER_STATE` order)
     solves: bool                # a quantity of (q, p): v_p = M^-1 p and the second pass
@@ -182,7 +184,8 @@ class PinocchioReference:
     # ------------------------------------------------------------------ the one path
     def evaluate(self, q: ArrayLike, v: ArrayLike | None = None, a: ArrayLike | None = None,
                  tau: ArrayLike | None = None, *, p: ArrayLike | None = None,
-                 quantities: Iterable[str] = ALL_QUANTITIES, extras: Iterable[str] = ()) -> dict[str, np.ndarray]:
+                 quantities: Iterable[str] = ALL_QUANTITIES, extras: Iterable[str] = (),
+                 frames: Iterable[str] | None = None) -> dict[str, np.ndarray]:
         """Pinocchio's value of each of ``quantities`` (and ``extras``) at a batch of states.
 
         ``q`` is ``(B, nq)``, ``v, a, tau`` are ``(B, nv)`` (``v``, ``a``, ``tau`` default to
@@ -206,6 +209,10 @@ class PinocchioReference:
         derivative algorithms, or Richardson-extrapolated differences of its values, in
         :func:`.derivatives.derivative_values` (with ``"<name>:precision"`` for the differenced ones).
 
+        The frame-level quantities (``frame_poses``, ``frame_jacobian_local``, ...: ``(B, n_f, ...)``, one row per
+        frame of ``frames``, default the chain's :attr:`~phasescrew.Chain.default_frames`) and the centroidal
+        ones come from :func:`.frames.frame_level_values`.
+
         The result always holds ``"mass_matrix"`` and ``"p"``; it holds
         ``"v_p"`` when a quantity of ``(q, p)`` was asked for.
         Arrays are in phasescrew's conventions (joint order
@@ -223,6 +230,9 @@ class PinocchioReference:
             self._momentum_side(plan, out, qt, g, first.potential_energy, tau)
         if plan.derivatives:
             out.update(derivative_values(self, plan.derivatives, q, v, a, tau, out["p"], out["mass_matrix"]))
+        if plan.frame_level or plan.extras & set(FRAME_EXTRAS):
+            out.update(frame_level_values(self, plan.frame_level, q, v, a,
+                                          self.chain.default_frames if frames is None else tuple(frames), plan.extras))
         if "left_dH_dq" in plan.extras:
             self._add_left_dH_dq(out, qt)
         return out
@@ -239,6 +249,8 @@ class PinocchioReference:
         if unknown:
             raise InvalidInputError(f"unknown quantities {unknown}; known: "
                                     f"{', '.join(ALL_QUANTITIES + DERIVATIVE_NAMES + EXTRAS)}")
+        frame_level = want & set(FRAME_NAMES + CENTROIDAL_NAMES)   # frames and the centroidal momentum: .frames
+        want -= frame_level
         derivatives = want & set(DERIVATIVE_NAMES)          # Pinocchio's derivatives: .derivatives
         want -= derivatives
         solves = any("p" in ARGUMENTS[k] for k in want)      # the quantities of (q, p) solve M v = p
@@ -248,7 +260,7 @@ class PinocchioReference:
         if coupled_aba:                                      # no aba on the uncoupled model: solve (S^T M S) a = tau - h
             want = (want - {"forward_dynamics"}) | {"bias_force"}
         todo = tuple(k for k in _PER_STATE if k in want)
-        return _Plan(asked, want, derivatives, extra, todo, solves, need_g, need_pe, coupled_aba)
+        return _Plan(asked, want, derivatives, frame_level, extra, todo, solves, need_g, need_pe, coupled_aba)
 
     def _states(self, q: ArrayLike, v: ArrayLike | None, a: ArrayLike | None,
                 tau: ArrayLike | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

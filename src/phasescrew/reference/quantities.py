@@ -37,7 +37,8 @@ from dataclasses import dataclass
 from ..errors import InvalidInputError
 
 __all__ = ["Quantity", "QUANTITIES", "NAMES", "DERIVATIVES", "DERIVATIVE_NAMES", "ALL_NAMES", "BY_NAME",
-           "HAMILTONIAN", "ARGUMENTS", "STATE_ARRAYS", "select", "result_shape"]
+           "HAMILTONIAN", "ARGUMENTS", "STATE_ARRAYS", "select", "result_shape", "FRAME_QUANTITIES", "CENTROIDAL",
+           "FRAME_NAMES", "CENTROIDAL_NAMES", "NEEDS_MASS"]
 
 #: The state arrays a quantity can take, in the order :func:`phasescrew.reference.draw_states` draws them
 #: (``p`` is not drawn: it is ``M_ref v``, see :class:`~phasescrew.reference.PinocchioReference`).
@@ -59,16 +60,70 @@ class Quantity:
     wrt: str | None = None                  # derivative quantities: the state array of the columns ("q", "v", "p")
     reference_precision: float | None = None  # None: Pinocchio's analytical derivative; else the reference's precision
     tuple_function: tuple | None = None     # (phasescrew's API function, element i of its tuple[, zero arrays added])
+    frame_call: tuple | None = None         # frame-level: (API function, ((option, value), ...)), called per frame
+    metric: str = "entrywise"               # "pose": positions relative, rotations as angles on SO(3)
 
     @property
     def is_derivative(self) -> bool:
         """A derivative quantity (issue 19), checked on the first ``derivative_samples`` states."""
         return self.tuple_function is not None
 
-    def result_shape(self, batch: int, dof: int) -> tuple[int, ...]:
-        """The shape the function must return for ``batch`` states of a chain with ``dof`` coordinates."""
-        return (batch,) + tuple(dof if s == "dof" else int(s) for s in self.shape)
+    @property
+    def per_frame(self) -> bool:
+        """A frame-level quantity: one value of ``shape`` per frame of the run's frame set (axis 1, after the states)."""
+        return self.frame_call is not None
 
+    @property
+    def axes(self) -> tuple:
+        """The axes of one state's value: ``("frame",) + shape`` for a frame-level quantity, else ``shape``."""
+        return (("frame",) if self.per_frame else ()) + tuple(self.shape)
+
+    def result_shape(self, batch: int, dof: int, frames: int = 1) -> tuple[int, ...]:
+        """The shape the function must return for ``batch`` states of a chain with ``dof`` coordinates (and, for
+        a frame-level quantity, ``frames`` frames)."""
+        return (batch,) + ((frames,) if self.per_frame else ()) + tuple(dof if s == "dof" else int(s)
+                                                                          for s in self.shape)
+
+
+_REFERENCES = (("local", "LOCAL"), ("world", "WORLD"), ("local_world_aligned", "LOCAL_WORLD_ALIGNED"))
+_WHERE = {"LOCAL": "in the frame's axes at its origin", "WORLD": "in world axes at the world origin",
+          "LOCAL_WORLD_ALIGNED": "in world axes at the frame's origin"}
+
+
+def _per_reference(stem: str, arguments, shape, equation: str, meaning: str, **options) -> tuple[Quantity, ...]:
+    function = options.pop("function", stem)
+    return tuple(Quantity(f"{stem}_{suffix}", arguments, shape, "unit", False, equation,
+                          f"{meaning} {_WHERE[ref]}, (angular; linear)",
+                          frame_call=(function, (("reference", ref),) + tuple(options.items())))
+                 for suffix, ref in _REFERENCES)
+
+
+#: The frame-level quantities (issue 32), per frame of the run's frame set (default: the root link and every leaf
+#: link, :attr:`phasescrew.Chain.default_frames`): ``frame_poses`` (homogeneous, compared as positions and
+#: rotation angles) and, in each reference frame (LOCAL, WORLD, LOCAL_WORLD_ALIGNED), the twist, the Jacobian,
+#: ``Jdot v`` and the spatial and classical accelerations (:mod:`phasescrew.engine.frames`).
+FRAME_QUANTITIES: tuple[Quantity, ...] = (
+    Quantity("frame_poses", ("q",), (4, 4), "unit", False, "25-26", "[[R_f, p_f], [0, 1]] of each frame in the world",
+             frame_call=("frame_poses", ()), metric="pose"),
+    *_per_reference("frame_velocity", ("q", "v"), (6,), "27", "the frame's twist"),
+    *_per_reference("frame_jacobian", ("q",), (6, "dof"), "25-27", "J_f with J_f v the frame's twist"),
+    *_per_reference("frame_jacobian_dot_v", ("q", "v"), (6,), "39", "dJ_f/dt v (LOCAL_WORLD_ALIGNED: the classical "
+                    "acceleration at a = 0)"),
+    *_per_reference("frame_acceleration", ("q", "v", "a"), (6,), "39", "the frame's spatial acceleration",
+                    kind="spatial"),
+    *_per_reference("frame_classical_acceleration", ("q", "v", "a"), (6,), "39", "the frame's classical "
+                    "acceleration (spatial + omega x v)", function="frame_acceleration", kind="classical"),
+)
+
+#: The centroidal quantities (issue 32, :mod:`phasescrew.engine.centroidal`): about the centre of mass, world axes.
+CENTROIDAL: tuple[Quantity, ...] = (
+    Quantity("center_of_mass", ("q",), (3,), "unit", False, "32", "c = sum_j h_j / m in the world"),
+    Quantity("com_jacobian", ("q",), (3, "dof"), "unit", False, "32-33", "J_com, dc/dt = J_com v"),
+    Quantity("centroidal_momentum_matrix", ("q",), (6, "dof"), "mass", False, "33", "A_G, h_G = A_G v about the "
+             "centre of mass, (angular; linear)"),
+    Quantity("centroidal_momentum", ("q", "v"), (6,), "mass", False, "33", "h_G = (k_G; l) about the centre of mass"),
+    Quantity("centroidal_momentum_rate", ("q", "v", "a"), (6,), "mass", False, "39-41", "dh_G/dt = A_G a + dA_G/dt v"),
+)
 
 #: Every quantity, in report order.
 QUANTITIES: tuple[Quantity, ...] = (
@@ -87,7 +142,7 @@ QUANTITIES: tuple[Quantity, ...] = (
     Quantity("hamiltonian", ("q", "p"), (), "mass", True, "42", "H = 1/2 p^T M^-1 p + E_p"),
     Quantity("space_jacobian", ("q",), (6, "dof"), "unit", False, "25-27", "columns (w; v) at the world origin"),
     Quantity("total_momentum", ("q", "v"), (6,), "mass", False, "33", "sum_j P_j at the origin, (angular; linear)"),
-)
+) + FRAME_QUANTITIES + CENTROIDAL
 
 #: The derivative quantities, in report order (after :data:`QUANTITIES`). ``dM_dq[..., i, j, k] = dM_ij/dq_k``.
 #: ``reference_precision`` of ``dpdot_dq``: what the Richardson-extrapolated differences of Pinocchio's
@@ -112,6 +167,14 @@ DERIVATIVES: tuple[Quantity, ...] = (
              "momentum_rate", "q", 1e-9, ("momentum_rate_derivatives", 0)),
     Quantity("dpdot_dp", ("q", "p", "tau"), ("dof", "dof"), "unit", True, "48", "d(dp/dt)/dp at fixed q",
              "momentum_rate", "p", None, ("momentum_rate_derivatives", 1)),
+    Quantity("dh_dq", ("q", "v", "a"), (6, "dof"), "mass", False, "33", "d h_G / dq (tangent space)",
+             "centroidal_momentum", "q", None, ("centroidal_derivatives", 0)),
+    Quantity("dhdot_dq", ("q", "v", "a"), (6, "dof"), "mass", False, "39-41", "d(dh_G/dt)/dq (tangent space)",
+             "centroidal_momentum_rate", "q", None, ("centroidal_derivatives", 1)),
+    Quantity("dhdot_dv", ("q", "v", "a"), (6, "dof"), "mass", False, "39-41", "d(dh_G/dt)/dv",
+             "centroidal_momentum_rate", "v", None, ("centroidal_derivatives", 2)),
+    Quantity("dhdot_da", ("q", "v", "a"), (6, "dof"), "mass", False, "33", "d(dh_G/dt)/da = A_G",
+             "centroidal_momentum_rate", "a", None, ("centroidal_derivatives", 3)),
 )
 
 NAMES: tuple[str, ...] = tuple(q.name for q in QUANTITIES)
@@ -121,6 +184,11 @@ ALL_NAMES: tuple[str, ...] = NAMES + DERIVATIVE_NAMES
 BY_NAME: dict[str, Quantity] = {q.name: q for q in QUANTITIES + DERIVATIVES}
 #: The quantities that solve ``M v = p`` (skipped when M is singular).
 HAMILTONIAN: tuple[str, ...] = tuple(q.name for q in QUANTITIES if q.needs_regular_mass)
+#: The frame-level quantities' names, and the centroidal ones (values and derivatives).
+FRAME_NAMES: tuple[str, ...] = tuple(q.name for q in FRAME_QUANTITIES)
+CENTROIDAL_NAMES: tuple[str, ...] = tuple(q.name for q in CENTROIDAL) + ("dh_dq", "dhdot_dq", "dhdot_dv", "dhdot_da")
+#: The quantities a robot without mass does not have (its centre of mass is 0/0).
+NEEDS_MASS: tuple[str, ...] = ("total_momentum",) + CENTROIDAL_NAMES
 #: The state arrays each quantity takes after the chain.
 ARGUMENTS: dict[str, tuple[str, ...]] = {q.name: q.arguments for q in QUANTITIES + DERIVATIVES}
 
@@ -133,6 +201,6 @@ def select(*names: str) -> tuple[str, ...]:
     return tuple(n for n in ALL_NAMES if n in names)
 
 
-def result_shape(name: str, batch: int, dof: int) -> tuple[int, ...]:
-    """``BY_NAME[name].result_shape(batch, dof)``."""
-    return BY_NAME[name].result_shape(batch, dof)
+def result_shape(name: str, batch: int, dof: int, frames: int = 1) -> tuple[int, ...]:
+    """``BY_NAME[name].result_shape(batch, dof, frames)``."""
+    return BY_NAME[name].result_shape(batch, dof, frames)
