@@ -46,15 +46,16 @@ from ..model.chain import Chain
 from ..reference.metrics import natural_floor, summarize
 from ..reference.pinocchio import PinocchioReference
 from ..reference.precision import SOLVES_M, solve_weight
-from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES, HAMILTONIAN, NAMES, STATE_ARRAYS
-from . import derivative_checks
+from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES, HAMILTONIAN, NAMES, NEEDS_MASS, STATE_ARRAYS
+from . import derivative_checks, poses
+from .frame_set import checked_frames
 from .protocol import bind, implementation_label, provided
 from .result import QuantityResult, Status, WorstState
 from .messages import capture_messages
 from .states import state_chunks
 from .values import ExtraBase, quantity_value
 
-__all__ = ["Comparison", "run_comparison", "compare_values", "checked_settings", "plan", "chunk_states", "check_memory",
+__all__ = ["Comparison", "run_comparison", "compare_values", "checked_settings", "checked_frames", "plan", "chunk_states", "check_memory",
            "memory_available", "CHUNK_BYTES", "SINGULAR_REFERENCE", "EXTRA_BASE", "extra_base", "fixed_block"]
 
 #: About how many bytes of arrays one chunk of states may hold (states, reference, implementation values).
@@ -138,6 +139,8 @@ class Comparison:
     #: solve quantity -> the componentwise error bound of its solve relative to its scale
     #: (:func:`~phasescrew.reference.precision.solve_weight` / scale: the precision band's amplification)
     solve_amplification: dict = field(default_factory=dict)
+    #: the frames of the frame-level quantities (the chain's default frames unless asked)
+    frames: tuple = ()
 
     @property
     def retained(self) -> int:
@@ -194,9 +197,10 @@ def plan(chain: Chain, implementation: Any, quantities: Sequence[str] | None = N
         for k in HAMILTONIAN + tuple(k for k in listed if BY_NAME[k].is_derivative and BY_NAME[k].needs_regular_mass):
             skipped.setdefault(k, "the mass matrix is singular (massless subtree of "
                                   f"{', '.join(chain.singular_joints)})")
-    if "total_momentum" in NAMES and not float(np.sum(chain.masses)) > 0.0:
-        skipped.setdefault("total_momentum", "undefined for a robot without mass: Pinocchio's centre of mass is "
-                                             "0/0 (NaN), so its total momentum has no value to compare with")
+    if not float(np.sum(chain.masses)) > 0.0:
+        for k in (k for k in NEEDS_MASS if k in listed):
+            skipped.setdefault(k, "undefined for a robot without mass: Pinocchio's centre of mass is 0/0 (NaN), so "
+                                  f"its {k} has no value to compare with")
     return (listed if quantities is None else wanted), skipped
 
 
@@ -229,12 +233,13 @@ def check_memory(samples: int, names: Sequence[str]) -> None:
             f"{max(available, 0) / 2 ** 30:.3g} GiB more: use fewer samples, or fewer quantities")
 
 
-def chunk_states(chain: Chain, names: Sequence[str]) -> int:
-    """States per chunk: about :data:`CHUNK_BYTES` of arrays for the quantities ``names`` (at least 1)."""
+def chunk_states(chain: Chain, names: Sequence[str], frames: int = 1) -> int:
+    """States per chunk: about :data:`CHUNK_BYTES` of arrays for the quantities ``names`` (at least 1; ``frames``:
+    the frames of the frame-level ones)."""
     nv = chain.nv
     per_state = chain.nq + 5 * nv + 8 * nv * nv     # inputs, p, v_p; M_ref with Pinocchio's copy and temporaries
     for k in names:
-        per_state += 3 * int(np.prod(BY_NAME[k].result_shape(1, nv)))     # ours, ref, a temporary
+        per_state += 3 * int(np.prod(BY_NAME[k].result_shape(1, nv, frames)))     # ours, ref, a temporary
     return max(1, CHUNK_BYTES // (8 * per_state))
 
 
@@ -252,9 +257,12 @@ class _Tally:
         self.nonzero_kept = False
         self.extra: dict[int, tuple] = {}     # state 0 and the first state with a non-zero deviation
 
-    def add(self, start: int, ours: np.ndarray, ref: np.ndarray, inputs: dict) -> None:
+    def add(self, start: int, ours: np.ndarray, ref: np.ndarray, inputs: dict, kept: tuple | None = None) -> None:
+        """One chunk; ``kept``: the values to record for the worst state instead of ``(ours, ref)`` (a pose's part)."""
         n = ours.shape[0]
         o, r = ours.reshape(n, -1), np.asarray(ref, dtype=float).reshape(n, -1)
+        if kept is not None:
+            ours, ref = kept
         diff = np.abs(o - r)
         diff = np.where(np.isnan(diff), np.inf, diff)       # a NaN never passes (the error measure's rule)
         dev = np.max(diff, axis=1) if diff.shape[1] else np.zeros(n)
@@ -364,14 +372,14 @@ def _condition_note(chain: Chain, max_cond: float, tolerance: float) -> str:
     return note
 
 
-def _given(values: dict, todo, samples: int, chain: Chain) -> dict:
+def _given(values: dict, todo, samples: int, chain: Chain, frames: tuple) -> dict:
     """``values`` (quantity -> ``(samples, ...)`` arrays, e.g. computed elsewhere) checked against the registry."""
     out = {}
     for k, v in values.items():
         if k not in todo or BY_NAME[k].is_derivative:
             continue
         out[k] = np.asarray(v, dtype=float)
-        expected = BY_NAME[k].result_shape(samples, chain.dof)
+        expected = BY_NAME[k].result_shape(samples, chain.dof, len(frames))
         if out[k].shape != expected:
             raise InvalidInputError(f"values[{k!r}] has shape {out[k].shape}, expected {expected} "
                                     f"({samples} states of {chain.dof} joints)")
@@ -382,7 +390,7 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
                    samples: int = 1000, seed: int = 0,
                    tolerance: float = 1e-9, isolate: bool = False, timeout: float | None = None,
                    values: dict | None = None, label: str | None = None, chunk: int | None = None,
-                   derivative_samples: int | None = None) -> Comparison:
+                   derivative_samples: int | None = None, frames: Sequence[str] | None = None) -> Comparison:
     """Compare ``implementation`` (the protocol of :mod:`.protocol`) with Pinocchio on ``samples`` states of ``chain``.
 
     ``quantities``: registry names to compare (default all the
@@ -395,7 +403,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     ``derivative_samples``: the derivative quantities are compared on the first this many states
     (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES`; at most ``samples`` and the first chunk's
     states) with the verdict :func:`.derivative_checks.verdict` chooses for the implementation's declared
-    ``derivative_method``. Settings are taken as checked (:func:`checked_settings`).
+    ``derivative_method``. ``frames``: the frames of the frame-level quantities (:func:`checked_frames`).
+    Settings are taken as checked (:func:`checked_settings`).
     """
     if values is not None:
         source = type("GivenValues", (), {k: staticmethod(lambda *a: None) for k in values})
@@ -417,15 +426,17 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
             raise InvalidInputError(f"derivative_samples must be at least 1, got {derivative_samples}")
     dtodo = [k for k in listed if BY_NAME[k].is_derivative and k not in skipped]
     todo = [k for k in NAMES if k not in skipped]
+    frames = checked_frames(chain, frames)
     check_memory(samples, todo)
-    given = _given(values, todo, samples, chain) if values is not None else None
-    size = samples if given is not None else int(chunk or chunk_states(chain, todo))
+    given = _given(values, todo, samples, chain, frames) if values is not None else None
+    size = samples if given is not None else int(chunk or chunk_states(chain, todo, len(frames)))
     size = min(size, samples)
     reference = PinocchioReference(chain)
     bound = None
     if given is None and not isolate:
         bound = bind(implementation, chain)
     tallies = {k: _Tally(samples) for k in todo}
+    tallies.update({k + poses.ROTATION: _Tally(samples) for k in todo if BY_NAME[k].metric == "pose"})
     early: dict[str, QuantityResult] = {}
     mass_scale, max_cond = 0.0, -math.inf
     t_ref = t_ours = 0.0
@@ -442,7 +453,7 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
         live = [k for k in todo if k not in early]
         t0 = time.perf_counter()
         try:
-            ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=live)
+            ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=live, frames=frames)
         except np.linalg.LinAlgError:
             for k in HAMILTONIAN:
                 if k in todo and k not in skipped:
@@ -450,7 +461,7 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
             notes.append(SINGULAR_REFERENCE + ": " + ", ".join(HAMILTONIAN) + " are skipped")
             todo = [k for k in todo if k not in skipped]
             live = [k for k in live if k not in skipped]
-            ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=live)
+            ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=live, frames=frames)
         t_ref += time.perf_counter() - t0
         M_ref = ref["mass_matrix"]
         mass_scale = max(mass_scale, float(np.max(np.abs(M_ref))))
@@ -458,7 +469,7 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
         for k in live:
             if k in SOLVES_M and k in ref:
                 weights[k] = max(weights.get(k, 0.0), solve_weight(k, M_ref, ref[k], st["v"]))
-        inputs = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": st["tau"], "p": ref["p"]}
+        inputs = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": st["tau"], "p": ref["p"], "frames": frames}
         t1 = time.perf_counter()
         if given is not None:
             ours = {k: given[k] for k in live if k in given}
@@ -484,7 +495,13 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
             if isinstance(ours[k], QuantityResult):
                 early[k] = ours[k]
                 continue
-            tallies[k].add(start, np.asarray(ours[k], dtype=float), ref[k], inputs)
+            o = np.asarray(ours[k], dtype=float)
+            if BY_NAME[k].metric == "pose" and o.shape == np.shape(ref[k]):    # positions, and rotation angles
+                p_o, p_r, th_o, th_r = poses.split(o, ref[k])
+                tallies[k].add(start, p_o, p_r, inputs, kept=(o, ref[k]))
+                tallies[k + poses.ROTATION].add(start, th_o, th_r, inputs, kept=(o, ref[k]))
+                continue
+            tallies[k].add(start, o, ref[k], inputs)
         if first is None:
             first = (inputs, ref, ours)
     results: dict[str, QuantityResult] = {}
@@ -505,6 +522,9 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
             results[k] = early[k]
         elif k in tallies:
             results[k], errors[k] = tallies[k].finish(k, mass_scale, tolerance, samples)
+            if k + poses.ROTATION in tallies:
+                rotation, e_rot = tallies[k + poses.ROTATION].finish(k, mass_scale, tolerance, samples)
+                results[k], errors[k] = poses.combine(results[k], errors[k], rotation, e_rot, tolerance)
         elif k in dtodo:
             assert n_deriv is not None
             results[k], err = _derivative_result(k, implementation, derivatives, mass_scale, tolerance, n_deriv)
@@ -521,7 +541,7 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     return Comparison(chain, label, samples, seed, tolerance, tuple(wanted), results, errors, inputs, ref,
                       {k: v for k, v in ours.items() if k in results}, tuple(notes), max_cond,
                       {"implementation": t_ours, "pinocchio": t_ref}, n_chunks, n_deriv, derivatives, tuple(printed + messages),
-                      {k: _amplification(w, results[k].scale) for k, w in weights.items() if k in results})
+                      {k: _amplification(w, results[k].scale) for k, w in weights.items() if k in results}, frames)
 
 
 def _extra_base_results(chain: Chain, results: dict, ends: dict, shapes: dict, tallies: dict, notes: list) -> None:
@@ -551,7 +571,7 @@ def _derivatives(chain: Chain, implementation: Any, names: list, first_inputs: d
     """The derivative quantities ``names`` on the first ``n`` states: ``{"inputs", "reference", "values",
     "seconds"}`` (the implementation's seconds). Those that solve with ``M`` are skipped, with a note, where
     Pinocchio's ``M`` is numerically singular at one of these states."""
-    inputs = {a: first_inputs[a][:n] for a in STATE_ARRAYS}
+    inputs = {a: first_inputs[a][:n] for a in STATE_ARRAYS} | {"frames": first_inputs["frames"]}
     try:
         ref = reference.evaluate(inputs["q"], inputs["v"], inputs["a"], inputs["tau"], p=inputs["p"], quantities=names)
     except np.linalg.LinAlgError:

@@ -28,6 +28,21 @@ The functions and their shapes (batched over ``B`` states)::
     dH_dp(chain, q, p)                     -> (B, dof)        eqs. 43, 46
     hamiltonian(chain, q, p)               -> (B,)            eq. 42
     space_jacobian(chain, q)               -> (B, 6, dof)     (w; v) columns at the world origin
+    total_momentum(chain, q, v)            -> (B, 6)          sum_j P_j at the origin, (angular; linear)
+
+The frame-level and centroidal functions (:mod:`phasescrew.engine.frames`, :mod:`phasescrew.engine.centroidal`;
+frames are URDF link names, references ``"LOCAL"``, ``"WORLD"``, ``"LOCAL_WORLD_ALIGNED"``, kinds ``"spatial"``,
+``"classical"``; each called once per frame of the run's frame set and stacked on axis 1)::
+
+    frame_poses(chain, q, frames=names)                     -> (B, n_f, 4, 4) world poses of those frames
+    frame_velocity(chain, q, v, frame, reference)           -> (B, 6)         the frame's twist
+    frame_jacobian(chain, q, frame, reference)              -> (B, 6, dof)    rows (w; v)
+    frame_jacobian_dot_v(chain, q, v, frame, reference)     -> (B, 6)         dJ/dt v
+    frame_acceleration(chain, q, v, a, frame, reference, kind) -> (B, 6)      spatial or classical
+    center_of_mass(chain, q) -> (B, 3); com_jacobian(chain, q) -> (B, 3, dof);
+    centroidal_momentum_matrix(chain, q) -> (B, 6, dof); centroidal_momentum(chain, q, v) -> (B, 6);
+    centroidal_momentum_rate(chain, q, v, a) -> (B, 6);
+    centroidal_derivatives(chain, q, v, a) -> (dh_dq, dhdot_dq, dhdot_dv, dhdot_da), (B, 6, dof) each
 
 (the facts of each come from :mod:`phasescrew.reference.quantities`). ``chain``
 is a :class:`~phasescrew.Chain` (``chain.urdf_text`` and ``chain.joint_names``
@@ -109,6 +124,11 @@ class Implementation(Protocol):
     def hamiltonian(self, context: Any, q: np.ndarray, p: np.ndarray, /) -> np.ndarray: ...
     def space_jacobian(self, context: Any, q: np.ndarray, /) -> np.ndarray: ...
     def total_momentum(self, context: Any, q: np.ndarray, v: np.ndarray, /) -> np.ndarray: ...
+    def center_of_mass(self, context: Any, q: np.ndarray, /) -> np.ndarray: ...
+    def com_jacobian(self, context: Any, q: np.ndarray, /) -> np.ndarray: ...
+    def centroidal_momentum_matrix(self, context: Any, q: np.ndarray, /) -> np.ndarray: ...
+    def centroidal_momentum(self, context: Any, q: np.ndarray, v: np.ndarray, /) -> np.ndarray: ...
+    def centroidal_momentum_rate(self, context: Any, q: np.ndarray, v: np.ndarray, a: np.ndarray, /) -> np.ndarray: ...
 
 
 #: The type of one quantity function of an implementation: ``fn(context, *states) -> numpy.ndarray``.
@@ -156,9 +176,22 @@ def provided(obj: Any) -> tuple[str, ...]:
     """The quantity names ``obj`` (a module, an object or a class) has as callables, in report order.
 
     A derivative quantity is also provided through the engine's tuple function that returns it (the
-    registry's ``tuple_function``, e.g. ``dtau_dq`` as ``inverse_dynamics_derivatives(...)[0]``).
+    registry's ``tuple_function``, e.g. ``dtau_dq`` as ``inverse_dynamics_derivatives(...)[0]``); a frame-level
+    quantity through its frame function (the registry's ``frame_call``: ``frame_jacobian_world`` is
+    ``frame_jacobian(chain, q, frame, reference="WORLD")`` for each frame).
     """
-    return tuple(k for k in ALL_NAMES if callable(getattr(obj, k, None)) or _tuple_source(obj, k) is not None)
+    return tuple(k for k in ALL_NAMES if (BY_NAME[k].per_frame and callable(getattr(obj, BY_NAME[k].frame_call[0], None)))
+                 or (not BY_NAME[k].per_frame and callable(getattr(obj, k, None))) or _tuple_source(obj, k) is not None)
+
+
+def _per_frame(function, name: str, options: tuple, context, *args, frames):
+    """A frame-level quantity: ``function(context, *args, frame, **options)`` for each frame, stacked on axis 1 of the
+    batch (axis 0 of one state); ``frame_poses`` is called once, ``function(context, q, frames=frames)``."""
+    if name == "frame_poses":
+        return function(context, *args, frames=list(frames))
+    values = [np.asarray(function(context, *args, name, **dict(options)), dtype=float) for name in frames]
+    batched = np.ndim(args[0]) > 1
+    return np.stack(values, axis=1 if batched else 0)
 
 
 def _tuple_source(obj, name: str):
@@ -262,7 +295,10 @@ def bind(implementation: Any, chain) -> Bound:
         raise ImplementationError(f"implementation {label}: {how} failed for robot {chain.name!r}: "
                                   f"{exception_text(exc)}") from None
     try:
-        functions = {k: functools.partial(getattr(obj, k), context) for k in names if callable(getattr(obj, k, None))}
+        functions = {k: functools.partial(getattr(obj, k), context) for k in names
+                     if not BY_NAME[k].per_frame and callable(getattr(obj, k, None))}
+        functions.update({k: functools.partial(_per_frame, getattr(obj, BY_NAME[k].frame_call[0]),
+                                               *BY_NAME[k].frame_call, context) for k in names if BY_NAME[k].per_frame})
         functions.update({k: functools.partial(_element, *_tuple_source(obj, k), context) for k in names
                           if k not in functions and _tuple_source(obj, k) is not None})
         batched = bool(getattr(obj, "batched", True))

@@ -111,6 +111,7 @@ class QuantityResult:
     dtype: str | None = None
     precision_tolerance: float | None = None
     agrees_at_precision: bool = False
+    max_rotation_error: float | None = None     # frame poses: the largest rotation error, radians (harness.poses)
 
     @property
     def passed(self) -> bool | None:
@@ -127,6 +128,8 @@ class QuantityResult:
                "non_finite_states": self.non_finite_states, "diagnosis": list(self.diagnosis)}
         if self.reason is not None:
             out["reason"] = self.reason
+        if self.max_rotation_error is not None:
+            out["max_rotation_error_rad"] = self.max_rotation_error
         out.update(self._derivative_fields())
         if self.dtype is not None:
             out.update(dtype=self.dtype, precision_tolerance=self.precision_tolerance,

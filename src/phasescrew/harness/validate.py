@@ -32,7 +32,7 @@ from ..model.registry import resolve_robot
 from ..reference import loader_notes
 from ..reference.pinocchio import PinocchioReference, pinocchio_version
 from ..reference.precision import DEFAULT_DTYPE, agrees_at_precision, precision_band
-from ..reference.quantities import NAMES
+from ..reference.quantities import BY_NAME, NAMES
 from .comparison import Comparison, checked_settings, extra_base, run_comparison
 from .diagnose.api import diagnose_values, unsupported
 from .diagnose.derivatives import diagnose_derivative
@@ -62,7 +62,8 @@ def _loader_notes(chain: Chain) -> list[str]:
 def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e-9,
              implementation: Any = None, strict: bool = False, quantities: Sequence[str] | None = None,
              isolate: bool = False, timeout: float | None = None, floating_base: bool = False, mimic: bool = False,
-             diagnose: bool = True, derivative_samples: int | None = None) -> Report:
+             diagnose: bool = True, derivative_samples: int | None = None,
+             frames: Sequence[str] | None = None) -> Report:
     """Compare ``implementation`` with Pinocchio on ``samples`` random states of ``robot``.
 
     ``robot``: a :class:`~phasescrew.Chain`, a robot name, a URDF path or URDF
@@ -94,6 +95,10 @@ def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int
     provides them or ``quantities`` names them; they are compared on the first ``derivative_samples``
     states (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES`, at most ``samples``), each with the
     ``method`` the implementation declares and the verdict used (:mod:`.derivative_checks`).
+
+    The frame-level quantities (``frame_poses``, ``frame_jacobian_local``, ...) are compared on ``frames`` (URDF
+    link names; default the root link and every leaf link, :attr:`~phasescrew.Chain.default_frames`), listed in
+    the report's ``settings.frames``.
     """
     samples, seed, tolerance = checked_settings(samples, seed, tolerance)
     if timeout is not None and not (isolate and float(timeout) > 0):
@@ -105,7 +110,7 @@ def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int
         from .. import engine as implementation
     comparison = run_comparison(chain, implementation, quantities=quantities, samples=samples, seed=seed,
                                 tolerance=tolerance, isolate=isolate, timeout=timeout,
-                                derivative_samples=derivative_samples)
+                                derivative_samples=derivative_samples, frames=frames)
     return report_of(comparison, implementation, strict=strict, isolate=isolate, timeout=timeout,
                      diagnose=diagnose)
 
@@ -147,7 +152,8 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
                   "quantities": list(comparison.requested), "isolate": bool(isolate),
                   "timeout": None if timeout is None else float(timeout), **_backend_setting(implementation),
                   **({} if comparison.derivative_samples is None
-                     else {"derivative_samples": comparison.derivative_samples})},
+                     else {"derivative_samples": comparison.derivative_samples}),
+                  **({"frames": list(comparison.frames)} if _frame_level(results) else {})},
         versions={"phasescrew": __version__, "pinocchio": pinocchio_version(), "numpy": np.__version__,
                   "python": platform.python_version()},
         quantities=results,
@@ -158,6 +164,11 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
         timings={**comparison.timings, "diagnosis": t_diag},
         errors=dict(comparison.errors),
     )
+
+
+def _frame_level(results: dict) -> bool:
+    """Some frame-level quantity was compared (the report then names its frame set)."""
+    return any(BY_NAME[k].per_frame and r.status is not Status.SKIPPED for k, r in results.items())
 
 
 def precision_verdicts(results: dict, dtype, dof: int, condition) -> dict:

@@ -9,11 +9,14 @@ computed on the first ``inputs["derivative_states"]`` states when that entry is 
 (``dtau_dq`` is ``inverse_dynamics_derivatives(chain, q, v, a)[0]``, the registry's
 ``tuple_function``, bound by :func:`~.protocol.bind`). ``coordinates="q"`` (an implementation that declares
 ``derivative_coordinates = "q"``): ``q``-derivatives with ``nq`` columns are mapped to the tangent columns
-through the Jacobian of ``integrate``; undeclared, ``nq`` columns are a named error.
+through the Jacobian of ``integrate``; undeclared, ``nq`` columns are a named error. A frame-level quantity is
+computed on the frames ``inputs["frames"]`` (default the chain's :attr:`~phasescrew.Chain.default_frames`), one
+call per frame (:func:`~.protocol.bind`).
 """
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,13 +55,17 @@ def quantity_value(bound, name: str, chain: Chain, inputs: dict, *, coordinates:
     n = inputs["q"].shape[0]
     if spec.is_derivative and "derivative_states" in inputs:
         n = min(n, int(inputs["derivative_states"]))
-    expected = spec.result_shape(n, chain.dof)
+    frames = tuple(inputs.get("frames", chain.default_frames))
+    expected = spec.result_shape(n, chain.dof, len(frames))
+    function = bound.functions[name]
+    if spec.per_frame:
+        function = functools.partial(function, frames=frames)
     try:
-        value = call(bound.functions[name], tuple(inputs[a][:n] for a in ARGUMENTS[name]), bound.batched)
+        value = call(function, tuple(inputs[a][:n] for a in ARGUMENTS[name]), bound.batched)
         if spec.wrt == "q" and coordinates == "q" and chain.nq != chain.nv and value.shape[-1:] == (chain.nq,):
             value = to_tangent(name, value, chain, inputs["q"][:n])
         if extended and not spec.is_derivative and value.shape != expected \
-                and value.shape == spec.result_shape(n, chain.dof + 6):
+                and value.shape == spec.result_shape(n, chain.dof + 6, len(frames)):
             return ExtraBase(value)
         if value.shape != expected:
             said = coordinates_error(name, value.shape, chain) if spec.is_derivative else None
