@@ -38,8 +38,8 @@ from pathlib import Path
 
 from ..errors import InvalidInputError
 from .ci import add_ci_arguments, write_conformance_ci
-from .options import (add_dask_timeout, add_model_arguments, finite_non_negative, non_negative_int, output_folder,
-                      positive_float, positive_int)
+from .options import (add_dask_timeout, add_frames_argument, add_model_arguments, finite_non_negative,
+                      non_negative_int, output_folder, positive_float, positive_int)
 
 __all__ = ["add_arguments", "run"]
 
@@ -90,6 +90,7 @@ def add_arguments(parser) -> None:
                         help="run the implementations in process (a peer's crash then ends the run)")
     parser.add_argument("--dask", default=None, metavar="ADDRESS",
                         help="send the cells to this Dask distributed scheduler (tcp://host:port)")
+    add_frames_argument(parser)
     add_dask_timeout(parser)
     parser.add_argument("--fail-on-disagreement", action="store_true",
                         help="exit 1 when some implementation disagrees with Pinocchio")
@@ -182,6 +183,7 @@ def _matrix(args, stdout, stderr, peers, out) -> int:
         matrix = run_matrix(args.robots, peers=peers, samples=args.samples, seed=args.seed, tolerance=args.tolerance,
                             isolate=args.isolate, timeout=args.timeout, floating_base=args.floating_base,
                             mimic=args.mimic, jobs=args.jobs, dask=args.dask, dask_timeout=args.dask_timeout,
+                            frames=args.frames,
                             on_peer=lambda info: progress.advance(info.name),
                             on_cells=lambda n: progress.stage("conformance", total=n),
                             on_cell=lambda c: progress.advance(f"{c.peer} on {c.stem}"))

@@ -1,7 +1,7 @@
 """``phasescrew diagnose``: why an implementation disagrees with Pinocchio on one robot.
 
 ``phasescrew diagnose ROBOT [--implementation MODULE[:ATTR]] [--quantity Q ...] [--samples N] [--seed S]
-[--tolerance T] [--strict] [--floating-base] [--mimic] [--json]``
+[--tolerance T] [--strict] [--floating-base] [--mimic] [--frames NAME,...] [--json]``
 
 Runs the implementation once on N states (default
 :data:`phasescrew.harness.diagnose.DEFAULT_SAMPLES`), compares every quantity
@@ -19,7 +19,7 @@ import json
 import warnings
 
 from ..errors import InvalidInputError
-from .options import add_model_arguments, finite_non_negative, non_negative_int, positive_int
+from .options import add_frames_argument, add_model_arguments, finite_non_negative, non_negative_int, positive_int
 
 __all__ = ["add_arguments", "run"]
 
@@ -40,6 +40,7 @@ def add_arguments(parser) -> None:
                         help="largest relative error that passes (default 1e-9)")
     parser.add_argument("--strict", action="store_true", help="treat the loader's warnings as errors")
     add_model_arguments(parser, "the implementation")
+    add_frames_argument(parser, "the robot")
     parser.add_argument("--json", action="store_true", help="print the diagnosis as JSON")
 
 
@@ -57,7 +58,7 @@ def run(args, stdout, stderr) -> int:
         print(f"phasescrew: warning: {w.message}", file=stderr)
     if chain.dof == 0:
         raise InvalidInputError(f"robot {args.robot!r} has no moving joint: nothing to diagnose")
-    d = diagnose(chain, impl, samples=args.samples, seed=args.seed, tolerance=args.tolerance)
+    d = diagnose(chain, impl, samples=args.samples, seed=args.seed, tolerance=args.tolerance, frames=args.frames)
     shown = list(args.quantity) if args.quantity else list(d.findings)
     if args.json:
         out = d.to_dict()

@@ -97,3 +97,21 @@ def add_dask_timeout(parser) -> None:
     parser.add_argument("--dask-timeout", type=positive_float, default=DASK_TIMEOUT, metavar="SECONDS",
                         help=f"with --dask: seconds to reach the scheduler and to see one of its workers before "
                              f"giving up with exit 2 (default {DASK_TIMEOUT:g})")
+
+
+def frame_names(text: str) -> tuple[str, ...]:
+    """``--frames NAME,...``: URDF link (or joint) names, comma-separated, each at most once (the frame-level
+    quantities' frame set; checked against each robot when it is loaded)."""
+    names = tuple(dict.fromkeys(n.strip() for n in str(text).split(",") if n.strip()))
+    if not names:
+        raise argparse.ArgumentTypeError(f"expected frame names separated by commas, got {text!r}")
+    return names
+
+
+def add_frames_argument(parser, who: str = "each robot") -> None:
+    """``--frames NAME,...``: the frames the frame-level quantities are compared on (``validate``, ``conformance``,
+    ``diagnose``)."""
+    parser.add_argument("--frames", type=frame_names, default=None, metavar="NAME,...",
+                        help="the frames (URDF links; a joint names its child link) of the frame-level quantities "
+                             f"(frame_poses, frame_jacobian_*, ...) for {who} (default: the root link and every "
+                             "leaf link)")

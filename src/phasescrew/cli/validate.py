@@ -27,8 +27,8 @@ import os
 from pathlib import Path
 
 from .ci import add_ci_arguments, write_validate_ci
-from .options import (add_dask_timeout, add_model_arguments, finite_non_negative, non_negative_int, output_folder,
-                      positive_float, positive_int)
+from .options import (add_dask_timeout, add_frames_argument, add_model_arguments, finite_non_negative,
+                      non_negative_int, output_folder, positive_float, positive_int)
 
 __all__ = ["add_arguments", "run"]
 
@@ -64,6 +64,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--dask", default=None, metavar="ADDRESS",
                         help="send the robots to this Dask distributed scheduler (tcp://host:port) instead of "
                              "local processes; phasescrew (and the implementation) must be installed on its workers")
+    add_frames_argument(parser)
     add_dask_timeout(parser)
     add_ci_arguments(parser)
 
@@ -100,9 +101,13 @@ def _load_all(specs, args):
     from ..errors import PhasescrewError
     from ..harness.validate import load_robot_spec
     chains, errors, first = [], {}, None
+    from ..harness.frame_set import checked_frames
     for spec in specs:
         try:
-            chains.append(load_robot_spec(spec, args.strict, args.floating_base, args.mimic))
+            chain = load_robot_spec(spec, args.strict, args.floating_base, args.mimic)
+            if getattr(args, "frames", None):
+                checked_frames(chain, args.frames)          # an unknown frame: this robot's error
+            chains.append(chain)
         except (PhasescrewError, OSError) as exc:
             first = first or exc
             errors[spec] = " ".join(str(exc).split())
@@ -157,7 +162,7 @@ def run(args, stdout, stderr) -> int:
     stems = report_stems(specs)
     settings = {"samples": args.samples, "seed": args.seed, "tolerance": args.tolerance, "strict": args.strict,
                 "isolate": bool(args.isolate or args.timeout), "timeout": args.timeout,
-                "derivative_samples": args.derivative_samples}
+                "derivative_samples": args.derivative_samples, "frames": args.frames}
     out_dir = str(args.out)
     reports: list = [None] * len(specs)
     tasks = [(c, s, settings, args.implementation) for c, s in zip(chains, stems)]

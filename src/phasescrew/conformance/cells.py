@@ -190,7 +190,8 @@ def cell(peer: str, module: str | None, chain, stem: str, settings: dict) -> dic
                                   mimic=bool(settings.get("mimic")))
             comparison = run_comparison(chain, impl, samples=int(settings["samples"]), seed=int(settings["seed"]),
                                         tolerance=float(settings["tolerance"]), isolate=isolate,
-                                        timeout=timeout if isolate else None, label=label)
+                                        timeout=timeout if isolate else None, label=label,
+                                        frames=settings.get("frames"))
             report = report_of(comparison, impl, isolate=isolate, timeout=timeout if isolate else None)
     except (PinocchioError, ImplementationError) as exc:
         return {"report": None, "texts": None, "error": " ".join(str(exc).split()), "offered": offered}

@@ -20,6 +20,7 @@ from collections.abc import Callable
 
 from .._workers import run_jobs
 from ..errors import InvalidInputError
+from ..harness.frame_set import checked_frames
 from ..harness.validate import load_robot_spec, report_stems
 from ..peers import LEARNING_PEERS, PEERS
 from .cells import (DEFAULT_ROBOTS, DEFAULT_SAMPLES, DEFAULT_TIMEOUT, ENGINE, PeerInfo, cell, document, known_peers,
@@ -80,7 +81,7 @@ def scratch_folder():
 
 def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: int = 0, tolerance: float = 1e-9,
                isolate: bool = True, timeout: float | None = None, floating_base: bool = False, mimic: bool = False,
-               jobs: int = 1, dask: str | None = None, dask_timeout: float | None = None,
+               jobs: int = 1, dask: str | None = None, dask_timeout: float | None = None, frames=None,
                on_peer: Callable[[PeerInfo], None] | None = None,
                on_cells: Callable[[int], None] | None = None, on_cell: Callable[[Cell], None] | None = None) -> Matrix:
     """Every implementation of ``peers`` (and phasescrew's engine) against Pinocchio on every robot of ``robots``.
@@ -94,7 +95,8 @@ def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: 
     worker, :func:`phasescrew._workers.run_jobs`). Callbacks: ``on_peer`` with each
     imported peer, ``on_cells`` with the number of cells before they start,
     ``on_cell`` with each finished cell (in completion order), e.g. to write
-    its report set or advance a progress bar.
+    its report set or advance a progress bar. ``frames``: the frames of the frame-level quantities on every
+    robot (link names; default each robot's root link and leaf links).
     """
     names = selected_peers(peers)
     if timeout is not None and not isolate:
@@ -102,6 +104,10 @@ def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: 
     timeout = (timeout or DEFAULT_TIMEOUT) if isolate else None
     specs = [str(r) for r in robots] or list(DEFAULT_ROBOTS)
     chains = [load_robot_spec(spec, False, floating_base, mimic) for spec in specs]   # bad input: raise first
+    if frames is not None:
+        for chain in chains:
+            checked_frames(chain, frames)                                               # an unknown frame: raise
+        frames = list(frames)
     stems = report_stems(specs)
     with scratch_folder():
         infos = []
@@ -110,7 +116,8 @@ def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: 
             if on_peer is not None:
                 on_peer(infos[-1])
         settings = {"samples": int(samples), "seed": int(seed), "tolerance": float(tolerance), "isolate": bool(isolate),
-                    "timeout": timeout, **model_settings(floating_base, mimic)}
+                    "timeout": timeout, **model_settings(floating_base, mimic),
+                    **({"frames": list(frames)} if frames is not None else {})}
         tasks = [(p.name, p.module, chain, stem, settings) for p in infos if p.available
                  for chain, stem in zip(chains, stems)]
         outcomes: list = [None] * len(tasks)

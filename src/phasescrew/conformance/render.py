@@ -35,7 +35,14 @@ SHORT = {"mass_matrix": "M", "gravity_torque": "g", "coriolis_matrix": "C", "inv
          "momentum": "p", "momentum_rate": "dp/dt", "dH_dq": "dH/dq", "dH_dp": "dH/dp", "hamiltonian": "H",
          "space_jacobian": "J", "total_momentum": "Ptot", "dtau_dq": "dID/dq", "dtau_dv": "dID/dv", "dg_dq": "dg/dq",
          "dM_dq": "dM/dq", "dFD_dq": "dFD/dq", "dFD_dv": "dFD/dv", "M_inv": "M^-1", "dpdot_dq": "d(dp/dt)/dq",
-         "dpdot_dp": "d(dp/dt)/dp"}
+         "dpdot_dp": "d(dp/dt)/dp", "frame_poses": "Xf", "center_of_mass": "c", "com_jacobian": "Jc",
+         "centroidal_momentum_matrix": "AG", "centroidal_momentum": "hG", "centroidal_momentum_rate": "dhG/dt",
+         "dh_dq": "dhG/dq", "dhdot_dq": "d(dhG/dt)/dq", "dhdot_dv": "d(dhG/dt)/dv", "dhdot_da": "d(dhG/dt)/da",
+         **{f"{stem}_{ref}": f"{short}({tag})" for stem, short in (("frame_velocity", "Vf"), ("frame_jacobian", "Jf"),
+                                                                  ("frame_jacobian_dot_v", "dJf.v"),
+                                                                  ("frame_acceleration", "Af"),
+                                                                  ("frame_classical_acceleration", "af"))
+            for ref, tag in (("local", "L"), ("world", "W"), ("local_world_aligned", "LWA"))}}
 
 #: The colour scale's decades: errors below 10**LOG_RANGE[0] (exact zeros included) get its first colour.
 LOG_RANGE = (-17, 1)

@@ -109,7 +109,7 @@ def _into_outs(chain, result, out):
     return tuple(into_out(chain, r, o) for r, o in zip(result, out))
 
 
-def dispatching(numpy_function, options: tuple[str, ...] = ()):
+def dispatching(numpy_function, options=()):
     """The public function: ``numpy_function``'s signature plus ``out=`` and ``backend=`` (keywords).
 
     ``options``: parameters that are not state arrays (a frame's name, a reference frame, ...), passed on as

@@ -198,7 +198,7 @@ def centroidal_derivatives(chain: Chain, q, v, a) -> tuple[np.ndarray, np.ndarra
     """
     if chain.has_mimic:
         c, u, qu, vu, au = _uncoupled(chain, q, v, a)
-        return tuple(c.force(x, axis=-1) for x in centroidal_derivatives(u, qu, vu, au))  # type: ignore[return-value]
+        return tuple(c.force(x, axis=-1) for x in centroidal_derivatives(u, qu, vu, au))
     st = _structure(chain)
     nv = chain.nv
 

@@ -180,8 +180,13 @@ def provided(obj: Any) -> tuple[str, ...]:
     quantity through its frame function (the registry's ``frame_call``: ``frame_jacobian_world`` is
     ``frame_jacobian(chain, q, frame, reference="WORLD")`` for each frame).
     """
-    return tuple(k for k in ALL_NAMES if (BY_NAME[k].per_frame and callable(getattr(obj, BY_NAME[k].frame_call[0], None)))
+    return tuple(k for k in ALL_NAMES if (BY_NAME[k].per_frame and callable(getattr(obj, _frame_function(k), None)))
                  or (not BY_NAME[k].per_frame and callable(getattr(obj, k, None))) or _tuple_source(obj, k) is not None)
+
+
+def _frame_function(name: str) -> str:
+    """The API function a frame-level quantity is computed by (the registry's ``frame_call``)."""
+    return (BY_NAME[name].frame_call or ("", ()))[0]
 
 
 def _per_frame(function, name: str, options: tuple, context, *args, frames):
@@ -297,8 +302,9 @@ def bind(implementation: Any, chain) -> Bound:
     try:
         functions = {k: functools.partial(getattr(obj, k), context) for k in names
                      if not BY_NAME[k].per_frame and callable(getattr(obj, k, None))}
-        functions.update({k: functools.partial(_per_frame, getattr(obj, BY_NAME[k].frame_call[0]),
-                                               *BY_NAME[k].frame_call, context) for k in names if BY_NAME[k].per_frame})
+        functions.update({k: functools.partial(_per_frame, getattr(obj, _frame_function(k)),
+                                               *(BY_NAME[k].frame_call or ("", ())), context)
+                          for k in names if BY_NAME[k].per_frame})
         functions.update({k: functools.partial(_element, *_tuple_source(obj, k), context) for k in names
                           if k not in functions and _tuple_source(obj, k) is not None})
         batched = bool(getattr(obj, "batched", True))

@@ -89,7 +89,7 @@ def worst_entry(report: Report, name: str) -> str:
     w = e.worst_state
     if w is None:
         return "-"
-    label, ours, ref = w.entry(name, report.robot["joint_names"])
+    label, ours, ref = w.entry(name, report.robot["joint_names"], report.settings.get("frames", ()))
     return f"state {w.index}: {label} = {ours:.6g} vs {ref:.6g}"
 
 
@@ -117,6 +117,8 @@ def _quantity_rows(report: Report):
             yield k, st, "-", "-", "-", "-", "-", e.reason, "-"
         else:
             basis = f"; {e.verdict_basis}" if e.verdict_basis not in (None, "tolerance") else ""   # derivatives
+            if e.max_rotation_error is not None:                                                    # frame poses
+                basis += f"; largest rotation error {e.max_rotation_error:.1e} rad"
             yield (k, "pass" if e.passed else "FAIL", _fmt(e.max_rel_error),
                    _times_tolerance(e.max_rel_error, tol if e.tolerance is None else e.tolerance),
                    _fmt(e.median_rel_error), _fmt(e.p99_rel_error),
@@ -166,7 +168,8 @@ def to_markdown(report: Report) -> str:
         f"{r['dof']} dof{_model_label(r)}, `{r['source']}` (sha256 `{r['sha256'][:16]}`); {s['samples']} states, "
         f"seed {s['seed']}, "
         f"tolerance {s['tolerance']:g}; implementation `{s['implementation']}` against Pinocchio "
-        f"{report.versions['pinocchio']}.",
+        f"{report.versions['pinocchio']}." + (f" Frames: {', '.join(f'`{f}`' for f in s['frames'])}."
+                                              if s.get("frames") else ""),
         "",
         "| " + " | ".join(HEADER) + " |",
         "|" + "---|" * len(HEADER),
@@ -243,7 +246,8 @@ def to_html(report: Report) -> str:
         f"{s['samples']} states, seed {s['seed']}, tolerance {s['tolerance']:g}; implementation "
         f"<code>{esc(s['implementation'])}</code> against Pinocchio {esc(report.versions['pinocchio'])} "
         f"(phasescrew {esc(report.versions['phasescrew'])}, numpy {esc(report.versions['numpy'])}, "
-        f"Python {esc(report.versions['python'])})</p>",
+        f"Python {esc(report.versions['python'])})"
+        + (f"<br>frames: {esc(', '.join(s['frames']))}" if s.get("frames") else "") + "</p>",
         "<table><tr>" + "".join(f"<th>{esc(h)}</th>" for h in HEADER) + "</tr>",
     ]
     for row, k in zip(_quantity_rows(report), report.quantities):

@@ -28,7 +28,15 @@ SYMBOLS = {"mass_matrix": "M", "gravity_torque": "g", "coriolis_matrix": "C", "i
            "bias_force": "h", "forward_dynamics": "ddq", "kinetic_energy": "E_k", "potential_energy": "E_p",
            "momentum": "p", "momentum_rate": "dp/dt", "dH_dq": "dH/dq", "dH_dp": "dH/dp", "hamiltonian": "H",
            "space_jacobian": "J", "dtau_dq": "dtau/dq", "dtau_dv": "dtau/dv", "dg_dq": "dg/dq", "dM_dq": "dM/dq",
-           "dFD_dq": "dFD/dq", "dFD_dv": "dFD/dv", "M_inv": "M^-1", "dpdot_dq": "d(dp/dt)/dq", "dpdot_dp": "d(dp/dt)/dp"}
+           "dFD_dq": "dFD/dq", "dFD_dv": "dFD/dv", "M_inv": "M^-1", "dpdot_dq": "d(dp/dt)/dq", "dpdot_dp": "d(dp/dt)/dp",
+           "frame_poses": "X_f", "center_of_mass": "c", "com_jacobian": "J_com", "centroidal_momentum_matrix": "A_G",
+           "centroidal_momentum": "h_G", "centroidal_momentum_rate": "dh_G/dt", "dh_dq": "dh_G/dq",
+           "dhdot_dq": "d(dh_G/dt)/dq", "dhdot_dv": "d(dh_G/dt)/dv", "dhdot_da": "d(dh_G/dt)/da",
+           **{f"{stem}_{ref}": f"{sym}^{tag}" for stem, sym in (("frame_velocity", "V_f"), ("frame_jacobian", "J_f"),
+                                                               ("frame_jacobian_dot_v", "dJ_f/dt v"),
+                                                               ("frame_acceleration", "A_f"),
+                                                               ("frame_classical_acceleration", "a_f"))
+              for ref, tag in (("local", "L"), ("world", "W"), ("local_world_aligned", "LWA"))}}
 _TWIST = ("w_x", "w_y", "w_z", "v_x", "v_y", "v_z")
 
 SCHEMA = schemas.VALIDATE
@@ -67,24 +75,30 @@ class WorstState:
     def to_dict(self) -> dict:
         return {"index": self.index, **self.inputs, "ours": self.ours, "ref": self.ref}
 
-    def entry(self, name: str, joint_names) -> tuple[str, float, float]:
+    def entry(self, name: str, joint_names, frames=()) -> tuple[str, float, float]:
         """``(label, ours, ref)`` of the entry that deviates most at this state, e.g. ``("M[j2, j3]", ...)``.
 
         Rows and columns over the joints are named by ``joint_names`` (by
         their index ``#i`` when a joint has several velocity coordinates: a
         free base, a planar joint); the Jacobian's rows by the twist
-        components ``w_x .. v_z``; a NaN deviation counts as the largest.
+        components ``w_x .. v_z``; a frame-level quantity's frame by ``frames``
+        (the run's frame set); a NaN deviation counts as the largest.
         """
         ours, ref = np.asarray(self.ours, dtype=float), np.asarray(self.ref, dtype=float)
         dev = np.abs(ours - ref)
         at = np.unravel_index(int(np.argmax(np.where(np.isnan(dev), np.inf, dev))), dev.shape) if dev.ndim else ()
-        shape = BY_NAME[name].shape
+        shape = BY_NAME[name].axes
+        frames = list(frames)
         joint_names = list(joint_names)
         dof = next((n for n, s in zip(dev.shape, shape) if s == "dof"), len(joint_names))
 
         def coordinate(i: int) -> str:      # a joint's name when each joint is one coordinate, else its index
             return str(joint_names[i]) if len(joint_names) == dof else f"#{i}"
-        names = [(coordinate(int(i)) if s == "dof" else _TWIST[i] if int(s) == 6 else str(i)) for i, s in zip(at, shape)]
+        def axis_label(i: int, s) -> str:
+            if s == "frame":
+                return str(frames[i]) if i < len(frames) else f"frame #{i}"
+            return coordinate(i) if s == "dof" else _TWIST[i] if int(s) == 6 else str(i)
+        names = [axis_label(int(i), s) for i, s in zip(at, shape)]
         label = SYMBOLS.get(name, name) + (f"[{', '.join(names)}]" if names else "")
         return label, float(ours[at]), float(ref[at])
 

@@ -110,8 +110,7 @@ def _frame_pass(pin, m, d, x, vp, ap, ids, names, RF, raw, b) -> None:
     pin.forwardKinematics(m, d, x, vp, ap)
     pin.updateFramePlacements(m, d)
     for k in names:
-        call = BY_NAME[k].frame_call
-        options = dict(call[1])
+        options = dict((BY_NAME[k].frame_call or ("", ()))[1])
         rf = RF[options["reference"]] if "reference" in options else None
         for i, fid in enumerate(ids):
             if k == "frame_poses":

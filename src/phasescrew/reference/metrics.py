@@ -42,6 +42,8 @@ ERROR_MEASURE = (
     "entries; the floor only matters when a quantity vanishes by symmetry); per quantity: "
     "max, median and 99th percentile of e_s over the states; passed = max <= tolerance and every output "
     "finite; "
+    "frame poses: positions as above (floor 1 m) and rotations as angles on SO(3), e_s = max(e_s of the "
+    "positions, the largest rotation angle in rad); frame-level quantities: k runs over the frames too; "
     "ref = Pinocchio; non-finite floats are written as the strings \"inf\", \"-inf\", \"nan\""
 )
 

@@ -297,7 +297,9 @@ def diagnose_values(chain, ours: dict, ref: dict, inputs: dict, results: dict, t
     if not failing:
         return Diagnosis(chain.name, implementation, float(tolerance), int(B))
     idx = _subset(B, int(samples), [results[k].worst_state.index for k in failing if results[k].worst_state])
-    sub_inputs = {k: np.ascontiguousarray(inputs[k][idx]) for k in ("q", "v", "a", "tau", "p")}
+    sub_inputs: dict = {k: np.ascontiguousarray(inputs[k][idx]) for k in ("q", "v", "a", "tau", "p")}
+    if "frames" in inputs:                       # the frame set of the frame-level quantities
+        sub_inputs["frames"] = tuple(inputs["frames"])
     sub_ours = {k: arrays[k][idx] for k in failing + passing}
     sub_ref = {k: np.asarray(ref[k])[idx] for k in set(failing + passing) | {"mass_matrix"} if k in ref}
     scale = {k: float(results[k].scale) for k in failing + passing}

@@ -126,10 +126,12 @@ class ReferencePredictor:
         x = {k: (inputs[k] if self.identity else inputs[k][..., self.inverse_q if k == "q" else self.inverse])
              for k in STATE_ARRAYS}
         try:
-            raw = self.reference.evaluate(x["q"], x["v"], x["a"], x["tau"], p=x["p"], quantities=names)
+            raw = self.reference.evaluate(x["q"], x["v"], x["a"], x["tau"], p=x["p"], quantities=names,
+                                          frames=inputs.get("frames"))
         except np.linalg.LinAlgError:            # this variant's M is singular: no momentum side
             direct = tuple(n for n in names if n not in HAMILTONIAN)
-            raw = self.reference.evaluate(x["q"], x["v"], x["a"], x["tau"], p=x["p"], quantities=direct)
+            raw = self.reference.evaluate(x["q"], x["v"], x["a"], x["tau"], p=x["p"], quantities=direct,
+                                          frames=inputs.get("frames"))
         return {n: (raw[n] if self.identity or n not in raw else map_joints(n, raw[n], self.index))
                 for n in names if n in raw} | {n: None for n in names if n not in raw}
 

@@ -27,11 +27,12 @@ __all__ = ["diagnose"]
 def diagnose(robot: Chain | str | os.PathLike, implementation: Any = None, *, quantities: Sequence[str] | None = None,
              samples: int = DEFAULT_SAMPLES, seed: int = 0, tolerance: float = 1e-9, strict: bool = False,
              values: dict | None = None,
-             time_budget: float = TIME_BUDGET, floating_base: bool = False, mimic: bool = False) -> Diagnosis:
+             time_budget: float = TIME_BUDGET, floating_base: bool = False, mimic: bool = False,
+             frames: Sequence[str] | None = None) -> Diagnosis:
     """Why ``implementation`` disagrees with Pinocchio on ``robot``: a ranked list of causes per failing quantity.
 
     ``robot``, ``implementation``, ``quantities``, ``seed``, ``tolerance``,
-    ``strict``, ``floating_base``, ``mimic``: as for :func:`~phasescrew.validate` (``implementation=None``
+    ``strict``, ``floating_base``, ``mimic``, ``frames``: as for :func:`~phasescrew.validate` (``implementation=None``
     is phasescrew's engine). The implementation is run once, on ``samples``
     states drawn from ``seed`` (:func:`~phasescrew.reference.draw_states`;
     ``p = M_ref v``) -- or not at all when ``values`` gives its arrays on
@@ -52,7 +53,7 @@ def diagnose(robot: Chain | str | os.PathLike, implementation: Any = None, *, qu
     if values is not None:
         label = implementation_label(implementation) if implementation is not None else "given values"
     run = run_comparison(chain, implementation, quantities=quantities, samples=samples, seed=seed,
-                         tolerance=tolerance, values=values, label=label)
+                         tolerance=tolerance, values=values, label=label, frames=frames)
     results = {k: r for k, r in run.results.items() if k in run.values}
     return diagnose_values(chain, run.values, run.reference, run.inputs, results, tolerance,
                            implementation=run.implementation, samples=samples, time_budget=time_budget,
