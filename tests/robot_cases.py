@@ -19,7 +19,7 @@ import numpy as np
 import phasescrew as ps
 from phasescrew.reference import PinocchioReference
 from phasescrew.reference.metrics import draw_states
-from phasescrew.reference.quantities import BY_NAME, NAMES
+from phasescrew.reference.quantities import BY_NAME, DYNAMICS_NAMES
 
 SAMPLES = 12          # random states per robot in the Pinocchio comparisons
 SEED = 20261213
@@ -93,7 +93,7 @@ def load_case(name: str, *, floating_base: bool = False, mimic: bool = False) ->
     st = draw_states(chain, FLOATING_SAMPLES if floating_base else SAMPLES, SEED)
     q, v, a, tau = st["q"], st["v"], st["a"], st["tau"]
     regular = not chain.singular_joints
-    wanted = [k for k in NAMES if regular or not BY_NAME[k].needs_regular_mass]
+    wanted = [k for k in DYNAMICS_NAMES if regular or not BY_NAME[k].needs_regular_mass]
     try:
         values = ref.evaluate(q, v, a, tau, quantities=wanted)
     except np.linalg.LinAlgError:           # M numerically singular where the loader saw no massless subtree

@@ -25,7 +25,7 @@ from hypothesis import given, settings
 
 import phasescrew as ps
 from phasescrew.reference.metrics import draw_states, relative_errors
-from phasescrew.reference.quantities import BY_NAME, NAMES
+from phasescrew.reference.quantities import BY_NAME, DYNAMICS_NAMES
 from phasescrew.testing.strategies import ALL_JOINT_TYPES, chains
 
 TOL = 1e-13
@@ -33,7 +33,7 @@ EPS = float(np.finfo(float).eps)
 #: The public functions outside the registry that have a kernel: (arguments, floor of the error measure).
 EXTRAS = {"current_screws": (("q",), "unit"), "link_twists": (("q", "v"), "unit"),
           "momentum_coscrews": (("q", "v"), "mass"), "gravity_coscrews": (("q",), "mass")}
-FUNCTIONS = (*NAMES, *EXTRAS)
+FUNCTIONS = (*DYNAMICS_NAMES, *EXTRAS)
 
 
 def _spec(name):

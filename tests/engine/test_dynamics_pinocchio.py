@@ -19,14 +19,14 @@ import numpy as np
 import pytest
 
 import phasescrew as ps
-from phasescrew.reference.quantities import NAMES
+from phasescrew.reference.quantities import DYNAMICS_NAMES
 
 from phasescrew.engine import BACKENDS
 from robot_cases import assert_engine_matches
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
-@pytest.mark.parametrize("quantity", NAMES)
+@pytest.mark.parametrize("quantity", DYNAMICS_NAMES)
 def test_engine_matches_pinocchio(robot_case, quantity, backend):
     assert_engine_matches(robot_case, quantity, backend)
 

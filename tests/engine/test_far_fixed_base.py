@@ -44,7 +44,7 @@ from phasescrew.model.random_urdf import NumpyDraw, random_urdf
 from phasescrew.model.urdf import parse_urdf
 from phasescrew.reference import PinocchioReference
 from phasescrew.reference.metrics import draw_states, natural_floor, relative_errors
-from phasescrew.reference.quantities import BY_NAME, NAMES
+from phasescrew.reference.quantities import BY_NAME, DYNAMICS_NAMES
 from phasescrew.testing.strategies import ALL_JOINT_TYPES
 
 pin = pytest.importorskip("pinocchio")
@@ -138,7 +138,7 @@ def _case(robot: str, R: float):
         s = draw_states(near, 6, seed=7)
         s["p"] = np.random.default_rng(3).normal(size=s["v"].shape)
         args = dict(v=s["v"], a=s["a"], tau=s["tau"], p=s["p"])
-        ref0 = PinocchioReference(near).evaluate(s["q"], **args)
+        ref0 = PinocchioReference(near).evaluate(s["q"], **args, quantities=DYNAMICS_NAMES)
         reff = PinocchioReference(far).evaluate(s["q"], **args, quantities=("mass_matrix",) + AT_ORIGIN,
                                                 extras=("link_twists", "link_inertias"))
         cond = float(np.max(np.linalg.cond(ref0["mass_matrix"])))
@@ -158,7 +158,7 @@ def test_far_fixed_base_matches_pinocchio_as_at_the_origin(robot, R, backend):
     if R:
         assert chain.reference_points is not None and np.abs(chain.reference_points).max() >= R
     scale = float(np.max(np.abs(ref0["mass_matrix"])))
-    for name in NAMES:
+    for name in DYNAMICS_NAMES:
         q = BY_NAME[name]
         ours = getattr(ps, name)(chain, *[s[a] for a in q.arguments], backend=backend)
         tol = max(TOL, 10 * cond * EPS) if q.needs_regular_mass else TOL
@@ -204,7 +204,7 @@ def test_far_fixed_base_world_origin_outputs_match_pinocchio(robot, R):
 def test_far_fixed_base_compiled_matches_numpy(robot, R):
     chain, s, ref0, reff, cond = _case(robot, R)
     scale = float(np.max(np.abs(ref0["mass_matrix"])))
-    for name in (*NAMES, *EXTRAS):
+    for name in (*DYNAMICS_NAMES, *EXTRAS):
         arguments = EXTRAS[name] if name in EXTRAS else BY_NAME[name].arguments
         args = [s[a] for a in arguments]
         ref = getattr(ps, name)(chain, *args, backend="numpy")
@@ -239,10 +239,10 @@ def test_far_random_trees_with_multi_dof_joints_match_pinocchio_at_the_origin(se
     near, far = _load(_wrap(text, 0.0)), _load(_wrap(text, 1e5))
     assert far.reference_points is not None
     s = draw_states(near, 4, seed=seed)
-    ref = PinocchioReference(near).evaluate(s["q"], s["v"], s["a"], quantities=NAMES[:5])
+    ref = PinocchioReference(near).evaluate(s["q"], s["v"], s["a"], quantities=DYNAMICS_NAMES[:5])
     scale = float(np.max(np.abs(ref["mass_matrix"])))
     for backend in BACKENDS:
-        for name in NAMES[:5]:                   # M, g, C, tau, h
+        for name in DYNAMICS_NAMES[:5]:                   # M, g, C, tau, h
             ours = getattr(ps, name)(far, *[s[a] for a in BY_NAME[name].arguments], backend=backend)
             assert _error(ours, ref[name], scale) <= TOL, f"seed {seed} ({backend}): {name}"
 

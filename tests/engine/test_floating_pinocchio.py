@@ -22,7 +22,7 @@ from hypothesis import given, settings
 import phasescrew as ps
 from phasescrew.reference import PinocchioReference
 from phasescrew.reference.metrics import draw_states, natural_floor, relative_errors
-from phasescrew.reference.quantities import NAMES, QUANTITIES
+from phasescrew.reference.quantities import DYNAMICS_NAMES, QUANTITIES
 from phasescrew.testing.strategies import ALL_JOINT_TYPES, chains
 
 from phasescrew.engine import BACKENDS
@@ -34,7 +34,7 @@ TOL = 1e-10
 EPS = np.finfo(float).eps
 
 
-@pytest.mark.parametrize("quantity", NAMES)
+@pytest.mark.parametrize("quantity", DYNAMICS_NAMES)
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_free_base_robot_matches_pinocchio_free_flyer(floating_case, quantity, backend):
     assert floating_case.chain.joint_names[0] == "root_joint"
@@ -42,7 +42,7 @@ def test_free_base_robot_matches_pinocchio_free_flyer(floating_case, quantity, b
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
-@pytest.mark.parametrize("quantity", NAMES)
+@pytest.mark.parametrize("quantity", DYNAMICS_NAMES)
 def test_coupled_mimic_robot_matches_pinocchio_with_the_coupling_matrix(mimic_case, quantity, backend):
     assert_engine_matches(mimic_case, quantity, backend)
 
@@ -142,10 +142,11 @@ def _assert_all_quantities(chain):
     ref = PinocchioReference(chain)
     s = draw_states(chain, 6, seed=chain.nv)
     try:
-        values = ref.evaluate(s["q"], s["v"], s["a"], s["tau"])
+        values = ref.evaluate(s["q"], s["v"], s["a"], s["tau"], quantities=DYNAMICS_NAMES)
     except np.linalg.LinAlgError:
         values = ref.evaluate(s["q"], s["v"], s["a"], s["tau"],
-                              quantities=[q.name for q in QUANTITIES if not q.needs_regular_mass])
+                              quantities=[q.name for q in QUANTITIES if not q.needs_regular_mass
+                                          and q.name in DYNAMICS_NAMES])
     M = values["mass_matrix"]
     scale = np.abs(M).max()
     if not chain.has_mimic:                   # a mimic joint's home is its offset, not the URDF's zero
@@ -153,7 +154,7 @@ def _assert_all_quantities(chain):
     inputs = {**s, "p": values["p"]}
     h_tol = max(TOL, 10 * np.linalg.cond(M).max() * EPS)
     for spec in QUANTITIES:
-        if spec.name not in values:
+        if spec.name not in values or spec.name not in DYNAMICS_NAMES:
             continue
         ours = getattr(ps, spec.name)(chain, *(inputs[a] for a in spec.arguments))
         err, _ = relative_errors(ours, values[spec.name], natural_floor(spec.name, scale))

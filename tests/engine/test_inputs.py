@@ -10,7 +10,7 @@ import pytest
 
 import phasescrew as ps
 from phasescrew.errors import InvalidInputError
-from phasescrew.reference.quantities import BY_NAME, NAMES
+from phasescrew.reference.quantities import BY_NAME, DYNAMICS_NAMES
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +44,7 @@ def test_integers_booleans_and_float_objects_are_real_states(ur5):
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", DYNAMICS_NAMES)
 def test_non_finite_state_gives_non_finite_output_for_itself_only(ur5, name, bad):
     rng = np.random.default_rng(7)
     fn = getattr(ps, name)
@@ -59,7 +59,7 @@ def test_non_finite_state_gives_non_finite_output_for_itself_only(ur5, name, bad
 
 
 @pytest.mark.parametrize("backend", ["numpy", "compiled"])
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", DYNAMICS_NAMES)
 def test_one_inf_and_one_nan_configuration_are_contained_in_both_backends(ur5, name, backend):
     """An infinite and a NaN angle in a batch: those two states non-finite, the others as alone (no LinAlgError
     from the numpy backend's solves)."""

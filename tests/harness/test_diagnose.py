@@ -26,7 +26,7 @@ import phasescrew as ps
 from phasescrew import engine
 from phasescrew.harness.diagnose import HYPOTHESES, UNEXPLAINED
 from phasescrew.model.random_urdf import NumpyDraw, random_urdf
-from phasescrew.reference.quantities import BY_NAME, NAMES
+from phasescrew.reference.quantities import BY_NAME, DYNAMICS_NAMES
 
 SAMPLES = 12
 
@@ -335,10 +335,10 @@ def on_variant(edit=None, gravity=(0.0, 0.0, -9.81)):
             y[..., idx] = x
             args.append(y)
         return _to_chain_order(name, getattr(engine, name)(variant, *args), idx)
-    return types.SimpleNamespace(prepare=prepare, **{k: functools.partial(call, k) for k in NAMES})
+    return types.SimpleNamespace(prepare=prepare, **{k: functools.partial(call, k) for k in DYNAMICS_NAMES})
 
 
-def outputs(only=NAMES, **funcs):
+def outputs(only=DYNAMICS_NAMES, **funcs):
     """The engine's functions (only ``only``), some replaced."""
     return types.SimpleNamespace(**{k: funcs.get(k, getattr(engine, k)) for k in only})
 
@@ -403,7 +403,7 @@ def float32():
             args = [np.asarray(x, dtype=np.float32).astype(float) for x in arrays]
             return np.asarray(getattr(engine, name)(c, *args), dtype=np.float32).astype(float)
         return g
-    return outputs(NAMES, **{k: f(k) for k in NAMES})
+    return outputs(DYNAMICS_NAMES, **{k: f(k) for k in DYNAMICS_NAMES})
 
 
 # --------------------------------------------------------------------------- the cases

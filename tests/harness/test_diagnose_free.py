@@ -29,7 +29,7 @@ import phasescrew as ps
 from phasescrew import engine
 from phasescrew.harness.diagnose import UNEXPLAINED
 from phasescrew.model.random_urdf import NumpyDraw, random_urdf
-from phasescrew.reference.quantities import BY_NAME, NAMES
+from phasescrew.reference.quantities import BY_NAME, DYNAMICS_NAMES
 
 SAMPLES = 12
 ROOT = "root_joint"
@@ -158,7 +158,7 @@ def on_variant(edit=None, gravity=(0.0, 0.0, -9.81)):
             y[..., idx] = x
             args.append(y)
         return _take(name, getattr(engine, name)(variant, *args), iv)
-    return types.SimpleNamespace(prepare=prepare, **{k: functools.partial(call, k) for k in NAMES})
+    return types.SimpleNamespace(prepare=prepare, **{k: functools.partial(call, k) for k in DYNAMICS_NAMES})
 
 
 def outputs(only, **funcs):
@@ -221,7 +221,7 @@ def float32(offset=None):
             args = [np.asarray(x, dtype=np.float32).astype(float) for x in arrays]
             return np.asarray(getattr(engine, name)(c, *args), dtype=np.float32).astype(float)
         return g
-    return outputs(NAMES, **{k: f(k) for k in NAMES})
+    return outputs(DYNAMICS_NAMES, **{k: f(k) for k in DYNAMICS_NAMES})
 
 
 # --------------------------------------------------------------------------- the cases

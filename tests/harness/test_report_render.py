@@ -19,6 +19,7 @@ import pytest
 import phasescrew as ps
 from phasescrew import engine
 from phasescrew.harness import QUANTITIES
+from phasescrew.reference.quantities import VALUE_FUNCTIONS
 from phasescrew.harness import plots
 from phasescrew.harness import render as rp
 
@@ -26,7 +27,7 @@ SAMPLES = 30
 
 
 def _engine(**overrides):
-    return types.SimpleNamespace(**{k: overrides.get(k, getattr(engine, k)) for k in QUANTITIES})
+    return types.SimpleNamespace(**{k: overrides.get(k, getattr(engine, k)) for k in VALUE_FUNCTIONS})
 
 
 def _raises(chain, q, v):
@@ -92,7 +93,7 @@ def test_the_top_explanation_is_a_sentence_in_markdown_and_html():
     r = ps.validate("ur5", samples=SAMPLES,
                     implementation=types.SimpleNamespace(prepare=lambda c: ps.load_urdf(c.urdf_text,
                                                                                        gravity=(0, 0, 9.81)),
-                                                         **{k: getattr(engine, k) for k in QUANTITIES}))
+                                                         **{k: getattr(engine, k) for k in VALUE_FUNCTIONS}))
     md, html = rp.to_markdown(r), rp.to_html(r)
     for text in (md, html):
         assert "Diagnosis" in text

@@ -23,7 +23,7 @@ import phasescrew as ps
 from phasescrew.harness import write_report
 from phasescrew import engine as dynamics
 from phasescrew._io import jsonable
-from phasescrew.reference.quantities import DERIVATIVE_NAMES
+from phasescrew.reference.quantities import DERIVATIVE_NAMES, VALUE_FUNCTIONS
 from phasescrew.harness import DEFAULT_ROBOTS, QUANTITIES, SCHEMA
 from phasescrew.testing import assert_matches_pinocchio
 from phasescrew.testing.strategies import chains
@@ -38,7 +38,7 @@ def ur5_report():
 
 
 def _engine_namespace(**overrides):
-    funcs = {k: getattr(dynamics, k) for k in QUANTITIES}
+    funcs = {k: getattr(dynamics, k) for k in VALUE_FUNCTIONS}
     funcs.update(overrides)
     return types.SimpleNamespace(**funcs)
 

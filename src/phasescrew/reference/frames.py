@@ -118,9 +118,9 @@ def _frame_pass(pin, m, d, x, vp, ap, ids, names, RF, raw, b) -> None:
             elif k.startswith("frame_velocity"):
                 raw[k][b, i] = pin.getFrameVelocity(m, d, fid, rf).vector
             elif k.startswith("frame_jacobian_dot_v"):
-                raw[k][b, i] = np.asarray(pin.getFrameJacobianTimeVariation(m, d, fid, rf)) @ vp
+                raw[k][b, i] = np.reshape(pin.getFrameJacobianTimeVariation(m, d, fid, rf), (6, m.nv)) @ vp
             elif k.startswith("frame_jacobian"):
-                raw[k][b, i] = pin.getFrameJacobian(m, d, fid, rf)
+                raw[k][b, i] = np.reshape(pin.getFrameJacobian(m, d, fid, rf), (6, m.nv))   # 1-dof: flat
             elif k.startswith("frame_classical_acceleration"):
                 raw[k][b, i] = pin.getFrameClassicalAcceleration(m, d, fid, rf).vector
             elif k.startswith("frame_acceleration"):

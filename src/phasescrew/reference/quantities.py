@@ -38,7 +38,8 @@ from ..errors import InvalidInputError
 
 __all__ = ["Quantity", "QUANTITIES", "NAMES", "DERIVATIVES", "DERIVATIVE_NAMES", "ALL_NAMES", "BY_NAME",
            "HAMILTONIAN", "ARGUMENTS", "STATE_ARRAYS", "select", "result_shape", "FRAME_QUANTITIES", "CENTROIDAL",
-           "FRAME_NAMES", "CENTROIDAL_NAMES", "NEEDS_MASS"]
+           "FRAME_NAMES", "CENTROIDAL_NAMES", "NEEDS_MASS", "DYNAMICS_NAMES",
+           "VALUE_FUNCTIONS"]
 
 #: The state arrays a quantity can take, in the order :func:`phasescrew.reference.draw_states` draws them
 #: (``p`` is not drawn: it is ``M_ref v``, see :class:`~phasescrew.reference.PinocchioReference`).
@@ -187,6 +188,12 @@ HAMILTONIAN: tuple[str, ...] = tuple(q.name for q in QUANTITIES if q.needs_regul
 #: The frame-level quantities' names, and the centroidal ones (values and derivatives).
 FRAME_NAMES: tuple[str, ...] = tuple(q.name for q in FRAME_QUANTITIES)
 CENTROIDAL_NAMES: tuple[str, ...] = tuple(q.name for q in CENTROIDAL) + ("dh_dq", "dhdot_dq", "dhdot_dv", "dhdot_da")
+#: The quantities before the frames and the centroidal momentum: the joint-space dynamics, Hamilton's equations,
+#: the space Jacobian and the total momentum (each an engine function of that name, no frame set).
+DYNAMICS_NAMES: tuple[str, ...] = tuple(n for n in NAMES if n not in FRAME_NAMES + CENTROIDAL_NAMES)
+#: The functions an implementation offers for the value quantities: each quantity's own name, a frame-level
+#: quantity's frame function (``frame_jacobian`` for the three ``frame_jacobian_*``), in report order.
+VALUE_FUNCTIONS: tuple[str, ...] = tuple(dict.fromkeys((q.frame_call or (q.name,))[0] for q in QUANTITIES))
 #: The quantities a robot without mass does not have (its centre of mass is 0/0).
 NEEDS_MASS: tuple[str, ...] = ("total_momentum",) + CENTROIDAL_NAMES
 #: The state arrays each quantity takes after the chain.
