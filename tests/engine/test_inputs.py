@@ -124,13 +124,13 @@ def test_every_public_engine_function_takes_backend(ur5, backend):
     q = np.full(6, 0.3)
     for name in engine.__all__:
         fn = getattr(engine, name)
-        if not callable(fn) or name in ("get_backend", "set_backend", "use_backend", "num_threads",
-                                        "set_num_threads"):
+        if not inspect.isfunction(fn) or name in ("get_backend", "set_backend", "use_backend", "num_threads",
+                                                  "set_num_threads"):
             continue
         params = list(inspect.signature(fn).parameters)
         assert "backend" in params, name
-        states = [q] * (len(params) - 2 - ("out" in params))
-        fn(ur5, *states, backend=backend)
+        states = [q] * sum(p in ("q", "v", "a", "tau", "p") for p in params)
+        fn(ur5, *states, **({"frame": "tool0"} if "frame" in params else {}), backend=backend)
     np.testing.assert_array_equal(ps.link_poses(ur5, q, backend=backend)[0], ps.link_poses(ur5, q)[0])
     with pytest.raises(InvalidInputError, match="backend must be one of"):
         ps.link_inertias(ur5, q, backend="gpu")
