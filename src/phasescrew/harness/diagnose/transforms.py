@@ -33,7 +33,9 @@ estimated from the implementation's values (``fit``).
   ``C' = T_f^T (C T_f + M T_f')``, ``tau'(nu, nu') = T_f^T tau(T_f nu, T_f nu' + T_f' nu)``,
   ``h' = T_f^T (h + M T_f' nu)``, ``FD' = T_f^-1 (FD(T_f nu, T_f^-T tau') - T_f' nu)``,
   ``E_k' = E_k(T_f nu)``, ``p' = T_f^T p(T_f nu)``, ``J' = J T_f``; the
-  momentum side (``dH/dq``, ``dH/dp``, ``H``, ``dp/dt``) is not predicted.
+  momentum side (``dH/dq``, ``dH/dp``, ``H``, ``dp/dt``) is not predicted. The frames and the centroidal
+  momentum: every Jacobian (a frame's, the centre of mass's, ``A_G``) ``J' = J T_f``, ``Jdot' nu = Jdot v + J
+  T_f' nu``; the twists, accelerations, ``h_G`` and its rate are the reference's at ``(T_f nu, T_f nu' + T_f' nu)``.
 """
 
 from __future__ import annotations
@@ -168,7 +170,14 @@ class BaseVelocity:
 
     key = ("base_velocity",)
     PREDICTED = ("mass_matrix", "gravity_torque", "coriolis_matrix", "inverse_dynamics", "bias_force",
-                 "forward_dynamics", "kinetic_energy", "potential_energy", "momentum", "space_jacobian", "total_momentum")
+                 "forward_dynamics", "kinetic_energy", "potential_energy", "momentum", "space_jacobian", "total_momentum",
+                 "frame_poses", "center_of_mass", "com_jacobian", "centroidal_momentum_matrix", "centroidal_momentum",
+                 "centroidal_momentum_rate") + tuple(f"{stem}_{ref}" for stem in (
+                     "frame_velocity", "frame_jacobian", "frame_jacobian_dot_v", "frame_acceleration",
+                     "frame_classical_acceleration") for ref in ("local", "world", "local_world_aligned"))
+    #: The matrices whose columns run over the velocity coordinates (``J' = J T``).
+    COLUMNS = ("space_jacobian", "com_jacobian", "centroidal_momentum_matrix", "frame_jacobian_local",
+               "frame_jacobian_world", "frame_jacobian_local_world_aligned")
 
     def __init__(self, representation: str) -> None:
         if representation not in REPRESENTATIONS:
@@ -191,6 +200,7 @@ class BaseVelocity:
                  "tau": np.linalg.solve(Tt, inputs["tau"][..., None])[..., 0]}
             want = [n for n in names if n in self.PREDICTED]
             need = set(want) | ({"mass_matrix"} if {"coriolis_matrix", "bias_force"} & set(want) else set())
+            need |= {n.replace("_dot_v", "") for n in want if n.startswith("frame_jacobian_dot_v")}
             base = predict(x, tuple(sorted(need))) if need else {}
             out: dict = {n: None for n in names}
             for n in want:
@@ -207,8 +217,11 @@ class BaseVelocity:
                     y = _mv(Tt, y + _mv(base["mass_matrix"], dTv))
                 elif n == "forward_dynamics":
                     y = np.linalg.solve(T, (y - dTv)[..., None])[..., 0]
-                elif n == "space_jacobian":
-                    y = y @ T
+                elif n in self.COLUMNS:
+                    y = y @ (T[:, None] if y.ndim == 4 else T)       # a frame Jacobian has the frame axis first
+                elif n.startswith("frame_jacobian_dot_v"):      # d/dt (J T) nu = Jdot v + J (T' nu)
+                    J = base.get(n.replace("_dot_v", ""))
+                    y = None if J is None else y + np.einsum("bfij,bj->bfi", J, dTv)
                 out[n] = y
             return out
         return represented
