@@ -389,3 +389,12 @@ def dtau_dq(state: DrakeState, q, v, a) -> np.ndarray:
 def dtau_dv(state: DrakeState, q, v, a) -> np.ndarray:
     """``(B, dof, dof)``: the AutoDiffXd gradient of ``CalcInverseDynamics`` with respect to the velocities."""
     return _autodiff_inverse(state, q, v, a)[1]
+
+
+# --------------------------------------------------------------------------- frames and the centre of mass
+
+from .drake_frames import (center_of_mass, centroidal_momentum, com_jacobian, frame_acceleration,  # noqa: E402
+                           frame_jacobian, frame_jacobian_dot_v, frame_poses, frame_velocity)
+
+__all__ += ["frame_poses", "frame_jacobian", "frame_velocity", "frame_jacobian_dot_v", "frame_acceleration",
+            "center_of_mass", "com_jacobian", "centroidal_momentum"]
