@@ -312,3 +312,12 @@ def dtau_dq(state: MujocoState, q, v, a) -> np.ndarray:
 def dtau_dv(state: MujocoState, q, v, a) -> np.ndarray:
     """``(B, dof, dof)``: ``DfDv.T`` of ``mjd_inverseFD`` (MuJoCo's finite differences)."""
     return _inverse_fd(state, q, v, a)[1]
+
+
+# --------------------------------------------------------------------------- frames and the centre of mass
+
+from .mujoco_frames import (center_of_mass, com_jacobian, frame_acceleration, frame_jacobian,  # noqa: E402
+                            frame_jacobian_dot_v, frame_poses, frame_velocity)
+
+__all__ += ["frame_poses", "frame_jacobian", "frame_velocity", "frame_jacobian_dot_v", "frame_acceleration",
+            "center_of_mass", "com_jacobian"]

@@ -307,3 +307,10 @@ def space_jacobian(state: PybulletState, q) -> np.ndarray:
             J[:, :6] = (origin_twist(base.pose_F()) @ state.base.jacobian(np.vstack([ang, lin])))[:, :6]
         return J
     return per_state(one, as_states(q, state.chain.nq), shape=(6, n))
+
+
+# --------------------------------------------------------------------------- frames
+
+from .pybullet_frames import frame_jacobian, frame_poses  # noqa: E402
+
+__all__ += ["frame_poses", "frame_jacobian"]
