@@ -29,7 +29,8 @@ import numpy as np
 
 from ._common import as_states, per_state
 
-__all__ = ["in_reference", "drift_in_reference", "acceleration_in_reference", "frame_functions", "reference_name"]
+__all__ = ["in_reference", "drift_in_reference", "acceleration_in_reference", "frame_functions", "reference_name",
+           "to_world_aligned", "drift_to_world_aligned"]
 
 _REFS = ("LOCAL", "WORLD", "LOCAL_WORLD_ALIGNED")
 
@@ -58,6 +59,32 @@ def in_reference(reference: str, H, X) -> np.ndarray:
         out[3:] = X[3:] + _skew(p) @ X[:3]
         return out
     return np.concatenate([R.T @ X[:3], R.T @ X[3:]])
+
+
+def to_world_aligned(reference: str, H, X) -> np.ndarray:
+    """The inverse of :func:`in_reference`: a twist or Jacobian given in ``reference`` as ``LOCAL_WORLD_ALIGNED``."""
+    R, p = np.asarray(H)[:3, :3], np.asarray(H)[:3, 3]
+    X = np.asarray(X, dtype=float)
+    if reference == "LOCAL_WORLD_ALIGNED":
+        return X.copy()
+    if reference == "WORLD":
+        out = X.copy()
+        out[3:] = X[3:] - _skew(p) @ X[:3]
+        return out
+    return np.concatenate([R @ X[:3], R @ X[3:]])
+
+
+def drift_to_world_aligned(reference: str, H, V_a, d) -> np.ndarray:
+    """The inverse of :func:`drift_in_reference`: ``Jdot v`` given in ``reference`` as the classical drift."""
+    R, p = np.asarray(H)[:3, :3], np.asarray(H)[:3, 3]
+    w, vp = V_a[:3], V_a[3:]
+    d = np.asarray(d, dtype=float)
+    if reference == "LOCAL_WORLD_ALIGNED":
+        return d.copy()
+    if reference == "WORLD":
+        alpha = d[:3]
+        return np.concatenate([alpha, d[3:] - np.cross(p, alpha) - np.cross(vp, w)])
+    return np.concatenate([R @ d[:3], R @ d[3:] + np.cross(w, vp)])
 
 
 def drift_in_reference(reference: str, H, V_a, d_a) -> np.ndarray:

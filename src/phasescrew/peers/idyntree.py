@@ -333,3 +333,13 @@ def space_jacobian(state: IdyntreeState, q) -> np.ndarray:
             J[:, :6] = frame_jacobian(state.root_frame)[:, :6]
         return J
     return per_state(one, as_states(q, state.chain.nq), shape=(6, n))
+
+
+# --------------------------------------------------------------------------- frames, centre of mass, centroidal momentum
+
+from .idyntree_frames import (center_of_mass, centroidal_momentum, centroidal_momentum_matrix,  # noqa: E402
+                              com_jacobian, frame_acceleration, frame_jacobian, frame_jacobian_dot_v, frame_poses,
+                              frame_velocity)
+
+__all__ += ["frame_poses", "frame_jacobian", "frame_velocity", "frame_jacobian_dot_v", "frame_acceleration",
+            "center_of_mass", "com_jacobian", "centroidal_momentum", "centroidal_momentum_matrix"]

@@ -168,14 +168,16 @@ class ComFrame:
 
     key = ("com_frame",)
 
-    def __init__(self, how: str, fixed_mass: float = 0.0, fixed_com=None, mass: float = 0.0) -> None:
+    def __init__(self, how: str, fixed_mass: float = 0.0, fixed_com=None, mass: float = 0.0,
+                 names=("center_of_mass", "com_jacobian") + MOMENTUM) -> None:
         self.how = how
         self.m_f, self.m = float(fixed_mass), float(mass)
         self.c_f = np.zeros(3) if fixed_com is None else np.asarray(fixed_com, dtype=float)
+        self.names = frozenset(names)
 
     def wrap(self, predict, fit=None):
         how, m_f, c_f, m = self.how, self.m_f, self.c_f, self.m
-        touched = {"center_of_mass", "com_jacobian", *MOMENTUM}
+        touched = set(self.names)
 
         def framed(inputs, names):
             need = list(names) + (["center_of_mass"] if touched & set(names) else [])
@@ -293,9 +295,16 @@ def com_frame(chain, layout, ctx):
     if not _failing(ctx, names):
         return
     if getattr(chain, "floating_base", False):
-        yield Candidate("com_frame", (chain.frame_names[0],), "the centre of mass is expressed in the base link's "
-                        "frame (R^T (c - p)), its Jacobian's rows and the centroidal momentum in the base's axes",
-                        transforms=(ComFrame("base"),), keys=frozenset({("com_frame",)}), priority=0)
+        for subset, words in ((names, "the centre of mass is expressed in the base link's frame (R^T (c - p)), its "
+                                      "Jacobian's rows and the centroidal momentum in the base's axes"),
+                              (names[:2], "the centre of mass is expressed in the base link's frame (R^T (c - p)) and "
+                                          "its Jacobian's rows in the base's axes"),
+                              (MOMENTUM, "the centroidal momentum (A_G, h_G, its rate) is expressed in the base's "
+                                         "axes (the centroidal frame oriented as the base)")):
+            if _failing(ctx, subset):
+                yield Candidate("com_frame", (chain.frame_names[0],), words,
+                                transforms=(ComFrame("base", names=subset),), keys=frozenset({("com_frame",)}),
+                                priority=0)
     m_f, c_f = _fixed_links(chain, layout)
     if m_f > 0:
         fixed = [n for f, n in enumerate(chain.frame_names) if chain.frame_bodies[f] < 0
