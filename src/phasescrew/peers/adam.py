@@ -395,3 +395,12 @@ def dM_dq(state: AdamState, q) -> np.ndarray:
     n = d.n
     return np.stack([np.transpose(r[0].reshape(n, n, n), (1, 0, 2))
                      for r in d.each(d.mass, as_states(q, state.chain.nq))])
+
+
+# --------------------------------------------------------------------------- frames, centre of mass, A_G
+
+from .adam_frames import (center_of_mass, centroidal_momentum_matrix, com_jacobian, frame_acceleration,  # noqa: E402
+                          frame_jacobian, frame_jacobian_dot_v, frame_poses)
+
+__all__ += ["frame_poses", "frame_jacobian", "frame_jacobian_dot_v", "frame_acceleration", "center_of_mass",
+            "com_jacobian", "centroidal_momentum_matrix"]
