@@ -23,7 +23,9 @@ by joint name (``J S``, the mimic coupling included); ``hg``, ``dhg`` are about 
 in both. The quantities that do not depend on where the robot is (everything but the poses, the ``WORLD``
 vectors and Jacobians, and the centre of mass) are evaluated with the free roots moved to the origin, as the
 reference's dynamics (:meth:`PinocchioReference._translated`): far from the origin Pinocchio's world-frame
-intermediates lose digits (1e-11 of ``dhdot_dv`` at 1 km).
+intermediates lose digits (1e-11 of ``dhdot_dv`` at 1 km). The centroidal ones couple the root subtrees (one centre
+of mass), so they are moved only when the tree's one root is the free joint; a tree with several roots keeps
+their places.
 """
 
 from __future__ import annotations
@@ -87,6 +89,11 @@ def frame_level_values(ref, want, q, v, a, frames, extras=()) -> dict[str, np.nd
         raw[k] = np.empty((B, 6, nvp))
     RF = {"LOCAL": pin.ReferenceFrame.LOCAL, "WORLD": pin.ReferenceFrame.WORLD,
           "LOCAL_WORLD_ALIGNED": pin.ReferenceFrame.LOCAL_WORLD_ALIGNED}
+    # The centroidal quantities couple the root subtrees (one centre of mass): moving free roots to the origin keeps
+    # them only when the one root of the tree is the free one (the whole robot moves together).
+    c = ref.chain
+    roots = [j for j in range(c.n_joints) if c.parents[j] < 0]
+    whole = len(roots) == 1 and c.joint_types[roots[0]] in ("planar", "floating")
     frame_names = [k for k in want if k in FRAME_NAMES]
     if qt is qp:                                   # no free root: one pass serves every frame-level quantity
         groups = [(qp, frame_names)]
@@ -97,7 +104,7 @@ def frame_level_values(ref, want, q, v, a, frames, extras=()) -> dict[str, np.nd
         for X, names in groups:
             if names:
                 _frame_pass(pin, m, d, X[b], vp[b], ap[b], ids, names, RF, raw, b)
-        _centroidal_pass(pin, m, d, qp[b], qt[b], vp[b], ap[b], raw, b)
+        _centroidal_pass(pin, m, d, qp[b], (qt if whole else qp)[b], vp[b], ap[b], raw, b)
     return {k: _ours(ref, k, x) for k, x in raw.items()}
 
 
