@@ -37,6 +37,8 @@ first two also with ``out=`` reused arrays: their ``nv x nv`` outputs are
 mostly page faults when fresh), Pinocchio's loop over at most
 :data:`DERIVATIVE_LOOP_STATES`.
 
+Frame and centroidal pairs (per state): :mod:`.frame_pairs`.
+
 Each pair is timed ``repeat`` times, the two sides alternating so that both
 see the same machine load; best and median are kept, ratio = ours / Pinocchio
 (< 1: ours faster).
@@ -54,6 +56,7 @@ from .. import engine
 from ..model.registry import load_robot
 from ..reference.metrics import draw_states
 from ..reference.pinocchio import PinocchioReference
+from .frame_pairs import frame_rows
 
 __all__ = ["ROBOT_BATCH", "BATCHED", "PER_STATE", "PER_STATE_STATES", "DERIVATIVES", "DERIVATIVE_STATES",
            "DERIVATIVE_LOOP_STATES", "bench_robot", "interleaved"]
@@ -229,6 +232,8 @@ def bench_robot(name: str, batch: int | None = None, repeat: int = 7, *, threads
                                      t[2 * i + 1], n_loop))
                 say(f"{name}: {backend} backend, {th} thread(s), derivative pairs")
                 rows += _derivative_rows(chain, s, pin, backend, th, batch, repeat, singular)
+                say(f"{name}: {backend} backend, {th} thread(s), frame and centroidal pairs")
+                rows += frame_rows(chain, s, backend, th, repeat, interleaved, _row)
     finally:
         engine.set_num_threads(previous)
     return rows

@@ -49,6 +49,11 @@ NOTES = (
     "called once per state (Pinocchio's Python API has no batched derivative call); ours over at most 500 states "
     "(50 on the numpy backend: short calls are less often preempted on a loaded machine), fresh outputs and out= "
     "reused arrays.",
+    "Frames and the centroidal momentum (frame_poses, frame_jacobian, frame_jacobian_dot_v, frame_acceleration, "
+    "center_of_mass, com_jacobian, centroidal_momentum_matrix, centroidal_momentum, centroidal_momentum_rate, "
+    "centroidal_derivatives) are timed against Pinocchio's framesForwardKinematics, computeJointJacobians + "
+    "getFrameJacobian, ..., ccrba, computeCentroidalDynamicsDerivatives once per state (phasescrew.bench.frame_pairs; "
+    "a leaf frame), over 500 states.",
     "The numpy backend is one Python thread (its matrix products may use BLAS threads); the compiled backend "
     "splits the batch over Python threads running nogil kernels (PHASESCREW_NUM_THREADS).",
 )
