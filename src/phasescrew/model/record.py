@@ -276,7 +276,7 @@ class Chain:
 
     @functools.cached_property
     def default_frames(self) -> tuple[str, ...]:
-        """The frames a frame-level check uses unless told otherwise: the root link, then every leaf link (a link
+        """The frame set of a frame-level check unless one is named, the root link then every leaf link (a link
         no joint has as parent), in :attr:`frame_names` order."""
         parents = set(self.frame_parents)
         return tuple(n for f, n in enumerate(self.frame_names) if self.frame_parents[f] < 0 or f not in parents)
