@@ -21,7 +21,7 @@ import pytest
 import phasescrew as ps
 
 from phasescrew import schemas
-from phasescrew.reference.quantities import DERIVATIVE_NAMES, NAMES
+from phasescrew.reference.quantities import CENTROIDAL_NAMES, DERIVATIVE_NAMES, FRAME_NAMES, NAMES
 from phasescrew.cli import main
 
 
@@ -73,7 +73,11 @@ def test_conformance_json_follows_its_schema(matrix):
 def test_rows_say_who_agrees_and_who_refuses(matrix):
     doc = matrix[4]
     rows = {(r["peer"], r["robot"], r["quantity"]): r for r in doc["rows"]}
-    assert all(r["status"] == "passed" for (p, _, _), r in rows.items() if p in ("phasescrew", "idyntree"))
+    assert all(r["status"] == "passed" for (p, _, k), r in rows.items() if p == "phasescrew"
+               or p == "idyntree" and k not in CENTROIDAL_NAMES)
+    # iDynTree's centre of mass counts ur5's base_link, welded to the world (Pinocchio's does not): explained
+    com = rows[("idyntree", "ur5", "center_of_mass")]
+    assert com["status"] == "failed" and com["diagnosis"][0]["hypothesis"] == "com_frame" and com["diagnosis"][0]["explains"]
     assert {r["quantity"] for (p, rb, _), r in rows.items() if p == "phasescrew" and rb == "ur5"} == set(
         json.loads(lzma.decompress((matrix[0] / "phasescrew" / "reports.json.xz").read_bytes()))["ur5"]["quantities"])
     refused = [r for (p, rb, _), r in rows.items() if p == "mujoco" and rb == "paper_2dof"]
@@ -87,10 +91,10 @@ def test_markdown_and_html_link_every_cell_to_its_report(matrix):
     out = matrix[0]
     md = (out / "conformance.md").read_text()
     assert "| robot | phasescrew | mujoco | idyntree |" in md
-    assert "[error](mujoco/reports.md)" in md and "(idyntree/index.md)" in md
+    assert "[error](mujoco/reports.md)" in md and "(idyntree/reports.md)" in md      # iDynTree's CoM: reports.md
     assert "paper_2dof" in (out / "mujoco" / "reports.md").read_text()
     links = re.findall(r'href="([^"]+)"', (out / "conformance.html").read_text())
-    assert "idyntree/index.md" in links and "mujoco/reports.md" in links
+    assert "idyntree/reports.md" in links and "mujoco/reports.md" in links
     assert all((out / link).is_file() for link in links)
     html = (out / "conformance.html").read_text()
     assert "<script" not in html and "http" not in html.replace("http-equiv", "")
@@ -118,7 +122,8 @@ def test_fail_on_disagreement_exits_1(tmp_path):
     assert rc == 1, stderr
     doc = json.loads((tmp_path / "b" / "conformance.json").read_text())
     failed = {r["quantity"] for r in doc["rows"] if r["status"] == "failed"}
-    assert failed == {"space_jacobian"}                      # single-precision link poses
+    # single-precision link poses: its space Jacobian, its poses and the frame Jacobians converted with them
+    assert failed == {"space_jacobian", "frame_poses", "frame_jacobian_local", "frame_jacobian_world"}
     assert doc["settings"]["isolate"] is False and doc["settings"]["timeout"] is None
 
 
@@ -154,11 +159,13 @@ def test_floating_base_run_compares_two_peers_on_the_free_flyer_model(tmp_path):
         report = json.loads(lzma.decompress((tmp_path / peer / "reports.json.xz").read_bytes()))["solo12"]
         assert report["robot"]["base"] == "floating" and report["robot"]["nq"] == 19 and report["robot"]["dof"] == 18
     rows = {(r["peer"], r["quantity"]): r for r in doc["rows"]}
-    # every value row of both passes; MuJoCo's derivative adapter is fixed-base only (skipped, with the reason)
+    # every value row of both passes; MuJoCo's derivative adapter is fixed-base only (skipped, with the reason),
+    # and MuJoCo fuses solo12's feet (fixed joints) into the lower legs: no frame of their own (skipped)
     assert all(r["status"] == "passed" for (p, _), r in rows.items() if p == "phasescrew"), rows
-    assert all(r["status"] == "passed" or (r["status"] == "skipped" and k in DERIVATIVE_NAMES)
+    assert all(r["status"] == "passed" or (r["status"] == "skipped" and (k in DERIVATIVE_NAMES or k in FRAME_NAMES))
                for (p, k), r in rows.items() if p == "mujoco"), rows
-    assert all(rows[("mujoco", k)]["status"] == "passed" for k in NAMES if ("mujoco", k) in rows)
+    assert all(rows[("mujoco", k)]["status"] == "passed" for k in NAMES if ("mujoco", k) in rows
+               and k not in FRAME_NAMES)
     for k in ("mass_matrix", "gravity_torque", "inverse_dynamics", "bias_force", "forward_dynamics"):
         assert rows[("idyntree", k)]["status"] == "passed" and rows[("idyntree", k)]["max_rel_error"] <= 1e-9
     assert rows[("idyntree", "coriolis_matrix")]["status"] == "failed"      # see tests/peers/test_peer_floating.py

@@ -492,7 +492,9 @@ CASES = cases()
 
 
 #: Hypotheses whose injected faults are in tests/harness/test_diagnose_engine_defaults.py (a free-flyer model, a free base).
-ELSEWHERE = {"floating_base", "damping", "fused_inertia", "velocity_representation"}
+ELSEWHERE = {"floating_base", "damping", "fused_inertia", "velocity_representation",
+             # the frame and centroidal mix-ups: tests/harness/test_diagnose_frames.py
+             "frame_reference", "spatial_order", "acceleration_kind", "jdot_v", "com_frame", "momentum_point"}
 
 
 def test_the_cases_cover_the_catalogue():

@@ -52,7 +52,7 @@ from ..peers import PEERS
 from ..peers import LEARNING_PEERS
 from ..reference import captured_output
 from ..reference.metrics import ERROR_MEASURE
-from ..reference.quantities import ALL_NAMES
+from ..reference.quantities import ALL_NAMES, BY_NAME, FRAME_QUANTITIES
 from ..reference.pinocchio import pinocchio_version
 
 __all__ = ["ENGINE", "DEFAULT_ROBOTS", "DEFAULT_SAMPLES", "DEFAULT_TIMEOUT", "SCHEMA", "PeerInfo", "PeerRefused",
@@ -104,6 +104,10 @@ class PeerRefused(Exception):
     """The peer's ``prepare(chain)`` raised: it refuses the robot (its own message follows)."""
 
 
+#: The functions the frame-level quantities are computed by (``frame_jacobian`` for ``frame_jacobian_local``, ...).
+_FRAME_FUNCTIONS = frozenset(q.frame_call[0] for q in FRAME_QUANTITIES if q.frame_call)
+
+
 class Guarded:
     """A peer's adapter whose ``prepare`` failures are per-quantity errors, not the end of the run.
 
@@ -136,14 +140,17 @@ class Guarded:
     def __getattr__(self, name: str):
         if name in Guarded.DECLARATIONS and "adapter" in self.__dict__:
             return getattr(self.adapter, name)
-        if name not in ALL_NAMES or name not in self.__dict__.get("quantities", ()):
+        offered = self.__dict__.get("quantities", ())
+        # a quantity the adapter offers, or the function a frame-level one is computed by (frame_jacobian, ...)
+        if not (name in ALL_NAMES and name in offered or name in _FRAME_FUNCTIONS and "adapter" in self.__dict__
+                and any(BY_NAME[k].frame_call and BY_NAME[k].frame_call[0] == name for k in offered)):
             raise AttributeError(name)
         fn = getattr(self.adapter, name)
 
-        def guarded(state, *args):
+        def guarded(state, *args, **options):
             if isinstance(state, PeerRefused):
                 raise state
-            return fn(state, *args)
+            return fn(state, *args, **options)
         guarded.__name__ = name
         return guarded
 

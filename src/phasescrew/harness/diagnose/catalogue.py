@@ -108,19 +108,19 @@ REGISTRY = MappingProxyType({h.id: h for h in (
                "representation instead of the body twist (M' = T^T M T, g' = T^T g, J' = J T, A_G' = A_G T, ...)",
                _ALL - set(HAMILTONIAN), conventions.velocity_representation),
     Hypothesis("frame_reference", "a frame quantity asked in one reference frame (LOCAL, WORLD, LOCAL_WORLD_ALIGNED) "
-               "given in another", _FR.EFFECTS["frame_reference"], frame_readings.frame_reference),
+               "given in another", _FR.PER_REFERENCE, frame_readings.frame_reference),
     Hypothesis("spatial_order", "spatial vectors and the rows of Jacobians and of A_G (linear; angular) instead of "
-               "(angular; linear)", _FR.EFFECTS["spatial_order"], frame_readings.spatial_order),
+               "(angular; linear)", _FR.SPATIAL, frame_readings.spatial_order),
     Hypothesis("acceleration_kind", "the classical acceleration (spatial + omega x v) given for the spatial one, or "
-               "the reverse", _FR.EFFECTS["acceleration_kind"], frame_readings.acceleration_kind),
+               "the reverse", _FR.ACCELERATIONS, frame_readings.acceleration_kind),
     Hypothesis("jdot_v", "Jdot v taken as the frame's acceleration at a = 0 of the other kind (the spatial drift, "
-               "which is Jdot v in LOCAL and WORLD only; or the classical one everywhere)", _FR.EFFECTS["jdot_v"],
+               "which is Jdot v in LOCAL and WORLD only; or the classical one everywhere)", _FR.JDOT_V,
                frame_readings.jdot_v),
     Hypothesis("com_frame", "the centre of mass (its Jacobian, the centroidal momentum's axes) in the base link's "
-               "frame instead of the world, or with the links fixed to the world counted", _FR.EFFECTS["com_frame"],
+               "frame instead of the world, or with the links fixed to the world counted", _FR.CENTRE_OF_MASS,
                frame_readings.com_frame),
     Hypothesis("momentum_point", "the centroidal momentum taken about the world origin or the base's origin "
-               "instead of the centre of mass", _FR.EFFECTS["momentum_point"], frame_readings.momentum_point),
+               "instead of the centre of mass", frozenset(_FR.MOMENTUM), frame_readings.momentum_point),
 )})
 
 #: id -> what it supposes (a view of :data:`REGISTRY`).

@@ -31,7 +31,7 @@ from .transforms import base_rotation
 
 __all__ = ["frame_reference", "spatial_order", "acceleration_kind", "jdot_v", "com_frame", "momentum_point",
            "Renamed", "RowsSwapped", "AtRest", "ComFrame", "MomentumPoint", "REFERENCES", "STEMS", "PER_REFERENCE",
-           "MOMENTUM", "frame_name", "EFFECTS"]
+           "MOMENTUM", "frame_name", "ACCELERATIONS", "JDOT_V", "CENTRE_OF_MASS", "SPATIAL"]
 
 #: The reference frames (the registry's suffixes and Pinocchio's names).
 REFERENCES = {"local": "LOCAL", "world": "WORLD", "local_world_aligned": "LOCAL_WORLD_ALIGNED"}
@@ -332,12 +332,9 @@ def momentum_point(chain, layout, ctx):
                                 priority=0)
 
 
-#: The quantities each hypothesis can change (its catalogue ``effects``).
-EFFECTS = {
-    "frame_reference": PER_REFERENCE,
-    "spatial_order": _SIX,
-    "acceleration_kind": frozenset(n for n in PER_REFERENCE if "acceleration" in n),
-    "jdot_v": frozenset(frame_name("frame_jacobian_dot_v", r) for r in REFERENCES),
-    "com_frame": frozenset({"center_of_mass", "com_jacobian", *MOMENTUM}),
-    "momentum_point": frozenset(MOMENTUM),
-}
+#: The quantities the readings can change (the catalogue's ``effects`` of each hypothesis): the accelerations,
+#: ``Jdot v``, the centre of mass's and the centroidal momentum's.
+ACCELERATIONS = frozenset(n for n in PER_REFERENCE if "acceleration" in n)
+JDOT_V = frozenset(frame_name("frame_jacobian_dot_v", r) for r in REFERENCES)
+CENTRE_OF_MASS = frozenset({"center_of_mass", "com_jacobian", *MOMENTUM})
+SPATIAL = _SIX
