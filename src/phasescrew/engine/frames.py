@@ -180,11 +180,6 @@ def _mv(R, x):
     return np.einsum("bij,bj->bi", R, x)
 
 
-def _mtv(R, x):
-    """``R^T x``."""
-    return np.einsum("bji,bj->bi", R, x)
-
-
 class _Chunk:
     """One chunk's kinematics, batch-first: column frames, reference points and, on request, screws, twists and
     accelerations (eqs. 26-27, 39) about each column's reference point."""
