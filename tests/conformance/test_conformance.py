@@ -77,7 +77,7 @@ def test_rows_say_who_agrees_and_who_refuses(matrix):
                or p == "idyntree" and k not in CENTROIDAL_NAMES)
     # iDynTree's centre of mass counts ur5's base_link, welded to the world (Pinocchio's does not): explained
     com = rows[("idyntree", "ur5", "center_of_mass")]
-    assert com["status"] == "failed" and com["diagnosis"][0]["hypothesis"] == "com_frame" and com["diagnosis"][0]["explains"]
+    assert com["status"] == "failed" and com["diagnosis"][0]["hypothesis"] == "com_convention" and com["diagnosis"][0]["explains"]
     assert {r["quantity"] for (p, rb, _), r in rows.items() if p == "phasescrew" and rb == "ur5"} == set(
         json.loads(lzma.decompress((matrix[0] / "phasescrew" / "reports.json.xz").read_bytes()))["ur5"]["quantities"])
     refused = [r for (p, rb, _), r in rows.items() if p == "mujoco" and rb == "paper_2dof"]

@@ -491,10 +491,13 @@ def cases():
 CASES = cases()
 
 
-#: Hypotheses whose injected faults are in tests/harness/test_diagnose_engine_defaults.py (a free-flyer model, a free base).
-ELSEWHERE = {"floating_base", "damping", "fused_inertia", "velocity_representation",
-             # the frame and centroidal mix-ups: tests/harness/test_diagnose_frames.py
-             "frame_reference", "spatial_order", "acceleration_kind", "jdot_v", "com_frame", "momentum_point"}
+#: Hypotheses whose injected faults are in tests/harness/test_diagnose_engine_defaults.py (a free-flyer model, a free
+#: base), tests/harness/test_diagnose_importers.py (the importer bugs) and tests/harness/test_diagnose_frames.py (the
+#: frame and centroidal mix-ups).
+ELSEWHERE = {"floating_base", "damping", "fused_inertia", "velocity_representation", "joint_rpy_ignored",
+             "axis_unnormalised", "mass_unit", "inertia_permuted", "com_frame", "joint_frozen", "joint_type",
+             "axis_cardinal", "coriolis_factorization", "coriolis_scale",
+             "frame_reference", "spatial_order", "acceleration_kind", "jdot_v", "com_convention", "momentum_point"}
 
 
 def test_the_cases_cover_the_catalogue():

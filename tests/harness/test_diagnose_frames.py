@@ -109,14 +109,14 @@ def test_the_spatial_drift_for_jdot_v_is_named_jdot_v(ur5):
     _check(ur5, _engine(frame_jacobian_dot_v=jdv), names, "jdot_v", ["frame_jacobian_dot_v_local_world_aligned"])
 
 
-def test_the_centre_of_mass_in_the_base_frame_is_named_com_frame(solo12):
+def test_the_centre_of_mass_in_the_base_frame_is_named_com_convention(solo12):
     def com(chain, q):
         R, p = _base_pose(q)
         return np.einsum("...ji,...j->...i", R, engine.center_of_mass(chain, q) - p)
-    _check(solo12, _engine(center_of_mass=com), ["center_of_mass"], "com_frame", ["center_of_mass"])
+    _check(solo12, _engine(center_of_mass=com), ["center_of_mass"], "com_convention", ["center_of_mass"])
 
 
-def test_the_links_fixed_to_the_world_counted_in_the_centre_of_mass_is_named_com_frame(ur5):
+def test_the_links_fixed_to_the_world_counted_in_the_centre_of_mass_is_named_com_convention(ur5):
     # ur5's base_link (4 kg) is fixed to the world: Pinocchio's centre of mass leaves it out
     m = float(np.sum(ur5.masses))
     f = ur5.frame_names.index("base_link")
@@ -127,7 +127,7 @@ def test_the_links_fixed_to_the_world_counted_in_the_centre_of_mass_is_named_com
 
     def jcom(chain, q):
         return m / (m + 4.0) * engine.com_jacobian(chain, q)
-    _check(ur5, _engine(center_of_mass=com, com_jacobian=jcom), ["center_of_mass", "com_jacobian"], "com_frame",
+    _check(ur5, _engine(center_of_mass=com, com_jacobian=jcom), ["center_of_mass", "com_jacobian"], "com_convention",
            ["center_of_mass", "com_jacobian"])
 
 

@@ -78,7 +78,7 @@ def test_frames_agree_and_the_welded_links_in_the_centre_of_mass_are_named(peer)
     assert "center_of_mass" in com
     for k in com:            # ur5's base_link (4 kg) is welded to the world: the peer counts it, Pinocchio does not
         q = r.quantities[k]
-        assert q.status.value == "failed" and q.diagnosis[0]["hypothesis"] == "com_frame" and q.diagnosis[0]["explains"]
+        assert q.status.value == "failed" and q.diagnosis[0]["hypothesis"] == "com_convention" and q.diagnosis[0]["explains"]
         assert q.diagnosis[0]["target"] == "base_link"
 
 

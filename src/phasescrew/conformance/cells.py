@@ -143,7 +143,7 @@ class Guarded:
         offered = self.__dict__.get("quantities", ())
         # a quantity the adapter offers, or the function a frame-level one is computed by (frame_jacobian, ...)
         if not (name in ALL_NAMES and name in offered or name in _FRAME_FUNCTIONS and "adapter" in self.__dict__
-                and any(BY_NAME[k].frame_call and BY_NAME[k].frame_call[0] == name for k in offered)):
+                and any((BY_NAME[k].frame_call or ("",))[0] == name for k in offered)):
             raise AttributeError(name)
         fn = getattr(self.adapter, name)
 
@@ -235,6 +235,8 @@ def rows_of(peer: str, stem: str, outcome: dict) -> list[dict]:
         rows.append({"peer": peer, "robot": stem, "quantity": k, "status": r.status.value,
                      "max_rel_error": r.max_rel_error, "median_rel_error": r.median_rel_error, "reason": r.reason,
                      "worst_state": _worst_state(r, k), "diagnosis": list(r.diagnosis),
+                     **{f: getattr(r, f) for f in ("method", "verdict_basis", "tolerance", "states")
+                        if getattr(r, f) is not None},
                      **({"dtype": r.dtype, "precision_tolerance": r.precision_tolerance,
                          "agrees_at_precision": bool(r.agrees_at_precision)} if r.dtype is not None else {})})
     return rows

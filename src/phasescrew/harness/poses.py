@@ -22,9 +22,10 @@ import math
 import numpy as np
 
 from ..reference.metrics import summarize
+from ..reference.quantities import BY_NAME
 from .result import QuantityResult, Status
 
-__all__ = ["split", "rotation_angles", "combine", "ROTATION"]
+__all__ = ["split", "rotation_angles", "combine", "ROTATION", "among", "tallied", "finish"]
 
 #: The suffix of the rotation part's tally (the comparison keeps one per part).
 ROTATION = ":rotation"
@@ -60,3 +61,28 @@ def combine(position: QuantityResult, e_pos: np.ndarray, rotation: QuantityResul
                                median_rel_error=s["median_rel_error"], p99_rel_error=s["p99_rel_error"],
                                worst_state=worst.worst_state, non_finite_states=bad,
                                max_rotation_error=theta), err
+
+
+def among(names) -> list[str]:
+    """The quantities of ``names`` compared as poses (the registry's ``metric="pose"``)."""
+    return [k for k in names if BY_NAME[k].metric == "pose"]
+
+
+def tallied(tallies: dict, name: str, start: int, ours: np.ndarray, ref, inputs: dict) -> bool:
+    """Add one chunk of a pose quantity to its two tallies (positions; angles, key ``name + ROTATION``), each keeping
+    the whole poses of its worst state; False (nothing added) for another quantity or a mismatched shape."""
+    if name + ROTATION not in tallies or ours.shape != np.shape(ref):
+        return False
+    p_o, p_r, th_o, th_r = split(ours, ref)
+    tallies[name].add(start, p_o, p_r, inputs, kept=(ours, ref))
+    tallies[name + ROTATION].add(start, th_o, th_r, inputs, kept=(ours, ref))
+    return True
+
+
+def finish(tallies: dict, name: str, mass_scale: float, tolerance: float, samples: int):
+    """``(result, errors)`` of a quantity's tallies: :func:`combine` of the two parts for a pose."""
+    result, err = tallies[name].finish(name, mass_scale, tolerance, samples)
+    if name + ROTATION not in tallies:
+        return result, err
+    rotation, e_rot = tallies[name + ROTATION].finish(name, mass_scale, tolerance, samples)
+    return combine(result, err, rotation, e_rot, tolerance)

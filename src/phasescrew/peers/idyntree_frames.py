@@ -18,7 +18,7 @@ free one), as its users get them:
 * centroidal momentum: ``getCentroidalTotalMomentum()`` and ``getCentroidalTotalMomentumJacobian``: about the
   centre of mass, ``(linear; angular)`` -- parts swapped; iDynTree's centroidal frame takes the orientation of the
   representation's frame: the world's (inertial-fixed), the base frame's (body-fixed, the free base here: rotated
-  to world axes by the base's rotation ``getWorldBaseTransform``; measured: without it ``com_frame`` explains the
+  to world axes by the base's rotation ``getWorldBaseTransform``; measured: without it ``com_convention`` explains the
   difference).
 
 Each is converted to the world-aligned Jacobian and drift of :mod:`._frames` with the pose and from there to

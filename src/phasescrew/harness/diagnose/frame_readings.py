@@ -12,7 +12,7 @@ reference path, :class:`~.predict.ReferencePredictor`), never a run of the imple
 * ``jdot_v``: ``Jdot v`` taken as the frame's acceleration at ``a = 0`` of the other kind -- the spatial
   "drift", which is ``Jdot v`` in ``LOCAL`` and ``WORLD`` but not in ``LOCAL_WORLD_ALIGNED`` (there ``d/dt (J v)``
   is the classical one), or the classical drift everywhere: :class:`AtRest`;
-* ``com_frame``: the centre of mass (its Jacobian, the centroidal momentum's axes) in the base link's frame
+* ``com_convention``: the centre of mass (its Jacobian, the centroidal momentum's axes) in the base link's frame
   instead of the world, or with the links fixed to the world counted as mass: :class:`ComFrame`;
 * ``momentum_point``: the centroidal momentum taken about the world origin or the base's origin instead of the
   centre of mass (``k + (c - o) x l``): :class:`MomentumPoint`.
@@ -29,7 +29,7 @@ from ...reference.quantities import BY_NAME, FRAME_QUANTITIES
 from .candidate import Candidate
 from .transforms import base_rotation
 
-__all__ = ["frame_reference", "spatial_order", "acceleration_kind", "jdot_v", "com_frame", "momentum_point",
+__all__ = ["frame_reference", "spatial_order", "acceleration_kind", "jdot_v", "com_convention", "momentum_point",
            "Renamed", "RowsSwapped", "AtRest", "ComFrame", "MomentumPoint", "REFERENCES", "STEMS", "PER_REFERENCE",
            "MOMENTUM", "frame_name", "ACCELERATIONS", "JDOT_V", "CENTRE_OF_MASS", "SPATIAL"]
 
@@ -166,7 +166,7 @@ class ComFrame:
       the moving bodies').
     """
 
-    key = ("com_frame",)
+    key = ("com_convention",)
 
     def __init__(self, how: str, fixed_mass: float = 0.0, fixed_com=None, mass: float = 0.0,
                  names=("center_of_mass", "com_jacobian") + MOMENTUM) -> None:
@@ -290,7 +290,7 @@ def _fixed_links(chain, layout):
     return m, (h / m if m > 0 else h)
 
 
-def com_frame(chain, layout, ctx):
+def com_convention(chain, layout, ctx):
     names = ("center_of_mass", "com_jacobian") + MOMENTUM
     if not _failing(ctx, names):
         return
@@ -302,17 +302,17 @@ def com_frame(chain, layout, ctx):
                               (MOMENTUM, "the centroidal momentum (A_G, h_G, its rate) is expressed in the base's "
                                          "axes (the centroidal frame oriented as the base)")):
             if _failing(ctx, subset):
-                yield Candidate("com_frame", (chain.frame_names[0],), words,
-                                transforms=(ComFrame("base", names=subset),), keys=frozenset({("com_frame",)}),
+                yield Candidate("com_convention", (chain.frame_names[0],), words,
+                                transforms=(ComFrame("base", names=subset),), keys=frozenset({("com_convention",)}),
                                 priority=0)
     m_f, c_f = _fixed_links(chain, layout)
     if m_f > 0:
         fixed = [n for f, n in enumerate(chain.frame_names) if chain.frame_bodies[f] < 0
                  and (lk := layout.model.links.get(n)) is not None and lk.has_inertial and lk.mass > 0]
-        yield Candidate("com_frame", tuple(fixed), f"the links fixed to the world ({m_f:.4g} kg) are counted in the "
+        yield Candidate("com_convention", tuple(fixed), f"the links fixed to the world ({m_f:.4g} kg) are counted in the "
                         "centre of mass (its Jacobian scaled by m / (m + m_fixed), the momentum about that point)",
                         transforms=(ComFrame("fixed_links", m_f, c_f, float(np.sum(chain.masses))),),
-                        keys=frozenset({("com_frame",)}), priority=0)
+                        keys=frozenset({("com_convention",)}), priority=0)
 
 
 def momentum_point(chain, layout, ctx):
