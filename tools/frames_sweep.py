@@ -32,15 +32,6 @@ TOLERANCE = 1e-9
 ROTATION = 1e-12
 
 
-def _pinocchio_loads(chain) -> bool:
-    import pinocchio as pin
-    try:
-        pin.buildModelFromXML(chain.urdf_text)
-        return True
-    except Exception:  # noqa: BLE001 - Pinocchio raises several kinds
-        return False
-
-
 def check(chain, samples: int, frames="all") -> dict:
     """One model: ``{"worst", "error", "rotation", "skipped", "failed"}`` of the engine against Pinocchio."""
     chosen = list(chain.frame_names) if frames == "all" else None
@@ -66,7 +57,7 @@ def models(robots):
             except ps.PhasescrewError as exc:
                 yield f"{name} [{label}]", exc
                 continue
-            if chain.dof == 0 or not _pinocchio_loads(chain):
+            if chain.dof == 0:
                 continue
             yield f"{name} [{label}]", chain
 
@@ -92,7 +83,10 @@ def run(robots, samples: int, n_trees: int, frames="all", out=sys.stdout) -> dic
             continue
         if not float(np.sum(chain.masses)) > 0:
             continue
-        res = check(chain, samples, frames)
+        try:
+            res = check(chain, samples, frames)
+        except ps.errors.PinocchioError:            # Pinocchio (urdfdom) refuses the file: nothing to compare
+            continue
         results[label] = res
         flag = "" if not res["failed"] and res["rotation"] <= ROTATION else "  <-- OVER"
         print(f"{label:55s} {res['worst'] or '-':45s} {res['error']:.1e}  rotation {res['rotation']:.1e}{flag}",

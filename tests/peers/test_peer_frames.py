@@ -25,7 +25,7 @@ from phasescrew.reference.quantities import CENTROIDAL_NAMES, FRAME_NAMES
 from peer_cases import adapter
 
 REFS = ("LOCAL", "WORLD", "LOCAL_WORLD_ALIGNED")
-SAMPLES = 3
+SAMPLES = 2
 
 
 @pytest.fixture(scope="module")

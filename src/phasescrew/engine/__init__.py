@@ -94,6 +94,8 @@ centroidal_momentum_matrix = dispatching(_centroidal.centroidal_momentum_matrix)
 centroidal_momentum = dispatching(_centroidal.centroidal_momentum)
 centroidal_momentum_rate = dispatching(_centroidal.centroidal_momentum_rate)
 centroidal_derivatives = dispatching(_centroidal.centroidal_derivatives)
+#: The frame functions take a list of frame names too (the implementation protocol then calls them once per quantity).
+frame_lists = True
 link_poses = numpy_only(_kinematics.link_poses)
 link_inertias = numpy_only(_kinematics.link_inertias)
 integrate = numpy_only(_kinematics.integrate)

@@ -32,7 +32,8 @@ The functions and their shapes (batched over ``B`` states)::
 
 The frame-level and centroidal functions (:mod:`phasescrew.engine.frames`, :mod:`phasescrew.engine.centroidal`;
 frames are URDF link names, references ``"LOCAL"``, ``"WORLD"``, ``"LOCAL_WORLD_ALIGNED"``, kinds ``"spatial"``,
-``"classical"``; each called once per frame of the run's frame set and stacked on axis 1)::
+``"classical"``; each called once per frame of the run's frame set and stacked on axis 1, or once with the list of
+names when the implementation sets ``frame_lists = True``)::
 
     frame_poses(chain, q, frames=names)                     -> (B, n_f, 4, 4) world poses of those frames
     frame_velocity(chain, q, v, frame, reference)           -> (B, 6)         the frame's twist
@@ -189,11 +190,15 @@ def _frame_function(name: str) -> str:
     return (BY_NAME[name].frame_call or ("", ()))[0]
 
 
-def _per_frame(function, name: str, options: tuple, context, *args, frames):
+def _per_frame(function, name: str, options: tuple, lists: bool, context, *args, frames):
     """A frame-level quantity: ``function(context, *args, frame, **options)`` for each frame, stacked on axis 1 of the
-    batch (axis 0 of one state); ``frame_poses`` is called once, ``function(context, q, frames=frames)``."""
+    batch (axis 0 of one state); ``frame_poses`` is called once, ``function(context, q, frames=frames)``, and so is
+    every frame function of an implementation that declares ``frame_lists = True`` (it takes a list of names and
+    returns the frame axis itself, as phasescrew's engine)."""
     if name == "frame_poses":
         return function(context, *args, frames=list(frames))
+    if lists:
+        return np.asarray(function(context, *args, list(frames), **dict(options)), dtype=float)
     values = [np.asarray(function(context, *args, name, **dict(options)), dtype=float) for name in frames]
     batched = np.ndim(args[0]) > 1
     return np.stack(values, axis=1 if batched else 0)
@@ -302,8 +307,9 @@ def bind(implementation: Any, chain) -> Bound:
     try:
         functions = {k: functools.partial(getattr(obj, k), context) for k in names
                      if not BY_NAME[k].per_frame and callable(getattr(obj, k, None))}
+        lists = getattr(obj, "frame_lists", False) is True
         functions.update({k: functools.partial(_per_frame, getattr(obj, _frame_function(k)),
-                                               *(BY_NAME[k].frame_call or ("", ())), context)
+                                               *(BY_NAME[k].frame_call or ("", ())), lists, context)
                           for k in names if BY_NAME[k].per_frame})
         functions.update({k: functools.partial(_element, *_tuple_source(obj, k), context) for k in names
                           if k not in functions and _tuple_source(obj, k) is not None})
