@@ -26,7 +26,7 @@ import phasescrew as ps
 from phasescrew import engine
 from phasescrew.diagnosis import HYPOTHESES, UNEXPLAINED
 from phasescrew.model.random_urdf import NumpyDraw, random_urdf
-from phasescrew.reference.quantities import BY_NAME, NAMES
+from phasescrew.reference.quantities import BY_NAME, DYNAMICS_NAMES
 
 SAMPLES = 12
 
@@ -335,10 +335,10 @@ def on_variant(edit=None, gravity=(0.0, 0.0, -9.81)):
             y[..., idx] = x
             args.append(y)
         return _to_chain_order(name, getattr(engine, name)(variant, *args), idx)
-    return types.SimpleNamespace(prepare=prepare, **{k: functools.partial(call, k) for k in NAMES})
+    return types.SimpleNamespace(prepare=prepare, **{k: functools.partial(call, k) for k in DYNAMICS_NAMES})
 
 
-def outputs(only=NAMES, **funcs):
+def outputs(only=DYNAMICS_NAMES, **funcs):
     """The engine's functions (only ``only``), some replaced."""
     return types.SimpleNamespace(**{k: funcs.get(k, getattr(engine, k)) for k in only})
 
@@ -403,7 +403,7 @@ def float32():
             args = [np.asarray(x, dtype=np.float32).astype(float) for x in arrays]
             return np.asarray(getattr(engine, name)(c, *args), dtype=np.float32).astype(float)
         return g
-    return outputs(NAMES, **{k: f(k) for k in NAMES})
+    return outputs(DYNAMICS_NAMES, **{k: f(k) for k in DYNAMICS_NAMES})
 
 
 # --------------------------------------------------------------------------- the cases
@@ -492,10 +492,12 @@ CASES = cases()
 
 
 #: Hypotheses whose injected faults are in tests/diagnosis/test_diagnose_engine_defaults.py (a free-flyer model, a free
-#: base) and tests/diagnosis/test_diagnose_importers.py (the importer bugs).
+#: base), tests/diagnosis/test_diagnose_importers.py (the importer bugs) and tests/diagnosis/test_diagnose_frames.py
+#: (the frame and centroidal mix-ups).
 ELSEWHERE = {"floating_base", "damping", "fused_inertia", "velocity_representation", "joint_rpy_ignored",
              "axis_unnormalised", "mass_unit", "inertia_permuted", "com_frame", "joint_frozen", "joint_type",
-             "axis_cardinal", "coriolis_factorization", "coriolis_scale"}
+             "axis_cardinal", "coriolis_factorization", "coriolis_scale",
+             "frame_reference", "spatial_order", "acceleration_kind", "jdot_v", "com_convention", "momentum_point"}
 
 
 def test_the_cases_cover_the_catalogue():

@@ -21,12 +21,13 @@ from phasescrew import engine
 from phasescrew.compare.protocol import QUANTITIES
 from phasescrew.report import plots
 from phasescrew.report import render as rp
+from phasescrew.reference.quantities import VALUE_FUNCTIONS
 
 SAMPLES = 30
 
 
 def _engine(**overrides):
-    return types.SimpleNamespace(**{k: overrides.get(k, getattr(engine, k)) for k in QUANTITIES})
+    return types.SimpleNamespace(**{k: overrides.get(k, getattr(engine, k)) for k in VALUE_FUNCTIONS})
 
 
 def _raises(chain, q, v):
@@ -97,7 +98,7 @@ def test_the_top_explanation_is_a_sentence_in_markdown_and_html():
     r = ps.validate("ur5", samples=SAMPLES,
                     implementation=types.SimpleNamespace(prepare=lambda c: ps.load_urdf(c.urdf_text,
                                                                                        gravity=(0, 0, 9.81)),
-                                                         **{k: getattr(engine, k) for k in QUANTITIES}))
+                                                         **{k: getattr(engine, k) for k in VALUE_FUNCTIONS}))
     md, html = rp.to_markdown(r), rp.to_html(r)
     for text in (md, html):
         assert "Diagnosis" in text

@@ -3,12 +3,12 @@ folder: test modules import this, never each other)."""
 
 from __future__ import annotations
 
-from phasescrew.reference.quantities import BY_NAME, NAMES
+from phasescrew.reference.quantities import BY_NAME, DYNAMICS_NAMES
 
 #: The public functions outside the registry that have a kernel: (arguments, floor of the error measure).
 EXTRAS = {"current_screws": (("q",), "unit"), "link_twists": (("q", "v"), "unit"),
           "momentum_coscrews": (("q", "v"), "mass"), "gravity_coscrews": (("q",), "mass")}
-FUNCTIONS = (*NAMES, *EXTRAS)
+FUNCTIONS = (*DYNAMICS_NAMES, *EXTRAS)
 
 
 def spec(name):
