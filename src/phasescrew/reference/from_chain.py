@@ -145,4 +145,24 @@ def model_from_chain(pin: Any, chain: Chain) -> Any:
         ids[j] = jid
         model.appendBodyToJoint(jid, _body_inertia(pin, float(chain.masses[j]), np.asarray(h_all[j], float),
                                                    np.asarray(I_all[j], float), R, p), pin.SE3.Identity())
+    _add_body_frames(pin, chain, model, ids, rot, frames)
     return model
+
+
+def _add_body_frames(pin: Any, chain: Chain, model: Any, ids: dict[int, int], rot: dict[int, np.ndarray],
+                     frames: np.ndarray) -> None:
+    """One ``BODY`` frame per chain frame (every link, named as the file names it), as Pinocchio's URDF reader
+    gives one per link: on its body's joint at the link's home pose relative to that joint's home frame
+    (``H_j^-1 H_f``, both about the joint's reference point when the chain keeps one), or on the universe at
+    the link's world pose for a link fixed to the world."""
+    placements = chain.frame_placements if chain.frame_placements_ref is None else chain.frame_placements_ref
+    for f, name in enumerate(chain.frame_names):
+        j = chain.frame_bodies[f]
+        if j < 0:
+            H = np.asarray(chain.frame_placements[f], dtype=float)
+            placement, parent = pin.SE3(H[:3, :3], H[:3, 3]), 0
+        else:
+            H = np.asarray(placements[f], dtype=float)
+            R, p = rot[j], np.asarray(frames[j], dtype=float)[:3, 3]
+            placement, parent = pin.SE3(R.T @ H[:3, :3], R.T @ (H[:3, 3] - p)), ids[j]
+        model.addFrame(pin.Frame(name, parent, 0, placement, pin.FrameType.BODY))
