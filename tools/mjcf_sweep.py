@@ -175,6 +175,7 @@ def conversions(samples: int) -> tuple[dict, str]:
 
     import phasescrew as ps
     from phasescrew.conformance.conversion import check_conversion, mujoco_conversion
+    from phasescrew._io import jsonable
     from phasescrew.compare.validate import DEFAULT_ROBOTS
     rows, lines = [], ["| robot | keeps the dynamics | M | g | ID | what the conversion changed |", "|---|---|---|---|---|---|"]
     with tempfile.TemporaryDirectory() as tmp:
@@ -195,7 +196,21 @@ def conversions(samples: int) -> tuple[dict, str]:
             changed = "; ".join(c.split(" (")[0] if c.startswith("numbers") else c for c in report.changes)
             lines.append(f"| `{name}` | {'yes' if report.keeps_dynamics else 'no'} | {d.get('mass_matrix', 0):.1e} | "
                          f"{d.get('gravity_torque', 0):.1e} | {d.get('inverse_dynamics', 0):.1e} | {changed} |")
-    return {"schema": "phasescrew.mjcf_conversion/1", "samples": samples, "robots": rows}, "\n".join(lines) + "\n"
+        doc = json.loads(_scrub(json.dumps(jsonable(rows)), tmp))   # the converted files by name, not this machine's path
+        return ({"schema": "phasescrew.mjcf_conversion/1", "samples": samples, "robots": doc},
+                _scrub("\n".join(lines) + "\n", tmp))
+
+
+def _scrub(text: str, tmp: str | None = None) -> str:
+    """``text`` without this machine's paths (a committed report holds none): the packages' folder and the
+    conversions' temporary folder are dropped, leaving ``dm_control/...`` and the file name."""
+    for package in ("gymnasium", "dm_control"):
+        try:
+            root = Path(importlib.import_module(package).__file__).parent.parent
+        except ImportError:
+            continue
+        text = text.replace(f"{root}/", "")
+    return text.replace(f"{tmp}/", "") if tmp else text
 
 
 def main() -> int:
@@ -216,8 +231,8 @@ def main() -> int:
         if args.conversions_only:
             return 0
         doc = sweep(args.samples)
-    Path(args.json).write_text(json.dumps(jsonable(doc), indent=1) + "\n", encoding="utf-8")
-    Path(args.md).write_text(markdown(doc), encoding="utf-8")
+    Path(args.json).write_text(_scrub(json.dumps(jsonable(doc), indent=1)) + "\n", encoding="utf-8")
+    Path(args.md).write_text(_scrub(markdown(doc)), encoding="utf-8")
     print(json.dumps(doc["counts"]), doc["worst"])
     return 0
 
