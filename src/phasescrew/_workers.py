@@ -14,6 +14,13 @@ One module for every process phasescrew starts: the workers of
 * **Children never write files.** They send their result to the parent
   through a pipe; the parent writes (atomically, :mod:`._io`). Nothing is
   written after the parent has gone.
+* **A death is seen by the exit.** The parent notices that a child ended
+  through the child's ``pidfd`` (Linux 5.3+; elsewhere ``waitpid`` every
+  0.1 s), never by the end of file of the pipe: a process the
+  implementation forked without ``exec`` holds the pipe's write end for as
+  long as it lives. Such a forked copy has that descriptor pointed at
+  ``/dev/null`` (an ``os.register_at_fork`` hook), and every child is a
+  subreaper whose descendants are killed when it is closed.
 * **The parent decides.** Children ignore ``SIGINT`` (a terminal's Ctrl-C
   reaches the whole process group) and take ``SIGTERM``'s default action;
   when the parent is interrupted, or fails, it kills its children with
@@ -56,6 +63,7 @@ __all__ = ["Terminated", "ImplementationInterrupt", "code_interrupts", "WorkerDi
 TERMINATING = tuple(s for s in (getattr(signal, "SIGTERM", None), getattr(signal, "SIGHUP", None)) if s is not None)
 
 _WATCH_INTERVAL = 0.2       # seconds between two looks at os.getppid() in a child
+_EXIT_POLL = 0.1            # seconds between two waitpid looks at a child, where there is no pidfd
 DASK_TIMEOUT = 10.0         # seconds to reach the scheduler of --dask and to see a worker (--dask-timeout)
 DASK_ALLOWED_FAILURES = 3    # distributed's default allowed-failures: workers a task may kill before KilledWorker
 _PR_SET_PDEATHSIG = 1       # <linux/prctl.h>
@@ -310,12 +318,36 @@ def child_setup(parent_pid: int) -> None:
     threading.Thread(target=_watch_parent, args=(parent_pid,), name="phasescrew-parent-watch", daemon=True).start()
 
 
+#: The write end of this process's result pipe (a :class:`Child`), which a process it forks must not hold.
+_result_fd: int | None = None
+
+
+def _forget_result_pipe() -> None:
+    """After a fork in a child (the implementation's ``os.fork``, a child of its own): the new process's copy of
+    the result pipe's write end points at ``/dev/null``, so that it neither keeps the pipe open nor writes into it
+    (a forked copy that returns into phasescrew's code would send its messages to nowhere)."""
+    global _result_fd
+    fd, _result_fd = _result_fd, None
+    if fd is None:
+        return
+    with contextlib.suppress(OSError):
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, fd)                    # the descriptor stays valid (the Connection object still closes it)
+        os.close(null)
+
+
+os.register_at_fork(after_in_child=_forget_result_pipe)
+
+
 def _child_main(conn, parent_pid: int, target, args, group: bool = False, mark: str = "") -> None:
+    global _result_fd
     if group:
         with contextlib.suppress(OSError):
             os.setsid()                      # its own session and process group: ended whole (Child.close)
+    if mark:
         os.environ[ISOLATION_MARK] = mark    # inherited by whatever it starts, a new session included
         _prctl(_PR_SET_CHILD_SUBREAPER, 1)   # orphans of what it starts stay its descendants while it lives
+    _result_fd = conn.fileno()
     child_setup(parent_pid)
     try:
         target(conn.send, *args)
@@ -365,7 +397,7 @@ class Child:
         # such a worker under --dask; the parent kills and reaps its children itself, and they die with it
         # (child_setup)
         self.group = bool(group)
-        self.mark = os.urandom(8).hex() if self.group else ""
+        self.mark = os.urandom(8).hex()      # every child: what it starts is found and ended with it (close)
         self.process = _Forked(_child_main, (child_conn, os.getpid(), target, tuple(args), self.group, self.mark),
                                self.conn, self.group)
         child_conn.close()                   # the parent's copy: EOF on self.conn once the child is gone
@@ -374,15 +406,50 @@ class Child:
     def pid(self) -> int | None:
         return self.process.pid
 
+    def waitables(self) -> list:
+        """What :func:`multiprocessing.connection.wait` waits on for this child: its pipe and, where the kernel
+        gives one (Linux 5.3+), its ``pidfd``, readable once the child has ended."""
+        return [self.conn] + ([self.process.sentinel] if self.process.sentinel is not None else [])
+
     def recv(self, timeout: float | None = None):
-        """The next message; ``TimeoutError`` after ``timeout`` seconds; :class:`ChildExited` when it ended."""
-        if not self.conn.poll(timeout):
-            raise TimeoutError(f"no message within {timeout} s")
-        try:
-            return self.conn.recv()
-        except EOFError:
-            self.process.join()
-            raise ChildExited(self.process.exitcode) from None
+        """The next message; ``TimeoutError`` after ``timeout`` seconds; :class:`ChildExited` when it ended.
+
+        The child's end is seen by its exit (its ``pidfd``, else ``waitpid`` every :data:`_EXIT_POLL`
+        seconds), not by the end of file of the pipe: a process the implementation forked holds the pipe's
+        write end for as long as it lives. Messages the child sent before it ended are delivered first.
+        """
+        from multiprocessing.connection import wait
+        deadline = None if timeout is None else time.monotonic() + max(0.0, float(timeout))
+        watched = self.waitables()
+        while True:
+            left = None if deadline is None else max(0.0, deadline - time.monotonic())
+            step = left if self.process.sentinel is not None else (
+                _EXIT_POLL if left is None else min(left, _EXIT_POLL))
+            ready = wait(watched, step)
+            if self.conn in ready:
+                try:
+                    return self.conn.recv()
+                except EOFError:
+                    return self._ended()
+            if ready or not self.process.is_alive():
+                return self._ended()
+            if deadline is not None and time.monotonic() >= deadline:
+                raise TimeoutError(f"no message within {timeout} s")
+
+    def _ended(self):
+        """The child has ended: a message still in the pipe (sent before the end), else :class:`ChildExited`.
+
+        The pipe is read without blocking from here on: a message the child did not finish writing, in a
+        pipe a forked process still holds, is no message."""
+        with contextlib.suppress(OSError, ValueError):
+            os.set_blocking(self.conn.fileno(), False)
+            if self.conn.poll(0):
+                try:
+                    return self.conn.recv()
+                except (EOFError, OSError):
+                    pass
+        self.process.join()
+        raise ChildExited(self.process.exitcode) from None
 
     def kill(self) -> None:
         if self.process.is_alive():
@@ -390,13 +457,15 @@ class Child:
                 self.process.kill()
 
     def close(self) -> None:
-        """Kill (if still running) and reap the child, with its process group if it has one; close the pipe."""
-        if self.group:                       # every helper it started, by ancestry and by the mark; the group
-            kill_descendants(self.process.pid, self.mark)
+        """Kill (if still running) and reap the child, with its process group if it has one, and every process
+        it started (by ancestry and by the mark: :func:`kill_descendants`); close the pipe."""
+        kill_descendants(self.process.pid, self.mark)      # every helper it started, by ancestry and by the mark
+        if self.group:
             self.process.kill_group()        # the child and its group (it is not reaped yet)
-            kill_descendants(self.process.pid, self.mark)   # what the group started while it was being killed
         self.kill()
+        kill_descendants(self.process.pid, self.mark)      # what they started while they were being killed
         self.process.join()
+        self.process.close_sentinel()
         with contextlib.suppress(Exception):
             self.conn.close()
 
@@ -425,6 +494,9 @@ class _Forked:
                 os._exit(code)
         self.pid = pid
         self.exitcode: int | None = None
+        self.sentinel: int | None = None         # a pidfd: readable once the child has ended (Linux 5.3+)
+        with contextlib.suppress(AttributeError, OSError):
+            self.sentinel = os.pidfd_open(pid)
 
     def _reaped(self, flags: int) -> bool:
         """Reap the child if it has ended (``flags=os.WNOHANG``) or once it ends (``0``); with ``group``, its
@@ -445,6 +517,12 @@ class _Forked:
             return False
         self.exitcode = os.waitstatus_to_exitcode(status)
         return True
+
+    def close_sentinel(self) -> None:
+        if self.sentinel is not None:
+            with contextlib.suppress(OSError):
+                os.close(self.sentinel)
+            self.sentinel = None
 
     def kill_group(self) -> None:
         if self.exitcode is None:
@@ -482,29 +560,37 @@ def run_parallel(fn, tasks, jobs: int, on_done, *, describe=None) -> None:
     """
     from multiprocessing.connection import wait
     pending = deque(enumerate(tasks))
-    running: dict = {}
+    running: dict = {}                       # a child's pipe and pidfd -> (task index, child)
     try:
         while pending or running:
-            while pending and len(running) < max(1, int(jobs)):
+            while pending and len({id(c) for _, c in running.values()}) < max(1, int(jobs)):
                 i, task = pending.popleft()
                 child = Child(_call, (fn, tuple(task)))
-                running[child.conn] = (i, child)
-            for conn in wait(list(running)):
-                i, child = running.pop(conn)
+                for w in child.waitables():
+                    running[w] = (i, child)
+            polled = all(child.process.sentinel is not None for _, child in running.values())
+            ready = wait(list(running), None if polled else _EXIT_POLL)
+            finished = {id(c): (i, c) for w, (i, c) in running.items()
+                        if w in ready or (not polled and not c.process.is_alive())}
+            for i, child in finished.values():
+                for w in child.waitables():
+                    running.pop(w, None)
                 try:
                     message = child.recv(0)
                 except ChildExited as exc:
                     what = describe(i) if describe else f"task {i}"
-                    raise WorkerDied(f"{what}: the worker process was {exc.description}") from None
+                    how = exc.description if exc.description.startswith("exited") else f"was {exc.description}"
+                    raise WorkerDied(f"{what}: the worker process {how}") from None
                 finally:
                     child.close()
                 if message[0] == "raise":
                     _raise_from_child(message[1], message[2])
                 on_done(i, message[1])
     finally:
-        for _, child in running.values():
+        left = {id(c): c for _, c in running.values()}.values()
+        for child in left:
             child.kill()
-        for _, child in running.values():
+        for child in left:
             child.close()
 
 
