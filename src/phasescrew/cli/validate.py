@@ -26,6 +26,7 @@ import contextlib
 import os
 from pathlib import Path
 
+from ..errors import InvalidInputError
 from .ci import add_ci_arguments, write_validate_ci
 from .options import (add_dask_timeout, add_model_arguments, finite_non_negative, non_negative_int, output_folder,
                       positive_float, positive_int)
@@ -42,7 +43,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--seed", type=non_negative_int, default=0, metavar="S", help="seed of the states (default 0)")
     parser.add_argument("--derivative-samples", type=positive_int, default=None, metavar="N",
                         help="states on which the derivative quantities are compared: the first N of the draw "
-                             "(default 8, at most --samples; dM_dq is dof^3 numbers per state)")
+                             "(default 8, or --samples if fewer; at most --samples; dM_dq is dof^3 numbers per "
+                             "state)")
     parser.add_argument("--tolerance", type=finite_non_negative, default=1e-9, metavar="T",
                         help="largest relative error that passes (default 1e-9)")
     parser.add_argument("--out", default="reports", metavar="DIR", help="report directory (default reports/)")
@@ -91,18 +93,25 @@ def _previous_set(out_dir) -> set:
         return set()
 
 
-def _load_all(specs, args):
-    """``(chains, {spec: one-line error})``: every robot that loads, and why the others did not.
+def _load_all(specs, args, implementation=None):
+    """``(chains, {spec: one-line error})``: every robot that loads and fits in memory, and why the others did not.
 
-    A batch finishes: a robot that does not load is its own error (in the index, the table and the exit
-    code, 2); only when no robot loads is the first error raised, before any work (exit 2, one line).
+    A batch finishes: a robot that does not load, or whose validation would not fit in memory
+    (:func:`phasescrew.harness.comparison.check_fits`, with these settings), is its own error (in the index, the
+    table and the exit code, 2); only when no robot is left is the first error raised, before any work (exit 2,
+    one line).
     """
+    from .. import engine
     from ..errors import PhasescrewError
+    from ..harness.comparison import check_fits
     from ..harness.validate import load_robot_spec
     chains, errors, first = [], {}, None
     for spec in specs:
         try:
-            chains.append(load_robot_spec(spec, args.strict, args.floating_base, args.mimic))
+            chain = load_robot_spec(spec, args.strict, args.floating_base, args.mimic)
+            check_fits(chain, engine if implementation is None else implementation, samples=args.samples,
+                       derivative_samples=args.derivative_samples)
+            chains.append(chain)
         except (PhasescrewError, OSError) as exc:
             first = first or exc
             errors[spec] = " ".join(str(exc).split())
@@ -150,9 +159,13 @@ def run(args, stdout, stderr) -> int:
     from ._progress import Progress
     specs = list(args.robots) or list(DEFAULT_ROBOTS)
     output_folder(args.out)                                  # unwritable --out: exit 2 before any work
+    if args.derivative_samples is not None and args.derivative_samples > args.samples:
+        raise InvalidInputError(f"--derivative-samples {args.derivative_samples} is more than --samples "
+                                f"{args.samples}: the derivatives are compared on the first N of the states drawn")
+    impl = None
     if args.implementation is not None:
-        load_implementation(args.implementation)            # bad module (or an empty name): exit 2 before any work
-    chains, load_errors = _load_all(specs, args)        # every robot bad: exit 2 before any work
+        impl = load_implementation(args.implementation)     # bad module (or an empty name): exit 2 before any work
+    chains, load_errors = _load_all(specs, args, impl)  # every robot bad: exit 2 before any work
     specs = [spec for spec in specs if spec not in load_errors]
     stems = report_stems(specs)
     settings = {"samples": args.samples, "seed": args.seed, "tolerance": args.tolerance, "strict": args.strict,

@@ -50,15 +50,13 @@ from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES, HAMILTO
 from . import derivative_checks
 from .protocol import bind, implementation_label, provided
 from .result import QuantityResult, Status, WorstState
+from .memory import CHUNK_BYTES, check_memory, chunk_states, memory_available, memory_need
 from .messages import capture_messages
 from .states import state_chunks
 from .values import ExtraBase, quantity_value
 
 __all__ = ["Comparison", "run_comparison", "compare_values", "checked_settings", "plan", "chunk_states", "check_memory",
-           "memory_available", "CHUNK_BYTES", "SINGULAR_REFERENCE", "EXTRA_BASE", "extra_base", "fixed_block"]
-
-#: About how many bytes of arrays one chunk of states may hold (states, reference, implementation values).
-CHUNK_BYTES = 64 * 2 ** 20
+           "check_fits", "memory_available", "memory_need", "CHUNK_BYTES", "SINGULAR_REFERENCE", "EXTRA_BASE", "extra_base", "fixed_block"]
 
 #: Why the Hamiltonian quantities are skipped when Pinocchio's solve of ``M v = p`` fails.
 SINGULAR_REFERENCE = "Pinocchio's mass matrix is numerically singular at some state"
@@ -198,44 +196,6 @@ def plan(chain: Chain, implementation: Any, quantities: Sequence[str] | None = N
         skipped.setdefault("total_momentum", "undefined for a robot without mass: Pinocchio's centre of mass is "
                                              "0/0 (NaN), so its total momentum has no value to compare with")
     return (listed if quantities is None else wanted), skipped
-
-
-def memory_available() -> int | None:
-    """Bytes this process may still take: what its address-space limit leaves (``RLIMIT_AS`` minus what it
-    maps now), else the machine's physical memory; ``None`` when neither is known."""
-    import os
-    import resource
-    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
-    try:
-        if soft != resource.RLIM_INFINITY and soft > 0:
-            with open("/proc/self/statm") as f:
-                mapped = int(f.read().split()[0]) * int(os.sysconf("SC_PAGE_SIZE"))
-            return int(soft) - mapped
-        return int(os.sysconf("SC_PHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
-    except (OSError, ValueError, AttributeError):      # not Linux: no estimate
-        return None
-
-
-def check_memory(samples: int, names: Sequence[str]) -> None:
-    """:class:`InvalidInputError` before any work when the run cannot fit in :func:`memory_available`: what
-    stays per state (8 bytes per compared quantity, the per-state errors, and two such arrays for the
-    percentiles) plus two chunks' worth of arrays."""
-    available = memory_available()
-    need = 8 * int(samples) * (len(names) + 2) + 2 * CHUNK_BYTES     # + the copies the percentiles make
-    if available is not None and need > available:
-        raise InvalidInputError(
-            f"samples={samples} needs about {need / 2 ** 30:.3g} GiB (8 bytes per state for each of the "
-            f"{len(names)} quantities compared, plus the arrays of one chunk of states); this process may take "
-            f"{max(available, 0) / 2 ** 30:.3g} GiB more: use fewer samples, or fewer quantities")
-
-
-def chunk_states(chain: Chain, names: Sequence[str]) -> int:
-    """States per chunk: about :data:`CHUNK_BYTES` of arrays for the quantities ``names`` (at least 1)."""
-    nv = chain.nv
-    per_state = chain.nq + 5 * nv + 8 * nv * nv     # inputs, p, v_p; M_ref with Pinocchio's copy and temporaries
-    for k in names:
-        per_state += 3 * int(np.prod(BY_NAME[k].result_shape(1, nv)))     # ours, ref, a temporary
-    return max(1, CHUNK_BYTES // (8 * per_state))
 
 
 class _Tally:
@@ -378,6 +338,33 @@ def _given(values: dict, todo, samples: int, chain: Chain) -> dict:
     return out
 
 
+def _listed(wanted, skipped: dict, samples: int, derivative_samples: int | None):
+    """``(listed, todo, dtodo, n_deriv)``: the results' quantities, the value and derivative quantities compared,
+    and on how many states the derivatives are (``None`` when none is listed)."""
+    listed = NAMES + tuple(k for k in DERIVATIVE_NAMES if k in wanted or k in skipped)
+    n_deriv = None
+    if len(listed) > len(NAMES):
+        n_deriv = min(samples, derivative_checks.DERIVATIVE_SAMPLES if derivative_samples is None
+                      else int(derivative_samples))
+        if n_deriv < 1:
+            raise InvalidInputError(f"derivative_samples must be at least 1, got {derivative_samples}")
+        if derivative_samples is not None and int(derivative_samples) > samples:
+            raise InvalidInputError(f"derivative_samples={derivative_samples} is more than samples={samples}: the "
+                                    "derivatives are compared on the first derivative_samples of the states drawn")
+    dtodo = [k for k in listed if BY_NAME[k].is_derivative and k not in skipped]
+    todo = [k for k in NAMES if k not in skipped]
+    return listed, todo, dtodo, n_deriv
+
+
+def check_fits(chain: Chain, implementation: Any, *, samples: int, quantities: Sequence[str] | None = None,
+               derivative_samples: int | None = None) -> None:
+    """The memory check of :func:`run_comparison` with these arguments, done alone (before any work: a command
+    line refuses a robot that cannot fit before it validates the others): :class:`InvalidInputError`."""
+    wanted, skipped = plan(chain, implementation, quantities)
+    _, todo, dtodo, n_deriv = _listed(wanted, skipped, int(samples), derivative_samples)
+    check_memory(int(samples), todo, chain, dtodo, n_deriv or 0)
+
+
 def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequence[str] | None = None,
                    samples: int = 1000, seed: int = 0,
                    tolerance: float = 1e-9, isolate: bool = False, timeout: float | None = None,
@@ -393,8 +380,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     ``(samples, ...)``; the run is then one chunk); ``label`` names it in
     the results. ``chunk``: states per chunk (default :func:`chunk_states`).
     ``derivative_samples``: the derivative quantities are compared on the first this many states
-    (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES`; at most ``samples`` and the first chunk's
-    states) with the verdict :func:`.derivative_checks.verdict` chooses for the implementation's declared
+    (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES` or ``samples`` if fewer; more than ``samples`` is an
+    :class:`InvalidInputError`; the first chunk holds at least that many states) with the verdict :func:`.derivative_checks.verdict` chooses for the implementation's declared
     ``derivative_method``. Settings are taken as checked (:func:`checked_settings`).
     """
     if values is not None:
@@ -408,19 +395,11 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     if chain.singular_joints:
         notes.append(f"the mass matrix is singular: the subtree of joint(s) {', '.join(chain.singular_joints)} "
                      "carries no mass, so p = M v does not determine v; " + ", ".join(HAMILTONIAN) + " are skipped")
-    listed = NAMES + tuple(k for k in DERIVATIVE_NAMES if k in wanted or k in skipped)
-    n_deriv = None
-    if len(listed) > len(NAMES):
-        n_deriv = min(samples, derivative_checks.DERIVATIVE_SAMPLES if derivative_samples is None
-                      else int(derivative_samples))
-        if n_deriv < 1:
-            raise InvalidInputError(f"derivative_samples must be at least 1, got {derivative_samples}")
-    dtodo = [k for k in listed if BY_NAME[k].is_derivative and k not in skipped]
-    todo = [k for k in NAMES if k not in skipped]
-    check_memory(samples, todo)
+    listed, todo, dtodo, n_deriv = _listed(wanted, skipped, samples, derivative_samples)
+    check_memory(samples, todo, chain, dtodo, n_deriv or 0)
     given = _given(values, todo, samples, chain) if values is not None else None
     size = samples if given is not None else int(chunk or chunk_states(chain, todo))
-    size = min(size, samples)
+    size = min(max(size, n_deriv or 0), samples)      # the derivatives are compared on the first chunk's states
     reference = PinocchioReference(chain)
     bound = None
     if given is None and not isolate:

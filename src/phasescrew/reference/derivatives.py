@@ -41,6 +41,10 @@ __all__ = ["derivative_values", "richardson", "from_pin_q", "stated_precision", 
 #: (steps ``Q_STEP / 2**l``, ``l < LEVELS``; truncation error ``O(Q_STEP**(2 LEVELS))``).
 Q_STEP = 0.01
 LEVELS = 5
+#: About how many bytes of arrays one evaluation of the differenced states may hold: the ``2 nv`` displaced
+#: states of every derivative state are evaluated a piece at a time (``B 2 nv`` mass matrices at once would be
+#: ``16 B nv**3`` bytes: 0.9 GB for 56 states of a 101-joint robot).
+PIECE_BYTES = 64 * 2 ** 20
 
 
 def richardson(central, h0: float | np.ndarray, levels: int):
@@ -180,8 +184,12 @@ def _dpdot_dq(ref, qt, p, tau, M):
             for c in range(n):
                 qs[b, c, 0] = pin.integrate(m, qt[b], h * S[:, c])
                 qs[b, c, 1] = pin.integrate(m, qt[b], -h * S[:, c])
-        f = ref.evaluate(from_pin_q(ref, qs.reshape(-1, m.nq)), tau=np.repeat(tau, 2 * n, axis=0),
-                         p=np.repeat(p, 2 * n, axis=0), quantities=("momentum_rate",))["momentum_rate"]
+        qs, taus, ps = from_pin_q(ref, qs.reshape(-1, m.nq)), np.repeat(tau, 2 * n, axis=0), np.repeat(p, 2 * n, axis=0)
+        f = np.empty((B * 2 * n, n))
+        step = max(1, PIECE_BYTES // (8 * 8 * max(1, m.nv) ** 2))   # the evaluation's nv x nv arrays, a piece at a time
+        for lo in range(0, len(f), step):
+            f[lo:lo + step] = ref.evaluate(qs[lo:lo + step], tau=taus[lo:lo + step], p=ps[lo:lo + step],
+                                           quantities=("momentum_rate",))["momentum_rate"]
         f = f.reshape(B, n, 2, n)
         return np.swapaxes((f[:, :, 0] - f[:, :, 1]) / (2.0 * h), -1, -2)     # [b, row, column c]
 

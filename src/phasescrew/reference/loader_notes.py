@@ -23,6 +23,7 @@ from collections import Counter
 
 from ..errors import URDFError, URDFWarning
 from ._capture import captured_output as _captured_output, log_lines as _log_lines
+from .footprint import MODEL_BYTES_PER_PAIR, memory_available, model_bytes, with_parse_stack
 from ..model import urdf as _urdf
 from ..model.chain import load_urdf
 
@@ -136,10 +137,17 @@ def _notes(source, text: str | None) -> list[str]:
         except URDFError as exc:
             ours_error = exc
 
+    # Pinocchio's model of a deep tree is O(joints x depth) bytes: not built when it cannot fit.
+    links = text.count("<link")
+    need = model_bytes(ours) if ours is not None else MODEL_BYTES_PER_PAIR * links * (links + 1) // 2
+    available = memory_available()
+    if available is not None and need > available:
+        return [f"not given to Pinocchio: its model of this tree would need about {need / 2 ** 30:.3g} GiB, more "
+                f"than this process may take ({max(available, 0) / 2 ** 30:.3g} GiB)"]
     model = pin_error = None
     with _captured_output() as captured:
         try:
-            model = pin.buildModelFromXML(text)
+            model = with_parse_stack(text, pin.buildModelFromXML, text)
         except Exception as exc:  # noqa: BLE001 - Pinocchio raises ValueError, RuntimeError, ...
             pin_error = exc
     log = _log_lines("".join(captured))

@@ -17,6 +17,7 @@ import numpy as np
 from ..errors import InvalidInputError, PinocchioError
 from ..model.chain import Chain
 from ._capture import captured_output, log_lines
+from .footprint import with_parse_stack
 
 __all__ = ["pinocchio_version", "import_pinocchio", "build_model", "reference_model"]
 
@@ -45,7 +46,8 @@ def build_model(pin: Any, chain: Chain) -> Any:
         The ``pinocchio`` module.
     chain : Chain
         The chain; its ``urdf_text`` is parsed (with a free-flyer root for ``floating_base``, mimic joints
-        uncoupled: Pinocchio's own coupled models cannot run ``aba`` or the energies).
+        uncoupled: Pinocchio's own coupled models cannot run ``aba`` or the energies), in a thread with a
+        stack for the tree's depth (:func:`.footprint.with_parse_stack`).
 
     Returns
     -------
@@ -64,9 +66,10 @@ def build_model(pin: Any, chain: Chain) -> Any:
     with captured_output() as log:
         try:
             if chain.floating_base:
-                model = pin.buildModelFromXML(chain.urdf_text, pin.JointModelFreeFlyer())
+                model = with_parse_stack(chain.urdf_text, pin.buildModelFromXML, chain.urdf_text,
+                                         pin.JointModelFreeFlyer())
             else:
-                model = pin.buildModelFromXML(chain.urdf_text)
+                model = with_parse_stack(chain.urdf_text, pin.buildModelFromXML, chain.urdf_text)
         except Exception as exc:  # noqa: BLE001 - Pinocchio raises several kinds
             error: Exception | None = exc
         else:
