@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_savefig", "write_set", "jsonable", "file_stem",
+__all__ = ["encode_text", "TEXT_ERRORS", "atomic_write_text", "atomic_write_bytes", "atomic_savefig", "write_set", "jsonable", "file_stem",
            "read_capped", "capped_lines", "folder_lock", "FolderBusy", "MAX_CAPTURED_BYTES", "MAX_CAPTURED_LINE"]
 
 #: Captured output (what an implementation, urdfdom or a peer prints) kept per capture: the first this many bytes;
@@ -28,6 +28,17 @@ MAX_CAPTURED_LINE = 500
 
 _UMASK = os.umask(0o022)      # read the process umask once (mkstemp files are 0600; reports are for reading)
 os.umask(_UMASK)
+
+
+#: How text that UTF-8 cannot encode reaches a file: a lone surrogate (``os.fsdecode`` of a byte that is not
+#: UTF-8, in an implementation's message) is written as its escape, ``\\udcff``, never an ``UnicodeEncodeError``
+#: that loses the run.
+TEXT_ERRORS = "backslashreplace"
+
+
+def encode_text(text: str) -> bytes:
+    """``text`` as UTF-8, with :data:`TEXT_ERRORS` for what UTF-8 cannot encode: every text phasescrew writes."""
+    return text.encode("utf-8", TEXT_ERRORS)
 
 
 def _temp_beside(path: Path) -> str:
@@ -63,7 +74,7 @@ def write_set(files) -> list[Path]:
     never deletes a file the previous run wrote). An ``OSError`` names the
     file that failed. Backups are removed once the set is in place.
     """
-    items = [(Path(p), d.encode("utf-8") if isinstance(d, str) else bytes(d)) for p, d in dict(files).items()]
+    items = [(Path(p), encode_text(d) if isinstance(d, str) else bytes(d)) for p, d in dict(files).items()]
     temps: list[tuple[Path, str]] = []
     backups: dict[Path, str] = {}
     done: list[Path] = []
@@ -144,7 +155,7 @@ def atomic_write_bytes(path, data: bytes) -> Path:
 
 
 def atomic_write_text(path, text: str) -> Path:
-    return atomic_write_bytes(path, text.encode("utf-8"))
+    return atomic_write_bytes(path, encode_text(text))
 
 
 def read_capped(fh, limit: int = MAX_CAPTURED_BYTES) -> tuple[str, int]:

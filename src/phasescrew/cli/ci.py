@@ -24,7 +24,8 @@ def _append_step_summary(markdown: str) -> None:
     path = os.environ.get("GITHUB_STEP_SUMMARY")
     if not path:
         return
-    with open(path, "a", encoding="utf-8") as f:           # GitHub's contract: append, one run after another
+    from .._io import TEXT_ERRORS
+    with open(path, "a", encoding="utf-8", errors=TEXT_ERRORS) as f:   # GitHub's contract: append, one after another
         f.write(markdown if markdown.endswith("\n") else markdown + "\n")
     log.info("summary appended to GITHUB_STEP_SUMMARY (%s)", path)
 

@@ -164,7 +164,8 @@ def _bundle(texts: dict) -> bytes:
     import json
     import lzma
     body = "{" + ",".join(f"{json.dumps(k)}:{v.strip()}" for k, v in texts.items()) + "}\n"
-    return lzma.compress(body.encode("utf-8"), preset=9 | lzma.PRESET_EXTREME)
+    from .._io import encode_text
+    return lzma.compress(encode_text(body), preset=9 | lzma.PRESET_EXTREME)
 
 
 def _matrix(args, stdout, stderr, peers, out) -> int:

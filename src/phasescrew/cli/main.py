@@ -197,6 +197,12 @@ def main(argv=None, *, stdout=None, stderr=None) -> int:
 
 
 def entry() -> None:  # console script
+    from .._io import TEXT_ERRORS
+    for stream in (sys.stdout, sys.stderr):         # a lone surrogate in a message is printed as its escape
+        try:
+            stream.reconfigure(errors=TEXT_ERRORS)  # type: ignore[union-attr]
+        except (AttributeError, ValueError, OSError):
+            pass
     code = main()
     # The run is over (its files written, its workers gone): a signal from now on, while the interpreter shuts
     # down (a tenth of a second with numba loaded), must not turn it into a death by that signal.
