@@ -46,7 +46,8 @@ def test_a_set_that_fails_midway_leaves_nothing_new_and_names_the_file(tmp_path,
     calls = []
 
     def replace(src, dst):
-        calls.append(dst)
+        if ".ps-journal-" not in str(dst):        # the set's renames (the journal's own is not one of them)
+            calls.append(dst)
         if len(calls) == 3:                       # the disk fills up at the last rename
             raise OSError(errno.ENOSPC, "No space left on device")
         real_replace(src, dst)

@@ -9,15 +9,20 @@ An interrupted run (Ctrl-C, crash) never leaves a half-written report.
 from __future__ import annotations
 
 import contextlib
+import json
 import math
 import os
+import re
+import signal
 import tempfile
+import threading
 from enum import Enum
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["encode_text", "TEXT_ERRORS", "atomic_write_text", "atomic_write_bytes", "atomic_savefig", "write_set", "jsonable", "file_stem",
+__all__ = ["encode_text", "TEXT_ERRORS", "atomic_write_text", "atomic_write_bytes", "atomic_savefig", "write_set",
+           "recover", "signals_deferred", "jsonable", "file_stem",
            "read_capped", "capped_lines", "folder_lock", "FolderBusy", "MAX_CAPTURED_BYTES", "MAX_CAPTURED_LINE"]
 
 #: Captured output (what an implementation, urdfdom or a peer prints) kept per capture: the first this many bytes;
@@ -41,9 +46,16 @@ def encode_text(text: str) -> bytes:
     return text.encode("utf-8", TEXT_ERRORS)
 
 
+#: Temporary files and journals are named with the writer's pid (``.ps-<pid>-*.tmp``, ``.ps-journal-<pid>-*``):
+#: what a writer that died left behind is recognised by the pid of a process that no longer exists.
+_TEMP = re.compile(r"^\.ps-(?:(?P<pid>\d+)-)?[^/]*\.tmp$")
+_JOURNAL = re.compile(r"^\.ps-journal-(?P<pid>\d+)-[0-9a-f]+\.json$")
+_SIGNALS = tuple(getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, n))
+
+
 def _temp_beside(path: Path) -> str:
     """A new temporary file in ``path``'s folder, with a short name (any legal target name stays legal)."""
-    fd, tmp = tempfile.mkstemp(prefix=".ps-", suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".ps-{os.getpid()}-", suffix=".tmp", dir=path.parent)
     os.close(fd)
     return tmp
 
@@ -62,22 +74,165 @@ def _named(exc: OSError, path: Path) -> OSError:
     return type(exc)(exc.errno, f"cannot write {path}: {reason}") if exc.errno else OSError(f"cannot write {path}: {exc}")
 
 
-def write_set(files) -> list[Path]:
-    """Write ``{path: text or bytes}`` as one set: all of them or none, the previous files kept on failure.
+@contextlib.contextmanager
+def signals_deferred():
+    """Within the block, SIGINT, SIGTERM and SIGHUP are held: each one that arrives is acted on as its handler
+    says once the block is over (main thread only; elsewhere no signal raises, and nothing is changed).
+
+    The bookkeeping of a commit (renames and the record of what was renamed) cannot be cut in the middle by an
+    interrupt, whichever thread the kernel delivers the signal to: Python runs every handler in the main
+    thread, and here the handler only notes the signal.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    held: list[int] = []
+    saved = {}
+    for s in _SIGNALS:
+        with contextlib.suppress(OSError, ValueError, TypeError):
+            saved[s] = signal.signal(s, lambda signum, frame: held.append(signum))
+    try:
+        yield
+    finally:
+        for s, old in saved.items():
+            with contextlib.suppress(OSError, ValueError, TypeError):
+                signal.signal(s, old)
+        for signum in held[:1]:                        # the first one; repeats while it was held are the same
+            old = saved.get(signum)
+            if callable(old):
+                old(signum, None)
+            elif old == signal.SIG_DFL:
+                os.kill(os.getpid(), signum)
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:                                    # another user's process: alive
+        return True
+    return True
+
+
+def _roll_back(journal: Path) -> None:
+    """Put back what the set recorded in ``journal`` replaced or removed, remove what it created, then the journal."""
+    base = journal.parent
+    try:
+        record = json.loads(journal.read_text())
+        entries, removed = list(record["entries"]), list(record.get("remove", []))
+    except (OSError, ValueError, KeyError, TypeError):
+        return                                         # not readable: left for a person to look at
+    for e in entries + removed:
+        target = base / e.get("target", e.get("path", ""))
+        backup = base / e["backup"] if e.get("backup") else None
+        with contextlib.suppress(OSError):
+            if backup is not None and backup.exists():
+                os.replace(backup, target)
+            elif backup is None and "temp" in e:       # created by the set: not there before
+                target.unlink(missing_ok=True)
+        if e.get("temp"):
+            with contextlib.suppress(OSError):
+                (base / e["temp"]).unlink(missing_ok=True)
+    with contextlib.suppress(OSError):
+        journal.unlink()
+
+
+def recover(folder, *, locked: bool = False) -> list[Path]:
+    """Repair what writers that died (``SIGKILL``, a crash, a power cut) left in ``folder`` and its sub-folders.
+
+    A set whose commit had begun (its journal, ``.ps-journal-<pid>-*.json``, names a process that no longer
+    exists) is rolled back: every target it replaced gets its backup back, every target it created and every
+    temporary file it wrote is removed, every file it removed comes back; then its temporaries
+    (``.ps-<pid>-*.tmp``) of dead processes are removed. ``locked``: the caller holds the folder's lock
+    (:func:`folder_lock`), so temporaries without a pid (an earlier phasescrew's) are leftovers too. Returns the
+    files removed or put back. Never raises ``OSError``.
+    """
+    folder = Path(folder)
+    try:
+        folders = [folder] + [p for p in folder.iterdir() if p.is_dir() and not p.is_symlink()]
+    except OSError:
+        return []
+    return [p for f in folders for p in _sweep(f, locked)]
+
+
+def _sweep(f: Path, locked: bool = False) -> list[Path]:
+    """:func:`recover` in the one folder ``f``."""
+    done: list[Path] = []
+    with contextlib.suppress(OSError):
+        for p in sorted(f.iterdir()):
+            m = _JOURNAL.match(p.name)
+            if m and not _alive(int(m.group("pid"))):
+                _roll_back(p)
+                done.append(p)
+    with contextlib.suppress(OSError):
+        for p in sorted(f.iterdir()):
+            m = _TEMP.match(p.name)
+            if m and ((m.group("pid") and not _alive(int(m.group("pid")))) or (locked and not m.group("pid"))):
+                with contextlib.suppress(OSError):
+                    p.unlink()
+                    done.append(p)
+    return done
+
+
+def _journal(base: Path, entries: list, removed: list) -> Path:
+    """Write the record of a set about to be committed (atomically: a temporary file, then a rename)."""
+    rel = lambda p: os.path.relpath(p, base) if p is not None else None  # noqa: E731
+    doc = {"format": 1, "pid": os.getpid(),
+           "entries": [{"target": rel(t), "temp": rel(tmp), "backup": rel(b)} for t, tmp, b in entries],
+           "remove": [{"path": rel(t), "backup": rel(b)} for t, b in removed]}
+    path = base / f".ps-journal-{os.getpid()}-{os.urandom(6).hex()}.json"
+    tmp = _temp_beside(path)
+    try:
+        _fill(tmp, json.dumps(doc).encode())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def _backup(path: Path) -> str:
+    backup = _temp_beside(path)
+    os.unlink(backup)
+    os.link(path, backup)
+    return backup
+
+
+def write_set(files, remove=()) -> list[Path]:
+    """Write ``{path: text or bytes}`` as one set, and remove the files ``remove``: all of it or none of it.
 
     Every file is first written to a temporary file beside its target and
-    synced; then each target that exists is hard-linked to a backup name
-    beside it, and the temporaries are renamed over their targets, one after
-    the other. Any failure (a full disk, an interrupt) removes the temporary
-    files, removes the targets this call created and puts each backup back
-    over its target: the previous set is left exactly as it was (a roll-back
-    never deletes a file the previous run wrote). An ``OSError`` names the
-    file that failed. Backups are removed once the set is in place.
+    synced; each target that exists, and each file to remove, is hard-linked
+    to a backup name beside it; a journal records the plan. Then, with
+    SIGINT, SIGTERM and SIGHUP held (:func:`signals_deferred`), the
+    temporaries are renamed over their targets, the files to remove are
+    removed and the journal is deleted: the commit. Any failure before or
+    during it (a full disk, an interrupt before it) removes the temporary
+    files, removes the targets this call created and puts each backup back:
+    the previous set is left exactly as it was (a roll-back never deletes a
+    file the previous run wrote). A process killed mid-commit (``SIGKILL``)
+    leaves its journal, and the next writer into the folder rolls it back
+    (:func:`recover`). An ``OSError`` names the file that failed. Backups
+    are removed once the set is in place. Text is encoded by :func:`encode_text`.
     """
     items = [(Path(p), encode_text(d) if isinstance(d, str) else bytes(d)) for p, d in dict(files).items()]
+    gone = [Path(p) for p in remove if Path(p) not in {t for t, _ in items} and os.path.lexists(p)]
+    targets = [t for t, _ in items] + gone
+    if not targets:
+        return []
+    base = Path(os.path.commonpath([os.path.abspath(t.parent) for t in targets]))
+    for folder in {t.parent for t in targets}:
+        if folder.is_dir():
+            _sweep(folder)
     temps: list[tuple[Path, str]] = []
     backups: dict[Path, str] = {}
     done: list[Path] = []
+    removed: list[Path] = []
+    journal: Path | None = None
     current = None
     try:
         for path, data in items:
@@ -86,31 +241,35 @@ def write_set(files) -> list[Path]:
             tmp = _temp_beside(path)
             temps.append((path, tmp))
             _fill(tmp, data)
-        for path, _ in temps:
+        for path in [p for p, _ in temps] + gone:
             current = path
-            if path.exists():
-                backup = _temp_beside(path)
-                os.unlink(backup)
-                os.link(path, backup)
-                backups[path] = backup
-        for path, tmp in temps:
-            current = path
-            os.replace(tmp, path)
-            done.append(path)
-    except BaseException as exc:
-        for _, tmp in temps:
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(tmp)
-        for path in done:
-            if path in backups:
-                with contextlib.suppress(OSError):
-                    os.replace(backups.pop(path), path)
-            else:
-                with contextlib.suppress(FileNotFoundError):
+            if os.path.lexists(path):
+                backups[path] = _backup(path)
+        current = None
+        if len(targets) > 1:                            # one rename alone is atomic already
+            journal = _journal(base, [(p, t, backups.get(p)) for p, t in temps], [(p, backups[p]) for p in gone])
+        with signals_deferred():
+            try:
+                for path, tmp in temps:
+                    current = path
+                    os.replace(tmp, path)
+                    done.append(path)
+                for path in gone:
+                    current = path
                     os.unlink(path)
-        for backup in backups.values():        # not renamed over yet: the target is still the previous file
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(backup)
+                    removed.append(path)
+                if journal is not None:
+                    current = None
+                    os.unlink(journal)
+                    journal = None
+            except BaseException:
+                _undo(temps, backups, done, removed)
+                raise
+    except BaseException as exc:
+        _undo(temps, backups, [], [])
+        if journal is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(journal)
         if isinstance(exc, OSError) and current is not None:
             raise _named(exc, current) from None
         raise
@@ -118,6 +277,25 @@ def write_set(files) -> list[Path]:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(backup)
     return done
+
+
+def _undo(temps, backups: dict, done: list, removed: list) -> None:
+    """Roll a set back: targets renamed over get their backups, created ones go, removed ones come back;
+    temporaries and the remaining backups are removed (the backup of a target not renamed over is a copy)."""
+    for _, tmp in temps:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+    for path in done + removed:
+        if path in backups:
+            with contextlib.suppress(OSError):
+                os.replace(backups.pop(path), path)
+        else:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(path)
+    for backup in list(backups.values()):           # not renamed over yet: the target is still the previous file
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(backup)
+    backups.clear()
 
 
 class FolderBusy(OSError):

@@ -108,6 +108,7 @@ def _status_word(summary: dict) -> str:
 def run(args, stdout, stderr) -> int:
     """Parse (done by the caller), run (:func:`phasescrew.conformance.run_matrix`, or the corpus), render, write,
     print."""
+    from .._io import recover
     from ..conformance.matrix import scratch_folder, selected_peers
 
     peers = selected_peers(args.peers)                        # unknown peer: exit 2 before any work
@@ -120,6 +121,7 @@ def run(args, stdout, stderr) -> int:
         with _locked(out), scratch_folder():
             return _corpus(args, stdout, peers, out)
     with _locked(out):                                       # one writer per --out, as validate (exit 2 at once)
+        recover(out, locked=True)                            # what a killed run left: rolled back, removed
         return _matrix(args, stdout, stderr, peers, out)
 
 
@@ -156,6 +158,25 @@ def _corpus(args, stdout, peers, out) -> int:
 
 #: Per implementation, every robot's JSON validate report in one xz-compressed file (``{stem: report}``).
 REPORTS = "reports.json.xz"
+
+
+def _previous_peer_files(out: Path) -> set:
+    """The per-implementation files of the matrix that ``out/conformance.json`` lists (a phasescrew
+    conformance document: its ``schema``), as paths: what this run's set replaces or removes."""
+    import json
+
+    from ..conformance import render as cr
+    from ..conformance.cells import SCHEMA
+    try:
+        doc = json.loads((out / "conformance.json").read_text(encoding="utf-8"))
+        if doc.get("schema") != SCHEMA:
+            return set()
+        names = {str(p["name"]) for p in doc.get("peers", []) if isinstance(p, dict)}
+    except (OSError, ValueError, TypeError, KeyError, AttributeError):
+        return set()
+    from .._io import file_stem
+    return {out / n / f for n in names if n and n == file_stem(n)
+            for f in (cr.INDEX_PAGE, cr.REPORTS_PAGE, REPORTS) if (out / n / f).is_file()}
 
 
 def _bundle(texts: dict) -> bytes:
@@ -199,7 +220,11 @@ def _matrix(args, stdout, stderr, peers, out) -> int:
                           out / info.name / REPORTS: _bundle({c.stem: c.outcome["texts"]["json"] for c in done_here})})
     files.update({out / "conformance.json": cr.to_json(doc),
                   out / "conformance.md": cr.to_markdown(doc), out / "conformance.html": cr.to_html(doc)})
-    write_set(files)                                           # one set, all or nothing
+    stale = sorted(_previous_peer_files(out) - set(files))
+    write_set(files, remove=stale)                             # one set, all or nothing, the previous one's rest gone
+    for folder in sorted({p.parent for p in stale}):
+        with contextlib.suppress(OSError):
+            folder.rmdir()                                     # a peer folder this run has nothing in (if empty)
     write_conformance_ci(args, doc, cr.to_markdown(doc))       # --junit-xml, GITHUB_STEP_SUMMARY
 
     stems = doc["settings"]["robots"]

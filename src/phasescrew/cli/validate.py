@@ -22,8 +22,6 @@ summary table. Exit 0 when every checked quantity passes, 1 when one fails,
 
 from __future__ import annotations
 
-import contextlib
-import os
 from pathlib import Path
 
 from ..errors import InvalidInputError
@@ -83,12 +81,29 @@ def _job(chain, stem: str, settings: dict, implementation: str | None):
 
 
 def _previous_set(out_dir) -> set:
-    """The report files the index in ``out_dir`` lists (the previous run's set), as paths; empty if none."""
+    """The report files the previous run's index in ``out_dir`` lists, as paths; empty if none.
+
+    Only an index phasescrew wrote counts (its ``schema``), and of it only the names of a robot's report set
+    (``<stem>.json``, ``.md``, ``.html``, with the stem the index gives): a foreign ``index.json`` never gets
+    the files it lists removed.
+    """
     import json
+
+    from .._io import file_stem
+    from ..harness.render import INDEX_SCHEMA
     try:
-        index = json.loads((Path(out_dir) / "index.json").read_text())
-        return {Path(out_dir) / name for robot in index.get("robots", []) for name in robot["files"].values()
-                if isinstance(name, str) and "/" not in name and name != "index.json"}
+        index = json.loads((Path(out_dir) / "index.json").read_text(encoding="utf-8"))
+        if index.get("schema") != INDEX_SCHEMA:
+            return set()
+        out = set()
+        for robot in index.get("robots", []):
+            files = robot["files"]
+            stem = str(files.get("json", ""))[:-len(".json")]
+            names = {f"{stem}.{ext}" for ext in ("json", "md", "html")}
+            if (stem and stem == file_stem(stem) and stem != "index"
+                    and {files.get(ext) for ext in ("json", "md", "html")} == names):
+                out |= {Path(out_dir) / name for name in names}
+        return out
     except (OSError, ValueError, TypeError, KeyError, AttributeError):
         return set()
 
@@ -121,8 +136,9 @@ def _load_all(specs, args, implementation=None):
 
 
 def _write_report_set(out_dir, files: dict, reports, stems, load_errors=None) -> None:
-    """Every robot's reports and the index as one all-or-nothing set (:func:`phasescrew._io.write_set`), then
-    the previous set's robot reports this one does not replace removed: the folder holds one consistent set."""
+    """Every robot's reports and the index as one all-or-nothing set (:func:`phasescrew._io.write_set`), the
+    previous set's robot reports this one does not replace removed in the same commit: the folder holds one
+    consistent set, whatever interrupts it."""
     import json
 
     from .._io import write_set
@@ -144,14 +160,11 @@ def _write_report_set(out_dir, files: dict, reports, stems, load_errors=None) ->
     files[out / "index.json"] = json.dumps(index, indent=2, allow_nan=False) + "\n"
     files[out / "index.md"] = md
     files[out / "index.html"] = page
-    write_set(files)
-    for stale in sorted(previous - set(files)):
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(stale)
+    write_set(files, remove=sorted(previous - set(files)))
 
 
 def run(args, stdout, stderr) -> int:
-    from .._io import folder_lock
+    from .._io import folder_lock, recover
     from .._workers import run_jobs
     from ..harness import DEFAULT_ROBOTS, load_implementation
     from ..harness import render as rp
@@ -178,6 +191,7 @@ def run(args, stdout, stderr) -> int:
         import matplotlib.figure  # noqa: F401 - imported once here, inherited by forked children
     files: dict = {}
     with folder_lock(out_dir, "phasescrew validate"):
+        recover(out_dir, locked=True)                       # what a killed run left: rolled back, removed
         with Progress(stderr, len(specs) if len(specs) > 1 else 0, "validate") as progress:
             def done(i, result):
                 report, texts = result
