@@ -9,7 +9,7 @@ import logging
 import os
 from pathlib import Path
 
-__all__ = ["add_ci_arguments", "write_validate_ci", "write_conformance_ci"]
+__all__ = ["add_ci_arguments", "check_ci_outputs", "write_validate_ci", "write_conformance_ci"]
 
 log = logging.getLogger(__name__)
 
@@ -18,6 +18,17 @@ def add_ci_arguments(parser) -> None:
     parser.add_argument("--junit-xml", default=None, metavar="PATH",
                         help="also write the results as JUnit XML (a test case per robot and quantity, the "
                              "diagnosis in each failure) for CI systems")
+
+
+def check_ci_outputs(args) -> None:
+    """``--junit-xml`` and ``GITHUB_STEP_SUMMARY`` checked before any work (exit 2 in one line naming the path),
+    so that a bad path does not hide a run's verdict after it is done."""
+    from .options import output_file
+    if getattr(args, "junit_xml", None) is not None:
+        output_file(args.junit_xml, "--junit-xml")
+    summary = os.environ.get("GITHUB_STEP_SUMMARY")
+    if summary:
+        output_file(summary, "environment variable GITHUB_STEP_SUMMARY")
 
 
 def _append_step_summary(markdown: str) -> None:

@@ -37,7 +37,7 @@ import contextlib
 from pathlib import Path
 
 from ..errors import InvalidInputError
-from .ci import add_ci_arguments, write_conformance_ci
+from .ci import add_ci_arguments, check_ci_outputs, write_conformance_ci
 from .options import (add_dask_timeout, add_model_arguments, finite_non_negative, non_negative_int, output_folder,
                       positive_float, positive_int)
 
@@ -113,6 +113,7 @@ def run(args, stdout, stderr) -> int:
 
     peers = selected_peers(args.peers)                        # unknown peer: exit 2 before any work
     out = output_folder(args.out).absolute()                 # unwritable --out: exit 2 before any work
+    check_ci_outputs(args)                                   # --junit-xml, GITHUB_STEP_SUMMARY: the same
     if args.corpus:
         if args.robots:
             raise InvalidInputError("--corpus runs the corpus's own URDFs: give no ROBOT")

@@ -6,6 +6,7 @@ Also the option types the subcommands share (an ``argparse`` error, so exit code
 from __future__ import annotations
 
 import argparse
+import errno
 import math
 import os
 from pathlib import Path
@@ -55,6 +56,7 @@ def output_folder(path) -> Path:
     write.
     """
     out = Path(path)
+    _no_dangling_link(out, "--out")
     if out.exists():
         if not out.is_dir():
             raise InvalidInputError(f"--out {str(path)!r} is not a folder")
@@ -68,6 +70,45 @@ def output_folder(path) -> Path:
     if not os.access(probe_dir, os.W_OK | os.X_OK):
         raise InvalidInputError(f"--out {str(path)!r} cannot be written: no write permission in {str(probe_dir)!r}")
     return out
+
+
+def _no_dangling_link(path: Path, what: str) -> None:
+    """:class:`InvalidInputError` for a symbolic link that leads nowhere: a loop, or a missing target."""
+    if os.path.islink(path) and not path.exists():
+        try:
+            path.resolve(strict=True)
+            reason = "its target does not exist"
+        except RuntimeError:
+            reason = "a loop of symbolic links"
+        except OSError as exc:
+            reason = "a loop of symbolic links" if exc.errno == errno.ELOOP else "its target does not exist"
+        raise InvalidInputError(f"{what} {str(path)!r} is a symbolic link that leads nowhere ({reason})")
+
+
+def output_file(path, what: str) -> Path:
+    """A file the run will write (``--junit-xml``, ``GITHUB_STEP_SUMMARY``), checked before any work like
+    :func:`output_folder`: not a folder, not a link that leads nowhere, writable, or creatable in a writable
+    folder. Raises :class:`~phasescrew.errors.InvalidInputError` naming ``what``, the path and the cause."""
+    target = Path(path)
+    if not str(path).strip():
+        raise InvalidInputError(f"{what} is empty: it must name a file")
+    _no_dangling_link(target, what)
+    if target.is_dir():
+        raise InvalidInputError(f"{what} {str(path)!r} is a folder: it must name a file")
+    if target.exists():
+        if not target.is_file():
+            raise InvalidInputError(f"{what} {str(path)!r} is not a regular file")
+        if not os.access(target, os.W_OK):
+            raise InvalidInputError(f"{what} {str(path)!r} cannot be written: no write permission")
+        return target
+    probe = target.absolute().parent
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        raise InvalidInputError(f"{what} {str(path)!r} cannot be made: {str(probe)!r} is not a folder")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise InvalidInputError(f"{what} {str(path)!r} cannot be written: no write permission in {str(probe)!r}")
+    return target
 
 
 def positive_float(text: str) -> float:

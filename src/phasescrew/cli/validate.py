@@ -25,7 +25,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import InvalidInputError
-from .ci import add_ci_arguments, write_validate_ci
+from .ci import add_ci_arguments, check_ci_outputs, write_validate_ci
 from .options import (add_dask_timeout, add_model_arguments, finite_non_negative, non_negative_int, output_folder,
                       positive_float, positive_int)
 
@@ -172,6 +172,7 @@ def run(args, stdout, stderr) -> int:
     from ._progress import Progress
     specs = list(args.robots) or list(DEFAULT_ROBOTS)
     output_folder(args.out)                                  # unwritable --out: exit 2 before any work
+    check_ci_outputs(args)                                   # --junit-xml, GITHUB_STEP_SUMMARY: the same
     if args.derivative_samples is not None and args.derivative_samples > args.samples:
         raise InvalidInputError(f"--derivative-samples {args.derivative_samples} is more than --samples "
                                 f"{args.samples}: the derivatives are compared on the first N of the states drawn")
