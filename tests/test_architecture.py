@@ -4,7 +4,7 @@ The import graph is read from the source (every ``import`` statement,
 function-level ones included; imports under ``if TYPE_CHECKING:`` are not
 edges). Layers, bottom to top, each importing only the ones below it:
 
-    base (errors, _io, _version, _workers, schemas) < algebra < model < engine < reference
+    base (errors, _io, _version, _markdown, _workers, schemas) < algebra < model < engine < reference
     < harness, paper (never each other) < peers, bench, testing < conformance < cli < the package itself
 """
 
@@ -19,7 +19,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "phasescrew"
 
 #: Layer of each top-level module or subpackage of phasescrew.
 LAYER = {
-    "errors": 0, "_io": 0, "_version": 0, "schemas": 0,
+    "errors": 0, "_io": 0, "_version": 0, "_markdown": 0, "schemas": 0,
     "_workers": 0.5,                    # base, above errors (its exceptions are PhasescrewErrors)
     "algebra": 1, "model": 2, "engine": 3, "reference": 4,
     "harness": 5, "paper": 5,
@@ -165,7 +165,7 @@ def test_the_engine_never_imports_pinocchio():
 
 #: Base-layer modules named with an underscore for historical reasons: the package's documented internal API
 #: (atomic writes, the version, worker processes), meant to be imported from everywhere.
-BASE_INTERNALS = {"phasescrew._io", "phasescrew._version", "phasescrew._workers"}
+BASE_INTERNALS = {"phasescrew._io", "phasescrew._version", "phasescrew._workers", "phasescrew._markdown"}
 #: The compiled backend shares the numpy engine's per-chain model, batching and input rules through public names
 #: of the engine's underscore modules (``engine._model.model_of``, ``engine._inputs.check_out``, ...): the
 #: engine's documented internal API. There the rule is on the names alone: no ``_name`` is imported.

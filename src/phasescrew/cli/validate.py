@@ -142,6 +142,7 @@ def _write_report_set(out_dir, files: dict, reports, stems, load_errors=None) ->
     import json
 
     from .._io import write_set
+    from .._markdown import md_code, md_text
     from ..harness import render as rp
     out = Path(out_dir)
     previous = _previous_set(out_dir)
@@ -151,7 +152,8 @@ def _write_report_set(out_dir, files: dict, reports, stems, load_errors=None) ->
     if load_errors:                                          # the robots that did not load, in the index too
         index["load_errors"] = [{"robot": spec, "error": msg} for spec, msg in load_errors.items()]
         index["passed"] = False
-        md += "\n## Robots that did not load\n\n" + "".join(f"- `{spec}`: {msg}\n" for spec, msg in load_errors.items())
+        md += "\n## Robots that did not load\n\n" + "".join(f"- {md_code(spec)}: {md_text(msg)}\n"
+                                                           for spec, msg in load_errors.items())
         import html
         items = "".join(f"<li><code>{html.escape(spec)}</code>: {html.escape(msg)}</li>"
                         for spec, msg in load_errors.items())
@@ -165,6 +167,7 @@ def _write_report_set(out_dir, files: dict, reports, stems, load_errors=None) ->
 
 def run(args, stdout, stderr) -> int:
     from .._io import folder_lock, recover
+    from .._markdown import visible
     from .._workers import run_jobs
     from ..harness import DEFAULT_ROBOTS, load_implementation
     from ..harness import render as rp
@@ -206,6 +209,7 @@ def run(args, stdout, stderr) -> int:
     write_validate_ci(args, reports, stems)                 # --junit-xml, GITHUB_STEP_SUMMARY
     rows = rp.summary_table(reports, stems)                 # robots named as their files are
     rows += [(spec, "-", "ERROR", "-", "-", "-", "-", "did not load", message) for spec, message in load_errors.items()]
+    rows = [tuple(visible(cell) for cell in r) for r in rows]   # a newline in a name never splits a row
     widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
     for r in rows:
         print("  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip(), file=stdout)

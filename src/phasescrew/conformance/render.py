@@ -24,6 +24,7 @@ from __future__ import annotations
 import html
 import math
 
+from .._markdown import md_cell, md_code, md_text
 from ..reference.quantities import ALL_NAMES as QUANTITIES     # the values, then the derivatives
 
 __all__ = ["SHORT", "INDEX_PAGE", "REPORTS_PAGE", "report_page", "cell_summary", "to_json", "to_markdown", "to_html",
@@ -166,7 +167,8 @@ def _header(doc: dict) -> str:
 # --------------------------------------------------------------------------- Markdown
 
 def _md(text: str) -> str:
-    return str(text).replace("|", "\\|").replace("\n", " ")
+    """Text that may quote names, for a cell or a list item: escaped Markdown (:mod:`phasescrew._markdown`)."""
+    return md_cell(md_text(text))
 
 
 def to_markdown(doc: dict) -> str:
@@ -188,7 +190,7 @@ def to_markdown(doc: dict) -> str:
     lines.append("| " + " | ".join(head) + " |")
     lines.append("|" + "---|" * len(head))
     for robot in robots:
-        row = [f"`{robot}`"]
+        row = [md_cell(md_code(robot))]
         for p in peers:
             if not p["available"]:
                 row.append("n/a")
@@ -205,7 +207,7 @@ def to_markdown(doc: dict) -> str:
         for (peer, robot), rows in dis:
             worst = ", ".join(f"{SHORT[r['quantity']]} {_fmt(r['max_rel_error'])}" for r in rows
                               if r["status"] == "failed")
-            lines.append(f"- `{peer}` on `{robot}`: {worst}")
+            lines.append(f"- {md_code(peer)} on {md_code(robot)}: {worst}")
         lines.append("")
     notes = []
     for (peer, robot), rows in cells.items():
@@ -215,14 +217,14 @@ def to_markdown(doc: dict) -> str:
                 if r["status"] == status:
                     reasons.setdefault(_short_reason(r["reason"]), []).append(SHORT[r["quantity"]])
             for reason, qs in reasons.items():
-                notes.append(f"- `{peer}` on `{robot}`, {status} ({' '.join(qs)}): {_md(reason)}")
+                notes.append(f"- {md_code(peer)} on {md_code(robot)}, {status} ({' '.join(qs)}): {_md(reason)}")
     if notes:
         lines += ["<details><summary>Errors and skips, with their reasons</summary>", ""] + notes + ["", "</details>",
                                                                                                     ""]
     lines += ["### Implementations", "", "| name | version | available | time (s) | note |", "|---|---|---|---|---|"]
     for p in peers:
         t = sum(doc.get("timings_s", {}).get(p["name"], {}).values())
-        lines.append(f"| {p['name']} | {p['version'] or '-'} | {'yes' if p['available'] else 'no'} | "
+        lines.append(f"| {_md(p['name'])} | {_md(p['version'] or '-')} | {'yes' if p['available'] else 'no'} | "
                      f"{t:.1f} | {_md(_short_reason(p['reason'])) if p['reason'] else ''} |")
     lines += ["", "Time: the implementation's seconds over all robots (its process start, model build and every "
                   "quantity), not a benchmark.", ""]

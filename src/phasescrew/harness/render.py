@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING
 
 from .. import schemas
 from .._io import atomic_write_text, file_stem, jsonable, write_set
+from .._markdown import md_cell, md_code, md_text
 from ..reference.metrics import DERIVATIVE_MEASURE, ERROR_MEASURE
 from .plots import PLOT_FLOOR, dof_png, histogram_png
 from .protocol import ARGUMENTS as _ARGS
@@ -146,7 +147,8 @@ def _search_line(report: Report) -> str | None:
 
 
 def _md_escape(s: str) -> str:
-    return str(s).replace("|", "\\|").replace("\n", " ")
+    """A table cell or list item from text that may quote names: escaped Markdown (:mod:`phasescrew._markdown`)."""
+    return md_cell(md_text(s))
 
 
 def _model_label(robot: dict) -> str:
@@ -161,12 +163,12 @@ def to_markdown(report: Report) -> str:
     r, s = report.robot, report.settings
     verdict = "passed" if report.passed else "FAILED"
     lines = [
-        f"## phasescrew validate: `{r['name']}` {verdict}",
+        f"## phasescrew validate: {md_code(r['name'])} {verdict}",
         "",
-        f"{r['dof']} dof{_model_label(r)}, `{r['source']}` (sha256 `{r['sha256'][:16]}`); {s['samples']} states, "
-        f"seed {s['seed']}, "
-        f"tolerance {s['tolerance']:g}; implementation `{s['implementation']}` against Pinocchio "
-        f"{report.versions['pinocchio']}.",
+        f"{r['dof']} dof{_model_label(r)}, {md_code(r['source'])} (sha256 `{r['sha256'][:16]}`); {s['samples']} "
+        f"states, seed {s['seed']}, "
+        f"tolerance {s['tolerance']:g}; implementation {md_code(s['implementation'])} against Pinocchio "
+        f"{md_text(report.versions['pinocchio'])}.",
         "",
         "| " + " | ".join(HEADER) + " |",
         "|" + "---|" * len(HEADER),
@@ -190,11 +192,12 @@ def to_markdown(report: Report) -> str:
     if bad:
         lines += ["### Worst states of the failing quantities", "",
                   "Reproduce with the inputs below (joint order: "
-                  + ", ".join(f"`{j}`" for j in r["joint_names"]) + ").", ""]
+                  + ", ".join(md_code(j) for j in r["joint_names"]) + ").", ""]
         for k in bad:
             w = report.quantities[k].worst_state.to_dict()
             args = ", ".join(_ARGS[k])
-            lines += [f"<details><summary>{k}({args}) at state {w['index']}</summary>", "", "```json",
+            lines += [f"<details><summary>{html.escape(k)}({html.escape(args)}) at state {w['index']}</summary>", "",
+                      "```json",
                       json.dumps(jsonable({a: w[a] for a in ("q", "v", "a", "tau", "p", "ours", "ref")})),
                       "```", "", "</details>", ""]
     return "\n".join(lines) + "\n"
@@ -361,12 +364,12 @@ def index_markdown(reports, stems=None) -> str:
     lines = [f"## phasescrew validate: {len(reports) - n_fail} of {len(reports)} robots pass", ""]
     if s:
         lines += [f"{s['samples']} states per robot, seed {s['seed']}, tolerance {s['tolerance']:g}; "
-                  f"implementation `{s['implementation']}` against Pinocchio.", ""]
+                  f"implementation {md_code(s['implementation'])} against Pinocchio.", ""]
     rows = summary_table(reports, stems)
     lines.append("| " + " | ".join(rows[0]) + " | report |")
     lines.append("|" + "---|" * (len(rows[0]) + 1))
     for row, stem in zip(rows[1:], stems):
-        lines.append("| " + " | ".join(_md_escape(c) for c in row) + f" | [{stem}.md]({stem}.md) |")
+        lines.append("| " + " | ".join(_md_escape(c) for c in row) + f" | [{md_text(stem)}.md]({stem}.md) |")
     lines += ["", f"**Error measure.** {ERROR_MEASURE}.", ""]
     return "\n".join(lines) + "\n"
 
