@@ -16,8 +16,12 @@ def _pyproject() -> dict:
 
 
 def test_every_package_folder_is_listed_in_pyproject():
+    """Every folder under src/, with an ``__init__.py`` or a data folder (setuptools warns about a folder it
+    would ship as package data but that ``packages`` does not list: ``phasescrew.corpus.data``)."""
     listed = set(_pyproject()["tool"]["setuptools"]["packages"])
-    found = {".".join(p.parent.relative_to(ROOT / "src").parts) for p in (ROOT / "src").rglob("__init__.py")}
+    found = {".".join(p.relative_to(ROOT / "src").parts) for p in (ROOT / "src" / "phasescrew").rglob("*")
+             if p.is_dir() and p.name != "__pycache__" and not p.name.endswith(".egg-info")}
+    found.add("phasescrew")
     assert found | {"phasescrew.robots"} == listed, (sorted(found - listed), sorted(listed - found))
 
 
