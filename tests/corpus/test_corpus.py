@@ -7,6 +7,7 @@ from __future__ import annotations
 import importlib
 import importlib.metadata
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -122,3 +123,25 @@ def test_cli_corpus_writes_the_results(tmp_path):
 def test_cli_corpus_refuses_robots(tmp_path, capsys):
     from phasescrew.cli import main
     assert main(["conformance", "ur5", "--corpus", "--out", str(tmp_path)]) == 2
+
+
+class _ExitsInMassMatrix:
+    def mass_matrix(self, chain, q):
+        os._exit(7)
+
+    def gravity_torque(self, chain, q):
+        import time
+        time.sleep(60)
+
+
+def test_check_isolates_with_a_time_limit_by_default():
+    """An os._exit is that entry's error, not the end of the caller's process; a hang ends at the limit (the
+    default's is phasescrew.harness.isolate.DEFAULT_TIMEOUT, as for conformance; 2 s here)."""
+    import inspect
+
+    from phasescrew.harness.isolate import DEFAULT_TIMEOUT
+    assert inspect.signature(corpus.check).parameters["timeout"].default == DEFAULT_TIMEOUT
+    [result] = corpus.check(_ExitsInMassMatrix, [corpus.ENTRIES[0].name], timeout=2)
+    assert result.status == "error"
+    assert result.quantities["mass_matrix"][2] == "exited with status 7 before sending its result in mass_matrix"
+    assert result.quantities["gravity_torque"][2] == "timed out after 2 s in gravity_torque"

@@ -119,3 +119,43 @@ def test_the_strategies_are_still_importable_from_phasescrew_testing():
     from phasescrew.testing import chains, urdf_trees
     from phasescrew.testing import strategies
     assert chains is strategies.chains and urdf_trees is strategies.urdf_trees
+
+
+MISBEHAVING = textwrap.dedent('''
+    import os, time
+
+
+    class ExitsAndHangs:
+        """Ends its process in the mass matrix, hangs in the gravity."""
+
+        def mass_matrix(self, chain, q):
+            os._exit(7)
+
+        def gravity_torque(self, chain, q):
+            time.sleep(120)
+''')
+
+
+def test_an_exiting_or_hanging_implementation_fails_its_items_and_the_session_writes_its_junit(pytester,
+                                                                                                 monkeypatch):
+    """Isolated with a time limit by default: the os._exit and the hang are failing items, and the session ends
+    with its summary and its JUnit file (without isolation, the os._exit ended pytest with no summary)."""
+    pytester.makepyfile(plugin_misbehaving=MISBEHAVING)
+    monkeypatch.setenv("PHASESCREW_BACKEND", "numpy")        # pytester's fresh HOME has no compiled kernels
+    junit = pytester.path / "junit.xml"
+    result = pytester.runpytest_subprocess(
+        *PLUGIN, "--phasescrew-implementation", "plugin_misbehaving:ExitsAndHangs", "--phasescrew-robots",
+        "paper_2dof", "--phasescrew-samples", "2", "--phasescrew-timeout", "3", f"--junitxml={junit}", "-rf",
+        timeout=120)
+    result.assert_outcomes(failed=2)
+    result.stdout.fnmatch_lines(["*mass_matrix: error: exited with status 7 before sending its result in "
+                                 "mass_matrix*", "*gravity_torque: error: timed out after 3 s in gravity_torque*"])
+    import xml.etree.ElementTree as ET
+    suite = ET.parse(junit).getroot().find("testsuite")
+    assert suite is not None and suite.get("failures") == "2" and suite.get("tests") == "2"
+
+
+def test_the_time_limit_needs_isolation(project):
+    result = project.runpytest(*PLUGIN, "--phasescrew-implementation", "plugin_impls:Good", "--phasescrew-no-isolate",
+                               "--phasescrew-timeout", "5")
+    assert result.ret == pytest.ExitCode.USAGE_ERROR

@@ -43,6 +43,7 @@ from .. import schemas
 from .._io import jsonable
 from .._version import __version__
 from ..errors import ImplementationError, PinocchioError
+from ..harness.isolate import DEFAULT_TIMEOUT as ISOLATED_TIMEOUT
 from ..harness.comparison import run_comparison
 from ..harness.protocol import ARGUMENTS, implementation_label, provided
 from ..harness.render import report_texts
@@ -69,8 +70,8 @@ DEFAULT_ROBOTS = tuple(VALIDATE_ROBOTS) + ("solo12", "talos_reduced", "baxter")
 #: Fewer states than validate's 1000: several peers take milliseconds per state (pure Python).
 DEFAULT_SAMPLES = 100
 
-#: Seconds per cell (one implementation on one robot) before a hang is ended.
-DEFAULT_TIMEOUT = 600.0
+#: Seconds per cell (one implementation on one robot) before a hang is ended (the isolation's default).
+DEFAULT_TIMEOUT = ISOLATED_TIMEOUT
 
 
 @dataclass(frozen=True)

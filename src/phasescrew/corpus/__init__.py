@@ -37,6 +37,7 @@ from importlib import resources
 
 import numpy as np
 
+from ..harness.isolate import DEFAULT_TIMEOUT
 from .entries import BY_NAME, ENTRIES, Entry
 
 __all__ = ["ENTRIES", "BY_NAME", "Entry", "FORMAT", "QUANTITIES", "STATES", "SEED", "CorpusResult", "check",
@@ -158,7 +159,8 @@ def _one(implementation, e: Entry, tolerance: float, isolate: bool, timeout) -> 
     try:
         if isolate:
             from ..harness.isolate import isolated_values
-            ours = isolated_values(implementation, chain, list(QUANTITIES), inputs, timeout=timeout, printed=[])
+            ours = isolated_values(implementation, chain, list(QUANTITIES), inputs, timeout=timeout, printed=[],
+                                   extended=False)
         else:
             bound = bind(implementation, chain)
             ours = {k: quantity_value(bound, k, chain, inputs) for k in QUANTITIES}
@@ -178,19 +180,23 @@ def _one(implementation, e: Entry, tolerance: float, isolate: bool, timeout) -> 
     return CorpusResult(e.name, status, out)
 
 
-def check(implementation=None, entries=None, *, tolerance: float = 1e-9, isolate: bool = False,
-          timeout: float | None = None) -> list[CorpusResult]:
+def check(implementation=None, entries=None, *, tolerance: float = 1e-9, isolate: bool | None = None,
+          timeout: float | None = DEFAULT_TIMEOUT) -> list[CorpusResult]:
     """Check ``implementation`` on every corpus entry (or on ``entries``, names or :class:`Entry`).
 
     ``implementation``: the protocol of :func:`phasescrew.validate` (``None``: phasescrew's engine).
-    ``isolate``: run it in a child process per entry (a crash is that entry's ``error``; ``timeout`` seconds
-    per entry). Returns one :class:`CorpusResult` per entry, in corpus order; never raises for what the
-    implementation does.
+    ``isolate`` (default: where ``os.fork`` exists, as ``conformance``): run it in a child process per entry,
+    so that a crash, an ``os._exit`` or a hang is that entry's ``error``; ``timeout`` seconds per entry
+    (default :data:`phasescrew.harness.isolate.DEFAULT_TIMEOUT`; ``None``: no limit), isolated runs only.
+    ``isolate=False`` runs it here (a crash ends the process). Returns one :class:`CorpusResult` per entry, in
+    corpus order; never raises for what the implementation does.
     """
+    from .._workers import can_fork
     if implementation is None:
         from .. import engine as implementation
+    isolated = can_fork() if isolate is None else bool(isolate)
     chosen = ENTRIES if entries is None else tuple(_entry(x) for x in entries)
-    return [_one(implementation, e, float(tolerance), bool(isolate), timeout) for e in chosen]
+    return [_one(implementation, e, float(tolerance), isolated, timeout if isolated else None) for e in chosen]
 
 
 def misreading(entry) -> type:

@@ -44,13 +44,16 @@ from .protocol import bind
 from .result import QuantityResult, Status
 from .values import quantity_value
 
-__all__ = ["isolated_values", "PREPARE"]
+__all__ = ["isolated_values", "PREPARE", "DEFAULT_TIMEOUT"]
 
 #: Where a child that dies before its first quantity was: binding the implementation to the chain.
 PREPARE = "prepare(chain)"
+#: Seconds an isolated implementation may take on one robot by default (a conformance cell, a corpus entry, a
+#: robot of the pytest plugin) before a hang is ended: one source for every caller that isolates by default.
+DEFAULT_TIMEOUT = 600.0
 
 
-def _produce(send, implementation, chain: Chain, names, inputs: dict, log_fd: int) -> None:
+def _produce(send, implementation, chain: Chain, names, inputs: dict, log_fd: int, extended: bool = True) -> None:
     """The child: bind, then for each quantity send ``("start", k)`` and ``("value", k, value)``."""
     os.dup2(log_fd, 1)
     os.dup2(log_fd, 2)
@@ -59,7 +62,7 @@ def _produce(send, implementation, chain: Chain, names, inputs: dict, log_fd: in
     send(("bound",))                        # the parent and raised there, as in process
     for k in names:
         send(("start", k))
-        send(("value", k, quantity_value(bound, k, chain, inputs, extended=True)))
+        send(("value", k, quantity_value(bound, k, chain, inputs, extended=extended)))
     send(("end",))
 
 
@@ -68,12 +71,13 @@ def _error(reason: str) -> QuantityResult:
 
 
 def isolated_values(implementation, chain: Chain, names, inputs: dict, *, timeout: float | None = None,
-                    printed: list | None = None, limit: float | None = None) -> dict:
+                    printed: list | None = None, limit: float | None = None, extended: bool = True) -> dict:
     """Each quantity of ``names`` on the states ``inputs`` (an array or a result), computed in child processes.
 
     Returns ``{name: array or QuantityResult}`` for every name; see the
     module docstring for what a crash, a hang and ``timeout`` give. ``limit``: the time limit the messages
-    name, when ``timeout`` is what is left of it (a run in several chunks; default ``timeout``).
+    name, when ``timeout`` is what is left of it (a run in several chunks; default ``timeout``). ``extended``:
+    as :func:`.values.quantity_value` (a value for ``nv + 6`` coordinates comes back as ``ExtraBase``).
     """
     remaining = list(names)
     out: dict = {}
@@ -82,7 +86,8 @@ def isolated_values(implementation, chain: Chain, names, inputs: dict, *, timeou
     with tempfile.TemporaryFile() as log:
         while remaining:
             where: str | None = PREPARE
-            child = Child(_produce, (implementation, chain, list(remaining), inputs, log.fileno()), group=True)
+            child = Child(_produce, (implementation, chain, list(remaining), inputs, log.fileno(), extended),
+                          group=True)
             try:
                 while True:
                     left = None if deadline is None else max(0.0, deadline - time.monotonic())

@@ -6,6 +6,12 @@ failing with the one-line message of :func:`phasescrew.harness.junit.failure_mes
 tolerance, the worst entry ours against Pinocchio's, and the diagnosis sentence. A robot is validated once
 (:func:`phasescrew.validate`), its items read the one report.
 
+The implementation runs in a child process per robot, at most ``--phasescrew-timeout`` seconds (default
+:data:`phasescrew.harness.isolate.DEFAULT_TIMEOUT`, as ``phasescrew conformance``): a crash, an ``os._exit``
+or a hang is the failure of the quantity it happened in, and the session goes on to its summary and its
+``--junitxml`` file. ``--phasescrew-no-isolate`` runs it in the pytest process instead (a crash then ends
+the session).
+
 Fixtures (usable in any test of a project that has phasescrew installed):
 
 * ``phasescrew_chain`` -- a :class:`~phasescrew.Chain`, the test parametrized over ``--phasescrew-robots``;
@@ -40,6 +46,11 @@ def pytest_addoption(parser: pytest.Parser) -> None:
                     help=f"random states per robot (default {_DEFAULT_SAMPLES})")
     group.addoption("--phasescrew-tolerance", type=float, default=1e-9, metavar="T",
                     help="largest relative error that passes (default 1e-9)")
+    group.addoption("--phasescrew-timeout", type=float, default=None, metavar="SECONDS",
+                    help="time limit of the implementation per robot, in its child process (default 600)")
+    group.addoption("--phasescrew-no-isolate", action="store_true", default=False,
+                    help="run the implementation in the pytest process (no child process, no time limit: a "
+                         "crash or a hang of the implementation is the session's)")
 
 
 def _robots(config: pytest.Config) -> list[str]:
@@ -58,6 +69,21 @@ def _samples(config: pytest.Config) -> int:
     if n < 1:
         raise pytest.UsageError(f"--phasescrew-samples {n}: must be at least 1")
     return n
+
+
+def _isolation(config: pytest.Config) -> tuple[bool, float | None]:
+    """``(isolate, timeout)``: isolated with the time limit unless ``--phasescrew-no-isolate``."""
+    from ..harness.isolate import DEFAULT_TIMEOUT
+    if config.getoption("phasescrew_no_isolate"):
+        if config.getoption("phasescrew_timeout") is not None:
+            raise pytest.UsageError("--phasescrew-timeout needs the implementation isolated (drop "
+                                    "--phasescrew-no-isolate)")
+        return False, None
+    timeout = config.getoption("phasescrew_timeout")
+    timeout = DEFAULT_TIMEOUT if timeout is None else float(timeout)
+    if not timeout > 0:
+        raise pytest.UsageError(f"--phasescrew-timeout {timeout:g}: must be a positive number of seconds")
+    return True, timeout
 
 
 def _implementation(config: pytest.Config) -> Any:
@@ -94,9 +120,10 @@ class RobotCollector(pytest.Collector):
         if self._report is None:
             from ..harness import validate
             config = self.config
+            isolate, timeout = _isolation(config)
             self._report = validate(self.robot, implementation=self.implementation, samples=_samples(config),
                                     seed=0, tolerance=float(config.getoption("phasescrew_tolerance")),
-                                    quantities=list(self.quantities))
+                                    quantities=list(self.quantities), isolate=isolate, timeout=timeout)
         return self._report
 
 
@@ -141,6 +168,7 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
     implementation = _implementation(config)
     if implementation is None:
         return
+    _isolation(config)                            # a bad --phasescrew-timeout: a usage error before any work
     from ..harness.protocol import provided
     quantities = provided(implementation)
     for robot in _robots(config):
