@@ -10,7 +10,7 @@ from __future__ import annotations
 __all__ = ["PhasescrewError", "InvalidInputError", "InvalidTypeError", "URDFError", "URDFReadError", "URDFSyntaxError", "URDFUnsafeError",
            "URDFXacroError", "URDFStructureError", "URDFValueError", "URDFUnsupportedError", "URDFWarning",
            "SingularMassMatrixError", "RobotNotFoundError", "UndefinedFormError", "ImplementationError",
-           "PinocchioError"]
+           "PinocchioError", "SetupError", "KernelCacheError"]
 
 
 class PhasescrewError(Exception):
@@ -28,6 +28,16 @@ class InvalidTypeError(InvalidInputError, TypeError):
 class ImplementationError(InvalidInputError):
     """An implementation (``--implementation``, ``validate(implementation=...)``) that cannot be used:
     not importable, no such attribute, failing constructor, or none of the quantities."""
+
+
+class SetupError(PhasescrewError):
+    """The environment phasescrew runs in cannot do what was asked (a folder it needs cannot be used): a
+    setup error of the run (exit code 2), never the result of the implementation that happened to meet it."""
+
+
+class KernelCacheError(SetupError):
+    """The compiled backend's kernel cache path cannot be used (below a file, a loop of symbolic links, ...);
+    the message names the path. A cache that is read-only or full is not an error (see docs/reliability.md)."""
 
 
 class PinocchioError(PhasescrewError):

@@ -21,20 +21,29 @@ SRC = str(Path(phasescrew.__file__).resolve().parents[1])
 DAY = 86400.0
 
 
+def _name(tag: str, fingerprint: str = "0123456789abcdef") -> str:
+    """A kernel folder's name as cache_folder() makes it (the tag as phasescrew's version)."""
+    return f"kernels-{tag}-py3.11-numba0.60.0-llvmlite0.43.0-{fingerprint}"
+
+
+def _age(path: Path, age_days: float) -> None:
+    then = time.time() - age_days * DAY
+    for p in [*path.rglob("*"), path]:
+        os.utime(p, (then, then), follow_symlinks=False)
+
+
 def _folder(root: Path, name: str, age_days: float | None, *, stamp: bool = True) -> Path:
-    """A fake kernel folder whose last use was ``age_days`` ago (by ``last-used``, or by its own times)."""
+    """A fake kernel folder (with phasescrew's manifest) whose last use, the newest time of anything inside it,
+    was ``age_days`` ago (``last-used`` among the rest)."""
     folder = root / name
     (folder / "compiled_abc").mkdir(parents=True)
     (folder / "compiled_abc" / "kernels.gravity_kernel-56.py311.nbi").write_bytes(b"index")
     (folder / "manifest.json").write_text('{"format": 1, "files": {}}')
     (folder / ".lock").write_bytes(b"")
+    if stamp:
+        (folder / LAST_USED).write_bytes(b"")
     if age_days is not None:
-        then = time.time() - age_days * DAY
-        if stamp:
-            (folder / LAST_USED).write_bytes(b"")
-            os.utime(folder / LAST_USED, (then, then))
-        for path in (folder / "manifest.json", folder):
-            os.utime(path, (then, then))
+        _age(folder, age_days)
     return folder
 
 
@@ -45,9 +54,9 @@ def root(tmp_path, monkeypatch):
 
 
 def test_a_folder_unused_for_more_than_the_prune_age_is_removed_and_recent_ones_stay(root):
-    old = _folder(root, "kernels-0.0.9-py3.11-numba0.60.0-llvmlite0.43.0-aaaa", PRUNE_AFTER_DAYS + 1)
-    recent = _folder(root, "kernels-0.0.9-py3.11-numba0.61.0-llvmlite0.44.0-bbbb", PRUNE_AFTER_DAYS - 1)
-    current = _folder(root, "kernels-current", PRUNE_AFTER_DAYS + 5)     # the one in use: kept however old
+    old = _folder(root, _name("0.0.9", "aaaaaaaaaaaaaaaa"), PRUNE_AFTER_DAYS + 1)
+    recent = _folder(root, _name("0.0.9", "bbbbbbbbbbbbbbbb"), PRUNE_AFTER_DAYS - 1)
+    current = _folder(root, _name("current"), PRUNE_AFTER_DAYS + 5)       # the one in use: kept however old
     other = root / "notes-kernels-old"                                    # not a kernel folder: never touched
     other.mkdir()
     os.utime(other, (0, 0))
@@ -56,42 +65,83 @@ def test_a_folder_unused_for_more_than_the_prune_age_is_removed_and_recent_ones_
     assert sorted(p.name for p in root.iterdir()) == sorted([recent.name, current.name, other.name])
 
 
-def test_a_folder_of_an_earlier_phasescrew_without_a_stamp_counts_from_its_last_change(root):
-    stale = _folder(root, "kernels-0.0.1-old", PRUNE_AFTER_DAYS + 2, stamp=False)
-    fresh = _folder(root, "kernels-0.0.2-new", None, stamp=False)          # just written
-    assert prune_unused(root, root / "kernels-current") == [stale]
+def test_a_folder_of_an_earlier_phasescrew_without_a_stamp_counts_from_the_newest_time_inside(root):
+    stale = _folder(root, _name("0.0.1"), PRUNE_AFTER_DAYS + 2, stamp=False)
+    fresh = _folder(root, _name("0.0.2"), None, stamp=False)              # just written
+    assert prune_unused(root, root / _name("current")) == [stale]
     assert fresh.is_dir()
 
 
+def test_a_folder_changed_inside_today_is_kept_whatever_its_own_time(root):
+    """Judged by the newest modification time inside: a file written today keeps an old-looking folder."""
+    folder = _folder(root, _name("0.0.3"), PRUNE_AFTER_DAYS + 9)
+    (folder / "compiled_abc" / "kernels.new.nbi").write_bytes(b"today")
+    os.utime(folder, (0, 0))
+    assert prune_unused(root, root / _name("current")) == []
+    assert folder.is_dir()
+
+
+@pytest.mark.parametrize("name,manifest", [
+    ("kernels-experiments", True),                       # the prefix alone: a user's folder
+    (_name("0.0.4") + ".deleting-1", False),             # a renamed-looking folder without phasescrew's manifest
+    ("kernels-experiments.deleting-1", True),            # the suffix on a name that is not phasescrew's
+    (_name("0.0.5"), False),                             # phasescrew's name, no manifest: not known to be ours
+])
+def test_only_folders_with_phasescrews_name_and_manifest_are_ever_removed(root, name, manifest):
+    folder = root / name
+    (folder / "results").mkdir(parents=True)
+    (folder / "results" / "run.csv").write_text("a user's data")
+    if manifest:
+        (folder / "manifest.json").write_text('{"format": 1, "files": {}}')
+    _age(folder, PRUNE_AFTER_DAYS + 100)
+    assert prune_unused(root, root / _name("current")) == []
+    assert (folder / "results" / "run.csv").read_text() == "a user's data"
+
+
 def test_a_folder_whose_lock_another_process_holds_is_kept(root):
-    held = _folder(root, "kernels-held", PRUNE_AFTER_DAYS + 3)
+    held = _folder(root, _name("held"), PRUNE_AFTER_DAYS + 3)
     fd = os.open(held / ".lock", os.O_RDWR)
     try:
         fcntl.flock(fd, fcntl.LOCK_EX)                  # a compile in that folder, as KernelCache.locked does
-        assert prune_unused(root, root / "kernels-current") == []
+        assert prune_unused(root, root / _name("current")) == []
         assert held.is_dir()
     finally:
         os.close(fd)
-    assert prune_unused(root, root / "kernels-current") == [held]
+    _age(held, PRUNE_AFTER_DAYS + 3)
+    assert prune_unused(root, root / _name("current")) == [held]
+
+
+def test_a_folder_a_running_process_uses_is_kept_however_long_it_has_run(root):
+    """A process holds a shared lock on its folder's .in-use for its whole life (KernelCache.hold_in_use): a
+    process of another version that prunes after 30 days leaves its folder alone."""
+    folder = _folder(root, _name("running"), None)
+    fd = KernelCache(folder).hold_in_use()
+    try:
+        _age(folder, PRUNE_AFTER_DAYS + 40)              # started 70 days ago, never touched since
+        assert prune_unused(root, root / _name("current")) == []
+        assert folder.is_dir()
+    finally:
+        os.close(fd)
+    assert prune_unused(root, root / _name("current")) == [folder]
 
 
 def test_a_half_removed_folder_of_a_pruner_that_died_is_finished_and_no_renamed_folder_is_left(root):
-    leftover = _folder(root, "kernels-x.deleting-12345", None)
-    old = _folder(root, "kernels-y", PRUNE_AFTER_DAYS + 1)
-    prune_unused(root, root / "kernels-current")
+    leftover = _folder(root, _name("x") + ".deleting-999999999", None)     # its pruner's pid: no such process
+    old = _folder(root, _name("y"), PRUNE_AFTER_DAYS + 1)
+    prune_unused(root, root / _name("current"))
     assert not leftover.exists() and not old.exists()
     assert list(root.iterdir()) == []
 
 
 def test_pruning_a_missing_or_unreadable_root_returns_nothing_and_raises_nothing(tmp_path):
-    assert prune_unused(tmp_path / "absent", tmp_path / "absent" / "kernels-current") == []
+    assert prune_unused(tmp_path / "absent", tmp_path / "absent" / _name("current")) == []
     blocker = tmp_path / "file"
     blocker.write_text("")
-    assert prune_unused(blocker, blocker / "kernels-current") == []
+    assert prune_unused(blocker, blocker / _name("current")) == []
 
 
 def test_touch_marks_a_folder_in_use_and_the_stamp_is_not_a_cache_file(root):
-    cache = KernelCache(root / "kernels-a")
+    cache = KernelCache(root / _name("a"))
     cache.touch()
     then = time.time() - 40 * DAY
     os.utime(cache.folder / LAST_USED, (then, then))

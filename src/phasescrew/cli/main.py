@@ -118,7 +118,8 @@ def check_environment(environ=None) -> None:
     allowed = {
         "PHASESCREW_BACKEND": "'compiled' or 'numpy'",
         "PHASESCREW_NUM_THREADS": "a positive integer (threads per compiled call)",
-        "PHASESCREW_CACHE_DIR": "a folder for the compiled kernels' cache (created if missing)",
+        "PHASESCREW_CACHE_DIR": "a folder for the compiled kernels' cache (created if missing: not below a file, "
+                                "not a link that leads nowhere)",
         "PHASESCREW_ROBOTS": "an existing folder of robot URDFs",
     }
     for name in sorted(k for k in env if k.startswith("PHASESCREW_")):
@@ -134,7 +135,10 @@ def check_environment(environ=None) -> None:
             ok = raw.isdigit() and int(raw) >= 1
         elif name == "PHASESCREW_CACHE_DIR":
             path = Path(raw).expanduser()
-            ok = not path.exists() or path.is_dir()
+            probe = path
+            while not os.path.lexists(probe) and probe != probe.parent:
+                probe = probe.parent                   # the nearest part that exists must be a folder
+            ok = probe.is_dir() and not (os.path.islink(path) and not path.exists())   # no link to nothing
         else:
             ok = Path(raw).expanduser().is_dir()
         if not ok:

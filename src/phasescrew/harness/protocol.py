@@ -69,7 +69,7 @@ from collections.abc import Callable
 import numpy as np
 
 from .._workers import code_interrupts
-from ..errors import ImplementationError
+from ..errors import ImplementationError, SetupError
 from ..reference.quantities import ALL_NAMES, ARGUMENTS, BY_NAME, HAMILTONIAN, NAMES
 
 __all__ = ["QUANTITIES", "HAMILTONIAN", "ARGUMENTS", "Implementation", "load_implementation", "implementation_label",
@@ -255,7 +255,7 @@ def bind(implementation: Any, chain) -> Bound:
                 obj, context = implementation, chain
     except NotImplementedError as exc:
         return Bound(label, {}, True, unsupported=" ".join(str(exc).split()) or "not supported by the implementation")
-    except ImplementationError:
+    except (ImplementationError, SetupError):
         raise
     except (Exception, SystemExit) as exc:  # noqa: BLE001 - the implementation's failure, named, never a traceback
         how = "constructing it with the chain" if isinstance(implementation, type) else "prepare(chain)"

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, SetupError
 from ..model.chain import Chain
 from ..reference.quantities import BY_NAME
 from .derivative_checks import coordinates_error, to_tangent
@@ -66,6 +66,8 @@ def quantity_value(bound, name: str, chain: Chain, inputs: dict, *, coordinates:
     except NotImplementedError as exc:
         return QuantityResult(Status.SKIPPED, reason=f"the implementation cannot compute it here: "
                                                      f"{' '.join(str(exc).split()) or 'not implemented'}")
+    except SetupError:                      # the machine's problem (an unusable kernel cache): the run's, exit 2
+        raise
     except (Exception, SystemExit) as exc:  # noqa: BLE001 - the implementation's failure is a result, not a crash
         return QuantityResult(Status.ERROR, reason=exception_text(exc))
     return value

@@ -54,20 +54,20 @@ Pruning
 from __future__ import annotations
 
 import contextlib
+import errno
 import hashlib
 import json
 import os
 import re
-import shutil
 import sys
 import time
 from pathlib import Path
 
 from ..._io import atomic_write_text
-from ...errors import PhasescrewError
+from ...errors import KernelCacheError
 
-__all__ = ["CACHE_ENV", "cache_root", "cache_folder", "source_fingerprint", "KernelCache", "function_of",
-           "prune_unused", "PRUNE_AFTER_DAYS"]
+__all__ = ["CACHE_ENV", "cache_root", "check_root", "cache_folder", "source_fingerprint", "KernelCache",
+           "function_of", "prune_unused", "is_kernel_folder", "PRUNE_AFTER_DAYS", "FULL", "UNWRITABLE"]
 
 CACHE_ENV = "PHASESCREW_CACHE_DIR"
 MANIFEST = "manifest.json"
@@ -75,8 +75,15 @@ LOCK = ".lock"
 LAST_USED = "last-used"
 #: A kernel folder of the root not used for this many days is removed (:func:`prune_unused`).
 PRUNE_AFTER_DAYS = 30
+IN_USE = ".in-use"
 _FOLDER_PREFIX = "kernels-"
 _DELETING = ".deleting-"
+#: The name of a folder :func:`cache_folder` makes (what pruning may remove, with phasescrew's manifest inside).
+_FOLDER_NAME = re.compile(r"^kernels-[^/]+-py\d+\.\d+-numba[^/]+-llvmlite[^/]+-[0-9a-f]{16}$")
+_DELETING_NAME = re.compile(r"^(?P<base>.+)\.deleting-(?P<pid>\d+)$")
+#: errno values of a folder that cannot be written: read-only (the cache is read), or full (run uncached).
+FULL = {errno.ENOSPC, errno.EDQUOT, errno.EFBIG}
+UNWRITABLE = FULL | {errno.EACCES, errno.EPERM, errno.EROFS}
 _HERE = Path(__file__).resolve().parent
 # numba's file names: ``<module>.<qualname>-<line>.py<ver>.nbi`` (the index) and ``...<ver>.<N>.nbc`` (object code).
 _NUMBA_FILE = re.compile(r"^(?P<function>.+?)(?:\.\d+)?\.(?:nbi|nbc)$")
@@ -89,6 +96,36 @@ def cache_root() -> Path:
         return Path(raw).expanduser()
     xdg = os.environ.get("XDG_CACHE_HOME", "").strip()
     return (Path(xdg) if xdg else Path.home() / ".cache") / "phasescrew"
+
+
+def _reason(exc: OSError) -> str:
+    return exc.strerror or str(exc)
+
+
+def _setup_error(path: Path, exc: OSError) -> KernelCacheError:
+    return KernelCacheError(f"the compiled backend cannot use its kernel cache {path} ({_reason(exc)}); set "
+                            f"{CACHE_ENV} to a folder it can use, or use backend='numpy' (PHASESCREW_BACKEND=numpy)")
+
+
+def check_root(root) -> None:
+    """:class:`~phasescrew.errors.KernelCacheError` naming the path when the cache's root cannot be a folder:
+    below a file, a link that leads nowhere (a loop), a file. A root that does not exist yet is fine."""
+    path = Path(root)
+    if os.path.islink(path) and not path.exists():
+        try:
+            path.resolve(strict=True)
+            why = "a symbolic link to nothing"
+        except (OSError, RuntimeError):
+            why = "a loop of symbolic links"
+        raise KernelCacheError(f"the compiled backend's kernel cache root {path} is {why}; set {CACHE_ENV} to a "
+                               "folder, or use backend='numpy' (PHASESCREW_BACKEND=numpy)")
+    probe = path
+    while not os.path.lexists(probe) and probe != probe.parent:
+        probe = probe.parent
+    if os.path.lexists(probe) and not probe.is_dir():
+        what = "is a file" if probe == path else f"is below {probe}, which is not a folder"
+        raise KernelCacheError(f"the compiled backend's kernel cache root {path} {what}; set {CACHE_ENV} to a "
+                               "folder, or use backend='numpy' (PHASESCREW_BACKEND=numpy)")
 
 
 def source_fingerprint() -> str:
@@ -131,13 +168,41 @@ class KernelCache:
 
     def __init__(self, folder: Path) -> None:
         self.folder = Path(folder)
+        self.manifest_path = self.folder / MANIFEST
+        self._depth = 0
+        #: "write" (the folder is used as a cache), "read" (it cannot be written: read, never written, no
+        #: lock) or "none" (nothing can be written or read there: the kernels run uncached); ``why`` says why.
+        self.mode, self.why = "write", ""
+        check_root(self.folder.parent)
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
-            raise PhasescrewError(f"the compiled backend cannot create its kernel cache {self.folder} ({exc}); "
-                                  f"set {CACHE_ENV} to a writable folder, or use backend='numpy'") from None
-        self.manifest_path = self.folder / MANIFEST
-        self._depth = 0
+            if exc.errno not in UNWRITABLE:
+                raise _setup_error(self.folder, exc) from None
+            self.mode, self.why = "none", _reason(exc)
+            return
+        try:
+            os.close(os.open(self.folder / LOCK, os.O_RDWR | os.O_CREAT, 0o666))
+        except OSError as exc:
+            if exc.errno not in UNWRITABLE:
+                raise _setup_error(self.folder, exc) from None
+            full = exc.errno in FULL or not self.manifest_path.is_file()
+            self.mode, self.why = ("none" if full else "read"), _reason(exc)
+
+    def hold_in_use(self) -> int | None:
+        """A shared ``flock`` on ``<folder>/.in-use``, held as long as the returned descriptor is open (this
+        process's life): no pruner removes a folder a running process holds (see Pruning)."""
+        try:
+            import fcntl
+            fd = os.open(self.folder / IN_USE, os.O_RDONLY | os.O_CREAT, 0o666)
+        except (ImportError, OSError):
+            return None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            return None
+        return fd
 
     @contextlib.contextmanager
     def locked(self):
@@ -146,7 +211,7 @@ class KernelCache:
         Re-entrant within a process (a second ``flock`` on a new descriptor would wait for the first);
         callers serialise their threads (:data:`._runtime._lock`).
         """
-        if self._depth:
+        if self._depth or self.mode != "write":      # a cache nobody writes needs no lock
             self._depth += 1
             try:
                 yield
@@ -161,8 +226,7 @@ class KernelCache:
         try:
             fd = os.open(self.folder / LOCK, os.O_RDWR | os.O_CREAT, 0o666)
         except OSError as exc:
-            raise PhasescrewError(f"the compiled backend cannot lock its kernel cache {self.folder} ({exc}); "
-                                  f"set {CACHE_ENV} to a writable folder, or use backend='numpy'") from None
+            raise _setup_error(self.folder, exc) from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX)
             self._depth = 1
@@ -176,7 +240,8 @@ class KernelCache:
         out = []
         for path in self.folder.rglob("*"):
             rel = path.relative_to(self.folder).as_posix()
-            if rel in (MANIFEST, LOCK, LAST_USED) or ".tmp." in path.name or path.name.endswith(".tmp") or not path.is_file():
+            if rel in (MANIFEST, LOCK, LAST_USED, IN_USE) or ".tmp." in path.name or path.name.endswith(".tmp") \
+                    or not path.is_file():
                 continue
             out.append(rel)
         return sorted(out)
@@ -223,6 +288,8 @@ class KernelCache:
                 bad_groups.add(function_of(rel))
         if not bad_groups:
             return []
+        if self.mode != "write":                     # cannot be discarded: the caller runs uncached
+            return sorted(rel for rel in present if function_of(rel) in bad_groups)
         return self._discard(bad_groups, recorded, present)
 
     def discard_functions(self, groups) -> list[str]:
@@ -235,6 +302,8 @@ class KernelCache:
         return self._discard({function_of(rel) for rel in present}, self.read_manifest(), present)
 
     def _discard(self, groups: set, recorded: dict, present: list) -> list[str]:
+        if self.mode != "write":
+            return []
         gone = [rel for rel in present if function_of(rel) in groups]
         for rel in gone:
             with contextlib.suppress(FileNotFoundError):
@@ -255,7 +324,10 @@ class KernelCache:
 
     def record(self, before: dict[str, tuple[int, int]] | None = None) -> None:
         """Checksum every file not in the manifest, or changed since the snapshot ``before`` (this process wrote
-        it, under the lock), into the manifest (written atomically). Call under :meth:`locked`."""
+        it, under the lock), into the manifest (written atomically). Call under :meth:`locked`. Nothing is
+        recorded unless the folder is written (``mode`` "write")."""
+        if self.mode != "write":
+            return
         recorded = self.read_manifest()
         files = dict(recorded)
         now = self.snapshot()
@@ -272,27 +344,47 @@ class KernelCache:
             self._write_manifest(files)
 
 
-def _last_change(folder: Path) -> float:
-    """When ``folder`` was last used: ``last-used``'s modification time, else (a folder of an earlier
-    phasescrew) the newest of the folder's and its manifest's."""
-    try:
-        return os.stat(folder / LAST_USED).st_mtime
-    except OSError:
-        pass
-    times = []
-    for path in (folder, folder / MANIFEST):
-        with contextlib.suppress(OSError):
-            times.append(os.stat(path).st_mtime)
-    return max(times, default=time.time())
+def _newest_change(folder: Path) -> float:
+    """The newest modification time of anything inside ``folder`` (files and folders, links not followed),
+    ``last-used`` included: when it was last used or written."""
+    newest = os.lstat(folder).st_mtime
+    for top, dirs, files in os.walk(folder):
+        for name in dirs + files:
+            with contextlib.suppress(OSError):
+                newest = max(newest, os.lstat(os.path.join(top, name)).st_mtime)
+    return newest
 
 
 def _unused_for(folder: Path, seconds: float, now: float) -> bool:
-    return now - _last_change(folder) >= seconds
+    return now - _newest_change(folder) >= seconds
+
+
+def is_kernel_folder(path: Path) -> bool:
+    """A folder phasescrew's compiled backend made: its name is :func:`cache_folder`'s pattern and it holds
+    phasescrew's ``manifest.json`` (``{"format": 1, "files": {...}}``); never a link."""
+    if not _FOLDER_NAME.match(path.name) or path.is_symlink() or not path.is_dir():
+        return False
+    try:
+        data = json.loads((path / MANIFEST).read_text())
+        return data.get("format") == 1 and isinstance(data.get("files"), dict)
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:
+        return True
+    return True
 
 
 def prune_unused(root, keep, days: float = PRUNE_AFTER_DAYS, now: float | None = None) -> list[Path]:
-    """Remove the ``kernels-*`` folders of ``root`` other than ``keep`` not used for ``days`` days (see the
-    module doc, Pruning); returns the folders removed. Never raises ``OSError``: what it cannot remove stays."""
+    """Remove the kernel folders of ``root`` (:func:`is_kernel_folder`) other than ``keep`` not used for
+    ``days`` days, by the newest modification time inside (see the module doc, Pruning); returns the folders
+    removed. Never raises ``OSError``: what it cannot remove stays. Anything else in ``root`` is never touched."""
     root, keep = Path(root), Path(keep)
     now = time.time() if now is None else float(now)
     seconds = float(days) * 86400.0
@@ -302,39 +394,68 @@ def prune_unused(root, keep, days: float = PRUNE_AFTER_DAYS, now: float | None =
     except OSError:
         return removed
     for path in entries:
-        if not path.name.startswith(_FOLDER_PREFIX) or path.name == keep.name:
+        if path.name == keep.name:
             continue
         try:
-            if _DELETING in path.name:                  # a pruner that died halfway: finish its work
-                shutil.rmtree(path, ignore_errors=True)
+            m = _DELETING_NAME.match(path.name)
+            if m:                                        # a pruner that died halfway: finish its work
+                if (_FOLDER_NAME.match(m.group("base")) and not path.is_symlink() and path.is_dir()
+                        and not _pid_alive(int(m.group("pid")))):
+                    if (path / MANIFEST).is_file():      # removed last: a folder of ours until then
+                        _remove(path)
+                    else:
+                        os.rmdir(path)                   # only if empty (its last step)
                 continue
-            if path.is_symlink() or not path.is_dir() or not _unused_for(path, seconds, now):
+            if not is_kernel_folder(path) or not _unused_for(path, seconds, now):
                 continue
             doomed = _claim(path, seconds, now)
             if doomed is not None:
-                shutil.rmtree(doomed, ignore_errors=True)
+                _remove(doomed)
                 removed.append(path)
         except OSError:
             continue
     return removed
 
 
+def _remove(folder: Path) -> None:
+    """Delete ``folder``: everything but its manifest first, the manifest last, then the folder (a pruner that
+    dies halfway leaves a folder still recognisable as phasescrew's). Errors are ignored."""
+    for top, dirs, files in os.walk(folder, topdown=False):
+        for name in files:
+            if top == str(folder) and name == MANIFEST:
+                continue
+            with contextlib.suppress(OSError):
+                os.unlink(os.path.join(top, name))
+        for name in dirs:
+            path = os.path.join(top, name)
+            with contextlib.suppress(OSError):
+                os.unlink(path) if os.path.islink(path) else os.rmdir(path)
+    with contextlib.suppress(OSError):
+        os.unlink(folder / MANIFEST)
+    with contextlib.suppress(OSError):
+        os.rmdir(folder)
+
+
 def _claim(folder: Path, seconds: float, now: float) -> Path | None:
-    """Under ``folder``'s lock, taken without waiting, and if still unused: rename it out of the way."""
+    """Under ``folder``'s lock and its in-use lock, both taken without waiting, and if still unused: rename it
+    out of the way."""
+    fds = []
     try:
-        fd = os.open(folder / LOCK, os.O_RDWR)          # no O_CREAT: a folder without a lock file has no holder
-    except FileNotFoundError:
-        fd = None
-    try:
-        if fd is not None and not _try_lock(fd):         # a process is verifying or compiling in it: in use
-            return None
+        for name in (LOCK, IN_USE):
+            try:
+                fd = os.open(folder / name, os.O_RDONLY)     # no O_CREAT: a folder without the file has no holder
+            except FileNotFoundError:
+                continue
+            fds.append(fd)
+            if not _try_lock(fd):                        # a process verifying, compiling or running: in use
+                return None
         if not _unused_for(folder, seconds, now):        # touched while we looked
             return None
         doomed = folder.with_name(f"{folder.name}{_DELETING}{os.getpid()}")
         os.rename(folder, doomed)
         return doomed
     finally:
-        if fd is not None:
+        for fd in fds:
             os.close(fd)
 
 

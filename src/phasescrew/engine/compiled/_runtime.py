@@ -76,6 +76,8 @@ _cache: Any = None               # the KernelCache of this process (see kernels(
 _checked: dict = {}              # kernel name -> the kernel, self-tested in this process
 _in_test: set = set()
 _discarded: list = []            # files this process discarded (one warning, see _warn_discarded)
+_warned: set = set()             # the cache modes (read, none) warned about in this process
+_in_use_fd: int | None = None    # the shared lock on the folder's .in-use, held for the process's life
 _pool = None
 _pool_workers = 0
 _threads: int | None = None
@@ -117,7 +119,7 @@ def set_num_threads(k: int) -> None:
     _threads = int(k)
 
 
-def _relocate(modules, folder) -> None:
+def _relocate(modules, folder, mode: str = "write") -> None:
     """Point every numba function of ``modules`` at phasescrew's cache folder.
 
     numba internal (justified): numba has no per-function cache location. A
@@ -129,16 +131,25 @@ def _relocate(modules, folder) -> None:
     it, leaves every other numba function of the process where its owner put
     it, and does not depend on when this package was imported.
     ``test_kernel_cache_numba.py`` checks that the files land in the folder.
+    A cache folder that cannot be written (``mode`` "read" or "none", :class:`._diskcache.KernelCache`) gets
+    the caches of :mod:`._numba_cache` instead: read without saving, or none.
     """
     from numba.core import config
     from numba.core.dispatcher import Dispatcher
+
+    from . import _numba_cache
     previous = config.CACHE_DIR
     config.CACHE_DIR = str(folder)
     try:
         for module in modules:
             for value in vars(module).values():
                 if isinstance(value, Dispatcher) and value.__module__ == module.__name__:
-                    value.enable_caching()
+                    if mode == "write":
+                        value.enable_caching()
+                    elif mode == "read":
+                        value._cache = _numba_cache.read_only_cache(value.py_func, folder)
+                    else:
+                        value._cache = _numba_cache.NullCache()
     finally:
         config.CACHE_DIR = previous
 
@@ -196,6 +207,8 @@ def _defer_scipy_import() -> None:
 #: The modules of kernels :func:`kernel` finds a name in: :mod:`.kernels`, then (once a derivative kernel is
 #: asked for, :func:`derivative_kernels`) :mod:`.derivative_kernels`.
 _families: list = []
+#: Every module whose numba functions :func:`_relocate` pointed at the cache folder (helpers included).
+_relocated: list = []
 
 
 def kernels():
@@ -215,20 +228,27 @@ def kernels():
                     raise PhasescrewError(f"the compiled backend needs numba ({exc}); install numba, or use "
                                           "backend='numpy' (PHASESCREW_BACKEND=numpy)") from exc
                 from . import _diskcache
-                cache = _diskcache.KernelCache(_diskcache.cache_folder())
-                cache.touch()                        # in use: not pruned by another process (see _diskcache)
+                cache = _diskcache.KernelCache(_diskcache.cache_folder())   # a KernelCacheError: exit 2
+                _hold_in_use(cache)
                 with cache.locked():
                     gone = cache.verify()
-                try:
-                    _diskcache.prune_unused(cache.folder.parent, cache.folder)
-                except Exception:                    # noqa: BLE001 - pruning never fails a run
-                    pass
+                if gone and cache.mode == "read":    # damaged and not ours to repair: none of it is loaded
+                    cache.mode, cache.why = "none", (f"{len(gone)} of its files differ from its manifest "
+                                                     f"({', '.join(gone[:3])}{', ...' if len(gone) > 3 else ''})")
+                    gone = []
+                if cache.mode == "write":
+                    try:
+                        _diskcache.prune_unused(cache.folder.parent, cache.folder)
+                    except Exception:                # noqa: BLE001 - pruning never fails a run
+                        pass
                 from . import _passes, _state
                 from . import kernels as module
                 _defer_scipy_import()
-                _relocate((_state, _passes, module), cache.folder)
+                _relocated.extend((_state, _passes, module))
+                _relocate(_relocated, cache.folder, cache.mode)
                 _cache = cache
                 _warn_discarded(gone)
+                _warn_mode()
                 _kernels = module
                 _families.append(module)
     return _kernels
@@ -241,7 +261,8 @@ def derivative_kernels():
         from . import derivative_kernels
         if derivative_kernels not in _families:
             from . import _derivative_passes
-            _relocate((_derivative_passes, derivative_kernels), _cache.folder)
+            _relocated.extend((_derivative_passes, derivative_kernels))
+            _relocate((_derivative_passes, derivative_kernels), _cache.folder, _cache.mode)
             _families.append(derivative_kernels)
     return derivative_kernels
 
@@ -290,7 +311,14 @@ def kernel(name: str, self_test):
 def _first_use(name: str, mismatches) -> None:
     before = _cache.snapshot()
     try:
-        bad = mismatches(name)
+        try:
+            bad = mismatches(name)
+        except Exception as exc:
+            full = _disk_full(exc)
+            if full is None:
+                raise
+            _go_uncached(full)                        # a full disk: this process runs its kernels uncached
+            bad = mismatches(name)
     except PhasescrewError:
         raise
     except Exception as exc:                          # numba could not load what the checksums let through
@@ -310,7 +338,72 @@ def _first_use(name: str, mismatches) -> None:
         raise PhasescrewError(f"the compiled kernel {name} failed its self-test ({', '.join(bad)} against the "
                               f"numpy engine's stored values): its cache {_cache.folder} was damaged and has been "
                               "emptied, the next process compiles it again; use backend='numpy' in this one")
-    _cache.record(before)
+    try:
+        _cache.record(before)
+    except OSError as exc:                            # the manifest cannot be written (a full disk): the files
+        if _disk_full(exc) is None:                   # stay unrecorded, so the next process compiles them again
+            raise
+        _go_uncached(exc)
+    _warn_compiled_here()
+
+
+def _disk_full(exc: BaseException) -> OSError | None:
+    """The ``OSError`` of a folder that takes no more files (full, over quota, read-only) in ``exc``'s chain
+    (numba wraps what a helper function's save raised in its own errors), else ``None``."""
+    from ._diskcache import UNWRITABLE
+    seen = set()
+    link: BaseException | None = exc
+    while link is not None and id(link) not in seen:
+        seen.add(id(link))
+        if isinstance(link, OSError) and link.errno in UNWRITABLE:
+            return link
+        link = link.__cause__ or link.__context__
+    return None
+
+
+def _hold_in_use(cache) -> None:
+    """Keep a shared lock on the folder's ``.in-use`` for the life of the process (see Pruning)."""
+    global _in_use_fd
+    if _in_use_fd is None:
+        _in_use_fd = cache.hold_in_use()
+
+
+def _go_uncached(exc: OSError) -> None:
+    """The cache folder cannot take more files (a full disk, a quota): every kernel of this process runs
+    uncached (compiled in memory at its first use), with one warning."""
+    if _cache.mode == "none":
+        return
+    _cache.mode, _cache.why = "none", exc.strerror or str(exc)
+    _relocate(_relocated, _cache.folder, "none")
+    _warn_mode()
+
+
+def _warn_mode() -> None:
+    """One ``RuntimeWarning`` when the cache folder is not written: read-only (read), or uncached."""
+    if _cache.mode == "write" or _cache.mode in _warned:
+        return
+    _warned.add(_cache.mode)
+    import warnings
+    if _cache.mode == "read":
+        text = (f"phasescrew reads its kernel cache {_cache.folder} without writing it ({_cache.why}): a kernel it "
+                "does not hold is compiled in each process")
+    else:
+        text = (f"phasescrew runs its compiled kernels uncached in this process: its kernel cache {_cache.folder} "
+                f"cannot be used ({_cache.why}); each kernel is compiled at its first use, in memory")
+    warnings.warn(text, RuntimeWarning, stacklevel=4)
+
+
+def _warn_compiled_here() -> None:
+    """Once: the kernels a read-only cache did not hold, compiled in this process."""
+    if _cache.mode != "read" or "compiled" in _warned:
+        return
+    from ._numba_cache import COMPILED_HERE
+    if COMPILED_HERE:
+        _warned.add("compiled")
+        import warnings
+        warnings.warn(f"phasescrew's read-only kernel cache {_cache.folder} does not hold {len(COMPILED_HERE)} "
+                      f"kernel function(s) ({', '.join(COMPILED_HERE[:2])}...): compiled for this process only",
+                      RuntimeWarning, stacklevel=4)
 
 
 def _after_fork_in_child() -> None:
