@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from ..errors import InvalidInputError
-from .options import output_folder
+from .options import default_output, output_folder
 
 
 def add_arguments(parser) -> None:
@@ -18,7 +18,8 @@ def add_arguments(parser) -> None:
                              "default 1 and every core)")
     parser.add_argument("--backend", action="append", choices=("compiled", "numpy"),
                         help="backend to time (repeatable; default both)")
-    parser.add_argument("--out", default="reports/bench", help="output folder (default reports/bench)")
+    parser.add_argument("--out", default=None,
+                        help="output folder (default reports/bench, unless it holds files git tracks)")
     parser.add_argument("--memory-robot", default="xarm7", help="robot of the peak-memory runs (default xarm7)")
     parser.add_argument("--memory-batch", type=int, default=1_000_000,
                         help="states of the peak-memory runs, fresh processes (default 1000000; 0 skips them)")
@@ -31,6 +32,7 @@ def run(args, stdout, stderr) -> int:
     if (args.batch is not None and args.batch < 1) or args.repeat < 1 or args.memory_batch < 0 \
             or any(t < 1 for t in args.threads or ()):
         raise InvalidInputError("--batch, --repeat and --threads must be positive, --memory-batch non-negative")
+    args.out = str(default_output(args, "reports/bench", "bench"))   # no tracked file overwritten by default
     output_folder(args.out)                                  # unwritable --out: exit 2 before any work
     robots = tuple(args.robot or DEFAULT_ROBOTS)
     backends = tuple(dict.fromkeys(args.backend or ("compiled", "numpy")))

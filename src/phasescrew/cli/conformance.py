@@ -38,8 +38,8 @@ from pathlib import Path
 
 from ..errors import InvalidInputError
 from .ci import add_ci_arguments, check_ci_outputs, write_conformance_ci
-from .options import (add_dask_timeout, add_model_arguments, finite_non_negative, non_negative_int, output_folder,
-                      positive_float, positive_int)
+from .options import (add_dask_timeout, add_model_arguments, default_output, finite_non_negative, non_negative_int,
+                      output_folder, positive_float, positive_int)
 
 __all__ = ["add_arguments", "run"]
 
@@ -80,8 +80,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--tolerance", type=finite_non_negative, default=1e-9, metavar="T",
                         help="largest relative error that agrees (default 1e-9)")
     add_model_arguments(parser, "every implementation (a peer that cannot represent it is skipped)")
-    parser.add_argument("--out", default="reports/conformance", metavar="DIR",
-                        help="report directory (default reports/conformance/)")
+    parser.add_argument("--out", default=None, metavar="DIR",
+                        help="report directory (default reports/conformance/, unless it holds files git tracks)")
     parser.add_argument("--jobs", type=positive_int, default=1, metavar="J",
                         help="cells (one implementation on one robot) run in parallel processes (default 1)")
     parser.add_argument("--timeout", type=positive_float, default=None, metavar="SECONDS",
@@ -112,6 +112,7 @@ def run(args, stdout, stderr) -> int:
     from ..conformance.matrix import scratch_folder, selected_peers
 
     peers = selected_peers(args.peers)                        # unknown peer: exit 2 before any work
+    args.out = str(default_output(args, "reports/conformance", "conformance"))   # no tracked file overwritten
     out = output_folder(args.out).absolute()                 # unwritable --out: exit 2 before any work
     check_ci_outputs(args)                                   # --junit-xml, GITHUB_STEP_SUMMARY: the same
     if args.corpus:

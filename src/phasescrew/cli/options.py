@@ -111,6 +111,55 @@ def output_file(path, what: str) -> Path:
     return target
 
 
+def tracked_files(folder, *, recursive: bool = True, names=None) -> list[str]:
+    """The files under ``folder`` (or just the ``names`` in it) that git tracks, when ``folder`` lies in a git
+    checkout and git is installed; else none. Relative to ``folder``, at most 5."""
+    import shutil
+    import subprocess
+    folder = Path(folder).absolute()
+    probe = folder
+    while not probe.is_dir() and probe != probe.parent:
+        probe = probe.parent
+    if shutil.which("git") is None:
+        return []
+    specs = [str(folder / n) for n in names] if names is not None else [str(folder)]
+    try:
+        run = subprocess.run(["git", "-C", str(probe), "ls-files", "-z", "--full-name", "--", *specs],
+                             capture_output=True, timeout=30)
+        top = subprocess.run(["git", "-C", str(probe), "rev-parse", "--show-toplevel"], capture_output=True,
+                             text=True, timeout=30)
+    except (OSError, subprocess.SubprocessError):
+        return []
+    if run.returncode != 0 or top.returncode != 0:
+        return []                                     # not a checkout
+    root = Path(top.stdout.strip())
+    found = []
+    for rel in run.stdout.decode("utf-8", "replace").split("\0"):
+        if not rel:
+            continue
+        path = root / rel
+        if recursive or path.parent == folder:
+            found.append(os.path.relpath(path, folder))
+    return sorted(found)[:5]
+
+
+def default_output(args, default: str, command: str, *, recursive: bool = True, names=None) -> Path:
+    """``--out`` as given, or ``default`` when it was not given: then it must not overwrite (or remove) files
+    that git tracks (the committed reports in this checkout's ``reports/``), an
+    :class:`~phasescrew.errors.InvalidInputError` (exit 2) before any work naming them. An ``--out`` given
+    explicitly, the default's path included, writes there (``tools/regenerate_reports.py`` regenerates the
+    committed reports so)."""
+    if args.out is not None:
+        return Path(args.out)
+    tracked = tracked_files(default, recursive=recursive, names=names)
+    if tracked:
+        raise InvalidInputError(
+            f"phasescrew {command} writes into {default}/ by default, which holds files tracked by git "
+            f"({', '.join(tracked)}{', ...' if len(tracked) == 5 else ''}): give --out explicitly: another folder, "
+            f"or --out {default} to regenerate the committed reports (tools/regenerate_reports.py)")
+    return Path(default)
+
+
 def positive_float(text: str) -> float:
     """A finite ``float > 0`` (``--timeout``)."""
     try:

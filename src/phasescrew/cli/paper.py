@@ -12,13 +12,16 @@ Ctrl-C ends the run within moments (its worker processes are killed), exit 130.
 from __future__ import annotations
 
 
-from .options import output_folder, positive_int
+from .options import default_output, output_folder, positive_int
+
+#: Where ``phasescrew paper`` writes without ``--out``.
+DEFAULT_OUT = "reports/paper"
 
 
 def add_arguments(parser) -> None:
     from ..paper.report import DEFAULT_SAMPLES
-    parser.add_argument("--out", default="reports/paper", metavar="DIR",
-                        help="output directory (default: reports/paper)")
+    parser.add_argument("--out", default=None, metavar="DIR",
+                        help="output directory (default: reports/paper, unless it holds files git tracks)")
     parser.add_argument("--samples", type=positive_int, default=DEFAULT_SAMPLES, metavar="N",
                         help=f"random states per robot for the equations (default: {DEFAULT_SAMPLES})")
     parser.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default: 0)")
@@ -29,6 +32,7 @@ def add_arguments(parser) -> None:
 def run(args, stdout, stderr) -> int:
     from ..paper.report import write_report
     from ._progress import Progress
+    args.out = str(default_output(args, DEFAULT_OUT, "paper"))   # no tracked file overwritten by default
     out = output_folder(args.out)                            # unwritable --out: exit 2 before any work
     with Progress(stderr, 3, "paper", unit="part") as bar:
         started: list[str] = []

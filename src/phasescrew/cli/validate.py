@@ -26,8 +26,8 @@ from pathlib import Path
 
 from ..errors import InvalidInputError
 from .ci import add_ci_arguments, check_ci_outputs, write_validate_ci
-from .options import (add_dask_timeout, add_model_arguments, finite_non_negative, non_negative_int, output_folder,
-                      positive_float, positive_int)
+from .options import (add_dask_timeout, add_model_arguments, default_output, finite_non_negative, non_negative_int,
+                      output_folder, positive_float, positive_int)
 
 __all__ = ["add_arguments", "run"]
 
@@ -45,7 +45,8 @@ def add_arguments(parser) -> None:
                              "state)")
     parser.add_argument("--tolerance", type=finite_non_negative, default=1e-9, metavar="T",
                         help="largest relative error that passes (default 1e-9)")
-    parser.add_argument("--out", default="reports", metavar="DIR", help="report directory (default reports/)")
+    parser.add_argument("--out", default=None, metavar="DIR",
+                        help="report directory (default reports/, unless files git tracks are in it)")
     parser.add_argument("--strict", action="store_true", help="treat the loader's warnings as errors")
     add_model_arguments(parser, "the implementation")
     parser.add_argument("--jobs", type=positive_int, default=1, metavar="J",
@@ -174,6 +175,7 @@ def run(args, stdout, stderr) -> int:
     from ..harness.validate import report_stems
     from ._progress import Progress
     specs = list(args.robots) or list(DEFAULT_ROBOTS)
+    args.out = str(default_output(args, "reports", "validate", recursive=False))   # no tracked file overwritten
     output_folder(args.out)                                  # unwritable --out: exit 2 before any work
     check_ci_outputs(args)                                   # --junit-xml, GITHUB_STEP_SUMMARY: the same
     if args.derivative_samples is not None and args.derivative_samples > args.samples:
