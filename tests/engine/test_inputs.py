@@ -134,3 +134,47 @@ def test_every_public_engine_function_takes_backend(ur5, backend):
     np.testing.assert_array_equal(ps.link_poses(ur5, q, backend=backend)[0], ps.link_poses(ur5, q)[0])
     with pytest.raises(InvalidInputError, match="backend must be one of"):
         ps.link_inertias(ur5, q, backend="gpu")
+
+
+@pytest.fixture(scope="module", params=[("ur5", True), ("panda", False)], ids=["ur5-free-base", "panda-9-joints"])
+def twelve_columns(request):
+    """More than eight motion columns: numpy's pairwise sums over the joints would see them."""
+    import warnings as w
+    with w.catch_warnings():
+        w.simplefilter("ignore")
+        return ps.load_robot(request.param[0], floating_base=request.param[1])
+
+
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+@pytest.mark.parametrize("name", NAMES)
+def test_every_state_of_a_batch_is_bitwise_the_state_alone(twelve_columns, name, backend):
+    from phasescrew.reference import draw_states
+    chain = twelve_columns
+    st = dict(draw_states(chain, 6, 3))
+    st["p"] = st["v"]
+    args = [st[a] for a in BY_NAME[name].arguments]
+    fn = getattr(ps, name)
+    batch = fn(chain, *args, backend=backend)
+    alone = np.stack([fn(chain, *[a[i:i + 1] for a in args], backend=backend)[0] for i in range(6)])
+    np.testing.assert_array_equal(batch, alone)
+
+
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_an_out_that_is_an_input_is_refused_and_the_input_kept(ur5, backend):
+    q = np.random.default_rng(2).uniform(-1, 1, (4, 6))
+    kept = q.copy()
+    with pytest.raises(InvalidInputError, match="out must not overlap the input arrays"):
+        ps.gravity_torque(ur5, q, out=q, backend=backend)
+    np.testing.assert_array_equal(q, kept)
+
+
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_the_space_jacobian_is_c_contiguous_so_empty_like_it_is_a_valid_out(ur5, backend):
+    q = np.zeros((4, 6))
+    J = ps.space_jacobian(ur5, q, backend=backend)
+    assert J.flags.c_contiguous
+    out = np.empty_like(J)
+    assert ps.space_jacobian(ur5, q, out=out, backend=backend) is out
+    strided = np.empty((4, 6, 6)).swapaxes(1, 2)
+    with pytest.raises(InvalidInputError, match="not C-contiguous"):
+        ps.space_jacobian(ur5, q, out=strided, backend=backend)

@@ -93,17 +93,26 @@ def check_out(chain, out, shape, inputs) -> np.ndarray:
     """``out`` if it can take a result of ``shape`` (writeable, C-contiguous float64) without overlapping ``inputs``."""
     if not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float64
             and out.flags.c_contiguous and out.flags.writeable):
+        if not isinstance(out, np.ndarray):
+            got = type(out).__name__
+        else:
+            wrong = ([f"shape {out.shape}"] if out.shape != shape else []) + \
+                ([f"dtype {out.dtype}"] if out.dtype != np.float64 else []) + \
+                ([] if out.flags.c_contiguous else ["not C-contiguous (np.empty(shape), not np.empty_like)"]) + \
+                ([] if out.flags.writeable else ["read-only"])
+            got = ", ".join(wrong)
         raise InvalidInputError(f"robot {chain.name!r}: out must be a writeable C-contiguous float64 array of shape "
-                                f"{shape}, got {getattr(out, 'shape', type(out).__name__)}")
+                                f"{shape}, got {got}")
     if any(np.may_share_memory(out, a) for a in inputs):
         raise InvalidInputError(f"robot {chain.name!r}: out must not overlap the input arrays")
     return out
 
 
-def into_out(chain, result, out) -> np.ndarray:
-    """``result`` (computed elsewhere: the numpy engine, a mimic mapping) copied into ``out`` if given."""
+def into_out(chain, result, out, inputs=()) -> np.ndarray:
+    """``result`` (computed elsewhere: the numpy engine, a mimic mapping) copied into ``out`` if given, which
+    must not overlap ``inputs`` (as for the compiled kernels: an ``out`` that is an input is refused)."""
     if out is None:
         return result
-    check_out(chain, out, result.shape, ())
+    check_out(chain, out, result.shape, inputs)
     np.copyto(out, result)
     return out

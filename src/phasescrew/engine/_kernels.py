@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ._ops import (_SYM, _SYM_INDEX, _add, _apply_inertia, _bracket, _cobracket_acc, _cross, _cross_const, _kdot, _mul,
-                   _root_sum, _sub, _subtree_sum, _sym_apply)
+                   _root_sum, _sub, _subtree_sum, _sym_apply, sum_over)
 
 if TYPE_CHECKING:
     from ._model import ColumnModel
@@ -398,7 +398,7 @@ def _coriolis_core(k: ColumnModel, S, hI, vT, W, out):
 
 def _potential(k, hI, W):
     """``E_p = -sum_j h_j . g`` with ``h_j`` about the world origin (``h + m o`` below a reference point), ``(B,)``."""
-    hs = np.sum(hI[:3], axis=1)                   # (3, B)
+    hs = sum_over(hI[:3], 1)                      # (3, B), each state as alone
     for r in range(k.n_refs):
         hs = hs + k.root_mass[r] * W.O[:, r]
     return -(k.g @ hs)

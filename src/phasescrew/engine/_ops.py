@@ -15,7 +15,7 @@ import numpy as np
 if TYPE_CHECKING:
     from ._model import ColumnModel
 
-__all__ = ["solve_states"]
+__all__ = ["solve_states", "sum_over"]
 
 _mul, _add, _sub = np.multiply, np.add, np.subtract
 
@@ -58,6 +58,20 @@ def solve_states(M, b) -> np.ndarray:
 
 _SYM = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))     # packed symmetric 3x3: xx yy zz xy xz yz
 _SYM_INDEX = {(0, 0): 0, (1, 1): 1, (2, 2): 2, (0, 1): 3, (1, 0): 3, (0, 2): 4, (2, 0): 4, (1, 2): 5, (2, 1): 5}
+
+
+def sum_over(x: np.ndarray, axis: int) -> np.ndarray:
+    """``x`` summed over ``axis`` one term after the other, in index order.
+
+    ``np.sum`` sums pairwise (eight running sums) along a contiguous axis and term by term along a strided
+    one, so a state's sum over the joints would depend on the batch it is in (a batch of one makes the
+    joint axis contiguous): here every state's sum is the same, alone or in a batch, bit for bit.
+    """
+    x = np.moveaxis(np.asarray(x), axis, 0)
+    out = x[0].copy() if len(x) else np.zeros(x.shape[1:])
+    for row in x[1:]:
+        out += row
+    return out
 
 
 def _cross(a, b, out, t, acc=0):

@@ -34,9 +34,11 @@ import inspect
 import os
 from contextlib import contextmanager
 
+import numpy as np
+
 from .. import _workers
 from ..errors import InvalidInputError
-from ._inputs import check_call, into_out
+from ._inputs import check_call, check_out, into_out
 
 __all__ = ["BACKENDS", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend", "dispatching", "numpy_only"]
 
@@ -98,14 +100,19 @@ def _preload_for_children() -> None:
 _workers.BEFORE_FORK.append(_preload_for_children)
 
 
-def _into_outs(chain, result, out):
-    """``into_out`` for one result, or for each of a tuple of results (``out`` then a tuple of as many arrays)."""
+def _into_outs(chain, result, out, inputs=()):
+    """``into_out`` for one result, or for each of a tuple of results (``out`` then a tuple of as many arrays);
+    an ``out`` that overlaps ``inputs`` (or another ``out``) is refused, the inputs left as they were."""
+    inputs = [a for a in inputs if isinstance(a, np.ndarray)]
     if not isinstance(result, tuple):
-        return into_out(chain, result, out)
+        return into_out(chain, result, out, inputs)
     if out is None:
         return result
     if not isinstance(out, tuple) or len(out) != len(result):
         raise InvalidInputError(f"robot {chain.name!r}: out must be a tuple of {len(result)} arrays, one per result")
+    for i, o in enumerate(out):                       # every out checked before any is written
+        check_out(chain, o, result[i].shape, inputs + [x for j, x in enumerate(out) if j != i
+                                                        and isinstance(x, np.ndarray)])
     return tuple(into_out(chain, r, o) for r, o in zip(result, out))
 
 
@@ -117,12 +124,13 @@ def dispatching(numpy_function):
 
     def function(chain, *args, out=None, backend=None, **kwargs):
         which = get_backend() if backend is None else _checked(backend, "backend")
+        given = [*args, *kwargs.values()]
         args = _checked_arguments(name, names, chain, args, kwargs)
         if which == "compiled":
             kernel = getattr(_compiled_api(), name, None)
             if kernel is not None:
                 return kernel(chain, *args, out=out)
-        return _into_outs(chain, numpy_function(chain, *args), out)
+        return _into_outs(chain, numpy_function(chain, *args), out, [*given, *args])
 
     extra = [inspect.Parameter(k, inspect.Parameter.KEYWORD_ONLY, default=None) for k in ("out", "backend")]
     function.__signature__ = sig.replace(parameters=[*sig.parameters.values(), *extra])

@@ -17,7 +17,7 @@ from ..model.chain import Chain
 from ._batch import _run, _vec_out
 from ._coupling import coupling_of
 from ._kernels import _body_state, _coriolis_core, _gravity_core, _mass_core, _potential, _rnea_core, _twists
-from ._ops import _apply_inertia, _kdot, _subtree_sum
+from ._ops import _apply_inertia, _kdot, _subtree_sum, sum_over
 
 __all__ = ["mass_matrix", "gravity_torque", "coriolis_matrix", "inverse_dynamics", "bias_force", "kinetic_energy",
            "potential_energy", "momentum"]
@@ -133,7 +133,7 @@ def kinetic_energy(chain: Chain, q, v) -> np.ndarray:
         t = W("t", k.n)
         P = _apply_inertia(k.m_c, hI[:3], hI[3:], V, W("P", 6, k.n), t)
         e = _kdot(V, P, W("o", k.n), t)
-        out[...] = 0.5 * np.sum(e, axis=0)
+        out[...] = 0.5 * sum_over(e, 0)
     return _run(chain, core, (q, v), 80 * chain.nv, (), linear=True)
 
 

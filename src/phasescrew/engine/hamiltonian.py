@@ -31,7 +31,7 @@ from ..model.chain import Chain
 from ._batch import _run, _vec_out
 from ._coupling import coupling_of
 from ._kernels import _body_state, _gravity_core, _mass_core, _potential, _rnea_core, _twists
-from ._ops import _add, _apply_inertia, _bracket, _kdot, _sub, _subtree_sum, solve_states
+from ._ops import _add, _apply_inertia, _bracket, _kdot, _sub, _subtree_sum, solve_states, sum_over
 
 __all__ = ["hamiltonian", "dH_dp", "dH_dq", "momentum_rate", "forward_dynamics"]
 
@@ -74,7 +74,7 @@ def hamiltonian(chain: Chain, q, p) -> np.ndarray:
     def core(k, W, out, qT, pT):
         S, hI = _body_state(k, qT, W)
         v = _velocity_core(k, W, S, hI, pT)
-        out[...] = 0.5 * np.sum(pT * v, axis=0) + _potential(k, hI, W)
+        out[...] = 0.5 * sum_over(pT * v, 0) + _potential(k, hI, W)
     n = chain.nv
     return _run(chain, core, (q, p), 90 * n + 5 * n * n, ())
 

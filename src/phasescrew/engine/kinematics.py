@@ -19,7 +19,7 @@ from ._batch import _flatten, _run, _screw_out
 from ._coupling import coupling_of
 from ._kernels import (_body_state, _coscrews_to_origin, _frames, _gravity_k, _origin_offsets, _screws,
                        _screws_to_origin, _twists)
-from ._ops import _apply_inertia
+from ._ops import _apply_inertia, sum_over
 
 __all__ = ["current_screws", "space_jacobian", "link_poses", "link_twists", "link_inertias",
            "momentum_coscrews", "gravity_coscrews", "total_momentum", "neutral_configuration", "integrate"]
@@ -62,7 +62,7 @@ def space_jacobian(chain: Chain, q) -> np.ndarray:
     """
     if chain.has_mimic:
         return coupling_of(chain).force(space_jacobian(*_uncoupled(chain, q)), axis=-1)
-    return np.swapaxes(current_screws(chain, q), -1, -2)
+    return np.ascontiguousarray(np.swapaxes(current_screws(chain, q), -1, -2))    # C order, as the compiled one
 
 
 def link_poses(chain: Chain, q) -> tuple[np.ndarray, np.ndarray]:
@@ -148,7 +148,7 @@ def total_momentum(chain: Chain, q, v) -> np.ndarray:
         S, hI = _body_state(k, qT, W)
         V = _twists(k, S, vT, W)
         P = _apply_inertia(k.m_c, hI[:3], hI[3:], V, W("P", 6, k.n), W("t", k.n))
-        out[...] = np.sum(_coscrews_to_origin(k, P, W, np.arange(k.n)), axis=1).T
+        out[...] = sum_over(_coscrews_to_origin(k, P, W, np.arange(k.n)), 1).T
     return _run(chain, core, (q, v), 80 * chain.n_columns, (6,), linear=True)
 
 
