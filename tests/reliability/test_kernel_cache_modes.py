@@ -109,7 +109,7 @@ def test_a_read_only_warm_cache_is_read_without_a_lock_and_nothing_is_written(tm
     assert run.returncode == 0, run.stderr[-3000:]
     out = json.loads(run.stdout)
     assert out["off"] < 1e-12
-    assert len(out["warnings"]) == 1 and "without writing it" in out["warnings"][0], out["warnings"]
+    assert out["warnings"] == []                          # complete: a setting, not a problem (said in the log)
     assert _state(root) == before                         # nothing written, the lock file included
     assert (sorted(pycache.glob("*.nbi")) if pycache.is_dir() else []) == nbi_before   # nor beside the sources
 

@@ -229,6 +229,7 @@ def kernels():
                                           "backend='numpy' (PHASESCREW_BACKEND=numpy)") from exc
                 from . import _diskcache
                 cache = _diskcache.KernelCache(_diskcache.cache_folder())   # a KernelCacheError: exit 2
+                cache.touch()                        # in use: not pruned by another process (see _diskcache)
                 _hold_in_use(cache)
                 with cache.locked():
                     gone = cache.verify()
@@ -379,18 +380,21 @@ def _go_uncached(exc: OSError) -> None:
 
 
 def _warn_mode() -> None:
-    """One ``RuntimeWarning`` when the cache folder is not written: read-only (read), or uncached."""
+    """When the cache folder is not written: one ``RuntimeWarning`` when the kernels run uncached; a read-only
+    cache is said in the log only (``phasescrew`` logger, INFO): it is a setting, not a problem, unless it
+    lacks a kernel (:func:`_warn_compiled_here`)."""
     if _cache.mode == "write" or _cache.mode in _warned:
         return
     _warned.add(_cache.mode)
-    import warnings
     if _cache.mode == "read":
-        text = (f"phasescrew reads its kernel cache {_cache.folder} without writing it ({_cache.why}): a kernel it "
-                "does not hold is compiled in each process")
-    else:
-        text = (f"phasescrew runs its compiled kernels uncached in this process: its kernel cache {_cache.folder} "
-                f"cannot be used ({_cache.why}); each kernel is compiled at its first use, in memory")
-    warnings.warn(text, RuntimeWarning, stacklevel=4)
+        import logging
+        logging.getLogger("phasescrew").info("reading the kernel cache %s without writing it (%s)", _cache.folder,
+                                             _cache.why)
+        return
+    import warnings
+    warnings.warn(f"phasescrew runs its compiled kernels uncached in this process: its kernel cache {_cache.folder} "
+                  f"cannot be used ({_cache.why}); each kernel is compiled at its first use, in memory",
+                  RuntimeWarning, stacklevel=4)
 
 
 def _warn_compiled_here() -> None:
