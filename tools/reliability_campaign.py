@@ -284,14 +284,18 @@ LIMITED = ("import resource, sys; limit = 3 * 2 ** 30; resource.setrlimit(resour
 def memory(w: Path):
     (w / "chain300.urdf").write_text(serial(300))
     (w / "chain1000.urdf").write_text(serial(1000))
-    bad = []
+    bad, said = [], []
     for argv in (["chain300.urdf", "--samples", "10"], ["chain1000.urdf"], ["tiago_dual", "--derivative-samples", "56"]):
         r = subprocess.run([sys.executable, "-c", LIMITED, "validate", *argv, "--out", str(w / "m")], cwd=w,
                            capture_output=True, text=True, timeout=600,
                            env={**os.environ, "PYTHONPATH": SRC, "PHASESCREW_BACKEND": "numpy"})
-        if r.returncode != 2 or "Traceback" in r.stderr or "needs about" not in r.stderr:
+        refused = r.returncode == 2 and "needs about" in r.stderr
+        completed = r.returncode in (0, 1)              # it fits after all (the reference evaluated piecewise)
+        if "Traceback" in r.stderr or not (refused or completed):
             bad.append(f"{argv[0]}: rc {r.returncode} {r.stderr.strip()[-160:]}")
-    return not bad, "; ".join(bad) or "3 refused"
+        else:
+            said.append(f"{argv[0]} {'refused' if refused else 'ran'}")
+    return not bad, "; ".join(bad or said)
 
 
 @case("8 URDF names do not inject Markdown (robot .md, index.md, job summary)", "medium")

@@ -341,9 +341,11 @@ os.register_at_fork(after_in_child=_forget_result_pipe)
 
 def _child_main(conn, parent_pid: int, target, args, group: bool = False, mark: str = "") -> None:
     global _result_fd
-    if group:
-        with contextlib.suppress(OSError):
+    with contextlib.suppress(OSError):
+        if group:
             os.setsid()                      # its own session and process group: ended whole (Child.close)
+        else:
+            os.setpgid(0, 0)                 # its own process group (the parent sets it too): ended whole
     if mark:
         os.environ[ISOLATION_MARK] = mark    # inherited by whatever it starts, a new session included
         _prctl(_PR_SET_CHILD_SUBREAPER, 1)   # orphans of what it starts stay its descendants while it lives
@@ -373,17 +375,19 @@ class Child:
     through ``fork`` (never pickled); messages are pickled. A target that
     raises sends ``("raise", exception, traceback_text)``.
 
-    ``group=True`` (an isolated implementation): the child starts its own
-    session, hence process group, and :meth:`close` kills the whole group
-    (``SIGKILL`` to ``-pid``) before reaping the child, on a timeout, a crash
-    or a normal end alike: helper processes the implementation started (a
-    solver server) go with it. On Linux, helpers that left the group (a
+    Every child is the leader of a process group of its own, and :meth:`close`
+    kills the whole group (``SIGKILL`` to ``-pid``) before reaping the child,
+    on a timeout, a crash or a normal end alike: helper processes it started
+    (a solver server, a Python process the implementation forked without
+    ``exec``) go with it. ``group=True`` (an isolated implementation): the
+    group is a session of its own. On Linux, helpers that left the group (a
     session of their own, ``start_new_session=True``) go too: the child
-    marks its environment (:data:`ISOLATION_MARK`) and is a child
-    subreaper, and :meth:`close` kills every process that carries the mark
-    or descends from the child (:func:`kill_descendants`). A helper that
-    clears its environment and loses its parent (a crash of the child), or
-    outlives a ``SIGKILL`` of phasescrew itself, is beyond this.
+    marks its environment (:data:`ISOLATION_MARK`: seen by what it starts with
+    ``exec``) and is a child subreaper, and :meth:`close` kills every process
+    that carries the mark or descends from the child
+    (:func:`kill_descendants`). A helper that leaves the group, clears its
+    environment and loses its parent (a crash of the child), or outlives a
+    ``SIGKILL`` of phasescrew itself, is beyond this.
     """
 
     def __init__(self, target, args=(), *, group: bool = False) -> None:
@@ -399,7 +403,10 @@ class Child:
         self.group = bool(group)
         self.mark = os.urandom(8).hex()      # every child: what it starts is found and ended with it (close)
         self.process = _Forked(_child_main, (child_conn, os.getpid(), target, tuple(args), self.group, self.mark),
-                               self.conn, self.group)
+                               self.conn, True)
+        if not self.group:                   # no window before the child's own setpgid (a session leader cannot)
+            with contextlib.suppress(OSError):
+                os.setpgid(self.process.pid, self.process.pid)
         child_conn.close()                   # the parent's copy: EOF on self.conn once the child is gone
 
     @property
@@ -460,8 +467,8 @@ class Child:
         """Kill (if still running) and reap the child, with its process group if it has one, and every process
         it started (by ancestry and by the mark: :func:`kill_descendants`); close the pipe."""
         kill_descendants(self.process.pid, self.mark)      # every helper it started, by ancestry and by the mark
-        if self.group:
-            self.process.kill_group()        # the child and its group (it is not reaped yet)
+        self.process.kill_group()            # the child and its process group (it is not reaped yet): a Python
+                                             # process it forked without exec is in the group, not in the mark
         self.kill()
         kill_descendants(self.process.pid, self.mark)      # what they started while they were being killed
         self.process.join()

@@ -92,17 +92,20 @@ def test_with_a_time_limit_a_segfault_after_a_fork_is_a_segfault_not_a_timeout(p
 def test_the_grandchild_of_an_isolated_child_is_killed_with_it(pidfile):
     _validate(ForksThenSegfaults)
     pid = int(pidfile.read_text().split()[0])
-    deadline = time.monotonic() + 5
+    assert _ended(pid), "the grandchild outlived its isolated child"
+
+
+def _ended(pid: int, within: float = 5) -> bool:
+    deadline = time.monotonic() + within
     while time.monotonic() < deadline:
         try:
             with open(f"/proc/{pid}/stat") as f:
                 if f.read().rsplit(")", 1)[-1].split()[0] == "Z":
-                    break
+                    return True
         except OSError:
-            break
+            return True
         time.sleep(0.05)
-    else:
-        pytest.fail("the grandchild outlived its isolated child")
+    return False
 
 
 def test_a_worker_of_jobs_2_that_forked_then_died_is_a_named_worker_death(pidfile, tmp_path):
@@ -114,6 +117,8 @@ def test_a_worker_of_jobs_2_that_forked_then_died_is_a_named_worker_death(pidfil
     assert rc == 2, err.getvalue()
     assert "the worker process exited with status 7" in err.getvalue()
     assert seconds < NOTICED_WITHIN
+    pids = [int(x) for x in pidfile.read_text().split()]
+    assert pids and all(_ended(p) for p in pids), "a worker's forked grandchild outlived it (in its process group)"
 
 
 def test_corpus_check_isolated_without_a_timeout_names_the_death_of_a_forking_implementation(pidfile):
