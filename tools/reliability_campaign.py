@@ -314,9 +314,8 @@ def markdown(w: Path):
     run(["validate", "hostile.urdf", "--samples", "2", "--out", str(w / "h")], w,
         env={"GITHUB_STEP_SUMMARY": str(w / "summary.md")})
     render = markdown_it.MarkdownIt("commonmark").enable("table").render
-    found = {name: [x for x in ("<img", "<h2>INJECTED") if x in render(path.read_text())]
-             for name, path in (("hostile.md", w / "h" / "hostile.md"), ("index.md", w / "h" / "index.md"),
-                                ("summary", w / "summary.md"))}
+    files = [p for p in (w / "h").glob("*.md")] + [w / "summary.md"]
+    found = {p.name: [x for x in ("<img", "<h2>INJECTED") if x in render(p.read_text())] for p in files}
     return not any(found.values()), str(found)
 
 

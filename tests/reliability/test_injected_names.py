@@ -64,11 +64,12 @@ def test_hostile_names_are_text_in_every_markdown_file(tmp_path, monkeypatch):
     rc = main(["validate", str(path), str(broken), "--samples", "3", "--implementation",
                f"{__name__}:WrongMassMatrix", "--out", str(out)], stdout=io.StringIO(), stderr=err)
     assert rc == 2, err.getvalue()                   # the broken robot: an input error; the other failed
-    report = (out / "hostile.md").read_text()
+    [robot_md] = [p for p in out.glob("*.md") if p.name != "index.md"]     # named by the robot's <robot name>
+    report = robot_md.read_text()
     shown = markdown_it.MarkdownIt("commonmark").enable("table").render(report)
     assert "INJECTED &lt;img" in shown and "M[j1x" in shown and "no gravity for" in shown   # there, as text
-    for name in ("hostile.md", "index.md"):
-        assert _injected((out / name).read_text()) == [], name
+    for path in (robot_md, out / "index.md"):
+        assert _injected(path.read_text()) == [], path.name
     assert _injected(summary.read_text()) == []
     assert np.all([line.count("|") - line.count("\\|") == 10 for line in report.splitlines()
                    if line.startswith("| mass_matrix")])       # the table's row stays 9 cells

@@ -12,7 +12,6 @@ and summarises the error (:data:`phasescrew.reference.metrics.ERROR_MEASURE`) in
 from __future__ import annotations
 
 import dataclasses
-import math
 import os
 import platform
 import re
@@ -28,17 +27,19 @@ from .._io import file_stem
 from .._version import __version__
 from ..errors import InvalidInputError, URDFError, URDFWarning
 from ..model.chain import Chain
+from ..model.options import LoadOptions
 from ..model.registry import resolve_robot
 from ..reference import loader_notes
-from ..reference.pinocchio import PinocchioReference, pinocchio_version
-from ..reference.precision import DEFAULT_DTYPE, agrees_at_precision, precision_band
+from ..reference.pinocchio import pinocchio_version
+from ..reference.precision import DEFAULT_DTYPE
 from ..reference.quantities import NAMES
-from .comparison import Comparison, checked_settings, extra_base, run_comparison
+from .comparison import Comparison, checked_settings, run_comparison
 from .diagnose.api import diagnose_values, unsupported
-from .diagnose.derivatives import diagnose_derivative
+from .diagnose.derivatives import derivative_findings
 from .diagnose.evidence import known_behaviours
 from .protocol import exception_text
 from .result import Report, Status
+from .verdicts import arbitrate_failing, diagnosis_dtype, conditioning, floating_base_hint, precision_verdicts, vacuous_reason
 
 __all__ = ["validate", "report_of", "DEFAULT_ROBOTS", "checked_settings", "load_robot_spec", "report_stems"]
 
@@ -115,29 +116,29 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
     """The :class:`Report` of a :class:`~.comparison.Comparison` (and, when some quantity fails and ``diagnose``
     is on, its diagnosis on the values already computed: the implementation is not run again)."""
     chain, results, notes = comparison.chain, dict(comparison.results), list(comparison.notes)
-    results = precision_verdicts(results, getattr(implementation, "DTYPE", DEFAULT_DTYPE), chain.nv,
-                                 comparison.solve_amplification)
+    dtype = getattr(implementation, "DTYPE", DEFAULT_DTYPE)
+    results = arbitrate_failing(comparison, precision_verdicts(comparison, results, dtype))
+    hint = floating_base_hint(chain)
+    if hint:
+        notes.append(hint)
     t2 = time.perf_counter()
-    searched = None
+    searched, found = None, None
     failing = any(results[k].status is Status.FAILED for k in NAMES if k in results)   # values: their diagnosis
     if diagnose and failing and unsupported(chain):
         notes.append(f"no diagnosis of the failing quantities: {unsupported(chain)}")
     elif diagnose and failing:
         found = diagnose_values(chain, comparison.values, comparison.reference, comparison.inputs, results,
                                 comparison.tolerance, implementation=comparison.implementation,
-                                messages=list(comparison.messages), known=known_behaviours(implementation))
+                                messages=list(comparison.messages), known=known_behaviours(implementation),
+                                dtype=diagnosis_dtype(implementation))
         for k, entries in found.findings.items():
             results[k] = dataclasses.replace(results[k], diagnosis=entries)
         searched = {"states": found.states, **found.search,
                     "localization": {k: v["sentence"] for k, v in found.localization.items()}, "parts": found.parts}
-    failing_derivatives = [k for k in comparison.derivatives.get("reference", {})
-                           if results[k].status is Status.FAILED]
-    if diagnose and failing_derivatives:      # localised by column and term, with the derivatives' hypotheses
-        d, ref_model = comparison.derivatives, PinocchioReference(chain)
-        for k in failing_derivatives:
-            results[k] = dataclasses.replace(results[k], diagnosis=diagnose_derivative(
-                chain, k, d["values"][k], d["reference"][k], d["inputs"], results[k].scale, results[k].tolerance,
-                ref_model=ref_model, value_results=results))
+    if diagnose and comparison.derivatives.get("reference"):   # by column, term, frame; against its own values
+        for k, entries in derivative_findings(chain, comparison.derivatives, results,
+                                              found.causes if found is not None else {}).items():
+            results[k] = dataclasses.replace(results[k], diagnosis=entries)
     t_diag = time.perf_counter() - t2
     return Report(
         robot={"name": chain.name, "source": str(chain.source), "sha256": chain.urdf_sha256,
@@ -153,29 +154,13 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
         quantities=results,
         diagnostics={"loader_warnings": list(chain.diagnostics), "pinocchio_notes": _loader_notes(chain),
                      "notes": notes, "max_condition_number": comparison.max_condition_number,
-                     "singular_joints": list(chain.singular_joints), "diagnosis": searched},
-        passed=bool(comparison.passed),
+                     "singular_joints": list(chain.singular_joints), "diagnosis": searched,
+                     "conditioning": conditioning(comparison, dtype), "vacuous": vacuous_reason(chain, results),
+                     "floating_base_hint": hint},
+        passed=all(r.passed for r in results.values() if r.status is not Status.SKIPPED),
         timings={**comparison.timings, "diagnosis": t_diag},
         errors=dict(comparison.errors),
     )
-
-
-def precision_verdicts(results: dict, dtype, dof: int, condition) -> dict:
-    """``results`` with the precision verdict of :mod:`phasescrew.reference.precision` on every compared one.
-
-    Each passed or failed result records ``dtype`` and its band ``precision_tolerance``; a failed one with
-    finite output and ``max_rel_error`` within the band gets ``agrees_at_precision`` (it stays failed).
-    """
-    dtype = str(np.dtype(dtype))
-    out = dict(results)
-    for k, r in results.items():
-        if r.status not in (Status.PASSED, Status.FAILED):
-            continue
-        band = precision_band(dtype, k, dof, condition.get(k, math.inf) if isinstance(condition, dict) else condition)
-        within = (r.status is Status.FAILED and r.non_finite_states == 0 and extra_base(r) is None
-                  and agrees_at_precision(r.max_rel_error, band))
-        out[k] = dataclasses.replace(r, dtype=dtype, precision_tolerance=band, agrees_at_precision=within)
-    return out
 
 
 def _backend_setting(implementation) -> dict:
@@ -196,21 +181,24 @@ def _model_description(chain: Chain) -> dict:
     return out
 
 
-def load_robot_spec(spec: str, strict: bool = False, floating_base: bool = False, mimic: bool = False) -> Chain:
+def load_robot_spec(spec: str, strict: bool = False, floating_base: bool = False, mimic: bool = False, *,
+                    options: LoadOptions | None = None) -> Chain:
     """A robot named on a command line (a name or a URDF path), loaded for a report set.
 
     The loader's warnings are not shown (each report lists them); a
     :class:`~phasescrew.errors.URDFError` on a file says on the same line
     what Pinocchio's loader does with it; a robot without a moving joint is
-    an :class:`InvalidInputError`. Shared by ``validate`` and ``conformance``.
+    an :class:`InvalidInputError`. ``options`` (the CLI's ``--package-path``, ``--xacro-arg``, ...) is
+    amended by the flags given. Shared by ``validate`` and ``conformance``.
     """
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", URDFWarning)     # the report lists them (chain.diagnostics)
-            chain = resolve_robot(spec, strict=strict, floating_base=floating_base, mimic=mimic)
+            chain = resolve_robot(spec, options=options, strict=strict or None, floating_base=floating_base or None,
+                                  mimic=mimic or None)
     except URDFError as exc:
         # Say what Pinocchio's loader would have done with the file we reject, on the same line.
-        if exc.file and Path(exc.file).is_file():
+        if exc.file and Path(exc.file).is_file() and not str(exc.file).lower().endswith(".xacro"):
             notes = [re.sub(r" \(phasescrew rejects it: .*\)$", "", n) for n in loader_notes.pinocchio_notes(exc.file)
                      if not n.startswith("Pinocchio notes unavailable")]
             if notes:

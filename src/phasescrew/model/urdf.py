@@ -78,7 +78,6 @@ from __future__ import annotations
 
 import hashlib
 import math
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -96,6 +95,7 @@ from .context import Context
 from .mimic import MIMIC_JOINT_TYPES, check_mimics
 from .numbers import check_magnitudes, read_number, read_optional_numbers, read_vector
 from .tree import names_text, root_link
+from .urdf_types import URDFJoint, URDFLink, URDFModel
 from .xml_safety import (
     MAX_ELEMENTS,
     check_xacro_attributes,
@@ -116,67 +116,6 @@ SUPPORTED_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floati
 INERTIA_RTOL = 1e-4
 INERTIA_ATOL_PER_KG = 1e-12          # kg m^2 per kg: the mass spread over 1 micrometre
 AXIS_NORM_TOL = 1e-6
-
-
-@dataclass(frozen=True)
-class URDFLink:
-    """A ``<link>``: mass, centre of mass and inertia as written (link frame)."""
-
-    name: str
-    mass: float = 0.0
-    com_xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    com_rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    #: rotational inertia about the centre of mass, in the ``<inertial><origin>`` frame
-    inertia: tuple[tuple[float, ...], ...] = ((0.0,) * 3,) * 3
-    has_inertial: bool = False
-    line: int | None = None
-
-
-@dataclass(frozen=True)
-class URDFJoint:
-    """A ``<joint>`` as written."""
-
-    name: str
-    type: str
-    parent: str
-    child: str
-    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
-    has_limit: bool = False
-    lower: float | None = None
-    upper: float | None = None
-    mimic: str | None = None
-    line: int | None = None
-    mimic_line: int | None = None
-    mimic_multiplier: float = 1.0          # URDF's defaults: q = 1 q_master + 0
-    mimic_offset: float = 0.0
-
-
-@dataclass(frozen=True)
-class URDFModel:
-    """A validated URDF tree: ``root`` link, links and joints by name."""
-
-    name: str
-    links: dict[str, URDFLink]
-    joints: dict[str, URDFJoint]
-    root: str
-    source: str                    # the path, or "<string>"
-    text: str = field(repr=False)
-    sha256: str = ""
-    diagnostics: tuple[str, ...] = ()
-
-    @property
-    def file(self) -> str | None:
-        """The path, or ``None`` for URDF text."""
-        return None if self.source == "<string>" else self.source
-
-    def children(self) -> dict[str, list[URDFJoint]]:
-        """Joints below each link, in document order."""
-        out: dict[str, list[URDFJoint]] = {name: [] for name in self.links}
-        for j in self.joints.values():
-            out[j.parent].append(j)
-        return out
 
 
 # --------------------------------------------------------------------------- parsing
@@ -215,6 +154,22 @@ def _check_inertia(link: URDFLink, in_el, ctx: Context) -> None:
                  in_el, "link", link.name)
 
 
+class _Unread(Exception):
+    """A part of an ``<inertial>`` that urdfdom cannot read: ``reason`` at element ``el``."""
+
+    def __init__(self, reason: str, el) -> None:
+        super().__init__(reason)
+        self.reason, self.el = reason, el
+
+
+def _readable(read, *args):
+    """``read(*args)``, a malformed or missing number raised as :class:`_Unread` (urdfdom stops reading there)."""
+    try:
+        return read(*args)
+    except URDFValueError as exc:
+        raise _Unread(exc.reason, args[0] if read is read_vector else args[2]) from None
+
+
 def _parse_link(el, ctx: Context) -> URDFLink:
     name = el.get("name")
     if name is None or not name.strip():
@@ -222,33 +177,67 @@ def _parse_link(el, ctx: Context) -> URDFLink:
     inertial = el.find("inertial")
     if inertial is None:
         return URDFLink(name=name, line=ctx.line(el))
-    origin = inertial.find("origin")
-    xyz = read_vector(origin, "xyz", ctx, "link", name, (0, 0, 0))
-    rpy = read_vector(origin, "rpy", ctx, "link", name, (0, 0, 0))
-    check_magnitudes(ctx, origin, "link", name, xyz=("length", xyz), rpy=("angle", rpy))
-    mass_el = inertial.find("mass")
-    if mass_el is None:
-        raise ctx.error("no <mass>", inertial, "link", name, kind=URDFValueError)
-    mass = read_number(mass_el.get("value"), ctx, mass_el, "value", "link", name)
-    if mass < 0:
-        raise ctx.error(f"negative mass {mass:g}", mass_el, "link", name, kind=URDFValueError)
-    check_magnitudes(ctx, mass_el, "link", name, value=("mass", (mass,)))
-    in_el = inertial.find("inertia")
-    if in_el is None:
-        raise ctx.error("no <inertia>", inertial, "link", name, kind=URDFValueError)
-    vals = {k: read_number(in_el.get(k), ctx, in_el, k, "link", name)
-            for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
-    check_magnitudes(ctx, in_el, "link", name, **{k: ("inertia", (v,)) for k, v in vals.items()})
-    inertia = ((vals["ixx"], vals["ixy"], vals["ixz"]),
-               (vals["ixy"], vals["iyy"], vals["iyz"]),
-               (vals["ixz"], vals["iyz"], vals["izz"]))
-    link = URDFLink(name=name, mass=mass, com_xyz=xyz, com_rpy=rpy, inertia=inertia,
+    got: dict = {}
+    try:
+        _read_inertial(inertial, ctx, name, got)
+    except _Unread as gap:
+        _warn_unread(gap, inertial, ctx, name, got)
+    zero = ((0.0,) * 3,) * 3
+    link = URDFLink(name=name, mass=got.get("mass", 0.0), com_xyz=got.get("xyz", (0.0, 0.0, 0.0)),
+                    com_rpy=got.get("rpy", (0.0, 0.0, 0.0)), inertia=got.get("inertia", zero),
                     has_inertial=True, line=ctx.line(el))
-    _check_inertia(link, in_el, ctx)
+    if "inertia" in got:
+        _check_inertia(link, inertial.find("inertia"), ctx)
     return link
 
 
-def _parse_joint(el, ctx: Context) -> URDFJoint:
+def _read_inertial(inertial, ctx: Context, name: str, got: dict) -> None:
+    """Read an ``<inertial>`` into ``got`` as urdfdom does: ``<origin>``, then ``<mass>``, then ``<inertia>``.
+
+    urdfdom (6.0, Pinocchio's) stops at the first part it cannot read -- a missing ``<mass>`` or
+    ``<inertia>``, a missing attribute, a malformed number -- logs it and keeps the link with what it read
+    before (the rest zero): :class:`_Unread` says where. The six inertia entries are read all or none.
+    A negative mass and numbers over the magnitude bounds are errors all the same (:mod:`.checks`).
+    """
+    origin = inertial.find("origin")
+    xyz = _readable(read_vector, origin, "xyz", ctx, "link", name, (0, 0, 0))
+    rpy = _readable(read_vector, origin, "rpy", ctx, "link", name, (0, 0, 0))
+    check_magnitudes(ctx, origin, "link", name, xyz=("length", xyz), rpy=("angle", rpy))
+    got.update(xyz=xyz, rpy=rpy)
+    mass_el = inertial.find("mass")
+    if mass_el is None:
+        raise _Unread("no <mass>", inertial)
+    mass = _readable(read_number, mass_el.get("value"), ctx, mass_el, "value", "link", name)
+    if mass < 0:
+        raise ctx.error(f"negative mass {mass:g}: not a physical body (Pinocchio loads it as written, with an "
+                        "indefinite mass matrix; phasescrew refuses it)", mass_el, "link", name, kind=URDFValueError)
+    check_magnitudes(ctx, mass_el, "link", name, value=("mass", (mass,)))
+    got["mass"] = mass
+    in_el = inertial.find("inertia")
+    if in_el is None:
+        raise _Unread("no <inertia>", inertial)
+    vals = {k: _readable(read_number, in_el.get(k), ctx, in_el, k, "link", name)
+            for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
+    check_magnitudes(ctx, in_el, "link", name, **{k: ("inertia", (v,)) for k, v in vals.items()})
+    got["inertia"] = ((vals["ixx"], vals["ixy"], vals["ixz"]),
+                      (vals["ixy"], vals["iyy"], vals["iyz"]),
+                      (vals["ixz"], vals["iyz"], vals["izz"]))
+
+
+def _warn_unread(gap: _Unread, inertial, ctx: Context, name: str, got: dict) -> None:
+    """The warning (an error in strict mode) for an ``<inertial>`` read as urdfdom reads it, up to ``gap``."""
+    if "mass" not in got:
+        got.pop("xyz", None), got.pop("rpy", None)
+        kept = "the link is massless (its <inertial> is dropped)"
+    else:
+        kept = (f"mass {got['mass']:g} kg at the <inertial><origin>, with a zero rotational inertia "
+                "(a point mass)")
+    el = gap.el if gap.el is not None else inertial
+    ctx.warn(f"{gap.reason}: read as urdfdom reads it, which stops reading the <inertial> there: {kept}",
+             el, "link", name)
+
+
+def _parse_joint(el, ctx: Context, coupled: bool = False) -> URDFJoint:
     name = el.get("name")
     if name is None or not name.strip():
         raise ctx.error("joint without a name", el, "joint", kind=URDFStructureError)
@@ -300,6 +289,11 @@ def _parse_joint(el, ctx: Context) -> URDFJoint:
         if mimic is None or not mimic.strip():
             raise ctx.error("no joint= attribute", mimic_el, "joint", name, kind=URDFValueError)
         coupling = read_optional_numbers(mimic_el, ("multiplier", "offset"), ctx, "joint", name)
+        if coupled:                              # the numbers enter the physics (model/checks.py)
+            offset_kind = "length" if jtype == "prismatic" else "angle"
+            check_magnitudes(ctx, mimic_el, "joint", name,
+                             **{k: (kind, (coupling[k],)) for k, kind in (("multiplier", "ratio"),
+                                                                          ("offset", offset_kind)) if k in coupling})
     return URDFJoint(name=name, type=jtype, parent=parent_el.get("link"), child=child_el.get("link"),
                      xyz=xyz, rpy=rpy, axis=axis, has_limit=limit_el is not None,
                      lower=lim.get("lower"), upper=lim.get("upper"), mimic=mimic, line=ctx.line(el),
@@ -320,10 +314,11 @@ def parse_urdf(source, *, strict: bool = False, source_name: str | None = None, 
     :func:`phasescrew.model.mimic.check_mimics`) instead of warning that they are ignored.
     """
     text, file = _read_source(source)
-    if file is not None and source_name:
-        file = str(source_name)                 # how the file is named in messages and in URDFModel.source
-    root, lines, namespaces = parse_xml(text, file)
-    ctx = Context(file, lines, strict)
+    if source_name:
+        file = str(source_name)                 # how the file (or the text) is named in messages and in URDFModel.source
+    parsed = parse_xml(text, file)
+    root, namespaces = parsed.root, parsed.namespaces
+    ctx = Context(file, parsed.lines, strict)
     check_xacro_elements(root, namespaces, ctx)
     strip_default_namespace(root, namespaces)
     if root.tag != "robot":
@@ -331,6 +326,12 @@ def parse_urdf(source, *, strict: bool = False, source_name: str | None = None, 
                         name=root.get("name"), kind=URDFSyntaxError)
     check_xacro_attributes(root, ctx)
     robot_name = root.get("name") or (Path(file).stem if file else "robot")
+    if parsed.undeclared:
+        prefixes = ", ".join(f"{prefix!r} (line {line})" for prefix, line in parsed.undeclared)
+        ctx.warn(f"undeclared namespace prefix(es) {prefixes}: their elements and attributes are read as plain "
+                 "names (e.g. <limit drake:acceleration=...> is a <limit> with an attribute 'drake:acceleration'), "
+                 "as urdfdom, which knows no namespaces, reads them", None, "robot", robot_name,
+                 line=parsed.undeclared[0][1])
 
     links: dict[str, URDFLink] = {}
     for el in root.findall("link"):
@@ -350,7 +351,7 @@ def parse_urdf(source, *, strict: bool = False, source_name: str | None = None, 
     joints: dict[str, URDFJoint] = {}
     child_of: dict[str, str] = {}
     for el in root.findall("joint"):
-        joint = _parse_joint(el, ctx)
+        joint = _parse_joint(el, ctx, mimic)
         if joint.name in joints:
             raise ctx.error(f"duplicate joint name (first defined at line {joints[joint.name].line})", el,
                             "joint", joint.name, kind=URDFStructureError)
