@@ -14,13 +14,9 @@ One module for every process phasescrew starts: the workers of
 * **Children never write files.** They send their result to the parent
   through a pipe; the parent writes (atomically, :mod:`._io`). Nothing is
   written after the parent has gone.
-* **A death is seen by the exit.** The parent notices that a child ended
-  through the child's ``pidfd`` (Linux 5.3+; elsewhere ``waitpid`` every
-  0.1 s), never by the end of file of the pipe: a process the
-  implementation forked without ``exec`` holds the pipe's write end for as
-  long as it lives. Such a forked copy has that descriptor pointed at
-  ``/dev/null`` (an ``os.register_at_fork`` hook), and every child is a
-  subreaper whose descendants are killed when it is closed.
+* **A death is seen by the exit** (the child's ``pidfd``, else ``waitpid``), never by the pipe's end of
+  file, which a process the implementation forked without ``exec`` holds; such a copy gets that descriptor
+  pointed at ``/dev/null`` (an ``os.register_at_fork`` hook) and dies with its child's process group.
 * **The parent decides.** Children ignore ``SIGINT`` (a terminal's Ctrl-C
   reaches the whole process group) and take ``SIGTERM``'s default action;
   when the parent is interrupted, or fails, it kills its children with
@@ -323,17 +319,15 @@ _result_fd: int | None = None
 
 
 def _forget_result_pipe() -> None:
-    """After a fork in a child (the implementation's ``os.fork``, a child of its own): the new process's copy of
-    the result pipe's write end points at ``/dev/null``, so that it neither keeps the pipe open nor writes into it
-    (a forked copy that returns into phasescrew's code would send its messages to nowhere)."""
+    """In a process forked by a child: its copy of the result pipe's write end points at ``/dev/null`` (it
+    neither holds the pipe open nor writes into it; the descriptor stays valid for its Connection object)."""
     global _result_fd
     fd, _result_fd = _result_fd, None
-    if fd is None:
-        return
-    with contextlib.suppress(OSError):
-        null = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(null, fd)                    # the descriptor stays valid (the Connection object still closes it)
-        os.close(null)
+    if fd is not None:
+        with contextlib.suppress(OSError):
+            null = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(null, fd)
+            os.close(null)
 
 
 os.register_at_fork(after_in_child=_forget_result_pipe)
@@ -341,14 +335,10 @@ os.register_at_fork(after_in_child=_forget_result_pipe)
 
 def _child_main(conn, parent_pid: int, target, args, group: bool = False, mark: str = "") -> None:
     global _result_fd
-    with contextlib.suppress(OSError):
-        if group:
-            os.setsid()                      # its own session and process group: ended whole (Child.close)
-        else:
-            os.setpgid(0, 0)                 # its own process group (the parent sets it too): ended whole
-    if mark:
-        os.environ[ISOLATION_MARK] = mark    # inherited by whatever it starts, a new session included
-        _prctl(_PR_SET_CHILD_SUBREAPER, 1)   # orphans of what it starts stay its descendants while it lives
+    with contextlib.suppress(OSError):       # a session (isolated) or a process group of its own: ended whole
+        os.setsid() if group else os.setpgid(0, 0)
+    os.environ[ISOLATION_MARK] = mark        # inherited by whatever it starts, a new session included
+    _prctl(_PR_SET_CHILD_SUBREAPER, 1)       # orphans of what it starts stay its descendants while it lives
     _result_fd = conn.fileno()
     child_setup(parent_pid)
     try:
@@ -375,19 +365,13 @@ class Child:
     through ``fork`` (never pickled); messages are pickled. A target that
     raises sends ``("raise", exception, traceback_text)``.
 
-    Every child is the leader of a process group of its own, and :meth:`close`
-    kills the whole group (``SIGKILL`` to ``-pid``) before reaping the child,
-    on a timeout, a crash or a normal end alike: helper processes it started
-    (a solver server, a Python process the implementation forked without
-    ``exec``) go with it. ``group=True`` (an isolated implementation): the
-    group is a session of its own. On Linux, helpers that left the group (a
-    session of their own, ``start_new_session=True``) go too: the child
-    marks its environment (:data:`ISOLATION_MARK`: seen by what it starts with
-    ``exec``) and is a child subreaper, and :meth:`close` kills every process
-    that carries the mark or descends from the child
-    (:func:`kill_descendants`). A helper that leaves the group, clears its
-    environment and loses its parent (a crash of the child), or outlives a
-    ``SIGKILL`` of phasescrew itself, is beyond this.
+    Every child leads a process group (``group=True``, an isolated implementation: a session) that
+    :meth:`close` kills whole before reaping it, on a timeout, a crash or a normal end alike: helpers it
+    started (a solver server, a Python fork) go with it. On Linux, helpers that left the group go too: the
+    child marks its environment (:data:`ISOLATION_MARK`, seen by what it starts with ``exec``) and is a child
+    subreaper, and :meth:`close` kills what carries the mark or descends from it (:func:`kill_descendants`).
+    A helper that leaves the group, clears its environment and loses its parent (a crash of the child), or
+    outlives a ``SIGKILL`` of phasescrew itself, is beyond this.
     """
 
     def __init__(self, target, args=(), *, group: bool = False) -> None:
@@ -414,47 +398,35 @@ class Child:
         return self.process.pid
 
     def waitables(self) -> list:
-        """What :func:`multiprocessing.connection.wait` waits on for this child: its pipe and, where the kernel
-        gives one (Linux 5.3+), its ``pidfd``, readable once the child has ended."""
+        """Its pipe and, where the kernel gives one (Linux 5.3+), its ``pidfd`` (readable once it ended)."""
         return [self.conn] + ([self.process.sentinel] if self.process.sentinel is not None else [])
 
     def recv(self, timeout: float | None = None):
-        """The next message; ``TimeoutError`` after ``timeout`` seconds; :class:`ChildExited` when it ended.
-
-        The child's end is seen by its exit (its ``pidfd``, else ``waitpid`` every :data:`_EXIT_POLL`
-        seconds), not by the end of file of the pipe: a process the implementation forked holds the pipe's
-        write end for as long as it lives. Messages the child sent before it ended are delivered first.
-        """
+        """The next message; ``TimeoutError`` after ``timeout`` seconds; :class:`ChildExited` once it ended (seen
+        by its exit: ``pidfd``, else ``waitpid`` every :data:`_EXIT_POLL` s); messages sent before come first."""
         from multiprocessing.connection import wait
         deadline = None if timeout is None else time.monotonic() + max(0.0, float(timeout))
         watched = self.waitables()
         while True:
             left = None if deadline is None else max(0.0, deadline - time.monotonic())
-            step = left if self.process.sentinel is not None else (
-                _EXIT_POLL if left is None else min(left, _EXIT_POLL))
-            ready = wait(watched, step)
+            poll = _EXIT_POLL if left is None else min(left, _EXIT_POLL)      # where there is no pidfd
+            ready = wait(watched, left if self.process.sentinel is not None else poll)
             if self.conn in ready:
-                try:
+                with contextlib.suppress(EOFError):
                     return self.conn.recv()
-                except EOFError:
-                    return self._ended()
+                return self._ended()
             if ready or not self.process.is_alive():
                 return self._ended()
             if deadline is not None and time.monotonic() >= deadline:
                 raise TimeoutError(f"no message within {timeout} s")
 
     def _ended(self):
-        """The child has ended: a message still in the pipe (sent before the end), else :class:`ChildExited`.
-
-        The pipe is read without blocking from here on: a message the child did not finish writing, in a
-        pipe a forked process still holds, is no message."""
-        with contextlib.suppress(OSError, ValueError):
+        """The child ended: a message it sent before, else :class:`ChildExited` (read without blocking: a message
+        it did not finish writing, in a pipe a forked process still holds, is none)."""
+        with contextlib.suppress(OSError, ValueError, EOFError):
             os.set_blocking(self.conn.fileno(), False)
             if self.conn.poll(0):
-                try:
-                    return self.conn.recv()
-                except (EOFError, OSError):
-                    pass
+                return self.conn.recv()
         self.process.join()
         raise ChildExited(self.process.exitcode) from None
 
@@ -464,15 +436,15 @@ class Child:
                 self.process.kill()
 
     def close(self) -> None:
-        """Kill (if still running) and reap the child, with its process group if it has one, and every process
-        it started (by ancestry and by the mark: :func:`kill_descendants`); close the pipe."""
+        """Kill (if still running) and reap the child, its process group and what it started; close the pipe."""
         kill_descendants(self.process.pid, self.mark)      # every helper it started, by ancestry and by the mark
-        self.process.kill_group()            # the child and its process group (it is not reaped yet): a Python
-                                             # process it forked without exec is in the group, not in the mark
+        self.process.kill_group()            # the child and its group (not reaped yet): a Python fork is there
         self.kill()
         kill_descendants(self.process.pid, self.mark)      # what they started while they were being killed
         self.process.join()
-        self.process.close_sentinel()
+        with contextlib.suppress(Exception):                # the pidfd (None where there is none: TypeError)
+            os.close(self.process.sentinel)  # type: ignore[arg-type]
+        self.process.sentinel = None
         with contextlib.suppress(Exception):
             self.conn.close()
 
@@ -525,11 +497,6 @@ class _Forked:
         self.exitcode = os.waitstatus_to_exitcode(status)
         return True
 
-    def close_sentinel(self) -> None:
-        if self.sentinel is not None:
-            with contextlib.suppress(OSError):
-                os.close(self.sentinel)
-            self.sentinel = None
 
     def kill_group(self) -> None:
         if self.exitcode is None:
