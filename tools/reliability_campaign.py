@@ -1,4 +1,7 @@
-"""Re-run the reliability campaign's cases end to end (not a test: a few minutes; run it at a merge).
+"""Re-run the reliability campaign's cases end to end (not a test; run it at a merge).
+
+About 10 minutes on a loaded 2-core machine, 8 of them in case 7 (tiago_dual's 56 derivative states under
+3 GiB now fit and run; ``--only`` without 7 takes 2 minutes).
 
     python tools/reliability_campaign.py [--only NAME,...] [--keep DIR] [--list]
 
