@@ -10,9 +10,9 @@ GitHub renders Markdown with raw HTML allowed, so both are escaped:
   no emphasis, no links); the fence is one backtick longer than any run inside, and control characters
   (newlines) are shown as their escapes (:func:`visible`), so that the span stays on its line;
 * :func:`md_text` -- a message: its own code spans (text between backticks) become :func:`md_code` spans; the
-  rest has its white space collapsed to single spaces, ``& < >`` as HTML entities, and the characters that
-  open Markdown constructs (``\\ ` * [ ] # ~``, ``_`` at a word's edge, a list marker at the start)
-  backslash-escaped;
+  rest has its white space collapsed to single spaces, ``& < >`` as HTML entities, and what opens a
+  Markdown construct backslash-escaped: ``\\ ` * ~``, ``_`` at a word's edge, the ``](`` of a link and the
+  ``![`` of an image, the ``]:`` of a link definition, a list marker or a heading's ``#`` at the start (brackets alone stay: ``M[j1, j2]``);
 * :func:`md_cell` -- a table cell: ``|`` as ``\\|`` (GitHub's tables split on a bare pipe, even inside a code
   span, and honour the escape there too).
 
@@ -28,9 +28,10 @@ __all__ = ["visible", "md_code", "md_text", "md_cell"]
 _CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f\u2028\u2029]")
 _NAMED = {"\n": "\\n", "\r": "\\r", "\t": "\\t"}
 _SPAN = re.compile(r"`([^`\n]*)`")
-_PUNCT = re.compile(r"([\\`*\[\]#~])")
+_PUNCT = re.compile(r"([\\`*~])")
+_LINK = re.compile(r"(!)\[|\](?=[(\[:])")          # an image's "![", a link's "](" or "][", a definition's "]:"
 _EDGE_UNDERSCORE = re.compile(r"(?<![A-Za-z0-9])_|_(?![A-Za-z0-9])")
-_LEADING = re.compile(r"^(\s*)(?:([-+])(?=[\s-]|$)|(\d{1,9})([.)])(?=\s|$))")
+_LEADING = re.compile(r"^(\s*)(?:([-+#])(?=[\s\-#]|$)|(\d{1,9})([.)])(?=\s|$))")
 
 
 def visible(text) -> str:
@@ -54,6 +55,7 @@ def _plain(text: str) -> str:
     t = _CONTROL.sub(" ", text)
     t = t.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
     t = _PUNCT.sub(r"\\\1", t)
+    t = _LINK.sub(lambda m: "!\\[" if m.group(1) else "\\]", t)
     t = _EDGE_UNDERSCORE.sub(r"\\_", t)
     return _LEADING.sub(_unlisted, t)             # a list marker or a rule at the start: text
 

@@ -71,7 +71,7 @@ def test_the_worst_entry_is_named_by_its_joint_with_both_values(report):
     label, ours, ref = w.entry("gravity_torque", chain.joint_names)
     assert label == f"g[{chain.joint_names[1]}]"          # the flipped joint deviates by 2 |g_1|
     assert ours == pytest.approx(-ref, rel=1e-12) and ref != 0
-    md = rp.to_markdown(report).replace("\\[", "[").replace("\\]", "]")      # brackets are escaped Markdown
+    md = rp.to_markdown(report)
     assert f"state {w.index}: g[{chain.joint_names[1]}] = {ours:.6g} vs {ref:.6g}" in md
     M_label, _, _ = report.quantities["mass_matrix"].worst_state.entry("mass_matrix", chain.joint_names)
     assert M_label == f"M[{chain.joint_names[0]}, {chain.joint_names[0]}]"

@@ -51,7 +51,7 @@ def memory_need(chain: Chain, samples: int, names: Sequence[str], derivative_nam
 
 
 _PARTS = {"states": "8 bytes per state for each quantity compared", "chunks": "the arrays of one chunk of states",
-          "pinocchio": "Pinocchio's Model and Data, whose second-order derivative tensors are 34 nv^3 bytes",
+          "pinocchio": "Pinocchio's Model and Data, whose second-order derivative tensors are 32 nv^3 bytes",
           "derivatives": "the derivative quantities on their states (dM_dq is nv^3 numbers per state)"}
 
 

@@ -5,8 +5,8 @@ Both grow faster than the robot, and both end a process without a Python excepti
 phasescrew estimates them before it calls Pinocchio:
 
 * **Memory.** Pinocchio 3's ``Data`` holds four ``nv x nv x nv`` tensors (the second-order derivatives of
-  the inverse dynamics), so one ``Data`` takes about :data:`DATA_BYTES_PER_NV3` ``nv**3`` bytes: 0.86 GB for
-  a 300-joint chain, 32 GB for 1,000 joints (measured with Pinocchio 3.x: 32.7, 34.4 and 37.4 bytes per
+  the inverse dynamics), so one ``Data`` takes about :data:`DATA_BYTES_PER_NV3` ``nv**3`` bytes: 0.97 GB for
+  a 300-joint chain, 36 GB for 1,000 joints (measured with Pinocchio 3.x: 32.7, 34.4 and 37.4 bytes per
   ``nv**3`` at ``nv`` = 500, 200 and 100, the rest ``nv**2`` terms). Its ``Model`` keeps, per joint, the joints
   that support it and its subtree: :data:`MODEL_BYTES_PER_PAIR` bytes per (joint, ancestor) pair, 0.8 GB for a
   5,000-joint serial chain. :func:`pinocchio_bytes` is the sum, the reference's share of
@@ -32,10 +32,11 @@ __all__ = ["DATA_BYTES_PER_NV3", "MODEL_BYTES_PER_PAIR", "STACK_BYTES_PER_LINK",
            "THREAD_ABOVE_LINKS", "pinocchio_bytes", "data_bytes", "model_bytes", "parse_stack_bytes", "with_parse_stack",
            "memory_available"]
 
-#: Bytes of one ``pinocchio.Data`` per ``nv**3`` (its four second-order derivative tensors, rounded up).
-DATA_BYTES_PER_NV3 = 34
+#: Bytes of one ``pinocchio.Data`` per ``nv**3`` (its four second-order derivative tensors, 32, and the
+#: allocator's share, rounded up).
+DATA_BYTES_PER_NV3 = 36
 #: Bytes per ``nv**2`` of one ``pinocchio.Data`` (its matrices; measured about 540).
-DATA_BYTES_PER_NV2 = 600
+DATA_BYTES_PER_NV2 = 800
 #: Bytes of a ``pinocchio.Model`` per (joint, supporting joint) pair (measured 92 to 120).
 MODEL_BYTES_PER_PAIR = 128
 #: Bytes of a ``pinocchio.Model`` per joint (names, frames, inertias, placements), rounded up.
@@ -69,7 +70,7 @@ def memory_available() -> int | None:
 def data_bytes(nv: int) -> int:
     """About how many bytes one ``pinocchio.Data`` of a model with ``nv`` velocity coordinates takes."""
     nv = int(nv)
-    return DATA_BYTES_PER_NV3 * nv ** 3 + DATA_BYTES_PER_NV2 * nv ** 2 + 2 ** 20
+    return DATA_BYTES_PER_NV3 * nv ** 3 + DATA_BYTES_PER_NV2 * nv ** 2 + 4 * 2 ** 20
 
 
 def model_bytes(chain: Chain) -> int:
