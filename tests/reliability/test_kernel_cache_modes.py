@@ -118,13 +118,13 @@ FULL = r"""
 import os, resource, signal
 signal.signal(signal.SIGXFSZ, signal.SIG_IGN)       # a write past the limit fails with EFBIG, as on a full disk
 resource.setrlimit(resource.RLIMIT_FSIZE, (4096, 4096))
-""" + GRAVITY
+""" + GRAVITY.replace("gravity_torque", "potential_energy")   # the kernel that compiles fastest (half gravity's)
 
 
 @pytest.mark.slow
 def test_a_full_disk_runs_the_kernels_uncached_with_one_warning(tmp_path):
     """A fresh cache where no file of more than 4 kB can be written (RLIMIT_FSIZE: every object file fails as
-    on a full disk): gravity compiles in memory, one warning, the numpy engine's numbers; no error."""
+    on a full disk): the potential energy compiles in memory, one warning, the numpy engine's numbers."""
     run = _python(FULL, {"PHASESCREW_CACHE_DIR": str(tmp_path / "cache")}, timeout=900)
     assert run.returncode == 0, run.stderr[-3000:]
     out = json.loads(run.stdout)
