@@ -83,4 +83,5 @@ def test_plain_text_reads_the_same_once_rendered():
     message = "link <img src=x> of joint_1 [j2] & #3 has no `<inertial>`; 5 * 2"
     p = _parse(md_text(message))
     assert html.unescape("".join(p.text)).strip() == message.replace("`", "")     # the code span's text, as code
-    assert re.search(r"dM_dq", md_text("dM_dq and gravity_torque")) and "\\_" not in md_text("dM_dq")
+    assert re.search(r"dM_dq", md_text("dM_dq and gravity_torque"))
+    assert "\\_" not in md_text("dM_dq")

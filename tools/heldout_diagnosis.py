@@ -47,7 +47,7 @@ from xml.etree import ElementTree as ET
 import numpy as np
 
 import phasescrew as ps
-from phasescrew.harness.diagnose import REGISTRY
+from phasescrew.diagnosis import REGISTRY
 from phasescrew.model.random_urdf import NumpyDraw, random_urdf
 
 REPAIRS = {k for k, h in REGISTRY.items() if h.inertia_repair}
@@ -326,7 +326,7 @@ BUGS = ("joint_rpy_ignored", "axis_unnormalised", "mass_unit", "inertia_permuted
 
 def bugs_part(trees: int, samples: int) -> dict:
     """The importer bugs planted on random trees (module docstring): per hypothesis, rows, named, wrong."""
-    from phasescrew.harness.diagnose import shown
+    from phasescrew.report.shown import shown
     stats = {b: collections.Counter() for b in BUGS}
     wrong, seconds = [], []
     for seed in range(trees):

@@ -8,9 +8,9 @@ world inertias (32), momentum co-screws (33), kinetic/potential energy
 leading axes.
 
 Layers, each importing only those below it: :mod:`.algebra`, :mod:`.model`,
-:mod:`.engine`, :mod:`.reference`, then :mod:`.harness` and :mod:`.paper`
-(which never import each other), :mod:`.bench`, :mod:`.testing` and
-:mod:`.cli` on top.
+:mod:`.engine`, :mod:`.reference`, then :mod:`.report`, :mod:`.diagnosis` and
+:mod:`.compare` beside :mod:`.paper` (which imports none of them), :mod:`.bench`,
+:mod:`.testing` and :mod:`.cli` on top (docs/architecture.md has the table).
 """
 
 from __future__ import annotations
@@ -22,10 +22,12 @@ from .engine import (bias_force, coriolis_matrix, current_screws, dH_dp, dH_dq, 
                      link_twists, mass_matrix, momentum, momentum_coscrews, momentum_rate, neutral_configuration,
                      potential_energy, space_jacobian, total_momentum)
 from .errors import PhasescrewError, RobotNotFoundError, SingularMassMatrixError, URDFError, URDFWarning
-from .model import Chain, LoadOptions, build_chain, load_robot, load_urdf, load_xacro, robot_names, robot_path
+from .model import Chain, LoadOptions, build_chain, load_mjcf, load_robot, load_urdf, load_xacro, robot_names, \
+    robot_path, with_armature
 
 __all__ = [
-    "Chain", "LoadOptions", "load_urdf", "load_xacro", "load_robot", "robot_names", "robot_path", "build_chain",
+    "Chain", "LoadOptions", "load_urdf", "load_xacro", "load_mjcf", "load_robot", "robot_names", "robot_path",
+    "build_chain", "with_armature",
     "URDFError", "URDFWarning", "SingularMassMatrixError", "RobotNotFoundError", "PhasescrewError",
     "space_jacobian", "current_screws", "link_poses", "link_twists", "link_inertias",
     "momentum_coscrews", "gravity_coscrews",
@@ -36,10 +38,10 @@ __all__ = [
     "ga", "screw", "__version__",
 ]
 
-#: The harness's names, imported on first use (PEP 562): ``import phasescrew`` for the engine alone stays cheap
-#: (the harness, the diagnosis and their imports are a third of the package's import time).
-_LAZY = {"validate": "harness", "Report": "harness", "Implementation": "harness",
-         "diagnose": "harness.diagnose", "Diagnosis": "harness.diagnose"}
+#: The comparison's names, imported on first use (PEP 562): ``import phasescrew`` for the engine alone stays cheap
+#: (the comparison, the reports, the diagnosis and their imports are a third of the package's import time).
+_LAZY = {"validate": "compare", "Report": "report", "Implementation": "compare",
+         "diagnose": "compare", "Diagnosis": "diagnosis"}
 
 
 def __getattr__(name: str):

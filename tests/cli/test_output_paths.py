@@ -28,7 +28,7 @@ def places(tmp_path):
 
 
 @pytest.mark.parametrize("command", [["validate", "paper_2dof"], ["conformance", "paper_2dof", "--peers", "phasescrew"]])
-@pytest.mark.parametrize("where,path,said", [
+@pytest.mark.parametrize(("where", "path", "said"), [
     ("junit", "a-folder", "--junit-xml '{p}' is a folder: it must name a file"),
     ("junit", "a-file/below.xml", "--junit-xml '{p}' cannot be made: '{t}/a-file' is not a folder"),
     ("junit", "loop-a", "--junit-xml '{p}' is a symbolic link that leads nowhere (a loop of symbolic links)"),
@@ -48,4 +48,5 @@ def test_a_bad_output_path_is_exit_2_in_one_line_before_any_work(places, monkeyp
     rc, stdout, err = _run(*argv)
     assert rc == 2, (stdout, err)
     assert err.strip() == "phasescrew: error: " + said.format(p=full, t=places)
-    assert not out.exists() and stdout == ""                 # nothing computed, nothing written
+    assert not out.exists()
+    assert stdout == ""

@@ -51,7 +51,8 @@ def _hook():
 
 def test_the_hook_is_declared_for_urdf_and_xacro_files():
     hook = _hook()
-    assert hook["language"] == "python" and hook["pass_filenames"] is True
+    assert hook["language"] == "python"
+    assert hook["pass_filenames"] is True
     assert shlex.split(hook["entry"])[:3] == ["phasescrew", "validate", "--hook"]
     pattern = re.compile(hook["files"])
     assert all(pattern.search(f) for f in ("urdf/arm.urdf", "a/b/robot.urdf.xacro", "m.xacro"))
@@ -68,7 +69,8 @@ def test_the_hook_entry_on_a_commit_with_pre_commits_calling_convention(repo, mo
     argv = shlex.split(_hook()["entry"])[1:] + _changed(repo, ["README.md", "urdf/arm.urdf", "urdf/macros.xacro"])
     rc, out, err = _run(argv, repo, monkeypatch)
     assert rc == 0, out + err
-    assert "urdf/macros.xacro: skipped: a xacro file of macros" in out and "1 of 1 robots pass" in out
+    assert "urdf/macros.xacro: skipped: a xacro file of macros" in out
+    assert "1 of 1 robots pass" in out
     assert sorted(p.name for p in repo.iterdir()) == ["README.md", "urdf"]      # nothing written in the repo
 
 
@@ -76,9 +78,11 @@ def test_the_hook_stops_a_commit_of_a_broken_file_and_passes_one_of_macros_only(
     (repo / "urdf" / "arm.urdf").write_text(ARM.replace('<child link="l1"/>', '<child link="l2"/>'))
     argv = shlex.split(_hook()["entry"])[1:] + ["urdf/arm.urdf"]
     rc, _, err = _run(argv, repo, monkeypatch)
-    assert rc == 2 and "'l2' does not exist" in err
+    assert rc == 2
+    assert "'l2' does not exist" in err
     rc, out, _ = _run(shlex.split(_hook()["entry"])[1:] + ["urdf/macros.xacro"], repo, monkeypatch)
-    assert rc == 0 and "nothing to validate" in out
+    assert rc == 0
+    assert "nothing to validate" in out
 
 
 def _documented_job():
@@ -90,10 +94,13 @@ def _documented_job():
 def test_the_documented_github_actions_job_runs(repo, monkeypatch):
     steps = _documented_job()["jobs"]["phasescrew"]["steps"]
     commands = [s["run"] for s in steps if "run" in s and s["run"].startswith("phasescrew ")]
-    assert len(commands) == 1 and any("pip install" in s.get("run", "") for s in steps)
+    assert len(commands) == 1
+    assert any("pip install" in s.get("run", "") for s in steps)
     rc, out, err = _run(shlex.split(commands[0])[1:], repo, monkeypatch)
     assert rc == 0, out + err
     junit = (repo / "reports" / "phasescrew.xml").read_text()
-    assert 'classname="arm"' in junit and 'failures="0"' in junit and (repo / "reports" / "index.json").is_file()
+    assert 'classname="arm"' in junit
+    assert 'failures="0"' in junit
+    assert (repo / "reports" / "index.json").is_file()
     uploaded = next(s for s in steps if s.get("uses", "").startswith("actions/upload-artifact"))
     assert uploaded["with"]["path"].rstrip("/") == "reports"

@@ -33,11 +33,13 @@ def checkout(tmp_path, monkeypatch):
 CONFORMANCE = ["conformance", "paper_2dof", "--peers", "phasescrew", "--samples", "2", "--no-isolate"]
 
 
-@pytest.mark.parametrize("argv,tracked", [(CONFORMANCE, "conformance.md"), (["paper", "--quick"], "fig4.png")])
+@pytest.mark.parametrize(("argv", "tracked"), [(CONFORMANCE, "conformance.md"), (["paper", "--quick"], "fig4.png")])
 def test_the_default_output_folder_with_tracked_files_is_refused_before_any_work(checkout, argv, tracked):
     err = io.StringIO()
     assert main(argv, stdout=io.StringIO(), stderr=err) == 2
-    assert tracked in err.getvalue() and "tracked by git" in err.getvalue() and "--out" in err.getvalue()
+    assert tracked in err.getvalue()
+    assert "tracked by git" in err.getvalue()
+    assert "--out" in err.getvalue()
     assert (checkout / "reports/paper/fig4.png").read_bytes() == b"the committed figure"
     assert (checkout / "reports/conformance/conformance.md").read_text() == "the committed matrix"
 

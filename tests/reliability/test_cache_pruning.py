@@ -61,7 +61,10 @@ def test_a_folder_unused_for_more_than_the_prune_age_is_removed_and_recent_ones_
     other.mkdir()
     os.utime(other, (0, 0))
     assert prune_unused(root, current) == [old]
-    assert not old.exists() and recent.is_dir() and current.is_dir() and other.is_dir()
+    assert not old.exists()
+    assert recent.is_dir()
+    assert current.is_dir()
+    assert other.is_dir()
     assert sorted(p.name for p in root.iterdir()) == sorted([recent.name, current.name, other.name])
 
 
@@ -81,7 +84,7 @@ def test_a_folder_changed_inside_today_is_kept_whatever_its_own_time(root):
     assert folder.is_dir()
 
 
-@pytest.mark.parametrize("name,manifest", [
+@pytest.mark.parametrize(("name", "manifest"), [
     ("kernels-experiments", True),                       # the prefix alone: a user's folder
     (_name("0.0.4") + ".deleting-1", False),             # a renamed-looking folder without phasescrew's manifest
     ("kernels-experiments.deleting-1", True),            # the suffix on a name that is not phasescrew's
@@ -129,7 +132,8 @@ def test_a_half_removed_folder_of_a_pruner_that_died_is_finished_and_no_renamed_
     leftover = _folder(root, _name("x") + ".deleting-999999999", None)     # its pruner's pid: no such process
     old = _folder(root, _name("y"), PRUNE_AFTER_DAYS + 1)
     prune_unused(root, root / _name("current"))
-    assert not leftover.exists() and not old.exists()
+    assert not leftover.exists()
+    assert not old.exists()
     assert list(root.iterdir()) == []
 
 

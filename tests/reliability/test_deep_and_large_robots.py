@@ -16,7 +16,7 @@ import pytest
 
 import phasescrew as ps
 from phasescrew.errors import InvalidInputError
-from phasescrew.harness.comparison import check_fits, memory_need, run_comparison
+from phasescrew.compare.comparison import check_fits, memory_need, run_comparison
 from phasescrew.reference import footprint
 
 resource = pytest.importorskip("resource")
@@ -118,7 +118,8 @@ def test_validate_refuses_derivatives_that_cannot_fit_under_an_address_space_lim
                           "--out", str(tmp_path / "r")], capture_output=True, text=True, timeout=120,
                          env={**os.environ, "PYTHONPATH": SRC, "PHASESCREW_BACKEND": "numpy"})
     assert run.returncode == 2, run.stderr[-3000:]
-    assert "Traceback" not in run.stderr and "derivative_samples=8" in run.stderr
+    assert "Traceback" not in run.stderr
+    assert "derivative_samples=8" in run.stderr
     assert "the derivative quantities on their states" in run.stderr
 
 
@@ -132,16 +133,19 @@ def test_validate_ur5_and_a_5000_joint_chain_keeps_ur5s_report(tmp_path):
                          env={**os.environ, "PYTHONPATH": SRC, "PHASESCREW_BACKEND": "numpy"})
     assert run.returncode == 2, (run.returncode, run.stderr[-3000:])
     index = json.loads((out / "index.json").read_text())
-    assert [r["name"] for r in index["robots"]] == ["ur5"] and (out / "ur5.json").is_file()
+    assert [r["name"] for r in index["robots"]] == ["ur5"]
+    assert (out / "ur5.json").is_file()
     [refused] = index["load_errors"]
-    assert refused["robot"] == str(path) and "Pinocchio's Model and Data" in refused["error"]
+    assert refused["robot"] == str(path)
+    assert "Pinocchio's Model and Data" in refused["error"]
 
 
 def test_derivative_samples_beyond_the_first_chunk_are_honoured_not_cut():
     chain = ps.load_robot("paper_2dof")
     c = run_comparison(chain, ps.engine, samples=30, chunk=10, derivative_samples=20,
                        quantities=["mass_matrix", "dtau_dq"])
-    assert c.derivative_samples == 20 and c.derivatives["inputs"]["q"].shape == (20, 2)
+    assert c.derivative_samples == 20
+    assert c.derivatives["inputs"]["q"].shape == (20, 2)
     first = ps.reference.draw_states(chain, 30, 0)["q"][:20]
     assert np.array_equal(c.derivatives["inputs"]["q"], first)
 

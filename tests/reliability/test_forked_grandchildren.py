@@ -13,10 +13,11 @@ import time
 import pytest
 
 import phasescrew as ps
-from phasescrew import _workers, corpus, engine
+from phasescrew import corpus, engine
+from phasescrew._proc import child as _child
 from phasescrew.cli import main
 
-pytestmark = pytest.mark.skipif(not _workers.can_fork(), reason="needs os.fork")
+pytestmark = pytest.mark.skipif(not _child.can_fork(), reason="needs os.fork")
 
 #: How long the grandchild lives: a parent that waited for the pipe's end of file would take this long.
 GRANDCHILD_SECONDS = 30
@@ -74,7 +75,7 @@ def _validate(impl, **kw):
     return report, time.monotonic() - t0
 
 
-@pytest.mark.parametrize("impl,why", [(ForksThenSegfaults, "killed by SIGSEGV in mass_matrix"),
+@pytest.mark.parametrize(("impl", "why"), [(ForksThenSegfaults, "killed by SIGSEGV in mass_matrix"),
                                       (ForksThenExits, "exited with status 7 before sending its result in mass_matrix")])
 def test_an_isolated_child_that_forked_then_died_is_named_at_once(pidfile, impl, why):
     report, seconds = _validate(impl)
@@ -118,7 +119,8 @@ def test_a_worker_of_jobs_2_that_forked_then_died_is_a_named_worker_death(pidfil
     assert "the worker process exited with status 7" in err.getvalue()
     assert seconds < NOTICED_WITHIN
     pids = [int(x) for x in pidfile.read_text().split()]
-    assert pids and all(_ended(p) for p in pids), "a worker's forked grandchild outlived it (in its process group)"
+    assert pids
+    assert all(_ended(p) for p in pids), "a worker's forked grandchild outlived it (in its process group)"
 
 
 def test_corpus_check_isolated_without_a_timeout_names_the_death_of_a_forking_implementation(pidfile):

@@ -67,7 +67,9 @@ def test_hostile_names_are_text_in_every_markdown_file(tmp_path, monkeypatch):
     [robot_md] = [p for p in out.glob("*.md") if p.name != "index.md"]     # named by the robot's <robot name>
     report = robot_md.read_text()
     shown = markdown_it.MarkdownIt("commonmark").enable("table").render(report)
-    assert "INJECTED &lt;img" in shown and "M[j1x" in shown and "no gravity for" in shown   # there, as text
+    assert "INJECTED &lt;img" in shown
+    assert "M[j1x" in shown
+    assert "no gravity for" in shown
     for path in (robot_md, out / "index.md"):
         assert _injected(path.read_text()) == [], path.name
     assert _injected(summary.read_text()) == []

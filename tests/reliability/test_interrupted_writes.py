@@ -113,12 +113,14 @@ def test_a_writer_killed_mid_commit_is_rolled_back_by_the_next_one(tmp_path, aft
                          capture_output=True, timeout=60)
     assert run.returncode == -signal.SIGKILL
     left = sorted(p.name for p in out.iterdir())
-    assert any(n.startswith(".ps-journal-") for n in left) and any(n.endswith(".tmp") for n in left), left
+    assert any(n.startswith(".ps-journal-") for n in left), left
+    assert any(n.endswith(".tmp") for n in left), left
     assert _snapshot(out) != before                       # a mixed set, as the kill left it
     _io.write_set({tmp_path / "elsewhere.txt": "x"})     # a writer elsewhere touches nothing here
     assert sorted(p.name for p in out.iterdir()) == left
     _io.recover(out, locked=True)
-    assert _snapshot(out) == before and sorted(p.name for p in out.iterdir()) == sorted(before)
+    assert _snapshot(out) == before
+    assert sorted(p.name for p in out.iterdir()) == sorted(before)
 
 
 def test_the_next_validate_run_repairs_what_a_killed_one_left(reports):

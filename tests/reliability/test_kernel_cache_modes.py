@@ -54,8 +54,10 @@ def test_an_unusable_cache_path_is_a_setup_error_naming_it_not_a_failing_engine(
                           str(tmp_path / "r")], capture_output=True, text=True, timeout=300,
                          env={**os.environ, "PYTHONPATH": SRC, "PHASESCREW_CACHE_DIR": str(root)})
     assert run.returncode == 2, (run.stdout, run.stderr)
-    assert str(root) in run.stderr and "PHASESCREW_CACHE_DIR" in run.stderr
-    assert len(run.stderr.strip().splitlines()) == 1 and "robots pass" not in run.stdout
+    assert str(root) in run.stderr
+    assert "PHASESCREW_CACHE_DIR" in run.stderr
+    assert len(run.stderr.strip().splitlines()) == 1
+    assert "robots pass" not in run.stdout
 
 
 def test_an_unusable_default_cache_path_is_a_setup_error_of_the_library_too(tmp_path):
@@ -66,7 +68,8 @@ def test_an_unusable_default_cache_path_is_a_setup_error_of_the_library_too(tmp_
             "except ps.errors.KernelCacheError as exc:\n    print('setup error:', exc)\n")
     env = {"XDG_CACHE_HOME": str(tmp_path / "file" / "below"), "PHASESCREW_CACHE_DIR": ""}
     run = _python(code, env, timeout=300)
-    assert run.stdout.startswith("setup error:") and str(tmp_path / "file") in run.stdout, run.stderr[-2000:]
+    assert run.stdout.startswith("setup error:"), run.stderr[-2000:]
+    assert str(tmp_path / "file") in run.stdout
 
 
 def _warm_copy(tmp_path: Path) -> Path:
@@ -129,4 +132,5 @@ def test_a_full_disk_runs_the_kernels_uncached_with_one_warning(tmp_path):
     assert run.returncode == 0, run.stderr[-3000:]
     out = json.loads(run.stdout)
     assert out["off"] < 1e-12
-    assert len(out["warnings"]) == 1 and "uncached" in out["warnings"][0], out["warnings"]
+    assert len(out["warnings"]) == 1, out["warnings"]
+    assert "uncached" in out["warnings"][0]

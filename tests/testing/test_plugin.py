@@ -12,7 +12,7 @@ from importlib import metadata
 import pinocchio  # noqa: F401 - imported here, before pytester's in-process runs: they restore sys.modules after
 import pytest     # each run, and Pinocchio's extension module cannot be imported a second time in one process
 
-import phasescrew.harness  # noqa: F401 - the same for the validation path (it imports the reference)
+import phasescrew.compare  # noqa: F401 - the same for the validation path (it imports the reference)
 
 pytest_plugins = ["pytester"]
 
@@ -118,7 +118,9 @@ def test_phasescrew_testing_imports_without_hypothesis():
 def test_the_strategies_are_still_importable_from_phasescrew_testing():
     from phasescrew.testing import chains, urdf_trees
     from phasescrew.testing import strategies
-    assert chains is strategies.chains and urdf_trees is strategies.urdf_trees
+    assert chains is strategies.chains
+    assert urdf_trees is strategies.urdf_trees
+
 
 
 MISBEHAVING = textwrap.dedent('''
@@ -152,7 +154,9 @@ def test_an_exiting_or_hanging_implementation_fails_its_items_and_the_session_wr
                                  "mass_matrix*", "*gravity_torque: error: timed out after 3 s in gravity_torque*"])
     import xml.etree.ElementTree as ET
     suite = ET.parse(junit).getroot().find("testsuite")
-    assert suite is not None and suite.get("failures") == "2" and suite.get("tests") == "2"
+    assert suite is not None
+    assert suite.get("failures") == "2"
+    assert suite.get("tests") == "2"
 
 
 def test_the_time_limit_needs_isolation(project):

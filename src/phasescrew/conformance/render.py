@@ -10,7 +10,7 @@ say exactly what the JSON says.
   links to its implementation's ``<peer>/reports.md`` (every robot's report
   where something did not pass) or, when all passed, ``<peer>/index.md``. Then the
   disagreements, each failing quantity with the cause its diagnosis shows
-  (:func:`phasescrew.harness.diagnose.shown`), the errors and skips with their
+  (:func:`phasescrew.report.shown`), the errors and skips with their
   reasons (whole: a peer's own message is never cut) and the peers' versions and times.
 * HTML: the same matrix, then one heatmap per quantity (robots × peers),
   each cell coloured by its largest relative error on a log scale — greens
@@ -26,7 +26,7 @@ import html
 import math
 
 from .._markdown import md_cell, md_code, md_text
-from ..harness.diagnose.shown import cause_label
+from ..report.shown import cause_label
 from ..reference.quantities import ALL_NAMES as QUANTITIES     # the values, then the derivatives
 
 __all__ = ["SHORT", "INDEX_PAGE", "REPORTS_PAGE", "report_page", "cell_summary", "to_json", "to_markdown", "to_html",
@@ -208,7 +208,9 @@ def to_markdown(doc: dict) -> str:
             worst = ", ".join(f"{SHORT[r['quantity']]} {_fmt(r['max_rel_error'])}"
                               + (f" ({_md(label)})" if (label := cause_label(r.get("diagnosis"))) != "-" else "")
                               for r in rows if r["status"] == "failed")
-            lines.append(f"- {md_code(peer)} on {md_code(robot)}: {worst}")
+            cause = next((r["diagnosis"][0]["evidence"] for r in rows if r["status"] == "failed" and r.get("diagnosis")
+                          and r["diagnosis"][0].get("explains")), None)
+            lines.append(f"- {md_code(peer)} on {md_code(robot)}: {worst}" + (f"; {_md(cause)}" if cause else ""))
         lines.append("")
     notes = []
     for (peer, robot), rows in cells.items():

@@ -8,7 +8,7 @@ of a few links (:data:`ENTRIES`, :mod:`.entries`: what each catches and
 where it was seen) with Pinocchio's values of ``mass_matrix``,
 ``gravity_torque``, ``bias_force`` and ``inverse_dynamics`` at
 :data:`STATES` fixed states, frozen in ``data/<entry>.json`` (format
-:data:`FORMAT`; written by ``tools/make_corpus.py`` through
+:data:`FORMAT`; written by ``python -m phasescrew.corpus`` through
 :meth:`phasescrew.reference.PinocchioReference.evaluate`, the one reference
 path; a test checks they regenerate).
 
@@ -19,7 +19,7 @@ From another project's tests::
     assert all(r.passed for r in results), [str(r) for r in results if not r.passed]
 
 or ``phasescrew conformance --corpus [--peers ...]`` for the peers. An
-implementation follows the protocol of :mod:`phasescrew.harness.protocol`
+implementation follows the protocol of :mod:`phasescrew.compare.protocol`
 (a module, object or class with some of the quantity functions, optionally
 ``prepare(chain)``); it gets each entry's URDF as a
 :class:`~phasescrew.Chain` (``chain.urdf_text``). An entry *passes* when
@@ -37,7 +37,7 @@ from importlib import resources
 
 import numpy as np
 
-from ..harness.isolate import DEFAULT_TIMEOUT
+from ..compare.isolate import DEFAULT_TIMEOUT
 from .entries import BY_NAME, ENTRIES, Entry
 
 __all__ = ["ENTRIES", "BY_NAME", "Entry", "FORMAT", "QUANTITIES", "STATES", "SEED", "CorpusResult", "check",
@@ -148,17 +148,17 @@ class CorpusResult:
 
 def _one(implementation, e: Entry, tolerance: float, isolate: bool, timeout) -> CorpusResult:
     from ..errors import ImplementationError
-    from ..harness.comparison import compare_values
-    from ..harness.result import QuantityResult
-    from ..harness.protocol import bind
-    from ..harness.values import quantity_value
+    from ..compare.comparison import compare_values
+    from ..report.result import QuantityResult
+    from ..compare.protocol import bind
+    from ..compare.values import quantity_value
     doc = frozen(e)
     chain = _chain(urdf_text(e))
     st = doc["states"]
     inputs = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": np.zeros_like(st["v"]), "p": np.zeros_like(st["v"])}
     try:
         if isolate:
-            from ..harness.isolate import isolated_values
+            from ..compare.isolate import isolated_values
             ours = isolated_values(implementation, chain, list(QUANTITIES), inputs, timeout=timeout, printed=[],
                                    extended=False)
         else:
@@ -187,11 +187,11 @@ def check(implementation=None, entries=None, *, tolerance: float = 1e-9, isolate
     ``implementation``: the protocol of :func:`phasescrew.validate` (``None``: phasescrew's engine).
     ``isolate`` (default: where ``os.fork`` exists, as ``conformance``): run it in a child process per entry,
     so that a crash, an ``os._exit`` or a hang is that entry's ``error``; ``timeout`` seconds per entry
-    (default :data:`phasescrew.harness.isolate.DEFAULT_TIMEOUT`; ``None``: no limit), isolated runs only.
+    (default :data:`phasescrew.compare.isolate.DEFAULT_TIMEOUT`; ``None``: no limit), isolated runs only.
     ``isolate=False`` runs it here (a crash ends the process). Returns one :class:`CorpusResult` per entry, in
     corpus order; never raises for what the implementation does.
     """
-    from .._workers import can_fork
+    from .._proc.child import can_fork
     if implementation is None:
         from .. import engine as implementation
     isolated = can_fork() if isolate is None else bool(isolate)

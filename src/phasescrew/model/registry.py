@@ -24,7 +24,9 @@ import os
 from pathlib import Path
 
 from ..errors import InvalidInputError, InvalidTypeError, RobotNotFoundError
-from .chain import Chain, load_urdf, load_xacro
+from .record import Chain
+from .load import load_urdf, load_xacro
+from .mjcf_build import is_mjcf, load_mjcf
 from .options import LoadOptions
 from .xacro import is_xacro_path
 
@@ -164,7 +166,7 @@ def resolve_robot(robot, *, options: LoadOptions | None = None, strict: bool | N
     """A :class:`Chain` from a Chain, a robot name, a URDF or xacro path or URDF text.
 
     A string starting with ``<`` is URDF text; a path ending in ``.xacro`` is
-    expanded with xacro (:func:`~phasescrew.model.chain.load_xacro`); an
+    expanded with xacro (:func:`~phasescrew.model.load.load_xacro`); an
     existing file, or a string ending in ``.urdf``/``.xml`` that is not a robot
     name, is a path (a missing file raises :class:`~phasescrew.errors.URDFError`);
     anything else is a name for :func:`~phasescrew.load_robot`. ``options``
@@ -179,16 +181,42 @@ def resolve_robot(robot, *, options: LoadOptions | None = None, strict: bool | N
                                     "floating_base=True instead of passing floating_base=True with the Chain")
         return robot
     if isinstance(robot, os.PathLike):
-        return load_xacro(robot, options=opts) if is_xacro_path(robot) else load_urdf(Path(robot), options=opts)
+        return load_xacro(robot, options=opts) if is_xacro_path(robot) else load_file(Path(robot), options=opts)
     if not isinstance(robot, str):
-        raise InvalidTypeError(f"robot must be a Chain, a robot name, a URDF path or URDF text, got {type(robot).__name__}")
+        raise InvalidTypeError(f"robot must be a Chain, a robot name, a URDF or MJCF path or text, got "
+                               f"{type(robot).__name__}")
     text = robot.strip()
     if text.startswith("<"):
-        return load_urdf(robot, options=opts)
+        return load_file(robot, options=opts)
     if text in robot_names():
         return load_robot(text, options=opts)
     if is_xacro_path(text):
         return load_xacro(text, options=opts)
     if os.path.isfile(text) or text.lower().endswith((".urdf", ".xml")):
-        return load_urdf(Path(text), options=opts)
+        return load_file(Path(text), options=opts)
     return load_robot(text, options=opts)
+
+
+def load_file(source, *, options: LoadOptions | None = None) -> Chain:
+    """A URDF or an MJCF file (a path) or text, told apart by the root element (``<mujoco>``: MJCF, read by
+    :func:`~phasescrew.model.load_mjcf`; anything else goes to :func:`~phasescrew.load_urdf`, which says
+    what is wrong). An MJCF file declares its own free joints: ``floating_base=True`` is an
+    :class:`~phasescrew.errors.InvalidInputError` for one; its ``<option gravity>`` is the chain's."""
+    opts = LoadOptions.of(options)
+    if not _looks_like_mjcf(source):
+        return load_urdf(source, options=opts)
+    if opts.floating_base:
+        raise InvalidInputError(f"{source}: an MJCF file declares its free joints (<freejoint>): floating_base "
+                                "does not apply to it")
+    return load_mjcf(source, strict=opts.strict, mimic=opts.mimic)
+
+
+def _looks_like_mjcf(source) -> bool:
+    if isinstance(source, str) and source.lstrip().startswith("<"):
+        return is_mjcf(source)
+    try:
+        with open(source, "rb") as f:
+            head = f.read(65536)
+    except OSError:
+        return False                          # load_urdf reports the file that cannot be read
+    return is_mjcf(head.decode("utf-8", "replace"))

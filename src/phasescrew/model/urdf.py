@@ -2,7 +2,7 @@
 
 ``parse_urdf(source)`` reads a URDF (a path or the XML text) into a
 :class:`URDFModel`: plain, validated data, links and joints as written, no
-physics yet. :func:`phasescrew.model.chain.build_chain` turns it into a
+physics yet. :func:`phasescrew.model.build.build_chain` turns it into a
 :class:`~phasescrew.Chain`.
 
 Every error is a :class:`~phasescrew.errors.URDFError` whose message names the file
@@ -70,7 +70,7 @@ in :attr:`URDFModel.diagnostics`, each issued once:
 * a doubtful magnitude (:mod:`.checks`), per number, and for the whole
   robot (its total mass, its reach).
 
-The warning of :func:`~phasescrew.model.chain.build_chain` (a moving joint whose
+The warning of :func:`~phasescrew.model.build.build_chain` (a moving joint whose
 whole subtree is massless) completes the list.
 """
 
@@ -91,10 +91,11 @@ from ..errors import (
 )
 from ._source import MAX_BYTES
 from ._source import read_source as _read_source
-from .context import Context
+from .parse_context import ParseContext
 from .mimic import MIMIC_JOINT_TYPES, check_mimics
 from .numbers import check_magnitudes, read_number, read_optional_numbers, read_vector
-from .tree import names_text, root_link
+from .._text import names_text
+from .tree import root_link
 from .urdf_types import URDFJoint, URDFLink, URDFModel
 from .xml_safety import (
     MAX_ELEMENTS,
@@ -130,7 +131,7 @@ AXIS_NORM_TOL = 1e-6
 # --------------------------------------------------------------------------- links and joints
 
 
-def _check_inertia(link: URDFLink, in_el, ctx: Context) -> None:
+def _check_inertia(link: URDFLink, in_el, ctx: ParseContext) -> None:
     """Warn on an inertia that is not PSD or breaks the triangle inequality (tolerance: module doc).
 
     Computed on the inertia divided by its largest entry (a power of two
@@ -170,7 +171,7 @@ def _readable(read, *args):
         raise _Unread(exc.reason, args[0] if read is read_vector else args[2]) from None
 
 
-def _parse_link(el, ctx: Context) -> URDFLink:
+def _parse_link(el, ctx: ParseContext) -> URDFLink:
     name = el.get("name")
     if name is None or not name.strip():
         raise ctx.error("link without a name", el, "link", kind=URDFStructureError)
@@ -191,7 +192,7 @@ def _parse_link(el, ctx: Context) -> URDFLink:
     return link
 
 
-def _read_inertial(inertial, ctx: Context, name: str, got: dict) -> None:
+def _read_inertial(inertial, ctx: ParseContext, name: str, got: dict) -> None:
     """Read an ``<inertial>`` into ``got`` as urdfdom does: ``<origin>``, then ``<mass>``, then ``<inertia>``.
 
     urdfdom (6.0, Pinocchio's) stops at the first part it cannot read -- a missing ``<mass>`` or
@@ -224,7 +225,7 @@ def _read_inertial(inertial, ctx: Context, name: str, got: dict) -> None:
                       (vals["ixz"], vals["iyz"], vals["izz"]))
 
 
-def _warn_unread(gap: _Unread, inertial, ctx: Context, name: str, got: dict) -> None:
+def _warn_unread(gap: _Unread, inertial, ctx: ParseContext, name: str, got: dict) -> None:
     """The warning (an error in strict mode) for an ``<inertial>`` read as urdfdom reads it, up to ``gap``."""
     if "mass" not in got:
         got.pop("xyz", None), got.pop("rpy", None)
@@ -237,7 +238,7 @@ def _warn_unread(gap: _Unread, inertial, ctx: Context, name: str, got: dict) -> 
              el, "link", name)
 
 
-def _parse_joint(el, ctx: Context, coupled: bool = False) -> URDFJoint:
+def _parse_joint(el, ctx: ParseContext, coupled: bool = False) -> URDFJoint:
     name = el.get("name")
     if name is None or not name.strip():
         raise ctx.error("joint without a name", el, "joint", kind=URDFStructureError)
@@ -318,7 +319,7 @@ def parse_urdf(source, *, strict: bool = False, source_name: str | None = None, 
         file = str(source_name)                 # how the file (or the text) is named in messages and in URDFModel.source
     parsed = parse_xml(text, file)
     root, namespaces = parsed.root, parsed.namespaces
-    ctx = Context(file, parsed.lines, strict)
+    ctx = ParseContext(file, parsed.lines, strict)
     check_xacro_elements(root, namespaces, ctx)
     strip_default_namespace(root, namespaces)
     if root.tag != "robot":

@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import extended as X
-from .derivatives import richardson
+from .pinocchio_derivatives import richardson
 from .solve_bounds import SOLVES_M
 
 __all__ = ["ArbiterVerdict", "extended_values", "arbitrate", "DECISIVE", "STEP", "LEVELS", "METHOD"]
@@ -78,7 +78,8 @@ class ArbiterVerdict:
     def sentence(self) -> str:
         if self.reason:
             return f"no arbiter beyond float64: {self.reason}"
-        assert self.pinocchio_error is not None and self.implementation_error is not None
+        assert self.pinocchio_error is not None
+        assert self.implementation_error is not None
         where = f"on state{'s' if len(self.states) > 1 else ''} {', '.join(map(str, self.states))}"
         errs = (f"Pinocchio is {self.pinocchio_error:.1e} from it, the implementation "
                 f"{self.implementation_error:.1e}")

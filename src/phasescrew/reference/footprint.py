@@ -10,7 +10,7 @@ phasescrew estimates them before it calls Pinocchio:
   ``nv**3`` at ``nv`` = 500, 200 and 100, the rest ``nv**2`` terms). Its ``Model`` keeps, per joint, the joints
   that support it and its subtree: :data:`MODEL_BYTES_PER_PAIR` bytes per (joint, ancestor) pair, 0.8 GB for a
   5,000-joint serial chain. :func:`pinocchio_bytes` is the sum, the reference's share of
-  :func:`phasescrew.harness.comparison.check_memory`.
+  :func:`phasescrew.compare.memory.check_memory`.
 * **Stack.** ``buildModelFromXML`` walks the link tree recursively, about 2 kB of C++ stack per level
   (a serial chain of 5,000 links overflows a main thread's 8 MB stack, a segmentation fault). A file of
   more than :data:`THREAD_ABOVE_LINKS` links is parsed in a thread whose stack holds
@@ -26,7 +26,7 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
-from ..model.chain import Chain
+from ..model.record import Chain
 
 __all__ = ["DATA_BYTES_PER_NV3", "MODEL_BYTES_PER_PAIR", "STACK_BYTES_PER_LINK", "STACK_BASE_BYTES",
            "THREAD_ABOVE_LINKS", "pinocchio_bytes", "data_bytes", "model_bytes", "parse_stack_bytes", "with_parse_stack",
