@@ -4,7 +4,7 @@ The import graph is read from the source (every ``import`` statement,
 function-level ones included; imports under ``if TYPE_CHECKING:`` are not
 edges). Layers, bottom to top, each importing only the ones below it:
 
-    base (errors, _io, _version, _text, schemas) < _proc < algebra < model < engine < reference
+    base (errors, _io, _version, _text, _markdown, schemas) < _proc < algebra < model < engine < reference
     < report, paper (never each other; paper never imports diagnosis, compare or harness either) < diagnosis
     < compare < harness (re-exports only) < peers, bench, testing, corpus < conformance < cli < the package itself
 
@@ -23,7 +23,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "phasescrew"
 
 #: Layer of each top-level module or subpackage of phasescrew.
 LAYER = {
-    "errors": 0, "_io": 0, "_version": 0, "schemas": 0, "_text": 0,
+    "errors": 0, "_io": 0, "_version": 0, "schemas": 0, "_text": 0, "_markdown": 0,
     "_proc": 0.5,                       # base, above errors (its exceptions are PhasescrewErrors)
     "algebra": 1, "model": 2, "engine": 3, "reference": 4,
     "report": 5, "diagnosis": 5.2, "compare": 5.4, "paper": 5,
@@ -170,7 +170,7 @@ def test_the_engine_never_imports_pinocchio():
 
 #: Base-layer modules named with an underscore for historical reasons: the package's documented internal API
 #: (atomic writes, the version, worker processes), meant to be imported from everywhere.
-BASE_INTERNALS = {"phasescrew._io", "phasescrew._version", "phasescrew._text", "phasescrew._proc",
+BASE_INTERNALS = {"phasescrew._io", "phasescrew._version", "phasescrew._text", "phasescrew._markdown", "phasescrew._proc",
                   "phasescrew._proc.signals", "phasescrew._proc.child", "phasescrew._proc.jobs"}
 #: The compiled backend shares the numpy engine's per-chain model, batching and input rules through public names
 #: of the engine's underscore modules (``engine._model.model_of``, ``engine._inputs.check_out``, ...): the

@@ -13,6 +13,9 @@ controller pool of ``paper``) are all :class:`Child` processes; the rules:
 * **Children never write files.** They send their result to the parent
   through a pipe; the parent writes (atomically, :mod:`phasescrew._io`). Nothing is
   written after the parent has gone.
+* **A death is seen by the exit** (the child's ``pidfd``, else ``waitpid``), never by the pipe's end of
+  file, which a process the implementation forked without ``exec`` holds; such a copy gets that descriptor
+  pointed at ``/dev/null`` (an ``os.register_at_fork`` hook) and dies with its child's process group.
 * **The parent decides.** Children ignore ``SIGINT`` (a terminal's Ctrl-C
   reaches the whole process group) and take ``SIGTERM``'s default action;
   when the parent is interrupted, or fails, it kills its children with
@@ -39,9 +42,10 @@ import traceback
 from ..errors import InvalidInputError
 from .signals import TERMINATING, describe_exit
 
-__all__ = ["ChildExited", "child_setup", "Child", "kill_descendants", "ISOLATION_MARK", "can_fork"]
+__all__ = ["ChildExited", "child_setup", "Child", "kill_descendants", "ISOLATION_MARK", "can_fork", "EXIT_POLL"]
 
 _WATCH_INTERVAL = 0.2       # seconds between two looks at os.getppid() in a child
+EXIT_POLL = 0.1             # seconds between two waitpid looks at a child, where there is no pidfd
 _PR_SET_PDEATHSIG = 1       # <linux/prctl.h>
 _PR_SET_CHILD_SUBREAPER = 36
 #: Set in an isolated child's environment (a random token per child): every process it starts inherits it, so
@@ -181,12 +185,32 @@ def child_setup(parent_pid: int) -> None:
     threading.Thread(target=_watch_parent, args=(parent_pid,), name="phasescrew-parent-watch", daemon=True).start()
 
 
-def _child_main(conn, parent_pid: int, target, args, group: bool = False, mark: str = "") -> None:
-    if group:
+#: The write end of this process's result pipe (a :class:`Child`), which a process it forks must not hold.
+_result_fd: int | None = None
+
+
+def _forget_result_pipe() -> None:
+    """In a process forked by a child: its copy of the result pipe's write end points at ``/dev/null`` (it
+    neither holds the pipe open nor writes into it; the descriptor stays valid for its Connection object)."""
+    global _result_fd
+    fd, _result_fd = _result_fd, None
+    if fd is not None:
         with contextlib.suppress(OSError):
-            os.setsid()                      # its own session and process group: ended whole (Child.close)
-        os.environ[ISOLATION_MARK] = mark    # inherited by whatever it starts, a new session included
-        _prctl(_PR_SET_CHILD_SUBREAPER, 1)   # orphans of what it starts stay its descendants while it lives
+            null = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(null, fd)
+            os.close(null)
+
+
+os.register_at_fork(after_in_child=_forget_result_pipe)
+
+
+def _child_main(conn, parent_pid: int, target, args, group: bool = False, mark: str = "") -> None:
+    global _result_fd
+    with contextlib.suppress(OSError):       # a session (isolated) or a process group of its own: ended whole
+        os.setsid() if group else os.setpgid(0, 0)
+    os.environ[ISOLATION_MARK] = mark        # inherited by whatever it starts, a new session included
+    _prctl(_PR_SET_CHILD_SUBREAPER, 1)       # orphans of what it starts stay its descendants while it lives
+    _result_fd = conn.fileno()
     child_setup(parent_pid)
     try:
         target(conn.send, *args)
@@ -212,16 +236,12 @@ class Child:
     through ``fork`` (never pickled); messages are pickled. A target that
     raises sends ``("raise", exception, traceback_text)``.
 
-    ``group=True`` (an isolated implementation): the child starts its own
-    session, hence process group, and :meth:`close` kills the whole group
-    (``SIGKILL`` to ``-pid``) before reaping the child, on a timeout, a crash
-    or a normal end alike: helper processes the implementation started (a
-    solver server) go with it. On Linux, helpers that left the group (a
-    session of their own, ``start_new_session=True``) go too: the child
-    marks its environment (:data:`ISOLATION_MARK`) and is a child
-    subreaper, and :meth:`close` kills every process that carries the mark
-    or descends from the child (:func:`kill_descendants`). A helper that
-    clears its environment and loses its parent (a crash of the child), or
+    Every child leads a process group (``group=True``, an isolated implementation: a session) that
+    :meth:`close` kills whole before reaping it, on a timeout, a crash or a normal end alike: helpers it
+    started (a solver server, a Python fork) go with it. On Linux, helpers that left the group go too: the
+    child marks its environment (:data:`ISOLATION_MARK`, seen by what it starts with ``exec``) and is a child
+    subreaper, and :meth:`close` kills what carries the mark or descends from it (:func:`kill_descendants`).
+    A helper that leaves the group, clears its environment and loses its parent (a crash of the child), or
     outlives a ``SIGKILL`` of phasescrew itself, is beyond this.
     """
 
@@ -235,24 +255,50 @@ class Child:
         # such a worker under --dask; the parent kills and reaps its children itself, and they die with it
         # (child_setup)
         self.group = bool(group)
-        self.mark = os.urandom(8).hex() if self.group else ""
+        self.mark = os.urandom(8).hex()      # every child: what it starts is found and ended with it (close)
         self.process = _Forked(_child_main, (child_conn, os.getpid(), target, tuple(args), self.group, self.mark),
-                               self.conn, self.group)
+                               self.conn, True)
+        if not self.group:                   # no window before the child's own setpgid (a session leader cannot)
+            with contextlib.suppress(OSError):
+                os.setpgid(self.process.pid, self.process.pid)
         child_conn.close()                   # the parent's copy: EOF on self.conn once the child is gone
 
     @property
     def pid(self) -> int | None:
         return self.process.pid
 
+    def waitables(self) -> list:
+        """Its pipe and, where the kernel gives one (Linux 5.3+), its ``pidfd`` (readable once it ended)."""
+        return [self.conn] + ([self.process.sentinel] if self.process.sentinel is not None else [])
+
     def recv(self, timeout: float | None = None):
-        """The next message; ``TimeoutError`` after ``timeout`` seconds; :class:`ChildExited` when it ended."""
-        if not self.conn.poll(timeout):
-            raise TimeoutError(f"no message within {timeout} s")
-        try:
-            return self.conn.recv()
-        except EOFError:
-            self.process.join()
-            raise ChildExited(self.process.exitcode) from None
+        """The next message; ``TimeoutError`` after ``timeout`` seconds; :class:`ChildExited` once it ended (seen
+        by its exit: ``pidfd``, else ``waitpid`` every :data:`EXIT_POLL` s); messages sent before come first."""
+        from multiprocessing.connection import wait
+        deadline = None if timeout is None else time.monotonic() + max(0.0, float(timeout))
+        watched = self.waitables()
+        while True:
+            left = None if deadline is None else max(0.0, deadline - time.monotonic())
+            poll = EXIT_POLL if left is None else min(left, EXIT_POLL)      # where there is no pidfd
+            ready = wait(watched, left if self.process.sentinel is not None else poll)
+            if self.conn in ready:
+                with contextlib.suppress(EOFError):
+                    return self.conn.recv()
+                return self._ended()
+            if ready or not self.process.is_alive():
+                return self._ended()
+            if deadline is not None and time.monotonic() >= deadline:
+                raise TimeoutError(f"no message within {timeout} s")
+
+    def _ended(self):
+        """The child ended: a message it sent before, else :class:`ChildExited` (read without blocking: a message
+        it did not finish writing, in a pipe a forked process still holds, is none)."""
+        with contextlib.suppress(OSError, ValueError, EOFError):
+            os.set_blocking(self.conn.fileno(), False)
+            if self.conn.poll(0):
+                return self.conn.recv()
+        self.process.join()
+        raise ChildExited(self.process.exitcode) from None
 
     def kill(self) -> None:
         if self.process.is_alive():
@@ -260,13 +306,15 @@ class Child:
                 self.process.kill()
 
     def close(self) -> None:
-        """Kill (if still running) and reap the child, with its process group if it has one; close the pipe."""
-        if self.group:                       # every helper it started, by ancestry and by the mark; the group
-            kill_descendants(self.process.pid, self.mark)
-            self.process.kill_group()        # the child and its group (it is not reaped yet)
-            kill_descendants(self.process.pid, self.mark)   # what the group started while it was being killed
+        """Kill (if still running) and reap the child, its process group and what it started; close the pipe."""
+        kill_descendants(self.process.pid, self.mark)      # every helper it started, by ancestry and by the mark
+        self.process.kill_group()            # the child and its group (not reaped yet): a Python fork is there
         self.kill()
+        kill_descendants(self.process.pid, self.mark)      # what they started while they were being killed
         self.process.join()
+        with contextlib.suppress(Exception):                # the pidfd (None where there is none: TypeError)
+            os.close(self.process.sentinel)  # type: ignore[arg-type]
+        self.process.sentinel = None
         with contextlib.suppress(Exception):
             self.conn.close()
 
@@ -295,6 +343,9 @@ class _Forked:
                 os._exit(code)
         self.pid = pid
         self.exitcode: int | None = None
+        self.sentinel: int | None = None         # a pidfd: readable once the child has ended (Linux 5.3+)
+        with contextlib.suppress(AttributeError, OSError):
+            self.sentinel = os.pidfd_open(pid)
 
     def _reaped(self, flags: int) -> bool:
         """Reap the child if it has ended (``flags=os.WNOHANG``) or once it ends (``0``); with ``group``, its
@@ -316,6 +367,7 @@ class _Forked:
         self.exitcode = os.waitstatus_to_exitcode(status)
         return True
 
+
     def kill_group(self) -> None:
         if self.exitcode is None:
             with contextlib.suppress(OSError):
@@ -331,5 +383,3 @@ class _Forked:
 
     def join(self) -> None:
         self._reaped(0)
-
-

@@ -45,30 +45,40 @@ def run_parallel(fn, tasks, jobs: int, on_done, *, describe=None) -> None:
     it propagates. ``describe(i)`` names task ``i`` in :class:`WorkerDied`.
     """
     from multiprocessing.connection import wait
+
+    from .child import EXIT_POLL
     pending = deque(enumerate(tasks))
-    running: dict = {}
+    running: dict = {}                       # a child's pipe and pidfd -> (task index, child)
     try:
         while pending or running:
-            while pending and len(running) < max(1, int(jobs)):
+            while pending and len({id(c) for _, c in running.values()}) < max(1, int(jobs)):
                 i, task = pending.popleft()
                 child = Child(_call, (fn, tuple(task)))
-                running[child.conn] = (i, child)
-            for conn in wait(list(running)):
-                i, child = running.pop(conn)
+                for w in child.waitables():
+                    running[w] = (i, child)
+            polled = all(child.process.sentinel is not None for _, child in running.values())
+            ready = wait(list(running), None if polled else EXIT_POLL)
+            finished = {id(c): (i, c) for w, (i, c) in running.items()
+                        if w in ready or (not polled and not c.process.is_alive())}
+            for i, child in finished.values():
+                for w in child.waitables():
+                    running.pop(w, None)
                 try:
                     message = child.recv(0)
                 except ChildExited as exc:
                     what = describe(i) if describe else f"task {i}"
-                    raise WorkerDied(f"{what}: the worker process was {exc.description}") from None
+                    how = exc.description if exc.description.startswith("exited") else f"was {exc.description}"
+                    raise WorkerDied(f"{what}: the worker process {how}") from None
                 finally:
                     child.close()
                 if message[0] == "raise":
                     _raise_from_child(message[1], message[2])
                 on_done(i, message[1])
     finally:
-        for _, child in running.values():
+        left = {id(c): c for _, c in running.values()}.values()
+        for child in left:
             child.kill()
-        for _, child in running.values():
+        for child in left:
             child.close()
 
 

@@ -9,7 +9,7 @@ import logging
 import os
 from pathlib import Path
 
-__all__ = ["add_ci_arguments", "write_validate_ci", "write_conformance_ci"]
+__all__ = ["add_ci_arguments", "check_ci_outputs", "write_validate_ci", "write_conformance_ci"]
 
 log = logging.getLogger(__name__)
 
@@ -20,11 +20,23 @@ def add_ci_arguments(parser) -> None:
                              "diagnosis in each failure) for CI systems")
 
 
+def check_ci_outputs(args) -> None:
+    """``--junit-xml`` and ``GITHUB_STEP_SUMMARY`` checked before any work (exit 2 in one line naming the path),
+    so that a bad path does not hide a run's verdict after it is done."""
+    from .options import output_file
+    if getattr(args, "junit_xml", None) is not None:
+        output_file(args.junit_xml, "--junit-xml")
+    summary = os.environ.get("GITHUB_STEP_SUMMARY")
+    if summary:
+        output_file(summary, "environment variable GITHUB_STEP_SUMMARY")
+
+
 def _append_step_summary(markdown: str) -> None:
     path = os.environ.get("GITHUB_STEP_SUMMARY")
     if not path:
         return
-    with open(path, "a", encoding="utf-8") as f:           # GitHub's contract: append, one run after another
+    from .._io import TEXT_ERRORS
+    with open(path, "a", encoding="utf-8", errors=TEXT_ERRORS) as f:   # GitHub's contract: append, one after another
         f.write(markdown if markdown.endswith("\n") else markdown + "\n")
     log.info("summary appended to GITHUB_STEP_SUMMARY (%s)", path)
 

@@ -46,9 +46,10 @@ import contextlib
 from pathlib import Path
 
 from ..errors import InvalidInputError
-from .ci import add_ci_arguments, write_conformance_ci
-from .options import (add_dask_timeout, add_frames_argument, add_model_arguments, finite_non_negative,
-                      non_negative_int, output_folder, positive_float, positive_int)
+from .ci import add_ci_arguments, check_ci_outputs, write_conformance_ci
+from .options import (add_dask_timeout, add_frames_argument, add_model_arguments, default_output,
+                      finite_non_negative, non_negative_int,
+                      output_folder, positive_float, positive_int)
 
 __all__ = ["add_arguments", "run"]
 
@@ -89,8 +90,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--tolerance", type=finite_non_negative, default=1e-9, metavar="T",
                         help="largest relative error that agrees (default 1e-9)")
     add_model_arguments(parser, "every implementation (a peer that cannot represent it is skipped)")
-    parser.add_argument("--out", default="reports/conformance", metavar="DIR",
-                        help="report directory (default reports/conformance/)")
+    parser.add_argument("--out", default=None, metavar="DIR",
+                        help="report directory (default reports/conformance/, unless it holds files git tracks)")
     parser.add_argument("--jobs", type=positive_int, default=1, metavar="J",
                         help="cells (one implementation on one robot) run in parallel processes (default 1)")
     parser.add_argument("--timeout", type=positive_float, default=None, metavar="SECONDS",
@@ -122,10 +123,13 @@ def _status_word(summary: dict) -> str:
 def run(args, stdout, stderr) -> int:
     """Parse (done by the caller), run (:func:`phasescrew.conformance.run_matrix`, or the corpus), render, write,
     print."""
+    from .._io import recover
     from ..conformance.matrix import scratch_folder, selected_peers
 
     peers = selected_peers(args.peers)                        # unknown peer: exit 2 before any work
+    args.out = str(default_output(args, "reports/conformance", "conformance"))   # no tracked file overwritten
     out = output_folder(args.out).absolute()                 # unwritable --out: exit 2 before any work
+    check_ci_outputs(args)                                   # --junit-xml, GITHUB_STEP_SUMMARY: the same
     if args.corpus:
         if args.robots:
             raise InvalidInputError("--corpus runs the corpus's own URDFs: give no ROBOT")
@@ -134,6 +138,7 @@ def run(args, stdout, stderr) -> int:
         with _locked(out), scratch_folder():
             return _corpus(args, stdout, peers, out)
     with _locked(out):                                       # one writer per --out, as validate (exit 2 at once)
+        recover(out, locked=True)                            # what a killed run left: rolled back, removed
         return _matrix(args, stdout, stderr, peers, out)
 
 
@@ -172,13 +177,33 @@ def _corpus(args, stdout, peers, out) -> int:
 REPORTS = "reports.json.xz"
 
 
+def _previous_peer_files(out: Path) -> set:
+    """The per-implementation files of the matrix that ``out/conformance.json`` lists (a phasescrew
+    conformance document: its ``schema``), as paths: what this run's set replaces or removes."""
+    import json
+
+    from ..conformance import render as cr
+    from ..conformance.cells import SCHEMA
+    try:
+        doc = json.loads((out / "conformance.json").read_text(encoding="utf-8"))
+        if doc.get("schema") != SCHEMA:
+            return set()
+        names = {str(p["name"]) for p in doc.get("peers", []) if isinstance(p, dict)}
+    except (OSError, ValueError, TypeError, KeyError, AttributeError):
+        return set()
+    from .._io import file_stem
+    return {out / n / f for n in names if n and n == file_stem(n)
+            for f in (cr.INDEX_PAGE, cr.REPORTS_PAGE, REPORTS) if (out / n / f).is_file()}
+
+
 def _bundle(texts: dict) -> bytes:
     """``{stem: report JSON text}`` as one xz-compressed JSON object (``lzma.decompress`` reads it; xz: a quarter
     smaller than gzip on these reports; the same run gives the same bytes)."""
     import json
     import lzma
     body = "{" + ",".join(f"{json.dumps(k)}:{v.strip()}" for k, v in texts.items()) + "}\n"
-    return lzma.compress(body.encode("utf-8"), preset=9 | lzma.PRESET_EXTREME)
+    from .._io import encode_text
+    return lzma.compress(encode_text(body), preset=9 | lzma.PRESET_EXTREME)
 
 
 def _matrix(args, stdout, stderr, peers, out) -> int:
@@ -226,7 +251,11 @@ def _matrix(args, stdout, stderr, peers, out) -> int:
                       out / "conversion.md": conversion_markdown(conversion)})
         if args.mjcf == "mujoco":
             files[out / "converted.xml"] = Path(conversion.mjcf).read_text(encoding="utf-8")
-    write_set(files)                                           # one set, all or nothing
+    stale = sorted(_previous_peer_files(out) - set(files))
+    write_set(files, remove=stale)                             # one set, all or nothing, the previous one's rest gone
+    for folder in sorted({p.parent for p in stale}):
+        with contextlib.suppress(OSError):
+            folder.rmdir()                                     # a peer folder this run has nothing in (if empty)
     write_conformance_ci(args, doc, cr.to_markdown(doc))       # --junit-xml, GITHUB_STEP_SUMMARY
 
     stems = doc["settings"]["robots"]

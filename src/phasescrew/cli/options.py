@@ -6,6 +6,7 @@ Also the option types the subcommands share (an ``argparse`` error, so exit code
 from __future__ import annotations
 
 import argparse
+import errno
 import math
 import os
 from pathlib import Path
@@ -55,6 +56,7 @@ def output_folder(path) -> Path:
     write.
     """
     out = Path(path)
+    _no_dangling_link(out, "--out")
     if out.exists():
         if not out.is_dir():
             raise InvalidInputError(f"--out {str(path)!r} is not a folder")
@@ -68,6 +70,94 @@ def output_folder(path) -> Path:
     if not os.access(probe_dir, os.W_OK | os.X_OK):
         raise InvalidInputError(f"--out {str(path)!r} cannot be written: no write permission in {str(probe_dir)!r}")
     return out
+
+
+def _no_dangling_link(path: Path, what: str) -> None:
+    """:class:`InvalidInputError` for a symbolic link that leads nowhere: a loop, or a missing target."""
+    if os.path.islink(path) and not path.exists():
+        try:
+            path.resolve(strict=True)
+            reason = "its target does not exist"
+        except RuntimeError:
+            reason = "a loop of symbolic links"
+        except OSError as exc:
+            reason = "a loop of symbolic links" if exc.errno == errno.ELOOP else "its target does not exist"
+        raise InvalidInputError(f"{what} {str(path)!r} is a symbolic link that leads nowhere ({reason})")
+
+
+def output_file(path, what: str) -> Path:
+    """A file the run will write (``--junit-xml``, ``GITHUB_STEP_SUMMARY``), checked before any work like
+    :func:`output_folder`: not a folder, not a link that leads nowhere, writable, or creatable in a writable
+    folder. Raises :class:`~phasescrew.errors.InvalidInputError` naming ``what``, the path and the cause."""
+    target = Path(path)
+    if not str(path).strip():
+        raise InvalidInputError(f"{what} is empty: it must name a file")
+    _no_dangling_link(target, what)
+    if target.is_dir():
+        raise InvalidInputError(f"{what} {str(path)!r} is a folder: it must name a file")
+    if target.exists():
+        if not target.is_file():
+            raise InvalidInputError(f"{what} {str(path)!r} is not a regular file")
+        if not os.access(target, os.W_OK):
+            raise InvalidInputError(f"{what} {str(path)!r} cannot be written: no write permission")
+        return target
+    probe = target.absolute().parent
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        raise InvalidInputError(f"{what} {str(path)!r} cannot be made: {str(probe)!r} is not a folder")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise InvalidInputError(f"{what} {str(path)!r} cannot be written: no write permission in {str(probe)!r}")
+    return target
+
+
+def tracked_files(folder, *, recursive: bool = True, names=None) -> list[str]:
+    """The files under ``folder`` (or just the ``names`` in it) that git tracks, when ``folder`` lies in a git
+    checkout and git is installed; else none. Relative to ``folder``, at most 5."""
+    import shutil
+    import subprocess
+    folder = Path(folder).absolute()
+    probe = folder
+    while not probe.is_dir() and probe != probe.parent:
+        probe = probe.parent
+    if shutil.which("git") is None:
+        return []
+    specs = [str(folder / n) for n in names] if names is not None else [str(folder)]
+    try:
+        run = subprocess.run(["git", "-C", str(probe), "ls-files", "-z", "--full-name", "--", *specs],
+                             capture_output=True, timeout=30)
+        top = subprocess.run(["git", "-C", str(probe), "rev-parse", "--show-toplevel"], capture_output=True,
+                             text=True, timeout=30)
+    except (OSError, subprocess.SubprocessError):
+        return []
+    if run.returncode != 0 or top.returncode != 0:
+        return []                                     # not a checkout
+    root = Path(top.stdout.strip())
+    found = []
+    for rel in run.stdout.decode("utf-8", "replace").split("\0"):
+        if not rel:
+            continue
+        path = root / rel
+        if recursive or path.parent == folder:
+            found.append(os.path.relpath(path, folder))
+    return sorted(found)[:5]
+
+
+def default_output(args, default: str, command: str, *, recursive: bool = True, names=None) -> Path:
+    """``--out`` as given, or ``default`` when it was not given: then it must not overwrite (or remove) files
+    that git tracks (the committed reports in this checkout's ``reports/``), an
+    :class:`~phasescrew.errors.InvalidInputError` (exit 2) before any work naming them. An ``--out`` given
+    explicitly, the default's path included, writes there (``tools/regenerate_reports.py`` regenerates the
+    committed reports so)."""
+    if args.out is not None:
+        return Path(args.out)
+    tracked = tracked_files(default, recursive=recursive, names=names)
+    if tracked:
+        raise InvalidInputError(
+            f"phasescrew {command} writes into {default}/ by default, which holds files tracked by git "
+            f"({', '.join(tracked)}{', ...' if len(tracked) == 5 else ''}): give --out explicitly: another folder, "
+            f"or --out {default} to regenerate the committed reports (tools/regenerate_reports.py)")
+    return Path(default)
 
 
 def positive_float(text: str) -> float:

@@ -26,13 +26,14 @@ summary table. Exit 0 when every checked quantity passes, 1 when one fails,
 
 from __future__ import annotations
 
-import contextlib
 import os
 from pathlib import Path
 
-from .ci import add_ci_arguments, write_validate_ci
-from .options import (add_dask_timeout, add_frames_argument, add_model_arguments, finite_non_negative,
-                      non_negative_int, output_folder, positive_float, positive_int)
+from ..errors import InvalidInputError
+from .ci import add_ci_arguments, check_ci_outputs, write_validate_ci
+from .options import (add_dask_timeout, add_frames_argument, add_model_arguments, default_output,
+                      finite_non_negative, non_negative_int,
+                      output_folder, positive_float, positive_int)
 
 __all__ = ["add_arguments", "run"]
 
@@ -46,11 +47,13 @@ def add_arguments(parser) -> None:
     parser.add_argument("--seed", type=non_negative_int, default=0, metavar="S", help="seed of the states (default 0)")
     parser.add_argument("--derivative-samples", type=positive_int, default=None, metavar="N",
                         help="states on which the derivative quantities are compared: the first N of the draw "
-                             "(default 8, at most --samples; dM_dq is dof^3 numbers per state)")
+                             "(default 8, or --samples if fewer; at most --samples; dM_dq is dof^3 numbers per "
+                             "state)")
     parser.add_argument("--tolerance", type=finite_non_negative, default=1e-9, metavar="T",
                         help="largest relative error that passes (default 1e-9)")
-    parser.add_argument("--out", default=None, metavar="DIR", help="report directory (default reports/; with "
-                                                                     "--hook, a temporary folder)")
+    parser.add_argument("--out", default=None, metavar="DIR",
+                        help="report directory (default reports/, unless files git tracks are in it; with --hook, "
+                             "a temporary folder)")
     parser.add_argument("--hook", action="store_true",
                         help="pre-commit's calling convention: ROBOT arguments are the files a commit changes; only "
                              ".urdf and robot .xacro files are validated, none is a pass (the phasescrew-validate "
@@ -93,23 +96,44 @@ def _job(chain, stem: str, settings: dict, implementation: str | None):
 
 
 def _previous_set(out_dir) -> set:
-    """The report files the index in ``out_dir`` lists (the previous run's set), as paths; empty if none."""
+    """The report files the previous run's index in ``out_dir`` lists, as paths; empty if none.
+
+    Only an index phasescrew wrote counts (its ``schema``), and of it only the names of a robot's report set
+    (``<stem>.json``, ``.md``, ``.html``, with the stem the index gives): a foreign ``index.json`` never gets
+    the files it lists removed.
+    """
     import json
+
+    from .._io import file_stem
+    from ..report.render import INDEX_SCHEMA
     try:
-        index = json.loads((Path(out_dir) / "index.json").read_text())
-        return {Path(out_dir) / name for robot in index.get("robots", []) for name in robot["files"].values()
-                if isinstance(name, str) and "/" not in name and name != "index.json"}
+        index = json.loads((Path(out_dir) / "index.json").read_text(encoding="utf-8"))
+        if index.get("schema") != INDEX_SCHEMA:
+            return set()
+        out = set()
+        for robot in index.get("robots", []):
+            files = robot["files"]
+            stem = str(files.get("json", ""))[:-len(".json")]
+            names = {f"{stem}.{ext}" for ext in ("json", "md", "html")}
+            if (stem and stem == file_stem(stem) and stem != "index"
+                    and {files.get(ext) for ext in ("json", "md", "html")} == names):
+                out |= {Path(out_dir) / name for name in names}
+        return out
     except (OSError, ValueError, TypeError, KeyError, AttributeError):
         return set()
 
 
-def _load_all(specs, args):
-    """``(chains, {spec: one-line error})``: every robot that loads, and why the others did not.
+def _load_all(specs, args, implementation=None):
+    """``(chains, {spec: one-line error})``: every robot that loads and fits in memory, and why the others did not.
 
-    A batch finishes: a robot that does not load is its own error (in the index, the table and the exit
-    code, 2); only when no robot loads is the first error raised, before any work (exit 2, one line).
+    A batch finishes: a robot that does not load, or whose validation would not fit in memory
+    (:func:`phasescrew.compare.comparison.check_fits`, with these settings), is its own error (in the index, the
+    table and the exit code, 2); only when no robot is left is the first error raised, before any work (exit 2,
+    one line).
     """
+    from .. import engine
     from ..errors import PhasescrewError
+    from ..compare.comparison import check_fits
     from ..compare.validate import load_robot_spec
     from .options import load_options
     options = load_options(args)
@@ -120,6 +144,8 @@ def _load_all(specs, args):
             chain = load_robot_spec(spec, options=options, armature=args.armature)
             if getattr(args, "frames", None):
                 checked_frames(chain, args.frames)          # an unknown frame: this robot's error
+            check_fits(chain, engine if implementation is None else implementation, samples=args.samples,
+                       derivative_samples=args.derivative_samples, frames=getattr(args, "frames", None))
             chains.append(chain)
         except (PhasescrewError, OSError) as exc:
             first = first or exc
@@ -130,11 +156,13 @@ def _load_all(specs, args):
 
 
 def _write_report_set(out_dir, files: dict, reports, stems, load_errors=None) -> None:
-    """Every robot's reports and the index as one all-or-nothing set (:func:`phasescrew._io.write_set`), then
-    the previous set's robot reports this one does not replace removed: the folder holds one consistent set."""
+    """Every robot's reports and the index as one all-or-nothing set (:func:`phasescrew._io.write_set`), the
+    previous set's robot reports this one does not replace removed in the same commit: the folder holds one
+    consistent set, whatever interrupts it."""
     import json
 
     from .._io import write_set
+    from .._markdown import md_code, md_text
     from ..report import render as rp
     out = Path(out_dir)
     previous = _previous_set(out_dir)
@@ -144,7 +172,8 @@ def _write_report_set(out_dir, files: dict, reports, stems, load_errors=None) ->
     if load_errors:                                          # the robots that did not load, in the index too
         index["load_errors"] = [{"robot": spec, "error": msg} for spec, msg in load_errors.items()]
         index["passed"] = False
-        md += "\n## Robots that did not load\n\n" + "".join(f"- `{spec}`: {msg}\n" for spec, msg in load_errors.items())
+        md += "\n## Robots that did not load\n\n" + "".join(f"- {md_code(spec)}: {md_text(msg)}\n"
+                                                           for spec, msg in load_errors.items())
         import html
         items = "".join(f"<li><code>{html.escape(spec)}</code>: {html.escape(msg)}</li>"
                         for spec, msg in load_errors.items())
@@ -156,10 +185,7 @@ def _write_report_set(out_dir, files: dict, reports, stems, load_errors=None) ->
     files[out / "index.json"] = json.dumps(index, indent=2, allow_nan=False) + "\n"
     files[out / "index.md"] = md
     files[out / "index.html"] = page
-    write_set(files)
-    for stale in sorted(previous - set(files)):
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(stale)
+    write_set(files, remove=sorted(previous - set(files)))
 
 
 def _expand_folders(specs, stdout) -> list[str]:
@@ -233,7 +259,8 @@ def _run_hook(args, stdout, stderr) -> int:
 
 
 def _run(args, stdout, stderr) -> int:
-    from .._io import folder_lock
+    from .._io import folder_lock, recover
+    from .._markdown import visible
     from .._proc.jobs import run_jobs
     from ..compare.validate import DEFAULT_ROBOTS
     from ..compare.protocol import load_implementation
@@ -241,11 +268,16 @@ def _run(args, stdout, stderr) -> int:
     from ..compare.validate import report_stems
     from ._progress import Progress
     specs = _expand_folders(list(args.robots) or list(DEFAULT_ROBOTS), stdout)
-    args.out = "reports" if args.out is None else args.out
+    args.out = str(default_output(args, "reports", "validate", recursive=False))   # no tracked file overwritten
     output_folder(args.out)                                  # unwritable --out: exit 2 before any work
+    check_ci_outputs(args)                                   # --junit-xml, GITHUB_STEP_SUMMARY: the same
+    if args.derivative_samples is not None and args.derivative_samples > args.samples:
+        raise InvalidInputError(f"--derivative-samples {args.derivative_samples} is more than --samples "
+                                f"{args.samples}: the derivatives are compared on the first N of the states drawn")
+    impl = None
     if args.implementation is not None:
-        load_implementation(args.implementation)            # bad module (or an empty name): exit 2 before any work
-    chains, load_errors = _load_all(specs, args)        # every robot bad: exit 2 before any work
+        impl = load_implementation(args.implementation)     # bad module (or an empty name): exit 2 before any work
+    chains, load_errors = _load_all(specs, args, impl)  # every robot bad: exit 2 before any work
     specs = [spec for spec in specs if spec not in load_errors]
     chains, labels, stems = _named(specs, chains, report_stems)
     settings = {"samples": args.samples, "seed": args.seed, "tolerance": args.tolerance, "strict": args.strict,
@@ -261,6 +293,7 @@ def _run(args, stdout, stderr) -> int:
         prepare_to_fork()                                    # the kernels, loaded once here for every worker
     files: dict = {}
     with folder_lock(out_dir, "phasescrew validate"):
+        recover(out_dir, locked=True)                       # what a killed run left: rolled back, removed
         with Progress(stderr, len(specs) if len(specs) > 1 else 0, "validate") as progress:
             def done(i, result):
                 report, texts = result
@@ -276,6 +309,7 @@ def _run(args, stdout, stderr) -> int:
     write_validate_ci(args, reports, stems)                 # --junit-xml, GITHUB_STEP_SUMMARY
     rows = rp.summary_table(reports, labels)                # robots named by their <robot name> (and folder)
     rows += [(spec, "-", "ERROR", "-", "-", "-", "-", "did not load", message) for spec, message in load_errors.items()]
+    rows = [tuple(visible(cell) for cell in r) for r in rows]   # a newline in a name never splits a row
     widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
     for r in rows:
         print("  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip(), file=stdout)

@@ -39,8 +39,10 @@ import inspect
 import os
 from contextlib import contextmanager
 
+import numpy as np
+
 from ..errors import InvalidInputError
-from ._inputs import check_call, into_out
+from ._inputs import check_call, check_out, into_out
 
 __all__ = ["BACKENDS", "ARMATURE_SENSITIVE", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend", "dispatching",
            "numpy_only", "prepare_to_fork"]
@@ -109,14 +111,19 @@ def prepare_to_fork() -> None:
             _compiled_api().warm_up()
 
 
-def _into_outs(chain, result, out):
-    """``into_out`` for one result, or for each of a tuple of results (``out`` then a tuple of as many arrays)."""
+def _into_outs(chain, result, out, inputs=()):
+    """``into_out`` for one result, or for each of a tuple of results (``out`` then a tuple of as many arrays);
+    an ``out`` that overlaps ``inputs`` (or another ``out``) is refused, the inputs left as they were."""
+    inputs = [a for a in inputs if isinstance(a, np.ndarray)]
     if not isinstance(result, tuple):
-        return into_out(chain, result, out)
+        return into_out(chain, result, out, inputs)
     if out is None:
         return result
     if not isinstance(out, tuple) or len(out) != len(result):
         raise InvalidInputError(f"robot {chain.name!r}: out must be a tuple of {len(result)} arrays, one per result")
+    for i, o in enumerate(out):                       # every out checked before any is written
+        check_out(chain, o, result[i].shape, inputs + [x for j, x in enumerate(out) if j != i
+                                                        and isinstance(x, np.ndarray)])
     return tuple(into_out(chain, r, o) for r, o in zip(result, out))
 
 
@@ -133,6 +140,7 @@ def dispatching(numpy_function, options=()):
 
     def function(chain, *args, out=None, backend=None, **kwargs):
         which = get_backend() if backend is None else _checked(backend, "backend")
+        given = [*args, *kwargs.values()]
         if options:
             args = _with_options(name, sig, states, chain, args, kwargs)
         else:
@@ -141,7 +149,7 @@ def dispatching(numpy_function, options=()):
             kernel = getattr(_compiled_api(), name, None)
             if kernel is not None:
                 return kernel(chain, *args, out=out)
-        return _into_outs(chain, numpy_function(chain, *args), out)
+        return _into_outs(chain, numpy_function(chain, *args), out, [*given, *args])
 
     extra = [inspect.Parameter(k, inspect.Parameter.KEYWORD_ONLY, default=None) for k in ("out", "backend")]
     function.__signature__ = sig.replace(parameters=[*sig.parameters.values(), *extra])

@@ -17,7 +17,7 @@ from ...model.record import Chain
 from ._batch import _run, _vec_out
 from .._coupling import coupling_of
 from ._kernels import _body_state, _coriolis_core, _gravity_core, _mass_core, _potential, _rnea_core, _twists
-from ._ops import _apply_inertia, _kdot, _subtree_sum
+from ._ops import _apply_inertia, _kdot, _subtree_sum, sum_over
 
 __all__ = ["mass_matrix", "gravity_torque", "coriolis_matrix", "inverse_dynamics", "bias_force", "kinetic_energy",
            "potential_energy", "momentum"]
@@ -135,7 +135,7 @@ def kinetic_energy(chain: Chain, q, v) -> np.ndarray:
         e = _kdot(V, P, W("o", k.n), t)
         if k.armature is not None:                 # + armature v^2 (the rotors' energy)
             e += k.armature * vT * vT
-        out[...] = 0.5 * np.sum(e, axis=0)
+        out[...] = 0.5 * sum_over(e, 0)
     return _run(chain, core, (q, v), 80 * chain.nv, (), linear=True)
 
 
