@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_savefig", "write_set", "jsonable", "file_stem",
+__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_savefig", "palette_png", "write_set", "jsonable", "file_stem",
            "read_capped", "capped_lines", "folder_lock", "FolderBusy", "MAX_CAPTURED_BYTES", "MAX_CAPTURED_LINE"]
 
 #: Captured output (what an implementation, urdfdom or a peer prints) kept per capture: the first this many bytes;
@@ -174,12 +174,31 @@ def capped_lines(text: str, dropped: int = 0, width: int = MAX_CAPTURED_LINE) ->
 
 
 def atomic_savefig(fig, path, **kwargs) -> Path:
-    """``fig.savefig`` through a temporary file (format from the target's suffix)."""
+    """``fig.savefig`` through a temporary file (format from the target's suffix).
+
+    A PNG is stored as a 256-colour palette image (:func:`palette_png`): the figures are line plots on white,
+    whose colours and antialiasing shades fit a palette, at a third of the size of matplotlib's RGBA file.
+    """
     import io
     path = Path(path)
     buf = io.BytesIO()
-    fig.savefig(buf, format=path.suffix.lstrip(".") or "png", **kwargs)
-    return atomic_write_bytes(path, buf.getvalue())
+    fmt = path.suffix.lstrip(".").lower() or "png"
+    fig.savefig(buf, format=fmt, **kwargs)
+    data = buf.getvalue()
+    return atomic_write_bytes(path, palette_png(data) if fmt == "png" else data)
+
+
+def palette_png(data: bytes) -> bytes:
+    """A PNG's pixels (composited on white) as a 256-colour palette PNG (Pillow's median cut, optimised)."""
+    import io
+    from PIL import Image
+    with Image.open(io.BytesIO(data)) as im:
+        rgba = im.convert("RGBA")
+        flat = Image.new("RGB", rgba.size, (255, 255, 255))
+        flat.paste(rgba, mask=rgba.getchannel("A"))
+        out = io.BytesIO()
+        flat.quantize(256).save(out, format="PNG", optimize=True)
+    return out.getvalue()
 
 
 def jsonable(x):

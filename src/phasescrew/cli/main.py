@@ -46,6 +46,8 @@ COMMANDS = {
                                                   "against Pinocchio on every robot: the conformance matrix"),
     "diagnose": ("phasescrew.cli.diagnose", "why an implementation disagrees with Pinocchio: localization and "
                  "ranked causes"),
+    "reduce": ("phasescrew.cli.reduce", "cut a disagreement down to a minimal reproducer for the peer's maintainers: "
+               "reduced.urdf, reproduce.py, REPORT.md"),
     "paper": ("phasescrew.cli.paper", "the paper's verdict: every formula as printed, controllers, bound"),
     "bench": ("phasescrew.cli.bench", "time the engine against Pinocchio, side by side"),
 }

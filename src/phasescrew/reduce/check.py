@@ -1,0 +1,195 @@
+"""The test of every reduction step: on the candidate URDF, is it still the same disagreement?
+
+A step is kept only when the harness itself says so (:func:`~phasescrew.harness.validate.report_of` of one
+:func:`~phasescrew.harness.run_comparison`, the diagnosis included): the quantity still fails, and
+
+* the diagnosis shown for it (:func:`shown_entry`: the first entry that explains) is the same hypothesis, naming
+  only links or joints it named before (a subset: a reduced file has fewer names; a hypothesis that named
+  nothing, e.g. ``precision`` or ``gravity``, names nothing still); or
+* it was unexplained and stays unexplained, deviating in the same joints or a subset of them (the localization).
+
+A candidate that phasescrew cannot load, on which the implementation raises or refuses the robot, or whose
+quantity passes, is refused with that reason; so is one on which the loader warns of something it did not
+warn of on the original (an inertia that breaks the triangle inequality, an axis that is not a unit vector:
+:func:`warning_kinds`), so that a reduced file is as physical as the one it came from. What the implementation prints at the C level (PyBullet's
+importer warnings) is captured, kept with the outcome, never shown.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+import time
+import warnings
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..errors import PhasescrewError, URDFWarning
+from ..harness import run_comparison
+from ..harness.diagnose import UNEXPLAINED
+from ..harness.result import Report, Status
+from ..harness.validate import report_of
+from ..model.chain import Chain, load_urdf
+from ..reference import captured_output
+
+__all__ = ["Signature", "Outcome", "Checker", "shown_entry", "Refusal", "warning_kinds"]
+
+
+def warning_kinds(diagnostics) -> frozenset:
+    """The loader's warnings without their places, names and numbers: what kind of thing each one says."""
+    out = set()
+    for msg in diagnostics:
+        text = re.sub(r"^[^<]*", "", str(msg))             # the file and line before the element
+        text = re.sub(r"'[^']*'", "''", text)
+        out.add(re.sub(r"[-+]?\d[\d.]*(e[-+]?\d+)?", "#", text))
+    return frozenset(out)
+
+
+def shown_entry(entries) -> dict | None:
+    """The entry of a quantity's diagnosis a person reads: the first that explains, else the unexplained one."""
+    entries = list(entries or ())
+    first = next((e for e in entries if e.get("explains")), None)
+    if first is not None:
+        return first
+    return next((e for e in entries if e.get("hypothesis") == UNEXPLAINED), entries[0] if entries else None)
+
+
+def _names(target) -> frozenset:
+    if target is None:
+        return frozenset()
+    return frozenset([target]) if isinstance(target, str) else frozenset(str(t) for t in target)
+
+
+@dataclass(frozen=True)
+class Signature:
+    """What identifies a disagreement: the failing ``quantity``, the ``hypothesis`` shown for it (or
+    ``"unexplained"``), the names it ``targets`` (for an unexplained one, the deviating joints), its evidence
+    sentence and the quantity's largest error."""
+
+    quantity: str
+    hypothesis: str
+    targets: frozenset
+    evidence: str
+    max_rel_error: float
+    explains: bool
+
+    def same_as(self, before: Signature) -> str | None:
+        """``None`` when this is the disagreement ``before`` was; else why not, in words."""
+        if self.hypothesis != before.hypothesis:
+            return f"the diagnosis became {self.hypothesis}"
+        if before.targets and not (self.targets and self.targets <= before.targets):
+            return f"the diagnosis names {', '.join(sorted(self.targets)) or 'nothing'}"
+        if not before.targets and self.targets:
+            return f"the diagnosis names {', '.join(sorted(self.targets))}"
+        return None
+
+    def phrase(self) -> str:
+        names = f" [{', '.join(sorted(self.targets))}]" if self.targets else ""
+        return f"{self.hypothesis}{names}"
+
+
+class Refusal(str):
+    """Why a candidate was refused (a short reason, counted in the reduction's log)."""
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """The check of one candidate: ``signature`` when the quantity fails, ``refused`` (why it is not the same
+    disagreement, ``None`` when it is), the ``report``, what the implementation ``printed``, ``seconds``."""
+
+    refused: Refusal | None
+    signature: Signature | None = None
+    report: Report | None = None
+    chain: Chain | None = None
+    printed: str = ""
+    seconds: float = 0.0
+
+    @property
+    def kept(self) -> bool:
+        return self.refused is None
+
+
+@dataclass
+class Checker:
+    """Runs the harness on candidate URDF texts with one implementation (memoised by text).
+
+    ``quantity``: the disagreement's; ``quantities``: what is compared (the diagnosis needs the passing
+    quantities too: they rule out the hypotheses that would break them); ``samples``, ``seed``,
+    ``tolerance``: the comparison's. ``target``: the original's signature once known (:meth:`baseline`).
+    """
+
+    implementation: Any
+    quantity: str
+    quantities: tuple
+    samples: int = 16
+    seed: int = 0
+    tolerance: float = 1e-9
+    target: Signature | None = None
+    warnings: frozenset | None = None
+    checks: int = 0
+    seconds: float = 0.0
+    _memo: dict = field(default_factory=dict, repr=False)
+
+    def run(self, text: str) -> Outcome:
+        """The outcome of ``text`` (compared with :attr:`target` when set)."""
+        key = hashlib.sha256(text.encode("utf-8")).hexdigest()
+        if key in self._memo:
+            return self._memo[key]
+        t0 = time.perf_counter()
+        out = self._run(text)
+        out = Outcome(out.refused, out.signature, out.report, out.chain, out.printed, time.perf_counter() - t0)
+        self.checks += 1
+        self.seconds += out.seconds
+        self._memo[key] = out
+        return out
+
+    def _run(self, text: str) -> Outcome:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", URDFWarning)
+                chain = load_urdf(text)
+        except (PhasescrewError, ValueError) as exc:
+            return Outcome(Refusal(f"phasescrew cannot load it ({type(exc).__name__})"))
+        if chain.dof == 0:
+            return Outcome(Refusal("no moving joint left"))
+        new = warning_kinds(chain.diagnostics) - (self.warnings or frozenset())
+        if self.warnings is not None and new:
+            return Outcome(Refusal("the loader warns: " + sorted(new)[0].split(": ")[-1][:60]), chain=chain)
+        printed: list[str] = []
+        try:
+            with captured_output() as printed:
+                run = run_comparison(chain, self.implementation, quantities=self.quantities, samples=self.samples,
+                                     seed=self.seed, tolerance=self.tolerance)
+                quick = report_of(run, self.implementation, diagnose=False)
+                result = quick.quantities[self.quantity]
+                report = report_of(run, self.implementation) if result.status is Status.FAILED else quick
+        except PhasescrewError as exc:
+            return Outcome(Refusal(f"the implementation refuses it ({type(exc).__name__})"), chain=chain,
+                           printed="".join(printed))
+        text_out = "".join(printed)
+        result = report.quantities[self.quantity]
+        if result.status is Status.ERROR:
+            return Outcome(Refusal("the implementation raises on it"), None, report, chain, text_out)
+        if result.status is not Status.FAILED:
+            return Outcome(Refusal(f"{self.quantity} agrees"), None, report, chain, text_out)
+        entry = shown_entry(result.diagnosis)
+        if entry is None:
+            sig = Signature(self.quantity, UNEXPLAINED, frozenset(), "not diagnosed", float(result.max_rel_error),
+                            False)
+        else:
+            sig = Signature(self.quantity, str(entry["hypothesis"]), _names(entry.get("target")),
+                            " ".join(str(entry.get("evidence", "")).split()), float(result.max_rel_error),
+                            bool(entry.get("explains")))
+        refused = None if self.target is None else sig.same_as(self.target)
+        return Outcome(Refusal(refused) if refused else None, sig, report, chain, text_out)
+
+    def baseline(self, text: str) -> Outcome:
+        """Check the original file and take its disagreement as the one every step must keep."""
+        out = self.run(text)
+        if out.chain is not None:
+            self.warnings = warning_kinds(out.chain.diagnostics)
+        if out.signature is not None:
+            self.target = out.signature
+            self._memo.clear()
+            self._memo[hashlib.sha256(text.encode("utf-8")).hexdigest()] = out
+        return out
