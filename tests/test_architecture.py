@@ -5,7 +5,8 @@ function-level ones included; imports under ``if TYPE_CHECKING:`` are not
 edges). Layers, bottom to top, each importing only the ones below it:
 
     base (errors, _io, _version, _workers, schemas) < algebra < model < engine < reference
-    < harness, paper (never each other) < peers, bench, testing < conformance < cli < the package itself
+    < harness, paper (never each other) < peers, bench, testing < conformance, reduce (never each other) < cli
+    < the package itself
 """
 
 from __future__ import annotations
@@ -24,11 +25,11 @@ LAYER = {
     "algebra": 1, "model": 2, "engine": 3, "reference": 4,
     "harness": 5, "paper": 5,
     "peers": 6, "bench": 6, "testing": 6, "corpus": 6,
-    "conformance": 7,
+    "conformance": 7, "reduce": 7,
     "cli": 8, "__main__": 9, "__init__": 9,
 }
 #: Pairs of the same layer that must not import each other.
-SEPARATE = {frozenset(("harness", "paper"))}
+SEPARATE = {frozenset(("harness", "paper")), frozenset(("conformance", "reduce"))}
 MAX_LINES = 650
 
 

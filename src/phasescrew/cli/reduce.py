@@ -89,7 +89,8 @@ def run(args, stdout, stderr) -> int:
         write_reproducer(made, out)
     (l0, j0, m0), (l1, j1, m1) = reduction.original_counts, reduction.counts
     sig = reduction.after.signature
-    print(f"{reduction.label} on {reduction.robot}: {reduction.quantity} ({sig.phrase()}) reduced from {l0} links, "
+    assert sig is not None                                # the reduced file keeps the disagreement
+    print(f"{args.peer or reduction.label} on {reduction.robot}: {reduction.quantity} ({sig.phrase()}) reduced from {l0} links, "
           f"{j0} joints ({m0} moving) to {l1} links, {j1} joints ({m1} moving) in {reduction.seconds:.0f} s "
           f"({reduction.checks} checks, {len(reduction.steps)} steps"
           + (f"; stopped early: {reduction.stopped}" if reduction.stopped else "") + ")", file=stdout)

@@ -113,13 +113,14 @@ class Outcome:
 class Checker:
     """Runs the harness on candidate URDF texts with one implementation (memoised by text).
 
-    ``quantity``: the disagreement's; ``quantities``: what is compared (the diagnosis needs the passing
+    ``quantity``: the disagreement's (``None`` until :meth:`baseline`: every failing quantity is diagnosed);
+    ``quantities``: what is compared (the diagnosis needs the passing
     quantities too: they rule out the hypotheses that would break them); ``samples``, ``seed``,
     ``tolerance``: the comparison's. ``target``: the original's signature once known (:meth:`baseline`).
     """
 
     implementation: Any
-    quantity: str
+    quantity: str | None
     quantities: tuple
     samples: int = 16
     seed: int = 0
@@ -161,35 +162,51 @@ class Checker:
                 run = run_comparison(chain, self.implementation, quantities=self.quantities, samples=self.samples,
                                      seed=self.seed, tolerance=self.tolerance)
                 quick = report_of(run, self.implementation, diagnose=False)
-                result = quick.quantities[self.quantity]
-                report = report_of(run, self.implementation) if result.status is Status.FAILED else quick
+                names = (self.quantity,) if self.quantity else self.quantities
+                failing = any(quick.quantities[k].status is Status.FAILED for k in names)
+                report = report_of(run, self.implementation) if failing else quick
         except PhasescrewError as exc:
             return Outcome(Refusal(f"the implementation refuses it ({type(exc).__name__})"), chain=chain,
                            printed="".join(printed))
-        text_out = "".join(printed)
+        return self.judge(Outcome(None, None, report, chain, "".join(printed)))
+
+    def signature(self, report: Report) -> Signature | Refusal:
+        """The disagreement of :attr:`quantity` in ``report``, or why there is none."""
+        assert self.quantity is not None
         result = report.quantities[self.quantity]
         if result.status is Status.ERROR:
-            return Outcome(Refusal("the implementation raises on it"), None, report, chain, text_out)
+            return Refusal("the implementation raises on it")
+        if result.status is Status.SKIPPED:
+            return Refusal(f"{self.quantity} is not compared")
         if result.status is not Status.FAILED:
-            return Outcome(Refusal(f"{self.quantity} agrees"), None, report, chain, text_out)
+            return Refusal(f"{self.quantity} agrees")
         entry = shown_entry(result.diagnosis)
         if entry is None:
-            sig = Signature(self.quantity, UNEXPLAINED, frozenset(), "not diagnosed", float(result.max_rel_error),
-                            False)
-        else:
-            sig = Signature(self.quantity, str(entry["hypothesis"]), _names(entry.get("target")),
-                            " ".join(str(entry.get("evidence", "")).split()), float(result.max_rel_error),
-                            bool(entry.get("explains")))
-        refused = None if self.target is None else sig.same_as(self.target)
-        return Outcome(Refusal(refused) if refused else None, sig, report, chain, text_out)
+            return Signature(self.quantity, UNEXPLAINED, frozenset(), "not diagnosed", float(result.max_rel_error),
+                             False)
+        return Signature(self.quantity, str(entry["hypothesis"]), _names(entry.get("target")),
+                         " ".join(str(entry.get("evidence", "")).split()), float(result.max_rel_error),
+                         bool(entry.get("explains")))
 
-    def baseline(self, text: str) -> Outcome:
-        """Check the original file and take its disagreement as the one every step must keep."""
-        out = self.run(text)
+    def judge(self, out: Outcome) -> Outcome:
+        """``out`` with its signature and verdict (against :attr:`target`), once :attr:`quantity` is known."""
+        if out.report is None or not self.quantity:
+            return out
+        sig = self.signature(out.report)
+        if isinstance(sig, Refusal):
+            return Outcome(sig, None, out.report, out.chain, out.printed, out.seconds)
+        refused = None if self.target is None else sig.same_as(self.target)
+        return Outcome(Refusal(refused) if refused else None, sig, out.report, out.chain, out.printed, out.seconds)
+
+    def baseline(self, text: str, quantity: str) -> Outcome:
+        """Take the disagreement of ``quantity`` on ``text`` (the original, checked by :meth:`run` already or
+        now) as the one every step must keep."""
+        self.quantity = quantity
+        key = hashlib.sha256(text.encode("utf-8")).hexdigest()
+        out = self.judge(self._memo[key] if key in self._memo else self.run(text))
         if out.chain is not None:
             self.warnings = warning_kinds(out.chain.diagnostics)
         if out.signature is not None:
             self.target = out.signature
-            self._memo.clear()
-            self._memo[hashlib.sha256(text.encode("utf-8")).hexdigest()] = out
+        self._memo = {key: out}
         return out

@@ -41,7 +41,7 @@ import numpy as np
 
 from .document import MOVING_TYPES, Document, lump, number_text, transformed, vector_text
 
-__all__ = ["Edit", "PASSES", "apply", "candidates", "ladder", "numbers", "LIMIT"]
+__all__ = ["Edit", "PASSES", "apply", "candidates", "ladder", "rungs", "numbers", "LIMIT"]
 
 #: The passes, in order; each is run to a fixed point of its own before the next, and the whole list again
 #: while one of them changed the file.
@@ -63,6 +63,11 @@ class Edit:
     field: str = ""
     value: float | tuple = 0.0
 
+    @property
+    def scalar(self) -> float:
+        """The new value of a ``number`` edit."""
+        return float(self.value) if not isinstance(self.value, tuple) else math.nan
+
     def describe(self) -> str:
         if self.kind == "axis":
             return f"set joint `{self.target}`'s axis to ({vector_text(self.value)})"
@@ -81,7 +86,7 @@ class Edit:
         }
         if self.kind == "number":
             owner = "link" if self.field.startswith("inertial") else "joint"
-            return f"set {owner} `{self.target}`'s {field_words(self.field)} to {number_text(float(self.value))}"
+            return f"set {owner} `{self.target}`'s {field_words(self.field)} to {number_text(self.scalar)}"
         return what[self.kind]
 
 
@@ -206,7 +211,9 @@ def merge(doc: Document, joint_name: str) -> None:
     if mine is not None or theirs is not None:
         doc.set_inertial(parent, lump([mine, theirs]))
     for k in doc.child_joints(child):
-        k.find("parent").set("link", parent)
+        parent_el = k.find("parent")
+        if parent_el is not None:
+            parent_el.set("link", parent)
         doc.set_transform(k, T @ doc.transform(k))
     doc.root.remove(joint)
     doc.root.remove(doc.links()[child])
@@ -260,11 +267,11 @@ def _number(doc: Document, e: Edit) -> None:
         return
     name, _, index = attr.partition("[")
     if not index:
-        el.set(name, number_text(float(e.value)))
+        el.set(name, number_text(e.scalar))
         return
     values = (el.get(name) or "0 0 0").split()
     values = values + ["0"] * (3 - len(values))
-    values[int(index.rstrip("]"))] = number_text(float(e.value))
+    values[int(index.rstrip("]"))] = number_text(e.scalar)
     el.set(name, " ".join(values))
 
 
@@ -285,29 +292,36 @@ _APPLY = {"drop_fixed_inertial": _drop_fixed_inertial, "drop_top": _drop_top, "d
 
 # --------------------------------------------------------------------------- proposing
 
-def ladder(value: float, kind: str) -> list[float]:
-    """The round values tried for a number of ``kind``, simplest first, without ``value`` itself.
-
-    ``length`` (origins, centres of mass): 0, one then two significant figures; ``angle``: 0, the nearest
-    multiple of pi/2, two then three significant figures; ``mass``: 1, one then two significant figures;
-    ``moment`` (``ixx``, ``iyy``, ``izz``): the nearest power of ten, one then two significant figures;
-    ``product``: 0, one significant figure.
-    """
+def rungs(value: float, kind: str) -> list[float]:
+    """The round values of ``value``'s ladder, simplest first (:func:`ladder`), ``value`` itself not removed."""
     x = float(value)
 
     def sig(n: int) -> float:
         return float(f"{x:.{n}g}")
     if kind == "length":
-        out = [0.0, sig(1), sig(2)]
-    elif kind == "angle":
-        out = [0.0, round(x / (math.pi / 2)) * (math.pi / 2), sig(2), sig(3)]
-    elif kind == "mass":
-        out = [1.0, sig(1), sig(2)]
-    elif kind == "moment":
-        out = [10.0 ** round(math.log10(abs(x))) if x != 0 else 0.0, sig(1), sig(2)]
-    else:
-        out = [0.0, sig(1)]
-    return list(dict.fromkeys(v for v in out if v != x and math.isfinite(v)))
+        return [0.0, sig(1), sig(2)]
+    if kind == "angle":
+        return [0.0, round(x / (math.pi / 2)) * (math.pi / 2), sig(2), sig(3)]
+    if kind == "mass":
+        return [1.0, sig(1), sig(2)]
+    if kind == "moment":
+        return [10.0 ** round(math.log10(abs(x))) if x != 0 else 0.0, sig(1), sig(2)]
+    return [0.0, sig(1)]
+
+
+def ladder(value: float, kind: str) -> list[float]:
+    """The round values tried for a number of ``kind``, simplest first: those simpler than ``value`` itself.
+
+    ``length`` (origins, centres of mass): 0, one then two significant figures; ``angle``: 0, the nearest
+    multiple of pi/2, two then three significant figures; ``mass``: 1, one then two significant figures;
+    ``moment`` (``ixx``, ``iyy``, ``izz``): the nearest power of ten, one then two significant figures;
+    ``product``: 0, one significant figure. A value that is already on a rung is offered only the rungs
+    before it (pi/2 is offered 0, never 1.6): the ladder only goes down, so the passes cannot cycle.
+    """
+    x = float(value)
+    steps = rungs(x, kind)
+    rank = next((i for i, v in enumerate(steps) if v == x), len(steps))
+    return list(dict.fromkeys(v for v in steps[:rank] if v != x and math.isfinite(v)))
 
 
 def numbers(doc: Document) -> list[tuple[str, str, str, float]]:

@@ -29,7 +29,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..harness.protocol import bind, call
-from ..model.frames import rpy_matrix
 from ..reference import PinocchioReference
 from ..reference.quantities import ARGUMENTS
 from .document import Document, lump, number_text, transformed

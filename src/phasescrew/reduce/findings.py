@@ -40,7 +40,7 @@ from .render import reproducer_files
 from .scripts import PEER_SCRIPTS, supported
 from .search import MAX_SECONDS, reduce_robot
 
-__all__ = ["Candidate", "plan", "skeleton", "reduce_findings", "SCHEMA", "MAX_SET_BYTES"]
+__all__ = ["Candidate", "plan", "skeleton", "reduce_findings", "reduce_one", "SCHEMA", "MAX_SET_BYTES"]
 
 SCHEMA = "phasescrew.upstream/1"
 #: The largest a committed reproducer set may be (its three files together).
@@ -70,11 +70,17 @@ def _explaining(entries) -> list[str]:
     return [str(e["hypothesis"]) for e in entries or () if e.get("explains")]
 
 
+def _top_elsewhere(rows, row, hypothesis: str) -> bool:
+    """Whether ``hypothesis`` is the diagnosis shown on another robot's row of the same peer."""
+    return any(hypothesis == str((shown_entry(x["diagnosis"]) or {}).get("hypothesis")) for x in rows
+               if x["peer"] == row["peer"] and x["robot"] != row["robot"])
+
+
 def plan(doc: dict) -> list[Candidate]:
     """The groups of ``doc``'s disagreements to reduce (module docstring), in the matrix's order."""
     robots = list(doc["settings"]["robots"])
     rows = [r for r in doc["rows"] if r["status"] == "failed" and r["quantity"] in NAMES and r["peer"] != "phasescrew"]
-    tops = {}
+    tops: dict[str, set] = {}
     for r in rows:
         top = shown_entry(r["diagnosis"])
         if top is not None and top.get("explains"):
@@ -86,11 +92,9 @@ def plan(doc: dict) -> list[Candidate]:
             continue
         key = str(top["hypothesis"])
 
-        def top_elsewhere(h: str) -> bool:
-            return any(h == str((shown_entry(x["diagnosis"]) or {}).get("hypothesis")) for x in rows
-                       if x["peer"] == r["peer"] and x["robot"] != r["robot"])
-        elsewhere = [h for h in _explaining(r["diagnosis"]) if h != key and h in tops[r["peer"]] and top_elsewhere(h)]
-        if elsewhere and not top_elsewhere(key):
+        elsewhere = [h for h in _explaining(r["diagnosis"]) if h != key and h in tops[r["peer"]]
+                     and _top_elsewhere(rows, r, h)]
+        if elsewhere and not _top_elsewhere(rows, r, key):
             key = elsewhere[0]
             top = next(e for e in r["diagnosis"] if e["hypothesis"] == key and e.get("explains"))
         g = groups.setdefault((r["peer"], r["robot"], key), {"quantities": [], "evidence": {}, "named": False})
@@ -131,7 +135,8 @@ def _size(robot: str) -> tuple:
 
 def _chosen(candidates: list[Candidate]) -> list[Candidate]:
     """One candidate per peer and unnamed hypothesis (the smallest robot), every named one."""
-    out, seen = [], {}
+    out: list[Candidate] = []
+    seen: dict[tuple, Candidate] = {}
     for c in candidates:
         if c.named:
             out.append(c)
@@ -142,72 +147,103 @@ def _chosen(candidates: list[Candidate]) -> list[Candidate]:
     return [c for c in candidates if c.named or seen.get((c.peer, c.hypothesis)) is c]
 
 
+def reduce_one(candidate: Candidate, *, max_seconds: float = MAX_SECONDS, seed: int = 0) -> dict:
+    """Reduce one candidate and make its set: a record (JSON-able) with the set's ``files`` and the index entry's
+    fields, or ``{"error": reason}`` when it could not be made (the index says so)."""
+    c = candidate
+    t0, cpu0 = time.perf_counter(), time.process_time()
+    try:
+        impl = load_implementation(c.peer)
+        reduction = reduce_robot(c.robot, impl, quantity=c.quantity, seed=seed, max_seconds=max_seconds)
+        reduced_in, cpu = time.perf_counter() - t0, time.process_time() - cpu0
+        adapter = importlib.import_module(f"phasescrew.peers.{c.peer}")
+        made = reproducer_files(reduction, peer=c.peer, adapter=adapter)
+    except Exception as exc:  # noqa: BLE001 - one finding that cannot be made is listed with its reason
+        return {"error": f"{type(exc).__name__}: {' '.join(str(exc).split())[:500]}",
+                "seconds": round(time.perf_counter() - t0, 1)}
+    r, sig = reduction, reduction.after.signature
+    assert sig is not None and r.before.signature is not None
+    links, joints, moving = r.counts
+    size = sum(len(t.encode("utf-8")) for t in made.files.values())
+    return {"files": dict(made.files), "peer_version": str(adapter.peer_version()), "hypothesis": sig.hypothesis,
+            "quantity": r.quantity, "evidence": sig.evidence, "links": links, "joints": joints,
+            "moving_joints": moving, "bytes": size, "reduction_seconds": round(reduced_in, 1),
+            "reduction_cpu_seconds": round(cpu, 1),
+            "seconds": round(time.perf_counter() - t0, 1), "checks": r.checks, "steps": len(r.steps),
+            "stopped": r.stopped, "expected": made.example.source, "script_exit": made.exit_code,
+            "skeleton": skeleton(r.text), "local": bool(r.before.signature.targets), "targets": sorted(sig.targets),
+            "original": {"links": r.original_counts[0], "joints": r.original_counts[1],
+                         "moving_joints": r.original_counts[2]}}
+
+
+def _cell(c: Candidate) -> dict:
+    return {"robot": c.robot, "quantities": list(c.quantities), "hypothesis": c.hypothesis,
+            "evidence": c.evidence[c.quantities[0]]}
+
+
 def reduce_findings(doc: dict, *, max_seconds: float = MAX_SECONDS, seed: int = 0,
-                    on_finding: Callable | None = None) -> tuple[dict, list[dict]]:
+                    on_finding: Callable | None = None, cache=None) -> tuple[dict, list[dict]]:
     """``(files, entries)``: every file of the reproducer sets and the index (relative path -> text), and the
-    index's entries. ``on_finding(candidate, i, n)`` before each reduction."""
+    index's entries. ``on_finding(candidate, i, n)`` before each reduction; ``cache``: a folder where each
+    candidate's record is kept (and read back on the next run: delete it to start over)."""
     candidates = plan(doc)
     todo = [c for c in _chosen(candidates) if c.peer in PEER_SCRIPTS]
-    done: list[dict] = []
+    done: list[tuple[Candidate, dict]] = []
     for i, c in enumerate(todo):
         if on_finding is not None:
             on_finding(c, i, len(todo))
-        impl = load_implementation(c.peer)
-        t0 = time.perf_counter()
-        reduction = reduce_robot(c.robot, impl, quantity=c.quantity, seed=seed, max_seconds=max_seconds)
-        adapter = importlib.import_module(f"phasescrew.peers.{c.peer}")
-        made = reproducer_files(reduction, peer=c.peer, adapter=adapter)
-        done.append({"candidate": c, "reduction": reduction, "made": made, "skeleton": skeleton(reduction.text),
-                     "seconds": time.perf_counter() - t0, "version": str(adapter.peer_version())})
+        path = None if cache is None else Path(cache) / f"{file_stem(f'{c.peer}--{c.robot}--{c.hypothesis}')}.json"
+        if path is not None and path.is_file():
+            record = json.loads(path.read_text(encoding="utf-8"))
+        else:
+            record = reduce_one(c, max_seconds=max_seconds, seed=seed)
+            if path is not None and "error" not in record:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                path.write_text(json.dumps(jsonable(record)), encoding="utf-8")
+        done.append((c, record))
     kept: list[dict] = []
-    for d in done:
-        c = d["candidate"]
-        same = next((k for k in kept if k["candidate"].peer == c.peer and k["candidate"].hypothesis == c.hypothesis
-                     and k["skeleton"] == d["skeleton"]), None)
+    failed = []
+    for c, record in done:
+        if "error" in record or record["bytes"] > MAX_SET_BYTES:
+            reason = record.get("error") or f"the set is {record['bytes']} bytes, over {MAX_SET_BYTES}"
+            failed.append({**_cell(c), "peer": c.peer, "reason": reason})
+            continue
+        same = next((k for k in kept if k["peer"] == c.peer and k["candidate"].hypothesis == c.hypothesis
+                     and k["skeleton"] == record["skeleton"]), None)
+        entry = {"peer": c.peer, "candidate": c, **record}
         if same is None:
-            d["cells"] = [c]
-            kept.append(d)
-        elif len(d["reduction"].text) < len(same["reduction"].text):
-            d["cells"] = same["cells"] + [c]
-            kept[kept.index(same)] = d
+            entry["cells"] = [c]
+            kept.append(entry)
+        elif record["bytes"] < same["bytes"]:
+            entry["cells"] = same["cells"] + [c]
+            kept[kept.index(same)] = entry
         else:
             same["cells"].append(c)
     for c in candidates:                    # the unnamed groups not reduced: listed under their finding
-        owner = next((k for k in kept if k["candidate"].peer == c.peer and k["candidate"].hypothesis == c.hypothesis),
-                     None)
+        owner = next((k for k in kept if k["peer"] == c.peer and k["candidate"].hypothesis == c.hypothesis), None)
         if owner is not None and c not in owner["cells"]:
             owner["cells"].append(c)
     files: dict = {}
     entries = []
-    for d in kept:
-        c, r, made = d["candidate"], d["reduction"], d["made"]
+    for k in kept:
+        c = k.pop("candidate")
         name = file_stem(f"{c.robot}-{c.hypothesis.replace('+', '-and-')}")
         folder = f"{c.peer}/{name}"
-        size = sum(len(t.encode("utf-8")) for t in made.files.values())
-        if size > MAX_SET_BYTES:
-            raise RuntimeError(f"the reproducer set {folder} is {size} bytes, over {MAX_SET_BYTES}")
-        for fname, text in made.files.items():
+        for fname, text in k.pop("files").items():
             files[f"{folder}/{fname}"] = text
-        links, joints, moving = r.counts
-        entries.append({
-            "peer": c.peer, "peer_version": d["version"], "finding": name, "path": folder,
-            "hypothesis": r.after.signature.hypothesis, "quantity": r.quantity, "reduced_from": c.robot,
-            "evidence": r.after.signature.evidence, "links": links, "joints": joints, "moving_joints": moving,
-            "bytes": size, "reduction_seconds": round(d["seconds"], 1), "checks": r.checks, "steps": len(r.steps),
-            "stopped": r.stopped, "expected": made.example.source, "script_exit": made.exit_code,
-            "skeleton": d["skeleton"],
-            "cells": [{"robot": x.robot, "quantities": list(x.quantities), "hypothesis": x.hypothesis,
-                       "evidence": x.evidence[x.quantities[0]]} for x in d["cells"]],
-        })
+        entries.append({"peer": c.peer, "finding": name, "path": folder, "reduced_from": c.robot,
+                        **{key: v for key, v in k.items() if key not in ("peer", "cells")},
+                        "cells": [_cell(x) for x in k["cells"]]})
     index = {"schema": SCHEMA, "matrix": {"settings": doc["settings"], "versions": doc["versions"],
                                           "peers": doc["peers"]},
-             "skipped_peers": sorted({c.peer for c in candidates} - set(PEER_SCRIPTS)), "findings": entries}
+             "skipped_peers": sorted({c.peer for c in candidates} - set(PEER_SCRIPTS)), "findings": entries,
+             "not_reduced": failed}
     files["index.json"] = json.dumps(jsonable(index), indent=1, allow_nan=False) + "\n"
-    files["README.md"] = index_markdown(entries, doc)
+    files["README.md"] = index_markdown(entries, doc, failed)
     return files, entries
 
 
-def index_markdown(entries: list[dict], doc: dict) -> str:
+def index_markdown(entries: list[dict], doc: dict, failed: list[dict] = ()) -> str:
     """The index a person reads: one row per finding, and the matrix cells each one reproduces."""
     lines = ["# Upstream reproducers of the conformance matrix's findings", "",
              "Every disagreement of the committed conformance matrix (`reports/conformance/conformance.json`) that a "
@@ -221,6 +257,9 @@ def index_markdown(entries: list[dict], doc: dict) -> str:
         lines.append(f"| {e['peer']} {e['peer_version']} | [{e['finding']}]({e['path']}/REPORT.md) | "
                      f"{e['hypothesis']} ({e['quantity']}) | {e['moving_joints']} | {e['links']} | {e['bytes']} | "
                      f"{e['reduction_seconds']:.0f} s, {e['checks']} checks | {cells} |")
+    if failed:
+        lines += ["", "Not reduced:", ""] + [f"- {f['peer']} on `{f['robot']}` ({f['hypothesis']}): {f['reason']}"
+                                             for f in failed]
     lines += ["", f"Matrix: {doc['settings']['samples']} states per robot, seed {doc['settings']['seed']}, "
               f"Pinocchio {doc['versions'].get('pinocchio')}.", ""]
     return "\n".join(lines)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import platform
+import re
 import subprocess
 import sys
 import tempfile
@@ -33,6 +34,8 @@ __all__ = ["Reproducer", "reproducer_files", "write_reproducer", "FILES", "SCRIP
 
 #: The files of a reproducer set, in the order a reader wants them.
 FILES = ("REPORT.md", "reduced.urdf", "reproduce.py")
+#: Rows of the steps table in ``REPORT.md`` (the rest summed up in one row).
+MAX_STEPS_SHOWN = 60
 #: Seconds the check run of ``reproduce.py`` may take (the peer's import included).
 SCRIPT_TIMEOUT = 300.0
 
@@ -57,10 +60,18 @@ def _vec(x) -> str:
 
 
 def _share(e: float) -> str:
-    """A relative error in words: ``12 times``, ``88 %``, ``3.1e-08``."""
+    """A relative error in words, before "the scale": ``12 times``, ``88 % of``, ``3.1e-08 of``."""
     if e >= 10:
         return f"{e:.3g} times"
-    return f"{100 * e:.3g} %" if e >= 1e-3 else f"{e:.2g}"
+    return f"{100 * e:.3g} % of" if e >= 1e-3 else f"{e:.2g} of"
+
+
+_MACHINE = re.compile(r"(/[^\s'\"]*)?/(tmp|root|home)/[^\s'\"]*|\S*site-packages/")
+
+
+def _no_paths(text: str) -> str:
+    """``text`` without this machine's paths (temporary files, home folders, site-packages)."""
+    return _MACHINE.sub("<path>/", text)
 
 
 def _run_script(files: dict, env_path: list[str]) -> tuple[int, str]:
@@ -72,7 +83,7 @@ def _run_script(files: dict, env_path: list[str]) -> tuple[int, str]:
         done = subprocess.run([sys.executable, str(Path(tmp, "reproduce.py"))], capture_output=True, text=True,
                               env=env, timeout=SCRIPT_TIMEOUT, cwd=os.getcwd())
     out = "\n".join(line for line in done.stdout.splitlines() if line.strip())
-    return done.returncode, out
+    return done.returncode, _no_paths(out)
 
 
 def _peer_version(adapter) -> str:
@@ -127,9 +138,14 @@ def _steps_table(reduction) -> list[str]:
     rows = ["| step | pass | what | links | joints | moving | bytes |", "|---|---|---|---|---|---|---|",
             f"| 0 | | the file as read (comments dropped) | {links} | {joints} | {moving} | "
             f"{len(reduction.original.encode('utf-8'))} |"]
-    for s in reduction.steps:
+    shown = reduction.steps if len(reduction.steps) <= MAX_STEPS_SHOWN else reduction.steps[:MAX_STEPS_SHOWN - 1]
+    for s in shown:
         rows.append(f"| {s.number} | {s.pass_name} | {s.summary(4)} | {s.links} | {s.joints} | {s.moving} | "
                     f"{s.size} |")
+    if len(shown) < len(reduction.steps):
+        last = reduction.steps[-1]
+        rows.append(f"| ... | | {len(reduction.steps) - len(shown)} more steps, the last: {last.summary(2)} | "
+                    f"{last.links} | {last.joints} | {last.moving} | {last.size} |")
     return rows
 
 
@@ -150,20 +166,21 @@ def report_text(reduction, ex: Example, *, peer: str | None, spec: str | None, v
     lines += [f"**What differs.** `{q}` ({meaning}; {SYMBOLS.get(q, q)}) of the URDF below. At the state "
               f"{_state_words(ex, chain.joint_names)}, {who} gives `{_vec(ex.value)}` where the URDF gives "
               f"`{_vec(ex.expected)}` ({expected_from}). On {reduction.settings['samples']} random states "
-              f"(seed {reduction.settings['seed']}) the largest difference is {_share(sig_after.max_rel_error)} of the "
+              f"(seed {reduction.settings['seed']}) the largest difference is {_share(sig_after.max_rel_error)} the "
               f"quantity's scale (agreement means at most {reduction.settings['tolerance']:g} of it).", ""]
     if ex.formula:
         lines += ["How the expected value follows from the URDF:", ""] + [f"    {f}" for f in ex.formula] + [""]
     lines += [f"**Diagnosis** (phasescrew's, on this file): {sig_after.evidence}", ""]
     if reduction.after.printed.strip():
-        said = "\n".join(line for line in reduction.after.printed.splitlines() if line.strip())[:1500]
+        said = _no_paths("\n".join(line for line in reduction.after.printed.splitlines() if line.strip())[:1500])
         lines += [f"What {who} printed while loading and computing it:", "", "```text", said, "```", ""]
     lines += [f"**Versions.** {title_who}; Python {platform.python_version()}, numpy {np.__version__}, "
               f"{platform.system()} {platform.machine()}; expected values from {pin}; found by phasescrew "
               f"{__version__}.", ""]
     lines += [f"**The smallest state.** {_state_words(ex, chain.joint_names)}.", ""]
+    needs = f"only {who}'s own package and numpy" if peer else "phasescrew (its loader), numpy and the implementation"
     lines += ["**To reproduce.** Save the URDF as `reduced.urdf` and the script beside it as `reproduce.py`, then run "
-              f"`python reproduce.py` (it needs only {who}'s own package and numpy; it exits 1 while the values "
+              f"`python reproduce.py` (it needs {needs}; it exits 1 while the values "
               f"differ by more than {TOLERANCE:g} of the larger of 1 and the largest expected entry).", "",
               "`reduced.urdf`:", "", "```xml", reduction.text.rstrip(), "```", "",
               "`reproduce.py`:", "", "```python", script_text.rstrip(), "```", ""]
@@ -171,7 +188,7 @@ def report_text(reduction, ex: Example, *, peer: str | None, spec: str | None, v
         lines += ["It prints:", "", "```text", output, "```", ""]
     before = reduction.before.signature
     lines += [f"**How this file was found.** `{q}` of robot `{reduction.robot}` disagrees with Pinocchio "
-              f"(largest error {_share(before.max_rel_error)} of the scale); phasescrew's diagnosis there: "
+              f"(largest error {_share(before.max_rel_error)} the scale); phasescrew's diagnosis there: "
               f"{sig_before.phrase()}. `phasescrew reduce` cut the file down by delta debugging, every step "
               "checked with the comparison itself: the same quantity still fails and the same diagnosis still "
               f"explains it{' (naming a subset of the same links and joints)' if before.targets else ''}. "

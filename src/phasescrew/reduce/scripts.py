@@ -20,6 +20,7 @@ import numpy as np
 
 from .._version import __version__
 from ..errors import InvalidInputError
+from ..reference import captured_output
 from ..reference.quantities import ARGUMENTS
 from .document import Document
 
@@ -141,7 +142,8 @@ def supported(peer: str) -> tuple:
 
 def peer_order(adapter, chain) -> np.ndarray:
     """Where each of the chain's joints sits in the peer's own coordinates: ``peer[order] = ours``."""
-    state = adapter.prepare(chain)
+    with captured_output():                       # what the peer prints loading the file: in the report already
+        state = adapter.prepare(chain)
     try:
         return np.asarray(state.v_index, dtype=int)
     finally:
@@ -207,15 +209,14 @@ def script(reduction, ex, *, peer: str | None, spec: str | None, pinocchio: str,
     q = ex.quantity
     gravity = _list(chain.gravity)
     header_words = f"{q} of reduced.urdf differs from the expected value"
+    needs: tuple[str, ...]
     if peer is not None:
         if q not in supported(peer):
             raise InvalidInputError(f"reproduce.py for {peer} computes {', '.join(supported(peer)) or 'nothing'}, not "
                                     f"{q} (use --implementation {peer} for a script through phasescrew's adapter)")
         display, needs, load, calls = PEER_SCRIPTS[peer]
         order = peer_order(adapter, chain)
-        names = [None] * chain.dof
-        for j, k in enumerate(order):
-            names[int(k)] = chain.joint_names[j]
+        names = [str(chain.joint_names[j]) for j in np.argsort(order)]
         joint_words = f"{display}'s order of the moving joints: {', '.join(str(n) for n in names)}"
         expected = _to_peer(ex.expected, order, q)
         extra = ""

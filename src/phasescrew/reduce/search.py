@@ -114,6 +114,7 @@ class _Search:
         self.refusals: Counter = Counter()
         self.stopped: str | None = None
         self.pass_name = ""
+        self.visited = {doc.text()}          # every file kept so far: never gone back to (no cycle)
 
     def out_of_time(self) -> bool:
         if self.stopped is None and time.perf_counter() >= self.deadline:
@@ -127,6 +128,9 @@ class _Search:
         text = cand.text()
         if text == self.doc.text():
             return True                                   # nothing left to do for these edits
+        if text in self.visited:
+            self.refusals["it is a file kept before (no cycle)"] += 1
+            return False
         out = self.checker.run(text)
         if self.on_check is not None:
             self.on_check(self.pass_name, self.checker.checks, len(self.steps), self.doc.counts())
@@ -134,6 +138,7 @@ class _Search:
             self.refusals[str(out.refused)] += 1
             return False
         self.doc = cand
+        self.visited.add(text)
         links, joints, moving = cand.counts()
         self.steps.append(Step(len(self.steps) + 1, self.pass_name, tuple(edits), links, joints, moving,
                                len(text.encode("utf-8")), time.perf_counter() - self.t0))
@@ -215,18 +220,18 @@ def reduce_robot(robot, implementation, *, quantity: str | None = None, samples:
     if quantity is not None and quantity not in quantities:
         raise InvalidInputError(f"{label} does not give {quantity}: nothing to compare")
     original = Document(chain.urdf_text).text()
-    probe = Checker(implementation, quantity or quantities[0], quantities, samples, seed, tolerance)
-    first = probe.run(original)
+    checker = Checker(implementation, quantity, quantities, samples, seed, tolerance)
+    first = checker.run(original)
     if first.report is None:
         raise InvalidInputError(f"robot {chain.name!r}: {first.refused}")
     results = first.report.quantities
     if quantity is None:
         failing = [k for k in quantities if results[k].status is Status.FAILED and (among is None or k in among)]
         if not failing:
-            worst, err = first.report.worst(quantities)
             if any(results[k].status is Status.FAILED for k in quantities):
                 raise InvalidInputError(f"{label} disagrees on {chain.name} only in quantities a reproducer script "
                                         f"cannot compute ({', '.join(k for k in quantities if results[k].status is Status.FAILED)})")
+            worst, err = first.report.worst(quantities)
             raise NothingToReduce(f"{label} agrees with Pinocchio on {chain.name} (every quantity it gives, "
                                   f"{samples} states, seed {seed}; largest error {err:.1e} in {worst}, tolerance "
                                   f"{tolerance:g}): nothing to reduce")
@@ -239,9 +244,7 @@ def reduce_robot(robot, implementation, *, quantity: str | None = None, samples:
     if r.status is not Status.FAILED:
         raise InvalidInputError(f"{quantity} of {chain.name}: {r.status.value} ({r.reason}); phasescrew reduce "
                                 "reduces a disagreement of values")
-    compared = tuple(k for k in quantities if results[k].status in (Status.PASSED, Status.FAILED))
-    checker = Checker(implementation, quantity, compared, samples, seed, tolerance)
-    before = checker.baseline(original)
+    before = checker.baseline(original, quantity)
     search = _Search(checker, Document(original), t0 + float(max_seconds), t0, on_check)
     changed = True
     while changed and not search.out_of_time():
@@ -256,4 +259,4 @@ def reduce_robot(robot, implementation, *, quantity: str | None = None, samples:
     return Reduction(chain.name, implementation, label, quantity, original, text, before, after, tuple(search.steps),
                      checker.checks, dict(search.refusals), time.perf_counter() - t0, search.stopped,
                      {"samples": samples, "seed": seed, "tolerance": tolerance, "max_seconds": float(max_seconds),
-                      "quantities": list(compared)})
+                      "quantities": list(quantities)})
