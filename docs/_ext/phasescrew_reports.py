@@ -1,7 +1,7 @@
 """Sphinx extension: the figures the pages quote, generated at build time from the committed reports.
 
-At ``builder-inited`` it reads ``reports/conformance/conformance.json``, ``reports/paper/paper.json`` and
-``reports/bench/bench.json`` and writes MyST fragments into ``docs/_generated/`` (the pages pull them in with
+At ``builder-inited`` it reads ``reports/conformance/conformance.json``, ``reports/paper/paper.json``,
+``reports/bench/bench.json`` and ``reports/upstream/index.json`` and writes MyST fragments into ``docs/_generated/`` (the pages pull them in with
 ``{include}``), and copies the committed HTML reports and plots into ``docs/_generated/extra/reports/``
 (served beside the pages through ``html_extra_path``). Nothing quoted is typed by hand, so a report
 regenerated and committed changes the documentation with it. ``fragments(root)`` is what the tests call.
@@ -100,6 +100,22 @@ def bench_fragments(doc: dict) -> dict[str, str]:
     return {"bench_compiled.md": head + "\n\n" + "\n".join(table) + "\n"}
 
 
+def upstream_fragments(index: dict) -> dict[str, str]:
+    """The committed upstream reproducers (``reports/upstream/index.json``): one row per finding."""
+    rows = ["| peer | finding | diagnosis shown | moving joints (from) | bytes | reduction | expected value | cells |",
+            "|---|---|---|---|---:|---|---|---|"]
+    for e in index["findings"]:
+        link = f'<a href="reports/upstream/{e["path"]}/REPORT.md">{e["finding"]}</a>'
+        cells = ", ".join(f"`{c['robot']}`" for c in e["cells"])
+        rows.append(f"| {e['peer']} {e['peer_version']} | {link} | {e['hypothesis']} ({e['quantity']}) | "
+                    f"{e['moving_joints']} ({e['original']['moving_joints']}) | {e['bytes']} | "
+                    f"{e['reduction_seconds']:.0f} s, {e['checks']} checks | "
+                    f"{'by hand and Pinocchio' if e['expected'] == 'formula' else 'Pinocchio'} | {cells} |")
+    missed = [f"- {f['peer']} on `{f['robot']}` ({f['hypothesis']}): not reduced: {f['reason']}"
+              for f in index.get("not_reduced", [])]
+    return {"upstream_findings.md": "\n".join(rows) + "\n" + ("\n" + "\n".join(missed) + "\n" if missed else "")}
+
+
 def fragments(root: Path = ROOT) -> dict[str, str]:
     """``{file name: MyST text}`` of every generated fragment, from the reports under ``root / "reports"``."""
     reports = root / "reports"
@@ -110,6 +126,7 @@ def fragments(root: Path = ROOT) -> dict[str, str]:
     out.update(conformance_fragments(load("conformance/conformance.json")))
     out.update(paper_fragments(load("paper/paper.json")))
     out.update(bench_fragments(load("bench/bench.json")))
+    out.update(upstream_fragments(load("upstream/index.json")))
     return out
 
 

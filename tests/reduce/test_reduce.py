@@ -114,3 +114,15 @@ def test_a_correct_implementation_gives_nothing_to_reduce(tmp_path):
                 stdout=out, stderr=io.StringIO())
     assert code == 0 and "nothing to reduce" in out.getvalue()
     assert not (tmp_path / "set").exists()
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["reduce", "ur5"], "one of the arguments --peer --implementation is required"),
+    (["reduce", "ur5", "--peer", "mujoco"], "use --implementation mujoco"),
+    (["reduce", "ur5", "--peer", "pybullet", "--quantity", "kinetic_energy"], "reproduce.py for pybullet computes"),
+    (["reduce", "ur5", "--implementation", "phasescrew.engine", "--max-seconds", "0"], "--max-seconds"),
+])
+def test_bad_arguments_are_one_line_errors_with_exit_2(argv, words):
+    err = io.StringIO()
+    assert main(argv, stdout=io.StringIO(), stderr=err) == 2
+    assert words in err.getvalue() and "Traceback" not in err.getvalue()

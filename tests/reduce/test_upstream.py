@@ -7,12 +7,14 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
+from phasescrew import schemas
 from phasescrew.reduce.findings import MAX_SET_BYTES, plan
 from phasescrew.reduce.scripts import PEER_SCRIPTS
 
@@ -40,8 +42,13 @@ open(sys.argv[1], "w").write(json.dumps(codes))
 """
 
 
-def test_every_peer_finding_of_the_committed_matrix_has_a_reproducer():
+def test_the_index_follows_its_schema():
+    schemas.check(INDEX)
+
+
+def test_every_peer_finding_of_the_committed_matrix_is_reproduced_or_listed_with_its_reason():
     listed = {(e["peer"], c["robot"], c["hypothesis"]) for e in INDEX["findings"] for c in e["cells"]}
+    listed |= {(f["peer"], f["robot"], f["hypothesis"]) for f in INDEX["not_reduced"]}
     wanted = {(c.peer, c.robot, c.hypothesis) for c in plan(MATRIX) if c.peer in PEER_SCRIPTS}
     assert wanted and wanted <= listed
 
@@ -53,7 +60,7 @@ def test_each_set_is_complete_small_and_free_of_phasescrew():
         assert names == ["REPORT.md", "reduced.urdf", "reproduce.py"], folder
         assert sum(p.stat().st_size for p in folder.iterdir()) <= MAX_SET_BYTES
         script = (folder / "reproduce.py").read_text()
-        assert "phasescrew" not in script.split('"""', 2)[2], e["path"]     # the docstring may name it
+        assert not re.search(r"^\s*(import|from)\s+phasescrew", script, re.M), e["path"]
         assert e["script_exit"] == 1
 
 

@@ -8,7 +8,8 @@ candidates for the current file:
 ``drop``
     elements the dynamics do not read: ``<material>``, ``<gazebo>``, ``<transmission>`` and any other
     top-level element but links and joints; each link's ``<visual>`` and ``<collision>``; each joint's
-    ``<dynamics>``, ``<safety_controller>``, ``<calibration>`` and ``<mimic>``; a ``<limit>`` written
+    ``<dynamics>``, ``<safety_controller>``, ``<calibration>`` and ``<mimic>`` (a fixed joint's ``<axis>``); a
+    ``<limit>`` written
     ``lower="-3" upper="3" effort="1" velocity="1"`` (dropped on a continuous joint); the ``<inertial>`` of
     the root link and of the links fixed to it (on a fixed base they move nothing);
 ``subtrees``
@@ -382,7 +383,8 @@ def candidates(doc: Document, name: str, level: int = 0) -> list[Edit]:
         out += [Edit("drop_geometry", n) for n, el in links.items() if el.find("visual") is not None
                 or el.find("collision") is not None]
         for n, j in joints.items():
-            extras = [t for t in _JOINT_EXTRAS if j.find(t) is not None]
+            extras = [t for t in _JOINT_EXTRAS + (("axis",) if doc.kind(j) == "fixed" else ())
+                      if j.find(t) is not None]
             if extras:
                 out.append(Edit("drop_joint_extras", n, extras[0]))
                 out += [Edit("drop_joint_extras", n, t) for t in extras[1:]]

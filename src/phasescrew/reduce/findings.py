@@ -29,6 +29,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from .. import schemas
 from .._io import file_stem, jsonable, write_set
 from ..errors import URDFWarning
 from ..harness import load_implementation
@@ -38,11 +39,13 @@ from .check import shown_entry
 from .document import Document
 from .render import reproducer_files
 from .scripts import PEER_SCRIPTS, supported
-from .search import MAX_SECONDS, reduce_robot
+from .search import MAX_SECONDS, SAMPLES, OtherDiagnosis, Reduction, reduce_robot
 
 __all__ = ["Candidate", "plan", "skeleton", "reduce_findings", "reduce_one", "SCHEMA", "MAX_SET_BYTES"]
 
-SCHEMA = "phasescrew.upstream/1"
+SCHEMA = schemas.UPSTREAM
+#: The states of every check, tried in turn until the diagnosis on the original is the matrix's (which used more).
+TRY_SAMPLES = (SAMPLES, 32)
 #: The largest a committed reproducer set may be (its three files together).
 MAX_SET_BYTES = 30_000
 
@@ -147,14 +150,27 @@ def _chosen(candidates: list[Candidate]) -> list[Candidate]:
     return [c for c in candidates if c.named or seen.get((c.peer, c.hypothesis)) is c]
 
 
+def _as_planned(c: Candidate, max_seconds: float, seed: int) -> Reduction:
+    """The reduction of ``c`` on the fewest states (:data:`TRY_SAMPLES`) on which the original's diagnosis is
+    the matrix's."""
+    impl = load_implementation(c.peer)
+    for n in TRY_SAMPLES[:-1]:
+        try:
+            return reduce_robot(c.robot, impl, quantity=c.quantity, seed=seed, max_seconds=max_seconds, samples=n,
+                                expect=c.hypothesis)
+        except OtherDiagnosis:
+            continue
+    return reduce_robot(c.robot, impl, quantity=c.quantity, seed=seed, max_seconds=max_seconds,
+                        samples=TRY_SAMPLES[-1], expect=c.hypothesis)
+
+
 def reduce_one(candidate: Candidate, *, max_seconds: float = MAX_SECONDS, seed: int = 0) -> dict:
     """Reduce one candidate and make its set: a record (JSON-able) with the set's ``files`` and the index entry's
     fields, or ``{"error": reason}`` when it could not be made (the index says so)."""
     c = candidate
     t0, cpu0 = time.perf_counter(), time.process_time()
     try:
-        impl = load_implementation(c.peer)
-        reduction = reduce_robot(c.robot, impl, quantity=c.quantity, seed=seed, max_seconds=max_seconds)
+        reduction = _as_planned(c, max_seconds, seed)
         reduced_in, cpu = time.perf_counter() - t0, time.process_time() - cpu0
         adapter = importlib.import_module(f"phasescrew.peers.{c.peer}")
         made = reproducer_files(reduction, peer=c.peer, adapter=adapter)
@@ -219,9 +235,11 @@ def reduce_findings(doc: dict, *, max_seconds: float = MAX_SECONDS, seed: int = 
             kept[kept.index(same)] = entry
         else:
             same["cells"].append(c)
+    listed = {id(x) for k in kept for x in k["cells"]} | {id(c) for c, r in done if "error" in r or
+                                                         r["bytes"] > MAX_SET_BYTES}
     for c in candidates:                    # the unnamed groups not reduced: listed under their finding
         owner = next((k for k in kept if k["peer"] == c.peer and k["candidate"].hypothesis == c.hypothesis), None)
-        if owner is not None and c not in owner["cells"]:
+        if owner is not None and not c.named and id(c) not in listed:
             owner["cells"].append(c)
     files: dict = {}
     entries = []
@@ -243,7 +261,7 @@ def reduce_findings(doc: dict, *, max_seconds: float = MAX_SECONDS, seed: int = 
     return files, entries
 
 
-def index_markdown(entries: list[dict], doc: dict, failed: list[dict] = ()) -> str:
+def index_markdown(entries: list[dict], doc: dict, failed: list[dict] | None = None) -> str:
     """The index a person reads: one row per finding, and the matrix cells each one reproduces."""
     lines = ["# Upstream reproducers of the conformance matrix's findings", "",
              "Every disagreement of the committed conformance matrix (`reports/conformance/conformance.json`) that a "

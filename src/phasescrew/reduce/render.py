@@ -69,6 +69,11 @@ def _share(e: float) -> str:
 _MACHINE = re.compile(r"(/[^\s'\"]*)?/(tmp|root|home)/[^\s'\"]*|\S*site-packages/")
 
 
+def _tags(text: str) -> str:
+    """``<inertial>`` written as code (a Markdown page would take it for an HTML tag and hide it)."""
+    return re.sub(r"(?<!`)(</?[A-Za-z_]+>)(?!`)", r"`\1`", text)
+
+
 def _no_paths(text: str) -> str:
     """``text`` without this machine's paths (temporary files, home folders, site-packages)."""
     return _MACHINE.sub("<path>/", text)
@@ -170,7 +175,7 @@ def report_text(reduction, ex: Example, *, peer: str | None, spec: str | None, v
               f"quantity's scale (agreement means at most {reduction.settings['tolerance']:g} of it).", ""]
     if ex.formula:
         lines += ["How the expected value follows from the URDF:", ""] + [f"    {f}" for f in ex.formula] + [""]
-    lines += [f"**Diagnosis** (phasescrew's, on this file): {sig_after.evidence}", ""]
+    lines += [f"**Diagnosis** (phasescrew's, on this file): {_tags(sig_after.evidence)}", ""]
     if reduction.after.printed.strip():
         said = _no_paths("\n".join(line for line in reduction.after.printed.splitlines() if line.strip())[:1500])
         lines += [f"What {who} printed while loading and computing it:", "", "```text", said, "```", ""]

@@ -20,6 +20,7 @@ import numpy as np
 
 from .._version import __version__
 from ..errors import InvalidInputError
+from ..peers.urdf2casadi import serial_path
 from ..reference import captured_output
 from ..reference.quantities import ARGUMENTS
 from .document import Document
@@ -177,6 +178,7 @@ def _expected_comment(ex, pinocchio: str) -> str:
 def _tail(who: str) -> str:
     return f"""
 np.set_printoptions(precision=17, suppress=False)
+print()                                     # after what the peer itself printed
 print("{who}:", value)
 print("expected:", EXPECTED)
 difference = float(np.max(np.abs(np.asarray(value, dtype=float) - EXPECTED)))
@@ -224,7 +226,6 @@ def script(reduction, ex, *, peer: str | None, spec: str | None, pinocchio: str,
             joints = Document(chain.urdf_text).joints()
             extra = f"CHILD_LINKS = {[Document.child_of(joints[n]) for n in names]!r}   # each joint's child link\n"
         if peer == "urdf2casadi":
-            from ..peers.urdf2casadi import serial_path   # noqa: PLC0415 - only for this peer's script
             root, tip, _ = serial_path(chain)
             extra = f"ROOT, TIP = {root!r}, {tip!r}   # the chain from the root link to the deepest link\n"
         body = load + "\n" + calls[q] + "\n"

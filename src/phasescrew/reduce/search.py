@@ -32,7 +32,7 @@ from .check import Checker, Outcome
 from .document import Document
 from .edits import PASSES, Edit, apply, candidates, ladder, numbers
 
-__all__ = ["reduce_robot", "Reduction", "Step", "MAX_SECONDS", "SAMPLES", "NothingToReduce"]
+__all__ = ["reduce_robot", "Reduction", "Step", "MAX_SECONDS", "SAMPLES", "NothingToReduce", "OtherDiagnosis"]
 
 #: The default time bound of one reduction (seconds).
 MAX_SECONDS = 300.0
@@ -42,6 +42,10 @@ SAMPLES = 16
 
 class NothingToReduce(Exception):
     """The implementation agrees with Pinocchio on the quantity asked for (or on every quantity): a message."""
+
+
+class OtherDiagnosis(InvalidInputError):
+    """The robot's disagreement is not diagnosed as the hypothesis the caller expected (``expect``)."""
 
 
 @dataclass(frozen=True)
@@ -194,14 +198,16 @@ class _Search:
 
 def reduce_robot(robot, implementation, *, quantity: str | None = None, samples: int = SAMPLES, seed: int = 0,
                  tolerance: float = 1e-9, max_seconds: float = MAX_SECONDS,
-                 on_check: Callable | None = None, among: tuple | None = None) -> Reduction:
+                 on_check: Callable | None = None, among: tuple | None = None,
+                 expect: str | None = None) -> Reduction:
     """Reduce ``robot`` (a name, a URDF path or text, a Chain) to a small URDF on which ``implementation``
     disagrees with Pinocchio in the same way.
 
     ``quantity``: the disagreement to keep (default: the first failing quantity in the registry's order);
     ``samples``, ``seed``, ``tolerance``: the comparison of every check; ``max_seconds``: the time bound;
     ``on_check(pass, checks, steps, (links, joints, moving))`` after each check (a progress bar); ``among``: the
-    quantities the default may be chosen from (those a reproducer script can compute). Raises
+    quantities the default may be chosen from (those a reproducer script can compute); ``expect``: the
+    hypothesis the diagnosis must show on the original (:class:`OtherDiagnosis` when it does not). Raises
     :class:`NothingToReduce` when the quantity (or every quantity) agrees, :class:`InvalidInputError` when it
     is not a disagreement of values (the implementation raised, or does not give it).
     """
@@ -245,6 +251,10 @@ def reduce_robot(robot, implementation, *, quantity: str | None = None, samples:
         raise InvalidInputError(f"{quantity} of {chain.name}: {r.status.value} ({r.reason}); phasescrew reduce "
                                 "reduces a disagreement of values")
     before = checker.baseline(original, quantity)
+    if expect is not None and (before.signature is None or before.signature.hypothesis != expect):
+        shown = before.signature.phrase() if before.signature is not None else str(before.refused)
+        raise OtherDiagnosis(f"{quantity} of {chain.name} on {samples} states: the diagnosis shown is {shown}, "
+                             f"not {expect}")
     search = _Search(checker, Document(original), t0 + float(max_seconds), t0, on_check)
     changed = True
     while changed and not search.out_of_time():

@@ -10,13 +10,15 @@ import functools
 import importlib.resources
 import json
 
-__all__ = ["VALIDATE", "VALIDATE_INDEX", "PAPER", "BENCH", "CONFORMANCE", "schema", "check", "SCHEMA_FILES"]
+__all__ = ["VALIDATE", "VALIDATE_INDEX", "PAPER", "BENCH", "CONFORMANCE", "UPSTREAM", "schema", "check",
+           "SCHEMA_FILES"]
 
 VALIDATE = "phasescrew.validate/1"
 VALIDATE_INDEX = "phasescrew.validate-index/1"
 PAPER = "phasescrew.paper/1"
 BENCH = "phasescrew.bench/2"
 CONFORMANCE = "phasescrew.conformance/1"
+UPSTREAM = "phasescrew.upstream/1"
 
 #: Schema id -> the file of its JSON Schema in this package.
 SCHEMA_FILES = {
@@ -25,6 +27,7 @@ SCHEMA_FILES = {
     PAPER: "paper.schema.json",
     BENCH: "bench.schema.json",
     CONFORMANCE: "conformance.schema.json",
+    UPSTREAM: "upstream.schema.json",
 }
 
 

@@ -1,0 +1,42 @@
+<?xml version="1.0"?>
+<robot name="z1_description">
+  <link name="world" />
+  <joint name="joint6" type="revolute">
+    <origin rpy="0 0 0" xyz="0 0 0" />
+    <parent link="world" />
+    <child link="link06" />
+    <axis xyz="1 0 0" />
+    <limit lower="-3" upper="3" effort="1" velocity="1" />
+  </joint>
+  <link name="link06">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0" />
+      <mass value="1" />
+      <inertia ixx="0.0001" ixy="0" ixz="0" iyy="0.0001" iyz="0" izz="0.0001" />
+    </inertial>
+  </link>
+  <joint name="gripperStator" type="fixed">
+    <origin rpy="0 0 0" xyz="0 0 0" />
+    <parent link="link06" />
+    <child link="gripperStator" />
+  </joint>
+  <link name="gripperStator">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0" />
+      <mass value="1" />
+      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001" />
+    </inertial>
+  </link>
+  <joint name="jointGripper" type="fixed">
+    <origin rpy="0 0 0" xyz="0 0 0" />
+    <parent link="gripperStator" />
+    <child link="gripperMover" />
+  </joint>
+  <link name="gripperMover">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0" />
+      <mass value="1" />
+      <inertia ixx="0.0001" ixy="0" ixz="0" iyy="0.0003" iyz="0" izz="0.0004" />
+    </inertial>
+  </link>
+</robot>
