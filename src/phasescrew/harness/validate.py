@@ -27,14 +27,15 @@ from .._io import file_stem
 from .._version import __version__
 from ..errors import InvalidInputError, URDFError, URDFWarning
 from ..model.chain import Chain
+from ..model.options import LoadOptions
 from ..model.registry import resolve_robot
 from ..reference import loader_notes
-from ..reference.pinocchio import PinocchioReference, pinocchio_version
+from ..reference.pinocchio import pinocchio_version
 from ..reference.precision import DEFAULT_DTYPE
 from ..reference.quantities import NAMES
 from .comparison import Comparison, checked_settings, run_comparison
 from .diagnose.api import diagnose_values, unsupported
-from .diagnose.derivatives import diagnose_derivative
+from .diagnose.derivatives import derivative_findings
 from .diagnose.evidence import known_behaviours
 from .protocol import exception_text
 from .result import Report, Status
@@ -121,7 +122,7 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
     if hint:
         notes.append(hint)
     t2 = time.perf_counter()
-    searched = None
+    searched, found = None, None
     failing = any(results[k].status is Status.FAILED for k in NAMES if k in results)   # values: their diagnosis
     if diagnose and failing and unsupported(chain):
         notes.append(f"no diagnosis of the failing quantities: {unsupported(chain)}")
@@ -134,14 +135,10 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
             results[k] = dataclasses.replace(results[k], diagnosis=entries)
         searched = {"states": found.states, **found.search,
                     "localization": {k: v["sentence"] for k, v in found.localization.items()}, "parts": found.parts}
-    failing_derivatives = [k for k in comparison.derivatives.get("reference", {})
-                           if results[k].status is Status.FAILED]
-    if diagnose and failing_derivatives:      # localised by column and term, with the derivatives' hypotheses
-        d, ref_model = comparison.derivatives, PinocchioReference(chain)
-        for k in failing_derivatives:
-            results[k] = dataclasses.replace(results[k], diagnosis=diagnose_derivative(
-                chain, k, d["values"][k], d["reference"][k], d["inputs"], results[k].scale, results[k].tolerance,
-                ref_model=ref_model, value_results=results))
+    if diagnose and comparison.derivatives.get("reference"):   # by column, term, frame; against its own values
+        for k, entries in derivative_findings(chain, comparison.derivatives, results,
+                                              found.causes if found is not None else {}).items():
+            results[k] = dataclasses.replace(results[k], diagnosis=entries)
     t_diag = time.perf_counter() - t2
     return Report(
         robot={"name": chain.name, "source": str(chain.source), "sha256": chain.urdf_sha256,
@@ -184,21 +181,24 @@ def _model_description(chain: Chain) -> dict:
     return out
 
 
-def load_robot_spec(spec: str, strict: bool = False, floating_base: bool = False, mimic: bool = False) -> Chain:
+def load_robot_spec(spec: str, strict: bool = False, floating_base: bool = False, mimic: bool = False, *,
+                    options: LoadOptions | None = None) -> Chain:
     """A robot named on a command line (a name or a URDF path), loaded for a report set.
 
     The loader's warnings are not shown (each report lists them); a
     :class:`~phasescrew.errors.URDFError` on a file says on the same line
     what Pinocchio's loader does with it; a robot without a moving joint is
-    an :class:`InvalidInputError`. Shared by ``validate`` and ``conformance``.
+    an :class:`InvalidInputError`. ``options`` (the CLI's ``--package-path``, ``--xacro-arg``, ...) is
+    amended by the flags given. Shared by ``validate`` and ``conformance``.
     """
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", URDFWarning)     # the report lists them (chain.diagnostics)
-            chain = resolve_robot(spec, strict=strict, floating_base=floating_base, mimic=mimic)
+            chain = resolve_robot(spec, options=options, strict=strict or None, floating_base=floating_base or None,
+                                  mimic=mimic or None)
     except URDFError as exc:
         # Say what Pinocchio's loader would have done with the file we reject, on the same line.
-        if exc.file and Path(exc.file).is_file():
+        if exc.file and Path(exc.file).is_file() and not str(exc.file).lower().endswith(".xacro"):
             notes = [re.sub(r" \(phasescrew rejects it: .*\)$", "", n) for n in loader_notes.pinocchio_notes(exc.file)
                      if not n.startswith("Pinocchio notes unavailable")]
             if notes:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import math
 import warnings
 from dataclasses import dataclass
@@ -35,6 +36,7 @@ from .localize import joint_depths
 
 __all__ = ["Edit", "Layout", "variant_chain", "rpy_from_matrix", "rpy_moving_axes", "rpy_reversed",
            "set_axis", "set_inertial", "drop_inertial", "default_inertial", "set_joint_rpy", "set_joint_origin",
+           "set_joint_type",
            "set_parent", "repeat_segment",
            "move_inertial_by"]
 
@@ -218,6 +220,16 @@ def set_joint_origin(joint: str, xyz, rpy) -> Edit:
     return Edit(("joint", joint), apply)
 
 
+def set_joint_type(joint: str, kind: str) -> Edit:
+    """The joint's ``type`` replaced (a ``<limit>`` added when a revolute or prismatic joint needs one)."""
+    def apply(root):
+        el = _find(root, "joint", joint)
+        el.set("type", kind)
+        if kind in ("revolute", "prismatic") and _child(el, "limit") is None:
+            ET.SubElement(el, "limit", lower="-3.14159", upper="3.14159", effort="1", velocity="1")
+    return Edit(("joint", joint), apply)
+
+
 def set_parent(joint: str, parent: str) -> Edit:
     """The joint hung on another parent link (its origin kept, now relative to the new parent)."""
     def apply(root):
@@ -299,9 +311,21 @@ def move_inertial_by(link: str, model: URDFModel, R, p) -> Edit:
 
 # --------------------------------------------------------------------------- the variant chain
 
-def apply_edits(text: str, edits) -> str:
-    """The URDF text with ``edits`` applied in order."""
+@functools.lru_cache(maxsize=8)
+def dynamics_text(text: str) -> str:
+    """The URDF text without its ``<visual>`` and ``<collision>`` elements (nothing of the dynamics: the variants
+    are parsed and loaded hundreds of times, and meshes are most of a file)."""
     root = ET.fromstring(text)
+    for link in root:
+        if _local(link.tag) == "link":
+            for el in [c for c in link if _local(c.tag) in ("visual", "collision")]:
+                link.remove(el)
+    return ET.tostring(root, encoding="unicode")
+
+
+def apply_edits(text: str, edits) -> str:
+    """The URDF text with ``edits`` applied in order (its visual and collision elements left out)."""
+    root = ET.fromstring(dynamics_text(text))
     for e in edits:
         e.apply(root)
     return ET.tostring(root, encoding="unicode")
