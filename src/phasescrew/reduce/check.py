@@ -3,7 +3,8 @@
 A step is kept only when the harness itself says so (:func:`~phasescrew.harness.validate.report_of` of one
 :func:`~phasescrew.harness.run_comparison`, the diagnosis included): the quantity still fails, and
 
-* the diagnosis shown for it (:func:`shown_entry`: the first entry that explains) is the same hypothesis, naming
+* the diagnosis shown for it (``phasescrew.harness.diagnose.shown``, what every renderer shows: the first entry
+  that explains) is the same hypothesis, naming
   only links or joints it named before (a subset: a reduced file has fewer names; a hypothesis that named
   nothing, e.g. ``precision`` or ``gravity``, names nothing still); or
 * it was unexplained and stays unexplained, deviating in the same joints or a subset of them (the localization).
@@ -26,7 +27,7 @@ from typing import Any
 
 from ..errors import PhasescrewError, URDFWarning
 from ..harness import run_comparison
-from ..harness.diagnose import UNEXPLAINED
+from ..harness.diagnose import UNEXPLAINED, shown
 from ..harness.result import Report, Status
 from ..harness.validate import report_of
 from ..model.chain import Chain, load_urdf
@@ -46,18 +47,18 @@ def warning_kinds(diagnostics) -> frozenset:
 
 
 def shown_entry(entries) -> dict | None:
-    """The entry of a quantity's diagnosis a person reads: the first that explains, else the unexplained one."""
-    entries = list(entries or ())
-    first = next((e for e in entries if e.get("explains")), None)
-    if first is not None:
-        return first
-    return next((e for e in entries if e.get("hypothesis") == UNEXPLAINED), entries[0] if entries else None)
+    """The entry behind what every renderer shows of a diagnosis (``phasescrew.harness.diagnose.shown``): the first
+    that explains, else the unexplained one (``None`` for a derivative's list, which has no such entry)."""
+    s = shown(entries)
+    if s is None:
+        return None
+    return next((e for e in entries or () if e.get("hypothesis") == s.hypothesis
+                 and bool(e.get("explains")) == s.explains), None)
 
 
-def _names(target) -> frozenset:
-    if target is None:
-        return frozenset()
-    return frozenset([target]) if isinstance(target, str) else frozenset(str(t) for t in target)
+def _names(words: str) -> frozenset:
+    """The names of :attr:`Shown.target` (``"a, b"``)."""
+    return frozenset(n for n in words.split(", ") if n) if words else frozenset()
 
 
 @dataclass(frozen=True)
@@ -180,13 +181,12 @@ class Checker:
             return Refusal(f"{self.quantity} is not compared")
         if result.status is not Status.FAILED:
             return Refusal(f"{self.quantity} agrees")
-        entry = shown_entry(result.diagnosis)
-        if entry is None:
+        said = shown(result.diagnosis)
+        if said is None:
             return Signature(self.quantity, UNEXPLAINED, frozenset(), "not diagnosed", float(result.max_rel_error),
                              False)
-        return Signature(self.quantity, str(entry["hypothesis"]), _names(entry.get("target")),
-                         " ".join(str(entry.get("evidence", "")).split()), float(result.max_rel_error),
-                         bool(entry.get("explains")))
+        return Signature(self.quantity, said.hypothesis, _names(said.target), " ".join(said.sentence().split()),
+                         float(result.max_rel_error), said.explains)
 
     def judge(self, out: Outcome) -> Outcome:
         """``out`` with its signature and verdict (against :attr:`target`), once :attr:`quantity` is known."""
