@@ -2,7 +2,7 @@
 
 :func:`example` tries round states first (:data:`LADDER`: every coordinate 0, then 1, then 0.5, ...; the
 velocities and accelerations likewise), simplest first, and takes the first at which the implementation's
-value differs from Pinocchio's by at least a tenth of the disagreement's largest error on the random states
+value differs from Pinocchio's by at least a hundredth (:data:`SHOWS`) of the disagreement's largest error on the random states
 (and by more than ten times the tolerance), in the harness's measure (the largest deviation over the
 quantity's scale); when no round state does, the worst random state of the comparison.
 
@@ -37,6 +37,8 @@ __all__ = ["Example", "example", "one_link", "LADDER", "FORMULA_AGREEMENT"]
 
 #: The round values tried for every coordinate of each state array, simplest first.
 LADDER = {"q": (0.0, 1.0, 0.5, -1.0), "v": (0.0, 1.0, -1.0), "a": (0.0, 1.0), "tau": (0.0, 1.0), "p": (0.0, 1.0)}
+#: A round state is the example when its deviation is at least this fraction of the largest on the random states.
+SHOWS = 0.01
 #: The relative agreement between the one-link formula and Pinocchio's value for the formula to be shown.
 FORMULA_AGREEMENT = 1e-12
 
@@ -87,7 +89,7 @@ def example(chain, text: str, implementation, quantity: str, result, tolerance: 
     ref = PinocchioReference(chain)
     bound = bind(implementation, chain)
     scale = float(result.scale) if result.scale else 1.0
-    want = max(10.0 * tolerance, 0.1 * float(result.max_rel_error))
+    want = max(10.0 * tolerance, SHOWS * float(result.max_rel_error))
     for state in _states(chain.dof, names):
         try:
             ours, pin = _value(bound, quantity, state, names), _expected(ref, quantity, state)

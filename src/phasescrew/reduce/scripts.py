@@ -45,9 +45,8 @@ def _array(x) -> str:
     return f"np.array([\n    {rows},\n])"
 
 
+_PYBULLET_IMPORT = "import pybullet as p\n"
 _PYBULLET_LOAD = """\
-import pybullet as p
-
 client = p.connect(p.DIRECT)
 # As PyBullet's users load a URDF whose inertias they want used (without the flag PyBullet recomputes them
 # from the collision shapes): the root link fixed to the world at the origin.
@@ -81,10 +80,8 @@ for k, i in enumerate(moving):
     value[:, k] = np.vstack([ang, lin])[:, k]       # (angular; linear)""",
 }
 
+_RTB_IMPORT = "import roboticstoolbox as rtb\nfrom roboticstoolbox.models.URDF.URDFRobot import URDF_file\n"
 _RTB_LOAD = """\
-import roboticstoolbox as rtb
-from roboticstoolbox.models.URDF.URDFRobot import URDF_file
-
 links, name, _ = URDF_file(URDF)           # the toolbox's URDF reader (Robot.URDF, without the deprecation)
 robot = rtb.Robot(links, name=name)
 for link in robot.links:                   # no motor inertia or friction (the URDF gives none)
@@ -111,9 +108,8 @@ for k, name in enumerate(CHILD_LINKS):
     value[:3, k], value[3:, k] = col[3:], col[:3] - np.cross(col[3:], o)""",
 }
 
+_U2C_IMPORT = "from urdf2casadi import urdfparser as u2c\n"
 _U2C_LOAD = """\
-from urdf2casadi import urdfparser as u2c
-
 parser = u2c.URDFparser()
 parser.from_file(URDF)
 zeros = np.zeros(len(q))
@@ -127,11 +123,12 @@ _U2C = {
     "forward_dynamics": "value = np.array(parser.get_forward_dynamics_aba(ROOT, TIP, gravity=GRAVITY)(q, v, tau).full()).ravel()",
 }
 
-#: peer -> (its display name, the PyPI distributions the script needs, how it loads the URDF, quantity -> lines).
+#: peer -> (its display name, the PyPI distributions the script needs, how it loads the URDF, quantity -> lines,
+#: its imports).
 PEER_SCRIPTS = {
-    "pybullet": ("PyBullet", ("pybullet", "numpy"), _PYBULLET_LOAD, _PYBULLET),
-    "rtb": ("the Robotics Toolbox for Python", ("roboticstoolbox-python", "numpy"), _RTB_LOAD, _RTB),
-    "urdf2casadi": ("urdf2casadi", ("urdf2casadi", "numpy"), _U2C_LOAD, _U2C),
+    "pybullet": ("PyBullet", ("pybullet", "numpy"), _PYBULLET_LOAD, _PYBULLET, _PYBULLET_IMPORT),
+    "rtb": ("the Robotics Toolbox for Python", ("roboticstoolbox-python", "numpy"), _RTB_LOAD, _RTB, _RTB_IMPORT),
+    "urdf2casadi": ("urdf2casadi", ("urdf2casadi", "numpy"), _U2C_LOAD, _U2C, _U2C_IMPORT),
 }
 
 
@@ -178,7 +175,7 @@ def _expected_comment(ex, pinocchio: str) -> str:
 def _tail(who: str) -> str:
     return f"""
 np.set_printoptions(precision=17, suppress=False)
-print()                                     # after what the peer itself printed
+print()                                     # after anything the library printed
 print("{who}:", value)
 print("expected:", EXPECTED)
 difference = float(np.max(np.abs(np.asarray(value, dtype=float) - EXPECTED)))
@@ -216,7 +213,7 @@ def script(reduction, ex, *, peer: str | None, spec: str | None, pinocchio: str,
         if q not in supported(peer):
             raise InvalidInputError(f"reproduce.py for {peer} computes {', '.join(supported(peer)) or 'nothing'}, not "
                                     f"{q} (use --implementation {peer} for a script through phasescrew's adapter)")
-        display, needs, load, calls = PEER_SCRIPTS[peer]
+        display, needs, load, calls, imports = PEER_SCRIPTS[peer]
         order = peer_order(adapter, chain)
         names = [str(chain.joint_names[j]) for j in np.argsort(order)]
         joint_words = f"{display}'s order of the moving joints: {', '.join(str(n) for n in names)}"
@@ -232,6 +229,7 @@ def script(reduction, ex, *, peer: str | None, spec: str | None, pinocchio: str,
         who = display[0].upper() + display[1:]
         version = versions.get(peer, "")
         head = f"{display} {version}".strip()
+        head = head[0].upper() + head[1:]
     else:
         module, _, attr = str(spec).partition(":")
         needs = ("phasescrew", "numpy", module.split(".")[0])
@@ -239,13 +237,14 @@ def script(reduction, ex, *, peer: str | None, spec: str | None, pinocchio: str,
         order = None
         expected = ex.expected
         extra = ""
-        body = _implementation_lines(reduction.implementation, module, attr, q)
-        who = "the implementation"
-        head = f"the implementation {spec}"
+        imports, body = _implementation_lines(reduction.implementation, module, attr, q)
+        who = "The implementation"
+        head = f"The implementation {spec}"
+    command = f"--peer {peer}" if peer is not None else f"--implementation {spec}"
     doc = f'''#!/usr/bin/env python3
 """{head}: {header_words}.
 
-Found and reduced by phasescrew {__version__} (phasescrew reduce {reduction.robot}, {reduction.label}).
+Found and reduced by phasescrew {__version__} (phasescrew reduce {reduction.robot} {command}).
 Needs only: {", ".join(needs)}. Run: python reproduce.py
 Exit status 1 while the values differ (the bug is there), 0 once they agree.
 """
@@ -253,7 +252,7 @@ import os
 import sys
 
 import numpy as np
-
+{imports}
 URDF = os.path.join(os.path.dirname(os.path.abspath(__file__)), "reduced.urdf")
 GRAVITY = {gravity}
 TOLERANCE = {TOLERANCE!r}
@@ -267,20 +266,21 @@ EXPECTED = {_array(expected)}
     return doc + _tail(who)
 
 
-def _implementation_lines(impl, module: str, attr: str, quantity: str) -> str:
+def _implementation_lines(impl, module: str, attr: str, quantity: str) -> tuple[str, str]:
     args = ", ".join(ARGUMENTS[quantity])
     batched = bool(getattr(impl, "batched", True))
     call_args = ", ".join(f"np.array([{a}])" for a in ARGUMENTS[quantity]) if batched else \
         ", ".join(f"np.array({a})" for a in ARGUMENTS[quantity])
     pick = "[0]" if batched else ""
-    lines = ["import phasescrew", ""]
+    imports = ["import phasescrew"]
+    lines = []
     if attr:
-        lines.append(f"from {module} import {attr.split('.')[0]} as implementation")
+        imports.append(f"from {module} import {attr.split('.')[0]} as implementation")
         for part in attr.split(".")[1:]:
             lines.append(f"implementation = implementation.{part}")
     else:
-        lines.append(f"import {module} as implementation")
-    lines += ["", "chain = phasescrew.load_urdf(URDF)     # the Chain the implementation's functions take"]
+        imports.append(f"import {module} as implementation")
+    lines += ["chain = phasescrew.load_urdf(URDF)     # the Chain the implementation's functions take"]
     if isinstance(impl, type):
         try:
             inspect.signature(impl).bind(object())
@@ -292,4 +292,4 @@ def _implementation_lines(impl, module: str, attr: str, quantity: str) -> str:
     else:
         lines.append("obj, context = implementation, chain")
     lines.append(f"value = np.asarray(obj.{quantity}(context, {call_args}), dtype=float){pick}   # ({args})")
-    return "\n".join(lines) + "\n"
+    return "\n".join(imports) + "\n", "\n".join(lines) + "\n"

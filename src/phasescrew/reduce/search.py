@@ -219,6 +219,9 @@ def reduce_robot(robot, implementation, *, quantity: str | None = None, samples:
         chain = resolve_robot(robot)
     if chain.dof == 0:
         raise InvalidInputError(f"robot {chain.name!r} has no moving joint: nothing to reduce")
+    if chain.floating_base or any(m >= 0 for m in chain.mimic_master):
+        raise InvalidInputError(f"robot {chain.name!r}: phasescrew reduce works on the fixed-base model with "
+                                "independent joints (load it without floating_base and mimic)")
     if quantity is not None and quantity not in NAMES + DERIVATIVE_NAMES:
         raise InvalidInputError(f"unknown quantity {quantity!r}")
     label = implementation_label(implementation)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """PyBullet 3.2.7: mass_matrix of reduced.urdf differs from the expected value.
 
-Found and reduced by phasescrew 0.1.0 (phasescrew reduce xarm7, phasescrew.peers.pybullet).
+Found and reduced by phasescrew 0.1.0 (phasescrew reduce xarm7 --peer pybullet).
 Needs only: pybullet, numpy. Run: python reproduce.py
 Exit status 1 while the values differ (the bug is there), 0 once they agree.
 """
@@ -9,6 +9,7 @@ import os
 import sys
 
 import numpy as np
+import pybullet as p
 
 URDF = os.path.join(os.path.dirname(os.path.abspath(__file__)), "reduced.urdf")
 GRAVITY = [0.0, 0.0, -9.81]
@@ -25,8 +26,6 @@ EXPECTED = np.array([
     [0.0001],
 ])
 
-import pybullet as p
-
 client = p.connect(p.DIRECT)
 # As PyBullet's users load a URDF whose inertias they want used (without the flag PyBullet recomputes them
 # from the collision shapes): the root link fixed to the world at the origin.
@@ -37,6 +36,7 @@ zeros = [0.0] * len(q)
 value = np.array(p.calculateMassMatrix(body, q))
 
 np.set_printoptions(precision=17, suppress=False)
+print()                                     # after anything the library printed
 print("PyBullet:", value)
 print("expected:", EXPECTED)
 difference = float(np.max(np.abs(np.asarray(value, dtype=float) - EXPECTED)))

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""the Robotics Toolbox for Python 1.5.0: mass_matrix of reduced.urdf differs from the expected value.
+"""The Robotics Toolbox for Python 1.5.0: mass_matrix of reduced.urdf differs from the expected value.
 
-Found and reduced by phasescrew 0.1.0 (phasescrew reduce panda, phasescrew.peers.rtb).
+Found and reduced by phasescrew 0.1.0 (phasescrew reduce panda --peer rtb).
 Needs only: roboticstoolbox-python, numpy. Run: python reproduce.py
 Exit status 1 while the values differ (the bug is there), 0 once they agree.
 """
@@ -9,6 +9,8 @@ import os
 import sys
 
 import numpy as np
+import roboticstoolbox as rtb
+from roboticstoolbox.models.URDF.URDFRobot import URDF_file
 
 URDF = os.path.join(os.path.dirname(os.path.abspath(__file__)), "reduced.urdf")
 GRAVITY = [0.0, 0.0, -9.81]
@@ -16,17 +18,14 @@ TOLERANCE = 1e-09
 CHILD_LINKS = ['panda_link6', 'panda_link7', 'panda_rightfinger']   # each joint's child link
 
 # The state, in the Robotics Toolbox for Python's order of the moving joints: panda_joint6, panda_joint7, panda_finger_joint2:
-q = [0.8605556614246863, -1.4464727375963786, -2.8841484100105235]
+q = [1.0, 1.0, 1.0]
 
 # The expected value is Pinocchio 4.1.0's value (the reference of phasescrew's checks) at this state.
 EXPECTED = np.array([
-    [0.15251073440081325, 0.17171327362681119, -0.007440214301746432],
-    [0.17171327362681119, 8.329313050966231, 0.0],
-    [-0.007440214301746432, 0.0, 1.0],
+    [0.3165275817264286, 0.05048825908847401, -0.03241813835208837],
+    [0.05048825908847401, 1.011001, 0.0],
+    [-0.03241813835208837, 0.0, 1.0],
 ])
-
-import roboticstoolbox as rtb
-from roboticstoolbox.models.URDF.URDFRobot import URDF_file
 
 links, name, _ = URDF_file(URDF)           # the toolbox's URDF reader (Robot.URDF, without the deprecation)
 robot = rtb.Robot(links, name=name)
@@ -38,6 +37,7 @@ zeros = np.zeros(len(q))
 value = np.array(robot.inertia(q))
 
 np.set_printoptions(precision=17, suppress=False)
+print()                                     # after anything the library printed
 print("The Robotics Toolbox for Python:", value)
 print("expected:", EXPECTED)
 difference = float(np.max(np.abs(np.asarray(value, dtype=float) - EXPECTED)))

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""the Robotics Toolbox for Python 1.5.0: mass_matrix of reduced.urdf differs from the expected value.
+"""The Robotics Toolbox for Python 1.5.0: mass_matrix of reduced.urdf differs from the expected value.
 
-Found and reduced by phasescrew 0.1.0 (phasescrew reduce z1, phasescrew.peers.rtb).
+Found and reduced by phasescrew 0.1.0 (phasescrew reduce z1 --peer rtb).
 Needs only: roboticstoolbox-python, numpy. Run: python reproduce.py
 Exit status 1 while the values differ (the bug is there), 0 once they agree.
 """
@@ -9,6 +9,8 @@ import os
 import sys
 
 import numpy as np
+import roboticstoolbox as rtb
+from roboticstoolbox.models.URDF.URDFRobot import URDF_file
 
 URDF = os.path.join(os.path.dirname(os.path.abspath(__file__)), "reduced.urdf")
 GRAVITY = [0.0, 0.0, -9.81]
@@ -24,9 +26,6 @@ EXPECTED = np.array([
     [0.0, 0.0003],
 ])
 
-import roboticstoolbox as rtb
-from roboticstoolbox.models.URDF.URDFRobot import URDF_file
-
 links, name, _ = URDF_file(URDF)           # the toolbox's URDF reader (Robot.URDF, without the deprecation)
 robot = rtb.Robot(links, name=name)
 for link in robot.links:                   # no motor inertia or friction (the URDF gives none)
@@ -37,6 +36,7 @@ zeros = np.zeros(len(q))
 value = np.array(robot.inertia(q))
 
 np.set_printoptions(precision=17, suppress=False)
+print()                                     # after anything the library printed
 print("The Robotics Toolbox for Python:", value)
 print("expected:", EXPECTED)
 difference = float(np.max(np.abs(np.asarray(value, dtype=float) - EXPECTED)))

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""urdf2casadi 1.0.0: mass_matrix of reduced.urdf differs from the expected value.
+"""Urdf2casadi 1.0.0: mass_matrix of reduced.urdf differs from the expected value.
 
-Found and reduced by phasescrew 0.1.0 (phasescrew reduce z1, phasescrew.peers.urdf2casadi).
+Found and reduced by phasescrew 0.1.0 (phasescrew reduce z1 --peer urdf2casadi).
 Needs only: urdf2casadi, numpy. Run: python reproduce.py
 Exit status 1 while the values differ (the bug is there), 0 once they agree.
 """
@@ -9,6 +9,7 @@ import os
 import sys
 
 import numpy as np
+from urdf2casadi import urdfparser as u2c
 
 URDF = os.path.join(os.path.dirname(os.path.abspath(__file__)), "reduced.urdf")
 GRAVITY = [0.0, 0.0, -9.81]
@@ -23,8 +24,6 @@ EXPECTED = np.array([
     [0.0012000000000000001],
 ])
 
-from urdf2casadi import urdfparser as u2c
-
 parser = u2c.URDFparser()
 parser.from_file(URDF)
 zeros = np.zeros(len(q))
@@ -32,6 +31,7 @@ zeros = np.zeros(len(q))
 value = np.array(parser.get_inertia_matrix_crba(ROOT, TIP)(q).full())
 
 np.set_printoptions(precision=17, suppress=False)
+print()                                     # after anything the library printed
 print("Urdf2casadi:", value)
 print("expected:", EXPECTED)
 difference = float(np.max(np.abs(np.asarray(value, dtype=float) - EXPECTED)))
