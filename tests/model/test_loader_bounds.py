@@ -32,7 +32,8 @@ def test_a_huge_mimic_multiplier_is_refused_when_it_couples():
     with warnings.catch_warnings(record=True) as caught:           # independent joints: the tag is not used
         warnings.simplefilter("always")
         chain = ps.load_urdf(text)
-    assert chain.dof == 3 and not any("1e160" in str(w.message) for w in caught)
+    assert chain.dof == 3
+    assert not any("1e160" in str(w.message) for w in caught)
 
 
 def test_a_doubtful_mimic_multiplier_warns_and_m_stays_finite():
@@ -76,4 +77,5 @@ def test_pinocchio_out_of_memory_is_said_so(monkeypatch):
     monkeypatch.setattr(pin, "buildModelFromXML", no_memory)
     with pytest.raises(PinocchioError) as info:
         pinocchio_model.build_model(pin, ps.load_robot("paper_2dof"))
-    assert "ran out of memory" in str(info.value) and not str(info.value).rstrip().endswith(":")
+    assert "ran out of memory" in str(info.value)
+    assert not str(info.value).rstrip().endswith(":")

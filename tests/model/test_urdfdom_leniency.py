@@ -74,23 +74,28 @@ def pinocchio_bodies(text: str):
 def test_the_fixture_has_distinct_numbers_everywhere():
     chain = ps.load_urdf(ROBOT, strict=True)
     _, bodies = pinocchio_bodies(ROBOT)
-    assert chain.masses.tolist() == [1.5, 0.7] and [b[0] for b in bodies] == [1.5, 0.7]
+    assert chain.masses.tolist() == [1.5, 0.7]
+    assert [b[0] for b in bodies] == [1.5, 0.7]
     assert all(np.abs(b[1]).min() > 0 for b in bodies)       # a lever read as zero would show
 
 
-@pytest.mark.parametrize("case_id,text,marker,kept", GAPS, ids=[g[0] for g in GAPS])
+@pytest.mark.parametrize(("case_id", "text", "marker", "kept"), GAPS, ids=[g[0] for g in GAPS])
 def test_inertial_gap_reads_as_urdfdom_with_one_warning(case_id, text, marker, kept):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         chain = ps.load_urdf(text)
     ours = [str(w.message) for w in caught if issubclass(w.category, URDFWarning)]
-    assert len(ours) == 1 and chain.diagnostics == tuple(ours), ours
-    assert "name='l1'" in ours[0] and f"line {line_of(text, marker)}:" in ours[0], ours[0]
-    assert "read as urdfdom reads it" in ours[0] and (("point mass" in ours[0]) == (kept == "point mass"))
+    assert len(ours) == 1, ours
+    assert chain.diagnostics == tuple(ours), ours
+    assert "name='l1'" in ours[0], ours[0]
+    assert f"line {line_of(text, marker)}:" in ours[0], ours[0]
+    assert "read as urdfdom reads it" in ours[0]
+    assert (("point mass" in ours[0]) == (kept == "point mass"))
 
     model, bodies = pinocchio_bodies(text)
     m1, lever1, inertia1 = bodies[0]
-    assert (m1 == 0.0) == (kept == "massless") and (m1 == 1.5) == (kept == "point mass")
+    assert (m1 == 0.0) == (kept == "massless")
+    assert (m1 == 1.5) == (kept == "point mass")
     assert chain.masses[0] == pytest.approx(m1, abs=0.0)
     # The body in the world at home (joint j1's frame is a translation by 0.1 along z): first moment, inertia.
     c_world = lever1 + np.array([0.0, 0.0, 0.1])
@@ -103,11 +108,12 @@ def test_inertial_gap_reads_as_urdfdom_with_one_warning(case_id, text, marker, k
     np.testing.assert_allclose(ps.mass_matrix(chain, q), M_pin, rtol=0, atol=1e-14)
 
 
-@pytest.mark.parametrize("case_id,text,marker,kept", GAPS, ids=[g[0] for g in GAPS])
+@pytest.mark.parametrize(("case_id", "text", "marker", "kept"), GAPS, ids=[g[0] for g in GAPS])
 def test_inertial_gap_is_an_error_in_strict_mode(case_id, text, marker, kept):
     with pytest.raises(URDFError, match="strict mode") as info:
         ps.load_urdf(text, strict=True)
-    assert info.value.name == "l1" and info.value.line == line_of(text, marker)
+    assert info.value.name == "l1"
+    assert info.value.line == line_of(text, marker)
 
 
 def test_negative_mass_is_still_refused_and_says_why():
@@ -131,7 +137,9 @@ def test_undeclared_prefixes_read_as_plain_names_with_one_warning(tmp_path):
         chain = ps.load_urdf(path)
     ours = [str(w.message) for w in caught if issubclass(w.category, URDFWarning)]
     line = next(i + 1 for i, s in enumerate(DRAKE.splitlines()) if "drake:acceleration" in s)
-    assert len(ours) == 1 and f"{path}:{line}:" in ours[0] and "'drake'" in ours[0], ours
+    assert len(ours) == 1, ours
+    assert f"{path}:{line}:" in ours[0], ours
+    assert "'drake'" in ours[0], ours
     model = ps.model.parse_urdf(path)
     assert model.joints["j1"].lower == -1.0               # the <limit> is still read, its other attributes too
     plain = ps.load_urdf(ROBOT)
@@ -146,7 +154,8 @@ def test_prefixed_link_is_not_a_link_as_in_urdfdom():
     text = ROBOT.replace("</robot>", '  <ns:link name="ghost"/>\n</robot>')
     with pytest.warns(URDFWarning, match="undeclared namespace prefix"):
         chain = ps.load_urdf(text)
-    assert "ghost" not in chain.link_names and pin.buildModelFromXML(text).nv == 2   # urdfdom: no second root
+    assert "ghost" not in chain.link_names
+    assert pin.buildModelFromXML(text).nv == 2
 
 
 def test_root_declarations_are_kept_and_lines_unchanged():

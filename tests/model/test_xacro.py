@@ -91,7 +91,8 @@ def xacro_file(packages: Path) -> Path:
 
 
 def same_robot(a, b, tol=1e-12):
-    assert a.joint_names == b.joint_names and a.link_names == b.link_names
+    assert a.joint_names == b.joint_names
+    assert a.link_names == b.link_names
     for q in np.random.default_rng(3).uniform(-1.5, 1.5, (4, a.dof)):
         Ma, Mb = ps.mass_matrix(a, q), ps.mass_matrix(b, q)
         assert np.max(np.abs(Ma - Mb)) <= tol * np.max(np.abs(Mb))
@@ -100,9 +101,11 @@ def same_robot(a, b, tol=1e-12):
 def test_a_multi_file_package_expands_to_the_robot_it_describes(packages):
     chain = ps.load_xacro(xacro_file(packages), package_paths=[packages], xacro_args={"prefix": "arm_"})
     same_robot(chain, ps.load_urdf(hand_written("arm_", 0.3)))
-    assert chain.link_names == ("upper", "fore") and chain.xacro_files[0] == str(xacro_file(packages))
+    assert chain.link_names == ("upper", "fore")
+    assert chain.xacro_files[0] == str(xacro_file(packages))
     assert {Path(f).name for f in chain.xacro_files} == {"arm.urdf.xacro", "segment.xacro", "inertial.xacro"}
-    assert "<xacro:" not in chain.urdf_text and "phasescrew" not in chain.urdf_text   # the marks are gone
+    assert "<xacro:" not in chain.urdf_text
+    assert "phasescrew" not in chain.urdf_text
     longer = ps.load_xacro(xacro_file(packages), options=ps.LoadOptions(
         package_paths=(str(packages),), xacro_args=(("prefix", ""), ("reach", "0.5"))))
     same_robot(longer, ps.load_urdf(hand_written("", 0.5)))
@@ -123,7 +126,8 @@ def test_packages_resolve_from_ros_package_path_and_above_the_file(packages, mon
 def test_a_missing_argument_is_named(packages):
     with pytest.raises(XacroError, match=r"\$\(arg prefix\).*--xacro-arg prefix:=VALUE") as info:
         ps.load_xacro(xacro_file(packages), package_paths=[packages])
-    assert info.value.file is not None and info.value.file.endswith("arm.urdf.xacro")
+    assert info.value.file is not None
+    assert info.value.file.endswith("arm.urdf.xacro")
 
 
 def test_an_error_in_the_expansion_names_both_lines(packages):
@@ -136,7 +140,8 @@ def test_an_error_in_the_expansion_names_both_lines(packages):
     assert expanded.splitlines()[err.line - 1].strip() == '<axis xyz="0 0 0"/>'     # its line in the expansion
     axis_line = SEGMENT.splitlines().index('      <axis xyz="${axis}"/>') + 1
     assert err.file.endswith("arm.urdf.xacro (expanded)")
-    assert "[xacro: ../../shared_macros" not in str(err) and f"segment.xacro:{axis_line}]" in str(err)
+    assert "[xacro: ../../shared_macros" not in str(err)
+    assert f"segment.xacro:{axis_line}]" in str(err)
 
 
 def test_warnings_of_the_expansion_name_the_xacro_line(packages):
@@ -147,7 +152,8 @@ def test_warnings_of_the_expansion_name_the_xacro_line(packages):
         chain = ps.load_xacro(xacro_file(packages), package_paths=[packages], xacro_args={"prefix": ""})
     ours = [str(w.message) for w in caught if issubclass(w.category, URDFWarning)]
     joint_line = SEGMENT.splitlines().index('    <joint name="${name}_joint" type="revolute">') + 1
-    assert len(ours) == 2 and all(f"segment.xacro:{joint_line}]" in m for m in ours), ours
+    assert len(ours) == 2, ours
+    assert all(f"segment.xacro:{joint_line}]" in m for m in ours), ours
     assert chain.diagnostics == tuple(ours)
 
 
@@ -164,7 +170,8 @@ def test_resolve_robot_expands_xacro_paths(packages):
     from phasescrew.model.registry import resolve_robot
     chain = resolve_robot(str(xacro_file(packages)), options=ps.LoadOptions(package_paths=(str(packages),),
                                                                              xacro_args=(("prefix", ""),)))
-    assert chain.name == "arm" and chain.source == str(xacro_file(packages))
+    assert chain.name == "arm"
+    assert chain.source == str(xacro_file(packages))
 
 
 def test_a_shipped_xacro_gives_the_shipped_urdf():

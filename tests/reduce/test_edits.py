@@ -53,7 +53,8 @@ def test_merging_a_fixed_body_leaves_the_dynamics_unchanged(seed):
     M0, g0 = _dynamics(text, q, names)
     for joint in candidates(doc, "merge"):
         apply(doc, [joint])
-    assert not doc.fixed_joints() and doc.counts()[0] == Document(text).counts()[0] - len(fixed)
+    assert not doc.fixed_joints()
+    assert doc.counts()[0] == Document(text).counts()[0] - len(fixed)
     M1, g1 = _dynamics(doc.text(), q, names)
     assert np.max(np.abs(M1 - M0)) <= 1e-12 * np.max(np.abs(M0))
     assert np.max(np.abs(g1 - g0)) <= 1e-12 * max(1.0, np.max(np.abs(g0)))
@@ -85,11 +86,13 @@ def test_dropping_elements_and_limits_leaves_pinocchios_dynamics_unchanged():
     doc = Document(text)
     apply(doc, candidates(doc, "drop"))
     out = doc.text()
-    assert "<material" not in out and "<gazebo" not in out
+    assert "<material" not in out
+    assert "<gazebo" not in out
     names = list(_chain(text).joint_names)
     q = np.random.default_rng(5).uniform(-np.pi, np.pi, (3, len(names)))
     (M0, g0), (M1, g1) = _dynamics(text, q, names), _dynamics(out, q, names)
-    assert np.array_equal(M0, M1) and np.array_equal(g0, g1)
+    assert np.array_equal(M0, M1)
+    assert np.array_equal(g0, g1)
 
 
 def test_rpy_of_a_rotation_matrix_reads_back_as_the_same_rotation():
@@ -104,7 +107,9 @@ def test_numbers_are_written_in_their_shortest_form_and_read_back_the_same():
     rng = np.random.default_rng(1)
     for x in list(rng.normal(size=50) * 10.0 ** rng.integers(-8, 8, 50)) + [0.0, -0.0, 1.0, -3.0, 0.1]:
         assert float(number_text(x)) == x
-    assert number_text(1.0) == "1" and number_text(-0.0) == "0" and number_text(0.25) == "0.25"
+    assert number_text(1.0) == "1"
+    assert number_text(-0.0) == "0"
+    assert number_text(0.25) == "0.25"
 
 
 def test_the_ladders_offer_round_values_simplest_first():

@@ -58,7 +58,9 @@ def test_the_reduced_file_is_small_and_keeps_the_link_the_diagnosis_names(plante
     _, out, _, urdf = planted_run
     doc = Document((out / "reduced.urdf").read_text())
     links, joints, moving = doc.counts()
-    assert moving <= 2 and "tool" in doc.links() and doc.links()["tool"].find("inertial") is None
+    assert moving <= 2
+    assert "tool" in doc.links()
+    assert doc.links()["tool"].find("inertial") is None
     assert links < Document(urdf.read_text()).counts()[0]
     assert "<material" not in (out / "reduced.urdf").read_text()
 
@@ -81,7 +83,8 @@ def test_reproduce_py_shows_the_disagreement_and_exits_1(planted_run):
     done = subprocess.run([sys.executable, str(out / "reproduce.py")], capture_output=True, text=True, timeout=300,
                           env={"PYTHONPATH": f"{HERE}:{Path(ps.__file__).parents[1]}", "PATH": "/usr/bin:/bin"})
     assert done.returncode == 1, done.stdout + done.stderr
-    assert "expected:" in done.stdout and "the bug is there" in done.stdout
+    assert "expected:" in done.stdout
+    assert "the bug is there" in done.stdout
 
 
 def test_report_md_names_the_diagnosis_the_state_and_every_step(planted_run):
@@ -91,14 +94,16 @@ def test_report_md_names_the_diagnosis_the_state_and_every_step(planted_run):
                   "| step | pass | what |", "```xml", "```python", "It prints:"):
         assert words in report
     steps = [line for line in report.splitlines() if line.startswith("| ") and line[2].isdigit()]
-    assert len(steps) >= 3 and steps[0].startswith("| 0 |")
+    assert len(steps) >= 3
+    assert steps[0].startswith("| 0 |")
 
 
 def test_the_same_seed_gives_the_same_reduction():
     text = _robot(3, 9)
     first = reduce_robot(text, planted.OneKilogram, quantity="mass_matrix", samples=8)
     second = reduce_robot(text, planted.OneKilogram, quantity="mass_matrix", samples=8)
-    assert first.text == second.text and first.stopped is None
+    assert first.text == second.text
+    assert first.stopped is None
     assert [s.edits for s in first.steps] == [s.edits for s in second.steps]
     assert first.after.signature.hypothesis == "missing_inertial"
 
@@ -112,11 +117,12 @@ def test_a_correct_implementation_gives_nothing_to_reduce(tmp_path):
     out = io.StringIO()
     code = main(["reduce", str(urdf), "--implementation", "phasescrew.engine", "--out", str(tmp_path / "set")],
                 stdout=out, stderr=io.StringIO())
-    assert code == 0 and "nothing to reduce" in out.getvalue()
+    assert code == 0
+    assert "nothing to reduce" in out.getvalue()
     assert not (tmp_path / "set").exists()
 
 
-@pytest.mark.parametrize("argv, words", [
+@pytest.mark.parametrize(("argv", "words"), [
     (["reduce", "ur5"], "one of the arguments --peer --implementation is required"),
     (["reduce", "ur5", "--peer", "mujoco"], "use --implementation mujoco"),
     (["reduce", "ur5", "--peer", "pybullet", "--quantity", "kinetic_energy"], "reproduce.py for pybullet computes"),
@@ -125,4 +131,5 @@ def test_a_correct_implementation_gives_nothing_to_reduce(tmp_path):
 def test_bad_arguments_are_one_line_errors_with_exit_2(argv, words):
     err = io.StringIO()
     assert main(argv, stdout=io.StringIO(), stderr=err) == 2
-    assert words in err.getvalue() and "Traceback" not in err.getvalue()
+    assert words in err.getvalue()
+    assert "Traceback" not in err.getvalue()

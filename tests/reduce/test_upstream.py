@@ -50,7 +50,8 @@ def test_every_peer_finding_of_the_committed_matrix_is_reproduced_or_listed_with
     listed = {(e["peer"], c["robot"], c["hypothesis"]) for e in INDEX["findings"] for c in e["cells"]}
     listed |= {(f["peer"], f["robot"], f["hypothesis"]) for f in INDEX["not_reduced"]}
     wanted = {(c.peer, c.robot, c.hypothesis) for c in plan(MATRIX) if c.peer in PEER_SCRIPTS}
-    assert wanted and wanted <= listed
+    assert wanted
+    assert wanted <= listed
 
 
 def test_each_set_is_complete_small_and_free_of_phasescrew():
@@ -83,4 +84,5 @@ def test_each_reproducer_still_shows_its_disagreement(peer, tmp_path):
                    capture_output=True)
     codes = json.loads(result.read_text())
     for path, (code, printed) in codes.items():
-        assert code == 1 and "the bug is there" in printed, f"{path} no longer shows its disagreement:\n{printed}"
+        assert code == 1, f"{path} no longer shows its disagreement:\n{printed}"
+        assert "the bug is there" in printed, printed

@@ -82,14 +82,17 @@ def positive_float(text: str) -> float:
 
 
 def add_model_arguments(parser, who: str = "each robot") -> None:
-    """``--floating-base``, ``--mimic``, ``--package-path``, ``--xacro-arg``: the loader's options (``validate``,
-    ``conformance``, ``diagnose``)."""
+    """``--floating-base``, ``--mimic``, ``--armature``, ``--package-path``, ``--xacro-arg``: the loader's options
+    (``validate``, ``conformance``, ``diagnose``)."""
     parser.add_argument("--floating-base", action="store_true",
                         help="put a free joint (root_joint) between the world and each robot's root link and "
                              f"compare {who} with Pinocchio's free-flyer model")
     parser.add_argument("--mimic", action="store_true",
                         help="couple <mimic> joints to their masters (Pinocchio's mimic=True) instead of "
-                             "treating them as independent joints")
+                             "treating them as independent joints (MJCF: linear joint equalities)")
+    parser.add_argument("--armature", choices=("zero", "model"), default="zero",
+                        help="zero (default): no armature, as a URDF; model: the model's joint armature (MJCF) "
+                             "in M, in the engine and in the reference (Pinocchio's model.armature)")
     parser.add_argument("--package-path", action="append", default=[], metavar="DIR",
                         help="xacro: a folder holding ROS packages, searched for $(find pkg) and package://pkg "
                              "(repeatable; searched before ROS_PACKAGE_PATH, then the folders above the xacro file)")
@@ -119,7 +122,7 @@ def load_options(args):
 
 def add_dask_timeout(parser) -> None:
     """``--dask-timeout SECONDS``: how long ``--dask`` waits to reach the scheduler and to see a worker."""
-    from .._workers import DASK_TIMEOUT
+    from .._proc.jobs import DASK_TIMEOUT
     parser.add_argument("--dask-timeout", type=positive_float, default=DASK_TIMEOUT, metavar="SECONDS",
                         help=f"with --dask: seconds to reach the scheduler and to see one of its workers before "
                              f"giving up with exit 2 (default {DASK_TIMEOUT:g})")

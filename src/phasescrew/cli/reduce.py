@@ -50,7 +50,7 @@ def run(args, stdout, stderr) -> int:
     import importlib
     from .._io import file_stem, folder_lock
     from ..errors import InvalidInputError
-    from ..harness import load_implementation
+    from ..compare import load_implementation
     from ..reduce import NothingToReduce, reduce_robot, reproducer_files, write_reproducer
     from ..reduce.scripts import PEER_SCRIPTS, supported
     from ._progress import Progress

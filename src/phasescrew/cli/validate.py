@@ -6,7 +6,7 @@
 
 ROBOT is a robot name (``phasescrew robots``), a URDF path, a xacro path (expanded with xacro:
 ``--package-path DIR``, ``--xacro-arg NAME:=VALUE``) or a folder (every URDF and robot xacro file inside
-it); none means :data:`phasescrew.harness.DEFAULT_ROBOTS`. A robot given by a path is named by its
+it); none means :data:`phasescrew.compare.DEFAULT_ROBOTS`. A robot given by a path is named by its
 ``<robot name>``, with its folder where two robots of the run share a name (``iCub (iCubGenova03)``,
 files ``iCub-iCubGenova03.*``). Writes ``<robot>.json``, ``.md``,
 ``.html`` per robot (``/`` in a name becomes ``__``; ``<robot>.urdf``, the expanded URDF, for a xacro
@@ -21,7 +21,7 @@ summary table. Exit 0 when every checked quantity passes, 1 when one fails,
 ``--implementation`` imports and runs the named code. ``--jobs`` and
 ``--dask`` give the same reports as one job (the parent writes every file);
 ``--isolate`` runs each robot's implementation in a child process
-(:mod:`phasescrew.harness.isolate`).
+(:mod:`phasescrew.compare.isolate`).
 """
 
 from __future__ import annotations
@@ -83,7 +83,9 @@ def _job(chain, stem: str, settings: dict, implementation: str | None):
     Runs in a worker (``--jobs``, ``--dask``) or here; the caller writes the files, so that a worker never
     writes (nothing is written after the parent has gone).
     """
-    from ..harness import load_implementation, report_texts, validate
+    from ..compare.protocol import load_implementation
+    from ..report.render import report_texts
+    from ..compare.validate import validate
     impl = load_implementation(implementation) if implementation is not None else None
     report = validate(chain, implementation=impl, **settings)
     return report, report_texts(report)
@@ -107,13 +109,13 @@ def _load_all(specs, args):
     code, 2); only when no robot loads is the first error raised, before any work (exit 2, one line).
     """
     from ..errors import PhasescrewError
-    from ..harness.validate import load_robot_spec
+    from ..compare.validate import load_robot_spec
     from .options import load_options
     options = load_options(args)
     chains, errors, first = [], {}, None
     for spec in specs:
         try:
-            chains.append(load_robot_spec(spec, options=options))
+            chains.append(load_robot_spec(spec, options=options, armature=args.armature))
         except (PhasescrewError, OSError) as exc:
             first = first or exc
             errors[spec] = " ".join(str(exc).split())
@@ -128,7 +130,7 @@ def _write_report_set(out_dir, files: dict, reports, stems, load_errors=None) ->
     import json
 
     from .._io import write_set
-    from ..harness import render as rp
+    from ..report import render as rp
     out = Path(out_dir)
     previous = _previous_set(out_dir)
     files = dict(files)
@@ -227,10 +229,11 @@ def _run_hook(args, stdout, stderr) -> int:
 
 def _run(args, stdout, stderr) -> int:
     from .._io import folder_lock
-    from .._workers import run_jobs
-    from ..harness import DEFAULT_ROBOTS, load_implementation
-    from ..harness import render as rp
-    from ..harness.validate import report_stems
+    from .._proc.jobs import run_jobs
+    from ..compare.validate import DEFAULT_ROBOTS
+    from ..compare.protocol import load_implementation
+    from ..report import render as rp
+    from ..compare.validate import report_stems
     from ._progress import Progress
     specs = _expand_folders(list(args.robots) or list(DEFAULT_ROBOTS), stdout)
     args.out = "reports" if args.out is None else args.out
@@ -248,6 +251,9 @@ def _run(args, stdout, stderr) -> int:
     tasks = [(c, s, settings, args.implementation) for c, s in zip(chains, stems)]
     if args.jobs > 1 or args.isolate or args.timeout:
         import matplotlib.figure  # noqa: F401 - imported once here, inherited by forked children
+    if args.jobs > 1 and not args.dask and len(tasks) > 1:
+        from ..engine import prepare_to_fork
+        prepare_to_fork()                                    # the kernels, loaded once here for every worker
     files: dict = {}
     with folder_lock(out_dir, "phasescrew validate"):
         with Progress(stderr, len(specs) if len(specs) > 1 else 0, "validate") as progress:
@@ -277,7 +283,8 @@ def _run(args, stdout, stderr) -> int:
             print(f"{stem}: Pinocchio: {' '.join(str(n).split())}", file=stdout)
     n_fail = sum(not r.passed for r in reports)
     model = ", ".join((["floating base"] if args.floating_base else ["fixed base"]) +
-                      (["mimic joints coupled"] if args.mimic else []))
+                      (["mimic joints coupled"] if args.mimic else []) +
+                      (["the model's armature"] if args.armature == "model" else []))
     total = len(reports) + len(load_errors)
     vacuous = sum(bool(r.passed and r.diagnostics.get("vacuous")) for r in reports)
     at_precision = sum(rp.robot_verdict(r) == "pass at precision" for r in reports)

@@ -1,9 +1,9 @@
 """The test of every reduction step: on the candidate URDF, is it still the same disagreement?
 
-A step is kept only when the harness itself says so (:func:`~phasescrew.harness.validate.report_of` of one
-:func:`~phasescrew.harness.run_comparison`, the diagnosis included): the quantity still fails, and
+A step is kept only when the harness itself says so (:func:`~phasescrew.compare.validate.report_of` of one
+:func:`~phasescrew.compare.run_comparison`, the diagnosis included): the quantity still fails, and
 
-* the diagnosis shown for it (``phasescrew.harness.diagnose.shown``, what every renderer shows: the first entry
+* the diagnosis shown for it (:func:`phasescrew.report.shown.shown`, what every renderer shows: the first entry
   that explains) is the same hypothesis, naming
   only links or joints it named before (a subset: a reduced file has fewer names; a hypothesis that named
   nothing, e.g. ``precision`` or ``gravity``, names nothing still); or
@@ -26,11 +26,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..errors import PhasescrewError, URDFWarning
-from ..harness import run_comparison
-from ..harness.diagnose import UNEXPLAINED, shown
-from ..harness.result import Report, Status
-from ..harness.validate import report_of
-from ..model.chain import Chain, load_urdf
+from ..compare import run_comparison
+from ..compare.validate import report_of
+from ..report.result import Report, Status
+from ..report.shown import UNEXPLAINED, shown
+from ..model.load import load_urdf
+from ..model.record import Chain
 from ..reference import captured_output
 
 __all__ = ["Signature", "Outcome", "Checker", "shown_entry", "Refusal", "warning_kinds"]
@@ -47,7 +48,7 @@ def warning_kinds(diagnostics) -> frozenset:
 
 
 def shown_entry(entries) -> dict | None:
-    """The entry behind what every renderer shows of a diagnosis (``phasescrew.harness.diagnose.shown``): the first
+    """The entry behind what every renderer shows of a diagnosis (:func:`phasescrew.report.shown.shown`): the first
     that explains, else the unexplained one (``None`` for a derivative's list, which has no such entry)."""
     s = shown(entries)
     if s is None:

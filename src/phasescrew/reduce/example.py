@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..harness.protocol import bind, call
+from ..compare.protocol import bind, call
 from ..reference import PinocchioReference
 from ..reference.quantities import ARGUMENTS
 from .document import Document, lump, number_text, transformed
@@ -83,7 +83,7 @@ def _expected(ref: PinocchioReference, quantity: str, state: dict) -> np.ndarray
 
 def example(chain, text: str, implementation, quantity: str, result, tolerance: float) -> Example:
     """The example of :func:`reduce_robot`'s result: ``result`` is the quantity's
-    :class:`~phasescrew.harness.result.QuantityResult` on the reduced file (its scale, largest error, worst
+    :class:`~phasescrew.report.result.QuantityResult` on the reduced file (its scale, largest error, worst
     state)."""
     names = ARGUMENTS[quantity]
     ref = PinocchioReference(chain)

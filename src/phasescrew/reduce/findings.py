@@ -32,7 +32,7 @@ from pathlib import Path
 from .. import schemas
 from .._io import file_stem, jsonable, write_set
 from ..errors import URDFWarning
-from ..harness import load_implementation
+from ..compare import load_implementation
 from ..model.registry import resolve_robot
 from ..reference.quantities import NAMES
 from .check import shown_entry
@@ -178,7 +178,8 @@ def reduce_one(candidate: Candidate, *, max_seconds: float = MAX_SECONDS, seed: 
         return {"error": f"{type(exc).__name__}: {' '.join(str(exc).split())[:500]}",
                 "seconds": round(time.perf_counter() - t0, 1)}
     r, sig = reduction, reduction.after.signature
-    assert sig is not None and r.before.signature is not None
+    assert sig is not None
+    assert r.before.signature is not None
     links, joints, moving = r.counts
     size = sum(len(t.encode("utf-8")) for t in made.files.values())
     return {"files": dict(made.files), "peer_version": str(adapter.peer_version()), "hypothesis": sig.hypothesis,

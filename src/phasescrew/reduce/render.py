@@ -23,7 +23,7 @@ import numpy as np
 
 from .._io import write_set
 from .._version import __version__
-from ..harness.result import SYMBOLS
+from ..report.result import SYMBOLS
 from ..reference import captured_output
 from ..reference.pinocchio import pinocchio_version
 from ..reference.quantities import ARGUMENTS, BY_NAME

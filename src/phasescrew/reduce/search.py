@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..errors import InvalidInputError, URDFWarning
-from ..harness import implementation_label, provided
-from ..harness.result import Status
+from ..compare import implementation_label, provided
+from ..report.result import Status
 from ..model.registry import resolve_robot
 from ..reference.quantities import DERIVATIVE_NAMES, NAMES
 from .check import Checker, Outcome

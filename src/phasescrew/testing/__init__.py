@@ -1,7 +1,7 @@
 """Public test helpers for phasescrew and for other projects' CI (no hypothesis needed to import it).
 
 * :func:`assert_matches_pinocchio` -- assert that an implementation of the API agrees with Pinocchio on a
-  robot (the protocol of :mod:`phasescrew.harness.protocol`);
+  robot (the protocol of :mod:`phasescrew.compare.protocol`);
 * :mod:`phasescrew.testing.strategies` -- hypothesis strategies of random URDF trees, chains and states
   (the ``test`` extra);
 * :mod:`phasescrew.testing.plugin` -- the pytest plugin (entry point ``phasescrew``): ``pytest
@@ -40,11 +40,12 @@ def assert_matches_pinocchio(robot, implementation=None, quantities=None, tolera
     Raises ``AssertionError`` naming each failing quantity, its largest
     relative error, the state where it occurs (``q``, ``v``, ``p``, ...),
     the largest deviating entry, ours against Pinocchio's, and the diagnosis
-    every report shows (:func:`phasescrew.harness.diagnose.shown`).
+    every report shows (:func:`phasescrew.report.shown`).
     """
-    from ..harness import ARGUMENTS, validate
-    from ..harness.diagnose.shown import cause_sentence
-    from ..harness.render import tolerance_used
+    from ..compare.protocol import ARGUMENTS
+    from ..compare.validate import validate
+    from ..report.render import tolerance_used
+    from ..report.shown import cause_sentence
     report = validate(robot, samples=samples, seed=seed, tolerance=tolerance, implementation=implementation,
                       quantities=quantities, floating_base=floating_base, mimic=mimic)
     problems = []
