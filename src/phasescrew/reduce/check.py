@@ -1,19 +1,21 @@
 """The test of every reduction step: on the candidate URDF, is it still the same disagreement?
 
-A step is kept only when the harness itself says so (:func:`~phasescrew.compare.validate.report_of` of one
+A step is kept only when the comparison itself says so (:func:`~phasescrew.compare.validate.report_of` of one
 :func:`~phasescrew.compare.run_comparison`, the diagnosis included): the quantity still fails, and
 
-* the diagnosis shown for it (:func:`phasescrew.report.shown.shown`, what every renderer shows: the first entry
-  that explains) is the same hypothesis, naming
-  only links or joints it named before (a subset: a reduced file has fewer names; a hypothesis that named
-  nothing, e.g. ``precision`` or ``gravity``, names nothing still); or
-* it was unexplained and stays unexplained, deviating in the same joints or a subset of them (the localization).
+* the diagnosis shown for it (:func:`phasescrew.report.shown.shown`, what every renderer shows: the first
+  entry that explains) is the same hypothesis, naming only links or joints it named before (a subset: a
+  reduced file has fewer names; a hypothesis that named nothing, e.g. ``precision`` or ``gravity``, names
+  nothing still); or
+* it was unexplained and stays unexplained, deviating in the same joints or a subset of them (the
+  localization).
 
 A candidate that phasescrew cannot load, on which the implementation raises or refuses the robot, or whose
 quantity passes, is refused with that reason; so is one on which the loader warns of something it did not
 warn of on the original (an inertia that breaks the triangle inequality, an axis that is not a unit vector:
-:func:`warning_kinds`), so that a reduced file is as physical as the one it came from. What the implementation prints at the C level (PyBullet's
-importer warnings) is captured, kept with the outcome, never shown.
+:func:`warning_kinds`), so that a reduced file is as physical as the one it came from. What the
+implementation prints at the C level (PyBullet's importer warnings) is captured, kept with the outcome,
+never shown.
 """
 
 from __future__ import annotations
