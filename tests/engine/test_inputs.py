@@ -10,7 +10,7 @@ import pytest
 
 import phasescrew as ps
 from phasescrew.errors import InvalidInputError
-from phasescrew.reference.quantities import BY_NAME, NAMES
+from phasescrew.reference.quantities import BY_NAME, DYNAMICS_NAMES
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +44,7 @@ def test_integers_booleans_and_float_objects_are_real_states(ur5):
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", DYNAMICS_NAMES)
 def test_non_finite_state_gives_non_finite_output_for_itself_only(ur5, name, bad):
     rng = np.random.default_rng(7)
     fn = getattr(ps, name)
@@ -59,7 +59,7 @@ def test_non_finite_state_gives_non_finite_output_for_itself_only(ur5, name, bad
 
 
 @pytest.mark.parametrize("backend", ["numpy", "compiled"])
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", DYNAMICS_NAMES)
 def test_one_inf_and_one_nan_configuration_are_contained_in_both_backends(ur5, name, backend):
     """An infinite and a NaN angle in a batch: those two states non-finite, the others as alone (no LinAlgError
     from the numpy backend's solves)."""
@@ -125,13 +125,13 @@ def test_every_public_engine_function_takes_backend(ur5, backend):
     q = np.full(6, 0.3)
     for name in engine.__all__:
         fn = getattr(engine, name)
-        if not callable(fn) or name in ("get_backend", "set_backend", "use_backend", "num_threads",
-                                        "set_num_threads", "prepare_to_fork"):
+        if not inspect.isfunction(fn) or name in ("get_backend", "set_backend", "use_backend", "num_threads",
+                                                  "set_num_threads", "prepare_to_fork"):
             continue
         params = list(inspect.signature(fn).parameters)
         assert "backend" in params, name
-        states = [q] * (len(params) - 2 - ("out" in params))
-        fn(ur5, *states, backend=backend)
+        states = [q] * sum(p in ("q", "v", "a", "tau", "p") for p in params)
+        fn(ur5, *states, **({"frame": "tool0"} if "frame" in params else {}), backend=backend)
     np.testing.assert_array_equal(ps.link_poses(ur5, q, backend=backend)[0], ps.link_poses(ur5, q)[0])
     with pytest.raises(InvalidInputError, match="backend must be one of"):
         ps.link_inertias(ur5, q, backend="gpu")

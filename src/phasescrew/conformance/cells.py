@@ -52,7 +52,7 @@ from ..compare.validate import report_of
 from ..peers import LEARNING_PEERS, MJCF_PEERS, PEERS, PeerUnsupported, module_name
 from ..reference import captured_output
 from ..reference.metrics import ERROR_MEASURE
-from ..reference.quantities import ALL_NAMES
+from ..reference.quantities import ALL_NAMES, BY_NAME, FRAME_QUANTITIES
 from ..reference.pinocchio import pinocchio_version
 
 __all__ = ["ENGINE", "DEFAULT_ROBOTS", "DEFAULT_SAMPLES", "DEFAULT_TIMEOUT", "SCHEMA", "PeerInfo", "PeerRefused",
@@ -104,6 +104,10 @@ class PeerRefused(Exception):
     """The peer's ``prepare(chain)`` raised: it refuses the robot (its own message follows)."""
 
 
+#: The functions the frame-level quantities are computed by (``frame_jacobian`` for ``frame_jacobian_local``, ...).
+_FRAME_FUNCTIONS = frozenset(q.frame_call[0] for q in FRAME_QUANTITIES if q.frame_call)
+
+
 class Guarded:
     """A peer's adapter whose ``prepare`` failures are per-quantity errors, not the end of the run.
 
@@ -141,14 +145,17 @@ class Guarded:
     def __getattr__(self, name: str):
         if name in Guarded.DECLARATIONS and "adapter" in self.__dict__:
             return getattr(self.adapter, name)
-        if name not in ALL_NAMES or name not in self.__dict__.get("quantities", ()):
+        offered = self.__dict__.get("quantities", ())
+        # a quantity the adapter offers, or the function a frame-level one is computed by (frame_jacobian, ...)
+        if not (name in ALL_NAMES and name in offered or name in _FRAME_FUNCTIONS and "adapter" in self.__dict__
+                and any((BY_NAME[k].frame_call or ("",))[0] == name for k in offered)):
             raise AttributeError(name)
         fn = getattr(self.adapter, name)
 
-        def guarded(state, *args):
+        def guarded(state, *args, **options):
             if isinstance(state, PeerRefused):
                 raise state
-            return fn(state, *args)
+            return fn(state, *args, **options)
         guarded.__name__ = name
         return guarded
 
@@ -199,7 +206,8 @@ def cell(peer: str, module: str | None, chain, stem: str, settings: dict) -> dic
                                                 mimic=bool(settings.get("mimic"))), settings.get("armature", "zero"))
             comparison = run_comparison(chain, impl, samples=int(settings["samples"]), seed=int(settings["seed"]),
                                         tolerance=float(settings["tolerance"]), isolate=isolate,
-                                        timeout=timeout if isolate else None, label=label)
+                                        timeout=timeout if isolate else None, label=label,
+                                        frames=settings.get("frames"))
             report = report_of(comparison, impl, isolate=isolate, timeout=timeout if isolate else None)
     except (PinocchioError, ImplementationError) as exc:
         return {"report": None, "texts": None, "error": " ".join(str(exc).split()), "offered": offered}

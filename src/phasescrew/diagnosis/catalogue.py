@@ -25,7 +25,7 @@ from types import MappingProxyType
 from collections.abc import Callable
 
 from ..reference.quantities import HAMILTONIAN, NAMES
-from . import engine_defaults as conventions, importers, readings, repairs
+from . import engine_defaults as conventions, frame_readings, importers, readings, repairs
 from .candidate import Candidate, combine
 from .readings import STANDARD_GRAVITY
 
@@ -48,6 +48,7 @@ class Hypothesis:
 UNEXPLAINED = "unexplained"
 
 _ALL = frozenset(NAMES)
+_FR = frame_readings
 _NO_J = _ALL - {"space_jacobian"}
 _INERTIA = frozenset({"mass_matrix", "coriolis_matrix", "inverse_dynamics", "bias_force", "forward_dynamics",
                       "kinetic_energy", "momentum", "momentum_rate", "dH_dq", "dH_dp", "hamiltonian"})
@@ -106,8 +107,8 @@ REGISTRY = MappingProxyType({h.id: h for h in (
                "its rotational inertia unrotated, as the symmetric part of R I (or I R^T), or as R^T I R instead of "
                "R I R^T", _INERTIA, readings.fused_inertia),
     Hypothesis("velocity_representation", "the free base's 6 velocity coordinates in the mixed or the inertial "
-               "representation instead of the body twist (M' = T^T M T, g' = T^T g, ...)", _ALL - set(HAMILTONIAN),
-               conventions.velocity_representation),
+               "representation instead of the body twist (M' = T^T M T, g' = T^T g, J' = J T, A_G' = A_G T, ...)",
+               _ALL - set(HAMILTONIAN), conventions.velocity_representation),
     Hypothesis("axis_unnormalised", "a joint axis that is not a unit vector used as written: the joint turns |a| "
                "times its coordinate (the loader's warning as evidence)", _ALL, importers.axis_unnormalised),
     Hypothesis("mass_unit", "masses in another unit (grams read as kg, or kg as grams), the inertia kept or scaled "
@@ -129,6 +130,20 @@ REGISTRY = MappingProxyType({h.id: h for h in (
     Hypothesis("coriolis_scale", "the Coriolis matrix scaled: by 2 (the half of the Christoffel symbols missing) or "
                "1/2 (a fitted factor is listed, never an explanation)", frozenset({"coriolis_matrix"}),
                importers.coriolis_scale),
+    Hypothesis("frame_reference", "a frame quantity asked in one reference frame (LOCAL, WORLD, LOCAL_WORLD_ALIGNED) "
+               "given in another", _FR.PER_REFERENCE, frame_readings.frame_reference),
+    Hypothesis("spatial_order", "spatial vectors and the rows of Jacobians and of A_G (linear; angular) instead of "
+               "(angular; linear)", _FR.SPATIAL, frame_readings.spatial_order),
+    Hypothesis("acceleration_kind", "the classical acceleration (spatial + omega x v) given for the spatial one, or "
+               "the reverse", _FR.ACCELERATIONS, frame_readings.acceleration_kind),
+    Hypothesis("jdot_v", "Jdot v taken as the frame's acceleration at a = 0 of the other kind (the spatial drift, "
+               "which is Jdot v in LOCAL and WORLD only; or the classical one everywhere)", _FR.JDOT_V,
+               frame_readings.jdot_v),
+    Hypothesis("com_convention", "the centre of mass (its Jacobian, the centroidal momentum's axes) in the base link's "
+               "frame instead of the world, or with the links fixed to the world counted", _FR.CENTRE_OF_MASS,
+               frame_readings.com_convention),
+    Hypothesis("momentum_point", "the centroidal momentum taken about the world origin or the base's origin "
+               "instead of the centre of mass", frozenset(_FR.MOMENTUM), frame_readings.momentum_point),
 )})
 
 #: id -> what it supposes (a view of :data:`REGISTRY`).

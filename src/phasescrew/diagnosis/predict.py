@@ -99,7 +99,7 @@ class ReferencePredictor:
     (the validation's reference values), returned without evaluating again.
     """
 
-    def __init__(self, chain, variant, *, seed=None) -> None:
+    def __init__(self, chain, variant, *, seed=None, frames=None) -> None:
         self.reference = PinocchioReference(variant)
         self.index = coordinate_index(chain, variant, "v")
         self.inverse = np.argsort(self.index)
@@ -108,6 +108,8 @@ class ReferencePredictor:
                              and np.all(self.inverse_q == np.arange(chain.nq)))
         self.cache: dict = {}
         self.seed = seed
+        # the frame set of the frame-level quantities, for inputs that do not carry it (a transform's new inputs)
+        self.frames = frames if frames is not None else (seed[0].get("frames") if seed is not None else None)
 
     def __call__(self, inputs: dict, names) -> dict:
         names = tuple(names)
@@ -126,10 +128,12 @@ class ReferencePredictor:
         x = {k: (inputs[k] if self.identity else inputs[k][..., self.inverse_q if k == "q" else self.inverse])
              for k in STATE_ARRAYS}
         try:
-            raw = self.reference.evaluate(x["q"], x["v"], x["a"], x["tau"], p=x["p"], quantities=names)
+            raw = self.reference.evaluate(x["q"], x["v"], x["a"], x["tau"], p=x["p"], quantities=names,
+                                          frames=inputs.get("frames", self.frames))
         except np.linalg.LinAlgError:            # this variant's M is singular: no momentum side
             direct = tuple(n for n in names if n not in HAMILTONIAN)
-            raw = self.reference.evaluate(x["q"], x["v"], x["a"], x["tau"], p=x["p"], quantities=direct)
+            raw = self.reference.evaluate(x["q"], x["v"], x["a"], x["tau"], p=x["p"], quantities=direct,
+                                          frames=inputs.get("frames", self.frames))
         return {n: (raw[n] if self.identity or n not in raw else map_joints(n, raw[n], self.index))
                 for n in names if n in raw} | {n: None for n in names if n not in raw}
 

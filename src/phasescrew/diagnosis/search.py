@@ -263,7 +263,7 @@ def predictor(ctx: SearchContext, cand: Candidate):
     estimates on its own variant (a combination re-estimates it) is negative at some joint."""
     if cand.edits or cand.gravity is not None:
         variant = variant_chain(ctx.chain, cand.edits, cand.gravity)
-        predict = ReferencePredictor(ctx.chain, variant)
+        predict = ReferencePredictor(ctx.chain, variant, frames=ctx.inputs.get("frames"))
     else:
         predict = ctx.base
     for t in cand.transforms:
