@@ -6,7 +6,8 @@ edges). Layers, bottom to top, each importing only the ones below it:
 
     base (errors, _io, _version, _text, _markdown, schemas) < _proc < algebra < model < engine < reference
     < report, paper (never each other; paper never imports diagnosis, compare or harness either) < diagnosis
-    < compare < harness (re-exports only) < peers, bench, testing, corpus < conformance < cli < the package itself
+    < compare < harness (re-exports only) < peers, bench, testing, corpus < conformance, reduce (never each
+    other) < cli < the package itself
 
 The table is printed by ``test_the_docs_layer_table_is_the_one_this_test_enforces``; docs/architecture.md
 shows the same.
@@ -29,7 +30,7 @@ LAYER = {
     "report": 5, "diagnosis": 5.2, "compare": 5.4, "paper": 5,
     "harness": 5.6,                     # the previous home of compare/report/diagnosis: re-exports, imported by none
     "peers": 6, "bench": 6, "testing": 6, "corpus": 6,
-    "conformance": 7,
+    "conformance": 7, "reduce": 7,
     "cli": 8, "__main__": 9, "__init__": 9,
 }
 #: Pairs of the same layer that must not import each other.
@@ -481,9 +482,11 @@ def test_the_private_attribute_check_sees_one(tmp_path):
 #: What the peers' adapters may import: the base layer and the model (a peer is measured as its users get it,
 #: from the URDF and the chain; never through the engine, the reference or the rooms that measure it).
 PEER_IMPORTS = {"errors", "_io", "_version", "_text", "algebra", "model", "peers"}
-#: Who imports the peers by module: the conformance matrix and the command line. The comparison reaches an adapter
-#: by name at run time only (``compare.protocol.load_implementation``, the user's choice).
-PEER_IMPORTERS = {"peers", "conformance", "cli"}
+#: Who imports the peers by module: the conformance matrix, the reduction (its reproduce.py is written in each
+#: peer's own API, from what the adapter knows: the joint order, urdf2casadi's root-to-tip chain) and the command
+#: line. The comparison reaches an adapter by name at run time only (``compare.protocol.load_implementation``,
+#: the user's choice).
+PEER_IMPORTERS = {"peers", "conformance", "reduce", "cli"}
 #: Named exceptions, each with its reason. ``pinocchio_mjcf``'s reading diagnosis evaluates Pinocchio's algorithms
 #: (the reference) on the chain with Pinocchio's own reading of the MJCF bodies, to say per body what that reading
 #: changes; it belongs in the diagnosis once the adapters declare such hooks in a typed contract.
