@@ -19,20 +19,29 @@ from phasescrew.cli import main
 
 pytestmark = pytest.mark.skipif(not _child.can_fork(), reason="needs os.fork")
 
-#: How long the grandchild lives: a parent that waited for the pipe's end of file would take this long.
+#: How long the grandchild lives unless it is killed: a parent that waited for the pipe's end of file would
+#: notice the death only once the grandchild has slept this long (and written that it did).
 GRANDCHILD_SECONDS = 30
-#: A death noticed by the exit takes well under this (the fork, Pinocchio on 2 states, the report).
-NOTICED_WITHIN = 15
 
 
 def _grandchild(pidfile) -> None:
-    """Fork a grandchild that sleeps (holding every descriptor the child had), write its pid."""
+    """Fork a grandchild that sleeps (holding every descriptor the child had) and, if nobody kills it first,
+    writes ``slept`` beside its pid (``<pidfile>.slept``): a death noticed by the child's exit kills it long before;
+    a death noticed by the end of the result pipe, which the grandchild holds, comes only after."""
     pid = os.fork()
     if pid == 0:                                     # the grandchild: no exec, it keeps the result pipe
         time.sleep(GRANDCHILD_SECONDS)
+        with open(f"{pidfile}.slept", "a") as f:
+            f.write(f"{os.getpid()}\n")
         os._exit(0)
     with open(pidfile, "a") as f:
         f.write(f"{pid}\n")
+
+
+def _noticed_before_the_grandchild_ended(pidfile) -> bool:
+    """The death was noticed (and the grandchild ended with its child) before the grandchild slept its time."""
+    slept = pidfile.with_name(pidfile.name + ".slept")
+    return not (slept.exists() and slept.read_text().strip())
 
 
 class _Gravity:
@@ -69,25 +78,23 @@ def pidfile(tmp_path, monkeypatch):
 
 
 def _validate(impl, **kw):
-    t0 = time.monotonic()
-    report = ps.validate("paper_2dof", samples=2, implementation=impl(), isolate=True, diagnose=False,
-                         quantities=["mass_matrix", "gravity_torque"], **kw)
-    return report, time.monotonic() - t0
+    return ps.validate("paper_2dof", samples=2, implementation=impl(), isolate=True, diagnose=False,
+                       quantities=["mass_matrix", "gravity_torque"], **kw)
 
 
 @pytest.mark.parametrize(("impl", "why"), [(ForksThenSegfaults, "killed by SIGSEGV in mass_matrix"),
                                       (ForksThenExits, "exited with status 7 before sending its result in mass_matrix")])
 def test_an_isolated_child_that_forked_then_died_is_named_at_once(pidfile, impl, why):
-    report, seconds = _validate(impl)
+    report = _validate(impl)
     assert report.quantities["mass_matrix"].reason == why
     assert report.quantities["gravity_torque"].status.value == "passed"     # a new child for the rest
-    assert seconds < NOTICED_WITHIN, f"the death was noticed after {seconds:.1f} s"
+    assert _noticed_before_the_grandchild_ended(pidfile), "the death was noticed only when the grandchild ended"
 
 
 def test_with_a_time_limit_a_segfault_after_a_fork_is_a_segfault_not_a_timeout(pidfile):
-    report, seconds = _validate(ForksThenSegfaults, timeout=NOTICED_WITHIN)
+    report = _validate(ForksThenSegfaults, timeout=GRANDCHILD_SECONDS / 2)
     assert report.quantities["mass_matrix"].reason == "killed by SIGSEGV in mass_matrix"
-    assert seconds < NOTICED_WITHIN
+    assert _noticed_before_the_grandchild_ended(pidfile)
 
 
 def test_the_grandchild_of_an_isolated_child_is_killed_with_it(pidfile):
@@ -111,21 +118,18 @@ def _ended(pid: int, within: float = 5) -> bool:
 
 def test_a_worker_of_jobs_2_that_forked_then_died_is_a_named_worker_death(pidfile, tmp_path):
     out, err = io.StringIO(), io.StringIO()
-    t0 = time.monotonic()
     rc = main(["validate", "paper_2dof", "paper_1dof", "--samples", "2", "--jobs", "2", "--implementation",
                f"{__name__}:ForksThenExits", "--out", str(tmp_path / "r")], stdout=out, stderr=err)
-    seconds = time.monotonic() - t0
     assert rc == 2, err.getvalue()
     assert "the worker process exited with status 7" in err.getvalue()
-    assert seconds < NOTICED_WITHIN
+    assert _noticed_before_the_grandchild_ended(pidfile)
     pids = [int(x) for x in pidfile.read_text().split()]
     assert pids
     assert all(_ended(p) for p in pids), "a worker's forked grandchild outlived it (in its process group)"
 
 
 def test_corpus_check_isolated_without_a_timeout_names_the_death_of_a_forking_implementation(pidfile):
-    t0 = time.monotonic()
     [result] = corpus.check(ForksThenSegfaults, entries=[corpus.ENTRIES[0].name], isolate=True, timeout=None)
     assert result.status == "error"
     assert result.quantities["mass_matrix"][2] == "killed by SIGSEGV in mass_matrix"
-    assert time.monotonic() - t0 < NOTICED_WITHIN
+    assert _noticed_before_the_grandchild_ended(pidfile)
