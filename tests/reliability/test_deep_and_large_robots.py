@@ -66,17 +66,22 @@ def test_the_parse_stack_covers_the_measured_need_of_the_deepest_tree_the_loader
 
 @pytest.mark.parametrize("n", [100, 160])
 def test_the_estimate_of_pinocchios_data_bounds_what_it_takes_within_half(n):
-    """One ``pinocchio.Data`` measured (resident pages, zeroed as it is built) against :func:`footprint.data_bytes`."""
-    pin = pytest.importorskip("pinocchio")
-    model = pin.buildModelFromXML(serial_urdf(n))
-
-    def resident() -> int:
-        with open("/proc/self/statm") as f:
-            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
-    before = resident()
-    data = model.createData()
-    taken = resident() - before
-    del data
+    """One ``pinocchio.Data`` measured (resident pages, zeroed as it is built) against :func:`footprint.data_bytes`,
+    in a fresh process: in the suite's own process, pages freed by earlier tests and other threads' allocations
+    blur the resident delta."""
+    pytest.importorskip("pinocchio")
+    code = (
+        "import os, sys, pinocchio as pin\n"
+        "model = pin.buildModelFromXML(sys.stdin.read())\n"
+        "def resident():\n"
+        "    with open('/proc/self/statm') as f:\n"
+        "        return int(f.read().split()[1]) * os.sysconf('SC_PAGE_SIZE')\n"
+        "before = resident()\n"
+        "data = model.createData()\n"
+        "print(resident() - before)\n")
+    out = subprocess.run([sys.executable, "-c", code], input=serial_urdf(n), capture_output=True, text=True,
+                         check=True, timeout=120)
+    taken = int(out.stdout.split()[-1])
     assert taken <= footprint.data_bytes(n) <= 1.5 * taken + 2 ** 20
 
 
