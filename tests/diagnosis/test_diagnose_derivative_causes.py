@@ -187,7 +187,7 @@ def test_each_derivative_fault_is_named_by_phasescrew_diagnose_with_exit_0(fault
 
 
 def test_the_plugin_message_names_a_transposed_derivative(pytester):
-    pytester.makepyfile(planted=(
+    pytester.makepyfile(transposed_dtau=(  # a name no test folder holds: collection has imported them all
         "import numpy as np\nimport phasescrew.engine as E\n\n\nclass Transposed:\n"
         "    @staticmethod\n    def dtau_dq(c, q, v, a):\n"
         "        return np.swapaxes(E.inverse_dynamics_derivatives(c, q, v, a)[0], -1, -2)\n"))
@@ -195,7 +195,7 @@ def test_the_plugin_message_names_a_transposed_derivative(pytester):
     from importlib import metadata
     plugin = [] if any(ep.name == "phasescrew" for ep in metadata.entry_points(group="pytest11")) else \
         ["-p", "phasescrew.testing.plugin"]
-    result = pytester.runpytest(*plugin, "--phasescrew-implementation", "planted:Transposed", "--phasescrew-robots",
+    result = pytester.runpytest(*plugin, "--phasescrew-implementation", "transposed_dtau:Transposed", "--phasescrew-robots",
                                 "ur5", "--phasescrew-samples", "3", "-rf")
     result.stdout.fnmatch_lines(["*ur5: dtau_dq: max relative error * > tolerance 1e-09; *; diagnosis: transposed "
                                  "[[]dtau_dq[]]: dtau_dq agrees with the transpose*"])
