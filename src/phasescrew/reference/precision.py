@@ -23,25 +23,20 @@ covers the constant of those bounds (measured: MJX float32 on ur5 and
 xarm7, Newton float32 on ur5, xarm7 and solo12 stay within 2 ``dof eps``,
 i.e. a fifth of the band).
 
-The solve's ``amplification`` (:func:`solve_weight`, divided by the
-quantity's scale ``D``) is the first-order *componentwise* error bound of
-``x = M^-1 b`` when ``M`` and ``b`` carry relative errors of one unit each
-(``|dM| <= |M|``, ``|db| <= |b|``; Skeel's bound): per state
-``|dx| <= |M^-1| (|M| |x| + |b|) <= 2 |M^-1| |M| |x|`` (``b = M x``), its
-largest entry over the states, relative to ``D``. It uses each state's own
-``M`` and solution (not the largest ``cond(M)`` over the states, which
-the normwise bound ``cond(M) |x|`` would use): on solo12's free base, where
-``cond(M)`` reaches 3.5e4, the normwise band of float32 is 0.75 of the scale
-(a 0.1 error from a genuine fault would "agree at precision"), the
-componentwise one 4.8e-4, while float32 rounding of ``M`` and ``tau - h``
-before the solve gives 1.6e-7. For ``forward_dynamics`` ``x`` is the
-reference's solution; for the Hamiltonian quantities, which solve
-``M v_p = p`` with ``p = M_ref v``, ``x = v`` and the bound relative to
-``|v|`` scales each state's largest value. The band of float64 is far below
-the default tolerance, so it only matters for implementations that compute
-in a lower precision, or for quantities that solve a badly conditioned
-``M``. The diagnosis's ``precision`` hypothesis uses the same function
-(with ``float32``).
+The quantities that solve with ``M`` are not judged by one band: each state
+is judged against the first-order componentwise bound of its own solve
+(:mod:`~phasescrew.reference.solve_bounds`), ``solve_factor(chain, dtype) *
+c_s / scale`` (:func:`solve_factor`: ``SAFETY`` times the recursion depth
+times ``eps``; the coefficient ``c_s`` of
+:func:`~phasescrew.reference.solve_bounds.bound_coefficients`). The verdict
+(:mod:`phasescrew.compare.verdicts`), the diagnosis's ``precision``
+hypothesis and the conformance matrix's ``≈`` (which reads the verdict's
+``agrees_at_precision``) all use that bound. :func:`precision_band`'s
+``condition`` (a solve's amplification, one number for a batch: the largest
+:func:`solve_error` over the states relative to the scale) remains for
+callers that have no per-state bound; the componentwise bound of one state's
+solve for unit relative errors in ``M`` and ``b``, :func:`solve_error`, is
+Skeel's ``|M^-1| (|M| |x| + |M x|)``.
 """
 
 from __future__ import annotations
@@ -50,10 +45,10 @@ import math
 
 import numpy as np
 
-from .solve_bounds import SOLVES_M
+from .solve_bounds import SOLVES_M, recursion_depth
 
 __all__ = ["SAFETY", "SOLVES_M", "DEFAULT_DTYPE", "machine_epsilon", "precision_band", "agrees_at_precision",
-           "solve_error", "solve_weight"]
+           "solve_error", "solve_factor"]
 
 #: The constant of the band (see the module docstring).
 SAFETY = 10.0
@@ -134,33 +129,16 @@ def solve_error(M, x) -> np.ndarray:
     return np.where(np.all(np.isfinite(Minv), axis=(-1, -2)), out, math.inf)
 
 
-def solve_weight(quantity: str, M, value, v) -> float:
-    """The largest first-order error of a solve quantity over a batch, in its own units (divide by its scale).
+def solve_factor(chain, dtype) -> float:
+    """``SAFETY * depth * eps(dtype)``: what turns a state's coefficient ``c_s``
+    (:func:`~phasescrew.reference.solve_bounds.bound_coefficients`) into the bound of a correct implementation
+    computing in ``dtype``, ``depth`` the velocity coordinates on the chain's longest root-to-leaf path
+    (:func:`~phasescrew.reference.solve_bounds.recursion_depth`).
 
-    Parameters
-    ----------
-    quantity : str
-        ``"forward_dynamics"`` or one of the Hamiltonian quantities (:data:`SOLVES_M`).
-    M : array_like, shape (B, n, n)
-        The reference's mass matrices.
-    value : array_like, shape (B, ...)
-        The reference's values of ``quantity``.
-    v : array_like, shape (B, n)
-        The velocities (the Hamiltonian quantities solve ``M v_p = p`` with ``p = M v``: ``v_p = v``).
-
-    Returns
-    -------
-    float
-        ``forward_dynamics``: ``max_s solve_error(M_s, FD_s)``; the others: ``max_s
-        solve_error(M_s, v_s) / max|v_s| * max|value_s|`` (1 where ``v_s = 0``); 0 for an empty batch.
+    The componentwise products of the coefficient already sum over every coordinate; the constant stands for the
+    roundings that a body's terms accumulate through the recursions' sums on the way to the root. Measured (see
+    ``docs/precision.md``): the largest error of a float64 implementation against the extended-precision answer is
+    at most 0.11 of this bound (phasescrew's engine on a ur5 with 1e-4 kg wrists, depth 6), and 3e-3 or less on
+    iCub (depth 16 of 38 coordinates) and the MJCF fruit fly (depth 20 of 108).
     """
-    value = np.asarray(value, dtype=float)
-    if value.shape[0] == 0:
-        return 0.0
-    if quantity == "forward_dynamics":
-        return float(np.max(solve_error(M, value)))
-    v = np.asarray(v, dtype=float)
-    top = np.max(np.abs(v), axis=-1)
-    rel = np.where(top > 0, solve_error(M, v) / np.where(top > 0, top, 1.0), 1.0)
-    mag = np.max(np.abs(value.reshape(value.shape[0], -1)), axis=-1) if value.ndim > 1 else np.abs(value)
-    return float(np.max(rel * mag))
+    return SAFETY * recursion_depth(chain) * machine_epsilon(dtype)
