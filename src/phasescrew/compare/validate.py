@@ -39,7 +39,7 @@ from ..diagnosis.derivative_diagnosis import derivative_findings
 from ..diagnosis.evidence import known_behaviours
 from .protocol import exception_text
 from ..report.result import Report, Status
-from .verdicts import arbitrate_failing, diagnosis_dtype, conditioning, floating_base_hint, precision_verdicts, vacuous_reason
+from .verdicts import arbitrate_solves, diagnosis_dtype, conditioning, floating_base_hint, precision_verdicts, vacuous_reason
 
 __all__ = ["validate", "report_of", "DEFAULT_ROBOTS", "checked_settings", "load_robot_spec", "report_stems"]
 
@@ -130,7 +130,7 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
     chain, results, notes = comparison.chain, dict(comparison.results), list(comparison.notes)
     notes += [f"reader: {n}" for n in chain.notes]
     dtype = getattr(implementation, "DTYPE", DEFAULT_DTYPE)
-    results = arbitrate_failing(comparison, precision_verdicts(comparison, results, dtype))
+    results = arbitrate_solves(comparison, precision_verdicts(comparison, results, dtype))
     hint = floating_base_hint(chain)
     if hint:
         notes.append(hint)

@@ -5,11 +5,14 @@ with an ill-conditioned ``M``, both may be off; :func:`extended_values`
 computes the answer in ``numpy.longdouble`` (:mod:`.extended`: the paper's
 formulation over a wider dtype, 64-bit mantissa on x86-64 Linux), and
 :func:`arbitrate` says which side is closer to it. The states' inputs
-(``q, v, tau, p``, float64) are exact in longdouble; the model is
-phasescrew's float64 record taken as exact (Pinocchio reads the same URDF
-numbers; its own composition of the placements may differ from ours in the
-last bit, a difference of the data that the arbiter cannot settle: the
-verdict needs one side :data:`DECISIVE` times closer than the other).
+(``q, v, tau, p``, float64) are exact in longdouble; the bodies are composed
+again from the URDF's numbers in longdouble (an MJCF robot: phasescrew's
+float64 record taken as exact, :func:`model_words` says which). Its own
+precision is ``cond(M) eps(longdouble)`` (2048 times finer than float64's;
+measured against a 50-digit closed form on two parallel axes 1e-5 m apart,
+cond(M) 1e9: within 6e-11 where float64 Pinocchio is off by up to 1.3e-7,
+``tests/reference/test_arbiter.py``): the verdict needs one side
+:data:`DECISIVE` times closer than the other.
 
 How each quantity is computed (``v_p = M^-1 p``; solves by Cholesky in longdouble):
 
@@ -27,8 +30,8 @@ How each quantity is computed (``v_p = M^-1 p``; solves by Cholesky in longdoubl
   only for ``v_p``, whose error ``dH_dq`` weighs by ``dM/dq``) differenced
   along the tangent (a free root turned about its child frame's axes, 1-DoF
   coordinates shifted, all in longdouble) and extrapolated by Richardson
-  (:func:`~.derivatives.richardson`, steps :data:`STEP` ``/ 2**l``,
-  :data:`LEVELS` levels).
+  (:func:`~.pinocchio_derivatives.richardson`, steps :data:`STEP` ``/ 2**l``,
+  :data:`LEVELS` levels), every moved state of a level in one batch.
 """
 
 from __future__ import annotations
@@ -42,7 +45,7 @@ from . import extended as X
 from .pinocchio_derivatives import richardson
 from .solve_bounds import SOLVES_M
 
-__all__ = ["ArbiterVerdict", "extended_values", "arbitrate", "DECISIVE", "STEP", "LEVELS", "METHOD"]
+__all__ = ["ArbiterVerdict", "extended_values", "arbitrate", "model_words", "DECISIVE", "STEP", "LEVELS", "METHOD"]
 
 #: How much closer one side must be to the extended-precision answer for the arbiter to name it.
 DECISIVE = 4.0
@@ -99,12 +102,24 @@ class ArbiterVerdict:
 _MODELS: dict = {}
 
 
+def _composed(chain) -> bool:
+    """Whether the arbiter composes ``chain``'s bodies again from its URDF's numbers (else: its float64 record)."""
+    return bool(chain.urdf_text)
+
+
+def model_words(chain) -> str:
+    """What the arbiter takes for ``chain``'s bodies, for :attr:`ArbiterVerdict.method`."""
+    return ("the bodies composed again from the URDF's numbers in the same precision" if _composed(chain) else
+            "the bodies: phasescrew's float64 record of the robot (no URDF text to compose them from), taken as exact")
+
+
 def _model(chain) -> X.ExtendedModel:
-    """:func:`~.extended.extended_model` of ``chain``, kept per URDF text and joints (a chain never changes)."""
-    key = (chain.urdf_sha256, chain.joint_names, chain.floating_base)
+    """The bodies in longdouble (:func:`~.extended.extended_model`, or :func:`~.extended.record_model` without URDF
+    text), kept per robot and joints (a chain never changes)."""
+    key = (chain.urdf_sha256, chain.joint_names, chain.floating_base, chain.source)
     if key not in _MODELS:
         _MODELS.clear()
-        _MODELS[key] = X.extended_model(chain)
+        _MODELS[key] = X.extended_model(chain) if _composed(chain) else X.record_model(chain)
     return _MODELS[key]
 
 
@@ -152,15 +167,20 @@ def _along(chain, q, column: int, h: float):
 
 
 def _differences(f, chain, q, n: int):
-    """``d f / d q_c`` for every tangent column ``c``: ``(B, ..., n)`` by Richardson-extrapolated central differences."""
-    cols = []
-    for c in range(n):
-        def central(h, c=c):
-            qp, bp = _along(chain, q, c, h)
-            qm, bm = _along(chain, q, c, -h)
-            return (f(qp, bp) - f(qm, bm)) / (2 * X.EXTENDED(h))
-        cols.append(richardson(central, STEP, LEVELS)[0])
-    return np.stack(cols, axis=-1)
+    """``d f / d q_c`` for every tangent column ``c``: ``(B, ..., n)`` by Richardson-extrapolated central differences.
+
+    ``f(q', base')`` takes the ``2 n B`` moved states at once (column ``c``, sign ``+-``, state ``b`` at row
+    ``(2 c + sign) B + b``): one call per Richardson level instead of ``2 n``.
+    """
+    B = np.shape(q)[0]
+
+    def central(h):
+        moved = [_along(chain, q, c, sign * h) for c in range(n) for sign in (1.0, -1.0)]
+        base = None if moved[0][1] is None else np.concatenate([b for _, b in moved])
+        y = np.asarray(f(np.concatenate([qq for qq, _ in moved]), base))
+        y = y.reshape((n, 2, B) + y.shape[1:])
+        return np.moveaxis((y[:, 0] - y[:, 1]) / (2 * X.EXTENDED(h)), 0, -1)
+    return richardson(central, STEP, LEVELS)[0]
 
 
 def extended_values(chain, name: str, inputs: dict) -> np.ndarray:
@@ -186,7 +206,9 @@ def extended_values(chain, name: str, inputs: dict) -> np.ndarray:
             return -X.solve(M, X.inverse_dynamics_dq(chain, kin, v, a))
         return -X.solve(M, _in_v(lambda vv: X.mass_and_bias(chain, kin, vv)[1], v, np.ones(len(v))))
     if name == "dpdot_dq":
-        return _differences(lambda qq, bb: _values(chain, qq, p, tau, base=bb)["momentum_rate"], chain, q, n)
+        reps = (2 * n, 1)
+        return _differences(lambda qq, bb: _values(chain, qq, np.tile(p, reps), np.tile(tau, reps), base=bb)[
+            "momentum_rate"], chain, q, n)
     if name == "dpdot_dp":                   # d(dp/dt)/dv M^-1; dp/dt - tau = (dM/dt) v - h is quadratic in v
         val = _values(chain, q, p, tau)
         kin = val["kin"]
@@ -230,7 +252,7 @@ def arbitrate(chain, name: str, inputs: dict, ours, ref, scale: float, states) -
     try:
         exact = extended_values(chain, name, inputs)
     except (ValueError, np.linalg.LinAlgError, FloatingPointError) as exc:
-        return ArbiterVerdict(name, states, reason=str(exc))
+        return ArbiterVerdict(name, states, reason=str(exc), method=f"{METHOD}; {model_words(chain)}")
 
     def dist(x) -> float:
         d = np.abs(np.asarray(x, dtype=X.EXTENDED) - exact)
@@ -245,4 +267,4 @@ def arbitrate(chain, name: str, inputs: dict, ours, ref, scale: float, states) -
         closer = "pinocchio"
     else:
         closer = "neither"
-    return ArbiterVerdict(name, states, e_ref, e_ours, closer)
+    return ArbiterVerdict(name, states, e_ref, e_ours, closer, method=f"{METHOD}; {model_words(chain)}")

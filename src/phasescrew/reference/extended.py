@@ -25,7 +25,10 @@ The model (:func:`extended_model`) is composed again from the URDF's numbers
 phasescrew's record keeps world inertias about the origin in float64, which
 loses ``eps m |c|^2`` of a light link's inertia (1e-10 of a 1e-10 kg m^2
 wrist 0.8 m from the origin), a perturbation of the robot that no precision
-of the arithmetic would undo. Chains with planar
+of the arithmetic would undo. A chain without URDF text (an MJCF robot: its
+bodies are composed by phasescrew's MJCF reader, quaternions and all) is
+modelled by its float64 record taken as exact (:func:`record_model`), that
+rounding included. Chains with planar
 joints, floating joints below the root or coupled mimic joints are not
 supported (:func:`unsupported` says why).
 """
@@ -34,8 +37,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["EXTENDED", "unsupported", "ExtendedModel", "extended_model", "Kinematics", "kinematics", "mass_and_bias", "mass_rate_times_v",
-           "potential_energy", "solve", "rounding_scales"]
+__all__ = ["EXTENDED", "unsupported", "ExtendedModel", "extended_model", "record_model", "Kinematics", "kinematics",
+           "mass_and_bias", "mass_rate_times_v", "potential_energy", "solve", "rounding_scales"]
 
 #: The wider dtype the arbiter computes in.
 EXTENDED = np.longdouble
@@ -60,6 +63,14 @@ class ExtendedModel:
     def __init__(self, home_screws, masses, first_moments, rotational_inertias, joint_frames) -> None:
         self.home_screws, self.masses, self.first_moments = home_screws, masses, first_moments
         self.rotational_inertias, self.joint_frames = rotational_inertias, joint_frames
+
+
+def record_model(chain, dtype=EXTENDED) -> ExtendedModel:
+    """The chain's float64 record (world screws, masses, first moments and inertias about the origin at home,
+    joint frames) in ``dtype``, taken as exact: the bodies of a chain that has no URDF text to compose them
+    from (an MJCF robot)."""
+    return ExtendedModel(*(np.asarray(getattr(chain, f), dtype=dtype) for f in
+                           ("home_screws", "masses", "first_moments", "rotational_inertias", "joint_frames")))
 
 
 def _rpy(rpy, dtype):

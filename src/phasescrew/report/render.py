@@ -181,7 +181,8 @@ def robot_verdict(report: Report) -> str:
 
 def precision_lines(report: Report) -> list[str]:
     """What the solve quantities' verdicts rest on: each one over the tolerance somewhere (its bound, the states'
-    cond(M)), the arbiter's verdict on each failing one, what makes M ill-conditioned, a vacuous pass."""
+    cond(M)), the arbiter's verdict on each one over the tolerance (failing or passing at precision), what makes M
+    ill-conditioned, a vacuous pass."""
     out = []
     for k, e in report.quantities.items():
         b = e.solve_bound

@@ -155,7 +155,8 @@ class QuantityResult:
     precision_tolerance: float | None = None
     agrees_at_precision: bool = False
     #: a quantity that solves with M: its per-state precision verdict (passed at precision when all the states over
-    #: the tolerance are within their bound); ``arbiter``: where it fails, which side the extended-precision answer
+    #: the tolerance are within their bound); ``arbiter``: where it is over the tolerance at some state (failing, or
+    #: passing at precision), which side the extended-precision answer
     #: is closer to (:class:`phasescrew.reference.arbiter.ArbiterVerdict`, as its dict)
     solve_bound: SolveBound | None = None
     arbiter: dict | None = None
