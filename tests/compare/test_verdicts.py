@@ -1,5 +1,9 @@
 """Precision-aware verdicts of the solve quantities, the arbiter, vacuous passes and the floating-base hint.
 
+The verdict, the diagnosis's ``precision`` hypothesis and the conformance matrix's mark read one per-state bound:
+checked on the twin-axes arm of ``tests/precision_cases.py`` (cond(M) ~ 1e9), where Pinocchio's own solve of
+``dH_dp`` is off by ~2e-8 and an implementation more accurate than it passes at precision.
+
 The robot: ur5 with its three wrist links made 1e-4 kg with 1e-10 kg m^2 inertias (cond(M) 1e10 fixed, 2e11 free).
 A correct engine differs from Pinocchio there by up to ~3e-7 on dFD_dq (beyond the flat 1e-9), within the first-order
 bound of each state's solve; a planted error of 1e-6 of the scale on forward_dynamics is beyond its bound (~1e-8).
@@ -11,11 +15,17 @@ import re
 
 import numpy as np
 import pytest
+from precision_cases import STATES, ClosedForm, twin_axes
 
 import phasescrew as ps
 from phasescrew import engine, schemas
-from phasescrew.report import render as rp
+from phasescrew.compare.comparison import run_comparison
 from phasescrew.compare.verdicts import floating_base_hint
+from phasescrew.conformance.cells import rows_of
+from phasescrew.conformance.render import cell_summary
+from phasescrew.diagnosis.api import precision_bands
+from phasescrew.reference.precision import solve_factor
+from phasescrew.report import render as rp
 
 SAMPLES = 12
 
@@ -111,3 +121,51 @@ def test_a_fixed_base_urdf_whose_root_link_has_mass_gets_the_floating_base_hint(
     r = ps.validate(ps.load_urdf(_legged("")), samples=2, diagnose=False)
     assert "--floating-base" in r.diagnostics["floating_base_hint"]
     assert any("--floating-base" in n for n in r.diagnostics["notes"])
+
+
+class _Declared(ClosedForm):
+    """The twin-axes arm's closed form (more accurate than Pinocchio), declared float64: the verdict and the
+    diagnosis then judge it at the same precision."""
+
+    DTYPE = "float64"
+
+
+class _Off(_Declared):
+    """The same with a seeded error of 1e-4 of the scale on dH_dp, far beyond its bound (about 1e-6)."""
+
+    def dH_dp(self, chain, q, p):
+        x = super().dH_dp(chain, q, p)
+        return x + 1e-4 * np.max(np.abs(x)) * np.random.default_rng(11).uniform(0.5, 1.0, x.shape)
+
+
+def test_the_verdict_the_diagnosis_and_the_conformance_mark_read_one_per_state_bound():
+    chain, quantities = twin_axes(), ("mass_matrix", "dH_dp")
+    run = run_comparison(chain, _Declared, quantities=quantities, samples=STATES)
+    r = ps.validate(chain, implementation=_Declared, quantities=quantities, samples=STATES)
+    e = r.quantities["dH_dp"]
+    assert e.max_rel_error > 1e-9                 # Pinocchio's own solve is off by ~2e-8 here
+    assert e.passed
+    assert e.agrees_at_precision
+    # the diagnosis's per-state limits are the verdict's, state by state (float64 both)
+    over = np.flatnonzero(run.solve_bounds["dH_dp"] > 0)
+    assert over.size == e.solve_bound.states_over_tolerance
+    scale = {"dH_dp": float(run.results["dH_dp"].scale)}
+    _, limits = precision_bands(chain, run.reference, run.inputs, scale, "float64", run.tolerance)
+    k = solve_factor(chain, "float64")
+    np.testing.assert_allclose(limits["dH_dp"][over], run.tolerance + k * run.solve_bounds["dH_dp"][over] / scale["dH_dp"],
+                               rtol=1e-12)
+    assert e.solve_bound.bound == pytest.approx(k * run.solve_bounds["dH_dp"][e.solve_bound.state] / scale["dH_dp"])
+    assert run.solve_amplification["dH_dp"] == pytest.approx(np.max(run.solve_bounds["dH_dp"]) / scale["dH_dp"])
+    # a pass at precision: nothing for the diagnosis, the mark ≈ in the matrix
+    assert ps.diagnose(chain, _Declared, quantities=quantities, samples=STATES, time_budget=10).top("dH_dp") is None
+    outcome = {"report": r, "offered": set(quantities), "error": None}
+    assert cell_summary(rows_of("closed_form", "twin_axes", outcome))["kind"] == "precision"
+    # beyond the bound: it fails, the diagnosis does not put it down to float64 rounding, the matrix says ✗
+    bad = ps.validate(chain, implementation=_Off, quantities=quantities, samples=STATES)
+    assert bad.quantities["dH_dp"].status.value == "failed"
+    assert bad.quantities["dH_dp"].solve_bound.beyond_bound == STATES
+    found = bad.quantities["dH_dp"].diagnosis
+    assert found
+    assert not any(x["hypothesis"] == "precision" and x["explains"] for x in found)
+    outcome = {"report": bad, "offered": set(quantities), "error": None}
+    assert cell_summary(rows_of("closed_form", "twin_axes", outcome))["kind"] == "disagrees"

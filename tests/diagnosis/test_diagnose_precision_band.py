@@ -81,10 +81,20 @@ def test_a_forward_dynamics_fault_of_a_tenth_does_not_agree_at_precision(solo):
     assert not r.agrees_at_precision
 
 
+class _Undeclared:
+    """``_Float32`` without its ``DTYPE``: judged at float64 it fails, and computing in float32 is the hypothesis."""
+
+    mass_matrix = staticmethod(_Float32.mass_matrix)
+    forward_dynamics = staticmethod(_Float32.forward_dynamics)
+
+
 def test_the_diagnosis_explains_float32_forward_dynamics_by_precision_and_not_the_fault(solo):
-    top = ps.diagnose(solo, _Float32, samples=SAMPLES, quantities=("mass_matrix", "forward_dynamics"),
+    top = ps.diagnose(solo, _Undeclared, samples=SAMPLES, quantities=("mass_matrix", "forward_dynamics"),
                       time_budget=20).top("forward_dynamics")
     assert top["hypothesis"] == "precision"
     assert top["explains"]
+    declared = ps.diagnose(solo, _Float32, samples=SAMPLES, quantities=("mass_matrix", "forward_dynamics"),
+                           time_budget=20)
+    assert declared.top("forward_dynamics") is None       # it passes at its precision: nothing to diagnose
     d = ps.diagnose(solo, _Fault, samples=SAMPLES, quantities=("mass_matrix", "forward_dynamics"), time_budget=20)
     assert not any(e["hypothesis"] == "precision" and e["explains"] for e in d["forward_dynamics"])

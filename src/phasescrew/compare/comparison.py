@@ -46,14 +46,14 @@ from ..errors import ImplementationError, InvalidInputError
 from ..model.record import Chain
 from ..reference.metrics import natural_floor, summarize
 from ..reference.pinocchio import PinocchioReference
-from ..reference.precision import SOLVES_M, solve_weight
+from ..reference.precision import SOLVES_M
 from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES, HAMILTONIAN, NAMES, NEEDS_MASS, STATE_ARRAYS
 from . import derivative_checks, poses
 from .frame_set import checked_frames
 from .own_values import own_differences
 from .protocol import bind, implementation_label, provided
 from ..report.result import EXTRA_BASE, QuantityResult, Status, WorstState, extra_base
-from .bounds import solve_bound
+from ..reference.solve_bounds import state_coefficients
 from ..report.messages import capture_messages
 from .states import state_chunks
 from .values import ExtraBase, quantity_value
@@ -106,7 +106,9 @@ class Comparison:
     ``values`` on those states (what the derivatives' diagnosis works on). ``messages``: what the
     implementation printed (isolated runs) or logged at WARNING and above (in-process runs) while it
     computed: evidence for the diagnosis (:mod:`phasescrew.diagnosis.evidence`). ``solve_amplification``: per compared
-    quantity that solves with ``M``, the amplification of its precision band (:mod:`phasescrew.reference.precision`).
+    quantity that solves with ``M`` and is over the tolerance at some state, the largest ``c_s / scale`` over those
+    states (``solve_bounds`` relative to the scale: the verdict's per-state bound over
+    :func:`~phasescrew.reference.precision.solve_factor`).
     """
 
     chain: Chain
@@ -127,8 +129,8 @@ class Comparison:
     derivative_samples: int | None = None
     derivatives: dict = field(default_factory=dict, repr=False)
     messages: tuple = ()
-    #: solve quantity -> the componentwise error bound of its solve relative to its scale
-    #: (:func:`~phasescrew.reference.precision.solve_weight` / scale: the precision band's amplification)
+    #: solve quantity over the tolerance somewhere -> ``max_s c_s / scale`` over those states: the largest per-state
+    #: bound of the verdict (:mod:`phasescrew.compare.verdicts`) over ``solve_factor(chain, dtype)``
     solve_amplification: dict = field(default_factory=dict)
     #: solve quantity -> per state (``(samples,)``; derivatives ``(derivative_samples,)``) the coefficient ``c_s`` of
     #: its first-order error bound (:func:`~phasescrew.reference.solve_bounds.bound_coefficients`, the quantity's
@@ -333,7 +335,7 @@ class _Tally:
 
 
 def _amplification(weight: float, scale) -> float:
-    """A solve's first-order error bound relative to the quantity's scale (``inf`` when undefined)."""
+    """A solve's first-order error coefficient relative to the quantity's scale (``inf`` when undefined)."""
     if scale is None or not math.isfinite(weight) or not scale > 0:
         return math.inf if weight > 0 else 1.0
     return weight / float(scale)
@@ -433,7 +435,6 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     messages: list[str] = []      # what an in-process one logged (evidence only)
     first: tuple | None = None
     n_chunks = 0
-    weights: dict[str, float] = {}  # solve quantity -> its largest first-order solve error (precision bands)
     ends: dict[str, str] = {}       # a quantity returned for nv + 6 coordinates: where the base's 6 are
     shapes: dict[str, tuple] = {}
     for start, st in state_chunks(chain, samples, seed, size):
@@ -456,9 +457,6 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
         cond = _condition(M_ref)
         conditions[start:start + cond.shape[0]] = cond
         max_cond = max(max_cond, float(np.max(cond)))
-        for k in live:
-            if k in SOLVES_M and k in ref:
-                weights[k] = max(weights.get(k, 0.0), solve_weight(k, M_ref, ref[k], st["v"]))
         inputs = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": st["tau"], "p": ref["p"], "frames": frames}
         t1 = time.perf_counter()
         if given is not None:
@@ -493,7 +491,7 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
                 dev = t.deviation[start:start + len(st["q"])]
                 over = np.flatnonzero(np.isfinite(dev) & (dev > tolerance * max(t.ref_max, natural_floor(k, mass_scale))))
                 if over.size:
-                    coefficients[k][start + over] = solve_bound(chain, reference, k, inputs, ref, over)
+                    coefficients[k][start + over] = state_coefficients(chain, reference, k, inputs, ref, over)
         if first is None:
             first = (inputs, ref, ours)
     results: dict[str, QuantityResult] = {}
@@ -527,7 +525,7 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
                     ref0 = first[1]
                     dref = dict(derivatives["reference"], mass_matrix=ref0["mass_matrix"][:n_deriv],
                                 **({"v_p": ref0["v_p"][:n_deriv]} if "v_p" in ref0 else {}))
-                    coefficients[k][over] = solve_bound(chain, reference, k, derivatives["inputs"], dref, over)
+                    coefficients[k][over] = state_coefficients(chain, reference, k, derivatives["inputs"], dref, over)
     if dtodo and given is None:             # a failing derivative against the differences of its own values
         t1 = time.perf_counter()
         compared = {k for k in todo if k in results and results[k].status in (Status.PASSED, Status.FAILED)}
@@ -545,7 +543,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     return Comparison(chain, label, samples, seed, tolerance, tuple(wanted), results, errors, inputs, ref,
                       {k: v for k, v in ours.items() if k in results}, tuple(notes), max_cond,
                       {"implementation": t_ours, "pinocchio": t_ref}, n_chunks, n_deriv, derivatives, tuple(printed + messages),
-                      {k: _amplification(w, results[k].scale) for k, w in weights.items() if k in results},
+                      {k: _amplification(float(np.max(c)), results[k].scale) for k, c in coefficients.items()
+                       if k in errors and np.any(c > 0)},
                       {k: c for k, c in coefficients.items() if k in errors}, conditions, frames)
 
 

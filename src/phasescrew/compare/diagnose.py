@@ -1,7 +1,9 @@
 """``diagnose``: one comparison run (:func:`~phasescrew.compare.comparison.run_comparison`), then its diagnosis.
 
 The run is the one :func:`~phasescrew.validate` makes (the same states,
-reference, skips and scaling); :func:`.api.diagnose_values` then works on
+reference, skips and scaling) and judged as it judges (the precision
+verdicts of :mod:`.verdicts`: a quantity that passes at its precision there
+is not diagnosed here either); :func:`.api.diagnose_values` then works on
 its values. Kept apart from :mod:`.api` because the comparison module sits
 below the diagnosis entry it feeds: :mod:`.api` never runs anything.
 """
@@ -21,7 +23,8 @@ from .protocol import implementation_label
 from ..diagnosis.api import DEFAULT_SAMPLES, TIME_BUDGET, Diagnosis, diagnose_values, unsupported, with_derivatives
 from ..diagnosis.derivative_diagnosis import derivative_findings
 from ..diagnosis.evidence import known_behaviours
-from .verdicts import diagnosis_dtype
+from ..reference.precision import DEFAULT_DTYPE
+from .verdicts import diagnosis_dtype, precision_verdicts
 
 __all__ = ["diagnose"]
 
@@ -56,9 +59,10 @@ def diagnose(robot: Chain | str | os.PathLike, implementation: Any = None, *, qu
         label = implementation_label(implementation) if implementation is not None else "given values"
     run = run_comparison(chain, implementation, quantities=quantities, samples=samples, seed=seed,
                          tolerance=tolerance, values=values, label=label, frames=frames)
-    results = {k: r for k, r in run.results.items() if k in run.values}
+    judged = precision_verdicts(run, dict(run.results), getattr(implementation, "DTYPE", DEFAULT_DTYPE))
+    results = {k: r for k, r in judged.items() if k in run.values}
     found = diagnose_values(chain, run.values, run.reference, run.inputs, results, tolerance,
                             implementation=run.implementation, samples=samples, time_budget=time_budget,
                             messages=list(run.messages), known=known_behaviours(implementation),
                             dtype=diagnosis_dtype(implementation))
-    return with_derivatives(found, derivative_findings(chain, run.derivatives, run.results, found.causes))
+    return with_derivatives(found, derivative_findings(chain, run.derivatives, judged, found.causes))

@@ -4,14 +4,20 @@
   implementation computed in. A quantity that solves with ``M``
   (:data:`~phasescrew.reference.solve_bounds.SOLVES_M`, from the registry) is
   judged per state: a state passes when its error is within ``tolerance +
-  bound_s``, ``bound_s = SAFETY dof eps(dtype) c_s / scale`` (``c_s`` of
+  bound_s``, ``bound_s = solve_factor(chain, dtype) c_s / scale``
+  (:func:`~phasescrew.reference.precision.solve_factor`: ``SAFETY depth
+  eps(dtype)``; ``c_s`` of
   :func:`~phasescrew.reference.solve_bounds.bound_coefficients`, computed
   where the error exceeds the tolerance). Every state within: ``passed``, and
   ``agrees_at_precision`` when some state needed its bound. The recursions
   keep the flat tolerance (a float32 implementation's recursion within
   ``10 dof eps`` is still marked ``agrees_at_precision``, and still fails).
-* :func:`arbitrate_failing`: for each solve quantity that still fails, the
-  arbiter of :mod:`phasescrew.reference.arbiter` on its worst states.
+* :func:`arbitrate_solves`: for each solve quantity over the tolerance somewhere
+  (it fails, or it passes at precision), the arbiter of
+  :mod:`phasescrew.reference.arbiter` on its worst states: who is closer to
+  the answer in extended precision is worth knowing in both cases (a pass at
+  precision says that the two sides differ by what rounding allows, not
+  which one rounds less).
 * :func:`conditioning`: where ``cond(M)`` makes the bounds large, the joints of
   ``M``'s smallest eigenvector and the lightest bodies.
 * :func:`vacuous_reason`, :func:`floating_base_hint`: a pass with nothing to
@@ -29,16 +35,16 @@ import numpy as np
 
 from ..model.record import Chain
 from ..reference.arbiter import arbitrate
-from ..reference.precision import SAFETY, agrees_at_precision, machine_epsilon, precision_band
+from ..reference.precision import agrees_at_precision, machine_epsilon, precision_band, solve_factor
 from ..reference.solve_bounds import SOLVES_M
 from .comparison import Comparison
 from ..report.result import extra_base
 from ..report.result import SolveBound, Status
 
-__all__ = ["diagnosis_dtype", "precision_verdicts", "arbitrate_failing", "conditioning", "vacuous_reason", "floating_base_hint",
+__all__ = ["diagnosis_dtype", "precision_verdicts", "arbitrate_solves", "conditioning", "vacuous_reason", "floating_base_hint",
            "ARBITER_STATES", "LARGE_BOUND"]
 
-#: How many of a failing quantity's worst states the arbiter computes.
+#: How many of an arbitrated quantity's worst states the arbiter computes.
 ARBITER_STATES = 3
 
 #: ``cond(M) eps(dtype)`` above which the report names what makes ``M`` ill-conditioned (relative to the tolerance).
@@ -57,9 +63,9 @@ def diagnosis_dtype(implementation) -> str:
 
 
 def _solve_verdict(r, err: np.ndarray, coef: np.ndarray | None, conditions, tolerance: float, dtype: str,
-                   dof: int):
-    """``(status, agrees, SolveBound, precision_tolerance)`` of one solve quantity from its per-state errors."""
-    k = SAFETY * max(int(dof), 1) * machine_epsilon(dtype)
+                   k: float):
+    """``(status, agrees, SolveBound, precision_tolerance)`` of one solve quantity from its per-state errors
+    (``k``: :func:`~phasescrew.reference.precision.solve_factor`)."""
     scale = float(r.scale) if r.scale is not None and r.scale > 0 and math.isfinite(r.scale) else math.inf
     coef = np.zeros(err.shape) if coef is None else coef[:err.shape[0]]
     bound = np.where(np.isfinite(coef), k * coef / scale, math.inf) if math.isfinite(scale) else np.full(err.shape,
@@ -93,7 +99,7 @@ def precision_verdicts(comparison: Comparison, results: dict, dtype) -> dict:
             tol = r.tolerance if r.tolerance is not None else comparison.tolerance
             status, agrees, verdict, limit = _solve_verdict(
                 r, np.asarray(comparison.errors[name], dtype=float), comparison.solve_bounds.get(name),
-                comparison.conditions, tol, dtype, dof)
+                comparison.conditions, tol, dtype, solve_factor(comparison.chain, dtype))
             out[name] = dataclasses.replace(r, status=status, dtype=dtype, precision_tolerance=limit,
                                             agrees_at_precision=agrees, solve_bound=verdict)
             continue
@@ -104,12 +110,14 @@ def precision_verdicts(comparison: Comparison, results: dict, dtype) -> dict:
     return out
 
 
-def arbitrate_failing(comparison: Comparison, results: dict) -> dict:
-    """Each failing solve quantity with the arbiter's verdict on its worst states (at most :data:`ARBITER_STATES`
-    of the states the comparison kept: the worst state, then the first chunk's largest errors)."""
+def arbitrate_solves(comparison: Comparison, results: dict) -> dict:
+    """Each solve quantity over the tolerance at some state (failing, or passing at precision) with the arbiter's
+    verdict on its worst states (at most :data:`ARBITER_STATES` of the states the comparison kept: the worst
+    state, then the first chunk's largest errors)."""
     out = dict(results)
     for name, r in results.items():
-        if name not in SOLVES_M or r.status is not Status.FAILED or r.worst_state is None or extra_base(r):
+        over = r.status is Status.FAILED or (r.status is Status.PASSED and r.agrees_at_precision)
+        if name not in SOLVES_M or not over or r.worst_state is None or extra_base(r):
             continue
         w = r.worst_state
         deriv = name in comparison.derivatives.get("reference", {})

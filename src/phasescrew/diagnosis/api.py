@@ -42,7 +42,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._text import sci
-from ..reference.precision import SOLVES_M, precision_band, solve_weight
+from ..reference.pinocchio import PinocchioReference
+from ..reference.precision import SOLVES_M, precision_band, solve_factor
+from ..reference.solve_bounds import state_coefficients
 from ..reference.quantities import NAMES
 from ..report.result import extra_base
 from ..report.result import Status
@@ -53,7 +55,7 @@ from .derivative_models import Cause, DerivativeModel
 from ..report.shown import LOCALIZATION, shown
 from .search import MAX_PARTS, SearchContext, Evaluated, predictor, prepare, run_search
 
-__all__ = ["diagnose_values", "with_derivatives", "float32_bands", "Diagnosis", "render_text", "unsupported", "DEFAULT_SAMPLES", "TIME_BUDGET",
+__all__ = ["diagnose_values", "with_derivatives", "precision_bands", "Diagnosis", "render_text", "unsupported", "DEFAULT_SAMPLES", "TIME_BUDGET",
            "MAX_FINDINGS", "HYPOTHESES", "UNEXPLAINED", "CLOSEST"]
 
 #: States a diagnosis uses (the validation's first ones, plus the worst state of each failing quantity).
@@ -308,17 +310,31 @@ def _subset(n_states: int, samples: int, worst) -> np.ndarray:
     return np.array(sorted(set(first) | {int(w) for w in worst if w is not None and w < n_states}), dtype=int)
 
 
-def float32_bands(chain, ref: dict, inputs: dict, scale: dict, dtype: str = "float32") -> dict:
-    """Quantity -> the band ``dtype`` allows (float32 by default; the verdict's,
-    :func:`~phasescrew.reference.precision.precision_band`; the solve quantities' amplification from these states)."""
-    out = {}
-    for k, D in scale.items():
-        amp = 1.0
-        if k in SOLVES_M and k in ref and "mass_matrix" in ref:
-            w = solve_weight(k, ref["mass_matrix"], ref[k], inputs["v"])
-            amp = w / D if D > 0 and math.isfinite(w) else math.inf
-        out[k] = precision_band(dtype, k, chain.nv, amp)
-    return out
+def precision_bands(chain, ref: dict, inputs: dict, scale: dict, dtype: str, tolerance: float) -> tuple[dict, dict]:
+    """``(bands, state_bands)``: what the ``precision`` hypothesis allows each quantity when computed in ``dtype``.
+
+    ``bands``: quantity -> one number relative to its scale: the recursions' band
+    (:func:`~phasescrew.reference.precision.precision_band`); for a quantity that solves with ``M``, the largest of
+    its ``state_bands``. ``state_bands``: solve quantity -> per state of ``inputs`` the verdict's own limit there,
+    ``tolerance + solve_factor(chain, dtype) c_s / scale`` (``c_s`` of
+    :func:`~phasescrew.reference.solve_bounds.state_coefficients`, at every state: the same bound the verdict
+    judges a state by, so that a quantity the verdict fails at its dtype is never explained by that dtype's
+    rounding).
+    """
+    bands, state_bands = {}, {}
+    k = solve_factor(chain, dtype)
+    every = np.arange(np.shape(inputs["q"])[0])
+    reference = None
+    for name, D in scale.items():
+        if name in SOLVES_M and name in ref and "mass_matrix" in ref:
+            reference = reference or PinocchioReference(chain)
+            c = state_coefficients(chain, reference, name, inputs, ref, every)
+            state_bands[name] = float(tolerance) + (np.where(np.isfinite(c), k * c / D, math.inf) if D > 0
+                                                    else np.full(c.shape, math.inf))
+            bands[name] = float(np.max(state_bands[name])) if c.size else float(tolerance)
+        else:
+            bands[name] = precision_band(dtype, name, chain.nv)
+    return bands, state_bands
 
 
 def diagnose_values(chain, ours: dict, ref: dict, inputs: dict, results: dict, tolerance: float, *,
@@ -346,12 +362,13 @@ def diagnose_values(chain, ours: dict, ref: dict, inputs: dict, results: dict, t
     B = inputs["q"].shape[0]
     if not failing:
         return Diagnosis(chain.name, implementation, float(tolerance), int(B))
-    idx = _subset(B, int(samples), [results[k].worst_state.index for k in failing if results[k].worst_state])
+    idx = _subset(B, int(samples), [results[k].worst_state.index for k in failing if results[k].worst_state]
+                  + [results[k].solve_bound.state for k in failing if results[k].solve_bound is not None])
     sub_inputs: dict = {k: np.ascontiguousarray(inputs[k][idx]) for k in ("q", "v", "a", "tau", "p")}
     if "frames" in inputs:                       # the frame set of the frame-level quantities
         sub_inputs["frames"] = tuple(inputs["frames"])
     sub_ours = {k: arrays[k][idx] for k in failing + passing}
-    sub_ref = {k: np.asarray(ref[k])[idx] for k in set(failing + passing) | {"mass_matrix"} if k in ref}
+    sub_ref = {k: np.asarray(ref[k])[idx] for k in set(failing + passing) | {"mass_matrix", "v_p"} if k in ref}
     scale = {k: float(results[k].scale) for k in failing + passing}
     loc = {k: localize(chain, k, arrays[k], ref[k], scale[k], tolerance) for k in failing}
     for k in failing:
@@ -364,7 +381,7 @@ def diagnose_values(chain, ours: dict, ref: dict, inputs: dict, results: dict, t
     ctx = SearchContext(chain, sub_inputs, sub_ours, sub_ref, scale, failing, passing, float(tolerance),
                   patterns={k: loc[k]["pattern"] for k in failing},
                   extended={k: e for k in failing if (e := extra_base(results[k])) is not None})
-    ctx.bands = float32_bands(chain, sub_ref, sub_inputs, scale, str(np.dtype(dtype)))
+    ctx.bands, ctx.state_bands = precision_bands(chain, sub_ref, sub_inputs, scale, str(np.dtype(dtype)), tolerance)
     ctx.dtype = str(np.dtype(dtype))
     prepare(ctx, loc)
     ctx.priors = priors(chain, ctx.layout, messages, known, peer=_peer_name(implementation))

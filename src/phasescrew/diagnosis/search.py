@@ -8,9 +8,11 @@ quantity the implementation gave, with the error measure of the reports
 
 * it **reconciles** a quantity when that residual is within the tolerance
   (for ``precision``: from :data:`~.localize.FLOAT32_FLOOR` to the band
-  float32 allows for that quantity, the verdict's band
-  (:func:`phasescrew.reference.precision.precision_band`, ``SearchContext.bands``),
-  and the localization found no sign,
+  the implementation's dtype allows for that quantity, the verdict's band:
+  :func:`phasescrew.reference.precision.precision_band` for the recursions,
+  ``SearchContext.bands``, and for a quantity that solves with ``M`` every
+  state within the tolerance plus its own bound, ``SearchContext.state_bands``
+  (:func:`~.api.precision_bands`), and the localization found no sign,
   scale or offset pattern in it, nor in a failing quantity the candidate
   leaves: rounding is the whole implementation's, not one quantity's);
 * it **contradicts** a passing quantity when it would make it fail.
@@ -105,6 +107,7 @@ class SearchContext:
     home_energy: float | None = None
     armature_estimate: np.ndarray | None = None
     bands: dict = field(default_factory=dict)        # quantity -> the precision band of ``dtype`` (``precision``)
+    state_bands: dict = field(default_factory=dict)  # solve quantity -> per state, the verdict's limit at ``dtype``
     dtype: str = "float32"                           # the precision the ``precision`` hypothesis names
     extended: dict = field(default_factory=dict)     # quantity -> "first"/"last": returned for nv + 6 coordinates
     priors: object = None        # :class:`~.evidence.Priors`: flagged links, the peer's messages and known behaviours
@@ -161,6 +164,19 @@ def _residual(ours, pred, scale: float) -> float:
     d = np.where(np.isnan(d), np.inf, d)
     m = float(np.max(d)) if d.size else 0.0
     return m / scale if scale > 0 else (0.0 if m == 0 else math.inf)
+
+
+def _states_within(ctx: SearchContext, name: str, pred) -> bool:
+    """Every state's residual of a solve quantity within its own limit (``ctx.state_bands``: the tolerance plus
+    that state's bound, the verdict's per-state rule)."""
+    limit = ctx.state_bands[name]
+    if pred is None or np.shape(pred) != np.shape(ctx.ours[name]) or np.shape(pred)[0] != limit.shape[0]:
+        return False
+    d = np.abs(np.asarray(ctx.ours[name], dtype=float) - np.asarray(pred, dtype=float)).reshape(limit.shape[0], -1)
+    d = np.where(np.isnan(d), np.inf, d)
+    per = np.max(d, axis=1) if d.shape[1] else np.zeros(limit.shape[0])
+    D = ctx.scale[name]
+    return bool(np.all(per <= limit * D)) if D > 0 else bool(np.all(per == 0))
 
 
 def _error0(ctx: SearchContext, name: str) -> float:
@@ -298,6 +314,7 @@ def evaluate(ctx: SearchContext, cand: Candidate) -> Evaluated | str:
     band = {n: ctx.bands.get(n, FLOAT32_BAND) for n in ctx.failing + ctx.passing}
     limit = max([ctx.tolerance] + [band[n] for n in ctx.failing]) if single else ctx.tolerance
     res = {n: _residual(ctx.ours[n], pred.get(n), ctx.scale[n]) for n in ctx.failing}
+    within = {n: _states_within(ctx, n, pred.get(n)) for n in ctx.failing if single and n in ctx.state_bands}
 
     # Float32 rounding is the whole implementation's: a failing quantity with a structured deviation (a constant
     # offset, a scale, ...) that the candidate leaves is evidence against it, for every quantity.
@@ -308,7 +325,8 @@ def evaluate(ctx: SearchContext, cand: Candidate) -> Evaluated | str:
     def agrees(n: str, r: float) -> bool:
         if n in ctx.extended and not free_added:
             return False                 # returned for nv + 6 coordinates: only a free base added reconciles it
-        return r <= ctx.tolerance or (single and not blocked and FLOAT32_FLOOR <= r <= band[n]
+        near = within.get(n, False) if n in ctx.state_bands else r <= band[n]
+        return r <= ctx.tolerance or (single and not blocked and FLOAT32_FLOOR <= r and near
                                       and ctx.patterns.get(n) not in STRUCTURED)
     reconciled = tuple(n for n in ctx.failing if agrees(n, res[n]))
     if not reconciled or not ctx.passing:
@@ -318,6 +336,7 @@ def evaluate(ctx: SearchContext, cand: Candidate) -> Evaluated | str:
     except Exception as exc:  # noqa: BLE001 - as above
         return _refusal(cand, exc)
     res.update({n: _residual(ctx.ours[n], more.get(n), ctx.scale[n]) for n in ctx.passing})
+    within.update({n: _states_within(ctx, n, more.get(n)) for n in ctx.passing if single and n in ctx.state_bands})
     contradicted = tuple(n for n in ctx.passing if not agrees(n, res[n]))
     if contradicted == (KINEMATICS,):
         # The Jacobian agrees as written while the dynamics follow the hypothesis: the implementation computes
