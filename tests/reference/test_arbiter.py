@@ -24,6 +24,7 @@ import phasescrew as ps
 from phasescrew.reference import PinocchioReference
 from phasescrew.reference.arbiter import arbitrate, extended_values
 from phasescrew.reference.metrics import draw_states
+from phasescrew.reference.solve_bounds import state_coefficients
 from phasescrew.report import render
 
 
@@ -92,3 +93,18 @@ def test_the_report_says_pinocchio_is_the_less_accurate_side_where_it_is(twin):
     assert r.quantities["forward_dynamics"].arbiter is None          # within the tolerance: nothing to arbitrate
     assert text.count("Pinocchio is the less accurate") == len(OFF)
     assert r.to_dict()["quantities"]["dFD_dq"]["arbiter"]["closer"] == "implementation"
+
+
+@pytest.mark.parametrize("name", OFF)
+def test_the_arbiters_stated_precision_covers_its_own_error_and_it_names_no_side_within_it(twin, name):
+    chain, inputs, ref = twin
+    coefficients = state_coefficients(chain, PinocchioReference(chain), name, inputs, ref, np.arange(STATES))
+    scale = float(np.max(np.abs(ref[name])))
+    ours = oracle(name, inputs, digits=30)
+    verdict = arbitrate(chain, name, inputs, ours, ref[name], scale, range(STATES), coefficients)
+    own = np.max(np.abs(np.asarray(extended_values(chain, name, inputs), dtype=float) - oracle(name, inputs))) / scale
+    assert own <= verdict.precision
+    assert verdict.closer == "implementation"
+    assert f"itself good to {verdict.precision:.1e}" in verdict.sentence
+    blunt = arbitrate(chain, name, inputs, ours, ref[name], scale, range(STATES), coefficients * 1e3)
+    assert blunt.closer == "neither"                   # the two distances differ by less than its precision

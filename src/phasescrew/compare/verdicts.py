@@ -141,7 +141,9 @@ def arbitrate_solves(comparison: Comparison, results: dict) -> dict:
         inputs = {a: np.stack([rows[s][0][a] for s in picks]) for a in ("q", "v", "tau", "p")}
         ours = np.stack([np.asarray(rows[s][1], dtype=float) for s in picks])
         ref = np.stack([np.asarray(rows[s][2], dtype=float) for s in picks])
-        verdict = arbitrate(comparison.chain, name, inputs, ours, ref, float(r.scale or 0.0), picks)
+        coef = comparison.solve_bounds.get(name)                # the verdict's c_s, 0 where within the tolerance
+        own = None if coef is None else np.asarray([coef[s] if s < len(coef) else 0.0 for s in picks])
+        verdict = arbitrate(comparison.chain, name, inputs, ours, ref, float(r.scale or 0.0), picks, own)
         out[name] = dataclasses.replace(r, arbiter=verdict.to_dict())
     return out
 

@@ -43,9 +43,10 @@ import numpy as np
 
 from . import extended as X
 from .pinocchio_derivatives import richardson
+from .precision import solve_factor
 from .solve_bounds import SOLVES_M
 
-__all__ = ["ArbiterVerdict", "extended_values", "arbitrate", "model_words", "DECISIVE", "STEP", "LEVELS", "METHOD"]
+__all__ = ["ArbiterVerdict", "extended_values", "extended_answer", "arbitrate", "model_words", "DECISIVE", "STEP", "LEVELS", "METHOD"]
 
 #: How much closer one side must be to the extended-precision answer for the arbiter to name it.
 DECISIVE = 4.0
@@ -65,8 +66,11 @@ class ArbiterVerdict:
     """Which side is closer to the extended-precision answer on a quantity's worst states.
 
     ``pinocchio_error`` and ``implementation_error``: the largest deviation from it over ``states``,
-    relative to the quantity's scale; ``closer``: ``"pinocchio"``, ``"implementation"`` or ``"neither"``
-    (within :data:`DECISIVE` of each other); ``reason`` when it could not be computed.
+    relative to the quantity's scale; ``precision``: how far the extended answer itself may be off there (the
+    first-order bound of the states' solves at longdouble's ``eps``, plus the Richardson estimate of the
+    differenced ``dpdot_dq``; ``None`` when unknown); ``closer``: ``"pinocchio"`` or ``"implementation"`` when
+    that side is :data:`DECISIVE` times closer and the two distances differ by more than twice ``precision``,
+    else ``"neither"``; ``reason`` when it could not be computed.
     """
 
     quantity: str
@@ -76,6 +80,7 @@ class ArbiterVerdict:
     closer: str | None = None
     method: str = METHOD
     reason: str | None = None
+    precision: float | None = None
 
     @property
     def sentence(self) -> str:
@@ -84,6 +89,8 @@ class ArbiterVerdict:
         assert self.pinocchio_error is not None
         assert self.implementation_error is not None
         where = f"on state{'s' if len(self.states) > 1 else ''} {', '.join(map(str, self.states))}"
+        if self.precision is not None:
+            where += f" (itself good to {self.precision:.1e} there)"
         errs = (f"Pinocchio is {self.pinocchio_error:.1e} from it, the implementation "
                 f"{self.implementation_error:.1e}")
         if self.closer == "pinocchio":
@@ -96,7 +103,7 @@ class ArbiterVerdict:
     def to_dict(self) -> dict:
         return {"quantity": self.quantity, "states": list(self.states), "pinocchio_error": self.pinocchio_error,
                 "implementation_error": self.implementation_error, "closer": self.closer, "method": self.method,
-                "reason": self.reason, "sentence": self.sentence}
+                "reason": self.reason, "precision": self.precision, "sentence": self.sentence}
 
 
 _MODELS: dict = {}
@@ -180,7 +187,7 @@ def _differences(f, chain, q, n: int):
         y = np.asarray(f(np.concatenate([qq for qq, _ in moved]), base))
         y = y.reshape((n, 2, B) + y.shape[1:])
         return np.moveaxis((y[:, 0] - y[:, 1]) / (2 * X.EXTENDED(h)), 0, -1)
-    return richardson(central, STEP, LEVELS)[0]
+    return richardson(central, STEP, LEVELS)
 
 
 def extended_values(chain, name: str, inputs: dict) -> np.ndarray:
@@ -189,6 +196,12 @@ def extended_values(chain, name: str, inputs: dict) -> np.ndarray:
     ``inputs``: ``q, v, tau, p`` ``(B, ...)`` float64 (``p = M_ref v``). Raises ``ValueError`` for a chain
     :func:`~.extended.unsupported` names or a quantity that does not solve with ``M``.
     """
+    return extended_answer(chain, name, inputs)[0]
+
+
+def extended_answer(chain, name: str, inputs: dict) -> tuple[np.ndarray, np.ndarray]:
+    """``(value, estimate)``: :func:`extended_values` and, per entry, the Richardson estimate of its error for the
+    differenced ``dpdot_dq`` (zeros for the others, whose differences are exact)."""
     why = X.unsupported(chain)
     if why:
         raise ValueError(f"the extended-precision dynamics do not model {why}")
@@ -197,36 +210,42 @@ def extended_values(chain, name: str, inputs: dict) -> np.ndarray:
     q, v, tau, p = (np.asarray(inputs[k], dtype=float) for k in ("q", "v", "tau", "p"))
     n = chain.nv
     if name == "forward_dynamics":
-        return _forward(chain, q, v, tau)
+        return _exact(_forward(chain, q, v, tau))
     if name in ("dFD_dv", "dFD_dq"):
         kin = X.kinematics(chain, q, dtype=X.EXTENDED, model=_model(chain))
         M, h = X.mass_and_bias(chain, kin, np.asarray(v, dtype=X.EXTENDED))
         a = X.solve(M, np.asarray(tau, dtype=X.EXTENDED) - h)
         if name == "dFD_dq":                 # -M^-1 dtau/dq at a = FD, dtau/dq exact (no solve inside)
-            return -X.solve(M, X.inverse_dynamics_dq(chain, kin, v, a))
-        return -X.solve(M, _in_v(lambda vv: X.mass_and_bias(chain, kin, vv)[1], v, np.ones(len(v))))
+            return _exact(-X.solve(M, X.inverse_dynamics_dq(chain, kin, v, a)))
+        return _exact(-X.solve(M, _in_v(lambda vv: X.mass_and_bias(chain, kin, vv)[1], v, np.ones(len(v)))))
     if name == "dpdot_dq":
         reps = (2 * n, 1)
-        return _differences(lambda qq, bb: _values(chain, qq, np.tile(p, reps), np.tile(tau, reps), base=bb)[
-            "momentum_rate"], chain, q, n)
+        value, estimate = _differences(lambda qq, bb: _values(chain, qq, np.tile(p, reps), np.tile(tau, reps),
+                                                              base=bb)["momentum_rate"], chain, q, n)
+        return value, np.asarray(estimate, dtype=float)
     if name == "dpdot_dp":                   # d(dp/dt)/dv M^-1; dp/dt - tau = (dM/dt) v - h is quadratic in v
         val = _values(chain, q, p, tau)
         kin = val["kin"]
         G = _in_v(lambda vv: X.mass_rate_times_v(chain, kin, vv) - X.mass_and_bias(chain, kin, vv)[1], val["v_p"],
                   np.max(np.abs(val["v_p"]), axis=-1))
-        return np.swapaxes(X.solve(val["M"], np.swapaxes(G, -1, -2)), -1, -2)
+        return _exact(np.swapaxes(X.solve(val["M"], np.swapaxes(G, -1, -2)), -1, -2))
     val = _values(chain, q, p, tau)
     if name == "dH_dp":
-        return val["v_p"]
+        return _exact(val["v_p"])
     if name == "M_inv":
-        return X.solve(val["M"], np.broadcast_to(np.eye(n, dtype=X.EXTENDED), val["M"].shape).copy())
+        return _exact(X.solve(val["M"], np.broadcast_to(np.eye(n, dtype=X.EXTENDED), val["M"].shape).copy()))
     if name == "momentum_rate":
-        return val["momentum_rate"]
+        return _exact(val["momentum_rate"])
     if name == "dH_dq":
-        return np.asarray(tau, dtype=X.EXTENDED) - val["momentum_rate"]
+        return _exact(np.asarray(tau, dtype=X.EXTENDED) - val["momentum_rate"])
     # hamiltonian
-    return 0.5 * np.einsum("bi,bi->b", np.asarray(p, dtype=X.EXTENDED), val["v_p"]) + X.potential_energy(
-        chain, val["kin"], q, model=_model(chain))
+    return _exact(0.5 * np.einsum("bi,bi->b", np.asarray(p, dtype=X.EXTENDED), val["v_p"]) + X.potential_energy(
+        chain, val["kin"], q, model=_model(chain)))
+
+
+def _exact(value) -> tuple[np.ndarray, np.ndarray]:
+    """A value computed without differences: its estimate is zero (its error is the solve's, bounded apart)."""
+    return value, np.zeros(np.shape(value))
 
 
 def _in_v(f, v, step) -> np.ndarray:
@@ -245,26 +264,37 @@ def _unit(x, c: int, h) -> np.ndarray:
     return out
 
 
-def arbitrate(chain, name: str, inputs: dict, ours, ref, scale: float, states) -> ArbiterVerdict:
+def arbitrate(chain, name: str, inputs: dict, ours, ref, scale: float, states, coefficients=None) -> ArbiterVerdict:
     """Which of ``ours`` and ``ref`` (``(B, ...)`` at the states ``inputs``, the quantity's scale ``scale``) is
-    closer to :func:`extended_values`; ``states``: their indices in the draw (for the sentence)."""
+    closer to :func:`extended_values`; ``states``: their indices in the draw (for the sentence);
+    ``coefficients``: the states' ``c_s`` (:func:`~.solve_bounds.state_coefficients`, ``(B,)``) when known, for
+    the extended answer's own precision ``solve_factor(chain, longdouble) c_s`` (see :class:`ArbiterVerdict`)."""
     states = tuple(int(s) for s in states)
+    method = f"{METHOD}; {model_words(chain)}"
     try:
-        exact = extended_values(chain, name, inputs)
+        exact, estimate = extended_answer(chain, name, inputs)
     except (ValueError, np.linalg.LinAlgError, FloatingPointError) as exc:
-        return ArbiterVerdict(name, states, reason=str(exc), method=f"{METHOD}; {model_words(chain)}")
+        return ArbiterVerdict(name, states, reason=str(exc), method=method)
+
+    def relative(top: float) -> float:
+        return top / scale if scale > 0 else (0.0 if top == 0 else math.inf)
 
     def dist(x) -> float:
         d = np.abs(np.asarray(x, dtype=X.EXTENDED) - exact)
-        top = float(np.max(d)) if d.size else 0.0
-        return top / scale if scale > 0 else (0.0 if top == 0 else math.inf)
+        return relative(float(np.max(d)) if d.size else 0.0)
+    own = relative(float(np.max(estimate)) if np.size(estimate) else 0.0)
+    if coefficients is not None:
+        c = np.asarray(coefficients, dtype=float)
+        own += relative(solve_factor(chain, X.EXTENDED) * float(np.max(c))) if c.size else 0.0
+    precision = own if coefficients is not None or name == "dpdot_dq" else None
     e_ref, e_ours = dist(ref), dist(ours)
+    apart = abs(e_ref - e_ours) > 2 * (precision or 0.0)
     if not (math.isfinite(e_ref) and math.isfinite(e_ours)):
         closer = "pinocchio" if math.isfinite(e_ref) else ("implementation" if math.isfinite(e_ours) else "neither")
-    elif e_ours * DECISIVE < e_ref:
+    elif e_ours * DECISIVE < e_ref and apart:
         closer = "implementation"
-    elif e_ref * DECISIVE < e_ours:
+    elif e_ref * DECISIVE < e_ours and apart:
         closer = "pinocchio"
     else:
         closer = "neither"
-    return ArbiterVerdict(name, states, e_ref, e_ours, closer, method=f"{METHOD}; {model_words(chain)}")
+    return ArbiterVerdict(name, states, e_ref, e_ours, closer, method=method, precision=precision)
