@@ -159,6 +159,63 @@ def test_several_joints_in_one_body_with_ref_compose_as_mujocos(tmp_path):
     assert [n for n in chain.link_names][:2] == ["body1/joint0", "body1/joint1"]
 
 
+def _mujoco_kinematics(path: Path, chain, q):
+    """MuJoCo's ``mj_kinematics`` of the file at our ``q`` (its ``qpos``: quaternions reordered to ``w, x, y, z``),
+    written here from MuJoCo's documented coordinates: the model and its data."""
+    import mujoco
+    model = mujoco.MjModel.from_xml_path(str(path))
+    data = mujoco.MjData(model)
+    for j, name in enumerate(chain.joint_names):
+        a, i, t = model.joint(name).qposadr[0], chain.q_index[j], chain.joint_types[j]
+        if t == "floating":
+            data.qpos[a:a + 7] = [*q[i:i + 3], q[i + 6], *q[i + 3:i + 6]]
+        elif t == "spherical":
+            data.qpos[a:a + 4] = [q[i + 3], *q[i:i + 3]]
+        else:
+            data.qpos[a] = q[i]
+    mujoco.mj_kinematics(model, data)
+    return model, data
+
+
+@needs_mujoco
+@pytest.mark.parametrize("seed", range(4))
+def test_each_bodys_frame_is_mujocos_body_frame_and_each_joints_frame_sits_at_its_anchor(tmp_path, seed):
+    """Random trees (joints off their body's origin, composed, ball and free joints, ``ref``) at random states:
+    the frame named after a body is MuJoCo's body frame (``xpos``, ``xmat``), and joint ``i``'s frame
+    (``body/joint``, or the body's when the joint sits at its origin) is at MuJoCo's anchor ``xanchor`` (a slide's
+    moved along ``xaxis`` by ``qpos - ref``, its own motion) with the joint's axis turned to ``xaxis``."""
+    from phasescrew.model.random_mjcf import random_mjcf
+    from phasescrew.model.random_urdf import NumpyDraw
+    from phasescrew.reference.metrics import draw_states
+    path = _write(tmp_path, random_mjcf(NumpyDraw(np.random.default_rng(seed)), 6, free=True))
+    chain = ps.load_mjcf(path)
+    q = draw_states(chain, 3, seed)["q"]             # free bodies near the origin, then 10 to 1000 m away
+    poses = ps.frame_poses(chain, q, backend="numpy")   # the statement of the formulas (the backends agree elsewhere)
+    reading = read_compiled(path)
+    moved = 0
+    for k in range(q.shape[0]):
+        model, data = _mujoco_kinematics(path, chain, q[k])
+        atol = TIGHT * (1.0 + np.max(np.abs(data.xpos)))     # rounding of the positions' magnitude
+        for b in reading.bodies:
+            H = poses[k, chain.frame_index(b.name)]
+            np.testing.assert_allclose(H[:3, 3], data.xpos[b.index], rtol=0, atol=atol)
+            np.testing.assert_allclose(H[:3, :3], data.xmat[b.index].reshape(3, 3), rtol=0, atol=TIGHT)
+            for j in b.joints:
+                if j.type == "free":
+                    continue
+                H = poses[k, chain.frame_index(j.name)]
+                moved += bool(np.any(j.pos))
+                shift = data.xaxis[j.index] * (q[k, chain.q_index[chain.index(j.name)]] - j.ref) \
+                    if j.type == "slide" else 0.0
+                np.testing.assert_allclose(H[:3, 3], data.xanchor[j.index] + shift, rtol=0, atol=atol)
+                if j.type != "ball":
+                    np.testing.assert_allclose(H[:3, :3] @ np.asarray(j.axis) / np.linalg.norm(j.axis),
+                                               data.xaxis[j.index], rtol=0, atol=TIGHT)
+    assert moved                                       # joints off their body's origin were drawn
+    assert set(chain.frame_names) == {b.name for b in reading.bodies} | {
+        n for n in chain.frame_names if "/" in n}      # the body frames, then the joints' frames body/joint
+
+
 def _stl(path: Path, vertices, triangles) -> Path:
     with open(path, "wb") as f:
         f.write(b"\0" * 80 + struct.pack("<i", len(triangles)))

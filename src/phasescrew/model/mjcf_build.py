@@ -23,6 +23,13 @@ several joints in a body composed in document order, as MuJoCo's ``mj_kinematics
                          ``T_body prod_i Trans(p_i) J_i(q_i) Trans(-p_i)``; each joint but the last gets a
                          massless link ``body/joint`` at its anchor, and the body's link sits at the last
                          joint's anchor ``p_k`` (its inertia and its children's frames moved by ``-p_k``)
+the frames               (``Chain.frame_names``) the frame named after a body is MuJoCo's body frame
+                         (``data.xpos``, ``data.xmat``), for every joint arrangement; the frame ``body/joint``
+                         is joint ``i``'s: ``T_body prod_{l<=i} Trans(p_l) J_l(q_l) Trans(-p_l) Trans(p_i)``,
+                         at its anchor with the body's axes after the joints up to ``i`` (the massless links
+                         above, and, when the last joint sits off the body origin, the last joint's link:
+                         the body frame is then that link's frame moved by ``-p_k``, :func:`body_frames`).
+                         A joint's name names its frame too (:meth:`~phasescrew.Chain.frame_index`)
 ``<inertial>``, geoms    the body's mass, centre of mass and inertia as MuJoCo's compiler computes them
                          (:mod:`.mjcf_inertia`)
 ``<option gravity>``     the chain's gravity (unless ``gravity=`` is given)
@@ -54,7 +61,7 @@ from .mjcf_inertia import MUJOCO, ReadingVariant, compile_inertias
 from .record import ARMATURE_SETTINGS, Chain, with_armature
 from .urdf import URDFJoint, URDFLink, URDFModel
 
-__all__ = ["load_mjcf", "read_compiled", "to_links", "WORLD", "is_mjcf"]
+__all__ = ["load_mjcf", "read_compiled", "to_links", "body_frames", "WORLD", "is_mjcf"]
 
 #: The root link of every MJCF chain (MuJoCo's world body).
 WORLD = "world"
@@ -140,7 +147,15 @@ def _mimics(model: MJCFModel, mimic: bool, notes: list[str]) -> dict[str, tuple[
 def to_links(model: MJCFModel, *, mimic: bool = False) -> tuple[URDFModel, list[str]]:
     """The compiled reading as links and joints (:class:`~.urdf.URDFModel`, the chain builder's input), and
     the notes of what was left out (module docstring)."""
+    urdf, notes, _ = _links(model, mimic)
+    return urdf, notes
+
+
+def _links(model: MJCFModel, mimic: bool) -> tuple[URDFModel, list[str], dict[str, tuple[str, np.ndarray]]]:
+    """:func:`to_links`, and the bodies whose link sits off the body frame: ``{body: (the name of its last
+    joint's frame, that joint's anchor p_k)}`` (:func:`body_frames`)."""
     notes = list(model.notes)
+    anchors: dict[str, tuple[str, np.ndarray]] = {}
     links: dict[str, URDFLink] = {WORLD: URDFLink(WORLD, line=None)}
     joints: dict[str, URDFJoint] = {}
     taken = {b.name for b in model.bodies} | {j.name for j in model.joints}
@@ -152,6 +167,8 @@ def to_links(model: MJCFModel, *, mimic: bool = False) -> tuple[URDFModel, list[
         xyz, R = _origin(b, offset[b.parent])
         off = _anchor(b)
         offset[b.index] = off
+        if np.any(off != 0.0):
+            anchors[b.name] = (_unique(f"{b.name}/{b.joints[-1].name}", taken), off)
         line = model.document.where(b.element)[1]
         if not b.joints:
             name = _unique(f"{b.name}:weld", taken)
@@ -187,7 +204,55 @@ def to_links(model: MJCFModel, *, mimic: bool = False) -> tuple[URDFModel, list[
                                  inertia=_mat(b.inertia), has_inertial=True, line=line)
     urdf = URDFModel(name=model.name, links=links, joints=joints, root=WORLD, source=model.source, text="",
                      sha256=model.document.sha256)
-    return urdf, notes
+    return urdf, notes, anchors
+
+
+def body_frames(chain: Chain, anchors: dict[str, tuple[str, np.ndarray]]) -> Chain:
+    """``chain`` (built from :func:`to_links`) with MuJoCo's body frames (module docstring, "the frames").
+
+    ``anchors``: ``{body: (name, p_k)}``, the bodies whose link (the frame the builder gives the body's name)
+    sits at its last joint's anchor ``p_k != 0``. That frame keeps its pose and becomes the joint's, named
+    ``name`` (``body/joint``); the body's frame follows it, on the same body, at ``H Trans(-p_k)``
+    (``H`` its home pose: MuJoCo's ``T_body ... J_k Trans(-p_k)``), the frames of the child bodies below the
+    body's. Only the frame fields change: the bodies, their inertias and screws are the builder's, bit for bit.
+    """
+    if not anchors:
+        return chain
+    names, bodies, parents, joints, home, home_ref = [], [], [], [], [], []
+    new_index: dict[int, int] = {-1: -1}
+    placed = chain.frame_placements_ref
+    for f, name in enumerate(chain.frame_names):
+        H = np.asarray(chain.frame_placements[f], float)
+        Hr = None if placed is None else np.asarray(placed[f], float)
+        parent = new_index[chain.frame_parents[f]]
+        if name in anchors:
+            joint_frame, p = anchors[name]
+            names.append(joint_frame)
+            bodies.append(chain.frame_bodies[f])
+            parents.append(parent)
+            joints.append(chain.frame_joints[f])
+            home.append(H)
+            home_ref.append(Hr)
+            parent = len(names) - 1
+            shift = np.eye(4)
+            shift[:3, 3] = -np.asarray(p, float)
+            H = H @ shift
+            Hr = None if Hr is None else Hr @ shift
+            joint = ""
+        else:
+            joint = chain.frame_joints[f]
+        new_index[f] = len(names)
+        names.append(name)
+        bodies.append(chain.frame_bodies[f])
+        parents.append(parent)
+        joints.append(joint)
+        home.append(H)
+        home_ref.append(Hr)
+    n = len(names)
+    return dataclasses.replace(
+        chain, frame_names=tuple(names), frame_bodies=tuple(bodies), frame_parents=tuple(parents),
+        frame_joints=tuple(joints), frame_placements=np.array(home).reshape(n, 4, 4),
+        frame_placements_ref=None if placed is None else np.array(home_ref).reshape(n, 4, 4))
 
 
 def load_mjcf(source, *, mimic: bool = False, strict: bool = False, gravity=None, armature: str = "zero",
@@ -206,9 +271,9 @@ def load_mjcf(source, *, mimic: bool = False, strict: bool = False, gravity=None
     if armature not in ARMATURE_SETTINGS:
         raise MJCFError(f"armature must be one of {', '.join(map(repr, ARMATURE_SETTINGS))}, got {armature!r}")
     model = read_compiled(source, source_name=source_name)
-    links, notes = to_links(model, mimic=mimic)
+    links, notes, anchors = _links(model, mimic)
     g = model.gravity if gravity is None else gravity
-    chain = build_chain(links, gravity=g, strict=strict, mimic=mimic)
+    chain = body_frames(build_chain(links, gravity=g, strict=strict, mimic=mimic), anchors)
     by_name = {j.name: j for j in model.joints}
     arm = np.array([by_name[n].armature for n in chain.joint_names])
     damp = np.array([by_name[n].damping for n in chain.joint_names])

@@ -74,7 +74,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import as_states, check_joints, per_state, require, strip_mesh_geometry
+from ._common import PeerUnsupported, as_states, check_joints, per_state, require, strip_mesh_geometry
 from ._floating import FreeBase, require_floating_support
 from .mujoco_mjcf import MjcfState
 
@@ -159,6 +159,19 @@ class MujocoState:
 
     def from_peer(self, x) -> np.ndarray:
         return np.array(x)[self.v_index] if self.base is None else self.base.force(x)
+
+    def frame_body(self, name: str) -> int:
+        """The MuJoCo body whose frame is the chain's frame ``name``: the body of that URDF link (the world body
+        for a fixed root link); a :class:`~._common.PeerUnsupported` for a link fused into its parent."""
+        mj, chain = self.mj, self.chain
+        link = chain.frame_names[chain.frame_index(name)]
+        b = mj.mj_name2id(self.model, mj.mjtObj.mjOBJ_BODY, link)
+        if b >= 0:
+            return int(b)
+        if link == chain.frame_names[0] and self.base is None:
+            return 0                                # a fixed root link is MuJoCo's world body
+        raise PeerUnsupported(f"mujoco's URDF compiler fused link {link!r} into its parent body (fusestatic): it "
+                              "has no body, so no frame of its own")
 
 
 def prepare(chain) -> MujocoState | MjcfState:

@@ -1,10 +1,14 @@
 """MuJoCo's frames and centre of mass for the MuJoCo adapter (:mod:`.mujoco`), as its users get them.
 
-A frame is the MuJoCo body of that URDF link, its body frame (``xpos``, ``xmat``) the URDF link frame.
+A frame is a MuJoCo body, its body frame (``xpos``, ``xmat``), found by the adapter's state
+(``state.frame_body(name)``). On a URDF, the body of that URDF link, whose body frame is the URDF link frame:
 MuJoCo's URDF compiler fuses links joined by fixed joints into their parent body (``fusestatic``) and puts a
 fixed root link into the world body: such a link has no body of its own, so its frame quantities are
-skipped (the root link of a fixed base is the world body, at the identity). Per state (``qpos``/``qvel``
-set, ``mj_forward``):
+skipped (the root link of a fixed base is the world body, at the identity). On an MJCF file
+(:class:`~.mujoco_mjcf.MjcfState`), the body of that name (MuJoCo's own bodies, the unnamed named as
+phasescrew's reader names them); a joint's frame ``body/joint`` of phasescrew's reading has no MuJoCo body
+(MuJoCo gives a joint its anchor and axis only), so it is skipped. Per state (``qpos``/``qvel`` set,
+``mj_forward``):
 
 * pose: ``data.xpos[b]``, ``data.xmat[b]``;
 * Jacobian: ``mj_jac(model, data, jacp, jacr, xpos[b], b)``: the body origin's Jacobian in world axes (rows
@@ -18,14 +22,19 @@ set, ``mj_forward``):
   ``mj_jacSubtreeCom(model, data, jacp, 0)``.
 
 On a free base the columns are mapped to phasescrew's velocity (``J_p T``) and the drift gets ``J_p T' v``
-(:class:`~._floating.FreeBase`: MuJoCo's free joint velocity is ``(v_world; w_body)``).
+(:class:`~._floating.FreeBase`: MuJoCo's free joint velocity is ``(v_world; w_body)``); on MJCF, every free
+joint's and ball joint's columns likewise (:class:`~.mujoco_mjcf.MjcfCoordinates`: ``T`` and ``T' v``).
+
+The centre of mass is MuJoCo's as its users get it, ``subtree_com[0]``: it counts the bodies welded to the
+world (an MJCF body without joints under ``<worldbody>``), which Pinocchio's (and phasescrew's) centre of mass,
+of the moving bodies, leaves out; the diagnosis names that reading (``com_convention``).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ._common import PeerUnsupported, as_states, per_state
+from ._common import as_states, per_state
 from ._frames import frame_functions
 
 __all__ = ["frame_poses", "frame_jacobian", "frame_velocity", "frame_jacobian_dot_v", "frame_acceleration",
@@ -33,15 +42,7 @@ __all__ = ["frame_poses", "frame_jacobian", "frame_velocity", "frame_jacobian_do
 
 
 def _body(state, name: str) -> int:
-    mj, model, chain = state.mj, state.model, state.chain
-    link = chain.frame_names[chain.frame_index(name)]
-    b = mj.mj_name2id(model, mj.mjtObj.mjOBJ_BODY, link)
-    if b >= 0:
-        return int(b)
-    if link == chain.frame_names[0] and state.base is None:
-        return 0                                # a fixed root link is MuJoCo's world body
-    raise PeerUnsupported(f"mujoco's URDF compiler fused link {link!r} into its parent body (fusestatic): it has "
-                          "no body, so no frame of its own")
+    return state.frame_body(name)
 
 
 def _columns(state, J) -> np.ndarray:

@@ -146,6 +146,8 @@ class MjcfState:
         self.q_index = np.array([model.jnt_qposadr[i] for i in ids], dtype=int)
         self.v_index = np.array([model.jnt_dofadr[i] for i in ids], dtype=int)
         self.body = [int(model.jnt_bodyid[i]) for i in ids]
+        bodies = element_names("body", [mj.mj_id2name(model, mj.mjtObj.mjOBJ_BODY, i) for i in range(model.nbody)])
+        self.bodies = {n: i for i, n in enumerate(bodies)}
         scalar = all(t in ("revolute", "prismatic", "continuous") for t in chain.joint_types)
         self.base = None if scalar else MjcfCoordinates(chain, model, ids)
         self._M = np.zeros((model.nv, model.nv))
@@ -175,6 +177,18 @@ class MjcfState:
 
     def from_peer(self, x) -> np.ndarray:
         return np.array(x)[self.v_index] if self.base is None else self.base.force(x)
+
+    def frame_body(self, name: str) -> int:
+        """The MuJoCo body of the chain's frame ``name`` (a body of the file, the world body ``world``); a
+        :class:`~._common.PeerUnsupported` for a joint's frame of phasescrew's reading (``body/joint``)."""
+        chain = self.chain
+        f = chain.frame_index(name)
+        b = self.bodies.get(chain.frame_names[f])
+        if b is None:
+            raise PeerUnsupported(f"frame {chain.frame_names[f]!r} is joint {chain.frame_joints[f]!r}'s frame in "
+                                  "phasescrew's reading: MuJoCo gives a joint its anchor and axis (data.xanchor, "
+                                  "data.xaxis), no frame")
+        return b
 
     def space_jacobian(self, qb) -> np.ndarray:
         """``(6, nv)`` at one state: each joint's MuJoCo columns of its body's point at the world origin, ``J_p T``."""
