@@ -54,10 +54,13 @@ def robot_file(tmp_path_factory) -> Path:
     return path
 
 
-#: MuJoCo's frames are its bodies' frames (``xpos``, ``xmat``); phasescrew's MJCF reader puts a body's link frame
-#: at its joint's anchor (``joint pos``), so the frame-level and centre-of-mass rows of an MJCF robot whose joints
-#: sit off their body's origin disagree with MuJoCo: a known bug of the reader, pinned by the strict xfail below.
+#: The frame-level and centroidal quantities. MuJoCo's frames are its bodies' frames (``xpos``, ``xmat``), which
+#: phasescrew's reader gives the frames named after the bodies; MuJoCo's centre of mass (``subtree_com[0]``)
+#: counts the bodies welded to the world (``base`` below), Pinocchio's does not: its rows are explained by the
+#: diagnosis's ``com_convention``.
 FRAME_LEVEL = set(FRAME_NAMES + CENTROIDAL_NAMES)
+#: The rows MuJoCo's centre-of-mass convention changes, and the body it counts that Pinocchio leaves out.
+COM_ROWS, WELDED = {"center_of_mass", "com_jacobian"}, "base"
 
 
 def _validate(chain, peer, **options):
@@ -78,11 +81,27 @@ def test_mujoco_reading_the_file_agrees_on_ball_free_and_composed_joints(robot_f
     assert report.passed, {k: r.max_rel_error for k, r in report.quantities.items() if r.status.value == "failed"}
 
 
-@pytest.mark.xfail(strict=True, reason="the MJCF reader's link frames sit at the joint anchor, not at MuJoCo's body "
-                                       "frame (FRAME_LEVEL above)")
-def test_mujoco_reading_the_file_agrees_on_the_frames_and_the_centre_of_mass(robot_file):
-    report = _validate(ps.load_mjcf(robot_file), "mujoco", diagnose=False, quantities=sorted(FRAME_LEVEL))
-    assert report.passed, {k: r.max_rel_error for k, r in report.quantities.items() if r.status.value == "failed"}
+def test_mujoco_reading_the_file_agrees_on_every_body_frame_and_its_centre_of_mass_is_named_com_convention(robot_file):
+    chain = ps.load_mjcf(robot_file)
+    bodies = [n for n in chain.frame_names if "/" not in n]          # every body, joints off their origin included
+    report = _validate(chain, "mujoco", quantities=sorted(FRAME_LEVEL), frames=bodies)
+    status = {k: r.status.value for k, r in report.quantities.items() if k in FRAME_LEVEL}
+    assert {k for k, v in status.items() if v == "passed"} == set(FRAME_NAMES), status
+    assert report.quantities["frame_poses"].max_rotation_error <= 1e-12
+    assert {k for k, v in status.items() if v == "failed"} == COM_ROWS
+    for k in COM_ROWS:
+        top = report.quantities[k].diagnosis[0]
+        assert (top["hypothesis"], top["target"], top["explains"]) == ("com_convention", WELDED, True), top
+        assert "bodies welded to the world" in top["evidence"]
+
+
+def test_mujoco_has_no_frame_for_a_joint_of_the_reading_and_says_so(robot_file):
+    chain = ps.load_mjcf(robot_file)
+    assert chain.frame_index("hinge") == chain.frame_names.index("arm/hinge")   # off the body origin: its own
+    report = _validate(chain, "mujoco", diagnose=False, quantities=["frame_poses"], frames=["arm/hinge"])
+    result = report.quantities["frame_poses"]
+    assert result.status.value == "skipped"
+    assert "'arm/hinge' is joint 'hinge'" in result.reason and "xanchor" in result.reason
 
 
 def test_the_urdf_only_peers_skip_an_mjcf_robot_with_the_reason(robot_file):
@@ -168,8 +187,11 @@ def test_conformance_on_an_mjcf_file_and_a_conversion_writes_the_matrix_and_the_
                "--out", str(tmp_path / "a")], stdout=out, stderr=err)
     doc = json.loads((tmp_path / "a" / "conformance.json").read_text())
     assert rc == 0
-    assert {r["status"] for r in doc["rows"] if r["peer"] == "mujoco" and r["quantity"] not in FRAME_LEVEL} <= {
-        "passed", "skipped"}
+    rows = {r["quantity"]: r for r in doc["rows"] if r["peer"] == "mujoco"}
+    assert {k for k, r in rows.items() if r["status"] not in ("passed", "skipped")} == COM_ROWS
+    assert {rows[k]["status"] for k in FRAME_NAMES} == {"passed"}
+    assert all(rows[k]["diagnosis"][0]["hypothesis"] == "com_convention" and rows[k]["diagnosis"][0]["explains"]
+               for k in COM_ROWS)
     rc = main(["conformance", "ur5", "--mjcf", "mujoco", "--peers", "mujoco", "--samples", "4", "--no-isolate",
                "--out", str(tmp_path / "b")], stdout=out, stderr=err)
     conversion = json.loads((tmp_path / "b" / "conversion.json").read_text())

@@ -173,14 +173,17 @@ def unsupported(chain) -> str | None:
     (reversed axes in the projection, permutations, armature) act on the
     1-DoF joints' own coordinates only: the free joint's 6 velocity
     coordinates are kept whole, a coupled mimic joint has none (it follows
-    its master's). Planar or floating joints inside the tree are not
+    its master's). Planar or floating joints inside a URDF's tree are not
     diagnosed (yet): their coordinates are neither one per joint nor the
-    free base's.
+    free base's, and the URDF edits do not handle them.
+
+    On a chain read from MJCF there is no URDF to edit: the hypotheses are those without edits (the
+    readings of the outputs and of the chain's own numbers: the reference frames, the centre of mass's
+    convention, coordinates, armature, gravity, ...; :func:`~.catalogue.candidates`), on any of its joints,
+    ball and free joints' coordinates kept whole as a free base's are.
     """
-    if getattr(chain, "source_format", "urdf") != "urdf":
-        return (f"the diagnosis's hypotheses are variants of a URDF, and this robot is read from "
-                f"{chain.source_format.upper()} (its reading is checked against MuJoCo's compiler instead: "
-                "phasescrew.peers.mjcf_reading.compare_reading)")
+    if chain.source_format != "urdf":
+        return None
     free = 1 if getattr(chain, "floating_base", False) else 0
     coupled = tuple(getattr(chain, "mimic_master", ())) or (-1,) * len(chain.joint_names)
     inner = [n for j, (n, q, v) in enumerate(zip(chain.joint_names, chain.joint_nq, chain.joint_nv))

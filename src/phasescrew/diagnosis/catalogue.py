@@ -160,14 +160,21 @@ def _with_evidence(c: Candidate, hyp: Hypothesis, priors) -> Candidate:
 
 
 def candidates(chain, layout, ctx) -> list[Candidate]:
-    """Every candidate of every hypothesis that can change a failing quantity, localized ones first."""
+    """Every candidate of every hypothesis that can change a failing quantity, localized ones first.
+
+    On a chain not read from a URDF (MJCF), the URDF edits (:mod:`.variants`) have no file to edit: only the
+    candidates without edits are proposed, the readings of the outputs and of the chain's own numbers (output
+    transforms, a gravity factor)."""
     failing = set(ctx.failing)
+    editable = chain.source_format == "urdf"
     out = []
     priors = getattr(ctx, "priors", None)
     for hyp in REGISTRY.values():
         if not hyp.effects & failing:
             continue
         for c in hyp.propose(chain, layout, ctx):
+            if c.edits and not editable:
+                continue
             out.append(_with_evidence(c, hyp, priors))
     order = {id(c): i for i, c in enumerate(out)}
     covers = {id(c): not (failing - c.effects) for c in out}

@@ -99,8 +99,8 @@ def uniform(values) -> bool:
 
 def floating_base(chain, layout, ctx):
     ends = dict(getattr(ctx, "extended", {}) or {})
-    if not ends or getattr(chain, "floating_base", False):
-        return
+    if not ends or getattr(chain, "floating_base", False) or chain.source_format != "urdf":
+        return                                    # FreeFlyer loads the URDF with a free base
     end = next(iter(ends.values()))
     n = chain.dof
     yield Candidate("floating_base", (), f"the implementation's model has a free base the URDF does not: it adds 6 "

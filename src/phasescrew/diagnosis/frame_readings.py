@@ -309,7 +309,8 @@ def com_convention(chain, layout, ctx):
     if m_f > 0:
         fixed = [n for f, n in enumerate(chain.frame_names) if chain.frame_bodies[f] < 0
                  and (lk := layout.model.links.get(n)) is not None and lk.has_inertial and lk.mass > 0]
-        yield Candidate("com_convention", tuple(fixed), f"the links fixed to the world ({m_f:.4g} kg) are counted in the "
+        what = "links fixed" if chain.source_format == "urdf" else "bodies welded"      # MJCF: bodies, no joint
+        yield Candidate("com_convention", tuple(fixed), f"the {what} to the world ({m_f:.4g} kg) are counted in the "
                         "centre of mass (its Jacobian scaled by m / (m + m_fixed), the momentum about that point)",
                         transforms=(ComFrame("fixed_links", m_f, c_f, float(np.sum(chain.masses))),),
                         keys=frozenset({("com_convention",)}), priority=0)

@@ -32,6 +32,7 @@ import numpy as np
 from ..errors import URDFWarning
 from ..model.record import ROOT_JOINT, Chain
 from ..model.load import load_urdf
+from ..model.mjcf_build import links_of
 from ..model.frames import rpy_matrix
 from ..model.urdf import URDFModel, parse_urdf
 from .localize import joint_depths
@@ -99,9 +100,11 @@ class Layout:
 
     @classmethod
     def of(cls, chain: Chain) -> Layout:
+        """The layout of the chain's URDF, or of the links and joints an MJCF chain was built from
+        (:func:`~phasescrew.model.mjcf_build.links_of`: bodies as links, a body's joints as joints)."""
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", URDFWarning)
-            model = parse_urdf(chain.urdf_text)
+            model = parse_urdf(chain.urdf_text) if chain.source_format == "urdf" else links_of(chain)
         index = {n: i for i, n in enumerate(chain.joint_names)}
         children = model.children()
         # On a free base the root link and what is welded to it move with the free joint ``root_joint``.

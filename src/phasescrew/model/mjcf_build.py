@@ -61,7 +61,7 @@ from .mjcf_inertia import MUJOCO, ReadingVariant, compile_inertias
 from .record import ARMATURE_SETTINGS, Chain, with_armature
 from .urdf import URDFJoint, URDFLink, URDFModel
 
-__all__ = ["load_mjcf", "read_compiled", "to_links", "body_frames", "WORLD", "is_mjcf"]
+__all__ = ["load_mjcf", "read_compiled", "to_links", "links_of", "body_frames", "WORLD", "is_mjcf"]
 
 #: The root link of every MJCF chain (MuJoCo's world body).
 WORLD = "world"
@@ -205,6 +205,13 @@ def _links(model: MJCFModel, mimic: bool) -> tuple[URDFModel, list[str], dict[st
     urdf = URDFModel(name=model.name, links=links, joints=joints, root=WORLD, source=model.source, text="",
                      sha256=model.document.sha256)
     return urdf, notes, anchors
+
+
+def links_of(chain: Chain) -> URDFModel:
+    """The links and joints a chain read from MJCF was built from (:func:`to_links`; its file read again, its
+    text when it was given as text), with the chain's mimic setting: what the diagnosis's layout reads."""
+    source = chain.source if chain.source and Path(chain.source).is_file() else chain.mjcf_text
+    return to_links(read_compiled(source), mimic=chain.has_mimic)[0]
 
 
 def body_frames(chain: Chain, anchors: dict[str, tuple[str, np.ndarray]]) -> Chain:
