@@ -64,7 +64,8 @@ def _named(chain, impl, quantities):
 
 def test_the_diagnosis_runs_on_an_mjcf_chain_with_ball_free_and_composed_joints(chain):
     from phasescrew.diagnosis.api import unsupported
-    assert {"spherical", "floating"} <= set(chain.joint_types) and chain.source_format == "mjcf"
+    assert {"spherical", "floating"} <= set(chain.joint_types)
+    assert chain.source_format == "mjcf"
     assert unsupported(chain) is None
 
 

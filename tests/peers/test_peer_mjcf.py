@@ -101,7 +101,8 @@ def test_mujoco_has_no_frame_for_a_joint_of_the_reading_and_says_so(robot_file):
     report = _validate(chain, "mujoco", diagnose=False, quantities=["frame_poses"], frames=["arm/hinge"])
     result = report.quantities["frame_poses"]
     assert result.status.value == "skipped"
-    assert "'arm/hinge' is joint 'hinge'" in result.reason and "xanchor" in result.reason
+    assert "'arm/hinge' is joint 'hinge'" in result.reason
+    assert "xanchor" in result.reason
 
 
 def test_the_urdf_only_peers_skip_an_mjcf_robot_with_the_reason(robot_file):
