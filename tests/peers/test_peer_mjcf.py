@@ -125,6 +125,12 @@ def pinocchio_cases(tmp_path_factory):
                        '</worldbody>',
         "agrees": '<worldbody><body euler="10 20 30"><joint axis="1 0 0"/><geom type="box" size="0.1 0.2 0.3" '
                   'pos="0.1 0 0"/></body></worldbody>',
+        "free_ball": '<worldbody><body name="a" pos="0 0 0.5" euler="10 0 30"><freejoint name="f"/><geom size="0.1" '
+                     'pos="0.2 0 0"/><body name="b" pos="0.3 0 0"><joint name="k" type="ball" pos="0.05 0 0"/>'
+                     '<geom type="box" size="0.1 0.2 0.05"/></body></body></worldbody>',
+        "hinge_ref": '<worldbody><body name="a" pos="0 0 0.5"><joint name="j" axis="0 1 0"/><geom size="0.1" '
+                     'pos="0.2 0 0"/><body name="b" pos="0.3 0 0"><joint name="k" axis="1 1 0" ref="20"/>'
+                     '<geom size="0.1"/></body></body></worldbody>',
     }
     out = {}
     for name, body in cases.items():
@@ -134,7 +140,26 @@ def pinocchio_cases(tmp_path_factory):
 
 
 def test_pinocchio_mjcf_agrees_where_it_reads_the_file_as_mujoco(pinocchio_cases):
-    assert _validate(ps.load_mjcf(pinocchio_cases["agrees"]), "pinocchio-mjcf").passed
+    report = _validate(ps.load_mjcf(pinocchio_cases["agrees"]), "pinocchio-mjcf")
+    assert report.passed
+    assert report.quantities["frame_poses"].status.value == "passed"
+
+
+def test_pinocchio_mjcfs_body_frames_are_mujocos_on_a_free_body_and_a_ball_joint_off_its_origin(pinocchio_cases):
+    chain = ps.load_mjcf(pinocchio_cases["free_ball"])
+    report = _validate(chain, "pinocchio-mjcf", quantities=sorted(FRAME_LEVEL), frames=list(chain.frame_names))
+    assert chain.frame_names == ("world", "a", "b/k", "b")            # b/k: Pinocchio's JOINT frame of the ball
+    assert {k for k, r in report.quantities.items() if r.status.value == "passed"} == set(FRAME_NAMES) | COM_ROWS
+
+
+def test_pinocchio_mjcf_turning_a_body_frame_by_a_hinges_ref_is_named_and_the_dynamics_agree(pinocchio_cases):
+    report = _validate(ps.load_mjcf(pinocchio_cases["hinge_ref"]), "pinocchio-mjcf")
+    failed = {k for k, r in report.quantities.items() if r.status.value == "failed"}
+    assert failed <= set(FRAME_NAMES)                                  # LOCAL and the poses; the dynamics agree
+    assert "frame_poses" in failed
+    assert "frame_jacobian_world" not in failed
+    evidence = report.quantities["frame_poses"].diagnosis[0]["evidence"]
+    assert "turns the frame of body 'b' 20 deg from MuJoCo's (by the ref of joint 'k'" in evidence
 
 
 def test_pinocchio_mjcf_losing_a_default_class_mass_is_named_and_explains_the_row(pinocchio_cases):

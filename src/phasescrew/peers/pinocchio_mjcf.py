@@ -5,7 +5,8 @@ The reference on an MJCF robot is Pinocchio's algorithms on the bodies as *MuJoC
 own reader (``buildModelFromMJCF(path)``), its model unchanged (gravity set to the chain's; armature zeroed
 unless the chain carries its model's, then Pinocchio's reading of it is kept), and its algorithms
 (``crba``, ``computeGeneralizedGravity``, ``nonLinearEffects``, ``rnea``, ``aba``, the energies,
-``computeJointJacobians``).
+``computeJointJacobians``), and its frames and centre of mass (:mod:`.pinocchio_mjcf_frames`: the ``BODY`` frame
+its reader gives each body, ``centerOfMass``).
 
 Coordinates
     Joints are matched by name (Pinocchio names an unnamed joint after its body, ``<body>Joint_<k>``: those are
@@ -20,8 +21,9 @@ Coordinates
 
 How its reading differs
     (:func:`reading_differences`, and the diagnosis of a failing row, :func:`reading_diagnosis`.)
-    Pinocchio's model places each moving body's joint frame (at the file's pose) where MuJoCo places the body,
-    or elsewhere (a body whose joints have a ``pos``: at that ``pos``, named so). Pinocchio's model gives each
+    Pinocchio's model places each body's ``BODY`` frame (at the file's pose) where MuJoCo places the body, or
+    elsewhere (:func:`_body_frames`: at a composed joint's ``pos``, a welded top-level body's pose dropped, turned
+    by a hinge's ``ref``: named so). Pinocchio's model gives each
     of our moving bodies a mass; where it is not MuJoCo's, the choices of
     :class:`~phasescrew.model.mjcf_inertia.ReadingVariant` (``settotalmass`` ignored, a default class's geom
     ``mass`` lost, visual geoms massless, mesh geoms read as 1 kg with a unit inertia) are tried, alone and
@@ -187,6 +189,10 @@ class PinocchioMjcfState:
         out[self.perm] = v
         return out
 
+    def joint_of(self, body) -> int:
+        """Pinocchio's joint of one of the reading's moving bodies (:func:`_pin_joint`)."""
+        return _pin_joint(self.model, self.reading, body)
+
 
 def prepare(chain) -> PinocchioMjcfState:
     """Read the MJCF file with Pinocchio's reader once; the state is passed back to every function."""
@@ -294,7 +300,7 @@ def reading_differences(state: PinocchioMjcfState) -> tuple[list[str], tuple[str
     ours, theirs = _body_masses(chain), _pin_masses(state)
     differ = [n for n in chain.joint_names if not _same({n: ours[n]}, {n: theirs[n]})]
     lines = [f"Pinocchio composes the joints {c} (the same coordinates)" for c in state.composed]
-    lines += _placements(state)
+    lines += _body_frames(state)
     if not differ:
         return lines, ()
     names = [f.name for f in dataclasses.fields(ReadingVariant)]
@@ -321,26 +327,40 @@ def reading_differences(state: PinocchioMjcfState) -> tuple[list[str], tuple[str
     return lines, causes
 
 
-def _placements(state: PinocchioMjcfState) -> list[str]:
-    """The bodies whose joint frame Pinocchio places elsewhere than MuJoCo's body frame at the file's pose: a
-    body with joints at ``pos = p`` is placed at ``p`` when Pinocchio does not move its frame back by ``-p``."""
+def _body_frames(state: PinocchioMjcfState) -> list[str]:
+    """The bodies whose ``BODY`` frame Pinocchio's reading places elsewhere than MuJoCo's body frame at the file's
+    pose (Pinocchio's ``q = 0``; the bodies below a free joint, which Pinocchio's ``q = 0`` puts at the origin, left
+    out), with what the measured placement matches: one of the body's joints' ``pos`` (the offset not undone in
+    the body frame: the bodies below move with it; measured on joints Pinocchio composes), a welded top-level
+    body's pose in ``<worldbody>`` dropped, a hinge's ``-ref`` about its axis not undone (a turned frame)."""
     from .mjcf_reading import world_poses
-    pin, model = state.pin, state.model
+    pin, model, reading = state.pin, state.model, state.reading
     data = model.createData()
-    pin.forwardKinematics(model, data, pin.neutral(model))            # Pinocchio's q = 0: the file's pose
-    poses = world_poses(state.reading)
+    pin.framesForwardKinematics(model, data, pin.neutral(model))            # Pinocchio's q = 0: the file's pose
+    poses = world_poses(reading)
     out = []
-    for b in state.reading.bodies[1:]:
-        if not b.joints or b.joints[0].type == "free":
+    for b in reading.bodies[1:]:
+        root = _root(reading, b)
+        if (root.joints and root.joints[0].type == "free") or not model.existFrame(b.name, pin.FrameType.BODY):
             continue
-        jid = _pin_joint(model, state.reading, b)
-        p_pin, (p, R) = np.array(data.oMi[jid].translation), poses[b.index]
-        d = float(np.linalg.norm(p_pin - p))
-        if d > 1e-9 * max(1.0, float(np.linalg.norm(p))):
-            anchor = any(float(np.linalg.norm(p_pin - (p + R @ j.pos))) <= 1e-9 * max(1.0, d) for j in b.joints)
-            out.append(f"Pinocchio places body {b.name!r} {d:.6g} m from MuJoCo's frame"
-                       + (" (at a joint's pos: the offset is not undone below the joint, so its subtree moves with it)"
-                          if anchor else ""))
+        H = data.oMf[model.getFrameId(b.name, pin.FrameType.BODY)]
+        p, R = poses[b.index]
+        at = np.array(H.translation)
+        c = float(np.clip((np.trace(R.T @ np.array(H.rotation)) - 1.0) / 2.0, -1.0, 1.0))
+        angle, d = float(np.arccos(c)), float(np.linalg.norm(at - p))
+        tol = 1e-9 * max(1.0, float(np.linalg.norm(p)))
+        if d > tol:
+            anchor = next((j for j in b.joints if float(np.linalg.norm(at - (p + R @ j.pos))) <= tol), None)
+            why = (f" (at the pos of joint {anchor.name!r}: the offset is not undone in the body frame, so the bodies "
+                   "below move with it)" if anchor is not None else
+                   " (its pose in <worldbody> dropped: the bodies below move with it)" if b.parent == 0 and not b.joints
+                   else "")
+            out.append(f"Pinocchio places the frame of body {b.name!r} {d:.6g} m from MuJoCo's{why}")
+        if angle > 1e-9:
+            ref = next((j for j in b.joints if j.type == "hinge" and abs(abs(j.ref) - angle) <= 1e-9), None)
+            out.append(f"Pinocchio turns the frame of body {b.name!r} {np.degrees(angle):.6g} deg from MuJoCo's"
+                       + (f" (by the ref of joint {ref.name!r}, about its axis: not undone in the body frame)" if ref
+                          else ""))
     return out
 
 
@@ -360,7 +380,7 @@ def reading_diagnosis(chain, values: dict, inputs: dict, results: dict, toleranc
     failing = [k for k, r in results.items() if getattr(r.status, "value", r.status) == "failed" and k in values]
     args = {k: inputs[k] for k in ("q", "v", "a", "tau") if k in inputs}
     got = ref.evaluate(args["q"], args.get("v"), args.get("a"), args.get("tau"), p=inputs.get("p"),
-                       quantities=failing) if failing else {}
+                       quantities=failing, frames=inputs.get("frames")) if failing else {}
     out = {}
     for k in failing:
         mine, theirs = np.asarray(values[k], float), np.asarray(got[k], float)
@@ -405,3 +425,12 @@ def _home(chain) -> np.ndarray:
         elif t == "spherical":
             q[chain.q_index[j] + 3] = 1.0
     return q
+
+
+# --------------------------------------------------------------------------- frames and the centre of mass
+# At the end: pinocchio_mjcf_frames takes this module's state as it is.
+from .pinocchio_mjcf_frames import (center_of_mass, com_jacobian, frame_acceleration, frame_jacobian,  # noqa: E402
+                                    frame_jacobian_dot_v, frame_poses, frame_velocity)
+
+__all__ += ["frame_poses", "frame_jacobian", "frame_velocity", "frame_jacobian_dot_v", "frame_acceleration",
+            "center_of_mass", "com_jacobian"]
