@@ -9,9 +9,12 @@ For every ``.xml`` file under the installed ``gymnasium`` and ``dm_control`` pac
 2. phasescrew reads it (:func:`phasescrew.load_mjcf`) or refuses it, with the reason;
 3. the reading against MuJoCo's compiled model, body by body (:func:`phasescrew.peers.mjcf_reading.compare_reading`:
    mass, centre of mass, inertia, joint axes and anchors, the tree), its worst relative error;
-4. phasescrew's engine against the reference (Pinocchio's algorithms on that reading), every quantity;
+4. phasescrew's engine against the reference (Pinocchio's algorithms on that reading), every quantity, the
+   frame-level ones on every frame of the reading (each body's, each joint's ``body/joint``);
 5. MuJoCo's own row (the ``mujoco`` adapter on the file) and Pinocchio's own MJCF reader (``pinocchio-mjcf``):
-   agrees, disagrees (with the explained cause), or refuses (with its message).
+   agrees, disagrees (with the explained cause), or refuses (with its message); their frame-level rows on every
+   body's frame (MuJoCo has no frame for a joint). The frame-level and centroidal rows are summarised apart
+   (``frames``: the worst error, the failing ones, the causes the diagnosis names).
 
 Writes the JSON summary and a Markdown table (the docs' table, ``docs/mjcf.md``, includes it), and, first, the
 conversion fidelity of MuJoCo's URDF -> MJCF conversion on validate's default robots (``conversion.json``,
@@ -48,10 +51,29 @@ def _files() -> list[tuple[str, Path]]:
 
 
 def _row(report) -> dict:
+    from phasescrew.reference.quantities import CENTROIDAL_NAMES, FRAME_NAMES
     failed = [k for k, r in report.quantities.items() if r.status.value == "failed"]
     errors = [k for k, r in report.quantities.items() if r.status.value == "error"]
     worst = max((r.max_rel_error for r in report.quantities.values() if r.max_rel_error is not None), default=None)
     out = {"passed": bool(report.passed), "worst": worst, "failed": failed, "errors": errors}
+    level = set(FRAME_NAMES) | set(CENTROIDAL_NAMES)
+    rest = {k: r for k, r in report.quantities.items() if k not in level}
+    out["dynamics"] = {"passed": not any(r.status.value in ("failed", "error") for r in rest.values()),
+                       "worst": max((r.max_rel_error for r in rest.values() if r.max_rel_error is not None),
+                                    default=None),
+                       "failed": [k for k in failed if k not in level], "errors": [k for k in errors if k not in level]}
+    for key, names in (("frames", FRAME_NAMES), ("centroidal", CENTROIDAL_NAMES)):
+        level = {k: r for k, r in report.quantities.items() if k in names}
+        compared = {k: r for k, r in level.items() if r.status.value in ("passed", "failed")}
+        out[key] = {
+            "compared": len(compared), "failed": sorted(k for k, r in compared.items() if r.status.value == "failed"),
+            "worst": max((r.max_rel_error for r in compared.values() if r.max_rel_error is not None), default=None),
+            "causes": sorted({r.diagnosis[0]["hypothesis"] for r in compared.values() if r.status.value == "failed"
+                              and r.diagnosis and r.diagnosis[0].get("explains")}),
+            "skipped": sorted({" ".join((r.reason or "").split())[:160] for r in level.values()
+                               if r.status.value == "skipped" and "has no" not in (r.reason or "")})}
+    poses = report.quantities.get("frame_poses")
+    out["frames"]["worst_rotation"] = getattr(poses, "max_rotation_error", None)
     reason = next((r.reason for r in report.quantities.values() if r.status.value == "error" and r.reason), None)
     if reason:
         out["reason"] = " ".join(reason.split())
@@ -69,6 +91,7 @@ def sweep(samples: int) -> dict:
     from phasescrew.conformance.cells import Guarded
     from phasescrew.peers import mujoco as mj_peer
     from phasescrew.peers import pinocchio_mjcf
+    from phasescrew.model.mjcf_build import read_compiled
     from phasescrew.peers.mjcf_reading import compare_reading
     rows = []
     for name, path in _files():
@@ -93,10 +116,13 @@ def sweep(samples: int) -> dict:
         row["reading"] = {"worst": cmp.worst, "agrees": cmp.agrees(), "bodies": len(cmp.bodies),
                           "disagreeing": [b.body for b in cmp.disagreeing()]}
         if chain.dof:
-            row["engine"] = _row(ps.validate(chain, samples=samples, diagnose=False, derivative_samples=4))
-            row["mujoco"] = _row(ps.validate(chain, samples=samples, implementation=Guarded(mj_peer), diagnose=False,
-                                             derivative_samples=4))
-            row["pinocchio_mjcf"] = _row(ps.validate(chain, samples=samples, implementation=Guarded(pinocchio_mjcf)))
+            bodies = [n for n in chain.frame_names if n in {b.name for b in read_compiled(path).bodies}]
+            row["engine"] = _row(ps.validate(chain, samples=samples, diagnose=False, derivative_samples=4,
+                                             frames=list(chain.frame_names)))
+            row["mujoco"] = _row(ps.validate(chain, samples=samples, implementation=Guarded(mj_peer),
+                                             derivative_samples=4, frames=bodies))
+            row["pinocchio_mjcf"] = _row(ps.validate(chain, samples=samples, implementation=Guarded(pinocchio_mjcf),
+                                                     frames=bodies))
         row["seconds"] = round(time.perf_counter() - t0, 2)
         rows.append(row)
         print(name, row.get("reading", {}).get("worst"), row.get("engine", {}).get("worst"), flush=True)
@@ -115,12 +141,38 @@ def sweep(samples: int) -> dict:
                    "with_joints": len(moving),
                    "engine_passes": sum(r["engine"]["passed"] for r in moving),
                    "mujoco_passes": sum(r["mujoco"]["passed"] for r in moving),
-                   "pinocchio_mjcf_passes": sum(r["pinocchio_mjcf"]["passed"] for r in moving)},
+                   "pinocchio_mjcf_passes": sum(r["pinocchio_mjcf"]["passed"] for r in moving),
+                   "engine_frames_pass": sum(_agrees(r["engine"], "frames") for r in moving),
+                   "engine_centroidal_pass": sum(_agrees(r["engine"], "centroidal") for r in moving),
+                   "mujoco_frames_compared": sum(r["mujoco"]["frames"]["compared"] > 0 for r in moving),
+                   "mujoco_frames_pass": sum(_agrees(r["mujoco"], "frames") for r in moving),
+                   "mujoco_com_compared": sum(r["mujoco"]["centroidal"]["compared"] > 0 for r in moving),
+                   "mujoco_com_pass": sum(_agrees(r["mujoco"], "centroidal") for r in moving),
+                   "mujoco_com_convention": sum("com_convention" in r["mujoco"]["centroidal"]["causes"]
+                                                for r in moving),
+                   "pinocchio_mjcf_frames_compared": sum(r["pinocchio_mjcf"]["frames"]["compared"] > 0
+                                                         for r in moving),
+                   "pinocchio_mjcf_frames_pass": sum(_agrees(r["pinocchio_mjcf"], "frames") for r in moving)},
         "worst": {"reading": max((r["reading"]["worst"] for r in compiled if "reading" in r), default=None),
                   "engine": max((r["engine"]["worst"] for r in moving if r["engine"]["worst"] is not None),
-                                default=None)},
+                                default=None),
+                  "engine_frames": _worst(moving, "engine", "frames"),
+                  "engine_frame_rotation": max((r["engine"]["frames"]["worst_rotation"] for r in moving
+                                                if r["engine"]["frames"]["worst_rotation"] is not None), default=None),
+                  "engine_centroidal": _worst(moving, "engine", "centroidal"),
+                  "mujoco_frames": _worst(moving, "mujoco", "frames")},
         "rows": rows,
     }
+
+
+def _agrees(row: dict, key: str) -> bool:
+    """The row's frame (``key="frames"``) or centroidal quantities were compared and every one agrees."""
+    return row[key]["compared"] > 0 and not row[key]["failed"]
+
+
+def _worst(rows: list, peer: str, key: str):
+    """The worst error of the ``key`` quantities over the rows where they agree (``None``: none does)."""
+    return max((r[peer][key]["worst"] for r in rows if _agrees(r[peer], key)), default=None)
 
 
 def _version(package: str) -> str:
@@ -132,40 +184,74 @@ def _version(package: str) -> str:
 
 
 def _cell(r: dict | None) -> str:
+    """The dynamics of a row (every quantity but the frame-level and centroidal ones)."""
     if r is None:
         return "-"
-    if r["passed"]:
-        return f"✓ {r['worst']:.1e}"
-    if r.get("errors") and not r.get("failed"):
+    d = r["dynamics"]
+    if d["passed"]:
+        return f"✓ {d['worst']:.1e}" if d["worst"] is not None else "✓"
+    if d["errors"] and not d["failed"]:
         return "refuses: " + r.get("reason", "error").split("raised ", 1)[-1][:160]
-    text = f"✗ {r['worst']:.1e}" if r["worst"] is not None else "✗"
+    text = f"✗ {d['worst']:.1e}" if d["worst"] is not None else "✗"
     return text + (f": {r['cause'].split('; ', 1)[-1][:220]}" if r.get("cause") else "")
 
 
+def _frames_cell(r: dict | None) -> str:
+    """The frame-level rows, then the centre of mass and centroidal ones (what failed, the cause named)."""
+    if r is None or r.get("errors") and not r.get("failed") and not r["frames"]["compared"]:
+        return "-"
+    out = []
+    for key, label in (("frames", "frames"), ("centroidal", "com")):
+        f = r[key]
+        if not f["compared"]:
+            continue
+        if not f["failed"]:
+            out.append(f"{label} ✓ {f['worst']:.1e}")
+            continue
+        causes = f" ({', '.join(f['causes'])})" if f["causes"] else " (unexplained)"
+        out.append(f"{label} ✗ {len(f['failed'])}{causes}")
+    return "; ".join(out) or "-"
+
+
 def markdown(doc: dict) -> str:
-    c = doc["counts"]
+    c, w = doc["counts"], doc["worst"]
     lines = [f"{c['files']} MJCF files in gymnasium {doc['versions']['gymnasium']} and dm_control "
              f"{doc['versions']['dm_control']}; MuJoCo {doc['versions']['mujoco']} compiles {c['mujoco_compiles']}. "
              f"phasescrew loads {c['loads']} and refuses {c['refused']}; its reading agrees with MuJoCo's compiled "
-             f"model body by body on {c['reading_agrees']} (worst {doc['worst']['reading']:.1e}). Of the "
+             f"model body by body on {c['reading_agrees']} (worst {w['reading']:.1e}). Of the "
              f"{c['with_joints']} with joints, the engine agrees with the reference on {c['engine_passes']} (worst "
-             f"{doc['worst']['engine']:.1e}), MuJoCo on {c['mujoco_passes']}, Pinocchio's own MJCF reader on "
+             f"{w['engine']:.1e}), MuJoCo on {c['mujoco_passes']}, Pinocchio's own MJCF reader on "
              f"{c['pinocchio_mjcf_passes']} ({doc['samples']} states each).", "",
-             "| file | nv | reading vs MjModel | engine | mujoco | pinocchio-mjcf |", "|---|---|---|---|---|---|"]
+             f"Frames (every frame of the reading for the engine, every body's for the peers): the engine agrees with "
+             f"the reference on the frame quantities of {c['engine_frames_pass']} (worst {_sci(w['engine_frames'])}, "
+             f"rotations {_sci(w['engine_frame_rotation'])} rad) and on the centre of mass and centroidal momentum of "
+             f"{c['engine_centroidal_pass']} (worst {_sci(w['engine_centroidal'])}); MuJoCo's body frames agree on "
+             f"{c['mujoco_frames_pass']} of the {c['mujoco_frames_compared']} it gives frames for (worst "
+             f"{_sci(w['mujoco_frames'])}), its centre of mass on {c['mujoco_com_pass']} of {c['mujoco_com_compared']}, "
+             f"the others named com_convention on {c['mujoco_com_convention']} (its subtree_com[0] counts the bodies "
+             f"welded to the world); Pinocchio's own reading's body frames agree on {c['pinocchio_mjcf_frames_pass']} "
+             f"of {c['pinocchio_mjcf_frames_compared']}.", "",
+             "| file | nv | reading vs MjModel | engine | engine frames | mujoco | mujoco frames | pinocchio-mjcf | "
+             "pinocchio-mjcf frames |", "|---|---|---|---|---|---|---|---|---|"]
     for r in doc["rows"]:
         if not r.get("mujoco_compiles"):
             continue
         if not r.get("loads"):
-            lines.append(f"| `{r['file']}` | {r['nv']} | refused: {r['refused'][:200]} | - | - | - |")
+            lines.append(f"| `{r['file']}` | {r['nv']} | refused: {r['refused'][:200]} | - | - | - | - | - | - |")
             continue
         rd = r["reading"]
         reading = f"✓ {rd['worst']:.1e}" if rd["agrees"] else f"✗ {rd['worst']:.1e} ({', '.join(rd['disagreeing'][:4])})"
-        lines.append(f"| `{r['file']}` | {r['nv']} | {reading} | {_cell(r.get('engine'))} | {_cell(r.get('mujoco'))} "
-                     f"| {_cell(r.get('pinocchio_mjcf'))} |".replace("\n", " "))
+        cells = [_cell(r.get("engine")), _frames_cell(r.get("engine")), _cell(r.get("mujoco")),
+                 _frames_cell(r.get("mujoco")), _cell(r.get("pinocchio_mjcf")), _frames_cell(r.get("pinocchio_mjcf"))]
+        lines.append(f"| `{r['file']}` | {r['nv']} | {reading} | " + " | ".join(cells).replace("\n", " ") + " |")
     skipped = [r["file"] for r in doc["rows"] if not r.get("mujoco_compiles")]
     lines += ["", f"Not compiled by MuJoCo (fragments included by other files, or missing assets): "
                   f"{', '.join(f'`{s}`' for s in skipped)}.", ""]
     return "\n".join(lines)
+
+
+def _sci(x) -> str:
+    return "-" if x is None else f"{x:.1e}"
 
 
 def conversions(samples: int) -> tuple[dict, str]:

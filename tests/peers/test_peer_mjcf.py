@@ -42,6 +42,8 @@ ROBOT = """<mujoco model="mixed">
     <body name="box" pos="1 0 0.2" euler="0.1 0.2 0.3"><freejoint name="free"/><geom type="box" size="0.1 0.2 0.05"/>
       <body name="lid" pos="0 0 0.06"><joint name="lid" axis="0 1 0"/><geom type="box" size="0.1 0.2 0.01"/></body>
     </body>
+    <body name="puck" pos="0 1 0.3" quat="0.9 0.1 0.3 0.2"><freejoint name="puck"/><geom type="cylinder" size="0.1 0.02"/>
+    </body>
   </worldbody>
 </mujoco>
 """
@@ -75,6 +77,7 @@ def _validate(chain, peer, **options):
 def test_mujoco_reading_the_file_agrees_on_ball_free_and_composed_joints(robot_file, armature):
     chain = ps.load_mjcf(robot_file, armature=armature)
     assert set(chain.joint_types) == {"prismatic", "revolute", "spherical", "floating"}
+    assert chain.joint_types.count("floating") == 2
     report = _validate(chain, "mujoco", diagnose=False, quantities=DYNAMICS_NAMES)
     compared = [k for k, r in report.quantities.items() if r.status.value != "skipped"]
     assert {"mass_matrix", "inverse_dynamics", "forward_dynamics", "potential_energy", "space_jacobian"} <= set(compared)

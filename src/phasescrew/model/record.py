@@ -188,7 +188,8 @@ class Chain:
     frame_names: tuple[str, ...] = ()       # the links, the root first
     frame_bodies: tuple[int, ...] = ()      # per frame: the joint whose body carries it, -1 when fixed to the world
     frame_parents: tuple[int, ...] = ()     # per frame: its parent link's frame, -1 for the root link
-    frame_joints: tuple[str, ...] = ()      # per frame: the URDF joint whose child it is ("" for the root link)
+    frame_joints: tuple[str, ...] = ()      # per frame: the URDF joint whose child it is ("" for the root link and,
+                                            # in MJCF, a body frame off its last joint's anchor: mjcf_build)
     frame_placements: np.ndarray = field(default=None, repr=False)       # (n_frames, 4, 4): world pose at home
     frame_placements_ref: np.ndarray = field(default=None, repr=False)   # (n_frames, 4, 4): about o_r (None: none)
 
