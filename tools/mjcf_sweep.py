@@ -71,7 +71,9 @@ def _row(report) -> dict:
             "causes": sorted({r.diagnosis[0]["hypothesis"] for r in compared.values() if r.status.value == "failed"
                               and r.diagnosis and r.diagnosis[0].get("explains")}),
             "skipped": sorted({" ".join((r.reason or "").split())[:160] for r in level.values()
-                               if r.status.value == "skipped" and "has no" not in (r.reason or "")})}
+                               if r.status.value == "skipped" and "has no" not in (r.reason or "")}),
+            "said": next((r.diagnosis[0]["evidence"] for r in compared.values() if r.status.value == "failed"
+                          and r.diagnosis and not r.diagnosis[0].get("explains")), None)}
     poses = report.quantities.get("frame_poses")
     out["frames"]["worst_rotation"] = getattr(poses, "max_rotation_error", None)
     reason = next((r.reason for r in report.quantities.values() if r.status.value == "error" and r.reason), None)
@@ -208,7 +210,10 @@ def _frames_cell(r: dict | None) -> str:
         if not f["failed"]:
             out.append(f"{label} ✓ {f['worst']:.1e}")
             continue
-        causes = f" ({', '.join(f['causes'])})" if f["causes"] else " (unexplained)"
+        said = (f["said"] or "").split(": ", 1)[-1].split("; ")
+        named = [x for x in said[1:] if x.startswith(("Pinocchio places", "Pinocchio turns", "Pinocchio's axis"))]
+        causes = (f" ({', '.join(f['causes'])})" if f["causes"] else
+                  f" (not reproduced; the reading: {named[0][:140]})" if named else " (unexplained)")
         out.append(f"{label} ✗ {len(f['failed'])}{causes}")
     return "; ".join(out) or "-"
 

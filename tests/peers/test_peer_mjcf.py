@@ -131,6 +131,9 @@ def pinocchio_cases(tmp_path_factory):
         "free_ball": '<worldbody><body name="a" pos="0 0 0.5" euler="10 0 30"><freejoint name="f"/><geom size="0.1" '
                      'pos="0.2 0 0"/><body name="b" pos="0.3 0 0"><joint name="k" type="ball" pos="0.05 0 0"/>'
                      '<geom type="box" size="0.1 0.2 0.05"/></body></body></worldbody>',
+        "class_joint_pos": '<default><default class="c"><joint pos="0.05 0 0.02"/></default></default><worldbody>'
+                           '<body name="b" pos="0.3 0 0"><joint name="k1" class="c" axis="0 1 0"/><geom type="box" '
+                           'size="0.1 0.05 0.02" pos="0.1 0 0"/></body></worldbody>',
         "hinge_ref": '<worldbody><body name="a" pos="0 0 0.5"><joint name="j" axis="0 1 0"/><geom size="0.1" '
                      'pos="0.2 0 0"/><body name="b" pos="0.3 0 0"><joint name="k" axis="1 1 0" ref="20"/>'
                      '<geom size="0.1"/></body></body></worldbody>',
@@ -229,3 +232,13 @@ def test_conformance_on_an_mjcf_file_and_a_conversion_writes_the_matrix_and_the_
     assert (tmp_path / "b" / "converted.xml").is_file()
     assert "conversion changes the dynamics" in out.getvalue()
     np.testing.assert_array_less(0, [conversion["dynamics"]["mass_matrix"]])
+
+
+def test_pinocchio_mjcf_losing_a_default_class_joint_pos_is_named_on_the_frames_and_the_dynamics(pinocchio_cases):
+    report = _validate(ps.load_mjcf(pinocchio_cases["class_joint_pos"]), "pinocchio-mjcf")
+    for k in ("mass_matrix", "frame_poses", "center_of_mass"):
+        assert report.quantities[k].status.value == "failed", k
+        evidence = report.quantities[k].diagnosis[0]["evidence"]
+        assert "axis of joint 'k1' passes 0.0538516 m from MuJoCo's anchor (through the body's origin: the pos its " \
+               "default class sets is lost)" in evidence, (k, evidence)
+

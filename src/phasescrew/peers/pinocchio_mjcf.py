@@ -300,7 +300,7 @@ def reading_differences(state: PinocchioMjcfState) -> tuple[list[str], tuple[str
     ours, theirs = _body_masses(chain), _pin_masses(state)
     differ = [n for n in chain.joint_names if not _same({n: ours[n]}, {n: theirs[n]})]
     lines = [f"Pinocchio composes the joints {c} (the same coordinates)" for c in state.composed]
-    lines += _body_frames(state)
+    lines += _body_frames(state) + _hinge_axes(state)
     if not differ:
         return lines, ()
     names = [f.name for f in dataclasses.fields(ReadingVariant)]
@@ -327,21 +327,36 @@ def reading_differences(state: PinocchioMjcfState) -> tuple[list[str], tuple[str
     return lines, causes
 
 
+def _file_pose(state: PinocchioMjcfState) -> np.ndarray:
+    """Our ``q`` of the file's pose, MuJoCo's ``qpos0``: hinges and slides at their ``ref``, ball joints at the
+    identity, a free body at its ``pos`` and ``quat`` in the world."""
+    chain, q = state.chain, _home(state.chain)
+    for b in state.reading.bodies[1:]:
+        for j in b.joints:
+            k = chain.index(j.name)
+            i, t = chain.q_index[k], chain.joint_types[k]
+            if t == "floating":
+                w, x, y, z = (float(c) for c in b.quat)
+                q[i:i + 7] = [*np.asarray(b.pos, float), x, y, z, w]
+            elif t in ("revolute", "prismatic"):
+                q[i] = j.ref
+    return q
+
+
 def _body_frames(state: PinocchioMjcfState) -> list[str]:
     """The bodies whose ``BODY`` frame Pinocchio's reading places elsewhere than MuJoCo's body frame at the file's
-    pose (Pinocchio's ``q = 0``; the bodies below a free joint, which Pinocchio's ``q = 0`` puts at the origin, left
-    out), with what the measured placement matches: one of the body's joints' ``pos`` (the offset not undone in
-    the body frame: the bodies below move with it; measured on joints Pinocchio composes), a welded top-level
-    body's pose in ``<worldbody>`` dropped, a hinge's ``-ref`` about its axis not undone (a turned frame)."""
+    pose (:func:`_file_pose`, through the adapter's ``q`` map), with what the measured placement matches: one of
+    the body's joints' ``pos`` (the offset not undone in the body frame: the bodies below move with it; measured on
+    joints Pinocchio composes), a welded top-level body's pose in ``<worldbody>`` dropped, a hinge's ``-ref``
+    about its axis not undone (a turned frame)."""
     from .mjcf_reading import world_poses
     pin, model, reading = state.pin, state.model, state.reading
     data = model.createData()
-    pin.framesForwardKinematics(model, data, pin.neutral(model))            # Pinocchio's q = 0: the file's pose
+    pin.framesForwardKinematics(model, data, state.q(_file_pose(state)))
     poses = world_poses(reading)
     out = []
     for b in reading.bodies[1:]:
-        root = _root(reading, b)
-        if (root.joints and root.joints[0].type == "free") or not model.existFrame(b.name, pin.FrameType.BODY):
+        if not model.existFrame(b.name, pin.FrameType.BODY):
             continue
         H = data.oMf[model.getFrameId(b.name, pin.FrameType.BODY)]
         p, R = poses[b.index]
@@ -349,18 +364,58 @@ def _body_frames(state: PinocchioMjcfState) -> list[str]:
         c = float(np.clip((np.trace(R.T @ np.array(H.rotation)) - 1.0) / 2.0, -1.0, 1.0))
         angle, d = float(np.arccos(c)), float(np.linalg.norm(at - p))
         tol = 1e-9 * max(1.0, float(np.linalg.norm(p)))
+        dropped = " (its pose in <worldbody> dropped: the bodies below move with it)" if b.parent == 0 and \
+            not b.joints else ""
         if d > tol:
             anchor = next((j for j in b.joints if float(np.linalg.norm(at - (p + R @ j.pos))) <= tol), None)
             why = (f" (at the pos of joint {anchor.name!r}: the offset is not undone in the body frame, so the bodies "
-                   "below move with it)" if anchor is not None else
-                   " (its pose in <worldbody> dropped: the bodies below move with it)" if b.parent == 0 and not b.joints
-                   else "")
+                   "below move with it)" if anchor is not None else dropped)
             out.append(f"Pinocchio places the frame of body {b.name!r} {d:.6g} m from MuJoCo's{why}")
         if angle > 1e-9:
             ref = next((j for j in b.joints if j.type == "hinge" and abs(abs(j.ref) - angle) <= 1e-9), None)
             out.append(f"Pinocchio turns the frame of body {b.name!r} {np.degrees(angle):.6g} deg from MuJoCo's"
                        + (f" (by the ref of joint {ref.name!r}, about its axis: not undone in the body frame)" if ref
-                          else ""))
+                          else "" if d > tol else dropped))
+    return out
+
+
+def _hinge_axes(state: PinocchioMjcfState) -> list[str]:
+    """The hinges whose axis line Pinocchio's model puts elsewhere than MuJoCo's anchor at the file's pose (its
+    joint Jacobian column ``(v_O; w)`` there: the line's point nearest the origin ``w x v_O / |w|^2``) on a body
+    whose frame it places where MuJoCo does (else :func:`_body_frames` says where), named when
+    it passes through the body's origin while the anchor came from a default class (the element sets no
+    ``pos``: measured, Pinocchio's reader loses a default class's joint ``pos``)."""
+    from .mjcf_reading import world_poses
+    pin, model, reading, chain = state.pin, state.model, state.reading, state.chain
+    data = model.createData()
+    qp = state.q(_file_pose(state))
+    J = np.array(pin.computeJointJacobians(model, data, qp)).reshape(6, -1)
+    pin.framesForwardKinematics(model, data, qp)
+    poses = world_poses(reading)
+    out = []
+    for b in reading.bodies[1:]:
+        p, R = poses[b.index]
+        if model.existFrame(b.name, pin.FrameType.BODY) and float(np.linalg.norm(
+                data.oMf[model.getFrameId(b.name, pin.FrameType.BODY)].translation - p)) > 1e-9 * max(1.0, float(
+                np.linalg.norm(p))):
+            continue                                  # the body itself is placed elsewhere (_body_frames says so)
+        for j in b.joints:
+            if j.type != "hinge":
+                continue
+            col = J[:, state.perm[chain.v_index[chain.index(j.name)]]]
+            w = col[3:]
+            if float(w @ w) == 0.0:
+                continue
+            on = np.cross(w, col[:3]) / float(w @ w)
+            anchor = p + R @ j.pos
+            d = float(np.linalg.norm(np.cross(anchor - on, w))) / float(np.linalg.norm(w))
+            if d <= 1e-9 * max(1.0, float(np.linalg.norm(anchor))):
+                continue
+            origin = float(np.linalg.norm(np.cross(p - on, w))) / float(np.linalg.norm(w))
+            lost = origin <= 1e-9 * max(1.0, float(np.linalg.norm(p))) and j.element is not None \
+                and j.element.get("pos") is None
+            out.append(f"Pinocchio's axis of joint {j.name!r} passes {d:.6g} m from MuJoCo's anchor"
+                       + (" (through the body's origin: the pos its default class sets is lost)" if lost else ""))
     return out
 
 
