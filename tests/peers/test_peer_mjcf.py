@@ -42,6 +42,8 @@ ROBOT = """<mujoco model="mixed">
     <body name="box" pos="1 0 0.2" euler="0.1 0.2 0.3"><freejoint name="free"/><geom type="box" size="0.1 0.2 0.05"/>
       <body name="lid" pos="0 0 0.06"><joint name="lid" axis="0 1 0"/><geom type="box" size="0.1 0.2 0.01"/></body>
     </body>
+    <body name="puck" pos="0 1 0.3" quat="0.9 0.1 0.3 0.2"><freejoint name="puck"/><geom type="cylinder" size="0.1 0.02"/>
+    </body>
   </worldbody>
 </mujoco>
 """
@@ -54,10 +56,13 @@ def robot_file(tmp_path_factory) -> Path:
     return path
 
 
-#: MuJoCo's frames are its bodies' frames (``xpos``, ``xmat``); phasescrew's MJCF reader puts a body's link frame
-#: at its joint's anchor (``joint pos``), so the frame-level and centre-of-mass rows of an MJCF robot whose joints
-#: sit off their body's origin disagree with MuJoCo: a known bug of the reader, pinned by the strict xfail below.
+#: The frame-level and centroidal quantities. MuJoCo's frames are its bodies' frames (``xpos``, ``xmat``), which
+#: phasescrew's reader gives the frames named after the bodies; MuJoCo's centre of mass (``subtree_com[0]``)
+#: counts the bodies welded to the world (``base`` below), Pinocchio's does not: its rows are explained by the
+#: diagnosis's ``com_convention``.
 FRAME_LEVEL = set(FRAME_NAMES + CENTROIDAL_NAMES)
+#: The rows MuJoCo's centre-of-mass convention changes, and the body it counts that Pinocchio leaves out.
+COM_ROWS, WELDED = {"center_of_mass", "com_jacobian"}, "base"
 
 
 def _validate(chain, peer, **options):
@@ -72,17 +77,35 @@ def _validate(chain, peer, **options):
 def test_mujoco_reading_the_file_agrees_on_ball_free_and_composed_joints(robot_file, armature):
     chain = ps.load_mjcf(robot_file, armature=armature)
     assert set(chain.joint_types) == {"prismatic", "revolute", "spherical", "floating"}
+    assert chain.joint_types.count("floating") == 2
     report = _validate(chain, "mujoco", diagnose=False, quantities=DYNAMICS_NAMES)
     compared = [k for k, r in report.quantities.items() if r.status.value != "skipped"]
     assert {"mass_matrix", "inverse_dynamics", "forward_dynamics", "potential_energy", "space_jacobian"} <= set(compared)
     assert report.passed, {k: r.max_rel_error for k, r in report.quantities.items() if r.status.value == "failed"}
 
 
-@pytest.mark.xfail(strict=True, reason="the MJCF reader's link frames sit at the joint anchor, not at MuJoCo's body "
-                                       "frame (FRAME_LEVEL above)")
-def test_mujoco_reading_the_file_agrees_on_the_frames_and_the_centre_of_mass(robot_file):
-    report = _validate(ps.load_mjcf(robot_file), "mujoco", diagnose=False, quantities=sorted(FRAME_LEVEL))
-    assert report.passed, {k: r.max_rel_error for k, r in report.quantities.items() if r.status.value == "failed"}
+def test_mujoco_reading_the_file_agrees_on_every_body_frame_and_its_centre_of_mass_is_named_com_convention(robot_file):
+    chain = ps.load_mjcf(robot_file)
+    bodies = [n for n in chain.frame_names if "/" not in n]          # every body, joints off their origin included
+    report = _validate(chain, "mujoco", quantities=sorted(FRAME_LEVEL), frames=bodies)
+    status = {k: r.status.value for k, r in report.quantities.items() if k in FRAME_LEVEL}
+    assert {k for k, v in status.items() if v == "passed"} == set(FRAME_NAMES), status
+    assert report.quantities["frame_poses"].max_rotation_error <= 1e-12
+    assert {k for k, v in status.items() if v == "failed"} == COM_ROWS
+    for k in COM_ROWS:
+        top = report.quantities[k].diagnosis[0]
+        assert (top["hypothesis"], top["target"], top["explains"]) == ("com_convention", WELDED, True), top
+        assert "bodies welded to the world" in top["evidence"]
+
+
+def test_mujoco_has_no_frame_for_a_joint_of_the_reading_and_says_so(robot_file):
+    chain = ps.load_mjcf(robot_file)
+    assert chain.frame_index("hinge") == chain.frame_names.index("arm/hinge")   # off the body origin: its own
+    report = _validate(chain, "mujoco", diagnose=False, quantities=["frame_poses"], frames=["arm/hinge"])
+    result = report.quantities["frame_poses"]
+    assert result.status.value == "skipped"
+    assert "'arm/hinge' is joint 'hinge'" in result.reason
+    assert "xanchor" in result.reason
 
 
 def test_the_urdf_only_peers_skip_an_mjcf_robot_with_the_reason(robot_file):
@@ -105,6 +128,15 @@ def pinocchio_cases(tmp_path_factory):
                        '</worldbody>',
         "agrees": '<worldbody><body euler="10 20 30"><joint axis="1 0 0"/><geom type="box" size="0.1 0.2 0.3" '
                   'pos="0.1 0 0"/></body></worldbody>',
+        "free_ball": '<worldbody><body name="a" pos="0 0 0.5" euler="10 0 30"><freejoint name="f"/><geom size="0.1" '
+                     'pos="0.2 0 0"/><body name="b" pos="0.3 0 0"><joint name="k" type="ball" pos="0.05 0 0"/>'
+                     '<geom type="box" size="0.1 0.2 0.05"/></body></body></worldbody>',
+        "class_joint_pos": '<default><default class="c"><joint pos="0.05 0 0.02"/></default></default><worldbody>'
+                           '<body name="b" pos="0.3 0 0"><joint name="k1" class="c" axis="0 1 0"/><geom type="box" '
+                           'size="0.1 0.05 0.02" pos="0.1 0 0"/></body></worldbody>',
+        "hinge_ref": '<worldbody><body name="a" pos="0 0 0.5"><joint name="j" axis="0 1 0"/><geom size="0.1" '
+                     'pos="0.2 0 0"/><body name="b" pos="0.3 0 0"><joint name="k" axis="1 1 0" ref="20"/>'
+                     '<geom size="0.1"/></body></body></worldbody>',
     }
     out = {}
     for name, body in cases.items():
@@ -114,7 +146,26 @@ def pinocchio_cases(tmp_path_factory):
 
 
 def test_pinocchio_mjcf_agrees_where_it_reads_the_file_as_mujoco(pinocchio_cases):
-    assert _validate(ps.load_mjcf(pinocchio_cases["agrees"]), "pinocchio-mjcf").passed
+    report = _validate(ps.load_mjcf(pinocchio_cases["agrees"]), "pinocchio-mjcf")
+    assert report.passed
+    assert report.quantities["frame_poses"].status.value == "passed"
+
+
+def test_pinocchio_mjcfs_body_frames_are_mujocos_on_a_free_body_and_a_ball_joint_off_its_origin(pinocchio_cases):
+    chain = ps.load_mjcf(pinocchio_cases["free_ball"])
+    report = _validate(chain, "pinocchio-mjcf", quantities=sorted(FRAME_LEVEL), frames=list(chain.frame_names))
+    assert chain.frame_names == ("world", "a", "b/k", "b")            # b/k: Pinocchio's JOINT frame of the ball
+    assert {k for k, r in report.quantities.items() if r.status.value == "passed"} == set(FRAME_NAMES) | COM_ROWS
+
+
+def test_pinocchio_mjcf_turning_a_body_frame_by_a_hinges_ref_is_named_and_the_dynamics_agree(pinocchio_cases):
+    report = _validate(ps.load_mjcf(pinocchio_cases["hinge_ref"]), "pinocchio-mjcf")
+    failed = {k for k, r in report.quantities.items() if r.status.value == "failed"}
+    assert failed <= set(FRAME_NAMES)                                  # LOCAL and the poses; the dynamics agree
+    assert "frame_poses" in failed
+    assert "frame_jacobian_world" not in failed
+    evidence = report.quantities["frame_poses"].diagnosis[0]["evidence"]
+    assert "turns the frame of body 'b' 20 deg from MuJoCo's (by the ref of joint 'k'" in evidence
 
 
 def test_pinocchio_mjcf_losing_a_default_class_mass_is_named_and_explains_the_row(pinocchio_cases):
@@ -168,8 +219,11 @@ def test_conformance_on_an_mjcf_file_and_a_conversion_writes_the_matrix_and_the_
                "--out", str(tmp_path / "a")], stdout=out, stderr=err)
     doc = json.loads((tmp_path / "a" / "conformance.json").read_text())
     assert rc == 0
-    assert {r["status"] for r in doc["rows"] if r["peer"] == "mujoco" and r["quantity"] not in FRAME_LEVEL} <= {
-        "passed", "skipped"}
+    rows = {r["quantity"]: r for r in doc["rows"] if r["peer"] == "mujoco"}
+    assert {k for k, r in rows.items() if r["status"] not in ("passed", "skipped")} == COM_ROWS
+    assert {rows[k]["status"] for k in FRAME_NAMES} == {"passed"}
+    assert all(rows[k]["diagnosis"][0]["hypothesis"] == "com_convention" and rows[k]["diagnosis"][0]["explains"]
+               for k in COM_ROWS)
     rc = main(["conformance", "ur5", "--mjcf", "mujoco", "--peers", "mujoco", "--samples", "4", "--no-isolate",
                "--out", str(tmp_path / "b")], stdout=out, stderr=err)
     conversion = json.loads((tmp_path / "b" / "conversion.json").read_text())
@@ -178,3 +232,13 @@ def test_conformance_on_an_mjcf_file_and_a_conversion_writes_the_matrix_and_the_
     assert (tmp_path / "b" / "converted.xml").is_file()
     assert "conversion changes the dynamics" in out.getvalue()
     np.testing.assert_array_less(0, [conversion["dynamics"]["mass_matrix"]])
+
+
+def test_pinocchio_mjcf_losing_a_default_class_joint_pos_is_named_on_the_frames_and_the_dynamics(pinocchio_cases):
+    report = _validate(ps.load_mjcf(pinocchio_cases["class_joint_pos"]), "pinocchio-mjcf")
+    for k in ("mass_matrix", "frame_poses", "center_of_mass"):
+        assert report.quantities[k].status.value == "failed", k
+        evidence = report.quantities[k].diagnosis[0]["evidence"]
+        assert "axis of joint 'k1' passes 0.0538516 m from MuJoCo's anchor (through the body's origin: the pos its " \
+               "default class sets is lost)" in evidence, (k, evidence)
+
