@@ -21,11 +21,14 @@ where the paper writes ``N_i^-1 P_i`` the engine uses the twist ``V_i`` it
 stands for (:mod:`phasescrew.paper.literal` evaluates the printed forms).
 
 Backends (:mod:`.backend`): every function above runs either the compiled
-kernels (:mod:`.compiled`, the default: the same formulas as fused
-per-state loops, numba, threaded) or the numpy engine described here, the
-readable statement of the formulas and the kernels' cross-check:
-``backend="numpy"`` on a call, :func:`set_backend` / :func:`use_backend`, or
-``PHASESCREW_BACKEND=numpy``.
+kernels (:mod:`.compiled`: the same formulas as fused per-state loops,
+numba, threaded) or the numpy engine described here, the readable
+statement of the formulas and the kernels' cross-check. The default,
+``"auto"``, serves small work with the numpy engine (no numba import, no
+compile) and loads the kernels once the work pays for them
+(:mod:`._auto`); :func:`backend_info` says which served each function.
+``backend="numpy"`` or ``"compiled"`` on a call, :func:`set_backend` /
+:func:`use_backend`, or ``PHASESCREW_BACKEND`` choose one.
 
 Implementation of the numpy engine: states are processed in chunks of
 ``B`` states whose scratch arrays, about :data:`CHUNK_BYTES` in all, are
@@ -49,7 +52,8 @@ from . import dynamics as _dynamics
 from . import hamiltonian as _hamiltonian
 from . import kinematics as _kinematics
 from ._batch import CHUNK_BYTES
-from .backend import BACKENDS, get_backend, set_backend, use_backend, dispatching, numpy_only
+from .backend import BACKENDS, CHOICES, BackendInfo, backend_info, get_backend, set_backend, use_backend, dispatching, \
+    numpy_only
 from .compiled import num_threads, set_num_threads
 
 # The public functions: the numpy engine's, dispatched to the selected backend (see .backend).
@@ -90,5 +94,6 @@ __all__ = [
     "dH_dp", "dH_dq", "momentum_rate", "forward_dynamics", "total_momentum", "neutral_configuration", "integrate",
     "inverse_dynamics_derivatives", "gravity_torque_derivative", "mass_matrix_derivative",
     "forward_dynamics_derivatives", "momentum_rate_derivatives", "phase_flow_jacobian",
-    "CHUNK_BYTES", "BACKENDS", "get_backend", "set_backend", "use_backend", "num_threads", "set_num_threads",
+    "CHUNK_BYTES", "BACKENDS", "CHOICES", "get_backend", "set_backend", "use_backend", "backend_info", "BackendInfo",
+    "num_threads", "set_num_threads",
 ]

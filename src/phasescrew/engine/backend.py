@@ -1,20 +1,35 @@
-"""Which engine computes: the compiled kernels (default) or the numpy engine.
+"""Which engine computes: ``"auto"`` (the default), the compiled kernels, or the numpy engine.
 
 Every dynamics and kinematics function of :mod:`phasescrew.engine` (and of
-``phasescrew``) takes ``backend="compiled" | "numpy"`` (keyword); without it
-the process-wide choice applies: :func:`set_backend` (or the context manager
-:func:`use_backend`), initially the environment variable
-``PHASESCREW_BACKEND``, else ``"compiled"``.
+``phasescrew``) takes ``backend="auto" | "compiled" | "numpy"`` (keyword);
+without it the process-wide choice applies: :func:`set_backend` (or the
+context manager :func:`use_backend`), initially the environment variable
+``PHASESCREW_BACKEND``, else ``"auto"``. :data:`BACKENDS` names the two
+engines; :data:`CHOICES` adds ``"auto"``.
 
 * ``"numpy"``: the numpy engine (:mod:`.dynamics`, :mod:`.hamiltonian`,
   :mod:`.kinematics`), the readable statement of the paper's formulas,
-  batched with numpy; the cross-check of the kernels.
+  batched with numpy; the cross-check of the kernels. It starts at once.
 * ``"compiled"``: :mod:`.compiled`, the same formulas as fused per-state
   loops compiled by numba (cached on disk; numba is imported at the first
   compiled call, so ``import phasescrew`` does not import it), threaded over
   the batch (``PHASESCREW_NUM_THREADS``). Results agree with the numpy
   engine's to about 1e-15 relative (tested to 1e-13 on every robot); the
-  functions that solve ``M x = y`` agree within ``cond(M)`` times that.
+  functions that solve ``M x = y`` agree within ``cond(M)`` times that. A
+  kernel that is not in the disk cache compiles at its first call (one line on
+  stderr says so, :mod:`.compiled._compile`).
+* ``"auto"``: each call chooses (:mod:`._auto`). A call whose kernels are
+  loaded runs them. Until then calls are served by the numpy engine, without
+  importing numba, while the numpy work done so far plus this call's is
+  estimated below :data:`._auto.THRESHOLD_SECONDS` (the measured cost of
+  loading the compiled kernels in a fresh process); the call that crosses it
+  loads the kernels it needs from the disk cache and runs them, or, when they
+  are not in the cache, starts compiling them in the background (worker
+  processes) and is served by the numpy engine, as is every later call until
+  they are ready: no call waits for a compile. :func:`backend_info` says what
+  served each function. Two calls with the same inputs may therefore be
+  served by different engines, whose results differ in the last bits; name
+  the backend where the bits matter.
 
 Both take the same arguments and return the same shapes; both also take
 ``out=``, an array of the result's shape to write into (the compiled
@@ -36,24 +51,30 @@ from contextlib import contextmanager
 
 from .. import _workers
 from ..errors import InvalidInputError
+from . import _auto
+from ._auto import BackendInfo, backend_info, numpy_seconds
 from ._inputs import check_call, into_out
 
-__all__ = ["BACKENDS", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend", "dispatching", "numpy_only"]
+__all__ = ["BACKENDS", "CHOICES", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend", "dispatching",
+           "numpy_only", "backend_info", "BackendInfo", "resolve", "prepare", "numpy_seconds"]
 
+#: The two engines.
 BACKENDS = ("compiled", "numpy")
-DEFAULT_BACKEND = "compiled"
+#: What ``backend=`` (and :func:`set_backend`, ``PHASESCREW_BACKEND``) accept.
+CHOICES = ("auto",) + BACKENDS
+DEFAULT_BACKEND = "auto"
 _current: str | None = None
 _compiled = None
 
 
 def _checked(name, where: str) -> str:
-    if name not in BACKENDS:
-        raise InvalidInputError(f"{where} must be one of {', '.join(map(repr, BACKENDS))}, got {name!r}")
+    if name not in CHOICES:
+        raise InvalidInputError(f"{where} must be one of {', '.join(map(repr, CHOICES))}, got {name!r}")
     return name
 
 
 def get_backend() -> str:
-    """The process-wide backend: the last :func:`set_backend`, else ``PHASESCREW_BACKEND``, else ``"compiled"``."""
+    """The process-wide setting: the last :func:`set_backend`, else ``PHASESCREW_BACKEND``, else ``"auto"``."""
     global _current
     if _current is None:
         raw = os.environ.get("PHASESCREW_BACKEND", "").strip()
@@ -62,7 +83,7 @@ def get_backend() -> str:
 
 
 def set_backend(name: str) -> str:
-    """Make ``name`` (``"compiled"`` or ``"numpy"``) the process-wide backend; returns the previous one."""
+    """Make ``name`` (``"auto"``, ``"compiled"`` or ``"numpy"``) the process-wide backend; returns the previous one."""
     global _current
     previous = get_backend()
     _current = _checked(name, "backend")
@@ -89,13 +110,44 @@ def _compiled_api():
 
 def _preload_for_children() -> None:
     """Before phasescrew forks workers (:data:`phasescrew._workers.BEFORE_FORK`): with the compiled backend
-    selected, import numba and load every kernel here, once, so that the children inherit them instead of
-    each paying about 0.4 s (``validate --jobs`` forks one child per robot)."""
+    selected, import numba and load every kernel here, once (the missing ones compiled in parallel worker
+    processes), so that the children inherit them instead of each paying about 0.4 s (``validate --jobs`` forks
+    one child per robot). With ``"auto"`` the children inherit what is loaded, and choose for themselves."""
     if get_backend() == "compiled":
         _compiled_api().warm_up()
 
 
 _workers.BEFORE_FORK.append(_preload_for_children)
+
+
+def resolve(function: str, chain, states: int, backend: str | None = None, *,
+            work_seconds: float | None = None) -> str:
+    """The engine (``"compiled"`` or ``"numpy"``) to pin for ``function`` on ``states`` states of ``chain`` under
+    ``backend`` (default :func:`get_backend`): for a caller that computes one quantity in several calls (the
+    harness's chunks), so that one engine computes every chunk.
+
+    Under ``"auto"``: the compiled kernels when they are loaded, or when ``work_seconds`` (the numpy seconds
+    of the caller's whole run; default this quantity's, :func:`._auto.numpy_seconds`) reach
+    :data:`._auto.THRESHOLD_SECONDS` and the kernels are in the disk cache (loaded here, now); else the numpy
+    engine. Nothing compiles for it, in the foreground or the background (a run cannot know it will live long
+    enough to use a background compile; ``phasescrew warm-up`` fills the cache), and the process's budget of
+    numpy work (:mod:`._auto`) is neither counted nor changed."""
+    which = get_backend() if backend is None else _checked(backend, "backend")
+    if which != "auto":
+        return which
+    if work_seconds is None:
+        work_seconds = numpy_seconds(function, chain, states)
+    return _auto.choose(function, chain, states, work_seconds=work_seconds)
+
+
+def prepare(functions, jobs: int | None = None) -> list[str]:
+    """Load the compiled kernels of ``functions`` (public function names) in this process, compiling those the
+    disk cache lacks first, in up to ``jobs`` worker processes (one line on stderr says so); returns the
+    kernels compiled. For a caller that pinned the compiled backend for several functions (the harness):
+    their kernels compile side by side instead of one after the other at their first calls."""
+    from .compiled import _catalog
+    kernels = [k for f in functions for k in _catalog.kernels_of(f)[:1]]
+    return _compiled_api().load_kernels(kernels, jobs) if kernels else []
 
 
 def _into_outs(chain, result, out):
@@ -118,6 +170,9 @@ def dispatching(numpy_function):
     def function(chain, *args, out=None, backend=None, **kwargs):
         which = get_backend() if backend is None else _checked(backend, "backend")
         args = _checked_arguments(name, names, chain, args, kwargs)
+        if which == "auto":
+            which = _auto.choose(name, chain, _auto.states_of(args))
+        _auto.served(name, which)
         if which == "compiled":
             kernel = getattr(_compiled_api(), name, None)
             if kernel is not None:
@@ -129,7 +184,7 @@ def dispatching(numpy_function):
     function.__name__ = function.__qualname__ = name
     function.__module__ = "phasescrew.engine"
     function.__doc__ = (numpy_function.__doc__ or "").rstrip() + (
-        "\n\n    ``backend``: ``\"compiled\"`` or ``\"numpy\"`` (default :func:`phasescrew.engine.get_backend`); "
+        "\n\n    ``backend``: ``\"auto\"``, ``\"compiled\"`` or ``\"numpy\"`` (default :func:`phasescrew.engine.get_backend`); "
         "``out``: an array\n    of the result's shape to write into (see :mod:`phasescrew.engine.backend`).\n")
     function.numpy = numpy_function
     return function

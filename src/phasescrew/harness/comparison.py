@@ -33,6 +33,7 @@ works on). The results do not depend on the chunk size, bit for bit.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from collections.abc import Sequence
@@ -55,7 +56,8 @@ from .states import state_chunks
 from .values import ExtraBase, quantity_value
 
 __all__ = ["Comparison", "run_comparison", "compare_values", "checked_settings", "plan", "chunk_states", "check_memory",
-           "memory_available", "CHUNK_BYTES", "SINGULAR_REFERENCE", "EXTRA_BASE", "extra_base", "fixed_block"]
+           "memory_available", "CHUNK_BYTES", "SINGULAR_REFERENCE", "EXTRA_BASE", "extra_base", "fixed_block",
+           "engine_backends"]
 
 #: About how many bytes of arrays one chunk of states may hold (states, reference, implementation values).
 CHUNK_BYTES = 64 * 2 ** 20
@@ -138,6 +140,9 @@ class Comparison:
     #: solve quantity -> the componentwise error bound of its solve relative to its scale
     #: (:func:`~phasescrew.reference.precision.solve_weight` / scale: the precision band's amplification)
     solve_amplification: dict = field(default_factory=dict)
+    #: phasescrew's engine only: compared quantity -> the engine that computed it ("compiled" or "numpy",
+    #: chosen once per run, :func:`engine_backends`)
+    backends: dict = field(default_factory=dict)
 
     @property
     def retained(self) -> int:
@@ -364,6 +369,32 @@ def _condition_note(chain: Chain, max_cond: float, tolerance: float) -> str:
     return note
 
 
+def _engine_function(name: str) -> str:
+    """The public engine function behind a registry quantity (its tuple function for ``dtau_dq`` and the like)."""
+    source = BY_NAME[name].tuple_function
+    return source[0] if source is not None else name
+
+
+def engine_backends(chain: Chain, implementation: Any, todo, dtodo, samples: int, n_deriv: int | None) -> dict:
+    """Quantity -> the engine that computes it in this run, when ``implementation`` is phasescrew's engine
+    (else empty): chosen once per run (:func:`phasescrew.engine.backend.resolve`), so that every chunk of a
+    quantity, in this process or in a ``jobs`` worker, is computed by the same engine, and the report can say
+    which. Under ``"auto"`` the values and the derivatives are each weighed as a whole (the numpy seconds of
+    all their quantities on ``samples``, resp. ``n_deriv``, states); the kernels the run pins are loaded here
+    (those the cache lacks compiled side by side in worker processes, :func:`phasescrew.engine.backend.prepare`)."""
+    from .. import engine
+    if implementation is not engine:
+        return {}
+    out: dict[str, str] = {}
+    for names, states in ((todo, samples), (dtodo, n_deriv or 0)):
+        functions = {k: _engine_function(k) for k in names}
+        work = sum(engine.backend.numpy_seconds(f, chain, states) for f in set(functions.values()))
+        for k, f in functions.items():
+            out[k] = engine.backend.resolve(f, chain, states, work_seconds=work)
+    engine.backend.prepare(sorted({_engine_function(k) for k, b in out.items() if b == "compiled"}))
+    return out
+
+
 def _given(values: dict, todo, samples: int, chain: Chain) -> dict:
     """``values`` (quantity -> ``(samples, ...)`` arrays, e.g. computed elsewhere) checked against the registry."""
     out = {}
@@ -422,6 +453,10 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     size = samples if given is not None else int(chunk or chunk_states(chain, todo))
     size = min(size, samples)
     reference = PinocchioReference(chain)
+    pins = engine_backends(chain, implementation, todo, dtodo, samples, n_deriv) if given is None else {}
+    for group in ((todo, dtodo) if isolate else ()):     # one engine for each call of the child
+        if len({pins[k] for k in group if k in pins}) > 1:
+            pins.update(dict.fromkeys([k for k in group if k in pins], "numpy"))
     bound = None
     if given is None and not isolate:
         bound = bind(implementation, chain)
@@ -465,11 +500,15 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
         elif isolate:
             from .isolate import isolated_values
             left = None if deadline is None or start == 0 else max(1e-3, deadline - time.monotonic())
-            ours = isolated_values(implementation, chain, live, inputs, timeout=timeout if start == 0 else left,
-                                   printed=printed, limit=timeout)
+            with _pinned(pins, live):
+                ours = isolated_values(implementation, chain, live, inputs, timeout=timeout if start == 0 else left,
+                                       printed=printed, limit=timeout)
         else:
             with capture_messages() as logged:     # what it logs (Drake's parser warnings): evidence
-                ours = {k: quantity_value(bound, k, chain, inputs, extended=True) for k in live}
+                ours = {}
+                for k in live:
+                    with _pinned(pins, (k,)):
+                        ours[k] = quantity_value(bound, k, chain, inputs, extended=True)
             messages.extend(logged)
         t_ours += time.perf_counter() - t1
         for k in live:
@@ -495,7 +534,7 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
         n_deriv = min(n_deriv, int(first[0]["q"].shape[0]))
         t0 = time.perf_counter()
         derivatives = _derivatives(chain, implementation, dtodo, first[0], n_deriv, reference, given, bound,
-                                   isolate, deadline, printed, skipped, notes)
+                                   isolate, deadline, printed, skipped, notes, pins)
         t_ours += derivatives.pop("seconds")
         t_ref += time.perf_counter() - t0
     for k in listed:
@@ -521,7 +560,21 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     return Comparison(chain, label, samples, seed, tolerance, tuple(wanted), results, errors, inputs, ref,
                       {k: v for k, v in ours.items() if k in results}, tuple(notes), max_cond,
                       {"implementation": t_ours, "pinocchio": t_ref}, n_chunks, n_deriv, derivatives, tuple(printed + messages),
-                      {k: _amplification(w, results[k].scale) for k, w in weights.items() if k in results})
+                      {k: _amplification(w, results[k].scale) for k, w in weights.items() if k in results},
+                      {k: b for k, b in pins.items() if k in results and results[k].status is not Status.SKIPPED})
+
+
+@contextlib.contextmanager
+def _pinned(pins: dict, names):
+    """Within the block phasescrew's engine computes ``names`` with the engine pinned for them (:func:`engine_backends`;
+    one engine for all of them), else as it would."""
+    which = {pins[k] for k in names if k in pins}
+    if len(which) != 1:
+        yield
+        return
+    from .. import engine
+    with engine.use_backend(which.pop()):
+        yield
 
 
 def _extra_base_results(chain: Chain, results: dict, ends: dict, shapes: dict, tallies: dict, notes: list) -> None:
@@ -547,7 +600,8 @@ def _extra_base_results(chain: Chain, results: dict, ends: dict, shapes: dict, t
 
 
 def _derivatives(chain: Chain, implementation: Any, names: list, first_inputs: dict, n: int, reference,
-                 given, bound, isolate: bool, deadline, printed: list, skipped: dict, notes: list) -> dict:
+                 given, bound, isolate: bool, deadline, printed: list, skipped: dict, notes: list,
+                 pins: dict) -> dict:
     """The derivative quantities ``names`` on the first ``n`` states: ``{"inputs", "reference", "values",
     "seconds"}`` (the implementation's seconds). Those that solve with ``M`` are skipped, with a note, where
     Pinocchio's ``M`` is numerically singular at one of these states."""
@@ -567,10 +621,14 @@ def _derivatives(chain: Chain, implementation: Any, names: list, first_inputs: d
     elif isolate:
         from .isolate import isolated_values
         left = None if deadline is None else max(1e-3, deadline - time.monotonic())
-        ours = isolated_values(implementation, chain, names, inputs, timeout=left, printed=printed, limit=left)
+        with _pinned(pins, names):
+            ours = isolated_values(implementation, chain, names, inputs, timeout=left, printed=printed, limit=left)
     else:
         how = derivative_checks.coordinates(implementation)
-        ours = {k: quantity_value(bound, k, chain, inputs, coordinates=how) for k in names}
+        ours = {}
+        for k in names:
+            with _pinned(pins, (k,)):
+                ours[k] = quantity_value(bound, k, chain, inputs, coordinates=how)
     return {"inputs": inputs, "reference": {k: ref[k] for k in names}, "values": ours,
             "seconds": time.perf_counter() - t1}
 

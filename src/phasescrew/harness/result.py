@@ -111,6 +111,7 @@ class QuantityResult:
     dtype: str | None = None
     precision_tolerance: float | None = None
     agrees_at_precision: bool = False
+    backend: str | None = None          # phasescrew's engine only: "compiled" or "numpy", the engine that computed it
 
     @property
     def passed(self) -> bool | None:
@@ -131,6 +132,8 @@ class QuantityResult:
         if self.dtype is not None:
             out.update(dtype=self.dtype, precision_tolerance=self.precision_tolerance,
                        agrees_at_precision=bool(self.agrees_at_precision))
+        if self.backend is not None:
+            out["backend"] = self.backend
         return out
 
     def _derivative_fields(self) -> dict:

@@ -117,6 +117,9 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
     chain, results, notes = comparison.chain, dict(comparison.results), list(comparison.notes)
     results = precision_verdicts(results, getattr(implementation, "DTYPE", DEFAULT_DTYPE), chain.nv,
                                  comparison.solve_amplification)
+    for k, engine_name in comparison.backends.items():       # phasescrew's engine: which of its engines computed
+        if k in results:
+            results[k] = dataclasses.replace(results[k], backend=engine_name)
     t2 = time.perf_counter()
     searched = None
     failing = any(results[k].status is Status.FAILED for k in NAMES if k in results)   # values: their diagnosis
@@ -179,7 +182,8 @@ def precision_verdicts(results: dict, dtype, dof: int, condition) -> dict:
 
 
 def _backend_setting(implementation) -> dict:
-    """``{"backend": ...}`` when phasescrew's own engine was validated (which of its backends computed)."""
+    """``{"backend": ...}`` when phasescrew's own engine was validated: the setting (``"auto"``, ``"compiled"``
+    or ``"numpy"``); each compared quantity's ``backend`` says which engine computed it."""
     from .. import engine
     return {"backend": engine.get_backend()} if implementation is engine else {}
 

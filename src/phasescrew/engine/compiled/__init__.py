@@ -8,14 +8,16 @@ engine's model (:mod:`._table`); mimic joints, shape checks and errors are the
 numpy engine's (:mod:`.api`). Threads, the on-disk cache and fork safety:
 :mod:`._runtime`; where the cache lives and how it is checked:
 :mod:`._diskcache` (:func:`cache_folder`; delete that folder to clear it).
+Compiling (the line on stderr, worker processes, the background): :mod:`._compile`; the
+kernels by name and the functions they serve: :mod:`._catalog`.
 Importing this package does not import numba; the first compiled call does.
 """
 
 from ._runtime import CHUNKS_PER_THREAD, MIN_JOINT_STATES_PER_THREAD, cache_folder, num_threads, set_num_threads
 from .api import *  # noqa: F401,F403
 from .api import __all__ as _api_all
-from .api import warm_up
+from .api import load_kernels, warm_up
 
-__all__ = ["num_threads", "set_num_threads", "warm_up", "cache_folder", "CHUNKS_PER_THREAD", "MIN_JOINT_STATES_PER_THREAD",
-           *_api_all]
+__all__ = ["num_threads", "set_num_threads", "warm_up", "load_kernels", "cache_folder", "CHUNKS_PER_THREAD",
+           "MIN_JOINT_STATES_PER_THREAD", *_api_all]
 

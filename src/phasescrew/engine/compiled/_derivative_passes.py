@@ -2,7 +2,7 @@
 
 One forward pass (parents first: twists ``V_j``, accelerations ``A_j = dV_j/dt - a_g``, body forces
 ``f_j = N_j A_j + {V_j, N_j V_j}``, the 6x6 ``D_j = -N_j ad(V_j) - ad(V_j)^T N_j + X(N_j V_j)`` and, per
-column, ``z_c = [s_c, V_l]``, ``y_c = [s_c, A_l] - [z_c, V_l]``, ``e_c = [V_j + V_l, s_c]``), one backward
+column, ``z_c = [s_c, V_l]``, ``y_c = [s_c, A_l] - [z_c, V_l]``, ``e_c = [V_j + V_l, s_c] = [V_j, s_c] - z_c``), one backward
 pass (children first: the composites ``N^c``, ``D^c``, ``F`` and per column ``r_c = N^c s_c``,
 ``t_c = D^c^T s_c``, ``wq_c = -{s_c, F} + N^c y_c + D^c z_c``, ``wv_c = N^c e_c + D^c s_c``), then the
 pairs of related columns: for ``k`` in ``i``'s joint or above it ``dq[i, k] = -(r_i . y_k + t_i . z_k)``,
@@ -118,11 +118,12 @@ def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v
             z = bracket(s0, s1, s2, s3, s4, s5, l0, l1, l2, l3, l4, l5)
             y = bracket(s0, s1, s2, s3, s4, s5, b0, b1, b2, b3, b4, b5)
             zz = bracket(z[0], z[1], z[2], z[3], z[4], z[5], l0, l1, l2, l3, l4, l5)
-            e = bracket(V0 + l0, V1 + l1, V2 + l2, V3 + l3, V4 + l4, V5 + l5, s0, s1, s2, s3, s4, s5)
             _set6(Z, c, z)
             Y[c, 0], Y[c, 1], Y[c, 2] = y[0] - zz[0], y[1] - zz[1], y[2] - zz[2]
             Y[c, 3], Y[c, 4], Y[c, 5] = y[3] - zz[3], y[4] - zz[4], y[5] - zz[5]
-            _set6(E, c, e)
+            # e = [V_j + V_l, s] = [V_j, s] - [s, V_l] = d - z (one bracket fewer)
+            E[c, 0], E[c, 1], E[c, 2] = d[0] - z[0], d[1] - z[1], d[2] - z[2]
+            E[c, 3], E[c, 4], E[c, 5] = d[3] - z[3], d[4] - z[4], d[5] - z[5]
         Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5] = V0, V1, V2, V3, V4, V5
         Ab[j, 0], Ab[j, 1], Ab[j, 2], Ab[j, 3], Ab[j, 4], Ab[j, 5] = A0, A1, A2, A3, A4, A5
         m = jflt[j, MASS]
@@ -185,16 +186,25 @@ def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v
             for k in range(6):
                 Fb[par, k] += Fb[j, k]
     for i in range(nv):
+        # column i's vectors held in locals: the stores into dq, dv below could alias R, T, WQ, WV for the
+        # compiler, which would reload them for every pair otherwise
+        r0, r1, r2, r3, r4, r5 = R[i, 0], R[i, 1], R[i, 2], R[i, 3], R[i, 4], R[i, 5]
+        t0, t1, t2 = T[i, 0], T[i, 1], T[i, 2]
+        q0, q1, q2, q3, q4, q5 = WQ[i, 0], WQ[i, 1], WQ[i, 2], WQ[i, 3], WQ[i, 4], WQ[i, 5]
+        w0, w1, w2, w3, w4, w5 = WV[i, 0], WV[i, 1], WV[i, 2], WV[i, 3], WV[i, 4], WV[i, 5]
         ji = colj[i]
         J = ji
         while J >= 0:
             vj = jint[J, VI]
             for k in range(vj, vj + jint[J, NV]):
-                dq[i, k] = -(_dot6(R, i, Y, k) + T[i, 0] * Z[k, 0] + T[i, 1] * Z[k, 1] + T[i, 2] * Z[k, 2])
-                dv[i, k] = _dot6(R, i, E, k) + T[i, 0] * sw[k, 0] + T[i, 1] * sw[k, 1] + T[i, 2] * sw[k, 2]
+                k0, k1, k2, k3, k4, k5 = sw[k, 0], sw[k, 1], sw[k, 2], sw[k, 3], sw[k, 4], sw[k, 5]
+                dq[i, k] = -((r0 * Y[k, 0] + r1 * Y[k, 1] + r2 * Y[k, 2] + r3 * Y[k, 3] + r4 * Y[k, 4]
+                              + r5 * Y[k, 5]) + (t0 * Z[k, 0] + t1 * Z[k, 1] + t2 * Z[k, 2]))
+                dv[i, k] = ((r0 * E[k, 0] + r1 * E[k, 1] + r2 * E[k, 2] + r3 * E[k, 3] + r4 * E[k, 4]
+                             + r5 * E[k, 5]) + (t0 * k0 + t1 * k1 + t2 * k2))
                 if J != ji:
-                    dq[k, i] = -_dot6(sw, k, WQ, i)
-                    dv[k, i] = _dot6(sw, k, WV, i)
+                    dq[k, i] = -(k0 * q0 + k1 * q1 + k2 * q2 + k3 * q3 + k4 * q4 + k5 * q5)
+                    dv[k, i] = k0 * w0 + k1 * w1 + k2 * w2 + k3 * w3 + k4 * w4 + k5 * w5
             J = jint[J, PARENT]
 
 

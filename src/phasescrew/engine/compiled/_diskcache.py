@@ -49,6 +49,20 @@ Pruning
     a half-removed folder. Pruning never fails a run: whatever it cannot
     remove stays. A phasescrew version that still uses such a folder (one
     that does not touch ``last-used``) compiles its kernels there again.
+    A compile worker's private root (``.build-*``, below) left by a killed
+    process is removed after a day.
+
+Compile workers
+    Kernels compiled in worker processes (:mod:`._compile`: in parallel, or
+    in the background while the numpy backend serves) are compiled into a
+    private root each (``<root>/.build-*``: no lock is shared while they
+    compile), self-tested there, and then adopted into the folder under its
+    lock (:meth:`KernelCache.adopt`: every function the folder lacks, copied
+    file by file, atomically, and recorded). A kernel's own files hold the
+    code of every per-state pass it calls, so the passes' files are only what
+    later compiles start from. :meth:`KernelCache.has_kernel` tells from the
+    manifest alone, without importing numba, whether a kernel would load or
+    compile.
 """
 
 from __future__ import annotations
@@ -67,7 +81,7 @@ from ..._io import atomic_write_text
 from ...errors import PhasescrewError
 
 __all__ = ["CACHE_ENV", "cache_root", "cache_folder", "source_fingerprint", "KernelCache", "function_of",
-           "prune_unused", "PRUNE_AFTER_DAYS"]
+           "prune_unused", "PRUNE_AFTER_DAYS", "BUILD_PREFIX"]
 
 CACHE_ENV = "PHASESCREW_CACHE_DIR"
 MANIFEST = "manifest.json"
@@ -77,6 +91,9 @@ LAST_USED = "last-used"
 PRUNE_AFTER_DAYS = 30
 _FOLDER_PREFIX = "kernels-"
 _DELETING = ".deleting-"
+#: Private cache roots of compile worker processes (:mod:`._compile`), in the root; removed after a day if left.
+BUILD_PREFIX = ".build-"
+_BUILD_DAYS = 1.0
 _HERE = Path(__file__).resolve().parent
 # numba's file names: ``<module>.<qualname>-<line>.py<ver>.nbi`` (the index) and ``...<ver>.<N>.nbc`` (object code).
 _NUMBA_FILE = re.compile(r"^(?P<function>.+?)(?:\.\d+)?\.(?:nbi|nbc)$")
@@ -244,6 +261,36 @@ class KernelCache:
             self._write_manifest(kept)
         return gone
 
+    def has_kernel(self, name: str) -> bool:
+        """Whether the manifest records kernel ``name``'s index and object code (checked, so it loads without a
+        compile, unless a file was damaged since: :meth:`verify` then discards it). Reads no numba file."""
+        pattern = re.compile(rf"^(?:.*/)?(?:kernels|derivative_kernels)\.{re.escape(name)}-\d+\.py\d+\.")
+        seen = {rel.rsplit(".", 1)[-1] for rel in self.read_manifest() if pattern.match(rel)}
+        return "nbi" in seen and "nbc" in seen
+
+    def adopt(self, source: Path) -> list[str]:
+        """Copy into this folder every function of the kernel folder ``source`` that this one lacks (a compile
+        worker's private folder, :mod:`._compile`), each file atomically, and record their checksums; returns
+        the files copied. A function present here is left as it is (its index and object code belong together;
+        a kernel's own files hold the code of every pass it calls). Call under :meth:`locked`."""
+        source = Path(source)
+        here = {function_of(rel) for rel in self.files()}
+        theirs = KernelCache(source)
+        copied = []
+        before = self.snapshot()
+        recorded = theirs.read_manifest()
+        for rel in theirs.files():
+            if function_of(rel) in here or rel not in recorded:     # ours already, or not checked there
+                continue
+            target = self.folder / rel
+            target.parent.mkdir(parents=True, exist_ok=True)
+            tmp = target.with_name(f"{target.name}.tmp.{os.getpid()}")
+            shutil.copyfile(source / rel, tmp)
+            os.replace(tmp, target)
+            copied.append(rel)
+        self.record(before)
+        return copied
+
     def snapshot(self) -> dict[str, tuple[int, int]]:
         """``{file: (mtime_ns, size)}`` now: :meth:`record` re-checksums what changed after it."""
         out = {}
@@ -302,6 +349,11 @@ def prune_unused(root, keep, days: float = PRUNE_AFTER_DAYS, now: float | None =
     except OSError:
         return removed
     for path in entries:
+        if path.name.startswith(BUILD_PREFIX):          # a compile worker's folder left by a killed process
+            with contextlib.suppress(OSError):
+                if now - os.stat(path).st_mtime >= _BUILD_DAYS * 86400.0:
+                    shutil.rmtree(path, ignore_errors=True)
+            continue
         if not path.name.startswith(_FOLDER_PREFIX) or path.name == keep.name:
             continue
         try:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from ._state import (HELPER, PASS, apply_inertia, body_inertia, bracket, cobracket, first_moment, joint_frame,
+from ._state import (HELPER, PASS, apply_inertia, body_inertia, bracket, cobracket, first_moment, flag, joint_frame,
                      joint_screws)
 from ._table import MASS, MC, NV, PARENT, REF, VI
 
@@ -47,7 +47,7 @@ def gravity_columns(jint, jflt, grav, sw, hc, j, out):
 @njit(**PASS)
 def gravity_state(jint, jflt, cols, grav, q, out, fr, sw, bi, o, tmp):
     """``g_i = -s_i . G^c_i`` (eqs. 40-41 at rest; ``= dE_p/dq``), ``G^c`` from the subtree's first moment."""
-    kinematics(jint, jflt, cols, q, fr, sw, bi, o, tmp, False)
+    kinematics(jint, jflt, cols, q, fr, sw, bi, o, tmp, flag(False, q))
     out[:] = 0.0
     for j in range(jint.shape[0] - 1, -1, -1):
         gravity_columns(jint, jflt, grav, sw, bi, j, out)
@@ -158,7 +158,7 @@ def mass_state(jint, jflt, cols, colj, lam, q, fr, sw, bi, bc, o, tmp, M):
 
     Only the entries of related columns are written: ``M`` must hold zeros elsewhere.
     """
-    kinematics(jint, jflt, cols, q, fr, sw, bi, o, tmp, True)
+    kinematics(jint, jflt, cols, q, fr, sw, bi, o, tmp, flag(True, q))
     composite(jint, bi, bc)
     mass_lower(jflt, colj, lam, sw, bc, M)
     for c in range(M.shape[0]):
@@ -183,7 +183,7 @@ def coriolis_state(jint, jflt, cols, colj, lam, q, v, out, fr, sw, bi, Vb, sd, K
     Only the entries of related columns are written: ``out`` must hold zeros elsewhere.
     """
     n = jint.shape[0]
-    kinematics(jint, jflt, cols, q, fr, sw, bi, o, tmp, True)
+    kinematics(jint, jflt, cols, q, fr, sw, bi, o, tmp, flag(True, q))
     for j in range(n):
         twist(jint, sw, v, j, Vb)
         w0, w1, w2, u0, u1, u2 = Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5]

@@ -59,7 +59,8 @@ import numpy as np
 from ...errors import InvalidInputError, PhasescrewError
 from ._table import work_size
 
-__all__ = ["kernels", "kernel", "cache_folder", "num_threads", "set_num_threads", "run", "CHUNKS_PER_THREAD", "MIN_JOINT_STATES_PER_THREAD"]
+__all__ = ["kernels", "kernel", "loaded", "loaded_kernels", "cache_folder", "num_threads", "set_num_threads", "run",
+           "CHUNKS_PER_THREAD", "MIN_JOINT_STATES_PER_THREAD"]
 
 #: Chunks of states per thread (more chunks balance the load when a core is busy with something else).
 CHUNKS_PER_THREAD = 4
@@ -256,7 +257,8 @@ def kernel(name: str, self_test):
     """The kernel ``name`` of :mod:`.kernels` or :mod:`.derivative_kernels` (imported at the first use of one of
     its kernels), loaded (or compiled) and self-tested at its first use here.
 
-    The first use holds the cache folder's lock, calls ``self_test(name)``
+    A kernel the disk cache lacks is announced first (one line on stderr, :class:`._compile.Compiling`, before
+    numba is imported). The first use holds the cache folder's lock, calls ``self_test(name)``
     (:mod:`.api` passes :func:`._selftest.mismatches` on itself: the kernel's
     family of :data:`._selftest.SELF_TESTS` on the fixed chain, which loads
     or compiles it; a list of what differs), and records the checksums of
@@ -268,23 +270,41 @@ def kernel(name: str, self_test):
     k = _checked.get(name)
     if k is not None:
         return k
+    if name in _in_test:                              # its own self-test, running now
+        return _raw(name)
+    from . import _compile
+    with _compile.Compiling(_compile.missing([name])) as shown:     # the line, before numba is imported
+        raw = _raw(name)
+        with _lock:
+            if name in _checked:
+                return _checked[name]
+            if name in _in_test:
+                return raw
+            _in_test.add(name)
+            try:
+                with _cache.locked():
+                    _first_use(name, self_test)
+            finally:
+                _in_test.discard(name)
+            _checked[name] = raw
+        shown.done(name)
+    return raw
+
+
+def _raw(name: str):
     module = kernels()
     raw = getattr(module, name, None)
-    if raw is None:
-        raw = getattr(derivative_kernels(), name)
-    with _lock:
-        if name in _checked:
-            return _checked[name]
-        if name in _in_test:
-            return raw
-        _in_test.add(name)
-        try:
-            with _cache.locked():
-                _first_use(name, self_test)
-        finally:
-            _in_test.discard(name)
-        _checked[name] = raw
-    return raw
+    return raw if raw is not None else getattr(derivative_kernels(), name)
+
+
+def loaded(name: str) -> bool:
+    """Whether kernel ``name`` is loaded and self-tested in this process (no import, no lock)."""
+    return name in _checked
+
+
+def loaded_kernels() -> tuple:
+    """The kernels loaded and self-tested in this process."""
+    return tuple(sorted(_checked))
 
 
 def _first_use(name: str, mismatches) -> None:

@@ -33,7 +33,7 @@ from numba import njit
 
 from ._table import ALPHA, BETA, MASS, MOVING_ROOT, NV, PARENT, PLANAR, QI, REF, SCREW, TYPE, VI
 
-__all__ = ["HELPER", "PASS", "work", "joint_frame", "joint_screws", "first_moment", "body_inertia",
+__all__ = ["HELPER", "PASS", "flag", "work", "joint_frame", "joint_screws", "first_moment", "body_inertia",
            "apply_inertia", "bracket", "cobracket", "screw_to_origin", "ltdl", "ltdl_solve"]
 
 #: Options of the small helpers: numba inlines them into their caller's IR.
@@ -43,6 +43,18 @@ HELPER = dict(cache=True, inline="always", _nrt=False, error_model="numpy")
 #: faster on 6-7-joint robots (no difference from 30 joints on) and doubled the cold compile time.
 PASS = dict(cache=True, _nrt=False, error_model="numpy")
 _HL0, _IL0, _OR0 = 15, 18, 25
+
+
+@njit(**HELPER)
+def flag(value, anchor):
+    """``value`` (``True`` or ``False``, written as a constant) as a run-time ``bool``.
+
+    numba types a constant argument as a literal (``Literal[bool](True)``) and compiles the called pass once
+    more for it: every kernel passing its flags through this helper reaches the one ``bool`` specialisation of
+    each pass, one compile instead of three for :func:`._passes.kinematics` (``anchor`` is any array: its
+    length, never negative, is what the compiler cannot fold).
+    """
+    return (anchor.shape[0] >= 0) == value
 
 
 @njit(**HELPER)

@@ -43,7 +43,8 @@ from .._coupling import coupling_of
 from .._inputs import check_out as _check_out, into_out as _finish
 from .._ops import solve_states
 from ..hamiltonian import check_regular as _check_regular
-from . import _runtime, _selftest
+from ...errors import PhasescrewError
+from . import _catalog, _compile, _runtime, _selftest
 from ._table import table_of
 
 __all__ = ["mass_matrix", "gravity_torque", "coriolis_matrix", "inverse_dynamics", "bias_force",
@@ -90,11 +91,11 @@ def _evaluate(chain, kernel: str, arrays, shape, *extra, unused=0, kshape=None, 
         res = np.empty(lead + shape)
     if matrix:
         extra = extra + (zero,)
-    _runtime.run(_runtime.kernel(kernel, _self_test), table, flat, res.reshape((B,) + kshape), *extra)
+    _runtime.run(_runtime.kernel(kernel, self_test), table, flat, res.reshape((B,) + kshape), *extra)
     return res
 
 
-def _self_test(kernel: str) -> list[str]:
+def self_test(kernel: str) -> list[str]:
     """This module's functions of ``kernel``'s family against the stored values (:mod:`._selftest`)."""
     return _selftest.mismatches(kernel, sys.modules[__name__])
 
@@ -300,26 +301,44 @@ def gravity_coscrews(chain, q, *, out=None) -> np.ndarray:
 
 # --------------------------------------------------------------------------- loading
 
-_warm = False
+def _test_of(kernel: str):
+    from . import derivative_api
+    return derivative_api.self_test if kernel in _catalog.DERIVATIVE_KERNELS else self_test
 
 
-def warm_up() -> float:
-    """Load (or compile) and self-test every kernel, the derivative kernels included, once per process; returns
-    the seconds it took.
+def load_kernels(names, jobs: int | None = None) -> list[str]:
+    """Load (or compile) and self-test the kernels ``names`` in this process; returns those that were compiled.
 
-    Runs each kernel family of :data:`._selftest.SELF_TESTS` on its fixed chain (no robot registry). A process
-    that only computes values never needs the derivative kernels (they load at the first derivative call); this
-    loads them too, so that processes started after it (``--jobs`` workers, the test suite's subprocesses) find
-    every kernel in the cache."""
-    global _warm
+    The kernels the disk cache lacks are compiled first, in up to ``jobs`` worker processes (default: the
+    cores this process may use; :func:`._compile.compile_kernels`) with one line on stderr saying so; one
+    kernel, or ``jobs=1``, compiles here. A worker that fails leaves its kernels to be compiled here.
+    """
+    names = [k for k in dict.fromkeys(names) if not _runtime.loaded(k)]
+    todo = _compile.missing(names)
+    if len(todo) > 1 and (jobs is None or jobs > 1):
+        try:
+            _compile.compile_kernels(todo, jobs)
+        except PhasescrewError:                   # the line said it; this process compiles what is left
+            pass
+    left = _compile.missing(todo)
+    with _compile.Compiling(left) as shown, _compile.quiet():
+        for k in names:
+            _runtime.kernel(k, _test_of(k))
+            if k in left:
+                shown.done(k)
+    return todo
+
+
+def warm_up(jobs: int | None = None) -> float:
+    """Load (or compile) and self-test every kernel, the derivative kernels included; returns the seconds it took.
+
+    The kernels the cache lacks compile in up to ``jobs`` worker processes (:func:`load_kernels`). Each
+    kernel family runs once on the self-test chain of :mod:`._selftest` (no robot registry). A process that
+    only computes values never needs the derivative kernels (they load at the first derivative call); this
+    loads them too, so that processes started after it (``--jobs`` workers, the test suite's subprocesses, a
+    container built with ``phasescrew warm-up``) find every kernel in the cache."""
     t0 = time.perf_counter()
-    if not _warm:
-        for k in _runtime.kernels().KERNELS:
-            _runtime.kernel(k.__name__, _self_test)
-        from . import derivative_api
-        for k in _runtime.derivative_kernels().KERNELS:           # their self-test runs (so compiles) each
-            _runtime.kernel(k.__name__, derivative_api.self_test)
-        _warm = True
+    load_kernels(_catalog.ALL_KERNELS, jobs)
     return time.perf_counter() - t0
 
 

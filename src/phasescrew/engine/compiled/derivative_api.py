@@ -70,24 +70,29 @@ def _frozen(a) -> np.ndarray:
 
 def _run(chain, kernel, arrays, count, out, *extra):
     """``count`` results ``lead + (nv, nv)`` per call: the first is the kernel's ``out``, the others ride with
-    the states (split over the threads like them)."""
+    the states (split over the threads like them).
+
+    Fresh results are ``np.zeros`` (large ones come from the operating system as zero pages, with no pass
+    over them): the kernel writes only what is non-zero. Reused ``out=`` arrays are zeroed by the kernel
+    where it needs zeros (``zero``, :data:`.derivative_kernels.ZERO_NONE` ...)."""
     table = table_of(chain)
     lead, flat = _flatten(chain, *arrays)
     flat = [_frozen(a) for a in flat]
     n = table.nv
     shape = lead + (n, n)
     if out is None:
-        res = tuple(np.empty(shape) for _ in range(count))
+        res = tuple(np.zeros(shape) for _ in range(count))
+        zero = 0
     else:
         if not isinstance(out, tuple) or len(out) != count:
             raise InvalidInputError(f"robot {chain.name!r}: out must be a tuple of {count} arrays, one per result")
         res = tuple(check_out(chain, o, shape, flat) for o in out)
         if any(np.may_share_memory(x, y) for i, x in enumerate(res) for y in res[i + 1:]):
             raise InvalidInputError(f"robot {chain.name!r}: the out arrays must not overlap each other")
+        zero = 1 if table.related_all else 2
     B = flat[0].shape[0]
     views = [r.reshape((B, n, n)) for r in res]
-    _runtime.run(_runtime.kernel(kernel, self_test), table, flat + views[1:], views[0], *extra,
-                 not table.related_all)
+    _runtime.run(_runtime.kernel(kernel, self_test), table, flat + views[1:], views[0], *extra, zero)
     return res
 
 

@@ -15,112 +15,174 @@ from numba import njit
 from ._derivative_passes import deriv_extra, deriv_size, derivative_state, gravity_derivative_state, \
     mass_derivative_state, psi_derivative_state
 from ._passes import composite, kinematics, mass_lower, rnea_pass
-from ._state import PASS, ltdl, ltdl_solve, work
+from ._state import PASS, flag, ltdl, ltdl_solve, work
 
-__all__ = ["KERNELS", "rnea_derivatives_kernel", "aba_derivatives_kernel", "gravity_derivative_kernel",
+__all__ = ["KERNELS", "ZERO_NONE", "ZERO_DENSE", "ZERO_SPARSE", "related_lists", "solve_fd", "rnea_derivatives_kernel", "aba_derivatives_kernel", "gravity_derivative_kernel",
            "momentum_derivatives_kernel", "mass_derivative_kernel"]
 
 #: Options of the derivative kernels: those of :mod:`.kernels` but with reference counting (one allocation).
 KERNEL = dict(cache=True, nogil=True, error_model="numpy")
 
+#: ``zero`` argument of the kernels: the outputs hold zeros already (a fresh ``np.zeros``); the dense-initialised
+#: ones (``M^-1``) must be zeroed; every output must be (a reused ``out=`` on a tree: only related columns are
+#: written).
+ZERO_NONE, ZERO_DENSE, ZERO_SPARSE = 0, 1, 2
+
 
 @njit(**PASS)
-def _solve_rows(M, lam, X, Y, Z):
-    """In place ``X, Y, Z <- (L^T D L)^-1 X, ...`` (:func:`._state.ltdl`'s factors), a row at a time (the
-    column-by-column :func:`._state.ltdl_solve` on whole contiguous rows; the same operations per entry)."""
+def related_lists(lam, ptr, idx):
+    """The columns related to each column (itself, its ancestors and its descendants in the column tree
+    ``lam``), ``idx[ptr[c]:ptr[c + 1]]``; ``ptr`` ``(nv + 1,)``, ``idx`` at least ``sum |related|`` long.
+
+    A matrix whose row ``k`` is non-zero on ``related(k)`` only (``dtau/dq``, ``dtau/dv``, the identity) keeps
+    that pattern through the bottom-up half of the LTDL solve (:func:`solve_fd`): a row only receives rows of
+    its descendants, and ``related(d)`` is within ``related(k)`` for a descendant ``d`` of ``k``.
+    """
+    nv = lam.shape[0]
+    for c in range(nv + 1):
+        ptr[c] = 0
+    for c in range(nv):
+        ptr[c + 1] += 1
+        a = lam[c]
+        while a >= 0:
+            ptr[c + 1] += 1
+            ptr[a + 1] += 1
+            a = lam[a]
+    for c in range(nv):
+        ptr[c + 1] += ptr[c]
+    for c in range(nv):
+        idx[ptr[c]] = c
+        ptr[c] += 1
+        a = lam[c]
+        while a >= 0:
+            idx[ptr[c]] = a
+            ptr[c] += 1
+            idx[ptr[a]] = c
+            ptr[a] += 1
+            a = lam[a]
+    for c in range(nv, 0, -1):                 # ptr[c] now ends column c: shift back
+        ptr[c] = ptr[c - 1]
+    ptr[0] = 0
+
+
+@njit(**PASS)
+def solve_fd(M, lam, ptr, idx, X, Y, Mi):
+    """In place ``X <- -(L^T D L)^-1 X``, ``Y <- -(L^T D L)^-1 Y``, ``Mi <- (L^T D L)^-1 Mi`` with the factors of
+    :func:`._state.ltdl`, for right-hand sides whose row ``k`` is non-zero on ``related(k)`` only
+    (:func:`related_lists`).
+
+    ``L^T`` (children first) and ``D`` touch the related entries only; ``L`` (parents first) fills the rows
+    in, whole. The minus signs ride on ``D^-1`` (a sign flip is exact), so no pass negates the results.
+    """
     nv = M.shape[0]
-    for k in range(nv - 1, -1, -1):
+    for k in range(nv - 1, -1, -1):            # L^T y = x, on the related entries of row k
+        lo, hi = ptr[k], ptr[k + 1]
         i = lam[k]
         while i >= 0:
             f = M[k, i]
-            for c in range(nv):
+            for t in range(lo, hi):
+                c = idx[t]
                 X[i, c] -= f * X[k, c]
                 Y[i, c] -= f * Y[k, c]
-                Z[i, c] -= f * Z[k, c]
+                Mi[i, c] -= f * Mi[k, c]
             i = lam[i]
-    for k in range(nv):
-        d = M[k, k]
-        for c in range(nv):
-            X[k, c] /= d
-            Y[k, c] /= d
-            Z[k, c] /= d
-    for k in range(nv):
+    for k in range(nv):                        # z = D^-1 y
+        r = 1.0 / M[k, k]
+        nr = -r
+        for t in range(ptr[k], ptr[k + 1]):
+            c = idx[t]
+            X[k, c] *= nr
+            Y[k, c] *= nr
+            Mi[k, c] *= r
+    for k in range(nv):                        # L x = z, whole rows (one array per loop: vectorised)
         i = lam[k]
         while i >= 0:
             f = M[k, i]
             for c in range(nv):
                 X[k, c] -= f * X[i, c]
+            for c in range(nv):
                 Y[k, c] -= f * Y[i, c]
-                Z[k, c] -= f * Z[i, c]
+            for c in range(nv):
+                Mi[k, c] -= f * Mi[i, c]
             i = lam[i]
 
 
 @njit(**KERNEL)
 def rnea_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, DV, use_grav, zero, DQ):
     """``dtau/dq`` into ``DQ`` and ``dtau/dv`` into ``DV`` (``(B, nv, nv)``; eq. 41 differentiated) per state;
-    ``zero``: set every entry to zero first (only related columns are written). ``DV`` comes with the states
-    (the runtime splits it over the threads like them)."""
+    ``zero`` (:data:`ZERO_SPARSE`): set every entry to zero first (only related columns are written). ``DV``
+    comes with the states (the runtime splits it over the threads like them)."""
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
+    T2, vb = deriv_extra(S, n, nv)
     for b in range(Q.shape[0]):
-        if zero:
+        if zero == ZERO_SPARSE:
             DQ[b, :, :] = 0.0
             DV[b, :, :] = 0.0
-        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, True)
+        for c in range(nv):                    # writable copies: derivative_state's one specialisation
+            vb[c] = V[b, c]
+            x[c] = A[b, c]
+        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         composite(jint, bi, bc)
-        derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, V[b], A[b], S, DQ[b], DV[b])
+        derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, vb, x, S, DQ[b], DV[b])
 
 
 @njit(**KERNEL)
 def aba_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, DV, MI, zero, DQ):
     """``dFD/dq, dFD/dv, M^-1`` per state into ``DQ, DV, MI`` ``(B, nv, nv)``: ``a = M^-1 (tau - h)`` by the RNEA
-    bias and LTDL, the RNEA derivatives at ``a``, then ``-M^-1`` times them and ``M^-1`` (:func:`_solve_rows`)."""
+    bias and LTDL, the RNEA derivatives at ``a``, then ``-M^-1`` times them and ``M^-1`` by one tree-sparse solve
+    (:func:`solve_fd`). ``zero``: :data:`ZERO_NONE` (the outputs hold zeros), :data:`ZERO_DENSE` (``MI`` is
+    zeroed first), :data:`ZERO_SPARSE` (all three are)."""
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
+    T2, vb = deriv_extra(S, n, nv)
+    ptr = np.empty(nv + 1, dtype=np.int64)
+    idx = np.empty(nv * nv, dtype=np.int64)
+    related_lists(lam, ptr, idx)
     for b in range(Q.shape[0]):
-        if zero:
+        Mi = MI[b]
+        if zero == ZERO_SPARSE:
             DQ[b, :, :] = 0.0
             DV[b, :, :] = 0.0
-        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, True)
+        if zero != ZERO_NONE:
+            Mi[:, :] = 0.0
+        for r in range(nv):
+            Mi[r, r] = 1.0
+        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         composite(jint, bi, bc)
         mass_lower(jflt, colj, lam, sw, bc, M)
-        rnea_pass(jint, jflt, grav, sw, bi, V[b], V[b], False, Vb, Ab, Fb, x)
+        rnea_pass(jint, jflt, grav, sw, bi, V[b], V[b], flag(False, Q), Vb, Ab, Fb, x)
         for c in range(nv):
             x[c] = T[b, c] - x[c]
         ltdl(M, lam)
         ltdl_solve(M, lam, x)                      # a = FD(q, v, tau); bc still holds the composites
-        derivative_state(jint, jflt, colj, grav, True, sw, bi, bc, Vb, Ab, Fb, V[b], x, S, DQ[b], DV[b])
-        Mi = MI[b]
-        for r in range(nv):
-            for c in range(nv):
-                Mi[r, c] = 0.0
-            Mi[r, r] = 1.0
-        _solve_rows(M, lam, DQ[b], DV[b], Mi)
-        for r in range(nv):
-            for c in range(nv):
-                DQ[b, r, c] = -DQ[b, r, c]
-                DV[b, r, c] = -DV[b, r, c]
+        for c in range(nv):
+            vb[c] = V[b, c]
+        derivative_state(jint, jflt, colj, grav, flag(True, Q), sw, bi, bc, Vb, Ab, Fb, vb, x, S, DQ[b], DV[b])
+        solve_fd(M, lam, ptr, idx, DQ[b], DV[b], Mi)
 
 
 @njit(**KERNEL)
 def gravity_derivative_kernel(jint, jflt, cols, colj, lam, grav, W, Q, zero, DG):
-    """``dg/dq`` per state into ``DG`` ``(B, nv, nv)`` (:func:`._derivative_passes.gravity_derivative_state`)."""
+    """``dg/dq`` per state into ``DG`` ``(B, nv, nv)`` (:func:`._derivative_passes.gravity_derivative_state`);
+    ``zero`` as in :func:`rnea_derivatives_kernel`."""
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
     for b in range(Q.shape[0]):
-        if zero:
+        if zero == ZERO_SPARSE:
             DG[b, :, :] = 0.0
-        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, True)
+        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         composite(jint, bi, bc)
         gravity_derivative_state(jint, jflt, colj, grav, sw, bc, S, DG[b])
 
 
 @njit(**PASS)
 def _solve_rows2(M, lam, X, Y):
-    """:func:`_solve_rows` on two matrices."""
+    """In place ``X, Y <- (L^T D L)^-1 X, ...`` (:func:`._state.ltdl`'s factors), a row at a time (the
+    column-by-column :func:`._state.ltdl_solve` on whole contiguous rows; the same operations per entry)."""
     nv = M.shape[0]
     for k in range(nv - 1, -1, -1):
         i = lam[k]
@@ -162,11 +224,11 @@ def momentum_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, P, DPP,
         zv[c] = 0.0
     for b in range(Q.shape[0]):
         A1, A2, Dq, Dp = DVQ[b], MI[b], DPQ[b], DPP[b]
-        if zero:
+        if zero == ZERO_SPARSE:
             Dq[:, :] = 0.0
             Dp[:, :] = 0.0
             A1[:, :] = 0.0
-        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, True)
+        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         composite(jint, bi, bc)
         mass_lower(jflt, colj, lam, sw, bc, M)
         ltdl(M, lam)
@@ -174,7 +236,7 @@ def momentum_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, P, DPP,
             x[c] = P[b, c]
         ltdl_solve(M, lam, x)
         psi_derivative_state(jint, jflt, colj, grav, sw, bi, bc, Vb, Fb, x, S, Dq, Dp)
-        derivative_state(jint, jflt, colj, grav, False, sw, bi, bc, Vb, Ab, Fb, zv, x, S, A1, T2)
+        derivative_state(jint, jflt, colj, grav, flag(False, Q), sw, bi, bc, Vb, Ab, Fb, zv, x, S, A1, T2)
         for r in range(nv):
             for c in range(nv):
                 A2[r, c] = 0.0
@@ -210,7 +272,7 @@ def mass_derivative_kernel(jint, jflt, cols, colj, lam, grav, W, Q, DM):
     S = np.empty(deriv_size(n, nv))
     for b in range(Q.shape[0]):
         DM[b, :, :, :] = 0.0
-        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, True)
+        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         composite(jint, bi, bc)
         mass_derivative_state(jint, jflt, colj, sw, bc, S, DM[b])
 
@@ -219,4 +281,4 @@ def mass_derivative_kernel(jint, jflt, cols, colj, lam, grav, W, Q, DM):
 KERNELS = (rnea_derivatives_kernel, aba_derivatives_kernel, gravity_derivative_kernel, momentum_derivatives_kernel,
            mass_derivative_kernel)
 #: The passes defined here (cached on their own, checked with the kernels).
-PASSES = (_solve_rows, _solve_rows2)
+PASSES = (related_lists, solve_fd, _solve_rows2)

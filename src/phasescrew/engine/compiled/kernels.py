@@ -38,7 +38,7 @@ from numba import njit
 
 from ._passes import (composite, coriolis_state, gravity_state, hamilton_pass, kinematics, mass_lower,
                       mass_state, momenta, potential, rnea_pass, twist)
-from ._state import ltdl, ltdl_solve, screw_to_origin, work
+from ._state import flag, ltdl, ltdl_solve, screw_to_origin, work
 from ._table import MASS, NV, PARENT, VI
 
 __all__ = ["KERNELS", "gravity_kernel", "rnea_kernel", "mass_kernel", "coriolis_kernel", "lagrangian_kernel",
@@ -66,7 +66,7 @@ def rnea_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, has_a, out):
     """``tau = M a + C v + g`` (eq. 41) per state into ``out`` ``(B, nv)``; ``has_a=False``: the bias ``C v + g``."""
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, jint.shape[0], cols.shape[0])
     for b in range(Q.shape[0]):
-        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, True)
+        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         rnea_pass(jint, jflt, grav, sw, bi, V[b], A[b], has_a, Vb, Ab, Fb, out[b])
 
 
@@ -110,7 +110,9 @@ def lagrangian_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, mode, out):
         if mode == EP:
             out[b, 0] = potential(jint, jflt, grav, bi, o)
             continue
-        ek = momenta(jint, jflt, sw, bi, V[b], Vb, Fb)
+        for c in range(cols.shape[0]):          # a writable copy: momenta's one specialisation (hamilton_pass's)
+            x[c] = V[b, c]
+        ek = momenta(jint, jflt, sw, bi, x, Vb, Fb)
         if mode == EK:
             out[b, 0] = ek
         elif mode == TOTAL:
@@ -147,7 +149,7 @@ def hamiltonian_kernel(jint, jflt, cols, colj, lam, grav, W, Q, P, T, mode, solv
     nv = cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, jint.shape[0], nv)
     for b in range(Q.shape[0]):
-        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, True)
+        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         for c in range(nv):
             x[c] = P[b, c]
         if solve:
@@ -176,10 +178,10 @@ def forward_dynamics_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, out):
     nv = cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, jint.shape[0], nv)
     for b in range(Q.shape[0]):
-        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, True)
+        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         composite(jint, bi, bc)
         mass_lower(jflt, colj, lam, sw, bc, M)
-        rnea_pass(jint, jflt, grav, sw, bi, V[b], V[b], False, Vb, Ab, Fb, x)
+        rnea_pass(jint, jflt, grav, sw, bi, V[b], V[b], flag(False, Q), Vb, Ab, Fb, x)
         for c in range(nv):
             x[c] = T[b, c] - x[c]
         ltdl(M, lam)
@@ -197,7 +199,7 @@ def screws_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, mode, out):
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     for b in range(Q.shape[0]):
-        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, False)
+        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(False, Q))
         if mode == SCREWS or mode == JACOBIAN:
             for c in range(nv):
                 screw_to_origin(jint, o, colj[c], sw[c], tmp, False)

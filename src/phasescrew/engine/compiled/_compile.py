@@ -1,0 +1,258 @@
+"""Compiling kernels: the line that says so, progress on a terminal, worker processes, compiles in the background.
+
+Whenever phasescrew compiles kernels it first writes one line to stderr, terminal or not (:class:`Compiling`)::
+
+    compiling phasescrew's kernels (first run after install, about 25 s): gravity_kernel, rnea_kernel
+
+before numba is imported, so within a second of the call that needs them; on a terminal a progress line
+follows (kernels done, seconds) and ends with what it took. The seconds are :func:`._catalog.compile_estimate`.
+
+Three ways a kernel gets compiled:
+
+* **in this process**, at the first use of a kernel that is not in the cache (:func:`._runtime.kernel`, under
+  the cache's lock): one kernel, when a call with ``backend="compiled"`` needs it;
+* **in worker processes** (:func:`compile_kernels`): several kernels split over ``jobs`` processes (each a
+  fresh interpreter, compiling into a private cache root, self-testing there; the results adopted into the
+  shared cache under its lock, :meth:`._diskcache.KernelCache.adopt`). :func:`.api.warm_up`
+  (``phasescrew warm-up``) and the runs that know the kernels they need before they start use it: on two cores
+  the cold compile of every kernel takes about half the time of one process;
+* **in the background** (:func:`compile_in_background`): ``backend="auto"`` asks for the kernels a large call
+  would pay for and serves that call, and every call until they are in the cache, with the numpy backend; a
+  thread waits for the workers (they compile in their own processes: no lock of this process, nor the
+  interpreter's, is held meanwhile) and the next call loads them.
+
+Workers end with the process that started them (:func:`phasescrew._workers.child_setup`), and never write into
+the shared cache themselves.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+from ...errors import PhasescrewError
+from . import _catalog
+
+__all__ = ["Compiling", "missing", "compile_kernels", "compile_in_background", "background_compiling", "quiet",
+           "worker", "MESSAGE"]
+
+#: The start of the line written to stderr whenever kernels compile (the issue of this feature spells it).
+MESSAGE = "compiling phasescrew's kernels (first run after install, about {seconds} s)"
+
+_quiet = False
+_background_lock = threading.Lock()
+_background_pending: set = set()
+_background_running: set = set()
+_background_thread: threading.Thread | None = None
+
+
+@contextlib.contextmanager
+def quiet():
+    """No compile line while the block runs (a compile worker: its parent said it)."""
+    global _quiet
+    before, _quiet = _quiet, True
+    try:
+        yield
+    finally:
+        _quiet = before
+
+
+def _cores() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def missing(names) -> list[str]:
+    """The kernels of ``names`` that the disk cache lacks (they would compile), in order; imports no numba."""
+    from ._diskcache import KernelCache, cache_folder
+    cache = KernelCache(cache_folder())
+    return [k for k in names if not cache.has_kernel(k)]
+
+
+class Compiling:
+    """The line announcing a compile of ``names`` (written at once) and, on a terminal, a progress line.
+
+    ``with Compiling(names, jobs) as c: ...; c.done(name)`` -- :meth:`done` as each kernel is ready.
+    ``background``: the line says the numpy backend serves meanwhile; no progress line (the caller goes on).
+    """
+
+    def __init__(self, names, jobs: int = 1, *, background: bool = False, stream=None) -> None:
+        self.names = list(names)
+        self.jobs = max(1, int(jobs))
+        self.background = background
+        self.stream = sys.stderr if stream is None else stream
+        self.finished: list[str] = []
+        self.t0 = time.monotonic()
+        self._stop = threading.Event()
+        self._ticker: threading.Thread | None = None
+        self._tty = False
+
+    def line(self) -> str:
+        seconds = max(1, int(round(_catalog.compile_estimate(self.names, self.jobs))))
+        text = MESSAGE.format(seconds=seconds) + ": " + ", ".join(self.names)
+        if self.jobs > 1:
+            text += f" ({self.jobs} processes)"
+        if self.background:
+            text += "; in the background: the numpy backend serves until they are ready"
+        return text
+
+    def __enter__(self) -> Compiling:
+        if _quiet or not self.names:
+            return self
+        with contextlib.suppress(Exception):
+            self.stream.write(self.line() + "\n")
+            self.stream.flush()
+            self._tty = bool(self.stream.isatty()) and not self.background
+        if self._tty:
+            self._ticker = threading.Thread(target=self._tick, name="phasescrew-compile-progress", daemon=True)
+            self._ticker.start()
+        return self
+
+    def done(self, name: str) -> None:
+        self.finished.append(name)
+
+    def _progress(self) -> str:
+        return (f"  {len(self.finished)} of {len(self.names)} kernels compiled, "
+                f"{time.monotonic() - self.t0:.0f} s")
+
+    def _tick(self) -> None:
+        while not self._stop.wait(0.5):
+            with contextlib.suppress(Exception):
+                self.stream.write("\r" + self._progress())
+                self.stream.flush()
+
+    def __exit__(self, *exc) -> None:
+        self._stop.set()
+        if self._ticker is not None:
+            self._ticker.join()
+            with contextlib.suppress(Exception):
+                what = "compiled" if exc[0] is None else "stopped after"
+                self.stream.write(f"\r  {what} {len(self.finished) if exc[0] else len(self.names)} of "
+                                  f"{len(self.names)} kernels in {time.monotonic() - self.t0:.0f} s\n")
+                self.stream.flush()
+
+
+def compile_kernels(names, jobs: int | None = None, *, background: bool = False) -> list[str]:
+    """Compile every kernel of ``names`` missing from the disk cache, in at most ``jobs`` worker processes
+    (default: the cores this process may use), and adopt them into the cache; returns the kernels compiled.
+
+    Raises :class:`~phasescrew.PhasescrewError` when a worker fails (its last line of stderr said); the
+    kernels the other workers compiled are adopted all the same.
+    """
+    from ._diskcache import BUILD_PREFIX, KernelCache, cache_folder
+    cache = KernelCache(cache_folder())
+    todo = [k for k in names if not cache.has_kernel(k)]
+    if not todo:
+        return []
+    jobs = max(1, min(int(jobs or _cores()), len(todo)))
+    groups = _catalog.balanced(todo, jobs)
+    build = Path(tempfile.mkdtemp(prefix=BUILD_PREFIX, dir=str(cache.folder.parent)))
+    procs: list = []
+    failed: list[str] = []
+    try:
+        with Compiling(todo, len(groups), background=background) as shown:
+            for i, group in enumerate(groups):
+                env = {**os.environ, "PHASESCREW_CACHE_DIR": str(build / f"worker{i}")}
+                with open(build / f"worker{i}.err", "w") as err:     # a file: a chatty worker never blocks
+                    procs.append(subprocess.Popen(
+                        [sys.executable, "-m", "phasescrew.engine.compiled._compile", str(os.getpid()), *group],
+                        env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=err, text=True))
+            readers = [threading.Thread(target=_read_done, args=(p, shown), daemon=True) for p in procs]
+            for r in readers:
+                r.start()
+            for i, (p, r) in enumerate(zip(procs, readers)):
+                p.wait()
+                r.join()
+                if p.returncode != 0:
+                    lines = (build / f"worker{i}.err").read_text(errors="replace").strip().splitlines()
+                    failed.append(lines[-1] if lines else f"exit status {p.returncode}")
+            with cache.locked():
+                for i in range(len(groups)):
+                    for folder in (build / f"worker{i}").glob("kernels-*"):
+                        cache.adopt(folder)
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+            with contextlib.suppress(Exception):
+                p.stdout.close()
+        shutil.rmtree(build, ignore_errors=True)
+    if failed:
+        raise PhasescrewError(f"compiling phasescrew's kernels in worker processes failed: {failed[0]}")
+    return todo
+
+
+def _read_done(proc, shown: Compiling) -> None:
+    for line in proc.stdout:
+        parts = line.split()
+        if len(parts) >= 2 and parts[0] == "done":
+            shown.done(parts[1])
+
+
+def compile_in_background(names) -> list[str]:
+    """Start compiling the kernels of ``names`` the cache lacks in worker processes, from a thread of this
+    process, and return at once the kernels asked for (those already on their way included); a second call
+    while one runs adds its kernels to the next round."""
+    global _background_thread
+    todo = missing(names)
+    with _background_lock:
+        new = [k for k in todo if k not in _background_pending and k not in _background_running]
+        _background_pending.update(new)
+        if new and (_background_thread is None or not _background_thread.is_alive()):
+            _background_thread = threading.Thread(target=_background, name="phasescrew-compile", daemon=True)
+            _background_thread.start()
+    return todo
+
+
+def background_compiling() -> tuple:
+    """The kernels compiling in the background now, or waiting to."""
+    with _background_lock:
+        return tuple(sorted(_background_pending | _background_running))
+
+
+def _background() -> None:
+    while True:
+        with _background_lock:
+            batch = sorted(_background_pending)
+            _background_pending.clear()
+            _background_running.update(batch)
+            if not batch:
+                return
+        try:
+            compile_kernels(batch, background=True)
+        except Exception as exc:  # noqa: BLE001 - the numpy backend goes on serving; say why once
+            with contextlib.suppress(Exception):
+                sys.stderr.write(f"phasescrew: compiling kernels in the background failed ({exc}); the numpy "
+                                 "backend serves on\n")
+        finally:
+            with _background_lock:
+                _background_running.difference_update(batch)
+
+
+def worker(parent: int, names) -> None:
+    """A compile worker: compile and self-test ``names`` into this process's cache root (set by the parent),
+    saying ``done <name> <seconds>`` on stdout as each is ready."""
+    from ..._workers import child_setup
+    child_setup(parent)
+    from . import _runtime, api, derivative_api
+    with quiet():
+        for name in names:
+            t0 = time.perf_counter()
+            test = derivative_api.self_test if name in _catalog.DERIVATIVE_KERNELS else api.self_test
+            _runtime.kernel(name, test)
+            print(f"done {name} {time.perf_counter() - t0:.2f}", flush=True)
+
+
+if __name__ == "__main__":                            # python -m phasescrew.engine.compiled._compile PID NAME...
+    from phasescrew.engine.compiled import _compile as _module      # the package's copy of this module (its quiet())
+    _module.worker(int(sys.argv[1]), sys.argv[2:])
