@@ -149,6 +149,17 @@ def test_jobs_gives_identical_results(tmp_path):
             assert a["robot"] == b["robot"] and a["quantities"] == b["quantities"]
 
 
+def test_jobs_split_one_robots_states_and_give_identical_reports(tmp_path, monkeypatch):
+    from phasescrew.harness import comparison
+    monkeypatch.setattr(comparison, "chunk_states", lambda chain, names: 9)     # 40 states: 5 chunks
+    for jobs in ("1", "2"):
+        rc, out, err = _run("validate", "paper_2dof", "--samples", "40", "--jobs", jobs, "--out", str(tmp_path / jobs))
+        assert rc == 0, err
+    a, b = (json.loads((tmp_path / j / "paper_2dof.json").read_text()) for j in ("1", "2"))
+    a.pop("timings_s"), b.pop("timings_s")
+    assert a == b and a["quantities"]["mass_matrix"]["backend"] in ("compiled", "numpy")
+
+
 def test_ctrl_c_exits_130_without_partial_files(tmp_path, monkeypatch):
     from phasescrew.harness import render as report
 

@@ -15,7 +15,9 @@ DIR being written exits 2 at once (a ``flock`` on DIR). Prints a
 summary table. Exit 0 when every checked quantity passes, 1 when one fails,
 2 for bad input, 130 on Ctrl-C, 143 on SIGTERM (no partial file either way).
 ``--implementation`` imports and runs the named code. ``--jobs`` and
-``--dask`` give the same reports as one job (the parent writes every file);
+``--dask`` give the same reports as one job (the parent writes every file;
+with one robot, ``--jobs`` splits its states into chunks over the processes,
+:mod:`phasescrew.harness.chunks`);
 ``--isolate`` runs each robot's implementation in a child process
 (:mod:`phasescrew.harness.isolate`).
 """
@@ -49,7 +51,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--strict", action="store_true", help="treat the loader's warnings as errors")
     add_model_arguments(parser, "the implementation")
     parser.add_argument("--jobs", type=positive_int, default=1, metavar="J",
-                        help="robots validated in parallel processes (default 1)")
+                        help="parallel processes (default 1): several robots are validated side by side; one "
+                             "robot's states are split into chunks over them, Pinocchio and the implementation "
+                             "alike (the same reports as --jobs 1)")
     parser.add_argument("--implementation", default=None, metavar="PEER|MODULE[:ATTR]",
                         help="the implementation to check: a peer's short name (rtb, drake, pybullet, ...) or a "
                              "module (default: phasescrew's engine). This IMPORTS AND RUNS "
@@ -160,6 +164,8 @@ def run(args, stdout, stderr) -> int:
                 "derivative_samples": args.derivative_samples}
     out_dir = str(args.out)
     reports: list = [None] * len(specs)
+    if len(chains) == 1:                                     # one robot: its chunks of states over the jobs
+        settings["jobs"] = args.jobs
     tasks = [(c, s, settings, args.implementation) for c, s in zip(chains, stems)]
     if args.jobs > 1 or args.isolate or args.timeout:
         import matplotlib.figure  # noqa: F401 - imported once here, inherited by forked children

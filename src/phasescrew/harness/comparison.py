@@ -44,16 +44,14 @@ import numpy as np
 
 from ..errors import ImplementationError, InvalidInputError
 from ..model.chain import Chain
-from ..reference.metrics import natural_floor, summarize
 from ..reference.pinocchio import PinocchioReference
-from ..reference.precision import SOLVES_M, solve_weight
 from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES, HAMILTONIAN, NAMES, STATE_ARRAYS
 from . import derivative_checks
 from .protocol import bind, implementation_label, provided
-from .result import QuantityResult, Status, WorstState
-from .messages import capture_messages
+from .chunks import ChunkContext, Tally, fixed_block, outcomes
+from .result import QuantityResult, Status
 from .states import state_chunks
-from .values import ExtraBase, quantity_value
+from .values import quantity_value
 
 __all__ = ["Comparison", "run_comparison", "compare_values", "checked_settings", "plan", "chunk_states", "check_memory",
            "memory_available", "CHUNK_BYTES", "SINGULAR_REFERENCE", "EXTRA_BASE", "extra_base", "fixed_block",
@@ -69,24 +67,6 @@ _EPS = float(np.finfo(float).eps)
 
 #: The reason of a result whose implementation returned ``nv + 6`` coordinates (see :func:`extra_base`).
 EXTRA_BASE = "the implementation adds 6 free-base coordinates"
-
-
-def fixed_block(name: str, value: np.ndarray, end: str) -> np.ndarray:
-    """``value`` (``nv + 6`` coordinates on every joint axis) without the 6 base ones (``end``: "first" or "last")."""
-    out = np.asarray(value, dtype=float)
-    for ax in (i - len(BY_NAME[name].shape) for i, s in enumerate(BY_NAME[name].shape) if s == "dof"):
-        n = out.shape[ax]
-        out = np.take(out, np.arange(6, n) if end == "first" else np.arange(n - 6), axis=ax)
-    return out
-
-
-def _block_end(name: str, value: np.ndarray, ref) -> str:
-    """Which end of the peer's coordinates holds the base: the block that is closer to the reference."""
-    dev = {}
-    for end in ("first", "last"):
-        d = np.abs(fixed_block(name, value, end) - np.asarray(ref, dtype=float))
-        dev[end] = float(np.max(np.where(np.isnan(d), np.inf, d))) if d.size else 0.0
-    return "last" if dev["last"] < dev["first"] else "first"
 
 
 def extra_base(result: QuantityResult) -> str | None:
@@ -243,117 +223,11 @@ def chunk_states(chain: Chain, names: Sequence[str]) -> int:
     return max(1, CHUNK_BYTES // (8 * per_state))
 
 
-class _Tally:
-    """What one quantity's chunks leave behind: per-state deviations, ``max|ref|``, non-finite states, the worst."""
-
-    def __init__(self, samples: int) -> None:
-        self.deviation = np.empty(samples)
-        self.ref_max = 0.0
-        self.bad: list[np.ndarray] = []
-        self.dev_max = -math.inf
-        self.candidates: list[tuple[float, int, dict, np.ndarray, np.ndarray]] = []   # (dev, index, inputs, ours, ref)
-        self.first_bad: tuple | None = None
-        self.ref_nan = False
-        self.nonzero_kept = False
-        self.extra: dict[int, tuple] = {}     # state 0 and the first state with a non-zero deviation
-
-    def add(self, start: int, ours: np.ndarray, ref: np.ndarray, inputs: dict) -> None:
-        n = ours.shape[0]
-        o, r = ours.reshape(n, -1), np.asarray(ref, dtype=float).reshape(n, -1)
-        diff = np.abs(o - r)
-        diff = np.where(np.isnan(diff), np.inf, diff)       # a NaN never passes (the error measure's rule)
-        dev = np.max(diff, axis=1) if diff.shape[1] else np.zeros(n)
-        self.deviation[start:start + n] = dev
-        if r.size:
-            top_ref = float(np.max(np.abs(r)))
-            self.ref_nan |= math.isnan(top_ref)
-            self.ref_max = max(self.ref_max, top_ref) if not math.isnan(top_ref) else self.ref_max
-        record = lambda i: (float(dev[i]), start + int(i), {a: inputs[a][i].copy() for a in STATE_ARRAYS},  # noqa: E731
-                            ours[i].copy(), np.array(ref[i], dtype=float))
-        if start == 0 and n:
-            self.extra[0] = record(0)
-        nonzero = np.flatnonzero(dev != 0.0)
-        if nonzero.size and not self.nonzero_kept:          # the worst when the denominator is 0
-            self.extra[start + int(nonzero[0])] = record(int(nonzero[0]))
-            self.nonzero_kept = True
-        bad = ~np.isfinite(o).all(axis=1)
-        if bad.any():
-            idx = np.flatnonzero(bad) + start
-            self.bad.append(idx)
-            if self.first_bad is None:
-                i = int(idx[0]) - start
-                self.first_bad = (int(idx[0]), {a: inputs[a][i].copy() for a in STATE_ARRAYS}, ours[i].copy(),
-                                  np.array(ref[i], dtype=float))
-        # Keep the states that can be the first largest error once divided by the common denominator:
-        # within a few ulps of the largest deviation so far, one state per distinct value.
-        top = float(np.max(dev)) if n else -math.inf
-        if top >= self.dev_max * (1 - 8 * _EPS) or math.isnan(top):
-            self.dev_max = max(self.dev_max, top)
-            floor = self.dev_max * (1 - 8 * _EPS)
-            self.candidates = [c for c in self.candidates if c[0] >= floor]
-            seen = {c[0] for c in self.candidates}
-            for j in np.flatnonzero(dev >= floor):
-                d = float(dev[j])
-                if d in seen:
-                    continue
-                seen.add(d)
-                self.candidates.append(record(int(j)))
-
-    def finish(self, name: str, mass_scale: float, tolerance: float, samples: int) -> tuple[QuantityResult,
-                                                                                           np.ndarray]:
-        # max(max|ref|, floor), NaN when some reference value is NaN (as the error measure computes it at once)
-        denom = math.nan if self.ref_nan else max(self.ref_max, natural_floor(name, mass_scale))
-        dev = self.deviation
-        if denom == 0.0:
-            err = np.where(dev == 0.0, 0.0, np.inf)
-        else:
-            err = dev / denom
-        with np.errstate(invalid="ignore"):          # percentiles of inf errors (NaN output) are nan
-            s = summarize(err, tolerance)
-        bad = np.concatenate(self.bad) if self.bad else np.empty(0, dtype=int)
-        non_finite = int(bad.size)
-        if non_finite:
-            assert self.first_bad is not None       # set with the first non-finite state
-            w, inputs, ours, ref = self.first_bad
-        else:
-            w = s["worst_index"]
-            kept = {c[1]: c for c in self.candidates} | self.extra
-            if w not in kept:              # cannot happen: the largest error is among the states kept
-                raise RuntimeError(f"internal error: the worst state {w} of {name} was not kept")
-            _, _, inputs, ours, ref = kept[w]
-        reason = None
-        if non_finite:                       # which states, unless it is all of them
-            which = f" ({_states(bad)})" if non_finite < samples else ""
-            reason = f"non-finite in {non_finite} of {samples} states{which}"
-        passed = s["passed"] and non_finite == 0
-        return QuantityResult(Status.PASSED if passed else Status.FAILED, reason=reason,
-                              max_rel_error=s["max_rel_error"], median_rel_error=s["median_rel_error"],
-                              p99_rel_error=s["p99_rel_error"], scale=denom,
-                              worst_state=WorstState(int(w), inputs, ours, ref), non_finite_states=non_finite), err
-
-
-def _states(bad: np.ndarray, shown: int = 5) -> str:
-    """``states 3, 17 and 40`` / ``states 0, 1, 2, 3, 4 and 12 more``: which states (indices into the draws)."""
-    idx = [int(i) for i in bad]
-    words = ", ".join(map(str, idx[:shown]))
-    if len(idx) > shown:
-        return f"states {words} and {len(idx) - shown} more"
-    return f"state {words}" if len(idx) == 1 else f"states {words.rsplit(', ', 1)[0]} and {idx[-1]}"
-
-
 def _amplification(weight: float, scale) -> float:
     """A solve's first-order error bound relative to the quantity's scale (``inf`` when undefined)."""
     if scale is None or not math.isfinite(weight) or not scale > 0:
         return math.inf if weight > 0 else 1.0
     return weight / float(scale)
-
-
-def _condition(M_ref: np.ndarray) -> float:
-    """The largest ``cond_2(M_ref)`` over a chunk (``inf`` where M is singular)."""
-    eig = np.abs(np.linalg.eigvalsh(M_ref))          # M is symmetric: cond_2 = max|lambda| / min|lambda|
-    lo, hi = eig.min(axis=-1), eig.max(axis=-1)
-    cond = np.where(lo > 0, hi / np.where(lo > 0, lo, 1.0), np.inf)
-    return float(np.max(cond))
 
 
 def _condition_note(chain: Chain, max_cond: float, tolerance: float) -> str:
@@ -413,7 +287,7 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
                    samples: int = 1000, seed: int = 0,
                    tolerance: float = 1e-9, isolate: bool = False, timeout: float | None = None,
                    values: dict | None = None, label: str | None = None, chunk: int | None = None,
-                   derivative_samples: int | None = None) -> Comparison:
+                   derivative_samples: int | None = None, jobs: int = 1) -> Comparison:
     """Compare ``implementation`` (the protocol of :mod:`.protocol`) with Pinocchio on ``samples`` states of ``chain``.
 
     ``quantities``: registry names to compare (default all the
@@ -426,7 +300,10 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     ``derivative_samples``: the derivative quantities are compared on the first this many states
     (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES`; at most ``samples`` and the first chunk's
     states) with the verdict :func:`.derivative_checks.verdict` chooses for the implementation's declared
-    ``derivative_method``. Settings are taken as checked (:func:`checked_settings`).
+    ``derivative_method``. ``jobs``: evaluate the chunks in up to that many forked worker processes,
+    reference and implementation alike (:mod:`.chunks`; the results are those of ``jobs=1``, bit for bit;
+    a run of one chunk, given ``values`` and ``isolate`` runs use this process). Settings are taken as
+    checked (:func:`checked_settings`).
     """
     if values is not None:
         source = type("GivenValues", (), {k: staticmethod(lambda *a: None) for k in values})
@@ -460,7 +337,7 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     bound = None
     if given is None and not isolate:
         bound = bind(implementation, chain)
-    tallies = {k: _Tally(samples) for k in todo}
+    tallies = {k: Tally(samples) for k in todo}
     early: dict[str, QuantityResult] = {}
     mass_scale, max_cond = 0.0, -math.inf
     t_ref = t_ours = 0.0
@@ -472,60 +349,37 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     weights: dict[str, float] = {}  # solve quantity -> its largest first-order solve error (precision bands)
     ends: dict[str, str] = {}       # a quantity returned for nv + 6 coordinates: where the base's 6 are
     shapes: dict[str, tuple] = {}
-    for start, st in state_chunks(chain, samples, seed, size):
+    ctx = ChunkContext(chain, reference, implementation, bound, given, isolate, timeout, deadline,
+                       lambda names: _pinned(pins, names), printed)
+    workers = 1 if (given is not None or isolate) else max(1, int(jobs))
+    for out in outcomes(ctx, state_chunks(chain, samples, seed, size), lambda: [k for k in todo if k not in early],
+                        workers):
         n_chunks += 1
-        live = [k for k in todo if k not in early]
-        t0 = time.perf_counter()
-        try:
-            ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=live)
-        except np.linalg.LinAlgError:
+        if out.retried and not all(skipped.get(k) == SINGULAR_REFERENCE for k in HAMILTONIAN if k in todo):
             for k in HAMILTONIAN:
                 if k in todo and k not in skipped:
                     skipped[k] = SINGULAR_REFERENCE
             notes.append(SINGULAR_REFERENCE + ": " + ", ".join(HAMILTONIAN) + " are skipped")
-            todo = [k for k in todo if k not in skipped]
-            live = [k for k in live if k not in skipped]
-            ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=live)
-        t_ref += time.perf_counter() - t0
-        M_ref = ref["mass_matrix"]
-        mass_scale = max(mass_scale, float(np.max(np.abs(M_ref))))
-        max_cond = max(max_cond, _condition(M_ref))
-        for k in live:
-            if k in SOLVES_M and k in ref:
-                weights[k] = max(weights.get(k, 0.0), solve_weight(k, M_ref, ref[k], st["v"]))
-        inputs = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": st["tau"], "p": ref["p"]}
-        t1 = time.perf_counter()
-        if given is not None:
-            ours = {k: given[k] for k in live if k in given}
-        elif isolate:
-            from .isolate import isolated_values
-            left = None if deadline is None or start == 0 else max(1e-3, deadline - time.monotonic())
-            with _pinned(pins, live):
-                ours = isolated_values(implementation, chain, live, inputs, timeout=timeout if start == 0 else left,
-                                       printed=printed, limit=timeout)
-        else:
-            with capture_messages() as logged:     # what it logs (Drake's parser warnings): evidence
-                ours = {}
-                for k in live:
-                    with _pinned(pins, (k,)):
-                        ours[k] = quantity_value(bound, k, chain, inputs, extended=True)
-            messages.extend(logged)
-        t_ours += time.perf_counter() - t1
-        for k in live:
-            if isinstance(ours.get(k), ExtraBase):
-                full = ours[k].value
-                shapes[k] = full.shape[1:]
-                ends.setdefault(k, _block_end(k, full, ref[k]))
-                ours[k] = fixed_block(k, full, ends[k])
-        for k in live:
-            if k not in ours:
+            todo[:] = [k for k in todo if k not in skipped]        # in place: live() reads it
+        t_ref += out.t_ref
+        t_ours += out.t_ours
+        mass_scale = max(mass_scale, out.mass_max)
+        max_cond = max(max_cond, out.max_cond)
+        for k, w in out.weights.items():
+            weights[k] = max(weights.get(k, 0.0), w)
+        messages.extend(out.messages)
+        for k, (end, parts, shape) in out.extra_base.items():
+            if k in early:
                 continue
-            if isinstance(ours[k], QuantityResult):
-                early[k] = ours[k]
-                continue
-            tallies[k].add(start, np.asarray(ours[k], dtype=float), ref[k], inputs)
+            shapes[k] = shape
+            tallies[k].merge(parts[ends.setdefault(k, end)])
+        for k, part in out.tallies.items():
+            if k not in early:
+                tallies[k].merge(part)
+        for k, result in out.early.items():
+            early.setdefault(k, result)
         if first is None:
-            first = (inputs, ref, ours)
+            first = out.first
     results: dict[str, QuantityResult] = {}
     errors: dict[str, np.ndarray] = {}
     derivatives: dict = {}
@@ -657,6 +511,6 @@ def compare_values(name: str, ours, ref, inputs: dict, mass_scale: float,
     """
     ours = np.asarray(ours, dtype=float)
     n = int(ours.shape[0])
-    tally = _Tally(n)
+    tally = Tally(n)
     tally.add(0, ours, ref, inputs)
     return tally.finish(name, mass_scale, tolerance, n)

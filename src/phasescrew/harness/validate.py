@@ -62,7 +62,7 @@ def _loader_notes(chain: Chain) -> list[str]:
 def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e-9,
              implementation: Any = None, strict: bool = False, quantities: Sequence[str] | None = None,
              isolate: bool = False, timeout: float | None = None, floating_base: bool = False, mimic: bool = False,
-             diagnose: bool = True, derivative_samples: int | None = None) -> Report:
+             diagnose: bool = True, derivative_samples: int | None = None, jobs: int = 1) -> Report:
     """Compare ``implementation`` with Pinocchio on ``samples`` random states of ``robot``.
 
     ``robot``: a :class:`~phasescrew.Chain`, a robot name, a URDF path or URDF
@@ -94,6 +94,11 @@ def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int
     provides them or ``quantities`` names them; they are compared on the first ``derivative_samples``
     states (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES`, at most ``samples``), each with the
     ``method`` the implementation declares and the verdict used (:mod:`.derivative_checks`).
+
+    ``jobs``: split the states into their chunks over up to that many forked processes, Pinocchio's reference
+    and the implementation alike (:mod:`.chunks`); the report is that of ``jobs=1``, bit for bit (timings
+    aside: they sum the processes' seconds). A run of one chunk (:func:`.comparison.chunk_states`, about
+    64 MiB of arrays) and an ``isolate`` run stay in one process.
     """
     samples, seed, tolerance = checked_settings(samples, seed, tolerance)
     if timeout is not None and not (isolate and float(timeout) > 0):
@@ -103,9 +108,11 @@ def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int
         raise InvalidInputError(f"robot {chain.name!r} has no moving joint: nothing to validate")
     if implementation is None:
         from .. import engine as implementation
+    if isinstance(jobs, bool) or not isinstance(jobs, (int, np.integer)) or jobs < 1:
+        raise InvalidInputError(f"jobs must be a positive integer, got {jobs!r}")
     comparison = run_comparison(chain, implementation, quantities=quantities, samples=samples, seed=seed,
                                 tolerance=tolerance, isolate=isolate, timeout=timeout,
-                                derivative_samples=derivative_samples)
+                                derivative_samples=derivative_samples, jobs=int(jobs))
     return report_of(comparison, implementation, strict=strict, isolate=isolate, timeout=timeout,
                      diagnose=diagnose)
 
