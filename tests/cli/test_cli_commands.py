@@ -35,7 +35,7 @@ def test_robots_into_a_closed_pipe_exits_0_without_traceback():
 
 def test_bench_small_batch_writes_a_conforming_report(tmp_path):
     rc, out, err = _run("bench", "--robot", "xarm7", "--batch", "50", "--repeat", "1", "--threads", "1",
-                        "--memory-batch", "0", "--no-latency", "--out", str(tmp_path))
+                        "--memory-batch", "0", "--no-latency", "--jobs-samples", "0", "--out", str(tmp_path))
     assert rc == 0, err
     report = json.loads((tmp_path / "bench.json").read_text())
     assert report["schema"] == "phasescrew.bench/2"

@@ -7,6 +7,7 @@ import inspect
 import os
 import subprocess
 import sys
+import types
 import warnings
 
 import numpy as np
@@ -22,13 +23,14 @@ def _fresh(code: str, **env) -> subprocess.CompletedProcess:
                           timeout=300)
 
 
-def test_default_backend_is_compiled_and_the_keyword_selects_either(paper_2dof):
-    assert engine.get_backend() == "compiled" and engine.BACKENDS == ("compiled", "numpy")
+def test_default_backend_is_auto_and_the_keyword_selects_either(paper_2dof):
+    assert engine.get_backend() == "auto" and engine.BACKENDS == ("compiled", "numpy")
+    assert engine.CHOICES == ("auto", "compiled", "numpy")
     q = np.array([[0.3, -0.2], [1.0, 0.5]])
     a = ps.mass_matrix(paper_2dof, q, backend="numpy")
     b = ps.mass_matrix(paper_2dof, q, backend="compiled")
     np.testing.assert_allclose(a, b, rtol=1e-14, atol=0)
-    with pytest.raises(InvalidInputError, match="backend must be one of 'compiled', 'numpy', got 'cuda'"):
+    with pytest.raises(InvalidInputError, match="backend must be one of 'auto', 'compiled', 'numpy', got 'cuda'"):
         ps.mass_matrix(paper_2dof, q, backend="cuda")
 
 
@@ -39,6 +41,7 @@ def test_set_backend_and_use_backend_switch_the_process_default_and_restore_it(p
         def __getattr__(self, name):
             return lambda *args, **kwargs: calls.append(name)
     monkeypatch.setattr(engine.backend, "_compiled_api", lambda: Spy())
+    engine.set_backend("compiled")
     with engine.use_backend("numpy"):
         assert engine.get_backend() == "numpy"
         assert ps.mass_matrix(paper_2dof, np.zeros(2)).shape == (2, 2) and calls == []
@@ -51,7 +54,7 @@ def test_set_backend_and_use_backend_switch_the_process_default_and_restore_it(p
         ps.gravity_torque(paper_2dof, np.zeros(2), backend="compiled")
         assert calls == ["mass_matrix", "gravity_torque"]
     finally:
-        engine.set_backend(previous)
+        engine.set_backend("auto")
     with pytest.raises(InvalidInputError):
         engine.set_backend("fast")
 
@@ -70,6 +73,8 @@ def test_importing_phasescrew_and_the_numpy_backend_do_not_import_numba():
             "ps.mass_matrix(c, np.zeros(2), backend='numpy')\n"
             "assert 'numba' not in sys.modules, 'numpy backend'\n"
             "ps.mass_matrix(c, np.zeros(2))\n"
+            "assert 'numba' not in sys.modules, 'auto on small work'\n"
+            "ps.mass_matrix(c, np.zeros(2), backend='compiled')\n"
             "assert 'numba' in sys.modules, 'compiled'\n")
     proc = _fresh(code)
     assert proc.returncode == 0, proc.stderr
@@ -85,7 +90,7 @@ def test_phasescrew_backend_environment_variable():
     assert ok.stdout.split() == ["numpy", "False"], ok.stderr
     bad = _fresh("import numpy as np, phasescrew as ps\nps.gravity_torque(ps.load_robot('paper_2dof'), np.zeros(2))\n",
                  PHASESCREW_BACKEND="gpu")
-    assert bad.returncode != 0 and "PHASESCREW_BACKEND must be one of 'compiled', 'numpy', got 'gpu'" in bad.stderr
+    assert bad.returncode != 0 and "PHASESCREW_BACKEND must be one of 'auto', 'compiled', 'numpy', got 'gpu'" in bad.stderr
 
 
 @pytest.mark.parametrize("backend", engine.BACKENDS)
@@ -115,11 +120,18 @@ def test_compiled_backend_raises_the_numpy_engines_input_errors():
             ps.mass_matrix(solo, np.zeros(19), backend=backend)
 
 
-def test_validate_passes_on_both_backends_and_says_which_computed():
-    for backend in engine.BACKENDS:
+def test_validate_passes_on_every_backend_and_says_which_computed_each_quantity():
+    for backend in engine.CHOICES:
         with engine.use_backend(backend):
             report = ps.validate("paper_2dof", samples=20)
         assert report.passed and report.settings["backend"] == backend, (backend, report.settings)
+        served = {k: r.backend for k, r in report.quantities.items() if r.status != "skipped"}
+        assert set(served.values()) <= set(engine.BACKENDS) and None not in served.values(), served
+        if backend != "auto":
+            assert set(served.values()) == {backend}
+        assert all(report.to_dict()["quantities"][k]["backend"] == b for k, b in served.items())
+    other = ps.validate("paper_2dof", samples=5, implementation=types.SimpleNamespace(mass_matrix=engine.mass_matrix))
+    assert "backend" not in other.settings and other.quantities["mass_matrix"].backend is None
 
 
 # The kernel cache (folder per source fingerprint, checksums, self-test): tests/engine/test_kernel_cache*.py.

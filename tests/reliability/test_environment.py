@@ -13,7 +13,7 @@ from phasescrew.cli.main import main
     ("PHASESCREW_NUM_THREADS", "0", "positive integer"),
     ("PHASESCREW_NUM_THREADS", "-1", "positive integer"),
     ("PHASESCREW_NUM_THREADS", "abc", "positive integer"),
-    ("PHASESCREW_BACKEND", "bogus", "'compiled' or 'numpy'"),
+    ("PHASESCREW_BACKEND", "bogus", "'auto', 'compiled' or 'numpy'"),
     ("PHASESCREW_ROBOTS", "/nonexistent/robots", "existing folder"),
     ("PHASESCREW_CACHE_DIR", "/etc/hostname", "folder"),
     ("PHASESCREW_NUMTHREADS", "2", "PHASESCREW_NUM_THREADS"),          # a typo of a name

@@ -1,25 +1,28 @@
-"""What is measured in fresh processes: peak memory of large batches, compile and start-up latency.
+"""What is measured in fresh processes: peak memory, compiles, first calls, and ``validate --jobs``.
 
-Each measurement runs ``python -c`` with this phasescrew first on the path
+Each measurement runs ``python -c`` (or ``python -m phasescrew``) with this phasescrew first on the path
 (the one imported here, so a checkout measures itself).
 
 * **Peak memory**: the process's peak resident size (``VmHWM``) for one call
   on ``batch`` states, after a call on two states has loaded the kernel; the
   inputs and the output are part of it (they are reported too).
-* **Cold compile**: every kernel compiled into an empty numba cache folder
-  (``NUMBA_CACHE_DIR``), in one process (:func:`phasescrew.engine.compiled.warm_up`).
-* **Warm start**: with that cache, a fresh process imports phasescrew, loads
-  a robot that the warm-up did not use and makes its first compiled call;
-  against a fresh process that imports numpy and pinocchio (the median of
-  ``trials`` each, the two taken in turn with ``import numba`` and ``import
-  numpy, phasescrew`` alone, so that a change of the machine's load falls on
-  all of them; the median of the trials' own ratios is reported too). Also
-  reported: ``import numba`` alone, ``import numpy, phasescrew`` alone (with
-  it, what the first call itself costs), whether scipy is
-  installed (numba imports ``scipy.linalg`` on its first dispatch when it is,
-  unless :mod:`phasescrew.engine.compiled._runtime` defers it) and, if it is,
-  the same warm start with scipy hidden from that process (equal to the warm
-  start when the deferral works).
+* **Cold compile** (:func:`latency`): every kernel compiled into an empty kernel cache
+  (``PHASESCREW_CACHE_DIR``) by :func:`phasescrew.engine.compiled.warm_up`, in one process and in ``jobs``
+  worker processes side by side; and the seconds from starting a process whose first call compiles to the
+  line on its stderr that announces it.
+* **First calls**: with that cache, a fresh process imports phasescrew, loads
+  a robot that the warm-up did not use and makes its first call, once with the compiled backend forced (its
+  kernel loads from the cache) and once under the default ``backend="auto"`` (the numpy engine serves it;
+  whether numba was imported is recorded); against a fresh process that imports numpy and pinocchio (the
+  median of ``trials`` each, all taken in turn with ``import numba`` and ``import numpy, phasescrew`` alone,
+  so that a change of the machine's load falls on all of them; the median and the range of the trials' own
+  ratios are reported too). Also reported: whether scipy is installed (numba imports ``scipy.linalg`` on its
+  first dispatch when it is, unless :mod:`phasescrew.engine.compiled._runtime` defers it) and, if it is, the
+  compiled first call with scipy hidden from that process (equal when the deferral works).
+* **A plain validate on an empty cache** (:func:`validate_cold`): ``phasescrew validate`` (the default
+  robots) per backend setting: its seconds, the kernels it compiled, when it said so.
+* **validate --jobs** (:func:`jobs_throughput`): one robot's states per second at each job count, the counts
+  taken in turn.
 """
 
 from __future__ import annotations
@@ -30,9 +33,10 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
-__all__ = ["peak_memory", "latency", "MEMORY_QUANTITIES"]
+__all__ = ["peak_memory", "latency", "validate_cold", "jobs_throughput", "MEMORY_QUANTITIES"]
 
 #: The quantities of the peak-memory runs and their arguments.
 MEMORY_QUANTITIES = {"mass_matrix": "q", "coriolis_matrix": "qv", "inverse_dynamics": "qva",
@@ -63,13 +67,14 @@ print(json.dumps({"rss_before_MiB": before, "peak_rss_MiB": hwm(), "output_MiB":
 """
 
 _COLD = r"""
-import time
+import sys, time
 t0 = time.perf_counter()
 from phasescrew.engine import compiled
-compiled.warm_up()
+compiled.warm_up(int(sys.argv[1]))
 print(time.perf_counter() - t0)
 """
 
+# The first call in a fresh process: backend "auto" (small work: the numpy engine, numba not imported) or forced.
 _WARM = r"""
 import sys, time
 {block}
@@ -78,8 +83,16 @@ import numpy as np
 import phasescrew as ps
 chain = ps.load_robot("{robot}")
 q = np.zeros(chain.nq)
-ps.inverse_dynamics(chain, q, q, q)
-print(time.perf_counter() - t0)
+ps.inverse_dynamics(chain, q, q, q{backend})
+print(time.perf_counter() - t0, "numba" in sys.modules)
+"""
+
+# The time from a process's start to the line announcing a compile (a cold cache, a forced compiled call).
+_ANNOUNCED = r"""
+import numpy as np
+import phasescrew as ps
+chain = ps.load_robot("paper_2dof")
+ps.mass_matrix(chain, np.zeros(2), backend="compiled")
 """
 
 _BASELINE = "import time\nt0 = time.perf_counter()\nimport numpy, pinocchio\nprint(time.perf_counter() - t0)"
@@ -118,30 +131,129 @@ def peak_memory(name: str, batch: int, backends=("compiled",), quantities=MEMORY
     return rows
 
 
-def latency(trials: int = 5, robot: str = "solo12") -> dict:
-    """Cold compile of every kernel, and the warm start of a fresh process against ``import numpy, pinocchio``."""
+def _cores() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def _announced(env) -> float:
+    """Seconds from starting a process to the first line of its stderr, which must announce the compile."""
+    t0 = time.monotonic()
+    proc = subprocess.Popen([sys.executable, "-c", _ANNOUNCED], env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)
+    assert proc.stderr is not None
+    first = proc.stderr.readline()
+    seconds = time.monotonic() - t0
+    proc.stderr.read()
+    proc.wait(timeout=1800)
+    if "compiling phasescrew's kernels" not in first:
+        raise RuntimeError(f"the first line on stderr did not announce the compile: {first.strip()!r}")
+    return seconds
+
+
+def _timed_first_call(robot: str, env, backend: str = "", block: str = "") -> tuple[float, bool]:
+    out = _run(_WARM.format(robot=robot, block=block, backend=f", backend={backend!r}" if backend else ""),
+               env=env).split()
+    return float(out[0]), out[1] == "True"
+
+
+def latency(trials: int = 5, robot: str = "solo12", jobs: int | None = None) -> dict:
+    """Cold compiles (one process, ``jobs`` processes), the compile line's delay, and first calls in fresh processes.
+
+    ``warm_import_and_first_call_s``: the first call with the compiled backend forced and its kernel in the cache;
+    ``auto_import_and_first_call_s``: the same first call under ``backend="auto"`` (the default: the numpy engine,
+    numba not imported, ``auto_imported_numba`` says so); each against ``import numpy, pinocchio``, taken in turn.
+    """
     import importlib.util
-    res: dict = {"warm_robot": robot, "trials": trials,
+    jobs = int(jobs or _cores())
+    res: dict = {"warm_robot": robot, "trials": trials, "compile_jobs": jobs,
                  "scipy_installed": importlib.util.find_spec("scipy") is not None}
-    with tempfile.TemporaryDirectory(prefix="phasescrew-numba-cache-") as cache:
-        env = _env(NUMBA_CACHE_DIR=cache, PHASESCREW_CACHE_DIR=cache)   # phasescrew owns its kernel cache
-        res["cold_compile_all_kernels_s"] = float(_run(_COLD, env=env))
-        res["warm_load_all_kernels_s"] = float(_run(_COLD, env=env))
-        runs: dict = {"warm": [], "base": [], "numba": [], "import": []}
+    with tempfile.TemporaryDirectory(prefix="phasescrew-kernel-cache-") as root:
+        caches = [Path(root) / name for name in ("one", "parallel", "announce")]
+        envs = [_env(NUMBA_CACHE_DIR=str(c), PHASESCREW_CACHE_DIR=str(c)) for c in caches]
+        res["compile_message_s"] = _announced(envs[2])
+        res["cold_compile_all_kernels_s"] = float(_run(_COLD, 1, env=envs[0]))
+        res["cold_compile_all_kernels_parallel_s"] = float(_run(_COLD, jobs, env=envs[1]))
+        env = envs[0]
+        res["warm_load_all_kernels_s"] = float(_run(_COLD, 1, env=env))
+        runs: dict = {"warm": [], "auto": [], "base": [], "numba": [], "import": []}
+        numba_in_auto = []
         for _ in range(trials):          # in turn: a change of the machine's load falls on every column
-            runs["warm"].append(float(_run(_WARM.format(robot=robot, block=""), env=env)))
+            runs["warm"].append(_timed_first_call(robot, env, "compiled")[0])
+            seconds, imported = _timed_first_call(robot, env)
+            runs["auto"].append(seconds)
+            numba_in_auto.append(imported)
             runs["base"].append(float(_run(_BASELINE)))
             runs["numba"].append(float(_run(_NUMBA)))
             runs["import"].append(float(_run(_IMPORT, env=env)))
         res["warm_import_and_first_call_s"] = statistics.median(runs["warm"])
+        res["auto_import_and_first_call_s"] = statistics.median(runs["auto"])
+        res["auto_imported_numba"] = any(numba_in_auto)
         if res["scipy_installed"]:        # what numba's own import of scipy.linalg costs of that
             res["warm_without_scipy_s"] = statistics.median(
-                float(_run(_WARM.format(robot=robot, block='sys.modules["scipy"] = None'), env=env))
-                for _ in range(trials))
+                _timed_first_call(robot, env, "compiled", 'sys.modules["scipy"] = None')[0] for _ in range(trials))
     res["import_numpy_pinocchio_s"] = statistics.median(runs["base"])
     res["import_numba_s"] = statistics.median(runs["numba"])
     res["import_numpy_phasescrew_s"] = statistics.median(runs["import"])
-    res["ratio_warm_to_numpy_pinocchio"] = res["warm_import_and_first_call_s"] / res["import_numpy_pinocchio_s"]
-    res["ratio_warm_to_numpy_pinocchio_per_trial"] = statistics.median(
-        w / b for w, b in zip(runs["warm"], runs["base"]))
+    for key, name in (("warm", "ratio_warm_to_numpy_pinocchio"), ("auto", "ratio_auto_to_numpy_pinocchio")):
+        res[name] = statistics.median(runs[key]) / res["import_numpy_pinocchio_s"]
+        res[name + "_per_trial"] = statistics.median(w / b for w, b in zip(runs[key], runs["base"]))
+        res[name + "_range"] = [min(w / b for w, b in zip(runs[key], runs["base"])),
+                                max(w / b for w, b in zip(runs[key], runs["base"]))]
     return res
+
+
+def validate_cold(backends=("auto", "compiled"), samples: int | None = None) -> list[dict]:
+    """A plain ``phasescrew validate`` (the default robots) in a fresh process on an empty kernel cache, per
+    backend setting: its seconds, the kernels it compiled, and how long its stderr took to say so."""
+    rows = []
+    for backend in backends:
+        with tempfile.TemporaryDirectory(prefix="phasescrew-validate-cold-") as root:
+            cache, out = Path(root) / "cache", Path(root) / "reports"
+            env = _env(PHASESCREW_CACHE_DIR=str(cache), PHASESCREW_BACKEND=backend)
+            argv = [sys.executable, "-m", "phasescrew", "validate", "--out", str(out)]
+            if samples:
+                argv += ["--samples", str(samples)]
+            t0 = time.monotonic()
+            proc = subprocess.Popen(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+            assert proc.stderr is not None
+            first_line_s = None
+            lines = []
+            for line in proc.stderr:
+                if first_line_s is None and "compiling phasescrew's kernels" in line:
+                    first_line_s = time.monotonic() - t0
+                lines.append(line)
+            code = proc.wait()
+            seconds = time.monotonic() - t0
+            compiled = sorted({p.name.split(".")[1].rsplit("-", 1)[0] for p in cache.rglob("*.nbi")
+                               if p.name.startswith(("kernels.", "derivative_kernels."))})
+            rows.append({"backend": backend, "samples": samples or 1000, "exit_code": code, "seconds": seconds,
+                         "kernels_compiled": compiled, "compile_line_s": first_line_s})
+    return rows
+
+
+def jobs_throughput(robot: str = "xarm7", samples: int = 100_000, jobs=(1, 2), trials: int = 2) -> dict:
+    """``phasescrew validate ROBOT --samples N --jobs J`` in fresh processes (warm kernel cache), the job counts
+    taken in turn: seconds and states per second for each, and the speed-up of each over the first."""
+    runs: dict = {j: [] for j in jobs}
+    load = [list(os.getloadavg()) if hasattr(os, "getloadavg") else None]
+    with tempfile.TemporaryDirectory(prefix="phasescrew-jobs-") as root:
+        for _ in range(trials):
+            for j in jobs:
+                argv = [sys.executable, "-m", "phasescrew", "validate", robot, "--samples", str(samples),
+                        "--jobs", str(j), "--out", str(Path(root) / str(j))]
+                t0 = time.monotonic()
+                proc = subprocess.run(argv, env=_env(), capture_output=True, text=True, timeout=3600)
+                runs[j].append(time.monotonic() - t0)
+                if proc.returncode != 0:
+                    raise RuntimeError(f"validate --jobs {j} exited {proc.returncode}: {proc.stderr[-500:]}")
+    load.append(list(os.getloadavg()) if hasattr(os, "getloadavg") else None)
+    out = {"robot": robot, "samples": samples, "trials": trials, "load_average": load, "runs": []}
+    base = statistics.median(runs[jobs[0]])
+    for j in jobs:
+        med = statistics.median(runs[j])
+        out["runs"].append({"jobs": j, "seconds": runs[j], "median_s": med, "states_per_s": samples / med,
+                            "speedup": base / med})
+    return out

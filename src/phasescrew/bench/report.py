@@ -74,21 +74,54 @@ def render_markdown(result: dict) -> str:
     lat = result.get("latency")
     if lat:
         lines += ["## Compile and start-up latency (fresh processes)", "",
-                  f"- Cold compile of every kernel (empty numba cache): {lat['cold_compile_all_kernels_s']:.1f} s; "
-                  f"loading them all from the cache: {lat['warm_load_all_kernels_s']:.2f} s.",
-                  f"- Warm cache, `import phasescrew` + `load_robot({lat['warm_robot']!r})` + the first "
-                  f"`inverse_dynamics`: {lat['warm_import_and_first_call_s']:.3f} s; `import numpy, pinocchio`: "
-                  f"{lat['import_numpy_pinocchio_s']:.3f} s; ratio {lat['ratio_warm_to_numpy_pinocchio']:.1f} "
-                  f"(medians of {lat['trials']}"
-                  + (f"; the median of the trials' own ratios {lat['ratio_warm_to_numpy_pinocchio_per_trial']:.1f}"
-                     if "ratio_warm_to_numpy_pinocchio_per_trial" in lat else "") + ").",
-                  f"- Of that, `import numba` alone: {lat['import_numba_s']:.3f} s; "
-                  + (f"`import numpy, phasescrew` alone: {lat['import_numpy_phasescrew_s']:.3f} s; "
-                     if "import_numpy_phasescrew_s" in lat else "") + "scipy installed: "
-                  + (f"yes (numba imports scipy.linalg on its first dispatch unless phasescrew defers it); the same "
-                     f"warm start with scipy hidden takes {lat['warm_without_scipy_s']:.3f} s." if lat["scipy_installed"]
-                     else "no."),
-                  ""]
+                  f"- Cold compile of every kernel (empty kernel cache): {lat['cold_compile_all_kernels_s']:.1f} s "
+                  f"in one process, {lat.get('cold_compile_all_kernels_parallel_s', float('nan')):.1f} s in "
+                  f"{lat.get('compile_jobs', '?')} worker processes side by side; loading them all from the cache: "
+                  f"{lat['warm_load_all_kernels_s']:.2f} s.",
+                  f"- A first call that compiles: the line announcing it on stderr "
+                  f"{lat.get('compile_message_s', float('nan')):.2f} s after the process started."]
+        if "auto_import_and_first_call_s" in lat:
+            lo, hi = lat["ratio_auto_to_numpy_pinocchio_range"]
+            lines.append(
+                f"- First call in a fresh process, `import phasescrew` + `load_robot({lat['warm_robot']!r})` + "
+                f"`inverse_dynamics` under `backend=\"auto\"` (the numpy engine; numba imported: "
+                f"{'yes' if lat['auto_imported_numba'] else 'no'}): {lat['auto_import_and_first_call_s']:.3f} s; "
+                f"`import numpy, pinocchio`: {lat['import_numpy_pinocchio_s']:.3f} s; ratio "
+                f"{lat['ratio_auto_to_numpy_pinocchio']:.2f} (medians of {lat['trials']}; per trial "
+                f"{lat['ratio_auto_to_numpy_pinocchio_per_trial']:.2f}, range {lo:.2f}-{hi:.2f}).")
+        lines.append(
+            f"- The same first call with the compiled backend forced, its kernel in the cache: "
+            f"{lat['warm_import_and_first_call_s']:.3f} s; ratio {lat['ratio_warm_to_numpy_pinocchio']:.2f}"
+            + (f" (per trial {lat['ratio_warm_to_numpy_pinocchio_per_trial']:.2f})"
+               if "ratio_warm_to_numpy_pinocchio_per_trial" in lat else "") + ".")
+        lines.append(
+            f"- Of that, `import numba` alone: {lat['import_numba_s']:.3f} s; "
+            + (f"`import numpy, phasescrew` alone: {lat['import_numpy_phasescrew_s']:.3f} s; "
+               if "import_numpy_phasescrew_s" in lat else "") + "scipy installed: "
+            + (f"yes (numba imports scipy.linalg on its first dispatch unless phasescrew defers it); the same "
+               f"compiled first call with scipy hidden takes {lat['warm_without_scipy_s']:.3f} s."
+               if lat["scipy_installed"] else "no."))
+        lines.append("")
+    if result.get("validate_cold"):
+        lines += ["## A plain `phasescrew validate` on an empty kernel cache (fresh process)", "",
+                  "| backend setting | states per robot | seconds | kernels compiled | compile line after | exit |",
+                  "|---|---:|---:|---:|---:|---:|"]
+        for r in result["validate_cold"]:
+            line_s = "-" if r["compile_line_s"] is None else f"{r['compile_line_s']:.2f} s"
+            lines.append(f"| {r['backend']} | {r['samples']} | {r['seconds']:.1f} | {len(r['kernels_compiled'])} | "
+                         f"{line_s} | {r['exit_code']} |")
+        lines.append("")
+    if result.get("jobs"):
+        j = result["jobs"]
+        lines += [f"## `phasescrew validate {j['robot']} --samples {j['samples']} --jobs J` (fresh processes, "
+                  f"in turn, {j['trials']} each)", "",
+                  f"Load average (1, 5, 15 min) before {_load(j['load_average'][0])}, after "
+                  f"{_load(j['load_average'][1])}.", "",
+                  "| jobs | seconds (each run) | median s | states / s | speed-up |", "|---:|---|---:|---:|---:|"]
+        for r in j["runs"]:
+            lines.append(f"| {r['jobs']} | {', '.join(f'{x:.1f}' for x in r['seconds'])} | {r['median_s']:.1f} | "
+                         f"{r['states_per_s']:.0f} | {r['speedup']:.2f} |")
+        lines.append("")
     if result.get("notes"):
         lines += ["## Notes", ""] + [f"- {n}" for n in result["notes"]] + [""]
     return "\n".join(lines)

@@ -22,7 +22,7 @@ import numpy as np
 from .. import engine, schemas
 from .._io import write_set
 from ..reference.pinocchio import pinocchio_version
-from .fresh import latency, peak_memory
+from .fresh import jobs_throughput, latency, peak_memory, validate_cold
 from .pairs import BATCHED, DERIVATIVES, PER_STATE, ROBOT_BATCH, bench_robot
 from .report import render_markdown
 
@@ -101,12 +101,15 @@ def growth(rows) -> list[dict]:
 
 def run_bench(robots=DEFAULT_ROBOTS, batch: int | None = None, repeat: int = 7, out_dir="reports/bench", *,
               threads=None, backends=engine.BACKENDS, memory=("xarm7", 1_000_000), with_latency: bool = True,
-              progress=None) -> dict:
+              cold_validate: bool = True, jobs=("xarm7", 100_000), progress=None) -> dict:
     """Run everything and write ``bench.json`` and ``bench.md`` into ``out_dir`` (one set, atomically).
 
     ``batch`` overrides every robot's batch (:data:`.pairs.ROBOT_BATCH`);
     ``threads`` the compiled backend's thread counts (default 1 and every core);
-    ``memory`` ``(robot, batch)`` of the peak-memory runs, or ``None``.
+    ``memory`` ``(robot, batch)`` of the peak-memory runs, or ``None``; ``with_latency``: the compiles and first
+    calls (:func:`.fresh.latency`); ``cold_validate``: a plain ``validate`` on an empty kernel cache
+    (:func:`.fresh.validate_cold`, with ``with_latency``); ``jobs`` ``(robot, samples)`` of the
+    ``validate --jobs`` runs (:func:`.fresh.jobs_throughput`), or ``None``.
     """
     say = progress or (lambda msg: None)
     cores = engine.num_threads()
@@ -125,9 +128,17 @@ def run_bench(robots=DEFAULT_ROBOTS, batch: int | None = None, repeat: int = 7, 
         say(f"peak memory: {memory[1]} states of {memory[0]}, fresh processes")
         result["memory"] = peak_memory(memory[0], int(memory[1]), backends)
     result["latency"] = None
+    result["validate_cold"] = []
     if with_latency and "compiled" in backends:
-        say("compile and start-up latency, fresh processes (the cold compile takes a while)")
+        say("compile and start-up latency, fresh processes (the cold compiles take a while)")
         result["latency"] = latency()
+        if cold_validate:
+            say("a plain validate on an empty kernel cache, per backend setting, fresh processes")
+            result["validate_cold"] = validate_cold()
+    result["jobs"] = None
+    if jobs:
+        say(f"validate {jobs[0]} --samples {jobs[1]} at --jobs 1 and 2, fresh processes, in turn")
+        result["jobs"] = jobs_throughput(jobs[0], int(jobs[1]))
     result["load_average_end"] = list(os.getloadavg()) if hasattr(os, "getloadavg") else None
     out = Path(out_dir)
     write_set({out / "bench.json": json.dumps(result, indent=1) + "\n", out / "bench.md": render_markdown(result)})

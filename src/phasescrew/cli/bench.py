@@ -23,20 +23,27 @@ def add_arguments(parser) -> None:
     parser.add_argument("--memory-batch", type=int, default=1_000_000,
                         help="states of the peak-memory runs, fresh processes (default 1000000; 0 skips them)")
     parser.add_argument("--no-latency", action="store_true",
-                        help="skip the cold-compile and start-up latency runs (fresh processes, about a minute)")
+                        help="skip the cold-compile and start-up latency runs (fresh processes, a few minutes)")
+    parser.add_argument("--no-cold-validate", action="store_true",
+                        help="skip the plain validate on an empty kernel cache (part of the latency runs)")
+    parser.add_argument("--jobs-robot", default="xarm7", help="robot of the validate --jobs runs (default xarm7)")
+    parser.add_argument("--jobs-samples", type=int, default=100_000,
+                        help="states of the validate --jobs 1 / --jobs 2 runs (default 100000; 0 skips them)")
 
 
 def run(args, stdout, stderr) -> int:
     from ..bench import DEFAULT_ROBOTS, run_bench
     if (args.batch is not None and args.batch < 1) or args.repeat < 1 or args.memory_batch < 0 \
-            or any(t < 1 for t in args.threads or ()):
-        raise InvalidInputError("--batch, --repeat and --threads must be positive, --memory-batch non-negative")
+            or args.jobs_samples < 0 or any(t < 1 for t in args.threads or ()):
+        raise InvalidInputError("--batch, --repeat and --threads must be positive, --memory-batch and "
+                                "--jobs-samples non-negative")
     output_folder(args.out)                                  # unwritable --out: exit 2 before any work
     robots = tuple(args.robot or DEFAULT_ROBOTS)
     backends = tuple(dict.fromkeys(args.backend or ("compiled", "numpy")))
     memory = (args.memory_robot, args.memory_batch) if args.memory_batch else None
     result = run_bench(robots, args.batch, args.repeat, args.out, threads=args.threads, backends=backends,
-                       memory=memory, with_latency=not args.no_latency,
+                       memory=memory, with_latency=not args.no_latency, cold_validate=not args.no_cold_validate,
+                       jobs=(args.jobs_robot, args.jobs_samples) if args.jobs_samples > 0 else None,
                        progress=lambda msg: print(f"bench: {msg}", file=stderr))
     print("µs per state, ours / Pinocchio (best of the alternating runs)", file=stdout)
     for r in result["rows"]:
@@ -52,8 +59,13 @@ def run(args, stdout, stderr) -> int:
                   file=stdout)
     lat = result.get("latency")
     if lat:
-        print(f"cold compile of every kernel {lat['cold_compile_all_kernels_s']:.1f} s; warm start "
-              f"{lat['warm_import_and_first_call_s']:.3f} s = {lat['ratio_warm_to_numpy_pinocchio']:.1f} x "
-              "import numpy, pinocchio", file=stdout)
+        print(f"cold compile of every kernel {lat['cold_compile_all_kernels_s']:.1f} s in one process, "
+              f"{lat['cold_compile_all_kernels_parallel_s']:.1f} s in {lat['compile_jobs']}; first call "
+              f"{lat['ratio_auto_to_numpy_pinocchio']:.1f} x import numpy, pinocchio (auto: numpy), "
+              f"{lat['ratio_warm_to_numpy_pinocchio']:.1f} x (compiled, warm cache)", file=stdout)
+    if result.get("jobs"):
+        j = result["jobs"]
+        print(f"validate {j['robot']} --samples {j['samples']}: " + ", ".join(
+            f"--jobs {r['jobs']} {r['states_per_s']:.0f} states/s" for r in j["runs"]), file=stdout)
     print(f"wrote {args.out}/bench.json and {args.out}/bench.md", file=stdout)
     return 0

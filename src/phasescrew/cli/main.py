@@ -48,6 +48,8 @@ COMMANDS = {
                  "ranked causes"),
     "paper": ("phasescrew.cli.paper", "the paper's verdict: every formula as printed, controllers, bound"),
     "bench": ("phasescrew.cli.bench", "time the engine against Pinocchio, side by side"),
+    "warm-up": ("phasescrew.cli.warm_up", "compile every compiled kernel into the disk cache (for images and CI "
+                                         "caches)"),
 }
 
 
@@ -116,7 +118,7 @@ def check_environment(environ=None) -> None:
     from pathlib import Path
     env = os.environ if environ is None else environ
     allowed = {
-        "PHASESCREW_BACKEND": "'compiled' or 'numpy'",
+        "PHASESCREW_BACKEND": "'auto', 'compiled' or 'numpy'",
         "PHASESCREW_NUM_THREADS": "a positive integer (threads per compiled call)",
         "PHASESCREW_CACHE_DIR": "a folder for the compiled kernels' cache (created if missing)",
         "PHASESCREW_ROBOTS": "an existing folder of robot URDFs",
@@ -129,7 +131,7 @@ def check_environment(environ=None) -> None:
         if not raw:
             continue                                    # empty: the default, as the library reads it
         if name == "PHASESCREW_BACKEND":
-            ok = raw in ("compiled", "numpy")
+            ok = raw in ("auto", "compiled", "numpy")
         elif name == "PHASESCREW_NUM_THREADS":
             ok = raw.isdigit() and int(raw) >= 1
         elif name == "PHASESCREW_CACHE_DIR":

@@ -1,0 +1,152 @@
+"""``backend="auto"``: the rule that chooses an engine per call, what ``backend_info()`` reports, the compile line,
+and compiles in worker processes and in the background.
+
+Oracles: the rule of :mod:`phasescrew.engine._auto` on stand-ins for the kernel cache (which kernels are loaded,
+cached, compiling); fresh processes on an empty kernel cache (numba not imported while the numpy engine serves,
+the first line of stderr, the cache's own record of what was compiled); the numpy engine's values.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import phasescrew as ps
+from phasescrew import engine
+from phasescrew.engine import _auto
+from phasescrew.engine.compiled import _catalog, _compile, _runtime, api
+
+
+class _Cache:
+    """Stand-ins for the kernel cache: loaded and cached kernels, and the calls the rule makes."""
+
+    def __init__(self, monkeypatch, loaded=(), cached=()):
+        self.loaded, self.cached = set(loaded), set(cached)
+        self.loads, self.background = [], []
+        monkeypatch.setattr(_runtime, "loaded", lambda k: k in self.loaded)
+        monkeypatch.setattr(_compile, "missing", lambda names: [k for k in names if k not in self.cached])
+        monkeypatch.setattr(_compile, "background_compiling", lambda: ())
+        monkeypatch.setattr(_compile, "compile_in_background", lambda names: self.background.append(list(names)))
+        monkeypatch.setattr(api, "load_kernels", lambda names, jobs=None: self.loads.append(list(names)) or [])
+        _auto.reset()
+
+
+@pytest.fixture
+def ur5():
+    return ps.load_robot("ur5")
+
+
+def test_auto_serves_numpy_until_the_numpy_work_reaches_the_threshold_then_loads_the_cached_kernels(monkeypatch, ur5):
+    cache = _Cache(monkeypatch, cached=_catalog.ALL_KERNELS)
+    per_call = _auto.numpy_seconds("mass_matrix", ur5, 1000)
+    calls = int(_auto.THRESHOLD_SECONDS // per_call)
+    assert per_call == 1000 * 6 * _auto.NUMPY_SECONDS_PER_JOINT_STATE["values"] and calls >= 2
+    assert [_auto.choose("mass_matrix", ur5, 1000) for _ in range(calls)] == ["numpy"] * calls
+    assert cache.loads == [] and not engine.backend_info().engaged
+    assert _auto.choose("mass_matrix", ur5, 1000) == "compiled"         # this call's work reaches the threshold
+    assert cache.loads == [["mass_kernel"]] and engine.backend_info().engaged
+    assert _auto.choose("gravity_torque", ur5, 1) == "compiled"         # engaged: small calls too
+    assert cache.loads == [["mass_kernel"], ["gravity_kernel"]]
+
+
+def test_loaded_kernels_serve_every_call_and_functions_without_kernels_are_numpy(monkeypatch, ur5):
+    cache = _Cache(monkeypatch, loaded={"rnea_kernel"})
+    assert _auto.choose("inverse_dynamics", ur5, 1) == "compiled" and cache.loads == []
+    assert _auto.choose("link_poses", ur5, 10 ** 9) == "numpy"
+
+
+def test_a_large_call_whose_kernels_are_not_cached_starts_a_background_compile_and_is_served_by_numpy(monkeypatch,
+                                                                                                  ur5):
+    cache = _Cache(monkeypatch, cached=())
+    assert _auto.choose("inverse_dynamics_derivatives", ur5, 10 ** 5) == "numpy"
+    assert cache.background == [["rnea_derivatives_kernel"]] and cache.loads == []
+    chain = ps.load_robot("paper_2dof")
+    assert _auto.choose("forward_dynamics_derivatives", chain, 1) == "numpy"      # engaged, still not cached
+    assert cache.background[-1] == ["aba_derivatives_kernel"]
+
+
+def test_resolve_weighs_the_whole_run_and_never_compiles(monkeypatch, ur5):
+    cache = _Cache(monkeypatch, cached={"mass_kernel"})
+    assert engine.backend.resolve("mass_matrix", ur5, 10, work_seconds=0.1) == "numpy"
+    assert engine.backend.resolve("mass_matrix", ur5, 10, work_seconds=5.0) == "compiled"
+    assert engine.backend.resolve("coriolis_matrix", ur5, 10, work_seconds=5.0) == "numpy"   # not cached
+    assert cache.background == [] and cache.loads == [["mass_kernel"]]
+    assert _auto.backend_info().numpy_seconds == 0.0 and not _auto.backend_info().engaged
+    assert engine.backend.resolve("coriolis_matrix", ur5, 10, backend="compiled") == "compiled"
+
+
+def test_backend_info_counts_what_served_each_function(paper_2dof):
+    _auto.reset()
+    ps.mass_matrix(paper_2dof, np.zeros(2), backend="numpy")
+    ps.mass_matrix(paper_2dof, np.zeros(2), backend="compiled")
+    ps.gravity_torque(paper_2dof, np.zeros(2), backend="numpy")
+    info = engine.backend_info()
+    assert info.served["mass_matrix"] == {"numpy": 1, "compiled": 1} and info.last["gravity_torque"] == "numpy"
+    assert "mass_kernel" in info.loaded and info.setting == "auto"
+    assert json.loads(json.dumps(info.to_dict()))["served"]["gravity_torque"] == {"numpy": 1}
+
+
+def test_states_of_a_call_is_the_broadcast_batch():
+    assert _auto.states_of([np.zeros((4, 1, 6)), np.zeros((3, 6))]) == 12
+    assert _auto.states_of([np.zeros(6)]) == 1
+
+
+def test_compile_groups_balance_the_measured_compile_times():
+    groups = _catalog.balanced(list(_catalog.ALL_KERNELS), 2)
+    loads = [sum(_catalog.COMPILE_SECONDS[k] for k in g) for g in groups]
+    assert sorted(k for g in groups for k in g) == sorted(_catalog.ALL_KERNELS) and len(groups) == 2
+    assert max(loads) - min(loads) <= max(_catalog.COMPILE_SECONDS.values())
+    assert _catalog.compile_estimate(_catalog.ALL_KERNELS, 2) < _catalog.compile_estimate(_catalog.ALL_KERNELS, 1)
+    assert set(_catalog.KERNELS_OF) == {k for k in ps.engine.__all__ if _catalog.kernels_of(k)}
+
+
+_COLD = r"""
+import json, sys, time
+import numpy as np
+import phasescrew as ps
+from phasescrew import engine
+from phasescrew.engine.compiled import _compile
+chain = ps.load_robot("ur5")
+q = np.random.default_rng(1).uniform(-1, 1, (300000, 6))      # about 0.5 s of numpy work: past the threshold
+g = ps.gravity_torque(chain, q[:3], backend="compiled")           # compiles here, said on stderr first
+sys.stderr.write("--- forced compile done\n")
+v = q * 0.5
+tau = ps.inverse_dynamics(chain, q, v, v)                          # auto: past the threshold, rnea_kernel not cached
+during = {"last": engine.backend_info().last["inverse_dynamics"], "compiling": list(_compile.background_compiling())}
+for _ in range(3000):
+    if not _compile.background_compiling():
+        break
+    time.sleep(0.1)
+tau2 = ps.inverse_dynamics(chain, q, v, v)
+after = engine.backend_info().last["inverse_dynamics"]
+ref = ps.inverse_dynamics(chain, q, v, v, backend="numpy")
+print(json.dumps({"during": during, "after": after,
+                  "err": float(np.max(np.abs(tau2 - ref)) / np.max(np.abs(ref))),
+                  "gerr": float(np.max(np.abs(g - ps.gravity_torque(chain, q[:3], backend="numpy"))))}))
+"""
+
+
+def test_on_an_empty_cache_a_forced_compile_is_said_first_and_auto_compiles_in_the_background(tmp_path):
+    env = {**os.environ, "PHASESCREW_CACHE_DIR": str(tmp_path / "cache")}
+    env.pop("PHASESCREW_BACKEND", None)
+    run = subprocess.run([sys.executable, "-c", _COLD], env=env, capture_output=True, text=True, timeout=1800)
+    assert run.returncode == 0, run.stderr[-3000:]
+    lines = run.stderr.splitlines()
+    assert lines[0].startswith("compiling phasescrew's kernels (first run after install, about ")
+    assert lines[0].endswith("s): gravity_kernel"), lines[0]
+    after = lines[lines.index("--- forced compile done") + 1:]
+    assert after[0].startswith("compiling phasescrew's kernels (first run after install") and "rnea_kernel" in after[0]
+    assert "in the background: the numpy backend serves until they are ready" in after[0]
+    out = json.loads(run.stdout)
+    assert out["during"] == {"last": "numpy", "compiling": ["rnea_kernel"]}     # served while it compiled
+    assert out["after"] == "compiled" and out["err"] < 1e-13 and out["gerr"] < 1e-13
+    again = subprocess.run([sys.executable, "-c", "import numpy as np, phasescrew as ps\n"
+                            "c = ps.load_robot('ur5')\nq = np.zeros((2, 6))\n"
+                            "ps.gravity_torque(c, q, backend='compiled')\nps.inverse_dynamics(c, q, q, q, backend='compiled')\n"],
+                           env=env, capture_output=True, text=True, timeout=600)
+    assert again.returncode == 0 and "compiling" not in again.stderr, again.stderr    # adopted into the cache
