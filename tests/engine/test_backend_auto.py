@@ -19,7 +19,8 @@ import pytest
 import phasescrew as ps
 from phasescrew import engine
 from phasescrew.engine import _auto
-from phasescrew.engine.compiled import _catalog, _compile, _runtime, api
+from phasescrew.engine import compiled
+from phasescrew.engine.compiled import _catalog
 
 
 class _Cache:
@@ -28,11 +29,11 @@ class _Cache:
     def __init__(self, monkeypatch, loaded=(), cached=()):
         self.loaded, self.cached = set(loaded), set(cached)
         self.loads, self.background = [], []
-        monkeypatch.setattr(_runtime, "loaded", lambda k: k in self.loaded)
-        monkeypatch.setattr(_compile, "missing", lambda names: [k for k in names if k not in self.cached])
-        monkeypatch.setattr(_compile, "background_compiling", lambda: ())
-        monkeypatch.setattr(_compile, "compile_in_background", lambda names: self.background.append(list(names)))
-        monkeypatch.setattr(api, "load_kernels", lambda names, jobs=None: self.loads.append(list(names)) or [])
+        monkeypatch.setattr(compiled, "loaded", lambda k: k in self.loaded)
+        monkeypatch.setattr(compiled, "missing", lambda names: [k for k in names if k not in self.cached])
+        monkeypatch.setattr(compiled, "background_compiling", lambda: ())
+        monkeypatch.setattr(compiled, "compile_in_background", lambda names: self.background.append(list(names)))
+        monkeypatch.setattr(compiled, "load_kernels", lambda names, jobs=None: self.loads.append(list(names)) or [])
         _auto.reset()
 
 
@@ -76,7 +77,7 @@ def test_resolve_weighs_the_whole_run_and_never_compiles(monkeypatch, ur5):
     assert engine.backend.resolve("mass_matrix", ur5, 10, work_seconds=5.0) == "compiled"
     assert engine.backend.resolve("coriolis_matrix", ur5, 10, work_seconds=5.0) == "numpy"   # not cached
     assert cache.background == [] and cache.loads == [["mass_kernel"]]
-    assert _auto.backend_info().numpy_seconds == 0.0 and not _auto.backend_info().engaged
+    assert engine.backend_info().numpy_seconds == 0.0 and not engine.backend_info().engaged
     assert engine.backend.resolve("coriolis_matrix", ur5, 10, backend="compiled") == "compiled"
 
 

@@ -127,7 +127,7 @@ print(sorted(m for m in sys.modules if "derivative_kernels" in m or "_derivative
 
 def test_a_process_that_asks_for_no_derivative_does_not_import_the_derivative_kernels():
     for name in ("rnea_kernel", "gravity_derivative_kernel"):   # the suite's cache holds both (loaded here once)
-        _runtime.kernel(name, api._self_test if name == "rnea_kernel" else _derivative_self_test())
+        _runtime.kernel(name, api.self_test if name == "rnea_kernel" else _derivative_self_test())
     run = subprocess.run([sys.executable, "-c", LAZY], capture_output=True, text=True, timeout=600,
                          env={**os.environ, "PYTHONPATH": SRC})
     assert run.returncode == 0, run.stderr[-3000:]

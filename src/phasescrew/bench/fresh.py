@@ -250,7 +250,7 @@ def jobs_throughput(robot: str = "xarm7", samples: int = 100_000, jobs=(1, 2), t
                 if proc.returncode != 0:
                     raise RuntimeError(f"validate --jobs {j} exited {proc.returncode}: {proc.stderr[-500:]}")
     load.append(list(os.getloadavg()) if hasattr(os, "getloadavg") else None)
-    out = {"robot": robot, "samples": samples, "trials": trials, "load_average": load, "runs": []}
+    out: dict = {"robot": robot, "samples": samples, "trials": trials, "load_average": load, "runs": []}
     base = statistics.median(runs[jobs[0]])
     for j in jobs:
         med = statistics.median(runs[j])

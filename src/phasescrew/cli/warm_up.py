@@ -23,11 +23,10 @@ def run(args, stdout, stderr) -> int:
     import time
 
     from ..engine import compiled
-    from ..engine.compiled import _catalog
     t0 = time.perf_counter()
-    compiled_now = compiled.load_kernels(_catalog.ALL_KERNELS, args.jobs)
+    compiled_now = compiled.load_kernels(compiled.KERNEL_NAMES, args.jobs)
     seconds = time.perf_counter() - t0
-    total = len(_catalog.ALL_KERNELS)
+    total = len(compiled.KERNEL_NAMES)
     if compiled_now:
         what = f"compiled {len(compiled_now)} of {total} kernels"
     else:

@@ -9,7 +9,7 @@ The rule (:func:`choose`), per call of a public function with compiled kernels:
 3. the call that reaches the threshold, and every later one, "engages" the compiled backend: the call's
    kernels load from the disk cache if they are there (this call waits for the load, about
    :data:`THRESHOLD_SECONDS`, and runs them), else they start compiling in the background
-   (:func:`.compiled._compile.compile_in_background`) and the numpy engine serves the call, and every call,
+   (:func:`.compiled.compile_in_background`) and the numpy engine serves the call, and every call,
    until they are in the cache.
 
 Why a budget of numpy work and not a batch size alone: loading the kernels costs a fresh process about half a
@@ -26,9 +26,9 @@ import math
 import threading
 from dataclasses import dataclass, field
 
-from .compiled import _catalog
+from . import compiled
 
-__all__ = ["THRESHOLD_SECONDS", "NUMPY_SECONDS_PER_JOINT_STATE", "BackendInfo", "backend_info", "choose", "served",
+__all__ = ["THRESHOLD_SECONDS", "NUMPY_SECONDS_PER_JOINT_STATE", "BackendInfo", "info", "choose", "served",
            "states_of", "numpy_seconds", "reset"]
 
 #: Estimated seconds of numpy work after which ``"auto"`` loads the compiled kernels (what loading them costs).
@@ -44,7 +44,7 @@ _last: dict[str, str] = {}
 
 @dataclass(frozen=True)
 class BackendInfo:
-    """What :func:`backend_info` reports.
+    """What :func:`phasescrew.engine.backend_info` reports.
 
     ``setting``: the process-wide choice (:func:`~phasescrew.engine.get_backend`); ``engaged``: ``"auto"``
     now serves every call with compiled kernels when they load without a compile; ``numpy_seconds``: the
@@ -69,13 +69,12 @@ class BackendInfo:
                 "last": dict(self.last)}
 
 
-def backend_info() -> BackendInfo:
-    """Which engine has served each public function in this process, and the state of ``"auto"``."""
-    from . import backend
-    from .compiled import _compile, _runtime
+def info(setting: str) -> BackendInfo:
+    """Which engine has served each public function in this process, and the state of ``"auto"``, under the
+    process-wide ``setting`` (:func:`phasescrew.engine.backend_info`)."""
     with _lock:
-        return BackendInfo(backend.get_backend(), bool(_state["engaged"]), float(_state["numpy_seconds"]),
-                           THRESHOLD_SECONDS, _runtime.loaded_kernels(), _compile.background_compiling(),
+        return BackendInfo(setting, bool(_state["engaged"]), float(_state["numpy_seconds"]),
+                           THRESHOLD_SECONDS, compiled.loaded_kernels(), compiled.background_compiling(),
                            {k: dict(v) for k, v in _served.items()}, dict(_last))
 
 
@@ -91,11 +90,11 @@ def states_of(arrays) -> int:
 
 def numpy_seconds(function: str, chain, states: int) -> float:
     """The numpy engine's estimated seconds for ``function`` on ``states`` states of ``chain``."""
-    return float(states) * max(1, int(chain.n_joints)) * NUMPY_SECONDS_PER_JOINT_STATE[_catalog.family_of(function)]
+    return float(states) * max(1, int(chain.n_joints)) * NUMPY_SECONDS_PER_JOINT_STATE[compiled.family_of(function)]
 
 
 def _needed(function: str, chain) -> tuple:
-    kernels = _catalog.kernels_of(function)
+    kernels = compiled.kernels_of(function)
     return kernels if chain.has_mimic else kernels[:1]
 
 
@@ -110,11 +109,10 @@ def choose(function: str, chain, states: int, *, work_seconds: float | None = No
     needed = _needed(function, chain)
     if not needed:
         return "numpy"
-    from .compiled import _compile, _runtime
-    if all(_runtime.loaded(k) for k in needed):
+    if all(compiled.loaded(k) for k in needed):
         return "compiled"
     if work_seconds is not None:
-        if work_seconds < THRESHOLD_SECONDS or _compile.missing(needed):
+        if work_seconds < THRESHOLD_SECONDS or compiled.missing(needed):
             return "numpy"
     else:
         cost = numpy_seconds(function, chain, states)
@@ -123,12 +121,11 @@ def choose(function: str, chain, states: int, *, work_seconds: float | None = No
                 _state["numpy_seconds"] += cost
                 return "numpy"
             _state["engaged"] = True
-        pending = set(_compile.background_compiling())
-        if pending & set(needed) or _compile.missing(needed):
-            _compile.compile_in_background(needed)
+        pending = set(compiled.background_compiling())
+        if pending & set(needed) or compiled.missing(needed):
+            compiled.compile_in_background(needed)
             return "numpy"
-    from .compiled import api
-    api.load_kernels(needed)
+    compiled.load_kernels(needed)
     return "compiled"
 
 

@@ -52,7 +52,7 @@ from contextlib import contextmanager
 from .. import _workers
 from ..errors import InvalidInputError
 from . import _auto
-from ._auto import BackendInfo, backend_info, numpy_seconds
+from ._auto import BackendInfo, numpy_seconds
 from ._inputs import check_call, into_out
 
 __all__ = ["BACKENDS", "CHOICES", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend", "dispatching",
@@ -88,6 +88,12 @@ def set_backend(name: str) -> str:
     previous = get_backend()
     _current = _checked(name, "backend")
     return previous
+
+
+def backend_info() -> BackendInfo:
+    """Which engine has served each public function in this process (``served``, ``last``), the compiled kernels
+    loaded and compiling, and the state of ``"auto"`` (:class:`._auto.BackendInfo`)."""
+    return _auto.info(get_backend())
 
 
 @contextmanager
@@ -145,8 +151,8 @@ def prepare(functions, jobs: int | None = None) -> list[str]:
     disk cache lacks first, in up to ``jobs`` worker processes (one line on stderr says so); returns the
     kernels compiled. For a caller that pinned the compiled backend for several functions (the harness):
     their kernels compile side by side instead of one after the other at their first calls."""
-    from .compiled import _catalog
-    kernels = [k for f in functions for k in _catalog.kernels_of(f)[:1]]
+    from . import compiled
+    kernels = [k for f in functions for k in compiled.kernels_of(f)[:1]]
     return _compiled_api().load_kernels(kernels, jobs) if kernels else []
 
 

@@ -16,8 +16,14 @@ Importing this package does not import numba; the first compiled call does.
 from ._runtime import CHUNKS_PER_THREAD, MIN_JOINT_STATES_PER_THREAD, cache_folder, num_threads, set_num_threads
 from .api import *  # noqa: F401,F403
 from .api import __all__ as _api_all
+from ._announce import missing
+from ._catalog import ALL_KERNELS as KERNEL_NAMES
+from ._catalog import family_of, kernels_of
+from ._compile import background_compiling, compile_in_background
+from ._runtime import loaded, loaded_kernels
 from .api import load_kernels, warm_up
 
 __all__ = ["num_threads", "set_num_threads", "warm_up", "load_kernels", "cache_folder", "CHUNKS_PER_THREAD",
-           "MIN_JOINT_STATES_PER_THREAD", *_api_all]
+           "MIN_JOINT_STATES_PER_THREAD", "KERNEL_NAMES", "kernels_of", "family_of", "missing", "loaded",
+           "loaded_kernels", "compile_in_background", "background_compiling", *_api_all]
 

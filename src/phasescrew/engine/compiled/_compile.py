@@ -1,11 +1,6 @@
-"""Compiling kernels: the line that says so, progress on a terminal, worker processes, compiles in the background.
+"""Compiling kernels: in this process, in worker processes side by side, in the background.
 
-Whenever phasescrew compiles kernels it first writes one line to stderr, terminal or not (:class:`Compiling`)::
-
-    compiling phasescrew's kernels (first run after install, about 25 s): gravity_kernel, rnea_kernel
-
-before numba is imported, so within a second of the call that needs them; on a terminal a progress line
-follows (kernels done, seconds) and ends with what it took. The seconds are :func:`._catalog.compile_estimate`.
+Whenever kernels compile, one line on stderr says so first (:mod:`._announce`).
 
 Three ways a kernel gets compiled:
 
@@ -21,8 +16,9 @@ Three ways a kernel gets compiled:
   thread waits for the workers (they compile in their own processes: no lock of this process, nor the
   interpreter's, is held meanwhile) and the next call loads them.
 
-Workers end with the process that started them (:func:`phasescrew._workers.child_setup`), and never write into
-the shared cache themselves.
+Workers (:mod:`._compile_worker`) end with the process that started them
+(:func:`phasescrew._workers.child_setup`), and never write into the shared cache themselves. The line and the
+progress: :mod:`._announce`.
 """
 
 from __future__ import annotations
@@ -34,35 +30,13 @@ import subprocess
 import sys
 import tempfile
 import threading
-import time
 from pathlib import Path
 
 from ...errors import PhasescrewError
 from . import _catalog
+from ._announce import Compiling, missing
 
-__all__ = ["Compiling", "missing", "compile_kernels", "compile_in_background", "background_compiling", "quiet",
-           "worker", "MESSAGE"]
-
-#: The start of the line written to stderr whenever kernels compile (the issue of this feature spells it).
-MESSAGE = "compiling phasescrew's kernels (first run after install, about {seconds} s)"
-
-_quiet = False
-_background_lock = threading.Lock()
-_background_pending: set = set()
-_background_running: set = set()
-_background_thread: threading.Thread | None = None
-
-
-@contextlib.contextmanager
-def quiet():
-    """No compile line while the block runs (a compile worker: its parent said it)."""
-    global _quiet
-    before, _quiet = _quiet, True
-    try:
-        yield
-    finally:
-        _quiet = before
-
+__all__ = ["compile_kernels", "compile_in_background", "background_compiling"]
 
 def _cores() -> int:
     try:
@@ -71,74 +45,10 @@ def _cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def missing(names) -> list[str]:
-    """The kernels of ``names`` that the disk cache lacks (they would compile), in order; imports no numba."""
-    from ._diskcache import KernelCache, cache_folder
-    cache = KernelCache(cache_folder())
-    return [k for k in names if not cache.has_kernel(k)]
-
-
-class Compiling:
-    """The line announcing a compile of ``names`` (written at once) and, on a terminal, a progress line.
-
-    ``with Compiling(names, jobs) as c: ...; c.done(name)`` -- :meth:`done` as each kernel is ready.
-    ``background``: the line says the numpy backend serves meanwhile; no progress line (the caller goes on).
-    """
-
-    def __init__(self, names, jobs: int = 1, *, background: bool = False, stream=None) -> None:
-        self.names = list(names)
-        self.jobs = max(1, int(jobs))
-        self.background = background
-        self.stream = sys.stderr if stream is None else stream
-        self.finished: list[str] = []
-        self.t0 = time.monotonic()
-        self._stop = threading.Event()
-        self._ticker: threading.Thread | None = None
-        self._tty = False
-
-    def line(self) -> str:
-        seconds = max(1, int(round(_catalog.compile_estimate(self.names, self.jobs))))
-        text = MESSAGE.format(seconds=seconds) + ": " + ", ".join(self.names)
-        if self.jobs > 1:
-            text += f" ({self.jobs} processes)"
-        if self.background:
-            text += "; in the background: the numpy backend serves until they are ready"
-        return text
-
-    def __enter__(self) -> Compiling:
-        if _quiet or not self.names:
-            return self
-        with contextlib.suppress(Exception):
-            self.stream.write(self.line() + "\n")
-            self.stream.flush()
-            self._tty = bool(self.stream.isatty()) and not self.background
-        if self._tty:
-            self._ticker = threading.Thread(target=self._tick, name="phasescrew-compile-progress", daemon=True)
-            self._ticker.start()
-        return self
-
-    def done(self, name: str) -> None:
-        self.finished.append(name)
-
-    def _progress(self) -> str:
-        return (f"  {len(self.finished)} of {len(self.names)} kernels compiled, "
-                f"{time.monotonic() - self.t0:.0f} s")
-
-    def _tick(self) -> None:
-        while not self._stop.wait(0.5):
-            with contextlib.suppress(Exception):
-                self.stream.write("\r" + self._progress())
-                self.stream.flush()
-
-    def __exit__(self, *exc) -> None:
-        self._stop.set()
-        if self._ticker is not None:
-            self._ticker.join()
-            with contextlib.suppress(Exception):
-                what = "compiled" if exc[0] is None else "stopped after"
-                self.stream.write(f"\r  {what} {len(self.finished) if exc[0] else len(self.names)} of "
-                                  f"{len(self.names)} kernels in {time.monotonic() - self.t0:.0f} s\n")
-                self.stream.flush()
+_background_lock = threading.Lock()
+_background_pending: set = set()
+_background_running: set = set()
+_background_thread: threading.Thread | None = None
 
 
 def compile_kernels(names, jobs: int | None = None, *, background: bool = False) -> list[str]:
@@ -164,7 +74,7 @@ def compile_kernels(names, jobs: int | None = None, *, background: bool = False)
                 env = {**os.environ, "PHASESCREW_CACHE_DIR": str(build / f"worker{i}")}
                 with open(build / f"worker{i}.err", "w") as err:     # a file: a chatty worker never blocks
                     procs.append(subprocess.Popen(
-                        [sys.executable, "-m", "phasescrew.engine.compiled._compile", str(os.getpid()), *group],
+                        [sys.executable, "-m", "phasescrew.engine.compiled._compile_worker", str(os.getpid()), *group],
                         env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=err, text=True))
             readers = [threading.Thread(target=_read_done, args=(p, shown), daemon=True) for p in procs]
             for r in readers:
@@ -237,22 +147,3 @@ def _background() -> None:
         finally:
             with _background_lock:
                 _background_running.difference_update(batch)
-
-
-def worker(parent: int, names) -> None:
-    """A compile worker: compile and self-test ``names`` into this process's cache root (set by the parent),
-    saying ``done <name> <seconds>`` on stdout as each is ready."""
-    from ..._workers import child_setup
-    child_setup(parent)
-    from . import _runtime, api, derivative_api
-    with quiet():
-        for name in names:
-            t0 = time.perf_counter()
-            test = derivative_api.self_test if name in _catalog.DERIVATIVE_KERNELS else api.self_test
-            _runtime.kernel(name, test)
-            print(f"done {name} {time.perf_counter() - t0:.2f}", flush=True)
-
-
-if __name__ == "__main__":                            # python -m phasescrew.engine.compiled._compile PID NAME...
-    from phasescrew.engine.compiled import _compile as _module      # the package's copy of this module (its quiet())
-    _module.worker(int(sys.argv[1]), sys.argv[2:])

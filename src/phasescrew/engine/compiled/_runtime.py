@@ -272,8 +272,8 @@ def kernel(name: str, self_test):
         return k
     if name in _in_test:                              # its own self-test, running now
         return _raw(name)
-    from . import _compile
-    with _compile.Compiling(_compile.missing([name])) as shown:     # the line, before numba is imported
+    from . import _announce
+    with _announce.Compiling(_announce.missing([name])) as shown:     # the line, before numba is imported
         raw = _raw(name)
         with _lock:
             if name in _checked:

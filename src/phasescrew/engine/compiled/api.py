@@ -44,7 +44,7 @@ from .._inputs import check_out as _check_out, into_out as _finish
 from .._ops import solve_states
 from ..hamiltonian import check_regular as _check_regular
 from ...errors import PhasescrewError
-from . import _catalog, _compile, _runtime, _selftest
+from . import _announce, _catalog, _compile, _runtime, _selftest
 from ._table import table_of
 
 __all__ = ["mass_matrix", "gravity_torque", "coriolis_matrix", "inverse_dynamics", "bias_force",
@@ -314,14 +314,14 @@ def load_kernels(names, jobs: int | None = None) -> list[str]:
     kernel, or ``jobs=1``, compiles here. A worker that fails leaves its kernels to be compiled here.
     """
     names = [k for k in dict.fromkeys(names) if not _runtime.loaded(k)]
-    todo = _compile.missing(names)
+    todo = _announce.missing(names)
     if len(todo) > 1 and (jobs is None or jobs > 1):
         try:
             _compile.compile_kernels(todo, jobs)
         except PhasescrewError:                   # the line said it; this process compiles what is left
             pass
-    left = _compile.missing(todo)
-    with _compile.Compiling(left) as shown, _compile.quiet():
+    left = _announce.missing(todo)
+    with _announce.Compiling(left) as shown, _announce.quiet():
         for k in names:
             _runtime.kernel(k, _test_of(k))
             if k in left:
