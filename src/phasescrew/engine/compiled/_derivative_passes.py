@@ -65,6 +65,17 @@ def _set6(X, c, t):
 
 
 @njit(**HELPER)
+def inertia_times(m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, w0, w1, w2, v0, v1, v2):
+    """:func:`._state.apply_inertia` on an inertia held in locals: ``N x = (I w + h x v; m v - h x w)``."""
+    return (Ixx * w0 + Ixy * w1 + Ixz * w2 + h1 * v2 - h2 * v1,
+            Ixy * w0 + Iyy * w1 + Iyz * w2 + h2 * v0 - h0 * v2,
+            Ixz * w0 + Iyz * w1 + Izz * w2 + h0 * v1 - h1 * v0,
+            v0 * m - h1 * w2 + h2 * w1,
+            v1 * m - h2 * w0 + h0 * w2,
+            v2 * m - h0 * w1 + h1 * w0)
+
+
+@njit(**HELPER)
 def _d_apply(Dc, j, x0, x1, x2):
     """``D^c_j x = (D11 x_w; d x x_w)`` (``D`` has no linear-part columns, see :func:`derivative_state`)."""
     return (Dc[j, 0] * x0 + Dc[j, 1] * x1 + Dc[j, 2] * x2,
@@ -79,7 +90,10 @@ def _d_apply(Dc, j, x0, x1, x2):
 def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v, a, S, dq, dv):
     """``dtau/dq`` and ``dtau/dv`` (eq. 41 differentiated) of one state on computed kinematics into ``dq, dv``.
 
-    Only the entries of related columns are written (``dq, dv`` must hold zeros elsewhere).
+    Only the entries of related columns are written (``dq, dv`` must hold zeros elsewhere). Each joint's
+    inertia, composite inertia and ``D^c`` are read once into locals (every store into the per-column arrays
+    could alias them for the compiler, which would otherwise reload them per use); the arithmetic is that of
+    the module docstring, in the order written there.
     """
     n, nv = jint.shape[0], sw.shape[0]
     Dc, Y, Z, E, R, T, WQ, WV, N6, A6 = deriv_work(S, n, nv)
@@ -106,88 +120,107 @@ def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v
             V5 += sw[c, 5] * vc
         A0, A1, A2, A3, A4, A5 = b0, b1, b2, b3, b4, b5
         for c in range(vi, vi + nvj):
-            vc, ac = v[c], a[c]
-            d = bracket(V0, V1, V2, V3, V4, V5, sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5])
-            A0 += d[0] * vc + sw[c, 0] * ac
-            A1 += d[1] * vc + sw[c, 1] * ac
-            A2 += d[2] * vc + sw[c, 2] * ac
-            A3 += d[3] * vc + sw[c, 3] * ac
-            A4 += d[4] * vc + sw[c, 4] * ac
-            A5 += d[5] * vc + sw[c, 5] * ac
             s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
+            vc, ac = v[c], a[c]
+            d = bracket(V0, V1, V2, V3, V4, V5, s0, s1, s2, s3, s4, s5)
+            A0 += d[0] * vc + s0 * ac
+            A1 += d[1] * vc + s1 * ac
+            A2 += d[2] * vc + s2 * ac
+            A3 += d[3] * vc + s3 * ac
+            A4 += d[4] * vc + s4 * ac
+            A5 += d[5] * vc + s5 * ac
             z = bracket(s0, s1, s2, s3, s4, s5, l0, l1, l2, l3, l4, l5)
             y = bracket(s0, s1, s2, s3, s4, s5, b0, b1, b2, b3, b4, b5)
             zz = bracket(z[0], z[1], z[2], z[3], z[4], z[5], l0, l1, l2, l3, l4, l5)
-            _set6(Z, c, z)
+            Z[c, 0], Z[c, 1], Z[c, 2], Z[c, 3], Z[c, 4], Z[c, 5] = z[0], z[1], z[2], z[3], z[4], z[5]
             Y[c, 0], Y[c, 1], Y[c, 2] = y[0] - zz[0], y[1] - zz[1], y[2] - zz[2]
             Y[c, 3], Y[c, 4], Y[c, 5] = y[3] - zz[3], y[4] - zz[4], y[5] - zz[5]
-            # e = [V_j + V_l, s] = [V_j, s] - [s, V_l] = d - z (one bracket fewer)
             E[c, 0], E[c, 1], E[c, 2] = d[0] - z[0], d[1] - z[1], d[2] - z[2]
             E[c, 3], E[c, 4], E[c, 5] = d[3] - z[3], d[4] - z[4], d[5] - z[5]
         Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5] = V0, V1, V2, V3, V4, V5
         Ab[j, 0], Ab[j, 1], Ab[j, 2], Ab[j, 3], Ab[j, 4], Ab[j, 5] = A0, A1, A2, A3, A4, A5
         m = jflt[j, MASS]
-        P = apply_inertia(m, bi, j, V0, V1, V2, V3, V4, V5)
-        NA = apply_inertia(m, bi, j, A0, A1, A2, A3, A4, A5)
+        h0, h1, h2 = bi[j, 0], bi[j, 1], bi[j, 2]
+        Ixx, Iyy, Izz, Ixy, Ixz, Iyz = bi[j, 3], bi[j, 4], bi[j, 5], bi[j, 6], bi[j, 7], bi[j, 8]
+        P = inertia_times(m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, V0, V1, V2, V3, V4, V5)
+        NA = inertia_times(m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, A0, A1, A2, A3, A4, A5)
         Q = cobracket(V0, V1, V2, V3, V4, V5, P[0], P[1], P[2], P[3], P[4], P[5])
-        for k in range(6):
-            Fb[j, k] = NA[k] + Q[k]
+        Fb[j, 0], Fb[j, 1], Fb[j, 2] = NA[0] + Q[0], NA[1] + Q[1], NA[2] + Q[2]
+        Fb[j, 3], Fb[j, 4], Fb[j, 5] = NA[3] + Q[3], NA[4] + Q[4], NA[5] + Q[5]
         # D_j = -N ad(V) - ad(V)^T N + X(P) = [[D11, 0], [[d], 0]] with (N = [[I, [h]], [-[h], m 1]],
         # ad(V) = [[[w], 0], [[v], [w]]], X(P) = [[-[P_n], -[P_f]], [-[P_f], 0]], [a][b] = b a^T - (a.b) 1)
         # D11 = -(I [w] + (I [w])^T) - (v h^T + h v^T) + 2 (h.v) 1 - [P_n], d = -2 P_f; the linear-part
         # columns cancel: -[h][w] + [w][h] + m [v] - [P_f] = [m v - h x w - P_f] = 0.
-        h0, h1, h2 = bi[j, 0], bi[j, 1], bi[j, 2]
-        N6[0], N6[1], N6[2] = bi[j, 3], bi[j, 6], bi[j, 7]
-        N6[3], N6[4], N6[5] = bi[j, 6], bi[j, 4], bi[j, 8]
-        N6[6], N6[7], N6[8] = bi[j, 7], bi[j, 8], bi[j, 5]
-        for r in range(3):                     # A6 = I [w]: row r is I_r x w
-            i0, i1, i2 = N6[3 * r], N6[3 * r + 1], N6[3 * r + 2]
-            A6[3 * r] = i1 * V2 - i2 * V1
-            A6[3 * r + 1] = i2 * V0 - i0 * V2
-            A6[3 * r + 2] = i0 * V1 - i1 * V0
+        # a = I [w], row r = I_r x w (I rows (xx, xy, xz), (xy, yy, yz), (xz, yz, zz))
+        a00, a01, a02 = Ixy * V2 - Ixz * V1, Ixz * V0 - Ixx * V2, Ixx * V1 - Ixy * V0
+        a10, a11, a12 = Iyy * V2 - Iyz * V1, Iyz * V0 - Ixy * V2, Ixy * V1 - Iyy * V0
+        a20, a21, a22 = Iyz * V2 - Izz * V1, Izz * V0 - Ixz * V2, Ixz * V1 - Iyz * V0
         hv = 2.0 * (h0 * V3 + h1 * V4 + h2 * V5)
-        hh = (h0, h1, h2)
-        vv = (V3, V4, V5)
-        for r in range(3):
-            for cc in range(3):
-                Dc[j, 3 * r + cc] = -(A6[3 * r + cc] + A6[3 * cc + r]) - (vv[r] * hh[cc] + hh[r] * vv[cc])
-            Dc[j, 4 * r] += hv
-        Dc[j, 1] += P[2]
-        Dc[j, 2] -= P[1]
-        Dc[j, 3] -= P[2]
-        Dc[j, 5] += P[0]
-        Dc[j, 6] += P[1]
-        Dc[j, 7] -= P[0]
+        Dc[j, 0] = (-(a00 + a00) - (V3 * h0 + h0 * V3)) + hv
+        Dc[j, 1] = (-(a01 + a10) - (V3 * h1 + h0 * V4)) + P[2]
+        Dc[j, 2] = (-(a02 + a20) - (V3 * h2 + h0 * V5)) - P[1]
+        Dc[j, 3] = (-(a10 + a01) - (V4 * h0 + h1 * V3)) - P[2]
+        Dc[j, 4] = (-(a11 + a11) - (V4 * h1 + h1 * V4)) + hv
+        Dc[j, 5] = (-(a12 + a21) - (V4 * h2 + h1 * V5)) + P[0]
+        Dc[j, 6] = (-(a20 + a02) - (V5 * h0 + h2 * V3)) + P[1]
+        Dc[j, 7] = (-(a21 + a12) - (V5 * h1 + h2 * V4)) - P[0]
+        Dc[j, 8] = (-(a22 + a22) - (V5 * h2 + h2 * V5)) + hv
         Dc[j, 9], Dc[j, 10], Dc[j, 11] = -2.0 * P[3], -2.0 * P[4], -2.0 * P[5]
     for j in range(n - 1, -1, -1):
         mc = jflt[j, MC]
         vi, nvj = jint[j, VI], jint[j, NV]
         F0, F1, F2, F3, F4, F5 = Fb[j, 0], Fb[j, 1], Fb[j, 2], Fb[j, 3], Fb[j, 4], Fb[j, 5]
+        c0, c1, c2 = bc[j, 0], bc[j, 1], bc[j, 2]
+        Cxx, Cyy, Czz, Cxy, Cxz, Cyz = bc[j, 3], bc[j, 4], bc[j, 5], bc[j, 6], bc[j, 7], bc[j, 8]
+        D0, D1, D2, D3, D4, D5 = Dc[j, 0], Dc[j, 1], Dc[j, 2], Dc[j, 3], Dc[j, 4], Dc[j, 5]
+        D6, D7, D8, d0, d1, d2 = Dc[j, 6], Dc[j, 7], Dc[j, 8], Dc[j, 9], Dc[j, 10], Dc[j, 11]
         for c in range(vi, vi + nvj):
             s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
-            _set6(R, c, apply_inertia(mc, bc, j, s0, s1, s2, s3, s4, s5))
-            # D^T s = (D11^T s_w - d x s_v; 0)
-            d0, d1, d2 = Dc[j, 9], Dc[j, 10], Dc[j, 11]
-            T[c, 0] = Dc[j, 0] * s0 + Dc[j, 3] * s1 + Dc[j, 6] * s2 - (d1 * s5 - d2 * s4)
-            T[c, 1] = Dc[j, 1] * s0 + Dc[j, 4] * s1 + Dc[j, 7] * s2 - (d2 * s3 - d0 * s5)
-            T[c, 2] = Dc[j, 2] * s0 + Dc[j, 5] * s1 + Dc[j, 8] * s2 - (d0 * s4 - d1 * s3)
+            r = inertia_times(mc, c0, c1, c2, Cxx, Cyy, Czz, Cxy, Cxz, Cyz, s0, s1, s2, s3, s4, s5)
+            R[c, 0], R[c, 1], R[c, 2], R[c, 3], R[c, 4], R[c, 5] = r[0], r[1], r[2], r[3], r[4], r[5]
+            T[c, 0] = D0 * s0 + D3 * s1 + D6 * s2 - (d1 * s5 - d2 * s4)
+            T[c, 1] = D1 * s0 + D4 * s1 + D7 * s2 - (d2 * s3 - d0 * s5)
+            T[c, 2] = D2 * s0 + D5 * s1 + D8 * s2 - (d0 * s4 - d1 * s3)
             sF = cobracket(s0, s1, s2, s3, s4, s5, F0, F1, F2, F3, F4, F5)
-            Ny = apply_inertia(mc, bc, j, Y[c, 0], Y[c, 1], Y[c, 2], Y[c, 3], Y[c, 4], Y[c, 5])
-            Dz = _d_apply(Dc, j, Z[c, 0], Z[c, 1], Z[c, 2])
-            Ne = apply_inertia(mc, bc, j, E[c, 0], E[c, 1], E[c, 2], E[c, 3], E[c, 4], E[c, 5])
-            Ds = _d_apply(Dc, j, s0, s1, s2)
-            for x in range(6):
-                WQ[c, x] = Ny[x] + Dz[x] - sF[x]
-                WV[c, x] = Ne[x] + Ds[x]
+            y0, y1, y2, y3, y4, y5 = Y[c, 0], Y[c, 1], Y[c, 2], Y[c, 3], Y[c, 4], Y[c, 5]
+            Ny = inertia_times(mc, c0, c1, c2, Cxx, Cyy, Czz, Cxy, Cxz, Cyz, y0, y1, y2, y3, y4, y5)
+            z0, z1, z2 = Z[c, 0], Z[c, 1], Z[c, 2]
+            e0, e1, e2, e3, e4, e5 = E[c, 0], E[c, 1], E[c, 2], E[c, 3], E[c, 4], E[c, 5]
+            Ne = inertia_times(mc, c0, c1, c2, Cxx, Cyy, Czz, Cxy, Cxz, Cyz, e0, e1, e2, e3, e4, e5)
+            WQ[c, 0] = Ny[0] + (D0 * z0 + D1 * z1 + D2 * z2) - sF[0]
+            WQ[c, 1] = Ny[1] + (D3 * z0 + D4 * z1 + D5 * z2) - sF[1]
+            WQ[c, 2] = Ny[2] + (D6 * z0 + D7 * z1 + D8 * z2) - sF[2]
+            WQ[c, 3] = Ny[3] + (d1 * z2 - d2 * z1) - sF[3]
+            WQ[c, 4] = Ny[4] + (d2 * z0 - d0 * z2) - sF[4]
+            WQ[c, 5] = Ny[5] + (d0 * z1 - d1 * z0) - sF[5]
+            WV[c, 0] = Ne[0] + (D0 * s0 + D1 * s1 + D2 * s2)
+            WV[c, 1] = Ne[1] + (D3 * s0 + D4 * s1 + D5 * s2)
+            WV[c, 2] = Ne[2] + (D6 * s0 + D7 * s1 + D8 * s2)
+            WV[c, 3] = Ne[3] + (d1 * s2 - d2 * s1)
+            WV[c, 4] = Ne[4] + (d2 * s0 - d0 * s2)
+            WV[c, 5] = Ne[5] + (d0 * s1 - d1 * s0)
         par = jint[j, PARENT]
         if par >= 0:
-            for k in range(12):
-                Dc[par, k] += Dc[j, k]
-            for k in range(6):
-                Fb[par, k] += Fb[j, k]
+            Dc[par, 0] += D0
+            Dc[par, 1] += D1
+            Dc[par, 2] += D2
+            Dc[par, 3] += D3
+            Dc[par, 4] += D4
+            Dc[par, 5] += D5
+            Dc[par, 6] += D6
+            Dc[par, 7] += D7
+            Dc[par, 8] += D8
+            Dc[par, 9] += d0
+            Dc[par, 10] += d1
+            Dc[par, 11] += d2
+            Fb[par, 0] += F0
+            Fb[par, 1] += F1
+            Fb[par, 2] += F2
+            Fb[par, 3] += F3
+            Fb[par, 4] += F4
+            Fb[par, 5] += F5
     for i in range(nv):
-        # column i's vectors held in locals: the stores into dq, dv below could alias R, T, WQ, WV for the
-        # compiler, which would reload them for every pair otherwise
+        # column i's vectors held in locals (likewise: the stores into dq, dv)
         r0, r1, r2, r3, r4, r5 = R[i, 0], R[i, 1], R[i, 2], R[i, 3], R[i, 4], R[i, 5]
         t0, t1, t2 = T[i, 0], T[i, 1], T[i, 2]
         q0, q1, q2, q3, q4, q5 = WQ[i, 0], WQ[i, 1], WQ[i, 2], WQ[i, 3], WQ[i, 4], WQ[i, 5]

@@ -8,7 +8,8 @@ derivatives by ``S`` (``forward_dynamics_derivatives`` then composes them with t
 ``M`` and ``FD``, numpy's solve, as the numpy engine does; the phase-space derivatives of such chains are the numpy engine's), and
 ``mass_matrix_derivative`` (``(..., nv, nv, nv)``) too.
 
-The kernels' cache is the compiled backend's (:mod:`._diskcache`: a folder per fingerprint of every source
+Large fresh outputs are recycled blocks of a small pool (:mod:`._outputs`: a loop of calls does not pay the
+page faults of fresh memory at every call). The kernels' cache is the compiled backend's (:mod:`._diskcache`: a folder per fingerprint of every source
 of this package, checksums verified before numba loads a file); each derivative kernel is reached through
 :func:`._runtime.kernel`, which self-tests it at its first use in a process (:func:`self_test`: against the
 numpy engine's derivatives on the self-test chain).
@@ -25,7 +26,7 @@ from .._inputs import check_out, into_out, real_states
 from .. import derivatives as numpy_derivatives
 from ..dynamics import mass_matrix
 from ..hamiltonian import check_regular as _check_regular, forward_dynamics
-from . import _runtime, _selftest
+from . import _outputs, _runtime, _selftest
 from ._table import table_of
 
 __all__ = ["inverse_dynamics_derivatives", "gravity_torque_derivative", "forward_dynamics_derivatives",
@@ -72,17 +73,18 @@ def _run(chain, kernel, arrays, count, out, *extra):
     """``count`` results ``lead + (nv, nv)`` per call: the first is the kernel's ``out``, the others ride with
     the states (split over the threads like them).
 
-    Fresh results are ``np.zeros`` (large ones come from the operating system as zero pages, with no pass
-    over them): the kernel writes only what is non-zero. Reused ``out=`` arrays are zeroed by the kernel
-    where it needs zeros (``zero``, :data:`.derivative_kernels.ZERO_NONE` ...)."""
+    Fresh results come from :func:`._outputs.fresh`: large ones are recycled blocks (no page faults), which
+    the kernel zeroes where it needs zeros, as it does reused ``out=`` arrays (``zero``,
+    :data:`.derivative_kernels.ZERO_SPARSE`); smaller ones are ``np.zeros``, of which the kernel writes only
+    what is non-zero (``ZERO_NONE``)."""
     table = table_of(chain)
     lead, flat = _flatten(chain, *arrays)
     flat = [_frozen(a) for a in flat]
     n = table.nv
     shape = lead + (n, n)
     if out is None:
-        res = tuple(np.zeros(shape) for _ in range(count))
-        zero = 0
+        res, zeroed = _outputs.fresh(shape, count)
+        zero = 0 if zeroed else 1 if table.related_all else 2
     else:
         if not isinstance(out, tuple) or len(out) != count:
             raise InvalidInputError(f"robot {chain.name!r}: out must be a tuple of {count} arrays, one per result")

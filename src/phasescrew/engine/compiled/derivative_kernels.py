@@ -80,15 +80,31 @@ def solve_fd(M, lam, ptr, idx, X, Y, Mi):
         i = lam[k]
         while i >= 0:
             f = M[k, i]
-            for t in range(lo, hi):
-                c = idx[t]
-                X[i, c] -= f * X[k, c]
-                Y[i, c] -= f * Y[k, c]
-                Mi[i, c] -= f * Mi[k, c]
+            if hi - lo == nv:                  # every column related (a chain): whole rows, vectorised
+                for c in range(nv):
+                    X[i, c] -= f * X[k, c]
+                for c in range(nv):
+                    Y[i, c] -= f * Y[k, c]
+                for c in range(nv):
+                    Mi[i, c] -= f * Mi[k, c]
+            else:
+                for t in range(lo, hi):
+                    c = idx[t]
+                    X[i, c] -= f * X[k, c]
+                    Y[i, c] -= f * Y[k, c]
+                    Mi[i, c] -= f * Mi[k, c]
             i = lam[i]
     for k in range(nv):                        # z = D^-1 y
         r = 1.0 / M[k, k]
         nr = -r
+        if ptr[k + 1] - ptr[k] == nv:
+            for c in range(nv):
+                X[k, c] *= nr
+            for c in range(nv):
+                Y[k, c] *= nr
+            for c in range(nv):
+                Mi[k, c] *= r
+            continue
         for t in range(ptr[k], ptr[k + 1]):
             c = idx[t]
             X[k, c] *= nr
