@@ -151,3 +151,12 @@ def test_on_an_empty_cache_a_forced_compile_is_said_first_and_auto_compiles_in_t
                             "ps.gravity_torque(c, q, backend='compiled')\nps.inverse_dynamics(c, q, q, q, backend='compiled')\n"],
                            env=env, capture_output=True, text=True, timeout=600)
     assert again.returncode == 0 and "compiling" not in again.stderr, again.stderr    # adopted into the cache
+
+
+def test_a_plain_validate_under_auto_imports_no_numba():
+    code = ("import sys, tempfile\nfrom phasescrew.cli import main\n"
+            "rc = main(['validate', 'paper_2dof', 'ur5', '--samples', '50', '--out', tempfile.mkdtemp()])\n"
+            "print(rc, 'numba' in sys.modules)\n")
+    env = {k: v for k, v in os.environ.items() if k != "PHASESCREW_BACKEND"}
+    run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
+    assert run.stdout.split()[-2:] == ["0", "False"], run.stdout + run.stderr[-2000:]

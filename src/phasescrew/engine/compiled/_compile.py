@@ -25,10 +25,7 @@ from __future__ import annotations
 
 import contextlib
 import os
-import shutil
-import subprocess
 import sys
-import tempfile
 import threading
 from pathlib import Path
 
@@ -36,13 +33,25 @@ from ...errors import PhasescrewError
 from . import _catalog
 from ._announce import Compiling, missing
 
-__all__ = ["compile_kernels", "compile_in_background", "background_compiling"]
+__all__ = ["compile_kernels", "compile_in_background", "background_compiling", "default_jobs"]
 
 def _cores() -> int:
     try:
         return max(1, len(os.sched_getaffinity(0)))
     except (AttributeError, OSError):
         return max(1, os.cpu_count() or 1)
+
+
+def default_jobs() -> int:
+    """Worker processes for a compile: the cores this process may use that are free now (the cores less the
+    1-minute load average, rounded; at least 1). Side by side, the workers compile the passes their kernels
+    share once each, about a third more work in all: on a saturated machine that only adds, so one worker then."""
+    cores = _cores()
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):
+        return cores
+    return max(1, min(cores, int(round(cores - load))))
 
 
 _background_lock = threading.Lock()
@@ -53,17 +62,21 @@ _background_thread: threading.Thread | None = None
 
 def compile_kernels(names, jobs: int | None = None, *, background: bool = False) -> list[str]:
     """Compile every kernel of ``names`` missing from the disk cache, in at most ``jobs`` worker processes
-    (default: the cores this process may use), and adopt them into the cache; returns the kernels compiled.
+    (default :func:`default_jobs`), and adopt them into the cache; returns the kernels compiled.
 
     Raises :class:`~phasescrew.PhasescrewError` when a worker fails (its last line of stderr said); the
     kernels the other workers compiled are adopted all the same.
     """
+    import shutil           # here, not at the top: ``import phasescrew`` does not pay for them
+    import subprocess
+    import tempfile
+
     from ._diskcache import BUILD_PREFIX, KernelCache, cache_folder
     cache = KernelCache(cache_folder())
     todo = [k for k in names if not cache.has_kernel(k)]
     if not todo:
         return []
-    jobs = max(1, min(int(jobs or _cores()), len(todo)))
+    jobs = max(1, min(int(jobs or default_jobs()), len(todo)))
     groups = _catalog.balanced(todo, jobs)
     build = Path(tempfile.mkdtemp(prefix=BUILD_PREFIX, dir=str(cache.folder.parent)))
     procs: list = []

@@ -310,12 +310,14 @@ def load_kernels(names, jobs: int | None = None) -> list[str]:
     """Load (or compile) and self-test the kernels ``names`` in this process; returns those that were compiled.
 
     The kernels the disk cache lacks are compiled first, in up to ``jobs`` worker processes (default: the
-    cores this process may use; :func:`._compile.compile_kernels`) with one line on stderr saying so; one
-    kernel, or ``jobs=1``, compiles here. A worker that fails leaves its kernels to be compiled here.
+    free cores, :func:`._compile.default_jobs`; :func:`._compile.compile_kernels`) with one line on stderr
+    saying so; one kernel, or one job, compiles here. A worker that fails leaves its kernels to be compiled
+    here.
     """
     names = [k for k in dict.fromkeys(names) if not _runtime.loaded(k)]
     todo = _announce.missing(names)
-    if len(todo) > 1 and (jobs is None or jobs > 1):
+    jobs = _compile.default_jobs() if jobs is None else int(jobs)
+    if len(todo) > 1 and jobs > 1:
         try:
             _compile.compile_kernels(todo, jobs)
         except PhasescrewError:                   # the line said it; this process compiles what is left
