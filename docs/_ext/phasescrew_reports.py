@@ -97,7 +97,52 @@ def bench_fragments(doc: dict) -> dict[str, str]:
     machine = doc.get("machine", {})
     head = (f"Machine: {machine.get('cpu', '?')}, {machine.get('cores', '?')} cores; µs per state, best of the "
             f"runs; ratio = ours / Pinocchio (< 1: ours faster).") if isinstance(machine, dict) else ""
-    return {"bench_compiled.md": head + "\n\n" + "\n".join(table) + "\n"}
+    deriv = ["| robot (dof) | quantity | outputs | ours µs | Pinocchio µs | ratio | ratio (medians) |",
+             "|---|---|---|---:|---:|---:|---:|"]
+    for r in doc["rows"]:
+        if r["backend"] == "compiled" and r["threads"] == 1 and r["quantity"] in (
+                "inverse_dynamics_derivatives", "forward_dynamics_derivatives"):
+            deriv.append(f"| {r['robot']} ({r['dof']}) | {r['quantity']} vs {r['peer']} | "
+                         f"{'out= reused' if r['out_reused'] else 'fresh'} | {r['ours_best_us']:.2f} | "
+                         f"{r['peer_best_us']:.2f} | {r['ratio_best']:.2f} | {r['ratio_median']:.2f} |")
+    growth = [g for g in doc.get("growth", []) if g["backend"] == "compiled" and g["quantity"] in (
+        "inverse_dynamics_derivatives", "forward_dynamics_derivatives")]
+    tail = "".join(f"\nGrowth in dof, {g['quantity']}: dof^{g['ours']:.2f} (Pinocchio's dof^{g['peer_exponent']:.2f})."
+                   for g in growth)
+    return {"bench_compiled.md": head + "\n\n" + "\n".join(table) + "\n",
+            "bench_derivatives.md": "\n".join(deriv) + "\n" + tail + "\n",
+            "bench_startup.md": _startup(doc)}
+
+
+def _startup(doc: dict) -> str:
+    """The compile, first-call and ``--jobs`` figures of ``bench.json``, as a list."""
+    lat, out = doc.get("latency") or {}, []
+    if lat:
+        out.append(f"- Cold compile of every kernel: {lat['cold_compile_all_kernels_s']:.0f} s in one process, "
+                   f"{lat.get('cold_compile_all_kernels_parallel_s', float('nan')):.0f} s in "
+                   f"{lat.get('compile_jobs', '?')} worker processes; loading them all from the cache "
+                   f"{lat['warm_load_all_kernels_s']:.2f} s; the compile line on stderr "
+                   f"{lat.get('compile_message_s', float('nan')):.2f} s after the process started.")
+        if "ratio_auto_to_numpy_pinocchio" in lat:
+            lo, hi = lat["ratio_auto_to_numpy_pinocchio_range"]
+            out.append(f"- First call in a fresh process (`import phasescrew`, `load_robot({lat['warm_robot']!r})`, "
+                       f"`inverse_dynamics`) under `auto`, served by the numpy engine: "
+                       f"{lat['ratio_auto_to_numpy_pinocchio']:.2f} × `import numpy, pinocchio` (trials "
+                       f"{lo:.2f}–{hi:.2f}; numba imported: {'yes' if lat['auto_imported_numba'] else 'no'}); with "
+                       f"the compiled backend forced and its kernel in the cache: "
+                       f"{lat['ratio_warm_to_numpy_pinocchio']:.2f} ×.")
+    for r in doc.get("validate_cold") or []:
+        out.append(f"- A plain `phasescrew validate` on an empty kernel cache, `PHASESCREW_BACKEND={r['backend']}`: "
+                   f"{r['seconds']:.0f} s, {len(r['kernels_compiled'])} kernels compiled.")
+    jobs = doc.get("jobs")
+    if jobs:
+        runs = ", ".join(f"`--jobs {r['jobs']}` {r['states_per_s']:.0f} states/s ({r['speedup']:.2f} ×)"
+                         for r in jobs["runs"])
+        load = jobs.get("load_average") or [None]
+        first = load[0]
+        out.append(f"- `validate {jobs['robot']} --samples {jobs['samples']}`: {runs}"
+                   + (f" (load average {first[0]:.1f} at the start)" if first else "") + ".")
+    return "\n".join(out) + "\n"
 
 
 def fragments(root: Path = ROOT) -> dict[str, str]:

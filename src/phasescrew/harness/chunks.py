@@ -9,10 +9,11 @@ leaves what adding the chunk to the run's tally would (the per-state deviations,
 non-finite states, and the states that can still be the worst: within a few ulps of the largest deviation so
 far, one per distinct value, in index order).
 
-Workers are forked (:class:`phasescrew._workers.Child`): they inherit the chain, Pinocchio's model, the bound
-implementation and the chunk's states, and send back the chunk's outcome (8 bytes per state and quantity, a
-few worst states; the first chunk's arrays too, for the diagnosis). At most ``jobs`` chunks are in flight;
-outcomes that arrive early wait for the chunks before them. Compiled kernels the run uses are loaded before
+Workers are forked (:class:`phasescrew._workers.Child`), ``jobs`` of them once per run: they inherit the
+chain, Pinocchio's model and the bound implementation, draw the states of the chunks they are given from
+their own pass over the state stream (:func:`.states.state_chunks`: no states cross a pipe), and send back
+each chunk's outcome (8 bytes per state and quantity, a few worst states; the first chunk's arrays too, for
+the diagnosis). Outcomes that arrive early wait for the chunks before them. Compiled kernels the run uses are loaded before
 the first fork (:func:`.comparison.engine_backends`), and each worker runs them on ``cores // jobs`` threads.
 """
 
@@ -20,7 +21,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -304,67 +305,81 @@ def _cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _in_worker(send, ctx: ChunkContext, start: int, st: dict, live: list, threads: int) -> None:
+def _serve(send, ctx: ChunkContext, source: Callable[[], Iterator[tuple[int, dict]]], tasks, threads: int) -> None:
+    """A worker: evaluate the chunks the parent names (``(start, live)`` on ``tasks``, starts increasing), drawing
+    the states itself from its own pass over ``source()``, until ``None``."""
     from .. import engine
     engine.set_num_threads(threads)
-    send(("ok", chunk_outcome(ctx, start, st, live)))
+    chunks = source()
+    current: tuple[int, dict] | None = None
+    while True:
+        task = tasks.recv()
+        if task is None:
+            return
+        start, live = task
+        while current is None or current[0] < start:
+            current = next(chunks)
+        send(("ok", chunk_outcome(ctx, current[0], current[1], live)))
 
 
-def outcomes(ctx: ChunkContext, chunks: Iterable[tuple[int, dict]], live: Callable[[], list],
-             jobs: int = 1) -> Iterator[ChunkOutcome]:
-    """The outcome of every chunk of ``chunks``, in order: evaluated here (``jobs=1``) or in up to ``jobs``
-    forked workers. ``live()`` gives the quantities still compared when a chunk starts (the caller merges each
-    outcome before asking for the next). An exception in a worker is raised here; on any exception or
-    interrupt every worker is killed and reaped before it propagates."""
-    if jobs <= 1:
-        for start, st in chunks:
+def outcomes(ctx: ChunkContext, source: Callable[[], Iterator[tuple[int, dict]]], starts: list[int],
+             live: Callable[[], list], jobs: int = 1) -> Iterator[ChunkOutcome]:
+    """The outcome of every chunk, in order: ``source()`` yields ``(start, states)`` for the chunks beginning at
+    ``starts``; evaluated here (``jobs=1``) or by ``jobs`` forked workers, each drawing the states of the chunks
+    it is given from its own pass over ``source()`` (so no states cross a pipe) and keeping its process for
+    every chunk it evaluates. ``live()`` gives the quantities still compared when a chunk is handed out (the
+    caller merges each outcome before asking for the next). At most ``2 jobs`` chunks are handed out ahead of
+    the first one not yet merged. An exception in a worker is raised here; on any exception or interrupt every
+    worker is killed and reaped before it propagates."""
+    if jobs <= 1 or len(starts) <= 1:
+        for start, st in source():
             yield chunk_outcome(ctx, start, st, live())
         return
+    import multiprocessing
     from multiprocessing.connection import wait
 
     from .._workers import Child, ChildExited, WorkerDied
+    jobs = min(jobs, len(starts))
     threads = max(1, _cores() // jobs)
-    source = iter(chunks)
-    running: dict = {}
+    workers: dict = {}                   # result connection -> (child, task connection, its chunk or None)
     ready: dict[int, ChunkOutcome] = {}
-    order: list[int] = []
-    nxt = 0
-    exhausted = False
+    given, nxt = 0, 0                    # chunks handed out, chunks yielded
     try:
-        while True:
-            while not exhausted and len(running) + len(ready) < jobs:
-                try:
-                    start, st = next(source)
-                except StopIteration:
-                    exhausted = True
-                    break
-                order.append(start)
-                child = Child(_in_worker, (ctx, start, st, live(), threads))
-                running[child.conn] = (start, child)
-            while nxt < len(order) and order[nxt] in ready:
-                yield ready.pop(order[nxt])
+        for _ in range(jobs):
+            ours, theirs = multiprocessing.Pipe()
+            child = Child(_serve, (ctx, source, theirs, threads))
+            theirs.close()
+            workers[child.conn] = [child, ours, None]
+        while nxt < len(starts):
+            for entry in workers.values():            # idle workers take the next chunks, within the window
+                if entry[2] is None and given < len(starts) and given - nxt < 2 * jobs:
+                    entry[1].send((starts[given], live()))
+                    entry[2] = starts[given]
+                    given += 1
+            while nxt < len(starts) and starts[nxt] in ready:
+                yield ready.pop(starts[nxt])
                 nxt += 1
-            if not running:
-                if exhausted and nxt == len(order):
-                    return
+            busy = [conn for conn, entry in workers.items() if entry[2] is not None]
+            if not busy:
                 continue
-            for conn in wait(list(running)):
-                start, child = running.pop(conn)
+            for conn in wait(busy):
+                child, _, start = workers[conn]
                 try:
                     message = child.recv(0)
                 except ChildExited as exc:
                     raise WorkerDied(f"the worker process of the states from {start} on was {exc.description}") \
                         from None
-                finally:
-                    child.close()
                 if message[0] == "raise":
                     raised = message[1]
                     if hasattr(raised, "add_note"):
                         raised.add_note("raised in a worker process:\n" + str(message[2]).rstrip())
                     raise raised
                 ready[start] = message[1]
+                workers[conn][2] = None
+        for _child, tasks, _ in workers.values():
+            tasks.send(None)
     finally:
-        for _, child in running.values():
+        for child, tasks, _ in workers.values():
             child.kill()
-        for _, child in running.values():
             child.close()
+            tasks.close()

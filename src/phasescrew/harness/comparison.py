@@ -352,7 +352,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     ctx = ChunkContext(chain, reference, implementation, bound, given, isolate, timeout, deadline,
                        lambda names: _pinned(pins, names), printed)
     workers = 1 if (given is not None or isolate) else max(1, int(jobs))
-    for out in outcomes(ctx, state_chunks(chain, samples, seed, size), lambda: [k for k in todo if k not in early],
+    stream = lambda: state_chunks(chain, samples, seed, size)       # noqa: E731 - each worker's own pass
+    for out in outcomes(ctx, stream, list(range(0, samples, size)), lambda: [k for k in todo if k not in early],
                         workers):
         n_chunks += 1
         if out.retried and not all(skipped.get(k) == SINGULAR_REFERENCE for k in HAMILTONIAN if k in todo):
