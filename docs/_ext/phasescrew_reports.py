@@ -136,8 +136,9 @@ def _startup(doc: dict) -> str:
                    f"{r['seconds']:.0f} s, {len(r['kernels_compiled'])} kernels compiled.")
     jobs = doc.get("jobs")
     if jobs:
-        runs = ", ".join(f"`--jobs {r['jobs']}` {r['states_per_s']:.0f} states/s ({r['speedup']:.2f} ×)"
-                         for r in jobs["runs"])
+        runs = ", ".join(f"`--jobs {r['jobs']}` {r['states_per_s']:.0f} states/s ({r['speedup']:.2f} ×; the "
+                         f"comparison alone {r.get('comparison_states_per_s', float('nan')):.0f} states/s, "
+                         f"{r.get('comparison_speedup', float('nan')):.2f} ×)" for r in jobs["runs"])
         load = jobs.get("load_average") or [None]
         first = load[0]
         out.append(f"- `validate {jobs['robot']} --samples {jobs['samples']}`: {runs}"

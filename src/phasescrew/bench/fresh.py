@@ -234,10 +234,24 @@ def validate_cold(backends=("auto", "compiled"), samples: int | None = None) -> 
     return rows
 
 
+_COMPARISON = r"""
+import sys, time
+import phasescrew as ps
+from phasescrew import engine
+from phasescrew.harness.comparison import run_comparison
+chain = ps.load_robot(sys.argv[1])
+t0 = time.perf_counter()
+run_comparison(chain, engine, samples=int(sys.argv[2]), jobs=int(sys.argv[3]))
+print(time.perf_counter() - t0)
+"""
+
+
 def jobs_throughput(robot: str = "xarm7", samples: int = 100_000, jobs=(1, 2), trials: int = 2) -> dict:
-    """``phasescrew validate ROBOT --samples N --jobs J`` in fresh processes (warm kernel cache), the job counts
-    taken in turn: seconds and states per second for each, and the speed-up of each over the first."""
+    """``phasescrew validate ROBOT --samples N --jobs J`` in fresh processes (warm kernel cache), and the same
+    comparison alone (``run_comparison(..., jobs=J)`` timed inside a fresh process: no imports, no reports),
+    the job counts taken in turn: seconds and states per second of each, and the speed-up over the first."""
     runs: dict = {j: [] for j in jobs}
+    alone: dict = {j: [] for j in jobs}
     load = [list(os.getloadavg()) if hasattr(os, "getloadavg") else None]
     with tempfile.TemporaryDirectory(prefix="phasescrew-jobs-") as root:
         for _ in range(trials):
@@ -249,11 +263,13 @@ def jobs_throughput(robot: str = "xarm7", samples: int = 100_000, jobs=(1, 2), t
                 runs[j].append(time.monotonic() - t0)
                 if proc.returncode != 0:
                     raise RuntimeError(f"validate --jobs {j} exited {proc.returncode}: {proc.stderr[-500:]}")
+                alone[j].append(float(_run(_COMPARISON, robot, samples, j, timeout=3600)))
     load.append(list(os.getloadavg()) if hasattr(os, "getloadavg") else None)
     out: dict = {"robot": robot, "samples": samples, "trials": trials, "load_average": load, "runs": []}
-    base = statistics.median(runs[jobs[0]])
+    base, base_alone = statistics.median(runs[jobs[0]]), statistics.median(alone[jobs[0]])
     for j in jobs:
-        med = statistics.median(runs[j])
+        med, med_alone = statistics.median(runs[j]), statistics.median(alone[j])
         out["runs"].append({"jobs": j, "seconds": runs[j], "median_s": med, "states_per_s": samples / med,
-                            "speedup": base / med})
+                            "speedup": base / med, "comparison_seconds": alone[j],
+                            "comparison_states_per_s": samples / med_alone, "comparison_speedup": base_alone / med_alone})
     return out

@@ -117,10 +117,13 @@ def render_markdown(result: dict) -> str:
                   f"in turn, {j['trials']} each)", "",
                   f"Load average (1, 5, 15 min) before {_load(j['load_average'][0])}, after "
                   f"{_load(j['load_average'][1])}.", "",
-                  "| jobs | seconds (each run) | median s | states / s | speed-up |", "|---:|---|---:|---:|---:|"]
+                  "| jobs | command: seconds (each run) | states / s | speed-up | comparison alone: seconds | "
+                  "states / s | speed-up |", "|---:|---|---:|---:|---|---:|---:|"]
         for r in j["runs"]:
-            lines.append(f"| {r['jobs']} | {', '.join(f'{x:.1f}' for x in r['seconds'])} | {r['median_s']:.1f} | "
-                         f"{r['states_per_s']:.0f} | {r['speedup']:.2f} |")
+            alone = ", ".join(f"{x:.1f}" for x in r.get("comparison_seconds", []))
+            lines.append(f"| {r['jobs']} | {', '.join(f'{x:.1f}' for x in r['seconds'])} | {r['states_per_s']:.0f} | "
+                         f"{r['speedup']:.2f} | {alone} | {r.get('comparison_states_per_s', float('nan')):.0f} | "
+                         f"{r.get('comparison_speedup', float('nan')):.2f} |")
         lines.append("")
     if result.get("notes"):
         lines += ["## Notes", ""] + [f"- {n}" for n in result["notes"]] + [""]
