@@ -167,16 +167,18 @@ def test_large_fresh_tree_matrices_equal_the_small_batches(robots, name):
 
 
 def test_the_parent_loads_the_kernels_once_before_it_forks_workers():
-    """With the compiled backend, forked workers inherit numba and the kernels instead of loading them each."""
+    """With the compiled backend, forked workers inherit numba and the kernels instead of loading them each; under
+    "auto" and "numpy" the parent loads nothing for them (the workers choose for themselves)."""
     code = ("import sys\n"
             "from phasescrew import _workers, engine\n"
+            "engine.set_backend(sys.argv[1])\n"
             "assert 'numba' not in sys.modules\n"
             "got = {}\n"
             "_workers.run_jobs(lambda i: 'phasescrew.engine.compiled.kernels' in sys.modules, [(1,), (2,)],\n"
             "                  lambda i, r: got.__setitem__(i, r), jobs=2)\n"
-            "print(sorted(got.values()), engine.compiled.api._warm)\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
-    assert out.stdout.split() == ["[True,", "True]", "True"], out.stderr
-    numpy = subprocess.run([sys.executable, "-c", code.replace("got = {}", "engine.set_backend('numpy')\ngot = {}")],
-                           capture_output=True, text=True, timeout=300)
-    assert numpy.stdout.split() == ["[False,", "False]", "False"], numpy.stderr
+            "print(sorted(got.values()), len(engine.backend_info().loaded) == len(engine.compiled.KERNEL_NAMES))\n")
+    want = {"compiled": ["[True,", "True]", "True"], "auto": ["[False,", "False]", "False"],
+            "numpy": ["[False,", "False]", "False"]}
+    for backend, expected in want.items():
+        out = subprocess.run([sys.executable, "-c", code, backend], capture_output=True, text=True, timeout=300)
+        assert out.stdout.split() == expected, (backend, out.stderr)

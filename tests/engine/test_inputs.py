@@ -124,8 +124,8 @@ def test_every_public_engine_function_takes_backend(ur5, backend):
     q = np.full(6, 0.3)
     for name in engine.__all__:
         fn = getattr(engine, name)
-        if not callable(fn) or name in ("get_backend", "set_backend", "use_backend", "num_threads",
-                                        "set_num_threads"):
+        if not callable(fn) or isinstance(fn, type) or name in ("get_backend", "set_backend", "use_backend",
+                                                                "backend_info", "num_threads", "set_num_threads"):
             continue
         params = list(inspect.signature(fn).parameters)
         assert "backend" in params, name
