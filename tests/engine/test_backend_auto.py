@@ -114,11 +114,10 @@ from phasescrew import engine
 from phasescrew.engine.compiled import _compile
 chain = ps.load_robot("ur5")
 q = np.random.default_rng(1).uniform(-1, 1, (300000, 6))      # about 0.5 s of numpy work: past the threshold
-g = ps.gravity_torque(chain, q[:3], backend="compiled")           # compiles here, said on stderr first
-sys.stderr.write("--- forced compile done\n")
 v = q * 0.5
 tau = ps.inverse_dynamics(chain, q, v, v)                          # auto: past the threshold, rnea_kernel not cached
-during = {"last": engine.backend_info().last["inverse_dynamics"], "compiling": list(_compile.background_compiling())}
+during = {"last": engine.backend_info().last["inverse_dynamics"], "compiling": list(_compile.background_compiling()),
+          "numba": "numba" in sys.modules}
 for _ in range(3000):
     if not _compile.background_compiling():
         break
@@ -126,31 +125,60 @@ for _ in range(3000):
 tau2 = ps.inverse_dynamics(chain, q, v, v)
 after = engine.backend_info().last["inverse_dynamics"]
 ref = ps.inverse_dynamics(chain, q, v, v, backend="numpy")
-print(json.dumps({"during": during, "after": after,
-                  "err": float(np.max(np.abs(tau2 - ref)) / np.max(np.abs(ref))),
-                  "gerr": float(np.max(np.abs(g - ps.gravity_torque(chain, q[:3], backend="numpy"))))}))
+print(json.dumps({"during": during, "after": after, "err": float(np.max(np.abs(tau2 - ref)) / np.max(np.abs(ref)))}))
 """
 
 
-def test_on_an_empty_cache_a_forced_compile_is_said_first_and_auto_compiles_in_the_background(tmp_path):
+def test_on_an_empty_cache_auto_compiles_in_worker_processes_in_the_background_and_serves_numpy_meanwhile(tmp_path):
     env = {**os.environ, "PHASESCREW_CACHE_DIR": str(tmp_path / "cache")}
     env.pop("PHASESCREW_BACKEND", None)
     run = subprocess.run([sys.executable, "-c", _COLD], env=env, capture_output=True, text=True, timeout=1800)
     assert run.returncode == 0, run.stderr[-3000:]
-    lines = run.stderr.splitlines()
-    assert lines[0].startswith("compiling phasescrew's kernels (first run after install, about ")
-    assert lines[0].endswith("s): gravity_kernel"), lines[0]
-    after = lines[lines.index("--- forced compile done") + 1:]
-    assert after[0].startswith("compiling phasescrew's kernels (first run after install") and "rnea_kernel" in after[0]
-    assert "in the background: the numpy backend serves until they are ready" in after[0]
+    first = run.stderr.splitlines()[0]
+    assert first.startswith("compiling phasescrew's kernels (first run after install, about ") and "rnea_kernel" in first
+    assert first.endswith("in the background: the numpy backend serves until they are ready"), first
     out = json.loads(run.stdout)
-    assert out["during"] == {"last": "numpy", "compiling": ["rnea_kernel"]}     # served while it compiled
-    assert out["after"] == "compiled" and out["err"] < 1e-13 and out["gerr"] < 1e-13
+    # served by numpy while it compiled, numba never imported here for it (the workers compile)
+    assert out["during"] == {"last": "numpy", "compiling": ["rnea_kernel"], "numba": False}
+    assert out["after"] == "compiled" and out["err"] < 1e-13
     again = subprocess.run([sys.executable, "-c", "import numpy as np, phasescrew as ps\n"
                             "c = ps.load_robot('ur5')\nq = np.zeros((2, 6))\n"
-                            "ps.gravity_torque(c, q, backend='compiled')\nps.inverse_dynamics(c, q, q, q, backend='compiled')\n"],
+                            "ps.inverse_dynamics(c, q, q, q, backend='compiled')\n"],
                            env=env, capture_output=True, text=True, timeout=600)
     assert again.returncode == 0 and "compiling" not in again.stderr, again.stderr    # adopted into the cache
+
+
+def test_a_compile_in_this_process_is_announced_on_stderr_before_numba_is_imported(monkeypatch):
+    """The line (with its estimate and the kernels) comes before the kernels module (numba) is asked for."""
+    import io
+
+    from phasescrew.engine.compiled import _announce, _runtime
+    events, stream = [], io.StringIO()
+    real = _announce.Compiling
+
+    class Recorded(real):
+        def __init__(self, names, *args, **kwargs):
+            super().__init__(names, *args, stream=stream, **kwargs)
+
+        def __enter__(self):
+            out = super().__enter__()
+            events.append(("line", stream.getvalue()))
+            return out
+    monkeypatch.setattr(_announce, "Compiling", Recorded)
+    monkeypatch.setattr(_announce, "missing", lambda names: list(names))
+    monkeypatch.setattr(_runtime, "_checked", {})
+    real_kernels = _runtime.kernels
+    monkeypatch.setattr(_runtime, "kernels", lambda: events.append(("kernels", None)) or real_kernels())
+    _runtime.kernel("gravity_kernel", api_self_test())
+    assert [e[0] for e in events][:2] == ["line", "kernels"]
+    line = events[0][1]
+    assert line.startswith("compiling phasescrew's kernels (first run after install, about ") and \
+        line.rstrip().endswith("s): gravity_kernel"), line
+
+
+def api_self_test():
+    from phasescrew.engine.compiled import api
+    return api.self_test
 
 
 def test_a_plain_validate_under_auto_imports_no_numba():
