@@ -50,8 +50,11 @@ class HeavierMass:
 def test_diagnose_prints_the_ranked_causes():
     rc, out, err = _run("diagnose", "ur5", "--implementation", "test_cli_diagnose:ReversedGravity")
     assert rc == 0, err
-    assert "gravity_torque:" in out and "potential_energy:" in out
-    assert "1. gravity: residual" in out and "explains" in out and "gravity is reversed" in out
+    assert "gravity_torque:" in out
+    assert "potential_energy:" in out
+    assert "1. gravity: residual" in out
+    assert "explains" in out
+    assert "gravity is reversed" in out
     assert "search:" in out
 
 
@@ -59,41 +62,50 @@ def test_diagnose_on_a_free_base():
     rc, out, err = _run("diagnose", "solo12", "--floating-base", "--implementation",
                         "test_cli_diagnose:ReversedGravity", "--samples", "8")
     assert rc == 0, err
-    assert "1. gravity: residual" in out and "gravity is reversed" in out
+    assert "1. gravity: residual" in out
+    assert "gravity is reversed" in out
     assert "`root_joint`" in out           # the free joint localized as one joint
 
 
 def test_diagnose_one_quantity_and_json():
     rc, out, _ = _run("diagnose", "ur5", "--implementation", "test_cli_diagnose:ReversedGravity", "--quantity",
                       "potential_energy")
-    assert rc == 0 and "potential_energy:" in out and "gravity_torque:" not in out
+    assert rc == 0
+    assert "potential_energy:" in out
+    assert "gravity_torque:" not in out
     rc, out, _ = _run("diagnose", "ur5", "--implementation", "test_cli_diagnose:ReversedGravity", "--json")
     d = json.loads(out)
-    assert rc == 0 and d["findings"]["gravity_torque"][0]["hypothesis"] == "gravity"
+    assert rc == 0
+    assert d["findings"]["gravity_torque"][0]["hypothesis"] == "gravity"
 
 
 def test_diagnose_says_unexplained_and_exits_1():
     rc, out, _ = _run("diagnose", "ur5", "--implementation", "test_cli_diagnose:HeavierMass", "--samples", "8")
-    assert rc == 1 and "1. unexplained" in out and "mass_matrix:" in out
+    assert rc == 1
+    assert "1. unexplained" in out
+    assert "mass_matrix:" in out
 
 
 def test_diagnose_of_a_correct_implementation_and_bad_input():
     rc, out, _ = _run("diagnose", "paper_2dof", "--samples", "8")
-    assert rc == 0 and "nothing to diagnose" in out
+    assert rc == 0
+    assert "nothing to diagnose" in out
     rc, _, err = _run("diagnose", "ur5", "--implementation", "no_such_module_xyz")
-    assert rc == 2 and "no_such_module_xyz" in err
+    assert rc == 2
+    assert "no_such_module_xyz" in err
 
 
 def test_validate_terminal_names_files_and_says_loader_warnings(tmp_path):
     text = ps.robot_path("paper_2dof").read_text().replace(     # an inertia no rigid body has: a loader warning
         '<inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>',
-        '<inertia ixx="1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>', 1)
-    path = tmp_path / "my_arm.urdf"
+        '<inertia ixx="1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>', 1).replace(
+        '<robot name="paper_2dof"', '<robot name="my_arm"', 1)          # a row is named by its <robot name>
+    path = tmp_path / "arm.urdf"
     path.write_text(text)
     rc, out, err = _run("validate", str(path), "--samples", "10", "--out", str(tmp_path / "r"))
     assert rc == 0, err
     table = out.splitlines()
-    assert table[1].startswith("my_arm ")                      # named as its files: my_arm.json, .md, .html
+    assert table[1].startswith("my_arm ")                      # named as its robot and its files: my_arm.json, .md, .html
     assert (tmp_path / "r" / "my_arm.json").is_file()
     assert any(line.startswith("my_arm: loader warning:") and "triangle inequality" in line for line in table)
     assert "validated: fixed base" in out

@@ -46,18 +46,22 @@ def test_auto_serves_numpy_until_the_numpy_work_reaches_the_threshold_then_loads
     cache = _Cache(monkeypatch, cached=_catalog.ALL_KERNELS)
     per_call = _auto.numpy_seconds("mass_matrix", ur5, 1000)
     calls = int(_auto.THRESHOLD_SECONDS // per_call)
-    assert per_call == 1000 * 6 * _auto.NUMPY_SECONDS_PER_JOINT_STATE["values"] and calls >= 2
+    assert per_call == 1000 * 6 * _auto.NUMPY_SECONDS_PER_JOINT_STATE["values"]
+    assert calls >= 2
     assert [_auto.choose("mass_matrix", ur5, 1000) for _ in range(calls)] == ["numpy"] * calls
-    assert cache.loads == [] and not engine.backend_info().engaged
+    assert cache.loads == []
+    assert not engine.backend_info().engaged
     assert _auto.choose("mass_matrix", ur5, 1000) == "compiled"         # this call's work reaches the threshold
-    assert cache.loads == [["mass_kernel"]] and engine.backend_info().engaged
+    assert cache.loads == [["mass_kernel"]]
+    assert engine.backend_info().engaged
     assert _auto.choose("gravity_torque", ur5, 1) == "compiled"         # engaged: small calls too
     assert cache.loads == [["mass_kernel"], ["gravity_kernel"]]
 
 
 def test_loaded_kernels_serve_every_call_and_functions_without_kernels_are_numpy(monkeypatch, ur5):
     cache = _Cache(monkeypatch, loaded={"rnea_kernel"})
-    assert _auto.choose("inverse_dynamics", ur5, 1) == "compiled" and cache.loads == []
+    assert _auto.choose("inverse_dynamics", ur5, 1) == "compiled"
+    assert cache.loads == []
     assert _auto.choose("link_poses", ur5, 10 ** 9) == "numpy"
 
 
@@ -65,7 +69,8 @@ def test_a_large_call_whose_kernels_are_not_cached_starts_a_background_compile_a
                                                                                                   ur5):
     cache = _Cache(monkeypatch, cached=())
     assert _auto.choose("inverse_dynamics_derivatives", ur5, 10 ** 5) == "numpy"
-    assert cache.background == [["rnea_derivatives_kernel"]] and cache.loads == []
+    assert cache.background == [["rnea_derivatives_kernel"]]
+    assert cache.loads == []
     chain = ps.load_robot("paper_2dof")
     assert _auto.choose("forward_dynamics_derivatives", chain, 1) == "numpy"      # engaged, still not cached
     assert cache.background[-1] == ["aba_derivatives_kernel"]
@@ -76,8 +81,10 @@ def test_resolve_weighs_the_whole_run_and_never_compiles(monkeypatch, ur5):
     assert engine.backend.resolve("mass_matrix", ur5, 10, work_seconds=0.1) == "numpy"
     assert engine.backend.resolve("mass_matrix", ur5, 10, work_seconds=5.0) == "compiled"
     assert engine.backend.resolve("coriolis_matrix", ur5, 10, work_seconds=5.0) == "numpy"   # not cached
-    assert cache.background == [] and cache.loads == [["mass_kernel"]]
-    assert engine.backend_info().numpy_seconds == 0.0 and not engine.backend_info().engaged
+    assert cache.background == []
+    assert cache.loads == [["mass_kernel"]]
+    assert engine.backend_info().numpy_seconds == 0.0
+    assert not engine.backend_info().engaged
     assert engine.backend.resolve("coriolis_matrix", ur5, 10, backend="compiled") == "compiled"
 
 
@@ -87,8 +94,10 @@ def test_backend_info_counts_what_served_each_function(paper_2dof):
     ps.mass_matrix(paper_2dof, np.zeros(2), backend="compiled")
     ps.gravity_torque(paper_2dof, np.zeros(2), backend="numpy")
     info = engine.backend_info()
-    assert info.served["mass_matrix"] == {"numpy": 1, "compiled": 1} and info.last["gravity_torque"] == "numpy"
-    assert "mass_kernel" in info.loaded and info.setting == "auto"
+    assert info.served["mass_matrix"] == {"numpy": 1, "compiled": 1}
+    assert info.last["gravity_torque"] == "numpy"
+    assert "mass_kernel" in info.loaded
+    assert info.setting == "auto"
     assert json.loads(json.dumps(info.to_dict()))["served"]["gravity_torque"] == {"numpy": 1}
 
 
@@ -100,7 +109,8 @@ def test_states_of_a_call_is_the_broadcast_batch():
 def test_compile_groups_balance_the_measured_compile_times():
     groups = _catalog.balanced(list(_catalog.ALL_KERNELS), 2)
     loads = [sum(_catalog.COMPILE_SECONDS[k] for k in g) for g in groups]
-    assert sorted(k for g in groups for k in g) == sorted(_catalog.ALL_KERNELS) and len(groups) == 2
+    assert sorted(k for g in groups for k in g) == sorted(_catalog.ALL_KERNELS)
+    assert len(groups) == 2
     assert max(loads) - min(loads) <= max(_catalog.COMPILE_SECONDS.values())
     assert _catalog.compile_estimate(_catalog.ALL_KERNELS, 2) < _catalog.compile_estimate(_catalog.ALL_KERNELS, 1)
     assert set(_catalog.KERNELS_OF) == {k for k in ps.engine.__all__ if _catalog.kernels_of(k)}
@@ -135,17 +145,20 @@ def test_on_an_empty_cache_auto_compiles_in_worker_processes_in_the_background_a
     run = subprocess.run([sys.executable, "-c", _COLD], env=env, capture_output=True, text=True, timeout=1800)
     assert run.returncode == 0, run.stderr[-3000:]
     first = run.stderr.splitlines()[0]
-    assert first.startswith("compiling phasescrew's kernels (first run after install, about ") and "rnea_kernel" in first
+    assert first.startswith("compiling phasescrew's kernels (first run after install, about ")
+    assert "rnea_kernel" in first
     assert first.endswith("in the background: the numpy backend serves until they are ready"), first
     out = json.loads(run.stdout)
     # served by numpy while it compiled, numba never imported here for it (the workers compile)
     assert out["during"] == {"last": "numpy", "compiling": ["rnea_kernel"], "numba": False}
-    assert out["after"] == "compiled" and out["err"] < 1e-13
+    assert out["after"] == "compiled"
+    assert out["err"] < 1e-13
     again = subprocess.run([sys.executable, "-c", "import numpy as np, phasescrew as ps\n"
                             "c = ps.load_robot('ur5')\nq = np.zeros((2, 6))\n"
                             "ps.inverse_dynamics(c, q, q, q, backend='compiled')\n"],
                            env=env, capture_output=True, text=True, timeout=600)
-    assert again.returncode == 0 and "compiling" not in again.stderr, again.stderr    # adopted into the cache
+    assert again.returncode == 0, again.stderr
+    assert "compiling" not in again.stderr, again.stderr    # adopted into the cache: loaded, not compiled
 
 
 def test_a_compile_in_this_process_is_announced_on_stderr_before_numba_is_imported(monkeypatch):
@@ -172,8 +185,8 @@ def test_a_compile_in_this_process_is_announced_on_stderr_before_numba_is_import
     _runtime.kernel("gravity_kernel", api_self_test())
     assert [e[0] for e in events][:2] == ["line", "kernels"]
     line = events[0][1]
-    assert line.startswith("compiling phasescrew's kernels (first run after install, about ") and \
-        line.rstrip().endswith("s): gravity_kernel"), line
+    assert line.startswith("compiling phasescrew's kernels (first run after install, about "), line
+    assert line.rstrip().endswith("s): gravity_kernel"), line
 
 
 def api_self_test():

@@ -238,7 +238,7 @@ _COMPARISON = r"""
 import sys, time
 import phasescrew as ps
 from phasescrew import engine
-from phasescrew.harness.comparison import run_comparison
+from phasescrew.compare.comparison import run_comparison
 chain = ps.load_robot(sys.argv[1])
 t0 = time.perf_counter()
 run_comparison(chain, engine, samples=int(sys.argv[2]), jobs=int(sys.argv[3]))

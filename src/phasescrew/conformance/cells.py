@@ -1,11 +1,11 @@
 """The cells of the conformance matrix: one implementation on one robot, its report and its rows.
 
 One *cell* is one implementation on one robot: :func:`cell` runs one
-comparison (:func:`phasescrew.harness.run_comparison`, then its report) with the peer's adapter
+comparison (:func:`phasescrew.compare.run_comparison`, then its report) with the peer's adapter
 (``phasescrew.peers.<name>``) or, for the row :data:`ENGINE`, phasescrew's
 engine, with the same states, seed and tolerance for every cell, the
 implementation in a child process by default (``isolate``: a crash or hang
-is that quantity's ``error``, see :mod:`phasescrew.harness.isolate`). A cell
+is that quantity's ``error``, see :mod:`phasescrew.compare.isolate`). A cell
 gives the robot's validate report set and one *row* per quantity the
 implementation offers (:func:`rows_of`); :func:`document` is
 ``conformance.json`` (schema :data:`SCHEMA`); :func:`phasescrew.conformance.run`
@@ -16,8 +16,9 @@ reading of the URDF):
 
 * not installed, or failing at import: the peer is ``available: false``
   with the reason and has no rows; the run goes on;
-* cannot represent the robot (``PeerUnsupported``, a ``NotImplementedError``):
-  every row ``skipped`` with the reason;
+* cannot represent the robot (``PeerUnsupported``, a ``NotImplementedError``), or cannot read its file
+  (an adapter reads the formats its ``formats`` names, URDF by default: an MJCF robot skips the URDF-only
+  peers): every row ``skipped`` with the reason;
 * refuses the robot (``prepare`` raises anything else: the peer's own
   parser or compiler error): every row ``error`` with the peer's message
   (``PeerRefused: prepare(chain) raised ValueError: ...``) — a result of the
@@ -43,13 +44,12 @@ from .. import schemas
 from .._io import jsonable
 from .._version import __version__
 from ..errors import ImplementationError, PinocchioError
-from ..harness.comparison import run_comparison
-from ..harness.protocol import ARGUMENTS, implementation_label, provided
-from ..harness.render import report_texts
-from ..harness.validate import DEFAULT_ROBOTS as VALIDATE_ROBOTS
-from ..harness.validate import report_of
-from ..peers import PEERS
-from ..peers import LEARNING_PEERS
+from ..compare.comparison import run_comparison
+from ..compare.protocol import ARGUMENTS, implementation_label, provided
+from ..report.render import report_texts
+from ..compare.validate import DEFAULT_ROBOTS as VALIDATE_ROBOTS
+from ..compare.validate import report_of
+from ..peers import LEARNING_PEERS, MJCF_PEERS, PEERS, PeerUnsupported, module_name
 from ..reference import captured_output
 from ..reference.metrics import ERROR_MEASURE
 from ..reference.quantities import ALL_NAMES
@@ -91,7 +91,7 @@ def peer_info(name: str) -> PeerInfo:
     """Import the adapter and its peer (what the peer prints while importing is captured, not shown)."""
     if name == ENGINE:
         return PeerInfo(ENGINE, __version__, True, None, None)
-    module = f"phasescrew.peers.{name}"
+    module = f"phasescrew.peers.{module_name(name)}"
     try:
         with captured_output():
             version = importlib.import_module(module).peer_version()
@@ -112,7 +112,7 @@ class Guarded:
     refusal instead, and every quantity function then raises
     :class:`PeerRefused` with the peer's message, so that each quantity
     is reported as ``error``. Everything else is the adapter's own:
-    its quantity functions (the protocol of :mod:`phasescrew.harness.protocol`),
+    its quantity functions (the protocol of :mod:`phasescrew.compare.protocol`),
     ``batched`` and its label (:attr:`label`, the adapter module's name).
     """
 
@@ -123,6 +123,10 @@ class Guarded:
         self.quantities = provided(adapter)
 
     def prepare(self, chain):
+        formats = getattr(self.adapter, "formats", ("urdf",))
+        if chain.source_format not in formats:
+            raise PeerUnsupported(f"the {self.label} adapter reads {' and '.join(f.upper() for f in formats)} "
+                                  f"files; robot {chain.name!r} is read from {chain.source_format.upper()}")
         try:
             return self.adapter.prepare(chain)
         except NotImplementedError:
@@ -131,7 +135,8 @@ class Guarded:
             return PeerRefused(f"prepare(chain) raised {' '.join(f'{type(exc).__name__}: {exc}'.split())}")
 
     #: What an adapter declares about how it computes (read by the harness), passed through unchanged.
-    DECLARATIONS = ("derivative_method", "derivative_step", "derivative_scheme", "derivative_coordinates", "DTYPE")
+    DECLARATIONS = ("derivative_method", "derivative_step", "derivative_scheme", "derivative_coordinates", "DTYPE",
+                    "formats", "reading_diagnosis")
 
     def __getattr__(self, name: str):
         if name in Guarded.DECLARATIONS and "adapter" in self.__dict__:
@@ -155,15 +160,18 @@ def _implementation(info_module: str | None):
     return Guarded(importlib.import_module(info_module))
 
 
-def model_settings(floating_base: bool = False, mimic: bool = False) -> dict:
-    """The loader options of a run, as ``settings`` entries (passed on to :func:`phasescrew.validate`)."""
-    return {"floating_base": bool(floating_base), "mimic": bool(mimic)}
+def model_settings(floating_base: bool = False, mimic: bool = False, armature: str = "zero") -> dict:
+    """The loader options of a run, as ``settings`` entries (passed on to :func:`phasescrew.validate`);
+    ``armature`` only when it is the model's (the documents of earlier runs have no such entry)."""
+    return {"floating_base": bool(floating_base), "mimic": bool(mimic),
+            **({"armature": armature} if armature != "zero" else {})}
 
 
 def base_model(settings: dict) -> str:
     """Which model a run compares: ``"fixed base"`` or ``"floating base"``, and ``", mimic joints coupled"``."""
     return ("floating base" if settings.get("floating_base") else "fixed base") + \
-        (", mimic joints coupled" if settings.get("mimic") else "")
+        (", mimic joints coupled" if settings.get("mimic") else "") + \
+        (", the model's armature" if settings.get("armature") == "model" else "")
 
 
 def cell(peer: str, module: str | None, chain, stem: str, settings: dict) -> dict:
@@ -178,6 +186,7 @@ def cell(peer: str, module: str | None, chain, stem: str, settings: dict) -> dic
     is ``None``) when there is nothing to compare with (Pinocchio refuses
     the robot).
     """
+    from ..model.record import with_armature
     from ..model.registry import resolve_robot
     impl = _implementation(module)
     offered = provided(impl)
@@ -186,8 +195,8 @@ def cell(peer: str, module: str | None, chain, stem: str, settings: dict) -> dic
     quiet = contextlib.nullcontext() if isolate else captured_output()   # isolated: the child's output is captured
     try:
         with warnings_ignored(), quiet:
-            chain = resolve_robot(chain, floating_base=bool(settings.get("floating_base")),
-                                  mimic=bool(settings.get("mimic")))
+            chain = with_armature(resolve_robot(chain, floating_base=bool(settings.get("floating_base")),
+                                                mimic=bool(settings.get("mimic"))), settings.get("armature", "zero"))
             comparison = run_comparison(chain, impl, samples=int(settings["samples"]), seed=int(settings["seed"]),
                                         tolerance=float(settings["tolerance"]), isolate=isolate,
                                         timeout=timeout if isolate else None, label=label)
@@ -227,6 +236,8 @@ def rows_of(peer: str, stem: str, outcome: dict) -> list[dict]:
         rows.append({"peer": peer, "robot": stem, "quantity": k, "status": r.status.value,
                      "max_rel_error": r.max_rel_error, "median_rel_error": r.median_rel_error, "reason": r.reason,
                      "worst_state": _worst_state(r, k), "diagnosis": list(r.diagnosis),
+                     **{f: getattr(r, f) for f in ("method", "verdict_basis", "tolerance", "states")
+                        if getattr(r, f) is not None},
                      **({"dtype": r.dtype, "precision_tolerance": r.precision_tolerance,
                          "agrees_at_precision": bool(r.agrees_at_precision)} if r.dtype is not None else {})})
     return rows
@@ -249,5 +260,6 @@ def document(settings: dict, peers, rows, timings: dict, reports: dict) -> dict:
 
 
 def known_peers() -> tuple[str, ...]:
-    """Every adapter's name: the classical engines (``all``), then the learning engines (``learning``)."""
-    return PEERS + LEARNING_PEERS
+    """Every adapter's name: the classical engines (``all``), the learning engines (``learning``), then the MJCF
+    readers (``mjcf``) not already named."""
+    return PEERS + LEARNING_PEERS + tuple(p for p in MJCF_PEERS if p not in PEERS + LEARNING_PEERS)

@@ -31,6 +31,10 @@ engines; :data:`CHOICES` adds ``"auto"``.
   served by different engines, whose results differ in the last bits; name
   the backend where the bits matter.
 
+On a chain with an armature (``Chain.has_armature``) the functions of
+:data:`ARMATURE_SENSITIVE` run on the numpy engine whichever backend is
+named: the kernels have no armature term.
+
 Both take the same arguments and return the same shapes; both also take
 ``out=``, an array of the result's shape to write into (the compiled
 kernels write into it directly, the numpy engine's result is copied). The
@@ -45,23 +49,31 @@ returning several arrays (the derivatives of :mod:`.derivatives`) take
 
 from __future__ import annotations
 
+import contextlib
 import inspect
 import os
 from contextlib import contextmanager
 
-from .. import _workers
 from ..errors import InvalidInputError
 from . import _auto
 from ._auto import BackendInfo, numpy_seconds
 from ._inputs import check_call, into_out
 
-__all__ = ["BACKENDS", "CHOICES", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend", "dispatching",
-           "numpy_only", "backend_info", "BackendInfo", "resolve", "prepare", "numpy_seconds"]
+__all__ = ["BACKENDS", "CHOICES", "ARMATURE_SENSITIVE", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend",
+           "dispatching", "numpy_only", "prepare_to_fork", "backend_info", "BackendInfo", "resolve", "prepare",
+           "numpy_seconds"]
 
 #: The two engines.
 BACKENDS = ("compiled", "numpy")
 #: What ``backend=`` (and :func:`set_backend`, ``PHASESCREW_BACKEND``) accept.
 CHOICES = ("auto",) + BACKENDS
+#: The functions whose values an armature changes (M, and everything that multiplies or solves with it). The
+#: compiled kernels have no armature: on a chain that carries one (``Chain.has_armature``, the ``--armature model``
+#: setting) these run on the numpy engine, which adds it (:mod:`phasescrew.model.record`, "Armature").
+ARMATURE_SENSITIVE = frozenset({
+    "mass_matrix", "inverse_dynamics", "kinetic_energy", "momentum", "hamiltonian", "dH_dp", "dH_dq",
+    "momentum_rate", "forward_dynamics", "forward_dynamics_derivatives", "momentum_rate_derivatives",
+    "phase_flow_jacobian"})
 DEFAULT_BACKEND = "auto"
 _current: str | None = None
 _compiled = None
@@ -114,23 +126,22 @@ def _compiled_api():
     return _compiled
 
 
-def _preload_for_children() -> None:
-    """Before phasescrew forks workers (:data:`phasescrew._workers.BEFORE_FORK`): with the compiled backend
-    selected, import numba and load every kernel here, once (the missing ones compiled in parallel worker
-    processes), so that the children inherit them instead of each paying about 0.4 s (``validate --jobs`` forks
-    one child per robot). With ``"auto"`` the children inherit what is loaded, and choose for themselves."""
+def prepare_to_fork() -> None:
+    """What a caller runs before it forks children (:mod:`phasescrew._proc`) that may compute with the engine:
+    with the compiled backend selected, import numba and load every kernel here, once (the missing ones compiled
+    side by side in worker processes), so that the children inherit them instead of each paying about 0.4 s
+    (``validate --jobs`` forks one child per robot). With ``"auto"`` the children inherit what is loaded and
+    choose for themselves. A failure is ignored: each child then loads the kernels itself."""
     if get_backend() == "compiled":
-        _compiled_api().warm_up()
-
-
-_workers.BEFORE_FORK.append(_preload_for_children)
+        with contextlib.suppress(Exception):
+            _compiled_api().warm_up()
 
 
 def resolve(function: str, chain, states: int, backend: str | None = None, *,
             work_seconds: float | None = None) -> str:
     """The engine (``"compiled"`` or ``"numpy"``) to pin for ``function`` on ``states`` states of ``chain`` under
     ``backend`` (default :func:`get_backend`): for a caller that computes one quantity in several calls (the
-    harness's chunks), so that one engine computes every chunk.
+    comparison run's chunks), so that one engine computes every chunk.
 
     Under ``"auto"``: the compiled kernels when they are loaded, or when ``work_seconds`` (the numpy seconds
     of the caller's whole run; default this quantity's, :func:`._auto.numpy_seconds`) reach
@@ -139,6 +150,8 @@ def resolve(function: str, chain, states: int, backend: str | None = None, *,
     enough to use a background compile; ``phasescrew warm-up`` fills the cache), and the process's budget of
     numpy work (:mod:`._auto`) is neither counted nor changed."""
     which = get_backend() if backend is None else _checked(backend, "backend")
+    if function in ARMATURE_SENSITIVE and chain.has_armature:
+        return "numpy"
     if which != "auto":
         return which
     if work_seconds is None:
@@ -149,7 +162,7 @@ def resolve(function: str, chain, states: int, backend: str | None = None, *,
 def prepare(functions, jobs: int | None = None) -> list[str]:
     """Load the compiled kernels of ``functions`` (public function names) in this process, compiling those the
     disk cache lacks first, in up to ``jobs`` worker processes (one line on stderr says so); returns the
-    kernels compiled. For a caller that pinned the compiled backend for several functions (the harness):
+    kernels compiled. For a caller that pinned the compiled backend for several functions (a comparison run):
     their kernels compile side by side instead of one after the other at their first calls."""
     from . import compiled
     kernels = [k for f in functions for k in compiled.kernels_of(f)[:1]]
@@ -176,7 +189,9 @@ def dispatching(numpy_function):
     def function(chain, *args, out=None, backend=None, **kwargs):
         which = get_backend() if backend is None else _checked(backend, "backend")
         args = _checked_arguments(name, names, chain, args, kwargs)
-        if which == "auto":
+        if name in ARMATURE_SENSITIVE and chain.has_armature:       # the kernels have no armature term
+            which = "numpy"
+        elif which == "auto":
             which = _auto.choose(name, chain, _auto.states_of(args))
         _auto.served(name, which)
         if which == "compiled":

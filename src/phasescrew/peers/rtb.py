@@ -53,11 +53,15 @@ PEER = "rtb"
 batched = True
 
 #: What Robotics Toolbox 1.5.0 is known to do with a URDF (catalogue id -> the behaviour), evidence for the
-#: diagnosis (:mod:`phasescrew.harness.diagnose.evidence`); each is shown on a minimal URDF in the peer findings.
+#: diagnosis (:mod:`phasescrew.diagnosis.evidence`); each is shown on a minimal URDF in the peer findings.
 KNOWN_BEHAVIOURS = {
     "axis_sign": "its dynamics (rne) ignore the sign of a negative joint axis, while its Jacobian (jacob0) uses it",
     "fixed_bodies": "it hangs a second fixed sibling on the first, and places a joint after a fixed link from its "
                     "moving body's frame (the fixed offset lost for the joints that follow)",
+    "axis_cardinal": "its URDF reader (models/URDF/URDFRobot.py) turns a non-cardinal axis into z by rotating the joint "
+                     "frame with angvec2r(norm, unit): by the axis vector's norm, 1 rad, about the axis, not by the "
+                     "rotation taking z onto it (roboticstoolbox-python 1.5.0: a random serial chain of non-cardinal "
+                     "axes agrees to 6e-16 once so read)",
 }
 
 __all__ = ["PEER", "batched", "KNOWN_BEHAVIOURS",

@@ -17,7 +17,7 @@ Three ways a kernel gets compiled:
   interpreter's, is held meanwhile) and the next call loads them.
 
 Workers (:mod:`._compile_worker`) end with the process that started them
-(:func:`phasescrew._workers.child_setup`), and never write into the shared cache themselves. The line and the
+(:func:`phasescrew._proc.child.child_setup`), and never write into the shared cache themselves. The line and the
 progress: :mod:`._announce`.
 """
 

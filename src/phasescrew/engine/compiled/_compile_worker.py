@@ -3,7 +3,7 @@
 Started by :func:`._compile.compile_kernels` with ``PHASESCREW_CACHE_DIR`` set to a private root: compiles and
 self-tests each kernel there (:func:`._runtime.kernel`, its line left unsaid: the parent said it) and says
 ``done <kernel> <seconds>`` on stdout as each is ready. It ends with its parent
-(:func:`phasescrew._workers.child_setup`).
+(:func:`phasescrew._proc.child.child_setup`).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ __all__ = ["worker"]
 def worker(parent: int, names) -> None:
     """A compile worker: compile and self-test ``names`` into this process's cache root (set by the parent),
     saying ``done <name> <seconds>`` on stdout as each is ready."""
-    from ..._workers import child_setup
+    from ..._proc.child import child_setup
     child_setup(parent)
     from . import _catalog, _runtime, api, derivative_api
     from ._announce import quiet
