@@ -283,7 +283,7 @@ def chunk_outcome(ctx: ChunkContext, start: int, st: dict, live: list) -> ChunkO
     bounds: dict = {}
     mass_max = float(np.max(np.abs(M_ref)))
 
-    def bound(key, k, tally: Tally, value) -> None:
+    def bound(key, k, tally: Tally) -> None:
         if k in SOLVES_M:
             idx = tally.over(start, n, k, ctx.tolerance, mass_max)
             if idx.size:
@@ -301,14 +301,14 @@ def chunk_outcome(ctx: ChunkContext, start: int, st: dict, live: list) -> ChunkO
             for end in ("first", "last"):
                 parts[end] = Tally(n, offset=start)
                 parts[end].add(start, fixed_block(k, full, end), ref[k], inputs)
-                bound((k, end), k, parts[end], None)
+                bound((k, end), k, parts[end])
             end = block_end(k, full, ref[k])
             extra_base[k] = (end, parts, full.shape[1:])
             ours[k] = fixed_block(k, full, end)
             continue
         tallies[k] = Tally(n, offset=start)
         tallies[k].add(start, np.asarray(value, dtype=float), ref[k], inputs)
-        bound(k, k, tallies[k], value)
+        bound(k, k, tallies[k])
     return ChunkOutcome(start, n, retried, mass_max, conditions_of(M_ref), weights, tallies, early, extra_base,
                         bounds, messages, t_ref, t_ours, (inputs, ref, ours) if start == 0 else None)
 
