@@ -201,3 +201,30 @@ def test_a_plain_validate_under_auto_imports_no_numba():
     env = {k: v for k, v in os.environ.items() if k != "PHASESCREW_BACKEND"}
     run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
     assert run.stdout.split()[-2:] == ["0", "False"], run.stdout + run.stderr[-2000:]
+
+
+def test_on_a_terminal_the_compile_line_is_followed_by_progress_and_what_it_took():
+    import io
+    import re
+    import time
+
+    from phasescrew.engine.compiled import _announce
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+    tty, pipe = Terminal(), io.StringIO()
+    with _announce.Compiling(["gravity_kernel", "rnea_kernel"], stream=tty) as shown:
+        for _ in range(200):                              # until the progress line has ticked once
+            if "\r" in tty.getvalue():
+                break
+            time.sleep(0.05)
+        shown.done("gravity_kernel")
+        shown.done("rnea_kernel")
+    with _announce.Compiling(["gravity_kernel"], stream=pipe):
+        pass
+    text = tty.getvalue()
+    assert text.splitlines()[0].startswith("compiling phasescrew's kernels (first run after install, about ")
+    assert "\r  0 of 2 kernels compiled, " in text
+    assert re.search(r"\r  compiled 2 of 2 kernels in \d+ s\n$", text), text
+    assert pipe.getvalue().count("\n") == 1                # not a terminal: the one line only
