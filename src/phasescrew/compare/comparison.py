@@ -33,6 +33,7 @@ works on). The results do not depend on the chunk size, bit for bit.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from collections.abc import Sequence
@@ -41,10 +42,8 @@ from typing import Any
 
 import numpy as np
 
-from .._text import states_text
 from ..errors import ImplementationError, InvalidInputError
 from ..model.record import Chain
-from ..reference.metrics import natural_floor, summarize
 from ..reference.pinocchio import PinocchioReference
 from ..reference.precision import SOLVES_M
 from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES, HAMILTONIAN, NAMES, NEEDS_MASS, STATE_ARRAYS
@@ -52,39 +51,21 @@ from . import derivative_checks, poses
 from .frame_set import checked_frames
 from .own_values import own_differences
 from .protocol import bind, implementation_label, provided
-from ..report.result import EXTRA_BASE, QuantityResult, Status, WorstState, extra_base
+from ..report.result import EXTRA_BASE, QuantityResult, Status, extra_base
 from ..reference.solve_bounds import state_coefficients
-from ..report.messages import capture_messages
 from .memory import CHUNK_BYTES, check_memory, chunk_states, memory_available, memory_need
+from .chunks import ChunkContext, Tally, fixed_block, keep_bounds, outcomes
 from .states import state_chunks
-from .values import ExtraBase, quantity_value
+from .values import quantity_value
 
 __all__ = ["Comparison", "run_comparison", "compare_values", "checked_settings", "checked_frames", "plan", "chunk_states",
            "check_memory", "check_fits", "memory_available", "memory_need", "CHUNK_BYTES", "SINGULAR_REFERENCE", "EXTRA_BASE",
-           "extra_base", "fixed_block"]
+           "extra_base", "fixed_block", "engine_backends"]
 
 #: Why the Hamiltonian quantities are skipped when Pinocchio's solve of ``M v = p`` fails.
 SINGULAR_REFERENCE = "Pinocchio's mass matrix is numerically singular at some state"
 
 _EPS = float(np.finfo(float).eps)
-
-def fixed_block(name: str, value: np.ndarray, end: str) -> np.ndarray:
-    """``value`` (``nv + 6`` coordinates on every joint axis) without the 6 base ones (``end``: "first" or "last")."""
-    out = np.asarray(value, dtype=float)
-    for ax in (i - len(BY_NAME[name].shape) for i, s in enumerate(BY_NAME[name].shape) if s == "dof"):
-        n = out.shape[ax]
-        out = np.take(out, np.arange(6, n) if end == "first" else np.arange(n - 6), axis=ax)
-    return out
-
-
-def _block_end(name: str, value: np.ndarray, ref) -> str:
-    """Which end of the peer's coordinates holds the base: the block that is closer to the reference."""
-    dev = {}
-    for end in ("first", "last"):
-        d = np.abs(fixed_block(name, value, end) - np.asarray(ref, dtype=float))
-        dev[end] = float(np.max(np.where(np.isnan(d), np.inf, d))) if d.size else 0.0
-    return "last" if dev["last"] < dev["first"] else "first"
-
 
 @dataclass(frozen=True)
 class Comparison:
@@ -138,6 +119,9 @@ class Comparison:
     #: ``cond_2(M_ref)`` per state ``(samples,)``
     conditions: np.ndarray | None = field(default=None, repr=False)
     frames: tuple = ()              # the frames of the frame-level quantities (the chain's default ones unless asked)
+    #: phasescrew's engine only: compared quantity -> the engine that computed it ("compiled" or "numpy",
+    #: chosen once per run, :func:`engine_backends`)
+    backends: dict = field(default_factory=dict)
 
     @property
     def retained(self) -> int:
@@ -201,98 +185,6 @@ def plan(chain: Chain, implementation: Any, quantities: Sequence[str] | None = N
     return (listed if quantities is None else wanted), skipped
 
 
-class _Tally:
-    """What one quantity's chunks leave behind: per-state deviations, ``max|ref|``, non-finite states, the worst."""
-
-    def __init__(self, samples: int) -> None:
-        self.deviation = np.empty(samples)
-        self.ref_max = 0.0
-        self.bad: list[np.ndarray] = []
-        self.dev_max = -math.inf
-        self.candidates: list[tuple[float, int, dict, np.ndarray, np.ndarray]] = []   # (dev, index, inputs, ours, ref)
-        self.first_bad: tuple | None = None
-        self.ref_nan = False
-        self.nonzero_kept = False
-        self.extra: dict[int, tuple] = {}     # state 0 and the first state with a non-zero deviation
-
-    def add(self, start: int, ours: np.ndarray, ref: np.ndarray, inputs: dict, kept: tuple | None = None) -> None:
-        """One chunk; ``kept``: the values to record for the worst state instead of ``(ours, ref)`` (a pose's part)."""
-        n = ours.shape[0]
-        o, r = ours.reshape(n, -1), np.asarray(ref, dtype=float).reshape(n, -1)
-        if kept is not None:
-            ours, ref = kept
-        diff = np.abs(o - r)
-        diff = np.where(np.isnan(diff), np.inf, diff)       # a NaN never passes (the error measure's rule)
-        dev = np.max(diff, axis=1) if diff.shape[1] else np.zeros(n)
-        self.deviation[start:start + n] = dev
-        if r.size:
-            top_ref = float(np.max(np.abs(r)))
-            self.ref_nan |= math.isnan(top_ref)
-            self.ref_max = max(self.ref_max, top_ref) if not math.isnan(top_ref) else self.ref_max
-        record = lambda i: (float(dev[i]), start + int(i), {a: inputs[a][i].copy() for a in STATE_ARRAYS},  # noqa: E731
-                            ours[i].copy(), np.array(ref[i], dtype=float))
-        if start == 0 and n:
-            self.extra[0] = record(0)
-        nonzero = np.flatnonzero(dev != 0.0)
-        if nonzero.size and not self.nonzero_kept:          # the worst when the denominator is 0
-            self.extra[start + int(nonzero[0])] = record(int(nonzero[0]))
-            self.nonzero_kept = True
-        bad = ~np.isfinite(o).all(axis=1)
-        if bad.any():
-            idx = np.flatnonzero(bad) + start
-            self.bad.append(idx)
-            if self.first_bad is None:
-                i = int(idx[0]) - start
-                self.first_bad = (int(idx[0]), {a: inputs[a][i].copy() for a in STATE_ARRAYS}, ours[i].copy(),
-                                  np.array(ref[i], dtype=float))
-        # Keep the states that can be the first largest error once divided by the common denominator:
-        # within a few ulps of the largest deviation so far, one state per distinct value.
-        top = float(np.max(dev)) if n else -math.inf
-        if top >= self.dev_max * (1 - 8 * _EPS) or math.isnan(top):
-            self.dev_max = max(self.dev_max, top)
-            floor = self.dev_max * (1 - 8 * _EPS)
-            self.candidates = [c for c in self.candidates if c[0] >= floor]
-            seen = {c[0] for c in self.candidates}
-            for j in np.flatnonzero(dev >= floor):
-                d = float(dev[j])
-                if d in seen:
-                    continue
-                seen.add(d)
-                self.candidates.append(record(int(j)))
-
-    def finish(self, name: str, mass_scale: float, tolerance: float, samples: int) -> tuple[QuantityResult,
-                                                                                           np.ndarray]:
-        # max(max|ref|, floor), NaN when some reference value is NaN (as the error measure computes it at once)
-        denom = math.nan if self.ref_nan else max(self.ref_max, natural_floor(name, mass_scale))
-        dev = self.deviation
-        if denom == 0.0:
-            err = np.where(dev == 0.0, 0.0, np.inf)
-        else:
-            err = dev / denom
-        with np.errstate(invalid="ignore"):          # percentiles of inf errors (NaN output) are nan
-            s = summarize(err, tolerance)
-        bad = np.concatenate(self.bad) if self.bad else np.empty(0, dtype=int)
-        non_finite = int(bad.size)
-        if non_finite:
-            assert self.first_bad is not None       # set with the first non-finite state
-            w, inputs, ours, ref = self.first_bad
-        else:
-            w = s["worst_index"]
-            kept = {c[1]: c for c in self.candidates} | self.extra
-            if w not in kept:              # cannot happen: the largest error is among the states kept
-                raise RuntimeError(f"internal error: the worst state {w} of {name} was not kept")
-            _, _, inputs, ours, ref = kept[w]
-        reason = None
-        if non_finite:                       # which states, unless it is all of them
-            which = f" ({states_text(bad)})" if non_finite < samples else ""
-            reason = f"non-finite in {non_finite} of {samples} states{which}"
-        passed = s["passed"] and non_finite == 0
-        vacuous = bool(passed and self.ref_max == 0.0 and not self.ref_nan and not np.any(dev))   # 0 vs 0 everywhere
-        return QuantityResult(Status.PASSED if passed else Status.FAILED, reason=reason,
-                              max_rel_error=s["max_rel_error"], median_rel_error=s["median_rel_error"],
-                              p99_rel_error=s["p99_rel_error"], scale=denom,
-                              worst_state=WorstState(int(w), inputs, ours, ref), non_finite_states=non_finite,
-                              vacuous=vacuous), err
 
 
 def _amplification(weight: float, scale) -> float:
@@ -300,13 +192,6 @@ def _amplification(weight: float, scale) -> float:
     if scale is None or not math.isfinite(weight) or not scale > 0:
         return math.inf if weight > 0 else 1.0
     return weight / float(scale)
-
-
-def _condition(M_ref: np.ndarray) -> np.ndarray:
-    """``cond_2(M_ref)`` per state of a chunk (``inf`` where M is singular)."""
-    eig = np.abs(np.linalg.eigvalsh(M_ref))          # M is symmetric: cond_2 = max|lambda| / min|lambda|
-    lo, hi = eig.min(axis=-1), eig.max(axis=-1)
-    return np.where(lo > 0, hi / np.where(lo > 0, lo, 1.0), np.inf)
 
 
 def _condition_note(chain: Chain, max_cond: float, tolerance: float) -> str:
@@ -320,6 +205,45 @@ def _condition_note(chain: Chain, max_cond: float, tolerance: float) -> str:
         note += (f"; this exceeds the tolerance {tolerance:g}, so those quantities may fail here "
                  "from the conditioning of M alone")
     return note
+
+
+def _engine_function(name: str) -> str:
+    """The public engine function behind a registry quantity (its tuple function for ``dtau_dq`` and the like)."""
+    source = BY_NAME[name].tuple_function
+    return source[0] if source is not None else name
+
+
+def engine_backends(chain: Chain, implementation: Any, todo, dtodo, samples: int, n_deriv: int | None) -> dict:
+    """Quantity -> the engine that computes it in this run, when ``implementation`` is phasescrew's engine
+    (else empty): chosen once per run (:func:`phasescrew.engine.backend.resolve`), so that every chunk of a
+    quantity, in this process or in a ``jobs`` worker, is computed by the same engine, and the report can say
+    which. Under ``"auto"`` the values and the derivatives are each weighed as a whole (the numpy seconds of
+    all their quantities on ``samples``, resp. ``n_deriv``, states); the kernels the run pins are loaded here
+    (those the cache lacks compiled side by side in worker processes, :func:`phasescrew.engine.backend.prepare`)."""
+    from .. import engine
+    if implementation is not engine:
+        return {}
+    out: dict[str, str] = {}
+    for names, states in ((todo, samples), (dtodo, n_deriv or 0)):
+        functions = {k: _engine_function(k) for k in names}
+        work = sum(engine.backend.numpy_seconds(f, chain, states) for f in set(functions.values()))
+        for k, f in functions.items():
+            out[k] = engine.backend.resolve(f, chain, states, work_seconds=work)
+    engine.backend.prepare(sorted({_engine_function(k) for k, b in out.items() if b == "compiled"}))
+    return out
+
+
+@contextlib.contextmanager
+def _pinned(pins: dict, names):
+    """Within the block phasescrew's engine computes ``names`` with the engine pinned for them (:func:`engine_backends`;
+    one engine for all of them), else as it would."""
+    which = {pins[k] for k in names if k in pins}
+    if len(which) != 1:
+        yield
+        return
+    from .. import engine
+    with engine.use_backend(which.pop()):
+        yield
 
 
 def _given(values: dict, todo, samples: int, chain: Chain, frames: tuple) -> dict:
@@ -367,7 +291,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
                    samples: int = 1000, seed: int = 0,
                    tolerance: float = 1e-9, isolate: bool = False, timeout: float | None = None,
                    values: dict | None = None, label: str | None = None, chunk: int | None = None,
-                   derivative_samples: int | None = None, frames: Sequence[str] | None = None) -> Comparison:
+                   derivative_samples: int | None = None, frames: Sequence[str] | None = None,
+                   jobs: int = 1) -> Comparison:
     """Compare ``implementation`` (the protocol of :mod:`.protocol`) with Pinocchio on ``samples`` states of ``chain``.
 
     ``quantities``: registry names to compare (default all the
@@ -379,8 +304,12 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     the results. ``chunk``: states per chunk (default :func:`chunk_states`).
     ``derivative_samples``: the derivative quantities are compared on the first this many states
     (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES` or ``samples`` if fewer; more than ``samples`` is an
-    :class:`InvalidInputError`; the first chunk holds at least that many states) with the verdict :func:`.derivative_checks.verdict` chooses for the implementation's declared
-    ``derivative_method``. ``frames``: of the frame-level quantities (:func:`checked_frames`). Settings are taken as checked (:func:`checked_settings`).
+    :class:`InvalidInputError`; the first chunk holds at least that many states) with the verdict
+    :func:`.derivative_checks.verdict` chooses for the implementation's declared ``derivative_method``.
+    ``frames``: of the frame-level quantities (:func:`checked_frames`). ``jobs``: evaluate the chunks in up to
+    that many forked worker processes, reference and implementation alike (:mod:`.chunks`; the results are
+    those of ``jobs=1``, bit for bit; a run of one chunk, given ``values`` and ``isolate`` runs use this
+    process). Settings are taken as checked (:func:`checked_settings`).
     """
     if values is not None:
         source = type("GivenValues", (), {k: staticmethod(lambda *a: None) for k in values})
@@ -400,10 +329,14 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     size = samples if given is not None else int(chunk or chunk_states(chain, todo, len(frames)))
     size = min(max(size, n_deriv or 0), samples)      # the derivatives are compared on the first chunk's states
     reference = PinocchioReference(chain)
+    pins = engine_backends(chain, implementation, todo, dtodo, samples, n_deriv) if given is None else {}
+    for group in ((todo, dtodo) if isolate else ()):     # one engine for each call of the child
+        if len({pins[k] for k in group if k in pins}) > 1:
+            pins.update(dict.fromkeys([k for k in group if k in pins], "numpy"))
     bound = None
     if given is None and not isolate:
         bound = bind(implementation, chain)
-    tallies = {k: _Tally(samples) for k in todo} | {k + poses.ROTATION: _Tally(samples) for k in poses.among(todo)}
+    tallies = {k: Tally(samples) for k in todo} | {k + poses.ROTATION: Tally(samples) for k in poses.among(todo)}
     early: dict[str, QuantityResult] = {}
     mass_scale, max_cond = 0.0, -math.inf
     conditions = np.empty(samples)
@@ -416,63 +349,44 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
     n_chunks = 0
     ends: dict[str, str] = {}       # a quantity returned for nv + 6 coordinates: where the base's 6 are
     shapes: dict[str, tuple] = {}
-    for start, st in state_chunks(chain, samples, seed, size):
+    ctx = ChunkContext(chain, reference, implementation, bound, given, isolate, timeout, deadline,
+                       lambda names: _pinned(pins, names), tolerance, printed, frames)
+    workers = 1 if (given is not None or isolate) else max(1, int(jobs))
+    stream = lambda: state_chunks(chain, samples, seed, size)       # noqa: E731 - each worker's own pass
+    for out in outcomes(ctx, stream, list(range(0, samples, size)), lambda: [k for k in todo if k not in early],
+                        workers):
         n_chunks += 1
-        live = [k for k in todo if k not in early]
-        t0 = time.perf_counter()
-        try:
-            ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=live, frames=frames)
-        except np.linalg.LinAlgError:
+        if out.retried and not all(skipped.get(k) == SINGULAR_REFERENCE for k in HAMILTONIAN if k in todo):
             for k in HAMILTONIAN:
                 if k in todo and k not in skipped:
                     skipped[k] = SINGULAR_REFERENCE
             notes.append(SINGULAR_REFERENCE + ": " + ", ".join(HAMILTONIAN) + " are skipped")
-            todo = [k for k in todo if k not in skipped]
-            live = [k for k in live if k not in skipped]
-            ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=live, frames=frames)
-        t_ref += time.perf_counter() - t0
-        M_ref = ref["mass_matrix"]
-        mass_scale = max(mass_scale, float(np.max(np.abs(M_ref))))
-        cond = _condition(M_ref)
-        conditions[start:start + cond.shape[0]] = cond
-        max_cond = max(max_cond, float(np.max(cond)))
-        inputs = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": st["tau"], "p": ref["p"], "frames": frames}
-        t1 = time.perf_counter()
-        if given is not None:
-            ours = {k: given[k] for k in live if k in given}
-        elif isolate:
-            from .isolate import isolated_values
-            left = None if deadline is None or start == 0 else max(1e-3, deadline - time.monotonic())
-            ours = isolated_values(implementation, chain, live, inputs, timeout=timeout if start == 0 else left,
-                                   printed=printed, limit=timeout)
-        else:
-            with capture_messages() as logged:     # what it logs (Drake's parser warnings): evidence
-                ours = {k: quantity_value(bound, k, chain, inputs, extended=True) for k in live}
-            messages.extend(logged)
-        t_ours += time.perf_counter() - t1
-        for k in live:
-            if isinstance(ours.get(k), ExtraBase):
-                full = ours[k].value
-                shapes[k] = full.shape[1:]
-                ends.setdefault(k, _block_end(k, full, ref[k]))
-                ours[k] = fixed_block(k, full, ends[k])
-        for k in live:
-            if k not in ours:
+            todo[:] = [k for k in todo if k not in skipped]        # in place: live() reads it
+        t_ref += out.t_ref
+        t_ours += out.t_ours
+        mass_scale = max(mass_scale, out.mass_max)
+        conditions[out.start:out.start + out.n] = out.conditions
+        max_cond = max(max_cond, float(np.max(out.conditions)))
+        messages.extend(out.messages)
+        for k, (end, parts, shape) in out.extra_base.items():
+            if k in early:
                 continue
-            if isinstance(ours[k], QuantityResult):
-                early[k] = ours[k]
+            shapes[k] = shape
+            end = ends.setdefault(k, end)
+            tallies[k].merge(parts[end])
+            if k in coefficients:
+                keep_bounds(coefficients[k], tallies[k], out.bounds.get((k, end)), out.start, out.n, k, tolerance,
+                            mass_scale)
+        for k, part in out.tallies.items():
+            if k.removesuffix(poses.ROTATION) in early:
                 continue
-            if poses.tallied(tallies, k, start, np.asarray(ours[k], dtype=float), ref[k], inputs):
-                continue                      # a pose: its positions, and its rotation angles
-            tallies[k].add(start, np.asarray(ours[k], dtype=float), ref[k], inputs)
+            tallies[k].merge(part)
             if k in coefficients:             # the bound where the error may exceed the tolerance (final scale >= now)
-                t = tallies[k]
-                dev = t.deviation[start:start + len(st["q"])]
-                over = np.flatnonzero(np.isfinite(dev) & (dev > tolerance * max(t.ref_max, natural_floor(k, mass_scale))))
-                if over.size:
-                    coefficients[k][start + over] = state_coefficients(chain, reference, k, inputs, ref, over)
+                keep_bounds(coefficients[k], tallies[k], out.bounds.get(k), out.start, out.n, k, tolerance, mass_scale)
+        for k, result in out.early.items():
+            early.setdefault(k, result)
         if first is None:
-            first = (inputs, ref, ours)
+            first = out.first
     results: dict[str, QuantityResult] = {}
     errors: dict[str, np.ndarray] = {}
     derivatives: dict = {}
@@ -482,7 +396,7 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
         n_deriv = min(n_deriv, int(first[0]["q"].shape[0]))
         t0 = time.perf_counter()
         derivatives = _derivatives(chain, implementation, dtodo, first[0], n_deriv, reference, given, bound,
-                                   isolate, deadline, printed, skipped, notes)
+                                   isolate, deadline, printed, skipped, notes, pins)
         t_ours += derivatives.pop("seconds")
         t_ref += time.perf_counter() - t0
     for k in listed:
@@ -524,7 +438,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequ
                       {"implementation": t_ours, "pinocchio": t_ref}, n_chunks, n_deriv, derivatives, tuple(printed + messages),
                       {k: _amplification(float(np.max(c)), results[k].scale) for k, c in coefficients.items()
                        if k in errors and np.any(c > 0)},
-                      {k: c for k, c in coefficients.items() if k in errors}, conditions, frames)
+                      {k: c for k, c in coefficients.items() if k in errors}, conditions, frames,
+                      {k: b for k, b in pins.items() if k in results and results[k].status is not Status.SKIPPED})
 
 
 def _extra_base_results(chain: Chain, results: dict, ends: dict, shapes: dict, tallies: dict, notes: list) -> None:
@@ -550,7 +465,8 @@ def _extra_base_results(chain: Chain, results: dict, ends: dict, shapes: dict, t
 
 
 def _derivatives(chain: Chain, implementation: Any, names: list, first_inputs: dict, n: int, reference,
-                 given, bound, isolate: bool, deadline, printed: list, skipped: dict, notes: list) -> dict:
+                 given, bound, isolate: bool, deadline, printed: list, skipped: dict, notes: list,
+                 pins: dict) -> dict:
     """The derivative quantities ``names`` on the first ``n`` states: ``{"inputs", "reference", "values",
     "seconds"}`` (the implementation's seconds). Those that solve with ``M`` are skipped, with a note, where
     Pinocchio's ``M`` is numerically singular at one of these states."""
@@ -570,10 +486,14 @@ def _derivatives(chain: Chain, implementation: Any, names: list, first_inputs: d
     elif isolate:
         from .isolate import isolated_values
         left = None if deadline is None else max(1e-3, deadline - time.monotonic())
-        ours = isolated_values(implementation, chain, names, inputs, timeout=left, printed=printed, limit=left)
+        with _pinned(pins, names):
+            ours = isolated_values(implementation, chain, names, inputs, timeout=left, printed=printed, limit=left)
     else:
         how = derivative_checks.coordinates(implementation)
-        ours = {k: quantity_value(bound, k, chain, inputs, coordinates=how) for k in names}
+        ours = {}
+        for k in names:
+            with _pinned(pins, (k,)):
+                ours[k] = quantity_value(bound, k, chain, inputs, coordinates=how)
     return {"inputs": inputs, "reference": {k: ref[k] for k in names}, "values": ours,
             "seconds": time.perf_counter() - t1}
 
@@ -602,6 +522,6 @@ def compare_values(name: str, ours, ref, inputs: dict, mass_scale: float,
     """
     ours = np.asarray(ours, dtype=float)
     n = int(ours.shape[0])
-    tally = _Tally(n)
+    tally = Tally(n)
     tally.add(0, ours, ref, inputs)
     return tally.finish(name, mass_scale, tolerance, n)

@@ -65,7 +65,7 @@ def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int
              implementation: Any = None, strict: bool = False, quantities: Sequence[str] | None = None,
              isolate: bool = False, timeout: float | None = None, floating_base: bool = False, mimic: bool = False,
              diagnose: bool = True, derivative_samples: int | None = None, armature: str | None = None,
-             frames: Sequence[str] | None = None) -> Report:
+             frames: Sequence[str] | None = None, jobs: int = 1) -> Report:
     """Compare ``implementation`` with Pinocchio on ``samples`` random states of ``robot``.
 
     ``robot``: a :class:`~phasescrew.Chain`, a robot name, a URDF path or URDF
@@ -105,6 +105,11 @@ def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int
     The frame-level quantities (``frame_poses``, ``frame_jacobian_local``, ...) are compared on ``frames`` (URDF
     link names; default the root link and every leaf link, :attr:`~phasescrew.Chain.default_frames`), listed in
     the report's ``settings.frames``.
+
+    ``jobs``: split the states into their chunks over up to that many forked processes, Pinocchio's reference
+    and the implementation alike (:mod:`.chunks`); the report is that of ``jobs=1``, bit for bit (timings
+    aside: they sum the processes' seconds). A run of one chunk (:func:`.comparison.chunk_states`, about
+    64 MiB of arrays) and an ``isolate`` run stay in one process.
     """
     samples, seed, tolerance = checked_settings(samples, seed, tolerance)
     if timeout is not None and not (isolate and float(timeout) > 0):
@@ -116,9 +121,11 @@ def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int
         raise InvalidInputError(f"robot {chain.name!r} has no moving joint: nothing to validate")
     if implementation is None:
         from .. import engine as implementation
+    if isinstance(jobs, bool) or not isinstance(jobs, (int, np.integer)) or jobs < 1:
+        raise InvalidInputError(f"jobs must be a positive integer, got {jobs!r}")
     comparison = run_comparison(chain, implementation, quantities=quantities, samples=samples, seed=seed,
                                 tolerance=tolerance, isolate=isolate, timeout=timeout,
-                                derivative_samples=derivative_samples, frames=frames)
+                                derivative_samples=derivative_samples, frames=frames, jobs=int(jobs))
     return report_of(comparison, implementation, strict=strict, isolate=isolate, timeout=timeout,
                      diagnose=diagnose)
 
@@ -131,6 +138,9 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
     notes += [f"reader: {n}" for n in chain.notes]
     dtype = getattr(implementation, "DTYPE", DEFAULT_DTYPE)
     results = arbitrate_solves(comparison, precision_verdicts(comparison, results, dtype))
+    for k, engine_name in comparison.backends.items():       # phasescrew's engine: which of its engines computed
+        if k in results:
+            results[k] = dataclasses.replace(results[k], backend=engine_name)
     hint = floating_base_hint(chain)
     if hint:
         notes.append(hint)
@@ -187,7 +197,8 @@ def _frame_level(results: dict) -> bool:
 
 
 def _backend_setting(implementation) -> dict:
-    """``{"backend": ...}`` when phasescrew's own engine was validated (which of its backends computed)."""
+    """``{"backend": ...}`` when phasescrew's own engine was validated: the setting (``"auto"``, ``"compiled"``
+    or ``"numpy"``); each compared quantity's ``backend`` says which engine computed it."""
     from .. import engine
     return {"backend": engine.get_backend()} if implementation is engine else {}
 

@@ -21,11 +21,14 @@ where the paper writes ``N_i^-1 P_i`` the engine uses the twist ``V_i`` it
 stands for (:mod:`phasescrew.paper.literal` evaluates the printed forms).
 
 Backends (:mod:`.backend`): every function above runs either the compiled
-kernels (:mod:`.compiled`, the default: the same formulas as fused
-per-state loops, numba, threaded) or the numpy engine described here, the
-readable statement of the formulas and the kernels' cross-check:
-``backend="numpy"`` on a call, :func:`set_backend` / :func:`use_backend`, or
-``PHASESCREW_BACKEND=numpy``.
+kernels (:mod:`.compiled`: the same formulas as fused per-state loops,
+numba, threaded) or the numpy engine described here, the readable
+statement of the formulas and the kernels' cross-check. The default,
+``"auto"``, serves small work with the numpy engine (no numba import, no
+compile) and loads the kernels once the work pays for them
+(:mod:`._auto`); :func:`backend_info` says which served each function.
+``backend="numpy"`` or ``"compiled"`` on a call, :func:`set_backend` /
+:func:`use_backend`, or ``PHASESCREW_BACKEND`` choose one.
 
 Implementation of the numpy engine: states are processed in chunks of
 ``B`` states whose scratch arrays, about :data:`CHUNK_BYTES` in all, are
@@ -51,7 +54,8 @@ from .numpy import hamiltonian as _hamiltonian
 from .numpy import frames as _frames
 from .numpy import kinematics as _kinematics
 from .numpy import CHUNK_BYTES
-from .backend import BACKENDS, get_backend, set_backend, use_backend, dispatching, numpy_only, prepare_to_fork
+from .backend import BACKENDS, CHOICES, BackendInfo, backend_info, get_backend, set_backend, use_backend, dispatching, \
+    numpy_only, prepare_to_fork
 from .compiled import num_threads, set_num_threads
 from .numpy.frames import CLASSICAL, LOCAL, LOCAL_WORLD_ALIGNED, SPATIAL, WORLD, AccelerationKind, ReferenceFrame
 
@@ -112,6 +116,6 @@ __all__ = [
     "center_of_mass", "com_jacobian", "centroidal_momentum_matrix", "centroidal_momentum", "centroidal_momentum_rate",
     "centroidal_derivatives", "ReferenceFrame", "AccelerationKind", "LOCAL", "WORLD", "LOCAL_WORLD_ALIGNED",
     "SPATIAL", "CLASSICAL",
-    "CHUNK_BYTES", "BACKENDS", "get_backend", "set_backend", "use_backend", "num_threads", "set_num_threads",
-    "prepare_to_fork",
+    "CHUNK_BYTES", "BACKENDS", "CHOICES", "get_backend", "set_backend", "use_backend", "backend_info", "BackendInfo",
+    "num_threads", "set_num_threads", "prepare_to_fork",
 ]

@@ -1,20 +1,35 @@
-"""Which engine computes: the compiled kernels (default) or the numpy engine.
+"""Which engine computes: ``"auto"`` (the default), the compiled kernels, or the numpy engine.
 
 Every dynamics and kinematics function of :mod:`phasescrew.engine` (and of
-``phasescrew``) takes ``backend="compiled" | "numpy"`` (keyword); without it
-the process-wide choice applies: :func:`set_backend` (or the context manager
-:func:`use_backend`), initially the environment variable
-``PHASESCREW_BACKEND``, else ``"compiled"``.
+``phasescrew``) takes ``backend="auto" | "compiled" | "numpy"`` (keyword);
+without it the process-wide choice applies: :func:`set_backend` (or the
+context manager :func:`use_backend`), initially the environment variable
+``PHASESCREW_BACKEND``, else ``"auto"``. :data:`BACKENDS` names the two
+engines; :data:`CHOICES` adds ``"auto"``.
 
 * ``"numpy"``: the numpy engine (:mod:`.dynamics`, :mod:`.hamiltonian`,
   :mod:`.kinematics`), the readable statement of the paper's formulas,
-  batched with numpy; the cross-check of the kernels.
+  batched with numpy; the cross-check of the kernels. It starts at once.
 * ``"compiled"``: :mod:`.compiled`, the same formulas as fused per-state
   loops compiled by numba (cached on disk; numba is imported at the first
   compiled call, so ``import phasescrew`` does not import it), threaded over
   the batch (``PHASESCREW_NUM_THREADS``). Results agree with the numpy
   engine's to about 1e-15 relative (tested to 1e-13 on every robot); the
-  functions that solve ``M x = y`` agree within ``cond(M)`` times that.
+  functions that solve ``M x = y`` agree within ``cond(M)`` times that. A
+  kernel that is not in the disk cache compiles at its first call (one line on
+  stderr says so, :mod:`.compiled._compile`).
+* ``"auto"``: each call chooses (:mod:`._auto`). A call whose kernels are
+  loaded runs them. Until then calls are served by the numpy engine, without
+  importing numba, while the numpy work done so far plus this call's is
+  estimated below :data:`._auto.THRESHOLD_SECONDS` (the measured cost of
+  loading the compiled kernels in a fresh process); the call that crosses it
+  loads the kernels it needs from the disk cache and runs them, or, when they
+  are not in the cache, starts compiling them in the background (worker
+  processes) and is served by the numpy engine, as is every later call until
+  they are ready: no call waits for a compile. :func:`backend_info` says what
+  served each function. Two calls with the same inputs may therefore be
+  served by different engines, whose results differ in the last bits; name
+  the backend where the bits matter.
 
 On a chain with an armature (``Chain.has_armature``) the functions of
 :data:`ARMATURE_SENSITIVE` run on the numpy engine whichever backend is
@@ -42,12 +57,18 @@ from contextlib import contextmanager
 import numpy as np
 
 from ..errors import InvalidInputError
+from . import _auto
+from ._auto import BackendInfo, numpy_seconds
 from ._inputs import check_call, check_out, into_out
 
-__all__ = ["BACKENDS", "ARMATURE_SENSITIVE", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend", "dispatching",
-           "numpy_only", "prepare_to_fork"]
+__all__ = ["BACKENDS", "CHOICES", "ARMATURE_SENSITIVE", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend",
+           "dispatching", "numpy_only", "prepare_to_fork", "backend_info", "BackendInfo", "resolve", "prepare",
+           "numpy_seconds"]
 
+#: The two engines.
 BACKENDS = ("compiled", "numpy")
+#: What ``backend=`` (and :func:`set_backend`, ``PHASESCREW_BACKEND``) accept.
+CHOICES = ("auto",) + BACKENDS
 #: The functions whose values an armature changes (M, and everything that multiplies or solves with it). The
 #: compiled kernels have no armature: on a chain that carries one (``Chain.has_armature``, the ``--armature model``
 #: setting) these run on the numpy engine, which adds it (:mod:`phasescrew.model.record`, "Armature").
@@ -55,19 +76,19 @@ ARMATURE_SENSITIVE = frozenset({
     "mass_matrix", "inverse_dynamics", "kinetic_energy", "momentum", "hamiltonian", "dH_dp", "dH_dq",
     "momentum_rate", "forward_dynamics", "forward_dynamics_derivatives", "momentum_rate_derivatives",
     "phase_flow_jacobian"})
-DEFAULT_BACKEND = "compiled"
+DEFAULT_BACKEND = "auto"
 _current: str | None = None
 _compiled = None
 
 
 def _checked(name, where: str) -> str:
-    if name not in BACKENDS:
-        raise InvalidInputError(f"{where} must be one of {', '.join(map(repr, BACKENDS))}, got {name!r}")
+    if name not in CHOICES:
+        raise InvalidInputError(f"{where} must be one of {', '.join(map(repr, CHOICES))}, got {name!r}")
     return name
 
 
 def get_backend() -> str:
-    """The process-wide backend: the last :func:`set_backend`, else ``PHASESCREW_BACKEND``, else ``"compiled"``."""
+    """The process-wide setting: the last :func:`set_backend`, else ``PHASESCREW_BACKEND``, else ``"auto"``."""
     global _current
     if _current is None:
         raw = os.environ.get("PHASESCREW_BACKEND", "").strip()
@@ -76,11 +97,17 @@ def get_backend() -> str:
 
 
 def set_backend(name: str) -> str:
-    """Make ``name`` (``"compiled"`` or ``"numpy"``) the process-wide backend; returns the previous one."""
+    """Make ``name`` (``"auto"``, ``"compiled"`` or ``"numpy"``) the process-wide backend; returns the previous one."""
     global _current
     previous = get_backend()
     _current = _checked(name, "backend")
     return previous
+
+
+def backend_info() -> BackendInfo:
+    """Which engine has served each public function in this process (``served``, ``last``), the compiled kernels
+    loaded and compiling, and the state of ``"auto"`` (:class:`._auto.BackendInfo`)."""
+    return _auto.info(get_backend())
 
 
 @contextmanager
@@ -103,12 +130,45 @@ def _compiled_api():
 
 def prepare_to_fork() -> None:
     """What a caller runs before it forks children (:mod:`phasescrew._proc`) that may compute with the engine:
-    with the compiled backend selected, import numba and load every kernel here, once, so that the children
-    inherit them instead of each paying about 0.4 s (``validate --jobs`` forks one child per robot). A failure
-    is ignored: each child then loads the kernels itself."""
+    with the compiled backend selected, import numba and load every kernel here, once (the missing ones compiled
+    side by side in worker processes), so that the children inherit them instead of each paying about 0.4 s
+    (``validate --jobs`` forks one child per robot). With ``"auto"`` the children inherit what is loaded and
+    choose for themselves. A failure is ignored: each child then loads the kernels itself."""
     if get_backend() == "compiled":
         with contextlib.suppress(Exception):
             _compiled_api().warm_up()
+
+
+def resolve(function: str, chain, states: int, backend: str | None = None, *,
+            work_seconds: float | None = None) -> str:
+    """The engine (``"compiled"`` or ``"numpy"``) to pin for ``function`` on ``states`` states of ``chain`` under
+    ``backend`` (default :func:`get_backend`): for a caller that computes one quantity in several calls (the
+    comparison run's chunks), so that one engine computes every chunk.
+
+    Under ``"auto"``: the compiled kernels when they are loaded, or when ``work_seconds`` (the numpy seconds
+    of the caller's whole run; default this quantity's, :func:`._auto.numpy_seconds`) reach
+    :data:`._auto.THRESHOLD_SECONDS` and the kernels are in the disk cache (loaded here, now); else the numpy
+    engine. Nothing compiles for it, in the foreground or the background (a run cannot know it will live long
+    enough to use a background compile; ``phasescrew warm-up`` fills the cache), and the process's budget of
+    numpy work (:mod:`._auto`) is neither counted nor changed."""
+    which = get_backend() if backend is None else _checked(backend, "backend")
+    if function in ARMATURE_SENSITIVE and chain.has_armature:
+        return "numpy"
+    if which != "auto":
+        return which
+    if work_seconds is None:
+        work_seconds = numpy_seconds(function, chain, states)
+    return _auto.choose(function, chain, states, work_seconds=work_seconds)
+
+
+def prepare(functions, jobs: int | None = None) -> list[str]:
+    """Load the compiled kernels of ``functions`` (public function names) in this process, compiling those the
+    disk cache lacks first, in up to ``jobs`` worker processes (one line on stderr says so); returns the
+    kernels compiled. For a caller that pinned the compiled backend for several functions (a comparison run):
+    their kernels compile side by side instead of one after the other at their first calls."""
+    from . import compiled
+    kernels = [k for f in functions for k in compiled.kernels_of(f)[:1]]
+    return _compiled_api().load_kernels(kernels, jobs) if kernels else []
 
 
 def _into_outs(chain, result, out, inputs=()):
@@ -145,7 +205,12 @@ def dispatching(numpy_function, options=()):
             args = _with_options(name, sig, states, chain, args, kwargs)
         else:
             args = _checked_arguments(name, names, chain, args, kwargs)
-        if which == "compiled" and not (name in ARMATURE_SENSITIVE and chain.has_armature):
+        if name in ARMATURE_SENSITIVE and chain.has_armature:       # the kernels have no armature term
+            which = "numpy"
+        elif which == "auto":
+            which = _auto.choose(name, chain, _auto.states_of(args))
+        _auto.served(name, which)
+        if which == "compiled":
             kernel = getattr(_compiled_api(), name, None)
             if kernel is not None:
                 return kernel(chain, *args, out=out)
@@ -156,7 +221,7 @@ def dispatching(numpy_function, options=()):
     function.__name__ = function.__qualname__ = name
     function.__module__ = "phasescrew.engine"
     function.__doc__ = (numpy_function.__doc__ or "").rstrip() + (
-        "\n\n    ``backend``: ``\"compiled\"`` or ``\"numpy\"`` (default :func:`phasescrew.engine.get_backend`); "
+        "\n\n    ``backend``: ``\"auto\"``, ``\"compiled\"`` or ``\"numpy\"`` (default :func:`phasescrew.engine.get_backend`); "
         "``out``: an array\n    of the result's shape to write into (see :mod:`phasescrew.engine.backend`).\n")
     function.numpy = numpy_function
     return function

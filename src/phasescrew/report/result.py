@@ -154,6 +154,7 @@ class QuantityResult:
     dtype: str | None = None
     precision_tolerance: float | None = None
     agrees_at_precision: bool = False
+    backend: str | None = None          # phasescrew's engine only: "compiled" or "numpy", the engine that computed it
     #: a quantity that solves with M: its per-state precision verdict (passed at precision when all the states over
     #: the tolerance are within their bound); ``arbiter``: where it is over the tolerance at some state (failing, or
     #: passing at precision), which side the extended-precision answer
@@ -185,6 +186,8 @@ class QuantityResult:
         if self.dtype is not None:
             out.update(dtype=self.dtype, precision_tolerance=self.precision_tolerance,
                        agrees_at_precision=bool(self.agrees_at_precision))
+        if self.backend is not None:
+            out["backend"] = self.backend
         if self.solve_bound is not None:
             out["solve_bound"] = self.solve_bound.to_dict()
         if self.arbiter is not None:

@@ -172,23 +172,21 @@ def test_large_fresh_tree_matrices_equal_the_small_batches(robots, name):
 def test_a_caller_that_prepares_to_fork_gives_its_workers_the_loaded_kernels(compiled_kernels):
     """With the compiled backend, ``engine.prepare_to_fork()`` before ``run_jobs`` loads numba and the kernels
     once in the parent and the forked workers inherit them; the job runner alone loads nothing (it knows nothing
-    of the engine), and with the numpy backend nothing is loaded."""
+    of the engine), and under "auto" and "numpy" nothing is loaded (the workers choose for themselves)."""
     code = ("import sys\n"
             "from phasescrew import engine\n"
             "from phasescrew._proc.jobs import run_jobs\n"
+            "engine.set_backend(sys.argv[1])\n"
             "assert 'numba' not in sys.modules\n"
             "got = {}\n"
             "PREPARE\n"
             "run_jobs(lambda i: 'phasescrew.engine.compiled.kernels' in sys.modules, [(1,), (2,)],\n"
             "         lambda i, r: got.__setitem__(i, r), jobs=2)\n"
-            "print(sorted(got.values()), engine.compiled.api._warm)\n")
-    out = subprocess.run([sys.executable, "-c", code.replace("PREPARE", "engine.prepare_to_fork()")],
-                         capture_output=True, text=True, timeout=300)
-    assert out.stdout.split() == ["[True,", "True]", "True"], out.stderr
-    alone = subprocess.run([sys.executable, "-c", code.replace("PREPARE", "pass")], capture_output=True, text=True,
-                           timeout=300)
-    assert alone.stdout.split() == ["[False,", "False]", "False"], alone.stderr
-    numpy = subprocess.run([sys.executable, "-c", code.replace("PREPARE", "engine.set_backend('numpy')\n"
-                                                              "engine.prepare_to_fork()")],
-                           capture_output=True, text=True, timeout=300)
-    assert numpy.stdout.split() == ["[False,", "False]", "False"], numpy.stderr
+            "print(sorted(got.values()), len(engine.backend_info().loaded) == len(engine.compiled.KERNEL_NAMES))\n")
+    yes, no = ["[True,", "True]", "True"], ["[False,", "False]", "False"]
+    for backend, prepare, expected in (("compiled", "engine.prepare_to_fork()", yes), ("compiled", "pass", no),
+                                       ("auto", "engine.prepare_to_fork()", no),
+                                       ("numpy", "engine.prepare_to_fork()", no)):
+        out = subprocess.run([sys.executable, "-c", code.replace("PREPARE", prepare), backend], capture_output=True,
+                             text=True, timeout=300)
+        assert out.stdout.split() == expected, (backend, prepare, out.stderr)

@@ -8,7 +8,8 @@ derivatives by ``S`` (``forward_dynamics_derivatives`` then composes them with t
 ``M`` and ``FD``, numpy's solve, as the numpy engine does; the phase-space derivatives of such chains are the numpy engine's), and
 ``mass_matrix_derivative`` (``(..., nv, nv, nv)``) too.
 
-The kernels' cache is the compiled backend's (:mod:`._diskcache`: a folder per fingerprint of every source
+Large fresh outputs are recycled blocks of a small pool (:mod:`._outputs`: a loop of calls does not pay the
+page faults of fresh memory at every call). The kernels' cache is the compiled backend's (:mod:`._diskcache`: a folder per fingerprint of every source
 of this package, checksums verified before numba loads a file); each derivative kernel is reached through
 :func:`._runtime.kernel`, which self-tests it at its first use in a process (:func:`self_test`: against the
 numpy engine's derivatives on the self-test chain).
@@ -25,7 +26,7 @@ from .._inputs import check_out, into_out, real_states
 from ..numpy import derivatives as numpy_derivatives
 from ..numpy.dynamics import mass_matrix
 from ..numpy.hamiltonian import check_regular as _check_regular, forward_dynamics
-from . import _runtime, _selftest
+from . import _outputs, _runtime, _selftest
 from ._table import table_of
 
 __all__ = ["inverse_dynamics_derivatives", "gravity_torque_derivative", "forward_dynamics_derivatives",
@@ -70,24 +71,30 @@ def _frozen(a) -> np.ndarray:
 
 def _run(chain, kernel, arrays, count, out, *extra):
     """``count`` results ``lead + (nv, nv)`` per call: the first is the kernel's ``out``, the others ride with
-    the states (split over the threads like them)."""
+    the states (split over the threads like them).
+
+    Fresh results come from :func:`._outputs.fresh`: large ones are recycled blocks (no page faults), which
+    the kernel zeroes where it needs zeros, as it does reused ``out=`` arrays (``zero``,
+    :data:`.derivative_kernels.ZERO_SPARSE`); smaller ones are ``np.zeros``, of which the kernel writes only
+    what is non-zero (``ZERO_NONE``)."""
     table = table_of(chain)
     lead, flat = _flatten(chain, *arrays)
     flat = [_frozen(a) for a in flat]
     n = table.nv
     shape = lead + (n, n)
     if out is None:
-        res = tuple(np.empty(shape) for _ in range(count))
+        res, zeroed = _outputs.fresh(shape, count)
+        zero = 0 if zeroed else 1 if table.related_all else 2
     else:
         if not isinstance(out, tuple) or len(out) != count:
             raise InvalidInputError(f"robot {chain.name!r}: out must be a tuple of {count} arrays, one per result")
         res = tuple(check_out(chain, o, shape, flat) for o in out)
         if any(np.may_share_memory(x, y) for i, x in enumerate(res) for y in res[i + 1:]):
             raise InvalidInputError(f"robot {chain.name!r}: the out arrays must not overlap each other")
+        zero = 1 if table.related_all else 2
     B = flat[0].shape[0]
     views = [r.reshape((B, n, n)) for r in res]
-    _runtime.run(_runtime.kernel(kernel, self_test), table, flat + views[1:], views[0], *extra,
-                 not table.related_all)
+    _runtime.run(_runtime.kernel(kernel, self_test), table, flat + views[1:], views[0], *extra, zero)
     return res
 
 
