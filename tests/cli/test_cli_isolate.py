@@ -120,9 +120,12 @@ def test_crash_while_constructing_is_every_quantitys_error(tmp_path):
 
 
 def test_isolated_engine_gives_the_same_quantities_as_in_process(tmp_path):
-    for flag, d in (([], "a"), (["--isolate"], "b")):
-        rc, _, err = _run("validate", "paper_2dof", "--samples", "20", "--out", str(tmp_path / d), *flag)
-        assert rc == 0, err
+    # One engine for both runs: under "auto" the in-process run uses the kernels this process has loaded, and
+    # the isolated child computes every value in one call, on one engine for all of them.
+    with engine.use_backend("compiled"):
+        for flag, d in (([], "a"), (["--isolate"], "b")):
+            rc, _, err = _run("validate", "paper_2dof", "--samples", "20", "--out", str(tmp_path / d), *flag)
+            assert rc == 0, err
     a = json.loads((tmp_path / "a" / "paper_2dof.json").read_text())
     b = json.loads((tmp_path / "b" / "paper_2dof.json").read_text())
     assert a["quantities"] == b["quantities"]

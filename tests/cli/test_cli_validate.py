@@ -167,7 +167,7 @@ def test_jobs_gives_identical_results(tmp_path):
 
 def test_jobs_split_one_robots_states_and_give_identical_reports(tmp_path, monkeypatch):
     from phasescrew.compare import comparison
-    monkeypatch.setattr(comparison, "chunk_states", lambda chain, names: 9)     # 40 states: 5 chunks
+    monkeypatch.setattr(comparison, "chunk_states", lambda chain, names, frames=0: 9)     # 40 states: 5 chunks
     for jobs in ("1", "2"):
         rc, out, err = _run("validate", "paper_2dof", "--samples", "40", "--jobs", jobs, "--out", str(tmp_path / jobs))
         assert rc == 0, err

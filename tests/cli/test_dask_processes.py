@@ -41,9 +41,13 @@ def process_cluster():
 @pytest.mark.slow
 def test_isolated_validate_on_worker_processes_gives_the_quantities_of_one_job(tmp_path, process_cluster):
     robots = ["paper_2dof", "double_pendulum"]
-    for d, extra in (("local", ["--jobs", "1"]), ("dask", ["--dask", process_cluster.scheduler_address])):
-        rc, _, err = _run("validate", *robots, "--samples", "20", "--isolate", "--out", str(tmp_path / d), *extra)
-        assert rc == 0, err
+    # The numpy engine here, as on the workers (fresh processes, no kernel loaded: "auto" gives numpy on 20
+    # states); this process has loaded kernels, with which "auto" would pick the compiled engine.
+    with engine.use_backend("numpy"):
+        for d, extra in (("local", ["--jobs", "1"]), ("dask", ["--dask", process_cluster.scheduler_address])):
+            rc, _, err = _run("validate", *robots, "--samples", "20", "--isolate", "--out", str(tmp_path / d),
+                              *extra)
+            assert rc == 0, err
     for name in robots:
         a = json.loads((tmp_path / "local" / f"{name}.json").read_text())
         b = json.loads((tmp_path / "dask" / f"{name}.json").read_text())

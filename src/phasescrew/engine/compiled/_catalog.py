@@ -60,7 +60,9 @@ COMPILE_SECONDS = {"gravity_kernel": 4.0, "rnea_kernel": 2.0, "mass_kernel": 2.0
                    "lagrangian_kernel": 2.8, "hamiltonian_kernel": 2.7, "forward_dynamics_kernel": 2.1,
                    "screws_kernel": 3.2, "rnea_derivatives_kernel": 7.0, "aba_derivatives_kernel": 4.0,
                    "gravity_derivative_kernel": 3.1, "momentum_derivatives_kernel": 7.7,
-                   "mass_derivative_kernel": 3.6}
+                   "mass_derivative_kernel": 3.6,
+                   # the frame kernels: CPU seconds of each in one process after numba's set-up, measured in turn
+                   "frames_kernel": 8.5, "centroidal_kernel": 4.0, "centroidal_derivatives_kernel": 13.2}
 #: numba's own set-up at a process's first compile (its typing and lowering registries, LLVM).
 FIRST_COMPILE_SECONDS = 2.0
 
