@@ -4,7 +4,7 @@ The import graph is read from the source (every ``import`` statement,
 function-level ones included; imports under ``if TYPE_CHECKING:`` are not
 edges). Layers, bottom to top, each importing only the ones below it:
 
-    base (errors, _io, _version, _text, schemas) < _proc < algebra < model < engine < reference
+    base (errors, _io, _version, _text, schemas) < _proc < algebra < model < contract < engine < reference
     < report, paper (never each other; paper never imports diagnosis, compare or harness either) < diagnosis
     < compare < harness (re-exports only) < peers, bench, testing, corpus < conformance < cli < the package itself
 
@@ -25,7 +25,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "phasescrew"
 LAYER = {
     "errors": 0, "_io": 0, "_version": 0, "schemas": 0, "_text": 0,
     "_proc": 0.5,                       # base, above errors (its exceptions are PhasescrewErrors)
-    "algebra": 1, "model": 2, "engine": 3, "reference": 4,
+    "algebra": 1, "model": 2, "contract": 2.5, "engine": 3, "reference": 4,
     "report": 5, "diagnosis": 5.2, "compare": 5.4, "paper": 5,
     "harness": 5.6,                     # the previous home of compare/report/diagnosis: re-exports, imported by none
     "peers": 6, "bench": 6, "testing": 6, "corpus": 6,
@@ -478,21 +478,17 @@ def test_the_private_attribute_check_sees_one(tmp_path):
         "line 4: u._parse (phasescrew.model.urdf)", "line 6: phasescrew._LAZY (phasescrew)"]
 
 
-#: What the peers' adapters may import: the base layer and the model (a peer is measured as its users get it,
-#: from the URDF and the chain; never through the engine, the reference or the rooms that measure it).
-PEER_IMPORTS = {"errors", "_io", "_version", "_text", "algebra", "model", "peers"}
+#: What the peers' adapters may import: the base layer, the model and the contract (a peer is measured as its users
+#: get it, from the URDF and the chain; never through the engine, the reference or the rooms that measure it).
+PEER_IMPORTS = {"errors", "_io", "_version", "_text", "algebra", "model", "contract", "peers"}
 #: Who imports the peers by module: the conformance matrix and the command line. The comparison reaches an adapter
 #: by name at run time only (``compare.protocol.load_implementation``, the user's choice).
 PEER_IMPORTERS = {"peers", "conformance", "cli"}
-#: Named exceptions, each with its reason. ``pinocchio_mjcf``'s reading diagnosis evaluates Pinocchio's algorithms
-#: (the reference) on the chain with Pinocchio's own reading of the MJCF bodies, to say per body what that reading
-#: changes; it belongs in the diagnosis once the adapters declare such hooks in a typed contract.
-PEER_EXCEPTIONS = {("phasescrew.peers.pinocchio_mjcf", "reference")}
 
 
 def test_the_peers_sit_beside_the_harness_and_are_imported_by_the_matrix_alone():
     bad = [f"{m} imports {d}" for m in GRAPH_ALL if _top(m) == "peers" for d in GRAPH_ALL[m]
-           if _top(d) not in PEER_IMPORTS and (m, _top(d)) not in PEER_EXCEPTIONS]
+           if _top(d) not in PEER_IMPORTS]
     bad += [f"{m} imports {d}" for m in GRAPH_ALL for d in GRAPH_ALL[m] if _top(d) == "peers" and _top(m) not in PEER_IMPORTERS]
     assert not bad, bad
 

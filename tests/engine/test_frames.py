@@ -210,9 +210,7 @@ def _against_pinocchio(chain, samples=6, seed=3, frames=None):
     for name in FRAME_NAMES + CENTROIDAL_NAMES:
         spec = BY_NAME[name]
         args = [s[x] for x in spec.arguments]
-        if spec.tuple_function:
-            ours = getattr(ps, spec.tuple_function[0])(chain, *args)[spec.tuple_function[1]]
-        elif name == "frame_poses":
+        if name == "frame_poses":
             ours = ps.frame_poses(chain, *args, frames)
             theta = float(rotation_angles(ours[..., :3, :3], ref[name][..., :3, :3]).max())
         elif spec.per_frame:

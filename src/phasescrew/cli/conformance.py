@@ -191,16 +191,17 @@ def _matrix(args, stdout, stderr, peers, out) -> int:
     from ..conformance.matrix import run_matrix
     from ..report import render as rp
     from ._progress import Progress
+    from .options import load_options
 
     robots, conversion = list(args.robots), None
     if args.mjcf is not None:
         conversion = _conversion(args, robots)
         robots.append(conversion.mjcf)
     with Progress(stderr, len(peers) + 1, "importing peers", unit="peer") as progress:
-        matrix = run_matrix(robots, peers=peers, samples=args.samples, seed=args.seed, tolerance=args.tolerance,
-                            isolate=args.isolate, timeout=args.timeout, floating_base=args.floating_base,
-                            mimic=args.mimic, armature=args.armature, jobs=args.jobs, dask=args.dask, dask_timeout=args.dask_timeout,
-                            frames=args.frames,
+        matrix = run_matrix(robots, peers=peers, options=load_options(args), jobs=args.jobs, dask=args.dask,
+                            dask_timeout=args.dask_timeout, samples=args.samples, seed=args.seed,
+                            tolerance=args.tolerance, isolate=args.isolate, timeout=args.timeout,
+                            armature=args.armature, frames=args.frames,
                             on_peer=lambda info: progress.advance(info.name),
                             on_cells=lambda n: progress.stage("conformance", total=n),
                             on_cell=lambda c: progress.advance(f"{c.peer} on {c.stem}"))
@@ -265,7 +266,8 @@ def _conversion(args, robots: list):
     from ..compare.validate import load_robot_spec
     if len(robots) != 1:
         raise InvalidInputError("--mjcf compares one URDF robot with its conversion: give exactly one ROBOT")
-    chain = load_robot_spec(robots[0], False, args.floating_base, args.mimic)
+    from .options import load_options
+    chain = load_robot_spec(robots[0], options=load_options(args))
     if chain.source_format != "urdf":
         raise InvalidInputError(f"--mjcf: robot {robots[0]!r} is not a URDF")
     if args.mjcf == "mujoco":

@@ -27,7 +27,7 @@ __all__ = ["add_arguments", "run"]
 
 def add_arguments(parser) -> None:
     from ..diagnosis import DEFAULT_SAMPLES
-    from ..reference.quantities import ALL_NAMES
+    from ..contract.quantities import ALL_NAMES
     parser.add_argument("robot", metavar="ROBOT", help="a robot name or a URDF path")
     parser.add_argument("--implementation", default=None, metavar="PEER|MODULE[:ATTR]",
                         help="the implementation to diagnose: a peer's short name (rtb, drake, pybullet, ...) or a "
@@ -54,15 +54,17 @@ def run(args, stdout, stderr) -> int:
     from ..diagnosis import render_text
     from ..report.shown import shown
     from ..model.registry import resolve_robot
+    from .options import load_options, run_settings
     impl = load_implementation(args.implementation) if args.implementation else None
+    options = load_options(args)
     with warnings.catch_warnings(record=True) as said:
         warnings.simplefilter("always", URDFWarning)
-        chain = resolve_robot(args.robot, strict=args.strict, floating_base=args.floating_base, mimic=args.mimic)
+        chain = resolve_robot(args.robot, options=options)
     for w in said:
         print(f"phasescrew: warning: {w.message}", file=stderr)
     if chain.dof == 0:
         raise InvalidInputError(f"robot {args.robot!r} has no moving joint: nothing to diagnose")
-    d = diagnose(chain, impl, samples=args.samples, seed=args.seed, tolerance=args.tolerance, frames=args.frames)
+    d = diagnose(chain, impl, settings=run_settings(args), options=options)
     names = list(args.quantity) if args.quantity else list(d.findings)
     if args.json:
         out = d.to_dict()

@@ -120,6 +120,18 @@ def load_options(args):
                        xacro_args=tuple(args.xacro_arg))
 
 
+def run_settings(args):
+    """The :class:`~phasescrew.compare.RunSettings` of a command's arguments (``--samples``, ``--seed``,
+    ``--tolerance``, ``--derivative-samples``, ``--isolate``/``--timeout``, ``--frames``, ``--armature``; those a
+    command does not have take the defaults). ``--timeout`` implies ``--isolate``."""
+    from ..compare.settings import RunSettings
+    timeout = getattr(args, "timeout", None)
+    return RunSettings(samples=args.samples, seed=args.seed, tolerance=args.tolerance,
+                       derivative_samples=getattr(args, "derivative_samples", None),
+                       isolate=bool(getattr(args, "isolate", False) or timeout), timeout=timeout,
+                       frames=getattr(args, "frames", None), armature=getattr(args, "armature", None))
+
+
 def add_dask_timeout(parser) -> None:
     """``--dask-timeout SECONDS``: how long ``--dask`` waits to reach the scheduler and to see a worker."""
     from .._proc.jobs import DASK_TIMEOUT

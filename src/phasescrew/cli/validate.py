@@ -78,8 +78,10 @@ def add_arguments(parser) -> None:
     add_ci_arguments(parser)
 
 
-def _job(chain, stem: str, settings: dict, implementation: str | None):
-    """Validate one robot and render its three reports: ``(report, {"json": .., "md": .., "html": ..})``.
+def _job(chain, stem: str, settings, options, implementation: str | None):
+    """Validate one robot with ``settings`` (a :class:`~phasescrew.compare.RunSettings`) and ``options`` (its
+    :class:`~phasescrew.model.LoadOptions`) and render its three reports: ``(report, {"json": .., "md": ..,
+    "html": ..})``.
 
     Runs in a worker (``--jobs``, ``--dask``) or here; the caller writes the files, so that a worker never
     writes (nothing is written after the parent has gone).
@@ -88,7 +90,7 @@ def _job(chain, stem: str, settings: dict, implementation: str | None):
     from ..report.render import report_texts
     from ..compare.validate import validate
     impl = load_implementation(implementation) if implementation is not None else None
-    report = validate(chain, implementation=impl, **settings)
+    report = validate(chain, impl, settings=settings, options=options)
     return report, report_texts(report)
 
 
@@ -240,6 +242,7 @@ def _run(args, stdout, stderr) -> int:
     from ..report import render as rp
     from ..compare.validate import report_stems
     from ._progress import Progress
+    from .options import load_options, run_settings
     specs = _expand_folders(list(args.robots) or list(DEFAULT_ROBOTS), stdout)
     args.out = "reports" if args.out is None else args.out
     output_folder(args.out)                                  # unwritable --out: exit 2 before any work
@@ -248,12 +251,10 @@ def _run(args, stdout, stderr) -> int:
     chains, load_errors = _load_all(specs, args)        # every robot bad: exit 2 before any work
     specs = [spec for spec in specs if spec not in load_errors]
     chains, labels, stems = _named(specs, chains, report_stems)
-    settings = {"samples": args.samples, "seed": args.seed, "tolerance": args.tolerance, "strict": args.strict,
-                "isolate": bool(args.isolate or args.timeout), "timeout": args.timeout,
-                "derivative_samples": args.derivative_samples, "frames": args.frames}
+    settings, options = run_settings(args), load_options(args)
     out_dir = str(args.out)
     reports: list = [None] * len(specs)
-    tasks = [(c, s, settings, args.implementation) for c, s in zip(chains, stems)]
+    tasks = [(c, s, settings, options, args.implementation) for c, s in zip(chains, stems)]
     if args.jobs > 1 or args.isolate or args.timeout:
         import matplotlib.figure  # noqa: F401 - imported once here, inherited by forked children
     if args.jobs > 1 and not args.dask and len(tasks) > 1:

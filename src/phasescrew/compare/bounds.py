@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.record import Chain
-from ..reference.quantities import BY_NAME, STATE_ARRAYS
+from ..contract.quantities import BY_NAME, STATE_ARRAYS
 from ..reference.solve_bounds import AUXILIARY, K_STEP, bound_coefficients, rounding_model
 
 __all__ = ["solve_bound"]

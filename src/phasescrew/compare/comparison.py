@@ -13,10 +13,10 @@
    streamed chunk by chunk by :func:`.states.state_chunks`, the same numbers);
 3. **reference**: Pinocchio's values (:meth:`~phasescrew.reference.PinocchioReference.evaluate`),
    with one retry without the four Hamiltonian quantities when Pinocchio's
-   ``M`` is numerically singular at some state (``LinAlgError``);
+   ``M`` is numerically singular at some state (``LinAlgError``, :func:`.sources.reference_values`);
 4. **inputs**: ``q, v, a, tau`` and ``p = M_ref v``;
-5. **implementation values**: bound to the chain once (:func:`.protocol.bind`)
-   and called per chunk, in process or in a child process (:mod:`.isolate`);
+5. **implementation values**: from one :class:`~.sources.ValueSource` (given values, bound to the chain
+   once in process, :func:`.protocol.bind`, or in child processes, :mod:`.isolate`), per chunk;
 6. **scaling and results**: the error measure
    (:data:`~phasescrew.reference.ERROR_MEASURE`, denominators over *all*
    states, floors from ``max|M_ref|``), one :class:`~phasescrew.report.result.QuantityResult`
@@ -29,45 +29,51 @@ state and compared quantity (the per-state errors, for the percentiles and
 the plots), the worst state of each quantity and the first chunk
 (``Comparison.inputs``, ``reference``, ``values``: what the diagnosis
 works on). The results do not depend on the chunk size, bit for bit.
+
+The run's settings are one :class:`~.settings.RunSettings`; its steps are the methods of one :class:`_Run`
+(plan, chunks, derivatives, results, own differences), each short enough to read.
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
-from .._text import states_text
+from ..contract.implementation import Declared
+from ..contract.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES, HAMILTONIAN, NAMES, NEEDS_MASS, STATE_ARRAYS
+from ..diagnosis.computed import DerivativeRun, StateArrays
 from ..errors import ImplementationError, InvalidInputError
 from ..model.record import Chain
-from ..reference.metrics import natural_floor, summarize
+from ..reference.metrics import natural_floor
 from ..reference.pinocchio import PinocchioReference
 from ..reference.precision import SOLVES_M, solve_weight
-from ..reference.quantities import ALL_NAMES, BY_NAME, DERIVATIVE_NAMES, HAMILTONIAN, NAMES, NEEDS_MASS, STATE_ARRAYS
+from ..report.result import EXTRA_BASE, QuantityResult, Status, extra_base
 from . import derivative_checks, poses
+from .bounds import solve_bound
 from .frame_set import checked_frames
 from .own_values import own_differences
-from .protocol import bind, implementation_label, provided
-from ..report.result import EXTRA_BASE, QuantityResult, Status, WorstState, extra_base
-from .bounds import solve_bound
-from ..report.messages import capture_messages
+from .protocol import implementation_label, provided
+from .settings import FIELDS, RunSettings
+from .sources import SINGULAR_REFERENCE, GivenValues, InProcess, reference_values, value_source
 from .states import state_chunks
-from .values import ExtraBase, quantity_value
+from .tally import Tally, compare_values
+from .values import ExtraBase
 
-__all__ = ["Comparison", "run_comparison", "compare_values", "checked_settings", "checked_frames", "plan", "chunk_states", "check_memory",
-           "memory_available", "CHUNK_BYTES", "SINGULAR_REFERENCE", "EXTRA_BASE", "extra_base", "fixed_block"]
+__all__ = ["Comparison", "Timings", "run_comparison", "compare_values", "checked_settings", "checked_frames", "plan",
+           "chunk_states", "check_memory", "memory_available", "CHUNK_BYTES", "SINGULAR_REFERENCE", "EXTRA_BASE",
+           "extra_base", "fixed_block"]
 
 #: About how many bytes of arrays one chunk of states may hold (states, reference, implementation values).
 CHUNK_BYTES = 64 * 2 ** 20
 
-#: Why the Hamiltonian quantities are skipped when Pinocchio's solve of ``M v = p`` fails.
-SINGULAR_REFERENCE = "Pinocchio's mass matrix is numerically singular at some state"
-
 _EPS = float(np.finfo(float).eps)
+
 
 def fixed_block(name: str, value: np.ndarray, end: str) -> np.ndarray:
     """``value`` (``nv + 6`` coordinates on every joint axis) without the 6 base ones (``end``: "first" or "last")."""
@@ -88,25 +94,39 @@ def _block_end(name: str, value: np.ndarray, ref) -> str:
 
 
 @dataclass(frozen=True)
+class Timings:
+    """Seconds a run spent in the implementation and in Pinocchio (the report's ``timings_s``, with the diagnosis)."""
+
+    implementation: float = 0.0
+    pinocchio: float = 0.0
+
+    def to_dict(self) -> dict[str, float]:
+        return {"implementation": self.implementation, "pinocchio": self.pinocchio}
+
+
+@dataclass(frozen=True)
 class Comparison:
     """One implementation against Pinocchio on ``samples`` states of ``chain``.
 
     ``results``: every registry quantity -> :class:`~phasescrew.report.result.QuantityResult`
     (report order); ``errors``: compared quantity -> per-state errors
-    ``(samples,)``; ``inputs`` (``q, v, a, tau, p``), ``reference``
-    (Pinocchio's values, as :meth:`~phasescrew.reference.PinocchioReference.evaluate`
+    ``(samples,)``; ``inputs`` (``q, v, a, tau, p`` and the ``frames``, :class:`~phasescrew.diagnosis.computed.StateArrays`),
+    ``reference`` (Pinocchio's values, as :meth:`~phasescrew.reference.PinocchioReference.evaluate`
     returns them) and ``values`` (the implementation's arrays, or the result
     saying why there is none) on the first ``retained`` states (all of them
     unless the run needed several chunks); ``notes``: sentences for the
     report (singular M, conditioning, what the implementation printed);
     ``max_condition_number``: of Pinocchio's M over all states;
-    ``timings``: seconds in the implementation and in Pinocchio.
+    ``timings``: seconds in the implementation and in Pinocchio (:class:`Timings`).
     ``derivative_samples``: on how many states (the first ones of the draw) the derivative quantities
-    were compared (``None`` when none is listed); ``derivatives``: their ``inputs``, ``reference`` and
-    ``values`` on those states (what the derivatives' diagnosis works on). ``messages``: what the
+    were compared (``None`` when none is listed); ``derivatives``: their inputs, reference and values on those
+    states and the differences of the implementation's own values (:class:`~phasescrew.diagnosis.computed.DerivativeRun`,
+    what the derivatives' diagnosis works on; ``None`` when none is compared). ``messages``: what the
     implementation printed (isolated runs) or logged at WARNING and above (in-process runs) while it
     computed: evidence for the diagnosis (:mod:`phasescrew.diagnosis.evidence`). ``solve_amplification``: per compared
     quantity that solves with ``M``, the amplification of its precision band (:mod:`phasescrew.reference.precision`).
+    ``settings``: the run's :class:`~.settings.RunSettings`; ``declared``: what the implementation declares
+    (:class:`~phasescrew.contract.Declared`, read once for the run).
     """
 
     chain: Chain
@@ -114,36 +134,38 @@ class Comparison:
     samples: int
     seed: int
     tolerance: float
-    requested: tuple
-    results: dict
-    errors: dict = field(repr=False)
-    inputs: dict = field(repr=False)
-    reference: dict = field(repr=False)
-    values: dict = field(repr=False)
-    notes: tuple = ()
+    requested: tuple[str, ...]
+    results: dict[str, QuantityResult]
+    errors: dict[str, np.ndarray] = field(repr=False)
+    inputs: StateArrays = field(repr=False)
+    reference: dict[str, np.ndarray] = field(repr=False)
+    values: dict[str, Any] = field(repr=False)
+    notes: tuple[str, ...] = ()
     max_condition_number: float = math.nan
-    timings: dict = field(default_factory=dict)
+    timings: Timings = field(default_factory=Timings)
     chunks: int = 1
     derivative_samples: int | None = None
-    derivatives: dict = field(default_factory=dict, repr=False)
-    messages: tuple = ()
+    derivatives: DerivativeRun | None = field(default=None, repr=False)
+    messages: tuple[str, ...] = ()
     #: solve quantity -> the componentwise error bound of its solve relative to its scale
     #: (:func:`~phasescrew.reference.precision.solve_weight` / scale: the precision band's amplification)
-    solve_amplification: dict = field(default_factory=dict)
+    solve_amplification: dict[str, float] = field(default_factory=dict)
     #: solve quantity -> per state (``(samples,)``; derivatives ``(derivative_samples,)``) the coefficient ``c_s`` of
     #: its first-order error bound (:func:`~phasescrew.reference.solve_bounds.bound_coefficients`, the quantity's
     #: units), computed where the error exceeds the tolerance and 0 elsewhere
-    solve_bounds: dict = field(default_factory=dict, repr=False)
+    solve_bounds: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
     #: ``cond_2(M_ref)`` per state ``(samples,)``
     conditions: np.ndarray | None = field(default=None, repr=False)
-    frames: tuple = ()              # the frames of the frame-level quantities (the chain's default ones unless asked)
+    frames: tuple[str, ...] = ()        # the frames of the frame-level quantities (the chain's default ones unless asked)
+    settings: RunSettings = field(default_factory=RunSettings, repr=False)
+    declared: Declared = field(default_factory=Declared, repr=False)
 
     @property
     def retained(self) -> int:
         return int(self.inputs["q"].shape[0])
 
     @property
-    def failing(self) -> tuple:
+    def failing(self) -> tuple[str, ...]:
         """The quantities over the tolerance or with non-finite output (registry order)."""
         return tuple(k for k, r in self.results.items() if r.status is Status.FAILED)
 
@@ -153,14 +175,9 @@ class Comparison:
 
 
 def checked_settings(samples, seed, tolerance) -> tuple[int, int, float]:
-    """``(samples, seed, tolerance)`` as numbers; :class:`InvalidInputError` unless ``samples >= 1`` and
-    ``tolerance`` is finite and ``>= 0``."""
-    samples, seed, tolerance = int(samples), int(seed), float(tolerance)
-    if samples < 1:
-        raise InvalidInputError(f"samples must be at least 1, got {samples}")
-    if not (tolerance >= 0.0 and math.isfinite(tolerance)):
-        raise InvalidInputError(f"tolerance must be a finite number >= 0, got {tolerance}")
-    return samples, seed, tolerance
+    """``(samples, seed, tolerance)`` checked as :class:`~.settings.RunSettings` checks them."""
+    s = RunSettings(samples=samples, seed=seed, tolerance=tolerance)
+    return s.samples, s.seed, s.tolerance
 
 
 def plan(chain: Chain, implementation: Any, quantities: Sequence[str] | None = None) -> tuple[tuple, dict]:
@@ -238,100 +255,6 @@ def chunk_states(chain: Chain, names: Sequence[str], frames: int = 1) -> int:
     return max(1, CHUNK_BYTES // (8 * per_state))
 
 
-class _Tally:
-    """What one quantity's chunks leave behind: per-state deviations, ``max|ref|``, non-finite states, the worst."""
-
-    def __init__(self, samples: int) -> None:
-        self.deviation = np.empty(samples)
-        self.ref_max = 0.0
-        self.bad: list[np.ndarray] = []
-        self.dev_max = -math.inf
-        self.candidates: list[tuple[float, int, dict, np.ndarray, np.ndarray]] = []   # (dev, index, inputs, ours, ref)
-        self.first_bad: tuple | None = None
-        self.ref_nan = False
-        self.nonzero_kept = False
-        self.extra: dict[int, tuple] = {}     # state 0 and the first state with a non-zero deviation
-
-    def add(self, start: int, ours: np.ndarray, ref: np.ndarray, inputs: dict, kept: tuple | None = None) -> None:
-        """One chunk; ``kept``: the values to record for the worst state instead of ``(ours, ref)`` (a pose's part)."""
-        n = ours.shape[0]
-        o, r = ours.reshape(n, -1), np.asarray(ref, dtype=float).reshape(n, -1)
-        if kept is not None:
-            ours, ref = kept
-        diff = np.abs(o - r)
-        diff = np.where(np.isnan(diff), np.inf, diff)       # a NaN never passes (the error measure's rule)
-        dev = np.max(diff, axis=1) if diff.shape[1] else np.zeros(n)
-        self.deviation[start:start + n] = dev
-        if r.size:
-            top_ref = float(np.max(np.abs(r)))
-            self.ref_nan |= math.isnan(top_ref)
-            self.ref_max = max(self.ref_max, top_ref) if not math.isnan(top_ref) else self.ref_max
-        record = lambda i: (float(dev[i]), start + int(i), {a: inputs[a][i].copy() for a in STATE_ARRAYS},  # noqa: E731
-                            ours[i].copy(), np.array(ref[i], dtype=float))
-        if start == 0 and n:
-            self.extra[0] = record(0)
-        nonzero = np.flatnonzero(dev != 0.0)
-        if nonzero.size and not self.nonzero_kept:          # the worst when the denominator is 0
-            self.extra[start + int(nonzero[0])] = record(int(nonzero[0]))
-            self.nonzero_kept = True
-        bad = ~np.isfinite(o).all(axis=1)
-        if bad.any():
-            idx = np.flatnonzero(bad) + start
-            self.bad.append(idx)
-            if self.first_bad is None:
-                i = int(idx[0]) - start
-                self.first_bad = (int(idx[0]), {a: inputs[a][i].copy() for a in STATE_ARRAYS}, ours[i].copy(),
-                                  np.array(ref[i], dtype=float))
-        # Keep the states that can be the first largest error once divided by the common denominator:
-        # within a few ulps of the largest deviation so far, one state per distinct value.
-        top = float(np.max(dev)) if n else -math.inf
-        if top >= self.dev_max * (1 - 8 * _EPS) or math.isnan(top):
-            self.dev_max = max(self.dev_max, top)
-            floor = self.dev_max * (1 - 8 * _EPS)
-            self.candidates = [c for c in self.candidates if c[0] >= floor]
-            seen = {c[0] for c in self.candidates}
-            for j in np.flatnonzero(dev >= floor):
-                d = float(dev[j])
-                if d in seen:
-                    continue
-                seen.add(d)
-                self.candidates.append(record(int(j)))
-
-    def finish(self, name: str, mass_scale: float, tolerance: float, samples: int) -> tuple[QuantityResult,
-                                                                                           np.ndarray]:
-        # max(max|ref|, floor), NaN when some reference value is NaN (as the error measure computes it at once)
-        denom = math.nan if self.ref_nan else max(self.ref_max, natural_floor(name, mass_scale))
-        dev = self.deviation
-        if denom == 0.0:
-            err = np.where(dev == 0.0, 0.0, np.inf)
-        else:
-            err = dev / denom
-        with np.errstate(invalid="ignore"):          # percentiles of inf errors (NaN output) are nan
-            s = summarize(err, tolerance)
-        bad = np.concatenate(self.bad) if self.bad else np.empty(0, dtype=int)
-        non_finite = int(bad.size)
-        if non_finite:
-            assert self.first_bad is not None       # set with the first non-finite state
-            w, inputs, ours, ref = self.first_bad
-        else:
-            w = s["worst_index"]
-            kept = {c[1]: c for c in self.candidates} | self.extra
-            if w not in kept:              # cannot happen: the largest error is among the states kept
-                raise RuntimeError(f"internal error: the worst state {w} of {name} was not kept")
-            _, _, inputs, ours, ref = kept[w]
-        reason = None
-        if non_finite:                       # which states, unless it is all of them
-            which = f" ({states_text(bad)})" if non_finite < samples else ""
-            reason = f"non-finite in {non_finite} of {samples} states{which}"
-        passed = s["passed"] and non_finite == 0
-        vacuous = bool(passed and self.ref_max == 0.0 and not self.ref_nan and not np.any(dev))   # 0 vs 0 everywhere
-        return QuantityResult(Status.PASSED if passed else Status.FAILED, reason=reason,
-                              max_rel_error=s["max_rel_error"], median_rel_error=s["median_rel_error"],
-                              p99_rel_error=s["p99_rel_error"], scale=denom,
-                              worst_state=WorstState(int(w), inputs, ours, ref), non_finite_states=non_finite,
-                              vacuous=vacuous), err
-
-
 def _amplification(weight: float, scale) -> float:
     """A solve's first-order error bound relative to the quantity's scale (``inf`` when undefined)."""
     if scale is None or not math.isfinite(weight) or not scale > 0:
@@ -373,180 +296,258 @@ def _given(values: dict, todo, samples: int, chain: Chain, frames: tuple) -> dic
     return out
 
 
-def run_comparison(chain: Chain, implementation: Any = None, *, quantities: Sequence[str] | None = None,
-                   samples: int = 1000, seed: int = 0,
-                   tolerance: float = 1e-9, isolate: bool = False, timeout: float | None = None,
-                   values: dict | None = None, label: str | None = None, chunk: int | None = None,
-                   derivative_samples: int | None = None, frames: Sequence[str] | None = None) -> Comparison:
-    """Compare ``implementation`` (the protocol of :mod:`.protocol`) with Pinocchio on ``samples`` states of ``chain``.
+@contextlib.contextmanager
+def _backend(settings: RunSettings, implementation: Any) -> Iterator[None]:
+    """``settings.backend`` for the run when phasescrew's own engine is compared (else nothing changes)."""
+    from .. import engine
+    if settings.backend is None or implementation is not engine:
+        yield
+        return
+    with engine.use_backend(settings.backend):
+        yield
 
-    ``quantities``: registry names to compare (default all the
-    implementation provides). ``isolate``/``timeout``: run the
-    implementation in child processes (:func:`.isolate.isolated_values`;
-    ``timeout`` seconds for the whole run). ``values``: the implementation's
-    arrays on these states, given instead of calling it (quantity ->
-    ``(samples, ...)``; the run is then one chunk); ``label`` names it in
-    the results. ``chunk``: states per chunk (default :func:`chunk_states`).
-    ``derivative_samples``: the derivative quantities are compared on the first this many states
-    (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES`; at most ``samples`` and the first chunk's
-    states) with the verdict :func:`.derivative_checks.verdict` chooses for the implementation's declared
-    ``derivative_method``. ``frames``: of the frame-level quantities (:func:`checked_frames`). Settings are taken
-    as checked (:func:`checked_settings`).
+
+def run_comparison(chain: Chain, implementation: Any = None, *, settings: RunSettings | None = None,
+                   values: dict | None = None, label: str | None = None, chunk: int | None = None,
+                   **keywords: Any) -> Comparison:
+    """Compare ``implementation`` (the protocol of :mod:`.protocol`; ``None``: phasescrew's engine) with Pinocchio
+    on ``settings.samples`` states of ``chain``.
+
+    ``settings``: a :class:`~.settings.RunSettings` (its keywords, ``samples=``, ``quantities=``, ``isolate=``,
+    ``timeout=``, ``derivative_samples=``, ``frames=``, ..., build or amend one). ``values``: the
+    implementation's arrays on these states, given instead of calling it (quantity -> ``(samples, ...)``; the
+    run is then one chunk); ``label`` names it in the results. ``chunk``: states per chunk (default
+    :func:`chunk_states`). The derivative quantities are compared on the first ``derivative_samples`` states
+    (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES`; at most ``samples`` and the first chunk's states)
+    with the verdict :func:`.derivative_checks.verdict` chooses for the implementation's declared
+    ``derivative_method``. ``frames``: of the frame-level quantities (:func:`checked_frames`). The chain is
+    compared as it is (``settings.armature`` is applied where a robot is loaded, :func:`~.validate.validate`).
     """
-    if values is not None:
-        source = type("GivenValues", (), {k: staticmethod(lambda *a: None) for k in values})
-        wanted, skipped = plan(chain, source, quantities)
-        label = label or "given values"
-    else:
-        wanted, skipped = plan(chain, implementation, quantities)
-        label = label or implementation_label(implementation)
-    notes: list[str] = []
-    if chain.singular_joints:
-        notes.append(f"the mass matrix is singular: the subtree of joint(s) {', '.join(chain.singular_joints)} "
-                     "carries no mass, so p = M v does not determine v; " + ", ".join(HAMILTONIAN) + " are skipped")
-    listed = NAMES + tuple(k for k in DERIVATIVE_NAMES if k in wanted or k in skipped)
-    n_deriv = None
-    if len(listed) > len(NAMES):
-        n_deriv = min(samples, derivative_checks.DERIVATIVE_SAMPLES if derivative_samples is None
-                      else int(derivative_samples))
-        if n_deriv < 1:
-            raise InvalidInputError(f"derivative_samples must be at least 1, got {derivative_samples}")
-    dtodo = [k for k in listed if BY_NAME[k].is_derivative and k not in skipped]
-    todo = [k for k in NAMES if k not in skipped]
-    frames = checked_frames(chain, frames)
-    check_memory(samples, todo)
-    given = _given(values, todo, samples, chain, frames) if values is not None else None
-    size = samples if given is not None else int(chunk or chunk_states(chain, todo, len(frames)))
-    size = min(size, samples)
-    reference = PinocchioReference(chain)
-    bound = None
-    if given is None and not isolate:
-        bound = bind(implementation, chain)
-    tallies = {k: _Tally(samples) for k in todo} | {k + poses.ROTATION: _Tally(samples) for k in poses.among(todo)}
-    early: dict[str, QuantityResult] = {}
-    mass_scale, max_cond = 0.0, -math.inf
-    conditions = np.empty(samples)
-    coefficients = {k: np.zeros(samples) for k in todo if k in SOLVES_M}
-    t_ref = t_ours = 0.0
-    deadline = None if timeout is None else time.monotonic() + float(timeout)
-    printed: list[str] = []       # what an isolated implementation printed (a note, and evidence)
-    messages: list[str] = []      # what an in-process one logged (evidence only)
-    first: tuple | None = None
-    n_chunks = 0
-    weights: dict[str, float] = {}  # solve quantity -> its largest first-order solve error (precision bands)
-    ends: dict[str, str] = {}       # a quantity returned for nv + 6 coordinates: where the base's 6 are
-    shapes: dict[str, tuple] = {}
-    for start, st in state_chunks(chain, samples, seed, size):
-        n_chunks += 1
-        live = [k for k in todo if k not in early]
-        t0 = time.perf_counter()
-        try:
-            ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=live, frames=frames)
-        except np.linalg.LinAlgError:
-            for k in HAMILTONIAN:
-                if k in todo and k not in skipped:
-                    skipped[k] = SINGULAR_REFERENCE
-            notes.append(SINGULAR_REFERENCE + ": " + ", ".join(HAMILTONIAN) + " are skipped")
-            todo = [k for k in todo if k not in skipped]
-            live = [k for k in live if k not in skipped]
-            ref = reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=live, frames=frames)
-        t_ref += time.perf_counter() - t0
-        M_ref = ref["mass_matrix"]
-        mass_scale = max(mass_scale, float(np.max(np.abs(M_ref))))
-        cond = _condition(M_ref)
-        conditions[start:start + cond.shape[0]] = cond
-        max_cond = max(max_cond, float(np.max(cond)))
-        for k in live:
-            if k in SOLVES_M and k in ref:
-                weights[k] = max(weights.get(k, 0.0), solve_weight(k, M_ref, ref[k], st["v"]))
-        inputs = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": st["tau"], "p": ref["p"], "frames": frames}
-        t1 = time.perf_counter()
-        if given is not None:
-            ours = {k: given[k] for k in live if k in given}
-        elif isolate:
-            from .isolate import isolated_values
-            left = None if deadline is None or start == 0 else max(1e-3, deadline - time.monotonic())
-            ours = isolated_values(implementation, chain, live, inputs, timeout=timeout if start == 0 else left,
-                                   printed=printed, limit=timeout)
+    unknown = set(keywords) - FIELDS
+    if unknown:
+        raise InvalidInputError(f"run_comparison: unknown setting(s) {', '.join(sorted(unknown))} (the chain is "
+                                "already loaded; the settings are RunSettings' fields)")
+    settings = RunSettings.of(settings, **keywords)
+    if implementation is None and values is None:
+        from .. import engine as implementation
+    with _backend(settings, implementation):
+        return _Run(chain, implementation, settings, values, label, chunk).comparison()
+
+
+class _Run:
+    """The state of one :func:`run_comparison`, its steps as methods (the module docstring's order)."""
+
+    def __init__(self, chain: Chain, implementation: Any, settings: RunSettings, values: dict | None,
+                 label: str | None, chunk: int | None) -> None:
+        self.chain, self.implementation, self.settings = chain, implementation, settings
+        self.samples, self.tolerance = settings.samples, settings.tolerance
+        self._plan(values, label)
+        self.frames = checked_frames(chain, settings.frames)
+        check_memory(self.samples, self.todo)
+        given = _given(values, self.todo, self.samples, chain, self.frames) if values is not None else None
+        size = self.samples if given is not None else int(chunk or chunk_states(chain, self.todo, len(self.frames)))
+        self.size = min(size, self.samples)
+        self.reference = PinocchioReference(chain)
+        self.source = GivenValues(given) if given is not None else value_source(
+            implementation, chain, isolate=settings.isolate, timeout=settings.timeout)
+        self.declared = self.source.bound.declared if isinstance(self.source, InProcess) else (
+            Declared.of(implementation) if implementation is not None else Declared())
+        self.tallies = {k: Tally(self.samples) for k in self.todo} | {
+            k + poses.ROTATION: Tally(self.samples) for k in poses.among(self.todo)}
+        self.early: dict[str, QuantityResult] = {}
+        self.mass_scale, self.max_cond = 0.0, -math.inf
+        self.conditions = np.empty(self.samples)
+        self.coefficients = {k: np.zeros(self.samples) for k in self.todo if k in SOLVES_M}
+        self.t_ref = self.t_ours = 0.0
+        self.first: tuple | None = None
+        self.n_chunks = 0
+        self.weights: dict[str, float] = {}  # solve quantity -> its largest first-order solve error (precision bands)
+        self.ends: dict[str, str] = {}       # a quantity returned for nv + 6 coordinates: where the base's 6 are
+        self.shapes: dict[str, tuple] = {}
+
+    def _plan(self, values: dict | None, label: str | None) -> None:
+        """Step 1: what is compared, what is skipped and why; the derivatives' states."""
+        chain, quantities = self.chain, self.settings.quantities
+        if values is not None:
+            offered = type("GivenValues", (), {k: staticmethod(lambda *a: None) for k in values})
+            self.wanted, self.skipped = plan(chain, offered, quantities)
+            self.label = label or "given values"
         else:
-            with capture_messages() as logged:     # what it logs (Drake's parser warnings): evidence
-                ours = {k: quantity_value(bound, k, chain, inputs, extended=True) for k in live}
-            messages.extend(logged)
-        t_ours += time.perf_counter() - t1
+            self.wanted, self.skipped = plan(chain, self.implementation, quantities)
+            self.label = label or implementation_label(self.implementation)
+        self.notes: list[str] = []
+        if chain.singular_joints:
+            self.notes.append(f"the mass matrix is singular: the subtree of joint(s) {', '.join(chain.singular_joints)} "
+                              "carries no mass, so p = M v does not determine v; " + ", ".join(HAMILTONIAN)
+                              + " are skipped")
+        self.listed = NAMES + tuple(k for k in DERIVATIVE_NAMES if k in self.wanted or k in self.skipped)
+        self.n_deriv: int | None = None
+        if len(self.listed) > len(NAMES):
+            n = self.settings.derivative_samples
+            self.n_deriv = min(self.samples, derivative_checks.DERIVATIVE_SAMPLES if n is None else n)
+        self.dtodo = [k for k in self.listed if BY_NAME[k].is_derivative and k not in self.skipped]
+        self.todo = [k for k in NAMES if k not in self.skipped]
+
+    def comparison(self) -> Comparison:
+        """Steps 2-6, then the :class:`Comparison`."""
+        for start, st in state_chunks(self.chain, self.samples, self.settings.seed, self.size):
+            self._chunk(start, st)
+        derivatives = self._derivatives() if self.dtodo else None
+        results, errors = self._results(derivatives)
+        if derivatives is not None and not isinstance(self.source, GivenValues):
+            derivatives = self._own(derivatives, results)
+        return self._finish(results, errors, derivatives)
+
+    def _chunk(self, start: int, st: dict) -> None:
+        """Steps 3-6 on one chunk of states: the reference, the inputs, the implementation's values, the tallies."""
+        self.n_chunks += 1
+        live = [k for k in self.todo if k not in self.early]
+        t0 = time.perf_counter()
+        ref, live = reference_values(
+            lambda names: self.reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=names,
+                                                  frames=self.frames),
+            live, [k for k in HAMILTONIAN if k in self.todo and k not in self.skipped], skipped=self.skipped,
+            notes=self.notes, said=HAMILTONIAN)
+        self.todo = [k for k in self.todo if k not in self.skipped]
+        self.t_ref += time.perf_counter() - t0
+        self._conditioning(start, st, ref, live)
+        inputs: StateArrays = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": st["tau"], "p": ref["p"],
+                               "frames": self.frames}
+        t1 = time.perf_counter()
+        ours = self.source.values(live, inputs, listen=True, extended=True)
+        self.t_ours += time.perf_counter() - t1
         for k in live:
             if isinstance(ours.get(k), ExtraBase):
                 full = ours[k].value
-                shapes[k] = full.shape[1:]
-                ends.setdefault(k, _block_end(k, full, ref[k]))
-                ours[k] = fixed_block(k, full, ends[k])
+                self.shapes[k] = full.shape[1:]
+                self.ends.setdefault(k, _block_end(k, full, ref[k]))
+                ours[k] = fixed_block(k, full, self.ends[k])
         for k in live:
-            if k not in ours:
-                continue
-            if isinstance(ours[k], QuantityResult):
-                early[k] = ours[k]
-                continue
-            if poses.tallied(tallies, k, start, np.asarray(ours[k], dtype=float), ref[k], inputs):
-                continue                      # a pose: its positions, and its rotation angles
-            tallies[k].add(start, np.asarray(ours[k], dtype=float), ref[k], inputs)
-            if k in coefficients:             # the bound where the error may exceed the tolerance (final scale >= now)
-                t = tallies[k]
-                dev = t.deviation[start:start + len(st["q"])]
-                over = np.flatnonzero(np.isfinite(dev) & (dev > tolerance * max(t.ref_max, natural_floor(k, mass_scale))))
-                if over.size:
-                    coefficients[k][start + over] = solve_bound(chain, reference, k, inputs, ref, over)
-        if first is None:
-            first = (inputs, ref, ours)
-    results: dict[str, QuantityResult] = {}
-    errors: dict[str, np.ndarray] = {}
-    derivatives: dict = {}
-    if dtodo:
-        assert first is not None
-        assert n_deriv is not None
-        n_deriv = min(n_deriv, int(first[0]["q"].shape[0]))
+            if k in ours:
+                self._tally(k, start, st, ours[k], ref, inputs)
+        if self.first is None:
+            self.first = (inputs, ref, ours)
+
+    def _conditioning(self, start: int, st: dict, ref: dict, live: list[str]) -> None:
+        """``max|M_ref|``, ``cond_2(M_ref)`` per state, and the solve quantities' first-order solve errors."""
+        M_ref = ref["mass_matrix"]
+        self.mass_scale = max(self.mass_scale, float(np.max(np.abs(M_ref))))
+        cond = _condition(M_ref)
+        self.conditions[start:start + cond.shape[0]] = cond
+        self.max_cond = max(self.max_cond, float(np.max(cond)))
+        for k in live:
+            if k in SOLVES_M and k in ref:
+                self.weights[k] = max(self.weights.get(k, 0.0), solve_weight(k, M_ref, ref[k], st["v"]))
+
+    def _tally(self, k: str, start: int, st: dict, value: Any, ref: dict, inputs: StateArrays) -> None:
+        """One quantity's values of one chunk: an early result, or the tally's deviations (and the solve bound
+        where the error may exceed the tolerance: the final scale is at least the one now)."""
+        if isinstance(value, QuantityResult):
+            self.early[k] = value
+            return
+        ours = np.asarray(value, dtype=float)
+        if poses.tallied(self.tallies, k, start, ours, ref[k], inputs):
+            return                            # a pose: its positions, and its rotation angles
+        t = self.tallies[k]
+        t.add(start, ours, ref[k], inputs)
+        if k in self.coefficients:
+            dev = t.deviation[start:start + len(st["q"])]
+            limit = self.tolerance * max(t.ref_max, natural_floor(k, self.mass_scale))
+            over = np.flatnonzero(np.isfinite(dev) & (dev > limit))
+            if over.size:
+                self.coefficients[k][start + over] = solve_bound(self.chain, self.reference, k, inputs, ref, over)
+
+    def _derivatives(self) -> DerivativeRun:
+        """The derivative quantities on the first ``n_deriv`` states; those that solve with ``M`` are skipped, with a
+        note, where Pinocchio's ``M`` is numerically singular at one of these states."""
+        assert self.first is not None
+        assert self.n_deriv is not None
+        first = self.first[0]
+        self.n_deriv = n = min(self.n_deriv, int(first["q"].shape[0]))
         t0 = time.perf_counter()
-        derivatives = _derivatives(chain, implementation, dtodo, first[0], n_deriv, reference, given, bound,
-                                   isolate, deadline, printed, skipped, notes)
-        t_ours += derivatives.pop("seconds")
-        t_ref += time.perf_counter() - t0
-    for k in listed:
-        if k in skipped:
-            results[k] = QuantityResult(Status.SKIPPED, reason=skipped[k])
-        elif k in early:
-            results[k] = early[k]
-        elif k in tallies:
-            results[k], errors[k] = poses.finish(tallies, k, mass_scale, tolerance, samples)
-        elif k in dtodo:
-            assert n_deriv is not None
-            results[k], err = _derivative_result(k, implementation, derivatives, mass_scale, tolerance, n_deriv)
-            if err is not None:
-                errors[k] = err
-                used = results[k].tolerance if results[k].tolerance is not None else tolerance
-                over = np.flatnonzero(np.isfinite(err) & (err > used))
-                if k in SOLVES_M and over.size and first is not None:
-                    coefficients[k] = np.zeros(n_deriv)
-                    ref0 = first[1]
-                    dref = dict(derivatives["reference"], mass_matrix=ref0["mass_matrix"][:n_deriv],
-                                **({"v_p": ref0["v_p"][:n_deriv]} if "v_p" in ref0 else {}))
-                    coefficients[k][over] = solve_bound(chain, reference, k, derivatives["inputs"], dref, over)
-    if dtodo and given is None:             # a failing derivative against the differences of its own values
+        inputs: StateArrays = {a: first[a][:n] for a in STATE_ARRAYS} | {"frames": first["frames"]}  # type: ignore[assignment, literal-required]
+        ref, names = reference_values(
+            lambda names: self.reference.evaluate(inputs["q"], inputs["v"], inputs["a"], inputs["tau"], p=inputs["p"],
+                                                  quantities=names),
+            self.dtodo, [k for k in self.dtodo if BY_NAME[k].needs_regular_mass], skipped=self.skipped,
+            notes=self.notes)
         t1 = time.perf_counter()
-        compared = {k for k in todo if k in results and results[k].status in (Status.PASSED, Status.FAILED)}
-        derivatives["own"] = own_differences(chain, implementation, bound, derivatives, results, compared,
-                                             isolate=isolate, deadline=deadline, printed=printed)
-        t_ours += time.perf_counter() - t1
-    if ends:
-        _extra_base_results(chain, results, ends, shapes, tallies, notes)
-    if printed:
-        notes.append(f"the implementation printed {len(printed)} line(s) on stdout/stderr; the first: "
-                     + " | ".join(printed[:5]))
-    notes.insert(len(notes) - (1 if printed else 0), _condition_note(chain, max_cond, tolerance))
-    assert first is not None
-    inputs, ref, ours = first
-    return Comparison(chain, label, samples, seed, tolerance, tuple(wanted), results, errors, inputs, ref,
-                      {k: v for k, v in ours.items() if k in results}, tuple(notes), max_cond,
-                      {"implementation": t_ours, "pinocchio": t_ref}, n_chunks, n_deriv, derivatives, tuple(printed + messages),
-                      {k: _amplification(w, results[k].scale) for k, w in weights.items() if k in results},
-                      {k: c for k, c in coefficients.items() if k in errors}, conditions, frames)
+        ours = self.source.values(names, inputs)
+        seconds = time.perf_counter() - t1
+        self.t_ours += seconds
+        self.t_ref += time.perf_counter() - t0
+        return DerivativeRun(inputs, {k: ref[k] for k in names}, ours)
+
+    def _results(self, derivatives: DerivativeRun | None) -> tuple[dict[str, QuantityResult], dict[str, np.ndarray]]:
+        """Step 6: one result per listed quantity; a solve derivative's bound where it exceeds its tolerance."""
+        results: dict[str, QuantityResult] = {}
+        errors: dict[str, np.ndarray] = {}
+        for k in self.listed:
+            if k in self.skipped:
+                results[k] = QuantityResult(Status.SKIPPED, reason=self.skipped[k])
+            elif k in self.early:
+                results[k] = self.early[k]
+            elif k in self.tallies:
+                results[k], errors[k] = poses.finish(self.tallies, k, self.mass_scale, self.tolerance, self.samples)
+            elif k in self.dtodo:
+                assert derivatives is not None
+                results[k], err = self._derivative_result(k, derivatives)
+                if err is not None:
+                    errors[k] = err
+                    self._derivative_bound(k, results[k], err, derivatives)
+        return results, errors
+
+    def _derivative_result(self, name: str, derivatives: DerivativeRun) -> tuple[QuantityResult, np.ndarray | None]:
+        """One derivative quantity's result on its states, with the verdict of :func:`.derivative_checks.verdict`
+        (``method``, ``verdict_basis``, the ``tolerance`` used)."""
+        assert self.n_deriv is not None
+        ours = derivatives.values.get(name)
+        if ours is None:
+            return QuantityResult(Status.SKIPPED, reason=f"the implementation has no {name}"), None
+        if isinstance(ours, QuantityResult):
+            return ours, None
+        method, used, basis = derivative_checks.verdict(self.declared, name, self.tolerance)
+        result, err = compare_values(name, ours, derivatives.reference[name], derivatives.inputs, self.mass_scale, used)
+        return replace(result, method=method, verdict_basis=basis, tolerance=used, states=self.n_deriv), err
+
+    def _derivative_bound(self, k: str, result: QuantityResult, err: np.ndarray, derivatives: DerivativeRun) -> None:
+        used = result.tolerance if result.tolerance is not None else self.tolerance
+        over = np.flatnonzero(np.isfinite(err) & (err > used))
+        if k in SOLVES_M and over.size and self.first is not None:
+            assert self.n_deriv is not None
+            self.coefficients[k] = np.zeros(self.n_deriv)
+            ref0 = self.first[1]
+            dref = dict(derivatives.reference, mass_matrix=ref0["mass_matrix"][:self.n_deriv],
+                        **({"v_p": ref0["v_p"][:self.n_deriv]} if "v_p" in ref0 else {}))
+            self.coefficients[k][over] = solve_bound(self.chain, self.reference, k, derivatives.inputs, dref, over)
+
+    def _own(self, derivatives: DerivativeRun, results: dict[str, QuantityResult]) -> DerivativeRun:
+        """A failing derivative against the differences of the implementation's own values (:mod:`.own_values`)."""
+        t1 = time.perf_counter()
+        compared = {k for k in self.todo if k in results and results[k].status in (Status.PASSED, Status.FAILED)}
+        own = own_differences(self.chain, self.source, derivatives, results, compared)
+        self.t_ours += time.perf_counter() - t1
+        return replace(derivatives, own=own)
+
+    def _finish(self, results: dict[str, QuantityResult], errors: dict[str, np.ndarray],
+                derivatives: DerivativeRun | None) -> Comparison:
+        chain, notes, printed = self.chain, self.notes, self.source.printed
+        if self.ends:
+            _extra_base_results(chain, results, self.ends, self.shapes, self.tallies, notes)
+        if printed:
+            notes.append(f"the implementation printed {len(printed)} line(s) on stdout/stderr; the first: "
+                         + " | ".join(printed[:5]))
+        notes.insert(len(notes) - (1 if printed else 0), _condition_note(chain, self.max_cond, self.tolerance))
+        assert self.first is not None
+        inputs, ref, ours = self.first
+        s = self.settings
+        return Comparison(
+            chain, self.label, s.samples, s.seed, s.tolerance, tuple(self.wanted), results, errors, inputs, ref,
+            {k: v for k, v in ours.items() if k in results}, tuple(notes), self.max_cond,
+            Timings(self.t_ours, self.t_ref), self.n_chunks, self.n_deriv, derivatives,
+            tuple(printed + self.source.messages),
+            {k: _amplification(w, results[k].scale) for k, w in self.weights.items() if k in results},
+            {k: c for k, c in self.coefficients.items() if k in errors}, self.conditions, self.frames, s, self.declared)
 
 
 def _extra_base_results(chain: Chain, results: dict, ends: dict, shapes: dict, tallies: dict, notes: list) -> None:
@@ -571,59 +572,3 @@ def _extra_base_results(chain: Chain, results: dict, ends: dict, shapes: dict, t
                      "are compared and fail as a model that differs from the URDF")
 
 
-def _derivatives(chain: Chain, implementation: Any, names: list, first_inputs: dict, n: int, reference,
-                 given, bound, isolate: bool, deadline, printed: list, skipped: dict, notes: list) -> dict:
-    """The derivative quantities ``names`` on the first ``n`` states: ``{"inputs", "reference", "values",
-    "seconds"}`` (the implementation's seconds). Those that solve with ``M`` are skipped, with a note, where
-    Pinocchio's ``M`` is numerically singular at one of these states."""
-    inputs = {a: first_inputs[a][:n] for a in STATE_ARRAYS} | {"frames": first_inputs["frames"]}
-    try:
-        ref = reference.evaluate(inputs["q"], inputs["v"], inputs["a"], inputs["tau"], p=inputs["p"], quantities=names)
-    except np.linalg.LinAlgError:
-        solving = [k for k in names if BY_NAME[k].needs_regular_mass]
-        for k in solving:
-            skipped[k] = SINGULAR_REFERENCE
-        notes.append(SINGULAR_REFERENCE + ": " + ", ".join(solving) + " are skipped")
-        names = [k for k in names if k not in solving]
-        ref = reference.evaluate(inputs["q"], inputs["v"], inputs["a"], inputs["tau"], p=inputs["p"], quantities=names)
-    t1 = time.perf_counter()
-    if given is not None:
-        ours = {k: np.asarray(given[k], dtype=float)[:n] for k in names if k in given}
-    elif isolate:
-        from .isolate import isolated_values
-        left = None if deadline is None else max(1e-3, deadline - time.monotonic())
-        ours = isolated_values(implementation, chain, names, inputs, timeout=left, printed=printed, limit=left)
-    else:
-        how = derivative_checks.coordinates(implementation)
-        ours = {k: quantity_value(bound, k, chain, inputs, coordinates=how) for k in names}
-    return {"inputs": inputs, "reference": {k: ref[k] for k in names}, "values": ours,
-            "seconds": time.perf_counter() - t1}
-
-
-def _derivative_result(name: str, implementation: Any, derivatives: dict, mass_scale: float, tolerance: float,
-                       n: int) -> tuple[QuantityResult, np.ndarray | None]:
-    """One derivative quantity's result on its ``n`` states, with the verdict of
-    :func:`.derivative_checks.verdict` (``method``, ``verdict_basis``, the ``tolerance`` used)."""
-    ours = derivatives["values"].get(name)
-    if ours is None:
-        return QuantityResult(Status.SKIPPED, reason=f"the implementation has no {name}"), None
-    if isinstance(ours, QuantityResult):
-        return ours, None
-    method, used, basis = derivative_checks.verdict(implementation, name, tolerance)
-    result, err = compare_values(name, ours, derivatives["reference"][name], derivatives["inputs"], mass_scale, used)
-    return replace(result, method=method, verdict_basis=basis, tolerance=used, states=n), err
-
-
-def compare_values(name: str, ours, ref, inputs: dict, mass_scale: float,
-                   tolerance: float) -> tuple[QuantityResult, np.ndarray]:
-    """One quantity's result on one batch of states, with the error measure of every comparison run.
-
-    For reference values that do not come from a run (frozen ones, :mod:`phasescrew.corpus`): ``ours`` and
-    ``ref`` are ``(B, ...)`` arrays on the states ``inputs`` (``q, v, a, tau, p``), ``mass_scale`` is
-    ``max|M_ref|`` (the floors of the denominators). Returns the result and the per-state errors ``(B,)``.
-    """
-    ours = np.asarray(ours, dtype=float)
-    n = int(ours.shape[0])
-    tally = _Tally(n)
-    tally.add(0, ours, ref, inputs)
-    return tally.finish(name, mass_scale, tolerance, n)

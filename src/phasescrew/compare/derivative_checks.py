@@ -1,6 +1,6 @@
 """How :func:`~phasescrew.validate` judges the derivative quantities (issue 19).
 
-The derivative quantities of the registry (:data:`~phasescrew.reference.quantities.DERIVATIVES`)
+The derivative quantities of the registry (:data:`~phasescrew.contract.quantities.DERIVATIVES`)
 are compared on the first ``derivative_samples`` states of the draw (:data:`DERIVATIVE_SAMPLES` by
 default: ``dM_dq`` is ``dof**3`` numbers per state and Pinocchio's derivatives are per-state Python calls,
 so they are checked on fewer states than the values), with the same error measure
@@ -29,35 +29,25 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..contract.implementation import METHODS, SCHEMES, Declared
+from ..contract.quantities import BY_NAME
 from ..errors import ImplementationError
 from ..model.record import Chain
-from ..reference.quantities import BY_NAME
 
-__all__ = ["DERIVATIVE_SAMPLES", "METHODS", "FD_ALLOWANCE", "derivative_method", "fd_band", "verdict",
-           "coordinates", "integrate_jacobian", "to_tangent", "coordinates_error"]
+__all__ = ["DERIVATIVE_SAMPLES", "METHODS", "FD_ALLOWANCE", "fd_band", "verdict", "integrate_jacobian",
+           "to_tangent", "coordinates_error"]
 
 #: States on which validate checks the derivative quantities by default (the first ones of the draw).
 DERIVATIVE_SAMPLES = 8
-#: The ways an implementation may declare its derivatives are computed.
-METHODS = ("analytical", "autodiff", "finite_difference")
 #: The allowance of a finite-difference band: the ratio of the dynamics' second (third) derivative to its
 #: scale that the band admits (per rad or m); the band is this times the step's truncation plus rounding.
 FD_ALLOWANCE = 10.0
 _EPS = float(np.finfo(float).eps)
 
 
-def derivative_method(implementation, name: str) -> str:
-    """The declared ``derivative_method`` of ``name`` (``"analytical"`` when absent); a bad one is an error."""
-    declared = getattr(implementation, "derivative_method", None)
-    method = declared.get(name, "analytical") if isinstance(declared, dict) else (declared or "analytical")
-    if method not in METHODS:
-        raise ImplementationError(f"derivative_method {method!r} of {name}: must be one of {', '.join(METHODS)}")
-    return method
-
-
 def fd_band(step: float | None = None, scheme: str = "forward") -> float:
     """The relative error a finite difference of ``step`` allows: truncation plus rounding, times the allowance."""
-    if scheme not in ("forward", "central"):
+    if scheme not in SCHEMES:
         raise ImplementationError(f"derivative_scheme {scheme!r}: must be 'forward' or 'central'")
     h = float(np.sqrt(_EPS) if step is None else step)
     if not h > 0:
@@ -65,12 +55,12 @@ def fd_band(step: float | None = None, scheme: str = "forward") -> float:
     return FD_ALLOWANCE * ((h if scheme == "forward" else h * h) + _EPS / h)
 
 
-def verdict(implementation, name: str, tolerance: float) -> tuple[str, float, str]:
-    """``(method, tolerance used, verdict_basis)`` for the derivative quantity ``name``."""
-    method = derivative_method(implementation, name)
+def verdict(declared: Declared, name: str, tolerance: float) -> tuple[str, float, str]:
+    """``(method, tolerance used, verdict_basis)`` for the derivative quantity ``name`` of an implementation that
+    declares ``declared`` (its ``derivative_method``, ``derivative_step`` and ``derivative_scheme``)."""
+    method = declared.method(name)
     if method == "finite_difference":
-        step = getattr(implementation, "derivative_step", None)
-        scheme = getattr(implementation, "derivative_scheme", "forward")
+        step, scheme = declared.derivative_step, declared.derivative_scheme
         band = fd_band(step, scheme)
         if band > tolerance:
             return method, band, (f"finite-difference band {band:.1e} ({scheme} differences, step "
@@ -81,14 +71,6 @@ def verdict(implementation, name: str, tolerance: float) -> tuple[str, float, st
         return method, precision, (f"reference precision {precision:.0e} (Richardson-extrapolated central "
                                    "differences of Pinocchio's values)")
     return method, tolerance, "tolerance"
-
-
-def coordinates(implementation) -> str:
-    """``"tangent"`` (default) or ``"q"`` (the implementation's ``q``-derivatives have ``nq`` columns)."""
-    declared = getattr(implementation, "derivative_coordinates", None) or "tangent"
-    if declared not in ("tangent", "q"):
-        raise ImplementationError(f"derivative_coordinates {declared!r}: must be 'tangent' or 'q'")
-    return declared
 
 
 def integrate_jacobian(chain: Chain, q) -> np.ndarray:

@@ -10,43 +10,38 @@ from __future__ import annotations
 
 
 import os
-from collections.abc import Sequence
 from typing import Any
 
-from ..errors import InvalidInputError
-from ..model.record import Chain
-from ..model.registry import resolve_robot
-from .comparison import checked_settings, run_comparison
-from .protocol import implementation_label
 from ..diagnosis.api import DEFAULT_SAMPLES, TIME_BUDGET, Diagnosis, diagnose_values, unsupported, with_derivatives
 from ..diagnosis.derivative_diagnosis import derivative_findings
-from ..diagnosis.evidence import known_behaviours
+from ..errors import InvalidInputError
+from ..model.options import LoadOptions
+from ..model.record import Chain
+from .comparison import run_comparison
+from .protocol import implementation_label
+from .settings import RunSettings, run_settings
+from .validate import loaded_chain
 from .verdicts import diagnosis_dtype
 
 __all__ = ["diagnose"]
 
 
-def diagnose(robot: Chain | str | os.PathLike, implementation: Any = None, *, quantities: Sequence[str] | None = None,
-             samples: int = DEFAULT_SAMPLES, seed: int = 0, tolerance: float = 1e-9, strict: bool = False,
-             values: dict | None = None,
-             time_budget: float = TIME_BUDGET, floating_base: bool = False, mimic: bool = False,
-             frames: Sequence[str] | None = None) -> Diagnosis:
+def diagnose(robot: Chain | str | os.PathLike, implementation: Any = None, *, settings: RunSettings | None = None,
+             options: LoadOptions | None = None, values: dict | None = None, time_budget: float = TIME_BUDGET,
+             **keywords: Any) -> Diagnosis:
     """Why ``implementation`` disagrees with Pinocchio on ``robot``: a ranked list of causes per failing quantity.
 
-    ``robot``, ``implementation``, ``quantities``, ``seed``, ``tolerance``,
-    ``strict``, ``floating_base``, ``mimic``, ``frames``: as for :func:`~phasescrew.validate` (``implementation=None``
-    is phasescrew's engine). The implementation is run once, on ``samples``
-    states drawn from ``seed`` (:func:`~phasescrew.reference.draw_states`;
-    ``p = M_ref v``) -- or not at all when ``values`` gives its arrays on
-    those states (quantity -> ``(samples, ...)``). ``time_budget``: seconds
-    the search may take before it stops and says so
-    (``Diagnosis.search["stopped"]``). See the module docstring for the
+    ``robot``, ``implementation``, ``settings``, ``options`` and their keywords (``quantities``, ``seed``,
+    ``tolerance``, ``frames``, ``strict``, ``floating_base``, ``mimic``, ...): as for :func:`~phasescrew.validate`
+    (``implementation=None`` is phasescrew's engine), with :data:`~phasescrew.diagnosis.DEFAULT_SAMPLES` states
+    by default. The implementation is run once, on ``samples`` states drawn from ``seed``
+    (:func:`~phasescrew.reference.draw_states`; ``p = M_ref v``) -- or not at all when ``values`` gives its
+    arrays on those states (quantity -> ``(samples, ...)``). ``time_budget``: seconds the search may take
+    before it stops and says so (``Diagnosis.search["stopped"]``). See :mod:`phasescrew.diagnosis.api` for the
     entries.
     """
-    samples, seed, tolerance = checked_settings(samples, seed, tolerance)
-    chain = resolve_robot(robot, strict=strict, floating_base=floating_base, mimic=mimic)
-    if chain.dof == 0:
-        raise InvalidInputError(f"robot {chain.name!r} has no moving joint: nothing to diagnose")
+    settings, options = run_settings(settings, options, keywords, defaults={"samples": DEFAULT_SAMPLES})
+    chain = loaded_chain(robot, options, settings, "diagnose")
     if unsupported(chain):
         raise InvalidInputError(f"robot {chain.name!r}: {unsupported(chain)}")
     if implementation is None and values is None:
@@ -54,11 +49,10 @@ def diagnose(robot: Chain | str | os.PathLike, implementation: Any = None, *, qu
     label = None
     if values is not None:
         label = implementation_label(implementation) if implementation is not None else "given values"
-    run = run_comparison(chain, implementation, quantities=quantities, samples=samples, seed=seed,
-                         tolerance=tolerance, values=values, label=label, frames=frames)
+    run = run_comparison(chain, implementation, settings=settings, values=values, label=label)
     results = {k: r for k, r in run.results.items() if k in run.values}
-    found = diagnose_values(chain, run.values, run.reference, run.inputs, results, tolerance,
-                            implementation=run.implementation, samples=samples, time_budget=time_budget,
-                            messages=list(run.messages), known=known_behaviours(implementation),
-                            dtype=diagnosis_dtype(implementation))
+    found = diagnose_values(chain, run.values, run.reference, run.inputs, results, settings.tolerance,
+                            implementation=run.implementation, samples=settings.samples, time_budget=time_budget,
+                            messages=list(run.messages), known=run.declared.known_behaviours,
+                            dtype=diagnosis_dtype(run))
     return with_derivatives(found, derivative_findings(chain, run.derivatives, run.results, found.causes))

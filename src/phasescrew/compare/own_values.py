@@ -15,44 +15,37 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..diagnosis.computed import DerivativeRun, OwnValues
 from ..model.record import Chain
 from ..reference.differences import H0, LEVELS, differenced, differentiated, perturbed
 from ..report.result import QuantityResult, Status
-from .values import quantity_value
+from .sources import ValueSource
 
 __all__ = ["own_differences", "differenced", "perturbed", "differentiated", "H0", "LEVELS"]
 
-def _values(bound, implementation, chain, name, states, isolate, deadline, printed):
+def _values(source: ValueSource, name: str, states: dict) -> np.ndarray | None:
     """The implementation's ``name`` at ``states`` (an array), or ``None`` when it raised or is not there."""
-    if isolate:
-        import time
-        from .isolate import isolated_values
-        left = None if deadline is None else max(1e-3, deadline - time.monotonic())
-        got = isolated_values(implementation, chain, [name], states, timeout=left, printed=printed, limit=left)
-        value = got.get(name)
-    else:
-        value = quantity_value(bound, name, chain, states)
+    value = source.values([name], states).get(name)
     return None if value is None or isinstance(value, QuantityResult) else np.asarray(value, dtype=float)
 
 
-def own_differences(chain: Chain, implementation, bound, derivatives: dict, results: dict, offered, *,
-                    isolate: bool = False, deadline=None, printed: list | None = None) -> dict:
-    """``name -> {"value", "array", "estimate"}`` for each failing derivative whose value the implementation
-    gives (module docstring); ``estimate``: the differences' error estimate over the derivative's scale."""
-    out: dict = {}
-    inputs = derivatives.get("inputs")
-    if inputs is None:
-        return out
-    for name, ours in derivatives.get("values", {}).items():
+def own_differences(chain: Chain, source: ValueSource, derivatives: DerivativeRun, results: dict,
+                    offered) -> dict[str, OwnValues]:
+    """``name -> OwnValues`` for each failing derivative whose value the implementation gives (module docstring),
+    from its values by ``source`` (the comparison's, :class:`~.sources.ValueSource`); ``estimate``: the
+    differences' error estimate over the derivative's scale."""
+    out: dict[str, OwnValues] = {}
+    inputs = derivatives.inputs
+    for name, ours in derivatives.values.items():
         r = results.get(name)
         if r is None or r.status is not Status.FAILED or not isinstance(ours, np.ndarray):
             continue
         value, wrt = differentiated(name)
         if name == "M_inv" and "mass_matrix" in offered:
-            M = _values(bound, implementation, chain, "mass_matrix", inputs, isolate, deadline, printed)
+            M = _values(source, "mass_matrix", inputs)
             if M is not None and np.all(np.isfinite(M)):
                 try:
-                    out[name] = {"value": "mass_matrix", "array": np.linalg.inv(M), "estimate": 0.0}
+                    out[name] = OwnValues("mass_matrix", np.linalg.inv(M), 0.0)
                 except np.linalg.LinAlgError:
                     pass
             continue
@@ -60,7 +53,7 @@ def own_differences(chain: Chain, implementation, bound, derivatives: dict, resu
             continue
 
         def f(states, value=value):
-            y = _values(bound, implementation, chain, value, states, isolate, deadline, printed)
+            y = _values(source, value, states)
             if y is None:
                 raise ValueError(value)
             return y
@@ -69,5 +62,5 @@ def own_differences(chain: Chain, implementation, bound, derivatives: dict, resu
         except ValueError:
             continue
         scale = float(r.scale) if r.scale else 1.0
-        out[name] = {"value": value, "array": array, "estimate": float(np.max(estimate)) / scale}
+        out[name] = OwnValues(value, array, float(np.max(estimate)) / scale)
     return out

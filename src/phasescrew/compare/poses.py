@@ -22,7 +22,7 @@ import math
 import numpy as np
 
 from ..reference.metrics import summarize
-from ..reference.quantities import BY_NAME
+from ..contract.quantities import BY_NAME
 from ..report.result import QuantityResult, Status
 
 __all__ = ["split", "rotation_angles", "combine", "ROTATION", "among", "tallied", "finish"]

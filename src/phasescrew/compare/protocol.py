@@ -45,7 +45,7 @@ names when the implementation sets ``frame_lists = True``)::
     centroidal_momentum_rate(chain, q, v, a) -> (B, 6);
     centroidal_derivatives(chain, q, v, a) -> (dh_dq, dhdot_dq, dhdot_dv, dhdot_da), (B, 6, dof) each
 
-(the facts of each come from :mod:`phasescrew.reference.quantities`). ``chain``
+(the facts of each come from :mod:`phasescrew.contract.quantities`). ``chain``
 is a :class:`~phasescrew.Chain` (``chain.urdf_text`` and ``chain.joint_names``
 are what another library needs to build its own model); every axis of size
 ``dof`` follows ``chain.joint_names``; continuous joints take an angle. An
@@ -78,62 +78,22 @@ import re
 import sys
 import tempfile
 import types
-from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
 from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from .._proc.signals import code_interrupts
+from ..contract.implementation import Declared, Implementation, QuantityFunction
+from ..contract.quantities import ALL_NAMES, ARGUMENTS, BY_NAME, HAMILTONIAN, NAMES
 from ..errors import ImplementationError
-from ..reference.quantities import ALL_NAMES, ARGUMENTS, BY_NAME, HAMILTONIAN, NAMES
 
-__all__ = ["QUANTITIES", "HAMILTONIAN", "ARGUMENTS", "Implementation", "load_implementation", "implementation_label",
-           "provided", "bind", "Bound", "call", "exception_text"]
+__all__ = ["QUANTITIES", "HAMILTONIAN", "ARGUMENTS", "Implementation", "Declared", "load_implementation",
+           "implementation_label", "provided", "bind", "Bound", "call", "exception_text", "QuantityFunction"]
 
 #: The API names compared, in report order.
 QUANTITIES = NAMES
-
-
-@runtime_checkable
-class Implementation(Protocol):
-    """A complete implementation of the protocol, for type checkers (``phasescrew.Implementation``).
-
-    The signatures of the module docstring's table: ``context`` is the
-    :class:`~phasescrew.Chain` (or what ``prepare(chain)`` returned), the
-    states are ``(B, nq)``/``(B, nv)`` arrays, each function returns the
-    registry's shape. A class written against this protocol type-checks its
-    methods; ``isinstance(x, Implementation)`` is true when ``x`` has every
-    quantity. At run time a *partial* implementation (any subset, plus the
-    optional ``prepare(chain)`` and ``batched = False``) is accepted just the
-    same: :func:`provided` says which quantities it has, the others are
-    reported as skipped.
-    """
-
-    def mass_matrix(self, context: Any, q: np.ndarray, /) -> np.ndarray: ...
-    def gravity_torque(self, context: Any, q: np.ndarray, /) -> np.ndarray: ...
-    def coriolis_matrix(self, context: Any, q: np.ndarray, v: np.ndarray, /) -> np.ndarray: ...
-    def inverse_dynamics(self, context: Any, q: np.ndarray, v: np.ndarray, a: np.ndarray, /) -> np.ndarray: ...
-    def bias_force(self, context: Any, q: np.ndarray, v: np.ndarray, /) -> np.ndarray: ...
-    def forward_dynamics(self, context: Any, q: np.ndarray, v: np.ndarray, tau: np.ndarray, /) -> np.ndarray: ...
-    def kinetic_energy(self, context: Any, q: np.ndarray, v: np.ndarray, /) -> np.ndarray: ...
-    def potential_energy(self, context: Any, q: np.ndarray, /) -> np.ndarray: ...
-    def momentum(self, context: Any, q: np.ndarray, v: np.ndarray, /) -> np.ndarray: ...
-    def momentum_rate(self, context: Any, q: np.ndarray, p: np.ndarray, tau: np.ndarray, /) -> np.ndarray: ...
-    def dH_dq(self, context: Any, q: np.ndarray, p: np.ndarray, /) -> np.ndarray: ...
-    def dH_dp(self, context: Any, q: np.ndarray, p: np.ndarray, /) -> np.ndarray: ...
-    def hamiltonian(self, context: Any, q: np.ndarray, p: np.ndarray, /) -> np.ndarray: ...
-    def space_jacobian(self, context: Any, q: np.ndarray, /) -> np.ndarray: ...
-    def total_momentum(self, context: Any, q: np.ndarray, v: np.ndarray, /) -> np.ndarray: ...
-    def center_of_mass(self, context: Any, q: np.ndarray, /) -> np.ndarray: ...
-    def com_jacobian(self, context: Any, q: np.ndarray, /) -> np.ndarray: ...
-    def centroidal_momentum_matrix(self, context: Any, q: np.ndarray, /) -> np.ndarray: ...
-    def centroidal_momentum(self, context: Any, q: np.ndarray, v: np.ndarray, /) -> np.ndarray: ...
-    def centroidal_momentum_rate(self, context: Any, q: np.ndarray, v: np.ndarray, a: np.ndarray, /) -> np.ndarray: ...
-
-
-#: The type of one quantity function of an implementation: ``fn(context, *states) -> numpy.ndarray``.
-QuantityFunction = Callable[..., np.ndarray]
 
 
 #: The package of the peers' adapters: a bare name among its ``PEERS`` names one (``"rtb"``: ``phasescrew.peers.rtb``).
@@ -176,18 +136,16 @@ def _import(spec: str, module_name: str, peers: tuple = ()):
 def provided(obj: Any) -> tuple[str, ...]:
     """The quantity names ``obj`` (a module, an object or a class) has as callables, in report order.
 
-    A derivative quantity is also provided through the engine's tuple function that returns it (the
-    registry's ``tuple_function``, e.g. ``dtau_dq`` as ``inverse_dynamics_derivatives(...)[0]``); a frame-level
-    quantity through its frame function (the registry's ``frame_call``: ``frame_jacobian_world`` is
-    ``frame_jacobian(chain, q, frame, reference="WORLD")`` for each frame).
+    Each quantity is the function of its registry name (a derivative too: ``dtau_dq(chain, q, v, a)``); a
+    frame-level quantity is computed by its frame function (the registry's ``frame_call``:
+    ``frame_jacobian_world`` is ``frame_jacobian(chain, q, frame, reference="WORLD")`` for each frame).
     """
-    return tuple(k for k in ALL_NAMES if (BY_NAME[k].per_frame and callable(getattr(obj, _frame_function(k), None)))
-                 or (not BY_NAME[k].per_frame and callable(getattr(obj, k, None))) or _tuple_source(obj, k) is not None)
+    return tuple(k for k in ALL_NAMES if callable(getattr(obj, _function_name(k), None)))
 
 
-def _frame_function(name: str) -> str:
-    """The API function a frame-level quantity is computed by (the registry's ``frame_call``)."""
-    return (BY_NAME[name].frame_call or ("", ()))[0]
+def _function_name(name: str) -> str:
+    """The function a quantity is computed by: its own name, or a frame-level quantity's frame function."""
+    return (BY_NAME[name].frame_call or (name, ()))[0]
 
 
 def _per_frame(function, name: str, options: tuple, lists: bool, context, *args, frames):
@@ -202,22 +160,6 @@ def _per_frame(function, name: str, options: tuple, lists: bool, context, *args,
     values = [np.asarray(function(context, *args, name, **dict(options)), dtype=float) for name in frames]
     batched = np.ndim(args[0]) > 1
     return np.stack(values, axis=1 if batched else 0)
-
-
-def _tuple_source(obj, name: str):
-    """``(function, index, zeros)`` when ``obj`` offers ``name`` only through the registry's tuple function."""
-    source = BY_NAME[name].tuple_function
-    if source is None or callable(getattr(obj, name, None)) or not callable(getattr(obj, source[0], None)):
-        return None
-    return getattr(obj, source[0]), source[1], (source[2] if len(source) > 2 else 0)
-
-
-def _element(source, index: int, zeros: int, context, *args):
-    """``source(context, *args, *zero velocities)[index]`` (``index`` -1: the whole result)."""
-    if zeros:
-        args = args + (np.zeros(np.shape(args[0])[:-1] + (context.nv,)),) * zeros
-    out = source(context, *args)
-    return out if index < 0 else out[index]
 
 
 def load_implementation(spec: str) -> Any:
@@ -268,56 +210,68 @@ def implementation_label(impl: Any) -> str:
 
 @dataclass(frozen=True)
 class Bound:
-    """An implementation bound to one chain: ``functions[name](*states)`` (the context already passed)."""
+    """An implementation bound to one chain: ``functions[name](*states)`` (the context already passed), and what
+    it declares (:class:`~phasescrew.contract.Declared`, read once, here)."""
 
     label: str
-    functions: dict
-    batched: bool
+    functions: dict[str, Callable[..., Any]]
+    declared: Declared = field(default_factory=Declared)
     unsupported: str | None = None      # why prepare(chain) said it cannot represent this robot
 
+    @property
+    def batched(self) -> bool:
+        return self.declared.batched
 
-def bind(implementation: Any, chain) -> Bound:
+
+def bind(implementation: Any, chain: Any) -> Bound:
     """Construct (a class) or prepare (``prepare(chain)``) the implementation for ``chain``.
 
-    A constructor or ``prepare`` that raises ``NotImplementedError`` gives a
-    :class:`Bound` with ``unsupported`` set (every quantity skipped with that
-    reason); any other exception is an
+    Its declarations (:meth:`Declared.of <phasescrew.contract.Declared.of>`) are read here, once: those of
+    the implementation as given, and for a class those of the instance constructed. A constructor or
+    ``prepare`` that raises ``NotImplementedError`` gives a :class:`Bound` with ``unsupported`` set (every
+    quantity skipped with that reason); any other exception is an
     :class:`~phasescrew.errors.ImplementationError` naming the implementation, a ``KeyboardInterrupt`` or
     ``GeneratorExit`` its code raises included (:func:`phasescrew._proc.signals.code_interrupts`: only a real
     SIGINT interrupts).
     """
     label = implementation_label(implementation)
     names = provided(implementation)
+    declared = Declared.of(implementation)
     try:
         with code_interrupts():      # its own KeyboardInterrupt/GeneratorExit is its failure; a signal is not
             if isinstance(implementation, type):
                 obj, context = _construct(implementation, label, chain), chain
-            elif callable(getattr(implementation, "prepare", None)):
-                obj, context = implementation, implementation.prepare(chain)
+            elif declared.prepare is not None:
+                obj, context = implementation, declared.prepare(chain)
             else:
                 obj, context = implementation, chain
     except NotImplementedError as exc:
-        return Bound(label, {}, True, unsupported=" ".join(str(exc).split()) or "not supported by the implementation")
+        return Bound(label, {}, declared,
+                     unsupported=" ".join(str(exc).split()) or "not supported by the implementation")
     except ImplementationError:
         raise
     except (Exception, SystemExit) as exc:  # noqa: BLE001 - the implementation's failure, named, never a traceback
         how = "constructing it with the chain" if isinstance(implementation, type) else "prepare(chain)"
         raise ImplementationError(f"implementation {label}: {how} failed for robot {chain.name!r}: "
                                   f"{exception_text(exc)}") from None
+    if obj is not implementation:
+        declared = Declared.of(obj)             # an instance: what its constructor set counts too
     try:
-        functions = {k: functools.partial(getattr(obj, k), context) for k in names
-                     if not BY_NAME[k].per_frame and callable(getattr(obj, k, None))}
-        lists = getattr(obj, "frame_lists", False) is True
-        functions.update({k: functools.partial(_per_frame, getattr(obj, _frame_function(k)),
-                                               *(BY_NAME[k].frame_call or ("", ())), lists, context)
-                          for k in names if BY_NAME[k].per_frame})
-        functions.update({k: functools.partial(_element, *_tuple_source(obj, k), context) for k in names
-                          if k not in functions and _tuple_source(obj, k) is not None})
-        batched = bool(getattr(obj, "batched", True))
+        functions = {k: _bound_function(obj, k, context, declared.frame_lists) for k in names}
     except Exception as exc:  # noqa: BLE001 - a property of the instance that fails
         raise ImplementationError(f"implementation {label}: reading its functions failed for robot {chain.name!r}: "
                                   f"{exception_text(exc)}") from None
-    return Bound(label, functions, batched)
+    return Bound(label, functions, declared)
+
+
+def _bound_function(obj: Any, name: str, context: Any, lists: bool) -> Callable[..., Any]:
+    """Quantity ``name`` of ``obj`` with its context passed: its function, or a frame-level quantity's frame
+    function called per frame (:func:`_per_frame`)."""
+    spec = BY_NAME[name]
+    function = getattr(obj, _function_name(name))
+    if spec.frame_call is None:
+        return functools.partial(function, context)
+    return functools.partial(_per_frame, function, *spec.frame_call, lists, context)
 
 
 def _construct(cls: type, label: str, chain):

@@ -17,7 +17,7 @@ import platform
 import re
 import time
 import warnings
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -31,17 +31,19 @@ from ..model.options import LoadOptions
 from ..model.registry import resolve_robot
 from ..reference import loader_notes
 from ..reference.pinocchio import pinocchio_version
-from ..reference.precision import DEFAULT_DTYPE
-from ..reference.quantities import BY_NAME, NAMES
-from .comparison import Comparison, checked_settings, run_comparison
+from ..contract.quantities import BY_NAME, NAMES
 from ..diagnosis.api import diagnose_values, unsupported
 from ..diagnosis.derivative_diagnosis import derivative_findings
-from ..diagnosis.evidence import known_behaviours
-from .protocol import exception_text
+from ..diagnosis.file_reading import reading_findings
 from ..report.result import Report, Status
-from .verdicts import arbitrate_failing, diagnosis_dtype, conditioning, floating_base_hint, precision_verdicts, vacuous_reason
+from .comparison import Comparison, checked_settings, run_comparison
+from .protocol import exception_text
+from .settings import RunSettings, run_settings
+from .verdicts import (arbitrate_failing, conditioning, diagnosis_dtype, floating_base_hint, precision_verdicts,
+                       vacuous_reason, verdict_dtype)
 
-__all__ = ["validate", "report_of", "DEFAULT_ROBOTS", "checked_settings", "load_robot_spec", "report_stems"]
+__all__ = ["validate", "report_of", "DEFAULT_ROBOTS", "checked_settings", "load_robot_spec", "report_stems",
+           "loaded_chain"]
 
 #: fixed-base arms of example-robot-data (no humanoids, quadrupeds, hands or flying bases).
 DEFAULT_ROBOTS = (
@@ -61,23 +63,23 @@ def _loader_notes(chain: Chain) -> list[str]:
         return [f"could not tell what Pinocchio did with this file ({exception_text(exc)})"]
 
 
-def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int = 0, tolerance: float = 1e-9,
-             implementation: Any = None, strict: bool = False, quantities: Sequence[str] | None = None,
-             isolate: bool = False, timeout: float | None = None, floating_base: bool = False, mimic: bool = False,
-             diagnose: bool = True, derivative_samples: int | None = None, armature: str | None = None,
-             frames: Sequence[str] | None = None) -> Report:
-    """Compare ``implementation`` with Pinocchio on ``samples`` random states of ``robot``.
+def validate(robot: Chain | str | os.PathLike, implementation: Any = None, *, settings: RunSettings | None = None,
+             options: LoadOptions | None = None, diagnose: bool = True, **keywords: Any) -> Report:
+    """Compare ``implementation`` with Pinocchio on ``settings.samples`` random states of ``robot``.
 
     ``robot``: a :class:`~phasescrew.Chain`, a robot name, a URDF path or URDF
-    text (see :func:`~phasescrew.model.registry.resolve_robot`; ``strict``,
-    ``floating_base`` and ``mimic`` go to the loader: a free joint
-    ``root_joint`` at the root, checked against Pinocchio's free-flyer model,
-    and mimic joints coupled to their masters; the report's ``robot`` says
-    which base and mimic model was validated). ``implementation``: anything following the protocol of
+    text (see :func:`~phasescrew.model.registry.resolve_robot`), loaded with ``options``
+    (:class:`~phasescrew.model.LoadOptions`: ``strict``, ``floating_base`` -- a free joint ``root_joint`` at the
+    root, checked against Pinocchio's free-flyer model --, ``mimic`` -- mimic joints coupled to their masters --,
+    ``package_paths``, ``xacro_args``, ``gravity``; the report's ``robot`` says which base and mimic model was
+    validated). ``implementation``: anything following the protocol of
     :mod:`phasescrew.compare.protocol` (a module, an object, an object with
     ``prepare(chain)``, or a class constructed with the chain); ``None`` is
-    phasescrew's engine (:mod:`phasescrew.engine`). ``quantities``: restrict
-    the check to these API names (default: all that the implementation
+    phasescrew's engine (:mod:`phasescrew.engine`). ``settings``: a
+    :class:`~phasescrew.compare.RunSettings` (default 1000 states from seed 0, tolerance ``1e-9``); the keywords
+    of either (``samples=200``, ``floating_base=True``, ...) build or amend them, checked once.
+
+    ``settings.quantities``: restrict the check to these API names (default: all that the implementation
     provides). The error measure is :data:`~phasescrew.reference.metrics.ERROR_MEASURE`;
     a quantity passes when its largest per-state error is ``<= tolerance``
     and every output is finite. The same arguments give the same ``robot``
@@ -106,67 +108,44 @@ def validate(robot: Chain | str | os.PathLike, *, samples: int = 1000, seed: int
     link names; default the root link and every leaf link, :attr:`~phasescrew.Chain.default_frames`), listed in
     the report's ``settings.frames``.
     """
-    samples, seed, tolerance = checked_settings(samples, seed, tolerance)
-    if timeout is not None and not (isolate and float(timeout) > 0):
-        raise InvalidInputError(f"timeout must be a positive number of seconds, with isolate=True; got {timeout}")
-    chain = resolve_robot(robot, strict=strict, floating_base=floating_base, mimic=mimic)
-    if armature is not None:
-        chain = with_armature(chain, armature)
-    if chain.dof == 0:
-        raise InvalidInputError(f"robot {chain.name!r} has no moving joint: nothing to validate")
+    settings, options = run_settings(settings, options, keywords)
+    chain = loaded_chain(robot, options, settings, "validate")
     if implementation is None:
         from .. import engine as implementation
-    comparison = run_comparison(chain, implementation, quantities=quantities, samples=samples, seed=seed,
-                                tolerance=tolerance, isolate=isolate, timeout=timeout,
-                                derivative_samples=derivative_samples, frames=frames)
-    return report_of(comparison, implementation, strict=strict, isolate=isolate, timeout=timeout,
-                     diagnose=diagnose)
+    comparison = run_comparison(chain, implementation, settings=settings)
+    return report_of(comparison, implementation, strict=options.strict, diagnose=diagnose)
 
 
-def report_of(comparison: Comparison, implementation: Any = None, *, strict: bool = False, isolate: bool = False,
-              timeout: float | None = None, diagnose: bool = True) -> Report:
+def loaded_chain(robot: Chain | str | os.PathLike, options: LoadOptions, settings: RunSettings, what: str) -> Chain:
+    """The robot of an entry point: loaded with ``options``, with ``settings.armature``, at least one moving joint."""
+    chain = resolve_robot(robot, options=options)
+    if settings.armature is not None:
+        chain = with_armature(chain, settings.armature)
+    if chain.dof == 0:
+        raise InvalidInputError(f"robot {chain.name!r} has no moving joint: nothing to {what}")
+    return chain
+
+
+def report_of(comparison: Comparison, implementation: Any = None, *, strict: bool = False,
+              diagnose: bool = True) -> Report:
     """The :class:`Report` of a :class:`~.comparison.Comparison` (and, when some quantity fails and ``diagnose``
-    is on, its diagnosis on the values already computed: the implementation is not run again)."""
+    is on, its diagnosis on the values already computed: the implementation is not run again). The settings
+    the report names are the comparison's (:attr:`~.comparison.Comparison.settings`); what the implementation
+    declares, its :attr:`~.comparison.Comparison.declared`."""
     chain, results, notes = comparison.chain, dict(comparison.results), list(comparison.notes)
     notes += [f"reader: {n}" for n in chain.notes]
-    dtype = getattr(implementation, "DTYPE", DEFAULT_DTYPE)
+    dtype = verdict_dtype(comparison)
     results = arbitrate_failing(comparison, precision_verdicts(comparison, results, dtype))
     hint = floating_base_hint(chain)
     if hint:
         notes.append(hint)
     t2 = time.perf_counter()
-    searched, found = None, None
-    failing = any(results[k].status is Status.FAILED for k in NAMES if k in results)   # values: their diagnosis
-    reading = getattr(implementation, "reading_diagnosis", None) if chain.source_format != "urdf" else None
-    if diagnose and failing and reading is not None:   # a peer that reads the file itself: its reading is the cause
-        for k, entries in reading(chain, comparison.values, comparison.inputs, results, comparison.tolerance).items():
-            results[k] = dataclasses.replace(results[k], diagnosis=tuple(entries))
-    elif diagnose and failing and unsupported(chain):
-        notes.append(f"no diagnosis of the failing quantities: {unsupported(chain)}")
-    elif diagnose and failing:
-        found = diagnose_values(chain, comparison.values, comparison.reference, comparison.inputs, results,
-                                comparison.tolerance, implementation=comparison.implementation,
-                                messages=list(comparison.messages), known=known_behaviours(implementation),
-                                dtype=diagnosis_dtype(implementation))
-        for k, entries in found.findings.items():
-            results[k] = dataclasses.replace(results[k], diagnosis=entries)
-        searched = {"states": found.states, **found.search,
-                    "localization": {k: v["sentence"] for k, v in found.localization.items()}, "parts": found.parts}
-    if diagnose and comparison.derivatives.get("reference"):   # by column, term, frame; against its own values
-        for k, entries in derivative_findings(chain, comparison.derivatives, results,
-                                              found.causes if found is not None else {}).items():
-            results[k] = dataclasses.replace(results[k], diagnosis=entries)
+    searched = _diagnosis(comparison, results, notes) if diagnose else None
     t_diag = time.perf_counter() - t2
     return Report(
         robot={"name": chain.name, "source": str(chain.source), "sha256": chain.urdf_sha256,
                "dof": chain.dof, "joint_names": list(chain.joint_names), **_model_description(chain)},
-        settings={"samples": comparison.samples, "seed": comparison.seed, "tolerance": comparison.tolerance,
-                  "strict": bool(strict), "implementation": comparison.implementation,
-                  "quantities": list(comparison.requested), "isolate": bool(isolate),
-                  "timeout": None if timeout is None else float(timeout), **_backend_setting(implementation),
-                  **({} if comparison.derivative_samples is None
-                     else {"derivative_samples": comparison.derivative_samples}),
-                  **({"frames": list(comparison.frames)} if _frame_level(results) else {})},
+        settings=_settings_section(comparison, strict, implementation, results),
         versions={"phasescrew": __version__, "pinocchio": pinocchio_version(), "numpy": np.__version__,
                   "python": platform.python_version()},
         quantities=results,
@@ -176,9 +155,49 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
                      "conditioning": conditioning(comparison, dtype), "vacuous": vacuous_reason(chain, results),
                      "floating_base_hint": hint},
         passed=all(r.passed for r in results.values() if r.status is not Status.SKIPPED),
-        timings={**comparison.timings, "diagnosis": t_diag},
+        timings={**comparison.timings.to_dict(), "diagnosis": t_diag},
         errors=dict(comparison.errors),
     )
+
+
+def _diagnosis(comparison: Comparison, results: dict, notes: list) -> dict | None:
+    """The failing quantities' diagnosis entries written into ``results`` (a peer that reads the file itself: its
+    declared reading, :mod:`phasescrew.diagnosis.file_reading`; else :func:`diagnose_values`), then the
+    derivatives'; returns what was searched (the report's ``diagnostics.diagnosis``), ``None`` when nothing was."""
+    chain, declared = comparison.chain, comparison.declared
+    searched, found = None, None
+    failing = any(results[k].status is Status.FAILED for k in NAMES if k in results)   # values: their diagnosis
+    if failing and declared.reading is not None and chain.source_format != "urdf":
+        for k, entries in reading_findings(declared.reading, chain, comparison.values, comparison.inputs, results,
+                                           comparison.tolerance).items():
+            results[k] = dataclasses.replace(results[k], diagnosis=tuple(entries))
+    elif failing and unsupported(chain):
+        notes.append(f"no diagnosis of the failing quantities: {unsupported(chain)}")
+    elif failing:
+        found = diagnose_values(chain, comparison.values, comparison.reference, comparison.inputs, results,
+                                comparison.tolerance, implementation=comparison.implementation,
+                                messages=list(comparison.messages), known=declared.known_behaviours,
+                                dtype=diagnosis_dtype(comparison))
+        for k, entries in found.findings.items():
+            results[k] = dataclasses.replace(results[k], diagnosis=entries)
+        searched = {"states": found.states, **found.search,
+                    "localization": {k: v["sentence"] for k, v in found.localization.items()}, "parts": found.parts}
+    if comparison.derivatives is not None and comparison.derivatives.reference:   # by column, term, frame
+        for k, entries in derivative_findings(chain, comparison.derivatives, results,
+                                              found.causes if found is not None else {}).items():
+            results[k] = dataclasses.replace(results[k], diagnosis=entries)
+    return searched
+
+
+def _settings_section(comparison: Comparison, strict: bool, implementation: Any, results: dict) -> dict:
+    """The report's ``settings`` (what was run), in the order every report writes them."""
+    s = comparison.settings
+    return {"samples": comparison.samples, "seed": comparison.seed, "tolerance": comparison.tolerance,
+            "strict": bool(strict), "implementation": comparison.implementation,
+            "quantities": list(comparison.requested), "isolate": bool(s.isolate),
+            "timeout": None if s.timeout is None else float(s.timeout), **_backend_setting(implementation, s),
+            **({} if comparison.derivative_samples is None else {"derivative_samples": comparison.derivative_samples}),
+            **({"frames": list(comparison.frames)} if _frame_level(results) else {})}
 
 
 def _frame_level(results: dict) -> bool:
@@ -186,10 +205,10 @@ def _frame_level(results: dict) -> bool:
     return any(BY_NAME[k].per_frame and r.status is not Status.SKIPPED for k, r in results.items())
 
 
-def _backend_setting(implementation) -> dict:
+def _backend_setting(implementation: Any, settings: RunSettings) -> dict:
     """``{"backend": ...}`` when phasescrew's own engine was validated (which of its backends computed)."""
     from .. import engine
-    return {"backend": engine.get_backend()} if implementation is engine else {}
+    return {"backend": settings.backend or engine.get_backend()} if implementation is engine else {}
 
 
 def _model_description(chain: Chain) -> dict:

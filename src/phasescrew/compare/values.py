@@ -3,13 +3,13 @@
 Shared by the in-process run (:func:`.comparison.run_comparison`) and
 the isolated one (:func:`.isolate.isolated_values`, in a child process).
 
-Derivative quantities (the registry's :data:`~phasescrew.reference.quantities.DERIVATIVES`) are
+Derivative quantities (the registry's :data:`~phasescrew.contract.quantities.DERIVATIVES`) are
 computed on the first ``inputs["derivative_states"]`` states when that entry is present (see
 :mod:`.derivative_checks`); phasescrew's engine provides them through its tuple functions
-(``dtau_dq`` is ``inverse_dynamics_derivatives(chain, q, v, a)[0]``, the registry's
-``tuple_function``, bound by :func:`~.protocol.bind`). ``coordinates="q"`` (an implementation that declares
-``derivative_coordinates = "q"``): ``q``-derivatives with ``nq`` columns are mapped to the tangent columns
-through the Jacobian of ``integrate``; undeclared, ``nq`` columns are a named error. A frame-level quantity is
+(each the function of its registry name, ``dtau_dq(chain, q, v, a)``, bound by :func:`~.protocol.bind`). An
+implementation that declares ``derivative_coordinates = "q"`` (:class:`~phasescrew.contract.Declared`):
+``q``-derivatives with ``nq`` columns are mapped to the tangent columns through the Jacobian of
+``integrate``, in process and in a child process alike; undeclared, ``nq`` columns are a named error. A frame-level quantity is
 computed on the frames ``inputs["frames"]`` (default the chain's :attr:`~phasescrew.Chain.default_frames`), one
 call per frame (:func:`~.protocol.bind`).
 
@@ -32,9 +32,9 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..model.record import Chain
 from ..reference import captured_output
-from ..reference.quantities import BY_NAME
+from ..contract.quantities import BY_NAME
 from .derivative_checks import coordinates_error, to_tangent
-from .protocol import ARGUMENTS, call, exception_text
+from .protocol import ARGUMENTS, Bound, call, exception_text
 from ..report.result import QuantityResult, Status
 
 __all__ = ["quantity_value", "ExtraBase"]
@@ -48,8 +48,7 @@ class ExtraBase:
     value: np.ndarray
 
 
-def quantity_value(bound, name: str, chain: Chain, inputs: dict, *, coordinates: str = "tangent",
-                   extended: bool = False):
+def quantity_value(bound: Bound, name: str, chain: Chain, inputs: dict, *, extended: bool = False):
     """One quantity of a bound implementation (:func:`~.protocol.bind`): an array, or a ready result.
 
     ``extended``: a value (not a derivative) shaped for ``nv + 6`` coordinates comes back as :class:`ExtraBase`
@@ -75,7 +74,7 @@ def quantity_value(bound, name: str, chain: Chain, inputs: dict, *, coordinates:
                 value = call(function, tuple(inputs[a][:n] for a in ARGUMENTS[name]), bound.batched)
             except SystemError as exc:
                 raise _CLevel(exc, said) from exc
-        if spec.wrt == "q" and coordinates == "q" and chain.nq != chain.nv and value.shape[-1:] == (chain.nq,):
+        if spec.wrt == "q" and bound.declared.derivative_coordinates == "q" and chain.nq != chain.nv and value.shape[-1:] == (chain.nq,):
             value = to_tangent(name, value, chain, inputs["q"][:n])
         if extended and not spec.is_derivative and value.shape != expected \
                 and value.shape == spec.result_shape(n, chain.dof + 6, len(frames)):

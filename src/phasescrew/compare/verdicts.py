@@ -29,7 +29,7 @@ import numpy as np
 
 from ..model.record import Chain
 from ..reference.arbiter import arbitrate
-from ..reference.precision import SAFETY, agrees_at_precision, machine_epsilon, precision_band
+from ..reference.precision import DEFAULT_DTYPE, SAFETY, agrees_at_precision, machine_epsilon, precision_band
 from ..reference.solve_bounds import SOLVES_M
 from .comparison import Comparison
 from ..report.result import extra_base
@@ -45,15 +45,18 @@ ARBITER_STATES = 3
 LARGE_BOUND = 1.0
 
 
-def diagnosis_dtype(implementation) -> str:
-    """The dtype the diagnosis's ``precision`` hypothesis names: the implementation's declared ``DTYPE``; float64
-    for phasescrew's engine (which computes in float64); float32 for one that declares nothing (computing in single
-    precision is then a hypothesis worth testing: MJX, Newton and Genesis do by default)."""
-    from .. import engine
-    declared = getattr(implementation, "DTYPE", None)
-    if declared is not None:
-        return str(np.dtype(declared))
-    return "float64" if implementation is engine else "float32"
+def verdict_dtype(comparison: Comparison) -> str:
+    """The dtype a comparison's precision verdicts use: the run's ``dtype`` setting, else the implementation's
+    declared ``DTYPE`` (:class:`~phasescrew.contract.Declared`), else float64."""
+    return comparison.settings.dtype or comparison.declared.dtype or DEFAULT_DTYPE
+
+
+def diagnosis_dtype(comparison: Comparison) -> str:
+    """The dtype the diagnosis's ``precision`` hypothesis names: the run's ``dtype`` setting, else the
+    implementation's declared ``DTYPE`` (phasescrew's engine declares float64); float32 for one that declares
+    nothing (computing in single precision is then a hypothesis worth testing: MJX, Newton and Genesis do by
+    default)."""
+    return comparison.settings.dtype or comparison.declared.dtype or "float32"
 
 
 def _solve_verdict(r, err: np.ndarray, coef: np.ndarray | None, conditions, tolerance: float, dtype: str,
@@ -112,10 +115,11 @@ def arbitrate_failing(comparison: Comparison, results: dict) -> dict:
         if name not in SOLVES_M or r.status is not Status.FAILED or r.worst_state is None or extra_base(r):
             continue
         w = r.worst_state
-        deriv = name in comparison.derivatives.get("reference", {})
-        pool_in = comparison.derivatives["inputs"] if deriv else comparison.inputs
-        pool_ref = comparison.derivatives["reference"].get(name) if deriv else comparison.reference.get(name)
-        pool_ours = comparison.derivatives["values"].get(name) if deriv else comparison.values.get(name)
+        d = comparison.derivatives
+        deriv = d is not None and name in d.reference
+        pool_in = d.inputs if d is not None and deriv else comparison.inputs
+        pool_ref = d.reference.get(name) if d is not None and deriv else comparison.reference.get(name)
+        pool_ours = d.values.get(name) if d is not None and deriv else comparison.values.get(name)
         err = np.asarray(comparison.errors.get(name, []), dtype=float)
         picks = [int(w.index)]
         if isinstance(pool_ours, np.ndarray) and pool_ref is not None and err.size:

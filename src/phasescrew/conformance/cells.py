@@ -34,6 +34,7 @@ A robot that Pinocchio itself refuses has every row ``error`` saying so
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import importlib
 import platform
 from dataclasses import dataclass
@@ -45,18 +46,21 @@ from .._io import jsonable
 from .._version import __version__
 from ..errors import ImplementationError, PinocchioError
 from ..compare.comparison import run_comparison
-from ..compare.protocol import ARGUMENTS, implementation_label, provided
+from ..compare.protocol import ARGUMENTS, Declared, implementation_label, provided
+from ..compare.settings import RunSettings
+from ..model.options import LoadOptions
 from ..report.render import report_texts
 from ..compare.validate import DEFAULT_ROBOTS as VALIDATE_ROBOTS
 from ..compare.validate import report_of
 from ..peers import LEARNING_PEERS, MJCF_PEERS, PEERS, PeerUnsupported, module_name
 from ..reference import captured_output
 from ..reference.metrics import ERROR_MEASURE
-from ..reference.quantities import ALL_NAMES, BY_NAME, FRAME_QUANTITIES
+from ..contract.quantities import ALL_NAMES, BY_NAME, FRAME_QUANTITIES
 from ..reference.pinocchio import pinocchio_version
 
 __all__ = ["ENGINE", "DEFAULT_ROBOTS", "DEFAULT_SAMPLES", "DEFAULT_TIMEOUT", "SCHEMA", "PeerInfo", "PeerRefused",
-           "Guarded", "peer_info", "cell", "rows_of", "document", "model_settings", "base_model", "known_peers"]
+           "Guarded", "peer_info", "cell", "rows_of", "document", "model_settings", "document_settings", "base_model",
+           "known_peers"]
 
 SCHEMA = schemas.CONFORMANCE
 
@@ -117,17 +121,20 @@ class Guarded:
     :class:`PeerRefused` with the peer's message, so that each quantity
     is reported as ``error``. Everything else is the adapter's own:
     its quantity functions (the protocol of :mod:`phasescrew.compare.protocol`),
-    ``batched`` and its label (:attr:`label`, the adapter module's name).
+    its declarations (:attr:`DECLARED`: the adapter's :class:`~phasescrew.contract.Declared`, read once, with
+    this ``prepare``) and its label (:attr:`label`, the adapter module's name).
     """
 
     def __init__(self, adapter) -> None:
         self.adapter = adapter
         self.label = implementation_label(adapter)
-        self.batched = getattr(adapter, "batched", True)
+        declared = Declared.of(adapter)
+        self.DECLARED = dataclasses.replace(declared, prepare=self.prepare)
+        self.batched = declared.batched
         self.quantities = provided(adapter)
 
     def prepare(self, chain):
-        formats = getattr(self.adapter, "formats", ("urdf",))
+        formats = self.DECLARED.formats
         if chain.source_format not in formats:
             raise PeerUnsupported(f"the {self.label} adapter reads {' and '.join(f.upper() for f in formats)} "
                                   f"files; robot {chain.name!r} is read from {chain.source_format.upper()}")
@@ -138,13 +145,7 @@ class Guarded:
         except Exception as exc:  # noqa: BLE001 - the peer's refusal is what the matrix reports
             return PeerRefused(f"prepare(chain) raised {' '.join(f'{type(exc).__name__}: {exc}'.split())}")
 
-    #: What an adapter declares about how it computes (read by the harness), passed through unchanged.
-    DECLARATIONS = ("derivative_method", "derivative_step", "derivative_scheme", "derivative_coordinates", "DTYPE",
-                    "formats", "reading_diagnosis")
-
     def __getattr__(self, name: str):
-        if name in Guarded.DECLARATIONS and "adapter" in self.__dict__:
-            return getattr(self.adapter, name)
         offered = self.__dict__.get("quantities", ())
         # a quantity the adapter offers, or the function a frame-level one is computed by (frame_jacobian, ...)
         if not (name in ALL_NAMES and name in offered or name in _FRAME_FUNCTIONS and "adapter" in self.__dict__
@@ -168,10 +169,19 @@ def _implementation(info_module: str | None):
 
 
 def model_settings(floating_base: bool = False, mimic: bool = False, armature: str = "zero") -> dict:
-    """The loader options of a run, as ``settings`` entries (passed on to :func:`phasescrew.validate`);
-    ``armature`` only when it is the model's (the documents of earlier runs have no such entry)."""
+    """The loader options of a run, as the document's ``settings`` entries; ``armature`` only when it is the
+    model's (the documents of earlier runs have no such entry)."""
     return {"floating_base": bool(floating_base), "mimic": bool(mimic),
             **({"armature": armature} if armature != "zero" else {})}
+
+
+def document_settings(settings: RunSettings, options: LoadOptions) -> dict:
+    """The document's ``settings`` of a matrix run with ``settings`` and ``options`` (the robots, sources and peers
+    are added by :func:`phasescrew.conformance.run_matrix`)."""
+    return {"samples": settings.samples, "seed": settings.seed, "tolerance": settings.tolerance,
+            "isolate": settings.isolate, "timeout": settings.timeout,
+            **model_settings(options.floating_base, options.mimic, settings.armature or "zero"),
+            **({"frames": list(settings.frames)} if settings.frames is not None else {})}
 
 
 def base_model(settings: dict) -> str:
@@ -181,34 +191,27 @@ def base_model(settings: dict) -> str:
         (", the model's armature" if settings.get("armature") == "model" else "")
 
 
-def cell(peer: str, module: str | None, chain, stem: str, settings: dict) -> dict:
+def cell(peer: str, module: str | None, chain, stem: str, settings: RunSettings,
+         options: LoadOptions | None = None) -> dict:
     """One implementation on one robot: ``{"report", "texts", "error", "offered"}`` (runs in a worker).
 
-    ``settings``: ``samples``, ``seed``, ``tolerance``, ``isolate``,
-    ``timeout`` and the loader's ``floating_base`` and ``mimic``
-    (:func:`model_settings`) for :func:`phasescrew.validate`; ``chain`` is
-    the robot as loaded with them (a Chain, or a name or path that validate
-    loads with them). ``texts`` is the rendered
+    ``settings``: the run's :class:`~phasescrew.compare.RunSettings` (the same for every cell: samples, seed,
+    tolerance, isolation and time limit, armature, frames); ``chain`` is the robot as loaded with ``options``
+    (a Chain, or a name or path loaded with them here). ``texts`` is the rendered
     report set (``json``, ``md``, ``html``); ``error`` is set (and ``report``
     is ``None``) when there is nothing to compare with (Pinocchio refuses
     the robot).
     """
-    from ..model.record import with_armature
-    from ..model.registry import resolve_robot
+    from ..compare.validate import loaded_chain
     impl = _implementation(module)
     offered = provided(impl)
     label = impl.label if isinstance(impl, Guarded) else None
-    isolate, timeout = bool(settings.get("isolate")), settings.get("timeout")
-    quiet = contextlib.nullcontext() if isolate else captured_output()   # isolated: the child's output is captured
+    quiet = contextlib.nullcontext() if settings.isolate else captured_output()   # isolated: the child's is captured
     try:
         with warnings_ignored(), quiet:
-            chain = with_armature(resolve_robot(chain, floating_base=bool(settings.get("floating_base")),
-                                                mimic=bool(settings.get("mimic"))), settings.get("armature", "zero"))
-            comparison = run_comparison(chain, impl, samples=int(settings["samples"]), seed=int(settings["seed"]),
-                                        tolerance=float(settings["tolerance"]), isolate=isolate,
-                                        timeout=timeout if isolate else None, label=label,
-                                        frames=settings.get("frames"))
-            report = report_of(comparison, impl, isolate=isolate, timeout=timeout if isolate else None)
+            chain = loaded_chain(chain, LoadOptions.of(options), settings, "validate")
+            comparison = run_comparison(chain, impl, settings=settings, label=label)
+            report = report_of(comparison, impl)
     except (PinocchioError, ImplementationError) as exc:
         return {"report": None, "texts": None, "error": " ".join(str(exc).split()), "offered": offered}
     return {"report": report, "texts": report_texts(report), "error": None, "offered": offered}

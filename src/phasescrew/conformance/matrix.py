@@ -15,17 +15,20 @@ from __future__ import annotations
 import contextlib
 import os
 import tempfile
-from dataclasses import dataclass
 from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
 
 from .._proc.jobs import run_jobs
 from ..engine import prepare_to_fork
 from ..errors import InvalidInputError
 from ..compare.frame_set import checked_frames
+from ..compare.settings import RunSettings, run_settings
 from ..compare.validate import load_robot_spec, report_stems
+from ..model.options import LoadOptions
 from ..peers import LEARNING_PEERS, MJCF_PEERS, PEERS
-from .cells import (DEFAULT_ROBOTS, DEFAULT_SAMPLES, DEFAULT_TIMEOUT, ENGINE, PeerInfo, cell, document, known_peers,
-                    model_settings, peer_info, rows_of)
+from .cells import (DEFAULT_ROBOTS, DEFAULT_SAMPLES, DEFAULT_TIMEOUT, ENGINE, PeerInfo, cell, document,
+                    document_settings, known_peers, peer_info, rows_of)
 
 __all__ = ["run", "run_matrix", "Matrix", "Cell", "selected_peers", "scratch_folder"]
 
@@ -82,36 +85,35 @@ def scratch_folder():
             os.chdir(here)
 
 
-def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: int = 0, tolerance: float = 1e-9,
-               isolate: bool = True, timeout: float | None = None, floating_base: bool = False, mimic: bool = False,
-               armature: str = "zero", jobs: int = 1, dask: str | None = None, dask_timeout: float | None = None,
-               frames=None,
+def run_matrix(robots=(), *, peers="all", settings: RunSettings | None = None, options: LoadOptions | None = None,
+               jobs: int = 1, dask: str | None = None, dask_timeout: float | None = None,
                on_peer: Callable[[PeerInfo], None] | None = None,
-               on_cells: Callable[[int], None] | None = None, on_cell: Callable[[Cell], None] | None = None) -> Matrix:
+               on_cells: Callable[[int], None] | None = None, on_cell: Callable[[Cell], None] | None = None,
+               **keywords: Any) -> Matrix:
     """Every implementation of ``peers`` (and phasescrew's engine) against Pinocchio on every robot of ``robots``.
 
     ``robots``: names or URDF paths (default :data:`.cells.DEFAULT_ROBOTS`),
-    loaded with ``floating_base``/``mimic`` (bad input raises before any
-    work). ``peers``: ``"all"``, names, or a comma-separated string.
-    ``isolate`` (default on): each cell's implementation in a child process,
-    ``timeout`` seconds per cell (default :data:`.cells.DEFAULT_TIMEOUT`).
+    loaded with ``options`` (:class:`~phasescrew.model.LoadOptions`: ``floating_base``, ``mimic``,
+    ``package_paths``, ``xacro_args``, ...; bad input raises before any work). ``peers``: ``"all"``, names, or a
+    comma-separated string. ``settings``: the :class:`~phasescrew.compare.RunSettings` of every cell (default
+    :data:`.cells.DEFAULT_SAMPLES` states, isolated, :data:`.cells.DEFAULT_TIMEOUT` seconds per cell, the zero
+    armature); the keywords of either build or amend them. ``isolate`` (default on): each cell's implementation
+    in a child process, ``timeout`` seconds per cell. ``frames``: the frames of the frame-level quantities on
+    every robot (link names; default each robot's root link and leaf links).
     ``jobs``/``dask``: where the cells run (``dask_timeout``: seconds to reach the scheduler and a first
     worker, :func:`phasescrew._proc.jobs.run_jobs`). Callbacks: ``on_peer`` with each
     imported peer, ``on_cells`` with the number of cells before they start,
     ``on_cell`` with each finished cell (in completion order), e.g. to write
-    its report set or advance a progress bar. ``frames``: the frames of the frame-level quantities on every
-    robot (link names; default each robot's root link and leaf links).
+    its report set or advance a progress bar.
     """
     names = selected_peers(peers)
-    if timeout is not None and not isolate:
-        raise InvalidInputError("--timeout needs the implementations isolated (drop --no-isolate)")
-    timeout = (timeout or DEFAULT_TIMEOUT) if isolate else None
+    settings, options = _matrix_settings(settings, options, keywords)
     specs = [str(r) for r in robots] or list(DEFAULT_ROBOTS)
-    chains = [load_robot_spec(spec, False, floating_base, mimic, armature=armature) for spec in specs]   # bad input: raise first
-    if frames is not None:
+    chains = [load_robot_spec(spec, options=options, armature=settings.armature or "zero")
+              for spec in specs]                                                        # bad input: raise first
+    if settings.frames is not None:
         for chain in chains:
-            checked_frames(chain, frames)                                               # an unknown frame: raise
-        frames = list(frames)
+            checked_frames(chain, settings.frames)                                      # an unknown frame: raise
     stems = report_stems(specs)
     with scratch_folder():
         infos = []
@@ -119,15 +121,12 @@ def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: 
             infos.append(peer_info(name))
             if on_peer is not None:
                 on_peer(infos[-1])
-        settings = {"samples": int(samples), "seed": int(seed), "tolerance": float(tolerance), "isolate": bool(isolate),
-                    "timeout": timeout, **model_settings(floating_base, mimic, armature),
-                    **({"frames": list(frames)} if frames is not None else {})}
         tasks = [(p.name, p.module, chain, stem, settings) for p in infos if p.available
                  for chain, stem in zip(chains, stems)]
         outcomes: list = [None] * len(tasks)
         if on_cells is not None:
             on_cells(len(tasks))
-        if isolate or jobs > 1:
+        if settings.isolate or jobs > 1:
             import matplotlib.figure  # noqa: F401 - imported once here, inherited by forked children
         if jobs > 1 and not dask and len(tasks) > 1:
             prepare_to_fork()                                # the kernels, loaded once here for every worker
@@ -146,14 +145,29 @@ def run_matrix(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: 
         if outcome["report"] is not None:
             timings.setdefault(peer, {})[stem] = float(outcome["report"].timings["implementation"])
             reports.setdefault(peer, {})[stem] = stem
-    doc = document(dict(settings, robots=stems, sources=specs, peers=[ENGINE] + names), infos, rows, timings,
-                   reports)
+    doc = document(dict(document_settings(settings, options), robots=stems, sources=specs, peers=[ENGINE] + names),
+                   infos, rows, timings, reports)
     return Matrix(doc, tuple(infos), tuple(Cell(t[0], t[3], o) for t, o in zip(tasks, outcomes)))
 
 
-def run(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: int = 0, tolerance: float = 1e-9,
-        isolate: bool = True, timeout: float | None = None, floating_base: bool = False, mimic: bool = False,
-        armature: str = "zero", jobs: int = 1, dask: str | None = None) -> dict:
+def _matrix_settings(settings: RunSettings | None, options: LoadOptions | None,
+                     keywords: dict) -> tuple[RunSettings, LoadOptions]:
+    """The matrix's settings: :data:`.cells.DEFAULT_SAMPLES` states, isolated, :data:`.cells.DEFAULT_TIMEOUT` s per
+    cell and the zero armature unless said otherwise; a time limit needs isolation."""
+    isolate = keywords.get("isolate", settings.isolate if settings is not None else True)
+    if keywords.get("timeout") is not None and not isolate:
+        raise InvalidInputError("--timeout needs the implementations isolated (drop --no-isolate)")
+    defaults = {"samples": DEFAULT_SAMPLES, "isolate": True, "armature": "zero"}
+    settings, options = run_settings(settings, options, keywords, defaults=defaults)
+    if settings.isolate and settings.timeout is None:
+        settings = settings.replaced(timeout=DEFAULT_TIMEOUT)
+    elif not settings.isolate and settings.timeout is not None:
+        settings = settings.replaced(timeout=None)
+    return settings, options
+
+
+def run(robots=(), *, peers="all", settings: RunSettings | None = None, options: LoadOptions | None = None,
+        jobs: int = 1, dask: str | None = None, **keywords: Any) -> dict:
     """The conformance matrix's document (schema ``phasescrew.conformance/1``, what ``conformance.json`` holds).
 
     The arguments are :func:`run_matrix`'s; nothing is written. Example::
@@ -161,6 +175,5 @@ def run(robots=(), *, peers="all", samples: int = DEFAULT_SAMPLES, seed: int = 0
         doc = phasescrew.conformance.run(["ur5"], peers=["mujoco"], samples=10)
         [(r["peer"], r["quantity"], r["status"]) for r in doc["rows"]]
     """
-    return run_matrix(robots, peers=peers, samples=samples, seed=seed, tolerance=tolerance, isolate=isolate,
-                      timeout=timeout, floating_base=floating_base, mimic=mimic, armature=armature, jobs=jobs,
-                      dask=dask).document
+    return run_matrix(robots, peers=peers, settings=settings, options=options, jobs=jobs, dask=dask,
+                      **keywords).document

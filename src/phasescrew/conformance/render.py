@@ -26,7 +26,7 @@ import html
 import math
 
 from ..report.shown import cause_label
-from ..reference.quantities import ALL_NAMES as QUANTITIES     # the values, then the derivatives
+from ..contract.quantities import ALL_NAMES as QUANTITIES     # the values, then the derivatives
 
 __all__ = ["SHORT", "INDEX_PAGE", "REPORTS_PAGE", "report_page", "cell_summary", "to_json", "to_markdown", "to_html",
            "LOG_RANGE"]

@@ -146,22 +146,18 @@ class CorpusResult:
 
 
 def _one(implementation, e: Entry, tolerance: float, isolate: bool, timeout) -> CorpusResult:
+    """One entry: the implementation's values at the frozen states (one :class:`~phasescrew.compare.sources.ValueSource`,
+    in process or isolated, as every comparison gets them) against the frozen ones."""
+    from ..compare.sources import value_source
+    from ..compare.tally import compare_values
     from ..errors import ImplementationError
-    from ..compare.comparison import compare_values
     from ..report.result import QuantityResult
-    from ..compare.protocol import bind
-    from ..compare.values import quantity_value
     doc = frozen(e)
     chain = _chain(urdf_text(e))
     st = doc["states"]
     inputs = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": np.zeros_like(st["v"]), "p": np.zeros_like(st["v"])}
     try:
-        if isolate:
-            from ..compare.isolate import isolated_values
-            ours = isolated_values(implementation, chain, list(QUANTITIES), inputs, timeout=timeout, printed=[])
-        else:
-            bound = bind(implementation, chain)
-            ours = {k: quantity_value(bound, k, chain, inputs) for k in QUANTITIES}
+        ours = value_source(implementation, chain, isolate=isolate, timeout=timeout).values(list(QUANTITIES), inputs)
     except ImplementationError as exc:
         return CorpusResult(e.name, "error", {}, " ".join(str(exc).split()))
     mass_scale = float(np.max(np.abs(doc["values"]["mass_matrix"])))

@@ -43,7 +43,7 @@ import numpy as np
 
 from .._text import sci
 from ..reference.precision import SOLVES_M, precision_band, solve_weight
-from ..reference.quantities import NAMES
+from ..contract.quantities import NAMES
 from ..report.result import extra_base
 from ..report.result import Status
 from .catalogue import HYPOTHESES, UNEXPLAINED

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from collections.abc import Callable
 
-from ..reference.quantities import HAMILTONIAN, NAMES
+from ..contract.quantities import HAMILTONIAN, NAMES
 from . import engine_defaults as conventions, frame_readings, importers, readings, repairs
 from .candidate import Candidate, combine
 from .readings import STANDARD_GRAVITY

@@ -31,13 +31,13 @@ its prediction, in the registry's error measure and denominator) is within the t
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
 
 from ..model.record import Chain
-from ..reference.quantities import BY_NAME
+from ..contract.quantities import BY_NAME
+from .computed import DerivativeRun, OwnValues
 from .derivative_models import (DIFFERENCE_PRECISION, Cause, DerivativeModel, base_order, forward_differences,
                                 free_root, residual, term_split, world_frame)
 
@@ -65,17 +65,6 @@ DERIVATIVE_HYPOTHESES = MappingProxyType({
 })
 _STATES = 3          # states of the worst errors on which the step estimate differences
 _RANK = {"propagated": 2, "follows_own_values": 3, "not_own_derivative": 4}
-
-
-@dataclass(frozen=True)
-class OwnValues:
-    """The differences of the implementation's own ``value`` along the derivative's argument
-    (:mod:`phasescrew.compare.own_values`): ``array`` like the derivative, ``estimate`` their error
-    estimate relative to the derivative's scale."""
-
-    value: str
-    array: np.ndarray
-    estimate: float = 0.0
 
 
 def coordinate_names(chain: Chain) -> list[str]:
@@ -312,18 +301,18 @@ def _cause_for(name: str, causes: dict, results: dict) -> Cause | None:
     return max(causes.values(), key=lambda c: len(c.explains), default=None)
 
 
-def derivative_findings(chain: Chain, derivatives: dict, results: dict, causes: dict | None = None) -> dict:
+def derivative_findings(chain: Chain, derivatives: DerivativeRun | None, results: dict,
+                        causes: dict | None = None) -> dict:
     """Failing derivative quantity -> its entries (:func:`diagnose_derivative`), from a comparison's
-    ``derivatives`` (``inputs``, ``values``, ``reference`` and ``own``, the differences of the implementation's
-    own values) and ``results``; ``causes``: the value diagnosis' causes (:attr:`.api.Diagnosis.causes`)."""
-    failing = [k for k in derivatives.get("reference", {}) if k in results and results[k].status.value == "failed"]
+    ``derivatives`` (:class:`~.computed.DerivativeRun`; ``None``: none compared) and ``results``; ``causes``: the
+    value diagnosis' causes (:attr:`.api.Diagnosis.causes`)."""
+    if derivatives is None:
+        return {}
+    failing = [k for k in derivatives.reference if k in results and results[k].status.value == "failed"]
     out = {}
-    own = derivatives.get("own", {})
     for k in failing:
-        o = own.get(k)
         out[k] = diagnose_derivative(
-            chain, k, derivatives["values"][k], derivatives["reference"][k], derivatives["inputs"], results[k].scale,
+            chain, k, derivatives.values[k], derivatives.reference[k], derivatives.inputs, results[k].scale,
             results[k].tolerance if results[k].tolerance is not None else 0.0, value_results=results,
-            cause=_cause_for(k, causes or {}, results),
-            own=None if o is None else OwnValues(o["value"], o["array"], o["estimate"]))
+            cause=_cause_for(k, causes or {}, results), own=derivatives.own.get(k))
     return out

@@ -10,7 +10,7 @@ taken otherwise.
 * :class:`Cause`: the value diagnosis' explanation of a failing value (a candidate of the catalogue), which
   the derivative diagnosis applies to the derivative reference (``propagated``);
 * the free base's coordinates taken another way, on chosen axes of a derivative (:func:`base_order`,
-  :func:`world_frame`): each axis transforms by its kind (:data:`~phasescrew.reference.quantities.AXIS_KINDS`);
+  :func:`world_frame`): each axis transforms by its kind (:data:`~phasescrew.contract.quantities.AXIS_KINDS`);
 * :func:`term_split` (the static, ``dM/dq . a`` and velocity terms of ``dtau_dq``, and of ``dFD_dq`` through
   ``-M^-1``) and :func:`forward_differences` (the differences an undeclared finite-difference implementation
   takes).
@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.record import Chain
-from ..reference.quantities import BY_NAME
+from ..contract.quantities import BY_NAME
 from ..reference.differences import differenced, differentiated, perturbed
 from .predict import ReferencePredictor
 

@@ -37,7 +37,7 @@ import numpy as np
 from ..errors import URDFWarning
 from ..model.load import load_urdf
 from ..reference.pinocchio import PinocchioReference
-from ..reference.quantities import HAMILTONIAN
+from ..contract.quantities import HAMILTONIAN
 from .._text import quoted
 from .candidate import Candidate
 from .predict import free_coordinates, single_joints

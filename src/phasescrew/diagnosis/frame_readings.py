@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..reference.quantities import BY_NAME, FRAME_QUANTITIES
+from ..contract.quantities import BY_NAME, FRAME_QUANTITIES
 from .candidate import Candidate
 from .transforms import base_rotation
 

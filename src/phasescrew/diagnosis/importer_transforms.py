@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..reference.pinocchio import PinocchioReference
-from ..reference.quantities import BY_NAME, STATE_ARRAYS
+from ..contract.quantities import BY_NAME, STATE_ARRAYS
 from .predict import coordinate_index, dof_axes
 
 __all__ = ["CoordinateScale", "Frozen", "SameProduct", "CoriolisScale"]

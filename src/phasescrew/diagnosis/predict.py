@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..reference.pinocchio import PinocchioReference
-from ..reference.quantities import BY_NAME, HAMILTONIAN, STATE_ARRAYS
+from ..contract.quantities import BY_NAME, HAMILTONIAN, STATE_ARRAYS
 
 __all__ = ["ReferencePredictor", "Coordinates", "Armature", "EnergyOffset", "dof_axes", "map_joints",
            "coordinate_joints", "single_joints", "free_coordinates", "coordinate_index"]

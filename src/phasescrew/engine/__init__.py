@@ -53,6 +53,7 @@ from .numpy import kinematics as _kinematics
 from .numpy import CHUNK_BYTES
 from .backend import BACKENDS, get_backend, set_backend, use_backend, dispatching, numpy_only, prepare_to_fork
 from .compiled import num_threads, set_num_threads
+from .derivative_quantities import DERIVATIVE_BUNDLES, derivative_quantities
 from .numpy.frames import CLASSICAL, LOCAL, LOCAL_WORLD_ALIGNED, SPATIAL, WORLD, AccelerationKind, ReferenceFrame
 
 # The public functions: the numpy engine's, dispatched to the selected backend (see .backend).
@@ -94,6 +95,16 @@ centroidal_momentum_matrix = dispatching(_centroidal.centroidal_momentum_matrix)
 centroidal_momentum = dispatching(_centroidal.centroidal_momentum)
 centroidal_momentum_rate = dispatching(_centroidal.centroidal_momentum_rate)
 centroidal_derivatives = dispatching(_centroidal.centroidal_derivatives)
+# The registry's derivative quantities under their own names (dtau_dq is inverse_dynamics_derivatives(...)[0], ...).
+_BUNDLED = derivative_quantities({f.__name__: f for f in (
+    inverse_dynamics_derivatives, gravity_torque_derivative, mass_matrix_derivative, forward_dynamics_derivatives,
+    momentum_rate_derivatives, centroidal_derivatives)})
+dtau_dq, dtau_dv, dg_dq, dM_dq = _BUNDLED["dtau_dq"], _BUNDLED["dtau_dv"], _BUNDLED["dg_dq"], _BUNDLED["dM_dq"]
+dFD_dq, dFD_dv, M_inv = _BUNDLED["dFD_dq"], _BUNDLED["dFD_dv"], _BUNDLED["M_inv"]
+dpdot_dq, dpdot_dp = _BUNDLED["dpdot_dq"], _BUNDLED["dpdot_dp"]
+dh_dq, dhdot_dq, dhdot_dv, dhdot_da = _BUNDLED["dh_dq"], _BUNDLED["dhdot_dq"], _BUNDLED["dhdot_dv"], _BUNDLED["dhdot_da"]
+#: The precision the engine computes in (its declaration as an implementation, :class:`phasescrew.contract.Declared`).
+DTYPE = "float64"
 #: The frame functions take a list of frame names too (the implementation protocol then calls them once per quantity).
 frame_lists = True
 link_poses = numpy_only(_kinematics.link_poses)
@@ -110,7 +121,8 @@ __all__ = [
     "forward_dynamics_derivatives", "momentum_rate_derivatives", "phase_flow_jacobian",
     "frame_poses", "frame_velocity", "frame_jacobian", "frame_jacobian_dot_v", "frame_acceleration",
     "center_of_mass", "com_jacobian", "centroidal_momentum_matrix", "centroidal_momentum", "centroidal_momentum_rate",
-    "centroidal_derivatives", "ReferenceFrame", "AccelerationKind", "LOCAL", "WORLD", "LOCAL_WORLD_ALIGNED",
+    "centroidal_derivatives", "dtau_dq", "dtau_dv", "dg_dq", "dM_dq", "dFD_dq", "dFD_dv", "M_inv", "dpdot_dq",
+    "dpdot_dp", "dh_dq", "dhdot_dq", "dhdot_dv", "dhdot_da", "DERIVATIVE_BUNDLES", "DTYPE", "ReferenceFrame", "AccelerationKind", "LOCAL", "WORLD", "LOCAL_WORLD_ALIGNED",
     "SPATIAL", "CLASSICAL",
     "CHUNK_BYTES", "BACKENDS", "get_backend", "set_backend", "use_backend", "num_threads", "set_num_threads",
     "prepare_to_fork",

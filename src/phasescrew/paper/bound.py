@@ -36,7 +36,7 @@ from ..model.load import load_urdf
 from ..model.random_urdf import NumpyDraw, random_urdf
 from ..reference.metrics import draw_states, natural_floor, relative_errors
 from ..reference.pinocchio import PinocchioReference
-from ..reference.quantities import select
+from ..contract.quantities import select
 
 __all__ = ["N_VALUES", "QUANTITIES", "random_serial_urdf", "fit_power_law", "measure", "run_bound"]
 

@@ -19,7 +19,8 @@ Coordinates
     peer's reading: every row ``error``), naming the bodies.
 
 How its reading differs
-    (:func:`reading_differences`, and the diagnosis of a failing row, :func:`reading_diagnosis`.)
+    (:func:`reading_differences`; the diagnosis of a failing row evaluates the reference on :func:`reading`, the
+    declared ``READING`` hook: :mod:`phasescrew.diagnosis.file_reading`.)
     Pinocchio's model places each moving body's joint frame (at the file's pose) where MuJoCo places the body,
     or elsewhere (a body whose joints have a ``pos``: at that ``pos``, named so). Pinocchio's model gives each
     of our moving bodies a mass; where it is not MuJoCo's, the choices of
@@ -41,6 +42,7 @@ import numpy as np
 
 from ..model.mjcf_build import read_compiled, to_links
 from ..model.mjcf_inertia import ReadingVariant
+from ..contract import FileReading
 from ..model.build import build_chain
 from ._common import PeerUnsupported, as_states, per_state, require
 
@@ -52,7 +54,7 @@ MASS_RTOL = 1e-9
 
 __all__ = ["PEER", "batched", "formats", "peer_version", "prepare", "PinocchioMjcfState", "mass_matrix",
            "gravity_torque", "bias_force", "inverse_dynamics", "forward_dynamics", "kinetic_energy",
-           "potential_energy", "space_jacobian", "reading_differences", "reading_diagnosis"]
+           "potential_energy", "space_jacobian", "reading_differences", "reading", "READING"]
 
 _PHRASES = {"settotalmass": "the compiler's settotalmass is ignored (the masses are not scaled)",
             "class_geom_mass": "a geom mass set by a default class is lost (its density, 1000 by default, counts)",
@@ -344,35 +346,18 @@ def _placements(state: PinocchioMjcfState) -> list[str]:
     return out
 
 
-def reading_diagnosis(chain, values: dict, inputs: dict, results: dict, tolerance: float) -> dict[str, list[dict]]:
-    """The diagnosis entries of the failing quantities of a ``pinocchio-mjcf`` cell (module docstring).
-
-    ``values``: quantity -> Pinocchio-mjcf's values at ``inputs`` (the comparison's); ``results``: quantity ->
-    its result (its ``scale`` is the error measure's denominator). Returns quantity -> entries in the
-    diagnosis's format (``hypothesis``, ``target``, ``residual_max_rel_error``, ``explains``, ``closest``,
-    ``evidence``).
-    """
-    from ..reference import PinocchioReference
+def reading(chain) -> FileReading:
+    """Pinocchio's own reading of the chain's MJCF file (the ``READING`` hook, :class:`~phasescrew.contract.Declared`):
+    the chain with each moving body's inertia as Pinocchio's model has it, how its reading differs
+    (:func:`reading_differences`) and the reading choices that reproduce it. The diagnosis evaluates the reference
+    on it (:mod:`phasescrew.diagnosis.file_reading`)."""
     state = PinocchioMjcfState(chain)
     lines, causes = reading_differences(state)
-    variant = _pinocchio_bodies(state)
-    ref = PinocchioReference(variant)
-    failing = [k for k, r in results.items() if getattr(r.status, "value", r.status) == "failed" and k in values]
-    args = {k: inputs[k] for k in ("q", "v", "a", "tau") if k in inputs}
-    got = ref.evaluate(args["q"], args.get("v"), args.get("a"), args.get("tau"), p=inputs.get("p"),
-                       quantities=failing) if failing else {}
-    out = {}
-    for k in failing:
-        mine, theirs = np.asarray(values[k], float), np.asarray(got[k], float)
-        scale = float(results[k].scale) if results[k].scale else max(float(np.max(np.abs(theirs))), 1e-300)
-        r = float(np.max(np.abs(mine - theirs))) / scale
-        explains = r <= tolerance
-        text = ("explains: " if explains else "closest, does not explain: ") + \
-            f"Pinocchio's algorithms on its own reading of the bodies leave {r:.1e}; " + "; ".join(lines)
-        out[k] = [{"hypothesis": "mjcf_reading", "target": list(causes) if causes else None,
-                   "residual_max_rel_error": r, "explains": bool(explains), "closest": not explains,
-                   "evidence": text}]
-    return out
+    return FileReading(_pinocchio_bodies(state), tuple(lines), tuple(causes or ()))
+
+
+#: The declared hook: the diagnosis of a failing row evaluates the reference on Pinocchio's own reading.
+READING = reading
 
 
 def _pinocchio_bodies(state: PinocchioMjcfState):

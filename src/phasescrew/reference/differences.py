@@ -16,7 +16,7 @@ import numpy as np
 from ..engine import integrate
 from ..model.record import Chain
 from .pinocchio_derivatives import richardson
-from .quantities import BY_NAME, STATE_ARRAYS
+from ..contract.quantities import BY_NAME, STATE_ARRAYS
 
 __all__ = ["differenced", "perturbed", "differentiated", "H0", "LEVELS"]
 

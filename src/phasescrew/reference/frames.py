@@ -1,6 +1,6 @@
 """Pinocchio's frames and centroidal momentum in phasescrew's conventions, for :meth:`PinocchioReference.evaluate`.
 
-The frame-level quantities of the registry (:data:`~phasescrew.reference.quantities.FRAME_QUANTITIES`) come, per
+The frame-level quantities of the registry (:data:`~phasescrew.contract.quantities.FRAME_QUANTITIES`) come, per
 state and frame, from
 
 * ``frame_poses``: ``framesForwardKinematics`` (``data.oMf[f].homogeneous``);
@@ -10,7 +10,7 @@ state and frame, from
 * ``frame_jacobian_dot_v_*``: ``computeJointJacobiansTimeVariation(q, v)`` then ``getFrameJacobianTimeVariation``
   times ``v``;
 
-and the centroidal ones (:data:`~phasescrew.reference.quantities.CENTROIDAL`, the derivatives ``dh_dq`` ..
+and the centroidal ones (:data:`~phasescrew.contract.quantities.CENTROIDAL`, the derivatives ``dh_dq`` ..
 ``dhdot_da``) from ``centerOfMass``, ``jacobianCenterOfMass``, ``ccrba`` (``data.Ag``), ``computeCentroidalMomentum``
 (``data.hg``), ``computeCentroidalMomentumTimeVariation`` (``data.dhg``) and
 ``computeCentroidalDynamicsDerivatives``; ``dccrba`` (``data.dAg``) gives the extra ``centroidal_momentum_matrix_dot``.
@@ -34,7 +34,7 @@ import numpy as np
 
 from ..errors import PinocchioError
 from .conventions import SWAP
-from .quantities import BY_NAME, CENTROIDAL_NAMES, FRAME_NAMES
+from ..contract.quantities import BY_NAME, CENTROIDAL_NAMES, FRAME_NAMES
 
 __all__ = ["frame_level_values", "FRAME_EXTRAS", "frame_ids"]
 

@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.record import MULTI_DOF_JOINT_TYPES, QUATERNION_OFFSET
-from .quantities import BY_NAME, QUANTITIES
+from ..contract.quantities import BY_NAME, QUANTITIES
 
 __all__ = ["draw_states", "relative_errors", "summarize", "natural_floor", "ERROR_MEASURE", "DERIVATIVE_MEASURE"]
 

@@ -36,7 +36,7 @@ from .conventions import SWAP, Conventions
 from .pinocchio_derivatives import derivative_values
 from .frames import FRAME_EXTRAS, frame_level_values
 from .pinocchio_model import import_pinocchio, pinocchio_version, reference_model
-from .quantities import ARGUMENTS, CENTROIDAL_NAMES, DERIVATIVE_NAMES, FRAME_NAMES, NAMES
+from ..contract.quantities import ARGUMENTS, CENTROIDAL_NAMES, DERIVATIVE_NAMES, FRAME_NAMES, NAMES
 
 __all__ = ["PinocchioReference", "pinocchio_version", "ALL_QUANTITIES", "EXTRAS"]
 

@@ -1,6 +1,6 @@
 """Pinocchio's derivatives of the dynamics in phasescrew's conventions (issue 19), for :meth:`PinocchioReference.evaluate`.
 
-The derivative quantities of the registry (:data:`~phasescrew.reference.quantities.DERIVATIVES`) come from
+The derivative quantities of the registry (:data:`~phasescrew.contract.quantities.DERIVATIVES`) come from
 
 * ``dtau_dq``, ``dtau_dv``: ``computeRNEADerivatives(q, v, a)`` (Carpentier & Mansard, RSS 2018);
 * ``dg_dq``: ``computeGeneralizedGravityDerivatives(q)``;
@@ -33,7 +33,7 @@ from __future__ import annotations
 import numpy as np
 
 from .metrics import natural_floor
-from .quantities import BY_NAME, DERIVATIVE_NAMES
+from ..contract.quantities import BY_NAME, DERIVATIVE_NAMES
 
 __all__ = ["derivative_values", "richardson", "from_pin_q", "stated_precision", "Q_STEP", "LEVELS"]
 

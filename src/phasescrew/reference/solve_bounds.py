@@ -63,7 +63,7 @@ from __future__ import annotations
 import numpy as np
 
 from .extended import rounding_scales, unsupported
-from .quantities import ALL_NAMES, BY_NAME
+from ..contract.quantities import ALL_NAMES, BY_NAME
 
 __all__ = ["SOLVES_M", "AUXILIARY", "K_STEP", "scaled_magnitude", "solve_vector", "bound_coefficients",
            "momentum_jacobian"]

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..reference.quantities import HAMILTONIAN, NAMES as QUANTITIES
+from ..contract.quantities import HAMILTONIAN, NAMES as QUANTITIES
 
 if TYPE_CHECKING:
     from .result import Report

@@ -37,7 +37,7 @@ from .. import schemas
 from .._io import atomic_write_text, file_stem, jsonable, write_set
 from .._text import sci
 from ..reference.metrics import DERIVATIVE_MEASURE, ERROR_MEASURE
-from ..reference.quantities import ARGUMENTS as _ARGS
+from ..contract.quantities import ARGUMENTS as _ARGS
 from .shown import cause_label, shown
 from .plots import PLOT_FLOOR, dof_png, histogram_png
 

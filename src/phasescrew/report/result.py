@@ -19,7 +19,7 @@ import numpy as np
 from .. import schemas
 from .._io import jsonable
 from ..reference.metrics import ERROR_MEASURE
-from ..reference.quantities import BY_NAME
+from ..contract.quantities import BY_NAME
 
 __all__ = ["Status", "STATUS_MESSAGES", "WorstState", "SolveBound", "QuantityResult", "Report", "SCHEMA", "SYMBOLS",
            "EXTRA_BASE", "extra_base"]

@@ -26,17 +26,16 @@ def __getattr__(name: str):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-def assert_matches_pinocchio(robot, implementation=None, quantities=None, tolerance: float = 1e-9, *,
-                             samples: int = 100, seed: int = 0, floating_base: bool = False, mimic: bool = False):
+def assert_matches_pinocchio(robot, implementation=None, *, settings=None, options=None, **keywords):
     """Assert that ``implementation`` agrees with Pinocchio on ``robot``; return the report.
 
-    A thin pytest-friendly wrapper of :func:`phasescrew.validate` (same
-    robot forms, implementation protocol and error measure: per state, the
-    largest absolute deviation over the largest ``|ref|`` of the quantity
-    over all states). ``quantities`` (API names) must all be provided by the
-    implementation and checkable (a regular mass matrix for the four
-    Hamiltonian ones); ``None`` checks every quantity it provides.
-    ``floating_base`` and ``mimic`` are :func:`phasescrew.validate`'s.
+    A thin pytest-friendly wrapper of :func:`phasescrew.validate`, with its signature (``settings``:
+    a :class:`~phasescrew.compare.RunSettings`, ``options``: a :class:`~phasescrew.model.LoadOptions`, and
+    the keywords of either: ``quantities``, ``tolerance``, ``samples`` (100 by default here), ``seed``,
+    ``floating_base``, ``mimic``, ...): the same robot forms, implementation protocol and error measure (per
+    state, the largest absolute deviation over the largest ``|ref|`` of the quantity over all states).
+    ``quantities`` (API names) must all be provided by the implementation and checkable (a regular mass
+    matrix for the four Hamiltonian ones); ``None`` checks every quantity it provides.
     Raises ``AssertionError`` naming each failing quantity, its largest
     relative error, the state where it occurs (``q``, ``v``, ``p``, ...),
     the largest deviating entry, ours against Pinocchio's, and the diagnosis
@@ -46,11 +45,12 @@ def assert_matches_pinocchio(robot, implementation=None, quantities=None, tolera
     from ..compare.validate import validate
     from ..report.render import tolerance_used
     from ..report.shown import cause_sentence
-    report = validate(robot, samples=samples, seed=seed, tolerance=tolerance, implementation=implementation,
-                      quantities=quantities, floating_base=floating_base, mimic=mimic)
+    from ..compare.settings import run_settings
+    settings, options = run_settings(settings, options, keywords, defaults={"samples": 100})
+    report = validate(robot, implementation, settings=settings, options=options)
     problems = []
-    if quantities is not None:
-        for k in quantities:
+    if settings.quantities is not None:
+        for k in settings.quantities:
             e = report.quantities[k]
             if e.status == "skipped":
                 problems.append(f"  {k}: not checked: {e.reason}")
@@ -73,7 +73,7 @@ def assert_matches_pinocchio(robot, implementation=None, quantities=None, tolera
     if problems:
         raise AssertionError(
             f"robot {report.name!r}: {report.settings['implementation']} differs from Pinocchio "
-            f"({samples} states, seed {seed}; error = max |ours - ref| per state / max |ref| over states, "
+            f"({settings.samples} states, seed {settings.seed}; error = max |ours - ref| per state / max |ref| over states, "
             f"joints {', '.join(report.robot['joint_names'])}):\n" + "\n".join(problems))
     return report
 

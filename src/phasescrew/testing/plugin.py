@@ -92,11 +92,13 @@ class RobotCollector(pytest.Collector):
 
     def report(self) -> Any:
         if self._report is None:
+            from ..compare.settings import RunSettings
             from ..compare.validate import validate
             config = self.config
-            self._report = validate(self.robot, implementation=self.implementation, samples=_samples(config),
-                                    seed=0, tolerance=float(config.getoption("phasescrew_tolerance")),
-                                    quantities=list(self.quantities))
+            settings = RunSettings(samples=_samples(config), seed=0,
+                                   tolerance=float(config.getoption("phasescrew_tolerance")),
+                                   quantities=tuple(self.quantities))
+            self._report = validate(self.robot, self.implementation, settings=settings)
         return self._report
 
 
