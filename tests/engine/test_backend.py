@@ -59,6 +59,26 @@ def test_set_backend_and_use_backend_switch_the_process_default_and_restore_it(p
         engine.set_backend("fast")
 
 
+def test_the_backend_table_names_every_compiled_kernel_and_a_missing_one_is_an_error(paper_2dof, monkeypatch):
+    """The explicit table (``COMPILED_KERNELS``) is the set of dispatched functions, each has a kernel of its name in
+    the compiled API, and a compiled call whose kernel is missing raises instead of answering with numpy."""
+    from phasescrew.engine.compiled import api
+    dispatched = {n for n in engine.__all__ if hasattr(getattr(engine, n), "numpy") and "out" in
+                  inspect.signature(getattr(engine, n)).parameters}
+    assert dispatched == set(engine.COMPILED_KERNELS)
+    assert all(callable(getattr(api, n, None)) for n in engine.COMPILED_KERNELS)
+
+    class Without:
+        def __getattr__(self, name):
+            raise AttributeError(name)
+    monkeypatch.setattr(engine.backend, "_compiled_api", lambda: Without())
+    with pytest.raises(RuntimeError, match="no kernel 'mass_matrix'"):
+        ps.mass_matrix(paper_2dof, np.zeros(2), backend="compiled")
+    assert ps.mass_matrix(paper_2dof, np.zeros(2), backend="numpy").shape == (2, 2)
+    with pytest.raises(ValueError, match="not in the backend table"):
+        engine.dispatching(lambda chain, q: q)
+
+
 def test_public_functions_show_out_and_backend_in_their_signatures():
     for name in ("mass_matrix", "momentum_rate", "space_jacobian", "total_momentum"):
         params = inspect.signature(getattr(ps, name)).parameters

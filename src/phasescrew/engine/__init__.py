@@ -51,8 +51,9 @@ from .numpy import hamiltonian as _hamiltonian
 from .numpy import frames as _frames
 from .numpy import kinematics as _kinematics
 from .numpy import CHUNK_BYTES
-from .backend import BACKENDS, get_backend, set_backend, use_backend, dispatching, numpy_only, prepare_to_fork
-from .compiled import num_threads, set_num_threads
+from .backend import (BACKENDS, COMPILED_KERNELS, dispatching, get_backend, numpy_only, prepare_to_fork, set_backend,
+                      use_backend)
+from .compiled import num_threads, set_num_threads, warm_up
 from .derivative_quantities import DERIVATIVE_BUNDLES, derivative_quantities
 from .numpy.frames import CLASSICAL, LOCAL, LOCAL_WORLD_ALIGNED, SPATIAL, WORLD, AccelerationKind, ReferenceFrame
 
@@ -124,6 +125,6 @@ __all__ = [
     "centroidal_derivatives", "dtau_dq", "dtau_dv", "dg_dq", "dM_dq", "dFD_dq", "dFD_dv", "M_inv", "dpdot_dq",
     "dpdot_dp", "dh_dq", "dhdot_dq", "dhdot_dv", "dhdot_da", "DERIVATIVE_BUNDLES", "DTYPE", "ReferenceFrame", "AccelerationKind", "LOCAL", "WORLD", "LOCAL_WORLD_ALIGNED",
     "SPATIAL", "CLASSICAL",
-    "CHUNK_BYTES", "BACKENDS", "get_backend", "set_backend", "use_backend", "num_threads", "set_num_threads",
-    "prepare_to_fork",
+    "CHUNK_BYTES", "BACKENDS", "COMPILED_KERNELS", "get_backend", "set_backend", "use_backend", "num_threads",
+    "set_num_threads", "warm_up", "prepare_to_fork",
 ]

@@ -42,10 +42,24 @@ from contextlib import contextmanager
 from ..errors import InvalidInputError
 from ._inputs import check_call, into_out
 
-__all__ = ["BACKENDS", "ARMATURE_SENSITIVE", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend", "dispatching",
-           "numpy_only", "prepare_to_fork"]
+__all__ = ["BACKENDS", "ARMATURE_SENSITIVE", "DEFAULT_BACKEND", "COMPILED_KERNELS", "get_backend", "set_backend",
+           "use_backend", "dispatching", "numpy_only", "prepare_to_fork"]
 
 BACKENDS = ("compiled", "numpy")
+#: The backend table: every public function that the compiled backend computes, each by the kernel of the same name
+#: in :mod:`.compiled.api`. :func:`dispatching` refuses a function that is not here, and a compiled call of one
+#: whose kernel is missing is an error naming it (never a silent fall back to numpy); the functions of
+#: :func:`numpy_only` are the numpy engine's alone. ``tests/engine/test_backend.py`` checks the table against
+#: :mod:`.compiled.api`.
+COMPILED_KERNELS = frozenset({
+    "current_screws", "space_jacobian", "link_twists", "momentum_coscrews", "gravity_coscrews", "total_momentum",
+    "mass_matrix", "gravity_torque", "coriolis_matrix", "inverse_dynamics", "bias_force", "kinetic_energy",
+    "potential_energy", "momentum", "hamiltonian", "dH_dp", "dH_dq", "momentum_rate", "forward_dynamics",
+    "inverse_dynamics_derivatives", "gravity_torque_derivative", "mass_matrix_derivative",
+    "forward_dynamics_derivatives", "momentum_rate_derivatives", "phase_flow_jacobian",
+    "frame_poses", "frame_velocity", "frame_jacobian", "frame_jacobian_dot_v", "frame_acceleration",
+    "center_of_mass", "com_jacobian", "centroidal_momentum_matrix", "centroidal_momentum", "centroidal_momentum_rate",
+    "centroidal_derivatives"})
 #: The functions whose values an armature changes (M, and everything that multiplies or solves with it). The
 #: compiled kernels have no armature: on a chain that carries one (``Chain.has_armature``, the ``--armature model``
 #: setting) these run on the numpy engine, which adds it (:mod:`phasescrew.model.record`, "Armature").
@@ -109,6 +123,14 @@ def prepare_to_fork() -> None:
             _compiled_api().warm_up()
 
 
+def _kernel(name: str):
+    """The compiled kernel of ``name`` (:data:`COMPILED_KERNELS`); a missing one is an error, not numpy's answer."""
+    kernel = getattr(_compiled_api(), name, None)
+    if kernel is None:
+        raise RuntimeError(f"the compiled backend has no kernel {name!r}, which COMPILED_KERNELS lists")
+    return kernel
+
+
 def _into_outs(chain, result, out):
     """``into_out`` for one result, or for each of a tuple of results (``out`` then a tuple of as many arrays)."""
     if not isinstance(result, tuple):
@@ -127,6 +149,9 @@ def dispatching(numpy_function, options=()):
     given (their defaults filled in from the signature); the state arrays are checked (:func:`check_call`).
     """
     name = numpy_function.__name__
+    if name not in COMPILED_KERNELS:
+        raise ValueError(f"{name}: not in the backend table COMPILED_KERNELS (a function the numpy engine alone "
+                         "computes is made with numpy_only)")
     sig = inspect.signature(numpy_function)
     names = list(sig.parameters)[1:]
     states = [k for k in names if k not in options]
@@ -138,9 +163,7 @@ def dispatching(numpy_function, options=()):
         else:
             args = _checked_arguments(name, names, chain, args, kwargs)
         if which == "compiled" and not (name in ARMATURE_SENSITIVE and chain.has_armature):
-            kernel = getattr(_compiled_api(), name, None)
-            if kernel is not None:
-                return kernel(chain, *args, out=out)
+            return _kernel(name)(chain, *args, out=out)
         return _into_outs(chain, numpy_function(chain, *args), out)
 
     extra = [inspect.Parameter(k, inspect.Parameter.KEYWORD_ONLY, default=None) for k in ("out", "backend")]

@@ -1,5 +1,8 @@
-"""What every peer adapter shares: the unsupported-model exception, a minimal URDF outline,
-mesh stripping and the per-state loop.
+"""What every peer adapter shares: the unsupported-model exception, a minimal URDF outline and mesh stripping.
+
+The contract of an adapter -- its version (:func:`~phasescrew.contract.peer_version`), the per-state decorator
+(:func:`~phasescrew.contract.per_state`, the one loop over the states) -- is :mod:`phasescrew.contract.peer`;
+its names are re-exported here for the adapters.
 
 Nothing here interprets the URDF's physics: :func:`urdf_outline` reads only
 names and the kinematic tree (which link is the root, which joint connects
@@ -15,12 +18,11 @@ import io
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 
-import numpy as np
-
+from ..contract.peer import as_states, peer_version, per_state, require, stack_states
 from ..errors import PhasescrewError
 
-__all__ = ["PeerUnsupported", "UrdfOutline", "urdf_outline", "strip_mesh_geometry", "per_state",
-           "as_states", "require", "check_joints", "parse_urdf_xml"]
+__all__ = ["PeerUnsupported", "UrdfOutline", "urdf_outline", "strip_mesh_geometry", "per_state", "stack_states",
+           "as_states", "require", "peer_version", "check_joints", "parse_urdf_xml"]
 
 
 class PeerUnsupported(PhasescrewError, NotImplementedError):
@@ -35,15 +37,6 @@ class PeerUnsupported(PhasescrewError, NotImplementedError):
     def __init__(self, reason: str) -> None:
         self.reason = str(reason)
         super().__init__(self.reason)
-
-
-def require(module: str, package: str):
-    """Import ``module`` of the PyPI ``package``; an ImportError says which package to install."""
-    import importlib
-    try:
-        return importlib.import_module(module)
-    except ImportError as exc:
-        raise ImportError(f"{module} is not importable ({exc}); install the PyPI package {package!r}") from exc
 
 
 # --------------------------------------------------------------------------- the URDF's tree
@@ -123,30 +116,6 @@ def strip_mesh_geometry(text: str) -> str:
                 if el.find("geometry/mesh") is not None:
                     link.remove(el)
     return ET.tostring(root, encoding="unicode")
-
-
-# --------------------------------------------------------------------------- states
-
-def as_states(x, dof: int, what: str = "q") -> np.ndarray:
-    """``x`` as a float ``(B, dof)`` array (a single state ``(dof,)`` becomes ``(1, dof)``)."""
-    a = np.asarray(x, dtype=float)
-    if a.ndim == 1:
-        a = a[None, :]
-    if a.ndim != 2 or a.shape[1] != dof:
-        raise ValueError(f"{what} must have shape (B, {dof}), got {np.shape(x)}")
-    return a
-
-
-def per_state(fn, *arrays, shape: tuple[int, ...]) -> np.ndarray:
-    """``fn(x_b, y_b, ...)`` for every state ``b``, stacked to ``(B,) + shape``.
-
-    Peers' APIs take one state at a time; this is the only loop over states.
-    """
-    B = arrays[0].shape[0]
-    out = np.empty((B,) + tuple(shape))
-    for b in range(B):
-        out[b] = np.reshape(fn(*(a[b] for a in arrays)), shape)
-    return out
 
 
 def check_joints(chain, peer_names, peer: str, *, free_root: bool = False) -> None:

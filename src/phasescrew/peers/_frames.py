@@ -27,7 +27,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ._common import as_states, per_state
+from ._common import as_states, stack_states
 
 __all__ = ["in_reference", "drift_in_reference", "acceleration_in_reference", "frame_functions", "reference_name",
            "to_world_aligned", "drift_to_world_aligned"]
@@ -122,17 +122,17 @@ def frame_functions(nq: Callable, nv: Callable, pose: Callable, jacobian: Callab
     def frame_poses(state, q, frames=None):
         q = as_states(q, nq(state))
         names = list(frames) if frames is not None else list(state.chain.frame_names)
-        return per_state(lambda qb: np.stack([pose(state, qb, f) for f in names]), q, shape=(len(names), 4, 4))
+        return stack_states(lambda qb: np.stack([pose(state, qb, f) for f in names]), q, shape=(len(names), 4, 4))
 
     def frame_jacobian(state, q, frame, reference="LOCAL"):
         ref, q = reference_name(reference), as_states(q, nq(state))
-        return per_state(lambda qb: in_reference(ref, *jacobian(state, qb, frame)), q, shape=(6, nv(state)))
+        return stack_states(lambda qb: in_reference(ref, *jacobian(state, qb, frame)), q, shape=(6, nv(state)))
 
     out = {"frame_poses": frame_poses, "frame_jacobian": frame_jacobian}
     if velocity is not None:
         def frame_velocity(state, q, v, frame, reference="LOCAL"):
             ref, q, v = reference_name(reference), as_states(q, nq(state)), as_states(v, nv(state), "v")
-            return per_state(lambda qb, vb: in_reference(ref, *velocity(state, qb, vb, frame)), q, v, shape=(6,))
+            return stack_states(lambda qb, vb: in_reference(ref, *velocity(state, qb, vb, frame)), q, v, shape=(6,))
         out["frame_velocity"] = frame_velocity
     if drift is not None:
         def frame_jacobian_dot_v(state, q, v, frame, reference="LOCAL"):
@@ -141,7 +141,7 @@ def frame_functions(nq: Callable, nv: Callable, pose: Callable, jacobian: Callab
             def one(qb, vb):
                 H, J, d = drift(state, qb, vb, frame)
                 return drift_in_reference(ref, H, J @ vb, d)
-            return per_state(one, q, v, shape=(6,))
+            return stack_states(one, q, v, shape=(6,))
 
         def frame_acceleration(state, q, v, a, frame, reference="LOCAL", kind="spatial"):
             ref, q, v, a = (reference_name(reference), as_states(q, nq(state)), as_states(v, nv(state), "v"),
@@ -151,6 +151,6 @@ def frame_functions(nq: Callable, nv: Callable, pose: Callable, jacobian: Callab
             def one(qb, vb, ab):
                 H, J, d = drift(state, qb, vb, frame)
                 return acceleration_in_reference(ref, kind, H, J, d, vb, ab)
-            return per_state(one, q, v, a, shape=(6,))
+            return stack_states(one, q, v, a, shape=(6,))
         out.update(frame_jacobian_dot_v=frame_jacobian_dot_v, frame_acceleration=frame_acceleration)
     return out

@@ -77,25 +77,27 @@ import tempfile
 
 import numpy as np
 
-from ._common import as_states, per_state, require, urdf_outline
+from ._common import peer_version as _installed, per_state, require, urdf_outline
 from ._floating import FreeBase, origin_twist, require_floating_support
 
 PEER = "adam"
+PACKAGE = "adam-robotics"
 batched = True
 
-__all__ = ["PEER", "batched", "peer_version", "prepare", "AdamState", "mass_matrix", "gravity_torque",
+__all__ = ["PEER", "PACKAGE", "batched", "peer_version", "prepare", "AdamState", "mass_matrix", "gravity_torque",
            "bias_force", "inverse_dynamics", "forward_dynamics", "space_jacobian"]
 
 
 def peer_version() -> str:
     """The installed ``adam-robotics`` distribution's version (raises ImportError when it is missing)."""
-    require("adam.numpy", "adam-robotics")
-    from importlib.metadata import version
-    return version("adam-robotics")
+    return _installed(PACKAGE, "adam.numpy")
 
 
 class AdamState:
     """adam's numpy ``KinDynComputations`` of one chain."""
+
+    #: adam's CasADi functions of this chain, built at the first derivative (:func:`_derivatives`)
+    casadi: _CasadiDerivatives | None = None
 
     def __init__(self, chain) -> None:
         numpy_backend = require("adam.numpy", "adam-robotics")
@@ -156,79 +158,66 @@ def prepare(chain) -> AdamState:
     return AdamState(chain)
 
 
+@per_state
 def mass_matrix(state: AdamState, q) -> np.ndarray:
     """``(B, dof, dof)``: joint block of ``mass_matrix`` (free base: ``T^T M_p T``)."""
-    n = state.chain.dof
-    return per_state(state.M if state.base is None else state.M_free, as_states(q, state.chain.nq), shape=(n, n))
+    return state.M(q) if state.base is None else state.M_free(q)
 
 
+@per_state
 def gravity_torque(state: AdamState, q) -> np.ndarray:
     """``(B, dof)``: joint part of ``gravity_term``."""
-    n = state.chain.dof
     if state.base is not None:
-        def one(qb):
-            H, s, _, _ = state.free(qb)
-            return state.base.force(np.asarray(state.kd.gravity_term(H, s)).reshape(-1))
-        return per_state(one, as_states(q, state.chain.nq), shape=(n,))
-    return per_state(lambda qb: np.asarray(state.kd.gravity_term(state.H, qb)).reshape(-1)[6:],
-                     as_states(q, n), shape=(n,))
+        H, s, _, _ = state.free(q)
+        return state.base.force(np.asarray(state.kd.gravity_term(H, s)).reshape(-1))
+    return np.asarray(state.kd.gravity_term(state.H, q)).reshape(-1)[6:]
 
 
+@per_state
 def bias_force(state: AdamState, q, v) -> np.ndarray:
     """``(B, dof)``: joint part of ``bias_force`` at zero base velocity."""
-    n = state.chain.dof
-    return per_state(state.h if state.base is None else state.h_free, as_states(q, state.chain.nq),
-                     as_states(v, n, "v"), shape=(n,))
+    return state.h(q, v) if state.base is None else state.h_free(q, v)
 
 
+@per_state
 def inverse_dynamics(state: AdamState, q, v, a) -> np.ndarray:
     """``(B, dof)``: ``M_jj a + h_j`` from adam's mass matrix and bias force."""
-    n = state.chain.dof
     M, h = (state.M, state.h) if state.base is None else (state.M_free, state.h_free)
-    return per_state(lambda qb, vb, ab: M(qb) @ ab + h(qb, vb),
-                     as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(a, n, "a"), shape=(n,))
+    return M(q) @ a + h(q, v)
 
 
+@per_state
 def forward_dynamics(state: AdamState, q, v, tau) -> np.ndarray:
     """``(B, dof)``: ``solve(M_jj, tau - h_j)`` from adam's mass matrix and bias force (free base: adam's
     ``aba``, the base's force as a wrench on the root link)."""
-    n = state.chain.dof
-    if state.base is not None:
-        def one(qb, vb, tb):
-            H, s, nub, sd = state.free(qb, vb)
-            f = state.base.force_to_peer(tb)
-            acc = state.kd.aba(H, s, nub, sd, f[6:], external_wrenches={state.root: f[:6]})
-            return state.base.from_acceleration(vb, np.asarray(acc).reshape(-1))
-        return per_state(one, as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(tau, n, "tau"),
-                         shape=(n,))
-    return per_state(lambda qb, vb, tb: np.linalg.solve(state.M(qb), tb - state.h(qb, vb)),
-                     as_states(q, n), as_states(v, n, "v"), as_states(tau, n, "tau"), shape=(n,))
+    if state.base is None:
+        return np.linalg.solve(state.M(q), tau - state.h(q, v))
+    H, s, nub, sd = state.free(q, v)
+    f = state.base.force_to_peer(tau)
+    acc = state.kd.aba(H, s, nub, sd, f[6:], external_wrenches={state.root: f[:6]})
+    return state.base.from_acceleration(v, np.asarray(acc).reshape(-1))
 
 
+@per_state
 def space_jacobian(state: AdamState, q) -> np.ndarray:
     """``(B, 6, dof)``: per joint, its child link's inertial-fixed Jacobian column, rows ``(w; v)``."""
-    n = state.chain.dof
-    R = state.representations
-    cache: dict[str, np.ndarray] = {}
     if state.base is not None:
-        return per_state(lambda qb: _free_jacobian(state, qb), as_states(q, state.chain.nq), shape=(6, n))
-
-    def one(qb):
-        cache.clear()
-        J = np.empty((6, n))
+        return _free_jacobian(state, q)
+    R = state.representations
+    n = state.chain.dof
+    cache: dict[str, np.ndarray] = {}
+    J = np.empty((6, n))
+    state.kd.set_frame_velocity_representation(R.INERTIAL_FIXED_REPRESENTATION)
+    try:
         for j, link in enumerate(state.child_links):
             if link not in cache:
-                cache[link] = np.asarray(state.kd.jacobian(link, state.H, qb))
+                cache[link] = np.asarray(state.kd.jacobian(link, state.H, q))
             col = cache[link][:, 6 + j]
             J[:3, j] = col[3:]
             J[3:, j] = col[:3]
-        return J
-
-    state.kd.set_frame_velocity_representation(R.INERTIAL_FIXED_REPRESENTATION)
-    try:
-        return per_state(one, as_states(q, n), shape=(6, n))
     finally:
         state.kd.set_frame_velocity_representation(R.MIXED_REPRESENTATION)
+    return J
 
 
 def _free_jacobian(state: AdamState, qb) -> np.ndarray:
@@ -328,73 +317,71 @@ class _CasadiDerivatives:
         base = self.state.base.at(q)
         return base.pose_F(), base.joints_q(q)
 
-    def each(self, fn, q, *more) -> list:
-        """``fn`` per state at ``xi = 0``, its outputs as numpy arrays."""
-        out = []
-        for row in zip(q, *more):
-            H0, s = self.pose(row[0])
-            got = fn(H0, self.xi0, s, *row[1:])
-            out.append([np.asarray(y) for y in (got if isinstance(got, (tuple, list)) else (got,))])
-        return out
-
 
 def _derivatives(state: AdamState) -> _CasadiDerivatives:
-    if getattr(state, "_casadi", None) is None:
-        state._casadi = _CasadiDerivatives(state)
-    return state._casadi
+    if state.casadi is None:
+        state.casadi = _CasadiDerivatives(state)
+    return state.casadi
 
 
-def _inverse(state: AdamState, q, v, a):
+def _inverse(state: AdamState, q, v, a) -> list[np.ndarray]:
     d = _derivatives(state)
-    n = d.n
-    return d.each(d.inverse, as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(a, n, "a"))
+    H0, s = d.pose(q)
+    return [np.asarray(y) for y in d.inverse(H0, d.xi0, s, v, a)]
 
 
-def _forward(state: AdamState, q, v, tau):
+def _forward(state: AdamState, q, v, tau) -> list[np.ndarray]:
     d = _derivatives(state)
-    n = d.n
-    return d.each(d.forward, as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(tau, n, "tau"))
+    H0, s = d.pose(q)
+    return [np.asarray(y) for y in d.forward(H0, d.xi0, s, v, tau)]
 
 
+@per_state
 def dtau_dq(state: AdamState, q, v, a) -> np.ndarray:
     """``(B, dof, dof)``: ``casadi.jacobian`` of ``M a + h`` (adam's CasADi functions) along the tangent of ``q``."""
-    return np.stack([r[0] for r in _inverse(state, q, v, a)])
+    return _inverse(state, q, v, a)[0]
 
 
+@per_state
 def dtau_dv(state: AdamState, q, v, a) -> np.ndarray:
     """``(B, dof, dof)``: ``casadi.jacobian`` of ``M a + h`` with respect to ``v``."""
-    return np.stack([r[1] for r in _inverse(state, q, v, a)])
+    return _inverse(state, q, v, a)[1]
 
 
+@per_state
 def dFD_dq(state: AdamState, q, v, tau) -> np.ndarray:
     """``(B, dof, dof)``: ``casadi.jacobian`` of ``casadi.solve(M, tau - h)`` along the tangent of ``q``."""
-    return np.stack([r[0] for r in _forward(state, q, v, tau)])
+    return _forward(state, q, v, tau)[0]
 
 
+@per_state
 def dFD_dv(state: AdamState, q, v, tau) -> np.ndarray:
     """``(B, dof, dof)``: ``casadi.jacobian`` of ``casadi.solve(M, tau - h)`` with respect to ``v``."""
-    return np.stack([r[1] for r in _forward(state, q, v, tau)])
+    return _forward(state, q, v, tau)[1]
 
 
+@per_state
 def M_inv(state: AdamState, q) -> np.ndarray:
     """``(B, dof, dof)``: ``casadi.jacobian`` of ``casadi.solve(M, tau - h)`` with respect to ``tau``."""
-    q = as_states(q, state.chain.nq)
-    z = np.zeros((q.shape[0], state.chain.dof))
-    return np.stack([r[2] for r in _forward(state, q, z, z)])
+    z = np.zeros(state.chain.dof)
+    return _forward(state, q, z, z)[2]
 
 
+@per_state
 def dg_dq(state: AdamState, q) -> np.ndarray:
     """``(B, dof, dof)``: ``casadi.jacobian`` of ``gravity_term_fun()`` (our coordinates) along the tangent of ``q``."""
     d = _derivatives(state)
-    return np.stack([r[0] for r in d.each(d.gravity, as_states(q, state.chain.nq))])
+    H0, s = d.pose(q)
+    return np.asarray(d.gravity(H0, d.xi0, s))
 
 
+@per_state
 def dM_dq(state: AdamState, q) -> np.ndarray:
     """``(B, dof, dof, dof)``: ``dM_ij/dq_k``, ``casadi.jacobian`` of ``vec(M)`` (column-major) reshaped."""
     d = _derivatives(state)
+    H0, s = d.pose(q)
     n = d.n
-    return np.stack([np.transpose(r[0].reshape(n, n, n), (1, 0, 2))
-                     for r in d.each(d.mass, as_states(q, state.chain.nq))])
+    return np.transpose(np.asarray(d.mass(H0, d.xi0, s)).reshape(n, n, n), (1, 0, 2))
 
 
 # --------------------------------------------------------------------------- frames, centre of mass, A_G

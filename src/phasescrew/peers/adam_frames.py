@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import as_states, per_state
+from ._common import per_state
 from ._frames import drift_to_world_aligned, frame_functions, to_world_aligned
 
 __all__ = ["frame_poses", "frame_jacobian", "frame_jacobian_dot_v", "frame_acceleration", "center_of_mass",
@@ -83,30 +83,27 @@ frame_jacobian_dot_v = _F["frame_jacobian_dot_v"]
 frame_acceleration = _F["frame_acceleration"]
 
 
+@per_state
 def center_of_mass(state, q) -> np.ndarray:
     """``(B, 3)``: ``kd.CoM_position(H_b, s)``."""
-    def one(qb):
-        H, s, _, _ = _args(state, qb)
-        return np.asarray(state.kd.CoM_position(H, s), dtype=float).reshape(3)
-    return per_state(one, as_states(q, state.chain.nq), shape=(3,))
+    H, s, _, _ = _args(state, q)
+    return np.asarray(state.kd.CoM_position(H, s), dtype=float).reshape(3)
 
 
+@per_state
 def com_jacobian(state, q) -> np.ndarray:
     """``(B, 3, nv)``: ``kd.CoM_jacobian(H_b, s)``, our columns (the centre of mass's velocity in world axes in
     either representation; measured on a free base: no rotation by ``H_b``)."""
-    def one(qb):
-        H, s, _, _ = _args(state, qb)
-        return _columns(state, np.asarray(state.kd.CoM_jacobian(H, s), dtype=float))
-    return per_state(one, as_states(q, state.chain.nq), shape=(3, state.chain.nv))
+    H, s, _, _ = _args(state, q)
+    return _columns(state, np.asarray(state.kd.CoM_jacobian(H, s), dtype=float))
 
 
+@per_state
 def centroidal_momentum_matrix(state, q) -> np.ndarray:
     """``(B, 6, nv)``: ``kd.centroidal_momentum_matrix(H_b, s)``, rows swapped to (angular; linear), our columns."""
-    def one(qb):
-        H, s, _, _ = _args(state, qb)
-        A = _columns(state, np.asarray(state.kd.centroidal_momentum_matrix(H, s), dtype=float)[_SWAP])
-        if state.base is not None:
-            R = np.asarray(H)[:3, :3]
-            A = np.concatenate([R @ A[:3], R @ A[3:]])
-        return A
-    return per_state(one, as_states(q, state.chain.nq), shape=(6, state.chain.nv))
+    H, s, _, _ = _args(state, q)
+    A = _columns(state, np.asarray(state.kd.centroidal_momentum_matrix(H, s), dtype=float)[_SWAP])
+    if state.base is not None:
+        R = np.asarray(H)[:3, :3]
+        A = np.concatenate([R @ A[:3], R @ A[3:]])
+    return A

@@ -45,22 +45,23 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import (PeerUnsupported, as_states, check_joints, per_state, require, strip_mesh_geometry,
-                      urdf_outline)
+from ._common import PeerUnsupported, check_joints, per_state, require, strip_mesh_geometry, urdf_outline
+from ._common import peer_version as _installed
 
 PEER = "dart"
+PACKAGE = "dartpy"
 batched = True
 #: DART computes in double precision.
 DTYPE = "float64"
 
-__all__ = ["PEER", "batched", "DTYPE", "peer_version", "prepare", "DartState", "mass_matrix", "gravity_torque",
+__all__ = ["PEER", "PACKAGE", "batched", "DTYPE", "peer_version", "prepare", "DartState", "mass_matrix", "gravity_torque",
            "bias_force", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy",
            "space_jacobian"]
 
 
 def peer_version() -> str:
-    """``dartpy.__version__`` (raises ImportError naming ``dartpy`` when it is missing)."""
-    return require("dartpy", "dartpy").__version__
+    """The installed ``dartpy`` version (raises ImportError naming ``dartpy`` when it is missing)."""
+    return _installed(PACKAGE, "dartpy")
 
 
 class DartState:
@@ -114,96 +115,71 @@ def prepare(chain) -> DartState:
     return DartState(chain)
 
 
+@per_state
 def mass_matrix(state: DartState, q) -> np.ndarray:
     """``(B, dof, dof)``: ``getMassMatrix()``."""
-    n = state.chain.dof
-    ix = np.ix_(state.index, state.index)
-
-    def one(qb):
-        state.set(qb)
-        return np.asarray(state.sk.getMassMatrix())[ix]
-    return per_state(one, as_states(q, n), shape=(n, n))
+    state.set(q)
+    return np.asarray(state.sk.getMassMatrix())[np.ix_(state.index, state.index)]
 
 
+@per_state
 def gravity_torque(state: DartState, q) -> np.ndarray:
     """``(B, dof)``: ``getGravityForces()``."""
-    n = state.chain.dof
-
-    def one(qb):
-        state.set(qb)
-        return np.asarray(state.sk.getGravityForces())[state.index]
-    return per_state(one, as_states(q, n), shape=(n,))
+    state.set(q)
+    return np.asarray(state.sk.getGravityForces())[state.index]
 
 
+@per_state
 def bias_force(state: DartState, q, v) -> np.ndarray:
     """``(B, dof)``: ``getCoriolisAndGravityForces()``."""
-    n = state.chain.dof
-
-    def one(qb, vb):
-        state.set(qb, vb)
-        return np.asarray(state.sk.getCoriolisAndGravityForces())[state.index]
-    return per_state(one, as_states(q, n), as_states(v, n, "v"), shape=(n,))
+    state.set(q, v)
+    return np.asarray(state.sk.getCoriolisAndGravityForces())[state.index]
 
 
+@per_state
 def inverse_dynamics(state: DartState, q, v, a) -> np.ndarray:
     """``(B, dof)``: ``getForces()`` after ``computeInverseDynamics()`` at ``setAccelerations(a)``."""
-    n = state.chain.dof
-
-    def one(qb, vb, ab):
-        state.set(qb, vb)
-        state.sk.setAccelerations(state.full(ab))
-        state.sk.computeInverseDynamics(False, False, False)
-        return np.asarray(state.sk.getForces())[state.index]
-    return per_state(one, as_states(q, n), as_states(v, n, "v"), as_states(a, n, "a"), shape=(n,))
+    state.set(q, v)
+    state.sk.setAccelerations(state.full(a))
+    state.sk.computeInverseDynamics(False, False, False)
+    return np.asarray(state.sk.getForces())[state.index]
 
 
+@per_state
 def forward_dynamics(state: DartState, q, v, tau) -> np.ndarray:
     """``(B, dof)``: ``getAccelerations()`` after ``computeForwardDynamics()`` at ``setForces(tau)``."""
-    n = state.chain.dof
-
-    def one(qb, vb, tb):
-        state.set(qb, vb)
-        state.sk.setForces(state.full(tb))
-        state.sk.computeForwardDynamics()
-        out = np.asarray(state.sk.getAccelerations())[state.index]
-        state.sk.setForces(np.zeros(state.n))
-        return out
-    return per_state(one, as_states(q, n), as_states(v, n, "v"), as_states(tau, n, "tau"), shape=(n,))
+    state.set(q, v)
+    state.sk.setForces(state.full(tau))
+    state.sk.computeForwardDynamics()
+    out = np.asarray(state.sk.getAccelerations())[state.index]
+    state.sk.setForces(np.zeros(state.n))
+    return out
 
 
+@per_state
 def kinetic_energy(state: DartState, q, v) -> np.ndarray:
     """``(B,)``: ``computeKineticEnergy()``."""
-    n = state.chain.dof
-
-    def one(qb, vb):
-        state.set(qb, vb)
-        return state.sk.computeKineticEnergy()
-    return per_state(one, as_states(q, n), as_states(v, n, "v"), shape=())
+    state.set(q, v)
+    return state.sk.computeKineticEnergy()
 
 
+@per_state
 def potential_energy(state: DartState, q) -> np.ndarray:
     """``(B,)``: ``computePotentialEnergy()`` less the bodies fixed to the root (Pinocchio's zero)."""
-    n = state.chain.dof
     g = np.asarray(state.chain.gravity, dtype=float)
-
-    def one(qb):
-        state.set(qb)
-        fixed = sum(-b.getMass() * float(g @ np.asarray(b.getCOM())) for b in state.fixed)
-        return state.sk.computePotentialEnergy() - fixed
-    return per_state(one, as_states(q, n), shape=())
+    state.set(q)
+    fixed = sum(-b.getMass() * float(g @ np.asarray(b.getCOM())) for b in state.fixed)
+    return state.sk.computePotentialEnergy() - fixed
 
 
+@per_state
 def space_jacobian(state: DartState, q) -> np.ndarray:
     """``(B, 6, dof)``: per joint, ``getWorldJacobian`` of its child body at the world origin."""
-    n = state.chain.dof
-
-    def one(qb):
-        state.set(qb)
-        J = np.empty((6, n))
-        for j, body in enumerate(state.bodies):
-            T = body.getWorldTransform()
-            offset = np.asarray(T.rotation()).T @ (-np.asarray(T.translation()))
-            dependent = [body.getDependentGenCoordIndex(k) for k in range(body.getNumDependentGenCoords())]
-            J[:, j] = np.asarray(body.getWorldJacobian(offset))[:, dependent.index(state.index[j])]
-        return J
-    return per_state(one, as_states(q, n), shape=(6, n))
+    state.set(q)
+    J = np.empty((6, state.chain.dof))
+    for j, body in enumerate(state.bodies):
+        T = body.getWorldTransform()
+        offset = np.asarray(T.rotation()).T @ (-np.asarray(T.translation()))
+        dependent = [body.getDependentGenCoordIndex(k) for k in range(body.getNumDependentGenCoords())]
+        J[:, j] = np.asarray(body.getWorldJacobian(offset))[:, dependent.index(state.index[j])]
+    return J

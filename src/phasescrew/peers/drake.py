@@ -77,10 +77,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import PeerUnsupported, as_states, check_joints, per_state, require, strip_mesh_geometry, urdf_outline
+from ._common import PeerUnsupported, check_joints, per_state, require, strip_mesh_geometry, urdf_outline
+from ._common import peer_version as _installed
 from ._floating import FreeBase, require_floating_support
 
 PEER = "drake"
+PACKAGE = "drake"
 batched = True
 
 #: What Drake 1.51.1 is known to do with a URDF (catalogue id -> the behaviour), evidence for the diagnosis
@@ -91,7 +93,7 @@ KNOWN_BEHAVIOURS = {
                       "(1 kg where the mass is 0), about the same centre of mass",
 }
 
-__all__ = ["PEER", "batched", "KNOWN_BEHAVIOURS",
+__all__ = ["PEER", "PACKAGE", "batched", "KNOWN_BEHAVIOURS",
            "peer_version", "prepare", "DrakeState", "mass_matrix", "gravity_torque",
            "bias_force", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy",
            "space_jacobian"]
@@ -99,13 +101,14 @@ __all__ = ["PEER", "batched", "KNOWN_BEHAVIOURS",
 
 def peer_version() -> str:
     """The installed ``drake`` distribution's version (raises ImportError when pydrake is missing)."""
-    require("pydrake.multibody.plant", "drake")
-    from importlib.metadata import version
-    return version("drake")
+    return _installed(PACKAGE, "pydrake.multibody.plant")
 
 
 class DrakeState:
     """A finalized continuous ``MultibodyPlant`` of one chain, its context and index maps."""
+
+    #: the plant as ``AutoDiffXd`` and its context, built at the first derivative (:func:`_autodiff_inverse`)
+    ad: tuple | None = None
 
     def __init__(self, chain) -> None:
         require("pydrake.multibody.plant", "drake")
@@ -115,7 +118,6 @@ class DrakeState:
 
         self.chain = chain
         self._kV = JacobianWrtVariable.kV
-        self._forces_type = MultibodyForces
         free = require_floating_support(chain, PEER, floating="QuaternionFloatingJoint")
         outline = urdf_outline(chain.urdf_text)
         if free and outline.root == "world":
@@ -137,6 +139,7 @@ class DrakeState:
         plant.Finalize()
         self.plant = plant
         self.context = plant.CreateDefaultContext()
+        self.forces = MultibodyForces(plant)               # the force elements' contribution, refilled per state
         moving = [j for j in joints if j.num_velocities() > 0]       # the joints of the URDF (before Finalize)
         check_joints(chain, [j.name() for j in moving], PEER, free_root=free)
         if plant.num_positions() != chain.nq or plant.num_velocities() != chain.nv:
@@ -226,118 +229,85 @@ def prepare(chain) -> DrakeState:
     return DrakeState(chain)
 
 
+@per_state
 def mass_matrix(state: DrakeState, q) -> np.ndarray:
     """``(B, dof, dof)`` from ``CalcMassMatrix`` (free base: ``T^T M_p T``)."""
-    q = as_states(q, state.chain.nq)
-    ix = np.ix_(state.v_index, state.v_index)
-
-    def one(qb):
-        state.set(qb)
-        M = state.plant.CalcMassMatrix(state.context)
-        return M[ix] if state.base is None else state.base.mass(M)
-    return per_state(one, q, shape=(state.chain.dof, state.chain.dof))
+    state.set(q)
+    M = state.plant.CalcMassMatrix(state.context)
+    return M[np.ix_(state.v_index, state.v_index)] if state.base is None else state.base.mass(M)
 
 
 def _convert_force(state: DrakeState, f) -> np.ndarray:
     return state.from_peer(f) if state.base is None else state.base.force(f)
 
 
+@per_state
 def gravity_torque(state: DrakeState, q) -> np.ndarray:
     """``(B, dof)``: ``-CalcGravityGeneralizedForces`` (Drake's sign is that of an applied force)."""
-    q = as_states(q, state.chain.nq)
-
-    def one(qb):
-        state.set(qb)
-        return -_convert_force(state, state.plant.CalcGravityGeneralizedForces(state.context))
-    return per_state(one, q, shape=(state.chain.dof,))
+    state.set(q)
+    return -_convert_force(state, state.plant.CalcGravityGeneralizedForces(state.context))
 
 
+@per_state
 def bias_force(state: DrakeState, q, v) -> np.ndarray:
     """``(B, dof)``: ``C(q, v) v + g(q)`` = ``CalcBiasTerm - CalcGravityGeneralizedForces`` (free base: the
     inverse dynamics at our zero acceleration)."""
-    n = state.chain.dof
-    q, v = as_states(q, state.chain.nq), as_states(v, n, "v")
     if state.base is not None:
-        return inverse_dynamics(state, q, v, np.zeros_like(v))
-
-    def one(qb, vb):
-        state.set(qb, vb)
-        p, c = state.plant, state.context
-        return state.from_peer(p.CalcBiasTerm(c) - p.CalcGravityGeneralizedForces(c))
-    return per_state(one, q, v, shape=(n,))
+        return inverse_dynamics.one(state, q, v, np.zeros_like(v))
+    state.set(q, v)
+    p, c = state.plant, state.context
+    return state.from_peer(p.CalcBiasTerm(c) - p.CalcGravityGeneralizedForces(c))
 
 
+@per_state
 def inverse_dynamics(state: DrakeState, q, v, a) -> np.ndarray:
     """``(B, dof)``: ``CalcInverseDynamics`` given the force elements' (gravity's) contribution."""
-    n = state.chain.dof
-    q, v, a = as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(a, n, "a")
-    forces = state._forces_type(state.plant)
-
-    def one(qb, vb, ab):
-        state.set(qb, vb)
-        state.plant.CalcForceElementsContribution(state.context, forces)
-        acc = state.to_peer(ab) if state.base is None else state.base.acceleration(vb, ab)
-        return _convert_force(state, state.plant.CalcInverseDynamics(state.context, acc, forces))
-    return per_state(one, q, v, a, shape=(n,))
+    state.set(q, v)
+    state.plant.CalcForceElementsContribution(state.context, state.forces)
+    acc = state.to_peer(a) if state.base is None else state.base.acceleration(v, a)
+    return _convert_force(state, state.plant.CalcInverseDynamics(state.context, acc, state.forces))
 
 
+@per_state
 def forward_dynamics(state: DrakeState, q, v, tau) -> np.ndarray:
     """``(B, dof)``: the velocity part of ``CalcTimeDerivatives`` with ``tau`` as applied generalized force."""
-    n = state.chain.dof
-    q, v, tau = as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(tau, n, "tau")
-    nq = state.plant.num_positions()
-
-    def one(qb, vb, tb):
-        state.set(qb, vb)
-        state.tau_port.FixValue(state.context, state.to_peer(tb) if state.base is None else
-                                state.base.force_to_peer(tb))
-        state.plant.CalcTimeDerivatives(state.context, state.derivatives)
-        vdot = state.derivatives.get_vector().CopyToVector()[nq:]
-        return state.from_peer(vdot) if state.base is None else state.base.from_acceleration(vb, vdot)
-    return per_state(one, q, v, tau, shape=(n,))
+    state.set(q, v)
+    state.tau_port.FixValue(state.context, state.to_peer(tau) if state.base is None else state.base.force_to_peer(tau))
+    state.plant.CalcTimeDerivatives(state.context, state.derivatives)
+    vdot = state.derivatives.get_vector().CopyToVector()[state.plant.num_positions():]
+    return state.from_peer(vdot) if state.base is None else state.base.from_acceleration(v, vdot)
 
 
+@per_state
 def kinetic_energy(state: DrakeState, q, v) -> np.ndarray:
     """``(B,)`` from ``CalcKineticEnergy``."""
-    n = state.chain.dof
-    q, v = as_states(q, state.chain.nq), as_states(v, n, "v")
-
-    def one(qb, vb):
-        state.set(qb, vb)
-        return state.plant.CalcKineticEnergy(state.context)
-    return per_state(one, q, v, shape=())
+    state.set(q, v)
+    return state.plant.CalcKineticEnergy(state.context)
 
 
+@per_state
 def potential_energy(state: DrakeState, q) -> np.ndarray:
     """``(B,)``: ``CalcPotentialEnergy`` without the welded bodies' constant (Pinocchio's zero)."""
-    q = as_states(q, state.chain.nq)
-
-    def one(qb):
-        state.set(qb)
-        return state.plant.CalcPotentialEnergy(state.context) - state.fixed_potential
-    return per_state(one, q, shape=())
+    state.set(q)
+    return state.plant.CalcPotentialEnergy(state.context) - state.fixed_potential
 
 
+@per_state
 def space_jacobian(state: DrakeState, q) -> np.ndarray:
     """``(B, 6, dof)``: per joint, its child body's spatial-velocity Jacobian at the world origin."""
-    n = state.chain.dof
-    q = as_states(q, state.chain.nq)
     p, c = state.plant, state.context
-    free = state.base is not None
 
     def at_origin(frame):
         origin_in_B = p.CalcRelativeTransform(c, frame, state.world).translation()   # X_BW * 0
         return p.CalcJacobianSpatialVelocity(c, state._kV, frame, origin_in_B, state.world, state.world)
 
-    def one(qb):
-        state.set(qb)
-        J = np.empty((6, n))
-        for j, frame in enumerate(state.child_frames):
-            J[:, state.base.v_joints[j] if free else j] = at_origin(frame)[:, state.v_index[j]]
-        if free:
-            J[:, :6] = state.base.jacobian(at_origin(state.root_frame))[:, :6]
-        return J
-    return per_state(one, q, shape=(6, n))
+    state.set(q)
+    J = np.empty((6, state.chain.dof))
+    for j, frame in enumerate(state.child_frames):
+        J[:, state.base.v_joints[j] if state.base is not None else j] = at_origin(frame)[:, state.v_index[j]]
+    if state.base is not None:
+        J[:, :6] = state.base.jacobian(at_origin(state.root_frame))[:, :6]
+    return J
 
 
 # --------------------------------------------------------------------------- derivatives (CONTRACTS.md names)
@@ -351,41 +321,38 @@ def space_jacobian(state: DrakeState, q) -> np.ndarray:
 derivative_method = "autodiff"
 
 
-def _autodiff_inverse(state: DrakeState, q, v, a):
+def _autodiff_inverse(state: DrakeState, q, v, a) -> tuple[np.ndarray, np.ndarray]:
+    """``(dtau_dq, dtau_dv)`` of one state: the gradient of ``CalcInverseDynamics`` on the AutoDiffXd plant."""
     if state.base is not None:
         raise NotImplementedError("drake: the derivatives are adapted for fixed-base chains only")
     from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, InitializeAutoDiff
     from pydrake.multibody.tree import MultibodyForces_
-    n = state.chain.dof
-    q, v, a = as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(a, n, "a")
-    if getattr(state, "_ad", None) is None:
-        plant = state.plant.ToAutoDiffXd()
-        state._ad = (plant, plant.CreateDefaultContext())
-    plant, ctx = state._ad
+    if state.ad is None:
+        ad_plant = state.plant.ToAutoDiffXd()
+        state.ad = (ad_plant, ad_plant.CreateDefaultContext())
+    plant, ctx = state.ad
     nq, nv = plant.num_positions(), plant.num_velocities()
-    out_q, out_v = np.empty((q.shape[0], n, n)), np.empty((q.shape[0], n, n))
-    for b in range(q.shape[0]):                       # Drake's API is per state
-        x = np.zeros(nq + nv)
-        x[state.q_index], x[nq + state.v_index] = q[b], v[b]
-        xa = InitializeAutoDiff(x).reshape(-1)
-        plant.SetPositions(ctx, xa[:nq])
-        plant.SetVelocities(ctx, xa[nq:])
-        forces = MultibodyForces_[type(xa[0])](plant)
-        plant.CalcForceElementsContribution(ctx, forces)
-        acc = np.zeros(nv)
-        acc[state.v_index] = a[b]
-        tau = plant.CalcInverseDynamics(ctx, np.array([AutoDiffXd(float(x)) for x in acc]), forces)
-        grad = ExtractGradient(tau)                   # (nv, nq + nv)
-        out_q[b] = grad[np.ix_(state.v_index, state.q_index)]
-        out_v[b] = grad[np.ix_(state.v_index, nq + state.v_index)]
-    return out_q, out_v
+    x = np.zeros(nq + nv)
+    x[state.q_index], x[nq + state.v_index] = q, v
+    xa = InitializeAutoDiff(x).reshape(-1)
+    plant.SetPositions(ctx, xa[:nq])
+    plant.SetVelocities(ctx, xa[nq:])
+    forces = MultibodyForces_[type(xa[0])](plant)
+    plant.CalcForceElementsContribution(ctx, forces)
+    acc = np.zeros(nv)
+    acc[state.v_index] = a
+    tau = plant.CalcInverseDynamics(ctx, np.array([AutoDiffXd(float(x)) for x in acc]), forces)
+    grad = ExtractGradient(tau)                   # (nv, nq + nv)
+    return grad[np.ix_(state.v_index, state.q_index)], grad[np.ix_(state.v_index, nq + state.v_index)]
 
 
+@per_state
 def dtau_dq(state: DrakeState, q, v, a) -> np.ndarray:
     """``(B, dof, dof)``: the AutoDiffXd gradient of ``CalcInverseDynamics`` with respect to the positions."""
     return _autodiff_inverse(state, q, v, a)[0]
 
 
+@per_state
 def dtau_dv(state: DrakeState, q, v, a) -> np.ndarray:
     """``(B, dof, dof)``: the AutoDiffXd gradient of ``CalcInverseDynamics`` with respect to the velocities."""
     return _autodiff_inverse(state, q, v, a)[1]

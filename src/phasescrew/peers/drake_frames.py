@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import as_states, per_state
+from ._common import per_state
 from ._frames import frame_functions
 
 __all__ = ["frame_poses", "frame_jacobian", "frame_velocity", "frame_jacobian_dot_v", "frame_acceleration",
@@ -88,34 +88,25 @@ frame_jacobian_dot_v = _F["frame_jacobian_dot_v"]
 frame_acceleration = _F["frame_acceleration"]
 
 
+@per_state
 def center_of_mass(state, q) -> np.ndarray:
     """``(B, 3)``: ``CalcCenterOfMassPositionInWorld`` (every body but the world, welded ones included)."""
-    q = as_states(q, state.chain.nq)
-
-    def one(qb):
-        state.set(qb)
-        return state.plant.CalcCenterOfMassPositionInWorld(state.context)
-    return per_state(one, q, shape=(3,))
+    state.set(q)
+    return state.plant.CalcCenterOfMassPositionInWorld(state.context)
 
 
+@per_state
 def com_jacobian(state, q) -> np.ndarray:
     """``(B, 3, nv)``: ``CalcJacobianCenterOfMassTranslationalVelocity(kV, world, world)``, our columns."""
-    q = as_states(q, state.chain.nq)
-
-    def one(qb):
-        state.set(qb)
-        J = state.plant.CalcJacobianCenterOfMassTranslationalVelocity(state.context, state._kV, state.world,
+    state.set(q)
+    J = state.plant.CalcJacobianCenterOfMassTranslationalVelocity(state.context, state._kV, state.world,
                                                                        state.world)
-        return _columns(state, J)
-    return per_state(one, q, shape=(3, state.chain.nv))
+    return _columns(state, J)
 
 
+@per_state
 def centroidal_momentum(state, q, v) -> np.ndarray:
     """``(B, 6)``: ``CalcSpatialMomentumInWorldAboutPoint`` at Drake's centre of mass, (angular; linear)."""
-    q, v = as_states(q, state.chain.nq), as_states(v, state.chain.nv, "v")
-
-    def one(qb, vb):
-        state.set(qb, vb)
-        c = state.plant.CalcCenterOfMassPositionInWorld(state.context)
-        return state.plant.CalcSpatialMomentumInWorldAboutPoint(state.context, c).get_coeffs()
-    return per_state(one, q, v, shape=(6,))
+    state.set(q, v)
+    c = state.plant.CalcCenterOfMassPositionInWorld(state.context)
+    return state.plant.CalcSpatialMomentumInWorldAboutPoint(state.context, c).get_coeffs()

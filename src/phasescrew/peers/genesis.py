@@ -47,25 +47,23 @@ import tempfile
 
 import numpy as np
 
-from ._common import PeerUnsupported, as_states, per_state, strip_mesh_geometry
+from ._common import PeerUnsupported, per_state, strip_mesh_geometry
+from ._common import peer_version as _installed
 
 PEER = "genesis"
+PACKAGE = "genesis-world"
 batched = True
 #: Genesis's default precision.
 DTYPE = "float32"
 
-__all__ = ["PEER", "batched", "DTYPE", "peer_version", "prepare", "GenesisState", "mass_matrix",
+__all__ = ["PEER", "PACKAGE", "batched", "DTYPE", "peer_version", "prepare", "GenesisState", "mass_matrix",
            "kinetic_energy", "potential_energy"]
 
 
 def peer_version() -> str:
-    """``genesis-world``'s installed version (raises ImportError naming the package when it is missing)."""
-    import importlib.metadata
-    import importlib.util
-    if importlib.util.find_spec("genesis") is None:
-        raise ImportError("genesis is not importable; install the PyPI package 'genesis-world' (with torch; "
-                          "see docs/peers-learning.md)")
-    return importlib.metadata.version("genesis-world")
+    """``genesis-world``'s installed version (raises ImportError naming the package when it is missing; it is
+    not imported: its import takes seconds)."""
+    return _installed(PACKAGE, "genesis", find_only=True, hint=" (with torch; see docs/peers-learning.md)")
 
 
 def _init(gs) -> None:
@@ -117,32 +115,22 @@ def prepare(chain) -> GenesisState:
     return GenesisState(chain)
 
 
+@per_state
 def mass_matrix(state: GenesisState, q) -> np.ndarray:
     """``(B, dof, dof)``: ``entity.get_mass_mat()`` after ``set_dofs_position(q)``."""
-    n = state.chain.dof
-    ix = np.ix_(state.index, state.index)
-
-    def one(qb):
-        state.set(qb)
-        return _numpy(state.entity.get_mass_mat())[ix]
-    return per_state(one, as_states(q, n), shape=(n, n))
+    state.set(q)
+    return _numpy(state.entity.get_mass_mat())[np.ix_(state.index, state.index)]
 
 
+@per_state
 def kinetic_energy(state: GenesisState, q, v) -> np.ndarray:
     """``(B,)``: ``entity.get_kinetic_energy()``."""
-    n = state.chain.dof
-
-    def one(qb, vb):
-        state.set(qb, vb)
-        return float(_numpy(state.entity.get_kinetic_energy()).reshape(-1)[0])
-    return per_state(one, as_states(q, n), as_states(v, n, "v"), shape=())
+    state.set(q, v)
+    return float(_numpy(state.entity.get_kinetic_energy()).reshape(-1)[0])
 
 
+@per_state
 def potential_energy(state: GenesisState, q) -> np.ndarray:
     """``(B,)``: ``entity.get_potential_energy()``."""
-    n = state.chain.dof
-
-    def one(qb):
-        state.set(qb)
-        return float(_numpy(state.entity.get_potential_energy()).reshape(-1)[0])
-    return per_state(one, as_states(q, n), shape=())
+    state.set(q)
+    return float(_numpy(state.entity.get_potential_energy()).reshape(-1)[0])

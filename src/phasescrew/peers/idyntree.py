@@ -73,21 +73,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import as_states, check_joints, per_state, require, urdf_outline
+from ._common import check_joints, per_state, require, urdf_outline
+from ._common import peer_version as _installed
 from ._floating import FreeBase, origin_twist, require_floating_support
 
 PEER = "idyntree"
+PACKAGE = "idyntree"
 batched = True
 
-__all__ = ["PEER", "batched", "peer_version", "prepare", "IdyntreeState", "mass_matrix", "gravity_torque",
+__all__ = ["PEER", "PACKAGE", "batched", "peer_version", "prepare", "IdyntreeState", "mass_matrix", "gravity_torque",
            "bias_force", "inverse_dynamics", "forward_dynamics", "coriolis_matrix", "space_jacobian"]
 
 
 def peer_version() -> str:
     """The installed ``idyntree`` distribution's version (raises ImportError when it is missing)."""
-    require("idyntree.swig", "idyntree")
-    from importlib.metadata import version
-    return version("idyntree")
+    return _installed(PACKAGE, "idyntree.swig")
 
 
 def _transform_to_numpy(T) -> np.ndarray:
@@ -224,92 +224,75 @@ def _matrix(state: IdyntreeState, X) -> np.ndarray:
     return state.joint_block(X) if state.base is None else state.base.mass(np.asarray(X.toNumPy()))
 
 
+@per_state
 def mass_matrix(state: IdyntreeState, q) -> np.ndarray:
     """``(B, dof, dof)``: joint block of ``getFreeFloatingMassMatrix`` (free base: ``T^T M_p T``)."""
-    n = state.chain.dof
-
-    def one(qb):
-        state.set(qb)
-        state.kd.getFreeFloatingMassMatrix(state._M)
-        return _matrix(state, state._M)
-    return per_state(one, as_states(q, state.chain.nq), shape=(n, n))
+    state.set(q)
+    state.kd.getFreeFloatingMassMatrix(state._M)
+    return _matrix(state, state._M)
 
 
 def _torques(state: IdyntreeState) -> np.ndarray:
     return state.joint_torques() if state.base is None else state.generalized()
 
 
+@per_state
 def gravity_torque(state: IdyntreeState, q) -> np.ndarray:
     """``(B, dof)``: joint part of ``generalizedGravityForces``."""
-    n = state.chain.dof
-
-    def one(qb):
-        state.set(qb)
-        state.kd.generalizedGravityForces(state._tau)
-        return _torques(state)
-    return per_state(one, as_states(q, state.chain.nq), shape=(n,))
+    state.set(q)
+    state.kd.generalizedGravityForces(state._tau)
+    return _torques(state)
 
 
-def _bias(state, qb, vb):
-    state.set(qb, vb)
+def _bias(state, q, v):
+    state.set(q, v)
     state.kd.generalizedBiasForces(state._tau)
     return _torques(state)
 
 
+@per_state
 def bias_force(state: IdyntreeState, q, v) -> np.ndarray:
     """``(B, dof)``: joint part of ``generalizedBiasForces`` (zero base velocity)."""
-    n = state.chain.dof
-    return per_state(lambda qb, vb: _bias(state, qb, vb), as_states(q, state.chain.nq), as_states(v, n, "v"),
-                     shape=(n,))
+    return _bias(state, q, v)
 
 
+@per_state
 def inverse_dynamics(state: IdyntreeState, q, v, a) -> np.ndarray:
     """``(B, dof)``: joint part of ``inverseDynamics`` with zero base acceleration."""
-    n = state.chain.dof
-
-    def one(qb, vb, ab):
-        state.set(qb, vb)
-        if state.base is None:
-            sdd = np.zeros(n)
-            sdd[state.v_index] = ab
-            _fill(state._sdd, sdd)
-            state.kd.inverseDynamics(state.zero_acc, state._sdd, state._wrenches, state._tau)
-            return state.joint_torques()
-        nu_dot = state.base.acceleration(vb, ab)
-        base_acc = state.idt.Vector6()
-        _fill(base_acc, nu_dot[:6])
-        _fill(state._sdd, nu_dot[6:])
-        state.kd.inverseDynamics(base_acc, state._sdd, state._wrenches, state._tau)
-        return state.generalized()
-    return per_state(one, as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(a, n, "a"), shape=(n,))
+    state.set(q, v)
+    if state.base is None:
+        sdd = np.zeros(state.chain.dof)
+        sdd[state.v_index] = a
+        _fill(state._sdd, sdd)
+        state.kd.inverseDynamics(state.zero_acc, state._sdd, state._wrenches, state._tau)
+        return state.joint_torques()
+    nu_dot = state.base.acceleration(v, a)
+    base_acc = state.idt.Vector6()
+    _fill(base_acc, nu_dot[:6])
+    _fill(state._sdd, nu_dot[6:])
+    state.kd.inverseDynamics(base_acc, state._sdd, state._wrenches, state._tau)
+    return state.generalized()
 
 
+@per_state
 def forward_dynamics(state: IdyntreeState, q, v, tau) -> np.ndarray:
     """``(B, dof)``: ``solve(M_jj, tau - h_j)`` from iDynTree's mass matrix and bias forces."""
-    n = state.chain.dof
-
-    def one(qb, vb, tb):
-        h = _bias(state, qb, vb)
-        state.kd.getFreeFloatingMassMatrix(state._M)
-        return np.linalg.solve(_matrix(state, state._M), tb - h)
-    return per_state(one, as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(tau, n, "tau"), shape=(n,))
+    h = _bias(state, q, v)
+    state.kd.getFreeFloatingMassMatrix(state._M)
+    return np.linalg.solve(_matrix(state, state._M), tau - h)
 
 
+@per_state
 def coriolis_matrix(state: IdyntreeState, q, v) -> np.ndarray:
     """``(B, dof, dof)``: joint block of ``getCoriolisAndMassMatrices`` (zero base velocity)."""
-    n = state.chain.dof
-
-    def one(qb, vb):
-        state.set(qb, vb)
-        state.kd.getCoriolisAndMassMatrices(state._C, state._M, state._Md)
-        return _matrix(state, state._C)
-    return per_state(one, as_states(q, state.chain.nq), as_states(v, n, "v"), shape=(n, n))
+    state.set(q, v)
+    state.kd.getCoriolisAndMassMatrices(state._C, state._M, state._Md)
+    return _matrix(state, state._C)
 
 
+@per_state
 def space_jacobian(state: IdyntreeState, q) -> np.ndarray:
     """``(B, 6, dof)``: per joint, its child link's inertial-fixed Jacobian column, rows as ``(w; v)``."""
-    n = state.chain.dof
-    free = state.base is not None
     swap = np.r_[3:6, 0:3]
 
     def frame_jacobian(frame):
@@ -318,21 +301,19 @@ def space_jacobian(state: IdyntreeState, q) -> np.ndarray:
         H = np.asarray(state.kd.getWorldTransform(frame).asHomogeneousTransform().toNumPy())
         return state.base.jacobian(origin_twist(H) @ np.asarray(state._J.toNumPy())[swap])
 
-    def one(qb):
-        state.set(qb)
-        J = np.empty((6, n))
-        for j, frame in enumerate(state.frames):
-            if free:
-                J[:, state.base.v_joints[j]] = frame_jacobian(frame)[:, state.base.v_joints[j]]
-                continue
-            state.kd.getFrameFreeFloatingJacobian(frame, state._J)
-            col = np.asarray(state._J.toNumPy())[:, 6 + state.v_index[j]]
-            J[:3, j] = col[3:]
-            J[3:, j] = col[:3]
-        if free:
-            J[:, :6] = frame_jacobian(state.root_frame)[:, :6]
-        return J
-    return per_state(one, as_states(q, state.chain.nq), shape=(6, n))
+    state.set(q)
+    J = np.empty((6, state.chain.dof))
+    for j, frame in enumerate(state.frames):
+        if state.base is not None:
+            J[:, state.base.v_joints[j]] = frame_jacobian(frame)[:, state.base.v_joints[j]]
+            continue
+        state.kd.getFrameFreeFloatingJacobian(frame, state._J)
+        col = np.asarray(state._J.toNumPy())[:, 6 + state.v_index[j]]
+        J[:3, j] = col[3:]
+        J[3:, j] = col[:3]
+    if state.base is not None:
+        J[:, :6] = frame_jacobian(state.root_frame)[:, :6]
+    return J
 
 
 # --------------------------------------------------------------------------- frames, centre of mass, centroidal momentum

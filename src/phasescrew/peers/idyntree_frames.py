@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import PeerUnsupported, as_states, per_state
+from ._common import PeerUnsupported, per_state
 from ._frames import drift_to_world_aligned, frame_functions, to_world_aligned
 
 __all__ = ["frame_poses", "frame_jacobian", "frame_velocity", "frame_jacobian_dot_v", "frame_acceleration",
@@ -105,26 +105,20 @@ frame_jacobian_dot_v = _F["frame_jacobian_dot_v"]
 frame_acceleration = _F["frame_acceleration"]
 
 
+@per_state
 def center_of_mass(state, q) -> np.ndarray:
     """``(B, 3)``: ``getCenterOfMassPosition()``."""
-    q = as_states(q, state.chain.nq)
-
-    def one(qb):
-        state.set(qb)
-        return np.asarray(state.kd.getCenterOfMassPosition().toNumPy())
-    return per_state(one, q, shape=(3,))
+    state.set(q)
+    return np.asarray(state.kd.getCenterOfMassPosition().toNumPy())
 
 
+@per_state
 def com_jacobian(state, q) -> np.ndarray:
     """``(B, 3, nv)``: ``getCenterOfMassJacobian``, our columns."""
-    q = as_states(q, state.chain.nq)
     J3 = state.idt.MatrixDynSize(3, state._J.cols())
-
-    def one(qb):
-        state.set(qb)
-        state.kd.getCenterOfMassJacobian(J3)
-        return _columns(state, np.asarray(J3.toNumPy()))
-    return per_state(one, q, shape=(3, state.chain.nv))
+    state.set(q)
+    state.kd.getCenterOfMassJacobian(J3)
+    return _columns(state, np.asarray(J3.toNumPy()))
 
 
 def _world_axes(state, X) -> np.ndarray:
@@ -135,22 +129,16 @@ def _world_axes(state, X) -> np.ndarray:
     return np.concatenate([R @ X[:3], R @ X[3:]])
 
 
+@per_state
 def centroidal_momentum(state, q, v) -> np.ndarray:
     """``(B, 6)``: ``getCentroidalTotalMomentum()``, parts swapped to (angular; linear), world axes."""
-    q, v = as_states(q, state.chain.nq), as_states(v, state.chain.nv, "v")
-
-    def one(qb, vb):
-        state.set(qb, vb)
-        return _world_axes(state, np.asarray(state.kd.getCentroidalTotalMomentum().asVector().toNumPy())[_SWAP])
-    return per_state(one, q, v, shape=(6,))
+    state.set(q, v)
+    return _world_axes(state, np.asarray(state.kd.getCentroidalTotalMomentum().asVector().toNumPy())[_SWAP])
 
 
+@per_state
 def centroidal_momentum_matrix(state, q) -> np.ndarray:
     """``(B, 6, nv)``: ``getCentroidalTotalMomentumJacobian``, rows swapped, our columns."""
-    q = as_states(q, state.chain.nq)
-
-    def one(qb):
-        state.set(qb)
-        state.kd.getCentroidalTotalMomentumJacobian(state._J)
-        return _world_axes(state, _columns(state, np.asarray(state._J.toNumPy())[_SWAP]))
-    return per_state(one, q, shape=(6, state.chain.nv))
+    state.set(q)
+    state.kd.getCentroidalTotalMomentumJacobian(state._J)
+    return _world_axes(state, _columns(state, np.asarray(state._J.toNumPy())[_SWAP]))

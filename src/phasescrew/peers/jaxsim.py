@@ -14,10 +14,14 @@ they could not be measured here (docs/peers-learning.md says what is left).
 
 from __future__ import annotations
 
+from ._common import PeerUnsupported
+from ._common import peer_version as _installed
+
 PEER = "jaxsim"
+PACKAGE = "jaxsim"
 batched = True
 
-__all__ = ["PEER", "batched", "peer_version", "prepare"]
+__all__ = ["PEER", "PACKAGE", "batched", "peer_version", "prepare"]
 
 REASON = ("jaxsim reads a URDF through rod, which needs Gazebo's `gz sdf` (or `ign sdf`) executable on PATH; it is "
           "not on PyPI (install Gazebo: gz-tools and libsdformat from the OSRF packages or conda-forge)")
@@ -25,18 +29,14 @@ REASON = ("jaxsim reads a URDF through rod, which needs Gazebo's `gz sdf` (or `i
 
 def peer_version() -> str:
     """jaxsim's installed version, or ImportError: not installed, or Gazebo's ``gz``/``ign`` missing."""
-    import importlib.metadata
-    import importlib.util
     import shutil
-    if importlib.util.find_spec("jaxsim") is None:
-        raise ImportError("jaxsim is not importable; install the PyPI package 'jaxsim'")
+    version = _installed(PACKAGE, "jaxsim", find_only=True)
     if shutil.which("gz") is None and shutil.which("ign") is None:
         raise ImportError(REASON)
-    return importlib.metadata.version("jaxsim")
+    return version
 
 
 def prepare(chain):
     """Not adapted (see the module docstring): raises :class:`PeerUnsupported` saying so."""
-    from ._common import PeerUnsupported
     raise PeerUnsupported("the jaxsim adapter converts no quantity yet: it was written on a machine without "
                           "Gazebo, where jaxsim cannot read a URDF")

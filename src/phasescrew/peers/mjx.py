@@ -53,16 +53,21 @@ parent would be inherited by the forked children of the isolated run).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from ._common import PeerUnsupported, as_states
+from ._common import peer_version as _installed
 
 PEER = "mjx"
+PACKAGE = "mujoco-mjx"
+#: MJX computes a batch at once (``jax.vmap``): its functions take the ``(B, n)`` arrays whole.
 batched = True
 #: The precision MJX computes in here (the numbers compared are its float32 values).
 DTYPE = "float32"
 
-__all__ = ["PEER", "batched", "DTYPE", "peer_version", "prepare", "MjxState", "mass_matrix", "gravity_torque",
+__all__ = ["PEER", "PACKAGE", "batched", "DTYPE", "peer_version", "prepare", "MjxState", "mass_matrix", "gravity_torque",
            "bias_force", "inverse_dynamics", "forward_dynamics", "space_jacobian", "dtau_dq", "dtau_dv",
            "derivative_method"]
 
@@ -73,16 +78,8 @@ def peer_version() -> str:
 
 
 def mjx_version() -> str:
-    """The version of ``mujoco-mjx`` with ``jax`` findable, without importing either."""
-    import importlib.metadata
-    import importlib.util
-    for module, package in (("jax", "jax"), ("mujoco", "mujoco")):
-        if importlib.util.find_spec(module) is None:
-            raise ImportError(f"{module} is not importable; install the PyPI package {package!r}")
-    try:
-        return importlib.metadata.version("mujoco-mjx")
-    except importlib.metadata.PackageNotFoundError as exc:
-        raise ImportError("mujoco.mjx is not installed; install the PyPI package 'mujoco-mjx'") from exc
+    """The version of ``mujoco-mjx`` with ``jax`` findable, without importing either (JAX's import takes seconds)."""
+    return _installed(PACKAGE, ("jax", "jax"), ("mujoco", "mujoco"), find_only=True)
 
 
 class MjxState:
@@ -108,8 +105,9 @@ class MjxState:
             self.data = mjx.make_data(self.model)
             self.dtype = self.data.qpos.dtype
         self.bodies = np.array(host.body, dtype=int)
-        self._fn = None
-        self._last = None
+        self._fn: Any = None
+        self._last: tuple | None = None
+        self.dfn: Any = None        # jax.jacfwd of the inverse dynamics, jitted at the first derivative
 
     def _batch(self):
         jax, mjx, m, d0 = self.jax, self.mjx, self.model, self.data
@@ -222,12 +220,12 @@ def _derivatives(state: MjxState, q, v, a):
         arr[:, index] = x
         full.append(arr)
     with jax.enable_x64(state.x64):
-        if getattr(state, "_dfn", None) is None:
+        if state.dfn is None:
             def tau(qb, vb, ab):
                 d = mjx.forward(m, d0.replace(qpos=qb, qvel=vb))
                 return mjx.inverse(m, d.replace(qacc=ab)).qfrc_inverse
-            state._dfn = jax.jit(jax.vmap(jax.jacfwd(tau, argnums=(0, 1))))
-        dq, dv = state._dfn(*(jax.numpy.asarray(x, dtype=state.dtype) for x in full))
+            state.dfn = jax.jit(jax.vmap(jax.jacfwd(tau, argnums=(0, 1))))
+        dq, dv = state.dfn(*(jax.numpy.asarray(x, dtype=state.dtype) for x in full))
         dq, dv = np.asarray(dq, dtype=float), np.asarray(dv, dtype=float)
     ix = (slice(None),) + np.ix_(state.v_index, state.q_index)
     iv = (slice(None),) + np.ix_(state.v_index, state.v_index)

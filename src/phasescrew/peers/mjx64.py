@@ -15,11 +15,12 @@ from .mjx import (bias_force, derivative_method, dtau_dq, dtau_dv, forward_dynam
                   inverse_dynamics, mass_matrix, space_jacobian)
 
 PEER = "mjx64"
+PACKAGE = "mujoco-mjx"
 batched = True
 #: The precision MJX computes in here.
 DTYPE = "float64"
 
-__all__ = ["PEER", "batched", "DTYPE", "peer_version", "prepare", "mass_matrix", "gravity_torque", "bias_force",
+__all__ = ["PEER", "PACKAGE", "batched", "DTYPE", "peer_version", "prepare", "mass_matrix", "gravity_torque", "bias_force",
            "inverse_dynamics", "forward_dynamics", "space_jacobian", "dtau_dq", "dtau_dv", "derivative_method"]
 
 

@@ -53,21 +53,21 @@ import math
 
 import numpy as np
 
-from ._common import PeerUnsupported, parse_urdf_xml, as_states, per_state, require, urdf_outline
+from ._common import PeerUnsupported, parse_urdf_xml, per_state, require, urdf_outline
+from ._common import peer_version as _installed
 from ._floating import require_floating_support
 
 PEER = "modern_robotics"
+PACKAGE = "modern-robotics"
 batched = True
 
-__all__ = ["PEER", "batched", "peer_version", "prepare", "ModernRoboticsState", "mr_description",
+__all__ = ["PEER", "PACKAGE", "batched", "peer_version", "prepare", "ModernRoboticsState", "mr_description",
            "mass_matrix", "gravity_torque", "bias_force", "inverse_dynamics", "forward_dynamics", "space_jacobian"]
 
 
 def peer_version() -> str:
     """The installed ``modern-robotics`` version (raises ImportError when it is missing)."""
-    require("modern_robotics", "modern-robotics")
-    from importlib.metadata import version
-    return version("modern-robotics")
+    return _installed(PACKAGE, "modern_robotics")
 
 
 def _floats(text, default, count=3):
@@ -210,48 +210,40 @@ def prepare(chain) -> ModernRoboticsState:
     return ModernRoboticsState(chain)
 
 
+@per_state
 def mass_matrix(state: ModernRoboticsState, q) -> np.ndarray:
     """``(B, dof, dof)``: ``MassMatrix``."""
     n = state.chain.dof
-    ix = np.ix_(state.v_index, state.v_index)
-    return per_state(lambda qb: np.asarray(state.mr.MassMatrix(state.to_peer(qb), state.Mlist, state.Glist,
-                                                               state.Slist)).reshape(n, n)[ix],
-                     as_states(q, n), shape=(n, n))
+    M = np.asarray(state.mr.MassMatrix(state.to_peer(q), state.Mlist, state.Glist, state.Slist)).reshape(n, n)
+    return M[np.ix_(state.v_index, state.v_index)]
 
 
+@per_state
 def gravity_torque(state: ModernRoboticsState, q) -> np.ndarray:
     """``(B, dof)``: ``GravityForces``."""
-    n = state.chain.dof
-    return per_state(lambda qb: state.from_peer(state.mr.GravityForces(state.to_peer(qb), state.g, state.Mlist,
-                                                                       state.Glist, state.Slist)),
-                     as_states(q, n), shape=(n,))
+    return state.from_peer(state.mr.GravityForces(state.to_peer(q), state.g, state.Mlist, state.Glist, state.Slist))
 
 
+@per_state
 def bias_force(state: ModernRoboticsState, q, v) -> np.ndarray:
     """``(B, dof)``: ``InverseDynamics(q, v, 0)``."""
-    n = state.chain.dof
-    zero = np.zeros(n)
-    return per_state(lambda qb, vb: state.rnea(qb, vb, zero), as_states(q, n), as_states(v, n, "v"), shape=(n,))
+    return state.rnea(q, v, np.zeros(state.chain.dof))
 
 
+@per_state
 def inverse_dynamics(state: ModernRoboticsState, q, v, a) -> np.ndarray:
     """``(B, dof)``: ``InverseDynamics(q, v, a)``."""
-    n = state.chain.dof
-    return per_state(state.rnea, as_states(q, n), as_states(v, n, "v"), as_states(a, n, "a"), shape=(n,))
+    return state.rnea(q, v, a)
 
 
+@per_state
 def forward_dynamics(state: ModernRoboticsState, q, v, tau) -> np.ndarray:
     """``(B, dof)``: ``ForwardDynamics(q, v, tau)``."""
-    n = state.chain.dof
-
-    def one(qb, vb, tb):
-        return state.from_peer(state.mr.ForwardDynamics(state.to_peer(qb), state.to_peer(vb), state.to_peer(tb),
-                                                        state.g, state.Ftip, state.Mlist, state.Glist, state.Slist))
-    return per_state(one, as_states(q, n), as_states(v, n, "v"), as_states(tau, n, "tau"), shape=(n,))
+    return state.from_peer(state.mr.ForwardDynamics(state.to_peer(q), state.to_peer(v), state.to_peer(tau), state.g,
+                                                    state.Ftip, state.Mlist, state.Glist, state.Slist))
 
 
+@per_state
 def space_jacobian(state: ModernRoboticsState, q) -> np.ndarray:
     """``(B, 6, dof)``: ``JacobianSpace(Slist, q)``."""
-    n = state.chain.dof
-    return per_state(lambda qb: np.asarray(state.mr.JacobianSpace(state.Slist, state.to_peer(qb)))[:, state.v_index],
-                     as_states(q, n), shape=(6, n))
+    return np.asarray(state.mr.JacobianSpace(state.Slist, state.to_peer(q)))[:, state.v_index]

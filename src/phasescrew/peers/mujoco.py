@@ -74,23 +74,25 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import as_states, check_joints, per_state, require, strip_mesh_geometry
+from ._common import check_joints, per_state, require, strip_mesh_geometry
+from ._common import peer_version as _installed
 from ._floating import FreeBase, require_floating_support
 from .mujoco_mjcf import MjcfState
 
 PEER = "mujoco"
+PACKAGE = "mujoco"
 batched = True
 #: The robot files the adapter reads: URDF (MuJoCo's URDF compiler) and MJCF (natively, :mod:`.mujoco_mjcf`).
 formats = ("urdf", "mjcf")
 
-__all__ = ["PEER", "batched", "formats", "peer_version", "prepare", "MujocoState", "mass_matrix", "gravity_torque",
+__all__ = ["PEER", "PACKAGE", "batched", "formats", "peer_version", "prepare", "MujocoState", "mass_matrix", "gravity_torque",
            "bias_force", "inverse_dynamics", "forward_dynamics", "kinetic_energy", "potential_energy",
            "space_jacobian"]
 
 
 def peer_version() -> str:
-    """``mujoco.__version__`` (raises ImportError when MuJoCo is missing)."""
-    return require("mujoco", "mujoco").__version__
+    """The installed ``mujoco`` version (raises ImportError when MuJoCo is missing)."""
+    return _installed(PACKAGE, "mujoco")
 
 
 class MujocoState:
@@ -169,115 +171,95 @@ def prepare(chain) -> MujocoState | MjcfState:
     return MujocoState(chain)
 
 
+@per_state
 def mass_matrix(state: MujocoState, q) -> np.ndarray:
     """``(B, dof, dof)``: ``mj_fullM`` after ``mj_fwdPosition`` (free base: ``T^T M_p T``)."""
-    n = state.chain.dof
-    q = as_states(q, state.chain.nq)
-    ix = np.ix_(state.v_index, state.v_index)
-
-    def one(qb):
-        state.set(qb)
-        state.mj.mj_fwdPosition(state.model, state.data)
-        state.mj.mj_fullM(state.model, state.data, state._M)
-        return state._M[ix] if state.base is None else state.base.mass(state._M)
-    return per_state(one, q, shape=(n, n))
+    state.set(q)
+    state.mj.mj_fwdPosition(state.model, state.data)
+    state.mj.mj_fullM(state.model, state.data, state._M)
+    return state._M[np.ix_(state.v_index, state.v_index)] if state.base is None else state.base.mass(state._M)
 
 
-def _bias(state, qb, vb):
-    state.set(qb, vb)
+def _bias(state, q, v):
+    state.set(q, v)
     state.mj.mj_forward(state.model, state.data)
     return state.from_peer(state.data.qfrc_bias)
 
 
+@per_state
 def gravity_torque(state: MujocoState, q) -> np.ndarray:
     """``(B, dof)``: ``qfrc_bias`` at zero velocity."""
-    n = state.chain.dof
-    q = as_states(q, state.chain.nq)
-    return per_state(lambda qb: _bias(state, qb, None), q, shape=(n,))
+    return _bias(state, q, None)
 
 
+@per_state
 def bias_force(state: MujocoState, q, v) -> np.ndarray:
     """``(B, dof)``: ``qfrc_bias`` = ``C(q, v) v + g(q)`` (free base: ``qfrc_inverse`` at our zero acceleration)."""
-    n = state.chain.dof
-    q, v = as_states(q, state.chain.nq), as_states(v, n, "v")
     if state.base is not None:
-        return inverse_dynamics(state, q, v, np.zeros_like(v))
-    return per_state(lambda qb, vb: _bias(state, qb, vb), q, v, shape=(n,))
+        return inverse_dynamics.one(state, q, v, np.zeros_like(v))
+    return _bias(state, q, v)
 
 
+@per_state
 def inverse_dynamics(state: MujocoState, q, v, a) -> np.ndarray:
     """``(B, dof)``: ``qfrc_inverse`` after ``mj_inverse`` with ``qacc = a``."""
-    n = state.chain.dof
-    q, v, a = as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(a, n, "a")
-
-    def one(qb, vb, ab):
-        state.set(qb, vb)
-        if state.base is None:
-            state.data.qacc[:] = 0.0
-            state.data.qacc[state.v_index] = ab
-        else:
-            state.data.qacc[:] = state.base.acceleration(vb, ab)
-        state.mj.mj_inverse(state.model, state.data)
-        return state.from_peer(state.data.qfrc_inverse)
-    return per_state(one, q, v, a, shape=(n,))
+    state.set(q, v)
+    if state.base is None:
+        state.data.qacc[:] = 0.0
+        state.data.qacc[state.v_index] = a
+    else:
+        state.data.qacc[:] = state.base.acceleration(v, a)
+    state.mj.mj_inverse(state.model, state.data)
+    return state.from_peer(state.data.qfrc_inverse)
 
 
+@per_state
 def forward_dynamics(state: MujocoState, q, v, tau) -> np.ndarray:
     """``(B, dof)``: ``qacc`` after ``mj_forward`` with ``qfrc_applied = tau`` (constraints disabled)."""
-    n = state.chain.dof
-    q, v, tau = as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(tau, n, "tau")
-
-    def one(qb, vb, tb):
-        state.set(qb, vb, applied=tb)
-        state.mj.mj_forward(state.model, state.data)
-        if state.base is None:
-            return np.array(state.data.qacc)[state.v_index]
-        return state.base.from_acceleration(vb, state.data.qacc)
-    return per_state(one, q, v, tau, shape=(n,))
+    state.set(q, v, applied=tau)
+    state.mj.mj_forward(state.model, state.data)
+    if state.base is None:
+        return np.array(state.data.qacc)[state.v_index]
+    return state.base.from_acceleration(v, state.data.qacc)
 
 
-def _energy(state, qb, vb, k):
-    state.set(qb, vb)
+def _energy(state, q, v, k):
+    state.set(q, v)
     state.mj.mj_forward(state.model, state.data)
     return state.data.energy[k] - (state.static_energy if k == 0 else 0.0)
 
 
+@per_state
 def kinetic_energy(state: MujocoState, q, v) -> np.ndarray:
     """``(B,)``: ``data.energy[1]``."""
-    n = state.chain.dof
-    q, v = as_states(q, state.chain.nq), as_states(v, n, "v")
-    return per_state(lambda qb, vb: _energy(state, qb, vb, 1), q, v, shape=())
+    return _energy(state, q, v, 1)
 
 
+@per_state
 def potential_energy(state: MujocoState, q) -> np.ndarray:
     """``(B,)``: ``data.energy[0]`` (gravity; springs are zeroed), less the bodies welded to the world (MJCF)."""
-    q = as_states(q, state.chain.nq)
-    return per_state(lambda qb: _energy(state, qb, None, 0), q, shape=())
+    return _energy(state, q, None, 0)
 
 
+@per_state
 def space_jacobian(state: MujocoState, q) -> np.ndarray:
     """``(B, 6, dof)``: per joint, ``mj_jac`` of its body's point at the world origin."""
-    n = state.chain.dof
-    q = as_states(q, state.chain.nq)
     if isinstance(state, MjcfState):
-        return per_state(state.space_jacobian, q, shape=(6, n))
+        return state.space_jacobian(q)
     origin = np.zeros(3)
     free = state.base is not None
-
-    def one(qb):
-        state.set(qb)
-        state.mj.mj_fwdPosition(state.model, state.data)
-        J = np.empty((6, n))
-        for j, body in enumerate(state.body):
-            state.mj.mj_jac(state.model, state.data, state._jacp, state._jacr, origin, body)
-            col = state.base.v_joints[j] if free else j
-            J[:3, col] = state._jacr[:, state.v_index[j]]
-            J[3:, col] = state._jacp[:, state.v_index[j]]
-        if free:
-            state.mj.mj_jac(state.model, state.data, state._jacp, state._jacr, origin, state.root_body)
-            J[:, :6] = state.base.jacobian(np.vstack([state._jacr, state._jacp]))[:, :6]
-        return J
-    return per_state(one, q, shape=(6, n))
+    state.set(q)
+    state.mj.mj_fwdPosition(state.model, state.data)
+    J = np.empty((6, state.chain.dof))
+    for j, body in enumerate(state.body):
+        state.mj.mj_jac(state.model, state.data, state._jacp, state._jacr, origin, body)
+        col = state.base.v_joints[j] if state.base is not None else j
+        J[:3, col] = state._jacr[:, state.v_index[j]]
+        J[3:, col] = state._jacp[:, state.v_index[j]]
+    if free:
+        state.mj.mj_jac(state.model, state.data, state._jacp, state._jacr, origin, state.root_body)
+        J[:, :6] = state.base.jacobian(np.vstack([state._jacr, state._jacp]))[:, :6]
+    return J
 
 
 # --------------------------------------------------------------------------- derivatives (CONTRACTS.md names)
@@ -297,31 +279,28 @@ derivative_step = DERIVATIVE_EPS
 derivative_scheme = "forward"
 
 
-def _inverse_fd(state: MujocoState, q, v, a):
+def _inverse_fd(state: MujocoState, q, v, a) -> tuple[np.ndarray, np.ndarray]:
+    """``(dtau_dq, dtau_dv)`` of one state: ``mjd_inverseFD``'s matrices, transposed, at ``(q, v, a)``."""
     if state.base is not None:
         raise NotImplementedError("mujoco: the derivatives are adapted for fixed-base chains only")
-    n = state.chain.dof
-    q, v, a = as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(a, n, "a")
     nv = state.model.nv
     ix = np.ix_(state.v_index, state.v_index)
-    out_q, out_v = np.empty((q.shape[0], n, n)), np.empty((q.shape[0], n, n))
     DfDq, DfDv, DfDa = np.zeros((nv, nv)), np.zeros((nv, nv)), np.zeros((nv, nv))
-    for b in range(q.shape[0]):                       # MuJoCo's API is per state
-        state.set(q[b], v[b])
-        state.data.qacc[:] = 0.0
-        state.data.qacc[state.v_index] = a[b]
-        state.mj.mj_inverse(state.model, state.data)
-        state.mj.mjd_inverseFD(state.model, state.data, DERIVATIVE_EPS, False, DfDq, DfDv, DfDa, None, None, None,
-                               None)
-        out_q[b], out_v[b] = DfDq.T[ix], DfDv.T[ix]
-    return out_q, out_v
+    state.set(q, v)
+    state.data.qacc[:] = 0.0
+    state.data.qacc[state.v_index] = a
+    state.mj.mj_inverse(state.model, state.data)
+    state.mj.mjd_inverseFD(state.model, state.data, DERIVATIVE_EPS, False, DfDq, DfDv, DfDa, None, None, None, None)
+    return DfDq.T[ix], DfDv.T[ix]
 
 
+@per_state
 def dtau_dq(state: MujocoState, q, v, a) -> np.ndarray:
     """``(B, dof, dof)``: ``DfDq.T`` of ``mjd_inverseFD`` (MuJoCo's finite differences)."""
     return _inverse_fd(state, q, v, a)[0]
 
 
+@per_state
 def dtau_dv(state: MujocoState, q, v, a) -> np.ndarray:
     """``(B, dof, dof)``: ``DfDv.T`` of ``mjd_inverseFD`` (MuJoCo's finite differences)."""
     return _inverse_fd(state, q, v, a)[1]

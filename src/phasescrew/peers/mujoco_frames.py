@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import PeerUnsupported, as_states, per_state
+from ._common import PeerUnsupported, per_state
 from ._frames import frame_functions
 
 __all__ = ["frame_poses", "frame_jacobian", "frame_velocity", "frame_jacobian_dot_v", "frame_acceleration",
@@ -105,23 +105,17 @@ frame_jacobian_dot_v = _F["frame_jacobian_dot_v"]
 frame_acceleration = _F["frame_acceleration"]
 
 
+@per_state
 def center_of_mass(state, q) -> np.ndarray:
     """``(B, 3)``: ``data.subtree_com[0]`` after ``mj_forward``."""
-    q = as_states(q, state.chain.nq)
-
-    def one(qb):
-        _forward(state, qb)
-        return np.array(state.data.subtree_com[0])
-    return per_state(one, q, shape=(3,))
+    _forward(state, q)
+    return np.array(state.data.subtree_com[0])
 
 
+@per_state
 def com_jacobian(state, q) -> np.ndarray:
     """``(B, 3, nv)``: ``mj_jacSubtreeCom(model, data, jacp, 0)``, our columns."""
-    q = as_states(q, state.chain.nq)
-
-    def one(qb):
-        _forward(state, qb)
-        jacp = np.zeros((3, state.model.nv))
-        state.mj.mj_jacSubtreeCom(state.model, state.data, jacp, 0)
-        return _columns(state, jacp)
-    return per_state(one, q, shape=(3, state.chain.nv))
+    _forward(state, q)
+    jacp = np.zeros((3, state.model.nv))
+    state.mj.mj_jacSubtreeCom(state.model, state.data, jacp, 0)
+    return _columns(state, jacp)

@@ -41,25 +41,23 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import PeerUnsupported, as_states, check_joints, per_state, strip_mesh_geometry
+from ._common import PeerUnsupported, check_joints, per_state, strip_mesh_geometry
+from ._common import peer_version as _installed
 
 PEER = "newton"
+PACKAGE = "newton"
 batched = True
 #: Newton computes in float32.
 DTYPE = "float32"
 
-__all__ = ["PEER", "batched", "DTYPE", "peer_version", "prepare", "NewtonState", "mass_matrix", "gravity_torque",
+__all__ = ["PEER", "PACKAGE", "batched", "DTYPE", "peer_version", "prepare", "NewtonState", "mass_matrix", "gravity_torque",
            "bias_force", "inverse_dynamics"]
 
 
 def peer_version() -> str:
-    """``newton``'s installed version (raises ImportError naming the package when it or Warp is missing)."""
-    import importlib.metadata
-    import importlib.util
-    for module, package in (("warp", "warp-lang"), ("newton", "newton")):
-        if importlib.util.find_spec(module) is None:
-            raise ImportError(f"{module} is not importable; install the PyPI package {package!r}")
-    return importlib.metadata.version("newton")
+    """``newton``'s installed version (raises ImportError naming the package when it or Warp is missing; neither
+    is imported: Warp compiles its kernels at import)."""
+    return _installed(PACKAGE, ("warp", "warp-lang"), ("newton", "newton"), find_only=True)
 
 
 class NewtonState:
@@ -72,13 +70,18 @@ class NewtonState:
         import newton
         import warp as wp
         self.newton, self.wp, self.chain = newton, wp, chain
-        builder = newton.ModelBuilder(up_axis=newton.Axis.Z, gravity=tuple(float(x) for x in chain.gravity))
+        gx, gy, gz = (float(x) for x in chain.gravity)
+        builder = newton.ModelBuilder(up_axis=newton.Axis.Z, gravity=(gx, gy, gz))
         builder.add_urdf(strip_mesh_geometry(chain.urdf_text), floating=False)
         model = builder.finalize(device="cpu")
-        model.joint_armature.zero_()
+        armature, joint_type = model.joint_armature, model.joint_type
+        qd_start_array, q_start_array = model.joint_qd_start, model.joint_q_start
+        if armature is None or joint_type is None or qd_start_array is None or q_start_array is None:
+            raise ValueError(f"newton on robot {chain.name!r}: its finalized model has no joints")
+        armature.zero_()
         labels = [str(x).rsplit("/", 1)[-1] for x in model.joint_label]
-        types = model.joint_type.numpy()
-        qd_start, q_start = model.joint_qd_start.numpy(), model.joint_q_start.numpy()
+        types = joint_type.numpy()
+        qd_start, q_start = qd_start_array.numpy(), q_start_array.numpy()
         moving = [i for i in range(len(labels)) if qd_start[i + 1] > qd_start[i]]
         check_joints(chain, [labels[i] for i in moving], PEER)
         ids = [labels.index(n) for n in chain.joint_names]
@@ -128,29 +131,26 @@ def prepare(chain) -> NewtonState:
     return NewtonState(chain)
 
 
+@per_state
 def mass_matrix(state: NewtonState, q) -> np.ndarray:
     """``(B, dof, dof)``: the ``mass_matrix`` of ``eval_inverse_dynamics_passive``."""
-    n = state.chain.dof
-    return per_state(lambda qb: state.passive(qb)[0], as_states(q, n), shape=(n, n))
+    return state.passive(q)[0]
 
 
+@per_state
 def gravity_torque(state: NewtonState, q) -> np.ndarray:
     """``(B, dof)``: the ``gravity_force`` of ``eval_inverse_dynamics_passive``."""
-    n = state.chain.dof
-    return per_state(lambda qb: state.passive(qb)[1], as_states(q, n), shape=(n,))
+    return state.passive(q)[1]
 
 
+@per_state
 def bias_force(state: NewtonState, q, v) -> np.ndarray:
     """``(B, dof)``: ``coriolis_force + gravity_force`` of ``eval_inverse_dynamics_passive``."""
-    n = state.chain.dof
-
-    def one(qb, vb):
-        _, g, c = state.passive(qb, vb)
-        return c + g
-    return per_state(one, as_states(q, n), as_states(v, n, "v"), shape=(n,))
+    _, g, c = state.passive(q, v)
+    return c + g
 
 
+@per_state
 def inverse_dynamics(state: NewtonState, q, v, a) -> np.ndarray:
     """``(B, dof)``: ``joint_f`` of ``eval_inverse_dynamics_force`` with ``joint_qdd = a``."""
-    n = state.chain.dof
-    return per_state(state.inverse, as_states(q, n), as_states(v, n, "v"), as_states(a, n, "a"), shape=(n,))
+    return state.inverse(q, v, a)

@@ -44,15 +44,17 @@ from ..model.mjcf_build import read_compiled, to_links
 from ..model.mjcf_inertia import ReadingVariant
 from ..contract import FileReading
 from ..model.build import build_chain
-from ._common import PeerUnsupported, as_states, per_state, require
+from ._common import PeerUnsupported, per_state, require
+from ._common import peer_version as _installed
 
 PEER = "pinocchio-mjcf"
+PACKAGE = "pin"
 batched = True
 formats = ("mjcf",)
 #: Masses agree when within this relative difference (the diagnosis's threshold for "the same body mass").
 MASS_RTOL = 1e-9
 
-__all__ = ["PEER", "batched", "formats", "peer_version", "prepare", "PinocchioMjcfState", "mass_matrix",
+__all__ = ["PEER", "PACKAGE", "batched", "formats", "peer_version", "prepare", "PinocchioMjcfState", "mass_matrix",
            "gravity_torque", "bias_force", "inverse_dynamics", "forward_dynamics", "kinetic_energy",
            "potential_energy", "space_jacobian", "reading_differences", "reading", "READING"]
 
@@ -63,8 +65,8 @@ _PHRASES = {"settotalmass": "the compiler's settotalmass is ignored (the masses 
 
 
 def peer_version() -> str:
-    """Pinocchio's version (raises ImportError when Pinocchio is missing)."""
-    return require("pinocchio", "pin").__version__
+    """Pinocchio's version, the installed ``pin`` (raises ImportError when Pinocchio is missing)."""
+    return _installed(PACKAGE, "pinocchio")
 
 
 def _pin_model(pin, chain):
@@ -195,70 +197,55 @@ def prepare(chain) -> PinocchioMjcfState:
     return PinocchioMjcfState(chain)
 
 
+@per_state
 def mass_matrix(state: PinocchioMjcfState, q) -> np.ndarray:
     """``(B, nv, nv)``: ``crba`` (upper triangle mirrored)."""
-    pin, n = state.pin, state.chain.nv
-
-    def one(qb):
-        M = pin.crba(state.model, state.data, state.q(qb))
-        M = np.triu(M) + np.triu(M, 1).T
-        return M[np.ix_(state.perm, state.perm)]
-    return per_state(one, as_states(q, state.chain.nq), shape=(n, n))
+    M = state.pin.crba(state.model, state.data, state.q(q))
+    M = np.triu(M) + np.triu(M, 1).T
+    return M[np.ix_(state.perm, state.perm)]
 
 
+@per_state
 def gravity_torque(state: PinocchioMjcfState, q) -> np.ndarray:
     """``(B, nv)``: ``computeGeneralizedGravity``."""
-    pin, n = state.pin, state.chain.nv
-    return per_state(lambda qb: np.array(pin.computeGeneralizedGravity(state.model, state.data, state.q(qb)))[
-        state.perm], as_states(q, state.chain.nq), shape=(n,))
+    return np.array(state.pin.computeGeneralizedGravity(state.model, state.data, state.q(q)))[state.perm]
 
 
+@per_state
 def bias_force(state: PinocchioMjcfState, q, v) -> np.ndarray:
     """``(B, nv)``: ``nonLinearEffects``."""
-    pin, n = state.pin, state.chain.nv
-    return per_state(lambda qb, vb: np.array(pin.nonLinearEffects(state.model, state.data, state.q(qb),
-                                                                  state.v(vb)))[state.perm],
-                     as_states(q, state.chain.nq), as_states(v, n, "v"), shape=(n,))
+    return np.array(state.pin.nonLinearEffects(state.model, state.data, state.q(q), state.v(v)))[state.perm]
 
 
+@per_state
 def inverse_dynamics(state: PinocchioMjcfState, q, v, a) -> np.ndarray:
     """``(B, nv)``: ``rnea``."""
-    pin, n = state.pin, state.chain.nv
-    return per_state(lambda qb, vb, ab: np.array(pin.rnea(state.model, state.data, state.q(qb), state.v(vb),
-                                                          state.v(ab)))[state.perm],
-                     as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(a, n, "a"), shape=(n,))
+    return np.array(state.pin.rnea(state.model, state.data, state.q(q), state.v(v), state.v(a)))[state.perm]
 
 
+@per_state
 def forward_dynamics(state: PinocchioMjcfState, q, v, tau) -> np.ndarray:
     """``(B, nv)``: ``aba``."""
-    pin, n = state.pin, state.chain.nv
-    return per_state(lambda qb, vb, tb: np.array(pin.aba(state.model, state.data, state.q(qb), state.v(vb),
-                                                         state.v(tb)))[state.perm],
-                     as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(tau, n, "tau"), shape=(n,))
+    return np.array(state.pin.aba(state.model, state.data, state.q(q), state.v(v), state.v(tau)))[state.perm]
 
 
+@per_state
 def kinetic_energy(state: PinocchioMjcfState, q, v) -> np.ndarray:
     """``(B,)``: ``computeKineticEnergy``."""
-    pin, n = state.pin, state.chain.nv
-    return per_state(lambda qb, vb: pin.computeKineticEnergy(state.model, state.data, state.q(qb), state.v(vb)),
-                     as_states(q, state.chain.nq), as_states(v, n, "v"), shape=())
+    return state.pin.computeKineticEnergy(state.model, state.data, state.q(q), state.v(v))
 
 
+@per_state
 def potential_energy(state: PinocchioMjcfState, q) -> np.ndarray:
     """``(B,)``: ``computePotentialEnergy``."""
-    pin = state.pin
-    return per_state(lambda qb: pin.computePotentialEnergy(state.model, state.data, state.q(qb)),
-                     as_states(q, state.chain.nq), shape=())
+    return state.pin.computePotentialEnergy(state.model, state.data, state.q(q))
 
 
+@per_state
 def space_jacobian(state: PinocchioMjcfState, q) -> np.ndarray:
     """``(B, 6, nv)``: ``computeJointJacobians``' world Jacobian, rows swapped to ``(w; v)``."""
-    pin, n = state.pin, state.chain.nv
-
-    def one(qb):
-        J = np.array(pin.computeJointJacobians(state.model, state.data, state.q(qb))).reshape(6, -1)
-        return J[np.r_[3:6, 0:3]][:, state.perm]
-    return per_state(one, as_states(q, state.chain.nq), shape=(6, n))
+    J = np.array(state.pin.computeJointJacobians(state.model, state.data, state.q(q))).reshape(6, -1)
+    return J[np.r_[3:6, 0:3]][:, state.perm]
 
 
 # --------------------------------------------------------------------------- how its reading differs

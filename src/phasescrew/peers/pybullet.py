@@ -92,10 +92,12 @@ import tempfile
 
 import numpy as np
 
-from ._common import PeerUnsupported, as_states, check_joints, per_state, require, strip_mesh_geometry
+from ._common import PeerUnsupported, check_joints, per_state, require, strip_mesh_geometry
+from ._common import peer_version as _installed
 from ._floating import FreeBase, origin_twist, quaternion_matrix, require_floating_support
 
 PEER = "pybullet"
+PACKAGE = "pybullet"
 batched = True
 
 #: What PyBullet 3.2.7 is known to do with a URDF (catalogue id -> the behaviour), evidence for the diagnosis
@@ -110,20 +112,21 @@ KNOWN_BEHAVIOURS = {
 #: ``loadURDF`` flags: take the rotational inertia from the URDF, not from the collision shapes.
 PYBULLET_FLAGS = ("URDF_USE_INERTIA_FROM_FILE",)
 
-__all__ = ["PEER", "batched", "KNOWN_BEHAVIOURS",
+__all__ = ["PEER", "PACKAGE", "batched", "KNOWN_BEHAVIOURS",
            "peer_version", "prepare", "PybulletState", "PYBULLET_FLAGS", "mass_matrix",
            "gravity_torque", "bias_force", "inverse_dynamics", "forward_dynamics", "space_jacobian"]
 
 
 def peer_version() -> str:
     """The installed ``pybullet`` distribution's version (raises ImportError when it is missing)."""
-    require("pybullet", "pybullet")
-    from importlib.metadata import version
-    return version("pybullet")
+    return _installed(PACKAGE, "pybullet")
 
 
 class PybulletState:
     """A DIRECT PyBullet client holding one fixed-base body of the chain, and the joint maps."""
+
+    #: PyBullet's link index of each link name (-1: the base), built by the first frame quantity
+    frame_links: dict[str, int] | None = None
 
     def __init__(self, chain) -> None:
         pb = require("pybullet", "pybullet")
@@ -235,41 +238,37 @@ def _rnea(state, qb, vb, ab):
     return state.from_peer(tau)
 
 
+@per_state
 def mass_matrix(state: PybulletState, q) -> np.ndarray:
     """``(B, dof, dof)``: ``calculateMassMatrix``."""
-    n = state.chain.dof
-    return per_state(lambda qb: _mass(state, qb), as_states(q, state.chain.nq), shape=(n, n))
+    return _mass(state, q)
 
 
+@per_state
 def gravity_torque(state: PybulletState, q) -> np.ndarray:
     """``(B, dof)``: ``calculateInverseDynamics(q, 0, 0)``."""
-    n = state.chain.dof
-    return per_state(lambda qb: _rnea(state, qb, None, None), as_states(q, state.chain.nq), shape=(n,))
+    return _rnea(state, q, None, None)
 
 
+@per_state
 def bias_force(state: PybulletState, q, v) -> np.ndarray:
     """``(B, dof)``: ``calculateInverseDynamics(q, v, 0)``."""
-    n = state.chain.dof
-    return per_state(lambda qb, vb: _rnea(state, qb, vb, None), as_states(q, state.chain.nq), as_states(v, n, "v"),
-                     shape=(n,))
+    return _rnea(state, q, v, None)
 
 
+@per_state
 def inverse_dynamics(state: PybulletState, q, v, a) -> np.ndarray:
     """``(B, dof)``: ``calculateInverseDynamics(q, v, a)``."""
-    n = state.chain.dof
-    return per_state(lambda qb, vb, ab: _rnea(state, qb, vb, ab), as_states(q, state.chain.nq), as_states(v, n, "v"),
-                     as_states(a, n, "a"), shape=(n,))
+    return _rnea(state, q, v, a)
 
 
+@per_state
 def forward_dynamics(state: PybulletState, q, v, tau) -> np.ndarray:
     """``(B, dof)``: ``M^-1 (tau - bias)`` from PyBullet's mass matrix and inverse dynamics."""
-    n = state.chain.dof
-
-    def one(qb, vb, tb):
-        return np.linalg.solve(_mass(state, qb), tb - _rnea(state, qb, vb, None))
-    return per_state(one, as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(tau, n, "tau"), shape=(n,))
+    return np.linalg.solve(_mass(state, q), tau - _rnea(state, q, v, None))
 
 
+@per_state
 def space_jacobian(state: PybulletState, q) -> np.ndarray:
     """``(B, 6, dof)``: per joint, ``calculateJacobian`` of its child link at the world origin."""
     n = state.chain.dof
@@ -285,28 +284,25 @@ def space_jacobian(state: PybulletState, q) -> np.ndarray:
         lin, ang = pb.calculateJacobian(body, link, local, qp, zero, zero, physicsClientId=cid)
         return np.vstack([np.asarray(ang), np.asarray(lin)])
 
-    def one(qb):
-        if free:
-            base = state.base.at(qb)
-            qb = base.joints_q(qb)
-            pb.resetBasePositionAndOrientation(body, [0, 0, 0], [0, 0, 0, 1], physicsClientId=cid)
-        for name_index, value in zip(state.joint_index, qb):
-            pb.resetJointState(body, name_index, float(value), 0.0, physicsClientId=cid)
-        qp = state.to_peer(qb)
-        J = np.empty((6, n))
-        for j, link in enumerate(state.joint_index):
-            if free:          # the base at the identity: the world origin is F's; move the twists to the state's F
-                col = state.base.v_joints[j]
-                J[:, col] = (origin_twist(base.pose_F()) @ state.base.jacobian(column_block(link, qp)))[:, col]
-                continue
-            block = column_block(link, qp)
-            col = state.v_index[j]
-            J[:, j] = block[:, col]
-        if free:
-            lin, ang = pb.calculateJacobian(body, -1, [0, 0, 0], qp, zero, zero, physicsClientId=cid)
-            J[:, :6] = (origin_twist(base.pose_F()) @ state.base.jacobian(np.vstack([ang, lin])))[:, :6]
-        return J
-    return per_state(one, as_states(q, state.chain.nq), shape=(6, n))
+    joints = q
+    if state.base is not None:
+        base = state.base.at(q)
+        joints = base.joints_q(q)
+        pb.resetBasePositionAndOrientation(body, [0, 0, 0], [0, 0, 0, 1], physicsClientId=cid)
+    for name_index, value in zip(state.joint_index, joints):
+        pb.resetJointState(body, name_index, float(value), 0.0, physicsClientId=cid)
+    qp = state.to_peer(joints)
+    J = np.empty((6, n))
+    for j, link in enumerate(state.joint_index):
+        if state.base is not None:      # the base at the identity: the world origin is F's; move to the state's F
+            col = state.base.v_joints[j]
+            J[:, col] = (origin_twist(base.pose_F()) @ state.base.jacobian(column_block(link, qp)))[:, col]
+            continue
+        J[:, j] = column_block(link, qp)[:, state.v_index[j]]
+    if state.base is not None:
+        lin, ang = pb.calculateJacobian(body, -1, [0, 0, 0], qp, zero, zero, physicsClientId=cid)
+        J[:, :6] = (origin_twist(base.pose_F()) @ state.base.jacobian(np.vstack([ang, lin])))[:, :6]
+    return J
 
 
 # --------------------------------------------------------------------------- frames

@@ -33,12 +33,12 @@ def _link(state, name: str) -> int:
     chain = state.chain
     link = chain.frame_names[chain.frame_index(name)]
     pb, cid = state.pb, state.client
-    cache = getattr(state, "_links", None)
+    cache = state.frame_links
     if cache is None:
         cache = {pb.getBodyInfo(state.body, physicsClientId=cid)[0].decode(): -1}
         for i in range(pb.getNumJoints(state.body, physicsClientId=cid)):
             cache[pb.getJointInfo(state.body, i, physicsClientId=cid)[12].decode()] = i
-        state._links = cache
+        state.frame_links = cache
     if link not in cache:
         raise PeerUnsupported(f"pybullet has no link {link!r}")
     return cache[link]

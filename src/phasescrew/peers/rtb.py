@@ -46,10 +46,12 @@ import io
 
 import numpy as np
 
-from ._common import as_states, check_joints, per_state, require, strip_mesh_geometry, urdf_outline
+from ._common import check_joints, per_state, require, strip_mesh_geometry, urdf_outline
+from ._common import peer_version as _installed
 from ._floating import require_floating_support
 
 PEER = "rtb"
+PACKAGE = "roboticstoolbox-python"
 batched = True
 
 #: What Robotics Toolbox 1.5.0 is known to do with a URDF (catalogue id -> the behaviour), evidence for the
@@ -64,16 +66,14 @@ KNOWN_BEHAVIOURS = {
                      "axes agrees to 6e-16 once so read)",
 }
 
-__all__ = ["PEER", "batched", "KNOWN_BEHAVIOURS",
+__all__ = ["PEER", "PACKAGE", "batched", "KNOWN_BEHAVIOURS",
            "peer_version", "prepare", "RtbState", "mass_matrix", "gravity_torque",
            "bias_force", "inverse_dynamics", "forward_dynamics", "coriolis_matrix", "space_jacobian"]
 
 
 def peer_version() -> str:
     """The installed ``roboticstoolbox-python`` version (raises ImportError when it is missing)."""
-    require("roboticstoolbox", "roboticstoolbox-python")
-    from importlib.metadata import version
-    return version("roboticstoolbox-python")
+    return _installed(PACKAGE, "roboticstoolbox")
 
 
 class RtbState:
@@ -117,71 +117,61 @@ def prepare(chain) -> RtbState:
     return RtbState(chain)
 
 
+@per_state
 def mass_matrix(state: RtbState, q) -> np.ndarray:
     """``(B, dof, dof)``: ``robot.inertia(q)``."""
     n = state.chain.dof
-    ix = np.ix_(state.v_index, state.v_index)
-    return per_state(lambda qb: np.asarray(state.robot.inertia(state.to_peer(qb))).reshape(n, n)[ix],
-                     as_states(q, n), shape=(n, n))
+    return np.asarray(state.robot.inertia(state.to_peer(q))).reshape(n, n)[np.ix_(state.v_index, state.v_index)]
 
 
+@per_state
 def gravity_torque(state: RtbState, q) -> np.ndarray:
     """``(B, dof)``: ``robot.gravload(q)``."""
-    n = state.chain.dof
-    return per_state(lambda qb: state.from_peer(state.robot.gravload(state.to_peer(qb), gravity=state.gravity)),
-                     as_states(q, n), shape=(n,))
+    return state.from_peer(state.robot.gravload(state.to_peer(q), gravity=state.gravity))
 
 
-def _rne(state, qb, vb, ab):
-    return state.from_peer(state.robot.rne(state.to_peer(qb), state.to_peer(vb), state.to_peer(ab),
+def _rne(state, q, v, a):
+    return state.from_peer(state.robot.rne(state.to_peer(q), state.to_peer(v), state.to_peer(a),
                                            gravity=state.gravity))
 
 
+@per_state
 def bias_force(state: RtbState, q, v) -> np.ndarray:
     """``(B, dof)``: ``robot.rne(q, v, 0)``."""
-    n = state.chain.dof
-    zero = np.zeros(n)
-    return per_state(lambda qb, vb: _rne(state, qb, vb, zero), as_states(q, n), as_states(v, n, "v"), shape=(n,))
+    return _rne(state, q, v, np.zeros(state.chain.dof))
 
 
+@per_state
 def inverse_dynamics(state: RtbState, q, v, a) -> np.ndarray:
     """``(B, dof)``: ``robot.rne(q, v, a)``."""
-    n = state.chain.dof
-    return per_state(lambda qb, vb, ab: _rne(state, qb, vb, ab), as_states(q, n), as_states(v, n, "v"),
-                     as_states(a, n, "a"), shape=(n,))
+    return _rne(state, q, v, a)
 
 
+@per_state
 def forward_dynamics(state: RtbState, q, v, tau) -> np.ndarray:
     """``(B, dof)``: ``robot.accel(q, v, tau)``."""
-    n = state.chain.dof
-
-    def one(qb, vb, tb):
-        return state.from_peer(state.robot.accel(state.to_peer(qb), state.to_peer(vb), state.to_peer(tb),
-                                                 gravity=state.gravity))
-    return per_state(one, as_states(q, n), as_states(v, n, "v"), as_states(tau, n, "tau"), shape=(n,))
+    return state.from_peer(state.robot.accel(state.to_peer(q), state.to_peer(v), state.to_peer(tau),
+                                             gravity=state.gravity))
 
 
+@per_state
 def coriolis_matrix(state: RtbState, q, v) -> np.ndarray:
     """``(B, dof, dof)``: ``robot.coriolis(q, v)``."""
     n = state.chain.dof
-    ix = np.ix_(state.v_index, state.v_index)
-    return per_state(lambda qb, vb: np.asarray(state.robot.coriolis(state.to_peer(qb), state.to_peer(vb))).reshape(n, n)[ix],
-                     as_states(q, n), as_states(v, n, "v"), shape=(n, n))
+    C = np.asarray(state.robot.coriolis(state.to_peer(q), state.to_peer(v))).reshape(n, n)
+    return C[np.ix_(state.v_index, state.v_index)]
 
 
+@per_state
 def space_jacobian(state: RtbState, q) -> np.ndarray:
     """``(B, 6, dof)``: per joint, the last column of ``jacob0`` of its child link, at the world origin."""
-    n = state.chain.dof
     robot = state.robot
-
-    def one(qb):
-        qp = state.to_peer(qb)
-        J = np.empty((6, n))
-        for j, link in enumerate(state.links):
-            col = np.asarray(robot.jacob0(qp, end=link))[:, -1]
-            p = np.asarray(robot.fkine(qp, end=link).t)
-            v, w = col[:3], col[3:]
-            J[:3, j] = w
-            J[3:, j] = v - np.cross(w, p)
-        return J
-    return per_state(one, as_states(q, n), shape=(6, n))
+    qp = state.to_peer(q)
+    J = np.empty((6, state.chain.dof))
+    for j, link in enumerate(state.links):
+        col = np.asarray(robot.jacob0(qp, end=link))[:, -1]
+        p = np.asarray(robot.fkine(qp, end=link).t)
+        v, w = col[:3], col[3:]
+        J[:3, j] = w
+        J[3:, j] = v - np.cross(w, p)
+    return J

@@ -37,12 +37,16 @@ floating joints is :class:`PeerUnsupported` with the reason
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
-from ._common import PeerUnsupported, parse_urdf_xml, as_states, per_state, require, urdf_outline
+from ._common import PeerUnsupported, parse_urdf_xml, per_state, require, urdf_outline
+from ._common import peer_version as _installed
 from ._floating import require_floating_support
 
 PEER = "urdf2casadi"
+PACKAGE = "urdf2casadi"
 batched = True
 
 #: What urdf2casadi 1.0.0 is known to do with a URDF (catalogue id -> the behaviour), evidence for the
@@ -52,16 +56,14 @@ KNOWN_BEHAVIOURS = {
     "fixed_bodies": "it counts a fixed joint named like its child link (and that link) twice",
 }
 
-__all__ = ["PEER", "batched", "KNOWN_BEHAVIOURS",
+__all__ = ["PEER", "PACKAGE", "batched", "KNOWN_BEHAVIOURS",
            "peer_version", "prepare", "Urdf2casadiState", "mass_matrix", "gravity_torque",
            "bias_force", "inverse_dynamics", "forward_dynamics"]
 
 
 def peer_version() -> str:
     """The installed ``urdf2casadi`` version (raises ImportError when it or CasADi is missing)."""
-    require("urdf2casadi.urdfparser", "urdf2casadi")
-    from importlib.metadata import version
-    return version("urdf2casadi")
+    return _installed(PACKAGE, "urdf2casadi.urdfparser")
 
 
 def _masses(text: str) -> dict[str, float]:
@@ -113,6 +115,9 @@ def serial_path(chain) -> tuple[str, str, list[str]]:
 class Urdf2casadiState:
     """urdf2casadi's CasADi functions for one chain and the joint index map."""
 
+    #: ``casadi.jacobian`` of its RNEA as one ``casadi.Function``, built at the first derivative (:func:`_jacobians`)
+    dID: Any = None
+
     def __init__(self, chain) -> None:
         parser_module = require("urdf2casadi.urdfparser", "urdf2casadi")
         self.chain = chain
@@ -149,42 +154,35 @@ def prepare(chain) -> Urdf2casadiState:
     return Urdf2casadiState(chain)
 
 
+@per_state
 def mass_matrix(state: Urdf2casadiState, q) -> np.ndarray:
     """``(B, dof, dof)``: ``get_inertia_matrix_crba``."""
     n = state.chain.dof
-    ix = np.ix_(state.v_index, state.v_index)
-    return per_state(lambda qb: np.asarray(state.M(state.to_peer(qb)).full()).reshape(n, n)[ix],
-                     as_states(q, n), shape=(n, n))
+    return np.asarray(state.M(state.to_peer(q)).full()).reshape(n, n)[np.ix_(state.v_index, state.v_index)]
 
 
+@per_state
 def gravity_torque(state: Urdf2casadiState, q) -> np.ndarray:
     """``(B, dof)``: ``get_gravity_rnea``."""
-    n = state.chain.dof
-    return per_state(lambda qb: state.from_peer(state.G(state.to_peer(qb))), as_states(q, n), shape=(n,))
+    return state.from_peer(state.G(state.to_peer(q)))
 
 
+@per_state
 def bias_force(state: Urdf2casadiState, q, v) -> np.ndarray:
     """``(B, dof)``: ``get_inverse_dynamics_rnea(q, v, 0)``."""
-    n = state.chain.dof
-    zero = np.zeros(n)
-    return per_state(lambda qb, vb: state.from_peer(state.ID(state.to_peer(qb), state.to_peer(vb), zero)),
-                     as_states(q, n), as_states(v, n, "v"), shape=(n,))
+    return state.from_peer(state.ID(state.to_peer(q), state.to_peer(v), np.zeros(state.chain.dof)))
 
 
+@per_state
 def inverse_dynamics(state: Urdf2casadiState, q, v, a) -> np.ndarray:
     """``(B, dof)``: ``get_inverse_dynamics_rnea(q, v, a)``."""
-    n = state.chain.dof
-    return per_state(lambda qb, vb, ab: state.from_peer(state.ID(state.to_peer(qb), state.to_peer(vb),
-                                                                 state.to_peer(ab))),
-                     as_states(q, n), as_states(v, n, "v"), as_states(a, n, "a"), shape=(n,))
+    return state.from_peer(state.ID(state.to_peer(q), state.to_peer(v), state.to_peer(a)))
 
 
+@per_state
 def forward_dynamics(state: Urdf2casadiState, q, v, tau) -> np.ndarray:
     """``(B, dof)``: ``get_forward_dynamics_aba(q, v, tau)``."""
-    n = state.chain.dof
-    return per_state(lambda qb, vb, tb: state.from_peer(state.FD(state.to_peer(qb), state.to_peer(vb),
-                                                                 state.to_peer(tb))),
-                     as_states(q, n), as_states(v, n, "v"), as_states(tau, n, "tau"), shape=(n,))
+    return state.from_peer(state.FD(state.to_peer(q), state.to_peer(v), state.to_peer(tau)))
 
 
 # --------------------------------------------------------------------------- derivatives (CONTRACTS.md names)
@@ -198,32 +196,29 @@ derivative_method = "autodiff"
 
 
 def _jacobians(state: Urdf2casadiState):
-    if getattr(state, "_dID", None) is None:
+    if state.dID is None:
         import casadi as cs
         n = state.chain.dof
         q, v, a = cs.MX.sym("q", n), cs.MX.sym("v", n), cs.MX.sym("a", n)
         tau = state.ID(q, v, a)
-        state._dID = cs.Function("dID", [q, v, a], [cs.jacobian(tau, q), cs.jacobian(tau, v)])
-    return state._dID
+        state.dID = cs.Function("dID", [q, v, a], [cs.jacobian(tau, q), cs.jacobian(tau, v)])
+    return state.dID
 
 
-def _inverse_jacobians(state: Urdf2casadiState, q, v, a):
-    n = state.chain.dof
-    q, v, a = as_states(q, n), as_states(v, n, "v"), as_states(a, n, "a")
-    f = _jacobians(state)
+def _inverse_jacobians(state: Urdf2casadiState, q, v, a) -> tuple[np.ndarray, np.ndarray]:
+    """``(dtau_dq, dtau_dv)`` of one state, in the chain's joint order."""
     ix = np.ix_(state.v_index, state.v_index)
-    out_q, out_v = np.empty((q.shape[0], n, n)), np.empty((q.shape[0], n, n))
-    for b in range(q.shape[0]):
-        dq, dv = f(state.to_peer(q[b]), state.to_peer(v[b]), state.to_peer(a[b]))
-        out_q[b], out_v[b] = np.asarray(dq)[ix], np.asarray(dv)[ix]
-    return out_q, out_v
+    dq, dv = _jacobians(state)(state.to_peer(q), state.to_peer(v), state.to_peer(a))
+    return np.asarray(dq)[ix], np.asarray(dv)[ix]
 
 
+@per_state
 def dtau_dq(state: Urdf2casadiState, q, v, a) -> np.ndarray:
     """``(B, dof, dof)``: ``casadi.jacobian`` of urdf2casadi's RNEA with respect to ``q``."""
     return _inverse_jacobians(state, q, v, a)[0]
 
 
+@per_state
 def dtau_dv(state: Urdf2casadiState, q, v, a) -> np.ndarray:
     """``(B, dof, dof)``: ``casadi.jacobian`` of urdf2casadi's RNEA with respect to ``v``."""
     return _inverse_jacobians(state, q, v, a)[1]
