@@ -92,7 +92,7 @@ def termination_as_interrupt():
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    fired = []
+    fired: list[int] = []
 
     def handler(signum, frame):
         if fired:

@@ -110,7 +110,7 @@ class Comparison:
 
     ``results``: every registry quantity -> :class:`~phasescrew.report.result.QuantityResult`
     (report order); ``errors``: compared quantity -> per-state errors
-    ``(samples,)``; ``inputs`` (``q, v, a, tau, p`` and the ``frames``, :class:`~phasescrew.diagnosis.computed.StateArrays`),
+    ``(samples,)``; ``inputs`` (``q, v, a, tau, p`` and the ``frames``, :data:`~phasescrew.diagnosis.computed.StateArrays`),
     ``reference`` (Pinocchio's values, as :meth:`~phasescrew.reference.PinocchioReference.evaluate`
     returns them) and ``values`` (the implementation's arrays, or the result
     saying why there is none) on the first ``retained`` states (all of them
@@ -465,7 +465,7 @@ class _Run:
         first = self.first[0]
         self.n_deriv = n = min(self.n_deriv, int(first["q"].shape[0]))
         t0 = time.perf_counter()
-        inputs: StateArrays = {a: first[a][:n] for a in STATE_ARRAYS} | {"frames": first["frames"]}  # type: ignore[assignment, literal-required]
+        inputs: StateArrays = {a: first[a][:n] for a in STATE_ARRAYS} | {"frames": first["frames"]}
         ref, names = reference_values(
             lambda names: self.reference.evaluate(inputs["q"], inputs["v"], inputs["a"], inputs["tau"], p=inputs["p"],
                                                   quantities=names),

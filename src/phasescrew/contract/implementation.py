@@ -218,7 +218,8 @@ class Declared:
             prepare = None if isinstance(obj, type) else getattr(obj, "prepare", None)
             return cls(batched=getattr(obj, "batched", True), prepare=prepare if callable(prepare) else None,
                        frame_lists=getattr(obj, "frame_lists", False) is True, dtype=getattr(obj, "DTYPE", None),
-                       known_behaviours=_known(obj), derivative_method=getattr(obj, "derivative_method", None),
+                       known_behaviours=_known(obj),
+                       derivative_method=getattr(obj, "derivative_method", None) or "analytical",
                        derivative_step=getattr(obj, "derivative_step", None),
                        derivative_scheme=getattr(obj, "derivative_scheme", None) or "forward",
                        derivative_coordinates=getattr(obj, "derivative_coordinates", None) or "tangent",

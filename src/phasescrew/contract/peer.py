@@ -22,7 +22,7 @@ import importlib
 import importlib.metadata
 import importlib.util
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol, cast
 
 import numpy as np
 
@@ -31,13 +31,23 @@ from .quantities import BY_NAME
 if TYPE_CHECKING:
     from ..model.record import Chain
 
-__all__ = ["PeerAdapter", "PeerState", "peer_version", "require", "per_state", "as_states", "stack_states"]
+__all__ = ["PeerAdapter", "PeerState", "PerState", "peer_version", "require", "per_state", "as_states",
+           "stack_states"]
 
 
 class PeerState(Protocol):
     """What :func:`per_state` needs of an adapter's state: the chain it was prepared for."""
 
     chain: Chain
+
+
+class PerState(Protocol):
+    """What :func:`per_state` makes of an adapter's function of one state: the batched function, with the function
+    of one state as ``.one``."""
+
+    one: Callable[..., Any]
+
+    def __call__(self, state: Any, *arrays: Any) -> np.ndarray: ...
 
 
 class PeerAdapter(Protocol):
@@ -99,7 +109,7 @@ def stack_states(fn: Callable[..., Any], *arrays: np.ndarray, shape: tuple[int, 
     return out
 
 
-def per_state(function: Callable[..., Any]) -> Callable[..., np.ndarray]:
+def per_state(function: Callable[..., Any]) -> PerState:
     """The protocol's batched quantity function of an adapter's function of one state.
 
     ``function(state, *arrays)`` is named after a registry quantity (``mass_matrix``, ``dtau_dq``, ...) and
@@ -119,4 +129,4 @@ def per_state(function: Callable[..., Any]) -> Callable[..., np.ndarray]:
         return stack_states(lambda *one: function(state, *one), *given, shape=shape)
 
     batched.one = function  # type: ignore[attr-defined]
-    return batched
+    return cast(PerState, batched)

@@ -295,7 +295,7 @@ def _cause(ctx: SearchContext, ev: Evaluated) -> Cause:
     c = ev.candidate
     target = ", ".join(c.target)
     return Cause(c.hypothesis + (f" [{target}]" if target else ""), c.phrase, tuple(ev.reconciled),
-                 lambda: DerivativeModel(ctx.chain, predictor(ctx, c)[0], analytic=not c.transforms))  # type: ignore[arg-type]
+                 lambda: DerivativeModel(ctx.chain, predictor(ctx, c)[0], analytic=not c.transforms))
 
 
 def _peer_name(label: str) -> str:

@@ -4,8 +4,9 @@
 works on what it computed and never runs anything. The records sit here, in the room that reads them, below
 the comparison that fills them:
 
-* :class:`StateArrays`: the states of a batch (``q`` ``(B, nq)``; ``v, a, tau, p`` ``(B, nv)``, ``p = M_ref v``)
-  and the frame set of the frame-level quantities;
+* :data:`StateArrays`: the states of a batch by argument name (``q`` ``(B, nq)``; ``v, a, tau, p`` ``(B, nv)``,
+  ``p = M_ref v``; the registry's ``STATE_ARRAYS``) and ``frames``, the frame set of the frame-level quantities
+  (a ``dict``, as every function of the engine's and the reference's side takes its states);
 * :class:`DerivativeRun`: the derivative quantities on the first ``derivative_samples`` states: their
   ``inputs``, Pinocchio's ``reference``, the implementation's ``values`` (arrays, or the result saying why
   there is none) and ``own``, the differences of the implementation's own values where a derivative failed;
@@ -15,23 +16,15 @@ the comparison that fills them:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, TypedDict
+from typing import Any
 
 import numpy as np
 
 __all__ = ["StateArrays", "DerivativeRun", "OwnValues"]
 
-
-class StateArrays(TypedDict, total=False):
-    """The states of a batch, by argument name (the registry's ``STATE_ARRAYS``), and the frame set."""
-
-    q: np.ndarray
-    v: np.ndarray
-    a: np.ndarray
-    tau: np.ndarray
-    p: np.ndarray
-    frames: tuple[str, ...]
-    derivative_states: int
+#: The states of a batch: argument name (``q``, ``v``, ``a``, ``tau``, ``p``) -> ``(B, n)`` array, and ``frames``
+#: -> the frame set (a tuple of names).
+StateArrays = dict[str, Any]
 
 
 @dataclass(frozen=True)

@@ -196,6 +196,7 @@ def _finite_difference(model, name, ours, ref, inputs, scale, limit, on, rank):
             r = residual(ours[idx], fd, scale)
             if best is None or r < best[0]:
                 best = (r, h, scheme)
+    assert best is not None                      # STEPS is not empty
     r, h, scheme = best
     value = BY_NAME[name].derivative_of
     return _entry("finite_difference", f"{scheme}, h = {h:g}", r, limit,

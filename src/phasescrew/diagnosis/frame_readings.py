@@ -318,7 +318,8 @@ def com_convention(chain, layout, ctx):
 def momentum_point(chain, layout, ctx):
     if not _failing(ctx, MOMENTUM):
         return
-    points = [("origin", (), "the world origin instead of the centre of mass (k + c x l)")]
+    points: list[tuple[str, tuple[str, ...], str]] = [
+        ("origin", (), "the world origin instead of the centre of mass (k + c x l)")]
     if getattr(chain, "floating_base", False):
         points.append(("base", (chain.frame_names[0],), "the base's origin instead of the centre of mass "
                                                         "(k + (c - p_base) x l)"))

@@ -77,7 +77,7 @@ class Frozen:
         def frozen(inputs, names):
             x = {k: np.asarray(inputs[k])[..., iq if k == "q" else iv] for k in STATE_ARRAYS}
             raw = reference.evaluate(x["q"], x["v"], x["a"], x["tau"], p=x["p"], quantities=tuple(names))
-            out = {}
+            out: dict[str, np.ndarray | None] = {}
             for n in names:
                 y = raw.get(n)
                 if y is None:
@@ -87,7 +87,7 @@ class Frozen:
                     shape = list(np.shape(y))
                     shape[ax] = chain.nv
                     full = np.zeros(shape)
-                    idx = [slice(None)] * len(shape)
+                    idx: list = [slice(None)] * len(shape)
                     idx[ax] = iv
                     full[tuple(idx)] = y
                     y = full

@@ -190,7 +190,7 @@ def inertia_permuted(chain, layout, ctx):
 
 def com_frame(chain, layout, ctx):
     model = layout.model
-    readings = {"parent": [], "unrotated": []}
+    readings: dict[str, list] = {"parent": [], "unrotated": []}
     for n, link in moving_links(layout):
         jn = layout.parent_joint.get(n)
         if jn is None or model.joints[jn].type == "fixed":
@@ -284,7 +284,7 @@ def axis_cardinal(chain, layout, ctx):
         i = int(np.argmax(np.abs(a)))
         snapped = np.zeros(3)
         snapped[i] = math.copysign(1.0, a[i])
-        e = (vr.set_axis(name, snapped),)
+        e: tuple[vr.Edit, ...] = (vr.set_axis(name, snapped),)
         every["snapped"].append((name, e))
         yield Candidate("axis_cardinal", (name,), f"joint `{name}`'s non-cardinal axis ({_rpy(a)}) is snapped to the "
                         f"nearest coordinate axis ({_rpy(snapped)})", edits=e, keys=frozenset({("joint", name)}),

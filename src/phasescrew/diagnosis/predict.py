@@ -171,7 +171,7 @@ class Coordinates:
     def wrap(self, predict, fit=None):
         sign, perm = self.sign, self.perm
         inv = None if perm is None else np.argsort(perm)
-        inv_q = None if perm is None else np.argsort(self.qperm)
+        inv_q = None if perm is None or self.qperm is None else np.argsort(self.qperm)
 
         def mapped(inputs, names):
             x = {}

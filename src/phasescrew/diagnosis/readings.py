@@ -159,7 +159,7 @@ def fused_inertia(chain, layout, ctx):
 
 
 def inertia_frame(chain, layout, ctx):
-    moved = {+1: {}, -1: {}}
+    moved: dict[int, dict] = {+1: {}, -1: {}}
     for name, link in moving_links(layout):
         c = np.asarray(link.com_xyz, dtype=float)
         if not np.any(c):
@@ -384,7 +384,8 @@ def energy_zero(chain, layout, ctx):
         return
     # on a free base the bodies fixed to the root move: their energy is no constant
     e_root, roots = (0.0, []) if getattr(chain, "floating_base", False) else _root_fixed_energy(chain, layout)
-    target, note = (), ""
+    target: tuple[str, ...] = ()
+    note = ""
     if roots and math.isclose(c, e_root, rel_tol=1e-6, abs_tol=1e-12):
         target, note = tuple(roots), (f"the offset is the potential energy of the bodies fixed to the root "
                                       f"({quoted(roots)}): the implementation's E_p includes them, Pinocchio's (and "
@@ -433,8 +434,8 @@ def joint_order(chain, layout, ctx):
     orders["Pinocchio's joint order"] = [names.index(j) for j in ctx.pinocchio_order if j in names]
     orders["alphabetical order"] = sorted(range(n), key=lambda i: names[i])
     orders["reverse order"] = list(range(n))[::-1]
-    if ctx.perm_estimate is not None:
-        orders["the order matched from the outputs"] = embed.restrict(ctx.perm_estimate)
+    if ctx.perm_estimate is not None and (matched := embed.restrict(ctx.perm_estimate)) is not None:
+        orders["the order matched from the outputs"] = matched
     dev = [names.index(d) for d in ctx.deviating if d in names]
     pairs = list(itertools.combinations(dev, 2)) if len(dev) <= 6 else []
     seen = {tuple(range(n))}

@@ -55,6 +55,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..model.record import Chain
 from .candidate import Candidate, combine
 from .catalogue import candidates
 from .localize import FLOAT32_BAND, FLOAT32_FLOOR
@@ -83,7 +84,7 @@ KINEMATICS = "space_jacobian"
 class SearchContext:
     """Everything the search needs about one robot, the implementation's values and the reference's."""
 
-    chain: object
+    chain: Chain
     inputs: dict                 # q, v, a, tau, p: (B, dof)
     ours: dict                   # name -> (B, ...) the implementation's values (finite or not)
     ref: dict                    # name -> (B, ...) Pinocchio's values at the same states
@@ -174,7 +175,8 @@ def prepare(ctx: SearchContext, localization: dict) -> None:
     chain = ctx.chain
     ctx.layout = Layout.of(chain)
     ctx.base = ReferencePredictor(chain, chain, seed=(ctx.inputs, ctx.ref))
-    dev, deepest = [], None
+    dev: list[str] = []
+    deepest = None
     for name in ctx.failing:
         loc = localization.get(name)
         if loc and loc["deviating"]:
@@ -265,6 +267,7 @@ def predictor(ctx: SearchContext, cand: Candidate):
         variant = variant_chain(ctx.chain, cand.edits, cand.gravity)
         predict = ReferencePredictor(ctx.chain, variant, frames=ctx.inputs.get("frames"))
     else:
+        assert ctx.base is not None            # prepare(ctx) made it
         predict = ctx.base
     for t in cand.transforms:
         if isinstance(t, Armature) and t.a is None:

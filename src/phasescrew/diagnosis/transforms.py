@@ -91,7 +91,7 @@ class Damping:
         def damped(inputs, names):
             need = set(names) | ({"mass_matrix"} if "forward_dynamics" in names else set())
             base = predict(inputs, tuple(sorted(need)))
-            out = {}
+            out: dict[str, np.ndarray | None] = {}
             for n in names:
                 x = base.get(n)
                 if x is None:

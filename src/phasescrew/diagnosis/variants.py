@@ -188,6 +188,12 @@ def _child(el: ET.Element, tag: str, create: bool = False) -> ET.Element | None:
     return None
 
 
+def _made(el: ET.Element, tag: str) -> ET.Element:
+    """``el``'s child ``tag``, made when it has none."""
+    found = _child(el, tag)
+    return found if found is not None else ET.SubElement(el, tag)
+
+
 def _num(x: float) -> str:
     return repr(float(x))
 
@@ -200,7 +206,7 @@ def set_axis(joint: str, axis) -> Edit:
     """The joint's ``<axis xyz>`` replaced by ``axis``."""
     def apply(root):
         el = _find(root, "joint", joint)
-        _child(el, "axis", create=True).set("xyz", _vec(axis))
+        _made(el, "axis").set("xyz", _vec(axis))
     return Edit(("joint", joint), apply)
 
 
@@ -208,7 +214,7 @@ def set_joint_rpy(joint: str, rpy) -> Edit:
     """The joint's ``<origin rpy>`` replaced (its ``xyz`` kept)."""
     def apply(root):
         el = _find(root, "joint", joint)
-        origin = _child(el, "origin", create=True)
+        origin = _made(el, "origin")
         origin.set("rpy", _vec(rpy))
     return Edit(("joint", joint), apply)
 
@@ -216,7 +222,7 @@ def set_joint_rpy(joint: str, rpy) -> Edit:
 def set_joint_origin(joint: str, xyz, rpy) -> Edit:
     """The joint's ``<origin>`` replaced."""
     def apply(root):
-        origin = _child(_find(root, "joint", joint), "origin", create=True)
+        origin = _made(_find(root, "joint", joint), "origin")
         origin.set("xyz", _vec(xyz))
         origin.set("rpy", _vec(rpy))
     return Edit(("joint", joint), apply)
@@ -235,7 +241,7 @@ def set_joint_type(joint: str, kind: str) -> Edit:
 def set_parent(joint: str, parent: str) -> Edit:
     """The joint hung on another parent link (its origin kept, now relative to the new parent)."""
     def apply(root):
-        _child(_find(root, "joint", joint), "parent", create=True).set("link", parent)
+        _made(_find(root, "joint", joint), "parent").set("link", parent)
     return Edit(("joint", joint), apply)
 
 
@@ -255,8 +261,8 @@ def repeat_segment(joint: str, child: str, suffix: str = "__twice") -> Edit:
                     parent.set("link", child + suffix)
         jd = copy.deepcopy(j)
         jd.set("name", joint + suffix)
-        _child(jd, "parent", create=True).set("link", child)
-        _child(jd, "child", create=True).set("link", child + suffix)
+        _made(jd, "parent").set("link", child)
+        _made(jd, "child").set("link", child + suffix)
         ld = copy.deepcopy(link)
         ld.set("name", child + suffix)
         root.append(ld)

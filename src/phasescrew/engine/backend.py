@@ -38,6 +38,7 @@ import contextlib
 import inspect
 import os
 from contextlib import contextmanager
+from typing import Any
 
 from ..errors import InvalidInputError
 from ._inputs import check_call, into_out
@@ -156,16 +157,17 @@ def dispatching(numpy_function, options=()):
     names = list(sig.parameters)[1:]
     states = [k for k in names if k not in options]
 
-    def function(chain, *args, out=None, backend=None, **kwargs):
+    def dispatched(chain, *args, out=None, backend=None, **kwargs):
         which = get_backend() if backend is None else _checked(backend, "backend")
         if options:
-            args = _with_options(name, sig, states, chain, args, kwargs)
+            checked = _with_options(name, sig, states, chain, args, kwargs)
         else:
-            args = _checked_arguments(name, names, chain, args, kwargs)
+            checked = _checked_arguments(name, names, chain, args, kwargs)
         if which == "compiled" and not (name in ARMATURE_SENSITIVE and chain.has_armature):
-            return _kernel(name)(chain, *args, out=out)
-        return _into_outs(chain, numpy_function(chain, *args), out)
+            return _kernel(name)(chain, *checked, out=out)
+        return _into_outs(chain, numpy_function(chain, *checked), out)
 
+    function: Any = dispatched          # the public function, with its signature and numpy function attached
     extra = [inspect.Parameter(k, inspect.Parameter.KEYWORD_ONLY, default=None) for k in ("out", "backend")]
     function.__signature__ = sig.replace(parameters=[*sig.parameters.values(), *extra])
     function.__name__ = function.__qualname__ = name
@@ -211,11 +213,12 @@ def numpy_only(numpy_function):
     sig = inspect.signature(numpy_function)
     names = list(sig.parameters)[1:]
 
-    def function(chain, *args, backend=None, **kwargs):
+    def numpy_computed(chain, *args, backend=None, **kwargs):
         if backend is not None:
             _checked(backend, "backend")
         return numpy_function(chain, *_checked_arguments(name, names, chain, args, kwargs))
 
+    function: Any = numpy_computed      # the public function, with its signature and numpy function attached
     extra = inspect.Parameter("backend", inspect.Parameter.KEYWORD_ONLY, default=None)
     function.__signature__ = sig.replace(parameters=[*sig.parameters.values(), extra])
     function.__name__ = function.__qualname__ = name

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -73,6 +74,7 @@ def _coupled_mimics(model: URDFModel) -> dict[str, tuple[str, float, float]]:
                                          element="joint", name=joint.name)
             seen.add(at.name)
             a, b = a * at.mimic_multiplier, a * at.mimic_offset + b     # q = a (m q' + o) + b
+            assert at.mimic is not None                                # follows(at): it names its master
             at = joints[at.mimic]
         if not abs(a) <= REFUSE_ABOVE or not abs(b) <= REFUSE_ABOVE:
             raise URDFValueError(f"the <mimic> multipliers composed along the mimic chain to {at.name!r} reach "
@@ -81,6 +83,26 @@ def _coupled_mimics(model: URDFModel) -> dict[str, tuple[str, float, float]]:
                                  name=joint.name)
         out[joint.name] = (at.name, a, b)
     return out
+
+
+@dataclass
+class _Body:
+    """One moving joint and the body it moves, as the walk builds it: the joint's name, type and parent joint,
+    its child link, its column screws ``(k, 6)`` and home frame, its coordinates' limits, and the body's mass,
+    first moment ``h`` and rotational inertia ``I_o`` about the world origin (accumulated over the links fused
+    into it)."""
+
+    name: str
+    type: str
+    parent: int
+    link: str
+    screws: np.ndarray
+    frame: np.ndarray
+    lower: list[float]
+    upper: list[float]
+    mass: float = 0.0
+    h: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    I: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
 
 
 @checked                                         # the magnitudes of the composed quantities (model/checks.py)
@@ -99,155 +121,189 @@ def build_chain(model: URDFModel, *, gravity=DEFAULT_GRAVITY, strict: bool = Fal
     world origin: ``q = (0, 0, 0, 0, 0, 0, 1)`` is the URDF's own placement).
     ``mimic=True`` couples each ``<mimic>`` joint to its master (no coordinate
     of its own). More than :data:`MAX_JOINTS` joints is a
-    :class:`~phasescrew.errors.URDFUnsafeError`.
+    :class:`~phasescrew.errors.URDFUnsafeError`. The steps are those of :class:`_ChainBuilder`.
     """
-    if len(model.joints) > MAX_JOINTS:
-        raise URDFUnsafeError(f"{len(model.joints)} joints, over the cap of {MAX_JOINTS} (MAX_JOINTS): refused",
-                              file=model.file, element="robot", name=model.name)
-    if floating_base and ROOT_JOINT in model.joints:
-        joint = model.joints[ROOT_JOINT]
-        raise URDFStructureError(f"floating_base=True adds a free joint named {ROOT_JOINT!r}, and the URDF already "
-                                 "has a joint of that name", file=model.file, line=joint.line, element="joint",
-                                 name=ROOT_JOINT)
-    coupled = _coupled_mimics(model) if mimic else {}
-    children = model.children()
-    names: list[str] = []
-    types: list[str] = []
-    parents: list[int] = []
-    screws: list[np.ndarray] = []            # one (k, 6) block of column screws per joint
-    frames: list[np.ndarray] = []
-    link_names: list[str] = []
-    lower: list[float] = []
-    upper: list[float] = []
-    mass: list[float] = []
-    first: list[np.ndarray] = []
-    rot: list[np.ndarray] = []
-    diagnostics = list(model.diagnostics)
+    builder = _ChainBuilder(model, floating_base=floating_base, mimic=mimic)
+    builder.walk()
+    builder.revolute_screws()
+    builder.check_finite()
+    return builder.chain(gravity=gravity, strict=strict)
 
-    def add(body: int, link) -> None:
+
+class _ChainBuilder:
+    """The steps of :func:`build_chain`, in order: check the model (:meth:`__init__`), walk the tree
+    (:meth:`walk`: the bodies, their columns, frames and inertias; the links' frames; the reference points),
+    the revolute joints' GA screws in one batch (:meth:`revolute_screws`), the overflow check
+    (:meth:`check_finite`), then the coordinates, the singular joints and the :class:`Chain` (:meth:`chain`)."""
+
+    def __init__(self, model: URDFModel, *, floating_base: bool, mimic: bool) -> None:
+        if len(model.joints) > MAX_JOINTS:
+            raise URDFUnsafeError(f"{len(model.joints)} joints, over the cap of {MAX_JOINTS} (MAX_JOINTS): refused",
+                                  file=model.file, element="robot", name=model.name)
+        if floating_base and ROOT_JOINT in model.joints:
+            joint = model.joints[ROOT_JOINT]
+            raise URDFStructureError(f"floating_base=True adds a free joint named {ROOT_JOINT!r}, and the URDF "
+                                     "already has a joint of that name", file=model.file, line=joint.line,
+                                     element="joint", name=ROOT_JOINT)
+        self.model, self.floating_base = model, floating_base
+        self.coupled = _coupled_mimics(model) if mimic else {}
+        self.bodies: list[_Body] = []
+        self.frames = _Frames()
+        self.revolute: list[tuple[int, np.ndarray, np.ndarray]] = []   # (joint, axis, point): batched GA screws
+        self.ref: dict[int, tuple] = {}   # body -> (o, F, block, revolute axis, p - o, [h, I_o] about o) below o
+        self.diagnostics = list(model.diagnostics)
+
+    def _new_joint(self, name: str, jtype: str, parent: int, child: str, Rf: np.ndarray, pf: np.ndarray, block,
+                   lo, hi) -> int:
+        self.bodies.append(_Body(name, jtype, parent, child, np.asarray(block, dtype=float).reshape(-1, 6),
+                                 sc.transform_matrix(Rf, pf), list(lo), list(hi)))
+        return len(self.bodies) - 1
+
+    def _add_link(self, body: int, link, R: np.ndarray, p: np.ndarray) -> None:
+        """A link's inertia (in the world, at its frame ``(R, p)``) added to the body that carries it."""
         if body < 0 or not link.has_inertial:
             return
         m, h, Io = _link_inertia_world(link, R, p)
-        mass[body] += m
-        first[body] = first[body] + h
-        rot[body] = rot[body] + Io
+        b = self.bodies[body]
+        b.mass += m
+        b.h = b.h + h
+        b.I = b.I + Io
 
-    def new_joint(name: str, jtype: str, parent: int, child: str, Rf: np.ndarray, pf: np.ndarray, block, lo, hi) -> int:
-        names.append(name)
-        types.append(jtype)
-        parents.append(parent)
-        link_names.append(child)
-        screws.append(np.asarray(block, dtype=float).reshape(-1, 6))
-        frames.append(sc.transform_matrix(Rf, pf))
-        lower.extend(lo)
-        upper.extend(hi)
-        mass.append(0.0)
-        first.append(np.zeros(3))
-        rot.append(np.zeros((3, 3)))
-        return len(names) - 1
+    def walk(self) -> None:
+        """Iterative depth-first walk from the root: ``(link name, R, p, body index of the link, p - o, the
+        subtree's reference point o, the parent link's frame, the joint above the link)`` per stack entry."""
+        model = self.model
+        children = model.children()
+        root_body = -1
+        if self.floating_base:
+            root_body = self._new_joint(ROOT_JOINT, "floating", -1, model.root, np.eye(3), np.zeros(3),
+                                        _free_columns(np.eye(3), np.zeros(3)), [math.nan] * 7, [math.nan] * 7)
+        stack = [(model.root, np.eye(3), np.zeros(3), root_body, None, None, -1, "")]
+        while stack:
+            link_name, R, p, body, pr, o, parent_frame, above = stack.pop()
+            here = self.frames.add(link_name, body, parent_frame, above, R, p, pr)
+            link = model.links[link_name]
+            self._add_link(body, link, R, p)
+            if o is not None and link.has_inertial:
+                _, h, Io = _link_inertia_world(link, R, pr)
+                self.ref[body][5][0] += h
+                self.ref[body][5][1] += Io
+            pending = [self._child(joint, R, p, body, pr, o, here) for joint in children[link_name]]
+            stack.extend(reversed(pending))
 
-    link_frames = _Frames()
-    revolute: list[tuple[int, np.ndarray, np.ndarray]] = []
-    root_body = -1
-    if floating_base:
-        root_body = new_joint(ROOT_JOINT, "floating", -1, model.root, np.eye(3), np.zeros(3), _free_columns(np.eye(3),
-                              np.zeros(3)), [math.nan] * 7, [math.nan] * 7)
-    # Iterative depth-first walk: (link name, R, p, body index of the link, p - o, the subtree's reference point o,
-    # the parent link's frame, the joint above the link).
-    ref: dict[int, tuple] = {}      # body -> (o, F, block, revolute axis, p - o, [h, I_o] about o) below a point o
-    stack = [(model.root, np.eye(3), np.zeros(3), root_body, None, None, -1, "")]
-    while stack:
-        link_name, R, p, body, pr, o, parent_frame, above = stack.pop()
-        here = link_frames.add(link_name, body, parent_frame, above, R, p, pr)
-        add(body, model.links[link_name])
-        if o is not None and model.links[link_name].has_inertial:
-            _, h, Io = _link_inertia_world(model.links[link_name], R, pr)
-            ref[body][5][0] += h
-            ref[body][5][1] += Io
-        pending = []
-        for joint in children[link_name]:
-            Rj = R @ (rpy_matrix(joint.rpy) if joint.rotation is None else np.asarray(joint.rotation, dtype=float))
-            pj = R @ np.asarray(joint.xyz) + p
-            oj, prj = o, (None if o is None else R @ np.asarray(joint.xyz) + pr)
-            if body < 0 and joint.type != "fixed" and (near := 2.0 * np.round(0.5 * pj)).any():
-                oj, prj = near, pj - near        # a root joint over 1 m from the origin: its reference point
-            child_body = body
-            if joint.type != "fixed":
-                F, block, axis = _columns(joint, Rj, pj)
-                if axis is not None:             # GA screws of all revolute joints in one batch, below
-                    revolute.append((len(names), axis, pj))
-                limited = joint.type in ("revolute", "prismatic") and joint.name not in coupled
-                own = joint.name not in coupled          # a coupled mimic joint has no coordinate, so no limits
-                k = JOINT_NQ_NV[joint.type][0] if own else 0
-                lo = [joint.lower if limited and joint.lower is not None else math.nan] * k
-                hi = [joint.upper if limited and joint.upper is not None else math.nan] * k
-                child_body = new_joint(joint.name, joint.type, body, joint.child, F, pj, block, lo, hi)
-                if oj is not None:
-                    ref[child_body] = (oj, *_columns(joint, Rj, prj), prj, [np.zeros(3), np.zeros((3, 3))])
-            pending.append((joint.child, Rj, pj, child_body, prj, oj, here, joint.name))
-        stack.extend(reversed(pending))
+    def _child(self, joint: URDFJoint, R: np.ndarray, p: np.ndarray, body: int, pr, o, here: int) -> tuple:
+        """One joint below a link: a new body when it moves (its columns, limits and reference point); the walk's
+        entry of its child link."""
+        Rj = R @ (rpy_matrix(joint.rpy) if joint.rotation is None else np.asarray(joint.rotation, dtype=float))
+        pj = R @ np.asarray(joint.xyz) + p
+        oj, prj = o, (None if o is None else R @ np.asarray(joint.xyz) + pr)
+        if body < 0 and joint.type != "fixed" and (near := 2.0 * np.round(0.5 * pj)).any():
+            oj, prj = near, pj - near        # a root joint over 1 m from the origin: its reference point
+        child_body = body
+        if joint.type != "fixed":
+            F, block, axis = _columns(joint, Rj, pj)
+            if axis is not None:             # GA screws of all revolute joints in one batch (revolute_screws)
+                self.revolute.append((len(self.bodies), axis, pj))
+            limited = joint.type in ("revolute", "prismatic") and joint.name not in self.coupled
+            own = joint.name not in self.coupled          # a coupled mimic joint has no coordinate, so no limits
+            k = JOINT_NQ_NV[joint.type][0] if own else 0
+            lo = [joint.lower if limited and joint.lower is not None else math.nan] * k
+            hi = [joint.upper if limited and joint.upper is not None else math.nan] * k
+            child_body = self._new_joint(joint.name, joint.type, body, joint.child, F, pj, block, lo, hi)
+            if oj is not None:
+                assert prj is not None
+                self.ref[child_body] = (oj, *_columns(joint, Rj, prj), prj, [np.zeros(3), np.zeros((3, 3))])
+        return joint.child, Rj, pj, child_body, prj, oj, here, joint.name
 
-    n = len(names)
-    if revolute:                         # eqs. 20, 23, 24, batched over the joints (the same numbers, joint by joint)
-        batch = sc.revolute_screw_ga(np.array([a for _, a, _ in revolute]), np.array([x for _, _, x in revolute]))
-        for (j, _, _), screw in zip(revolute, batch):
-            screws[j] = screw.reshape(1, 6)
-    index = {name: j for j, name in enumerate(names)}
-    master = [index[coupled[name][0]] if name in coupled else -1 for name in names]
-    multiplier = [coupled[name][1] if name in coupled else 1.0 for name in names]
-    offset = [coupled[name][2] if name in coupled else 0.0 for name in names]
-    joint_nq = [0 if master[j] >= 0 else JOINT_NQ_NV[types[j]][0] for j in range(n)]
-    joint_nv = [0 if master[j] >= 0 else JOINT_NQ_NV[types[j]][1] for j in range(n)]
-    q_index = list(np.cumsum([0] + joint_nq[:-1])) if n else []
-    v_index = list(np.cumsum([0] + joint_nv[:-1])) if n else []
-    for j in range(n):                 # finite numbers as written can still overflow (xyz="1e300 0 0")
-        if not (np.all(np.isfinite(screws[j])) and np.all(np.isfinite(first[j])) and np.all(np.isfinite(rot[j]))
-                and np.all(np.isfinite(frames[j]))):
-            joint = model.joints.get(names[j])
-            raise URDFValueError("numbers too large: the world-frame screw or inertia of this joint's body "
-                            "overflows (not finite)", file=model.file, line=joint.line if joint else None,
-                            element="joint", name=names[j])
-    m_arr = np.array(mass, dtype=float).reshape(n)
-    h_arr = np.array(first, dtype=float).reshape(n, 3)
-    I_arr = np.array(rot, dtype=float).reshape(n, 3, 3)
-    singular = [names[j] for j in _singular_joints(types, parents, master, m_arr, I_arr)]
-    redundant = [names[j] for j in _redundant_joints(types, parents, master, m_arr) if names[j] not in singular]
-    for joints, why in ((singular, "move a massless subtree"),
-                        (redundant, "hang alone from a massless floating joint's body, which can make any motion "
-                                    "they make")):
-        if not joints:
-            continue
-        first_joint = model.joints.get(joints[0])
-        line = first_joint.line if first_joint else None
-        reason = (f"joint(s) {', '.join(joints)} {why}: the mass matrix is singular "
-                  "(momentum does not determine velocity)")
-        err = URDFError(reason, file=model.file, line=line, element="joint", name=joints[0])
-        if strict:
-            raise URDFValueError(reason + " (strict mode)", file=err.file, line=err.line, element="joint",
-                                 name=joints[0])
-        diagnostics.append(str(err))
-        warnings.warn(str(err), URDFWarning, stacklevel=3)
-    singular += redundant
-    g = np.asarray(gravity, dtype=float).reshape(3)
-    if not np.all(np.isfinite(g)):
-        raise InvalidInputError(f"gravity must be 3 finite numbers, got {gravity!r}")
-    nv = int(sum(joint_nv))
-    return Chain(
-        name=model.name, dof=nv, joint_names=tuple(names), joint_types=tuple(types),
-        parents=tuple(parents), home_screws=readonly(np.concatenate(screws).reshape(-1, 6) if n else
-                                                      np.zeros((0, 6))),
-        masses=readonly(m_arr), first_moments=readonly(h_arr), rotational_inertias=readonly(I_arr),
-        gravity=readonly(g), lower=readonly(np.array(lower, dtype=float)),
-        upper=readonly(np.array(upper, dtype=float)), link_names=tuple(link_names),
-        source=model.source, urdf_sha256=model.sha256, urdf_text=model.text,
-        diagnostics=tuple(diagnostics), singular_joints=tuple(singular),
-        nq=int(sum(joint_nq)), nv=nv, joint_nq=tuple(joint_nq), joint_nv=tuple(joint_nv),
-        q_index=tuple(int(i) for i in q_index), v_index=tuple(int(i) for i in v_index),
-        joint_frames=readonly(np.array(frames).reshape(n, 4, 4)), mimic_master=tuple(master),
-        mimic_multiplier=tuple(float(a) for a in multiplier), mimic_offset=tuple(float(b) for b in offset),
-        floating_base=bool(floating_base), **_reference_fields(ref, screws, frames, first, rot),
-        **link_frames.fields(bool(ref)),
-    )
+    def revolute_screws(self) -> None:
+        """Eqs. 20, 23, 24, batched over the revolute joints (the same numbers, joint by joint)."""
+        if not self.revolute:
+            return
+        batch = sc.revolute_screw_ga(np.array([a for _, a, _ in self.revolute]),
+                                     np.array([x for _, _, x in self.revolute]))
+        for (j, _, _), screw in zip(self.revolute, batch):
+            self.bodies[j].screws = screw.reshape(1, 6)
+
+    def check_finite(self) -> None:
+        """Finite numbers as written can still overflow (``xyz="1e300 0 0"``): a named error."""
+        for b in self.bodies:
+            if not (np.all(np.isfinite(b.screws)) and np.all(np.isfinite(b.h)) and np.all(np.isfinite(b.I))
+                    and np.all(np.isfinite(b.frame))):
+                joint = self.model.joints.get(b.name)
+                raise URDFValueError("numbers too large: the world-frame screw or inertia of this joint's body "
+                                     "overflows (not finite)", file=self.model.file,
+                                     line=joint.line if joint else None, element="joint", name=b.name)
+
+    def _coordinates(self) -> dict:
+        """The mimic coupling and the coordinates of every joint: ``mimic_*``, ``nq``, ``nv``, ``joint_n*``,
+        ``q_index``, ``v_index``."""
+        names = [b.name for b in self.bodies]
+        n, coupled = len(names), self.coupled
+        index = {name: j for j, name in enumerate(names)}
+        master = [index[coupled[name][0]] if name in coupled else -1 for name in names]
+        joint_nq = [0 if master[j] >= 0 else JOINT_NQ_NV[self.bodies[j].type][0] for j in range(n)]
+        joint_nv = [0 if master[j] >= 0 else JOINT_NQ_NV[self.bodies[j].type][1] for j in range(n)]
+        q_index = list(np.cumsum([0] + joint_nq[:-1])) if n else []
+        v_index = list(np.cumsum([0] + joint_nv[:-1])) if n else []
+        return {"mimic_master": tuple(master),
+                "mimic_multiplier": tuple(float(coupled[k][1]) if k in coupled else 1.0 for k in names),
+                "mimic_offset": tuple(float(coupled[k][2]) if k in coupled else 0.0 for k in names),
+                "nq": int(sum(joint_nq)), "nv": int(sum(joint_nv)), "joint_nq": tuple(joint_nq),
+                "joint_nv": tuple(joint_nv), "q_index": tuple(int(i) for i in q_index),
+                "v_index": tuple(int(i) for i in v_index)}
+
+    def _singular(self, master, m: np.ndarray, I: np.ndarray, strict: bool) -> list[str]:
+        """The joints that make M singular (a massless subtree; a lone joint below a massless free body), each
+        a warning (an error with ``strict``)."""
+        names = [b.name for b in self.bodies]
+        types, parents = [b.type for b in self.bodies], [b.parent for b in self.bodies]
+        singular = [names[j] for j in _singular_joints(types, parents, master, m, I)]
+        redundant = [names[j] for j in _redundant_joints(types, parents, master, m) if names[j] not in singular]
+        for joints, why in ((singular, "move a massless subtree"),
+                            (redundant, "hang alone from a massless floating joint's body, which can make any "
+                                        "motion they make")):
+            if not joints:
+                continue
+            first_joint = self.model.joints.get(joints[0])
+            line = first_joint.line if first_joint else None
+            reason = (f"joint(s) {', '.join(joints)} {why}: the mass matrix is singular "
+                      "(momentum does not determine velocity)")
+            err = URDFError(reason, file=self.model.file, line=line, element="joint", name=joints[0])
+            if strict:
+                raise URDFValueError(reason + " (strict mode)", file=err.file, line=err.line, element="joint",
+                                     name=joints[0])
+            self.diagnostics.append(str(err))
+            warnings.warn(str(err), URDFWarning, stacklevel=5)
+        return singular + redundant
+
+    def chain(self, *, gravity, strict: bool) -> Chain:
+        """The :class:`Chain` of the walk."""
+        model, bodies = self.model, self.bodies
+        n = len(bodies)
+        coordinates = self._coordinates()
+        m_arr = np.array([b.mass for b in bodies], dtype=float).reshape(n)
+        h_arr = np.array([b.h for b in bodies], dtype=float).reshape(n, 3)
+        I_arr = np.array([b.I for b in bodies], dtype=float).reshape(n, 3, 3)
+        singular = self._singular(coordinates["mimic_master"], m_arr, I_arr, strict)
+        g = np.asarray(gravity, dtype=float).reshape(3)
+        if not np.all(np.isfinite(g)):
+            raise InvalidInputError(f"gravity must be 3 finite numbers, got {gravity!r}")
+        screws, frames = [b.screws for b in bodies], [b.frame for b in bodies]
+        return Chain(
+            name=model.name, dof=coordinates["nv"], joint_names=tuple(b.name for b in bodies),
+            joint_types=tuple(b.type for b in bodies), parents=tuple(b.parent for b in bodies),
+            home_screws=readonly(np.concatenate(screws).reshape(-1, 6) if n else np.zeros((0, 6))),
+            masses=readonly(m_arr), first_moments=readonly(h_arr), rotational_inertias=readonly(I_arr),
+            gravity=readonly(g), lower=readonly(np.array([x for b in bodies for x in b.lower], dtype=float)),
+            upper=readonly(np.array([x for b in bodies for x in b.upper], dtype=float)),
+            link_names=tuple(b.link for b in bodies),
+            source=model.source, urdf_sha256=model.sha256, urdf_text=model.text,
+            diagnostics=tuple(self.diagnostics), singular_joints=tuple(singular),
+            joint_frames=readonly(np.array(frames).reshape(n, 4, 4)), floating_base=bool(self.floating_base),
+            **coordinates, **_reference_fields(self.ref, screws, frames, [b.h for b in bodies],
+                                               [b.I for b in bodies]),
+            **self.frames.fields(bool(self.ref)),
+        )
 
 
 class _Frames:
@@ -332,7 +388,7 @@ def _free_columns(R: np.ndarray, p: np.ndarray) -> np.ndarray:
                                                                               for a in range(3)])
 
 
-def _singular_joints(types, parents, master, m, I) -> list[str]:
+def _singular_joints(types, parents, master, m, I) -> list[int]:
     """Indices of the joints that move a massless subtree: M is then singular.
 
     Subtree totals by one reverse pass over ``parents`` (linear). A joint

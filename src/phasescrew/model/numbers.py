@@ -63,6 +63,13 @@ def read_vector(el, attr: str, ctx: ParseContext, element: str, name: str | None
     return tuple(out)
 
 
+def read_vector3(el, attr: str, ctx: ParseContext, element: str, name: str | None,
+                 default=None) -> tuple[float, float, float]:
+    """:func:`read_vector` of three numbers, as a 3-tuple (an origin's ``xyz``/``rpy``, an axis)."""
+    x, y, z = read_vector(el, attr, ctx, element, name, default)
+    return x, y, z
+
+
 def space_hint(text: str) -> str:
     """`` (it holds the non-ASCII space U+00A0; only ASCII spaces separate numbers)`` or ``""``."""
     odd = next((c for c in text if c.isspace() and c not in ASCII_SPACE), None)
@@ -85,8 +92,8 @@ def check_magnitudes(ctx: ParseContext, el, element: str, name: str, **attrs) ->
     one is a warning (one per element: six doubtful inertia entries are one
     finding).
     """
-    found = [(attr, checks.magnitude_problem(quantity, values)) for attr, (quantity, values) in attrs.items()]
-    found = sorted(((not f[0], attr, f[1]) for attr, f in found if f is not None), key=lambda x: x[0])
+    problems = [(attr, checks.magnitude_problem(quantity, values)) for attr, (quantity, values) in attrs.items()]
+    found = sorted(((not f[0], attr, f[1]) for attr, f in problems if f is not None), key=lambda x: x[0])
     if el is not None and found:
         doubt, attr, reason = found[0]
         if not doubt:

@@ -85,6 +85,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -116,6 +117,12 @@ def readonly(a) -> np.ndarray:
     a = np.array(a, dtype=float)
     a.setflags(write=False)
     return a
+
+
+#: The default of the Chain's array fields: ``None`` at construction, then either filled by ``__post_init__``
+#: (``joint_frames``, the armatures, ``frame_placements``) or left ``None`` where the comment says what that means
+#: (the ``*_ref`` fields). Typed ``Any`` so that the fields keep the type of what every reader gets: an array.
+_NONE: Any = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -159,7 +166,7 @@ class Chain:
     joint_nv: tuple[int, ...] = ()          # per joint: 1, 3, 6, 3, 0
     q_index: tuple[int, ...] = ()           # per joint: start of its slice q[q_index : q_index + joint_nq]
     v_index: tuple[int, ...] = ()           # per joint: start of its slice of v (and of a, tau, p)
-    joint_frames: np.ndarray = field(default=None, repr=False)  # (n_joints, 4, 4): joint (plane) frame at home
+    joint_frames: np.ndarray = field(default=_NONE, repr=False)  # (n_joints, 4, 4): joint (plane) frame at home
     mimic_master: tuple[int, ...] = ()      # per joint: the independent joint it follows, -1 if none
     mimic_multiplier: tuple[float, ...] = ()  # q_j = multiplier q_master + offset (composed along mimic chains)
     mimic_offset: tuple[float, ...] = ()
@@ -167,20 +174,20 @@ class Chain:
     xacro_files: tuple[str, ...] = ()       # expanded from xacro: the xacro file, then its includes (urdf_text: the URDF)
     # The home data about each root subtree's reference point (None: every root within 1 m of the world origin;
     # module docstring); the world fields above are these moved to the origin. Joints under none: world values.
-    reference_points: np.ndarray = field(default=None, repr=False)       # (n_joints, 3): o_r of j's root subtree
-    home_screws_ref: np.ndarray = field(default=None, repr=False)        # (n_columns, 6) about o_r
-    joint_frames_ref: np.ndarray = field(default=None, repr=False)       # (n_joints, 4, 4), positions - o_r
-    first_moments_ref: np.ndarray = field(default=None, repr=False)      # (n_joints, 3) about o_r
-    rotational_inertias_ref: np.ndarray = field(default=None, repr=False)  # (n_joints, 3, 3) about o_r
+    reference_points: np.ndarray = field(default=_NONE, repr=False)       # (n_joints, 3): o_r of j's root subtree
+    home_screws_ref: np.ndarray = field(default=_NONE, repr=False)        # (n_columns, 6) about o_r
+    joint_frames_ref: np.ndarray = field(default=_NONE, repr=False)       # (n_joints, 4, 4), positions - o_r
+    first_moments_ref: np.ndarray = field(default=_NONE, repr=False)      # (n_joints, 3) about o_r
+    rotational_inertias_ref: np.ndarray = field(default=_NONE, repr=False)  # (n_joints, 3, 3) about o_r
     # Where the chain was read from: "urdf" (urdf_text holds the file), "mjcf" (mjcf_text; urdf_text empty).
     source_format: str = "urdf"
     mjcf_text: str = field(default="", repr=False)
     # Per joint, the same value on each of its coordinates (module docstring, "Armature"): the armature the
     # engine and the reference add to M (zero unless a setting asks for the model's: with_armature), the
     # armature the file declares, and the file's viscous damping (read, never part of a quantity).
-    armature: np.ndarray = field(default=None, repr=False)        # (n_joints,) kg m^2 (or kg)
-    model_armature: np.ndarray = field(default=None, repr=False)  # (n_joints,)
-    damping: np.ndarray = field(default=None, repr=False)         # (n_joints,) N m s/rad (or N s/m)
+    armature: np.ndarray = field(default=_NONE, repr=False)        # (n_joints,) kg m^2 (or kg)
+    model_armature: np.ndarray = field(default=_NONE, repr=False)  # (n_joints,)
+    damping: np.ndarray = field(default=_NONE, repr=False)         # (n_joints,) N m s/rad (or N s/m)
     # What the reader read and left out, for the reports (not warnings: the MJCF reader's "ignored: ..." notes).
     notes: tuple[str, ...] = ()
     # The frames: every URDF link (a link fixed to its parent through fixed joints included), depth-first from the
@@ -189,8 +196,8 @@ class Chain:
     frame_bodies: tuple[int, ...] = ()      # per frame: the joint whose body carries it, -1 when fixed to the world
     frame_parents: tuple[int, ...] = ()     # per frame: its parent link's frame, -1 for the root link
     frame_joints: tuple[str, ...] = ()      # per frame: the URDF joint whose child it is ("" for the root link)
-    frame_placements: np.ndarray = field(default=None, repr=False)       # (n_frames, 4, 4): world pose at home
-    frame_placements_ref: np.ndarray = field(default=None, repr=False)   # (n_frames, 4, 4): about o_r (None: none)
+    frame_placements: np.ndarray = field(default=_NONE, repr=False)       # (n_frames, 4, 4): world pose at home
+    frame_placements_ref: np.ndarray = field(default=_NONE, repr=False)   # (n_frames, 4, 4): about o_r (None: none)
 
     def __post_init__(self) -> None:
         # Every array is the Chain's own read-only copy, however the Chain was made (the constructor,

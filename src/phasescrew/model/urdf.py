@@ -93,7 +93,7 @@ from ._source import MAX_BYTES
 from ._source import read_source as _read_source
 from .parse_context import ParseContext
 from .mimic import MIMIC_JOINT_TYPES, check_mimics
-from .numbers import check_magnitudes, read_number, read_optional_numbers, read_vector
+from .numbers import check_magnitudes, read_number, read_optional_numbers, read_vector, read_vector3
 from .._text import names_text
 from .tree import root_link
 from .urdf_types import URDFJoint, URDFLink, URDFModel
@@ -256,22 +256,22 @@ def _parse_joint(el, ctx: ParseContext, coupled: bool = False) -> URDFJoint:
     if child_el is None or not child_el.get("link"):
         raise ctx.error("joint without <child link=...>", el, "joint", name, kind=URDFStructureError)
     origin = el.find("origin")
-    xyz = read_vector(origin, "xyz", ctx, "joint", name, (0, 0, 0))
-    rpy = read_vector(origin, "rpy", ctx, "joint", name, (0, 0, 0))
+    xyz = read_vector3(origin, "xyz", ctx, "joint", name, (0, 0, 0))
+    rpy = read_vector3(origin, "rpy", ctx, "joint", name, (0, 0, 0))
     check_magnitudes(ctx, origin, "joint", name, xyz=("length", xyz), rpy=("angle", rpy))
-    axis = (1.0, 0.0, 0.0)
+    axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
     axis_el = el.find("axis")
     if axis_el is not None and jtype not in ("fixed", "floating"):   # urdfdom ignores their axes too
         if axis_el.get("xyz") is None:
             raise ctx.error("no xyz attribute (Pinocchio would load a zero axis)", axis_el, "joint", name, kind=URDFValueError)
-        axis = read_vector(axis_el, "xyz", ctx, "joint", name)
+        axis = read_vector3(axis_el, "xyz", ctx, "joint", name)
         norm = math.hypot(*axis)                       # no square formed: no overflow, no underflow
         if norm == 0.0:
             raise ctx.error(f"zero joint axis xyz={axis_el.get('xyz')!r}", axis_el, "joint", name, kind=URDFValueError)
         if abs(norm - 1.0) > AXIS_NORM_TOL:
             ctx.warn(f"axis xyz={axis_el.get('xyz')!r} is not a unit vector (norm {norm:.6g}): normalised",
                      axis_el, "joint", name)
-        axis = tuple(a / norm for a in axis)
+        axis = (axis[0] / norm, axis[1] / norm, axis[2] / norm)
     if jtype == "planar" and not (abs(axis[2] - 1.0) <= AXIS_NORM_TOL and abs(axis[0]) + abs(axis[1]) <= AXIS_NORM_TOL):
         written = f"<axis xyz={axis_el.get('xyz')!r}>" if axis_el is not None else "no <axis> (URDF's default 1 0 0)"
         ctx.warn(f"planar joint with {written}: it moves in the plane normal to that axis; Pinocchio ignores the "
@@ -356,9 +356,10 @@ def parse_urdf(source, *, strict: bool = False, source_name: str | None = None, 
         if joint.name in joints:
             raise ctx.error(f"duplicate joint name (first defined at line {joints[joint.name].line})", el,
                             "joint", joint.name, kind=URDFStructureError)
-        for role, link in (("parent", joint.parent), ("child", joint.child)):
-            if link not in links:
-                raise ctx.error(f"{role} link {link!r} does not exist", el, "joint", joint.name, kind=URDFStructureError)
+        for role, link_name in (("parent", joint.parent), ("child", joint.child)):
+            if link_name not in links:
+                raise ctx.error(f"{role} link {link_name!r} does not exist", el, "joint", joint.name,
+                                kind=URDFStructureError)
         if joint.parent == joint.child:
             raise ctx.error(f"link {joint.child!r} is its own parent (a cycle)", el, "joint", joint.name, kind=URDFStructureError)
         if joint.child in child_of:

@@ -178,7 +178,9 @@ def _parse(text: str, file: str | None) -> ParsedXML:
             msg += " (is the file truncated?)"
         raise URDFSyntaxError(f"not well-formed XML: {msg}", file=file, line=line) from None
     except UnicodeError as exc:          # e.g. a lone surrogate in a str
-        raise URDFSyntaxError(f"not valid Unicode text: {exc.reason}", file=file, line=safe_line(parser)) from None
+        reason = exc.reason if isinstance(exc, (UnicodeDecodeError, UnicodeEncodeError, UnicodeTranslateError)) \
+            else str(exc)
+        raise URDFSyntaxError(f"not valid Unicode text: {reason}", file=file, line=safe_line(parser)) from None
     return ParsedXML(root, lines, namespaces)
 
 

@@ -82,11 +82,12 @@ def parse_urdf_xml(text: str) -> ET.Element:
 def urdf_outline(text: str) -> UrdfOutline:
     """The names and tree of a URDF (the chain's text, which phasescrew already validated)."""
     root = parse_urdf_xml(text)
-    links = tuple(el.get("name") for el in root.findall("link"))
-    joints = {}
+    links = tuple(el.get("name", "") for el in root.findall("link"))
+    joints: dict[str, tuple[str, str, str]] = {}
     for el in root.findall("joint"):
         parent, child = el.find("parent"), el.find("child")
-        joints[el.get("name")] = (el.get("type"), parent.get("link"), child.get("link"))
+        joints[el.get("name", "")] = (el.get("type", ""), "" if parent is None else parent.get("link", ""),
+                                      "" if child is None else child.get("link", ""))
     children = {c for _, _, c in joints.values()}
     roots = [link for link in links if link not in children]
     if len(roots) != 1:
@@ -95,9 +96,9 @@ def urdf_outline(text: str) -> UrdfOutline:
     grown = True
     while grown:
         grown = False
-        for kind, parent, child in joints.values():
-            if kind == "fixed" and parent in fixed and child not in fixed:
-                fixed.add(child)
+        for kind, parent_link, child_link in joints.values():
+            if kind == "fixed" and parent_link in fixed and child_link not in fixed:
+                fixed.add(child_link)
                 grown = True
     return UrdfOutline(root.get("name") or "robot", roots[0], links, joints, frozenset(fixed))
 

@@ -121,19 +121,26 @@ class AdamState:
             self.root = outline.root
             self.base = FreeBase(chain, ("v_body", "w_body"), range(6), 6 + np.arange(len(names)), 6 + len(names))
 
+    @property
+    def free_base(self) -> FreeBase:
+        """The chain's free base (``floating_base=True``): asked for only where the chain has one."""
+        if self.base is None:
+            raise ValueError(f"{PEER}: robot {self.chain.name!r} has no free base")
+        return self.base
+
     def free(self, qb, vb=None):
         """Free base: ``(H_b, joint q, base velocity, joint velocities)`` in adam's coordinates."""
-        base = self.base.at(qb)
+        base = self.free_base.at(qb)
         nu = base.velocity(np.zeros(self.chain.nv) if vb is None else vb)
         return base.pose_F(), base.joints_q(qb), nu[:6], nu[6:]
 
     def M_free(self, qb) -> np.ndarray:
         H, s, _, _ = self.free(qb)
-        return self.base.mass(self.kd.mass_matrix(H, s))
+        return self.free_base.mass(self.kd.mass_matrix(H, s))
 
     def h_free(self, qb, vb) -> np.ndarray:
         H, s, nub, sd = self.free(qb, vb)
-        return self.base.force(np.asarray(self.kd.bias_force(H, s, nub, sd)).reshape(-1))
+        return self.free_base.force(np.asarray(self.kd.bias_force(H, s, nub, sd)).reshape(-1))
 
     def M(self, qb) -> np.ndarray:
         return np.asarray(self.kd.mass_matrix(self.H, qb))[6:, 6:]
@@ -229,11 +236,11 @@ def _free_jacobian(state: AdamState, qb) -> np.ndarray:
     def of(link):
         if link not in cache:
             Jb = np.asarray(state.kd.jacobian(link, H, s))[swap]
-            cache[link] = state.base.jacobian(origin_twist(np.asarray(state.kd.forward_kinematics(link, H, s))) @ Jb)
+            cache[link] = state.free_base.jacobian(origin_twist(np.asarray(state.kd.forward_kinematics(link, H, s))) @ Jb)
         return cache[link]
     J = np.empty((6, state.chain.dof))
     for j, link in enumerate(state.child_links):
-        c = state.base.v_joints[j]
+        c = state.free_base.v_joints[j]
         J[:, c] = of(link)[:, c]
     J[:, :6] = of(state.root)[:, :6]
     return J
@@ -314,7 +321,7 @@ class _CasadiDerivatives:
         """``(H_0, adam's joint positions)`` of one state."""
         if not self.free:
             return np.eye(4), np.asarray(q, dtype=float)
-        base = self.state.base.at(q)
+        base = self.state.free_base.at(q)
         return base.pose_F(), base.joints_q(q)
 
 

@@ -126,11 +126,11 @@ def mass_matrix(state: GenesisState, q) -> np.ndarray:
 def kinetic_energy(state: GenesisState, q, v) -> np.ndarray:
     """``(B,)``: ``entity.get_kinetic_energy()``."""
     state.set(q, v)
-    return float(_numpy(state.entity.get_kinetic_energy()).reshape(-1)[0])
+    return _numpy(state.entity.get_kinetic_energy()).reshape(-1)[0]
 
 
 @per_state
 def potential_energy(state: GenesisState, q) -> np.ndarray:
     """``(B,)``: ``entity.get_potential_energy()``."""
     state.set(q)
-    return float(_numpy(state.entity.get_potential_energy()).reshape(-1)[0])
+    return _numpy(state.entity.get_potential_energy()).reshape(-1)[0]

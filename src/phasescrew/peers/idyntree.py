@@ -168,6 +168,13 @@ class IdyntreeState:
         self._wrenches = idt.LinkWrenches(model)
         self._wrenches.zero()
 
+    @property
+    def free_base(self) -> FreeBase:
+        """The chain's free base (``floating_base=True``): asked for only where the chain has one."""
+        if self.base is None:
+            raise ValueError(f"{PEER}: robot {self.chain.name!r} has no free base")
+        return self.base
+
     def set(self, q, v=None) -> None:
         if self.base is not None:
             return self._set_free(q, v)
@@ -182,7 +189,7 @@ class IdyntreeState:
         self.kd.setRobotState(self.world_T_base, self._s, self.zero_twist, self._sd, self.gravity)
 
     def _set_free(self, q, v) -> None:
-        idt, base = self.idt, self.base.at(q)
+        idt, base = self.idt, self.free_base.at(q)
         H = base.pose_F()                                     # world_T_base
         nu = base.velocity(np.zeros(self.chain.nv) if v is None else v)
         _fill(self._s, _joint_vector(self, base.joints_q(q)))
@@ -193,7 +200,7 @@ class IdyntreeState:
 
     def generalized(self) -> np.ndarray:
         """The free base's ``T^T (base wrench; joint torques)`` of ``self._tau``."""
-        return self.base.force(np.r_[np.asarray(self._tau.baseWrench().toNumPy()),
+        return self.free_base.force(np.r_[np.asarray(self._tau.baseWrench().toNumPy()),
                                      np.asarray(self._tau.jointTorques().toNumPy())])
 
     def joint_torques(self) -> np.ndarray:
@@ -299,7 +306,7 @@ def space_jacobian(state: IdyntreeState, q) -> np.ndarray:
         """Free base: the frame's body-fixed Jacobian moved to the world origin, rows ``(w; v)``, our columns."""
         state.kd.getFrameFreeFloatingJacobian(frame, state._J)
         H = np.asarray(state.kd.getWorldTransform(frame).asHomogeneousTransform().toNumPy())
-        return state.base.jacobian(origin_twist(H) @ np.asarray(state._J.toNumPy())[swap])
+        return state.free_base.jacobian(origin_twist(H) @ np.asarray(state._J.toNumPy())[swap])
 
     state.set(q)
     J = np.empty((6, state.chain.dof))

@@ -141,6 +141,13 @@ class MujocoState:
         self._jacr = np.zeros((3, model.nv))
         self.static_energy = 0.0          # MuJoCo's URDF compiler fuses the bodies fixed to the world into it
 
+    @property
+    def free_base(self) -> FreeBase:
+        """The chain's free base (``floating_base=True``): asked for only where the chain has one."""
+        if self.base is None:
+            raise ValueError(f"{PEER}: robot {self.chain.name!r} has no free base")
+        return self.base
+
     def set(self, q, v=None, *, applied=None) -> None:
         d = self.data
         if self.base is not None:
@@ -258,7 +265,7 @@ def space_jacobian(state: MujocoState, q) -> np.ndarray:
         J[3:, col] = state._jacp[:, state.v_index[j]]
     if free:
         state.mj.mj_jac(state.model, state.data, state._jacp, state._jacr, origin, state.root_body)
-        J[:, :6] = state.base.jacobian(np.vstack([state._jacr, state._jacp]))[:, :6]
+        J[:, :6] = state.free_base.jacobian(np.vstack([state._jacr, state._jacp]))[:, :6]
     return J
 
 

@@ -39,6 +39,8 @@ isolated run should not inherit).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from ._common import PeerUnsupported, check_joints, per_state, strip_mesh_geometry
@@ -92,10 +94,11 @@ class NewtonState:
         self.model = model
         self.state = model.state()
         zeros = dict(dtype=wp.float32, device="cpu")
-        self.M = wp.zeros((1, self.nv, self.nv), **zeros)
-        self.g = wp.zeros(self.nv, **zeros)
-        self.c = wp.zeros(self.nv, **zeros)
-        self.f = wp.zeros(self.nv, **zeros)
+        # Warp's arrays (its stubs type wp.zeros as a bare Array without zero_ and numpy)
+        self.M: Any = wp.zeros((1, self.nv, self.nv), **zeros)
+        self.g: Any = wp.zeros(self.nv, **zeros)
+        self.c: Any = wp.zeros(self.nv, **zeros)
+        self.f: Any = wp.zeros(self.nv, **zeros)
 
     def _array(self, x, n, index):
         full = np.zeros(n, dtype=np.float32)
@@ -107,8 +110,11 @@ class NewtonState:
         """``(M, g, c)`` of one state (float64 copies of Newton's float32 values, the chain's joints)."""
         jq, jqd = self._array(q, self.nq, self.q_index), self._array(v, self.nv, self.v_index)
         self.newton.eval_fk(self.model, jq, jqd, self.state)
-        self.state.joint_q.assign(jq)
-        self.state.joint_qd.assign(jqd)
+        joint_q, joint_qd = self.state.joint_q, self.state.joint_qd
+        if joint_q is None or joint_qd is None:
+            raise ValueError(f"newton on robot {self.chain.name!r}: its state has no joint coordinates")
+        joint_q.assign(jq)
+        joint_qd.assign(jqd)
         for arr in (self.M, self.g, self.c):
             arr.zero_()
         self.newton.eval_inverse_dynamics_passive(self.model, self.state, mass_matrix=self.M, gravity_force=self.g,

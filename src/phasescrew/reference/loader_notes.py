@@ -20,6 +20,8 @@ from __future__ import annotations
 import math
 import warnings
 from collections import Counter
+from dataclasses import dataclass, field
+from typing import Any
 
 from .._text import names_plus
 from ..errors import URDFError, URDFWarning
@@ -107,8 +109,39 @@ def _float(text) -> float | None:
 
 # --------------------------------------------------------------------------- the notes
 
-def _notes(source, text: str | None) -> list[str]:
+@dataclass
+class _Loaded:
+    """One file as both loaders read it: phasescrew's chain (lenient; or its error), Pinocchio's model (or its
+    error), what urdfdom logged, and the scan of the XML."""
 
+    pin: Any
+    model: Any
+    pin_error: BaseException | None
+    ours: Any
+    ours_error: URDFError | None
+    diagnostics: tuple[str, ...]
+    log: list[str]
+    scan: _Scan
+    pin_names: list[str] = field(default_factory=list)
+    explained: set[str] = field(default_factory=set)       # the log lines a note already says
+
+
+def _notes(source, text: str | None) -> list[str]:
+    """The notes, in the order of the steps below: the summary, then each difference found."""
+    loaded = _load(source, text)
+    if isinstance(loaded, list):
+        return loaded
+    notes = [_summary(loaded)]
+    for step in (_unparsed_inertials, _multi_parent_links, _zero_axes, _negative_masses, _planar_axes, _mimics,
+                 _from_our_warnings, _dropped_links, _differences, _rest_of_log):
+        notes += step(loaded)
+    if len(notes) == 1 and loaded.ours is not None:
+        notes.append("no difference from phasescrew in joints or body masses")
+    return notes
+
+
+def _load(source, text: str | None) -> _Loaded | list[str]:
+    """Both loaders on the file, or the one note that ends it (unreadable, too large, no Pinocchio, refused)."""
     if text is None:
         try:
             text, _file = read_source(source)
@@ -120,9 +153,7 @@ def _notes(source, text: str | None) -> list[str]:
         import pinocchio as pin
     except ImportError:
         return ["Pinocchio is not installed: no comparison with its loader"]
-
-    # phasescrew's view (lenient), for the differences.
-    ours = ours_error = None
+    ours = ours_error = None                 # phasescrew's view (lenient), for the differences
     diagnostics: tuple[str, ...] = ()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", URDFWarning)
@@ -131,51 +162,62 @@ def _notes(source, text: str | None) -> list[str]:
             diagnostics = ours.diagnostics
         except URDFError as exc:
             ours_error = exc
-
-    model = pin_error = None
+    model, pin_error = None, None
     with _captured_output() as captured:
         try:
             model = pin.buildModelFromXML(text)
         except Exception as exc:  # noqa: BLE001 - Pinocchio raises ValueError, RuntimeError, ...
             pin_error = exc
     log = _log_lines("".join(captured))
-    scan = _Scan(text)
-
-    notes: list[str] = []
     if model is None:
         why = f"{type(pin_error).__name__}: {pin_error}".strip()
         detail = f" (urdfdom: {'; '.join(log[:_MAX_LOG_NOTES])})" if log else ""
         verdict = "refuses it too" if ours_error is not None else "refuses it (phasescrew loads it)"
         return [f"Pinocchio {verdict}: {why}{detail}"]
+    return _Loaded(pin, model, pin_error, ours, ours_error, diagnostics, log, _Scan(text),
+                   [model.names[i] for i in range(1, model.njoints)])
 
-    pin_names = [model.names[i] for i in range(1, model.njoints)]
-    summary = (f"Pinocchio loads it: {len(pin_names)} joints, nq={model.nq}, nv={model.nv}")
-    if ours_error is not None:
-        summary += f" (phasescrew rejects it: {ours_error.reason})"
-    notes.append(summary)
 
-    explained: set[str] = set()
-    # 1. <inertial> elements urdfdom could not parse and skipped.
-    for i, line in enumerate(log):
+def _summary(x: _Loaded) -> str:
+    summary = f"Pinocchio loads it: {len(x.pin_names)} joints, nq={x.model.nq}, nv={x.model.nv}"
+    if x.ours_error is not None:
+        summary += f" (phasescrew rejects it: {x.ours_error.reason})"
+    return summary
+
+
+def _unparsed_inertials(x: _Loaded) -> list[str]:
+    """1. ``<inertial>`` elements urdfdom could not parse and skipped."""
+    notes = []
+    for i, line in enumerate(x.log):
         if line.startswith("Could not parse inertial element for Link [") and line.endswith("]"):
             link = line[len("Could not parse inertial element for Link ["):-1]
-            why = log[i - 1] if i > 0 else "malformed"
-            explained.update((line, why))
+            why = x.log[i - 1] if i > 0 else "malformed"
+            x.explained.update((line, why))
             notes.append(f"link {link!r}: urdfdom could not parse its <inertial> ({why}); "
-                         + _loaded_as(model, scan, link))
-    # 2. a link that is the child of two joints.
-    for link, parents in scan.parents_of().items():
+                         + _loaded_as(x.model, x.scan, link))
+    return notes
+
+
+def _multi_parent_links(x: _Loaded) -> list[str]:
+    """2. A link that is the child of two joints."""
+    notes = []
+    for link, parents in x.scan.parents_of().items():
         if len(parents) > 1:
-            counts = Counter(pin_names)
+            counts = Counter(x.pin_names)
             dup = [n for n, k in counts.items() if k > 1]
-            missing = [j["name"] for j in scan.joints if j["type"] not in ("fixed", "") and j["name"] not in counts]
-            extra = f"; its joints are {names_plus(pin_names, 12)}" if dup or missing else ""
+            missing = [j["name"] for j in x.scan.joints if j["type"] not in ("fixed", "") and j["name"] not in counts]
+            extra = f"; its joints are {names_plus(x.pin_names, 12)}" if dup or missing else ""
             if dup:
                 extra += f" ({names_plus(dup)} twice"
                 extra += f", {names_plus(missing)} missing)" if missing else ")"
             notes.append(f"link {link!r} is the child of joints {names_plus(parents)}: Pinocchio accepts it{extra}")
-    # 3. zero axes and axes without xyz.
-    for j in scan.joints:
+    return notes
+
+
+def _zero_axes(x: _Loaded) -> list[str]:
+    """3. Zero axes and axes without ``xyz``."""
+    notes, model = [], x.model
+    for j in x.scan.joints:
         if j["axis"] is None or j["type"] in ("fixed", "floating", "planar"):
             continue
         xyz = j["axis"][0]
@@ -190,63 +232,95 @@ def _notes(source, text: str | None) -> list[str]:
                              f"({jm.shortname()}): the joint moves nothing and its mass-matrix row is zero")
             else:
                 notes.append(f"joint {j['name']!r}: Pinocchio loads {what} as {jm.shortname()} axis {axis}")
-    # 4. negative masses, loaded as written.
-    for name, info in scan.links.items():
+    return notes
+
+
+def _negative_masses(x: _Loaded) -> list[str]:
+    """4. Negative masses, loaded as written."""
+    notes, model = [], x.model
+    for name, info in x.scan.links.items():
         if info["mass"] is not None and info["mass"] < 0:
-            joint = scan.body_joint(name)
+            joint = x.scan.body_joint(name)
             where = ""
             if joint is not None and model.existJointName(joint):
                 where = f" (body of joint {joint!r}: {float(model.inertias[model.getJointId(joint)].mass):g} kg)"
             notes.append(f"link {name!r}: Pinocchio loads the negative mass {info['mass']:g} as written{where}")
-    # 5. planar joints whose axis is not z: Pinocchio ignores the axis.
-    for j in scan.joints:
-        if j["type"] == "planar" and model.existJointName(j["name"]):
+    return notes
+
+
+def _planar_axes(x: _Loaded) -> list[str]:
+    """5. Planar joints whose axis is not z: Pinocchio ignores the axis."""
+    notes = []
+    for j in x.scan.joints:
+        if j["type"] == "planar" and x.model.existJointName(j["name"]):
             xyz = j["axis"][0] if j["axis"] is not None else None
             vals = [_float(t) for t in xyz.split()] if xyz is not None else None
-            if vals is None or len(vals) != 3 or None in vals or not (vals[0] == vals[1] == 0.0 and vals[2] > 0.0):
+            along_z = (vals is not None and len(vals) == 3 and vals[0] == 0.0 and vals[1] == 0.0
+                       and vals[2] is not None and vals[2] > 0.0)
+            if not along_z:
                 what = f"<axis xyz={xyz!r}>" if xyz is not None else "no <axis> (URDF's default normal 1 0 0)"
                 notes.append(f"joint {j['name']!r} (planar, {what}): Pinocchio ignores the axis and moves it in "
                              "the joint frame's xy plane; phasescrew in the plane normal to the axis")
-    # 6. mimic joints.
-    mimics = [j["name"] for j in scan.joints if j["mimic"] is not None and j["type"] != "fixed"]
-    if mimics:
-        notes.append(f"Pinocchio's buildModelFromXML (mimic=False) loads the <mimic> joints "
-                     f"{names_plus(mimics)} as independent joints, as phasescrew does (mimic=True couples them "
-                     "in both)")
-    # 7. unphysical inertias and singular mass matrices, from phasescrew's warnings.
-    bad_inertia = [d for d in diagnostics if "inertia is not positive" in d or "triangle inequality" in d]
+    return notes
+
+
+def _mimics(x: _Loaded) -> list[str]:
+    """6. Mimic joints."""
+    mimics = [j["name"] for j in x.scan.joints if j["mimic"] is not None and j["type"] != "fixed"]
+    if not mimics:
+        return []
+    return [f"Pinocchio's buildModelFromXML (mimic=False) loads the <mimic> joints {names_plus(mimics)} as "
+            "independent joints, as phasescrew does (mimic=True couples them in both)"]
+
+
+def _from_our_warnings(x: _Loaded) -> list[str]:
+    """7. Unphysical inertias and singular mass matrices, from phasescrew's warnings."""
+    notes = []
+    bad_inertia = [d for d in x.diagnostics if "inertia is not positive" in d or "triangle inequality" in d]
     if bad_inertia:
         notes.append(f"Pinocchio loads the {len(bad_inertia)} unphysical inertia(s) phasescrew warns about "
                      "as written: it does not check inertia validity")
-    if any("massless subtree" in d for d in diagnostics):
-        joints = ours.singular_joints if ours is not None else ()
+    if any("massless subtree" in d for d in x.diagnostics):
+        joints = x.ours.singular_joints if x.ours is not None else ()
         notes.append(f"Pinocchio loads the massless subtree(s) of {names_plus(joints)} too: its mass matrix "
                      "is singular there as well (no armature in a URDF)")
-    # 8. links Pinocchio dropped (not below its root).
-    bodies = {f.name for f in model.frames if f.type == pin.FrameType.BODY}
-    dropped = [name for name in scan.links if name and name not in bodies]
-    if dropped and scan.ok:
-        notes.append(f"Pinocchio drops link(s) {names_plus(dropped)}: they are not in its model")
-    # 9. differences from phasescrew's chain: joint sets and body masses.
-    if ours is not None:
-        mine, theirs = set(ours.joint_names), set(pin_names)
-        if mine != theirs:
-            notes.append(f"joint sets differ: only Pinocchio has {names_plus(sorted(theirs - mine)) or '-'}; "
-                         f"only phasescrew has {names_plus(sorted(mine - theirs)) or '-'}")
-        for j, name in enumerate(ours.joint_names):
-            if model.existJointName(name):
-                m_pin = float(model.inertias[model.getJointId(name)].mass)
-                m_our = float(ours.masses[j])
-                if not math.isclose(m_pin, m_our, rel_tol=1e-9, abs_tol=1e-12):
-                    notes.append(f"joint {name!r}: body mass {m_pin:g} kg in Pinocchio, {m_our:g} kg in phasescrew")
-    # 10. anything else urdfdom logged.
-    rest = [line for line in log if line not in explained]
-    if rest:
-        more = f" (+{len(rest) - _MAX_LOG_NOTES} more)" if len(rest) > _MAX_LOG_NOTES else ""
-        notes.append("urdfdom logged: " + "; ".join(rest[:_MAX_LOG_NOTES]) + more)
-    if len(notes) == 1 and ours is not None:
-        notes.append("no difference from phasescrew in joints or body masses")
     return notes
+
+
+def _dropped_links(x: _Loaded) -> list[str]:
+    """8. Links Pinocchio dropped (not below its root)."""
+    bodies = {f.name for f in x.model.frames if f.type == x.pin.FrameType.BODY}
+    dropped = [name for name in x.scan.links if name and name not in bodies]
+    if dropped and x.scan.ok:
+        return [f"Pinocchio drops link(s) {names_plus(dropped)}: they are not in its model"]
+    return []
+
+
+def _differences(x: _Loaded) -> list[str]:
+    """9. Differences from phasescrew's chain: joint sets and body masses."""
+    if x.ours is None:
+        return []
+    notes, model = [], x.model
+    mine, theirs = set(x.ours.joint_names), set(x.pin_names)
+    if mine != theirs:
+        notes.append(f"joint sets differ: only Pinocchio has {names_plus(sorted(theirs - mine)) or '-'}; "
+                     f"only phasescrew has {names_plus(sorted(mine - theirs)) or '-'}")
+    for k, name in enumerate(x.ours.joint_names):
+        if model.existJointName(name):
+            m_pin = float(model.inertias[model.getJointId(name)].mass)
+            m_our = float(x.ours.masses[k])
+            if not math.isclose(m_pin, m_our, rel_tol=1e-9, abs_tol=1e-12):
+                notes.append(f"joint {name!r}: body mass {m_pin:g} kg in Pinocchio, {m_our:g} kg in phasescrew")
+    return notes
+
+
+def _rest_of_log(x: _Loaded) -> list[str]:
+    """10. Anything else urdfdom logged."""
+    rest = [line for line in x.log if line not in x.explained]
+    if not rest:
+        return []
+    more = f" (+{len(rest) - _MAX_LOG_NOTES} more)" if len(rest) > _MAX_LOG_NOTES else ""
+    return ["urdfdom logged: " + "; ".join(rest[:_MAX_LOG_NOTES]) + more]
 
 
 def _joint_axis(jm):

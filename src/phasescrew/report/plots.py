@@ -140,7 +140,9 @@ def dof_figure(reports, labels=None):
     lo, hi = max(lo, PLOT_FLOOR / 10), max(hi, lo * 100)
     for names, label, marker in ((_DIRECT, "worst of M, g, C, tau, E_k, E_p, p = M v, J", "o"),
                                  (HAMILTONIAN, "worst of dH_dp, dH_dq, dp/dt, H (solve M v = p)", "^")):
-        xs, ys, bad = [], [], []
+        xs: list[int] = []
+        ys: list[float] = []
+        bad: list[int] = []
         for x, i in enumerate(order):
             _, err = reports[i].worst(names)
             if err is None:

@@ -117,7 +117,7 @@ def _build(chain) -> Table:
     arrays = [jint, jflt, cols, colj, lam, np.array(chain.gravity, dtype=float).reshape(3)]
     for a in arrays:
         a.setflags(write=False)
-    return Table(chain.name, n, chain.nq, nv, k.n_refs, *arrays, related_all=depth_ok)
+    return Table(chain.name, n, chain.nq, nv, k.n_refs, jint, jflt, cols, colj, lam, arrays[-1], related_all=depth_ok)
 
 
 def work_size(n: int, nv: int, dense: bool = True) -> int:

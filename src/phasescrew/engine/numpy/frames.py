@@ -46,6 +46,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from enum import Enum
+from typing import Any
 
 import numpy as np
 
@@ -190,7 +191,10 @@ class _Chunk:
         self.p = p.transpose(2, 1, 0)                     # (B, n, 3)
         self.O = W.O.transpose(2, 1, 0).copy() if k.n_refs else None   # (B, n_refs, 3)
         self.fm, self.B = fm, qT.shape[1]
-        self.s = self.V = self.A = None
+        # (B, n, 6) each, on request: the screws, the body twists and the accelerations (None when not asked for)
+        self.s: Any = None
+        self.V: Any = None
+        self.A: Any = None
         if screws or vT is not None:
             S = _screws(k, R, p, W)
             self.s = S.transpose(2, 1, 0).copy()          # (B, n, 6)

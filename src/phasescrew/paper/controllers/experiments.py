@@ -74,13 +74,23 @@ def _task(robot: str, integrator: str, dt: float, horizon: float, paper: bool, n
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         chain = load_robot(robot)
-    names, th0, p0, thd, rec = [], [], [], [], []
+    names: list[str] = []
+    th0: list[np.ndarray] = []
+    p0: list[np.ndarray] = []
+    thd: list[np.ndarray] = []
+    rec: list[bool] = []
+
+    def run(name: str, theta0, p_0, theta_d, record: bool) -> None:
+        names.append(name)
+        th0.append(theta0)
+        p0.append(p_0)
+        thd.append(theta_d)
+        rec.append(record)
     n = chain.dof
     if paper:
         target = np.radians(PAPER_SETUPS[robot]["target_deg"])
         for name in CONTROLLERS:
-            names.append(name), th0.append(np.zeros(n)), p0.append(np.zeros(n)), thd.append(target)
-            rec.append(True)
+            run(name, np.zeros(n), np.zeros(n), target, True)
     starts = None
     if n_random:
         a, b, c = _random_starts(chain, n_random, seed)
@@ -88,10 +98,9 @@ def _task(robot: str, integrator: str, dt: float, horizon: float, paper: bool, n
         ctrls = RANDOM_CONTROLLERS if robot in PAPER_SETUPS else RANDOM_CONTROLLERS[:2]
         for name in ctrls:
             for r in range(n_random):
-                names.append(name), th0.append(a[r]), p0.append(b[r]), thd.append(c[r]), rec.append(False)
-    names = np.array(names)
+                run(name, a[r], b[r], c[r], False)
     t0 = time.perf_counter()
-    out = simulate(chain, names, np.array(th0), np.array(p0), np.array(thd), dt=dt, horizon=horizon,
+    out = simulate(chain, np.array(names), np.array(th0), np.array(p0), np.array(thd), dt=dt, horizon=horizon,
                    integrator=integrator, record=np.array(rec))
     result = {"robot": robot, "integrator": integrator, "dt": dt, "horizon": horizon,
               "seconds": time.perf_counter() - t0, "steps": len(out["t"]) - 1}

@@ -54,12 +54,16 @@ def chattering(t, S, tau):
     second over the same interval (N m / s). ``None`` where never reached.
     """
     t = np.asarray(t)
-    reach, rate, tv = [], [], []
+    reach: list[float | None] = []
+    rate: list[float | None] = []
+    tv: list[float | None] = []
     for i in range(S.shape[1]):
         s = np.sign(S[:, i])
         changed = np.flatnonzero((s != s[0]) | (s == 0))
         if changed.size == 0 or changed[0] >= len(t) - 1:
-            reach.append(None), rate.append(None), tv.append(None)
+            reach.append(None)
+            rate.append(None)
+            tv.append(None)
             continue
         k0 = changed[0]
         span = t[-1] - t[k0]
