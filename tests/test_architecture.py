@@ -150,6 +150,61 @@ def test_module_is_small_enough_to_read(name):
     assert lines <= MAX_LINES, f"{name}: {lines} lines (at most {MAX_LINES})"
 
 
+#: The longest function (or method) outside the fused numba kernels, in lines from ``def`` to its last line.
+MAX_FUNCTION_LINES = 80
+#: The fused numba kernels allowed longer: one forward and one backward pass over the joints per state, a loop
+#: that splitting would turn into calls inside the compiled kernel (module.function). Each must still be an
+#: ``@njit`` function over the limit: one that shrinks leaves this list.
+FUSED_KERNELS = {
+    "phasescrew.engine.compiled._derivative_passes.derivative_state",
+    "phasescrew.engine.compiled.frame_kernels.centroidal_derivative_state",
+    "phasescrew.engine.compiled._passes.coriolis_state",
+}
+
+
+def _long_functions(name: str, path: Path, limit: int = MAX_FUNCTION_LINES) -> dict[str, tuple[int, bool]]:
+    """``module.function`` -> ``(lines, numba-compiled)`` of each function of ``name`` longer than ``limit``."""
+    out = {}
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            size = node.end_lineno - node.lineno + 1
+            if size > limit:
+                jit = any(_decorator_name(d) in ("njit", "jit") for d in node.decorator_list)
+                out[f"{name}.{node.name}"] = (size, jit)
+    return out
+
+
+def _decorator_name(node: ast.expr) -> str:
+    """``njit`` of ``@njit``, ``@njit(...)``, ``@numba.njit(...)``."""
+    f = node.func if isinstance(node, ast.Call) else node
+    return f.id if isinstance(f, ast.Name) else f.attr if isinstance(f, ast.Attribute) else ""
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_no_function_is_longer_than_eighty_lines_outside_the_fused_kernels(name):
+    long = _long_functions(name, MODULES[name])
+    bad = {f: n for f, (n, _) in long.items() if f not in FUSED_KERNELS}
+    assert not bad, f"functions over {MAX_FUNCTION_LINES} lines (split them into named steps): {bad}"
+
+
+def test_the_fused_kernels_allowed_longer_are_long_numba_kernels():
+    found: dict[str, tuple[int, bool]] = {}
+    for kernel in FUSED_KERNELS:
+        module = kernel.rpartition(".")[0]
+        found.update(_long_functions(module, MODULES[module]))
+    missing = sorted(k for k in FUSED_KERNELS if k not in found)
+    assert not missing, f"no longer over {MAX_FUNCTION_LINES} lines (take them off FUSED_KERNELS): {missing}"
+    not_jit = sorted(k for k in FUSED_KERNELS if not found[k][1])
+    assert not not_jit, f"not numba kernels: {not_jit}"
+
+
+def test_the_function_size_check_sees_a_long_function(tmp_path):
+    probe = _probe(tmp_path, "def short():\n    return 1\n\n\ndef long():\n" + "    x = 1\n" * 81 +
+                   "\n\n@njit(cache=True)\ndef kernel():\n" + "    y = 2\n" * 90)
+    assert _long_functions("phasescrew.probe", probe) == {"phasescrew.probe.long": (82, False),
+                                                          "phasescrew.probe.kernel": (91, True)}
+
+
 def _external(path: Path) -> set[str]:
     names = set()
     for node in ast.walk(ast.parse(path.read_text())):

@@ -128,22 +128,38 @@ def _digits(text: str) -> int:
 def check_conversion(urdf, mjcf, *, samples: int = 50, seed: int = 0, tolerance: float = 1e-9) -> ConversionReport:
     """Compare a URDF (a path, text or a :class:`~phasescrew.Chain` loaded from URDF) with its MJCF conversion
     (a path) (module docstring). Raises :class:`~phasescrew.errors.InvalidInputError` when the URDF has joints
-    other than revolute, continuous and prismatic (a free base or planar joint has no counterpart to match)."""
+    other than revolute, continuous and prismatic (a free base or planar joint has no counterpart to match).
+    The steps: what the conversion changed in the structure (:func:`_structure`), body by body
+    (:func:`_bodies`), and in the dynamics (:func:`_dynamics`)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         u = urdf if isinstance(urdf, Chain) else load_urdf(urdf)
         m = load_mjcf(mjcf)
     if not u.is_one_dof:
         raise InvalidInputError(f"robot {u.name!r}: the conversion check matches 1-DoF joints by name only")
-    changes, notes = [], []
+    reading, model = read_mjcf(mjcf), parse_urdf(u.urdf_text)
+    changes: list[str] = []
+    notes: list[str] = []
+    digits_m = _structure(u, m, model, reading, changes, notes)
+    body_rows = _bodies(u, m, model, float(tolerance), digits_m)
+    dynamics: dict[str, float] = {}
+    if set(u.joint_names) <= set(m.joint_names) and set(m.joint_names) <= set(u.joint_names):
+        dynamics = _dynamics(u, m, samples, seed)
+    else:
+        notes.append("no dynamics compared: the joints differ")
+    return ConversionReport(str(u.source), str(mjcf), dynamics, float(tolerance), tuple(body_rows), tuple(changes),
+                            int(samples), tuple(notes))
+
+
+def _structure(u: Chain, m: Chain, model, reading, changes: list[str], notes: list[str]) -> int:
+    """What the conversion changed in the structure (joints, mimic coupling, fused bodies, rounded numbers, added
+    armature and damping), appended to ``changes`` and ``notes``; returns the MJCF's significant digits."""
     only_u = [n for n in u.joint_names if n not in m.joint_names]
     only_m = [n for n in m.joint_names if n not in u.joint_names]
     if only_u:
         changes.append(f"joints not in the MJCF: {', '.join(only_u)}")
     if only_m:
         changes.append(f"joints only in the MJCF: {', '.join(only_m)}")
-    reading = read_mjcf(mjcf)
-    model = parse_urdf(u.urdf_text)
     mimics = [j.name for j in model.joints.values() if j.mimic and j.mimic in model.joints]
     coupled = {e.joint1 for e in reading.equalities if e.active and e.joint2}
     lost = [n for n in mimics if n not in coupled]
@@ -158,22 +174,27 @@ def check_conversion(urdf, mjcf, *, samples: int = 50, seed: int = 0, tolerance:
     if fused:
         changes.append(f"fused fixed bodies (URDF links that are no MJCF body): {', '.join(fused)}")
     digits_m, digits_u = _digits(reading.document.text), _digits(u.urdf_text)
-    rounded = digits_m < 17              # fewer digits than a double needs: the derived numbers (principal axes
-    if rounded:                          # and moments a converter computes) are rounded too
-        changes.append(f"numbers rounded: the MJCF writes at most {digits_m} significant digits (the URDF up to "
-                       f"{digits_u}; mj_saveLastXML prints 6, also for the principal axes and moments it derives): "
-                       f"masses, inertias and frames change by up to {0.5 * 10.0 ** (1 - digits_m):.0e} relative")
+    if digits_m < 17:          # fewer digits than a double needs: the derived numbers (principal axes and moments a
+        changes.append(        # converter computes) are rounded too
+            f"numbers rounded: the MJCF writes at most {digits_m} significant digits (the URDF up to "
+            f"{digits_u}; mj_saveLastXML prints 6, also for the principal axes and moments it derives): "
+            f"masses, inertias and frames change by up to {0.5 * 10.0 ** (1 - digits_m):.0e} relative")
     for what, arr in (("armature", m.model_armature), ("damping", m.damping)):
         added = [f"{n} {a:g}" for n, a in zip(m.joint_names, arr) if a > 0]
         if added:
             changes.append(f"{what} added: {', '.join(added)}")
-    common = [n for n in u.joint_names if n in m.joint_names]
+    return digits_m
+
+
+def _bodies(u: Chain, m: Chain, model, tolerance: float, digits_m: int) -> list[BodyChange]:
+    """Each moving body both files have: its mass, centre of mass and inertia, and why they differ."""
+    rounded = digits_m < 17
     inertials = _urdf_inertials(u)
     frames = _home_frames(u)
     urdf_links = {j.child: j for j in model.joints.values()}
     body_rows = []
     extent = max([1e-3] + [float(np.linalg.norm(f[:3, 3])) for f in frames.values()])
-    for name in common:
+    for name in (n for n in u.joint_names if n in m.joint_names):
         ju, jm = u.index(name), m.index(name)
         mu, cu, Iu = _body_world(u, ju)
         mm, cm, Im = _body_world(m, jm)
@@ -202,25 +223,26 @@ def check_conversion(urdf, mjcf, *, samples: int = 50, seed: int = 0, tolerance:
             if e_I > tolerance and not why:
                 why.append(f"inertia changed by {e_I:.1e} (relative)")
         body_rows.append(BodyChange(name, link, mu, mm, e_m, e_c, e_I, tuple(why)))
+    return body_rows
+
+
+def _dynamics(u: Chain, m: Chain, samples: int, seed: int) -> dict[str, float]:
+    """The largest relative errors of M, g and tau between the two, by the engine, on ``samples`` states."""
+    from .. import engine
     dynamics: dict[str, float] = {}
-    if not only_u and not only_m:
-        st = draw_states(u, samples, seed)
-        from .. import engine
-        qm = _map_q(u, m, st["q"])
-        perm = [m.index(n) for n in u.joint_names]
-        Mu, Mm = engine.mass_matrix(u, st["q"]), engine.mass_matrix(m, qm)[..., perm, :][..., :, perm]
-        floor = float(np.max(np.abs(Mu)))
-        dynamics["mass_matrix"] = float(np.max(relative_errors(Mm, Mu)[0]))
-        gu, gm = engine.gravity_torque(u, st["q"]), engine.gravity_torque(m, qm)[..., perm]
-        dynamics["gravity_torque"] = float(np.max(relative_errors(gm, gu, floor)[0]))
-        vm, am = st["v"][..., np.argsort(perm)], st["a"][..., np.argsort(perm)]
-        tu = engine.inverse_dynamics(u, st["q"], st["v"], st["a"])
-        tm = engine.inverse_dynamics(m, qm, vm, am)[..., perm]
-        dynamics["inverse_dynamics"] = float(np.max(relative_errors(tm, tu, floor)[0]))
-    else:
-        notes.append("no dynamics compared: the joints differ")
-    return ConversionReport(str(u.source), str(mjcf), dynamics, float(tolerance), tuple(body_rows), tuple(changes),
-                            int(samples), tuple(notes))
+    st = draw_states(u, samples, seed)
+    qm = _map_q(u, m, st["q"])
+    perm = [m.index(n) for n in u.joint_names]
+    Mu, Mm = engine.mass_matrix(u, st["q"]), engine.mass_matrix(m, qm)[..., perm, :][..., :, perm]
+    floor = float(np.max(np.abs(Mu)))
+    dynamics["mass_matrix"] = float(np.max(relative_errors(Mm, Mu)[0]))
+    gu, gm = engine.gravity_torque(u, st["q"]), engine.gravity_torque(m, qm)[..., perm]
+    dynamics["gravity_torque"] = float(np.max(relative_errors(gm, gu, floor)[0]))
+    vm, am = st["v"][..., np.argsort(perm)], st["a"][..., np.argsort(perm)]
+    tu = engine.inverse_dynamics(u, st["q"], st["v"], st["a"])
+    tm = engine.inverse_dynamics(m, qm, vm, am)[..., perm]
+    dynamics["inverse_dynamics"] = float(np.max(relative_errors(tm, tu, floor)[0]))
+    return dynamics
 
 
 def conversion_markdown(r: ConversionReport) -> str:

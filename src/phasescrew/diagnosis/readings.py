@@ -198,6 +198,14 @@ def missing_inertial(chain, layout, ctx):
 
 
 def fixed_bodies(chain, layout, ctx):
+    """The readings of the bodies attached through fixed joints, each a step below, in this order."""
+    for step in (_welded_dropped, _off_path_dropped, _siblings_hung, _segment_twice, _placed_from_moving_body,
+                 _offset_dropped_for_inertia):
+        yield from step(chain, layout, ctx)
+
+
+def _welded_dropped(chain, layout, ctx):
+    """Every body attached through a fixed joint dropped."""
     model = layout.model
     welded = [n for n, l in model.links.items() if layout.moving(n) and l.has_inertial and l.mass > 0
               and n in layout.parent_joint and model.joints[layout.parent_joint[n]].type == "fixed"]
@@ -205,7 +213,11 @@ def fixed_bodies(chain, layout, ctx):
         yield Candidate("fixed_bodies", tuple(welded), f"every body attached through a fixed joint is dropped "
                         f"({quoted(welded)})", edits=tuple(vr.drop_inertial(n) for n in welded),
                         keys=frozenset(("link", n) for n in welded), priority=0)
-    # Off the root-to-tip path: one tip per leaf that ends the longest paths (at most 4 tips).
+
+
+def _off_path_dropped(chain, layout, ctx):
+    """Off the root-to-tip path: one tip per leaf that ends the longest paths (at most 4 tips)."""
+    model = layout.model
     heavy = {n for n, _ in moving_links(layout)}
     tips = sorted(layout.leaves, key=lambda n: -len(layout.path_to(n)))[:4]
     seen = set()
@@ -219,8 +231,13 @@ def fixed_bodies(chain, layout, ctx):
                         "dropped", edits=tuple(vr.drop_inertial(n) for n in off),
                         keys=frozenset(("link", n) for n in off), priority=0,
                         note=f"as a serial-chain reader from the root to `{tip}` does")
-    # Sibling fixed bodies hung one on the other (document order): on the sibling itself, or on the last link
-    # of the sibling's branch (the depth-first order of the links read as one chain).
+
+
+def _siblings_hung(chain, layout, ctx):
+    """Sibling fixed bodies hung one on the other (document order): on the sibling itself, or on the last link
+    of the sibling's branch (the depth-first order of the links read as one chain); then the same reading on
+    every moving body at once (a reader's rule applies to every link)."""
+    model = layout.model
     every = []
     for link in model.links:
         kids = [j for j in model.children()[link] if j.type == "fixed"]
@@ -244,7 +261,6 @@ def fixed_bodies(chain, layout, ctx):
                             f"end of the previous one's branch ({order})", edits=on_branch, keys=keys,
                             priority=link_focus(layout, ctx, link),
                             note="the links read in depth-first order as one chain")
-    # ... and the same reading on every moving body at once (a reader's rule applies to every link).
     if len(every) > 1:
         pairs = [p for g in every for p in g]
         for how, target in (("sibling", lambda a: a.child), ("branch", lambda a: layout.last_of_branch(a.child))):
@@ -255,8 +271,11 @@ def fixed_bodies(chain, layout, ctx):
                             keys=frozenset(("joint", b.name) for _, b in pairs), priority=0,
                             note="sibling fixed bodies merged as if they were a chain" if how == "sibling" else
                             "the links read in depth-first order as one chain")
-    # A fixed joint and its child link counted twice (the segment repeated after itself).
-    for name, joint in model.joints.items():
+
+
+def _segment_twice(chain, layout, ctx):
+    """A fixed joint and its child link counted twice (the segment repeated after itself)."""
+    for name, joint in layout.model.joints.items():
         if joint.type != "fixed" or not _matters(layout, joint) or not (layout.moving(joint.child)
                                                                         or _has_moving_below(layout, joint.child)):
             continue
@@ -267,9 +286,13 @@ def fixed_bodies(chain, layout, ctx):
                         priority=0 if same else link_focus(layout, ctx, joint.child),
                         note=("the joint has the name of its child link: a reader that looks names up in both the "
                               "joints and the links takes it as both" if same else ""))
-    # A moving joint hanging from a fixed link: placed from the frame of its moving body (or of the root), the
-    # fixed joints in between skipped -- the joint hung directly on that link, its origin kept (the fixed links
-    # keep their place and their mass).
+
+
+def _placed_from_moving_body(chain, layout, ctx):
+    """A moving joint hanging from a fixed link: placed from the frame of its moving body (or of the root), the
+    fixed joints in between skipped -- the joint hung directly on that link, its origin kept (the fixed links
+    keep their place and their mass); then every such joint at once."""
+    model = layout.model
     skipped = []
     for name in chain.joint_names:
         if name not in model.joints:            # the free joint the loader adds: not in the file
@@ -296,7 +319,11 @@ def fixed_bodies(chain, layout, ctx):
                         edits=tuple(e for _, e in skipped),
                         keys=frozenset(("joint", n) for n in names), priority=0,
                         note="fixed links between moving joints: their offsets are lost for the joints that follow")
-    # A fixed joint's offset dropped for its child's inertia (kept for what hangs below).
+
+
+def _offset_dropped_for_inertia(chain, layout, ctx):
+    """A fixed joint's offset dropped for its child's inertia (kept for what hangs below)."""
+    model = layout.model
     for name, joint in model.joints.items():
         link = model.links[joint.child]
         if joint.type != "fixed" or not layout.moving(joint.child) or not link.has_inertial or link.mass == 0 \

@@ -140,8 +140,17 @@ class ColumnModel:
     def __init__(self, chain) -> None:
         if chain.has_mimic:
             raise AssertionError("the kernels see uncoupled chains only (see _coupling)")
-        n = chain.n_columns
-        nj = chain.n_joints
+        self._columns(chain)
+        here = chain.reference_points is not None
+        points = np.asarray(chain.reference_points, float) if here else np.zeros((chain.n_joints, 3))
+        self._references(chain, points)
+        self._home_frames(chain, here)
+        self._bodies(chain, here)
+
+    def _columns(self, chain) -> None:
+        """The columns: each joint's (``joint_last``, ``col_joint``), their parents along the virtual chain
+        (``parents``, ``serial``) and the multi-DoF joints among them (``multi``, ``is_multi``)."""
+        n, nj = chain.n_columns, chain.n_joints
         self.n = n
         self.nq, self.nv = chain.nq, chain.nv
         self.one_dof = chain.is_one_dof
@@ -165,11 +174,12 @@ class ColumnModel:
         self.is_multi = np.zeros(n, dtype=bool)
         for mj in self.multi:
             self.is_multi[mj.cols] = True
-        # The reference points: the moving roots, then the fixed-base roots far from the origin (see the docstring);
-        # each column's reference (moving back to the origin) and the constant o_r of each reference.
+
+    def _references(self, chain, points: np.ndarray) -> None:
+        """The reference points: the moving roots, then the fixed-base roots far from the origin (see the
+        docstring); each column's reference (moving back to the origin) and the constant ``o_r`` of each."""
+        n, nj, col0 = self.n, chain.n_joints, chain.column_index
         self.moving_roots = [mj for mj in self.multi if mj.root]
-        here = chain.reference_points is not None
-        points = np.asarray(chain.reference_points, float) if here else np.zeros((nj, 3))
         roots = [mj.joint for mj in self.moving_roots] + [
             j for j in range(nj) if chain.parents[j] < 0 and chain.joint_types[j] not in LOCAL_COLUMNS
             and points[j].any()]
@@ -179,11 +189,16 @@ class ColumnModel:
         self.col_ref = np.full(n, -1, dtype=int)
         for j in range(nj):                       # parents first: one pass
             r = joint_ref.setdefault(j, joint_ref.get(chain.parents[j], -1))
-            self.col_ref[col0[j]:col0[j] + ncols[j]] = r
+            self.col_ref[col0[j]:col0[j] + chain.joint_nv[j]] = r
         for r, root in enumerate(roots):
             self.ref_home[:, r, 0] = points[root]
         self.ref_offset = [bool(points[j].any()) for j in roots]           # a moving root's home is not the origin
-        self.col_home = np.array([points[j] for j in col_joint]).reshape(n, 3)   # o_r of each column (0: none)
+        self.col_home = np.array([points[j] for j in self.col_joint]).reshape(n, 3)   # o_r of each column (0: none)
+
+    def _home_frames(self, chain, here: bool) -> None:
+        """Each column's home frame ``(A, x)`` (its screw's ``alpha``, ``beta``) and its placement in its parent's
+        (``RLt``, ``RLp``, ``pL``)."""
+        n, col_joint = self.n, self.col_joint
         screws = chain.home_screws_ref if here else chain.home_screws
         frames = chain.joint_frames_ref if here else chain.joint_frames
         self.q_col = np.array([chain.q_index[col_joint[c]] for c in range(n)], dtype=int)   # 1-DoF columns' q
@@ -215,7 +230,11 @@ class ColumnModel:
             self.pL[c] = pL
             self.RLp[c, :, :3] = RL
             self.RLp[c, :, 3] = pL
-        # Bodies: joint j's body sits on its last column (the only column of a 1-DoF joint).
+
+    def _bodies(self, chain, here: bool) -> None:
+        """The bodies: joint j's sits on its last column (the only column of a 1-DoF joint); its inertia in the
+        column's frame, the composite masses, gravity, the armature."""
+        n, A, x = self.n, self.A, self.x
         m = np.zeros(n)
         h = np.zeros((n, 3))
         I = np.zeros((n, 3, 3))
@@ -247,7 +266,7 @@ class ColumnModel:
         self.mcg = (self.g[:, None] * mc[None, :])[:, :, None]
         self.rot_joints = [c for c in range(n) if self.rot[c]]
         # The armature on each column (its joint's, Chain.armature), added to M's diagonal; None when zero.
-        arm = np.asarray(chain.armature, dtype=float)[col_joint]
+        arm = np.asarray(chain.armature, dtype=float)[self.col_joint]
         self.armature = arm[:, None] if arm.any() else None
         self.root_mass = [float(self.m[self.col_ref == r].sum()) for r in range(self.n_refs)]
 

@@ -206,10 +206,21 @@ def _describe(title: str, value) -> list[str]:
 
 
 def render_markdown(report: dict) -> str:
-    """``paper.md``: the readable verdict (equations, controllers, claims, figures, bound)."""
-    rows = report.get("equations", [])
+    """``paper.md``: the readable verdict (equations, controllers, claims, figures, bound), section by section."""
+    errors = report.get("errors", {})
+    L = _md_header(report) + _md_equations(report) + _md_controllers(report, errors) + _md_figures(report)
+    L += _md_bound(report, errors)
+    if errors:
+        L += ["", "## Parts that did not run", ""] + [f"- {k}: {_cell(v)}" for k, v in errors.items()]
+    secs = report.get("seconds", {})
+    if secs:
+        L += ["", "Run time: " + ", ".join(f"{k} {v:.1f} s" for k, v in secs.items()) + "."]
+    return "\n".join(L) + "\n"
+
+
+def _md_header(report: dict) -> list[str]:
+    """The title, how to read the verdict, and the robots."""
     tol = report.get("tolerance", TOLERANCE)
-    counts = {v: sum(r["verdict"] == v for r in rows) for v in ("holds", "fails", "undefined")}
     L = [
         "# The paper's verdict",
         "",
@@ -243,78 +254,93 @@ def render_markdown(report: dict) -> str:
         L.append(f"| {r['name']} | {r['dof']} | {'yes' if r['serial'] else 'no (tree)'} | "
                  f"{', '.join(r['joint_types'])} | {'yes' if r['point_masses'] else 'no'} | "
                  f"{_cell(Path(r['source']).name if '/' in r['source'] else r['source'])} |")
-    L += ["", f"## 1. Equations ({len(rows)} rows: {counts['holds']} holds, {counts['fails']} fails, "
-          f"{counts['undefined']} undefined)", ""]
+    return L
+
+
+def _md_equations(report: dict) -> list[str]:
+    """1. The equations: the summary by form, the counterexamples, the equations without a row, every row."""
+    rows = report.get("equations", [])
+    counts = {v: sum(r["verdict"] == v for r in rows) for v in ("holds", "fails", "undefined")}
+    L = ["", f"## 1. Equations ({len(rows)} rows: {counts['holds']} holds, {counts['fails']} fails, "
+         f"{counts['undefined']} undefined)", ""]
     if not rows:
         L.append("The equations part was not run.")
-    else:
-        L += ["### Summary by equation and form", ""] + _equation_summary(rows)
-        L += ["", "### Counterexamples (one per failing form, on the smallest robot where it fails)", ""]
-        L += _counterexamples(rows)
-        ne = report.get("not_evaluated", {})
-        if ne:
-            L += ["", "### Numbered equations without a verdict row", ""]
-            L += [f"- eq. {k}: {v}" for k, v in ne.items()]
-        L += ["", "### Every row", ""] + _equation_table(rows)
-    L += ["", "## 2. Controllers", ""]
-    errors = report.get("errors", {})
+        return L
+    L += ["### Summary by equation and form", ""] + _equation_summary(rows)
+    L += ["", "### Counterexamples (one per failing form, on the smallest robot where it fails)", ""]
+    L += _counterexamples(rows)
+    ne = report.get("not_evaluated", {})
+    if ne:
+        L += ["", "### Numbered equations without a verdict row", ""]
+        L += [f"- eq. {k}: {v}" for k, v in ne.items()]
+    return L + ["", "### Every row", ""] + _equation_table(rows)
+
+
+def _md_controllers(report: dict, errors: dict) -> list[str]:
+    """2. The controllers: the set-up, the table and the claims."""
+    L = ["", "## 2. Controllers", ""]
     if "controllers" in errors:
         L.append(f"**The controllers part did not produce results**: {errors['controllers']}. "
                  "No controller numbers are shown.")
-    else:
-        if report.get("controllers_setup"):
-            L += _describe("Set-up", report["controllers_setup"])
-        cols = ["robot", "controller", "integrator", "dt", "settling_time_s", "overshoot", "steady_state_error",
-                "peak_torque", "verdict"]
-        extra = sorted({k for r in report.get("controllers", []) for k in r} - set(cols))
-        ctl = report.get("controllers", [])
-        L += _table(ctl, cols + [c for c in extra if all(not isinstance(r.get(c), (list, dict)) for r in ctl)])
-        L += ["", "### Claims", ""]
-        claims = report.get("claims", [])
-        if not claims:
-            L.append("No claims were returned.")
-        for c in claims:
-            ev = c.get("evidence")
-            ev = ev if isinstance(ev, str) else json.dumps(jsonable(ev))
-            L.append(f"- **{c.get('verdict')}** — {_cell(c.get('claim'))} ({c.get('robot')}): {_cell(ev)}")
-    L += ["", "## 3. Figures", ""]
+        return L
+    if report.get("controllers_setup"):
+        L += _describe("Set-up", report["controllers_setup"])
+    cols = ["robot", "controller", "integrator", "dt", "settling_time_s", "overshoot", "steady_state_error",
+            "peak_torque", "verdict"]
+    extra = sorted({k for r in report.get("controllers", []) for k in r} - set(cols))
+    ctl = report.get("controllers", [])
+    L += _table(ctl, cols + [c for c in extra if all(not isinstance(r.get(c), (list, dict)) for r in ctl)])
+    L += ["", "### Claims", ""]
+    claims = report.get("claims", [])
+    if not claims:
+        L.append("No claims were returned.")
+    for c in claims:
+        ev = c.get("evidence")
+        ev = ev if isinstance(ev, str) else json.dumps(jsonable(ev))
+        L.append(f"- **{c.get('verdict')}** — {_cell(c.get('claim'))} ({c.get('robot')}): {_cell(ev)}")
+    return L
+
+
+def _md_figures(report: dict) -> list[str]:
+    """3. The figures."""
+    L = ["", "## 3. Figures", ""]
     figs = report.get("figures", [])
     if not figs:
         L.append("No figures were written.")
     for f in figs:
         L.append(f"![{f}]({f})")
         L.append("")
-    L += ["## 4. Numerical bound", ""]
+    return L
+
+
+def _md_bound(report: dict, errors: dict) -> list[str]:
+    """4. The numerical bound: the fit, its statements, the errors by size."""
+    L = ["## 4. Numerical bound", ""]
     if "bound" in errors:
         L.append(f"**The bound part did not produce results**: {errors['bound']}. No bound is shown.")
-    else:
-        fit = report.get("fit", {})
-        if fit:
-            L += ["Fitted worst relative error against Pinocchio, error <= c · n^k · eps "
-                  "(eps = 2.2e-16):", "", "| quantity | c | k | statement |", "|---|---|---|---|"]
-            for q, f in fit.items():
-                c, k = f.get("c"), f.get("k")
-                num = (f"{c:.3g} | {k:.3g}" if isinstance(c, (int, float)) and isinstance(k, (int, float))
-                       else f"{c} | {k}")
-                L.append(f"| {q} | {num} | {_cell(f.get('statement', ''))} |")
-            L.append("")
-        for key in ("bound_statement", "bound_bound", "bound_setup"):
-            if report.get(key):
-                L += _describe(key.split("_", 1)[1].capitalize(), report[key])
-        bounds = report.get("bounds", [])
-        if bounds:
-            qs = sorted({b["quantity"] for b in bounds})
-            ns = sorted({b["n"] for b in bounds})
-            by = {(b["n"], b["quantity"]): b["max_rel_error"] for b in bounds}
-            L += ["| n | " + " | ".join(qs) + " |", "|---|" + "---|" * len(qs)]
-            for n in ns:
-                L.append(f"| {n} | " + " | ".join(sci(by.get((n, q)), 1, missing="—") for q in qs) + " |")
-    if errors:
-        L += ["", "## Parts that did not run", ""] + [f"- {k}: {_cell(v)}" for k, v in errors.items()]
-    secs = report.get("seconds", {})
-    if secs:
-        L += ["", "Run time: " + ", ".join(f"{k} {v:.1f} s" for k, v in secs.items()) + "."]
-    return "\n".join(L) + "\n"
+        return L
+    fit = report.get("fit", {})
+    if fit:
+        L += ["Fitted worst relative error against Pinocchio, error <= c · n^k · eps "
+              "(eps = 2.2e-16):", "", "| quantity | c | k | statement |", "|---|---|---|---|"]
+        for q, f in fit.items():
+            c, k = f.get("c"), f.get("k")
+            num = (f"{c:.3g} | {k:.3g}" if isinstance(c, (int, float)) and isinstance(k, (int, float))
+                   else f"{c} | {k}")
+            L.append(f"| {q} | {num} | {_cell(f.get('statement', ''))} |")
+        L.append("")
+    for key in ("bound_statement", "bound_bound", "bound_setup"):
+        if report.get(key):
+            L += _describe(key.split("_", 1)[1].capitalize(), report[key])
+    bounds = report.get("bounds", [])
+    if bounds:
+        qs = sorted({b["quantity"] for b in bounds})
+        ns = sorted({b["n"] for b in bounds})
+        by = {(b["n"], b["quantity"]): b["max_rel_error"] for b in bounds}
+        L += ["| n | " + " | ".join(qs) + " |", "|---|" + "---|" * len(qs)]
+        for n in ns:
+            L.append(f"| {n} | " + " | ".join(sci(by.get((n, q)), 1, missing="—") for q in qs) + " |")
+    return L
 
 
 def write_report(out_dir, **kwargs) -> dict:

@@ -86,14 +86,25 @@ def derivative_values(ref, want, q, v, a, tau, p, M) -> dict[str, np.ndarray]:
     want = [k for k in DERIVATIVE_NAMES if k in set(want)]
     if not want:
         return {}
+    S = _coupling(ref)
+    qt = ref._translated(ref.to_pin_q(q))
+    need = set(want)
+    raw = _pinocchio_derivatives(ref, need, S, qt, ref.to_pin_v(v), ref.to_pin_v(a), ref.to_pin_v(tau), tau, M)
+    out = _in_our_coordinates(ref, need, S, raw, M)
+    if "dpdot_dq" in need:
+        out["dpdot_dq"], out["dpdot_dq:precision"] = _dpdot_dq(ref, qt, p, tau, M)
+    if "dpdot_dp" in need:
+        out["dpdot_dp"] = _dpdot_dp(ref, qt, p, M)
+    return out
+
+
+def _pinocchio_derivatives(ref, need: set, S: np.ndarray, qt, vp, ap, tp, tau, M) -> dict[str, np.ndarray]:
+    """Pinocchio's derivatives at the states (its coordinates, ``qt`` translated), per state: RNEA's, the
+    gravity's, ``dM/dq`` from RNEA at ``v = 0`` along each of our columns, ABA's (or, coupled, RNEA's at
+    ``a = FD``)."""
     pin, m, d = ref.pin, ref.model, ref.data
     n, nvp = ref.chain.nv, m.nv
-    B = q.shape[0]
-    S = _coupling(ref)
-    qp = ref.to_pin_q(q)
-    qt = ref._translated(qp)
-    vp, ap, tp = ref.to_pin_v(v), ref.to_pin_v(a), ref.to_pin_v(tau)
-    need = set(want)
+    B = qt.shape[0]
     raw: dict[str, np.ndarray] = {}
     rnea = bool(need & {"dtau_dq", "dtau_dv"})
     grav = bool(need & {"dg_dq", "dM_dq"})
@@ -135,6 +146,13 @@ def derivative_values(ref, want, q, v, a, tau, p, M) -> dict[str, np.ndarray]:
         elif fd:
             dq, dv, _ = pin.computeRNEADerivatives(m, d, x, vp[b], a_fdp[b])
             raw["dFD_dq"][b], raw["dFD_dv"][b] = _square(dq, nvp), _square(dv, nvp)
+    return raw
+
+
+def _in_our_coordinates(ref, need: set, S: np.ndarray, raw: dict[str, np.ndarray], M) -> dict[str, np.ndarray]:
+    """Pinocchio's derivatives in our coordinates: ``S^T X S`` (rows and columns), ``dM/dq`` on every axis; the
+    coupled forward dynamics' derivatives ``-M^-1 S^T dtau S`` and ``M^-1`` from our ``M``."""
+    fd = bool(need & {"dFD_dq", "dFD_dv", "M_inv"})
     out: dict[str, np.ndarray] = {}
     St = S.T
     for k in ("dtau_dq", "dtau_dv", "dg_dq"):
@@ -154,10 +172,6 @@ def derivative_values(ref, want, q, v, a, tau, p, M) -> dict[str, np.ndarray]:
                 out[k] = -Minv @ (St @ raw[k] @ S)
         if "M_inv" in need:
             out["M_inv"] = Minv
-    if "dpdot_dq" in need:
-        out["dpdot_dq"], out["dpdot_dq:precision"] = _dpdot_dq(ref, qt, p, tau, M)
-    if "dpdot_dp" in need:
-        out["dpdot_dp"] = _dpdot_dp(ref, qt, p, M)
     return out
 
 

@@ -53,13 +53,18 @@ def run_controllers(out_dir, *, seed: int = 0, quick: bool = False, workers: int
         workers = 1 if quick else min(2, os.cpu_count() or 1)
     tasks = task_table(quick, seed)
     results = run_tasks(tasks, workers, None if progress is None else (lambda key: progress(f"controllers: {key}")))
-
     rows: list[dict] = []
     for key, kind in (("paper_1dof/euler", "paper"), ("paper_2dof/euler", "paper"), ("paper_1dof/rk4", "rk4"),
                        ("paper_2dof/rk4", "rk4"), ("paper_2dof/rk4-fine", "rk4-fine")):
         if key in results:
             rows += paper_rows(results[key], kind)
+    return {"controllers": rows, "claims": _claims(rows, results, seed, quick),
+            "figures": _figures(out_dir, results), "setup": _setup(tasks, results, workers, quick)}
 
+
+def _claims(rows: list[dict], results: dict, seed: int, quick: bool) -> list[dict]:
+    """The paper's claims checked on the simulations (the theorems on random starts, the integrators, the
+    paper's steps on the real arms, the coupling and the linearisation)."""
     claims: list[dict] = []
     claims += paper_claims(rows, "paper_1dof", "Figure 2")
     claims += paper_claims(rows, "paper_2dof", "Figures 4-5")
@@ -82,7 +87,11 @@ def run_controllers(out_dir, *, seed: int = 0, quick: bool = False, workers: int
     claims += coupling_claims(("paper_1dof", "paper_2dof") + (() if quick else tuple(REAL_ARMS)),
                                seed, 10 if quick else 100)
     claims += linearisation_claims(rows, tuple(PAPER_SETUPS), load_paper_model)
+    return claims
 
+
+def _figures(out_dir: Path, results: dict) -> list[str]:
+    """The paper's Figures 2, 4 and 5 and the baselines', integrators' and convergence figures, written."""
     figures = []
     for robot, paper_setup in PAPER_SETUPS.items():
         res = results[f"{robot}/euler"]
@@ -99,8 +108,12 @@ def run_controllers(out_dir, *, seed: int = 0, quick: bool = False, workers: int
         figures.append("integrators.png")
     convergence_figure(out_dir / "convergence.png", results)
     figures.append("convergence.png")
+    return figures
 
-    setup = {
+
+def _setup(tasks: dict, results: dict, workers: int, quick: bool) -> dict:
+    """What the controllers part simulated and how each column of its table is measured."""
+    return {
         "state": "phase space (theta, p); theta_dot = dH_dp, p_dot = momentum_rate (the engine)",
         "regulation": "p_d = 0 and p_dot_d = 0 (the robot at rest at the target)",
         "sampling": "torque computed from the state at the start of each step and held over the step "
@@ -125,4 +138,3 @@ def run_controllers(out_dir, *, seed: int = 0, quick: bool = False, workers: int
         "workers": workers,
         "quick": quick,
     }
-    return {"controllers": rows, "claims": claims, "figures": figures, "setup": setup}
