@@ -246,7 +246,7 @@ def rows_of(peer: str, stem: str, outcome: dict) -> list[dict]:
         r = report.quantities[k]
         rows.append({"peer": peer, "robot": stem, "quantity": k, "status": r.status.value,
                      "max_rel_error": r.max_rel_error, "median_rel_error": r.median_rel_error, "reason": r.reason,
-                     "worst_state": _worst_state(r, k), "diagnosis": list(r.diagnosis),
+                     "worst_state": _worst_state(r, k), "diagnosis": [dict(e) for e in r.diagnosis],
                      **{f: getattr(r, f) for f in ("method", "verdict_basis", "tolerance", "states")
                         if getattr(r, f) is not None},
                      **({"dtype": r.dtype, "precision_tolerance": r.precision_tolerance,

@@ -10,7 +10,8 @@ the same on values already at hand (what ``validate(..., diagnose=True)``
 calls). The implementation is never run again: every hypothesis is a
 variant of the *reference*.
 
-Each failing quantity gets a list, best first, of entries::
+Each failing quantity gets a list, best first, of entries, each a
+:class:`~phasescrew.report.finding.Finding` (read as its JSON object too)::
 
     {"hypothesis": id, "target": name | [names] | None, "residual_max_rel_error": r,
      "explains": bool, "closest": bool, "evidence": one sentence}
@@ -44,8 +45,8 @@ import numpy as np
 from .._text import sci
 from ..reference.precision import SOLVES_M, precision_band, solve_weight
 from ..contract.quantities import NAMES
-from ..report.result import extra_base
-from ..report.result import Status
+from ..report.finding import Finding
+from ..report.result import Status, extra_base
 from .catalogue import HYPOTHESES, UNEXPLAINED
 from .evidence import priors
 from .localize import FLOAT32_BAND, localize, parts
@@ -97,13 +98,13 @@ class Diagnosis:
     def failing(self) -> tuple:
         return tuple(self.findings)
 
-    def top(self, quantity: str) -> dict | None:
+    def top(self, quantity: str) -> Finding | None:
         entries = self.findings.get(quantity, ())
         return entries[0] if entries else None
 
     def to_dict(self) -> dict:
         return {"robot": self.robot, "implementation": self.implementation, "tolerance": self.tolerance,
-                "states": self.states, "findings": {k: list(v) for k, v in self.findings.items()},
+                "states": self.states, "findings": {k: [dict(e) for e in v] for k, v in self.findings.items()},
                 "localization": self.localization, "parts": self.parts, "search": self.search}
 
     def __str__(self) -> str:
@@ -128,17 +129,16 @@ def render_text(d: Diagnosis, quantities=None) -> str:
         lines.append(f"{k}: {d.localization[k]['sentence'].split(': ', 1)[-1]}")
         if d.parts.get(k):
             lines.append(f"  parts: {d.parts[k].split(': ', 1)[1]}")
-        entries = [e for e in d.findings[k] if e["hypothesis"] != LOCALIZATION]
+        entries = [e for e in map(Finding.of, d.findings[k]) if e.hypothesis != LOCALIZATION]
         for i, e in enumerate(entries, 1):
-            target = e["target"] if not isinstance(e["target"], list) else ", ".join(e["target"])
-            mark = ("explains" if e["explains"] else "unexplained" if e["hypothesis"] == UNEXPLAINED
-                    else CLOSEST)
-            r = e["residual_max_rel_error"]
-            lines.append(f"  {i}. {e['hypothesis']}" + (f" [{target}]" if target else "")
+            target = e.target if not isinstance(e.target, list) else ", ".join(e.target)
+            mark = "explains" if e.explains else "unexplained" if e.hypothesis == UNEXPLAINED else CLOSEST
+            r = e.residual_max_rel_error
+            lines.append(f"  {i}. {e.hypothesis}" + (f" [{target}]" if target else "")
                          + (f": residual {r:.1e}, {mark}" if r is not None else f": {mark}"))
-            lines.append(f"     {e['evidence']}")
-            if not e["explains"] and e.get("reason") and e["reason"] not in e["evidence"]:
-                lines.append(f"     does not explain: {e['reason']}")
+            lines.append(f"     {e.evidence}")
+            if not e.explains and e.reason and e.reason not in e.evidence:
+                lines.append(f"     does not explain: {e.reason}")
         said = shown(d.findings[k])
         if said is not None:
             lines.append(f"  shown: {said.label}" + ("" if said.explains else " (nothing explains it)"))
@@ -157,8 +157,8 @@ def with_derivatives(d: Diagnosis, findings: dict) -> Diagnosis:
         return d
     loc = dict(d.localization)
     for k, entries in findings.items():
-        first = entries[0]
-        loc[k] = {"quantity": k, "sentence": first["evidence"], "deviating": first["target"] or [],
+        first = Finding.of(entries[0])
+        loc[k] = {"quantity": k, "sentence": first.evidence, "deviating": first.target or [],
                   "pattern": None}
     return dataclasses.replace(d, findings={**d.findings, **findings}, localization=loc)
 
@@ -199,7 +199,7 @@ def _target(t: tuple):
 
 
 def _entry(ev: Evaluated, name: str, e0: float, tolerance: float, band: float = FLOAT32_BAND,
-           dtype: str = "float32") -> dict:
+           dtype: str = "float32") -> Finding:
     c = ev.candidate
     r = ev.residuals[name]
     others = [n for n in ev.reconciled if n != name]
@@ -231,22 +231,19 @@ def _entry(ev: Evaluated, name: str, e0: float, tolerance: float, band: float = 
             text += f"; it reconciles {', '.join(others)}"
     if c.evidence:
         text += "; evidence: " + "; ".join(c.evidence)
-    out = {"hypothesis": c.hypothesis, "target": _target(c.target), "residual_max_rel_error": float(r),
-           "explains": bool(ev.explains(name)), "closest": not ev.explains(name), "evidence": text}
-    if reason:
-        out["reason"] = reason
-    return out
+    return Finding(c.hypothesis, _target(c.target), float(r), bool(ev.explains(name)), text,
+                   closest=not ev.explains(name), reason=reason or None)
 
 
 def _unexplained(name: str, loc: dict, part: str | None, best: Evaluated | None, e0: float,
-                 stopped: str | None) -> dict:
+                 stopped: str | None) -> Finding:
     text = f"no hypothesis of the catalogue (nor a combination searched, up to {MAX_PARTS}) reconciles it"
     text += "; " + loc["sentence"].split(": ", 1)[1]
     if part:
         text += "; " + part.split(": ", 1)[1]
     if best is not None:
         r = best.residuals[name]
-        why = _entry(best, name, e0, 0.0).get("reason", "")
+        why = _entry(best, name, e0, 0.0).reason or ""
         text += f"; {CLOSEST}: {best.candidate.hypothesis} ({best.candidate.phrase}) leaves {r:.1e}"
         if why and not why.startswith("reduces"):
             text += f": it {why}"
@@ -255,8 +252,7 @@ def _unexplained(name: str, loc: dict, part: str | None, best: Evaluated | None,
     if stopped:
         text += f"; search: {stopped}"
     target = loc["deviating"] if loc["deviating"] and len(loc["deviating"]) < len(loc["joint_errors"] or {}) else None
-    return {"hypothesis": UNEXPLAINED, "target": _target(tuple(target)) if target else None,
-            "residual_max_rel_error": float(e0), "explains": False, "closest": False, "evidence": text}
+    return Finding(UNEXPLAINED, _target(tuple(target)) if target else None, float(e0), False, text, closest=False)
 
 
 def _findings(ctx: SearchContext, name: str, evaluated, loc: dict, part, stopped) -> tuple:
@@ -281,10 +277,10 @@ def _findings(ctx: SearchContext, name: str, evaluated, loc: dict, part, stopped
         same = [ev for ev in useful[1:] if ev.explains(name) and set(ev.reconciled) == set(useful[0].reconciled)
                 and ev.candidate.size == 1]
         if same:
-            entries[0]["evidence"] += ("; these outputs cannot tell it from: "
-                                       + "; ".join(f"{ev.candidate.hypothesis} ({ev.candidate.phrase})"
-                                                   for ev in same[:2]))
-    if not entries or not entries[0]["explains"]:
+            entries[0] = entries[0].with_evidence("; these outputs cannot tell it from: "
+                                                  + "; ".join(f"{ev.candidate.hypothesis} ({ev.candidate.phrase})"
+                                                              for ev in same[:2]))
+    if not entries or not entries[0].explains:
         entries = [_unexplained(name, loc, part, useful[0] if useful else None, e0, stopped)] + \
                   entries[:MAX_FINDINGS - 1]
     return tuple(entries), (useful[0] if useful and useful[0].explains(name) else None)

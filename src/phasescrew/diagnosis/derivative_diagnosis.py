@@ -30,6 +30,7 @@ its prediction, in the registry's error measure and denominator) is within the t
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from types import MappingProxyType
 
@@ -37,6 +38,7 @@ import numpy as np
 
 from ..model.record import Chain
 from ..contract.quantities import BY_NAME
+from ..report.finding import Finding
 from .computed import DerivativeRun, OwnValues
 from .derivative_models import (DIFFERENCE_PRECISION, Cause, DerivativeModel, base_order, forward_differences,
                                 free_root, residual, term_split, world_frame)
@@ -76,18 +78,14 @@ def coordinate_names(chain: Chain) -> list[str]:
     return names
 
 
-def _entry(hypothesis, target, r, limit, evidence, reason: str = "", rank: int = 0) -> dict:
+def _entry(hypothesis, target, r, limit, evidence, reason: str = "", rank: int = 0) -> Finding:
     r = None if r is None else float(r)
     explains = r is not None and r <= limit
-    out = {"hypothesis": hypothesis, "target": target, "residual_max_rel_error": r, "explains": bool(explains),
-           "evidence": evidence}
-    if not explains:
-        out["reason"] = reason or (f"leaves {r:.1e}, over {limit:g}" if r is not None else "not checked")
-    out["_rank"] = rank
-    return out
+    why = None if explains else (reason or (f"leaves {r:.1e}, over {limit:g}" if r is not None else "not checked"))
+    return Finding(hypothesis, target, r, bool(explains), evidence, reason=why, rank=rank)
 
 
-def _localize(chain, name, ours, ref, scale, tolerance) -> dict:
+def _localize(chain, name, ours, ref, scale, tolerance) -> Finding:
     """The columns (last axis) whose error exceeds the tolerance."""
     col_err = np.max(np.abs(ours - ref).reshape(-1, ours.shape[-1]), axis=0) / scale
     bad = [int(c) for c in np.flatnonzero(col_err > tolerance)]
@@ -104,11 +102,10 @@ def _localize(chain, name, ours, ref, scale, tolerance) -> dict:
     e = _entry("localization", which or None, None, tolerance,
                f"{name}: {sentence}; worst column {names[worst] if worst < len(names) else worst} "
                f"({col_err[worst]:.2e} of the scale {scale:.3g})")
-    e.pop("reason")
-    return e
+    return dataclasses.replace(e, reason=None)
 
 
-def _scaled(chain, name, ours, ref, scale, limit, axis: int, on: str, rank: int) -> dict | None:
+def _scaled(chain, name, ours, ref, scale, limit, axis: int, on: str, rank: int) -> Finding | None:
     """One coordinate's slice along ``axis`` (last: a column; 1: a row) scaled by a fitted constant."""
     names = coordinate_names(chain)
     best = None
@@ -137,7 +134,7 @@ def _scaled(chain, name, ours, ref, scale, limit, axis: int, on: str, rank: int)
 
 
 def _ways(chain: Chain, name: str, ours, ref, inputs: dict, model: DerivativeModel, scale: float,
-          tolerance: float, on: str = "", rank: int = 0) -> list[dict]:
+          tolerance: float, on: str = "", rank: int = 0) -> list[Finding]:
     """Every way of taking the derivative otherwise, predicted from ``ref`` (the derivative of ``model``)."""
     limit = model.precision(tolerance)
     spec = BY_NAME[name]
@@ -232,7 +229,7 @@ def _propagated(name, ours, inputs, scale, tolerance, value, value_result, cause
     return e, model, predicted
 
 
-def _own(name, ours, ref, scale, tolerance, own: OwnValues, value_result) -> dict:
+def _own(name, ours, ref, scale, tolerance, own: OwnValues, value_result) -> Finding:
     """The derivative against the differences of the implementation's own values (module docstring)."""
     band = max(float(tolerance), DIFFERENCE_PRECISION, float(own.estimate))
     r_own = residual(ours, own.array, scale)
@@ -256,7 +253,7 @@ def _own(name, ours, ref, scale, tolerance, own: OwnValues, value_result) -> dic
 
 def diagnose_derivative(chain: Chain, name: str, ours, ref, inputs: dict, scale: float, tolerance: float, *,
                         ref_model=None, value_results: dict | None = None, cause: Cause | None = None,
-                        own: OwnValues | None = None) -> tuple[dict, ...]:
+                        own: OwnValues | None = None) -> tuple[Finding, ...]:
     """Diagnosis entries of the failing derivative quantity ``name`` (the localization first, then best first).
 
     ``ours``, ``ref``: ``(n, ...)`` on the first ``n`` states of ``inputs``; ``scale``: the error measure's
@@ -277,16 +274,13 @@ def diagnose_derivative(chain: Chain, name: str, ours, ref, inputs: dict, scale:
     if prop is not None:
         found.append(prop)
     if cause is not None and model is not None and predicted is not None and prop is not None \
-            and not prop["explains"]:
+            and not prop.explains:
         found += _ways(chain, name, ours, np.asarray(predicted, dtype=float), first, model, scale, tolerance,
                        on=f" on the model the value diagnosis found ({cause.label})", rank=1)
     if own is not None:
         found.append(_own(name, ours, ref, scale, tolerance, own, value_result))
-    found.sort(key=lambda e: (not e["explains"], e["_rank"] if e["explains"] else 0,
-                              e["residual_max_rel_error"] if e["residual_max_rel_error"] is not None else np.inf))
-    for e in found:
-        e.pop("_rank")
-    local.pop("_rank")
+    found.sort(key=lambda e: (not e.explains, e.rank if e.explains else 0,
+                              e.residual_max_rel_error if e.residual_max_rel_error is not None else np.inf))
     return (local,) + tuple(found)
 
 

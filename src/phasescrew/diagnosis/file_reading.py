@@ -18,6 +18,7 @@ import numpy as np
 from ..contract.implementation import FileReading
 from ..model.record import Chain
 from ..reference import PinocchioReference
+from ..report.finding import Finding
 
 __all__ = ["reading_findings", "READING_HYPOTHESIS"]
 
@@ -26,13 +27,12 @@ READING_HYPOTHESIS = "mjcf_reading"
 
 
 def reading_findings(reading: Callable[[Chain], FileReading], chain: Chain, values: dict, inputs: dict,
-                     results: dict, tolerance: float) -> dict[str, list[dict]]:
+                     results: dict, tolerance: float) -> dict[str, list[Finding]]:
     """The diagnosis entries of the failing quantities of a peer that reads the file itself.
 
     ``reading``: the peer's declared hook; ``values``: quantity -> the peer's values at ``inputs`` (the
     comparison's); ``results``: quantity -> its result (its ``scale`` is the error measure's denominator).
-    Returns quantity -> entries in the diagnosis's format (``hypothesis``, ``target``,
-    ``residual_max_rel_error``, ``explains``, ``closest``, ``evidence``).
+    Returns quantity -> its :class:`~phasescrew.report.finding.Finding` (``hypothesis`` ``mjcf_reading``).
     """
     failing = [k for k, r in results.items() if getattr(r.status, "value", r.status) == "failed" and k in values]
     if not failing:
@@ -50,7 +50,6 @@ def reading_findings(reading: Callable[[Chain], FileReading], chain: Chain, valu
         explains = r <= tolerance
         text = ("explains: " if explains else "closest, does not explain: ") + \
             f"Pinocchio's algorithms on its own reading of the bodies leave {r:.1e}; " + "; ".join(read.differences)
-        out[k] = [{"hypothesis": READING_HYPOTHESIS, "target": list(read.causes) if read.causes else None,
-                   "residual_max_rel_error": r, "explains": bool(explains), "closest": not explains,
-                   "evidence": text}]
+        out[k] = [Finding(READING_HYPOTHESIS, list(read.causes) if read.causes else None, r, bool(explains), text,
+                          closest=not explains)]
     return out

@@ -11,8 +11,10 @@ they never render themselves.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import Any
 
 import numpy as np
 
@@ -20,6 +22,7 @@ from .. import schemas
 from .._io import jsonable
 from ..reference.metrics import ERROR_MEASURE
 from ..contract.quantities import BY_NAME
+from .finding import Finding
 
 __all__ = ["Status", "STATUS_MESSAGES", "WorstState", "SolveBound", "QuantityResult", "Report", "SCHEMA", "SYMBOLS",
            "EXTRA_BASE", "extra_base"]
@@ -144,7 +147,9 @@ class QuantityResult:
     scale: float | None = None
     worst_state: WorstState | None = None
     non_finite_states: int = 0
-    diagnosis: tuple = ()
+    #: the diagnosis of a failing quantity, best first (:class:`~.finding.Finding` entries; dicts of their JSON
+    #: objects are read the same)
+    diagnosis: tuple[Finding | Mapping[str, Any], ...] = ()
     method: str | None = None           # derivative quantities: "analytical", "autodiff" or "finite_difference"
     verdict_basis: str | None = None    # derivative quantities: which verdict was used (see harness.derivative_checks)
     tolerance: float | None = None      # derivative quantities: the tolerance of that verdict
@@ -175,7 +180,7 @@ class QuantityResult:
                "median_rel_error": self.median_rel_error, "p99_rel_error": self.p99_rel_error,
                "scale": self.scale,
                "worst_state": self.worst_state.to_dict() if self.worst_state is not None else None,
-               "non_finite_states": self.non_finite_states, "diagnosis": list(self.diagnosis)}
+               "non_finite_states": self.non_finite_states, "diagnosis": [dict(e) for e in self.diagnosis]}
         if self.reason is not None:
             out["reason"] = self.reason
         if self.max_rotation_error is not None:
