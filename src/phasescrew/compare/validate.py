@@ -35,7 +35,7 @@ from ..contract.quantities import BY_NAME, NAMES
 from ..diagnosis.api import diagnose_values, unsupported
 from ..diagnosis.derivative_diagnosis import derivative_findings
 from ..diagnosis.file_reading import reading_findings
-from ..report.result import Report, Status
+from ..report.result import Report, SettingsSection, Status, TimingsSection
 from .comparison import Comparison, checked_settings, run_comparison
 from .protocol import exception_text
 from .settings import RunSettings, run_settings
@@ -155,7 +155,8 @@ def report_of(comparison: Comparison, implementation: Any = None, *, strict: boo
                      "conditioning": conditioning(comparison, dtype), "vacuous": vacuous_reason(chain, results),
                      "floating_base_hint": hint},
         passed=all(r.passed for r in results.values() if r.status is not Status.SKIPPED),
-        timings={**comparison.timings.to_dict(), "diagnosis": t_diag},
+        timings=TimingsSection(implementation=comparison.timings.implementation,
+                               pinocchio=comparison.timings.pinocchio, diagnosis=t_diag),
         errors=dict(comparison.errors),
     )
 
@@ -189,7 +190,7 @@ def _diagnosis(comparison: Comparison, results: dict, notes: list) -> dict | Non
     return searched
 
 
-def _settings_section(comparison: Comparison, strict: bool, implementation: Any, results: dict) -> dict:
+def _settings_section(comparison: Comparison, strict: bool, implementation: Any, results: dict) -> SettingsSection:
     """The report's ``settings`` (what was run), in the order every report writes them."""
     s = comparison.settings
     return {"samples": comparison.samples, "seed": comparison.seed, "tolerance": comparison.tolerance,

@@ -31,7 +31,8 @@ import json
 import math
 import re
 from pathlib import Path
-from typing import TYPE_CHECKING
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
 from .. import schemas
 from .._io import atomic_write_text, file_stem, jsonable, write_set
@@ -42,7 +43,7 @@ from .shown import cause_label, shown
 from .plots import PLOT_FLOOR, dof_png, histogram_png
 
 if TYPE_CHECKING:
-    from .result import Report
+    from .result import Report, WorstState
 
 __all__ = [
     "to_json", "to_markdown", "to_html", "write_json", "write_markdown", "write_html",
@@ -153,7 +154,15 @@ def _md_escape(s: str) -> str:
     return str(s).replace("|", "\\|").replace("\n", " ")
 
 
-def _model_label(robot: dict) -> str:
+def _worst_state(report: Report, name: str) -> WorstState:
+    """The worst state of a compared quantity (every passed or failed one has one)."""
+    w = report.quantities[name].worst_state
+    if w is None:
+        raise ValueError(f"{name} of robot {report.name!r} was compared and has no worst state")
+    return w
+
+
+def _model_label(robot: Mapping[str, Any]) -> str:
     """``" (floating base)"``, ``" (3 mimic joints coupled)"``, both, or nothing (a fixed base of independent
     joints)."""
     parts = (["floating base"] if robot.get("base") == "floating" else []) + (
@@ -195,8 +204,9 @@ def precision_lines(report: Report) -> list[str]:
         if e.arbiter is not None:
             out.append(f"{k}: arbiter: {e.arbiter['sentence']}")
     d = report.diagnostics
-    if d.get("conditioning"):
-        out.append(d["conditioning"]["sentence"])
+    conditioning = d.get("conditioning")
+    if conditioning:
+        out.append(conditioning["sentence"])
     if d.get("vacuous"):
         out.append(f"vacuous pass: {d['vacuous']}")
     return out
@@ -240,7 +250,7 @@ def to_markdown(report: Report) -> str:
                   "Reproduce with the inputs below (joint order: "
                   + ", ".join(f"`{j}`" for j in r["joint_names"]) + ").", ""]
         for k in bad:
-            w = report.quantities[k].worst_state.to_dict()
+            w = _worst_state(report, k).to_dict()
             args = ", ".join(_ARGS[k])
             lines += [f"<details><summary>{k}({args}) at state {w['index']}</summary>", "", "```json",
                       json.dumps(jsonable({a: w[a] for a in ("q", "v", "a", "tau", "p", "ours", "ref")})),
@@ -322,7 +332,7 @@ def to_html(report: Report) -> str:
         parts.append("<h2>Worst states</h2><p>Inputs and both values at the worst state of each quantity; "
                      "joint order: " + ", ".join(f"<code>{esc(j)}</code>" for j in r["joint_names"]) + ".</p>")
         for k in shown:
-            w = report.quantities[k].worst_state.to_dict()
+            w = _worst_state(report, k).to_dict()
             body = json.dumps(jsonable({a: w[a] for a in ("q", "v", "a", "tau", "p", "ours", "ref")}), indent=1)
             opened = " open" if report.quantities[k].status.value == "failed" else ""
             parts.append(f"<details{opened}><summary>{k}({', '.join(_ARGS[k])}) at state {w['index']}</summary>"

@@ -14,7 +14,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 
@@ -25,7 +25,8 @@ from ..contract.quantities import BY_NAME
 from .finding import Finding
 
 __all__ = ["Status", "STATUS_MESSAGES", "WorstState", "SolveBound", "QuantityResult", "Report", "SCHEMA", "SYMBOLS",
-           "EXTRA_BASE", "extra_base"]
+           "EXTRA_BASE", "extra_base", "RobotSection", "SettingsSection", "VersionsSection", "DiagnosticsSection",
+           "TimingsSection"]
 
 #: How the reports write each quantity (its symbol in the paper's notation).
 SYMBOLS = {"mass_matrix": "M", "gravity_torque": "g", "coriolis_matrix": "C", "inverse_dynamics": "tau",
@@ -204,23 +205,90 @@ class QuantityResult:
         return {k: v for k, v in fields.items() if v is not None}
 
 
+class RobotSection(TypedDict, total=False):
+    """``Report.robot``: which model was validated (``base``; ``nq``, ``mimic``, ``format``, ``armature`` where they
+    differ from a fixed-base URDF chain of independent 1-DoF joints)."""
+
+    name: str
+    source: str
+    sha256: str
+    dof: int
+    joint_names: list[str]
+    base: str
+    nq: int
+    mimic: list[str]
+    format: str
+    armature: str
+
+
+class SettingsSection(TypedDict, total=False):
+    """``Report.settings``: what was run (``backend`` for phasescrew's own engine; ``derivative_samples`` when
+    derivatives are listed; ``frames`` when a frame-level quantity was compared)."""
+
+    samples: int
+    seed: int
+    tolerance: float
+    strict: bool
+    implementation: str
+    quantities: list[str]
+    isolate: bool
+    timeout: float | None
+    backend: str
+    derivative_samples: int
+    frames: list[str]
+
+
+class VersionsSection(TypedDict):
+    """``Report.versions``: the packages that computed."""
+
+    phasescrew: str
+    pinocchio: str
+    numpy: str
+    python: str
+
+
+class DiagnosticsSection(TypedDict, total=False):
+    """``Report.diagnostics``: what the loader and the run said (``diagnosis``: what the search tried, ``None``
+    when nothing was diagnosed; ``conditioning``: the precision verdict's account of ``M``)."""
+
+    loader_warnings: list[str]
+    pinocchio_notes: list[str]
+    notes: list[str]
+    max_condition_number: float
+    singular_joints: list[str]
+    diagnosis: dict | None
+    conditioning: dict | None
+    vacuous: str | None
+    floating_base_hint: str | None
+
+
+class TimingsSection(TypedDict, total=False):
+    """``Report.timings`` (``timings_s`` in the JSON): seconds in the implementation, Pinocchio and the diagnosis."""
+
+    implementation: float
+    pinocchio: float
+    diagnosis: float
+
+
 @dataclass
 class Report:
     """The outcome of :func:`validate` for one robot and one implementation.
 
     ``quantities`` maps every API name to its :class:`QuantityResult`;
     ``errors`` keeps the per-state errors ``(samples,)`` for the plots (not in
-    :meth:`to_dict`).
+    :meth:`to_dict`). The sections ``robot``, ``settings``, ``versions``, ``diagnostics`` and ``timings`` are
+    dicts of the JSON report, typed for the renderers (:class:`RobotSection`, :class:`SettingsSection`,
+    :class:`VersionsSection`, :class:`DiagnosticsSection`, :class:`TimingsSection`).
     """
 
-    robot: dict
-    settings: dict
-    versions: dict
-    quantities: dict
-    diagnostics: dict
+    robot: RobotSection
+    settings: SettingsSection
+    versions: VersionsSection
+    quantities: dict[str, QuantityResult]
+    diagnostics: DiagnosticsSection
     passed: bool
-    timings: dict = field(default_factory=dict)
-    errors: dict = field(default_factory=dict, repr=False)
+    timings: TimingsSection = field(default_factory=lambda: TimingsSection())
+    errors: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
 
     @property
     def name(self) -> str:

@@ -60,6 +60,7 @@ def assert_matches_pinocchio(robot, implementation=None, *, settings=None, optio
             problems.append(f"  {k}: {e.reason}")
             continue
         w = e.worst_state
+        assert w is not None                      # a failed quantity was compared: it has a worst state
         ours, ref = np.asarray(w.ours, dtype=float), np.asarray(w.ref, dtype=float)
         dev = np.abs(ours - ref)
         at = np.unravel_index(int(np.argmax(np.where(np.isnan(dev), np.inf, dev))), dev.shape) if dev.ndim else ()
