@@ -250,3 +250,23 @@ def test_leading_axes_broadcast_and_out_takes_a_tuple():
     np.testing.assert_array_equal(outs[0], dq)
     with pytest.raises(ps.PhasescrewError, match="tuple of 2"):
         E.inverse_dynamics_derivatives(chain, q, v, s["a"][0], out=outs[0])
+
+
+def test_each_derivative_quantity_is_the_engine_function_of_its_registry_name_bit_for_bit():
+    """One spelling: ``ps.dtau_dq`` (the registry's name) is ``inverse_dynamics_derivatives(...)[0]``, on both
+    backends, for every derivative quantity of the registry."""
+    from phasescrew.contract.quantities import ARGUMENTS, DERIVATIVE_NAMES
+    from phasescrew.engine import DERIVATIVE_BUNDLES
+    from phasescrew.reference.metrics import draw_states
+    chain = ps.load_robot("paper_2dof")
+    st = draw_states(chain, 3, 5)
+    st["p"] = st["v"]
+    assert set(DERIVATIVE_BUNDLES) == set(DERIVATIVE_NAMES)
+    for name in DERIVATIVE_NAMES:
+        bundle, index, zeros = DERIVATIVE_BUNDLES[name]
+        args = [st[a] for a in ARGUMENTS[name]] + [np.zeros_like(st["v"])] * zeros
+        for backend in ("compiled", "numpy"):
+            whole = getattr(ps, bundle)(chain, *args, backend=backend)
+            want = whole if index < 0 else whole[index]
+            np.testing.assert_array_equal(getattr(ps, name)(chain, *[st[a] for a in ARGUMENTS[name]],
+                                                            backend=backend), want, err_msg=name)
