@@ -75,6 +75,6 @@ nitpick_ignore_regex = [
     ("py:obj", r"(typing|collections\.abc)\..*"),
     ("py:class", r"pytest\..*"),
     ("py:class", r"hypothesis\..*"),                   # the strategies' return annotations
-    ("py:class", r"(sequence|array|array_like|callable)"),   # numpydoc's type words in Parameters sections
+    ("py:class", r"(sequence|array|array_like|callable|ndarray)"),   # numpydoc's type words in Parameters sections
     ("py:class", r"_pytest\..*"),
 ]

@@ -121,8 +121,8 @@ class Guarded:
     :class:`PeerRefused` with the peer's message, so that each quantity
     is reported as ``error``. Everything else is the adapter's own:
     its quantity functions (the protocol of :mod:`phasescrew.compare.protocol`),
-    its declarations (:attr:`DECLARED`: the adapter's :class:`~phasescrew.contract.Declared`, read once, with
-    this ``prepare``) and its label (:attr:`label`, the adapter module's name).
+    its declarations (``DECLARED``: the adapter's :class:`~phasescrew.contract.Declared`, read once, with
+    this ``prepare``) and its label (``label``, the adapter module's name).
     """
 
     def __init__(self, adapter) -> None:

@@ -11,7 +11,8 @@ Below the engine and everything that measures (it imports the base layer and the
 comparison, the diagnosis and the peers' adapters all read the same contract.
 """
 
-from .implementation import COORDINATES, FORMATS, METHODS, SCHEMES, Declared, FileReading, Implementation, QuantityFunction
+from .implementation import (COORDINATES, FORMATS, METHODS, SCHEMES, Declared, FileReading, Implementation,
+                             QuantityFunction)
 from .peer import PeerAdapter, PeerState, as_states, peer_version, per_state, require, stack_states
 
 __all__ = ["Implementation", "QuantityFunction", "Declared", "FileReading", "METHODS", "SCHEMES", "COORDINATES",

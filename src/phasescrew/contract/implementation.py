@@ -6,24 +6,24 @@ An implementation is a module, an object or a class with some of the registry's 
 (:meth:`Declared.of`, by :func:`phasescrew.compare.protocol.bind` and by the comparison run that judges it) and
 checked there, so that nothing downstream asks the implementation with ``getattr`` again:
 
-=========================  ============================================================================
-attribute                  field of :class:`Declared`
-=========================  ============================================================================
-``batched``                ``batched`` (default ``True``: the functions take ``(B, n)`` arrays)
-``prepare(chain)``         ``prepare`` (called once per robot; its result replaces the chain)
-``frame_lists``            ``frame_lists`` (the frame functions take a list of frame names)
-``DTYPE``                  ``dtype`` (the precision it computes in; ``None``: not declared)
-``KNOWN_BEHAVIOURS``       ``known_behaviours`` (hypothesis id -> sentence: evidence for the diagnosis)
-``derivative_method``      ``derivative_method`` (``"analytical"``, ``"autodiff"``, ``"finite_difference"``,
-                           or a dict quantity -> one of them)
-``derivative_step``        ``derivative_step`` (the finite differences' step; ``None``: ``sqrt(eps)``)
-``derivative_scheme``      ``derivative_scheme`` (``"forward"`` or ``"central"``)
-``derivative_coordinates`` ``derivative_coordinates`` (``"tangent"``, or ``"q"``: ``nq`` columns)
-``formats``                ``formats`` (the description formats it reads: ``("urdf",)`` by default)
-``READING``                ``reading`` (a peer that reads the file itself: its reading as a chain,
-                           :class:`FileReading`; the diagnosis of its failing rows evaluates the reference
-                           on it, :mod:`phasescrew.diagnosis.file_reading`)
-=========================  ============================================================================
+==========================  ============================================================================
+attribute                   field of :class:`Declared`
+==========================  ============================================================================
+``batched``                 ``batched`` (default ``True``: the functions take ``(B, n)`` arrays)
+``prepare(chain)``          ``prepare`` (called once per robot; its result replaces the chain)
+``frame_lists``             ``frame_lists`` (the frame functions take a list of frame names)
+``DTYPE``                   ``dtype`` (the precision it computes in; ``None``: not declared)
+``KNOWN_BEHAVIOURS``        ``known_behaviours`` (hypothesis id -> sentence: evidence for the diagnosis)
+``derivative_method``       ``derivative_method`` (``"analytical"``, ``"autodiff"``, ``"finite_difference"``,
+                            or a dict quantity -> one of them)
+``derivative_step``         ``derivative_step`` (the finite differences' step; ``None``: ``sqrt(eps)``)
+``derivative_scheme``       ``derivative_scheme`` (``"forward"`` or ``"central"``)
+``derivative_coordinates``  ``derivative_coordinates`` (``"tangent"``, or ``"q"``: ``nq`` columns)
+``formats``                 ``formats`` (the description formats it reads: ``("urdf",)`` by default)
+``READING``                 ``reading`` (a peer that reads the file itself: its reading as a chain,
+                            :class:`FileReading`; the diagnosis of its failing rows evaluates the reference
+                            on it, :mod:`phasescrew.diagnosis.file_reading`)
+==========================  ============================================================================
 
 An object may also carry a ready ``DECLARED`` (a :class:`Declared`), which is then taken as it is (a wrapper
 such as the conformance matrix's ``Guarded`` passes on its adapter's).

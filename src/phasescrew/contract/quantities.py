@@ -77,7 +77,7 @@ class Quantity:
 
     @property
     def tied_value(self) -> str | None:
-        """The value quantity whose model a derivative follows: ``derivative_of``, or ``ties_to`` (``M_inv`` ->
+        """The value quantity whose model a derivative follows, ``derivative_of`` or ``ties_to`` (``M_inv`` follows
         ``mass_matrix``); ``None`` for a value quantity."""
         return self.derivative_of or self.ties_to
 
@@ -88,12 +88,13 @@ class Quantity:
 
     @property
     def per_frame(self) -> bool:
-        """A frame-level quantity: one value of ``shape`` per frame of the run's frame set (axis 1, after the states)."""
+        """A frame-level quantity has one value of ``shape`` per frame of the run's frame set (axis 1, after the
+        states)."""
         return self.frame_call is not None
 
     @property
     def layout(self) -> tuple:
-        """The axes of one state's value: ``("frame",) + shape`` for a frame-level quantity, else ``shape``."""
+        """The axes of one state's value, ``("frame",) + shape`` for a frame-level quantity, else ``shape``."""
         return (("frame",) if self.per_frame else ()) + tuple(self.shape)
 
     def result_shape(self, batch: int, dof: int, frames: int = 1) -> tuple[int, ...]:

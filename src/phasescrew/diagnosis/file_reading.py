@@ -22,7 +22,7 @@ from ..report.finding import Finding
 
 __all__ = ["reading_findings", "READING_HYPOTHESIS"]
 
-#: The id of the entry: the peer's own reading of the file.
+#: The id of the entry that is the peer's own reading of the file.
 READING_HYPOTHESIS = "mjcf_reading"
 
 

@@ -6,8 +6,8 @@ the process-wide choice applies: :func:`set_backend` (or the context manager
 :func:`use_backend`), initially the environment variable
 ``PHASESCREW_BACKEND``, else ``"compiled"``.
 
-* ``"numpy"``: the numpy engine (:mod:`.dynamics`, :mod:`.hamiltonian`,
-  :mod:`.kinematics`), the readable statement of the paper's formulas,
+* ``"numpy"``: the numpy engine (:mod:`.numpy.dynamics`, :mod:`.numpy.hamiltonian`,
+  :mod:`.numpy.kinematics`), the readable statement of the paper's formulas,
   batched with numpy; the cross-check of the kernels.
 * ``"compiled"``: :mod:`.compiled`, the same formulas as fused per-state
   loops compiled by numba (cached on disk; numba is imported at the first
@@ -28,7 +28,7 @@ functions without a kernel (``link_poses``, ``link_inertias``,
 take ``backend=`` too (checked, and computed by the numpy engine whichever
 is named: :func:`numpy_only`). Every public function checks its arguments
 before any work (:func:`phasescrew.engine._inputs.check_call`). Functions
-returning several arrays (the derivatives of :mod:`.derivatives`) take
+returning several arrays (the derivatives of :mod:`.numpy.derivatives`) take
 ``out=`` as a tuple of as many arrays.
 """
 
@@ -37,6 +37,7 @@ from __future__ import annotations
 import contextlib
 import inspect
 import os
+import re
 from contextlib import contextmanager
 from typing import Any
 
@@ -47,7 +48,7 @@ __all__ = ["BACKENDS", "ARMATURE_SENSITIVE", "DEFAULT_BACKEND", "COMPILED_KERNEL
            "use_backend", "dispatching", "numpy_only", "prepare_to_fork"]
 
 BACKENDS = ("compiled", "numpy")
-#: The backend table: every public function that the compiled backend computes, each by the kernel of the same name
+#: Every public function that the compiled backend computes (the backend table), each by the kernel of the same name
 #: in :mod:`.compiled.api`. :func:`dispatching` refuses a function that is not here, and a compiled call of one
 #: whose kernel is missing is an error naming it (never a silent fall back to numpy); the functions of
 #: :func:`numpy_only` are the numpy engine's alone. ``tests/engine/test_backend.py`` checks the table against
@@ -172,11 +173,19 @@ def dispatching(numpy_function, options=()):
     function.__signature__ = sig.replace(parameters=[*sig.parameters.values(), *extra])
     function.__name__ = function.__qualname__ = name
     function.__module__ = "phasescrew.engine"
-    function.__doc__ = (numpy_function.__doc__ or "").rstrip() + (
-        "\n\n    ``backend``: ``\"compiled\"`` or ``\"numpy\"`` (default :func:`phasescrew.engine.get_backend`); "
-        "``out``: an array\n    of the result's shape to write into (see :mod:`phasescrew.engine.backend`).\n")
+    function.__doc__ = _with_paragraph(numpy_function.__doc__, (
+        "``backend``: ``\"compiled\"`` or ``\"numpy\"`` (default :func:`phasescrew.engine.get_backend`); "
+        "``out``: an array\n    of the result's shape to write into (see :mod:`phasescrew.engine.backend`)."))
     function.numpy = numpy_function
     return function
+
+
+def _with_paragraph(doc: str | None, paragraph: str) -> str:
+    """``doc`` with ``paragraph`` added to its description, before its numpydoc sections (``Returns``, ...)."""
+    doc = (doc or "").rstrip()
+    at = next((m.start() for m in re.finditer(r"\n\s*(Parameters|Returns|Raises|Notes|Examples)\n\s*-{3,}", doc)),
+              len(doc))
+    return doc[:at].rstrip() + "\n\n    " + paragraph + "\n" + (doc[at:] + "\n" if at < len(doc) else "")
 
 
 def _with_options(name, sig, states, chain, args, kwargs) -> list:

@@ -21,8 +21,8 @@ from ..contract.quantities import ARGUMENTS
 
 __all__ = ["DERIVATIVE_BUNDLES", "derivative_quantities"]
 
-#: Quantity -> (the bundle computing it, its element there: ``-1`` the whole result, zero velocity arrays
-#: appended to the quantity's arguments). ``M_inv`` is ``forward_dynamics_derivatives(chain, q, 0, 0)[2]``.
+#: Each derivative quantity's bundle, the element of the bundle's result it is (``-1``: the whole result) and how
+#: many zero velocity arrays follow its own arguments: ``M_inv`` is ``forward_dynamics_derivatives(chain, q, 0, 0)[2]``.
 DERIVATIVE_BUNDLES: dict[str, tuple[str, int, int]] = {
     "dtau_dq": ("inverse_dynamics_derivatives", 0, 0), "dtau_dv": ("inverse_dynamics_derivatives", 1, 0),
     "dg_dq": ("gravity_torque_derivative", -1, 0), "dM_dq": ("mass_matrix_derivative", -1, 0),

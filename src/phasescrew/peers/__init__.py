@@ -1,7 +1,8 @@
 """Adapters that run other rigid-body libraries ("peers") as phasescrew implementations.
 
 Each ``phasescrew.peers.<name>`` module is a valid implementation for the
-harness: ``PEER`` (its name), ``peer_version()`` (imports the peer lazily and
+harness: ``PEER`` (its name), ``PACKAGE`` (the PyPI distribution it measures),
+``peer_version()`` (imports the peer lazily and
 raises ImportError naming the PyPI package when it is missing),
 ``prepare(chain)`` (builds the peer's model from ``chain.urdf_text`` once and
 returns a per-chain state), and quantity functions that take that state
@@ -12,8 +13,12 @@ first: ``mass_matrix(state, q)``, ``gravity_torque(state, q)``,
 ``kinetic_energy``, ``potential_energy``, ``space_jacobian`` and
 ``coriolis_matrix``. States are ``q`` ``(B, nq)`` and ``v, a, tau`` ``(B, nv)``
 in ``chain.joint_names`` order (``nq == nv == dof`` but on a free base),
-continuous joints as angles; ``batched = True`` (each adapter loops over the
-states itself, the peers' APIs being per state).
+continuous joints as angles; ``batched = True``: the peers' APIs being per state, each quantity is written
+for one state and made batched by :func:`phasescrew.contract.per_state` (the one loop over the states, the
+input checks and the stacking); MJX, batched itself (``jax.vmap``), takes the batch whole. Every adapter
+follows :class:`phasescrew.contract.PeerAdapter` (``PEER``, ``PACKAGE``, ``batched``, ``peer_version()``,
+``prepare(chain)``; :mod:`.adapters` binds each to it for mypy), its version read by
+:func:`phasescrew.contract.peer_version`.
 
 A chain loaded with ``floating_base=True`` (a free root ``root_joint``: ``q``
 starts with ``(x, y, z, qx, qy, qz, qw)``, ``v`` with the root's body twist
