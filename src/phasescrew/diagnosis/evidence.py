@@ -16,8 +16,9 @@ with evidence before an equally good one without):
   logs through :mod:`logging`, an isolated run what it prints): a line that
   names a link of the file is a prior for that link;
 * **a known behaviour of the peer** (``known``: hypothesis id -> sentence,
-  the ``KNOWN_BEHAVIOURS`` table of the peer's adapter module): a reading of
-  that id is the peer's documented or established behaviour.
+  the ``KNOWN_BEHAVIOURS`` table of the peer's adapter module, read once with its other declarations,
+  :class:`phasescrew.contract.Declared`): a reading of that id is the peer's documented or established
+  behaviour.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from ..report.messages import capture_messages
 
 import numpy as np
 
-__all__ = ["Priors", "priors", "flagged_links", "capture_messages", "known_behaviours", "names_link"]
+__all__ = ["Priors", "priors", "flagged_links", "capture_messages", "names_link"]
 
 #: The loader's warnings about one link's inertia: ``...: <link name='arm'>: <inertia>: <reason>``.
 _LOADER_INERTIA = re.compile(r"<link name=(['\"])(?P<name>.*?)\1>: <inertia>: (?P<reason>.*)$")
@@ -101,12 +102,3 @@ def priors(chain, layout, messages=(), known=None, peer: str | None = None) -> P
     """The :class:`Priors` of one diagnosis."""
     lines = tuple(str(x).strip() for x in (messages or ()) if str(x).strip())
     return Priors(flagged_links(chain, layout), lines, dict(known or {}), peer or "the implementation")
-
-
-def known_behaviours(implementation) -> dict:
-    """The ``KNOWN_BEHAVIOURS`` table of an implementation (hypothesis id -> sentence; empty when it has none)."""
-    try:
-        table = getattr(implementation, "KNOWN_BEHAVIOURS", None)
-    except Exception:  # noqa: BLE001 - reading an attribute runs its code; a table that fails is no evidence
-        return {}
-    return {str(k): str(v) for k, v in table.items()} if isinstance(table, dict) else {}
