@@ -4,7 +4,7 @@ The import graph is read from the source (every ``import`` statement,
 function-level ones included; imports under ``if TYPE_CHECKING:`` are not
 edges). Layers, bottom to top, each importing only the ones below it:
 
-    base (errors, _io, _version, _text, _markdown, schemas) < _proc < algebra < model < engine < reference
+    base (errors, _io, _version, _text, _markdown, schemas) < _proc < algebra < model < contract < engine < reference
     < report, paper (never each other; paper never imports diagnosis, compare or harness either) < diagnosis
     < compare < harness (re-exports only) < peers, bench, testing, corpus < conformance, reduce (never each
     other) < cli < the package itself
@@ -26,7 +26,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "phasescrew"
 LAYER = {
     "errors": 0, "_io": 0, "_version": 0, "schemas": 0, "_text": 0, "_markdown": 0,
     "_proc": 0.5,                       # base, above errors (its exceptions are PhasescrewErrors)
-    "algebra": 1, "model": 2, "engine": 3, "reference": 4,
+    "algebra": 1, "model": 2, "contract": 2.5, "engine": 3, "reference": 4,
     "report": 5, "diagnosis": 5.2, "compare": 5.4, "paper": 5,
     "harness": 5.6,                     # the previous home of compare/report/diagnosis: re-exports, imported by none
     "peers": 6, "bench": 6, "testing": 6, "corpus": 6,
@@ -149,6 +149,61 @@ def test_no_import_cycle():
 def test_module_is_small_enough_to_read(name):
     lines = len(MODULES[name].read_text().splitlines())
     assert lines <= MAX_LINES, f"{name}: {lines} lines (at most {MAX_LINES})"
+
+
+#: The longest function (or method) outside the fused numba kernels, in lines from ``def`` to its last line.
+MAX_FUNCTION_LINES = 80
+#: The fused numba kernels allowed longer: one forward and one backward pass over the joints per state, a loop
+#: that splitting would turn into calls inside the compiled kernel (module.function). Each must still be an
+#: ``@njit`` function over the limit: one that shrinks leaves this list.
+FUSED_KERNELS = {
+    "phasescrew.engine.compiled._derivative_passes.derivative_state",
+    "phasescrew.engine.compiled.frame_kernels.centroidal_derivative_state",
+    "phasescrew.engine.compiled._passes.coriolis_state",
+}
+
+
+def _long_functions(name: str, path: Path, limit: int = MAX_FUNCTION_LINES) -> dict[str, tuple[int, bool]]:
+    """``module.function`` -> ``(lines, numba-compiled)`` of each function of ``name`` longer than ``limit``."""
+    out = {}
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            size = node.end_lineno - node.lineno + 1
+            if size > limit:
+                jit = any(_decorator_name(d) in ("njit", "jit") for d in node.decorator_list)
+                out[f"{name}.{node.name}"] = (size, jit)
+    return out
+
+
+def _decorator_name(node: ast.expr) -> str:
+    """``njit`` of ``@njit``, ``@njit(...)``, ``@numba.njit(...)``."""
+    f = node.func if isinstance(node, ast.Call) else node
+    return f.id if isinstance(f, ast.Name) else f.attr if isinstance(f, ast.Attribute) else ""
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_no_function_is_longer_than_eighty_lines_outside_the_fused_kernels(name):
+    long = _long_functions(name, MODULES[name])
+    bad = {f: n for f, (n, _) in long.items() if f not in FUSED_KERNELS}
+    assert not bad, f"functions over {MAX_FUNCTION_LINES} lines (split them into named steps): {bad}"
+
+
+def test_the_fused_kernels_allowed_longer_are_long_numba_kernels():
+    found: dict[str, tuple[int, bool]] = {}
+    for kernel in FUSED_KERNELS:
+        module = kernel.rpartition(".")[0]
+        found.update(_long_functions(module, MODULES[module]))
+    missing = sorted(k for k in FUSED_KERNELS if k not in found)
+    assert not missing, f"no longer over {MAX_FUNCTION_LINES} lines (take them off FUSED_KERNELS): {missing}"
+    not_jit = sorted(k for k in FUSED_KERNELS if not found[k][1])
+    assert not not_jit, f"not numba kernels: {not_jit}"
+
+
+def test_the_function_size_check_sees_a_long_function(tmp_path):
+    probe = _probe(tmp_path, "def short():\n    return 1\n\n\ndef long():\n" + "    x = 1\n" * 81 +
+                   "\n\n@njit(cache=True)\ndef kernel():\n" + "    y = 2\n" * 90)
+    assert _long_functions("phasescrew.probe", probe) == {"phasescrew.probe.long": (82, False),
+                                                          "phasescrew.probe.kernel": (91, True)}
 
 
 def _external(path: Path) -> set[str]:
@@ -479,23 +534,19 @@ def test_the_private_attribute_check_sees_one(tmp_path):
         "line 4: u._parse (phasescrew.model.urdf)", "line 6: phasescrew._LAZY (phasescrew)"]
 
 
-#: What the peers' adapters may import: the base layer and the model (a peer is measured as its users get it,
-#: from the URDF and the chain; never through the engine, the reference or the rooms that measure it).
-PEER_IMPORTS = {"errors", "_io", "_version", "_text", "algebra", "model", "peers"}
+#: What the peers' adapters may import: the base layer, the model and the contract (a peer is measured as its users
+#: get it, from the URDF and the chain; never through the engine, the reference or the rooms that measure it).
+PEER_IMPORTS = {"errors", "_io", "_version", "_text", "algebra", "model", "contract", "peers"}
 #: Who imports the peers by module: the conformance matrix, the reduction (its reproduce.py is written in each
 #: peer's own API, from what the adapter knows: the joint order, urdf2casadi's root-to-tip chain) and the command
 #: line. The comparison reaches an adapter by name at run time only (``compare.protocol.load_implementation``,
 #: the user's choice).
 PEER_IMPORTERS = {"peers", "conformance", "reduce", "cli"}
-#: Named exceptions, each with its reason. ``pinocchio_mjcf``'s reading diagnosis evaluates Pinocchio's algorithms
-#: (the reference) on the chain with Pinocchio's own reading of the MJCF bodies, to say per body what that reading
-#: changes; it belongs in the diagnosis once the adapters declare such hooks in a typed contract.
-PEER_EXCEPTIONS = {("phasescrew.peers.pinocchio_mjcf", "reference")}
 
 
 def test_the_peers_sit_beside_the_harness_and_are_imported_by_the_matrix_alone():
     bad = [f"{m} imports {d}" for m in GRAPH_ALL if _top(m) == "peers" for d in GRAPH_ALL[m]
-           if _top(d) not in PEER_IMPORTS and (m, _top(d)) not in PEER_EXCEPTIONS]
+           if _top(d) not in PEER_IMPORTS]
     bad += [f"{m} imports {d}" for m in GRAPH_ALL for d in GRAPH_ALL[m] if _top(d) == "peers" and _top(m) not in PEER_IMPORTERS]
     assert not bad, bad
 

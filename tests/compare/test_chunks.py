@@ -44,7 +44,7 @@ def _planted():
     return types.SimpleNamespace(mass_matrix=engine.mass_matrix, gravity_torque=gravity_torque,
                                  kinetic_energy=kinetic_energy, potential_energy=potential_energy,
                                  inverse_dynamics=engine.inverse_dynamics, dH_dp=engine.dH_dp,
-                                 inverse_dynamics_derivatives=engine.inverse_dynamics_derivatives)
+                                 dtau_dq=engine.dtau_dq, dtau_dv=engine.dtau_dv)
 
 
 def _same(one, other) -> None:

@@ -150,9 +150,9 @@ def test_derivative_samples_beyond_the_first_chunk_are_honoured_not_cut():
     c = run_comparison(chain, ps.engine, samples=30, chunk=10, derivative_samples=20,
                        quantities=["mass_matrix", "dtau_dq"])
     assert c.derivative_samples == 20
-    assert c.derivatives["inputs"]["q"].shape == (20, 2)
+    assert c.derivatives.inputs["q"].shape == (20, 2)
     first = ps.reference.draw_states(chain, 30, 0)["q"][:20]
-    assert np.array_equal(c.derivatives["inputs"]["q"], first)
+    assert np.array_equal(c.derivatives.inputs["q"], first)
 
 
 def test_more_derivative_samples_than_samples_is_an_error_not_a_silent_cut():

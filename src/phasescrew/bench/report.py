@@ -28,6 +28,15 @@ def _pairs_table(rows) -> list[str]:
 
 
 def render_markdown(result: dict) -> str:
+    """The bench's Markdown: the header, then each section the result holds, in order."""
+    lines: list[str] = []
+    for section in (_header, _backend_tables, _growth, _memory, _latency, _validate_cold, _jobs, _notes):
+        lines += section(result)
+    return "\n".join(lines)
+
+
+def _header(result: dict) -> list[str]:
+    """The title, the method and the machine."""
     m = result["machine"]
     s = result["settings"]
     lines = ["# phasescrew bench", "",
@@ -36,8 +45,14 @@ def render_markdown(result: dict) -> str:
              f"Machine: {m['cpu']}, {m['cores']} cores, Python {m['python']}, numpy {m['numpy']}, numba {m['numba']}; "
              f"load average (1, 5, 15 min) at start {_load(result.get('load_average_start'))}, at end "
              f"{_load(result.get('load_average_end'))}.", ""]
+    return lines
+
+
+def _backend_tables(result: dict) -> list[str]:
+    """Per backend: ours against Pinocchio's batched calls, per state, and the derivatives."""
+    lines: list[str] = []
     rows = result["rows"]
-    for backend in s["backends"]:
+    for backend in result["settings"]["backends"]:
         sel = [r for r in rows if r["backend"] == backend]
         if not sel:
             continue
@@ -49,6 +64,12 @@ def render_markdown(result: dict) -> str:
         if deriv:
             lines += [f"## {backend} backend: derivatives, against Pinocchio's derivative algorithms per state", ""]
             lines += _pairs_table(deriv) + [""]
+    return lines
+
+
+def _growth(result: dict) -> list[str]:
+    """The exponents of the time's growth in dof."""
+    lines: list[str] = []
     if result.get("growth"):
         lines += ["## Growth in dof (1 thread, fresh outputs)", "",
                   "Exponent k of t ∝ dof^k, least squares in log-log over the robots.", "",
@@ -58,6 +79,12 @@ def render_markdown(result: dict) -> str:
             lines.append(f"| {g['backend']} | {g['quantity']} | {g['peer']} | {g['robots']} | {_f(g['ours'])} | "
                          f"{_f(g['peer_exponent'])} | {target} |")
         lines.append("")
+    return lines
+
+
+def _memory(result: dict) -> list[str]:
+    """The peak memory of fresh processes."""
+    lines: list[str] = []
     if result.get("memory"):
         lines += ["## Peak memory (fresh process per call; peak resident size VmHWM, MiB)", "",
                   "| robot | states | backend | quantity | peak | before the call | inputs | output | within 1 GiB |",
@@ -71,6 +98,12 @@ def render_markdown(result: dict) -> str:
                          f"{r['rss_before_MiB']:.0f} | {r['inputs_MiB']:.0f} | {r['output_MiB']:.0f} | "
                          f"{'yes' if r['within_1GiB'] else 'NO'} |")
         lines.append("")
+    return lines
+
+
+def _latency(result: dict) -> list[str]:
+    """The compile and start-up latencies."""
+    lines: list[str] = []
     lat = result.get("latency")
     if lat:
         lines += ["## Compile and start-up latency (fresh processes)", "",
@@ -102,6 +135,12 @@ def render_markdown(result: dict) -> str:
                f"compiled first call with scipy hidden takes {lat['warm_without_scipy_s']:.3f} s."
                if lat["scipy_installed"] else "no."))
         lines.append("")
+    return lines
+
+
+def _validate_cold(result: dict) -> list[str]:
+    """A plain validate on an empty kernel cache."""
+    lines: list[str] = []
     if result.get("validate_cold"):
         lines += ["## A plain `phasescrew validate` on an empty kernel cache (fresh process)", "",
                   "| backend setting | states per robot | seconds | kernels compiled | compile line after | exit |",
@@ -111,6 +150,12 @@ def render_markdown(result: dict) -> str:
             lines.append(f"| {r['backend']} | {r['samples']} | {r['seconds']:.1f} | {len(r['kernels_compiled'])} | "
                          f"{line_s} | {r['exit_code']} |")
         lines.append("")
+    return lines
+
+
+def _jobs(result: dict) -> list[str]:
+    """validate --jobs J."""
+    lines: list[str] = []
     if result.get("jobs"):
         j = result["jobs"]
         lines += [f"## `phasescrew validate {j['robot']} --samples {j['samples']} --jobs J` (fresh processes, "
@@ -125,6 +170,12 @@ def render_markdown(result: dict) -> str:
                          f"{r['speedup']:.2f} | {alone} | {r.get('comparison_states_per_s', float('nan')):.0f} | "
                          f"{r.get('comparison_speedup', float('nan')):.2f} |")
         lines.append("")
+    return lines
+
+
+def _notes(result: dict) -> list[str]:
+    """The notes."""
+    lines: list[str] = []
     if result.get("notes"):
         lines += ["## Notes", ""] + [f"- {n}" for n in result["notes"]] + [""]
-    return "\n".join(lines)
+    return lines

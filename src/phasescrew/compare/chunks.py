@@ -1,8 +1,10 @@
 """One comparison run's chunks: what each leaves behind, computed here or in ``jobs`` worker processes.
 
 :func:`.comparison.run_comparison` walks the states chunk by chunk (:func:`.states.state_chunks`). Each chunk
-is evaluated on its own (:func:`chunk_outcome`: Pinocchio's values, the implementation's, and per quantity
-a :class:`Tally` of the chunk alone) and the outcomes are merged in chunk order (:meth:`Tally.merge`), so
+is evaluated on its own (:func:`chunk_outcome`: Pinocchio's values with the reference's one retry,
+:func:`.sources.reference_values`; the implementation's from the run's :class:`~.sources.ValueSource`; and per
+quantity a :class:`~.tally.Tally` of the chunk alone) and the outcomes are merged in chunk order
+(:meth:`~.tally.Tally.merge`), so
 that a run gives the same results, bit for bit, whether its chunks are evaluated one after the other in this
 process or side by side in forked workers (:func:`outcomes`, ``jobs > 1``): the merge of a chunk's own tally
 leaves what adding the chunk to the run's tally would (the per-state deviations, ``max|ref|``, the
@@ -19,29 +21,26 @@ the first fork (:func:`.comparison.engine_backends`), and each worker runs them 
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from .._text import states_text
-from ..reference.metrics import natural_floor, summarize
+from ..contract.quantities import BY_NAME, HAMILTONIAN
+from ..model.record import Chain
+from ..reference.pinocchio import PinocchioReference
 from ..reference.precision import SOLVES_M
-from ..reference.quantities import BY_NAME, HAMILTONIAN, STATE_ARRAYS
-from ..report.messages import capture_messages
-from ..report.result import QuantityResult, Status, WorstState
 from ..reference.solve_bounds import state_coefficients
+from ..report.result import QuantityResult
 from . import poses
-from .values import ExtraBase, quantity_value
+from .sources import ValueSource, reference_values
+from .tally import Tally
+from .values import ExtraBase
 
 __all__ = ["Tally", "ChunkContext", "ChunkOutcome", "chunk_outcome", "outcomes", "fixed_block", "block_end",
            "conditions_of", "keep_bounds"]
-
-_EPS = float(np.finfo(float).eps)
-
 
 def fixed_block(name: str, value: np.ndarray, end: str) -> np.ndarray:
     """``value`` (``nv + 6`` coordinates on every joint axis) without the 6 base ones (``end``: "first" or "last")."""
@@ -61,146 +60,6 @@ def block_end(name: str, value: np.ndarray, ref) -> str:
     return "last" if dev["last"] < dev["first"] else "first"
 
 
-class Tally:
-    """What one quantity's chunks leave behind: per-state deviations, ``max|ref|``, non-finite states, the worst.
-
-    ``Tally(samples)`` is a run's tally (states ``0 .. samples - 1``); ``Tally(n, offset=start)`` one chunk's,
-    filled by :meth:`add` and merged into the run's by :meth:`merge`, in chunk order.
-    """
-
-    def __init__(self, samples: int, offset: int = 0) -> None:
-        self.offset = int(offset)
-        self.deviation = np.empty(samples)
-        self.ref_max = 0.0
-        self.bad: list[np.ndarray] = []
-        self.dev_max = -math.inf
-        self.candidates: list[tuple[float, int, dict, np.ndarray, np.ndarray]] = []   # (dev, index, inputs, ours, ref)
-        self.first_bad: tuple | None = None
-        self.ref_nan = False
-        self.first_nonzero: int | None = None     # the index of the first state with a non-zero deviation
-        self.extra: dict[int, tuple] = {}     # state 0 and the first state with a non-zero deviation
-
-    def add(self, start: int, ours: np.ndarray, ref: np.ndarray, inputs: dict, kept: tuple | None = None) -> None:
-        """One chunk; ``kept``: the values to record for the worst state instead of ``(ours, ref)`` (a pose's part)."""
-        n = ours.shape[0]
-        o, r = ours.reshape(n, -1), np.asarray(ref, dtype=float).reshape(n, -1)
-        if kept is not None:
-            ours, ref = kept
-        diff = np.abs(o - r)
-        diff = np.where(np.isnan(diff), np.inf, diff)       # a NaN never passes (the error measure's rule)
-        dev = np.max(diff, axis=1) if diff.shape[1] else np.zeros(n)
-        self.deviation[start - self.offset:start - self.offset + n] = dev
-        if r.size:
-            top_ref = float(np.max(np.abs(r)))
-            self.ref_nan |= math.isnan(top_ref)
-            self.ref_max = max(self.ref_max, top_ref) if not math.isnan(top_ref) else self.ref_max
-        record = lambda i: (float(dev[i]), start + int(i), {a: inputs[a][i].copy() for a in STATE_ARRAYS},  # noqa: E731
-                            ours[i].copy(), np.array(ref[i], dtype=float))
-        if start == 0 and n:
-            self.extra[0] = record(0)
-        nonzero = np.flatnonzero(dev != 0.0)
-        if nonzero.size and self.first_nonzero is None:          # the worst when the denominator is 0
-            self.first_nonzero = start + int(nonzero[0])
-            self.extra[self.first_nonzero] = record(int(nonzero[0]))
-        bad = ~np.isfinite(o).all(axis=1)
-        if bad.any():
-            idx = np.flatnonzero(bad) + start
-            self.bad.append(idx)
-            if self.first_bad is None:
-                i = int(idx[0]) - start
-                self.first_bad = (int(idx[0]), {a: inputs[a][i].copy() for a in STATE_ARRAYS}, ours[i].copy(),
-                                  np.array(ref[i], dtype=float))
-        # Keep the states that can be the first largest error once divided by the common denominator:
-        # within a few ulps of the largest deviation so far, one state per distinct value.
-        top = float(np.max(dev)) if n else -math.inf
-        self._keep(top, [record(int(j)) for j in self._distinct(dev, top)])
-
-    def _distinct(self, dev: np.ndarray, top: float) -> list[int]:
-        """Indices (in order) of the first state of each distinct deviation that can join the candidates."""
-        if not (top >= self.dev_max * (1 - 8 * _EPS) or math.isnan(top)):
-            return []
-        floor = max(self.dev_max, top) * (1 - 8 * _EPS)
-        seen = {c[0] for c in self.candidates if c[0] >= floor}
-        out = []
-        for j in np.flatnonzero(dev >= floor):
-            d = float(dev[j])
-            if d not in seen:
-                seen.add(d)
-                out.append(int(j))
-        return out
-
-    def _keep(self, top: float, records: list) -> None:
-        """``records`` (index order, one per distinct deviation) offered to the candidates after a chunk of
-        largest deviation ``top``: the candidates left are those within a few ulps of the largest so far."""
-        if not (top >= self.dev_max * (1 - 8 * _EPS) or math.isnan(top)):
-            return
-        self.dev_max = max(self.dev_max, top)
-        floor = self.dev_max * (1 - 8 * _EPS)
-        self.candidates = [c for c in self.candidates if c[0] >= floor]
-        seen = {c[0] for c in self.candidates}
-        for c in records:
-            if c[0] >= floor and c[0] not in seen:
-                seen.add(c[0])
-                self.candidates.append(c)
-
-    def merge(self, part: Tally) -> None:
-        """Add a chunk's own tally (``Tally(n, offset=start)`` after its :meth:`add`), in chunk order."""
-        n = part.deviation.shape[0]
-        self.deviation[part.offset - self.offset:part.offset - self.offset + n] = part.deviation
-        self.ref_nan |= part.ref_nan
-        self.ref_max = max(self.ref_max, part.ref_max)
-        self.extra.update({i: r for i, r in part.extra.items() if i == 0})
-        if self.first_nonzero is None and part.first_nonzero is not None:
-            self.first_nonzero = part.first_nonzero
-            self.extra[part.first_nonzero] = part.extra[part.first_nonzero]
-        self.bad.extend(part.bad)
-        if self.first_bad is None:
-            self.first_bad = part.first_bad
-        self._keep(part.dev_max, part.candidates)
-
-    def finish(self, name: str, mass_scale: float, tolerance: float, samples: int) -> tuple[QuantityResult,
-                                                                                           np.ndarray]:
-        # max(max|ref|, floor), NaN when some reference value is NaN (as the error measure computes it at once)
-        denom = math.nan if self.ref_nan else max(self.ref_max, natural_floor(name, mass_scale))
-        dev = self.deviation
-        if denom == 0.0:
-            err = np.where(dev == 0.0, 0.0, np.inf)
-        else:
-            err = dev / denom
-        with np.errstate(invalid="ignore"):          # percentiles of inf errors (NaN output) are nan
-            s = summarize(err, tolerance)
-        bad = np.concatenate(self.bad) if self.bad else np.empty(0, dtype=int)
-        non_finite = int(bad.size)
-        if non_finite:
-            assert self.first_bad is not None       # set with the first non-finite state
-            w, inputs, ours, ref = self.first_bad
-        else:
-            w = s["worst_index"]
-            kept = {c[1]: c for c in self.candidates} | self.extra
-            if w not in kept:              # cannot happen: the largest error is among the states kept
-                raise RuntimeError(f"internal error: the worst state {w} of {name} was not kept")
-            _, _, inputs, ours, ref = kept[w]
-        reason = None
-        if non_finite:                       # which states, unless it is all of them
-            which = f" ({states_text(bad)})" if non_finite < samples else ""
-            reason = f"non-finite in {non_finite} of {samples} states{which}"
-        passed = s["passed"] and non_finite == 0
-        vacuous = bool(passed and self.ref_max == 0.0 and not self.ref_nan and not np.any(dev))   # 0 vs 0 everywhere
-        return QuantityResult(Status.PASSED if passed else Status.FAILED, reason=reason,
-                              max_rel_error=s["max_rel_error"], median_rel_error=s["median_rel_error"],
-                              p99_rel_error=s["p99_rel_error"], scale=denom,
-                              worst_state=WorstState(int(w), inputs, ours, ref), non_finite_states=non_finite,
-                              vacuous=vacuous), err
-
-    def over(self, start: int, n: int, name: str, tolerance: float, mass_scale: float) -> np.ndarray:
-        """The states ``start .. start + n - 1`` whose deviation may exceed the tolerance at the scale this tally
-        has seen (``max|ref|`` so far, the floor of ``mass_scale``; the final scale is no smaller): their indices
-        within the chunk."""
-        dev = self.deviation[start - self.offset:start - self.offset + n]
-        scale = max(self.ref_max, natural_floor(name, mass_scale))
-        return np.flatnonzero(np.isfinite(dev) & (dev > tolerance * scale))
-
-
 def conditions_of(M_ref: np.ndarray) -> np.ndarray:
     """``cond_2(M_ref)`` per state of a chunk (``inf`` where M is singular)."""
     eig = np.abs(np.linalg.eigvalsh(M_ref))          # M is symmetric: cond_2 = max|lambda| / min|lambda|
@@ -210,20 +69,16 @@ def conditions_of(M_ref: np.ndarray) -> np.ndarray:
 
 @dataclass
 class ChunkContext:
-    """What every chunk of one run is evaluated with (see :func:`.comparison.run_comparison`)."""
+    """What every chunk of one run is evaluated with (see :func:`.comparison.run_comparison`): the chain, Pinocchio's
+    reference, the run's :class:`~.sources.ValueSource` (which pins phasescrew's engine per quantity,
+    :func:`.comparison.engine_backends`), the tolerance (the solve bounds are computed where it is exceeded) and the
+    frames of the frame-level quantities (:func:`.frame_set.checked_frames`)."""
 
-    chain: Any
-    reference: Any
-    implementation: Any
-    bound: Any
-    given: dict | None
-    isolate: bool
-    timeout: float | None
-    deadline: float | None
-    pinned: Callable            # pinned(names) -> a context manager: the engine pinned for those quantities
+    chain: Chain
+    reference: PinocchioReference
+    source: ValueSource
     tolerance: float = 0.0
-    printed: list = field(default_factory=list)
-    frames: tuple = ()          # the frames of the frame-level quantities (:func:`.frame_set.checked_frames`)
+    frames: tuple[str, ...] = ()
 
 
 @dataclass
@@ -232,93 +87,85 @@ class ChunkOutcome:
 
     start: int
     n: int
-    retried: bool                   # Pinocchio's M was singular somewhere: evaluated without the Hamiltonian ones
+    #: quantity -> why it is skipped from this chunk on (Pinocchio's M singular at some state: the Hamiltonian ones)
+    skipped: dict[str, str]
+    notes: list[str]                # what the reference's retry says (:func:`.sources.reference_values`)
     mass_max: float
     conditions: np.ndarray          # cond_2(M_ref) per state
-    tallies: dict                   # quantity -> its Tally of this chunk
-    early: dict                     # quantity -> the result that ends its comparison (an error, a skip)
-    extra_base: dict                # quantity -> (this chunk's end, {end: Tally}, shape)
+    tallies: dict[str, Tally]       # quantity -> its Tally of this chunk
+    early: dict[str, QuantityResult]    # quantity -> the result that ends its comparison (an error, a skip)
+    extra_base: dict[str, tuple[str, dict[str, Tally], tuple]]     # quantity -> (this chunk's end, {end: Tally}, shape)
     #: solve quantity (or (quantity, end) of an extra-base one) -> (indices in the chunk, bound coefficients) at the
     #: states over the tolerance at this chunk's own scale: a superset of those the run keeps (:func:`keep_bounds`)
-    bounds: dict
-    messages: list
+    bounds: dict[Any, tuple[np.ndarray, np.ndarray]]
+    messages: list[str]             # what an implementation in process logged on this chunk (evidence)
     t_ref: float
     t_ours: float
     first: tuple | None = None      # the first chunk's (inputs, reference, values)
 
 
-def chunk_outcome(ctx: ChunkContext, start: int, st: dict, live: list) -> ChunkOutcome:
+def chunk_outcome(ctx: ChunkContext, start: int, st: dict, live: list[str]) -> ChunkOutcome:
     """Evaluate one chunk of states ``st`` (the states ``start ..``) for the quantities ``live``."""
-    chain, n = ctx.chain, int(st["q"].shape[0])
+    n = int(st["q"].shape[0])
     t0 = time.perf_counter()
-    retried = False
-    try:
-        ref = ctx.reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=live, frames=ctx.frames)
-    except np.linalg.LinAlgError:
-        retried = True
-        live = [k for k in live if k not in HAMILTONIAN]
-        ref = ctx.reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=live, frames=ctx.frames)
+    skipped: dict[str, str] = {}
+    notes: list[str] = []
+    ref, live = reference_values(
+        lambda names: ctx.reference.evaluate(st["q"], st["v"], st["a"], st["tau"], quantities=names,
+                                             frames=ctx.frames),
+        live, [k for k in HAMILTONIAN if k in live], skipped=skipped, notes=notes, said=HAMILTONIAN)
     t_ref = time.perf_counter() - t0
     M_ref = ref["mass_matrix"]
     inputs = {"q": st["q"], "v": st["v"], "a": st["a"], "tau": st["tau"], "p": ref["p"], "frames": ctx.frames}
-    messages: list = []
     t1 = time.perf_counter()
-    if ctx.given is not None:
-        ours = {k: ctx.given[k] for k in live if k in ctx.given}
-    elif ctx.isolate:
-        from .isolate import isolated_values
-        left = None if ctx.deadline is None or start == 0 else max(1e-3, ctx.deadline - time.monotonic())
-        with ctx.pinned(live):
-            ours = isolated_values(ctx.implementation, chain, live, inputs,
-                                   timeout=ctx.timeout if start == 0 else left, printed=ctx.printed,
-                                   limit=ctx.timeout)
-    else:
-        with capture_messages() as logged:     # what it logs (Drake's parser warnings): evidence
-            ours = {}
-            for k in live:
-                with ctx.pinned((k,)):
-                    ours[k] = quantity_value(ctx.bound, k, chain, inputs, extended=True)
-        messages.extend(logged)
+    heard = len(ctx.source.messages)
+    ours = ctx.source.values(live, inputs, listen=True, extended=True)
+    messages = ctx.source.messages[heard:]       # this chunk's (a worker's source never sends its list back)
+    del ctx.source.messages[heard:]
     t_ours = time.perf_counter() - t1
-    tallies: dict = {}
-    early: dict = {}
-    extra_base: dict = {}
-    bounds: dict = {}
-    mass_max = float(np.max(np.abs(M_ref)))
-
-    def bound(key, k, tally: Tally) -> None:
-        if k in SOLVES_M:
-            idx = tally.over(start, n, k, ctx.tolerance, mass_max)
-            if idx.size:
-                bounds[key] = (idx, state_coefficients(chain, ctx.reference, k, inputs, ref, idx))
+    out = ChunkOutcome(start, n, skipped, notes, float(np.max(np.abs(M_ref))), conditions_of(M_ref), {}, {}, {}, {},
+                       messages, t_ref, t_ours)
     for k in live:
-        if k not in ours:
-            continue
-        value = ours[k]
-        if isinstance(value, QuantityResult):
-            early[k] = value
-            continue
-        if isinstance(value, ExtraBase):             # both blocks: the run keeps the end its first such chunk chose
-            full = value.value
-            parts = {}
-            for end in ("first", "last"):
-                parts[end] = Tally(n, offset=start)
-                parts[end].add(start, fixed_block(k, full, end), ref[k], inputs)
-                bound((k, end), k, parts[end])
-            end = block_end(k, full, ref[k])
-            extra_base[k] = (end, parts, full.shape[1:])
-            ours[k] = fixed_block(k, full, end)
-            continue
-        tallies[k] = Tally(n, offset=start)
-        if BY_NAME[k].metric == "pose":               # its positions, and its rotation angles (:mod:`.poses`)
-            tallies[k + poses.ROTATION] = Tally(n, offset=start)
-            if poses.tallied(tallies, k, start, np.asarray(value, dtype=float), ref[k], inputs):
-                continue
-            del tallies[k + poses.ROTATION]
-        tallies[k].add(start, np.asarray(value, dtype=float), ref[k], inputs)
-        bound(k, k, tallies[k])
-    return ChunkOutcome(start, n, retried, mass_max, conditions_of(M_ref), tallies, early, extra_base,
-                        bounds, messages, t_ref, t_ours, (inputs, ref, ours) if start == 0 else None)
+        if k in ours:
+            _tally(ctx, out, k, ours, ref, inputs)
+    if start == 0:
+        out.first = (inputs, ref, ours)
+    return out
+
+
+def _tally(ctx: ChunkContext, out: ChunkOutcome, k: str, ours: dict, ref: dict, inputs: dict) -> None:
+    """One quantity's values of a chunk into ``out``: its early result, or its tallies (a quantity returned for
+    ``nv + 6`` coordinates: both blocks; a pose: positions and angles) and its solve bounds."""
+    start, n = out.start, out.n
+    value = ours[k]
+
+    def bound(key: Any, tally: Tally) -> None:
+        if k in SOLVES_M:
+            idx = tally.over(start, n, k, ctx.tolerance, out.mass_max)
+            if idx.size:
+                out.bounds[key] = (idx, state_coefficients(ctx.chain, ctx.reference, k, inputs, ref, idx))
+    if isinstance(value, QuantityResult):
+        out.early[k] = value
+        return
+    if isinstance(value, ExtraBase):             # both blocks: the run keeps the end its first such chunk chose
+        full = value.value
+        parts = {}
+        for end in ("first", "last"):
+            parts[end] = Tally(n, offset=start)
+            parts[end].add(start, fixed_block(k, full, end), ref[k], inputs)
+            bound((k, end), parts[end])
+        end = block_end(k, full, ref[k])
+        out.extra_base[k] = (end, parts, full.shape[1:])
+        ours[k] = fixed_block(k, full, end)
+        return
+    out.tallies[k] = Tally(n, offset=start)
+    if BY_NAME[k].metric == "pose":               # its positions, and its rotation angles (:mod:`.poses`)
+        out.tallies[k + poses.ROTATION] = Tally(n, offset=start)
+        if poses.tallied(out.tallies, k, start, np.asarray(value, dtype=float), ref[k], inputs):
+            return
+        del out.tallies[k + poses.ROTATION]
+    out.tallies[k].add(start, np.asarray(value, dtype=float), ref[k], inputs)
+    bound(k, out.tallies[k])
 
 
 def keep_bounds(coefficients: np.ndarray, tally: Tally, found: tuple | None, start: int, n: int, name: str,

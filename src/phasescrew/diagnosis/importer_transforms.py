@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..reference.pinocchio import PinocchioReference
-from ..reference.quantities import BY_NAME, STATE_ARRAYS
+from ..contract.quantities import BY_NAME, STATE_ARRAYS
 from .predict import coordinate_index, dof_axes
 
 __all__ = ["CoordinateScale", "Frozen", "SameProduct", "CoriolisScale"]
@@ -77,7 +77,7 @@ class Frozen:
         def frozen(inputs, names):
             x = {k: np.asarray(inputs[k])[..., iq if k == "q" else iv] for k in STATE_ARRAYS}
             raw = reference.evaluate(x["q"], x["v"], x["a"], x["tau"], p=x["p"], quantities=tuple(names))
-            out = {}
+            out: dict[str, np.ndarray | None] = {}
             for n in names:
                 y = raw.get(n)
                 if y is None:
@@ -87,7 +87,7 @@ class Frozen:
                     shape = list(np.shape(y))
                     shape[ax] = chain.nv
                     full = np.zeros(shape)
-                    idx = [slice(None)] * len(shape)
+                    idx: list = [slice(None)] * len(shape)
                     idx[ax] = iv
                     full[tuple(idx)] = y
                     y = full

@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..reference.pinocchio import PinocchioReference
-from ..reference.quantities import BY_NAME, HAMILTONIAN, STATE_ARRAYS
+from ..contract.quantities import BY_NAME, HAMILTONIAN, STATE_ARRAYS
 
 __all__ = ["ReferencePredictor", "Coordinates", "Armature", "EnergyOffset", "dof_axes", "map_joints",
            "coordinate_joints", "single_joints", "free_coordinates", "coordinate_index"]
@@ -171,7 +171,7 @@ class Coordinates:
     def wrap(self, predict, fit=None):
         sign, perm = self.sign, self.perm
         inv = None if perm is None else np.argsort(perm)
-        inv_q = None if perm is None else np.argsort(self.qperm)
+        inv_q = None if perm is None or self.qperm is None else np.argsort(self.qperm)
 
         def mapped(inputs, names):
             x = {}

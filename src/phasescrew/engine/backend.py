@@ -7,8 +7,8 @@ context manager :func:`use_backend`), initially the environment variable
 ``PHASESCREW_BACKEND``, else ``"auto"``. :data:`BACKENDS` names the two
 engines; :data:`CHOICES` adds ``"auto"``.
 
-* ``"numpy"``: the numpy engine (:mod:`.dynamics`, :mod:`.hamiltonian`,
-  :mod:`.kinematics`), the readable statement of the paper's formulas,
+* ``"numpy"``: the numpy engine (:mod:`.numpy.dynamics`, :mod:`.numpy.hamiltonian`,
+  :mod:`.numpy.kinematics`), the readable statement of the paper's formulas,
   batched with numpy; the cross-check of the kernels. It starts at once.
 * ``"compiled"``: :mod:`.compiled`, the same formulas as fused per-state
   loops compiled by numba (cached on disk; numba is imported at the first
@@ -43,7 +43,7 @@ functions without a kernel (``link_poses``, ``link_inertias``,
 take ``backend=`` too (checked, and computed by the numpy engine whichever
 is named: :func:`numpy_only`). Every public function checks its arguments
 before any work (:func:`phasescrew.engine._inputs.check_call`). Functions
-returning several arrays (the derivatives of :mod:`.derivatives`) take
+returning several arrays (the derivatives of :mod:`.numpy.derivatives`) take
 ``out=`` as a tuple of as many arrays.
 """
 
@@ -52,7 +52,9 @@ from __future__ import annotations
 import contextlib
 import inspect
 import os
+import re
 from contextlib import contextmanager
+from typing import Any
 
 import numpy as np
 
@@ -61,14 +63,28 @@ from . import _auto
 from ._auto import BackendInfo, numpy_seconds
 from ._inputs import check_call, check_out, into_out
 
-__all__ = ["BACKENDS", "CHOICES", "ARMATURE_SENSITIVE", "DEFAULT_BACKEND", "get_backend", "set_backend", "use_backend",
-           "dispatching", "numpy_only", "prepare_to_fork", "backend_info", "BackendInfo", "resolve", "prepare",
-           "numpy_seconds"]
+__all__ = ["BACKENDS", "CHOICES", "ARMATURE_SENSITIVE", "DEFAULT_BACKEND", "COMPILED_KERNELS", "get_backend",
+           "set_backend", "use_backend", "dispatching", "numpy_only", "prepare_to_fork", "backend_info", "BackendInfo",
+           "resolve", "prepare", "numpy_seconds"]
 
 #: The two engines.
 BACKENDS = ("compiled", "numpy")
 #: What ``backend=`` (and :func:`set_backend`, ``PHASESCREW_BACKEND``) accept.
 CHOICES = ("auto",) + BACKENDS
+#: Every public function that the compiled backend computes (the backend table), each by the kernel of the same name
+#: in :mod:`.compiled.api`. :func:`dispatching` refuses a function that is not here, and a compiled call of one
+#: whose kernel is missing is an error naming it (never a silent fall back to numpy); the functions of
+#: :func:`numpy_only` are the numpy engine's alone. ``tests/engine/test_backend.py`` checks the table against
+#: :mod:`.compiled.api`.
+COMPILED_KERNELS = frozenset({
+    "current_screws", "space_jacobian", "link_twists", "momentum_coscrews", "gravity_coscrews", "total_momentum",
+    "mass_matrix", "gravity_torque", "coriolis_matrix", "inverse_dynamics", "bias_force", "kinetic_energy",
+    "potential_energy", "momentum", "hamiltonian", "dH_dp", "dH_dq", "momentum_rate", "forward_dynamics",
+    "inverse_dynamics_derivatives", "gravity_torque_derivative", "mass_matrix_derivative",
+    "forward_dynamics_derivatives", "momentum_rate_derivatives", "phase_flow_jacobian",
+    "frame_poses", "frame_velocity", "frame_jacobian", "frame_jacobian_dot_v", "frame_acceleration",
+    "center_of_mass", "com_jacobian", "centroidal_momentum_matrix", "centroidal_momentum", "centroidal_momentum_rate",
+    "centroidal_derivatives"})
 #: The functions whose values an armature changes (M, and everything that multiplies or solves with it). The
 #: compiled kernels have no armature: on a chain that carries one (``Chain.has_armature``, the ``--armature model``
 #: setting) these run on the numpy engine, which adds it (:mod:`phasescrew.model.record`, "Armature").
@@ -171,6 +187,14 @@ def prepare(functions, jobs: int | None = None) -> list[str]:
     return _compiled_api().load_kernels(kernels, jobs) if kernels else []
 
 
+def _kernel(name: str):
+    """The compiled kernel of ``name`` (:data:`COMPILED_KERNELS`); a missing one is an error, not numpy's answer."""
+    kernel = getattr(_compiled_api(), name, None)
+    if kernel is None:
+        raise RuntimeError(f"the compiled backend has no kernel {name!r}, which COMPILED_KERNELS lists")
+    return kernel
+
+
 def _into_outs(chain, result, out, inputs=()):
     """``into_out`` for one result, or for each of a tuple of results (``out`` then a tuple of as many arrays);
     an ``out`` that overlaps ``inputs`` (or another ``out``) is refused, the inputs left as they were."""
@@ -194,37 +218,47 @@ def dispatching(numpy_function, options=()):
     given (their defaults filled in from the signature); the state arrays are checked (:func:`check_call`).
     """
     name = numpy_function.__name__
+    if name not in COMPILED_KERNELS:
+        raise ValueError(f"{name}: not in the backend table COMPILED_KERNELS (a function the numpy engine alone "
+                         "computes is made with numpy_only)")
     sig = inspect.signature(numpy_function)
     names = list(sig.parameters)[1:]
     states = [k for k in names if k not in options]
 
-    def function(chain, *args, out=None, backend=None, **kwargs):
+    def dispatched(chain, *args, out=None, backend=None, **kwargs):
         which = get_backend() if backend is None else _checked(backend, "backend")
         given = [*args, *kwargs.values()]
         if options:
-            args = _with_options(name, sig, states, chain, args, kwargs)
+            checked = _with_options(name, sig, states, chain, args, kwargs)
         else:
-            args = _checked_arguments(name, names, chain, args, kwargs)
+            checked = _checked_arguments(name, names, chain, args, kwargs)
         if name in ARMATURE_SENSITIVE and chain.has_armature:       # the kernels have no armature term
             which = "numpy"
         elif which == "auto":
-            which = _auto.choose(name, chain, _auto.states_of(args))
+            which = _auto.choose(name, chain, _auto.states_of(checked))
         _auto.served(name, which)
         if which == "compiled":
-            kernel = getattr(_compiled_api(), name, None)
-            if kernel is not None:
-                return kernel(chain, *args, out=out)
-        return _into_outs(chain, numpy_function(chain, *args), out, [*given, *args])
+            return _kernel(name)(chain, *checked, out=out)
+        return _into_outs(chain, numpy_function(chain, *checked), out, [*given, *checked])
 
+    function: Any = dispatched          # the public function, with its signature and numpy function attached
     extra = [inspect.Parameter(k, inspect.Parameter.KEYWORD_ONLY, default=None) for k in ("out", "backend")]
     function.__signature__ = sig.replace(parameters=[*sig.parameters.values(), *extra])
     function.__name__ = function.__qualname__ = name
     function.__module__ = "phasescrew.engine"
-    function.__doc__ = (numpy_function.__doc__ or "").rstrip() + (
-        "\n\n    ``backend``: ``\"auto\"``, ``\"compiled\"`` or ``\"numpy\"`` (default :func:`phasescrew.engine.get_backend`); "
-        "``out``: an array\n    of the result's shape to write into (see :mod:`phasescrew.engine.backend`).\n")
+    function.__doc__ = _with_paragraph(numpy_function.__doc__, (
+        "``backend``: ``\"auto\"``, ``\"compiled\"`` or ``\"numpy\"`` (default :func:`phasescrew.engine.get_backend`); "
+        "``out``: an array\n    of the result's shape to write into (see :mod:`phasescrew.engine.backend`)."))
     function.numpy = numpy_function
     return function
+
+
+def _with_paragraph(doc: str | None, paragraph: str) -> str:
+    """``doc`` with ``paragraph`` added to its description, before its numpydoc sections (``Returns``, ...)."""
+    doc = (doc or "").rstrip()
+    at = next((m.start() for m in re.finditer(r"\n\s*(Parameters|Returns|Raises|Notes|Examples)\n\s*-{3,}", doc)),
+              len(doc))
+    return doc[:at].rstrip() + "\n\n    " + paragraph + "\n" + (doc[at:] + "\n" if at < len(doc) else "")
 
 
 def _with_options(name, sig, states, chain, args, kwargs) -> list:
@@ -261,11 +295,12 @@ def numpy_only(numpy_function):
     sig = inspect.signature(numpy_function)
     names = list(sig.parameters)[1:]
 
-    def function(chain, *args, backend=None, **kwargs):
+    def numpy_computed(chain, *args, backend=None, **kwargs):
         if backend is not None:
             _checked(backend, "backend")
         return numpy_function(chain, *_checked_arguments(name, names, chain, args, kwargs))
 
+    function: Any = numpy_computed      # the public function, with its signature and numpy function attached
     extra = inspect.Parameter("backend", inspect.Parameter.KEYWORD_ONLY, default=None)
     function.__signature__ = sig.replace(parameters=[*sig.parameters.values(), extra])
     function.__name__ = function.__qualname__ = name

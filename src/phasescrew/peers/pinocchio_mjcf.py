@@ -20,7 +20,8 @@ Coordinates
     peer's reading: every row ``error``), naming the bodies.
 
 How its reading differs
-    (:func:`reading_differences`, and the diagnosis of a failing row, :func:`reading_diagnosis`.)
+    (:func:`reading_differences`; the diagnosis of a failing row evaluates the reference on :func:`reading`, the
+    declared ``READING`` hook: :mod:`phasescrew.diagnosis.file_reading`.)
     Pinocchio's model places each body's ``BODY`` frame (at the file's pose) where MuJoCo places the body, or
     elsewhere (:func:`_body_frames`: at a composed joint's ``pos``, a welded top-level body's pose dropped, turned
     by a hinge's ``ref``: named so). Pinocchio's model gives each
@@ -43,18 +44,21 @@ import numpy as np
 
 from ..model.mjcf_build import read_compiled, to_links
 from ..model.mjcf_inertia import ReadingVariant
+from ..contract import FileReading
 from ..model.build import build_chain
-from ._common import PeerUnsupported, as_states, per_state, require
+from ._common import PeerUnsupported, per_state, require
+from ._common import peer_version as _installed
 
 PEER = "pinocchio-mjcf"
+PACKAGE = "pin"
 batched = True
 formats = ("mjcf",)
 #: Masses agree when within this relative difference (the diagnosis's threshold for "the same body mass").
 MASS_RTOL = 1e-9
 
-__all__ = ["PEER", "batched", "formats", "peer_version", "prepare", "PinocchioMjcfState", "mass_matrix",
+__all__ = ["PEER", "PACKAGE", "batched", "formats", "peer_version", "prepare", "PinocchioMjcfState", "mass_matrix",
            "gravity_torque", "bias_force", "inverse_dynamics", "forward_dynamics", "kinetic_energy",
-           "potential_energy", "space_jacobian", "reading_differences", "reading_diagnosis"]
+           "potential_energy", "space_jacobian", "reading_differences", "reading", "READING"]
 
 _PHRASES = {"settotalmass": "the compiler's settotalmass is ignored (the masses are not scaled)",
             "class_geom_mass": "a geom mass set by a default class is lost (its density, 1000 by default, counts)",
@@ -63,8 +67,8 @@ _PHRASES = {"settotalmass": "the compiler's settotalmass is ignored (the masses 
 
 
 def peer_version() -> str:
-    """Pinocchio's version (raises ImportError when Pinocchio is missing)."""
-    return require("pinocchio", "pin").__version__
+    """Pinocchio's version, the installed ``pin`` (raises ImportError when Pinocchio is missing)."""
+    return _installed(PACKAGE, "pinocchio")
 
 
 def _pin_model(pin, chain):
@@ -199,70 +203,55 @@ def prepare(chain) -> PinocchioMjcfState:
     return PinocchioMjcfState(chain)
 
 
+@per_state
 def mass_matrix(state: PinocchioMjcfState, q) -> np.ndarray:
     """``(B, nv, nv)``: ``crba`` (upper triangle mirrored)."""
-    pin, n = state.pin, state.chain.nv
-
-    def one(qb):
-        M = pin.crba(state.model, state.data, state.q(qb))
-        M = np.triu(M) + np.triu(M, 1).T
-        return M[np.ix_(state.perm, state.perm)]
-    return per_state(one, as_states(q, state.chain.nq), shape=(n, n))
+    M = state.pin.crba(state.model, state.data, state.q(q))
+    M = np.triu(M) + np.triu(M, 1).T
+    return M[np.ix_(state.perm, state.perm)]
 
 
+@per_state
 def gravity_torque(state: PinocchioMjcfState, q) -> np.ndarray:
     """``(B, nv)``: ``computeGeneralizedGravity``."""
-    pin, n = state.pin, state.chain.nv
-    return per_state(lambda qb: np.array(pin.computeGeneralizedGravity(state.model, state.data, state.q(qb)))[
-        state.perm], as_states(q, state.chain.nq), shape=(n,))
+    return np.array(state.pin.computeGeneralizedGravity(state.model, state.data, state.q(q)))[state.perm]
 
 
+@per_state
 def bias_force(state: PinocchioMjcfState, q, v) -> np.ndarray:
     """``(B, nv)``: ``nonLinearEffects``."""
-    pin, n = state.pin, state.chain.nv
-    return per_state(lambda qb, vb: np.array(pin.nonLinearEffects(state.model, state.data, state.q(qb),
-                                                                  state.v(vb)))[state.perm],
-                     as_states(q, state.chain.nq), as_states(v, n, "v"), shape=(n,))
+    return np.array(state.pin.nonLinearEffects(state.model, state.data, state.q(q), state.v(v)))[state.perm]
 
 
+@per_state
 def inverse_dynamics(state: PinocchioMjcfState, q, v, a) -> np.ndarray:
     """``(B, nv)``: ``rnea``."""
-    pin, n = state.pin, state.chain.nv
-    return per_state(lambda qb, vb, ab: np.array(pin.rnea(state.model, state.data, state.q(qb), state.v(vb),
-                                                          state.v(ab)))[state.perm],
-                     as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(a, n, "a"), shape=(n,))
+    return np.array(state.pin.rnea(state.model, state.data, state.q(q), state.v(v), state.v(a)))[state.perm]
 
 
+@per_state
 def forward_dynamics(state: PinocchioMjcfState, q, v, tau) -> np.ndarray:
     """``(B, nv)``: ``aba``."""
-    pin, n = state.pin, state.chain.nv
-    return per_state(lambda qb, vb, tb: np.array(pin.aba(state.model, state.data, state.q(qb), state.v(vb),
-                                                         state.v(tb)))[state.perm],
-                     as_states(q, state.chain.nq), as_states(v, n, "v"), as_states(tau, n, "tau"), shape=(n,))
+    return np.array(state.pin.aba(state.model, state.data, state.q(q), state.v(v), state.v(tau)))[state.perm]
 
 
+@per_state
 def kinetic_energy(state: PinocchioMjcfState, q, v) -> np.ndarray:
     """``(B,)``: ``computeKineticEnergy``."""
-    pin, n = state.pin, state.chain.nv
-    return per_state(lambda qb, vb: pin.computeKineticEnergy(state.model, state.data, state.q(qb), state.v(vb)),
-                     as_states(q, state.chain.nq), as_states(v, n, "v"), shape=())
+    return state.pin.computeKineticEnergy(state.model, state.data, state.q(q), state.v(v))
 
 
+@per_state
 def potential_energy(state: PinocchioMjcfState, q) -> np.ndarray:
     """``(B,)``: ``computePotentialEnergy``."""
-    pin = state.pin
-    return per_state(lambda qb: pin.computePotentialEnergy(state.model, state.data, state.q(qb)),
-                     as_states(q, state.chain.nq), shape=())
+    return state.pin.computePotentialEnergy(state.model, state.data, state.q(q))
 
 
+@per_state
 def space_jacobian(state: PinocchioMjcfState, q) -> np.ndarray:
     """``(B, 6, nv)``: ``computeJointJacobians``' world Jacobian, rows swapped to ``(w; v)``."""
-    pin, n = state.pin, state.chain.nv
-
-    def one(qb):
-        J = np.array(pin.computeJointJacobians(state.model, state.data, state.q(qb))).reshape(6, -1)
-        return J[np.r_[3:6, 0:3]][:, state.perm]
-    return per_state(one, as_states(q, state.chain.nq), shape=(6, n))
+    J = np.array(state.pin.computeJointJacobians(state.model, state.data, state.q(q))).reshape(6, -1)
+    return J[np.r_[3:6, 0:3]][:, state.perm]
 
 
 # --------------------------------------------------------------------------- how its reading differs
@@ -419,35 +408,18 @@ def _hinge_axes(state: PinocchioMjcfState) -> list[str]:
     return out
 
 
-def reading_diagnosis(chain, values: dict, inputs: dict, results: dict, tolerance: float) -> dict[str, list[dict]]:
-    """The diagnosis entries of the failing quantities of a ``pinocchio-mjcf`` cell (module docstring).
-
-    ``values``: quantity -> Pinocchio-mjcf's values at ``inputs`` (the comparison's); ``results``: quantity ->
-    its result (its ``scale`` is the error measure's denominator). Returns quantity -> entries in the
-    diagnosis's format (``hypothesis``, ``target``, ``residual_max_rel_error``, ``explains``, ``closest``,
-    ``evidence``).
-    """
-    from ..reference import PinocchioReference
+def reading(chain) -> FileReading:
+    """Pinocchio's own reading of the chain's MJCF file (the ``READING`` hook, :class:`~phasescrew.contract.Declared`):
+    the chain with each moving body's inertia as Pinocchio's model has it, how its reading differs
+    (:func:`reading_differences`) and the reading choices that reproduce it. The diagnosis evaluates the reference
+    on it (:mod:`phasescrew.diagnosis.file_reading`)."""
     state = PinocchioMjcfState(chain)
     lines, causes = reading_differences(state)
-    variant = _pinocchio_bodies(state)
-    ref = PinocchioReference(variant)
-    failing = [k for k, r in results.items() if getattr(r.status, "value", r.status) == "failed" and k in values]
-    args = {k: inputs[k] for k in ("q", "v", "a", "tau") if k in inputs}
-    got = ref.evaluate(args["q"], args.get("v"), args.get("a"), args.get("tau"), p=inputs.get("p"),
-                       quantities=failing, frames=inputs.get("frames")) if failing else {}
-    out = {}
-    for k in failing:
-        mine, theirs = np.asarray(values[k], float), np.asarray(got[k], float)
-        scale = float(results[k].scale) if results[k].scale else max(float(np.max(np.abs(theirs))), 1e-300)
-        r = float(np.max(np.abs(mine - theirs))) / scale
-        explains = r <= tolerance
-        text = ("explains: " if explains else "closest, does not explain: ") + \
-            f"Pinocchio's algorithms on its own reading of the bodies leave {r:.1e}; " + "; ".join(lines)
-        out[k] = [{"hypothesis": "mjcf_reading", "target": list(causes) if causes else None,
-                   "residual_max_rel_error": r, "explains": bool(explains), "closest": not explains,
-                   "evidence": text}]
-    return out
+    return FileReading(_pinocchio_bodies(state), tuple(lines), tuple(causes or ()))
+
+
+#: The declared hook: the diagnosis of a failing row evaluates the reference on Pinocchio's own reading.
+READING = reading
 
 
 def _pinocchio_bodies(state: PinocchioMjcfState):

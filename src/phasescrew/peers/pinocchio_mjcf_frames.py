@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import PeerUnsupported, as_states, per_state
+from ._common import PeerUnsupported, per_state
 from ._frames import frame_functions
 
 __all__ = ["frame_poses", "frame_jacobian", "frame_velocity", "frame_jacobian_dot_v", "frame_acceleration",
@@ -112,13 +112,13 @@ frame_jacobian_dot_v = _F["frame_jacobian_dot_v"]
 frame_acceleration = _F["frame_acceleration"]
 
 
+@per_state
 def center_of_mass(state, q) -> np.ndarray:
     """``(B, 3)``: ``centerOfMass(model, data, q)``."""
-    return per_state(lambda qb: np.array(state.pin.centerOfMass(state.model, state.data, state.q(qb))),
-                     as_states(q, state.chain.nq), shape=(3,))
+    return np.array(state.pin.centerOfMass(state.model, state.data, state.q(q)))
 
 
+@per_state
 def com_jacobian(state, q) -> np.ndarray:
     """``(B, 3, nv)``: ``jacobianCenterOfMass(model, data, q)``, our columns."""
-    return per_state(lambda qb: np.array(state.pin.jacobianCenterOfMass(state.model, state.data, state.q(qb))).reshape(
-        3, -1)[:, state.perm], as_states(q, state.chain.nq), shape=(3, state.chain.nv))
+    return np.array(state.pin.jacobianCenterOfMass(state.model, state.data, state.q(q))).reshape(3, -1)[:, state.perm]

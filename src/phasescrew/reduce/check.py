@@ -185,6 +185,7 @@ class Checker:
         if result.status is not Status.FAILED:
             return Refusal(f"{self.quantity} agrees")
         said = shown(result.diagnosis)
+        assert result.max_rel_error is not None         # a failed comparison has its error
         if said is None:
             return Signature(self.quantity, UNEXPLAINED, frozenset(), "not diagnosed", float(result.max_rel_error),
                              False)

@@ -80,9 +80,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..contract.quantities import ALL_NAMES, BY_NAME, STATE_ARRAYS
 from ..engine import integrate
 from .extended import Kinematics, kinematics, rounding_scales, unsupported
-from .quantities import ALL_NAMES, BY_NAME, STATE_ARRAYS
 
 __all__ = ["SOLVES_M", "AUXILIARY", "K_STEP", "scaled_magnitude", "solve_vector", "bound_coefficients",
            "momentum_jacobian", "recursion_depth", "Rounding", "rounding_model",
@@ -263,11 +263,6 @@ def bound_coefficients(name: str, M, value, inputs: dict, aux: dict | None = Non
             return A @ turning(x)
         return _body_turning(rounding.kinematics, Minv, x, lever)
     v, p = np.asarray(inputs["v"], dtype=float), np.asarray(inputs["p"], dtype=float)
-
-    def vector(x, beta):                                 # |M^-1| (E |x| + beta)
-        xx, bb = (x[..., None], beta[..., None]) if x.ndim == 2 else (x, beta)
-        out = A @ (E @ np.abs(xx) + bb)
-        return out[..., 0] if x.ndim == 2 else out
     r_v = np.einsum("bij,bj->bi", E, np.abs(v)) + np.abs(p)       # |dp - dM v| of the solve M v = p, over eps
     tau = np.asarray(inputs["tau"], dtype=float)
 
@@ -286,24 +281,37 @@ def bound_coefficients(name: str, M, value, inputs: dict, aux: dict | None = Non
     elif name == "M_inv":
         out = A @ E @ A + A
     elif name == "dFD_dv":
-        out = vector(X, E @ np.abs(X)) + turned(v)
+        out = _vector(A, E, X, E @ np.abs(X)) + turned(v)
     elif name == "dFD_dq":                               # and M^-1 dM/dq_l da, da = M^-1 (db - dM a)
         a = np.asarray(aux["forward_dynamics"], dtype=float)
-        out = vector(X, E @ np.abs(X)) + turned(a) + _propagated(aux["dM_dq"], Minv, r_fd(a), left=True)
+        out = _vector(A, E, X, E @ np.abs(X)) + turned(a) + _propagated(aux["dM_dq"], Minv, r_fd(a), left=True)
     elif name == "dpdot_dp":
         Y = np.swapaxes(X, -1, -2)                       # M^-1 K
-        out = np.swapaxes(vector(Y, E @ np.abs(Y)) + turned(v) + _propagated(aux["dM_dq"], Minv, r_v, left=True),
-                          -1, -2)
+        out = np.swapaxes(_vector(A, E, Y, E @ np.abs(Y)) + turned(v)
+                          + _propagated(aux["dM_dq"], Minv, r_v, left=True), -1, -2)
     else:                                                # dpdot_dq
-        K = np.asarray(aux["K"], dtype=float)
-        Y = np.abs(Minv @ K)
-        T = _propagated(aux["dM_dq"], Minv, r_v)         # how far K moves when v errs
-        first = (_propagated(np.swapaxes(np.asarray(aux["dK_dq"], dtype=float), 1, 2), Minv, r_v)
-                 + np.swapaxes(turning(v), -1, -2) @ Y)
-        out = (first + np.swapaxes(T, -1, -2) @ Y + np.swapaxes(Y, -1, -2) @ T + 2 * np.swapaxes(Y, -1, -2) @ E @ Y)
+        out = _dpdot_dq(aux, Minv, E, r_v, turning(v))
     out = np.asarray(out, dtype=float).reshape(B, -1)
     top = np.max(out, axis=1) if out.shape[1] else np.zeros(B)
     return np.where(np.isfinite(top) & ~singular, top, np.inf)
+
+
+def _vector(A, E, x, beta):
+    """``|M^-1| (E |x| + beta)`` (``A = |M^-1|``), for ``x`` ``(B, n)`` or ``(B, n, m)``."""
+    xx, bb = (x[..., None], beta[..., None]) if x.ndim == 2 else (x, beta)
+    out = A @ (E @ np.abs(xx) + bb)
+    return out[..., 0] if x.ndim == 2 else out
+
+
+def _dpdot_dq(aux: dict, Minv, E, r_v, turning_v):
+    """``dpdot_dq``'s first-order error over ``eps`` (:func:`bound_coefficients`; ``turning_v``: the rounding of
+    ``d(M v)/dq``): ``K``'s own error through ``dK/dq``, ``K`` moved by the error of ``v`` and ``M^-1 K``'s."""
+    K = np.asarray(aux["K"], dtype=float)
+    Y = np.abs(Minv @ K)
+    T = _propagated(aux["dM_dq"], Minv, r_v)             # how far K moves when v errs
+    first = (_propagated(np.swapaxes(np.asarray(aux["dK_dq"], dtype=float), 1, 2), Minv, r_v)
+             + np.swapaxes(turning_v, -1, -2) @ Y)
+    return first + np.swapaxes(T, -1, -2) @ Y + np.swapaxes(Y, -1, -2) @ T + 2 * np.swapaxes(Y, -1, -2) @ E @ Y
 
 
 def _auxiliary(chain, reference, name: str, inputs: dict, ref: dict, v_p) -> dict:

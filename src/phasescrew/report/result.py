@@ -11,18 +11,22 @@ they never render themselves.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import Any, TypedDict
 
 import numpy as np
 
 from .. import schemas
 from .._io import jsonable
 from ..reference.metrics import ERROR_MEASURE
-from ..reference.quantities import BY_NAME
+from ..contract.quantities import BY_NAME
+from .finding import Finding
 
 __all__ = ["Status", "STATUS_MESSAGES", "WorstState", "SolveBound", "QuantityResult", "Report", "SCHEMA", "SYMBOLS",
-           "EXTRA_BASE", "extra_base"]
+           "EXTRA_BASE", "extra_base", "RobotSection", "SettingsSection", "VersionsSection", "DiagnosticsSection",
+           "TimingsSection"]
 
 #: How the reports write each quantity (its symbol in the paper's notation).
 SYMBOLS = {"mass_matrix": "M", "gravity_torque": "g", "coriolis_matrix": "C", "inverse_dynamics": "tau",
@@ -144,7 +148,9 @@ class QuantityResult:
     scale: float | None = None
     worst_state: WorstState | None = None
     non_finite_states: int = 0
-    diagnosis: tuple = ()
+    #: the diagnosis of a failing quantity, best first (:class:`~.finding.Finding` entries; dicts of their JSON
+    #: objects are read the same)
+    diagnosis: tuple[Finding | Mapping[str, Any], ...] = ()
     method: str | None = None           # derivative quantities: "analytical", "autodiff" or "finite_difference"
     verdict_basis: str | None = None    # derivative quantities: which verdict was used (see harness.derivative_checks)
     tolerance: float | None = None      # derivative quantities: the tolerance of that verdict
@@ -177,7 +183,7 @@ class QuantityResult:
                "median_rel_error": self.median_rel_error, "p99_rel_error": self.p99_rel_error,
                "scale": self.scale,
                "worst_state": self.worst_state.to_dict() if self.worst_state is not None else None,
-               "non_finite_states": self.non_finite_states, "diagnosis": list(self.diagnosis)}
+               "non_finite_states": self.non_finite_states, "diagnosis": [dict(e) for e in self.diagnosis]}
         if self.reason is not None:
             out["reason"] = self.reason
         if self.max_rotation_error is not None:
@@ -203,23 +209,90 @@ class QuantityResult:
         return {k: v for k, v in fields.items() if v is not None}
 
 
+class RobotSection(TypedDict, total=False):
+    """``Report.robot``: which model was validated (``base``; ``nq``, ``mimic``, ``format``, ``armature`` where they
+    differ from a fixed-base URDF chain of independent 1-DoF joints)."""
+
+    name: str
+    source: str
+    sha256: str
+    dof: int
+    joint_names: list[str]
+    base: str
+    nq: int
+    mimic: list[str]
+    format: str
+    armature: str
+
+
+class SettingsSection(TypedDict, total=False):
+    """``Report.settings``: what was run (``backend`` for phasescrew's own engine; ``derivative_samples`` when
+    derivatives are listed; ``frames`` when a frame-level quantity was compared)."""
+
+    samples: int
+    seed: int
+    tolerance: float
+    strict: bool
+    implementation: str
+    quantities: list[str]
+    isolate: bool
+    timeout: float | None
+    backend: str
+    derivative_samples: int
+    frames: list[str]
+
+
+class VersionsSection(TypedDict):
+    """``Report.versions``: the packages that computed."""
+
+    phasescrew: str
+    pinocchio: str
+    numpy: str
+    python: str
+
+
+class DiagnosticsSection(TypedDict, total=False):
+    """``Report.diagnostics``: what the loader and the run said (``diagnosis``: what the search tried, ``None``
+    when nothing was diagnosed; ``conditioning``: the precision verdict's account of ``M``)."""
+
+    loader_warnings: list[str]
+    pinocchio_notes: list[str]
+    notes: list[str]
+    max_condition_number: float
+    singular_joints: list[str]
+    diagnosis: dict | None
+    conditioning: dict | None
+    vacuous: str | None
+    floating_base_hint: str | None
+
+
+class TimingsSection(TypedDict, total=False):
+    """``Report.timings`` (``timings_s`` in the JSON): seconds in the implementation, Pinocchio and the diagnosis."""
+
+    implementation: float
+    pinocchio: float
+    diagnosis: float
+
+
 @dataclass
 class Report:
     """The outcome of :func:`validate` for one robot and one implementation.
 
     ``quantities`` maps every API name to its :class:`QuantityResult`;
     ``errors`` keeps the per-state errors ``(samples,)`` for the plots (not in
-    :meth:`to_dict`).
+    :meth:`to_dict`). The sections ``robot``, ``settings``, ``versions``, ``diagnostics`` and ``timings`` are
+    dicts of the JSON report, typed for the renderers (:class:`RobotSection`, :class:`SettingsSection`,
+    :class:`VersionsSection`, :class:`DiagnosticsSection`, :class:`TimingsSection`).
     """
 
-    robot: dict
-    settings: dict
-    versions: dict
-    quantities: dict
-    diagnostics: dict
+    robot: RobotSection
+    settings: SettingsSection
+    versions: VersionsSection
+    quantities: dict[str, QuantityResult]
+    diagnostics: DiagnosticsSection
     passed: bool
-    timings: dict = field(default_factory=dict)
-    errors: dict = field(default_factory=dict, repr=False)
+    timings: TimingsSection = field(default_factory=lambda: TimingsSection())
+    errors: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
 
     @property
     def name(self) -> str:
