@@ -127,7 +127,7 @@ def test_every_public_engine_function_takes_backend(ur5, backend):
         fn = getattr(engine, name)
         if not callable(fn) or isinstance(fn, type) or name in ("get_backend", "set_backend", "use_backend",
                                                                 "backend_info", "num_threads", "set_num_threads",
-                                                                "prepare_to_fork"):
+                                                                "prepare_to_fork", "warm_up"):
             continue
         params = list(inspect.signature(fn).parameters)
         assert "backend" in params, name

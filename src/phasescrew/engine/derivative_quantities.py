@@ -13,6 +13,7 @@ implementation of the protocol under the same names as any other (:mod:`phasescr
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 
 import numpy as np
@@ -61,6 +62,10 @@ def _quantity(name: str, bundle: Callable, index: int, zeros: int, arguments: tu
 
     function.__name__ = function.__qualname__ = name
     function.__module__ = "phasescrew.engine"
+    P = inspect.Parameter                  # the signature it is called with: the registry's arguments, then backend
+    function.__signature__ = inspect.Signature(   # type: ignore[attr-defined]
+        [P("chain", P.POSITIONAL_ONLY)] + [P(a, P.POSITIONAL_ONLY) for a in arguments]
+        + [P("backend", P.KEYWORD_ONLY, default=None)])
     function.__doc__ = (f"{_MEANING[name]}: ``{bundle.__name__}(chain, {', '.join(arguments)}"
                         + ", 0" * zeros + ")" + ("" if index < 0 else f"[{index}]") + "``.\n\n"
                         f"    ``{name}(chain, {', '.join(arguments)}, backend=None)``; ``backend`` as for every "
