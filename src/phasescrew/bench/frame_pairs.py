@@ -20,8 +20,13 @@ ours                            Pinocchio, per state
 ``centroidal_derivatives``      ``computeCentroidalDynamicsDerivatives``
 =============================== ===========================================================================
 
-The frame pairs take the robot's last default frame (a leaf link: an end effector, a foot). Rows as
-:func:`.pairs.bench_robot`'s (µs per state, ratio = ours / Pinocchio, both sides alternating).
+The frame pairs take the robot's last default frame (a leaf link: an end effector, a foot); ``frame_poses``
+is also timed into a reused ``out=`` array (Pinocchio's ``framesForwardKinematics`` writes into its ``Data``; a
+fresh ``(B, n_f, 4, 4)`` array pays the page faults of new memory). Both sides run over the same states, as
+many on each (:func:`states_for`: a few milliseconds per timed call on either side, so that a shared machine
+preempts both alike; a longer call of ours than of Pinocchio's loop would be interrupted more often, and its
+best of the runs would carry more of the other processes' time). Rows as :func:`.pairs.bench_robot`'s (µs per
+state, ratio = ours / Pinocchio, both sides alternating).
 """
 
 from __future__ import annotations
@@ -31,7 +36,7 @@ import numpy as np
 from .. import engine
 from ..reference.pinocchio import PinocchioReference
 
-__all__ = ["FRAME_PAIRS", "LOOP_STATES", "OUR_STATES", "frame_rows"]
+__all__ = ["FRAME_PAIRS", "LOOP_STATES", "WORK_PER_CALL", "states_for", "frame_rows"]
 
 FRAME_PAIRS = {
     "frame_poses": "framesForwardKinematics",
@@ -45,15 +50,21 @@ FRAME_PAIRS = {
     "centroidal_momentum_rate": "computeCentroidalMomentumTimeVariation",
     "centroidal_derivatives": "computeCentroidalDynamicsDerivatives",
 }
-#: Pinocchio's loop and our batch (ours larger: its time per state does not depend on the batch).
+#: At most this many states per timed call, on both sides.
 LOOP_STATES = 500
-OUR_STATES = 2000
+#: Fewer for large robots: about this many joint-states (states x nv) per timed call.
+WORK_PER_CALL = 20_000
 
 
-def _ours(name, chain, s, frame, backend):
+def states_for(chain) -> int:
+    """The states of each timed call, ours and Pinocchio's alike: ``LOOP_STATES``, fewer on large robots."""
+    return max(20, min(LOOP_STATES, WORK_PER_CALL // max(1, chain.nv)))
+
+
+def _ours(name, chain, s, frame, backend, out=None):
     f = getattr(engine, name)
     q, v, a = s["q"], s["v"], s["a"]
-    calls = {"frame_poses": lambda: f(chain, q, backend=backend),
+    calls = {"frame_poses": lambda: f(chain, q, backend=backend, out=out),
              "frame_jacobian": lambda: f(chain, q, frame, "LOCAL", backend=backend),
              "frame_jacobian_dot_v": lambda: f(chain, q, v, frame, "LOCAL_WORLD_ALIGNED", backend=backend),
              "frame_acceleration": lambda: f(chain, q, v, a, frame, "LOCAL_WORLD_ALIGNED", "classical",
@@ -98,14 +109,17 @@ def frame_rows(chain, s, backend: str, threads: int, repeat: int, interleaved, r
     ref = PinocchioReference(chain)
     frame = chain.default_frames[-1]
     fid = ref.model.getFrameId(frame, ref.pin.FrameType.BODY)
-    n = min(OUR_STATES, s["q"].shape[0])
+    n = min(states_for(chain), s["q"].shape[0])
     mine = {k: np.ascontiguousarray(s[k][:n]) for k in ("q", "v", "a")}
-    n_loop = min(LOOP_STATES, n)
-    rows = [np.ascontiguousarray(ref.to_pin_q(s["q"][:n_loop]))] + [
-        np.ascontiguousarray(ref.to_pin_v(s[k][:n_loop])) for k in ("v", "a")]
-    fns = []
+    rows = [np.ascontiguousarray(ref.to_pin_q(s["q"][:n]))] + [
+        np.ascontiguousarray(ref.to_pin_v(s[k][:n])) for k in ("v", "a")]
+    fns, keys = [], []
     for k in FRAME_PAIRS:
         fns += [_ours(k, chain, mine, frame, backend), _pinocchio(k, ref, rows, fid)]
+        keys.append((k, False))
+    poses = np.empty((n, chain.n_frames, 4, 4))
+    fns += [_ours("frame_poses", chain, mine, frame, backend, out=poses), _pinocchio("frame_poses", ref, rows, fid)]
+    keys.append(("frame_poses", True))
     t = interleaved(fns, repeat)
-    return [row(chain, n, backend, k, threads, FRAME_PAIRS[k], 1, True, False, t[2 * i], t[2 * i + 1], n_loop)
-            for i, k in enumerate(FRAME_PAIRS)]
+    return [row(chain, n, backend, k, threads, FRAME_PAIRS[k], 1, True, reused, t[2 * i], t[2 * i + 1], n)
+            for i, (k, reused) in enumerate(keys)]

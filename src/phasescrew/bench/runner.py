@@ -53,7 +53,8 @@ NOTES = (
     "center_of_mass, com_jacobian, centroidal_momentum_matrix, centroidal_momentum, centroidal_momentum_rate, "
     "centroidal_derivatives) are timed against Pinocchio's framesForwardKinematics, computeJointJacobians + "
     "getFrameJacobian, ..., ccrba, computeCentroidalDynamicsDerivatives once per state (phasescrew.bench.frame_pairs; "
-    "a leaf frame), over 500 states.",
+    "a leaf frame; frame_poses also into a reused out=), both sides over the same states (500, fewer on large robots: "
+    "about 20000 joint-states per timed call).",
     "The numpy backend is one Python thread (its matrix products may use BLAS threads); the compiled backend "
     "splits the batch over Python threads running nogil kernels (PHASESCREW_NUM_THREADS).",
 )

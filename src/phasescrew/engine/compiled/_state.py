@@ -33,7 +33,7 @@ from numba import njit
 
 from ._table import ALPHA, BETA, FLOATING, MASS, MOVING_ROOT, NV, PARENT, PLANAR, QI, REF, SCREW, TYPE, VI
 
-__all__ = ["HELPER", "PASS", "work", "joint_frame", "joint_screws", "first_moment", "body_inertia",
+__all__ = ["HELPER", "PASS", "work", "joint_frame", "joint_cos_sin", "joint_frame_at", "joint_screws", "first_moment", "body_inertia",
            "apply_inertia", "bracket", "cobracket", "screw_to_origin", "ltdl", "ltdl_solve"]
 
 #: Options of the small helpers: numba inlines them into their caller's IR.
@@ -83,9 +83,34 @@ def work(W, n, nv):
 
 
 @njit(**HELPER)
+def joint_cos_sin(jint, jflt, q, j):
+    """``(cos, sin)`` of joint j's angle: ``alpha q`` (SCREW with ``alpha != 0``), ``theta`` (PLANAR); else ``(1, 0)``,
+    unread. Independent of every other joint: a pass may take them all first (:func:`joint_frame_at`)."""
+    typ = jint[j, TYPE]
+    qi = jint[j, QI]
+    if typ == SCREW:
+        al = jflt[j, ALPHA]
+        if al != 0.0:
+            th = q[qi] * al
+            return math.cos(th), math.sin(th)
+    elif typ == PLANAR:
+        th = q[qi + 2]
+        return math.cos(th), math.sin(th)
+    return 1.0, 0.0
+
+
+@njit(**HELPER)
 def joint_frame(jint, jflt, q, j, fr, o, tmp):
-    """``T_j = T_parent L_j J_j(q_j)`` into ``fr[j]``; a root with a reference point writes it into ``o[REF]``
-    (a moving root: its position plus the constant ``OR``, then its own position is zero; a fixed root: ``OR``).
+    """``T_j = T_parent L_j J_j(q_j)`` into ``fr[j]`` (:func:`joint_frame_at` with :func:`joint_cos_sin`)."""
+    c, s = joint_cos_sin(jint, jflt, q, j)
+    joint_frame_at(jint, jflt, q, j, fr, o, tmp, c, s)
+
+
+@njit(**HELPER)
+def joint_frame_at(jint, jflt, q, j, fr, o, tmp, c, s):
+    """``T_j = T_parent L_j J_j(q_j)`` into ``fr[j]``, ``(c, s)`` from :func:`joint_cos_sin`; a root with a
+    reference point writes it into ``o[REF]`` (a moving root: its position plus the constant ``OR``, then its own
+    position is zero; a fixed root: ``OR``).
 
     First ``Q = R_parent RL`` and ``t = p_parent + R_parent pL`` (``tmp``; ``RL``, ``pL`` for a root),
     then the joint motion: SCREW ``R = Q Rz(alpha q)``, ``p = t + Q e_z beta q``; PLANAR
@@ -108,11 +133,7 @@ def joint_frame(jint, jflt, q, j, fr, o, tmp):
     typ = jint[j, TYPE]
     qi = jint[j, QI]
     if typ == SCREW:
-        al = jflt[j, ALPHA]
-        if al != 0.0:
-            th = q[qi] * al
-            c = math.cos(th)
-            s = math.sin(th)
+        if jflt[j, ALPHA] != 0.0:
             for a in range(3):
                 fr[j, 3 * a] = tmp[3 * a] * c + tmp[3 * a + 1] * s
                 fr[j, 3 * a + 1] = tmp[3 * a + 1] * c - tmp[3 * a] * s
@@ -124,9 +145,6 @@ def joint_frame(jint, jflt, q, j, fr, o, tmp):
         for a in range(3):
             fr[j, 9 + a] = tmp[9 + a] + tmp[3 * a + 2] * (be * q[qi]) if be != 0.0 else tmp[9 + a]
     elif typ == PLANAR:
-        th = q[qi + 2]
-        c = math.cos(th)
-        s = math.sin(th)
         for a in range(3):
             fr[j, 3 * a] = tmp[3 * a] * c + tmp[3 * a + 1] * s
             fr[j, 3 * a + 1] = tmp[3 * a + 1] * c - tmp[3 * a] * s
@@ -135,9 +153,9 @@ def joint_frame(jint, jflt, q, j, fr, o, tmp):
     else:  # FLOATING, SPHERICAL (the quaternion first, no translation)
         k = 3 if typ == FLOATING else 0
         x, y, z, w = q[qi + k], q[qi + k + 1], q[qi + k + 2], q[qi + k + 3]
-        s = 2.0 / (x * x + y * y + z * z + w * w)
-        xx, yy, zz = s * x * x, s * y * y, s * z * z
-        xy, xz, yz, wx, wy, wz = s * x * y, s * x * z, s * y * z, s * w * x, s * w * y, s * w * z
+        u = 2.0 / (x * x + y * y + z * z + w * w)
+        xx, yy, zz = u * x * x, u * y * y, u * z * z
+        xy, xz, yz, wx, wy, wz = u * x * y, u * x * z, u * y * z, u * w * x, u * w * y, u * w * z
         r00, r01, r02 = 1.0 - (yy + zz), xy - wz, xz + wy
         r10, r11, r12 = xy + wz, 1.0 - (xx + zz), yz - wx
         r20, r21, r22 = xz - wy, yz + wx, 1.0 - (xx + yy)

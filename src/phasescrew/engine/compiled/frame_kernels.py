@@ -20,8 +20,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._passes import composite, kinematics, twist
-from ._state import HELPER, PASS, apply_inertia, bracket, cobracket, work
+from ._passes import composite, twist
+from ._state import (HELPER, PASS, apply_inertia, body_inertia, bracket, cobracket, first_moment, joint_cos_sin,
+                     joint_frame_at, joint_screws, work)
 from ._table import MASS, MC, NV, PARENT, REF, VI
 
 __all__ = ["KERNELS", "frames_kernel", "centroidal_kernel", "centroidal_derivatives_kernel",
@@ -36,6 +37,8 @@ POSE, TWIST, JACOBIAN, JDOT_V, ACCELERATION = 0, 1, 2, 3, 4
 LOCAL, WORLD, LOCAL_WORLD_ALIGNED = 0, 1, 2
 # what centroidal_kernel computes
 COM, COM_JACOBIAN, AG, HG, HG_DOT = 0, 1, 2, 3, 4
+# what placements computes besides the frames (a bit mask)
+SCREWS, MOMENTS, INERTIAS = 1, 2, 4
 
 
 @njit(**PASS)
@@ -87,19 +90,60 @@ def express(reference, o, r, tmp, w0, w1, w2, v0, v1, v2):
             tmp[1] * v0 + tmp[4] * v1 + tmp[7] * v2, tmp[2] * v0 + tmp[5] * v1 + tmp[8] * v2)
 
 
+@njit(**HELPER)
+def parts_of(what, centroidal):
+    """What :func:`placements` computes for ``what`` (a :func:`frames_kernel` mode, or a :func:`centroidal_kernel`
+    mode if ``centroidal``): the poses need the joint frames alone, ``J_com`` the screws and first moments, the
+    centre of mass the first moments, the rest of the centroidal quantities the body inertias."""
+    if not centroidal:
+        return 0 if what == POSE else SCREWS
+    if what == COM:
+        return MOMENTS
+    return SCREWS | MOMENTS if what == COM_JACOBIAN else SCREWS | INERTIAS
+
+
 @njit(**PASS)
-def frame_state(jint, lam, fint, fflt, what, reference, classical, f, fr, sw, Vb, Ab, o, tmp, out):
-    """Frame ``f``'s ``what`` into ``out`` (16 pose numbers row-major, ``6 nv`` Jacobian entries, or 6)."""
-    frame_pose(fint, fflt, f, fr, tmp)
-    j, r = fint[f, 0], fint[f, 1]
-    if what == POSE:
+def placements(jint, jflt, cols, q, fr, sw, bi, o, tmp, cs, parts):
+    """Frames ``T_j``, and as ``parts`` asks (:func:`parts_of`) the screws ``s_c`` (eq. 26), the first moments or the
+    body inertias (eq. 32): :func:`._passes.kinematics` without the parts a quantity does not read.
+
+    Every joint's ``(cos, sin)`` first, into ``cs`` ``(n, >= 2)``, then the frames: the sines and cosines do
+    not depend on each other, and taken out of the chain of frames (each one waiting on its parent's) they
+    overlap instead of adding their latency to it (a fifth of the pass on 32- and 101-joint trees)."""
+    n = jint.shape[0]
+    for j in range(n):
+        cs[j, 0], cs[j, 1] = joint_cos_sin(jint, jflt, q, j)
+    for j in range(n):
+        joint_frame_at(jint, jflt, q, j, fr, o, tmp, cs[j, 0], cs[j, 1])
+        if parts & SCREWS:
+            joint_screws(jint, jflt, cols, j, fr, sw)
+        if parts & INERTIAS:
+            body_inertia(jflt, j, fr, bi)
+        elif parts & MOMENTS:
+            first_moment(jflt, j, fr, bi)
+
+
+@njit(**PASS)
+def poses_state(fint, fflt, fr, o, tmp, out):
+    """Every frame's pose (16 numbers row-major each, frame after frame) of one state into ``out``."""
+    for f in range(fint.shape[0]):
+        frame_pose(fint, fflt, f, fr, tmp)
+        r = fint[f, 1]
+        base = 16 * f
         for a in range(3):
             for b in range(3):
-                out[4 * a + b] = tmp[3 * a + b]
-            out[4 * a + 3] = tmp[9 + a] + (o[r, a] if r >= 0 else 0.0)
-        out[12], out[13], out[14], out[15] = 0.0, 0.0, 0.0, 1.0
-        return
-    for k in range(out.shape[0]):
+                out[base + 4 * a + b] = tmp[3 * a + b]
+            out[base + 4 * a + 3] = tmp[9 + a] + (o[r, a] if r >= 0 else 0.0)
+        out[base + 12], out[base + 13], out[base + 14], out[base + 15] = 0.0, 0.0, 0.0, 1.0
+
+
+@njit(**HELPER)
+def frame_state(jint, lam, fint, fflt, what, reference, classical, f, fr, sw, Vb, Ab, o, tmp, out, base, size):
+    """Frame ``f``'s ``what`` (TWIST, JACOBIAN, JDOT_V, ACCELERATION) into ``out[base:base + size]`` (``6 nv``
+    Jacobian entries, or 6)."""
+    frame_pose(fint, fflt, f, fr, tmp)
+    j, r = fint[f, 0], fint[f, 1]
+    for k in range(base, base + size):
         out[k] = 0.0
     if j < 0:
         return
@@ -109,40 +153,54 @@ def frame_state(jint, lam, fint, fflt, what, reference, classical, f, fr, sw, Vb
         while c >= 0:
             e = express(reference, o, r, tmp, sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5])
             for k in range(6):
-                out[k * nv + c] = e[k]
+                out[base + k * nv + c] = e[k]
             c = lam[c]
         return
     V = express(reference, o, r, tmp, Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5])
     if what == TWIST:
         for k in range(6):
-            out[k] = V[k]
+            out[base + k] = V[k]
         return
     A = express(reference, o, r, tmp, Ab[j, 0], Ab[j, 1], Ab[j, 2], Ab[j, 3], Ab[j, 4], Ab[j, 5])
     for k in range(6):
-        out[k] = A[k]
+        out[base + k] = A[k]
     if classical:                                   # the origin's acceleration: + (0; omega x v)
-        out[3] += V[1] * V[5] - V[2] * V[4]
-        out[4] += V[2] * V[3] - V[0] * V[5]
-        out[5] += V[0] * V[4] - V[1] * V[3]
+        out[base + 3] += V[1] * V[5] - V[2] * V[4]
+        out[base + 4] += V[2] * V[3] - V[0] * V[5]
+        out[base + 5] += V[0] * V[4] - V[1] * V[3]
+
+
+@njit(**PASS)
+def frames_state(jint, lam, fint, fflt, what, reference, classical, fr, sw, Vb, Ab, o, tmp, out):
+    """:func:`frame_state` for every frame of the table, one state, ``out`` frame after frame."""
+    nf = fint.shape[0]
+    size = out.shape[0] // nf if nf else 0
+    for f in range(nf):
+        frame_state(jint, lam, fint, fflt, what, reference, classical, f, fr, sw, Vb, Ab, o, tmp, out, f * size, size)
 
 
 @njit(**KERNEL)
 def frames_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, fint, fflt, what, reference, kind, out):
     """Frame ``what`` (POSE, TWIST, JACOBIAN, JDOT_V, ACCELERATION) in ``reference`` for every frame of the table
     per state into ``out`` ``(B, n_f * size)``; ``kind`` 1: classical accelerations (``JDOT_V`` in
-    ``LOCAL_WORLD_ALIGNED`` is the classical one at ``a = 0``, :mod:`phasescrew.engine.numpy.frames`)."""
+    ``LOCAL_WORLD_ALIGNED`` is the classical one at ``a = 0``, :mod:`phasescrew.engine.numpy.frames`).
+
+    One forward pass per state serves every frame asked for (the poses: the joint frames alone); the per-state
+    work runs in the passes (called, not inlined: numba's code for the same loops written out in the kernel's
+    body, on views of the one workspace, runs 2-3 times slower)."""
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
-    nf = fint.shape[0]
-    size = out.shape[1] // nf if nf else 0
     classical = kind == 1 or (what == JDOT_V and reference == LOCAL_WORLD_ALIGNED)
+    parts = parts_of(what, False)
+    lv, la = V.shape[0] - 1, A.shape[0] - 1         # one placeholder row where the mode does not read them
     for b in range(Q.shape[0]):
-        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, False)
-        if what >= TWIST and what != JACOBIAN:
-            motion(jint, sw, V[b], A[b], what == ACCELERATION, Vb, Ab)
-        for f in range(nf):
-            frame_state(jint, lam, fint, fflt, what, reference, classical, f, fr, sw, Vb, Ab, o, tmp,
-                        out[b, f * size:(f + 1) * size])
+        placements(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, K, parts)
+        if what == POSE:
+            poses_state(fint, fflt, fr, o, tmp, out[b])
+            continue
+        if what != JACOBIAN:
+            motion(jint, sw, V[min(b, lv)], A[min(b, la)], what == ACCELERATION, Vb, Ab)
+        frames_state(jint, lam, fint, fflt, what, reference, classical, fr, sw, Vb, Ab, o, tmp, out[b])
 
 
 @njit(**HELPER)
@@ -181,46 +239,73 @@ def shift(D, j, n0, n1, n2, f0, f1, f2):
     return n0 + (d1 * f2 - d2 * f1), n1 + (d2 * f0 - d0 * f2), n2 + (d0 * f1 - d1 * f0), f0, f1, f2
 
 
+@njit(**PASS)
+def centroidal_state(jint, jflt, cols, colj, q, v, a, what, nref, fr, sw, bi, bc, Vb, Ab, Fb, o, tmp, K, out):
+    """One state of :func:`centroidal_kernel` into ``out``, each quantity from the least it needs: the centre of
+    mass from the joint frames and first moments alone; ``J_com`` from the composite first moments (its column
+    ``c`` is the linear part of ``N^c_j s_c`` over ``m``, ``(m^c v_c - h^c x w_c) / m``); ``A_G`` from the
+    composite inertias (column ``c``: ``N^c_j s_c`` moved to the centre of mass); ``h_G`` and its rate from the
+    bodies' momenta ``N_j V_j`` and ``N_j A_j + {V_j, N_j V_j}``, summed at the centre of mass."""
+    n, nv = jint.shape[0], sw.shape[0]
+    placements(jint, jflt, cols, q, fr, sw, bi, o, tmp, K, parts_of(what, True))
+    c0, c1, c2, m = com_offsets(jint, jflt, bi, o, nref, Fb)
+    if what == COM:
+        out[0], out[1], out[2] = c0, c1, c2
+        return
+    if what == COM_JACOBIAN:                        # composite first moments (bc[:, 0:3]), children first
+        for j in range(n):
+            bc[j, 0], bc[j, 1], bc[j, 2] = bi[j, 0], bi[j, 1], bi[j, 2]
+        for j in range(n - 1, -1, -1):
+            par = jint[j, PARENT]
+            if par >= 0:
+                bc[par, 0] += bc[j, 0]
+                bc[par, 1] += bc[j, 1]
+                bc[par, 2] += bc[j, 2]
+        for c in range(nv):
+            j = colj[c]
+            mc, h0, h1, h2 = jflt[j, MC], bc[j, 0], bc[j, 1], bc[j, 2]
+            w0, w1, w2 = sw[c, 0], sw[c, 1], sw[c, 2]
+            out[c] = (sw[c, 3] * mc - h1 * w2 + h2 * w1) / m
+            out[nv + c] = (sw[c, 4] * mc - h2 * w0 + h0 * w2) / m
+            out[2 * nv + c] = (sw[c, 5] * mc - h0 * w1 + h1 * w0) / m
+        return
+    if what == AG:
+        composite(jint, bi, bc)
+        for c in range(nv):
+            j = colj[c]
+            Y = apply_inertia(jflt[j, MC], bc, j, sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5])
+            Z = shift(Fb, j, Y[0], Y[1], Y[2], Y[3], Y[4], Y[5])
+            for k in range(6):
+                out[k * nv + c] = Z[k]
+        return
+    motion(jint, sw, v, a, what == HG_DOT, Vb, Ab)
+    for k in range(6):
+        out[k] = 0.0
+    for j in range(n):
+        mj = jflt[j, MASS]
+        P = apply_inertia(mj, bi, j, Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5])
+        if what == HG_DOT:
+            NA = apply_inertia(mj, bi, j, Ab[j, 0], Ab[j, 1], Ab[j, 2], Ab[j, 3], Ab[j, 4], Ab[j, 5])
+            X = cobracket(Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5],
+                          P[0], P[1], P[2], P[3], P[4], P[5])
+            Z = shift(Fb, j, NA[0] + X[0], NA[1] + X[1], NA[2] + X[2], NA[3] + X[3], NA[4] + X[4], NA[5] + X[5])
+        else:
+            Z = shift(Fb, j, P[0], P[1], P[2], P[3], P[4], P[5])
+        for k in range(6):
+            out[k] += Z[k]
+
+
 @njit(**KERNEL)
 def centroidal_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, what, nref, out):
     """The centre of mass (COM, 3), its Jacobian (COM_JACOBIAN, ``3 x nv``), ``A_G`` (AG, ``6 x nv``), ``h_G`` (HG, 6)
-    or ``dh_G/dt`` (HG_DOT, 6; ``A`` read) per state into ``out`` ``(B, size)`` (:mod:`phasescrew.engine.numpy.centroidal`)."""
+    or ``dh_G/dt`` (HG_DOT, 6; ``A`` read) per state into ``out`` ``(B, size)`` (:func:`centroidal_state`;
+    :mod:`phasescrew.engine.numpy.centroidal`)."""
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
+    lv, la = V.shape[0] - 1, A.shape[0] - 1         # one placeholder row where the mode does not read them
     for b in range(Q.shape[0]):
-        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, what != COM)
-        c0, c1, c2, m = com_offsets(jint, jflt, bi, o, nref, Fb)
-        if what == COM:
-            out[b, 0], out[b, 1], out[b, 2] = c0, c1, c2
-            continue
-        if what == COM_JACOBIAN or what == AG:
-            composite(jint, bi, bc)
-            for c in range(nv):
-                j = colj[c]
-                Y = apply_inertia(jflt[j, MC], bc, j, sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5])
-                if what == COM_JACOBIAN:
-                    for k in range(3):
-                        out[b, k * nv + c] = Y[3 + k] / m
-                else:
-                    Z = shift(Fb, j, Y[0], Y[1], Y[2], Y[3], Y[4], Y[5])
-                    for k in range(6):
-                        out[b, k * nv + c] = Z[k]
-            continue
-        motion(jint, sw, V[b], A[b], what == HG_DOT, Vb, Ab)
-        for k in range(6):
-            out[b, k] = 0.0
-        for j in range(n):
-            mj = jflt[j, MASS]
-            P = apply_inertia(mj, bi, j, Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5])
-            if what == HG_DOT:
-                NA = apply_inertia(mj, bi, j, Ab[j, 0], Ab[j, 1], Ab[j, 2], Ab[j, 3], Ab[j, 4], Ab[j, 5])
-                X = cobracket(Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5],
-                              P[0], P[1], P[2], P[3], P[4], P[5])
-                Z = shift(Fb, j, NA[0] + X[0], NA[1] + X[1], NA[2] + X[2], NA[3] + X[3], NA[4] + X[4], NA[5] + X[5])
-            else:
-                Z = shift(Fb, j, P[0], P[1], P[2], P[3], P[4], P[5])
-            for k in range(6):
-                out[b, k] += Z[k]
+        centroidal_state(jint, jflt, cols, colj, Q[b], V[min(b, lv)], A[min(b, la)], what, nref, fr, sw,
+                         bi, bc, Vb, Ab, Fb, o, tmp, K, out[b])
 
 
 @njit(**HELPER)
@@ -357,7 +442,7 @@ def centroidal_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A,
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(21 * n + 18 * nv)
     for b in range(Q.shape[0]):
-        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, True)
+        placements(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, K, parts_of(AG, True))
         composite(jint, bi, bc)
         centroidal_derivative_state(jint, jflt, colj, sw, bi, bc, Vb, Ab, Fb, V[b], A[b], nref, o, S, out[b])
 
