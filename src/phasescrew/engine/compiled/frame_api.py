@@ -11,7 +11,8 @@ use in a process (:func:`self_test`: against the numpy engine on the self-test c
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -28,7 +29,8 @@ from ._table import table_of
 
 __all__ = ["frame_poses", "frame_velocity", "frame_jacobian", "frame_jacobian_dot_v", "frame_acceleration",
            "center_of_mass", "com_jacobian", "centroidal_momentum_matrix", "centroidal_momentum",
-           "centroidal_momentum_rate", "centroidal_derivatives", "frame_table_of", "FrameTable", "self_test",
+           "centroidal_momentum_rate", "centroidal_derivatives", "frame_table_of", "FrameTable", "FrameSelection",
+           "SELECTIONS_KEPT", "self_test",
            "SELF_TESTS"]
 
 #: kernel -> the functions of this module that exercise it (name, arguments among ``q, v, a``, options), each
@@ -67,16 +69,60 @@ def self_test(kernel: str) -> list[str]:
 
 
 @dataclass(frozen=True, eq=False)
-class FrameTable:
-    """Every frame of one uncoupled chain for the kernels: ``fint`` ``(n_f, 2)`` (joint, reference point) and
-    ``fflt`` ``(n_f, 12)`` (``R_x`` row-major, ``p_x``); :mod:`.frame_kernels`."""
+class FrameSelection:
+    """The frames one call asks for, as the kernels take them: ``fint``, ``fflt`` their rows of the
+    :class:`FrameTable` and ``joints`` the joints that move them (the union of their supports, ascending: a
+    parent before its children), all read-only."""
 
     fint: np.ndarray
     fflt: np.ndarray
+    joints: np.ndarray
 
-    def rows(self, idx) -> tuple[np.ndarray, np.ndarray]:
-        """The table of the frames ``idx`` (C-contiguous copies)."""
-        return np.ascontiguousarray(self.fint[idx]), np.ascontiguousarray(self.fflt[idx])
+
+#: Selections of frames kept per chain (past this many, the kept ones are dropped and kept anew).
+SELECTIONS_KEPT = 64
+
+
+@dataclass(frozen=True, eq=False)
+class FrameTable:
+    """Every frame of one uncoupled chain for the kernels: ``fint`` ``(n_f, 2)`` (joint, reference point) and
+    ``fflt`` ``(n_f, 12)`` (``R_x`` row-major, ``p_x``); ``parents`` ``(n,)`` each joint's parent joint (``-1``: a
+    root); :mod:`.frame_kernels`."""
+
+    fint: np.ndarray
+    fflt: np.ndarray
+    parents: np.ndarray
+    kept: dict = field(default_factory=dict, repr=False)
+
+    def select(self, idx) -> FrameSelection:
+        """The :class:`FrameSelection` of the frames ``idx`` (indices; ``None``: every frame), kept for reuse."""
+        key = None if idx is None else tuple(int(i) for i in idx)
+        hit = self.kept.get(key)
+        if hit is not None:
+            return hit
+        rows = np.arange(self.fint.shape[0]) if key is None else np.array(key, dtype=np.int64)
+        moving = np.zeros(self.parents.shape[0], dtype=bool)
+        for j in self.fint[rows, 0]:
+            while j >= 0 and not moving[j]:
+                moving[j] = True
+                j = self.parents[j]
+        sel = FrameSelection(_frozen_copy(self.fint[rows]), _frozen_copy(self.fflt[rows]),
+                             _frozen_copy(np.flatnonzero(moving).astype(np.int64)))
+        if len(self.kept) >= SELECTIONS_KEPT:
+            self.kept.clear()                # start over (one atomic step: threads may call at once)
+        self.kept[key] = sel
+        return sel
+
+    @cached_property
+    def every_joint(self) -> np.ndarray:
+        """Every joint, ascending (the centroidal kernels' ``joints``)."""
+        return _frozen_copy(np.arange(self.parents.shape[0], dtype=np.int64))
+
+
+def _frozen_copy(a) -> np.ndarray:
+    a = np.array(a, order="C")
+    a.flags.writeable = False
+    return a
 
 
 @per_chain
@@ -92,9 +138,10 @@ def frame_table_of(chain) -> FrameTable:
         fint[f] = (joint_of[c] if c >= 0 else -1, fm.ref[f])
         fflt[f, :9] = fm.Rx[f].reshape(9)
         fflt[f, 9:] = fm.px[f]
-    for x in (fint, fflt):
+    parents = np.array(chain.parents, dtype=np.int64).reshape(chain.n_joints)
+    for x in (fint, fflt, parents):
         x.setflags(write=False)
-    return FrameTable(fint, fflt)
+    return FrameTable(fint, fflt, parents)
 
 
 def _frozen(a) -> np.ndarray:
@@ -122,12 +169,16 @@ def _run(chain, kernel: str, arrays, shape, extra, out, kshape=None) -> np.ndarr
 
 
 def _frames(chain, frame, what: int, arrays, tail, reference="LOCAL", kind=SPATIAL, out=None) -> np.ndarray:
-    idx, single = frame_indices(chain, frame)
-    fint, fflt = frame_table_of(chain).rows(idx)
-    shape = tail if single else (len(idx),) + tail
+    if frame is None:
+        sel = frame_table_of(chain).select(None)
+        shape = (sel.fint.shape[0],) + tail
+    else:
+        idx, single = frame_indices(chain, frame)
+        sel = frame_table_of(chain).select(idx)
+        shape = tail if single else (len(idx),) + tail
     return _run(chain, "frames_kernel", arrays, shape,
-                (fint, fflt, what, _WHERE[reference_of(reference).value], int(kind_of(kind).value == "classical")),
-                out)
+                (sel.fint, sel.fflt, sel.joints, what, _WHERE[reference_of(reference).value],
+                 int(kind_of(kind).value == "classical")), out)
 
 
 def _mapped(chain, function, q, *rest, axis=None, out=None, **options):
@@ -176,7 +227,8 @@ def frame_acceleration(chain, q, v, a, frame, reference=LOCAL, kind=SPATIAL, *, 
 
 
 def _centroidal(chain, what: int, arrays, shape, out=None) -> np.ndarray:
-    return _run(chain, "centroidal_kernel", arrays, shape, (what, table_of(chain).n_refs), out)
+    return _run(chain, "centroidal_kernel", arrays, shape,
+                (frame_table_of(chain).every_joint, what, table_of(chain).n_refs), out)
 
 
 def center_of_mass(chain, q, *, out=None) -> np.ndarray:
@@ -222,7 +274,8 @@ def centroidal_derivatives(chain, q, v, a, *, out=None):
         res = tuple(c.force(x, axis=-1) for x in centroidal_derivatives(c.uncoupled, c.q(q), c.v(v), c.v(a)))
     else:
         nv = chain.nv
-        full = _run(chain, "centroidal_derivatives_kernel", (q, v, a), (4, 6, nv), (table_of(chain).n_refs,), None)
+        full = _run(chain, "centroidal_derivatives_kernel", (q, v, a), (4, 6, nv),
+                    (frame_table_of(chain).every_joint, table_of(chain).n_refs), None)
         res = tuple(full[..., i, :, :] for i in range(4))
     if out is None:
         return res

@@ -42,10 +42,13 @@ SCREWS, MOMENTS, INERTIAS = 1, 2, 4
 
 
 @njit(**PASS)
-def motion(jint, sw, v, a, has_a, Vb, Ab):
-    """``V_j`` (eq. 27) and ``A_j = A_parent + sum_c ([V_j, s_c] v_c + s_c a_c)`` (eq. 39; ``a`` read if ``has_a``)."""
-    for j in range(jint.shape[0]):
+def motion(jint, sw, v, a, acc, Vb, Ab, joints):
+    """``V_j`` (eq. 27) and, as ``acc`` asks, ``A_j = A_parent + sum_c ([V_j, s_c] v_c + s_c a_c)`` (eq. 39; ``acc``
+    0: no ``A_j``, 1: at ``a = 0``, 2: ``a`` read) for the ``joints`` (ascending, each one's parent among them)."""
+    for j in joints:
         twist(jint, sw, v, j, Vb)
+        if acc == 0:
+            continue
         par = jint[j, PARENT]
         for k in range(6):
             Ab[j, k] = Ab[par, k] if par >= 0 else 0.0
@@ -53,7 +56,7 @@ def motion(jint, sw, v, a, has_a, Vb, Ab):
         for c in range(vi, vi + jint[j, NV]):
             d = bracket(Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5],
                         sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5])
-            ac = a[c] if has_a else 0.0
+            ac = a[c] if acc == 2 else 0.0
             for k in range(6):
                 Ab[j, k] += d[k] * v[c] + sw[c, k] * ac
 
@@ -103,17 +106,17 @@ def parts_of(what, centroidal):
 
 
 @njit(**PASS)
-def placements(jint, jflt, cols, q, fr, sw, bi, o, tmp, cs, parts):
+def placements(jint, jflt, cols, q, fr, sw, bi, o, tmp, cs, parts, joints):
     """Frames ``T_j``, and as ``parts`` asks (:func:`parts_of`) the screws ``s_c`` (eq. 26), the first moments or the
-    body inertias (eq. 32): :func:`._passes.kinematics` without the parts a quantity does not read.
+    body inertias (eq. 32), of the ``joints`` (ascending, each one's parent among them: every joint, or the
+    joints that move the frames asked for): :func:`._passes.kinematics` without what a quantity does not read.
 
     Every joint's ``(cos, sin)`` first, into ``cs`` ``(n, >= 2)``, then the frames: the sines and cosines do
     not depend on each other, and taken out of the chain of frames (each one waiting on its parent's) they
     overlap instead of adding their latency to it (a fifth of the pass on 32- and 101-joint trees)."""
-    n = jint.shape[0]
-    for j in range(n):
+    for j in joints:
         cs[j, 0], cs[j, 1] = joint_cos_sin(jint, jflt, q, j)
-    for j in range(n):
+    for j in joints:
         joint_frame_at(jint, jflt, q, j, fr, o, tmp, cs[j, 0], cs[j, 1])
         if parts & SCREWS:
             joint_screws(jint, jflt, cols, j, fr, sw)
@@ -124,16 +127,24 @@ def placements(jint, jflt, cols, q, fr, sw, bi, o, tmp, cs, parts):
 
 
 @njit(**PASS)
-def poses_state(fint, fflt, fr, o, tmp, out):
-    """Every frame's pose (16 numbers row-major each, frame after frame) of one state into ``out``."""
+def poses_state(fint, fflt, fr, o, out):
+    """Every frame's pose (16 numbers row-major each, frame after frame) of one state into ``out``: ``R_f = R_j R_x``,
+    ``p_f = p_j + R_j p_x`` plus the reference point (:func:`frame_pose`'s products, written straight out)."""
     for f in range(fint.shape[0]):
-        frame_pose(fint, fflt, f, fr, tmp)
-        r = fint[f, 1]
+        j, r = fint[f, 0], fint[f, 1]
         base = 16 * f
-        for a in range(3):
-            for b in range(3):
-                out[base + 4 * a + b] = tmp[3 * a + b]
-            out[base + 4 * a + 3] = tmp[9 + a] + (o[r, a] if r >= 0 else 0.0)
+        if j < 0:
+            for a in range(3):
+                for b in range(3):
+                    out[base + 4 * a + b] = fflt[f, 3 * a + b]
+                out[base + 4 * a + 3] = fflt[f, 9 + a] + (o[r, a] if r >= 0 else 0.0)
+        else:
+            for a in range(3):
+                r0, r1, r2 = fr[j, 3 * a], fr[j, 3 * a + 1], fr[j, 3 * a + 2]
+                for b in range(3):
+                    out[base + 4 * a + b] = r0 * fflt[f, b] + r1 * fflt[f, 3 + b] + r2 * fflt[f, 6 + b]
+                p = fr[j, 9 + a] + (r0 * fflt[f, 9] + r1 * fflt[f, 10] + r2 * fflt[f, 11])
+                out[base + 4 * a + 3] = p + (o[r, a] if r >= 0 else 0.0)
         out[base + 12], out[base + 13], out[base + 14], out[base + 15] = 0.0, 0.0, 0.0, 1.0
 
 
@@ -180,26 +191,28 @@ def frames_state(jint, lam, fint, fflt, what, reference, classical, fr, sw, Vb, 
 
 
 @njit(**KERNEL)
-def frames_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, fint, fflt, what, reference, kind, out):
+def frames_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, fint, fflt, joints, what, reference, kind, out):
     """Frame ``what`` (POSE, TWIST, JACOBIAN, JDOT_V, ACCELERATION) in ``reference`` for every frame of the table
     per state into ``out`` ``(B, n_f * size)``; ``kind`` 1: classical accelerations (``JDOT_V`` in
     ``LOCAL_WORLD_ALIGNED`` is the classical one at ``a = 0``, :mod:`phasescrew.engine.numpy.frames`).
 
-    One forward pass per state serves every frame asked for (the poses: the joint frames alone); the per-state
+    ``joints``: those that move the frames (their supports' union, ascending). One forward pass per state over
+    them serves every frame asked for (the poses: the joint frames alone); the per-state
     work runs in the passes (called, not inlined: numba's code for the same loops written out in the kernel's
     body, on views of the one workspace, runs 2-3 times slower)."""
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     classical = kind == 1 or (what == JDOT_V and reference == LOCAL_WORLD_ALIGNED)
     parts = parts_of(what, False)
+    acc = 0 if what == TWIST else 2 if what == ACCELERATION else 1
     lv, la = V.shape[0] - 1, A.shape[0] - 1         # one placeholder row where the mode does not read them
     for b in range(Q.shape[0]):
-        placements(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, K, parts)
+        placements(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, K, parts, joints)
         if what == POSE:
-            poses_state(fint, fflt, fr, o, tmp, out[b])
+            poses_state(fint, fflt, fr, o, out[b])
             continue
         if what != JACOBIAN:
-            motion(jint, sw, V[min(b, lv)], A[min(b, la)], what == ACCELERATION, Vb, Ab)
+            motion(jint, sw, V[min(b, lv)], A[min(b, la)], acc, Vb, Ab, joints)
         frames_state(jint, lam, fint, fflt, what, reference, classical, fr, sw, Vb, Ab, o, tmp, out[b])
 
 
@@ -240,14 +253,17 @@ def shift(D, j, n0, n1, n2, f0, f1, f2):
 
 
 @njit(**PASS)
-def centroidal_state(jint, jflt, cols, colj, q, v, a, what, nref, fr, sw, bi, bc, Vb, Ab, Fb, o, tmp, K, out):
+def centroidal_state(jint, jflt, cols, colj, q, v, a, what, nref, fr, sw, bi, bc, Vb, Ab, Fb, o, tmp, K, joints, out):
     """One state of :func:`centroidal_kernel` into ``out``, each quantity from the least it needs: the centre of
     mass from the joint frames and first moments alone; ``J_com`` from the composite first moments (its column
     ``c`` is the linear part of ``N^c_j s_c`` over ``m``, ``(m^c v_c - h^c x w_c) / m``); ``A_G`` from the
-    composite inertias (column ``c``: ``N^c_j s_c`` moved to the centre of mass); ``h_G`` and its rate from the
-    bodies' momenta ``N_j V_j`` and ``N_j A_j + {V_j, N_j V_j}``, summed at the centre of mass."""
+    composite inertias (column ``c``: ``N^c_j s_c`` moved to the centre of mass); ``h_G = A_G v`` from them too,
+    a joint at a time (``sum_j N^c_j (sum_{c of j} s_c v_c)`` moved to the centre of mass: the bodies' momenta
+    ``sum_j N_j V_j`` with ``V_j`` the sum of its ancestors' ``s_c v_c``, the sums swapped, so neither the twists
+    nor a product per column); its rate from the bodies' ``N_j A_j + {V_j, N_j V_j}``, summed at the centre of
+    mass."""
     n, nv = jint.shape[0], sw.shape[0]
-    placements(jint, jflt, cols, q, fr, sw, bi, o, tmp, K, parts_of(what, True))
+    placements(jint, jflt, cols, q, fr, sw, bi, o, tmp, K, parts_of(what, True), joints)
     c0, c1, c2, m = com_offsets(jint, jflt, bi, o, nref, Fb)
     if what == COM:
         out[0], out[1], out[2] = c0, c1, c2
@@ -278,34 +294,45 @@ def centroidal_state(jint, jflt, cols, colj, q, v, a, what, nref, fr, sw, bi, bc
             for k in range(6):
                 out[k * nv + c] = Z[k]
         return
-    motion(jint, sw, v, a, what == HG_DOT, Vb, Ab)
     for k in range(6):
         out[k] = 0.0
+    if what == HG:                                  # A_G v, joint by joint: N^c_j (sum_c s_c v_c), moved to c
+        composite(jint, bi, bc)
+        for j in range(n):
+            vi = jint[j, VI]
+            u0 = u1 = u2 = u3 = u4 = u5 = 0.0
+            for c in range(vi, vi + jint[j, NV]):
+                vc = v[c]
+                u0, u1, u2 = u0 + sw[c, 0] * vc, u1 + sw[c, 1] * vc, u2 + sw[c, 2] * vc
+                u3, u4, u5 = u3 + sw[c, 3] * vc, u4 + sw[c, 4] * vc, u5 + sw[c, 5] * vc
+            Y = apply_inertia(jflt[j, MC], bc, j, u0, u1, u2, u3, u4, u5)
+            Z = shift(Fb, j, Y[0], Y[1], Y[2], Y[3], Y[4], Y[5])
+            for k in range(6):
+                out[k] += Z[k]
+        return
+    motion(jint, sw, v, a, 2, Vb, Ab, joints)
     for j in range(n):
         mj = jflt[j, MASS]
         P = apply_inertia(mj, bi, j, Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5])
-        if what == HG_DOT:
-            NA = apply_inertia(mj, bi, j, Ab[j, 0], Ab[j, 1], Ab[j, 2], Ab[j, 3], Ab[j, 4], Ab[j, 5])
-            X = cobracket(Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5],
-                          P[0], P[1], P[2], P[3], P[4], P[5])
-            Z = shift(Fb, j, NA[0] + X[0], NA[1] + X[1], NA[2] + X[2], NA[3] + X[3], NA[4] + X[4], NA[5] + X[5])
-        else:
-            Z = shift(Fb, j, P[0], P[1], P[2], P[3], P[4], P[5])
+        NA = apply_inertia(mj, bi, j, Ab[j, 0], Ab[j, 1], Ab[j, 2], Ab[j, 3], Ab[j, 4], Ab[j, 5])
+        X = cobracket(Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5], P[0], P[1], P[2], P[3], P[4], P[5])
+        Z = shift(Fb, j, NA[0] + X[0], NA[1] + X[1], NA[2] + X[2], NA[3] + X[3], NA[4] + X[4], NA[5] + X[5])
         for k in range(6):
             out[k] += Z[k]
 
 
 @njit(**KERNEL)
-def centroidal_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, what, nref, out):
+def centroidal_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, joints, what, nref, out):
     """The centre of mass (COM, 3), its Jacobian (COM_JACOBIAN, ``3 x nv``), ``A_G`` (AG, ``6 x nv``), ``h_G`` (HG, 6)
-    or ``dh_G/dt`` (HG_DOT, 6; ``A`` read) per state into ``out`` ``(B, size)`` (:func:`centroidal_state`;
+    or ``dh_G/dt`` (HG_DOT, 6; ``A`` read) per state into ``out`` ``(B, size)`` (``joints``: every joint,
+    ascending; :func:`centroidal_state`;
     :mod:`phasescrew.engine.numpy.centroidal`)."""
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     lv, la = V.shape[0] - 1, A.shape[0] - 1         # one placeholder row where the mode does not read them
     for b in range(Q.shape[0]):
         centroidal_state(jint, jflt, cols, colj, Q[b], V[min(b, lv)], A[min(b, la)], what, nref, fr, sw,
-                         bi, bc, Vb, Ab, Fb, o, tmp, K, out[b])
+                         bi, bc, Vb, Ab, Fb, o, tmp, K, joints, out[b])
 
 
 @njit(**HELPER)
@@ -435,14 +462,14 @@ def centroidal_derivative_state(jint, jflt, colj, sw, bi, bc, Vb, Ab, Fb, v, a, 
 
 
 @njit(**KERNEL_ALLOC)
-def centroidal_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, nref, out):
+def centroidal_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, joints, nref, out):
     """``(dh_dq, dhdot_dq, dhdot_dv, dhdot_da)`` per state into ``out`` ``(B, 24 nv)`` (each ``6 x nv``, rows
     ``(angular; linear)``); the scratch of :func:`centroidal_derivative_state` allocated once per call."""
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(21 * n + 18 * nv)
     for b in range(Q.shape[0]):
-        placements(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, K, parts_of(AG, True))
+        placements(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, K, parts_of(AG, True), joints)
         composite(jint, bi, bc)
         centroidal_derivative_state(jint, jflt, colj, sw, bi, bc, Vb, Ab, Fb, V[b], A[b], nref, o, S, out[b])
 
