@@ -48,21 +48,23 @@ from __future__ import annotations
 
 import statistics
 import time
-import warnings
 
 import numpy as np
 
 from .. import engine
-from ..model.registry import load_robot
 from ..reference.metrics import draw_states
 from ..reference.pinocchio import PinocchioReference
 from .frame_pairs import frame_rows
+from .robots import load_bench_robot
 
 __all__ = ["ROBOT_BATCH", "BATCHED", "PER_STATE", "PER_STATE_STATES", "DERIVATIVES", "DERIVATIVE_STATES",
            "DERIVATIVE_LOOP_STATES", "bench_robot", "interleaved"]
 
-#: The robots of the benchmark and their batch (10^4 states; fewer for the large trees).
-ROBOT_BATCH = {"ur5": 10_000, "xarm7": 10_000, "solo12": 10_000, "talos_reduced": 2_000, "tiago_dual": 1_000}
+#: The robots of the benchmark and their batch (10^4 states; fewer for the large trees): example-robot-data's,
+#: then MJCF models with free and ball joints (:mod:`.robots`).
+ROBOT_BATCH = {"ur5": 10_000, "xarm7": 10_000, "solo12": 10_000, "talos_reduced": 2_000, "tiago_dual": 1_000,
+               "gymnasium/humanoid": 4_000, "dm_control/humanoid_CMU": 2_000,
+               "dm_control/model_with_ball_joints": 10_000, "random_mjcf/seed1": 2_000}
 BATCHED = {"inverse_dynamics": "rneaInParallel", "gravity_torque": "rneaInParallel(q, 0, 0)",
            "bias_force": "rneaInParallel(q, v, 0)", "forward_dynamics": "abaInParallel",
            "momentum_rate": "abaInParallel"}
@@ -191,9 +193,7 @@ def bench_robot(name: str, batch: int | None = None, repeat: int = 7, *, threads
                 seed: int = 0, progress=None) -> list[dict]:
     """Every pair of the module docstring for one robot: a list of rows (µs per state, ratios)."""
     say = progress or (lambda msg: None)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        chain = load_robot(name)
+    chain = load_bench_robot(name)
     batch = int(batch or ROBOT_BATCH.get(name, 1000))
     s = draw_states(chain, batch, seed)
     s["p"] = engine.momentum(chain, s["q"], s["v"], backend="numpy")

@@ -25,6 +25,7 @@ from ..reference.pinocchio import pinocchio_version
 from .fresh import latency, peak_memory
 from .pairs import BATCHED, DERIVATIVES, PER_STATE, ROBOT_BATCH, bench_robot
 from .report import render_markdown
+from .robots import from_mjcf, mjcf_available
 
 __all__ = ["DEFAULT_ROBOTS", "EXPONENT_TARGET", "machine_info", "growth", "run_bench"]
 
@@ -53,8 +54,13 @@ NOTES = (
     "center_of_mass, com_jacobian, centroidal_momentum_matrix, centroidal_momentum, centroidal_momentum_rate, "
     "centroidal_derivatives) are timed against Pinocchio's framesForwardKinematics, computeJointJacobians + "
     "getFrameJacobian, ..., ccrba, computeCentroidalDynamicsDerivatives once per state (phasescrew.bench.frame_pairs; "
-    "a leaf frame; frame_poses also into a reused out=), both sides over the same states (500, fewer on large robots: "
-    "about 20000 joint-states per timed call).",
+    "the deepest default frame, whose quantities ours compute from the joints that move it alone, so frame_jacobian is "
+    "also timed against computeFrameJacobian, which does the same; frame_poses and frame_jacobian also into reused "
+    "out= arrays), both sides "
+    "over the same states (500, fewer on large robots: about 20000 joint-states per timed call).",
+    "The MJCF robots (gymnasium/..., dm_control/...: the packages' files; random_mjcf/seed<k>: phasescrew's random "
+    "MJCF tree) are timed against Pinocchio's model built from the chain (phasescrew.bench.robots), and left out "
+    "of the growth fits.",
     "The numpy backend is one Python thread (its matrix products may use BLAS threads); the compiled backend "
     "splits the batch over Python threads running nogil kernels (PHASESCREW_NUM_THREADS).",
 )
@@ -89,12 +95,13 @@ def _fit(dofs, times) -> float | None:
 
 
 def growth(rows) -> list[dict]:
-    """Fitted exponents ``k`` in ``t ~ dof^k`` per backend, quantity and peer (1 thread, fresh outputs)."""
+    """Fitted exponents ``k`` in ``t ~ dof^k`` per backend, quantity and peer (1 thread, fresh outputs), over the
+    example-robot-data robots (the MJCF robots of :mod:`.robots` are timed, not fitted)."""
     out = []
     keys = sorted({(r["backend"], r["quantity"], r["peer"]) for r in rows if r["threads"] == 1})
     for backend, quantity, peer in keys:
         sel = [r for r in rows if (r["backend"], r["quantity"], r["peer"]) == (backend, quantity, peer)
-               and r["threads"] == 1 and not r["out_reused"]]
+               and r["threads"] == 1 and not r["out_reused"] and not from_mjcf(r["robot"])]
         dofs = [r["dof"] for r in sel]
         fit = {"backend": backend, "quantity": quantity, "peer": peer, "robots": len(sel),
                "ours": _fit(dofs, [r["ours_best_us"] for r in sel]),
@@ -124,6 +131,10 @@ def run_bench(robots=DEFAULT_ROBOTS, batch: int | None = None, repeat: int = 7, 
                            "derivative_peers": DERIVATIVES},
               "rows": [], "notes": list(NOTES)}
     for name in robots:
+        if not mjcf_available(name):
+            result["notes"].append(f"{name}: not timed, its package or file is not installed (the mjcf extra)")
+            say(result["notes"][-1])
+            continue
         result["rows"] += bench_robot(name, batch, repeat, threads=threads, backends=backends, progress=say)
     result["growth"] = growth(result["rows"]) if len({r["dof"] for r in result["rows"]}) > 1 else []
     result["memory"] = []
