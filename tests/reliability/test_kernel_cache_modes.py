@@ -61,12 +61,14 @@ def test_an_unusable_cache_path_is_a_setup_error_naming_it_not_a_failing_engine(
 
 
 def test_an_unusable_default_cache_path_is_a_setup_error_of_the_library_too(tmp_path):
-    """XDG_CACHE_HOME below a file: validate raises KernelCacheError (not a quantity's error)."""
+    """XDG_CACHE_HOME below a file: validate on the compiled backend raises KernelCacheError (not a quantity's
+    error). Under ``auto`` a run this small is served by the numpy engine and never opens the cache."""
     (tmp_path / "file").write_text("")
     code = ("import phasescrew as ps\n"
             "try:\n    ps.validate('paper_2dof', samples=2, quantities=['gravity_torque'])\n"
             "except ps.errors.KernelCacheError as exc:\n    print('setup error:', exc)\n")
-    env = {"XDG_CACHE_HOME": str(tmp_path / "file" / "below"), "PHASESCREW_CACHE_DIR": ""}
+    env = {"XDG_CACHE_HOME": str(tmp_path / "file" / "below"), "PHASESCREW_CACHE_DIR": "",
+           "PHASESCREW_BACKEND": "compiled"}
     run = _python(code, env, timeout=300)
     assert run.stdout.startswith("setup error:"), run.stderr[-2000:]
     assert str(tmp_path / "file") in run.stdout
