@@ -98,3 +98,27 @@ def test_the_diagnosis_explains_float32_forward_dynamics_by_precision_and_not_th
     assert declared.top("forward_dynamics") is None       # it passes at its precision: nothing to diagnose
     d = ps.diagnose(solo, _Fault, samples=SAMPLES, quantities=("mass_matrix", "forward_dynamics"), time_budget=20)
     assert not any(e["hypothesis"] == "precision" and e["explains"] for e in d["forward_dynamics"])
+
+
+class _NoisyUndeclared:
+    """No ``DTYPE`` (so the diagnosis tries float32), its forward dynamics Pinocchio's plus a seeded error of 0.3 of
+    the scale: on the twin-axes arm (cond(M) ~ 1e9) float32's solve band exceeds the values' scale."""
+
+    mass_matrix = staticmethod(_Float32.mass_matrix)
+
+    @staticmethod
+    def forward_dynamics(chain, q, v, tau):
+        fd = PinocchioReference(chain).evaluate(q, v, tau=tau, quantities=("forward_dynamics",))["forward_dynamics"]
+        noise = np.random.default_rng(11).uniform(-1.0, 1.0, fd.shape)
+        return fd + 0.3 * np.max(np.abs(fd)) * noise
+
+
+def test_a_band_of_the_whole_scale_explains_nothing_and_the_report_does_not_call_it_rounding():
+    from precision_cases import twin_axes
+    report = ps.validate(twin_axes(), implementation=_NoisyUndeclared, samples=SAMPLES,
+                         quantities=["mass_matrix", "forward_dynamics"])
+    fd = report.quantities["forward_dynamics"]
+    assert fd.status.value == "failed"
+    explaining = [d for d in fd.diagnosis if d["explains"]]
+    assert not any(d["hypothesis"] == "precision" for d in explaining), explaining
+    assert "rounding level" not in (fd.diagnosis[0]["evidence"] if fd.diagnosis else "")

@@ -329,7 +329,10 @@ def evaluate(ctx: SearchContext, cand: Candidate) -> Evaluated | str:
         if n in ctx.extended and not free_added:
             return False                 # returned for nv + 6 coordinates: only a free base added reconciles it
         near = within.get(n, False) if n in ctx.state_bands else r <= band[n]
-        return r <= ctx.tolerance or (single and not blocked and FLOAT32_FLOOR <= r and near
+        # A band of the whole scale or more (a solve at a state where M's conditioning leaves that dtype no
+        # correct digit) admits any value: rounding is then no explanation of anything, only of what is known.
+        informative = band[n] < 1.0
+        return r <= ctx.tolerance or (single and not blocked and FLOAT32_FLOOR <= r and near and informative
                                       and ctx.patterns.get(n) not in STRUCTURED)
     reconciled = tuple(n for n in ctx.failing if agrees(n, res[n]))
     if not reconciled or not ctx.passing:

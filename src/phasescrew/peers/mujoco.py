@@ -81,6 +81,8 @@ from .mujoco_mjcf import MjcfState
 
 PEER = "mujoco"
 PACKAGE = "mujoco"
+#: MuJoCo computes in double precision (``mjtNum`` is ``double``): its users get float64 values.
+DTYPE = "float64"
 batched = True
 #: The robot files the adapter reads: URDF (MuJoCo's URDF compiler) and MJCF (natively, :mod:`.mujoco_mjcf`).
 formats = ("urdf", "mjcf")
