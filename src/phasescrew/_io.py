@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["encode_text", "TEXT_ERRORS", "atomic_write_text", "atomic_write_bytes", "atomic_savefig", "palette_png", "write_set",
+__all__ = ["report_json", "encode_text", "TEXT_ERRORS", "atomic_write_text", "atomic_write_bytes", "atomic_savefig", "palette_png", "write_set",
            "recover", "signals_deferred", "jsonable", "file_stem",
            "read_capped", "capped_lines", "folder_lock", "FolderBusy", "MAX_CAPTURED_BYTES", "MAX_CAPTURED_LINE"]
 
@@ -416,3 +416,22 @@ def file_stem(name: str) -> str:
     """A file-safe stem for a robot name: ``/`` becomes ``__``, other unsafe characters ``_``."""
     name = name.replace("/", "__").replace("\\", "__")
     return "".join(c if c.isalnum() or c in "-_." else "_" for c in name).lstrip(".") or "robot"
+
+
+def report_json(doc: dict, **kwargs) -> str:
+    """A committed report's JSON text: one top-level key per line, a list's items one per line, each value compact.
+
+    About a quarter smaller than ``indent=1`` on the paper's and the bench's reports (their ``.md`` beside them is
+    the view for people), and a regenerated report still diffs item by item (an equation of a robot, a bench
+    row). ``kwargs`` go to :func:`json.dumps` (``allow_nan=False``).
+    """
+    def one(value) -> str:
+        return json.dumps(value, separators=(",", ":"), **kwargs)
+    lines = []
+    for key, value in doc.items():
+        if isinstance(value, list) and value:
+            body = "[\n" + ",\n".join("  " + one(x) for x in value) + "\n ]"
+        else:
+            body = one(value)
+        lines.append(f" {one(key)}: {body}")
+    return "{\n" + ",\n".join(lines) + "\n}\n"

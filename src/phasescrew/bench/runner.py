@@ -10,7 +10,6 @@ processes (:mod:`.fresh`), and writes ``bench.json`` (schema
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import platform
@@ -20,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import engine, schemas
-from .._io import write_set
+from .._io import report_json, write_set
 from ..reference.pinocchio import pinocchio_version
 from .fresh import jobs_throughput, latency, peak_memory, validate_cold
 from .pairs import BATCHED, DERIVATIVES, PER_STATE, ROBOT_BATCH, bench_robot
@@ -158,5 +157,5 @@ def run_bench(robots=DEFAULT_ROBOTS, batch: int | None = None, repeat: int = 7, 
         result["jobs"] = jobs_throughput(jobs[0], int(jobs[1]))
     result["load_average_end"] = list(os.getloadavg()) if hasattr(os, "getloadavg") else None
     out = Path(out_dir)
-    write_set({out / "bench.json": json.dumps(result, indent=1) + "\n", out / "bench.md": render_markdown(result)})
+    write_set({out / "bench.json": report_json(result), out / "bench.md": render_markdown(result)})
     return result

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import schemas
-from .._io import jsonable, write_set
+from .._io import jsonable, report_json, write_set
 from .._text import sci
 from .._version import __version__
 from ..reference.pinocchio import pinocchio_version
@@ -347,6 +347,6 @@ def write_report(out_dir, **kwargs) -> dict:
     """:func:`build_report`, then write ``paper.json`` and ``paper.md`` into ``out_dir`` (as one set)."""
     out_dir = Path(out_dir)
     report = build_report(out_dir, **kwargs)
-    write_set({out_dir / "paper.json": json.dumps(report, indent=1, allow_nan=False) + "\n",
+    write_set({out_dir / "paper.json": report_json(report, allow_nan=False),
                out_dir / "paper.md": render_markdown(report)})
     return report
