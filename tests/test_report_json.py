@@ -36,5 +36,5 @@ def test_each_item_of_a_top_level_list_is_one_line():
 
 
 def test_a_nan_is_refused_where_the_report_forbids_it():
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="not JSON compliant"):
         report_json({"x": [math.nan]}, allow_nan=False)
