@@ -111,32 +111,32 @@ def acceleration_in_reference(reference: str, kind: str, H, J_a, d_a, v, a) -> n
     return A
 
 
-def frame_functions(nq: Callable, nv: Callable, pose: Callable, jacobian: Callable, drift: Callable | None = None,
+def frame_functions(pose: Callable, jacobian: Callable, drift: Callable | None = None,
                     velocity: Callable | None = None) -> dict:
     """The protocol's frame functions from a peer's per-state primitives (``state`` is the adapter's):
 
     ``pose(state, q, frame) -> H (4, 4)``; ``jacobian(state, q, frame) -> (H, J_a)`` (``(6, nv)``, our columns);
     ``drift(state, q, v, frame) -> (H, J_a, d_a)``; ``velocity(state, q, v, frame) -> (H, V_a)``, the peer's own
-    twist call. ``nq(state)``, ``nv(state)``: the sizes of our ``q`` and ``v``.
+    twist call. Our ``q`` and ``v`` are checked against the sizes of the state's chain (``state.chain.nq``, ``nv``).
     """
     def frame_poses(state, q, frames=None):
-        q = as_states(q, nq(state))
+        q = as_states(q, state.chain.nq)
         names = list(frames) if frames is not None else list(state.chain.frame_names)
         return stack_states(lambda qb: np.stack([pose(state, qb, f) for f in names]), q, shape=(len(names), 4, 4))
 
     def frame_jacobian(state, q, frame, reference="LOCAL"):
-        ref, q = reference_name(reference), as_states(q, nq(state))
-        return stack_states(lambda qb: in_reference(ref, *jacobian(state, qb, frame)), q, shape=(6, nv(state)))
+        ref, q = reference_name(reference), as_states(q, state.chain.nq)
+        return stack_states(lambda qb: in_reference(ref, *jacobian(state, qb, frame)), q, shape=(6, state.chain.nv))
 
     out = {"frame_poses": frame_poses, "frame_jacobian": frame_jacobian}
     if velocity is not None:
         def frame_velocity(state, q, v, frame, reference="LOCAL"):
-            ref, q, v = reference_name(reference), as_states(q, nq(state)), as_states(v, nv(state), "v")
+            ref, q, v = reference_name(reference), as_states(q, state.chain.nq), as_states(v, state.chain.nv, "v")
             return stack_states(lambda qb, vb: in_reference(ref, *velocity(state, qb, vb, frame)), q, v, shape=(6,))
         out["frame_velocity"] = frame_velocity
     if drift is not None:
         def frame_jacobian_dot_v(state, q, v, frame, reference="LOCAL"):
-            ref, q, v = reference_name(reference), as_states(q, nq(state)), as_states(v, nv(state), "v")
+            ref, q, v = reference_name(reference), as_states(q, state.chain.nq), as_states(v, state.chain.nv, "v")
 
             def one(qb, vb):
                 H, J, d = drift(state, qb, vb, frame)
@@ -144,8 +144,8 @@ def frame_functions(nq: Callable, nv: Callable, pose: Callable, jacobian: Callab
             return stack_states(one, q, v, shape=(6,))
 
         def frame_acceleration(state, q, v, a, frame, reference="LOCAL", kind="spatial"):
-            ref, q, v, a = (reference_name(reference), as_states(q, nq(state)), as_states(v, nv(state), "v"),
-                            as_states(a, nv(state), "a"))
+            ref, q, v, a = (reference_name(reference), as_states(q, state.chain.nq), as_states(v, state.chain.nv, "v"),
+                            as_states(a, state.chain.nv, "a"))
             kind = str(getattr(kind, "value", kind)).lower()
 
             def one(qb, vb, ab):

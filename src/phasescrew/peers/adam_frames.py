@@ -76,7 +76,7 @@ def _drift(state, qb, vb, name):
     return F, J, drift_to_world_aligned(_native(state), F, J @ vb, d)
 
 
-_F = frame_functions(lambda s: s.chain.nq, lambda s: s.chain.nv, _pose, _jacobian, _drift)
+_F = frame_functions(_pose, _jacobian, _drift)
 frame_poses = _F["frame_poses"]
 frame_jacobian = _F["frame_jacobian"]
 frame_jacobian_dot_v = _F["frame_jacobian_dot_v"]

@@ -104,7 +104,7 @@ def _velocity(state, qb, vb, name):
     return np.array(data.oMf[f].homogeneous), np.concatenate([np.array(V.angular), np.array(V.linear)])
 
 
-_F = frame_functions(lambda s: s.chain.nq, lambda s: s.chain.nv, _pose, _jacobian, _drift, _velocity)
+_F = frame_functions(_pose, _jacobian, _drift, _velocity)
 frame_poses = _F["frame_poses"]
 frame_jacobian = _F["frame_jacobian"]
 frame_velocity = _F["frame_velocity"]

@@ -80,6 +80,6 @@ def _jacobian(state, qb, name):
     return H, np.vstack([np.asarray(ang), np.asarray(lin)])[:, state.v_index]
 
 
-_F = frame_functions(lambda s: s.chain.nq, lambda s: s.chain.nv, _pose, _jacobian)
+_F = frame_functions(_pose, _jacobian)
 frame_poses = _F["frame_poses"]
 frame_jacobian = _F["frame_jacobian"]
