@@ -24,7 +24,7 @@ from .._text import quoted
 
 import numpy as np
 
-__all__ = ["Candidate", "combine", "negative_axis", "free_kept", "link_focus", "moving_links"]
+__all__ = ["Candidate", "combine", "negative_axis", "free_kept", "link_focus", "moving_links", "subtree_matters"]
 
 
 @dataclass(frozen=True)
@@ -98,3 +98,19 @@ def moving_links(layout, with_mass: bool = True):
     for name, link in layout.model.links.items():
         if layout.moving(name) and link.has_inertial and (link.mass > 0 or not with_mass):
             yield name, link
+
+
+def subtree_matters(layout, joint) -> bool:
+    """A joint whose subtree holds mass or a moving joint (changing its origin changes the dynamics)."""
+    stack = [joint.child]
+    children = layout.model.children()
+    while stack:
+        link = stack.pop()
+        ln = layout.model.links[link]
+        if ln.has_inertial and ln.mass > 0:
+            return True
+        for j in children[link]:
+            if j.type != "fixed":
+                return True
+            stack.append(j.child)
+    return False

@@ -37,7 +37,7 @@ import numpy as np
 from ..model.frames import rpy_matrix
 from . import variants as vr
 from .._text import quoted
-from .candidate import Candidate, link_focus, moving_links
+from .candidate import Candidate, link_focus, moving_links, subtree_matters
 from .importer_transforms import CoordinateScale, CoriolisScale, Frozen, SameProduct
 from .predict import coordinate_joints, dof_axes, single_joints
 
@@ -53,24 +53,10 @@ def _focus(ctx, name: str) -> int:
     return 0 if name in ctx.deviating or not ctx.deviating else 1
 
 
-def _matters(layout, joint) -> bool:
-    stack, children = [joint.child], layout.model.children()
-    while stack:
-        link = stack.pop()
-        ln = layout.model.links[link]
-        if ln.has_inertial and ln.mass > 0:
-            return True
-        for j in children[link]:
-            if j.type != "fixed":
-                return True
-            stack.append(j.child)
-    return False
-
-
 def joint_rpy_ignored(chain, layout, ctx):
     edits, names = [], []
     for name, joint in layout.model.joints.items():
-        if not any(joint.rpy) or not _matters(layout, joint):
+        if not any(joint.rpy) or not subtree_matters(layout, joint):
             continue
         e = vr.set_joint_rpy(name, (0.0, 0.0, 0.0))
         edits.append(e)
@@ -250,7 +236,7 @@ def joint_frozen(chain, layout, ctx):
 
 def joint_type(chain, layout, ctx):
     for name, joint in layout.model.joints.items():
-        if joint.type not in ("revolute", "continuous", "prismatic") or not _matters(layout, joint):
+        if joint.type not in ("revolute", "continuous", "prismatic") or not subtree_matters(layout, joint):
             continue
         other = "prismatic" if joint.type != "prismatic" else "revolute"
         yield Candidate("joint_type", (name,), f"{joint.type} joint `{name}` is read as {other}",

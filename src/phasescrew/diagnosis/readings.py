@@ -34,7 +34,7 @@ import numpy as np
 from ..model.frames import rpy_matrix
 from . import variants as vr
 from .._text import quoted
-from .candidate import Candidate, free_kept, link_focus, moving_links, negative_axis
+from .candidate import Candidate, free_kept, link_focus, moving_links, negative_axis, subtree_matters
 from .predict import Armature, Coordinates, EnergyOffset, free_coordinates, single_joints
 
 __all__ = ["axis_sign", "inertial_rotation", "fused_inertia", "inertia_frame", "missing_inertial", "fixed_bodies", "joint_origin",
@@ -241,8 +241,8 @@ def _siblings_hung(chain, layout, ctx):
     every = []
     for link in model.links:
         kids = [j for j in model.children()[link] if j.type == "fixed"]
-        pairs = [(a, b) for a, b in zip(kids, kids[1:]) if _matters(layout, b)]    # a massless leaf moved: no effect
-        if not pairs or not (layout.moving(link) or any(_matters(layout, b) for _, b in pairs)):
+        pairs = [(a, b) for a, b in zip(kids, kids[1:]) if subtree_matters(layout, b)]    # a massless leaf moved: no effect
+        if not pairs or not (layout.moving(link) or any(subtree_matters(layout, b) for _, b in pairs)):
             continue
         if layout.moving(link):
             every.append(pairs)
@@ -276,7 +276,7 @@ def _siblings_hung(chain, layout, ctx):
 def _segment_twice(chain, layout, ctx):
     """A fixed joint and its child link counted twice (the segment repeated after itself)."""
     for name, joint in layout.model.joints.items():
-        if joint.type != "fixed" or not _matters(layout, joint) or not (layout.moving(joint.child)
+        if joint.type != "fixed" or not subtree_matters(layout, joint) or not (layout.moving(joint.child)
                                                                         or _has_moving_below(layout, joint.child)):
             continue
         same = name == joint.child
@@ -336,22 +336,6 @@ def _offset_dropped_for_inertia(chain, layout, ctx):
                         keys=frozenset({("link", joint.child)}), priority=link_focus(layout, ctx, joint.child))
 
 
-def _matters(layout, joint) -> bool:
-    """A joint whose subtree holds mass or a moving joint (changing its origin changes the dynamics)."""
-    stack = [joint.child]
-    children = layout.model.children()
-    while stack:
-        link = stack.pop()
-        ln = layout.model.links[link]
-        if ln.has_inertial and ln.mass > 0:
-            return True
-        for j in children[link]:
-            if j.type != "fixed":
-                return True
-            stack.append(j.child)
-    return False
-
-
 def _has_moving_below(layout, link: str) -> bool:
     stack = [link]
     children = layout.model.children()
@@ -370,7 +354,7 @@ def joint_origin(chain, layout, ctx):
     for words, fn in readings:
         edits, names = [], []
         for name, joint in layout.model.joints.items():
-            if not any(joint.rpy) or not _matters(layout, joint):
+            if not any(joint.rpy) or not subtree_matters(layout, joint):
                 continue
             R = fn(joint.rpy)
             if np.allclose(R, rpy_matrix(joint.rpy), rtol=0, atol=1e-12):
