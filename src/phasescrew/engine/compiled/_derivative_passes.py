@@ -25,13 +25,13 @@ __all__ = ["deriv_size", "deriv_work", "derivative_state", "gravity_derivative_s
 @njit(**HELPER)
 def deriv_size(n, nv):
     """Doubles of the derivative scratch for ``n`` joints and ``nv`` columns."""
-    return 12 * n + 42 * nv + 72 + nv * nv + nv
+    return 12 * n + 42 * nv + 72 + 4 * nv * nv + nv
 
 
 @njit(**HELPER)
 def deriv_work(S, n, nv):
     """The views ``Dc (n, 12), Y, Z, E, R, T, WQ, WV (nv, 6), N6, A6 (36,)`` of the scratch ``S`` (followed by an
-    ``(nv, nv)`` and an ``(nv,)`` block, :func:`deriv_extra`)."""
+    ``(nv, nv)``, an ``(nv,)`` and an ``(nv, 3 nv)`` block, :func:`deriv_extra`)."""
     Dc = S[0:12 * n].reshape((n, 12))
     s = 12 * n
     k = 6 * nv
@@ -48,9 +48,10 @@ def deriv_work(S, n, nv):
 
 @njit(**HELPER)
 def deriv_extra(S, n, nv):
-    """The ``(nv, nv)`` and ``(nv,)`` blocks after :func:`deriv_work`'s views."""
+    """The ``(nv, nv)``, ``(nv,)`` and ``(nv, 3 nv)`` blocks after :func:`deriv_work`'s views."""
     s = 12 * n + 42 * nv + 72
-    return S[s:s + nv * nv].reshape((nv, nv)), S[s + nv * nv:s + nv * nv + nv]
+    e = s + nv * nv + nv
+    return S[s:s + nv * nv].reshape((nv, nv)), S[s + nv * nv:e], S[e:e + 3 * nv * nv].reshape((nv, 3 * nv))
 
 
 @njit(**HELPER)
@@ -87,10 +88,12 @@ def _d_apply(Dc, j, x0, x1, x2):
 
 
 @njit(**PASS)
-def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v, a, S, dq, dv):
-    """``dtau/dq`` and ``dtau/dv`` (eq. 41 differentiated) of one state on computed kinematics into ``dq, dv``.
+def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v, a, S, dq, oq, dv, ov):
+    """``dtau/dq`` and ``dtau/dv`` (eq. 41 differentiated) of one state on computed kinematics into the blocks
+    ``dq[:, oq:oq + nv]`` and ``dv[:, ov:ov + nv]`` (two matrices, or two blocks of one: the solve of
+    :func:`.derivative_kernels.solve_block` runs over whole rows of ``[dq | dv | 1]``).
 
-    Only the entries of related columns are written (``dq, dv`` must hold zeros elsewhere). Each joint's
+    Only the entries of related columns are written (the blocks must hold zeros elsewhere). Each joint's
     inertia, composite inertia and ``D^c`` are read once into locals (every store into the per-column arrays
     could alias them for the compiler, which would otherwise reload them per use); the arithmetic is that of
     the module docstring, in the order written there.
@@ -231,13 +234,13 @@ def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v
             vj = jint[J, VI]
             for k in range(vj, vj + jint[J, NV]):
                 k0, k1, k2, k3, k4, k5 = sw[k, 0], sw[k, 1], sw[k, 2], sw[k, 3], sw[k, 4], sw[k, 5]
-                dq[i, k] = -((r0 * Y[k, 0] + r1 * Y[k, 1] + r2 * Y[k, 2] + r3 * Y[k, 3] + r4 * Y[k, 4]
-                              + r5 * Y[k, 5]) + (t0 * Z[k, 0] + t1 * Z[k, 1] + t2 * Z[k, 2]))
-                dv[i, k] = ((r0 * E[k, 0] + r1 * E[k, 1] + r2 * E[k, 2] + r3 * E[k, 3] + r4 * E[k, 4]
-                             + r5 * E[k, 5]) + (t0 * k0 + t1 * k1 + t2 * k2))
+                dq[i, oq + k] = -((r0 * Y[k, 0] + r1 * Y[k, 1] + r2 * Y[k, 2] + r3 * Y[k, 3] + r4 * Y[k, 4]
+                                  + r5 * Y[k, 5]) + (t0 * Z[k, 0] + t1 * Z[k, 1] + t2 * Z[k, 2]))
+                dv[i, ov + k] = ((r0 * E[k, 0] + r1 * E[k, 1] + r2 * E[k, 2] + r3 * E[k, 3] + r4 * E[k, 4]
+                                 + r5 * E[k, 5]) + (t0 * k0 + t1 * k1 + t2 * k2))
                 if J != ji:
-                    dq[k, i] = -(k0 * q0 + k1 * q1 + k2 * q2 + k3 * q3 + k4 * q4 + k5 * q5)
-                    dv[k, i] = k0 * w0 + k1 * w1 + k2 * w2 + k3 * w3 + k4 * w4 + k5 * w5
+                    dq[k, oq + i] = -(k0 * q0 + k1 * q1 + k2 * q2 + k3 * q3 + k4 * q4 + k5 * q5)
+                    dv[k, ov + i] = k0 * w0 + k1 * w1 + k2 * w2 + k3 * w3 + k4 * w4 + k5 * w5
             J = jint[J, PARENT]
 
 

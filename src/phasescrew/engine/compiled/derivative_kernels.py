@@ -17,7 +17,7 @@ from ._derivative_passes import deriv_extra, deriv_size, derivative_state, gravi
 from ._passes import composite, kinematics, mass_lower, rnea_pass
 from ._state import PASS, flag, ltdl, ltdl_solve, work
 
-__all__ = ["KERNELS", "ZERO_NONE", "ZERO_DENSE", "ZERO_SPARSE", "related_lists", "solve_fd", "rnea_derivatives_kernel", "aba_derivatives_kernel", "gravity_derivative_kernel",
+__all__ = ["KERNELS", "ZERO_NONE", "ZERO_DENSE", "ZERO_SPARSE", "related_lists", "solve_fd", "solve_block", "rnea_derivatives_kernel", "aba_derivatives_kernel", "gravity_derivative_kernel",
            "momentum_derivatives_kernel", "mass_derivative_kernel"]
 
 #: Options of the derivative kernels: those of :mod:`._kernels` but with reference counting (one allocation).
@@ -33,6 +33,7 @@ ZERO_NONE, ZERO_DENSE, ZERO_SPARSE = 0, 1, 2
 def related_lists(lam, ptr, idx):
     """The columns related to each column (itself, its ancestors and its descendants in the column tree
     ``lam``), ``idx[ptr[c]:ptr[c + 1]]``; ``ptr`` ``(nv + 1,)``, ``idx`` at least ``sum |related|`` long.
+    Returns whether every pair of columns is related (a chain).
 
     A matrix whose row ``k`` is non-zero on ``related(k)`` only (``dtau/dq``, ``dtau/dv``, the identity) keeps
     that pattern through the bottom-up half of the LTDL solve (:func:`solve_fd`): a row only receives rows of
@@ -63,6 +64,7 @@ def related_lists(lam, ptr, idx):
     for c in range(nv, 0, -1):                 # ptr[c] now ends column c: shift back
         ptr[c] = ptr[c - 1]
     ptr[0] = 0
+    return ptr[nv] == nv * nv
 
 
 @njit(**PASS)
@@ -123,6 +125,48 @@ def solve_fd(M, lam, ptr, idx, X, Y, Mi):
             i = lam[i]
 
 
+@njit(**PASS)
+def solve_block(M, lam, Z):
+    """In place ``Z <- (L^T D L)^-1 Z`` for ``Z = [X | Y | I]`` ``(nv, 3 nv)`` of a chain, with the factors of
+    :func:`._state.ltdl` and ``-D^-1`` on ``X`` and ``Y`` (a sign flip is exact: no pass negates the results).
+
+    The three right-hand sides side by side make rows of ``3 nv`` contiguous entries, one vectorised loop
+    per row operation (three loops of ``nv`` vectorise poorly for a small ``nv``: 0.45 against 0.34 µs per
+    state on xarm7). The operations per entry are those of :func:`solve_fd` on a chain.
+    """
+    nv = M.shape[0]
+    w = 3 * nv
+    for k in range(nv - 1, -1, -1):            # L^T y = x
+        i = lam[k]
+        while i >= 0:
+            f = M[k, i]
+            for c in range(w):
+                Z[i, c] -= f * Z[k, c]
+            i = lam[i]
+    for k in range(nv):                        # z = D^-1 y (-D^-1 on X and Y)
+        r = 1.0 / M[k, k]
+        nr = -r
+        for c in range(2 * nv):
+            Z[k, c] *= nr
+        for c in range(2 * nv, w):
+            Z[k, c] *= r
+    for k in range(nv):                        # L x = z
+        i = lam[k]
+        while i >= 0:
+            f = M[k, i]
+            for c in range(w):
+                Z[k, c] -= f * Z[i, c]
+            i = lam[i]
+
+
+@njit(**PASS)
+def _copy_out(Z, oz, X):
+    """``X <- Z[:, oz:oz + nv]``."""
+    for r in range(X.shape[0]):
+        for c in range(X.shape[1]):
+            X[r, c] = Z[r, oz + c]
+
+
 @njit(**KERNEL)
 def rnea_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, DV, use_grav, zero, DQ):
     """``dtau/dq`` into ``DQ`` and ``dtau/dv`` into ``DV`` (``(B, nv, nv)``; eq. 41 differentiated) per state;
@@ -131,7 +175,7 @@ def rnea_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, DV, u
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
-    T2, vb = deriv_extra(S, n, nv)
+    T2, vb, Z = deriv_extra(S, n, nv)
     for b in range(Q.shape[0]):
         if zero == ZERO_SPARSE:
             DQ[b, :, :] = 0.0
@@ -141,43 +185,66 @@ def rnea_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, DV, u
             x[c] = A[b, c]
         kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         composite(jint, bi, bc)
-        derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, vb, x, S, DQ[b], DV[b])
+        derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, vb, x, S, DQ[b], 0, DV[b], 0)
+
+
+@njit(**PASS)
+def _forward_dynamics(jint, jflt, cols, colj, lam, grav, q, v, tau, fr, sw, bi, bc, Vb, Ab, Fb, M, x, o, tmp):
+    """``a = M^-1 (tau - h)`` into ``x`` by the RNEA bias and LTDL (``M`` left factorised, ``bc`` the composites)."""
+    nv = cols.shape[0]
+    kinematics(jint, jflt, cols, q, fr, sw, bi, o, tmp, flag(True, q))
+    composite(jint, bi, bc)
+    mass_lower(jflt, colj, lam, sw, bc, M)
+    rnea_pass(jint, jflt, grav, sw, bi, v, v, flag(False, q), Vb, Ab, Fb, x)
+    for c in range(nv):
+        x[c] = tau[c] - x[c]
+    ltdl(M, lam)
+    ltdl_solve(M, lam, x)
 
 
 @njit(**KERNEL)
 def aba_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, DV, MI, zero, DQ):
-    """``dFD/dq, dFD/dv, M^-1`` per state into ``DQ, DV, MI`` ``(B, nv, nv)``: ``a = M^-1 (tau - h)`` by the RNEA
-    bias and LTDL, the RNEA derivatives at ``a``, then ``-M^-1`` times them and ``M^-1`` by one tree-sparse solve
-    (:func:`solve_fd`). ``zero``: :data:`ZERO_NONE` (the outputs hold zeros), :data:`ZERO_DENSE` (``MI`` is
-    zeroed first), :data:`ZERO_SPARSE` (all three are)."""
+    """``dFD/dq, dFD/dv, M^-1`` per state into ``DQ, DV, MI`` ``(B, nv, nv)``: ``a = M^-1 (tau - h)``
+    (:func:`_forward_dynamics`), the RNEA derivatives at ``a``, then ``-M^-1`` times them and ``M^-1`` by one
+    solve. A chain (every pair of columns related) solves ``[dq | dv | 1]`` side by side in a scratch
+    (:func:`solve_block`) and copies it out whole (``zero`` unread); a tree writes into the outputs and solves
+    them tree-sparse (:func:`solve_fd`), ``zero``: :data:`ZERO_NONE` (the outputs hold zeros),
+    :data:`ZERO_DENSE` (``MI`` is zeroed first), :data:`ZERO_SPARSE` (all three are)."""
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
-    T2, vb = deriv_extra(S, n, nv)
+    T2, vb, Z = deriv_extra(S, n, nv)
     ptr = np.empty(nv + 1, dtype=np.int64)
     idx = np.empty(nv * nv, dtype=np.int64)
-    related_lists(lam, ptr, idx)
+    chain = related_lists(lam, ptr, idx)
     for b in range(Q.shape[0]):
         Mi = MI[b]
-        if zero == ZERO_SPARSE:
-            DQ[b, :, :] = 0.0
-            DV[b, :, :] = 0.0
-        if zero != ZERO_NONE:
-            Mi[:, :] = 0.0
-        for r in range(nv):
-            Mi[r, r] = 1.0
-        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
-        composite(jint, bi, bc)
-        mass_lower(jflt, colj, lam, sw, bc, M)
-        rnea_pass(jint, jflt, grav, sw, bi, V[b], V[b], flag(False, Q), Vb, Ab, Fb, x)
-        for c in range(nv):
-            x[c] = T[b, c] - x[c]
-        ltdl(M, lam)
-        ltdl_solve(M, lam, x)                      # a = FD(q, v, tau); bc still holds the composites
+        if chain:
+            Z[:, 2 * nv:] = 0.0
+            for r in range(nv):
+                Z[r, 2 * nv + r] = 1.0
+        else:
+            if zero == ZERO_SPARSE:
+                DQ[b, :, :] = 0.0
+                DV[b, :, :] = 0.0
+            if zero != ZERO_NONE:
+                Mi[:, :] = 0.0
+            for r in range(nv):
+                Mi[r, r] = 1.0
+        _forward_dynamics(jint, jflt, cols, colj, lam, grav, Q[b], V[b], T[b], fr, sw, bi, bc, Vb, Ab, Fb, M, x,
+                          o, tmp)
         for c in range(nv):
             vb[c] = V[b, c]
-        derivative_state(jint, jflt, colj, grav, flag(True, Q), sw, bi, bc, Vb, Ab, Fb, vb, x, S, DQ[b], DV[b])
-        solve_fd(M, lam, ptr, idx, DQ[b], DV[b], Mi)
+        if chain:
+            derivative_state(jint, jflt, colj, grav, flag(True, Q), sw, bi, bc, Vb, Ab, Fb, vb, x, S, Z, 0, Z, nv)
+            solve_block(M, lam, Z)
+            _copy_out(Z, 0, DQ[b])
+            _copy_out(Z, nv, DV[b])
+            _copy_out(Z, 2 * nv, Mi)
+        else:
+            derivative_state(jint, jflt, colj, grav, flag(True, Q), sw, bi, bc, Vb, Ab, Fb, vb, x, S, DQ[b], 0,
+                             DV[b], 0)
+            solve_fd(M, lam, ptr, idx, DQ[b], DV[b], Mi)
 
 
 @njit(**KERNEL)
@@ -235,7 +302,8 @@ def momentum_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, P, DPP,
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
-    T2, zv = deriv_extra(S, n, nv)
+    T2, zv, Z = deriv_extra(S, n, nv)
+    Z[:, :] = 0.0
     for c in range(nv):
         zv[c] = 0.0
     for b in range(Q.shape[0]):
@@ -243,7 +311,6 @@ def momentum_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, P, DPP,
         if zero == ZERO_SPARSE:
             Dq[:, :] = 0.0
             Dp[:, :] = 0.0
-            A1[:, :] = 0.0
         kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         composite(jint, bi, bc)
         mass_lower(jflt, colj, lam, sw, bc, M)
@@ -252,7 +319,8 @@ def momentum_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, P, DPP,
             x[c] = P[b, c]
         ltdl_solve(M, lam, x)
         psi_derivative_state(jint, jflt, colj, grav, sw, bi, bc, Vb, Fb, x, S, Dq, Dp)
-        derivative_state(jint, jflt, colj, grav, flag(False, Q), sw, bi, bc, Vb, Ab, Fb, zv, x, S, A1, T2)
+        derivative_state(jint, jflt, colj, grav, flag(False, Q), sw, bi, bc, Vb, Ab, Fb, zv, x, S, Z, 0, Z, nv)
+        _copy_out(Z, 0, A1)
         for r in range(nv):
             for c in range(nv):
                 A2[r, c] = 0.0
@@ -297,4 +365,4 @@ def mass_derivative_kernel(jint, jflt, cols, colj, lam, grav, W, Q, DM):
 KERNELS = (rnea_derivatives_kernel, aba_derivatives_kernel, gravity_derivative_kernel, momentum_derivatives_kernel,
            mass_derivative_kernel)
 #: The passes defined here (cached on their own, checked with the kernels).
-PASSES = (related_lists, solve_fd, _solve_rows2)
+PASSES = (related_lists, solve_fd, solve_block, _copy_out, _forward_dynamics, _solve_rows2)
