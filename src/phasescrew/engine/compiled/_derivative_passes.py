@@ -18,8 +18,9 @@ from numba import njit
 from ._state import HELPER, PASS, apply_inertia, bracket, cobracket
 from ._table import MASS, MC, NV, PARENT, VI
 
-__all__ = ["deriv_size", "deriv_work", "derivative_state", "gravity_derivative_state", "psi_derivative_state",
-           "mass_derivative_state"]
+__all__ = ["deriv_size", "deriv_work", "derivative_state", "derivative_backward", "derivative_pairs", "d_matrix",
+           "fd_velocity_state", "fd_bias_state", "fd_derivative_state", "gravity_derivative_state",
+           "psi_derivative_state", "mass_derivative_state"]
 
 
 @njit(**HELPER)
@@ -30,8 +31,12 @@ def deriv_size(n, nv):
 
 @njit(**HELPER)
 def deriv_work(S, n, nv):
-    """The views ``Dc (n, 12), Y, Z, E, R, T, WQ, WV (nv, 6), N6, A6 (36,)`` of the scratch ``S`` (followed by an
-    ``(nv, nv)``, an ``(nv,)`` and an ``(nv, 3 nv)`` block, :func:`deriv_extra`)."""
+    """The views ``Wd = (Dc (n, 12), Y, Z, E, R, T, WQ, WV (nv, 6))`` of the scratch ``S`` (followed by 72 unused
+    doubles, an ``(nv, nv)``, an ``(nv,)`` and an ``(nv, 3 nv)`` block, :func:`deriv_extra`).
+
+    Carved once per kernel call and passed to the passes as one tuple: a reshape is a call into numba's
+    runtime (about 160 ns for these eight on xarm7's machine, 15 % of a whole xarm7 state's ``dtau`` when
+    each pass carved them per state)."""
     Dc = S[0:12 * n].reshape((n, 12))
     s = 12 * n
     k = 6 * nv
@@ -42,8 +47,7 @@ def deriv_work(S, n, nv):
     T = S[s + 4 * k:s + 5 * k].reshape((nv, 6))
     WQ = S[s + 5 * k:s + 6 * k].reshape((nv, 6))
     WV = S[s + 6 * k:s + 7 * k].reshape((nv, 6))
-    s += 7 * k
-    return Dc, Y, Z, E, R, T, WQ, WV, S[s:s + 36], S[s + 36:s + 72]
+    return Dc, Y, Z, E, R, T, WQ, WV
 
 
 @njit(**HELPER)
@@ -87,8 +91,33 @@ def _d_apply(Dc, j, x0, x1, x2):
             Dc[j, 9] * x1 - Dc[j, 10] * x0)
 
 
+@njit(**HELPER)
+def d_matrix(Dc, j, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, h0, h1, h2, V0, V1, V2, V3, V4, V5, P):
+    """``D_j`` into ``Dc[j]`` (12 numbers: ``D11`` row-major, ``d``) from the body inertia, ``V_j`` and
+    ``P = N_j V_j``."""
+    # D_j = -N ad(V) - ad(V)^T N + X(P) = [[D11, 0], [[d], 0]] with (N = [[I, [h]], [-[h], m 1]],
+    # ad(V) = [[[w], 0], [[v], [w]]], X(P) = [[-[P_n], -[P_f]], [-[P_f], 0]], [a][b] = b a^T - (a.b) 1)
+    # D11 = -(I [w] + (I [w])^T) - (v h^T + h v^T) + 2 (h.v) 1 - [P_n], d = -2 P_f; the linear-part
+    # columns cancel: -[h][w] + [w][h] + m [v] - [P_f] = [m v - h x w - P_f] = 0.
+    # a = I [w], row r = I_r x w (I rows (xx, xy, xz), (xy, yy, yz), (xz, yz, zz))
+    a00, a01, a02 = Ixy * V2 - Ixz * V1, Ixz * V0 - Ixx * V2, Ixx * V1 - Ixy * V0
+    a10, a11, a12 = Iyy * V2 - Iyz * V1, Iyz * V0 - Ixy * V2, Ixy * V1 - Iyy * V0
+    a20, a21, a22 = Iyz * V2 - Izz * V1, Izz * V0 - Ixz * V2, Ixz * V1 - Iyz * V0
+    hv = 2.0 * (h0 * V3 + h1 * V4 + h2 * V5)
+    Dc[j, 0] = (-(a00 + a00) - (V3 * h0 + h0 * V3)) + hv
+    Dc[j, 1] = (-(a01 + a10) - (V3 * h1 + h0 * V4)) + P[2]
+    Dc[j, 2] = (-(a02 + a20) - (V3 * h2 + h0 * V5)) - P[1]
+    Dc[j, 3] = (-(a10 + a01) - (V4 * h0 + h1 * V3)) - P[2]
+    Dc[j, 4] = (-(a11 + a11) - (V4 * h1 + h1 * V4)) + hv
+    Dc[j, 5] = (-(a12 + a21) - (V4 * h2 + h1 * V5)) + P[0]
+    Dc[j, 6] = (-(a20 + a02) - (V5 * h0 + h2 * V3)) + P[1]
+    Dc[j, 7] = (-(a21 + a12) - (V5 * h1 + h2 * V4)) - P[0]
+    Dc[j, 8] = (-(a22 + a22) - (V5 * h2 + h2 * V5)) + hv
+    Dc[j, 9], Dc[j, 10], Dc[j, 11] = -2.0 * P[3], -2.0 * P[4], -2.0 * P[5]
+
+
 @njit(**PASS)
-def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v, a, S, dq, oq, dv, ov):
+def derivative_state(jint, jflt, colj, lam, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v, a, Wd, dq, oq, dv, ov):
     """``dtau/dq`` and ``dtau/dv`` (eq. 41 differentiated) of one state on computed kinematics into the blocks
     ``dq[:, oq:oq + nv]`` and ``dv[:, ov:ov + nv]`` (two matrices, or two blocks of one: the solve of
     :func:`.derivative_kernels.solve_block` runs over whole rows of ``[dq | dv | 1]``).
@@ -98,8 +127,8 @@ def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v
     could alias them for the compiler, which would otherwise reload them per use); the arithmetic is that of
     the module docstring, in the order written there.
     """
-    n, nv = jint.shape[0], sw.shape[0]
-    Dc, Y, Z, E, R, T, WQ, WV, N6, A6 = deriv_work(S, n, nv)
+    n = jint.shape[0]
+    Dc, Y, Z, E, R, T, WQ, WV = Wd
     g0 = grav[0] if use_grav else 0.0
     g1 = grav[1] if use_grav else 0.0
     g2 = grav[2] if use_grav else 0.0
@@ -150,25 +179,16 @@ def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v
         Q = cobracket(V0, V1, V2, V3, V4, V5, P[0], P[1], P[2], P[3], P[4], P[5])
         Fb[j, 0], Fb[j, 1], Fb[j, 2] = NA[0] + Q[0], NA[1] + Q[1], NA[2] + Q[2]
         Fb[j, 3], Fb[j, 4], Fb[j, 5] = NA[3] + Q[3], NA[4] + Q[4], NA[5] + Q[5]
-        # D_j = -N ad(V) - ad(V)^T N + X(P) = [[D11, 0], [[d], 0]] with (N = [[I, [h]], [-[h], m 1]],
-        # ad(V) = [[[w], 0], [[v], [w]]], X(P) = [[-[P_n], -[P_f]], [-[P_f], 0]], [a][b] = b a^T - (a.b) 1)
-        # D11 = -(I [w] + (I [w])^T) - (v h^T + h v^T) + 2 (h.v) 1 - [P_n], d = -2 P_f; the linear-part
-        # columns cancel: -[h][w] + [w][h] + m [v] - [P_f] = [m v - h x w - P_f] = 0.
-        # a = I [w], row r = I_r x w (I rows (xx, xy, xz), (xy, yy, yz), (xz, yz, zz))
-        a00, a01, a02 = Ixy * V2 - Ixz * V1, Ixz * V0 - Ixx * V2, Ixx * V1 - Ixy * V0
-        a10, a11, a12 = Iyy * V2 - Iyz * V1, Iyz * V0 - Ixy * V2, Ixy * V1 - Iyy * V0
-        a20, a21, a22 = Iyz * V2 - Izz * V1, Izz * V0 - Ixz * V2, Ixz * V1 - Iyz * V0
-        hv = 2.0 * (h0 * V3 + h1 * V4 + h2 * V5)
-        Dc[j, 0] = (-(a00 + a00) - (V3 * h0 + h0 * V3)) + hv
-        Dc[j, 1] = (-(a01 + a10) - (V3 * h1 + h0 * V4)) + P[2]
-        Dc[j, 2] = (-(a02 + a20) - (V3 * h2 + h0 * V5)) - P[1]
-        Dc[j, 3] = (-(a10 + a01) - (V4 * h0 + h1 * V3)) - P[2]
-        Dc[j, 4] = (-(a11 + a11) - (V4 * h1 + h1 * V4)) + hv
-        Dc[j, 5] = (-(a12 + a21) - (V4 * h2 + h1 * V5)) + P[0]
-        Dc[j, 6] = (-(a20 + a02) - (V5 * h0 + h2 * V3)) + P[1]
-        Dc[j, 7] = (-(a21 + a12) - (V5 * h1 + h2 * V4)) - P[0]
-        Dc[j, 8] = (-(a22 + a22) - (V5 * h2 + h2 * V5)) + hv
-        Dc[j, 9], Dc[j, 10], Dc[j, 11] = -2.0 * P[3], -2.0 * P[4], -2.0 * P[5]
+        d_matrix(Dc, j, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, h0, h1, h2, V0, V1, V2, V3, V4, V5, P)
+    derivative_backward(jint, jflt, sw, bc, Fb, Dc, Y, Z, E, R, T, WQ, WV, False)
+    derivative_pairs(jint, colj, lam, sw, Y, Z, E, R, T, WQ, WV, dq, oq, dv, ov)
+
+
+@njit(**HELPER)
+def derivative_backward(jint, jflt, sw, bc, Fb, Dc, Y, Z, E, R, T, WQ, WV, has_r):
+    """The backward pass of :func:`derivative_state` (children first): ``r_c`` (unless ``has_r``: stored
+    already), ``t_c``, ``wq_c``, ``wv_c`` per column, ``D^c`` and ``F`` summed into the parent."""
+    n = jint.shape[0]
     for j in range(n - 1, -1, -1):
         mc = jflt[j, MC]
         vi, nvj = jint[j, VI], jint[j, NV]
@@ -179,8 +199,9 @@ def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v
         D6, D7, D8, d0, d1, d2 = Dc[j, 6], Dc[j, 7], Dc[j, 8], Dc[j, 9], Dc[j, 10], Dc[j, 11]
         for c in range(vi, vi + nvj):
             s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
-            r = inertia_times(mc, c0, c1, c2, Cxx, Cyy, Czz, Cxy, Cxz, Cyz, s0, s1, s2, s3, s4, s5)
-            R[c, 0], R[c, 1], R[c, 2], R[c, 3], R[c, 4], R[c, 5] = r[0], r[1], r[2], r[3], r[4], r[5]
+            if not has_r:
+                r = inertia_times(mc, c0, c1, c2, Cxx, Cyy, Czz, Cxy, Cxz, Cyz, s0, s1, s2, s3, s4, s5)
+                R[c, 0], R[c, 1], R[c, 2], R[c, 3], R[c, 4], R[c, 5] = r[0], r[1], r[2], r[3], r[4], r[5]
             T[c, 0] = D0 * s0 + D3 * s1 + D6 * s2 - (d1 * s5 - d2 * s4)
             T[c, 1] = D1 * s0 + D4 * s1 + D7 * s2 - (d2 * s3 - d0 * s5)
             T[c, 2] = D2 * s0 + D5 * s1 + D8 * s2 - (d0 * s4 - d1 * s3)
@@ -222,30 +243,175 @@ def derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, v
             Fb[par, 3] += F3
             Fb[par, 4] += F4
             Fb[par, 5] += F5
+
+
+@njit(**HELPER)
+def derivative_pairs(jint, colj, lam, sw, Y, Z, E, R, T, WQ, WV, dq, oq, dv, ov):
+    """The pairs of related columns of :func:`derivative_state` into ``dq[:, oq:]``, ``dv[:, ov:]``: for column
+    ``i``, first the columns ``k`` of its own joint (``dq[i, k]``, ``dv[i, k]``), then those strictly above, the
+    column tree ``lam`` walked up from the joint's first column (the four entries, no test per pair)."""
+    nv = sw.shape[0]
     for i in range(nv):
         # column i's vectors held in locals (likewise: the stores into dq, dv)
         r0, r1, r2, r3, r4, r5 = R[i, 0], R[i, 1], R[i, 2], R[i, 3], R[i, 4], R[i, 5]
         t0, t1, t2 = T[i, 0], T[i, 1], T[i, 2]
+        ji = colj[i]
+        vj = jint[ji, VI]
+        for k in range(vj, vj + jint[ji, NV]):
+            dq[i, oq + k] = -((r0 * Y[k, 0] + r1 * Y[k, 1] + r2 * Y[k, 2] + r3 * Y[k, 3] + r4 * Y[k, 4]
+                              + r5 * Y[k, 5]) + (t0 * Z[k, 0] + t1 * Z[k, 1] + t2 * Z[k, 2]))
+            dv[i, ov + k] = ((r0 * E[k, 0] + r1 * E[k, 1] + r2 * E[k, 2] + r3 * E[k, 3] + r4 * E[k, 4]
+                             + r5 * E[k, 5]) + (t0 * sw[k, 0] + t1 * sw[k, 1] + t2 * sw[k, 2]))
         q0, q1, q2, q3, q4, q5 = WQ[i, 0], WQ[i, 1], WQ[i, 2], WQ[i, 3], WQ[i, 4], WQ[i, 5]
         w0, w1, w2, w3, w4, w5 = WV[i, 0], WV[i, 1], WV[i, 2], WV[i, 3], WV[i, 4], WV[i, 5]
-        ji = colj[i]
-        J = ji
-        while J >= 0:
-            vj = jint[J, VI]
-            for k in range(vj, vj + jint[J, NV]):
-                k0, k1, k2, k3, k4, k5 = sw[k, 0], sw[k, 1], sw[k, 2], sw[k, 3], sw[k, 4], sw[k, 5]
-                dq[i, oq + k] = -((r0 * Y[k, 0] + r1 * Y[k, 1] + r2 * Y[k, 2] + r3 * Y[k, 3] + r4 * Y[k, 4]
-                                  + r5 * Y[k, 5]) + (t0 * Z[k, 0] + t1 * Z[k, 1] + t2 * Z[k, 2]))
-                dv[i, ov + k] = ((r0 * E[k, 0] + r1 * E[k, 1] + r2 * E[k, 2] + r3 * E[k, 3] + r4 * E[k, 4]
-                                 + r5 * E[k, 5]) + (t0 * k0 + t1 * k1 + t2 * k2))
-                if J != ji:
-                    dq[k, oq + i] = -(k0 * q0 + k1 * q1 + k2 * q2 + k3 * q3 + k4 * q4 + k5 * q5)
-                    dv[k, ov + i] = k0 * w0 + k1 * w1 + k2 * w2 + k3 * w3 + k4 * w4 + k5 * w5
-            J = jint[J, PARENT]
+        k = lam[vj]
+        while k >= 0:
+            k0, k1, k2, k3, k4, k5 = sw[k, 0], sw[k, 1], sw[k, 2], sw[k, 3], sw[k, 4], sw[k, 5]
+            dq[i, oq + k] = -((r0 * Y[k, 0] + r1 * Y[k, 1] + r2 * Y[k, 2] + r3 * Y[k, 3] + r4 * Y[k, 4]
+                              + r5 * Y[k, 5]) + (t0 * Z[k, 0] + t1 * Z[k, 1] + t2 * Z[k, 2]))
+            dv[i, ov + k] = ((r0 * E[k, 0] + r1 * E[k, 1] + r2 * E[k, 2] + r3 * E[k, 3] + r4 * E[k, 4]
+                             + r5 * E[k, 5]) + (t0 * k0 + t1 * k1 + t2 * k2))
+            dq[k, oq + i] = -(k0 * q0 + k1 * q1 + k2 * q2 + k3 * q3 + k4 * q4 + k5 * q5)
+            dv[k, ov + i] = k0 * w0 + k1 * w1 + k2 * w2 + k3 * w3 + k4 * w4 + k5 * w5
+            k = lam[k]
 
 
 @njit(**PASS)
-def gravity_derivative_state(jint, jflt, colj, grav, sw, bc, S, dg):
+def fd_velocity_state(jint, jflt, grav, sw, bi, bc, Vb, Ab, Fb, K, v, Wd):
+    """The first forward pass of ``forward_dynamics_derivatives`` (parents first): what does not depend on the
+    acceleration ``a`` that the forward dynamics is still to give.
+
+    ``V_j``, the bias acceleration ``A^0_j`` (``A_j`` at ``a = 0``, ``A^0_root = -a_g``) into ``Vb``, ``Ab``;
+    per column ``z_c``, ``e_c`` and ``-[z_c, V_l]`` (:func:`fd_derivative_state` adds ``[s_c, A_l]``: ``y_c``);
+    the bias force ``F^0_j = N_j A^0_j + {V_j, N_j V_j}`` into ``Fb`` and ``K[j, 6:12]``; ``D_j``; ``bc_j = bi_j``
+    (:func:`fd_bias_state` sums the composites). The arithmetic of :func:`derivative_state`'s forward pass.
+    """
+    n = jint.shape[0]
+    Dc, Y, Z, E, R, T, WQ, WV = Wd
+    for j in range(n):
+        par = jint[j, PARENT]
+        if par >= 0:
+            l0, l1, l2, l3, l4, l5 = Vb[par, 0], Vb[par, 1], Vb[par, 2], Vb[par, 3], Vb[par, 4], Vb[par, 5]
+            A0, A1, A2, A3, A4, A5 = Ab[par, 0], Ab[par, 1], Ab[par, 2], Ab[par, 3], Ab[par, 4], Ab[par, 5]
+        else:
+            l0 = l1 = l2 = l3 = l4 = l5 = 0.0
+            A0, A1, A2, A3, A4, A5 = 0.0, 0.0, 0.0, -grav[0], -grav[1], -grav[2]
+        V0, V1, V2, V3, V4, V5 = l0, l1, l2, l3, l4, l5
+        vi, nvj = jint[j, VI], jint[j, NV]
+        for c in range(vi, vi + nvj):
+            vc = v[c]
+            V0 += sw[c, 0] * vc
+            V1 += sw[c, 1] * vc
+            V2 += sw[c, 2] * vc
+            V3 += sw[c, 3] * vc
+            V4 += sw[c, 4] * vc
+            V5 += sw[c, 5] * vc
+        for c in range(vi, vi + nvj):
+            s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
+            vc = v[c]
+            d = bracket(V0, V1, V2, V3, V4, V5, s0, s1, s2, s3, s4, s5)
+            A0 += d[0] * vc
+            A1 += d[1] * vc
+            A2 += d[2] * vc
+            A3 += d[3] * vc
+            A4 += d[4] * vc
+            A5 += d[5] * vc
+            z = bracket(s0, s1, s2, s3, s4, s5, l0, l1, l2, l3, l4, l5)
+            zz = bracket(z[0], z[1], z[2], z[3], z[4], z[5], l0, l1, l2, l3, l4, l5)
+            Z[c, 0], Z[c, 1], Z[c, 2], Z[c, 3], Z[c, 4], Z[c, 5] = z[0], z[1], z[2], z[3], z[4], z[5]
+            Y[c, 0], Y[c, 1], Y[c, 2], Y[c, 3], Y[c, 4], Y[c, 5] = -zz[0], -zz[1], -zz[2], -zz[3], -zz[4], -zz[5]
+            E[c, 0], E[c, 1], E[c, 2] = d[0] - z[0], d[1] - z[1], d[2] - z[2]
+            E[c, 3], E[c, 4], E[c, 5] = d[3] - z[3], d[4] - z[4], d[5] - z[5]
+        Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5] = V0, V1, V2, V3, V4, V5
+        Ab[j, 0], Ab[j, 1], Ab[j, 2], Ab[j, 3], Ab[j, 4], Ab[j, 5] = A0, A1, A2, A3, A4, A5
+        m = jflt[j, MASS]
+        h0, h1, h2 = bi[j, 0], bi[j, 1], bi[j, 2]
+        Ixx, Iyy, Izz, Ixy, Ixz, Iyz = bi[j, 3], bi[j, 4], bi[j, 5], bi[j, 6], bi[j, 7], bi[j, 8]
+        for k in range(9):
+            bc[j, k] = bi[j, k]
+        P = inertia_times(m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, V0, V1, V2, V3, V4, V5)
+        NA = inertia_times(m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, A0, A1, A2, A3, A4, A5)
+        Q = cobracket(V0, V1, V2, V3, V4, V5, P[0], P[1], P[2], P[3], P[4], P[5])
+        for k in range(6):
+            Fb[j, k] = NA[k] + Q[k]
+            K[j, 6 + k] = NA[k] + Q[k]
+        d_matrix(Dc, j, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, h0, h1, h2, V0, V1, V2, V3, V4, V5, P)
+
+
+@njit(**PASS)
+def fd_bias_state(jint, jflt, colj, lam, sw, bc, K, Wd, M, x):
+    """The first backward pass of ``forward_dynamics_derivatives`` (children first) after
+    :func:`fd_velocity_state`: the composites ``bc``, the bias ``x_c = s_c . F^0c`` (eq. 41 at ``a = 0``),
+    ``r_c = N^c s_c`` (stored for :func:`fd_derivative_state`) and the lower triangle of ``M``,
+    ``M_ca = s_a . r_c`` for ``a`` ancestor-or-self of ``c`` (:func:`._passes.mass_lower`'s products)."""
+    n = jint.shape[0]
+    Dc, Y, Z, E, R, T, WQ, WV = Wd
+    for j in range(n - 1, -1, -1):
+        mc = jflt[j, MC]
+        c0, c1, c2 = bc[j, 0], bc[j, 1], bc[j, 2]
+        Cxx, Cyy, Czz, Cxy, Cxz, Cyz = bc[j, 3], bc[j, 4], bc[j, 5], bc[j, 6], bc[j, 7], bc[j, 8]
+        F0, F1, F2, F3, F4, F5 = K[j, 6], K[j, 7], K[j, 8], K[j, 9], K[j, 10], K[j, 11]
+        vi = jint[j, VI]
+        for c in range(vi, vi + jint[j, NV]):
+            s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
+            x[c] = s0 * F0 + s1 * F1 + s2 * F2 + s3 * F3 + s4 * F4 + s5 * F5
+            r = inertia_times(mc, c0, c1, c2, Cxx, Cyy, Czz, Cxy, Cxz, Cyz, s0, s1, s2, s3, s4, s5)
+            R[c, 0], R[c, 1], R[c, 2], R[c, 3], R[c, 4], R[c, 5] = r[0], r[1], r[2], r[3], r[4], r[5]
+            a = c
+            while a >= 0:
+                M[c, a] = (sw[a, 0] * r[0] + sw[a, 1] * r[1] + sw[a, 2] * r[2]
+                           + sw[a, 3] * r[3] + sw[a, 4] * r[4] + sw[a, 5] * r[5])
+                a = lam[a]
+        par = jint[j, PARENT]
+        if par >= 0:
+            for k in range(9):
+                bc[par, k] += bc[j, k]
+            K[par, 6], K[par, 7], K[par, 8] = K[par, 6] + F0, K[par, 7] + F1, K[par, 8] + F2
+            K[par, 9], K[par, 10], K[par, 11] = K[par, 9] + F3, K[par, 10] + F4, K[par, 11] + F5
+
+
+@njit(**PASS)
+def fd_derivative_state(jint, jflt, colj, lam, grav, sw, bi, bc, Vb, Ab, Fb, K, a, Wd, dq, oq, dv, ov):
+    """``dtau/dq``, ``dtau/dv`` at the forward dynamics' ``a`` after :func:`fd_velocity_state` and
+    :func:`fd_bias_state`: a second forward pass adds the acceleration's part, ``A_j = A^0_j + U_j`` with
+    ``U_j = U_parent + sum_c s_c a_c``, ``y_c += [s_c, A_l]`` and ``F_j = F^0_j + N_j U_j``; then the backward
+    pass and the pairs of :func:`derivative_state` (``r_c`` stored already). Blocks as in
+    :func:`derivative_state` (related columns only)."""
+    n = jint.shape[0]
+    Dc, Y, Z, E, R, T, WQ, WV = Wd
+    for j in range(n):
+        par = jint[j, PARENT]
+        if par >= 0:
+            b0, b1, b2, b3, b4, b5 = Ab[par, 0], Ab[par, 1], Ab[par, 2], Ab[par, 3], Ab[par, 4], Ab[par, 5]
+            u0, u1, u2, u3, u4, u5 = K[par, 0], K[par, 1], K[par, 2], K[par, 3], K[par, 4], K[par, 5]
+        else:
+            b0, b1, b2, b3, b4, b5 = 0.0, 0.0, 0.0, -grav[0], -grav[1], -grav[2]
+            u0 = u1 = u2 = u3 = u4 = u5 = 0.0
+        vi = jint[j, VI]
+        for c in range(vi, vi + jint[j, NV]):
+            s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
+            y = bracket(s0, s1, s2, s3, s4, s5, b0, b1, b2, b3, b4, b5)
+            Y[c, 0], Y[c, 1], Y[c, 2] = Y[c, 0] + y[0], Y[c, 1] + y[1], Y[c, 2] + y[2]
+            Y[c, 3], Y[c, 4], Y[c, 5] = Y[c, 3] + y[3], Y[c, 4] + y[4], Y[c, 5] + y[5]
+            ac = a[c]
+            u0 += s0 * ac
+            u1 += s1 * ac
+            u2 += s2 * ac
+            u3 += s3 * ac
+            u4 += s4 * ac
+            u5 += s5 * ac
+        K[j, 0], K[j, 1], K[j, 2], K[j, 3], K[j, 4], K[j, 5] = u0, u1, u2, u3, u4, u5
+        Ab[j, 0], Ab[j, 1], Ab[j, 2] = Ab[j, 0] + u0, Ab[j, 1] + u1, Ab[j, 2] + u2
+        Ab[j, 3], Ab[j, 4], Ab[j, 5] = Ab[j, 3] + u3, Ab[j, 4] + u4, Ab[j, 5] + u5
+        Nu = apply_inertia(jflt[j, MASS], bi, j, u0, u1, u2, u3, u4, u5)
+        Fb[j, 0], Fb[j, 1], Fb[j, 2] = Fb[j, 0] + Nu[0], Fb[j, 1] + Nu[1], Fb[j, 2] + Nu[2]
+        Fb[j, 3], Fb[j, 4], Fb[j, 5] = Fb[j, 3] + Nu[3], Fb[j, 4] + Nu[4], Fb[j, 5] + Nu[5]
+    derivative_backward(jint, jflt, sw, bc, Fb, Dc, Y, Z, E, R, T, WQ, WV, True)
+    derivative_pairs(jint, colj, lam, sw, Y, Z, E, R, T, WQ, WV, dq, oq, dv, ov)
+
+
+@njit(**PASS)
+def gravity_derivative_state(jint, jflt, colj, grav, sw, bc, Wd, dg):
     """``dg/dq`` of one state (the static terms of :func:`derivative_state`) into ``dg`` (related columns only).
 
     Per column ``r_c = N^c s_c``, ``u_c = [s_c, a_g]`` and ``w_c = N^c u_c - {s_c, G^c}`` with
@@ -253,7 +419,7 @@ def gravity_derivative_state(jint, jflt, colj, grav, sw, bc, S, dg):
     ``dg[k, i] = s_k . w_i`` for ``k`` strictly above.
     """
     n, nv = jint.shape[0], sw.shape[0]
-    Dc, Y, Z, E, R, T, WQ, WV, N6, A6 = deriv_work(S, n, nv)
+    Dc, Y, Z, E, R, T, WQ, WV = Wd
     g0, g1, g2 = grav[0], grav[1], grav[2]
     for j in range(n):
         mc = jflt[j, MC]
@@ -283,7 +449,7 @@ def gravity_derivative_state(jint, jflt, colj, grav, sw, bc, S, dg):
 
 
 @njit(**PASS)
-def psi_derivative_state(jint, jflt, colj, grav, sw, bi, bc, Vb, Fb, v, S, dq, dv):
+def psi_derivative_state(jint, jflt, colj, grav, sw, bi, bc, Vb, Fb, v, Wd, dq, dv):
     """``dpsi/dq`` and ``dpsi/dv`` at fixed ``v`` of ``psi = g - C^T v`` (eq. 47; one state, computed kinematics
     and composites ``bc``) into ``dq, dv`` (related columns only); see
     :func:`phasescrew.engine.numpy.derivatives.momentum_rate_derivatives` for the formulas.
@@ -294,7 +460,7 @@ def psi_derivative_state(jint, jflt, colj, grav, sw, bi, bc, Vb, Fb, v, S, dq, d
     ``dv[k, i] = SIG_k . R_i``, ``dq[k, i] = SIG_k . X_i - s_k . WG_i`` (``k`` strictly above).
     """
     n, nv = jint.shape[0], sw.shape[0]
-    Dc, U, Z, SG, R, SIG, X, WG, N6, A6 = deriv_work(S, n, nv)
+    Dc, U, Z, SG, R, SIG, X, WG = Wd
     g0, g1, g2 = grav[0], grav[1], grav[2]
     for j in range(n):
         par = jint[j, PARENT]
@@ -367,14 +533,14 @@ def _bracket_dot(sw, j, k, Y, i):
 
 
 @njit(**PASS)
-def mass_derivative_state(jint, jflt, colj, sw, bc, S, dM):
+def mass_derivative_state(jint, jflt, colj, sw, bc, Wd, dM):
     """``dM[i, j, k] = dM_ij/dq_k`` of one state (computed kinematics and composites) into ``dM`` (zero first).
 
     For ``J <= I``: ``[s_j, s_k] . N^c_I s_i`` when ``J`` is strictly above ``K <= I``;
     ``[s_j, s_k] . N^c_K s_i + [s_i, s_k] . N^c_K s_j`` when ``I`` is strictly above ``K``; mirrored in ``(i, j)``.
     """
-    n, nv = jint.shape[0], sw.shape[0]
-    Dc, Y, Z, E, R, T, WQ, WV, N6, A6 = deriv_work(S, n, nv)
+    nv = sw.shape[0]
+    Dc, Y, Z, E, R, T, WQ, WV = Wd
     for c in range(nv):
         j = colj[c]
         _set6(R, c, apply_inertia(jflt[j, MC], bc, j, sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]))

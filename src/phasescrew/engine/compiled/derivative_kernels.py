@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._derivative_passes import deriv_extra, deriv_size, derivative_state, gravity_derivative_state, \
-    mass_derivative_state, psi_derivative_state
-from ._passes import composite, kinematics, mass_lower, rnea_pass
+from ._derivative_passes import deriv_extra, deriv_size, deriv_work, derivative_state, fd_bias_state, \
+    fd_derivative_state, fd_velocity_state, gravity_derivative_state, mass_derivative_state, psi_derivative_state
+from ._passes import composite, kinematics, mass_lower
 from ._state import PASS, flag, ltdl, ltdl_solve, work
 
 __all__ = ["KERNELS", "ZERO_NONE", "ZERO_DENSE", "ZERO_SPARSE", "related_lists", "solve_fd", "solve_block", "rnea_derivatives_kernel", "aba_derivatives_kernel", "gravity_derivative_kernel",
@@ -175,6 +175,7 @@ def rnea_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, DV, u
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
+    Wd = deriv_work(S, n, nv)
     T2, vb, Z = deriv_extra(S, n, nv)
     for b in range(Q.shape[0]):
         if zero == ZERO_SPARSE:
@@ -185,34 +186,24 @@ def rnea_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, DV, u
             x[c] = A[b, c]
         kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         composite(jint, bi, bc)
-        derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, vb, x, S, DQ[b], 0, DV[b], 0)
-
-
-@njit(**PASS)
-def _forward_dynamics(jint, jflt, cols, colj, lam, grav, q, v, tau, fr, sw, bi, bc, Vb, Ab, Fb, M, x, o, tmp):
-    """``a = M^-1 (tau - h)`` into ``x`` by the RNEA bias and LTDL (``M`` left factorised, ``bc`` the composites)."""
-    nv = cols.shape[0]
-    kinematics(jint, jflt, cols, q, fr, sw, bi, o, tmp, flag(True, q))
-    composite(jint, bi, bc)
-    mass_lower(jflt, colj, lam, sw, bc, M)
-    rnea_pass(jint, jflt, grav, sw, bi, v, v, flag(False, q), Vb, Ab, Fb, x)
-    for c in range(nv):
-        x[c] = tau[c] - x[c]
-    ltdl(M, lam)
-    ltdl_solve(M, lam, x)
+        derivative_state(jint, jflt, colj, lam, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, vb, x, Wd, DQ[b], 0, DV[b], 0)
 
 
 @njit(**KERNEL)
 def aba_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, DV, MI, zero, DQ):
-    """``dFD/dq, dFD/dv, M^-1`` per state into ``DQ, DV, MI`` ``(B, nv, nv)``: ``a = M^-1 (tau - h)``
-    (:func:`_forward_dynamics`), the RNEA derivatives at ``a``, then ``-M^-1`` times them and ``M^-1`` by one
-    solve. A chain (every pair of columns related) solves ``[dq | dv | 1]`` side by side in a scratch
-    (:func:`solve_block`) and copies it out whole (``zero`` unread); a tree writes into the outputs and solves
+    """``dFD/dq, dFD/dv, M^-1`` per state into ``DQ, DV, MI`` ``(B, nv, nv)``: one forward pass of what does
+    not depend on ``a`` (:func:`._derivative_passes.fd_velocity_state`), one backward pass for the composites,
+    ``M`` and the bias ``h`` (:func:`._derivative_passes.fd_bias_state`), ``a = M^-1 (tau - h)`` by LTDL, the
+    RNEA derivatives at ``a`` (:func:`._derivative_passes.fd_derivative_state`: the acceleration's part, then
+    the backward pass and the pairs), then ``-M^-1`` times them and ``M^-1`` by one solve. A chain (every pair
+    of columns related) solves ``[dq | dv | 1]`` side by side in a scratch (:func:`solve_block`) and copies it
+    out whole (``zero`` unread); a tree writes into the outputs and solves
     them tree-sparse (:func:`solve_fd`), ``zero``: :data:`ZERO_NONE` (the outputs hold zeros),
     :data:`ZERO_DENSE` (``MI`` is zeroed first), :data:`ZERO_SPARSE` (all three are)."""
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
+    Wd = deriv_work(S, n, nv)
     T2, vb, Z = deriv_extra(S, n, nv)
     ptr = np.empty(nv + 1, dtype=np.int64)
     idx = np.empty(nv * nv, dtype=np.int64)
@@ -231,19 +222,21 @@ def aba_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, DV, MI
                 Mi[:, :] = 0.0
             for r in range(nv):
                 Mi[r, r] = 1.0
-        _forward_dynamics(jint, jflt, cols, colj, lam, grav, Q[b], V[b], T[b], fr, sw, bi, bc, Vb, Ab, Fb, M, x,
-                          o, tmp)
+        kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
+        fd_velocity_state(jint, jflt, grav, sw, bi, bc, Vb, Ab, Fb, K, V[b], Wd)
+        fd_bias_state(jint, jflt, colj, lam, sw, bc, K, Wd, M, x)
         for c in range(nv):
-            vb[c] = V[b, c]
+            x[c] = T[b, c] - x[c]
+        ltdl(M, lam)
+        ltdl_solve(M, lam, x)                  # a = FD(q, v, tau)
         if chain:
-            derivative_state(jint, jflt, colj, grav, flag(True, Q), sw, bi, bc, Vb, Ab, Fb, vb, x, S, Z, 0, Z, nv)
+            fd_derivative_state(jint, jflt, colj, lam, grav, sw, bi, bc, Vb, Ab, Fb, K, x, Wd, Z, 0, Z, nv)
             solve_block(M, lam, Z)
             _copy_out(Z, 0, DQ[b])
             _copy_out(Z, nv, DV[b])
             _copy_out(Z, 2 * nv, Mi)
         else:
-            derivative_state(jint, jflt, colj, grav, flag(True, Q), sw, bi, bc, Vb, Ab, Fb, vb, x, S, DQ[b], 0,
-                             DV[b], 0)
+            fd_derivative_state(jint, jflt, colj, lam, grav, sw, bi, bc, Vb, Ab, Fb, K, x, Wd, DQ[b], 0, DV[b], 0)
             solve_fd(M, lam, ptr, idx, DQ[b], DV[b], Mi)
 
 
@@ -254,12 +247,13 @@ def gravity_derivative_kernel(jint, jflt, cols, colj, lam, grav, W, Q, zero, DG)
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
+    Wd = deriv_work(S, n, nv)
     for b in range(Q.shape[0]):
         if zero == ZERO_SPARSE:
             DG[b, :, :] = 0.0
         kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         composite(jint, bi, bc)
-        gravity_derivative_state(jint, jflt, colj, grav, sw, bc, S, DG[b])
+        gravity_derivative_state(jint, jflt, colj, grav, sw, bc, Wd, DG[b])
 
 
 @njit(**PASS)
@@ -302,6 +296,7 @@ def momentum_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, P, DPP,
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
+    Wd = deriv_work(S, n, nv)
     T2, zv, Z = deriv_extra(S, n, nv)
     Z[:, :] = 0.0
     for c in range(nv):
@@ -318,8 +313,8 @@ def momentum_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, P, DPP,
         for c in range(nv):
             x[c] = P[b, c]
         ltdl_solve(M, lam, x)
-        psi_derivative_state(jint, jflt, colj, grav, sw, bi, bc, Vb, Fb, x, S, Dq, Dp)
-        derivative_state(jint, jflt, colj, grav, flag(False, Q), sw, bi, bc, Vb, Ab, Fb, zv, x, S, Z, 0, Z, nv)
+        psi_derivative_state(jint, jflt, colj, grav, sw, bi, bc, Vb, Fb, x, Wd, Dq, Dp)
+        derivative_state(jint, jflt, colj, lam, grav, flag(False, Q), sw, bi, bc, Vb, Ab, Fb, zv, x, Wd, Z, 0, Z, nv)
         _copy_out(Z, 0, A1)
         for r in range(nv):
             for c in range(nv):
@@ -354,15 +349,16 @@ def mass_derivative_kernel(jint, jflt, cols, colj, lam, grav, W, Q, DM):
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
+    Wd = deriv_work(S, n, nv)
     for b in range(Q.shape[0]):
         DM[b, :, :, :] = 0.0
         kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         composite(jint, bi, bc)
-        mass_derivative_state(jint, jflt, colj, sw, bc, S, DM[b])
+        mass_derivative_state(jint, jflt, colj, sw, bc, Wd, DM[b])
 
 
 #: Every derivative kernel (the cache guard walks them).
 KERNELS = (rnea_derivatives_kernel, aba_derivatives_kernel, gravity_derivative_kernel, momentum_derivatives_kernel,
            mass_derivative_kernel)
 #: The passes defined here (cached on their own, checked with the kernels).
-PASSES = (related_lists, solve_fd, solve_block, _copy_out, _forward_dynamics, _solve_rows2)
+PASSES = (related_lists, solve_fd, solve_block, _copy_out, _solve_rows2)
