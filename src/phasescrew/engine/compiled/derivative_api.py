@@ -69,6 +69,10 @@ def _frozen(a) -> np.ndarray:
     return v
 
 
+#: The kernels that write every entry of their outputs (no ``zero`` argument).
+_WRITE_ALL = frozenset({"aba_derivatives_kernel"})
+
+
 def _run(chain, kernel, arrays, count, out, *extra):
     """``count`` results ``lead + (nv, nv)`` per call: the first is the kernel's ``out``, the others ride with
     the states (split over the threads like them).
@@ -76,7 +80,8 @@ def _run(chain, kernel, arrays, count, out, *extra):
     Fresh results come from :func:`._outputs.fresh`: large ones are recycled blocks (no page faults), which
     the kernel zeroes where it needs zeros, as it does reused ``out=`` arrays (``zero``,
     :data:`.derivative_kernels.ZERO_SPARSE`); smaller ones are ``np.zeros``, of which the kernel writes only
-    what is non-zero (``ZERO_NONE``)."""
+    what is non-zero (``ZERO_NONE``). The kernels of :data:`_WRITE_ALL` write every entry and take no
+    ``zero``."""
     table = table_of(chain)
     lead, flat = _flatten(chain, *arrays)
     flat = [_frozen(a) for a in flat]
@@ -94,7 +99,8 @@ def _run(chain, kernel, arrays, count, out, *extra):
         zero = 1 if table.related_all else 2
     B = flat[0].shape[0]
     views = [r.reshape((B, n, n)) for r in res]
-    _runtime.run(_runtime.kernel(kernel, self_test), table, flat + views[1:], views[0], *extra, zero)
+    tail = () if kernel in _WRITE_ALL else (zero,)
+    _runtime.run(_runtime.kernel(kernel, self_test), table, flat + views[1:], views[0], *extra, *tail)
     return res
 
 

@@ -17,7 +17,7 @@ from ._derivative_passes import deriv_extra, deriv_size, deriv_work, derivative_
 from ._passes import composite, kinematics, mass_lower
 from ._state import PASS, flag, ltdl, ltdl_solve, work
 
-__all__ = ["KERNELS", "ZERO_NONE", "ZERO_DENSE", "ZERO_SPARSE", "related_lists", "solve_fd", "solve_block", "rnea_derivatives_kernel", "aba_derivatives_kernel", "gravity_derivative_kernel",
+__all__ = ["KERNELS", "ZERO_NONE", "ZERO_DENSE", "ZERO_SPARSE", "all_related", "solve_block", "rnea_derivatives_kernel", "aba_derivatives_kernel", "gravity_derivative_kernel",
            "momentum_derivatives_kernel", "mass_derivative_kernel"]
 
 #: Options of the derivative kernels: those of :mod:`._kernels` but with reference counting (one allocation).
@@ -30,109 +30,30 @@ ZERO_NONE, ZERO_DENSE, ZERO_SPARSE = 0, 1, 2
 
 
 @njit(**PASS)
-def related_lists(lam, ptr, idx):
-    """The columns related to each column (itself, its ancestors and its descendants in the column tree
-    ``lam``), ``idx[ptr[c]:ptr[c + 1]]``; ``ptr`` ``(nv + 1,)``, ``idx`` at least ``sum |related|`` long.
-    Returns whether every pair of columns is related (a chain).
-
-    A matrix whose row ``k`` is non-zero on ``related(k)`` only (``dtau/dq``, ``dtau/dv``, the identity) keeps
-    that pattern through the bottom-up half of the LTDL solve (:func:`solve_fd`): a row only receives rows of
-    its descendants, and ``related(d)`` is within ``related(k)`` for a descendant ``d`` of ``k``.
-    """
+def all_related(lam):
+    """Whether every pair of columns is related (ancestor or descendant) in the column tree ``lam``: a chain."""
     nv = lam.shape[0]
-    for c in range(nv + 1):
-        ptr[c] = 0
+    pairs = 0
     for c in range(nv):
-        ptr[c + 1] += 1
+        pairs += 1
         a = lam[c]
         while a >= 0:
-            ptr[c + 1] += 1
-            ptr[a + 1] += 1
+            pairs += 2
             a = lam[a]
-    for c in range(nv):
-        ptr[c + 1] += ptr[c]
-    for c in range(nv):
-        idx[ptr[c]] = c
-        ptr[c] += 1
-        a = lam[c]
-        while a >= 0:
-            idx[ptr[c]] = a
-            ptr[c] += 1
-            idx[ptr[a]] = c
-            ptr[a] += 1
-            a = lam[a]
-    for c in range(nv, 0, -1):                 # ptr[c] now ends column c: shift back
-        ptr[c] = ptr[c - 1]
-    ptr[0] = 0
-    return ptr[nv] == nv * nv
-
-
-@njit(**PASS)
-def solve_fd(M, lam, ptr, idx, X, Y, Mi):
-    """In place ``X <- -(L^T D L)^-1 X``, ``Y <- -(L^T D L)^-1 Y``, ``Mi <- (L^T D L)^-1 Mi`` with the factors of
-    :func:`._state.ltdl`, for right-hand sides whose row ``k`` is non-zero on ``related(k)`` only
-    (:func:`related_lists`).
-
-    ``L^T`` (children first) and ``D`` touch the related entries only; ``L`` (parents first) fills the rows
-    in, whole. The minus signs ride on ``D^-1`` (a sign flip is exact), so no pass negates the results.
-    """
-    nv = M.shape[0]
-    for k in range(nv - 1, -1, -1):            # L^T y = x, on the related entries of row k
-        lo, hi = ptr[k], ptr[k + 1]
-        i = lam[k]
-        while i >= 0:
-            f = M[k, i]
-            if hi - lo == nv:                  # every column related (a chain): whole rows, vectorised
-                for c in range(nv):
-                    X[i, c] -= f * X[k, c]
-                for c in range(nv):
-                    Y[i, c] -= f * Y[k, c]
-                for c in range(nv):
-                    Mi[i, c] -= f * Mi[k, c]
-            else:
-                for t in range(lo, hi):
-                    c = idx[t]
-                    X[i, c] -= f * X[k, c]
-                    Y[i, c] -= f * Y[k, c]
-                    Mi[i, c] -= f * Mi[k, c]
-            i = lam[i]
-    for k in range(nv):                        # z = D^-1 y
-        r = 1.0 / M[k, k]
-        nr = -r
-        if ptr[k + 1] - ptr[k] == nv:
-            for c in range(nv):
-                X[k, c] *= nr
-            for c in range(nv):
-                Y[k, c] *= nr
-            for c in range(nv):
-                Mi[k, c] *= r
-            continue
-        for t in range(ptr[k], ptr[k + 1]):
-            c = idx[t]
-            X[k, c] *= nr
-            Y[k, c] *= nr
-            Mi[k, c] *= r
-    for k in range(nv):                        # L x = z, whole rows (one array per loop: vectorised)
-        i = lam[k]
-        while i >= 0:
-            f = M[k, i]
-            for c in range(nv):
-                X[k, c] -= f * X[i, c]
-            for c in range(nv):
-                Y[k, c] -= f * Y[i, c]
-            for c in range(nv):
-                Mi[k, c] -= f * Mi[i, c]
-            i = lam[i]
+    return pairs == nv * nv
 
 
 @njit(**PASS)
 def solve_block(M, lam, Z):
-    """In place ``Z <- (L^T D L)^-1 Z`` for ``Z = [X | Y | I]`` ``(nv, 3 nv)`` of a chain, with the factors of
+    """In place ``Z <- (L^T D L)^-1 Z`` for ``Z = [X | Y | I]`` ``(nv, 3 nv)``, with the factors of
     :func:`._state.ltdl` and ``-D^-1`` on ``X`` and ``Y`` (a sign flip is exact: no pass negates the results).
 
     The three right-hand sides side by side make rows of ``3 nv`` contiguous entries, one vectorised loop
-    per row operation (three loops of ``nv`` vectorise poorly for a small ``nv``: 0.45 against 0.34 µs per
-    state on xarm7). The operations per entry are those of :func:`solve_fd` on a chain.
+    per row operation, whole rows also where a tree's right-hand sides hold structural zeros: three loops
+    of ``nv`` vectorise poorly for a small ``nv``, and the tree-sparse solve on the related entries only
+    (index lists) was slower still (per state, solves alone: xarm7 0.45 against 0.34 µs, talos_reduced 6.2-7.1
+    against 4.2-4.3 µs, tiago_dual 82 against 70 µs). The operations per entry are those of
+    :func:`._state.ltdl_solve`, column by column.
     """
     nv = M.shape[0]
     w = 3 * nv
@@ -190,38 +111,29 @@ def rnea_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, DV, u
 
 
 @njit(**KERNEL)
-def aba_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, DV, MI, zero, DQ):
-    """``dFD/dq, dFD/dv, M^-1`` per state into ``DQ, DV, MI`` ``(B, nv, nv)``: one forward pass of what does
-    not depend on ``a`` (:func:`._derivative_passes.fd_velocity_state`), one backward pass for the composites,
-    ``M`` and the bias ``h`` (:func:`._derivative_passes.fd_bias_state`), ``a = M^-1 (tau - h)`` by LTDL, the
-    RNEA derivatives at ``a`` (:func:`._derivative_passes.fd_derivative_state`: the acceleration's part, then
-    the backward pass and the pairs), then ``-M^-1`` times them and ``M^-1`` by one solve. A chain (every pair
-    of columns related) solves ``[dq | dv | 1]`` side by side in a scratch (:func:`solve_block`) and copies it
-    out whole (``zero`` unread); a tree writes into the outputs and solves
-    them tree-sparse (:func:`solve_fd`), ``zero``: :data:`ZERO_NONE` (the outputs hold zeros),
-    :data:`ZERO_DENSE` (``MI`` is zeroed first), :data:`ZERO_SPARSE` (all three are)."""
+def aba_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, DV, MI, DQ):
+    """``dFD/dq, dFD/dv, M^-1`` per state into ``DQ, DV, MI`` ``(B, nv, nv)``, every entry written: one forward
+    pass of what does not depend on ``a`` (:func:`._derivative_passes.fd_velocity_state`), one backward pass for
+    the composites, ``M`` and the bias ``h`` (:func:`._derivative_passes.fd_bias_state`), ``a = M^-1 (tau - h)``
+    by LTDL, the RNEA derivatives at ``a`` (:func:`._derivative_passes.fd_derivative_state`: the acceleration's
+    part, then the backward pass and the pairs) into a scratch ``[dq | dv | 1]``, then ``-M^-1`` times them and
+    ``M^-1`` by one solve (:func:`solve_block`), copied out whole.
+
+    The scratch's unrelated entries are zeroed per state on a tree (the solve fills them in), never on a chain
+    (the pairs write every entry)."""
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
     Wd = deriv_work(S, n, nv)
     T2, vb, Z = deriv_extra(S, n, nv)
-    ptr = np.empty(nv + 1, dtype=np.int64)
-    idx = np.empty(nv * nv, dtype=np.int64)
-    chain = related_lists(lam, ptr, idx)
+    chain = all_related(lam)
     for b in range(Q.shape[0]):
-        Mi = MI[b]
         if chain:
             Z[:, 2 * nv:] = 0.0
-            for r in range(nv):
-                Z[r, 2 * nv + r] = 1.0
         else:
-            if zero == ZERO_SPARSE:
-                DQ[b, :, :] = 0.0
-                DV[b, :, :] = 0.0
-            if zero != ZERO_NONE:
-                Mi[:, :] = 0.0
-            for r in range(nv):
-                Mi[r, r] = 1.0
+            Z[:, :] = 0.0
+        for r in range(nv):
+            Z[r, 2 * nv + r] = 1.0
         kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         fd_velocity_state(jint, jflt, grav, sw, bi, bc, Vb, Ab, Fb, K, V[b], Wd)
         fd_bias_state(jint, jflt, colj, lam, sw, bc, K, Wd, M, x)
@@ -229,15 +141,11 @@ def aba_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, DV, MI
             x[c] = T[b, c] - x[c]
         ltdl(M, lam)
         ltdl_solve(M, lam, x)                  # a = FD(q, v, tau)
-        if chain:
-            fd_derivative_state(jint, jflt, colj, lam, grav, sw, bi, bc, Vb, Ab, Fb, K, x, Wd, Z, 0, Z, nv)
-            solve_block(M, lam, Z)
-            _copy_out(Z, 0, DQ[b])
-            _copy_out(Z, nv, DV[b])
-            _copy_out(Z, 2 * nv, Mi)
-        else:
-            fd_derivative_state(jint, jflt, colj, lam, grav, sw, bi, bc, Vb, Ab, Fb, K, x, Wd, DQ[b], 0, DV[b], 0)
-            solve_fd(M, lam, ptr, idx, DQ[b], DV[b], Mi)
+        fd_derivative_state(jint, jflt, colj, lam, grav, sw, bi, bc, Vb, Ab, Fb, K, x, Wd, Z, 0, Z, nv)
+        solve_block(M, lam, Z)
+        _copy_out(Z, 0, DQ[b])
+        _copy_out(Z, nv, DV[b])
+        _copy_out(Z, 2 * nv, MI[b])
 
 
 @njit(**KERNEL)
@@ -361,4 +269,4 @@ def mass_derivative_kernel(jint, jflt, cols, colj, lam, grav, W, Q, DM):
 KERNELS = (rnea_derivatives_kernel, aba_derivatives_kernel, gravity_derivative_kernel, momentum_derivatives_kernel,
            mass_derivative_kernel)
 #: The passes defined here (cached on their own, checked with the kernels).
-PASSES = (related_lists, solve_fd, solve_block, _copy_out, _solve_rows2)
+PASSES = (all_related, solve_block, _copy_out, _solve_rows2)
