@@ -157,7 +157,6 @@ MAX_FUNCTION_LINES = 80
 #: that splitting would turn into calls inside the compiled kernel (module.function). Each must still be an
 #: ``@njit`` function over the limit: one that shrinks leaves this list.
 FUSED_KERNELS = {
-    "phasescrew.engine.compiled._derivative_passes.derivative_state",
     "phasescrew.engine.compiled.frame_kernels.centroidal_derivative_state",
     "phasescrew.engine.compiled._passes.coriolis_state",
 }
