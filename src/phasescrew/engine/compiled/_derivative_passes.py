@@ -276,7 +276,7 @@ def derivative_pairs(jint, colj, lam, sw, Y, Z, E, R, T, WQ, WV, dq, oq, dv, ov)
             k = lam[k]
 
 
-@njit(**PASS)
+@njit(**HELPER)
 def fd_velocity_state(jint, jflt, grav, sw, bi, bc, Vb, Ab, Fb, K, v, Wd):
     """The first forward pass of ``forward_dynamics_derivatives`` (parents first): what does not depend on the
     acceleration ``a`` that the forward dynamics is still to give.
@@ -338,7 +338,7 @@ def fd_velocity_state(jint, jflt, grav, sw, bi, bc, Vb, Ab, Fb, K, v, Wd):
         d_matrix(Dc, j, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, h0, h1, h2, V0, V1, V2, V3, V4, V5, P)
 
 
-@njit(**PASS)
+@njit(**HELPER)
 def fd_bias_state(jint, jflt, colj, lam, sw, bc, K, Wd, M, x):
     """The first backward pass of ``forward_dynamics_derivatives`` (children first) after
     :func:`fd_velocity_state`: the composites ``bc``, the bias ``x_c = s_c . F^0c`` (eq. 41 at ``a = 0``),
@@ -370,7 +370,7 @@ def fd_bias_state(jint, jflt, colj, lam, sw, bc, K, Wd, M, x):
             K[par, 9], K[par, 10], K[par, 11] = K[par, 9] + F3, K[par, 10] + F4, K[par, 11] + F5
 
 
-@njit(**PASS)
+@njit(**HELPER)
 def fd_derivative_state(jint, jflt, colj, lam, grav, sw, bi, bc, Vb, Ab, Fb, K, a, Wd, dq, oq, dv, ov):
     """``dtau/dq``, ``dtau/dv`` at the forward dynamics' ``a`` after :func:`fd_velocity_state` and
     :func:`fd_bias_state`: a second forward pass adds the acceleration's part, ``A_j = A^0_j + U_j`` with

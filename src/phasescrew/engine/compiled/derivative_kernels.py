@@ -15,7 +15,7 @@ from numba import njit
 from ._derivative_passes import deriv_extra, deriv_size, deriv_work, derivative_state, fd_bias_state, \
     fd_derivative_state, fd_velocity_state, gravity_derivative_state, mass_derivative_state, psi_derivative_state
 from ._passes import composite, kinematics, mass_lower
-from ._state import PASS, flag, ltdl, ltdl_solve, work
+from ._state import HELPER, PASS, flag, ltdl, ltdl_solve, work
 
 __all__ = ["KERNELS", "ZERO_NONE", "ZERO_DENSE", "ZERO_SPARSE", "all_related", "solve_block", "rnea_derivatives_kernel", "aba_derivatives_kernel", "gravity_derivative_kernel",
            "momentum_derivatives_kernel", "mass_derivative_kernel"]
@@ -43,7 +43,7 @@ def all_related(lam):
     return pairs == nv * nv
 
 
-@njit(**PASS)
+@njit(**HELPER)
 def solve_block(M, lam, Z):
     """In place ``Z <- (L^T D L)^-1 Z`` for ``Z = [X | Y | I]`` ``(nv, 3 nv)``, with the factors of
     :func:`._state.ltdl` and ``-D^-1`` on ``X`` and ``Y`` (a sign flip is exact: no pass negates the results).
@@ -269,4 +269,4 @@ def mass_derivative_kernel(jint, jflt, cols, colj, lam, grav, W, Q, DM):
 KERNELS = (rnea_derivatives_kernel, aba_derivatives_kernel, gravity_derivative_kernel, momentum_derivatives_kernel,
            mass_derivative_kernel)
 #: The passes defined here (cached on their own, checked with the kernels).
-PASSES = (all_related, solve_block, _copy_out, _solve_rows2)
+PASSES = (all_related, _copy_out, _solve_rows2)
