@@ -44,15 +44,16 @@ def all_related(lam):
 
 
 @njit(**HELPER)
-def solve_block(M, lam, Z):
-    """In place ``Z <- (L^T D L)^-1 Z`` for ``Z = [X | Y | I]`` ``(nv, 3 nv)``, with the factors of
-    :func:`._state.ltdl` and ``-D^-1`` on ``X`` and ``Y`` (a sign flip is exact: no pass negates the results).
+def solve_block(M, lam, Z, X, Y, Mi):
+    """``[X | Y | Mi] <- (L^T D L)^-1 Z`` for ``Z = [dq | dv | 1]`` ``(nv, 3 nv)`` (solved in place in ``Z``),
+    with the factors of :func:`._state.ltdl` and ``-D^-1`` on the first two blocks (a sign flip is exact: no pass negates the results).
 
     The three right-hand sides side by side make rows of ``3 nv`` contiguous entries, one vectorised loop
     per row operation, whole rows also where a tree's right-hand sides hold structural zeros: three loops
     of ``nv`` vectorise poorly for a small ``nv``, and the tree-sparse solve on the related entries only
     (index lists) was slower still (per state, solves alone: xarm7 0.45 against 0.34 µs, talos_reduced 6.2-7.1
-    against 4.2-4.3 µs, tiago_dual 82 against 70 µs). The operations per entry are those of
+    against 4.2-4.3 µs, tiago_dual 82 against 70 µs). ``D^-1``, ``L`` and the copy out of row ``k`` run in one
+    loop, parents first (row ``k`` is final once its ancestors' rows are); per entry the operations of
     :func:`._state.ltdl_solve`, column by column.
     """
     nv = M.shape[0]
@@ -64,20 +65,25 @@ def solve_block(M, lam, Z):
             for c in range(w):
                 Z[i, c] -= f * Z[k, c]
             i = lam[i]
-    for k in range(nv):                        # z = D^-1 y (-D^-1 on X and Y)
+    for k in range(nv):                        # z = D^-1 y (-D^-1 on dq, dv), L x = z, row k out
         r = 1.0 / M[k, k]
         nr = -r
         for c in range(2 * nv):
             Z[k, c] *= nr
         for c in range(2 * nv, w):
             Z[k, c] *= r
-    for k in range(nv):                        # L x = z
         i = lam[k]
         while i >= 0:
             f = M[k, i]
             for c in range(w):
                 Z[k, c] -= f * Z[i, c]
             i = lam[i]
+        for c in range(nv):
+            X[k, c] = Z[k, c]
+        for c in range(nv):
+            Y[k, c] = Z[k, nv + c]
+        for c in range(nv):
+            Mi[k, c] = Z[k, 2 * nv + c]
 
 
 @njit(**PASS)
@@ -117,7 +123,7 @@ def aba_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, DV, MI
     the composites, ``M`` and the bias ``h`` (:func:`._derivative_passes.fd_bias_state`), ``a = M^-1 (tau - h)``
     by LTDL, the RNEA derivatives at ``a`` (:func:`._derivative_passes.fd_derivative_state`: the acceleration's
     part, then the backward pass and the pairs) into a scratch ``[dq | dv | 1]``, then ``-M^-1`` times them and
-    ``M^-1`` by one solve (:func:`solve_block`), copied out whole.
+    ``M^-1`` by one solve (:func:`solve_block`), copied out whole, row by row.
 
     The scratch's unrelated entries are zeroed per state on a tree (the solve fills them in), never on a chain
     (the pairs write every entry)."""
@@ -142,10 +148,7 @@ def aba_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, DV, MI
         ltdl(M, lam)
         ltdl_solve(M, lam, x)                  # a = FD(q, v, tau)
         fd_derivative_state(jint, jflt, colj, lam, grav, sw, bi, bc, Vb, Ab, Fb, K, x, Wd, Z, 0, Z, nv)
-        solve_block(M, lam, Z)
-        _copy_out(Z, 0, DQ[b])
-        _copy_out(Z, nv, DV[b])
-        _copy_out(Z, 2 * nv, MI[b])
+        solve_block(M, lam, Z, DQ[b], DV[b], MI[b])
 
 
 @njit(**KERNEL)
