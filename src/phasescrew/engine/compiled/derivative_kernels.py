@@ -46,7 +46,8 @@ def all_related(lam):
 @njit(**HELPER)
 def solve_block(M, lam, Z, X, Y, Mi):
     """``[X | Y | Mi] <- (L^T D L)^-1 Z`` for ``Z = [dq | dv | 1]`` ``(nv, 3 nv)`` (solved in place in ``Z``),
-    with the factors of :func:`._state.ltdl` and ``-D^-1`` on the first two blocks (a sign flip is exact: no pass negates the results).
+    with the factors of :func:`._state.ltdl` and ``-D^-1`` on the first two blocks (a sign flip is exact: no
+    pass negates the results).
 
     The three right-hand sides side by side make rows of ``3 nv`` contiguous entries, one vectorised loop
     per row operation, whole rows also where a tree's right-hand sides hold structural zeros: three loops
