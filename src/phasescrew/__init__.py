@@ -29,7 +29,7 @@ from .engine import (BACKENDS, CLASSICAL, LOCAL, LOCAL_WORLD_ALIGNED, SPATIAL, W
                      neutral_configuration, num_threads, phase_flow_jacobian, potential_energy, prepare_to_fork,
                      set_backend, set_num_threads, space_jacobian, total_momentum, use_backend, warm_up)
 from .errors import PhasescrewError, RobotNotFoundError, SingularMassMatrixError, URDFError, URDFWarning
-from .model import Chain, LoadOptions, build_chain, load_mjcf, load_robot, load_urdf, load_xacro, robot_names, \
+from .model import Chain, LoadOptions, build_chain, load_robot, load_urdf, load_xacro, robot_names, \
     robot_path, with_armature
 
 __all__ = [
@@ -57,9 +57,10 @@ __all__ = [
     "ga", "screw", "__version__",
 ]
 
-#: The comparison's names, imported on first use (PEP 562): ``import phasescrew`` for the engine alone stays cheap
-#: (the comparison, the reports, the diagnosis and their imports are a third of the package's import time).
-_LAZY = {"validate": "compare", "Report": "report", "Implementation": "compare",
+#: The comparison's names and the MJCF reader, imported on first use (PEP 562): ``import phasescrew`` for the engine
+#: alone stays cheap (the comparison, the reports, the diagnosis and their imports are a third of the package's
+#: import time; the MJCF reader an eighth of what remains).
+_LAZY = {"load_mjcf": "model", "validate": "compare", "Report": "report", "Implementation": "compare",
          "diagnose": "compare", "Diagnosis": "diagnosis", "RunSettings": "compare"}
 
 

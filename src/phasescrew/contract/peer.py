@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import functools
 import importlib
-import importlib.metadata
 import importlib.util
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, Protocol, cast
@@ -83,9 +82,10 @@ def peer_version(package: str, *needs: str | tuple[str, str], find_only: bool = 
             require(module, owner)
         elif importlib.util.find_spec(module) is None:
             raise ImportError(f"{module} is not importable; install the PyPI package {owner!r}{hint}")
+    from importlib import metadata             # 10 ms of email and zipfile modules: only when a peer is declared
     try:
-        return importlib.metadata.version(package)
-    except importlib.metadata.PackageNotFoundError as exc:
+        return metadata.version(package)
+    except metadata.PackageNotFoundError as exc:
         raise ImportError(f"the PyPI package {package!r} is not installed; install it{hint}") from exc
 
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from .._io import file_stem
 from .record import Chain
-from .xacro import is_xacro_path
+from .formats import is_xacro_path
 
 __all__ = ["description_files", "is_robot_xacro", "robot_labels", "label_stem", "DESCRIPTION_SUFFIXES"]
 

@@ -12,13 +12,16 @@ from __future__ import annotations
 import dataclasses
 import re
 import warnings
+from typing import TYPE_CHECKING
 
 from ..errors import URDFError, URDFWarning
 from .build import build_chain
 from .options import LoadOptions
 from .record import Chain
 from .urdf import parse_urdf
-from .xacro import XacroExpansion, expand_xacro
+
+if TYPE_CHECKING:
+    from .xacro import XacroExpansion
 
 __all__ = ["load_urdf", "load_xacro"]
 
@@ -61,6 +64,7 @@ def load_xacro(path, *, options: LoadOptions | None = None, floating_base: bool 
     """
     opts = LoadOptions.of(options, floating_base=floating_base, mimic=mimic, strict=strict, gravity=gravity,
                           package_paths=package_paths, xacro_args=xacro_args)
+    from .xacro import expand_xacro        # xacro's reader, imported by the first xacro file (formats.py)
     expansion = expand_xacro(path, package_paths=opts.package_paths, args=opts.xacro_mappings)
     name = str(source_name or expansion.source)
     label = f"{name} (expanded)"

@@ -55,6 +55,7 @@ import numpy as np
 
 from ..errors import MJCFError
 from .build import build_chain
+from .formats import is_mjcf
 from .mjcf import MJCFBody, MJCFModel, read_mjcf
 from .mjcf_frames import axis_angle_quat, quat_to_matrix
 from .mjcf_inertia import MUJOCO, ReadingVariant, compile_inertias
@@ -66,23 +67,6 @@ __all__ = ["load_mjcf", "read_compiled", "to_links", "links_of", "body_frames", 
 #: The root link of every MJCF chain (MuJoCo's world body).
 WORLD = "world"
 _TYPES = {"hinge": "revolute", "slide": "prismatic", "ball": "spherical", "free": "floating"}
-
-
-def is_mjcf(text: str) -> bool:
-    """True when XML text's root element is ``<mujoco>`` (what :func:`phasescrew.load_robot` checks on ``.xml``)."""
-    head = text.lstrip("\ufeff")
-    at = 0
-    while True:
-        at = head.find("<", at)
-        if at < 0:
-            return False
-        nxt = head[at + 1:at + 2]
-        if nxt in ("?", "!"):
-            at = head.find(">", at) + 1
-            if at <= 0:
-                return False
-            continue
-        return head[at + 1:at + 7] == "mujoco" and (len(head) <= at + 7 or not head[at + 7].isalnum())
 
 
 def read_compiled(source, *, source_name: str | None = None, variant: ReadingVariant = MUJOCO) -> MJCFModel:

@@ -26,9 +26,8 @@ from pathlib import Path
 from ..errors import InvalidInputError, InvalidTypeError, RobotNotFoundError
 from .record import Chain
 from .load import load_urdf, load_xacro
-from .mjcf_build import is_mjcf, load_mjcf
+from .formats import is_mjcf, is_xacro_path
 from .options import LoadOptions
-from .xacro import is_xacro_path
 
 __all__ = ["robot_names", "robot_path", "load_robot", "resolve_robot", "closest_names", "portable_name", "bundled_robots_dir",
            "erd_robots_dir"]
@@ -208,6 +207,7 @@ def load_file(source, *, options: LoadOptions | None = None) -> Chain:
     if opts.floating_base:
         raise InvalidInputError(f"{source}: an MJCF file declares its free joints (<freejoint>): floating_base "
                                 "does not apply to it")
+    from .mjcf_build import load_mjcf        # the MJCF reader, imported by the first MJCF file (formats.py)
     return load_mjcf(source, strict=opts.strict, mimic=opts.mimic)
 
 

@@ -43,22 +43,16 @@ from types import MappingProxyType
 
 from ..errors import URDFError, URDFReadError, URDFUnsafeError, XacroError
 from ._source import MAX_BYTES
+from .formats import XACRO_SUFFIXES, is_xacro_path
 
 __all__ = ["XacroExpansion", "expand_xacro", "is_xacro_path", "find_package", "SEARCH_DEPTH", "XACRO_SUFFIXES"]
 
-#: file names that are xacro (``robot.urdf.xacro``, ``robot.xacro``)
-XACRO_SUFFIXES = (".xacro",)
 #: how many folder levels below a search folder a package is looked for
 SEARCH_DEPTH = 4
 _ORIGIN = "phasescrew-xacro-origin"
 _LOCK = threading.Lock()
 _PACKAGE_URL = re.compile(r"^package://([^/]+)/?(.*)$")
 _NAME = re.compile(r"<name>\s*([^<\s]+)\s*</name>")
-
-
-def is_xacro_path(path) -> bool:
-    """True for a file name ending in ``.xacro``."""
-    return str(path).lower().endswith(XACRO_SUFFIXES)
 
 
 @dataclass(frozen=True)
