@@ -5,13 +5,15 @@ and in worker processes (the processes replaced by stand-ins that return known s
 from __future__ import annotations
 
 import itertools
+import os
+from pathlib import Path
 
 from phasescrew.bench import fresh
 
 
 def test_latency_takes_the_runs_in_turn_and_reports_medians_and_the_median_of_per_trial_ratios(monkeypatch):
-    seconds = {"warm": iter([1.0, 3.0, 2.0]), "auto": iter([0.6, 0.5, 0.4]), "base": iter([0.5, 1.0, 0.25]),
-               "numba": iter([0.3, 0.1, 0.2]), "import": iter([0.4, 0.6, 0.5]), "noscipy": itertools.repeat(9.0)}
+    seconds = {"warm": iter([1.0, 3.0, 2.0]), "auto": iter([7.0, 0.6, 0.5, 0.4]), "base": iter([7.0, 0.5, 1.0, 0.25]),
+               "numba": iter([7.0, 0.3, 0.1, 0.2]), "import": iter([0.4, 0.6, 0.5]), "noscipy": itertools.repeat(9.0)}
     order, cold = [], []
 
     def fake_run(code, *args, env=None, timeout=0.0):
@@ -29,7 +31,9 @@ def test_latency_takes_the_runs_in_turn_and_reports_medians_and_the_median_of_pe
     monkeypatch.setattr(fresh, "_run", fake_run)
     monkeypatch.setattr(fresh, "_announced", lambda env: 0.25)
     res = fresh.latency(trials=3, jobs=2)
-    assert order[:10] == ["warm", "auto", "base", "numba", "import"] * 2          # in turn, trial by trial
+    assert order[:3] == ["auto", "base", "numba"]                       # the untimed round that byte-compiles
+    assert order[3:13] == ["warm", "auto", "base", "numba", "import"] * 2         # in turn, trial by trial
+    assert res["bytecode_cached"] is True
     assert res["warm_import_and_first_call_s"] == 2.0
     assert res["import_numpy_pinocchio_s"] == 0.5
     assert res["auto_import_and_first_call_s"] == 0.5
@@ -43,3 +47,10 @@ def test_latency_takes_the_runs_in_turn_and_reports_medians_and_the_median_of_pe
     assert res["cold_compile_all_kernels_parallel_s"] == 25.0
     assert cold[:2] == [1, 2]
     assert res["compile_message_s"] == 0.25
+
+
+def test_the_childrens_environment_writes_bytecode_and_puts_this_phasescrew_first(monkeypatch):
+    monkeypatch.setenv("PYTHONDONTWRITEBYTECODE", "1")
+    env = fresh._env(PHASESCREW_CACHE_DIR="/nowhere")
+    assert "PYTHONDONTWRITEBYTECODE" not in env and env["PHASESCREW_CACHE_DIR"] == "/nowhere"
+    assert env["PYTHONPATH"].split(os.pathsep)[0] == str(Path(fresh.__file__).resolve().parents[2])

@@ -16,7 +16,9 @@ Each measurement runs ``python -c`` (or ``python -m phasescrew``) with this phas
   whether numba was imported is recorded); against a fresh process that imports numpy and pinocchio (the
   median of ``trials`` each, all taken in turn with ``import numba`` and ``import numpy, phasescrew`` alone,
   so that a change of the machine's load falls on all of them; the median and the range of the trials' own
-  ratios are reported too). Also reported: whether scipy is installed (numba imports ``scipy.linalg`` on its
+  ratios are reported too), after one untimed round has byte-compiled every module they import (an installed
+  package's are byte-compiled by pip; the children write and read ``__pycache__`` even where the bench's own
+  environment sets ``PYTHONDONTWRITEBYTECODE``). Also reported: whether scipy is installed (numba imports ``scipy.linalg`` on its
   first dispatch when it is, unless :mod:`phasescrew.engine.compiled._runtime` defers it) and, if it is, the
   compiled first call with scipy hidden from that process (equal when the deferral works).
 * **A plain validate on an empty cache** (:func:`validate_cold`): ``phasescrew validate`` (the default
@@ -101,8 +103,12 @@ _IMPORT = "import time\nt0 = time.perf_counter()\nimport numpy\nimport phasescre
 
 
 def _env(**extra) -> dict:
+    """The children's environment: this phasescrew first on the path, and bytecode written and read as a plain
+    ``python`` does (``PYTHONDONTWRITEBYTECODE`` dropped): an installed package's modules are byte-compiled at
+    installation, and a fresh process that compiled every module from source would time the compiler."""
     here = str(Path(__file__).resolve().parents[2])          # the folder holding this phasescrew package
-    env = {**os.environ, **extra}
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env.update(extra)
     env["PYTHONPATH"] = os.pathsep.join([here] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
     return env
 
@@ -179,6 +185,10 @@ def latency(trials: int = 5, robot: str = "solo12", jobs: int | None = None) -> 
         env = envs[0]
         res["warm_load_all_kernels_s"] = float(_run(_COLD, 1, env=env))
         runs: dict = {"warm": [], "auto": [], "base": [], "numba": [], "import": []}
+        _timed_first_call(robot, env)                  # untimed: every module the trials import byte-compiled
+        _run(_BASELINE)
+        _run(_NUMBA)
+        res["bytecode_cached"] = True
         numba_in_auto = []
         for _ in range(trials):          # in turn: a change of the machine's load falls on every column
             runs["warm"].append(_timed_first_call(robot, env, "compiled")[0])

@@ -121,7 +121,9 @@ def _latency(result: dict) -> list[str]:
                 f"{'yes' if lat['auto_imported_numba'] else 'no'}): {lat['auto_import_and_first_call_s']:.3f} s; "
                 f"`import numpy, pinocchio`: {lat['import_numpy_pinocchio_s']:.3f} s; ratio "
                 f"{lat['ratio_auto_to_numpy_pinocchio']:.2f} (medians of {lat['trials']}; per trial "
-                f"{lat['ratio_auto_to_numpy_pinocchio_per_trial']:.2f}, range {lo:.2f}-{hi:.2f}).")
+                f"{lat['ratio_auto_to_numpy_pinocchio_per_trial']:.2f}, range {lo:.2f}-{hi:.2f}"
+                + ("; every module byte-compiled beforehand, as an installation leaves it" if lat.get("bytecode_cached")
+                   else "") + ").")
         lines.append(
             f"- The same first call with the compiled backend forced, its kernel in the cache: "
             f"{lat['warm_import_and_first_call_s']:.3f} s; ratio {lat['ratio_warm_to_numpy_pinocchio']:.2f}"
