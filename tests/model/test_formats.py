@@ -24,7 +24,7 @@ def _fresh(code: str) -> list[str]:
     return proc.stdout.split()
 
 
-@pytest.mark.parametrize("text, want", [
+@pytest.mark.parametrize(("text", "want"), [
     ("<mujoco model='a'/>", True),
     ("\ufeff<?xml version='1.0'?>\n<!-- a comment -->\n<mujoco>", True),
     ("<robot name='mujoco'/>", False),
@@ -38,8 +38,10 @@ def test_is_mjcf_reads_the_root_element_past_declarations_and_comments(text, wan
 
 def test_the_readers_modules_name_the_same_sniffers():
     assert mjcf_build.is_mjcf is formats.is_mjcf
-    assert xacro.is_xacro_path is formats.is_xacro_path and xacro.XACRO_SUFFIXES == formats.XACRO_SUFFIXES
-    assert formats.is_xacro_path("robot.URDF.XACRO") and not formats.is_xacro_path("robot.urdf")
+    assert xacro.is_xacro_path is formats.is_xacro_path
+    assert xacro.XACRO_SUFFIXES == formats.XACRO_SUFFIXES
+    assert formats.is_xacro_path("robot.URDF.XACRO")
+    assert not formats.is_xacro_path("robot.urdf")
 
 
 def test_a_urdf_load_and_call_imports_neither_the_mjcf_nor_the_xacro_reader():
@@ -58,4 +60,5 @@ def test_load_mjcf_is_the_mjcf_readers_function_imported_on_first_use():
             "c = ps.model.load_file(\"<mujoco><worldbody><body><joint/><geom size='.1'/></body></worldbody></mujoco>\")\n"
             "print(c.nv)\n")
     assert _fresh(code) == ["False", "True", "phasescrew.model.mjcf_build", "1"]
-    assert phasescrew.load_mjcf is mjcf_build.load_mjcf and "load_mjcf" in dir(phasescrew.model)
+    assert phasescrew.load_mjcf is mjcf_build.load_mjcf
+    assert "load_mjcf" in dir(phasescrew.model)

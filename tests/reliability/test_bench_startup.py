@@ -52,5 +52,6 @@ def test_latency_takes_the_runs_in_turn_and_reports_medians_and_the_median_of_pe
 def test_the_childrens_environment_writes_bytecode_and_puts_this_phasescrew_first(monkeypatch):
     monkeypatch.setenv("PYTHONDONTWRITEBYTECODE", "1")
     env = fresh._env(PHASESCREW_CACHE_DIR="/nowhere")
-    assert "PYTHONDONTWRITEBYTECODE" not in env and env["PHASESCREW_CACHE_DIR"] == "/nowhere"
+    assert "PYTHONDONTWRITEBYTECODE" not in env
+    assert env["PHASESCREW_CACHE_DIR"] == "/nowhere"
     assert env["PYTHONPATH"].split(os.pathsep)[0] == str(Path(fresh.__file__).resolve().parents[2])
