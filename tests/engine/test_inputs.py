@@ -180,3 +180,44 @@ def test_the_space_jacobian_is_c_contiguous_so_empty_like_it_is_a_valid_out(ur5,
     strided = np.empty((4, 6, 6)).swapaxes(1, 2)
     with pytest.raises(InvalidInputError, match="not C-contiguous"):
         ps.space_jacobian(ur5, q, out=strided, backend=backend)
+
+
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_positional_keyword_and_default_arguments_give_the_same_result_and_leave_the_input_writeable(ur5, backend):
+    q = np.random.default_rng(3).uniform(-1.0, 1.0, (4, 6))
+    frame = ur5.frame_names[-1]
+    f = ps.engine.frame_jacobian
+    ref = f(ur5, q, frame=frame, reference="LOCAL", backend=backend)
+    np.testing.assert_array_equal(f(ur5, q, frame, backend=backend), ref)            # the default reference
+    np.testing.assert_array_equal(f(ur5, q, frame, "LOCAL", backend=backend), ref)
+    np.testing.assert_array_equal(f(ur5, q=q, frame=frame, backend=backend), ref)
+    assert q.flags.writeable                                         # flattening never froze the caller's array
+    with pytest.raises(TypeError):
+        f(ur5, q, backend=backend)                                   # the frame missing
+    with pytest.raises(TypeError):
+        f(ur5, q, frame, "LOCAL", "spatial", backend=backend)        # one argument too many
+
+
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_states_that_broadcast_still_broadcast(ur5, backend):
+    rng = np.random.default_rng(4)
+    q, v = rng.uniform(-1.0, 1.0, (1, 6)), rng.uniform(-1.0, 1.0, (3, 6))
+    got = ps.engine.frame_velocity(ur5, q, v, ur5.frame_names[-1], backend=backend)
+    want = np.stack([ps.engine.frame_velocity(ur5, q[0], x, ur5.frame_names[-1], backend=backend) for x in v])
+    np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_a_zero_ball_quaternion_names_its_joint_and_counts_the_states(backend):
+    from phasescrew.model.random_mjcf import random_mjcf
+    from phasescrew.model.random_urdf import NumpyDraw
+    chain = next(c for c in (ps.load_mjcf(random_mjcf(NumpyDraw(np.random.default_rng(s)), 6)) for s in range(40))
+                 if list(c.joint_types).count("spherical") >= 2)
+    balls = [j for j, t in enumerate(chain.joint_types) if t == "spherical"]
+    j = balls[1]                                                     # not the first quaternion of the chain
+    q = np.tile(np.asarray(ps.engine.neutral_configuration(chain)), (5, 1))
+    qi = chain.q_index[j]
+    q[[1, 3], qi:qi + 4] = 0.0
+    with pytest.raises(InvalidInputError, match=rf"quaternion q\[{qi}:{qi + 4}\] of spherical joint "
+                                                rf"'{chain.joint_names[j]}' is zero in 2 state\(s\)"):
+        ps.engine.center_of_mass(chain, q, backend=backend)

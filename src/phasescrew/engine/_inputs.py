@@ -80,6 +80,9 @@ def check_call(function: str, names, chain, arrays) -> list:
         raise InvalidInputError(f"{function}: the first argument must be a phasescrew Chain (phasescrew.load_robot, "
                                 f"phasescrew.load_urdf), got {type(chain).__name__}")
     out = [real_states(a, f"{function}: {name}") for name, a in zip(names, arrays)]
+    leads = [a.shape[:-1] for a in out if a.ndim >= 1]
+    if all(x == leads[0] for x in leads):               # the usual call: equal leading axes, nothing to broadcast
+        return out
     try:
         np.broadcast_shapes(*(a.shape[:-1] for a in out if a.ndim >= 1))
     except ValueError:

@@ -224,11 +224,22 @@ def dispatching(numpy_function, options=()):
     sig = inspect.signature(numpy_function)
     names = list(sig.parameters)[1:]
     states = [k for k in names if k not in options]
+    params = list(sig.parameters.values())[1:]
+    is_state = [k in states for k in names]
+    positional = all(p.kind is inspect.Parameter.POSITIONAL_OR_KEYWORD for p in params)
+    # how many leading arguments a positional call must give (the rest have defaults)
+    required = max((i + 1 for i, p in enumerate(params) if p.default is inspect.Parameter.empty), default=0)
+    defaults = [p.default for p in params]
 
     def dispatched(chain, *args, out=None, backend=None, **kwargs):
         which = get_backend() if backend is None else _checked(backend, "backend")
         given = [*args, *kwargs.values()]
-        if options:
+        if options and positional and not kwargs and required <= len(args) <= len(names):
+            # the usual call, every argument positional: the signature's binding (microseconds) is not needed
+            values = [*args, *defaults[len(args):]]
+            arrays = iter(check_call(name, states, chain, [x for x, st in zip(values, is_state) if st]))
+            checked = [next(arrays) if st else x for x, st in zip(values, is_state)]
+        elif options:
             checked = _with_options(name, sig, states, chain, args, kwargs)
         else:
             checked = _checked_arguments(name, names, chain, args, kwargs)

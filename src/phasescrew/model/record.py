@@ -269,9 +269,10 @@ class Chain:
         coordinates)."""
         return any(t in MULTI_DOF_JOINT_TYPES for t in self.joint_types)
 
-    @property
+    @functools.cached_property
     def has_mimic(self) -> bool:
-        """True when some joint is coupled to a master (``mimic=True``): it has no coordinate of its own."""
+        """True when some joint is coupled to a master (``mimic=True``): it has no coordinate of its own (computed
+        once: every engine call asks)."""
         return any(m >= 0 for m in self.mimic_master)
 
     @property

@@ -464,11 +464,13 @@ def _get_pool(workers: int):
         return _pool
 
 
-def run(kernel, table, inputs, out, *extra) -> None:
+def run(kernel, table, inputs, out, *extra, visits: int | None = None) -> None:
     """``kernel(*table.arrays, W, *inputs_chunk, *extra, out_chunk)`` over chunks of the ``B`` states.
 
     ``inputs`` are C-contiguous ``(B, ...)`` float64 arrays, ``out`` ``(B, ...)``;
-    each worker allocates one workspace ``W`` (:func:`._table.work_size`).
+    each worker allocates one workspace ``W`` (:func:`._table.work_size`). ``visits``: the joints (and frames)
+    the kernel visits per state, when fewer than the tree's (a frame's Jacobian: the joints above it): the
+    threads and chunks are counted from them, so a call whose work is a few joints per state stays on one thread.
     """
     B = out.shape[0]
     if B == 0:
@@ -478,7 +480,7 @@ def run(kernel, table, inputs, out, *extra) -> None:
         return
     args = table.arrays
     doubles = work_size(table.n, table.nv, dense=kernel.__name__ not in kernels().LIGHT_WORK)
-    joint_states = B * max(1, table.n)
+    joint_states = B * max(1, table.n if visits is None else visits)
     threads = max(1, min(num_threads(), joint_states // MIN_JOINT_STATES_PER_THREAD))
     nch = min(B, max(CHUNKS_PER_THREAD * threads if threads > 1 else 1,
                      -(-joint_states // MAX_JOINT_STATES_PER_CHUNK)))

@@ -151,9 +151,10 @@ def _frozen(a) -> np.ndarray:
     return view
 
 
-def _run(chain, kernel: str, arrays, shape, extra, out, kshape=None) -> np.ndarray:
+def _run(chain, kernel: str, arrays, shape, extra, out, kshape=None, visits=None) -> np.ndarray:
     """``kernel`` on the (uncoupled) chain's flattened states ``arrays`` (``q`` then up to two more; placeholders
-    the kernel does not read stand for ``V``, ``A`` when not given): the result ``lead + shape``."""
+    the kernel does not read stand for ``V``, ``A`` when not given): the result ``lead + shape``; ``visits``:
+    :func:`._runtime.run`'s."""
     table = table_of(chain)
     lead, flat = flatten_states(chain, *arrays)
     flat = [_frozen(a) for a in flat]
@@ -164,7 +165,7 @@ def _run(chain, kernel: str, arrays, shape, extra, out, kshape=None) -> np.ndarr
         flat.append(z)
     res = np.empty(lead + shape) if out is None else check_out(chain, out, lead + shape, flat)
     kshape = (int(np.prod(shape)),) if kshape is None else kshape
-    _runtime.run(_runtime.kernel(kernel, self_test), table, flat, res.reshape((B,) + kshape), *extra)
+    _runtime.run(_runtime.kernel(kernel, self_test), table, flat, res.reshape((B,) + kshape), *extra, visits=visits)
     return res
 
 
@@ -178,7 +179,7 @@ def _frames(chain, frame, what: int, arrays, tail, reference="LOCAL", kind=SPATI
         shape = tail if single else (len(idx),) + tail
     return _run(chain, "frames_kernel", arrays, shape,
                 (sel.fint, sel.fflt, sel.joints, what, _WHERE[reference_of(reference).value],
-                 int(kind_of(kind).value == "classical")), out)
+                 int(kind_of(kind).value == "classical")), out, visits=sel.joints.shape[0] + sel.fint.shape[0])
 
 
 def _mapped(chain, function, q, *rest, axis=None, out=None, **options):

@@ -14,6 +14,7 @@ import numpy as np
 
 from ...errors import InvalidInputError
 from ...model.record import QUATERNION_OFFSET, Chain
+from .._cache import per_chain
 from .._inputs import real_states
 from .._model import model_of
 
@@ -70,10 +71,17 @@ def _flatten(chain: Chain, *arrays):
             raise InvalidInputError(f"robot {chain.name!r} has nq = {chain.nq} configuration and nv = {chain.nv} "
                                     f"velocity coordinates: {what} must have shape (..., {size}), got {a.shape}")
         out.append(a)
-    lead = np.broadcast_shapes(*(a.shape[:-1] for a in out))
+    lead = out[0].shape[:-1] if out else ()
     size = math.prod(lead)
-    flat = [np.broadcast_to(a, lead + (a.shape[-1],)).reshape(size, a.shape[-1]) for a in out]
-    if flat and any(t in QUATERNION_OFFSET for t in chain.joint_types):
+    if all(a.shape[:-1] == lead for a in out):       # the usual call: no broadcasting (numpy's costs microseconds)
+        flat = [a.reshape(size, a.shape[-1]) for a in out]
+        for a in flat:
+            a.flags.writeable = False                   # read-only, as broadcast_to's views: the input is never written
+    else:
+        lead = np.broadcast_shapes(*(a.shape[:-1] for a in out))
+        size = math.prod(lead)
+        flat = [np.broadcast_to(a, lead + (a.shape[-1],)).reshape(size, a.shape[-1]) for a in out]
+    if flat:
         _check_quaternions(chain, flat[0])
     return lead, flat
 
@@ -82,15 +90,34 @@ def _flatten(chain: Chain, *arrays):
 flatten_states = _flatten
 
 
+@per_chain
+def _quaternion_columns(chain: Chain) -> tuple[list[int], np.ndarray]:
+    """The joints whose quaternion the input check reads (not mimics) and their four ``q`` indices each,
+    ``(k, 4)``."""
+    joints = [j for j, t in enumerate(chain.joint_types) if t in QUATERNION_OFFSET and chain.mimic_master[j] < 0]
+    idx = np.array([[chain.q_index[j] + QUATERNION_OFFSET[chain.joint_types[j]] + i for i in range(4)]
+                    for j in joints], dtype=np.intp).reshape(len(joints), 4)
+    return joints, idx
+
+
 def _check_quaternions(chain: Chain, q) -> None:
-    for j, t in enumerate(chain.joint_types):
-        if t in QUATERNION_OFFSET and chain.mimic_master[j] < 0:
-            qi = chain.q_index[j] + QUATERNION_OFFSET[t]
-            zero = int(np.count_nonzero(np.all(q[:, qi:qi + 4] == 0.0, axis=1)))
-            if zero:
-                raise InvalidInputError(f"robot {chain.name!r}: the quaternion q[{qi}:{qi + 4}] of {t} joint "
-                                        f"{chain.joint_names[j]!r} is zero in {zero} state(s): no orientation "
-                                        "(any non-zero quaternion is normalised)")
+    """A zero quaternion in any state: :class:`~phasescrew.errors.InvalidInputError` naming the joint and the
+    count. One gather and one reduction over every quaternion of the batch (a call's fixed cost: a loop of numpy
+    calls per joint was a tenth of a 400-state frame call on a tree of nine ball joints); the joints are named
+    only when one is zero."""
+    joints, idx = _quaternion_columns(chain)
+    if not joints:
+        return
+    zero = np.all(q[:, idx] == 0.0, axis=2)                    # (B, k)
+    if not zero.any():
+        return
+    counts = np.count_nonzero(zero, axis=0)
+    for j, cols, count in zip(joints, idx, counts):
+        if count:
+            t, qi = chain.joint_types[j], int(cols[0])
+            raise InvalidInputError(f"robot {chain.name!r}: the quaternion q[{qi}:{qi + 4}] of {t} joint "
+                                    f"{chain.joint_names[j]!r} is zero in {int(count)} state(s): no orientation "
+                                    "(any non-zero quaternion is normalised)")
 
 
 MIN_CHUNK = 128
