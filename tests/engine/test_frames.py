@@ -186,11 +186,12 @@ def test_a_non_finite_state_gives_non_finite_frames_for_itself_only():
     chain = _load("ur5")
     s = draw_states(chain, 5, 2)
     q, v = s["q"].copy(), s["v"]
-    alone = ps.frame_jacobian_dot_v(chain, q[[0, 1, 3, 4]], v[[0, 1, 3, 4]], "tool0", "LOCAL")
+    finite = q[[0, 1, 3, 4]].copy()
     q[2, 1] = np.nan
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        for backend in ("numpy", "compiled"):
+        for backend in ("numpy", "compiled"):           # each backend against its own values of the finite states
+            alone = ps.frame_jacobian_dot_v(chain, finite, v[[0, 1, 3, 4]], "tool0", "LOCAL", backend=backend)
             out = ps.frame_jacobian_dot_v(chain, q, v, "tool0", "LOCAL", backend=backend)
             assert not np.all(np.isfinite(out[2]))
             np.testing.assert_array_equal(out[[0, 1, 3, 4]], alone)
