@@ -39,6 +39,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..model.record import Chain
+
+_FLOAT64 = np.dtype(np.float64)
 
 __all__ = ["real_states", "check_call", "check_out", "into_out"]
 
@@ -73,13 +76,16 @@ def check_call(function: str, names, chain, arrays) -> list:
     """The checks of every public engine function before its work: ``chain`` a :class:`~phasescrew.Chain`,
     each state array real (:func:`real_states`, named by ``names``), their leading axes broadcastable.
 
-    Returns the arrays as float64 arrays (the functions then convert nothing again).
+    Returns the arrays as float64 arrays (the functions then convert nothing again). A float64 ``ndarray``
+    (the usual argument) is taken as it is, without :func:`real_states`' conversions (which would return it).
     """
-    from ..model.record import Chain
     if not isinstance(chain, Chain):
         raise InvalidInputError(f"{function}: the first argument must be a phasescrew Chain (phasescrew.load_robot, "
                                 f"phasescrew.load_urdf), got {type(chain).__name__}")
-    out = [real_states(a, f"{function}: {name}") for name, a in zip(names, arrays)]
+    out = [a if type(a) is np.ndarray and a.dtype is _FLOAT64 else real_states(a, f"{function}: {name}")
+           for name, a in zip(names, arrays)]
+    if len(out) == 1:
+        return out
     leads = [a.shape[:-1] for a in out if a.ndim >= 1]
     if all(x == leads[0] for x in leads):               # the usual call: equal leading axes, nothing to broadcast
         return out

@@ -226,6 +226,8 @@ def dispatching(numpy_function, options=()):
     states = [k for k in names if k not in options]
     params = list(sig.parameters.values())[1:]
     is_state = [k in states for k in names]
+    n_states = len(states)
+    states_first = names[:n_states] == states          # the state arrays lead (every frame function's signature)
     positional = all(p.kind is inspect.Parameter.POSITIONAL_OR_KEYWORD for p in params)
     # how many leading arguments a positional call must give (the rest have defaults)
     required = max((i + 1 for i, p in enumerate(params) if p.default is inspect.Parameter.empty), default=0)
@@ -237,8 +239,11 @@ def dispatching(numpy_function, options=()):
         if options and positional and not kwargs and required <= len(args) <= len(names):
             # the usual call, every argument positional: the signature's binding (microseconds) is not needed
             values = [*args, *defaults[len(args):]]
-            arrays = iter(check_call(name, states, chain, [x for x, st in zip(values, is_state) if st]))
-            checked = [next(arrays) if st else x for x, st in zip(values, is_state)]
+            if states_first:
+                checked = check_call(name, states, chain, values[:n_states]) + values[n_states:]
+            else:
+                arrays = iter(check_call(name, states, chain, [x for x, st in zip(values, is_state) if st]))
+                checked = [next(arrays) if st else x for x, st in zip(values, is_state)]
         elif options:
             checked = _with_options(name, sig, states, chain, args, kwargs)
         else:

@@ -11,6 +11,7 @@ use in a process (:func:`self_test`: against the numpy engine on the self-test c
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -23,7 +24,8 @@ from ..numpy._batch import flatten_states
 from .._cache import per_chain
 from .._coupling import coupling_of
 from .._inputs import check_out, into_out
-from ..numpy.frames import LOCAL, SPATIAL, frame_indices, frame_model_of, kind_of, reference_of
+from ..numpy.frames import (LOCAL, SPATIAL, AccelerationKind, ReferenceFrame, frame_indices, frame_model_of, kind_of,
+                            reference_of)
 from . import _runtime, _selftest
 from ._table import table_of
 
@@ -46,6 +48,8 @@ SELF_TESTS = {
     "centroidal_derivatives_kernel": (("centroidal_derivatives", "q v a", {}),),
 }
 _WHERE = {"LOCAL": 0, "WORLD": 1, "LOCAL_WORLD_ALIGNED": 2}
+#: The types of the ``reference`` and ``kind`` options whose parsed values :func:`_frames` keeps.
+_OPTION_TYPES = frozenset({str, ReferenceFrame, AccelerationKind})
 _NUMPY = {**{k: getattr(numpy_frames, k) for k in numpy_frames.__all__},
           **{k: getattr(numpy_centroidal, k) for k in numpy_centroidal.__all__}}
 
@@ -93,6 +97,7 @@ class FrameTable:
     fflt: np.ndarray
     parents: np.ndarray
     kept: dict = field(default_factory=dict, repr=False)
+    plans: dict = field(default_factory=dict, repr=False)
 
     def select(self, idx) -> FrameSelection:
         """The :class:`FrameSelection` of the frames ``idx`` (indices; ``None``: every frame), kept for reuse."""
@@ -145,10 +150,25 @@ def frame_table_of(chain) -> FrameTable:
 
 
 def _frozen(a) -> np.ndarray:
+    if a.flags.c_contiguous and not a.flags.writeable and a.dtype == np.float64:
+        return a                             # flatten_states' usual result: already a read-only float64 view
     a = np.ascontiguousarray(a, dtype=np.float64)
     view = a.view()
     view.flags.writeable = False
     return view
+
+
+_PLACEHOLDERS: dict = {}
+
+
+def _placeholder(table) -> np.ndarray:
+    """The read-only ``(1, nv)`` zeros standing for the inputs a kernel's mode does not read (one per ``nv``)."""
+    z = _PLACEHOLDERS.get(table.nv)
+    if z is None:
+        z = np.zeros((1, table.nv))
+        z.flags.writeable = False
+        _PLACEHOLDERS[table.nv] = z
+    return z
 
 
 def _run(chain, kernel: str, arrays, shape, extra, out, kshape=None, visits=None) -> np.ndarray:
@@ -159,17 +179,16 @@ def _run(chain, kernel: str, arrays, shape, extra, out, kshape=None, visits=None
     lead, flat = flatten_states(chain, *arrays)
     flat = [_frozen(a) for a in flat]
     B = flat[0].shape[0]
-    while len(flat) < 3:                     # placeholders of the inputs the kernel's mode does not read
-        z = np.zeros((1, chain.nv))
-        z.flags.writeable = False
-        flat.append(z)
+    if len(flat) < 3:                        # placeholders of the inputs the kernel's mode does not read
+        flat += [_placeholder(table)] * (3 - len(flat))
     res = np.empty(lead + shape) if out is None else check_out(chain, out, lead + shape, flat)
-    kshape = (int(np.prod(shape)),) if kshape is None else kshape
+    kshape = (math.prod(shape),) if kshape is None else kshape
     _runtime.run(_runtime.kernel(kernel, self_test), table, flat, res.reshape((B,) + kshape), *extra, visits=visits)
     return res
 
 
-def _frames(chain, frame, what: int, arrays, tail, reference="LOCAL", kind=SPATIAL, out=None) -> np.ndarray:
+def _plan(chain, frame, what: int, tail, reference, kind) -> tuple:
+    """``(shape, extra, visits)`` of :func:`_run` for frames ``frame`` (names checked), ``what`` and the options."""
     if frame is None:
         sel = frame_table_of(chain).select(None)
         shape = (sel.fint.shape[0],) + tail
@@ -177,9 +196,28 @@ def _frames(chain, frame, what: int, arrays, tail, reference="LOCAL", kind=SPATI
         idx, single = frame_indices(chain, frame)
         sel = frame_table_of(chain).select(idx)
         shape = tail if single else (len(idx),) + tail
-    return _run(chain, "frames_kernel", arrays, shape,
-                (sel.fint, sel.fflt, sel.joints, what, _WHERE[reference_of(reference).value],
-                 int(kind_of(kind).value == "classical")), out, visits=sel.joints.shape[0] + sel.fint.shape[0])
+    return (shape, (sel.fint, sel.fflt, sel.joints, what, _WHERE[reference_of(reference).value],
+                    int(kind_of(kind).value == "classical")), sel.joints.shape[0] + sel.fint.shape[0])
+
+
+def _frames(chain, frame, what: int, arrays, tail, reference="LOCAL", kind=SPATIAL, out=None) -> np.ndarray:
+    """A frame kernel's call. Its arguments but the states (the frames' rows, the joints above them, the mode
+    codes) depend on the chain and the options alone, so a call naming one frame (or every frame) with
+    ``reference`` and ``kind`` given as strings or members reuses those of the last such call with the same
+    options (:attr:`FrameTable.plans`, at most :data:`SELECTIONS_KEPT` kept; the chain is immutable): the name
+    resolution and the option parsing are a call's fixed cost, about as long as the kernel on one state."""
+    plans = frame_table_of(chain).plans
+    key = (frame, what, reference, kind) if (frame is None or type(frame) is str) and \
+        type(reference) in _OPTION_TYPES and type(kind) in _OPTION_TYPES else None
+    plan = plans.get(key) if key is not None else None
+    if plan is None:
+        plan = _plan(chain, frame, what, tail, reference, kind)
+        if key is not None:
+            if len(plans) >= SELECTIONS_KEPT:
+                plans.clear()                # start over (one atomic step: threads may call at once)
+            plans[key] = plan
+    shape, extra, visits = plan
+    return _run(chain, "frames_kernel", arrays, shape, extra, out, visits=visits)
 
 
 def _mapped(chain, function, q, *rest, axis=None, out=None, **options):

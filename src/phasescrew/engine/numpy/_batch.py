@@ -21,6 +21,7 @@ from .._model import model_of
 __all__ = ["CHUNK_BYTES", "MIN_CHUNK", "LINEAR_MIN_CHUNK", "MAX_CHUNK_BYTES"]
 
 CHUNK_BYTES = 4 * 2**20
+_FLOAT64 = np.dtype(np.float64)
 
 
 class _Work:
@@ -61,7 +62,8 @@ def _flatten(chain: Chain, *arrays):
     """
     out = []
     for i, a in enumerate(arrays):
-        a = real_states(a)                 # complex or non-numeric input: InvalidInputError (engine/_inputs.py)
+        if not (type(a) is np.ndarray and a.dtype is _FLOAT64):     # else real_states would return it as it is
+            a = real_states(a)             # complex or non-numeric input: InvalidInputError (engine/_inputs.py)
         size = chain.nq if i == 0 else chain.nv
         if a.ndim == 0 or a.shape[-1] != size:
             if chain.nq == chain.nv:
@@ -108,9 +110,9 @@ def _check_quaternions(chain: Chain, q) -> None:
     joints, idx = _quaternion_columns(chain)
     if not joints:
         return
-    zero = np.all(q[:, idx] == 0.0, axis=2)                    # (B, k)
-    if not zero.any():
+    if q[:, idx].any(axis=2).all():                            # every quaternion has a non-zero (or NaN) entry
         return
+    zero = np.all(q[:, idx] == 0.0, axis=2)                    # (B, k)
     counts = np.count_nonzero(zero, axis=0)
     for j, cols, count in zip(joints, idx, counts):
         if count:
