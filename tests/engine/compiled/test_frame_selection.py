@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import phasescrew as ps
+from phasescrew.errors import InvalidInputError
 from phasescrew.engine.compiled.frame_api import frame_table_of
 from phasescrew.reference.metrics import draw_states
 
@@ -67,3 +68,30 @@ def test_some_frames_give_the_rows_of_every_frame_bit_for_bit_and_agree_with_num
             assert np.abs(some - ref).max() <= 1e-13 * max(1.0, np.abs(ref).max()), (fn, pick)
         again = getattr(ps, fn)(chain, *args, **{key: names}, **kw, backend="compiled")
         assert np.array_equal(again, every), fn
+
+
+def test_kept_call_plans_give_the_values_of_a_first_call_whatever_the_options_called_before(case):
+    """A call's parsed frame and options are kept per chain (``FrameTable.plans``): interleaving frames,
+    references (strings, members, lower case) and kinds, and an unknown frame in between, changes no bit of
+    any result, and the unknown frame is refused every time."""
+    chain, s = case
+    names = list(chain.frame_names)
+    frame_table_of(chain).plans.clear()
+    calls = [(fn, frame, reference) for fn in ("frame_jacobian", "frame_velocity")
+             for frame in (names[-1], names[1]) for reference in ("LOCAL", "WORLD", ps.LOCAL_WORLD_ALIGNED)]
+    args = {"frame_jacobian": (s["q"],), "frame_velocity": (s["q"], s["v"])}
+    first = {}
+    for c in calls:                                                     # each computed with nothing kept
+        frame_table_of(chain).plans.clear()
+        first[c] = getattr(ps, c[0])(chain, *args[c[0]], c[1], c[2], backend="compiled")
+    assert frame_table_of(chain).plans                                  # the last call was kept
+    for c in calls[::-1] + calls:
+        with pytest.raises(InvalidInputError, match="no frame"):
+            getattr(ps, c[0])(chain, *args[c[0]], "no such frame", c[2], backend="compiled")
+        assert np.array_equal(getattr(ps, c[0])(chain, *args[c[0]], c[1], c[2], backend="compiled"), first[c])
+    lower = ps.frame_jacobian(chain, s["q"], names[-1], "world", backend="compiled")
+    assert np.array_equal(lower, first[("frame_jacobian", names[-1], "WORLD")])
+    for kind in ("classical", "spatial", "classical"):
+        got = ps.frame_acceleration(chain, s["q"], s["v"], s["a"], names[-1], "LOCAL", kind, backend="compiled")
+        want = ps.frame_acceleration(chain, s["q"], s["v"], s["a"], names[-1], "LOCAL", kind, backend="numpy")
+        assert np.abs(got - want).max() <= 1e-13 * max(1.0, np.abs(want).max()), kind
