@@ -40,8 +40,9 @@ mostly page faults when fresh), Pinocchio's loop over at most
 Frame and centroidal pairs (per state): :mod:`.frame_pairs`.
 
 Each pair is timed ``repeat`` times, the two sides alternating so that both
-see the same machine load; best and median are kept, ratio = ours / Pinocchio
-(< 1: ours faster).
+see the same machine load (and in every other run in the opposite order, so
+that each side follows the other's neighbours equally often: :func:`interleaved`);
+best and median are kept, ratio = ours / Pinocchio (< 1: ours faster).
 """
 
 from __future__ import annotations
@@ -86,14 +87,22 @@ _ARGS = {"inverse_dynamics": ("q", "v", "a"), "gravity_torque": ("q",), "bias_fo
 
 
 def interleaved(fns, repeat: int) -> list[dict]:
-    """Seconds of each callable, the callables run in turn ``repeat`` times after one warm-up call each."""
+    """Seconds of each callable, the callables run in turn ``repeat`` times after one warm-up call each.
+
+    ``fns`` are pairs (ours, Pinocchio's: ``fns[2i]``, ``fns[2i + 1]``), and every other run takes each pair in
+    the opposite order: in a fixed order Pinocchio's call always follows ours of the same quantity and ours
+    always follows Pinocchio's call of the quantity before, and a call timed right after a longer one of
+    another quantity (the caches it evicted) takes longer (measured: Pinocchio's ``computeFrameJacobian`` on
+    tiago_dual 5-9 % longer right after its ``computeCentroidalDynamicsDerivatives`` loop than right after
+    ours). Alternated, each side follows each neighbour equally often."""
     for f in fns:
         f()
     runs: list[list] = [[] for _ in fns]
-    for _ in range(repeat):
-        for i, f in enumerate(fns):
+    orders = (list(range(len(fns))), [i ^ 1 if (i ^ 1) < len(fns) else i for i in range(len(fns))])
+    for k in range(repeat):
+        for i in orders[k % 2]:
             t0 = time.perf_counter()
-            f()
+            fns[i]()
             runs[i].append(time.perf_counter() - t0)
     return [{"best": min(r), "median": statistics.median(r)} for r in runs]
 
