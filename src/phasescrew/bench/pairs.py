@@ -94,7 +94,7 @@ def interleaved(fns, repeat: int) -> list[dict]:
     always follows Pinocchio's call of the quantity before, and a call timed right after a longer one of
     another quantity (the caches it evicted) takes longer (measured: Pinocchio's ``computeFrameJacobian`` on
     tiago_dual 5-9 % longer right after its ``computeCentroidalDynamicsDerivatives`` loop than right after
-    ours). Alternated, each side follows each neighbour equally often."""
+    another run of itself). Alternated, each side follows each neighbour equally often."""
     for f in fns:
         f()
     runs: list[list] = [[] for _ in fns]
