@@ -91,7 +91,8 @@ SELECTIONS_KEPT = 64
 class FrameTable:
     """Every frame of one uncoupled chain for the kernels: ``fint`` ``(n_f, 2)`` (joint, reference point) and
     ``fflt`` ``(n_f, 12)`` (``R_x`` row-major, ``p_x``); ``parents`` ``(n,)`` each joint's parent joint (``-1``: a
-    root); :mod:`.frame_kernels`."""
+    root); :mod:`.frame_kernels`. ``kept``: the selections made (:meth:`select`); ``plans``: the kernel
+    arguments of the calls made, by frame and options (:func:`_frames`)."""
 
     fint: np.ndarray
     fflt: np.ndarray
