@@ -33,6 +33,8 @@ works on). The results do not depend on the chunk size, bit for bit.
 
 The chunks are evaluated by :mod:`.chunks` (one :class:`~.chunks.ChunkOutcome` each, in this process or in
 ``settings.jobs`` forked workers) and merged in chunk order: the results are those of one process, bit for bit.
+The chunks begin where :func:`.states.balanced_starts` says, whatever ``jobs``: an even number of chunks of the
+size asked for, then the rest in two equal ones, so that two workers finish together.
 Memory is checked before any work (:mod:`.memory`). The run's settings are one :class:`~.settings.RunSettings`;
 its steps are the methods of one :class:`_Run` (plan, chunks, derivatives, results, own differences), each short
 enough to read.
@@ -66,7 +68,7 @@ from .own_values import own_differences
 from .protocol import implementation_label, provided
 from .settings import FIELDS, RunSettings
 from .sources import SINGULAR_REFERENCE, GivenValues, InProcess, reference_values, value_source
-from .states import state_chunks
+from .states import balanced_starts, state_chunks
 from .tally import Tally, compare_values
 
 __all__ = ["Comparison", "Timings", "run_comparison", "compare_values", "checked_settings", "checked_frames", "plan",
@@ -329,8 +331,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, settings: RunSet
     ``timeout=``, ``derivative_samples=``, ``frames=``, ..., build or amend one). ``values``: the
     implementation's arrays on these states, given instead of calling it (quantity -> ``(samples, ...)``; the
     run is then one chunk); ``label`` names it in the results. ``chunk``: states per chunk (default
-    :func:`chunk_states`). The derivative quantities are compared on the first ``derivative_samples`` states
-    (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES`; at most ``samples`` and the first chunk's states)
+    :func:`chunk_states`; the last two share the rest, :func:`.states.balanced_starts`). The derivative
+    quantities are compared on the first ``derivative_samples`` states (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES`; at most ``samples`` and the first chunk's states)
     with the verdict :func:`.derivative_checks.verdict` chooses for the implementation's declared
     ``derivative_method``; more than ``samples`` is an :class:`InvalidInputError`, and the first chunk holds at
     least that many states. ``frames``: of the frame-level quantities (:func:`checked_frames`). ``jobs``: the
@@ -426,8 +428,9 @@ class _Run:
         chain, samples, seed, size = self.chain, self.samples, self.settings.seed, self.size
         ctx = ChunkContext(chain, self.reference, self.source, self.tolerance, self.frames)
         workers = self.settings.jobs if isinstance(self.source, InProcess) else 1
-        stream = lambda: state_chunks(chain, samples, seed, size)       # noqa: E731 - each worker's own pass
-        for out in outcomes(ctx, stream, list(range(0, samples, size)),
+        starts = balanced_starts(samples, size)
+        stream = lambda: state_chunks(chain, samples, seed, size, starts)   # noqa: E731 - each worker's own pass
+        for out in outcomes(ctx, stream, starts,
                             lambda: [k for k in self.todo if k not in self.early], workers):
             self._merge(out)
 

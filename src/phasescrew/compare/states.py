@@ -15,17 +15,24 @@ since numpy's ``Generator`` fills an array element by element from one
 stream. ``tests/compare/test_comparison.py`` checks that the chunks
 concatenate to ``draw_states``'s arrays (fixed, planar and floating bases);
 a change of ``draw_states``'s order must be made here too, and that test says so.
+
+:func:`balanced_starts` is where a comparison run's chunks begin: chunks of the size asked for, except that the
+states after an even number of them (at most two chunks' worth) form two equal chunks, so that two workers
+taking chunks as they become free (:func:`.chunks.outcomes`, ``jobs=2``) finish within one state of each other
+instead of one idling for the last chunk. The rule does not depend on the number of workers, so ``jobs=1``
+walks the same chunks (the results depend on the chunks only where a solve bound is kept, and not there either
+when the chunks are the same).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 
 from ..model.record import MULTI_DOF_JOINT_TYPES, QUATERNION_OFFSET
 
-__all__ = ["state_chunks"]
+__all__ = ["state_chunks", "balanced_starts"]
 
 
 def _segments(chain) -> list[tuple[str, str, int, tuple]]:
@@ -56,27 +63,48 @@ def _copy(rng: np.random.Generator) -> np.random.Generator:
     return np.random.Generator(bit)
 
 
-def state_chunks(chain, samples: int, seed: int, chunk: int) -> Iterator[tuple[int, dict[str, np.ndarray]]]:
+def balanced_starts(samples: int, chunk: int) -> list[int]:
+    """Where the chunks of ``samples`` states begin, ``chunk`` (>= 1) states each, balanced for two workers.
+
+    Up to ``2 chunk`` states: ``0, chunk, ..`` as :func:`range`. Beyond: ``m`` chunks of ``chunk`` states,
+    ``m = 2 floor((samples - 1) / (2 chunk))`` the largest even number with ``m chunk < samples``, then the
+    ``r = samples - m chunk`` states left (``0 < r <= 2 chunk``) as two chunks of ``ceil(r / 2)`` and
+    ``floor(r / 2)`` states (one chunk if ``r = 1``). No chunk exceeds ``chunk`` states, and the first is
+    ``chunk`` states whenever there are several, as with :func:`range`.
+    """
+    samples, chunk = int(samples), max(1, int(chunk))
+    if samples <= 2 * chunk:
+        return list(range(0, samples, chunk))
+    m = 2 * ((samples - 1) // (2 * chunk))
+    rest = samples - m * chunk
+    return list(range(0, m * chunk, chunk)) + [m * chunk] + ([m * chunk + (rest + 1) // 2] if rest > 1 else [])
+
+
+def state_chunks(chain, samples: int, seed: int, chunk: int,
+                 starts: Sequence[int] | None = None) -> Iterator[tuple[int, dict[str, np.ndarray]]]:
     """``(start, states)`` for states ``start .. start + len - 1`` of ``draw_states(chain, samples, seed)``.
 
     ``chain`` is the :class:`~phasescrew.Chain`; ``chunk`` (>= 1) states per
-    slice (the last may be shorter). ``states`` holds ``q`` ``(n, nq)`` and
-    ``v, a, tau`` ``(n, nv)``.
+    slice (the last may be shorter), or ``starts``: where the slices begin
+    (increasing from 0, e.g. :func:`balanced_starts`; ``chunk`` is then
+    unused). ``states`` holds ``q`` ``(n, nq)`` and ``v, a, tau`` ``(n, nv)``.
     """
-    samples, chunk = int(samples), max(1, int(chunk))
+    samples = int(samples)
+    bounds_of = list(starts) if starts is not None else list(range(0, samples, max(1, int(chunk))))
+    if samples > 0 and (not bounds_of or bounds_of[0] != 0 or bounds_of[-1] >= samples
+                        or any(b >= a for a, b in zip(bounds_of[1:], bounds_of))):
+        raise ValueError(f"chunk starts must increase from 0 below {samples}, got {bounds_of[:5]}...")
+    sizes = [b - a for a, b in zip(bounds_of, bounds_of[1:] + [samples])]
     rng = np.random.default_rng(seed)
     segments = _segments(chain)
-    if samples <= chunk:                     # one chunk: the generator's own order, nothing to position
-        starts = None
-    else:
-        starts = []
+    gens: list[np.random.Generator] = [rng] * len(segments)
+    if len(sizes) > 1:                       # else one chunk: the generator's own order, nothing to position
+        gens = []
         for _, kind, width, bounds in segments:
-            starts.append(_copy(rng))
-            for s in range(0, samples, chunk):
-                _draw(rng, kind, bounds, (min(chunk, samples - s), width))
-    for s in range(0, samples, chunk):
-        n = min(chunk, samples - s)
-        gens = [rng] * len(segments) if starts is None else starts
+            gens.append(_copy(rng))
+            for n in sizes:
+                _draw(rng, kind, bounds, (n, width))
+    for s, n in zip(bounds_of, sizes):
         raw = {key: _draw(g, kind, bounds, (n, width)) for g, (key, kind, width, bounds) in zip(gens, segments)}
         q = raw["q"]
         for j, t in enumerate(chain.joint_types):
