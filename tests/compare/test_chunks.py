@@ -9,6 +9,8 @@ evaluated apart), on deviations drawn with many ties and a few NaN.
 from __future__ import annotations
 
 import json
+import threading
+import time
 import types
 
 import numpy as np
@@ -90,6 +92,26 @@ def test_the_engine_run_on_chunks_over_workers_says_which_engine_computed():
     assert one.passed
     assert set(one.backends.values()) == {"compiled"}
     assert "mass_matrix" in one.backends
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_the_parents_work_meanwhile_runs_in_a_thread_while_workers_run_and_is_over_when_the_run_returns(jobs):
+    chain = ps.load_robot("paper_2dof")
+    seen: list[tuple[str, bool]] = []
+
+    def meanwhile():
+        time.sleep(0.2)          # longer than the workers' chunks: the run must still wait for it
+        seen.append((threading.current_thread().name, True))
+
+    def failing():
+        raise RuntimeError("optional work")
+    with engine.use_backend("numpy"):
+        runs = [run_comparison(chain, engine, samples=30, chunk=8, jobs=jobs, meanwhile=work)
+                for work in (meanwhile, failing)]
+        plain = run_comparison(chain, engine, samples=30, chunk=8, jobs=1)
+    assert seen == ([("phasescrew-meanwhile", True)] if jobs > 1 else [])
+    for run in runs:
+        _same(plain, run)
 
 
 def _tally_by_additions(dev_rows, bounds):

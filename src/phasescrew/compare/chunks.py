@@ -21,6 +21,7 @@ the first fork (:func:`.comparison.engine_backends`), and each worker runs them 
 
 from __future__ import annotations
 
+import threading
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -205,15 +206,29 @@ def _serve(send, ctx: ChunkContext, source: Callable[[], Iterator[tuple[int, dic
         send(("ok", chunk_outcome(ctx, current[0], current[1], live)))
 
 
+def _quietly(work: Callable[[], object]) -> None:
+    try:
+        work()
+    except Exception:  # noqa: BLE001 - optional work ahead of time: whoever needs it does it again and sees the error
+        pass
+
+
 def outcomes(ctx: ChunkContext, source: Callable[[], Iterator[tuple[int, dict]]], starts: list[int],
-             live: Callable[[], list], jobs: int = 1) -> Iterator[ChunkOutcome]:
+             live: Callable[[], list], jobs: int = 1,
+             meanwhile: Callable[[], object] | None = None) -> Iterator[ChunkOutcome]:
     """The outcome of every chunk, in order: ``source()`` yields ``(start, states)`` for the chunks beginning at
     ``starts``; evaluated here (``jobs=1``) or by ``jobs`` forked workers, each drawing the states of the chunks
     it is given from its own pass over ``source()`` (so no states cross a pipe) and keeping its process for
     every chunk it evaluates. ``live()`` gives the quantities still compared when a chunk is handed out (the
     caller merges each outcome before asking for the next). At most ``2 jobs`` chunks are handed out ahead of
     the first one not yet merged. An exception in a worker is raised here; on any exception or interrupt every
-    worker is killed and reaped before it propagates."""
+    worker is killed and reaped before it propagates.
+
+    ``meanwhile``: work of this process's own that the run's results do not depend on (the imports its report
+    will need, :func:`phasescrew.report.plots.preload`), done in a thread once the workers are forked, while
+    this process would only wait for them, and joined before the last outcome is yielded (so no later fork
+    sees it running); an exception it raises is dropped (the work is done again where it is needed); with one
+    process it is not called (nothing would overlap it)."""
     if jobs <= 1 or len(starts) <= 1:
         for start, st in source():
             yield chunk_outcome(ctx, start, st, live())
@@ -226,6 +241,7 @@ def outcomes(ctx: ChunkContext, source: Callable[[], Iterator[tuple[int, dict]]]
     jobs = min(jobs, len(starts))
     threads = max(1, _cores() // jobs)
     workers: dict = {}                   # result connection -> (child, task connection, its chunk or None)
+    side: threading.Thread | None = None
     ready: dict[int, ChunkOutcome] = {}
     given, nxt = 0, 0                    # chunks handed out, chunks yielded
     try:
@@ -234,6 +250,9 @@ def outcomes(ctx: ChunkContext, source: Callable[[], Iterator[tuple[int, dict]]]
             child = Child(_serve, (ctx, source, theirs, threads))
             theirs.close()
             workers[child.conn] = [child, ours, None]
+        if meanwhile is not None:
+            side = threading.Thread(target=_quietly, args=(meanwhile,), name="phasescrew-meanwhile", daemon=True)
+            side.start()
         while nxt < len(starts):
             for entry in workers.values():            # idle workers take the next chunks, within the window
                 if entry[2] is None and given < len(starts) and given - nxt < 2 * jobs:
@@ -241,6 +260,8 @@ def outcomes(ctx: ChunkContext, source: Callable[[], Iterator[tuple[int, dict]]]
                     entry[2] = starts[given]
                     given += 1
             while nxt < len(starts) and starts[nxt] in ready:
+                if nxt == len(starts) - 1 and side is not None:
+                    side.join()
                 yield ready.pop(starts[nxt])
                 nxt += 1
             busy = [conn for conn, entry in workers.items() if entry[2] is not None]
@@ -267,3 +288,5 @@ def outcomes(ctx: ChunkContext, source: Callable[[], Iterator[tuple[int, dict]]]
             child.kill()
             child.close()
             tasks.close()
+        if side is not None:
+            side.join()

@@ -45,7 +45,7 @@ from __future__ import annotations
 import contextlib
 import math
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -323,7 +323,7 @@ def _backend(settings: RunSettings, implementation: Any) -> Iterator[None]:
 
 def run_comparison(chain: Chain, implementation: Any = None, *, settings: RunSettings | None = None,
                    values: dict | None = None, label: str | None = None, chunk: int | None = None,
-                   **keywords: Any) -> Comparison:
+                   meanwhile: Callable[[], object] | None = None, **keywords: Any) -> Comparison:
     """Compare ``implementation`` (the protocol of :mod:`.protocol`; ``None``: phasescrew's engine) with Pinocchio
     on ``settings.samples`` states of ``chain``.
 
@@ -340,7 +340,9 @@ def run_comparison(chain: Chain, implementation: Any = None, *, settings: RunSet
     results are those of ``jobs=1``, bit for bit; a run of one chunk, given ``values`` and ``isolate`` runs use
     this process). ``backend``: phasescrew's engine is pinned per quantity for the whole run
     (:func:`engine_backends`; ``Comparison.backends`` says which). The chain is compared as it is
-    (``settings.armature`` is applied where a robot is loaded, :func:`~.validate.validate`).
+    (``settings.armature`` is applied where a robot is loaded, :func:`~.validate.validate`). ``meanwhile``:
+    work the results do not depend on, done by this process in a thread while ``jobs`` workers evaluate the
+    chunks (:func:`.chunks.outcomes`; not called when the run stays in one process).
     """
     unknown = set(keywords) - FIELDS
     if unknown:
@@ -350,14 +352,14 @@ def run_comparison(chain: Chain, implementation: Any = None, *, settings: RunSet
     if implementation is None and values is None:
         from .. import engine as implementation
     with _backend(settings, implementation):
-        return _Run(chain, implementation, settings, values, label, chunk).comparison()
+        return _Run(chain, implementation, settings, values, label, chunk, meanwhile).comparison()
 
 
 class _Run:
     """The state of one :func:`run_comparison`, its steps as methods (the module docstring's order)."""
 
     def __init__(self, chain: Chain, implementation: Any, settings: RunSettings, values: dict | None,
-                 label: str | None, chunk: int | None) -> None:
+                 label: str | None, chunk: int | None, meanwhile: Callable[[], object] | None = None) -> None:
         self.chain, self.implementation, self.settings = chain, implementation, settings
         self.samples, self.tolerance = settings.samples, settings.tolerance
         self._plan(values, label)
@@ -385,6 +387,7 @@ class _Run:
         self.messages: list[str] = []        # what an in-process implementation logged on the chunks (evidence)
         self.ends: dict[str, str] = {}       # a quantity returned for nv + 6 coordinates: where the base's 6 are
         self.shapes: dict[str, tuple] = {}
+        self.meanwhile = meanwhile           # this process's own work while the workers run (:func:`.chunks.outcomes`)
 
     def _plan(self, values: dict | None, label: str | None) -> None:
         """Step 1: what is compared, what is skipped and why; the derivatives' states."""
@@ -431,7 +434,7 @@ class _Run:
         starts = balanced_starts(samples, size)
         stream = lambda: state_chunks(chain, samples, seed, size, starts)   # noqa: E731 - each worker's own pass
         for out in outcomes(ctx, stream, starts,
-                            lambda: [k for k in self.todo if k not in self.early], workers):
+                            lambda: [k for k in self.todo if k not in self.early], workers, self.meanwhile):
             self._merge(out)
 
     def _merge(self, out: ChunkOutcome) -> None:

@@ -35,6 +35,7 @@ from ..contract.quantities import BY_NAME, NAMES
 from ..diagnosis.api import diagnose_values, unsupported
 from ..diagnosis.derivative_diagnosis import derivative_findings
 from ..diagnosis.file_reading import reading_findings
+from ..report.plots import preload
 from ..report.result import Report, SettingsSection, Status, TimingsSection
 from .comparison import Comparison, checked_settings, run_comparison
 from .protocol import exception_text
@@ -111,13 +112,15 @@ def validate(robot: Chain | str | os.PathLike, implementation: Any = None, *, se
     ``jobs``: split the states into their chunks over up to that many forked processes, Pinocchio's reference
     and the implementation alike (:mod:`.chunks`); the report is that of ``jobs=1``, bit for bit (timings
     aside: they sum the processes' seconds). A run of one chunk (:func:`.comparison.chunk_states`, about
-    64 MiB of arrays) and an ``isolate`` run stay in one process.
+    64 MiB of arrays) and an ``isolate`` run stay in one process. While the workers run, this process imports
+    what drawing the report's figures needs (:func:`phasescrew.report.plots.preload`), which it would else do
+    after them.
     """
     settings, options = run_settings(settings, options, keywords)
     chain = loaded_chain(robot, options, settings, "validate")
     if implementation is None:
         from .. import engine as implementation
-    comparison = run_comparison(chain, implementation, settings=settings)
+    comparison = run_comparison(chain, implementation, settings=settings, meanwhile=preload)
     return report_of(comparison, implementation, strict=options.strict, diagnose=diagnose)
 
 

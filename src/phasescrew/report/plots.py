@@ -25,12 +25,21 @@ from ..contract.quantities import HAMILTONIAN, NAMES as QUANTITIES
 if TYPE_CHECKING:
     from .result import Report
 
-__all__ = ["histogram_png", "dof_png", "histogram_figure", "dof_figure", "PLOT_FLOOR"]
+__all__ = ["histogram_png", "dof_png", "histogram_figure", "dof_figure", "PLOT_FLOOR", "preload"]
 
 #: Errors below this (exact zeros included) are drawn at this value on the log axes.
 PLOT_FLOOR = 1e-18
 
 _DIRECT = tuple(k for k in QUANTITIES if k not in HAMILTONIAN)
+
+
+def preload() -> None:
+    """Import what drawing a figure needs (matplotlib's ``Figure``, its Agg canvas and the ticker), about 0.4 s
+    in a fresh process: a parent process does it while its workers evaluate a run's chunks
+    (:func:`phasescrew.compare.chunks.outcomes`), instead of after them. Drawing imports them anyway."""
+    import matplotlib.backends.backend_agg
+    import matplotlib.figure
+    import matplotlib.ticker  # noqa: F401 - imported for later
 
 
 def _png(fig) -> bytes:
