@@ -71,7 +71,7 @@ def test_jobs_give_the_results_of_one_process_bit_for_bit(backend):
         runs = [run_comparison(chain, _planted(), samples=40, seed=3, chunk=7, jobs=j, derivative_samples=5)
                 for j in (1, 2, 3)]
     r = runs[0].results
-    assert runs[0].chunks == 6
+    assert runs[0].chunks == 8             # 4 chunks of 7 states, then the 12 left in 4 (states.balanced_starts)
     assert r["gravity_torque"].status == "failed"
     assert r["gravity_torque"].worst_state.index >= 20
     assert r["kinetic_energy"].reason == "non-finite in 2 of 40 states (states 9 and 33)"

@@ -86,7 +86,7 @@ def test_results_and_errors_do_not_depend_on_the_chunk_size():
     chain = _chain("ur5")
     one = run_comparison(chain, _faulty(), samples=40, seed=3)
     many = run_comparison(chain, _faulty(), samples=40, seed=3, chunk=7)
-    assert (one.chunks, many.chunks) == (1, 6)
+    assert (one.chunks, many.chunks) == (1, 8)      # 4 chunks of 7 states, then the 12 left in 4
     as_json = lambda c: json.dumps(jsonable({k: r.to_dict() for k, r in c.results.items()}))  # noqa: E731
     assert as_json(one) == as_json(many)
     for k in one.errors:

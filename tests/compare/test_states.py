@@ -15,7 +15,7 @@ import pytest
 from hypothesis import given, strategies as st
 
 import phasescrew as ps
-from phasescrew.compare.states import balanced_starts, state_chunks
+from phasescrew.compare.states import TAIL_PIECES, balanced_starts, state_chunks
 from phasescrew.reference.metrics import draw_states
 
 
@@ -36,7 +36,7 @@ def _two_workers_finish(sizes: list[int]) -> tuple[int, int]:
 
 
 @given(st.integers(1, 5000), st.integers(1, 400))
-def test_balanced_starts_keep_the_chunk_size_and_leave_two_workers_within_one_state(samples, chunk):
+def test_balanced_starts_keep_the_chunk_size_and_leave_two_workers_within_two_states(samples, chunk):
     starts = balanced_starts(samples, chunk)
     sizes = _sizes(starts, samples)
     assert starts[0] == 0
@@ -47,10 +47,14 @@ def test_balanced_starts_keep_the_chunk_size_and_leave_two_workers_within_one_st
         assert starts == list(range(0, samples, chunk))       # one or two chunks: as range, nothing to balance
         return
     assert sizes[0] == chunk                                  # the first chunk (the diagnosis', the derivatives')
-    full = [n for n in sizes if n == chunk]
-    assert len(sizes) - len(full) <= 2
+    m = max(x for x in range(0, samples // chunk + 1, 2) if x * chunk < samples)   # by search
+    assert m >= 2
+    assert sizes[:m] == [chunk] * m
+    tail = sizes[m:]
+    assert len(tail) == min(TAIL_PIECES, samples - m * chunk)
+    assert max(tail) - min(tail) <= 1
     a, b = _two_workers_finish(sizes)
-    assert abs(a - b) <= 1, (sizes, a, b)
+    assert abs(a - b) <= 2, (sizes, a, b)
 
 
 def test_balanced_starts_split_an_odd_last_chunk_that_range_leaves_to_one_worker():
@@ -61,7 +65,7 @@ def test_balanced_starts_split_an_odd_last_chunk_that_range_leaves_to_one_worker
     assert abs(a - b) > 3000
     starts = balanced_starts(100000, 3226)
     assert starts[:30] == plain[:30]
-    assert starts[30:] == [96780, 98390]
+    assert starts[30:] == [96780, 97585, 98390, 99195]
     assert _two_workers_finish(_sizes(starts, 100000)) == (50000, 50000)
 
 

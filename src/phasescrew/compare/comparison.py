@@ -34,7 +34,7 @@ works on). The results do not depend on the chunk size, bit for bit.
 The chunks are evaluated by :mod:`.chunks` (one :class:`~.chunks.ChunkOutcome` each, in this process or in
 ``settings.jobs`` forked workers) and merged in chunk order: the results are those of one process, bit for bit.
 The chunks begin where :func:`.states.balanced_starts` says, whatever ``jobs``: an even number of chunks of the
-size asked for, then the rest in two equal ones, so that two workers finish together.
+size asked for, then the rest in four about equal ones, so that two workers finish together.
 Memory is checked before any work (:mod:`.memory`). The run's settings are one :class:`~.settings.RunSettings`;
 its steps are the methods of one :class:`_Run` (plan, chunks, derivatives, results, own differences), each short
 enough to read.
@@ -331,7 +331,7 @@ def run_comparison(chain: Chain, implementation: Any = None, *, settings: RunSet
     ``timeout=``, ``derivative_samples=``, ``frames=``, ..., build or amend one). ``values``: the
     implementation's arrays on these states, given instead of calling it (quantity -> ``(samples, ...)``; the
     run is then one chunk); ``label`` names it in the results. ``chunk``: states per chunk (default
-    :func:`chunk_states`; the last two share the rest, :func:`.states.balanced_starts`). The derivative
+    :func:`chunk_states`; the last four share the rest, :func:`.states.balanced_starts`). The derivative
     quantities are compared on the first ``derivative_samples`` states (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES`; at most ``samples`` and the first chunk's states)
     with the verdict :func:`.derivative_checks.verdict` chooses for the implementation's declared
     ``derivative_method``; more than ``samples`` is an :class:`InvalidInputError`, and the first chunk holds at

@@ -17,9 +17,10 @@ concatenate to ``draw_states``'s arrays (fixed, planar and floating bases);
 a change of ``draw_states``'s order must be made here too, and that test says so.
 
 :func:`balanced_starts` is where a comparison run's chunks begin: chunks of the size asked for, except that the
-states after an even number of them (at most two chunks' worth) form two equal chunks, so that two workers
-taking chunks as they become free (:func:`.chunks.outcomes`, ``jobs=2``) finish within one state of each other
-instead of one idling for the last chunk. The rule does not depend on the number of workers, so ``jobs=1``
+states after an even number of them (at most two chunks' worth) form four chunks of about equal size, so that
+two workers taking chunks as they become free (:func:`.chunks.outcomes`, ``jobs=2``) finish together instead of
+one idling for the last chunk (and one slower than the other, on a shared machine, leaves the faster at most
+a quarter of that rest). The rule does not depend on the number of workers, so ``jobs=1``
 walks the same chunks (the results depend on the chunks only where a solve bound is kept, and not there either
 when the chunks are the same).
 """
@@ -32,7 +33,7 @@ import numpy as np
 
 from ..model.record import MULTI_DOF_JOINT_TYPES, QUATERNION_OFFSET
 
-__all__ = ["state_chunks", "balanced_starts"]
+__all__ = ["state_chunks", "balanced_starts", "TAIL_PIECES"]
 
 
 def _segments(chain) -> list[tuple[str, str, int, tuple]]:
@@ -63,21 +64,28 @@ def _copy(rng: np.random.Generator) -> np.random.Generator:
     return np.random.Generator(bit)
 
 
+#: The pieces the states after the even number of full chunks are cut into (:func:`balanced_starts`).
+TAIL_PIECES = 4
+
+
 def balanced_starts(samples: int, chunk: int) -> list[int]:
     """Where the chunks of ``samples`` states begin, ``chunk`` (>= 1) states each, balanced for two workers.
 
     Up to ``2 chunk`` states: ``0, chunk, ..`` as :func:`range`. Beyond: ``m`` chunks of ``chunk`` states,
     ``m = 2 floor((samples - 1) / (2 chunk))`` the largest even number with ``m chunk < samples``, then the
-    ``r = samples - m chunk`` states left (``0 < r <= 2 chunk``) as two chunks of ``ceil(r / 2)`` and
-    ``floor(r / 2)`` states (one chunk if ``r = 1``). No chunk exceeds ``chunk`` states, and the first is
-    ``chunk`` states whenever there are several, as with :func:`range`.
+    ``r = samples - m chunk`` states left (``0 < r <= 2 chunk``) in :data:`TAIL_PIECES` chunks whose sizes
+    differ by at most one (fewer when ``r`` is smaller). Two workers of equal speed then evaluate the same
+    number of states to within two; one slower than the other leaves at most a piece (about half a chunk)
+    to the faster. No chunk exceeds ``chunk`` states, and the first is ``chunk`` states whenever there are
+    several, as with :func:`range`.
     """
     samples, chunk = int(samples), max(1, int(chunk))
     if samples <= 2 * chunk:
         return list(range(0, samples, chunk))
     m = 2 * ((samples - 1) // (2 * chunk))
     rest = samples - m * chunk
-    return list(range(0, m * chunk, chunk)) + [m * chunk] + ([m * chunk + (rest + 1) // 2] if rest > 1 else [])
+    pieces = min(TAIL_PIECES, rest)
+    return list(range(0, m * chunk, chunk)) + [m * chunk + rest * i // pieces for i in range(pieces)]
 
 
 def state_chunks(chain, samples: int, seed: int, chunk: int,
