@@ -30,7 +30,9 @@ naming it (``messages``), the peer's known behaviour (its adapter's
 ``KNOWN_BEHAVIOURS``; :mod:`.evidence`). A passing quantity has an
 empty list. The diagnosis uses at most ``samples`` states (the first ones,
 plus the worst state of each failing quantity): enough to tell an exact
-reconciliation (residuals at rounding level) from a near miss.
+reconciliation (residuals at rounding level) from a near miss. A quantity
+the implementation returned NaN or inf for at some states, agreeing at the
+others, opens with the ``non_finite`` entry instead (:mod:`.non_finite`).
 """
 
 from __future__ import annotations
@@ -52,6 +54,7 @@ from ..report.result import Status, extra_base
 from .catalogue import HYPOTHESES, UNEXPLAINED
 from .evidence import priors
 from .localize import FLOAT32_BAND, localize, parts
+from .non_finite import non_finite_finding
 from .derivative_models import Cause, DerivativeModel
 from ..report.shown import LOCALIZATION, shown
 from .search import MAX_PARTS, SearchContext, Evaluated, predictor, prepare, run_search
@@ -388,6 +391,9 @@ def diagnose_values(chain, ours: dict, ref: dict, inputs: dict, results: dict, t
     found = run_search(ctx, time_budget=max(0.0, float(time_budget) - spent))
     made = {k: _findings(ctx, k, found.evaluated, loc[k], part.get(k), found.stopped) for k in failing}
     findings = {k: entries for k, (entries, _) in made.items()}
+    for k in failing:                    # NaN or inf at some states, the others agreeing: said so, first
+        if (nf := non_finite_finding(arrays[k], ref[k], scale[k], tolerance)) is not None:
+            findings[k] = (nf,) + tuple(e for e in findings[k] if e.hypothesis != UNEXPLAINED)[:MAX_FINDINGS - 1]
     causes = {k: _cause(ctx, ev) for k, (_, ev) in made.items() if ev is not None}
     search = {"singles_total": found.singles_total, "singles_tried": found.singles_tried,
               "combinations_tried": found.combinations_tried, "explained_all": found.explained_all,
