@@ -57,7 +57,7 @@ from ..model.record import Chain
 from ..reference.pinocchio import PinocchioReference
 from ..reference.precision import SOLVES_M
 from ..reference.solve_bounds import state_coefficients
-from ..report.result import EXTRA_BASE, QuantityResult, Status, extra_base
+from ..report.result import EXTRA_BASE, QuantityResult, Status, extra_base, not_offered
 from . import derivative_checks, poses
 from .chunks import ChunkContext, ChunkOutcome, fixed_block, keep_bounds, outcomes
 from .frame_set import checked_frames
@@ -193,7 +193,7 @@ def plan(chain: Chain, implementation: Any, quantities: Sequence[str] | None = N
         if k not in wanted:
             skipped[k] = "not requested"
         elif k not in offered:
-            skipped[k] = f"the implementation has no {k}"
+            skipped[k] = not_offered(k)
     if chain.singular_joints:
         for k in HAMILTONIAN + tuple(k for k in listed if BY_NAME[k].is_derivative and BY_NAME[k].needs_regular_mass):
             skipped.setdefault(k, "the mass matrix is singular (massless subtree of "
@@ -516,7 +516,7 @@ class _Run:
         assert self.n_deriv is not None
         ours = derivatives.values.get(name)
         if ours is None:
-            return QuantityResult(Status.SKIPPED, reason=f"the implementation has no {name}"), None
+            return QuantityResult(Status.SKIPPED, reason=not_offered(name)), None
         if isinstance(ours, QuantityResult):
             return ours, None
         method, used, basis = derivative_checks.verdict(self.declared, name, self.tolerance)

@@ -35,7 +35,7 @@ from ..reference import captured_output
 from ..contract.quantities import BY_NAME
 from .derivative_checks import coordinates_error, to_tangent
 from .protocol import ARGUMENTS, Bound, call, exception_text
-from ..report.result import QuantityResult, Status
+from ..report.result import QuantityResult, Status, not_offered
 
 __all__ = ["quantity_value", "ExtraBase"]
 
@@ -58,7 +58,7 @@ def quantity_value(bound: Bound, name: str, chain: Chain, inputs: dict, *, exten
         return QuantityResult(Status.SKIPPED, reason=f"the implementation cannot represent this robot: "
                                                      f"{bound.unsupported}")
     if name not in bound.functions:
-        return QuantityResult(Status.SKIPPED, reason=f"the implementation has no {name}")
+        return QuantityResult(Status.SKIPPED, reason=not_offered(name))
     spec = BY_NAME[name]
     n = inputs["q"].shape[0]
     if spec.is_derivative and "derivative_states" in inputs:

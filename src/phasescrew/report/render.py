@@ -42,6 +42,7 @@ from ..reference.metrics import DERIVATIVE_MEASURE, ERROR_MEASURE
 from ..contract.quantities import ARGUMENTS as _ARGS
 from .shown import cause_label, shown
 from .plots import PLOT_FLOOR, dof_png, histogram_png
+from .result import not_offered
 
 if TYPE_CHECKING:
     from .result import Report, WorstState
@@ -215,7 +216,38 @@ def precision_lines(report: Report) -> list[str]:
     return out
 
 
-def to_markdown(report: Report) -> str:
+def _compact_lines(report: Report) -> list[str]:
+    """The quantity table of a compact report (:func:`to_markdown`): the failing quantities in full, the errors
+    one line per reason, the passing ones in a table of their errors, the skips one line per reason."""
+    rows = {k: row for k, row in zip(report.quantities, _quantity_rows(report))}
+    q = report.quantities
+    failing = [k for k in q if q[k].status.value == "failed"]
+    passing = [k for k in q if q[k].status.value == "passed"]
+    lines = []
+    if failing:
+        lines += ["| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
+        lines += ["| " + " | ".join(_md_escape(c) for c in rows[k]) + " |" for k in failing]
+    for status in ("error", "skipped"):
+        by: dict = {}
+        for k in q:
+            if q[k].status.value == status:
+                reason = " ".join(str(q[k].reason or "").split())
+                by.setdefault("not given by the implementation" if reason == not_offered(k) else reason, []).append(k)
+        lines += [""] + [f"- **{status}** ({', '.join(ks)}): {_md_escape(reason)}" for reason, ks in by.items()] \
+            if by else []
+    if passing:
+        lines += ["", "| passed | max rel. error | median | p99 |", "|---|---|---|---|"]
+        lines += [f"| {k}{'' if (w := status_word(q[k])) == 'pass' else f' ({w})'} | {rows[k][2]} | {rows[k][4]} | "
+                  f"{rows[k][5]} |" for k in passing]
+    return lines
+
+
+def to_markdown(report: Report, *, compact: bool = False) -> str:
+    """The report in Markdown. ``compact`` (the conformance matrix's ``reports.md``, many robots in one file): the
+    table holds the failing quantities only, in full; the errors and the skips are one line per reason, the
+    passing quantities a table of their errors (max, median, p99); the error measure is left to the file's head;
+    a failing quantity's worst state gives the inputs the quantity takes (``ours`` and Pinocchio's values there
+    are in the JSON report). Every verdict stays: each quantity is in exactly one of those places."""
     r, s = report.robot, report.settings
     verdict = "passed" if report.passed else "FAILED"
     lines = [
@@ -227,11 +259,12 @@ def to_markdown(report: Report) -> str:
         f"{md_text(report.versions['pinocchio'])}." + (f" Frames: {', '.join(md_code(f) for f in s['frames'])}."
                                                        if s.get("frames") else ""),
         "",
-        "| " + " | ".join(HEADER) + " |",
-        "|" + "---|" * len(HEADER),
     ]
-    for row in _quantity_rows(report):
-        lines.append("| " + " | ".join(_md_escape(c) for c in row) + " |")
+    if compact:
+        lines += _compact_lines(report)
+    else:
+        lines += ["| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
+        lines += ["| " + " | ".join(_md_escape(c) for c in row) + " |" for row in _quantity_rows(report)]
     said = diagnosis_lines(report)
     if said:
         lines += ["", "### Diagnosis", ""] + [f"- {_md_escape(x)}" for x in said]
@@ -239,7 +272,7 @@ def to_markdown(report: Report) -> str:
             lines += ["", f"_{_md_escape(search)}._"]
     if said_precision := precision_lines(report):
         lines += ["", "### Precision", ""] + [f"- {_md_escape(x)}" for x in said_precision]
-    lines += ["", f"**Error measure.** {ERROR_MEASURE}.", ""]
+    lines += [""] if compact else ["", f"**Error measure.** {ERROR_MEASURE}.", ""]
     if "derivative_samples" in report.settings:
         lines += [f"**Derivatives.** {DERIVATIVE_MEASURE} ({report.settings['derivative_samples']} states).", ""]
     d = report.diagnostics
@@ -251,14 +284,15 @@ def to_markdown(report: Report) -> str:
     if bad:
         lines += ["### Worst states of the failing quantities", "",
                   "Reproduce with the inputs below (joint order: "
-                  + ", ".join(md_code(j) for j in r["joint_names"]) + ").", ""]
+                  + ", ".join(md_code(j) for j in r["joint_names"]) + ")"
+                  + ("; the values there, ours and Pinocchio's, are in the JSON report." if compact else "."), ""]
+        shown_keys = ("q", "v", "a", "tau", "p", "ours", "ref")
         for k in bad:
             w = _worst_state(report, k).to_dict()
             args = ", ".join(_ARGS[k])
+            keys = tuple(a for a in _ARGS[k] if a in w) if compact else shown_keys
             lines += [f"<details><summary>{html.escape(k)}({html.escape(args)}) at state {w['index']}</summary>", "",
-                      "```json",
-                      json.dumps(jsonable({a: w[a] for a in ("q", "v", "a", "tau", "p", "ours", "ref")})),
-                      "```", "", "</details>", ""]
+                      "```json", json.dumps(jsonable({a: w[a] for a in keys})), "```", "", "</details>", ""]
     return "\n".join(lines) + "\n"
 
 

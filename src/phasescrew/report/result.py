@@ -26,7 +26,13 @@ from .finding import Finding
 
 __all__ = ["Status", "STATUS_MESSAGES", "WorstState", "SolveBound", "QuantityResult", "Report", "SCHEMA", "SYMBOLS",
            "EXTRA_BASE", "extra_base", "RobotSection", "SettingsSection", "VersionsSection", "DiagnosticsSection",
-           "TimingsSection"]
+           "TimingsSection", "not_offered"]
+
+
+def not_offered(name: str) -> str:
+    """The reason a quantity the implementation does not give is ``skipped`` with (one wording, which the compact
+    Markdown report groups by)."""
+    return f"the implementation has no {name}"
 
 #: How the reports write each quantity (its symbol in the paper's notation).
 SYMBOLS = {"mass_matrix": "M", "gravity_torque": "g", "coriolis_matrix": "C", "inverse_dynamics": "tau",
