@@ -89,10 +89,42 @@ def test_rows_say_who_agrees_and_who_refuses(matrix):
     assert all(r["status"] == "error" and "mjMINVAL" in r["reason"] for r in refused)
     mm = rows[("idyntree", "ur5", "mass_matrix")]
     assert mm["max_rel_error"] <= 1e-9
-    assert mm["worst_state"]["index"] in range(4)
-    assert len(mm["worst_state"]["q"]) == 6
-    assert set(mm["worst_state"]) == {"index", "q"}
+    assert mm["worst_state"] is None                  # a passing row's worst state: in the peer's reports.json.xz
     assert mm["diagnosis"] == []
+    # a failing row keeps its worst state: the index and the inputs the quantity takes
+    assert set(com["worst_state"]) == {"index", "q"}
+    assert com["worst_state"]["index"] in range(4)
+    assert len(com["worst_state"]["q"]) == 6
+
+
+def test_the_bundle_keeps_a_passing_worst_state_without_its_values_and_a_failing_one_whole(matrix):
+    out, doc = matrix[0], matrix[4]
+    report = json.loads(lzma.decompress((out / "idyntree" / "reports.json.xz").read_bytes()))["ur5"]
+    schemas.check(report)                                       # still a phasescrew.validate/1 report
+    passing, failing = report["quantities"]["mass_matrix"], report["quantities"]["center_of_mass"]
+    assert (passing["status"], failing["status"]) == ("passed", "failed")
+    assert set(passing["worst_state"]) == {"index", "q"}
+    assert len(passing["worst_state"]["q"]) == 6
+    assert {"index", "q", "v", "a", "tau", "p", "ours", "ref"} <= set(failing["worst_state"])
+    row = next(r for r in doc["rows"] if (r["peer"], r["robot"], r["quantity"]) == ("idyntree", "ur5",
+                                                                                     "center_of_mass"))
+    assert row["worst_state"] == {"index": failing["worst_state"]["index"], "q": failing["worst_state"]["q"]}
+    assert row["diagnosis"][0] == failing["diagnosis"][0]
+
+
+def test_reports_md_shows_every_quantity_of_a_failing_robot_once_with_its_verdict(matrix):
+    out, doc = matrix[0], matrix[4]
+    page = (out / "idyntree" / "reports.md").read_text()
+    assert page.count("**Error measure.**") == 1                # once, at the top
+    section = page.split("## phasescrew validate: `ur5`")[1].split("\n---\n")[0]
+    for r in (r for r in doc["rows"] if r["peer"] == "idyntree" and r["robot"] == "ur5"):
+        k = r["quantity"]
+        if r["status"] == "failed":
+            assert re.search(rf"^\| {k} \| FAIL \|", section, re.M), k
+        elif r["status"] == "passed":
+            assert re.search(rf"^\| {k}( \([^)]*\))? \| [0-9.e+-]+ \|", section, re.M), k
+        else:
+            assert re.search(rf"^- \*\*{r['status']}\*\* \([^)]*\b{k}\b", section, re.M), k
 
 
 def test_markdown_and_html_link_every_cell_to_its_report(matrix):

@@ -56,3 +56,26 @@ def test_html_is_self_contained_and_links_cells():
     assert 'href="a/index.md"' in html
     assert "<script" not in html
     assert "src=" not in html
+
+
+def test_html_heatmaps_carry_the_errors_and_list_each_reason_once():
+    reason = "PeerRefused: prepare(chain) raised ValueError: a long message of the peer itself"
+    doc = _doc([_row("a", "r1", "mass_matrix", "passed", 1e-12), _row("a", "r1", "gravity_torque", "failed", 0.2),
+                _row("a", "r2", "mass_matrix", "error", reason=reason),
+                _row("a", "r2", "gravity_torque", "error", reason=reason)])
+    doc["peers"][1] = {"name": "b", "version": "2", "available": True, "reason": None}
+    doc["rows"].append(_row("b", "r1", "mass_matrix", "passed", 3e-16))
+    html = to_html(doc)
+    assert html.count(reason) == 1                          # once, in the list of errors, not in every heatmap
+    assert "error (M g): " + reason in html
+    heat = html.split("<h2>gravity_torque (g)</h2>")[1].split("</table>")[0]
+    assert "<th>a</th>" in heat
+    assert "<th>b</th>" not in heat
+    assert "2.0e-01" in heat
+    assert "href" not in heat
+    cls = heat.split("2.0e-01")[0].rsplit('class="', 1)[1].split('"')[0].split()
+    assert cls[0] == "over"
+    assert f"td.{cls[1]}{{background:{colour(0.2, 1e-9)}}}" in html
+    matrix = html.split("<h2>Every quantity")[1].split("</table>")[0]
+    assert 'title="failed: g"' in matrix
+    assert 'title="error: M g"' in matrix

@@ -50,7 +50,8 @@ def test_nan_or_inf_at_some_states_with_the_others_agreeing_is_named_non_finite_
     assert (top["hypothesis"], top["explains"]) == (NON_FINITE, True), r.diagnosis
     assert not any(e["hypothesis"] == "unexplained" for e in r.diagnosis)
     k = int(r.reason.split("non-finite in ")[1].split(" of")[0])
-    assert 0 < k < SAMPLES and f"at {k} of {SAMPLES} states" in top["evidence"]
+    assert 0 < k < SAMPLES
+    assert f"at {k} of {SAMPLES} states" in top["evidence"]
     assert top["residual_max_rel_error"] <= 1e-12
 
 
@@ -58,13 +59,15 @@ def test_no_finite_state_at_all_is_named_non_finite(paper_2dof):
     r = _validate(paper_2dof, lambda chain, q: np.full_like(engine.com_jacobian(chain, q), np.nan))
     top = r.diagnosis[0]
     assert (top["hypothesis"], top["explains"], top["residual_max_rel_error"]) == (NON_FINITE, True, 0.0)
-    assert f"at {SAMPLES} of {SAMPLES} states" in top["evidence"] and "no state is finite" in top["evidence"]
+    assert f"at {SAMPLES} of {SAMPLES} states" in top["evidence"]
+    assert "no state is finite" in top["evidence"]
 
 
 def test_non_finite_states_with_the_others_disagreeing_are_not_explained_by_it(paper_2dof):
     r = _validate(paper_2dof, lambda chain, q: _spoiled(q, 1.01 * engine.com_jacobian(chain, q), np.nan))
     assert r.status.value == "failed"
-    assert r.diagnosis[0]["hypothesis"] != NON_FINITE and not any(e["hypothesis"] == NON_FINITE
+    assert r.diagnosis[0]["hypothesis"] != NON_FINITE
+    assert not any(e["hypothesis"] == NON_FINITE
                                                                   for e in r.diagnosis)
 
 
@@ -75,7 +78,9 @@ def test_the_finding_measures_the_finite_states_with_the_quantitys_scale():
     ours[3, 1, 2] = -np.inf
     ours[0, 0, 1] += 3e-10                       # on scale 2: 1.5e-10, within 1e-9
     f = non_finite_finding(ours, ref, 2.0, 1e-9)
-    assert f is not None and f.explains and f.residual_max_rel_error == pytest.approx(1.5e-10, rel=1e-6)
+    assert f is not None
+    assert f.explains
+    assert f.residual_max_rel_error == pytest.approx(1.5e-10, rel=1e-6)
     assert "at 2 of 4 states (states 1, 3; 1 NaN and 1 inf entries)" in f.evidence
     assert non_finite_finding(ours, ref, 2.0, 1e-10) is None           # the finite states over the tolerance
     assert non_finite_finding(ref, ref, 2.0, 1e-9) is None             # nothing to say: every value finite

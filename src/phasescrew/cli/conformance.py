@@ -196,14 +196,32 @@ def _previous_peer_files(out: Path) -> set:
             for f in (cr.INDEX_PAGE, cr.REPORTS_PAGE, REPORTS) if (out / n / f).is_file()}
 
 
-def _bundle(texts: dict) -> bytes:
-    """``{stem: report JSON text}`` as one xz-compressed JSON object (``lzma.decompress`` reads it; xz: a quarter
-    smaller than gzip on these reports; the same run gives the same bytes)."""
+def _bundle(reports: dict) -> bytes:
+    """``{stem: report}`` (each as :func:`~phasescrew.conformance.cells.bundled_report` keeps it) as one
+    xz-compressed JSON object, one report per line (``lzma.decompress`` reads it; xz: a quarter smaller than gzip on
+    these reports; the same run gives the same bytes)."""
     import json
     import lzma
-    body = "{" + ",".join(f"{json.dumps(k)}:{v.strip()}" for k, v in texts.items()) + "}\n"
+
+    from ..conformance.cells import bundled_report
+    body = "{\n" + ",\n".join(f"{json.dumps(k)}:{json.dumps(bundled_report(r), separators=(',', ':'), allow_nan=False)}"
+                              for k, r in reports.items()) + "\n}\n"
     from .._io import encode_text
     return lzma.compress(encode_text(body), preset=9 | lzma.PRESET_EXTREME)
+
+
+def _reports_page(peer: str, shown: list[str]) -> str:
+    """``<peer>/reports.md``: the compact Markdown report (:func:`phasescrew.report.render.to_markdown`,
+    ``compact=True``) of every robot where some quantity failed or raised, the error measure said once at the top.
+    A failing quantity is in full; a passing one is a line of a table of errors; what the compact reports leave
+    out (the values at the worst states, every diagnosis entry) is in :data:`REPORTS` (a 1.55 MB page on the
+    default matrix, 0.4 MB compact)."""
+    from ..reference.metrics import ERROR_MEASURE
+    head = (f"# {peer}: the robots where some quantity failed or raised\n\n"
+            f"Each robot: its failing quantities in full, its errors and skips one line per reason, its passing "
+            f"quantities in a table of their errors; the values at the worst states and every diagnosis entry are "
+            f"in `{REPORTS}` (`{{robot: report}}`). **Error measure.** {ERROR_MEASURE}.\n\n")
+    return head + ("\n\n---\n\n".join(shown) if shown else "(none)\n")
 
 
 def _matrix(args, stdout, stderr, peers, out) -> int:
@@ -236,11 +254,11 @@ def _matrix(args, stdout, stderr, peers, out) -> int:
         done_here = [c for c in matrix.cells if c.peer == info.name and c.outcome["report"] is not None]
         if done_here:
             reps, names = [c.outcome["report"] for c in done_here], [c.stem for c in done_here]
-            shown = [c.outcome["texts"]["md"] for c in done_here if not c.outcome["report"].passed]
+            shown = [rp.to_markdown(c.outcome["report"], compact=True) for c in done_here
+                     if not c.outcome["report"].passed]
             files.update({out / info.name / cr.INDEX_PAGE: rp.index_markdown(reps, names),
-                          out / info.name / cr.REPORTS_PAGE: f"# {info.name}: the robots where some quantity failed "
-                          f"or raised\n\n" + ("\n\n---\n\n".join(shown) if shown else "(none)\n"),
-                          out / info.name / REPORTS: _bundle({c.stem: c.outcome["texts"]["json"] for c in done_here})})
+                          out / info.name / cr.REPORTS_PAGE: _reports_page(info.name, shown),
+                          out / info.name / REPORTS: _bundle(dict(zip(names, reps)))})
     files.update({out / "conformance.json": cr.to_json(doc),
                   out / "conformance.md": cr.to_markdown(doc), out / "conformance.html": cr.to_html(doc)})
     if conversion is not None:

@@ -51,6 +51,7 @@ from ..compare.protocol import ARGUMENTS, Declared, implementation_label, provid
 from ..compare.settings import RunSettings
 from ..model.options import LoadOptions
 from ..report.render import report_texts
+from ..report.shown import CLOSEST_SHOWN, LOCALIZATION, UNEXPLAINED
 from ..compare.validate import DEFAULT_ROBOTS as VALIDATE_ROBOTS
 from ..compare.validate import report_of
 from ..peers import LEARNING_PEERS, MJCF_PEERS, PEERS, PeerUnsupported, module_name
@@ -60,8 +61,8 @@ from ..contract.quantities import ALL_NAMES, BY_NAME, FRAME_QUANTITIES
 from ..reference.pinocchio import pinocchio_version
 
 __all__ = ["ENGINE", "DEFAULT_ROBOTS", "DEFAULT_SAMPLES", "DEFAULT_TIMEOUT", "SCHEMA", "PeerInfo", "PeerRefused",
-           "Guarded", "peer_info", "cell", "rows_of", "document", "model_settings", "document_settings", "base_model",
-           "known_peers"]
+           "Guarded", "peer_info", "cell", "rows_of", "rows_worst_state", "rows_diagnosis", "bundled_report", "document",
+           "model_settings", "document_settings", "base_model", "known_peers"]
 
 SCHEMA = schemas.CONFORMANCE
 
@@ -233,6 +234,43 @@ def _worst_state(result, quantity: str):
     return {"index": w.index, **{a: w.inputs[a] for a in ARGUMENTS[quantity] if a in w.inputs}}
 
 
+def rows_worst_state(result, quantity: str):
+    """A row's ``worst_state``: ``{index, <the quantity's inputs>}`` for a quantity that failed, ``None`` for one
+    that passed (its worst state, within the tolerance, is in the robot's report in ``<peer>/reports.json.xz``:
+    :func:`bundled_report`; a passing row's state took half of ``conformance.json``)."""
+    return None if result.status.value == "passed" else _worst_state(result, quantity)
+
+
+def rows_diagnosis(entries) -> list[dict]:
+    """A row's ``diagnosis``: the entries of the quantity's diagnosis that a reader is shown
+    (:func:`phasescrew.report.shown`, which gives the same on them as on the whole list): every entry that explains,
+    the ``unexplained`` and ``localization`` entries, and the first :data:`~phasescrew.report.shown.CLOSEST_SHOWN`
+    of the others, in their order. The whole list (up to five entries) is in the robot's report in
+    ``<peer>/reports.json.xz``; the readings after those were a fifteenth of ``conformance.json``."""
+    kept, others = [], 0
+    for e in entries:
+        e = dict(e)
+        if e.get("explains") or e.get("hypothesis") in (UNEXPLAINED, LOCALIZATION):
+            kept.append(e)
+        elif others < CLOSEST_SHOWN:
+            kept.append(e)
+            others += 1
+    return kept
+
+
+def bundled_report(report) -> dict:
+    """The robot's report as ``<peer>/reports.json.xz`` keeps it: the validate report (``report.to_dict()``),
+    except that a **passing** quantity's ``worst_state`` is ``{index, <the quantity's inputs>}``, without the
+    values there (``ours``, ``ref``: within the tolerance of each other, and computed again by ``phasescrew
+    validate`` with the run's seed and samples). A failing quantity's worst state keeps its values. The values
+    of the passing states were half of the bundles (1.35 MB of them on the default matrix, 0.48 MB without)."""
+    d = report.to_dict()
+    for k, r in report.quantities.items():
+        if r.status.value == "passed" and r.worst_state is not None:
+            d["quantities"][k]["worst_state"] = jsonable(_worst_state(r, k))
+    return d
+
+
 def rows_of(peer: str, stem: str, outcome: dict) -> list[dict]:
     """The rows of one cell: one per quantity the implementation offers, in registry order."""
     rows = []
@@ -247,7 +285,7 @@ def rows_of(peer: str, stem: str, outcome: dict) -> list[dict]:
         r = report.quantities[k]
         rows.append({"peer": peer, "robot": stem, "quantity": k, "status": r.status.value,
                      "max_rel_error": r.max_rel_error, "median_rel_error": r.median_rel_error, "reason": r.reason,
-                     "worst_state": _worst_state(r, k), "diagnosis": [dict(e) for e in r.diagnosis],
+                     "worst_state": rows_worst_state(r, k), "diagnosis": rows_diagnosis(r.diagnosis),
                      **{f: getattr(r, f) for f in ("method", "verdict_basis", "tolerance", "states")
                         if getattr(r, f) is not None},
                      **({"dtype": r.dtype, "precision_tolerance": r.precision_tolerance,

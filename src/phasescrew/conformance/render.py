@@ -12,12 +12,13 @@ say exactly what the JSON says.
   disagreements, each failing quantity with the cause its diagnosis shows
   (:func:`phasescrew.report.shown`), the errors and skips with their
   reasons (whole: a peer's own message is never cut) and the peers' versions and times.
-* HTML: the same matrix, then one heatmap per quantity (robots × peers),
+* HTML: the same matrix (each cell linking to its implementation's page, as in the Markdown, and naming on
+  hover the quantities that did not pass), the disagreements, then one heatmap per quantity (robots × peers),
   each cell coloured by its largest relative error on a log scale — greens
   up to the tolerance, oranges to reds above it, so the tolerance is where
-  the colour jumps — and linking to the robot's report
-  (``<peer>/<robot>.md``); the colour bar marks the tolerance. No scripts,
-  no external resources.
+  the colour jumps — and showing that error; the colour bar marks the tolerance; then the errors and skips with
+  their reasons, once per cell and reason. No scripts, no external resources; the colours are CSS classes
+  (:func:`to_html` says what keeps the page small).
 """
 
 from __future__ import annotations
@@ -124,11 +125,12 @@ INDEX_PAGE, REPORTS_PAGE = "index.md", "reports.md"
 
 
 def to_json(doc: dict) -> str:
-    """``conformance.json``'s text: the settings and peers indented, then one row per line (a sixth smaller than
-    indenting every row, and a diff of two runs shows which rows changed)."""
+    """``conformance.json``'s text: the settings and peers indented, then one row per line without spaces (a sixth
+    smaller than indenting every row, and 6 % smaller again than ``", "``/``": "``; a diff of two runs shows which
+    rows changed)."""
     import json
     head = json.dumps({k: v for k, v in doc.items() if k != "rows"}, indent=1, allow_nan=False)
-    rows = ",\n".join("  " + json.dumps(r, allow_nan=False) for r in doc.get("rows", []))
+    rows = ",\n".join("  " + json.dumps(r, separators=(",", ":"), allow_nan=False) for r in doc.get("rows", []))
     return head[:-2] + ',\n "rows": [\n' + rows + "\n ]\n}\n"
 
 
@@ -208,26 +210,14 @@ def to_markdown(doc: dict) -> str:
             row.append(f"[{_md(text)}]({p['name']}/{report_page(s)})" if stem else _md(text))
         lines.append("| " + " | ".join(row) + " |")
     lines += ["", f"**{n_dis} disagreement(s).** Error measure: {doc['error_measure']}.", ""]
-    dis = [(k, rows) for k, rows in cells.items() if cell_summary(rows)["kind"] == "disagrees"]
+    dis = _disagreements(cells, _md)
     if dis:
         lines += ["### Disagreements", ""]
-        for (peer, robot), rows in dis:
-            worst = ", ".join(f"{SHORT[r['quantity']]} {_fmt(r['max_rel_error'])}"
-                              + (f" ({_md(label)})" if (label := cause_label(r.get("diagnosis"))) != "-" else "")
-                              for r in rows if r["status"] == "failed")
-            cause = next((r["diagnosis"][0]["evidence"] for r in rows if r["status"] == "failed" and r.get("diagnosis")
-                          and r["diagnosis"][0].get("explains")), None)
-            lines.append(f"- {md_code(peer)} on {md_code(robot)}: {worst}" + (f"; {_md(cause)}" if cause else ""))
+        lines += [f"- {md_code(peer)} on {md_code(robot)}: {worst}" + (f"; {_md(cause)}" if cause else "")
+                  for peer, robot, worst, cause in dis]
         lines.append("")
-    notes = []
-    for (peer, robot), rows in cells.items():
-        for status in ("error", "skipped"):
-            reasons: dict = {}
-            for r in rows:
-                if r["status"] == status:
-                    reasons.setdefault(_whole(r["reason"]), []).append(SHORT[r["quantity"]])
-            for reason, qs in reasons.items():
-                notes.append(f"- {md_code(peer)} on {md_code(robot)}, {status} ({' '.join(qs)}): {_md(reason)}")
+    notes = [f"- {md_code(peer)} on {md_code(robot)}, {status} ({qs}): {_md(reason)}"
+             for peer, robot, status, qs, reason in _notes(cells)]
     if notes:
         lines += ["<details><summary>Errors and skips, with their reasons</summary>", ""] + notes + ["", "</details>",
                                                                                                     ""]
@@ -266,7 +256,7 @@ def colour(err, tolerance: float) -> str:
 _CSS = """
 body{font-family:system-ui,-apple-system,Segoe UI,sans-serif;margin:2em auto;max-width:1300px;padding:0 1em;color:#222}
 table{border-collapse:collapse;margin:0.6em 0 1.4em}th,td{border:1px solid #ccc;padding:3px 7px;font-size:13px}
-th{background:#f3f3f3;text-align:left}td.c{text-align:center;font-family:ui-monospace,monospace;font-size:12px}
+th{background:#f3f3f3;text-align:left}td.c,.h td{text-align:center;font-family:ui-monospace,monospace;font-size:12px}
 td.c a{color:inherit;text-decoration:none;display:block}td.over{outline:2px solid #000;outline-offset:-2px;font-weight:700}
 td.prec{outline:2px dashed #1a5fb4;outline-offset:-3px}td.err{background:#555;color:#fff}td.skip{background:#eee;color:#777}td.na{background:repeating-linear-gradient(45deg,#f4f4f4,#f4f4f4 4px,#e2e2e2 4px,#e2e2e2 8px);color:#777}
 .legend td{width:3.2em;height:1.2em;font-size:11px;text-align:center;padding:1px}.legend td.tol{outline:3px solid #000}
@@ -286,63 +276,144 @@ def _legend(tolerance: float) -> str:
             f"<p class=\"m\">Colour: the largest relative error over the states, log scale; the outlined decade is "
             f"the tolerance {tolerance:g} (greens pass, oranges and reds fail; an outlined cell fails). Grey: "
             f"error; light: skipped; hatched: peer not installed; dashed outline (≈): over the tolerance but "
-            f"within the band of the dtype the peer computes in (agrees at its precision). Each cell links to "
-            f"that robot's report.</p>")
+            f"within the band of the dtype the peer computes in (agrees at its precision). Each cell of the first "
+            f"matrix links to its implementation's reports and, on hover, names the quantities that did not pass; "
+            f"the reasons of errors and skips are listed once, below the heatmaps.</p>")
 
 
-def _td(peer: dict, robot: str, rows, reports: dict, tolerance: float, text_of) -> str:
+class _Palette:
+    """The heatmap colours as CSS classes (``k0``, ``k1``, ...), one per colour used: a cell says ``class="c k3"``
+    instead of repeating its ``style="background:#..."`` (the colours are exactly :func:`colour`'s)."""
+
+    def __init__(self) -> None:
+        self.classes: dict[str, str] = {}
+
+    def __call__(self, err, tolerance: float) -> str:
+        c = colour(err, tolerance)
+        return self.classes.setdefault(c, f"k{len(self.classes)}")
+
+    def css(self) -> str:
+        return "".join(f"td.{k}{{background:{c}}}" for c, k in self.classes.items())
+
+
+def _not_passed(rows) -> str:
+    """The hover text of a matrix cell: its quantities that did not pass, by status (short names; the reasons are
+    in the list of errors and skips)."""
+    by: dict = {}
+    for r in rows:
+        if r["status"] != "passed":
+            word = "≈ at precision" if r.get("agrees_at_precision") else r["status"]
+            by.setdefault(word, []).append(SHORT[r["quantity"]])
+    return "; ".join(f"{w}: {' '.join(qs)}" for w, qs in by.items())
+
+
+def _td(peer: dict, robot: str, rows, reports: dict, tolerance: float, text_of, paint, linked: bool) -> str:
+    """One cell: the matrix's (``linked``: its report page and the hover text) or a heatmap's (the error only)."""
     esc = html.escape
     if not peer["available"]:
-        return '<td class="c na" title="not installed">n/a</td>'
-    stem = reports.get(peer["name"], {}).get(robot)
+        return '<td class="c na">n/a</td>'
     s = cell_summary(rows)
-    # The hover text: every quantity of the cell with its status and error; a one-quantity cell that passed shows
-    # its error already (the per-quantity tables), and has none.
-    said = rows if len(rows) > 1 else [r for r in rows if r["status"] != "passed"]
-    title = "; ".join(f"{r['quantity']}: {r['status']}" + (f" ({_whole(r['reason'])})" if r["reason"] else "")
-                      + (f" {_fmt(r['max_rel_error'])}" if r["max_rel_error"] is not None else "") for r in said)
-    hover = f' title="{esc(title)}"' if title else ""
-    text = text_of(s)
-    inner = f'<a href="{esc(peer["name"])}/{report_page(s)}">{esc(text)}</a>' if stem else esc(text)
+    text = esc(text_of(s))
+    if linked:
+        title = _not_passed(rows)
+        hover = f' title="{esc(title)}"' if title else ""
+        if reports.get(peer["name"], {}).get(robot):
+            text = f'<a href="{esc(peer["name"])}/{report_page(s)}">{text}</a>'
+    else:
+        hover = ""
+    c = "c " if linked else ""                  # a heatmap's table centres its cells itself (class h)
     if s["kind"] in ("agrees", "disagrees", "precision"):
-        cls = {"disagrees": "c over", "precision": "c prec"}.get(s["kind"], "c")
-        return f'<td class="{cls}" style="background:{colour(s["worst"], tolerance)}"{hover}>{inner}</td>'
-    cls = {"error": "c err", "skipped": "c skip"}.get(s["kind"], "c skip")
-    return f'<td class="{cls}"{hover}>{inner}</td>'
+        cls = {"disagrees": "over ", "precision": "prec "}.get(s["kind"], "")
+        return f'<td class="{c}{cls}{paint(s["worst"], tolerance)}"{hover}>{text}</td>'
+    cls = {"error": "err", "skipped": "skip"}.get(s["kind"], "skip")
+    return f'<td class="{c}{cls}"{hover}>{text}</td>'
 
 
-def _matrix(doc: dict, rows_of, text_of) -> str:
+def _matrix(doc: dict, rows_of, text_of, paint, linked: bool = False, peers=None) -> str:
+    """A table robots × ``peers`` (default: every implementation): the matrix (``linked``) or a heatmap."""
     esc = html.escape
     reports = doc.get("reports", {})
     tol = float(doc["settings"]["tolerance"])
-    peers = _columns(doc)
-    out = ["<table><tr><th>robot</th>" + "".join(f"<th>{esc(p['name'])}</th>" for p in peers) + "</tr>"]
+    peers = _columns(doc) if peers is None else peers
+    out = [("<table>" if linked else '<table class="h">') + "<tr><th>robot</th>"
+           + "".join(f"<th>{esc(p['name'])}</th>" for p in peers) + "</tr>"]
     for robot in _robots(doc):
         out.append(f"<tr><th><code>{esc(robot)}</code></th>"
-                   + "".join(_td(p, robot, rows_of(p["name"], robot), reports, tol, text_of) for p in peers) + "</tr>")
+                   + "".join(_td(p, robot, rows_of(p["name"], robot), reports, tol, text_of, paint, linked)
+                             for p in peers) + "</tr>")
     out.append("</table>")
     return "".join(out)
 
 
+def _disagreements(cells: dict, escape) -> list[tuple[str, str, str, str | None]]:
+    """``(peer, robot, the failing quantities with their errors and causes, the explaining cause's evidence)`` of
+    every cell that disagrees: the same list in the Markdown and the HTML (``escape``: of the cause labels)."""
+    out = []
+    for (peer, robot), rows in cells.items():
+        if cell_summary(rows)["kind"] != "disagrees":
+            continue
+        worst = ", ".join(f"{SHORT[r['quantity']]} {_fmt(r['max_rel_error'])}"
+                          + (f" ({escape(label)})" if (label := cause_label(r.get("diagnosis"))) != "-" else "")
+                          for r in rows if r["status"] == "failed")
+        cause = next((r["diagnosis"][0]["evidence"] for r in rows if r["status"] == "failed" and r.get("diagnosis")
+                      and r["diagnosis"][0].get("explains")), None)
+        out.append((peer, robot, worst, cause))
+    return out
+
+
+def _notes(cells: dict) -> list[tuple[str, str, str, str, str]]:
+    """``(peer, robot, status, quantities, reason)``: every error and skip, one per cell and distinct reason (whole)."""
+    notes = []
+    for (peer, robot), rows in cells.items():
+        for status in ("error", "skipped"):
+            reasons: dict = {}
+            for r in rows:
+                if r["status"] == status:
+                    reasons.setdefault(_whole(r["reason"]), []).append(SHORT[r["quantity"]])
+            notes += [(peer, robot, status, " ".join(qs), reason) for reason, qs in reasons.items()]
+    return notes
+
+
 def to_html(doc: dict) -> str:
+    """The page (module docstring). What makes it small, each said here once: the heatmap colours are CSS classes
+    (:class:`_Palette`), the per-quantity heatmaps' cells carry their error only (the first matrix links every
+    cell and names on hover the quantities that did not pass), a heatmap has a column for each implementation
+    that gives its quantity only (the others are ``-`` in the first matrix), and the reasons of errors and skips
+    are listed once per cell and reason instead of in every heatmap's hover text (0.95 MB on the 17 × 9 matrix with its 3,264
+    rows before, about a fifth of it after)."""
     esc = html.escape
     cells = _index(doc)
     tol = float(doc["settings"]["tolerance"])
     peers = _columns(doc)
+    paint = _Palette()
     parts = [f"<h1>phasescrew conformance: {len(peers)} implementations × {len(_robots(doc))} robots "
              f"against Pinocchio</h1>", f"<p>{esc(_header(doc))}</p>", _legend(tol),
              "<h2>Every quantity each implementation gives</h2>",
              "<p>✓ all within the tolerance (largest error shown), ≈ over it but within the band of the peer's "
-             "precision (float32: 10 dof eps), ✗ the largest error and the quantities over it.</p>",
-             _matrix(doc, lambda p, r: cells.get((p, r), []), lambda s: _cell_text(s) if s["kind"] != "none" else "-")]
+             "precision (float32: 10 dof eps), ✗ the largest error and the quantities over it. "
+             + esc(", ".join(f"{v} {k}" for k, v in SHORT.items())) + ".</p>",
+             _matrix(doc, lambda p, r: cells.get((p, r), []), lambda s: _cell_text(s) if s["kind"] != "none" else "-",
+                     paint, linked=True)]
+    dis = _disagreements(cells, str)
+    if dis:
+        parts.append("<h2>Disagreements</h2><ul>" + "".join(
+            f"<li><code>{esc(peer)}</code> on <code>{esc(robot)}</code>: {esc(worst)}"
+            + (f"; {esc(cause)}" if cause else "") + "</li>" for peer, robot, worst, cause in dis) + "</ul>")
     for k in QUANTITIES:
-        if not any(row["quantity"] == k for row in doc["rows"]):
+        offering = {row["peer"] for row in doc["rows"] if row["quantity"] == k}
+        if not offering:
             continue
         parts.append(f"<h2>{esc(k)} ({esc(SHORT[k])})</h2>")
         parts.append(_matrix(doc, lambda p, r, k=k: [x for x in cells.get((p, r), []) if x["quantity"] == k],
                              lambda s: (("≈ " if s["kind"] == "precision" else "") + _fmt(s["worst"])
                                         if s["kind"] in ("agrees", "disagrees", "precision")
-                                        else {"none": "–"}.get(s["kind"], s["kind"]))))
+                                        else {"none": "–"}.get(s["kind"], s["kind"])), paint,
+                             peers=[p for p in peers if p["name"] in offering]))
+    notes = _notes(cells)
+    if notes:
+        parts.append("<h2>Errors and skips, with their reasons</h2><ul>" + "".join(
+            f"<li><code>{esc(peer)}</code> on <code>{esc(robot)}</code>, {status} ({esc(qs)}): {esc(reason)}</li>"
+            for peer, robot, status, qs, reason in notes) + "</ul>")
     parts.append("<h2>Implementations</h2><table><tr><th>name</th><th>version</th><th>available</th>"
                  "<th>time (s)</th><th>note</th></tr>")
     for p in peers:
@@ -354,4 +425,4 @@ def to_html(doc: dict) -> str:
     parts.append(f'<p class="m"><b>Error measure.</b> {esc(doc["error_measure"])}. Time: the implementation\'s '
                  "seconds over all robots (process start, model build, every quantity), not a benchmark.</p>")
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>phasescrew conformance</title>"
-            f"<style>{_CSS}</style></head><body>\n" + "\n".join(parts) + "\n</body></html>\n")
+            f"<style>{_CSS}{paint.css()}</style></head><body>\n" + "\n".join(parts) + "\n</body></html>\n")
