@@ -377,10 +377,10 @@ def _notes(cells: dict) -> list[tuple[str, str, str, str, str]]:
 def to_html(doc: dict) -> str:
     """The page (module docstring). What makes it small, each said here once: the heatmap colours are CSS classes
     (:class:`_Palette`), the per-quantity heatmaps' cells carry their error only (the first matrix links every
-    cell and names on hover the quantities that did not pass), a heatmap has a column for each implementation
-    that gives its quantity only (the others are ``-`` in the first matrix), and the reasons of errors and skips
-    are listed once per cell and reason instead of in every heatmap's hover text (0.95 MB on the 17 × 9 matrix with its 3,264
-    rows before, about a fifth of it after)."""
+    cell and names on hover the quantities that did not pass), a heatmap has columns only for the implementations
+    with a row of its quantity (the first matrix has every implementation), and the reasons of errors and skips
+    are listed once per cell and reason instead of in every heatmap's hover text (on the 17 × 9 matrix with its
+    3,264 rows: 0.95 MB before, 0.22 MB after)."""
     esc = html.escape
     cells = _index(doc)
     tol = float(doc["settings"]["tolerance"])
