@@ -90,6 +90,11 @@ def test_rows_say_who_agrees_and_who_refuses(matrix):
     mm = rows[("idyntree", "ur5", "mass_matrix")]
     assert mm["max_rel_error"] <= 1e-9
     assert mm["worst_state"] is None                  # a passing row's worst state: in the peer's reports.json.xz
+    assert mm["dtype"] == "float64"
+    assert "precision_tolerance" not in mm
+    assert "agrees_at_precision" not in mm
+    assert com["precision_tolerance"] > 0
+    assert com["agrees_at_precision"] is False
     assert mm["diagnosis"] == []
     # a failing row keeps its worst state: the index and the inputs the quantity takes
     assert set(com["worst_state"]) == {"index", "q"}
@@ -121,6 +126,8 @@ def test_reports_md_shows_every_quantity_of_a_failing_robot_once_with_its_verdic
         k = r["quantity"]
         if r["status"] == "failed":
             assert re.search(rf"^\| {k} \| FAIL \|", section, re.M), k
+            assert re.search(rf"^<details><summary>.*\b{k}\(q[^)]*\).* at state {r['worst_state']['index']}<",
+                             section, re.M), k
         elif r["status"] == "passed":
             assert re.search(rf"^\| {k}( \([^)]*\))? \| [0-9.e+-]+ \|", section, re.M), k
         else:

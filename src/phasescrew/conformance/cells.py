@@ -61,7 +61,7 @@ from ..contract.quantities import ALL_NAMES, BY_NAME, FRAME_QUANTITIES
 from ..reference.pinocchio import pinocchio_version
 
 __all__ = ["ENGINE", "DEFAULT_ROBOTS", "DEFAULT_SAMPLES", "DEFAULT_TIMEOUT", "SCHEMA", "PeerInfo", "PeerRefused",
-           "Guarded", "peer_info", "cell", "rows_of", "rows_worst_state", "rows_diagnosis", "bundled_report", "document",
+           "Guarded", "peer_info", "cell", "rows_of", "rows_worst_state", "rows_diagnosis", "rows_precision", "bundled_report", "document",
            "model_settings", "document_settings", "base_model", "known_peers"]
 
 SCHEMA = schemas.CONFORMANCE
@@ -288,9 +288,22 @@ def rows_of(peer: str, stem: str, outcome: dict) -> list[dict]:
                      "worst_state": rows_worst_state(r, k), "diagnosis": rows_diagnosis(r.diagnosis),
                      **{f: getattr(r, f) for f in ("method", "verdict_basis", "tolerance", "states")
                         if getattr(r, f) is not None},
-                     **({"dtype": r.dtype, "precision_tolerance": r.precision_tolerance,
-                         "agrees_at_precision": bool(r.agrees_at_precision)} if r.dtype is not None else {})})
+                     **rows_precision(r)})
     return rows
+
+
+def rows_precision(result) -> dict:
+    """A row's precision fields: ``dtype`` (the precision the implementation computes in) whenever it has one, and
+    the band's ``precision_tolerance`` and ``agrees_at_precision`` when the band had something to judge -- the
+    row failed at the tolerance, or passed at its precision (a solve quantity within its per-state bound). A row
+    that passed at the tolerance has nothing for the band to excuse; its band is in the robot's report
+    (``<peer>/reports.json.xz``). (Those two fields were a tenth of ``conformance.json`` on its passing rows.)"""
+    if result.dtype is None:
+        return {}
+    if result.status.value == "passed" and not result.agrees_at_precision:
+        return {"dtype": result.dtype}
+    return {"dtype": result.dtype, "precision_tolerance": result.precision_tolerance,
+            "agrees_at_precision": bool(result.agrees_at_precision)}
 
 
 def document(settings: dict, peers, rows, timings: dict, reports: dict) -> dict:

@@ -236,18 +236,37 @@ def _compact_lines(report: Report) -> list[str]:
         lines += [""] + [f"- **{status}** ({', '.join(ks)}): {_md_escape(reason)}" for reason, ks in by.items()] \
             if by else []
     if passing:
-        lines += ["", "| passed | max rel. error | median | p99 |", "|---|---|---|---|"]
-        lines += [f"| {k}{'' if (w := status_word(q[k])) == 'pass' else f' ({w})'} | {rows[k][2]} | {rows[k][4]} | "
-                  f"{rows[k][5]} |" for k in passing]
+        lines += ["", "| passed | max rel. error | median |", "|---|---|---|"]
+        lines += [f"| {k}{'' if (w := status_word(q[k])) == 'pass' else f' ({w})'} | {rows[k][2]} | {rows[k][4]} |"
+                  for k in passing]
     return lines
+
+
+def _worst_state_blocks(report: Report, bad: list[str], compact: bool) -> list[str]:
+    """The ``<details>`` blocks of the failing quantities' worst states: one per quantity with every input and both
+    values; ``compact``: one per distinct state and inputs, naming the quantities that have it as worst state,
+    with the inputs they take."""
+    groups: dict = {}
+    for k in bad:
+        w = _worst_state(report, k).to_dict()
+        keys = tuple(a for a in _ARGS[k] if a in w) if compact else ("q", "v", "a", "tau", "p", "ours", "ref")
+        text = json.dumps(jsonable({a: w[a] for a in keys}))
+        groups.setdefault((w["index"], text) if compact else (k,), (w["index"], text, []))[2].append(
+            f"{k}({', '.join(_ARGS[k])})")
+    out = []
+    for index, text, calls in groups.values():
+        out += [f"<details><summary>{html.escape(', '.join(calls))} at state {index}</summary>", "", "```json", text,
+                "```", "", "</details>", ""]
+    return out
 
 
 def to_markdown(report: Report, *, compact: bool = False) -> str:
     """The report in Markdown. ``compact`` (the conformance matrix's ``reports.md``, many robots in one file): the
     table holds the failing quantities only, in full; the errors and the skips are one line per reason, the
-    passing quantities a table of their errors (max, median, p99); the error measure is left to the file's head;
-    a failing quantity's worst state gives the inputs the quantity takes (``ours`` and Pinocchio's values there
-    are in the JSON report). Every verdict stays: each quantity is in exactly one of those places."""
+    passing quantities a table of their errors (max, median; p99 in the JSON report); the error measure is left to
+    the file's head; the failing quantities' worst states are one block per distinct state, with the inputs the
+    quantities take (``ours`` and Pinocchio's values there are in the JSON report). Every verdict stays: each
+    quantity is in exactly one of those places."""
     r, s = report.robot, report.settings
     verdict = "passed" if report.passed else "FAILED"
     lines = [
@@ -286,13 +305,7 @@ def to_markdown(report: Report, *, compact: bool = False) -> str:
                   "Reproduce with the inputs below (joint order: "
                   + ", ".join(md_code(j) for j in r["joint_names"]) + ")"
                   + ("; the values there, ours and Pinocchio's, are in the JSON report." if compact else "."), ""]
-        shown_keys = ("q", "v", "a", "tau", "p", "ours", "ref")
-        for k in bad:
-            w = _worst_state(report, k).to_dict()
-            args = ", ".join(_ARGS[k])
-            keys = tuple(a for a in _ARGS[k] if a in w) if compact else shown_keys
-            lines += [f"<details><summary>{html.escape(k)}({html.escape(args)}) at state {w['index']}</summary>", "",
-                      "```json", json.dumps(jsonable({a: w[a] for a in keys})), "```", "", "</details>", ""]
+        lines += _worst_state_blocks(report, bad, compact)
     return "\n".join(lines) + "\n"
 
 
