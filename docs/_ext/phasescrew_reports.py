@@ -10,6 +10,7 @@ regenerated and committed changes the documentation with it. ``fragments(root)``
 from __future__ import annotations
 
 import json
+import math
 import shutil
 from collections import Counter
 from pathlib import Path
@@ -19,11 +20,16 @@ OUT = Path(__file__).resolve().parents[1] / "_generated"
 
 
 def _fmt(x) -> str:
-    return "-" if x is None else (x if isinstance(x, str) else f"{float(x):.1e}")
+    """As the matrix writes an error: ``1.2e-16``, ``inf/nan`` for one that is not finite, ``-`` for none."""
+    if x is None:
+        return "-"
+    x = float("inf") if isinstance(x, str) else float(x)
+    return f"{x:.1e}" if math.isfinite(x) else "inf/nan"
 
 
 def conformance_fragments(doc: dict) -> dict[str, str]:
     from phasescrew.conformance.render import SHORT, cell_summary
+    from phasescrew.report.shown import shown
     s = doc["settings"]
     peers = list(doc["settings"]["peers"])
     cells: dict = {}
@@ -56,13 +62,14 @@ def conformance_fragments(doc: dict) -> dict[str, str]:
     sentences = []
     seen = set()
     for r in doc["rows"]:
-        if r["status"] == "failed" and r.get("diagnosis") and r["diagnosis"][0]["hypothesis"] != "unexplained":
-            top = r["diagnosis"][0]
-            key = (r["peer"], top["hypothesis"])
+        # what every renderer shows (the first entry that explains; a derivative's list opens with its localization)
+        top = shown(r.get("diagnosis")) if r["status"] == "failed" else None
+        if top is not None and top.explains:
+            key = (r["peer"], top.hypothesis)
             if key not in seen:
                 seen.add(key)
                 sentences.append(f"- **{r['peer']}** on `{r['robot']}`, `{r['quantity']}` "
-                                 f"(`{top['hypothesis']}`): {' '.join(str(top['evidence']).split())}")
+                                 f"(`{top.hypothesis}`): {top.evidence}")
     legend = ", ".join(f"{v} {k}" for k, v in SHORT.items())
     return {"conformance_matrix.md": "\n".join(lines) + "\n\n" + f"Quantities: {legend}.\n",
             "conformance_summary.md": summary + "\n",
