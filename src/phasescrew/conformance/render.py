@@ -13,11 +13,11 @@ say exactly what the JSON says.
   (:func:`phasescrew.report.shown`), the errors and skips with their
   reasons (whole: a peer's own message is never cut) and the peers' versions and times.
 * HTML: the same matrix (each cell linking to its implementation's page, as in the Markdown, and naming on
-  hover the quantities that did not pass), the disagreements, then one heatmap per quantity (robots × peers),
+  hover the quantities that did not pass), then one heatmap per quantity (robots × peers),
   each cell coloured by its largest relative error on a log scale — greens
   up to the tolerance, oranges to reds above it, so the tolerance is where
-  the colour jumps — and showing that error; the colour bar marks the tolerance; then the errors and skips with
-  their reasons, once per cell and reason. No scripts, no external resources; the colours are CSS classes
+  the colour jumps — and showing that error; the colour bar marks the tolerance; then the disagreements with
+  their causes (as in the Markdown) and the errors and skips with their reasons, once per cell and reason. No scripts, no external resources; the colours are CSS classes
   (:func:`to_html` says what keeps the page small).
 """
 
@@ -394,11 +394,6 @@ def to_html(doc: dict) -> str:
              + esc(", ".join(f"{v} {k}" for k, v in SHORT.items())) + ".</p>",
              _matrix(doc, lambda p, r: cells.get((p, r), []), lambda s: _cell_text(s) if s["kind"] != "none" else "-",
                      paint, linked=True)]
-    dis = _disagreements(cells, str)
-    if dis:
-        parts.append("<h2>Disagreements</h2><ul>" + "".join(
-            f"<li><code>{esc(peer)}</code> on <code>{esc(robot)}</code>: {esc(worst)}"
-            + (f"; {esc(cause)}" if cause else "") + "</li>" for peer, robot, worst, cause in dis) + "</ul>")
     for k in QUANTITIES:
         offering = {row["peer"] for row in doc["rows"] if row["quantity"] == k}
         if not offering:
@@ -409,6 +404,11 @@ def to_html(doc: dict) -> str:
                                         if s["kind"] in ("agrees", "disagrees", "precision")
                                         else {"none": "–"}.get(s["kind"], s["kind"])), paint,
                              peers=[p for p in peers if p["name"] in offering]))
+    dis = _disagreements(cells, str)
+    if dis:
+        parts.append("<h2>Disagreements</h2><ul>" + "".join(
+            f"<li><code>{esc(peer)}</code> on <code>{esc(robot)}</code>: {esc(worst)}"
+            + (f"; {esc(cause)}" if cause else "") + "</li>" for peer, robot, worst, cause in dis) + "</ul>")
     notes = _notes(cells)
     if notes:
         parts.append("<h2>Errors and skips, with their reasons</h2><ul>" + "".join(
