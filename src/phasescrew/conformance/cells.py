@@ -50,7 +50,6 @@ from ..compare.isolate import DEFAULT_TIMEOUT as ISOLATED_TIMEOUT
 from ..compare.protocol import ARGUMENTS, Declared, implementation_label, provided
 from ..compare.settings import RunSettings
 from ..model.options import LoadOptions
-from ..report.render import report_texts
 from ..report.shown import CLOSEST_SHOWN, LOCALIZATION, UNEXPLAINED
 from ..compare.validate import DEFAULT_ROBOTS as VALIDATE_ROBOTS
 from ..compare.validate import report_of
@@ -61,8 +60,8 @@ from ..contract.quantities import ALL_NAMES, BY_NAME, FRAME_QUANTITIES
 from ..reference.pinocchio import pinocchio_version
 
 __all__ = ["ENGINE", "DEFAULT_ROBOTS", "DEFAULT_SAMPLES", "DEFAULT_TIMEOUT", "SCHEMA", "PeerInfo", "PeerRefused",
-           "Guarded", "peer_info", "cell", "rows_of", "rows_worst_state", "rows_diagnosis", "rows_precision", "bundled_report", "document",
-           "model_settings", "document_settings", "base_model", "known_peers"]
+           "Guarded", "peer_info", "cell", "rows_of", "rows_worst_state", "rows_diagnosis", "rows_precision",
+           "bundled_report", "document", "model_settings", "document_settings", "base_model", "known_peers"]
 
 SCHEMA = schemas.CONFORMANCE
 
@@ -195,12 +194,12 @@ def base_model(settings: dict) -> str:
 
 def cell(peer: str, module: str | None, chain, stem: str, settings: RunSettings,
          options: LoadOptions | None = None) -> dict:
-    """One implementation on one robot: ``{"report", "texts", "error", "offered"}`` (runs in a worker).
+    """One implementation on one robot: ``{"report", "error", "offered"}`` (runs in a worker).
 
     ``settings``: the run's :class:`~phasescrew.compare.RunSettings` (the same for every cell: samples, seed,
     tolerance, isolation and time limit, armature, frames); ``chain`` is the robot as loaded with ``options``
-    (a Chain, or a name or path loaded with them here). ``texts`` is the rendered
-    report set (``json``, ``md``, ``html``); ``error`` is set (and ``report``
+    (a Chain, or a name or path loaded with them here). The report is rendered by the caller, as the
+    matrix's files keep it (:func:`bundled_report`, the compact Markdown); ``error`` is set (and ``report``
     is ``None``) when there is nothing to compare with (Pinocchio refuses
     the robot).
     """
@@ -215,8 +214,8 @@ def cell(peer: str, module: str | None, chain, stem: str, settings: RunSettings,
             comparison = run_comparison(chain, impl, settings=settings, label=label)
             report = report_of(comparison, impl)
     except (PinocchioError, ImplementationError) as exc:
-        return {"report": None, "texts": None, "error": " ".join(str(exc).split()), "offered": offered}
-    return {"report": report, "texts": report_texts(report), "error": None, "offered": offered}
+        return {"report": None, "error": " ".join(str(exc).split()), "offered": offered}
+    return {"report": report, "error": None, "offered": offered}
 
 
 @contextlib.contextmanager
