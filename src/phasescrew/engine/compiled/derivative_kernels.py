@@ -12,12 +12,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._derivative_passes import deriv_extra, deriv_size, derivative_state, gravity_derivative_state, \
-    mass_derivative_state, psi_derivative_state
-from ._passes import composite, kinematics, mass_lower, rnea_pass
-from ._state import PASS, flag, ltdl, ltdl_solve, work
+from ._derivative_passes import deriv_extra, deriv_size, deriv_work, derivative_state, fd_bias_state, \
+    fd_derivative_state, fd_velocity_state, gravity_derivative_state, mass_derivative_state, psi_derivative_state
+from ._passes import composite, kinematics, mass_lower
+from ._state import HELPER, PASS, flag, ltdl, ltdl_solve, work
 
-__all__ = ["KERNELS", "ZERO_NONE", "ZERO_DENSE", "ZERO_SPARSE", "related_lists", "solve_fd", "rnea_derivatives_kernel", "aba_derivatives_kernel", "gravity_derivative_kernel",
+__all__ = ["KERNELS", "ZERO_NONE", "ZERO_DENSE", "ZERO_SPARSE", "all_related", "solve_block", "rnea_derivatives_kernel", "aba_derivatives_kernel", "gravity_derivative_kernel",
            "momentum_derivatives_kernel", "mass_derivative_kernel"]
 
 #: Options of the derivative kernels: those of :mod:`._kernels` but with reference counting (one allocation).
@@ -30,97 +30,69 @@ ZERO_NONE, ZERO_DENSE, ZERO_SPARSE = 0, 1, 2
 
 
 @njit(**PASS)
-def related_lists(lam, ptr, idx):
-    """The columns related to each column (itself, its ancestors and its descendants in the column tree
-    ``lam``), ``idx[ptr[c]:ptr[c + 1]]``; ``ptr`` ``(nv + 1,)``, ``idx`` at least ``sum |related|`` long.
-
-    A matrix whose row ``k`` is non-zero on ``related(k)`` only (``dtau/dq``, ``dtau/dv``, the identity) keeps
-    that pattern through the bottom-up half of the LTDL solve (:func:`solve_fd`): a row only receives rows of
-    its descendants, and ``related(d)`` is within ``related(k)`` for a descendant ``d`` of ``k``.
-    """
+def all_related(lam):
+    """Whether every pair of columns is related (ancestor or descendant) in the column tree ``lam``: a chain."""
     nv = lam.shape[0]
-    for c in range(nv + 1):
-        ptr[c] = 0
+    pairs = 0
     for c in range(nv):
-        ptr[c + 1] += 1
+        pairs += 1
         a = lam[c]
         while a >= 0:
-            ptr[c + 1] += 1
-            ptr[a + 1] += 1
+            pairs += 2
             a = lam[a]
-    for c in range(nv):
-        ptr[c + 1] += ptr[c]
-    for c in range(nv):
-        idx[ptr[c]] = c
-        ptr[c] += 1
-        a = lam[c]
-        while a >= 0:
-            idx[ptr[c]] = a
-            ptr[c] += 1
-            idx[ptr[a]] = c
-            ptr[a] += 1
-            a = lam[a]
-    for c in range(nv, 0, -1):                 # ptr[c] now ends column c: shift back
-        ptr[c] = ptr[c - 1]
-    ptr[0] = 0
+    return pairs == nv * nv
+
+
+@njit(**HELPER)
+def solve_block(M, lam, Z, X, Y, Mi):
+    """``[X | Y | Mi] <- (L^T D L)^-1 Z`` for ``Z = [dq | dv | 1]`` ``(nv, 3 nv)`` (solved in place in ``Z``),
+    with the factors of :func:`._state.ltdl` and ``-D^-1`` on the first two blocks (a sign flip is exact: no
+    pass negates the results).
+
+    The three right-hand sides side by side make rows of ``3 nv`` contiguous entries, one vectorised loop
+    per row operation, whole rows also where a tree's right-hand sides hold structural zeros: three loops
+    of ``nv`` vectorise poorly for a small ``nv``, and the tree-sparse solve on the related entries only
+    (index lists) was slower still (per state, solves alone: xarm7 0.45 against 0.34 µs, talos_reduced 6.2-7.1
+    against 4.2-4.3 µs, tiago_dual 82 against 70 µs). ``D^-1``, ``L`` and the copy out of row ``k`` run in one
+    loop, parents first (row ``k`` is final once its ancestors' rows are); per entry the operations of
+    :func:`._state.ltdl_solve`, column by column.
+    """
+    nv = M.shape[0]
+    w = 3 * nv
+    for k in range(nv - 1, -1, -1):            # L^T y = x
+        i = lam[k]
+        while i >= 0:
+            f = M[k, i]
+            for c in range(w):
+                Z[i, c] -= f * Z[k, c]
+            i = lam[i]
+    for k in range(nv):                        # z = D^-1 y (-D^-1 on dq, dv), L x = z, row k out
+        r = 1.0 / M[k, k]
+        nr = -r
+        for c in range(2 * nv):
+            Z[k, c] *= nr
+        for c in range(2 * nv, w):
+            Z[k, c] *= r
+        i = lam[k]
+        while i >= 0:
+            f = M[k, i]
+            for c in range(w):
+                Z[k, c] -= f * Z[i, c]
+            i = lam[i]
+        for c in range(nv):
+            X[k, c] = Z[k, c]
+        for c in range(nv):
+            Y[k, c] = Z[k, nv + c]
+        for c in range(nv):
+            Mi[k, c] = Z[k, 2 * nv + c]
 
 
 @njit(**PASS)
-def solve_fd(M, lam, ptr, idx, X, Y, Mi):
-    """In place ``X <- -(L^T D L)^-1 X``, ``Y <- -(L^T D L)^-1 Y``, ``Mi <- (L^T D L)^-1 Mi`` with the factors of
-    :func:`._state.ltdl`, for right-hand sides whose row ``k`` is non-zero on ``related(k)`` only
-    (:func:`related_lists`).
-
-    ``L^T`` (children first) and ``D`` touch the related entries only; ``L`` (parents first) fills the rows
-    in, whole. The minus signs ride on ``D^-1`` (a sign flip is exact), so no pass negates the results.
-    """
-    nv = M.shape[0]
-    for k in range(nv - 1, -1, -1):            # L^T y = x, on the related entries of row k
-        lo, hi = ptr[k], ptr[k + 1]
-        i = lam[k]
-        while i >= 0:
-            f = M[k, i]
-            if hi - lo == nv:                  # every column related (a chain): whole rows, vectorised
-                for c in range(nv):
-                    X[i, c] -= f * X[k, c]
-                for c in range(nv):
-                    Y[i, c] -= f * Y[k, c]
-                for c in range(nv):
-                    Mi[i, c] -= f * Mi[k, c]
-            else:
-                for t in range(lo, hi):
-                    c = idx[t]
-                    X[i, c] -= f * X[k, c]
-                    Y[i, c] -= f * Y[k, c]
-                    Mi[i, c] -= f * Mi[k, c]
-            i = lam[i]
-    for k in range(nv):                        # z = D^-1 y
-        r = 1.0 / M[k, k]
-        nr = -r
-        if ptr[k + 1] - ptr[k] == nv:
-            for c in range(nv):
-                X[k, c] *= nr
-            for c in range(nv):
-                Y[k, c] *= nr
-            for c in range(nv):
-                Mi[k, c] *= r
-            continue
-        for t in range(ptr[k], ptr[k + 1]):
-            c = idx[t]
-            X[k, c] *= nr
-            Y[k, c] *= nr
-            Mi[k, c] *= r
-    for k in range(nv):                        # L x = z, whole rows (one array per loop: vectorised)
-        i = lam[k]
-        while i >= 0:
-            f = M[k, i]
-            for c in range(nv):
-                X[k, c] -= f * X[i, c]
-            for c in range(nv):
-                Y[k, c] -= f * Y[i, c]
-            for c in range(nv):
-                Mi[k, c] -= f * Mi[i, c]
-            i = lam[i]
+def _copy_out(Z, oz, X):
+    """``X <- Z[:, oz:oz + nv]``."""
+    for r in range(X.shape[0]):
+        for c in range(X.shape[1]):
+            X[r, c] = Z[r, oz + c]
 
 
 @njit(**KERNEL)
@@ -131,7 +103,8 @@ def rnea_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, DV, u
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
-    T2, vb = deriv_extra(S, n, nv)
+    Wd = deriv_work(S, n, nv)
+    T2, vb, Z = deriv_extra(S, n, nv)
     for b in range(Q.shape[0]):
         if zero == ZERO_SPARSE:
             DQ[b, :, :] = 0.0
@@ -141,43 +114,42 @@ def rnea_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, A, DV, u
             x[c] = A[b, c]
         kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         composite(jint, bi, bc)
-        derivative_state(jint, jflt, colj, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, vb, x, S, DQ[b], DV[b])
+        derivative_state(jint, jflt, colj, lam, grav, use_grav, sw, bi, bc, Vb, Ab, Fb, vb, x, Wd, DQ[b], 0, DV[b], 0)
 
 
 @njit(**KERNEL)
-def aba_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, DV, MI, zero, DQ):
-    """``dFD/dq, dFD/dv, M^-1`` per state into ``DQ, DV, MI`` ``(B, nv, nv)``: ``a = M^-1 (tau - h)`` by the RNEA
-    bias and LTDL, the RNEA derivatives at ``a``, then ``-M^-1`` times them and ``M^-1`` by one tree-sparse solve
-    (:func:`solve_fd`). ``zero``: :data:`ZERO_NONE` (the outputs hold zeros), :data:`ZERO_DENSE` (``MI`` is
-    zeroed first), :data:`ZERO_SPARSE` (all three are)."""
+def aba_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, DV, MI, DQ):
+    """``dFD/dq, dFD/dv, M^-1`` per state into ``DQ, DV, MI`` ``(B, nv, nv)``, every entry written: one forward
+    pass of what does not depend on ``a`` (:func:`._derivative_passes.fd_velocity_state`), one backward pass for
+    the composites, ``M`` and the bias ``h`` (:func:`._derivative_passes.fd_bias_state`), ``a = M^-1 (tau - h)``
+    by LTDL, the RNEA derivatives at ``a`` (:func:`._derivative_passes.fd_derivative_state`: the acceleration's
+    part, then the backward pass and the pairs) into a scratch ``[dq | dv | 1]``, then ``-M^-1`` times them and
+    ``M^-1`` by one solve (:func:`solve_block`), copied out whole, row by row.
+
+    The scratch's unrelated entries are zeroed per state on a tree (the solve fills them in), never on a chain
+    (the pairs write every entry)."""
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
-    T2, vb = deriv_extra(S, n, nv)
-    ptr = np.empty(nv + 1, dtype=np.int64)
-    idx = np.empty(nv * nv, dtype=np.int64)
-    related_lists(lam, ptr, idx)
+    Wd = deriv_work(S, n, nv)
+    T2, vb, Z = deriv_extra(S, n, nv)
+    chain = all_related(lam)
     for b in range(Q.shape[0]):
-        Mi = MI[b]
-        if zero == ZERO_SPARSE:
-            DQ[b, :, :] = 0.0
-            DV[b, :, :] = 0.0
-        if zero != ZERO_NONE:
-            Mi[:, :] = 0.0
+        if chain:
+            Z[:, 2 * nv:] = 0.0
+        else:
+            Z[:, :] = 0.0
         for r in range(nv):
-            Mi[r, r] = 1.0
+            Z[r, 2 * nv + r] = 1.0
         kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
-        composite(jint, bi, bc)
-        mass_lower(jflt, colj, lam, sw, bc, M)
-        rnea_pass(jint, jflt, grav, sw, bi, V[b], V[b], flag(False, Q), Vb, Ab, Fb, x)
+        fd_velocity_state(jint, jflt, grav, sw, bi, bc, Vb, Ab, Fb, K, V[b], Wd)
+        fd_bias_state(jint, jflt, colj, lam, sw, bc, K, Wd, M, x)
         for c in range(nv):
             x[c] = T[b, c] - x[c]
         ltdl(M, lam)
-        ltdl_solve(M, lam, x)                      # a = FD(q, v, tau); bc still holds the composites
-        for c in range(nv):
-            vb[c] = V[b, c]
-        derivative_state(jint, jflt, colj, grav, flag(True, Q), sw, bi, bc, Vb, Ab, Fb, vb, x, S, DQ[b], DV[b])
-        solve_fd(M, lam, ptr, idx, DQ[b], DV[b], Mi)
+        ltdl_solve(M, lam, x)                  # a = FD(q, v, tau)
+        fd_derivative_state(jint, jflt, colj, lam, grav, sw, bi, bc, Vb, Ab, Fb, K, x, Wd, Z, 0, Z, nv)
+        solve_block(M, lam, Z, DQ[b], DV[b], MI[b])
 
 
 @njit(**KERNEL)
@@ -187,12 +159,13 @@ def gravity_derivative_kernel(jint, jflt, cols, colj, lam, grav, W, Q, zero, DG)
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
+    Wd = deriv_work(S, n, nv)
     for b in range(Q.shape[0]):
         if zero == ZERO_SPARSE:
             DG[b, :, :] = 0.0
         kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         composite(jint, bi, bc)
-        gravity_derivative_state(jint, jflt, colj, grav, sw, bc, S, DG[b])
+        gravity_derivative_state(jint, jflt, colj, grav, sw, bc, Wd, DG[b])
 
 
 @njit(**PASS)
@@ -235,7 +208,9 @@ def momentum_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, P, DPP,
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
-    T2, zv = deriv_extra(S, n, nv)
+    Wd = deriv_work(S, n, nv)
+    T2, zv, Z = deriv_extra(S, n, nv)
+    Z[:, :] = 0.0
     for c in range(nv):
         zv[c] = 0.0
     for b in range(Q.shape[0]):
@@ -243,7 +218,6 @@ def momentum_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, P, DPP,
         if zero == ZERO_SPARSE:
             Dq[:, :] = 0.0
             Dp[:, :] = 0.0
-            A1[:, :] = 0.0
         kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         composite(jint, bi, bc)
         mass_lower(jflt, colj, lam, sw, bc, M)
@@ -251,8 +225,9 @@ def momentum_derivatives_kernel(jint, jflt, cols, colj, lam, grav, W, Q, P, DPP,
         for c in range(nv):
             x[c] = P[b, c]
         ltdl_solve(M, lam, x)
-        psi_derivative_state(jint, jflt, colj, grav, sw, bi, bc, Vb, Fb, x, S, Dq, Dp)
-        derivative_state(jint, jflt, colj, grav, flag(False, Q), sw, bi, bc, Vb, Ab, Fb, zv, x, S, A1, T2)
+        psi_derivative_state(jint, jflt, colj, grav, sw, bi, bc, Vb, Fb, x, Wd, Dq, Dp)
+        derivative_state(jint, jflt, colj, lam, grav, flag(False, Q), sw, bi, bc, Vb, Ab, Fb, zv, x, Wd, Z, 0, Z, nv)
+        _copy_out(Z, 0, A1)
         for r in range(nv):
             for c in range(nv):
                 A2[r, c] = 0.0
@@ -286,15 +261,16 @@ def mass_derivative_kernel(jint, jflt, cols, colj, lam, grav, W, Q, DM):
     n, nv = jint.shape[0], cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, n, nv)
     S = np.empty(deriv_size(n, nv))
+    Wd = deriv_work(S, n, nv)
     for b in range(Q.shape[0]):
         DM[b, :, :, :] = 0.0
         kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         composite(jint, bi, bc)
-        mass_derivative_state(jint, jflt, colj, sw, bc, S, DM[b])
+        mass_derivative_state(jint, jflt, colj, sw, bc, Wd, DM[b])
 
 
 #: Every derivative kernel (the cache guard walks them).
 KERNELS = (rnea_derivatives_kernel, aba_derivatives_kernel, gravity_derivative_kernel, momentum_derivatives_kernel,
            mass_derivative_kernel)
 #: The passes defined here (cached on their own, checked with the kernels).
-PASSES = (related_lists, solve_fd, _solve_rows2)
+PASSES = (all_related, _copy_out, _solve_rows2)
