@@ -23,6 +23,14 @@ from compiled_cases import FUNCTIONS, spec as _spec
 B = 37          # not a multiple of any chunk count
 
 
+@pytest.fixture(autouse=True)
+def _compiled_backend():
+    """These claims are the compiled backend's: under ``auto`` a small call is the numpy engine's until the
+    kernels are loaded, which made the results depend on the tests run before."""
+    with ps.engine.use_backend("compiled"):
+        yield
+
+
 @pytest.fixture(scope="module")
 def robots():
     """A 101-joint tree, a free-base tree with planar and floating joints inside, coupled mimic joints."""
