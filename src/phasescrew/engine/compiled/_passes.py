@@ -17,7 +17,7 @@ from ._state import (HELPER, PASS, apply_inertia, body_inertia, bracket, cobrack
 from ._table import MASS, MC, NV, PARENT, REF, VI
 
 __all__ = ["kinematics", "gravity_state", "twist", "rnea_pass", "composite", "mass_lower", "mass_state",
-           "coriolis_state", "momenta", "potential", "hamilton_pass"]
+           "coriolis_state", "momenta", "potential", "hamilton_pass", "aba_pass"]
 
 
 @njit(**PASS)
@@ -315,3 +315,114 @@ def hamilton_pass(jint, jflt, grav, sw, bi, v, Vb, Pb, out):
                 Pb[par, k] += Pb[j, k]
             for k in range(3):
                 bi[par, k] += bi[j, k]
+
+
+@njit(**PASS)
+def aba_pass(jint, jflt, grav, lam, sw, bi, v, tau, Vb, sd, IA, pA, U, A, Du, out):
+    """``out = M^-1 (tau - C v - g)`` (eq. 41 solved for the acceleration) by the articulated-body algorithm.
+
+    Featherstone's ABA on the column tree ``lam``, in the world-aligned frame of the screws (no transforms
+    between bodies): column ``c`` of joint ``j`` is a one-column joint, the body ``N_j`` (eq. 32) rides on
+    the joint's last column and the columns before it carry no body. Per column, children first::
+
+        U_c = I^A_c s_c,  D_c = s_c . U_c,  u_c = tau_c - s_c . p^A_c
+        I^A_lam(c) += I^A_c - U_c U_c^T / D_c
+        p^A_lam(c) += p^A_c + I^A_c a^v_c + U_c (u_c - U_c . a^v_c) / D_c
+
+    from ``I^A_c = N_j``, ``p^A_c = {V_j, N_j V_j} - G_j`` (the velocity and gravity terms of
+    :func:`rnea_pass`) on the last column of joint ``j``, zero on the others, with the velocity-product
+    acceleration ``a^v_c = [V_j, s_c] v_c`` (eq. 39's bracket); then, parents first, ``a'_c = A_lam(c) +
+    a^v_c``, ``dv_c = (u_c - U_c . a'_c) / D_c``, ``A_c = a'_c + s_c dv_c`` (``A`` = ``dV_j/dt`` at the last
+    column, as in :func:`rnea_pass`). Summed over a joint's columns the ``a^v_c`` are :func:`rnea_pass`'s
+    ``sum_c [V_j, s_c] v_c``, so ``tau = M out + C v + g`` holds with the M of :func:`mass_lower` and the
+    bias of :func:`rnea_pass` (the identity the tests check). ``IA`` ``(nv, 21)``: the upper triangle of the
+    symmetric 6x6 ``I^A_c`` row by row,
+    ``pA``, ``U``, ``A``, ``sd`` ``(nv, 6)``, ``Du`` ``(nv, 2)``: ``D_c`` and ``u_c - U_c . a^v_c``.
+    """
+    nv = sw.shape[0]
+    for j in range(jint.shape[0]):
+        twist(jint, sw, v, j, Vb)
+        V0, V1, V2, V3, V4, V5 = Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5]
+        vi = jint[j, VI]
+        last = vi + jint[j, NV] - 1
+        for c in range(vi, last + 1):
+            vc = v[c]
+            d = bracket(V0, V1, V2, V3, V4, V5, sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5])
+            for k in range(6):
+                sd[c, k] = d[k] * vc
+                pA[c, k] = 0.0
+            if c < last:
+                for k in range(21):
+                    IA[c, k] = 0.0
+        m = jflt[j, MASS]
+        h0, h1, h2 = bi[j, 0], bi[j, 1], bi[j, 2]
+        N = IA[last]                                   # N_j (eq. 32), packed
+        N[0], N[1], N[2], N[3], N[4], N[5] = bi[j, 3], bi[j, 6], bi[j, 7], 0.0, -h2, h1
+        N[6], N[7], N[8], N[9], N[10] = bi[j, 4], bi[j, 8], h2, 0.0, -h0
+        N[11], N[12], N[13], N[14] = bi[j, 5], -h1, h0, 0.0
+        N[15], N[16], N[17], N[18], N[19], N[20] = m, 0.0, 0.0, m, 0.0, m
+        P = apply_inertia(m, bi, j, V0, V1, V2, V3, V4, V5)
+        Q = cobracket(V0, V1, V2, V3, V4, V5, P[0], P[1], P[2], P[3], P[4], P[5])
+        pA[last, 0] = Q[0] - (h1 * grav[2] - h2 * grav[1])
+        pA[last, 1] = Q[1] - (h2 * grav[0] - h0 * grav[2])
+        pA[last, 2] = Q[2] - (h0 * grav[1] - h1 * grav[0])
+        pA[last, 3] = Q[3] - grav[0] * m
+        pA[last, 4] = Q[4] - grav[1] * m
+        pA[last, 5] = Q[5] - grav[2] * m
+    for c in range(nv - 1, -1, -1):
+        Ic = IA[c]
+        I00, I01, I02, I03, I04, I05 = Ic[0], Ic[1], Ic[2], Ic[3], Ic[4], Ic[5]
+        I11, I12, I13, I14, I15 = Ic[6], Ic[7], Ic[8], Ic[9], Ic[10]
+        I22, I23, I24, I25 = Ic[11], Ic[12], Ic[13], Ic[14]
+        I33, I34, I35 = Ic[15], Ic[16], Ic[17]
+        I44, I45 = Ic[18], Ic[19]
+        I55 = Ic[20]
+        s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
+        a0, a1, a2, a3, a4, a5 = sd[c, 0], sd[c, 1], sd[c, 2], sd[c, 3], sd[c, 4], sd[c, 5]
+        U0 = I00 * s0 + I01 * s1 + I02 * s2 + I03 * s3 + I04 * s4 + I05 * s5
+        U1 = I01 * s0 + I11 * s1 + I12 * s2 + I13 * s3 + I14 * s4 + I15 * s5
+        U2 = I02 * s0 + I12 * s1 + I22 * s2 + I23 * s3 + I24 * s4 + I25 * s5
+        U3 = I03 * s0 + I13 * s1 + I23 * s2 + I33 * s3 + I34 * s4 + I35 * s5
+        U4 = I04 * s0 + I14 * s1 + I24 * s2 + I34 * s3 + I44 * s4 + I45 * s5
+        U5 = I05 * s0 + I15 * s1 + I25 * s2 + I35 * s3 + I45 * s4 + I55 * s5
+        Y0 = I00 * a0 + I01 * a1 + I02 * a2 + I03 * a3 + I04 * a4 + I05 * a5
+        Y1 = I01 * a0 + I11 * a1 + I12 * a2 + I13 * a3 + I14 * a4 + I15 * a5
+        Y2 = I02 * a0 + I12 * a1 + I22 * a2 + I23 * a3 + I24 * a4 + I25 * a5
+        Y3 = I03 * a0 + I13 * a1 + I23 * a2 + I33 * a3 + I34 * a4 + I35 * a5
+        Y4 = I04 * a0 + I14 * a1 + I24 * a2 + I34 * a3 + I44 * a4 + I45 * a5
+        Y5 = I05 * a0 + I15 * a1 + I25 * a2 + I35 * a3 + I45 * a4 + I55 * a5
+
+        U[c, 0], U[c, 1], U[c, 2], U[c, 3], U[c, 4], U[c, 5] = U0, U1, U2, U3, U4, U5
+        D = s0 * U0 + s1 * U1 + s2 * U2 + s3 * U3 + s4 * U4 + s5 * U5
+        u = (tau[c] - (s0 * pA[c, 0] + s1 * pA[c, 1] + s2 * pA[c, 2] + s3 * pA[c, 3] + s4 * pA[c, 4]
+                       + s5 * pA[c, 5]) - (U0 * a0 + U1 * a1 + U2 * a2 + U3 * a3 + U4 * a4 + U5 * a5))
+        Du[c, 0] = D
+        Du[c, 1] = u
+        par = lam[c]
+        if par < 0:
+            continue
+        f = u / D
+        Ip = IA[par]
+        i = 0
+        for r in range(6):
+            wr = U[c, r] / D
+            for k in range(r, 6):
+                Ip[i] += Ic[i] - wr * U[c, k]
+                i += 1
+        pA[par, 0] += pA[c, 0] + Y0 + U0 * f
+        pA[par, 1] += pA[c, 1] + Y1 + U1 * f
+        pA[par, 2] += pA[c, 2] + Y2 + U2 * f
+        pA[par, 3] += pA[c, 3] + Y3 + U3 * f
+        pA[par, 4] += pA[c, 4] + Y4 + U4 * f
+        pA[par, 5] += pA[c, 5] + Y5 + U5 * f
+    for c in range(nv):
+        par = lam[c]
+        acc = 0.0
+        for k in range(6):
+            a = sd[c, k] + (A[par, k] if par >= 0 else 0.0)
+            A[c, k] = a
+            acc += U[c, k] * (a - sd[c, k])
+        dv = (Du[c, 1] - acc) / Du[c, 0]
+        out[c] = dv
+        for k in range(6):
+            A[c, k] += sw[c, k] * dv

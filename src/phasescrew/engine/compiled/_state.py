@@ -14,7 +14,9 @@ call from one flat buffer of :func:`._table.work_size` doubles by :func:`work`):
 * ``sw`` ``(nv, 6)``: the columns' world screws ``s_c`` (eq. 26); ``sd`` their rates ``[V_j, s_c]``;
 * ``bi``, ``bc`` ``(n, 9)``: first moment ``h`` and packed rotational inertia ``I`` (eq. 32), body and composite;
 * ``Vb``, ``Ab``, ``Fb`` ``(n, 6)``: twists, accelerations and co-screws; ``K`` ``(n, 12)`` Coriolis terms;
-* ``M`` ``(nv, nv)`` (``(0, 0)`` in the kernels of :data:`.kernels.LIGHT_WORK`), ``x`` ``(nv,)``, ``o`` ``(n, 3)`` the reference points, ``tmp`` ``(12,)``.
+* ``M`` ``(nv, nv)`` (``(0, 0)`` in the kernels of :data:`.kernels.LIGHT_WORK`), ``x`` ``(nv,)``, ``o`` ``(n, 3)`` the reference points, ``tmp`` ``(12,)``;
+* after them, in the workspace of the kernels that factor M, the articulated-body algorithm's per-column
+  blocks (:func:`aba_work`).
 
 Inertias are structured, ``N = [[I, [h]], [-[h], m 1]]`` (eq. 32), and every
 6x6 product is written out for that structure, with the numpy engine's
@@ -33,7 +35,7 @@ from numba import njit
 
 from ._table import ALPHA, BETA, FLOATING, MASS, MOVING_ROOT, NV, PARENT, PLANAR, QI, REF, SCREW, TYPE, VI
 
-__all__ = ["HELPER", "PASS", "flag", "work", "joint_frame", "joint_cos_sin", "joint_frame_at", "joint_screws",
+__all__ = ["HELPER", "PASS", "flag", "work", "aba_work", "joint_frame", "joint_cos_sin", "joint_frame_at", "joint_screws",
            "first_moment", "body_inertia",
            "apply_inertia", "bracket", "cobracket", "screw_to_origin", "ltdl", "ltdl_solve"]
 
@@ -93,6 +95,23 @@ def work(W, n, nv):
     s += sizes[11]
     K = W[s:s + sizes[12]].reshape((n, 12))
     return fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K
+
+
+@njit(**HELPER)
+def aba_work(W, n, nv):
+    """The views ``IA (nv, 21), pA (nv, 6), U (nv, 6), A (nv, 6), Du (nv, 2)`` of :func:`._passes.aba_pass`,
+    after the views of :func:`work` in a workspace of ``work_size(n, nv, dense=True)`` doubles."""
+    s = 63 * n + nv * (13 + nv) + 12
+    IA = W[s:s + 21 * nv].reshape((nv, 21))
+    s += 21 * nv
+    pA = W[s:s + 6 * nv].reshape((nv, 6))
+    s += 6 * nv
+    U = W[s:s + 6 * nv].reshape((nv, 6))
+    s += 6 * nv
+    A = W[s:s + 6 * nv].reshape((nv, 6))
+    s += 6 * nv
+    Du = W[s:s + 2 * nv].reshape((nv, 2))
+    return IA, pA, U, A, Du
 
 
 @njit(**HELPER)

@@ -122,8 +122,9 @@ def _build(chain) -> Table:
 
 def work_size(n: int, nv: int, dense: bool = True) -> int:
     """Doubles of one kernel workspace for ``n`` joints and ``nv`` columns (carved by :func:`._state.work`);
-    ``dense=False``: without the ``nv x nv`` block ``M`` (kernels that never factor M)."""
-    return 63 * n + nv * (13 + (nv if dense else 0)) + 12
+    ``dense=False``: without the ``nv x nv`` block ``M`` and the ``41 nv`` of the articulated-body algorithm
+    (:func:`._state.aba_work`), for the kernels that never factor M."""
+    return 63 * n + nv * (13 + (nv + 41 if dense else 0)) + 12
 
 
 @per_chain

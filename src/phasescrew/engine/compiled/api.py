@@ -251,6 +251,10 @@ def momentum_rate(chain, q, p, tau, *, out=None) -> np.ndarray:
     return _hamilton(chain, q, p, tau, "MOMENTUM_RATE", (chain.nv,), None, out)
 
 
+#: Whether :func:`forward_dynamics` runs the articulated-body algorithm (else the RNEA bias, M and LTDL).
+USE_ABA = True
+
+
 def forward_dynamics(chain, q, v, tau, *, out=None) -> np.ndarray:
     """``a = M^-1 (tau - C v - g)``, ``(..., nv)``: the RNEA bias (eq. 41 at ``a = 0``), M, the LTDL solve."""
     _check_regular(chain)
@@ -258,7 +262,7 @@ def forward_dynamics(chain, q, v, tau, *, out=None) -> np.ndarray:
         M = mass_matrix(chain, q)
         rhs = np.asarray(tau, dtype=float) - bias_force(chain, q, v)
         return _finish(chain, solve_states(M, rhs), out)
-    return _evaluate(chain, "forward_dynamics_kernel", (q, v, tau), (chain.nv,), out=out)
+    return _evaluate(chain, "forward_dynamics_kernel", (q, v, tau), (chain.nv,), USE_ABA, out=out)
 
 
 # --------------------------------------------------------------------------- kinematics at the world origin

@@ -36,9 +36,9 @@ from __future__ import annotations
 
 from numba import njit
 
-from ._passes import (composite, coriolis_state, gravity_state, hamilton_pass, kinematics, mass_lower,
+from ._passes import (aba_pass, composite, coriolis_state, gravity_state, hamilton_pass, kinematics, mass_lower,
                       mass_state, momenta, potential, rnea_pass, twist)
-from ._state import flag, ltdl, ltdl_solve, screw_to_origin, work
+from ._state import aba_work, flag, ltdl, ltdl_solve, screw_to_origin, work
 from ._table import MASS, NV, PARENT, VI
 
 __all__ = ["KERNELS", "gravity_kernel", "rnea_kernel", "mass_kernel", "coriolis_kernel", "lagrangian_kernel",
@@ -173,12 +173,21 @@ def hamiltonian_kernel(jint, jflt, cols, colj, lam, grav, W, Q, P, T, mode, solv
 
 
 @njit(**KERNEL)
-def forward_dynamics_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, out):
-    """``dv/dt = M^-1 (tau - C v - g)`` per state: the RNEA bias (eq. 41 at ``a = 0``), M (eqs. 34-35), LTDL."""
+def forward_dynamics_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, aba, out):
+    """``dv/dt = M^-1 (tau - C v - g)`` per state (eq. 41 solved for the acceleration), by ``aba``:
+
+    * ``True``: the articulated-body algorithm (:func:`._passes.aba_pass`), O(nv) per state;
+    * ``False``: the RNEA bias (eq. 41 at ``a = 0``), M (eqs. 34-35) and the LTDL solve, O(sum of the
+      columns' depths squared) per state.
+    """
     nv = cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, jint.shape[0], nv)
+    IA, pA, U, A, Du = aba_work(W, jint.shape[0], nv)
     for b in range(Q.shape[0]):
         kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
+        if aba:
+            aba_pass(jint, jflt, grav, lam, sw, bi, V[b], T[b], Vb, sd, IA, pA, U, A, Du, out[b])
+            continue
         composite(jint, bi, bc)
         mass_lower(jflt, colj, lam, sw, bc, M)
         rnea_pass(jint, jflt, grav, sw, bi, V[b], V[b], flag(False, Q), Vb, Ab, Fb, x)
