@@ -137,7 +137,7 @@ def test_the_self_tests_stored_values_are_the_numpy_engines():
     from phasescrew.engine.compiled._selftest_values import EXPECTED
     names = [item for family in _selftest.SELF_TESTS.values() for item in family]
     with engine.use_backend("numpy"):
-        values = _selftest.compute(engine, names)
+        values = _selftest.compute(engine, names, keywords=False)
     assert set(values) == set(EXPECTED)
     for name, value in values.items():
         np.testing.assert_allclose(value.ravel(), EXPECTED[name], rtol=1e-12, atol=1e-12, err_msg=name)

@@ -318,26 +318,29 @@ def hamilton_pass(jint, jflt, grav, sw, bi, v, Vb, Pb, out):
 
 
 @njit(**PASS)
-def aba_pass(jint, jflt, grav, lam, sw, bi, v, tau, Vb, sd, IA, pA, U, A, Du, out):
+def aba_pass(jint, jflt, grav, colj, lam, sw, bi, v, tau, Vb, sd, IA, pA, U, A, Du, out):
     """``out = M^-1 (tau - C v - g)`` (eq. 41 solved for the acceleration) by the articulated-body algorithm.
 
-    Featherstone's ABA on the column tree ``lam``, in the world-aligned frame of the screws (no transforms
-    between bodies): column ``c`` of joint ``j`` is a one-column joint, the body ``N_j`` (eq. 32) rides on
-    the joint's last column and the columns before it carry no body. Per column, children first::
+    Featherstone's ABA (O(nv) per state) on the column tree ``lam``, in the world-aligned frame of the
+    screws, so no transform between bodies: every motion column ``c`` is a one-column joint; joint ``j``'s
+    body ``N_j`` (eq. 32) and the velocity-product acceleration ``a^v_j = sum_c [V_j, s_c] v_c`` (eq. 39's
+    brackets, :func:`rnea_pass`'s) ride on its last column, the columns before it carry neither (massless
+    links between the columns of a ball, planar or free joint: the same equations of motion). Children
+    first, from ``I^A_c = N_j`` and ``p^A_c = {V_j, N_j V_j} - G_j`` (the velocity and gravity terms of
+    :func:`rnea_pass`) on a joint's last column and zero on the others::
 
-        U_c = I^A_c s_c,  D_c = s_c . U_c,  u_c = tau_c - s_c . p^A_c
+        U_c = I^A_c s_c,   D_c = s_c . U_c,   u_c = tau_c - s_c . p^A_c - U_c . a^v_c
         I^A_lam(c) += I^A_c - U_c U_c^T / D_c
-        p^A_lam(c) += p^A_c + I^A_c a^v_c + U_c (u_c - U_c . a^v_c) / D_c
+        p^A_lam(c) += p^A_c + I^A_c a^v_c + U_c u_c / D_c
 
-    from ``I^A_c = N_j``, ``p^A_c = {V_j, N_j V_j} - G_j`` (the velocity and gravity terms of
-    :func:`rnea_pass`) on the last column of joint ``j``, zero on the others, with the velocity-product
-    acceleration ``a^v_c = [V_j, s_c] v_c`` (eq. 39's bracket); then, parents first, ``a'_c = A_lam(c) +
-    a^v_c``, ``dv_c = (u_c - U_c . a'_c) / D_c``, ``A_c = a'_c + s_c dv_c`` (``A`` = ``dV_j/dt`` at the last
-    column, as in :func:`rnea_pass`). Summed over a joint's columns the ``a^v_c`` are :func:`rnea_pass`'s
-    ``sum_c [V_j, s_c] v_c``, so ``tau = M out + C v + g`` holds with the M of :func:`mass_lower` and the
-    bias of :func:`rnea_pass` (the identity the tests check). ``IA`` ``(nv, 21)``: the upper triangle of the
-    symmetric 6x6 ``I^A_c`` row by row,
-    ``pA``, ``U``, ``A``, ``sd`` ``(nv, 6)``, ``Du`` ``(nv, 2)``: ``D_c`` and ``u_c - U_c . a^v_c``.
+    then, parents first, ``dv_c = (u_c - U_c . A_lam(c)) / D_c`` and ``A_c = A_lam(c) + a^v_c + s_c dv_c``
+    (``A`` at a joint's last column is :func:`rnea_pass`'s ``dV_j/dt``). The result satisfies ``tau = M out
+    + C v + g`` with the M of :func:`mass_lower` and the bias of :func:`rnea_pass` (the identity the tests
+    check); a state with a singular ``M`` gives inf or nan (``D_c = 0``), as the LTDL solve does.
+
+    Workspace (:func:`._state.aba_work`): ``IA`` ``(nv, 21)`` the upper triangle of each symmetric 6x6
+    ``I^A_c`` row by row; ``pA``, ``U``, ``A`` ``(nv, 6)``; ``Du`` ``(nv, 2)``: ``D_c`` and ``u_c``;
+    ``sd`` ``(nv, 6)``: ``a^v`` on each joint's last column, zero on its other columns.
     """
     nv = sw.shape[0]
     for j in range(jint.shape[0]):
@@ -345,13 +348,17 @@ def aba_pass(jint, jflt, grav, lam, sw, bi, v, tau, Vb, sd, IA, pA, U, A, Du, ou
         V0, V1, V2, V3, V4, V5 = Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5]
         vi = jint[j, VI]
         last = vi + jint[j, NV] - 1
+        for k in range(6):
+            sd[last, k] = 0.0
         for c in range(vi, last + 1):
             vc = v[c]
             d = bracket(V0, V1, V2, V3, V4, V5, sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5])
             for k in range(6):
-                sd[c, k] = d[k] * vc
+                sd[last, k] += d[k] * vc
                 pA[c, k] = 0.0
             if c < last:
+                for k in range(6):
+                    sd[c, k] = 0.0
                 for k in range(21):
                     IA[c, k] = 0.0
         m = jflt[j, MASS]
@@ -385,13 +392,14 @@ def aba_pass(jint, jflt, grav, lam, sw, bi, v, tau, Vb, sd, IA, pA, U, A, Du, ou
         U3 = I03 * s0 + I13 * s1 + I23 * s2 + I33 * s3 + I34 * s4 + I35 * s5
         U4 = I04 * s0 + I14 * s1 + I24 * s2 + I34 * s3 + I44 * s4 + I45 * s5
         U5 = I05 * s0 + I15 * s1 + I25 * s2 + I35 * s3 + I45 * s4 + I55 * s5
-        Y0 = I00 * a0 + I01 * a1 + I02 * a2 + I03 * a3 + I04 * a4 + I05 * a5
-        Y1 = I01 * a0 + I11 * a1 + I12 * a2 + I13 * a3 + I14 * a4 + I15 * a5
-        Y2 = I02 * a0 + I12 * a1 + I22 * a2 + I23 * a3 + I24 * a4 + I25 * a5
-        Y3 = I03 * a0 + I13 * a1 + I23 * a2 + I33 * a3 + I34 * a4 + I35 * a5
-        Y4 = I04 * a0 + I14 * a1 + I24 * a2 + I34 * a3 + I44 * a4 + I45 * a5
-        Y5 = I05 * a0 + I15 * a1 + I25 * a2 + I35 * a3 + I45 * a4 + I55 * a5
-
+        Y0 = Y1 = Y2 = Y3 = Y4 = Y5 = 0.0
+        if c == nv - 1 or colj[c + 1] != colj[c]:           # the joint's last column: its body and a^v
+            Y0 = I00 * a0 + I01 * a1 + I02 * a2 + I03 * a3 + I04 * a4 + I05 * a5
+            Y1 = I01 * a0 + I11 * a1 + I12 * a2 + I13 * a3 + I14 * a4 + I15 * a5
+            Y2 = I02 * a0 + I12 * a1 + I22 * a2 + I23 * a3 + I24 * a4 + I25 * a5
+            Y3 = I03 * a0 + I13 * a1 + I23 * a2 + I33 * a3 + I34 * a4 + I35 * a5
+            Y4 = I04 * a0 + I14 * a1 + I24 * a2 + I34 * a3 + I44 * a4 + I45 * a5
+            Y5 = I05 * a0 + I15 * a1 + I25 * a2 + I35 * a3 + I45 * a4 + I55 * a5
         U[c, 0], U[c, 1], U[c, 2], U[c, 3], U[c, 4], U[c, 5] = U0, U1, U2, U3, U4, U5
         D = s0 * U0 + s1 * U1 + s2 * U2 + s3 * U3 + s4 * U4 + s5 * U5
         u = (tau[c] - (s0 * pA[c, 0] + s1 * pA[c, 1] + s2 * pA[c, 2] + s3 * pA[c, 3] + s4 * pA[c, 4]

@@ -26,7 +26,8 @@ import numpy as np
 
 __all__ = ["SELF_TESTS", "selftest_chain", "selftest_state", "compute", "mismatches", "RTOL"]
 
-#: kernel name -> the api functions (name, argument names) that exercise each of its modes.
+#: kernel name -> the api functions (name, argument names[, keyword arguments of :mod:`.api`'s function]) that
+#: exercise each of its modes; the stored value is the function's (the numpy engine takes no keywords).
 SELF_TESTS = {
     "gravity_kernel": (("gravity_torque", "q"),),
     "rnea_kernel": (("inverse_dynamics", "q v a"), ("bias_force", "q v")),
@@ -36,7 +37,8 @@ SELF_TESTS = {
                           ("total_momentum", "q v"), ("momentum_coscrews", "q v")),
     "hamiltonian_kernel": (("hamiltonian", "q p"), ("dH_dp", "q p"), ("dH_dq", "q p"),
                            ("momentum_rate", "q p tau")),
-    "forward_dynamics_kernel": (("forward_dynamics", "q v tau"),),
+    "forward_dynamics_kernel": (("forward_dynamics", "q v tau", {"aba": False}),
+                                ("forward_dynamics", "q v tau", {"aba": True})),
     "screws_kernel": (("current_screws", "q"), ("space_jacobian", "q"), ("link_twists", "q v"),
                       ("gravity_coscrews", "q")),
 }
@@ -86,12 +88,20 @@ def selftest_state(chain) -> dict[str, np.ndarray]:
     return {k: x[None, :] for k, x in dict(q=q, v=v, a=a, p=p, tau=tau).items()}
 
 
-def compute(engine, names) -> dict[str, np.ndarray]:
-    """``{function: value}`` of ``engine``'s functions (a module: :mod:`.api` or :mod:`phasescrew.engine`)."""
+def compute(engine, names, keywords: bool = True) -> dict[str, np.ndarray]:
+    """``{label: value}`` of ``engine``'s functions (a module: :mod:`.api` or :mod:`phasescrew.engine`).
+
+    ``keywords``: pass each entry's keyword arguments (:mod:`.api` only) and label it ``name {keywords}``;
+    else call the function without them, labelled by its name.
+    """
     chain = selftest_chain()
     state = selftest_state(chain)
-    return {name: np.asarray(getattr(engine, name)(chain, *(state[k] for k in args.split())))
-            for name, args in names}
+    out = {}
+    for name, args, *kw in names:
+        kwargs = kw[0] if kw and keywords else {}
+        label = f"{name} {kwargs}" if kwargs else name
+        out[label] = np.asarray(getattr(engine, name)(chain, *(state[k] for k in args.split()), **kwargs))
+    return out
 
 
 def mismatches(kernel: str, engine) -> list[str]:
@@ -99,12 +109,12 @@ def mismatches(kernel: str, engine) -> list[str]:
     (empty: passed)."""
     from ._selftest_values import EXPECTED
     bad = []
-    for name, got in compute(engine, SELF_TESTS.get(kernel, ())).items():
-        want = np.asarray(EXPECTED[name], dtype=float).reshape(got.shape)
+    for label, got in compute(engine, SELF_TESTS.get(kernel, ())).items():
+        want = np.asarray(EXPECTED[label.split(" ")[0]], dtype=float).reshape(got.shape)
         scale = max(1.0, float(np.max(np.abs(want))))
         if not (np.all(np.isfinite(got)) and np.max(np.abs(got - want), initial=0.0) <= RTOL * scale):
             err = np.max(np.abs(got - want), initial=0.0) if np.all(np.isfinite(got)) else float("nan")
-            bad.append(f"{name} (off by {err:.3g})")
+            bad.append(f"{label} (off by {err:.3g})")
     return bad
 
 
@@ -116,7 +126,7 @@ def _print_values() -> None:                          # pragma: no cover - a mai
     modules = [importlib.import_module(f"phasescrew.engine.{m}") for m in ("kinematics", "dynamics", "hamiltonian")]
     numpy_engine = types.SimpleNamespace(**{k: v for m in modules for k, v in vars(m).items()})
     names = [item for family in SELF_TESTS.values() for item in family]
-    values = compute(numpy_engine, names)
+    values = compute(numpy_engine, names, keywords=False)
     print('"""The numpy engine\'s values on the self-test chain (:mod:`._selftest`); generated, do not edit."""')
     print()
     print("EXPECTED = {")

@@ -51,7 +51,7 @@ import numpy as np
 from .._cache import per_chain
 from .._model import LOCAL_COLUMNS, model_of as numpy_model_of
 
-__all__ = ["Table", "table_of", "work_size", "SCREW", "PLANAR", "FLOATING", "SPHERICAL"]
+__all__ = ["Table", "table_of", "work_size", "prefers_aba", "ABA_MEAN_SQUARED_DEPTH", "SCREW", "PLANAR", "FLOATING", "SPHERICAL"]
 
 SCREW, PLANAR, FLOATING, SPHERICAL = 0, 1, 2, 3
 TYPE, PARENT, QI, VI, NQ, NV, REF, MOVING_ROOT = range(8)
@@ -79,6 +79,7 @@ class Table:
     lam: np.ndarray
     gravity: np.ndarray
     related_all: bool       # every pair of columns is ancestor-related (M and C have no structural zeros)
+    aba: bool = False       # forward dynamics by the articulated-body algorithm (:func:`prefers_aba`)
 
     @property
     def arrays(self) -> tuple:
@@ -117,7 +118,28 @@ def _build(chain) -> Table:
     arrays = [jint, jflt, cols, colj, lam, np.array(chain.gravity, dtype=float).reshape(3)]
     for a in arrays:
         a.setflags(write=False)
-    return Table(chain.name, n, chain.nq, nv, k.n_refs, jint, jflt, cols, colj, lam, arrays[-1], related_all=depth_ok)
+    return Table(chain.name, n, chain.nq, nv, k.n_refs, jint, jflt, cols, colj, lam, arrays[-1], related_all=depth_ok,
+                 aba=prefers_aba(lam))
+
+
+#: The column depth (mean of ``depth_c^2``, :func:`prefers_aba`) from which the articulated-body algorithm
+#: computes the forward dynamics faster than the RNEA bias, M and the LTDL solve (measured in the bench's
+#: batched pairs, docs/performance.md: even at 15-30, ABA 13-55 % faster from 52 on, LTDL 6-14 % faster below 16).
+ABA_MEAN_SQUARED_DEPTH = 40.0
+
+
+def prefers_aba(lam) -> bool:
+    """Whether the forward dynamics runs by ABA: ``sum_c depth_c^2 >= ABA_MEAN_SQUARED_DEPTH * nv``.
+
+    ``depth_c`` is the number of columns from ``c`` to its root in the column tree ``lam`` (itself
+    included): M's lower triangle holds ``sum_c depth_c`` entries and its LTDL factorisation costs about
+    ``sum_c depth_c^2 / 2`` multiply-adds, while ABA costs a fixed amount per column (:func:`._passes.aba_pass`);
+    the ratio of the two decides.
+    """
+    depth = np.zeros(len(lam), dtype=np.int64)
+    for c, par in enumerate(lam):
+        depth[c] = 1 + (depth[par] if par >= 0 else 0)
+    return bool(len(lam) and float(np.sum(depth.astype(float) ** 2)) >= ABA_MEAN_SQUARED_DEPTH * len(lam))
 
 
 def work_size(n: int, nv: int, dense: bool = True) -> int:

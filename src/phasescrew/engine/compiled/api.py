@@ -21,7 +21,8 @@ Choices, named:
   joint moves a massless subtree, which raises
   :class:`~phasescrew.SingularMassMatrixError` as in the numpy engine; a
   numerically singular M gives inf or nan instead of numpy's ``LinAlgError``).
-  ``forward_dynamics`` is the RNEA bias, M and the LTDL solve (not ABA).
+  ``forward_dynamics`` is the RNEA bias, M and the LTDL solve on shallow trees and the
+  articulated-body algorithm on deep ones (:func:`forward_dynamics`, :func:`._table.prefers_aba`).
 * **Kernels** are reached through :func:`._runtime.kernel` (by name, with
   this module's self-test): loaded from phasescrew's checked disk cache or
   compiled, and self-tested once per process (:mod:`._diskcache`,
@@ -251,18 +252,21 @@ def momentum_rate(chain, q, p, tau, *, out=None) -> np.ndarray:
     return _hamilton(chain, q, p, tau, "MOMENTUM_RATE", (chain.nv,), None, out)
 
 
-#: Whether :func:`forward_dynamics` runs the articulated-body algorithm (else the RNEA bias, M and LTDL).
-USE_ABA = True
+def forward_dynamics(chain, q, v, tau, *, out=None, aba: bool | None = None) -> np.ndarray:
+    """``a = M^-1 (tau - C v - g)`` (eq. 41 solved for the acceleration), ``(..., nv)``.
 
-
-def forward_dynamics(chain, q, v, tau, *, out=None) -> np.ndarray:
-    """``a = M^-1 (tau - C v - g)``, ``(..., nv)``: the RNEA bias (eq. 41 at ``a = 0``), M, the LTDL solve."""
+    ``aba=None`` (the default) chooses by the tree (:func:`._table.prefers_aba`): on a deep tree the
+    articulated-body algorithm (:func:`._passes.aba_pass`), else the RNEA bias (eq. 41 at ``a = 0``), M and
+    the LTDL solve; ``True`` / ``False`` force one (the self-test, the tests and the benchmarks run both).
+    Coupled mimic chains use the coupled M and bias and numpy's solve whatever ``aba`` says.
+    """
     _check_regular(chain)
     if chain.has_mimic:
         M = mass_matrix(chain, q)
         rhs = np.asarray(tau, dtype=float) - bias_force(chain, q, v)
         return _finish(chain, solve_states(M, rhs), out)
-    return _evaluate(chain, "forward_dynamics_kernel", (q, v, tau), (chain.nv,), USE_ABA, out=out)
+    use_aba = table_of(chain).aba if aba is None else bool(aba)
+    return _evaluate(chain, "forward_dynamics_kernel", (q, v, tau), (chain.nv,), use_aba, out=out)
 
 
 # --------------------------------------------------------------------------- kinematics at the world origin

@@ -186,7 +186,7 @@ def forward_dynamics_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, T, aba, 
     for b in range(Q.shape[0]):
         kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         if aba:
-            aba_pass(jint, jflt, grav, lam, sw, bi, V[b], T[b], Vb, sd, IA, pA, U, A, Du, out[b])
+            aba_pass(jint, jflt, grav, colj, lam, sw, bi, V[b], T[b], Vb, sd, IA, pA, U, A, Du, out[b])
             continue
         composite(jint, bi, bc)
         mass_lower(jflt, colj, lam, sw, bc, M)
