@@ -159,6 +159,7 @@ MAX_FUNCTION_LINES = 80
 FUSED_KERNELS = {
     "phasescrew.engine.compiled.frame_kernels.centroidal_derivative_state",
     "phasescrew.engine.compiled._passes.coriolis_state",
+    "phasescrew.engine.compiled._passes.aba_pass",
 }
 
 

@@ -66,10 +66,11 @@ def ratios(chain, samples: int) -> None:
     for name in SOLVES_M:
         if name not in run.errors:
             continue
-        deriv = name in run.derivatives.get("reference", {})
-        inputs = run.derivatives["inputs"] if deriv else run.inputs
-        ref = dict(run.derivatives["reference"]) if deriv else dict(run.reference)
-        ours = (run.derivatives["values"] if deriv else run.values)[name]
+        d = run.derivatives
+        deriv = d is not None and name in d.reference
+        inputs = d.inputs if deriv else run.inputs
+        ref = dict(d.reference) if deriv else dict(run.reference)
+        ours = (d.values if deriv else run.values)[name]
         if deriv:
             ref["mass_matrix"] = run.reference["mass_matrix"][:samples]
             if "v_p" in run.reference:

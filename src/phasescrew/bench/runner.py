@@ -39,7 +39,8 @@ NOTES = (
     "Batched pairs: Pinocchio's rneaInParallel / abaInParallel with a ModelPool at the same thread count as ours. "
     "Per-state pairs: Pinocchio called once per state from a Python loop (its call overhead, about 1 µs, is on its "
     "side); crba and computeMinverse fill the upper triangle only, ours return full matrices.",
-    "forward_dynamics is the RNEA bias, M and the tree's LTDL solve (not ABA); momentum_rate is paired with "
+    "forward_dynamics is the articulated-body algorithm on deep trees and the RNEA bias, M and the tree's LTDL "
+    "solve on shallow ones (docs/performance.md, 'Forward dynamics'); momentum_rate is paired with "
     "abaInParallel (same inputs, the same work per state) and with computeMinverse + computeCoriolisMatrix + "
     "computeGeneralizedGravity per state.",
     "Fresh outputs pay the page faults of new memory (for the 101 x 101 M of tiago_dual, about as much as the "

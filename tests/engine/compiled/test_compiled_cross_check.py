@@ -13,7 +13,8 @@ quantity's natural floor), the numpy engine's value as the reference.
 * The quantities that solve ``M x = y`` (the registry's ``needs_regular_mass``)
   agree within ``max(1e-13, 10 cond(M) eps)``, the conditioning bound the
   Pinocchio comparisons use: the numpy engine solves with LAPACK's LU, the
-  kernels with the tree's LTDL factorisation, and two backward-stable solves
+  kernels with the tree's LTDL factorisation (``forward_dynamics`` on deep
+  trees by the articulated-body algorithm), and two backward-stable solves
   of the same system differ by up to ``cond(M)`` times the rounding of M.
 """
 

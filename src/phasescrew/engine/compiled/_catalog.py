@@ -57,7 +57,7 @@ _DERIVATIVE_WORK = DERIVATIVE_KERNELS + ("centroidal_derivatives_kernel",)
 #: machine, after :data:`FIRST_COMPILE_SECONDS`; the per-state passes a kernel shares with one compiled before
 #: it are counted once): the estimate the compile line prints; a loaded machine takes longer.
 COMPILE_SECONDS = {"gravity_kernel": 4.0, "rnea_kernel": 2.0, "mass_kernel": 2.0, "coriolis_kernel": 3.0,
-                   "lagrangian_kernel": 2.8, "hamiltonian_kernel": 2.7, "forward_dynamics_kernel": 2.1,
+                   "lagrangian_kernel": 2.8, "hamiltonian_kernel": 2.7, "forward_dynamics_kernel": 4.3,
                    "screws_kernel": 3.2, "rnea_derivatives_kernel": 7.0, "aba_derivatives_kernel": 4.0,
                    "gravity_derivative_kernel": 3.1, "momentum_derivatives_kernel": 7.7,
                    "mass_derivative_kernel": 3.6,
