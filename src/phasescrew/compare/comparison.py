@@ -33,6 +33,8 @@ works on). The results do not depend on the chunk size, bit for bit.
 
 The chunks are evaluated by :mod:`.chunks` (one :class:`~.chunks.ChunkOutcome` each, in this process or in
 ``settings.jobs`` forked workers) and merged in chunk order: the results are those of one process, bit for bit.
+The chunks begin where :func:`.states.balanced_starts` says, whatever ``jobs``: an even number of chunks of the
+size asked for, then the rest in four about equal ones, so that two workers finish together.
 Memory is checked before any work (:mod:`.memory`). The run's settings are one :class:`~.settings.RunSettings`;
 its steps are the methods of one :class:`_Run` (plan, chunks, derivatives, results, own differences), each short
 enough to read.
@@ -43,7 +45,7 @@ from __future__ import annotations
 import contextlib
 import math
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -57,7 +59,7 @@ from ..model.record import Chain
 from ..reference.pinocchio import PinocchioReference
 from ..reference.precision import SOLVES_M
 from ..reference.solve_bounds import state_coefficients
-from ..report.result import EXTRA_BASE, QuantityResult, Status, extra_base
+from ..report.result import EXTRA_BASE, QuantityResult, Status, extra_base, not_offered
 from . import derivative_checks, poses
 from .chunks import ChunkContext, ChunkOutcome, fixed_block, keep_bounds, outcomes
 from .frame_set import checked_frames
@@ -66,7 +68,7 @@ from .own_values import own_differences
 from .protocol import implementation_label, provided
 from .settings import FIELDS, RunSettings
 from .sources import SINGULAR_REFERENCE, GivenValues, InProcess, reference_values, value_source
-from .states import state_chunks
+from .states import balanced_starts, state_chunks
 from .tally import Tally, compare_values
 
 __all__ = ["Comparison", "Timings", "run_comparison", "compare_values", "checked_settings", "checked_frames", "plan",
@@ -193,7 +195,7 @@ def plan(chain: Chain, implementation: Any, quantities: Sequence[str] | None = N
         if k not in wanted:
             skipped[k] = "not requested"
         elif k not in offered:
-            skipped[k] = f"the implementation has no {k}"
+            skipped[k] = not_offered(k)
     if chain.singular_joints:
         for k in HAMILTONIAN + tuple(k for k in listed if BY_NAME[k].is_derivative and BY_NAME[k].needs_regular_mass):
             skipped.setdefault(k, "the mass matrix is singular (massless subtree of "
@@ -321,7 +323,7 @@ def _backend(settings: RunSettings, implementation: Any) -> Iterator[None]:
 
 def run_comparison(chain: Chain, implementation: Any = None, *, settings: RunSettings | None = None,
                    values: dict | None = None, label: str | None = None, chunk: int | None = None,
-                   **keywords: Any) -> Comparison:
+                   meanwhile: Callable[[], object] | None = None, **keywords: Any) -> Comparison:
     """Compare ``implementation`` (the protocol of :mod:`.protocol`; ``None``: phasescrew's engine) with Pinocchio
     on ``settings.samples`` states of ``chain``.
 
@@ -329,8 +331,8 @@ def run_comparison(chain: Chain, implementation: Any = None, *, settings: RunSet
     ``timeout=``, ``derivative_samples=``, ``frames=``, ..., build or amend one). ``values``: the
     implementation's arrays on these states, given instead of calling it (quantity -> ``(samples, ...)``; the
     run is then one chunk); ``label`` names it in the results. ``chunk``: states per chunk (default
-    :func:`chunk_states`). The derivative quantities are compared on the first ``derivative_samples`` states
-    (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES`; at most ``samples`` and the first chunk's states)
+    :func:`chunk_states`; the last four share the rest, :func:`.states.balanced_starts`). The derivative
+    quantities are compared on the first ``derivative_samples`` states (default :data:`~.derivative_checks.DERIVATIVE_SAMPLES`; at most ``samples`` and the first chunk's states)
     with the verdict :func:`.derivative_checks.verdict` chooses for the implementation's declared
     ``derivative_method``; more than ``samples`` is an :class:`InvalidInputError`, and the first chunk holds at
     least that many states. ``frames``: of the frame-level quantities (:func:`checked_frames`). ``jobs``: the
@@ -338,7 +340,9 @@ def run_comparison(chain: Chain, implementation: Any = None, *, settings: RunSet
     results are those of ``jobs=1``, bit for bit; a run of one chunk, given ``values`` and ``isolate`` runs use
     this process). ``backend``: phasescrew's engine is pinned per quantity for the whole run
     (:func:`engine_backends`; ``Comparison.backends`` says which). The chain is compared as it is
-    (``settings.armature`` is applied where a robot is loaded, :func:`~.validate.validate`).
+    (``settings.armature`` is applied where a robot is loaded, :func:`~.validate.validate`). ``meanwhile``:
+    work the results do not depend on, done by this process in a thread while ``jobs`` workers evaluate the
+    chunks (:func:`.chunks.outcomes`; not called when the run stays in one process).
     """
     unknown = set(keywords) - FIELDS
     if unknown:
@@ -348,14 +352,14 @@ def run_comparison(chain: Chain, implementation: Any = None, *, settings: RunSet
     if implementation is None and values is None:
         from .. import engine as implementation
     with _backend(settings, implementation):
-        return _Run(chain, implementation, settings, values, label, chunk).comparison()
+        return _Run(chain, implementation, settings, values, label, chunk, meanwhile).comparison()
 
 
 class _Run:
     """The state of one :func:`run_comparison`, its steps as methods (the module docstring's order)."""
 
     def __init__(self, chain: Chain, implementation: Any, settings: RunSettings, values: dict | None,
-                 label: str | None, chunk: int | None) -> None:
+                 label: str | None, chunk: int | None, meanwhile: Callable[[], object] | None = None) -> None:
         self.chain, self.implementation, self.settings = chain, implementation, settings
         self.samples, self.tolerance = settings.samples, settings.tolerance
         self._plan(values, label)
@@ -383,6 +387,7 @@ class _Run:
         self.messages: list[str] = []        # what an in-process implementation logged on the chunks (evidence)
         self.ends: dict[str, str] = {}       # a quantity returned for nv + 6 coordinates: where the base's 6 are
         self.shapes: dict[str, tuple] = {}
+        self.meanwhile = meanwhile           # this process's own work while the workers run (:func:`.chunks.outcomes`)
 
     def _plan(self, values: dict | None, label: str | None) -> None:
         """Step 1: what is compared, what is skipped and why; the derivatives' states."""
@@ -426,9 +431,10 @@ class _Run:
         chain, samples, seed, size = self.chain, self.samples, self.settings.seed, self.size
         ctx = ChunkContext(chain, self.reference, self.source, self.tolerance, self.frames)
         workers = self.settings.jobs if isinstance(self.source, InProcess) else 1
-        stream = lambda: state_chunks(chain, samples, seed, size)       # noqa: E731 - each worker's own pass
-        for out in outcomes(ctx, stream, list(range(0, samples, size)),
-                            lambda: [k for k in self.todo if k not in self.early], workers):
+        starts = balanced_starts(samples, size)
+        stream = lambda: state_chunks(chain, samples, seed, size, starts)   # noqa: E731 - each worker's own pass
+        for out in outcomes(ctx, stream, starts,
+                            lambda: [k for k in self.todo if k not in self.early], workers, self.meanwhile):
             self._merge(out)
 
     def _merge(self, out: ChunkOutcome) -> None:
@@ -516,7 +522,7 @@ class _Run:
         assert self.n_deriv is not None
         ours = derivatives.values.get(name)
         if ours is None:
-            return QuantityResult(Status.SKIPPED, reason=f"the implementation has no {name}"), None
+            return QuantityResult(Status.SKIPPED, reason=not_offered(name)), None
         if isinstance(ours, QuantityResult):
             return ours, None
         method, used, basis = derivative_checks.verdict(self.declared, name, self.tolerance)

@@ -50,7 +50,7 @@ from ..compare.isolate import DEFAULT_TIMEOUT as ISOLATED_TIMEOUT
 from ..compare.protocol import ARGUMENTS, Declared, implementation_label, provided
 from ..compare.settings import RunSettings
 from ..model.options import LoadOptions
-from ..report.render import report_texts
+from ..report.shown import CLOSEST_SHOWN, LOCALIZATION, UNEXPLAINED
 from ..compare.validate import DEFAULT_ROBOTS as VALIDATE_ROBOTS
 from ..compare.validate import report_of
 from ..peers import LEARNING_PEERS, MJCF_PEERS, PEERS, PeerUnsupported, module_name
@@ -60,8 +60,8 @@ from ..contract.quantities import ALL_NAMES, BY_NAME, FRAME_QUANTITIES
 from ..reference.pinocchio import pinocchio_version
 
 __all__ = ["ENGINE", "DEFAULT_ROBOTS", "DEFAULT_SAMPLES", "DEFAULT_TIMEOUT", "SCHEMA", "PeerInfo", "PeerRefused",
-           "Guarded", "peer_info", "cell", "rows_of", "document", "model_settings", "document_settings", "base_model",
-           "known_peers"]
+           "Guarded", "peer_info", "cell", "rows_of", "rows_worst_state", "rows_diagnosis", "rows_precision",
+           "bundled_report", "document", "model_settings", "document_settings", "base_model", "known_peers"]
 
 SCHEMA = schemas.CONFORMANCE
 
@@ -194,12 +194,12 @@ def base_model(settings: dict) -> str:
 
 def cell(peer: str, module: str | None, chain, stem: str, settings: RunSettings,
          options: LoadOptions | None = None) -> dict:
-    """One implementation on one robot: ``{"report", "texts", "error", "offered"}`` (runs in a worker).
+    """One implementation on one robot: ``{"report", "error", "offered"}`` (runs in a worker).
 
     ``settings``: the run's :class:`~phasescrew.compare.RunSettings` (the same for every cell: samples, seed,
     tolerance, isolation and time limit, armature, frames); ``chain`` is the robot as loaded with ``options``
-    (a Chain, or a name or path loaded with them here). ``texts`` is the rendered
-    report set (``json``, ``md``, ``html``); ``error`` is set (and ``report``
+    (a Chain, or a name or path loaded with them here). The report is rendered by the caller, as the
+    matrix's files keep it (:func:`bundled_report`, the compact Markdown); ``error`` is set (and ``report``
     is ``None``) when there is nothing to compare with (Pinocchio refuses
     the robot).
     """
@@ -214,8 +214,8 @@ def cell(peer: str, module: str | None, chain, stem: str, settings: RunSettings,
             comparison = run_comparison(chain, impl, settings=settings, label=label)
             report = report_of(comparison, impl)
     except (PinocchioError, ImplementationError) as exc:
-        return {"report": None, "texts": None, "error": " ".join(str(exc).split()), "offered": offered}
-    return {"report": report, "texts": report_texts(report), "error": None, "offered": offered}
+        return {"report": None, "error": " ".join(str(exc).split()), "offered": offered}
+    return {"report": report, "error": None, "offered": offered}
 
 
 @contextlib.contextmanager
@@ -233,6 +233,43 @@ def _worst_state(result, quantity: str):
     return {"index": w.index, **{a: w.inputs[a] for a in ARGUMENTS[quantity] if a in w.inputs}}
 
 
+def rows_worst_state(result, quantity: str):
+    """A row's ``worst_state``: ``{index, <the quantity's inputs>}`` for a quantity that failed, ``None`` for one
+    that passed (its worst state, within the tolerance, is in the robot's report in ``<peer>/reports.json.xz``:
+    :func:`bundled_report`; a passing row's state took half of ``conformance.json``)."""
+    return None if result.status.value == "passed" else _worst_state(result, quantity)
+
+
+def rows_diagnosis(entries) -> list[dict]:
+    """A row's ``diagnosis``: the entries of the quantity's diagnosis that a reader is shown
+    (:func:`phasescrew.report.shown`, which gives the same on them as on the whole list): every entry that explains,
+    the ``unexplained`` and ``localization`` entries, and the first :data:`~phasescrew.report.shown.CLOSEST_SHOWN`
+    of the others, in their order. The whole list (up to five entries) is in the robot's report in
+    ``<peer>/reports.json.xz``; the readings after those were a fifteenth of ``conformance.json``."""
+    kept, others = [], 0
+    for e in entries:
+        e = dict(e)
+        if e.get("explains") or e.get("hypothesis") in (UNEXPLAINED, LOCALIZATION):
+            kept.append(e)
+        elif others < CLOSEST_SHOWN:
+            kept.append(e)
+            others += 1
+    return kept
+
+
+def bundled_report(report) -> dict:
+    """The robot's report as ``<peer>/reports.json.xz`` keeps it: the validate report (``report.to_dict()``),
+    except that a **passing** quantity's ``worst_state`` is ``{index, <the quantity's inputs>}``, without the
+    values there (``ours``, ``ref``: within the tolerance of each other, and computed again by ``phasescrew
+    validate`` with the run's seed and samples). A failing quantity's worst state keeps its values. The values
+    of the passing states were half of the bundles (1.35 MB of them on the default matrix, 0.48 MB without)."""
+    d = report.to_dict()
+    for k, r in report.quantities.items():
+        if r.status.value == "passed" and r.worst_state is not None:
+            d["quantities"][k]["worst_state"] = jsonable(_worst_state(r, k))
+    return d
+
+
 def rows_of(peer: str, stem: str, outcome: dict) -> list[dict]:
     """The rows of one cell: one per quantity the implementation offers, in registry order."""
     rows = []
@@ -247,12 +284,25 @@ def rows_of(peer: str, stem: str, outcome: dict) -> list[dict]:
         r = report.quantities[k]
         rows.append({"peer": peer, "robot": stem, "quantity": k, "status": r.status.value,
                      "max_rel_error": r.max_rel_error, "median_rel_error": r.median_rel_error, "reason": r.reason,
-                     "worst_state": _worst_state(r, k), "diagnosis": [dict(e) for e in r.diagnosis],
+                     "worst_state": rows_worst_state(r, k), "diagnosis": rows_diagnosis(r.diagnosis),
                      **{f: getattr(r, f) for f in ("method", "verdict_basis", "tolerance", "states")
                         if getattr(r, f) is not None},
-                     **({"dtype": r.dtype, "precision_tolerance": r.precision_tolerance,
-                         "agrees_at_precision": bool(r.agrees_at_precision)} if r.dtype is not None else {})})
+                     **rows_precision(r)})
     return rows
+
+
+def rows_precision(result) -> dict:
+    """A row's precision fields: ``dtype`` (the precision the implementation computes in) whenever it has one, and
+    the band's ``precision_tolerance`` and ``agrees_at_precision`` when the band had something to judge -- the
+    row failed at the tolerance, or passed at its precision (a solve quantity within its per-state bound). A row
+    that passed at the tolerance has nothing for the band to excuse; its band is in the robot's report
+    (``<peer>/reports.json.xz``). (Those two fields were a tenth of ``conformance.json`` on its passing rows.)"""
+    if result.dtype is None:
+        return {}
+    if result.status.value == "passed" and not result.agrees_at_precision:
+        return {"dtype": result.dtype}
+    return {"dtype": result.dtype, "precision_tolerance": result.precision_tolerance,
+            "agrees_at_precision": bool(result.agrees_at_precision)}
 
 
 def document(settings: dict, peers, rows, timings: dict, reports: dict) -> dict:
