@@ -124,7 +124,8 @@ def _build(chain) -> Table:
 
 #: The column depth (mean of ``depth_c^2``, :func:`prefers_aba`) from which the articulated-body algorithm
 #: computes the forward dynamics faster than the RNEA bias, M and the LTDL solve (measured in the bench's
-#: batched pairs, docs/performance.md: even at 15-30, ABA 13-55 % faster from 52 on, LTDL 6-14 % faster below 16).
+#: batched pairs, docs/performance.md: LTDL 0-6 % faster up to 30, 15 % on two ball joints; ABA 8-56 % faster
+#: from 52 on).
 ABA_MEAN_SQUARED_DEPTH = 40.0
 
 
