@@ -90,3 +90,22 @@ def test_the_mjcf_trees_hold_the_joints_they_are_chosen_for(seed, free):
     types = _mjcf_tree(seed, free).joint_types
     assert types.count("spherical") >= 1
     assert ("floating" in types) == free
+
+
+@pytest.mark.parametrize("make", TREES)
+def test_hamiltons_equations_by_the_aba_solve_match_the_ltdl_solve_and_the_numpy_engine(make):
+    """``v = M^-1 p`` by ABA at zero velocity and gravity (the Hamiltonian kernel's ``SOLVE_ABA``): ``dH/dp``
+    is ``v``, and ``dH/dq``, ``dp/dt`` and ``H`` built on it agree with the LTDL solve's and numpy's."""
+    chain = make()
+    s = draw_states(chain, STATES, seed=chain.nv + 200)
+    tol, _ = _bound(chain, s)
+    p = ps.momentum(chain, s["q"], s["v"], backend="numpy")
+    assert _relative(compiled_api.dH_dp(chain, s["q"], p, aba=True), s["v"]) <= tol, f"{chain.name}: M^-1 M v != v"
+    for name, args in (("dH_dp", (p,)), ("dH_dq", (p,)), ("momentum_rate", (p, s["tau"])), ("hamiltonian", (p,))):
+        aba = getattr(compiled_api, name)(chain, s["q"], *args, aba=True)
+        ltdl = getattr(compiled_api, name)(chain, s["q"], *args, aba=False)
+        ref = getattr(ps, name)(chain, s["q"], *args, backend="numpy")
+        if aba.ndim == 1:
+            aba, ltdl, ref = aba[:, None], ltdl[:, None], ref[:, None]
+        assert _relative(aba, ltdl) <= tol, f"{chain.name}: {name} ABA vs LTDL"
+        assert _relative(aba, ref) <= tol, f"{chain.name}: {name} ABA vs numpy"

@@ -204,28 +204,42 @@ def _coupled_velocity(chain, q, p):
     return solve_states(M, p)
 
 
-def _hamilton(chain, q, p, tau, mode_name, shape, kshape, out):
+def _zeros(nv: int) -> np.ndarray:
+    """``max(nv, 3)`` read-only zeros: the still velocity and the absent gravity of the kernels' ABA solve."""
+    z = np.zeros(max(nv, 3))
+    z.flags.writeable = False
+    return z
+
+
+def _hamilton(chain, q, p, tau, mode_name, shape, kshape, out, aba):
+    """Hamilton's equations on an uncoupled chain; ``v = M^-1 p`` by the articulated-body algorithm on a deep
+    tree (``aba=None``: :func:`._table.prefers_aba`, as :func:`forward_dynamics`), else by the LTDL solve."""
     _check_regular(chain)
     arrays = (q, p) if tau is None else (q, p, tau)
-    return _evaluate(chain, "hamiltonian_kernel", arrays, shape, getattr(_k(), mode_name), True,
-                     unused=int(tau is None), kshape=kshape, out=out)
+    use_aba = table_of(chain).aba if aba is None else bool(aba)
+    solve = _k().SOLVE_ABA if use_aba else _k().SOLVE_LTDL
+    return _evaluate(chain, "hamiltonian_kernel", arrays, shape, getattr(_k(), mode_name), solve,
+                     _zeros(chain.nv), unused=int(tau is None), kshape=kshape, out=out)
 
 
-def hamiltonian(chain, q, p, *, out=None) -> np.ndarray:
-    """``H = 1/2 p^T M^-1 p + E_p`` (eq. 42), ``(...)``; raises :class:`~phasescrew.SingularMassMatrixError`."""
+def hamiltonian(chain, q, p, *, out=None, aba: bool | None = None) -> np.ndarray:
+    """``H = 1/2 p^T M^-1 p + E_p`` (eq. 42), ``(...)``; raises :class:`~phasescrew.SingularMassMatrixError`.
+
+    ``aba``: how ``v = M^-1 p`` is solved, as :func:`forward_dynamics` (the same for :func:`dH_dp`,
+    :func:`dH_dq` and :func:`momentum_rate`)."""
     if chain.has_mimic:
         _check_regular(chain)
         v = _coupled_velocity(chain, q, p)
         return _finish(chain, 0.5 * np.sum(np.asarray(p, dtype=float) * v, axis=-1) + potential_energy(chain, q), out)
-    return _hamilton(chain, q, p, None, "HAMILTONIAN", (), (1,), out)
+    return _hamilton(chain, q, p, None, "HAMILTONIAN", (), (1,), out, aba)
 
 
-def dH_dp(chain, q, p, *, out=None) -> np.ndarray:
+def dH_dp(chain, q, p, *, out=None, aba: bool | None = None) -> np.ndarray:
     """``dH/dp = v = M(q)^-1 p`` (eqs. 43, 46), ``(..., nv)``."""
     if chain.has_mimic:
         _check_regular(chain)
         return _finish(chain, _coupled_velocity(chain, q, p), out)
-    return _hamilton(chain, q, p, None, "DH_DP", (chain.nv,), None, out)
+    return _hamilton(chain, q, p, None, "DH_DP", (chain.nv,), None, out, aba)
 
 
 def _coupled_dH_dq(chain, q, p):
@@ -234,22 +248,23 @@ def _coupled_dH_dq(chain, q, p):
     c = coupling_of(chain)
     v_u = c.v(_coupled_velocity(chain, q, p))
     u = c.uncoupled
-    d = _evaluate(u, "hamiltonian_kernel", (c.q(q), v_u), (u.nv,), _k().DH_DQ, False, unused=1)
+    d = _evaluate(u, "hamiltonian_kernel", (c.q(q), v_u), (u.nv,), _k().DH_DQ, _k().SOLVE_NONE, _zeros(u.nv),
+                  unused=1)
     return c.force(d)
 
 
-def dH_dq(chain, q, p, *, out=None) -> np.ndarray:
+def dH_dq(chain, q, p, *, out=None, aba: bool | None = None) -> np.ndarray:
     """``dH/dq = g - C^T v`` at fixed p, ``v = M^-1 p`` (eq. 47), ``(..., nv)`` (see :mod:`phasescrew.engine.numpy.hamiltonian`)."""
     if chain.has_mimic:
         return _finish(chain, _coupled_dH_dq(chain, q, p), out)
-    return _hamilton(chain, q, p, None, "DH_DQ", (chain.nv,), None, out)
+    return _hamilton(chain, q, p, None, "DH_DQ", (chain.nv,), None, out, aba)
 
 
-def momentum_rate(chain, q, p, tau, *, out=None) -> np.ndarray:
+def momentum_rate(chain, q, p, tau, *, out=None, aba: bool | None = None) -> np.ndarray:
     """``dp/dt = tau - dH/dq`` (eq. 48), ``(..., nv)``."""
     if chain.has_mimic:
         return _finish(chain, np.asarray(tau, dtype=float) - _coupled_dH_dq(chain, q, p), out)
-    return _hamilton(chain, q, p, tau, "MOMENTUM_RATE", (chain.nv,), None, out)
+    return _hamilton(chain, q, p, tau, "MOMENTUM_RATE", (chain.nv,), None, out, aba)
 
 
 def forward_dynamics(chain, q, v, tau, *, out=None, aba: bool | None = None) -> np.ndarray:

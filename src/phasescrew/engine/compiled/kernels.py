@@ -50,6 +50,7 @@ KERNEL = dict(cache=True, nogil=True, _nrt=False, error_model="numpy")
 # modes of the kernels that serve several quantities
 EK, EP, MOMENTUM, TOTAL, COSCREWS = 0, 1, 2, 3, 4
 DH_DP, HAMILTONIAN, DH_DQ, MOMENTUM_RATE = 0, 1, 2, 3
+SOLVE_NONE, SOLVE_LTDL, SOLVE_ABA = 0, 1, 2     # how the Hamiltonian kernel gets v = M^-1 p
 SCREWS, JACOBIAN, TWISTS, GRAVITY = 0, 1, 2, 3
 
 
@@ -138,21 +139,29 @@ def lagrangian_kernel(jint, jflt, cols, colj, lam, grav, W, Q, V, mode, out):
 
 
 @njit(**KERNEL)
-def hamiltonian_kernel(jint, jflt, cols, colj, lam, grav, W, Q, P, T, mode, solve, out):
-    """Hamilton's equations per state, with ``v = M^-1 p`` by the LTDL factorisation of M (eqs. 42-48):
+def hamiltonian_kernel(jint, jflt, cols, colj, lam, grav, W, Q, P, T, mode, solve, Z, out):
+    """Hamilton's equations per state, with ``v = M^-1 p`` (eqs. 42-48):
 
     ``DH_DP``: ``v`` (eqs. 43, 46) into ``out[b]``; ``HAMILTONIAN``: ``H = 1/2 p.v + E_p`` (eq. 42) into
     ``out[b, 0]``; ``DH_DQ``: ``g - C^T v`` (eq. 47); ``MOMENTUM_RATE``: ``tau - dH/dq`` (eqs. 45, 48;
-    ``T`` = tau). ``solve=False`` takes ``P`` as the velocity ``v`` itself (``DH_DQ`` only: the coupled
-    chains solve with their coupled M, see :mod:`.api`).
+    ``T`` = tau). ``solve``: ``SOLVE_LTDL`` solves ``M v = p`` by the LTDL factorisation of M,
+    ``SOLVE_ABA`` by the articulated-body algorithm at zero velocity and gravity (:func:`._passes.aba_pass`:
+    ``M^-1 (p - C 0 - 0) = M^-1 p``, O(nv) per state; the deep trees' choice, :func:`._table.prefers_aba`),
+    ``SOLVE_NONE`` takes ``P`` as the velocity ``v`` itself (``DH_DQ`` only: the coupled chains solve with
+    their coupled M, see :mod:`.api`). ``Z``: at least ``max(nv, 3)`` zeros (the velocity and gravity of
+    the ``SOLVE_ABA`` pass; the kernels allocate nothing).
     """
     nv = cols.shape[0]
     fr, sw, bi, bc, Vb, Ab, Fb, sd, M, x, o, tmp, K = work(W, jint.shape[0], nv)
+    IA, pA, U, A, Du = aba_work(W, jint.shape[0], nv)
+    still, no_gravity = Z[:nv], Z[:3]
     for b in range(Q.shape[0]):
         kinematics(jint, jflt, cols, Q[b], fr, sw, bi, o, tmp, flag(True, Q))
         for c in range(nv):
             x[c] = P[b, c]
-        if solve:
+        if solve == SOLVE_ABA:
+            aba_pass(jint, jflt, no_gravity, colj, lam, sw, bi, still, P[b], Vb, sd, IA, pA, U, A, Du, x)
+        elif solve == SOLVE_LTDL:
             composite(jint, bi, bc)
             mass_lower(jflt, colj, lam, sw, bc, M)
             ltdl(M, lam)
