@@ -49,15 +49,19 @@ class _Float32:
         return np.linalg.solve(M32, b32[..., None])[..., 0].astype(float)
 
 
+def _noisy_forward_dynamics(seed: int, amplitude: float):
+    """Pinocchio's forward dynamics plus a seeded uniform error of ``amplitude`` times the values' scale."""
+    def forward_dynamics(chain, q, v, tau):
+        fd = PinocchioReference(chain).evaluate(q, v, tau=tau, quantities=("forward_dynamics",))["forward_dynamics"]
+        noise = np.random.default_rng(seed).uniform(-1.0, 1.0, fd.shape)
+        return fd + amplitude * np.max(np.abs(fd)) * noise
+    return staticmethod(forward_dynamics)
+
+
 class _Fault:
     DTYPE = "float32"
     mass_matrix = staticmethod(_Float32.mass_matrix)
-
-    @staticmethod
-    def forward_dynamics(chain, q, v, tau):
-        fd = PinocchioReference(chain).evaluate(q, v, tau=tau, quantities=("forward_dynamics",))["forward_dynamics"]
-        noise = np.random.default_rng(7).uniform(-1.0, 1.0, fd.shape)
-        return fd + 0.1 * np.max(np.abs(fd)) * noise
+    forward_dynamics = _noisy_forward_dynamics(7, 0.1)
 
 
 def _check(solo, impl):
@@ -105,12 +109,7 @@ class _NoisyUndeclared:
     the scale: on the twin-axes arm (cond(M) ~ 1e9) float32's solve band exceeds the values' scale."""
 
     mass_matrix = staticmethod(_Float32.mass_matrix)
-
-    @staticmethod
-    def forward_dynamics(chain, q, v, tau):
-        fd = PinocchioReference(chain).evaluate(q, v, tau=tau, quantities=("forward_dynamics",))["forward_dynamics"]
-        noise = np.random.default_rng(11).uniform(-1.0, 1.0, fd.shape)
-        return fd + 0.3 * np.max(np.abs(fd)) * noise
+    forward_dynamics = _noisy_forward_dynamics(11, 0.3)
 
 
 def test_a_band_of_the_whole_scale_explains_nothing_and_the_report_does_not_call_it_rounding():
