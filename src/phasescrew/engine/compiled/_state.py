@@ -29,13 +29,12 @@ numpy's error model (a division by zero gives inf/nan, no exception).
 
 from __future__ import annotations
 
-import math
-
 from numba import njit
 
+from ._trig import cos_sin
 from ._table import ALPHA, BETA, FLOATING, MASS, MOVING_ROOT, NV, PARENT, PLANAR, QI, REF, SCREW, TYPE, VI
 
-__all__ = ["HELPER", "PASS", "flag", "work", "aba_work", "joint_frame", "joint_cos_sin", "joint_frame_at", "joint_screws",
+__all__ = ["HELPER", "PASS", "flag", "work", "aba_work", "joint_cos_sin", "joint_frame_at", "joint_screws",
            "first_moment", "body_inertia",
            "apply_inertia", "bracket", "cobracket", "screw_to_origin", "ltdl", "ltdl_solve"]
 
@@ -117,25 +116,17 @@ def aba_work(W, n, nv):
 @njit(**HELPER)
 def joint_cos_sin(jint, jflt, q, j):
     """``(cos, sin)`` of joint j's angle: ``alpha q`` (SCREW with ``alpha != 0``), ``theta`` (PLANAR); else ``(1, 0)``,
-    unread. Independent of every other joint: a pass may take them all first (:func:`joint_frame_at`)."""
+    unread (:func:`._trig.cos_sin`). Independent of every other joint: a pass may take them all first
+    (:func:`joint_frame_at`)."""
     typ = jint[j, TYPE]
     qi = jint[j, QI]
     if typ == SCREW:
         al = jflt[j, ALPHA]
         if al != 0.0:
-            th = q[qi] * al
-            return math.cos(th), math.sin(th)
+            return cos_sin(q[qi] * al)
     elif typ == PLANAR:
-        th = q[qi + 2]
-        return math.cos(th), math.sin(th)
+        return cos_sin(q[qi + 2])
     return 1.0, 0.0
-
-
-@njit(**HELPER)
-def joint_frame(jint, jflt, q, j, fr, o, tmp):
-    """``T_j = T_parent L_j J_j(q_j)`` into ``fr[j]`` (:func:`joint_frame_at` with :func:`joint_cos_sin`)."""
-    c, s = joint_cos_sin(jint, jflt, q, j)
-    joint_frame_at(jint, jflt, q, j, fr, o, tmp, c, s)
 
 
 @njit(**HELPER)

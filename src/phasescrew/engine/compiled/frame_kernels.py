@@ -17,16 +17,13 @@ nothing); the derivative kernel allocates its scratch once per call, as :mod:`.d
 
 from __future__ import annotations
 
-import math
-from decimal import Decimal, getcontext
-
 import numpy as np
 from numba import njit
 
 from ._passes import composite, twist
-from ._state import (HELPER, PASS, apply_inertia, body_inertia, bracket, cobracket, first_moment, joint_frame_at,
-                     joint_screws, work)
-from ._table import ALPHA, MASS, MC, NV, PARENT, PLANAR, QI, REF, SCREW, TYPE, VI
+from ._state import (HELPER, PASS, apply_inertia, body_inertia, bracket, cobracket, first_moment, joint_cos_sin,
+                     joint_frame_at, joint_screws, work)
+from ._table import MASS, MC, NV, PARENT, REF, VI
 
 __all__ = ["KERNELS", "frames_kernel", "centroidal_kernel", "centroidal_derivatives_kernel",
            "POSE", "TWIST", "JACOBIAN", "JDOT_V", "ACCELERATION", "LOCAL", "WORLD", "LOCAL_WORLD_ALIGNED",
@@ -96,70 +93,6 @@ def express(reference, o, r, tmp, w0, w1, w2, v0, v1, v2):
             tmp[1] * v0 + tmp[4] * v1 + tmp[7] * v2, tmp[2] * v0 + tmp[5] * v1 + tmp[8] * v2)
 
 
-def _pi_over_two_parts() -> tuple[float, float, float]:
-    """``pi / 2`` as three doubles of 27 significant bits each (the last one rounded), from 60 digits: ``k``
-    times either of the first two is exact for ``|k| < 2^26``."""
-    getcontext().prec = 70
-    rest = Decimal("1.570796326794896619231321691639751442098584699687552910487472296")
-    parts = []
-    for _ in range(2):
-        m, e = math.frexp(float(rest))
-        head = math.ldexp(math.floor(math.ldexp(m, 27)), e - 27)
-        parts.append(head)
-        rest -= Decimal(head)
-    return parts[0], parts[1], float(rest)
-
-
-_P1, _P2, _P3 = _pi_over_two_parts()
-_TWO_OVER_PI = 2.0 / math.pi
-#: Past this ``|x|`` (and for non-finite ``x``) :func:`cos_sin` is ``math.cos``, ``math.sin``.
-TRIG_REDUCED_MAX = 1.0e5
-
-
-@njit(**HELPER)
-def cos_sin(x):
-    """``(cos x, sin x)``: ``x = k pi/2 + r`` (``|r| <= pi/4``, ``pi/2`` in three parts: :func:`_pi_over_two_parts`),
-    Taylor polynomials of ``r`` (``sin`` to ``r^17``, ``cos`` to ``r^18``: truncation below 1e-19, ``cos`` near 1
-    as ``w + ((1 - w) - r^2/2 + ...)``, ``w = 1 - r^2/2``), then the quadrant ``k mod 4`` without a branch.
-    Within 2 ulp of ``math.cos`` / ``math.sin`` (tested); ``|x| >= TRIG_REDUCED_MAX`` or non-finite: those.
-
-    Inlined where the frame kernels take a joint's angle: the C library's ``sincos`` is a call, a third of the
-    frame poses' time on a 57-joint tree, and its polynomial here overlaps with the other joints' arithmetic."""
-    if not abs(x) < TRIG_REDUCED_MAX:
-        return math.cos(x), math.sin(x)
-    k = math.floor(x * _TWO_OVER_PI + 0.5)
-    r = ((x - k * _P1) - k * _P2) - k * _P3
-    z = r * r
-    ps = -1.0 / 6.0 + z * (1.0 / 120.0 + z * (-1.0 / 5040.0 + z * (1.0 / 362880.0 + z * (
-        -1.0 / 39916800.0 + z * (1.0 / 6227020800.0 + z * (-1.0 / 1307674368000.0 + z * (1.0 / 355687428096000.0)))))))
-    sn = r + r * z * ps
-    pc = 1.0 / 24.0 + z * (-1.0 / 720.0 + z * (1.0 / 40320.0 + z * (-1.0 / 3628800.0 + z * (
-        1.0 / 479001600.0 + z * (-1.0 / 87178291200.0 + z * (1.0 / 20922789888000.0 + z * (
-            -1.0 / 6402373705728000.0)))))))
-    hz = 0.5 * z
-    w = 1.0 - hz
-    cn = w + (((1.0 - w) - hz) + z * z * pc)
-    quadrant = int(k) & 3
-    swap = float(quadrant & 1)
-    sign = 1.0 - 2.0 * float(quadrant >> 1)
-    return sign * (cn * (1.0 - swap) - sn * swap), sign * (sn * (1.0 - swap) + cn * swap)
-
-
-@njit(**HELPER)
-def frame_cos_sin(jint, jflt, q, j):
-    """:func:`._state.joint_cos_sin` with :func:`cos_sin`: ``(cos, sin)`` of ``alpha q`` (SCREW, ``alpha != 0``),
-    of ``theta`` (PLANAR); else ``(1, 0)``, unread."""
-    typ = jint[j, TYPE]
-    qi = jint[j, QI]
-    if typ == SCREW:
-        al = jflt[j, ALPHA]
-        if al != 0.0:
-            return cos_sin(q[qi] * al)
-    elif typ == PLANAR:
-        return cos_sin(q[qi + 2])
-    return 1.0, 0.0
-
-
 @njit(**HELPER)
 def parts_of(what, centroidal):
     """What :func:`placements` computes for ``what`` (a :func:`frames_kernel` mode, or a :func:`centroidal_kernel`
@@ -182,7 +115,7 @@ def placements(jint, jflt, cols, q, fr, sw, bi, o, tmp, cs, parts, joints):
     not depend on each other, and taken out of the chain of frames (each one waiting on its parent's) they
     overlap instead of adding their latency to it (a fifth of the pass on 32- and 101-joint trees)."""
     for j in joints:
-        cs[j, 0], cs[j, 1] = frame_cos_sin(jint, jflt, q, j)
+        cs[j, 0], cs[j, 1] = joint_cos_sin(jint, jflt, q, j)
     for j in joints:
         joint_frame_at(jint, jflt, q, j, fr, o, tmp, cs[j, 0], cs[j, 1])
         if parts & SCREWS:

@@ -1,4 +1,4 @@
-"""The frame kernels' own cosine and sine (:func:`phasescrew.engine.compiled.frame_kernels.cos_sin`): within 2 ulp
+"""The compiled kernels' own cosine and sine (:func:`phasescrew.engine.compiled._trig.cos_sin`): within 2 ulp
 (absolute 2.3e-16) of the C library's over the reduced range, the library's own values past it and for
 non-finite angles, and exact where the angle is 0.
 
@@ -13,7 +13,7 @@ import warnings
 import numpy as np
 
 import phasescrew as ps
-from phasescrew.engine.compiled import frame_kernels as fk
+from phasescrew.engine.compiled import _trig as fk
 
 
 def _draws():
