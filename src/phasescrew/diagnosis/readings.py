@@ -418,11 +418,15 @@ def gravity(chain, layout, ctx):
         if not math.isclose(mag, g0, rel_tol=1e-12):
             factors[mag / g0] = f"gravity is {mag:g} m/s^2 instead of {g0:g}"
     c = ctx.gravity_estimate
+    estimated = None                 # the factor fitted from the outputs, when no named one is it
     if c is not None and np.isfinite(c) and all(not math.isclose(c, f, rel_tol=1e-9, abs_tol=1e-12)
                                                 for f in list(factors) + [1.0]):
         factors[c] = f"gravity is scaled by {c:.9g} (|g| = {c * g0:.9g} m/s^2)"
+        estimated = c
     for f, words in factors.items():
-        fitted = f == c
+        # a named factor stays unfitted when the estimate lands on it exactly (a reversed gravity estimated
+        # as -1.0 to the last bit is the named reversal, not a fit)
+        fitted = estimated is not None and f == estimated
         # a fitted gravity is physical only at a magnitude importers use (a scale of 1.2999 is no gravity)
         standard = not fitted or any(math.isclose(abs(f) * g0, mag, rel_tol=1e-9) for mag in STANDARD_GRAVITY)
         yield Candidate("gravity", (), words, gravity=f, keys=frozenset({("gravity",)}),
