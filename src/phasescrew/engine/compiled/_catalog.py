@@ -55,14 +55,15 @@ _DERIVATIVE_WORK = DERIVATIVE_KERNELS + ("centroidal_derivatives_kernel",)
 
 #: Seconds of each kernel's cold compile (CPU time in one process, numba 0.68 on this project's 2-core
 #: machine, after :data:`FIRST_COMPILE_SECONDS`; the per-state passes a kernel shares with one compiled before
-#: it are counted once): the estimate the compile line prints; a loaded machine takes longer.
-COMPILE_SECONDS = {"gravity_kernel": 4.0, "rnea_kernel": 2.0, "mass_kernel": 2.0, "coriolis_kernel": 3.0,
-                   "lagrangian_kernel": 2.8, "hamiltonian_kernel": 2.7, "forward_dynamics_kernel": 4.3,
-                   "screws_kernel": 3.2, "rnea_derivatives_kernel": 7.0, "aba_derivatives_kernel": 4.0,
-                   "gravity_derivative_kernel": 3.1, "momentum_derivatives_kernel": 7.7,
-                   "mass_derivative_kernel": 3.6,
-                   # the frame kernels: CPU seconds of each in one process after numba's set-up, measured in turn
-                   "frames_kernel": 8.5, "centroidal_kernel": 4.0, "centroidal_derivatives_kernel": 13.2}
+#: it are counted once): the estimate the compile line prints; a loaded machine takes longer. Measured in the
+#: order of :data:`ALL_KERNELS` on an empty cache, near idle (79.9 s in all): the kernels that factor or solve
+#: with M (the articulated-body passes, the block solve) and the centroidal derivatives are the long ones.
+COMPILE_SECONDS = {"gravity_kernel": 4.2, "rnea_kernel": 1.9, "mass_kernel": 1.9, "coriolis_kernel": 2.6,
+                   "lagrangian_kernel": 2.9, "hamiltonian_kernel": 4.6, "forward_dynamics_kernel": 1.7,
+                   "screws_kernel": 1.9, "rnea_derivatives_kernel": 6.0, "aba_derivatives_kernel": 10.6,
+                   "gravity_derivative_kernel": 2.1, "momentum_derivatives_kernel": 11.2,
+                   "mass_derivative_kernel": 3.0,
+                   "frames_kernel": 10.5, "centroidal_kernel": 5.3, "centroidal_derivatives_kernel": 7.7}
 #: numba's own set-up at a process's first compile (its typing and lowering registries, LLVM).
 FIRST_COMPILE_SECONDS = 2.0
 
