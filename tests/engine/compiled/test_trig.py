@@ -54,3 +54,24 @@ def test_pi_over_two_splits_into_exact_parts():
     for part in (fk._P1, fk._P2):
         m, _ = math.frexp(part)
         assert math.ldexp(m, 27) == math.floor(math.ldexp(m, 27))    # 27 significant bits: k * part exact
+
+
+def test_the_compiled_cos_sin_with_the_kernels_contraction_is_within_two_ulp_too():
+    """The kernels compile with FMA contraction (``fastmath={"contract"}``): the inlined polynomial is evaluated
+    with fused multiply-adds there, so its compiled form is checked against the library as well."""
+    from numba import njit
+
+    from phasescrew.engine.compiled._state import PASS
+
+    @njit(**PASS)
+    def many(xs, out):
+        for i in range(xs.shape[0]):
+            out[i, 0], out[i, 1] = fk.cos_sin(xs[i])
+
+    xs = np.concatenate([_draws(), [0.0]])
+    out = np.empty((xs.size, 2))
+    many(xs, out)
+    assert tuple(out[-1]) == (1.0, 0.0)
+    for x, (c, s) in zip(xs.tolist(), out.tolist()):
+        for got, want in ((c, math.cos(x)), (s, math.sin(x))):
+            assert abs(got - want) <= max(2.0 * math.ulp(want), 2.3e-16), (x, got, want)

@@ -39,11 +39,11 @@ __all__ = ["HELPER", "PASS", "flag", "work", "aba_work", "joint_cos_sin", "joint
            "apply_inertia", "bracket", "cobracket", "screw_to_origin", "ltdl", "ltdl_solve"]
 
 #: Options of the small helpers: numba inlines them into their caller's IR.
-HELPER = dict(cache=True, inline="always", _nrt=False, error_model="numpy")
+HELPER = dict(cache=True, inline="always", _nrt=False, error_model="numpy", fastmath={"contract"})
 #: Options of the per-state passes (:mod:`._passes`), called once or twice per state: compiled once and
 #: called, not inlined into each of the kernels that use them. Inlining them too made the kernels 3-8 %
 #: faster on 6-7-joint robots (no difference from 30 joints on) and doubled the cold compile time.
-PASS = dict(cache=True, _nrt=False, error_model="numpy")
+PASS = dict(cache=True, _nrt=False, error_model="numpy", fastmath={"contract"})
 _HL0, _IL0, _OR0 = 15, 18, 25
 
 

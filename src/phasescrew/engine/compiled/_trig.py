@@ -21,7 +21,7 @@ from numba import njit
 
 __all__ = ["TRIG_REDUCED_MAX", "cos_sin"]
 
-_HELPER = dict(cache=True, inline="always", _nrt=False, error_model="numpy")
+_HELPER = dict(cache=True, inline="always", _nrt=False, error_model="numpy", fastmath={"contract"})
 
 
 def _pi_over_two_parts() -> tuple[float, float, float]:

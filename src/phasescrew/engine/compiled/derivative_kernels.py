@@ -21,7 +21,7 @@ __all__ = ["KERNELS", "ZERO_NONE", "ZERO_DENSE", "ZERO_SPARSE", "all_related", "
            "momentum_derivatives_kernel", "mass_derivative_kernel"]
 
 #: Options of the derivative kernels: those of :mod:`._kernels` but with reference counting (one allocation).
-KERNEL = dict(cache=True, nogil=True, error_model="numpy")
+KERNEL = dict(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
 
 #: ``zero`` argument of the kernels: the outputs hold zeros already (a fresh ``np.zeros``); the dense-initialised
 #: ones (``M^-1``) must be zeroed; every output must be (a reused ``out=`` on a tree: only related columns are

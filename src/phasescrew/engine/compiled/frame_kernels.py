@@ -29,8 +29,8 @@ __all__ = ["KERNELS", "frames_kernel", "centroidal_kernel", "centroidal_derivati
            "POSE", "TWIST", "JACOBIAN", "JDOT_V", "ACCELERATION", "LOCAL", "WORLD", "LOCAL_WORLD_ALIGNED",
            "COM", "COM_JACOBIAN", "AG", "HG", "HG_DOT"]
 
-KERNEL = dict(cache=True, nogil=True, _nrt=False, error_model="numpy")
-KERNEL_ALLOC = dict(cache=True, nogil=True, error_model="numpy")
+KERNEL = dict(cache=True, nogil=True, _nrt=False, error_model="numpy", fastmath={"contract"})
+KERNEL_ALLOC = dict(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
 
 # what frames_kernel computes, and where
 POSE, TWIST, JACOBIAN, JDOT_V, ACCELERATION = 0, 1, 2, 3, 4

@@ -1,12 +1,21 @@
-"""The compiled kernels: one loop over a block of states per quantity family (numba, float64, no fastmath).
+"""The compiled kernels: one loop over a block of states per quantity family (numba, float64, FMA contraction only).
 
 Every kernel takes the joint table (``jint, jflt, cols, colj, lam, grav``,
 :mod:`._table`), a flat workspace ``W`` (:func:`._table.work_size` doubles),
 C-contiguous ``(B, nq)`` / ``(B, nv)`` states and the output ``(B, ...)``, and
 computes the states one after the other, each by the same code and
 independently of the others: a state's result does not depend on the block it
-comes in, hence not on the thread count or the chunking (no fastmath, so no
-reassociation either; :mod:`._runtime` splits the batch over threads).
+comes in, hence not on the thread count or the chunking (:mod:`._runtime` splits the batch over threads).
+
+Floating point: every kernel, pass and helper is compiled with ``fastmath={"contract"}`` and nothing else of
+fastmath: a product followed by a sum may become one fused multiply-add (one rounding instead of two, where
+the CPU has FMA), but nothing is reassociated, no NaN or infinity is assumed away and no reciprocal is
+approximated. Per state the code, hence the rounding, is the same at every thread count and chunking (tested
+bit for bit). Measured in one process against the same code without it, best of 30, 1 thread: xarm7
+``inverse_dynamics`` and ``inverse_dynamics_derivatives`` 0.88-0.89 x, ``forward_dynamics_derivatives``
+0.95 x; tiago_dual ``mass_matrix`` 0.94 x, ``inverse_dynamics_derivatives`` 0.96 x. The values move in the last
+bits (the numpy engine's products are rounded twice): the two backends agree as before, to about 1e-15 of
+their scale on well-conditioned robots.
 
 Kernels are compiled once (``cache=True``: on disk, then loaded by every
 process) and serve every robot: they see only arrays. They release the GIL
@@ -45,7 +54,7 @@ __all__ = ["KERNELS", "gravity_kernel", "rnea_kernel", "mass_kernel", "coriolis_
            "hamiltonian_kernel", "forward_dynamics_kernel", "screws_kernel"]
 
 #: Options of every kernel (see the module docstring).
-KERNEL = dict(cache=True, nogil=True, _nrt=False, error_model="numpy")
+KERNEL = dict(cache=True, nogil=True, _nrt=False, error_model="numpy", fastmath={"contract"})
 
 # modes of the kernels that serve several quantities
 EK, EP, MOMENTUM, TOTAL, COSCREWS = 0, 1, 2, 3, 4
