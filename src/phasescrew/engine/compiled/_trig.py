@@ -21,6 +21,7 @@ from numba import njit
 
 __all__ = ["TRIG_REDUCED_MAX", "cos_sin"]
 
+#: :data:`._state.HELPER`'s options, written out here: ``_state`` imports this module.
 _HELPER = dict(cache=True, inline="always", _nrt=False, error_model="numpy", fastmath={"contract"})
 
 
