@@ -70,6 +70,23 @@ def _set6(X, c, t):
 
 
 @njit(**HELPER)
+def twist_in_locals(sw, v, vi, nvj, l0, l1, l2, l3, l4, l5):
+    """``V_j = V_parent + sum_c s_c v_c`` over the columns ``vi .. vi + nvj - 1`` (eq. 27), ``V_parent = (l0..l5)``,
+    returned as six locals (:func:`._passes.twist`'s sums in its order, not stored: the fused passes keep the
+    twist in registers while they use it)."""
+    V0, V1, V2, V3, V4, V5 = l0, l1, l2, l3, l4, l5
+    for c in range(vi, vi + nvj):
+        vc = v[c]
+        V0 += sw[c, 0] * vc
+        V1 += sw[c, 1] * vc
+        V2 += sw[c, 2] * vc
+        V3 += sw[c, 3] * vc
+        V4 += sw[c, 4] * vc
+        V5 += sw[c, 5] * vc
+    return V0, V1, V2, V3, V4, V5
+
+
+@njit(**HELPER)
 def inertia_times(m, h0, h1, h2, Ixx, Iyy, Izz, Ixy, Ixz, Iyz, w0, w1, w2, v0, v1, v2):
     """:func:`._state.apply_inertia` on an inertia held in locals: ``N x = (I w + h x v; m v - h x w)``."""
     return (Ixx * w0 + Ixy * w1 + Ixz * w2 + h1 * v2 - h2 * v1,
@@ -140,16 +157,8 @@ def derivative_state(jint, jflt, colj, lam, grav, use_grav, sw, bi, bc, Vb, Ab, 
         else:
             l0 = l1 = l2 = l3 = l4 = l5 = 0.0
             b0, b1, b2, b3, b4, b5 = 0.0, 0.0, 0.0, -g0, -g1, -g2
-        V0, V1, V2, V3, V4, V5 = l0, l1, l2, l3, l4, l5
         vi, nvj = jint[j, VI], jint[j, NV]
-        for c in range(vi, vi + nvj):
-            vc = v[c]
-            V0 += sw[c, 0] * vc
-            V1 += sw[c, 1] * vc
-            V2 += sw[c, 2] * vc
-            V3 += sw[c, 3] * vc
-            V4 += sw[c, 4] * vc
-            V5 += sw[c, 5] * vc
+        V0, V1, V2, V3, V4, V5 = twist_in_locals(sw, v, vi, nvj, l0, l1, l2, l3, l4, l5)
         A0, A1, A2, A3, A4, A5 = b0, b1, b2, b3, b4, b5
         for c in range(vi, vi + nvj):
             s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
@@ -296,16 +305,8 @@ def fd_velocity_state(jint, jflt, grav, sw, bi, bc, Vb, Ab, Fb, K, v, Wd):
         else:
             l0 = l1 = l2 = l3 = l4 = l5 = 0.0
             A0, A1, A2, A3, A4, A5 = 0.0, 0.0, 0.0, -grav[0], -grav[1], -grav[2]
-        V0, V1, V2, V3, V4, V5 = l0, l1, l2, l3, l4, l5
         vi, nvj = jint[j, VI], jint[j, NV]
-        for c in range(vi, vi + nvj):
-            vc = v[c]
-            V0 += sw[c, 0] * vc
-            V1 += sw[c, 1] * vc
-            V2 += sw[c, 2] * vc
-            V3 += sw[c, 3] * vc
-            V4 += sw[c, 4] * vc
-            V5 += sw[c, 5] * vc
+        V0, V1, V2, V3, V4, V5 = twist_in_locals(sw, v, vi, nvj, l0, l1, l2, l3, l4, l5)
         for c in range(vi, vi + nvj):
             s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
             vc = v[c]
@@ -468,16 +469,8 @@ def psi_derivative_state(jint, jflt, colj, grav, sw, bi, bc, Vb, Fb, v, Wd, dq, 
             l0, l1, l2, l3, l4, l5 = Vb[par, 0], Vb[par, 1], Vb[par, 2], Vb[par, 3], Vb[par, 4], Vb[par, 5]
         else:
             l0 = l1 = l2 = l3 = l4 = l5 = 0.0
-        V0, V1, V2, V3, V4, V5 = l0, l1, l2, l3, l4, l5
         vi, nvj = jint[j, VI], jint[j, NV]
-        for c in range(vi, vi + nvj):
-            vc = v[c]
-            V0 += sw[c, 0] * vc
-            V1 += sw[c, 1] * vc
-            V2 += sw[c, 2] * vc
-            V3 += sw[c, 3] * vc
-            V4 += sw[c, 4] * vc
-            V5 += sw[c, 5] * vc
+        V0, V1, V2, V3, V4, V5 = twist_in_locals(sw, v, vi, nvj, l0, l1, l2, l3, l4, l5)
         Vb[j, 0], Vb[j, 1], Vb[j, 2], Vb[j, 3], Vb[j, 4], Vb[j, 5] = V0, V1, V2, V3, V4, V5
         for c in range(vi, vi + nvj):
             s0, s1, s2, s3, s4, s5 = sw[c, 0], sw[c, 1], sw[c, 2], sw[c, 3], sw[c, 4], sw[c, 5]
