@@ -218,4 +218,12 @@ def entry() -> None:  # console script
     for s in (signal.SIGINT, getattr(signal, "SIGTERM", None), getattr(signal, "SIGHUP", None)):
         if s is not None:
             signal.signal(s, signal.SIG_IGN)
+    # Nor need the shutdown walk every object the run left (numba's, matplotlib's, Pinocchio's bindings, about
+    # 2e5 of them) in the cyclic collector's passes over the module teardown: measured 0.2 s after a small run,
+    # 0.5 s after ``validate xarm7 --samples 100000 --jobs 2`` (0.1 s with them frozen), serial time at the end
+    # of every command. Frozen objects are still freed when their references go; only the cycles among them are
+    # left to the process's exit. The atexit handlers (the temporary folders' finalizers among them) still run.
+    import gc
+    gc.disable()
+    gc.freeze()
     sys.exit(code)

@@ -300,8 +300,10 @@ def _run(args, stdout, stderr) -> int:
     if len(chains) == 1:                                     # one robot: its chunks of states over the jobs
         settings = settings.replaced(jobs=args.jobs)
     tasks = [(c, s, settings, options, args.implementation) for c, s in zip(chains, stems)]
-    if args.jobs > 1 or args.isolate or args.timeout:
+    if (args.jobs > 1 and len(tasks) > 1) or args.isolate or args.timeout:
         import matplotlib.figure  # noqa: F401 - imported once here, inherited by forked children
+    # One robot at --jobs J: its chunk workers never draw, and this process imports what its figures need in a
+    # thread while they run (:func:`phasescrew.compare.chunks.outcomes`' ``meanwhile``), not before the fork.
     if args.jobs > 1 and not args.dask and len(tasks) > 1:
         from ..engine import prepare_to_fork
         prepare_to_fork()                                    # the kernels, loaded once here for every worker

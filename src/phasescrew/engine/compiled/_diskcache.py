@@ -74,6 +74,7 @@ import json
 import os
 import re
 import shutil
+import stat
 import sys
 import time
 from pathlib import Path
@@ -146,6 +147,10 @@ def check_root(root) -> None:
                                "folder, or use backend='numpy' (PHASESCREW_BACKEND=numpy)")
 
 
+#: The folder name's part after the root, per source folder: computed once per process (:func:`_folder_name`).
+_NAMES: dict[Path, str] = {}
+
+
 def source_fingerprint() -> str:
     """SHA-256 (hex) of every ``.py`` file of this package, name and content, in name order."""
     h = hashlib.sha256()
@@ -156,13 +161,24 @@ def source_fingerprint() -> str:
     return h.hexdigest()
 
 
+def _folder_name() -> str:
+    """``kernels-<version>-py<X.Y>-numba<version>-llvmlite<version>-<fingerprint>``, computed at the first call
+    of a process and kept: the sources, versions and interpreter of the kernels a process imports do not change
+    while it runs, and a kernel's first use asks for the folder several times (2 ms each: the package metadata
+    of numba and llvmlite, the sources read and hashed)."""
+    name = _NAMES.get(_HERE)
+    if name is None:
+        from importlib.metadata import version
+
+        from ..._version import __version__
+        name = _NAMES[_HERE] = (f"{_FOLDER_PREFIX}{__version__}-py{sys.version_info[0]}.{sys.version_info[1]}"
+                                f"-numba{version('numba')}-llvmlite{version('llvmlite')}-{source_fingerprint()[:16]}")
+    return name
+
+
 def cache_folder() -> Path:
     """The kernel cache of this phasescrew, Python, numba and llvmlite, and these sources (see the module doc)."""
-    from importlib.metadata import version
-
-    from ..._version import __version__
-    return cache_root() / (f"{_FOLDER_PREFIX}{__version__}-py{sys.version_info[0]}.{sys.version_info[1]}"
-                           f"-numba{version('numba')}-llvmlite{version('llvmlite')}-{source_fingerprint()[:16]}")
+    return cache_root() / _folder_name()
 
 
 def function_of(rel: str) -> str:
@@ -255,14 +271,29 @@ class KernelCache:
 
     def files(self) -> list[str]:
         """Cache files, relative to the folder (``/``-separated), without the manifest, the lock and temporaries."""
-        out = []
-        for path in self.folder.rglob("*"):
-            rel = path.relative_to(self.folder).as_posix()
-            if rel in (MANIFEST, LOCK, LAST_USED, IN_USE) or ".tmp." in path.name or path.name.endswith(".tmp") \
-                    or not path.is_file():
-                continue
-            out.append(rel)
-        return sorted(out)
+        return sorted(self._stats())
+
+    def _stats(self) -> dict[str, os.stat_result]:
+        """:meth:`files` -> its ``stat`` (links to files followed; links to folders neither listed nor entered).
+
+        One walk of plain strings and one ``stat`` per entry: a kernel's first use snapshots the folder twice
+        (:meth:`snapshot`, :meth:`record`), so this is on the way to every first use."""
+        out = {}
+        top = os.fspath(self.folder)
+        for here, _dirs, names in os.walk(top):
+            prefix = os.path.relpath(here, top).replace(os.sep, "/")
+            prefix = "" if prefix == "." else prefix + "/"
+            for name in names:
+                rel = prefix + name
+                if rel in (MANIFEST, LOCK, LAST_USED, IN_USE) or ".tmp." in name or name.endswith(".tmp"):
+                    continue
+                try:
+                    st = os.stat(os.path.join(here, name))
+                except OSError:
+                    continue
+                if stat.S_ISREG(st.st_mode):
+                    out[rel] = st
+        return out
 
     def touch(self) -> None:
         """Set ``last-used``'s modification time to now (creating it): this folder is in use (see Pruning)."""
@@ -363,12 +394,7 @@ class KernelCache:
 
     def snapshot(self) -> dict[str, tuple[int, int]]:
         """``{file: (mtime_ns, size)}`` now: :meth:`record` re-checksums what changed after it."""
-        out = {}
-        for rel in self.files():
-            with contextlib.suppress(OSError):
-                st = os.stat(self.folder / rel)
-                out[rel] = (st.st_mtime_ns, st.st_size)
-        return out
+        return {rel: (st.st_mtime_ns, st.st_size) for rel, st in sorted(self._stats().items())}
 
     def record(self, before: dict[str, tuple[int, int]] | None = None) -> None:
         """Checksum every file not in the manifest, or changed since the snapshot ``before`` (this process wrote
@@ -404,6 +430,11 @@ def _newest_change(folder: Path) -> float:
 
 
 def _unused_for(folder: Path, seconds: float, now: float) -> bool:
+    """Whether nothing in ``folder`` changed for ``seconds`` (:func:`_newest_change`); a ``last-used`` touched
+    since answers without the walk (it is one of the times the walk takes the newest of)."""
+    with contextlib.suppress(OSError):
+        if now - os.lstat(folder / LAST_USED).st_mtime < seconds:
+            return False
     return now - _newest_change(folder) >= seconds
 
 
