@@ -120,6 +120,22 @@ def test_histograms_share_one_axis_and_skip_nothing_visible(report):
     assert "coriolis_matrix (error)" in ax.get_xlabel()
 
 
+def test_each_rows_bars_rise_from_its_baseline_to_its_largest_bin_in_its_status_colour(report):
+    from matplotlib.collections import PolyCollection
+    from matplotlib.colors import to_rgba
+    fig = plots.histogram_figure(report)
+    (bars,) = [c for c in fig.axes[0].collections if isinstance(c, PolyCollection)]
+    compared = [k for k in QUANTITIES if report.quantities[k].status in ("passed", "failed")]
+    assert len(bars.get_paths()) == len(compared)
+    for i, (k, path, colour) in enumerate(zip(compared, bars.get_paths(), bars.get_facecolors())):
+        base = len(compared) - 1 - i                        # the first row on top
+        x, y = path.vertices[:, 0], path.vertices[:, 1]
+        assert y.min() == pytest.approx(base) and y.max() == pytest.approx(base + 0.85)
+        assert np.unique(x).size == 49                      # the 48 bins' edges, shared by every row
+        want = "steelblue" if report.quantities[k].status == "passed" else "indianred"
+        assert tuple(colour) == pytest.approx(to_rgba(want))
+
+
 def _overlap(a, b) -> bool:
     return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
 

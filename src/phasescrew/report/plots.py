@@ -80,6 +80,7 @@ def histogram_figure(report: Report):
     separate axes take (it is drawn for every HTML report). Rows follow the registry's order, top to bottom;
     a failing row's label is red; non-finite states are counted at the row's right end.
     """
+    from matplotlib.collections import PolyCollection
     from matplotlib.figure import Figure
     tol = report.settings["tolerance"]
     shown = [k for k in QUANTITIES if k in report.errors]
@@ -93,7 +94,8 @@ def histogram_figure(report: Report):
     fig = Figure(figsize=(11, height), dpi=72)
     ax = fig.subplots()
     fig.subplots_adjust(left=0.2, right=0.87, bottom=0.75 / height, top=1 - 0.5 / height)
-    ticks, labels = [], []
+    ticks, labels, bars, colors = [], [], [], []
+    edges = np.repeat(bins, 2)                                       # x of a step outline: x0 x0 x1 x1 ...
     for i, k in enumerate(shown):
         e = report.quantities[k]
         base = float(n - 1 - i)
@@ -101,14 +103,19 @@ def histogram_figure(report: Report):
         ok = err[np.isfinite(err)]
         counts, _ = np.histogram(np.maximum(ok, PLOT_FLOOR), bins=bins)
         top = int(counts.max()) if counts.size else 0
-        ax.stairs(base + 0.85 * counts / max(top, 1), bins, baseline=base, fill=True,
-                  color="steelblue" if e.passed else "indianred")
-        ax.axhline(base, color="0.85", linewidth=0.5)
+        rise = np.concatenate([[base], np.repeat(base + 0.85 * counts / max(top, 1), 2), [base]])
+        bars.append(np.column_stack([edges, rise]))                  # the filled steps from the row's baseline
+        colors.append("steelblue" if e.passed else "indianred")
         note = f"peak {top} of {err.size}" + (f"\n{err.size - ok.size} non-finite" if err.size - ok.size else "")
         ax.text(1.01, base + 0.35, note, transform=ax.get_yaxis_transform(), fontsize=8, va="center",
                 color="firebrick" if err.size - ok.size else "0.3")
         ticks.append(base + 0.35)
         labels.append(f"{k}: {e.status.value}")
+    # Every row's steps in one collection and every baseline in another: one artist each to lay out and draw
+    # (a patch per row cost a tenth of a second in a 30-row figure); the axes' limits are set below.
+    ax.add_collection(PolyCollection(bars, facecolors=colors, linewidths=0), autolim=False)
+    ax.hlines([float(n - 1 - i) for i in range(len(shown))], 0, 1, transform=ax.get_yaxis_transform(),
+              colors="0.85", linewidth=0.5)
     if tol > 0:
         ax.axvline(tol, color="black", linestyle="--", linewidth=1)
     ax.set_ylim(-0.1, n)
