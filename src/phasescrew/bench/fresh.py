@@ -24,7 +24,8 @@ Each measurement runs ``python -c`` (or ``python -m phasescrew``) with this phas
 * **A plain validate on an empty cache** (:func:`validate_cold`): ``phasescrew validate`` (the default
   robots) per backend setting: its seconds, the kernels it compiled, when it said so.
 * **validate --jobs** (:func:`jobs_throughput`): one robot's states per second at each job count, the counts
-  taken in turn.
+  taken in turn, three rounds (the median of each count's three runs: single runs on the shared 2-core
+  machine vary by a fifth and more).
 """
 
 from __future__ import annotations
@@ -256,7 +257,7 @@ print(time.perf_counter() - t0)
 """
 
 
-def jobs_throughput(robot: str = "xarm7", samples: int = 100_000, jobs=(1, 2), trials: int = 2) -> dict:
+def jobs_throughput(robot: str = "xarm7", samples: int = 100_000, jobs=(1, 2), trials: int = 3) -> dict:
     """``phasescrew validate ROBOT --samples N --jobs J`` in fresh processes (warm kernel cache), and the same
     comparison alone (``run_comparison(..., jobs=J)`` timed inside a fresh process: no imports, no reports),
     the job counts taken in turn: seconds and states per second of each, and the speed-up over the first."""
