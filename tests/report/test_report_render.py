@@ -130,7 +130,8 @@ def test_each_rows_bars_rise_from_its_baseline_to_its_largest_bin_in_its_status_
     for i, (k, path, colour) in enumerate(zip(compared, bars.get_paths(), bars.get_facecolors())):
         base = len(compared) - 1 - i                        # the first row on top
         x, y = path.vertices[:, 0], path.vertices[:, 1]
-        assert y.min() == pytest.approx(base) and y.max() == pytest.approx(base + 0.85)
+        assert y.min() == pytest.approx(base)
+        assert y.max() == pytest.approx(base + 0.85)
         assert np.unique(x).size == 49                      # the 48 bins' edges, shared by every row
         want = "steelblue" if report.quantities[k].status == "passed" else "indianred"
         assert tuple(colour) == pytest.approx(to_rgba(want))
