@@ -94,7 +94,7 @@ def histogram_figure(report: Report):
     fig = Figure(figsize=(11, height), dpi=72)
     ax = fig.subplots()
     fig.subplots_adjust(left=0.2, right=0.87, bottom=0.75 / height, top=1 - 0.5 / height)
-    ticks, labels, bars, colors = [], [], [], []
+    ticks, labels, bases, bars, colors = [], [], [], [], []
     edges = np.repeat(bins, 2)                                       # x of a step outline: x0 x0 x1 x1 ...
     for i, k in enumerate(shown):
         e = report.quantities[k]
@@ -104,6 +104,7 @@ def histogram_figure(report: Report):
         counts, _ = np.histogram(np.maximum(ok, PLOT_FLOOR), bins=bins)
         top = int(counts.max()) if counts.size else 0
         rise = np.concatenate([[base], np.repeat(base + 0.85 * counts / max(top, 1), 2), [base]])
+        bases.append(base)
         bars.append(np.column_stack([edges, rise]))                  # the filled steps from the row's baseline
         colors.append("steelblue" if e.passed else "indianred")
         note = f"peak {top} of {err.size}" + (f"\n{err.size - ok.size} non-finite" if err.size - ok.size else "")
@@ -114,8 +115,7 @@ def histogram_figure(report: Report):
     # Every row's steps in one collection and every baseline in another: one artist each to lay out and draw
     # (a patch per row cost a tenth of a second in a 30-row figure); the axes' limits are set below.
     ax.add_collection(PolyCollection(bars, facecolors=colors, linewidths=0), autolim=False)
-    ax.hlines([float(n - 1 - i) for i in range(len(shown))], 0, 1, transform=ax.get_yaxis_transform(),
-              colors="0.85", linewidth=0.5)
+    ax.hlines(bases, 0, 1, transform=ax.get_yaxis_transform(), colors="0.85", linewidth=0.5)
     if tol > 0:
         ax.axvline(tol, color="black", linestyle="--", linewidth=1)
     ax.set_ylim(-0.1, n)
