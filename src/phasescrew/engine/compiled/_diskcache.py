@@ -69,6 +69,7 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import functools
 import hashlib
 import json
 import os
@@ -147,10 +148,6 @@ def check_root(root) -> None:
                                "folder, or use backend='numpy' (PHASESCREW_BACKEND=numpy)")
 
 
-#: The folder name's part after the root, per source folder: computed once per process (:func:`_folder_name`).
-_NAMES: dict[Path, str] = {}
-
-
 def source_fingerprint() -> str:
     """SHA-256 (hex) of every ``.py`` file of this package, name and content, in name order."""
     h = hashlib.sha256()
@@ -161,19 +158,17 @@ def source_fingerprint() -> str:
     return h.hexdigest()
 
 
+@functools.cache
 def _folder_name() -> str:
     """``kernels-<version>-py<X.Y>-numba<version>-llvmlite<version>-<fingerprint>``, computed at the first call
     of a process and kept: the sources, versions and interpreter of the kernels a process imports do not change
     while it runs, and a kernel's first use asks for the folder several times (2 ms each: the package metadata
     of numba and llvmlite, the sources read and hashed)."""
-    name = _NAMES.get(_HERE)
-    if name is None:
-        from importlib.metadata import version
+    from importlib.metadata import version
 
-        from ..._version import __version__
-        name = _NAMES[_HERE] = (f"{_FOLDER_PREFIX}{__version__}-py{sys.version_info[0]}.{sys.version_info[1]}"
-                                f"-numba{version('numba')}-llvmlite{version('llvmlite')}-{source_fingerprint()[:16]}")
-    return name
+    from ..._version import __version__
+    return (f"{_FOLDER_PREFIX}{__version__}-py{sys.version_info[0]}.{sys.version_info[1]}"
+            f"-numba{version('numba')}-llvmlite{version('llvmlite')}-{source_fingerprint()[:16]}")
 
 
 def cache_folder() -> Path:
